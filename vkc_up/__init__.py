@@ -1,0 +1,32 @@
+"""vkc_up: mobile-manipulation task and motion planning on the virtual kinematic chain.
+
+The public API is re-exported here. Importing :mod:`vkc_up` registers its unified-planning engines
+(``iws``, ``siw``, ``bfws`` on LAPKT) with UP's factory so that ``OneshotPlanner(name="iws")`` works.
+Heavy back-ends (PyBullet, OMPL, TOPPRA, Ruckig) are imported only by the modules that need them.
+"""
+
+from vkc_up.errors import (
+    KinematicsError,
+    MotionError,
+    PlanningError,
+    TaskSpecError,
+    TimingError,
+    UrdfError,
+    VkcError,
+)
+from vkc_up.planners.result import PlanResult, PlanStats
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "KinematicsError",
+    "MotionError",
+    "PlanResult",
+    "PlanStats",
+    "PlanningError",
+    "TaskSpecError",
+    "TimingError",
+    "UrdfError",
+    "VkcError",
+    "__version__",
+]

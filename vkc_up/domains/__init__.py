@@ -1,0 +1,1 @@
+"""unified-planning problem builders for the VKC and conventional encodings, and task generators."""

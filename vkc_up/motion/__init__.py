@@ -1,0 +1,1 @@
+"""PyBullet world, IK, RRT-Connect (OMPL), trajectory optimisation, action instantiation."""

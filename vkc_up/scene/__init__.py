@@ -1,0 +1,1 @@
+"""Task and scene specifications: objects, symbolic states and their geometry, robot start, goal."""

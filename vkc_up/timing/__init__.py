@@ -1,0 +1,1 @@
+"""Time parameterisation of joint paths with TOPPRA and Ruckig, and limit verification."""
