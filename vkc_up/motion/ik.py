@@ -1,0 +1,301 @@
+"""Verified inverse kinematics: damped least squares on PyBullet's Jacobians, random restarts.
+
+``pybullet.calculateInverseKinematics`` is approximate and may leave joint limits; this solver iterates
+damped least squares (DLS) on the geometric Jacobian of the target link,
+
+    dq = J^T (J J^T + lambda^2 I)^-1 e,   e = [p* - p ; log(R* R^T)],
+
+clamps every iterate to the joint limits, restarts from seeds drawn with ``numpy.random.default_rng``
+and accepts a solution only if it is *verified*: position error <= ``pos_tol`` (1 mm), orientation
+error <= ``rot_tol`` (0.01 rad), inside the limits and (optionally) collision-free in the world.
+
+A target may leave the rotation about a world axis free (``free_axis``, e.g. yaw free for placing an
+object on a table): the goal orientation is then the member of the family ``Rot(a, phi) R*`` nearest
+to the current orientation, re-chosen at every iteration.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Mapping, Sequence
+
+import numpy as np
+import pybullet as pb
+
+from vkc_up.errors import MotionError
+from vkc_up.motion.world import Body, World
+
+
+@dataclass
+class IKOptions:
+    """Options of :func:`solve_ik`.
+
+    Attributes:
+        pos_tol: accepted position error (m).
+        rot_tol: accepted orientation error (rad).
+        max_iters: DLS iterations per restart.
+        restarts: restarts after the first seed (each from a random seed).
+        damping: DLS damping lambda.
+        max_step: largest joint change per iteration (rad or m).
+        check_collision: require the solution to be collision-free in the world.
+        time_budget_s: stop restarting after this wall time (None = no limit).
+    """
+
+    pos_tol: float = 1e-3
+    rot_tol: float = 0.01
+    max_iters: int = 60
+    restarts: int = 60
+    damping: float = 0.02
+    max_step: float = 0.3
+    check_collision: bool = True
+    time_budget_s: float | None = None
+
+
+@dataclass
+class IKTarget:
+    """A pose for one link of a body.
+
+    Attributes:
+        link: link name in the body's URDF.
+        position: world position (m).
+        orientation: world quaternion (x, y, z, w).
+        free_axis: world axis about which rotation is free (None = fully constrained).
+    """
+
+    link: str
+    position: Sequence[float]
+    orientation: Sequence[float]
+    free_axis: Sequence[float] | None = None
+
+
+@dataclass
+class IKResult:
+    """Outcome of :func:`solve_ik`.
+
+    Attributes:
+        success: a verified solution was found.
+        q: the solution by joint name (the solved joints only), or None.
+        pos_error: position error of the best candidate (m).
+        rot_error: orientation error of the best candidate (rad).
+        attempts: seeds tried.
+        reason: why it failed ("" on success).
+        time_s: wall time.
+    """
+
+    success: bool
+    q: dict[str, float] | None
+    pos_error: float = math.inf
+    rot_error: float = math.inf
+    attempts: int = 0
+    reason: str = ""
+    time_s: float = 0.0
+    candidates: list[dict[str, float]] = field(default_factory=list)
+
+
+def quat_to_matrix(q: Sequence[float]) -> np.ndarray:
+    """Rotation matrix of a quaternion (x, y, z, w)."""
+    return np.array(pb.getMatrixFromQuaternion(list(q))).reshape(3, 3)
+
+
+def rotation_log(r: np.ndarray) -> np.ndarray:
+    """Rotation vector (axis * angle) of a rotation matrix, robust near 0 and pi."""
+    c = (np.trace(r) - 1.0) / 2.0
+    c = min(1.0, max(-1.0, c))
+    ang = math.acos(c)
+    v = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
+    if ang < 1e-7:
+        return 0.5 * v
+    if math.pi - ang < 1e-4:
+        # axis from the symmetric part
+        m = (r + np.eye(3)) / 2.0
+        i = int(np.argmax(np.diag(m)))
+        axis = m[:, i] / math.sqrt(max(m[i, i], 1e-12))
+        if np.dot(axis, v) < 0:
+            axis = -axis
+        return axis * ang
+    return v * (ang / (2.0 * math.sin(ang)))
+
+
+def axis_rotation(a: np.ndarray, phi: float) -> np.ndarray:
+    """Rotation matrix about unit axis ``a`` by ``phi`` (Rodrigues)."""
+    k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    return np.eye(3) + math.sin(phi) * k + (1 - math.cos(phi)) * (k @ k)
+
+
+def nearest_free_rotation(r_target: np.ndarray, r_cur: np.ndarray, axis: np.ndarray) -> np.ndarray:
+    """The member of ``{Rot(axis, phi) R_target}`` nearest to ``r_cur``.
+
+    Maximises trace(Rot(a, phi) M) with M = R_target R_cur^T:
+    phi* = atan2(tr([a]x M), tr(M) - a^T M a).
+    """
+    m = r_target @ r_cur.T
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    phi = -math.atan2(float(np.trace(k @ m)), float(np.trace(m) - axis @ m @ axis))
+    return axis_rotation(axis, phi) @ r_target
+
+
+def pose_error(world: World, body: Body, link_idx: int, target: IKTarget,
+               r_target: np.ndarray, axis: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """Current (position error vector, rotation error vector) of the link w.r.t. the target."""
+    pos, orn = world._frame(body.uid, link_idx)
+    r_cur = quat_to_matrix(orn)
+    rt = r_target if axis is None else nearest_free_rotation(r_target, r_cur, axis)
+    return np.asarray(target.position, float) - pos, rotation_log(rt @ r_cur.T)
+
+
+class _Jacobian:
+    """Geometric Jacobian of a link's URDF frame over chosen joints, from PyBullet."""
+
+    def __init__(self, world: World, body: Body, link_idx: int, names: Sequence[str]) -> None:
+        self.world, self.body, self.link = world, body, link_idx
+        dof = body.dof_order
+        self.cols = [dof.index(n) for n in names]
+        if link_idx == -1:
+            raise MotionError(f"ik: the base link of body {body.name!r} cannot be an IK target")
+        st = pb.getLinkState(body.uid, link_idx, physicsClientId=world.cid)
+        # link frame origin expressed in the link's inertial (COM) frame
+        inv_pos, _ = pb.invertTransform(st[2], st[3])
+        self.local = list(inv_pos)
+        self.zeros = [0.0] * len(dof)
+
+    def __call__(self) -> np.ndarray:
+        w, b = self.world, self.body
+        qs = [s[0] for s in pb.getJointStates(b.uid, [b.joints[n] for n in b.dof_order],
+                                              physicsClientId=w.cid)]
+        lin, ang = pb.calculateJacobian(b.uid, self.link, self.local, qs, self.zeros, self.zeros,
+                                        physicsClientId=w.cid)
+        j = np.vstack([np.asarray(lin), np.asarray(ang)])
+        return j[:, self.cols]
+
+
+def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target: IKTarget, *,
+             rng: np.random.Generator, seed: Mapping[str, float] | None = None,
+             seed_bounds: Mapping[str, tuple[float, float]] | None = None,
+             options: IKOptions | None = None,
+             accept: Callable[[dict[str, float]], bool] | None = None,
+             n_solutions: int = 1) -> IKResult:
+    """Solve for ``joint_names`` so that ``target.link`` reaches the target pose; verified.
+
+    Joints of the body not in ``joint_names`` keep their current values. The world's joint values
+    are restored before returning.
+
+    Args:
+        world: the world.
+        body: the body (or its name) whose joints are solved.
+        joint_names: joints to solve for.
+        target: the pose goal.
+        rng: random generator for the restart seeds.
+        seed: first seed (default: the current values).
+        seed_bounds: per-joint sampling ranges for restart seeds (default: the joint limits, revolute
+            ranges clipped to [-pi, pi]); use it to sample a mobile base near the target.
+        options: :class:`IKOptions`.
+        accept: extra acceptance test on a verified, collision-free candidate.
+        n_solutions: keep restarting until this many verified solutions are found (they are in
+            ``result.candidates``; ``result.q`` is the first).
+
+    Returns:
+        IKResult (``success`` False with a reason when no verified solution was found).
+    """
+    t0 = time.perf_counter()
+    opt = options or IKOptions()
+    b = body if isinstance(body, Body) else world.body(body)
+    names = list(joint_names)
+    for n in names:
+        if n not in b.joints:
+            raise MotionError(f"ik: body {b.name!r} has no movable joint {n!r}")
+    if target.link not in b.link_index:
+        raise MotionError(f"ik: body {b.name!r} has no link {target.link!r}")
+    link = b.link_index[target.link]
+    saved = world.get_q(b)
+    lo = np.array([b.limits[n][0] for n in names])
+    hi = np.array([b.limits[n][1] for n in names])
+    slo, shi = lo.copy(), hi.copy()
+    for i, n in enumerate(names):
+        if b.joint_type[n] == "revolute":
+            slo[i], shi[i] = max(lo[i], -math.pi), min(hi[i], math.pi)
+        if seed_bounds and n in seed_bounds:
+            slo[i] = max(lo[i], seed_bounds[n][0])
+            shi[i] = min(hi[i], seed_bounds[n][1])
+    r_target = quat_to_matrix(target.orientation)
+    axis = None
+    if target.free_axis is not None:
+        axis = np.asarray(target.free_axis, float)
+        axis = axis / np.linalg.norm(axis)
+    jac = _Jacobian(world, b, link, names)
+    lam2 = opt.damping ** 2
+    best = (math.inf, math.inf)
+    result = IKResult(False, None)
+    q0 = np.array([(seed or saved).get(n, saved[n]) for n in names], float)
+    reasons: set[str] = set()
+    try:
+        for attempt in range(opt.restarts + 1):
+            if attempt and opt.time_budget_s is not None and \
+                    time.perf_counter() - t0 > opt.time_budget_s:
+                reasons.add("time budget exhausted")
+                break
+            q = np.clip(q0 if attempt == 0 else rng.uniform(slo, shi), lo, hi)
+            result.attempts = attempt + 1
+            converged = False
+            for _ in range(opt.max_iters):
+                world.set_q_array(b, names, q)
+                ep, er = pose_error(world, b, link, target, r_target, axis)
+                pe, re = float(np.linalg.norm(ep)), float(np.linalg.norm(er))
+                if pe <= opt.pos_tol * 0.5 and re <= opt.rot_tol * 0.5:
+                    converged = True
+                    break
+                j = jac()
+                e = np.concatenate([ep, er])
+                dq = j.T @ np.linalg.solve(j @ j.T + lam2 * np.eye(6), e)
+                m = float(np.max(np.abs(dq)))
+                if m > opt.max_step:
+                    dq *= opt.max_step / m
+                q = np.clip(q + dq, lo, hi)
+            world.set_q_array(b, names, q)
+            ep, er = pose_error(world, b, link, target, r_target, axis)
+            pe, re = float(np.linalg.norm(ep)), float(np.linalg.norm(er))
+            if (pe, re) < best:
+                best = (pe, re)
+            if not (converged or (pe <= opt.pos_tol and re <= opt.rot_tol)):
+                reasons.add("did not converge")
+                continue
+            if pe > opt.pos_tol or re > opt.rot_tol:
+                reasons.add("did not converge")
+                continue
+            if np.any(q < lo - 1e-9) or np.any(q > hi + 1e-9):  # pragma: no cover - clipped above
+                reasons.add("outside joint limits")
+                continue
+            if opt.check_collision:
+                cs = world.contacts(first=True)
+                if cs:
+                    reasons.add(f"in collision ({cs[0]})")
+                    continue
+            sol = dict(zip(names, map(float, q)))
+            if accept is not None and not accept(sol):
+                world.set_q_array(b, names, q)
+                reasons.add("rejected by the acceptance test")
+                continue
+            result.candidates.append(sol)
+            if result.q is None:
+                result.q, result.pos_error, result.rot_error = sol, pe, re
+                result.success = True
+            if len(result.candidates) >= n_solutions:
+                break
+    finally:
+        world.set_q(b, saved)
+    if not result.success:
+        result.pos_error, result.rot_error = best
+        result.reason = (f"no verified IK for link {target.link!r} after {result.attempts} seeds "
+                         f"(best error {best[0] * 1000:.1f} mm, {best[1]:.3f} rad; "
+                         f"{'; '.join(sorted(reasons))})")
+    result.time_s = time.perf_counter() - t0
+    return result
+
+
+def link_pose_error(world: World, body: Body, link: str, position: Sequence[float],
+                    orientation: Sequence[float]) -> tuple[float, float]:
+    """(position error m, orientation error rad) of a link w.r.t. a pose, at the current values."""
+    t = IKTarget(link, position, orientation)
+    ep, er = pose_error(world, body, body.link_index[link], t, quat_to_matrix(orientation), None)
+    return float(np.linalg.norm(ep)), float(np.linalg.norm(er))

@@ -1,0 +1,229 @@
+"""RRT-Connect from OMPL (the ``ompl`` 2.x nanobind package) in a chain's joint space.
+
+The planner works on a :class:`~vkc_up.motion.world.World` body and a list of joint names. States are
+checked by :meth:`World.in_collision` (a plain Python callable given to OMPL) and motions by a
+Python :class:`ompl.base.MotionValidator` subclass that calls :meth:`World.check_motion`, i.e. a
+continuous check whose step is bounded in the *workspace* (no point moves more than
+``WorldOptions.motion_resolution`` between checked states), not a fraction of the joint-space extent.
+After solving, OMPL's ``PathSimplifier`` shortens the path (its shortcuts are validated by the same
+motion validator) and the path is resampled to a fixed joint-space resolution.
+
+Randomness: OMPL samples with its own generator. Each call re-seeds OMPL's seed generator with an
+integer drawn from the ``numpy.random.Generator`` passed in, so a run is repeatable for a given seed.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from vkc_up.errors import MotionError
+from vkc_up.motion.world import Body, World, interpolate_path
+
+_OMPL = None
+
+
+def _ompl():
+    global _OMPL
+    if _OMPL is None:
+        from ompl import base as ob, geometric as og, util as ou
+
+        ou.setLogLevel(ou.LOG_NONE)
+        _OMPL = (ob, og, ou)
+    return _OMPL
+
+
+@dataclass
+class RRTOptions:
+    """Options of :func:`plan_rrt_connect`.
+
+    Attributes:
+        time_budget_s: wall-time limit of the search (s).
+        range: RRT-Connect's extension length in joint space (0 = OMPL's default, 20 % of the extent).
+        simplify: shorten the path with OMPL's PathSimplifier.
+        simplify_time_s: time for OMPL's full ``simplify`` after vertex reduction (s; 0 = only
+            ``reduceVertices`` and ``collapseCloseVertices``, which are bounded and cheap).
+        resolution: largest change of any joint between rows of the returned path (rad or m).
+    """
+
+    time_budget_s: float = 10.0
+    range: float = 0.0
+    simplify: bool = True
+    simplify_time_s: float = 0.0
+    resolution: float = 0.05
+
+
+@dataclass
+class PathResult:
+    """A joint-space path or the reason there is none.
+
+    Attributes:
+        success: a collision-free path was found.
+        joint_names: the path's columns.
+        path: (N, dof) array, row 0 = start, last row = goal (None on failure).
+        reason: why planning failed ("" on success).
+        time_s: wall time of search + simplification.
+        plan_time_s: wall time of the search alone.
+        states_checked: number of state validity checks.
+    """
+
+    success: bool
+    joint_names: list[str]
+    path: np.ndarray | None = None
+    reason: str = ""
+    time_s: float = 0.0
+    plan_time_s: float = 0.0
+    states_checked: int = 0
+    extra: dict = field(default_factory=dict)
+
+
+def _make_validator(ob, world: World, body: Body, names: Sequence[str], si):
+    class _Continuous(ob.MotionValidator):
+        """OMPL motion validator calling the world's workspace-resolution continuous check."""
+
+        def __init__(self, si_):
+            super().__init__(si_)
+
+        def checkMotion(self, a, b):  # noqa: N802 - OMPL's name
+            n = len(names)
+            qa = np.array([a[i] for i in range(n)])
+            qb = np.array([b[i] for i in range(n)])
+            return world.check_motion(body, names, qa, qb)
+
+    return _Continuous(si)
+
+
+def plan_rrt_connect(world: World, body: Body | str, joint_names: Sequence[str],
+                     start: Mapping[str, float], goal: Mapping[str, float], *,
+                     rng: np.random.Generator, bounds: Mapping[str, tuple[float, float]] | None = None,
+                     options: RRTOptions | None = None) -> PathResult:
+    """Plan a collision-free joint path from ``start`` to ``goal`` with OMPL's RRT-Connect.
+
+    Joints of the body outside ``joint_names`` stay at their current values. The world's joint values
+    are restored before returning.
+
+    Args:
+        world: the world.
+        body: body (or name) whose joints are planned.
+        joint_names: the planned joints (the chain ``r`` of the action).
+        start: start values (every planned joint).
+        goal: goal values (every planned joint).
+        rng: generator from which OMPL's seed is drawn.
+        bounds: per-joint sampling bounds (default: the joint limits; revolute clipped to [-pi, pi]).
+            Use it to keep a mobile base's x, y search near the start and the goal.
+        options: :class:`RRTOptions`.
+
+    Returns:
+        PathResult; on failure ``reason`` says "start in collision (...)", "goal in collision (...)",
+        "start/goal outside the bounds" or "no path within N s".
+    """
+    ob, og, ou = _ompl()
+    opt = options or RRTOptions()
+    t0 = time.perf_counter()
+    b = body if isinstance(body, Body) else world.body(body)
+    names = list(joint_names)
+    for n in names:
+        if n not in b.joints:
+            raise MotionError(f"rrt: body {b.name!r} has no movable joint {n!r}")
+        if n not in start or n not in goal:
+            raise MotionError(f"rrt: start or goal lacks a value for joint {n!r}")
+    qs = np.array([start[n] for n in names], float)
+    qg = np.array([goal[n] for n in names], float)
+    saved = world.get_q(b)
+    res = PathResult(False, names)
+    try:
+        world.set_q_array(b, names, qs)
+        cs = world.contacts(first=True)
+        if cs:
+            res.reason = f"start in collision ({cs[0]})"
+            return res
+        world.set_q_array(b, names, qg)
+        cs = world.contacts(first=True)
+        if cs:
+            res.reason = f"goal in collision ({cs[0]})"
+            return res
+        lo = np.empty(len(names))
+        hi = np.empty(len(names))
+        for i, n in enumerate(names):
+            l, h = b.limits[n]
+            if b.joint_type[n] == "revolute":
+                l, h = max(l, -math.pi), min(h, math.pi)
+            if bounds and n in bounds:
+                l, h = max(l, bounds[n][0]), min(h, bounds[n][1])
+            lo[i], hi[i] = min(l, qs[i], qg[i]), max(h, qs[i], qg[i])
+        lim_lo = np.array([b.limits[n][0] for n in names])
+        lim_hi = np.array([b.limits[n][1] for n in names])
+        if np.any(qs < lim_lo - 1e-9) or np.any(qs > lim_hi + 1e-9) or \
+                np.any(qg < lim_lo - 1e-9) or np.any(qg > lim_hi + 1e-9):
+            res.reason = "start/goal outside the joint limits"
+            return res
+        if world.check_motion(b, names, qs, qg):
+            path = np.vstack([qs, qg])
+            res.success = True
+            res.path = interpolate_path(path, opt.resolution)
+            res.plan_time_s = time.perf_counter() - t0
+            res.time_s = res.plan_time_s
+            res.extra["direct"] = True
+            return res
+
+        ou.RNG.setSeed(int(rng.integers(1, 2**31 - 1)))
+        space = ob.RealVectorStateSpace(len(names))
+        rb = ob.RealVectorBounds(len(names))
+        for i in range(len(names)):
+            rb.setLow(i, float(lo[i]))
+            rb.setHigh(i, float(hi[i] if hi[i] > lo[i] else lo[i] + 1e-6))
+        space.setBounds(rb)
+        si = ob.SpaceInformation(space)
+        counter = [0]
+        n_dof = len(names)
+
+        def valid(state) -> bool:
+            counter[0] += 1
+            world.set_q_array(b, names, [state[i] for i in range(n_dof)])
+            return not world.in_collision()
+
+        si.setStateValidityChecker(valid)
+        mv = _make_validator(ob, world, b, names, si)
+        si.setMotionValidator(mv)
+        si.setup()
+        s = si.allocState()
+        g = si.allocState()
+        for i in range(n_dof):
+            s[i] = float(qs[i])
+            g[i] = float(qg[i])
+        pdef = ob.ProblemDefinition(si)
+        pdef.setStartAndGoalStates(s, g)
+        planner = og.RRTConnect(si)
+        if opt.range > 0:
+            planner.setRange(opt.range)
+        planner.setProblemDefinition(pdef)
+        planner.setup()
+        status = planner.solve(float(opt.time_budget_s))
+        res.plan_time_s = time.perf_counter() - t0
+        res.states_checked = counter[0]
+        if not pdef.hasExactSolution():
+            res.reason = (f"no path within {opt.time_budget_s:g} s "
+                          f"(RRT-Connect: {status.asString()}, {counter[0]} states checked)")
+            res.time_s = time.perf_counter() - t0
+            return res
+        path = pdef.getSolutionPath()
+        if opt.simplify:
+            ps = og.PathSimplifier(si)
+            ts = time.perf_counter()
+            ps.reduceVertices(path)
+            ps.collapseCloseVertices(path)
+            if opt.simplify_time_s > 0:
+                ps.simplify(path, float(opt.simplify_time_s))
+            res.extra["simplify_time_s"] = time.perf_counter() - ts
+        rows = np.array([[st[i] for i in range(n_dof)] for st in path.getStates()])
+        rows[0], rows[-1] = qs, qg
+        res.path = interpolate_path(rows, opt.resolution)
+        res.success = True
+        res.time_s = time.perf_counter() - t0
+        return res
+    finally:
+        world.set_q(b, saved)

@@ -1,0 +1,599 @@
+"""A PyBullet collision world in DIRECT mode: bodies, configurations by joint name, collision checks.
+
+The world holds the bodies of one scene: the current VKC (robot on its virtual base, plus any attached
+object), the objects not attached, and the static obstacles. It answers the questions a motion planner
+asks: is this configuration collision-free (discrete check over every pair that may collide, filtered
+by a *derived* :class:`~vkc_up.motion.acm.AllowedCollisions`), what is the signed distance between two
+links, and is the straight joint-space motion between two configurations collision-free (continuous
+check at a resolution bounded in the workspace, see :meth:`World.motion_steps`).
+
+No dynamics are simulated: joint values are set with ``resetJointState`` and Bullet's collision
+pipeline (``performCollisionDetection``) is run on demand.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Mapping, Sequence
+
+import numpy as np
+import pybullet as pb
+
+from vkc_up.errors import MotionError
+from vkc_up.motion.acm import AllowedCollisions, LinkRef
+
+_FIXED = pb.JOINT_FIXED
+_REVOLUTE = pb.JOINT_REVOLUTE
+_PRISMATIC = pb.JOINT_PRISMATIC
+
+
+@dataclass
+class WorldOptions:
+    """Options of a :class:`World`.
+
+    Attributes:
+        margin: signed distance (m) below which two links count as colliding. 0 = touching is allowed,
+            penetration is not. Must be smaller than ``contact_threshold``.
+        touch_tolerance: extra penetration (m) accepted for pairs that touch at scene build.
+        motion_resolution: bound (m) on how far any point of any moving link may travel between two
+            states checked by :meth:`World.check_motion`. 1 cm cannot step through a 2 cm obstacle.
+        contact_threshold: Bullet's contact-breaking threshold (m): pairs closer than this are reported
+            by the collision pipeline, so margins up to this value are honoured.
+        always_collision_samples: random robot configurations used to find always-colliding pairs.
+    """
+
+    margin: float = 0.0
+    touch_tolerance: float = 0.001
+    motion_resolution: float = 0.01
+    contact_threshold: float = 0.02
+    always_collision_samples: int = 100
+
+
+@dataclass
+class Contact:
+    """One colliding pair: the two links and their signed distance (negative = penetration)."""
+
+    a: LinkRef
+    b: LinkRef
+    distance: float
+
+    def __str__(self) -> str:
+        return f"{self.a} <-> {self.b} ({self.distance * 1000:.1f} mm)"
+
+
+@dataclass
+class Body:
+    """A body loaded into the world, with its link and joint tables (indices stay inside this class).
+
+    Attributes:
+        name: body name in the world.
+        uid: PyBullet body unique id.
+        link_refs: PyBullet link index (-1 = base) -> :class:`LinkRef`.
+        link_index: link name in this body's URDF -> PyBullet index.
+        joints: movable joint name -> PyBullet joint index, in URDF order.
+        joint_type: movable joint name -> ``"revolute"`` or ``"prismatic"``.
+        limits: movable joint name -> (lower, upper).
+        parent: link index -> parent link index (-1 = base; the base has no entry).
+        lever: movable joint name -> bound on the distance from its axis of any point it moves (m);
+            1.0 for prismatic joints (displacement per metre of travel).
+        self_collision: whether links of this body are checked against each other.
+    """
+
+    name: str
+    uid: int
+    link_refs: dict[int, LinkRef]
+    link_index: dict[str, int]
+    joints: dict[str, int]
+    joint_type: dict[str, str]
+    limits: dict[str, tuple[float, float]]
+    parent: dict[int, int]
+    child_joint_type: dict[int, int] = field(default_factory=dict)
+    lever: dict[str, float] = field(default_factory=dict)
+    self_collision: bool = False
+    dof_order: list[str] = field(default_factory=list)
+
+    def rigid_group(self, link: int) -> set[int]:
+        """Links joined to ``link`` by fixed joints only (including ``link``)."""
+        adj: dict[int, list[int]] = {}
+        for child, par in self.parent.items():
+            if self.child_joint_type[child] == _FIXED:
+                adj.setdefault(child, []).append(par)
+                adj.setdefault(par, []).append(child)
+        seen, todo = {link}, [link]
+        while todo:
+            n = todo.pop()
+            for m in adj.get(n, []):
+                if m not in seen:
+                    seen.add(m)
+                    todo.append(m)
+        return seen
+
+
+class World:
+    """A PyBullet DIRECT world with named bodies and derived allowed collisions.
+
+    Args:
+        options: :class:`WorldOptions`; defaults if omitted.
+    """
+
+    def __init__(self, options: WorldOptions | None = None) -> None:
+        self.options = options or WorldOptions()
+        if self.options.margin >= self.options.contact_threshold:
+            raise MotionError(
+                f"world: margin {self.options.margin} must be below contact_threshold "
+                f"{self.options.contact_threshold}")
+        self.cid = pb.connect(pb.DIRECT)
+        pb.setPhysicsEngineParameter(contactBreakingThreshold=self.options.contact_threshold,
+                                     physicsClientId=self.cid)
+        self.bodies: dict[str, Body] = {}
+        self.acm = AllowedCollisions()
+        self._by_uid: dict[int, Body] = {}
+        self._filtered: set[tuple[int, int, int, int]] = set()
+
+    # ------------------------------------------------------------------ lifetime
+    def close(self) -> None:
+        """Disconnect the PyBullet client (the world is unusable afterwards)."""
+        if self.cid is not None and pb.isConnected(self.cid):
+            pb.disconnect(self.cid)
+        self.cid = None
+
+    def __enter__(self) -> "World":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self) -> None:  # pragma: no cover - best effort
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    # ------------------------------------------------------------------ bodies
+    def add_urdf(self, name: str, path: str, *, position: Sequence[float] = (0, 0, 0),
+                 orientation: Sequence[float] = (0, 0, 0, 1), fixed: bool = True,
+                 owner: str | None = None, link_owners: Mapping[str, LinkRef] | None = None,
+                 self_collision: bool = False) -> Body:
+        """Load a URDF as body ``name``.
+
+        Args:
+            name: body name (unique in the world).
+            path: URDF file.
+            position: base position in the world (m).
+            orientation: base quaternion (x, y, z, w).
+            fixed: fix the base to the world.
+            owner: owner of every link (default ``name``); ignored for links in ``link_owners``.
+            link_owners: link name in this URDF -> :class:`LinkRef` (for an exported VKC whose links
+                come from the robot and from objects).
+            self_collision: check this body's links against each other.
+
+        Raises:
+            MotionError: name taken, or PyBullet cannot load the file.
+        """
+        if name in self.bodies:
+            raise MotionError(f"world: a body named {name!r} is already loaded")
+        flags = pb.URDF_USE_SELF_COLLISION if self_collision else 0
+        try:
+            uid = pb.loadURDF(str(path), basePosition=list(position),
+                              baseOrientation=list(orientation), useFixedBase=fixed, flags=flags,
+                              physicsClientId=self.cid)
+        except pb.error as err:
+            raise MotionError(f"world: cannot load URDF {path} for body {name!r}: {err}") from None
+        body = self._index_body(name, uid, owner or name, link_owners or {}, self_collision)
+        return body
+
+    def add_box(self, name: str, half_extents: Sequence[float], position: Sequence[float],
+                orientation: Sequence[float] = (0, 0, 0, 1)) -> Body:
+        """Add a static box obstacle (one link named ``name``, owner ``name``)."""
+        if name in self.bodies:
+            raise MotionError(f"world: a body named {name!r} is already loaded")
+        col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=list(half_extents),
+                                      physicsClientId=self.cid)
+        uid = pb.createMultiBody(0, col, basePosition=list(position),
+                                 baseOrientation=list(orientation), physicsClientId=self.cid)
+        return self._index_body(name, uid, name, {}, False, base_name=name)
+
+    def _index_body(self, name: str, uid: int, owner: str, link_owners: Mapping[str, LinkRef],
+                    self_collision: bool, base_name: str | None = None) -> Body:
+        c = self.cid
+        base = base_name or pb.getBodyInfo(uid, physicsClientId=c)[0].decode()
+        refs = {-1: link_owners.get(base, LinkRef(owner, base))}
+        link_index = {base: -1}
+        joints: dict[str, int] = {}
+        jtype: dict[str, str] = {}
+        limits: dict[str, tuple[float, float]] = {}
+        parent: dict[int, int] = {}
+        cjt: dict[int, int] = {}
+        for j in range(pb.getNumJoints(uid, physicsClientId=c)):
+            info = pb.getJointInfo(uid, j, physicsClientId=c)
+            jname, t, lo, hi = info[1].decode(), info[2], info[8], info[9]
+            lname = info[12].decode()
+            refs[j] = link_owners.get(lname, LinkRef(owner, lname))
+            link_index[lname] = j
+            parent[j] = info[16]
+            cjt[j] = t
+            if t in (_REVOLUTE, _PRISMATIC):
+                joints[jname] = j
+                jtype[jname] = "revolute" if t == _REVOLUTE else "prismatic"
+                if hi < lo:  # continuous joints come with lower > upper in PyBullet
+                    lo, hi = -math.pi, math.pi
+                limits[jname] = (float(lo), float(hi))
+            elif t != _FIXED:
+                raise MotionError(
+                    f"world: body {name!r} joint {jname!r} has an unsupported type {t} "
+                    "(only fixed, revolute, prismatic)")
+        body = Body(name, uid, refs, link_index, joints, jtype, limits, parent, cjt,
+                    self_collision=self_collision, dof_order=list(joints))
+        self.bodies[name] = body
+        self._by_uid[uid] = body
+        body.lever = self._levers(body)
+        self._sync_filters()
+        return body
+
+    def remove(self, name: str) -> None:
+        """Remove body ``name`` from the world."""
+        body = self.body(name)
+        pb.removeBody(body.uid, physicsClientId=self.cid)
+        del self.bodies[name]
+        del self._by_uid[body.uid]
+        self._filtered = {f for f in self._filtered if body.uid not in (f[0], f[1])}
+
+    def body(self, name: str) -> Body:
+        """The body called ``name``; MotionError if there is none."""
+        try:
+            return self.bodies[name]
+        except KeyError:
+            raise MotionError(f"world: no body named {name!r} (have {sorted(self.bodies)})") from None
+
+    def find_link(self, ref: LinkRef) -> tuple[Body, int]:
+        """The body and link index holding ``ref`` (wherever it currently lives)."""
+        for body in self.bodies.values():
+            for idx, r in body.link_refs.items():
+                if r == ref:
+                    return body, idx
+        raise MotionError(f"world: no link {ref} in any body")
+
+    def refs_of_owner(self, owner: str) -> list[LinkRef]:
+        """Every link owned by ``owner`` across all bodies."""
+        return [r for b in self.bodies.values() for r in b.link_refs.values() if r.owner == owner]
+
+    # ------------------------------------------------------------------ configurations
+    def set_q(self, body: str | Body, q: Mapping[str, float]) -> None:
+        """Set joint values by name (other joints keep their values).
+
+        Raises:
+            MotionError: a name is not a movable joint of the body.
+        """
+        b = body if isinstance(body, Body) else self.body(body)
+        for name, value in q.items():
+            try:
+                j = b.joints[name]
+            except KeyError:
+                raise MotionError(f"world: body {b.name!r} has no movable joint {name!r}") from None
+            pb.resetJointState(b.uid, j, float(value), physicsClientId=self.cid)
+
+    def set_q_array(self, body: Body, names: Sequence[str], values: Sequence[float]) -> None:
+        """Fast path of :meth:`set_q` for planners (names must be valid)."""
+        uid, c, jt = body.uid, self.cid, body.joints
+        for n, v in zip(names, values):
+            pb.resetJointState(uid, jt[n], float(v), physicsClientId=c)
+
+    def get_q(self, body: str | Body, names: Sequence[str] | None = None) -> dict[str, float]:
+        """Joint values by name (all movable joints if ``names`` is None)."""
+        b = body if isinstance(body, Body) else self.body(body)
+        names = list(b.joints) if names is None else names
+        out = {}
+        for n in names:
+            if n not in b.joints:
+                raise MotionError(f"world: body {b.name!r} has no movable joint {n!r}")
+            out[n] = pb.getJointState(b.uid, b.joints[n], physicsClientId=self.cid)[0]
+        return out
+
+    def save(self) -> dict[str, dict[str, float]]:
+        """Joint values of every body (restore them with :meth:`restore`)."""
+        return {n: self.get_q(b) for n, b in self.bodies.items()}
+
+    def restore(self, saved: Mapping[str, Mapping[str, float]]) -> None:
+        """Restore joint values saved by :meth:`save` (bodies since removed are skipped)."""
+        for n, q in saved.items():
+            if n in self.bodies:
+                self.set_q(n, q)
+
+    def link_pose(self, body: str | Body, link: str | int) -> tuple[np.ndarray, np.ndarray]:
+        """World pose (position, quaternion xyzw) of a link's URDF frame at the current values."""
+        b = body if isinstance(body, Body) else self.body(body)
+        idx = link if isinstance(link, int) else b.link_index.get(link)
+        if idx is None:
+            raise MotionError(f"world: body {b.name!r} has no link {link!r}")
+        return self._frame(b.uid, idx)
+
+    def _frame(self, uid: int, idx: int) -> tuple[np.ndarray, np.ndarray]:
+        c = self.cid
+        if idx == -1:
+            pos, orn = pb.getBasePositionAndOrientation(uid, physicsClientId=c)
+            dyn = pb.getDynamicsInfo(uid, -1, physicsClientId=c)
+            ipos, iorn = pb.invertTransform(dyn[3], dyn[4])
+            pos, orn = pb.multiplyTransforms(pos, orn, ipos, iorn)
+        else:
+            st = pb.getLinkState(uid, idx, computeForwardKinematics=True, physicsClientId=c)
+            pos, orn = st[4], st[5]
+        return np.asarray(pos, float), np.asarray(orn, float)
+
+    # ------------------------------------------------------------------ allowed collisions
+    def derive_acm(self, robot: str | None = None, rng: np.random.Generator | None = None) -> None:
+        """Derive the allowed-collision rules from the loaded bodies (see :mod:`vkc_up.motion.acm`).
+
+        Adds, for every body: pairs inside one rigid group and parent/child pairs (disabled); for
+        ``robot``: pairs in contact in every one of ``always_collision_samples`` random
+        configurations (disabled); for every pair of links of *different* bodies that are not the
+        robot: pairs touching now get a tolerance (they may stay in contact, not go deeper).
+        """
+        for b in self.bodies.values():
+            self.add_kinematic_pairs(b)
+        if robot is not None:
+            self._always_colliding(self.body(robot), rng or np.random.default_rng(0))
+        others = [b for n, b in self.bodies.items() if n != robot]
+        tol = self.options.touch_tolerance
+        for i, ba in enumerate(others):
+            for bb in others[i + 1:]:
+                for cp in pb.getClosestPoints(ba.uid, bb.uid, self.options.contact_threshold,
+                                              physicsClientId=self.cid):
+                    ra, rb = ba.link_refs[cp[3]], bb.link_refs[cp[4]]
+                    if cp[8] < self.options.margin:
+                        self.acm.tolerate(ra, rb, cp[8] - tol)
+        self._sync_filters()
+
+    def add_kinematic_pairs(self, b: Body) -> None:
+        """Disable parent/child pairs and pairs inside rigid groups of body ``b``."""
+        for child, par in b.parent.items():
+            self.acm.disable(b.link_refs[child], b.link_refs[par], "adjacent")
+        done: set[int] = set()
+        for idx in b.link_refs:
+            if idx in done:
+                continue
+            grp = sorted(b.rigid_group(idx))
+            done.update(grp)
+            for i, la in enumerate(grp):
+                for lb in grp[i + 1:]:
+                    self.acm.disable(b.link_refs[la], b.link_refs[lb], "rigid")
+        self._sync_filters()
+
+    def _always_colliding(self, b: Body, rng: np.random.Generator) -> None:
+        n = self.options.always_collision_samples
+        if n <= 0 or not b.joints:
+            return
+        saved = self.get_q(b)
+        names = list(b.joints)
+        lo = np.array([max(b.limits[k][0], -math.pi) for k in names])
+        hi = np.array([min(b.limits[k][1], math.pi) for k in names])
+        counts: dict[tuple[LinkRef, LinkRef], int] = {}
+        for _ in range(n):
+            self.set_q_array(b, names, rng.uniform(lo, hi))
+            pb.performCollisionDetection(physicsClientId=self.cid)
+            seen = set()
+            for cp in pb.getContactPoints(bodyA=b.uid, bodyB=b.uid, physicsClientId=self.cid):
+                if cp[8] < self.options.margin:
+                    ra, rb = b.link_refs[cp[3]], b.link_refs[cp[4]]
+                    seen.add((ra, rb) if ra <= rb else (rb, ra))
+            for k in seen:
+                counts[k] = counts.get(k, 0) + 1
+        for (ra, rb), cnt in counts.items():
+            if cnt == n:
+                self.acm.disable(ra, rb, "always")
+        self.set_q(b, saved)
+
+    def _sync_filters(self) -> None:
+        """Push disabled pairs into Bullet's pair filter (contacts are also filtered in Python)."""
+        c = self.cid
+        where: dict[LinkRef, tuple[int, int]] = {}
+        for b in self.bodies.values():
+            for idx, r in b.link_refs.items():
+                where[r] = (b.uid, idx)
+        for ra, rb in self.acm.disabled:
+            if ra in where and rb in where:
+                ua, la = where[ra]
+                ub, lb = where[rb]
+                key = (ua, ub, la, lb)
+                if key not in self._filtered:
+                    pb.setCollisionFilterPair(ua, ub, la, lb, 0, physicsClientId=c)
+                    self._filtered.add(key)
+
+    def refresh(self) -> None:
+        """Re-apply the allowed-collision list to Bullet after editing :attr:`acm` directly."""
+        self._sync_filters()
+
+    # ------------------------------------------------------------------ queries
+    def contacts(self, margin: float | None = None, first: bool = False) -> list[Contact]:
+        """Colliding pairs at the current joint values (allowed pairs excluded).
+
+        Args:
+            margin: signed-distance threshold (default ``options.margin``).
+            first: stop at the first colliding pair.
+        """
+        m = self.options.margin if margin is None else margin
+        c = self.cid
+        if m > 0:
+            points = self._closest_points(m)
+        else:
+            pb.performCollisionDetection(physicsClientId=c)
+            points = pb.getContactPoints(physicsClientId=c)
+        out: list[Contact] = []
+        by_uid = self._by_uid
+        acm = self.acm
+        for cp in points:
+            d = cp[8]
+            if d >= m:
+                continue
+            ba, bb = by_uid.get(cp[1]), by_uid.get(cp[2])
+            if ba is None or bb is None:
+                continue
+            if ba is bb and not ba.self_collision:
+                continue
+            ra, rb = ba.link_refs[cp[3]], bb.link_refs[cp[4]]
+            if acm.is_disabled(ra, rb) or d >= acm.threshold(ra, rb, m):
+                continue
+            out.append(Contact(ra, rb, d))
+            if first:
+                return out
+        return out
+
+    def _closest_points(self, m: float) -> list:
+        """Closest points closer than ``m`` for every body pair that can move relative to the other.
+
+        Bullet's contact pipeline reports penetrations only, so positive margins use
+        ``getClosestPoints`` body pair by body pair (slower, exact)."""
+        bodies = list(self.bodies.values())
+        pts: list = []
+        for i, ba in enumerate(bodies):
+            if ba.self_collision:
+                pts.extend(pb.getClosestPoints(ba.uid, ba.uid, m, physicsClientId=self.cid))
+            for bb in bodies[i + 1:]:
+                if not ba.joints and not bb.joints:
+                    continue
+                pts.extend(pb.getClosestPoints(ba.uid, bb.uid, m, physicsClientId=self.cid))
+        return pts
+
+    def in_collision(self, margin: float | None = None) -> bool:
+        """True if any pair that may collide is closer than the margin."""
+        return bool(self.contacts(margin, first=True))
+
+    def distance(self, a: LinkRef, b: LinkRef, max_distance: float = 1.0) -> float:
+        """Signed distance between two links (``max_distance`` if they are farther apart)."""
+        ba, la = self.find_link(a)
+        bb, lb = self.find_link(b)
+        pts = pb.getClosestPoints(ba.uid, bb.uid, max_distance, la, lb, physicsClientId=self.cid)
+        return min((p[8] for p in pts), default=max_distance)
+
+    # ------------------------------------------------------------------ continuous checks
+    def _levers(self, b: Body) -> dict[str, float]:
+        """Per movable joint: bound on the distance from its axis of any point of the links it moves.
+
+        The bound is config-independent: the sum of link-frame offsets along the tree below the joint
+        (prismatic travel added), plus each link's geometry radius about its frame.
+        """
+        c = self.cid
+        saved = self.get_q(b)
+        self.set_q(b, {n: min(max(0.0, lo), hi) for n, (lo, hi) in b.limits.items()})
+        frames = {i: self._frame(b.uid, i)[0] for i in b.link_refs}
+        radius = {}
+        for i in b.link_refs:
+            lo, hi = pb.getAABB(b.uid, i, physicsClientId=c)
+            lo, hi = np.asarray(lo), np.asarray(hi)
+            if np.all(hi >= lo) and np.all(np.isfinite(lo)):
+                corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                                    for z in (lo[2], hi[2])])
+                radius[i] = float(np.max(np.linalg.norm(corners - frames[i], axis=1)))
+            else:
+                radius[i] = 0.0
+        children: dict[int, list[int]] = {}
+        for ch, par in b.parent.items():
+            children.setdefault(par, []).append(ch)
+        travel = {}
+        for ch in b.parent:
+            t = b.child_joint_type[ch]
+            if t == _PRISMATIC:
+                jn = next(n for n, j in b.joints.items() if j == ch)
+                lo, hi = b.limits[jn]
+                travel[ch] = max(abs(lo), abs(hi))
+            else:
+                travel[ch] = 0.0
+
+        def reach(i: int) -> float:
+            best = radius[i]
+            for ch in children.get(i, []):
+                off = float(np.linalg.norm(frames[ch] - frames[i])) + travel[ch]
+                best = max(best, off + reach(ch))
+            return best
+
+        levers = {}
+        for n, j in b.joints.items():
+            levers[n] = 1.0 if b.joint_type[n] == "prismatic" else reach(j) + 1e-3
+        self.set_q(b, saved)
+        return levers
+
+    def motion_steps(self, body: Body, names: Sequence[str], qa: np.ndarray, qb: np.ndarray,
+                     resolution: float | None = None) -> int:
+        """Number of equal sub-steps so that no point moves more than ``resolution`` per step.
+
+        For a straight joint-space segment, a point's displacement is bounded by
+        ``sum_j |dq_j| * lever_j`` (revolute: lever = distance bound to the axis; prismatic: 1).
+        """
+        res = resolution or self.options.motion_resolution
+        lev = np.array([body.lever[n] for n in names])
+        bound = float(np.sum(np.abs(np.asarray(qb) - np.asarray(qa)) * lev))
+        return max(1, int(math.ceil(bound / res)))
+
+    def check_motion(self, body: Body, names: Sequence[str], qa: Sequence[float],
+                     qb: Sequence[float], resolution: float | None = None,
+                     check_start: bool = False) -> bool:
+        """True if the straight segment ``qa -> qb`` is collision-free at the workspace resolution.
+
+        States are checked in bisection order (coarse to fine) so that collisions are found early.
+        The end state ``qb`` is always checked; ``qa`` only if ``check_start``.
+        """
+        qa, qb = np.asarray(qa, float), np.asarray(qb, float)
+        n = self.motion_steps(body, names, qa, qb, resolution)
+        order = _bisection_order(n)
+        if check_start:
+            order = [0] + order
+        for k in order:
+            self.set_q_array(body, names, qa + (qb - qa) * (k / n))
+            if self.in_collision():
+                return False
+        return True
+
+
+def _bisection_order(n: int) -> list[int]:
+    """Indices 1..n, the end first, then midpoints of ever finer halvings."""
+    out = [n]
+    seen = {0, n}
+    segs = [(0, n)]
+    while segs:
+        nxt = []
+        for a, b in segs:
+            if b - a > 1:
+                m = (a + b) // 2
+                if m not in seen:
+                    out.append(m)
+                    seen.add(m)
+                nxt.append((a, m))
+                nxt.append((m, b))
+        segs = nxt
+    return out
+
+
+def interpolate_path(path: np.ndarray, max_step: float) -> np.ndarray:
+    """Resample a joint path so that no joint moves more than ``max_step`` between rows."""
+    path = np.asarray(path, float)
+    if len(path) < 2:
+        return path.copy()
+    rows = [path[0]]
+    for a, b in zip(path[:-1], path[1:]):
+        n = max(1, int(math.ceil(float(np.max(np.abs(b - a))) / max_step)))
+        for k in range(1, n + 1):
+            rows.append(a + (b - a) * (k / n))
+    return np.array(rows)
+
+
+def dense_path_contacts(world: World, body: Body, names: Sequence[str], path: np.ndarray,
+                        lin_step: float = 0.01, ang_step: float = 0.01) -> list[tuple[int, Contact]]:
+    """Independent dense re-check: every row and sub-steps of <= 1 cm / 0.01 rad per joint.
+
+    Returns (row index, contact) for every colliding sub-state found (empty = the path is free).
+    """
+    steps = np.array([lin_step if body.joint_type[n] == "prismatic" else ang_step for n in names])
+    bad: list[tuple[int, Contact]] = []
+    path = np.asarray(path, float)
+    for i in range(len(path)):
+        a = path[max(i - 1, 0)]
+        b = path[i]
+        n = max(1, int(math.ceil(float(np.max(np.abs(b - a) / steps)))))
+        for k in range(1, n + 1) if i else [0]:
+            world.set_q_array(body, names, a + (b - a) * (k / n))
+            cs = world.contacts(first=True)
+            if cs:
+                bad.append((i, cs[0]))
+                break
+    return bad
+
