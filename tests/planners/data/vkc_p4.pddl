@@ -1,0 +1,5 @@
+(define (problem rearrange-vkc-4) (:domain rearrange-vkc)
+  (:objects ball_1 ball_2 ball_3 ball_4 - object table_1 table_2 table_3 table_4 table_5 - location vkc - chain)
+  (:init (free vkc) (at ball_1 table_1) (at ball_2 table_2) (at ball_3 table_3) (at ball_4 table_4)
+         (occupied table_1) (occupied table_2) (occupied table_3) (occupied table_4))
+  (:goal (and (at ball_1 table_2) (at ball_2 table_3) (at ball_3 table_4) (at ball_4 table_1))))

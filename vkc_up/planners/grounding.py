@@ -1,0 +1,712 @@
+"""Grounding unified-planning problems for the width-search planners.
+
+Two grounders produce the same :class:`~vkc_up.planners.strips.GroundTask`:
+
+- ``"lifted"`` (the default): our own relaxed-reachability grounder. It reads the UP problem's lifted
+  actions once, separates *static* predicates (no action changes them; their true atoms are the initial
+  ones) from fluent ones, and computes the fixpoint of relaxed reachability: a ground action is reachable
+  when its positive preconditions are reachable atoms (static ones: initial atoms), its static negative
+  preconditions and (in)equalities hold, and its parameters' types match; its add effects (conditional
+  ones when their positive condition atoms are reachable) become reachable atoms. Bindings come from
+  joins over indexed atoms, so only groundings consistent with the static facts are ever enumerated.
+  This is the relaxed exploration Fast Downward's translator does (``instantiate.explore``); actions
+  whose every effect is statically impossible are dropped, as Fast Downward does.
+- ``"fd"``: Fast Downward's own translator (shipped with up-fast-downward) on the PDDL that UP's
+  ``PDDLWriter`` writes. Slower (it writes and parses PDDL); kept as the reference the tests compare the
+  lifted grounder against, and selectable with ``grounder=fd``.
+
+Both first bring the problem into the fragment they read — conjunctions of (negated) Boolean fluents,
+(in)equalities and constants in preconditions and goals; Boolean assignments of constants, optionally
+conditional, as effects. Disjunctions, implications, quantifiers and ``forall`` effects are compiled
+away with UP's own compilers (``up_quantifiers_remover``, ``up_disjunctive_conditions_remover``);
+negative preconditions and conditional effects are kept and compiled for LAPKT by
+:func:`~vkc_up.planners.strips.compile_strips`. Anything else (numeric or object-valued fluents,
+durative actions, ...) raises :class:`~vkc_up.errors.PlanningError` naming the feature.
+"""
+
+from __future__ import annotations
+
+import io
+import itertools
+import sys
+from collections import defaultdict
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from vkc_up.errors import PlanningError
+from vkc_up.planners.strips import CondEffect, GroundAction, GroundTask
+
+GROUNDERS = ("lifted", "fd")
+
+# An argument of a lifted atom: an int is a parameter index, a str an object name.
+Arg = "int | str"
+
+
+class _NeedsCompilation(Exception):
+    """Internal: the expression uses a feature UP's compilers must remove first."""
+
+    def __init__(self, feature: str, kind: str) -> None:
+        super().__init__(feature)
+        self.feature = feature
+        self.kind = kind  # "quantifiers" | "disjunctions"
+
+
+@dataclass(frozen=True)
+class LAtom:
+    pred: str
+    args: tuple  # of Arg
+
+
+@dataclass
+class LEffect:
+    pos: list[LAtom]
+    neg: list[LAtom]
+    eqs: list[tuple[Any, Any, bool]]
+    atom: LAtom
+    add: bool
+
+
+@dataclass
+class Schema:
+    """A lifted action in the grounder's form."""
+
+    name: str
+    up_action: Any
+    params: list[str]
+    domains: list[tuple[str, ...]]  # objects of each parameter's type
+    pos: list[LAtom]
+    neg: list[LAtom]
+    eqs: list[tuple[Any, Any, bool]]
+    effects: list[LEffect]
+    false_pre: bool = False
+
+
+@dataclass
+class LiftedTask:
+    """A UP problem read into plain Python structures (after UP compilations, if any)."""
+
+    problem: Any  # the (possibly compiled) UP problem the schemas belong to
+    schemas: list[Schema]
+    objects: dict[str, Any]  # name -> UP Object
+    init: dict[str, set[tuple[str, ...]]]  # predicate -> true tuples
+    goal_pos: list[LAtom]
+    goal_neg: list[LAtom]
+    goal_eqs: list[tuple[Any, Any, bool]]
+    goal_false: bool
+    fluent_preds: set[str]
+    map_back: list[Callable] = field(default_factory=list)  # compiler map_back_action_instance, in order
+
+    def to_original(self, action_instance):
+        """Map an action instance of :attr:`problem` back to the problem the user gave."""
+        for fn in reversed(self.map_back):
+            action_instance = fn(action_instance)
+        return action_instance
+
+
+# ------------------------------------------------------------------------------------------------
+# Reading a UP problem
+# ------------------------------------------------------------------------------------------------
+
+
+def _arg(node, param_index: dict[str, int], where: str):
+    if node.is_parameter_exp():
+        name = node.parameter().name
+        if name not in param_index:  # pragma: no cover - UP guarantees this
+            raise PlanningError(f"{where}: unknown parameter {name!r}")
+        return param_index[name]
+    if node.is_object_exp():
+        return node.object().name
+    if node.is_variable_exp():
+        raise _NeedsCompilation("quantified variable", "quantifiers")
+    raise PlanningError(
+        f"{where}: unsupported argument {node} (only parameters and objects can be fluent arguments)"
+    )
+
+
+def _atom(node, param_index, where) -> LAtom:
+    fluent = node.fluent()
+    if not fluent.type.is_bool_type():
+        raise PlanningError(
+            f"{where}: fluent {fluent.name!r} has type {fluent.type}; the width-search planners "
+            "support Boolean fluents only (no numeric or object-valued fluents)"
+        )
+    return LAtom(fluent.name, tuple(_arg(a, param_index, where) for a in node.args))
+
+
+def _literals(node, param_index, where, positive=True, out=None):
+    """Flatten a condition into literals: ("atom", sign, LAtom) | ("eq", sign, a, b) | ("const", v)."""
+    if out is None:
+        out = []
+    if node.is_bool_constant():
+        out.append(("const", node.bool_constant_value() == positive))
+    elif node.is_fluent_exp():
+        out.append(("atom", positive, _atom(node, param_index, where)))
+    elif node.is_not():
+        _literals(node.arg(0), param_index, where, not positive, out)
+    elif node.is_and() and positive:
+        for a in node.args:
+            _literals(a, param_index, where, True, out)
+    elif node.is_or() and not positive:
+        for a in node.args:
+            _literals(a, param_index, where, False, out)
+    elif node.is_equals():
+        a, b = node.arg(0), node.arg(1)
+        if not a.type.is_user_type():
+            raise PlanningError(f"{where}: equality on {a.type} is not supported (objects only)")
+        out.append(("eq", positive, _arg(a, param_index, where), _arg(b, param_index, where)))
+    elif node.is_exists() or node.is_forall():
+        raise _NeedsCompilation("quantified condition", "quantifiers")
+    elif node.is_or() or node.is_and() or node.is_implies() or node.is_iff():
+        raise _NeedsCompilation("disjunctive condition", "disjunctions")
+    else:
+        raise PlanningError(
+            f"{where}: unsupported condition {node} ({node.node_type.name}); the width-search "
+            "planners read Boolean fluents, equality, and/or/not/imply, exists/forall"
+        )
+    return out
+
+
+def _split(lits):
+    pos, neg, eqs, false = [], [], [], False
+    for lit in lits:
+        if lit[0] == "const":
+            false = false or not lit[1]
+        elif lit[0] == "atom":
+            (pos if lit[1] else neg).append(lit[2])
+        else:
+            eqs.append((lit[2], lit[3], lit[1]))
+    return pos, neg, eqs, false
+
+
+def _check_problem(problem) -> None:
+    import unified_planning.model as upm
+
+    if not isinstance(problem, upm.Problem):
+        raise PlanningError(
+            f"the width-search planners solve classical unified_planning Problem objects, "
+            f"got {type(problem).__name__}"
+        )
+    for action in problem.actions:
+        if not isinstance(action, upm.InstantaneousAction):
+            raise PlanningError(
+                f"action {action.name!r} is a {type(action).__name__}; the width-search planners "
+                "support instantaneous actions only"
+            )
+    if getattr(problem, "trajectory_constraints", None):
+        raise PlanningError("trajectory constraints are not supported by the width-search planners")
+    if getattr(problem, "state_invariants", None):
+        raise PlanningError("state invariants are not supported by the width-search planners")
+    for fluent in problem.fluents:
+        if not fluent.type.is_bool_type():
+            raise PlanningError(
+                f"fluent {fluent.name!r} has type {fluent.type}; the width-search planners "
+                "support Boolean fluents only (no numeric or object-valued fluents)"
+            )
+
+
+def _objects_by_type(problem) -> tuple[dict[str, Any], dict[Any, tuple[str, ...]]]:
+    objects = {}
+    by_type: dict[Any, list[str]] = defaultdict(list)
+    for obj in problem.all_objects:
+        objects[obj.name] = obj
+        t = obj.type
+        while t is not None:
+            by_type[t].append(obj.name)
+            t = t.father
+    return objects, {t: tuple(names) for t, names in by_type.items()}
+
+
+def _read(problem) -> LiftedTask:
+    objects, by_type = _objects_by_type(problem)
+    schemas = []
+    effect_preds: set[str] = set()
+    for action in problem.actions:
+        where = f"action {action.name!r}"
+        param_index = {p.name: i for i, p in enumerate(action.parameters)}
+        lits = []
+        for pre in action.preconditions:
+            _literals(pre, param_index, where, True, lits)
+        pos, neg, eqs, false = _split(lits)
+        effects = []
+        for eff in action.effects:
+            if eff.is_forall():
+                raise _NeedsCompilation("forall effect", "quantifiers")
+            if not eff.is_assignment():
+                raise PlanningError(
+                    f"{where}: effect {eff} is an increase/decrease; only Boolean assignments are supported"
+                )
+            if not eff.value.is_bool_constant():
+                raise PlanningError(
+                    f"{where}: effect {eff} assigns a non-constant value; only true/false are supported"
+                )
+            cpos, cneg, ceqs, cfalse = _split(_literals(eff.condition, param_index, where))
+            if cfalse:
+                continue
+            atom = _atom(eff.fluent, param_index, where)
+            effect_preds.add(atom.pred)
+            effects.append(LEffect(cpos, cneg, ceqs, atom, eff.value.bool_constant_value()))
+        domains = [by_type.get(p.type, ()) for p in action.parameters]
+        schemas.append(
+            Schema(action.name, action, [p.name for p in action.parameters], domains,
+                   pos, neg, eqs, effects, false)
+        )
+    init: dict[str, set[tuple[str, ...]]] = defaultdict(set)
+    for fluent, default in problem.fluents_defaults.items():
+        if default.is_true():  # every grounding is true unless stated otherwise
+            doms = [by_type.get(p.type, ()) for p in fluent.signature]
+            init[fluent.name].update(itertools.product(*doms))
+    for key, value in problem.explicit_initial_values.items():
+        args = tuple(a.object().name for a in key.args)
+        if value.is_true():
+            init[key.fluent().name].add(args)
+        else:
+            init[key.fluent().name].discard(args)
+    glits = []
+    for goal in problem.goals:
+        _literals(goal, {}, "goal", True, glits)
+    gpos, gneg, geqs, gfalse = _split(glits)
+    return LiftedTask(problem, schemas, objects, dict(init), gpos, gneg, geqs, gfalse, effect_preds)
+
+
+def read_problem(problem) -> LiftedTask:
+    """Read a UP problem, compiling quantifiers and disjunctions away with UP's compilers if needed.
+
+    Raises:
+        PlanningError: the problem uses a feature that cannot be compiled away (named in the message).
+    """
+    _check_problem(problem)
+    map_back: list[Callable] = []
+    for _ in range(3):
+        try:
+            lifted = _read(problem)
+            lifted.map_back = map_back
+            return lifted
+        except _NeedsCompilation as need:
+            problem, fn = _compile(problem, need)
+            map_back.append(fn)
+    raise PlanningError("could not compile the problem into conjunctive STRIPS")  # pragma: no cover
+
+
+def _compile(problem, need: _NeedsCompilation):
+    from unified_planning.engines import CompilationKind
+    from unified_planning.shortcuts import Compiler
+
+    kinds = {
+        "quantifiers": (CompilationKind.QUANTIFIERS_REMOVING, "up_quantifiers_remover"),
+        "disjunctions": (CompilationKind.DISJUNCTIVE_CONDITIONS_REMOVING, "up_disjunctive_conditions_remover"),
+    }
+    kind, name = kinds[need.kind]
+    try:
+        with Compiler(name=name) as compiler:
+            result = compiler.compile(problem, kind)
+    except Exception as exc:  # UP raises its own exception types for unsupported kinds
+        raise PlanningError(
+            f"the problem uses a {need.feature} that {name} cannot compile away: {exc}"
+        ) from None
+    return result.problem, result.map_back_action_instance
+
+
+# ------------------------------------------------------------------------------------------------
+# The lifted relaxed-reachability grounder
+# ------------------------------------------------------------------------------------------------
+
+
+class _Facts:
+    """Atoms per predicate with lazily built indexes on bound argument positions."""
+
+    def __init__(self) -> None:
+        self.sets: dict[str, set[tuple]] = defaultdict(set)
+        self.indexes: dict[tuple[str, tuple[int, ...]], dict[tuple, list[tuple]]] = {}
+
+    def add(self, pred: str, args: tuple) -> bool:
+        s = self.sets[pred]
+        if args in s:
+            return False
+        s.add(args)
+        for (p, positions), index in self.indexes.items():
+            if p == pred:
+                index.setdefault(tuple(args[i] for i in positions), []).append(args)
+        return True
+
+    def lookup(self, pred: str, positions: tuple[int, ...], key: tuple):
+        if not positions:
+            return self.sets.get(pred, ())
+        index = self.indexes.get((pred, positions))
+        if index is None:
+            index = {}
+            for args in self.sets.get(pred, ()):
+                index.setdefault(tuple(args[i] for i in positions), []).append(args)
+            self.indexes[(pred, positions)] = index
+        return index.get(key, ())
+
+
+def _plan_joins(schema: Schema, static: set[str], sizes: dict[str, int]):
+    """Order the positive preconditions for the join; schedule checks as soon as their vars are bound.
+
+    Returns a list of steps; each step is (kind, data, checks) where kind is "atom" (join an atom) or
+    "free" (enumerate a parameter's type); checks are the negative static atoms / equalities to test.
+    """
+    n = len(schema.params)
+    bound: set[int] = set()
+    remaining = list(schema.pos)
+    steps = []
+    while remaining:
+        def score(atom: LAtom):
+            vars_ = {a for a in atom.args if isinstance(a, int)}
+            new = len(vars_ - bound)
+            return (atom.pred not in static, new > 0 and len(vars_ & bound) == 0, new,
+                    sizes.get(atom.pred, 0))
+        atom = min(remaining, key=score)
+        remaining.remove(atom)
+        steps.append(["atom", atom, []])
+        bound |= {a for a in atom.args if isinstance(a, int)}
+    for i in range(n):
+        if i not in bound:
+            steps.append(["free", i, []])
+            bound.add(i)
+    # schedule checks
+    checks = [("neg", atom) for atom in schema.neg if atom.pred in static]
+    checks += [("eq", eq) for eq in schema.eqs]
+    seen: set[int] = set()
+    pending = list(checks)
+    for step in steps:
+        if step[0] == "atom":
+            seen |= {a for a in step[1].args if isinstance(a, int)}
+        else:
+            seen.add(step[1])
+        keep = []
+        for chk in pending:
+            args = chk[1].args if chk[0] == "neg" else (chk[1][0], chk[1][1])
+            if all(not isinstance(a, int) or a in seen for a in args):
+                step[2].append(chk)
+            else:
+                keep.append(chk)
+        pending = keep
+    return steps, pending  # pending non-empty only for 0-parameter schemas
+
+
+def _value(arg, binding):
+    return binding[arg] if isinstance(arg, int) else arg
+
+
+def _enumerate(schema: Schema, steps, facts: _Facts, domain_sets, init_static):
+    n = len(schema.params)
+    binding: list = [None] * n
+
+    def check(chks) -> bool:
+        for kind, item in chks:
+            if kind == "neg":
+                if tuple(_value(a, binding) for a in item.args) in init_static.get(item.pred, ()):
+                    return False
+            else:
+                a, b, positive = item
+                if (_value(a, binding) == _value(b, binding)) != positive:
+                    return False
+        return True
+
+    def rec(k: int):
+        if k == len(steps):
+            yield tuple(binding)
+            return
+        kind, data, chks = steps[k]
+        if kind == "free":
+            for obj in schema.domains[data]:
+                binding[data] = obj
+                if check(chks):
+                    yield from rec(k + 1)
+            binding[data] = None
+            return
+        atom: LAtom = data
+        positions = []
+        key = []
+        new_vars: dict[int, int] = {}  # arg position -> param index
+        for pos, a in enumerate(atom.args):
+            if isinstance(a, int):
+                if binding[a] is not None:
+                    positions.append(pos)
+                    key.append(binding[a])
+                else:
+                    new_vars.setdefault(pos, a)
+            else:
+                positions.append(pos)
+                key.append(a)
+        newly = sorted(set(new_vars.values()))
+        for args in facts.lookup(atom.pred, tuple(positions), tuple(key)):
+            ok = True
+            for pos, var in new_vars.items():
+                val = args[pos]
+                if binding[var] is None:
+                    if val not in domain_sets[var]:
+                        ok = False
+                        break
+                    binding[var] = val
+                elif binding[var] != val:
+                    ok = False
+                    break
+            if ok and check(chks):
+                yield from rec(k + 1)
+            for var in newly:
+                binding[var] = None
+
+    yield from rec(0)
+
+
+def _ground_atom(atom: LAtom, binding) -> tuple:
+    return tuple(_value(a, binding) for a in atom.args)
+
+
+def ground_lifted(lifted: LiftedTask) -> GroundTask:
+    """Ground a :class:`LiftedTask` by relaxed reachability (see the module docstring)."""
+    static = {pred for pred in {a.pred for s in lifted.schemas for a in s.pos + s.neg}
+              | set(lifted.init) if pred not in lifted.fluent_preds}
+    init_static = {p: lifted.init.get(p, set()) for p in static}
+    facts = _Facts()
+    for pred, tuples in lifted.init.items():
+        for args in tuples:
+            facts.add(pred, args)
+    sizes = {p: len(s) for p, s in facts.sets.items()}
+    plans = []
+    for schema in lifted.schemas:
+        steps, leftover = _plan_joins(schema, static, sizes)
+        plans.append((steps, leftover, [set(d) for d in schema.domains]))
+    reached: dict[tuple[int, tuple], list[int]] = {}  # (schema, binding) -> effects not yet fired
+    order: list[tuple[int, tuple]] = []
+
+    def effect_ready(eff: LEffect, binding) -> bool:
+        for a, b, positive in eff.eqs:
+            if (_value(a, binding) == _value(b, binding)) != positive:
+                return False
+        for atom in eff.pos:
+            if _ground_atom(atom, binding) not in facts.sets.get(atom.pred, ()):
+                return False
+        for atom in eff.neg:
+            if atom.pred in static and _ground_atom(atom, binding) in init_static[atom.pred]:
+                return False
+        return True
+
+    changed = True
+    while changed:
+        changed = False
+        for si, schema in enumerate(lifted.schemas):
+            if schema.false_pre:
+                continue
+            steps, leftover, domain_sets = plans[si]
+            if leftover and not all(
+                (c[0] == "eq" and ((c[1][0] == c[1][1]) == c[1][2]))
+                or (c[0] == "neg" and _ground_atom(c[1], ()) not in init_static[c[1].pred])
+                for c in leftover
+            ):
+                continue
+            new_bindings = []
+            for binding in _enumerate(schema, steps, facts, domain_sets, init_static):
+                if (si, binding) not in reached:
+                    new_bindings.append(binding)
+            for binding in new_bindings:
+                reached[(si, binding)] = list(range(len(schema.effects)))
+                order.append((si, binding))
+        # fire effects (also pending conditional ones of earlier actions)
+        for key in order:
+            pending = reached[key]
+            if not pending:
+                continue
+            si, binding = key
+            schema = lifted.schemas[si]
+            still = []
+            for ei in pending:
+                eff = schema.effects[ei]
+                if not eff.add:
+                    continue  # delete effects add nothing to the relaxed state
+                if effect_ready(eff, binding):
+                    if facts.add(eff.atom.pred, _ground_atom(eff.atom, binding)):
+                        changed = True
+                else:
+                    still.append(ei)
+            reached[key] = still
+    return _build_ground_task(lifted, static, init_static, facts, order)
+
+
+def _build_ground_task(lifted, static, init_static, facts: _Facts, order) -> GroundTask:
+    atom_index: dict[tuple[str, tuple], int] = {}
+    atoms: list[str] = []
+    for pred in sorted(lifted.fluent_preds):
+        for args in sorted(facts.sets.get(pred, ())):
+            atom_index[(pred, args)] = len(atoms)
+            atoms.append(f"({pred}{''.join(' ' + a for a in args)})")
+    init = {atom_index[(p, a)] for p in lifted.fluent_preds for a in lifted.init.get(p, ())}
+
+    def static_true(pred, args) -> bool:
+        return args in init_static.get(pred, ())
+
+    actions: list[GroundAction] = []
+    for si, binding in order:
+        schema = lifted.schemas[si]
+        pre = []
+        for atom in schema.pos:
+            if atom.pred in static:
+                continue
+            pre.append(atom_index[(atom.pred, _ground_atom(atom, binding))])
+        neg = []
+        for atom in schema.neg:
+            if atom.pred in static:
+                continue  # checked while enumerating
+            idx = atom_index.get((atom.pred, _ground_atom(atom, binding)))
+            if idx is not None:
+                neg.append(idx)
+        add, delete, cond = [], [], []
+        for eff in schema.effects:
+            if any((_value(a, binding) == _value(b, binding)) != positive for a, b, positive in eff.eqs):
+                continue
+            cpos, cneg, possible = [], [], True
+            for atom in eff.pos:
+                args = _ground_atom(atom, binding)
+                if atom.pred in static:
+                    possible = possible and static_true(atom.pred, args)
+                else:
+                    idx = atom_index.get((atom.pred, args))
+                    if idx is None:
+                        possible = False
+                    else:
+                        cpos.append(idx)
+            for atom in eff.neg:
+                args = _ground_atom(atom, binding)
+                if atom.pred in static:
+                    possible = possible and not static_true(atom.pred, args)
+                else:
+                    idx = atom_index.get((atom.pred, args))
+                    if idx is not None:
+                        cneg.append(idx)
+            if not possible:
+                continue
+            target = atom_index.get((eff.atom.pred, _ground_atom(eff.atom, binding)))
+            if target is None:
+                continue  # deleting an atom that is never true
+            if cpos or cneg:
+                cond.append(CondEffect(tuple(cpos), tuple(cneg),
+                                       (target,) if eff.add else (), () if eff.add else (target,)))
+            elif eff.add:
+                add.append(target)
+            else:
+                delete.append(target)
+        if not (add or delete or cond):
+            continue  # no effect: dropped, as Fast Downward does
+        name = f"({schema.name}{''.join(' ' + a for a in binding)})"
+        actions.append(GroundAction(si, binding, name, tuple(dict.fromkeys(pre)), tuple(dict.fromkeys(neg)),
+                                    tuple(dict.fromkeys(add)), tuple(dict.fromkeys(delete)), tuple(cond)))
+    goal_pos, goal_neg, reachable = [], [], not lifted.goal_false
+    for a, b, positive in lifted.goal_eqs:
+        if (a == b) != positive:
+            reachable = False
+    for atom in lifted.goal_pos:
+        args = _ground_atom(atom, ())
+        if atom.pred in static:
+            reachable = reachable and static_true(atom.pred, args)
+            continue
+        idx = atom_index.get((atom.pred, args))
+        if idx is None:
+            reachable = False
+        else:
+            goal_pos.append(idx)
+    for atom in lifted.goal_neg:
+        args = _ground_atom(atom, ())
+        if atom.pred in static:
+            reachable = reachable and not static_true(atom.pred, args)
+            continue
+        idx = atom_index.get((atom.pred, args))
+        if idx is not None:
+            goal_neg.append(idx)
+    return GroundTask(atoms, init, tuple(goal_pos), tuple(goal_neg), actions, reachable,
+                      {"grounder": "lifted", "ground_actions": len(actions), "atoms": len(atoms)})
+
+
+# ------------------------------------------------------------------------------------------------
+# Fast Downward's translator as the reference grounder
+# ------------------------------------------------------------------------------------------------
+
+
+def fd_reachable_actions(problem) -> tuple[Any, list, Any]:
+    """Run Fast Downward's translator (normalize + relaxed exploration) on a UP problem.
+
+    Returns ``(writer, propositional_actions, explore_result)``; the actions' names are in the
+    PDDL writer's namespace (``writer.get_item_named`` maps them back).
+    """
+    import unified_planning as up
+    from fast_downward.translate.instantiate import explore
+    from fast_downward.translate.normalize import normalize
+    from fast_downward.translate.options import set_options
+    from fast_downward.translate.pddl_parser import lisp_parser, parsing_functions
+
+    writer = up.io.PDDLWriter(problem)
+    domain = writer.get_domain().split("\n")
+    prob = writer.get_problem().split("\n")
+    saved = sys.stdout
+    sys.stdout = io.StringIO()
+    try:
+        set_options(["domain.pddl", "problem.pddl"])
+        task = parsing_functions.parse_task(lisp_parser.parse_nested_list(domain),
+                                            lisp_parser.parse_nested_list(prob))
+        normalize(task)
+        result = explore(task)
+    finally:
+        sys.stdout = saved
+    return writer, result[2], result
+
+
+def ground_fd(lifted: LiftedTask) -> GroundTask:
+    """Ground with Fast Downward's translator; the result is expressed in our own names."""
+    writer, fd_actions, result = fd_reachable_actions(lifted.problem)
+    schema_by_name = {s.name: i for i, s in enumerate(lifted.schemas)}
+
+    def item(name):
+        return writer.get_item_named(name).name
+
+    atom_index: dict[tuple[str, tuple], int] = {}
+    atoms: list[str] = []
+
+    def idx(fd_atom) -> int:
+        key = (item(fd_atom.predicate), tuple(item(a) for a in fd_atom.args))
+        if key not in atom_index:
+            atom_index[key] = len(atoms)
+            atoms.append(f"({key[0]}{''.join(' ' + a for a in key[1])})")
+        return atom_index[key]
+
+    for fact in sorted(result[1], key=str):
+        idx(fact)
+    actions = []
+    for act in fd_actions:
+        parts = act.name.strip("()").split()
+        schema = schema_by_name[item(parts[0])]
+        args = tuple(item(a) for a in parts[1:])
+        pre = tuple(idx(lit) for lit in act.precondition if not lit.negated)
+        neg = tuple(idx(lit) for lit in act.precondition if lit.negated)
+        add, delete, cond = [], [], []
+        for conds, atom in act.add_effects:
+            if conds:
+                cond.append(CondEffect(tuple(idx(c) for c in conds if not c.negated),
+                                       tuple(idx(c) for c in conds if c.negated), (idx(atom),), ()))
+            else:
+                add.append(idx(atom))
+        for conds, atom in act.del_effects:
+            if conds:
+                cond.append(CondEffect(tuple(idx(c) for c in conds if not c.negated),
+                                       tuple(idx(c) for c in conds if c.negated), (), (idx(atom),)))
+            else:
+                delete.append(idx(atom))
+        name = f"({lifted.schemas[schema].name}{''.join(' ' + a for a in args)})"
+        actions.append(GroundAction(schema, args, name, pre, neg, tuple(add), tuple(delete), tuple(cond)))
+    init = {atom_index[(p, a)] for p in lifted.fluent_preds for a in lifted.init.get(p, ())
+            if (p, a) in atom_index}
+    goal = result[3]
+    reachable = result[0] and goal is not None
+    goal_pos = tuple(idx(g) for g in (goal or []) if not g.negated)
+    goal_neg = tuple(idx(g) for g in (goal or []) if g.negated)
+    return GroundTask(atoms, init, goal_pos, goal_neg, actions, reachable,
+                      {"grounder": "fd", "ground_actions": len(actions), "atoms": len(atoms)})
+
+
+def ground(problem_or_lifted, grounder: str = "lifted") -> tuple[LiftedTask, GroundTask]:
+    """Read (if needed) and ground a UP problem with the named grounder (``lifted`` or ``fd``)."""
+    if grounder not in GROUNDERS:
+        raise PlanningError(f"unknown grounder {grounder!r}; expected one of {', '.join(GROUNDERS)}")
+    lifted = problem_or_lifted if isinstance(problem_or_lifted, LiftedTask) else read_problem(problem_or_lifted)
+    task = ground_lifted(lifted) if grounder == "lifted" else ground_fd(lifted)
+    return lifted, task

@@ -1,0 +1,268 @@
+"""Crash and timeout isolation for LAPKT: a pool of persistent worker processes.
+
+LAPKT segfaults on inputs it does not expect and has no time limit of its own, so its searches never
+run in the caller's interpreter. A :class:`LapktWorker` is one child process running
+:mod:`vkc_up.planners.lapkt_worker` as a script; it is started once (about 0.1 s, paid by the first
+solve) and reused, so a solve costs one pipe round trip (well under a millisecond) on top of the
+search. If the child dies (a signal, e.g. SIGSEGV) the solve raises :class:`LapktCrashed`; if it
+overruns its time limit it is killed and the solve raises :class:`LapktTimeout`. Either way the
+broken worker is discarded and its temporary folder removed; the next solve starts a fresh one.
+
+Each worker owns a private temporary folder (LAPKT's log, plan and captured output go there); it is
+removed when the worker is closed, killed, or the interpreter exits. Workers are pooled per process
+(one per concurrent caller thread); a pool inherited through ``fork`` is discarded, never shared.
+"""
+
+from __future__ import annotations
+
+import atexit
+import os
+import pickle
+import select
+import shutil
+import signal
+import struct
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from dataclasses import dataclass
+from typing import Any
+
+WORKER_SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "lapkt_worker.py")
+
+
+class LapktCrashed(RuntimeError):
+    """The LAPKT worker process died while solving (``signal`` is the signal number, if any)."""
+
+    def __init__(self, message: str, signal_number: int | None = None) -> None:
+        super().__init__(message)
+        self.signal_number = signal_number
+
+
+class LapktTimeout(RuntimeError):
+    """The LAPKT worker overran its time limit and was killed."""
+
+
+@dataclass(frozen=True)
+class WorkerOptions:
+    """Options of a LAPKT worker process.
+
+    Attributes:
+        memory_limit_mb: address-space limit of the child (``RLIMIT_AS``), so that an exploding
+            breadth-first search ends with an error row instead of swapping the machine; ``0`` means
+            no limit. Default 4096.
+        max_requests: the child is restarted after this many solves to bound LAPKT's leaks. Default 500.
+        start_timeout_s: how long to wait for a new child to report ready. Default 60.
+    """
+
+    memory_limit_mb: int = 4096
+    max_requests: int = 500
+    start_timeout_s: float = 60.0
+
+
+def _signal_name(number: int) -> str:
+    try:
+        return signal.Signals(number).name
+    except ValueError:
+        return f"signal {number}"
+
+
+class LapktWorker:
+    """One persistent LAPKT child process and its temporary folder."""
+
+    def __init__(self, options: WorkerOptions | None = None) -> None:
+        self.options = options or WorkerOptions()
+        self.owner_pid = os.getpid()
+        self.requests = 0
+        self.tmpdir = tempfile.mkdtemp(prefix="vkc_up_lapkt_")
+        limit = self.options.memory_limit_mb
+
+        def _limit_memory() -> None:  # runs in the child before exec
+            if limit > 0:
+                import resource
+
+                resource.setrlimit(resource.RLIMIT_AS, (limit << 20, limit << 20))
+
+        try:
+            self.proc = subprocess.Popen(
+                [sys.executable, "-u", WORKER_SCRIPT],
+                stdin=subprocess.PIPE,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.DEVNULL,
+                close_fds=True,
+                cwd=self.tmpdir,
+                preexec_fn=_limit_memory,
+            )
+        except OSError:
+            shutil.rmtree(self.tmpdir, ignore_errors=True)
+            raise
+        try:
+            hello = self._receive(self.options.start_timeout_s)
+        except (LapktCrashed, LapktTimeout) as exc:
+            self.kill()
+            raise LapktCrashed(f"the LAPKT worker failed to start: {exc}") from None
+        if not hello.get("ready"):
+            self.kill()
+            raise LapktCrashed(f"the LAPKT worker failed to start: {hello.get('error', hello)}")
+
+    # -- protocol -------------------------------------------------------------------------------
+
+    def _send(self, obj: Any) -> None:
+        data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+        assert self.proc.stdin is not None
+        self.proc.stdin.write(struct.pack(">I", len(data)) + data)
+        self.proc.stdin.flush()
+
+    def _read_exact(self, n: int, deadline: float | None) -> bytes:
+        assert self.proc.stdout is not None
+        fd = self.proc.stdout.fileno()
+        chunks = []
+        while n:
+            if deadline is not None:
+                remaining = deadline - time.monotonic()
+                if remaining <= 0:
+                    raise LapktTimeout("time limit reached")
+                ready, _, _ = select.select([fd], [], [], remaining)
+                if not ready:
+                    raise LapktTimeout("time limit reached")
+            chunk = os.read(fd, min(n, 1 << 20))
+            if not chunk:
+                raise self._crash_error()
+            chunks.append(chunk)
+            n -= len(chunk)
+        return b"".join(chunks)
+
+    def _receive(self, timeout_s: float | None) -> dict:
+        deadline = None if timeout_s is None else time.monotonic() + timeout_s
+        header = self._read_exact(4, deadline)
+        return pickle.loads(self._read_exact(struct.unpack(">I", header)[0], deadline))
+
+    def _crash_error(self) -> LapktCrashed:
+        try:
+            code = self.proc.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            code = self.proc.wait()
+        tail = self._last_output_line()
+        detail = f" (last output: {tail!r})" if tail else ""
+        if code is not None and code < 0:
+            return LapktCrashed(
+                f"LAPKT crashed with signal {-code} ({_signal_name(-code)}){detail}", -code
+            )
+        return LapktCrashed(f"the LAPKT worker exited with code {code}{detail}")
+
+    def _last_output_line(self) -> str:
+        try:
+            names = sorted(
+                (f for f in os.listdir(self.tmpdir) if f.startswith("stdout_")),
+                key=lambda f: os.path.getmtime(os.path.join(self.tmpdir, f)),
+            )
+            if not names:
+                return ""
+            with open(os.path.join(self.tmpdir, names[-1]), encoding="utf-8", errors="replace") as fh:
+                lines = [line.strip() for line in fh.read().splitlines() if line.strip()]
+            return lines[-1][:200] if lines else ""
+        except OSError:
+            return ""
+
+    # -- public ---------------------------------------------------------------------------------
+
+    @property
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def run(self, stages: list[dict], task: dict, timeout_s: float | None) -> dict:
+        """Run ``stages`` (in order, stopping at the first that solves) on ``task`` in the child.
+
+        Raises:
+            LapktTimeout: the child overran ``timeout_s`` (it has been killed).
+            LapktCrashed: the child died (it has been reaped; the message names the signal).
+        """
+        self.requests += 1
+        try:
+            self._send({"stages": stages, "task": task, "tmpdir": self.tmpdir})
+            return self._receive(timeout_s)
+        except LapktTimeout:
+            self.kill()
+            raise
+        except LapktCrashed:
+            self.kill()
+            raise
+        except (BrokenPipeError, OSError):
+            err = self._crash_error()
+            self.kill()
+            raise err from None
+
+    def kill(self) -> None:
+        """Kill the child (if running) and remove its temporary folder."""
+        if self.proc.poll() is None:
+            self.proc.kill()
+        try:
+            self.proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:  # pragma: no cover
+            pass
+        for stream in (self.proc.stdin, self.proc.stdout):
+            try:
+                if stream is not None:
+                    stream.close()
+            except OSError:
+                pass
+        shutil.rmtree(self.tmpdir, ignore_errors=True)
+
+    def close(self) -> None:
+        """Ask the child to exit, then clean up."""
+        if self.proc.poll() is None:
+            try:
+                self._send({"cmd": "quit"})
+                self.proc.wait(timeout=2)
+            except (OSError, subprocess.TimeoutExpired):
+                pass
+        self.kill()
+
+
+class WorkerPool:
+    """Idle LAPKT workers of this process, handed out one per concurrent solve."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._idle: list[LapktWorker] = []
+        self._pid = os.getpid()
+
+    def _check_fork(self) -> None:
+        if self._pid != os.getpid():  # inherited through fork: never touch the parent's children
+            self._idle = []
+            self._pid = os.getpid()
+
+    def acquire(self, options: WorkerOptions | None = None) -> LapktWorker:
+        options = options or WorkerOptions()
+        with self._lock:
+            self._check_fork()
+            while self._idle:
+                worker = self._idle.pop()
+                if worker.alive and worker.options == options:
+                    return worker
+                worker.close()
+        return LapktWorker(options)
+
+    def release(self, worker: LapktWorker) -> None:
+        with self._lock:
+            self._check_fork()
+            if worker.owner_pid != os.getpid():
+                return
+            if worker.alive and worker.requests < worker.options.max_requests:
+                self._idle.append(worker)
+                return
+        worker.close()
+
+    def close_all(self) -> None:
+        with self._lock:
+            self._check_fork()
+            idle, self._idle = self._idle, []
+        for worker in idle:
+            worker.close()
+
+
+POOL = WorkerPool()
+atexit.register(POOL.close_all)

@@ -1,0 +1,191 @@
+"""The child process that runs LAPKT searches (standalone: imports only the standard library and lapkt).
+
+LAPKT's C++ planners print their statistics on ``std::cout``, write the plan to a file, have no time
+limit, and crash (SIGSEGV) on inputs they do not expect. So they run here, in a separate process that
+:mod:`vkc_up.planners.lapkt_isolation` starts once and reuses: the parent sends a compiled STRIPS task
+(plain lists of integers) down a pipe, this process feeds it to LAPKT through its STRIPS interface,
+captures the C++ output in a file in the parent's temporary folder, parses the statistics and sends
+back a small dict. A crash or a timeout kills only this process; the parent restarts it.
+
+Protocol (both directions): a 4-byte big-endian length, then a pickled object. The request is
+``{"stages": [...], "task": {...}, "tmpdir": str}``; the reply ``{"ok": True, ...}`` or
+``{"ok": False, "error": str}``.
+
+This file is run as a script (``python lapkt_worker.py``), never imported by the parent, so that the
+child's start-up does not pay for importing unified-planning or vkc_up.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+# Run as a script, Python puts this file's folder first on sys.path: drop it so that sibling modules
+# never shadow the standard library or lapkt.
+_HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path[:] = [p for p in sys.path if os.path.abspath(p or ".") != _HERE]
+
+import pickle  # noqa: E402
+import re  # noqa: E402
+import struct  # noqa: E402
+import time  # noqa: E402
+
+_NUM = r"([0-9]+(?:\.[0-9]*)?(?:e[-+]?[0-9]+)?)"
+_PATTERNS = {
+    "generated": re.compile(r"Nodes generated during search:\s*" + _NUM),
+    "expanded": re.compile(r"Nodes expanded during search:\s*" + _NUM),
+    "width": re.compile(r"Max novelty expanded:\s*" + _NUM),
+    "max_ef_width": re.compile(r"Max ef\. width:\s*" + _NUM),
+    "lapkt_time": re.compile(r"Total time:\s*" + _NUM),
+}
+
+
+def _read_exact(fd: int, n: int) -> bytes | None:
+    chunks = []
+    while n:
+        chunk = os.read(fd, n)
+        if not chunk:
+            return None
+        chunks.append(chunk)
+        n -= len(chunk)
+    return b"".join(chunks)
+
+
+def _send(fd: int, obj) -> None:
+    data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+    view = memoryview(struct.pack(">I", len(data)) + data)
+    while view:
+        written = os.write(fd, view)
+        view = view[written:]
+
+
+def _load(planner_cls, task: dict):
+    """Feed one compiled STRIPS task to a fresh LAPKT planner object.
+
+    Order matters to LAPKT: every atom first, then ``create_negated_fluents`` (it sizes an internal
+    table that ``add_effect`` and ``finalize_actions`` index into; without it they read out of bounds),
+    then the actions, the initial state and the goal, then ``finalize_actions``. The task carries no
+    negated literals (the parent compiled them into complementary atoms), so no negated fluent is made.
+    """
+    p = planner_cls()
+    for name in task["atoms"]:
+        p.add_atom(name)
+    p.create_negated_fluents()
+    for i, (name, pre, add, dele) in enumerate(task["actions"]):
+        p.add_action(name, False)
+        p.add_precondition(i, [(a, False) for a in pre])
+        p.add_effect(i, [(a, False) for a in add] + [(a, True) for a in dele])
+    p.set_init([(a, False) for a in task["init"]])
+    p.set_goal([(a, False) for a in task["goal"]])
+    p.finalize_actions()
+    p.ignore_action_costs = True
+    return p
+
+
+def _run_stage(stage: dict, task: dict, tmpdir: str, n: int) -> dict:
+    from lapkt.core.lib import planner as lapkt_planner
+
+    kind = stage["kind"]
+    cls = {
+        "iw": lapkt_planner.IW_Planner,
+        "siw": lapkt_planner.SIW_Planner,
+        "brfs": lapkt_planner.BRFS_Planner,
+        "bfws": lapkt_planner.BFWS,
+    }[kind]
+    log_path = os.path.join(tmpdir, f"lapkt_{n}.log")
+    plan_path = os.path.join(tmpdir, f"plan_{n}.ipc")
+    out_path = os.path.join(tmpdir, f"stdout_{n}.txt")
+    t0 = time.perf_counter()
+    p = _load(cls, task)
+    p.log_filename = log_path
+    p.plan_filename = plan_path
+    if kind in ("iw", "siw"):
+        p.iw_bound = int(stage["bound"])
+    if kind == "bfws":
+        p.search = stage["search"]
+        p.max_novelty = int(stage["bound"])
+        p.verbose = False
+    # Capture the C++ std::cout / std::cerr of this stage in a file.
+    sys.stdout.flush()
+    saved = os.dup(1), os.dup(2)
+    out_fd = os.open(out_path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+    os.dup2(out_fd, 1)
+    os.dup2(out_fd, 2)
+    try:
+        t1 = time.perf_counter()
+        p.setup(True)
+        p.solve()
+        t2 = time.perf_counter()
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        os.close(saved[0])
+        os.close(saved[1])
+        os.close(out_fd)
+    with open(out_path, encoding="utf-8", errors="replace") as fh:
+        out = fh.read()
+    plan = []
+    if os.path.exists(plan_path):
+        with open(plan_path, encoding="utf-8", errors="replace") as fh:
+            plan = [line.strip() for line in fh if line.strip()]
+    for path in (log_path, plan_path, out_path):
+        if os.path.exists(path):
+            os.remove(path)
+    stats = {}
+    for key, pattern in _PATTERNS.items():
+        found = pattern.findall(out)
+        if found:
+            stats[key] = float(found[-1])
+    not_found = ("NOT I-REACHABLE" in out) or ("NOTFOUND" in out) or ("No Solution" in out)
+    solved = bool(plan) or (not not_found and "Plan found" in out)
+    return {
+        "kind": kind,
+        "bound": stage.get("bound"),
+        "solved": solved,
+        "plan": plan,
+        "stats": stats,
+        "time_load_s": t1 - t0,
+        "time_solve_s": t2 - t1,
+        "tail": out[-2000:] if not solved else "",
+    }
+
+
+def main() -> int:
+    in_fd = 0
+    # Replies go through a private copy of the original stdout; fd 1 itself is pointed at a
+    # capture file during each search and at /dev/null otherwise, so stray C++ output never
+    # corrupts the protocol.
+    out_fd = os.dup(1)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, 1)
+    import lapkt.core.lib.planner  # noqa: F401  (load the shared library before the first request)
+
+    _send(out_fd, {"ok": True, "ready": True, "pid": os.getpid()})
+    n = 0
+    while True:
+        header = _read_exact(in_fd, 4)
+        if header is None:
+            return 0
+        data = _read_exact(in_fd, struct.unpack(">I", header)[0])
+        if data is None:
+            return 0
+        request = pickle.loads(data)
+        if request.get("cmd") == "quit":
+            return 0
+        try:
+            tmpdir = request["tmpdir"]
+            os.chdir(tmpdir)  # BFWS writes 'execution.details' into the working folder
+            results = []
+            for stage in request["stages"]:
+                n += 1
+                res = _run_stage(stage, request["task"], tmpdir, n)
+                results.append(res)
+                if res["solved"]:
+                    break
+            _send(out_fd, {"ok": True, "stages": results})
+        except Exception as exc:  # reported to the parent as an error row
+            _send(out_fd, {"ok": False, "error": f"{type(exc).__name__}: {exc}"})
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,298 @@
+"""Width-based search on LAPKT: the paper's Iterated Width Search (``iws``), ``siw`` and ``bfws``.
+
+The paper (Section V-A, after Lipovetzky & Geffner 2014) solves its domains with *Iterated Width
+Search*: IW(1), IW(2), ... up to a maximum width, each a breadth-first search that prunes every state
+whose novelty exceeds the width (IW(k) keeps a state only if it makes some set of at most k atoms true
+for the first time); if none finds a plan, a breadth-first search without width limit runs. That is
+``iws`` here, faithfully: LAPKT's ``IW_Planner`` with ``iw_bound = max_width`` runs IW(1) .. IW(max_width)
+and stops at the first that solves; if none does, LAPKT's ``BRFS_Planner`` runs (``brfs=false`` skips it).
+``siw`` is Serialized IW (IW on one goal atom at a time, LAPKT's ``SIW_Planner``, width cap
+``max_width``); ``bfws`` is best-first width search (LAPKT's ``BFWS``, default variant ``k-BFWS``,
+novelty bound ``max_width``).
+
+The pipeline of :func:`solve`:
+
+1. read the UP problem (UP compilers remove quantifiers / disjunctions if present), ground it by relaxed
+   reachability (:mod:`vkc_up.planners.grounding`), compile negations and conditional effects away
+   (:mod:`vkc_up.planners.strips`) -- timed as ``time_ground_s``;
+2. search in a persistent LAPKT worker process (:mod:`vkc_up.planners.lapkt_isolation`): a crash
+   becomes an ``error`` row naming the signal, a time limit kills the worker -- ``time_search_s``;
+3. map the plan back to the user's problem and check it with UP's validator -- ``time_validate_s``.
+
+Planner strings: ``"iws"``, ``"siw"``, ``"bfws"``, optionally followed by ``:key=value,...`` with the
+keys of :class:`WidthSearchOptions` (``"iws:max_width=3"``, ``"iws:brfs=false"``,
+``"bfws:search=BFWS-f5"``, ``"siw:grounder=fd"``); a bare number is ``max_width`` (``"iws:3"``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, fields, replace
+from typing import Any
+
+from vkc_up.errors import PlanningError
+from vkc_up.planners.result import PlanResult, PlanStats
+
+VARIANTS = ("iws", "siw", "bfws")
+BFWS_SEARCHES = ("k-BFWS", "BFWS-f5", "BFWS-goalcount-only", "BFWS-f5-initstate-relevant",
+                 "BFWS-f5-landmarks")
+DEFAULT_PLANNER = "siw"
+
+
+@dataclass(frozen=True)
+class WidthSearchOptions:
+    """Options of the width-search planners.
+
+    Attributes:
+        variant: ``iws`` (IW(1..max_width), then BrFS), ``siw`` or ``bfws``. Default ``iws``.
+        max_width: the largest width tried (IW / SIW) or the novelty bound (BFWS); at least 1.
+            Default 2, as in the paper's recipe.
+        brfs: run the unbounded breadth-first search when IW(1..max_width) fails (``iws`` only).
+            Default True.
+        search: the LAPKT BFWS variant (``bfws`` only), one of :data:`BFWS_SEARCHES`. Default ``k-BFWS``.
+        grounder: ``lifted`` (ours, default) or ``fd`` (Fast Downward's translator).
+        validate: check the plan with UP's validator. Default True.
+        memory_limit_mb: address-space cap of the LAPKT worker process; 0 for none. Default 4096.
+    """
+
+    variant: str = "iws"
+    max_width: int = 2
+    brfs: bool = True
+    search: str = "k-BFWS"
+    grounder: str = "lifted"
+    validate: bool = True
+    memory_limit_mb: int = 4096
+
+    def __post_init__(self) -> None:
+        if self.variant not in VARIANTS:
+            raise PlanningError(
+                f"unknown width-search variant {self.variant!r}; expected one of {', '.join(VARIANTS)}"
+            )
+        if isinstance(self.max_width, bool) or not isinstance(self.max_width, int) or self.max_width < 1:
+            raise PlanningError(f"max_width must be a whole number >= 1, got {self.max_width!r}")
+        if self.search not in BFWS_SEARCHES:
+            raise PlanningError(
+                f"unknown BFWS search {self.search!r}; expected one of {', '.join(BFWS_SEARCHES)}"
+            )
+        from vkc_up.planners.grounding import GROUNDERS
+
+        if self.grounder not in GROUNDERS:
+            raise PlanningError(f"unknown grounder {self.grounder!r}; expected one of {', '.join(GROUNDERS)}")
+        if not isinstance(self.memory_limit_mb, int) or self.memory_limit_mb < 0:
+            raise PlanningError(f"memory_limit_mb must be a whole number >= 0, got {self.memory_limit_mb!r}")
+
+
+def _coerce(name: str, text: str, where: str):
+    kinds = {f.name: f.type for f in fields(WidthSearchOptions)}
+    if name not in kinds or name == "variant":
+        keys = ", ".join(k for k in kinds if k != "variant")
+        raise PlanningError(f"unknown option {name!r} in planner {where!r}; expected one of {keys}")
+    kind = kinds[name]
+    if kind in (int, "int"):
+        try:
+            return int(text)
+        except ValueError:
+            raise PlanningError(f"option {name!r} in planner {where!r} needs a whole number, got {text!r}") from None
+    if kind in (bool, "bool"):
+        low = text.strip().lower()
+        if low in ("1", "true", "yes", "on"):
+            return True
+        if low in ("0", "false", "no", "off"):
+            return False
+        raise PlanningError(f"option {name!r} in planner {where!r} needs true/false, got {text!r}")
+    return text.strip()
+
+
+def parse_planner(planner: str) -> WidthSearchOptions:
+    """Parse a planner string (see the module docstring) into options.
+
+    Raises:
+        PlanningError: unknown variant or option, malformed value, ``max_width`` < 1.
+    """
+    if not isinstance(planner, str) or not planner.strip():
+        raise PlanningError(f"planner must be a non-empty string, got {planner!r}")
+    head, _, tail = planner.strip().partition(":")
+    head = head.strip().lower()
+    if head not in VARIANTS:
+        raise PlanningError(f"unknown width-search planner {head!r} in {planner!r}; expected one of {', '.join(VARIANTS)}")
+    values: dict[str, Any] = {"variant": head}
+    for item in (t for t in tail.split(",") if t.strip()) if tail else ():
+        key, eq, value = item.partition("=")
+        if not eq:
+            if key.strip().lstrip("-").isdigit():
+                key, value = "max_width", key
+            else:
+                raise PlanningError(f"option {item.strip()!r} in planner {planner!r} is not key=value")
+        values[key.strip()] = _coerce(key.strip(), value, planner)
+    return WidthSearchOptions(**values)
+
+
+def _check_timeout(timeout_s) -> float | None:
+    if timeout_s is None:
+        return None
+    if isinstance(timeout_s, bool) or not isinstance(timeout_s, (int, float)) or not math.isfinite(timeout_s) \
+            or timeout_s <= 0:
+        raise PlanningError(f"the time limit must be a finite number of seconds > 0, got {timeout_s!r}")
+    return float(timeout_s)
+
+
+def _stages(options: WidthSearchOptions) -> list[dict]:
+    if options.variant == "iws":
+        stages = [{"kind": "iw", "bound": options.max_width}]
+        if options.brfs:
+            stages.append({"kind": "brfs"})
+        return stages
+    if options.variant == "siw":
+        return [{"kind": "siw", "bound": options.max_width}]
+    return [{"kind": "bfws", "bound": options.max_width, "search": options.search}]
+
+
+def _plan_string(action_instance) -> str:
+    args = " ".join(str(p) for p in action_instance.actual_parameters)
+    return f"({action_instance.action.name}{' ' + args if args else ''})"
+
+
+def _validate(problem, up_plan) -> float:
+    try:
+        from vkc_up.planners.validate import validate_plan  # the shared validator (foundation)
+    except ImportError:  # pragma: no cover - until the shared module exists
+        validate_plan = None
+    if validate_plan is not None:
+        return float(validate_plan(problem, up_plan))
+    from unified_planning.engines import ValidationResultStatus
+    from unified_planning.shortcuts import PlanValidator
+
+    t0 = time.perf_counter()
+    with PlanValidator(problem_kind=problem.kind, plan_kind=up_plan.kind) as validator:
+        res = validator.validate(problem, up_plan)
+    if res.status != ValidationResultStatus.VALID:
+        raise PlanningError(f"UP's validator rejected the plan: {res.reason or res.status.name}")
+    return time.perf_counter() - t0
+
+
+def solve(problem, planner: str = DEFAULT_PLANNER, *, timeout_s: float | None = None, domain: str = "",
+          time_build_s: float = 0.0, options: WidthSearchOptions | None = None) -> PlanResult:
+    """Solve a unified-planning problem with a width-search planner on LAPKT.
+
+    Args:
+        problem: a classical ``unified_planning.model.Problem``.
+        planner: ``iws`` / ``siw`` / ``bfws`` with optional ``:key=value`` options.
+        timeout_s: wall-clock limit for grounding + search (None: no limit); the LAPKT worker is killed
+            when it is reached and the result has status ``timeout``.
+        domain: recorded in the result (``vkc``, ``conventional``, a PDDL domain name).
+        time_build_s: time the caller spent building ``problem``, added into ``time_total_s``.
+        options: overrides ``planner`` when given (the UP engines pass their parameters this way).
+
+    Returns:
+        A :class:`~vkc_up.planners.result.PlanResult`; ``error`` when LAPKT crashed (the message names
+        the signal) or the validator rejected the plan.
+
+    Raises:
+        PlanningError: unknown planner or option, ``max_width`` < 1, time limit <= 0, a problem feature
+            that cannot be compiled away (named in the message).
+    """
+    opts = options if options is not None else parse_planner(planner)
+    timeout = _check_timeout(timeout_s)
+    name = planner if options is None else _planner_name(opts)
+    domain = domain or getattr(problem, "name", "") or ""
+    from vkc_up.planners.grounding import ground
+    from vkc_up.planners.lapkt_isolation import POOL, LapktCrashed, LapktTimeout, WorkerOptions
+    from vkc_up.planners.strips import compile_strips
+
+    stats = PlanStats(time_build_s=float(time_build_s))
+
+    def finish(status: str, message: str = "", plan=None, up_plan=None) -> PlanResult:
+        stats.time_total_s = stats.time_build_s + stats.time_ground_s + stats.time_search_s
+        return PlanResult(status, name, domain, plan or [], stats, message, up_plan)
+
+    t0 = time.perf_counter()
+    lifted, ground_task = ground(problem, opts.grounder)
+    strips = compile_strips(ground_task)
+    stats.time_ground_s = time.perf_counter() - t0
+    stats.extra.update({
+        "ground_actions": len(ground_task.actions),
+        "strips_actions": len(strips.actions),
+        "atoms": len(strips.atoms),
+        "grounder": opts.grounder,
+    })
+    if timeout is not None and stats.time_ground_s >= timeout:
+        return finish("timeout", f"time limit of {timeout:g} s reached while grounding")
+    if not ground_task.goal_reachable:
+        stats.nodes_generated = stats.nodes_expanded = 0
+        return finish("unsolvable", "the goal is unreachable even in the delete relaxation")
+    steps: list[int] = []
+    if not strips.goal_holds_initially():
+        if not strips.actions:
+            stats.nodes_generated = stats.nodes_expanded = 0
+            return finish("unsolvable", "no action is applicable (relaxed reachability)")
+        remaining = None if timeout is None else timeout - stats.time_ground_s
+        t1 = time.perf_counter()
+        worker = POOL.acquire(WorkerOptions(memory_limit_mb=opts.memory_limit_mb))
+        try:
+            reply = worker.run(_stages(opts), strips.to_lapkt(), remaining)
+        except LapktTimeout:
+            stats.time_search_s = time.perf_counter() - t1
+            return finish("timeout", f"time limit of {timeout:g} s reached during the {opts.variant} search")
+        except LapktCrashed as exc:
+            stats.time_search_s = time.perf_counter() - t1
+            return finish("error", str(exc))
+        finally:
+            POOL.release(worker)
+        stats.time_search_s = time.perf_counter() - t1
+        if not reply.get("ok"):
+            return finish("error", f"LAPKT failed: {reply.get('error')}")
+        stages = reply["stages"]
+        stats.nodes_generated = int(sum(s["stats"].get("generated", 0) for s in stages))
+        stats.nodes_expanded = int(sum(s["stats"].get("expanded", 0) for s in stages))
+        stats.extra["stages"] = [
+            {"kind": s["kind"], "bound": s.get("bound"), "solved": s["solved"],
+             "generated": int(s["stats"].get("generated", 0)), "expanded": int(s["stats"].get("expanded", 0)),
+             "lapkt_search_s": s["stats"].get("lapkt_time"), "lapkt_load_s": s["time_load_s"],
+             "lapkt_setup_solve_s": s["time_solve_s"]}
+            for s in stages
+        ]
+        last = stages[-1]
+        if not last["solved"]:
+            complete = opts.variant == "iws" and opts.brfs
+            why = "breadth-first search exhausted the state space" if complete else \
+                f"{opts.variant} with max_width={opts.max_width} found no plan (incomplete search)"
+            return finish("unsolvable", why)
+        if last["kind"] == "iw":
+            stats.width = int(last["stats"].get("width", opts.max_width))
+        elif last["kind"] == "siw":
+            stats.width = int(last["stats"].get("max_ef_width", opts.max_width))
+        stats.extra["solved_by"] = last["kind"]
+        index = {a[0]: i for i, a in enumerate(strips.actions)}
+        try:
+            steps = [strips.action_origin[index[sig]] for sig in last["plan"]]
+        except KeyError as exc:
+            return finish("error", f"LAPKT returned an unknown action {exc.args[0]!r}")
+    else:
+        stats.nodes_generated = stats.nodes_expanded = 0
+        stats.width = 0
+    from unified_planning.plans import ActionInstance, SequentialPlan
+
+    env = problem.environment
+    instances = []
+    for gi in steps:
+        g = ground_task.actions[gi]
+        schema = lifted.schemas[g.schema]
+        params = [env.expression_manager.ObjectExp(lifted.objects[a]) for a in g.args]
+        instances.append(lifted.to_original(ActionInstance(schema.up_action, params)))
+    up_plan = SequentialPlan(instances, env)
+    plan = [_plan_string(ai) for ai in instances]
+    stats.plan_length = len(plan)
+    if opts.validate:
+        try:
+            stats.time_validate_s = _validate(problem, up_plan)
+        except PlanningError as exc:
+            return finish("error", str(exc), plan, up_plan)
+    return finish("solved", "", plan, up_plan)
+
+
+def _planner_name(opts: WidthSearchOptions) -> str:
+    default = replace(WidthSearchOptions(), variant=opts.variant)
+    changed = [f"{f.name}={getattr(opts, f.name)}" for f in fields(opts)
+               if f.name != "variant" and getattr(opts, f.name) != getattr(default, f.name)]
+    return opts.variant + (":" + ",".join(changed) if changed else "")
