@@ -1,0 +1,376 @@
+"""Kinematic trees (the paper's :math:`\\mathcal{TG}^R`, :math:`\\mathcal{TG}^O`): links, joints, FK, Jacobians.
+
+A :class:`KinematicTree` is an immutable-by-convention set of links and joints forming one tree with a
+single root. Links carry their URDF visual / collision / inertial elements as :mod:`yourdfpy`
+dataclasses (``yourdfpy.Link``; mesh file names are absolute paths after :func:`load_urdf`); joints are
+:class:`Joint` records with a 4x4 ``origin`` (parent link frame -> joint frame at zero), a unit ``axis``
+in the joint frame and limits.
+
+Joint semantics (URDF): ``T_world_child = T_world_parent @ origin @ M(q)`` with ``M(q)`` a rotation of
+``q`` rad about ``axis`` (revolute, continuous) or a translation of ``q`` m along ``axis`` (prismatic)
+and the identity for fixed joints. Joint values are passed as ``dict[joint_name, float]``; movable
+joints missing from the dict are taken at 0.0, unknown names raise :class:`~vkc_up.errors.KinematicsError`.
+
+Jacobians are geometric, in the world frame, rows ``(v_x, v_y, v_z, w_x, w_y, w_z)`` of the link
+frame's origin, columns over the given joint names (default: :attr:`KinematicTree.movable_joint_names`).
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vkc_up.errors import KinematicsError, UrdfError
+from vkc_up.kinematics import se3
+
+#: Joint types a tree may contain.
+SUPPORTED_JOINT_TYPES = ("fixed", "revolute", "continuous", "prismatic")
+MOVABLE_JOINT_TYPES = ("revolute", "continuous", "prismatic")
+
+
+@dataclass
+class Joint:
+    """One joint of a kinematic tree.
+
+    Attributes:
+        name: unique joint name.
+        type: ``fixed``, ``revolute``, ``continuous`` or ``prismatic``.
+        parent: parent link name.
+        child: child link name.
+        origin: 4x4 transform from the parent link frame to the joint (= child link) frame at q = 0.
+        axis: unit axis in the joint frame (ignored for fixed joints).
+        lower, upper: position limits (rad or m); ``None`` when unlimited (continuous).
+        velocity, effort: limits from ``<limit>``, ``None`` if absent.
+        damping, friction: from ``<dynamics>``, ``None`` if absent.
+    """
+
+    name: str
+    type: str
+    parent: str
+    child: str
+    origin: np.ndarray = field(default_factory=lambda: np.eye(4))
+    axis: np.ndarray = field(default_factory=lambda: np.array([1.0, 0.0, 0.0]))
+    lower: float | None = None
+    upper: float | None = None
+    velocity: float | None = None
+    effort: float | None = None
+    damping: float | None = None
+    friction: float | None = None
+
+    @property
+    def movable(self) -> bool:
+        """True for revolute, continuous and prismatic joints."""
+        return self.type in MOVABLE_JOINT_TYPES
+
+    def motion(self, q: np.ndarray) -> np.ndarray:
+        """``M(q)``: the joint's motion transform(s) for value(s) ``q`` (scalar -> 4x4, (N,) -> (N,4,4))."""
+        if self.type in ("revolute", "continuous"):
+            return se3.axis_angle(self.axis, q)
+        if self.type == "prismatic":
+            return se3.axis_translation(self.axis, q)
+        q = np.asarray(q, dtype=float)
+        return np.eye(4) if q.ndim == 0 else np.tile(np.eye(4), (q.shape[0], 1, 1))
+
+    def copy(self) -> "Joint":
+        """Deep copy."""
+        return copy.deepcopy(self)
+
+
+def placeholder_inertial():
+    """A 1 g, 1e-6 kg m^2 inertial for pure frames (PyBullet assumes 1 kg when a link has none)."""
+    import yourdfpy
+
+    return yourdfpy.Inertial(origin=np.eye(4), mass=0.001, inertia=np.eye(3) * 1e-6)
+
+
+def frame_link(name: str):
+    """A link without geometry (a pure frame) carrying :func:`placeholder_inertial`."""
+    import yourdfpy
+
+    return yourdfpy.Link(name=name, inertial=placeholder_inertial())
+
+
+class KinematicTree:
+    """A URDF-style kinematic tree with one root.
+
+    Args:
+        links: the links (``yourdfpy.Link``), in any order; names must be unique.
+        joints: the joints; exactly one link (the root) may have no parent joint.
+        name: the model name (``<robot name=...>``).
+        source: where the model came from (a file path or a description), used in error messages.
+
+    Raises:
+        UrdfError: duplicate names, a joint naming a missing link, an unsupported joint type, a zero
+            axis, a link with two parents (loop), no root (loop) or two roots; the message names the
+            source, the link and the joint.
+    """
+
+    def __init__(self, links: Iterable, joints: Iterable[Joint], name: str = "model", source: str = "<memory>"):
+        self.name = name
+        self.source = source
+        #: links inserted by :func:`~vkc_up.kinematics.inversion.invert_chain` (pure frames)
+        self.frame_links: set[str] = set()
+        #: top-level ``<material>`` elements, written back on export
+        self.materials: list = []
+        self.links: dict[str, object] = {}
+        for link in links:
+            if link.name in self.links:
+                raise UrdfError(f"{source}: duplicate link name {link.name!r}")
+            self.links[link.name] = link
+        self.joints: dict[str, Joint] = {}
+        parent_of: dict[str, Joint] = {}
+        for j in joints:
+            if j.name in self.joints:
+                raise UrdfError(f"{source}: duplicate joint name {j.name!r}")
+            if j.type not in SUPPORTED_JOINT_TYPES:
+                raise UrdfError(
+                    f"{source}: joint {j.name!r} has type {j.type!r}, which is not supported "
+                    f"(supported: {', '.join(SUPPORTED_JOINT_TYPES)})"
+                )
+            for role, link_name in (("parent", j.parent), ("child", j.child)):
+                if link_name not in self.links:
+                    raise UrdfError(f"{source}: joint {j.name!r} names {role} link {link_name!r}, which does not exist")
+            if j.parent == j.child:
+                raise UrdfError(f"{source}: joint {j.name!r} connects link {j.parent!r} to itself (a loop)")
+            origin = np.asarray(j.origin, dtype=float)
+            if origin.shape != (4, 4) or not np.all(np.isfinite(origin)):
+                raise UrdfError(f"{source}: joint {j.name!r} has an invalid origin")
+            j.origin = origin
+            axis = np.asarray(j.axis if j.axis is not None else (1.0, 0.0, 0.0), dtype=float).reshape(3)
+            if j.movable:
+                n = float(np.linalg.norm(axis))
+                if not n > 1e-12 or not np.isfinite(n):
+                    raise UrdfError(f"{source}: joint {j.name!r} has a zero or invalid axis {axis.tolist()}")
+                axis = axis / n
+            j.axis = axis
+            if j.type in ("revolute", "prismatic"):
+                if j.lower is None or j.upper is None:
+                    raise UrdfError(f"{source}: {j.type} joint {j.name!r} needs <limit lower=... upper=...>")
+                if j.lower > j.upper:
+                    raise UrdfError(f"{source}: joint {j.name!r} has lower limit {j.lower} > upper limit {j.upper}")
+            if j.child in parent_of:
+                raise UrdfError(
+                    f"{source}: link {j.child!r} has two parent joints ({parent_of[j.child].name!r} and {j.name!r}):"
+                    " the graph has a loop and is not a tree"
+                )
+            parent_of[j.child] = j
+            self.joints[j.name] = j
+        roots = [n for n in self.links if n not in parent_of]
+        if not self.links:
+            raise UrdfError(f"{source}: the model has no links")
+        if len(roots) == 0:
+            raise UrdfError(f"{source}: every link has a parent joint, so the joints form a loop (no root link)")
+        if len(roots) > 1:
+            raise UrdfError(
+                f"{source}: the model has {len(roots)} root links ({', '.join(map(repr, roots))}); "
+                "a kinematic tree has exactly one root (connect them with a joint)"
+            )
+        self.root: str = roots[0]
+        self.parent_joint: dict[str, Joint] = parent_of
+        self.child_joints: dict[str, list[Joint]] = {n: [] for n in self.links}
+        for j in self.joints.values():
+            self.child_joints[j.parent].append(j)
+        # topological order (breadth first from the root); links not reached lie on a loop
+        order: list[Joint] = []
+        seen = {self.root}
+        frontier = [self.root]
+        while frontier:
+            nxt = []
+            for link in frontier:
+                for j in self.child_joints[link]:
+                    order.append(j)
+                    seen.add(j.child)
+                    nxt.append(j.child)
+            frontier = nxt
+        if len(seen) != len(self.links):
+            stuck = sorted(set(self.links) - seen)
+            raise UrdfError(f"{source}: links {stuck} are not reachable from root {self.root!r}: the joints form a loop")
+        self.joint_order: list[Joint] = order
+        self.movable_joint_names: list[str] = [j.name for j in order if j.movable]
+
+    # ------------------------------------------------------------------ structure
+    def copy(self) -> "KinematicTree":
+        """Deep copy (links and joints)."""
+        out = KinematicTree(
+            [copy.deepcopy(link) for link in self.links.values()],
+            [j.copy() for j in self.joints.values()],
+            name=self.name,
+            source=self.source,
+        )
+        out.frame_links = set(self.frame_links)
+        out.materials = copy.deepcopy(self.materials)
+        return out
+
+    def renamed(self, prefix: str) -> "KinematicTree":
+        """A copy with every link and joint name prefixed by ``prefix`` (e.g. two copies of one URDF)."""
+        out = self.copy()
+        links = []
+        for link in out.links.values():
+            link.name = prefix + link.name
+            links.append(link)
+        joints = []
+        for j in out.joints.values():
+            j.name, j.parent, j.child = prefix + j.name, prefix + j.parent, prefix + j.child
+            joints.append(j)
+        res = KinematicTree(links, joints, name=prefix + self.name, source=self.source)
+        res.frame_links = {prefix + n for n in out.frame_links}
+        res.materials = out.materials
+        return res
+
+    @property
+    def link_names(self) -> list[str]:
+        """All link names, root first, in topological order."""
+        return [self.root] + [j.child for j in self.joint_order]
+
+    def require_link(self, link: str) -> None:
+        """Raise KinematicsError if ``link`` is not in the tree."""
+        if link not in self.links:
+            raise KinematicsError(f"link {link!r} is not in model {self.name!r} ({self.source})")
+
+    def path_from_root(self, link: str) -> list[Joint]:
+        """Joints from the root down to ``link`` (root side first)."""
+        self.require_link(link)
+        path = []
+        while link != self.root:
+            j = self.parent_joint[link]
+            path.append(j)
+            link = j.parent
+        return path[::-1]
+
+    def subtree_links(self, link: str) -> list[str]:
+        """``link`` and every link below it."""
+        self.require_link(link)
+        out = [link]
+        i = 0
+        while i < len(out):
+            out.extend(j.child for j in self.child_joints[out[i]])
+            i += 1
+        return out
+
+    def limits(self) -> dict[str, tuple[float | None, float | None, float | None]]:
+        """``{movable joint: (lower, upper, velocity)}``."""
+        return {n: (self.joints[n].lower, self.joints[n].upper, self.joints[n].velocity) for n in self.movable_joint_names}
+
+    # ------------------------------------------------------------------ kinematics
+    def _values(self, q: Mapping[str, float] | None) -> dict[str, float]:
+        q = dict(q or {})
+        for name in q:
+            j = self.joints.get(name)
+            if j is None or not j.movable:
+                raise KinematicsError(f"{name!r} is not a movable joint of model {self.name!r} ({self.source})")
+        return q
+
+    def fk(self, q: Mapping[str, float] | None = None, base: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """Forward kinematics: world pose of every link.
+
+        Args:
+            q: joint values by name; movable joints not given are at 0.
+            base: world pose (4x4) of the root link; identity if ``None``.
+
+        Returns:
+            ``{link name: 4x4 world pose}``.
+        """
+        q = self._values(q)
+        poses = {self.root: np.eye(4) if base is None else np.asarray(base, dtype=float).copy()}
+        for j in self.joint_order:
+            T = poses[j.parent] @ j.origin
+            if j.movable:
+                T = T @ j.motion(float(q.get(j.name, 0.0)))
+            poses[j.child] = T
+        return poses
+
+    def fk_batch(
+        self, Q: np.ndarray, joint_names: Sequence[str] | None = None, base: np.ndarray | None = None
+    ) -> dict[str, np.ndarray]:
+        """Vectorised FK for ``N`` joint vectors.
+
+        Args:
+            Q: ``(N, len(joint_names))`` joint values.
+            joint_names: the columns of ``Q`` (default :attr:`movable_joint_names`); others are at 0.
+            base: 4x4 or ``(N, 4, 4)`` root poses.
+
+        Returns:
+            ``{link: (N, 4, 4)}``.
+        """
+        names = list(self.movable_joint_names if joint_names is None else joint_names)
+        Q = np.atleast_2d(np.asarray(Q, dtype=float))
+        if Q.shape[1] != len(names):
+            raise KinematicsError(f"fk_batch: Q has {Q.shape[1]} columns for {len(names)} joint names")
+        self._values({n: 0.0 for n in names})
+        col = {n: i for i, n in enumerate(names)}
+        N = Q.shape[0]
+        B = np.eye(4) if base is None else np.asarray(base, dtype=float)
+        poses = {self.root: np.broadcast_to(B, (N, 4, 4)).copy()}
+        for j in self.joint_order:
+            T = poses[j.parent] @ j.origin
+            if j.movable and j.name in col:
+                T = T @ j.motion(Q[:, col[j.name]])
+            poses[j.child] = T
+        return poses
+
+    def link_pose(self, link: str, q: Mapping[str, float] | None = None, base: np.ndarray | None = None) -> np.ndarray:
+        """World pose (4x4) of one link."""
+        self.require_link(link)
+        q = self._values(q)
+        T = np.eye(4) if base is None else np.asarray(base, dtype=float).copy()
+        for j in self.path_from_root(link):
+            T = T @ j.origin
+            if j.movable:
+                T = T @ j.motion(float(q.get(j.name, 0.0)))
+        return T
+
+    def jacobian(
+        self,
+        link: str,
+        q: Mapping[str, float] | None = None,
+        joint_names: Sequence[str] | None = None,
+        base: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Geometric Jacobian of ``link``'s frame origin in the world frame.
+
+        Args:
+            link: the link.
+            q: joint values by name (missing -> 0).
+            joint_names: the columns (default :attr:`movable_joint_names`); joints not on the path from
+                the root to ``link`` give zero columns.
+            base: world pose of the root.
+
+        Returns:
+            ``(6, len(joint_names))``: rows ``v_x, v_y, v_z, w_x, w_y, w_z``.
+        """
+        self.require_link(link)
+        names = list(self.movable_joint_names if joint_names is None else joint_names)
+        q = self._values(q)
+        self._values({n: 0.0 for n in names})
+        col = {n: i for i, n in enumerate(names)}
+        J = np.zeros((6, len(names)))
+        T = np.eye(4) if base is None else np.asarray(base, dtype=float).copy()
+        frames = []
+        for j in self.path_from_root(link):
+            Tj = T @ j.origin
+            if j.movable:
+                frames.append((j, Tj))
+                T = Tj @ j.motion(float(q.get(j.name, 0.0)))
+            else:
+                T = Tj
+        p_link = T[:3, 3]
+        for j, Tj in frames:
+            if j.name not in col:
+                continue
+            w = Tj[:3, :3] @ j.axis
+            i = col[j.name]
+            if j.type == "prismatic":
+                J[:3, i] = w
+            else:
+                J[:3, i] = np.cross(w, p_link - Tj[:3, 3])
+                J[3:, i] = w
+        return J
+
+    def __repr__(self) -> str:
+        return (
+            f"KinematicTree({self.name!r}, root={self.root!r}, {len(self.links)} links, "
+            f"{len(self.joints)} joints, movable={self.movable_joint_names})"
+        )

@@ -1,0 +1,245 @@
+"""Reading and writing URDF with :mod:`yourdfpy` (its dataclasses and lxml writer), strict about errors.
+
+yourdfpy's own loader silently falls back to a *recovering* XML parser and leaves structural problems to
+an optional validation pass, so :func:`load_urdf` parses the XML strictly with lxml first, checks the
+elements a kinematic tree needs, and only then lets yourdfpy turn elements into dataclasses. Every
+problem becomes a :class:`~vkc_up.errors.UrdfError` naming the file and the link or joint.
+
+Mesh file names are resolved relative to the URDF's directory (``file://`` prefixes are stripped,
+``package://NAME/rest`` is looked up in the ancestors of the URDF's directory and in ``package_dirs``)
+and stored as absolute paths; a mesh file that does not exist is an error. :func:`write_urdf` writes
+them back relative to the output file's directory.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+from vkc_up.errors import UrdfError
+from vkc_up.kinematics.tree import Joint, KinematicTree
+
+
+def _read_source(path_or_string: str | os.PathLike) -> tuple[bytes, str, str | None]:
+    """Return (xml bytes, description for messages, directory for relative paths or None)."""
+    if isinstance(path_or_string, os.PathLike) or (
+        isinstance(path_or_string, str) and not path_or_string.lstrip().startswith("<")
+    ):
+        path = Path(path_or_string)
+        if not path.is_file():
+            raise UrdfError(f"{path}: URDF file does not exist")
+        try:
+            data = path.read_bytes()
+        except OSError as err:
+            raise UrdfError(f"{path}: cannot read URDF file: {err}") from None
+        return data, str(path), str(path.resolve().parent)
+    if isinstance(path_or_string, bytes):
+        return path_or_string, "<urdf string>", None
+    if isinstance(path_or_string, str):
+        return path_or_string.encode(), "<urdf string>", None
+    raise UrdfError(f"load_urdf expects a path or an XML string, got {type(path_or_string).__name__}")
+
+
+def _resolve_mesh(filename: str, base_dir: str | None, package_dirs: Mapping[str, str], where: str) -> str:
+    name = filename
+    if name.startswith("file://"):
+        name = name[len("file://") :]
+    if name.startswith("package://"):
+        pkg, _, rest = name[len("package://") :].partition("/")
+        candidates = []
+        if pkg in package_dirs:
+            candidates.append(Path(package_dirs[pkg]) / rest)
+        if base_dir is not None:
+            d = Path(base_dir)
+            for anc in [d, *d.parents]:
+                if anc.name == pkg:
+                    candidates.append(anc / rest)
+                candidates.append(anc / pkg / rest)
+        for c in candidates:
+            if c.is_file():
+                return str(c.resolve())
+        raise UrdfError(f"{where}: mesh file {filename!r} not found (package {pkg!r} not located)")
+    p = Path(name)
+    if not p.is_absolute():
+        if base_dir is None:
+            raise UrdfError(f"{where}: relative mesh file {filename!r} in a URDF string with no directory")
+        p = Path(base_dir) / p
+    if not p.is_file():
+        raise UrdfError(f"{where}: mesh file {filename!r} does not exist (looked at {p})")
+    return str(p.resolve())
+
+
+def _float(text: str | None, where: str, what: str) -> float | None:
+    if text is None:
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        raise UrdfError(f"{where}: {what} {text!r} is not a number") from None
+
+
+def load_urdf(
+    path_or_string: str | os.PathLike,
+    *,
+    package_dirs: Mapping[str, str] | None = None,
+    check_meshes: bool = True,
+) -> KinematicTree:
+    """Parse a URDF file (or an XML string starting with ``<``) into a :class:`KinematicTree`.
+
+    Args:
+        path_or_string: a file path, or the URDF XML itself.
+        package_dirs: ``{package name: directory}`` for ``package://`` mesh URIs.
+        check_meshes: resolve mesh paths and fail on missing files (default True).
+
+    Returns:
+        The tree, with ``source`` set to the file path.
+
+    Raises:
+        UrdfError: the file is missing or not XML, the root is not ``<robot>``, a link or joint lacks a
+            name / type / parent / child, a number does not parse, a geometry is unknown, a mesh file is
+            missing, a joint type is unsupported (floating, planar), or the joints do not form one tree.
+    """
+    from lxml import etree
+    import yourdfpy
+
+    data, where, base_dir = _read_source(path_or_string)
+    try:
+        root = etree.fromstring(data, parser=etree.XMLParser(remove_blank_text=True, resolve_entities=False))
+    except etree.XMLSyntaxError as err:
+        raise UrdfError(f"{where}: not valid XML: {err}") from None
+    etree.strip_tags(root, etree.Comment)
+    if root.tag != "robot":
+        raise UrdfError(f"{where}: root element is <{root.tag}>, expected <robot>")
+    name = root.get("name") or "robot"
+    for i, el in enumerate(root.findall("link")):
+        if not el.get("name"):
+            raise UrdfError(f"{where}: <link> number {i} has no name")
+        for kind in ("visual", "collision"):
+            for g in el.findall(f"{kind}/geometry"):
+                if len(g) != 1 or g[0].tag not in ("box", "cylinder", "sphere", "mesh"):
+                    tags = [c.tag for c in g]
+                    raise UrdfError(f"{where}: link {el.get('name')!r} has a {kind} geometry with children {tags}")
+    for i, el in enumerate(root.findall("joint")):
+        jn = el.get("name")
+        if not jn:
+            raise UrdfError(f"{where}: <joint> number {i} has no name")
+        if not el.get("type"):
+            raise UrdfError(f"{where}: joint {jn!r} has no type")
+        for tag in ("parent", "child"):
+            sub = el.find(tag)
+            if sub is None or not sub.get("link"):
+                raise UrdfError(f"{where}: joint {jn!r} has no <{tag} link=...>")
+    try:
+        robot = yourdfpy.URDF._parse_robot(xml_element=root)
+    except (ValueError, AttributeError, KeyError, TypeError, IndexError) as err:
+        raise UrdfError(f"{where}: malformed URDF element: {err}") from None
+    pkg = dict(package_dirs or {})
+    for link in robot.links:
+        for kind, elems in (("visual", link.visuals), ("collision", link.collisions)):
+            for el in elems:
+                if el.geometry is not None and el.geometry.mesh is not None and check_meshes:
+                    el.geometry.mesh.filename = _resolve_mesh(
+                        el.geometry.mesh.filename, base_dir, pkg, f"{where}: link {link.name!r} {kind}"
+                    )
+    joints = []
+    for j in robot.joints:
+        lim = j.limit
+        lower = upper = vel = eff = None
+        if lim is not None:
+            lower, upper, vel, eff = lim.lower, lim.upper, lim.velocity, lim.effort
+        if j.type == "continuous":
+            lower = upper = None
+        elif j.type in ("revolute", "prismatic") and lim is None:
+            raise UrdfError(f"{where}: {j.type} joint {j.name!r} has no <limit>")
+        elif j.type in ("revolute", "prismatic"):
+            lower = 0.0 if lower is None else lower
+            upper = 0.0 if upper is None else upper
+        joints.append(
+            Joint(
+                name=j.name,
+                type=j.type,
+                parent=j.parent,
+                child=j.child,
+                origin=np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float),
+                axis=np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, dtype=float),
+                lower=lower,
+                upper=upper,
+                velocity=vel,
+                effort=eff,
+                damping=None if j.dynamics is None else j.dynamics.damping,
+                friction=None if j.dynamics is None else j.dynamics.friction,
+            )
+        )
+    tree = KinematicTree(robot.links, joints, name=name, source=where)
+    tree.materials = robot.materials
+    return tree
+
+
+def _to_yourdfpy_robot(tree: KinematicTree, mesh_dir: str | None):
+    import yourdfpy
+
+    links = []
+    for link in tree.links.values():
+        link = copy.deepcopy(link)
+        for el in [*link.visuals, *link.collisions]:
+            if el.geometry is not None and el.geometry.mesh is not None and mesh_dir is not None:
+                fn = el.geometry.mesh.filename
+                if os.path.isabs(fn):
+                    el.geometry.mesh.filename = os.path.relpath(fn, mesh_dir)
+        links.append(link)
+    joints = []
+    for j in tree.joint_order:
+        limit = None
+        if j.type in ("revolute", "prismatic", "continuous"):
+            limit = yourdfpy.Limit(
+                effort=j.effort if j.effort is not None else 0.0,
+                velocity=j.velocity if j.velocity is not None else 0.0,
+                lower=j.lower if j.type != "continuous" else None,
+                upper=j.upper if j.type != "continuous" else None,
+            )
+        dyn = None
+        if j.damping is not None or j.friction is not None:
+            dyn = yourdfpy.Dynamics(damping=j.damping, friction=j.friction)
+        joints.append(
+            yourdfpy.Joint(
+                name=j.name,
+                type=j.type,
+                parent=j.parent,
+                child=j.child,
+                origin=np.asarray(j.origin, dtype=float),
+                axis=np.asarray(j.axis, dtype=float) if j.movable else None,
+                limit=limit,
+                dynamics=dyn,
+            )
+        )
+    return yourdfpy.Robot(name=tree.name, links=links, joints=joints, materials=list(tree.materials))
+
+
+def to_urdf_string(tree: KinematicTree, mesh_dir: str | None = None) -> str:
+    """The URDF XML of a tree (mesh paths made relative to ``mesh_dir`` if given, else kept absolute)."""
+    import yourdfpy
+
+    robot = _to_yourdfpy_robot(tree, mesh_dir)
+    urdf = yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False, filename_handler=lambda f: f)
+    from lxml import etree
+
+    return etree.tostring(urdf.write_xml(), xml_declaration=True, encoding="utf-8", pretty_print=True).decode()
+
+
+def write_urdf(tree: KinematicTree, path: str | os.PathLike) -> Path:
+    """Write a tree as a URDF file; mesh paths are written relative to the file's directory.
+
+    Returns:
+        The path written.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    text = to_urdf_string(tree, mesh_dir=str(path.resolve().parent))
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+    return path
