@@ -1,1 +1,36 @@
-"""Task and scene specifications: objects, symbolic states and their geometry, robot start, goal."""
+"""Task and scene specifications: objects, symbolic states and their geometry, robot start, goal.
+
+See :mod:`vkc_up.scene.spec` for the layout of a spec and its YAML form.
+"""
+
+from vkc_up.scene.spec import (
+    BasePose,
+    Grasp,
+    JointState,
+    ObjectSpec,
+    Obstacle,
+    Place,
+    Pose,
+    RobotConfig,
+    RobotSpec,
+    TaskSpec,
+    dump_task,
+    load_task,
+    yaw_quat,
+)
+
+__all__ = [
+    "BasePose",
+    "Grasp",
+    "JointState",
+    "ObjectSpec",
+    "Obstacle",
+    "Place",
+    "Pose",
+    "RobotConfig",
+    "RobotSpec",
+    "TaskSpec",
+    "dump_task",
+    "load_task",
+    "yaw_quat",
+]

@@ -1,0 +1,259 @@
+"""Task generators: the paper's experiments as :class:`~vkc_up.scene.TaskSpec` objects.
+
+- :func:`rearrange` — Experiment 1 (Section V-A): ``m`` objects on ``m + 1`` tables, one object per table,
+  random initial and goal assignments and a random robot start;
+- :func:`drawer` — Experiment 2, symbolic part: open a drawer (the authors' benchmark env 2 geometry);
+- :func:`door` — open a hinged door in a wall (the authors' benchmark env 1 geometry);
+- :func:`arena` — Experiment 3: grasp the stick, fetch the cube from under the table with it, move the
+  cube out, put the stick down, open the cabinet, put the cube inside, close the cabinet (the authors'
+  ten-action ``place_ball_to_cabinet`` story; geometry of their ``arena_env``).
+
+Geometry (poses, grasps, joint values, obstacles) comes from ``shared/reference/planning-on-vkc.md``
+§2.2, §4.2 and §4.3, with the authors' (w, x, y, z) quaternions converted to our (x, y, z, w) and their
+inverted-chain joint objectives converted to the objects' own URDF convention (cabinet door opened =
+-1.5 rad, drawer opened = +0.6 m, door opened = +1.5 rad). Base poses for the conventional encoding are
+pre-sampled by hand where the reference gives none; they are approximate stand-off poses and the motion
+side may re-sample them. Link names in grasps follow the authors' ``<object>_<part>_link`` scheme.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from vkc_up.errors import TaskSpecError
+from vkc_up.scene.spec import (
+    BasePose,
+    Grasp,
+    JointState,
+    ObjectSpec,
+    Obstacle,
+    Place,
+    Pose,
+    RobotSpec,
+    TaskSpec,
+    load_task,
+    yaw_quat,
+)
+
+#: The task names :func:`get_task` knows (besides a path to a YAML file).
+TASKS = ("rearrange", "drawer", "door", "arena")
+
+#: A top-down grasp 0.2 m above a small object's root link: the end-effector x axis points down
+#: (authors' 2021 marker attach offset, (w,x,y,z) = (0.7071, 0, 0.7071, 0)).
+TOP_GRASP = Pose((0.0, 0.0, 0.2), (0.0, math.sqrt(0.5), 0.0, math.sqrt(0.5)))
+
+TABLE_HEIGHT = 0.72
+TABLE_SIZE = 0.6
+CUBE_SIZE = 0.06
+BASE_STANDOFF = 0.75
+
+
+def _wxyz(w: float, x: float, y: float, z: float) -> tuple[float, float, float, float]:
+    """Convert an Eigen (w, x, y, z) quaternion to our (x, y, z, w), normalised."""
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    return (x / n, y / n, z / n, w / n)
+
+
+def _pose(x: float, y: float, z: float, yaw: float = 0.0) -> Pose:
+    return Pose((float(x), float(y), float(z)), yaw_quat(yaw))
+
+
+def rearrange(m: int, seed: int = 0) -> TaskSpec:
+    """Experiment 1: re-arrange ``m`` objects on ``m + 1`` tables, one object per table.
+
+    Tables ``table_1 .. table_{m+1}`` stand on a ring of radius ``R = max(2, 1.6 (m+1) / 2 pi)`` m
+    (about 1.6 m apart), each facing the ring's centre; objects ``ball_1 .. ball_m`` are 6 cm cubes on
+    the table tops (free yaw). Each table has one pre-sampled robot base pose 0.75 m in front of it
+    (conventional encoding). Randomness, all from ``numpy.random.default_rng(seed)`` in this order: the
+    initial tables (a random permutation), the goal tables (another), the robot start (uniform in the
+    disc of radius ``R - 1.4`` m inside the ring, uniform yaw).
+
+    Args:
+        m: number of objects, >= 1.
+        seed: random seed.
+
+    Raises:
+        TaskSpecError: if ``m < 1``.
+    """
+    if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or m < 1:
+        raise TaskSpecError(f"rearrange: the number of objects must be a whole number >= 1, got {m!r}")
+    m = int(m)
+    rng = np.random.default_rng(seed)
+    n = m + 1
+    radius = max(2.0, 1.6 * n / (2.0 * math.pi))
+    places, obstacles = [], []
+    for i in range(n):
+        theta = 2.0 * math.pi * i / n
+        cx, cy = radius * math.cos(theta), radius * math.sin(theta)
+        name = f"table_{i + 1}"
+        obstacles.append(Obstacle(name, _pose(cx, cy, TABLE_HEIGHT / 2.0, theta),
+                                  box=(TABLE_SIZE, TABLE_SIZE, TABLE_HEIGHT)))
+        bx, by = (radius - BASE_STANDOFF) * math.cos(theta), (radius - BASE_STANDOFF) * math.sin(theta)
+        places.append(Place(name, _pose(cx, cy, TABLE_HEIGHT + CUBE_SIZE / 2.0, theta), free_axes=("yaw",),
+                            base=BasePose(bx, by, theta), support=name))
+    initial_tables = rng.permutation(n)[:m]
+    goal_tables = rng.permutation(n)[:m]
+    r = math.sqrt(rng.uniform()) * (radius - 1.4)
+    phi = rng.uniform(-math.pi, math.pi)
+    yaw = rng.uniform(-math.pi, math.pi)
+    objects = tuple(
+        ObjectSpec(f"ball_{k + 1}", "rigid", model="cube", params={"size": CUBE_SIZE},
+                   grasp=Grasp(f"ball_{k + 1}_link", TOP_GRASP))
+        for k in range(m))
+    return TaskSpec(
+        name=f"rearrange_m{m}_s{seed}",
+        description=f"re-arrange {m} objects on {n} tables, one object per table (seed {seed})",
+        robot=RobotSpec(base=BasePose(r * math.cos(phi), r * math.sin(phi), yaw)),
+        objects=objects,
+        places=tuple(places),
+        obstacles=tuple(obstacles),
+        initial={f"ball_{k + 1}": f"table_{int(initial_tables[k]) + 1}" for k in range(m)},
+        goal={f"ball_{k + 1}": f"table_{int(goal_tables[k]) + 1}" for k in range(m)},
+    )
+
+
+def drawer() -> TaskSpec:
+    """Experiment 2 (symbolic part): open ``drawer0`` (the authors' benchmark env 2).
+
+    ``drawer0`` sits at (4, 2.5, 0.9) facing yaw pi on ``table1``; prismatic joint
+    ``drawer0_base_drawer_joint``, closed 0 m, opened 0.6 m (the authors' baseline target).
+    """
+    d = ObjectSpec(
+        "drawer0", "articulated", model="drawer",
+        grasp=Grasp("drawer0_handle_link", Pose((0.2, 0.0, 0.0), _wxyz(0.5, 0.5, -0.5, -0.5))),
+        joint="drawer0_base_drawer_joint", pose=_pose(4.0, 2.5, 0.9, math.pi),
+        states=(JointState("closed", 0.0, base=BasePose(2.9, 2.2, 0.0)),
+                JointState("opened", 0.6, opens=True, base=BasePose(2.6, 2.2, 0.0))))
+    return TaskSpec(
+        name="drawer",
+        description="open the drawer (authors' benchmark env 2)",
+        robot=RobotSpec(base=BasePose(2.9, -0.5, math.pi / 2.0)),
+        objects=(d,),
+        places=(),
+        obstacles=(Obstacle("table0", _pose(1.125, 2.5, 0.35), box=(2.25, 3.25, 0.7)),
+                   Obstacle("table1", _pose(4.0, 2.5, 0.35), box=(1.0, 6.0, 0.7)),
+                   Obstacle("table2", _pose(2.25, 6.0, 0.35), box=(4.5, 1.0, 0.7))),
+        initial={"drawer0": "closed"},
+        goal={"drawer0": "opened"},
+    )
+
+
+def door() -> TaskSpec:
+    """Open the hinged ``door_north`` (width 1.1 m, right-handed) in the north wall of a room (the
+    authors' benchmark env 1, simplified to four walls around a 1.1 m gap). Revolute joint
+    ``door_north_door_joint``, closed 0, opened 1.5 rad."""
+    h = 2.06
+    d = ObjectSpec(
+        "door_north", "articulated", model="door", params={"width": 1.1, "side": "right"},
+        grasp=Grasp("door_north_handle_link", Pose((-0.15, 0.08, 0.0), _wxyz(0.5, 0.5, 0.5, 0.5))),
+        joint="door_north_door_joint", pose=_pose(5.0, 0.55, 0.0),
+        states=(JointState("closed", 0.0, base=BasePose(4.1, 0.1, 0.0)),
+                JointState("opened", 1.5, opens=True, base=BasePose(4.3, -0.7, 0.0))))
+    walls = (
+        Obstacle("wall_north_left", _pose(5.0, -1.5, h / 2), box=(0.1, 3.0, h)),
+        Obstacle("wall_north_right", _pose(5.0, 2.05, h / 2), box=(0.1, 1.9, h)),
+        Obstacle("wall_west", _pose(2.5, -3.0, h / 2), box=(5.1, 0.1, h)),
+        Obstacle("wall_east", _pose(2.5, 3.0, h / 2), box=(5.1, 0.1, h)),
+        Obstacle("wall_south", _pose(0.0, 0.0, h / 2), box=(0.1, 6.1, h)),
+    )
+    return TaskSpec(
+        name="door",
+        description="open the door in the north wall (authors' benchmark env 1, simplified)",
+        robot=RobotSpec(base=BasePose(2.0, 0.5, 0.0)),
+        objects=(d,),
+        places=(),
+        obstacles=walls,
+        initial={"door_north": "closed"},
+        goal={"door_north": "opened"},
+    )
+
+
+def arena(seed: int | None = None) -> TaskSpec:
+    """Experiment 3: the tool-use task of the authors' ``arena_env``.
+
+    ``marker0`` (a 0.2 m cube) lies under ``table0`` at ``loc_under_table0`` (the authors call this
+    place ``loc_under_table1``), reachable only through the stick; ``stick0`` (a 0.5 m tool) lies on
+    ``table1`` at ``loc_on_table1`` (the authors' ``loc_on_table0``); ``cabinet0`` (revolute door joint
+    ``cabinet0_cabinet_door_joint``, closed 0, opened -1.5 rad) contains ``loc_cabinet_room``. The goal:
+    the cube inside the closed cabinet and the stick back on its table. The authors' plan is ten
+    pick/place actions.
+
+    Args:
+        seed: ``None`` starts the robot at the origin (as the authors' node does); an integer draws a
+            start pose from ``default_rng(seed)`` in the open area x in [-1.5, 1.5], y in [-0.5, 1.5].
+    """
+    if seed is None:
+        start = BasePose(0.0, 0.0, 0.0)
+    else:
+        rng = np.random.default_rng(seed)
+        start = BasePose(float(rng.uniform(-1.5, 1.5)), float(rng.uniform(-0.5, 1.5)),
+                         float(rng.uniform(-math.pi, math.pi)))
+    marker = ObjectSpec("marker0", "rigid", model="cube", params={"size": 0.2},
+                        grasp=Grasp("marker0_marker_link",
+                                    Pose((0.0, 0.0, 0.2), _wxyz(0.7071, 0.0, 0.7071, 0.0))))
+    stick = ObjectSpec("stick0", "tool", model="stick", params={"length": 0.5},
+                       grasp=Grasp("stick0_stick_link",
+                                   Pose((0.0, -0.6, 0.0), _wxyz(0.6533, -0.2706, -0.2706, 0.6533))))
+    cabinet = ObjectSpec(
+        "cabinet0", "articulated", model="cabinet", params={"height": 1.9, "width": 0.8, "depth": 1.6},
+        grasp=Grasp("cabinet0_handle_link", Pose((-0.2, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))),
+        joint="cabinet0_cabinet_door_joint", pose=_pose(0.0, -2.3, 0.0, -1.57),
+        states=(JointState("closed", 0.0, base=BasePose(0.3, -1.0, -math.pi / 2)),
+                JointState("opened", -1.5, opens=True, base=BasePose(-0.7, -1.2, -math.pi / 2))),
+        contains=("loc_cabinet_room",))
+    places = (
+        Place("loc_under_table0", _pose(-1.0, 4.0, 0.1, 1.57), free_axes=("yaw",), tool_only=True,
+              on_floor=True, accepts=("marker0",), base=BasePose(-1.0, 1.9, math.pi / 2), support=None),
+        Place("loc_on_ground", Pose((-1.0, 1.5, 0.1), _wxyz(0.0, 0.0, 0.0, 1.0)), free_axes=("yaw",),
+              on_floor=True, accepts=("marker0",), base=BasePose(-1.0, 0.7, math.pi / 2)),
+        Place("loc_cabinet_room", Pose((0.0, -2.0, 1.1), _wxyz(0.5, -0.5, 0.5, 0.5)),
+              accepts=("marker0",), base=BasePose(0.0, -1.1, -math.pi / 2), support="cabinet0"),
+        Place("loc_on_table1", Pose((2.5, 1.0, 0.8), _wxyz(0.7071, 0.0, 0.0, -0.7071)),
+              accepts=("stick0",), base=BasePose(1.5, 1.0, 0.0), support="table1"),
+    )
+    obstacles = (
+        Obstacle("table0", _pose(-0.5, 3.5, 0.0), model="table",
+                 params={"height": 0.8, "width": 3.0, "depth": 1.6}),
+        Obstacle("table1", _pose(2.5, 1.0, 0.0), model="table",
+                 params={"height": 0.72, "width": 1.0, "depth": 2.0}),
+    )
+    return TaskSpec(
+        name="arena" if seed is None else f"arena_s{seed}",
+        description="fetch the cube from under the table with the stick and put it in the cabinet",
+        robot=RobotSpec(base=start),
+        objects=(marker, stick, cabinet),
+        places=places,
+        obstacles=obstacles,
+        initial={"marker0": "loc_under_table0", "stick0": "loc_on_table1", "cabinet0": "closed"},
+        goal={"marker0": "loc_cabinet_room", "stick0": "loc_on_table1", "cabinet0": "closed"},
+    )
+
+
+def get_task(name: str | Path, objects: int | None = None, seed: int = 0) -> TaskSpec:
+    """A task by name (``rearrange``, ``drawer``, ``door``, ``arena``) or from a YAML file.
+
+    Args:
+        name: a task name or a path ending in ``.yaml`` / ``.yml``.
+        objects: number of objects (``rearrange`` only; default 8).
+        seed: random seed (``rearrange``; ``arena`` uses it for the robot start when given explicitly
+            through :func:`arena`).
+
+    Raises:
+        TaskSpecError: unknown task name, an object count given to a task that takes none, a bad count,
+            or a bad YAML file.
+    """
+    text = str(name)
+    if text.endswith((".yaml", ".yml")) or isinstance(name, Path):
+        if objects is not None:
+            raise TaskSpecError(f"task file {text}: --objects applies to generated tasks only")
+        return load_task(text)
+    if text == "rearrange":
+        return rearrange(8 if objects is None else objects, seed=seed)
+    if text in ("drawer", "door", "arena"):
+        if objects is not None:
+            raise TaskSpecError(f"task {text} has a fixed set of objects; --objects applies to rearrange")
+        return {"drawer": drawer, "door": door, "arena": arena}[text]()
+    raise TaskSpecError(f"unknown task {text!r}; expected one of {', '.join(TASKS)} or a .yaml file")

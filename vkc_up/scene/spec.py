@@ -1,0 +1,758 @@
+"""The task specification both planning encodings and the motion side are generated from.
+
+A :class:`TaskSpec` holds symbolic *and* geometric information, so one spec feeds the VKC and the
+conventional PDDL encodings (:mod:`vkc_up.domains`) and, later, the per-action motion problems:
+
+- **objects** (:class:`ObjectSpec`): ``rigid``, ``tool`` or ``articulated``; graspability; a model (URDF
+  path or generator name); a grasp (:class:`Grasp`: attach link + transform from the attach link's frame to
+  the end-effector frame); for articulated objects the joint name, the fixed base pose, the named joint
+  values (:class:`JointState`, e.g. ``opened`` / ``closed``) and the places they contain;
+- **places** (:class:`Place`): named poses a rigid object or tool can be put at (xyz + quaternion xyzw
+  in the world, optional free axes), whether only a tool can reach them (under a table), whether a tool
+  can push an object there (on the floor), which objects they accept, and the pre-sampled robot base
+  pose from which the conventional encoding reaches them;
+- **robot** (:class:`RobotSpec`): model, start base pose ``(x, y, yaw)``, start arm joint values by joint
+  name, optional named whole-body configurations (targets of ``goto-vkc``);
+- **obstacles** (:class:`Obstacle`): static boxes or models (tables, walls) with their pose;
+- **initial** / **goal**: object name -> state name (a place name for rigid objects and tools, a
+  joint-state name such as ``opened`` for articulated objects); ``blocked`` places are occupied by
+  something that is not a task object.
+
+Symbols: a place's PDDL name is its name; an articulated object's joint state ``opened`` becomes the
+PDDL state ``<object>_opened`` (:meth:`TaskSpec.state_symbol`). Units are SI, angles radians,
+quaternions ``(x, y, z, w)`` as PyBullet uses them. Joint values are in the object's own URDF convention
+(not the inverted-chain convention of the authors' code: their cabinet objective +1.5 is -1.5 here).
+
+Validation happens on construction (:meth:`TaskSpec.validate`, called by :meth:`TaskSpec.from_dict`
+and :func:`load_task`) and raises :class:`~vkc_up.errors.TaskSpecError` naming the offending entry,
+e.g. ``objects[2] (ball_3): unknown kind 'soft'``.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+from vkc_up.errors import TaskSpecError
+
+KINDS = ("rigid", "tool", "articulated")
+FREE_AXES = ("x", "y", "z", "roll", "pitch", "yaw")
+_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_\-]*$")
+#: names the encodings use for their own objects; a task may not reuse them.
+RESERVED_NAMES = frozenset({"vkc", "start", "base_start", "object", "either"})
+
+
+def _fail(where: str, what: str) -> TaskSpecError:
+    return TaskSpecError(f"{where}: {what}" if where else what)
+
+
+def _number(value: Any, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise _fail(where, f"expected a number, got {value!r}")
+    if not math.isfinite(float(value)):
+        raise _fail(where, f"expected a finite number, got {value!r}")
+    return float(value)
+
+
+def _vector(value: Any, n: int, where: str) -> tuple[float, ...]:
+    if not isinstance(value, (list, tuple)) or len(value) != n:
+        raise _fail(where, f"expected a list of {n} numbers, got {value!r}")
+    return tuple(_number(v, f"{where}[{i}]") for i, v in enumerate(value))
+
+
+def _check_name(name: Any, where: str) -> str:
+    if not isinstance(name, str) or not _NAME.match(name):
+        raise _fail(where, f"invalid name {name!r} (letters, digits, '_' or '-', starting with a letter)")
+    if name.lower() in RESERVED_NAMES:
+        raise _fail(where, f"name {name!r} is reserved by the encodings")
+    return name
+
+
+def _mapping(value: Any, where: str) -> Mapping[str, Any]:
+    if not isinstance(value, Mapping):
+        raise _fail(where, f"expected a mapping, got {type(value).__name__}")
+    return value
+
+
+def _no_unknown_keys(d: Mapping[str, Any], allowed: set[str], where: str) -> None:
+    unknown = sorted(set(d) - allowed)
+    if unknown:
+        raise _fail(where, f"unknown key(s) {', '.join(map(repr, unknown))}; expected some of "
+                           f"{', '.join(sorted(allowed))}")
+
+
+def yaw_quat(yaw: float) -> tuple[float, float, float, float]:
+    """Quaternion (x, y, z, w) of a rotation by ``yaw`` radians about the world z axis."""
+    return (0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0))
+
+
+@dataclass(frozen=True)
+class Pose:
+    """A rigid transform: translation ``xyz`` (m) and unit quaternion ``quat`` (x, y, z, w)."""
+
+    xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    quat: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+
+    @classmethod
+    def from_value(cls, value: Any, where: str) -> "Pose":
+        """Parse ``{xyz: [..], quat: [x, y, z, w]}`` or ``{xyz: [..], yaw: a}`` (quat defaults to identity)."""
+        d = _mapping(value, where)
+        _no_unknown_keys(d, {"xyz", "quat", "yaw"}, where)
+        if "xyz" not in d:
+            raise _fail(where, "missing 'xyz'")
+        xyz = _vector(d["xyz"], 3, f"{where}.xyz")
+        if "quat" in d and "yaw" in d:
+            raise _fail(where, "give either 'quat' or 'yaw', not both")
+        if "yaw" in d:
+            quat = yaw_quat(_number(d["yaw"], f"{where}.yaw"))
+        else:
+            quat = _vector(d.get("quat", (0.0, 0.0, 0.0, 1.0)), 4, f"{where}.quat")
+        norm = math.sqrt(sum(q * q for q in quat))
+        if norm < 1e-9:
+            raise _fail(f"{where}.quat", f"zero quaternion {list(quat)}")
+        if abs(norm - 1.0) > 1e-3:
+            raise _fail(f"{where}.quat", f"quaternion {list(quat)} is not unit length (norm {norm:.4f})")
+        return cls(xyz, tuple(q / norm for q in quat))  # type: ignore[arg-type]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"xyz": list(self.xyz), "quat": list(self.quat)}
+
+
+@dataclass(frozen=True)
+class BasePose:
+    """A planar robot base pose: ``x``, ``y`` (m) and ``yaw`` (rad) of the base in the world."""
+
+    x: float
+    y: float
+    yaw: float = 0.0
+
+    @classmethod
+    def from_value(cls, value: Any, where: str) -> "BasePose":
+        """Parse ``[x, y, yaw]``."""
+        x, y, yaw = _vector(value, 3, where)
+        return cls(x, y, yaw)
+
+    def to_list(self) -> list[float]:
+        return [self.x, self.y, self.yaw]
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """How the end effector holds an object: the attach link and the transform from the attach link's
+    frame to the end-effector frame (``^{at}T_{ee}``; its inverse is the VKC's virtual attachment joint)."""
+
+    link: str
+    pose: Pose = field(default_factory=Pose)
+
+    @classmethod
+    def from_value(cls, value: Any, where: str) -> "Grasp":
+        d = _mapping(value, where)
+        _no_unknown_keys(d, {"link", "xyz", "quat", "yaw"}, where)
+        link = d.get("link")
+        if not isinstance(link, str) or not link:
+            raise _fail(where, f"missing or invalid 'link' {link!r}")
+        pose = Pose.from_value({k: v for k, v in d.items() if k != "link"} | {"xyz": d.get("xyz", [0, 0, 0])},
+                               where)
+        return cls(link, pose)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"link": self.link, **self.pose.to_dict()}
+
+
+@dataclass(frozen=True)
+class JointState:
+    """A named joint value of an articulated object (e.g. ``opened`` = -1.5 rad).
+
+    Attributes:
+        name: local name (``opened``); the PDDL state is ``<object>_<name>``.
+        value: joint value in the object's URDF convention (rad or m).
+        opens: True if at this value the places the object contains are reachable.
+        base: pre-sampled robot base pose from which the handle is reached at this value
+            (conventional encoding).
+    """
+
+    name: str
+    value: float
+    opens: bool = False
+    base: BasePose | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {"name": self.name, "value": self.value, "opens": self.opens}
+        if self.base is not None:
+            d["base"] = self.base.to_list()
+        return d
+
+
+@dataclass(frozen=True)
+class Place:
+    """A named pose rigid objects and tools can be put at.
+
+    Attributes:
+        name: PDDL state name.
+        pose: world pose of the root link of an object put here.
+        free_axes: axes along/about which the pose may vary (e.g. ``("yaw",)`` on a table top).
+        tool_only: the bare hand cannot reach it, a held tool can (``ToolReachable``).
+        on_floor: a tool can push an object to or from here (objects held through a tool may only be
+            placed at or picked from such places).
+        accepts: object names that may be put here; empty means every rigid object and tool.
+        base: pre-sampled robot base pose from which it is reached (conventional encoding).
+        support: the obstacle it lies on, if any (informational, for the motion side).
+    """
+
+    name: str
+    pose: Pose
+    free_axes: tuple[str, ...] = ()
+    tool_only: bool = False
+    on_floor: bool = False
+    accepts: tuple[str, ...] = ()
+    base: BasePose | None = None
+    support: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {"name": self.name, "pose": self.pose.to_dict()}
+        if self.free_axes:
+            d["free_axes"] = list(self.free_axes)
+        if self.tool_only:
+            d["tool_only"] = True
+        if self.on_floor:
+            d["on_floor"] = True
+        if self.accepts:
+            d["accepts"] = list(self.accepts)
+        if self.base is not None:
+            d["base"] = self.base.to_list()
+        if self.support is not None:
+            d["support"] = self.support
+        return d
+
+
+@dataclass(frozen=True)
+class ObjectSpec:
+    """A task object.
+
+    Attributes:
+        name: PDDL object name.
+        kind: ``rigid``, ``tool`` (a rigid object that extends the chain to reach ``tool_only`` places)
+            or ``articulated``.
+        graspable: whether the robot can grasp it (``Graspable(o, v)``).
+        model: URDF path or model-generator name (optional for purely symbolic tasks).
+        params: model-generator parameters (sizes, ...).
+        grasp: attach link and grasp transform.
+        joint: articulated objects: the joint the states set.
+        pose: articulated objects: the fixed world pose of the object's base link.
+        states: articulated objects: the named joint values.
+        contains: articulated objects: places inside it (``ContainSpace(o, s)``).
+    """
+
+    name: str
+    kind: str
+    graspable: bool = True
+    model: str | None = None
+    params: Mapping[str, Any] = field(default_factory=dict)
+    grasp: Grasp | None = None
+    joint: str | None = None
+    pose: Pose | None = None
+    states: tuple[JointState, ...] = ()
+    contains: tuple[str, ...] = ()
+
+    def state(self, local: str) -> JointState:
+        for st in self.states:
+            if st.name == local:
+                return st
+        raise TaskSpecError(f"object {self.name}: no joint state {local!r}; it has "
+                            f"{', '.join(s.name for s in self.states) or 'none'}")
+
+    def to_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {"name": self.name, "kind": self.kind}
+        if not self.graspable:
+            d["graspable"] = False
+        if self.model is not None:
+            d["model"] = self.model
+        if self.params:
+            d["params"] = dict(self.params)
+        if self.grasp is not None:
+            d["grasp"] = self.grasp.to_dict()
+        if self.joint is not None:
+            d["joint"] = self.joint
+        if self.pose is not None:
+            d["pose"] = self.pose.to_dict()
+        if self.states:
+            d["states"] = [s.to_dict() for s in self.states]
+        if self.contains:
+            d["contains"] = list(self.contains)
+        return d
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A static obstacle: an axis-aligned (in its own frame) box of full extents ``box`` centred at
+    ``pose``, or a ``model`` (URDF path or generator name) whose root link sits at ``pose``."""
+
+    name: str
+    pose: Pose
+    box: tuple[float, float, float] | None = None
+    model: str | None = None
+    params: Mapping[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {"name": self.name, "pose": self.pose.to_dict()}
+        if self.box is not None:
+            d["box"] = list(self.box)
+        if self.model is not None:
+            d["model"] = self.model
+        if self.params:
+            d["params"] = dict(self.params)
+        return d
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    """A named whole-body robot configuration (a ``config`` of ``vkcState``; target of ``goto-vkc``)."""
+
+    base: BasePose
+    arm: Mapping[str, float] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """The robot: model, start base pose, start arm joint values (by joint name), named configurations."""
+
+    model: str = "husky_ur5e"
+    base: BasePose = field(default_factory=lambda: BasePose(0.0, 0.0, 0.0))
+    arm: Mapping[str, float] = field(default_factory=dict)
+    configs: Mapping[str, RobotConfig] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {"model": self.model, "base": self.base.to_list()}
+        if self.arm:
+            d["arm"] = dict(self.arm)
+        if self.configs:
+            d["configs"] = {k: {"base": c.base.to_list(), **({"arm": dict(c.arm)} if c.arm else {})}
+                            for k, c in self.configs.items()}
+        return d
+
+
+@dataclass
+class TaskSpec:
+    """A mobile-manipulation task: scene, robot, initial state and goal. See the module docstring."""
+
+    name: str
+    objects: tuple[ObjectSpec, ...]
+    places: tuple[Place, ...]
+    initial: Mapping[str, str]
+    goal: Mapping[str, str]
+    robot: RobotSpec = field(default_factory=RobotSpec)
+    obstacles: tuple[Obstacle, ...] = ()
+    blocked: tuple[str, ...] = ()
+    goal_robot: str | None = None
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        self.objects = tuple(self.objects)
+        self.places = tuple(self.places)
+        self.obstacles = tuple(self.obstacles)
+        self.blocked = tuple(self.blocked)
+        self.initial = dict(self.initial)
+        self.goal = dict(self.goal)
+        self.validate()
+
+    # ----------------------------------------------------------------------------------------- lookup
+    def object(self, name: str) -> ObjectSpec:
+        for o in self.objects:
+            if o.name == name:
+                return o
+        raise TaskSpecError(f"task {self.name}: unknown object {name!r}")
+
+    def place(self, name: str) -> Place:
+        for p in self.places:
+            if p.name == name:
+                return p
+        raise TaskSpecError(f"task {self.name}: unknown place {name!r}")
+
+    def state_symbol(self, obj: str, state: str) -> str:
+        """PDDL state name of ``obj`` being in ``state`` (a place name, or a local joint-state name)."""
+        if self.object(obj).kind == "articulated":
+            return f"{obj}_{state}"
+        return state
+
+    def state_symbols(self) -> list[str]:
+        """Every PDDL state: places first, then the joint states of articulated objects."""
+        out = [p.name for p in self.places]
+        for o in self.objects:
+            out.extend(f"{o.name}_{s.name}" for s in o.states)
+        return out
+
+    def container_of(self, place: str) -> ObjectSpec | None:
+        for o in self.objects:
+            if place in o.contains:
+                return o
+        return None
+
+    def accepts(self, place: Place, obj: ObjectSpec) -> bool:
+        """Whether ``obj`` may be put at ``place`` (rigid objects and tools only; ``accepts`` list)."""
+        if obj.kind == "articulated":
+            return False
+        return not place.accepts or obj.name in place.accepts
+
+    # ------------------------------------------------------------------------------------- validation
+    def validate(self) -> None:
+        """Check names, references and the consistency of initial state and goal.
+
+        Raises:
+            TaskSpecError: naming the offending entry.
+        """
+        t = f"task {self.name!r}"
+        if not isinstance(self.name, str) or not self.name:
+            raise TaskSpecError("task: missing 'name'")
+        if not self.objects:
+            raise TaskSpecError(f"{t}: no objects")
+        seen: dict[str, str] = {}
+
+        def claim(symbol: str, what: str) -> None:
+            key = symbol.lower()
+            if key in seen:
+                raise TaskSpecError(f"{t}: name {symbol!r} used twice ({seen[key]} and {what}); "
+                                    f"PDDL names must be unique (case-insensitive)")
+            seen[key] = what
+
+        for i, p in enumerate(self.places):
+            _check_name(p.name, f"{t}: places[{i}]")
+            claim(p.name, f"place {p.name}")
+            for ax in p.free_axes:
+                if ax not in FREE_AXES:
+                    raise TaskSpecError(f"{t}: place {p.name}: unknown free axis {ax!r}; expected some of "
+                                        f"{', '.join(FREE_AXES)}")
+        place_names = {p.name for p in self.places}
+        for i, o in enumerate(self.objects):
+            where = f"{t}: objects[{i}] ({o.name})"
+            _check_name(o.name, f"{t}: objects[{i}]")
+            claim(o.name, f"object {o.name}")
+            if o.kind not in KINDS:
+                raise TaskSpecError(f"{where}: unknown kind {o.kind!r}; expected one of {', '.join(KINDS)}")
+            if o.kind == "articulated":
+                if not o.joint:
+                    raise TaskSpecError(f"{where}: an articulated object needs 'joint'")
+                if len(o.states) < 2:
+                    raise TaskSpecError(f"{where}: an articulated object needs at least two joint states")
+                local: set[str] = set()
+                for s in o.states:
+                    _check_name(s.name, f"{where}: states")
+                    if s.name in local:
+                        raise TaskSpecError(f"{where}: joint state {s.name!r} used twice")
+                    local.add(s.name)
+                    claim(f"{o.name}_{s.name}", f"joint state {s.name} of {o.name}")
+                for c in o.contains:
+                    if c not in place_names:
+                        raise TaskSpecError(f"{where}: contains unknown place {c!r}")
+                if o.contains and not any(s.opens for s in o.states):
+                    raise TaskSpecError(f"{where}: contains {', '.join(o.contains)} but no joint state "
+                                        f"has 'opens: true', so they could never be reached")
+            else:
+                if o.joint is not None or o.states or o.contains:
+                    raise TaskSpecError(f"{where}: only articulated objects have 'joint', 'states' or "
+                                        f"'contains' (kind is {o.kind})")
+                if o.pose is not None:
+                    raise TaskSpecError(f"{where}: a {o.kind} object takes its pose from its place; "
+                                        f"remove 'pose'")
+        containers: dict[str, str] = {}
+        for o in self.objects:
+            for c in o.contains:
+                if c in containers:
+                    raise TaskSpecError(f"{t}: place {c!r} is contained in both {containers[c]} and {o.name}")
+                containers[c] = o.name
+        names = {o.name for o in self.objects}
+        for p in self.places:
+            for a in p.accepts:
+                if a not in names:
+                    raise TaskSpecError(f"{t}: place {p.name}: 'accepts' names unknown object {a!r}")
+            if p.tool_only and not p.on_floor:
+                raise TaskSpecError(f"{t}: place {p.name}: a tool-only place must be 'on_floor' "
+                                    f"(a tool pushes objects to and from it)")
+        obstacle_names: set[str] = set()
+        for i, o in enumerate(self.obstacles):
+            _check_name(o.name, f"{t}: obstacles[{i}]")
+            if o.name in obstacle_names:
+                raise TaskSpecError(f"{t}: obstacle name {o.name!r} used twice")
+            obstacle_names.add(o.name)
+            if o.box is None and o.model is None:
+                raise TaskSpecError(f"{t}: obstacle {o.name}: give 'box' or 'model'")
+            if o.box is not None and any(v <= 0 for v in o.box):
+                raise TaskSpecError(f"{t}: obstacle {o.name}: box extents must be > 0, got {list(o.box)}")
+        for b in self.blocked:
+            if b not in place_names:
+                raise TaskSpecError(f"{t}: blocked: unknown place {b!r}")
+        for name, cfg in self.robot.configs.items():
+            _check_name(name, f"{t}: robot.configs")
+        if self.goal_robot is not None and self.goal_robot not in self.robot.configs:
+            raise TaskSpecError(f"{t}: goal robot configuration {self.goal_robot!r} is not in robot.configs")
+        self._check_assignment("initial", self.initial, complete=True)
+        self._check_assignment("goal", self.goal, complete=False)
+        if not self.goal and self.goal_robot is None:
+            raise TaskSpecError(f"{t}: empty goal")
+
+    def _check_assignment(self, label: str, assignment: Mapping[str, str], complete: bool) -> None:
+        t = f"task {self.name!r}"
+        names = {o.name for o in self.objects}
+        used: dict[str, str] = {}
+        for obj, state in assignment.items():
+            if obj not in names:
+                raise TaskSpecError(f"{t}: {label}: unknown object {obj!r}; objects are "
+                                    f"{', '.join(sorted(names))}")
+            o = self.object(obj)
+            if not isinstance(state, str):
+                raise TaskSpecError(f"{t}: {label}: state of {obj} must be a name, got {state!r}")
+            if o.kind == "articulated":
+                if state not in {s.name for s in o.states}:
+                    if state in {p.name for p in self.places}:
+                        raise TaskSpecError(f"{t}: {label}: articulated object {obj} given the pose "
+                                            f"{state!r}; it takes a joint state "
+                                            f"({', '.join(s.name for s in o.states)})")
+                    raise TaskSpecError(f"{t}: {label}: {obj} has no joint state {state!r}; it has "
+                                        f"{', '.join(s.name for s in o.states)}")
+                continue
+            try:
+                place = self.place(state)
+            except TaskSpecError:
+                raise TaskSpecError(f"{t}: {label}: {obj} is put at unknown place {state!r}") from None
+            if not self.accepts(place, o):
+                raise TaskSpecError(f"{t}: {label}: place {state} does not accept {obj} "
+                                    f"(accepts {', '.join(place.accepts)})")
+            if state in used:
+                raise TaskSpecError(f"{t}: {label}: state {state!r} used twice ({used[state]} and {obj}); "
+                                    f"a place holds one object")
+            if state in self.blocked:
+                raise TaskSpecError(f"{t}: {label}: {obj} is put at blocked place {state!r}")
+            used[state] = obj
+        if complete:
+            missing = sorted(names - set(assignment))
+            if missing:
+                raise TaskSpecError(f"{t}: {label}: no state for object(s) {', '.join(missing)}")
+
+    # ---------------------------------------------------------------------------------- (de)serialise
+    def to_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {"name": self.name}
+        if self.description:
+            d["description"] = self.description
+        d["robot"] = self.robot.to_dict()
+        d["objects"] = [o.to_dict() for o in self.objects]
+        d["places"] = [p.to_dict() for p in self.places]
+        if self.obstacles:
+            d["obstacles"] = [o.to_dict() for o in self.obstacles]
+        if self.blocked:
+            d["blocked"] = list(self.blocked)
+        d["initial"] = dict(self.initial)
+        d["goal"] = dict(self.goal)
+        if self.goal_robot is not None:
+            d["goal_robot"] = self.goal_robot
+        return d
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str = "") -> "TaskSpec":
+        """Build and validate a spec from plain data (as loaded from YAML).
+
+        Args:
+            data: the mapping (see :meth:`to_dict` for the layout).
+            source: a file name to prefix error messages with.
+
+        Raises:
+            TaskSpecError: naming the offending entry.
+        """
+        pre = f"{source}: " if source else ""
+        try:
+            return _from_dict(data)
+        except TaskSpecError as err:
+            raise TaskSpecError(f"{pre}{err}") from None
+
+
+def _list(d: Mapping[str, Any], key: str, where: str) -> list[Any]:
+    value = d.get(key, [])
+    if value is None:
+        return []
+    if not isinstance(value, list):
+        raise _fail(f"{where}.{key}" if where else key, f"expected a list, got {type(value).__name__}")
+    return value
+
+
+def _bool(d: Mapping[str, Any], key: str, default: bool, where: str) -> bool:
+    value = d.get(key, default)
+    if not isinstance(value, bool):
+        raise _fail(f"{where}.{key}", f"expected true or false, got {value!r}")
+    return value
+
+
+def _opt_str(d: Mapping[str, Any], key: str, where: str) -> str | None:
+    value = d.get(key)
+    if value is not None and not isinstance(value, str):
+        raise _fail(f"{where}.{key}", f"expected a string, got {value!r}")
+    return value
+
+
+def _joint_values(value: Any, where: str) -> dict[str, float]:
+    d = _mapping(value, where)
+    return {str(k): _number(v, f"{where}.{k}") for k, v in d.items()}
+
+
+def _from_dict(data: Any) -> TaskSpec:
+    d = _mapping(data, "task")
+    _no_unknown_keys(d, {"name", "description", "robot", "objects", "places", "obstacles", "blocked",
+                         "initial", "goal", "goal_robot"}, "task")
+    name = d.get("name")
+    if not isinstance(name, str) or not name:
+        raise _fail("task", "missing 'name'")
+
+    rd = _mapping(d.get("robot", {}) or {}, "robot")
+    _no_unknown_keys(rd, {"model", "base", "arm", "configs"}, "robot")
+    configs = {}
+    for cname, cval in _mapping(rd.get("configs", {}) or {}, "robot.configs").items():
+        cd = _mapping(cval, f"robot.configs.{cname}")
+        _no_unknown_keys(cd, {"base", "arm"}, f"robot.configs.{cname}")
+        configs[str(cname)] = RobotConfig(BasePose.from_value(cd.get("base"), f"robot.configs.{cname}.base"),
+                                          _joint_values(cd.get("arm", {}) or {}, f"robot.configs.{cname}.arm"))
+    robot = RobotSpec(model=_opt_str(rd, "model", "robot") or "husky_ur5e",
+                      base=BasePose.from_value(rd.get("base", [0.0, 0.0, 0.0]), "robot.base"),
+                      arm=_joint_values(rd.get("arm", {}) or {}, "robot.arm"),
+                      configs=configs)
+
+    places = []
+    for i, pv in enumerate(_list(d, "places", "")):
+        w = f"places[{i}]"
+        pd = _mapping(pv, w)
+        _no_unknown_keys(pd, {"name", "pose", "free_axes", "tool_only", "on_floor", "accepts", "base",
+                              "support"}, w)
+        if "joint" in pd or "value" in pd:
+            raise _fail(w, "a place is a pose; joint values belong to an articulated object's 'states'")
+        if "pose" not in pd:
+            raise _fail(f"{w} ({pd.get('name')})", "missing 'pose'")
+        places.append(Place(
+            name=pd.get("name"),
+            pose=Pose.from_value(pd["pose"], f"{w}.pose"),
+            free_axes=tuple(_list(pd, "free_axes", w)),
+            tool_only=_bool(pd, "tool_only", False, w),
+            on_floor=_bool(pd, "on_floor", False, w),
+            accepts=tuple(_list(pd, "accepts", w)),
+            base=BasePose.from_value(pd["base"], f"{w}.base") if pd.get("base") is not None else None,
+            support=_opt_str(pd, "support", w),
+        ))
+
+    objects = []
+    for i, ov in enumerate(_list(d, "objects", "")):
+        od = _mapping(ov, f"objects[{i}]")
+        w = f"objects[{i}] ({od.get('name')})"
+        _no_unknown_keys(od, {"name", "kind", "graspable", "model", "params", "grasp", "joint", "pose",
+                              "states", "contains"}, w)
+        states = []
+        for j, sv in enumerate(_list(od, "states", w)):
+            sw = f"{w}.states[{j}]"
+            sd = _mapping(sv, sw)
+            if "pose" in sd or "xyz" in sd:
+                raise _fail(sw, "an articulated object's states are joint values ('value'), not poses")
+            _no_unknown_keys(sd, {"name", "value", "opens", "base"}, sw)
+            if "value" not in sd:
+                raise _fail(sw, "missing joint 'value'")
+            states.append(JointState(
+                name=sd.get("name"),
+                value=_number(sd["value"], f"{sw}.value"),
+                opens=_bool(sd, "opens", False, sw),
+                base=BasePose.from_value(sd["base"], f"{sw}.base") if sd.get("base") is not None else None,
+            ))
+        kind = od.get("kind", "rigid")
+        objects.append(ObjectSpec(
+            name=od.get("name"),
+            kind=kind,
+            graspable=_bool(od, "graspable", True, w),
+            model=_opt_str(od, "model", w),
+            params=dict(_mapping(od.get("params", {}) or {}, f"{w}.params")),
+            grasp=Grasp.from_value(od["grasp"], f"{w}.grasp") if od.get("grasp") is not None else None,
+            joint=_opt_str(od, "joint", w),
+            pose=Pose.from_value(od["pose"], f"{w}.pose") if od.get("pose") is not None else None,
+            states=tuple(states),
+            contains=tuple(_list(od, "contains", w)),
+        ))
+
+    obstacles = []
+    for i, bv in enumerate(_list(d, "obstacles", "")):
+        w = f"obstacles[{i}]"
+        bd = _mapping(bv, w)
+        _no_unknown_keys(bd, {"name", "pose", "box", "model", "params"}, w)
+        if "pose" not in bd:
+            raise _fail(f"{w} ({bd.get('name')})", "missing 'pose'")
+        obstacles.append(Obstacle(
+            name=bd.get("name"),
+            pose=Pose.from_value(bd["pose"], f"{w}.pose"),
+            box=_vector(bd["box"], 3, f"{w}.box") if bd.get("box") is not None else None,  # type: ignore
+            model=_opt_str(bd, "model", w),
+            params=dict(_mapping(bd.get("params", {}) or {}, f"{w}.params")),
+        ))
+
+    initial = {str(k): v for k, v in _mapping(d.get("initial", {}) or {}, "initial").items()}
+    goal = {str(k): v for k, v in _mapping(d.get("goal", {}) or {}, "goal").items()}
+    return TaskSpec(
+        name=name,
+        description=d.get("description", "") or "",
+        robot=robot,
+        objects=tuple(objects),
+        places=tuple(places),
+        obstacles=tuple(obstacles),
+        blocked=tuple(_list(d, "blocked", "")),
+        initial=initial,
+        goal=goal,
+        goal_robot=_opt_str(d, "goal_robot", "task"),
+    )
+
+
+# ------------------------------------------------------------------------------------------- YAML I/O
+def _yaml_loader():
+    import yaml
+
+    class _UniqueKeyLoader(yaml.SafeLoader):
+        """SafeLoader that rejects duplicate mapping keys (PyYAML silently keeps the last one)."""
+
+    def construct_mapping(loader, node, deep=False):
+        keys: set[Any] = set()
+        for key_node, _ in node.value:
+            key = loader.construct_object(key_node, deep=deep)
+            if key in keys:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {key!r}", key_node.start_mark)
+            keys.add(key)
+        return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
+
+    _UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, construct_mapping)
+    return _UniqueKeyLoader
+
+
+def load_task(path: str | Path) -> TaskSpec:
+    """Load and validate a task spec from a YAML file.
+
+    Raises:
+        TaskSpecError: the file is missing, is not valid YAML (the message gives line and column), or the
+            spec is inconsistent (the message names the entry).
+    """
+    import yaml
+
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise TaskSpecError(f"{path}: no such task file") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise TaskSpecError(f"{path}: cannot read task file ({err})") from None
+    try:
+        data = yaml.load(text, Loader=_yaml_loader())  # noqa: S506 - a SafeLoader subclass
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
+        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        raise TaskSpecError(f"{path}: malformed YAML{at}: {problem}") from None
+    if data is None:
+        raise TaskSpecError(f"{path}: empty task file")
+    return TaskSpec.from_dict(data, source=str(path))
+
+
+def dump_task(task: TaskSpec, path: str | Path) -> None:
+    """Write ``task`` as YAML (the format :func:`load_task` reads)."""
+    import yaml
+
+    Path(path).write_text(yaml.safe_dump(task.to_dict(), sort_keys=False), encoding="utf-8")
