@@ -175,7 +175,8 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
              seed_bounds: Mapping[str, tuple[float, float]] | None = None,
              options: IKOptions | None = None,
              accept: Callable[[dict[str, float]], bool] | None = None,
-             n_solutions: int = 1) -> IKResult:
+             n_solutions: int = 1,
+             weights: Mapping[str, float] | None = None) -> IKResult:
     """Solve for ``joint_names`` so that ``target.link`` reaches the target pose; verified.
 
     Joints of the body not in ``joint_names`` keep their current values. The world's joint values
@@ -194,6 +195,9 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
         accept: extra acceptance test on a verified, collision-free candidate.
         n_solutions: keep restarting until this many verified solutions are found (they are in
             ``result.candidates``; ``result.q`` is the first).
+        weights: per-joint motion cost of the weighted least-norm step (default 1 each): the step
+            minimises ``sum_i w_i dq_i^2``, so a cheaper joint moves more,
+            ``dq = W^-1 J^T (J W^-1 J^T + lambda^2 I)^-1 e``.
 
     Returns:
         IKResult (``success`` False with a reason when no verified solution was found).
@@ -224,6 +228,7 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
         axis = np.asarray(target.free_axis, float)
         axis = axis / np.linalg.norm(axis)
     jac = _Jacobian(world, b, link, names)
+    winv = np.array([1.0 / (weights or {}).get(n, 1.0) for n in names])
     lam2 = opt.damping ** 2
     best = (math.inf, math.inf)
     result = IKResult(False, None)
@@ -247,7 +252,8 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
                     break
                 j = jac()
                 e = np.concatenate([ep, er])
-                dq = j.T @ np.linalg.solve(j @ j.T + lam2 * np.eye(6), e)
+                jw = j * winv
+                dq = jw.T @ np.linalg.solve(jw @ j.T + lam2 * np.eye(6), e)
                 m = float(np.max(np.abs(dq)))
                 if m > opt.max_step:
                     dq *= opt.max_step / m

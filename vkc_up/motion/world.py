@@ -580,20 +580,24 @@ def dense_path_contacts(world: World, body: Body, names: Sequence[str], path: np
                         lin_step: float = 0.01, ang_step: float = 0.01) -> list[tuple[int, Contact]]:
     """Independent dense re-check: every row and sub-steps of <= 1 cm / 0.01 rad per joint.
 
-    Returns (row index, contact) for every colliding sub-state found (empty = the path is free).
+    The body's joint values are restored afterwards. Returns (row index, contact) for every colliding sub-state found (empty = the path is free).
     """
     steps = np.array([lin_step if body.joint_type[n] == "prismatic" else ang_step for n in names])
     bad: list[tuple[int, Contact]] = []
     path = np.asarray(path, float)
-    for i in range(len(path)):
-        a = path[max(i - 1, 0)]
-        b = path[i]
-        n = max(1, int(math.ceil(float(np.max(np.abs(b - a) / steps)))))
-        for k in range(1, n + 1) if i else [0]:
-            world.set_q_array(body, names, a + (b - a) * (k / n))
-            cs = world.contacts(first=True)
-            if cs:
-                bad.append((i, cs[0]))
-                break
+    saved = world.get_q(body)
+    try:
+        for i in range(len(path)):
+            a = path[max(i - 1, 0)]
+            b = path[i]
+            n = max(1, int(math.ceil(float(np.max(np.abs(b - a) / steps)))))
+            for k in range(1, n + 1) if i else [0]:
+                world.set_q_array(body, names, a + (b - a) * (k / n))
+                cs = world.contacts(first=True)
+                if cs:
+                    bad.append((i, cs[0]))
+                    break
+    finally:
+        world.set_q(body, saved)
     return bad
 

@@ -1,0 +1,142 @@
+"""What one instantiated action returns: its path, costs, time, success and the world state after it.
+
+Costs are measured as the authors record them (reference section 5): the **base cost** is the L1
+length of the base's (x, y) path, ``sum_t |dx_t| + |dy_t|``; the **arm cost** is the L1 joint-space
+length of the arm joints, ``sum_t sum_j |dq_j,t|``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+
+@dataclass
+class RobotState:
+    """The geometric state of a scene between actions.
+
+    Attributes:
+        base: (x, y, yaw) of the robot base.
+        arm: arm joint values by robot joint name.
+        object_joints: object -> {joint name (object's own URDF convention) -> value}.
+        object_poses: rigid object -> (xyz, quat xyzw) of its root link in the world.
+        held: stack of held object names (last = outermost, the chain's tip).
+    """
+
+    base: tuple[float, float, float]
+    arm: dict[str, float]
+    object_joints: dict[str, dict[str, float]] = field(default_factory=dict)
+    object_poses: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = field(default_factory=dict)
+    held: list[str] = field(default_factory=list)
+
+    def copy(self) -> "RobotState":
+        """A deep copy."""
+        return RobotState(tuple(self.base), dict(self.arm),
+                          {k: dict(v) for k, v in self.object_joints.items()},
+                          {k: (tuple(p), tuple(q)) for k, (p, q) in self.object_poses.items()},
+                          list(self.held))
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-friendly form."""
+        return {"base": list(self.base), "arm": dict(self.arm),
+                "object_joints": {k: dict(v) for k, v in self.object_joints.items()},
+                "object_poses": {k: {"xyz": list(p), "quat": list(q)}
+                                 for k, (p, q) in self.object_poses.items()},
+                "held": list(self.held)}
+
+
+def base_cost(xy: np.ndarray) -> float:
+    """L1 length of a base path: ``sum_t |dx_t| + |dy_t|`` over an (N, 2) array."""
+    xy = np.asarray(xy, float)
+    return float(np.sum(np.abs(np.diff(xy, axis=0)))) if len(xy) > 1 else 0.0
+
+
+def arm_cost(q: np.ndarray) -> float:
+    """L1 joint-space length of an arm path over an (N, 6) array."""
+    q = np.asarray(q, float)
+    return float(np.sum(np.abs(np.diff(q, axis=0)))) if len(q) > 1 else 0.0
+
+
+@dataclass
+class ActionResult:
+    """The outcome of one action of a plan.
+
+    Attributes:
+        action: the PDDL action string, e.g. ``"(pick-vkc drawer0 handle vkc)"``.
+        kind: ``goto``, ``pick``, ``place-rigid``, ``place-articulated``, or a baseline step
+            (``move-base``, ``arm-pick``, ``arm-open`` ...).
+        success: True if a collision-free path meeting the goal was found.
+        reason: why it failed ("" on success): no IK, planner timeout, constraint violated, ...
+        joint_names: the path's columns, in VKC joint names.
+        path: (N, dof) joint path (None on failure).
+        robot_path: robot joint -> values along the path (``base_x``, ``base_y``, ``base_yaw`` and
+            the arm joints by their robot names).
+        object_path: ``"<object>/<joint>"`` -> values along the path, in the object's own convention.
+        base_cost: L1 length of the base (x, y) path (m).
+        arm_cost: L1 joint-space length of the arm joints (rad).
+        time_s: planning wall time (IK + search + post-processing).
+        state_after: the scene state after the action (None on failure: the world is unchanged).
+        max_grasp_error: for closed-chain motions, the largest (position m, angle rad) deviation of
+            the object's base from its fixed pose over the returned waypoints.
+        details: free-form timings and counts (IK time, planner time, states checked, ...).
+    """
+
+    action: str
+    kind: str
+    success: bool
+    reason: str = ""
+    joint_names: list[str] = field(default_factory=list)
+    path: np.ndarray | None = None
+    robot_path: dict[str, np.ndarray] = field(default_factory=dict)
+    object_path: dict[str, np.ndarray] = field(default_factory=dict)
+    base_cost: float = 0.0
+    arm_cost: float = 0.0
+    time_s: float = 0.0
+    state_after: RobotState | None = None
+    max_grasp_error: tuple[float, float] | None = None
+    details: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self, with_path: bool = False) -> dict[str, Any]:
+        """JSON-friendly summary (paths only if ``with_path``)."""
+        d: dict[str, Any] = {
+            "action": self.action, "kind": self.kind, "success": self.success,
+            "reason": self.reason, "base_cost": self.base_cost, "arm_cost": self.arm_cost,
+            "time_s": self.time_s, "n_waypoints": 0 if self.path is None else int(len(self.path)),
+            "max_grasp_error": None if self.max_grasp_error is None else list(self.max_grasp_error),
+            "details": {k: v for k, v in self.details.items() if _jsonable(v)},
+        }
+        if with_path and self.path is not None:
+            d["joint_names"] = list(self.joint_names)
+            d["path"] = self.path.tolist()
+        if self.state_after is not None:
+            d["state_after"] = self.state_after.to_dict()
+        return d
+
+
+def _jsonable(v: Any) -> bool:
+    return isinstance(v, (int, float, str, bool, type(None), list, tuple, dict))
+
+
+def split_path(path: np.ndarray, joint_names: Sequence[str], robot_names: Mapping[str, str],
+               object_names: Mapping[str, tuple[str, float, float]]) -> tuple[dict, dict]:
+    """Map a VKC path back to robot and object joints.
+
+    Args:
+        path: (N, dof) path in VKC joint order.
+        joint_names: VKC joint names (the path's columns).
+        robot_names: VKC joint -> robot joint name (``base_x``/``base_y``/``base_yaw``/arm names).
+        object_names: VKC joint -> (``"<object>/<joint>"``, sign, offset): source = sign * q + offset.
+
+    Returns:
+        (robot_path, object_path) dictionaries of 1-D arrays.
+    """
+    robot, obj = {}, {}
+    for i, n in enumerate(joint_names):
+        if n in robot_names:
+            robot[robot_names[n]] = path[:, i].copy()
+        elif n in object_names:
+            key, sign, off = object_names[n]
+            obj[key] = sign * path[:, i] + off
+    return robot, obj
