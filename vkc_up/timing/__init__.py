@@ -1,1 +1,46 @@
-"""Time parameterisation of joint paths with TOPPRA and Ruckig, and limit verification."""
+"""Time parameterisation of joint paths with TOPPRA and Ruckig, limit verification and export.
+
+Public API::
+
+    from vkc_up.timing import build_limits, parameterize, verify, write_trajectory, TimedSegment
+    limits = build_limits(chain.joint_names, urdf_joints, base_joints=chain.joint_names[:3],
+                          defaults=LimitDefaults(acceleration=2.0, jerk=20.0))
+    traj = parameterize(path, chain.joint_names, limits, method="toppra", rate_hz=100.0)
+    traj.report.ok   # True: every returned trajectory has passed verify()
+    write_trajectory(out_dir, [TimedSegment("(pick-vkc ball_3 table_5 vkc)", traj, attached=())])
+
+Modules: :mod:`.limits` (JointLimits, build_limits), :mod:`.path` (validation, densification, spline),
+:mod:`.toppra_backend`, :mod:`.ruckig_backend`, :mod:`.verify`, :mod:`.export`.
+TOPPRA, Ruckig and SciPy are imported only when a trajectory is computed.
+"""
+
+from vkc_up.timing.export import TimedSegment, read_trajectory, write_trajectory
+from vkc_up.timing.limits import BaseLimitSettings, JointLimits, LimitDefaults, build_limits
+from vkc_up.timing.parameterize import METHODS, parameterize
+from vkc_up.timing.path import GeometricPath, PathOptions, validate_waypoints
+from vkc_up.timing.ruckig_backend import RuckigOptions
+from vkc_up.timing.toppra_backend import ToppraAttempt, ToppraOptions
+from vkc_up.timing.trajectory import Trajectory
+from vkc_up.timing.verify import VerificationOptions, VerificationReport, verify
+
+__all__ = [
+    "METHODS",
+    "BaseLimitSettings",
+    "GeometricPath",
+    "JointLimits",
+    "LimitDefaults",
+    "PathOptions",
+    "RuckigOptions",
+    "TimedSegment",
+    "ToppraAttempt",
+    "ToppraOptions",
+    "Trajectory",
+    "VerificationOptions",
+    "VerificationReport",
+    "build_limits",
+    "parameterize",
+    "read_trajectory",
+    "validate_waypoints",
+    "verify",
+    "write_trajectory",
+]

@@ -1,0 +1,241 @@
+"""One trajectory file per plan: ``trajectory.json`` and ``trajectory.csv``.
+
+A plan is a list of :class:`TimedSegment` (one per action: the action string, its trajectory and the
+objects attached to the chain while it runs). The segments are laid end to end in time. Because the
+virtual kinematic chain changes at every pick / place, segments may have different joint lists; the
+files carry the union of joint names (in order of first appearance) and leave a joint's cells empty
+(CSV) or absent (JSON, per-segment ``joint_names``) in segments that do not move it.
+
+JSON (``format: "vkc_up.trajectory/1"``)::
+
+    {"format", "joint_names", "duration_s", "metadata",
+     "segments": [{"index", "action", "attached", "method", "rate_hz", "t_start", "t_end",
+                   "joint_names", "t", "q", "qd", "qdd", ["qddd"], "verification"}]}
+
+``t`` is global time (segment start + local time). CSV: one row per sample with columns ``time``,
+``segment``, ``action``, ``attached`` (names joined by ``;``), then ``q:<joint>``, ``qd:<joint>``,
+``qdd:<joint>`` for every joint in the union. Consecutive segments share their boundary time (both
+rows are kept: the robot is at rest there).
+
+Both files are written to temporary files in the output folder and renamed into place only after
+both are complete, so a crash never leaves a half-written trajectory.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import tempfile
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vkc_up.errors import TimingError
+from vkc_up.timing.trajectory import Trajectory
+
+FORMAT = "vkc_up.trajectory/1"
+
+
+@dataclass
+class TimedSegment:
+    """One action's trajectory in a plan.
+
+    Attributes:
+        action: The plan action, e.g. ``"(pick-vkc ball_3 table_5 vkc)"``.
+        trajectory: Its timed trajectory (a :class:`Trajectory`, or any object with ``joint_names``,
+            ``t``, ``q``, ``qd``, ``qdd``, optional ``qddd``, ``method``, ``rate_hz``).
+        attached: Names of the objects attached to the chain during this action.
+    """
+
+    action: str
+    trajectory: Trajectory
+    attached: Sequence[str] = field(default_factory=tuple)
+
+
+@dataclass
+class LoadedSegment:
+    """A segment read back from ``trajectory.json`` (arrays, global time)."""
+
+    index: int
+    action: str
+    attached: tuple[str, ...]
+    method: str
+    rate_hz: float
+    joint_names: tuple[str, ...]
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    qddd: np.ndarray | None
+    verification: dict | None
+
+
+def _atomic_write_pair(out_dir: Path, files: Mapping[str, str]) -> dict[str, Path]:
+    tmp_paths = {}
+    try:
+        for name, text in files.items():
+            fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=out_dir)
+            tmp_paths[name] = tmp
+            with os.fdopen(fd, "w", newline="") as fh:
+                fh.write(text)
+                fh.flush()
+                os.fsync(fh.fileno())
+        out = {}
+        for name, tmp in tmp_paths.items():
+            os.replace(tmp, out_dir / name)
+            out[name] = out_dir / name
+        return out
+    except BaseException:
+        for tmp in tmp_paths.values():
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+        raise
+
+
+
+def write_trajectory(
+    out_dir: str | os.PathLike,
+    segments: Sequence[TimedSegment],
+    *,
+    metadata: Mapping[str, Any] | None = None,
+) -> tuple[Path, Path]:
+    """Write ``trajectory.json`` and ``trajectory.csv`` for a plan into ``out_dir`` (created if needed).
+
+    Args:
+        out_dir: Output folder.
+        segments: The plan's timed segments, in execution order.
+        metadata: Extra JSON-serialisable information (task, planner, …) stored in the JSON file.
+
+    Returns:
+        (path of trajectory.json, path of trajectory.csv).
+
+    Raises:
+        TimingError: No segments, a segment with inconsistent array shapes or without an action label.
+    """
+    if not segments:
+        raise TimingError("write_trajectory needs at least one segment")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    union: list[str] = []
+    seg_docs = []
+    t0 = 0.0
+    for k, seg in enumerate(segments):
+        traj = seg.trajectory
+        if not isinstance(seg.action, str) or not seg.action:
+            raise TimingError(f"segment {k} has no action label")
+        names = list(traj.joint_names)
+        t = np.asarray(traj.t, float)
+        arrays = {"q": traj.q, "qd": traj.qd, "qdd": traj.qdd}
+        if getattr(traj, "qddd", None) is not None:
+            arrays["qddd"] = traj.qddd
+        for key, arr in arrays.items():
+            if np.shape(arr) != (len(t), len(names)):
+                raise TimingError(
+                    f"segment {k} ({seg.action}): {key} has shape {np.shape(arr)}, expected {(len(t), len(names))}"
+                )
+        for n in names:
+            if n not in union:
+                union.append(n)
+        report = getattr(traj, "report", None)
+        seg_docs.append(
+            {
+                "index": k,
+                "action": seg.action,
+                "attached": list(seg.attached),
+                "method": getattr(traj, "method", ""),
+                "rate_hz": float(getattr(traj, "rate_hz", 0.0)),
+                "t_start": t0,
+                "t_end": t0 + float(t[-1]),
+                "joint_names": names,
+                "t": (t0 + t).tolist(),
+                **{key: np.asarray(arr, float).tolist() for key, arr in arrays.items()},
+                "verification": report.to_dict() if hasattr(report, "to_dict") else None,
+            }
+        )
+        t0 += float(t[-1])
+    doc = {
+        "format": FORMAT,
+        "joint_names": union,
+        "duration_s": t0,
+        "metadata": dict(metadata or {}),
+        "segments": seg_docs,
+    }
+    try:
+        json_text = json.dumps(doc, allow_nan=False)
+    except (TypeError, ValueError) as exc:
+        raise TimingError(f"trajectory cannot be written as JSON: {exc}") from None
+
+    lines: list[list[str]] = []
+    header = ["time", "segment", "action", "attached"]
+    for kind in ("q", "qd", "qdd"):
+        header += [f"{kind}:{n}" for n in union]
+    lines.append(header)
+    for sd in seg_docs:
+        col = {n: i for i, n in enumerate(sd["joint_names"])}
+        for r, tt in enumerate(sd["t"]):
+            row = [repr(float(tt)), str(sd["index"]), sd["action"], ";".join(sd["attached"])]
+            for kind in ("q", "qd", "qdd"):
+                vals = sd[kind][r]
+                row += [repr(float(vals[col[n]])) if n in col else "" for n in union]
+            lines.append(row)
+
+    class _Buf:
+        def __init__(self):
+            self.parts: list[str] = []
+
+        def write(self, s: str) -> None:
+            self.parts.append(s)
+
+    buf = _Buf()
+    csv.writer(buf, lineterminator="\n").writerows(lines)
+    paths = _atomic_write_pair(out, {"trajectory.json": json_text, "trajectory.csv": "".join(buf.parts)})
+    return paths["trajectory.json"], paths["trajectory.csv"]
+
+
+def read_trajectory(path: str | os.PathLike) -> tuple[list[LoadedSegment], dict]:
+    """Read ``trajectory.json`` (or the folder holding it) back.
+
+    Returns:
+        (segments, the whole JSON document).
+
+    Raises:
+        TimingError: Missing file, wrong format tag, malformed content.
+    """
+    p = Path(path)
+    if p.is_dir():
+        p = p / "trajectory.json"
+    try:
+        doc = json.loads(p.read_text())
+    except FileNotFoundError:
+        raise TimingError(f"{p}: no such trajectory file") from None
+    except (OSError, json.JSONDecodeError) as exc:
+        raise TimingError(f"{p}: cannot read trajectory: {exc}") from None
+    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
+        raise TimingError(f"{p}: not a {FORMAT} file (format {doc.get('format') if isinstance(doc, dict) else None!r})")
+    out = []
+    try:
+        for sd in doc["segments"]:
+            out.append(
+                LoadedSegment(
+                    index=int(sd["index"]),
+                    action=sd["action"],
+                    attached=tuple(sd["attached"]),
+                    method=sd["method"],
+                    rate_hz=float(sd["rate_hz"]),
+                    joint_names=tuple(sd["joint_names"]),
+                    t=np.array(sd["t"], float),
+                    q=np.array(sd["q"], float),
+                    qd=np.array(sd["qd"], float),
+                    qdd=np.array(sd["qdd"], float),
+                    qddd=np.array(sd["qddd"], float) if "qddd" in sd else None,
+                    verification=sd.get("verification"),
+                )
+            )
+    except (KeyError, TypeError, ValueError) as exc:
+        raise TimingError(f"{p}: malformed trajectory segment: {exc}") from None
+    return out, doc

@@ -1,0 +1,235 @@
+"""Geometric joint paths: validation, densification, splines and distance to the checked polyline.
+
+A motion planner returns waypoints whose straight joint-space segments it has collision-checked. The
+timing backends need a twice-differentiable path, so they interpolate a cubic spline; a spline through
+sparse waypoints swings wide of the checked segments at corners. :class:`GeometricPath` therefore first
+*densifies* the polyline (points inserted on every segment longer than ``max_segment``, graded finer
+towards the waypoints, see :func:`densify`), then splines
+the dense points over their cumulative chord length (or, as a fallback parameterisation, over the
+uniform point index). The spline then stays within a fraction of ``corner_step`` of the polyline;
+:meth:`GeometricPath.distance_to_polyline` measures it.
+
+Repeated waypoints: consecutive waypoints closer than ``repeat_tolerance`` (Euclidean, joint space)
+are **rejected** by default with a TimingError naming both indices (the issue lists them as bad input:
+a chord-length parameterisation has a zero-length segment there). ``on_repeated="drop"`` removes them
+instead, keeping the first of each run — for callers that concatenate paths end to start.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from vkc_up.errors import TimingError
+from vkc_up.timing.limits import JointLimits, LimitArrays
+
+
+@dataclass(frozen=True)
+class PathOptions:
+    """How a waypoint list becomes a geometric path.
+
+    Attributes:
+        on_repeated: ``"reject"`` (default) raises on consecutive repeated waypoints; ``"drop"`` removes them.
+        repeat_tolerance: Consecutive waypoints closer than this (joint-space Euclidean) count as repeated.
+        max_segment: Densify segments longer than this (joint-space Euclidean); shorter ones are kept.
+        corner_step: First densification step next to a waypoint (see :func:`densify`).
+        position_tolerance: Waypoints may exceed position limits by at most this much.
+    """
+
+    on_repeated: str = "reject"
+    repeat_tolerance: float = 1e-9
+    max_segment: float = 0.25
+    corner_step: float = 0.02
+    position_tolerance: float = 1e-6
+
+
+def validate_waypoints(
+    path: np.ndarray | Sequence[Sequence[float]],
+    joint_names: Sequence[str],
+    limits: Mapping[str, JointLimits] | None = None,
+    options: PathOptions | None = None,
+) -> np.ndarray:
+    """Check a waypoint array and return it as float (N, dof), repeated waypoints handled per options.
+
+    Raises:
+        TimingError: Fewer than 2 waypoints, wrong shape, NaN / inf (names index and joint), repeated
+            waypoints (names the indices), joint names repeated or not matching the columns or the limits,
+            a waypoint outside its position limits (names index and joint).
+    """
+    opts = options if options is not None else PathOptions()
+    if opts.on_repeated not in ("reject", "drop"):
+        raise TimingError(f"PathOptions.on_repeated must be 'reject' or 'drop', got {opts.on_repeated!r}")
+    names = list(joint_names)
+    if len(set(names)) != len(names):
+        dup = sorted({n for n in names if names.count(n) > 1})
+        raise TimingError(f"joint names repeat: {dup}")
+    try:
+        q = np.array(path, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TimingError(f"path is not a numeric (N, dof) array: {exc}") from None
+    if q.ndim != 2:
+        raise TimingError(f"path must be a 2-D array (N waypoints, dof), got shape {q.shape}")
+    if q.shape[1] != len(names):
+        raise TimingError(
+            f"path has {q.shape[1]} columns but {len(names)} joint names were given: {names}"
+        )
+    if q.shape[0] < 2:
+        raise TimingError(f"path has {q.shape[0]} waypoint(s); at least 2 are needed")
+    bad = ~np.isfinite(q)
+    if bad.any():
+        i, j = np.argwhere(bad)[0]
+        raise TimingError(f"path waypoint {i} joint '{names[j]}' is {q[i, j]} (not finite)")
+    if limits is not None:
+        arr = LimitArrays.of(names, limits)
+        tol = opts.position_tolerance
+        for side, viol in (("below lower", q < arr.lower - tol), ("above upper", q > arr.upper + tol)):
+            if viol.any():
+                i, j = np.argwhere(viol)[0]
+                bound = arr.lower[j] if side.startswith("below") else arr.upper[j]
+                raise TimingError(
+                    f"path waypoint {i} joint '{names[j]}' = {q[i, j]:.6g} is {side} limit {bound:.6g}"
+                )
+    steps = np.linalg.norm(np.diff(q, axis=0), axis=1)
+    repeated = np.flatnonzero(steps < opts.repeat_tolerance)
+    if repeated.size:
+        if opts.on_repeated == "reject":
+            i = int(repeated[0])
+            raise TimingError(
+                f"path waypoints {i} and {i + 1} repeat (distance {steps[i]:.3g} < {opts.repeat_tolerance:g});"
+                f" {repeated.size} repeated pair(s) in all; remove them or use PathOptions(on_repeated='drop')"
+            )
+        keep = np.ones(len(q), dtype=bool)
+        keep[repeated + 1] = False
+        q = q[keep]
+        if len(q) < 2:
+            raise TimingError("path has zero length: every waypoint repeats the first")
+    return q
+
+
+def densify(q: np.ndarray, max_segment: float, corner_step: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Insert points on segments longer than ``max_segment``, graded towards the segment ends.
+
+    On such a segment, points are placed at distances corner_step, 2·corner_step, 4·corner_step, … from
+    each end (while below max_segment and half the segment), and the middle is split evenly into pieces
+    ≤ max_segment. A spline through the result turns within ~corner_step of each corner, so it stays
+    close to the polyline there, while segments ≤ max_segment (smooth paths) are left untouched, so the
+    spline does not acquire kinks.
+
+    Args:
+        q: (N, dof) waypoints.
+        max_segment: Longest spacing of the result (joint-space Euclidean).
+        corner_step: First spacing next to a waypoint; default max_segment / 12.
+
+    Returns:
+        (dense points (M, dof), index into the dense array of each original waypoint).
+    """
+    if not max_segment > 0:
+        raise TimingError(f"max_segment must be > 0, got {max_segment}")
+    h0 = max_segment / 12.0 if corner_step is None else float(corner_step)
+    if not 0 < h0 <= max_segment:
+        raise TimingError(f"corner_step must be in (0, max_segment], got {corner_step}")
+    steps = np.linalg.norm(np.diff(q, axis=0), axis=1)
+    out = [q[:1]]
+    orig_idx = [0]
+    for k, length in enumerate(steps):
+        if length <= max_segment:
+            dists = np.array([length])
+        else:
+            near = []
+            d = h0
+            limit = min(max_segment, length / 2.0) * 0.999
+            while d < limit:
+                near.append(d)
+                d *= 2.0
+            near_arr = np.array(near)
+            a = near_arr[-1] if near_arr.size else 0.0
+            middle = length - 2.0 * a
+            m = max(1, int(np.ceil(middle / max_segment)))
+            mids = a + np.arange(1, m) * middle / m
+            dists = np.concatenate([near_arr, mids, length - near_arr[::-1], [length]])
+        frac = (dists / length)[:, None]
+        out.append(q[k] + frac * (q[k + 1] - q[k]))
+        orig_idx.append(orig_idx[-1] + len(dists))
+    dense = np.vstack(out)
+    dense[-1] = q[-1]
+    return dense, np.array(orig_idx)
+
+
+def _plain_densify(q: np.ndarray, spacing: float) -> np.ndarray:
+    """Points every ≤ spacing along the polyline (for distance measurement)."""
+    steps = np.linalg.norm(np.diff(q, axis=0), axis=1)
+    pieces = np.maximum(1, np.ceil(steps / spacing).astype(int))
+    out = [q[:1]]
+    for k, m in enumerate(pieces):
+        out.append(q[k] + (np.arange(1, m + 1) / m)[:, None] * (q[k + 1] - q[k]))
+    return np.vstack(out)
+
+
+class GeometricPath:
+    """A validated waypoint polyline and the spline the timing backends follow.
+
+    Args:
+        waypoints: (N, dof) array, already validated (see :func:`validate_waypoints`).
+        joint_names: Column names.
+        max_segment: Densification step (joint-space Euclidean).
+        corner_step: First densification step next to a waypoint.
+    """
+
+    def __init__(
+        self,
+        waypoints: np.ndarray,
+        joint_names: Sequence[str],
+        max_segment: float = 0.25,
+        corner_step: float = 0.02,
+    ):
+        self.waypoints = np.asarray(waypoints, dtype=float)
+        self.joint_names = tuple(joint_names)
+        self.max_segment = float(max_segment)
+        self.corner_step = min(float(corner_step), self.max_segment)
+        self.dense, self.waypoint_index = densify(self.waypoints, self.max_segment, self.corner_step)
+        self.length = float(np.linalg.norm(np.diff(self.waypoints, axis=0), axis=1).sum())
+        self._kdtree = None
+        self._kd_spacing = None
+
+    @property
+    def dof(self) -> int:
+        return self.waypoints.shape[1]
+
+    def spline(self, parameterisation: str = "chord", refine: float = 1.0):
+        """A ``toppra.SplineInterpolator`` through the densified points.
+
+        Args:
+            parameterisation: ``"chord"`` — path parameter = cumulative chord length of the dense points
+                (|q'(s)| ≈ 1, well conditioned); ``"uniform"`` — parameter = dense point index / (M - 1).
+            refine: Densify with both steps multiplied by this factor (< 1: finer, for retries).
+        """
+        import toppra as ta  # heavy import kept local
+
+        if refine == 1.0:
+            dense = self.dense
+        else:
+            dense = densify(self.waypoints, self.max_segment * refine, self.corner_step * refine)[0]
+        if parameterisation == "chord":
+            ss = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))])
+        elif parameterisation == "uniform":
+            ss = np.linspace(0.0, 1.0, len(dense))
+        else:
+            raise TimingError(f"unknown path parameterisation {parameterisation!r} (chord | uniform)")
+        return ta.SplineInterpolator(ss, dense)
+
+    def distance_to_polyline(self, points: np.ndarray, spacing: float) -> np.ndarray:
+        """Upper bound on each point's Euclidean joint-space distance to the waypoint polyline.
+
+        The polyline is sampled every ``spacing`` (at most); the distance to the nearest sample is at
+        least the true distance and at most the true distance + spacing / 2.
+        """
+        from scipy.spatial import cKDTree
+
+        if self._kdtree is None or self._kd_spacing != spacing:
+            samples = _plain_densify(self.waypoints, spacing)
+            self._kdtree = cKDTree(samples)
+            self._kd_spacing = spacing
+        dist, _ = self._kdtree.query(np.atleast_2d(points))
+        return dist

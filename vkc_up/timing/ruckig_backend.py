@@ -1,0 +1,282 @@
+"""Jerk-limited trajectories with Ruckig (community edition, state to state), following TOPPRA.
+
+Ruckig's community edition plans from one kinematic state (q, q̇, q̈) to another in minimum time
+under velocity, acceleration and jerk limits, with no intermediate waypoints. This backend uses it
+**segment by segment between knots of a TOPPRA reference**, sampled on the control-rate grid:
+
+1. TOPPRA (see :mod:`vkc_up.timing.toppra_backend`) times the path with reduced limits
+   (``velocity_scale``, ``acceleration_scale``; the acceleration scale is lowered per joint further so
+   that every reference state is one Ruckig can stop from without exceeding the velocity limit:
+   v_ref + a_ref² / (2 j) ≤ v_max).
+2. The reference is toppra's ``ParametrizeSpline`` of that solution: a C² cubic spline in time through
+   the gridpoints, so its accelerations are continuous (the constant-acceleration output has a step at
+   every gridpoint, which no finite jerk can follow).
+3. Every ``knot_stride``-th reference sample (on the rate grid) becomes a Ruckig target state
+   (position, velocity, acceleration; the last is the rest state at the path end). Ruckig, with
+   ``DurationDiscretization.Discrete``, returns per knot a time-synchronised jerk-limited segment whose
+   duration is a multiple of the control period, under the *full* limits. The trajectory is the
+   concatenation; its continuous representation evaluates each segment's Ruckig trajectory.
+
+Why this and not the online generator (``Ruckig.update`` each cycle with the next TOPPRA sample as the
+target): measured on a 100-waypoint 10-DoF path (benchmarks/timing_bench.py), the online generator
+lags the reference and cuts corners by 0.05–0.09 (joint-space distance) even with gentle references,
+while knot-to-knot on the C² reference stays within ~3e-4 of the spline, with a duration within ~1 % of
+the reference. Knot-to-knot on the constant-acceleration reference was slower (its acceleration steps
+force detours) and also left the path by ~0.1.
+
+If Ruckig rejects a target (``RuckigError``, e.g. a reference state it cannot reach within the limits)
+or the result fails verification, the reference is recomputed with the scales multiplied by
+``shrink`` (up to ``retries`` times) before a TimingError is raised.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from vkc_up.errors import TimingError
+from vkc_up.timing.limits import LimitArrays
+from vkc_up.timing.path import GeometricPath
+from vkc_up.timing.toppra_backend import ConstAccelEvaluator, ToppraOptions, solve_toppra
+from vkc_up.timing.trajectory import Trajectory, uniform_times
+
+
+@dataclass(frozen=True)
+class RuckigOptions:
+    """Options of the Ruckig backend.
+
+    Attributes:
+        knot_stride: Reference samples (control periods) between Ruckig targets.
+        velocity_scale: Fraction of the velocity limit the TOPPRA reference may use.
+        acceleration_scale: Fraction of the acceleration limit the TOPPRA reference may use.
+        stop_margin: The reference keeps v_ref + a_ref²/(2j) ≤ (1 - stop_margin) · v_max per joint.
+        retries: How often to retry with smaller scales after a failure.
+        shrink: Factor applied to both scales on each retry.
+        toppra: Options of the TOPPRA reference (its attempts are reused).
+    """
+
+    knot_stride: int = 3
+    velocity_scale: float = 0.9
+    acceleration_scale: float = 0.6
+    stop_margin: float = 0.02
+    retries: int = 3
+    shrink: float = 0.7
+    toppra: ToppraOptions = ToppraOptions()
+
+
+class RuckigEvaluator:
+    """Continuous representation: the concatenated Ruckig segments, evaluated at any time.
+
+    Each Ruckig profile is a sequence of constant-jerk phases (after an optional brake
+    pre-trajectory), each with its start state (p, v, a). They are flattened per DoF into global phase
+    tables, so evaluation is exact and vectorised: x(τ) = p + v τ + a τ²/2 + j τ³/6 within a phase.
+    :meth:`at_time_reference` evaluates through Ruckig's own ``Trajectory.at_time`` (for tests).
+    """
+
+    def __init__(self, segments: list, starts: np.ndarray, dof: int):
+        self.segments = segments
+        self.starts = np.asarray(starts, float)
+        self.durations = np.array([s.duration for s in segments])
+        self.dof = dof
+        tables = [([], [], [], [], []) for _ in range(dof)]  # start time, p, v, a, j
+        for seg, t0 in zip(segments, self.starts):
+            for d, prof in enumerate(seg.profiles[0]):
+                ts, ps, vs, as_, js = tables[d]
+                now = t0
+                parts = []
+                brake = prof.brake
+                if brake.duration > 0.0:
+                    parts.append(brake)
+                parts.append(prof)
+                for part in parts:
+                    for k, (dt, j) in enumerate(zip(part.t, part.j)):
+                        if dt > 0.0:
+                            ts.append(now)
+                            ps.append(part.p[k])
+                            vs.append(part.v[k])
+                            as_.append(part.a[k])
+                            js.append(j)
+                            now += dt
+                end = t0 + seg.duration
+                if now < end - 1e-12:  # profile shorter than the synchronised segment: hold its end state
+                    if ts and ts[-1] >= t0:
+                        pe, ve, ae = _advance(ps[-1], vs[-1], as_[-1], js[-1], now - ts[-1])
+                    else:
+                        pe, ve, ae = prof.p[-1], prof.v[-1], prof.a[-1]
+                    ts.append(now)
+                    ps.append(pe)
+                    vs.append(ve)
+                    as_.append(ae)
+                    js.append(0.0)
+        self._tables = [tuple(np.array(x, float) for x in tab) for tab in tables]
+
+    @property
+    def duration(self) -> float:
+        return float(self.starts[-1] + self.durations[-1])
+
+    def max_profile_jerk(self) -> np.ndarray:
+        """Largest |jerk| of any phase of nonzero duration, per DoF."""
+        return np.array([np.abs(tab[4]).max() if tab[4].size else 0.0 for tab in self._tables])
+
+    def __call__(self, t: np.ndarray):
+        t = np.clip(np.asarray(t, float), 0.0, self.duration)
+        m = len(t)
+        q = np.empty((m, self.dof))
+        qd = np.empty((m, self.dof))
+        qdd = np.empty((m, self.dof))
+        qddd = np.empty((m, self.dof))
+        for d, (ts, p, v, a, j) in enumerate(self._tables):
+            k = np.clip(np.searchsorted(ts, t, side="right") - 1, 0, len(ts) - 1)
+            tau = t - ts[k]
+            q[:, d] = p[k] + tau * (v[k] + tau * (a[k] / 2.0 + tau * j[k] / 6.0))
+            qd[:, d] = v[k] + tau * (a[k] + tau * j[k] / 2.0)
+            qdd[:, d] = a[k] + tau * j[k]
+            qddd[:, d] = j[k]
+        return q, qd, qdd, qddd
+
+    def at_time_reference(self, t: np.ndarray):
+        """(q, qd, qdd) through Ruckig's ``Trajectory.at_time`` (slow; for cross-checks)."""
+        t = np.clip(np.asarray(t, float), 0.0, self.duration)
+        idx = np.clip(np.searchsorted(self.starts, t, side="right") - 1, 0, len(self.segments) - 1)
+        local = np.minimum(t - self.starts[idx], self.durations[idx])
+        rows = [self.segments[i].at_time(float(x)) for i, x in zip(idx, local)]
+        return tuple(np.array([r[k] for r in rows]) for k in range(3))
+
+
+def _advance(p: float, v: float, a: float, j: float, tau: float) -> tuple[float, float, float]:
+    return (p + tau * (v + tau * (a / 2.0 + tau * j / 6.0)), v + tau * (a + tau * j / 2.0), a + tau * j)
+
+
+def _reference_scales(lim: LimitArrays, vs: float, as_: float, margin: float) -> np.ndarray:
+    """Per-joint acceleration scale so that v_ref + a_ref²/(2j) ≤ (1 - margin) v_max."""
+    room = np.maximum((1.0 - margin - vs) * lim.velocity, 0.0)
+    a_ok = np.sqrt(2.0 * lim.jerk * room)
+    return np.minimum(as_, a_ok / lim.acceleration)
+
+
+def parameterize_ruckig(
+    gp: GeometricPath,
+    lim: LimitArrays,
+    rate_hz: float,
+    options: RuckigOptions | None = None,
+    accept: Callable[[Trajectory], object] | None = None,
+) -> Trajectory:
+    """Jerk-limited trajectory along ``gp`` (see the module docstring).
+
+    Raises:
+        TimingError: The reference or Ruckig failed on every retry; the message lists why.
+    """
+    from ruckig import DurationDiscretization, InputParameter, Result, Ruckig, RuckigError
+    from ruckig import Trajectory as RuckigTrajectory
+    from scipy.interpolate import CubicSpline
+
+    opts = options if options is not None else RuckigOptions()
+    if opts.knot_stride < 1:
+        raise TimingError(f"RuckigOptions.knot_stride must be ≥ 1, got {opts.knot_stride}")
+    dof = gp.dof
+    dt = 1.0 / rate_hz
+    outcomes: list[str] = []
+    t_start = time.perf_counter()
+    vs, as_ = opts.velocity_scale, opts.acceleration_scale
+    for retry in range(opts.retries + 1):
+        if retry:
+            vs, as_ = vs * opts.shrink, as_ * opts.shrink
+        a_scale = _reference_scales(lim, vs, as_, opts.stop_margin)
+        if np.any(a_scale <= 1e-6):
+            outcomes.append(f"retry {retry}: jerk limits leave no acceleration for the reference")
+            continue
+        sol = None
+        for attempt in opts.toppra.attempts:
+            try:
+                sol = solve_toppra(gp, lim, attempt, opts.toppra, vs, a_scale)
+                break
+            except TimingError as exc:
+                outcomes.append(f"retry {retry}: reference {exc}")
+        if sol is None:
+            continue
+        raw = ConstAccelEvaluator(sol.path, sol.gridpoints, sol.sd)
+        n = max(1, math.ceil(raw.raw_duration * rate_hz - 1e-9))
+        f = n / (raw.raw_duration * rate_hz)
+        tk = np.arange(n + 1) * dt
+        ev_ref = ConstAccelEvaluator(sol.path, sol.gridpoints, sol.sd, time_scale=f)
+        knots = list(range(0, n + 1, opts.knot_stride))
+        if knots[-1] != n:
+            knots.append(n)
+        knots_arr = np.array(knots)
+        ref = CubicSpline(tk[knots_arr], ev_ref(tk[knots_arr])[0], bc_type="clamped")
+        rq, rqd, rqdd = ref(tk), ref(tk, 1), ref(tk, 2)
+        rq[-1] = gp.waypoints[-1]
+        rqd[-1] = 0.0
+        rqdd[-1] = 0.0
+        knots = knots[1:]
+
+        otg = Ruckig(dof, dt)
+        inp = InputParameter(dof)
+        inp.max_velocity = lim.velocity
+        inp.max_acceleration = lim.acceleration
+        inp.max_jerk = lim.jerk
+        if np.all(np.isfinite(lim.lower)) and np.all(np.isfinite(lim.upper)):
+            inp.min_position = lim.lower
+            inp.max_position = lim.upper
+        inp.duration_discretization = DurationDiscretization.Discrete
+        state = (gp.waypoints[0].copy(), np.zeros(dof), np.zeros(dof))
+        segments, starts, now = [], [], 0.0
+        failed = None
+        for i in knots:
+            inp.current_position, inp.current_velocity, inp.current_acceleration = state
+            inp.target_position, inp.target_velocity, inp.target_acceleration = rq[i], rqd[i], rqdd[i]
+            seg = RuckigTrajectory(dof)
+            try:
+                res = otg.calculate(inp, seg)
+            except RuckigError as exc:
+                failed = f"knot at reference t={tk[i]:.3f}s: {str(exc).strip()}"
+                break
+            if res not in (Result.Working, Result.Finished):
+                failed = f"knot at reference t={tk[i]:.3f}s: ruckig result {res}"
+                break
+            segments.append(seg)
+            starts.append(now)
+            now += seg.duration
+            p, v, a = seg.at_time(seg.duration)
+            state = (np.array(p), np.array(v), np.array(a))
+        if failed is not None:
+            outcomes.append(f"retry {retry} (scales v {vs:.3g}, a {as_:.3g}): ruckig {failed}")
+            continue
+        ev = RuckigEvaluator(segments, np.array(starts), dof)
+        t = uniform_times(ev.duration, rate_hz)
+        q, qd, qdd, qddd = ev(t)
+        traj = Trajectory(
+            joint_names=gp.joint_names, t=t, q=q, qd=qd, qdd=qdd, qddd=qddd, method="ruckig",
+            rate_hz=float(rate_hz), evaluate=ev,
+            info={
+                "reference_duration_s": n * dt,
+                "segments": len(segments),
+                "knot_stride": opts.knot_stride,
+                "velocity_scale": vs,
+                "acceleration_scale": as_,
+                "retries": retry,
+                "failed_attempts": list(outcomes),
+                "max_profile_jerk": dict(zip(gp.joint_names, ev.max_profile_jerk().tolist())),
+            },
+        )
+        over = ev.max_profile_jerk() > lim.jerk * (1 + 1e-9)
+        if over.any():
+            j = int(np.flatnonzero(over)[0])
+            outcomes.append(f"retry {retry}: a Ruckig profile exceeds the jerk limit of '{gp.joint_names[j]}'")
+            continue
+        if accept is not None:
+            report = accept(traj)
+            if not report.ok:
+                outcomes.append(f"retry {retry}: verification failed: " + "; ".join(report.violations))
+                continue
+            traj.report = report
+        traj.info["compute_s"] = time.perf_counter() - t_start
+        return traj
+    raise TimingError(
+        f"Ruckig could not time the path ({len(gp.waypoints)} waypoints, joints {list(gp.joint_names)})"
+        f" after {opts.retries + 1} tries: " + " | ".join(outcomes)
+    )
