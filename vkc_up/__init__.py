@@ -30,3 +30,13 @@ __all__ = [
     "VkcError",
     "__version__",
 ]
+
+
+def _register_engines() -> None:
+    """Register the LAPKT width-search engines (iws, siw, bfws) with unified-planning's factory."""
+    from vkc_up.planners.lapkt_engine import register
+
+    register()
+
+
+_register_engines()

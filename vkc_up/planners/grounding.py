@@ -88,7 +88,7 @@ class LiftedTask:
     problem: Any  # the (possibly compiled) UP problem the schemas belong to
     schemas: list[Schema]
     objects: dict[str, Any]  # name -> UP Object
-    init: dict[str, set[tuple[str, ...]]]  # predicate -> true tuples
+    init: dict[str, dict[tuple[str, ...], None]]  # predicate -> true tuples (an ordered set)
     goal_pos: list[LAtom]
     goal_neg: list[LAtom]
     goal_eqs: list[tuple[Any, Any, bool]]
@@ -250,17 +250,17 @@ def _read(problem) -> LiftedTask:
             Schema(action.name, action, [p.name for p in action.parameters], domains,
                    pos, neg, eqs, effects, false)
         )
-    init: dict[str, set[tuple[str, ...]]] = defaultdict(set)
+    init: dict[str, dict[tuple[str, ...], None]] = defaultdict(dict)  # insertion-ordered sets
     for fluent, default in problem.fluents_defaults.items():
         if default.is_true():  # every grounding is true unless stated otherwise
             doms = [by_type.get(p.type, ()) for p in fluent.signature]
-            init[fluent.name].update(itertools.product(*doms))
+            init[fluent.name].update(dict.fromkeys(itertools.product(*doms)))
     for key, value in problem.explicit_initial_values.items():
         args = tuple(a.object().name for a in key.args)
         if value.is_true():
-            init[key.fluent().name].add(args)
+            init[key.fluent().name][args] = None
         else:
-            init[key.fluent().name].discard(args)
+            init[key.fluent().name].pop(args, None)
     glits = []
     for goal in problem.goals:
         _literals(goal, {}, "goal", True, glits)
@@ -312,35 +312,36 @@ def _compile(problem, need: _NeedsCompilation):
 
 
 class _Facts:
-    """Atoms per predicate with lazily built indexes on bound argument positions."""
+    """Atoms per predicate (insertion-ordered, so grounding is deterministic) with lazily built
+    indexes on bound argument positions."""
 
     def __init__(self) -> None:
-        self.sets: dict[str, set[tuple]] = defaultdict(set)
-        self.indexes: dict[tuple[str, tuple[int, ...]], dict[tuple, list[tuple]]] = {}
+        self.sets: dict[str, dict[tuple, None]] = defaultdict(dict)
+        self.indexes: dict[str, dict[tuple[int, ...], dict[tuple, list[tuple]]]] = defaultdict(dict)
 
     def add(self, pred: str, args: tuple) -> bool:
         s = self.sets[pred]
         if args in s:
             return False
-        s.add(args)
-        for (p, positions), index in self.indexes.items():
-            if p == pred:
-                index.setdefault(tuple(args[i] for i in positions), []).append(args)
+        s[args] = None
+        for positions, index in self.indexes[pred].items():
+            index.setdefault(tuple(args[i] for i in positions), []).append(args)
         return True
 
     def lookup(self, pred: str, positions: tuple[int, ...], key: tuple):
         if not positions:
             return self.sets.get(pred, ())
-        index = self.indexes.get((pred, positions))
+        by_pos = self.indexes[pred]
+        index = by_pos.get(positions)
         if index is None:
             index = {}
             for args in self.sets.get(pred, ()):
                 index.setdefault(tuple(args[i] for i in positions), []).append(args)
-            self.indexes[(pred, positions)] = index
+            by_pos[positions] = index
         return index.get(key, ())
 
 
-def _plan_joins(schema: Schema, static: set[str], sizes: dict[str, int]):
+def _plan_joins(schema: Schema, static: set[str], sizes: dict[str, int], static_negations: bool = True):
     """Order the positive preconditions for the join; schedule checks as soon as their vars are bound.
 
     Returns a list of steps; each step is (kind, data, checks) where kind is "atom" (join an atom) or
@@ -365,7 +366,7 @@ def _plan_joins(schema: Schema, static: set[str], sizes: dict[str, int]):
             steps.append(["free", i, []])
             bound.add(i)
     # schedule checks
-    checks = [("neg", atom) for atom in schema.neg if atom.pred in static]
+    checks = [("neg", atom) for atom in schema.neg if atom.pred in static] if static_negations else []
     checks += [("eq", eq) for eq in schema.eqs]
     seen: set[int] = set()
     pending = list(checks)
@@ -455,11 +456,33 @@ def _ground_atom(atom: LAtom, binding) -> tuple:
     return tuple(_value(a, binding) for a in atom.args)
 
 
-def ground_lifted(lifted: LiftedTask) -> GroundTask:
-    """Ground a :class:`LiftedTask` by relaxed reachability (see the module docstring)."""
+def _args_src(atom: LAtom) -> str:
+    parts = [f"b[{a}]" if isinstance(a, int) else repr(a) for a in atom.args]
+    return "(" + "".join(p + ", " for p in parts) + ")"
+
+
+def _keys_fn(atoms: list[LAtom]):
+    """A compiled ``binding -> ((pred, args), ...)`` for the atoms (grounding's inner loop)."""
+    body = ", ".join(f"({a.pred!r}, {_args_src(a)})" for a in atoms)
+    return eval(f"lambda b: ({body}{',' if atoms else ''})")  # noqa: S307 - built from repr() only
+
+
+def ground_lifted(lifted: LiftedTask, fd_compatible: bool = False) -> GroundTask:
+    """Ground a :class:`LiftedTask` by relaxed reachability (see the module docstring).
+
+    Args:
+        lifted: the task.
+        fd_compatible: reproduce Fast Downward's exploration exactly. Fast Downward's relaxation drops
+            *every* negative literal while exploring, even on static predicates, and only afterwards
+            removes the actions whose static negative preconditions fail; so an atom added only by such
+            an impossible action (``carry(drawer0)`` via ``pick`` with ``not ArtiObj(drawer0)``) still
+            counts as reachable and makes more actions (``place drawer0 ...``) "reachable". By default
+            (False) static negative literals are checked during exploration, which gives a subset of
+            Fast Downward's actions without losing any action that can ever be applied.
+    """
     static = {pred for pred in {a.pred for s in lifted.schemas for a in s.pos + s.neg}
               | set(lifted.init) if pred not in lifted.fluent_preds}
-    init_static = {p: lifted.init.get(p, set()) for p in static}
+    init_static = {p: lifted.init.get(p, {}) for p in static}
     facts = _Facts()
     for pred, tuples in lifted.init.items():
         for args in tuples:
@@ -467,7 +490,7 @@ def ground_lifted(lifted: LiftedTask) -> GroundTask:
     sizes = {p: len(s) for p, s in facts.sets.items()}
     plans = []
     for schema in lifted.schemas:
-        steps, leftover = _plan_joins(schema, static, sizes)
+        steps, leftover = _plan_joins(schema, static, sizes, not fd_compatible)
         plans.append((steps, leftover, [set(d) for d in schema.domains]))
     reached: dict[tuple[int, tuple], list[int]] = {}  # (schema, binding) -> effects not yet fired
     order: list[tuple[int, tuple]] = []
@@ -479,17 +502,22 @@ def ground_lifted(lifted: LiftedTask) -> GroundTask:
         for atom in eff.pos:
             if _ground_atom(atom, binding) not in facts.sets.get(atom.pred, ()):
                 return False
-        for atom in eff.neg:
-            if atom.pred in static and _ground_atom(atom, binding) in init_static[atom.pred]:
-                return False
+        if not fd_compatible:
+            for atom in eff.neg:
+                if atom.pred in static and _ground_atom(atom, binding) in init_static[atom.pred]:
+                    return False
         return True
 
     changed = True
+    dirty: set[str] | None = None  # predicates that got new atoms in the last round (None: first)
     while changed:
         changed = False
+        new_preds: set[str] = set()
         for si, schema in enumerate(lifted.schemas):
             if schema.false_pre:
                 continue
+            if dirty is not None and not any(a.pred in dirty for a in schema.pos):
+                continue  # the same joins would give the same bindings
             steps, leftover, domain_sets = plans[si]
             if leftover and not all(
                 (c[0] == "eq" and ((c[1][0] == c[1][1]) == c[1][2]))
@@ -519,10 +547,27 @@ def ground_lifted(lifted: LiftedTask) -> GroundTask:
                 if effect_ready(eff, binding):
                     if facts.add(eff.atom.pred, _ground_atom(eff.atom, binding)):
                         changed = True
+                        new_preds.add(eff.atom.pred)
                 else:
                     still.append(ei)
             reached[key] = still
+        dirty = new_preds
+    if fd_compatible:  # now drop the actions whose static negative preconditions fail
+        order = [(si, b) for si, b in order
+                 if not any(a.pred in static and _ground_atom(a, b) in init_static[a.pred]
+                            for a in lifted.schemas[si].neg)]
     return _build_ground_task(lifted, static, init_static, facts, order)
+
+
+def _compile_schema(schema: Schema, static: set[str]):
+    """Precompiled key functions of one schema for :func:`_build_ground_task`."""
+    pos_dyn = [a for a in schema.pos if a.pred not in static]
+    neg_dyn = [a for a in schema.neg if a.pred not in static]
+    plain_add = [e.atom for e in schema.effects if e.add and not (e.pos or e.neg or e.eqs)]
+    plain_del = [e.atom for e in schema.effects if not e.add and not (e.pos or e.neg or e.eqs)]
+    conditional = [e for e in schema.effects if e.pos or e.neg or e.eqs]
+    return (_keys_fn(pos_dyn), _keys_fn(neg_dyn), _keys_fn(plain_add), _keys_fn(plain_del),
+            [(e, _keys_fn([e.atom])) for e in conditional])
 
 
 def _build_ground_task(lifted, static, init_static, facts: _Facts, order) -> GroundTask:
@@ -537,23 +582,18 @@ def _build_ground_task(lifted, static, init_static, facts: _Facts, order) -> Gro
     def static_true(pred, args) -> bool:
         return args in init_static.get(pred, ())
 
+    compiled = [_compile_schema(sc, static) for sc in lifted.schemas]
+    get = atom_index.get
     actions: list[GroundAction] = []
     for si, binding in order:
         schema = lifted.schemas[si]
-        pre = []
-        for atom in schema.pos:
-            if atom.pred in static:
-                continue
-            pre.append(atom_index[(atom.pred, _ground_atom(atom, binding))])
-        neg = []
-        for atom in schema.neg:
-            if atom.pred in static:
-                continue  # checked while enumerating
-            idx = atom_index.get((atom.pred, _ground_atom(atom, binding)))
-            if idx is not None:
-                neg.append(idx)
-        add, delete, cond = [], [], []
-        for eff in schema.effects:
+        pre_fn, neg_fn, add_fn, del_fn, conditional = compiled[si]
+        pre = tuple(atom_index[k] for k in pre_fn(binding))
+        neg = tuple(i for i in map(get, neg_fn(binding)) if i is not None)
+        add = [atom_index[k] for k in add_fn(binding)]
+        delete = [i for i in map(get, del_fn(binding)) if i is not None]
+        cond = []
+        for eff, target_fn in conditional:
             if any((_value(a, binding) == _value(b, binding)) != positive for a, b, positive in eff.eqs):
                 continue
             cpos, cneg, possible = [], [], True
@@ -562,7 +602,7 @@ def _build_ground_task(lifted, static, init_static, facts: _Facts, order) -> Gro
                 if atom.pred in static:
                     possible = possible and static_true(atom.pred, args)
                 else:
-                    idx = atom_index.get((atom.pred, args))
+                    idx = get((atom.pred, args))
                     if idx is None:
                         possible = False
                     else:
@@ -572,12 +612,12 @@ def _build_ground_task(lifted, static, init_static, facts: _Facts, order) -> Gro
                 if atom.pred in static:
                     possible = possible and not static_true(atom.pred, args)
                 else:
-                    idx = atom_index.get((atom.pred, args))
+                    idx = get((atom.pred, args))
                     if idx is not None:
                         cneg.append(idx)
             if not possible:
                 continue
-            target = atom_index.get((eff.atom.pred, _ground_atom(eff.atom, binding)))
+            target = get(target_fn(binding)[0])
             if target is None:
                 continue  # deleting an atom that is never true
             if cpos or cneg:
@@ -589,9 +629,14 @@ def _build_ground_task(lifted, static, init_static, facts: _Facts, order) -> Gro
                 delete.append(target)
         if not (add or delete or cond):
             continue  # no effect: dropped, as Fast Downward does
-        name = f"({schema.name}{''.join(' ' + a for a in binding)})"
-        actions.append(GroundAction(si, binding, name, tuple(dict.fromkeys(pre)), tuple(dict.fromkeys(neg)),
-                                    tuple(dict.fromkeys(add)), tuple(dict.fromkeys(delete)), tuple(cond)))
+        if len(set(pre)) != len(pre):
+            pre = tuple(dict.fromkeys(pre))
+        if len(add) > 1:
+            add = dict.fromkeys(add)
+        if len(delete) > 1:
+            delete = dict.fromkeys(delete)
+        actions.append(GroundAction(si, binding, schema.name, pre, tuple(dict.fromkeys(neg)) if len(neg) > 1
+                                    else neg, tuple(add), tuple(delete), tuple(cond)))
     goal_pos, goal_neg, reachable = [], [], not lifted.goal_false
     for a, b, positive in lifted.goal_eqs:
         if (a == b) != positive:
@@ -691,8 +736,8 @@ def ground_fd(lifted: LiftedTask) -> GroundTask:
                                        tuple(idx(c) for c in conds if c.negated), (), (idx(atom),)))
             else:
                 delete.append(idx(atom))
-        name = f"({lifted.schemas[schema].name}{''.join(' ' + a for a in args)})"
-        actions.append(GroundAction(schema, args, name, pre, neg, tuple(add), tuple(delete), tuple(cond)))
+        actions.append(GroundAction(schema, args, lifted.schemas[schema].name, pre, neg, tuple(add),
+                                    tuple(delete), tuple(cond)))
     init = {atom_index[(p, a)] for p in lifted.fluent_preds for a in lifted.init.get(p, ())
             if (p, a) in atom_index}
     goal = result[3]

@@ -113,7 +113,7 @@ def _run_stage(stage: dict, task: dict, tmpdir: str, n: int) -> dict:
     os.dup2(out_fd, 2)
     try:
         t1 = time.perf_counter()
-        p.setup(True)
+        p.setup(bool(stage.get("match_tree", False)))
         p.solve()
         t2 = time.perf_counter()
     finally:

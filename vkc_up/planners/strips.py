@@ -44,7 +44,7 @@ class GroundAction:
     Attributes:
         schema: the index of the lifted action (in the grounder's list) it instantiates.
         args: the object names bound to the lifted action's parameters, in order.
-        name: the PDDL form, e.g. ``"(pick-vkc ball_3 table_5 vkc)"``.
+        schema_name: the lifted action's name.
         pre / neg: atoms that must be true / false.
         add / delete: unconditional effects.
         cond: conditional effects.
@@ -52,12 +52,17 @@ class GroundAction:
 
     schema: int
     args: tuple[str, ...]
-    name: str
+    schema_name: str
     pre: tuple[int, ...]
     neg: tuple[int, ...]
     add: tuple[int, ...]
     delete: tuple[int, ...]
     cond: tuple[CondEffect, ...] = ()
+
+    @property
+    def name(self) -> str:
+        """The PDDL form, e.g. ``"(pick-vkc ball_3 table_5 vkc)"``."""
+        return f"({self.schema_name}{''.join(' ' + a for a in self.args)})"
 
 
 @dataclass
@@ -81,7 +86,8 @@ class GroundTask:
 class StripsTask:
     """Positive-precondition, unconditional STRIPS, ready for LAPKT.
 
-    ``action_origin[i]`` is the index in :attr:`GroundTask.actions` of STRIPS action ``i``.
+    ``action_origin[i]`` is the index in :attr:`GroundTask.actions` of STRIPS action ``i``; STRIPS
+    action ``i`` is named ``a<i>`` for LAPKT (names are only ever used to map LAPKT's plan back).
     """
 
     atoms: list[str]
@@ -142,12 +148,23 @@ def _variants(action: GroundAction):
 def compile_strips(task: GroundTask) -> StripsTask:
     """Compile negative literals and conditional effects away (see the module docstring)."""
     atoms = list(task.atoms)
-    variants: list[tuple[int, set, set, set, set]] = []
+    # (origin, pre, neg, add, delete) of every unconditional action, before the complement atoms
+    variants: list[tuple[int, tuple, tuple, tuple, tuple]] = []
     negated: set[int] = set(task.goal_neg)
     for idx, action in enumerate(task.actions):
+        if not action.cond:
+            add = action.add
+            delete = action.delete
+            if delete and add:
+                add_set = set(add)
+                delete = tuple(d for d in delete if d not in add_set)
+            variants.append((idx, action.pre, action.neg, add, delete))
+            negated.update(action.neg)
+            continue
         for pos, neg, add, delete in _variants(action):
             delete -= add
-            variants.append((idx, pos, neg, add, delete))
+            variants.append((idx, tuple(sorted(pos)), tuple(sorted(neg)), tuple(sorted(add)),
+                             tuple(sorted(delete))))
             negated.update(neg)
     complement: dict[int, int] = {}
     for atom in sorted(negated):
@@ -155,22 +172,17 @@ def compile_strips(task: GroundTask) -> StripsTask:
         atoms.append(f"(not {atoms[atom]})")
     actions = []
     origin = []
-    counts: dict[int, int] = {}
-    for idx, pos, neg, add, delete in variants:
-        pre = set(pos)
-        pre.update(complement[a] for a in neg)
-        add2 = set(add)
-        del2 = set(delete)
-        for a in add:
-            if a in complement:
-                del2.add(complement[a])
-        for a in delete:
-            if a in complement:
-                add2.add(complement[a])
-        k = counts.get(idx, 0)
-        counts[idx] = k + 1
-        name = task.actions[idx].name if k == 0 else f"{task.actions[idx].name} #{k}"
-        actions.append((name, tuple(sorted(pre)), tuple(sorted(add2)), tuple(sorted(del2))))
+    for idx, pre, neg, add, delete in variants:
+        if complement:
+            if neg:
+                pre = pre + tuple(complement[a] for a in neg)
+            extra_del = tuple(complement[a] for a in add if a in complement)
+            extra_add = tuple(complement[a] for a in delete if a in complement)
+            if extra_add:
+                add = add + extra_add
+            if extra_del:
+                delete = delete + extra_del
+        actions.append((f"a{len(actions)}", pre, add, delete))
         origin.append(idx)
     init = set(task.init)
     init.update(c for a, c in complement.items() if a not in task.init)

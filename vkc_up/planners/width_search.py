@@ -54,6 +54,9 @@ class WidthSearchOptions:
         grounder: ``lifted`` (ours, default) or ``fd`` (Fast Downward's translator).
         validate: check the plan with UP's validator. Default True.
         memory_limit_mb: address-space cap of the LAPKT worker process; 0 for none. Default 4096.
+        match_tree: let LAPKT build its successor-generator match tree. It costs more to build than
+            it saves on these tasks (0.27 s vs 0.02 s of set-up for 8,320 actions, same search time),
+            so it is off by default.
     """
 
     variant: str = "iws"
@@ -63,6 +66,7 @@ class WidthSearchOptions:
     grounder: str = "lifted"
     validate: bool = True
     memory_limit_mb: int = 4096
+    match_tree: bool = False
 
     def __post_init__(self) -> None:
         if self.variant not in VARIANTS:
@@ -138,6 +142,13 @@ def _check_timeout(timeout_s) -> float | None:
 
 
 def _stages(options: WidthSearchOptions) -> list[dict]:
+    stages = _search_stages(options)
+    for stage in stages:
+        stage["match_tree"] = options.match_tree
+    return stages
+
+
+def _search_stages(options: WidthSearchOptions) -> list[dict]:
     if options.variant == "iws":
         stages = [{"kind": "iw", "bound": options.max_width}]
         if options.brfs:
@@ -263,11 +274,10 @@ def solve(problem, planner: str = DEFAULT_PLANNER, *, timeout_s: float | None = 
         elif last["kind"] == "siw":
             stats.width = int(last["stats"].get("max_ef_width", opts.max_width))
         stats.extra["solved_by"] = last["kind"]
-        index = {a[0]: i for i, a in enumerate(strips.actions)}
         try:
-            steps = [strips.action_origin[index[sig]] for sig in last["plan"]]
-        except KeyError as exc:
-            return finish("error", f"LAPKT returned an unknown action {exc.args[0]!r}")
+            steps = [strips.action_origin[int(sig[1:])] for sig in last["plan"]]
+        except (ValueError, IndexError):
+            return finish("error", f"LAPKT returned a plan with unknown actions: {last['plan'][:3]}")
     else:
         stats.nodes_generated = stats.nodes_expanded = 0
         stats.width = 0

@@ -1,0 +1,39 @@
+"""The UP engines registered by `import vkc_up`: OneshotPlanner(name="iws") and friends."""
+
+import pytest
+import unified_planning.shortcuts as ups
+from unified_planning.engines import PlanGenerationResultStatus
+
+import vkc_up  # noqa: F401  (registers the engines)
+from vkc_up.domains import build_problem
+from vkc_up.domains.generators import rearrange
+from vkc_up.errors import PlanningError
+
+ups.get_environment().credits_stream = None
+
+
+@pytest.mark.parametrize("name", ["iws", "siw", "bfws"])
+def test_oneshot_planner_by_name(name):
+    problem = build_problem(rearrange(3, seed=4), "vkc")
+    with ups.OneshotPlanner(name=name) as planner:
+        result = planner.solve(problem, timeout=20)
+    assert result.status == PlanGenerationResultStatus.SOLVED_SATISFICING
+    with ups.PlanValidator(problem_kind=problem.kind) as validator:
+        assert validator.validate(problem, result.plan)
+    assert int(result.metrics["nodes_generated"]) > 0
+    assert result.engine_name == name
+
+
+def test_params_reach_the_search():
+    problem = build_problem(rearrange(3, seed=0), "vkc")
+    with ups.OneshotPlanner(name="iws", params={"max_width": 1, "brfs": False}) as planner:
+        result = planner.solve(problem)
+    assert result.status in (PlanGenerationResultStatus.SOLVED_SATISFICING,
+                             PlanGenerationResultStatus.UNSOLVABLE_INCOMPLETELY)
+
+
+def test_bad_params_are_named():
+    with pytest.raises(PlanningError, match="unknown parameter.*depth"):
+        ups.OneshotPlanner(name="siw", params={"depth": 3})
+    with pytest.raises(PlanningError, match="max_width"):
+        ups.OneshotPlanner(name="bfws", params={"max_width": 0})

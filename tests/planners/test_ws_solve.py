@@ -1,0 +1,152 @@
+"""width_search.solve: the three variants on generated tasks, statistics, bad input, timeouts, crashes."""
+
+import os
+import tempfile
+from pathlib import Path
+
+import pytest
+from unified_planning.io import PDDLReader
+
+from vkc_up.domains import build_problem
+from vkc_up.domains.generators import arena, drawer, rearrange
+from vkc_up.errors import PlanningError
+from vkc_up.planners import strips as strips_module
+from vkc_up.planners.lapkt_isolation import POOL, LapktCrashed, LapktWorker
+from vkc_up.planners.width_search import WidthSearchOptions, parse_planner, solve
+
+DATA = Path(__file__).parent / "data"
+
+
+@pytest.mark.parametrize("planner", ["iws", "siw", "bfws"])
+def test_variants_solve_vkc_rearrangement(planner):
+    problem = build_problem(rearrange(3, seed=2), "vkc")
+    res = solve(problem, planner, timeout_s=20, domain="vkc", time_build_s=0.25)
+    assert res.status == "solved", res.message
+    s = res.stats
+    assert s.plan_length == len(res.plan) > 0
+    assert s.nodes_generated > 0 and s.nodes_expanded > 0
+    assert s.time_total_s == pytest.approx(0.25 + s.time_ground_s + s.time_search_s)
+    assert s.time_validate_s > 0  # the plan went through UP's validator
+    assert res.up_plan is not None and len(res.up_plan.actions) == s.plan_length
+    assert all(step.startswith(("(pick-vkc ", "(place-vkc ")) for step in res.plan)
+    assert res.domain == "vkc" and res.planner == planner
+
+
+def test_iws_reports_the_width_or_the_breadth_first_fallback():
+    res = solve(build_problem(drawer(), "vkc"), "iws")
+    assert res.solved and res.stats.width == 1 and res.stats.extra["solved_by"] == "iw"
+    # four objects need more than width 2 here: the paper's recipe falls back to BrFS
+    res = solve(build_problem(rearrange(4, seed=0), "vkc"), "iws:max_width=1", timeout_s=20)
+    assert res.solved
+    kinds = [st["kind"] for st in res.stats.extra["stages"]]
+    assert kinds[0] == "iw"
+    if kinds[-1] == "brfs":
+        assert res.stats.width is None
+        assert res.stats.nodes_generated == sum(st["generated"] for st in res.stats.extra["stages"])
+
+
+def test_incomplete_variant_reports_unsolvable_not_error():
+    res = solve(build_problem(rearrange(3, seed=0), "vkc"), "iws:max_width=1,brfs=false")
+    assert res.status in ("solved", "unsolvable")
+    if res.status == "unsolvable":
+        assert "incomplete" in res.message
+
+
+def test_arena_uses_compiled_features_and_validates():
+    for encoding in ("vkc", "conventional"):
+        res = solve(build_problem(arena(), encoding), "bfws", timeout_s=20, domain=encoding)
+        assert res.solved, res.message
+        assert res.stats.plan_length >= 10
+
+
+def test_adl_pddl_is_solved_and_mapped_back():
+    problem = PDDLReader().parse_problem(str(DATA / "features_domain.pddl"), str(DATA / "features_p1.pddl"))
+    res = solve(problem, "iws", timeout_s=20)
+    assert res.solved, res.message
+    assert {s.split()[0] for s in res.plan} <= {"(move", "(pick", "(drop", "(sweep"}
+
+
+def test_goal_true_initially_gives_empty_plan():
+    problem = PDDLReader().parse_problem_string(
+        (DATA / "vkc_domain.pddl").read_text(),
+        "(define (problem done) (:domain rearrange-vkc) (:objects b - object t1 - location v - chain)"
+        " (:init (free v) (at b t1) (occupied t1)) (:goal (at b t1)))",
+    )
+    res = solve(problem, "siw")
+    assert res.solved and res.plan == [] and res.stats.plan_length == 0
+
+
+@pytest.mark.parametrize(
+    "planner, match",
+    [
+        ("iwz", "unknown width-search planner 'iwz'"),
+        ("iws:max_width=0", "max_width must be a whole number >= 1"),
+        ("siw:max_width=-2", "max_width must be a whole number >= 1"),
+        ("iws:depth=3", "unknown option 'depth'"),
+        ("bfws:search=fancy", "unknown BFWS search 'fancy'"),
+        ("iws:brfs=maybe", "needs true/false"),
+        ("iws:max_width=two", "needs a whole number"),
+        ("", "non-empty string"),
+    ],
+)
+def test_bad_planner_strings(planner, match):
+    with pytest.raises(PlanningError, match=match):
+        parse_planner(planner)
+
+
+@pytest.mark.parametrize("timeout", [0, -1.0, float("inf"), float("nan")])
+def test_bad_time_limits(timeout):
+    problem = build_problem(rearrange(2, seed=0), "vkc")
+    with pytest.raises(PlanningError, match="time limit must be a finite number of seconds > 0"):
+        solve(problem, "siw", timeout_s=timeout)
+
+
+def test_options_dataclass_validates():
+    assert parse_planner("iws:3").max_width == 3
+    with pytest.raises(PlanningError, match="unknown width-search variant 'dfs'"):
+        WidthSearchOptions(variant="dfs")
+
+
+def test_timeout_kills_the_search_and_the_next_solve_works():
+    # BrFS on the conventional 8-object task runs for minutes; the limit must cut it.
+    problem = build_problem(rearrange(8, seed=0), "conventional")
+    res = solve(problem, "iws:max_width=1", timeout_s=0.5, domain="conventional")
+    assert res.status == "timeout"
+    assert "time limit" in res.message
+    assert res.stats.time_total_s < 5
+    assert solve(build_problem(rearrange(2, seed=0), "vkc"), "siw").solved
+
+
+def test_lapkt_segfault_becomes_an_error_row(monkeypatch):
+    real = strips_module.compile_strips
+
+    def corrupt(task):
+        st = real(task)
+        st.goal = [10**6]  # an atom LAPKT does not have: it dereferences garbage and segfaults
+        st.init = []
+        return st
+
+    monkeypatch.setattr(strips_module, "compile_strips", corrupt)
+    res = solve(build_problem(rearrange(2, seed=0), "vkc"), "siw")
+    assert res.status == "error"
+    assert "LAPKT crashed with signal 11 (SIGSEGV)" in res.message
+    monkeypatch.undo()
+    assert solve(build_problem(rearrange(2, seed=0), "vkc"), "siw").solved
+
+
+def test_worker_crash_and_cleanup():
+    worker = LapktWorker()
+    tmpdir = worker.tmpdir
+    assert os.path.isdir(tmpdir)
+    with pytest.raises(LapktCrashed, match="signal 11"):
+        worker.run([{"kind": "siw", "bound": 2}],
+                   {"atoms": ["(p)"], "actions": [("a0", (), (0,), ())], "init": [], "goal": [99999]}, 10)
+    assert not worker.alive and not os.path.exists(tmpdir)
+
+
+def test_nothing_is_left_in_the_temp_folder():
+    before = {d for d in os.listdir(tempfile.gettempdir()) if d.startswith("vkc_up_lapkt_")}
+    solve(build_problem(rearrange(2, seed=1), "vkc"), "bfws")
+    POOL.close_all()
+    after = {d for d in os.listdir(tempfile.gettempdir()) if d.startswith("vkc_up_lapkt_")}
+    assert after <= before

@@ -1,0 +1,74 @@
+"""compile_strips: negations and conditional effects compiled away, checked against direct semantics."""
+
+import itertools
+
+import numpy as np
+
+from vkc_up.planners.strips import CondEffect, GroundAction, GroundTask, compile_strips
+
+
+def _apply_ground(action: GroundAction, state: frozenset) -> frozenset | None:
+    if not all(a in state for a in action.pre) or any(a in state for a in action.neg):
+        return None
+    add, delete = set(action.add), set(action.delete)
+    for ce in action.cond:
+        if all(a in state for a in ce.pos) and not any(a in state for a in ce.neg):
+            add |= set(ce.add)
+            delete |= set(ce.delete)
+    return frozenset((state - delete) | add)
+
+
+def _apply_strips(action, state: frozenset) -> frozenset | None:
+    _, pre, add, delete = action
+    if not all(a in state for a in pre):
+        return None
+    return frozenset((state - set(delete)) | set(add))
+
+
+def _random_task(rng, n_atoms=5, n_actions=6) -> GroundTask:
+    def pick(k):
+        return tuple(sorted(rng.choice(n_atoms, size=k, replace=False).tolist()))
+
+    actions = []
+    for i in range(n_actions):
+        pre = pick(1)
+        neg = tuple(a for a in pick(1) if a not in pre)
+        cond = tuple(CondEffect(pick(1), pick(1) if rng.random() < 0.5 else (), pick(1), ())
+                     for _ in range(int(rng.integers(0, 3))))
+        actions.append(GroundAction(0, (str(i),), "act", pre, neg, pick(1), pick(1), cond))
+    init = set(rng.choice(n_atoms, size=2, replace=False).tolist())
+    return GroundTask([f"(p{i})" for i in range(n_atoms)], init, pick(1), pick(1), actions)
+
+
+def test_compiled_strips_has_the_same_transitions():
+    rng = np.random.default_rng(0)
+    for _ in range(30):
+        task = _random_task(rng)
+        strips = compile_strips(task)
+        n = len(task.atoms)
+        comp = {a: strips.atoms.index(f"(not {task.atoms[a]})") for a in range(n)
+                if f"(not {task.atoms[a]})" in strips.atoms}
+        for bits in itertools.product([0, 1], repeat=n):
+            state = frozenset(i for i, b in enumerate(bits) if b)
+            full = state | {c for a, c in comp.items() if a not in state}
+            for gi, action in enumerate(task.actions):
+                expected = _apply_ground(action, state)
+                variants = [s for s, o in zip(strips.actions, strips.action_origin) if o == gi]
+                results = {r for r in (_apply_strips(v, full) for v in variants) if r is not None}
+                if expected is None:
+                    assert not results
+                else:
+                    # exactly one variant applies, and it keeps the complement atoms consistent
+                    assert len(results) == 1
+                    (res,) = results
+                    assert frozenset(a for a in res if a < n) == expected
+                    assert all((c in res) == (a not in res) for a, c in comp.items())
+
+
+def test_init_and_goal_use_complements():
+    task = GroundTask(["(p)", "(q)"], {0}, (0,), (1,), [GroundAction(0, (), "noop", (0,), (), (), (1,))])
+    strips = compile_strips(task)
+    not_q = strips.atoms.index("(not (q))")
+    assert not_q in strips.init and not_q in strips.goal
+    assert strips.goal_holds_initially()
+    assert [a[0] for a in strips.actions] == ["a0"]

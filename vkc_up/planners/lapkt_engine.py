@@ -1,0 +1,158 @@
+"""unified-planning engines for the LAPKT width-search planners: ``iws``, ``siw``, ``bfws``.
+
+Importing :mod:`vkc_up` registers them with UP's factory, so any UP user can write::
+
+    import vkc_up
+    from unified_planning.shortcuts import OneshotPlanner
+
+    with OneshotPlanner(name="iws", params={"max_width": 2}) as planner:
+        result = planner.solve(problem, timeout=10.0)
+
+``params`` are the fields of :class:`~vkc_up.planners.width_search.WidthSearchOptions` except
+``variant`` (``max_width``, ``brfs``, ``search``, ``grounder``, ``validate``, ``memory_limit_mb``,
+``match_tree``). The result's ``metrics`` carry the shared statistics (times, nodes, width) as strings.
+"""
+
+from __future__ import annotations
+
+from typing import IO, Callable, Optional
+
+import unified_planning as up
+from unified_planning.engines import Credits, Engine, PlanGenerationResult, PlanGenerationResultStatus
+from unified_planning.engines.mixins.oneshot_planner import OneshotPlannerMixin, OptimalityGuarantee
+from unified_planning.model import ProblemKind
+
+from vkc_up.errors import PlanningError
+from vkc_up.planners.width_search import WidthSearchOptions, solve
+
+ENGINES = {"iws": "IWSEngine", "siw": "SIWEngine", "bfws": "BFWSEngine"}
+
+_CREDITS = Credits(
+    "LAPKT width search (vkc_up)",
+    "Nir Lipovetzky, Miquel Ramirez, Anubhav Singh and contributors (LAPKT); vkc_up (integration)",
+    "",
+    "https://github.com/LAPKT-dev/LAPKT-public",
+    "MIT (LAPKT)",
+    "Iterated, serialized and best-first width search on LAPKT, grounded by relaxed reachability.",
+    "Iterated Width Search (Lipovetzky & Geffner 2014) and its relatives, run in an isolated worker.",
+)
+
+
+class _WidthSearchEngine(Engine, OneshotPlannerMixin):
+    """Base class: a width-search variant as a UP one-shot planner."""
+
+    VARIANT = "iws"
+
+    def __init__(self, **params) -> None:
+        Engine.__init__(self)
+        OneshotPlannerMixin.__init__(self)
+        if "variant" in params:
+            raise PlanningError(f"the {self.VARIANT} engine does not take a 'variant' parameter")
+        known = {f for f in WidthSearchOptions.__dataclass_fields__ if f != "variant"}
+        unknown = sorted(set(params) - known)
+        if unknown:
+            raise PlanningError(
+                f"unknown parameter(s) {', '.join(unknown)} for the {self.VARIANT} engine; "
+                f"expected some of {', '.join(sorted(known))}"
+            )
+        self._options = WidthSearchOptions(variant=self.VARIANT, **params)
+
+    @property
+    def name(self) -> str:
+        return self.VARIANT
+
+    @staticmethod
+    def get_credits(**kwargs) -> Optional[Credits]:
+        return _CREDITS
+
+    @staticmethod
+    def supported_kind() -> ProblemKind:
+        kind = ProblemKind(version=2)
+        kind.set_problem_class("ACTION_BASED")
+        kind.set_typing("FLAT_TYPING")
+        kind.set_typing("HIERARCHICAL_TYPING")
+        for feature in ("NEGATIVE_CONDITIONS", "DISJUNCTIVE_CONDITIONS", "EQUALITIES",
+                        "EXISTENTIAL_CONDITIONS", "UNIVERSAL_CONDITIONS"):
+            kind.set_conditions_kind(feature)
+        kind.set_effects_kind("CONDITIONAL_EFFECTS")
+        kind.set_effects_kind("FORALL_EFFECTS")
+        kind.set_quality_metrics("PLAN_LENGTH")
+        return kind
+
+    @staticmethod
+    def supports(problem_kind: ProblemKind) -> bool:
+        return problem_kind <= _WidthSearchEngine.supported_kind()
+
+    @staticmethod
+    def satisfies(optimality_guarantee: OptimalityGuarantee) -> bool:
+        return optimality_guarantee == OptimalityGuarantee.SATISFICING
+
+    def _solve(
+        self,
+        problem: "up.model.AbstractProblem",
+        heuristic: Optional[Callable[["up.model.state.State"], Optional[float]]] = None,
+        timeout: Optional[float] = None,
+        output_stream: Optional[IO[str]] = None,
+    ) -> PlanGenerationResult:
+        result = solve(problem, self.VARIANT, timeout_s=timeout, options=self._options)
+        s = result.stats
+        metrics = {
+            "time_total_s": f"{s.time_total_s:.6f}",
+            "time_ground_s": f"{s.time_ground_s:.6f}",
+            "time_search_s": f"{s.time_search_s:.6f}",
+            "time_validate_s": f"{s.time_validate_s:.6f}",
+            "nodes_generated": str(s.nodes_generated),
+            "nodes_expanded": str(s.nodes_expanded),
+            "width": str(s.width),
+            "plan_length": str(s.plan_length),
+        }
+        if result.status == "solved":
+            status = PlanGenerationResultStatus.SOLVED_SATISFICING
+        elif result.status == "timeout":
+            status = PlanGenerationResultStatus.TIMEOUT
+        elif result.status == "unsolvable":
+            proven = (self._options.variant == "iws" and self._options.brfs) or "relaxation" in result.message \
+                or "relaxed" in result.message
+            status = (PlanGenerationResultStatus.UNSOLVABLE_PROVEN if proven
+                      else PlanGenerationResultStatus.UNSOLVABLE_INCOMPLETELY)
+        else:
+            status = PlanGenerationResultStatus.INTERNAL_ERROR
+        logs = []
+        if result.message:
+            from unified_planning.engines.results import LogLevel, LogMessage
+
+            logs.append(LogMessage(LogLevel.ERROR if result.status == "error" else LogLevel.INFO,
+                                   result.message))
+        if output_stream is not None and result.message:
+            output_stream.write(result.message + "\n")
+        return PlanGenerationResult(status, result.up_plan if result.solved else None, self.name,
+                                    metrics=metrics, log_messages=logs or None)
+
+
+class IWSEngine(_WidthSearchEngine):
+    """Iterated Width Search, the paper's recipe: IW(1) .. IW(max_width), then breadth-first search."""
+
+    VARIANT = "iws"
+
+
+class SIWEngine(_WidthSearchEngine):
+    """Serialized Iterated Width: IW on one goal atom at a time."""
+
+    VARIANT = "siw"
+
+
+class BFWSEngine(_WidthSearchEngine):
+    """Best-First Width Search (LAPKT's k-BFWS by default)."""
+
+    VARIANT = "bfws"
+
+
+def register(environment=None) -> None:
+    """Register the engines with UP's factory (idempotent)."""
+    from unified_planning.environment import get_environment
+
+    factory = (environment or get_environment()).factory
+    existing = set(factory.engines)
+    for name, cls in ENGINES.items():
+        if name not in existing:
+            factory.add_engine(name, __name__, cls)
