@@ -1,19 +1,13 @@
-"""Both encodings build from every generator, solve with Fast Downward, and their plans validate."""
+"""Domain building: the arena VKC plan, the plain rearrangement domain, bad encodings.
+
+(Every generator solving in both encodings is tested in test_dom_equivalence.py.)
+"""
 
 import pytest
 
-from vkc_up.domains import ENCODINGS, build_problem, get_task, rearrange
+from vkc_up.domains import build_problem, get_task, rearrange
 from vkc_up.errors import TaskSpecError
 from vkc_up.planners import solve
-
-
-@pytest.mark.parametrize("name", ["drawer", "door", "arena"])
-@pytest.mark.parametrize("encoding", ENCODINGS)
-def test_fixed_tasks_solve_and_validate(name, encoding):
-    res = solve(build_problem(get_task(name), encoding), "fd", domain=encoding)
-    assert res.status == "solved", res.message
-    assert res.stats.plan_length == len(res.plan) > 0
-    assert res.stats.time_validate_s > 0
 
 
 def test_arena_vkc_plan_is_the_authors_ten_pick_place_actions():

@@ -45,6 +45,16 @@ TASKS = ("rearrange", "drawer", "door", "arena")
 #: (authors' 2021 marker attach offset, (w,x,y,z) = (0.7071, 0, 0.7071, 0)).
 TOP_GRASP = Pose((0.0, 0.0, 0.2), (0.0, math.sqrt(0.5), 0.0, math.sqrt(0.5)))
 
+#: The authors' "home" arm configuration (env.srdf), by joint name: every generated task starts here.
+HOME_ARM = {
+    "ur_arm_shoulder_pan_joint": 1.7062,
+    "ur_arm_shoulder_lift_joint": -0.8678,
+    "ur_arm_elbow_joint": -2.2043,
+    "ur_arm_wrist_1_joint": -0.0347,
+    "ur_arm_wrist_2_joint": 1.6315,
+    "ur_arm_wrist_3_joint": 0.6596,
+}
+
 TABLE_HEIGHT = 0.72
 TABLE_SIZE = 0.6
 CUBE_SIZE = 0.06
@@ -106,7 +116,7 @@ def rearrange(m: int, seed: int = 0) -> TaskSpec:
     return TaskSpec(
         name=f"rearrange_m{m}_s{seed}",
         description=f"re-arrange {m} objects on {n} tables, one object per table (seed {seed})",
-        robot=RobotSpec(base=BasePose(r * math.cos(phi), r * math.sin(phi), yaw)),
+        robot=RobotSpec(base=BasePose(r * math.cos(phi), r * math.sin(phi), yaw), arm=HOME_ARM),
         objects=objects,
         places=tuple(places),
         obstacles=tuple(obstacles),
@@ -130,7 +140,7 @@ def drawer() -> TaskSpec:
     return TaskSpec(
         name="drawer",
         description="open the drawer (authors' benchmark env 2)",
-        robot=RobotSpec(base=BasePose(2.9, -0.5, math.pi / 2.0)),
+        robot=RobotSpec(base=BasePose(2.9, -0.5, math.pi / 2.0), arm=HOME_ARM),
         objects=(d,),
         places=(),
         obstacles=(Obstacle("table0", _pose(1.125, 2.5, 0.35), box=(2.25, 3.25, 0.7)),
@@ -162,7 +172,7 @@ def door() -> TaskSpec:
     return TaskSpec(
         name="door",
         description="open the door in the north wall (authors' benchmark env 1, simplified)",
-        robot=RobotSpec(base=BasePose(2.0, 0.5, 0.0)),
+        robot=RobotSpec(base=BasePose(2.0, 0.5, 0.0), arm=HOME_ARM),
         objects=(d,),
         places=(),
         obstacles=walls,
@@ -223,7 +233,7 @@ def arena(seed: int | None = None) -> TaskSpec:
     return TaskSpec(
         name="arena" if seed is None else f"arena_s{seed}",
         description="fetch the cube from under the table with the stick and put it in the cabinet",
-        robot=RobotSpec(base=start),
+        robot=RobotSpec(base=start, arm=HOME_ARM),
         objects=(marker, stick, cabinet),
         places=places,
         obstacles=obstacles,

@@ -86,6 +86,18 @@ def parse_planner(planner: str) -> FastDownwardConfig:
                         f"or a quoted search string, e.g. fd:'astar(lmcut())'")
 
 
+def driver_command() -> list[str]:
+    """The command that runs the Fast Downward driver shipped by up-fast-downward
+    (``[python, .../up_fast_downward/downward/fast-downward.py]``), for running it on PDDL files directly,
+    e.g. ``driver_command() + ["--plan-file", "plan.txt", "--sas-file", "out.sas", "domain.pddl",
+    "problem.pddl", "--search", "astar(lmcut())"]``."""
+    import importlib.resources
+    import sys
+
+    driver = importlib.resources.files("up_fast_downward").joinpath("downward/fast-downward.py")
+    return [sys.executable, str(driver)]
+
+
 def _engine_class():
     from up_fast_downward.fast_downward import FastDownwardPDDLPlanner
 

@@ -115,7 +115,9 @@ class Pose:
             raise _fail(f"{where}.quat", f"zero quaternion {list(quat)}")
         if abs(norm - 1.0) > 1e-3:
             raise _fail(f"{where}.quat", f"quaternion {list(quat)} is not unit length (norm {norm:.4f})")
-        return cls(xyz, tuple(q / norm for q in quat))  # type: ignore[arg-type]
+        if abs(norm - 1.0) > 1e-12:
+            quat = tuple(q / norm for q in quat)
+        return cls(xyz, quat)  # type: ignore[arg-type]
 
     def to_dict(self) -> dict[str, Any]:
         return {"xyz": list(self.xyz), "quat": list(self.quat)}

@@ -1,0 +1,38 @@
+(define (domain door-conventional-domain)
+ (:requirements :strips :typing :negative-preconditions :equality)
+ (:types base obj state)
+ (:predicates 
+             (robotat ?b - base)
+             (objconf ?o - obj ?s - state)
+             (carry ?o - obj)
+             (occupied ?s - state)
+             (abletopick)
+             (reachable ?s - state ?b - base)
+             (graspable ?o - obj)
+             (rigidobj ?o - obj)
+             (artiobj ?o - obj)
+             (toolobj ?o - obj)
+             (validstate ?o - obj ?s - state)
+             (openstate ?s - state)
+ )
+ (:action move
+  :parameters ( ?frm - base ?to - base)
+  :precondition (and (robotat ?frm) (not (= ?frm ?to)))
+  :effect (and (robotat ?to) (not (robotat ?frm))))
+ (:action pick
+  :parameters ( ?o - obj ?s - state ?b - base)
+  :precondition (and (robotat ?b) (reachable ?s ?b) (objconf ?o ?s) (abletopick) (graspable ?o) (not (artiobj ?o)))
+  :effect (and (carry ?o) (not (objconf ?o ?s)) (not (occupied ?s)) (not (abletopick))))
+ (:action place
+  :parameters ( ?o - obj ?s - state ?b - base)
+  :precondition (and (robotat ?b) (reachable ?s ?b) (carry ?o) (not (occupied ?s)) (validstate ?o ?s))
+  :effect (and (not (carry ?o)) (objconf ?o ?s) (occupied ?s) (abletopick)))
+ (:action open
+  :parameters ( ?o - obj ?frm_0 - state ?to_0 - state ?b - base)
+  :precondition (and (robotat ?b) (reachable ?frm_0 ?b) (artiobj ?o) (graspable ?o) (objconf ?o ?frm_0) (validstate ?o ?to_0) (not (occupied ?to_0)) (abletopick) (openstate ?to_0) (not (openstate ?frm_0)))
+  :effect (and (not (objconf ?o ?frm_0)) (not (occupied ?frm_0)) (objconf ?o ?to_0) (occupied ?to_0)))
+ (:action close
+  :parameters ( ?o - obj ?frm_0 - state ?to_0 - state ?b - base)
+  :precondition (and (robotat ?b) (reachable ?frm_0 ?b) (artiobj ?o) (graspable ?o) (objconf ?o ?frm_0) (validstate ?o ?to_0) (not (occupied ?to_0)) (abletopick) (openstate ?frm_0) (not (openstate ?to_0)))
+  :effect (and (not (objconf ?o ?frm_0)) (not (occupied ?frm_0)) (objconf ?o ?to_0) (occupied ?to_0)))
+)

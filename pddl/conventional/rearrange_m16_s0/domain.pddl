@@ -1,0 +1,28 @@
+(define (domain rearrange-m16-s0-conventional-domain)
+ (:requirements :strips :typing :negative-preconditions :equality)
+ (:types base obj state)
+ (:predicates 
+             (robotat ?b - base)
+             (objconf ?o - obj ?s - state)
+             (carry ?o - obj)
+             (occupied ?s - state)
+             (abletopick)
+             (reachable ?s - state ?b - base)
+             (graspable ?o - obj)
+             (rigidobj ?o - obj)
+             (artiobj ?o - obj)
+             (toolobj ?o - obj)
+ )
+ (:action move
+  :parameters ( ?frm - base ?to - base)
+  :precondition (and (robotat ?frm) (not (= ?frm ?to)))
+  :effect (and (robotat ?to) (not (robotat ?frm))))
+ (:action pick
+  :parameters ( ?o - obj ?s - state ?b - base)
+  :precondition (and (robotat ?b) (reachable ?s ?b) (objconf ?o ?s) (abletopick) (graspable ?o))
+  :effect (and (carry ?o) (not (objconf ?o ?s)) (not (occupied ?s)) (not (abletopick))))
+ (:action place
+  :parameters ( ?o - obj ?s - state ?b - base)
+  :precondition (and (robotat ?b) (reachable ?s ?b) (carry ?o) (not (occupied ?s)))
+  :effect (and (not (carry ?o)) (objconf ?o ?s) (occupied ?s) (abletopick)))
+)

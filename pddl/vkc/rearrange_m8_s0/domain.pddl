@@ -1,0 +1,23 @@
+(define (domain rearrange-m8-s0-vkc-domain)
+ (:requirements :strips :typing :negative-preconditions)
+ (:types obj state chain)
+ (:predicates 
+             (objconf ?o - obj ?s - state)
+             (free ?v - chain)
+             (carry ?o - obj ?v - chain)
+             (occupied ?s - state)
+             (carried ?o - obj)
+             (graspable ?o - obj ?v - chain)
+             (rigidobj ?o - obj)
+             (artiobj ?o - obj)
+             (toolobj ?o - obj)
+ )
+ (:action pick-vkc
+  :parameters ( ?o - obj ?s - state ?v - chain)
+  :precondition (and (objconf ?o ?s) (free ?v) (graspable ?o ?v))
+  :effect (and (carry ?o ?v) (carried ?o) (not (objconf ?o ?s)) (not (occupied ?s)) (not (free ?v))))
+ (:action place-vkc
+  :parameters ( ?o - obj ?s - state ?v - chain)
+  :precondition (and (carry ?o ?v) (not (occupied ?s)))
+  :effect (and (not (carry ?o ?v)) (not (carried ?o)) (objconf ?o ?s) (occupied ?s) (free ?v)))
+)

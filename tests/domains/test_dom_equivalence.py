@@ -1,0 +1,72 @@
+"""The two encodings describe the same physical task.
+
+For m = 1..8 objects and several seeds both encodings solve, every plan passes UP's validator (inside
+``solve``), the VKC plan is never longer than the conventional one, and simulating each plan's effects
+from the initial state (UP's sequential simulator) reaches the same object configuration.
+"""
+
+import pytest
+from unified_planning.engines.sequential_simulator import UPSequentialSimulator
+
+from vkc_up.domains import arena, build_problem, door, drawer, rearrange
+from vkc_up.planners import solve
+from vkc_up.scene import TaskSpec
+
+
+def configuration(problem, up_plan=None) -> dict[str, str]:
+    """``{object: state}`` after applying ``up_plan`` (initial state if None); ``held`` if carried."""
+    sim = UPSequentialSimulator(problem)
+    state = sim.get_initial_state()
+    for ai in (up_plan.actions if up_plan is not None else []):
+        assert sim.is_applicable(state, ai), ai
+        state = sim.apply(state, ai)
+    conf = problem.fluent("objConf")
+    objs = list(problem.objects(conf.signature[0].type))
+    states = list(problem.objects(conf.signature[1].type))
+    out = {}
+    for o in objs:
+        at = [s.name for s in states if state.get_value(conf(o, s)).bool_constant_value()]
+        assert len(at) <= 1, (o, at)
+        out[o.name] = at[0] if at else "held"
+    return out
+
+
+def both(task: TaskSpec, planner="fd"):
+    pv, pc = build_problem(task, "vkc"), build_problem(task, "conventional")
+    return (pv, solve(pv, planner, domain="vkc")), (pc, solve(pc, planner, domain="conventional"))
+
+
+@pytest.mark.parametrize("m", range(1, 9))
+def test_rearrange_encodings_agree(m):
+    for seed in (0, 1):
+        task = rearrange(m, seed=seed)
+        (pv, rv), (pc, rc) = both(task)
+        assert rv.status == rc.status == "solved", (m, seed, rv.message, rc.message)
+        assert configuration(pv) == configuration(pc) == dict(task.initial)
+        final_v, final_c = configuration(pv, rv.up_plan), configuration(pc, rc.up_plan)
+        assert final_v == final_c
+        for obj, table in task.goal.items():
+            assert final_v[obj] == table
+        assert len(rv.plan) <= len(rc.plan), (m, seed)
+        # the VKC plan moves each misplaced object with one pick and one place, no base actions
+        assert all(a.split()[0] in ("(pick-vkc", "(place-vkc") for a in rv.plan)
+
+
+@pytest.mark.parametrize("make", [arena, drawer, door], ids=["arena", "drawer", "door"])
+def test_fixed_tasks_encodings_agree(make):
+    task = make()
+    (pv, rv), (pc, rc) = both(task)
+    assert rv.status == rc.status == "solved"
+    assert configuration(pv, rv.up_plan) == configuration(pc, rc.up_plan)
+    assert len(rv.plan) < len(rc.plan) or make is not arena
+
+
+def test_swap_on_two_tables_is_unsolvable_in_both_encodings():
+    d = rearrange(2, seed=0).to_dict()
+    d["places"] = d["places"][:2]
+    d["initial"] = {"ball_1": "table_1", "ball_2": "table_2"}
+    d["goal"] = {"ball_1": "table_2", "ball_2": "table_1"}
+    task = TaskSpec.from_dict(d)
+    (_, rv), (_, rc) = both(task)
+    assert rv.status == "unsolvable" and rc.status == "unsolvable"
+    assert rv.plan == [] and rv.message

@@ -1,0 +1,95 @@
+"""``vkc-up plan``: build a task's planning problem in one encoding and solve it.
+
+Examples::
+
+    vkc-up plan --task rearrange --objects 8
+    vkc-up plan --task arena --domain vkc --planner fd:lazy-gbfs-ff
+    vkc-up plan --task rearrange --objects 12 --seed 3 --domain conventional --planner "fd:'astar(lmcut())'"
+    vkc-up plan --task my_task.yaml --json
+
+Exit status: 0 solved; 1 not solved (``unsolvable``, ``timeout`` or ``error``, printed as the status);
+2 bad input (a one-line message).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from vkc_up.commands._common import emit_json, positive_float, positive_int
+
+_TASK_HELP = "rearrange, drawer, door, arena, or a task spec PATH.yaml"
+
+
+def add_task_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--task``, ``--objects``, ``--seed``, ``--domain`` (shared with ``vkc-up export``)."""
+    parser.add_argument("--task", required=True, metavar="TASK", help=_TASK_HELP)
+    parser.add_argument("--objects", type=positive_int, default=None, metavar="M",
+                        help="number of objects (rearrange only; default 8)")
+    parser.add_argument("--seed", type=int, default=0, metavar="S",
+                        help="random seed of the task generator (default 0)")
+    parser.add_argument("--domain", choices=("vkc", "conventional"), default="vkc",
+                        help="the encoding (default vkc)")
+
+
+def task_from_args(args: argparse.Namespace):
+    """The :class:`~vkc_up.scene.TaskSpec` the task arguments name."""
+    from vkc_up.domains import get_task
+
+    return get_task(args.task, objects=args.objects, seed=args.seed)
+
+
+def format_result(res, task_name: str) -> str:
+    """A readable summary of a :class:`~vkc_up.planners.PlanResult`."""
+    s = res.stats
+    lines = [f"task {task_name} ({res.domain} encoding), planner {res.planner}: {res.status}"]
+    if res.message:
+        lines.append(f"  {res.message}")
+    if res.solved:
+        lines.append(f"plan ({len(res.plan)} action{'s' if len(res.plan) != 1 else ''}):")
+        width = len(str(len(res.plan)))
+        lines += [f"  {i:>{width}}. {a}" for i, a in enumerate(res.plan, 1)]
+
+    def num(v):
+        return "n/a" if v is None else str(v)
+
+    lines.append(f"plan length {num(s.plan_length)}; nodes generated {num(s.nodes_generated)}, "
+                 f"expanded {num(s.nodes_expanded)}")
+    lines.append(f"time {s.time_total_s:.3f} s (build {s.time_build_s:.3f}, ground {s.time_ground_s:.3f}, "
+                 f"search {s.time_search_s:.3f})" +
+                 (f"; validated by UP in {s.time_validate_s:.3f} s" if res.solved else ""))
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    import time
+
+    from vkc_up.domains import build_problem
+    from vkc_up.planners import solve
+
+    start = time.perf_counter()
+    task = task_from_args(args)
+    problem = build_problem(task, args.domain)
+    build = time.perf_counter() - start
+    res = solve(problem, args.planner, timeout_s=args.timeout, domain=args.domain, time_build_s=build)
+    if args.json:
+        emit_json(res.to_dict() | {"task": task.name})
+    else:
+        print(format_result(res, task.name))
+    return 0 if res.solved else 1
+
+
+def register(subparsers) -> None:
+    from vkc_up.planners import DEFAULT_PLANNER
+
+    p = subparsers.add_parser(
+        "plan", help="plan a task (rearrange, drawer, door, arena or a YAML spec)",
+        description=__doc__.split("\n\n")[0],
+        epilog="planners: fd (= fd:lama-first), fd:lama-first, fd:lazy-gbfs-ff, fd:astar-blind, "
+               "fd:astar-lmcut, fd:'SEARCH STRING', iws, siw, bfws. Exit status 0 solved, 1 not solved, "
+               "2 bad input.")
+    add_task_arguments(p)
+    p.add_argument("--planner", default=DEFAULT_PLANNER, help=f"planner (default {DEFAULT_PLANNER})")
+    p.add_argument("--timeout", type=positive_float, default=None, metavar="SEC",
+                   help="planner time budget in seconds (default: none)")
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.set_defaults(func=run)
