@@ -1,0 +1,133 @@
+"""Kinematic model of a VKC body in a :class:`vkc_up.motion.world.World`, for trajopt.
+
+Forward kinematics and world-frame Jacobians come from PyBullet (``getLinkState`` and
+``calculateJacobian``) on the body the world holds, so the collision geometry, the link frames and the
+Jacobians all describe the same model. Joints of the body that are not planned (for the non-VKC
+baseline: the base joints while the arm moves) stay at the values given as ``fixed``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pybullet as pb
+
+from vkc_up.errors import MotionError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from vkc_up.motion.world import Body, World
+
+__all__ = ["BulletModel"]
+
+
+def _quat_to_matrix(q: Sequence[float]) -> np.ndarray:
+    x, y, z, w = q
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+class BulletModel:
+    """Implements :class:`~vkc_up.motion.trajopt.goals.KinematicModel` on a PyBullet body.
+
+    Args:
+        world: the world holding the body.
+        body: body name or :class:`~vkc_up.motion.world.Body` (the VKC).
+        joint_names: planned joints, in trajectory-column order (each a movable joint of the body).
+        fixed: values of the body's other movable joints (default: their current values).
+
+    Raises:
+        MotionError: a joint name is not a movable joint of the body.
+    """
+
+    def __init__(self, world: "World", body: "str | Body", joint_names: Sequence[str],
+                 fixed: Mapping[str, float] | None = None) -> None:
+        self.world = world
+        self.body = world.body(body) if isinstance(body, str) else body
+        self.joint_names = tuple(joint_names)
+        b = self.body
+        for n in self.joint_names:
+            if n not in b.joints:
+                raise MotionError(f"trajopt: body {b.name!r} has no movable joint {n!r} "
+                                  f"(movable: {list(b.joints)})")
+        current = world.get_q(b)
+        others = {n: v for n, v in current.items() if n not in self.joint_names}
+        for n, v in (fixed or {}).items():
+            if n not in b.joints:
+                raise MotionError(f"trajopt: body {b.name!r} has no movable joint {n!r} to hold fixed")
+            if n not in self.joint_names:
+                others[n] = float(v)
+        self.fixed = others
+        self.uid = b.uid
+        self.cid = world.cid
+        dof = list(b.dof_order)
+        self._dof = dof
+        self._cols = np.array([dof.index(n) for n in self.joint_names])
+        self._full = np.array([others.get(n, 0.0) for n in dof], dtype=float)
+        self.lower = np.array([b.limits[n][0] for n in self.joint_names])
+        self.upper = np.array([b.limits[n][1] for n in self.joint_names])
+        self._q: np.ndarray | None = None
+        world.set_q(b, others)
+
+    # -- state ---------------------------------------------------------------------------------
+    def set(self, q: np.ndarray) -> None:
+        """Put the body at planned state ``q`` (no-op if it is already there)."""
+        q = np.asarray(q, dtype=float)
+        if self._q is not None and np.array_equal(q, self._q):
+            return
+        self.world.set_q_array(self.body, self.joint_names, q)
+        self._q = q.copy()
+        self._full[self._cols] = q
+
+    def invalidate(self) -> None:
+        """Forget the cached state (call after someone else moved the body)."""
+        self._q = None
+
+    def link_index(self, link: str) -> int:
+        try:
+            return self.body.link_index[link]
+        except KeyError:
+            raise MotionError(f"trajopt: body {self.body.name!r} has no link {link!r}") from None
+
+    # -- kinematics ------------------------------------------------------------------------------
+    def link_pose(self, link: str, q: np.ndarray) -> np.ndarray:
+        self.set(q)
+        return self.frame(self.link_index(link))
+
+    def frame(self, idx: int) -> np.ndarray:
+        """World 4x4 of link index ``idx``'s URDF frame at the current state."""
+        pos, orn = self.world.link_pose(self.body, idx)
+        T = np.eye(4)
+        T[:3, :3] = _quat_to_matrix(orn)
+        T[:3, 3] = pos
+        return T
+
+    def link_jacobian(self, link: str, q: np.ndarray) -> np.ndarray:
+        self.set(q)
+        idx = self.link_index(link)
+        return self.point_jacobian(idx, self.frame(idx)[:3, 3])
+
+    def point_jacobian(self, idx: int, point: np.ndarray) -> np.ndarray:
+        """(6, n) Jacobian [v of world point ``point`` fixed to link ``idx``; ω] at the current state."""
+        n = len(self.joint_names)
+        if idx < 0:
+            return np.zeros((6, n))
+        # calculateJacobian's localPosition is measured from the link's URDF frame (checked against
+        # finite differences in tests/motion/test_trajopt_bullet.py), so shift from that origin.
+        st = pb.getLinkState(self.uid, idx, computeForwardKinematics=True, physicsClientId=self.cid)
+        origin = np.asarray(st[4])
+        zeros = [0.0] * len(self._dof)
+        lin, ang = pb.calculateJacobian(self.uid, idx, [0.0, 0.0, 0.0], self._full.tolist(), zeros, zeros,
+                                        physicsClientId=self.cid)
+        Jv = np.asarray(lin)[:, self._cols]
+        Jw = np.asarray(ang)[:, self._cols]
+        Jv = Jv - _skew(np.asarray(point) - origin) @ Jw
+        return np.vstack([Jv, Jw])

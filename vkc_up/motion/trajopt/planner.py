@@ -1,0 +1,374 @@
+"""Trajopt motion planning on a VKC body: build Eq. 2-4, initialise, solve, verify independently.
+
+:func:`plan_trajopt` is the entry point the action instantiation calls for ``motion="trajopt"``. It
+
+1. poses the problem of Eq. 2-4 (:class:`~vkc_up.motion.trajopt.problem.TrajOptProblem`): the goal
+   (:class:`PoseGoal` and/or :class:`JointGoal`) at q_T, closed-chain holds (:class:`LinkHold`: an
+   articulated object's base link kept at its world pose at every step), joint limits, per-step
+   velocity and acceleration bounds, and the swept collision term;
+2. finds a collision-free goal state by IK on those terminal constraints, an obstacle-avoiding base
+   path by A* on the base footprint, and interpolates the initial trajectory;
+3. solves by trust-region SQP on OSQP (:mod:`~vkc_up.motion.trajopt.solver`), retrying from another
+   IK goal on failure;
+4. accepts the result only if an independent check passes: limits, step bounds, goal tolerance,
+   chain closure at every step *and* at interpolated states, and the world's own dense collision
+   re-check (:func:`vkc_up.motion.world.dense_path_contacts`, ≤ 1 cm / 0.01 rad sub-steps). A
+   trajectory failing any of these is never returned as a success; the reason names the check.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from vkc_up.errors import MotionError
+from vkc_up.motion.trajopt.bullet_model import BulletModel
+from vkc_up.motion.trajopt.collision import CollisionOptions, CollisionTerm, closest_pairs
+from vkc_up.motion.trajopt.goals import JointTarget, PoseError, PoseTarget
+from vkc_up.motion.trajopt.init import (
+    GridOptions,
+    IKOptions,
+    base_path,
+    goal_ik,
+    interpolate_trajectory,
+)
+from vkc_up.motion.trajopt.problem import StepTerm, TrajOptProblem
+from vkc_up.motion.trajopt.solver import SQPOptions, TrajOptResult, solve_sqp
+
+if TYPE_CHECKING:  # pragma: no cover
+    from vkc_up.motion.world import Body, World
+
+__all__ = [
+    "JointGoal",
+    "LinkHold",
+    "PoseGoal",
+    "TrajOptOptions",
+    "TrajOptPlan",
+    "plan_trajopt",
+    "verify_trajectory",
+]
+
+
+@dataclass
+class PoseGoal:
+    """Link ``link`` at world pose ``pose`` at q_T (Eq. 4), within tolerances, free axes allowed.
+
+    Attributes:
+        link: constrained link of the VKC body (end-effector or held object's link).
+        pose: 4x4 or (xyz, quat xyzw).
+        free: [x, y, z, rx, ry, rz] in the target frame; True = unconstrained.
+        pos_tol: per-axis position tolerance (m).
+        rot_tol: per-axis rotation tolerance (rad).
+    """
+
+    link: str
+    pose: object
+    free: tuple[bool, ...] = (False,) * 6
+    pos_tol: float = 2e-3
+    rot_tol: float = 1e-2
+
+
+@dataclass
+class JointGoal:
+    """Joint values at q_T (an articulated object's joint): ``|q_j - g_j| <= tol`` (authors ±0.05)."""
+
+    targets: Mapping[str, float]
+    tol: float = 0.05
+
+
+@dataclass
+class LinkHold:
+    """Closed chain (Eq. 3): ``link`` stays at ``pose`` (default: its pose at q_1) at every step.
+
+    Attributes:
+        link: e.g. the articulated object's base link at the tip of the VKC.
+        pose: 4x4 / (xyz, quat) or None for the start pose.
+        free: axes left free (e.g. a tool-pushed object: x, y, yaw free).
+    """
+
+    link: str
+    pose: object | None = None
+    free: tuple[bool, ...] = (False,) * 6
+
+
+@dataclass
+class TrajOptOptions:
+    """Options of :func:`plan_trajopt` (the authors' IROS-2021 numbers where they exist).
+
+    Attributes:
+        n_steps: T (authors 30).
+        w_vel: velocity weight of every joint (authors 5).
+        w_vel_base: velocity weight of base x and y (authors: random 30..49 per problem; we fix 30).
+        w_acc: acceleration weight (authors 5).
+        max_step: |δq_t| bound per step (authors 0.5).
+        max_acc: |δq̇_t| bound per step (authors 0.3).
+        collision: :class:`CollisionOptions`.
+        sqp: :class:`SQPOptions`.
+        ik: :class:`IKOptions` of the goal IK.
+        grid: :class:`GridOptions` of the base A*.
+        attempts: optimisation attempts, each from a fresh goal IK solution (authors: 5 tries).
+        hold_tol_pos, hold_tol_rot: chain-closure acceptance (m, rad) at steps and between steps.
+        bound_tol: slack accepted on limits and step bounds in the final check.
+        dense_check: run the world's dense collision re-check before accepting.
+        time_limit_s: total budget over all attempts.
+    """
+
+    n_steps: int = 30
+    w_vel: float = 5.0
+    w_vel_base: float = 30.0
+    w_acc: float = 5.0
+    max_step: float = 0.5
+    max_acc: float = 0.3
+    collision: CollisionOptions = field(default_factory=CollisionOptions)
+    sqp: SQPOptions = field(default_factory=SQPOptions)
+    ik: IKOptions = field(default_factory=IKOptions)
+    grid: GridOptions = field(default_factory=GridOptions)
+    attempts: int = 3
+    hold_tol_pos: float = 5e-3
+    hold_tol_rot: float = 2e-2
+    bound_tol: float = 2e-3
+    dense_check: bool = True
+    time_limit_s: float = 60.0
+
+
+@dataclass
+class TrajOptPlan:
+    """Result of :func:`plan_trajopt`.
+
+    Attributes:
+        success: a trajectory passed every check.
+        reason: "" on success, else what failed (IK, solver, which check).
+        path: (T, n) joint path (VKC joint names ``joint_names``); on failure the last attempt's
+            iterate, for diagnosis only — never execute it.
+        joint_names: columns of ``path``.
+        cost: Eq. 2 objective.
+        time_s: wall time (IK + init + solve + checks).
+        attempts: attempts made.
+        solver: the last :class:`TrajOptResult`.
+        checks: name -> worst value of each acceptance check.
+    """
+
+    success: bool
+    reason: str
+    path: np.ndarray
+    joint_names: tuple[str, ...]
+    cost: float = float("nan")
+    time_s: float = 0.0
+    attempts: int = 0
+    solver: TrajOptResult | None = None
+    checks: dict[str, float] = field(default_factory=dict)
+
+
+def _weights(names: Sequence[str], base_xy: Sequence[str], opts: TrajOptOptions) -> np.ndarray:
+    w = np.full(len(names), float(opts.w_vel))
+    for i, n in enumerate(names):
+        if n in base_xy:
+            w[i] = float(opts.w_vel_base)
+    return w
+
+
+def _relaxed_collision(model: BulletModel, q_start: np.ndarray, opts: CollisionOptions) -> CollisionTerm:
+    """Collision term whose margin is lowered for pairs already closer than it at q_1."""
+    model.set(q_start)
+    close = closest_pairs(model, opts.margin, opts.margin)
+    term = CollisionTerm(model, opts)
+    term.relax = {p.label: min(p.threshold, p.distance - 1e-3) for p in close if p.distance < p.threshold}
+    return term
+
+
+def verify_trajectory(problem: TrajOptProblem, X: np.ndarray, model: BulletModel,
+                      holds: Sequence[PoseError], goal_terms: Sequence[StepTerm],
+                      opts: TrajOptOptions) -> tuple[dict[str, float], str]:
+    """Independent acceptance checks of a trajectory. Returns (check -> worst value, failure or "")."""
+    X = np.asarray(X, float)
+    checks: dict[str, float] = {}
+    tol = opts.bound_tol
+    lo_v = float(np.max(problem.lower - X)) if X.size else 0.0
+    hi_v = float(np.max(X - problem.upper)) if X.size else 0.0
+    checks["limits"] = max(lo_v, hi_v, 0.0)
+    if checks["limits"] > tol:
+        return checks, f"joint limit exceeded by {checks['limits']:.3g}"
+    if not np.allclose(X[0], problem.q_start, atol=1e-9):
+        return checks, "first state differs from the start state"
+    d1 = np.abs(np.diff(X, axis=0)) - problem.max_step
+    checks["velocity"] = float(max(d1.max(), 0.0)) if d1.size else 0.0
+    if checks["velocity"] > tol:
+        return checks, f"per-step velocity bound exceeded by {checks['velocity']:.3g}"
+    if problem.max_acc is not None and X.shape[0] >= 3:
+        d2 = np.abs(np.diff(X, n=2, axis=0)) - problem.max_acc
+        checks["acceleration"] = float(max(d2.max(), 0.0))
+        if checks["acceleration"] > tol:
+            return checks, f"per-step acceleration bound exceeded by {checks['acceleration']:.3g}"
+    g = 0.0
+    for term in goal_terms:
+        v = term.evaluate(X)
+        g = max(g, float(v.max()) if v.size else 0.0)
+    checks["goal"] = max(g, 0.0)
+    if checks["goal"] > opts.sqp.cnt_tolerance:
+        return checks, f"goal not reached (tolerance exceeded by {checks['goal']:.3g})"
+    worst_p = worst_r = 0.0
+    if holds:
+        dense = []
+        for t in range(X.shape[0]):
+            dense.append(X[t])
+            if t + 1 < X.shape[0]:
+                for a in (0.25, 0.5, 0.75):
+                    dense.append((1 - a) * X[t] + a * X[t + 1])
+        for q in dense:
+            for h in holds:
+                full, _ = h.full(q)
+                mask = np.zeros(6, bool)
+                mask[h.rows] = True
+                worst_p = max(worst_p, float(np.max(np.abs(full[:3][mask[:3]]), initial=0.0)))
+                worst_r = max(worst_r, float(np.max(np.abs(full[3:][mask[3:]]), initial=0.0)))
+    checks["chain_pos"], checks["chain_rot"] = worst_p, worst_r
+    if worst_p > opts.hold_tol_pos or worst_r > opts.hold_tol_rot:
+        return checks, (f"closed chain broken: link held off its pose by {worst_p * 1000:.1f} mm / "
+                        f"{worst_r:.3g} rad")
+    if opts.dense_check:
+        from vkc_up.motion.world import dense_path_contacts
+
+        bad = dense_path_contacts(model.world, model.body, model.joint_names, X)
+        model.invalidate()
+        checks["dense_collisions"] = float(len(bad))
+        if bad:
+            i, c = bad[0]
+            return checks, f"dense collision re-check failed between steps {max(i - 1, 0)} and {i}: {c}"
+    return checks, ""
+
+
+def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str], q_start: Sequence[float],
+                 goals: Sequence[PoseGoal | JointGoal], holds: Sequence[LinkHold] = (), *,
+                 base_joints: Sequence[str] | None = None, fixed: Mapping[str, float] | None = None,
+                 q_goal: Sequence[float] | None = None, options: TrajOptOptions | None = None,
+                 rng: np.random.Generator | None = None, w_vel: Sequence[float] | None = None,
+                 w_acc: Sequence[float] | None = None) -> TrajOptPlan:
+    """Plan a trajectory of the VKC body by trajectory optimisation (paper Eq. 2-4).
+
+    Args:
+        world: the PyBullet world (its ACM decides which pairs may collide).
+        body: the VKC body.
+        joint_names: planned joints (trajectory columns), VKC order.
+        q_start: q_1, one value per planned joint.
+        goals: goal constraints at q_T (at least one).
+        holds: closed-chain constraints at every step.
+        base_joints: (x, y[, yaw]) base joint names among ``joint_names`` (weighted apart; used for the
+            A* initialisation); None when the base does not move (non-VKC arm phase).
+        fixed: values of unplanned movable joints of the body.
+        q_goal: a goal state to initialise from (skips the goal IK on the first attempt).
+        options: :class:`TrajOptOptions`.
+        rng: randomness (IK restarts); default ``default_rng(0)``.
+        w_vel, w_acc: explicit per-joint weights, overriding the options (validated).
+
+    Returns:
+        TrajOptPlan (``success`` False with a reason for an infeasible or unsolved problem).
+
+    Raises:
+        MotionError: malformed input (unknown joints or links, wrong lengths, negative weights, T < 2).
+    """
+    t0 = time.perf_counter()
+    opts = options or TrajOptOptions()
+    rng = rng if rng is not None else np.random.default_rng(0)
+    names = tuple(joint_names)
+    if not goals:
+        raise MotionError("trajopt: no goal given (need a PoseGoal or a JointGoal)")
+    model = BulletModel(world, body, names, fixed)
+    q1 = np.asarray(q_start, float).reshape(-1)
+    if q1.shape != (len(names),):
+        raise MotionError(f"trajopt: q_start has {q1.size} values for {len(names)} joints {list(names)}")
+    base_joints = tuple(base_joints or ())
+    for n in base_joints:
+        if n not in names:
+            raise MotionError(f"trajopt: base joint {n!r} is not among the planned joints {list(names)}")
+    base_xy = base_joints[:2]
+    problem = TrajOptProblem(
+        names, q1, n_steps=opts.n_steps, lower=model.lower, upper=model.upper,
+        w_vel=_weights(names, base_xy, opts) if w_vel is None else w_vel,
+        w_acc=opts.w_acc if w_acc is None else w_acc,
+        max_step=opts.max_step, max_acc=opts.max_acc,
+    )
+    # goal and chain terms
+    goal_terms: list[StepTerm] = []
+    ik_fns = []
+    for k, gspec in enumerate(goals):
+        if isinstance(gspec, PoseGoal):
+            model.link_index(gspec.link)
+            fn = PoseTarget(model, gspec.link, gspec.pose, gspec.free, gspec.pos_tol, gspec.rot_tol)
+            coeff = 10.0
+        elif isinstance(gspec, JointGoal):
+            fn = JointTarget(names, dict(gspec.targets), gspec.tol)
+            coeff = 100.0
+        else:
+            raise MotionError(f"trajopt: goal {k} has unsupported type {type(gspec).__name__}")
+        goal_terms.append(StepTerm(f"goal{k}", fn, [-1], "ineq", coeff))
+        ik_fns.append((fn, "ineq"))
+    hold_fns: list[PoseError] = []
+    chain_terms = []
+    for k, h in enumerate(holds):
+        pose = h.pose if h.pose is not None else model.link_pose(h.link, q1)
+        fn = PoseError(model, h.link, pose, h.free)
+        hold_fns.append(fn)
+        chain_terms.append(StepTerm(f"chain{k}", fn, range(opts.n_steps), "eq", 10.0))
+        ik_fns.append((fn, "eq"))
+    coll = _relaxed_collision(model, q1, opts.collision)
+    problem.terms = goal_terms + chain_terms + [coll]
+
+    # start state sanity: collision at q_1 is reported, not optimised away
+    from vkc_up.motion.world import dense_path_contacts
+
+    bad0 = dense_path_contacts(world, model.body, names, q1[None])
+    model.invalidate()
+    if bad0:
+        return TrajOptPlan(False, f"start state in collision: {bad0[0][1]}", np.repeat(q1[None], opts.n_steps, 0),
+                           names, time_s=time.perf_counter() - t0)
+
+    def valid(q):
+        return coll.state_clearance(q) >= 0.0
+
+    reason = ""
+    last: TrajOptResult | None = None
+    X = np.repeat(q1[None], opts.n_steps, 0)
+    checks: dict[str, float] = {}
+    ix = [names.index(n) for n in base_xy] if len(base_xy) == 2 else None
+    wrap = [i for i, n in enumerate(names) if model.body.joint_type[n] == "revolute"
+            and model.upper[i] - model.lower[i] >= 2 * np.pi - 0.02]
+    attempt = 0
+    for attempt in range(1, opts.attempts + 1):
+        if time.perf_counter() - t0 > opts.time_limit_s:
+            reason = f"time limit {opts.time_limit_s:g} s reached after {attempt - 1} attempts; {reason}"
+            attempt -= 1
+            break
+        if attempt == 1 and q_goal is not None:
+            qg = np.asarray(q_goal, float).reshape(-1)
+            if qg.shape != q1.shape:
+                raise MotionError(f"trajopt: q_goal has {qg.size} values for {len(names)} joints")
+        else:
+            seed = q1 if attempt == 1 else q1 + rng.uniform(-1.0, 1.0, q1.size) * 0.5
+            qg, why = goal_ik(ik_fns, seed, model.lower, model.upper, rng, is_valid=valid, options=opts.ik)
+            if qg is None:
+                reason = why
+                continue
+        xy = None
+        if ix is not None:
+            xy, _why = base_path(model, base_joints, q1, qg, opts.grid)
+        X0 = interpolate_trajectory(q1, qg, opts.n_steps, xy, tuple(ix) if ix else None, wrap)
+        sqp = opts.sqp
+        remaining = opts.time_limit_s - (time.perf_counter() - t0)
+        if remaining < sqp.time_limit_s:
+            sqp = SQPOptions(**{**sqp.__dict__, "time_limit_s": max(remaining, 1e-3)})
+        last = solve_sqp(problem, X0, sqp)
+        X = last.trajectory
+        model.invalidate()
+        if not last.success:
+            reason = f"attempt {attempt}: optimiser failed: {last.reason}"
+            continue
+        checks, why = verify_trajectory(problem, X, model, hold_fns, goal_terms, opts)
+        if not why:
+            return TrajOptPlan(True, "", X, names, problem.cost(X), time.perf_counter() - t0, attempt, last, checks)
+        reason = f"attempt {attempt}: rejected by the acceptance check: {why}"
+    return TrajOptPlan(False, reason or "no attempt made", X, names, problem.cost(X),
+                       time.perf_counter() - t0, attempt, last, checks)

@@ -1,0 +1,390 @@
+"""Sequential convex programming with a trust region and ℓ1 penalties (TrajOpt-style), on OSQP.
+
+At iterate ``x`` every constraint term is linearised (value ``c``, Jacobian ``J``) and the convex
+subproblem in the step ``d`` is
+
+.. math::
+
+    \\min_d\\; (x+d)ᵀ Q (x+d) + μ \\sum_{eq} κ_i |c_i + J_i d| + μ \\sum_{ineq} κ_i \\max(c_i + J_i d, 0)
+    \\quad \\text{s.t.}\\; lb \\le x + d \\le ub,\\; \\|d\\|_∞ \\le Δ,
+
+written as a sparse QP with slack variables (``c + J d = s⁺ - s⁻``, ``c + J d <= t``, all slacks >= 0,
+cost ``μ κ (s⁺ + s⁻)`` and ``μ κ t``) and solved by OSQP. The exact merit
+``φ(x) = cost(x) + μ Σ κ_i viol_i(x)`` decides acceptance: with ratio ``ρ`` of true to predicted merit
+decrease, a step with ``ρ >= improve_ratio_threshold`` is taken and the box grows by ``trust_expand``;
+otherwise the box shrinks by ``trust_shrink``. When the predicted improvement falls below
+``min_approx_improve`` (absolute) / ``min_approx_improve_frac`` (relative), or the box below
+``min_trust_box``, the inner loop ends; if some constraint is still violated by more than
+``cnt_tolerance``, μ is multiplied by ``merit_coeff_increase`` (at most ``max_merit_coeff_increases``
+times) and the loop restarts. The authors' IROS-2021 settings: cnt_tol 1e-2, expand 1.5, shrink 0.5,
+min box 1e-3, min improve 1e-3, ≤ 500 iterations.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import osqp
+import scipy.sparse as sp
+
+from vkc_up.errors import MotionError
+from vkc_up.motion.trajopt.problem import ConstraintTerm, LinearBounds, Linearization, TrajOptProblem
+
+__all__ = ["SQPOptions", "TrajOptResult", "solve_sqp", "merit_report"]
+
+
+@dataclass
+class SQPOptions:
+    """Options of the trust-region SQP.
+
+    Attributes:
+        max_iter: maximum number of convexifications (QP linearisation points) over all penalty rounds.
+        max_qp_solves: maximum number of QP solves in total.
+        time_limit_s: wall-clock budget; on expiry the best iterate so far is returned (it still has to
+            pass the constraint check to count as success).
+        initial_trust_box: Δ at start, in joint units (m, rad), ∞-norm on each variable.
+        trust_shrink: factor on Δ after a rejected step (authors 0.5).
+        trust_expand: factor on Δ after an accepted step (authors 1.5).
+        min_trust_box: Δ below which the inner loop stops (authors 1e-3).
+        max_trust_box: Δ never exceeds this.
+        improve_ratio_threshold: minimum ratio of true to predicted merit decrease to accept a step.
+        min_approx_improve: stop the inner loop when the predicted merit decrease is below this.
+        min_approx_improve_frac: ... or below this fraction of the current merit.
+        initial_merit_coeff: μ at start.
+        merit_coeff_increase: factor on μ when constraints remain violated.
+        max_merit_coeff_increases: at most this many μ increases.
+        cnt_tolerance: a constraint row counts as satisfied when its violation is at most this.
+        osqp_eps: OSQP absolute and relative tolerance.
+        osqp_max_iter: OSQP iteration cap per QP.
+        slack_reg: quadratic weight on the ℓ1 slack variables (conditioning of the QP).
+        verbose: print one line per accepted iteration.
+    """
+
+    max_iter: int = 200
+    max_qp_solves: int = 600
+    time_limit_s: float = 30.0
+    initial_trust_box: float = 0.1
+    trust_shrink: float = 0.5
+    trust_expand: float = 1.5
+    min_trust_box: float = 1e-3
+    max_trust_box: float = 0.3
+    improve_ratio_threshold: float = 0.25
+    min_approx_improve: float = 1e-4
+    min_approx_improve_frac: float = 1e-5
+    initial_merit_coeff: float = 10.0
+    merit_coeff_increase: float = 10.0
+    max_merit_coeff_increases: int = 4
+    cnt_tolerance: float = 1e-3
+    osqp_eps: float = 1e-3
+    slack_reg: float = 1.0
+    osqp_rho: float = 0.1
+    osqp_max_iter: int = 10000
+    verbose: bool = False
+
+    def __post_init__(self) -> None:
+        checks = {
+            "max_iter": self.max_iter >= 1, "max_qp_solves": self.max_qp_solves >= 1,
+            "time_limit_s": self.time_limit_s > 0, "initial_trust_box": self.initial_trust_box > 0,
+            "trust_shrink": 0 < self.trust_shrink < 1, "trust_expand": self.trust_expand >= 1,
+            "min_trust_box": 0 < self.min_trust_box <= self.initial_trust_box,
+            "max_trust_box": self.max_trust_box >= self.initial_trust_box,
+            "improve_ratio_threshold": 0 < self.improve_ratio_threshold < 1,
+            "initial_merit_coeff": self.initial_merit_coeff > 0,
+            "merit_coeff_increase": self.merit_coeff_increase > 1,
+            "max_merit_coeff_increases": self.max_merit_coeff_increases >= 0,
+            "cnt_tolerance": self.cnt_tolerance > 0, "osqp_eps": self.osqp_eps > 0,
+        }
+        bad = [k for k, ok in checks.items() if not ok]
+        if bad:
+            raise MotionError(f"SQPOptions: invalid value for {bad[0]} ({getattr(self, bad[0])!r})")
+
+
+@dataclass
+class TrajOptResult:
+    """Outcome of :func:`solve_sqp`.
+
+    Attributes:
+        trajectory: (T, n) final iterate (returned even on failure, for diagnosis only).
+        joint_names: its columns.
+        success: the solver converged and every constraint row is within ``cnt_tolerance``.
+        status: "converged", "constraints_violated", "iteration_limit", "time_limit", "qp_failed".
+        reason: human-readable explanation (names the worst violated term / row on failure).
+        cost: Eq. 2 objective at the final iterate.
+        violations: term name -> max violation at the final iterate.
+        iterations: convexifications performed; qp_solves: QPs solved.
+        merit_coeff: final μ.
+        time_s: wall time.
+        history: merit value after every accepted step.
+    """
+
+    trajectory: np.ndarray
+    joint_names: tuple[str, ...]
+    success: bool
+    status: str
+    reason: str
+    cost: float
+    violations: dict[str, float]
+    iterations: int = 0
+    qp_solves: int = 0
+    merit_coeff: float = 0.0
+    time_s: float = 0.0
+    history: list[float] = field(default_factory=list)
+
+
+def merit_report(terms: list[ConstraintTerm], lins: list[Linearization]) -> tuple[dict[str, float], str]:
+    """Max violation per term and a label for the worst row."""
+    out, worst, worst_label = {}, -1.0, ""
+    for term, lin in zip(terms, lins):
+        v = term.violation(lin.values)
+        m = float(v.max()) if v.size else 0.0
+        out[term.name] = m
+        if v.size and m > worst:
+            worst = m
+            i = int(np.argmax(v))
+            worst_label = lin.labels[i] if i < len(lin.labels) else f"{term.name}[{i}]"
+    return out, worst_label
+
+
+class _Evaluator:
+    """Evaluates cost, penalties and linearisations for one problem."""
+
+    def __init__(self, problem: TrajOptProblem) -> None:
+        self.p = problem
+        self.terms = problem.all_terms()
+        self.Q = problem.cost_matrix()
+        self.lb, self.ub = problem.variable_bounds()
+        self.shape = (problem.n_steps, problem.n_joints)
+
+    def cost(self, x: np.ndarray) -> float:
+        return float(x @ (self.Q @ x))
+
+    def linearize(self, x: np.ndarray) -> list[Linearization]:
+        X = x.reshape(self.shape)
+        lins = []
+        for t in self.terms:
+            lin = t.linearize(X)
+            if lin.values.shape[0] != lin.jac.shape[0] or lin.jac.shape[1] != x.size:
+                raise MotionError(f"trajopt: term {t.name!r} returned a Jacobian of shape {lin.jac.shape} "
+                                  f"for {lin.values.shape[0]} values and {x.size} variables")
+            lins.append(lin)
+        return lins
+
+    def penalty(self, lins: list[Linearization], mu: float) -> float:
+        return float(sum(mu * t.coeff * t.violation(l.values).sum() for t, l in zip(self.terms, lins)))
+
+    def merit(self, x: np.ndarray, mu: float) -> tuple[float, list[Linearization]]:
+        lins = self.linearize(x)
+        return self.cost(x) + self.penalty(lins, mu), lins
+
+    def model_merit(self, x: np.ndarray, d: np.ndarray, lins: list[Linearization], mu: float) -> float:
+        total = self.cost(x + d)
+        for t, l in zip(self.terms, lins):
+            total += mu * t.coeff * t.violation(l.values + l.jac @ d).sum()
+        return float(total)
+
+
+class _Subproblem:
+    """The convex QP of one convexification (x, linearisations, μ); re-solved for several boxes.
+
+    Shrinking the trust box changes only the variable bounds, so the OSQP workspace is kept and
+    warm-started from the previous solution.
+    """
+
+    def __init__(self, ev: _Evaluator, x: np.ndarray, lins: list[Linearization], mu: float,
+                 opts: SQPOptions) -> None:
+        self.x = x
+        self.opts = opts
+        N = x.size
+        self.N = N
+        hard, soft = [], []
+        for t, l in zip(ev.terms, lins):
+            if isinstance(t, LinearBounds):
+                hard.append(t)
+            elif l.values.size:
+                soft.append((t, l))
+        eq = [(t, l) for t, l in soft if t.kind == "eq"]
+        iq = [(t, l) for t, l in soft if t.kind == "ineq"]
+        mh = sum(t.A.shape[0] for t in hard)
+        me = sum(l.values.size for _, l in eq)
+        mi = sum(l.values.size for _, l in iq)
+        nz = N + 2 * me + mi
+        self.nz = nz
+        # cost (x+d)ᵀQ(x+d) = dᵀQd + 2xᵀQd + const -> OSQP ½ zᵀPz + qᵀz with P = 2Q. A small quadratic
+        # on the slacks (slack_reg/2·s²) makes the QP strongly convex, which ADMM needs to converge
+        # fast; next to the linear μκ·s it changes the ℓ1 model negligibly.
+        P = sp.block_diag([2.0 * ev.Q, opts.slack_reg * sp.identity(nz - N)], format="csc")
+        qv = np.zeros(nz)
+        qv[:N] = 2.0 * (ev.Q @ x)
+        blocks, lo, hi = [], [], []
+        off = N
+        if me:
+            Je = sp.vstack([l.jac for _, l in eq])
+            ce = np.concatenate([l.values for _, l in eq])
+            ke = np.concatenate([np.full(l.values.size, t.coeff) for t, l in eq])
+            Ie = sp.identity(me)
+            blocks.append(sp.hstack([Je, -Ie, Ie, sp.csr_matrix((me, mi))]))
+            lo.append(-ce)
+            hi.append(-ce)
+            qv[off:off + me] = mu * ke
+            qv[off + me:off + 2 * me] = mu * ke
+            off += 2 * me
+        if mi:
+            Ji = sp.vstack([l.jac for _, l in iq])
+            ci = np.concatenate([l.values for _, l in iq])
+            ki = np.concatenate([np.full(l.values.size, t.coeff) for t, l in iq])
+            blocks.append(sp.hstack([Ji, sp.csr_matrix((mi, 2 * me)), -sp.identity(mi)]))
+            lo.append(np.full(mi, -np.inf))
+            hi.append(-ci)
+            qv[off:off + mi] = mu * ki
+        if mh:
+            Jh = sp.vstack([t.A for t in hard])
+            ax = Jh @ x
+            hlo = np.concatenate([t.lo for t in hard])
+            hhi = np.concatenate([t.hi for t in hard])
+            blocks.append(sp.hstack([Jh, sp.csr_matrix((mh, nz - N))]))
+            lo.append(np.minimum(hlo, ax) - ax)
+            hi.append(np.maximum(hhi, ax) - ax)
+        blocks.append(sp.identity(nz))  # bounds on d (limits ∩ trust box) and slacks >= 0
+        self.A = sp.vstack(blocks, format="csc")
+        self.P, self.q = P, qv
+        self.lo_fixed = np.concatenate(lo) if lo else np.zeros(0)
+        self.hi_fixed = np.concatenate(hi) if hi else np.zeros(0)
+        # x is kept within its bounds, so d = 0 is always feasible
+        self.lb_d = np.minimum(ev.lb - x, 0.0)
+        self.ub_d = np.maximum(ev.ub - x, 0.0)
+        self.solver: osqp.OSQP | None = None
+
+    def bounds(self, box: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        dlo = np.maximum(self.lb_d, -box)
+        dhi = np.minimum(self.ub_d, box)
+        ns = self.nz - self.N
+        lo = np.concatenate([self.lo_fixed, dlo, np.zeros(ns)])
+        hi = np.concatenate([self.hi_fixed, dhi, np.full(ns, np.inf)])
+        return lo, hi, dlo, dhi
+
+    def solve(self, box: float) -> np.ndarray | None:
+        opts = self.opts
+        lo, hi, dlo, dhi = self.bounds(box)
+        if self.solver is None:
+            self.solver = osqp.OSQP()
+            self.solver.setup(self.P, self.q, self.A, lo, hi, verbose=False, eps_abs=opts.osqp_eps,
+                              eps_rel=opts.osqp_eps, max_iter=opts.osqp_max_iter, polishing=True,
+                              adaptive_rho=True, rho=opts.osqp_rho)
+        else:
+            self.solver.update(l=lo, u=hi)
+        res = self.solver.solve(raise_error=False)
+        if opts.verbose:
+            print(f"[osqp] iter {res.info.iter} status {res.info.status} polish {res.info.status_polish} "
+                  f"t {res.info.run_time:.4f}")
+        status = res.info.status_val
+        if status not in (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE,
+                          osqp.SolverStatus.OSQP_MAX_ITER_REACHED):
+            self.solver = None
+            return None
+        d = np.asarray(res.x[:self.N], dtype=float)
+        if not np.all(np.isfinite(d)):
+            self.solver = None
+            return None
+        return np.clip(d, dlo, dhi)
+
+
+def solve_sqp(problem: TrajOptProblem, X0: np.ndarray, options: SQPOptions | None = None) -> TrajOptResult:
+    """Solve ``problem`` from initial trajectory ``X0`` (shape (T, n)) by trust-region SQP.
+
+    The first row of X0 is replaced by ``problem.q_start`` and X0 is clipped into the joint limits.
+
+    Returns:
+        TrajOptResult; ``success`` only if the loop converged with every constraint row within
+        ``options.cnt_tolerance``. Never raises for a merely infeasible problem (that is a failure with
+        a reason); raises MotionError for malformed input.
+    """
+    opts = options or SQPOptions()
+    t0 = time.perf_counter()
+    X0 = problem.check_trajectory_shape(X0, "initial trajectory")
+    ev = _Evaluator(problem)
+    x = np.clip(X0.ravel().copy(), ev.lb, ev.ub)
+    mu = opts.initial_merit_coeff
+    box = opts.initial_trust_box
+    merit, lins = ev.merit(x, mu)
+    history = [merit]
+    iterations = qp_solves = 0
+    status = ""
+    for _round in range(opts.max_merit_coeff_increases + 1):
+        while True:  # convexification loop
+            if iterations >= opts.max_iter:
+                status = "iteration_limit"
+                break
+            if time.perf_counter() - t0 > opts.time_limit_s:
+                status = "time_limit"
+                break
+            iterations += 1
+            converged_inner = False
+            sub = _Subproblem(ev, x, lins, mu, opts)
+            while box >= opts.min_trust_box:
+                if qp_solves >= opts.max_qp_solves:
+                    status = "iteration_limit"
+                    break
+                d = sub.solve(box)
+                qp_solves += 1
+                if d is None:
+                    box *= opts.trust_shrink
+                    continue
+                model = ev.model_merit(x, d, lins, mu)
+                approx_improve = merit - model
+                if approx_improve < opts.min_approx_improve or \
+                        approx_improve < opts.min_approx_improve_frac * abs(merit):
+                    converged_inner = True
+                    break
+                new_merit, new_lins = ev.merit(x + d, mu)
+                exact_improve = merit - new_merit
+                ratio = exact_improve / approx_improve
+                if exact_improve > 0 and ratio >= opts.improve_ratio_threshold:
+                    x = x + d
+                    merit, lins = new_merit, new_lins
+                    history.append(merit)
+                    box = min(box * opts.trust_expand, opts.max_trust_box)
+                    if opts.verbose:
+                        print(f"[trajopt] it {iterations} mu {mu:g} box {box:.3g} merit {merit:.6g} "
+                              f"cost {ev.cost(x):.6g} ratio {ratio:.3f}")
+                    break
+                box *= opts.trust_shrink
+                if time.perf_counter() - t0 > opts.time_limit_s:
+                    break
+            else:
+                converged_inner = True
+            if status or converged_inner:
+                break
+        if status:
+            break
+        viol, _ = merit_report(ev.terms, lins)
+        if all(v <= opts.cnt_tolerance for v in viol.values()):
+            status = "converged"
+            break
+        if _round < opts.max_merit_coeff_increases:
+            mu *= opts.merit_coeff_increase
+            box = max(box, opts.min_trust_box / opts.trust_shrink * 1.5)
+            merit = ev.cost(x) + ev.penalty(lins, mu)
+    else:
+        status = "constraints_violated"
+    viol, worst = merit_report(ev.terms, lins)
+    feasible = all(v <= opts.cnt_tolerance for v in viol.values())
+    X = x.reshape(ev.shape)
+    if status == "converged":
+        reason = "converged; all constraints within tolerance"
+    else:
+        if not status:
+            status = "constraints_violated"
+        if feasible and status in ("iteration_limit", "time_limit"):
+            reason = f"{status.replace('_', ' ')} reached; constraints satisfied at the last iterate"
+        else:
+            bad = max(viol, key=viol.get) if viol else ""
+            reason = (f"{status.replace('_', ' ')}: constraint {bad!r} violated by {viol.get(bad, 0):.3g} "
+                      f"(worst row {worst}) after {iterations} iterations, merit coefficient {mu:g}")
+    success = feasible and status in ("converged", "iteration_limit", "time_limit")
+    return TrajOptResult(
+        trajectory=X, joint_names=tuple(problem.joint_names), success=success, status=status,
+        reason=reason, cost=problem.cost(X), violations=viol, iterations=iterations, qp_solves=qp_solves,
+        merit_coeff=mu, time_s=time.perf_counter() - t0, history=history,
+    )
