@@ -11,6 +11,24 @@ Robot (:mod:`vkc_up.kinematics.models.husky_ur5e`): ``urdf/husky_ur5e.urdf``, ro
 ``base_footprint``, end-effector :data:`EE_LINK` = ``ur_arm_ee_link`` (x = approach axis), tool
 centre point :data:`TCP_LINK` = ``gripper_tcp_link`` (0.2 m ahead), arm joints :data:`ARM_JOINTS`,
 the authors' home configuration :data:`HOME`.
+
+Objects (:mod:`vkc_up.kinematics.models.objects`; each generator returns an :class:`ObjectModel`
+with its tree, kind, attach link, grasp transform, joint and named states; all names are prefixed by
+the object's name). Files written with the default names and sizes:
+
+=================  ===================  ==========================  ======================
+file               attach link          movable joint               grasp (attach -> EE)
+=================  ===================  ==========================  ======================
+``cabinet.urdf``   ``cabinet_handle_link``  ``cabinet_door_joint``  (-0.2, 0, 0), identity
+``drawer.urdf``    ``drawer_handle_link``   ``drawer_drawer_joint`` (0.2, 0, 0), EE x = -x
+``door.urdf``      ``door_handle_link``     ``door_door_joint``     (-0.2, 0.05, 0), EE x = +x
+``stick.urdf``     ``stick_stick_link``     none (tool, L 0.5)      (0, -0.6, 0), EE x = +y
+``cube.urdf``      ``cube_cube_link``       none (0.08 m)           (0, 0, 0.2), EE x = -z
+``table.urdf``     none                     none (0.8 x 3 x 1.6)    -
+=================  ===================  ==========================  ======================
+
+Use :func:`object_model` to get the :class:`ObjectModel` by kind with other names / sizes, and
+:func:`write_object` to write it.
 """
 
 from __future__ import annotations
@@ -27,13 +45,53 @@ from vkc_up.kinematics.models.husky_ur5e import (
     husky_ur5e,
 )
 
+from vkc_up.kinematics.models.objects import ObjectModel, cabinet, cube, door, drawer, stick, table
+
+#: Object generators by model name.
+OBJECT_GENERATORS = {
+    "cabinet": cabinet,
+    "drawer": drawer,
+    "door": door,
+    "stick": stick,
+    "cube": cube,
+    "table": table,
+}
+
 #: The repository's ``urdf/`` directory (the default output of :func:`write_models`).
 URDF_DIR = Path(__file__).resolve().parents[3] / "urdf"
 
 
+def object_model(model: str, name: str | None = None, **params) -> ObjectModel:
+    """Build an object model by generator name (``cabinet``, ``drawer``, ``door``, ``stick``, ``cube``,
+    ``table``), named ``name`` (default: the model name), with the generator's keyword parameters.
+
+    Raises:
+        UrdfError: unknown model name or parameter.
+    """
+    from vkc_up.errors import UrdfError
+
+    gen = OBJECT_GENERATORS.get(model)
+    if gen is None:
+        raise UrdfError(f"unknown object model {model!r} (known: {', '.join(OBJECT_GENERATORS)})")
+    try:
+        return gen(name=model if name is None else name, **params)
+    except TypeError as err:
+        raise UrdfError(f"object model {model!r}: {err}") from None
+
+
+def write_object(model: ObjectModel, out_dir: str | os.PathLike, stem: str | None = None) -> Path:
+    """Write an object model as ``<out_dir>/<stem or model.name>.urdf``."""
+    from vkc_up.kinematics.urdf_io import write_urdf
+
+    return write_urdf(model.tree, Path(out_dir) / f"{stem or model.name}.urdf")
+
+
 def default_models() -> dict:
     """``{file stem: KinematicTree}`` of every model written to ``urdf/``."""
-    return {"husky_ur5e": husky_ur5e()}
+    out = {"husky_ur5e": husky_ur5e()}
+    for name, gen in OBJECT_GENERATORS.items():
+        out[name] = gen(name=name).tree
+    return out
 
 
 def write_models(out_dir: str | os.PathLike | None = None) -> dict[str, Path]:
@@ -54,6 +112,16 @@ def model_path(stem: str) -> Path:
 
 
 __all__ = [
+    "OBJECT_GENERATORS",
+    "ObjectModel",
+    "cabinet",
+    "cube",
+    "door",
+    "drawer",
+    "object_model",
+    "stick",
+    "table",
+    "write_object",
     "ARM_JOINTS",
     "EE_LINK",
     "HOME",

@@ -26,7 +26,7 @@ Frames and names (what the motion side codes against):
   flange** (approach direction), y and z spanning the flange. Grasp transforms (attach link ->
   EE) are expressed for this frame.
 * Gripper (all fixed): ``gripper_base_link`` (palm 0.06 deep), ``gripper_left_finger_link`` /
-  ``gripper_right_finger_link`` (fingers reach 0.21 m ahead of the EE, gap 0.078 m along EE y),
+  ``gripper_right_finger_link`` (fingers reach 0.21 m ahead of the EE, clear gap 0.148 m along EE y),
   and :data:`TCP_LINK` = ``gripper_tcp_link`` 0.2 m ahead of the EE on its x axis: the point the
   authors' 2021 attach offsets (a 0.2 m stand-off) put on the grasped feature.
 
@@ -71,6 +71,9 @@ ARM_VELOCITY = (3.14, 3.14, 3.14, 6.28, 6.28, 6.28)
 ARM_EFFORT = (150.0, 150.0, 150.0, 28.0, 28.0, 28.0)
 #: The authors' "home" arm configuration (``env.srdf``), by joint name.
 HOME = dict(zip(ARM_JOINTS, (1.7062, -0.8678, -2.2043, -0.0347, 1.6315, 0.6596)))
+#: Finger centres at +-FINGER_OFFSET along the EE y axis (fingers 0.012 thick: 0.148 m clear gap,
+#: enough for the 0.1 x 0.1 stick grasped across its diagonal).
+FINGER_OFFSET = 0.08
 #: Height of ``base_link`` above the ground (m).
 BASE_HEIGHT = 0.13
 
@@ -178,11 +181,11 @@ def husky_ur5e(name: str = "husky_ur5e", base_height: float = BASE_HEIGHT) -> Ki
     joints.append(fixed("ur_arm_ee_fixed_joint", "ur_arm_flange", EE_LINK, rpy=(0.0, -np.pi / 2, 0.0)))
 
     palm = LinkBuilder("gripper_base_link", _DARK)
-    palm.box((0.06, 0.12, 0.06), (0.03, 0.0, 0.0))
-    palm.mass(0.5, (0.03, 0.0, 0.0), box_inertia(0.5, (0.06, 0.12, 0.06)))
+    palm.box((0.06, 2 * FINGER_OFFSET + 0.03, 0.06), (0.03, 0.0, 0.0))
+    palm.mass(0.5, (0.03, 0.0, 0.0), box_inertia(0.5, (0.06, 2 * FINGER_OFFSET + 0.03, 0.06)))
     links.append(palm.build())
     joints.append(fixed("gripper_base_joint", EE_LINK, "gripper_base_link"))
-    for side, y in (("left", 0.045), ("right", -0.045)):
+    for side, y in (("left", FINGER_OFFSET), ("right", -FINGER_OFFSET)):
         f = LinkBuilder(f"gripper_{side}_finger_link", _GREY)
         f.box((0.15, 0.012, 0.025), (0.075, 0.0, 0.0))
         f.mass(0.05, (0.075, 0.0, 0.0), box_inertia(0.05, (0.15, 0.012, 0.025)))
