@@ -65,8 +65,9 @@ def parameterize(
     popts = path_options if path_options is not None else PathOptions()
     q = validate_waypoints(path, joint_names, limits, popts)
     lim = LimitArrays.of(joint_names, limits)
-    gp = GeometricPath(q, joint_names, popts.max_segment, popts.corner_step)
     vopts = verify_options if verify_options is not None else VerificationOptions()
+    spline_tol = popts.spline_tolerance if popts.spline_tolerance is not None else 0.25 * vopts.path_tolerance
+    gp = GeometricPath(q, joint_names, popts.max_segment, popts.corner_step, spline_tol)
 
     def accept(traj: Trajectory):
         return verify(traj, limits, gp, options=vopts)

@@ -35,6 +35,8 @@ class PathOptions:
         repeat_tolerance: Consecutive waypoints closer than this (joint-space Euclidean) count as repeated.
         max_segment: Densify segments longer than this (joint-space Euclidean); shorter ones are kept.
         corner_step: First densification step next to a waypoint (see :func:`densify`).
+        spline_tolerance: Densify until the spline is this close to the polyline; None: a quarter of the
+            verification's path tolerance.
         position_tolerance: Waypoints may exceed position limits by at most this much.
     """
 
@@ -42,6 +44,7 @@ class PathOptions:
     repeat_tolerance: float = 1e-9
     max_segment: float = 0.25
     corner_step: float = 0.02
+    spline_tolerance: float | None = None
     position_tolerance: float = 1e-6
 
 
@@ -108,8 +111,13 @@ def validate_waypoints(
     return q
 
 
-def densify(q: np.ndarray, max_segment: float, corner_step: float | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Insert points on segments longer than ``max_segment``, graded towards the segment ends.
+def densify(
+    q: np.ndarray,
+    max_segment: float,
+    corner_step: float | None = None,
+    mask: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Insert points on segments longer than ``max_segment`` (or flagged in ``mask``), graded to their ends.
 
     On such a segment, points are placed at distances corner_step, 2·corner_step, 4·corner_step, … from
     each end (while below max_segment and half the segment), and the middle is split evenly into pieces
@@ -121,6 +129,7 @@ def densify(q: np.ndarray, max_segment: float, corner_step: float | None = None)
         q: (N, dof) waypoints.
         max_segment: Longest spacing of the result (joint-space Euclidean).
         corner_step: First spacing next to a waypoint; default max_segment / 12.
+        mask: Per segment, densify it even when it is not longer than max_segment.
 
     Returns:
         (dense points (M, dof), index into the dense array of each original waypoint).
@@ -133,8 +142,9 @@ def densify(q: np.ndarray, max_segment: float, corner_step: float | None = None)
     steps = np.linalg.norm(np.diff(q, axis=0), axis=1)
     out = [q[:1]]
     orig_idx = [0]
+    forced = np.zeros(len(steps), bool) if mask is None else np.asarray(mask, bool)
     for k, length in enumerate(steps):
-        if length <= max_segment:
+        if length <= max_segment and not forced[k]:
             dists = np.array([length])
         else:
             near = []
@@ -175,6 +185,9 @@ class GeometricPath:
         joint_names: Column names.
         max_segment: Densification step (joint-space Euclidean).
         corner_step: First densification step next to a waypoint.
+        spline_tolerance: If set, segments are densified further (graded, see :func:`densify`) until
+            the chord spline stays within this distance of the polyline (measured on 8 samples per
+            spline interval); None skips that fitting.
     """
 
     def __init__(
@@ -183,15 +196,59 @@ class GeometricPath:
         joint_names: Sequence[str],
         max_segment: float = 0.25,
         corner_step: float = 0.02,
+        spline_tolerance: float | None = 0.005,
     ):
         self.waypoints = np.asarray(waypoints, dtype=float)
         self.joint_names = tuple(joint_names)
         self.max_segment = float(max_segment)
         self.corner_step = min(float(corner_step), self.max_segment)
-        self.dense, self.waypoint_index = densify(self.waypoints, self.max_segment, self.corner_step)
         self.length = float(np.linalg.norm(np.diff(self.waypoints, axis=0), axis=1).sum())
         self._kdtree = None
         self._kd_spacing = None
+        self._chord_spline = None
+        self.spline_deviation: float | None = None
+        steps = np.linalg.norm(np.diff(self.waypoints, axis=0), axis=1)
+        self.mask = steps > self.max_segment
+        self.dense, self.waypoint_index = densify(self.waypoints, self.max_segment, self.corner_step, self.mask)
+        if spline_tolerance is not None:
+            self._fit_to_polyline(float(spline_tolerance))
+
+    def _fit_to_polyline(self, tol: float, max_rounds: int = 8) -> None:
+        """Densify the segments where the chord spline strays more than ``tol`` from the polyline.
+
+        Each round flags the waypoint segments (and their neighbours) whose spline piece deviates; new
+        flags are densified, and once no new segment can be flagged the corner step is halved.
+        """
+        n_seg = len(self.waypoints) - 1
+        for _ in range(max_rounds):
+            spl = self._make_chord_spline(self.dense)
+            ss = spl.ss_waypoints
+            samples = (ss[:-1, None] + np.linspace(0.0, 1.0, 9)[None, 1:] * np.diff(ss)[:, None]).ravel()
+            dist = self.distance_to_polyline(spl(samples), spacing=tol / 4.0)
+            self.spline_deviation = float(dist.max())
+            bad_samples = dist > tol
+            if not bad_samples.any():
+                self._chord_spline = spl
+                return
+            seg = np.clip(np.searchsorted(ss[self.waypoint_index], samples[bad_samples], side="right") - 1,
+                          0, n_seg - 1)
+            flag = np.zeros(n_seg, bool)
+            flag[seg] = True
+            flag[1:] |= flag[:-1].copy()
+            flag[:-1] |= flag[1:].copy()
+            if (flag & ~self.mask).any():
+                self.mask |= flag
+            else:
+                self.corner_step *= 0.5
+            self.dense, self.waypoint_index = densify(self.waypoints, self.max_segment, self.corner_step, self.mask)
+        self._chord_spline = self._make_chord_spline(self.dense)
+
+    @staticmethod
+    def _make_chord_spline(dense: np.ndarray):
+        import toppra as ta  # heavy import kept local
+
+        ss = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))])
+        return ta.SplineInterpolator(ss, dense)
 
     @property
     def dof(self) -> int:
@@ -209,8 +266,10 @@ class GeometricPath:
 
         if refine == 1.0:
             dense = self.dense
+            if parameterisation == "chord" and self._chord_spline is not None:
+                return self._chord_spline
         else:
-            dense = densify(self.waypoints, self.max_segment * refine, self.corner_step * refine)[0]
+            dense = densify(self.waypoints, self.max_segment * refine, self.corner_step * refine, self.mask)[0]
         if parameterisation == "chord":
             ss = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))])
         elif parameterisation == "uniform":

@@ -54,6 +54,11 @@ class RuckigOptions:
         velocity_scale: Fraction of the velocity limit the TOPPRA reference may use.
         acceleration_scale: Fraction of the acceleration limit the TOPPRA reference may use.
         stop_margin: The reference keeps v_ref + a_ref²/(2j) ≤ (1 - stop_margin) · v_max per joint.
+        substeps: Fine samples per control period used to smooth the reference.
+        jerk_fill: The smoothed reference may use this fraction of each jerk limit.
+        max_window_growth: How often the smoothing window may grow by 1.5×.
+        corner_jerk_share: Share of each jerk limit the q‴ ṡ³ term may take at corners (it caps the
+            reference's path velocity there, see ``toppra_backend._velocity_constraint``).
         retries: How often to retry with smaller scales after a failure.
         shrink: Factor applied to both scales on each retry.
         toppra: Options of the TOPPRA reference (its attempts are reused).
@@ -63,6 +68,10 @@ class RuckigOptions:
     velocity_scale: float = 0.9
     acceleration_scale: float = 0.6
     stop_margin: float = 0.02
+    substeps: int = 10
+    jerk_fill: float = 0.9
+    max_window_growth: int = 6
+    corner_jerk_share: float = 0.3
     retries: int = 3
     shrink: float = 0.7
     toppra: ToppraOptions = ToppraOptions()
@@ -151,6 +160,66 @@ def _advance(p: float, v: float, a: float, j: float, tau: float) -> tuple[float,
     return (p + tau * (v + tau * (a / 2.0 + tau * j / 6.0)), v + tau * (a + tau * j / 2.0), a + tau * j)
 
 
+def smoothed_reference(sol, lim: LimitArrays, rate_hz: float, opts: RuckigOptions):
+    """A jerk-bounded reference on the path: TOPPRA's s(t) smoothed by a moving average.
+
+    TOPPRA's path acceleration s̈(t) is piecewise constant, so no finite jerk follows it. The reference
+    is s_w(t) = (1/w) ∫_{t-w}^{t} s(u) du (s held at its end values outside [0, T]): its s̈ is continuous
+    and its s⃛ is bounded by the jumps of s̈ over w. It stays exactly on the path, q_ref = q(s_w(t)),
+    with joint derivatives (primes: d/ds)
+
+        q̇ = q' ṡ,   q̈ = q' s̈ + q'' ṡ²,   q⃛ = q' s⃛ + 3 q'' ṡ s̈ + q''' ṡ³.
+
+    The window starts at w = 1.25 · max_j 2 a_ref,j / j_max,j (rounded up to control periods) and grows
+    by 1.5× until the reference's jerk is within ``jerk_fill`` of every joint's limit. The duration grows
+    by w.
+
+    Returns:
+        (knot times on the control grid, q, q̇, q̈ there, window in s), or a string saying why not.
+    """
+    sub = opts.substeps
+    dt = 1.0 / rate_hz
+    raw = ConstAccelEvaluator(sol.path, sol.gridpoints, sol.sd)
+    n = max(1, math.ceil(raw.raw_duration * rate_hz - 1e-9))
+    f = n / (raw.raw_duration * rate_hz)
+    h = dt / sub
+    tf = np.arange(n * sub + 1) * h
+    s, sd, sdd = raw.path_parameter(tf / f)
+    sd, sdd = sd / f, sdd / f**2
+    path = sol.path
+    d1_max = np.abs(path(sol.gridpoints, 1)).max(axis=0)
+    a_ref = np.abs(sdd).max() * d1_max
+    w_s = 1.25 * float(np.max(2.0 * np.minimum(a_ref, lim.acceleration) / lim.jerk))
+    for _ in range(opts.max_window_growth + 1):
+        w = max(2, math.ceil(w_s / dt)) * sub  # samples, whole control periods
+        s_w = _moving_average(s, w, s[0], s[-1])
+        sd_w = _moving_average(sd, w, 0.0, 0.0)
+        sdd_w = _moving_average(sdd, w, 0.0, 0.0)
+        sddd_w = np.gradient(sdd_w, h)
+        q1 = path(s_w, 1)
+        q2 = path(s_w, 2)
+        q3 = path.cspl(s_w, 3)
+        jerk = q1 * sddd_w[:, None] + 3.0 * q2 * (sd_w * sdd_w)[:, None] + q3 * (sd_w**3)[:, None]
+        if np.all(np.abs(jerk).max(axis=0) <= opts.jerk_fill * lim.jerk):
+            idx = np.arange(0, len(s_w), sub)
+            qd = q1[idx] * sd_w[idx, None]
+            qdd = q1[idx] * sdd_w[idx, None] + q2[idx] * (sd_w[idx] ** 2)[:, None]
+            return idx * h, path(s_w[idx]), qd, qdd, w * h
+        w_s *= 1.5
+    return f"no smoothing window up to {w * h:.3g}s brings the reference within the jerk limits"
+
+
+def _moving_average(x: np.ndarray, w: int, before: float, after: float) -> np.ndarray:
+    """Causal moving average over w samples of x, extended by ``before`` / ``after``: len(x) + w values.
+
+    Output i averages the extended samples i + 1 … i + w, where x[0] is extended sample w.
+    """
+    ext = np.concatenate([np.full(w, before), x, np.full(w, after)])
+    c = np.concatenate([[0.0], np.cumsum(ext)])
+    out = (c[w + 1 :] - c[1:-w]) / w
+    return out[: len(x) + w]
+
+
 def _reference_scales(lim: LimitArrays, vs: float, as_: float, margin: float) -> np.ndarray:
     """Per-joint acceleration scale so that v_ref + a_ref²/(2j) ≤ (1 - margin) v_max."""
     room = np.maximum((1.0 - margin - vs) * lim.velocity, 0.0)
@@ -172,7 +241,6 @@ def parameterize_ruckig(
     """
     from ruckig import DurationDiscretization, InputParameter, Result, Ruckig, RuckigError
     from ruckig import Trajectory as RuckigTrajectory
-    from scipy.interpolate import CubicSpline
 
     opts = options if options is not None else RuckigOptions()
     if opts.knot_stride < 1:
@@ -192,27 +260,26 @@ def parameterize_ruckig(
         sol = None
         for attempt in opts.toppra.attempts:
             try:
-                sol = solve_toppra(gp, lim, attempt, opts.toppra, vs, a_scale)
+                sol = solve_toppra(
+                    gp, lim, attempt, opts.toppra, vs, a_scale, opts.corner_jerk_share * lim.jerk
+                )
                 break
             except TimingError as exc:
                 outcomes.append(f"retry {retry}: reference {exc}")
         if sol is None:
             continue
-        raw = ConstAccelEvaluator(sol.path, sol.gridpoints, sol.sd)
-        n = max(1, math.ceil(raw.raw_duration * rate_hz - 1e-9))
-        f = n / (raw.raw_duration * rate_hz)
-        tk = np.arange(n + 1) * dt
-        ev_ref = ConstAccelEvaluator(sol.path, sol.gridpoints, sol.sd, time_scale=f)
-        knots = list(range(0, n + 1, opts.knot_stride))
-        if knots[-1] != n:
-            knots.append(n)
-        knots_arr = np.array(knots)
-        ref = CubicSpline(tk[knots_arr], ev_ref(tk[knots_arr])[0], bc_type="clamped")
-        rq, rqd, rqdd = ref(tk), ref(tk, 1), ref(tk, 2)
+        ref = smoothed_reference(sol, lim, rate_hz, opts)
+        if isinstance(ref, str):
+            outcomes.append(f"retry {retry} (scales v {vs:.3g}, a {as_:.3g}): {ref}")
+            continue
+        tk, rq, rqd, rqdd, window = ref
+        n = len(tk) - 1
         rq[-1] = gp.waypoints[-1]
         rqd[-1] = 0.0
         rqdd[-1] = 0.0
-        knots = knots[1:]
+        knots = list(range(opts.knot_stride, n + 1, opts.knot_stride))
+        if knots[-1] != n:
+            knots.append(n)
 
         otg = Ruckig(dof, dt)
         inp = InputParameter(dof)
@@ -254,6 +321,7 @@ def parameterize_ruckig(
             rate_hz=float(rate_hz), evaluate=ev,
             info={
                 "reference_duration_s": n * dt,
+                "smoothing_window_s": window,
                 "segments": len(segments),
                 "knot_stride": opts.knot_stride,
                 "velocity_scale": vs,

@@ -162,11 +162,46 @@ class ConstAccelEvaluator:
         return q, qd, qdd, None
 
 
+def _velocity_constraint(vmax: np.ndarray, jerk_budget: np.ndarray | None):
+    """toppra's joint velocity constraint, optionally capped for a jerk budget.
+
+    With ``jerk_budget`` (per joint), the path velocity is also capped where the path's third
+    derivative is large: |q‴(s)| ṡ³ ≤ jerk_budget, i.e. ṡ ≤ min_j (jerk_budget_j / |q‴_j(s)|)^(1/3).
+    That term of the joint jerk (q⃛ = q' s⃛ + 3 q'' ṡ s̈ + q‴ ṡ³) does not shrink with smoothing in time,
+    so sharp corners need it to be slow enough for a jerk-limited follower.
+    """
+    import toppra.constraint as constraint
+
+    base = constraint.JointVelocityConstraint(np.column_stack([-vmax, vmax]))
+    if jerk_budget is None:
+        return base
+
+    class _JerkCappedVelocity(constraint.JointVelocityConstraint):
+        def compute_constraint_params(self, path, gridpoints):
+            out = list(super().compute_constraint_params(path, gridpoints))
+            xbound = out[-1]
+            eps = 1e-9 * max(1.0, float(gridpoints[-1] - gridpoints[0]))
+            left = np.abs(path.cspl(np.maximum(gridpoints - eps, gridpoints[0]), 3))
+            right = np.abs(path.cspl(np.minimum(gridpoints + eps, gridpoints[-1]), 3))
+            d3 = np.maximum(left, right)
+            with np.errstate(divide="ignore"):
+                cap = np.min(np.cbrt(jerk_budget[None, :] / d3), axis=1)
+            xbound[:, 1] = np.minimum(xbound[:, 1], cap**2)
+            out[-1] = xbound
+            return tuple(out)
+
+    return _JerkCappedVelocity(np.column_stack([-vmax, vmax]))
+
+
 def solve_toppra(
     gp: GeometricPath, lim: LimitArrays, attempt: ToppraAttempt, options: ToppraOptions,
     velocity_scale: np.ndarray | float, acceleration_scale: np.ndarray | float,
+    jerk_budget: np.ndarray | None = None,
 ) -> ToppraSolution:
-    """Run TOPPRA once; raise TimingError (with toppra's return code) if it does not parameterise."""
+    """Run TOPPRA once; raise TimingError (with toppra's return code) if it does not parameterise.
+
+    ``jerk_budget`` (per joint, optional) adds the corner velocity cap of :func:`_velocity_constraint`.
+    """
     import toppra as ta
     import toppra.algorithm as algo
     import toppra.constraint as constraint
@@ -178,7 +213,7 @@ def solve_toppra(
         amax = lim.acceleration * acceleration_scale
         instance = algo.TOPPRA(
             [
-                constraint.JointVelocityConstraint(np.column_stack([-vmax, vmax])),
+                _velocity_constraint(vmax, jerk_budget),
                 constraint.JointAccelerationConstraint(np.column_stack([-amax, amax])),
             ],
             path,
