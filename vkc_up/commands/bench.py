@@ -1,0 +1,72 @@
+"""``vkc-up bench``: the project's benchmarks, one sub-command each.
+
+Examples::
+
+    vkc-up bench planners                       # the full planner comparison (paper Fig. 4d)
+    vkc-up bench planners --objects 2,4 --trials 3 --extend 0 --no-readme
+    vkc-up bench planners --executor dask --scheduler tcp://127.0.0.1:8786
+
+The benchmark scripts live in the repository's ``benchmarks/`` folder (they write
+``benchmarks/results/`` and ``benchmarks/README.md``); this command loads them from there, so it needs a
+source checkout (an editable install). To add a benchmark, add an entry to :data:`BENCHES`: a name, a
+help line, the script file, and the names of its ``add_arguments(parser)`` / ``run_from_args(args)`` /
+``print_headline(result)`` functions.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from pathlib import Path
+
+from vkc_up.errors import VkcError
+
+BENCH_DIR = Path(__file__).resolve().parents[2] / "benchmarks"
+
+#: name -> (help, script file in benchmarks/)
+BENCHES: dict[str, tuple[str, str]] = {
+    "planners": ("planner comparison on the rearrangement task, VKC vs conventional (paper Fig. 4d)",
+                 "planner_comparison.py"),
+}
+
+
+def load_bench(script: str):
+    """Import a benchmark script from ``benchmarks/`` as ``benchmarks.<name>``.
+
+    The repository root goes on ``sys.path`` so that the module has a stable importable name: process
+    pools and Dask workers unpickle its functions by that name (a remote Dask worker needs the same
+    checkout on its path).
+    """
+    path = BENCH_DIR / script
+    if not path.is_file():
+        raise VkcError(f"benchmark script {path} not found: `vkc-up bench` needs a source checkout of vkc_up")
+    root = str(BENCH_DIR.parent)
+    if root not in sys.path:
+        sys.path.insert(0, root)
+    return importlib.import_module(f"benchmarks.{path.stem}")
+
+
+class _LazyBench:
+    """Defers importing a benchmark script until its sub-command runs (keeps `vkc-up --help` fast)."""
+
+    def __init__(self, script: str) -> None:
+        self.script = script
+
+    def __call__(self, args: argparse.Namespace) -> int:
+        module = load_bench(self.script)
+        result = module.run_from_args(args)
+        module.print_headline(result)
+        return 0
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser("bench", help="run a benchmark (planners, ...)",
+                                   description="Run one of the project's benchmarks.")
+    sub = parser.add_subparsers(dest="bench", metavar="BENCH")
+    sub.required = True
+    for name, (help_text, script) in BENCHES.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        if (BENCH_DIR / script).is_file():
+            load_bench(script).add_arguments(p)
+        p.set_defaults(func=_LazyBench(script))
