@@ -232,7 +232,7 @@
     <child link="cabinet_shelf_link"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
   </joint>
-  <joint name="cabinet_door_joint" type="revolute">
+  <joint name="cabinet_cabinet_door_joint" type="revolute">
     <parent link="cabinet_body_link"/>
     <child link="cabinet_door_link"/>
     <origin xyz="-0.4 0.8 0.95" rpy="0.0 0.0 0.0"/>

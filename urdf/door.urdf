@@ -4,13 +4,13 @@
     <inertial>
       <origin xyz="0.0 0.0 1.03" rpy="0.0 0.0 0.0"/>
       <mass value="100.0"/>
-      <inertia ixx="126.1133333333333" ixy="0.0" ixz="0.0" iyy="35.446666666666665" iyz="0.0" izz="90.83333333333331"/>
+      <inertia ixx="134.55083333333332" ixy="0.0" ixz="0.0" iyy="35.446666666666665" iyz="0.0" izz="99.27083333333331"/>
     </inertial>
     <visual>
       <geometry>
         <box size="0.1 0.15 2.06"/>
       </geometry>
-      <origin xyz="0.0 0.075 1.03" rpy="0.0 0.0 0.0"/>
+      <origin xyz="0.0 0.725 1.03" rpy="0.0 0.0 0.0"/>
       <material name="rgba_0.85_0.85_0.8_1">
         <color rgba="0.85 0.85 0.8 1.0"/>
       </material>
@@ -19,7 +19,7 @@
       <geometry>
         <box size="0.1 1.0 2.36"/>
       </geometry>
-      <origin xyz="0.0 0.65 1.18" rpy="0.0 0.0 0.0"/>
+      <origin xyz="0.0 1.3 1.18" rpy="0.0 0.0 0.0"/>
       <material name="rgba_0.85_0.85_0.8_1">
         <color rgba="0.85 0.85 0.8 1.0"/>
       </material>
@@ -28,16 +28,16 @@
       <geometry>
         <box size="0.1 1.0 2.36"/>
       </geometry>
-      <origin xyz="0.0 -1.8 1.18" rpy="0.0 0.0 0.0"/>
+      <origin xyz="0.0 -1.15 1.18" rpy="0.0 0.0 0.0"/>
       <material name="rgba_0.85_0.85_0.8_1">
         <color rgba="0.85 0.85 0.8 1.0"/>
       </material>
     </visual>
     <visual>
       <geometry>
-        <box size="0.1 1.3 0.3"/>
+        <box size="0.1 1.45 0.3"/>
       </geometry>
-      <origin xyz="0.0 -0.65 2.21" rpy="0.0 0.0 0.0"/>
+      <origin xyz="0.0 0.075 2.21" rpy="0.0 0.0 0.0"/>
       <material name="rgba_0.85_0.85_0.8_1">
         <color rgba="0.85 0.85 0.8 1.0"/>
       </material>
@@ -46,25 +46,25 @@
       <geometry>
         <box size="0.1 0.15 2.06"/>
       </geometry>
-      <origin xyz="0.0 0.075 1.03" rpy="0.0 0.0 0.0"/>
+      <origin xyz="0.0 0.725 1.03" rpy="0.0 0.0 0.0"/>
     </collision>
     <collision>
       <geometry>
         <box size="0.1 1.0 2.36"/>
       </geometry>
-      <origin xyz="0.0 0.65 1.18" rpy="0.0 0.0 0.0"/>
+      <origin xyz="0.0 1.3 1.18" rpy="0.0 0.0 0.0"/>
     </collision>
     <collision>
       <geometry>
         <box size="0.1 1.0 2.36"/>
       </geometry>
-      <origin xyz="0.0 -1.8 1.18" rpy="0.0 0.0 0.0"/>
+      <origin xyz="0.0 -1.15 1.18" rpy="0.0 0.0 0.0"/>
     </collision>
     <collision>
       <geometry>
-        <box size="0.1 1.3 0.3"/>
+        <box size="0.1 1.45 0.3"/>
       </geometry>
-      <origin xyz="0.0 -0.65 2.21" rpy="0.0 0.0 0.0"/>
+      <origin xyz="0.0 0.075 2.21" rpy="0.0 0.0 0.0"/>
     </collision>
   </link>
   <link name="door_door_link">
@@ -129,7 +129,7 @@
   <joint name="door_door_joint" type="revolute">
     <parent link="door_base_link"/>
     <child link="door_door_link"/>
-    <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+    <origin xyz="0.0 0.65 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
     <limit effort="50.0" velocity="1.0" lower="-1.5707963267948966" upper="1.5707963267948966"/>
     <dynamics damping="100.0"/>

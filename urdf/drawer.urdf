@@ -216,7 +216,7 @@
       <origin xyz="-0.04 -0.09 0.0" rpy="0.0 0.0 0.0"/>
     </collision>
   </link>
-  <joint name="drawer_drawer_joint" type="prismatic">
+  <joint name="drawer_base_drawer_joint" type="prismatic">
     <parent link="drawer_base_link"/>
     <child link="drawer_drawer_link"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>

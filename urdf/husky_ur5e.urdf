@@ -318,11 +318,11 @@
     <inertial>
       <origin xyz="0.03 0.0 0.0" rpy="0.0 0.0 0.0"/>
       <mass value="0.5"/>
-      <inertia ixx="0.0016541666666666666" ixy="0.0" ixz="0.0" iyy="0.0003" iyz="0.0" izz="0.0016541666666666666"/>
+      <inertia ixx="0.0029666666666666674" ixy="0.0" ixz="0.0" iyy="0.0003" iyz="0.0" izz="0.0029666666666666674"/>
     </inertial>
     <visual>
       <geometry>
-        <box size="0.06 0.19 0.06"/>
+        <box size="0.06 0.26 0.06"/>
       </geometry>
       <origin xyz="0.03 0.0 0.0" rpy="0.0 0.0 0.0"/>
       <material name="rgba_0.15_0.15_0.15_1">
@@ -331,7 +331,7 @@
     </visual>
     <collision>
       <geometry>
-        <box size="0.06 0.19 0.06"/>
+        <box size="0.06 0.26 0.06"/>
       </geometry>
       <origin xyz="0.03 0.0 0.0" rpy="0.0 0.0 0.0"/>
     </collision>
@@ -492,11 +492,11 @@
   <joint name="gripper_left_finger_joint" type="fixed">
     <parent link="gripper_base_link"/>
     <child link="gripper_left_finger_link"/>
-    <origin xyz="0.06 0.08 0.0" rpy="0.0 0.0 0.0"/>
+    <origin xyz="0.06 0.115 0.0" rpy="0.0 0.0 0.0"/>
   </joint>
   <joint name="gripper_right_finger_joint" type="fixed">
     <parent link="gripper_base_link"/>
     <child link="gripper_right_finger_link"/>
-    <origin xyz="0.06 -0.08 0.0" rpy="0.0 0.0 0.0"/>
+    <origin xyz="0.06 -0.115 0.0" rpy="0.0 0.0 0.0"/>
   </joint>
 </robot>

@@ -17,7 +17,7 @@ CABINET_ARGS = [
     "--object", str(model_path("cabinet")), "--attach", "cabinet_handle_link",
     "--grasp", "-0.2", "0", "0", "0", "0", "0", "1",
     "--object-pose", "0", "-2.3", "0", "0", "0", "-0.7071068", "0.7071068",
-    "--object-q", "cabinet_door_joint=-0.3", "--base", "0.1", "-1.0", "-1.5",
+    "--object-q", "cabinet_cabinet_door_joint=-0.3", "--base", "0.1", "-1.0", "-1.5",
 ]
 
 
@@ -35,9 +35,9 @@ def test_robot_with_cabinet(tmp_path, capsys):
     out = tmp_path / "cab.urdf"
     assert main(["chain", *CABINET_ARGS, "--out", str(out), "--map", str(tmp_path / "m.json")]) == 0
     text = capsys.readouterr().out
-    assert "10 DoF" in text and "cabinet_door_joint: cabinet cabinet_door_joint sign -1" in text
+    assert "10 DoF" in text and "cabinet_cabinet_door_joint: cabinet cabinet_cabinet_door_joint sign -1" in text
     jm = JointMap.load(tmp_path / "m.json")
-    assert jm.joints["cabinet_door_joint"].sign == -1
+    assert jm.joints["cabinet_cabinet_door_joint"].sign == -1
     assert jm.tip_link == "cabinet_base_link"
     import pybullet as p
 
@@ -56,13 +56,13 @@ def test_python_api_writes_the_same_files(tmp_path):
     vkc, jm = export_chain(
         model_path("husky_ur5e"), tmp_path / "api.urdf", object=model_path("cabinet"),
         attach="cabinet_handle_link", grasp=((-0.2, 0, 0), (0, 0, 0, 1)),
-        object_pose=((0, -2.3, 0), (0, 0, -0.7071068, 0.7071068)), object_q={"cabinet_door_joint": -0.3},
+        object_pose=((0, -2.3, 0), (0, 0, -0.7071068, 0.7071068)), object_q={"cabinet_cabinet_door_joint": -0.3},
         base_pose=(0.1, -1.0, -1.5),
     )
     assert (tmp_path / "cli.urdf").read_text() == (tmp_path / "api.urdf").read_text()
     assert (tmp_path / "cli.json").read_text() == (tmp_path / "api.json").read_text()
     # the exported state: the door's VKC value is +0.3 and the gripper holds the handle
-    assert vkc.q["cabinet_door_joint"] == pytest.approx(0.3)
+    assert vkc.q["cabinet_cabinet_door_joint"] == pytest.approx(0.3)
     P = vkc.fk()
     assert np.linalg.norm(P["gripper_tcp_link"][:3, 3] - P["cabinet_handle_link"][:3, 3]) < 1e-9
 

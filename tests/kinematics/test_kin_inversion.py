@@ -56,14 +56,14 @@ def test_inverted_tree_keeps_every_link_in_place(make, attach):
 def test_path_joints_negate_value_and_limits_keep_axis():
     tree = cabinet().tree
     inv = invert_chain(tree, "cabinet_handle_link")
-    j, o = inv.tree.joints["cabinet_door_joint"], tree.joints["cabinet_door_joint"]
-    assert inv.sign["cabinet_door_joint"] == -1
+    j, o = inv.tree.joints["cabinet_cabinet_door_joint"], tree.joints["cabinet_cabinet_door_joint"]
+    assert inv.sign["cabinet_cabinet_door_joint"] == -1
     assert (j.lower, j.upper) == (-o.upper, -o.lower) == (0.0, np.pi / 2)
     assert np.allclose(j.axis, o.axis)
     assert j.velocity == o.velocity
     # the door joint's origin is not the identity, so a frame link carries the offset
-    assert inv.tree.frame_links == {"cabinet_door_joint__inv_frame"}
-    assert inv.tree.joints["cabinet_door_joint__inv_offset"].child == "cabinet_body_link"
+    assert inv.tree.frame_links == {"cabinet_cabinet_door_joint__inv_frame"}
+    assert inv.tree.joints["cabinet_cabinet_door_joint__inv_offset"].child == "cabinet_body_link"
     # the off-path branch (shelves) keeps its joint untouched
     assert inv.tree.joints["cabinet_shelf_joint"].parent == "cabinet_body_link"
     assert np.allclose(inv.tree.joints["cabinet_shelf_joint"].origin, tree.joints["cabinet_shelf_joint"].origin)
@@ -73,9 +73,9 @@ def test_current_joint_values_are_honoured():
     """Pitfall 4: an object inverted while its door is open must not jump to its zero pose."""
     tree = cabinet().tree
     base = se3.planar(0.0, -2.3, -1.57)
-    q = {"cabinet_door_joint": -1.2}
+    q = {"cabinet_cabinet_door_joint": -1.2}
     inv = invert_chain(tree, "cabinet_handle_link", q, base)
-    assert inv.joint_values == {"cabinet_door_joint": 1.2}
+    assert inv.joint_values == {"cabinet_cabinet_door_joint": 1.2}
     before = tree.fk(q, base)
     after = inv.tree.fk(inv.joint_values, inv.root_pose)
     assert max(np.abs(before[k] - after[k]).max() for k in before) < 1e-12

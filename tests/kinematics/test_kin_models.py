@@ -106,3 +106,16 @@ def test_unknown_object_model():
         object_model("sofa")
     with pytest.raises(UrdfError, match="object model 'cube'"):
         object_model("cube", colour="red")
+
+
+def test_load_model_by_generator_name_or_path():
+    from vkc_up.kinematics.models import load_model
+
+    t = load_model("cabinet", name="cabinet0", params={"height": 1.5})
+    assert "cabinet0_cabinet_door_joint" in t.movable_joint_names
+    assert load_model(str(model_path("drawer"))).movable_joint_names == ["drawer_base_drawer_joint"]
+    assert load_model("husky_ur5e").root == "base_footprint"
+    with pytest.raises(UrdfError, match="generator parameters"):
+        load_model(str(model_path("drawer")), params={"size": 1})
+    with pytest.raises(UrdfError, match="does not exist"):
+        load_model("no_such_model.urdf")

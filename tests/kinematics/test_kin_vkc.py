@@ -114,7 +114,7 @@ def test_fk_equivalence_numpy(case):
 
 def test_joint_names_and_order():
     v, models = _cabinet_vkc()
-    assert v.joint_names == [*VIRTUAL_BASE_JOINTS, *ARM_JOINTS, "cabinet_door_joint"]
+    assert v.joint_names == [*VIRTUAL_BASE_JOINTS, *ARM_JOINTS, "cabinet_cabinet_door_joint"]
     assert v.tip_link == "cabinet_base_link"
     v2, _ = _stick_cube_vkc()
     assert v2.joint_names == [*VIRTUAL_BASE_JOINTS, *ARM_JOINTS]
@@ -237,7 +237,7 @@ def test_attach_then_detach_leaves_object_in_place():
     before = v.object_link_poses("cabinet")
     v.attach("cabinet", m.attach_link)  # achieved pose: nothing moves
     assert _max_diff(before, v.object_link_poses("cabinet")) < 1e-12
-    assert v.q["cabinet_door_joint"] == pytest.approx(0.7)
+    assert v.q["cabinet_cabinet_door_joint"] == pytest.approx(0.7)
     assert v.detach("cabinet") == ["cabinet"]
     assert v.attached == [] and v.joint_names == [*VIRTUAL_BASE_JOINTS, *ARM_JOINTS]
     assert _max_diff(before, v.object_link_poses("cabinet")) < 1e-12
@@ -248,17 +248,17 @@ def test_detach_after_motion_puts_articulated_object_under_the_world_at_its_curr
     v, models = _cabinet_vkc()
     q = v.q
     q["virtual_base_x"] += 0.2
-    q["cabinet_door_joint"] = 1.1  # VKC convention: the door at -1.1
+    q["cabinet_cabinet_door_joint"] = 1.1  # VKC convention: the door at -1.1
     v.set_joint_values(q)
     moved = v.object_link_poses("cabinet")
     root_pose = v.fk()["cabinet_base_link"]
     v.detach("cabinet")
-    assert v.object_joint_values("cabinet") == pytest.approx({"cabinet_door_joint": -1.1})
+    assert v.object_joint_values("cabinet") == pytest.approx({"cabinet_cabinet_door_joint": -1.1})
     assert np.abs(v.object_pose("cabinet") - root_pose).max() < 1e-12
     # back under the world with its own, non-inverted tree
     tree = v.object_tree("cabinet")
     assert tree.root == "cabinet_base_link"
-    assert _max_diff(moved, tree.fk({"cabinet_door_joint": -1.1}, v.object_pose("cabinet"))) < 1e-12
+    assert _max_diff(moved, tree.fk({"cabinet_cabinet_door_joint": -1.1}, v.object_pose("cabinet"))) < 1e-12
 
 
 def test_nested_attach_detach_round_trip():
@@ -308,14 +308,14 @@ def test_names_are_stable_across_rebuilds(tmp_path):
 def test_joint_map_conversions():
     v, _ = _cabinet_vkc()
     jm = v.joint_map()
-    e = jm.joints["cabinet_door_joint"]
-    assert (e.owner, e.source, e.sign, e.lower, e.upper) == ("cabinet", "cabinet_door_joint", -1, 0.0, np.pi / 2)
-    assert jm.to_vkc("cabinet", "cabinet_door_joint", -1.5) == ("cabinet_door_joint", 1.5)
+    e = jm.joints["cabinet_cabinet_door_joint"]
+    assert (e.owner, e.source, e.sign, e.lower, e.upper) == ("cabinet", "cabinet_cabinet_door_joint", -1, 0.0, np.pi / 2)
+    assert jm.to_vkc("cabinet", "cabinet_cabinet_door_joint", -1.5) == ("cabinet_cabinet_door_joint", 1.5)
     assert jm.joints["virtual_base_yaw"].source == "yaw"
     src = jm.to_source(v.q)
-    assert src["cabinet"]["cabinet_door_joint"] == pytest.approx(-0.4)
+    assert src["cabinet"]["cabinet_cabinet_door_joint"] == pytest.approx(-0.4)
     assert src["robot"] == pytest.approx(HOME)
-    assert jm.links["cabinet_door_joint__inv_frame"].source is None
+    assert jm.links["cabinet_cabinet_door_joint__inv_frame"].source is None
     assert jm.links["cabinet_body_link"].owner == "cabinet"
     assert JointMap.from_dict(jm.to_dict()).to_dict() == jm.to_dict()
 
@@ -362,8 +362,8 @@ def test_ee_link_must_exist():
 
 def test_unknown_vkc_joint_value():
     v = VirtualKinematicChain(husky_ur5e())
-    with pytest.raises(KinematicsError, match="'cabinet_door_joint' is not a joint of the VKC"):
-        v.set_joint_values({"cabinet_door_joint": 1.0})
+    with pytest.raises(KinematicsError, match="'cabinet_cabinet_door_joint' is not a joint of the VKC"):
+        v.set_joint_values({"cabinet_cabinet_door_joint": 1.0})
 
 
 def test_panda_on_the_virtual_base(tmp_path, bullet):

@@ -5,7 +5,7 @@ Examples::
     vkc-up chain --robot urdf/husky_ur5e.urdf --out out/robot_vkc.urdf
     vkc-up chain --robot urdf/husky_ur5e.urdf --object urdf/cabinet.urdf --attach cabinet_handle_link \\
         --grasp -0.2 0 0 0 0 0 1 --object-pose 0 -2.3 0 0 0 -0.7071 0.7071 \\
-        --object-q cabinet_door_joint=-0.3 --out out/cabinet_vkc.urdf
+        --object-q cabinet_cabinet_door_joint=-0.3 --out out/cabinet_vkc.urdf
 
 The URDF has root link ``world`` (load it with ``useFixedBase=True``): virtual base (prismatic x,
 prismatic y, revolute yaw) -> robot -> end-effector -> attachment joint (at the grasp transform) ->

@@ -9,9 +9,9 @@ Public API::
     poses = robot.fk({"ur_arm_elbow_joint": -1.0})             # {link: 4x4}
     J = robot.jacobian("ur_arm_ee_link", q)                    # 6 x N (v; w), world frame
     vkc = VirtualKinematicChain(robot, ee_link=models.EE_LINK)
-    vkc.add_object("cabinet", "urdf/cabinet.urdf", pose=(xyz, quat_xyzw), q={"cabinet_door_joint": 0.0})
+    vkc.add_object("cabinet", "urdf/cabinet.urdf", pose=(xyz, quat_xyzw), q={"cabinet_cabinet_door_joint": 0.0})
     vkc.attach("cabinet", "cabinet_handle_link", grasp=(xyz, quat_xyzw))   # attach link -> EE
-    vkc.joint_names   # [virtual_base_x, virtual_base_y, virtual_base_yaw, 6 arm joints, cabinet_door_joint]
+    vkc.joint_names   # [virtual_base_x, virtual_base_y, virtual_base_yaw, 6 arm joints, cabinet_cabinet_door_joint]
     jmap = vkc.to_urdf("/tmp/vkc.urdf")                         # + /tmp/vkc.json (JointMap)
     vkc.detach("cabinet")
 

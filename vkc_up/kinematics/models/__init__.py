@@ -16,16 +16,15 @@ Objects (:mod:`vkc_up.kinematics.models.objects`; each generator returns an :cla
 with its tree, kind, attach link, grasp transform, joint and named states; all names are prefixed by
 the object's name). Files written with the default names and sizes:
 
-=================  ===================  ==========================  ======================
-file               attach link          movable joint               grasp (attach -> EE)
-=================  ===================  ==========================  ======================
-``cabinet.urdf``   ``cabinet_handle_link``  ``cabinet_door_joint``  (-0.2, 0, 0), identity
-``drawer.urdf``    ``drawer_handle_link``   ``drawer_drawer_joint`` (0.2, 0, 0), EE x = -x
-``door.urdf``      ``door_handle_link``     ``door_door_joint``     (-0.2, 0.05, 0), EE x = +x
-``stick.urdf``     ``stick_stick_link``     none (tool, L 0.5)      (0, -0.6, 0), EE x = +y
-``cube.urdf``      ``cube_cube_link``       none (0.08 m)           (0, 0, 0.2), EE x = -z
-``table.urdf``     none                     none (0.8 x 3 x 1.6)    -
-=================  ===================  ==========================  ======================
+* ``cabinet.urdf``: attach ``cabinet_handle_link``, joint ``cabinet_cabinet_door_joint`` (opened -1.5),
+  grasp (-0.2, 0, 0) identity;
+* ``drawer.urdf``: attach ``drawer_handle_link``, joint ``drawer_base_drawer_joint`` (opened 0.6),
+  grasp (0.2, 0, 0) with the EE x axis along -x;
+* ``door.urdf``: attach ``door_handle_link``, joint ``door_door_joint`` (opened 1.5), grasp
+  (-0.2, 0.05, 0) with the EE x axis along +x;
+* ``stick.urdf`` (tool, L 0.5): attach ``stick_stick_link``, grasp (0, -0.6, 0), EE x along +y;
+* ``cube.urdf`` (0.08 m, rigid): attach ``cube_cube_link``, grasp (0, 0, 0.2), EE x along -z;
+* ``table.urdf`` (0.8 high, 3 x 1.6): static, one link ``table_base_link``.
 
 Use :func:`object_model` to get the :class:`ObjectModel` by kind with other names / sizes, and
 :func:`write_object` to write it.
@@ -79,6 +78,33 @@ def object_model(model: str, name: str | None = None, **params) -> ObjectModel:
         raise UrdfError(f"object model {model!r}: {err}") from None
 
 
+def load_model(model: str | os.PathLike, name: str | None = None, params: dict | None = None):
+    """A task spec's ``model`` as a :class:`~vkc_up.kinematics.tree.KinematicTree`.
+
+    Args:
+        model: a generator name (``husky_ur5e`` or a key of :data:`OBJECT_GENERATORS`) or a URDF path.
+        name: the object name given to a generator (default: the generator name).
+        params: generator keyword parameters (sizes, ...); not allowed with a URDF path.
+
+    Raises:
+        UrdfError: unknown generator parameters, or an unreadable / missing URDF.
+    """
+    from vkc_up.errors import UrdfError
+    from vkc_up.kinematics.urdf_io import load_urdf
+
+    key = str(model)
+    if key == "husky_ur5e":
+        try:
+            return husky_ur5e(**({"name": name} if name else {}), **(params or {}))
+        except TypeError as err:
+            raise UrdfError(f"robot model 'husky_ur5e': {err}") from None
+    if key in OBJECT_GENERATORS:
+        return object_model(key, name, **(params or {})).tree
+    if params:
+        raise UrdfError(f"model {key!r} is a URDF file: generator parameters {sorted(params)} do not apply")
+    return load_urdf(model)
+
+
 def write_object(model: ObjectModel, out_dir: str | os.PathLike, stem: str | None = None) -> Path:
     """Write an object model as ``<out_dir>/<stem or model.name>.urdf``."""
     from vkc_up.kinematics.urdf_io import write_urdf
@@ -130,6 +156,7 @@ __all__ = [
     "URDF_DIR",
     "default_models",
     "husky_ur5e",
+    "load_model",
     "model_path",
     "write_models",
 ]

@@ -26,7 +26,7 @@ Frames and names (what the motion side codes against):
   flange** (approach direction), y and z spanning the flange. Grasp transforms (attach link ->
   EE) are expressed for this frame.
 * Gripper (all fixed): ``gripper_base_link`` (palm 0.06 deep), ``gripper_left_finger_link`` /
-  ``gripper_right_finger_link`` (fingers reach 0.21 m ahead of the EE, clear gap 0.148 m along EE y),
+  ``gripper_right_finger_link`` (fingers reach 0.21 m ahead of the EE, clear gap 0.218 m along EE y, open and fixed),
   and :data:`TCP_LINK` = ``gripper_tcp_link`` 0.2 m ahead of the EE on its x axis: the point the
   authors' 2021 attach offsets (a 0.2 m stand-off) put on the grasped feature.
 
@@ -71,9 +71,9 @@ ARM_VELOCITY = (3.14, 3.14, 3.14, 6.28, 6.28, 6.28)
 ARM_EFFORT = (150.0, 150.0, 150.0, 28.0, 28.0, 28.0)
 #: The authors' "home" arm configuration (``env.srdf``), by joint name.
 HOME = dict(zip(ARM_JOINTS, (1.7062, -0.8678, -2.2043, -0.0347, 1.6315, 0.6596)))
-#: Finger centres at +-FINGER_OFFSET along the EE y axis (fingers 0.012 thick: 0.148 m clear gap,
-#: enough for the 0.1 x 0.1 stick grasped across its diagonal).
-FINGER_OFFSET = 0.08
+#: Finger centres at +-FINGER_OFFSET along the EE y axis (fingers 0.012 thick: 0.218 m clear gap,
+#: enough for the arena's 0.2 m cube and for the 0.1 x 0.1 stick grasped across its diagonal).
+FINGER_OFFSET = 0.115
 #: Height of ``base_link`` above the ground (m).
 BASE_HEIGHT = 0.13
 

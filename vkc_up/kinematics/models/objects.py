@@ -10,9 +10,9 @@ joint and named joint values (in the object's own convention: the VKC value is t
 ========  ===========================  ==========================  =====================================
 model     attach link                  movable joint               named states (object convention)
 ========  ===========================  ==========================  =====================================
-cabinet   ``<n>_handle_link``          ``<n>_door_joint`` rev. z   closed 0, opened -1.5 (limits [-pi/2, 0])
-drawer    ``<n>_handle_link``          ``<n>_drawer_joint`` pri. x closed 0, opened 0.6 (limits [-0.01, 0.8])
-door      ``<n>_handle_link``          ``<n>_door_joint`` rev. z   closed 0, opened 1.5 (limits [-pi/2, pi/2])
+cabinet   ``<n>_handle_link``          ``<n>_cabinet_door_joint``  closed 0, opened -1.5 (rev. z, [-pi/2, 0])
+drawer    ``<n>_handle_link``          ``<n>_base_drawer_joint``   closed 0, opened 0.6 (pri. x, [-0.01, 0.8])
+door      ``<n>_handle_link``          ``<n>_door_joint``          closed 0, opened 1.5 (rev. z, [-pi/2, pi/2])
 stick     ``<n>_stick_link``           none (tool)                 -
 cube      ``<n>_cube_link``            none                        -
 table     none                         none                        -
@@ -96,7 +96,7 @@ def cabinet(name: str = "cabinet", height: float = 1.9, width: float = 0.8, dept
     Frame: origin on the floor at the carcass centre; x = ``width`` (the front face at x = -width/2),
     y = ``depth`` (the door's span), z up. Links: ``<n>_base_link`` (root, no geometry) -> fixed
     ``<n>_body_link`` (bottom 0.08, top 0.02, back, left / right walls) -> fixed ``<n>_shelf_link`` (3
-    shelves, an off-path branch); ``<n>_door_joint`` (revolute z at (-w/2, d/2, h/2) on the body,
+    shelves, an off-path branch); ``<n>_cabinet_door_joint`` (revolute z at (-w/2, d/2, h/2) on the body,
     limits [-pi/2, 0], velocity 5: negative opens outwards) -> ``<n>_door_link`` (pane 0.02 x d x (h-0.08))
     -> fixed ``<n>_knob_link`` (two knobs 0.03 x 0.015 x 0.01) -> fixed ``<n>_handle_link`` (box
     0.01 x 0.015 x 0.14 at (-0.02, 0, -0.065) from the knob link).
@@ -129,7 +129,7 @@ def cabinet(name: str = "cabinet", height: float = 1.9, width: float = 0.8, dept
     joints = [
         fixed(f"{name}_body_joint", f"{name}_base_link", f"{name}_body_link"),
         fixed(f"{name}_shelf_joint", f"{name}_body_link", f"{name}_shelf_link"),
-        revolute(f"{name}_door_joint", f"{name}_body_link", f"{name}_door_link", (-w / 2, d / 2, h / 2),
+        revolute(f"{name}_cabinet_door_joint", f"{name}_body_link", f"{name}_door_link", (-w / 2, d / 2, h / 2),
                  axis=(0, 0, 1), lower=-np.pi / 2, upper=0.0, velocity=5.0, effort=50.0),
         fixed(f"{name}_knob_joint", f"{name}_door_link", f"{name}_knob_link", (-t - 0.015, -d + 0.1, 0.065)),
         fixed(f"{name}_handle_joint", f"{name}_knob_link", f"{name}_handle_link", (-0.02, 0.0, -0.065)),
@@ -137,7 +137,7 @@ def cabinet(name: str = "cabinet", height: float = 1.9, width: float = 0.8, dept
     return ObjectModel(
         name=name, kind="articulated", tree=_tree(name, links, joints, "cabinet"),
         attach_link=f"{name}_handle_link", grasp_xyz=(-0.2, 0.0, 0.0), grasp_quat=(0.0, 0.0, 0.0, 1.0),
-        joint=f"{name}_door_joint", states={"closed": 0.0, "opened": -1.5},
+        joint=f"{name}_cabinet_door_joint", states={"closed": 0.0, "opened": -1.5},
     )
 
 
@@ -145,7 +145,7 @@ def drawer(name: str = "drawer") -> ObjectModel:
     """A drawer (BaseDrawer): a 1.0 x 0.6 x 0.3 tray sliding along +x out of a case.
 
     Frame: origin at the centre of the case (place it on a table with z = table height + 0.18); the
-    case is open towards +x (gap 0.01, walls 0.02). ``<n>_drawer_joint`` prismatic along x, limits
+    case is open towards +x (gap 0.01, walls 0.02). ``<n>_base_drawer_joint`` prismatic along x, limits
     [-0.01, 0.8] (positive pulls the drawer out); the handle bar (0.02 x 0.2 x 0.02, with real collision
     geometry, unlike the authors' model) is ``<n>_handle_link`` at +0.57 x on the drawer.
     """
@@ -173,7 +173,7 @@ def drawer(name: str = "drawer") -> ObjectModel:
     handle.mass(0.2, inertia=box_inertia(0.2, (0.02, 0.2, 0.02)))
     links = [case, tray, handle]
     joints = [
-        prismatic(f"{name}_drawer_joint", f"{name}_base_link", f"{name}_drawer_link", axis=(1, 0, 0),
+        prismatic(f"{name}_base_drawer_joint", f"{name}_base_link", f"{name}_drawer_link", axis=(1, 0, 0),
                   lower=-0.01, upper=0.8, velocity=1.0, effort=50.0),
         fixed(f"{name}_handle_joint", f"{name}_drawer_link", f"{name}_handle_link", (0.57, 0.0, 0.0)),
     ]
@@ -181,31 +181,34 @@ def drawer(name: str = "drawer") -> ObjectModel:
         name=name, kind="articulated", tree=_tree(name, links, joints, "drawer"),
         attach_link=f"{name}_handle_link", grasp_xyz=(0.2, 0.0, 0.0),
         grasp_quat=_ry_minus_half_pi(se3.wxyz_to_xyzw((0.5, 0.5, -0.5, -0.5))),
-        joint=f"{name}_drawer_joint", states={"closed": 0.0, "opened": 0.6},
+        joint=f"{name}_base_drawer_joint", states={"closed": 0.0, "opened": 0.6},
     )
 
 
 def door(name: str = "door", width: float = 1.3, side: str = "right", wall_length: float = 1.0) -> ObjectModel:
     """A hinged door (BaseDoor width 1.3) in a wall.
 
-    Frame: origin on the floor on the hinge axis; the door closes the opening y in [-width, 0] (right
-    door, m = +1; mirrored for ``side="left"``) in a wall of thickness 0.1 along y that extends
-    ``wall_length`` beyond both sides of the opening (plus the 0.1 x 0.15 x 2.06 post by the hinge).
-    ``<n>_door_joint`` revolute z, limits [-pi/2, pi/2], damping 100 (positive pushes the door
-    towards +x); pane 0.05 x W x 2.06; ``<n>_handle_link`` at (-0.125, m(-W+0.08), 0.95) on the door:
-    a lever (cylinder r 0.013, length 0.10, along y) on a stem to the pane.
+    Frame: origin on the floor at the centre of the opening (as the authors place ``door_north`` at
+    the middle of its 1.1 m gap), the opening spans y in [-W/2, W/2], the wall plane is x = 0.
+    ``<n>_door_joint`` revolute z at the hinge (0, m W/2, 0) (m = +1 right door, -1 left), limits
+    [-pi/2, pi/2], damping 100 (positive pushes the door towards +x); pane 0.05 x W x 2.06 centred in
+    the opening; a post 0.1 x 0.15 x 2.06 beside the hinge; wall segments of thickness 0.1 and length
+    ``wall_length`` on both sides plus a lintel to 2.36 m (``wall_length=0``: only the post, for
+    scenes that model their own walls). ``<n>_handle_link`` at (-0.125, m(-W+0.08), 0.95) from the
+    hinge: a lever (cylinder r 0.013, length 0.10, along y) on a stem to the pane.
     """
     if side not in ("right", "left"):
         raise ValueError(f"door side must be 'right' or 'left', got {side!r}")
     m = 1.0 if side == "right" else -1.0
     W, Hd = float(width), 2.06
-    base = LinkBuilder(f"{name}_base_link", _WALL)
-    base.box((0.1, 0.15, Hd), (0.0, m * 0.075, Hd / 2))
     wl = float(wall_length)
-    base.box((0.1, wl, Hd + 0.3), (0.0, m * (0.15 + wl / 2), (Hd + 0.3) / 2))
-    base.box((0.1, wl, Hd + 0.3), (0.0, -m * (W + wl / 2), (Hd + 0.3) / 2))
-    base.box((0.1, W, 0.3), (0.0, -m * W / 2, Hd + 0.15))
-    base.mass(100.0, (0.0, 0.0, Hd / 2), box_inertia(100.0, (0.1, W + 2 * wl, Hd)))
+    base = LinkBuilder(f"{name}_base_link", _WALL)
+    base.box((0.1, 0.15, Hd), (0.0, m * (W / 2 + 0.075), Hd / 2))
+    if wl > 0:
+        base.box((0.1, wl, Hd + 0.3), (0.0, m * (W / 2 + 0.15 + wl / 2), (Hd + 0.3) / 2))
+        base.box((0.1, wl, Hd + 0.3), (0.0, -m * (W / 2 + wl / 2), (Hd + 0.3) / 2))
+        base.box((0.1, W + 0.15, 0.3), (0.0, m * 0.075, Hd + 0.15))
+    base.mass(100.0, (0.0, 0.0, Hd / 2), box_inertia(100.0, (0.1, W + 2 * wl + 0.15, Hd)))
     pane = LinkBuilder(f"{name}_door_link", _DOOR)
     pane.box((0.05, W - 0.01, Hd - 0.01), (0.0, -m * W / 2, Hd / 2))
     pane.mass(20.0, (0.0, -m * W / 2, Hd / 2), box_inertia(20.0, (0.05, W, Hd)))
@@ -215,7 +218,7 @@ def door(name: str = "door", width: float = 1.3, side: str = "right", wall_lengt
     handle.mass(0.3, inertia=cylinder_inertia(0.3, 0.013, 0.1))
     links = [base, pane, handle]
     joints = [
-        revolute(f"{name}_door_joint", f"{name}_base_link", f"{name}_door_link", (0.0, 0.0, 0.0), axis=(0, 0, 1),
+        revolute(f"{name}_door_joint", f"{name}_base_link", f"{name}_door_link", (0.0, m * W / 2, 0.0), axis=(0, 0, 1),
                  lower=-np.pi / 2, upper=np.pi / 2, velocity=1.0, effort=50.0, damping=100.0),
         fixed(f"{name}_handle_joint", f"{name}_door_link", f"{name}_handle_link", (-0.125, m * (-W + 0.08), 0.95)),
     ]
