@@ -13,7 +13,9 @@ Geometry (poses, grasps, joint values, obstacles) comes from ``shared/reference/
 inverted-chain joint objectives converted to the objects' own URDF convention (cabinet door opened =
 -1.5 rad, drawer opened = +0.6 m, door opened = +1.5 rad). Base poses for the conventional encoding are
 pre-sampled by hand where the reference gives none; they are approximate stand-off poses and the motion
-side may re-sample them. Link names in grasps follow the authors' ``<object>_<part>_link`` scheme.
+side may re-sample them. Models, link and joint names, grasps and joint values agree with
+:mod:`vkc_up.kinematics.models` (``object_model(spec.model, spec.name, **spec.params)`` builds each
+object; ``tests/domains/test_dom_models.py`` checks the agreement).
 """
 
 from __future__ import annotations
@@ -111,7 +113,7 @@ def rearrange(m: int, seed: int = 0) -> TaskSpec:
     yaw = rng.uniform(-math.pi, math.pi)
     objects = tuple(
         ObjectSpec(f"ball_{k + 1}", "rigid", model="cube", params={"size": CUBE_SIZE},
-                   grasp=Grasp(f"ball_{k + 1}_link", TOP_GRASP))
+                   grasp=Grasp(f"ball_{k + 1}_cube_link", TOP_GRASP))
         for k in range(m))
     return TaskSpec(
         name=f"rearrange_m{m}_s{seed}",
@@ -133,7 +135,8 @@ def drawer() -> TaskSpec:
     """
     d = ObjectSpec(
         "drawer0", "articulated", model="drawer",
-        grasp=Grasp("drawer0_handle_link", Pose((0.2, 0.0, 0.0), _wxyz(0.5, 0.5, -0.5, -0.5))),
+        # the authors' (w,x,y,z) (0.5, 0.5, -0.5, -0.5) turned for our x-approach end effector (R Ry(-pi/2))
+        grasp=Grasp("drawer0_handle_link", Pose((0.2, 0.0, 0.0), (0.0, -math.sqrt(0.5), -math.sqrt(0.5), 0.0))),
         joint="drawer0_base_drawer_joint", pose=_pose(4.0, 2.5, 0.9, math.pi),
         states=(JointState("closed", 0.0, base=BasePose(2.9, 2.2, 0.0)),
                 JointState("opened", 0.6, opens=True, base=BasePose(2.6, 2.2, 0.0))))
@@ -158,7 +161,7 @@ def door() -> TaskSpec:
     h = 2.06
     d = ObjectSpec(
         "door_north", "articulated", model="door", params={"width": 1.1, "side": "right"},
-        grasp=Grasp("door_north_handle_link", Pose((-0.15, 0.08, 0.0), _wxyz(0.5, 0.5, 0.5, 0.5))),
+        grasp=Grasp("door_north_handle_link", Pose((-0.2, 0.05, 0.0), (math.sqrt(0.5), 0.0, 0.0, math.sqrt(0.5)))),
         joint="door_north_door_joint", pose=_pose(5.0, 0.55, 0.0),
         states=(JointState("closed", 0.0, base=BasePose(4.1, 0.1, 0.0)),
                 JointState("opened", 1.5, opens=True, base=BasePose(4.3, -0.7, 0.0))))
@@ -202,7 +205,7 @@ def arena(seed: int | None = None) -> TaskSpec:
         start = BasePose(float(rng.uniform(-1.5, 1.5)), float(rng.uniform(-0.5, 1.5)),
                          float(rng.uniform(-math.pi, math.pi)))
     marker = ObjectSpec("marker0", "rigid", model="cube", params={"size": 0.2},
-                        grasp=Grasp("marker0_marker_link",
+                        grasp=Grasp("marker0_cube_link",
                                     Pose((0.0, 0.0, 0.2), _wxyz(0.7071, 0.0, 0.7071, 0.0))))
     stick = ObjectSpec("stick0", "tool", model="stick", params={"length": 0.5},
                        grasp=Grasp("stick0_stick_link",
