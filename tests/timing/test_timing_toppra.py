@@ -69,7 +69,8 @@ def test_failed_parameterisation_is_retried():
     # failed parameterisation that must be detected and retried on the next attempt's grid.
     q = smooth_path(np.random.default_rng(3), n=40, dof=10)
     limits = uniform_limits(NAMES10)
-    opts = ToppraOptions(attempts=(ToppraAttempt(gridpoints=2), ToppraAttempt()))
+    fine = ToppraAttempt(grid_error=1e-4, min_subdivisions=2)
+    opts = ToppraOptions(attempts=(ToppraAttempt(gridpoints=2), fine))
     traj = parameterize(q, NAMES10, limits, toppra_options=opts)
     assert traj.info["attempts"] == 2
     assert "zero path velocity" in traj.info["failed_attempts"][0]
@@ -78,7 +79,8 @@ def test_failed_parameterisation_is_retried():
 
 def test_grid_too_coarse_fails_verification_then_retries():
     q = smooth_path(np.random.default_rng(4), n=40, dof=10)
-    opts = ToppraOptions(attempts=(ToppraAttempt(gridpoints=4), ToppraAttempt()))
+    fine = ToppraAttempt(grid_error=1e-4, min_subdivisions=2)
+    opts = ToppraOptions(attempts=(ToppraAttempt(gridpoints=4), fine))
     traj = parameterize(q, NAMES10, uniform_limits(NAMES10), toppra_options=opts)
     assert traj.info["attempts"] == 2
     assert "verification failed" in traj.info["failed_attempts"][0]

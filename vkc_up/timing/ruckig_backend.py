@@ -64,7 +64,7 @@ class RuckigOptions:
         toppra: Options of the TOPPRA reference (its attempts are reused).
     """
 
-    knot_stride: int = 3
+    knot_stride: int = 10
     velocity_scale: float = 0.9
     acceleration_scale: float = 0.6
     stop_margin: float = 0.02
@@ -102,20 +102,21 @@ class RuckigEvaluator:
                     parts.append(brake)
                 parts.append(prof)
                 for part in parts:
-                    for k, (dt, j) in enumerate(zip(part.t, part.j)):
+                    pt, pj, pp, pv, pa = part.t, part.j, part.p, part.v, part.a  # one copy each
+                    for k, dt in enumerate(pt):
                         if dt > 0.0:
                             ts.append(now)
-                            ps.append(part.p[k])
-                            vs.append(part.v[k])
-                            as_.append(part.a[k])
-                            js.append(j)
+                            ps.append(pp[k])
+                            vs.append(pv[k])
+                            as_.append(pa[k])
+                            js.append(pj[k])
                             now += dt
                 end = t0 + seg.duration
                 if now < end - 1e-12:  # profile shorter than the synchronised segment: hold its end state
                     if ts and ts[-1] >= t0:
                         pe, ve, ae = _advance(ps[-1], vs[-1], as_[-1], js[-1], now - ts[-1])
                     else:
-                        pe, ve, ae = prof.p[-1], prof.v[-1], prof.a[-1]
+                        pe, ve, ae = prof.p[-1], prof.v[-1], prof.a[-1]  # never moved: its end state
                     ts.append(now)
                     ps.append(pe)
                     vs.append(ve)
@@ -257,6 +258,7 @@ def parameterize_ruckig(
         if np.any(a_scale <= 1e-6):
             outcomes.append(f"retry {retry}: jerk limits leave no acceleration for the reference")
             continue
+        t_ref = time.perf_counter()
         sol = None
         for attempt in opts.toppra.attempts:
             try:
@@ -281,6 +283,7 @@ def parameterize_ruckig(
         if knots[-1] != n:
             knots.append(n)
 
+        t_ruckig, c_ruckig = time.perf_counter(), time.process_time()
         otg = Ruckig(dof, dt)
         inp = InputParameter(dof)
         inp.max_velocity = lim.velocity
@@ -313,6 +316,7 @@ def parameterize_ruckig(
         if failed is not None:
             outcomes.append(f"retry {retry} (scales v {vs:.3g}, a {as_:.3g}): ruckig {failed}")
             continue
+        t_eval, c_eval = time.perf_counter(), time.process_time()
         ev = RuckigEvaluator(segments, np.array(starts), dof)
         t = uniform_times(ev.duration, rate_hz)
         q, qd, qdd, qddd = ev(t)
@@ -336,12 +340,20 @@ def parameterize_ruckig(
             j = int(np.flatnonzero(over)[0])
             outcomes.append(f"retry {retry}: a Ruckig profile exceeds the jerk limit of '{gp.joint_names[j]}'")
             continue
+        t_verify = time.perf_counter()
+        traj.info.update(
+            reference_s=t_ruckig - t_ref,
+            ruckig_s=t_eval - t_ruckig,
+            ruckig_cpu_s=c_eval - c_ruckig,
+            evaluator_s=t_verify - t_eval,
+        )
         if accept is not None:
             report = accept(traj)
             if not report.ok:
                 outcomes.append(f"retry {retry}: verification failed: " + "; ".join(report.violations))
                 continue
             traj.report = report
+        traj.info["verify_s"] = time.perf_counter() - t_verify
         traj.info["compute_s"] = time.perf_counter() - t_start
         return traj
     raise TimingError(

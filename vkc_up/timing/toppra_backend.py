@@ -16,7 +16,7 @@ still hold.
 
 Failures ("controllable set is empty", a failed forward pass, a grid that toppra cannot propose, or a
 result that fails verification between gridpoints) move on to the next :class:`ToppraAttempt`: by
-default a 10× stricter grid-error target with more pieces per knot, then a different path
+default a 10× stricter grid-error target with at least 2 pieces per knot, then a different path
 parameterisation (uniform index) on a 2× finer densification. Only when every attempt fails is a TimingError raised, listing each attempt's outcome.
 """
 
@@ -57,8 +57,8 @@ class ToppraAttempt:
     """
 
     parameterisation: str = "chord"
-    grid_error: float = 1e-4
-    min_subdivisions: int = 2
+    grid_error: float = 1e-3
+    min_subdivisions: int = 1
     max_subdivisions: int = 32
     gridpoints: int | None = None
     refine: float = 1.0
@@ -72,8 +72,8 @@ class ToppraAttempt:
 
 def _default_attempts() -> tuple[ToppraAttempt, ...]:
     return (
-        ToppraAttempt("chord", 1e-4, 2),
-        ToppraAttempt("chord", 1e-5, 4, 64),
+        ToppraAttempt("chord", 1e-3, 1),
+        ToppraAttempt("chord", 1e-4, 2, 64),
         ToppraAttempt("uniform", 1e-5, 4, 64, refine=0.5),
     )
 
@@ -172,9 +172,8 @@ def _velocity_constraint(vmax: np.ndarray, jerk_budget: np.ndarray | None):
     """
     import toppra.constraint as constraint
 
-    base = constraint.JointVelocityConstraint(np.column_stack([-vmax, vmax]))
     if jerk_budget is None:
-        return base
+        return constraint.JointVelocityConstraint(np.column_stack([-vmax, vmax]))
 
     class _JerkCappedVelocity(constraint.JointVelocityConstraint):
         def compute_constraint_params(self, path, gridpoints):
@@ -262,6 +261,7 @@ def parameterize_toppra(
     outcomes: list[str] = []
     t_start = time.perf_counter()
     for k, attempt in enumerate(opts.attempts):
+        t_solve = time.perf_counter()
         try:
             sol = solve_toppra(gp, lim, attempt, opts, opts.velocity_scale, opts.acceleration_scale)
         except TimingError as exc:
@@ -269,7 +269,9 @@ def parameterize_toppra(
             logger.info("TOPPRA attempt %d failed: %s", k, exc)
             continue
         traj = trajectory_from_solution(sol, gp.joint_names, rate_hz)
+        t_verify = time.perf_counter()
         traj.info.update(
+            solve_s=t_verify - t_solve,
             attempts=k + 1,
             failed_attempts=list(outcomes),
             gridpoints=len(sol.gridpoints),
@@ -283,6 +285,7 @@ def parameterize_toppra(
                 outcomes.append(f"attempt {k} ({attempt.describe()}): verification failed: " + "; ".join(report.violations))
                 continue
             traj.report = report
+        traj.info["verify_s"] = time.perf_counter() - t_verify
         traj.info["compute_s"] = time.perf_counter() - t_start
         return traj
     raise TimingError(
