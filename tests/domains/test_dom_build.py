@@ -33,3 +33,46 @@ def test_rearrange_is_the_papers_plain_domain():
 def test_unknown_encoding_is_rejected():
     with pytest.raises(TaskSpecError, match="unknown domain encoding 'pddl'"):
         build_problem(rearrange(2), "pddl")
+
+
+def _plan(problem, lines):
+    from unified_planning.io import PDDLReader
+
+    return PDDLReader().parse_plan_string(problem, "\n".join(lines))
+
+
+def test_validator_rejects_physically_wrong_arena_plans():
+    from vkc_up.errors import PlanningError
+    from vkc_up.planners.validate import validate_plan
+
+    pb = build_problem(get_task("arena"), "vkc")
+    # the cube under the table cannot be reached by the bare hand
+    with pytest.raises(PlanningError, match=r"1-th action instance pick-vkc\(marker0"):
+        validate_plan(pb, _plan(pb, ["(pick-vkc marker0 loc_under_table0 vkc)"]))
+    # a cube held through the stick cannot be lifted into the cabinet, even an open one
+    with pytest.raises(PlanningError, match=r"place-vkc\(marker0, loc_cabinet_room, vkc\)"):
+        validate_plan(pb, _plan(pb, [
+            "(pick-vkc cabinet0 cabinet0_closed vkc)", "(place-vkc cabinet0 cabinet0_opened vkc)",
+            "(pick-vkc stick0 loc_on_table1 vkc)", "(pick-vkc marker0 loc_under_table0 vkc)",
+            "(place-vkc marker0 loc_cabinet_room vkc)"]))
+    # the cabinet's inside is not accessible while the door is closed
+    with pytest.raises(PlanningError, match=r"Accessible\(loc_cabinet_room\)"):
+        validate_plan(pb, _plan(pb, [
+            "(pick-vkc stick0 loc_on_table1 vkc)", "(pick-vkc marker0 loc_under_table0 vkc)",
+            "(place-vkc marker0 loc_on_ground vkc)", "(place-vkc stick0 loc_on_table1 vkc)",
+            "(pick-vkc marker0 loc_on_ground vkc)", "(place-vkc marker0 loc_cabinet_room vkc)"]))
+
+
+def test_goto_vkc_for_named_robot_configurations():
+    from vkc_up.scene import TaskSpec
+
+    d = rearrange(2, seed=0).to_dict()
+    d["robot"]["configs"] = {"home": {"base": [0.0, 0.0, 0.0]}}
+    d["goal_robot"] = "home"
+    task = TaskSpec.from_dict(d)
+    pb = build_problem(task, "vkc")
+    assert {a.name for a in pb.actions} == {"pick-vkc", "place-vkc", "goto-vkc"}
+    res = solve(pb, "fd")
+    assert res.status == "solved" and "(goto-vkc vkc start home)" in res.plan
+    with pytest.raises(TaskSpecError, match="goal robot configuration"):
+        build_problem(task, "conventional")
