@@ -220,3 +220,51 @@ def test_zero_axis(tmp_path):
 def test_string_source_round_trips():
     text = to_urdf_string(husky_ur5e())
     assert load_urdf(text).source == "<urdf string>"
+
+
+def test_no_links(tmp_path):
+    with pytest.raises(UrdfError, match="bad.urdf: the model has no links"):
+        load_urdf(_write(tmp_path, _urdf("")))
+
+
+def test_bad_geometry_size_names_link(tmp_path):
+    text = _urdf("""<link name="a"><collision><geometry><box size="1 2"/></geometry></collision></link>""")
+    with pytest.raises(UrdfError, match="link 'a' collision: box size \\[1.0, 2.0\\]"):
+        load_urdf(_write(tmp_path, text))
+
+
+def test_mutated_urdfs_give_urdf_errors_or_trees():
+    """Random deletions / corruptions of a real model: every outcome is a tree or a VkcError."""
+    import random
+    import warnings
+
+    from lxml import etree
+
+    from vkc_up.errors import VkcError
+    from vkc_up.kinematics.models import model_path
+
+    src = model_path("cabinet").read_bytes()
+    rng = random.Random(0)
+    outcomes = {"tree": 0, "error": 0}
+    for _ in range(300):
+        root = etree.fromstring(src)
+        elements = list(root.iter())[1:]
+        for _ in range(rng.randint(1, 3)):
+            e = rng.choice(elements)
+            op = rng.random()
+            if op < 0.4 and e.getparent() is not None:
+                e.getparent().remove(e)
+            elif e.attrib:
+                key = rng.choice(list(e.attrib))
+                if op < 0.7:
+                    del e.attrib[key]
+                else:
+                    e.attrib[key] = rng.choice(["", "x", "1 2", "nan", "-1e400", "fixed", "cabinet_body_link"])
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            try:
+                load_urdf(etree.tostring(root).decode(), check_meshes=False).fk({})
+                outcomes["tree"] += 1
+            except VkcError:
+                outcomes["error"] += 1
+    assert outcomes["tree"] > 0 and outcomes["error"] > 0

@@ -116,6 +116,9 @@ class KinematicTree:
         #: top-level ``<material>`` elements, written back on export
         self.materials: list = []
         self.links: dict[str, object] = {}
+        links = list(links)
+        if not links:
+            raise UrdfError(f"{source}: the model has no links")
         for link in links:
             if link.name in self.links:
                 raise UrdfError(f"{source}: duplicate link name {link.name!r}")
@@ -139,13 +142,20 @@ class KinematicTree:
             if origin.shape != (4, 4) or not np.all(np.isfinite(origin)):
                 raise UrdfError(f"{source}: joint {j.name!r} has an invalid origin")
             j.origin = origin
-            axis = np.asarray(j.axis if j.axis is not None else (1.0, 0.0, 0.0), dtype=float).reshape(3)
+            try:
+                axis = np.asarray(j.axis if j.axis is not None else (1.0, 0.0, 0.0), dtype=float).reshape(3)
+            except (ValueError, TypeError):
+                raise UrdfError(f"{source}: joint {j.name!r} has an axis that is not 3 numbers: {j.axis!r}") from None
             if j.movable:
                 n = float(np.linalg.norm(axis))
                 if not n > 1e-12 or not np.isfinite(n):
                     raise UrdfError(f"{source}: joint {j.name!r} has a zero or invalid axis {axis.tolist()}")
                 axis = axis / n
             j.axis = axis
+            for what in ("lower", "upper", "velocity", "effort"):
+                value = getattr(j, what)
+                if value is not None and np.isnan(value):
+                    raise UrdfError(f"{source}: joint {j.name!r} has a {what} limit that is not a number")
             if j.type in ("revolute", "prismatic"):
                 if j.lower is None or j.upper is None:
                     raise UrdfError(f"{source}: {j.type} joint {j.name!r} needs <limit lower=... upper=...>")
@@ -159,8 +169,6 @@ class KinematicTree:
             parent_of[j.child] = j
             self.joints[j.name] = j
         roots = [n for n in self.links if n not in parent_of]
-        if not self.links:
-            raise UrdfError(f"{source}: the model has no links")
         if len(roots) == 0:
             raise UrdfError(f"{source}: every link has a parent joint, so the joints form a loop (no root link)")
         if len(roots) > 1:

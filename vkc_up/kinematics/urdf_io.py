@@ -82,6 +82,44 @@ def _float(text: str | None, where: str, what: str) -> float | None:
         raise UrdfError(f"{where}: {what} {text!r} is not a number") from None
 
 
+def _check_link(link, where: str) -> None:
+    """Geometry sizes and origins must be finite numbers of the right count."""
+
+    def bad(kind, what):
+        raise UrdfError(f"{where}: link {link.name!r} {kind}: {what}")
+
+    for kind, elems in (("visual", link.visuals), ("collision", link.collisions)):
+        for el in elems:
+            if el.origin is not None and not np.all(np.isfinite(el.origin)):
+                bad(kind, "origin is not finite")
+            g = el.geometry
+            if g is None:
+                bad(kind, "no <geometry>")
+            if g.box is not None:
+                size = np.asarray(g.box.size, dtype=float).reshape(-1)
+                if size.shape != (3,) or not np.all(np.isfinite(size)) or np.any(size < 0):
+                    bad(kind, f"box size {size.tolist()} is not 3 non-negative numbers")
+            for shape, fields in ((g.cylinder, ("radius", "length")), (g.sphere, ("radius",))):
+                if shape is not None:
+                    for f in fields:
+                        v = getattr(shape, f)
+                        if v is None or not np.isfinite(v) or v < 0:
+                            bad(kind, f"{f} {v!r} is not a non-negative number")
+            if g.mesh is not None:
+                if not g.mesh.filename:
+                    bad(kind, "mesh without a filename")
+                if g.mesh.scale is not None:
+                    sc = np.asarray(g.mesh.scale, dtype=float).reshape(-1)
+                    if sc.shape not in ((1,), (3,)) or not np.all(np.isfinite(sc)):
+                        bad(kind, f"mesh scale {sc.tolist()} is not 1 or 3 numbers")
+    inertial = link.inertial
+    if inertial is not None:
+        if inertial.origin is not None and not np.all(np.isfinite(inertial.origin)):
+            bad("inertial", "origin is not finite")
+        if inertial.mass is not None and (not np.isfinite(inertial.mass) or inertial.mass < 0):
+            bad("inertial", f"mass {inertial.mass!r} is not a non-negative number")
+
+
 def load_urdf(
     path_or_string: str | os.PathLike,
     *,
@@ -137,6 +175,8 @@ def load_urdf(
         robot = yourdfpy.URDF._parse_robot(xml_element=root)
     except (ValueError, AttributeError, KeyError, TypeError, IndexError) as err:
         raise UrdfError(f"{where}: malformed URDF element: {err}") from None
+    for link in robot.links:
+        _check_link(link, where)
     pkg = dict(package_dirs or {})
     for link in robot.links:
         for kind, elems in (("visual", link.visuals), ("collision", link.collisions)):
