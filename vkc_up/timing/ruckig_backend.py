@@ -2,29 +2,34 @@
 
 Ruckig's community edition plans from one kinematic state (q, q̇, q̈) to another in minimum time
 under velocity, acceleration and jerk limits, with no intermediate waypoints. This backend uses it
-**segment by segment between knots of a TOPPRA reference**, sampled on the control-rate grid:
+**segment by segment between knots of a jerk-bounded TOPPRA reference**, on the control-rate grid:
 
 1. TOPPRA (see :mod:`vkc_up.timing.toppra_backend`) times the path with reduced limits
-   (``velocity_scale``, ``acceleration_scale``; the acceleration scale is lowered per joint further so
-   that every reference state is one Ruckig can stop from without exceeding the velocity limit:
-   v_ref + a_ref² / (2 j) ≤ v_max).
-2. The reference is toppra's ``ParametrizeSpline`` of that solution: a C² cubic spline in time through
-   the gridpoints, so its accelerations are continuous (the constant-acceleration output has a step at
-   every gridpoint, which no finite jerk can follow).
-3. Every ``knot_stride``-th reference sample (on the rate grid) becomes a Ruckig target state
-   (position, velocity, acceleration; the last is the rest state at the path end). Ruckig, with
-   ``DurationDiscretization.Discrete``, returns per knot a time-synchronised jerk-limited segment whose
-   duration is a multiple of the control period, under the *full* limits. The trajectory is the
-   concatenation; its continuous representation evaluates each segment's Ruckig trajectory.
+   (``velocity_scale``, ``acceleration_scale``, default 0.85 each; the acceleration scale is lowered
+   per joint further so that every reference state is one Ruckig can stop from without exceeding the
+   velocity limit: v_ref + a_ref² / (2 j) ≤ v_max), plus a corner cap on the path velocity,
+   |q‴(s)| ṡ³ ≤ ``corner_jerk_share`` · j_max (the one jerk term smoothing in time cannot reduce).
+2. The reference is that s(t) smoothed by a moving average in time (:func:`smoothed_reference`): it
+   stays exactly on the path spline, and its jerk q⃛ = q' s⃛ + 3 q'' ṡ s̈ + q‴ ṡ³ is brought within
+   ``jerk_fill`` (0.9) of every joint's limit by growing the window. TOPPRA's own output has a step in
+   path acceleration at every gridpoint, which no finite jerk can follow.
+3. Every ``knot_stride``-th reference sample (default 10, i.e. every 0.1 s at 100 Hz) becomes a
+   Ruckig target state (position, velocity, acceleration; the last is the rest state at the path end).
+   Ruckig, with ``DurationDiscretization.Discrete``, returns per knot a time-synchronised jerk-limited
+   segment whose duration is a multiple of the control period, under the *full* limits. The
+   trajectory is the concatenation; its continuous representation (:class:`RuckigEvaluator`) is the
+   exact piecewise-cubic of the Ruckig profiles.
 
-Why this and not the online generator (``Ruckig.update`` each cycle with the next TOPPRA sample as the
-target): measured on a 100-waypoint 10-DoF path (benchmarks/timing_bench.py), the online generator
-lags the reference and cuts corners by 0.05–0.09 (joint-space distance) even with gentle references,
-while knot-to-knot on the C² reference stays within ~3e-4 of the spline, with a duration within ~1 % of
-the reference. Knot-to-knot on the constant-acceleration reference was slower (its acceleration steps
-force detours) and also left the path by ~0.1.
+Why this and not the online generator (``Ruckig.update`` every cycle with the next TOPPRA sample as
+target), measured with benchmarks/timing_bench.py on a 100-waypoint 10-DoF path (results in
+benchmarks/results/timing.json): the online generator lags its reference and cut the path by 0.30
+(joint-space distance; the verification tolerance is 0.02), while knot-to-knot on the smoothed
+reference stayed within 0.0016 of the checked polyline (the spline's own distance) at every stride
+tried (1, 3, 5, 10) with the same duration (11.4–11.5 s); stride 10 took 6 ms of Ruckig time against
+150 ms for stride 1, hence the default. Knot-to-knot on TOPPRA's unsmoothed output was tried first and
+rejected: its acceleration steps force long detours (0.1 off the path, durations doubled).
 
-If Ruckig rejects a target (``RuckigError``, e.g. a reference state it cannot reach within the limits)
+If Ruckig rejects a target (``RuckigError``), the reference cannot be smoothed within the jerk limits,
 or the result fails verification, the reference is recomputed with the scales multiplied by
 ``shrink`` (up to ``retries`` times) before a TimingError is raised.
 """
@@ -65,8 +70,8 @@ class RuckigOptions:
     """
 
     knot_stride: int = 10
-    velocity_scale: float = 0.9
-    acceleration_scale: float = 0.6
+    velocity_scale: float = 0.85
+    acceleration_scale: float = 0.85
     stop_margin: float = 0.02
     substeps: int = 10
     jerk_fill: float = 0.9
