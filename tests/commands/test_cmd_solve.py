@@ -53,3 +53,15 @@ def test_pddl_that_does_not_parse(tmp_path, capsys):
 def test_missing_file(tmp_path, capsys):
     code = main(["solve", str(tmp_path / "none.pddl"), str(tmp_path / "p.pddl")])
     assert code == 2 and "no such domain file" in capsys.readouterr().err
+
+
+def test_features_fast_downward_lacks_are_named(tmp_path, capsys):
+    (tmp_path / "d.pddl").write_text(
+        "(define (domain num) (:requirements :strips :numeric-fluents) (:predicates (done))\n"
+        " (:functions (fuel))\n"
+        " (:action go :parameters () :precondition (> (fuel) 0) :effect (and (done) (decrease (fuel) 1))))\n")
+    (tmp_path / "p.pddl").write_text("(define (problem n) (:domain num) (:init (= (fuel) 2)) (:goal (done)))\n")
+    code = main(["solve", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl")])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1
+    assert "does not support" in err and "numeric fluents" in err

@@ -199,7 +199,11 @@ def solve(problem, planner: str = "fd", *, timeout_s: float | None = None, domai
 
     cfg = parse_planner(planner)
     engine = _engine_class()(fast_downward_alias=cfg.alias, fast_downward_search_config=cfg.search)
-    engine.skip_checks = False
+    kind = problem.kind
+    if not engine.supports(kind):
+        missing = sorted(set(kind.features) - set(engine.supported_kind().features))
+        raise PlanningError(f"Fast Downward cannot solve problem {problem.name!r}: it does not support "
+                            f"{', '.join(f.lower().replace('_', ' ') for f in missing) or 'this problem kind'}")
     start = time.perf_counter()
     try:
         res = engine.solve(problem, timeout=timeout_s)
