@@ -381,3 +381,30 @@ def test_panda_on_the_virtual_base(tmp_path, bullet):
     movable = [i for i in range(n) if p.getJointInfo(body, i, physicsClientId=cid)[2] != p.JOINT_FIXED]
     assert len(movable) == len(panda.movable_joint_names) + 3 == len(v.joint_names)
     p.removeBody(body, physicsClientId=cid)
+
+
+def test_geometry_world_poses_unchanged_in_the_vkc():
+    """Nothing moves: every visual, collision and inertial element of the object sits at the same world
+    pose in the VKC as in the object standing in the world, for random joint values."""
+    v, models = _cabinet_vkc()
+    tree = v.object_tree("cabinet")
+    rng = np.random.default_rng(20)
+    for row in _random_Q(v, rng, 50):
+        q = dict(zip(v.joint_names, row))
+        P = v.fk(q)
+        q_obj = {"cabinet_cabinet_door_joint": -q["cabinet_cabinet_door_joint"]}
+        own = tree.fk(q_obj, P["cabinet_base_link"])
+        for name, link in tree.links.items():
+            vk = v.tree.links[name]
+            pairs = list(zip(link.visuals, vk.visuals)) + list(zip(link.collisions, vk.collisions))
+            for a, b in pairs:
+                assert np.abs(own[name] @ a.origin - P[name] @ b.origin).max() < 1e-9
+            if link.inertial is not None:
+                assert np.abs(own[name] @ link.inertial.origin - P[name] @ vk.inertial.origin).max() < 1e-9
+
+
+def test_copy_is_independent():
+    v, _ = _cabinet_vkc()
+    w = v.copy()
+    w.detach("cabinet")
+    assert v.attached == ["cabinet"] and w.attached == []

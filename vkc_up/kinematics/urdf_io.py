@@ -9,6 +9,9 @@ Mesh file names are resolved relative to the URDF's directory (``file://`` prefi
 ``package://NAME/rest`` is looked up in the ancestors of the URDF's directory and in ``package_dirs``)
 and stored as absolute paths; a mesh file that does not exist is an error. :func:`write_urdf` writes
 them back relative to the output file's directory.
+
+``<mimic>`` tags are ignored (a mimic joint is an independent joint here, as in PyBullet);
+``<transmission>`` and ``<gazebo>`` elements are dropped on export.
 """
 
 from __future__ import annotations

@@ -180,6 +180,12 @@ class VirtualKinematicChain:
             self.set_joint_values(robot_q)
 
     # ------------------------------------------------------------------ state
+    def copy(self) -> "VirtualKinematicChain":
+        """An independent deep copy (state, objects, attachments), e.g. to try an attach."""
+        import copy as _copy
+
+        return _copy.deepcopy(self)
+
     @property
     def tree(self) -> KinematicTree:
         """The composed tree (root ``world``)."""
