@@ -109,6 +109,7 @@ def test_fk_equivalence_numpy(case):
     links = [n for n in C]
     assert len(links) == len(v.robot.links) + sum(len(v.object_tree(o).links) for o in v.attached)
     err = max(np.abs(P[k] - C[k]).max() for k in links)
+    print(f"{case}: max numpy pose error {err:.2e}")
     assert err < 1e-9, f"{case}: max pose error {err}"
 
 
@@ -201,6 +202,7 @@ def test_exported_urdf_matches_in_pybullet(case, tmp_path, bullet):
         for child, state in zip(children, states):
             T = se3.pose_to_matrix(state[4], state[5])
             err = max(err, np.abs(T - P[child][k]).max())
+    print(f"{case}: max PyBullet pose error {err:.2e}")
     assert err < 1e-6, f"{case}: PyBullet pose error {err}"
     p.removeBody(body, physicsClientId=cid)
 

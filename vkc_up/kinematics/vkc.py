@@ -405,6 +405,9 @@ class VirtualKinematicChain:
         except Exception:
             self._stack.pop()
             rec.attachment = None
+            for n in [*inverted.joint_values, j.name]:
+                self._q.pop(n, None)
+            self._rebuild()
             raise
         return att
 
