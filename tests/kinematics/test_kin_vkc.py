@@ -410,3 +410,21 @@ def test_copy_is_independent():
     w = v.copy()
     w.detach("cabinet")
     assert v.attached == ["cabinet"] and w.attached == []
+
+
+def test_failed_attach_restores_the_chain():
+    """A composed-name clash (another object owns the name the inversion needs) fails cleanly."""
+    from vkc_up.kinematics.tree import KinematicTree, frame_link
+
+    m = cabinet()
+    v = VirtualKinematicChain(husky_ur5e())
+    v.add_object("cabinet", m.tree)
+    v.add_object("odd", KinematicTree([frame_link("cabinet_cabinet_door_joint__inv_frame")], []))
+    v.attach("odd", "cabinet_cabinet_door_joint__inv_frame")
+    before = (v.joint_names, v.tip_link, set(v.tree.links))
+    with pytest.raises(KinematicsError, match="cannot compose the VKC: .*duplicate link name"):
+        v.attach("cabinet", m.attach_link)
+    assert (v.joint_names, v.tip_link, set(v.tree.links)) == before
+    assert v.attached == ["odd"]
+    with pytest.raises(KinematicsError):
+        v.set_joint_values({"cabinet_cabinet_door_joint": 0.1})
