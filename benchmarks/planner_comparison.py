@@ -507,17 +507,19 @@ def update_readme(section: str, path: Path = README) -> None:
 def _machine() -> str:
     import platform
 
-    return f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
+    load = ", load average %.1f at the start" % os.getloadavg()[0] if hasattr(os, "getloadavg") else ""
+    return f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}{load}"
 
 
 def benchmark(config: SweepConfig, executor, out_dir: Path = RESULTS, readme: Path | None = README,
               prefix: str = "planners") -> dict:
     """Run the sweep, write CSV / JSON / PNG (and the README section) and return the result dict."""
+    machine = _machine()
     t0 = time.perf_counter()
     rows = run_sweep(config, executor)
     wall = time.perf_counter() - t0
     summary = summarize(rows)
-    result = {"config": asdict(config), "machine": _machine(), "wall_s": wall, "summary": summary,
+    result = {"config": asdict(config), "machine": machine, "wall_s": wall, "summary": summary,
               "ratios": ratios_to_authors(summary), "growth": growth_constants(rows), "rows": rows}
     out_dir.mkdir(parents=True, exist_ok=True)
     write_csv(rows, out_dir / f"{prefix}.csv")

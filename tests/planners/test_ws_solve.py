@@ -84,6 +84,7 @@ def test_goal_true_initially_gives_empty_plan():
         ("siw:max_width=-2", "max_width must be a whole number >= 1"),
         ("iws:depth=3", "unknown option 'depth'"),
         ("bfws:search=fancy", "unknown BFWS search 'fancy'"),
+        ("bfws:max_width=3", "bfws supports max_width 1 or 2"),
         ("iws:brfs=maybe", "needs true/false"),
         ("iws:max_width=two", "needs a whole number"),
         ("", "non-empty string"),

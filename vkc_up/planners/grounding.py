@@ -390,66 +390,72 @@ def _value(arg, binding):
     return binding[arg] if isinstance(arg, int) else arg
 
 
-def _enumerate(schema: Schema, steps, facts: _Facts, domain_sets, init_static):
-    n = len(schema.params)
-    binding: list = [None] * n
+def _compile_enumerator(schema: Schema, steps):
+    """Compile a schema's join plan into a Python function of nested loops.
 
-    def check(chks) -> bool:
+    The function ``enum(facts, doms, init_static)`` returns the list of parameter tuples (bindings)
+    that satisfy the positive preconditions against ``facts``, the parameters' types (``doms``: one
+    set of object names per parameter) and the scheduled static negative / equality checks. Generating
+    the loops once per schema is several times faster than interpreting the plan per binding.
+    """
+    n = len(schema.params)
+    lines = ["def enum(facts, doms, init_static):", " lookup = facts.lookup", " sets = facts.sets",
+             " out = []"]
+    bound: set[int] = set()
+    depth = 1
+
+    def val(a) -> str:
+        return f"v{a}" if isinstance(a, int) else repr(a)
+
+    def emit(text: str) -> None:
+        lines.append(" " * depth + text)
+
+    def emit_checks(chks) -> None:
         for kind, item in chks:
             if kind == "neg":
-                if tuple(_value(a, binding) for a in item.args) in init_static.get(item.pred, ()):
-                    return False
+                args = "".join(val(a) + ", " for a in item.args)
+                emit(f"if ({args}) in init_static[{item.pred!r}]: continue")
             else:
                 a, b, positive = item
-                if (_value(a, binding) == _value(b, binding)) != positive:
-                    return False
-        return True
+                emit(f"if {val(a)} {'!=' if positive else '=='} {val(b)}: continue")
 
-    def rec(k: int):
-        if k == len(steps):
-            yield tuple(binding)
-            return
-        kind, data, chks = steps[k]
+    for k, (kind, data, chks) in enumerate(steps):
         if kind == "free":
-            for obj in schema.domains[data]:
-                binding[data] = obj
-                if check(chks):
-                    yield from rec(k + 1)
-            binding[data] = None
-            return
-        atom: LAtom = data
-        positions = []
-        key = []
-        new_vars: dict[int, int] = {}  # arg position -> param index
-        for pos, a in enumerate(atom.args):
-            if isinstance(a, int):
-                if binding[a] is not None:
-                    positions.append(pos)
-                    key.append(binding[a])
+            emit(f"for v{data} in doms[{data}]:")
+            depth += 1
+            bound.add(data)
+        else:
+            atom: LAtom = data
+            positions, key, fresh, repeat = [], [], [], []
+            seen_here: set[int] = set()
+            for pos, a in enumerate(atom.args):
+                if isinstance(a, int) and a not in bound:
+                    if a in seen_here:
+                        repeat.append((pos, a))
+                    else:
+                        fresh.append((pos, a))
+                        seen_here.add(a)
                 else:
-                    new_vars.setdefault(pos, a)
+                    positions.append(pos)
+                    key.append(val(a))
+            if positions:
+                key_src = "(" + "".join(x + ", " for x in key) + ")"
+                emit(f"for t{k} in lookup({atom.pred!r}, {tuple(positions)!r}, {key_src}):")
             else:
-                positions.append(pos)
-                key.append(a)
-        newly = sorted(set(new_vars.values()))
-        for args in facts.lookup(atom.pred, tuple(positions), tuple(key)):
-            ok = True
-            for pos, var in new_vars.items():
-                val = args[pos]
-                if binding[var] is None:
-                    if val not in domain_sets[var]:
-                        ok = False
-                        break
-                    binding[var] = val
-                elif binding[var] != val:
-                    ok = False
-                    break
-            if ok and check(chks):
-                yield from rec(k + 1)
-            for var in newly:
-                binding[var] = None
-
-    yield from rec(0)
+                emit(f"for t{k} in sets.get({atom.pred!r}, ()):")
+            depth += 1
+            for pos, a in fresh:
+                emit(f"v{a} = t{k}[{pos}]")
+                emit(f"if v{a} not in doms[{a}]: continue")
+                bound.add(a)
+            for pos, a in repeat:
+                emit(f"if t{k}[{pos}] != v{a}: continue")
+        emit_checks(chks)
+    emit("out.append((" + "".join(f"v{i}, " for i in range(n)) + "))")
+    lines.append(" return out")
+    namespace: dict = {}
+    exec("\n".join(lines), namespace)  # noqa: S102 - generated from parameter indices and repr() only
+    return namespace["enum"]
 
 
 def _ground_atom(atom: LAtom, binding) -> tuple:
@@ -489,11 +495,19 @@ def ground_lifted(lifted: LiftedTask, fd_compatible: bool = False) -> GroundTask
             facts.add(pred, args)
     sizes = {p: len(s) for p, s in facts.sets.items()}
     plans = []
+    enumerators = []
     for schema in lifted.schemas:
         steps, leftover = _plan_joins(schema, static, sizes, not fd_compatible)
         plans.append((steps, leftover, [set(d) for d in schema.domains]))
-    reached: dict[tuple[int, tuple], list[int]] = {}  # (schema, binding) -> effects not yet fired
+        enumerators.append(_compile_enumerator(schema, steps))
+    reached: dict[tuple[int, tuple], list[int] | None] = {}  # (schema, binding) -> cond. adds not yet fired
     order: list[tuple[int, tuple]] = []
+    pending_keys: list[tuple[int, tuple]] = []
+    fire_plans = []
+    for schema in lifted.schemas:
+        plain = [e.atom for e in schema.effects if e.add and not (e.pos or e.neg or e.eqs)]
+        cond = [i for i, e in enumerate(schema.effects) if e.add and (e.pos or e.neg or e.eqs)]
+        fire_plans.append((_keys_fn(plain), cond))
 
     def effect_ready(eff: LEffect, binding) -> bool:
         for a, b, positive in eff.eqs:
@@ -526,14 +540,24 @@ def ground_lifted(lifted: LiftedTask, fd_compatible: bool = False) -> GroundTask
             ):
                 continue
             new_bindings = []
-            for binding in _enumerate(schema, steps, facts, domain_sets, init_static):
+            for binding in enumerators[si](facts, domain_sets, init_static):
                 if (si, binding) not in reached:
                     new_bindings.append(binding)
+            plain_add_fn, conditional_adds = fire_plans[si]
             for binding in new_bindings:
-                reached[(si, binding)] = list(range(len(schema.effects)))
                 order.append((si, binding))
-        # fire effects (also pending conditional ones of earlier actions)
-        for key in order:
+                for pred, args in plain_add_fn(binding):  # unconditional adds fire at once
+                    if facts.add(pred, args):
+                        changed = True
+                        new_preds.add(pred)
+                if conditional_adds:
+                    reached[(si, binding)] = list(conditional_adds)
+                    pending_keys.append((si, binding))
+                else:
+                    reached[(si, binding)] = None
+        # conditional add effects (also pending ones of earlier actions) fire once their condition is
+        # relaxed-reachable
+        for key in pending_keys:
             pending = reached[key]
             if not pending:
                 continue
@@ -542,8 +566,6 @@ def ground_lifted(lifted: LiftedTask, fd_compatible: bool = False) -> GroundTask
             still = []
             for ei in pending:
                 eff = schema.effects[ei]
-                if not eff.add:
-                    continue  # delete effects add nothing to the relaxed state
                 if effect_ready(eff, binding):
                     if facts.add(eff.atom.pred, _ground_atom(eff.atom, binding)):
                         changed = True
@@ -560,14 +582,39 @@ def ground_lifted(lifted: LiftedTask, fd_compatible: bool = False) -> GroundTask
 
 
 def _compile_schema(schema: Schema, static: set[str]):
-    """Precompiled key functions of one schema for :func:`_build_ground_task`."""
+    """Compile one schema's ground-action builder for :func:`_build_ground_task`.
+
+    Returns ``(build, conditional)``: ``build(b, I, G)`` maps a binding to the tuples
+    ``(pre, neg, add, delete)`` of atom indices (``I`` is the atom index, ``G`` its ``get``; negative
+    preconditions and deletes of atoms that are never true are dropped), and ``conditional`` lists the
+    conditional effects with a key function for their target atom.
+    """
     pos_dyn = [a for a in schema.pos if a.pred not in static]
     neg_dyn = [a for a in schema.neg if a.pred not in static]
     plain_add = [e.atom for e in schema.effects if e.add and not (e.pos or e.neg or e.eqs)]
     plain_del = [e.atom for e in schema.effects if not e.add and not (e.pos or e.neg or e.eqs)]
     conditional = [e for e in schema.effects if e.pos or e.neg or e.eqs]
-    return (_keys_fn(pos_dyn), _keys_fn(neg_dyn), _keys_fn(plain_add), _keys_fn(plain_del),
-            [(e, _keys_fn([e.atom])) for e in conditional])
+
+    def key(a: LAtom) -> str:
+        return f"({a.pred!r}, {_args_src(a)})"
+
+    def dedupe(atoms: list[LAtom], src: str) -> str:
+        # two atoms of one predicate may coincide when parameters are bound to the same object
+        preds = [a.pred for a in atoms]
+        return f"tuple(dict.fromkeys({src}))" if len(set(preds)) != len(preds) else src
+
+    def must(atoms):
+        return dedupe(atoms, "(" + "".join(f"I[{key(a)}], " for a in atoms) + ")")
+
+    def maybe(atoms):
+        if not atoms:
+            return "()"
+        src = "tuple(x for x in (" + "".join(f"G({key(a)}), " for a in atoms) + ") if x is not None)"
+        return dedupe(atoms, src)
+
+    src = (f"lambda b, I, G: ({must(pos_dyn)}, {maybe(neg_dyn)}, {must(plain_add)}, {maybe(plain_del)})")
+    build = eval(src)  # noqa: S307 - generated from parameter indices and repr() only
+    return build, [(e, _keys_fn([e.atom])) for e in conditional]
 
 
 def _build_ground_task(lifted, static, init_static, facts: _Facts, order) -> GroundTask:
@@ -585,13 +632,15 @@ def _build_ground_task(lifted, static, init_static, facts: _Facts, order) -> Gro
     compiled = [_compile_schema(sc, static) for sc in lifted.schemas]
     get = atom_index.get
     actions: list[GroundAction] = []
+    names = [sc.name for sc in lifted.schemas]
     for si, binding in order:
-        schema = lifted.schemas[si]
-        pre_fn, neg_fn, add_fn, del_fn, conditional = compiled[si]
-        pre = tuple(atom_index[k] for k in pre_fn(binding))
-        neg = tuple(i for i in map(get, neg_fn(binding)) if i is not None)
-        add = [atom_index[k] for k in add_fn(binding)]
-        delete = [i for i in map(get, del_fn(binding)) if i is not None]
+        build, conditional = compiled[si]
+        pre, neg, add, delete = build(binding, atom_index, get)
+        if not conditional:
+            if add or delete:
+                actions.append(GroundAction(si, binding, names[si], pre, neg, add, delete, ()))
+            continue  # no effect: dropped, as Fast Downward does
+        add, delete = list(add), list(delete)
         cond = []
         for eff, target_fn in conditional:
             if any((_value(a, binding) == _value(b, binding)) != positive for a, b, positive in eff.eqs):
@@ -629,14 +678,8 @@ def _build_ground_task(lifted, static, init_static, facts: _Facts, order) -> Gro
                 delete.append(target)
         if not (add or delete or cond):
             continue  # no effect: dropped, as Fast Downward does
-        if len(set(pre)) != len(pre):
-            pre = tuple(dict.fromkeys(pre))
-        if len(add) > 1:
-            add = dict.fromkeys(add)
-        if len(delete) > 1:
-            delete = dict.fromkeys(delete)
-        actions.append(GroundAction(si, binding, schema.name, pre, tuple(dict.fromkeys(neg)) if len(neg) > 1
-                                    else neg, tuple(add), tuple(delete), tuple(cond)))
+        actions.append(GroundAction(si, binding, names[si], pre, neg, tuple(dict.fromkeys(add)),
+                                    tuple(dict.fromkeys(delete)), tuple(cond)))
     goal_pos, goal_neg, reachable = [], [], not lifted.goal_false
     for a, b, positive in lifted.goal_eqs:
         if (a == b) != positive:

@@ -37,7 +37,7 @@ class CondEffect:
     delete: tuple[int, ...]
 
 
-@dataclass
+@dataclass(slots=True)
 class GroundAction:
     """One reachable ground action of the planning task.
 

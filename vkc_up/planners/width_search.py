@@ -75,6 +75,11 @@ class WidthSearchOptions:
             )
         if isinstance(self.max_width, bool) or not isinstance(self.max_width, int) or self.max_width < 1:
             raise PlanningError(f"max_width must be a whole number >= 1, got {self.max_width!r}")
+        if self.variant == "bfws" and self.max_width > 2:
+            raise PlanningError(
+                f"bfws supports max_width 1 or 2, got {self.max_width} (LAPKT's BFWS novelty tables "
+                "hold tuples of at most 2 atoms; it exits on larger bounds)"
+            )
         if self.search not in BFWS_SEARCHES:
             raise PlanningError(
                 f"unknown BFWS search {self.search!r}; expected one of {', '.join(BFWS_SEARCHES)}"
@@ -237,19 +242,35 @@ def solve(problem, planner: str = DEFAULT_PLANNER, *, timeout_s: float | None = 
         if not strips.actions:
             stats.nodes_generated = stats.nodes_expanded = 0
             return finish("unsolvable", "no action is applicable (relaxed reachability)")
-        remaining = None if timeout is None else timeout - stats.time_ground_s
         t1 = time.perf_counter()
-        worker = POOL.acquire(WorkerOptions(memory_limit_mb=opts.memory_limit_mb))
-        try:
-            reply = worker.run(_stages(opts), strips.to_lapkt(), remaining)
-        except LapktTimeout:
-            stats.time_search_s = time.perf_counter() - t1
-            return finish("timeout", f"time limit of {timeout:g} s reached during the {opts.variant} search")
-        except LapktCrashed as exc:
-            stats.time_search_s = time.perf_counter() - t1
-            return finish("error", str(exc))
-        finally:
-            POOL.release(worker)
+        payload = strips.to_lapkt()
+        crashes: list[str] = []
+        # LAPKT occasionally corrupts its heap (glibc aborts with 'munmap_chunk(): invalid pointer'
+        # in a later solve of the same worker), so a crash in a reused worker is retried once in a
+        # fresh one; a crash in a fresh worker is the input's fault and becomes an error row.
+        while True:
+            remaining = None if timeout is None else timeout - (time.perf_counter() - t0)
+            if remaining is not None and remaining <= 0:
+                stats.time_search_s = time.perf_counter() - t1
+                return finish("timeout", f"time limit of {timeout:g} s reached during the {opts.variant} search")
+            worker = POOL.acquire(WorkerOptions(memory_limit_mb=opts.memory_limit_mb))
+            fresh = worker.requests == 0
+            try:
+                reply = worker.run(_stages(opts), payload, remaining)
+                break
+            except LapktTimeout:
+                stats.time_search_s = time.perf_counter() - t1
+                return finish("timeout", f"time limit of {timeout:g} s reached during the {opts.variant} search")
+            except LapktCrashed as exc:
+                crashes.append(str(exc))
+                if fresh or len(crashes) > 1:
+                    stats.time_search_s = time.perf_counter() - t1
+                    stats.extra["crashes"] = crashes
+                    return finish("error", str(exc))
+            finally:
+                POOL.release(worker)
+        if crashes:
+            stats.extra["crashes"] = crashes  # recovered in a fresh worker
         stats.time_search_s = time.perf_counter() - t1
         if not reply.get("ok"):
             return finish("error", f"LAPKT failed: {reply.get('error')}")
