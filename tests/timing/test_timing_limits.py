@@ -70,3 +70,28 @@ def test_base_joints_must_be_three_known_names():
 def test_scaled_copy():
     lim = JointLimits("j", -1.0, 1.0, 2.0, 4.0, 8.0).scaled(0.5, 0.25, 0.5)
     assert (lim.velocity, lim.acceleration, lim.jerk, lim.lower) == (1.0, 1.0, 4.0, -1.0)
+
+
+def test_limits_from_the_real_vkc_and_a_timed_path():
+    import numpy as np
+
+    from vkc_up.kinematics.models import HOME, husky_ur5e
+    from vkc_up.kinematics.vkc import VIRTUAL_BASE_JOINTS, VirtualKinematicChain
+    from vkc_up.timing import parameterize
+
+    chain = VirtualKinematicChain(husky_ur5e())
+    names = chain.joint_names
+    lim = build_limits(names, chain.limits(), base_joints=VIRTUAL_BASE_JOINTS,
+                       defaults=LimitDefaults(acceleration=3.0, jerk=30.0))
+    assert lim["virtual_base_x"].velocity == BaseLimitSettings().linear_velocity
+    arm = [n for n in names if n not in VIRTUAL_BASE_JOINTS]
+    tree_joints = chain.tree.joints
+    for n in arm:
+        assert lim[n].velocity == tree_joints[n].velocity and lim[n].acceleration == 3.0
+    start = np.array([0.0, 0.0, 0.0] + [HOME.get(n, 0.0) for n in arm])
+    goal = start + np.r_[1.0, -0.5, 0.8, 0.3 * np.ones(len(arm))]
+    path = np.linspace(start, goal, 7)
+    path[3] += np.r_[0.2, 0.2, 0.0, 0.2 * np.ones(len(arm))]
+    for method in ("toppra", "ruckig"):
+        traj = parameterize(path, names, lim, method=method)
+        assert traj.report.ok and traj.joint_names == tuple(names)

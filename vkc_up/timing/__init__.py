@@ -8,16 +8,18 @@ Public API::
     traj = parameterize(path, chain.joint_names, limits, method="toppra", rate_hz=100.0)
     traj.report.ok   # True: every returned trajectory has passed verify()
     write_trajectory(out_dir, [TimedSegment("(pick-vkc ball_3 table_5 vkc)", traj, attached=())])
+    replay(world, "vkc", [TimedSegment(...)]).ok   # PyBullet replay in a vkc_up.motion World
 
 Modules: :mod:`.limits` (JointLimits, build_limits), :mod:`.path` (validation, densification, spline),
-:mod:`.toppra_backend`, :mod:`.ruckig_backend`, :mod:`.verify`, :mod:`.export`.
-TOPPRA, Ruckig and SciPy are imported only when a trajectory is computed.
+:mod:`.toppra_backend`, :mod:`.ruckig_backend`, :mod:`.verify`, :mod:`.export`, :mod:`.replay`.
+TOPPRA, Ruckig, SciPy and PyBullet are imported only when a trajectory is computed or replayed.
 """
 
 from vkc_up.timing.export import TimedSegment, read_trajectory, write_trajectory
 from vkc_up.timing.limits import BaseLimitSettings, JointLimits, LimitDefaults, build_limits
 from vkc_up.timing.parameterize import METHODS, parameterize
 from vkc_up.timing.path import GeometricPath, PathOptions, validate_waypoints
+from vkc_up.timing.replay import Attachment, ReplayOptions, ReplayReport, replay
 from vkc_up.timing.ruckig_backend import RuckigOptions
 from vkc_up.timing.toppra_backend import ToppraAttempt, ToppraOptions
 from vkc_up.timing.trajectory import Trajectory
@@ -25,11 +27,14 @@ from vkc_up.timing.verify import VerificationOptions, VerificationReport, verify
 
 __all__ = [
     "METHODS",
+    "Attachment",
     "BaseLimitSettings",
     "GeometricPath",
     "JointLimits",
     "LimitDefaults",
     "PathOptions",
+    "ReplayOptions",
+    "ReplayReport",
     "RuckigOptions",
     "TimedSegment",
     "ToppraAttempt",
@@ -40,6 +45,7 @@ __all__ = [
     "build_limits",
     "parameterize",
     "read_trajectory",
+    "replay",
     "validate_waypoints",
     "verify",
     "write_trajectory",

@@ -159,6 +159,10 @@ def _fields_of(joint: str, source: Any, where: str) -> dict[str, float]:
         return out
     if isinstance(source, JointLimits):
         return {f: getattr(source, f) for f in _ALL_FIELDS}
+    if isinstance(source, (tuple, list)):  # (lower, upper[, velocity[, acceleration[, jerk]]])
+        if not 2 <= len(source) <= 5:
+            raise TimingError(f"joint '{joint}': limit tuple from {where} has {len(source)} entries, expected 2-5")
+        source = dict(zip(_ALL_FIELDS, source))
     holders = [source]
     limit_attr = source.get("limit") if isinstance(source, Mapping) else getattr(source, "limit", None)
     if limit_attr is not None:
@@ -193,8 +197,10 @@ def build_limits(
     Args:
         joint_names: The joints that need limits (e.g. ``VirtualKinematicChain.joint_names``).
         urdf: Joint name -> URDF limits: a mapping with keys ``lower``, ``upper``, ``velocity`` (and
-            optionally ``acceleration``, ``jerk``), or an object with those attributes or a ``limit``
-            attribute holding them (as a parsed URDF joint does). A URDF velocity of 0 means unset.
+            optionally ``acceleration``, ``jerk``), an object with those attributes or a ``limit``
+            attribute holding them (``KinematicTree.joints`` values), or a tuple ``(lower, upper,
+            velocity)`` as ``VirtualKinematicChain.limits()`` returns. ``None`` entries count as absent;
+            a URDF velocity of 0 means unset.
         base_joints: Names of the virtual base joints in the order (x, y, yaw), or None if the chain has
             no virtual base.
         base: Base settings applied to ``base_joints``; defaults to :class:`BaseLimitSettings()`.

@@ -1,0 +1,97 @@
+import numpy as np
+import pytest
+
+from vkc_up.errors import TimingError
+from vkc_up.timing import JointLimits, TimedSegment, parameterize, read_trajectory, write_trajectory
+from vkc_up.timing.replay import Attachment, ReplayOptions, replay
+
+pytest.importorskip("pybullet")
+
+URDF = """<?xml version="1.0"?>
+<robot name="planar">
+  <link name="root"/>
+  <link name="x_link"/>
+  <link name="tool">
+    <collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision>
+  </link>
+  <joint name="jx" type="prismatic">
+    <parent link="root"/><child link="x_link"/><axis xyz="1 0 0"/>
+    <limit lower="-5" upper="5" velocity="1" effort="1"/>
+  </joint>
+  <joint name="jy" type="prismatic">
+    <parent link="x_link"/><child link="tool"/><axis xyz="0 1 0"/>
+    <limit lower="-5" upper="5" velocity="1" effort="1"/>
+  </joint>
+</robot>
+"""
+
+NAMES = ["jx", "jy"]
+LIM = {n: JointLimits(n, -5, 5, 1.0, 2.0, 20.0) for n in NAMES}
+
+
+@pytest.fixture
+def world(tmp_path):
+    from vkc_up.motion.world import World
+
+    path = tmp_path / "planar.urdf"
+    path.write_text(URDF)
+    w = World()
+    w.add_urdf("robot", str(path), position=(0, 0, 0.5))
+    w.add_box("pillar", (0.1, 0.1, 0.5), (1.0, 0.0, 0.5))
+    yield w
+    w.close()
+
+
+def test_straight_through_an_obstacle_collides_around_it_does_not(world):
+    through = parameterize([[0.0, 0.0], [2.0, 0.0]], NAMES, LIM)
+    rep = replay(world, "robot", through)
+    assert not rep.ok and rep.colliding_states > 0
+    first = rep.collisions[0]
+    assert "pillar" in first.contacts[0] and 0.0 < first.t < through.duration
+    around = parameterize([[0.0, 0.0], [0.0, 0.6], [2.0, 0.6], [2.0, 0.0]], NAMES, LIM)
+    rep2 = replay(world, "robot", around)
+    assert rep2.ok and rep2.states_checked >= len(around.t)  # ≤ 1 cm per 10 ms at 1 m/s: no sub-steps
+    fine = replay(world, "robot", around, options=ReplayOptions(resolution=0.002))
+    assert fine.ok and fine.states_checked > 3 * len(around.t)
+    assert world.get_q("robot") == {"jx": 0.0, "jy": 0.0}  # state restored
+
+
+PARCEL = """<?xml version="1.0"?>
+<robot name="parcel">
+  <link name="box">
+    <inertial><mass value="0.5"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision>
+  </link>
+</robot>
+"""
+
+
+def test_attached_body_is_carried_and_checked(world, tmp_path):
+    (tmp_path / "parcel.urdf").write_text(PARCEL)
+    world.add_urdf("parcel", str(tmp_path / "parcel.urdf"), position=(0.0, 0.6, 0.5), fixed=False)
+    # the tool passes 0.6 m beside the pillar; the parcel, 0.6 m beside the tool, runs into it
+    traj = parameterize([[0.0, 0.0], [0.0, -0.6], [2.0, -0.6]], NAMES, LIM)
+    assert replay(world, "robot", traj).ok
+    rep = replay(world, "robot", [TimedSegment("(carry parcel)", traj, ("parcel",))],
+                 attachments=[Attachment("parcel", "tool")])
+    assert not rep.ok and any("parcel" in c for c in rep.collisions[0].contacts)
+    assert rep.collisions[0].action == "(carry parcel)"
+
+
+def test_replay_from_the_written_file(world, tmp_path):
+    traj = parameterize([[0.0, 0.0], [2.0, 0.0]], NAMES, LIM, method="ruckig")
+    write_trajectory(tmp_path / "plan", [TimedSegment("(goto x)", traj)])
+    loaded, _ = read_trajectory(tmp_path / "plan")
+    rep = replay(world, "robot", loaded, options=ReplayOptions(stop_at_first=True))
+    assert not rep.ok and rep.colliding_states == 1 and rep.collisions[0].action == "(goto x)"
+
+
+def test_bad_replay_input(world):
+    traj = parameterize([[0.0, 0.0], [0.5, 0.0]], NAMES, LIM)
+    with pytest.raises(TimingError, match="no movable joint"):
+        replay(world, "robot", traj, joint_map={"jx": "nope"})
+    with pytest.raises(TimingError, match="replay"):
+        replay(world, "ghost", traj)
+    with pytest.raises(TimingError, match="attachment"):
+        replay(world, "robot", traj, attachments=[Attachment("ghost", "tool")])
+    np.testing.assert_array_equal(traj.q[0], [0.0, 0.0])

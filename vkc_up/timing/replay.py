@@ -1,0 +1,207 @@
+"""Replay timed trajectories in the motion helper's PyBullet world and report collisions.
+
+The replay drives a body of a :class:`vkc_up.motion.world.World` along each segment's trajectory and
+checks every state with :meth:`World.contacts` (the world's margin and allowed-collision rules).
+Between consecutive control samples it inserts as many states as :meth:`World.motion_steps` asks for
+at the workspace resolution (default: the world's ``motion_resolution``, 1 cm), evaluated on the
+trajectory's own continuous representation when it has one (a :class:`~vkc_up.timing.Trajectory`),
+linearly between samples otherwise (segments read back from ``trajectory.json``).
+
+Attached objects: in a VKC the held object is part of the chain's URDF, so moving the chain moves it.
+Objects loaded as separate bodies can be carried with :class:`Attachment` — the object keeps, for the
+whole segment, the pose relative to a link of the driven body that it has at the segment's start.
+
+The world's joint values and the attached bodies' poses are restored afterwards.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vkc_up.errors import TimingError
+
+
+@dataclass(frozen=True)
+class Attachment:
+    """A separately loaded body carried rigidly by a link of the driven body.
+
+    Attributes:
+        body: Name of the carried body in the world.
+        link: Link of the driven body that carries it.
+    """
+
+    body: str
+    link: str
+
+
+@dataclass(frozen=True)
+class ReplayOptions:
+    """Options of :func:`replay`.
+
+    Attributes:
+        resolution: Largest workspace displacement between checked states (m); None: the world's.
+        margin: Collision margin (m); None: the world's.
+        stop_at_first: Stop at the first colliding state.
+        max_reported: Most collisions kept in the report (all are counted).
+    """
+
+    resolution: float | None = None
+    margin: float | None = None
+    stop_at_first: bool = False
+    max_reported: int = 50
+
+
+@dataclass
+class ReplayCollision:
+    """A colliding state met during replay."""
+
+    t: float
+    segment: int
+    action: str
+    contacts: list[str]
+
+
+@dataclass
+class ReplayReport:
+    """Outcome of :func:`replay`.
+
+    Attributes:
+        ok: No state collided.
+        states_checked: Number of states set and checked.
+        colliding_states: Number of colliding states (may exceed ``len(collisions)``).
+        collisions: The first ``max_reported`` colliding states (time, segment, action, contact pairs).
+    """
+
+    ok: bool
+    states_checked: int
+    colliding_states: int = 0
+    collisions: list[ReplayCollision] = field(default_factory=list)
+
+    def summary(self) -> str:
+        if self.ok:
+            return f"replay: {self.states_checked} states, no collision"
+        c = self.collisions[0]
+        return (f"replay: {self.colliding_states} colliding state(s) of {self.states_checked}; first at"
+                f" t={c.t:.3f}s in segment {c.segment} {c.action}: {', '.join(c.contacts[:3])}")
+
+
+def _segments(item):
+    """Normalise a Trajectory, a TimedSegment, or a list of either / loaded segments."""
+    from vkc_up.timing.export import TimedSegment
+
+    items = item if isinstance(item, (list, tuple)) else [item]
+    out = []
+    t0 = 0.0
+    for k, it in enumerate(items):
+        if isinstance(it, TimedSegment):
+            traj, action, attached = it.trajectory, it.action, tuple(it.attached)
+            local_t = np.asarray(traj.t, float)
+        elif hasattr(it, "action") and hasattr(it, "t"):  # LoadedSegment: global times
+            traj, action, attached = it, it.action, tuple(it.attached)
+            local_t = np.asarray(it.t, float) - float(it.t[0])
+        else:
+            traj, action, attached = it, f"segment {k}", ()
+            local_t = np.asarray(traj.t, float)
+        out.append((k, traj, action, attached, local_t, t0))
+        t0 += float(local_t[-1])
+    return out
+
+
+def replay(
+    world,
+    body: str,
+    trajectories,
+    *,
+    joint_map: Mapping[str, str] | None = None,
+    attachments: Sequence[Attachment] | Mapping[int, Sequence[Attachment]] = (),
+    options: ReplayOptions | None = None,
+) -> ReplayReport:
+    """Drive ``body`` along the trajectories in ``world`` and report every colliding state.
+
+    Args:
+        world: A :class:`vkc_up.motion.world.World` holding the scene.
+        body: Name of the driven body (the exported VKC or the robot).
+        trajectories: A :class:`Trajectory`, a :class:`TimedSegment`, or a list of those or of segments
+            read by :func:`vkc_up.timing.read_trajectory`, replayed one after another.
+        joint_map: Trajectory joint name -> the body's joint name (identity for names not in it).
+        attachments: Carried bodies for every segment, or segment index -> carried bodies.
+        options: Replay options.
+
+    Returns:
+        A :class:`ReplayReport`.
+
+    Raises:
+        TimingError: A trajectory joint is not a movable joint of the body, or an attached body or link
+            does not exist.
+    """
+    import pybullet as pb
+
+    opts = options if options is not None else ReplayOptions()
+    try:
+        b = world.body(body)
+    except Exception as exc:
+        raise TimingError(f"replay: {exc}") from None
+    jmap = dict(joint_map or {})
+    report = ReplayReport(ok=True, states_checked=0)
+    saved = world.save()
+    carried_saved = {}
+    try:
+        for k, traj, action, attached, local_t, t0 in _segments(trajectories):
+            names = [jmap.get(n, n) for n in traj.joint_names]
+            missing = [n for n in names if n not in b.joints]
+            if missing:
+                raise TimingError(
+                    f"replay: segment {k} ({action}): body {body!r} has no movable joint(s) {missing}"
+                )
+            atts = attachments.get(k, ()) if isinstance(attachments, Mapping) else attachments
+            q = np.asarray(traj.q, float)
+            world.set_q_array(b, names, q[0])
+            carried = []
+            for att in atts:
+                try:
+                    ob = world.body(att.body)
+                    lp, lq = world.link_pose(b, att.link)
+                except Exception as exc:
+                    raise TimingError(f"replay: attachment {att}: {exc}") from None
+                op, oq = pb.getBasePositionAndOrientation(ob.uid, physicsClientId=world.cid)
+                carried_saved.setdefault(att.body, (ob.uid, op, oq))
+                ip, iq = pb.invertTransform(lp, lq)
+                rel = pb.multiplyTransforms(ip, iq, op, oq)
+                carried.append((ob.uid, att.link, rel))
+            evaluate = getattr(traj, "evaluate", None)
+            for i in range(len(q)):
+                if i == 0:
+                    times, states = local_t[:1], q[:1]
+                else:
+                    n = world.motion_steps(b, names, q[i - 1], q[i], opts.resolution)
+                    frac = np.arange(1, n + 1) / n
+                    times = local_t[i - 1] + frac * (local_t[i] - local_t[i - 1])
+                    if evaluate is not None:
+                        states = evaluate(times)[0]
+                    else:
+                        states = q[i - 1] + frac[:, None] * (q[i] - q[i - 1])
+                for t, qs in zip(times, states):
+                    world.set_q_array(b, names, qs)
+                    for uid, link, rel in carried:
+                        lp, lq = world.link_pose(b, link)
+                        p, o = pb.multiplyTransforms(lp, lq, rel[0], rel[1])
+                        pb.resetBasePositionAndOrientation(uid, p, o, physicsClientId=world.cid)
+                    report.states_checked += 1
+                    contacts = world.contacts(opts.margin)
+                    if contacts:
+                        report.ok = False
+                        report.colliding_states += 1
+                        if len(report.collisions) < opts.max_reported:
+                            report.collisions.append(
+                                ReplayCollision(float(t0 + t), k, action, [str(c) for c in contacts])
+                            )
+                        if opts.stop_at_first:
+                            return report
+        return report
+    finally:
+        world.restore(saved)
+        for uid, p, o in carried_saved.values():
+            pb.resetBasePositionAndOrientation(uid, p, o, physicsClientId=world.cid)
