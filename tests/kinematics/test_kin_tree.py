@@ -235,7 +235,6 @@ def test_bad_geometry_size_names_link(tmp_path):
 
 def test_mutated_urdfs_give_urdf_errors_or_trees():
     """Random deletions / corruptions of a real model: every outcome is a tree or a VkcError."""
-    import random
     import warnings
 
     from lxml import etree
@@ -244,22 +243,23 @@ def test_mutated_urdfs_give_urdf_errors_or_trees():
     from vkc_up.kinematics.models import model_path
 
     src = model_path("cabinet").read_bytes()
-    rng = random.Random(0)
+    rng = np.random.default_rng(0)
     outcomes = {"tree": 0, "error": 0}
     for _ in range(300):
         root = etree.fromstring(src)
         elements = list(root.iter())[1:]
-        for _ in range(rng.randint(1, 3)):
-            e = rng.choice(elements)
-            op = rng.random()
+        for _ in range(int(rng.integers(1, 4))):
+            e = elements[int(rng.integers(len(elements)))]
+            op = float(rng.random())
             if op < 0.4 and e.getparent() is not None:
                 e.getparent().remove(e)
             elif e.attrib:
-                key = rng.choice(list(e.attrib))
+                key = list(e.attrib)[int(rng.integers(len(e.attrib)))]
                 if op < 0.7:
                     del e.attrib[key]
                 else:
-                    e.attrib[key] = rng.choice(["", "x", "1 2", "nan", "-1e400", "fixed", "cabinet_body_link"])
+                    values = ["", "x", "1 2", "nan", "-1e400", "fixed", "cabinet_body_link"]
+                    e.attrib[key] = values[int(rng.integers(len(values)))]
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             try:
