@@ -221,6 +221,13 @@ def test_exported_urdf_loads_in_yourdfpy_and_our_loader(case, tmp_path):
     q = dict(zip(v.joint_names, _random_Q(v, np.random.default_rng(14), 1)[0]))
     a, b = v.fk(q), back.fk(q)
     assert max(np.abs(a[k] - b[k]).max() for k in a) < 1e-9
+    # yourdfpy's own forward kinematics on the exported file agrees with ours
+    g = yourdfpy.URDF.load(str(tmp_path / "vkc.urdf"), build_scene_graph=True, load_meshes=False)
+    for row in _random_Q(v, np.random.default_rng(15), 10):
+        q = dict(zip(v.joint_names, row))
+        g.update_cfg([q[n] for n in g.actuated_joint_names])
+        P = v.fk(q)
+        assert max(np.abs(g.get_transform(link, "world") - P[link]).max() for link in P) < 1e-9
     # every link's geometry is kept
     for name, link in v.tree.links.items():
         assert len(back.links[name].collisions) == len(link.collisions)
