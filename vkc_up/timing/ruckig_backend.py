@@ -127,6 +127,11 @@ class RuckigEvaluator:
                     vs.append(ve)
                     as_.append(ae)
                     js.append(0.0)
+        p0 = segments[0].at_time(0.0)[0]
+        for d, tab in enumerate(tables):
+            if not tab[0]:  # this DoF never moves: hold its start
+                for col, value in zip(tab, (0.0, p0[d], 0.0, 0.0, 0.0)):
+                    col.append(value)
         self._tables = [tuple(np.array(x, float) for x in tab) for tab in tables]
 
     @property
@@ -285,7 +290,7 @@ def parameterize_ruckig(
         rqd[-1] = 0.0
         rqdd[-1] = 0.0
         knots = list(range(opts.knot_stride, n + 1, opts.knot_stride))
-        if knots[-1] != n:
+        if not knots or knots[-1] != n:
             knots.append(n)
 
         t_ruckig, c_ruckig = time.perf_counter(), time.process_time()

@@ -54,6 +54,8 @@ class ToppraAttempt:
         max_subdivisions: Most pieces per knot interval.
         gridpoints: If set, use exactly this many uniformly spaced gridpoints instead (for experiments).
         refine: Densify the polyline with steps times this factor (< 1: finer).
+        min_gridpoints: At least about this many gridpoints in all (intervals split in proportion
+            to their length), so a straight two-waypoint path still gets a grid.
     """
 
     parameterisation: str = "chord"
@@ -62,6 +64,7 @@ class ToppraAttempt:
     max_subdivisions: int = 32
     gridpoints: int | None = None
     refine: float = 1.0
+    min_gridpoints: int = 50
 
     def describe(self) -> str:
         if self.gridpoints is not None:
@@ -105,7 +108,8 @@ def make_grid(path, attempt: ToppraAttempt) -> np.ndarray:
     with np.errstate(divide="ignore"):
         n = np.ceil(ds * np.sqrt(0.5 * curv / attempt.grid_error))
     n = np.clip(np.nan_to_num(n, nan=1.0, posinf=attempt.max_subdivisions), attempt.min_subdivisions,
-                attempt.max_subdivisions).astype(int)
+                attempt.max_subdivisions)
+    n = np.maximum(n, np.ceil(attempt.min_gridpoints * ds / (s1 - s0))).astype(int)
     pieces = [knots[k] + ds[k] * np.arange(n[k]) / n[k] for k in range(len(ds))]
     return np.concatenate(pieces + [knots[-1:]])
 

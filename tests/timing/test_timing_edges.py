@@ -1,0 +1,31 @@
+"""Awkward but legal paths: tiny moves, straight lines, reversals, joints that never move."""
+
+import numpy as np
+import pytest
+
+from vkc_up.timing import JointLimits, parameterize
+
+NAMES = ["a", "b", "c"]
+LIM = {n: JointLimits(n, -20, 20, 1.0, 2.0, 20.0) for n in NAMES}
+CASES = {
+    "tiny move": [[0, 0, 0], [1e-6, 0, 0]],
+    "straight line": [[0, 0, 0], [2, -1, 0.5]],
+    "one joint moves": [[0, 0, 0], [0, 1, 0], [0, 2, 0]],
+    "reversal": [[0, 0, 0], [1, 0, 0], [0, 0, 0]],
+    "zigzag": [[0, 0, 0], [0.3, 0.3, 0], [0.6, 0, 0], [0.9, 0.3, 0], [1.2, 0, 0]],
+}
+
+
+@pytest.mark.parametrize("method", ["toppra", "ruckig"])
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_awkward_paths_are_timed_and_verified(case, method):
+    q = np.array(CASES[case], float)
+    traj = parameterize(q, NAMES, LIM, method=method)
+    assert traj.report.ok
+    np.testing.assert_allclose(traj.q[0], q[0], atol=1e-9)
+    np.testing.assert_allclose(traj.q[-1], q[-1], atol=1e-9)
+    assert traj.duration > 0
+    if case == "one joint moves":
+        np.testing.assert_allclose(traj.q[:, [0, 2]], 0.0, atol=1e-9)
+    if case == "reversal":  # it reaches the turning point before coming back
+        assert np.abs(traj.q[:, 0] - 1.0).min() < 0.01
