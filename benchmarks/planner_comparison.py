@@ -35,6 +35,7 @@ import json
 import math
 import os
 import re
+import resource
 import statistics
 import subprocess
 import sys
@@ -90,6 +91,7 @@ def _run_authors(problem, spec: RunSpec) -> dict:
         Path(tmp, "problem.pddl").write_text(problem_text)
         cmd = [sys.executable, _fd_driver(), "--plan-file", "sas_plan", "domain.pddl", "problem.pddl",
                "--search", AUTHORS_SEARCH]
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         try:
             proc = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True, timeout=spec.timeout_s)
@@ -97,6 +99,8 @@ def _run_authors(problem, spec: RunSpec) -> dict:
             return {"status": "timeout", "time_total_s": time.perf_counter() - t0,
                     "message": f"time limit of {spec.timeout_s:g} s reached"}
         wall = time.perf_counter() - t0
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
         out = proc.stdout
         plan_file = Path(tmp, "sas_plan")
         steps = [line for line in plan_file.read_text().splitlines() if line.strip() and not line.startswith(";")] \
@@ -111,7 +115,7 @@ def _run_authors(problem, spec: RunSpec) -> dict:
         status, message = "error", f"Fast Downward exited with code {proc.returncode}"
     return {"status": status, "time_total_s": wall, "time_search_s": wall,
             "nodes_generated": int(gen[-1]) if gen else None, "nodes_expanded": int(exp[-1]) if exp else None,
-            "plan_length": len(steps) if steps else None, "message": message}
+            "plan_length": len(steps) if steps else None, "message": message, "cpu_total_s": cpu}
 
 
 def _warm_lapkt_worker() -> None:
@@ -130,11 +134,13 @@ def run_one(spec: RunSpec) -> dict:
 
     row = {**asdict(spec), "status": "error", "time_total_s": None, "time_build_s": None,
            "time_ground_s": None, "time_search_s": None, "time_validate_s": None, "nodes_generated": None,
-           "nodes_expanded": None, "plan_length": None, "width": None, "message": ""}
+           "nodes_expanded": None, "plan_length": None, "width": None, "cpu_total_s": None, "message": ""}
+    c0 = time.process_time()
     t0 = time.perf_counter()
     task = rearrange(spec.m, seed=spec.seed)
     problem = build_problem(task, spec.encoding)
     time_build = time.perf_counter() - t0
+    cpu_build = time.process_time() - c0
     if spec.planner == AUTHORS:
         row.update(_run_authors(problem, spec))
         row["time_build_s"] = 0.0
@@ -143,6 +149,8 @@ def run_one(spec: RunSpec) -> dict:
 
     if spec.planner.split(":", 1)[0] in ("iws", "siw", "bfws"):
         _warm_lapkt_worker()
+    c1 = time.process_time()
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     try:
         res = solve(problem, spec.planner, timeout_s=spec.timeout_s, domain=spec.encoding,
                     time_build_s=time_build)
@@ -150,6 +158,12 @@ def run_one(spec: RunSpec) -> dict:
         row.update(message=str(exc), time_build_s=time_build)
         return row
     s = res.stats
+    if "cpu_ground_search_s" in s.extra:  # width search: this process + its LAPKT worker, no validation
+        cpu = cpu_build + s.extra["cpu_ground_search_s"]
+    else:  # Fast Downward through UP: this process (incl. UP's validation) + the FD subprocesses
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = cpu_build + (time.process_time() - c1) + (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+    row["cpu_total_s"] = cpu
     row.update(status=res.status, time_total_s=s.time_total_s, time_build_s=s.time_build_s,
                time_ground_s=s.time_ground_s, time_search_s=s.time_search_s, time_validate_s=s.time_validate_s,
                nodes_generated=s.nodes_generated, nodes_expanded=s.nodes_expanded, plan_length=s.plan_length,
@@ -318,7 +332,7 @@ def summarize(rows: list[dict]) -> list[dict]:
         solved = [r for r in rs if r["status"] == "solved"]
         entry = {"encoding": e, "planner": p, "m": m, "trials": len(rs), "solved": len(solved),
                  "statuses": {s: sum(r["status"] == s for r in rs) for s in sorted({r["status"] for r in rs})}}
-        for key in ("time_total_s", "time_build_s", "time_ground_s", "time_search_s", "nodes_generated",
+        for key in ("time_total_s", "cpu_total_s", "time_build_s", "time_ground_s", "time_search_s", "nodes_generated",
                     "nodes_expanded", "plan_length"):
             vals = [float(r[key]) for r in solved if r[key] is not None]
             q1, med, q3 = _quantiles(vals)
@@ -337,9 +351,11 @@ def ratios_to_authors(summary: list[dict]) -> list[dict]:
             continue
         ours, theirs = s["time_total_s"]["median"], a["time_total_s"]["median"]
         ng, ng_a = s["nodes_generated"]["median"], a["nodes_generated"]["median"]
+        cpu, cpu_a = s["cpu_total_s"]["median"], a["cpu_total_s"]["median"]
         out.append({"encoding": s["encoding"], "m": s["m"], "planner": s["planner"],
                     "time_ratio": ours / theirs if ours is not None and theirs else None,
                     "speedup": theirs / ours if ours and theirs else None,
+                    "cpu_speedup": cpu_a / cpu if cpu and cpu_a else None,
                     "nodes_ratio": ng / ng_a if ng is not None and ng_a else None})
     return out
 
@@ -460,6 +476,17 @@ def readme_section(result: dict) -> str:
                 row.append("" if s is None else f"{_fmt(s['time_total_s']['median'])} ({s['solved']}/{s['trials']})")
             lines.append("| " + " | ".join(row) + " |")
         lines.append("")
+    lines += ["### Median CPU time [s] (load-independent: this process + its LAPKT worker or FD subprocesses)",
+              ""]
+    for enc in cfg["encodings"]:
+        lines += [f"**{enc}**", "", "| m | " + " | ".join(planners) + " |", "|---|" + "---|" * len(planners)]
+        for m in ms:
+            row = [str(m)]
+            for p in planners:
+                s = cell.get((enc, p, m))
+                row.append("" if s is None else _fmt(s["cpu_total_s"]["median"]))
+            lines.append("| " + " | ".join(row) + " |")
+        lines.append("")
     lines += ["### Median nodes generated", ""]
     for enc in cfg["encodings"]:
         lines += [f"**{enc}**", "", "| m | " + " | ".join(planners) + " |", "|---|" + "---|" * len(planners)]
@@ -470,7 +497,7 @@ def readme_section(result: dict) -> str:
                 row.append("" if s is None else _fmt(s["nodes_generated"]["median"], 0))
             lines.append("| " + " | ".join(row) + " |")
         lines.append("")
-    lines += ["### Speed-up over the authors' pipeline (their median time / ours)", "",
+    lines += ["### Speed-up over the authors' pipeline (their median time / ours; wall, and CPU in brackets)", "",
               "| encoding | m | " + " | ".join(p for p in planners if p != AUTHORS) + " |",
               "|---|---|" + "---|" * (len(planners) - 1)]
     rat = {(r["encoding"], r["m"], r["planner"]): r for r in result["ratios"]}
@@ -479,8 +506,8 @@ def readme_section(result: dict) -> str:
             if not any((enc, m, p) in rat for p in planners):
                 continue
             lines.append(f"| {enc} | {m} | " + " | ".join(
-                _fmt(rat[(enc, m, p)]["speedup"], 1) if (enc, m, p) in rat else "" for p in planners
-                if p != AUTHORS) + " |")
+                f"{_fmt(rat[(enc, m, p)]['speedup'], 1)} ({_fmt(rat[(enc, m, p)]['cpu_speedup'], 1)})"
+                if (enc, m, p) in rat else "" for p in planners if p != AUTHORS) + " |")
     lines += ["", "### Growth constants at m = 16 (paper: c1 = 0.75, c2 = 0.22)", "",
               "Per seed solved in both encodings: N = nodes_conv^(1/d_conv), c2 = d_vkc / d_conv, "
               "c1 = nodes_vkc^(1/d_vkc) / N, with d the plan length; mean (median) over seeds.", "",
@@ -579,6 +606,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--prefix", default="planners", help="file name prefix (default planners)")
     parser.add_argument("--no-readme", action="store_true", help="do not update benchmarks/README.md")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--render", type=Path, default=None, metavar="RESULTS.json",
+                        help="only re-write CSV, plots and the README section from a saved JSON")
 
 
 def config_from_args(args: argparse.Namespace) -> SweepConfig:
@@ -600,9 +629,24 @@ def config_from_args(args: argparse.Namespace) -> SweepConfig:
                        extend_trials=args.extend_trials, extend_timeout_s=args.extend_timeout)
 
 
+def render(json_path: Path, out_dir: Path, readme: Path | None, prefix: str = "planners") -> dict:
+    """Re-write the CSV, plots and README section from a saved results JSON (no runs)."""
+    result = json.loads(Path(json_path).read_text())
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_csv(result["rows"], out_dir / f"{prefix}.csv")
+    if Path(json_path).resolve() != (out_dir / f"{prefix}.json").resolve():
+        (out_dir / f"{prefix}.json").write_text(json.dumps(result, indent=1, default=str))
+    plot(result["summary"], out_dir, prefix)
+    if readme is not None:
+        update_readme(readme_section(result), readme)
+    return result
+
+
 def run_from_args(args: argparse.Namespace) -> dict:
     from vkc_up.errors import PlanningError
 
+    if getattr(args, "render", None):
+        return render(args.render, args.out, None if args.no_readme else README, args.prefix)
     config = config_from_args(args)
     if args.executor == "dask":
         if not args.scheduler:

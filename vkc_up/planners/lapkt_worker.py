@@ -95,6 +95,7 @@ def _run_stage(stage: dict, task: dict, tmpdir: str, n: int) -> dict:
     log_path = os.path.join(tmpdir, f"lapkt_{n}.log")
     plan_path = os.path.join(tmpdir, f"plan_{n}.ipc")
     out_path = os.path.join(tmpdir, f"stdout_{n}.txt")
+    c0 = time.process_time()
     t0 = time.perf_counter()
     p = _load(cls, task)
     p.log_filename = log_path
@@ -146,6 +147,7 @@ def _run_stage(stage: dict, task: dict, tmpdir: str, n: int) -> dict:
         "stats": stats,
         "time_load_s": t1 - t0,
         "time_solve_s": t2 - t1,
+        "cpu_s": time.process_time() - c0,
         "tail": out[-2000:] if not solved else "",
     }
 

@@ -218,10 +218,15 @@ def solve(problem, planner: str = DEFAULT_PLANNER, *, timeout_s: float | None = 
 
     stats = PlanStats(time_build_s=float(time_build_s))
 
+    worker_cpu = [0.0]
+
     def finish(status: str, message: str = "", plan=None, up_plan=None) -> PlanResult:
         stats.time_total_s = stats.time_build_s + stats.time_ground_s + stats.time_search_s
+        if "cpu_ground_search_s" not in stats.extra:
+            stats.extra["cpu_ground_search_s"] = time.process_time() - c0 + worker_cpu[0]
         return PlanResult(status, name, domain, plan or [], stats, message, up_plan)
 
+    c0 = time.process_time()  # CPU seconds of this process and of the LAPKT worker (load-independent)
     t0 = time.perf_counter()
     lifted, ground_task = ground(problem, opts.grounder)
     strips = compile_strips(ground_task)
@@ -275,6 +280,7 @@ def solve(problem, planner: str = DEFAULT_PLANNER, *, timeout_s: float | None = 
         if not reply.get("ok"):
             return finish("error", f"LAPKT failed: {reply.get('error')}")
         stages = reply["stages"]
+        worker_cpu[0] = sum(st.get("cpu_s", 0.0) for st in stages)
         stats.nodes_generated = int(sum(s["stats"].get("generated", 0) for s in stages))
         stats.nodes_expanded = int(sum(s["stats"].get("expanded", 0) for s in stages))
         stats.extra["stages"] = [
@@ -314,6 +320,7 @@ def solve(problem, planner: str = DEFAULT_PLANNER, *, timeout_s: float | None = 
     up_plan = SequentialPlan(instances, env)
     plan = [_plan_string(ai) for ai in instances]
     stats.plan_length = len(plan)
+    stats.extra["cpu_ground_search_s"] = time.process_time() - c0 + worker_cpu[0]
     if opts.validate:
         try:
             stats.time_validate_s = _validate(problem, up_plan)
