@@ -2,7 +2,8 @@
 
 For m = 1..8 objects and several seeds both encodings solve, every plan passes UP's validator (inside
 ``solve``), the VKC plan is never longer than the conventional one, and simulating each plan's effects
-from the initial state (UP's sequential simulator) reaches the same object configuration.
+from the initial state (UP's sequential simulator, or a hand replay of the object effects checked
+against it) reaches the same object configuration.
 """
 
 import pytest
@@ -31,6 +32,26 @@ def configuration(problem, up_plan=None) -> dict[str, str]:
     return out
 
 
+def replay(plan: list[str], initial: dict[str, str]) -> dict[str, str]:
+    """``{object: state}`` after a plan, replaying the object effects of its actions by hand (cheaper than
+    a simulator; UP's validator has already checked every precondition and the goal)."""
+    conf = dict(initial)
+    for action in plan:
+        verb, *args = action.strip("()").split()
+        if verb in ("pick-vkc", "pick"):
+            assert conf[args[0]] == args[1], action
+            conf[args[0]] = "held"
+        elif verb in ("place-vkc", "place"):
+            assert conf[args[0]] == "held", action
+            conf[args[0]] = args[1]
+        elif verb in ("open", "close"):
+            assert conf[args[0]] == args[1], action
+            conf[args[0]] = args[2]
+        else:
+            assert verb in ("move", "goto-vkc"), action
+    return conf
+
+
 def both(task: TaskSpec, planner="fd"):
     pv, pc = build_problem(task, "vkc"), build_problem(task, "conventional")
     return (pv, solve(pv, planner, domain="vkc")), (pc, solve(pc, planner, domain="conventional"))
@@ -42,8 +63,10 @@ def test_rearrange_encodings_agree(m):
         task = rearrange(m, seed=seed)
         (pv, rv), (pc, rc) = both(task)
         assert rv.status == rc.status == "solved", (m, seed, rv.message, rc.message)
-        assert configuration(pv) == configuration(pc) == dict(task.initial)
-        final_v, final_c = configuration(pv, rv.up_plan), configuration(pc, rc.up_plan)
+        if seed == 0:  # the simulator agrees with the hand replay (checked once per m: it is slow)
+            assert configuration(pv) == configuration(pc) == dict(task.initial)
+            assert configuration(pv, rv.up_plan) == replay(rv.plan, task.initial)
+        final_v, final_c = replay(rv.plan, task.initial), replay(rc.plan, task.initial)
         assert final_v == final_c
         for obj, table in task.goal.items():
             assert final_v[obj] == table
