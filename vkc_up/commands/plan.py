@@ -83,7 +83,7 @@ def register(subparsers) -> None:
 
     p = subparsers.add_parser(
         "plan", help="plan a task (rearrange, drawer, door, arena or a YAML spec)",
-        description=__doc__.split("\n\n")[0],
+        description=__doc__.split("\n\n")[0].replace("``", ""),
         epilog="planners: fd (= fd:lama-first), fd:lama-first, fd:lazy-gbfs-ff, fd:astar-blind, "
                "fd:astar-lmcut, fd:'SEARCH STRING', iws, siw, bfws. Exit status 0 solved, 1 not solved, "
                "2 bad input.")

@@ -75,7 +75,7 @@ def register(subparsers) -> None:
     from vkc_up.planners import DEFAULT_PLANNER
 
     p = subparsers.add_parser("solve", help="solve PDDL files you bring",
-                              description=__doc__.split("\n\n")[0])
+                              description=__doc__.split("\n\n")[0].replace("``", ""))
     p.add_argument("domain_file", metavar="DOMAIN.pddl")
     p.add_argument("problem_file", metavar="PROBLEM.pddl")
     p.add_argument("--planner", default=DEFAULT_PLANNER, help=f"planner (default {DEFAULT_PLANNER})")

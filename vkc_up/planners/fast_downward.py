@@ -204,6 +204,7 @@ def solve(problem, planner: str = "fd", *, timeout_s: float | None = None, domai
         missing = sorted(set(kind.features) - set(engine.supported_kind().features))
         raise PlanningError(f"Fast Downward cannot solve problem {problem.name!r}: it does not support "
                             f"{', '.join(f.lower().replace('_', ' ') for f in missing) or 'this problem kind'}")
+    engine.skip_checks = True  # checked above; UP would recompute the (costly) problem kind
     start = time.perf_counter()
     try:
         res = engine.solve(problem, timeout=timeout_s)
