@@ -26,7 +26,10 @@ def pddl_texts(problem) -> tuple[str, str]:
 
 
 def write_files_atomically(out_dir: str | os.PathLike, files: dict[str, str]) -> dict[str, Path]:
-    """Write ``{file name: text}`` into ``out_dir`` (created if missing) all or nothing.
+    """Write ``{file name: text}`` into ``out_dir`` all or nothing.
+
+    The files are first written into a hidden temporary folder: inside ``out_dir`` if it exists (then
+    each file is moved into place), else next to it (then the folder is renamed to ``out_dir``).
 
     Raises:
         PlanningError: ``out_dir`` is a file, or cannot be created or written.
@@ -34,26 +37,24 @@ def write_files_atomically(out_dir: str | os.PathLike, files: dict[str, str]) ->
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise PlanningError(f"--out {out}: exists and is not a directory")
-    parent = out.resolve().parent
-    created = False
     tmp = None
     try:
-        parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=".vkc-up-export-", dir=parent))
+        if out.is_dir():
+            tmp = Path(tempfile.mkdtemp(prefix=".vkc-up-export-", dir=out))
+        else:
+            out.resolve().parent.mkdir(parents=True, exist_ok=True)
+            tmp = Path(tempfile.mkdtemp(prefix=".vkc-up-export-", dir=out.resolve().parent))
         for name, text in files.items():
             (tmp / name).write_text(text, encoding="utf-8")
-        if not out.exists():
-            out.mkdir()
-            created = True
-        written = {}
-        for name in files:
-            os.replace(tmp / name, out / name)
-            written[name] = out / name
-        return written
+        if out.is_dir():
+            for name in files:
+                os.replace(tmp / name, out / name)
+        else:
+            os.rename(tmp, out)
+            tmp = None
+        return {name: out / name for name in files}
     except OSError as err:
-        if created:
-            shutil.rmtree(out, ignore_errors=True)
-        raise PlanningError(f"cannot write PDDL to {out}: {err.strerror or err}") from None
+        raise PlanningError(f"cannot write to {out}: {err.strerror or err}") from None
     finally:
         if tmp is not None:
             shutil.rmtree(tmp, ignore_errors=True)
