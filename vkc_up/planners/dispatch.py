@@ -37,6 +37,10 @@ def solve(problem, planner: str = DEFAULT_PLANNER, *, timeout_s: float | None = 
 
     Raises:
         PlanningError: unknown planner or preset, or a planner failing in a way that is not a status.
+
+    Note:
+        Not thread-safe: unified-planning shares expression walkers and caches per environment (two
+        validations in two threads corrupt each other). Run concurrent solves in separate processes.
     """
     if not isinstance(planner, str) or not planner.strip():
         raise PlanningError(f"planner must be a non-empty string, got {planner!r}")
