@@ -30,7 +30,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from vkc_up.errors import MotionError
-from vkc_up.motion.ik import IKOptions, IKTarget, link_pose_error, solve_ik
+from vkc_up.motion.ik import IKOptions, IKTarget, link_pose_error, point_jacobian, solve_ik
 from vkc_up.motion.world import Body, World
 
 
@@ -48,20 +48,30 @@ class ContinuationOptions:
         interior_checks: interior points per segment at which the chain closure is checked.
         time_budget_s: wall-time limit (s).
         weights: per-joint IK motion cost (a cheaper joint moves more; default 1).
+        alt_weights: other weightings tried, in order, when a step fails at the smallest
+            increment (e.g. a dearer base so the arm takes over when the base meets an obstacle).
         perturbations: perturbed seeds tried at the smallest step before failing.
         perturbation: size of those perturbations (rad / m).
+        push_iters: when a step's IK solution collides, up to this many repulsion steps: the
+            colliding point is moved out along the contact normal (by penetration +
+            ``push_clearance``) with a damped-least-squares step on its Jacobian, then the closed
+            chain is re-solved from there.
+        push_clearance: clearance aimed at by a repulsion step (m).
     """
 
     step: float = 0.02
     min_step: float = 0.0025
     grasp_pos_tol: float = 0.005
     grasp_rot_tol: float = 0.05
-    max_joint_step: float = 0.08
+    max_joint_step: float = 0.12
     interior_checks: int = 3
     time_budget_s: float = 10.0
     weights: Mapping[str, float] = field(default_factory=dict)
+    alt_weights: Sequence[Mapping[str, float]] = ()
     perturbations: int = 20
     perturbation: float = 0.15
+    push_iters: int = 6
+    push_clearance: float = 0.02
 
 
 @dataclass
@@ -125,7 +135,37 @@ def follow_object_joint(world: World, body: Body, robot_joints: Sequence[str], o
         tip_pose = world.link_pose(body, tip_link)
     tpos, torn = (np.asarray(tip_pose[0], float), np.asarray(tip_pose[1], float))
     target = IKTarget(tip_link, tpos, torn)
-    ik_opt = IKOptions(max_iters=30, restarts=0, check_collision=True, max_step=0.1)
+    ik_opt = IKOptions(max_iters=30, restarts=0, check_collision=False, max_step=0.1)
+
+    def solve_step(seed_q: np.ndarray, v_new: float, weights) -> tuple[np.ndarray | None, str]:
+        """Closed-chain IK at object value ``v_new`` from ``seed_q``; repulsion if it collides."""
+        nonlocal ik_calls
+        qn = seed_q
+        w = dict(weights)
+        for k in range(opt.push_iters + 1):
+            world.set_q_array(body, names, np.append(qn, v_new))
+            ik = solve_ik(world, body, robot_joints, target, rng=rng,
+                          seed=dict(zip(robot_joints, qn)), options=ik_opt, weights=w)
+            ik_calls += 1
+            if not ik.success:
+                return None, ik.reason
+            qn = np.array([ik.q[n] for n in robot_joints])
+            world.set_q_array(body, names, np.append(qn, v_new))
+            cs = world.contacts(first=True)
+            if not cs:
+                return qn, ""
+            why = f"in collision ({cs[0]})"
+            if k == opt.push_iters:
+                break
+            dq = _repulsion(world, body, robot_joints, cs[0], opt.push_clearance)
+            if dq is None:
+                break
+            qn = qn + dq
+            # the joints the push used become dear, so re-closing the chain does not undo it
+            rel = np.abs(dq) / max(float(np.max(np.abs(dq))), 1e-12)
+            w = {n: weights.get(n, 1.0) * (1.0 + 50.0 * r) for n, r in zip(robot_joints, rel)}
+        return None, why
+
     q = np.array([saved[n] for n in robot_joints])
     v = float(saved[object_joint])
     rows = [np.append(q, v)]
@@ -157,23 +197,24 @@ def follow_object_joint(world: World, body: Body, robot_joints: Sequence[str], o
             dv = float(np.clip(goal - v, -step, step))
             v_new = v + dv
             world.set_q_array(body, names, np.append(q, v_new))
-            seed = None
+            seed = q
+            weights = opt.weights
+            n_alt = len(opt.alt_weights)
             if step <= opt.min_step and perturbed:
-                seed = q + rng.uniform(-opt.perturbation, opt.perturbation, len(q))
-            ik = solve_ik(world, body, robot_joints, target, rng=rng,
-                          seed=None if seed is None else dict(zip(robot_joints, seed)),
-                          options=ik_opt, weights=opt.weights)
-            ik_calls += 1
-            ok, why = ik.success, ik.reason
-            if ok:
-                q_new = np.array([ik.q[n] for n in robot_joints])
-                if np.max(np.abs(q_new - q)) > opt.max_joint_step:
-                    ok, why = False, "joint jump"
+                if perturbed <= n_alt:
+                    weights = opt.alt_weights[perturbed - 1]
+                else:
+                    seed = q + rng.uniform(-opt.perturbation, opt.perturbation, len(q))
+            q_new, why = solve_step(seed, v_new, weights)
+            ok = q_new is not None
+            if ok and np.max(np.abs(q_new - q)) > opt.max_joint_step:
+                ok, why = False, "joint jump"
             if ok:
                 a, b = np.append(q, v), np.append(q_new, v_new)
-                errs = [closure(a + (b - a) * (k / (opt.interior_checks + 1)),
-                                v + dv * (k / (opt.interior_checks + 1)))
-                        for k in range(1, opt.interior_checks + 1)]
+                errs = []
+                for k in range(1, opt.interior_checks + 1):
+                    row = a + (b - a) * (k / (opt.interior_checks + 1))
+                    errs.append(closure(row[:-1], row[-1]))
                 errs.append(closure(q_new, v_new))
                 pe, re = max(e[0] for e in errs), max(e[1] for e in errs)
                 if pe > opt.grasp_pos_tol or re > opt.grasp_rot_tol:
@@ -191,7 +232,7 @@ def follow_object_joint(world: World, body: Body, robot_joints: Sequence[str], o
                 step = max(opt.min_step, step / 2)
                 continue
             perturbed += 1
-            if perturbed > opt.perturbations:
+            if perturbed > opt.perturbations + len(opt.alt_weights):
                 reason = (f"constraint violated: cannot advance {object_joint} beyond {v:.4f} "
                           f"(goal {goal:g}) with the chain closed and collision-free ({why})")
                 break
@@ -230,3 +271,23 @@ def closure_errors(world: World, body: Body, names: Sequence[str], path: np.ndar
     finally:
         world.set_q(body, saved)
     return worst[0], worst[1]
+
+
+def _repulsion(world: World, body: Body, joints: Sequence[str], contact, clearance: float):
+    """Joint step moving the VKC-side point of ``contact`` out along the contact normal."""
+    n = np.asarray(contact.normal, float)
+    if n.shape != (3,) or not np.linalg.norm(n) > 0:
+        return None
+    if contact.body_a == body.uid:
+        link, point, direction = contact.link_a, contact.point_a, n
+    elif contact.body_b == body.uid:
+        link, point, direction = contact.link_b, contact.point_b, -n
+    else:
+        return None
+    j = point_jacobian(world, body, link, point, joints)
+    dx = direction * (max(0.0, -contact.distance) + clearance)
+    dq = j.T @ np.linalg.solve(j @ j.T + 1e-4 * np.eye(3), dx)
+    m = float(np.max(np.abs(dq)))
+    if m > 0.1:
+        dq *= 0.1 / m
+    return dq

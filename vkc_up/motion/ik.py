@@ -176,7 +176,8 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
              options: IKOptions | None = None,
              accept: Callable[[dict[str, float]], bool] | None = None,
              n_solutions: int = 1,
-             weights: Mapping[str, float] | None = None) -> IKResult:
+             weights: Mapping[str, float] | None = None,
+             seed_filter: Callable[[dict[str, float]], bool] | None = None) -> IKResult:
     """Solve for ``joint_names`` so that ``target.link`` reaches the target pose; verified.
 
     Joints of the body not in ``joint_names`` keep their current values. The world's joint values
@@ -198,6 +199,8 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
         weights: per-joint motion cost of the weighted least-norm step (default 1 each): the step
             minimises ``sum_i w_i dq_i^2``, so a cheaper joint moves more,
             ``dq = W^-1 J^T (J W^-1 J^T + lambda^2 I)^-1 e``.
+        seed_filter: a random seed is redrawn (up to 30 times) while this returns False (e.g. a
+            mobile base seed inside a table).
 
     Returns:
         IKResult (``success`` False with a reason when no verified solution was found).
@@ -240,16 +243,25 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
                     time.perf_counter() - t0 > opt.time_budget_s:
                 reasons.add("time budget exhausted")
                 break
-            q = np.clip(q0 if attempt == 0 else rng.uniform(slo, shi), lo, hi)
+            if attempt == 0:
+                q = np.clip(q0, lo, hi)
+            else:
+                q = np.clip(rng.uniform(slo, shi), lo, hi)
+                for _ in range(30):
+                    if seed_filter is None or seed_filter(dict(zip(names, q))):
+                        break
+                    q = np.clip(rng.uniform(slo, shi), lo, hi)
             result.attempts = attempt + 1
             converged = False
-            for _ in range(opt.max_iters):
+            for it in range(opt.max_iters):
                 world.set_q_array(b, names, q)
                 ep, er = pose_error(world, b, link, target, r_target, axis)
                 pe, re = float(np.linalg.norm(ep)), float(np.linalg.norm(er))
                 if pe <= opt.pos_tol * 0.5 and re <= opt.rot_tol * 0.5:
                     converged = True
                     break
+                if it == opt.max_iters // 2 and (pe > 0.05 or re > 0.5):
+                    break  # stalled far from the target: a new seed is cheaper
                 j = jac()
                 e = np.concatenate([ep, er])
                 jw = j * winv
@@ -305,3 +317,22 @@ def link_pose_error(world: World, body: Body, link: str, position: Sequence[floa
     t = IKTarget(link, position, orientation)
     ep, er = pose_error(world, body, body.link_index[link], t, quat_to_matrix(orientation), None)
     return float(np.linalg.norm(ep)), float(np.linalg.norm(er))
+
+
+def point_jacobian(world: World, body: Body, link_idx: int, point: Sequence[float],
+                   names: Sequence[str]) -> np.ndarray:
+    """3 x len(names) linear Jacobian of a world point rigidly attached to link ``link_idx``."""
+    if link_idx < 0:
+        return np.zeros((3, len(names)))
+    st = pb.getLinkState(body.uid, link_idx, computeForwardKinematics=True,
+                         physicsClientId=world.cid)
+    inv_p, inv_o = pb.invertTransform(st[0], st[1])
+    local, _ = pb.multiplyTransforms(inv_p, inv_o, list(point), [0, 0, 0, 1])
+    dof = body.dof_order
+    qs = [x[0] for x in pb.getJointStates(body.uid, [body.joints[n] for n in dof],
+                                           physicsClientId=world.cid)]
+    zeros = [0.0] * len(dof)
+    lin, _ = pb.calculateJacobian(body.uid, link_idx, list(local), qs, zeros, zeros,
+                                  physicsClientId=world.cid)
+    j = np.asarray(lin)
+    return j[:, [dof.index(n) for n in names]]

@@ -48,10 +48,19 @@ class RRTOptions:
         simplify_time_s: time for OMPL's full ``simplify`` after vertex reduction (s; 0 = only
             ``reduceVertices`` and ``collapseCloseVertices``, which are bounded and cheap).
         resolution: largest change of any joint between rows of the returned path (rad or m).
+        search_resolution: workspace resolution (m) of the motion checks during search and
+            simplification (None = the world's ``motion_resolution``). The returned path is always
+            re-validated at the world's (finer) resolution; a path that fails there is discarded and
+            the search repeated at the fine resolution.
+        attempts: independent searches within the time budget (a fresh tree each time); a search
+            that finds nothing in its share of the budget is restarted, which helps with narrow
+            passages more than one long search.
     """
 
     time_budget_s: float = 10.0
     range: float = 0.0
+    search_resolution: float | None = 0.03
+    attempts: int = 3
     simplify: bool = True
     simplify_time_s: float = 0.0
     resolution: float = 0.05
@@ -81,7 +90,7 @@ class PathResult:
     extra: dict = field(default_factory=dict)
 
 
-def _make_validator(ob, world: World, body: Body, names: Sequence[str], si):
+def _make_validator(ob, world: World, body: Body, names: Sequence[str], si, resolution: float):
     class _Continuous(ob.MotionValidator):
         """OMPL motion validator calling the world's workspace-resolution continuous check."""
 
@@ -92,13 +101,71 @@ def _make_validator(ob, world: World, body: Body, names: Sequence[str], si):
             n = len(names)
             qa = np.array([a[i] for i in range(n)])
             qb = np.array([b[i] for i in range(n)])
-            return world.check_motion(body, names, qa, qb)
+            return world.check_motion(body, names, qa, qb, resolution)
 
     return _Continuous(si)
 
 
+def _search(ob, og, ou, world: World, b: Body, names: list[str], lo: np.ndarray, hi: np.ndarray,
+            qs: np.ndarray, qgs: list[np.ndarray], rng: np.random.Generator, opt: RRTOptions,
+            budget: float, resolution: float):
+    """One RRT-Connect search + simplification; returns (rows or None, status, states checked)."""
+    ou.RNG.setSeed(int(rng.integers(1, 2**31 - 1)))
+    n_dof = len(names)
+    space = ob.RealVectorStateSpace(n_dof)
+    rb = ob.RealVectorBounds(n_dof)
+    for i in range(n_dof):
+        rb.setLow(i, float(lo[i]))
+        rb.setHigh(i, float(hi[i] if hi[i] > lo[i] else lo[i] + 1e-6))
+    space.setBounds(rb)
+    si = ob.SpaceInformation(space)
+    counter = [0]
+
+    def valid(state) -> bool:
+        counter[0] += 1
+        world.set_q_array(b, names, [state[i] for i in range(n_dof)])
+        return not world.in_collision()
+
+    si.setStateValidityChecker(valid)
+    mv = _make_validator(ob, world, b, names, si, resolution)
+    si.setMotionValidator(mv)
+    si.setup()
+    s = si.allocState()
+    for i in range(n_dof):
+        s[i] = float(qs[i])
+    pdef = ob.ProblemDefinition(si)
+    pdef.addStartState(s)
+    goal = ob.GoalStates(si)
+    for qg in qgs:
+        g = si.allocState()
+        for i in range(n_dof):
+            g[i] = float(qg[i])
+        goal.addState(g)
+    pdef.setGoal(goal)
+    planner = og.RRTConnect(si)
+    if opt.range > 0:
+        planner.setRange(opt.range)
+    planner.setProblemDefinition(pdef)
+    planner.setup()
+    status = planner.solve(float(budget))
+    if not pdef.hasExactSolution():
+        return None, status.asString(), counter[0]
+    path = pdef.getSolutionPath()
+    if opt.simplify:
+        ps = og.PathSimplifier(si)
+        ps.reduceVertices(path)
+        ps.collapseCloseVertices(path)
+        if opt.simplify_time_s > 0:
+            ps.simplify(path, float(opt.simplify_time_s))
+    rows = np.array([[st[i] for i in range(n_dof)] for st in path.getStates()])
+    gi = int(np.argmin([np.max(np.abs(rows[-1] - q)) for q in qgs]))
+    rows[0], rows[-1] = qs, qgs[gi]
+    return rows, status.asString(), counter[0]
+
+
 def plan_rrt_connect(world: World, body: Body | str, joint_names: Sequence[str],
-                     start: Mapping[str, float], goal: Mapping[str, float], *,
+                     start: Mapping[str, float],
+                     goal: Mapping[str, float] | Sequence[Mapping[str, float]], *,
                      rng: np.random.Generator, bounds: Mapping[str, tuple[float, float]] | None = None,
                      options: RRTOptions | None = None) -> PathResult:
     """Plan a collision-free joint path from ``start`` to ``goal`` with OMPL's RRT-Connect.
@@ -111,7 +178,9 @@ def plan_rrt_connect(world: World, body: Body | str, joint_names: Sequence[str],
         body: body (or name) whose joints are planned.
         joint_names: the planned joints (the chain ``r`` of the action).
         start: start values (every planned joint).
-        goal: goal values (every planned joint).
+        goal: goal values (every planned joint), or a list of alternative goals (e.g. several IK
+            solutions): RRT-Connect grows its goal tree from all of them and returns a path to the
+            first it connects to (``result.extra["goal_index"]`` says which).
         rng: generator from which OMPL's seed is drawn.
         bounds: per-joint sampling bounds (default: the joint limits; revolute clipped to [-pi, pi]).
             Use it to keep a mobile base's x, y search near the start and the goal.
@@ -129,10 +198,14 @@ def plan_rrt_connect(world: World, body: Body | str, joint_names: Sequence[str],
     for n in names:
         if n not in b.joints:
             raise MotionError(f"rrt: body {b.name!r} has no movable joint {n!r}")
-        if n not in start or n not in goal:
+    goals = [goal] if isinstance(goal, Mapping) else list(goal)
+    if not goals:
+        raise MotionError("rrt: no goal given")
+    for n in names:
+        if n not in start or any(n not in g for g in goals):
             raise MotionError(f"rrt: start or goal lacks a value for joint {n!r}")
     qs = np.array([start[n] for n in names], float)
-    qg = np.array([goal[n] for n in names], float)
+    qgs = [np.array([g[n] for n in names], float) for g in goals]
     saved = world.get_q(b)
     res = PathResult(False, names)
     try:
@@ -141,11 +214,19 @@ def plan_rrt_connect(world: World, body: Body | str, joint_names: Sequence[str],
         if cs:
             res.reason = f"start in collision ({cs[0]})"
             return res
-        world.set_q_array(b, names, qg)
-        cs = world.contacts(first=True)
-        if cs:
-            res.reason = f"goal in collision ({cs[0]})"
+        free_goals = []
+        first_contact = None
+        for i, qg in enumerate(qgs):
+            world.set_q_array(b, names, qg)
+            cs = world.contacts(first=True)
+            if cs:
+                first_contact = first_contact or cs[0]
+            else:
+                free_goals.append(i)
+        if not free_goals:
+            res.reason = f"goal in collision ({first_contact})"
             return res
+        qg = qgs[free_goals[0]]
         lo = np.empty(len(names))
         hi = np.empty(len(names))
         for i, n in enumerate(names):
@@ -154,76 +235,62 @@ def plan_rrt_connect(world: World, body: Body | str, joint_names: Sequence[str],
                 l, h = max(l, -math.pi), min(h, math.pi)
             if bounds and n in bounds:
                 l, h = max(l, bounds[n][0]), min(h, bounds[n][1])
-            lo[i], hi[i] = min(l, qs[i], qg[i]), max(h, qs[i], qg[i])
+            lo[i], hi[i] = min(l, qs[i]), max(h, qs[i])
+        for qg in qgs:
+            lo, hi = np.minimum(lo, qg), np.maximum(hi, qg)
         lim_lo = np.array([b.limits[n][0] for n in names])
         lim_hi = np.array([b.limits[n][1] for n in names])
         if np.any(qs < lim_lo - 1e-9) or np.any(qs > lim_hi + 1e-9) or \
-                np.any(qg < lim_lo - 1e-9) or np.any(qg > lim_hi + 1e-9):
+                any(np.any(qg < lim_lo - 1e-9) or np.any(qg > lim_hi + 1e-9) for qg in qgs):
             res.reason = "start/goal outside the joint limits"
             return res
-        if world.check_motion(b, names, qs, qg):
-            path = np.vstack([qs, qg])
+        for i in free_goals:
+            if world.check_motion(b, names, qs, qgs[i]):
+                path = np.vstack([qs, qgs[i]])
+                res.success = True
+                res.path = interpolate_path(path, opt.resolution)
+                res.plan_time_s = time.perf_counter() - t0
+                res.time_s = res.plan_time_s
+                res.extra["direct"] = True
+                res.extra["goal_index"] = i
+                return res
+        free_qgs = [qgs[i] for i in free_goals]
+
+        deadline = t0 + opt.time_budget_s
+        fine = world.options.motion_resolution
+        coarse = opt.search_resolution or fine
+        tries = max(1, opt.attempts)
+        total_checked = 0
+        last_status = ""
+        for attempt in range(tries):
+            left = deadline - time.perf_counter()
+            if left <= 0.01:
+                break
+            share = left / (tries - attempt)
+            res_k = coarse if attempt < tries - 1 or coarse == fine else fine
+            rows, status, checked = _search(ob, og, ou, world, b, names, lo, hi, qs, free_qgs, rng,
+                                            opt, share, res_k)
+            total_checked += checked
+            last_status = status
+            if rows is None:
+                continue
+            if res_k != fine and not all(world.check_motion(b, names, rows[i], rows[i + 1])
+                                         for i in range(len(rows) - 1)):
+                res.extra["fine_validation_failures"] = res.extra.get("fine_validation_failures", 0) + 1
+                coarse = fine
+                continue
+            res.path = interpolate_path(rows, opt.resolution)
             res.success = True
-            res.path = interpolate_path(path, opt.resolution)
-            res.plan_time_s = time.perf_counter() - t0
-            res.time_s = res.plan_time_s
-            res.extra["direct"] = True
-            return res
-
-        ou.RNG.setSeed(int(rng.integers(1, 2**31 - 1)))
-        space = ob.RealVectorStateSpace(len(names))
-        rb = ob.RealVectorBounds(len(names))
-        for i in range(len(names)):
-            rb.setLow(i, float(lo[i]))
-            rb.setHigh(i, float(hi[i] if hi[i] > lo[i] else lo[i] + 1e-6))
-        space.setBounds(rb)
-        si = ob.SpaceInformation(space)
-        counter = [0]
-        n_dof = len(names)
-
-        def valid(state) -> bool:
-            counter[0] += 1
-            world.set_q_array(b, names, [state[i] for i in range(n_dof)])
-            return not world.in_collision()
-
-        si.setStateValidityChecker(valid)
-        mv = _make_validator(ob, world, b, names, si)
-        si.setMotionValidator(mv)
-        si.setup()
-        s = si.allocState()
-        g = si.allocState()
-        for i in range(n_dof):
-            s[i] = float(qs[i])
-            g[i] = float(qg[i])
-        pdef = ob.ProblemDefinition(si)
-        pdef.setStartAndGoalStates(s, g)
-        planner = og.RRTConnect(si)
-        if opt.range > 0:
-            planner.setRange(opt.range)
-        planner.setProblemDefinition(pdef)
-        planner.setup()
-        status = planner.solve(float(opt.time_budget_s))
+            res.extra["attempt"] = attempt + 1
+            gi = int(np.argmin([np.max(np.abs(rows[-1] - q)) for q in free_qgs]))
+            res.extra["goal_index"] = free_goals[gi]
+            break
+        res.states_checked = total_checked
         res.plan_time_s = time.perf_counter() - t0
-        res.states_checked = counter[0]
-        if not pdef.hasExactSolution():
+        res.time_s = res.plan_time_s
+        if not res.success:
             res.reason = (f"no path within {opt.time_budget_s:g} s "
-                          f"(RRT-Connect: {status.asString()}, {counter[0]} states checked)")
-            res.time_s = time.perf_counter() - t0
-            return res
-        path = pdef.getSolutionPath()
-        if opt.simplify:
-            ps = og.PathSimplifier(si)
-            ts = time.perf_counter()
-            ps.reduceVertices(path)
-            ps.collapseCloseVertices(path)
-            if opt.simplify_time_s > 0:
-                ps.simplify(path, float(opt.simplify_time_s))
-            res.extra["simplify_time_s"] = time.perf_counter() - ts
-        rows = np.array([[st[i] for i in range(n_dof)] for st in path.getStates()])
-        rows[0], rows[-1] = qs, qg
-        res.path = interpolate_path(rows, opt.resolution)
-        res.success = True
-        res.time_s = time.perf_counter() - t0
+                          f"(RRT-Connect: {last_status or 'not run'}, {total_checked} states checked)")
         return res
     finally:
         world.set_q(b, saved)

@@ -52,11 +52,22 @@ class WorldOptions:
 
 @dataclass
 class Contact:
-    """One colliding pair: the two links and their signed distance (negative = penetration)."""
+    """One colliding pair: the two links and their signed distance (negative = penetration).
+
+    ``body_a``/``link_a`` etc. are PyBullet ids for local use (e.g. a repulsion step): ``point_a`` and
+    ``point_b`` are the closest points in the world, ``normal`` points from B towards A.
+    """
 
     a: LinkRef
     b: LinkRef
     distance: float
+    body_a: int = -1
+    link_a: int = -1
+    body_b: int = -1
+    link_b: int = -1
+    point_a: tuple = ()
+    point_b: tuple = ()
+    normal: tuple = ()
 
     def __str__(self) -> str:
         return f"{self.a} <-> {self.b} ({self.distance * 1000:.1f} mm)"
@@ -92,6 +103,7 @@ class Body:
     lever: dict[str, float] = field(default_factory=dict)
     self_collision: bool = False
     dof_order: list[str] = field(default_factory=list)
+    _index_cache: dict = field(default_factory=dict, repr=False)
 
     def rigid_group(self, link: int) -> set[int]:
         """Links joined to ``link`` by fixed joints only (including ``link``)."""
@@ -275,9 +287,14 @@ class World:
 
     def set_q_array(self, body: Body, names: Sequence[str], values: Sequence[float]) -> None:
         """Fast path of :meth:`set_q` for planners (names must be valid)."""
-        uid, c, jt = body.uid, self.cid, body.joints
-        for n, v in zip(names, values):
-            pb.resetJointState(uid, jt[n], float(v), physicsClientId=c)
+        key = tuple(names)
+        if len(values) != len(key):
+            raise MotionError(f"world: {len(values)} values for {len(key)} joints of {body.name!r}")
+        idx = body._index_cache.get(key)
+        if idx is None:
+            idx = body._index_cache[key] = [body.joints[n] for n in names]
+        pb.resetJointStatesMultiDof(body.uid, idx, [[float(v)] for v in values],
+                                    physicsClientId=self.cid)
 
     def get_q(self, body: str | Body, names: Sequence[str] | None = None) -> dict[str, float]:
         """Joint values by name (all movable joints if ``names`` is None)."""
@@ -324,10 +341,11 @@ class World:
     def derive_acm(self, robot: str | None = None, rng: np.random.Generator | None = None) -> None:
         """Derive the allowed-collision rules from the loaded bodies (see :mod:`vkc_up.motion.acm`).
 
-        Adds, for every body: pairs inside one rigid group and parent/child pairs (disabled); for
-        ``robot``: pairs in contact in every one of ``always_collision_samples`` random
-        configurations (disabled); for every pair of links of *different* bodies that are not the
-        robot: pairs touching now get a tolerance (they may stay in contact, not go deeper).
+        Adds, for every body: pairs inside one rigid group and across each movable joint
+        (disabled, :meth:`add_kinematic_pairs`); for ``robot``: pairs in contact in every one of
+        ``always_collision_samples`` random configurations (disabled); for every other body, and
+        between links of different bodies that are not the robot: pairs touching now get a
+        tolerance (they may stay in contact as deep as now, not deeper).
         """
         for b in self.bodies.values():
             self.add_kinematic_pairs(b)
@@ -335,6 +353,12 @@ class World:
             self._always_colliding(self.body(robot), rng or np.random.default_rng(0))
         others = [b for n, b in self.bodies.items() if n != robot]
         tol = self.options.touch_tolerance
+        for ba in others:  # links of one object touching each other at the start
+            for cp in pb.getClosestPoints(ba.uid, ba.uid, self.options.contact_threshold,
+                                          physicsClientId=self.cid):
+                ra, rb = ba.link_refs[cp[3]], ba.link_refs[cp[4]]
+                if cp[8] < self.options.margin and not self.acm.is_disabled(ra, rb):
+                    self.acm.tolerate(ra, rb, cp[8] - tol)
         for i, ba in enumerate(others):
             for bb in others[i + 1:]:
                 for cp in pb.getClosestPoints(ba.uid, bb.uid, self.options.contact_threshold,
@@ -345,19 +369,38 @@ class World:
         self._sync_filters()
 
     def add_kinematic_pairs(self, b: Body) -> None:
-        """Disable parent/child pairs and pairs inside rigid groups of body ``b``."""
-        for child, par in b.parent.items():
-            self.acm.disable(b.link_refs[child], b.link_refs[par], "adjacent")
-        done: set[int] = set()
+        """Disable the pairs of body ``b`` that the kinematics says must touch or never move apart.
+
+        * ``rigid``: links joined by fixed joints only (one rigid group) never move relative to
+          each other;
+        * ``adjacent``: across a movable joint, every link of the child's rigid group against every
+          link of the parent's rigid group (the joint's housing overlaps its neighbours).
+        """
+        group_of: dict[int, frozenset[int]] = {}
         for idx in b.link_refs:
-            if idx in done:
-                continue
-            grp = sorted(b.rigid_group(idx))
-            done.update(grp)
-            for i, la in enumerate(grp):
-                for lb in grp[i + 1:]:
+            if idx not in group_of:
+                grp = frozenset(b.rigid_group(idx))
+                for i in grp:
+                    group_of[i] = grp
+        for grp in set(group_of.values()):
+            g = sorted(grp)
+            for i, la in enumerate(g):
+                for lb in g[i + 1:]:
                     self.acm.disable(b.link_refs[la], b.link_refs[lb], "rigid")
+        for child, par in b.parent.items():
+            if b.child_joint_type[child] == _FIXED:
+                continue
+            for la in group_of[child]:
+                for lb in group_of[par]:
+                    self.acm.disable(b.link_refs[la], b.link_refs[lb], "adjacent")
         self._sync_filters()
+
+    def rebuild_kinematic_pairs(self) -> None:
+        """Recompute the ``rigid`` and ``adjacent`` pairs of every body (after a chain changed)."""
+        self.acm.remove_reason("rigid")
+        self.acm.remove_reason("adjacent")
+        for b in self.bodies.values():
+            self.add_kinematic_pairs(b)
 
     def _always_colliding(self, b: Body, rng: np.random.Generator) -> None:
         n = self.options.always_collision_samples
@@ -384,20 +427,32 @@ class World:
         self.set_q(b, saved)
 
     def _sync_filters(self) -> None:
-        """Push disabled pairs into Bullet's pair filter (contacts are also filtered in Python)."""
+        """Mirror the disabled pairs into Bullet's pair filter (contacts are also filtered in Python).
+
+        Pairs disabled since the last call are filtered out in Bullet; pairs no longer disabled are
+        switched back on, so Bullet never hides a contact the allowed-collision list does not allow.
+        """
         c = self.cid
         where: dict[LinkRef, tuple[int, int]] = {}
         for b in self.bodies.values():
             for idx, r in b.link_refs.items():
                 where[r] = (b.uid, idx)
+        wanted: dict[tuple[int, int, int, int], tuple[LinkRef, LinkRef]] = {}
         for ra, rb in self.acm.disabled:
             if ra in where and rb in where:
                 ua, la = where[ra]
                 ub, lb = where[rb]
-                key = (ua, ub, la, lb)
-                if key not in self._filtered:
-                    pb.setCollisionFilterPair(ua, ub, la, lb, 0, physicsClientId=c)
-                    self._filtered.add(key)
+                wanted[(ua, ub, la, lb)] = (ra, rb)
+        for key in list(self._filtered):
+            if key not in wanted:
+                ua, ub, la, lb = key
+                if ua in self._by_uid and ub in self._by_uid:
+                    pb.setCollisionFilterPair(ua, ub, la, lb, 1, physicsClientId=c)
+                self._filtered.discard(key)
+        for key in wanted:
+            if key not in self._filtered:
+                pb.setCollisionFilterPair(*key, 0, physicsClientId=c)
+                self._filtered.add(key)
 
     def refresh(self) -> None:
         """Re-apply the allowed-collision list to Bullet after editing :attr:`acm` directly."""
@@ -433,7 +488,7 @@ class World:
             ra, rb = ba.link_refs[cp[3]], bb.link_refs[cp[4]]
             if acm.is_disabled(ra, rb) or d >= acm.threshold(ra, rb, m):
                 continue
-            out.append(Contact(ra, rb, d))
+            out.append(Contact(ra, rb, d, cp[1], cp[3], cp[2], cp[4], cp[5], cp[6], cp[7]))
             if first:
                 return out
         return out

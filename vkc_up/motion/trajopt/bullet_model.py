@@ -115,6 +115,20 @@ class BulletModel:
         idx = self.link_index(link)
         return self.point_jacobian(idx, self.frame(idx)[:3, 3])
 
+    def link_origin_jacobian(self, idx: int) -> tuple[np.ndarray, np.ndarray]:
+        """(origin of link ``idx``'s URDF frame, its (6, n) Jacobian) at the current state."""
+        n = len(self.joint_names)
+        if idx < 0:
+            return np.zeros(3), np.zeros((6, n))
+        st = pb.getLinkState(self.uid, idx, computeForwardKinematics=True, physicsClientId=self.cid)
+        zeros = [0.0] * len(self._dof)
+        lin, ang = pb.calculateJacobian(self.uid, idx, [0.0, 0.0, 0.0], self._full.tolist(), zeros, zeros,
+                                        physicsClientId=self.cid)
+        J = np.empty((6, n))
+        J[:3] = np.asarray(lin)[:, self._cols]
+        J[3:] = np.asarray(ang)[:, self._cols]
+        return np.asarray(st[4]), J
+
     def point_jacobian(self, idx: int, point: np.ndarray) -> np.ndarray:
         """(6, n) Jacobian [v of world point ``point`` fixed to link ``idx``; ω] at the current state."""
         n = len(self.joint_names)

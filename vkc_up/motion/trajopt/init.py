@@ -72,9 +72,36 @@ def _residual(fns: Sequence[tuple[StateFunction, str]], q: np.ndarray):
     return r, J
 
 
+def _dls(fns, q, lo, hi, o: IKOptions, avoid) -> tuple[np.ndarray, float]:
+    """Damped least squares on the goal rows (and the collision rows ``avoid`` if given)."""
+    err = math.inf
+    for _ in range(o.max_iter):
+        r, J = _residual(fns, q)
+        err = float(np.max(np.abs(r))) if r.size else 0.0
+        if avoid is not None:
+            rc, Jc = avoid(q)
+            if err < o.tol and not rc.size:
+                break
+            if rc.size:
+                r = np.concatenate([r, rc])
+                J = np.vstack([J, Jc])
+        elif err < o.tol:
+            break
+        lam = o.damping + 1e-2 * float(r @ r)
+        H = J.T @ J + lam * np.eye(q.size)
+        dq = -np.linalg.solve(H, J.T @ r)
+        nrm = float(np.max(np.abs(dq)))
+        if nrm > 0.3:
+            dq *= 0.3 / nrm
+        q = np.clip(q + dq, lo, hi)
+    r, _ = _residual(fns, q)
+    return q, (float(np.max(np.abs(r))) if r.size else 0.0)
+
+
 def goal_ik(fns: Sequence[tuple[StateFunction, str]], q_seed: np.ndarray, lower: np.ndarray,
             upper: np.ndarray, rng: np.random.Generator, *, is_valid: Callable[[np.ndarray], bool] | None = None,
             options: IKOptions | None = None, sample: Callable[[np.random.Generator], np.ndarray] | None = None,
+            avoid: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] | None = None,
             ) -> tuple[np.ndarray | None, str]:
     """Find q with every ``(fn, kind)`` satisfied (``eq``: fn == 0, ``ineq``: fn <= 0) within limits.
 
@@ -86,6 +113,9 @@ def goal_ik(fns: Sequence[tuple[StateFunction, str]], q_seed: np.ndarray, lower:
         is_valid: extra acceptance test (collision-free); a solution failing it is discarded.
         options: :class:`IKOptions`.
         sample: seed sampler for restarts (default: uniform in q_seed ± seed_spread).
+        avoid: collision residual ``q -> (r >= 0, J)``; when a solution fails ``is_valid``, damped
+            least squares continues on the goal rows stacked with these rows, pushing the state out
+            of collision while keeping the goal.
 
     Returns:
         (q, "") on success, (None, reason) otherwise.
@@ -101,23 +131,15 @@ def goal_ik(fns: Sequence[tuple[StateFunction, str]], q_seed: np.ndarray, lower:
             q = np.clip(sample(rng), lo, hi)
         else:
             q = np.clip(q_seed + rng.uniform(-o.seed_spread, o.seed_spread, q_seed.size), lo, hi)
-        err = math.inf
-        for _ in range(o.max_iter):
-            r, J = _residual(fns, q)
-            err = float(np.max(np.abs(r))) if r.size else 0.0
-            if err < o.tol:
-                break
-            lam = o.damping + 1e-2 * float(r @ r)
-            H = J.T @ J + lam * np.eye(q.size)
-            dq = -np.linalg.solve(H, J.T @ r)
-            nrm = float(np.max(np.abs(dq)))
-            if nrm > 0.5:
-                dq *= 0.5 / nrm
-            q = np.clip(q + dq, lo, hi)
+        q, err = _dls(fns, q, lo, hi, o, None)
         best_err = min(best_err, err)
         if err < o.tol:
             if is_valid is None or is_valid(q):
                 return q, ""
+            if avoid is not None:
+                q2, err2 = _dls(fns, q, lo, hi, o, avoid)
+                if err2 < o.tol and is_valid(q2):
+                    return q2, ""
             n_invalid += 1
     if n_invalid:
         return None, (f"goal IK: {n_invalid} of {o.restarts} seeds reached the goal but every such "

@@ -348,7 +348,8 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
                 raise MotionError(f"trajopt: q_goal has {qg.size} values for {len(names)} joints")
         else:
             seed = q1 if attempt == 1 else q1 + rng.uniform(-1.0, 1.0, q1.size) * 0.5
-            qg, why = goal_ik(ik_fns, seed, model.lower, model.upper, rng, is_valid=valid, options=opts.ik)
+            qg, why = goal_ik(ik_fns, seed, model.lower, model.upper, rng, is_valid=valid, options=opts.ik,
+                              avoid=coll.state_residual)
             if qg is None:
                 reason = why
                 continue

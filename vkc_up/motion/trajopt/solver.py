@@ -174,9 +174,14 @@ class _Evaluator:
     def penalty(self, lins: list[Linearization], mu: float) -> float:
         return float(sum(mu * t.coeff * t.violation(l.values).sum() for t, l in zip(self.terms, lins)))
 
-    def merit(self, x: np.ndarray, mu: float) -> tuple[float, list[Linearization]]:
-        lins = self.linearize(x)
-        return self.cost(x) + self.penalty(lins, mu), lins
+    def values(self, x: np.ndarray) -> list[np.ndarray]:
+        X = x.reshape(self.shape)
+        return [t.evaluate(X) for t in self.terms]
+
+    def merit(self, x: np.ndarray, mu: float) -> float:
+        """Exact merit: cost + μ Σ κ_i viol_i (values only, no Jacobians)."""
+        vals = self.values(x)
+        return self.cost(x) + float(sum(mu * t.coeff * t.violation(v).sum() for t, v in zip(self.terms, vals)))
 
     def model_merit(self, x: np.ndarray, d: np.ndarray, lins: list[Linearization], mu: float) -> float:
         total = self.cost(x + d)
@@ -307,7 +312,8 @@ def solve_sqp(problem: TrajOptProblem, X0: np.ndarray, options: SQPOptions | Non
     x = np.clip(X0.ravel().copy(), ev.lb, ev.ub)
     mu = opts.initial_merit_coeff
     box = opts.initial_trust_box
-    merit, lins = ev.merit(x, mu)
+    lins = ev.linearize(x)
+    merit = ev.cost(x) + ev.penalty(lins, mu)
     history = [merit]
     iterations = qp_solves = 0
     status = ""
@@ -337,12 +343,13 @@ def solve_sqp(problem: TrajOptProblem, X0: np.ndarray, options: SQPOptions | Non
                         approx_improve < opts.min_approx_improve_frac * abs(merit):
                     converged_inner = True
                     break
-                new_merit, new_lins = ev.merit(x + d, mu)
+                new_merit = ev.merit(x + d, mu)
                 exact_improve = merit - new_merit
                 ratio = exact_improve / approx_improve
                 if exact_improve > 0 and ratio >= opts.improve_ratio_threshold:
                     x = x + d
-                    merit, lins = new_merit, new_lins
+                    lins = ev.linearize(x)
+                    merit = ev.cost(x) + ev.penalty(lins, mu)
                     history.append(merit)
                     box = min(box * opts.trust_expand, opts.max_trust_box)
                     if opts.verbose:

@@ -1,0 +1,452 @@
+"""From task plan to motion (paper Section IV-A, Fig. 3): each VKC action becomes a motion problem.
+
+The action and the current scene state give the chain and the goal:
+
+* ``goto-vkc(r, q1, q2)``: a joint-space goal (the named whole-body configuration ``q2`` of the task's
+  robot configs) for the robot joints; RRT-Connect plans to it.
+* ``pick-vkc(o, s, vkc)``: the chain's tip must reach the grasp pose of ``o``:
+  ``world_T_ee = world_T_attach(o) * attach_T_ee`` (the spec's grasp). Whole-body IK on the VKC (base
+  x, y, theta and arm together, seeds drawn around the object) gives several verified,
+  collision-free goals; RRT-Connect plans to whichever it connects first; then ``o`` is attached at
+  the achieved relative pose and the chain is rebuilt.
+* ``place-vkc(o, s, vkc)`` for a **rigid** object: the held object's root (the chain's new tip) must
+  reach the place pose ``s`` (with the free axes the place allows, e.g. yaw on a table); IK on the
+  extended chain, RRT-Connect, then ``o`` is detached where it is.
+* ``place-vkc(o, s, vkc)`` for an **articulated** object: the goal is the object joint value of ``s``
+  (``f_task(q_T) = q_obj``, Eq. 4 with k = 1) and the closed chain must stay closed at every waypoint
+  (Eq. 3): continuation along the object joint (:mod:`vkc_up.motion.articulated`).
+
+The conventional encoding's actions (``move``, ``pick``, ``place``, ``open``, ``close``) are
+instantiated by :mod:`vkc_up.motion.baseline` with the same IK and planners.
+
+Every action returns an :class:`~vkc_up.motion.results.ActionResult`. Bad input (an object not in
+the scene, placing an object the robot does not hold, unknown action or state) raises
+:class:`~vkc_up.errors.MotionError` naming the action. A planning failure (no IK, timeout, start or
+goal in collision, constraint violated) raises MotionError too when ``MotionOptions.strict`` is set,
+otherwise it is returned as an unsuccessful result. The scene is changed only by a successful action.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import time
+from dataclasses import dataclass, field
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from vkc_up.errors import MotionError
+from vkc_up.motion.articulated import ContinuationOptions, follow_object_joint
+from vkc_up.motion.ik import IKOptions, IKTarget, quat_to_matrix, solve_ik
+from vkc_up.motion.results import ActionResult, arm_cost, base_cost, split_path
+from vkc_up.motion.rrt import PathResult, RRTOptions, plan_rrt_connect
+from vkc_up.motion.session import MotionSession
+
+_FREE_AXIS = {"yaw": (0.0, 0.0, 1.0), "roll": (1.0, 0.0, 0.0), "pitch": (0.0, 1.0, 0.0)}
+
+
+@dataclass
+class MotionOptions:
+    """Options of the action instantiation.
+
+    Attributes:
+        phase_budget_s: wall-time budget of one action (IK + search), s. The paper used 5 min for the
+            reach and 50 s for the opening; 10 s is the default here.
+        ik: IK options (tolerances 1 mm / 0.01 rad; restarts).
+        ik_solutions: verified IK goals collected per pose goal (RRT-Connect takes them all).
+        limit_margin: IK goals whose arm joints come closer than this to a limit (rad) ...
+        min_manipulability: ... or whose arm manipulability ``sqrt(det(J J^T))`` is below this are
+            used only after the others (they make poor starts for the next action).
+        quality_share: share of the IK budget spent looking for goals that pass both tests
+            before any verified goal is accepted.
+        ik_share: largest share of the phase budget the IK may use.
+        base_seed_radius: whole-body IK seeds put the base within this distance of the target (m).
+        base_bounds_margin: the base's search box extends this far beyond start and goals (m).
+        rrt: RRT-Connect options (its ``time_budget_s`` is replaced by what is left of the phase).
+        continuation: closed-chain continuation options (its budget likewise).
+        base_weight: IK motion cost of the base joints during continuation (arm joints cost 1):
+            below 1 the base takes over more of the motion.
+        strict: raise MotionError on a planning failure instead of returning it.
+    """
+
+    phase_budget_s: float = 10.0
+    ik: IKOptions = field(default_factory=lambda: IKOptions(restarts=300))
+    ik_solutions: int = 3
+    ik_share: float = 0.3
+    limit_margin: float = 0.3
+    min_manipulability: float = 0.02
+    quality_share: float = 0.3
+    base_seed_radius: float = 1.3
+    base_bounds_margin: float = 1.5
+    rrt: RRTOptions = field(default_factory=lambda: RRTOptions(range=1.0))
+    continuation: ContinuationOptions = field(default_factory=ContinuationOptions)
+    base_weight: float = 0.5
+    strict: bool = True
+
+
+_ACTION = re.compile(r"^\s*\(?\s*([A-Za-z][\w\-]*)((?:\s+[^\s()]+)*)\s*\)?\s*$")
+
+
+def parse_action(action: str) -> tuple[str, list[str]]:
+    """``"(pick-vkc drawer0 drawer0_closed vkc)"`` -> ``("pick-vkc", ["drawer0", ...])``.
+
+    Raises:
+        MotionError: the text is not one PDDL action.
+    """
+    m = _ACTION.match(action or "")
+    if not m:
+        raise MotionError(f"cannot read action {action!r} (expected '(name arg1 arg2 ...)')")
+    return m.group(1).lower(), m.group(2).split()
+
+
+class ActionRunner:
+    """Instantiates plan actions on a :class:`MotionSession` (see the module docstring).
+
+    Args:
+        session: the scene.
+        options: :class:`MotionOptions`.
+        seed: seed of the ``numpy.random.default_rng`` used for IK seeds and OMPL.
+    """
+
+    def __init__(self, session: MotionSession, options: MotionOptions | None = None,
+                 seed: int = 0) -> None:
+        self.session = session
+        self.options = options or MotionOptions()
+        self.rng = np.random.default_rng(seed)
+        self.history: list[ActionResult] = []
+
+    # ------------------------------------------------------------------ dispatch
+    def execute(self, action: str) -> ActionResult:
+        """Instantiate and plan one action; on success the scene moves to its end state."""
+        name, args = parse_action(action)
+        label = f"({name} {' '.join(args)})"
+        handlers = {"goto-vkc": self._goto, "pick-vkc": self._pick, "place-vkc": self._place}
+        if name in handlers:
+            res = handlers[name](label, args)
+        else:
+            from vkc_up.motion import baseline
+
+            res = baseline.execute(self, label, name, args)
+        self.history.append(res)
+        return res
+
+    def execute_plan(self, plan: Sequence[str]) -> list[ActionResult]:
+        """Execute actions in order, stopping after the first failure (non-strict mode)."""
+        out = []
+        for a in plan:
+            r = self.execute(a)
+            out.append(r)
+            if not r.success:
+                break
+        return out
+
+    # ------------------------------------------------------------------ helpers
+    def fail(self, label: str, kind: str, reason: str, t0: float, **details) -> ActionResult:
+        """A failed result, or MotionError in strict mode."""
+        if self.options.strict:
+            raise MotionError(f"{label}: {reason}")
+        return ActionResult(label, kind, False, reason, time_s=time.perf_counter() - t0,
+                            details=details)
+
+    def _arity(self, label: str, args: list[str], n: int, form: str) -> None:
+        if len(args) != n:
+            raise MotionError(f"{label}: expected {form}, got {len(args)} argument(s)")
+
+    def local_state(self, label: str, obj, symbol: str):
+        """The object's joint state named by a PDDL state symbol (``<obj>_<state>`` or ``<state>``)."""
+        local = symbol[len(obj.name) + 1:] if symbol.startswith(obj.name + "_") else symbol
+        for st in obj.states:
+            if st.name == local:
+                return st
+        raise MotionError(f"{label}: object {obj.name!r} has no state {symbol!r} "
+                          f"(has {', '.join(obj.name + '_' + s.name for s in obj.states)})")
+
+    def grasp_target(self, obj) -> tuple[np.ndarray, np.ndarray]:
+        """World pose (xyz, quat) the chain's tip must reach to grasp ``obj``."""
+        from vkc_up.kinematics import se3
+
+        s = self.session
+        T_att = se3.pose_to_matrix(*s.world.link_pose(obj.name, obj.grasp.link)) \
+            if obj.name in s.world.bodies else \
+            se3.pose_to_matrix(*s.world.link_pose(s.body, obj.grasp.link))
+        T = T_att @ se3.pose_to_matrix(obj.grasp.pose.xyz, obj.grasp.pose.quat)
+        return se3.matrix_to_pose(T)
+
+    def base_seed_bounds(self, xy: Sequence[float]) -> dict[str, tuple[float, float]]:
+        """IK seed box for the base around a target position."""
+        r = self.options.base_seed_radius
+        bx, by, byaw = self.session.base_joints
+        return {bx: (xy[0] - r, xy[0] + r), by: (xy[1] - r, xy[1] + r), byaw: (-math.pi, math.pi)}
+
+    def base_bounds(self, start: Mapping[str, float],
+                    goals: Sequence[Mapping[str, float]]) -> dict[str, tuple[float, float]]:
+        """The base's RRT search box: start and goals plus a margin."""
+        m = self.options.base_bounds_margin
+        out = {}
+        for n in self.session.base_joints[:2]:
+            vals = [start[n]] + [g[n] for g in goals]
+            out[n] = (min(vals) - m, max(vals) + m)
+        return out
+
+    def ik_goals(self, joints: Sequence[str], target: IKTarget, t0: float, *,
+                 seed_bounds: Mapping[str, tuple[float, float]] | None = None,
+                 accept=None) -> tuple[list[dict[str, float]], str, float]:
+        """Verified IK goals for ``target`` over ``joints``, cheapest first (L1 from the current q)."""
+        opt = self.options
+        ik_opt = IKOptions(**{**opt.ik.__dict__})
+        ik_opt.time_budget_s = max(0.05, opt.phase_budget_s * opt.ik_share)
+        s = self.session
+        cur = s.world.get_q(s.body, joints)
+        base = [n for n in s.base_joints if n in joints]
+        seed_filter = self._free_base_seed if base else None
+
+        def good(q):
+            m, w = self.candidate_quality(q, target.link)
+            return m >= opt.limit_margin and w >= opt.min_manipulability and \
+                (accept is None or accept(q))
+
+        t_start = time.perf_counter()
+        total = ik_opt.time_budget_s
+        ik_opt.time_budget_s = total * opt.quality_share
+        r = solve_ik(s.world, s.body, joints, target, rng=self.rng, seed_bounds=seed_bounds,
+                     options=ik_opt, accept=good, n_solutions=opt.ik_solutions,
+                     seed_filter=seed_filter)
+        if not r.success:  # fall back to goals near limits / singularities
+            ik_opt.time_budget_s = max(0.05, total - (time.perf_counter() - t_start))
+            r = solve_ik(s.world, s.body, joints, target, rng=self.rng, seed_bounds=seed_bounds,
+                         options=ik_opt, accept=accept, n_solutions=opt.ik_solutions,
+                         seed_filter=seed_filter)
+        r.time_s = time.perf_counter() - t_start
+        if not r.success:
+            return [], r.reason, r.time_s
+        scored = [(self.candidate_quality(q, target.link), q) for q in r.candidates]
+        good = [q for (m, w), q in scored if m >= opt.limit_margin and w >= opt.min_manipulability]
+        rest = [q for (m, w), q in scored if not (m >= opt.limit_margin and w >= opt.min_manipulability)]
+
+        def l1(q):
+            return sum(abs(q[n] - cur[n]) for n in joints)
+
+        return sorted(good, key=l1) + sorted(rest, key=l1), "", r.time_s
+
+    def _free_base_seed(self, q: Mapping[str, float]) -> bool:
+        """A whole-body IK seed is kept if the robot, at the seed's base and its current arm
+        configuration, is collision-free (base seeds inside tables are redrawn)."""
+        s = self.session
+        b = s.body
+        saved = s.world.get_q(b, s.base_joints)
+        try:
+            s.world.set_q(b, {n: q[n] for n in s.base_joints if n in q})
+            return not s.world.in_collision()
+        finally:
+            s.world.set_q(b, saved)
+
+    def candidate_quality(self, q: Mapping[str, float], link: str) -> tuple[float, float]:
+        """(smallest arm-joint distance to a limit, arm manipulability sqrt(det(J J^T))) at ``q``."""
+        from vkc_up.motion.ik import _Jacobian
+
+        s = self.session
+        b = s.body
+        saved = s.world.get_q(b)
+        try:
+            s.world.set_q(b, q)
+            margin = min(min(v - b.limits[n][0], b.limits[n][1] - v)
+                         for n, v in ((n, s.world.get_q(b, [n])[n]) for n in s.arm_joints))
+            j = _Jacobian(s.world, b, b.link_index[link], s.arm_joints)()
+            w = float(np.sqrt(max(np.linalg.det(j @ j.T), 0.0)))
+        finally:
+            s.world.set_q(b, saved)
+        return margin, w
+
+    def plan_to(self, joints: Sequence[str], goals: Sequence[Mapping[str, float]], t0: float,
+                bounds: Mapping[str, tuple[float, float]] | None = None) -> PathResult:
+        """RRT-Connect from the current values to any of ``goals`` within the phase budget left."""
+        s = self.session
+        left = self.options.phase_budget_s - (time.perf_counter() - t0)
+        rrt = RRTOptions(**{**self.options.rrt.__dict__})
+        rrt.time_budget_s = max(0.05, left)
+        start = s.world.get_q(s.body, joints)
+        return plan_rrt_connect(s.world, s.body, joints, start, list(goals), rng=self.rng,
+                                bounds=bounds, options=rrt)
+
+    def result(self, label: str, kind: str, names: Sequence[str], path: np.ndarray, t0: float,
+               **details) -> ActionResult:
+        """A successful result for a path over ``names`` (the other VKC joints at their values)."""
+        s = self.session
+        full_names = s.vkc.joint_names
+        cur = s.vkc.q
+        full = np.empty((len(path), len(full_names)))
+        for i, n in enumerate(full_names):
+            full[:, i] = path[:, list(names).index(n)] if n in names else cur[n]
+        robot_map = dict(zip(s.base_joints, ("base_x", "base_y", "base_yaw")))
+        robot_map.update({n: n for n in s.arm_joints})
+        obj_map = {}
+        for n, e in s.joint_map.joints.items():
+            if e.source is not None and e.owner not in ("virtual_base", "robot"):
+                obj_map[n] = (f"{e.owner}/{e.source}", 1.0 / e.sign, -e.offset / e.sign)
+        rp, op = split_path(full, full_names, robot_map, obj_map)
+        xy = np.column_stack([rp["base_x"], rp["base_y"]])
+        arm = np.column_stack([rp[n] for n in s.arm_joints])
+        return ActionResult(label, kind, True, "", list(full_names), full, rp, op,
+                            base_cost=base_cost(xy), arm_cost=arm_cost(arm),
+                            time_s=time.perf_counter() - t0, details=details)
+
+    # ------------------------------------------------------------------ goto-vkc
+    def _goto(self, label: str, args: list[str]) -> ActionResult:
+        t0 = time.perf_counter()
+        self._arity(label, args, 3, "(goto-vkc r q1 q2)")
+        s = self.session
+        cfg = s.task.robot.configs.get(args[2])
+        if cfg is None:
+            raise MotionError(f"{label}: no robot configuration {args[2]!r} in task {s.task.name!r} "
+                              f"(have {', '.join(s.task.robot.configs) or 'none'})")
+        if any(s.object_spec(o).kind == "articulated" for o in s.vkc.attached):
+            raise MotionError(f"{label}: the chain holds an articulated object; use place-vkc")
+        goal = dict(zip(s.base_joints, (cfg.base.x, cfg.base.y, cfg.base.yaw)))
+        goal.update({n: s.vkc.q[n] for n in s.arm_joints})
+        goal.update(cfg.arm)
+        joints = s.robot_joints
+        res = self.plan_to(joints, [goal], t0, self.base_bounds(s.vkc.q, [goal]))
+        if not res.success:
+            return self.fail(label, "goto", res.reason, t0)
+        out = self.result(label, "goto", joints, res.path, t0, rrt_time_s=res.time_s)
+        s.set_q(dict(zip(joints, res.path[-1])))
+        out.state_after = s.state()
+        return out
+
+    # ------------------------------------------------------------------ pick-vkc
+    def _pick(self, label: str, args: list[str]) -> ActionResult:
+        t0 = time.perf_counter()
+        self._arity(label, args, 3, "(pick-vkc o s vkc)")
+        s = self.session
+        obj = s.object_spec(args[0], label)
+        if obj.grasp is None or not obj.graspable:
+            raise MotionError(f"{label}: object {obj.name!r} is not graspable")
+        if obj.name in s.vkc.attached:
+            raise MotionError(f"{label}: object {obj.name!r} is already held")
+        held = [o for o in s.vkc.attached if s.object_spec(o).kind != "tool"]
+        if held:
+            raise MotionError(f"{label}: the robot already holds {held[0]!r}")
+        acm_saved = s.world.acm.copy()
+        try:
+            s.allow_grasp(obj.name)
+            out = self._reach(label, "pick", obj, t0, s.robot_joints, whole_body=True)
+        except BaseException:
+            s.world.acm = acm_saved
+            s.world.refresh()
+            raise
+        if not out.success:
+            s.world.acm = acm_saved
+            s.world.refresh()
+            return out
+        s.attach(obj.name)
+        out.state_after = s.state()
+        return out
+
+    def _reach(self, label: str, kind: str, obj, t0: float, joints: Sequence[str], *,
+               whole_body: bool, accept=None) -> ActionResult:
+        """IK to the grasp pose of ``obj`` over ``joints``, then RRT-Connect; sets the end state."""
+        s = self.session
+        xyz, quat = self.grasp_target(obj)
+        target = IKTarget(s.vkc.tip_link, xyz, quat)
+        seeds = self.base_seed_bounds(xyz) if whole_body else None
+        goals, why, t_ik = self.ik_goals(joints, target, t0, seed_bounds=seeds, accept=accept)
+        if not goals:
+            return self.fail(label, kind, f"no IK for the grasp of {obj.name!r} at "
+                             f"({xyz[0]:.2f}, {xyz[1]:.2f}, {xyz[2]:.2f}): {why}", t0, ik_time_s=t_ik)
+        bounds = self.base_bounds(s.vkc.q, goals) if whole_body else None
+        res = self.plan_to(joints, goals, t0, bounds)
+        if not res.success:
+            return self.fail(label, kind, res.reason, t0, ik_time_s=t_ik)
+        out = self.result(label, kind, joints, res.path, t0, ik_time_s=t_ik,
+                          rrt_time_s=res.time_s, ik_goals=len(goals),
+                          states_checked=res.states_checked)
+        s.set_q(dict(zip(joints, res.path[-1])))
+        return out
+
+    # ------------------------------------------------------------------ place-vkc
+    def _place(self, label: str, args: list[str]) -> ActionResult:
+        t0 = time.perf_counter()
+        self._arity(label, args, 3, "(place-vkc o s vkc)")
+        s = self.session
+        obj = s.object_spec(args[0], label)
+        if obj.name not in s.vkc.attached:
+            raise MotionError(f"{label}: object {obj.name!r} is not held "
+                              f"(held: {', '.join(s.vkc.attached) or 'nothing'})")
+        if s.vkc.attached[-1] != obj.name:
+            raise MotionError(f"{label}: object {obj.name!r} is held under "
+                              f"{s.vkc.attached[-1]!r}; place that first")
+        if obj.kind == "articulated":
+            st = self.local_state(label, obj, args[1])
+            out = self.operate(label, "place-articulated", obj, st.value, t0, s.robot_joints)
+        else:
+            out = self._place_rigid(label, obj, args[1], t0)
+        if out.success:
+            s.detach(obj.name)
+            out.state_after = s.state()
+        return out
+
+    def _place_rigid(self, label: str, obj, place_name: str, t0: float) -> ActionResult:
+        s = self.session
+        try:
+            place = s.task.place(place_name)
+        except Exception:
+            raise MotionError(f"{label}: no place {place_name!r} in task {s.task.name!r}") from None
+        axes = [a for a in place.free_axes if a in _FREE_AXIS]
+        if len(axes) > 1:
+            raise MotionError(f"{label}: place {place_name!r} frees {axes}; only one free rotation "
+                              "axis is supported")
+        target = IKTarget(s.vkc.tip_link, place.pose.xyz, place.pose.quat,
+                          free_axis=_FREE_AXIS[axes[0]] if axes else None)
+        joints = s.robot_joints
+        goals, why, t_ik = self.ik_goals(joints, target, t0,
+                                         seed_bounds=self.base_seed_bounds(place.pose.xyz))
+        if not goals:
+            return self.fail(label, "place-rigid", f"no IK to put {obj.name!r} at {place_name!r}: "
+                             f"{why}", t0, ik_time_s=t_ik)
+        res = self.plan_to(joints, goals, t0, self.base_bounds(s.vkc.q, goals))
+        if not res.success:
+            return self.fail(label, "place-rigid", res.reason, t0, ik_time_s=t_ik)
+        out = self.result(label, "place-rigid", joints, res.path, t0, ik_time_s=t_ik,
+                          rrt_time_s=res.time_s)
+        s.set_q(dict(zip(joints, res.path[-1])))
+        return out
+
+    def operate(self, label: str, kind: str, obj, value: float, t0: float,
+                joints: Sequence[str]) -> ActionResult:
+        """Closed-chain continuation of the held articulated ``obj`` to its joint ``value``.
+
+        ``joints`` are the robot joints that move (the whole body for the VKC; the arm alone for
+        the baseline). Sets the end state on success.
+        """
+        s = self.session
+        jname, goal = s.vkc_value(obj.name, obj.joint, value)
+        opt = ContinuationOptions(**{**self.options.continuation.__dict__})
+        opt.time_budget_s = max(0.05, self.options.phase_budget_s - (time.perf_counter() - t0))
+        w = dict(opt.weights)
+        for n in s.base_joints:
+            w.setdefault(n, self.options.base_weight)
+        opt.weights = w
+        if not opt.alt_weights:
+            opt.alt_weights = tuple({**w, **{n: k * self.options.base_weight for n in s.base_joints}}
+                                    for k in (20.0, 0.1))
+        tip = s.vkc.tip_link
+        tip_pose = s.world.link_pose(s.body, tip)
+        res = follow_object_joint(s.world, s.body, list(joints), jname, goal, tip, rng=self.rng,
+                                  options=opt, tip_pose=tip_pose)
+        if not res.success:
+            return self.fail(label, kind, res.reason, t0, reached=res.reached,
+                             continuation_time_s=res.time_s)
+        out = self.result(label, kind, res.joint_names, res.path, t0,
+                          continuation_time_s=res.time_s, ik_calls=res.ik_calls)
+        out.max_grasp_error = res.max_grasp_error
+        out.details["tip_link"] = tip
+        out.details["tip_pose"] = [list(map(float, tip_pose[0])), list(map(float, tip_pose[1]))]
+        s.set_q(dict(zip(res.joint_names, res.path[-1])))
+        return out
+
+
+def rotation_angle(q1: Sequence[float], q2: Sequence[float]) -> float:
+    """Angle (rad) between two orientations given as quaternions (x, y, z, w)."""
+    r = quat_to_matrix(q1) @ quat_to_matrix(q2).T
+    return float(math.acos(max(-1.0, min(1.0, (np.trace(r) - 1) / 2))))

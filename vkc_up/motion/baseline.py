@@ -1,0 +1,257 @@
+"""The non-VKC baseline: the conventional encoding's actions, base and arm planned apart.
+
+``move(b1, b2)`` drives the base (x, y, theta; arm frozen) to a base pose from which the arm can
+reach; ``pick`` / ``place`` / ``open`` / ``close`` then plan the **arm alone with the base fixed**.
+The base pose of a symbol ``base_<state>`` is *sampled with the same IK* the VKC uses (whole-body IK
+to the grasp of the object in ``<state>``, collision-free): for an articulated object the sampled
+pose must also let the arm alone reach the grasp at every other named state of the object (the
+conventional ``open(o, s1, s2, b)`` operates from the base of ``s1``), for a rigid object's place it
+must reach the place pose. The same IK, RRT-Connect and continuation run underneath, so the
+comparison isolates the VKC idea (reference section 5: the authors' baselines sample the base pose
+with the VKC IK too, then plan "base" and "arm" groups separately).
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Sequence
+
+from vkc_up.errors import MotionError
+from vkc_up.motion.ik import IKOptions, IKTarget, solve_ik
+from vkc_up.motion.results import ActionResult
+
+
+def execute(runner, label: str, name: str, args: list[str]) -> ActionResult:
+    """Dispatch one conventional action (``move``, ``pick``, ``place``, ``open``, ``close``)."""
+    handlers = {"move": _move, "pick": _pick, "place": _place, "open": _operate, "close": _operate}
+    h = handlers.get(name)
+    if h is None:
+        raise MotionError(f"{label}: unknown action {name!r} (known: goto-vkc, pick-vkc, place-vkc, "
+                          "move, pick, place, open, close)")
+    return h(runner, label, args)
+
+
+def _state_of_base_symbol(runner, label: str, symbol: str):
+    """``base_<state>`` -> (object spec or None, state symbol)."""
+    s = runner.session
+    if not symbol.startswith("base_"):
+        raise MotionError(f"{label}: {symbol!r} is not a base symbol (base_<state>)")
+    state = symbol[len("base_"):]
+    for o in s.task.objects:
+        if o.kind == "articulated" and state.startswith(o.name + "_"):
+            runner.local_state(label, o, state)
+            return o, state
+    try:
+        s.task.place(state)
+    except Exception:
+        raise MotionError(f"{label}: base symbol {symbol!r} names no state of the task") from None
+    return None, state
+
+
+def _arm_reaches(runner, targets: Sequence[IKTarget]):
+    """An IK acceptance test: from the candidate's base, the arm alone reaches every target."""
+    s = runner.session
+
+    def accept(q: dict[str, float]) -> bool:
+        s.world.set_q(s.body, q)
+        opt = IKOptions(restarts=15, max_iters=60, check_collision=False)
+        for t in targets:
+            if not solve_ik(s.world, s.body, s.arm_joints, t, rng=runner.rng, options=opt).success:
+                return False
+        return True
+
+    return accept
+
+
+def sample_base(runner, label: str, symbol: str, t0: float):
+    """Sample the base pose of ``base_<state>``; returns (goal configs, reason, IK time)."""
+    from vkc_up.kinematics import se3
+
+    s = runner.session
+    obj, state = _state_of_base_symbol(runner, label, symbol)
+    if obj is None:
+        place = s.task.place(state)
+        held = [o for o in s.vkc.attached]
+        if held:
+            target = IKTarget(s.vkc.tip_link, place.pose.xyz, place.pose.quat,
+                              free_axis=(0, 0, 1) if "yaw" in place.free_axes else None)
+            return runner.ik_goals(s.robot_joints, target, t0,
+                                   seed_bounds=runner.base_seed_bounds(place.pose.xyz))
+        # an object lying at the place: reach its grasp
+        for o in s.task.objects:
+            if o.kind != "articulated" and o.name in s.world.bodies and o.grasp is not None:
+                pos, _ = s.world.link_pose(o.name, o.grasp.link)
+                if abs(pos[0] - place.pose.xyz[0]) + abs(pos[1] - place.pose.xyz[1]) < 0.3:
+                    obj = o
+                    break
+        if obj is None:
+            raise MotionError(f"{label}: nothing to reach at {state!r}")
+        xyz, quat = runner.grasp_target(obj)
+        return runner.ik_goals(s.robot_joints, IKTarget(s.vkc.tip_link, xyz, quat), t0,
+                               seed_bounds=runner.base_seed_bounds(xyz))
+    st = runner.local_state(label, obj, state)
+    # grasp poses of the handle at each named state (object not attached: its own tree's FK)
+    tree = s.vkc.object_tree(obj.name)
+    base_T = s.vkc.object_pose(obj.name)
+    grasp_T = se3.pose_to_matrix(obj.grasp.pose.xyz, obj.grasp.pose.quat)
+    q0 = s.vkc.object_joint_values(obj.name)
+    targets = {}
+    for other in obj.states:
+        T = tree.fk({**q0, obj.joint: other.value}, base_T)[obj.grasp.link] @ grasp_T
+        xyz, quat = se3.matrix_to_pose(T)
+        targets[other.name] = IKTarget(s.ee_link, xyz, quat)
+    main = targets[st.name]
+    others = [t for n, t in targets.items() if n != st.name]
+    acm_saved = s.world.acm.copy()
+    s.allow_grasp(obj.name)
+    try:
+        return runner.ik_goals(s.robot_joints, main, t0,
+                               seed_bounds=runner.base_seed_bounds(main.position),
+                               accept=_arm_reaches(runner, others) if others else None)
+    finally:
+        s.world.acm = acm_saved
+        s.world.refresh()
+
+
+def _move(runner, label: str, args: list[str]) -> ActionResult:
+    t0 = time.perf_counter()
+    runner._arity(label, args, 2, "(move b1 b2)")
+    s = runner.session
+    if any(s.object_spec(o).kind == "articulated" for o in s.vkc.attached):
+        raise MotionError(f"{label}: the robot holds an articulated object; it cannot drive")
+    goals, why, t_ik = sample_base(runner, label, args[1], t0)
+    if not goals:
+        return runner.fail(label, "move-base", f"no base pose reaches {args[1]!r}: {why}", t0,
+                           ik_time_s=t_ik)
+    base = s.base_joints
+    cur = s.vkc.q
+    base_goals = [{**{n: g[n] for n in base}} for g in goals]
+    # the arm stays as it is while the base drives; the goal base must be free with it
+    res = runner.plan_to(base, base_goals, t0, runner.base_bounds(cur, base_goals))
+    if not res.success:
+        return runner.fail(label, "move-base", res.reason, t0, ik_time_s=t_ik)
+    out = runner.result(label, "move-base", base, res.path, t0, ik_time_s=t_ik,
+                        rrt_time_s=res.time_s)
+    s.set_q(dict(zip(base, res.path[-1])))
+    out.state_after = s.state()
+    return out
+
+
+def _pick(runner, label: str, args: list[str]) -> ActionResult:
+    t0 = time.perf_counter()
+    runner._arity(label, args, 3, "(pick o s b)")
+    s = runner.session
+    obj = s.object_spec(args[0], label)
+    if obj.kind == "articulated":
+        raise MotionError(f"{label}: {obj.name!r} is articulated; the conventional domain opens "
+                          "and closes it")
+    if obj.name in s.vkc.attached:
+        raise MotionError(f"{label}: object {obj.name!r} is already held")
+    acm_saved = s.world.acm.copy()
+    s.allow_grasp(obj.name)
+    out = runner._reach(label, "arm-pick", obj, t0, s.arm_joints, whole_body=False)
+    if not out.success:
+        s.world.acm = acm_saved
+        s.world.refresh()
+        return out
+    s.attach(obj.name)
+    out.state_after = s.state()
+    return out
+
+
+def _place(runner, label: str, args: list[str]) -> ActionResult:
+    t0 = time.perf_counter()
+    runner._arity(label, args, 3, "(place o s b)")
+    s = runner.session
+    obj = s.object_spec(args[0], label)
+    if obj.name not in s.vkc.attached:
+        raise MotionError(f"{label}: object {obj.name!r} is not held "
+                          f"(held: {', '.join(s.vkc.attached) or 'nothing'})")
+    try:
+        place = s.task.place(args[1])
+    except Exception:
+        raise MotionError(f"{label}: no place {args[1]!r} in task {s.task.name!r}") from None
+    target = IKTarget(s.vkc.tip_link, place.pose.xyz, place.pose.quat,
+                      free_axis=(0, 0, 1) if "yaw" in place.free_axes else None)
+    goals, why, t_ik = runner.ik_goals(s.arm_joints, target, t0)
+    if not goals:
+        return runner.fail(label, "arm-place", f"no arm IK to put {obj.name!r} at {args[1]!r} "
+                           f"from this base: {why}", t0, ik_time_s=t_ik)
+    res = runner.plan_to(s.arm_joints, goals, t0)
+    if not res.success:
+        return runner.fail(label, "arm-place", res.reason, t0, ik_time_s=t_ik)
+    out = runner.result(label, "arm-place", s.arm_joints, res.path, t0, ik_time_s=t_ik)
+    s.set_q(dict(zip(s.arm_joints, res.path[-1])))
+    s.detach(obj.name)
+    out.state_after = s.state()
+    return out
+
+
+def reach_handle(runner, label: str, obj, t0: float) -> ActionResult:
+    """Arm-only reach of an articulated object's handle from the current base; attaches it."""
+    s = runner.session
+    acm_saved = s.world.acm.copy()
+    s.allow_grasp(obj.name)
+    out = runner._reach(label, "arm-reach", obj, t0, s.arm_joints, whole_body=False)
+    if not out.success:
+        s.world.acm = acm_saved
+        s.world.refresh()
+        return out
+    s.attach(obj.name)
+    out.state_after = s.state()
+    return out
+
+
+def operate_arm(runner, label: str, obj, value: float, t0: float) -> ActionResult:
+    """Arm-only closed-chain continuation (base fixed) to the object joint ``value``; detaches."""
+    s = runner.session
+    out = runner.operate(label, "arm-operate", obj, value, t0, s.arm_joints)
+    if out.success:
+        s.detach(obj.name)
+        out.state_after = s.state()
+    return out
+
+
+def _operate(runner, label: str, args: list[str]) -> ActionResult:
+    """``open`` / ``close(o, s1, s2, b)``: arm reach to the handle, then arm-only continuation.
+
+    Returns one result whose ``details["phases"]`` holds the reach and the operate results.
+    """
+    t0 = time.perf_counter()
+    runner._arity(label, args, 4, "(open|close o s1 s2 b)")
+    s = runner.session
+    obj = s.object_spec(args[0], label)
+    if obj.kind != "articulated":
+        raise MotionError(f"{label}: {obj.name!r} is not articulated")
+    if s.vkc.attached:
+        raise MotionError(f"{label}: the robot already holds {s.vkc.attached[-1]!r}")
+    runner.local_state(label, obj, args[1])
+    st2 = runner.local_state(label, obj, args[2])
+    q_before = s.vkc.q
+    acm_before = s.world.acm.copy()
+    reach = reach_handle(runner, label, obj, t0)
+    if not reach.success:
+        return reach
+    t1 = time.perf_counter()
+    try:
+        op = operate_arm(runner, label, obj, st2.value, t1)
+    except MotionError:
+        _undo_reach(s, obj.name, q_before, acm_before)
+        raise
+    if not op.success:
+        _undo_reach(s, obj.name, q_before, acm_before)
+        return op
+    op.details["phases"] = [reach.to_dict(), op.to_dict()]
+    op.time_s = time.perf_counter() - t0
+    op.base_cost += reach.base_cost
+    op.arm_cost += reach.arm_cost
+    return op
+
+
+def _undo_reach(s, name: str, q_before: dict, acm_before) -> None:
+    """Roll a reach back (detach, restore the configuration and the allowed collisions)."""
+    if name in s.vkc.attached:
+        s.detach(name)
+    s.set_q({n: v for n, v in q_before.items() if n in s.vkc.joint_names})
+    s.world.acm = acm_before
+    s.world.refresh()
