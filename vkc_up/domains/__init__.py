@@ -4,11 +4,16 @@
 - :mod:`vkc_up.domains.vkc` (:func:`build_vkc_problem`), :mod:`vkc_up.domains.conventional`
   (:func:`build_conventional_problem`);
 - :mod:`vkc_up.domains.generators`: :func:`rearrange`, :func:`drawer`, :func:`door`, :func:`arena`,
-  :func:`get_task`.
+  :func:`get_task`;
+- :mod:`vkc_up.domains.actions`: :func:`parse_plan` resolves plan strings against the task spec (object,
+  place or joint state, base pose, the tool an object is held through) for the motion side;
+- :mod:`vkc_up.domains.pddl_export` (atomic PDDL export), :mod:`vkc_up.domains.export_samples`
+  (regenerates ``pddl/``), :mod:`vkc_up.domains.features` (which UP features each part uses).
 """
 
 from __future__ import annotations
 
+from vkc_up.domains.actions import SymbolicAction, parse_plan
 from vkc_up.domains.conventional import build_conventional_problem
 from vkc_up.domains.generators import TASKS, arena, door, drawer, get_task, rearrange
 from vkc_up.domains.vkc import build_vkc_problem
@@ -36,6 +41,7 @@ def build_problem(task, encoding: str = "vkc"):
 
 __all__ = [
     "ENCODINGS",
+    "SymbolicAction",
     "TASKS",
     "arena",
     "build_conventional_problem",
@@ -44,5 +50,6 @@ __all__ = [
     "door",
     "drawer",
     "get_task",
+    "parse_plan",
     "rearrange",
 ]
