@@ -83,6 +83,23 @@ def test_spline_interpolates_and_stays_near_polyline():
     for param in ("chord", "uniform"):
         spl = gp.spline(param)
         ss = spl.ss_waypoints
-        np.testing.assert_allclose(spl(ss[gp.waypoint_index]), q, atol=1e-12)
+        np.testing.assert_allclose(spl(ss[gp.waypoint_index]), q[gp.kept], atol=1e-12)
         dense_eval = spl(np.linspace(ss[0], ss[-1], 5000))
         assert gp.distance_to_polyline(dense_eval, 0.001).max() < 0.01
+
+
+def test_simplify_drops_jitter_but_keeps_corners():
+    from vkc_up.timing.path import simplify
+
+    rng = np.random.default_rng(6)
+    corners = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]])
+    line = np.vstack([np.linspace(corners[0], corners[1], 40), np.linspace(corners[1], corners[2], 40)[1:]])
+    noisy = line + rng.normal(scale=2e-4, size=line.shape)
+    noisy[[0, -1]] = line[[0, -1]]
+    kept = simplify(noisy, 1e-3)
+    assert kept[0] == 0 and kept[-1] == len(noisy) - 1
+    assert 39 in kept and len(kept) <= 6  # the corner survives, the jitter does not
+    gp = GeometricPath(noisy, NAMES)
+    spl = gp.spline()
+    ss = spl.ss_waypoints
+    assert gp.distance_to_polyline(spl(np.linspace(ss[0], ss[-1], 3000)), 0.0005).max() < 0.005

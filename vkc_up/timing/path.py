@@ -1,13 +1,22 @@
-"""Geometric joint paths: validation, densification, splines and distance to the checked polyline.
+"""Geometric joint paths: validation, simplification, densification, splines, distance to the polyline.
 
 A motion planner returns waypoints whose straight joint-space segments it has collision-checked. The
-timing backends need a twice-differentiable path, so they interpolate a cubic spline; a spline through
-sparse waypoints swings wide of the checked segments at corners. :class:`GeometricPath` therefore first
-*densifies* the polyline (points inserted on every segment longer than ``max_segment``, graded finer
-towards the waypoints, see :func:`densify`), then splines
-the dense points over their cumulative chord length (or, as a fallback parameterisation, over the
-uniform point index). The spline then stays within a fraction of ``corner_step`` of the polyline;
-:meth:`GeometricPath.distance_to_polyline` measures it.
+timing backends need a twice-differentiable path q(s), so they follow a cubic spline; but a spline
+through sparse waypoints swings wide of the checked segments at corners, and a spline through every
+waypoint of a jittery path (IK noise along a closed-chain continuation) has huge q'' and q‴, i.e.
+needless accelerations and jerks. :class:`GeometricPath` therefore
+
+1. *simplifies* the polyline (:func:`simplify`, Ramer–Douglas–Peucker: waypoints within
+   ``simplify_tolerance`` of the kept polyline are dropped);
+2. splines the kept waypoints over their cumulative chord length (or, as a fallback
+   parameterisation, over the uniform point index) and, where the spline strays more than
+   ``spline_tolerance`` from the *original* polyline, *densifies* those segments (points graded finer
+   towards the waypoints, :func:`densify`) and splines again, halving the corner step when no new
+   segment can be flagged.
+
+The verification then measures the timed trajectory's distance to the original polyline
+(:meth:`GeometricPath.distance_to_polyline`). Defaults: spline tolerance = a quarter of the
+verification's path tolerance (0.005 of 0.02), simplification = a quarter of that.
 
 Repeated waypoints: consecutive waypoints closer than ``repeat_tolerance`` (Euclidean, joint space)
 are **rejected** by default with a TimingError naming both indices (the issue lists them as bad input:
@@ -33,7 +42,7 @@ class PathOptions:
     Attributes:
         on_repeated: ``"reject"`` (default) raises on consecutive repeated waypoints; ``"drop"`` removes them.
         repeat_tolerance: Consecutive waypoints closer than this (joint-space Euclidean) count as repeated.
-        max_segment: Densify segments longer than this (joint-space Euclidean); shorter ones are kept.
+        max_segment: Longest spacing when a segment is densified (joint-space Euclidean).
         corner_step: First densification step next to a waypoint (see :func:`densify`).
         spline_tolerance: Densify until the spline is this close to the polyline; None: a quarter of the
             verification's path tolerance.
@@ -167,6 +176,37 @@ def densify(
     return dense, np.array(orig_idx)
 
 
+def simplify(q: np.ndarray, tol: float) -> np.ndarray:
+    """Ramer–Douglas–Peucker in joint space: indices of the waypoints to keep.
+
+    Every dropped waypoint lies within ``tol`` (Euclidean) of the segment joining the kept waypoints
+    around it; the first and last are always kept.
+    """
+    n = len(q)
+    keep = np.zeros(n, bool)
+    keep[[0, n - 1]] = True
+    stack = [(0, n - 1)]
+    while stack:
+        a, b = stack.pop()
+        if b - a < 2:
+            continue
+        seg = q[b] - q[a]
+        pts = q[a + 1 : b] - q[a]
+        ll = float(seg @ seg)
+        if ll > 0.0:
+            u = np.clip(pts @ seg / ll, 0.0, 1.0)
+            d = np.linalg.norm(pts - u[:, None] * seg, axis=1)
+        else:
+            d = np.linalg.norm(pts, axis=1)
+        k = int(np.argmax(d))
+        if d[k] > tol:
+            m = a + 1 + k
+            keep[m] = True
+            stack.append((a, m))
+            stack.append((m, b))
+    return np.flatnonzero(keep)
+
+
 def _plain_densify(q: np.ndarray, spacing: float) -> np.ndarray:
     """Points every ≤ spacing along the polyline (for distance measurement)."""
     steps = np.linalg.norm(np.diff(q, axis=0), axis=1)
@@ -188,6 +228,16 @@ class GeometricPath:
         spline_tolerance: If set, segments are densified further (graded, see :func:`densify`) until
             the chord spline stays within this distance of the polyline (measured on 8 samples per
             spline interval); None skips that fitting.
+        simplify_tolerance: Before splining, drop waypoints the simplified polyline passes within
+            this distance of (:func:`simplify`); default a quarter of ``spline_tolerance``. A spline
+            through every waypoint of a noisy path (IK jitter along a closed-chain continuation) has
+            huge second and third derivatives, i.e. needless accelerations and jerks.
+
+    Attributes:
+        waypoints: The given (collision-checked) waypoints; distances are measured to their polyline.
+        kept: Indices of the waypoints the spline interpolates.
+        knots: Those waypoints.
+        dense: The densified knots the spline passes through.
     """
 
     def __init__(
@@ -197,6 +247,7 @@ class GeometricPath:
         max_segment: float = 0.25,
         corner_step: float = 0.02,
         spline_tolerance: float | None = 0.005,
+        simplify_tolerance: float | None = None,
     ):
         self.waypoints = np.asarray(waypoints, dtype=float)
         self.joint_names = tuple(joint_names)
@@ -207,9 +258,16 @@ class GeometricPath:
         self._kd_spacing = None
         self._chord_spline = None
         self.spline_deviation: float | None = None
-        steps = np.linalg.norm(np.diff(self.waypoints, axis=0), axis=1)
-        self.mask = steps > self.max_segment
-        self.dense, self.waypoint_index = densify(self.waypoints, self.max_segment, self.corner_step, self.mask)
+        if simplify_tolerance is None and spline_tolerance is not None:
+            simplify_tolerance = 0.25 * float(spline_tolerance)
+        if simplify_tolerance:
+            self.kept = simplify(self.waypoints, float(simplify_tolerance))
+        else:
+            self.kept = np.arange(len(self.waypoints))
+        self.knots = self.waypoints[self.kept]
+        steps = np.linalg.norm(np.diff(self.knots, axis=0), axis=1)
+        self.mask = np.zeros(len(steps), bool) if spline_tolerance is not None else steps > self.max_segment
+        self.dense, self.waypoint_index = densify(self.knots, self.max_segment, self.corner_step, self.mask)
         if spline_tolerance is not None:
             self._fit_to_polyline(float(spline_tolerance))
 
@@ -219,7 +277,7 @@ class GeometricPath:
         Each round flags the waypoint segments (and their neighbours) whose spline piece deviates; new
         flags are densified, and once no new segment can be flagged the corner step is halved.
         """
-        n_seg = len(self.waypoints) - 1
+        n_seg = len(self.knots) - 1
         for _ in range(max_rounds):
             spl = self._make_chord_spline(self.dense)
             ss = spl.ss_waypoints
@@ -240,7 +298,7 @@ class GeometricPath:
                 self.mask |= flag
             else:
                 self.corner_step *= 0.5
-            self.dense, self.waypoint_index = densify(self.waypoints, self.max_segment, self.corner_step, self.mask)
+            self.dense, self.waypoint_index = densify(self.knots, self.max_segment, self.corner_step, self.mask)
         self._chord_spline = self._make_chord_spline(self.dense)
 
     @staticmethod
@@ -269,7 +327,7 @@ class GeometricPath:
             if parameterisation == "chord" and self._chord_spline is not None:
                 return self._chord_spline
         else:
-            dense = densify(self.waypoints, self.max_segment * refine, self.corner_step * refine, self.mask)[0]
+            dense = densify(self.knots, self.max_segment * refine, self.corner_step * refine, self.mask)[0]
         if parameterisation == "chord":
             ss = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))])
         elif parameterisation == "uniform":

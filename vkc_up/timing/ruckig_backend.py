@@ -64,6 +64,7 @@ class RuckigOptions:
         max_window_growth: How often the smoothing window may grow by 1.5×.
         corner_jerk_share: Share of each jerk limit the q‴ ṡ³ term may take at corners (it caps the
             reference's path velocity there, see ``toppra_backend._velocity_constraint``).
+        corner_hold_factor: Each corner cap holds over this many initial smoothing windows of travel.
         retries: How often to retry with smaller scales after a failure.
         shrink: Factor applied to both scales on each retry.
         toppra: Options of the TOPPRA reference (its attempts are reused).
@@ -77,6 +78,7 @@ class RuckigOptions:
     jerk_fill: float = 0.9
     max_window_growth: int = 6
     corner_jerk_share: float = 0.3
+    corner_hold_factor: float = 2.0
     retries: int = 3
     shrink: float = 0.7
     toppra: ToppraOptions = ToppraOptions()
@@ -231,6 +233,11 @@ def _moving_average(x: np.ndarray, w: int, before: float, after: float) -> np.nd
     return out[: len(x) + w]
 
 
+def _initial_window(lim: LimitArrays, a_scale: np.ndarray) -> float:
+    """First smoothing window: 1.25 · max_j 2 a_ref,j / j_max,j (s)."""
+    return 1.25 * float(np.max(2.0 * a_scale * lim.acceleration / lim.jerk))
+
+
 def _reference_scales(lim: LimitArrays, vs: float, as_: float, margin: float) -> np.ndarray:
     """Per-joint acceleration scale so that v_ref + a_ref²/(2j) ≤ (1 - margin) v_max."""
     room = np.maximum((1.0 - margin - vs) * lim.velocity, 0.0)
@@ -261,9 +268,10 @@ def parameterize_ruckig(
     outcomes: list[str] = []
     t_start = time.perf_counter()
     vs, as_ = opts.velocity_scale, opts.acceleration_scale
+    corner_share = opts.corner_jerk_share
     for retry in range(opts.retries + 1):
         if retry:
-            vs, as_ = vs * opts.shrink, as_ * opts.shrink
+            vs, as_, corner_share = vs * opts.shrink, as_ * opts.shrink, corner_share * opts.shrink
         a_scale = _reference_scales(lim, vs, as_, opts.stop_margin)
         if np.any(a_scale <= 1e-6):
             outcomes.append(f"retry {retry}: jerk limits leave no acceleration for the reference")
@@ -273,7 +281,8 @@ def parameterize_ruckig(
         for attempt in opts.toppra.attempts:
             try:
                 sol = solve_toppra(
-                    gp, lim, attempt, opts.toppra, vs, a_scale, opts.corner_jerk_share * lim.jerk
+                    gp, lim, attempt, opts.toppra, vs, a_scale, corner_share * lim.jerk,
+                    hold_time=opts.corner_hold_factor * _initial_window(lim, a_scale),
                 )
                 break
             except TimingError as exc:

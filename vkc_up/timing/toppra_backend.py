@@ -166,13 +166,15 @@ class ConstAccelEvaluator:
         return q, qd, qdd, None
 
 
-def _velocity_constraint(vmax: np.ndarray, jerk_budget: np.ndarray | None):
+def _velocity_constraint(vmax: np.ndarray, jerk_budget: np.ndarray | None, hold_time: float = 0.0):
     """toppra's joint velocity constraint, optionally capped for a jerk budget.
 
     With ``jerk_budget`` (per joint), the path velocity is also capped where the path's third
     derivative is large: |q‴(s)| ṡ³ ≤ jerk_budget, i.e. ṡ ≤ min_j (jerk_budget_j / |q‴_j(s)|)^(1/3).
     That term of the joint jerk (q⃛ = q' s⃛ + 3 q'' ṡ s̈ + q‴ ṡ³) does not shrink with smoothing in time,
-    so sharp corners need it to be slow enough for a jerk-limited follower.
+    so sharp corners need it to be slow enough for a jerk-limited follower. Each cap is held over the
+    path distance travelled at that speed in ``hold_time`` on both sides, so that a reference smoothed
+    over a window ≤ hold_time does not average faster neighbours into the corner.
     """
     import toppra.constraint as constraint
 
@@ -189,6 +191,14 @@ def _velocity_constraint(vmax: np.ndarray, jerk_budget: np.ndarray | None):
             d3 = np.maximum(left, right)
             with np.errstate(divide="ignore"):
                 cap = np.min(np.cbrt(jerk_budget[None, :] / d3), axis=1)
+            if hold_time > 0.0:
+                held = cap.copy()
+                g = np.asarray(gridpoints, float)
+                lo = np.searchsorted(g, g - hold_time * cap, side="left")
+                hi = np.searchsorted(g, g + hold_time * cap, side="right")
+                for i in np.flatnonzero(np.isfinite(cap)):
+                    np.minimum(held[lo[i] : hi[i]], cap[i], out=held[lo[i] : hi[i]])
+                cap = held
             xbound[:, 1] = np.minimum(xbound[:, 1], cap**2)
             out[-1] = xbound
             return tuple(out)
@@ -200,10 +210,12 @@ def solve_toppra(
     gp: GeometricPath, lim: LimitArrays, attempt: ToppraAttempt, options: ToppraOptions,
     velocity_scale: np.ndarray | float, acceleration_scale: np.ndarray | float,
     jerk_budget: np.ndarray | None = None,
+    hold_time: float = 0.0,
 ) -> ToppraSolution:
     """Run TOPPRA once; raise TimingError (with toppra's return code) if it does not parameterise.
 
-    ``jerk_budget`` (per joint, optional) adds the corner velocity cap of :func:`_velocity_constraint`.
+    ``jerk_budget`` (per joint, optional) adds the corner velocity cap of :func:`_velocity_constraint`,
+    held for ``hold_time``.
     """
     import toppra as ta
     import toppra.algorithm as algo
@@ -216,7 +228,7 @@ def solve_toppra(
         amax = lim.acceleration * acceleration_scale
         instance = algo.TOPPRA(
             [
-                _velocity_constraint(vmax, jerk_budget),
+                _velocity_constraint(vmax, jerk_budget, hold_time),
                 constraint.JointAccelerationConstraint(np.column_stack([-amax, amax])),
             ],
             path,
