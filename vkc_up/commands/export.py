@@ -18,8 +18,6 @@ from vkc_up.commands.plan import add_task_arguments, task_from_args
 
 
 def run(args: argparse.Namespace) -> int:
-    import yaml
-
     from vkc_up.domains import build_problem
     from vkc_up.domains.pddl_export import DOMAIN_FILE, PROBLEM_FILE, pddl_texts, write_files_atomically
 
@@ -27,7 +25,9 @@ def run(args: argparse.Namespace) -> int:
     domain, problem = pddl_texts(build_problem(task, args.domain))
     files = {DOMAIN_FILE: domain, PROBLEM_FILE: problem}
     if args.spec:
-        files["task.yaml"] = yaml.safe_dump(task.to_dict(), sort_keys=False)
+        from vkc_up.scene.spec import task_to_yaml
+
+        files["task.yaml"] = task_to_yaml(task)
     written = write_files_atomically(args.out, files)
     if args.json:
         emit_json({"task": task.name, "domain": args.domain,

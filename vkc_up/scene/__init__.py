@@ -16,6 +16,7 @@ from vkc_up.scene.spec import (
     TaskSpec,
     dump_task,
     load_task,
+    task_to_yaml,
     yaw_quat,
 )
 
@@ -32,5 +33,6 @@ __all__ = [
     "TaskSpec",
     "dump_task",
     "load_task",
+    "task_to_yaml",
     "yaw_quat",
 ]

@@ -753,8 +753,22 @@ def load_task(path: str | Path) -> TaskSpec:
     return TaskSpec.from_dict(data, source=str(path))
 
 
-def dump_task(task: TaskSpec, path: str | Path) -> None:
-    """Write ``task`` as YAML (the format :func:`load_task` reads)."""
+def task_to_yaml(task: TaskSpec) -> str:
+    """``task`` as YAML text (the format :func:`load_task` reads); short lists of numbers or names are
+    written inline (``xyz: [2.5, 1.0, 0.8]``)."""
     import yaml
 
-    Path(path).write_text(yaml.safe_dump(task.to_dict(), sort_keys=False), encoding="utf-8")
+    class _Dumper(yaml.SafeDumper):
+        pass
+
+    def represent_list(dumper, data):
+        inline = all(isinstance(v, (int, float, str)) for v in data) and len(data) <= 8
+        return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=inline)
+
+    _Dumper.add_representer(list, represent_list)
+    return yaml.dump(task.to_dict(), Dumper=_Dumper, sort_keys=False, width=110)
+
+
+def dump_task(task: TaskSpec, path: str | Path) -> None:
+    """Write ``task`` as YAML (the format :func:`load_task` reads)."""
+    Path(path).write_text(task_to_yaml(task), encoding="utf-8")
