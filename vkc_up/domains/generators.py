@@ -131,15 +131,17 @@ def drawer() -> TaskSpec:
     """Experiment 2 (symbolic part): open ``drawer0`` (the authors' benchmark env 2).
 
     ``drawer0`` sits at (4, 2.5, 0.9) facing yaw pi on ``table1``; prismatic joint
-    ``drawer0_base_drawer_joint``, closed 0 m, opened 0.6 m (the authors' baseline target).
+    ``drawer0_base_drawer_joint``, closed 0 m, opened 0.6 m (the authors' baseline target). The robot
+    starts in the 1.25 m corridor between ``table0`` and ``table1``; the conventional base poses stand
+    sideways in it, 0.85 m south of the handle.
     """
     d = ObjectSpec(
         "drawer0", "articulated", model="drawer",
         # the authors' (w,x,y,z) (0.5, 0.5, -0.5, -0.5) turned for our x-approach end effector (R Ry(-pi/2))
         grasp=Grasp("drawer0_handle_link", Pose((0.2, 0.0, 0.0), (0.0, -math.sqrt(0.5), -math.sqrt(0.5), 0.0))),
         joint="drawer0_base_drawer_joint", pose=_pose(4.0, 2.5, 0.9, math.pi),
-        states=(JointState("closed", 0.0, base=BasePose(2.9, 2.2, 0.0)),
-                JointState("opened", 0.6, opens=True, base=BasePose(2.6, 2.2, 0.0))))
+        states=(JointState("closed", 0.0, base=BasePose(3.0, 1.65, math.pi / 2)),
+                JointState("opened", 0.6, opens=True, base=BasePose(2.85, 1.65, math.pi / 2))))
     return TaskSpec(
         name="drawer",
         description="open the drawer (authors' benchmark env 2)",
@@ -156,15 +158,16 @@ def drawer() -> TaskSpec:
 
 def door() -> TaskSpec:
     """Open the hinged ``door_north`` (width 1.1 m, right-handed) in the north wall of a room (the
-    authors' benchmark env 1, simplified to four walls around a 1.1 m gap). Revolute joint
-    ``door_north_door_joint``, closed 0, opened 1.5 rad."""
+    authors' benchmark env 1, simplified to four walls around a 1.1 m gap; the door model is built
+    with ``wall_length=0`` since the walls are obstacles here). Revolute joint ``door_north_door_joint``,
+    closed 0, opened 1.5 rad (pushed open, away from the room)."""
     h = 2.06
     d = ObjectSpec(
-        "door_north", "articulated", model="door", params={"width": 1.1, "side": "right"},
+        "door_north", "articulated", model="door", params={"width": 1.1, "side": "right", "wall_length": 0.0},
         grasp=Grasp("door_north_handle_link", Pose((-0.2, 0.05, 0.0), (math.sqrt(0.5), 0.0, 0.0, math.sqrt(0.5)))),
         joint="door_north_door_joint", pose=_pose(5.0, 0.55, 0.0),
         states=(JointState("closed", 0.0, base=BasePose(4.1, 0.1, 0.0)),
-                JointState("opened", 1.5, opens=True, base=BasePose(4.3, -0.7, 0.0))))
+                JointState("opened", 1.5, opens=True, base=BasePose(5.3, 0.35, math.pi / 4))))
     walls = (
         Obstacle("wall_north_left", _pose(5.0, -1.5, h / 2), box=(0.1, 3.0, h)),
         Obstacle("wall_north_right", _pose(5.0, 2.05, h / 2), box=(0.1, 1.9, h)),
