@@ -7,11 +7,13 @@ Public API::
                           defaults=LimitDefaults(acceleration=2.0, jerk=20.0))
     traj = parameterize(path, chain.joint_names, limits, method="toppra", rate_hz=100.0)
     traj.report.ok   # True: every returned trajectory has passed verify()
+    segments = time_actions(action_results, limits, method="ruckig")  # a whole executed plan
     write_trajectory(out_dir, [TimedSegment("(pick-vkc ball_3 table_5 vkc)", traj, attached=())])
     replay(world, "vkc", [TimedSegment(...)]).ok   # PyBullet replay in a vkc_up.motion World
 
 Modules: :mod:`.limits` (JointLimits, build_limits), :mod:`.path` (validation, densification, spline),
-:mod:`.toppra_backend`, :mod:`.ruckig_backend`, :mod:`.verify`, :mod:`.export`, :mod:`.replay`.
+:mod:`.toppra_backend`, :mod:`.ruckig_backend`, :mod:`.verify`, :mod:`.export`, :mod:`.replay`,
+:mod:`.plan` (time every action of an executed plan).
 TOPPRA, Ruckig, SciPy and PyBullet are imported only when a trajectory is computed or replayed.
 """
 
@@ -19,6 +21,7 @@ from vkc_up.timing.export import TimedSegment, read_trajectory, write_trajectory
 from vkc_up.timing.limits import BaseLimitSettings, JointLimits, LimitDefaults, build_limits
 from vkc_up.timing.parameterize import METHODS, parameterize
 from vkc_up.timing.path import GeometricPath, PathOptions, validate_waypoints
+from vkc_up.timing.plan import time_actions
 from vkc_up.timing.replay import Attachment, ReplayOptions, ReplayReport, replay
 from vkc_up.timing.ruckig_backend import RuckigOptions
 from vkc_up.timing.toppra_backend import ToppraAttempt, ToppraOptions
@@ -46,6 +49,7 @@ __all__ = [
     "parameterize",
     "read_trajectory",
     "replay",
+    "time_actions",
     "validate_waypoints",
     "verify",
     "write_trajectory",
