@@ -193,7 +193,8 @@ def arena(seed: int | None = None) -> TaskSpec:
     ``marker0`` (a 0.2 m cube) lies under ``table0`` at ``loc_under_table0`` (the authors call this
     place ``loc_under_table1``), reachable only through the stick; ``stick0`` (a 0.5 m tool) lies on
     ``table1`` at ``loc_on_table1`` (the authors' ``loc_on_table0``); ``cabinet0`` (revolute door joint
-    ``cabinet0_cabinet_door_joint``, closed 0, opened -1.5 rad) contains ``loc_cabinet_room``. The goal:
+    ``cabinet0_cabinet_door_joint``, closed 0, opened -1.5 rad) contains ``loc_cabinet_room`` (its front faces +y at y = -1.9; the door
+    hinge is at x = 0.8, so the handle is near (-0.7, -1.9) closed and (0.7, -0.4) opened). The goal:
     the cube inside the closed cabinet and the stick back on its table. The authors' plan is ten
     pick/place actions.
 
@@ -217,18 +218,18 @@ def arena(seed: int | None = None) -> TaskSpec:
         "cabinet0", "articulated", model="cabinet", params={"height": 1.9, "width": 0.8, "depth": 1.6},
         grasp=Grasp("cabinet0_handle_link", Pose((-0.2, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))),
         joint="cabinet0_cabinet_door_joint", pose=_pose(0.0, -2.3, 0.0, -1.57),
-        states=(JointState("closed", 0.0, base=BasePose(0.3, -1.0, -math.pi / 2)),
-                JointState("opened", -1.5, opens=True, base=BasePose(-0.7, -1.2, -math.pi / 2))),
+        states=(JointState("closed", 0.0, base=BasePose(-0.7, -1.1, -math.pi / 2)),
+                JointState("opened", -1.5, opens=True, base=BasePose(-0.1, -0.5, 0.0))),
         contains=("loc_cabinet_room",))
     places = (
         Place("loc_under_table0", _pose(-1.0, 4.0, 0.1, 1.57), free_axes=("yaw",), tool_only=True,
-              on_floor=True, accepts=("marker0",), base=BasePose(-1.0, 1.9, math.pi / 2), support=None),
+              on_floor=True, accepts=("marker0",), base=BasePose(-1.0, 2.1, math.pi / 2), support=None),
         Place("loc_on_ground", Pose((-1.0, 1.5, 0.1), _wxyz(0.0, 0.0, 0.0, 1.0)), free_axes=("yaw",),
               on_floor=True, accepts=("marker0",), base=BasePose(-1.0, 0.7, math.pi / 2)),
         Place("loc_cabinet_room", Pose((0.0, -2.0, 1.1), _wxyz(0.5, -0.5, 0.5, 0.5)),
               accepts=("marker0",), base=BasePose(0.0, -1.1, -math.pi / 2), support="cabinet0"),
         Place("loc_on_table1", Pose((2.5, 1.0, 0.8), _wxyz(0.7071, 0.0, 0.0, -0.7071)),
-              accepts=("stick0",), base=BasePose(1.5, 1.0, 0.0), support="table1"),
+              accepts=("stick0",), base=BasePose(1.0, 1.0, 0.0), support="table1"),
     )
     obstacles = (
         Obstacle("table0", _pose(-0.5, 3.5, 0.0), model="table",
