@@ -37,7 +37,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from vkc_up.errors import MotionError
-from vkc_up.motion.articulated import ContinuationOptions, follow_object_joint
+from vkc_up.motion.articulated import ContinuationOptions, follow_handle, follow_object_joint
 from vkc_up.motion.ik import IKOptions, IKTarget, quat_to_matrix, solve_ik
 from vkc_up.motion.results import ActionResult, arm_cost, base_cost, split_path
 from vkc_up.motion.rrt import PathResult, RRTOptions, plan_rrt_connect
@@ -67,6 +67,12 @@ class MotionOptions:
         continuation: closed-chain continuation options (its budget likewise).
         base_weight: IK motion cost of the base joints during continuation (arm joints cost 1):
             below 1 the base takes over more of the motion.
+        lookahead: when a plan picks an articulated object's handle and the next action moves that
+            object to a joint value, choose the pick goal from which that motion is feasible: sample
+            whole-body grasps at the *goal* value and follow the closed chain back to the current
+            value (the reversed path is kept, re-verified on the attached chain, and used by the
+            place; the place falls back to forward continuation if the check fails).
+        lookahead_goals: grasp configurations at the goal value tried by the look-ahead.
         strict: raise MotionError on a planning failure instead of returning it.
     """
 
@@ -82,6 +88,8 @@ class MotionOptions:
     rrt: RRTOptions = field(default_factory=lambda: RRTOptions(range=1.0))
     continuation: ContinuationOptions = field(default_factory=ContinuationOptions)
     base_weight: float = 0.5
+    lookahead: bool = True
+    lookahead_goals: int = 3
     strict: bool = True
 
 
@@ -115,14 +123,20 @@ class ActionRunner:
         self.options = options or MotionOptions()
         self.rng = np.random.default_rng(seed)
         self.history: list[ActionResult] = []
+        self._planned: dict[str, tuple[np.ndarray, list[str]]] = {}
 
     # ------------------------------------------------------------------ dispatch
-    def execute(self, action: str) -> ActionResult:
-        """Instantiate and plan one action; on success the scene moves to its end state."""
+    def execute(self, action: str, next_action: str | None = None) -> ActionResult:
+        """Instantiate and plan one action; on success the scene moves to its end state.
+
+        ``next_action`` (the plan's following action, if any) enables the pick look-ahead.
+        """
         name, args = parse_action(action)
         label = f"({name} {' '.join(args)})"
-        handlers = {"goto-vkc": self._goto, "pick-vkc": self._pick, "place-vkc": self._place}
-        if name in handlers:
+        handlers = {"goto-vkc": self._goto, "place-vkc": self._place}
+        if name == "pick-vkc":
+            res = self._pick(label, args, next_action)
+        elif name in handlers:
             res = handlers[name](label, args)
         else:
             from vkc_up.motion import baseline
@@ -134,8 +148,9 @@ class ActionRunner:
     def execute_plan(self, plan: Sequence[str]) -> list[ActionResult]:
         """Execute actions in order, stopping after the first failure (non-strict mode)."""
         out = []
-        for a in plan:
-            r = self.execute(a)
+        plan = list(plan)
+        for i, a in enumerate(plan):
+            r = self.execute(a, plan[i + 1] if i + 1 < len(plan) else None)
             out.append(r)
             if not r.success:
                 break
@@ -191,11 +206,14 @@ class ActionRunner:
 
     def ik_goals(self, joints: Sequence[str], target: IKTarget, t0: float, *,
                  seed_bounds: Mapping[str, tuple[float, float]] | None = None,
-                 accept=None) -> tuple[list[dict[str, float]], str, float]:
-        """Verified IK goals for ``target`` over ``joints``, cheapest first (L1 from the current q)."""
+                 accept=None, budget: float | None = None,
+                 quality: bool = True) -> tuple[list[dict[str, float]], str, float]:
+        """Verified IK goals for ``target`` over ``joints``: good ones (away from limits and
+        singularities) first, each group cheapest first (L1 from the current q)."""
         opt = self.options
         ik_opt = IKOptions(**{**opt.ik.__dict__})
-        ik_opt.time_budget_s = max(0.05, opt.phase_budget_s * opt.ik_share)
+        ik_opt.time_budget_s = max(0.05, opt.phase_budget_s * opt.ik_share if budget is None
+                                   else budget)
         s = self.session
         cur = s.world.get_q(s.body, joints)
         base = [n for n in s.base_joints if n in joints]
@@ -209,10 +227,12 @@ class ActionRunner:
         t_start = time.perf_counter()
         total = ik_opt.time_budget_s
         ik_opt.time_budget_s = total * opt.quality_share
-        r = solve_ik(s.world, s.body, joints, target, rng=self.rng, seed_bounds=seed_bounds,
-                     options=ik_opt, accept=good, n_solutions=opt.ik_solutions,
-                     seed_filter=seed_filter)
-        if not r.success:  # fall back to goals near limits / singularities
+        r = None
+        if quality and opt.quality_share > 0:
+            r = solve_ik(s.world, s.body, joints, target, rng=self.rng, seed_bounds=seed_bounds,
+                         options=ik_opt, accept=good, n_solutions=opt.ik_solutions,
+                         seed_filter=seed_filter)
+        if r is None or not r.success:  # fall back to goals near limits / singularities
             ik_opt.time_budget_s = max(0.05, total - (time.perf_counter() - t_start))
             r = solve_ik(s.world, s.body, joints, target, rng=self.rng, seed_bounds=seed_bounds,
                          options=ik_opt, accept=accept, n_solutions=opt.ik_solutions,
@@ -315,7 +335,7 @@ class ActionRunner:
         return out
 
     # ------------------------------------------------------------------ pick-vkc
-    def _pick(self, label: str, args: list[str]) -> ActionResult:
+    def _pick(self, label: str, args: list[str], next_action: str | None = None) -> ActionResult:
         t0 = time.perf_counter()
         self._arity(label, args, 3, "(pick-vkc o s vkc)")
         s = self.session
@@ -328,9 +348,14 @@ class ActionRunner:
         if held:
             raise MotionError(f"{label}: the robot already holds {held[0]!r}")
         acm_saved = s.world.acm.copy()
+        self._planned.pop(obj.name, None)
         try:
             s.allow_grasp(obj.name)
-            out = self._reach(label, "pick", obj, t0, s.robot_joints, whole_body=True)
+            goals = None
+            if self.options.lookahead and obj.kind == "articulated" and next_action:
+                goals = self._lookahead(obj, next_action, t0)
+            out = self._reach(label, "pick", obj, t0, s.robot_joints, whole_body=True,
+                              goals=goals)
         except BaseException:
             s.world.acm = acm_saved
             s.world.refresh()
@@ -344,13 +369,18 @@ class ActionRunner:
         return out
 
     def _reach(self, label: str, kind: str, obj, t0: float, joints: Sequence[str], *,
-               whole_body: bool, accept=None) -> ActionResult:
-        """IK to the grasp pose of ``obj`` over ``joints``, then RRT-Connect; sets the end state."""
+               whole_body: bool, accept=None, goals=None) -> ActionResult:
+        """IK to the grasp pose of ``obj`` over ``joints``, then RRT-Connect; sets the end state.
+
+        ``goals`` (verified grasp configurations, e.g. from the look-ahead) replace the IK."""
         s = self.session
         xyz, quat = self.grasp_target(obj)
         target = IKTarget(s.vkc.tip_link, xyz, quat)
         seeds = self.base_seed_bounds(xyz) if whole_body else None
-        goals, why, t_ik = self.ik_goals(joints, target, t0, seed_bounds=seeds, accept=accept)
+        if goals:
+            why, t_ik = "", 0.0
+        else:
+            goals, why, t_ik = self.ik_goals(joints, target, t0, seed_bounds=seeds, accept=accept)
         if not goals:
             return self.fail(label, kind, f"no IK for the grasp of {obj.name!r} at "
                              f"({xyz[0]:.2f}, {xyz[1]:.2f}, {xyz[2]:.2f}): {why}", t0, ik_time_s=t_ik)
@@ -412,6 +442,96 @@ class ActionRunner:
         s.set_q(dict(zip(joints, res.path[-1])))
         return out
 
+    def _lookahead(self, obj, next_action: str, t0: float) -> list[dict[str, float]] | None:
+        """Grasp configurations from which the next action's object motion is feasible.
+
+        Samples whole-body grasps with the object at the next action's goal value, follows the
+        closed chain back to the current value (object not attached, :func:`follow_handle`) and
+        returns the configurations reached; their reversed paths are kept for the place.
+        """
+        from vkc_up.kinematics import se3
+
+        try:
+            name, args = parse_action(next_action)
+        except MotionError:
+            return None
+        if name != "place-vkc" or not args or args[0] != obj.name or len(args) < 2:
+            return None
+        try:
+            goal = self.local_state(next_action, obj, args[1]).value
+        except MotionError:
+            return None
+        s = self.session
+        w, ob = s.world, s.world.body(obj.name)
+        cur = w.get_q(ob, [obj.joint])[obj.joint]
+        saved_robot = w.get_q(s.body)
+        budget = self.options.phase_budget_s * 0.6
+        grasp = se3.pose_to_matrix(obj.grasp.pose.xyz, obj.grasp.pose.quat)
+        found: list[dict[str, float]] = []
+        self._planned.pop(obj.name, None)
+        try:
+            w.set_q(ob, {obj.joint: goal})
+            xyz, quat = self.grasp_target(obj)
+            target = IKTarget(s.ee_link, xyz, quat)
+            cands, _why, _t = self.ik_goals(s.robot_joints, target, t0,
+                                            seed_bounds=self.base_seed_bounds(xyz),
+                                            budget=budget * 0.7, quality=False)
+            for q_open in cands[: self.options.lookahead_goals]:
+                left = budget - (time.perf_counter() - t0)
+                if left <= 0.1:
+                    break
+                w.set_q(s.body, q_open)
+                w.set_q(ob, {obj.joint: goal})
+                opt = ContinuationOptions(**{**self.options.continuation.__dict__})
+                opt.time_budget_s = left
+                opt.weights = {**dict(opt.weights), **{n: self.options.base_weight
+                                                       for n in s.base_joints}}
+                res = follow_handle(w, s.body, s.robot_joints, ob, obj.joint, cur, s.ee_link,
+                                    obj.grasp.link, grasp, rng=self.rng, options=opt)
+                if res.success:
+                    rows = res.path[::-1].copy()
+                    q_closed = dict(zip(s.robot_joints, rows[0][:-1]))
+                    found.append(q_closed)
+                    self._planned[obj.name] = (rows, list(res.joint_names))
+                    break
+        finally:
+            w.set_q(ob, {obj.joint: cur})
+            w.set_q(s.body, saved_robot)
+        return found or None
+
+    def _planned_operate(self, obj, goal_vkc: float, jname: str):
+        """The look-ahead's path in VKC joints if it starts here and passes the attached-chain check."""
+        from vkc_up.motion.articulated import closure_errors
+
+        plan = self._planned.pop(obj.name, None)
+        if plan is None:
+            return None
+        rows, names = plan
+        s = self.session
+        e = s.joint_map.joints[jname]
+        vkc_rows = rows.copy()
+        vkc_rows[:, -1] = e.sign * rows[:, -1] + e.offset
+        vkc_names = list(names[:-1]) + [jname]
+        cur = s.vkc.q
+        if np.max(np.abs(vkc_rows[0] - np.array([cur[n] for n in vkc_names]))) > 1e-6 or \
+                abs(vkc_rows[-1, -1] - goal_vkc) > 1e-6:
+            return None
+        body = s.body
+        tip = s.vkc.tip_link
+        tip_pose = s.world.link_pose(body, tip)
+        saved = s.world.get_q(body)
+        try:
+            for a, b in zip(vkc_rows[:-1], vkc_rows[1:]):
+                if not s.world.check_motion(body, vkc_names, a, b):
+                    return None
+            pe, re = closure_errors(s.world, body, vkc_names, vkc_rows, tip, tip_pose)
+        finally:
+            s.world.set_q(body, saved)
+        tol = self.options.continuation
+        if pe > tol.grasp_pos_tol or re > tol.grasp_rot_tol:
+            return None
+        return vkc_rows, vkc_names, (pe, re), tip, tip_pose
+
     def operate(self, label: str, kind: str, obj, value: float, t0: float,
                 joints: Sequence[str]) -> ActionResult:
         """Closed-chain continuation of the held articulated ``obj`` to its joint ``value``.
@@ -430,6 +550,15 @@ class ActionRunner:
         if not opt.alt_weights:
             opt.alt_weights = tuple({**w, **{n: k * self.options.base_weight for n in s.base_joints}}
                                     for k in (20.0, 0.1))
+        planned = self._planned_operate(obj, goal, jname) if list(joints) == s.robot_joints else None
+        if planned is not None:
+            rows, names, err, tip, tip_pose = planned
+            out = self.result(label, kind, names, rows, t0, planned_by="lookahead")
+            out.max_grasp_error = err
+            out.details["tip_link"] = tip
+            out.details["tip_pose"] = [list(map(float, tip_pose[0])), list(map(float, tip_pose[1]))]
+            s.set_q(dict(zip(names, rows[-1])))
+            return out
         tip = s.vkc.tip_link
         tip_pose = s.world.link_pose(s.body, tip)
         res = follow_object_joint(s.world, s.body, list(joints), jname, goal, tip, rng=self.rng,

@@ -57,6 +57,11 @@ class ContinuationOptions:
             ``push_clearance``) with a damped-least-squares step on its Jacobian, then the closed
             chain is re-solved from there.
         push_clearance: clearance aimed at by a repulsion step (m).
+        escapes: when stuck, up to this many *self-motions*: a different closed-chain, collision-free
+            IK solution at the next object value is sampled near the current one (seeds within
+            ``escape_seeds`` rad / m) and reached by a projected walk (small steps towards it, each
+            re-closed by IK, collision- and closure-checked) with the object joint held.
+        escape_seeds: seed spread of the alternative solutions.
     """
 
     step: float = 0.02
@@ -72,6 +77,8 @@ class ContinuationOptions:
     perturbation: float = 0.15
     push_iters: int = 6
     push_clearance: float = 0.02
+    escapes: int = 4
+    escape_seeds: float = 0.6
 
 
 @dataclass
@@ -98,6 +105,45 @@ class ContinuationResult:
     ik_calls: int = 0
 
 
+class _Closed:
+    """The closed chain as the continuation sees it: set a state, the IK target, the closure error,
+    the continuous motion check. Two forms: the object inside the VKC body (attached, the tip held
+    fixed) and the object as its own body (not attached: the EE follows the handle's pose)."""
+
+    def __init__(self, world: World, body: Body, robot_joints: Sequence[str], obj_body: Body,
+                 obj_joint: str, target_fn, link: str) -> None:
+        self.world, self.body, self.joints = world, body, list(robot_joints)
+        self.obj_body, self.obj_joint = obj_body, obj_joint
+        self.target_fn, self.link = target_fn, link
+        self.same = obj_body is body
+        self.names = self.joints + [obj_joint] if self.same else self.joints
+
+    def set(self, qr: np.ndarray, v: float) -> None:
+        if self.same:
+            self.world.set_q_array(self.body, self.names, np.append(qr, v))
+        else:
+            self.world.set_q_array(self.obj_body, [self.obj_joint], [v])
+            self.world.set_q_array(self.body, self.joints, qr)
+
+    def target(self, v: float) -> IKTarget:
+        return self.target_fn(v)
+
+    def closure(self, qr: np.ndarray, v: float) -> tuple[float, float]:
+        t = self.target(v)
+        self.set(qr, v)
+        return link_pose_error(self.world, self.body, self.link, t.position, t.orientation)
+
+    def motion_ok(self, a: np.ndarray, b: np.ndarray) -> bool:
+        if self.same:
+            return self.world.check_motion(self.body, self.names, a, b)
+        # object not in the robot's body: check the robot's sweep with the object at both ends
+        for v in (a[-1], b[-1]):
+            self.world.set_q_array(self.obj_body, [self.obj_joint], [v])
+            if not self.world.check_motion(self.body, self.joints, a[:-1], b[:-1]):
+                return False
+        return True
+
+
 def follow_object_joint(world: World, body: Body, robot_joints: Sequence[str], object_joint: str,
                         goal: float, tip_link: str, *, rng: np.random.Generator,
                         options: ContinuationOptions | None = None,
@@ -121,20 +167,57 @@ def follow_object_joint(world: World, body: Body, robot_joints: Sequence[str], o
     Returns:
         ContinuationResult.
     """
-    opt = options or ContinuationOptions()
-    t0 = time.perf_counter()
-    names = list(robot_joints) + [object_joint]
     if object_joint not in body.joints:
         raise MotionError(f"continuation: body {body.name!r} has no joint {object_joint!r}")
-    lo, hi = body.limits[object_joint]
+    if tip_pose is None:
+        tip_pose = world.link_pose(body, tip_link)
+    fixed = IKTarget(tip_link, np.asarray(tip_pose[0], float), np.asarray(tip_pose[1], float))
+    chain = _Closed(world, body, robot_joints, body, object_joint, lambda v: fixed, tip_link)
+    return _continue(chain, goal, rng, options or ContinuationOptions())
+
+
+def follow_handle(world: World, robot: Body, robot_joints: Sequence[str], obj: Body,
+                  object_joint: str, goal: float, ee_link: str, attach_link: str,
+                  grasp: np.ndarray, *, rng: np.random.Generator,
+                  options: ContinuationOptions | None = None) -> ContinuationResult:
+    """The same closed-chain continuation with the object *not* attached (its own body).
+
+    The end effector follows ``world_T_attach(q_obj) * grasp`` as ``object_joint`` (the object's own
+    convention) goes to ``goal``. Used to look ahead (e.g. to choose a grasp configuration from
+    which the opening is feasible); the path's motion checks between waypoints hold the object at
+    each end of a step, so a path from here is re-verified on the attached chain before it is used.
+    """
+    from vkc_up.kinematics import se3
+
+    if object_joint not in obj.joints:
+        raise MotionError(f"continuation: body {obj.name!r} has no joint {object_joint!r}")
+
+    def target(v: float) -> IKTarget:
+        world.set_q_array(obj, [object_joint], [v])
+        T = se3.pose_to_matrix(*world.link_pose(obj, attach_link)) @ grasp
+        xyz, quat = se3.matrix_to_pose(T)
+        return IKTarget(ee_link, xyz, quat)
+
+    chain = _Closed(world, robot, robot_joints, obj, object_joint, target, ee_link)
+    saved = world.get_q(obj)
+    try:
+        return _continue(chain, goal, rng, options or ContinuationOptions())
+    finally:
+        world.set_q(obj, saved)
+
+
+def _continue(chain: _Closed, goal: float, rng: np.random.Generator,
+              opt: ContinuationOptions) -> ContinuationResult:
+    """The continuation loop (see the module docstring) on a :class:`_Closed` chain."""
+    world, body, robot_joints = chain.world, chain.body, chain.joints
+    object_joint = chain.obj_joint
+    t0 = time.perf_counter()
+    names = list(robot_joints) + [object_joint]
+    lo, hi = chain.obj_body.limits[object_joint]
     if not lo - 1e-9 <= goal <= hi + 1e-9:
         raise MotionError(f"continuation: goal {goal:g} of joint {object_joint!r} is outside its "
                           f"limits [{lo:g}, {hi:g}]")
     saved = world.get_q(body)
-    if tip_pose is None:
-        tip_pose = world.link_pose(body, tip_link)
-    tpos, torn = (np.asarray(tip_pose[0], float), np.asarray(tip_pose[1], float))
-    target = IKTarget(tip_link, tpos, torn)
     ik_opt = IKOptions(max_iters=30, restarts=0, check_collision=False, max_step=0.1)
 
     def solve_step(seed_q: np.ndarray, v_new: float, weights) -> tuple[np.ndarray | None, str]:
@@ -142,15 +225,17 @@ def follow_object_joint(world: World, body: Body, robot_joints: Sequence[str], o
         nonlocal ik_calls
         qn = seed_q
         w = dict(weights)
+        target = chain.target(v_new)
+        why = ""
         for k in range(opt.push_iters + 1):
-            world.set_q_array(body, names, np.append(qn, v_new))
+            chain.set(qn, v_new)
             ik = solve_ik(world, body, robot_joints, target, rng=rng,
                           seed=dict(zip(robot_joints, qn)), options=ik_opt, weights=w)
             ik_calls += 1
             if not ik.success:
                 return None, ik.reason
             qn = np.array([ik.q[n] for n in robot_joints])
-            world.set_q_array(body, names, np.append(qn, v_new))
+            chain.set(qn, v_new)
             cs = world.contacts(first=True)
             if not cs:
                 return qn, ""
@@ -167,16 +252,14 @@ def follow_object_joint(world: World, body: Body, robot_joints: Sequence[str], o
         return None, why
 
     q = np.array([saved[n] for n in robot_joints])
-    v = float(saved[object_joint])
+    v = float(world.get_q(chain.obj_body, [object_joint])[object_joint])
     rows = [np.append(q, v)]
     max_err = [0.0, 0.0]
     step = opt.step
     ik_calls = 0
     reason = ""
-
-    def closure(qr: np.ndarray, val: float) -> tuple[float, float]:
-        world.set_q_array(body, names, np.append(qr, val))
-        return link_pose_error(world, body, tip_link, tpos, torn)
+    closure = chain.closure
+    obj_saved = world.get_q(chain.obj_body)
 
     try:
         e0 = closure(q, v)
@@ -185,18 +268,18 @@ def follow_object_joint(world: World, body: Body, robot_joints: Sequence[str], o
             reason = (f"the chain is not closed at the start (object base off by "
                       f"{e0[0] * 1000:.1f} mm, {e0[1]:.3f} rad)")
             return _result(False, names, rows, reason, v, max_err, t0, ik_calls)
-        world.set_q_array(body, names, rows[0])
+        chain.set(q, v)
         if world.in_collision():
             reason = f"start in collision ({world.contacts(first=True)[0]})"
             return _result(False, names, rows, reason, v, max_err, t0, ik_calls)
         perturbed = 0
+        escapes_left = opt.escapes
         while abs(goal - v) > 1e-9:
             if time.perf_counter() - t0 > opt.time_budget_s:
                 reason = f"timeout after {opt.time_budget_s:g} s at {object_joint} = {v:.4f}"
                 break
             dv = float(np.clip(goal - v, -step, step))
             v_new = v + dv
-            world.set_q_array(body, names, np.append(q, v_new))
             seed = q
             weights = opt.weights
             n_alt = len(opt.alt_weights)
@@ -219,7 +302,7 @@ def follow_object_joint(world: World, body: Body, robot_joints: Sequence[str], o
                 pe, re = max(e[0] for e in errs), max(e[1] for e in errs)
                 if pe > opt.grasp_pos_tol or re > opt.grasp_rot_tol:
                     ok, why = False, f"chain opens between waypoints ({pe * 1000:.1f} mm, {re:.3f} rad)"
-            if ok and not world.check_motion(body, names, a, b):
+            if ok and not chain.motion_ok(a, b):
                 ok, why = False, "collision between waypoints"
             if ok:
                 rows.append(b)
@@ -232,6 +315,19 @@ def follow_object_joint(world: World, body: Body, robot_joints: Sequence[str], o
                 step = max(opt.min_step, step / 2)
                 continue
             perturbed += 1
+            if perturbed == 1 + len(opt.alt_weights) and escapes_left > 0:
+                walk = _escape(chain, q, v, v_new, rng, opt, solve_step)
+                escapes_left -= 1
+                if walk is not None:
+                    for row in walk:
+                        rows.append(row)
+                    q = walk[-1][:-1]
+                    e_w = [closure(r[:-1], r[-1]) for r in walk]
+                    max_err = [max(max_err[0], max(e[0] for e in e_w)),
+                               max(max_err[1], max(e[1] for e in e_w))]
+                    perturbed = 0
+                    step = opt.step
+                    continue
             if perturbed > opt.perturbations + len(opt.alt_weights):
                 reason = (f"constraint violated: cannot advance {object_joint} beyond {v:.4f} "
                           f"(goal {goal:g}) with the chain closed and collision-free ({why})")
@@ -240,6 +336,7 @@ def follow_object_joint(world: World, body: Body, robot_joints: Sequence[str], o
         return _result(success, names, rows, reason, v, max_err, t0, ik_calls)
     finally:
         world.set_q(body, saved)
+        world.set_q(chain.obj_body, obj_saved)
 
 
 def _result(success: bool, names: list[str], rows: list[np.ndarray], reason: str, v: float,
@@ -291,3 +388,46 @@ def _repulsion(world: World, body: Body, joints: Sequence[str], contact, clearan
     if m > 0.1:
         dq *= 0.1 / m
     return dq
+
+
+def _escape(chain: _Closed, q: np.ndarray, v: float, v_next: float, rng: np.random.Generator,
+            opt: ContinuationOptions, solve_step) -> list[np.ndarray] | None:
+    """Self-motion at object value ``v`` to a configuration from which ``v_next`` is reachable.
+
+    Returns the rows of the walk (object joint = ``v``), or None.
+    """
+    world, body, robot_joints = chain.world, chain.body, chain.joints
+    closure = chain.closure
+    lo = {n: (float(x) - opt.escape_seeds, float(x) + opt.escape_seeds)
+          for n, x in zip(robot_joints, q)}
+    chain.set(q, v_next)
+    alt = solve_ik(world, body, robot_joints, chain.target(v_next), rng=rng, seed_bounds=lo,
+                   options=IKOptions(max_iters=40, restarts=25, check_collision=True),
+                   n_solutions=3)
+    for cand in alt.candidates:
+        q_alt = np.array([cand[n] for n in robot_joints])
+        rows = []
+        cur = q.copy()
+        for _ in range(int(np.max(np.abs(q_alt - q)) / (0.5 * opt.max_joint_step)) + 10):
+            d = q_alt - cur
+            m = float(np.max(np.abs(d)))
+            if m < 1e-3:
+                break
+            seed = cur + d * min(1.0, 0.5 * opt.max_joint_step / m)
+            nxt, _why = solve_step(seed, v, opt.weights)
+            if nxt is None or np.max(np.abs(nxt - cur)) > opt.max_joint_step:
+                rows = None
+                break
+            a, b = np.append(cur, v), np.append(nxt, v)
+            errs = [closure(*(lambda r: (r[:-1], r[-1]))(a + (b - a) * (k / 4))) for k in (1, 2, 3)]
+            if max(e[0] for e in errs) > opt.grasp_pos_tol or max(e[1] for e in errs) > opt.grasp_rot_tol \
+                    or not chain.motion_ok(a, b):
+                rows = None
+                break
+            rows.append(b)
+            cur = nxt
+            if float(np.max(np.abs(q_alt - cur))) < 0.02:
+                break
+        if rows:
+            return rows
+    return None

@@ -31,6 +31,7 @@ __all__ = [
     "IKOptions",
     "base_links",
     "base_path",
+    "chain_continuation",
     "goal_ik",
     "interpolate_trajectory",
     "resample_polyline",
@@ -146,6 +147,53 @@ def goal_ik(fns: Sequence[tuple[StateFunction, str]], q_seed: np.ndarray, lower:
                       f"configuration is in collision")
     return None, (f"goal IK: no configuration within the joint limits reaches the goal "
                   f"(best residual {best_err:.3g} over {o.restarts} seeds; out of reach?)")
+
+
+def chain_continuation(chain: Sequence[StateFunction], joint: int, goal: float, q_start: np.ndarray,
+                       T: int, lower: np.ndarray, upper: np.ndarray, *,
+                       avoid: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] | None = None,
+                       options: IKOptions | None = None) -> np.ndarray:
+    """Initial trajectory for a closed chain: the object joint ``joint`` moves linearly to ``goal``
+    over T steps; at each step damped least squares (warm-started at the previous state) restores
+    the chain rows ``chain`` (== 0) and pushes out of collision (``avoid`` rows). The result is an
+    initialisation, not a verified path: the optimiser and the acceptance checks do the rest.
+    """
+    o = options or IKOptions()
+    lo = np.where(np.isfinite(lower), lower, -1e9)
+    hi = np.where(np.isfinite(upper), upper, 1e9)
+    n = q_start.size
+    X = np.repeat(np.asarray(q_start, float)[None], T, axis=0)
+    q = X[0].copy()
+    for t in range(1, T):
+        v = q_start[joint] + (goal - q_start[joint]) * t / (T - 1)
+        q[joint] = v
+        for _ in range(20):
+            rs, Js = [], []
+            for fn in chain:
+                r, J = fn(q)
+                rs.append(r)
+                Js.append(J)
+            e = np.zeros((1, n))
+            e[0, joint] = 1.0
+            rs.append(np.array([10.0 * (q[joint] - v)]))
+            Js.append(10.0 * e)
+            if avoid is not None:
+                rc, Jc = avoid(q)
+                if rc.size:
+                    rs.append(rc)
+                    Js.append(Jc)
+            r = np.concatenate(rs)
+            J = np.vstack(Js)
+            if float(np.max(np.abs(r))) < o.tol:
+                break
+            lam = o.damping + 1e-2 * float(r @ r)
+            dq = -np.linalg.solve(J.T @ J + lam * np.eye(n), J.T @ r)
+            nrm = float(np.max(np.abs(dq)))
+            if nrm > 0.2:
+                dq *= 0.2 / nrm
+            q = np.clip(q + dq, lo, hi)
+        X[t] = q
+    return X
 
 
 # ---------------------------------------------------------------------------------------- base path

@@ -33,6 +33,7 @@ from vkc_up.motion.trajopt.init import (
     GridOptions,
     IKOptions,
     base_path,
+    chain_continuation,
     goal_ik,
     interpolate_trajectory,
 )
@@ -336,16 +337,29 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
     ix = [names.index(n) for n in base_xy] if len(base_xy) == 2 else None
     wrap = [i for i, n in enumerate(names) if model.body.joint_type[n] == "revolute"
             and model.upper[i] - model.lower[i] >= 2 * np.pi - 0.02]
+    # closed chain with an object-joint goal: the first attempt starts from a continuation along the
+    # object joint (chain restored and collisions pushed out at every step), not from a goal IK
+    chain_joint = None
+    if hold_fns and q_goal is None:
+        for gspec in goals:
+            if isinstance(gspec, JointGoal) and len(gspec.targets) == 1:
+                (jn, jv), = gspec.targets.items()
+                chain_joint = (names.index(jn), float(jv))
     attempt = 0
     for attempt in range(1, opts.attempts + 1):
         if time.perf_counter() - t0 > opts.time_limit_s:
             reason = f"time limit {opts.time_limit_s:g} s reached after {attempt - 1} attempts; {reason}"
             attempt -= 1
             break
+        X0 = None
         if attempt == 1 and q_goal is not None:
             qg = np.asarray(q_goal, float).reshape(-1)
             if qg.shape != q1.shape:
                 raise MotionError(f"trajopt: q_goal has {qg.size} values for {len(names)} joints")
+        elif attempt == 1 and chain_joint is not None:
+            X0 = chain_continuation(hold_fns, chain_joint[0], chain_joint[1], q1, opts.n_steps,
+                                    model.lower, model.upper, avoid=coll.state_residual, options=opts.ik)
+            model.invalidate()
         else:
             seed = q1 if attempt == 1 else q1 + rng.uniform(-1.0, 1.0, q1.size) * 0.5
             qg, why = goal_ik(ik_fns, seed, model.lower, model.upper, rng, is_valid=valid, options=opts.ik,
@@ -353,10 +367,11 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
             if qg is None:
                 reason = why
                 continue
-        xy = None
-        if ix is not None:
-            xy, _why = base_path(model, base_joints, q1, qg, opts.grid)
-        X0 = interpolate_trajectory(q1, qg, opts.n_steps, xy, tuple(ix) if ix else None, wrap)
+        if X0 is None:
+            xy = None
+            if ix is not None:
+                xy, _why = base_path(model, base_joints, q1, qg, opts.grid)
+            X0 = interpolate_trajectory(q1, qg, opts.n_steps, xy, tuple(ix) if ix else None, wrap)
         sqp = opts.sqp
         remaining = opts.time_limit_s - (time.perf_counter() - t0)
         if remaining < sqp.time_limit_s:

@@ -1,0 +1,189 @@
+"""trajopt as the second motion back-end of the action instantiation (``motion="trajopt"``).
+
+:class:`TrajOptRunner` is an :class:`~vkc_up.motion.actions.ActionRunner` whose two path
+producers are replaced, so every VKC action (``goto-vkc``, ``pick-vkc``, ``place-vkc``) and every
+action of the conventional baseline (``move``, ``pick``, ``place``, ``open``, ``close``) gets the same
+goals, IK, scene updates and :class:`~vkc_up.motion.results.ActionResult` as with RRT-Connect:
+
+* :meth:`TrajOptRunner.plan_to` (free-space motions): when the runner has just computed IK goals for
+  a link pose over the same joints (reach, place), the optimiser gets that **pose** as its goal
+  (Eq. 4; q_T stays free on the goal manifold) and is initialised from each verified IK goal in turn;
+  otherwise (``goto-vkc``, the baseline's base move) the goal is the joint configuration itself.
+* :meth:`TrajOptRunner.operate` (articulated place / open / close): the object-joint value is the goal
+  and the object's base link is held at its pose at every step (Eq. 3); the result must also pass the
+  motion package's own dense closure re-check
+  (:func:`vkc_up.motion.articulated.closure_errors`, ≤ 1 cm / 0.01 rad sub-steps) within the
+  continuation's grasp tolerances.
+
+Every path returned has passed :func:`~vkc_up.motion.trajopt.planner.verify_trajectory`, including
+the world's dense collision re-check; otherwise the action fails with the optimiser's reason.
+Use :func:`make_runner` to pick a back-end by name.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import replace
+
+import numpy as np
+
+from vkc_up.errors import MotionError
+from vkc_up.motion.actions import ActionRunner, MotionOptions
+from vkc_up.motion.ik import IKTarget
+from vkc_up.motion.results import ActionResult
+from vkc_up.motion.rrt import PathResult
+from vkc_up.motion.session import MotionSession
+from vkc_up.motion.trajopt.planner import JointGoal, LinkHold, PoseGoal, TrajOptOptions, plan_trajopt
+
+__all__ = ["MOTION_BACKENDS", "TrajOptRunner", "make_runner"]
+
+#: Names accepted by :func:`make_runner` (``--motion`` in a CLI).
+MOTION_BACKENDS = ("rrt", "trajopt")
+
+
+def make_runner(session: MotionSession, motion: str = "rrt", options: MotionOptions | None = None,
+                seed: int = 0, trajopt: TrajOptOptions | None = None) -> ActionRunner:
+    """An action runner with the named motion back-end.
+
+    Args:
+        session: the scene.
+        motion: ``"rrt"`` (OMPL RRT-Connect + closed-chain continuation) or ``"trajopt"``.
+        options: :class:`MotionOptions` (phase budget, IK, strictness) shared by both back-ends.
+        seed: seed of the runner's ``numpy.random.default_rng``.
+        trajopt: :class:`TrajOptOptions` for ``motion="trajopt"``.
+
+    Raises:
+        MotionError: unknown back-end name.
+    """
+    if motion == "rrt":
+        return ActionRunner(session, options, seed)
+    if motion == "trajopt":
+        return TrajOptRunner(session, options, seed, trajopt=trajopt)
+    raise MotionError(f"unknown motion back-end {motion!r} (choose from {', '.join(MOTION_BACKENDS)})")
+
+
+def _free_axes(target: IKTarget) -> tuple[bool, ...] | None:
+    """IK's free world rotation axis as a free axis of the target frame (None if it is not one)."""
+    free = [False] * 6
+    if target.free_axis is None:
+        return tuple(free)
+    from vkc_up.motion.ik import quat_to_matrix
+
+    R = quat_to_matrix(target.orientation)
+    a = np.asarray(target.free_axis, float)
+    a = a / np.linalg.norm(a)
+    local = R.T @ a
+    k = int(np.argmax(np.abs(local)))
+    if abs(local[k]) < 1 - 1e-6:
+        return None
+    free[3 + k] = True
+    return tuple(free)
+
+
+class TrajOptRunner(ActionRunner):
+    """Action instantiation with trajectory optimisation as the motion planner.
+
+    Args:
+        session: the scene.
+        options: :class:`MotionOptions` (the phase budget bounds each optimisation).
+        seed: seed of the random generator (IK restarts).
+        trajopt: :class:`TrajOptOptions` (defaults: the authors' numbers).
+    """
+
+    motion = "trajopt"
+
+    def __init__(self, session: MotionSession, options: MotionOptions | None = None, seed: int = 0,
+                 trajopt: TrajOptOptions | None = None) -> None:
+        super().__init__(session, options, seed)
+        self.trajopt = trajopt or TrajOptOptions()
+        self._target: tuple[tuple[str, ...], IKTarget] | None = None
+
+    def execute(self, action: str) -> ActionResult:
+        self._target = None
+        return super().execute(action)
+
+    def ik_goals(self, joints: Sequence[str], target: IKTarget, t0: float, **kw):
+        """As :meth:`ActionRunner.ik_goals`; remembers the pose target for :meth:`plan_to`."""
+        self._target = (tuple(joints), target)
+        return super().ik_goals(joints, target, t0, **kw)
+
+    def _options(self, t0: float) -> TrajOptOptions:
+        left = max(0.5, self.options.phase_budget_s - (time.perf_counter() - t0))
+        return replace(self.trajopt, time_limit_s=min(self.trajopt.time_limit_s, left))
+
+    def plan_to(self, joints: Sequence[str], goals: Sequence[Mapping[str, float]], t0: float,
+                bounds: Mapping[str, tuple[float, float]] | None = None) -> PathResult:
+        """Optimise a trajectory from the current state to the pose target or to one of ``goals``."""
+        s = self.session
+        joints = list(joints)
+        start = s.world.get_q(s.body, joints)
+        q1 = np.array([start[n] for n in joints])
+        base = [n for n in s.base_joints if n in joints]
+        fixed = {n: v for n, v in s.world.get_q(s.body).items() if n not in joints}
+        pose_goal = None
+        if self._target is not None and self._target[0] == tuple(joints):
+            tg = self._target[1]
+            free = _free_axes(tg)
+            if free is not None:
+                pose_goal = PoseGoal(tg.link, (tg.position, tg.orientation), free)
+        t_start = time.perf_counter()
+        reason = "no goal"
+        try:
+            for k, g in enumerate(goals):
+                opts = self._options(t0)
+                if k and time.perf_counter() - t0 > self.options.phase_budget_s:
+                    reason = f"time budget {self.options.phase_budget_s:g} s spent; last: {reason}"
+                    break
+                qg = np.array([g[n] for n in joints])
+                goal = pose_goal or JointGoal(dict(zip(joints, qg)), tol=1e-3)
+                opts = replace(opts, attempts=1)
+                r = plan_trajopt(s.world, s.body, joints, q1, [goal], base_joints=base or None, fixed=fixed,
+                                 q_goal=qg, options=opts, rng=self.rng)
+                if r.success:
+                    return PathResult(True, joints, r.path, "", time.perf_counter() - t_start,
+                                      r.time_s, extra={"trajopt_iterations": r.solver.iterations,
+                                                       "trajopt_qp_solves": r.solver.qp_solves,
+                                                       "trajopt_cost": r.cost, "ik_goal": k})
+                reason = f"trajopt from IK goal {k}: {r.reason}"
+        finally:
+            s.sync_world()
+        return PathResult(False, joints, None, reason, time.perf_counter() - t_start)
+
+    def operate(self, label: str, kind: str, obj, value: float, t0: float,
+                joints: Sequence[str]) -> ActionResult:
+        """Closed-chain trajectory optimisation of the held articulated ``obj`` to joint ``value``."""
+        from vkc_up.motion.articulated import closure_errors
+
+        s = self.session
+        jname, goal = s.vkc_value(obj.name, obj.joint, value)
+        names = list(joints) + [jname]
+        cur = s.world.get_q(s.body)
+        q1 = np.array([cur[n] for n in names])
+        fixed = {n: v for n, v in cur.items() if n not in names}
+        tip = s.vkc.tip_link
+        tip_pose = s.world.link_pose(s.body, tip)
+        base = [n for n in s.base_joints if n in names]
+        copt = self.options.continuation
+        try:
+            r = plan_trajopt(s.world, s.body, names, q1, [JointGoal({jname: goal}, tol=1e-2)],
+                             [LinkHold(tip, (tip_pose[0], tip_pose[1]))], base_joints=base or None,
+                             fixed=fixed, options=self._options(t0), rng=self.rng)
+            if r.success:
+                pe, re = closure_errors(s.world, s.body, names, r.path, tip, tip_pose)
+                if pe > copt.grasp_pos_tol or re > copt.grasp_rot_tol:
+                    r.success = False
+                    r.reason = (f"closed chain broken in the dense closure re-check "
+                                f"({pe * 1000:.1f} mm, {re:.3f} rad)")
+        finally:
+            s.sync_world()
+        if not r.success:
+            reached = float(r.path[-1, -1]) if r.path is not None and len(r.path) else math.nan
+            return self.fail(label, kind, f"trajopt: {r.reason}", t0, reached=reached)
+        out = self.result(label, kind, names, r.path, t0, trajopt_time_s=r.time_s,
+                          trajopt_iterations=r.solver.iterations, trajopt_cost=r.cost)
+        out.max_grasp_error = (float(pe), float(re))
+        out.details["tip_link"] = tip
+        s.set_q(dict(zip(names, r.path[-1])))
+        return out
