@@ -57,10 +57,13 @@ HOME_ARM = {
     "ur_arm_wrist_3_joint": 0.6596,
 }
 
-TABLE_HEIGHT = 0.72
-TABLE_SIZE = 0.6
+#: Rearrangement tables: 0.5 m square, 0.55 m high boxes, low enough for the UR5e on the Husky to reach
+#: the table centre from the base pose BASE_STANDOFF in front of it (the base's 0.5 m collision
+#: cylinder then clears the table by 5 cm).
+TABLE_HEIGHT = 0.55
+TABLE_SIZE = 0.5
 CUBE_SIZE = 0.06
-BASE_STANDOFF = 0.75
+BASE_STANDOFF = 0.8
 
 
 def _wxyz(w: float, x: float, y: float, z: float) -> tuple[float, float, float, float]:
@@ -77,8 +80,8 @@ def rearrange(m: int, seed: int = 0) -> TaskSpec:
     """Experiment 1: re-arrange ``m`` objects on ``m + 1`` tables, one object per table.
 
     Tables ``table_1 .. table_{m+1}`` stand on a ring of radius ``R = max(2, 1.6 (m+1) / 2 pi)`` m
-    (about 1.6 m apart), each facing the ring's centre; objects ``ball_1 .. ball_m`` are 6 cm cubes on
-    the table tops (free yaw). Each table has one pre-sampled robot base pose 0.75 m in front of it
+    (about 1.6 m apart; 0.5 m square, 0.55 m high); objects ``ball_1 .. ball_m`` are 6 cm cubes on
+    the table tops (free yaw). Each table has one pre-sampled robot base pose 0.8 m in front of it
     (conventional encoding). Randomness, all from ``numpy.random.default_rng(seed)`` in this order: the
     initial tables (a random permutation), the goal tables (another), the robot start (uniform in the
     disc of radius ``R - 1.4`` m inside the ring, uniform yaw).
