@@ -54,8 +54,10 @@ def format_result(res, task_name: str) -> str:
 
     lines.append(f"plan length {num(s.plan_length)}; nodes generated {num(s.nodes_generated)}, "
                  f"expanded {num(s.nodes_expanded)}")
+    fd_search = s.extra.get("fd_search_s")
+    inner = f" of which Fast Downward's search {fd_search:.3f}" if fd_search is not None else ""
     lines.append(f"time {s.time_total_s:.3f} s (build {s.time_build_s:.3f}, ground {s.time_ground_s:.3f}, "
-                 f"search {s.time_search_s:.3f})" +
+                 f"search {s.time_search_s:.3f}{inner})" +
                  (f"; validated by UP in {s.time_validate_s:.3f} s" if res.solved else ""))
     return "\n".join(lines)
 
