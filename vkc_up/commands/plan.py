@@ -38,10 +38,12 @@ def task_from_args(args: argparse.Namespace):
     return get_task(args.task, objects=args.objects, seed=args.seed)
 
 
-def format_result(res, task_name: str) -> str:
-    """A readable summary of a :class:`~vkc_up.planners.PlanResult`."""
+def format_result(res, task_name: str, header: str | None = None) -> str:
+    """A readable summary of a :class:`~vkc_up.planners.PlanResult` (``header`` replaces the first
+    line's ``task NAME (ENCODING encoding)``)."""
     s = res.stats
-    lines = [f"task {task_name} ({res.domain} encoding), planner {res.planner}: {res.status}"]
+    head = header if header is not None else f"task {task_name} ({res.domain} encoding)"
+    lines = [f"{head}, planner {res.planner}: {res.status}"]
     if res.message:
         lines.append(f"  {res.message}")
     if res.solved:

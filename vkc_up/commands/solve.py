@@ -67,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         emit_json(res.to_dict() | {"task": problem.name})
     else:
-        print(format_result(res, problem.name))
+        print(format_result(res, problem.name, header=f"problem {problem.name} of domain {res.domain}"))
     return 0 if res.solved else 1
 
 
