@@ -76,3 +76,13 @@ def test_goto_vkc_for_named_robot_configurations():
     assert res.status == "solved" and "(goto-vkc vkc start home)" in res.plan
     with pytest.raises(TaskSpecError, match="goal robot configuration"):
         build_problem(task, "conventional")
+
+
+def test_arena_features_are_the_documented_ones():
+    vkc = build_problem(get_task("arena"), "vkc").kind
+    conv = build_problem(get_task("arena"), "conventional").kind
+    for kind in (vkc, conv):
+        assert kind.has_conditional_effects() and kind.has_forall_effects()
+        assert kind.has_disjunctive_conditions() and kind.has_negative_conditions()
+        assert not kind.has_existential_conditions() and not kind.has_universal_conditions()
+    assert conv.has_equalities() and not vkc.has_equalities()
