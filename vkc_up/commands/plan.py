@@ -26,7 +26,7 @@ def add_task_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--objects", type=positive_int, default=None, metavar="M",
                         help="number of objects (rearrange only; default 8)")
     parser.add_argument("--seed", type=int, default=0, metavar="S",
-                        help="random seed of the task generator (default 0)")
+                        help="random seed of the task generator (rearrange; default 0)")
     parser.add_argument("--domain", choices=("vkc", "conventional"), default="vkc",
                         help="the encoding (default vkc)")
 
