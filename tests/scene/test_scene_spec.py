@@ -158,3 +158,30 @@ def test_errors_from_a_file_name_the_file(tmp_path):
     p.write_text(yaml.safe_dump(swap_spec(goal={"zz": "t1"})))
     with pytest.raises(TaskSpecError, match=r"g.yaml: task 'swap': goal: unknown object 'zz'"):
         load_task(p)
+
+
+def test_junk_anywhere_gives_a_task_spec_error():
+    """Replace every entry of a generated spec by junk values: the result validates or raises
+    TaskSpecError, never another exception."""
+    import copy
+
+    base = arena().to_dict()
+    junk = [None, -1, "x", [], {}, [1, 2], True, float("nan")]
+
+    def paths(d, pre=()):
+        items = d.items() if isinstance(d, dict) else enumerate(d) if isinstance(d, list) else []
+        for k, v in items:
+            yield pre + (k,)
+            yield from paths(v, pre + (k,))
+
+    for p in paths(base):
+        for j in junk:
+            d = copy.deepcopy(base)
+            t = d
+            for k in p[:-1]:
+                t = t[k]
+            t[p[-1]] = j
+            try:
+                TaskSpec.from_dict(d)
+            except TaskSpecError:
+                pass

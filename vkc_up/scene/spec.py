@@ -577,6 +577,15 @@ def _list(d: Mapping[str, Any], key: str, where: str) -> list[Any]:
     return value
 
 
+def _names(d: Mapping[str, Any], key: str, where: str) -> tuple[str, ...]:
+    """A list of names (``contains``, ``accepts``, ``free_axes``, ``blocked``)."""
+    values = _list(d, key, where)
+    for i, v in enumerate(values):
+        if not isinstance(v, str):
+            raise _fail(f"{where}.{key}[{i}]" if where else f"{key}[{i}]", f"expected a name, got {v!r}")
+    return tuple(values)
+
+
 def _bool(d: Mapping[str, Any], key: str, default: bool, where: str) -> bool:
     value = d.get(key, default)
     if not isinstance(value, bool):
@@ -630,10 +639,10 @@ def _from_dict(data: Any) -> TaskSpec:
         places.append(Place(
             name=pd.get("name"),
             pose=Pose.from_value(pd["pose"], f"{w}.pose"),
-            free_axes=tuple(_list(pd, "free_axes", w)),
+            free_axes=_names(pd, "free_axes", w),
             tool_only=_bool(pd, "tool_only", False, w),
             on_floor=_bool(pd, "on_floor", False, w),
-            accepts=tuple(_list(pd, "accepts", w)),
+            accepts=_names(pd, "accepts", w),
             base=BasePose.from_value(pd["base"], f"{w}.base") if pd.get("base") is not None else None,
             support=_opt_str(pd, "support", w),
         ))
@@ -670,7 +679,7 @@ def _from_dict(data: Any) -> TaskSpec:
             joint=_opt_str(od, "joint", w),
             pose=Pose.from_value(od["pose"], f"{w}.pose") if od.get("pose") is not None else None,
             states=tuple(states),
-            contains=tuple(_list(od, "contains", w)),
+            contains=_names(od, "contains", w),
         ))
 
     obstacles = []
@@ -697,7 +706,7 @@ def _from_dict(data: Any) -> TaskSpec:
         objects=tuple(objects),
         places=tuple(places),
         obstacles=tuple(obstacles),
-        blocked=tuple(_list(d, "blocked", "")),
+        blocked=_names(d, "blocked", ""),
         initial=initial,
         goal=goal,
         goal_robot=_opt_str(d, "goal_robot", "task"),
