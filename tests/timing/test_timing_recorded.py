@@ -1,7 +1,8 @@
-"""Recorded paths from the motion planner (drawer experiment: pick the handle, pull the drawer open).
+"""Recorded paths from the motion planner: the drawer experiment (pick the handle, pull the drawer
+open) and the first eight actions of the arena task (stick, marker, cabinet door).
 
-The place path is a closed-chain continuation with IK jitter and sharp joint-space corners: the case
-that needs simplification before splining and corner caps for Ruckig.
+They hold the cases synthetic paths miss: IK jitter along closed-chain continuations, sharp
+joint-space corners, and arm joints the planner clamped to their limits (cabinet opening).
 """
 
 import json
@@ -10,16 +11,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vkc_up.timing import LimitDefaults, build_limits, parameterize
 from vkc_up.kinematics.vkc import VIRTUAL_BASE_JOINTS
+from vkc_up.timing import LimitDefaults, build_limits, parameterize
 
-DATA = json.loads((Path(__file__).parent / "data" / "drawer_paths.json").read_text())
+DATA = Path(__file__).parent / "data"
+RECORDS = [(name, k, rec) for name in ("drawer", "arena")
+           for k, rec in enumerate(json.loads((DATA / f"{name}_paths.json").read_text())["actions"])]
 
 
 @pytest.mark.parametrize("method", ["toppra", "ruckig"])
-@pytest.mark.parametrize("index", [0, 1])
-def test_drawer_experiment_paths_pass_verification(index, method):
-    rec = DATA["actions"][index]
+@pytest.mark.parametrize("task,index,rec", RECORDS, ids=[f"{t}-{k}" for t, k, _ in RECORDS])
+def test_recorded_experiment_paths_pass_verification(task, index, rec, method):
     names = rec["joint_names"]
     urdf = {n: {"lower": lo, "upper": hi, "velocity": v}
             for n, (lo, hi, v) in zip(names, rec["limits_lower_upper_velocity"])}
@@ -27,6 +29,6 @@ def test_drawer_experiment_paths_pass_verification(index, method):
                           defaults=LimitDefaults(acceleration=2.0, jerk=20.0))
     path = np.array(rec["path"])
     traj = parameterize(path, names, limits, method=method)
-    assert traj.report.ok
+    assert traj.report.ok, rec["action"]
     assert traj.report.max_path_deviation <= 0.02
     np.testing.assert_allclose(traj.q[-1], path[-1], atol=1e-9)

@@ -67,7 +67,10 @@ def parameterize(
     lim = LimitArrays.of(joint_names, limits)
     vopts = verify_options if verify_options is not None else VerificationOptions()
     spline_tol = popts.spline_tolerance if popts.spline_tolerance is not None else 0.25 * vopts.path_tolerance
-    gp = GeometricPath(q, joint_names, popts.max_segment, popts.corner_step, spline_tol)
+    gp = GeometricPath(
+        q, joint_names, popts.max_segment, popts.corner_step, spline_tol,
+        lower=lim.lower, upper=lim.upper, position_tolerance=0.5 * vopts.position_tol,
+    )
 
     def accept(traj: Trajectory):
         return verify(traj, limits, gp, options=vopts)

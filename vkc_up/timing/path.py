@@ -208,13 +208,13 @@ def simplify(q: np.ndarray, tol: float) -> np.ndarray:
 
 
 def _plain_densify(q: np.ndarray, spacing: float) -> np.ndarray:
-    """Points every ≤ spacing along the polyline (for distance measurement)."""
+    """Points every ≤ spacing along the polyline (for distance measurement), vectorised."""
     steps = np.linalg.norm(np.diff(q, axis=0), axis=1)
     pieces = np.maximum(1, np.ceil(steps / spacing).astype(int))
-    out = [q[:1]]
-    for k, m in enumerate(pieces):
-        out.append(q[k] + (np.arange(1, m + 1) / m)[:, None] * (q[k + 1] - q[k]))
-    return np.vstack(out)
+    seg = np.repeat(np.arange(len(pieces)), pieces)
+    within = np.arange(len(seg)) - np.repeat(np.cumsum(pieces) - pieces, pieces)
+    frac = ((within + 1) / pieces[seg])[:, None]
+    return np.vstack([q[:1], q[seg] + frac * (q[seg + 1] - q[seg])])
 
 
 class GeometricPath:
@@ -228,6 +228,10 @@ class GeometricPath:
         spline_tolerance: If set, segments are densified further (graded, see :func:`densify`) until
             the chord spline stays within this distance of the polyline (measured on 8 samples per
             spline interval); None skips that fitting.
+        lower / upper: Position limits (per column); if given, segments where the spline overshoots
+            them by more than ``position_tolerance`` are densified too (a path that runs into a joint
+            limit, as planners clamp, would otherwise ring past it).
+        position_tolerance: Largest overshoot of the position limits the fitting accepts.
         simplify_tolerance: Before splining, drop waypoints the simplified polyline passes within
             this distance of (:func:`simplify`); default a quarter of ``spline_tolerance``. A spline
             through every waypoint of a noisy path (IK jitter along a closed-chain continuation) has
@@ -248,6 +252,9 @@ class GeometricPath:
         corner_step: float = 0.02,
         spline_tolerance: float | None = 0.005,
         simplify_tolerance: float | None = None,
+        lower: np.ndarray | None = None,
+        upper: np.ndarray | None = None,
+        position_tolerance: float = 5e-5,
     ):
         self.waypoints = np.asarray(waypoints, dtype=float)
         self.joint_names = tuple(joint_names)
@@ -258,6 +265,10 @@ class GeometricPath:
         self._kd_spacing = None
         self._chord_spline = None
         self.spline_deviation: float | None = None
+        self.limit_overshoot: float | None = None
+        self._lower = None if lower is None else np.asarray(lower, float)
+        self._upper = None if upper is None else np.asarray(upper, float)
+        self._position_tolerance = float(position_tolerance)
         if simplify_tolerance is None and spline_tolerance is not None:
             simplify_tolerance = 0.25 * float(spline_tolerance)
         if simplify_tolerance:
@@ -281,10 +292,15 @@ class GeometricPath:
         for _ in range(max_rounds):
             spl = self._make_chord_spline(self.dense)
             ss = spl.ss_waypoints
-            samples = (ss[:-1, None] + np.linspace(0.0, 1.0, 9)[None, 1:] * np.diff(ss)[:, None]).ravel()
-            dist = self.distance_to_polyline(spl(samples), spacing=tol / 4.0)
+            samples = (ss[:-1, None] + np.linspace(0.0, 1.0, 17)[None, 1:] * np.diff(ss)[:, None]).ravel()
+            values = spl(samples)
+            dist = self.distance_to_polyline(values, spacing=tol / 5.0)
             self.spline_deviation = float(dist.max())
             bad_samples = dist > tol
+            if self._lower is not None and self._upper is not None:
+                over = np.maximum(self._lower - values, values - self._upper).max(axis=1)
+                self.limit_overshoot = float(max(over.max(), 0.0))
+                bad_samples |= over > self._position_tolerance
             if not bad_samples.any():
                 self._chord_spline = spl
                 return
@@ -339,12 +355,13 @@ class GeometricPath:
     def distance_to_polyline(self, points: np.ndarray, spacing: float) -> np.ndarray:
         """Upper bound on each point's Euclidean joint-space distance to the waypoint polyline.
 
-        The polyline is sampled every ``spacing`` (at most); the distance to the nearest sample is at
-        least the true distance and at most the true distance + spacing / 2.
+        The polyline is sampled every ``spacing`` (at most; a finer sampling already built is reused);
+        the distance to the nearest sample is at least the true distance and at most the true
+        distance + spacing / 2.
         """
         from scipy.spatial import cKDTree
 
-        if self._kdtree is None or self._kd_spacing != spacing:
+        if self._kdtree is None or self._kd_spacing > spacing:
             samples = _plain_densify(self.waypoints, spacing)
             self._kdtree = cKDTree(samples)
             self._kd_spacing = spacing

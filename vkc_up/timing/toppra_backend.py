@@ -110,8 +110,9 @@ def make_grid(path, attempt: ToppraAttempt) -> np.ndarray:
     n = np.clip(np.nan_to_num(n, nan=1.0, posinf=attempt.max_subdivisions), attempt.min_subdivisions,
                 attempt.max_subdivisions)
     n = np.maximum(n, np.ceil(attempt.min_gridpoints * ds / (s1 - s0))).astype(int)
-    pieces = [knots[k] + ds[k] * np.arange(n[k]) / n[k] for k in range(len(ds))]
-    return np.concatenate(pieces + [knots[-1:]])
+    seg = np.repeat(np.arange(len(ds)), n)
+    within = np.arange(len(seg)) - np.repeat(np.cumsum(n) - n, n)
+    return np.concatenate([knots[seg] + ds[seg] * within / n[seg], knots[-1:]])
 
 
 @dataclass

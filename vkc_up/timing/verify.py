@@ -17,7 +17,9 @@ backend's *continuous* representation resampled at ``check_rate_hz`` (default 1 
 * optionally a closed-chain check: a callable ``closed_chain(q: dict[str, float]) -> float`` (e.g. the
   grasp pose error of an articulated object held by the gripper) must stay ≤ ``closed_chain_tolerance``.
 
-Default tolerances: rel_tol 1e-6, abs_tol 1e-9, position_tol 1e-6, rest_tol 1e-6, path_tolerance 0.02.
+Default tolerances: rel_tol 1e-6, abs_tol 1e-9, position_tol 1e-4 (rad or m: a path the planner
+clamped to a joint limit is splined, and the spline may graze past the limit by that much at most),
+rest_tol 1e-6, path_tolerance 0.02.
 """
 
 from __future__ import annotations
@@ -51,7 +53,7 @@ class VerificationOptions:
     check_rate_hz: float = 1000.0
     rel_tol: float = 1e-6
     abs_tol: float = 1e-9
-    position_tol: float = 1e-6
+    position_tol: float = 1e-4
     rest_tol: float = 1e-6
     path_tolerance: float = 0.02
     closed_chain_tolerance: float = 1e-3
