@@ -386,6 +386,25 @@ class TaskSpec:
             out.extend(f"{o.name}_{s.name}" for s in o.states)
         return out
 
+    def pose_of(self, obj: str, state: str | None = None) -> Pose | None:
+        """World pose of ``obj``'s root link in ``state`` (default: its initial state).
+
+        Rigid objects and tools: the pose of the place. Articulated objects: their fixed base ``pose``
+        (None for a purely symbolic spec), whatever the joint state.
+        """
+        o = self.object(obj)
+        if o.kind == "articulated":
+            return o.pose
+        return self.place(self.initial[obj] if state is None else state).pose
+
+    def joint_value_of(self, obj: str, state: str | None = None) -> float | None:
+        """Joint value of articulated ``obj`` in joint state ``state`` (default: its initial state);
+        None for rigid objects and tools."""
+        o = self.object(obj)
+        if o.kind != "articulated":
+            return None
+        return o.state(self.initial[obj] if state is None else state).value
+
     def container_of(self, place: str) -> ObjectSpec | None:
         for o in self.objects:
             if place in o.contains:
