@@ -146,28 +146,49 @@ def pose_error(world: World, body: Body, link_idx: int, target: IKTarget,
 
 
 class _Jacobian:
-    """Geometric Jacobian of a link's URDF frame over chosen joints, from PyBullet."""
+    """Geometric Jacobian of a point on a link over chosen joints, from PyBullet's link frames.
+
+    Column j: revolute ``[a_j x (p - o_j); a_j]``, prismatic ``[a_j; 0]`` with the joint axis ``a_j``
+    and origin ``o_j`` in the world (URDF: the joint frame is the child link's frame). Joints that
+    are not ancestors of the link have zero columns. (PyBullet's own ``calculateJacobian`` goes
+    through its inverse-dynamics tree, which rejects inertia tensors that are asymmetric by 1e-15.)
+    """
 
     def __init__(self, world: World, body: Body, link_idx: int, names: Sequence[str]) -> None:
         self.world, self.body, self.link = world, body, link_idx
-        dof = body.dof_order
-        self.cols = [dof.index(n) for n in names]
         if link_idx == -1:
             raise MotionError(f"ik: the base link of body {body.name!r} cannot be an IK target")
-        st = pb.getLinkState(body.uid, link_idx, physicsClientId=world.cid)
-        # link frame origin expressed in the link's inertial (COM) frame
-        inv_pos, _ = pb.invertTransform(st[2], st[3])
-        self.local = list(inv_pos)
-        self.zeros = [0.0] * len(dof)
+        anc = set()
+        i = link_idx
+        while i != -1:
+            anc.add(i)
+            i = body.parent[i]
+        self.names = list(names)
+        self.idx = [body.joints[n] for n in names]
+        self.active = [j in anc for j in self.idx]
+        self.axes = [np.asarray(pb.getJointInfo(body.uid, j, physicsClientId=world.cid)[13], float)
+                     for j in self.idx]
+        self.prismatic = [body.joint_type[n] == "prismatic" for n in names]
+        self.frames = sorted(set(self.idx) | {link_idx})
 
-    def __call__(self) -> np.ndarray:
+    def __call__(self, point: Sequence[float] | None = None) -> np.ndarray:
         w, b = self.world, self.body
-        qs = [s[0] for s in pb.getJointStates(b.uid, [b.joints[n] for n in b.dof_order],
-                                              physicsClientId=w.cid)]
-        lin, ang = pb.calculateJacobian(b.uid, self.link, self.local, qs, self.zeros, self.zeros,
-                                        physicsClientId=w.cid)
-        j = np.vstack([np.asarray(lin), np.asarray(ang)])
-        return j[:, self.cols]
+        states = pb.getLinkStates(b.uid, self.frames, computeForwardKinematics=True,
+                                  physicsClientId=w.cid)
+        frame = {i: (np.asarray(st[4]), st[5]) for i, st in zip(self.frames, states)}
+        p = frame[self.link][0] if point is None else np.asarray(point, float)
+        j = np.zeros((6, len(self.idx)))
+        for c, (ji, act) in enumerate(zip(self.idx, self.active)):
+            if not act:
+                continue
+            o, orn = frame[ji]
+            a = quat_to_matrix(orn) @ self.axes[c]
+            if self.prismatic[c]:
+                j[:3, c] = a
+            else:
+                j[:3, c] = np.cross(a, p - o)
+                j[3:, c] = a
+        return j
 
 
 def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target: IKTarget, *,
@@ -324,15 +345,4 @@ def point_jacobian(world: World, body: Body, link_idx: int, point: Sequence[floa
     """3 x len(names) linear Jacobian of a world point rigidly attached to link ``link_idx``."""
     if link_idx < 0:
         return np.zeros((3, len(names)))
-    st = pb.getLinkState(body.uid, link_idx, computeForwardKinematics=True,
-                         physicsClientId=world.cid)
-    inv_p, inv_o = pb.invertTransform(st[0], st[1])
-    local, _ = pb.multiplyTransforms(inv_p, inv_o, list(point), [0, 0, 0, 1])
-    dof = body.dof_order
-    qs = [x[0] for x in pb.getJointStates(body.uid, [body.joints[n] for n in dof],
-                                           physicsClientId=world.cid)]
-    zeros = [0.0] * len(dof)
-    lin, _ = pb.calculateJacobian(body.uid, link_idx, list(local), qs, zeros, zeros,
-                                  physicsClientId=world.cid)
-    j = np.asarray(lin)
-    return j[:, [dof.index(n) for n in names]]
+    return _Jacobian(world, body, link_idx, names)(point)[:3]

@@ -97,6 +97,9 @@ class MotionSession:
             for obj in task.objects:
                 self._load_object_body(obj.name)
             self.world.derive_acm(robot=VKC_BODY, rng=rng or np.random.default_rng(0))
+            for obj in task.objects:
+                if obj.kind == "articulated" and obj.joint:
+                    self._sweep_tolerances(obj)
         except (KinematicsError, UrdfError) as err:
             self.close()
             raise MotionError(f"task {task.name!r}: cannot build the motion scene: {err}") from None
@@ -138,6 +141,38 @@ class MotionSession:
         tree = object_model(ob.model, ob.name, **dict(ob.params)).tree
         path = self._write(tree, f"obstacle_{ob.name}")
         self.world.add_urdf(ob.name, path, position=xyz, orientation=quat, owner=ob.name)
+
+    def _sweep_tolerances(self, obj, steps: int = 60) -> None:
+        """Contacts the object makes with the static scene when it moves *alone* along its joint.
+
+        The task says the object moves along its joint; where its model rubs the surrounding static
+        geometry on the way (a door's hinge edge against the wall it is set in), that is a property
+        of the models, not something the robot can avoid. Such pairs get a tolerance equal to the
+        deepest penetration seen in the sweep (minus ``touch_tolerance``), never more.
+        """
+        import pybullet as pb
+
+        w = self.world
+        body = w.body(obj.name)
+        lo, hi = body.limits[obj.joint]
+        saved = w.get_q(body)
+        others = [b for n, b in w.bodies.items() if n not in (VKC_BODY, obj.name)]
+        worst: dict[tuple[LinkRef, LinkRef], float] = {}
+        moving = {i for i in body.link_refs
+                  if i != -1 and i not in body.rigid_group(-1)}
+        try:
+            for v in np.linspace(lo, hi, steps):
+                w.set_q(body, {obj.joint: float(v)})
+                for ob in others:
+                    for cp in pb.getClosestPoints(body.uid, ob.uid, 0.0, physicsClientId=w.cid):
+                        if cp[3] not in moving or cp[8] >= w.options.margin:
+                            continue
+                        k = (body.link_refs[cp[3]], ob.link_refs[cp[4]])
+                        worst[k] = min(worst.get(k, 0.0), cp[8])
+        finally:
+            w.set_q(body, saved)
+        for (a, b), d in worst.items():
+            w.acm.tolerate(a, b, d - w.options.touch_tolerance)
 
     def _write(self, tree, stem: str) -> Path:
         from vkc_up.kinematics.urdf_io import write_urdf

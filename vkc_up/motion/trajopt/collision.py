@@ -14,23 +14,32 @@ p_a, p_b, the normal n (on b, pointing to a) and sd; the linearisation is
 
 with J the point Jacobians (J_b = 0 for static bodies).
 
-**Swept check (between steps).** PyBullet has no convex-hull cast for multibodies, so motion between
-steps t and t+1 is checked at sub-states ``q(α) = (1-α) q_t + α q_{t+1}``, whose constraint rows get
-the Jacobian ``(1-α) ∂/∂q_t + α ∂/∂q_{t+1}``. The number of sub-states is chosen from the world's
-workspace displacement bound ``D = Σ_j |Δq_j| lever_j`` (:meth:`World.motion_steps`): no point of any
-link moves more than ``swept_resolution`` between two checked states. Because a signed distance is
-1-Lipschitz in the displacement of the links, a segment whose two ends have no pair within
-``active_distance`` and with ``D/2 < active_distance - margin`` cannot come closer than ``margin``
-anywhere in between, and is not sub-sampled; every other segment is. Between two checked sub-states
-the distance can drop by at most ``swept_resolution / 2``, so a margin of at least half the
-resolution keeps the dense re-check (at 1 cm) free of penetration.
+**Swept check (between steps).** PyBullet has no convex-hull cast for multibodies, so the motion
+between steps t and t+1 is checked at sub-states ``q(α) = (1-α) q_t + α q_{t+1}``, whose rows get the
+Jacobian ``(1-α) ∂/∂q_t + α ∂/∂q_{t+1}``; per segment and pair only the worst sample is kept as a
+row (a sampled version of TrajOpt's one-row-per-pair-per-segment continuous term).
+
+Which samples are needed follows from a displacement bound: along a straight joint-space segment no
+point of link a moves more than ``D_a = Σ_{j moves a} |Δq_j| lever_j`` (the world's per-joint lever
+bounds), and the distance of a pair changes by at most ``D_ab`` (``D_a`` against a static body; the
+joints moving exactly one of the two links for a self pair). A signed distance is 1-Lipschitz in
+those displacements, so a pair with ``sd - threshold > D_ab / 2`` at both ends of a segment cannot
+reach its threshold inside it. Every step state is queried out to ``D/2 + margin`` (D the largest
+bound of its two segments) so no pair is missed; only the pairs within reach are re-queried at the
+sub-states, spaced so that no point moves more than ``swept_resolution`` between samples. Between
+two samples a distance can then drop by at most ``swept_resolution / 2``; a margin of at least that
+keeps the independent 1 cm dense re-check free of penetration.
+
+Links held in place by a closed-chain constraint (an articulated object's base and the parts
+rigidly fixed to it) are treated as not moving in these bounds: the chain constraint keeps them
+within its tolerance, and the dense re-check verifies the result.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 import pybullet as pb
@@ -40,10 +49,9 @@ from vkc_up.errors import MotionError
 from vkc_up.motion.trajopt.bullet_model import BulletModel
 from vkc_up.motion.trajopt.problem import ConstraintTerm, Linearization
 
-if TYPE_CHECKING:  # pragma: no cover
-    pass
-
 __all__ = ["CollisionOptions", "CollisionTerm", "PairDistance", "PairQuery", "closest_pairs"]
+
+PairKey = tuple[int, int, int]  # (link of the VKC body, uid of body b, link of body b)
 
 
 @dataclass
@@ -78,47 +86,65 @@ class CollisionOptions:
 
 @dataclass
 class PairDistance:
-    """One close pair at one state: link indices, witness points, normal (on b towards a), distance."""
+    """One close pair at one state: witness points, normal (on b, towards a), distance, threshold."""
 
-    link_a: int
-    body_b: int          # PyBullet uid of body b
-    link_b: int
+    key: PairKey
     point_a: np.ndarray
     point_b: np.ndarray
     normal: np.ndarray
     distance: float
     threshold: float     # required minimum distance for this pair
-    label: str
+    label: str           # "owner:link<->owner:link"
+
+    @property
+    def link_a(self) -> int:
+        return self.key[0]
+
+    @property
+    def body_b(self) -> int:
+        return self.key[1]
+
+    @property
+    def link_b(self) -> int:
+        return self.key[2]
+
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
 class PairQuery:
     """Close pairs of the model's body against every other body (and itself), ACM-filtered.
 
-    Candidate pairs are fixed when the query is built: each collision link of the VKC body that the
-    planned joints move, against each collision link of the other bodies, and against the body's own
-    links that move relative to it (pairs whose relative pose the planned joints cannot change have
-    a constant distance and are left out); pairs the world's ACM disables are dropped. At a state, a
-    numpy AABB test (boxes grown by the query distance) selects the pairs that reach
-    ``getClosestPoints``, called per link pair: far cheaper than PyBullet's whole-body query on a
-    20-link robot.
+    Candidate pairs are fixed when the query is built (the world's bodies and ACM do not change
+    during one plan): each collision link of the VKC body that the planned joints move, against each
+    collision link of the other bodies, and against the body's own links that move relative to it;
+    pairs the ACM disables are dropped. At a state, a numpy AABB test (boxes grown by the query
+    distance) selects the pairs that reach ``getClosestPoints``, called per link pair — far cheaper
+    than PyBullet's whole-body query on a 20-link robot.
 
     Args:
         model: the VKC body model.
+        margin: the safety margin (thresholds are the margin or the pair's tolerated distance).
+        held: link indices held in place by a closed chain (zero displacement bound).
     """
 
-    def __init__(self, model: BulletModel) -> None:
+    def __init__(self, model: BulletModel, margin: float, held: Iterable[int] = ()) -> None:
         self.model = model
         world, body = model.world, model.body
         cid = world.cid
         self.cid = cid
         acm = world.acm
+        self.uid = body.uid
 
         def has_shape(uid, link):
             return bool(pb.getCollisionShapeData(uid, link, physicsClientId=cid))
 
         links = [i for i in sorted(body.link_refs) if has_shape(body.uid, i)]
-        planned = set(model.joint_names)
+        names = list(model.joint_names)
+        planned = set(names)
         jname = {j: n for n, j in body.joints.items()}
+        held = set(held)
 
         def movers(idx):
             out, i = set(), idx
@@ -129,19 +155,31 @@ class PairQuery:
             return frozenset(out)
 
         mv = {i: movers(i) for i in links}
+        self.mask = {i: np.array([(n in mv[i]) and (i not in held) for n in names], dtype=float)
+                     for i in links}
         self.moving = [i for i in links if mv[i]]
-        # self pairs: the planned joints change their relative pose (different mover sets)
+        self.labels: dict[PairKey, str] = {}
+        self.thresholds: dict[PairKey, float] = {}
+        self.pair_mask: dict[PairKey, np.ndarray] = {}
         self_pairs = []
         if body.self_collision:
             for a_i, a in enumerate(links):
                 for b in links[a_i + 1:]:
                     if mv[a] == mv[b] or not (mv[a] or mv[b]):
+                        continue  # the planned joints cannot change their relative pose
+                    ra, rb = body.link_refs[a], body.link_refs[b]
+                    if acm.is_disabled(ra, rb):
                         continue
-                    if acm.is_disabled(body.link_refs[a], body.link_refs[b]):
-                        continue
+                    k = (a, body.uid, b)
                     self_pairs.append((a, b))
+                    self.labels[k] = f"{ra}<->{rb}"
+                    self.thresholds[k] = float(acm.threshold(ra, rb, margin))
+                    if a in held and b in held:
+                        self.pair_mask[k] = np.zeros(len(names))
+                    else:
+                        self.pair_mask[k] = np.abs(self.mask[a] - self.mask[b]) if not (a in held or b in held) \
+                            else np.maximum(self.mask[a], self.mask[b])
         self.self_pairs = np.array(self_pairs, dtype=int).reshape(-1, 2)
-        # other bodies: static during the plan, AABBs cached
         ext = []
         for other in world.bodies.values():
             if other is body:
@@ -154,81 +192,68 @@ class PairQuery:
         self.ext = ext
         self.ext_lo = np.array([e[2] for e in ext]).reshape(-1, 3)
         self.ext_hi = np.array([e[3] for e in ext]).reshape(-1, 3)
-        # moving link x external link candidates, ACM-filtered
         pairs = []
         for a in self.moving:
             for k, (other, lb, _, _) in enumerate(ext):
-                if not acm.is_disabled(body.link_refs[a], other.link_refs[lb]):
+                ra, rb = body.link_refs[a], other.link_refs[lb]
+                if not acm.is_disabled(ra, rb):
                     pairs.append((a, k))
+                    key = (a, other.uid, lb)
+                    self.labels[key] = f"{ra}<->{rb}"
+                    self.thresholds[key] = float(acm.threshold(ra, rb, margin))
+                    self.pair_mask[key] = self.mask[a]
         self.ext_pairs = np.array(pairs, dtype=int).reshape(-1, 2)
         self.links = links
         self._by_uid = {b.uid: b for b in world.bodies.values()}
 
-    def query(self, max_distance: float, margin: float) -> list[PairDistance]:
+    def _record(self, out: list, key: PairKey, cp) -> None:
+        out.append(PairDistance(key, np.asarray(cp[5]), np.asarray(cp[6]), np.asarray(cp[7]), float(cp[8]),
+                                self.thresholds[key], self.labels[key]))
+
+    def query(self, max_distance: float) -> list[PairDistance]:
         """Pairs closer than ``max_distance`` at the body's current state."""
-        model = self.model
-        body = model.body
-        world = model.world
-        acm = world.acm
-        cid = self.cid
-        uid = body.uid
-        aabb = {}
-        for i in self.links:
-            lo, hi = pb.getAABB(uid, i, physicsClientId=cid)
-            aabb[i] = (np.asarray(lo), np.asarray(hi))
+        cid, uid = self.cid, self.uid
+        lo_hi = {i: pb.getAABB(uid, i, physicsClientId=cid) for i in self.links}
         out: list[PairDistance] = []
         d = max_distance
         if len(self.ext_pairs):
-            alo = np.array([aabb[a][0] for a in self.ext_pairs[:, 0]])
-            ahi = np.array([aabb[a][1] for a in self.ext_pairs[:, 0]])
+            A = self.ext_pairs[:, 0]
+            alo = np.array([lo_hi[a][0] for a in A])
+            ahi = np.array([lo_hi[a][1] for a in A])
             blo = self.ext_lo[self.ext_pairs[:, 1]]
             bhi = self.ext_hi[self.ext_pairs[:, 1]]
             hit = np.all((alo - d <= bhi) & (blo - d <= ahi), axis=1)
             for a, k in self.ext_pairs[hit]:
                 other, lb = self.ext[k][0], self.ext[k][1]
+                key = (int(a), other.uid, int(lb))
                 for cp in pb.getClosestPoints(uid, other.uid, d, int(a), int(lb), physicsClientId=cid):
-                    ra, rb = body.link_refs[cp[3]], other.link_refs[cp[4]]
-                    out.append(PairDistance(int(a), other.uid, int(lb), np.asarray(cp[5]), np.asarray(cp[6]),
-                                            np.asarray(cp[7]), float(cp[8]), float(acm.threshold(ra, rb, margin)),
-                                            f"{ra}<->{rb}"))
+                    self._record(out, key, cp)
         if len(self.self_pairs):
-            alo = np.array([aabb[a][0] for a in self.self_pairs[:, 0]])
-            ahi = np.array([aabb[a][1] for a in self.self_pairs[:, 0]])
-            blo = np.array([aabb[b][0] for b in self.self_pairs[:, 1]])
-            bhi = np.array([aabb[b][1] for b in self.self_pairs[:, 1]])
+            alo = np.array([lo_hi[a][0] for a in self.self_pairs[:, 0]])
+            ahi = np.array([lo_hi[a][1] for a in self.self_pairs[:, 0]])
+            blo = np.array([lo_hi[b][0] for b in self.self_pairs[:, 1]])
+            bhi = np.array([lo_hi[b][1] for b in self.self_pairs[:, 1]])
             hit = np.all((alo - d <= bhi) & (blo - d <= ahi), axis=1)
             for a, b in self.self_pairs[hit]:
+                key = (int(a), uid, int(b))
                 for cp in pb.getClosestPoints(uid, uid, d, int(a), int(b), physicsClientId=cid):
-                    ra, rb = body.link_refs[cp[3]], body.link_refs[cp[4]]
-                    out.append(PairDistance(int(a), uid, int(b), np.asarray(cp[5]), np.asarray(cp[6]),
-                                            np.asarray(cp[7]), float(cp[8]), float(acm.threshold(ra, rb, margin)),
-                                            f"{ra}<->{rb}"))
+                    self._record(out, key, cp)
         return out
 
-
-    def query_pairs(self, keys, max_distance: float, margin: float) -> list[PairDistance]:
-        """Only the given pairs ``(link_a, uid_b, link_b)`` closer than ``max_distance``."""
-        model = self.model
-        body = model.body
-        acm = model.world.acm
-        by_uid = self._by_uid
-        out = []
-        for a, ub, lb in keys:
-            other = by_uid[ub]
-            for cp in pb.getClosestPoints(body.uid, ub, max_distance, a, lb, physicsClientId=self.cid):
-                ra, rb = body.link_refs[cp[3]], other.link_refs[cp[4]]
-                out.append(PairDistance(a, ub, lb, np.asarray(cp[5]), np.asarray(cp[6]), np.asarray(cp[7]),
-                                        float(cp[8]), float(acm.threshold(ra, rb, margin)), f"{ra}<->{rb}"))
+    def query_pairs(self, keys: Iterable[PairKey], max_distance: float) -> list[PairDistance]:
+        """Only the given pairs, closer than ``max_distance``."""
+        out: list[PairDistance] = []
+        cid, uid = self.cid, self.uid
+        for key in keys:
+            a, ub, lb = key
+            for cp in pb.getClosestPoints(uid, ub, max_distance, a, lb, physicsClientId=cid):
+                self._record(out, key, cp)
         return out
-
-
-def _skew(v: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
 def closest_pairs(model: BulletModel, max_distance: float, margin: float) -> list[PairDistance]:
     """Close pairs of the model's body at its current state, ACM-filtered (see :class:`PairQuery`)."""
-    return PairQuery(model).query(max_distance, margin)
+    return PairQuery(model, margin).query(max_distance)
 
 
 class CollisionTerm(ConstraintTerm):
@@ -238,59 +263,43 @@ class CollisionTerm(ConstraintTerm):
         model: the VKC body model (its world supplies the other bodies and the ACM).
         options: :class:`CollisionOptions`.
         name: term name.
+        held: link indices held by a closed chain (see the module docstring).
     """
 
     kind = "ineq"
 
     def __init__(self, model: BulletModel, options: CollisionOptions | None = None,
-                 name: str = "collision") -> None:
+                 name: str = "collision", held: Iterable[int] = ()) -> None:
         self.model = model
         self.opts = options or CollisionOptions()
         self.coeff = self.opts.coeff
         self.name = name
         self.kind = "ineq"
-        #: pair label -> lowered threshold (pairs already closer than the margin at q_1)
-        self.relax: dict[str, float] = {}
-        self._query: PairQuery | None = None
+        #: pair -> lowered threshold (pairs already closer than the margin at q_1)
+        self.relax: dict[PairKey, float] = {}
+        self._query = PairQuery(model, self.opts.margin, held)
         self._cache = None
-        self._levers: np.ndarray | None = None
+        self._levers = np.array([model.body.lever[n] for n in model.joint_names])
 
-    def _displacement(self, qa: np.ndarray, qb: np.ndarray) -> float:
-        """Upper bound on how far any point of the body moves along the segment qa -> qb (m)."""
-        m = self.model
-        if self._levers is None:
-            self._levers = np.array([m.body.lever[n] for n in m.joint_names])
-        return float(np.sum(np.abs(qb - qa) * self._levers))
-
+    # -- per state ---------------------------------------------------------------------------------
     def _pairs_at(self, q: np.ndarray, max_distance: float | None = None,
-                  keys=None) -> list[tuple[float, PairDistance]]:
-        """(threshold - sd, pair) per close pair at state q (the closest point of each pair).
-
-        Args:
-            q: the state.
-            max_distance: query distance (default ``active_distance``).
-            keys: only these pairs ``(link_a, uid_b, link_b)`` (default: all candidates).
-        """
-        m = self.model
-        m.set(q)
-        if self._query is None:
-            self._query = PairQuery(m)
+                  keys: Iterable[PairKey] | None = None) -> list[tuple[float, PairDistance]]:
+        """(threshold - sd, pair) per close pair at state q (the closest point of each pair)."""
+        self.model.set(q)
         d = self.opts.active_distance if max_distance is None else max_distance
-        if keys is None:
-            found = self._query.query(d, self.opts.margin)
-        else:
-            found = self._query.query_pairs(keys, d, self.opts.margin)
-        best: dict[str, tuple[float, PairDistance]] = {}
+        found = self._query.query(d) if keys is None else self._query.query_pairs(keys, d)
+        best: dict[PairKey, tuple[float, PairDistance]] = {}
         relax = self.relax
         for p in found:
-            thr = p.threshold if p.label not in relax else min(p.threshold, relax[p.label])
+            thr = p.threshold if p.key not in relax else min(p.threshold, relax[p.key])
             val = thr - p.distance
-            if p.label not in best or val > best[p.label][0]:
-                best[p.label] = (val, p)
+            old = best.get(p.key)
+            if old is None or val > old[0]:
+                best[p.key] = (val, p)
         return list(best.values())
 
-    def _gradient(self, q: np.ndarray, p: PairDistance, cache: dict) -> np.ndarray:
-        """d(threshold - sd)/dq at state q (the body must be at q)."""
+    def _gradient(self, p: PairDistance, cache: dict) -> np.ndarray:
+        """d(threshold - sd)/dq at the body's current state."""
         m = self.model
 
         def jac(link, point):
@@ -305,33 +314,28 @@ class CollisionTerm(ConstraintTerm):
             g = g - p.normal @ jac(p.link_b, p.point_b)
         return -g
 
+    # -- over the trajectory -----------------------------------------------------------------------
     def _collect(self, X: np.ndarray):
-        """Rows (segment, pair) -> worst sample over the segment; cached for the trajectory X.
-
-        Each step state is queried out to ``max(active_distance, D/2 + margin)``, D the displacement
-        bound of its adjacent segments, so every pair not found there keeps ``sd > D/2 + margin``
-        and cannot reach its threshold within the segment (1-Lipschitz). Only the pairs found with
-        ``sd - threshold <= D/2`` at an end are re-queried at the segment's sub-states, spaced so that
-        no point moves more than ``swept_resolution`` between samples.
-        """
+        """Rows (segment, pair) -> worst sample over the segment; cached for the trajectory X."""
         key = X.tobytes()
         if self._cache is not None and self._cache[0] == key:
             return self._cache[1]
         o = self.opts
         T = X.shape[0]
-        D = [self._displacement(X[t], X[t + 1]) for t in range(T - 1)]
+        W = [np.abs(X[t + 1] - X[t]) * self._levers for t in range(T - 1)]  # per-joint displacement
+        Dmax = [float(w.sum()) for w in W]
         step_pairs = []
         for t in range(T):
-            near = max(D[t - 1] if t > 0 else 0.0, D[t] if t < T - 1 else 0.0)
+            near = max(Dmax[t - 1] if t > 0 else 0.0, Dmax[t] if t < T - 1 else 0.0)
             step_pairs.append(self._pairs_at(X[t], max(o.active_distance, near / 2 + o.margin + 1e-6)))
-        rows: dict[tuple[int, str], tuple[float, int, float, PairDistance]] = {}
+        rows: dict[tuple[int, PairKey], tuple[float, int, float, PairDistance]] = {}
         states: list[np.ndarray] = [X[t] for t in range(T)]
         floor = o.margin - o.active_distance  # rows below this value are inactive
 
         def put(seg, val, si, alpha, p):
             if val < floor:
                 return
-            k = (seg, p.label)
+            k = (seg, p.key)
             old = rows.get(k)
             if old is None or val > old[0]:
                 rows[k] = (val, si, alpha, p)
@@ -342,22 +346,24 @@ class CollisionTerm(ConstraintTerm):
                     put(t, val, t, 0.0, p)
                 if t > 0:
                     put(t - 1, val, t, 1.0, p)
+        pmask = self._query.pair_mask
         for t in range(T - 1):
-            if D[t] <= o.swept_resolution:
+            if Dmax[t] <= o.swept_resolution:
                 continue
-            risky = {}
+            risky: dict[PairKey, float] = {}
             for val, p in step_pairs[t] + step_pairs[t + 1]:
-                if -val <= D[t] / 2:  # clearance within reach of the motion
-                    risky[(p.link_a, p.body_b, p.link_b)] = True
+                Dp = float(pmask[p.key] @ W[t])
+                if -val <= Dp / 2 and Dp > o.swept_resolution:
+                    risky[p.key] = max(risky.get(p.key, 0.0), Dp)
             if not risky:
                 continue
-            k = min(int(math.ceil(D[t] / o.swept_resolution)), o.max_substeps)
+            k = min(int(math.ceil(max(risky.values()) / o.swept_resolution)), o.max_substeps)
             for j in range(1, k):
                 a = j / k
                 q = (1 - a) * X[t] + a * X[t + 1]
                 states.append(q)
                 si = len(states) - 1
-                for val, p in self._pairs_at(q, o.active_distance, list(risky)):
+                for val, p in self._pairs_at(q, o.active_distance, risky):
                     put(t, val, si, a, p)
         out = (rows, states)
         self._cache = (key, out)
@@ -367,25 +373,20 @@ class CollisionTerm(ConstraintTerm):
         T, n = X.shape
         rows, states = self._collect(X)
         by_state: dict[int, list] = {}
-        for key, (val, si, a, p) in rows.items():
-            by_state.setdefault(si, []).append((key, val, a, p))
+        for (seg, _k), (val, si, a, p) in rows.items():
+            by_state.setdefault(si, []).append((seg, val, a, p))
         vals, labels, data, ri, ci = [], [], [], [], []
         r = 0
         for si in sorted(by_state):
-            q = states[si]
-            self.model.set(q)
+            self.model.set(states[si])
             cache: dict = {}
-            for (seg, lab), val, a, p in by_state[si]:
-                g = self._gradient(q, p, cache)
+            for seg, val, a, p in by_state[si]:
+                g = self._gradient(p, cache)
                 vals.append(val)
-                labels.append(f"{self.name}[segment {seg}, alpha {a:.2f}] {lab}")
-                if a == 0.0:
+                labels.append(f"{self.name}[segment {seg}, alpha {a:.2f}] {p.label}")
+                if a == 0.0 or a == 1.0:
                     data.append(g)
-                    ci.append(np.arange(n) + seg * n)
-                    ri.append(np.full(n, r))
-                elif a == 1.0:
-                    data.append(g)
-                    ci.append(np.arange(n) + (seg + 1) * n)
+                    ci.append(np.arange(n) + (seg + int(a)) * n)
                     ri.append(np.full(n, r))
                 else:
                     data.append(np.concatenate([(1 - a) * g, a * g]))
@@ -403,6 +404,7 @@ class CollisionTerm(ConstraintTerm):
         rows, _ = self._collect(X)
         return np.array([v[0] for v in rows.values()], dtype=float)
 
+    # -- single states (IK, diagnosis) -------------------------------------------------------------
     def state_clearance(self, q: np.ndarray) -> float:
         """Smallest ``sd - threshold`` over close pairs at state q (``+inf`` if none is close)."""
         return -max((v for v, _ in self._pairs_at(np.asarray(q, float))), default=-math.inf)
@@ -411,16 +413,15 @@ class CollisionTerm(ConstraintTerm):
         """Hinge rows ``max(threshold + extra - sd, 0)`` and their Jacobian at state q (for IK)."""
         q = np.asarray(q, float)
         pairs = [(v + extra, p) for v, p in self._pairs_at(q) if v + extra > 0]
-        cache: dict = {}
         n = len(self.model.joint_names)
         if not pairs:
             return np.zeros(0), np.zeros((0, n))
-        self.model.set(q)
-        J = np.array([self._gradient(q, p, cache) for _, p in pairs])
+        cache: dict = {}
+        J = np.array([self._gradient(p, cache) for _, p in pairs])
         return np.array([v for v, _ in pairs]), J
 
     def _rows_at(self, q: np.ndarray, want_jac: bool):
         """(value, gradient or None, label) per close pair at state q (for tests and diagnosis)."""
         pairs = self._pairs_at(np.asarray(q, float))
         cache: dict = {}
-        return [(v, self._gradient(q, p, cache) if want_jac else None, p.label) for v, p in pairs]
+        return [(v, self._gradient(p, cache) if want_jac else None, p.label) for v, p in pairs]

@@ -27,7 +27,7 @@ import numpy as np
 
 from vkc_up.errors import MotionError
 from vkc_up.motion.trajopt.bullet_model import BulletModel
-from vkc_up.motion.trajopt.collision import CollisionOptions, CollisionTerm, closest_pairs
+from vkc_up.motion.trajopt.collision import CollisionOptions, CollisionTerm
 from vkc_up.motion.trajopt.goals import JointTarget, PoseError, PoseTarget
 from vkc_up.motion.trajopt.init import (
     GridOptions,
@@ -172,12 +172,20 @@ def _weights(names: Sequence[str], base_xy: Sequence[str], opts: TrajOptOptions)
     return w
 
 
-def _relaxed_collision(model: BulletModel, q_start: np.ndarray, opts: CollisionOptions) -> CollisionTerm:
-    """Collision term whose margin is lowered for pairs already closer than it at q_1."""
+def _relaxed_collision(model: BulletModel, q_start: np.ndarray, opts: CollisionOptions,
+                       held_links: Sequence[str] = ()) -> CollisionTerm:
+    """Collision term whose margin is lowered for pairs already closer than it at q_1.
+
+    Links in ``held_links`` (closed-chain holds) and the links rigidly fixed to them count as not
+    moving in the swept bounds (see :mod:`~vkc_up.motion.trajopt.collision`).
+    """
+    held: set[int] = set()
+    for link in held_links:
+        held |= model.body.rigid_group(model.link_index(link))
+    term = CollisionTerm(model, opts, held=held)
     model.set(q_start)
-    close = closest_pairs(model, opts.margin, opts.margin)
-    term = CollisionTerm(model, opts)
-    term.relax = {p.label: min(p.threshold, p.distance - 1e-3) for p in close if p.distance < p.threshold}
+    close = term._query.query(opts.margin)
+    term.relax = {p.key: min(p.threshold, p.distance - 1e-3) for p in close if p.distance < p.threshold}
     return term
 
 
@@ -315,7 +323,7 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
         hold_fns.append(fn)
         chain_terms.append(StepTerm(f"chain{k}", fn, range(opts.n_steps), "eq", 10.0))
         ik_fns.append((fn, "eq"))
-    coll = _relaxed_collision(model, q1, opts.collision)
+    coll = _relaxed_collision(model, q1, opts.collision, [h.link for h in holds])
     problem.terms = goal_terms + chain_terms + [coll]
 
     # start state sanity: collision at q_1 is reported, not optimised away

@@ -1,0 +1,148 @@
+"""End-to-end tests of vkc_up.motion.actions on the drawer and door tasks, and the bad-input paths.
+
+Every returned path is re-checked by an independent pass in a freshly built scene: collision-free at
+1 cm / 0.01 rad steps, and for the articulated phase the object's base stays within 5 mm / 0.05 rad.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from vkc_up.domains.generators import door, drawer
+from vkc_up.errors import MotionError
+from vkc_up.motion.actions import ActionRunner, MotionOptions, parse_action
+from vkc_up.motion.articulated import closure_errors
+from vkc_up.motion.session import MotionSession
+from vkc_up.motion.world import dense_path_contacts
+from vkc_up.scene.spec import BasePose, Pose, RobotConfig
+
+
+def door_partly():
+    """The door task with the door opened to 0.6 rad (pushing it to 1.5 rad means driving the
+    1.0 m wide robot through the 1.1 m doorway while holding the handle; the benchmark reports that
+    case)."""
+    task = door()
+    d = task.objects[0]
+    states = tuple(dataclasses.replace(st, value=0.6) if st.name == "opened" else st
+                   for st in d.states)
+    return dataclasses.replace(task, objects=(dataclasses.replace(d, states=states),))
+
+
+def _plan(task):
+    o = task.objects[0].name
+    return [f"(pick-vkc {o} {o}_closed vkc)", f"(place-vkc {o} {o}_opened vkc)"]
+
+
+def _recheck(task, results):
+    """Replay the results in a fresh scene and re-check every path densely."""
+    obj = task.objects[0]
+    with MotionSession(task) as s:
+        pick, place = results
+        s.allow_grasp(obj.name)
+        assert dense_path_contacts(s.world, s.body, pick.joint_names, pick.path) == []
+        s.set_q(dict(zip(pick.joint_names, pick.path[-1])))
+        s.attach(obj.name)
+        assert place.joint_names == s.joint_names
+        assert np.allclose(place.path[0], [s.vkc.q[n] for n in place.joint_names], atol=1e-6)
+        tip = s.vkc.tip_link
+        tip_pose = s.world.link_pose(s.body, tip)
+        assert dense_path_contacts(s.world, s.body, place.joint_names, place.path) == []
+        pe, re = closure_errors(s.world, s.body, place.joint_names, place.path, tip, tip_pose)
+        assert pe < 0.005 and re < 0.05
+        return pe, re
+
+
+@pytest.mark.parametrize("gen", [drawer, door_partly], ids=["drawer", "door"])
+def test_reach_and_open_is_dense_collision_free_with_closed_chain(gen):
+    task = gen()
+    with MotionSession(task) as s:
+        runner = ActionRunner(s, MotionOptions(phase_budget_s=20.0), seed=0)
+        results = runner.execute_plan(_plan(task))
+        assert [r.success for r in results] == [True, True], [r.reason for r in results]
+        pick, place = results
+        obj = task.objects[0]
+        # goal reached, object released, costs recorded
+        opened = obj.state("opened").value
+        assert s.state().object_joints[obj.name][obj.joint] == pytest.approx(opened, abs=1e-6)
+        assert s.state().held == []
+        assert place.object_path[f"{obj.name}/{obj.joint}"][-1] == pytest.approx(opened, abs=1e-6)
+        assert pick.base_cost > 0 and pick.arm_cost > 0
+        assert set(pick.robot_path) >= {"base_x", "base_y", "base_yaw", "ur_arm_elbow_joint"}
+        assert place.max_grasp_error[0] < 0.005 and place.max_grasp_error[1] < 0.05
+    _recheck(task, results)
+
+
+@pytest.fixture
+def drawer_scene():
+    task = drawer()
+    s = MotionSession(task)
+    yield task, s
+    s.close()
+
+
+def _snapshot(s):
+    return s.state().to_dict(), s.world.save(), dict(s.world.acm.disabled)
+
+
+def test_object_not_in_scene(drawer_scene):
+    task, s = drawer_scene
+    before = _snapshot(s)
+    with pytest.raises(MotionError, match=r"\(pick-vkc ghost .*object 'ghost' is not in the scene"):
+        ActionRunner(s).execute("(pick-vkc ghost ghost_closed vkc)")
+    assert _snapshot(s) == before
+
+
+def test_place_object_not_held(drawer_scene):
+    task, s = drawer_scene
+    before = _snapshot(s)
+    with pytest.raises(MotionError, match=r"place-vkc drawer0.*'drawer0' is not held"):
+        ActionRunner(s).execute("(place-vkc drawer0 drawer0_opened vkc)")
+    assert _snapshot(s) == before
+
+
+def test_unreachable_grasp_5m_above_floor():
+    task = drawer()
+    d = task.objects[0]
+    high = dataclasses.replace(d, pose=Pose((4.0, 2.5, 5.0), d.pose.quat))
+    task = dataclasses.replace(task, objects=(high,))
+    with MotionSession(task) as s:
+        before = _snapshot(s)
+        runner = ActionRunner(s, MotionOptions(phase_budget_s=2.0, lookahead=False))
+        with pytest.raises(MotionError, match=r"\(pick-vkc drawer0 drawer0_closed vkc\): no IK"):
+            runner.execute("(pick-vkc drawer0 drawer0_closed vkc)")
+        assert _snapshot(s) == before
+
+
+def test_goal_in_collision():
+    task = drawer()
+    robot = dataclasses.replace(task.robot, configs={
+        "in_table": RobotConfig(BasePose(1.0, 2.5, 0.0), {})})  # base inside table0
+    task = dataclasses.replace(task, robot=robot)
+    with MotionSession(task) as s:
+        before = _snapshot(s)
+        with pytest.raises(MotionError, match=r"goto-vkc vkc start in_table\): goal in collision"):
+            ActionRunner(s).execute("(goto-vkc vkc start in_table)")
+        assert _snapshot(s) == before
+
+
+def test_start_in_collision():
+    task = drawer()
+    with MotionSession(task, base=(1.0, 2.5, 0.0)) as s:  # the robot starts inside table0
+        assert s.world.in_collision()
+        before = _snapshot(s)
+        runner = ActionRunner(s, MotionOptions(phase_budget_s=3.0, lookahead=False))
+        with pytest.raises(MotionError, match=r"pick-vkc drawer0 .*start in collision"):
+            runner.execute("(pick-vkc drawer0 drawer0_closed vkc)")
+        assert _snapshot(s) == before
+
+
+def test_non_strict_returns_failure_and_parse_errors(drawer_scene):
+    task, s = drawer_scene
+    with pytest.raises(MotionError, match="cannot read action"):
+        parse_action("pick((")
+    with pytest.raises(MotionError, match="unknown action 'fly'"):
+        ActionRunner(s).execute("(fly drawer0)")
+    assert parse_action("(PICK-VKC drawer0 s vkc)") == ("pick-vkc", ["drawer0", "s", "vkc"])
