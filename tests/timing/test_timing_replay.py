@@ -95,3 +95,44 @@ def test_bad_replay_input(world):
     with pytest.raises(TimingError, match="attachment"):
         replay(world, "robot", traj, attachments=[Attachment("ghost", "tool")])
     np.testing.assert_array_equal(traj.q[0], [0.0, 0.0])
+
+
+TWIN = """<?xml version="1.0"?>
+<robot name="twin">
+  <link name="root"/>
+  <link name="mid"/>
+  <link name="tip"><collision><geometry><box size="0.05 0.05 0.05"/></geometry></collision></link>
+  <joint name="a" type="prismatic">
+    <parent link="root"/><child link="mid"/><axis xyz="1 0 0"/>
+    <limit lower="-2" upper="2" velocity="1" effort="1"/>
+  </joint>
+  <joint name="b" type="prismatic">
+    <parent link="mid"/><child link="tip"/><axis xyz="1 0 0"/>
+    <limit lower="-2" upper="2" velocity="1" effort="1"/>
+  </joint>
+</robot>
+"""
+
+
+def test_grasp_error_hook_checks_the_closed_chain(tmp_path):
+    from vkc_up.errors import TimingError as TE
+    from vkc_up.motion.world import World
+    from vkc_up.timing import VerificationOptions
+    from vkc_up.timing.replay import grasp_error_hook
+
+    (tmp_path / "twin.urdf").write_text(TWIN)
+    with World() as w:
+        w.add_urdf("twin", str(tmp_path / "twin.urdf"))
+        hook = grasp_error_hook(w, "twin", "tip", position_tolerance=1e-3)
+        lim = {n: JointLimits(n, -2, 2, 1.0, 2.0, 20.0) for n in ("a", "b")}
+        opts = VerificationOptions(closed_chain_tolerance=1.0)
+        s = np.linspace(0.0, 0.5, 6)
+        closed = np.column_stack([s, -s])  # the tip stays put: the chain stays closed
+        traj = parameterize(closed, ["a", "b"], lim, closed_chain=hook, verify_options=opts)
+        assert traj.report.max_closed_chain_error < 1e-6
+        opened = np.column_stack([s, -0.5 * s])  # the tip drifts by up to 0.25 m
+        with pytest.raises(TE, match="closed chain opens"):
+            parameterize(opened, ["a", "b"], lim, closed_chain=hook, verify_options=opts)
+        assert w.get_q("twin") == {"a": 0.0, "b": 0.0}
+        with pytest.raises(TE, match="no link"):
+            grasp_error_hook(w, "twin", "nope")

@@ -22,7 +22,7 @@ from vkc_up.timing.limits import BaseLimitSettings, JointLimits, LimitDefaults, 
 from vkc_up.timing.parameterize import METHODS, parameterize
 from vkc_up.timing.path import GeometricPath, PathOptions, validate_waypoints
 from vkc_up.timing.plan import time_actions
-from vkc_up.timing.replay import Attachment, ReplayOptions, ReplayReport, replay
+from vkc_up.timing.replay import Attachment, ReplayOptions, ReplayReport, grasp_error_hook, replay
 from vkc_up.timing.ruckig_backend import RuckigOptions
 from vkc_up.timing.toppra_backend import ToppraAttempt, ToppraOptions
 from vkc_up.timing.trajectory import Trajectory
@@ -46,6 +46,7 @@ __all__ = [
     "VerificationOptions",
     "VerificationReport",
     "build_limits",
+    "grasp_error_hook",
     "parameterize",
     "read_trajectory",
     "replay",

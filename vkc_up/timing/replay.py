@@ -205,3 +205,54 @@ def replay(
         world.restore(saved)
         for uid, p, o in carried_saved.values():
             pb.resetBasePositionAndOrientation(uid, p, o, physicsClientId=world.cid)
+
+
+def grasp_error_hook(
+    world,
+    body: str,
+    tip_link: str,
+    tip_pose: tuple[Sequence[float], Sequence[float]] | None = None,
+    *,
+    position_tolerance: float = 0.005,
+    angle_tolerance: float = 0.05,
+    joint_map: Mapping[str, str] | None = None,
+):
+    """A closed-chain callable for :func:`vkc_up.timing.verify` / ``parameterize(closed_chain=...)``.
+
+    For an articulated object held by the gripper, the VKC's tip (the object's fixed base after
+    inversion) must stay at its pose. The callable sets the body to the given joint values (by name)
+    and returns max(position error / position_tolerance, angle error / angle_tolerance), so use it
+    with ``VerificationOptions(closed_chain_tolerance=1.0)``. The world's joint values are restored
+    after each call.
+
+    Args:
+        world: The motion :class:`~vkc_up.motion.world.World`.
+        body: The driven body (the exported VKC).
+        tip_link: The link that must not move.
+        tip_pose: Its required (position, quaternion xyzw); default: its pose now.
+        position_tolerance: Position error (m) that counts as 1.
+        angle_tolerance: Angle error (rad) that counts as 1.
+        joint_map: Trajectory joint name -> body joint name.
+    """
+    from vkc_up.motion.ik import link_pose_error
+
+    try:
+        b = world.body(body)
+        pose = tip_pose if tip_pose is not None else world.link_pose(b, tip_link)
+    except Exception as exc:
+        raise TimingError(f"grasp_error_hook: {exc}") from None
+    if tip_link not in b.link_index:
+        raise TimingError(f"grasp_error_hook: body {body!r} has no link {tip_link!r}")
+    jmap = dict(joint_map or {})
+    position, orientation = (tuple(map(float, pose[0])), tuple(map(float, pose[1])))
+
+    def error(q: Mapping[str, float]) -> float:
+        saved = world.get_q(b)
+        try:
+            world.set_q(b, {jmap.get(n, n): v for n, v in q.items()})
+            pe, re = link_pose_error(world, b, tip_link, position, orientation)
+        finally:
+            world.set_q(b, saved)
+        return max(pe / position_tolerance, re / angle_tolerance)
+
+    return error
