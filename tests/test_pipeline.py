@@ -1,0 +1,147 @@
+"""The whole pipeline (vkc_up.pipeline): drawer end to end with real planners, timing, replay and
+rendering at a small size; every bad-input path raises before any motion planning and writes nothing."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+import vkc_up
+from vkc_up.domains.generators import drawer, rearrange
+from vkc_up.errors import MotionError, PlanningError, TaskSpecError, TimingError, VkcError
+from vkc_up.pipeline import PipelineOptions, check_output_dir, prepare, run_task, state_error
+
+SMALL = dict(width=96, height=72, max_frames_per_action=3, hold_frames=1)
+
+
+@pytest.fixture(scope="module")
+def drawer_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("drawer")
+    return run_task("drawer", seed=0, out=out, **SMALL), out
+
+
+def test_drawer_end_to_end(drawer_run):
+    run, out = drawer_run
+    assert run.success, run.reason
+    assert [a.status for a in run.actions] == ["ok", "ok"]
+    assert [a.kind for a in run.actions] == ["pick", "place-articulated"]
+    for a in run.actions:
+        assert a.verified and a.duration_s > 0 and a.replay_states > 0 and a.replay_collisions == 0
+        assert a.sync_error < 1e-3 and a.n_waypoints >= 2
+    # the drawer ends opened in the execution world: its joint trajectory reaches the goal (0.6 m)
+    seg = run.segments[-1]
+    col = list(seg.trajectory.joint_names).index("drawer0_base_drawer_joint")
+    assert abs(abs(seg.trajectory.q[-1, col]) - 0.6) < 0.05
+    assert abs(run.trajectory_duration_s - sum(a.duration_s for a in run.actions)) < 1e-9
+
+
+def test_drawer_outputs(drawer_run):
+    from vkc_up.timing import read_trajectory
+
+    run, out = drawer_run
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["demo.gif", "plan.json", "summary.json", "trajectory.csv", "trajectory.json"]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["success"] is True and summary["n_succeeded"] == 2
+    assert summary["actions"][1]["action"] == "(place-vkc drawer0 drawer0_opened vkc)"
+    assert summary["base_cost"] > 0 and summary["times_s"]["total"] > 0
+    plan = json.loads((out / "plan.json").read_text())
+    assert plan["status"] == "solved" and plan["plan"] == [a.action for a in run.actions]
+    segs, doc = read_trajectory(out / "trajectory.json")
+    assert doc["metadata"]["task"] == "drawer"
+    assert [s.action for s in segs] == plan["plan"]
+    assert segs[1].attached == ("drawer0",)
+    import imageio.v2 as imageio
+
+    frames = imageio.mimread(out / "demo.gif")
+    assert len(frames) >= 4 and frames[0].shape[:2] == (72, 96)
+    assert len({f.tobytes() for f in frames}) >= 3  # the scene moves
+
+
+def test_state_error_sees_a_moved_object():
+    from vkc_up.motion.results import RobotState
+
+    a = RobotState((0.0, 0.0, 0.0), {"j": 0.0}, object_poses={"o": ((0, 0, 0), (0, 0, 0, 1))})
+    b = a.copy()
+    assert state_error(a, b) == 0.0
+    b.object_poses["o"] = ((0.0, 0.01, 0.0), (0, 0, 0, 1))
+    assert state_error(a, b) == pytest.approx(0.01)
+    b.held = ["o"]
+    assert state_error(a, b) == float("inf")
+
+
+# ------------------------------------------------------------------ bad input: raised before motion
+def _yaml(tmp_path, d, name="t.yaml"):
+    p = tmp_path / name
+    p.write_text(yaml.safe_dump(d))
+    return str(p)
+
+
+def test_missing_urdf_is_named(tmp_path):
+    d = drawer().to_dict()
+    d["objects"][0]["model"] = str(tmp_path / "nowhere" / "drawer.urdf")
+    out = tmp_path / "out"
+    with pytest.raises(TaskSpecError, match=r"object 'drawer0': model file .*nowhere/drawer.urdf does not exist"):
+        run_task(_yaml(tmp_path, d), out=out)
+    assert not out.exists()
+
+
+def test_malformed_urdf_fails_before_motion(tmp_path):
+    bad = tmp_path / "bad.urdf"
+    bad.write_text("<robot name='x'><link name='a'/><joint name='j' type='revolute'></joint></robot>")
+    d = drawer().to_dict()
+    d["objects"][0]["model"] = str(bad)
+    out = tmp_path / "out"
+    with pytest.raises(VkcError, match="drawer"):
+        run_task(_yaml(tmp_path, d), out=out)
+    assert not out.exists()
+
+
+def test_unreachable_goal_is_a_planning_error(tmp_path):
+    d = rearrange(2, seed=0).to_dict()
+    d["places"] = d["places"][:2]
+    d["initial"] = {"ball_1": "table_1", "ball_2": "table_2"}
+    d["goal"] = {"ball_1": "table_2", "ball_2": "table_1"}
+    out = tmp_path / "out"
+    with pytest.raises(PlanningError, match=r"no plan reaches the goal \(unsolvable"):
+        run_task(_yaml(tmp_path, d), out=out)
+    assert not out.exists()
+
+
+def test_unwritable_output_folder(tmp_path):
+    f = tmp_path / "file"
+    f.write_text("x")
+    with pytest.raises(VkcError, match="is a file"):
+        check_output_dir(f)
+    with pytest.raises(VkcError, match="cannot be created"):
+        check_output_dir(f / "sub")
+    with pytest.raises(VkcError, match="cannot be written"):  # /proc refuses files, even to root
+        run_task("drawer", out="/proc/vkc_up_no/demo")
+
+
+@pytest.mark.parametrize("kw, err, needle", [
+    ({"encoding": "pddl"}, TaskSpecError, "unknown encoding 'pddl'"),
+    ({"motion": "prm"}, MotionError, "unknown motion planner 'prm'"),
+    ({"timing": "linear"}, TimingError, "unknown timing method 'linear'"),
+    ({"rate_hz": 0}, VkcError, "rate_hz must be a finite number > 0"),
+    ({"attempts": 0}, VkcError, "attempts must be a whole number >= 1"),
+    ({"animation": "demo.avi"}, VkcError, "use a .gif or .mp4"),
+    ({"animation": "sub/demo.gif"}, VkcError, "give a file name"),
+])
+def test_bad_options(tmp_path, kw, err, needle):
+    with pytest.raises(err, match=needle):
+        run_task("drawer", out=tmp_path / "o", **kw) if set(kw) & {"encoding", "motion", "timing"} \
+            else prepare("drawer", PipelineOptions(**kw), tmp_path / "o")
+    assert not (tmp_path / "o").exists()
+
+
+def test_unknown_task():
+    with pytest.raises(TaskSpecError, match="unknown task 'kitchen'"):
+        run_task("kitchen")
+
+
+def test_api_is_exported():
+    assert vkc_up.run_task is run_task and vkc_up.PipelineOptions is PipelineOptions
