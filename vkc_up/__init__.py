@@ -18,16 +18,20 @@ from vkc_up.planners.result import PlanResult, PlanStats
 from vkc_up.domains import build_problem, get_task
 from vkc_up.planners.dispatch import DEFAULT_PLANNER, plan, solve
 from vkc_up.scene import TaskSpec, load_task
+from vkc_up.pipeline import PipelineOptions, TaskRun, run_task
 
 __version__ = "0.1.0"
 
 __all__ = [
     "DEFAULT_PLANNER",
+    "PipelineOptions",
+    "TaskRun",
     "TaskSpec",
     "build_problem",
     "get_task",
     "load_task",
     "plan",
+    "run_task",
     "solve",
     "KinematicsError",
     "MotionError",
