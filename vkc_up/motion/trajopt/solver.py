@@ -79,7 +79,7 @@ class SQPOptions:
     cnt_tolerance: float = 1e-3
     osqp_eps: float = 1e-3
     slack_reg: float = 1.0
-    osqp_rho: float = 0.1
+    osqp_rho: float = 1.0
     osqp_max_iter: int = 10000
     verbose: bool = False
 
@@ -253,7 +253,10 @@ class _Subproblem:
             hi.append(np.maximum(hhi, ax) - ax)
         blocks.append(sp.identity(nz))  # bounds on d (limits ∩ trust box) and slacks >= 0
         self.A = sp.vstack(blocks, format="csc")
-        self.P, self.q = P, qv
+        # The penalty costs μκ grow to 1e5 and more; ADMM converges an order of magnitude faster on
+        # the same QP with its objective divided by the largest linear cost (same minimiser).
+        c = max(float(np.max(np.abs(qv))), 1.0)
+        self.P, self.q = P / c, qv / c
         self.lo_fixed = np.concatenate(lo) if lo else np.zeros(0)
         self.hi_fixed = np.concatenate(hi) if hi else np.zeros(0)
         # x is kept within its bounds, so d = 0 is always feasible
