@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import csv
 import json
-import math
 import os
 import tempfile
 from collections.abc import Mapping, Sequence
@@ -136,7 +135,8 @@ def write_trajectory(
         for key, arr in arrays.items():
             if np.shape(arr) != (len(t), len(names)):
                 raise TimingError(
-                    f"segment {k} ({seg.action}): {key} has shape {np.shape(arr)}, expected {(len(t), len(names))}"
+                    f"segment {k} ({seg.action}): {key} has shape {np.shape(arr)},"
+                    f" expected {(len(t), len(names))}"
                 )
         for n in names:
             if n not in union:
@@ -216,7 +216,8 @@ def read_trajectory(path: str | os.PathLike) -> tuple[list[LoadedSegment], dict]
     except (OSError, json.JSONDecodeError) as exc:
         raise TimingError(f"{p}: cannot read trajectory: {exc}") from None
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
-        raise TimingError(f"{p}: not a {FORMAT} file (format {doc.get('format') if isinstance(doc, dict) else None!r})")
+        tag = doc.get("format") if isinstance(doc, dict) else None
+        raise TimingError(f"{p}: not a {FORMAT} file (format {tag!r})")
     out = []
     try:
         for sd in doc["segments"]:

@@ -66,7 +66,9 @@ class JointLimits:
             try:
                 value = float(value)
             except (TypeError, ValueError):
-                raise TimingError(f"joint '{self.name}': {f} position limit {value!r} is not a number") from None
+                raise TimingError(
+                    f"joint '{self.name}': {f} position limit {value!r} is not a number"
+                ) from None
             if math.isnan(value):
                 raise TimingError(f"joint '{self.name}': {f} position limit is NaN")
             object.__setattr__(self, f, value)
@@ -161,7 +163,9 @@ def _fields_of(joint: str, source: Any, where: str) -> dict[str, float]:
         return {f: getattr(source, f) for f in _ALL_FIELDS}
     if isinstance(source, (tuple, list)):  # (lower, upper[, velocity[, acceleration[, jerk]]])
         if not 2 <= len(source) <= 5:
-            raise TimingError(f"joint '{joint}': limit tuple from {where} has {len(source)} entries, expected 2-5")
+            raise TimingError(
+                f"joint '{joint}': limit tuple from {where} has {len(source)} entries, expected 2-5"
+            )
         source = dict(zip(_ALL_FIELDS, source))
     holders = [source]
     limit_attr = source.get("limit") if isinstance(source, Mapping) else getattr(source, "limit", None)
@@ -178,7 +182,9 @@ def _fields_of(joint: str, source: Any, where: str) -> dict[str, float]:
             try:
                 out[f] = float(value)
             except (TypeError, ValueError):
-                raise TimingError(f"joint '{joint}': {f} limit {value!r} from {where} is not a number") from None
+                raise TimingError(
+                    f"joint '{joint}': {f} limit {value!r} from {where} is not a number"
+                ) from None
     return out
 
 

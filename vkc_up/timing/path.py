@@ -109,8 +109,9 @@ def validate_waypoints(
         if opts.on_repeated == "reject":
             i = int(repeated[0])
             raise TimingError(
-                f"path waypoints {i} and {i + 1} repeat (distance {steps[i]:.3g} < {opts.repeat_tolerance:g});"
-                f" {repeated.size} repeated pair(s) in all; remove them or use PathOptions(on_repeated='drop')"
+                f"path waypoints {i} and {i + 1} repeat (distance {steps[i]:.3g} <"
+                f" {opts.repeat_tolerance:g}); {repeated.size} repeated pair(s) in all; remove them or use"
+                " PathOptions(on_repeated='drop')"
             )
         keep = np.ones(len(q), dtype=bool)
         keep[repeated + 1] = False
@@ -314,7 +315,9 @@ class GeometricPath:
                 self.mask |= flag
             else:
                 self.corner_step *= 0.5
-            self.dense, self.waypoint_index = densify(self.knots, self.max_segment, self.corner_step, self.mask)
+            self.dense, self.waypoint_index = densify(
+                self.knots, self.max_segment, self.corner_step, self.mask
+            )
         self._chord_spline = self._make_chord_spline(self.dense)
 
     @staticmethod

@@ -357,7 +357,9 @@ def parameterize_ruckig(
         over = ev.max_profile_jerk() > lim.jerk * (1 + 1e-9)
         if over.any():
             j = int(np.flatnonzero(over)[0])
-            outcomes.append(f"retry {retry}: a Ruckig profile exceeds the jerk limit of '{gp.joint_names[j]}'")
+            outcomes.append(
+                f"retry {retry}: a Ruckig profile exceeds the jerk limit of '{gp.joint_names[j]}'"
+            )
             continue
         t_verify = time.perf_counter()
         traj.info.update(

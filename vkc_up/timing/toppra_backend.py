@@ -17,7 +17,8 @@ still hold.
 Failures ("controllable set is empty", a failed forward pass, a grid that toppra cannot propose, or a
 result that fails verification between gridpoints) move on to the next :class:`ToppraAttempt`: by
 default a 10× stricter grid-error target with at least 2 pieces per knot, then a different path
-parameterisation (uniform index) on a 2× finer densification. Only when every attempt fails is a TimingError raised, listing each attempt's outcome.
+parameterisation (uniform index) on a 2× finer densification. Only when every attempt fails is a
+TimingError raised, listing each attempt's outcome.
 """
 
 from __future__ import annotations
@@ -218,7 +219,6 @@ def solve_toppra(
     ``jerk_budget`` (per joint, optional) adds the corner velocity cap of :func:`_velocity_constraint`,
     held for ``hold_time``.
     """
-    import toppra as ta
     import toppra.algorithm as algo
     import toppra.constraint as constraint
 
@@ -299,7 +299,9 @@ def parameterize_toppra(
         if accept is not None:
             report = accept(traj)
             if not report.ok:
-                outcomes.append(f"attempt {k} ({attempt.describe()}): verification failed: " + "; ".join(report.violations))
+                outcomes.append(
+                    f"attempt {k} ({attempt.describe()}): verification failed: " + "; ".join(report.violations)
+                )
                 continue
             traj.report = report
         traj.info["verify_s"] = time.perf_counter() - t_verify
