@@ -1,0 +1,29 @@
+"""validate_plan: UP's sequential validator, timed, with one-line PlanningErrors."""
+
+import pytest
+from unified_planning.io import PDDLReader
+
+from vkc_up.domains import build_problem, rearrange
+from vkc_up.errors import PlanningError
+from vkc_up.planners import solve, validate_plan
+
+
+def test_valid_plan_returns_the_time_taken():
+    pb = build_problem(rearrange(3, seed=0), "vkc")
+    res = solve(pb, "fd")
+    assert validate_plan(pb, res.up_plan) > 0
+
+
+def test_unmet_goal_is_rejected():
+    pb = build_problem(rearrange(3, seed=0), "vkc")
+    first = solve(pb, "fd").plan[:1]
+    plan = PDDLReader().parse_plan_string(pb, "\n".join(first))
+    with pytest.raises(PlanningError, match="Goals .* are not satisfied"):
+        validate_plan(pb, plan)
+
+
+def test_plan_of_another_problem_is_rejected():
+    a = build_problem(rearrange(3, seed=0), "vkc")
+    b = build_problem(rearrange(3, seed=1), "conventional")
+    with pytest.raises(PlanningError, match="plan validation of problem|rejects the plan"):
+        validate_plan(a, solve(b, "fd").up_plan)
