@@ -76,3 +76,20 @@ def test_bad_export_input(tmp_path, segments):
         read_trajectory(tmp_path / "bad")
     with pytest.raises(TimingError, match="no such trajectory file"):
         read_trajectory(tmp_path / "missing.json")
+
+
+def test_unwritable_content_leaves_nothing_behind(tmp_path, segments):
+    import copy
+
+    bad = copy.copy(segments[0].trajectory)
+    bad.q = bad.q.copy()
+    bad.q[1, 0] = np.nan
+    out = tmp_path / "out"
+    with pytest.raises(TimingError, match="cannot be written as JSON"):
+        write_trajectory(out, [TimedSegment("(goto-vkc a b)", bad)])
+    assert list(out.iterdir()) == []
+    write_trajectory(out, segments)  # a good write then replaces nothing half-way
+    before = (out / "trajectory.json").read_text()
+    with pytest.raises(TimingError):
+        write_trajectory(out, [TimedSegment("(goto-vkc a b)", bad)])
+    assert (out / "trajectory.json").read_text() == before
