@@ -8,7 +8,8 @@
 - :mod:`vkc_up.domains.actions`: :func:`parse_plan` resolves plan strings against the task spec (object,
   place or joint state, base pose, the tool an object is held through) for the motion side;
 - :mod:`vkc_up.domains.pddl_export` (atomic PDDL export), :mod:`vkc_up.domains.export_samples`
-  (regenerates ``pddl/``), :mod:`vkc_up.domains.features` (which UP features each part uses).
+  (regenerates ``pddl/``), :mod:`vkc_up.domains.features` (which UP features each part uses),
+  :mod:`vkc_up.domains.summary` (:func:`describe_problem`: actions and predicates, paper Table I).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from __future__ import annotations
 from vkc_up.domains.actions import SymbolicAction, parse_plan
 from vkc_up.domains.conventional import build_conventional_problem
 from vkc_up.domains.generators import TASKS, arena, door, drawer, get_task, rearrange
+from vkc_up.domains.summary import DomainSummary, describe_problem
 from vkc_up.domains.vkc import build_vkc_problem
 from vkc_up.errors import TaskSpecError
 
@@ -40,6 +42,7 @@ def build_problem(task, encoding: str = "vkc"):
 
 
 __all__ = [
+    "DomainSummary",
     "ENCODINGS",
     "SymbolicAction",
     "TASKS",
@@ -47,6 +50,7 @@ __all__ = [
     "build_conventional_problem",
     "build_problem",
     "build_vkc_problem",
+    "describe_problem",
     "door",
     "drawer",
     "get_task",
