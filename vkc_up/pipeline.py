@@ -126,7 +126,7 @@ class PipelineOptions:
     width: int = 480
     height: int = 360
     camera: Any = None
-    follow: float = 0.5
+    follow: float = 0.4
     backtracks: int = 2
     stop_on_failure: bool = True
     progress: Callable[["ActionRecord"], None] | None = None
@@ -358,10 +358,11 @@ def scene_bounds(task) -> tuple[np.ndarray, np.ndarray]:
     return a.min(axis=0), a.max(axis=0)
 
 
-def auto_camera(task, width: int = 480, height: int = 360):
-    """A camera that frames the whole scene: looking at the centre of its bounds from the south-east,
-    40 degrees down, far enough for the larger side to fit the field of view (walls of a room may be
-    cut)."""
+def auto_camera(task, width: int = 480, height: int = 360, yaw: float = 150.0, pitch: float = -45.0):
+    """A camera that frames the whole scene: looking at the centre of its bounds, 45 degrees down,
+    from the (+x, +y) side by default (PyBullet yaw 150: in the arena this looks past the cabinet's
+    open front and sees under the far table from behind), far enough for the larger side to fit
+    the field of view (walls of a room may be cut)."""
     from vkc_up.viz.animation import CameraOptions
 
     lo, hi = scene_bounds(task)
@@ -370,7 +371,7 @@ def auto_camera(task, width: int = 480, height: int = 360):
     extent = min(extent, 12.0)
     dist = max(3.0, 0.55 * extent / math.tan(math.radians(30.0)) * 0.9)
     return CameraOptions(width=width, height=height, target=(float(c[0]), float(c[1]), 0.3),
-                         distance=dist, yaw=30.0, pitch=-45.0)
+                         distance=dist, yaw=yaw, pitch=pitch)
 
 
 # ---------------------------------------------------------------------------------------- pipeline
@@ -496,6 +497,7 @@ class _Executor:
             self._add_floor()
             self.recorder = AnimationRecorder(self.session.world.cid, self.camera)
             self._centre = np.asarray(self.camera.target, float)
+            self._target = None
 
     def _add_floor(self) -> None:
         """A visual-only floor (no collision shape: the world's checks never see it)."""
@@ -517,7 +519,10 @@ class _Executor:
         if self.opts.camera is None and self.opts.follow > 0:
             s = self.session
             ee, _ = s.world.link_pose(s.body, s.ee_link)
-            tgt = (1 - self.opts.follow) * self._centre + self.opts.follow * np.asarray(ee, float)
+            want = (1 - self.opts.follow) * self._centre + self.opts.follow * np.asarray(ee, float)
+            prev = self._target if self._target is not None else want
+            tgt = prev + 0.5 * (want - prev)  # smoothed: no jumps between actions
+            self._target = tgt
             self.recorder.camera.target = (float(tgt[0]), float(tgt[1]), 0.4)
         self.recorder.capture(caption)
         for _ in range(n - 1):
@@ -646,12 +651,16 @@ def _plan_action(runner, rec: ActionRecord, attempts: int, next_action: str | No
 
     ``next_action`` is passed on to the runner when it supports a look-ahead (a pick of a handle
     chosen so that the following place can move the object)."""
+    from vkc_up.motion.tool_use import place_pushed
+
     res = None
     kw = {"next_action": next_action} if next_action and _accepts_next_action(runner) else {}
     for attempt in range(1, attempts + 1):
         rec.attempts += 1
         try:
-            res = runner.execute(rec.action, **kw)
+            res = place_pushed(runner, rec.action)  # an object held through a tool: planar push
+            if res is None:
+                res = runner.execute(rec.action, **kw)
         except MotionError as err:  # cannot be posed in this state: not retried
             rec.reason = str(err)
             return None
