@@ -29,3 +29,15 @@ def test_awkward_paths_are_timed_and_verified(case, method):
         np.testing.assert_allclose(traj.q[:, [0, 2]], 0.0, atol=1e-9)
     if case == "reversal":  # it reaches the turning point before coming back
         assert np.abs(traj.q[:, 0] - 1.0).min() < 0.01
+
+
+@pytest.mark.parametrize("method", ["toppra", "ruckig"])
+def test_path_clamped_at_a_joint_limit_stays_inside_it(method):
+    # Planners clamp to joint limits: joint a runs to its upper limit, stays there, then leaves.
+    lim = dict(LIM)
+    lim["a"] = JointLimits("a", -1.0, 1.0, 1.0, 2.0, 20.0)
+    q = np.array([[0, 0, 0], [1.0, 0, 0], [1.0, 0.8, 0], [0.2, 0.8, 0.3]])
+    traj = parameterize(q, NAMES, lim, method=method)
+    a = traj.evaluate(np.linspace(0.0, traj.duration, 20001))[0][:, 0]
+    assert a.max() <= 1.0 + traj.report.max_ratio.get("position", 1e-4)
+    assert traj.report.ok

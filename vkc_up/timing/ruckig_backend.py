@@ -65,6 +65,9 @@ class RuckigOptions:
         corner_jerk_share: Share of each jerk limit the q‴ ṡ³ term may take at corners (it caps the
             reference's path velocity there, see ``toppra_backend._velocity_constraint``).
         corner_hold_factor: Each corner cap holds over this many initial smoothing windows of travel.
+        position_margin: A knot-to-knot piece whose position extrema leave the position limits by more
+            than this is replaced by pieces to every reference sample of its span (Ruckig's community
+            edition ignores position limits).
         retries: How often to retry with smaller scales after a failure.
         shrink: Factor applied to both scales on each retry.
         toppra: Options of the TOPPRA reference (its attempts are reused).
@@ -77,8 +80,9 @@ class RuckigOptions:
     substeps: int = 10
     jerk_fill: float = 0.9
     max_window_growth: int = 6
-    corner_jerk_share: float = 0.3
-    corner_hold_factor: float = 2.0
+    corner_jerk_share: float = 0.5
+    corner_hold_factor: float = 0.5
+    position_margin: float = 5e-5
     retries: int = 3
     shrink: float = 0.7
     toppra: ToppraOptions = ToppraOptions()
@@ -308,30 +312,53 @@ def parameterize_ruckig(
         inp.max_velocity = lim.velocity
         inp.max_acceleration = lim.acceleration
         inp.max_jerk = lim.jerk
-        if np.all(np.isfinite(lim.lower)) and np.all(np.isfinite(lim.upper)):
-            inp.min_position = lim.lower
-            inp.max_position = lim.upper
         inp.duration_discretization = DurationDiscretization.Discrete
         state = (gp.waypoints[0].copy(), np.zeros(dof), np.zeros(dof))
         segments, starts, now = [], [], 0.0
         failed = None
-        for i in knots:
+
+        def plan_to(i, state):
             inp.current_position, inp.current_velocity, inp.current_acceleration = state
             inp.target_position, inp.target_velocity, inp.target_acceleration = rq[i], rqd[i], rqdd[i]
             seg = RuckigTrajectory(dof)
             try:
                 res = otg.calculate(inp, seg)
             except RuckigError as exc:
-                failed = f"knot at reference t={tk[i]:.3f}s: {str(exc).strip()}"
-                break
+                return f"knot at reference t={tk[i]:.3f}s: {str(exc).strip()}"
             if res not in (Result.Working, Result.Finished):
-                failed = f"knot at reference t={tk[i]:.3f}s: ruckig result {res}"
+                return f"knot at reference t={tk[i]:.3f}s: ruckig result {res}"
+            return seg
+
+        def leaves_limits(seg) -> bool:
+            ext = seg.position_extrema
+            lo = np.array([e.min for e in ext])
+            hi = np.array([e.max for e in ext])
+            m = opts.position_margin
+            return bool(np.any(lo < lim.lower - m) or np.any(hi > lim.upper + m))
+
+        prev = 0
+        for i in knots:
+            seg = plan_to(i, state)
+            if not isinstance(seg, str) and i - prev > 1 and leaves_limits(seg):
+                # Ruckig (community) does not enforce position limits: near a limit, follow every
+                # reference sample of this span instead, so the jerk-limited pieces stay inside.
+                plan = list(range(prev + 1, i + 1))
+            else:
+                plan = [None]
+            for j in plan:
+                if j is not None:
+                    seg = plan_to(j, state)
+                if isinstance(seg, str):
+                    failed = seg
+                    break
+                segments.append(seg)
+                starts.append(now)
+                now += seg.duration
+                p, v, a = seg.at_time(seg.duration)
+                state = (np.array(p), np.array(v), np.array(a))
+            if failed is not None:
                 break
-            segments.append(seg)
-            starts.append(now)
-            now += seg.duration
-            p, v, a = seg.at_time(seg.duration)
-            state = (np.array(p), np.array(v), np.array(a))
+            prev = i
         if failed is not None:
             outcomes.append(f"retry {retry} (scales v {vs:.3g}, a {as_:.3g}): ruckig {failed}")
             continue

@@ -57,6 +57,8 @@ class ToppraAttempt:
         refine: Densify the polyline with steps times this factor (< 1: finer).
         min_gridpoints: At least about this many gridpoints in all (intervals split in proportion
             to their length), so a straight two-waypoint path still gets a grid.
+        corner_subdivisions: An interval across which q'' changes by its whole size gets at least
+            this many pieces (the count scales with the relative change, up to twice this).
     """
 
     parameterisation: str = "chord"
@@ -66,6 +68,7 @@ class ToppraAttempt:
     gridpoints: int | None = None
     refine: float = 1.0
     min_gridpoints: int = 50
+    corner_subdivisions: int = 8
 
     def describe(self) -> str:
         if self.gridpoints is not None:
@@ -77,8 +80,8 @@ class ToppraAttempt:
 def _default_attempts() -> tuple[ToppraAttempt, ...]:
     return (
         ToppraAttempt("chord", 1e-3, 1),
-        ToppraAttempt("chord", 1e-4, 2, 64),
-        ToppraAttempt("uniform", 1e-5, 4, 64, refine=0.5),
+        ToppraAttempt("chord", 1e-4, 2, 64, corner_subdivisions=24),
+        ToppraAttempt("uniform", 1e-5, 4, 64, refine=0.5, corner_subdivisions=32),
     )
 
 
@@ -104,12 +107,17 @@ def make_grid(path, attempt: ToppraAttempt) -> np.ndarray:
         return np.linspace(s0, s1, max(2, int(attempt.gridpoints)))
     knots = np.asarray(path.ss_waypoints, float)
     ds = np.diff(knots)
-    curv = np.abs(path(knots, 2)).max(axis=1)
-    curv = np.maximum(curv[:-1], curv[1:])
-    with np.errstate(divide="ignore"):
+    d2 = path(knots, 2)
+    mag = np.abs(d2).max(axis=1)
+    curv = np.maximum(mag[:-1], mag[1:])
+    with np.errstate(divide="ignore", invalid="ignore"):
         n = np.ceil(ds * np.sqrt(0.5 * curv / attempt.grid_error))
-    n = np.clip(np.nan_to_num(n, nan=1.0, posinf=attempt.max_subdivisions), attempt.min_subdivisions,
-                attempt.max_subdivisions)
+        # where q'' changes a lot across an interval (tight corners), TOPPRA's gridpoint constraints
+        # miss the acceleration in between: split in proportion to the relative change
+        rel = np.abs(np.diff(d2, axis=0)).max(axis=1) / np.maximum(curv, 1e-12)
+    n = np.maximum(np.nan_to_num(n, nan=1.0, posinf=attempt.max_subdivisions),
+                   np.ceil(np.nan_to_num(rel) * attempt.corner_subdivisions))
+    n = np.clip(n, attempt.min_subdivisions, attempt.max_subdivisions)
     n = np.maximum(n, np.ceil(attempt.min_gridpoints * ds / (s1 - s0))).astype(int)
     seg = np.repeat(np.arange(len(ds)), n)
     within = np.arange(len(seg)) - np.repeat(np.cumsum(n) - n, n)
