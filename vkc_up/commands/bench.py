@@ -28,6 +28,8 @@ BENCH_DIR = Path(__file__).resolve().parents[2] / "benchmarks"
 BENCHES: dict[str, tuple[str, str]] = {
     "planners": ("planner comparison on the rearrangement task, VKC vs conventional (paper Fig. 4d)",
                  "planner_comparison.py"),
+    "motion": ("drawer / door opening, VKC vs non-VKC motion instantiation (paper Fig. 5b)",
+               "motion_drawer.py"),
 }
 
 

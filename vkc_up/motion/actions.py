@@ -78,11 +78,11 @@ class MotionOptions:
 
     phase_budget_s: float = 10.0
     ik: IKOptions = field(default_factory=lambda: IKOptions(restarts=300))
-    ik_solutions: int = 3
+    ik_solutions: int = 2
     ik_share: float = 0.3
     limit_margin: float = 0.3
     min_manipulability: float = 0.02
-    quality_share: float = 0.3
+    quality_share: float = 0.2
     base_seed_radius: float = 1.3
     base_bounds_margin: float = 1.5
     rrt: RRTOptions = field(default_factory=lambda: RRTOptions(range=1.0))
@@ -352,14 +352,18 @@ class ActionRunner:
         try:
             s.allow_grasp(obj.name)
             goals = None
+            t_la = 0.0
             if self.options.lookahead and obj.kind == "articulated" and next_action:
                 goals = self._lookahead(obj, next_action, t0)
+                t_la = time.perf_counter() - t0
             out = self._reach(label, "pick", obj, t0, s.robot_joints, whole_body=True,
                               goals=goals)
         except BaseException:
             s.world.acm = acm_saved
             s.world.refresh()
             raise
+        out.details["lookahead_time_s"] = t_la
+        out.details["lookahead_used"] = bool(goals)
         if not out.success:
             s.world.acm = acm_saved
             s.world.refresh()
@@ -499,7 +503,7 @@ class ActionRunner:
             w.set_q(s.body, saved_robot)
         return found or None
 
-    def _planned_operate(self, obj, goal_vkc: float, jname: str):
+    def _planned_operate(self, obj, goal_vkc: float, jname: str, joints: Sequence[str]):
         """The look-ahead's path in VKC joints if it starts here and passes the attached-chain check."""
         from vkc_up.motion.articulated import closure_errors
 
@@ -507,6 +511,8 @@ class ActionRunner:
         if plan is None:
             return None
         rows, names = plan
+        if list(names[:-1]) != list(joints):
+            return None
         s = self.session
         e = s.joint_map.joints[jname]
         vkc_rows = rows.copy()
@@ -550,7 +556,7 @@ class ActionRunner:
         if not opt.alt_weights:
             opt.alt_weights = tuple({**w, **{n: k * self.options.base_weight for n in s.base_joints}}
                                     for k in (20.0, 0.1))
-        planned = self._planned_operate(obj, goal, jname) if list(joints) == s.robot_joints else None
+        planned = self._planned_operate(obj, goal, jname, joints)
         if planned is not None:
             rows, names, err, tip, tip_pose = planned
             out = self.result(label, kind, names, rows, t0, planned_by="lookahead")

@@ -48,19 +48,44 @@ def _state_of_base_symbol(runner, label: str, symbol: str):
     return None, state
 
 
-def _arm_reaches(runner, targets: Sequence[IKTarget]):
-    """An IK acceptance test: from the candidate's base, the arm alone reaches every target."""
+def _arm_operates(runner, obj, values: Sequence[float], store: dict):
+    """An IK acceptance test: from the candidate's base, the arm alone (base fixed) can move the
+    object from its current value to each of ``values`` with the chain closed (arm-only
+    continuation with the object not attached); the arm paths are kept in ``store``."""
+    from vkc_up.kinematics import se3
+    from vkc_up.motion.articulated import ContinuationOptions, follow_handle
+
     s = runner.session
+    ob = s.world.body(obj.name)
+    grasp = se3.pose_to_matrix(obj.grasp.pose.xyz, obj.grasp.pose.quat)
 
     def accept(q: dict[str, float]) -> bool:
-        s.world.set_q(s.body, q)
-        opt = IKOptions(restarts=15, max_iters=60, check_collision=False)
-        for t in targets:
-            if not solve_ik(s.world, s.body, s.arm_joints, t, rng=runner.rng, options=opt).success:
+        saved = s.world.get_q(s.body)
+        try:
+            # the base must be reachable by ``move``: free there with the arm as it is now
+            s.world.set_q(s.body, {n: q[n] for n in s.base_joints})
+            if s.world.in_collision():
                 return False
-        return True
+            s.world.set_q(s.body, q)
+            paths = []
+            for v in values:
+                opt = ContinuationOptions(**{**runner.options.continuation.__dict__})
+                opt.time_budget_s = max(0.2, runner.options.phase_budget_s * 0.15)
+                res = follow_handle(s.world, s.body, s.arm_joints, ob, obj.joint, v, s.ee_link,
+                                    obj.grasp.link, grasp, rng=runner.rng, options=opt)
+                if not res.success:
+                    return False
+                paths.append((v, res.path, list(res.joint_names)))
+            store[_key(q, s.base_joints)] = (dict(q), paths)
+            return True
+        finally:
+            s.world.set_q(s.body, saved)
 
     return accept
+
+
+def _key(q, names) -> tuple:
+    return tuple(round(float(q[n]), 6) for n in names)
 
 
 def sample_base(runner, label: str, symbol: str, t0: float):
@@ -69,6 +94,10 @@ def sample_base(runner, label: str, symbol: str, t0: float):
 
     s = runner.session
     obj, state = _state_of_base_symbol(runner, label, symbol)
+    pre = getattr(runner, "presampled", {}).get(symbol)
+    if pre:
+        runner._base_plans = {_key(q, s.base_joints): (q, paths) for q, paths in pre}
+        return [dict(q) for q, _ in pre], "", 0.0
     if obj is None:
         place = s.task.place(state)
         held = [o for o in s.vkc.attached]
@@ -101,13 +130,17 @@ def sample_base(runner, label: str, symbol: str, t0: float):
         xyz, quat = se3.matrix_to_pose(T)
         targets[other.name] = IKTarget(s.ee_link, xyz, quat)
     main = targets[st.name]
-    others = [t for n, t in targets.items() if n != st.name]
+    values = [o.value for o in obj.states if o.name != st.name]
     acm_saved = s.world.acm.copy()
     s.allow_grasp(obj.name)
+    store: dict = {}
     try:
-        return runner.ik_goals(s.robot_joints, main, t0,
-                               seed_bounds=runner.base_seed_bounds(main.position),
-                               accept=_arm_reaches(runner, others) if others else None)
+        goals, why, t = runner.ik_goals(s.robot_joints, main, t0,
+                                        seed_bounds=runner.base_seed_bounds(main.position),
+                                        accept=_arm_operates(runner, obj, values, store)
+                                        if values else None)
+        runner._base_plans = {k: v for k, v in store.items()}
+        return goals, why, t
     finally:
         s.world.acm = acm_saved
         s.world.refresh()
@@ -133,6 +166,9 @@ def _move(runner, label: str, args: list[str]) -> ActionResult:
     out = runner.result(label, "move-base", base, res.path, t0, ik_time_s=t_ik,
                         rrt_time_s=res.time_s)
     s.set_q(dict(zip(base, res.path[-1])))
+    # the arm grasp and arm-only opening path verified for the base pose reached
+    plans = getattr(runner, "_base_plans", {})
+    runner._arm_plan = plans.get(_key(s.vkc.q, s.base_joints))
     out.state_after = s.state()
     return out
 
@@ -192,7 +228,16 @@ def reach_handle(runner, label: str, obj, t0: float) -> ActionResult:
     s = runner.session
     acm_saved = s.world.acm.copy()
     s.allow_grasp(obj.name)
-    out = runner._reach(label, "arm-reach", obj, t0, s.arm_joints, whole_body=False)
+    goals = None
+    plan = getattr(runner, "_arm_plan", None)
+    if plan is not None:
+        q_grasp, paths = plan
+        goals = [{n: q_grasp[n] for n in s.arm_joints}]
+        if paths:
+            v, rows, names = paths[0]
+            runner._planned[obj.name] = (rows, names)
+    runner._arm_plan = None
+    out = runner._reach(label, "arm-reach", obj, t0, s.arm_joints, whole_body=False, goals=goals)
     if not out.success:
         s.world.acm = acm_saved
         s.world.refresh()
@@ -255,3 +300,26 @@ def _undo_reach(s, name: str, q_before: dict, acm_before) -> None:
     s.set_q({n: v for n, v in q_before.items() if n in s.vkc.joint_names})
     s.world.acm = acm_before
     s.world.refresh()
+
+
+def presample_bases(runner, symbol: str, budget_s: float = 60.0, n: int = 8) -> list:
+    """Pre-sample base poses for ``base_<state>`` as the conventional encoding assumes (offline).
+
+    Returns up to ``n`` entries ``(whole-body grasp configuration, arm paths)``; put them in
+    ``runner.presampled[symbol]`` of the runners that should use them (the ``move`` then drives to
+    one of them and the arm reaches and operates from there).
+    """
+    from vkc_up.motion.actions import MotionOptions
+
+    saved = runner.options
+    runner.options = MotionOptions(**{**saved.__dict__})
+    runner.options.phase_budget_s = budget_s
+    runner.options.ik_share = 1.0
+    runner.options.ik_solutions = n
+    try:
+        goals, why, _t = sample_base(runner, symbol, symbol, time.perf_counter())
+        plans = getattr(runner, "_base_plans", {})
+        s = runner.session
+        return [plans[_key(g, s.base_joints)] for g in goals if _key(g, s.base_joints) in plans]
+    finally:
+        runner.options = saved

@@ -186,7 +186,10 @@ class _Jacobian:
             if self.prismatic[c]:
                 j[:3, c] = a
             else:
-                j[:3, c] = np.cross(a, p - o)
+                r = p - o
+                j[0, c] = a[1] * r[2] - a[2] * r[1]
+                j[1, c] = a[2] * r[0] - a[0] * r[2]
+                j[2, c] = a[0] * r[1] - a[1] * r[0]
                 j[3:, c] = a
         return j
 

@@ -278,12 +278,12 @@ class World:
             MotionError: a name is not a movable joint of the body.
         """
         b = body if isinstance(body, Body) else self.body(body)
-        for name, value in q.items():
-            try:
-                j = b.joints[name]
-            except KeyError:
-                raise MotionError(f"world: body {b.name!r} has no movable joint {name!r}") from None
-            pb.resetJointState(b.uid, j, float(value), physicsClientId=self.cid)
+        for name in q:
+            if name not in b.joints:
+                raise MotionError(f"world: body {b.name!r} has no movable joint {name!r}")
+        if q:
+            pb.resetJointStatesMultiDof(b.uid, [b.joints[n] for n in q],
+                                        [[float(v)] for v in q.values()], physicsClientId=self.cid)
 
     def set_q_array(self, body: Body, names: Sequence[str], values: Sequence[float]) -> None:
         """Fast path of :meth:`set_q` for planners (names must be valid)."""
@@ -300,12 +300,13 @@ class World:
         """Joint values by name (all movable joints if ``names`` is None)."""
         b = body if isinstance(body, Body) else self.body(body)
         names = list(b.joints) if names is None else names
-        out = {}
         for n in names:
             if n not in b.joints:
                 raise MotionError(f"world: body {b.name!r} has no movable joint {n!r}")
-            out[n] = pb.getJointState(b.uid, b.joints[n], physicsClientId=self.cid)[0]
-        return out
+        if not names:
+            return {}
+        states = pb.getJointStates(b.uid, [b.joints[n] for n in names], physicsClientId=self.cid)
+        return {n: st[0] for n, st in zip(names, states)}
 
     def save(self) -> dict[str, dict[str, float]]:
         """Joint values of every body (restore them with :meth:`restore`)."""

@@ -1,0 +1,373 @@
+"""Drawer / door opening experiment (paper Section V-B, Fig. 5): VKC vs the non-VKC baseline.
+
+Each trial puts the robot at a random collision-free start (reference section 5: benchmark env 2
+draws ``x = u, y = 5u'``; env 1 adapted to our smaller room, see ``START_RANGES``), keeps the start
+yaw of the task spec, plans the task with the task planner in both encodings and instantiates the
+plans at the motion level with the same IK, RRT-Connect and closed-chain continuation:
+
+* **VKC**: ``(pick-vkc o o_closed vkc)`` = *reach* (whole-body IK + RRT-Connect on the 9-DoF VKC),
+  ``(place-vkc o o_opened vkc)`` = *open* (closed-chain continuation on the extended VKC);
+* **baseline**: ``(move base_start base_o_closed)`` + the arm's reach to the handle = *reach* (base
+  pose sampled with the same IK, base planned alone, then the arm alone), the arm-only closed-chain
+  continuation with the base fixed = *open*.
+
+Every phase gets the same wall-time budget (10 s by default; ``--paper-budgets`` uses the paper's
+5 min reach / 50 s open). Success, time, base cost (L1 of the base x, y path) and arm cost (L1 of
+the six arm joints) are recorded per phase, as the authors' benchmark rows do.
+
+Run: ``vkc-up bench motion --task drawer --trials 50 --out benchmarks/results``
+(or ``python benchmarks/motion_drawer.py ...``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from vkc_up.errors import MotionError, VkcError  # noqa: E402
+
+#: Random start ranges per task: (x0, dx, y0, dy): x = x0 + dx*u, y = y0 + dy*u' (u, u' ~ U[0, 1]).
+#: drawer: the authors' env 2 (x = u, y = 5u). door: their env 1 draws x = -0.5 - 2u, y = 6(u - 0.5)
+#: in a 10 m room whose south wall is at x = -5; our room is x in [0, 5], so x = 0.5 + 2u, y = 5(u - 0.5).
+START_RANGES = {"drawer": (0.0, 1.0, 0.0, 5.0), "door": (0.5, 2.0, -2.5, 5.0)}
+METHODS = ("vkc", "baseline", "vkc-reach")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``vkc-up bench motion``."""
+    p.add_argument("--task", choices=sorted(START_RANGES), default="drawer")
+    p.add_argument("--trials", type=int, default=50)
+    p.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
+    p.add_argument("--motion", choices=("rrt", "trajopt"), default="rrt",
+                   help="motion planner (trajopt: not wired into this benchmark yet)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--budget", type=float, default=10.0, help="wall-time budget per phase (s)")
+    p.add_argument("--paper-budgets", action="store_true", help="5 min reach, 50 s open")
+    p.add_argument("--methods", default=",".join(METHODS),
+                   help="comma list of vkc, baseline, vkc-reach (the VKC pick alone, no look-ahead: "
+                        "whole-body IK + RRT-Connect)")
+    p.add_argument("--presample-budget", type=float, default=60.0,
+                   help="offline budget (s) for the baseline's pre-sampled base poses")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument("--no-plot", action="store_true")
+
+
+def sample_start(session, task_name: str, rng: np.random.Generator, tries: int = 1000):
+    """A collision-free start base (x, y, spec yaw) from the task's range."""
+    x0, dx, y0, dy = START_RANGES[task_name]
+    yaw = session.task.robot.base.yaw
+    saved = session.world.get_q(session.body)
+    try:
+        for _ in range(tries):
+            x, y = x0 + dx * rng.uniform(), y0 + dy * rng.uniform()
+            session.world.set_q(session.body, dict(zip(session.base_joints, (x, y, yaw))))
+            if not session.world.in_collision():
+                return (float(x), float(y), float(yaw))
+    finally:
+        session.world.set_q(session.body, saved)
+    raise MotionError(f"no collision-free start in {tries} samples for task {task_name!r}")
+
+
+def _phase(trial, method, phase, res_list, start, budget, cpu_s=None):
+    ok = all(r.success for r in res_list)
+    reasons = "; ".join(r.reason for r in res_list if r.reason)
+    det = {}
+    for r in res_list:
+        for k in ("ik_time_s", "rrt_time_s", "continuation_time_s", "planned_by", "lookahead_time_s",
+                  "lookahead_used"):
+            if k in r.details:
+                val = r.details[k]
+                det[k] = det.get(k, 0.0) + val if isinstance(val, float) else val
+    return {
+        "trial": trial, "method": method, "phase": phase, "success": ok,
+        "time_s": sum(r.time_s for r in res_list),
+        "base_cost": sum(r.base_cost for r in res_list) if ok else -1.0,
+        "arm_cost": sum(r.arm_cost for r in res_list) if ok else -1.0,
+        "max_grasp_error_m": (res_list[-1].max_grasp_error or (None, None))[0] if ok else None,
+        "max_grasp_error_rad": (res_list[-1].max_grasp_error or (None, None))[1] if ok else None,
+        "budget_s": budget, "start_x": start[0], "start_y": start[1], "start_yaw": start[2],
+        "reason": reasons, "cpu_s": cpu_s, **{k: v for k, v in det.items()},
+    }
+
+
+def presample(task, plans, seed: int, budget: float) -> tuple[list, float]:
+    """The baseline's pre-sampled base poses (offline, as the conventional encoding assumes)."""
+    from vkc_up.motion import baseline
+    from vkc_up.motion.actions import ActionRunner, MotionOptions, parse_action
+    from vkc_up.motion.session import MotionSession
+
+    _, args = parse_action(plans["conventional"][0])
+    t0 = time.perf_counter()
+    with MotionSession(task) as s:
+        runner = ActionRunner(s, MotionOptions(strict=False), seed=seed)
+        pre = baseline.presample_bases(runner, args[1], budget_s=budget)
+    return pre, time.perf_counter() - t0
+
+
+def run_trial(task, plans, method: str, trial: int, seed: int, reach_budget: float,
+              open_budget: float, presampled: list | None = None) -> list[dict]:
+    """One trial of one method: reach then open. Returns two phase rows."""
+    from vkc_up.motion import baseline
+    from vkc_up.motion.actions import ActionRunner, MotionOptions
+    from vkc_up.motion.session import MotionSession
+
+    rng = np.random.default_rng([seed, trial])
+    probe = MotionSession(task)
+    start = sample_start(probe, task.name, rng)
+    probe.close()
+    rows = []
+    with MotionSession(task, base=start) as s:
+        opts = MotionOptions(phase_budget_s=reach_budget, strict=False)
+        runner = ActionRunner(s, opts, seed=int(rng.integers(1 << 31)))
+        obj = s.object_spec(task.objects[0].name)
+        if method == "vkc-reach":
+            opts.lookahead = False
+            pick, _place = plans["vkc"]
+            c0 = time.process_time()
+            r1 = runner.execute(pick)
+            rows.append(_phase(trial, method, "reach", [r1], start, reach_budget,
+                               time.process_time() - c0))
+        elif method == "vkc":
+            pick, place = plans["vkc"]
+            c0 = time.process_time()
+            r1 = runner.execute(pick, next_action=place)
+            rows.append(_phase(trial, method, "reach", [r1], start, reach_budget,
+                               time.process_time() - c0))
+            if r1.success:
+                opts.phase_budget_s = open_budget
+                c0 = time.process_time()
+                r2 = runner.execute(place)
+                rows.append(_phase(trial, method, "open", [r2], start, open_budget,
+                                   time.process_time() - c0))
+            else:
+                rows.append(_not_run(trial, method, start, open_budget))
+        else:
+            move, operate = plans["conventional"]
+            if presampled:
+                runner.presampled = {move.split()[2].rstrip(")"): presampled}
+            t0 = time.perf_counter()
+            c0 = time.process_time()
+            m = runner.execute(move)
+            parts = [m]
+            if m.success:
+                opts.phase_budget_s = max(0.05, reach_budget - (time.perf_counter() - t0))
+                t1 = time.perf_counter()
+                parts.append(baseline.reach_handle(runner, "(reach " + obj.name + ")", obj, t1))
+            rows.append(_phase(trial, method, "reach", parts, start, reach_budget,
+                               time.process_time() - c0))
+            if all(p.success for p in parts):
+                opts.phase_budget_s = open_budget
+                goal = runner.local_state(operate, obj, operate.split()[3]).value
+                c0 = time.process_time()
+                r2 = baseline.operate_arm(runner, operate, obj, goal, time.perf_counter())
+                rows.append(_phase(trial, method, "open", [r2], start, open_budget,
+                                   time.process_time() - c0))
+            else:
+                rows.append(_not_run(trial, method, start, open_budget))
+    return rows
+
+
+def _not_run(trial, method, start, budget):
+    return {"trial": trial, "method": method, "phase": "open", "success": False, "time_s": -1.0,
+            "base_cost": -1.0, "arm_cost": -1.0, "max_grasp_error_m": None,
+            "max_grasp_error_rad": None, "budget_s": budget, "start_x": start[0],
+            "start_y": start[1], "start_yaw": start[2], "reason": "not run (reach failed)"}
+
+
+def summarise(rows: list[dict]) -> dict:
+    """Per method and phase: success rate, median / mean time, mean costs of successes."""
+    out = {}
+    for method in sorted({r["method"] for r in rows}):
+        out[method] = {}
+        for phase in ("reach", "open"):
+            sel = [r for r in rows if r["method"] == method and r["phase"] == phase]
+            if not sel:
+                continue
+            ok = [r for r in sel if r["success"]]
+            times = [r["time_s"] for r in sel if r["time_s"] >= 0]
+            out[method][phase] = {
+                "trials": len(sel), "successes": len(ok),
+                "success_rate": len(ok) / len(sel) if sel else 0.0,
+                "median_time_s": statistics.median(times) if times else None,
+                "median_time_success_s": statistics.median([r["time_s"] for r in ok]) if ok else None,
+                "median_cpu_s": statistics.median([r["cpu_s"] for r in sel if r.get("cpu_s") is not None])
+                if any(r.get("cpu_s") is not None for r in sel) else None,
+                "mean_base_cost": statistics.fmean([r["base_cost"] for r in ok]) if ok else None,
+                "mean_arm_cost": statistics.fmean([r["arm_cost"] for r in ok]) if ok else None,
+            }
+            if phase == "reach" and ok and any("rrt_time_s" in r for r in ok):
+                ikrrt = [r.get("ik_time_s", 0.0) + r.get("rrt_time_s", 0.0) for r in ok]
+                out[method][phase]["median_ik_plus_rrt_s"] = statistics.median(ikrrt)
+        both = [t for t in {r["trial"] for r in rows if r["method"] == method}
+                if all(r["success"] for r in rows if r["method"] == method and r["trial"] == t)]
+        out[method]["task_success_rate"] = len(both) / max(1, len({r["trial"] for r in rows
+                                                                    if r["method"] == method}))
+        fails: dict[str, int] = {}
+        for r in rows:
+            if r["method"] == method and not r["success"] and r["reason"] != "not run (reach failed)":
+                key = r["phase"] + ": " + _reason_class(r["reason"])
+                fails[key] = fails.get(key, 0) + 1
+        out[method]["failures"] = fails
+    return out
+
+
+def _reason_class(reason: str) -> str:
+    for key in ("no IK", "no base pose", "no path", "start in collision", "goal in collision",
+                "constraint violated", "timeout", "chain"):
+        if key in reason:
+            return key
+    return reason[:40]
+
+
+def plot(rows: list[dict], summary: dict, path: Path, title: str) -> None:
+    """Fig. 5b-like figure: success rates per phase, base and arm costs of the successful trials."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    methods = list(summary)
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
+    width = 0.35
+    for k, phase in enumerate(("reach", "open")):
+        vals = [100 * summary[m][phase]["success_rate"] if phase in summary[m] else 0.0
+                for m in methods]
+        axes[0].bar(np.arange(len(methods)) + (k - 0.5) * width, vals, width, label=phase)
+    axes[0].set_xticks(range(len(methods)), methods)
+    axes[0].set_ylabel("success rate (%)")
+    axes[0].set_ylim(0, 105)
+    axes[0].legend()
+    for ax, key, label in ((axes[1], "base_cost", "base cost (m, L1)"),
+                           (axes[2], "arm_cost", "arm cost (rad, L1)")):
+        data, labels = [], []
+        for m in methods:
+            for phase in ("reach", "open"):
+                vals = [r[key] for r in rows if r["method"] == m and r["phase"] == phase
+                        and r["success"]]
+                data.append(vals if vals else [float("nan")])
+                labels.append(f"{m}\n{phase}")
+        ax.boxplot(data)
+        ax.set_xticks(range(1, len(labels) + 1), labels, fontsize=8)
+        ax.set_ylabel(label)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def run_from_args(args: argparse.Namespace) -> dict:
+    """Run the experiment and write CSV, JSON and PNG into ``args.out``."""
+    from vkc_up.domains import get_task
+    from vkc_up.planners.dispatch import plan as task_plan
+
+    if args.motion != "rrt":
+        raise VkcError("bench motion: --motion trajopt is not wired into this benchmark yet "
+                       "(the optimisation-based planner lives in vkc_up.motion.trajopt)")
+    if args.trials < 1:
+        raise VkcError(f"bench motion: --trials must be at least 1, got {args.trials}")
+    methods = [m.strip() for m in args.methods.split(",") if m.strip()]
+    bad = [m for m in methods if m not in METHODS]
+    if bad:
+        raise VkcError(f"bench motion: unknown method(s) {bad} (have {', '.join(METHODS)})")
+    reach_b, open_b = (300.0, 50.0) if args.paper_budgets else (args.budget, args.budget)
+    task = get_task(args.task)
+    plans = {}
+    for enc in ("vkc", "conventional"):
+        res = task_plan(task, encoding=enc)
+        if not res.plan or len(res.plan) != 2:
+            raise VkcError(f"bench motion: the {enc} plan of {args.task!r} is {res.plan!r}, "
+                           "expected two actions (reach, open)")
+        plans[enc] = list(res.plan)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows: list[dict] = []
+    presampled, t_pre = None, 0.0
+    if "baseline" in methods:
+        presampled, t_pre = presample(task, plans, args.seed, args.presample_budget)
+        if not args.json:
+            print(f"baseline: {len(presampled)} base poses pre-sampled in {t_pre:.1f} s",
+                  file=sys.stderr, flush=True)
+    t_start = time.perf_counter()
+    for trial in range(args.trials):
+        for m in methods:
+            rows.extend(run_trial(task, plans, m, trial, args.seed, reach_b, open_b, presampled))
+        if not args.json:
+            done = [r for r in rows if r["trial"] == trial]
+            print(f"trial {trial + 1}/{args.trials}: " + ", ".join(
+                f"{r['method']}-{r['phase']} {'ok' if r['success'] else 'FAIL'} {r['time_s']:.2f}s"
+                for r in done), file=sys.stderr, flush=True)
+    wall = time.perf_counter() - t_start
+    summary = summarise(rows)
+    stem = f"motion_{args.task}"
+    with open(out / f"{stem}.csv", "w", newline="") as fh:
+        keys = sorted({k for r in rows for k in r}, key=lambda k: (k not in rows[0], k))
+        wr = csv.DictWriter(fh, fieldnames=keys)
+        wr.writeheader()
+        wr.writerows(rows)
+    meta = {"task": args.task, "trials": args.trials, "seed": args.seed, "motion": args.motion,
+            "budgets_s": {"reach": reach_b, "open": open_b}, "methods": methods,
+            "plans": plans, "wall_time_s": wall, "presampled_bases": len(presampled or []),
+            "presample_time_s": t_pre, "python": platform.python_version(),
+            "machine": platform.machine(), "start_range": START_RANGES[args.task]}
+    result = {"meta": meta, "summary": summary, "rows": rows}
+    (out / f"{stem}.json").write_text(json.dumps(result, indent=2, default=float))
+    if not args.no_plot:
+        plot(rows, summary, out / f"{stem}.png",
+             f"{args.task}: {args.trials} trials, {reach_b:g} s reach / {open_b:g} s open budget")
+    result["json_only"] = args.json
+    return result
+
+
+def print_headline(result: dict) -> None:
+    """One line per method and phase (or the summary JSON with ``--json``)."""
+    if result.get("json_only"):
+        json.dump({"meta": result["meta"], "summary": result["summary"]}, sys.stdout, indent=2,
+                  default=float)
+        sys.stdout.write("\n")
+        return
+    meta = result["meta"]
+    print(f"{meta['task']}: {meta['trials']} trials, budgets {meta['budgets_s']}, "
+          f"wall {meta['wall_time_s']:.0f} s")
+    for m, d in result["summary"].items():
+        for phase in ("reach", "open"):
+            if phase not in d:
+                continue
+            p = d[phase]
+            t = p["median_time_success_s"]
+            bc, ac = p["mean_base_cost"], p["mean_arm_cost"]
+            extra = ""
+            if "median_ik_plus_rrt_s" in p:
+                extra = f"  median IK+RRT {p['median_ik_plus_rrt_s']:.2f} s"
+            print(f"  {m:9s} {phase:5s} success {100 * p['success_rate']:5.1f}%  "
+                  f"median time {t if t is None else round(t, 2)} s  "
+                  f"base {bc if bc is None else round(bc, 2)} m  arm {ac if ac is None else round(ac, 2)} rad"
+                  + extra)
+        print(f"  {m:9s} task  success {100 * d['task_success_rate']:5.1f}%  failures {d['failures']}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_arguments(p)
+    args = p.parse_args(argv)
+    try:
+        print_headline(run_from_args(args))
+    except VkcError as err:
+        print(f"motion_drawer: error: {err}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
