@@ -78,6 +78,10 @@ class PipelineOptions:
         position_tolerance: how far (rad / m) a timed trajectory may pass a joint's position limit
             (planned paths may end exactly on a limit, e.g. a wrist at +-pi, and the spline through
             them overshoots by ~1e-6).
+        world_margin: the motion worlds' collision margin (m; see
+            :class:`~vkc_up.motion.world.WorldOptions`): -1 um counts contacts shallower than a
+            micrometre as touching, not colliding (an object resting exactly on a table reads
+            +3e-17 m before it is picked and -2e-11 m once it hangs from the chain).
         replay: replay every timed segment in the execution world and report collisions.
         replay_tolerance: penetration depth (m) below which a contact met in the replay is not
             counted: the timed spline passes within a fraction of a millimetre of the waypoint
@@ -115,6 +119,7 @@ class PipelineOptions:
     acceleration: float = 2.0
     jerk: float = 20.0
     position_tolerance: float = 1e-4
+    world_margin: float = -1e-6
     replay: bool = True
     replay_tolerance: float = 1e-3
     render: bool = True
@@ -369,7 +374,7 @@ def auto_camera(task, width: int = 480, height: int = 360, yaw: float = 150.0, p
     c = (lo + hi) / 2
     extent = float(max(hi - lo))
     extent = min(extent, 12.0)
-    dist = max(3.0, 0.55 * extent / math.tan(math.radians(30.0)) * 0.9)
+    dist = max(4.5, 0.55 * extent / math.tan(math.radians(30.0)) * 0.9)
     return CameraOptions(width=width, height=height, target=(float(c[0]), float(c[1]), 0.3),
                          distance=dist, yaw=yaw, pitch=pitch)
 
@@ -412,7 +417,7 @@ def prepare(task, options: PipelineOptions | None = None, out: str | os.PathLike
     from vkc_up.motion.session import MotionSession
 
     try:  # every model loads (a malformed URDF is found here, not after minutes of planning)
-        session = MotionSession(spec)
+        session = MotionSession(spec, world_options=world_options(opts))
     except (VkcError, OSError) as err:
         raise MotionError(f"task {spec.name!r}: the scene cannot be built: {err}") from None
     if out_dir is not None:
@@ -473,6 +478,13 @@ def _motion_options(opts: PipelineOptions):
     return mo
 
 
+def world_options(opts: PipelineOptions):
+    """The :class:`~vkc_up.motion.world.WorldOptions` of the pipeline's worlds."""
+    from vkc_up.motion.world import WorldOptions
+
+    return WorldOptions(margin=opts.world_margin)
+
+
 def _limits(session, names: Sequence[str], opts: PipelineOptions):
     from vkc_up.timing import LimitDefaults, build_limits
 
@@ -488,7 +500,7 @@ class _Executor:
 
         self.task = task
         self.opts = opts
-        self.session = MotionSession(task)
+        self.session = MotionSession(task, world_options=world_options(opts))
         self.recorder = None
         if opts.render:
             from vkc_up.viz.animation import AnimationRecorder
@@ -761,7 +773,8 @@ def execute(prep: Prepared) -> TaskRun:
     run = TaskRun(prep.task.name, opts, prep.plan)
     run.actions = [ActionRecord(i + 1, a) for i, a in enumerate(prep.plan.plan)]
     mo = _motion_options(opts)
-    planning = prep.session if prep.session is not None else MotionSession(prep.task)
+    planning = prep.session if prep.session is not None else \
+        MotionSession(prep.task, world_options=world_options(opts))
     prep.session = None  # closed below, a Prepared runs once
     executor = None
     t_timing = 0.0
