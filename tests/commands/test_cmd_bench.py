@@ -51,3 +51,34 @@ def test_bad_arguments_exit_with_a_message(capsys):
     assert "--scheduler" in capsys.readouterr().err
     assert main(["bench", "planners", "--planners", "dfs", "--no-readme"]) == 2
     assert "unknown planner 'dfs'" in capsys.readouterr().err
+
+
+def test_growth_constants_recover_known_values():
+    from vkc_up.commands.bench import load_bench
+
+    bench = load_bench("planner_comparison.py")
+    rows = []
+    n, d, c1, c2 = 3.0, 10, 0.75, 0.4
+    for seed in range(3):
+        base = {"m": 16, "phase": "main", "status": "solved", "planner": "p", "seed": seed}
+        rows.append({**base, "encoding": "conventional", "nodes_generated": n ** d, "plan_length": d})
+        rows.append({**base, "encoding": "vkc", "nodes_generated": (c1 * n) ** (c2 * d), "plan_length": c2 * d})
+    rows.append({"m": 16, "phase": "main", "status": "timeout", "planner": "p", "seed": 9,
+                 "encoding": "vkc", "nodes_generated": None, "plan_length": None})
+    (g,) = bench.growth_constants(rows)
+    assert g["pairs"] == 3
+    assert g["c1_mean"] == pytest.approx(c1) and g["c2_median"] == pytest.approx(c2)
+    assert g["N_conventional_median"] == pytest.approx(n)
+
+
+def test_summary_counts_failures_and_quartiles():
+    from vkc_up.commands.bench import load_bench
+
+    bench = load_bench("planner_comparison.py")
+    rows = [{"encoding": "vkc", "planner": "p", "m": 2, "status": "solved", "time_total_s": t,
+             "cpu_total_s": t, "time_build_s": 0.0, "time_ground_s": 0.0, "time_search_s": t,
+             "nodes_generated": 10, "nodes_expanded": 5, "plan_length": 2} for t in (1.0, 2.0, 3.0, 4.0, 5.0)]
+    rows.append({**rows[0], "status": "timeout", "time_total_s": 99.0})
+    (s,) = bench.summarize(rows)
+    assert s["trials"] == 6 and s["solved"] == 5 and s["statuses"] == {"solved": 5, "timeout": 1}
+    assert s["time_total_s"] == {"q1": 2.0, "median": 3.0, "q3": 4.0}

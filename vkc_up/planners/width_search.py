@@ -37,7 +37,11 @@ from vkc_up.planners.result import PlanResult, PlanStats
 VARIANTS = ("iws", "siw", "bfws")
 BFWS_SEARCHES = ("k-BFWS", "BFWS-f5", "BFWS-goalcount-only", "BFWS-f5-initstate-relevant",
                  "BFWS-f5-landmarks")
-DEFAULT_PLANNER = "siw"
+#: The width-search planner to use when none is named, chosen by measurement (benchmarks/README.md):
+#: k-BFWS solved every rearrangement run in both encodings up to m = 64, with the fewest nodes of the
+#: LAPKT planners in the VKC encoding; SIW is as fast on VKC but incomplete (fails most conventional
+#: tasks from m = 4 on), and the paper's IW(1..2)+BrFS recipe stops scaling at m = 8.
+DEFAULT_PLANNER = "bfws"
 
 
 @dataclass(frozen=True)
