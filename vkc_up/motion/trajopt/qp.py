@@ -82,7 +82,8 @@ def solve_qp_ipm(P: sp.spmatrix, q: np.ndarray, A: sp.spmatrix, l: np.ndarray, u
         else:
             K = H
         try:
-            lu = spla.splu(K)
+            lu = spla.splu(K, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                           options={"SymmetricMode": True})
         except RuntimeError:
             return QPResult(None, "failed", it)
 
