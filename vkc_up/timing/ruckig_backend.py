@@ -8,7 +8,9 @@ under velocity, acceleration and jerk limits, with no intermediate waypoints. Th
    (``velocity_scale``, ``acceleration_scale``, default 0.85 each; the acceleration scale is lowered
    per joint further so that every reference state is one Ruckig can stop from without exceeding the
    velocity limit: v_ref + a_ref² / (2 j) ≤ v_max), plus a corner cap on the path velocity,
-   |q‴(s)| ṡ³ ≤ ``corner_jerk_share`` · j_max (the one jerk term smoothing in time cannot reduce).
+   |q‴(s)| ṡ³ ≤ ``corner_jerk_share`` (0.5) · j_max — the one jerk term smoothing in time cannot
+   reduce — held over the distance travelled in ``corner_hold_factor`` (0.5) smoothing windows, so
+   smoothing does not average faster neighbours into a corner.
 2. The reference is that s(t) smoothed by a moving average in time (:func:`smoothed_reference`): it
    stays exactly on the path spline, and its jerk q⃛ = q' s⃛ + 3 q'' ṡ s̈ + q‴ ṡ³ is brought within
    ``jerk_fill`` (0.9) of every joint's limit by growing the window. TOPPRA's own output has a step in
@@ -18,15 +20,18 @@ under velocity, acceleration and jerk limits, with no intermediate waypoints. Th
    Ruckig, with ``DurationDiscretization.Discrete``, returns per knot a time-synchronised jerk-limited
    segment whose duration is a multiple of the control period, under the *full* limits. The
    trajectory is the concatenation; its continuous representation (:class:`RuckigEvaluator`) is the
-   exact piecewise-cubic of the Ruckig profiles.
+   exact piecewise-cubic of the Ruckig profiles. The community edition ignores position limits, so a
+   piece whose position extrema leave them (a path the planner clamped to a joint limit) is re-planned
+   through every reference sample of its span.
 
 Why this and not the online generator (``Ruckig.update`` every cycle with the next TOPPRA sample as
 target), measured with benchmarks/timing_bench.py on a 100-waypoint 10-DoF path (results in
 benchmarks/results/timing.json): the online generator lags its reference and cut the path by 0.30
 (joint-space distance; the verification tolerance is 0.02), while knot-to-knot on the smoothed
 reference stayed within 0.0016 of the checked polyline (the spline's own distance) at every stride
-tried (1, 3, 5, 10) with the same duration (11.4–11.5 s); stride 10 took 6 ms of Ruckig time against
-150 ms for stride 1, hence the default. Knot-to-knot on TOPPRA's unsmoothed output was tried first and
+tried (1, 3, 5, 10) with the same duration (within 1 %); stride 10 took 4 ms of Ruckig time against
+84 ms for stride 1, hence the default. The corner-cap defaults were chosen on the recorded drawer and
+arena paths (tests/timing/data): all pass, no retries, 25 % shorter than share 0.3 / hold 2. Knot-to-knot on TOPPRA's unsmoothed output was tried first and
 rejected: its acceleration steps force long detours (0.1 off the path, durations doubled).
 
 If Ruckig rejects a target (``RuckigError``), the reference cannot be smoothed within the jerk limits,
