@@ -17,7 +17,8 @@ from vkc_up.planners.width_search import WidthSearchOptions, parse_planner, solv
 DATA = Path(__file__).parent / "data"
 
 
-@pytest.mark.parametrize("planner", ["iws", "siw", "bfws"])
+@pytest.mark.parametrize("planner", ["iws", "siw", "bfws", "bfws:search=BFWS-f5",
+                                     "siw:grounder=fd,match_tree=true"])
 def test_variants_solve_vkc_rearrangement(planner):
     problem = build_problem(rearrange(3, seed=2), "vkc")
     res = solve(problem, planner, timeout_s=20, domain="vkc", time_build_s=0.25)
