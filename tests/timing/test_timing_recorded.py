@@ -1,5 +1,5 @@
 """Recorded paths from the motion planner: the drawer experiment (pick the handle, pull the drawer
-open) and the first eight actions of the arena task (stick, marker, cabinet door).
+open) and all ten actions of the arena task (stick, marker, cabinet door).
 
 They hold the cases synthetic paths miss: IK jitter along closed-chain continuations, sharp
 joint-space corners, and arm joints the planner clamped to their limits (cabinet opening).
