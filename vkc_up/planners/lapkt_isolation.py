@@ -98,6 +98,17 @@ class LapktWorker:
         except OSError:
             shutil.rmtree(self.tmpdir, ignore_errors=True)
             raise
+        self._ready = False  # the child reports ready once lapkt is imported (see ensure_ready)
+
+    def ensure_ready(self) -> None:
+        """Wait for the child's start-up handshake (started in ``__init__``, so a caller can ground
+        its task while the child boots).
+
+        Raises:
+            LapktCrashed: the child did not start.
+        """
+        if self._ready:
+            return
         try:
             hello = self._receive(self.options.start_timeout_s)
         except (LapktCrashed, LapktTimeout) as exc:
@@ -106,6 +117,7 @@ class LapktWorker:
         if not hello.get("ready"):
             self.kill()
             raise LapktCrashed(f"the LAPKT worker failed to start: {hello.get('error', hello)}")
+        self._ready = True
 
     # -- protocol -------------------------------------------------------------------------------
 
@@ -180,6 +192,7 @@ class LapktWorker:
             LapktTimeout: the child overran ``timeout_s`` (it has been killed).
             LapktCrashed: the child died (it has been reaped; the message names the signal).
         """
+        self.ensure_ready()
         self.requests += 1
         try:
             self._send({"stages": stages, "task": task, "tmpdir": self.tmpdir})

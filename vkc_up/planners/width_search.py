@@ -216,9 +216,7 @@ def solve(problem, planner: str = DEFAULT_PLANNER, *, timeout_s: float | None = 
     timeout = _check_timeout(timeout_s)
     name = planner if options is None else _planner_name(opts)
     domain = domain or getattr(problem, "name", "") or ""
-    from vkc_up.planners.grounding import ground
-    from vkc_up.planners.lapkt_isolation import POOL, LapktCrashed, LapktTimeout, WorkerOptions
-    from vkc_up.planners.strips import compile_strips
+    from vkc_up.planners.lapkt_isolation import POOL, WorkerOptions
 
     stats = PlanStats(time_build_s=float(time_build_s))
 
@@ -232,6 +230,23 @@ def solve(problem, planner: str = DEFAULT_PLANNER, *, timeout_s: float | None = 
 
     c0 = time.process_time()  # CPU seconds of this process and of the LAPKT worker (load-independent)
     t0 = time.perf_counter()
+    worker_options = WorkerOptions(memory_limit_mb=opts.memory_limit_mb)
+    # Take a worker first: a new one boots (imports lapkt) while this process grounds the task.
+    held = [POOL.acquire(worker_options)]
+    try:
+        return _solve_with_worker(problem, opts, timeout, stats, finish, worker_cpu, c0, t0, held,
+                                  worker_options)
+    finally:
+        for worker in held:
+            POOL.release(worker)
+
+
+def _solve_with_worker(problem, opts, timeout, stats, finish, worker_cpu, c0, t0, held, worker_options):
+    """The body of :func:`solve` once a worker is held (``held[0]``; replaced after a crash)."""
+    from vkc_up.planners.grounding import ground
+    from vkc_up.planners.lapkt_isolation import POOL, LapktCrashed, LapktTimeout
+    from vkc_up.planners.strips import compile_strips
+
     lifted, ground_task = ground(problem, opts.grounder)
     strips = compile_strips(ground_task)
     stats.time_ground_s = time.perf_counter() - t0
@@ -262,7 +277,9 @@ def solve(problem, planner: str = DEFAULT_PLANNER, *, timeout_s: float | None = 
             if remaining is not None and remaining <= 0:
                 stats.time_search_s = time.perf_counter() - t1
                 return finish("timeout", f"time limit of {timeout:g} s reached during the {opts.variant} search")
-            worker = POOL.acquire(WorkerOptions(memory_limit_mb=opts.memory_limit_mb))
+            if not held:
+                held.append(POOL.acquire(worker_options))
+            worker = held[0]
             fresh = worker.requests == 0
             try:
                 reply = worker.run(_stages(opts), payload, remaining)
@@ -271,13 +288,12 @@ def solve(problem, planner: str = DEFAULT_PLANNER, *, timeout_s: float | None = 
                 stats.time_search_s = time.perf_counter() - t1
                 return finish("timeout", f"time limit of {timeout:g} s reached during the {opts.variant} search")
             except LapktCrashed as exc:
+                held.clear()  # the dead worker is discarded (already killed and cleaned up)
                 crashes.append(str(exc))
                 if fresh or len(crashes) > 1:
                     stats.time_search_s = time.perf_counter() - t1
                     stats.extra["crashes"] = crashes
                     return finish("error", str(exc))
-            finally:
-                POOL.release(worker)
         if crashes:
             stats.extra["crashes"] = crashes  # recovered in a fresh worker
         stats.time_search_s = time.perf_counter() - t1
