@@ -663,7 +663,7 @@ def _plan_action(runner, rec: ActionRecord, attempts: int, next_action: str | No
 
     ``next_action`` is passed on to the runner when it supports a look-ahead (a pick of a handle
     chosen so that the following place can move the object)."""
-    from vkc_up.motion.tool_use import place_pushed
+    from vkc_up.motion.tool_use import move_to_tool_pick, place_pushed
 
     res = None
     kw = {"next_action": next_action} if next_action and _accepts_next_action(runner) else {}
@@ -671,6 +671,8 @@ def _plan_action(runner, rec: ActionRecord, attempts: int, next_action: str | No
         rec.attempts += 1
         try:
             res = place_pushed(runner, rec.action)  # an object held through a tool: planar push
+            if res is None:  # conventional: drive so that the held tool reaches the next pick
+                res = move_to_tool_pick(runner, rec.action, next_action)
             if res is None:
                 res = runner.execute(rec.action, **kw)
         except MotionError as err:  # cannot be posed in this state: not retried

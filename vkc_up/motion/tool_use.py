@@ -228,3 +228,59 @@ def place_pushed(runner, action: str) -> ActionResult | None:
         out.state_after = s.state()
     runner.history.append(out)
     return out
+
+
+def move_to_tool_pick(runner, action: str, next_action: str | None) -> ActionResult | None:
+    """The conventional ``(move b1 b2)`` that brings a held tool to an object the next action picks
+    through it, or None if ``action`` is not such a move (the caller then runs it normally).
+
+    The base pose is sampled with the same whole-body IK as every other base pose, for the *tool's*
+    tip at the object's grasp (the baseline's own sampling targets the place pose for any held
+    object, which for a tool means putting the tool where the object lies); then the base alone
+    drives there with the arm as it is, as every ``move`` does.
+    """
+    from vkc_up.motion.actions import parse_action
+
+    if not next_action:
+        return None
+    name, args = parse_action(action)
+    nname, nargs = parse_action(next_action)
+    if name != "move" or len(args) != 2 or nname != "pick" or len(nargs) != 3 or nargs[2] != args[1]:
+        return None
+    s = runner.session
+    held = list(s.vkc.attached)
+    if not held or s.object_spec(held[-1]).kind != "tool":
+        return None
+    obj = s.object_spec(nargs[0])
+    if obj.name in held or obj.grasp is None or obj.name not in s.world.bodies:
+        return None
+    t0 = time.perf_counter()
+    label = f"(move {' '.join(args)})"
+    acm = s.world.acm.copy()
+    try:
+        s.allow_grasp(obj.name)
+        xyz, quat = runner.grasp_target(obj)
+        goals, why, t_ik = runner.ik_goals(s.robot_joints, IKTarget(s.vkc.tip_link, xyz, quat), t0,
+                                           seed_bounds=runner.base_seed_bounds(xyz))
+    finally:
+        s.world.acm = acm
+        s.world.refresh()
+    if not goals:
+        out = runner.fail(label, "move-base", f"no base pose lets the held {held[-1]!r} reach "
+                          f"{obj.name!r}: {why}", t0, ik_time_s=t_ik)
+        runner.history.append(out)
+        return out
+    base = s.base_joints
+    base_goals = [{n: g[n] for n in base} for g in goals]
+    res = runner.plan_to(base, base_goals, t0, runner.base_bounds(s.vkc.q, base_goals))
+    if not res.success:
+        out = runner.fail(label, "move-base", res.reason, t0, ik_time_s=t_ik)
+        runner.history.append(out)
+        return out
+    out = runner.result(label, "move-base", base, res.path, t0, ik_time_s=t_ik, rrt_time_s=res.time_s)
+    s.set_q(dict(zip(base, res.path[-1])))
+    if hasattr(runner, "_arm_plan"):
+        runner._arm_plan = None  # the baseline's stored arm plan belongs to its own base samples
+    out.state_after = s.state()
+    runner.history.append(out)
+    return out
