@@ -38,8 +38,6 @@ from vkc_up.planners.strips import CondEffect, GroundAction, GroundTask
 
 GROUNDERS = ("lifted", "fd")
 
-# An argument of a lifted atom: an int is a parameter index, a str an object name.
-Arg = "int | str"
 
 
 class _NeedsCompilation(Exception):
@@ -53,8 +51,10 @@ class _NeedsCompilation(Exception):
 
 @dataclass(frozen=True)
 class LAtom:
+    """A lifted atom; each argument is a parameter index (int) or an object name (str)."""
+
     pred: str
-    args: tuple  # of Arg
+    args: tuple
 
 
 @dataclass
