@@ -62,6 +62,9 @@ def test_csv_round_trip(tmp_path, segments):
     assert all(r[door] == "" for r in first)  # joint absent from the first segment
     second = [r for r in body if r[1] == "1"]
     assert second[0][3] == "door_1"
+    jerk = header.index("qddd:joint_2")  # the Ruckig segment's jerks; empty for the TOPPRA one
+    assert all(r[jerk] == "" for r in first)
+    np.testing.assert_array_equal([float(r[jerk]) for r in second], segments[1].trajectory.qddd[:, 2])
     np.testing.assert_array_equal([float(r[door]) for r in second], segments[1].trajectory.q[:, 3])
 
 

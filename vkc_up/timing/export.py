@@ -14,7 +14,7 @@ JSON (``format: "vkc_up.trajectory/1"``)::
 
 ``t`` is global time (segment start + local time). CSV: one row per sample with columns ``time``,
 ``segment``, ``action``, ``attached`` (names joined by ``;``), then ``q:<joint>``, ``qd:<joint>``,
-``qdd:<joint>`` for every joint in the union. Consecutive segments share their boundary time (both
+``qdd:<joint>`` (and ``qddd:<joint>`` when some segment is jerk-limited) for every joint in the union. Consecutive segments share their boundary time (both
 rows are kept: the robot is at rest there).
 
 Both files are written to temporary files in the output folder and renamed into place only after
@@ -172,14 +172,18 @@ def write_trajectory(
 
     lines: list[list[str]] = []
     header = ["time", "segment", "action", "attached"]
-    for kind in ("q", "qd", "qdd"):
+    kinds = ("q", "qd", "qdd") + (("qddd",) if any("qddd" in sd for sd in seg_docs) else ())
+    for kind in kinds:
         header += [f"{kind}:{n}" for n in union]
     lines.append(header)
     for sd in seg_docs:
         col = {n: i for i, n in enumerate(sd["joint_names"])}
         for r, tt in enumerate(sd["t"]):
             row = [repr(float(tt)), str(sd["index"]), sd["action"], ";".join(sd["attached"])]
-            for kind in ("q", "qd", "qdd"):
+            for kind in kinds:
+                if kind not in sd:  # a segment without jerks (TOPPRA) in a file that has some
+                    row += [""] * len(union)
+                    continue
                 vals = sd[kind][r]
                 row += [repr(float(vals[col[n]])) if n in col else "" for n in union]
             lines.append(row)
