@@ -14,8 +14,8 @@ JSON (``format: "vkc_up.trajectory/1"``)::
 
 ``t`` is global time (segment start + local time). CSV: one row per sample with columns ``time``,
 ``segment``, ``action``, ``attached`` (names joined by ``;``), then ``q:<joint>``, ``qd:<joint>``,
-``qdd:<joint>`` (and ``qddd:<joint>`` when some segment is jerk-limited) for every joint in the union. Consecutive segments share their boundary time (both
-rows are kept: the robot is at rest there).
+``qdd:<joint>`` (and ``qddd:<joint>`` when some segment is jerk-limited) for every joint in the
+union. Consecutive segments share their boundary time (both rows are kept: the robot is at rest).
 
 Both files are written to temporary files in the output folder and renamed into place only after
 both are complete, so a crash never leaves a half-written trajectory.
