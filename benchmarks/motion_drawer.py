@@ -42,7 +42,7 @@ from vkc_up.errors import MotionError, VkcError  # noqa: E402
 #: drawer: the authors' env 2 (x = u, y = 5u). door: their env 1 draws x = -0.5 - 2u, y = 6(u - 0.5)
 #: in a 10 m room whose south wall is at x = -5; our room is x in [0, 5], so x = 0.5 + 2u, y = 5(u - 0.5).
 START_RANGES = {"drawer": (0.0, 1.0, 0.0, 5.0), "door": (0.5, 2.0, -2.5, 5.0)}
-METHODS = ("vkc", "baseline", "vkc-reach")
+METHODS = ("vkc", "baseline", "baseline-online", "vkc-reach")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -56,8 +56,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--budget", type=float, default=10.0, help="wall-time budget per phase (s)")
     p.add_argument("--paper-budgets", action="store_true", help="5 min reach, 50 s open")
     p.add_argument("--methods", default=",".join(METHODS),
-                   help="comma list of vkc, baseline, vkc-reach (the VKC pick alone, no look-ahead: "
-                        "whole-body IK + RRT-Connect)")
+                   help="comma list of vkc, baseline (base poses pre-sampled offline), "
+                        "baseline-online (base pose sampled inside the reach budget), vkc-reach "
+                        "(the VKC pick alone, no look-ahead: whole-body IK + RRT-Connect)")
     p.add_argument("--presample-budget", type=float, default=60.0,
                    help="offline budget (s) for the baseline's pre-sampled base poses")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
@@ -155,7 +156,7 @@ def run_trial(task, plans, method: str, trial: int, seed: int, reach_budget: flo
                 rows.append(_not_run(trial, method, start, open_budget))
         else:
             move, operate = plans["conventional"]
-            if presampled:
+            if presampled and method == "baseline":
                 runner.presampled = {move.split()[2].rstrip(")"): presampled}
             t0 = time.perf_counter()
             c0 = time.process_time()
@@ -294,7 +295,7 @@ def run_from_args(args: argparse.Namespace) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     rows: list[dict] = []
     presampled, t_pre = None, 0.0
-    if "baseline" in methods:
+    if "baseline" in methods:  # offline, as the conventional encoding assumes
         presampled, t_pre = presample(task, plans, args.seed, args.presample_budget)
         if not args.json:
             print(f"baseline: {len(presampled)} base poses pre-sampled in {t_pre:.1f} s",

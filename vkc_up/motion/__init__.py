@@ -1,1 +1,47 @@
-"""PyBullet world, IK, RRT-Connect (OMPL), trajectory optimisation, action instantiation."""
+"""PyBullet world, IK, RRT-Connect (OMPL), trajectory optimisation, action instantiation.
+
+Modules (PyBullet and OMPL are imported by the modules that need them):
+
+* :mod:`~vkc_up.motion.world` — PyBullet DIRECT world, joint values by name, collision checks with a
+  derived allowed-collision list (:mod:`~vkc_up.motion.acm`), continuous motion checks;
+* :mod:`~vkc_up.motion.ik` — verified damped-least-squares IK with random restarts and free axes;
+* :mod:`~vkc_up.motion.rrt` — OMPL RRT-Connect (multi-goal), simplification, interpolation;
+* :mod:`~vkc_up.motion.articulated` — closed-chain continuation along an object joint;
+* :mod:`~vkc_up.motion.session` — the VKC + world of one task spec, attach / detach;
+* :mod:`~vkc_up.motion.actions` — plan actions to motion problems (``goto-vkc``, ``pick-vkc``,
+  ``place-vkc``); :mod:`~vkc_up.motion.baseline` — the conventional actions (non-VKC baseline);
+* :mod:`~vkc_up.motion.results` — :class:`ActionResult`, costs, scene state.
+
+Example::
+
+    from vkc_up.domains import get_task
+    from vkc_up.motion import ActionRunner, MotionSession
+
+    task = get_task("drawer")
+    with MotionSession(task) as scene:
+        runner = ActionRunner(scene, seed=0)
+        for r in runner.execute_plan(["(pick-vkc drawer0 drawer0_closed vkc)",
+                                      "(place-vkc drawer0 drawer0_opened vkc)"]):
+            print(r.action, r.success, r.base_cost, r.arm_cost, r.time_s)
+"""
+
+from __future__ import annotations
+
+__all__ = ["ActionResult", "ActionRunner", "MotionOptions", "MotionSession", "RobotState",
+           "parse_action"]
+
+
+def __getattr__(name: str):
+    if name in ("ActionRunner", "MotionOptions", "parse_action"):
+        from vkc_up.motion import actions
+
+        return getattr(actions, name)
+    if name == "MotionSession":
+        from vkc_up.motion.session import MotionSession
+
+        return MotionSession
+    if name in ("ActionResult", "RobotState"):
+        from vkc_up.motion import results
+
+        return getattr(results, name)
+    raise AttributeError(f"module 'vkc_up.motion' has no attribute {name!r}")

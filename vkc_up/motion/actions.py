@@ -124,6 +124,7 @@ class ActionRunner:
         self.rng = np.random.default_rng(seed)
         self.history: list[ActionResult] = []
         self._planned: dict[str, tuple[np.ndarray, list[str]]] = {}
+        self._lookahead_plans: list[tuple[np.ndarray, list[str]]] = []
 
     # ------------------------------------------------------------------ dispatch
     def execute(self, action: str, next_action: str | None = None) -> ActionResult:
@@ -212,8 +213,9 @@ class ActionRunner:
         singularities) first, each group cheapest first (L1 from the current q)."""
         opt = self.options
         ik_opt = IKOptions(**{**opt.ik.__dict__})
-        ik_opt.time_budget_s = max(0.05, opt.phase_budget_s * opt.ik_share if budget is None
-                                   else budget)
+        left = opt.phase_budget_s - (time.perf_counter() - t0)
+        ik_opt.time_budget_s = max(0.05, min(opt.phase_budget_s * opt.ik_share if budget is None
+                                             else budget, 0.6 * left))
         s = self.session
         cur = s.world.get_q(s.body, joints)
         base = [n for n in s.base_joints if n in joints]
@@ -279,10 +281,14 @@ class ActionRunner:
         return margin, w
 
     def plan_to(self, joints: Sequence[str], goals: Sequence[Mapping[str, float]], t0: float,
-                bounds: Mapping[str, tuple[float, float]] | None = None) -> PathResult:
-        """RRT-Connect from the current values to any of ``goals`` within the phase budget left."""
+                bounds: Mapping[str, tuple[float, float]] | None = None,
+                time_cap: float | None = None) -> PathResult:
+        """RRT-Connect from the current values to any of ``goals`` within the phase budget left
+        (at most ``time_cap`` seconds if given)."""
         s = self.session
         left = self.options.phase_budget_s - (time.perf_counter() - t0)
+        if time_cap is not None:
+            left = min(left, time_cap)
         rrt = RRTOptions(**{**self.options.rrt.__dict__})
         rrt.time_budget_s = max(0.05, left)
         start = s.world.get_q(s.body, joints)
@@ -356,8 +362,23 @@ class ActionRunner:
             if self.options.lookahead and obj.kind == "articulated" and next_action:
                 goals = self._lookahead(obj, next_action, t0)
                 t_la = time.perf_counter() - t0
-            out = self._reach(label, "pick", obj, t0, s.robot_joints, whole_body=True,
-                              goals=goals)
+            out = None
+            if goals:
+                left = self.options.phase_budget_s - (time.perf_counter() - t0)
+                strict, self.options.strict = self.options.strict, False
+                try:
+                    out = self._reach(label, "pick", obj, t0, s.robot_joints, whole_body=True,
+                                      goals=goals, time_cap=0.5 * left)
+                finally:
+                    self.options.strict = strict
+                if out.success:  # keep the reversed path of the look-ahead goal reached
+                    gi = out.details.get("goal_index", 0)
+                    self._planned[obj.name] = self._lookahead_plans[gi]
+                else:  # the look-ahead's grasps are out of reach: plain IK goals
+                    self._planned.pop(obj.name, None)
+                    out = None
+            if out is None:
+                out = self._reach(label, "pick", obj, t0, s.robot_joints, whole_body=True)
         except BaseException:
             s.world.acm = acm_saved
             s.world.refresh()
@@ -373,7 +394,8 @@ class ActionRunner:
         return out
 
     def _reach(self, label: str, kind: str, obj, t0: float, joints: Sequence[str], *,
-               whole_body: bool, accept=None, goals=None) -> ActionResult:
+               whole_body: bool, accept=None, goals=None,
+               time_cap: float | None = None) -> ActionResult:
         """IK to the grasp pose of ``obj`` over ``joints``, then RRT-Connect; sets the end state.
 
         ``goals`` (verified grasp configurations, e.g. from the look-ahead) replace the IK."""
@@ -389,12 +411,13 @@ class ActionRunner:
             return self.fail(label, kind, f"no IK for the grasp of {obj.name!r} at "
                              f"({xyz[0]:.2f}, {xyz[1]:.2f}, {xyz[2]:.2f}): {why}", t0, ik_time_s=t_ik)
         bounds = self.base_bounds(s.vkc.q, goals) if whole_body else None
-        res = self.plan_to(joints, goals, t0, bounds)
+        res = self.plan_to(joints, goals, t0, bounds, time_cap=time_cap)
         if not res.success:
             return self.fail(label, kind, res.reason, t0, ik_time_s=t_ik)
         out = self.result(label, kind, joints, res.path, t0, ik_time_s=t_ik,
                           rrt_time_s=res.time_s, ik_goals=len(goals),
-                          states_checked=res.states_checked)
+                          states_checked=res.states_checked,
+                          goal_index=int(res.extra.get("goal_index", 0)))
         s.set_q(dict(zip(joints, res.path[-1])))
         return out
 
@@ -473,13 +496,19 @@ class ActionRunner:
         grasp = se3.pose_to_matrix(obj.grasp.pose.xyz, obj.grasp.pose.quat)
         found: list[dict[str, float]] = []
         self._planned.pop(obj.name, None)
+        self._lookahead_plans = []
         try:
             w.set_q(ob, {obj.joint: goal})
             xyz, quat = self.grasp_target(obj)
             target = IKTarget(s.ee_link, xyz, quat)
-            cands, _why, _t = self.ik_goals(s.robot_joints, target, t0,
-                                            seed_bounds=self.base_seed_bounds(xyz),
-                                            budget=budget * 0.7, quality=False)
+            n_saved = self.options.ik_solutions
+            self.options.ik_solutions = self.options.lookahead_goals
+            try:
+                cands, _why, _t = self.ik_goals(s.robot_joints, target, t0,
+                                                seed_bounds=self.base_seed_bounds(xyz),
+                                                budget=budget * 0.6, quality=False)
+            finally:
+                self.options.ik_solutions = n_saved
             for q_open in cands[: self.options.lookahead_goals]:
                 left = budget - (time.perf_counter() - t0)
                 if left <= 0.1:
@@ -496,8 +525,7 @@ class ActionRunner:
                     rows = res.path[::-1].copy()
                     q_closed = dict(zip(s.robot_joints, rows[0][:-1]))
                     found.append(q_closed)
-                    self._planned[obj.name] = (rows, list(res.joint_names))
-                    break
+                    self._lookahead_plans.append((rows, list(res.joint_names)))
         finally:
             w.set_q(ob, {obj.joint: cur})
             w.set_q(s.body, saved_robot)

@@ -100,21 +100,46 @@ class TrajOptRunner(ActionRunner):
         self.trajopt = trajopt or TrajOptOptions()
         self._target: tuple[tuple[str, ...], IKTarget] | None = None
 
-    def execute(self, action: str) -> ActionResult:
+    def execute(self, action: str, *args, **kw) -> ActionResult:
         self._target = None
-        return super().execute(action)
+        return super().execute(action, *args, **kw)
 
     def ik_goals(self, joints: Sequence[str], target: IKTarget, t0: float, **kw):
         """As :meth:`ActionRunner.ik_goals`; remembers the pose target for :meth:`plan_to`."""
         self._target = (tuple(joints), target)
         return super().ik_goals(joints, target, t0, **kw)
 
-    def _options(self, t0: float) -> TrajOptOptions:
+    def _options(self, t0: float, cap: float | None = None) -> TrajOptOptions:
         left = max(0.5, self.options.phase_budget_s - (time.perf_counter() - t0))
+        if cap is not None:
+            left = min(left, max(0.5, cap))
         return replace(self.trajopt, time_limit_s=min(self.trajopt.time_limit_s, left))
 
+    def _pose_goal(self, joints: list[str], goals: Sequence[Mapping[str, float]]) -> PoseGoal | None:
+        """The remembered IK target as a pose goal, if it was for these joints and ``goals`` meet it."""
+        if self._target is None or self._target[0] != tuple(joints) or not goals:
+            return None
+        tg = self._target[1]
+        free = _free_axes(tg)
+        if free is None:
+            return None
+        s = self.session
+        saved = s.world.get_q(s.body)
+        try:
+            s.world.set_q(s.body, {n: goals[0][n] for n in joints})
+            pos, orn = s.world.link_pose(s.body, tg.link)
+        finally:
+            s.world.set_q(s.body, saved)
+        from vkc_up.motion.actions import rotation_angle
+
+        if np.linalg.norm(np.asarray(pos) - np.asarray(tg.position)) > 0.01 or \
+                (not any(free[3:]) and rotation_angle(orn, tg.orientation) > 0.05):
+            return None  # the goals were made for another target (e.g. a look-ahead grasp)
+        return PoseGoal(tg.link, (tg.position, tg.orientation), free)
+
     def plan_to(self, joints: Sequence[str], goals: Sequence[Mapping[str, float]], t0: float,
-                bounds: Mapping[str, tuple[float, float]] | None = None) -> PathResult:
+                bounds: Mapping[str, tuple[float, float]] | None = None,
+                time_cap: float | None = None, **_ignored) -> PathResult:
         """Optimise a trajectory from the current state to the pose target or to one of ``goals``."""
         s = self.session
         joints = list(joints)
@@ -122,18 +147,15 @@ class TrajOptRunner(ActionRunner):
         q1 = np.array([start[n] for n in joints])
         base = [n for n in s.base_joints if n in joints]
         fixed = {n: v for n, v in s.world.get_q(s.body).items() if n not in joints}
-        pose_goal = None
-        if self._target is not None and self._target[0] == tuple(joints):
-            tg = self._target[1]
-            free = _free_axes(tg)
-            if free is not None:
-                pose_goal = PoseGoal(tg.link, (tg.position, tg.orientation), free)
+        pose_goal = self._pose_goal(joints, goals)
+        t_plan = time.perf_counter()
         t_start = time.perf_counter()
         reason = "no goal"
         try:
             for k, g in enumerate(goals):
-                opts = self._options(t0)
-                if k and time.perf_counter() - t0 > self.options.phase_budget_s:
+                cap = None if time_cap is None else time_cap - (time.perf_counter() - t_plan)
+                opts = self._options(t0, cap)
+                if k and (time.perf_counter() - t0 > self.options.phase_budget_s or (cap is not None and cap <= 0)):
                     reason = f"time budget {self.options.phase_budget_s:g} s spent; last: {reason}"
                     break
                 qg = np.array([g[n] for n in joints])
@@ -152,7 +174,7 @@ class TrajOptRunner(ActionRunner):
         return PathResult(False, joints, None, reason, time.perf_counter() - t_start)
 
     def operate(self, label: str, kind: str, obj, value: float, t0: float,
-                joints: Sequence[str]) -> ActionResult:
+                joints: Sequence[str], **_ignored) -> ActionResult:
         """Closed-chain trajectory optimisation of the held articulated ``obj`` to joint ``value``."""
         from vkc_up.motion.articulated import closure_errors
 

@@ -339,6 +339,7 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
         return coll.state_clearance(q) >= 0.0
 
     reason = ""
+    reasons: list[str] = []
     last: TrajOptResult | None = None
     X = np.repeat(q1[None], opts.n_steps, 0)
     checks: dict[str, float] = {}
@@ -373,7 +374,8 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
             qg, why = goal_ik(ik_fns, seed, model.lower, model.upper, rng, is_valid=valid, options=opts.ik,
                               avoid=coll.state_residual)
             if qg is None:
-                reason = why
+                reason = f"attempt {attempt}: {why}"
+                reasons.append(reason)
                 continue
         if X0 is None:
             xy = None
@@ -389,10 +391,14 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
         model.invalidate()
         if not last.success:
             reason = f"attempt {attempt}: optimiser failed: {last.reason}"
+            reasons.append(reason)
             continue
         checks, why = verify_trajectory(problem, X, model, hold_fns, goal_terms, opts)
         if not why:
             return TrajOptPlan(True, "", X, names, problem.cost(X), time.perf_counter() - t0, attempt, last, checks)
         reason = f"attempt {attempt}: rejected by the acceptance check: {why}"
+        reasons.append(reason)
+    if len(reasons) > 1:
+        reason = "; ".join(reasons) if reason in reasons else reason + "; " + "; ".join(reasons)
     return TrajOptPlan(False, reason or "no attempt made", X, names, problem.cost(X),
                        time.perf_counter() - t0, attempt, last, checks)
