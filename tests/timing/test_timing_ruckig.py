@@ -61,3 +61,13 @@ def test_ruckig_failure_is_reported():
     opts = RuckigOptions(retries=0, velocity_scale=0.999)  # no room left for the reference to brake
     with pytest.raises(TimingError, match="Ruckig could not time the path"):
         parameterize(q, names, uniform_limits(names), method="ruckig", ruckig_options=opts)
+
+
+@pytest.mark.parametrize("rate", [20.0, 50.0])
+def test_other_control_rates(rate):
+    q = smooth_path(np.random.default_rng(12), n=30, dof=4)
+    names = NAMES10[:4]
+    traj = parameterize(q, names, uniform_limits(names), method="ruckig", rate_hz=rate)
+    assert traj.report.ok
+    np.testing.assert_allclose(np.diff(traj.t), 1.0 / rate, atol=1e-9)
+    np.testing.assert_allclose(traj.q[-1], q[-1], atol=1e-9)
