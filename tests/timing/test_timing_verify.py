@@ -70,3 +70,13 @@ def test_parameterize_raises_when_closed_chain_fails():
     q = smooth_path(np.random.default_rng(22), n=20, dof=4)
     with pytest.raises(TimingError, match="closed chain opens"):
         parameterize(q, NAMES, uniform_limits(NAMES), closed_chain=lambda qm: 1.0)
+
+
+def test_bad_path_argument(traj_and_path):
+    traj, q = traj_and_path
+    with pytest.raises(TimingError, match="columns"):
+        verify(traj, uniform_limits(NAMES), q[:, :2])
+    with pytest.raises(TimingError, match="finite"):
+        verify(traj, uniform_limits(NAMES), [1.0, 2.0])
+    with pytest.raises(TimingError, match="no limits"):
+        verify(traj, uniform_limits(NAMES[:2]), q)

@@ -182,7 +182,16 @@ def verify(
             fail(f"trajectory not at rest at its {where} (|qd| or |qdd| = {worst:.3g})")
 
     if path is not None:
-        gp = path if isinstance(path, GeometricPath) else GeometricPath(np.asarray(path, float), names)
+        if isinstance(path, GeometricPath):
+            gp = path
+        else:
+            try:
+                arr = np.asarray(path, float)
+            except (TypeError, ValueError):
+                raise TimingError("verify: path is not a numeric (N, dof) array") from None
+            if arr.ndim != 2 or len(arr) < 1 or not np.all(np.isfinite(arr)):
+                raise TimingError(f"verify: path must be a finite (N, dof) array, got shape {arr.shape}")
+            gp = GeometricPath(arr, names, spline_tolerance=None)
         if gp.dof != len(names):
             raise TimingError(f"path has {gp.dof} columns, trajectory has {len(names)} joints")
         dist = gp.distance_to_polyline(q, spacing=opts.path_tolerance / 20.0)
