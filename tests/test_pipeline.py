@@ -31,6 +31,7 @@ def test_drawer_end_to_end(drawer_run):
     for a in run.actions:
         assert a.verified and a.duration_s > 0 and a.replay_states > 0 and a.replay_collisions == 0
         assert a.sync_error < 1e-3 and a.n_waypoints >= 2
+    assert [a.closed_chain_checked for a in run.actions] == [False, True]  # the drawer stays put
     # the drawer ends opened in the execution world: its joint trajectory reaches the goal (0.6 m)
     seg = run.segments[-1]
     col = list(seg.trajectory.joint_names).index("drawer0_base_drawer_joint")

@@ -191,6 +191,8 @@ class ActionRecord:
             (robot joints, rad/m, and object positions, m).
         max_grasp_error: closed-chain motions: (m, rad) deviation of the object's base.
         backtracks: times the pick before this action was re-planned because this action failed.
+        closed_chain_checked: the timed trajectory was verified to keep the articulated object's
+            base at its pose (5 mm / 0.05 rad, :func:`vkc_up.timing.replay.grasp_error_hook`).
     """
 
     index: int
@@ -213,6 +215,7 @@ class ActionRecord:
     sync_error: float = 0.0
     max_grasp_error: list[float] | None = None
     backtracks: int = 0
+    closed_chain_checked: bool = False
 
     @property
     def ok(self) -> bool:
@@ -478,11 +481,18 @@ def _motion_options(opts: PipelineOptions):
     return mo
 
 
-def world_options(opts: PipelineOptions):
-    """The :class:`~vkc_up.motion.world.WorldOptions` of the pipeline's worlds."""
+def world_options(opts: PipelineOptions, execution: bool = False):
+    """The :class:`~vkc_up.motion.world.WorldOptions` of the pipeline's worlds.
+
+    The execution world (``execution=True``) extends the depth to which pairs overlapping at the
+    start (a door frame set into its wall) may overlap by ``replay_tolerance``, as it does for
+    every other pair: the timed spline between two closed-chain waypoints may let the frame move
+    by a fraction of a millimetre."""
     from vkc_up.motion.world import WorldOptions
 
-    return WorldOptions(margin=opts.world_margin)
+    d = WorldOptions()
+    touch = d.touch_tolerance + (opts.replay_tolerance if execution else 0.0)
+    return WorldOptions(margin=opts.world_margin, touch_tolerance=touch)
 
 
 def _limits(session, names: Sequence[str], opts: PipelineOptions):
@@ -500,7 +510,7 @@ class _Executor:
 
         self.task = task
         self.opts = opts
-        self.session = MotionSession(task, world_options=world_options(opts))
+        self.session = MotionSession(task, world_options=world_options(opts, execution=True))
         self.recorder = None
         if opts.render:
             from vkc_up.viz.animation import AnimationRecorder
@@ -556,7 +566,7 @@ class _Executor:
     def run_segment(self, rec: ActionRecord, res, caption: str):
         """Timing, replay and chain mirroring of a successful motion result; returns the segment."""
         from vkc_up.timing import PathOptions, TimedSegment, VerificationOptions, parameterize
-        from vkc_up.timing.replay import ReplayOptions, replay
+        from vkc_up.timing.replay import ReplayOptions, grasp_error_hook, replay
 
         s = self.session
         names = list(res.joint_names)
@@ -580,9 +590,17 @@ class _Executor:
         try:
             limits = _limits(s, names, self.opts)
             tol = self.opts.position_tolerance
+            hook, vopts = None, VerificationOptions(position_tol=tol)
+            tip = res.details.get("tip_link")
+            if tip and s.vkc.attached and s.object_spec(s.vkc.attached[-1]).kind == "articulated":
+                # closed chain (Eq. 3): the object's base must stay put along the *timed* trajectory
+                pose = res.details.get("tip_pose")
+                hook = grasp_error_hook(s.world, "vkc", tip, tuple(pose) if pose else None)
+                vopts = VerificationOptions(position_tol=tol, closed_chain_tolerance=1.0)
             traj = parameterize(res.path, names, limits, method=self.opts.timing, rate_hz=self.opts.rate_hz,
                                 path_options=PathOptions(position_tolerance=tol),
-                                verify_options=VerificationOptions(position_tol=tol))
+                                verify_options=vopts, closed_chain=hook)
+            rec.closed_chain_checked = hook is not None
         except TimingError as err:
             rec.timing_time_s = time.perf_counter() - t0
             rec.stage, rec.reason = "timing", str(err)
