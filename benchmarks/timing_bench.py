@@ -172,9 +172,11 @@ def main() -> None:
         "path": {"waypoints": len(q), "dof": len(NAMES), "rate_hz": 100.0, "seed": 0},
         "repeats": args.repeats,
         "toppra_solve_ms_median": median_ms(solve_s),
+        "toppra_solve_ms_min": 1e3 * min(solve_s),
         "toppra_solve_cpu_ms_median": median_ms(solve_cpu_s),
         "toppra_parameterize_ms_median": median_ms(total_s),
         "ruckig_ms_median": median_ms(ruckig_s),
+        "ruckig_ms_min": 1e3 * min(ruckig_s),
         "ruckig_cpu_ms_median": median_ms(ruckig_cpu_s),
         "ruckig_parameterize_ms_median": median_ms(ruckig_total_s),
         "targets_ms": {"toppra": 50.0, "ruckig": 50.0},
@@ -195,10 +197,12 @@ def main() -> None:
     os.replace(tmp, out)
 
     print(f"TOPPRA solve (100 wp, 10 DoF):     median {results['toppra_solve_ms_median']:7.1f} ms wall,"
-          f" {results['toppra_solve_cpu_ms_median']:.1f} ms CPU  (target ≤ 50)")
+          f" {results['toppra_solve_cpu_ms_median']:.1f} ms CPU, min {results['toppra_solve_ms_min']:.1f} ms"
+          "  (target ≤ 50)")
     print(f"TOPPRA parameterize + verify:      median {results['toppra_parameterize_ms_median']:7.1f} ms")
     print(f"Ruckig at 100 Hz over trajectory:  median {results['ruckig_ms_median']:7.1f} ms wall,"
-          f" {results['ruckig_cpu_ms_median']:.1f} ms CPU  (target ≤ 50)")
+          f" {results['ruckig_cpu_ms_median']:.1f} ms CPU, min {results['ruckig_ms_min']:.1f} ms"
+          "  (target ≤ 50)")
     print(f"Ruckig parameterize + verify:      median {results['ruckig_parameterize_ms_median']:7.1f} ms")
     print(f"durations: TOPPRA {traj_t.duration:.2f} s, Ruckig {traj_r.duration:.2f} s")
     for s in strategies:
