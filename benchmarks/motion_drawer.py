@@ -59,7 +59,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="comma list of vkc, baseline (base poses pre-sampled offline), "
                         "baseline-online (base pose sampled inside the reach budget), vkc-reach "
                         "(the VKC pick alone, no look-ahead: whole-body IK + RRT-Connect)")
-    p.add_argument("--presample-budget", type=float, default=60.0,
+    p.add_argument("--presample-budget", type=float, default=120.0,
                    help="offline budget (s) for the baseline's pre-sampled base poses")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--no-plot", action="store_true")

@@ -73,6 +73,7 @@ class MotionOptions:
             value (the reversed path is kept, re-verified on the attached chain, and used by the
             place; the place falls back to forward continuation if the check fails).
         lookahead_goals: grasp configurations at the goal value tried by the look-ahead.
+        lookahead_share: largest share of the pick's budget the look-ahead may use.
         strict: raise MotionError on a planning failure instead of returning it.
     """
 
@@ -90,6 +91,7 @@ class MotionOptions:
     base_weight: float = 0.5
     lookahead: bool = True
     lookahead_goals: int = 3
+    lookahead_share: float = 0.45
     strict: bool = True
 
 
@@ -492,7 +494,7 @@ class ActionRunner:
         w, ob = s.world, s.world.body(obj.name)
         cur = w.get_q(ob, [obj.joint])[obj.joint]
         saved_robot = w.get_q(s.body)
-        budget = self.options.phase_budget_s * 0.6
+        budget = self.options.phase_budget_s * self.options.lookahead_share
         grasp = se3.pose_to_matrix(obj.grasp.pose.xyz, obj.grasp.pose.quat)
         found: list[dict[str, float]] = []
         self._planned.pop(obj.name, None)

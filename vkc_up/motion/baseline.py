@@ -313,13 +313,23 @@ def presample_bases(runner, symbol: str, budget_s: float = 60.0, n: int = 8) -> 
 
     saved = runner.options
     runner.options = MotionOptions(**{**saved.__dict__})
-    runner.options.phase_budget_s = budget_s
     runner.options.ik_share = 1.0
-    runner.options.ik_solutions = n
+    runner.options.ik_solutions = 1
+    s = runner.session
+    out: dict = {}
+    t0 = time.perf_counter()
     try:
-        goals, why, _t = sample_base(runner, symbol, symbol, time.perf_counter())
-        plans = getattr(runner, "_base_plans", {})
-        s = runner.session
-        return [plans[_key(g, s.base_joints)] for g in goals if _key(g, s.base_joints) in plans]
+        while len(out) < n:
+            left = budget_s - (time.perf_counter() - t0)
+            if left < 1.0:
+                break
+            runner.options.phase_budget_s = min(left, 20.0) / 0.6
+            goals, why, _t = sample_base(runner, symbol, symbol, time.perf_counter())
+            plans = getattr(runner, "_base_plans", {})
+            for g in goals:
+                k = _key(g, s.base_joints)
+                if k in plans:
+                    out[k] = plans[k]
+        return list(out.values())
     finally:
         runner.options = saved

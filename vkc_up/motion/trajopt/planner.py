@@ -189,6 +189,17 @@ def _relaxed_collision(model: BulletModel, q_start: np.ndarray, opts: CollisionO
     return term
 
 
+def _relax_at(term: CollisionTerm, model: BulletModel, q: np.ndarray, margin: float) -> None:
+    """Lower the margin for pairs a (verified) goal state needs closer than it (a grasp next to a
+    door panel): their threshold becomes their distance at the goal, never below zero."""
+    model.set(q)
+    for p in term._query.query(margin):
+        if 0.0 <= p.distance < p.threshold:
+            thr = max(p.distance - 1e-3, 0.0)
+            term.relax[p.key] = min(term.relax.get(p.key, p.threshold), thr)
+    term._cache = None
+
+
 def verify_trajectory(problem: TrajOptProblem, X: np.ndarray, model: BulletModel,
                       holds: Sequence[PoseError], goal_terms: Sequence[StepTerm],
                       opts: TrajOptOptions) -> tuple[dict[str, float], str]:
@@ -378,6 +389,7 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
                 reasons.append(reason)
                 continue
         if X0 is None:
+            _relax_at(coll, model, qg, opts.collision.margin)
             xy = None
             if ix is not None:
                 xy, _why = base_path(model, base_joints, q1, qg, opts.grid)

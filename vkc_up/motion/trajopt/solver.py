@@ -78,7 +78,7 @@ class SQPOptions:
     improve_ratio_threshold: float = 0.25
     min_approx_improve: float = 1e-4
     min_approx_improve_frac: float = 1e-5
-    initial_merit_coeff: float = 10.0
+    initial_merit_coeff: float = 100.0
     merit_coeff_increase: float = 10.0
     max_merit_coeff_increases: int = 4
     cnt_tolerance: float = 1e-3
@@ -391,7 +391,7 @@ def solve_sqp(problem: TrajOptProblem, X0: np.ndarray, options: SQPOptions | Non
             break
         if _round < opts.max_merit_coeff_increases:
             mu *= opts.merit_coeff_increase
-            box = max(box, opts.min_trust_box / opts.trust_shrink * 1.5)
+            box = max(box, opts.initial_trust_box)  # a fresh region for the new penalty
             merit = ev.cost(x) + ev.penalty(lins, mu)
     else:
         status = "constraints_violated"
