@@ -140,21 +140,21 @@ def sample_starts(n: int, seed: int) -> list[tuple[float, float, float]]:
 def run_one(index: int, start, encoding: str, steps: list[list[str]], args) -> dict:
     """Motion for the whole step sequence from one start; returns a result row."""
     from vkc_up.domains.generators import arena
-    from vkc_up.motion.actions import ActionRunner, MotionOptions
+    from vkc_up.motion.actions import MotionOptions
     from vkc_up.motion.session import MotionSession
-    from vkc_up.pipeline import ActionRecord, PipelineOptions, plan_motions, world_options
+    from vkc_up.pipeline import ActionRecord, PipelineOptions, make_action_runner, plan_motions, world_options
     from vkc_up.scene.spec import BasePose
 
     task = arena()
     task = replace(task, robot=replace(task.robot, base=BasePose(*start)))
     opts = PipelineOptions(encoding=encoding, phase_budget_s=args.budget, attempts=args.attempts,
-                           backtracks=args.backtracks, seed=index)
+                           backtracks=args.backtracks, seed=index, motion=args.motion)
     actions = [a for st in steps for a in st]
     step_of = [k for k, st in enumerate(steps) for _ in st]
     records = [ActionRecord(i + 1, a) for i, a in enumerate(actions)]
     t0 = time.perf_counter()
     with MotionSession(task, world_options=world_options(opts)) as s:
-        runner = ActionRunner(s, MotionOptions(phase_budget_s=args.budget, strict=False), seed=index)
+        runner = make_action_runner(s, opts, MotionOptions(phase_budget_s=args.budget, strict=False))
         plan_motions(runner, records, opts)
     ok_steps = []
     for k in range(len(steps)):
@@ -293,6 +293,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--budget", type=float, default=10.0, help="motion budget per action attempt, s")
     p.add_argument("--attempts", type=int, default=2, help="tries per action (default 2)")
     p.add_argument("--backtracks", type=int, default=1, help="pick re-plans per failing action (default 1)")
+    p.add_argument("--motion", choices=("rrt", "trajopt"), default="rrt", help="motion back-end (default rrt)")
     p.add_argument("--encodings", default=",".join(ENCODINGS), help="comma-separated (default both)")
     p.add_argument("--workers", type=int, default=1, help="parallel processes (default 1)")
     p.add_argument("--out", default=str(RESULTS), help="results folder")
@@ -358,7 +359,8 @@ def main(argv: list[str] | None = None) -> int:
         per_start.setdefault(r["start"], set()).add(r["encoding"])
     both = {i for i, e in per_start.items() if set(encs) <= e}
     rows = sorted((r for r in rows if r["start"] in both), key=lambda r: (r["start"], r["encoding"]))
-    config = {"starts": len(both), "requested_starts": args.starts, "seed": args.seed, "budget": args.budget,
+    config = {"starts": len(both), "requested_starts": args.starts, "seed": args.seed, "motion": args.motion,
+              "budget": args.budget,
               "attempts": args.attempts, "backtracks": args.backtracks, "workers": args.workers,
               "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
               "wall_s": time.perf_counter() - t_wall, "load_avg": os.getloadavg()}

@@ -473,12 +473,15 @@ def _motion_options(opts: PipelineOptions):
     mo = replace(opts.motion_options) if opts.motion_options is not None else \
         MotionOptions(phase_budget_s=opts.phase_budget_s)
     mo.strict = False
-    if opts.motion == "trajopt":
-        if not hasattr(mo, "planner"):
-            raise MotionError("motion 'trajopt': the action layer (vkc_up.motion.actions.MotionOptions) "
-                              "has no planner switch yet; use --motion rrt")
-        mo.planner = "trajopt"
     return mo
+
+
+def make_action_runner(session, opts: PipelineOptions, motion_options=None):
+    """The motion layer's action runner for ``opts.motion`` (``rrt`` or ``trajopt``)."""
+    from vkc_up.motion.trajopt.backend import make_runner
+
+    mo = motion_options if motion_options is not None else _motion_options(opts)
+    return make_runner(session, opts.motion, mo, seed=opts.seed)
 
 
 def world_options(opts: PipelineOptions, execution: bool = False):
@@ -785,7 +788,6 @@ def execute(prep: Prepared) -> TaskRun:
     the action after it fails), then every planned path is timed, replayed and rendered in the
     execution world, in order.
     """
-    from vkc_up.motion.actions import ActionRunner
     from vkc_up.motion.session import MotionSession
 
     opts = prep.options
@@ -800,7 +802,7 @@ def execute(prep: Prepared) -> TaskRun:
     t_timing = 0.0
     try:
         executor = _Executor(prep.task, opts)
-        runner = ActionRunner(planning, mo, seed=opts.seed)
+        runner = make_action_runner(planning, opts, mo)
         results = plan_motions(runner, run.actions, opts, opts.motion_progress)
         t_motion = sum(r.motion_time_s for r in run.actions)
         # the planning session is at the end state now; the executor replays from the start
