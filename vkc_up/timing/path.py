@@ -293,9 +293,12 @@ class GeometricPath:
         for _ in range(max_rounds):
             spl = self._make_chord_spline(self.dense)
             ss = spl.ss_waypoints
-            samples = (ss[:-1, None] + np.linspace(0.0, 1.0, 17)[None, 1:] * np.diff(ss)[:, None]).ravel()
+            per = 16
+            samples = (ss[:-1, None] + np.linspace(0.0, 1.0, per + 1)[None, 1:] * np.diff(ss)[:, None]).ravel()
             values = spl(samples)
-            dist = self.distance_to_polyline(values, spacing=tol / 5.0)
+            interval = np.repeat(np.arange(len(ss) - 1), per)
+            knot_seg = np.clip(np.searchsorted(self.waypoint_index, interval, side="right") - 1, 0, n_seg - 1)
+            dist = self._windowed_distance(values, knot_seg)
             self.spline_deviation = float(dist.max())
             bad_samples = dist > tol
             if self._lower is not None and self._upper is not None:
@@ -319,6 +322,35 @@ class GeometricPath:
                 self.knots, self.max_segment, self.corner_step, self.mask
             )
         self._chord_spline = self._make_chord_spline(self.dense)
+
+    def _windowed_distance(self, values: np.ndarray, knot_seg: np.ndarray) -> np.ndarray:
+        """Exact distance from each spline sample to the original segments around its knot segment.
+
+        A sample on the spline between kept knots i and i+1 is compared with the original polyline
+        from one segment before waypoint ``kept[i]`` to one after ``kept[i+1]``; the minimum over
+        that window is at least the distance to the whole polyline (conservative).
+        """
+        w = self.waypoints
+        lo = np.maximum(self.kept[:-1] - 1, 0)
+        hi = np.minimum(self.kept[1:] + 1, len(w) - 1)  # segments lo .. hi-1
+        width = hi - lo
+        out = np.empty(len(values))
+        narrow = width[knot_seg] <= 64
+        groups = [(np.flatnonzero(narrow), int(width[knot_seg[narrow]].max(initial=1)))]
+        groups += [(np.flatnonzero(~narrow & (knot_seg == i)), int(width[i]))
+                   for i in np.unique(knot_seg[~narrow])]
+        for rows, cols in groups:
+            if rows.size == 0:
+                continue
+            ks = knot_seg[rows]
+            idx = np.minimum(lo[ks][:, None] + np.arange(cols)[None, :], (hi[ks] - 1)[:, None])
+            p0 = w[idx]
+            d = w[idx + 1] - p0
+            rel = values[rows][:, None, :] - p0
+            ll = np.maximum((d * d).sum(axis=2), 1e-300)
+            u = np.clip((rel * d).sum(axis=2) / ll, 0.0, 1.0)
+            out[rows] = np.linalg.norm(rel - u[..., None] * d, axis=2).min(axis=1)
+        return out
 
     @staticmethod
     def _make_chord_spline(dense: np.ndarray):
