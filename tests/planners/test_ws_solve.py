@@ -152,3 +152,38 @@ def test_nothing_is_left_in_the_temp_folder():
     POOL.close_all()
     after = {d for d in os.listdir(tempfile.gettempdir()) if d.startswith("vkc_up_lapkt_")}
     assert after <= before
+
+
+def test_actions_without_preconditions_and_empty_initial_state():
+    # LAPKT segfaults on both; compile_strips adds an always-true atom so that they solve.
+    from unified_planning.model import Fluent, InstantaneousAction, Object, Problem
+    from unified_planning.shortcuts import BoolType, Equals, Not, UserType
+
+    pb = Problem("edge")
+    Loc = UserType("loc")
+    a, b = Object("a", Loc), Object("b", Loc)
+    pb.add_objects([a, b])
+    at = Fluent("at", BoolType(), l=Loc)
+    switch = Fluent("switch", BoolType())
+    pb.add_fluent(at, default_initial_value=False)
+    pb.add_fluent(switch, default_initial_value=False)
+    flip = InstantaneousAction("flip")  # no precondition
+    flip.add_effect(switch, True)
+    pb.add_action(flip)
+    put = InstantaneousAction("put", x=Loc)
+    put.add_precondition(switch)
+    put.add_effect(at(put.parameter("x")), True)
+    pb.add_action(put)
+    go = InstantaneousAction("go", x=Loc, y=Loc)
+    x, y = go.parameters
+    go.add_precondition(at(x))
+    go.add_precondition(Not(Equals(x, y)))
+    go.add_effect(at(y), True)
+    go.add_effect(at(x), False)
+    pb.add_action(go)
+    pb.add_goal(at(b))
+    pb.add_goal(Not(at(a)))  # nothing is true initially
+    for planner in ("iws", "siw", "bfws"):
+        res = solve(pb, planner, timeout_s=20)
+        assert res.solved, (planner, res.message)
+        assert res.plan[0] == "(flip)"

@@ -4,7 +4,7 @@ import itertools
 
 import numpy as np
 
-from vkc_up.planners.strips import CondEffect, GroundAction, GroundTask, compile_strips
+from vkc_up.planners.strips import TRUE_ATOM, CondEffect, GroundAction, GroundTask, compile_strips
 
 
 def _apply_ground(action: GroundAction, state: frozenset) -> frozenset | None:
@@ -51,6 +51,8 @@ def test_compiled_strips_has_the_same_transitions():
         for bits in itertools.product([0, 1], repeat=n):
             state = frozenset(i for i, b in enumerate(bits) if b)
             full = state | {c for a, c in comp.items() if a not in state}
+            if TRUE_ATOM in strips.atoms:
+                full = full | {strips.atoms.index(TRUE_ATOM)}
             for gi, action in enumerate(task.actions):
                 expected = _apply_ground(action, state)
                 variants = [s for s, o in zip(strips.actions, strips.action_origin) if o == gi]
@@ -72,3 +74,11 @@ def test_init_and_goal_use_complements():
     assert not_q in strips.init and not_q in strips.goal
     assert strips.goal_holds_initially()
     assert [a[0] for a in strips.actions] == ["a0"]
+
+
+def test_empty_preconditions_get_the_true_atom():
+    task = GroundTask(["(p)"], set(), (0,), (), [GroundAction(0, (), "make", (), (), (0,), ())])
+    strips = compile_strips(task)
+    true_atom = strips.atoms.index(TRUE_ATOM)
+    assert strips.init == [true_atom]
+    assert strips.actions[0][1] == (true_atom,)

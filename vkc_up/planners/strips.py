@@ -12,7 +12,10 @@ facts and equalities have already been evaluated away. :func:`compile_strips` tu
   "fires" / "does not fire" of each effect, the latter split into the disjoint cases
   ``L_1 .. L_{j-1}, not L_j`` of its condition ``L_1 and .. and L_n``; contradictory combinations are
   dropped;
-- an atom both added and deleted by one action is added (PDDL's delete-then-add semantics).
+- an atom both added and deleted by one action is added (PDDL's delete-then-add semantics);
+- LAPKT segfaults on an action without preconditions and on an empty initial state, so when either
+  occurs an atom ``(vkc-up-true)``, true initially and never deleted, is added to the initial state and
+  becomes the precondition of every action that had none.
 
 Nothing here imports LAPKT: :meth:`StripsTask.to_lapkt` gives the plain lists sent to the worker.
 """
@@ -25,6 +28,7 @@ from dataclasses import dataclass, field
 from vkc_up.errors import PlanningError
 
 MAX_VARIANTS_PER_ACTION = 4096
+TRUE_ATOM = "(vkc-up-true)"
 
 
 @dataclass(frozen=True)
@@ -188,4 +192,9 @@ def compile_strips(task: GroundTask) -> StripsTask:
     init.update(c for a, c in complement.items() if a not in task.init)
     goal = set(task.goal_pos)
     goal.update(complement[a] for a in task.goal_neg)
+    if not init or any(not a[1] for a in actions):
+        true_atom = len(atoms)
+        atoms.append(TRUE_ATOM)
+        init.add(true_atom)
+        actions = [(n, pre if pre else (true_atom,), add, delete) for n, pre, add, delete in actions]
     return StripsTask(atoms, actions, origin, sorted(init), sorted(goal))
