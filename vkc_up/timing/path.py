@@ -181,30 +181,34 @@ def simplify(q: np.ndarray, tol: float) -> np.ndarray:
     """Ramer–Douglas–Peucker in joint space: indices of the waypoints to keep.
 
     Every dropped waypoint lies within ``tol`` (Euclidean) of the segment joining the kept waypoints
-    around it; the first and last are always kept.
+    around it; the first and last are always kept. Vectorised by level: each pass splits every
+    interval at its farthest interior point if that is farther than ``tol``.
     """
     n = len(q)
     keep = np.zeros(n, bool)
     keep[[0, n - 1]] = True
-    stack = [(0, n - 1)]
-    while stack:
-        a, b = stack.pop()
-        if b - a < 2:
-            continue
-        seg = q[b] - q[a]
-        pts = q[a + 1 : b] - q[a]
-        ll = float(seg @ seg)
-        if ll > 0.0:
-            u = np.clip(pts @ seg / ll, 0.0, 1.0)
-            d = np.linalg.norm(pts - u[:, None] * seg, axis=1)
-        else:
-            d = np.linalg.norm(pts, axis=1)
-        k = int(np.argmax(d))
-        if d[k] > tol:
-            m = a + 1 + k
-            keep[m] = True
-            stack.append((a, m))
-            stack.append((m, b))
+    idx = np.arange(n)
+    while n > 2:
+        k = np.flatnonzero(keep)
+        seg = np.minimum(np.searchsorted(k, idx, side="right") - 1, len(k) - 2)
+        a, b = k[seg], k[seg + 1]
+        interior = (idx > a) & (idx < b)
+        if not interior.any():
+            break
+        d = q[b] - q[a]
+        rel = q - q[a]
+        ll = (d * d).sum(axis=1)
+        u = np.clip((rel * d).sum(axis=1) / np.where(ll > 0, ll, 1.0), 0.0, 1.0) * (ll > 0)
+        dist = np.linalg.norm(rel - u[:, None] * d, axis=1)
+        dist[~interior] = -1.0
+        order = np.lexsort((-dist, seg))  # per interval, farthest point first (lowest index on ties)
+        first = np.ones(n, bool)
+        first[1:] = seg[order][1:] != seg[order][:-1]
+        cand = order[first]
+        split = cand[dist[cand] > tol]
+        if split.size == 0:
+            break
+        keep[split] = True
     return np.flatnonzero(keep)
 
 
