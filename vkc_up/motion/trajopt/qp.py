@@ -37,6 +37,9 @@ def solve_qp_ipm(P: sp.spmatrix, q: np.ndarray, A: sp.spmatrix, l: np.ndarray, u
                  tol: float = 1e-8, max_iter: int = 60, reg: float = 1e-10) -> QPResult:
     """Interior-point solution of ``min ½ xᵀPx + qᵀx, l <= Ax <= u`` (P symmetric PSD, full or upper).
 
+    Rows of A with a single entry are turned into variable bounds (diagonal terms in the Newton
+    system); variables whose bounds coincide are eliminated.
+
     Args:
         P, q, A, l, u: the QP (sparse P and A).
         tol: stopping tolerance on the scaled residuals and the complementarity gap.
@@ -47,9 +50,42 @@ def solve_qp_ipm(P: sp.spmatrix, q: np.ndarray, A: sp.spmatrix, l: np.ndarray, u
     if (abs(P - P.T) > 1e-12).nnz:  # upper-triangular input (OSQP style): symmetrise
         P = sp.triu(P) + sp.triu(P, 1).T
     A = sp.csr_matrix(A)
-    n = P.shape[0]
+    n_all = P.shape[0]
     l = np.asarray(l, float)
     u = np.asarray(u, float)
+    q = np.asarray(q, float)
+    # single-entry rows -> variable bounds
+    nnz_row = np.diff(A.indptr)
+    single = nnz_row == 1
+    lb = np.full(n_all, -np.inf)
+    ub = np.full(n_all, np.inf)
+    if np.any(single):
+        rows = np.flatnonzero(single)
+        cols = A.indices[A.indptr[rows]]
+        vals = A.data[A.indptr[rows]]
+        lo_r = np.where(vals > 0, l[rows] / vals, u[rows] / vals)
+        hi_r = np.where(vals > 0, u[rows] / vals, l[rows] / vals)
+        np.maximum.at(lb, cols, lo_r)
+        np.minimum.at(ub, cols, hi_r)
+    if np.any(lb > ub + 1e-12):
+        return QPResult(None, "failed", 0)
+    general = ~single & (nnz_row > 0)
+    A = A[general]
+    l, u = l[general], u[general]
+    # eliminate fixed variables
+    fixed = np.isfinite(lb) & np.isfinite(ub) & (ub - lb <= 1e-12)
+    free = ~fixed
+    xf = np.where(fixed, lb, 0.0)
+    Pc = P.tocsc()
+    q_red = (q + Pc[:, fixed] @ xf[fixed])[free] if np.any(fixed) else q
+    P = Pc[free][:, free].tocsr() if np.any(fixed) else P
+    Acsc = A.tocsc()
+    shift = Acsc[:, fixed] @ xf[fixed] if np.any(fixed) else np.zeros(A.shape[0])
+    A = Acsc[:, free].tocsr() if np.any(fixed) else A
+    l, u = l - shift, u - shift
+    lb, ub = lb[free], ub[free]
+    q = q_red
+    n = P.shape[0]
     eq = np.isfinite(l) & np.isfinite(u) & (np.abs(u - l) <= 1e-12)
     up = np.isfinite(u) & ~eq
     lo = np.isfinite(l) & ~eq
@@ -57,30 +93,55 @@ def solve_qp_ipm(P: sp.spmatrix, q: np.ndarray, A: sp.spmatrix, l: np.ndarray, u
     be = u[eq]
     G = sp.vstack([A[up], -A[lo]], format="csr")
     h = np.concatenate([u[up], -l[lo]])
-    me, mi = Ae.shape[0], G.shape[0]
+    L = np.flatnonzero(np.isfinite(lb))
+    U = np.flatnonzero(np.isfinite(ub))
+    me, mg = Ae.shape[0], G.shape[0]
+    mi = mg + L.size + U.size
     GT = G.T.tocsr()
     AeT = Ae.T.tocsr()
-    x = np.zeros(n)
+    h_all = np.concatenate([h, -lb[L], ub[U]])
+
+    def Gx(x):
+        return np.concatenate([G @ x, -x[L], x[U]])
+
+    def GTz(z):
+        out = GT @ z[:mg] if mg else np.zeros(n)
+        out = out.copy()
+        np.subtract.at(out, L, z[mg:mg + L.size])
+        np.add.at(out, U, z[mg + L.size:])
+        return out
+
+    x = np.clip(np.zeros(n), np.where(np.isfinite(lb), lb, -np.inf), np.where(np.isfinite(ub), ub, np.inf))
+    x = np.where(np.isfinite(lb) & np.isfinite(ub), 0.5 * (lb + ub), x)
     y = np.zeros(me)
-    s = np.maximum(h - G @ x, 1.0)
+    s = np.maximum(h_all - Gx(x), 1.0)
     z = np.ones(mi)
     scale = max(1.0, float(np.max(np.abs(q))) if q.size else 1.0)
+    hscale = max(1.0, float(np.max(np.abs(h_all), initial=1.0)))
+    Ereg = -reg * sp.identity(me, format="csr")
     it = 0
+
+    def finish(xr, status):
+        full = xf.copy()
+        full[free] = xr
+        return QPResult(full, status, it)
+
     for it in range(1, max_iter + 1):
-        rd = P @ x + q + (AeT @ y if me else 0.0) + (GT @ z if mi else 0.0)
+        rd = P @ x + q + (AeT @ y if me else 0.0) + GTz(z)
         re = Ae @ x - be if me else np.zeros(0)
-        ri = G @ x + s - h
+        ri = Gx(x) + s - h_all
         mu = float(s @ z) / max(mi, 1)
         if (np.max(np.abs(rd), initial=0.0) <= tol * scale and np.max(np.abs(re), initial=0.0) <= tol
-                and np.max(np.abs(ri), initial=0.0) <= tol * max(1.0, float(np.max(np.abs(h), initial=1.0)))
-                and mu <= tol):
-            return QPResult(x, "solved", it)
+                and np.max(np.abs(ri), initial=0.0) <= tol * hscale and mu <= tol):
+            return finish(x, "solved")
         w = z / s
-        H = (P + GT @ sp.diags(w) @ G + reg * sp.identity(n)).tocsc()
-        if me:
-            K = sp.bmat([[H, AeT], [Ae, -reg * sp.identity(me)]], format="csc")
-        else:
-            K = H
+        diag = np.zeros(n)
+        np.add.at(diag, L, w[mg:mg + L.size])
+        np.add.at(diag, U, w[mg + L.size:])
+        H = P + sp.diags(diag + reg, format="csr")
+        if mg:
+            H = H + GT @ sp.diags(w[:mg]) @ G
+        K = sp.bmat([[H, AeT], [Ae, Ereg]], format="csc") if me else H.tocsc()
         try:
             lu = spla.splu(K, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
                            options={"SymmetricMode": True})
@@ -88,12 +149,12 @@ def solve_qp_ipm(P: sp.spmatrix, q: np.ndarray, A: sp.spmatrix, l: np.ndarray, u
             return QPResult(None, "failed", it)
 
         def newton(rc):
-            r1 = -rd - GT @ (w * ri - rc / s)
+            r1 = -rd - GTz(w * ri - rc / s)
             rhs = np.concatenate([r1, -re]) if me else r1
             sol = lu.solve(rhs)
             dx = sol[:n]
             dy = sol[n:] if me else np.zeros(0)
-            dz = w * (G @ dx + ri) - rc / s
+            dz = w * (Gx(dx) + ri) - rc / s
             ds = -(rc + s * dz) / z
             return dx, dy, dz, ds
 
@@ -106,12 +167,11 @@ def solve_qp_ipm(P: sp.spmatrix, q: np.ndarray, A: sp.spmatrix, l: np.ndarray, u
         mu_aff = float((s + a_aff * ds) @ (z + a_aff * dz)) / max(mi, 1)
         sigma = (mu_aff / mu) ** 3 if mu > 0 else 0.0
         dx, dy, dz, ds = newton(s * z + ds * dz - sigma * mu)  # combined (corrector)
-        a = 0.99 * min(max_step(s, ds), max_step(z, dz))
-        a = min(a, 1.0)
+        a = min(1.0, 0.99 * min(max_step(s, ds), max_step(z, dz)))
         x = x + a * dx
         y = y + a * dy
         z = z + a * dz
         s = s + a * ds
         if not (np.all(np.isfinite(x)) and np.all(s > 0) and np.all(z > 0)):
             return QPResult(None, "failed", it)
-    return QPResult(x, "max_iter", it)
+    return finish(x, "max_iter")

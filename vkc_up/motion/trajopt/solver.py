@@ -78,7 +78,7 @@ class SQPOptions:
     improve_ratio_threshold: float = 0.25
     min_approx_improve: float = 1e-4
     min_approx_improve_frac: float = 1e-5
-    initial_merit_coeff: float = 100.0
+    initial_merit_coeff: float = 1000.0
     merit_coeff_increase: float = 10.0
     max_merit_coeff_increases: int = 4
     cnt_tolerance: float = 1e-3
