@@ -34,7 +34,7 @@ class QPResult:
 
 
 def solve_qp_ipm(P: sp.spmatrix, q: np.ndarray, A: sp.spmatrix, l: np.ndarray, u: np.ndarray, *,
-                 tol: float = 1e-8, max_iter: int = 60, reg: float = 1e-10) -> QPResult:
+                 tol: float = 1e-7, max_iter: int = 60, reg: float = 1e-10) -> QPResult:
     """Interior-point solution of ``min ½ xᵀPx + qᵀx, l <= Ax <= u`` (P symmetric PSD, full or upper).
 
     Rows of A with a single entry are turned into variable bounds (diagonal terms in the Newton
@@ -126,6 +126,35 @@ def solve_qp_ipm(P: sp.spmatrix, q: np.ndarray, A: sp.spmatrix, l: np.ndarray, u
         full[free] = xr
         return QPResult(full, status, it)
 
+    # Fixed sparsity of the KKT matrix K = [[P + GᵀWG + D, Aeᵀ], [Ae, -δI]] (lower+upper, CSC):
+    # every Newton step only recomputes its values with one bincount.
+    Pc = sp.coo_matrix(P)
+    Gc = G.tocsr()
+    lens = np.diff(Gc.indptr).astype(np.int64)
+    rr = np.repeat(np.arange(mg), lens * lens)
+    start = np.repeat(np.cumsum(lens * lens) - lens * lens, lens * lens)
+    k = np.arange(rr.size) - start
+    Lr = lens[rr]
+    pa = Gc.indptr[rr] + k // np.maximum(Lr, 1)
+    pb = Gc.indptr[rr] + k % np.maximum(Lr, 1)
+    ii, jj = Gc.indices[pa], Gc.indices[pb]
+    gg = Gc.data[pa] * Gc.data[pb]
+    Aec = sp.coo_matrix(Ae)
+    dim = n + me
+    diag_idx = np.arange(n)
+    ereg_idx = np.arange(n, dim)
+    rows_all = np.concatenate([Pc.row, ii, diag_idx, n + Aec.row, Aec.col, ereg_idx])
+    cols_all = np.concatenate([Pc.col, jj, diag_idx, Aec.col, n + Aec.row, ereg_idx])
+    lin = cols_all.astype(np.int64) * dim + rows_all
+    uniq, inv = np.unique(lin, return_inverse=True)
+    k_rows = (uniq % dim).astype(np.int32)
+    k_cols = (uniq // dim).astype(np.int64)
+    k_indptr = np.searchsorted(k_cols, np.arange(dim + 1)).astype(np.int32)
+    n_p, n_g = Pc.nnz, rr.size
+    fixed_vals = np.concatenate([Pc.data, np.zeros(n_g), np.zeros(n), Aec.data, Aec.data,
+                                 np.full(me, -reg)])
+    Lw = np.zeros(n)
+
     for it in range(1, max_iter + 1):
         rd = P @ x + q + (AeT @ y if me else 0.0) + GTz(z)
         re = Ae @ x - be if me else np.zeros(0)
@@ -135,13 +164,14 @@ def solve_qp_ipm(P: sp.spmatrix, q: np.ndarray, A: sp.spmatrix, l: np.ndarray, u
                 and np.max(np.abs(ri), initial=0.0) <= tol * hscale and mu <= tol):
             return finish(x, "solved")
         w = z / s
-        diag = np.zeros(n)
-        np.add.at(diag, L, w[mg:mg + L.size])
-        np.add.at(diag, U, w[mg + L.size:])
-        H = P + sp.diags(diag + reg, format="csr")
-        if mg:
-            H = H + GT @ sp.diags(w[:mg]) @ G
-        K = sp.bmat([[H, AeT], [Ae, Ereg]], format="csc") if me else H.tocsc()
+        diag = Lw.copy()
+        diag[L] += w[mg:mg + L.size]
+        diag[U] += w[mg + L.size:]
+        vals = fixed_vals.copy()
+        vals[n_p:n_p + n_g] = w[rr] * gg
+        vals[n_p + n_g:n_p + n_g + n] = diag + reg
+        K = sp.csc_matrix((np.bincount(inv, weights=vals, minlength=uniq.size), k_rows, k_indptr),
+                          shape=(dim, dim))
         try:
             lu = spla.splu(K, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
                            options={"SymmetricMode": True})

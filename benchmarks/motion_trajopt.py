@@ -1,0 +1,193 @@
+"""Drawer / door opening with both motion back-ends side by side (paper Fig. 5b): trajopt vs RRT-Connect.
+
+The experiment of ``benchmarks/motion_drawer.py`` (same random starts, task plans, phases, budgets,
+pre-sampled base poses for the baseline and the same row format), run once per trial with each
+motion back-end on the *same* start:
+
+* ``rrt``: OMPL RRT-Connect for free motions, closed-chain continuation for the opening
+  (:class:`vkc_up.motion.actions.ActionRunner`);
+* ``trajopt``: the trust-region SQP of :mod:`vkc_up.motion.trajopt` for both
+  (:class:`vkc_up.motion.trajopt.backend.TrajOptRunner`).
+
+Methods: ``vkc`` (pick-vkc with the look-ahead grasp + place-vkc on the extended VKC) and ``baseline``
+(base move to a pre-sampled base pose, arm-only reach, arm-only opening with the base fixed).
+Reported per back-end, method and phase: success rate, median time, mean base / arm costs of the
+successes, and the trajopt / RRT cost ratios on trials both solved.
+
+Run: ``python benchmarks/motion_trajopt.py --task drawer --trials 10 --out benchmarks/results``
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from vkc_up.errors import VkcError  # noqa: E402
+
+
+def _motion_drawer():
+    spec = importlib.util.spec_from_file_location("motion_drawer", ROOT / "benchmarks" / "motion_drawer.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+MD = _motion_drawer()
+BACKENDS = ("rrt", "trajopt")
+METHODS = ("vkc", "baseline")
+
+
+def run_trial(task, plans, method: str, motion: str, trial: int, seed: int, budget: float,
+              presampled: list | None) -> list[dict]:
+    """One trial of one method with one back-end: reach then open (two phase rows)."""
+    from vkc_up.motion import baseline
+    from vkc_up.motion.actions import MotionOptions
+    from vkc_up.motion.session import MotionSession
+    from vkc_up.motion.trajopt.backend import make_runner
+
+    rng = np.random.default_rng([seed, trial])
+    probe = MotionSession(task)
+    start = MD.sample_start(probe, task.name, rng)
+    probe.close()
+    runner_seed = int(rng.integers(1 << 31))
+    rows = []
+    tag = f"{method}/{motion}"
+    with MotionSession(task, base=start) as s:
+        opts = MotionOptions(phase_budget_s=budget, strict=False)
+        runner = make_runner(s, motion, opts, seed=runner_seed)
+        obj = s.object_spec(task.objects[0].name)
+        if method == "vkc":
+            pick, place = plans["vkc"]
+            c0 = time.process_time()
+            r1 = runner.execute(pick, next_action=place)
+            rows.append(MD._phase(trial, tag, "reach", [r1], start, budget, time.process_time() - c0))
+            if r1.success:
+                c0 = time.process_time()
+                r2 = runner.execute(place)
+                rows.append(MD._phase(trial, tag, "open", [r2], start, budget, time.process_time() - c0))
+            else:
+                rows.append(MD._not_run(trial, tag, start, budget))
+        else:
+            move, operate = plans["conventional"]
+            if presampled:
+                runner.presampled = {move.split()[2].rstrip(")"): presampled}
+            t0 = time.perf_counter()
+            c0 = time.process_time()
+            m = runner.execute(move)
+            parts = [m]
+            if m.success:
+                opts.phase_budget_s = max(0.05, budget - (time.perf_counter() - t0))
+                parts.append(baseline.reach_handle(runner, "(reach " + obj.name + ")", obj,
+                                                   time.perf_counter()))
+            rows.append(MD._phase(trial, tag, "reach", parts, start, budget, time.process_time() - c0))
+            if all(p.success for p in parts):
+                opts.phase_budget_s = budget
+                goal = runner.local_state(operate, obj, operate.split()[3]).value
+                c0 = time.process_time()
+                r2 = baseline.operate_arm(runner, operate, obj, goal, time.perf_counter())
+                rows.append(MD._phase(trial, tag, "open", [r2], start, budget, time.process_time() - c0))
+            else:
+                rows.append(MD._not_run(trial, tag, start, budget))
+    return rows
+
+
+def ratios(rows: list[dict]) -> dict:
+    """trajopt / rrt base and arm cost ratios (medians over trials and phases both back-ends solved)."""
+    out = {}
+    for method in METHODS:
+        for phase in ("reach", "open"):
+            by = {}
+            for r in rows:
+                if r["phase"] == phase and r["method"].startswith(method + "/") and r["success"]:
+                    by.setdefault(r["trial"], {})[r["method"].split("/")[1]] = r
+            both = [v for v in by.values() if len(v) == 2]
+            if not both:
+                continue
+            rb = [v["trajopt"]["base_cost"] / v["rrt"]["base_cost"] for v in both if v["rrt"]["base_cost"] > 1e-6]
+            ra = [v["trajopt"]["arm_cost"] / v["rrt"]["arm_cost"] for v in both if v["rrt"]["arm_cost"] > 1e-6]
+            out[f"{method}-{phase}"] = {
+                "trials_both_solved": len(both),
+                "median_base_cost_ratio": statistics.median(rb) if rb else None,
+                "median_arm_cost_ratio": statistics.median(ra) if ra else None,
+                "mean_base_cost": {b: statistics.fmean([v[b]["base_cost"] for v in both]) for b in BACKENDS},
+                "mean_arm_cost": {b: statistics.fmean([v[b]["arm_cost"] for v in both]) for b in BACKENDS},
+            }
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--task", choices=sorted(MD.START_RANGES), default="drawer")
+    p.add_argument("--trials", type=int, default=10)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--budget", type=float, default=20.0, help="wall-time budget per phase (s)")
+    p.add_argument("--methods", default=",".join(METHODS))
+    p.add_argument("--backends", default=",".join(BACKENDS))
+    p.add_argument("--presample-budget", type=float, default=60.0)
+    p.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
+    args = p.parse_args(argv)
+    try:
+        from vkc_up.domains import get_task
+        from vkc_up.planners.dispatch import plan as task_plan
+
+        if args.trials < 1:
+            raise VkcError(f"motion_trajopt: --trials must be at least 1, got {args.trials}")
+        methods = [m for m in args.methods.split(",") if m]
+        backends = [b for b in args.backends.split(",") if b]
+        bad = [m for m in methods if m not in METHODS] + [b for b in backends if b not in BACKENDS]
+        if bad:
+            raise VkcError(f"motion_trajopt: unknown method/back-end {bad}")
+        task = get_task(args.task)
+        plans = {enc: list(task_plan(task, encoding=enc).plan) for enc in ("vkc", "conventional")}
+        presampled, t_pre = None, 0.0
+        if "baseline" in methods:
+            presampled, t_pre = MD.presample(task, plans, args.seed, args.presample_budget)
+        rows: list[dict] = []
+        t_start = time.perf_counter()
+        for trial in range(args.trials):
+            for m in methods:
+                for b in backends:
+                    rows.extend(run_trial(task, plans, m, b, trial, args.seed, args.budget, presampled))
+            done = [r for r in rows if r["trial"] == trial]
+            print(f"trial {trial + 1}/{args.trials}: " + ", ".join(
+                f"{r['method']}-{r['phase']} {'ok' if r['success'] else 'FAIL'} {r['time_s']:.1f}s"
+                for r in done), file=sys.stderr, flush=True)
+        summary = MD.summarise(rows)
+        result = {
+            "meta": {"task": args.task, "trials": args.trials, "seed": args.seed, "budget_s": args.budget,
+                     "methods": methods, "backends": backends, "plans": plans,
+                     "presampled_bases": len(presampled or []), "presample_time_s": t_pre,
+                     "wall_time_s": time.perf_counter() - t_start, "python": platform.python_version()},
+            "summary": summary, "cost_ratios_trajopt_over_rrt": ratios(rows), "rows": rows,
+        }
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / f"motion_trajopt_{args.task}.json").write_text(json.dumps(result, indent=2, default=float))
+        for m, d in summary.items():
+            for phase in ("reach", "open"):
+                if phase in d:
+                    q = d[phase]
+                    print(f"{m:18s} {phase:5s} success {100 * q['success_rate']:5.1f}% "
+                          f"median {q['median_time_s']} s  base {q['mean_base_cost']}  arm {q['mean_arm_cost']}")
+            print(f"{m:18s} failures {d['failures']}")
+        print(json.dumps(result["cost_ratios_trajopt_over_rrt"], indent=1, default=float))
+    except VkcError as err:
+        print(f"motion_trajopt: error: {err}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
