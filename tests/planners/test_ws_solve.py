@@ -187,3 +187,14 @@ def test_actions_without_preconditions_and_empty_initial_state():
         res = solve(pb, planner, timeout_s=20)
         assert res.solved, (planner, res.message)
         assert res.plan[0] == "(flip)"
+
+
+def test_worker_removes_its_folder_when_the_parent_goes_away():
+    # a process-pool child ends with os._exit (no atexit): its LAPKT worker sees EOF and cleans up
+    worker = LapktWorker()
+    worker.ensure_ready()
+    tmpdir = worker.tmpdir
+    worker.proc.stdin.close()
+    worker.proc.wait(timeout=20)
+    assert not os.path.exists(tmpdir)
+    worker.kill()

@@ -152,7 +152,26 @@ def _run_stage(stage: dict, task: dict, tmpdir: str, n: int) -> dict:
     }
 
 
+def _remove_home(home: str) -> None:
+    """Remove this worker's temporary folder (the parent started us in it) when we exit: a parent
+    that dies without cleaning up (``os._exit`` in a process pool, SIGKILL) closes our stdin, and we
+    must not leave the folder behind."""
+    if os.path.basename(home).startswith("vkc_up_lapkt_"):
+        import shutil
+
+        os.chdir(os.path.dirname(home))
+        shutil.rmtree(home, ignore_errors=True)
+
+
 def main() -> int:
+    home = os.getcwd()
+    try:
+        return _serve()
+    finally:
+        _remove_home(home)
+
+
+def _serve() -> int:
     in_fd = 0
     # Replies go through a private copy of the original stdout; fd 1 itself is pointed at a
     # capture file during each search and at /dev/null otherwise, so stray C++ output never
