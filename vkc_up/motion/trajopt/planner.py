@@ -69,7 +69,7 @@ class PoseGoal:
     link: str
     pose: object
     free: tuple[bool, ...] = (False,) * 6
-    pos_tol: float = 2e-3
+    pos_tol: float = 1e-3
     rot_tol: float = 1e-2
 
 
