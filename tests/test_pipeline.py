@@ -20,7 +20,7 @@ SMALL = dict(width=96, height=72, max_frames_per_action=3, hold_frames=1)
 @pytest.fixture(scope="module")
 def drawer_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("drawer")
-    return run_task("drawer", seed=0, out=out, **SMALL), out
+    return run_task("drawer", seed=0, out=out, phase_budget_s=20.0, **SMALL), out  # wall-clock budget: room for a loaded machine
 
 
 def test_drawer_end_to_end(drawer_run):

@@ -3,7 +3,9 @@
 :func:`run_task` composes the areas of the library (design notes, section 2)::
 
     task spec ──► vkc_up.plan (UP problem, Fast Downward / LAPKT, validated plan)
-              ──► motion: one ActionRunner.execute per plan action on a MotionSession (planning world)
+              ──► motion: one action-runner call per plan action on a MotionSession (planning world;
+                  RRT-Connect or trajopt back-end; an object held through a tool is placed by the
+                  planar push of vkc_up.motion.tool_use; a failing action re-plans the pick before it)
               ──► timing: vkc_up.timing.parameterize (TOPPRA or Ruckig) + verification of each path
               ──► replay: each timed segment driven through a second, independent world (the
                   *execution* world: it starts from the task spec and only ever sees the timed
@@ -193,6 +195,7 @@ class ActionRecord:
         backtracks: times the pick before this action was re-planned because this action failed.
         closed_chain_checked: the timed trajectory was verified to keep the articulated object's
             base at its pose (5 mm / 0.05 rad, :func:`vkc_up.timing.replay.grasp_error_hook`).
+        note: what the record does not cover (e.g. a phase of a conventional action not replayed).
     """
 
     index: int
@@ -216,6 +219,7 @@ class ActionRecord:
     max_grasp_error: list[float] | None = None
     backtracks: int = 0
     closed_chain_checked: bool = False
+    note: str = ""
 
     @property
     def ok(self) -> bool:
@@ -578,6 +582,9 @@ class _Executor:
         # an action whose path runs on a chain holding an object the execution world has not
         # attached yet (the conventional open / close: reach + operate in one result)
         during = [o.name for o in self.task.objects if o.joint in missing]
+        if during:
+            rec.note = ("the conventional action returns its operate phase only: the reach to the "
+                        "handle before it was planned and checked but is not timed or replayed")
         for name in during:
             s.allow_grasp(name)
             s.set_q({n: v for n, v in zip(names, res.path[0]) if n in s.vkc.joint_names})

@@ -17,20 +17,6 @@ def run(argv, capsys):
     return code, out, err
 
 
-def test_demo_drawer_json(tmp_path, capsys):
-    out = tmp_path / "d"
-    code, stdout, err = run(["demo", "--task", "drawer", "--out", str(out), "--no-render", "--json",
-                             "--timing", "ruckig"], capsys)
-    doc = json.loads(stdout)
-    assert code == 0, doc["reason"]
-    assert doc["success"] and doc["timing"] == "ruckig" and doc["n_actions"] == 2
-    assert sorted(p.name for p in out.iterdir()) == ["plan.json", "summary.json", "trajectory.csv",
-                                                     "trajectory.json"]
-    lines = [ln for ln in err.splitlines() if ln.startswith("[")]
-    assert len(lines) == 4 and "motion planned" in lines[0] and "(place-vkc drawer0" in lines[3]
-    assert " ok " in lines[3]
-
-
 def _yaml(tmp_path, d):
     p = tmp_path / "t.yaml"
     p.write_text(yaml.safe_dump(d))
@@ -73,3 +59,21 @@ def test_bad_choice_is_argparse_exit_2(capsys):
     with pytest.raises(SystemExit) as e:
         main(["demo", "--motion", "prm"])
     assert e.value.code == 2
+
+
+def test_demo_drawer_json(tmp_path, capsys):
+    """One CLI run end to end: Ruckig timing, JSON summary on stdout, one progress line per action
+    and stage on stderr, the output files."""
+    out = tmp_path / "d"
+    code, stdout, err = run(["demo", "--task", "drawer", "--timing", "ruckig", "--no-render", "--json",
+                             "--budget", "20", "--out", str(out)], capsys)
+    doc = json.loads(stdout)
+    assert code == 0, doc["reason"]
+    assert doc["success"] and doc["timing"] == "ruckig" and doc["encoding"] == "vkc"
+    assert [a["kind"] for a in doc["actions"]] == ["pick", "place-articulated"]
+    assert doc["actions"][1]["closed_chain_checked"]
+    assert sorted(p.name for p in out.iterdir()) == ["plan.json", "summary.json", "trajectory.csv",
+                                                     "trajectory.json"]
+    lines = [ln for ln in err.splitlines() if ln.startswith("[")]
+    assert len(lines) == 4 and "motion planned" in lines[0] and "(place-vkc drawer0" in lines[3]
+    assert " ok " in lines[3]

@@ -8,6 +8,7 @@ Examples::
     vkc-up demo                                   # the arena tool-use task (paper Fig. 6), out/demo-arena
     vkc-up demo --task drawer --out out/drawer
     vkc-up demo --task rearrange --objects 4 --seed 1 --timing ruckig
+    vkc-up demo --task drawer --domain conventional   # base and arm planned apart
     vkc-up demo --task my_task.yaml --json
 
 Writes ``plan.json``, ``trajectory.json``, ``trajectory.csv``, ``summary.json`` (per-action status,
@@ -52,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
 
     out = args.out or str(Path("out") / f"demo-{Path(str(args.task)).stem}")
     total = [0]
-    opts = PipelineOptions(motion=args.motion, timing=args.timing, seed=args.seed,
+    opts = PipelineOptions(encoding=args.domain, motion=args.motion, timing=args.timing, seed=args.seed,
                            phase_budget_s=args.budget, render=not args.no_render,
                            progress=_progress(total, "exec"), motion_progress=_progress(total, "motion"))
     prep = prepare(args.task, opts, out, objects=args.objects, task_seed=args.seed)
@@ -82,6 +83,8 @@ def register(subparsers) -> None:
     p.add_argument("--objects", type=positive_int, default=None, metavar="M",
                    help="number of objects (rearrange only; default 8)")
     p.add_argument("--out", default=None, metavar="DIR", help="output folder (default out/demo-TASK)")
+    p.add_argument("--domain", choices=("vkc", "conventional"), default="vkc",
+                   help="task encoding (default vkc; conventional: move / pick / place / open / close)")
     p.add_argument("--motion", choices=("rrt", "trajopt"), default="rrt",
                    help="motion planner (default rrt)")
     p.add_argument("--timing", choices=("toppra", "ruckig"), default="toppra",
