@@ -148,7 +148,8 @@ def run_one(index: int, start, encoding: str, steps: list[list[str]], args) -> d
     task = arena()
     task = replace(task, robot=replace(task.robot, base=BasePose(*start)))
     opts = PipelineOptions(encoding=encoding, phase_budget_s=args.budget, attempts=args.attempts,
-                           backtracks=args.backtracks, seed=index, motion=args.motion)
+                           backtracks=args.backtracks, seed=index, motion=args.motion,
+                           budget_growth=args.budget_growth)
     actions = [a for st in steps for a in st]
     step_of = [k for k, st in enumerate(steps) for _ in st]
     records = [ActionRecord(i + 1, a) for i, a in enumerate(actions)]
@@ -248,7 +249,7 @@ def markdown(summary: dict) -> str:
     c = summary["config"]
     lines = [README_BEGIN, "",
              f"Measured with `python benchmarks/multistep.py --starts {c['starts']} --budget {c['budget']} "
-             f"--attempts {c['attempts']} --backtracks {c['backtracks']}` ({c['date']}, {c['wall_s']:.0f} s wall "
+             f"--attempts {c['attempts']} --backtracks {c['backtracks']} --workers {c['workers']}` ({c['date']}, {c['wall_s']:.0f} s wall "
              f"on a shared 2-core machine). Accumulated success after each step:", "",
              "| step | " + " | ".join(f"{enc}" for enc in summary["encodings"]) + " |",
              "| --- | " + " | ".join("---" for _ in summary["encodings"]) + " |"]
@@ -291,6 +292,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--starts", type=int, default=50, help="random robot starts (default 50)")
     p.add_argument("--seed", type=int, default=0, help="seed of the start sampler (default 0)")
     p.add_argument("--budget", type=float, default=10.0, help="motion budget per action attempt, s")
+    p.add_argument("--budget-growth", type=float, default=1.5,
+                   help="attempt k gets budget * growth^(k-1) (default 1.5, as the demo)")
     p.add_argument("--attempts", type=int, default=3, help="tries per action (default 3, as the demo)")
     p.add_argument("--backtracks", type=int, default=2, help="pick re-plans per failing action (default 2, as the demo)")
     p.add_argument("--motion", choices=("rrt", "trajopt"), default="rrt", help="motion back-end (default rrt)")
@@ -360,7 +363,7 @@ def main(argv: list[str] | None = None) -> int:
     both = {i for i, e in per_start.items() if set(encs) <= e}
     rows = sorted((r for r in rows if r["start"] in both), key=lambda r: (r["start"], r["encoding"]))
     config = {"starts": len(both), "requested_starts": args.starts, "seed": args.seed, "motion": args.motion,
-              "budget": args.budget,
+              "budget": args.budget, "budget_growth": args.budget_growth,
               "attempts": args.attempts, "backtracks": args.backtracks, "workers": args.workers,
               "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
               "wall_s": time.perf_counter() - t_wall, "load_avg": os.getloadavg()}

@@ -72,6 +72,7 @@ class PipelineOptions:
         phase_budget_s: motion-planning budget of one attempt of one action, s.
         attempts: tries per action (the authors' ``nruns`` is 5); a failed attempt leaves the
             scene unchanged, the next draws new IK seeds and samples.
+        budget_growth: attempt k of an action gets ``phase_budget_s * budget_growth ** (k - 1)``.
         motion_options: full :class:`~vkc_up.motion.actions.MotionOptions` (overrides
             ``phase_budget_s``; ``strict`` is always off in the pipeline).
         acceleration: acceleration bound of joints whose URDF gives none (arm, object joints), rad/s^2
@@ -117,6 +118,7 @@ class PipelineOptions:
     seed: int = 0
     phase_budget_s: float = 10.0
     attempts: int = 3
+    budget_growth: float = 1.5
     motion_options: Any = None
     acceleration: float = 2.0
     jerk: float = 20.0
@@ -150,7 +152,7 @@ class PipelineOptions:
         if self.timing not in METHODS:
             raise TimingError(f"unknown timing method {self.timing!r}; expected one of {', '.join(METHODS)}")
         for name in ("rate_hz", "phase_budget_s", "plan_timeout_s", "acceleration", "jerk", "fps",
-                     "frame_dt"):
+                     "frame_dt", "budget_growth"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
                 raise VkcError(f"option {name} must be a finite number > 0, got {v!r}")
@@ -686,17 +688,22 @@ def _accepts_next_action(runner) -> bool:
         return False
 
 
-def _plan_action(runner, rec: ActionRecord, attempts: int, next_action: str | None = None):
+def _plan_action(runner, rec: ActionRecord, attempts: int, next_action: str | None = None,
+                 budget_growth: float = 1.0):
     """Motion for one action, up to ``attempts`` tries; returns the successful result or None.
 
     ``next_action`` is passed on to the runner when it supports a look-ahead (a pick of a handle
-    chosen so that the following place can move the object)."""
+    chosen so that the following place can move the object). Attempt k runs with the phase budget
+    times ``budget_growth ** (k - 1)``."""
     from vkc_up.motion.tool_use import move_to_tool_pick, place_pushed
 
     res = None
     kw = {"next_action": next_action} if next_action and _accepts_next_action(runner) else {}
+    base_budget = runner.options.phase_budget_s
     for attempt in range(1, attempts + 1):
         rec.attempts += 1
+        # a retry gets a larger budget (a narrow passage may need more RRT samples than the first)
+        runner.options.phase_budget_s = base_budget * budget_growth ** (attempt - 1)
         try:
             res = place_pushed(runner, rec.action)  # an object held through a tool: planar push
             if res is None:  # conventional: drive so that the held tool reaches the next pick
@@ -706,6 +713,8 @@ def _plan_action(runner, rec: ActionRecord, attempts: int, next_action: str | No
         except MotionError as err:  # cannot be posed in this state: not retried
             rec.reason = str(err)
             return None
+        finally:
+            runner.options.phase_budget_s = base_budget
         if res.success:
             rec.reason = ""
             return res
@@ -746,7 +755,7 @@ def plan_motions(runner, records: Sequence[ActionRecord], opts: PipelineOptions,
         t0 = time.perf_counter()
         snap = _snapshot(session)
         nxt = records[k + 1].action if k + 1 < len(records) else None
-        res = _plan_action(runner, rec, opts.attempts, nxt)
+        res = _plan_action(runner, rec, opts.attempts, nxt, opts.budget_growth)
         back = 0
         while res is None and k > 0 and back < opts.backtracks and records[k - 1].kind in _PICK_KINDS:
             back += 1
@@ -756,7 +765,7 @@ def plan_motions(runner, records: Sequence[ActionRecord], opts: PipelineOptions,
             again = _plan_action(runner, prev, 1, rec.action)
             if again is None:  # the pick itself no longer works here: keep the first one
                 res = None
-                prev_res2 = _plan_action(runner, prev, opts.attempts, rec.action)
+                prev_res2 = _plan_action(runner, prev, opts.attempts, rec.action, opts.budget_growth)
                 if prev_res2 is None:
                     break
                 again = prev_res2
@@ -764,7 +773,7 @@ def plan_motions(runner, records: Sequence[ActionRecord], opts: PipelineOptions,
             prev.base_cost, prev.arm_cost = float(again.base_cost), float(again.arm_cost)
             prev.n_waypoints = int(len(again.path))
             snap = _snapshot(session)
-            res = _plan_action(runner, rec, opts.attempts, nxt)
+            res = _plan_action(runner, rec, opts.attempts, nxt, opts.budget_growth)
         rec.backtracks = back
         rec.motion_time_s = time.perf_counter() - t0
         if res is None:
