@@ -73,11 +73,11 @@ class SQPOptions:
     initial_trust_box: float = 0.1
     trust_shrink: float = 0.5
     trust_expand: float = 1.5
-    min_trust_box: float = 1e-3
+    min_trust_box: float = 1e-2
     max_trust_box: float = 0.3
     improve_ratio_threshold: float = 0.25
     min_approx_improve: float = 1e-2
-    min_approx_improve_frac: float = 1e-3
+    min_approx_improve_frac: float = 5e-3
     initial_merit_coeff: float = 1000.0
     merit_coeff_increase: float = 10.0
     max_merit_coeff_increases: int = 4
@@ -218,8 +218,19 @@ class _Subproblem:
             elif l.values.size:
                 soft.append((t, l))
         eq = [(t, l) for t, l in soft if t.kind == "eq"]
-        iq = [(t, l) for t, l in soft if t.kind == "ineq"]
+        iq_all = [(t, l) for t, l in soft if t.kind == "ineq"]
+        # Inequality rows the iterate satisfies are imposed as hard linearised rows (d = 0 keeps them
+        # feasible); only violated rows get an ℓ1 slack. Fewer slack variables make a smaller QP.
+        iq, sat = [], []
+        for t, l in iq_all:
+            ok = l.values <= 0.0
+            if np.any(ok):
+                sat.append((l.jac[np.flatnonzero(ok)], -l.values[ok]))
+            if not np.all(ok):
+                bad = np.flatnonzero(~ok)
+                iq.append((t, Linearization(l.values[bad], l.jac[bad])))
         mh = sum(t.A.shape[0] for t in hard)
+        ms = sum(u_.size for _, u_ in sat)
         me = sum(l.values.size for _, l in eq)
         mi = sum(l.values.size for _, l in iq)
         nz = N + 2 * me + mi
@@ -259,6 +270,10 @@ class _Subproblem:
             blocks.append(sp.hstack([Jh, sp.csr_matrix((mh, nz - N))]))
             lo.append(np.minimum(hlo, ax) - ax)
             hi.append(np.maximum(hhi, ax) - ax)
+        if ms:
+            blocks.append(sp.hstack([sp.vstack([j for j, _ in sat]), sp.csr_matrix((ms, nz - N))]))
+            lo.append(np.full(ms, -np.inf))
+            hi.append(np.concatenate([u_ for _, u_ in sat]))
         blocks.append(sp.identity(nz))  # bounds on d (limits ∩ trust box) and slacks >= 0
         self.A = sp.vstack(blocks, format="csc")
         self.P, self.q = P, qv
