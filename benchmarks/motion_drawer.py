@@ -240,13 +240,13 @@ def plot(rows: list[dict], summary: dict, path: Path, title: str) -> None:
     import matplotlib.pyplot as plt
 
     methods = list(summary)
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
     width = 0.35
     for k, phase in enumerate(("reach", "open")):
         vals = [100 * summary[m][phase]["success_rate"] if phase in summary[m] else 0.0
                 for m in methods]
         axes[0].bar(np.arange(len(methods)) + (k - 0.5) * width, vals, width, label=phase)
-    axes[0].set_xticks(range(len(methods)), methods)
+    axes[0].set_xticks(range(len(methods)), methods, fontsize=8, rotation=20)
     axes[0].set_ylabel("success rate (%)")
     axes[0].set_ylim(0, 105)
     axes[0].legend()
@@ -257,10 +257,12 @@ def plot(rows: list[dict], summary: dict, path: Path, title: str) -> None:
             for phase in ("reach", "open"):
                 vals = [r[key] for r in rows if r["method"] == m and r["phase"] == phase
                         and r["success"]]
-                data.append(vals if vals else [float("nan")])
-                labels.append(f"{m}\n{phase}")
-        ax.boxplot(data)
-        ax.set_xticks(range(1, len(labels) + 1), labels, fontsize=8)
+                if vals:
+                    data.append(vals)
+                    labels.append(f"{m} {phase}")
+        if data:
+            ax.boxplot(data)
+            ax.set_xticks(range(1, len(labels) + 1), labels, fontsize=7, rotation=35, ha="right")
         ax.set_ylabel(label)
     fig.suptitle(title)
     fig.tight_layout()
@@ -359,6 +361,9 @@ def print_headline(result: dict) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    if argv is None and len(sys.argv) == 3 and sys.argv[1] == "--replot":
+        replot(sys.argv[2])
+        return 0
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     add_arguments(p)
     args = p.parse_args(argv)
@@ -368,6 +373,16 @@ def main(argv: list[str] | None = None) -> int:
         print(f"motion_drawer: error: {err}", file=sys.stderr)
         return 2
     return 0
+
+
+
+def replot(json_path: str) -> None:
+    """Redraw the PNG of a results JSON (``python benchmarks/motion_drawer.py --replot FILE``)."""
+    d = json.loads(Path(json_path).read_text())
+    m = d["meta"]
+    b = m["budgets_s"]
+    plot(d["rows"], d["summary"], Path(json_path).with_suffix(".png"),
+         f"{m['task']}: {m['trials']} trials, {b['reach']:g} s reach / {b['open']:g} s open budget")
 
 
 if __name__ == "__main__":

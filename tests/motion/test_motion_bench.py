@@ -1,0 +1,40 @@
+"""Smoke test of benchmarks/motion_drawer.py (one tiny trial) and of its bad-input errors."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import pytest
+
+from vkc_up.commands.bench import load_bench
+from vkc_up.errors import VkcError
+
+
+def _args(tmp_path, **kw):
+    mod = load_bench("motion_drawer.py")
+    p = argparse.ArgumentParser()
+    mod.add_arguments(p)
+    argv = ["--out", str(tmp_path), "--trials", "1", "--no-plot"]
+    for k, v in kw.items():
+        argv += [f"--{k.replace('_', '-')}", str(v)]
+    return mod, p.parse_args(argv)
+
+
+def test_one_vkc_reach_trial_writes_results(tmp_path):
+    mod, args = _args(tmp_path, methods="vkc-reach", seed=3)
+    result = mod.run_from_args(args)
+    rows = json.loads((tmp_path / "motion_drawer.json").read_text())["rows"]
+    assert len(rows) == 1 and rows[0]["method"] == "vkc-reach" and rows[0]["phase"] == "reach"
+    assert (tmp_path / "motion_drawer.csv").read_text().count("\n") == 2
+    assert result["summary"]["vkc-reach"]["reach"]["trials"] == 1
+    assert 0.0 <= rows[0]["start_x"] <= 1.0 and 0.0 <= rows[0]["start_y"] <= 5.0
+
+
+def test_bad_arguments(tmp_path):
+    mod, args = _args(tmp_path, methods="teleport")
+    with pytest.raises(VkcError, match="unknown method"):
+        mod.run_from_args(args)
+    mod, args = _args(tmp_path, motion="trajopt")
+    with pytest.raises(VkcError, match="trajopt"):
+        mod.run_from_args(args)
