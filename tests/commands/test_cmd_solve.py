@@ -61,7 +61,12 @@ def test_features_fast_downward_lacks_are_named(tmp_path, capsys):
         " (:functions (fuel))\n"
         " (:action go :parameters () :precondition (> (fuel) 0) :effect (and (done) (decrease (fuel) 1))))\n")
     (tmp_path / "p.pddl").write_text("(define (problem n) (:domain num) (:init (= (fuel) 2)) (:goal (done)))\n")
-    code = main(["solve", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl")])
+    code = main(["solve", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"), "--planner", "fd"])
     err = capsys.readouterr().err.strip()
     assert code == 2 and len(err.splitlines()) == 1
     assert "does not support" in err and "real fluents" in err
+    # the default planner (width search on LAPKT) names the feature too
+    code = main(["solve", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl")])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1
+    assert "fuel" in err and "Boolean fluents only" in err

@@ -12,9 +12,11 @@ import time
 from vkc_up.errors import PlanningError
 from vkc_up.planners.result import PlanResult
 
-#: The planner :func:`plan` and the CLI use when none is named (chosen by measurement; see
-#: benchmarks/README.md).
-DEFAULT_PLANNER = "fd:lama-first"
+#: The planner :func:`plan` and the CLI use when none is named, chosen by measurement (see
+#: benchmarks/README.md): k-BFWS on LAPKT solved every rearrangement run of both encodings up to
+#: m = 64 and is as fast as SIW on the VKC encoding, where SIW fails most conventional tasks at m = 16
+#: and the paper's IW(1), IW(2), BrFS recipe stops scaling at m = 8.
+DEFAULT_PLANNER = "bfws"
 WIDTH_HEADS = ("iws", "siw", "bfws")
 
 
