@@ -120,10 +120,12 @@ class TrajOptRunner(ActionRunner):
         if self._target is None or self._target[0] != tuple(joints) or not goals:
             return None
         tg = self._target[1]
+        s = self.session
+        if tg.link != s.vkc.tip_link or tg.link not in s.body.link_index:
+            return None  # a target for another chain (the look-ahead plans on the attached chain)
         free = _free_axes(tg)
         if free is None:
             return None
-        s = self.session
         saved = s.world.get_q(s.body)
         try:
             s.world.set_q(s.body, {n: goals[0][n] for n in joints})

@@ -380,7 +380,8 @@ def resample_polyline(pts: np.ndarray, T: int) -> np.ndarray:
 
 def interpolate_trajectory(q_start: np.ndarray, q_goal: np.ndarray, T: int,
                            base_xy: np.ndarray | None = None, base_idx: tuple[int, int] | None = None,
-                           wrap: Sequence[int] = ()) -> np.ndarray:
+                           wrap: Sequence[int] = (), lower: np.ndarray | None = None,
+                           upper: np.ndarray | None = None) -> np.ndarray:
     """Initial (T, n) trajectory: joints linear from q_start to q_goal, base (x, y) along a path.
 
     Args:
@@ -388,12 +389,16 @@ def interpolate_trajectory(q_start: np.ndarray, q_goal: np.ndarray, T: int,
         T: number of steps.
         base_xy: optional polyline (k, 2) for the base x, y columns ``base_idx``.
         base_idx: columns of base x and y.
-        wrap: columns of angles to wrap to within ±π of their start before interpolating.
+        wrap: columns of angles to wrap to within ±π of their start before interpolating (only where
+            the wrapped goal stays within ``lower`` / ``upper``).
     """
     q_start = np.asarray(q_start, float)
     q_goal = np.array(q_goal, float)
     for i in wrap:
-        q_goal[i] = q_start[i] + (q_goal[i] - q_start[i] + math.pi) % (2 * math.pi) - math.pi
+        w = q_start[i] + (q_goal[i] - q_start[i] + math.pi) % (2 * math.pi) - math.pi
+        inside = (lower is None or w >= lower[i] - 1e-9) and (upper is None or w <= upper[i] + 1e-9)
+        if inside:  # the short way round, unless it leaves the joint's limits
+            q_goal[i] = w
     s = np.linspace(0.0, 1.0, T)[:, None]
     X = (1 - s) * q_start[None] + s * q_goal[None]
     if base_xy is not None:

@@ -393,7 +393,8 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
             xy = None
             if ix is not None:
                 xy, _why = base_path(model, base_joints, q1, qg, opts.grid)
-            X0 = interpolate_trajectory(q1, qg, opts.n_steps, xy, tuple(ix) if ix else None, wrap)
+            X0 = interpolate_trajectory(q1, qg, opts.n_steps, xy, tuple(ix) if ix else None, wrap,
+                                        model.lower, model.upper)
         sqp = opts.sqp
         remaining = opts.time_limit_s - (time.perf_counter() - t0)
         if remaining < sqp.time_limit_s:
