@@ -1,7 +1,7 @@
 """Kinematic model of a VKC body in a :class:`vkc_up.motion.world.World`, for trajopt.
 
-Forward kinematics and world-frame Jacobians come from PyBullet (``getLinkState`` and
-``calculateJacobian``) on the body the world holds, so the collision geometry, the link frames and the
+Forward kinematics (``getLinkState``) and geometric world-frame Jacobians (joint axes and origins
+from the same link frames) come from the body the world holds, so the collision geometry, the link frames and the
 Jacobians all describe the same model. Joints of the body that are not planned (for the non-VKC
 baseline: the base joints while the arm moves) stay at the values given as ``fixed``.
 """
@@ -75,6 +75,12 @@ class BulletModel:
         self.lower = np.array([b.limits[n][0] for n in self.joint_names])
         self.upper = np.array([b.limits[n][1] for n in self.joint_names])
         self._q: np.ndarray | None = None
+        self._jidx = [b.joints[n] for n in self.joint_names]
+        self._axes = [np.asarray(pb.getJointInfo(b.uid, j, physicsClientId=world.cid)[13], float)
+                      for j in self._jidx]
+        self._prismatic = [b.joint_type[n] == "prismatic" for n in self.joint_names]
+        self._anc: dict[int, np.ndarray] = {}
+        self._frames = None
         world.set_q(b, others)
 
     # -- state ---------------------------------------------------------------------------------
@@ -85,11 +91,13 @@ class BulletModel:
             return
         self.world.set_q_array(self.body, self.joint_names, q)
         self._q = q.copy()
+        self._frames = None
         self._full[self._cols] = q
 
     def invalidate(self) -> None:
         """Forget the cached state (call after someone else moved the body)."""
         self._q = None
+        self._frames = None
 
     def link_index(self, link: str) -> int:
         try:
@@ -115,33 +123,56 @@ class BulletModel:
         idx = self.link_index(link)
         return self.point_jacobian(idx, self.frame(idx)[:3, 3])
 
+    def _joint_frames(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """World (origin, rotation) of each planned joint's child-link frame, cached per state."""
+        if self._frames is None:
+            states = pb.getLinkStates(self.uid, self._jidx, computeForwardKinematics=True,
+                                      physicsClientId=self.cid)
+            self._frames = [(np.asarray(st[4]), _quat_to_matrix(st[5])) for st in states]
+        return self._frames
+
+    def _ancestors(self, idx: int) -> np.ndarray:
+        """Mask of the planned joints that move link ``idx``."""
+        m = self._anc.get(idx)
+        if m is None:
+            chain, i = set(), idx
+            while i >= 0:
+                chain.add(i)
+                i = self.body.parent[i]
+            m = self._anc[idx] = np.array([j in chain for j in self._jidx])
+        return m
+
     def link_origin_jacobian(self, idx: int) -> tuple[np.ndarray, np.ndarray]:
-        """(origin of link ``idx``'s URDF frame, its (6, n) Jacobian) at the current state."""
+        """(origin of link ``idx``'s URDF frame, its (6, n) world Jacobian) at the current state.
+
+        Geometric: column j is ``[a_j × (o - o_j); a_j]`` (revolute) or ``[a_j; 0]`` (prismatic) with
+        the joint axis a_j and origin o_j in the world (the URDF joint frame is the child link's
+        frame). PyBullet's ``calculateJacobian`` is not used: it builds an inverse-dynamics tree that
+        rejects the exported VKC's inertia tensors when they are asymmetric by 1e-15.
+        """
         n = len(self.joint_names)
         if idx < 0:
             return np.zeros(3), np.zeros((6, n))
         st = pb.getLinkState(self.uid, idx, computeForwardKinematics=True, physicsClientId=self.cid)
-        zeros = [0.0] * len(self._dof)
-        lin, ang = pb.calculateJacobian(self.uid, idx, [0.0, 0.0, 0.0], self._full.tolist(), zeros, zeros,
-                                        physicsClientId=self.cid)
-        J = np.empty((6, n))
-        J[:3] = np.asarray(lin)[:, self._cols]
-        J[3:] = np.asarray(ang)[:, self._cols]
-        return np.asarray(st[4]), J
+        o = np.asarray(st[4])
+        J = np.zeros((6, n))
+        frames = self._joint_frames()
+        for c in np.flatnonzero(self._ancestors(idx)):
+            oj, R = frames[c]
+            a = R @ self._axes[c]
+            if self._prismatic[c]:
+                J[:3, c] = a
+            else:
+                r = o - oj
+                J[0, c] = a[1] * r[2] - a[2] * r[1]
+                J[1, c] = a[2] * r[0] - a[0] * r[2]
+                J[2, c] = a[0] * r[1] - a[1] * r[0]
+                J[3:, c] = a
+        return o, J
 
     def point_jacobian(self, idx: int, point: np.ndarray) -> np.ndarray:
         """(6, n) Jacobian [v of world point ``point`` fixed to link ``idx``; ω] at the current state."""
-        n = len(self.joint_names)
-        if idx < 0:
-            return np.zeros((6, n))
-        # calculateJacobian's localPosition is measured from the link's URDF frame (checked against
-        # finite differences in tests/motion/test_trajopt_bullet.py), so shift from that origin.
-        st = pb.getLinkState(self.uid, idx, computeForwardKinematics=True, physicsClientId=self.cid)
-        origin = np.asarray(st[4])
-        zeros = [0.0] * len(self._dof)
-        lin, ang = pb.calculateJacobian(self.uid, idx, [0.0, 0.0, 0.0], self._full.tolist(), zeros, zeros,
-                                        physicsClientId=self.cid)
-        Jv = np.asarray(lin)[:, self._cols]
-        Jw = np.asarray(ang)[:, self._cols]
-        Jv = Jv - _skew(np.asarray(point) - origin) @ Jw
-        return np.vstack([Jv, Jw])
+        o, J = self.link_origin_jacobian(idx)
+        out = J.copy()
+        out[:3] = J[:3] - _skew(np.asarray(point) - o) @ J[3:]
+        return out

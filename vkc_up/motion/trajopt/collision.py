@@ -157,10 +157,44 @@ class PairQuery:
         mv = {i: movers(i) for i in links}
         self.mask = {i: np.array([(n in mv[i]) and (i not in held) for n in names], dtype=float)
                      for i in links}
+        # Per-link levers: a bound on the distance of link i's points from each planned joint's axis,
+        # config-independent: the link's radius about its frame plus the frame-to-frame offsets up to
+        # the joint (prismatic joints on the way add their full travel; moving one by Δq moves the
+        # link by at most |Δq|).
+        pos = {i: np.asarray(world.link_pose(body, i)[0]) for i in body.link_refs}
+        radius = {}
+        for i in body.link_refs:
+            if i in links:
+                lo_, hi_ = (np.asarray(v) for v in pb.getAABB(body.uid, i, physicsClientId=cid))
+                corners = np.array([[x, y, z] for x in (lo_[0], hi_[0]) for y in (lo_[1], hi_[1])
+                                    for z in (lo_[2], hi_[2])])
+                radius[i] = float(np.max(np.linalg.norm(corners - pos[i], axis=1)))
+            else:
+                radius[i] = 0.0
+        col = {n: k for k, n in enumerate(names)}
+        self.lever = {}
+        for i in links:
+            lev = np.zeros(len(names))
+            if i not in held:
+                acc, c = radius[i], i
+                while c >= 0:
+                    jn = jname.get(c)
+                    prism = jn is not None and body.joint_type[jn] == "prismatic"
+                    if jn in planned:
+                        lev[col[jn]] = 1.0 if prism else acc + 1e-3
+                    if prism:
+                        lo_l, hi_l = body.limits[jn]
+                        acc += max(abs(lo_l), abs(hi_l))
+                    par = body.parent[c]
+                    if par >= 0 or c in body.parent:
+                        acc += float(np.linalg.norm(pos[c] - pos[par]))
+                    c = par
+            self.lever[i] = lev
+        self.lever_matrix = np.array([self.lever[i] for i in links]).reshape(len(links), len(names))
         self.moving = [i for i in links if mv[i]]
         self.labels: dict[PairKey, str] = {}
         self.thresholds: dict[PairKey, float] = {}
-        self.pair_mask: dict[PairKey, np.ndarray] = {}
+        self.pair_mask: dict[PairKey, np.ndarray] = {}  # pair -> weights: D_ab = weights @ |Δq|
         self_pairs = []
         if body.self_collision:
             for a_i, a in enumerate(links):
@@ -174,11 +208,11 @@ class PairQuery:
                     self_pairs.append((a, b))
                     self.labels[k] = f"{ra}<->{rb}"
                     self.thresholds[k] = float(acm.threshold(ra, rb, margin))
-                    if a in held and b in held:
-                        self.pair_mask[k] = np.zeros(len(names))
-                    else:
-                        self.pair_mask[k] = np.abs(self.mask[a] - self.mask[b]) if not (a in held or b in held) \
-                            else np.maximum(self.mask[a], self.mask[b])
+                    only_a = self.mask[a] * (1.0 - self.mask[b])
+                    only_b = self.mask[b] * (1.0 - self.mask[a])
+                    if a in held or b in held:  # a held link does not move: the other's full motion
+                        only_a, only_b = self.mask[a], self.mask[b]
+                    self.pair_mask[k] = only_a * self.lever[a] + only_b * self.lever[b]
         self.self_pairs = np.array(self_pairs, dtype=int).reshape(-1, 2)
         ext = []
         for other in world.bodies.values():
@@ -201,7 +235,7 @@ class PairQuery:
                     key = (a, other.uid, lb)
                     self.labels[key] = f"{ra}<->{rb}"
                     self.thresholds[key] = float(acm.threshold(ra, rb, margin))
-                    self.pair_mask[key] = self.mask[a]
+                    self.pair_mask[key] = self.lever[a]
         self.ext_pairs = np.array(pairs, dtype=int).reshape(-1, 2)
         self.links = links
         self._by_uid = {b.uid: b for b in world.bodies.values()}
@@ -322,8 +356,9 @@ class CollisionTerm(ConstraintTerm):
             return self._cache[1]
         o = self.opts
         T = X.shape[0]
-        W = [np.abs(X[t + 1] - X[t]) * self._levers for t in range(T - 1)]  # per-joint displacement
-        Dmax = [float(w.sum()) for w in W]
+        W = [np.abs(X[t + 1] - X[t]) for t in range(T - 1)]
+        Lm = self._query.lever_matrix
+        Dmax = [float(np.max(Lm @ w, initial=0.0)) for w in W]  # largest link displacement bound
         step_pairs = []
         for t in range(T):
             near = max(Dmax[t - 1] if t > 0 else 0.0, Dmax[t] if t < T - 1 else 0.0)
