@@ -370,7 +370,7 @@ class ActionRunner:
                 strict, self.options.strict = self.options.strict, False
                 try:
                     out = self._reach(label, "pick", obj, t0, s.robot_joints, whole_body=True,
-                                      goals=goals, time_cap=0.5 * left)
+                                      goals=goals, time_cap=0.8 * left)
                 finally:
                     self.options.strict = strict
                 if out.success:  # keep the reversed path of the look-ahead goal reached
