@@ -68,10 +68,6 @@ class BulletModel:
         self.fixed = others
         self.uid = b.uid
         self.cid = world.cid
-        dof = list(b.dof_order)
-        self._dof = dof
-        self._cols = np.array([dof.index(n) for n in self.joint_names])
-        self._full = np.array([others.get(n, 0.0) for n in dof], dtype=float)
         self.lower = np.array([b.limits[n][0] for n in self.joint_names])
         self.upper = np.array([b.limits[n][1] for n in self.joint_names])
         self._q: np.ndarray | None = None
@@ -92,7 +88,6 @@ class BulletModel:
         self.world.set_q_array(self.body, self.joint_names, q)
         self._q = q.copy()
         self._frames = None
-        self._full[self._cols] = q
 
     def invalidate(self) -> None:
         """Forget the cached state (call after someone else moved the body)."""

@@ -1,4 +1,4 @@
-"""Sequential convex programming with a trust region and ℓ1 penalties (TrajOpt-style), on OSQP.
+"""Sequential convex programming with a trust region and ℓ1 penalties (TrajOpt-style).
 
 At iterate ``x`` every constraint term is linearised (value ``c``, Jacobian ``J``) and the convex
 subproblem in the step ``d`` is
@@ -9,15 +9,19 @@ subproblem in the step ``d`` is
     \\quad \\text{s.t.}\\; lb \\le x + d \\le ub,\\; \\|d\\|_∞ \\le Δ,
 
 written as a sparse QP with slack variables (``c + J d = s⁺ - s⁻``, ``c + J d <= t``, all slacks >= 0,
-cost ``μ κ (s⁺ + s⁻)`` and ``μ κ t``) and solved by OSQP. The exact merit
+cost ``μ κ (s⁺ + s⁻)`` and ``μ κ t``; inequality rows the iterate already satisfies are imposed as
+hard linearised rows without slack) and solved by the sparse interior-point method of
+:mod:`~vkc_up.motion.trajopt.qp` (default) or OSQP (``qp_solver="osqp"``). The exact merit
 ``φ(x) = cost(x) + μ Σ κ_i viol_i(x)`` decides acceptance: with ratio ``ρ`` of true to predicted merit
 decrease, a step with ``ρ >= improve_ratio_threshold`` is taken and the box grows by ``trust_expand``;
 otherwise the box shrinks by ``trust_shrink``. When the predicted improvement falls below
 ``min_approx_improve`` (absolute) / ``min_approx_improve_frac`` (relative), or the box below
 ``min_trust_box``, the inner loop ends; if some constraint is still violated by more than
 ``cnt_tolerance``, μ is multiplied by ``merit_coeff_increase`` (at most ``max_merit_coeff_increases``
-times) and the loop restarts. The authors' IROS-2021 settings: cnt_tol 1e-2, expand 1.5, shrink 0.5,
-min box 1e-3, min improve 1e-3, ≤ 500 iterations.
+times, the trust box reset to its initial size) and the loop restarts. The authors' settings:
+IROS-2021 cnt_tol 1e-2, expand 1.5, shrink 0.5, min box 1e-3, min improve 1e-3, ≤ 500 iterations;
+HEAD min box 1e-2, min improve 1e-2 (our defaults: expand 1.5, shrink 0.5, min box 1e-2, min
+improve 1e-2 absolute or 0.5 % relative, cnt_tol 1e-3, initial merit coefficient 1000).
 """
 
 from __future__ import annotations
