@@ -17,7 +17,7 @@ import time
 from typing import Sequence
 
 from vkc_up.errors import MotionError
-from vkc_up.motion.ik import IKOptions, IKTarget, solve_ik
+from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.results import ActionResult
 
 
