@@ -226,7 +226,7 @@ def plot(summary: dict, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7.5, 3.6))
+    fig, ax = plt.subplots(figsize=(8.0, 4.0))
     x = list(range(1, len(STEP_NAMES) + 1))
     for enc, style in (("vkc", "o-"), ("conventional", "s--")):
         e = summary["encodings"].get(enc)
@@ -234,7 +234,10 @@ def plot(summary: dict, path: Path) -> None:
             ax.plot(x, [100 * a for a in e["accumulated_success"]], style,
                     label=f"{'with' if enc == 'vkc' else 'without'} VKC ({e['starts']} starts)")
     ax.set_xticks(x)
-    ax.set_xticklabels([f"{k}\n{n}" for k, n in zip(x, STEP_NAMES)], fontsize=7)
+    import textwrap
+
+    ax.set_xticklabels([f"{k}\n" + "\n".join(textwrap.wrap(n, 13)) for k, n in zip(x, STEP_NAMES)],
+                       fontsize=7)
     ax.set_ylabel("accumulated success (%)")
     ax.set_ylim(-3, 103)
     ax.grid(alpha=0.3)
@@ -248,9 +251,13 @@ def plot(summary: dict, path: Path) -> None:
 def markdown(summary: dict) -> str:
     c = summary["config"]
     lines = [README_BEGIN, "",
-             f"Measured with `python benchmarks/multistep.py --starts {c['starts']} --budget {c['budget']} "
-             f"--attempts {c['attempts']} --backtracks {c['backtracks']} --workers {c['workers']}` ({c['date']}, {c['wall_s']:.0f} s wall "
-             f"on a shared 2-core machine). Accumulated success after each step:", "",
+             f"Measured with `python benchmarks/multistep.py --starts {c['requested_starts']} --budget {c['budget']} "
+             f"--attempts {c['attempts']} --backtracks {c['backtracks']} --workers {c['workers']}"
+             + (f" --max-minutes {c['max_minutes']:g}" if c.get("max_minutes") else "")
+             + f"` ({c['date']}, {c['wall_s']:.0f} s wall on a shared 2-core machine, load average "
+             f"{c['load_avg'][0]:.1f}): **{c['starts']} starts** ran with both encodings"
+             + (" within the time limit" if c["starts"] < c["requested_starts"] else "")
+             + ". Accumulated success after each step:", "",
              "| step | " + " | ".join(f"{enc}" for enc in summary["encodings"]) + " |",
              "| --- | " + " | ".join("---" for _ in summary["encodings"]) + " |"]
     for k, name in enumerate(STEP_NAMES):
@@ -365,6 +372,7 @@ def main(argv: list[str] | None = None) -> int:
     config = {"starts": len(both), "requested_starts": args.starts, "seed": args.seed, "motion": args.motion,
               "budget": args.budget, "budget_growth": args.budget_growth,
               "attempts": args.attempts, "backtracks": args.backtracks, "workers": args.workers,
+              "max_minutes": args.max_minutes,
               "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
               "wall_s": time.perf_counter() - t_wall, "load_avg": os.getloadavg()}
     summary = summarise(rows, steps, table, config)
