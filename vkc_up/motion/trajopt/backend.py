@@ -10,7 +10,9 @@ goals, IK, scene updates and :class:`~vkc_up.motion.results.ActionResult` as wit
   (Eq. 4; q_T stays free on the goal manifold) and is initialised from each verified IK goal in turn;
   otherwise (``goto-vkc``, the baseline's base move) the goal is the joint configuration itself.
 * :meth:`TrajOptRunner.operate` (articulated place / open / close): the object-joint value is the goal
-  and the object's base link is held at its pose at every step (Eq. 3); the result must also pass the
+  and the object's base link is held at its pose at every step (Eq. 3); the first attempt starts from
+  the motion package's closed-chain continuation (a short share of the budget; a partial path still
+  initialises well), later attempts from trajopt's own goal IK; the result must also pass the
   motion package's own dense closure re-check
   (:func:`vkc_up.motion.articulated.closure_errors`, ≤ 1 cm / 0.01 rad sub-steps) within the
   continuation's grasp tolerances.
@@ -98,6 +100,8 @@ class TrajOptRunner(ActionRunner):
                  trajopt: TrajOptOptions | None = None) -> None:
         super().__init__(session, options, seed)
         self.trajopt = trajopt or TrajOptOptions()
+        #: share of the phase budget the closed-chain continuation may use to initialise ``operate``
+        self.init_share = 0.3
         self._target: tuple[tuple[str, ...], IKTarget] | None = None
 
     def execute(self, action: str, *args, **kw) -> ActionResult:
@@ -191,9 +195,26 @@ class TrajOptRunner(ActionRunner):
         base = [n for n in s.base_joints if n in names]
         copt = self.options.continuation
         try:
+            # initialise from the motion package's closed-chain continuation (a short budget; a
+            # partial path is still a good start), then optimise the whole trajectory
+            from vkc_up.motion.articulated import ContinuationOptions, follow_object_joint
+
+            c_opt = ContinuationOptions(**{**copt.__dict__})
+            c_opt.time_budget_s = max(0.2, self.init_share * (self.options.phase_budget_s
+                                                               - (time.perf_counter() - t0)))
+            X_init = None
+            try:
+                cont = follow_object_joint(s.world, s.body, list(joints), jname, goal, tip, rng=self.rng,
+                                           options=c_opt, tip_pose=tip_pose)
+                if cont.path is not None and len(cont.path) >= 2:
+                    order = [cont.joint_names.index(n) for n in names]
+                    X_init = np.asarray(cont.path)[:, order]
+            except MotionError:
+                X_init = None
+            s.sync_world()
             r = plan_trajopt(s.world, s.body, names, q1, [JointGoal({jname: goal}, tol=1e-2)],
                              [LinkHold(tip, (tip_pose[0], tip_pose[1]))], base_joints=base or None,
-                             fixed=fixed, options=self._options(t0), rng=self.rng)
+                             fixed=fixed, options=self._options(t0), rng=self.rng, X_init=X_init)
             if r.success:
                 pe, re = closure_errors(s.world, s.body, names, r.path, tip, tip_pose)
                 if pe > copt.grasp_pos_tol or re > copt.grasp_rot_tol:

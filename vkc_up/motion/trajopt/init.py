@@ -175,8 +175,8 @@ def chain_continuation(chain: Sequence[StateFunction], joint: int, goal: float, 
                 Js.append(J)
             e = np.zeros((1, n))
             e[0, joint] = 1.0
-            rs.append(np.array([10.0 * (q[joint] - v)]))
-            Js.append(10.0 * e)
+            rs.append(np.array([q[joint] - v]))  # weaker than the chain rows: the chain comes first
+            Js.append(e)
             if avoid is not None:
                 rc, Jc = avoid(q)
                 if rc.size:

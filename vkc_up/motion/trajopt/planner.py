@@ -36,6 +36,7 @@ from vkc_up.motion.trajopt.init import (
     chain_continuation,
     goal_ik,
     interpolate_trajectory,
+    resample_polyline,
 )
 from vkc_up.motion.trajopt.problem import StepTerm, TrajOptProblem
 from vkc_up.motion.trajopt.solver import SQPOptions, TrajOptResult, solve_sqp
@@ -266,7 +267,7 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
                  base_joints: Sequence[str] | None = None, fixed: Mapping[str, float] | None = None,
                  q_goal: Sequence[float] | None = None, options: TrajOptOptions | None = None,
                  rng: np.random.Generator | None = None, w_vel: Sequence[float] | None = None,
-                 w_acc: Sequence[float] | None = None) -> TrajOptPlan:
+                 w_acc: Sequence[float] | None = None, X_init: np.ndarray | None = None) -> TrajOptPlan:
     """Plan a trajectory of the VKC body by trajectory optimisation (paper Eq. 2-4).
 
     Args:
@@ -283,6 +284,8 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
         options: :class:`TrajOptOptions`.
         rng: randomness (IK restarts); default ``default_rng(0)``.
         w_vel, w_acc: explicit per-joint weights, overriding the options (validated).
+        X_init: a path (k, n) from q_start to initialise the first attempt from (e.g. a closed-chain
+            continuation); resampled to T steps uniformly along its length.
 
     Returns:
         TrajOptPlan (``success`` False with a reason for an infeasible or unsolved problem).
@@ -368,11 +371,17 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
     attempt = 0
     for attempt in range(1, opts.attempts + 1):
         if time.perf_counter() - t0 > opts.time_limit_s:
-            reason = f"time limit {opts.time_limit_s:g} s reached after {attempt - 1} attempts; {reason}"
+            reasons.insert(0, f"time limit {opts.time_limit_s:g} s reached after {attempt - 1} attempts")
             attempt -= 1
             break
         X0 = None
-        if attempt == 1 and q_goal is not None:
+        if attempt == 1 and X_init is not None:
+            Xi = np.asarray(X_init, float)
+            if Xi.ndim != 2 or Xi.shape[1] != len(names) or len(Xi) < 1:
+                raise MotionError(f"trajopt: X_init must be (k, {len(names)}), got shape {Xi.shape}")
+            X0 = resample_polyline(Xi, opts.n_steps)
+            X0[0] = q1
+        elif attempt == 1 and q_goal is not None:
             qg = np.asarray(q_goal, float).reshape(-1)
             if qg.shape != q1.shape:
                 raise MotionError(f"trajopt: q_goal has {qg.size} values for {len(names)} joints")
@@ -411,7 +420,7 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
             return TrajOptPlan(True, "", X, names, problem.cost(X), time.perf_counter() - t0, attempt, last, checks)
         reason = f"attempt {attempt}: rejected by the acceptance check: {why}"
         reasons.append(reason)
-    if len(reasons) > 1:
-        reason = "; ".join(reasons) if reason in reasons else reason + "; " + "; ".join(reasons)
+    if reasons:
+        reason = "; ".join(reasons)
     return TrajOptPlan(False, reason or "no attempt made", X, names, problem.cost(X),
                        time.perf_counter() - t0, attempt, last, checks)
