@@ -145,3 +145,31 @@ def test_unknown_task():
 
 def test_api_is_exported():
     assert vkc_up.run_task is run_task and vkc_up.PipelineOptions is PipelineOptions
+
+
+def test_articulated_place_settles_within_the_joint_goal_tolerance():
+    """A closed-chain place that stopped 0.01 m short of the goal (within the authors' +-0.05) is
+    planned to the value reached, counts as done and says by how much it fell short."""
+    from vkc_up.motion.actions import ActionRunner, MotionOptions
+    from vkc_up.motion.results import ActionResult
+    from vkc_up.motion.session import MotionSession
+    from vkc_up.pipeline import ActionRecord, _settle_within_tolerance, world_options
+
+    task = drawer()
+    s = MotionSession(task, world_options=world_options(PipelineOptions()))
+    try:
+        runner = ActionRunner(s, MotionOptions(strict=False, phase_budget_s=20.0), seed=0)
+        assert runner.execute("(pick-vkc drawer0 drawer0_closed vkc)",
+                              next_action="(place-vkc drawer0 drawer0_opened vkc)").success
+        action = "(place-vkc drawer0 drawer0_opened vkc)"
+        jname, goal_vkc = s.vkc_value("drawer0", "drawer0_base_drawer_joint", 0.6)
+        rec = ActionRecord(2, action, reason="constraint violated: cannot advance")
+        short = ActionResult(action, "place-articulated", False, "stopped",
+                             details={"reached": goal_vkc - 0.01 * (1 if goal_vkc > 0 else -1)})
+        assert _settle_within_tolerance(runner, rec, short, 0.005) is None  # outside the tolerance
+        out = _settle_within_tolerance(runner, rec, short, 0.05)
+        assert out is not None and out.success and s.vkc.attached == []
+        assert abs(s.state().object_joints["drawer0"]["drawer0_base_drawer_joint"] - 0.59) < 1e-3
+        assert "stopped 0.0100 short of drawer0_opened" in rec.note
+    finally:
+        s.close()

@@ -73,6 +73,10 @@ class PipelineOptions:
         attempts: tries per action (the authors' ``nruns`` is 5); a failed attempt leaves the
             scene unchanged, the next draws new IK seeds and samples.
         budget_growth: attempt k of an action gets ``phase_budget_s * budget_growth ** (k - 1)``.
+        joint_goal_tolerance: an articulated place (door, drawer) whose closed-chain motion stops
+            short of the goal value but within this distance (rad or m; the authors' joint-goal
+            tolerance is 0.05) is planned to the value reached and counts as done, with a note
+            in its record saying by how much it fell short. 0 disables it.
         motion_options: full :class:`~vkc_up.motion.actions.MotionOptions` (overrides
             ``phase_budget_s``; ``strict`` is always off in the pipeline).
         acceleration: acceleration bound of joints whose URDF gives none (arm, object joints), rad/s^2
@@ -119,6 +123,7 @@ class PipelineOptions:
     phase_budget_s: float = 10.0
     attempts: int = 3
     budget_growth: float = 1.5
+    joint_goal_tolerance: float = 0.05
     motion_options: Any = None
     acceleration: float = 2.0
     jerk: float = 20.0
@@ -689,7 +694,7 @@ def _accepts_next_action(runner) -> bool:
 
 
 def _plan_action(runner, rec: ActionRecord, attempts: int, next_action: str | None = None,
-                 budget_growth: float = 1.0):
+                 budget_growth: float = 1.0, joint_tolerance: float = 0.0):
     """Motion for one action, up to ``attempts`` tries; returns the successful result or None.
 
     ``next_action`` is passed on to the runner when it supports a look-ahead (a pick of a handle
@@ -719,7 +724,41 @@ def _plan_action(runner, rec: ActionRecord, attempts: int, next_action: str | No
             rec.reason = ""
             return res
         rec.reason = res.reason
+    if res is not None and joint_tolerance > 0:
+        return _settle_within_tolerance(runner, rec, res, joint_tolerance)
     return None
+
+
+def _settle_within_tolerance(runner, rec: ActionRecord, failed, tol: float):
+    """An articulated place whose closed-chain motion stopped short of the goal value, but within
+    ``tol`` of it (the authors' joint-goal tolerance is +-0.05): plan to the value it reached
+    instead, and record by how much the goal was missed. Returns the result or None."""
+    from vkc_up.motion.actions import parse_action
+
+    reached = failed.details.get("reached")
+    name, args = parse_action(rec.action)
+    s = runner.session
+    if reached is None or name != "place-vkc" or len(args) != 3 or not s.vkc.attached:
+        return None
+    obj = s.object_spec(args[0])
+    if obj.kind != "articulated" or s.vkc.attached[-1] != obj.name:
+        return None
+    goal = runner.local_state(rec.action, obj, args[1]).value
+    jname, goal_vkc = s.vkc_value(obj.name, obj.joint, goal)
+    if abs(float(reached) - goal_vkc) > tol or abs(float(reached) - goal_vkc) < 1e-9:
+        return None
+    e = s.joint_map.joints[jname]
+    value = (float(reached) - e.offset) / e.sign  # back to the object's own convention
+    t0 = time.perf_counter()
+    out = runner.operate(f"({name} {' '.join(args)})", "place-articulated", obj, value, t0, s.robot_joints)
+    if not out.success:
+        return None
+    s.detach(obj.name)
+    out.state_after = s.state()
+    rec.note = (f"stopped {abs(value - goal):.4f} short of {args[1]} ({obj.joint} = {goal:g}); "
+                f"accepted within the joint-goal tolerance {tol:g} (reason it stopped: {rec.reason})")
+    rec.reason = ""
+    return out
 
 
 def _snapshot(session):
@@ -755,7 +794,8 @@ def plan_motions(runner, records: Sequence[ActionRecord], opts: PipelineOptions,
         t0 = time.perf_counter()
         snap = _snapshot(session)
         nxt = records[k + 1].action if k + 1 < len(records) else None
-        res = _plan_action(runner, rec, opts.attempts, nxt, opts.budget_growth)
+        res = _plan_action(runner, rec, opts.attempts, nxt, opts.budget_growth,
+                           opts.joint_goal_tolerance)
         back = 0
         while res is None and k > 0 and back < opts.backtracks and records[k - 1].kind in _PICK_KINDS:
             back += 1
@@ -773,7 +813,8 @@ def plan_motions(runner, records: Sequence[ActionRecord], opts: PipelineOptions,
             prev.base_cost, prev.arm_cost = float(again.base_cost), float(again.arm_cost)
             prev.n_waypoints = int(len(again.path))
             snap = _snapshot(session)
-            res = _plan_action(runner, rec, opts.attempts, nxt, opts.budget_growth)
+            res = _plan_action(runner, rec, opts.attempts, nxt, opts.budget_growth,
+                           opts.joint_goal_tolerance)
         rec.backtracks = back
         rec.motion_time_s = time.perf_counter() - t0
         if res is None:
