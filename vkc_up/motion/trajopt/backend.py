@@ -5,10 +5,11 @@ producers are replaced, so every VKC action (``goto-vkc``, ``pick-vkc``, ``place
 action of the conventional baseline (``move``, ``pick``, ``place``, ``open``, ``close``) gets the same
 goals, IK, scene updates and :class:`~vkc_up.motion.results.ActionResult` as with RRT-Connect:
 
-* :meth:`TrajOptRunner.plan_to` (free-space motions): when the runner has just computed IK goals for
-  a link pose over the same joints (reach, place), the optimiser gets that **pose** as its goal
-  (Eq. 4; q_T stays free on the goal manifold) and is initialised from each verified IK goal in turn;
-  otherwise (``goto-vkc``, the baseline's base move) the goal is the joint configuration itself.
+* :meth:`TrajOptRunner.plan_to` (free-space motions): for a whole-body motion right after IK goals
+  were computed for the chain's tip pose over the same joints (reach, place), the optimiser gets that
+  **pose** as its goal (Eq. 4; q_T stays free on the goal manifold) and is initialised from each
+  verified IK goal in turn; otherwise (``goto-vkc``, the baseline's base move and its arm-only reach,
+  whose base pose was chosen for that arm configuration) the goal is the joint configuration itself.
 * :meth:`TrajOptRunner.operate` (articulated place / open / close): the object-joint value is the goal
   and the object's base link is held at its pose at every step (Eq. 3); the first attempt starts from
   the motion package's closed-chain continuation (a short share of the budget; a partial path still
@@ -153,7 +154,10 @@ class TrajOptRunner(ActionRunner):
         q1 = np.array([start[n] for n in joints])
         base = [n for n in s.base_joints if n in joints]
         fixed = {n: v for n, v in s.world.get_q(s.body).items() if n not in joints}
-        pose_goal = self._pose_goal(joints, goals)
+        # whole-body motions get the pose goal (Eq. 4, q_T free on the goal manifold); base-fixed
+        # (arm-only, non-VKC baseline) motions go to the verified IK configuration, as RRT-Connect
+        # does: the conventional encoding checked its base pose against that arm configuration
+        pose_goal = self._pose_goal(joints, goals) if base else None
         t_plan = time.perf_counter()
         t_start = time.perf_counter()
         reason = "no goal"
