@@ -170,7 +170,7 @@ def run_one(index: int, start, encoding: str, steps: list[list[str]], args) -> d
         "time_s": time.perf_counter() - t0,
         "base_cost": sum(r.base_cost for r in records), "arm_cost": sum(r.arm_cost for r in records),
         "actions": [{"action": r.action, "status": r.status, "kind": r.kind, "time_s": r.motion_time_s,
-                     "attempts": r.attempts, "backtracks": r.backtracks} for r in records],
+                     "attempts": r.attempts, "backtracks": r.backtracks, "note": r.note} for r in records],
     }
 
 
