@@ -190,7 +190,7 @@ def test_junk_anywhere_gives_a_task_spec_error():
 def test_pose_and_joint_value_lookups():
     t = arena()
     assert t.pose_of("marker0").xyz == (-1.0, 4.0, 0.1)
-    assert t.pose_of("marker0", "loc_cabinet_room").xyz == (0.0, -2.0, 1.1)
+    assert t.pose_of("marker0", "loc_cabinet_room").xyz == (0.0, -2.05, 1.1)
     assert t.pose_of("cabinet0").xyz == (0.0, -2.3, 0.0)
     assert t.joint_value_of("cabinet0") == 0.0
     assert t.joint_value_of("cabinet0", "opened") == -1.5

@@ -229,7 +229,10 @@ def arena(seed: int | None = None) -> TaskSpec:
               on_floor=True, accepts=("marker0",), base=BasePose(-1.0, 2.1, math.pi / 2), support=None),
         Place("loc_on_ground", Pose((-1.0, 1.5, 0.1), _wxyz(0.0, 0.0, 0.0, 1.0)), free_axes=("yaw",),
               on_floor=True, accepts=("marker0",), base=BasePose(-1.0, 0.7, math.pi / 2)),
-        Place("loc_cabinet_room", Pose((0.0, -2.0, 1.1), _wxyz(0.5, -0.5, 0.5, 0.5)),
+        # The authors put the cube at y = -2.0, but their marker had no collision geometry (reference
+        # pitfall 12): with a real 0.2 m cube that puts its face on the closed door's plane (y = -1.9)
+        # and the door cannot close. 5 cm further in leaves the door room to shut.
+        Place("loc_cabinet_room", Pose((0.0, -2.05, 1.1), _wxyz(0.5, -0.5, 0.5, 0.5)),
               accepts=("marker0",), base=BasePose(0.0, -1.1, -math.pi / 2), support="cabinet0"),
         Place("loc_on_table1", Pose((2.5, 1.0, 0.8), _wxyz(0.7071, 0.0, 0.0, -0.7071)),
               accepts=("stick0",), base=BasePose(1.0, 1.0, 0.0), support="table1"),

@@ -81,8 +81,19 @@ def add_caption(frame: np.ndarray, text: str, band: int = 22) -> np.ndarray:
     img = Image.fromarray(frame)
     draw = ImageDraw.Draw(img)
     draw.rectangle([0, 0, img.width, band], fill=(20, 20, 20))
-    draw.text((6, max(0, (band - 11) // 2)), text, fill=(255, 255, 255))
+    size = max(8, band - 8)
+    draw.text((6, (band - size) // 2), text, fill=(255, 255, 255), font=_caption_font(size))
     return np.asarray(img)
+
+
+def _caption_font(size: int):
+    """Pillow's built-in font at ``size`` px (scalable since Pillow 10.1), else its fixed 11 px bitmap."""
+    from PIL import ImageFont
+
+    try:
+        return ImageFont.load_default(size=size)
+    except TypeError:  # Pillow < 10.1
+        return ImageFont.load_default()
 
 
 class AnimationRecorder:
