@@ -47,6 +47,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from vkc_up.atomic_io import write_text_atomic
 from vkc_up.errors import MotionError, PlanningError, TaskSpecError, TimingError, VkcError
 
 ENCODINGS = ("vkc", "conventional")
@@ -927,18 +928,7 @@ def execute(prep: Prepared) -> TaskRun:
 
 def _write_json(path: Path, obj: Any) -> Path:
     """Write JSON atomically (temporary file in the same folder, then rename)."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            json.dump(obj, fh, indent=2, default=_json_default)
-            fh.write("\n")
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
+    return write_text_atomic(path, json.dumps(obj, indent=2, default=_json_default) + "\n")
 
 
 def _json_default(o):

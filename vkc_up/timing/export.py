@@ -26,7 +26,6 @@ from __future__ import annotations
 import csv
 import json
 import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,6 +33,7 @@ from typing import Any
 
 import numpy as np
 
+from vkc_up.atomic_io import write_files_atomic
 from vkc_up.errors import TimingError
 from vkc_up.timing.trajectory import Trajectory
 
@@ -72,29 +72,6 @@ class LoadedSegment:
     qdd: np.ndarray
     qddd: np.ndarray | None
     verification: dict | None
-
-
-def _atomic_write_pair(out_dir: Path, files: Mapping[str, str]) -> dict[str, Path]:
-    tmp_paths = {}
-    try:
-        for name, text in files.items():
-            fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=out_dir)
-            tmp_paths[name] = tmp
-            with os.fdopen(fd, "w", newline="") as fh:
-                fh.write(text)
-                fh.flush()
-                os.fsync(fh.fileno())
-        out = {}
-        for name, tmp in tmp_paths.items():
-            os.replace(tmp, out_dir / name)
-            out[name] = out_dir / name
-        return out
-    except BaseException:
-        for tmp in tmp_paths.values():
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-        raise
-
 
 
 def write_trajectory(
@@ -197,7 +174,8 @@ def write_trajectory(
 
     buf = _Buf()
     csv.writer(buf, lineterminator="\n").writerows(lines)
-    paths = _atomic_write_pair(out, {"trajectory.json": json_text, "trajectory.csv": "".join(buf.parts)})
+    paths = write_files_atomic(out, {"trajectory.json": json_text, "trajectory.csv": "".join(buf.parts)},
+                               newline="")
     return paths["trajectory.json"], paths["trajectory.csv"]
 
 

@@ -12,7 +12,6 @@ so a demo of ~150 frames renders in well under a minute.
 from __future__ import annotations
 
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
@@ -20,6 +19,7 @@ from typing import Sequence
 import numpy as np
 import pybullet as pb
 
+from vkc_up.atomic_io import atomic_target
 from vkc_up.errors import VkcError
 
 
@@ -135,16 +135,12 @@ def write_animation(frames: Sequence[np.ndarray], path: str | os.PathLike, fps: 
     suffix = path.suffix.lower()
     if suffix not in (".gif", ".mp4"):
         raise RenderError(f"animation {path}: unknown format {suffix!r}; use .gif or .mp4")
-    fd, tmp = tempfile.mkstemp(suffix=suffix, dir=str(path.parent) if path.parent.exists() else None)
-    os.close(fd)
     try:
-        if suffix == ".gif":
-            imageio.mimsave(tmp, list(frames), format="GIF", duration=1000.0 / fps, loop=0)  # ms
-        else:
-            imageio.mimsave(tmp, list(frames), fps=fps)
-        os.replace(tmp, path)
+        with atomic_target(path) as tmp:
+            if suffix == ".gif":
+                imageio.mimsave(tmp, list(frames), format="GIF", duration=1000.0 / fps, loop=0)  # ms
+            else:
+                imageio.mimsave(tmp, list(frames), fps=fps)
     except (OSError, ValueError, RuntimeError) as err:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
         raise RenderError(f"cannot write animation {path}: {err}") from None
     return path
