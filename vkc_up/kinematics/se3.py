@@ -182,17 +182,20 @@ def rotation_log(R: np.ndarray) -> np.ndarray:
     """Rotation vector (axis * angle) of a 3x3 rotation matrix (angle in [0, pi])."""
     R = np.asarray(R, dtype=float)[:3, :3]
     cos = np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)
-    angle = np.arccos(cos)
     w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    angle = float(np.arctan2(np.linalg.norm(w) / 2.0, cos))  # accurate near 0 and pi, unlike arccos
     if angle < 1e-9:
         return 0.5 * w
-    if np.pi - angle < 1e-6:
-        # near pi: axis from the symmetric part
-        B = (R + np.eye(3)) / 2.0
-        k = np.sqrt(np.clip(np.diag(B), 0.0, None))
-        i = int(np.argmax(k))
-        k = B[i] / k[i]
-        return angle * k / np.linalg.norm(k)
+    if np.pi - angle < 1e-4:
+        # near pi sin(angle) ~ 0: the axis from the symmetric part, (R + R^T) / 2 = cos I + (1 - cos) a a^T,
+        # its sign taken from the skew part so that the result stays continuous across the switch
+        B = ((R + R.T) / 2.0 - cos * np.eye(3)) / (1.0 - cos)
+        i = int(np.argmax(np.diag(B)))
+        k = B[:, i] / np.sqrt(max(B[i, i], 1e-12))
+        k = k / np.linalg.norm(k)
+        if np.dot(k, w) < 0:
+            k = -k
+        return angle * k
     return angle / (2.0 * np.sin(angle)) * w
 
 

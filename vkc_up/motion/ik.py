@@ -25,6 +25,7 @@ import numpy as np
 import pybullet as pb
 
 from vkc_up.errors import MotionError
+from vkc_up.kinematics.se3 import rotation_log
 from vkc_up.motion.world import Body, World
 
 
@@ -97,25 +98,6 @@ class IKResult:
 def quat_to_matrix(q: Sequence[float]) -> np.ndarray:
     """Rotation matrix of a quaternion (x, y, z, w)."""
     return np.array(pb.getMatrixFromQuaternion(list(q))).reshape(3, 3)
-
-
-def rotation_log(r: np.ndarray) -> np.ndarray:
-    """Rotation vector (axis * angle) of a rotation matrix, robust near 0 and pi."""
-    c = (np.trace(r) - 1.0) / 2.0
-    c = min(1.0, max(-1.0, c))
-    ang = math.acos(c)
-    v = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
-    if ang < 1e-7:
-        return 0.5 * v
-    if math.pi - ang < 1e-4:
-        # axis from the symmetric part
-        m = (r + np.eye(3)) / 2.0
-        i = int(np.argmax(np.diag(m)))
-        axis = m[:, i] / math.sqrt(max(m[i, i], 1e-12))
-        if np.dot(axis, v) < 0:
-            axis = -axis
-        return axis * ang
-    return v * (ang / (2.0 * math.sin(ang)))
 
 
 def axis_rotation(a: np.ndarray, phi: float) -> np.ndarray:
