@@ -51,7 +51,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--trials", type=int, default=50)
     p.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
     p.add_argument("--motion", choices=("rrt", "trajopt"), default="rrt",
-                   help="motion planner (trajopt: not wired into this benchmark yet)")
+                   help="motion back-end: RRT-Connect + continuation, or trajectory optimisation")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--budget", type=float, default=10.0, help="wall-time budget per phase (s)")
     p.add_argument("--paper-budgets", action="store_true", help="5 min reach, 50 s open")
@@ -118,11 +118,19 @@ def presample(task, plans, seed: int, budget: float) -> tuple[list, float]:
 
 
 def run_trial(task, plans, method: str, trial: int, seed: int, reach_budget: float,
-              open_budget: float, presampled: list | None = None) -> list[dict]:
-    """One trial of one method: reach then open. Returns two phase rows."""
+              open_budget: float, presampled: list | None = None, motion: str = "rrt",
+              tag: str | None = None) -> list[dict]:
+    """One trial of one method: reach then open. Returns two phase rows.
+
+    Args:
+        motion: the motion back-end, ``rrt`` (RRT-Connect + closed-chain continuation) or ``trajopt``
+            (:mod:`vkc_up.motion.trajopt`), through :func:`vkc_up.motion.trajopt.backend.make_runner`.
+        tag: the ``method`` written in the rows (default ``method``), e.g. ``vkc/trajopt``.
+    """
     from vkc_up.motion import baseline
-    from vkc_up.motion.actions import ActionRunner, MotionOptions
+    from vkc_up.motion.actions import MotionOptions
     from vkc_up.motion.session import MotionSession
+    from vkc_up.motion.trajopt.backend import make_runner
 
     rng = np.random.default_rng([seed, trial])
     probe = MotionSession(task)
@@ -131,29 +139,30 @@ def run_trial(task, plans, method: str, trial: int, seed: int, reach_budget: flo
     rows = []
     with MotionSession(task, base=start) as s:
         opts = MotionOptions(phase_budget_s=reach_budget, strict=False)
-        runner = ActionRunner(s, opts, seed=int(rng.integers(1 << 31)))
+        runner = make_runner(s, motion, opts, seed=int(rng.integers(1 << 31)))
         obj = s.object_spec(task.objects[0].name)
+        name = tag or method
         if method == "vkc-reach":
             opts.lookahead = False
             pick, _place = plans["vkc"]
             c0 = time.process_time()
             r1 = runner.execute(pick)
-            rows.append(_phase(trial, method, "reach", [r1], start, reach_budget,
+            rows.append(_phase(trial, name, "reach", [r1], start, reach_budget,
                                time.process_time() - c0))
         elif method == "vkc":
             pick, place = plans["vkc"]
             c0 = time.process_time()
             r1 = runner.execute(pick, next_action=place)
-            rows.append(_phase(trial, method, "reach", [r1], start, reach_budget,
+            rows.append(_phase(trial, name, "reach", [r1], start, reach_budget,
                                time.process_time() - c0))
             if r1.success:
                 opts.phase_budget_s = open_budget
                 c0 = time.process_time()
                 r2 = runner.execute(place)
-                rows.append(_phase(trial, method, "open", [r2], start, open_budget,
+                rows.append(_phase(trial, name, "open", [r2], start, open_budget,
                                    time.process_time() - c0))
             else:
-                rows.append(_not_run(trial, method, start, open_budget))
+                rows.append(_not_run(trial, name, start, open_budget))
         else:
             move, operate = plans["conventional"]
             if presampled and method == "baseline":
@@ -166,17 +175,17 @@ def run_trial(task, plans, method: str, trial: int, seed: int, reach_budget: flo
                 opts.phase_budget_s = max(0.05, reach_budget - (time.perf_counter() - t0))
                 t1 = time.perf_counter()
                 parts.append(baseline.reach_handle(runner, "(reach " + obj.name + ")", obj, t1))
-            rows.append(_phase(trial, method, "reach", parts, start, reach_budget,
+            rows.append(_phase(trial, name, "reach", parts, start, reach_budget,
                                time.process_time() - c0))
             if all(p.success for p in parts):
                 opts.phase_budget_s = open_budget
                 goal = runner.local_state(operate, obj, operate.split()[3]).value
                 c0 = time.process_time()
                 r2 = baseline.operate_arm(runner, operate, obj, goal, time.perf_counter())
-                rows.append(_phase(trial, method, "open", [r2], start, open_budget,
+                rows.append(_phase(trial, name, "open", [r2], start, open_budget,
                                    time.process_time() - c0))
             else:
-                rows.append(_not_run(trial, method, start, open_budget))
+                rows.append(_not_run(trial, name, start, open_budget))
     return rows
 
 
@@ -275,9 +284,6 @@ def run_from_args(args: argparse.Namespace) -> dict:
     from vkc_up.domains import get_task
     from vkc_up.planners.dispatch import plan as task_plan
 
-    if args.motion != "rrt":
-        raise VkcError("bench motion: --motion trajopt is not wired into this benchmark yet "
-                       "(the optimisation-based planner lives in vkc_up.motion.trajopt)")
     if args.trials < 1:
         raise VkcError(f"bench motion: --trials must be at least 1, got {args.trials}")
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
@@ -305,7 +311,8 @@ def run_from_args(args: argparse.Namespace) -> dict:
     t_start = time.perf_counter()
     for trial in range(args.trials):
         for m in methods:
-            rows.extend(run_trial(task, plans, m, trial, args.seed, reach_b, open_b, presampled))
+            rows.extend(run_trial(task, plans, m, trial, args.seed, reach_b, open_b, presampled,
+                                  motion=args.motion))
         if not args.json:
             done = [r for r in rows if r["trial"] == trial]
             print(f"trial {trial + 1}/{args.trials}: " + ", ".join(

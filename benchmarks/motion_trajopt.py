@@ -28,7 +28,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
@@ -47,60 +46,6 @@ def _motion_drawer():
 MD = _motion_drawer()
 BACKENDS = ("rrt", "trajopt")
 METHODS = ("vkc", "baseline")
-
-
-def run_trial(task, plans, method: str, motion: str, trial: int, seed: int, budget: float,
-              presampled: list | None) -> list[dict]:
-    """One trial of one method with one back-end: reach then open (two phase rows)."""
-    from vkc_up.motion import baseline
-    from vkc_up.motion.actions import MotionOptions
-    from vkc_up.motion.session import MotionSession
-    from vkc_up.motion.trajopt.backend import make_runner
-
-    rng = np.random.default_rng([seed, trial])
-    probe = MotionSession(task)
-    start = MD.sample_start(probe, task.name, rng)
-    probe.close()
-    runner_seed = int(rng.integers(1 << 31))
-    rows = []
-    tag = f"{method}/{motion}"
-    with MotionSession(task, base=start) as s:
-        opts = MotionOptions(phase_budget_s=budget, strict=False)
-        runner = make_runner(s, motion, opts, seed=runner_seed)
-        obj = s.object_spec(task.objects[0].name)
-        if method == "vkc":
-            pick, place = plans["vkc"]
-            c0 = time.process_time()
-            r1 = runner.execute(pick, next_action=place)
-            rows.append(MD._phase(trial, tag, "reach", [r1], start, budget, time.process_time() - c0))
-            if r1.success:
-                c0 = time.process_time()
-                r2 = runner.execute(place)
-                rows.append(MD._phase(trial, tag, "open", [r2], start, budget, time.process_time() - c0))
-            else:
-                rows.append(MD._not_run(trial, tag, start, budget))
-        else:
-            move, operate = plans["conventional"]
-            if presampled:
-                runner.presampled = {move.split()[2].rstrip(")"): presampled}
-            t0 = time.perf_counter()
-            c0 = time.process_time()
-            m = runner.execute(move)
-            parts = [m]
-            if m.success:
-                opts.phase_budget_s = max(0.05, budget - (time.perf_counter() - t0))
-                parts.append(baseline.reach_handle(runner, "(reach " + obj.name + ")", obj,
-                                                   time.perf_counter()))
-            rows.append(MD._phase(trial, tag, "reach", parts, start, budget, time.process_time() - c0))
-            if all(p.success for p in parts):
-                opts.phase_budget_s = budget
-                goal = runner.local_state(operate, obj, operate.split()[3]).value
-                c0 = time.process_time()
-                r2 = baseline.operate_arm(runner, operate, obj, goal, time.perf_counter())
-                rows.append(MD._phase(trial, tag, "open", [r2], start, budget, time.process_time() - c0))
-            else:
-                rows.append(MD._not_run(trial, tag, start, budget))
-    return rows
 
 
 def ratios(rows: list[dict]) -> dict:
@@ -159,7 +104,8 @@ def main(argv: list[str] | None = None) -> int:
         for trial in range(args.trials):
             for m in methods:
                 for b in backends:
-                    rows.extend(run_trial(task, plans, m, b, trial, args.seed, args.budget, presampled))
+                    rows.extend(MD.run_trial(task, plans, m, trial, args.seed, args.budget, args.budget,
+                                             presampled, motion=b, tag=f"{m}/{b}"))
             done = [r for r in rows if r["trial"] == trial]
             print(f"trial {trial + 1}/{args.trials}: " + ", ".join(
                 f"{r['method']}-{r['phase']} {'ok' if r['success'] else 'FAIL'} {r['time_s']:.1f}s"

@@ -35,6 +35,14 @@ def test_bad_arguments(tmp_path):
     mod, args = _args(tmp_path, methods="teleport")
     with pytest.raises(VkcError, match="unknown method"):
         mod.run_from_args(args)
-    mod, args = _args(tmp_path, motion="trajopt")
-    with pytest.raises(VkcError, match="trajopt"):
+    mod, args = _args(tmp_path, trials=0)
+    with pytest.raises(VkcError, match="at least 1"):
         mod.run_from_args(args)
+
+
+def test_trajopt_back_end_runs_the_same_trial(tmp_path):
+    mod, args = _args(tmp_path, methods="vkc-reach", seed=3, motion="trajopt")
+    result = mod.run_from_args(args)
+    assert result["meta"]["motion"] == "trajopt"
+    rows = result["rows"]
+    assert len(rows) == 1 and rows[0]["method"] == "vkc-reach" and rows[0]["phase"] == "reach"
