@@ -21,6 +21,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from vkc_up.errors import MotionError
+from vkc_up.kinematics.se3 import rotation_log as so3_log  # re-exported: rotation vector of R
 from vkc_up.motion.trajopt.problem import StateFunction
 
 __all__ = [
@@ -52,24 +53,6 @@ class KinematicModel(Protocol):
 
 def _skew(v: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-
-
-def so3_log(R: np.ndarray) -> np.ndarray:
-    """Rotation vector of rotation matrix R (robust near 0 and π)."""
-    c = np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)
-    theta = float(np.arccos(c))
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    if theta < 1e-6:
-        return 0.5 * w
-    if np.pi - theta < 1e-4:
-        # near π: axis from the diagonal of (R + I) / 2 = a aᵀ
-        B = (R + np.eye(3)) / 2.0
-        i = int(np.argmax(np.diag(B)))
-        a = B[:, i] / np.sqrt(max(B[i, i], 1e-12))
-        if np.dot(a, w) < 0:
-            a = -a
-        return theta * a
-    return theta / (2.0 * np.sin(theta)) * w
 
 
 def right_jacobian_inv(phi: np.ndarray) -> np.ndarray:
