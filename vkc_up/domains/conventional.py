@@ -30,6 +30,7 @@ from __future__ import annotations
 from unified_planning.model import Fluent, InstantaneousAction, Object, Problem, Variable
 from unified_planning.shortcuts import And, BoolType, Equals, Not, Or, UserType
 
+from vkc_up.domains.facts import add_object_facts
 from vkc_up.domains.features import Features
 from vkc_up.errors import TaskSpecError
 from vkc_up.scene.spec import TaskSpec
@@ -184,43 +185,5 @@ def build_conventional_problem(task: TaskSpec) -> Problem:
     pb.set_initial_value(able(), True)
     for name in task.state_symbols():
         pb.set_initial_value(reachable(states[name], bases[base_symbol(name)]), True)
-    for ob in task.objects:
-        here = states[task.state_symbol(ob.name, task.initial[ob.name])]
-        pb.set_initial_value(obj_conf(objs[ob.name], here), True)
-        pb.set_initial_value(occupied(here), True)
-        if ob.graspable:
-            pb.set_initial_value(graspable(objs[ob.name]), True)
-        pb.set_initial_value({"rigid": rigid, "tool": tool, "articulated": arti}[ob.kind](objs[ob.name]),
-                             True)
-        if valid is not None:
-            if ob.kind == "articulated":
-                for js in ob.states:
-                    pb.set_initial_value(valid(objs[ob.name], states[f"{ob.name}_{js.name}"]), True)
-            else:
-                for p in task.places:
-                    if task.accepts(p, ob):
-                        pb.set_initial_value(valid(objs[ob.name], states[p.name]), True)
-        if feats.containers or feats.articulated:
-            for js in ob.states:
-                if js.opens:
-                    pb.set_initial_value(open_state(states[f"{ob.name}_{js.name}"]), True)
-        if feats.containers:
-            for c in ob.contains:
-                pb.set_initial_value(contain(objs[ob.name], states[c]), True)
-    for bl in task.blocked:
-        pb.set_initial_value(occupied(states[bl]), True)
-    if feats.tools:
-        for p in task.places:
-            if p.tool_only:
-                pb.set_initial_value(tool_reachable(states[p.name]), True)
-            if p.on_floor:
-                pb.set_initial_value(xy_plane(states[p.name]), True)
-    if feats.containers:
-        for name in task.state_symbols():
-            container = task.container_of(name)
-            if container is None or container.state(task.initial[container.name]).opens:
-                pb.set_initial_value(accessible(states[name]), True)
-
-    for obj_name, state in task.goal.items():
-        pb.add_goal(obj_conf(objs[obj_name], states[task.state_symbol(obj_name, state)]))
+    add_object_facts(pb, task, objs, states)
     return pb

@@ -36,6 +36,7 @@ from __future__ import annotations
 from unified_planning.model import Fluent, InstantaneousAction, Object, Problem, Variable
 from unified_planning.shortcuts import And, BoolType, Equals, Not, Or, UserType
 
+from vkc_up.domains.facts import add_object_facts
 from vkc_up.domains.features import Features
 from vkc_up.scene.spec import TaskSpec
 
@@ -69,7 +70,7 @@ def build_vkc_problem(task: TaskSpec) -> Problem:
     carried = fluent("Carried", o=Obj)
     graspable = fluent("Graspable", o=Obj, v=Vkc)
     rigid = fluent("RigidObj", o=Obj)
-    arti = fluent("ArtiObj", o=Obj)
+    fluent("ArtiObj", o=Obj)  # set by add_object_facts; no action of this encoding tests it
     tool = fluent("ToolObj", o=Obj)
     valid = fluent("ValidState", o=Obj, s=State) if feats.valid_states else None
     if feats.tools:
@@ -157,45 +158,9 @@ def build_vkc_problem(task: TaskSpec) -> Problem:
 
     # ---------------------------------------------------------------------------------- init
     pb.set_initial_value(free(robot), True)
-    for ob in task.objects:
-        here = states[task.state_symbol(ob.name, task.initial[ob.name])]
-        pb.set_initial_value(obj_conf(objs[ob.name], here), True)
-        pb.set_initial_value(occupied(here), True)
-        if ob.graspable:
-            pb.set_initial_value(graspable(objs[ob.name], robot), True)
-        pb.set_initial_value({"rigid": rigid, "tool": tool, "articulated": arti}[ob.kind](objs[ob.name]),
-                             True)
-        if valid is not None:
-            if ob.kind == "articulated":
-                for js in ob.states:
-                    pb.set_initial_value(valid(objs[ob.name], states[f"{ob.name}_{js.name}"]), True)
-            else:
-                for p in task.places:
-                    if task.accepts(p, ob):
-                        pb.set_initial_value(valid(objs[ob.name], states[p.name]), True)
-        if feats.containers:
-            for c in ob.contains:
-                pb.set_initial_value(contain(objs[ob.name], states[c]), True)
-            for js in ob.states:
-                if js.opens:
-                    pb.set_initial_value(open_state(states[f"{ob.name}_{js.name}"]), True)
-    for b in task.blocked:
-        pb.set_initial_value(occupied(states[b]), True)
-    if feats.tools:
-        for p in task.places:
-            if p.tool_only:
-                pb.set_initial_value(tool_reachable(states[p.name]), True)
-            if p.on_floor:
-                pb.set_initial_value(xy_plane(states[p.name]), True)
-    if feats.containers:
-        for name in task.state_symbols():
-            container = task.container_of(name)
-            if container is None or container.state(task.initial[container.name]).opens:
-                pb.set_initial_value(accessible(states[name]), True)
+    add_object_facts(pb, task, objs, states, grasp_args=(robot,))
 
     # ---------------------------------------------------------------------------------- goal
-    for obj_name, state in task.goal.items():
-        pb.add_goal(obj_conf(objs[obj_name], states[task.state_symbol(obj_name, state)]))
     if task.goal_robot is not None:
         pb.add_goal(vkc_state(robot, configs[task.goal_robot]))
     return pb

@@ -1,0 +1,67 @@
+"""Initial facts and goal about the objects and their states, shared by both encodings.
+
+Both encodings describe one physical task, so what they say about the objects is the same: where each
+object is (``objConf``, ``occupied``), what it is (``RigidObj`` / ``ToolObj`` / ``ArtiObj``,
+``Graspable``), which states it may take (``ValidState``), what it contains and which of its joint
+states opens it (``ContainSpace``, ``OpenState``), which places only a tool reaches or lie on the floor
+(``ToolReachable``, ``XYPlane``), which places are accessible now (``Accessible``), and the goal
+``objConf`` atoms. Each fact is set only when its fluent is part of the problem (the builders declare
+a fluent only for tasks that use it), so the fluents are looked up by name on the problem.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping
+
+from vkc_up.scene.spec import TaskSpec
+
+_KIND_FLUENT = {"rigid": "RigidObj", "tool": "ToolObj", "articulated": "ArtiObj"}
+
+
+def add_object_facts(pb, task: TaskSpec, objs: Mapping, states: Mapping, grasp_args: tuple = ()) -> None:
+    """Set the object facts of ``task`` as initial values of ``pb`` and add its object goals.
+
+    Args:
+        pb: the unified-planning problem, its fluents already declared.
+        task: the task spec.
+        objs: object name -> UP object; states: state symbol -> UP object.
+        grasp_args: extra arguments of ``Graspable`` after the object (the VKC encoding's robot).
+    """
+    has, fl = pb.has_fluent, pb.fluent
+    for ob in task.objects:
+        o = objs[ob.name]
+        here = states[task.state_symbol(ob.name, task.initial[ob.name])]
+        pb.set_initial_value(fl("objConf")(o, here), True)
+        pb.set_initial_value(fl("occupied")(here), True)
+        if ob.graspable:
+            pb.set_initial_value(fl("Graspable")(o, *grasp_args), True)
+        pb.set_initial_value(fl(_KIND_FLUENT[ob.kind])(o), True)
+        if has("ValidState"):
+            if ob.kind == "articulated":
+                for js in ob.states:
+                    pb.set_initial_value(fl("ValidState")(o, states[f"{ob.name}_{js.name}"]), True)
+            else:
+                for p in task.places:
+                    if task.accepts(p, ob):
+                        pb.set_initial_value(fl("ValidState")(o, states[p.name]), True)
+        if has("ContainSpace"):
+            for c in ob.contains:
+                pb.set_initial_value(fl("ContainSpace")(o, states[c]), True)
+        if has("OpenState"):
+            for js in ob.states:
+                if js.opens:
+                    pb.set_initial_value(fl("OpenState")(states[f"{ob.name}_{js.name}"]), True)
+    for b in task.blocked:
+        pb.set_initial_value(fl("occupied")(states[b]), True)
+    for p in task.places:
+        if p.tool_only and has("ToolReachable"):
+            pb.set_initial_value(fl("ToolReachable")(states[p.name]), True)
+        if p.on_floor and has("XYPlane"):
+            pb.set_initial_value(fl("XYPlane")(states[p.name]), True)
+    if has("Accessible"):
+        for name in task.state_symbols():
+            container = task.container_of(name)
+            if container is None or container.state(task.initial[container.name]).opens:
+                pb.set_initial_value(fl("Accessible")(states[name]), True)
+    for obj_name, state in task.goal.items():
+        pb.add_goal(fl("objConf")(objs[obj_name], states[task.state_symbol(obj_name, state)]))
