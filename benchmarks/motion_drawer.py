@@ -38,6 +38,29 @@ if str(ROOT) not in sys.path:
 
 from vkc_up.errors import MotionError, VkcError  # noqa: E402
 
+def _time_phase(row: dict, res_list, session, limits_before: dict, method: str) -> None:
+    """Time-parameterise (TOPPRA or Ruckig) and verify the paths of a successful phase; add the outcome
+    (``timing_ok``, ``trajectory_s``, ``timing_reason``) to its row. The limits are the chain's as they
+    were when the paths were planned (before an attach or detach changed it)."""
+    if method == "none" or not row["success"]:
+        return
+    from vkc_up.errors import TimingError
+    from vkc_up.pipeline import PipelineOptions
+    from vkc_up.timing import LimitDefaults, build_limits, time_actions
+
+    src = {**limits_before, **session.vkc.limits()}
+    d = PipelineOptions()  # the demo's acceleration / jerk bounds for joints whose URDF has none
+    try:
+        names = sorted({n for r in res_list for n in r.joint_names})
+        lim = build_limits(names, urdf=src, base_joints=session.base_joints,
+                           defaults=LimitDefaults(acceleration=d.acceleration, jerk=d.jerk))
+        segs = time_actions(list(res_list), lim, method=method)
+        row.update(timing_ok=True, trajectory_s=sum(float(g.trajectory.duration) for g in segs),
+                   timing_reason="")
+    except TimingError as err:
+        row.update(timing_ok=False, trajectory_s=None, timing_reason=str(err))
+
+
 #: Random start ranges per task: (x0, dx, y0, dy): x = x0 + dx*u, y = y0 + dy*u' (u, u' ~ U[0, 1]).
 #: drawer: the authors' env 2 (x = u, y = 5u). door: their env 1 draws x = -0.5 - 2u, y = 6(u - 0.5)
 #: in a 10 m room whose south wall is at x = -5; our room is x in [0, 5], so x = 0.5 + 2u, y = 5(u - 0.5).
@@ -52,6 +75,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
     p.add_argument("--motion", choices=("rrt", "trajopt"), default="rrt",
                    help="motion back-end: RRT-Connect + continuation, or trajectory optimisation")
+    p.add_argument("--timing", choices=("toppra", "ruckig", "none"), default="toppra",
+                   help="time-parameterise and verify every planned path (default toppra)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--budget", type=float, default=10.0, help="wall-time budget per phase (s)")
     p.add_argument("--paper-budgets", action="store_true", help="5 min reach, 50 s open")
@@ -119,13 +144,15 @@ def presample(task, plans, seed: int, budget: float) -> tuple[list, float]:
 
 def run_trial(task, plans, method: str, trial: int, seed: int, reach_budget: float,
               open_budget: float, presampled: list | None = None, motion: str = "rrt",
-              tag: str | None = None) -> list[dict]:
+              tag: str | None = None, timing: str = "none") -> list[dict]:
     """One trial of one method: reach then open. Returns two phase rows.
 
     Args:
         motion: the motion back-end, ``rrt`` (RRT-Connect + closed-chain continuation) or ``trajopt``
             (:mod:`vkc_up.motion.trajopt`), through :func:`vkc_up.motion.trajopt.backend.make_runner`.
         tag: the ``method`` written in the rows (default ``method``), e.g. ``vkc/trajopt``.
+        timing: ``toppra`` / ``ruckig``: time and verify each successful phase's paths (outside the
+            phase's measured time); ``none``: do not.
     """
     from vkc_up.motion import baseline
     from vkc_up.motion.actions import MotionOptions
@@ -145,28 +172,35 @@ def run_trial(task, plans, method: str, trial: int, seed: int, reach_budget: flo
         if method == "vkc-reach":
             opts.lookahead = False
             pick, _place = plans["vkc"]
+            before = dict(s.vkc.limits())
             c0 = time.process_time()
             r1 = runner.execute(pick)
             rows.append(_phase(trial, name, "reach", [r1], start, reach_budget,
                                time.process_time() - c0))
+            _time_phase(rows[-1], [r1], s, before, timing)
         elif method == "vkc":
             pick, place = plans["vkc"]
+            before = dict(s.vkc.limits())
             c0 = time.process_time()
             r1 = runner.execute(pick, next_action=place)
             rows.append(_phase(trial, name, "reach", [r1], start, reach_budget,
                                time.process_time() - c0))
+            _time_phase(rows[-1], [r1], s, before, timing)
             if r1.success:
                 opts.phase_budget_s = open_budget
+                before = dict(s.vkc.limits())
                 c0 = time.process_time()
                 r2 = runner.execute(place)
                 rows.append(_phase(trial, name, "open", [r2], start, open_budget,
                                    time.process_time() - c0))
+                _time_phase(rows[-1], [r2], s, before, timing)
             else:
                 rows.append(_not_run(trial, name, start, open_budget))
         else:
             move, operate = plans["conventional"]
             if presampled and method == "baseline":
                 runner.presampled = {move.split()[2].rstrip(")"): presampled}
+            before = dict(s.vkc.limits())
             t0 = time.perf_counter()
             c0 = time.process_time()
             m = runner.execute(move)
@@ -177,13 +211,16 @@ def run_trial(task, plans, method: str, trial: int, seed: int, reach_budget: flo
                 parts.append(baseline.reach_handle(runner, "(reach " + obj.name + ")", obj, t1))
             rows.append(_phase(trial, name, "reach", parts, start, reach_budget,
                                time.process_time() - c0))
+            _time_phase(rows[-1], parts, s, before, timing)
             if all(p.success for p in parts):
                 opts.phase_budget_s = open_budget
                 goal = runner.local_state(operate, obj, operate.split()[3]).value
+                before = dict(s.vkc.limits())
                 c0 = time.process_time()
                 r2 = baseline.operate_arm(runner, operate, obj, goal, time.perf_counter())
                 rows.append(_phase(trial, name, "open", [r2], start, open_budget,
                                    time.process_time() - c0))
+                _time_phase(rows[-1], [r2], s, before, timing)
             else:
                 rows.append(_not_run(trial, name, start, open_budget))
     return rows
@@ -217,6 +254,9 @@ def summarise(rows: list[dict]) -> dict:
                 "mean_base_cost": statistics.fmean([r["base_cost"] for r in ok]) if ok else None,
                 "mean_arm_cost": statistics.fmean([r["arm_cost"] for r in ok]) if ok else None,
             }
+            timed = [r for r in ok if "timing_ok" in r]
+            if timed:  # share of successful phases whose paths were timed and passed verification
+                out[method][phase]["timing_verified_rate"] = sum(r["timing_ok"] for r in timed) / len(timed)
             if phase == "reach" and ok and any("rrt_time_s" in r for r in ok):
                 ikrrt = [r.get("ik_time_s", 0.0) + r.get("rrt_time_s", 0.0) for r in ok]
                 out[method][phase]["median_ik_plus_rrt_s"] = statistics.median(ikrrt)
@@ -312,7 +352,7 @@ def run_from_args(args: argparse.Namespace) -> dict:
     for trial in range(args.trials):
         for m in methods:
             rows.extend(run_trial(task, plans, m, trial, args.seed, reach_b, open_b, presampled,
-                                  motion=args.motion))
+                                  motion=args.motion, timing=args.timing))
         if not args.json:
             done = [r for r in rows if r["trial"] == trial]
             print(f"trial {trial + 1}/{args.trials}: " + ", ".join(
@@ -327,6 +367,7 @@ def run_from_args(args: argparse.Namespace) -> dict:
         wr.writeheader()
         wr.writerows(rows)
     meta = {"task": args.task, "trials": args.trials, "seed": args.seed, "motion": args.motion,
+            "timing": args.timing,
             "budgets_s": {"reach": reach_b, "open": open_b}, "methods": methods,
             "plans": plans, "wall_time_s": wall, "presampled_bases": len(presampled or []),
             "presample_time_s": t_pre, "python": platform.python_version(),

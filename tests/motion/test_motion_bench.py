@@ -27,6 +27,9 @@ def test_one_vkc_reach_trial_writes_results(tmp_path):
     rows = json.loads((tmp_path / "motion_drawer.json").read_text())["rows"]
     assert len(rows) == 1 and rows[0]["method"] == "vkc-reach" and rows[0]["phase"] == "reach"
     assert (tmp_path / "motion_drawer.csv").read_text().count("\n") == 2
+    if rows[0]["success"]:  # every planned path is timed (TOPPRA by default) and verified
+        assert rows[0]["timing_ok"] is True and rows[0]["trajectory_s"] > 0
+        assert result["summary"]["vkc-reach"]["reach"]["timing_verified_rate"] == 1.0
     assert result["summary"]["vkc-reach"]["reach"]["trials"] == 1
     assert 0.0 <= rows[0]["start_x"] <= 1.0 and 0.0 <= rows[0]["start_y"] <= 5.0
 
