@@ -769,11 +769,7 @@ def _snapshot(session):
 def _undo_pick(session, snap, name: str) -> None:
     """Roll a pick back: detach ``name``, restore the configuration and the allowed collisions."""
     q, acm, _ = snap
-    if name in session.vkc.attached:
-        session.detach(name)
-    session.set_q({n: v for n, v in q.items() if n in session.vkc.joint_names})
-    session.world.acm = acm
-    session.world.refresh()
+    session.undo_pick(name, q, acm)
 
 
 def plan_motions(runner, records: Sequence[ActionRecord], opts: PipelineOptions,

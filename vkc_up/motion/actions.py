@@ -355,10 +355,9 @@ class ActionRunner:
         held = [o for o in s.vkc.attached if s.object_spec(o).kind != "tool"]
         if held:
             raise MotionError(f"{label}: the robot already holds {held[0]!r}")
-        acm_saved = s.world.acm.copy()
         self._planned.pop(obj.name, None)
+        acm_saved = s.allow_grasp(obj.name)
         try:
-            s.allow_grasp(obj.name)
             goals = None
             t_la = 0.0
             if self.options.lookahead and obj.kind == "articulated" and next_action:
@@ -382,14 +381,12 @@ class ActionRunner:
             if out is None:
                 out = self._reach(label, "pick", obj, t0, s.robot_joints, whole_body=True)
         except BaseException:
-            s.world.acm = acm_saved
-            s.world.refresh()
+            s.restore_acm(acm_saved)
             raise
         out.details["lookahead_time_s"] = t_la
         out.details["lookahead_used"] = bool(goals)
         if not out.success:
-            s.world.acm = acm_saved
-            s.world.refresh()
+            s.restore_acm(acm_saved)
             return out
         s.attach(obj.name)
         out.state_after = s.state()

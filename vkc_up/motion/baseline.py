@@ -131,8 +131,7 @@ def sample_base(runner, label: str, symbol: str, t0: float):
         targets[other.name] = IKTarget(s.ee_link, xyz, quat)
     main = targets[st.name]
     values = [o.value for o in obj.states if o.name != st.name]
-    acm_saved = s.world.acm.copy()
-    s.allow_grasp(obj.name)
+    acm_saved = s.allow_grasp(obj.name)
     store: dict = {}
     try:
         goals, why, t = runner.ik_goals(s.robot_joints, main, t0,
@@ -142,8 +141,7 @@ def sample_base(runner, label: str, symbol: str, t0: float):
         runner._base_plans = {k: v for k, v in store.items()}
         return goals, why, t
     finally:
-        s.world.acm = acm_saved
-        s.world.refresh()
+        s.restore_acm(acm_saved)
 
 
 def _move(runner, label: str, args: list[str]) -> ActionResult:
@@ -183,12 +181,10 @@ def _pick(runner, label: str, args: list[str]) -> ActionResult:
                           "and closes it")
     if obj.name in s.vkc.attached:
         raise MotionError(f"{label}: object {obj.name!r} is already held")
-    acm_saved = s.world.acm.copy()
-    s.allow_grasp(obj.name)
+    acm_saved = s.allow_grasp(obj.name)
     out = runner._reach(label, "arm-pick", obj, t0, s.arm_joints, whole_body=False)
     if not out.success:
-        s.world.acm = acm_saved
-        s.world.refresh()
+        s.restore_acm(acm_saved)
         return out
     s.attach(obj.name)
     out.state_after = s.state()
@@ -226,8 +222,7 @@ def _place(runner, label: str, args: list[str]) -> ActionResult:
 def reach_handle(runner, label: str, obj, t0: float) -> ActionResult:
     """Arm-only reach of an articulated object's handle from the current base; attaches it."""
     s = runner.session
-    acm_saved = s.world.acm.copy()
-    s.allow_grasp(obj.name)
+    acm_saved = s.allow_grasp(obj.name)
     goals = None
     plan = getattr(runner, "_arm_plan", None)
     if plan is not None:
@@ -239,8 +234,7 @@ def reach_handle(runner, label: str, obj, t0: float) -> ActionResult:
     runner._arm_plan = None
     out = runner._reach(label, "arm-reach", obj, t0, s.arm_joints, whole_body=False, goals=goals)
     if not out.success:
-        s.world.acm = acm_saved
-        s.world.refresh()
+        s.restore_acm(acm_saved)
         return out
     s.attach(obj.name)
     out.state_after = s.state()
@@ -281,25 +275,16 @@ def _operate(runner, label: str, args: list[str]) -> ActionResult:
     try:
         op = operate_arm(runner, label, obj, st2.value, t1)
     except MotionError:
-        _undo_reach(s, obj.name, q_before, acm_before)
+        s.undo_pick(obj.name, q_before, acm_before)
         raise
     if not op.success:
-        _undo_reach(s, obj.name, q_before, acm_before)
+        s.undo_pick(obj.name, q_before, acm_before)
         return op
     op.details["phases"] = [reach.to_dict(), op.to_dict()]
     op.time_s = time.perf_counter() - t0
     op.base_cost += reach.base_cost
     op.arm_cost += reach.arm_cost
     return op
-
-
-def _undo_reach(s, name: str, q_before: dict, acm_before) -> None:
-    """Roll a reach back (detach, restore the configuration and the allowed collisions)."""
-    if name in s.vkc.attached:
-        s.detach(name)
-    s.set_q({n: v for n, v in q_before.items() if n in s.vkc.joint_names})
-    s.world.acm = acm_before
-    s.world.refresh()
 
 
 def presample_bases(runner, symbol: str, budget_s: float = 60.0, n: int = 8) -> list:

@@ -253,8 +253,14 @@ class MotionSession:
             raise MotionError(f"object {name!r}: attach link {spec.grasp.link!r} is not in its model")
         return [body.link_refs[i] for i in body.rigid_group(idx) if body.link_refs[i].owner == name]
 
-    def allow_grasp(self, name: str) -> None:
-        """Allow contact between the gripper and the attach link's rigid group of ``name``."""
+    def allow_grasp(self, name: str):
+        """Allow contact between the gripper and the attach link's rigid group of ``name``.
+
+        Returns:
+            The allowed-collision list as it was before, for :meth:`restore_acm` if the grasp is
+            abandoned.
+        """
+        saved = self.world.acm.copy()
         self.world.acm.remove_reason("grasp")
         grip = self.robot_groups()
         held = self.attach_group(name)
@@ -262,6 +268,20 @@ class MotionSession:
             for b in held:
                 self.world.acm.disable(a, b, "grasp")
         self.world.refresh()
+        return saved
+
+    def restore_acm(self, saved) -> None:
+        """Put back an allowed-collision list saved by :meth:`allow_grasp` (an abandoned grasp)."""
+        self.world.acm = saved
+        self.world.refresh()
+
+    def undo_pick(self, name: str, q_before, acm_before) -> None:
+        """Roll a pick of ``name`` back: detach it if attached, restore the configuration (joints
+        still in the chain) and the allowed collisions saved before the pick."""
+        if name in self.vkc.attached:
+            self.detach(name)
+        self.set_q({n: v for n, v in q_before.items() if n in self.vkc.joint_names})
+        self.restore_acm(acm_before)
 
     def state(self) -> RobotState:
         """The current scene state."""

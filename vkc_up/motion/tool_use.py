@@ -256,15 +256,13 @@ def move_to_tool_pick(runner, action: str, next_action: str | None) -> ActionRes
         return None
     t0 = time.perf_counter()
     label = f"(move {' '.join(args)})"
-    acm = s.world.acm.copy()
+    acm = s.allow_grasp(obj.name)
     try:
-        s.allow_grasp(obj.name)
         xyz, quat = runner.grasp_target(obj)
         goals, why, t_ik = runner.ik_goals(s.robot_joints, IKTarget(s.vkc.tip_link, xyz, quat), t0,
                                            seed_bounds=runner.base_seed_bounds(xyz))
     finally:
-        s.world.acm = acm
-        s.world.refresh()
+        s.restore_acm(acm)
     if not goals:
         out = runner.fail(label, "move-base", f"no base pose lets the held {held[-1]!r} reach "
                           f"{obj.name!r}: {why}", t0, ik_time_s=t_ik)
