@@ -464,7 +464,8 @@ def readme_section(result: dict) -> str:
              f"{cfg['extend_timeout_s']:g} s). Times are medians over solved runs, end to end "
              "(build + ground + search; validation excluded). `authors` = PDDL files on disk + Fast Downward "
              f"subprocess with `{AUTHORS_SEARCH}`. Machine: {result['machine']}. "
-             f"Wall time of the sweep: {result['wall_s']:.0f} s.", "",
+             f"Wall time of the sweep: {result['wall_s']:.0f} s"
+             + (f" (run in {len(result['parts'])} parts)." if len(result.get("parts", [])) > 1 else "."), "",
              "Regenerate: `vkc-up bench planners` (or `python benchmarks/planner_comparison.py`); "
              "raw rows in `results/planners.csv`, everything in `results/planners.json`.", "",
              "![time](results/planners_time.png)", "", "![cpu](results/planners_cpu.png)", "",
@@ -592,6 +593,13 @@ def _int_list(text: str) -> tuple[int, ...]:
     return values
 
 
+def _path_list(text: str) -> tuple[Path, ...]:
+    paths = tuple(Path(t.strip()) for t in text.split(",") if t.strip())
+    if not paths:
+        raise argparse.ArgumentTypeError(f"expected comma-separated results files, got {text!r}")
+    return paths
+
+
 def _extend_list(text: str) -> tuple[int, ...]:
     if text.strip().lower() in ("", "0", "none"):
         return ()
@@ -628,8 +636,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--grounding", action="store_true",
                         help="only time the grounding choices (UP, Fast Downward, ours) at m = 16, 64")
-    parser.add_argument("--render", type=Path, default=None, metavar="RESULTS.json",
-                        help="only re-write CSV, plots and the README section from a saved JSON")
+    parser.add_argument("--render", type=_path_list, default=None, metavar="RESULTS.json[,MORE.json]",
+                        help="only re-write CSV, plots and the README section from saved JSON(s); several "
+                             "are merged (sweeps run in parts on the same seeds)")
 
 
 def config_from_args(args: argparse.Namespace) -> SweepConfig:
@@ -694,9 +703,45 @@ def measure_grounders(objects=(16, 64), encodings=ENCODINGS, seed: int = 0, up_l
     return rows
 
 
-def render(json_path: Path, out_dir: Path, readme: Path | None, prefix: str = "planners") -> dict:
-    """Re-write the CSV, plots and README section from a saved results JSON (no runs)."""
-    result = json.loads(Path(json_path).read_text())
+def merge_results(results: list[dict]) -> dict:
+    """One result from sweeps run in parts (e.g. the Fast Downward planners in one process, the LAPKT
+    planners in another, on the same seeds): the rows are concatenated and every summary, ratio and
+    growth constant is recomputed from them. A (encoding, m, seed, planner) run present in two parts is
+    an error, since it would be counted twice."""
+    from vkc_up.errors import PlanningError
+
+    rows, seen = [], set()
+    for res in results:
+        for r in res["rows"]:
+            key = (r["encoding"], r["m"], r["seed"], r["planner"])
+            if key in seen:
+                raise PlanningError(f"run {key} appears in more than one of the merged results")
+            seen.add(key)
+            rows.append(r)
+    rows.sort(key=lambda r: (r["phase"] != "main", r["m"], r["encoding"], r["planner"], r["seed"]))
+    config = dict(results[0]["config"])
+    config["planners"] = sorted({p for res in results for p in res["config"]["planners"]})
+    parts = [p for res in results for p in res.get("parts", [{"planners": res["config"]["planners"],
+                                                               "machine": res["machine"],
+                                                               "wall_s": res["wall_s"]}])]
+    summary = summarize(rows)
+    return {"config": config, "machine": "; ".join(f"{', '.join(p['planners'])}: {p['machine']}" for p in parts),
+            "wall_s": sum(p["wall_s"] for p in parts), "parts": parts, "summary": summary,
+            "ratios": ratios_to_authors(summary), "growth": growth_constants(rows), "rows": rows}
+
+
+def render(json_path, out_dir: Path, readme: Path | None, prefix: str = "planners") -> dict:
+    """Re-write the CSV, plots and README section from a saved results JSON, or from several (merged
+    with :func:`merge_results`), without running anything."""
+    from vkc_up.errors import PlanningError
+
+    paths = [Path(p) for p in (json_path if isinstance(json_path, (list, tuple)) else [json_path])]
+    missing = [str(p) for p in paths if not p.is_file()]
+    if missing:
+        raise PlanningError(f"no such results file: {', '.join(missing)}")
+    result = json.loads(paths[0].read_text()) if len(paths) == 1 else merge_results(
+        [json.loads(p.read_text()) for p in paths])
+    json_path = paths[0]
     grounding = Path(json_path).with_name(f"{prefix}_grounding.json")
     if grounding.exists():
         result["grounding"] = json.loads(grounding.read_text())["rows"]
@@ -740,7 +785,8 @@ def run_from_args(args: argparse.Namespace) -> dict:
     return result
 
 
-def print_headline(result: dict, stream=sys.stdout) -> None:
+def print_headline(result: dict, stream=None) -> None:
+    stream = stream or sys.stdout  # looked up per call: a default bound at import outlives a redirect
     for s in result["summary"]:
         t = s["time_total_s"]["median"]
         stream.write(f"{s['encoding']:>12} {s['planner']:>16} m={s['m']:<3} solved {s['solved']}/{s['trials']}"

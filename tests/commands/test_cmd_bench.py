@@ -82,3 +82,25 @@ def test_summary_counts_failures_and_quartiles():
     (s,) = bench.summarize(rows)
     assert s["trials"] == 6 and s["solved"] == 5 and s["statuses"] == {"solved": 5, "timeout": 1}
     assert s["time_total_s"] == {"q1": 2.0, "median": 3.0, "q3": 4.0}
+
+
+def test_sweeps_run_in_parts_merge_into_one_result(tmp_path, capsys):
+    part = ["bench", "planners", "--objects", "2", "--trials", "2", "--encodings", "vkc", "--timeout", "20",
+            "--extend", "none", "--no-readme", "--no-progress", "--jobs", "1"]
+    assert main(part + ["--planners", "bfws", "--out", str(tmp_path), "--prefix", "a"]) == 0
+    assert main(part + ["--planners", "siw", "--out", str(tmp_path), "--prefix", "b"]) == 0
+    capsys.readouterr()
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    assert main(["bench", "planners", "--render", f"{a},{b}", "--out", str(tmp_path), "--prefix", "ab",
+                 "--no-readme"]) == 0
+    merged = json.loads((tmp_path / "ab.json").read_text())
+    assert len(merged["rows"]) == 4 and len(merged["parts"]) == 2
+    assert {(s["planner"], s["trials"]) for s in merged["summary"]} == {("bfws", 2), ("siw", 2)}
+    assert merged["config"]["planners"] == ["bfws", "siw"]
+    assert (tmp_path / "ab.csv").read_text().count("\n") == 5
+    # the same runs twice would be counted twice: refused with a message
+    assert main(["bench", "planners", "--render", f"{a},{a}", "--out", str(tmp_path), "--prefix", "aa",
+                 "--no-readme"]) == 2
+    assert "more than one of the merged results" in capsys.readouterr().err
+    assert main(["bench", "planners", "--render", str(tmp_path / "missing.json"), "--no-readme"]) == 2
+    assert "no such results file" in capsys.readouterr().err
