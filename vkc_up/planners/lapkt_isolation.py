@@ -55,11 +55,17 @@ class WorkerOptions:
             no limit. Default 4096.
         max_requests: the child is restarted after this many solves to bound LAPKT's leaks. Default 500.
         start_timeout_s: how long to wait for a new child to report ready. Default 60.
+        huge_pages: let the child's ``malloc`` ask for transparent huge pages (glibc's
+            ``glibc.malloc.hugetlb=1`` tunable; ignored where unsupported). LAPKT's set-up walks a bit set
+            of every action once per atom (``compute_edeletes``: |F| x |A| tests, 37 M at m = 64), which
+            is bound by TLB misses on 4 KiB pages; with huge pages it costs about a fifth less CPU.
+            Default True.
     """
 
     memory_limit_mb: int = 4096
     max_requests: int = 500
     start_timeout_s: float = 60.0
+    huge_pages: bool = True
 
 
 def _signal_name(number: int) -> str:
@@ -85,9 +91,17 @@ class LapktWorker:
 
                 resource.setrlimit(resource.RLIMIT_AS, (limit << 20, limit << 20))
 
+        env = None
+        if self.options.huge_pages:
+            env = dict(os.environ)
+            tunables = [t for t in env.get("GLIBC_TUNABLES", "").split(":") if t]
+            if not any(t.startswith("glibc.malloc.hugetlb=") for t in tunables):
+                tunables.append("glibc.malloc.hugetlb=1")
+            env["GLIBC_TUNABLES"] = ":".join(tunables)
         try:
             self.proc = subprocess.Popen(
                 [sys.executable, "-u", WORKER_SCRIPT],
+                env=env,
                 stdin=subprocess.PIPE,
                 stdout=subprocess.PIPE,
                 stderr=subprocess.DEVNULL,
