@@ -120,20 +120,112 @@ def test_timeout_kills_the_search_and_the_next_solve_works():
 
 
 def test_lapkt_segfault_becomes_an_error_row(monkeypatch):
-    real = strips_module.compile_strips
+    # the streamed hand-over (no conditional effects): corrupt the task at its end
+    real = strips_module.StripsStream.finish
 
-    def corrupt(task):
-        st = real(task)
+    def corrupt(self):
+        st = real(self)
         st.goal = [10**6]  # an atom LAPKT does not have: it dereferences garbage and segfaults
         st.init = []
         return st
 
-    monkeypatch.setattr(strips_module, "compile_strips", corrupt)
+    monkeypatch.setattr(strips_module.StripsStream, "finish", corrupt)
     res = solve(build_problem(rearrange(2, seed=0), "vkc"), "siw")
+    assert res.stats.extra["streamed"]
     assert res.status == "error"
     assert "LAPKT crashed with signal 11 (SIGSEGV)" in res.message
     monkeypatch.undo()
     assert solve(build_problem(rearrange(2, seed=0), "vkc"), "siw").solved
+
+
+def test_lapkt_segfault_on_a_batch_hand_over_becomes_an_error_row(monkeypatch):
+    # conditional effects: compiled once grounding is done, then handed over in one go
+    real = strips_module.compile_strips
+
+    def corrupt(task):
+        st = real(task)
+        st.goal = [10**6]
+        st.init = []
+        return st
+
+    monkeypatch.setattr(strips_module, "compile_strips", corrupt)
+    problem = PDDLReader().parse_problem(str(DATA / "features_domain.pddl"), str(DATA / "features_p1.pddl"))
+    res = solve(problem, "bfws", timeout_s=20)
+    assert not res.stats.extra["streamed"]
+    assert res.status == "error" and "signal 11" in res.message
+    monkeypatch.undo()
+    assert solve(problem, "bfws", timeout_s=20).solved
+
+
+def _kill_worker_after_first_actions(monkeypatch, times: int):
+    """Make the worker die (SIGKILL) right after it received the first actions of the next
+    ``times`` streamed tasks; returns the list of killed pids."""
+    import signal
+
+    from vkc_up.planners import lapkt_isolation
+
+    real = lapkt_isolation.StreamedTask.push
+    killed: list[int] = []
+
+    def push(self, message):
+        real(self, message)
+        if message["cmd"] == "actions" and len(killed) < times and self.worker.pid_alive():
+            pid = self.worker.proc.pid
+            if pid not in killed:
+                killed.append(pid)
+                os.kill(pid, signal.SIGKILL)
+
+    monkeypatch.setattr(lapkt_isolation.StreamedTask, "push", push)
+    monkeypatch.setattr(lapkt_isolation.LapktWorker, "pid_alive", lambda self: self.alive, raising=False)
+    return killed
+
+
+def test_streamed_hand_over_survives_a_crash_of_a_reused_worker(monkeypatch):
+    problem = build_problem(rearrange(8, seed=1), "vkc")
+    POOL.close_all()
+    # LAPKT's node counts can depend (by a few nodes) on what its process solved before, so the
+    # reference is a fresh worker's, like the one the crashed hand-over is replayed in
+    reference = solve(problem, "bfws")  # and it leaves a used worker in the pool
+    assert reference.solved and reference.stats.extra["streamed"]
+    killed = _kill_worker_after_first_actions(monkeypatch, 1)
+    res = solve(problem, "bfws")
+    assert len(killed) == 1
+    assert res.solved, res.message
+    assert len(res.stats.extra["crashes"]) == 1  # replayed in a fresh worker
+    assert res.plan == reference.plan
+    assert res.stats.nodes_generated == reference.stats.nodes_generated
+
+
+def test_streamed_hand_over_crash_in_a_fresh_worker_is_an_error_row(monkeypatch):
+    POOL.close_all()  # the next solve starts a fresh worker
+    killed = _kill_worker_after_first_actions(monkeypatch, 1)
+    res = solve(build_problem(rearrange(8, seed=1), "vkc"), "bfws")
+    assert len(killed) == 1
+    assert res.status == "error" and "signal 9" in res.message
+    monkeypatch.undo()
+    assert solve(build_problem(rearrange(2, seed=0), "vkc"), "bfws").solved
+
+
+def test_streamed_task_that_needs_no_search_leaves_the_worker_usable():
+    # the goal holds initially: the worker got the atoms and actions, then is told to drop them
+    from unified_planning.model import Fluent, InstantaneousAction, Problem
+    from unified_planning.shortcuts import BoolType, Not
+
+    pb = Problem("done")
+    p, q = Fluent("p", BoolType()), Fluent("q", BoolType())
+    pb.add_fluent(p, default_initial_value=True)
+    pb.add_fluent(q, default_initial_value=False)
+    a = InstantaneousAction("a")
+    a.add_precondition(p)
+    a.add_effect(q, True)
+    pb.add_action(a)
+    pb.add_goal(Not(q))
+    solve(build_problem(rearrange(2, seed=0), "vkc"), "bfws")
+    pid = POOL._idle[-1].proc.pid
+    res = solve(pb, "bfws")
+    assert res.solved and res.plan == [] and res.stats.extra["streamed"]
+    after = solve(build_problem(rearrange(2, seed=0), "vkc"), "bfws")
+    assert after.solved and POOL._idle[-1].proc.pid == pid  # the same worker, still in step
 
 
 def test_worker_crash_and_cleanup():

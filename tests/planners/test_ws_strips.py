@@ -82,3 +82,59 @@ def test_empty_preconditions_get_the_true_atom():
     true_atom = strips.atoms.index(TRUE_ATOM)
     assert strips.init == [true_atom]
     assert strips.actions[0][1] == (true_atom,)
+
+
+def _generated_problems():
+    from pathlib import Path
+
+    from unified_planning.io import PDDLReader
+
+    from vkc_up.domains import build_problem
+    from vkc_up.domains.generators import get_task
+
+    data = Path(__file__).parent / "data"
+    for name, kwargs in [("rearrange", {"objects": 5, "seed": 3}), ("drawer", {}), ("door", {}), ("arena", {})]:
+        for encoding in ("vkc", "conventional"):
+            yield f"{name}-{encoding}", build_problem(get_task(name, **kwargs), encoding)
+    for domain, problem in [("vkc_domain", "vkc_p4"), ("conv_domain", "conv_p3"),
+                            ("features_domain", "features_p1")]:
+        yield problem, PDDLReader().parse_problem(str(data / f"{domain}.pddl"), str(data / f"{problem}.pddl"))
+
+
+def test_streamed_compilation_equals_compile_strips():
+    from vkc_up.planners.grounding import ground
+    from vkc_up.planners.strips import StripsStream, encode_actions
+
+    streamed = 0
+    for label, problem in _generated_problems():
+        messages = []
+        sink = StripsStream(messages.append, chunk_size=5)
+        lifted, task = ground(problem, sink=sink)
+        reference = compile_strips(task)
+        if not sink.started:  # a schema with conditional effects: compiled in one go afterwards
+            assert any(e.pos or e.neg or e.eqs for sc in lifted.schemas for e in sc.effects), label
+            continue
+        streamed += 1
+        st = sink.finish()
+        assert (st.atoms, st.actions, st.action_origin, st.init, st.goal) == \
+            (reference.atoms, reference.actions, reference.action_origin, reference.init, reference.goal), label
+        # the worker gets every atom first, then every action, in chunks, in the wire format
+        assert messages[0] == {"cmd": "atoms", "atoms": reference.atoms}
+        flat = [x for m in messages[1:] for x in m["flat"]]
+        assert all(m["cmd"] == "actions" for m in messages[1:])
+        assert flat == list(encode_actions(reference.actions)), label
+    assert streamed >= 8
+
+
+def test_streamed_compilation_with_the_true_atom():
+    # an action without preconditions and an empty initial state: the always-true atom is announced
+    from vkc_up.planners.strips import StripsStream
+
+    stream = StripsStream(None)
+    stream.begin(["(p)", "(q)"], set(), (1,), (), {0}, True)
+    stream.add(0, GroundAction(0, (), "flip", (), (), (0,), ()))
+    stream.add(1, GroundAction(1, (), "go", (), (0,), (1,), ()))
+    st = stream.finish()
+    assert st.atoms == ["(p)", "(q)", "(not (p))", TRUE_ATOM]
+    assert st.actions == [("a0", (3,), (0,), (2,)), ("a1", (2,), (1,), ())]
+    assert st.init == [2, 3]

@@ -393,13 +393,16 @@ def _value(arg, binding):
 def _compile_enumerator(schema: Schema, steps):
     """Compile a schema's join plan into a Python function of nested loops.
 
-    The function ``enum(facts, doms, init_static)`` returns the list of parameter tuples (bindings)
-    that satisfy the positive preconditions against ``facts``, the parameters' types (``doms``: one
-    set of object names per parameter) and the scheduled static negative / equality checks. Generating
+    The function ``enum(facts, doms, init_static, ordered)`` returns the list of parameter tuples
+    (bindings) that satisfy the positive preconditions against ``facts``, the parameters' types
+    (``doms``: one set of object names per parameter; ``ordered``: the same as tuples, in the order the
+    problem declares its objects, which parameters bound by no precondition are enumerated in, so
+    that the order of the ground actions does not depend on string hashing) and the scheduled static
+    negative / equality checks. Generating
     the loops once per schema is several times faster than interpreting the plan per binding.
     """
     n = len(schema.params)
-    lines = ["def enum(facts, doms, init_static):", " lookup = facts.lookup", " sets = facts.sets",
+    lines = ["def enum(facts, doms, init_static, ordered):", " lookup = facts.lookup", " sets = facts.sets",
              " out = []"]
     bound: set[int] = set()
     depth = 1
@@ -421,7 +424,7 @@ def _compile_enumerator(schema: Schema, steps):
 
     for k, (kind, data, chks) in enumerate(steps):
         if kind == "free":
-            emit(f"for v{data} in doms[{data}]:")
+            emit(f"for v{data} in ordered[{data}]:")  # the declared order, not a set's hash order
             depth += 1
             bound.add(data)
         else:
@@ -473,7 +476,7 @@ def _keys_fn(atoms: list[LAtom]):
     return eval(f"lambda b: ({body}{',' if atoms else ''})")  # noqa: S307 - built from repr() only
 
 
-def ground_lifted(lifted: LiftedTask, fd_compatible: bool = False) -> GroundTask:
+def ground_lifted(lifted: LiftedTask, fd_compatible: bool = False, sink=None) -> GroundTask:
     """Ground a :class:`LiftedTask` by relaxed reachability (see the module docstring).
 
     Args:
@@ -485,6 +488,9 @@ def ground_lifted(lifted: LiftedTask, fd_compatible: bool = False) -> GroundTask
             counts as reachable and makes more actions (``place drawer0 ...``) "reachable". By default
             (False) static negative literals are checked during exploration, which gives a subset of
             Fast Downward's actions without losing any action that can ever be applied.
+        sink: a :class:`~vkc_up.planners.strips.StripsStream` that receives the ground actions as they
+            are built (only when no action has conditional effects and the goal is relaxed-reachable;
+            ``sink.started`` tells), so that the LAPKT worker loads them while grounding goes on.
     """
     static = {pred for pred in {a.pred for s in lifted.schemas for a in s.pos + s.neg}
               | set(lifted.init) if pred not in lifted.fluent_preds}
@@ -540,7 +546,7 @@ def ground_lifted(lifted: LiftedTask, fd_compatible: bool = False) -> GroundTask
             ):
                 continue
             new_bindings = []
-            for binding in enumerators[si](facts, domain_sets, init_static):
+            for binding in enumerators[si](facts, domain_sets, init_static, schema.domains):
                 if (si, binding) not in reached:
                     new_bindings.append(binding)
             plain_add_fn, conditional_adds = fire_plans[si]
@@ -578,7 +584,7 @@ def ground_lifted(lifted: LiftedTask, fd_compatible: bool = False) -> GroundTask
         order = [(si, b) for si, b in order
                  if not any(a.pred in static and _ground_atom(a, b) in init_static[a.pred]
                             for a in lifted.schemas[si].neg)]
-    return _build_ground_task(lifted, static, init_static, facts, order)
+    return _build_ground_task(lifted, static, init_static, facts, order, sink)
 
 
 def _compile_schema(schema: Schema, static: set[str]):
@@ -614,10 +620,15 @@ def _compile_schema(schema: Schema, static: set[str]):
 
     src = (f"lambda b, I, G: ({must(pos_dyn)}, {maybe(neg_dyn)}, {must(plain_add)}, {maybe(plain_del)})")
     build = eval(src)  # noqa: S307 - generated from parameter indices and repr() only
-    return build, [(e, _keys_fn([e.atom])) for e in conditional]
+    negs = None
+    if neg_dyn or not pos_dyn:
+        # for the streaming pre-pass: the negative preconditions, and whether the action is kept
+        kept = "True" if plain_add else f"bool({maybe(plain_del)})"
+        negs = eval(f"lambda b, G: ({maybe(neg_dyn)}, {kept})")  # noqa: S307 - as above
+    return build, [(e, _keys_fn([e.atom])) for e in conditional], negs
 
 
-def _build_ground_task(lifted, static, init_static, facts: _Facts, order) -> GroundTask:
+def _build_ground_task(lifted, static, init_static, facts: _Facts, order, sink=None) -> GroundTask:
     atom_index: dict[tuple[str, tuple], int] = {}
     atoms: list[str] = []
     for pred in sorted(lifted.fluent_preds):
@@ -629,16 +640,38 @@ def _build_ground_task(lifted, static, init_static, facts: _Facts, order) -> Gro
     def static_true(pred, args) -> bool:
         return args in init_static.get(pred, ())
 
+    goal_pos, goal_neg, reachable = _ground_goal(lifted, static, static_true, atom_index)
     compiled = [_compile_schema(sc, static) for sc in lifted.schemas]
     get = atom_index.get
+    stream = sink is not None and reachable and not any(c for _, c, _ in compiled)
+    if stream:
+        # The atoms used negatively (their complements are STRIPS atoms) must be known before the
+        # first action is handed over: the same set compile_strips collects from the finished task.
+        # So must whether some action has no precondition at all (it gets an always-true atom).
+        negated = set(goal_neg)
+        needs_true = False
+        no_pos = [not any(a.pred not in static for a in sc.pos) for sc in lifted.schemas]
+        for si, binding in order:
+            negs = compiled[si][2]
+            if negs is not None:
+                neg, kept = negs(binding, get)
+                if kept:
+                    if neg:
+                        negated.update(neg)
+                    elif no_pos[si]:
+                        needs_true = True
+        sink.begin(atoms, init, goal_pos, goal_neg, negated, needs_true)
     actions: list[GroundAction] = []
     names = [sc.name for sc in lifted.schemas]
     for si, binding in order:
-        build, conditional = compiled[si]
+        build, conditional, _ = compiled[si]
         pre, neg, add, delete = build(binding, atom_index, get)
         if not conditional:
             if add or delete:
-                actions.append(GroundAction(si, binding, names[si], pre, neg, add, delete, ()))
+                action = GroundAction(si, binding, names[si], pre, neg, add, delete, ())
+                if stream:
+                    sink.add(len(actions), action)
+                actions.append(action)
             continue  # no effect: dropped, as Fast Downward does
         add, delete = list(add), list(delete)
         cond = []
@@ -680,6 +713,12 @@ def _build_ground_task(lifted, static, init_static, facts: _Facts, order) -> Gro
             continue  # no effect: dropped, as Fast Downward does
         actions.append(GroundAction(si, binding, names[si], pre, neg, tuple(dict.fromkeys(add)),
                                     tuple(dict.fromkeys(delete)), tuple(cond)))
+    return GroundTask(atoms, init, tuple(goal_pos), tuple(goal_neg), actions, reachable,
+                      {"grounder": "lifted", "ground_actions": len(actions), "atoms": len(atoms)})
+
+
+def _ground_goal(lifted, static, static_true, atom_index):
+    """The goal as atom indices ``(pos, neg, reachable)``; static and never-true atoms evaluated away."""
     goal_pos, goal_neg, reachable = [], [], not lifted.goal_false
     for a, b, positive in lifted.goal_eqs:
         if (a == b) != positive:
@@ -702,8 +741,7 @@ def _build_ground_task(lifted, static, init_static, facts: _Facts, order) -> Gro
         idx = atom_index.get((atom.pred, args))
         if idx is not None:
             goal_neg.append(idx)
-    return GroundTask(atoms, init, tuple(goal_pos), tuple(goal_neg), actions, reachable,
-                      {"grounder": "lifted", "ground_actions": len(actions), "atoms": len(atoms)})
+    return goal_pos, goal_neg, reachable
 
 
 # ------------------------------------------------------------------------------------------------
@@ -791,10 +829,15 @@ def ground_fd(lifted: LiftedTask) -> GroundTask:
                       {"grounder": "fd", "ground_actions": len(actions), "atoms": len(atoms)})
 
 
-def ground(problem_or_lifted, grounder: str = "lifted") -> tuple[LiftedTask, GroundTask]:
-    """Read (if needed) and ground a UP problem with the named grounder (``lifted`` or ``fd``)."""
+def ground(problem_or_lifted, grounder: str = "lifted", sink=None) -> tuple[LiftedTask, GroundTask]:
+    """Read (if needed) and ground a UP problem with the named grounder (``lifted`` or ``fd``).
+
+    ``sink`` (a :class:`~vkc_up.planners.strips.StripsStream`) receives the ground actions while the
+    lifted grounder builds them, when it can (see :func:`ground_lifted`); the ``fd`` grounder never
+    streams.
+    """
     if grounder not in GROUNDERS:
         raise PlanningError(f"unknown grounder {grounder!r}; expected one of {', '.join(GROUNDERS)}")
     lifted = problem_or_lifted if isinstance(problem_or_lifted, LiftedTask) else read_problem(problem_or_lifted)
-    task = ground_lifted(lifted) if grounder == "lifted" else ground_fd(lifted)
+    task = ground_lifted(lifted, sink=sink) if grounder == "lifted" else ground_fd(lifted)
     return lifted, task

@@ -222,6 +222,37 @@ class LapktWorker:
             self.kill()
             raise err from None
 
+    def write_frame(self, frame: bytes) -> None:
+        """Write one framed message (see :func:`frame`) without waiting for a reply.
+
+        Raises:
+            LapktCrashed: the child is gone (it has been reaped; the message names the signal).
+        """
+        assert self.proc.stdin is not None
+        try:
+            self.proc.stdin.write(frame)
+            self.proc.stdin.flush()
+        except (BrokenPipeError, OSError):
+            err = self._crash_error()
+            self.kill()
+            raise err from None
+
+    def receive_reply(self, timeout_s: float | None) -> dict:
+        """Wait for the reply to the last request (after the start-up handshake, if still unread).
+
+        Raises:
+            LapktTimeout: the child overran ``timeout_s`` (it has been killed).
+            LapktCrashed: the child died (it has been reaped; the message names the signal).
+        """
+        deadline = None if timeout_s is None else time.monotonic() + timeout_s
+        self.ensure_ready()
+        try:
+            remaining = None if deadline is None else max(deadline - time.monotonic(), 1e-3)
+            return self._receive(remaining)
+        except (LapktTimeout, LapktCrashed):
+            self.kill()
+            raise
+
     def kill(self) -> None:
         """Kill the child (if running) and remove its temporary folder."""
         if self.proc.poll() is None:
@@ -247,6 +278,81 @@ class LapktWorker:
             except (OSError, subprocess.TimeoutExpired):
                 pass
         self.kill()
+
+
+def frame(obj: Any) -> bytes:
+    """One message of the worker protocol: a 4-byte big-endian length, then the pickle."""
+    data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+    return struct.pack(">I", len(data)) + data
+
+
+class StreamedTask:
+    """A STRIPS task handed to a worker in pieces while the caller is still producing it.
+
+    ``push`` frames a message (``{"cmd": "atoms", ...}``, ``{"cmd": "actions", ...}``: see
+    :class:`vkc_up.planners.strips.StripsStream`) and writes it to the worker at once, so the worker
+    loads the first actions into LAPKT on the other core while later ones are being grounded;
+    :meth:`finish` sends the ``end`` message (initial state, goal), which starts the
+    search, and waits for the reply. Every frame is kept: :meth:`attach` to a fresh worker replays
+    them after a crash. A crash while streaming is raised by :meth:`finish`, never by :meth:`push`
+    (the caller finishes grounding first).
+    """
+
+    def __init__(self, stages: list[dict]) -> None:
+        self.frames: list[bytes] = [frame({"cmd": "begin", "stages": stages})]
+        self.worker: LapktWorker | None = None
+        self.error: LapktCrashed | None = None
+        self._sent = 0
+        self._ended = False
+
+    def attach(self, worker: LapktWorker) -> None:
+        """Send the task so far to ``worker`` (and everything pushed later)."""
+        self.worker = worker
+        self.error = None
+        self._sent = 0
+        worker.requests += 1
+        self._flush()
+
+    def _flush(self) -> None:
+        if self.worker is None or self.error is not None:
+            return
+        try:
+            while self._sent < len(self.frames):
+                self.worker.write_frame(self.frames[self._sent])
+                self._sent += 1
+        except LapktCrashed as exc:
+            self.error = exc
+
+    def push(self, message: dict) -> None:
+        """Frame ``message`` and send it (keeping it for a replay)."""
+        self.frames.append(frame(message))
+        self._flush()
+
+    def finish(self, init: list[int], goal: list[int], timeout_s: float | None) -> dict:
+        """Send the end of the task and wait for the reply.
+
+        Raises:
+            LapktTimeout: the worker overran ``timeout_s`` (it has been killed).
+            LapktCrashed: the worker died while loading or searching.
+        """
+        if not self._ended:
+            self.frames.append(frame({"cmd": "end", "init": list(init), "goal": list(goal)}))
+            self._ended = True
+        self._flush()
+        if self.error is not None:
+            raise self.error
+        assert self.worker is not None
+        return self.worker.receive_reply(timeout_s)
+
+    def abort(self) -> None:
+        """Tell the worker to drop the partial task (no search is needed after all)."""
+        if self.worker is None or self.error is not None or not self.worker.alive:
+            return
+        try:
+            self.worker.write_frame(frame({"cmd": "abort"}))
+            self.worker.receive_reply(10.0)
+        except (LapktCrashed, LapktTimeout):
+            pass  # the worker has been discarded
 
 
 class WorkerPool:

@@ -82,22 +82,124 @@ def _load(planner_cls, task: dict):
     return p
 
 
-def _run_stage(stage: dict, task: dict, tmpdir: str, n: int) -> dict:
+def _planner_class(kind: str):
     from lapkt.core.lib import planner as lapkt_planner
 
-    kind = stage["kind"]
-    cls = {
+    return {
         "iw": lapkt_planner.IW_Planner,
         "siw": lapkt_planner.SIW_Planner,
         "brfs": lapkt_planner.BRFS_Planner,
         "bfws": lapkt_planner.BFWS,
     }[kind]
+
+
+class _Stream:
+    """A task arriving in pieces (``begin``, ``atoms``, ``actions``..., ``end``), loaded into the first
+    stage's LAPKT planner as it arrives, while the parent is still grounding.
+
+    The order of LAPKT calls is that of :func:`_load`: every atom (one ``atoms`` message), then
+    ``create_negated_fluents``, the actions as they arrive, and at ``end`` the initial state, the goal
+    and ``finalize_actions``.
+    """
+
+    def __init__(self, request: dict) -> None:
+        self.stages = request["stages"]
+        self.planner = None
+        self.atoms: list[str] = []
+        self.actions: list = []
+        self.error: str | None = None
+        self.load_s = 0.0
+        self.load_cpu = 0.0
+        self._pos: list = []
+        self._neg: list = []
+
+    def _timed(self, fn, *args) -> None:
+        if self.error is not None:
+            return
+        c0, t0 = time.process_time(), time.perf_counter()
+        try:
+            fn(*args)
+        except Exception as exc:  # reported at "end"
+            self.error = f"{type(exc).__name__}: {exc}"
+        self.load_s += time.perf_counter() - t0
+        self.load_cpu += time.process_time() - c0
+
+    def _atoms(self, names: list[str]) -> None:
+        if self.planner is None:
+            self.planner = _planner_class(self.stages[0]["kind"])()
+        if self.atoms:
+            raise ValueError("the atoms arrived twice")
+        for name in names:
+            self.planner.add_atom(name)
+        self.planner.create_negated_fluents()
+        self.atoms.extend(names)
+        n = len(self.atoms)
+        self._pos = [(a, False) for a in range(n)]
+        self._neg = [(a, True) for a in range(n)]
+
+    def _actions(self, flat) -> None:
+        if self.planner is None:
+            raise ValueError("actions arrived before the atoms")
+        p, pos, neg, actions = self.planner, self._pos, self._neg, self.actions
+        add_action, add_pre, add_eff = p.add_action, p.add_precondition, p.add_effect
+        data = flat.tolist()
+        k, end = 0, len(data)
+        while k < end:
+            n = data[k]
+            pre = data[k + 1:k + 1 + n]
+            k += 1 + n
+            n = data[k]
+            add = data[k + 1:k + 1 + n]
+            k += 1 + n
+            n = data[k]
+            dele = data[k + 1:k + 1 + n]
+            k += 1 + n
+            i = len(actions)
+            name = f"a{i}"
+            add_action(name, False)
+            add_pre(i, [pos[a] for a in pre])
+            effects = [pos[a] for a in add]
+            effects.extend(neg[a] for a in dele)
+            add_eff(i, effects)
+            actions.append((name, pre, add, dele))
+
+    def _end(self, request: dict) -> None:
+        if self.planner is None:
+            raise ValueError("the task ended before its atoms arrived")
+        p = self.planner
+        p.set_init([(a, False) for a in request["init"]])
+        p.set_goal([(a, False) for a in request["goal"]])
+        p.finalize_actions()
+        p.ignore_action_costs = True
+
+    def feed(self, request: dict) -> None:
+        cmd = request["cmd"]
+        if cmd == "atoms":
+            self._timed(self._atoms, request["atoms"])
+        elif cmd == "actions":
+            self._timed(self._actions, request["flat"])
+        else:
+            self._timed(self._end, request)
+
+    def task(self, request: dict) -> dict:
+        """The task in the one-shot form (for the stages after the first)."""
+        return {"atoms": self.atoms, "actions": self.actions, "init": request["init"], "goal": request["goal"]}
+
+
+def _run_stage(stage: dict, task: dict | None, tmpdir: str, n: int, loaded=None) -> dict:
+    """Run one search stage; ``loaded`` is ``(planner, load_s, load_cpu_s)`` of a streamed task."""
+    kind = stage["kind"]
     log_path = os.path.join(tmpdir, f"lapkt_{n}.log")
     plan_path = os.path.join(tmpdir, f"plan_{n}.ipc")
     out_path = os.path.join(tmpdir, f"stdout_{n}.txt")
     c0 = time.process_time()
     t0 = time.perf_counter()
-    p = _load(cls, task)
+    if loaded is not None:
+        p, load_s, load_cpu = loaded
+        c0 -= load_cpu
+        t0 -= load_s
+    else:
+        p = _load(_planner_class(kind), task)
     p.log_filename = log_path
     p.plan_filename = plan_path
     if kind in ("iw", "siw"):
@@ -171,7 +273,46 @@ def main() -> int:
         _remove_home(home)
 
 
+def _serve_stream(out_fd: int, stream, request: dict, home: str, n: int):
+    """One message of a streamed task; returns the stream state and the stage counter."""
+    cmd = request["cmd"]
+    if cmd == "begin":
+        return _Stream(request), n
+    if cmd == "abort":
+        _send(out_fd, {"ok": True, "aborted": True})
+        return None, n
+    if stream is None:
+        if cmd == "end":
+            _send(out_fd, {"ok": False, "error": "a streamed task ended that never began"})
+        return None, n
+    stream.feed(request)
+    if cmd != "end":
+        return stream, n
+    if stream.error is not None:
+        _send(out_fd, {"ok": False, "error": f"loading the task into LAPKT failed: {stream.error}"})
+        return None, n
+    try:
+        os.chdir(home)
+        results = []
+        for k, stage in enumerate(stream.stages):
+            n += 1
+            if k == 0:
+                res = _run_stage(stage, None, home, n, (stream.planner, stream.load_s, stream.load_cpu))
+                stream.planner = None
+            else:
+                res = _run_stage(stage, stream.task(request), home, n)
+            results.append(res)
+            if res["solved"]:
+                break
+        _send(out_fd, {"ok": True, "stages": results})
+    except Exception as exc:  # reported to the parent as an error row
+        _send(out_fd, {"ok": False, "error": f"{type(exc).__name__}: {exc}"})
+    return None, n
+
+
 def _serve() -> int:
+    home = os.getcwd()
+    stream = None
     in_fd = 0
     # Replies go through a private copy of the original stdout; fd 1 itself is pointed at a
     # capture file during each search and at /dev/null otherwise, so stray C++ output never
@@ -191,8 +332,12 @@ def _serve() -> int:
         if data is None:
             return 0
         request = pickle.loads(data)
-        if request.get("cmd") == "quit":
+        cmd = request.get("cmd")
+        if cmd == "quit":
             return 0
+        if cmd is not None:
+            stream, n = _serve_stream(out_fd, stream if cmd != "begin" else None, request, home, n)
+            continue
         try:
             tmpdir = request["tmpdir"]
             os.chdir(tmpdir)  # BFWS writes 'execution.details' into the working folder

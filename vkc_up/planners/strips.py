@@ -18,12 +18,19 @@ facts and equalities have already been evaluated away. :func:`compile_strips` tu
   becomes the precondition of every action that had none.
 
 Nothing here imports LAPKT: :meth:`StripsTask.to_lapkt` gives the plain lists sent to the worker.
+
+:class:`StripsStream` does the same compilation one ground action at a time, for tasks without
+conditional effects, so that the grounder can hand actions to the LAPKT worker while it is still
+grounding (the worker loads them into LAPKT on the other core); its result is identical to
+:func:`compile_strips` on the finished ground task.
 """
 
 from __future__ import annotations
 
 import itertools
+from array import array
 from dataclasses import dataclass, field
+from typing import Callable
 
 from vkc_up.errors import PlanningError
 
@@ -198,3 +205,112 @@ def compile_strips(task: GroundTask) -> StripsTask:
         init.add(true_atom)
         actions = [(n, pre if pre else (true_atom,), add, delete) for n, pre, add, delete in actions]
     return StripsTask(atoms, actions, origin, sorted(init), sorted(goal))
+
+
+def encode_actions(actions) -> array:
+    """Flatten STRIPS actions ``(name, pre, add, delete)`` into the worker's wire format: per action
+    ``len(pre), *pre, len(add), *add, len(delete), *delete`` as 32-bit integers (names are implied:
+    action ``i`` is ``a<i>``)."""
+    flat = array("i")
+    for _, pre, add, delete in actions:
+        flat.append(len(pre))
+        flat.extend(pre)
+        flat.append(len(add))
+        flat.extend(add)
+        flat.append(len(delete))
+        flat.extend(delete)
+    return flat
+
+
+class StripsStream:
+    """:func:`compile_strips`, one ground action at a time, for tasks without conditional effects.
+
+    The grounder calls :meth:`begin` once the atoms, the initial state, the goal and the set of atoms
+    used negatively are known (before any action is built), then :meth:`add` for every ground action in
+    order; :meth:`finish` returns the :class:`StripsTask`, identical to ``compile_strips`` of the
+    finished ground task. Along the way ``emit`` receives the worker messages: ``{"cmd": "atoms",
+    "atoms": names}`` first, then ``{"cmd": "actions", "flat": array}`` every ``chunk_size`` actions
+    (see :func:`encode_actions`). LAPKT needs every atom before the first action (``add_effect``
+    reads a table sized by the atom count), so the grounder also tells :meth:`begin` whether the
+    always-true atom will be needed (an action without preconditions, or an empty initial state).
+
+    Args:
+        emit: called with each message (None: compile only).
+        chunk_size: actions per ``actions`` message. Default 128 (about 1 ms of LAPKT loading).
+    """
+
+    def __init__(self, emit: Callable[[dict], None] | None = None, chunk_size: int = 128) -> None:
+        self.emit = emit
+        self.chunk_size = chunk_size
+        self.started = False
+        self.atoms: list[str] = []
+        self.actions: list[tuple[str, tuple[int, ...], tuple[int, ...], tuple[int, ...]]] = []
+        self.origin: list[int] = []
+        self._sent = 0
+        self._flat: list[int] = []  # the wire form of the actions not yet emitted
+
+    def begin(self, atoms: list[str], init, goal_pos, goal_neg, negated, needs_true: bool) -> None:
+        """Start the task: ``negated`` must be every atom some ground action's precondition or the goal
+        uses negatively (the complement atoms ``(not p)`` follow the atoms, in sorted order), and
+        ``needs_true`` whether some action will have no precondition at all."""
+        n = len(atoms)
+        order = sorted(negated)
+        self.complement = {a: n + i for i, a in enumerate(order)}
+        self.atoms = list(atoms) + [f"(not {atoms[a]})" for a in order]
+        self.true_atom = len(self.atoms)
+        init_set = set(init)
+        init_set.update(c for a, c in self.complement.items() if a not in init_set)
+        self.init = init_set
+        goal = set(goal_pos)
+        goal.update(self.complement[a] for a in goal_neg)
+        self.goal = goal
+        self.use_true = needs_true or not init_set
+        if self.use_true:
+            self.atoms.append(TRUE_ATOM)
+            self.init.add(self.true_atom)
+        self.started = True
+        if self.emit is not None:
+            self.emit({"cmd": "atoms", "atoms": self.atoms})
+
+    def add(self, origin: int, action: GroundAction) -> None:
+        """Compile ground action number ``origin`` (it must have no conditional effects)."""
+        if action.cond:
+            raise PlanningError(f"StripsStream cannot compile the conditional effects of {action.name}")
+        pre, add, delete = action.pre, action.add, action.delete
+        if delete and add:
+            add_set = set(add)
+            delete = tuple([d for d in delete if d not in add_set])
+        comp = self.complement
+        if comp:
+            get = comp.get
+            if action.neg:
+                pre = pre + tuple(map(comp.__getitem__, action.neg))
+            extra_add = [c for c in map(get, delete) if c is not None]
+            extra_del = [c for c in map(get, add) if c is not None]
+            if extra_add:
+                add = add + tuple(extra_add)
+            if extra_del:
+                delete = delete + tuple(extra_del)
+        if not pre:
+            if not self.use_true:
+                raise PlanningError(f"internal: action {action.name} has no precondition, "
+                                    "but the grounder did not announce one")
+            pre = (self.true_atom,)
+        self.actions.append((f"a{len(self.actions)}", pre, add, delete))
+        self.origin.append(origin)
+        self._flat += (len(pre), *pre, len(add), *add, len(delete), *delete)
+        if len(self.actions) - self._sent >= self.chunk_size:
+            self.flush()
+
+    def flush(self) -> None:
+        """Emit the actions not yet emitted."""
+        if self.emit is not None and self._sent < len(self.actions):
+            self.emit({"cmd": "actions", "flat": array("i", self._flat)})
+        self._flat = []
+        self._sent = len(self.actions)
+
+    def finish(self) -> StripsTask:
+        """Emit the last actions and return the compiled task."""
+        self.flush()
+        return StripsTask(list(self.atoms), list(self.actions), list(self.origin), sorted(self.init),
+                          sorted(self.goal))

@@ -19,6 +19,15 @@ The pipeline of :func:`solve`:
    becomes an ``error`` row naming the signal, a time limit kills the worker -- ``time_search_s``;
 3. map the plan back to the user's problem and check it with UP's validator -- ``time_validate_s``.
 
+Steps 1 and 2 overlap: unless the task has conditional effects (or ``grounder=fd``), every ground
+action is compiled to STRIPS as soon as it is built and handed to the worker in chunks of 128, and the
+worker loads them into LAPKT (about 9 us of LAPKT calls per action) on the other core while this process
+grounds the rest. ``time_ground_s`` ends when the last action has been handed over; ``time_search_s`` is
+the rest of the wall time until the worker's reply (the remaining loading, LAPKT's set-up and search).
+The worker's own loading time, overlapped or not, is ``stats.extra["stages"][0]["lapkt_load_s"]``, and
+``stats.extra["cpu_ground_search_s"]`` counts the CPU time of both processes. ``stats.extra["streamed"]``
+says which hand-over ran.
+
 Planner strings: ``"iws"``, ``"siw"``, ``"bfws"``, optionally followed by ``:key=value,...`` with the
 keys of :class:`WidthSearchOptions` (``"iws:max_width=3"``, ``"iws:brfs=false"``,
 ``"bfws:search=BFWS-f5"``, ``"siw:grounder=fd"``); a bare number is ``max_width`` (``"iws:3"``).
@@ -33,6 +42,7 @@ from typing import Any
 
 from vkc_up.errors import PlanningError
 from vkc_up.planners.result import PlanResult, PlanStats
+from vkc_up.planners.strips import encode_actions
 
 VARIANTS = ("iws", "siw", "bfws")
 BFWS_SEARCHES = ("k-BFWS", "BFWS-f5", "BFWS-goalcount-only", "BFWS-f5-initstate-relevant",
@@ -243,31 +253,55 @@ def solve(problem, planner: str = DEFAULT_PLANNER, *, timeout_s: float | None = 
 
 def _solve_with_worker(problem, opts, timeout, stats, finish, worker_cpu, c0, t0, held, worker_options):
     """The body of :func:`solve` once a worker is held (``held[0]``; replaced after a crash)."""
-    from vkc_up.planners.grounding import ground
-    from vkc_up.planners.lapkt_isolation import POOL, LapktCrashed, LapktTimeout
-    from vkc_up.planners.strips import compile_strips
+    import gc
 
-    lifted, ground_task = ground(problem, opts.grounder)
-    strips = compile_strips(ground_task)
+    from vkc_up.planners.grounding import ground
+    from vkc_up.planners.lapkt_isolation import POOL, LapktCrashed, LapktTimeout, StreamedTask
+    from vkc_up.planners.strips import StripsStream, compile_strips
+
+    # The task goes to the worker while it is being grounded: the worker loads the first actions
+    # into LAPKT (on the other core) while this process builds the next ones.
+    handover = StreamedTask(_stages(opts))
+    fresh = held[0].requests == 0
+    handover.attach(held[0])
+    sink = StripsStream(handover.push)
+    gc_was_enabled = gc.isenabled()
+    gc.disable()  # grounding allocates ~10^5 small tuples and no cycles: the collector only costs
+    try:
+        lifted, ground_task = ground(problem, opts.grounder, sink=sink)
+        if sink.started:
+            strips = sink.finish()
+        else:  # conditional effects or the fd grounder: compile the finished task, then hand it over
+            strips = compile_strips(ground_task)
+            if ground_task.goal_reachable and strips.actions and not strips.goal_holds_initially():
+                handover.push({"cmd": "atoms", "atoms": strips.atoms})
+                for i in range(0, len(strips.actions), sink.chunk_size):
+                    handover.push({"cmd": "actions", "flat": encode_actions(strips.actions[i:i + sink.chunk_size])})
+    finally:
+        if gc_was_enabled:
+            gc.enable()
     stats.time_ground_s = time.perf_counter() - t0
     stats.extra.update({
         "ground_actions": len(ground_task.actions),
         "strips_actions": len(strips.actions),
         "atoms": len(strips.atoms),
         "grounder": opts.grounder,
+        "streamed": sink.started,
     })
     if timeout is not None and stats.time_ground_s >= timeout:
+        handover.abort()
         return finish("timeout", f"time limit of {timeout:g} s reached while grounding")
     if not ground_task.goal_reachable:
+        handover.abort()
         stats.nodes_generated = stats.nodes_expanded = 0
         return finish("unsolvable", "the goal is unreachable even in the delete relaxation")
     steps: list[int] = []
     if not strips.goal_holds_initially():
         if not strips.actions:
+            handover.abort()
             stats.nodes_generated = stats.nodes_expanded = 0
             return finish("unsolvable", "no action is applicable (relaxed reachability)")
         t1 = time.perf_counter()
-        payload = strips.to_lapkt()
         crashes: list[str] = []
         # LAPKT occasionally corrupts its heap (glibc aborts with 'munmap_chunk(): invalid pointer'
         # in a later solve of the same worker), so a crash in a reused worker is retried once in a
@@ -279,10 +313,10 @@ def _solve_with_worker(problem, opts, timeout, stats, finish, worker_cpu, c0, t0
                 return finish("timeout", f"time limit of {timeout:g} s reached during the {opts.variant} search")
             if not held:
                 held.append(POOL.acquire(worker_options))
-            worker = held[0]
-            fresh = worker.requests == 0
+                fresh = held[0].requests == 0
+                handover.attach(held[0])  # replays the whole task
             try:
-                reply = worker.run(_stages(opts), payload, remaining)
+                reply = handover.finish(strips.init, strips.goal, remaining)
                 break
             except LapktTimeout:
                 stats.time_search_s = time.perf_counter() - t1
@@ -326,6 +360,7 @@ def _solve_with_worker(problem, opts, timeout, stats, finish, worker_cpu, c0, t0
         except (ValueError, IndexError):
             return finish("error", f"LAPKT returned a plan with unknown actions: {last['plan'][:3]}")
     else:
+        handover.abort()
         stats.nodes_generated = stats.nodes_expanded = 0
         stats.width = 0
     from unified_planning.plans import ActionInstance, SequentialPlan
