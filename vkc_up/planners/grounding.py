@@ -661,6 +661,9 @@ def _build_ground_task(lifted, static, init_static, facts: _Facts, order, sink=N
                     elif no_pos[si]:
                         needs_true = True
         sink.begin(atoms, init, goal_pos, goal_neg, negated, needs_true)
+        negated_preds = {key[0] for key, idx in atom_index.items() if idx in negated}
+        shapes = [_schema_shape(sc, static, negated_preds) for sc in lifted.schemas]
+        sink_add = sink.add
     actions: list[GroundAction] = []
     names = [sc.name for sc in lifted.schemas]
     for si, binding in order:
@@ -670,7 +673,7 @@ def _build_ground_task(lifted, static, init_static, facts: _Facts, order, sink=N
             if add or delete:
                 action = GroundAction(si, binding, names[si], pre, neg, add, delete, ())
                 if stream:
-                    sink.add(len(actions), action)
+                    sink_add(len(actions), action, shapes[si])
                 actions.append(action)
             continue  # no effect: dropped, as Fast Downward does
         add, delete = list(add), list(delete)
@@ -715,6 +718,16 @@ def _build_ground_task(lifted, static, init_static, facts: _Facts, order, sink=N
                                     tuple(dict.fromkeys(delete)), tuple(cond)))
     return GroundTask(atoms, init, tuple(goal_pos), tuple(goal_neg), actions, reachable,
                       {"grounder": "lifted", "ground_actions": len(actions), "atoms": len(atoms)})
+
+
+def _schema_shape(schema: Schema, static: set[str], negated_preds: set[str]) -> tuple[bool, bool, bool, bool]:
+    """What :meth:`~vkc_up.planners.strips.StripsStream.add` must check for this schema's actions:
+    ``(an atom may be both added and deleted, negative preconditions, an added atom may have a
+    complement, a deleted atom may have one)`` (conservative: by predicate)."""
+    adds = {e.atom.pred for e in schema.effects if e.add}
+    dels = {e.atom.pred for e in schema.effects if not e.add}
+    negs = any(a.pred not in static for a in schema.neg)
+    return bool(adds & dels), negs, bool(adds & negated_preds), bool(dels & negated_preds)
 
 
 def _ground_goal(lifted, static, static_true, atom_index):

@@ -256,6 +256,9 @@ class StripsStream:
         n = len(atoms)
         order = sorted(negated)
         self.complement = {a: n + i for i, a in enumerate(order)}
+        self._comp_list: list[int | None] = [None] * n  # atom -> its complement atom, if any
+        for a, c in self.complement.items():
+            self._comp_list[a] = c
         self.atoms = list(atoms) + [f"(not {atoms[a]})" for a in order]
         self.true_atom = len(self.atoms)
         init_set = set(init)
@@ -272,34 +275,44 @@ class StripsStream:
         if self.emit is not None:
             self.emit({"cmd": "atoms", "atoms": self.atoms})
 
-    def add(self, origin: int, action: GroundAction) -> None:
-        """Compile ground action number ``origin`` (it must have no conditional effects)."""
+    def add(self, origin: int, action: GroundAction, shape: tuple[bool, bool, bool, bool] | None = None) -> None:
+        """Compile ground action number ``origin`` (it must have no conditional effects).
+
+        ``shape`` lets a caller that knows the action's schema skip work that cannot apply:
+        ``(overlap, negs, add_complemented, delete_complemented)`` -- whether an atom can be both added
+        and deleted, whether there are negative preconditions, whether an added / deleted atom can have
+        a complement. None (default) checks everything.
+        """
         if action.cond:
             raise PlanningError(f"StripsStream cannot compile the conditional effects of {action.name}")
+        overlap, negs, add_comp, del_comp = shape or (True, True, True, True)
         pre, add, delete = action.pre, action.add, action.delete
-        if delete and add:
+        if overlap and delete and add:
             add_set = set(add)
             delete = tuple([d for d in delete if d not in add_set])
-        comp = self.complement
-        if comp:
-            get = comp.get
-            if action.neg:
-                pre = pre + tuple(map(comp.__getitem__, action.neg))
-            extra_add = [c for c in map(get, delete) if c is not None]
-            extra_del = [c for c in map(get, add) if c is not None]
-            if extra_add:
-                add = add + tuple(extra_add)
+        comp = self._comp_list
+        if negs and action.neg:
+            pre = (*pre, *map(comp.__getitem__, action.neg))
+        if del_comp:
+            extra_add = [c for c in map(comp.__getitem__, delete) if c is not None]
+        else:
+            extra_add = None
+        if add_comp:
+            extra_del = [c for c in map(comp.__getitem__, add) if c is not None]
             if extra_del:
-                delete = delete + tuple(extra_del)
+                delete = (*delete, *extra_del)
+        if extra_add:
+            add = (*add, *extra_add)
         if not pre:
             if not self.use_true:
                 raise PlanningError(f"internal: action {action.name} has no precondition, "
                                     "but the grounder did not announce one")
             pre = (self.true_atom,)
-        self.actions.append((f"a{len(self.actions)}", pre, add, delete))
+        actions = self.actions
+        actions.append((f"a{len(actions)}", pre, add, delete))
         self.origin.append(origin)
         self._flat += (len(pre), *pre, len(add), *add, len(delete), *delete)
-        if len(self.actions) - self._sent >= self.chunk_size:
+        if len(actions) - self._sent >= self.chunk_size:
             self.flush()
 
     def flush(self) -> None:
