@@ -324,8 +324,11 @@ class _Facts:
         if args in s:
             return False
         s[args] = None
-        for positions, index in self.indexes[pred].items():
-            index.setdefault(tuple(args[i] for i in positions), []).append(args)
+        indexes = self.indexes.get(pred)
+        if indexes:
+            get = args.__getitem__
+            for positions, index in indexes.items():
+                index.setdefault(tuple(map(get, positions)), []).append(args)
         return True
 
     def lookup(self, pred: str, positions: tuple[int, ...], key: tuple):
@@ -339,6 +342,32 @@ class _Facts:
                 index.setdefault(tuple(args[i] for i in positions), []).append(args)
             by_pos[positions] = index
         return index.get(key, ())
+
+
+_GENERATED: dict[tuple[str, str], Callable] = {}
+
+
+def _generated(src: str, name: str = "") -> Callable:
+    """The function that the generated Python ``src`` defines (``def name``) or is (a ``lambda``).
+
+    The source depends only on a domain's lifted actions and the join order chosen for them, so it
+    repeats from problem to problem of one domain: compiled functions are kept by their source (pure
+    functions of their arguments), which saves compiling them again on every solve (about 1 ms of a
+    16-object solve).
+    """
+    key = (src, name)
+    fn = _GENERATED.get(key)
+    if fn is None:
+        if len(_GENERATED) >= 4096:
+            _GENERATED.clear()
+        if name:
+            namespace: dict = {}
+            exec(src, namespace)  # noqa: S102 - generated from parameter indices and repr() only
+            fn = namespace[name]
+        else:
+            fn = eval(src)  # noqa: S307 - generated from parameter indices and repr() only
+        _GENERATED[key] = fn
+    return fn
 
 
 def _plan_joins(schema: Schema, static: set[str], sizes: dict[str, int], static_negations: bool = True):
@@ -456,9 +485,7 @@ def _compile_enumerator(schema: Schema, steps):
         emit_checks(chks)
     emit("out.append((" + "".join(f"v{i}, " for i in range(n)) + "))")
     lines.append(" return out")
-    namespace: dict = {}
-    exec("\n".join(lines), namespace)  # noqa: S102 - generated from parameter indices and repr() only
-    return namespace["enum"]
+    return _generated("\n".join(lines), "enum")
 
 
 def _ground_atom(atom: LAtom, binding) -> tuple:
@@ -473,7 +500,7 @@ def _args_src(atom: LAtom) -> str:
 def _keys_fn(atoms: list[LAtom]):
     """A compiled ``binding -> ((pred, args), ...)`` for the atoms (grounding's inner loop)."""
     body = ", ".join(f"({a.pred!r}, {_args_src(a)})" for a in atoms)
-    return eval(f"lambda b: ({body}{',' if atoms else ''})")  # noqa: S307 - built from repr() only
+    return _generated(f"lambda b: ({body}{',' if atoms else ''})")
 
 
 def ground_lifted(lifted: LiftedTask, fd_compatible: bool = False, sink=None) -> GroundTask:
@@ -619,12 +646,12 @@ def _compile_schema(schema: Schema, static: set[str]):
         return dedupe(atoms, src)
 
     src = (f"lambda b, I, G: ({must(pos_dyn)}, {maybe(neg_dyn)}, {must(plain_add)}, {maybe(plain_del)})")
-    build = eval(src)  # noqa: S307 - generated from parameter indices and repr() only
+    build = _generated(src)
     negs = None
     if neg_dyn or not pos_dyn:
         # for the streaming pre-pass: the negative preconditions, and whether the action is kept
         kept = "True" if plain_add else f"bool({maybe(plain_del)})"
-        negs = eval(f"lambda b, G: ({maybe(neg_dyn)}, {kept})")  # noqa: S307 - as above
+        negs = _generated(f"lambda b, G: ({maybe(neg_dyn)}, {kept})")
     return build, [(e, _keys_fn([e.atom])) for e in conditional], negs
 
 
@@ -634,7 +661,7 @@ def _build_ground_task(lifted, static, init_static, facts: _Facts, order, sink=N
     for pred in sorted(lifted.fluent_preds):
         for args in sorted(facts.sets.get(pred, ())):
             atom_index[(pred, args)] = len(atoms)
-            atoms.append(f"({pred}{''.join(' ' + a for a in args)})")
+            atoms.append(f"({' '.join((pred, *args))})")
     init = {atom_index[(p, a)] for p in lifted.fluent_preds for a in lifted.init.get(p, ())}
 
     def static_true(pred, args) -> bool:
