@@ -27,7 +27,41 @@ def test_written_models_are_fresh(tmp_path):
         committed = URDF_DIR / f"{stem}.urdf"
         assert committed.is_file(), f"{committed} missing: run python -m vkc_up.kinematics.models"
         assert committed.read_text() == path.read_text(), f"{committed} is stale: run python -m vkc_up.kinematics.models"
-    assert set(written) == {"husky_ur5e", *OBJECT_GENERATORS}
+    assert set(written) == {"husky_ur5e", "husky_ur5e_box", *OBJECT_GENERATORS}
+
+
+def test_robot_base_collision_variants():
+    """The default base collision is the authors' r 0.5 cylinder; "box" is the body + wheel envelope
+    (same links, joints and kinematics); an unknown variant is a clear error."""
+    import pybullet as p
+
+    from vkc_up.kinematics.models import BOX_FOOTPRINT, load_model
+
+    cyl, box = husky_ur5e(), husky_ur5e(collision="box")
+    assert [c.geometry.cylinder.radius for c in cyl.links["base_link"].collisions] == [0.5]
+    (c,) = box.links["base_link"].collisions
+    assert c.geometry.cylinder is None
+    assert np.allclose(c.geometry.box.size, BOX_FOOTPRINT)
+    assert np.allclose(BOX_FOOTPRINT[:2], (0.9874, 0.6851))
+    assert box.movable_joint_names == cyl.movable_joint_names
+    assert np.allclose(box.fk(HOME)[EE_LINK], cyl.fk(HOME)[EE_LINK])
+    cid = p.connect(p.DIRECT)
+    try:
+        widths = {}
+        for stem in ("husky_ur5e", "husky_ur5e_box"):
+            body = p.loadURDF(str(model_path(stem)), useFixedBase=True, physicsClientId=cid)
+            idx = [p.getJointInfo(body, i, physicsClientId=cid)[12].decode()
+                   for i in range(p.getNumJoints(body, physicsClientId=cid))].index("base_link")
+            lo, hi = p.getAABB(body, idx, physicsClientId=cid)
+            widths[stem] = (hi[0] - lo[0], hi[1] - lo[1])
+        assert np.allclose(widths["husky_ur5e"], (1.0, 1.0), atol=0.02)
+        assert np.allclose(widths["husky_ur5e_box"], BOX_FOOTPRINT[:2], atol=0.02)
+    finally:
+        p.disconnect(cid)
+    with pytest.raises(UrdfError, match="collision"):
+        load_model("husky_ur5e", params={"collision": "sphere"})
+    with pytest.raises(ValueError, match="sphere"):
+        husky_ur5e(collision="sphere")
 
 
 def test_models_load_in_pybullet_with_expected_joints():

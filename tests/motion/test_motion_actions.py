@@ -26,7 +26,7 @@ def door_partly():
     case)."""
     task = door()
     d = task.objects[0]
-    states = tuple(dataclasses.replace(st, value=0.6) if st.name == "opened" else st
+    states = tuple(dataclasses.replace(st, value=0.6, base=None) if st.name == "opened" else st
                    for st in d.states)
     return dataclasses.replace(task, objects=(dataclasses.replace(d, states=states),))
 

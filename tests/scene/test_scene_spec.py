@@ -197,3 +197,20 @@ def test_pose_and_joint_value_lookups():
     assert t.joint_value_of("stick0") is None
     with pytest.raises(TaskSpecError, match="no joint state 'ajar'"):
         t.joint_value_of("cabinet0", "ajar")
+
+
+def test_robot_model_params_round_trip(tmp_path):
+    """The door task's robot carries the box base collision as model parameters; dict and YAML keep
+    them; a malformed params entry names robot.params."""
+    t = door()
+    assert dict(t.robot.params) == {"collision": "box"}
+    assert not drawer().robot.params
+    back = TaskSpec.from_dict(t.to_dict())
+    assert dict(back.robot.params) == {"collision": "box"}
+    path = tmp_path / "door.yaml"
+    dump_task(t, path)
+    assert dict(load_task(path).robot.params) == {"collision": "box"}
+    d = t.to_dict()
+    d["robot"]["params"] = ["box"]
+    with pytest.raises(TaskSpecError, match="robot.params"):
+        TaskSpec.from_dict(d)

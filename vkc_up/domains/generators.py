@@ -169,11 +169,13 @@ def door() -> TaskSpec:
         "door_north", "articulated", model="door", params={"width": 1.1, "side": "right", "wall_length": 0.0},
         grasp=Grasp("door_north_handle_link", Pose((-0.2, 0.05, 0.0), (math.sqrt(0.5), 0.0, 0.0, math.sqrt(0.5)))),
         joint="door_north_door_joint", pose=_pose(5.0, 0.55, 0.0),
-        states=(JointState("closed", 0.0, base=BasePose(4.1, 0.1, 0.0)),
-                JointState("opened", 1.5, opens=True, base=BasePose(5.3, 0.35, math.pi / 4))))
+        states=(JointState("closed", 0.0, base=BasePose(4.2, 0.4, 0.0)),
+                JointState("opened", 1.5, opens=True, base=BasePose(5.35, 0.4, 0.0))))
     walls = (
         Obstacle("wall_north_left", _pose(5.0, -1.5, h / 2), box=(0.1, 3.0, h)),
-        Obstacle("wall_north_right", _pose(5.0, 2.05, h / 2), box=(0.1, 1.9, h)),
+        # from the door post's outer face (y = 1.25) plus 2 mm: a wall through the post made the
+        # post/wall penetration depth Bullet reports jump with sub-millimetre closure errors
+        Obstacle("wall_north_right", _pose(5.0, 2.126, h / 2), box=(0.1, 1.748, h)),
         Obstacle("wall_west", _pose(2.5, -3.0, h / 2), box=(5.1, 0.1, h)),
         Obstacle("wall_east", _pose(2.5, 3.0, h / 2), box=(5.1, 0.1, h)),
         Obstacle("wall_south", _pose(0.0, 0.0, h / 2), box=(0.1, 6.1, h)),
@@ -181,7 +183,7 @@ def door() -> TaskSpec:
     return TaskSpec(
         name="door",
         description="open the door in the north wall (authors' benchmark env 1, simplified)",
-        robot=RobotSpec(base=BasePose(2.0, 0.5, 0.0), arm=HOME_ARM),
+        robot=RobotSpec(base=BasePose(2.0, 0.5, 0.0), arm=HOME_ARM, params={"collision": "box"}),
         objects=(d,),
         places=(),
         obstacles=walls,

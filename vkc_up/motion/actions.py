@@ -74,6 +74,14 @@ class MotionOptions:
             place; the place falls back to forward continuation if the check fails).
         lookahead_goals: grasp configurations at the goal value tried by the look-ahead.
         lookahead_share: largest share of the pick's budget the look-ahead may use.
+        guide_base: guide the base through every closed-chain continuation (look-ahead and
+            place): the base follows a straight reference from where it is to the base of a
+            verified, collision-free closed-chain IK solution at the other end of the object motion
+            (the one nearest in base pose; ``guide_goals`` are sampled), see
+            :class:`~vkc_up.motion.articulated.ContinuationOptions` ``guide``. Without it the
+            least-norm continuation moves the base only once the arm is stretched, and the door
+            task's base cannot get into the doorway in time.
+        guide_goals: IK solutions sampled for the guide.
         strict: raise MotionError on a planning failure instead of returning it.
     """
 
@@ -92,6 +100,8 @@ class MotionOptions:
     lookahead: bool = True
     lookahead_goals: int = 3
     lookahead_share: float = 0.45
+    guide_base: bool = True
+    guide_goals: int = 3
     strict: bool = True
 
 
@@ -471,9 +481,14 @@ class ActionRunner:
     def _lookahead(self, obj, next_action: str, t0: float) -> list[dict[str, float]] | None:
         """Grasp configurations from which the next action's object motion is feasible.
 
-        Samples whole-body grasps with the object at the next action's goal value, follows the
-        closed chain back to the current value (object not attached, :func:`follow_handle`) and
-        returns the configurations reached; their reversed paths are kept for the place.
+        Two ways, each giving grasp configurations with a closed-chain path to the goal value
+        (object not attached, :func:`follow_handle`); the paths are kept for the place:
+
+        * *forward, guided* (``guide_base``): whole-body grasps at the current value; for each, a
+          closed-chain IK solution at the goal value sampled near it, and the continuation from the
+          grasp to the goal with the base guided towards that solution's base;
+        * *backward*: whole-body grasps at the goal value, followed back to the current value
+          (the reversed path is kept).
         """
         from vkc_up.kinematics import se3
 
@@ -496,39 +511,190 @@ class ActionRunner:
         found: list[dict[str, float]] = []
         self._planned.pop(obj.name, None)
         self._lookahead_plans = []
-        try:
-            w.set_q(ob, {obj.joint: goal})
+
+        def target_at(v: float) -> IKTarget:
+            w.set_q(ob, {obj.joint: v})
             xyz, quat = self.grasp_target(obj)
-            target = IKTarget(s.ee_link, xyz, quat)
+            return IKTarget(s.ee_link, xyz, quat)
+
+        def grasps(v: float, share: float) -> list[dict[str, float]]:
+            tg = target_at(v)
             n_saved = self.options.ik_solutions
             self.options.ik_solutions = self.options.lookahead_goals
             try:
-                cands, _why, _t = self.ik_goals(s.robot_joints, target, t0,
-                                                seed_bounds=self.base_seed_bounds(xyz),
-                                                budget=budget * 0.6, quality=False)
+                out, _why, _t = self.ik_goals(s.robot_joints, tg, t0,
+                                              seed_bounds=self.base_seed_bounds(tg.position),
+                                              budget=budget * share, quality=False)
             finally:
                 self.options.ik_solutions = n_saved
-            for q_open in cands[: self.options.lookahead_goals]:
-                left = budget - (time.perf_counter() - t0)
-                if left <= 0.1:
-                    break
-                w.set_q(s.body, q_open)
-                w.set_q(ob, {obj.joint: goal})
-                opt = ContinuationOptions(**{**self.options.continuation.__dict__})
-                opt.time_budget_s = left
-                opt.weights = {**dict(opt.weights), **{n: self.options.base_weight
-                                                       for n in s.base_joints}}
-                res = follow_handle(w, s.body, s.robot_joints, ob, obj.joint, cur, s.ee_link,
-                                    obj.grasp.link, grasp, rng=self.rng, options=opt)
-                if res.success:
-                    rows = res.path[::-1].copy()
-                    q_closed = dict(zip(s.robot_joints, rows[0][:-1]))
-                    found.append(q_closed)
-                    self._lookahead_plans.append((rows, list(res.joint_names)))
+            return out[: self.options.lookahead_goals]
+
+        def follow(q_from: dict[str, float], v_from: float, v_to: float, guide):
+            left = budget - (time.perf_counter() - t0)
+            if left <= 0.1:
+                return None
+            w.set_q(s.body, q_from)
+            w.set_q(ob, {obj.joint: v_from})
+            opt = ContinuationOptions(**{**self.options.continuation.__dict__})
+            opt.time_budget_s = left
+            opt.weights = {**dict(opt.weights), **{n: self.options.base_weight
+                                                   for n in s.base_joints}}
+            opt.guide_path = guide
+            return follow_handle(w, s.body, s.robot_joints, ob, obj.joint, v_to, s.ee_link,
+                                 obj.grasp.link, grasp, rng=self.rng, options=opt)
+
+        def spec_base(v: float):
+            for st in obj.states:
+                if st.base is not None and abs(st.value - v) < 1e-9:
+                    return st.base
+            return None
+
+        def near_base(tg: IKTarget, b, share: float, arm_from, n: int = 1):
+            """Grasps with the base within 0.15 m / 0.2 rad of the spec's base pose ``b``, the first
+            seeded with the arm of ``arm_from``."""
+            bj = s.base_joints
+            seed = {**arm_from, **dict(zip(bj, (b.x, b.y, b.yaw)))}
+            bounds = {bj[0]: (b.x - 0.15, b.x + 0.15), bj[1]: (b.y - 0.15, b.y + 0.15),
+                      bj[2]: (b.yaw - 0.2, b.yaw + 0.2)}
+            ik_opt = IKOptions(**{**self.options.ik.__dict__})
+            ik_opt.time_budget_s = budget * share
+            r = solve_ik(w, s.body, s.robot_joints, tg, rng=self.rng, seed=seed, seed_bounds=bounds,
+                         options=ik_opt, weights={n: 20.0 for n in bj},
+                         accept=lambda q: all(lo - 0.05 <= q[n] <= hi + 0.05
+                                              for n, (lo, hi) in bounds.items()), n_solutions=n)
+            return r.candidates
+
+        try:
+            b_cur, b_goal = spec_base(cur), spec_base(goal)
+            if self.options.guide_base and b_cur is not None and b_goal is not None:
+                # the task's pre-sampled base poses of both states as seeds: a grasp near the
+                # first, a goal configuration near the second, the base guided from one to the other
+                for q_closed in near_base(target_at(cur), b_cur, 0.15, saved_robot, n=6):
+                    if time.perf_counter() - t0 > 0.6 * budget:
+                        break
+                    w.set_q(s.body, saved_robot)
+                    q_goal = near_base(target_at(goal), b_goal, 0.05, q_closed)
+                    if not q_goal:
+                        continue
+                    res = follow(q_closed, cur, goal,
+                                 [(goal, {n: float(q_goal[0][n]) for n in s.base_joints})])
+                    if res is not None and res.success:
+                        found.append(q_closed)
+                        self._lookahead_plans.append((res.path.copy(), list(res.joint_names)))
+                        break
+            if self.options.guide_base and not found:
+                for q_closed in grasps(cur, 0.25):
+                    if time.perf_counter() - t0 > budget:
+                        break
+                    w.set_q(s.body, saved_robot)
+                    pts = self.coarse_guide(q_closed, cur, goal, target_at, s.robot_joints,
+                                            budget=0.25 * budget)
+                    if pts is None:
+                        continue
+                    res = follow(q_closed, cur, goal, pts)
+                    if res is not None and res.success:
+                        found.append(q_closed)
+                        self._lookahead_plans.append((res.path.copy(), list(res.joint_names)))
+                        break
+            if not found:
+                w.set_q(s.body, saved_robot)
+                for q_open in grasps(goal, 0.6):
+                    res = follow(q_open, goal, cur, ())
+                    if res is None:
+                        break
+                    if res.success:
+                        rows = res.path[::-1].copy()
+                        found.append(dict(zip(s.robot_joints, rows[0][:-1])))
+                        self._lookahead_plans.append((rows, list(res.joint_names)))
         finally:
             w.set_q(ob, {obj.joint: cur})
             w.set_q(s.body, saved_robot)
         return found or None
+
+    def near_ik(self, q_from: Mapping[str, float], target: IKTarget, *, budget: float,
+                spread: float = 0.4, joints: Sequence[str] | None = None,
+                n_solutions: int = 3) -> dict[str, float] | None:
+        """A verified, collision-free IK solution for ``target`` near ``q_from``: seeded at it first,
+        then at random within ``spread`` (m / rad) of it; the base is dear (5 times an arm joint), so a seed's base stays where it was drawn and the arm does the
+        reaching; of up to ``n_solutions`` found, the nearest (L1); None if none within
+        ``budget`` s."""
+        s = self.session
+        joints = list(joints or s.robot_joints)
+        ik_opt = IKOptions(**{**self.options.ik.__dict__})
+        ik_opt.time_budget_s = max(0.02, budget)
+        ik_opt.restarts = 40
+        bounds = {n: (q_from[n] - spread, q_from[n] + spread) for n in joints}
+        weights = {n: 5.0 for n in s.base_joints if n in joints}
+        r = solve_ik(s.world, s.body, joints, target, rng=self.rng,
+                     seed={n: q_from[n] for n in joints}, seed_bounds=bounds, options=ik_opt,
+                     weights=weights, n_solutions=n_solutions)
+        if not r.success:
+            return None
+        return min(r.candidates, key=lambda q: sum(abs(q[n] - q_from[n]) for n in joints))
+
+    def coarse_guide(self, q_from: Mapping[str, float], v_from: float, v_to: float, prepare,
+                     joints: Sequence[str], *, budget: float, layer: float = 0.25):
+        """Coarse closed-chain solutions every ``layer`` (object units) from ``v_from`` to ``v_to``,
+        each the nearest collision-free IK solution to the previous one (:meth:`near_ik`), as a
+        continuation ``guide_path``; None if a layer has none.
+
+        Args:
+            prepare: ``v -> IKTarget``: puts the object at value ``v`` and returns the chain's target.
+        """
+        t0 = time.perf_counter()
+        n = max(1, int(math.ceil(abs(v_to - v_from) / layer - 1e-9)))
+        q = dict(q_from)
+        pts = []
+        for k in range(1, n + 1):
+            left = budget - (time.perf_counter() - t0)
+            if left <= 0.02:
+                return None
+            v = v_from + (v_to - v_from) * k / n
+            tg = prepare(v)
+            qn = self.near_ik(q, tg, budget=left / (n - k + 1) * 2, joints=joints)
+            if qn is None:
+                return None
+            pts.append((v, {j: float(qn[j]) for j in joints}))
+            q = {**q, **qn}
+        return pts
+
+    def _unused_base_guide(self, q_from: Mapping[str, float],
+                   targets: Sequence[Mapping[str, float]]) -> dict[str, float]:
+        """The base joints of the target configuration nearest to ``q_from`` in base pose
+        (L1 over x, y and half the yaw difference), as a continuation guide; {} if none."""
+        bj = self.session.base_joints
+        if not targets:
+            return {}
+
+        def dist(q):
+            return abs(q[bj[0]] - q_from[bj[0]]) + abs(q[bj[1]] - q_from[bj[1]]) + \
+                0.5 * abs(q[bj[2]] - q_from[bj[2]])
+
+        best = min(targets, key=dist)
+        return {n: float(best[n]) for n in bj}
+
+    def _operate_guide(self, jname: str, goal: float, joints: Sequence[str], t0: float,
+                       budget: float):
+        """Guide for a forward closed-chain continuation of the attached object
+        (:meth:`coarse_guide` with the tip held at its pose); () if there is none."""
+        s = self.session
+        base = [n for n in s.base_joints if n in joints]
+        if not self.options.guide_base or len(base) < 3 or budget <= 0.05:
+            return ()
+        w, b = s.world, s.body
+        saved = w.get_q(b)
+        tip = s.vkc.tip_link
+        xyz, quat = w.link_pose(b, tip)
+
+        def prepare(v: float) -> IKTarget:
+            w.set_q(b, {jname: v})
+            return IKTarget(tip, xyz, quat)
+
+        try:
+            pts = self.coarse_guide(saved, saved[jname], goal, prepare, joints, budget=budget)
+        finally:
+            w.set_q(b, saved)
+        return pts or ()
 
     def _planned_operate(self, obj, goal_vkc: float, jname: str, joints: Sequence[str]):
         """The look-ahead's path in VKC joints if it starts here and passes the attached-chain check."""
@@ -594,6 +760,8 @@ class ActionRunner:
             return out
         tip = s.vkc.tip_link
         tip_pose = s.world.link_pose(s.body, tip)
+        opt.guide_path = self._operate_guide(jname, goal, joints, t0, 0.2 * opt.time_budget_s)
+        opt.time_budget_s = max(0.05, self.options.phase_budget_s - (time.perf_counter() - t0))
         res = follow_object_joint(s.world, s.body, list(joints), jname, goal, tip, rng=self.rng,
                                   options=opt, tip_pose=tip_pose)
         if not res.success:

@@ -62,6 +62,30 @@ class ContinuationOptions:
             ``escape_seeds`` rad / m) and reached by a projected walk (small steps towards it, each
             re-closed by IK, collision- and closure-checked) with the object joint held.
         escape_seeds: seed spread of the alternative solutions.
+        clearance: distance (m) the robot is kept from *other* bodies (walls, the object's own
+            links it does not hold) where the chain allows it: after a step's IK closes the chain
+            collision-free, a robot point closer than this to another body is pushed out along the
+            contact normal to ``clearance`` (a repulsion step as for a collision, the joints it
+            used made dear), and the chain re-closed; up to ``clearance_iters`` times, keeping the
+            last collision-free solution. Without it the least-norm IK lets links graze obstacles
+            until they block the next step (a wrist at a door frame, the base against the wall
+            beside a doorway); 0 turns it off.
+        clearance_iters: repulsion steps per waypoint for the clearance term.
+        guide: robot joint values (by name, typically the base x, y, yaw) to arrive near at the goal
+            object value: the reference for these joints moves linearly from their start values
+            to ``guide`` as the object joint goes from its start value to the goal; each step's IK
+            seed moves them towards the reference by at most ``guide_rate``, and they cost
+            ``guide_weight`` times more in the IK, so the other joints close the chain. Least-norm
+            continuation alone leaves the base where it is until the arm is stretched, and a base
+            that must cross a doorway while the door swings is then in the wrong place; the
+            guide comes from a closed-chain IK solution at the goal value (see
+            :meth:`vkc_up.motion.actions.ActionRunner.operate`). Empty = no guide.
+        guide_path: instead of one end value, reference waypoints ``(object value, {joint:
+            value})`` in the order the object joint passes them (e.g. coarse closed-chain IK
+            solutions every 0.25 rad); the reference is piecewise linear in the object value
+            through them, from the start values. All waypoints must name the same joints.
+        guide_rate: largest move of a guided joint's seed towards its reference per waypoint.
+        guide_weight: IK weight factor of the guided joints.
     """
 
     step: float = 0.02
@@ -79,6 +103,12 @@ class ContinuationOptions:
     push_clearance: float = 0.02
     escapes: int = 4
     escape_seeds: float = 0.6
+    clearance: float = 0.0
+    clearance_iters: int = 2
+    guide: Mapping[str, float] = field(default_factory=dict)
+    guide_path: Sequence[tuple[float, Mapping[str, float]]] = ()
+    guide_rate: float = 0.05
+    guide_weight: float = 20.0
 
 
 @dataclass
@@ -227,20 +257,38 @@ def _continue(chain: _Closed, goal: float, rng: np.random.Generator,
         w = dict(weights)
         target = chain.target(v_new)
         why = ""
-        for k in range(opt.push_iters + 1):
+        free = None  # last closed, collision-free solution (while pushing for clearance)
+        n_clear = 0
+        for k in range(opt.push_iters + opt.clearance_iters + 1):
             chain.set(qn, v_new)
             ik = solve_ik(world, body, robot_joints, target, rng=rng,
                           seed=dict(zip(robot_joints, qn)), options=ik_opt, weights=w)
             ik_calls += 1
             if not ik.success:
-                return None, ik.reason
+                return (free, "") if free is not None else (None, ik.reason)
             qn = np.array([ik.q[n] for n in robot_joints])
             chain.set(qn, v_new)
             cs = world.contacts(first=True)
             if not cs:
-                return qn, ""
+                if opt.clearance <= 0 or n_clear >= opt.clearance_iters:
+                    return qn, ""
+                free = qn
+                near = _nearest_other(world, body, opt.clearance)
+                if near is None:
+                    return qn, ""
+                n_clear += 1
+                dq = _repulsion(world, body, robot_joints, near, opt.clearance - max(near.distance, 0.0),
+                                max_step=0.05)
+                if dq is None:
+                    return qn, ""
+                qn = qn + dq
+                rel = np.abs(dq) / max(float(np.max(np.abs(dq))), 1e-12)
+                w = {n: weights.get(n, 1.0) * (1.0 + 50.0 * r) for n, r in zip(robot_joints, rel)}
+                continue
+            if free is not None:  # the clearance push ran into something: keep the free solution
+                return free, ""
             why = f"in collision ({cs[0]})"
-            if k == opt.push_iters:
+            if k >= opt.push_iters:
                 break
             dq = _repulsion(world, body, robot_joints, cs[0], opt.push_clearance)
             if dq is None:
@@ -253,6 +301,35 @@ def _continue(chain: _Closed, goal: float, rng: np.random.Generator,
 
     q = np.array([saved[n] for n in robot_joints])
     v = float(world.get_q(chain.obj_body, [object_joint])[object_joint])
+    path_pts = list(opt.guide_path) if opt.guide_path else ([(goal, opt.guide)] if opt.guide else [])
+    g_names = list(path_pts[0][1]) if path_pts else []
+    for _v, pt in path_pts:
+        unknown = [n for n in pt if n not in robot_joints]
+        if unknown or sorted(pt) != sorted(g_names):
+            raise MotionError(f"continuation: guide waypoint names joints {sorted(pt)}; expected "
+                              f"the same solved joints at every waypoint (robot joints: "
+                              f"{list(robot_joints)})")
+    g_idx = np.array([robot_joints.index(n) for n in g_names], int)
+    v_start = v
+    g_v = np.array([v_start] + [float(pv) for pv, _ in path_pts])
+    g_q = np.array([q[g_idx]] + [[float(pt[n]) for n in g_names] for _, pt in path_pts]) \
+        if len(g_idx) else np.zeros((1, 0))
+    g_dir = 1.0 if goal >= v_start else -1.0
+
+    def guided(seed_q: np.ndarray, v_new: float, weights):
+        """The seed moved towards the guide's reference at ``v_new``, and the weights with the
+        guided joints made dear."""
+        if not len(g_idx):
+            return seed_q, weights
+        u = g_dir * (g_v - v_start)  # increasing along the motion
+        x = g_dir * (v_new - v_start)
+        ref = np.array([np.interp(x, u, g_q[:, k]) for k in range(len(g_idx))])
+        out = np.array(seed_q, float)
+        out[g_idx] += np.clip(ref - out[g_idx], -opt.guide_rate, opt.guide_rate)
+        w = dict(weights)
+        for n in g_names:
+            w[n] = w.get(n, 1.0) * opt.guide_weight
+        return out, w
     rows = [np.append(q, v)]
     max_err = [0.0, 0.0]
     step = opt.step
@@ -288,6 +365,7 @@ def _continue(chain: _Closed, goal: float, rng: np.random.Generator,
                     weights = opt.alt_weights[perturbed - 1]
                 else:
                     seed = q + rng.uniform(-opt.perturbation, opt.perturbation, len(q))
+            seed, weights = guided(seed, v_new, weights)
             q_new, why = solve_step(seed, v_new, weights)
             ok = q_new is not None
             if ok and np.max(np.abs(q_new - q)) > opt.max_joint_step:
@@ -370,8 +448,18 @@ def closure_errors(world: World, body: Body, names: Sequence[str], path: np.ndar
     return worst[0], worst[1]
 
 
-def _repulsion(world: World, body: Body, joints: Sequence[str], contact, clearance: float):
-    """Joint step moving the VKC-side point of ``contact`` out along the contact normal."""
+def _nearest_other(world: World, body: Body, clearance: float):
+    """The closest pair (not allowed to touch) between ``body`` and another body within
+    ``clearance``, or None."""
+    near = [c for c in world.contacts(margin=clearance)
+            if (c.body_a == body.uid) != (c.body_b == body.uid)]
+    return min(near, key=lambda c: c.distance) if near else None
+
+
+def _repulsion(world: World, body: Body, joints: Sequence[str], contact, clearance: float,
+               max_step: float = 0.1):
+    """Joint step moving the VKC-side point of ``contact`` out along the contact normal by its
+    penetration plus ``clearance`` (each joint moves at most ``max_step``)."""
     n = np.asarray(contact.normal, float)
     if n.shape != (3,) or not np.linalg.norm(n) > 0:
         return None
@@ -385,8 +473,8 @@ def _repulsion(world: World, body: Body, joints: Sequence[str], contact, clearan
     dx = direction * (max(0.0, -contact.distance) + clearance)
     dq = j.T @ np.linalg.solve(j @ j.T + 1e-4 * np.eye(3), dx)
     m = float(np.max(np.abs(dq)))
-    if m > 0.1:
-        dq *= 0.1 / m
+    if m > max_step:
+        dq *= max_step / m
     return dq
 
 

@@ -62,7 +62,7 @@ class MotionSession:
                  base: tuple[float, float, float] | None = None,
                  arm: Mapping[str, float] | None = None, workdir: str | Path | None = None,
                  rng: np.random.Generator | None = None) -> None:
-        from vkc_up.kinematics.models import ARM_JOINTS, EE_LINK, HOME, husky_ur5e
+        from vkc_up.kinematics.models import ARM_JOINTS, EE_LINK, HOME, robot_model
         from vkc_up.kinematics.vkc import VIRTUAL_BASE_JOINTS, VirtualKinematicChain
 
         self.task = task
@@ -73,7 +73,10 @@ class MotionSession:
         if task.robot.model not in ("husky_ur5e",):
             raise MotionError(f"task {task.name!r}: robot model {task.robot.model!r} is not supported "
                               "(have: husky_ur5e)")
-        robot = husky_ur5e()
+        try:
+            robot = robot_model(task.robot.model, params=dict(getattr(task.robot, "params", {}) or {}))
+        except UrdfError as err:
+            raise MotionError(f"task {task.name!r}: robot: {err}") from None
         self.ee_link = EE_LINK
         self.arm_joints = list(ARM_JOINTS)
         self.base_joints = list(VIRTUAL_BASE_JOINTS)

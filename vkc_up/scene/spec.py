@@ -11,8 +11,9 @@ conventional PDDL encodings (:mod:`vkc_up.domains`) and, later, the per-action m
   in the world, optional free axes), whether only a tool can reach them (under a table), whether a tool
   can push an object there (on the floor), which objects they accept, and the pre-sampled robot base
   pose from which the conventional encoding reaches them;
-- **robot** (:class:`RobotSpec`): model, start base pose ``(x, y, yaw)``, start arm joint values by joint
-  name, optional named whole-body configurations (targets of ``goto-vkc``);
+- **robot** (:class:`RobotSpec`): model (and its generator ``params``, e.g. the base collision
+  variant), start base pose ``(x, y, yaw)``, start arm joint values by joint name, optional named
+  whole-body configurations (targets of ``goto-vkc``);
 - **obstacles** (:class:`Obstacle`): static boxes or models (tables, walls) with their pose;
 - **initial** / **goal**: object name -> state name (a place name for rigid objects and tools, a
   joint-state name such as ``opened`` for articulated objects); ``blocked`` places are occupied by
@@ -319,15 +320,22 @@ class RobotConfig:
 
 @dataclass(frozen=True)
 class RobotSpec:
-    """The robot: model, start base pose, start arm joint values (by joint name), named configurations."""
+    """The robot: model, start base pose, start arm joint values (by joint name), named configurations.
+
+    ``params`` are the model generator's keyword parameters, as for objects (e.g. ``{"collision":
+    "box"}`` for the Husky's box footprint, :func:`vkc_up.kinematics.models.husky_ur5e`).
+    """
 
     model: str = "husky_ur5e"
     base: BasePose = field(default_factory=lambda: BasePose(0.0, 0.0, 0.0))
     arm: Mapping[str, float] = field(default_factory=dict)
     configs: Mapping[str, RobotConfig] = field(default_factory=dict)
+    params: Mapping[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {"model": self.model, "base": self.base.to_list()}
+        if self.params:
+            d["params"] = dict(self.params)
         if self.arm:
             d["arm"] = dict(self.arm)
         if self.configs:
@@ -633,7 +641,7 @@ def _from_dict(data: Any) -> TaskSpec:
         raise _fail("task", "missing 'name'")
 
     rd = _mapping(d.get("robot", {}) or {}, "robot")
-    _no_unknown_keys(rd, {"model", "base", "arm", "configs"}, "robot")
+    _no_unknown_keys(rd, {"model", "base", "arm", "configs", "params"}, "robot")
     configs = {}
     for cname, cval in _mapping(rd.get("configs", {}) or {}, "robot.configs").items():
         cd = _mapping(cval, f"robot.configs.{cname}")
@@ -643,7 +651,8 @@ def _from_dict(data: Any) -> TaskSpec:
     robot = RobotSpec(model=_opt_str(rd, "model", "robot") or "husky_ur5e",
                       base=BasePose.from_value(rd.get("base", [0.0, 0.0, 0.0]), "robot.base"),
                       arm=_joint_values(rd.get("arm", {}) or {}, "robot.arm"),
-                      configs=configs)
+                      configs=configs,
+                      params=dict(_mapping(rd.get("params", {}) or {}, "robot.params")))
 
     places = []
     for i, pv in enumerate(_list(d, "places", "")):

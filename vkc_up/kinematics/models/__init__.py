@@ -10,7 +10,12 @@ Regenerate every file with one command::
 Robot (:mod:`vkc_up.kinematics.models.husky_ur5e`): ``urdf/husky_ur5e.urdf``, root
 ``base_footprint``, end-effector :data:`EE_LINK` = ``ur_arm_ee_link`` (x = approach axis), tool
 centre point :data:`TCP_LINK` = ``gripper_tcp_link`` (0.2 m ahead), arm joints :data:`ARM_JOINTS`,
-the authors' home configuration :data:`HOME`.
+the authors' home configuration :data:`HOME`. Base collision: the authors' 2021 cylinder (r 0.5 m)
+by default; ``husky_ur5e(collision="box")`` (``urdf/husky_ur5e_box.urdf``; a task spec's
+``robot.params: {collision: box}``) is the body + wheel envelope 0.9874 x 0.6851 m. **Departure**:
+the door task uses the box, because the cylinder's 1.0 m diameter cannot follow the handle through
+the 1.1 m doorway (numbers in :func:`vkc_up.domains.generators.door`); every other task keeps the
+cylinder, with which their committed results were measured.
 
 Objects (:mod:`vkc_up.kinematics.models.objects`; each generator returns an :class:`ObjectModel`
 with its tree, kind, attach link, grasp transform, joint and named states; all names are prefixed by
@@ -37,6 +42,8 @@ from pathlib import Path
 
 from vkc_up.kinematics.models.husky_ur5e import (
     ARM_JOINTS,
+    BASE_COLLISIONS,
+    BOX_FOOTPRINT,
     EE_LINK,
     HOME,
     ROOT_LINK,
@@ -94,15 +101,29 @@ def load_model(model: str | os.PathLike, name: str | None = None, params: dict |
 
     key = str(model)
     if key == "husky_ur5e":
-        try:
-            return husky_ur5e(**({"name": name} if name else {}), **(params or {}))
-        except TypeError as err:
-            raise UrdfError(f"robot model 'husky_ur5e': {err}") from None
+        return robot_model(key, name, params)
     if key in OBJECT_GENERATORS:
         return object_model(key, name, **(params or {})).tree
     if params:
         raise UrdfError(f"model {key!r} is a URDF file: generator parameters {sorted(params)} do not apply")
     return load_urdf(model)
+
+
+def robot_model(model: str = "husky_ur5e", name: str | None = None, params: dict | None = None):
+    """The robot's :class:`~vkc_up.kinematics.tree.KinematicTree` from a task spec's robot ``model``
+    (only ``husky_ur5e``) and generator ``params`` (e.g. ``{"collision": "box"}``).
+
+    Raises:
+        UrdfError: unknown model, unknown parameter or a bad parameter value.
+    """
+    from vkc_up.errors import UrdfError
+
+    if model != "husky_ur5e":
+        raise UrdfError(f"unknown robot model {model!r} (known: husky_ur5e)")
+    try:
+        return husky_ur5e(**({"name": name} if name else {}), **dict(params or {}))
+    except (TypeError, ValueError) as err:
+        raise UrdfError(f"robot model 'husky_ur5e': {err}") from None
 
 
 def write_object(model: ObjectModel, out_dir: str | os.PathLike, stem: str | None = None) -> Path:
@@ -114,7 +135,7 @@ def write_object(model: ObjectModel, out_dir: str | os.PathLike, stem: str | Non
 
 def default_models() -> dict:
     """``{file stem: KinematicTree}`` of every model written to ``urdf/``."""
-    out = {"husky_ur5e": husky_ur5e()}
+    out = {"husky_ur5e": husky_ur5e(), "husky_ur5e_box": husky_ur5e(collision="box")}
     for name, gen in OBJECT_GENERATORS.items():
         out[name] = gen(name=name).tree
     return out
@@ -149,6 +170,8 @@ __all__ = [
     "table",
     "write_object",
     "ARM_JOINTS",
+    "BASE_COLLISIONS",
+    "BOX_FOOTPRINT",
     "EE_LINK",
     "HOME",
     "ROOT_LINK",
@@ -158,5 +181,6 @@ __all__ = [
     "husky_ur5e",
     "load_model",
     "model_path",
+    "robot_model",
     "write_models",
 ]

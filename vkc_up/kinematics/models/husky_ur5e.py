@@ -8,8 +8,17 @@ Frames and names (what the motion side codes against):
   :class:`~vkc_up.kinematics.vkc.VirtualKinematicChain` moves this link, so the base pose
   ``(x, y, yaw)`` is the pose of ``base_footprint``.
 * ``base_link`` 0.13 m above the ground (the authors' world-joint z); Husky body 0.9874 x 0.5709 x
-  0.2475 m (visual); collision: one cylinder r 0.5, length 0.3, 0.05 m above ``base_link`` (2021
-  model); wheels are visual only, on fixed joints.
+  0.2475 m (visual); wheels (r 0.1651, 0.1143 wide, centres at x +-0.256, y +-0.2854) are visual only,
+  on fixed joints. The base's collision geometry is chosen by ``collision``:
+
+  - ``"cylinder"`` (default): one cylinder r 0.5, length 0.3, 0.05 m above ``base_link`` (the authors'
+    2021 model; every committed result except the door's was measured with it);
+  - ``"box"``: the envelope of the body and the wheels, a box :data:`BOX_FOOTPRINT` = 0.9874 x 0.6851
+    x 0.3 m at the same height (length of the body; width to the wheels' outer faces, 2 x (0.2854 +
+    0.1143 / 2); height of the cylinder). The cylinder's 1.0 m diameter is wider than a 1.1 m doorway
+    allows with a door pane swinging in it (the door task, :func:`vkc_up.domains.generators.door`,
+    measures this); the box is the real robot's outline, 0.31 m narrower. Written as
+    ``urdf/husky_ur5e_box.urdf``.
 * ``top_plate_link`` at (0.0812, 0, 0.225) from ``base_link``; ``arm_mount_joint`` to
   ``ur_arm_base_link`` at (-0.08122, 0, 0), rpy (0, 0, pi) (reference section 4.1);
   ``ur_arm_base`` is the UR controller's base frame (rpy (0, 0, -pi) from ``ur_arm_base_link``,
@@ -76,6 +85,10 @@ HOME = dict(zip(ARM_JOINTS, (1.7062, -0.8678, -2.2043, -0.0347, 1.6315, 0.6596))
 FINGER_OFFSET = 0.115
 #: Height of ``base_link`` above the ground (m).
 BASE_HEIGHT = 0.13
+#: Base collision variants of :func:`husky_ur5e` (see the module docstring).
+BASE_COLLISIONS = ("cylinder", "box")
+#: Size (x, y, z) of the ``"box"`` base collision: body length, width over the wheels, cylinder height.
+BOX_FOOTPRINT = (0.9874, 2 * (0.2854 + 0.1143 / 2), 0.3)
 
 _GREY = (0.6, 0.6, 0.6, 1.0)
 _DARK = (0.15, 0.15, 0.15, 1.0)
@@ -83,16 +96,24 @@ _YELLOW = (0.95, 0.75, 0.1, 1.0)
 _BLUE = (0.3, 0.5, 0.8, 1.0)
 
 
-def husky_ur5e(name: str = "husky_ur5e", base_height: float = BASE_HEIGHT) -> KinematicTree:
+def husky_ur5e(name: str = "husky_ur5e", base_height: float = BASE_HEIGHT,
+               collision: str = "cylinder") -> KinematicTree:
     """Build the Husky + UR5e + gripper tree.
 
     Args:
         name: the model name.
         base_height: height of ``base_link`` above ``base_footprint`` (m).
+        collision: base collision geometry, ``"cylinder"`` (the authors' r 0.5 m, default) or
+            ``"box"`` (body + wheel envelope :data:`BOX_FOOTPRINT`); see the module docstring.
 
     Returns:
         The tree (root :data:`ROOT_LINK`, 6 movable joints :data:`ARM_JOINTS`).
+
+    Raises:
+        ValueError: an unknown ``collision`` variant.
     """
+    if collision not in BASE_COLLISIONS:
+        raise ValueError(f"unknown base collision {collision!r} (choose from {', '.join(BASE_COLLISIONS)})")
     links = []
     joints = []
     links.append(LinkBuilder(ROOT_LINK).build())
@@ -100,7 +121,10 @@ def husky_ur5e(name: str = "husky_ur5e", base_height: float = BASE_HEIGHT) -> Ki
     body = (0.9874, 0.5709, 0.2475)
     base = LinkBuilder("base_link", _YELLOW)
     base.box(body, (0.0, 0.0, 0.04375), collision=False)
-    base.cylinder(0.5, 0.3, (0.0, 0.0, 0.05), visual=False)
+    if collision == "box":
+        base.box(BOX_FOOTPRINT, (0.0, 0.0, 0.05), visual=False)
+    else:
+        base.cylinder(0.5, 0.3, (0.0, 0.0, 0.05), visual=False)
     base.mass(46.0, (0.0, 0.0, 0.04), box_inertia(46.0, body))
     links.append(base.build())
     joints.append(fixed("base_footprint_joint", ROOT_LINK, "base_link", (0.0, 0.0, base_height)))
@@ -193,4 +217,5 @@ def husky_ur5e(name: str = "husky_ur5e", base_height: float = BASE_HEIGHT) -> Ki
         joints.append(fixed(f"gripper_{side}_finger_joint", "gripper_base_link", f"gripper_{side}_finger_link", (0.06, y, 0.0)))
     links.append(LinkBuilder(TCP_LINK).build())
     joints.append(fixed("gripper_tcp_joint", EE_LINK, TCP_LINK, (TCP_OFFSET, 0.0, 0.0)))
-    return KinematicTree(links, joints, name=name, source=f"vkc_up.kinematics.models.husky_ur5e({name!r})")
+    return KinematicTree(links, joints, name=name, source=f"vkc_up.kinematics.models.husky_ur5e({name!r}"
+                         + (f", collision={collision!r})" if collision != "cylinder" else ")"))
