@@ -15,7 +15,10 @@ facts and equalities have already been evaluated away. :func:`compile_strips` tu
 - an atom both added and deleted by one action is added (PDDL's delete-then-add semantics);
 - LAPKT segfaults on an action without preconditions and on an empty initial state, so when either
   occurs an atom ``(vkc-up-true)``, true initially and never deleted, is added to the initial state and
-  becomes the precondition of every action that had none.
+  becomes the precondition of every action that had none;
+- padding atoms ``(vkc-up-pad-<i>)``, never true and in no action, may follow, so that LAPKT's per-action
+  atom sets avoid a size that makes its set-up three fifths slower (see :func:`lapkt_padding`); they
+  change no state, no novelty and no node count.
 
 Nothing here imports LAPKT: :meth:`StripsTask.to_lapkt` gives the plain lists sent to the worker.
 
@@ -36,6 +39,27 @@ from vkc_up.errors import PlanningError
 
 MAX_VARIANTS_PER_ACTION = 4096
 TRUE_ATOM = "(vkc-up-true)"
+PAD_ATOM = "(vkc-up-pad-{})"
+
+
+def lapkt_padding(n_atoms: int) -> int:
+    """How many never-true atoms to append to a task of ``n_atoms`` atoms for LAPKT's sake.
+
+    LAPKT keeps four bit sets of |F| bits per action (32-bit words), allocated one after the other for
+    every action, and its ``BFWS::solve`` starts with ``compute_edeletes``: for every atom, a test of
+    one word of every action's delete set. When those sets' malloc chunks (glibc: 4 * words + 8 bytes,
+    rounded up to 16) are a multiple of 64 bytes, the words tested together lie a multiple of four cache
+    lines apart and fall into a quarter of the L2 cache's sets: with 8,320 actions (VKC, m = 64) the
+    set-up takes 0.43 s instead of 0.28 s (measured over |F| = 4,292 .. 5,124: every size with
+    ``words % 16`` in 11..14 is slow, every other one fast). Appending up to 127 atoms moves the word
+    count to the next fast size. The padding atoms are never true and in no action, so they change
+    neither the states nor their novelty (LAPKT's node counts are the same with and without).
+    """
+    words = -(-n_atoms // 32)
+    if words % 16 not in (11, 12, 13, 14):
+        return 0
+    good = words + 15 - words % 16
+    return 32 * (good - 1) + 1 - n_atoms
 
 
 @dataclass(frozen=True)
@@ -204,6 +228,7 @@ def compile_strips(task: GroundTask) -> StripsTask:
         atoms.append(TRUE_ATOM)
         init.add(true_atom)
         actions = [(n, pre if pre else (true_atom,), add, delete) for n, pre, add, delete in actions]
+    atoms.extend(PAD_ATOM.format(i) for i in range(lapkt_padding(len(atoms))))
     return StripsTask(atoms, actions, origin, sorted(init), sorted(goal))
 
 
@@ -271,6 +296,7 @@ class StripsStream:
         if self.use_true:
             self.atoms.append(TRUE_ATOM)
             self.init.add(self.true_atom)
+        self.atoms.extend(PAD_ATOM.format(i) for i in range(lapkt_padding(len(self.atoms))))
         self.started = True
         if self.emit is not None:
             self.emit({"cmd": "atoms", "atoms": self.atoms})
