@@ -290,3 +290,21 @@ def test_worker_removes_its_folder_when_the_parent_goes_away():
     worker.proc.wait(timeout=20)
     assert not os.path.exists(tmpdir)
     worker.kill()
+
+
+def test_padding_atoms_change_no_search():
+    # never-true atoms in no action: the same plan and node counts from LAPKT
+    from vkc_up.planners.grounding import ground
+    from vkc_up.planners.strips import PAD_ATOM, compile_strips
+
+    st = compile_strips(ground(build_problem(rearrange(6, seed=2), "vkc"))[1])
+    task = st.to_lapkt()
+    padded = dict(task, atoms=task["atoms"] + [PAD_ATOM.format(i) for i in range(100)])
+    worker = LapktWorker()
+    try:
+        for stages in ([{"kind": "bfws", "bound": 2, "search": "k-BFWS"}], [{"kind": "siw", "bound": 2}]):
+            a, b = (worker.run(stages, t, 30)["stages"][0] for t in (task, padded))
+            assert a["solved"] and a["plan"] == b["plan"]
+            assert a["stats"]["generated"] == b["stats"]["generated"]
+    finally:
+        worker.close()

@@ -138,3 +138,21 @@ def test_streamed_compilation_with_the_true_atom():
     assert st.atoms == ["(p)", "(q)", "(not (p))", TRUE_ATOM]
     assert st.actions == [("a0", (3,), (0,), (2,)), ("a1", (2,), (1,), ())]
     assert st.init == [2, 3]
+
+
+def test_lapkt_padding_moves_the_atom_count_off_the_slow_sizes():
+    from vkc_up.planners.strips import PAD_MIN_ACTIONS, lapkt_padding
+
+    assert lapkt_padding(4419, PAD_MIN_ACTIONS - 1) == 0  # small tasks are never padded
+    for n in range(1, 20000, 7):
+        pad = lapkt_padding(n, 8320)
+        assert 0 <= pad <= 128
+        words = -(-(n + pad) // 32)
+        chunk = (4 * words + 8 + 15) // 16 * 16  # glibc's chunk for LAPKT's bit array
+        assert chunk % 64 != 0, n
+        if chunk_of(n) % 64 != 0:
+            assert pad == 0, n
+
+
+def chunk_of(n):
+    return (4 * -(-n // 32) + 8 + 15) // 16 * 16

@@ -687,7 +687,7 @@ def _build_ground_task(lifted, static, init_static, facts: _Facts, order, sink=N
                         negated.update(neg)
                     elif no_pos[si]:
                         needs_true = True
-        sink.begin(atoms, init, goal_pos, goal_neg, negated, needs_true)
+        sink.begin(atoms, init, goal_pos, goal_neg, negated, needs_true, len(order))
         negated_preds = {key[0] for key, idx in atom_index.items() if idx in negated}
         shapes = [_schema_shape(sc, static, negated_preds) for sc in lifted.schemas]
         sink_add = sink.add

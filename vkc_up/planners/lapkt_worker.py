@@ -200,6 +200,7 @@ def _run_stage(stage: dict, task: dict | None, tmpdir: str, n: int, loaded=None)
         t0 -= load_s
     else:
         p = _load(_planner_class(kind), task)
+    cpu_load = time.process_time() - c0
     p.log_filename = log_path
     p.plan_filename = plan_path
     if kind in ("iw", "siw"):
@@ -250,6 +251,7 @@ def _run_stage(stage: dict, task: dict | None, tmpdir: str, n: int, loaded=None)
         "time_load_s": t1 - t0,
         "time_solve_s": t2 - t1,
         "cpu_s": time.process_time() - c0,
+        "cpu_load_s": cpu_load,
         "tail": out[-2000:] if not solved else "",
     }
 

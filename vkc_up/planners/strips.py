@@ -42,7 +42,10 @@ TRUE_ATOM = "(vkc-up-true)"
 PAD_ATOM = "(vkc-up-pad-{})"
 
 
-def lapkt_padding(n_atoms: int) -> int:
+PAD_MIN_ACTIONS = 2048
+
+
+def lapkt_padding(n_atoms: int, n_actions: int) -> int:
     """How many never-true atoms to append to a task of ``n_atoms`` atoms for LAPKT's sake.
 
     LAPKT keeps four bit sets of |F| bits per action (32-bit words), allocated one after the other for
@@ -51,10 +54,14 @@ def lapkt_padding(n_atoms: int) -> int:
     rounded up to 16) are a multiple of 64 bytes, the words tested together lie a multiple of four cache
     lines apart and fall into a quarter of the L2 cache's sets: with 8,320 actions (VKC, m = 64) the
     set-up takes 0.43 s instead of 0.28 s (measured over |F| = 4,292 .. 5,124: every size with
-    ``words % 16`` in 11..14 is slow, every other one fast). Appending up to 127 atoms moves the word
+    ``words % 16`` in 11..14 is slow, every other one fast). Appending at most 128 atoms moves the word
     count to the next fast size. The padding atoms are never true and in no action, so they change
-    neither the states nor their novelty (LAPKT's node counts are the same with and without).
+    neither the states nor their novelty (LAPKT's node counts are the same with and without). Below
+    :data:`PAD_MIN_ACTIONS` actions the sets fit the cache either way (2,112 actions: 40 vs 42 ms; 4,704:
+    127 vs 167 ms) and nothing is padded.
     """
+    if n_actions < PAD_MIN_ACTIONS:
+        return 0
     words = -(-n_atoms // 32)
     if words % 16 not in (11, 12, 13, 14):
         return 0
@@ -228,7 +235,7 @@ def compile_strips(task: GroundTask) -> StripsTask:
         atoms.append(TRUE_ATOM)
         init.add(true_atom)
         actions = [(n, pre if pre else (true_atom,), add, delete) for n, pre, add, delete in actions]
-    atoms.extend(PAD_ATOM.format(i) for i in range(lapkt_padding(len(atoms))))
+    atoms.extend(PAD_ATOM.format(i) for i in range(lapkt_padding(len(atoms), len(actions))))
     return StripsTask(atoms, actions, origin, sorted(init), sorted(goal))
 
 
@@ -261,10 +268,11 @@ class StripsStream:
 
     Args:
         emit: called with each message (None: compile only).
-        chunk_size: actions per ``actions`` message. Default 128 (about 1 ms of LAPKT loading).
+        chunk_size: actions per ``actions`` message. Default 64 (about 0.5 ms of LAPKT loading: the
+            worker's work left when grounding ends).
     """
 
-    def __init__(self, emit: Callable[[dict], None] | None = None, chunk_size: int = 128) -> None:
+    def __init__(self, emit: Callable[[dict], None] | None = None, chunk_size: int = 64) -> None:
         self.emit = emit
         self.chunk_size = chunk_size
         self.started = False
@@ -274,10 +282,12 @@ class StripsStream:
         self._sent = 0
         self._flat: list[int] = []  # the wire form of the actions not yet emitted
 
-    def begin(self, atoms: list[str], init, goal_pos, goal_neg, negated, needs_true: bool) -> None:
+    def begin(self, atoms: list[str], init, goal_pos, goal_neg, negated, needs_true: bool,
+              n_actions: int = 0) -> None:
         """Start the task: ``negated`` must be every atom some ground action's precondition or the goal
         uses negatively (the complement atoms ``(not p)`` follow the atoms, in sorted order), and
-        ``needs_true`` whether some action will have no precondition at all."""
+        ``needs_true`` whether some action will have no precondition at all; ``n_actions`` is how many
+        actions (at most) will follow, for :func:`lapkt_padding`."""
         n = len(atoms)
         order = sorted(negated)
         self.complement = {a: n + i for i, a in enumerate(order)}
@@ -296,7 +306,7 @@ class StripsStream:
         if self.use_true:
             self.atoms.append(TRUE_ATOM)
             self.init.add(self.true_atom)
-        self.atoms.extend(PAD_ATOM.format(i) for i in range(lapkt_padding(len(self.atoms))))
+        self.atoms.extend(PAD_ATOM.format(i) for i in range(lapkt_padding(len(self.atoms), n_actions)))
         self.started = True
         if self.emit is not None:
             self.emit({"cmd": "atoms", "atoms": self.atoms})

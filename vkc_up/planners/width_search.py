@@ -20,7 +20,7 @@ The pipeline of :func:`solve`:
 3. map the plan back to the user's problem and check it with UP's validator -- ``time_validate_s``.
 
 Steps 1 and 2 overlap: unless the task has conditional effects (or ``grounder=fd``), every ground
-action is compiled to STRIPS as soon as it is built and handed to the worker in chunks of 128, and the
+action is compiled to STRIPS as soon as it is built and handed to the worker in chunks of 64, and the
 worker loads them into LAPKT (about 9 us of LAPKT calls per action) on the other core while this process
 grounds the rest. ``time_ground_s`` ends when the last action has been handed over; ``time_search_s`` is
 the rest of the wall time until the worker's reply (the remaining loading, LAPKT's set-up and search).
@@ -281,6 +281,7 @@ def _solve_with_worker(problem, opts, timeout, stats, finish, worker_cpu, c0, t0
         if gc_was_enabled:
             gc.enable()
     stats.time_ground_s = time.perf_counter() - t0
+    stats.extra["cpu_ground_s"] = time.process_time() - c0  # this process only
     stats.extra.update({
         "ground_actions": len(ground_task.actions),
         "strips_actions": len(strips.actions),
@@ -341,7 +342,7 @@ def _solve_with_worker(problem, opts, timeout, stats, finish, worker_cpu, c0, t0
             {"kind": s["kind"], "bound": s.get("bound"), "solved": s["solved"],
              "generated": int(s["stats"].get("generated", 0)), "expanded": int(s["stats"].get("expanded", 0)),
              "lapkt_search_s": s["stats"].get("lapkt_time"), "lapkt_load_s": s["time_load_s"],
-             "lapkt_setup_solve_s": s["time_solve_s"]}
+             "lapkt_setup_solve_s": s["time_solve_s"], "cpu_s": s.get("cpu_s"), "cpu_load_s": s.get("cpu_load_s")}
             for s in stages
         ]
         last = stages[-1]
