@@ -636,17 +636,38 @@ def _compile_schema(schema: Schema, static: set[str]):
         preds = [a.pred for a in atoms]
         return f"tuple(dict.fromkeys({src}))" if len(set(preds)) != len(preds) else src
 
-    def must(atoms):
-        return dedupe(atoms, "(" + "".join(f"I[{key(a)}], " for a in atoms) + ")")
-
     def maybe(atoms):
         if not atoms:
             return "()"
         src = "tuple(x for x in (" + "".join(f"G({key(a)}), " for a in atoms) + ") if x is not None)"
         return dedupe(atoms, src)
 
-    src = (f"lambda b, I, G: ({must(pos_dyn)}, {maybe(neg_dyn)}, {must(plain_add)}, {maybe(plain_del)})")
-    build = _generated(src)
+    # build(): each atom's key is made (and hashed) once, shared by preconditions and effects
+    lines = ["def build(b, I, G):"]
+    names: dict[str, str] = {}
+
+    def var(a: LAtom) -> str:
+        k = key(a)
+        if k not in names:
+            names[k] = f"k{len(names)}"
+            lines.append(f" {names[k]} = {k}")
+        return names[k]
+
+    def must_src(atoms):
+        return dedupe(atoms, "(" + "".join(f"I[{var(a)}], " for a in atoms) + ")")
+
+    def maybe_src(atoms, tag):
+        if not atoms:
+            return "()"
+        if len(atoms) == 1:
+            lines.append(f" {tag} = G({var(atoms[0])})")
+            return f"(({tag},) if {tag} is not None else ())"
+        keys = "".join(f"G({var(a)}), " for a in atoms)
+        return dedupe(atoms, f"tuple([x for x in ({keys}) if x is not None])")
+
+    parts = [must_src(pos_dyn), maybe_src(neg_dyn, "n0"), must_src(plain_add), maybe_src(plain_del, "d0")]
+    lines.append(f" return ({', '.join(parts)})")
+    build = _generated("\n".join(lines), "build")
     negs = None
     if neg_dyn or not pos_dyn:
         # for the streaming pre-pass: the negative preconditions, and whether the action is kept
