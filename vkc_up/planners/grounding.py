@@ -711,7 +711,7 @@ def _build_ground_task(lifted, static, init_static, facts: _Facts, order, sink=N
         sink.begin(atoms, init, goal_pos, goal_neg, negated, needs_true, len(order))
         negated_preds = {key[0] for key, idx in atom_index.items() if idx in negated}
         shapes = [_schema_shape(sc, static, negated_preds) for sc in lifted.schemas]
-        sink_add = sink.add
+        sink_add = sink.add_parts
     actions: list[GroundAction] = []
     names = [sc.name for sc in lifted.schemas]
     for si, binding in order:
@@ -719,10 +719,9 @@ def _build_ground_task(lifted, static, init_static, facts: _Facts, order, sink=N
         pre, neg, add, delete = build(binding, atom_index, get)
         if not conditional:
             if add or delete:
-                action = GroundAction(si, binding, names[si], pre, neg, add, delete, ())
                 if stream:
-                    sink_add(len(actions), action, shapes[si])
-                actions.append(action)
+                    sink_add(len(actions), pre, neg, add, delete, shapes[si])
+                actions.append(GroundAction(si, binding, names[si], pre, neg, add, delete, ()))
             continue  # no effect: dropped, as Fast Downward does
         add, delete = list(add), list(delete)
         cond = []

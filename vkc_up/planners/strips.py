@@ -277,7 +277,7 @@ class StripsStream:
         self.chunk_size = chunk_size
         self.started = False
         self.atoms: list[str] = []
-        self.actions: list[tuple[str, tuple[int, ...], tuple[int, ...], tuple[int, ...]]] = []
+        self._raw: list[tuple[tuple[int, ...], tuple[int, ...], tuple[int, ...]]] = []
         self.origin: list[int] = []
         self._sent = 0
         self._flat: list[int] = []  # the wire form of the actions not yet emitted
@@ -321,14 +321,17 @@ class StripsStream:
         """
         if action.cond:
             raise PlanningError(f"StripsStream cannot compile the conditional effects of {action.name}")
+        self.add_parts(origin, action.pre, action.neg, action.add, action.delete, shape)
+
+    def add_parts(self, origin: int, pre, neg, add, delete, shape=None) -> None:
+        """:meth:`add` for an unconditional action given by its atom tuples (the grounder's fast path)."""
         overlap, negs, add_comp, del_comp = shape or (True, True, True, True)
-        pre, add, delete = action.pre, action.add, action.delete
         if overlap and delete and add:
             add_set = set(add)
             delete = tuple([d for d in delete if d not in add_set])
         comp = self._comp_list
-        if negs and action.neg:
-            pre = (*pre, *map(comp.__getitem__, action.neg))
+        if negs and neg:
+            pre = (*pre, *map(comp.__getitem__, neg))
         if del_comp:
             extra_add = [c for c in map(comp.__getitem__, delete) if c is not None]
         else:
@@ -341,25 +344,35 @@ class StripsStream:
             add = (*add, *extra_add)
         if not pre:
             if not self.use_true:
-                raise PlanningError(f"internal: action {action.name} has no precondition, "
-                                    "but the grounder did not announce one")
+                raise PlanningError("internal: an action has no precondition, but the grounder did not "
+                                    "announce one")
             pre = (self.true_atom,)
-        actions = self.actions
-        actions.append((f"a{len(actions)}", pre, add, delete))
+        self._raw.append((pre, add, delete))
         self.origin.append(origin)
-        self._flat += (len(pre), *pre, len(add), *add, len(delete), *delete)
-        if len(actions) - self._sent >= self.chunk_size:
+        flat = self._flat
+        flat.append(len(pre))
+        flat += pre
+        flat.append(len(add))
+        flat += add
+        flat.append(len(delete))
+        flat += delete
+        if len(self._raw) - self._sent >= self.chunk_size:
             self.flush()
 
     def flush(self) -> None:
         """Emit the actions not yet emitted."""
-        if self.emit is not None and self._sent < len(self.actions):
+        if self.emit is not None and self._sent < len(self._raw):
             self.emit({"cmd": "actions", "flat": array("i", self._flat)})
         self._flat = []
-        self._sent = len(self.actions)
+        self._sent = len(self._raw)
+
+    @property
+    def actions(self) -> list[tuple[str, tuple[int, ...], tuple[int, ...], tuple[int, ...]]]:
+        """The STRIPS actions so far, ``(name, pre, add, delete)`` as in :class:`StripsTask`."""
+        return [(f"a{i}", pre, add, delete) for i, (pre, add, delete) in enumerate(self._raw)]
 
     def finish(self) -> StripsTask:
         """Emit the last actions and return the compiled task."""
         self.flush()
-        return StripsTask(list(self.atoms), list(self.actions), list(self.origin), sorted(self.init),
+        return StripsTask(list(self.atoms), self.actions, list(self.origin), sorted(self.init),
                           sorted(self.goal))
