@@ -28,14 +28,22 @@ def add_object_facts(pb, task: TaskSpec, objs: Mapping, states: Mapping, grasp_a
         grasp_args: extra arguments of ``Graspable`` after the object (the VKC encoding's robot).
     """
     has, fl = pb.has_fluent, pb.fluent
+    # Expressions of the objects and the fluents made once (UP promotes every argument on every call).
+    em = pb.environment.expression_manager
+    objs = {k: em.ObjectExp(v) for k, v in objs.items()}
+    states = {k: em.ObjectExp(v) for k, v in states.items()}
+    grasp_args = tuple(em.ObjectExp(a) if not hasattr(a, "node_type") else a for a in grasp_args)
+    obj_conf, occupied = fl("objConf"), fl("occupied")
+    graspable = fl("Graspable")
+    kind_fluent = {kind: fl(name) for kind, name in _KIND_FLUENT.items() if has(name)}
     for ob in task.objects:
         o = objs[ob.name]
         here = states[task.state_symbol(ob.name, task.initial[ob.name])]
-        pb.set_initial_value(fl("objConf")(o, here), True)
-        pb.set_initial_value(fl("occupied")(here), True)
+        pb.set_initial_value(obj_conf(o, here), True)
+        pb.set_initial_value(occupied(here), True)
         if ob.graspable:
-            pb.set_initial_value(fl("Graspable")(o, *grasp_args), True)
-        pb.set_initial_value(fl(_KIND_FLUENT[ob.kind])(o), True)
+            pb.set_initial_value(graspable(o, *grasp_args), True)
+        pb.set_initial_value(kind_fluent[ob.kind](o), True)
         if has("ValidState"):
             if ob.kind == "articulated":
                 for js in ob.states:
@@ -52,7 +60,7 @@ def add_object_facts(pb, task: TaskSpec, objs: Mapping, states: Mapping, grasp_a
                 if js.opens:
                     pb.set_initial_value(fl("OpenState")(states[f"{ob.name}_{js.name}"]), True)
     for b in task.blocked:
-        pb.set_initial_value(fl("occupied")(states[b]), True)
+        pb.set_initial_value(occupied(states[b]), True)
     for p in task.places:
         if p.tool_only and has("ToolReachable"):
             pb.set_initial_value(fl("ToolReachable")(states[p.name]), True)
@@ -64,4 +72,4 @@ def add_object_facts(pb, task: TaskSpec, objs: Mapping, states: Mapping, grasp_a
             if container is None or container.state(task.initial[container.name]).opens:
                 pb.set_initial_value(fl("Accessible")(states[name]), True)
     for obj_name, state in task.goal.items():
-        pb.add_goal(fl("objConf")(objs[obj_name], states[task.state_symbol(obj_name, state)]))
+        pb.add_goal(obj_conf(objs[obj_name], states[task.state_symbol(obj_name, state)]))
