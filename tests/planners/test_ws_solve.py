@@ -28,6 +28,9 @@ def test_variants_solve_vkc_rearrangement(planner):
     assert s.nodes_generated > 0 and s.nodes_expanded > 0
     assert s.time_total_s == pytest.approx(0.25 + s.time_ground_s + s.time_search_s)
     assert s.time_validate_s > 0  # the plan went through UP's validator
+    import gc
+
+    assert gc.isenabled()  # grounding runs without the cyclic collector, which comes back on
     assert res.up_plan is not None and len(res.up_plan.actions) == s.plan_length
     assert all(step.startswith(("(pick-vkc ", "(place-vkc ")) for step in res.plan)
     assert res.domain == "vkc" and res.planner == planner

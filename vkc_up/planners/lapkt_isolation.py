@@ -8,6 +8,11 @@ search. If the child dies (a signal, e.g. SIGSEGV) the solve raises :class:`Lapk
 overruns its time limit it is killed and the solve raises :class:`LapktTimeout`. Either way the
 broken worker is discarded and its temporary folder removed; the next solve starts a fresh one.
 
+A task can also be handed over in pieces while the caller is still grounding it
+(:class:`StreamedTask`): the worker feeds each chunk of actions to LAPKT as it arrives, on the other
+core, so that by the time grounding ends little loading is left. The frames are kept, so a crash of a
+reused worker is replayed in a fresh one.
+
 Each worker owns a private temporary folder (LAPKT's log, plan and captured output go there); it is
 removed when the worker is closed, killed, or the interpreter exits. Workers are pooled per process
 (one per concurrent caller thread); a pool inherited through ``fork`` is discarded, never shared.

@@ -7,9 +7,13 @@ limit, and crash (SIGSEGV) on inputs they do not expect. So they run here, in a 
 captures the C++ output in a file in the parent's temporary folder, parses the statistics and sends
 back a small dict. A crash or a timeout kills only this process; the parent restarts it.
 
-Protocol (both directions): a 4-byte big-endian length, then a pickled object. The request is
-``{"stages": [...], "task": {...}, "tmpdir": str}``; the reply ``{"ok": True, ...}`` or
-``{"ok": False, "error": str}``.
+Protocol (both directions): a 4-byte big-endian length, then a pickled object. A one-shot request is
+``{"stages": [...], "task": {...}, "tmpdir": str}``; a streamed one is a sequence of messages,
+``{"cmd": "begin", "stages": [...]}``, ``{"cmd": "atoms", "atoms": [...]}``, any number of
+``{"cmd": "actions", "flat": array("i")}`` (see ``vkc_up.planners.strips.encode_actions``) loaded into
+LAPKT as they arrive, then ``{"cmd": "end", "init": [...], "goal": [...]}`` (search) or
+``{"cmd": "abort"}`` (drop it); a new ``begin`` discards an unfinished stream. Only ``end``, ``abort``
+and one-shot requests are answered: ``{"ok": True, ...}`` or ``{"ok": False, "error": str}``.
 
 This file is run as a script (``python lapkt_worker.py``), never imported by the parent, so that the
 child's start-up does not pay for importing unified-planning or vkc_up.
