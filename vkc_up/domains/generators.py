@@ -163,7 +163,26 @@ def door() -> TaskSpec:
     """Open the hinged ``door_north`` (width 1.1 m, right-handed) in the north wall of a room (the
     authors' benchmark env 1, simplified to four walls around a 1.1 m gap; the door model is built
     with ``wall_length=0`` since the walls are obstacles here). Revolute joint ``door_north_door_joint``,
-    closed 0, opened 1.5 rad (pushed open, away from the room)."""
+    closed 0, opened 1.5 rad (pushed open, away from the room).
+
+    **Departure: the robot's base collides as a box, not the authors' cylinder**
+    (``robot.params = {"collision": "box"}``, :func:`vkc_up.kinematics.models.husky_ur5e`: body +
+    wheel envelope 0.9874 x 0.6851 m instead of the r 0.5 m cylinder). Pushing the door to 1.5 rad
+    takes the base into the 1.1 m doorway while the hand stays on the handle, which is 0.08 m from
+    the free edge (the end effector 0.2 m behind it, turning with the pane). Measured with
+    whole-body IK (collision-free, base centre at x <= 5.0): with the cylinder the centre must sit
+    at y in [0.5, 0.6] (a 10 cm window, touching both sides of the opening; it fits at 1.0-1.2 rad
+    only by grazing the wall), with the box aligned with the opening at y in [0.34, 0.76] (42 cm)
+    and, early in the swing, close to the wall end where the pane leaves most room. With the
+    cylinder the closed-chain continuation stopped at 0.36-0.4 rad in 6 of 6 trials and in
+    earlier runs reached 1.5 rad in 2 of 10. Every other task keeps the cylinder (their committed
+    results were measured with it).
+
+    Pre-sampled base poses (conventional encoding; the VKC look-ahead also uses them as IK seeds):
+    closed (4.2, 0.4, 0) in front of the handle, opened (5.35, 0.4, 0) in the doorway, aligned with
+    it (the earlier (5.3, 0.35, pi/4) puts the box into the wall). ``wall_north_right`` starts 2 mm
+    beyond the door post instead of running through it.
+    """
     h = 2.06
     d = ObjectSpec(
         "door_north", "articulated", model="door", params={"width": 1.1, "side": "right", "wall_length": 0.0},

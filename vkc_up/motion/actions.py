@@ -74,14 +74,17 @@ class MotionOptions:
             place; the place falls back to forward continuation if the check fails).
         lookahead_goals: grasp configurations at the goal value tried by the look-ahead.
         lookahead_share: largest share of the pick's budget the look-ahead may use.
-        guide_base: guide the base through every closed-chain continuation (look-ahead and
-            place): the base follows a straight reference from where it is to the base of a
-            verified, collision-free closed-chain IK solution at the other end of the object motion
-            (the one nearest in base pose; ``guide_goals`` are sampled), see
-            :class:`~vkc_up.motion.articulated.ContinuationOptions` ``guide``. Without it the
-            least-norm continuation moves the base only once the arm is stretched, and the door
-            task's base cannot get into the doorway in time.
-        guide_goals: IK solutions sampled for the guide.
+        guide_base: guide the closed-chain continuations of the look-ahead and of the place
+            (:class:`~vkc_up.motion.articulated.ContinuationOptions` ``guide_path``): in the
+            look-ahead, grasps whose base is near the task's pre-sampled base pose for the current
+            state, each followed to the goal value with the base guided straight towards a
+            verified, collision-free closed-chain IK solution near the goal state's pre-sampled
+            base; then grasps anywhere, guided through coarse closed-chain IK solutions every 0.25
+            (:meth:`ActionRunner.coarse_guide`); then the unguided backward continuation. The
+            place's forward continuation (when the look-ahead's path is not used) is guided
+            through coarse solutions too. Without a guide the least-norm continuation moves the
+            base only once the arm is stretched, and the door task's base never gets into the
+            doorway (0/6 openings to 1.5 rad).
         strict: raise MotionError on a planning failure instead of returning it.
     """
 
@@ -101,7 +104,6 @@ class MotionOptions:
     lookahead_goals: int = 3
     lookahead_share: float = 0.45
     guide_base: bool = True
-    guide_goals: int = 3
     strict: bool = True
 
 
@@ -484,11 +486,18 @@ class ActionRunner:
         Two ways, each giving grasp configurations with a closed-chain path to the goal value
         (object not attached, :func:`follow_handle`); the paths are kept for the place:
 
-        * *forward, guided* (``guide_base``): whole-body grasps at the current value; for each, a
-          closed-chain IK solution at the goal value sampled near it, and the continuation from the
-          grasp to the goal with the base guided towards that solution's base;
-        * *backward*: whole-body grasps at the goal value, followed back to the current value
-          (the reversed path is kept).
+        1. *forward from the pre-sampled bases* (``guide_base``, when the task gives base poses
+           for both states and the robot stands free at both): grasps with the base near the
+           current state's base pose; for each, a closed-chain IK solution at the goal value with
+           the base near the goal state's base pose, and the continuation from the grasp to the
+           goal with the base guided straight towards it;
+        2. *backward*: whole-body grasps at the goal value, followed back to the current value
+           (the reversed path is kept);
+        3. *forward, coarse guide* (``guide_base``): whole-body grasps at the current value, each
+           followed to the goal through coarse IK solutions every 0.25 (:meth:`coarse_guide`).
+
+        Each continuation checks the robot and the object moving together between waypoints; the
+        place re-verifies the path on the attached chain.
         """
         from vkc_up.kinematics import se3
 
@@ -549,6 +558,15 @@ class ActionRunner:
                     return st.base
             return None
 
+        def free_base(b, v: float) -> bool:
+            """The robot at base pose ``b`` (arm as now) is collision-free with the object at ``v``."""
+            try:
+                w.set_q(ob, {obj.joint: v})
+                w.set_q(s.body, dict(zip(s.base_joints, (b.x, b.y, b.yaw))))
+                return not w.in_collision()
+            finally:
+                w.set_q(s.body, saved_robot)
+
         def near_base(tg: IKTarget, b, share: float, arm_from, n: int = 1):
             """Grasps with the base within 0.15 m / 0.2 rad of the spec's base pose ``b``, the first
             seeded with the arm of ``arm_from``."""
@@ -566,11 +584,12 @@ class ActionRunner:
 
         try:
             b_cur, b_goal = spec_base(cur), spec_base(goal)
-            if self.options.guide_base and b_cur is not None and b_goal is not None:
+            if self.options.guide_base and b_cur is not None and b_goal is not None and \
+                    free_base(b_cur, cur) and free_base(b_goal, goal):
                 # the task's pre-sampled base poses of both states as seeds: a grasp near the
                 # first, a goal configuration near the second, the base guided from one to the other
-                for q_closed in near_base(target_at(cur), b_cur, 0.15, saved_robot, n=6):
-                    if time.perf_counter() - t0 > 0.6 * budget:
+                for q_closed in near_base(target_at(cur), b_cur, 0.2, saved_robot, n=10):
+                    if time.perf_counter() - t0 > 0.75 * budget:
                         break
                     w.set_q(s.body, saved_robot)
                     q_goal = near_base(target_at(goal), b_goal, 0.05, q_closed)
@@ -582,7 +601,17 @@ class ActionRunner:
                         found.append(q_closed)
                         self._lookahead_plans.append((res.path.copy(), list(res.joint_names)))
                         break
-            if self.options.guide_base and not found:
+            if not found:  # grasps at the goal value, followed back
+                w.set_q(s.body, saved_robot)
+                for q_open in grasps(goal, 0.6):
+                    res = follow(q_open, goal, cur, ())
+                    if res is None:
+                        break
+                    if res.success:
+                        rows = res.path[::-1].copy()
+                        found.append(dict(zip(s.robot_joints, rows[0][:-1])))
+                        self._lookahead_plans.append((rows, list(res.joint_names)))
+            if self.options.guide_base and not found:  # grasps here, coarse IK guide forward
                 for q_closed in grasps(cur, 0.25):
                     if time.perf_counter() - t0 > budget:
                         break
@@ -596,16 +625,6 @@ class ActionRunner:
                         found.append(q_closed)
                         self._lookahead_plans.append((res.path.copy(), list(res.joint_names)))
                         break
-            if not found:
-                w.set_q(s.body, saved_robot)
-                for q_open in grasps(goal, 0.6):
-                    res = follow(q_open, goal, cur, ())
-                    if res is None:
-                        break
-                    if res.success:
-                        rows = res.path[::-1].copy()
-                        found.append(dict(zip(s.robot_joints, rows[0][:-1])))
-                        self._lookahead_plans.append((rows, list(res.joint_names)))
         finally:
             w.set_q(ob, {obj.joint: cur})
             w.set_q(s.body, saved_robot)
@@ -658,21 +677,6 @@ class ActionRunner:
             q = {**q, **qn}
         return pts
 
-    def _unused_base_guide(self, q_from: Mapping[str, float],
-                   targets: Sequence[Mapping[str, float]]) -> dict[str, float]:
-        """The base joints of the target configuration nearest to ``q_from`` in base pose
-        (L1 over x, y and half the yaw difference), as a continuation guide; {} if none."""
-        bj = self.session.base_joints
-        if not targets:
-            return {}
-
-        def dist(q):
-            return abs(q[bj[0]] - q_from[bj[0]]) + abs(q[bj[1]] - q_from[bj[1]]) + \
-                0.5 * abs(q[bj[2]] - q_from[bj[2]])
-
-        best = min(targets, key=dist)
-        return {n: float(best[n]) for n in bj}
-
     def _operate_guide(self, jname: str, goal: float, joints: Sequence[str], t0: float,
                        budget: float):
         """Guide for a forward closed-chain continuation of the attached object
@@ -695,6 +699,26 @@ class ActionRunner:
         finally:
             w.set_q(b, saved)
         return pts or ()
+
+    def _plan_guide(self, obj, jname: str, joints: Sequence[str]):
+        """The look-ahead's path for ``obj`` (if any) as a continuation ``guide_path`` in VKC
+        joint values: used when the path itself fails the re-check on the attached chain."""
+        plan = self._planned.get(obj.name)
+        if plan is None:
+            return ()
+        rows, names = plan
+        if list(names[:-1]) != list(joints):
+            return ()
+        e = self.session.joint_map.joints[jname]
+        pts, last = [], None
+        for row in rows[1:]:
+            v = float(e.sign * row[-1] + e.offset)
+            if last is None or abs(v - last) > 1e-6:
+                pts.append((v, {n: float(x) for n, x in zip(joints, row[:-1])}))
+                last = v
+        if len(pts) >= 2 and (pts[-1][0] - pts[0][0]) * (pts[1][0] - pts[0][0]) < 0:
+            return ()
+        return pts
 
     def _planned_operate(self, obj, goal_vkc: float, jname: str, joints: Sequence[str]):
         """The look-ahead's path in VKC joints if it starts here and passes the attached-chain check."""
@@ -749,6 +773,7 @@ class ActionRunner:
         if not opt.alt_weights:
             opt.alt_weights = tuple({**w, **{n: k * self.options.base_weight for n in s.base_joints}}
                                     for k in (20.0, 0.1))
+        guide = self._plan_guide(obj, jname, joints)
         planned = self._planned_operate(obj, goal, jname, joints)
         if planned is not None:
             rows, names, err, tip, tip_pose = planned
@@ -760,7 +785,8 @@ class ActionRunner:
             return out
         tip = s.vkc.tip_link
         tip_pose = s.world.link_pose(s.body, tip)
-        opt.guide_path = self._operate_guide(jname, goal, joints, t0, 0.2 * opt.time_budget_s)
+        # the look-ahead's path (it failed the attached-chain re-check) or coarse IK solutions
+        opt.guide_path = guide or self._operate_guide(jname, goal, joints, t0, 0.2 * opt.time_budget_s)
         opt.time_budget_s = max(0.05, self.options.phase_budget_s - (time.perf_counter() - t0))
         res = follow_object_joint(s.world, s.body, list(joints), jname, goal, tip, rng=self.rng,
                                   options=opt, tip_pose=tip_pose)

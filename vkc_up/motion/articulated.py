@@ -166,10 +166,17 @@ class _Closed:
     def motion_ok(self, a: np.ndarray, b: np.ndarray) -> bool:
         if self.same:
             return self.world.check_motion(self.body, self.names, a, b)
-        # object not in the robot's body: check the robot's sweep with the object at both ends
-        for v in (a[-1], b[-1]):
-            self.world.set_q_array(self.obj_body, [self.obj_joint], [v])
-            if not self.world.check_motion(self.body, self.joints, a[:-1], b[:-1]):
+        # object not in the robot's body: robot and object move together, sub-stepped so that
+        # neither moves any point more than the world's motion resolution (as the attached chain
+        # is checked later)
+        w = self.world
+        n = max(w.motion_steps(self.body, self.joints, a[:-1], b[:-1]),
+                w.motion_steps(self.obj_body, [self.obj_joint], a[-1:], b[-1:]))
+        for k in range(1, n + 1):
+            t = k / n
+            w.set_q_array(self.obj_body, [self.obj_joint], [a[-1] + (b[-1] - a[-1]) * t])
+            w.set_q_array(self.body, self.joints, a[:-1] + (b[:-1] - a[:-1]) * t)
+            if w.in_collision():
                 return False
         return True
 

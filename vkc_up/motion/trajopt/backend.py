@@ -12,8 +12,10 @@ goals, IK, scene updates and :class:`~vkc_up.motion.results.ActionResult` as wit
   whose base pose was chosen for that arm configuration) the goal is the joint configuration itself.
 * :meth:`TrajOptRunner.operate` (articulated place / open / close): the object-joint value is the goal
   and the object's base link is held at its pose at every step (Eq. 3); the first attempt starts from
-  the motion package's closed-chain continuation (a short share of the budget; a partial path still
-  initialises well), later attempts from trajopt's own goal IK; the result must also pass the
+  the pick look-ahead's closed-chain path when there is one (re-verified on the attached chain, as
+  for RRT-Connect), else from the motion package's guided closed-chain continuation (a short share
+  of the budget; a partial path still initialises well), later attempts from trajopt's own goal
+  IK; the result must also pass the
   motion package's own dense closure re-check
   (:func:`vkc_up.motion.articulated.closure_errors`, ≤ 1 cm / 0.01 rad sub-steps) within the
   continuation's grasp tolerances.
@@ -103,6 +105,8 @@ class TrajOptRunner(ActionRunner):
         self.trajopt = trajopt or TrajOptOptions()
         #: share of the phase budget the closed-chain continuation may use to initialise ``operate``
         self.init_share = 0.3
+        #: largest object-joint change per trajopt step of a closed-chain motion (m or rad)
+        self.chain_step = 0.02
         self._target: tuple[tuple[str, ...], IKTarget] | None = None
 
     def execute(self, action: str, *args, **kw) -> ActionResult:
@@ -119,6 +123,15 @@ class TrajOptRunner(ActionRunner):
         if cap is not None:
             left = min(left, max(0.5, cap))
         return replace(self.trajopt, time_limit_s=min(self.trajopt.time_limit_s, left))
+
+    def _chain_options(self, t0: float, travel: float) -> TrajOptOptions:
+        """Options for a closed-chain motion over ``travel`` (object joint units): at least
+        ``ceil(travel / chain_step)`` steps. Robot joints move linearly between steps while the
+        object turns, so the chain opens between steps by roughly the square of the step; the
+        authors' T = 30 spreads a 1.5 rad door over 0.05 rad steps and the dense closure check
+        finds the chain 2 cm open between them."""
+        o = self._options(t0)
+        return replace(o, n_steps=max(o.n_steps, int(math.ceil(travel / self.chain_step)) + 1))
 
     def _pose_goal(self, joints: list[str], goals: Sequence[Mapping[str, float]]) -> PoseGoal | None:
         """The remembered IK target as a pose goal, if it was for these joints and ``goals`` meet it."""
@@ -203,22 +216,39 @@ class TrajOptRunner(ActionRunner):
             # partial path is still a good start), then optimise the whole trajectory
             from vkc_up.motion.articulated import ContinuationOptions, follow_object_joint
 
-            c_opt = ContinuationOptions(**{**copt.__dict__})
-            c_opt.time_budget_s = max(0.2, self.init_share * (self.options.phase_budget_s
-                                                               - (time.perf_counter() - t0)))
             X_init = None
-            try:
-                cont = follow_object_joint(s.world, s.body, list(joints), jname, goal, tip, rng=self.rng,
-                                           options=c_opt, tip_pose=tip_pose)
-                if cont.path is not None and len(cont.path) >= 2:
-                    order = [cont.joint_names.index(n) for n in names]
-                    X_init = np.asarray(cont.path)[:, order]
-            except MotionError:
-                X_init = None
+            guide = self._plan_guide(obj, jname, joints)
+            planned = self._planned_operate(obj, goal, jname, joints)
+            init_by = "continuation"
+            if planned is not None:  # the look-ahead's verified closed-chain path
+                rows, pnames = planned[0], planned[1]
+                X_init = np.asarray(rows)[:, [pnames.index(n) for n in names]]
+                init_by = "lookahead"
+            else:
+                c_opt = ContinuationOptions(**{**copt.__dict__})
+                budget = max(0.2, self.init_share * (self.options.phase_budget_s
+                                                     - (time.perf_counter() - t0)))
+                c_opt.guide_path = guide or self._operate_guide(jname, goal, joints, t0, 0.3 * budget)
+                c_opt.time_budget_s = max(0.2, budget - (time.perf_counter() - t0))
+                try:
+                    cont = follow_object_joint(s.world, s.body, list(joints), jname, goal, tip,
+                                               rng=self.rng, options=c_opt, tip_pose=tip_pose)
+                    if cont.path is not None and len(cont.path) >= 2:
+                        order = [cont.joint_names.index(n) for n in names]
+                        X_init = np.asarray(cont.path)[:, order]
+                except MotionError:
+                    X_init = None
             s.sync_world()
+            t_opts = self._chain_options(t0, abs(goal - q1[-1]))
+            if X_init is not None and len(X_init) > t_opts.n_steps:
+                # T of the path's own waypoints (each on the closed-chain manifold), not points
+                # interpolated between them, so the chain holds at every step from the start
+                keep = np.unique(np.round(np.linspace(0, len(X_init) - 1, t_opts.n_steps)).astype(int))
+                X_init = X_init[keep]
+                t_opts = replace(t_opts, n_steps=len(X_init))
             r = plan_trajopt(s.world, s.body, names, q1, [JointGoal({jname: goal}, tol=1e-2)],
                              [LinkHold(tip, (tip_pose[0], tip_pose[1]))], base_joints=base or None,
-                             fixed=fixed, options=self._options(t0), rng=self.rng, X_init=X_init)
+                             fixed=fixed, options=t_opts, rng=self.rng, X_init=X_init)
             if r.success:
                 pe, re = closure_errors(s.world, s.body, names, r.path, tip, tip_pose)
                 if pe > copt.grasp_pos_tol or re > copt.grasp_rot_tol:
@@ -231,7 +261,8 @@ class TrajOptRunner(ActionRunner):
             reached = float(r.path[-1, -1]) if r.path is not None and len(r.path) else math.nan
             return self.fail(label, kind, f"trajopt: {r.reason}", t0, reached=reached)
         out = self.result(label, kind, names, r.path, t0, trajopt_time_s=r.time_s,
-                          trajopt_iterations=r.solver.iterations, trajopt_cost=r.cost)
+                          trajopt_iterations=r.solver.iterations, trajopt_cost=r.cost,
+                          trajopt_init=init_by)
         out.max_grasp_error = (float(pe), float(re))
         out.details["tip_link"] = tip
         s.set_q(dict(zip(names, r.path[-1])))

@@ -285,7 +285,10 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
         rng: randomness (IK restarts); default ``default_rng(0)``.
         w_vel, w_acc: explicit per-joint weights, overriding the options (validated).
         X_init: a path (k, n) from q_start to initialise the first attempt from (e.g. a closed-chain
-            continuation); resampled to T steps uniformly along its length.
+            continuation); used as it is if it has T rows, else resampled to T steps uniformly
+            along its length. Pairs closer than the
+            collision margin along it get their margin lowered to their distance there (never
+            below 0), as for a goal state that needs them closer.
 
     Returns:
         TrajOptPlan (``success`` False with a reason for an infeasible or unsolved problem).
@@ -379,8 +382,13 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
             Xi = np.asarray(X_init, float)
             if Xi.ndim != 2 or Xi.shape[1] != len(names) or len(Xi) < 1:
                 raise MotionError(f"trajopt: X_init must be (k, {len(names)}), got shape {Xi.shape}")
-            X0 = resample_polyline(Xi, opts.n_steps)
+            # exactly T rows are taken as they are (e.g. waypoints on the closed-chain manifold)
+            X0 = Xi.copy() if len(Xi) == opts.n_steps else resample_polyline(Xi, opts.n_steps)
             X0[0] = q1
+            # pairs the given path passes closer than the margin (a wrist by a door frame) keep
+            # the clearance it has, never less than 0 (the dense re-check still applies)
+            for q in X0:
+                _relax_at(coll, model, q, opts.collision.margin)
         elif attempt == 1 and q_goal is not None:
             qg = np.asarray(q_goal, float).reshape(-1)
             if qg.shape != q1.shape:
