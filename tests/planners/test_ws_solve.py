@@ -311,3 +311,35 @@ def test_padding_atoms_change_no_search():
             assert a["stats"]["generated"] == b["stats"]["generated"]
     finally:
         worker.close()
+
+
+def test_node_counts_do_not_depend_on_what_the_worker_solved_before():
+    # LAPKT sizes static scratch sets by the first task a process solves; a larger task in the same
+    # worker overran them (heap corruption, perturbed counts). Larger tasks now get a fresh worker.
+    def run(m, seed):
+        res = solve(build_problem(rearrange(m, seed=seed), "vkc"), "bfws")
+        assert res.solved and "crashes" not in res.stats.extra
+        return res.stats.nodes_generated, POOL._idle[-1].proc.pid
+
+    POOL.close_all()
+    fresh, _ = run(12, 1)
+    POOL.close_all()
+    run(2, 0)
+    small_pid = POOL._idle[-1].proc.pid
+    grown, grown_pid = run(12, 1)
+    assert grown == fresh
+    assert grown_pid != small_pid  # the worker sized for 2 objects was replaced
+    again, again_pid = run(3, 0)
+    assert again_pid == grown_pid  # a smaller task fits the worker sized for 12 objects
+
+
+def test_worker_fits_only_tasks_no_larger_than_its_first():
+    worker = LapktWorker()
+    try:
+        assert worker.fits(["bfws"], 10**6, 10**6)  # nothing sized yet
+        worker.note_solved(["bfws"], 400, 500)
+        worker.note_solved(["bfws"], 9000, 9000)  # the first size stays
+        assert worker.fits(["bfws"], 400, 500) and worker.fits(["siw"], 9000, 9000)
+        assert not worker.fits(["bfws"], 401, 10) and not worker.fits(["iw", "bfws"], 10, 501)
+    finally:
+        worker.close()

@@ -118,6 +118,39 @@ class LapktWorker:
             shutil.rmtree(self.tmpdir, ignore_errors=True)
             raise
         self._ready = False  # the child reports ready once lapkt is imported (see ensure_ready)
+        #: planner kind -> (atoms, actions) of the first task of that kind this child solved (see fits)
+        self.sized: dict[str, tuple[int, int]] = {}
+
+    def fits(self, kinds, n_atoms: int, n_actions: int) -> bool:
+        """Whether this child can safely solve a task of this size with planners of these kinds.
+
+        LAPKT keeps scratch sets in function-level ``static`` variables sized by the *first* task that
+        reaches them (``BFWS_2H::rp_fl_achieved``: |F| bits; ``Serialized_Search``: |A| bits) and never
+        resizes them: a later, larger task in the same process reads and writes past their end, which
+        corrupts the heap (the crashes of reused workers) and perturbs the search (node counts that
+        depended on what the worker had solved before). So a child only takes tasks no larger than the
+        first one of each kind it solved.
+        """
+        for kind in kinds:
+            size = self.sized.get(kind)
+            if size is not None and (n_atoms > size[0] or n_actions > size[1]):
+                return False
+        return True
+
+    def note_solved(self, kinds, n_atoms: int, n_actions: int) -> None:
+        """Record the sizes LAPKT's static scratch sets now have (see :meth:`fits`)."""
+        for kind in kinds:
+            self.sized.setdefault(kind, (n_atoms, n_actions))
+
+    def poll_ready(self) -> bool:
+        """Whether the child has reported ready, without waiting (reads the handshake if it is there)."""
+        if self._ready:
+            return True
+        assert self.proc.stdout is not None
+        ready, _, _ = select.select([self.proc.stdout.fileno()], [], [], 0)
+        if ready:
+            self.ensure_ready()
+        return self._ready
 
     def ensure_ready(self) -> None:
         """Wait for the child's start-up handshake (started in ``__init__``, so a caller can ground
@@ -318,10 +351,15 @@ class StreamedTask:
         worker.requests += 1
         self._flush()
 
-    def _flush(self) -> None:
+    def _flush(self, wait: bool = False) -> None:
         if self.worker is None or self.error is not None:
             return
         try:
+            # a child still booting (importing lapkt) is not written to: the frames wait here rather
+            # than filling the pipe and stalling the caller
+            if not wait and not self.worker.poll_ready():
+                return
+            self.worker.ensure_ready()
             while self._sent < len(self.frames):
                 self.worker.write_frame(self.frames[self._sent])
                 self._sent += 1
@@ -343,7 +381,7 @@ class StreamedTask:
         if not self._ended:
             self.frames.append(frame({"cmd": "end", "init": list(init), "goal": list(goal)}))
             self._ended = True
-        self._flush()
+        self._flush(wait=True)
         if self.error is not None:
             raise self.error
         assert self.worker is not None
@@ -383,6 +421,12 @@ class WorkerPool:
                     return worker
                 worker.close()
         return LapktWorker(options)
+
+    def acquire_fresh(self, options: WorkerOptions | None = None) -> LapktWorker:
+        """A new worker (never one that has solved a task)."""
+        with self._lock:
+            self._check_fork()
+        return LapktWorker(options or WorkerOptions())
 
     def release(self, worker: LapktWorker) -> None:
         with self._lock:

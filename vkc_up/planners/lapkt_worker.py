@@ -291,6 +291,7 @@ def _serve_stream(out_fd: int, stream, request: dict, home: str, n: int):
         if cmd == "end":
             _send(out_fd, {"ok": False, "error": "a streamed task ended that never began"})
         return None, n
+    t_received = time.perf_counter()
     stream.feed(request)
     if cmd != "end":
         return stream, n
@@ -310,7 +311,9 @@ def _serve_stream(out_fd: int, stream, request: dict, home: str, n: int):
             results.append(res)
             if res["solved"]:
                 break
-        _send(out_fd, {"ok": True, "stages": results})
+        # perf_counter is the system's monotonic clock, comparable with the parent's
+        _send(out_fd, {"ok": True, "stages": results, "clock": {"end_received": t_received,
+                                                                "replied": time.perf_counter()}})
     except Exception as exc:  # reported to the parent as an error row
         _send(out_fd, {"ok": False, "error": f"{type(exc).__name__}: {exc}"})
     return None, n

@@ -24,7 +24,9 @@ action is compiled to STRIPS as soon as it is built and handed to the worker in 
 worker loads them into LAPKT (about 9 us of LAPKT calls per action) on the other core while this process
 grounds the rest. ``time_ground_s`` ends when the last action has been handed over; ``time_search_s`` is
 the rest of the wall time until the worker's reply (the remaining loading, LAPKT's set-up and search).
-The worker's own loading time, overlapped or not, is ``stats.extra["stages"][0]["lapkt_load_s"]``, and
+The worker's own loading time, overlapped or not, is ``stats.extra["stages"][0]["lapkt_load_s"]``; the
+part of it still queued when grounding ended (counted in ``time_search_s``) is
+``stats.extra["load_after_ground_s"]``; and
 ``stats.extra["cpu_ground_search_s"]`` counts the CPU time of both processes. ``stats.extra["streamed"]``
 says which hand-over ran.
 
@@ -262,9 +264,22 @@ def _solve_with_worker(problem, opts, timeout, stats, finish, worker_cpu, c0, t0
     # The task goes to the worker while it is being grounded: the worker loads the first actions
     # into LAPKT (on the other core) while this process builds the next ones.
     handover = StreamedTask(_stages(opts))
+    kinds = [stage["kind"] for stage in _stages(opts)]
     fresh = held[0].requests == 0
     handover.attach(held[0])
-    sink = StripsStream(handover.push)
+
+    def push(message: dict) -> None:
+        nonlocal fresh
+        if message["cmd"] == "atoms" and held and not held[0].fits(kinds, len(message["atoms"]), 0):
+            # LAPKT's static scratch sets in this worker are too small for the task's atoms: a fresh
+            # worker (it boots while grounding goes on)
+            held[0].close()
+            held[0] = POOL.acquire_fresh(worker_options)
+            fresh = True
+            handover.attach(held[0])
+        handover.push(message)
+
+    sink = StripsStream(push)
     gc_was_enabled = gc.isenabled()
     gc.disable()  # grounding allocates ~10^5 small tuples and no cycles: the collector only costs
     try:
@@ -274,9 +289,9 @@ def _solve_with_worker(problem, opts, timeout, stats, finish, worker_cpu, c0, t0
         else:  # conditional effects or the fd grounder: compile the finished task, then hand it over
             strips = compile_strips(ground_task)
             if ground_task.goal_reachable and strips.actions and not strips.goal_holds_initially():
-                handover.push({"cmd": "atoms", "atoms": strips.atoms})
+                push({"cmd": "atoms", "atoms": strips.atoms})
                 for i in range(0, len(strips.actions), sink.chunk_size):
-                    handover.push({"cmd": "actions", "flat": encode_actions(strips.actions[i:i + sink.chunk_size])})
+                    push({"cmd": "actions", "flat": encode_actions(strips.actions[i:i + sink.chunk_size])})
     finally:
         if gc_was_enabled:
             gc.enable()
@@ -303,6 +318,11 @@ def _solve_with_worker(problem, opts, timeout, stats, finish, worker_cpu, c0, t0
             stats.nodes_generated = stats.nodes_expanded = 0
             return finish("unsolvable", "no action is applicable (relaxed reachability)")
         t1 = time.perf_counter()
+        if held and not held[0].fits(kinds, len(strips.atoms), len(strips.actions)):
+            held[0].close()  # too many actions for its static scratch sets (see LapktWorker.fits)
+            held[0] = POOL.acquire_fresh(worker_options)
+            fresh = True
+            handover.attach(held[0])  # replays the task
         crashes: list[str] = []
         # LAPKT occasionally corrupts its heap (glibc aborts with 'munmap_chunk(): invalid pointer'
         # in a later solve of the same worker), so a crash in a reused worker is retried once in a
@@ -332,6 +352,11 @@ def _solve_with_worker(problem, opts, timeout, stats, finish, worker_cpu, c0, t0
         if crashes:
             stats.extra["crashes"] = crashes  # recovered in a fresh worker
         stats.time_search_s = time.perf_counter() - t1
+        if reply.get("ok") and held:
+            held[0].note_solved(kinds, len(strips.atoms), len(strips.actions))
+        clock = reply.get("clock")
+        if clock and not crashes:  # the worker's loading still queued when grounding ended
+            stats.extra["load_after_ground_s"] = max(0.0, clock["end_received"] - t1)
         if not reply.get("ok"):
             return finish("error", f"LAPKT failed: {reply.get('error')}")
         stages = reply["stages"]
