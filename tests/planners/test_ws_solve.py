@@ -315,31 +315,41 @@ def test_padding_atoms_change_no_search():
 
 def test_node_counts_do_not_depend_on_what_the_worker_solved_before():
     # LAPKT sizes static scratch sets by the first task a process solves; a larger task in the same
-    # worker overran them (heap corruption, perturbed counts). Larger tasks now get a fresh worker.
-    def run(m, seed):
-        res = solve(build_problem(rearrange(m, seed=seed), "vkc"), "bfws")
-        assert res.solved and "crashes" not in res.stats.extra
+    # worker overran them (heap corruption, perturbed counts). Workers now size BFWS's at start-up
+    # and give SIW tasks larger than their first to a fresh worker.
+    def run(m, seed, planner):
+        res = solve(build_problem(rearrange(m, seed=seed), "vkc"), planner)
+        assert res.solved
+        # SIW still corrupts a reused worker now and then (recovered in a fresh one); BFWS must not
+        assert planner == "siw" or "crashes" not in res.stats.extra
         return res.stats.nodes_generated, POOL._idle[-1].proc.pid
 
-    POOL.close_all()
-    fresh, _ = run(12, 1)
-    POOL.close_all()
-    run(2, 0)
-    small_pid = POOL._idle[-1].proc.pid
-    grown, grown_pid = run(12, 1)
-    assert grown == fresh
-    assert grown_pid != small_pid  # the worker sized for 2 objects was replaced
-    again, again_pid = run(3, 0)
-    assert again_pid == grown_pid  # a smaller task fits the worker sized for 12 objects
+    for planner in ("bfws", "siw"):
+        POOL.close_all()
+        fresh, _ = run(12, 1, planner)
+        POOL.close_all()
+        _, small_pid = run(2, 0, planner)
+        grown, grown_pid = run(12, 1, planner)
+        assert grown == fresh, planner
+        # bfws: the worker was sized at start-up and is kept; siw: a worker sized for 2 objects is not
+        assert (grown_pid == small_pid) == (planner == "bfws"), planner
+        if planner == "bfws":
+            _, again_pid = run(3, 0, planner)
+            assert again_pid == grown_pid  # a smaller task fits
 
 
 def test_worker_fits_only_tasks_no_larger_than_its_first():
+    from vkc_up.planners.lapkt_worker import WARM_UP_ATOMS
+
     worker = LapktWorker()
     try:
-        assert worker.fits(["bfws"], 10**6, 10**6)  # nothing sized yet
-        worker.note_solved(["bfws"], 400, 500)
-        worker.note_solved(["bfws"], 9000, 9000)  # the first size stays
-        assert worker.fits(["bfws"], 400, 500) and worker.fits(["siw"], 9000, 9000)
-        assert not worker.fits(["bfws"], 401, 10) and not worker.fits(["iw", "bfws"], 10, 501)
+        worker.ensure_ready()
+        assert worker.sized["bfws"][0] == WARM_UP_ATOMS  # sized by the start-up task
+        assert worker.fits(["bfws"], WARM_UP_ATOMS, 10**6) and not worker.fits(["bfws"], WARM_UP_ATOMS + 1, 1)
+        assert worker.fits(["siw"], 10**6, 10**6)  # nothing sized yet
+        worker.note_solved(["siw"], 400, 500)
+        worker.note_solved(["siw"], 9000, 9000)  # the first size stays
+        assert worker.fits(["siw"], 10**6, 500) and not worker.fits(["siw"], 10, 501)
+        assert worker.fits(["iw", "brfs"], 10**6, 10**6)  # no static state
     finally:
         worker.close()

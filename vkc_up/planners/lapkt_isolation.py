@@ -125,15 +125,19 @@ class LapktWorker:
         """Whether this child can safely solve a task of this size with planners of these kinds.
 
         LAPKT keeps scratch sets in function-level ``static`` variables sized by the *first* task that
-        reaches them (``BFWS_2H::rp_fl_achieved``: |F| bits; ``Serialized_Search``: |A| bits) and never
-        resizes them: a later, larger task in the same process reads and writes past their end, which
-        corrupts the heap (the crashes of reused workers) and perturbs the search (node counts that
-        depended on what the worker had solved before). So a child only takes tasks no larger than the
-        first one of each kind it solved.
+        reaches them (``BFWS_2H::rp_fl_achieved``: |F| bits, for ``bfws``; ``Serialized_Search``: |A|
+        bits, for ``siw``) and never resizes them: a later, larger task in the same process reads and
+        writes past their end, which corrupts the heap (the crashes of reused workers) and perturbs the
+        search (node counts that depended on what the worker had solved before). So a child only takes
+        tasks no larger than the first one of each such kind it solved; the worker's start-up task sizes
+        the ``bfws`` one for :data:`~vkc_up.planners.lapkt_worker.WARM_UP_ATOMS` atoms (IW and BrFS keep
+        no such state).
         """
         for kind in kinds:
             size = self.sized.get(kind)
-            if size is not None and (n_atoms > size[0] or n_actions > size[1]):
+            if size is None:
+                continue
+            if (kind == "bfws" and n_atoms > size[0]) or (kind == "siw" and n_actions > size[1]):
                 return False
         return True
 
@@ -169,6 +173,8 @@ class LapktWorker:
         if not hello.get("ready"):
             self.kill()
             raise LapktCrashed(f"the LAPKT worker failed to start: {hello.get('error', hello)}")
+        for kind, size in hello.get("sized", {}).items():  # sized by the worker's start-up task
+            self.sized.setdefault(kind, tuple(size))
         self._ready = True
 
     # -- protocol -------------------------------------------------------------------------------

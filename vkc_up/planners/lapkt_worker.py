@@ -260,6 +260,53 @@ def _run_stage(stage: dict, task: dict | None, tmpdir: str, n: int, loaded=None)
     }
 
 
+#: atoms of the start-up task that sizes BFWS's static scratch set (see _warm_up)
+WARM_UP_ATOMS = 32768
+
+
+def _warm_up(home: str) -> dict:
+    """Solve a tiny BFWS task with :data:`WARM_UP_ATOMS` atoms once, at start-up.
+
+    LAPKT's ``BFWS_2H::rp_fl_achieved`` keeps a function-level ``static`` bit set sized by the first
+    task that reaches it (at the root of every k-BFWS / BFWS-f5 search) and never resizes it; a later
+    task with more atoms writes past its end. Sizing it here, with a task that has no other cost (one
+    action), lets this process take every BFWS task up to that many atoms. Returns the sizes reached,
+    ``{"bfws": [atoms, actions]}`` (empty if the warm-up failed: the first real task sizes it then).
+    """
+    from lapkt.core.lib import planner as lapkt_planner
+
+    plan_path = os.path.join(home, "warm_up.ipc")
+    try:
+        p = lapkt_planner.BFWS()
+        for i in range(WARM_UP_ATOMS):
+            p.add_atom(f"(w{i})")
+        p.create_negated_fluents()
+        p.add_action("a0", False)
+        p.add_precondition(0, [(0, False)])
+        p.add_effect(0, [(1, False)])
+        p.set_init([(0, False)])
+        p.set_goal([(1, False)])
+        p.finalize_actions()
+        p.ignore_action_costs = True
+        p.search = "k-BFWS"
+        p.max_novelty = 2
+        p.verbose = False
+        p.log_filename = os.path.join(home, "warm_up.log")
+        p.plan_filename = plan_path
+        p.setup(False)
+        p.solve()
+        ok = os.path.exists(plan_path)
+        del p
+    except Exception:  # the first real task will size it
+        return {}
+    finally:
+        for name in ("warm_up.ipc", "warm_up.log", "execution.details"):
+            path = os.path.join(home, name)
+            if os.path.exists(path):
+                os.remove(path)
+    return {"bfws": [WARM_UP_ATOMS, 1]} if ok else {}
+
+
 def _remove_home(home: str) -> None:
     """Remove this worker's temporary folder (the parent started us in it) when we exit: a parent
     that dies without cleaning up (``os._exit`` in a process pool, SIGKILL) closes our stdin, and we
@@ -331,7 +378,7 @@ def _serve() -> int:
     os.dup2(devnull, 1)
     import lapkt.core.lib.planner  # noqa: F401  (load the shared library before the first request)
 
-    _send(out_fd, {"ok": True, "ready": True, "pid": os.getpid()})
+    _send(out_fd, {"ok": True, "ready": True, "pid": os.getpid(), "sized": _warm_up(home)})
     n = 0
     while True:
         header = _read_exact(in_fd, 4)
