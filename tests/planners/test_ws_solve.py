@@ -353,3 +353,14 @@ def test_worker_fits_only_tasks_no_larger_than_its_first():
         assert worker.fits(["iw", "brfs"], 10**6, 10**6)  # no static state
     finally:
         worker.close()
+
+
+@pytest.mark.parametrize("encoding", ["vkc", "conventional"])
+def test_streamed_and_one_shot_hand_over_give_the_same_search(encoding):
+    problem = build_problem(rearrange(5, seed=2), encoding)
+    streamed = solve(problem, "bfws", timeout_s=30)
+    one_shot = solve(problem, "bfws:stream=false", timeout_s=30)
+    assert streamed.stats.extra["streamed"] and not one_shot.stats.extra["streamed"]
+    assert streamed.solved and one_shot.solved
+    assert streamed.plan == one_shot.plan
+    assert streamed.stats.nodes_generated == one_shot.stats.nodes_generated

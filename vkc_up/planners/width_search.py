@@ -73,6 +73,9 @@ class WidthSearchOptions:
         match_tree: let LAPKT build its successor-generator match tree. It costs more to build than
             it saves on these tasks (0.27 s vs 0.02 s of set-up for 8,320 actions, same search time),
             so it is off by default.
+        stream: hand the task to the LAPKT worker while grounding it, so that LAPKT loads it on a
+            second core (see the module docstring). Default True; False hands it over once grounded
+            (for one-core machines). Either way LAPKT gets the same task.
     """
 
     variant: str = "iws"
@@ -83,6 +86,7 @@ class WidthSearchOptions:
     validate: bool = True
     memory_limit_mb: int = 4096
     match_tree: bool = False
+    stream: bool = True
 
     def __post_init__(self) -> None:
         if self.variant not in VARIANTS:
@@ -279,19 +283,21 @@ def _solve_with_worker(problem, opts, timeout, stats, finish, worker_cpu, c0, t0
             handover.attach(held[0])
         handover.push(message)
 
-    sink = StripsStream(push)
+    sink = StripsStream(push) if opts.stream else None
     gc_was_enabled = gc.isenabled()
     gc.disable()  # grounding allocates ~10^5 small tuples and no cycles: the collector only costs
     try:
         lifted, ground_task = ground(problem, opts.grounder, sink=sink)
-        if sink.started:
+        streamed = sink is not None and sink.started
+        if streamed:
             strips = sink.finish()
         else:  # conditional effects or the fd grounder: compile the finished task, then hand it over
             strips = compile_strips(ground_task)
             if ground_task.goal_reachable and strips.actions and not strips.goal_holds_initially():
                 push({"cmd": "atoms", "atoms": strips.atoms})
-                for i in range(0, len(strips.actions), sink.chunk_size):
-                    push({"cmd": "actions", "flat": encode_actions(strips.actions[i:i + sink.chunk_size])})
+                chunk = 1024
+                for i in range(0, len(strips.actions), chunk):
+                    push({"cmd": "actions", "flat": encode_actions(strips.actions[i:i + chunk])})
     finally:
         if gc_was_enabled:
             gc.enable()
@@ -302,7 +308,7 @@ def _solve_with_worker(problem, opts, timeout, stats, finish, worker_cpu, c0, t0
         "strips_actions": len(strips.actions),
         "atoms": len(strips.atoms),
         "grounder": opts.grounder,
-        "streamed": sink.started,
+        "streamed": streamed,
     })
     if timeout is not None and stats.time_ground_s >= timeout:
         handover.abort()
