@@ -180,8 +180,8 @@ def door() -> TaskSpec:
 
     Pre-sampled base poses (conventional encoding; the VKC look-ahead also uses them as IK seeds):
     closed (4.2, 0.4, 0) in front of the handle, opened (5.35, 0.4, 0) in the doorway, aligned with
-    it (the earlier (5.3, 0.35, pi/4) puts the box into the wall). ``wall_north_right`` starts 2 mm
-    beyond the door post instead of running through it.
+    it (the earlier (5.3, 0.35, pi/4) puts the box into the wall). ``wall_north_right`` starts 6 mm
+    beyond the door post (more than the 5 mm closure tolerance) instead of running through it.
     """
     h = 2.06
     d = ObjectSpec(
@@ -192,9 +192,10 @@ def door() -> TaskSpec:
                 JointState("opened", 1.5, opens=True, base=BasePose(5.35, 0.4, 0.0))))
     walls = (
         Obstacle("wall_north_left", _pose(5.0, -1.5, h / 2), box=(0.1, 3.0, h)),
-        # from the door post's outer face (y = 1.25) plus 2 mm: a wall through the post made the
-        # post/wall penetration depth Bullet reports jump with sub-millimetre closure errors
-        Obstacle("wall_north_right", _pose(5.0, 2.126, h / 2), box=(0.1, 1.748, h)),
+        # from the door post's outer face (y = 1.25) plus 6 mm: the post is the closed chain's
+        # tip, which may stray by the 5 mm closure tolerance; a wall through the post made the
+        # penetration depth Bullet reports jump with sub-millimetre closure errors
+        Obstacle("wall_north_right", _pose(5.0, 2.128, h / 2), box=(0.1, 1.744, h)),
         Obstacle("wall_west", _pose(2.5, -3.0, h / 2), box=(5.1, 0.1, h)),
         Obstacle("wall_east", _pose(2.5, 3.0, h / 2), box=(5.1, 0.1, h)),
         Obstacle("wall_south", _pose(0.0, 0.0, h / 2), box=(0.1, 6.1, h)),

@@ -736,9 +736,13 @@ class ActionRunner:
         vkc_rows[:, -1] = e.sign * rows[:, -1] + e.offset
         vkc_names = list(names[:-1]) + [jname]
         cur = s.vkc.q
-        if np.max(np.abs(vkc_rows[0] - np.array([cur[n] for n in vkc_names]))) > 1e-6 or \
-                abs(vkc_rows[-1, -1] - goal_vkc) > 1e-6:
+        q_now = np.array([cur[n] for n in vkc_names])
+        off = float(np.max(np.abs(vkc_rows[0] - q_now)))
+        if off > 2e-3 or abs(vkc_rows[-1, -1] - goal_vkc) > 1e-6:
             return None
+        if off > 1e-9:  # the reach stopped within its goal tolerance (trajopt: 1e-3) of the path's
+            # start: begin at the state reached; the short first segment is checked with the rest
+            vkc_rows = np.vstack([q_now, vkc_rows])
         body = s.body
         tip = s.vkc.tip_link
         tip_pose = s.world.link_pose(body, tip)

@@ -186,6 +186,14 @@ class TrajOptRunner(ActionRunner):
                 opts = replace(opts, attempts=1)
                 r = plan_trajopt(s.world, s.body, joints, q1, [goal], base_joints=base or None, fixed=fixed,
                                  q_goal=qg, options=opts, rng=self.rng)
+                if r.success and pose_goal is None:
+                    # end exactly on the joint goal (the look-ahead's closed-chain path starts
+                    # there), if the last segment stays collision-free that way
+                    snapped = np.array(r.path, float)
+                    snapped[-1] = qg
+                    if s.world.check_motion(s.body, joints, snapped[-2], snapped[-1]):
+                        r.path = snapped
+                    s.sync_world()
                 if r.success:
                     return PathResult(True, joints, r.path, "", time.perf_counter() - t_start,
                                       r.time_s, extra={"trajopt_iterations": r.solver.iterations,

@@ -190,13 +190,14 @@ def _relaxed_collision(model: BulletModel, q_start: np.ndarray, opts: CollisionO
     return term
 
 
-def _relax_at(term: CollisionTerm, model: BulletModel, q: np.ndarray, margin: float) -> None:
+def _relax_at(term: CollisionTerm, model: BulletModel, q: np.ndarray, margin: float,
+              floor: float = 0.0) -> None:
     """Lower the margin for pairs a (verified) goal state needs closer than it (a grasp next to a
-    door panel): their threshold becomes their distance at the goal, never below zero."""
+    door panel): their threshold becomes their distance at the goal, never below ``floor`` (>= 0)."""
     model.set(q)
     for p in term._query.query(margin):
         if 0.0 <= p.distance < p.threshold:
-            thr = max(p.distance - 1e-3, 0.0)
+            thr = max(p.distance - 1e-3, floor)
             term.relax[p.key] = min(term.relax.get(p.key, p.threshold), thr)
     term._cache = None
 
@@ -288,7 +289,7 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
             continuation); used as it is if it has T rows, else resampled to T steps uniformly
             along its length. Pairs closer than the
             collision margin along it get their margin lowered to their distance there (never
-            below 0), as for a goal state that needs them closer.
+            below 1 mm), as for a goal state that needs them closer.
 
     Returns:
         TrajOptPlan (``success`` False with a reason for an infeasible or unsolved problem).
@@ -386,9 +387,11 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
             X0 = Xi.copy() if len(Xi) == opts.n_steps else resample_polyline(Xi, opts.n_steps)
             X0[0] = q1
             # pairs the given path passes closer than the margin (a wrist by a door frame) keep
-            # the clearance it has, never less than 0 (the dense re-check still applies)
+            # the clearance it has, but at least 1 mm: with 0, the sampled sweep let links
+            # graze walls between samples (-0.1 mm in the dense re-check); 3 mm made the door
+            # infeasible (the closed chain holds the wrist closer to the door frame)
             for q in X0:
-                _relax_at(coll, model, q, opts.collision.margin)
+                _relax_at(coll, model, q, opts.collision.margin, floor=1e-3)
         elif attempt == 1 and q_goal is not None:
             qg = np.asarray(q_goal, float).reshape(-1)
             if qg.shape != q1.shape:
