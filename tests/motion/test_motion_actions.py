@@ -21,9 +21,8 @@ from vkc_up.scene.spec import BasePose, Pose, RobotConfig
 
 
 def door_partly():
-    """The door task with the door opened to 0.6 rad (pushing it to 1.5 rad means driving the
-    1.0 m wide robot through the 1.1 m doorway while holding the handle; the benchmark reports that
-    case)."""
+    """The door task with the door opened to 0.6 rad, without a pre-sampled base for that value
+    (the full 1.5 rad opening is tested in test_motion_door.py)."""
     task = door()
     d = task.objects[0]
     states = tuple(dataclasses.replace(st, value=0.6, base=None) if st.name == "opened" else st

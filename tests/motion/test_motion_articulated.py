@@ -79,3 +79,27 @@ def test_goal_outside_limits_is_an_error(chain):
     w, b = chain
     with pytest.raises(MotionError, match="outside its limits"):
         follow_object_joint(w, b, ["j1", "j2", "j3"], "obj", 2.0, "tip", rng=np.random.default_rng(0))
+
+
+def test_guide_naming_unsolved_or_mixed_joints_is_an_error(chain):
+    w, b = chain
+    bad = ContinuationOptions(guide={"no_such_joint": 0.0})
+    with pytest.raises(MotionError, match="guide waypoint names joints"):
+        follow_object_joint(w, b, ["j1", "j2", "j3"], "obj", 0.2, "tip", rng=np.random.default_rng(0),
+                            options=bad)
+    mixed = ContinuationOptions(guide_path=[(0.1, {"j1": 0.3}), (0.2, {"j2": 0.9})])
+    with pytest.raises(MotionError, match="same solved joints"):
+        follow_object_joint(w, b, ["j1", "j2", "j3"], "obj", 0.2, "tip", rng=np.random.default_rng(0),
+                            options=mixed)
+
+
+def test_guide_path_through_the_start_configuration_still_reaches_the_goal(chain):
+    """A guide whose reference is where the joints already are changes nothing that matters: the
+    continuation still reaches the goal with the chain closed."""
+    w, b = chain
+    q0 = w.get_q(b)
+    g = ContinuationOptions(guide_path=[(0.1, {"j1": q0["j1"]}), (0.2, {"j1": q0["j1"]})])
+    res = follow_object_joint(w, b, ["j1", "j2", "j3"], "obj", 0.2, "tip", rng=np.random.default_rng(0),
+                              options=g)
+    assert res.success, res.reason
+    assert res.max_grasp_error[0] < 0.005

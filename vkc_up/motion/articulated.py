@@ -62,15 +62,6 @@ class ContinuationOptions:
             ``escape_seeds`` rad / m) and reached by a projected walk (small steps towards it, each
             re-closed by IK, collision- and closure-checked) with the object joint held.
         escape_seeds: seed spread of the alternative solutions.
-        clearance: distance (m) the robot is kept from *other* bodies (walls, the object's own
-            links it does not hold) where the chain allows it: after a step's IK closes the chain
-            collision-free, a robot point closer than this to another body is pushed out along the
-            contact normal to ``clearance`` (a repulsion step as for a collision, the joints it
-            used made dear), and the chain re-closed; up to ``clearance_iters`` times, keeping the
-            last collision-free solution. Without it the least-norm IK lets links graze obstacles
-            until they block the next step (a wrist at a door frame, the base against the wall
-            beside a doorway); 0 turns it off.
-        clearance_iters: repulsion steps per waypoint for the clearance term.
         guide: robot joint values (by name, typically the base x, y, yaw) to arrive near at the goal
             object value: the reference for these joints moves linearly from their start values
             to ``guide`` as the object joint goes from its start value to the goal; each step's IK
@@ -103,8 +94,6 @@ class ContinuationOptions:
     push_clearance: float = 0.02
     escapes: int = 4
     escape_seeds: float = 0.6
-    clearance: float = 0.0
-    clearance_iters: int = 2
     guide: Mapping[str, float] = field(default_factory=dict)
     guide_path: Sequence[tuple[float, Mapping[str, float]]] = ()
     guide_rate: float = 0.05
@@ -264,38 +253,20 @@ def _continue(chain: _Closed, goal: float, rng: np.random.Generator,
         w = dict(weights)
         target = chain.target(v_new)
         why = ""
-        free = None  # last closed, collision-free solution (while pushing for clearance)
-        n_clear = 0
-        for k in range(opt.push_iters + opt.clearance_iters + 1):
+        for k in range(opt.push_iters + 1):
             chain.set(qn, v_new)
             ik = solve_ik(world, body, robot_joints, target, rng=rng,
                           seed=dict(zip(robot_joints, qn)), options=ik_opt, weights=w)
             ik_calls += 1
             if not ik.success:
-                return (free, "") if free is not None else (None, ik.reason)
+                return None, ik.reason
             qn = np.array([ik.q[n] for n in robot_joints])
             chain.set(qn, v_new)
             cs = world.contacts(first=True)
             if not cs:
-                if opt.clearance <= 0 or n_clear >= opt.clearance_iters:
-                    return qn, ""
-                free = qn
-                near = _nearest_other(world, body, opt.clearance)
-                if near is None:
-                    return qn, ""
-                n_clear += 1
-                dq = _repulsion(world, body, robot_joints, near, opt.clearance - max(near.distance, 0.0),
-                                max_step=0.05)
-                if dq is None:
-                    return qn, ""
-                qn = qn + dq
-                rel = np.abs(dq) / max(float(np.max(np.abs(dq))), 1e-12)
-                w = {n: weights.get(n, 1.0) * (1.0 + 50.0 * r) for n, r in zip(robot_joints, rel)}
-                continue
-            if free is not None:  # the clearance push ran into something: keep the free solution
-                return free, ""
+                return qn, ""
             why = f"in collision ({cs[0]})"
-            if k >= opt.push_iters:
+            if k == opt.push_iters:
                 break
             dq = _repulsion(world, body, robot_joints, cs[0], opt.push_clearance)
             if dq is None:
@@ -453,14 +424,6 @@ def closure_errors(world: World, body: Body, names: Sequence[str], path: np.ndar
     finally:
         world.set_q(body, saved)
     return worst[0], worst[1]
-
-
-def _nearest_other(world: World, body: Body, clearance: float):
-    """The closest pair (not allowed to touch) between ``body`` and another body within
-    ``clearance``, or None."""
-    near = [c for c in world.contacts(margin=clearance)
-            if (c.body_a == body.uid) != (c.body_b == body.uid)]
-    return min(near, key=lambda c: c.distance) if near else None
 
 
 def _repulsion(world: World, body: Body, joints: Sequence[str], contact, clearance: float,
