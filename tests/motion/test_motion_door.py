@@ -63,3 +63,14 @@ def test_cylinder_base_cannot_stand_in_the_doorway_where_the_box_can():
         with MotionSession(task, base=(5.0, 0.4, 0.0)) as s:
             s.world.set_q(s.world.body("door_north"), {"door_north_door_joint": 1.3})
             assert (not s.world.in_collision()) is free, coll
+
+
+def test_unknown_robot_collision_variant_is_a_motion_error():
+    import dataclasses
+
+    from vkc_up.errors import MotionError
+
+    task = door()
+    task.robot = dataclasses.replace(task.robot, params={"collision": "sphere"})
+    with pytest.raises(MotionError, match="robot.*collision"):
+        MotionSession(task)
