@@ -176,3 +176,29 @@ def test_bad_initial_trajectory_and_options_raise():
         JointTarget(NAMES, {"zz": 1.0})
     with pytest.raises(MotionError, match="tolerance"):
         JointTarget(NAMES, {"a": 1.0}, tol=-1.0)
+
+
+def test_an_infeasible_last_iterate_falls_back_to_the_best_feasible_one():
+    """With a penalty too weak for the cost (mu tiny, never raised) the iterates cut through the
+    obstacle; the solver must return the feasible detour it started from (or a feasible improvement),
+    never the infeasible last iterate."""
+    names = ("x", "y")
+    goal = StepTerm("goal", JointTarget(names, {"x": 4.0, "y": 0.0}, 1e-3), [-1], coeff=100.0)
+    keepout = _KeepOut([2.0, 0.0], 0.5)
+    p = TrajOptProblem(names, [0.0, 0.0], n_steps=25, lower=[-10, -10], upper=[10, 10],
+                       terms=[goal, keepout], max_step=0.5, max_acc=None)
+    X0 = straight_line([0, 0], [4, 0], 25)
+    X0[1:-1, 1] = 1.0 * np.sin(np.linspace(0, np.pi, 25)[1:-1])  # a detour well clear of the disc
+    assert (keepout.linearize(X0).values <= 0).all()
+    weak = SQPOptions(initial_merit_coeff=1e-6, max_merit_coeff_increases=0)
+    r = solve_sqp(p, X0, weak)
+    assert r.best_feasible_iteration is not None, r.reason
+    assert r.success and "best feasible iterate" in r.reason
+    assert np.linalg.norm(r.trajectory - [2.0, 0.0], axis=1).min() >= 0.5 - 1e-3
+    assert np.allclose(r.trajectory[-1], [4.0, 0.0], atol=1.1e-3)
+    assert r.cost <= p.cost(X0) + 1e-9
+    # a start that is itself infeasible has no such fallback: the failure is reported
+    through = straight_line([0, 0], [4, 0], 25)
+    through[1:-1, 1] = 0.05  # through the disc, off its centre
+    r2 = solve_sqp(p, through, weak)
+    assert not r2.success and r2.best_feasible_iteration is None

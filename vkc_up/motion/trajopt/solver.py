@@ -48,7 +48,8 @@ class SQPOptions:
         max_iter: maximum number of convexifications (QP linearisation points) over all penalty rounds.
         max_qp_solves: maximum number of QP solves in total.
         time_limit_s: wall-clock budget; on expiry the best iterate so far is returned (it still has to
-            pass the constraint check to count as success).
+            pass the constraint check to count as success; if it does not, the lowest-cost feasible
+            iterate seen is returned instead).
         initial_trust_box: Δ at start, in joint units (m, rad), ∞-norm on each variable.
         trust_shrink: factor on Δ after a rejected step (authors 0.5).
         trust_expand: factor on Δ after an accepted step (authors 1.5).
@@ -118,9 +119,10 @@ class TrajOptResult:
     """Outcome of :func:`solve_sqp`.
 
     Attributes:
-        trajectory: (T, n) final iterate (returned even on failure, for diagnosis only).
+        trajectory: (T, n) final iterate, or the best feasible iterate when the final one is
+            infeasible (returned even on failure, for diagnosis only).
         joint_names: its columns.
-        success: the solver converged and every constraint row is within ``cnt_tolerance``.
+        success: every constraint row of the returned trajectory is within ``cnt_tolerance``.
         status: "converged", "constraints_violated", "iteration_limit", "time_limit", "qp_failed".
         reason: human-readable explanation (names the worst violated term / row on failure).
         cost: Eq. 2 objective at the final iterate.
@@ -129,6 +131,8 @@ class TrajOptResult:
         merit_coeff: final μ.
         time_s: wall time.
         history: merit value after every accepted step.
+        best_feasible_iteration: set when the last iterate violated a constraint and the returned
+            trajectory is instead the lowest-cost feasible iterate seen (0 = the initial trajectory).
     """
 
     trajectory: np.ndarray
@@ -143,6 +147,7 @@ class TrajOptResult:
     merit_coeff: float = 0.0
     time_s: float = 0.0
     history: list[float] = field(default_factory=list)
+    best_feasible_iteration: int | None = None
 
 
 def merit_report(terms: list[ConstraintTerm], lins: list[Linearization]) -> tuple[dict[str, float], str]:
@@ -337,8 +342,9 @@ def solve_sqp(problem: TrajOptProblem, X0: np.ndarray, options: SQPOptions | Non
     The first row of X0 is replaced by ``problem.q_start`` and X0 is clipped into the joint limits.
 
     Returns:
-        TrajOptResult; ``success`` only if the loop converged with every constraint row within
-        ``options.cnt_tolerance``. Never raises for a merely infeasible problem (that is a failure with
+        TrajOptResult; ``success`` only if the returned trajectory has every constraint row within
+        ``options.cnt_tolerance`` (the final iterate, or, when that one violates a constraint, the
+        lowest-cost feasible iterate seen, the initial trajectory included). Never raises for a merely infeasible problem (that is a failure with
         a reason); raises MotionError for malformed input.
     """
     opts = options or SQPOptions()
@@ -353,6 +359,8 @@ def solve_sqp(problem: TrajOptProblem, X0: np.ndarray, options: SQPOptions | Non
     history = [merit]
     iterations = qp_solves = 0
     status = ""
+    best = _BestFeasible(ev, opts.cnt_tolerance)
+    best.offer(x, lins, 0)
     for _round in range(opts.max_merit_coeff_increases + 1):
         while True:  # convexification loop
             if iterations >= opts.max_iter:
@@ -390,6 +398,7 @@ def solve_sqp(problem: TrajOptProblem, X0: np.ndarray, options: SQPOptions | Non
                     lins = ev.linearize(x)
                     merit = ev.cost(x) + ev.penalty(lins, mu)
                     history.append(merit)
+                    best.offer(x, lins, iterations)
                     box = min(box * opts.trust_expand, opts.max_trust_box)
                     if opts.verbose:
                         print(f"[trajopt] it {iterations} mu {mu:g} box {box:.3g} merit {merit:.6g} "
@@ -416,7 +425,7 @@ def solve_sqp(problem: TrajOptProblem, X0: np.ndarray, options: SQPOptions | Non
         status = "constraints_violated"
     viol, worst = merit_report(ev.terms, lins)
     feasible = all(v <= opts.cnt_tolerance for v in viol.values())
-    X = x.reshape(ev.shape)
+    best_iteration = None
     if status == "converged":
         reason = "converged; all constraints within tolerance"
     else:
@@ -428,9 +437,33 @@ def solve_sqp(problem: TrajOptProblem, X0: np.ndarray, options: SQPOptions | Non
             bad = max(viol, key=viol.get) if viol else ""
             reason = (f"{status.replace('_', ' ')}: constraint {bad!r} violated by {viol.get(bad, 0):.3g} "
                       f"(worst row {worst}) after {iterations} iterations, merit coefficient {mu:g}")
-    success = feasible and status in ("converged", "iteration_limit", "time_limit")
+            if best.x is not None:
+                # The last iterate traded feasibility for cost; an earlier iterate met every
+                # constraint: return that one (the lowest-cost feasible iterate seen).
+                reason += (f"; returned the best feasible iterate instead (iteration {best.iteration}"
+                           f"{', the initial trajectory' if best.iteration == 0 else ''})")
+                x, viol, feasible, best_iteration = best.x, best.viol, True, best.iteration
+    X = x.reshape(ev.shape)
+    success = feasible and status in ("converged", "iteration_limit", "time_limit", "constraints_violated")
     return TrajOptResult(
         trajectory=X, joint_names=tuple(problem.joint_names), success=success, status=status,
         reason=reason, cost=problem.cost(X), violations=viol, iterations=iterations, qp_solves=qp_solves,
-        merit_coeff=mu, time_s=time.perf_counter() - t0, history=history,
+        merit_coeff=mu, time_s=time.perf_counter() - t0, history=history, best_feasible_iteration=best_iteration,
     )
+
+
+class _BestFeasible:
+    """The lowest-cost iterate whose every constraint row is within the tolerance (an ℓ1-penalty SQP
+    may leave the feasible set when μ is too small for a cost decrease; this keeps what it had)."""
+
+    def __init__(self, ev: _Evaluator, tol: float) -> None:
+        self.ev, self.tol = ev, tol
+        self.x = self.viol = self.iteration = None
+        self.cost = np.inf
+
+    def offer(self, x: np.ndarray, lins: list[Linearization], iteration: int) -> None:
+        viol, _ = merit_report(self.ev.terms, lins)
+        if all(v <= self.tol for v in viol.values()):
+            cost = self.ev.cost(x)
+            if cost < self.cost:
+                self.x, self.viol, self.iteration, self.cost = x.copy(), viol, iteration, cost
