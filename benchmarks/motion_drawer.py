@@ -275,7 +275,7 @@ def summarise(rows: list[dict]) -> dict:
 
 def _reason_class(reason: str) -> str:
     for key in ("no IK", "no base pose", "no path", "start in collision", "goal in collision",
-                "constraint violated", "timeout", "chain"):
+                "constraint violated", "timeout", "time limit", "chain"):
         if key in reason:
             return key
     return reason[:40]
