@@ -107,9 +107,10 @@ def _run_authors(problem, spec: RunSpec) -> dict:
         plan_file = Path(tmp, "sas_plan")
         steps = [line for line in plan_file.read_text().splitlines() if line.strip() and not line.startswith(";")] \
             if plan_file.exists() else []
+        plan_exists = plan_file.exists()
     gen = re.findall(r"Generated (\d+) state", out)
     exp = re.findall(r"Expanded (\d+) state", out)
-    if proc.returncode == 0 and steps:
+    if proc.returncode == 0 and (steps or plan_exists):  # an empty plan: the goal holds initially
         status, message = "solved", ""
     elif proc.returncode in (11, 12):
         status, message = "unsolvable", "Fast Downward: search exhausted"
@@ -117,7 +118,7 @@ def _run_authors(problem, spec: RunSpec) -> dict:
         status, message = "error", f"Fast Downward exited with code {proc.returncode}"
     return {"status": status, "time_total_s": wall, "time_search_s": wall,
             "nodes_generated": int(gen[-1]) if gen else None, "nodes_expanded": int(exp[-1]) if exp else None,
-            "plan_length": len(steps) if steps else None, "message": message, "cpu_total_s": cpu}
+            "plan_length": len(steps) if status == "solved" else None, "message": message, "cpu_total_s": cpu}
 
 
 def _warm_lapkt_worker() -> None:
@@ -743,6 +744,8 @@ def render(json_path, out_dir: Path, readme: Path | None, prefix: str = "planner
         [json.loads(p.read_text()) for p in paths])
     json_path = paths[0]
     grounding = Path(json_path).with_name(f"{prefix}_grounding.json")
+    if not grounding.exists():
+        grounding = out_dir / f"{prefix}_grounding.json"
     if grounding.exists():
         result["grounding"] = json.loads(grounding.read_text())["rows"]
     out_dir.mkdir(parents=True, exist_ok=True)
