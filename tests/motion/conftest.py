@@ -41,3 +41,35 @@ def kuka_urdf():
     import pybullet_data
 
     return pybullet_data.getDataPath() + "/kuka_iiwa/model.urdf"
+
+
+def _recheck_opening(task, pick, place, base=None):
+    """Replay a pick + articulated place in a freshly built scene and re-check both paths densely:
+    collision-free at 1 cm / 0.01 rad steps, the object's base within 5 mm / 0.05 rad along the
+    opening. Returns the worst closure errors (m, rad)."""
+    import numpy as np
+
+    from vkc_up.motion.articulated import closure_errors
+    from vkc_up.motion.session import MotionSession
+    from vkc_up.motion.world import dense_path_contacts
+
+    obj = task.objects[0]
+    with MotionSession(task, **({} if base is None else {"base": base})) as s:
+        s.allow_grasp(obj.name)
+        assert dense_path_contacts(s.world, s.body, pick.joint_names, pick.path) == []
+        s.set_q(dict(zip(pick.joint_names, pick.path[-1])))
+        s.attach(obj.name)
+        assert place.joint_names == s.joint_names
+        assert np.allclose(place.path[0], [s.vkc.q[n] for n in place.joint_names], atol=1e-6)
+        tip = s.vkc.tip_link
+        tip_pose = s.world.link_pose(s.body, tip)
+        assert dense_path_contacts(s.world, s.body, place.joint_names, place.path) == []
+        pe, re = closure_errors(s.world, s.body, place.joint_names, place.path, tip, tip_pose)
+        assert pe < 0.005 and re < 0.05
+        return pe, re
+
+
+@pytest.fixture
+def recheck_opening():
+    """The dense re-check of a pick + articulated place in a fresh scene (see ``_recheck_opening``)."""
+    return _recheck_opening

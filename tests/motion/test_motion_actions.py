@@ -8,15 +8,12 @@ from __future__ import annotations
 
 import dataclasses
 
-import numpy as np
 import pytest
 
 from vkc_up.domains.generators import door, drawer
 from vkc_up.errors import MotionError
 from vkc_up.motion.actions import ActionRunner, MotionOptions, parse_action
-from vkc_up.motion.articulated import closure_errors
 from vkc_up.motion.session import MotionSession
-from vkc_up.motion.world import dense_path_contacts
 from vkc_up.scene.spec import BasePose, Pose, RobotConfig
 
 
@@ -35,27 +32,9 @@ def _plan(task):
     return [f"(pick-vkc {o} {o}_closed vkc)", f"(place-vkc {o} {o}_opened vkc)"]
 
 
-def _recheck(task, results):
-    """Replay the results in a fresh scene and re-check every path densely."""
-    obj = task.objects[0]
-    with MotionSession(task) as s:
-        pick, place = results
-        s.allow_grasp(obj.name)
-        assert dense_path_contacts(s.world, s.body, pick.joint_names, pick.path) == []
-        s.set_q(dict(zip(pick.joint_names, pick.path[-1])))
-        s.attach(obj.name)
-        assert place.joint_names == s.joint_names
-        assert np.allclose(place.path[0], [s.vkc.q[n] for n in place.joint_names], atol=1e-6)
-        tip = s.vkc.tip_link
-        tip_pose = s.world.link_pose(s.body, tip)
-        assert dense_path_contacts(s.world, s.body, place.joint_names, place.path) == []
-        pe, re = closure_errors(s.world, s.body, place.joint_names, place.path, tip, tip_pose)
-        assert pe < 0.005 and re < 0.05
-        return pe, re
-
 
 @pytest.mark.parametrize("gen", [drawer, door_partly], ids=["drawer", "door"])
-def test_reach_and_open_is_dense_collision_free_with_closed_chain(gen):
+def test_reach_and_open_is_dense_collision_free_with_closed_chain(gen, recheck_opening):
     task = gen()
     with MotionSession(task) as s:
         runner = ActionRunner(s, MotionOptions(phase_budget_s=20.0), seed=0)
@@ -71,7 +50,7 @@ def test_reach_and_open_is_dense_collision_free_with_closed_chain(gen):
         assert pick.base_cost > 0 and pick.arm_cost > 0
         assert set(pick.robot_path) >= {"base_x", "base_y", "base_yaw", "ur_arm_elbow_joint"}
         assert place.max_grasp_error[0] < 0.005 and place.max_grasp_error[1] < 0.05
-    _recheck(task, results)
+    recheck_opening(task, *results)
 
 
 @pytest.fixture

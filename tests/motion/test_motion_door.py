@@ -13,31 +13,16 @@ import pytest
 
 from vkc_up.domains.generators import door
 from vkc_up.motion.actions import MotionOptions
-from vkc_up.motion.articulated import closure_errors
 from vkc_up.motion.session import MotionSession
 from vkc_up.motion.trajopt.backend import make_runner
-from vkc_up.motion.world import dense_path_contacts
 
 START = (2.28, 0.29, 0.0)
 PLAN = ["(pick-vkc door_north door_north_closed vkc)", "(place-vkc door_north door_north_opened vkc)"]
 
 
-def _recheck(task, pick, place):
-    with MotionSession(task, base=START) as s:
-        s.allow_grasp("door_north")
-        assert dense_path_contacts(s.world, s.body, pick.joint_names, pick.path) == []
-        s.set_q(dict(zip(pick.joint_names, pick.path[-1])))
-        s.attach("door_north")
-        assert np.allclose(place.path[0], [s.vkc.q[n] for n in place.joint_names], atol=1e-6)
-        tip = s.vkc.tip_link
-        tip_pose = s.world.link_pose(s.body, tip)
-        assert dense_path_contacts(s.world, s.body, place.joint_names, place.path) == []
-        pe, re = closure_errors(s.world, s.body, place.joint_names, place.path, tip, tip_pose)
-        assert pe < 0.005 and re < 0.05
-
 
 @pytest.mark.parametrize("motion", ["rrt", "trajopt"])
-def test_door_opens_to_1_5_rad(motion):
+def test_door_opens_to_1_5_rad(motion, recheck_opening):
     task = door()
     with MotionSession(task, base=START) as s:
         runner = make_runner(s, motion, MotionOptions(phase_budget_s=30.0, strict=False), seed=3)
@@ -49,7 +34,7 @@ def test_door_opens_to_1_5_rad(motion):
         bx, by = place.robot_path["base_x"], place.robot_path["base_y"]
         assert bx[0] < 4.6 and bx[-1] > 5.0
         assert np.all((by > 0.2) & (by < 0.9))
-    _recheck(task, pick, place)
+    recheck_opening(task, pick, place, base=START)
 
 
 def test_cylinder_base_cannot_stand_in_the_doorway_where_the_box_can():
