@@ -206,3 +206,27 @@ def pose_error(A: np.ndarray, B: np.ndarray) -> tuple[float, float]:
     dp = float(np.linalg.norm(A[:3, 3] - B[:3, 3]))
     dr = float(np.linalg.norm(rotation_log(A[:3, :3].T @ B[:3, :3])))
     return dp, dr
+
+
+def jacobian_columns(axes: np.ndarray, origins: np.ndarray, prismatic: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """Geometric Jacobian columns ``[v; ω]`` of a world point for joints given in the world frame.
+
+    Column j is ``[a_j × (p - o_j); a_j]`` for a revolute joint and ``[a_j; 0]`` for a prismatic one,
+    with the joint's world axis ``a_j`` (unit) and a point ``o_j`` on it.
+
+    Args:
+        axes: ``(k, 3)`` world joint axes.
+        origins: ``(k, 3)`` world points on the axes.
+        prismatic: ``(k,)`` booleans.
+        point: the world point ``p``.
+
+    Returns:
+        ``(6, k)``.
+    """
+    a = np.asarray(axes, dtype=float).reshape(-1, 3)
+    o = np.asarray(origins, dtype=float).reshape(-1, 3)
+    pr = np.asarray(prismatic, dtype=bool).reshape(-1)
+    J = np.zeros((6, len(a)))
+    J[:3] = np.where(pr[:, None], a, np.cross(a, np.asarray(point, dtype=float) - o)).T
+    J[3:] = np.where(pr[:, None], 0.0, a).T
+    return J

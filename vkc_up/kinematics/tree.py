@@ -364,17 +364,11 @@ class KinematicTree:
                 T = Tj @ j.motion(float(q.get(j.name, 0.0)))
             else:
                 T = Tj
-        p_link = T[:3, 3]
-        for j, Tj in frames:
-            if j.name not in col:
-                continue
-            w = Tj[:3, :3] @ j.axis
-            i = col[j.name]
-            if j.type == "prismatic":
-                J[:3, i] = w
-            else:
-                J[:3, i] = np.cross(w, p_link - Tj[:3, 3])
-                J[3:, i] = w
+        frames = [(j, Tj) for j, Tj in frames if j.name in col]
+        if frames:
+            J[:, [col[j.name] for j, _ in frames]] = se3.jacobian_columns(
+                [Tj[:3, :3] @ j.axis for j, Tj in frames], [Tj[:3, 3] for _, Tj in frames],
+                [j.type == "prismatic" for j, _ in frames], T[:3, 3])
         return J
 
     def __repr__(self) -> str:

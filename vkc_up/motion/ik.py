@@ -25,7 +25,7 @@ import numpy as np
 import pybullet as pb
 
 from vkc_up.errors import MotionError
-from vkc_up.kinematics.se3 import rotation_log
+from vkc_up.kinematics.se3 import jacobian_columns, quat_to_matrix, rotation_log
 from vkc_up.motion.world import Body, World
 
 
@@ -95,11 +95,6 @@ class IKResult:
     candidates: list[dict[str, float]] = field(default_factory=list)
 
 
-def quat_to_matrix(q: Sequence[float]) -> np.ndarray:
-    """Rotation matrix of a quaternion (x, y, z, w)."""
-    return np.array(pb.getMatrixFromQuaternion(list(q))).reshape(3, 3)
-
-
 def axis_rotation(a: np.ndarray, phi: float) -> np.ndarray:
     """Rotation matrix about unit axis ``a`` by ``phi`` (Rodrigues)."""
     k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
@@ -160,19 +155,11 @@ class _Jacobian:
         frame = {i: (np.asarray(st[4]), st[5]) for i, st in zip(self.frames, states)}
         p = frame[self.link][0] if point is None else np.asarray(point, float)
         j = np.zeros((6, len(self.idx)))
-        for c, (ji, act) in enumerate(zip(self.idx, self.active)):
-            if not act:
-                continue
-            o, orn = frame[ji]
-            a = quat_to_matrix(orn) @ self.axes[c]
-            if self.prismatic[c]:
-                j[:3, c] = a
-            else:
-                r = p - o
-                j[0, c] = a[1] * r[2] - a[2] * r[1]
-                j[1, c] = a[2] * r[0] - a[0] * r[2]
-                j[2, c] = a[0] * r[1] - a[1] * r[0]
-                j[3:, c] = a
+        cols = [c for c, act in enumerate(self.active) if act]
+        if cols:
+            j[:, cols] = jacobian_columns([quat_to_matrix(frame[self.idx[c]][1]) @ self.axes[c] for c in cols],
+                                          [frame[self.idx[c]][0] for c in cols],
+                                          [self.prismatic[c] for c in cols], p)
         return j
 
 

@@ -15,20 +15,12 @@ import numpy as np
 import pybullet as pb
 
 from vkc_up.errors import MotionError
+from vkc_up.kinematics.se3 import jacobian_columns, quat_to_matrix
 
 if TYPE_CHECKING:  # pragma: no cover
     from vkc_up.motion.world import Body, World
 
 __all__ = ["BulletModel"]
-
-
-def _quat_to_matrix(q: Sequence[float]) -> np.ndarray:
-    x, y, z, w = q
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
 
 
 def _skew(v: np.ndarray) -> np.ndarray:
@@ -109,7 +101,7 @@ class BulletModel:
         """World 4x4 of link index ``idx``'s URDF frame at the current state."""
         pos, orn = self.world.link_pose(self.body, idx)
         T = np.eye(4)
-        T[:3, :3] = _quat_to_matrix(orn)
+        T[:3, :3] = quat_to_matrix(orn)
         T[:3, 3] = pos
         return T
 
@@ -123,7 +115,7 @@ class BulletModel:
         if self._frames is None:
             states = pb.getLinkStates(self.uid, self._jidx, computeForwardKinematics=True,
                                       physicsClientId=self.cid)
-            self._frames = [(np.asarray(st[4]), _quat_to_matrix(st[5])) for st in states]
+            self._frames = [(np.asarray(st[4]), quat_to_matrix(st[5])) for st in states]
         return self._frames
 
     def _ancestors(self, idx: int) -> np.ndarray:
@@ -152,17 +144,10 @@ class BulletModel:
         o = np.asarray(st[4])
         J = np.zeros((6, n))
         frames = self._joint_frames()
-        for c in np.flatnonzero(self._ancestors(idx)):
-            oj, R = frames[c]
-            a = R @ self._axes[c]
-            if self._prismatic[c]:
-                J[:3, c] = a
-            else:
-                r = o - oj
-                J[0, c] = a[1] * r[2] - a[2] * r[1]
-                J[1, c] = a[2] * r[0] - a[0] * r[2]
-                J[2, c] = a[0] * r[1] - a[1] * r[0]
-                J[3:, c] = a
+        cols = np.flatnonzero(self._ancestors(idx))
+        if cols.size:
+            J[:, cols] = jacobian_columns([frames[c][1] @ self._axes[c] for c in cols], [frames[c][0] for c in cols],
+                                          [self._prismatic[c] for c in cols], o)
         return o, J
 
     def point_jacobian(self, idx: int, point: np.ndarray) -> np.ndarray:
