@@ -188,19 +188,18 @@ def _variants(action: GroundAction):
 
 
 def compile_strips(task: GroundTask) -> StripsTask:
-    """Compile negative literals and conditional effects away (see the module docstring)."""
-    atoms = list(task.atoms)
+    """Compile negative literals and conditional effects away (see the module docstring).
+
+    Conditional effects are expanded into unconditional variants first (that also tells which atoms
+    are used negatively); the variants then go through :class:`StripsStream`, the one place where
+    complement atoms, the always-true atom and the padding are made.
+    """
     # (origin, pre, neg, add, delete) of every unconditional action, before the complement atoms
     variants: list[tuple[int, tuple, tuple, tuple, tuple]] = []
     negated: set[int] = set(task.goal_neg)
     for idx, action in enumerate(task.actions):
         if not action.cond:
-            add = action.add
-            delete = action.delete
-            if delete and add:
-                add_set = set(add)
-                delete = tuple(d for d in delete if d not in add_set)
-            variants.append((idx, action.pre, action.neg, add, delete))
+            variants.append((idx, action.pre, action.neg, action.add, action.delete))
             negated.update(action.neg)
             continue
         for pos, neg, add, delete in _variants(action):
@@ -208,35 +207,13 @@ def compile_strips(task: GroundTask) -> StripsTask:
             variants.append((idx, tuple(sorted(pos)), tuple(sorted(neg)), tuple(sorted(add)),
                              tuple(sorted(delete))))
             negated.update(neg)
-    complement: dict[int, int] = {}
-    for atom in sorted(negated):
-        complement[atom] = len(atoms)
-        atoms.append(f"(not {atoms[atom]})")
-    actions = []
-    origin = []
+    stream = StripsStream()
+    stream.begin(list(task.atoms), task.init, task.goal_pos, task.goal_neg, negated,
+                 needs_true=any(not pre and not neg for _, pre, neg, _, _ in variants),
+                 n_actions=len(variants))
     for idx, pre, neg, add, delete in variants:
-        if complement:
-            if neg:
-                pre = pre + tuple(complement[a] for a in neg)
-            extra_del = tuple(complement[a] for a in add if a in complement)
-            extra_add = tuple(complement[a] for a in delete if a in complement)
-            if extra_add:
-                add = add + extra_add
-            if extra_del:
-                delete = delete + extra_del
-        actions.append((f"a{len(actions)}", pre, add, delete))
-        origin.append(idx)
-    init = set(task.init)
-    init.update(c for a, c in complement.items() if a not in task.init)
-    goal = set(task.goal_pos)
-    goal.update(complement[a] for a in task.goal_neg)
-    if not init or any(not a[1] for a in actions):
-        true_atom = len(atoms)
-        atoms.append(TRUE_ATOM)
-        init.add(true_atom)
-        actions = [(n, pre if pre else (true_atom,), add, delete) for n, pre, add, delete in actions]
-    atoms.extend(PAD_ATOM.format(i) for i in range(lapkt_padding(len(atoms), len(actions))))
-    return StripsTask(atoms, actions, origin, sorted(init), sorted(goal))
+        stream.add_parts(idx, pre, neg, add, delete)
+    return stream.finish()
 
 
 def encode_actions(actions) -> array:
