@@ -677,8 +677,7 @@ class ActionRunner:
             q = {**q, **qn}
         return pts
 
-    def _operate_guide(self, jname: str, goal: float, joints: Sequence[str], t0: float,
-                       budget: float):
+    def _operate_guide(self, jname: str, goal: float, joints: Sequence[str], budget: float):
         """Guide for a forward closed-chain continuation of the attached object
         (:meth:`coarse_guide` with the tip held at its pose); () if there is none."""
         s = self.session
@@ -790,7 +789,7 @@ class ActionRunner:
         tip = s.vkc.tip_link
         tip_pose = s.world.link_pose(s.body, tip)
         # the look-ahead's path (it failed the attached-chain re-check) or coarse IK solutions
-        opt.guide_path = guide or self._operate_guide(jname, goal, joints, t0, 0.2 * opt.time_budget_s)
+        opt.guide_path = guide or self._operate_guide(jname, goal, joints, 0.2 * opt.time_budget_s)
         opt.time_budget_s = max(0.05, self.options.phase_budget_s - (time.perf_counter() - t0))
         res = follow_object_joint(s.world, s.body, list(joints), jname, goal, tip, rng=self.rng,
                                   options=opt, tip_pose=tip_pose)

@@ -236,7 +236,7 @@ class TrajOptRunner(ActionRunner):
                 c_opt = ContinuationOptions(**{**copt.__dict__})
                 budget = max(0.2, self.init_share * (self.options.phase_budget_s
                                                      - (time.perf_counter() - t0)))
-                c_opt.guide_path = guide or self._operate_guide(jname, goal, joints, t0, 0.3 * budget)
+                c_opt.guide_path = guide or self._operate_guide(jname, goal, joints, 0.3 * budget)
                 c_opt.time_budget_s = max(0.2, budget - (time.perf_counter() - t0))
                 try:
                     cont = follow_object_joint(s.world, s.body, list(joints), jname, goal, tip,
