@@ -74,6 +74,11 @@ class MotionOptions:
             place; the place falls back to forward continuation if the check fails).
         lookahead_goals: grasp configurations at the goal value tried by the look-ahead.
         lookahead_share: largest share of the pick's budget the look-ahead may use.
+        lookahead_screen: (perturbations, escapes) of the look-ahead's first, quick pass over its
+            grasps near the pre-sampled base (the continuation's full numbers resume the grasps
+            that got furthest).
+        lookahead_reach_s: a look-ahead grasp is kept only if RRT-Connect reaches it from the
+            start within this many seconds (0: not checked); the pick still plans its own path.
         guide_base: guide the closed-chain continuations of the look-ahead and of the place
             (:class:`~vkc_up.motion.articulated.ContinuationOptions` ``guide_path``): in the
             look-ahead, grasps whose base is near the task's pre-sampled base pose for the current
@@ -102,7 +107,9 @@ class MotionOptions:
     base_weight: float = 0.5
     lookahead: bool = True
     lookahead_goals: int = 3
-    lookahead_share: float = 0.45
+    lookahead_share: float = 0.6
+    lookahead_screen: tuple[int, int] = (3, 1)
+    lookahead_reach_s: float = 0.6
     guide_base: bool = True
     strict: bool = True
 
@@ -538,7 +545,7 @@ class ActionRunner:
                 self.options.ik_solutions = n_saved
             return out[: self.options.lookahead_goals]
 
-        def follow(q_from: dict[str, float], v_from: float, v_to: float, guide):
+        def follow(q_from: dict[str, float], v_from: float, v_to: float, guide, screen=False):
             left = budget - (time.perf_counter() - t0)
             if left <= 0.1:
                 return None
@@ -546,11 +553,42 @@ class ActionRunner:
             w.set_q(ob, {obj.joint: v_from})
             opt = ContinuationOptions(**{**self.options.continuation.__dict__})
             opt.time_budget_s = left
+            if screen:  # a quick first pass: give up early where the grasp's arm gets stuck
+                opt.perturbations = min(opt.perturbations, self.options.lookahead_screen[0])
+                opt.escapes = min(opt.escapes, self.options.lookahead_screen[1])
             opt.weights = {**dict(opt.weights), **{n: self.options.base_weight
                                                    for n in s.base_joints}}
             opt.guide_path = guide
             return follow_handle(w, s.body, s.robot_joints, ob, obj.joint, v_to, s.ee_link,
                                  obj.grasp.link, grasp, rng=self.rng, options=opt)
+
+        def reachable(q: Mapping[str, float]) -> bool:
+            """RRT-Connect finds a path from the start to grasp ``q`` within a short cap. A grasp
+            with the shoulder swung over to its other limit (door: shoulder lift 3.0-3.1 rad
+            from -0.9) can open the door but had no path from the start in 15 s, and a pick that
+            cannot reach its look-ahead grasp falls back to one from which the opening fails."""
+            cap = self.options.lookahead_reach_s
+            if cap <= 0:
+                return True
+            w.set_q(ob, {obj.joint: cur})
+            w.set_q(s.body, saved_robot)
+            goal_q = {n: float(q[n]) for n in s.robot_joints}
+            res = ActionRunner.plan_to(self, s.robot_joints, [goal_q], t0,
+                                       self.base_bounds(saved_robot, [goal_q]), time_cap=cap)
+            return res.success
+
+        def limit_blocked(q_from: Mapping[str, float], q_to: Mapping[str, float]) -> bool:
+            """An arm joint ends within 0.2 rad of a limit it was not near at ``q_from``: the
+            posture would have to pass the limit (door: 14 of 20 grasps; their goal IK, seeded
+            with the grasp's arm, ends with the shoulder pan at 2.98-3.14 rad, and every one of
+            them stops at 0.36 rad). Such pairs are tried last."""
+            lim = s.body.limits
+            for n in s.arm_joints:
+                lo, hi = lim[n]
+                m_to = min(q_to[n] - lo, hi - q_to[n])
+                if m_to < 0.2 and m_to < min(q_from[n] - lo, hi - q_from[n]) - 0.1:
+                    return True
+            return False
 
         def spec_base(v: float):
             for st in obj.states:
@@ -569,7 +607,7 @@ class ActionRunner:
 
         def near_base(tg: IKTarget, b, share: float, arm_from, n: int = 1):
             """Grasps with the base within 0.15 m / 0.2 rad of the spec's base pose ``b``, the first
-            seeded with the arm of ``arm_from``."""
+            seeded with the arm of ``arm_from`` (if given)."""
             bj = s.base_joints
             seed = {**arm_from, **dict(zip(bj, (b.x, b.y, b.yaw)))}
             bounds = {bj[0]: (b.x - 0.15, b.x + 0.15), bj[1]: (b.y - 0.15, b.y + 0.15),
@@ -587,20 +625,53 @@ class ActionRunner:
             if self.options.guide_base and b_cur is not None and b_goal is not None and \
                     free_base(b_cur, cur) and free_base(b_goal, goal):
                 # the task's pre-sampled base poses of both states as seeds: a grasp near the
-                # first, a goal configuration near the second, the base guided from one to the other
-                for q_closed in near_base(target_at(cur), b_cur, 0.2, saved_robot, n=10):
-                    if time.perf_counter() - t0 > 0.75 * budget:
+                # first, a goal configuration near the second, the base guided from one to the
+                # other. Each grasp is first followed with few recovery tries (a screen); if none
+                # gets to the goal, the ones that got furthest are resumed with all of them.
+                # Whether a grasp can go on is mostly its arm posture's (door: an arm swung to
+                # the far side stops at 0.36 rad, wrist against the wall; 14/20 grasps), and a
+                # full try of a stuck grasp costs 0.4-1.8 s against 0.15-0.35 s for the screen
+                partial, blocked = [], []
+                first = True
+                while not found and time.perf_counter() - t0 < 0.6 * budget:
+                    batch = near_base(target_at(cur), b_cur, 0.08, saved_robot if first else {}, n=6)
+                    first = False
+                    if not batch:
                         break
-                    w.set_q(s.body, saved_robot)
-                    q_goal = near_base(target_at(goal), b_goal, 0.05, q_closed)
-                    if not q_goal:
+                    for q_closed in batch:
+                        if time.perf_counter() - t0 > 0.6 * budget:
+                            break
+                        w.set_q(s.body, saved_robot)
+                        q_goal = near_base(target_at(goal), b_goal, 0.03, q_closed)
+                        if not q_goal:
+                            continue
+                        guide = [(goal, {n: float(q_goal[0][n]) for n in s.base_joints})]
+                        if limit_blocked(q_closed, q_goal[0]):
+                            blocked.append((q_closed, guide))
+                            continue
+                        res = follow(q_closed, cur, goal, guide, screen=True)
+                        if res is None:
+                            break
+                        if res.success:
+                            if reachable(q_closed):
+                                found.append(q_closed)
+                                self._lookahead_plans.append((res.path.copy(), list(res.joint_names)))
+                                break
+                            continue
+                        if len(res.path) >= 2:
+                            partial.append((abs(res.reached - cur), q_closed, res, guide))
+                for _prog, q_closed, res, guide in sorted(partial, key=lambda p: -p[0])[:3]:
+                    if found or time.perf_counter() - t0 > 0.75 * budget:
+                        break
+                    if not reachable(q_closed):
                         continue
-                    res = follow(q_closed, cur, goal,
-                                 [(goal, {n: float(q_goal[0][n]) for n in s.base_joints})])
-                    if res is not None and res.success:
+                    end = res.path[-1]
+                    rest = follow(dict(zip(s.robot_joints, map(float, end[:-1]))), float(end[-1]),
+                                  goal, guide)
+                    if rest is not None and rest.success:
                         found.append(q_closed)
-                        self._lookahead_plans.append((res.path.copy(), list(res.joint_names)))
-                        break
+                        rows = np.vstack([res.path, rest.path[1:]])
+                        self._lookahead_plans.append((rows, list(res.joint_names)))
             if not found:  # grasps at the goal value, followed back
                 w.set_q(s.body, saved_robot)
                 for q_open in grasps(goal, 0.6):
@@ -609,8 +680,10 @@ class ActionRunner:
                         break
                     if res.success:
                         rows = res.path[::-1].copy()
-                        found.append(dict(zip(s.robot_joints, rows[0][:-1])))
-                        self._lookahead_plans.append((rows, list(res.joint_names)))
+                        q_grasp = dict(zip(s.robot_joints, rows[0][:-1]))
+                        if reachable(q_grasp):
+                            found.append(q_grasp)
+                            self._lookahead_plans.append((rows, list(res.joint_names)))
             if self.options.guide_base and not found:  # grasps here, coarse IK guide forward
                 for q_closed in grasps(cur, 0.25):
                     if time.perf_counter() - t0 > budget:
@@ -621,7 +694,7 @@ class ActionRunner:
                     if pts is None:
                         continue
                     res = follow(q_closed, cur, goal, pts)
-                    if res is not None and res.success:
+                    if res is not None and res.success and reachable(q_closed):
                         found.append(q_closed)
                         self._lookahead_plans.append((res.path.copy(), list(res.joint_names)))
                         break
