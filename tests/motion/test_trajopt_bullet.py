@@ -160,3 +160,45 @@ def test_bad_planner_input_raises(scene):
         plan_trajopt(scene, "robot", NAMES, Q0, [PoseGoal("nolink", np.eye(4))])
     with pytest.raises(MotionError, match="no goal"):
         plan_trajopt(scene, "robot", NAMES, Q0, [])
+
+
+def _arm_folded(x, y):
+    return [x, y, 0.0, -1.57, 0.0]  # arm along -y, away from the block (at y = 0)
+
+
+def test_swept_check_bisects_only_where_a_pair_has_no_room(scene):
+    """A segment whose ends are clear of the block but whose middle goes through it is caught by the
+    bisection even with the pair's threshold lowered to 1 mm; a segment far from everything is
+    not sub-sampled at all."""
+    m = BulletModel(scene, "robot", NAMES)
+    term = CollisionTerm(m, CollisionOptions())
+    X = np.array([_arm_folded(0.6, -4.0), _arm_folded(2.4, -4.0)])
+    rows, states = term._collect(X)
+    assert len(states) == 2 and not rows
+    X = np.array([_arm_folded(0.6, 0.0), _arm_folded(2.4, 0.0)])
+    ends = term._collect(X)[1][:2]
+    assert all(term.state_clearance(q) > 0.1 for q in ends)
+    for key in term._query.thresholds:
+        term.relax[key] = 1e-3
+    term._cache = None
+    vals = term.evaluate(X)
+    assert vals.size and vals.max() > 0.1  # deep inside the block between the steps
+
+
+def test_thin_path_keeps_the_paths_own_segments_where_a_shortcut_would_clip(scene):
+    from vkc_up.motion.trajopt.planner import thin_path
+
+    m = BulletModel(scene, "robot", NAMES)
+    term = CollisionTerm(m, CollisionOptions())
+    opts = TrajOptOptions()
+    free = np.array([_arm_folded(x, -2.0) for x in np.linspace(0.0, 3.0, 41)])
+    thin = thin_path(free, 11, [], term, opts)
+    assert len(thin) == 11 and np.array_equal(thin[0], free[0]) and np.array_equal(thin[-1], free[-1])
+    # around the block on a half circle: a 2-row shortcut would cross it
+    a = np.linspace(np.pi, 0.0, 41)
+    arc = np.array([_arm_folded(1.5 + 0.9 * np.cos(t), -0.9 * np.sin(t)) for t in a])
+    assert dense_path_contacts(scene, scene.body("robot"), NAMES, arc) == []
+    thin = thin_path(arc, 2, [], term, opts)
+    assert 2 < len(thin) < len(arc)
+    assert dense_path_contacts(scene, scene.body("robot"), NAMES, thin) == []
+    assert len(thin_path(arc[:5], 11, [], term, opts)) == 5  # short paths are left alone

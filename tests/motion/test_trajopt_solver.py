@@ -202,3 +202,41 @@ def test_an_infeasible_last_iterate_falls_back_to_the_best_feasible_one():
     through[1:-1, 1] = 0.05  # through the disc, off its centre
     r2 = solve_sqp(p, through, weak)
     assert not r2.success and r2.best_feasible_iteration is None
+
+
+def test_a_terms_own_tolerance_decides_when_its_rows_count_as_met():
+    """A goal the velocity bound keeps 0.02 short: infeasible at cnt_tolerance 1e-3, met when its
+    term carries a tolerance of 0.05 (the closed-chain rows use this: IK-made grasps leave ~1 mrad)."""
+    def problem(tolerance):
+        goal = StepTerm("goal", JointTarget(NAMES, {"a": 1.0, "b": 0.0, "c": 0.0}, 0.0), [-1],
+                        kind="ineq", coeff=100.0, tolerance=tolerance)
+        return TrajOptProblem(NAMES, np.zeros(3), n_steps=5, lower=-5 * np.ones(3), upper=5 * np.ones(3),
+                              terms=[goal], max_step=0.245, max_acc=None)  # 4 x 0.245 = 0.98
+
+    X0 = straight_line(np.zeros(3), [0.98, 0, 0], 5)
+    strict = solve_sqp(problem(None), X0)
+    assert not strict.success and strict.violations["goal"] == pytest.approx(0.02, abs=2e-3)
+    loose = solve_sqp(problem(0.05), X0)
+    assert loose.success, loose.reason
+    with pytest.raises(MotionError, match="tolerance must be > 0"):
+        StepTerm("goal", JointTarget(NAMES, {"a": 1.0}), [-1], tolerance=0.0)
+
+
+def test_projection_puts_the_rows_of_a_start_path_on_the_chain():
+    """Rows off a closed-chain hold by IK-tolerance amounts are moved onto it (the first row and the
+    fixed columns are not touched); a row that cannot be projected within the limits is left."""
+    from vkc_up.motion.trajopt.goals import PoseError
+    from vkc_up.motion.trajopt.planner import project_onto_holds
+
+    kin = _Planar2R()
+    target = kin.link_pose("tip", np.array([0.3, 0.9]))
+    hold = PoseError(kin, "tip", target, free=(False, False, True, True, True, True))  # tip x, y held
+    X = np.array([[0.3, 0.9], [0.302, 0.899], [0.299, 0.903]])
+    Y = project_onto_holds(X, [hold], np.array([-3.0, -3.0]), np.array([3.0, 3.0]))
+    assert np.array_equal(Y[0], X[0])
+    assert all(np.abs(hold(Y[t])[0]).max() <= 1e-4 for t in (1, 2))
+    assert np.abs(Y - X).max() < 0.01
+    tight = project_onto_holds(X, [hold], np.array([-3.0, -3.0]), np.array([3.0, 0.895]))
+    assert np.array_equal(tight[1], X[1])  # the chain closes only with j2 = 0.9, past its limit
+    fixed = project_onto_holds(X, [hold], np.array([-3.0, -3.0]), np.array([3.0, 3.0]), fixed_cols=[0])
+    assert np.array_equal(fixed[:, 0], X[:, 0])

@@ -65,6 +65,22 @@ def quat_to_matrix(quat_xyzw: Sequence[float]) -> np.ndarray:
     )
 
 
+def rotate_by_quats(quats_xyzw: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+    """Each row of ``vectors`` (k, 3) rotated by the unit quaternion ``(x, y, z, w)`` in the same
+    row of ``quats_xyzw`` (k, 4): ``v + 2w (u × v) + 2 u × (u × v)`` with u the vector part."""
+    Q = np.asarray(quats_xyzw, dtype=float).reshape(-1, 4)
+    v = np.asarray(vectors, dtype=float).reshape(-1, 3)
+    u, w = Q[:, :3], Q[:, 3:4]
+
+    def cross(a, b):
+        return np.column_stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
+                                a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                                a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]])
+
+    t = 2.0 * cross(u, v)
+    return v + w * t + cross(u, t)
+
+
 def matrix_to_quat(R: np.ndarray) -> np.ndarray:
     """Quaternion ``(x, y, z, w)`` with ``w >= 0`` of a 3x3 rotation matrix (or the top-left of a 4x4)."""
     R = np.asarray(R, dtype=float)[:3, :3]
@@ -227,6 +243,12 @@ def jacobian_columns(axes: np.ndarray, origins: np.ndarray, prismatic: np.ndarra
     o = np.asarray(origins, dtype=float).reshape(-1, 3)
     pr = np.asarray(prismatic, dtype=bool).reshape(-1)
     J = np.zeros((6, len(a)))
-    J[:3] = np.where(pr[:, None], a, np.cross(a, np.asarray(point, dtype=float) - o)).T
+    r = np.asarray(point, dtype=float) - o
+    # a × r written out: np.cross costs ~0.2 ms per call in axis handling, which was a fifth of
+    # trajopt's collision linearisation on the door
+    cross = np.column_stack([a[:, 1] * r[:, 2] - a[:, 2] * r[:, 1],
+                             a[:, 2] * r[:, 0] - a[:, 0] * r[:, 2],
+                             a[:, 0] * r[:, 1] - a[:, 1] * r[:, 0]])
+    J[:3] = np.where(pr[:, None], a, cross).T
     J[3:] = np.where(pr[:, None], 0.0, a).T
     return J

@@ -247,13 +247,10 @@ class TrajOptRunner(ActionRunner):
                 except MotionError:
                     X_init = None
             s.sync_world()
+            # a longer start path is thinned to about T of its own waypoints (each on the
+            # closed-chain manifold, so the chain holds at every step from the start) by
+            # plan_trajopt, keeping each shortcut as feasible as the path's own segments
             t_opts = self._chain_options(t0, abs(goal - q1[-1]))
-            if X_init is not None and len(X_init) > t_opts.n_steps:
-                # T of the path's own waypoints (each on the closed-chain manifold), not points
-                # interpolated between them, so the chain holds at every step from the start
-                keep = np.unique(np.round(np.linspace(0, len(X_init) - 1, t_opts.n_steps)).astype(int))
-                X_init = X_init[keep]
-                t_opts = replace(t_opts, n_steps=len(X_init))
             r = plan_trajopt(s.world, s.body, names, q1, [JointGoal({jname: goal}, tol=1e-2)],
                              [LinkHold(tip, (tip_pose[0], tip_pose[1]))], base_joints=base or None,
                              fixed=fixed, options=t_opts, rng=self.rng, X_init=X_init)

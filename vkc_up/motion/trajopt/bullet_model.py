@@ -15,7 +15,7 @@ import numpy as np
 import pybullet as pb
 
 from vkc_up.errors import MotionError
-from vkc_up.kinematics.se3 import jacobian_columns, quat_to_matrix
+from vkc_up.kinematics.se3 import jacobian_columns, quat_to_matrix, rotate_by_quats
 
 if TYPE_CHECKING:  # pragma: no cover
     from vkc_up.motion.world import Body, World
@@ -64,9 +64,9 @@ class BulletModel:
         self.upper = np.array([b.limits[n][1] for n in self.joint_names])
         self._q: np.ndarray | None = None
         self._jidx = [b.joints[n] for n in self.joint_names]
-        self._axes = [np.asarray(pb.getJointInfo(b.uid, j, physicsClientId=world.cid)[13], float)
-                      for j in self._jidx]
-        self._prismatic = [b.joint_type[n] == "prismatic" for n in self.joint_names]
+        self._axes = np.array([pb.getJointInfo(b.uid, j, physicsClientId=world.cid)[13]
+                               for j in self._jidx], float).reshape(-1, 3)
+        self._prismatic = np.array([b.joint_type[n] == "prismatic" for n in self.joint_names], bool)
         self._anc: dict[int, np.ndarray] = {}
         self._frames = None
         world.set_q(b, others)
@@ -110,12 +110,15 @@ class BulletModel:
         idx = self.link_index(link)
         return self.point_jacobian(idx, self.frame(idx)[:3, 3])
 
-    def _joint_frames(self) -> list[tuple[np.ndarray, np.ndarray]]:
-        """World (origin, rotation) of each planned joint's child-link frame, cached per state."""
+    def _joint_frames(self) -> tuple[np.ndarray, np.ndarray]:
+        """World origins (n, 3) and world axes (n, 3) of the planned joints (each joint's frame is
+        its child link's URDF frame), cached per state."""
         if self._frames is None:
             states = pb.getLinkStates(self.uid, self._jidx, computeForwardKinematics=True,
                                       physicsClientId=self.cid)
-            self._frames = [(np.asarray(st[4]), quat_to_matrix(st[5])) for st in states]
+            origins = np.array([st[4] for st in states], float).reshape(-1, 3)
+            quats = np.array([st[5] for st in states], float).reshape(-1, 4)
+            self._frames = (origins, rotate_by_quats(quats, self._axes))
         return self._frames
 
     def _ancestors(self, idx: int) -> np.ndarray:
@@ -143,11 +146,10 @@ class BulletModel:
         st = pb.getLinkState(self.uid, idx, computeForwardKinematics=True, physicsClientId=self.cid)
         o = np.asarray(st[4])
         J = np.zeros((6, n))
-        frames = self._joint_frames()
+        origins, axes = self._joint_frames()
         cols = np.flatnonzero(self._ancestors(idx))
         if cols.size:
-            J[:, cols] = jacobian_columns([frames[c][1] @ self._axes[c] for c in cols], [frames[c][0] for c in cols],
-                                          [self._prismatic[c] for c in cols], o)
+            J[:, cols] = jacobian_columns(axes[cols], origins[cols], self._prismatic[cols], o)
         return o, J
 
     def point_jacobian(self, idx: int, point: np.ndarray) -> np.ndarray:

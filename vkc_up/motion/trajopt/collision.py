@@ -23,12 +23,17 @@ Which samples are needed follows from a displacement bound: along a straight joi
 point of link a moves more than ``D_a = Σ_{j moves a} |Δq_j| lever_j`` (the world's per-joint lever
 bounds), and the distance of a pair changes by at most ``D_ab`` (``D_a`` against a static body; the
 joints moving exactly one of the two links for a self pair). A signed distance is 1-Lipschitz in
-those displacements, so a pair with ``sd - threshold > D_ab / 2`` at both ends of a segment cannot
-reach its threshold inside it. Every step state is queried out to ``D/2 + margin`` (D the largest
-bound of its two segments) so no pair is missed; only the pairs within reach are re-queried at the
-sub-states, spaced so that no point moves more than ``swept_resolution`` between samples. Between
-two samples a distance can then drop by at most ``swept_resolution / 2``; a margin of at least that
-keeps the independent 1 cm dense re-check free of penetration.
+those displacements: on a stretch of the segment with clearances (sd - threshold) c₀ and c₁ at its
+ends and displacement bound D, the pair stays at least ``(c₀ + c₁ - D) / 2`` above its threshold.
+Every step state is queried out to ``D/2 + margin`` (D the largest bound of its two segments) so no
+pair is missed; the pairs found are then checked by bisection: a stretch whose bound is negative is
+sampled at its midpoint (only that pair is re-queried there, states shared between pairs) and both
+halves are checked again, until every bound is non-negative or the stretch moves no point more than
+the pair's sample spacing (``swept_resolution``, finer for a pair whose threshold is below half of
+it), at most ``max_substeps`` sub-states per segment. Between two samples a distance can then drop by
+at most half the spacing; a margin of at least that keeps the independent 1 cm dense re-check free
+of penetration. Where a pair has room, no sub-state is queried at all (uniform sub-steps at the
+spacing queried ~1,700 sub-states per door-opening trajectory).
 
 Links held in place by a closed-chain constraint (an articulated object's base and the parts
 rigidly fixed to it) are treated as not moving in these bounds: the chain constraint keeps them
@@ -348,6 +353,14 @@ class CollisionTerm(ConstraintTerm):
             g = g - p.normal @ jac(p.link_b, p.point_b)
         return -g
 
+    def _resolution(self, p: PairDistance) -> float:
+        """Sample spacing (largest displacement between sub-states) for pair p: the options'
+        ``swept_resolution``, finer for a pair whose threshold was lowered below half of it (a
+        distance drops by at most half the spacing between samples; at 4 cm, a base held 1 mm
+        from a door frame went 2.5 mm into it between samples), at least 2 mm."""
+        thr = self.relax.get(p.key, p.threshold)
+        return min(self.opts.swept_resolution, max(2.0 * min(thr, p.threshold), 2e-3))
+
     # -- over the trajectory -----------------------------------------------------------------------
     def _collect(self, X: np.ndarray):
         """Rows (segment, pair) -> worst sample over the segment; cached for the trajectory X."""
@@ -359,10 +372,11 @@ class CollisionTerm(ConstraintTerm):
         W = [np.abs(X[t + 1] - X[t]) for t in range(T - 1)]
         Lm = self._query.lever_matrix
         Dmax = [float(np.max(Lm @ w, initial=0.0)) for w in W]  # largest link displacement bound
-        step_pairs = []
+        step_pairs, reach = [], []
         for t in range(T):
             near = max(Dmax[t - 1] if t > 0 else 0.0, Dmax[t] if t < T - 1 else 0.0)
-            step_pairs.append(self._pairs_at(X[t], max(o.active_distance, near / 2 + o.margin + 1e-6)))
+            reach.append(max(o.active_distance, near / 2 + o.margin + 1e-6))
+            step_pairs.append(self._pairs_at(X[t], reach[t]))
         rows: dict[tuple[int, PairKey], tuple[float, int, float, PairDistance]] = {}
         states: list[np.ndarray] = [X[t] for t in range(T)]
         floor = o.margin - o.active_distance  # rows below this value are inactive
@@ -385,21 +399,56 @@ class CollisionTerm(ConstraintTerm):
         for t in range(T - 1):
             if Dmax[t] <= o.swept_resolution:
                 continue
-            risky: dict[PairKey, float] = {}
-            for val, p in step_pairs[t] + step_pairs[t + 1]:
-                Dp = float(pmask[p.key] @ W[t])
-                if -val <= Dp / 2 and Dp > o.swept_resolution:
-                    risky[p.key] = max(risky.get(p.key, 0.0), Dp)
-            if not risky:
-                continue
-            k = min(int(math.ceil(max(risky.values()) / o.swept_resolution)), o.max_substeps)
-            for j in range(1, k):
-                a = j / k
-                q = (1 - a) * X[t] + a * X[t + 1]
-                states.append(q)
-                si = len(states) - 1
-                for val, p in self._pairs_at(q, o.active_distance, risky):
-                    put(t, val, si, a, p)
+            # clearance (sd - threshold) of each close pair at both ends; a pair not found at an
+            # end is at least that end's query distance away
+            ends: dict[PairKey, list] = {}
+            for side, lst in enumerate((step_pairs[t], step_pairs[t + 1])):
+                for val, p in lst:
+                    e = ends.setdefault(p.key, [None, None, p])
+                    e[side] = -val
+            todo = []  # (pair, alpha0, alpha1, clearance0, clearance1)
+            for key, (c0, c1, p) in ends.items():
+                thr = min(self.relax.get(key, p.threshold), p.threshold)
+                c0 = c0 if c0 is not None else reach[t] - thr
+                c1 = c1 if c1 is not None else reach[t + 1] - thr
+                Dp = float(pmask[key] @ W[t])
+                todo.append((p, 0.0, 1.0, c0, c1, Dp, self._resolution(p)))
+            # adaptive bisection: along the segment a pair's distance changes by at most Dp per
+            # unit of alpha, so on [a0, a1] it stays >= (c0 + c1 - Dp (a1 - a0)) / 2 above its
+            # threshold; an interval is split (sampled at its midpoint) only while that bound is
+            # negative and the interval is longer than the pair's sample spacing
+            budget = o.max_substeps
+            sampled: dict[float, int] = {}
+            while todo and budget > 0:
+                need: dict[float, list] = {}
+                nxt = []
+                for item in todo:
+                    p, a0, a1, c0, c1, Dp, res = item
+                    D = Dp * (a1 - a0)
+                    if (c0 + c1 - D) / 2 >= 0.0 or D <= res:
+                        continue
+                    need.setdefault(0.5 * (a0 + a1), []).append(item)
+                for a in sorted(need):
+                    if a not in sampled:
+                        if budget <= 0:
+                            break
+                        budget -= 1
+                        states.append((1 - a) * X[t] + a * X[t + 1])
+                        sampled[a] = len(states) - 1
+                    si = sampled[a]
+                    items = need[a]
+                    found = {pp.key: (v, pp) for v, pp in
+                             self._pairs_at(states[si], o.active_distance, [it[0].key for it in items])}
+                    for p, a0, a1, c0, c1, Dp, res in items:
+                        hit = found.get(p.key)
+                        if hit is not None:
+                            put(t, hit[0], si, a, hit[1])
+                            cm = -hit[0]
+                        else:
+                            cm = o.active_distance - min(self.relax.get(p.key, p.threshold), p.threshold)
+                        nxt.append((p, a0, a, c0, cm, Dp, res))
+                        nxt.append((p, a, a1, cm, c1, Dp, res))
+                todo = nxt
         out = (rows, states)
         self._cache = (key, out)
         return out

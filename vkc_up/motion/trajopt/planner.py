@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -113,6 +113,10 @@ class TrajOptOptions:
         ik: :class:`IKOptions` of the goal IK.
         grid: :class:`GridOptions` of the base A*.
         attempts: optimisation attempts, each from a fresh goal IK solution (authors: 5 tries).
+        chain_tol: the optimiser's tolerance on the closed-chain rows at the steps (m, rad): twice
+            its ``cnt_tolerance``; a grasp made by IK with the wrist at its ±π limit leaves the held
+            door off by up to 1.2 mrad at every step, which no iterate could bring under 1e-3 (the
+            acceptance check below still holds the chain to 5 mm / 0.02 rad between the steps).
         hold_tol_pos, hold_tol_rot: chain-closure acceptance (m, rad) at steps and between steps.
         bound_tol: slack accepted on limits and step bounds in the final check.
         dense_check: run the world's dense collision re-check before accepting.
@@ -130,6 +134,7 @@ class TrajOptOptions:
     ik: IKOptions = field(default_factory=IKOptions)
     grid: GridOptions = field(default_factory=GridOptions)
     attempts: int = 3
+    chain_tol: float = 2e-3
     hold_tol_pos: float = 5e-3
     hold_tol_rot: float = 2e-2
     bound_tol: float = 2e-3
@@ -202,6 +207,104 @@ def _relax_at(term: CollisionTerm, model: BulletModel, q: np.ndarray, margin: fl
     term._cache = None
 
 
+def _hold_error(holds: Sequence[PoseError], q: np.ndarray) -> tuple[float, float]:
+    """Largest (position, rotation) error of the closed-chain holds at state q (constrained axes)."""
+    worst_p = worst_r = 0.0
+    for h in holds:
+        full, _ = h.full(q)
+        mask = np.zeros(6, bool)
+        mask[h.rows] = True
+        worst_p = max(worst_p, float(np.max(np.abs(full[:3][mask[:3]]), initial=0.0)))
+        worst_r = max(worst_r, float(np.max(np.abs(full[3:][mask[3:]]), initial=0.0)))
+    return worst_p, worst_r
+
+
+def project_onto_holds(X: np.ndarray, holds: Sequence[PoseError], lower: np.ndarray, upper: np.ndarray,
+                       tol: float = 1e-4, iters: int = 5, fixed_cols: Sequence[int] = ()) -> np.ndarray:
+    """Rows 1.. of X moved onto the closed-chain holds by least-norm Gauss-Newton steps.
+
+    A continuation's waypoints close the chain to its IK tolerance (1 mm / 0.01 rad), ten times
+    the optimiser's constraint tolerance: started there, the SQP spent its penalty rounds on that
+    and stopped 0.17 mrad short (door), and no iterate counted as feasible. A row that does not
+    converge within ``iters`` steps (each clipped to the limits; a joint the correction needs
+    beyond its limit stalls it) is kept as it was: leaving such a joint out made the others swing
+    by up to 0.4 rad per step to make up for it (door: wrist 3 at -pi). ``tol`` is ten
+    times below the SQP's: PyBullet's single-precision link poses stall the steps near 3e-5. ``fixed_cols``
+    (e.g. the object joint, whose value is the goal) are not moved.
+    """
+    X = np.array(X, float)
+    if not holds:
+        return X
+    free = np.ones(X.shape[1], bool)
+    free[list(fixed_cols)] = False
+    for t in range(1, len(X)):
+        q = X[t].copy()
+        for _ in range(iters):
+            parts = [h(q) for h in holds]
+            e = np.concatenate([p[0] for p in parts])
+            if np.max(np.abs(e), initial=0.0) <= tol:
+                break
+            J = np.vstack([p[1] for p in parts])[:, free]
+            q[free] -= J.T @ np.linalg.solve(J @ J.T + 1e-9 * np.eye(len(e)), e)
+            q = np.clip(q, lower, upper)
+        else:
+            e = np.concatenate([h(q)[0] for h in holds])
+        if np.max(np.abs(e), initial=0.0) <= tol:
+            X[t] = q
+    return X
+
+
+def _swept_clearance(term: CollisionTerm, a: np.ndarray, b: np.ndarray) -> float:
+    """Smallest signed distance of a close pair over the term's swept samples of segment a -> b."""
+    rows, _ = term._collect(np.stack([a, b]))
+    return min((p.distance for _v, _si, _a, p in rows.values()), default=np.inf)
+
+
+def thin_path(X: np.ndarray, n_steps: int, holds: Sequence[PoseError], term: CollisionTerm,
+              opts: "TrajOptOptions") -> np.ndarray:
+    """About ``n_steps`` of the rows of path ``X`` (first and last kept), each straight segment
+    between kept rows as feasible as the path's own.
+
+    A row is skipped only if the shortcut over it keeps the closed chain within the acceptance
+    tolerances at interior points and stays at least 2 mm clear at the collision term's swept
+    samples; otherwise the path's own segment is kept. Picking every k-th row instead let a
+    door-opening base cut the corner of the doorway between two waypoints of a closed-chain
+    continuation, so the optimiser started (and stayed) infeasible.
+    """
+    X = np.asarray(X, float)
+    N = len(X)
+    if N <= n_steps:
+        return X
+    stride = (N - 1) / max(n_steps - 1, 1)
+    keep, i = [0], 0
+
+    def ok(i: int, j: int) -> bool:
+        for a in (0.25, 0.5, 0.75):
+            pe, re = _hold_error(holds, (1 - a) * X[i] + a * X[j])
+            if pe > opts.hold_tol_pos or re > opts.hold_tol_rot:
+                return False
+        return _swept_clearance(term, X[i], X[j]) >= 2e-3
+
+    while i < N - 1:
+        j = min(N - 1, max(i + 1, int(round(len(keep) * stride))))
+        while j > i + 1 and not ok(i, j):
+            j -= 1
+        keep.append(j)
+        i = j
+    term.model.invalidate()
+    return X[keep]
+
+
+def _relax_along(term: CollisionTerm, X: np.ndarray, floor: float) -> None:
+    """As :func:`_relax_at` for every swept sample of trajectory X (steps and between them)."""
+    rows, _ = term._collect(np.asarray(X, float))
+    for _v, _si, _a, p in rows.values():
+        if 0.0 <= p.distance < p.threshold:
+            thr = max(p.distance - 1e-3, floor)
+            term.relax[p.key] = min(term.relax.get(p.key, p.threshold), thr)
+    term._cache = None
+
+
 def verify_trajectory(problem: TrajOptProblem, X: np.ndarray, model: BulletModel,
                       holds: Sequence[PoseError], goal_terms: Sequence[StepTerm],
                       opts: TrajOptOptions) -> tuple[dict[str, float], str]:
@@ -241,12 +344,8 @@ def verify_trajectory(problem: TrajOptProblem, X: np.ndarray, model: BulletModel
                 for a in (0.25, 0.5, 0.75):
                     dense.append((1 - a) * X[t] + a * X[t + 1])
         for q in dense:
-            for h in holds:
-                full, _ = h.full(q)
-                mask = np.zeros(6, bool)
-                mask[h.rows] = True
-                worst_p = max(worst_p, float(np.max(np.abs(full[:3][mask[:3]]), initial=0.0)))
-                worst_r = max(worst_r, float(np.max(np.abs(full[3:][mask[3:]]), initial=0.0)))
+            pe, re = _hold_error(holds, q)
+            worst_p, worst_r = max(worst_p, pe), max(worst_r, re)
     checks["chain_pos"], checks["chain_rot"] = worst_p, worst_r
     if worst_p > opts.hold_tol_pos or worst_r > opts.hold_tol_rot:
         return checks, (f"closed chain broken: link held off its pose by {worst_p * 1000:.1f} mm / "
@@ -286,10 +385,11 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
         rng: randomness (IK restarts); default ``default_rng(0)``.
         w_vel, w_acc: explicit per-joint weights, overriding the options (validated).
         X_init: a path (k, n) from q_start to initialise the first attempt from (e.g. a closed-chain
-            continuation); used as it is if it has T rows, else resampled to T steps uniformly
-            along its length. Pairs closer than the
-            collision margin along it get their margin lowered to their distance there (never
-            below 1 mm), as for a goal state that needs them closer.
+            continuation); used as it is if it has T rows; with more, thinned to about T of its
+            own rows (:func:`thin_path`; T becomes the number kept); with fewer, resampled to T
+            steps uniformly along its length. Pairs closer than the collision margin along it
+            (at its steps and the swept samples between them) get their margin lowered to their
+            distance there (never below 1 mm), as for a goal state that needs them closer.
 
     Returns:
         TrajOptPlan (``success`` False with a reason for an infeasible or unsolved problem).
@@ -312,6 +412,19 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
         if n not in names:
             raise MotionError(f"trajopt: base joint {n!r} is not among the planned joints {list(names)}")
     base_xy = base_joints[:2]
+    hold_fns: list[PoseError] = []
+    for h in holds:
+        pose = h.pose if h.pose is not None else model.link_pose(h.link, q1)
+        hold_fns.append(PoseError(model, h.link, pose, h.free))
+    coll = _relaxed_collision(model, q1, opts.collision, [h.link for h in holds])
+    Xi = None
+    if X_init is not None:
+        Xi = np.asarray(X_init, float)
+        if Xi.ndim != 2 or Xi.shape[1] != len(names) or len(Xi) < 1:
+            raise MotionError(f"trajopt: X_init must be (k, {len(names)}), got shape {Xi.shape}")
+        if len(Xi) > opts.n_steps:  # its own rows, T of them or more where shortcuts are worse
+            Xi = thin_path(Xi, opts.n_steps, hold_fns, coll, opts)
+            opts = replace(opts, n_steps=len(Xi))
     problem = TrajOptProblem(
         names, q1, n_steps=opts.n_steps, lower=model.lower, upper=model.upper,
         w_vel=_weights(names, base_xy, opts) if w_vel is None else w_vel,
@@ -333,15 +446,9 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
             raise MotionError(f"trajopt: goal {k} has unsupported type {type(gspec).__name__}")
         goal_terms.append(StepTerm(f"goal{k}", fn, [-1], "ineq", coeff))
         ik_fns.append((fn, "ineq"))
-    hold_fns: list[PoseError] = []
-    chain_terms = []
-    for k, h in enumerate(holds):
-        pose = h.pose if h.pose is not None else model.link_pose(h.link, q1)
-        fn = PoseError(model, h.link, pose, h.free)
-        hold_fns.append(fn)
-        chain_terms.append(StepTerm(f"chain{k}", fn, range(opts.n_steps), "eq", 10.0))
-        ik_fns.append((fn, "eq"))
-    coll = _relaxed_collision(model, q1, opts.collision, [h.link for h in holds])
+    chain_terms = [StepTerm(f"chain{k}", fn, range(opts.n_steps), "eq", 10.0, tolerance=opts.chain_tol)
+                   for k, fn in enumerate(hold_fns)]
+    ik_fns.extend((fn, "eq") for fn in hold_fns)
     problem.terms = goal_terms + chain_terms + [coll]
 
     # start state sanity: collision at q_1 is reported, not optimised away
@@ -379,19 +486,21 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
             attempt -= 1
             break
         X0 = None
-        if attempt == 1 and X_init is not None:
-            Xi = np.asarray(X_init, float)
-            if Xi.ndim != 2 or Xi.shape[1] != len(names) or len(Xi) < 1:
-                raise MotionError(f"trajopt: X_init must be (k, {len(names)}), got shape {Xi.shape}")
+        if attempt == 1 and Xi is not None:
             # exactly T rows are taken as they are (e.g. waypoints on the closed-chain manifold)
             X0 = Xi.copy() if len(Xi) == opts.n_steps else resample_polyline(Xi, opts.n_steps)
             X0[0] = q1
-            # pairs the given path passes closer than the margin (a wrist by a door frame) keep
-            # the clearance it has, but at least 1 mm: with 0, the sampled sweep let links
-            # graze walls between samples (-0.1 mm in the dense re-check); 3 mm made the door
-            # infeasible (the closed chain holds the wrist closer to the door frame)
-            for q in X0:
-                _relax_at(coll, model, q, opts.collision.margin, floor=1e-3)
+            if hold_fns:
+                X0 = project_onto_holds(X0, hold_fns, model.lower, model.upper,
+                                        fixed_cols=[] if chain_joint is None else [chain_joint[0]])
+                model.invalidate()
+            # pairs the given path passes closer than the margin (a wrist by a door frame), at
+            # its steps or between them, keep the clearance it has, but at least 1 mm: with 0,
+            # the sampled sweep let links graze walls between samples (-0.1 mm in the dense
+            # re-check); 3 mm made the door infeasible (the closed chain holds the wrist closer
+            # to the door frame)
+            _relax_along(coll, X0, floor=1e-3)
+            model.invalidate()
         elif attempt == 1 and q_goal is not None:
             qg = np.asarray(q_goal, float).reshape(-1)
             if qg.shape != q1.shape:

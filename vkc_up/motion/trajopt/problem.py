@@ -68,11 +68,14 @@ class ConstraintTerm(ABC):
         kind: ``"eq"`` (values == 0) or ``"ineq"`` (values <= 0).
         coeff: multiplier of the ℓ1 penalty of this term's violation relative to the solver's merit
             coefficient (the authors use 10 for collision and Cartesian goals, 100 for joint terms).
+        tolerance: largest violation of a row that still counts as satisfied; None = the solver's
+            ``cnt_tolerance``.
     """
 
     name: str = "term"
     kind: str = "ineq"
     coeff: float = 1.0
+    tolerance: float | None = None
 
     @abstractmethod
     def linearize(self, X: np.ndarray) -> Linearization:
@@ -112,12 +115,16 @@ class StepTerm(ConstraintTerm):
         steps: step indices (0-based; negative indices count from the end, -1 = q_T).
         kind: "eq" or "ineq".
         coeff: penalty multiplier.
+        tolerance: see :class:`ConstraintTerm` (None: the solver's ``cnt_tolerance``).
     """
 
     def __init__(self, name: str, fn: StateFunction, steps: Sequence[int], kind: str = "ineq",
-                 coeff: float = 10.0) -> None:
+                 coeff: float = 10.0, tolerance: float | None = None) -> None:
         if kind not in ("eq", "ineq"):
             raise MotionError(f"constraint term {name!r}: kind must be 'eq' or 'ineq', got {kind!r}")
+        if tolerance is not None and not tolerance > 0:
+            raise MotionError(f"constraint term {name!r}: tolerance must be > 0, got {tolerance!r}")
+        self.tolerance = tolerance
         self.name = name
         self.fn = fn
         self.steps = tuple(int(s) for s in steps)

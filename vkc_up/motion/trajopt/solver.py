@@ -37,7 +37,7 @@ from vkc_up.errors import MotionError
 from vkc_up.motion.trajopt.problem import ConstraintTerm, LinearBounds, Linearization, TrajOptProblem
 from vkc_up.motion.trajopt.qp import solve_qp_ipm
 
-__all__ = ["SQPOptions", "TrajOptResult", "solve_sqp", "merit_report"]
+__all__ = ["SQPOptions", "TrajOptResult", "solve_sqp", "merit_report", "within_tolerance"]
 
 
 @dataclass
@@ -122,7 +122,8 @@ class TrajOptResult:
         trajectory: (T, n) final iterate, or the best feasible iterate when the final one is
             infeasible (returned even on failure, for diagnosis only).
         joint_names: its columns.
-        success: every constraint row of the returned trajectory is within ``cnt_tolerance``.
+        success: every constraint row of the returned trajectory is within ``cnt_tolerance`` (or its
+            term's own ``tolerance``).
         status: "converged", "constraints_violated", "iteration_limit", "time_limit", "qp_failed".
         reason: human-readable explanation (names the worst violated term / row on failure).
         cost: Eq. 2 objective at the final iterate.
@@ -148,6 +149,12 @@ class TrajOptResult:
     time_s: float = 0.0
     history: list[float] = field(default_factory=list)
     best_feasible_iteration: int | None = None
+
+
+def within_tolerance(terms: list[ConstraintTerm], viol: dict[str, float], cnt_tolerance: float) -> bool:
+    """Every term's largest violation is within its own tolerance (or ``cnt_tolerance``)."""
+    tol = {t.name: (t.tolerance if t.tolerance is not None else cnt_tolerance) for t in terms}
+    return all(v <= tol.get(name, cnt_tolerance) for name, v in viol.items())
 
 
 def merit_report(terms: list[ConstraintTerm], lins: list[Linearization]) -> tuple[dict[str, float], str]:
@@ -414,7 +421,7 @@ def solve_sqp(problem: TrajOptProblem, X0: np.ndarray, options: SQPOptions | Non
         if status:
             break
         viol, _ = merit_report(ev.terms, lins)
-        if all(v <= opts.cnt_tolerance for v in viol.values()):
+        if within_tolerance(ev.terms, viol, opts.cnt_tolerance):
             status = "converged"
             break
         if _round < opts.max_merit_coeff_increases:
@@ -424,7 +431,7 @@ def solve_sqp(problem: TrajOptProblem, X0: np.ndarray, options: SQPOptions | Non
     else:
         status = "constraints_violated"
     viol, worst = merit_report(ev.terms, lins)
-    feasible = all(v <= opts.cnt_tolerance for v in viol.values())
+    feasible = within_tolerance(ev.terms, viol, opts.cnt_tolerance)
     best_iteration = None
     if status == "converged":
         reason = "converged; all constraints within tolerance"
@@ -434,7 +441,8 @@ def solve_sqp(problem: TrajOptProblem, X0: np.ndarray, options: SQPOptions | Non
         if feasible and status in ("iteration_limit", "time_limit"):
             reason = f"{status.replace('_', ' ')} reached; constraints satisfied at the last iterate"
         else:
-            bad = max(viol, key=viol.get) if viol else ""
+            tols = {t.name: t.tolerance or opts.cnt_tolerance for t in ev.terms}
+            bad = max(viol, key=lambda k: viol[k] - tols.get(k, opts.cnt_tolerance)) if viol else ""
             reason = (f"{status.replace('_', ' ')}: constraint {bad!r} violated by {viol.get(bad, 0):.3g} "
                       f"(worst row {worst}) after {iterations} iterations, merit coefficient {mu:g}")
             if best.x is not None:
@@ -463,7 +471,7 @@ class _BestFeasible:
 
     def offer(self, x: np.ndarray, lins: list[Linearization], iteration: int) -> None:
         viol, _ = merit_report(self.ev.terms, lins)
-        if all(v <= self.tol for v in viol.values()):
+        if within_tolerance(self.ev.terms, viol, self.tol):
             cost = self.ev.cost(x)
             if cost < self.cost:
                 self.x, self.viol, self.iteration, self.cost = x.copy(), viol, iteration, cost
