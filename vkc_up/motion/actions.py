@@ -77,8 +77,11 @@ class MotionOptions:
         lookahead_screen: (perturbations, escapes) of the look-ahead's first, quick pass over its
             grasps near the pre-sampled base (the continuation's full numbers resume the grasps
             that got furthest).
-        lookahead_reach_s: a look-ahead grasp is kept only if RRT-Connect reaches it from the
-            start within this many seconds (0: not checked); the pick still plans its own path.
+        lookahead_reach_s: a grasp the look-ahead follows forward is kept only if RRT-Connect
+            reaches it from the start within this many seconds (0: not checked; reachable door
+            grasps took 0.06-0.11 s, the unreachable never connect); the backward grasps are
+            checked together and kept either way. RRT-Connect's path from the check is the pick's
+            path for the RRT back-end.
         guide_base: guide the closed-chain continuations of the look-ahead and of the place
             (:class:`~vkc_up.motion.articulated.ContinuationOptions` ``guide_path``): in the
             look-ahead, grasps whose base is near the task's pre-sampled base pose for the current
@@ -109,7 +112,7 @@ class MotionOptions:
     lookahead_goals: int = 3
     lookahead_share: float = 0.6
     lookahead_screen: tuple[int, int] = (3, 1)
-    lookahead_reach_s: float = 0.6
+    lookahead_reach_s: float = 1.0
     guide_base: bool = True
     strict: bool = True
 
@@ -146,6 +149,9 @@ class ActionRunner:
         self.history: list[ActionResult] = []
         self._planned: dict[str, tuple[np.ndarray, list[str]]] = {}
         self._lookahead_plans: list[tuple[np.ndarray, list[str]]] = []
+        #: the look-ahead's reachability check: (start, goals, RRT-Connect path), reused by
+        #: :meth:`plan_to` when the pick plans from that start to those goals
+        self._reach_hint: tuple[np.ndarray, list[dict[str, float]], PathResult] | None = None
 
     # ------------------------------------------------------------------ dispatch
     def execute(self, action: str, next_action: str | None = None) -> ActionResult:
@@ -307,6 +313,13 @@ class ActionRunner:
         """RRT-Connect from the current values to any of ``goals`` within the phase budget left
         (at most ``time_cap`` seconds if given)."""
         s = self.session
+        hint, self._reach_hint = self._reach_hint, None
+        if hint is not None:  # the look-ahead planned this very query already
+            h_start, h_goals, h_res = hint
+            now = np.array([s.world.get_q(s.body, joints)[n] for n in joints])
+            if list(joints) == list(h_res.joint_names) and np.array_equal(now, h_start) and \
+                    [dict(g) for g in goals] == h_goals:
+                return h_res
         left = self.options.phase_budget_s - (time.perf_counter() - t0)
         if time_cap is not None:
             left = min(left, time_cap)
@@ -527,6 +540,7 @@ class ActionRunner:
         found: list[dict[str, float]] = []
         self._planned.pop(obj.name, None)
         self._lookahead_plans = []
+        self._reach_hint = None
 
         def target_at(v: float) -> IKTarget:
             w.set_q(ob, {obj.joint: v})
@@ -562,19 +576,23 @@ class ActionRunner:
             return follow_handle(w, s.body, s.robot_joints, ob, obj.joint, v_to, s.ee_link,
                                  obj.grasp.link, grasp, rng=self.rng, options=opt)
 
-        def reachable(q: Mapping[str, float]) -> bool:
-            """RRT-Connect finds a path from the start to grasp ``q`` within a short cap. A grasp
-            with the shoulder swung over to its other limit (door: shoulder lift 3.0-3.1 rad
-            from -0.9) can open the door but had no path from the start in 15 s, and a pick that
-            cannot reach its look-ahead grasp falls back to one from which the opening fails."""
+        def reachable(qs: Sequence[Mapping[str, float]]) -> bool:
+            """RRT-Connect finds a path from the start to one of the grasps ``qs`` within a short
+            cap (the path is kept for the pick). A grasp with the shoulder swung over to its other
+            limit (door: shoulder lift 3.0-3.1 rad from -0.9) can open the door but had no path
+            from the start in 15 s, and a pick that cannot reach its look-ahead grasp falls back
+            to one from which the opening fails."""
             cap = self.options.lookahead_reach_s
             if cap <= 0:
                 return True
             w.set_q(ob, {obj.joint: cur})
             w.set_q(s.body, saved_robot)
-            goal_q = {n: float(q[n]) for n in s.robot_joints}
-            res = ActionRunner.plan_to(self, s.robot_joints, [goal_q], t0,
-                                       self.base_bounds(saved_robot, [goal_q]), time_cap=cap)
+            goals_q = [{n: float(q[n]) for n in s.robot_joints} for q in qs]
+            res = ActionRunner.plan_to(self, s.robot_joints, goals_q, t0,
+                                       self.base_bounds(saved_robot, goals_q), time_cap=cap)
+            if res.success:
+                start = np.array([saved_robot[n] for n in s.robot_joints])
+                self._reach_hint = (start, goals_q, res)
             return res.success
 
         def limit_blocked(q_from: Mapping[str, float], q_to: Mapping[str, float]) -> bool:
@@ -653,7 +671,7 @@ class ActionRunner:
                         if res is None:
                             break
                         if res.success:
-                            if reachable(q_closed):
+                            if reachable([q_closed]):
                                 found.append(q_closed)
                                 self._lookahead_plans.append((res.path.copy(), list(res.joint_names)))
                                 break
@@ -663,7 +681,7 @@ class ActionRunner:
                 for _prog, q_closed, res, guide in sorted(partial, key=lambda p: -p[0])[:3]:
                     if found or time.perf_counter() - t0 > 0.75 * budget:
                         break
-                    if not reachable(q_closed):
+                    if not reachable([q_closed]):
                         continue
                     end = res.path[-1]
                     rest = follow(dict(zip(s.robot_joints, map(float, end[:-1]))), float(end[-1]),
@@ -680,10 +698,12 @@ class ActionRunner:
                         break
                     if res.success:
                         rows = res.path[::-1].copy()
-                        q_grasp = dict(zip(s.robot_joints, rows[0][:-1]))
-                        if reachable(q_grasp):
-                            found.append(q_grasp)
-                            self._lookahead_plans.append((rows, list(res.joint_names)))
+                        found.append(dict(zip(s.robot_joints, rows[0][:-1])))
+                        self._lookahead_plans.append((rows, list(res.joint_names)))
+                if found:  # one check for all of them, for its path (kept even if it fails:
+                    # on the drawer a reachable set took up to 0.54 s, and dropping it lost the
+                    # opening)
+                    reachable(found)
             if self.options.guide_base and not found:  # grasps here, coarse IK guide forward
                 for q_closed in grasps(cur, 0.25):
                     if time.perf_counter() - t0 > budget:
@@ -694,7 +714,7 @@ class ActionRunner:
                     if pts is None:
                         continue
                     res = follow(q_closed, cur, goal, pts)
-                    if res is not None and res.success and reachable(q_closed):
+                    if res is not None and res.success and reachable([q_closed]):
                         found.append(q_closed)
                         self._lookahead_plans.append((res.path.copy(), list(res.joint_names)))
                         break
