@@ -508,11 +508,15 @@ class ActionRunner:
 
         1. *forward from the pre-sampled bases* (``guide_base``, when the task gives base poses
            for both states and the robot stands free at both): grasps with the base near the
-           current state's base pose; for each, a closed-chain IK solution at the goal value with
-           the base near the goal state's base pose, and the continuation from the grasp to the
-           goal with the base guided straight towards it;
+           current state's base pose, drawn in batches; for each, a closed-chain IK solution at
+           the goal value with the base near the goal state's base pose (a pair whose goal
+           solution runs into an arm-joint limit is skipped), and the continuation from the
+           grasp to the goal with the base guided straight towards it, first as a quick screen
+           (``lookahead_screen``), then, if no grasp got through, resumed with the full recovery
+           tries from where the three furthest stopped; a grasp that gets through must be
+           reachable from the start (``lookahead_reach_s``);
         2. *backward*: whole-body grasps at the goal value, followed back to the current value
-           (the reversed path is kept);
+           (the reversed path is kept; the grasps get one reachability check together);
         3. *forward, coarse guide* (``guide_base``): whole-body grasps at the current value, each
            followed to the goal through coarse IK solutions every 0.25 (:meth:`coarse_guide`).
 
@@ -599,7 +603,7 @@ class ActionRunner:
             """An arm joint ends within 0.2 rad of a limit it was not near at ``q_from``: the
             posture would have to pass the limit (door: 14 of 20 grasps; their goal IK, seeded
             with the grasp's arm, ends with the shoulder pan at 2.98-3.14 rad, and every one of
-            them stops at 0.36 rad). Such pairs are tried last."""
+            them stops at 0.36 rad). Such pairs are skipped."""
             lim = s.body.limits
             for n in s.arm_joints:
                 lo, hi = lim[n]
@@ -625,7 +629,7 @@ class ActionRunner:
 
         def near_base(tg: IKTarget, b, share: float, arm_from, n: int = 1):
             """Grasps with the base within 0.15 m / 0.2 rad of the spec's base pose ``b``, the first
-            seeded with the arm of ``arm_from`` (if given)."""
+            seeded with the arm of ``arm_from`` (the current arm where it has none)."""
             bj = s.base_joints
             seed = {**arm_from, **dict(zip(bj, (b.x, b.y, b.yaw)))}
             bounds = {bj[0]: (b.x - 0.15, b.x + 0.15), bj[1]: (b.y - 0.15, b.y + 0.15),
@@ -649,7 +653,7 @@ class ActionRunner:
                 # Whether a grasp can go on is mostly its arm posture's (door: an arm swung to
                 # the far side stops at 0.36 rad, wrist against the wall; 14/20 grasps), and a
                 # full try of a stuck grasp costs 0.4-1.8 s against 0.15-0.35 s for the screen
-                partial, blocked = [], []
+                partial = []
                 first = True
                 while not found and time.perf_counter() - t0 < 0.6 * budget:
                     batch = near_base(target_at(cur), b_cur, 0.08, saved_robot if first else {}, n=6)
@@ -663,10 +667,9 @@ class ActionRunner:
                         q_goal = near_base(target_at(goal), b_goal, 0.03, q_closed)
                         if not q_goal:
                             continue
-                        guide = [(goal, {n: float(q_goal[0][n]) for n in s.base_joints})]
                         if limit_blocked(q_closed, q_goal[0]):
-                            blocked.append((q_closed, guide))
                             continue
+                        guide = [(goal, {n: float(q_goal[0][n]) for n in s.base_joints})]
                         res = follow(q_closed, cur, goal, guide, screen=True)
                         if res is None:
                             break

@@ -118,7 +118,6 @@ def solve_qp_ipm(P: sp.spmatrix, q: np.ndarray, A: sp.spmatrix, l: np.ndarray, u
     z = np.ones(mi)
     scale = max(1.0, float(np.max(np.abs(q))) if q.size else 1.0)
     hscale = max(1.0, float(np.max(np.abs(h_all), initial=1.0)))
-    Ereg = -reg * sp.identity(me, format="csr")
     it = 0
 
     def finish(xr, status):
