@@ -139,7 +139,41 @@ def presample(task, plans, seed: int, budget: float) -> tuple[list, float]:
     with MotionSession(task) as s:
         runner = ActionRunner(s, MotionOptions(strict=False), seed=seed)
         pre = baseline.presample_bases(runner, args[1], budget_s=budget)
-    return pre, time.perf_counter() - t0
+    return drivable(task, pre, seed), time.perf_counter() - t0
+
+
+def drivable(task, pre: list, seed: int, cap_s: float = 2.0) -> list:
+    """The pre-sampled base poses the base, with the arm as at the start, drives to from a start of
+    the task's range within ``cap_s`` s of RRT-Connect (all of them if none does).
+
+    Offline sampling checks that the arm alone can grasp and open from a pose, not that the robot
+    can get there: in one 50-trial drawer run the 40 s sampling returned 6 poses, all turned
+    diagonally in the 1.25 m corridor between the tables, and the baseline's base move found no
+    path in 40 of 50 trials (20 s each); another sampling returned 4 poses, 2 of them along the
+    corridor, and the base reached one in 0.2-0.3 s.
+    """
+    from vkc_up.motion.actions import ActionRunner, MotionOptions
+    from vkc_up.motion.session import MotionSession
+
+    if not pre:
+        return pre
+    probe = MotionSession(task)
+    start = sample_start(probe, task.name, np.random.default_rng([seed, 1 << 20]))
+    probe.close()
+    keep = []
+    with MotionSession(task, base=start) as s:
+        runner = ActionRunner(s, MotionOptions(strict=False), seed=seed)
+        base = s.base_joints
+        cur = s.vkc.q
+        for q, paths in pre:
+            goal = {n: q[n] for n in base}
+            res = runner.plan_to(base, [goal], time.perf_counter(), runner.base_bounds(cur, [goal]),
+                                 time_cap=cap_s)
+            if res.success:
+                keep.append((q, paths))
+    print(f"presampled {len(pre)} base poses, {len(keep)} drivable from a start in {cap_s:g} s",
+          file=sys.stderr)
+    return keep or pre
 
 
 def run_trial(task, plans, method: str, trial: int, seed: int, reach_budget: float,

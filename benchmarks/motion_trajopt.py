@@ -72,6 +72,31 @@ def ratios(rows: list[dict]) -> dict:
     return out
 
 
+def merge(path: Path, rows: list[dict], meta: dict) -> tuple[list[dict], dict]:
+    """Rows of the result at ``path`` with this run's methods replaced by ``rows``; meta keeps both
+    runs' meta under ``runs``. Raises VkcError if there is no such result or it is for another
+    task, trial count or seed."""
+    if not path.is_file():
+        raise VkcError(f"motion_trajopt: --merge needs an existing {path}")
+    try:
+        old = json.loads(path.read_text())
+        om = old["meta"]
+        old_rows = old["rows"]
+    except (ValueError, KeyError, TypeError) as err:
+        raise VkcError(f"motion_trajopt: cannot merge into {path}: {err}") from None
+    for k in ("task", "trials", "seed"):
+        if om.get(k) != meta[k]:
+            raise VkcError(f"motion_trajopt: {path} has {k} = {om.get(k)!r}, this run {meta[k]!r}")
+    tags = {r["method"] for r in rows}
+    merged = [r for r in old_rows if r["method"] not in tags] + rows
+    runs = [{k: v for k, v in m.items() if k != "plans"} for m in om.get("runs", [om])]
+    runs.append({k: v for k, v in meta.items() if k != "plans"})
+    methods = sorted({r["method"] for r in merged})
+    out = {**meta, "methods": sorted({m.split("/")[0] for m in methods}), "runs": runs,
+           "note": f"rows of {', '.join(sorted(tags))} from the last of meta.runs"}
+    return merged, out
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--task", choices=sorted(MD.START_RANGES), default="drawer")
@@ -82,6 +107,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--backends", default=",".join(BACKENDS))
     p.add_argument("--presample-budget", type=float, default=60.0)
     p.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
+    p.add_argument("--merge", action="store_true",
+                   help="replace only this run's methods in an existing result of the same task, "
+                        "trials and seed in --out (e.g. a baseline re-run); the summary and ratios "
+                        "are recomputed and meta.runs records each part")
     args = p.parse_args(argv)
     try:
         from vkc_up.domains import get_task
@@ -110,17 +139,21 @@ def main(argv: list[str] | None = None) -> int:
             print(f"trial {trial + 1}/{args.trials}: " + ", ".join(
                 f"{r['method']}-{r['phase']} {'ok' if r['success'] else 'FAIL'} {r['time_s']:.1f}s"
                 for r in done), file=sys.stderr, flush=True)
-        summary = MD.summarise(rows)
-        result = {
-            "meta": {"task": args.task, "trials": args.trials, "seed": args.seed, "budget_s": args.budget,
-                     "methods": methods, "backends": backends, "plans": plans,
-                     "presampled_bases": len(presampled or []), "presample_time_s": t_pre,
-                     "wall_time_s": time.perf_counter() - t_start, "python": platform.python_version()},
-            "summary": summary, "cost_ratios_trajopt_over_rrt": ratios(rows), "rows": rows,
-        }
+        meta = {"task": args.task, "trials": args.trials, "seed": args.seed, "budget_s": args.budget,
+                "methods": methods, "backends": backends, "plans": plans,
+                "presampled_bases": len(presampled or []), "presample_time_s": t_pre,
+                "wall_time_s": time.perf_counter() - t_start, "python": platform.python_version()}
         out = Path(args.out)
+        path = out / f"motion_trajopt_{args.task}.json"
+        if args.merge:
+            rows, meta = merge(path, rows, meta)
+        result = {"meta": meta, "summary": MD.summarise(rows), "cost_ratios_trajopt_over_rrt": ratios(rows),
+                  "rows": rows}
+        summary = result["summary"]
         out.mkdir(parents=True, exist_ok=True)
-        (out / f"motion_trajopt_{args.task}.json").write_text(json.dumps(result, indent=2, default=float))
+        tmp = path.with_suffix(".json.tmp")
+        tmp.write_text(json.dumps(result, indent=2, default=float))
+        tmp.replace(path)
         for m, d in summary.items():
             for phase in ("reach", "open"):
                 if phase in d:

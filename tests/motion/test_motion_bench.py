@@ -49,3 +49,25 @@ def test_trajopt_back_end_runs_the_same_trial(tmp_path):
     assert result["meta"]["motion"] == "trajopt"
     rows = result["rows"]
     assert len(rows) == 1 and rows[0]["method"] == "vkc-reach" and rows[0]["phase"] == "reach"
+
+
+def test_motion_trajopt_merge_replaces_only_the_rerun_methods(tmp_path):
+    mod = load_bench("motion_trajopt.py")
+    meta = {"task": "drawer", "trials": 2, "seed": 0, "plans": {}, "methods": ["vkc", "baseline"]}
+    old_rows = [{"trial": t, "method": m, "phase": "reach", "success": True}
+                for t in range(2) for m in ("vkc/rrt", "baseline/rrt")]
+    path = tmp_path / "motion_trajopt_drawer.json"
+    with pytest.raises(VkcError, match="needs an existing"):
+        mod.merge(path, [], meta)
+    path.write_text(json.dumps({"meta": meta, "rows": old_rows}))
+    new = [{"trial": t, "method": "baseline/rrt", "phase": "reach", "success": False} for t in range(2)]
+    rows, m = mod.merge(path, new, {**meta, "methods": ["baseline"], "presampled_bases": 3})
+    assert sorted((r["method"], r["success"]) for r in rows) == [
+        ("baseline/rrt", False), ("baseline/rrt", False), ("vkc/rrt", True), ("vkc/rrt", True)]
+    assert len(m["runs"]) == 2 and m["runs"][-1]["presampled_bases"] == 3
+    assert "baseline/rrt" in m["note"] and m["methods"] == ["baseline", "vkc"]
+    with pytest.raises(VkcError, match="seed"):
+        mod.merge(path, new, {**meta, "seed": 1})
+    path.write_text("{not json")
+    with pytest.raises(VkcError, match="cannot merge"):
+        mod.merge(path, new, meta)
