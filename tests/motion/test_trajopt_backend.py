@@ -27,6 +27,15 @@ def test_make_runner_picks_the_backend_by_name(drawer_session):
         make_runner(drawer_session, "ompl")
 
 
+def test_the_pipeline_gives_both_back_ends_the_next_action(drawer_session):
+    """The pipeline passes ``next_action`` (the pick look-ahead) only to runners whose ``execute``
+    names it; trajopt's once took ``*args, **kw`` and lost the look-ahead in ``vkc-up demo``."""
+    from vkc_up.pipeline import _accepts_next_action
+
+    for motion in ("rrt", "trajopt"):
+        assert _accepts_next_action(make_runner(drawer_session, motion)), motion
+
+
 def test_trajopt_pick_reaches_the_handle_collision_free(drawer_session):
     s = drawer_session
     runner = make_runner(s, "trajopt", MotionOptions(strict=False, phase_budget_s=60.0), seed=0)

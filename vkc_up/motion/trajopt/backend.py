@@ -109,9 +109,12 @@ class TrajOptRunner(ActionRunner):
         self.chain_step = 0.02
         self._target: tuple[tuple[str, ...], IKTarget] | None = None
 
-    def execute(self, action: str, *args, **kw) -> ActionResult:
+    def execute(self, action: str, next_action: str | None = None) -> ActionResult:
+        """As :meth:`ActionRunner.execute` (``next_action`` enables the pick look-ahead; it must be
+        a named parameter: the pipeline looks for it in the signature, and ``*args, **kw`` hid it,
+        so ``vkc-up demo --motion trajopt`` picked the door without the look-ahead)."""
         self._target = None
-        return super().execute(action, *args, **kw)
+        return super().execute(action, next_action)
 
     def ik_goals(self, joints: Sequence[str], target: IKTarget, t0: float, **kw):
         """As :meth:`ActionRunner.ik_goals`; remembers the pose target for :meth:`plan_to`."""
