@@ -316,7 +316,8 @@ class ActionRunner:
         hint, self._reach_hint = self._reach_hint, None
         if hint is not None:  # the look-ahead planned this very query already
             h_start, h_goals, h_res = hint
-            now = np.array([s.world.get_q(s.body, joints)[n] for n in joints])
+            q_now = s.world.get_q(s.body, joints)
+            now = np.array([q_now[n] for n in joints])
             if list(joints) == list(h_res.joint_names) and np.array_equal(now, h_start) and \
                     [dict(g) for g in goals] == h_goals:
                 return h_res
@@ -730,9 +731,9 @@ class ActionRunner:
                 spread: float = 0.4, joints: Sequence[str] | None = None,
                 n_solutions: int = 3) -> dict[str, float] | None:
         """A verified, collision-free IK solution for ``target`` near ``q_from``: seeded at it first,
-        then at random within ``spread`` (m / rad) of it; the base is dear (5 times an arm joint), so a seed's base stays where it was drawn and the arm does the
-        reaching; of up to ``n_solutions`` found, the nearest (L1); None if none within
-        ``budget`` s."""
+        then at random within ``spread`` (m / rad) of it; the base is dear (5 times an arm joint),
+        so a seed's base stays where it was drawn and the arm does the reaching; of up to
+        ``n_solutions`` found, the nearest (L1); None if none within ``budget`` s."""
         s = self.session
         joints = list(joints or s.robot_joints)
         ik_opt = IKOptions(**{**self.options.ik.__dict__})

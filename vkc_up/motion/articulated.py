@@ -210,8 +210,9 @@ def follow_handle(world: World, robot: Body, robot_joints: Sequence[str], obj: B
 
     The end effector follows ``world_T_attach(q_obj) * grasp`` as ``object_joint`` (the object's own
     convention) goes to ``goal``. Used to look ahead (e.g. to choose a grasp configuration from
-    which the opening is feasible); the path's motion checks between waypoints hold the object at
-    each end of a step, so a path from here is re-verified on the attached chain before it is used.
+    which the opening is feasible); the motion checks between waypoints move robot and object
+    together, and the closure is checked at a few interior points per step, so a path from here is
+    re-verified densely on the attached chain before it is used.
     """
     from vkc_up.kinematics import se3
 

@@ -328,10 +328,8 @@ class CollisionTerm(ConstraintTerm):
         d = self.opts.active_distance if max_distance is None else max_distance
         found = self._query.query(d) if keys is None else self._query.query_pairs(keys, d)
         best: dict[PairKey, tuple[float, PairDistance]] = {}
-        relax = self.relax
         for p in found:
-            thr = p.threshold if p.key not in relax else min(p.threshold, relax[p.key])
-            val = thr - p.distance
+            val = self._threshold(p) - p.distance
             old = best.get(p.key)
             if old is None or val > old[0]:
                 best[p.key] = (val, p)
@@ -353,13 +351,16 @@ class CollisionTerm(ConstraintTerm):
             g = g - p.normal @ jac(p.link_b, p.point_b)
         return -g
 
-    def _resolution(self, p: PairDistance) -> float:
-        """Sample spacing (largest displacement between sub-states) for pair p: the options'
-        ``swept_resolution``, finer for a pair whose threshold was lowered below half of it (a
-        distance drops by at most half the spacing between samples; at 4 cm, a base held 1 mm
+    def _threshold(self, p: PairDistance) -> float:
+        """The distance pair p must keep: its threshold, or the lower one it was relaxed to."""
+        return min(p.threshold, self.relax.get(p.key, p.threshold))
+
+    def _resolution(self, thr: float) -> float:
+        """Sample spacing (largest displacement between sub-states) for a pair that must keep
+        ``thr``: the options' ``swept_resolution``, finer for a threshold lowered below half of it
+        (a distance drops by at most half the spacing between samples; at 4 cm, a base held 1 mm
         from a door frame went 2.5 mm into it between samples), at least 2 mm."""
-        thr = self.relax.get(p.key, p.threshold)
-        return min(self.opts.swept_resolution, max(2.0 * min(thr, p.threshold), 2e-3))
+        return min(self.opts.swept_resolution, max(2.0 * thr, 2e-3))
 
     # -- over the trajectory -----------------------------------------------------------------------
     def _collect(self, X: np.ndarray):
@@ -406,13 +407,13 @@ class CollisionTerm(ConstraintTerm):
                 for val, p in lst:
                     e = ends.setdefault(p.key, [None, None, p])
                     e[side] = -val
-            todo = []  # (pair, alpha0, alpha1, clearance0, clearance1)
+            # (pair, alpha0, alpha1, clearance0, clearance1, displacement bound, threshold)
+            todo = []
             for key, (c0, c1, p) in ends.items():
-                thr = min(self.relax.get(key, p.threshold), p.threshold)
+                thr = self._threshold(p)
                 c0 = c0 if c0 is not None else reach[t] - thr
                 c1 = c1 if c1 is not None else reach[t + 1] - thr
-                Dp = float(pmask[key] @ W[t])
-                todo.append((p, 0.0, 1.0, c0, c1, Dp, self._resolution(p)))
+                todo.append((p, 0.0, 1.0, c0, c1, float(pmask[key] @ W[t]), thr))
             # adaptive bisection: along the segment a pair's distance changes by at most Dp per
             # unit of alpha, so on [a0, a1] it stays >= (c0 + c1 - Dp (a1 - a0)) / 2 above its
             # threshold; an interval is split (sampled at its midpoint) only while that bound is
@@ -423,9 +424,9 @@ class CollisionTerm(ConstraintTerm):
                 need: dict[float, list] = {}
                 nxt = []
                 for item in todo:
-                    p, a0, a1, c0, c1, Dp, res = item
+                    p, a0, a1, c0, c1, Dp, thr = item
                     D = Dp * (a1 - a0)
-                    if (c0 + c1 - D) / 2 >= 0.0 or D <= res:
+                    if (c0 + c1 - D) / 2 >= 0.0 or D <= self._resolution(thr):
                         continue
                     need.setdefault(0.5 * (a0 + a1), []).append(item)
                 for a in sorted(need):
@@ -439,15 +440,15 @@ class CollisionTerm(ConstraintTerm):
                     items = need[a]
                     found = {pp.key: (v, pp) for v, pp in
                              self._pairs_at(states[si], o.active_distance, [it[0].key for it in items])}
-                    for p, a0, a1, c0, c1, Dp, res in items:
+                    for p, a0, a1, c0, c1, Dp, thr in items:
                         hit = found.get(p.key)
                         if hit is not None:
                             put(t, hit[0], si, a, hit[1])
                             cm = -hit[0]
                         else:
-                            cm = o.active_distance - min(self.relax.get(p.key, p.threshold), p.threshold)
-                        nxt.append((p, a0, a, c0, cm, Dp, res))
-                        nxt.append((p, a, a1, cm, c1, Dp, res))
+                            cm = o.active_distance - thr
+                        nxt.append((p, a0, a, c0, cm, Dp, thr))
+                        nxt.append((p, a, a1, cm, c1, Dp, thr))
                 todo = nxt
         out = (rows, states)
         self._cache = (key, out)

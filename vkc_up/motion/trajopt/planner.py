@@ -195,16 +195,21 @@ def _relaxed_collision(model: BulletModel, q_start: np.ndarray, opts: CollisionO
     return term
 
 
-def _relax_at(term: CollisionTerm, model: BulletModel, q: np.ndarray, margin: float,
-              floor: float = 0.0) -> None:
-    """Lower the margin for pairs a (verified) goal state needs closer than it (a grasp next to a
-    door panel): their threshold becomes their distance at the goal, never below ``floor`` (>= 0)."""
-    model.set(q)
-    for p in term._query.query(margin):
+def _lower_thresholds(term: CollisionTerm, pairs, floor: float) -> None:
+    """Pairs closer than their threshold (not penetrating) get it lowered to their distance less
+    1 mm, never below ``floor`` (>= 0)."""
+    for p in pairs:
         if 0.0 <= p.distance < p.threshold:
             thr = max(p.distance - 1e-3, floor)
             term.relax[p.key] = min(term.relax.get(p.key, p.threshold), thr)
     term._cache = None
+
+
+def _relax_at(term: CollisionTerm, model: BulletModel, q: np.ndarray, margin: float) -> None:
+    """Lower the margin for pairs a (verified) goal state needs closer than it (a grasp next to a
+    door panel): their threshold becomes their distance at the goal, never below zero."""
+    model.set(q)
+    _lower_thresholds(term, term._query.query(margin), 0.0)
 
 
 def _hold_error(holds: Sequence[PoseError], q: np.ndarray) -> tuple[float, float]:
@@ -228,8 +233,8 @@ def project_onto_holds(X: np.ndarray, holds: Sequence[PoseError], lower: np.ndar
     and stopped 0.17 mrad short (door), and no iterate counted as feasible. A row that does not
     converge within ``iters`` steps (each clipped to the limits; a joint the correction needs
     beyond its limit stalls it) is kept as it was: leaving such a joint out made the others swing
-    by up to 0.4 rad per step to make up for it (door: wrist 3 at -pi). ``tol`` is ten
-    times below the SQP's: PyBullet's single-precision link poses stall the steps near 3e-5. ``fixed_cols``
+    by up to 0.4 rad per step to make up for it (door: wrist 3 at -pi). ``tol`` is ten times below
+    the SQP's: PyBullet's single-precision link poses stall the steps near 3e-5. ``fixed_cols``
     (e.g. the object joint, whose value is the goal) are not moved.
     """
     X = np.array(X, float)
@@ -298,11 +303,7 @@ def thin_path(X: np.ndarray, n_steps: int, holds: Sequence[PoseError], term: Col
 def _relax_along(term: CollisionTerm, X: np.ndarray, floor: float) -> None:
     """As :func:`_relax_at` for every swept sample of trajectory X (steps and between them)."""
     rows, _ = term._collect(np.asarray(X, float))
-    for _v, _si, _a, p in rows.values():
-        if 0.0 <= p.distance < p.threshold:
-            thr = max(p.distance - 1e-3, floor)
-            term.relax[p.key] = min(term.relax.get(p.key, p.threshold), thr)
-    term._cache = None
+    _lower_thresholds(term, [p for _v, _si, _a, p in rows.values()], floor)
 
 
 def verify_trajectory(problem: TrajOptProblem, X: np.ndarray, model: BulletModel,

@@ -151,9 +151,14 @@ class TrajOptResult:
     best_feasible_iteration: int | None = None
 
 
+def _tolerances(terms: list[ConstraintTerm], cnt_tolerance: float) -> dict[str, float]:
+    """Term name -> its own tolerance, or ``cnt_tolerance``."""
+    return {t.name: (t.tolerance if t.tolerance is not None else cnt_tolerance) for t in terms}
+
+
 def within_tolerance(terms: list[ConstraintTerm], viol: dict[str, float], cnt_tolerance: float) -> bool:
     """Every term's largest violation is within its own tolerance (or ``cnt_tolerance``)."""
-    tol = {t.name: (t.tolerance if t.tolerance is not None else cnt_tolerance) for t in terms}
+    tol = _tolerances(terms, cnt_tolerance)
     return all(v <= tol.get(name, cnt_tolerance) for name, v in viol.items())
 
 
@@ -351,8 +356,9 @@ def solve_sqp(problem: TrajOptProblem, X0: np.ndarray, options: SQPOptions | Non
     Returns:
         TrajOptResult; ``success`` only if the returned trajectory has every constraint row within
         ``options.cnt_tolerance`` (the final iterate, or, when that one violates a constraint, the
-        lowest-cost feasible iterate seen, the initial trajectory included). Never raises for a merely infeasible problem (that is a failure with
-        a reason); raises MotionError for malformed input.
+        lowest-cost feasible iterate seen, the initial trajectory included). Never raises for a
+        merely infeasible problem (that is a failure with a reason); raises MotionError for
+        malformed input.
     """
     opts = options or SQPOptions()
     t0 = time.perf_counter()
@@ -441,7 +447,7 @@ def solve_sqp(problem: TrajOptProblem, X0: np.ndarray, options: SQPOptions | Non
         if feasible and status in ("iteration_limit", "time_limit"):
             reason = f"{status.replace('_', ' ')} reached; constraints satisfied at the last iterate"
         else:
-            tols = {t.name: t.tolerance or opts.cnt_tolerance for t in ev.terms}
+            tols = _tolerances(ev.terms, opts.cnt_tolerance)
             bad = max(viol, key=lambda k: viol[k] - tols.get(k, opts.cnt_tolerance)) if viol else ""
             reason = (f"{status.replace('_', ' ')}: constraint {bad!r} violated by {viol.get(bad, 0):.3g} "
                       f"(worst row {worst}) after {iterations} iterations, merit coefficient {mu:g}")
