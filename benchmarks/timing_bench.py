@@ -8,7 +8,8 @@ so the load average is recorded with the results):
 * ``toppra_solve``: TOPPRA on the path (spline, grid, reachability solve, 100 Hz sampling) — no checks;
 * ``toppra_total``: :func:`vkc_up.timing.parameterize` with ``method="toppra"`` (validation,
   densification, TOPPRA, 1 kHz verification);
-* ``ruckig``: the Ruckig calls over the trajectory at 100 Hz (state to state, knot every 3 periods);
+* ``ruckig``: the Ruckig calls over the trajectory at 100 Hz (state to state, a knot every
+  ``RuckigOptions.knot_stride`` periods);
 * ``ruckig_total``: ``parameterize(method="ruckig")`` (jerk-bounded TOPPRA reference, Ruckig, exact
   evaluation tables, 1 kHz verification).
 
@@ -35,7 +36,7 @@ import numpy as np
 from vkc_up.timing import BaseLimitSettings, LimitDefaults, RuckigOptions, build_limits, parameterize
 from vkc_up.timing.limits import LimitArrays
 from vkc_up.timing.path import GeometricPath
-from vkc_up.timing.ruckig_backend import _reference_scales
+from vkc_up.timing.ruckig_backend import reference_acceleration_scales
 from vkc_up.timing.toppra_backend import ToppraAttempt, ToppraOptions, solve_toppra, trajectory_from_solution
 
 NAMES = [
@@ -110,16 +111,8 @@ def median_ms(xs):
     return 1e3 * statistics.median(xs)
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=15)
-    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "timing.json"))
-    args = ap.parse_args()
-
-    limits = make_limits()
-    q = make_path()
-    lim = LimitArrays.of(NAMES, limits)
-    gp = GeometricPath(q, NAMES, spline_tolerance=0.005)
+def measure(q, limits, lim, repeats: int) -> dict:
+    """Wall and CPU times of TOPPRA alone and of both ``parameterize`` methods over ``repeats`` runs."""
     opts = ToppraOptions()
 
     def toppra_solve():
@@ -130,27 +123,30 @@ def main() -> None:
     toppra_solve()  # warm-up (imports)
     parameterize(q, NAMES, limits, method="ruckig")
     load_before = os.getloadavg()
-
-    solve_s, solve_cpu_s, total_s, ruckig_s, ruckig_cpu_s, ruckig_total_s = [], [], [], [], [], []
-    for _ in range(args.repeats):
+    runs = {k: [] for k in ("solve_s", "solve_cpu_s", "total_s", "ruckig_s", "ruckig_cpu_s", "ruckig_total_s")}
+    for _ in range(repeats):
         t0, c0 = time.perf_counter(), time.process_time()
         toppra_solve()
-        solve_s.append(time.perf_counter() - t0)
-        solve_cpu_s.append(time.process_time() - c0)
+        runs["solve_s"].append(time.perf_counter() - t0)
+        runs["solve_cpu_s"].append(time.process_time() - c0)
         t0 = time.perf_counter()
         traj_t = parameterize(q, NAMES, limits, method="toppra")
-        total_s.append(time.perf_counter() - t0)
+        runs["total_s"].append(time.perf_counter() - t0)
         t0 = time.perf_counter()
         traj_r = parameterize(q, NAMES, limits, method="ruckig")
-        ruckig_total_s.append(time.perf_counter() - t0)
-        ruckig_s.append(traj_r.info["ruckig_s"])
-        ruckig_cpu_s.append(traj_r.info["ruckig_cpu_s"])
+        runs["ruckig_total_s"].append(time.perf_counter() - t0)
+        runs["ruckig_s"].append(traj_r.info["ruckig_s"])
+        runs["ruckig_cpu_s"].append(traj_r.info["ruckig_cpu_s"])
+    runs["traj_t"], runs["traj_r"], runs["load_before"] = traj_t, traj_r, load_before
+    return runs
 
-    # Strategy comparison for Ruckig, on the same path.
+
+def compare_strategies(q, gp, limits, lim) -> list[dict]:
+    """The online generator and knot-to-knot following at several strides, on the same path."""
     strategies = []
     ro = RuckigOptions()
-    ref_sol = solve_toppra(gp, lim, ToppraAttempt(), opts, ro.velocity_scale,
-                           _reference_scales(lim, ro.velocity_scale, ro.acceleration_scale, ro.stop_margin))
+    a_scale = reference_acceleration_scales(lim, ro.velocity_scale, ro.acceleration_scale, ro.stop_margin)
+    ref_sol = solve_toppra(gp, lim, ToppraAttempt(), ToppraOptions(), ro.velocity_scale, a_scale)
     ref_traj = trajectory_from_solution(ref_sol, NAMES, 100.0)
     on_s, on_T, on_q = online_generator(ref_traj, limits, 100.0)
     strategies.append({
@@ -167,18 +163,22 @@ def main() -> None:
             "max_path_deviation": tr.report.max_path_deviation,
             "max_jerk_ratio": tr.report.max_ratio["jerk"],
         })
+    return strategies
 
-    results = {
+
+def results_doc(q, repeats: int, runs: dict, strategies: list[dict]) -> dict:
+    traj_t, traj_r = runs["traj_t"], runs["traj_r"]
+    return {
         "path": {"waypoints": len(q), "dof": len(NAMES), "rate_hz": 100.0, "seed": 0},
-        "repeats": args.repeats,
-        "toppra_solve_ms_median": median_ms(solve_s),
-        "toppra_solve_ms_min": 1e3 * min(solve_s),
-        "toppra_solve_cpu_ms_median": median_ms(solve_cpu_s),
-        "toppra_parameterize_ms_median": median_ms(total_s),
-        "ruckig_ms_median": median_ms(ruckig_s),
-        "ruckig_ms_min": 1e3 * min(ruckig_s),
-        "ruckig_cpu_ms_median": median_ms(ruckig_cpu_s),
-        "ruckig_parameterize_ms_median": median_ms(ruckig_total_s),
+        "repeats": repeats,
+        "toppra_solve_ms_median": median_ms(runs["solve_s"]),
+        "toppra_solve_ms_min": 1e3 * min(runs["solve_s"]),
+        "toppra_solve_cpu_ms_median": median_ms(runs["solve_cpu_s"]),
+        "toppra_parameterize_ms_median": median_ms(runs["total_s"]),
+        "ruckig_ms_median": median_ms(runs["ruckig_s"]),
+        "ruckig_ms_min": 1e3 * min(runs["ruckig_s"]),
+        "ruckig_cpu_ms_median": median_ms(runs["ruckig_cpu_s"]),
+        "ruckig_parameterize_ms_median": median_ms(runs["ruckig_total_s"]),
         "targets_ms": {"toppra": 50.0, "ruckig": 50.0},
         "toppra_duration_s": traj_t.duration,
         "ruckig_duration_s": traj_r.duration,
@@ -188,14 +188,11 @@ def main() -> None:
                                 ("reference_s", "ruckig_s", "evaluator_s", "verify_s")},
         "ruckig_strategies": strategies,
         "machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
-                    "load_average_before": load_before, "load_average_after": os.getloadavg()},
+                    "load_average_before": runs["load_before"], "load_average_after": os.getloadavg()},
     }
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(results, indent=2))
-    os.replace(tmp, out)
 
+
+def print_summary(results: dict, out: Path) -> None:
     print(f"TOPPRA solve (100 wp, 10 DoF):     median {results['toppra_solve_ms_median']:7.1f} ms wall,"
           f" {results['toppra_solve_cpu_ms_median']:.1f} ms CPU, min {results['toppra_solve_ms_min']:.1f} ms"
           "  (target ≤ 50)")
@@ -204,11 +201,31 @@ def main() -> None:
           f" {results['ruckig_cpu_ms_median']:.1f} ms CPU, min {results['ruckig_ms_min']:.1f} ms"
           "  (target ≤ 50)")
     print(f"Ruckig parameterize + verify:      median {results['ruckig_parameterize_ms_median']:7.1f} ms")
-    print(f"durations: TOPPRA {traj_t.duration:.2f} s, Ruckig {traj_r.duration:.2f} s")
-    for s in strategies:
+    print(f"durations: TOPPRA {results['toppra_duration_s']:.2f} s, Ruckig {results['ruckig_duration_s']:.2f} s")
+    for s in results["ruckig_strategies"]:
         print(f"  {s['strategy']:<62} {s['ruckig_ms']:7.1f} ms  T {s['duration_s']:6.2f} s"
               f"  path dev {s['max_path_deviation']:.4f}")
-    print(f"load average {load_before} -> {os.getloadavg()}; wrote {out}")
+    print(f"load average {results['machine']['load_average_before']} -> {os.getloadavg()}; wrote {out}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=15)
+    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "timing.json"))
+    args = ap.parse_args()
+
+    limits = make_limits()
+    q = make_path()
+    lim = LimitArrays.of(NAMES, limits)
+    gp = GeometricPath(q, NAMES, spline_tolerance=0.005)
+    runs = measure(q, limits, lim, args.repeats)
+    results = results_doc(q, args.repeats, runs, compare_strategies(q, gp, limits, lim))
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(results, indent=2))
+    os.replace(tmp, out)
+    print_summary(results, out)
 
 
 if __name__ == "__main__":

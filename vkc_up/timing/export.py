@@ -24,6 +24,7 @@ both are complete, so a crash never leaves a half-written trajectory.
 from __future__ import annotations
 
 import csv
+import io
 import json
 import os
 from collections.abc import Mapping, Sequence
@@ -101,40 +102,12 @@ def write_trajectory(
     seg_docs = []
     t0 = 0.0
     for k, seg in enumerate(segments):
-        traj = seg.trajectory
-        if not isinstance(seg.action, str) or not seg.action:
-            raise TimingError(f"segment {k} has no action label")
-        names = list(traj.joint_names)
-        t = np.asarray(traj.t, float)
-        arrays = {"q": traj.q, "qd": traj.qd, "qdd": traj.qdd}
-        if getattr(traj, "qddd", None) is not None:
-            arrays["qddd"] = traj.qddd
-        for key, arr in arrays.items():
-            if np.shape(arr) != (len(t), len(names)):
-                raise TimingError(
-                    f"segment {k} ({seg.action}): {key} has shape {np.shape(arr)},"
-                    f" expected {(len(t), len(names))}"
-                )
-        for n in names:
+        doc = _segment_doc(k, seg, t0)
+        for n in doc["joint_names"]:
             if n not in union:
                 union.append(n)
-        report = getattr(traj, "report", None)
-        seg_docs.append(
-            {
-                "index": k,
-                "action": seg.action,
-                "attached": list(seg.attached),
-                "method": getattr(traj, "method", ""),
-                "rate_hz": float(getattr(traj, "rate_hz", 0.0)),
-                "t_start": t0,
-                "t_end": t0 + float(t[-1]),
-                "joint_names": names,
-                "t": (t0 + t).tolist(),
-                **{key: np.asarray(arr, float).tolist() for key, arr in arrays.items()},
-                "verification": report.to_dict() if hasattr(report, "to_dict") else None,
-            }
-        )
-        t0 += float(t[-1])
+        seg_docs.append(doc)
+        t0 = doc["t_end"]
     doc = {
         "format": FORMAT,
         "joint_names": union,
@@ -146,13 +119,51 @@ def write_trajectory(
         json_text = json.dumps(doc, allow_nan=False)
     except (TypeError, ValueError) as exc:
         raise TimingError(f"trajectory cannot be written as JSON: {exc}") from None
+    paths = write_files_atomic(
+        out, {"trajectory.json": json_text, "trajectory.csv": _csv_text(union, seg_docs)}, newline=""
+    )
+    return paths["trajectory.json"], paths["trajectory.csv"]
 
-    lines: list[list[str]] = []
+
+def _segment_doc(k: int, seg: TimedSegment, t0: float) -> dict:
+    """The JSON document of segment ``k`` starting at global time ``t0``, its shapes checked."""
+    traj = seg.trajectory
+    if not isinstance(seg.action, str) or not seg.action:
+        raise TimingError(f"segment {k} has no action label")
+    names = list(traj.joint_names)
+    t = np.asarray(traj.t, float)
+    arrays = {"q": traj.q, "qd": traj.qd, "qdd": traj.qdd}
+    if getattr(traj, "qddd", None) is not None:
+        arrays["qddd"] = traj.qddd
+    for key, arr in arrays.items():
+        if np.shape(arr) != (len(t), len(names)):
+            raise TimingError(
+                f"segment {k} ({seg.action}): {key} has shape {np.shape(arr)},"
+                f" expected {(len(t), len(names))}"
+            )
+    report = getattr(traj, "report", None)
+    return {
+        "index": k,
+        "action": seg.action,
+        "attached": list(seg.attached),
+        "method": getattr(traj, "method", ""),
+        "rate_hz": float(getattr(traj, "rate_hz", 0.0)),
+        "t_start": t0,
+        "t_end": t0 + float(t[-1]),
+        "joint_names": names,
+        "t": (t0 + t).tolist(),
+        **{key: np.asarray(arr, float).tolist() for key, arr in arrays.items()},
+        "verification": report.to_dict() if hasattr(report, "to_dict") else None,
+    }
+
+
+def _csv_text(union: Sequence[str], seg_docs: Sequence[dict]) -> str:
+    """The CSV file: one row per sample, every joint of ``union`` in every row (empty where absent)."""
     header = ["time", "segment", "action", "attached"]
     kinds = ("q", "qd", "qdd") + (("qddd",) if any("qddd" in sd for sd in seg_docs) else ())
     for kind in kinds:
         header += [f"{kind}:{n}" for n in union]
-    lines.append(header)
+    lines: list[list[str]] = [header]
     for sd in seg_docs:
         col = {n: i for i, n in enumerate(sd["joint_names"])}
         for r, tt in enumerate(sd["t"]):
@@ -164,19 +175,9 @@ def write_trajectory(
                 vals = sd[kind][r]
                 row += [repr(float(vals[col[n]])) if n in col else "" for n in union]
             lines.append(row)
-
-    class _Buf:
-        def __init__(self):
-            self.parts: list[str] = []
-
-        def write(self, s: str) -> None:
-            self.parts.append(s)
-
-    buf = _Buf()
+    buf = io.StringIO()
     csv.writer(buf, lineterminator="\n").writerows(lines)
-    paths = write_files_atomic(out, {"trajectory.json": json_text, "trajectory.csv": "".join(buf.parts)},
-                               newline="")
-    return paths["trajectory.json"], paths["trajectory.csv"]
+    return buf.getvalue()
 
 
 def read_trajectory(path: str | os.PathLike) -> tuple[list[LoadedSegment], dict]:

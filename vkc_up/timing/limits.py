@@ -233,42 +233,50 @@ def build_limits(
                 fields.pop("velocity")
             merged[n].update(fields)
     if base_joints is not None:
-        if len(base_joints) != 3:
-            raise TimingError(f"base_joints must name (x, y, yaw), got {list(base_joints)}")
-        settings = base if base is not None else BaseLimitSettings()
-        for n, fields in settings.limits_for(*base_joints).items():
-            if n not in merged:
-                raise TimingError(f"base joint '{n}' is not one of the chain's joints {names}")
-            merged[n].update(fields)
+        _merge_base(merged, base_joints, base if base is not None else BaseLimitSettings())
     for label, source in (("object limits", objects), ("overrides", overrides)):
-        if not source:
-            continue
-        for n, value in source.items():
-            if n not in merged:
-                raise TimingError(f"{label} name joint '{n}', which is not one of the chain's joints {names}")
-            merged[n].update(_fields_of(n, value, label))
+        if source:
+            _merge_named(merged, source, label)
     d = defaults if defaults is not None else LimitDefaults()
-    out: dict[str, JointLimits] = {}
-    for n in names:
-        fields = merged[n]
-        for f in _RATE_FIELDS:
-            if f not in fields and getattr(d, f) is not None:
-                fields[f] = float(getattr(d, f))
-        missing = [f for f in _RATE_FIELDS if f not in fields]
-        if missing:
-            raise TimingError(
-                f"joint '{n}': no {', '.join(missing)} limit from the URDF, base settings, object limits,"
-                " overrides or defaults"
-            )
-        out[n] = JointLimits(
-            n,
-            fields.get("lower", -math.inf),
-            fields.get("upper", math.inf),
-            fields["velocity"],
-            fields["acceleration"],
-            fields["jerk"],
+    return {n: _completed(n, merged[n], d) for n in names}
+
+
+def _merge_base(merged: dict[str, dict[str, float]], base_joints: Sequence[str], settings: BaseLimitSettings) -> None:
+    if len(base_joints) != 3:
+        raise TimingError(f"base_joints must name (x, y, yaw), got {list(base_joints)}")
+    for n, fields in settings.limits_for(*base_joints).items():
+        if n not in merged:
+            raise TimingError(f"base joint '{n}' is not one of the chain's joints {list(merged)}")
+        merged[n].update(fields)
+
+
+def _merge_named(merged: dict[str, dict[str, float]], source: Mapping[str, Any], label: str) -> None:
+    """Object limits or overrides: every name must be one of the chain's joints."""
+    for n, value in source.items():
+        if n not in merged:
+            raise TimingError(f"{label} name joint '{n}', which is not one of the chain's joints {list(merged)}")
+        merged[n].update(_fields_of(n, value, label))
+
+
+def _completed(n: str, fields: dict[str, float], d: LimitDefaults) -> JointLimits:
+    """The limits of joint ``n``: ``fields`` with the defaults filled in, every rate present."""
+    for f in _RATE_FIELDS:
+        if f not in fields and getattr(d, f) is not None:
+            fields[f] = float(getattr(d, f))
+    missing = [f for f in _RATE_FIELDS if f not in fields]
+    if missing:
+        raise TimingError(
+            f"joint '{n}': no {', '.join(missing)} limit from the URDF, base settings, object limits,"
+            " overrides or defaults"
         )
-    return out
+    return JointLimits(
+        n,
+        fields.get("lower", -math.inf),
+        fields.get("upper", math.inf),
+        fields["velocity"],
+        fields["acceleration"],
+        fields["jerk"],
+    )
 
 
 def check_limits_cover(joint_names: Sequence[str], limits: Mapping[str, JointLimits]) -> list[JointLimits]:

@@ -137,74 +137,110 @@ def replay(
         TimingError: A trajectory joint is not a movable joint of the body, or an attached body or link
             does not exist.
     """
-    import pybullet as pb
-
     opts = options if options is not None else ReplayOptions()
     try:
         b = world.body(body)
     except Exception as exc:
         raise TimingError(f"replay: {exc}") from None
-    jmap = dict(joint_map or {})
-    report = ReplayReport(ok=True, states_checked=0)
-    saved = world.save()
-    carried_saved = {}
+    run = _Replay(world, b, opts)
     try:
-        for k, traj, action, attached, local_t, t0 in _segments(trajectories):
-            names = [jmap.get(n, n) for n in traj.joint_names]
-            missing = [n for n in names if n not in b.joints]
-            if missing:
-                raise TimingError(
-                    f"replay: segment {k} ({action}): body {body!r} has no movable joint(s) {missing}"
-                )
-            atts = attachments.get(k, ()) if isinstance(attachments, Mapping) else attachments
-            q = np.asarray(traj.q, float)
-            world.set_q_array(b, names, q[0])
-            carried = []
-            for att in atts:
-                try:
-                    ob = world.body(att.body)
-                    lp, lq = world.link_pose(b, att.link)
-                except Exception as exc:
-                    raise TimingError(f"replay: attachment {att}: {exc}") from None
-                op, oq = pb.getBasePositionAndOrientation(ob.uid, physicsClientId=world.cid)
-                carried_saved.setdefault(att.body, (ob.uid, op, oq))
-                ip, iq = pb.invertTransform(lp, lq)
-                rel = pb.multiplyTransforms(ip, iq, op, oq)
-                carried.append((ob.uid, att.link, rel))
-            evaluate = getattr(traj, "evaluate", None)
-            for i in range(len(q)):
-                if i == 0:
-                    times, states = local_t[:1], q[:1]
-                else:
-                    n = world.motion_steps(b, names, q[i - 1], q[i], opts.resolution)
-                    frac = np.arange(1, n + 1) / n
-                    times = local_t[i - 1] + frac * (local_t[i] - local_t[i - 1])
-                    if evaluate is not None:
-                        states = evaluate(times)[0]
-                    else:
-                        states = q[i - 1] + frac[:, None] * (q[i] - q[i - 1])
-                for t, qs in zip(times, states):
-                    world.set_q_array(b, names, qs)
-                    for uid, link, rel in carried:
-                        lp, lq = world.link_pose(b, link)
-                        p, o = pb.multiplyTransforms(lp, lq, rel[0], rel[1])
-                        pb.resetBasePositionAndOrientation(uid, p, o, physicsClientId=world.cid)
-                    report.states_checked += 1
-                    contacts = world.contacts(opts.margin)
-                    if contacts:
-                        report.ok = False
-                        report.colliding_states += 1
-                        if len(report.collisions) < opts.max_reported:
-                            report.collisions.append(
-                                ReplayCollision(float(t0 + t), k, action, [str(c) for c in contacts])
-                            )
-                        if opts.stop_at_first:
-                            return report
-        return report
+        run.all(body, _segments(trajectories), dict(joint_map or {}), attachments)
     finally:
-        world.restore(saved)
-        for uid, p, o in carried_saved.values():
+        run.restore()
+    return run.report
+
+
+class _StopReplay(Exception):
+    """The first colliding state was met and ``stop_at_first`` is set."""
+
+
+class _Replay:
+    """One :func:`replay` call: drives the body, carries attachments, collects collisions."""
+
+    def __init__(self, world, b, opts: ReplayOptions):
+        self.world, self.b, self.opts = world, b, opts
+        self.report = ReplayReport(ok=True, states_checked=0)
+        self.saved = world.save()
+        self.carried_saved: dict = {}
+
+    def all(self, body: str, segments, jmap: dict, attachments) -> None:
+        try:
+            for k, traj, action, attached, local_t, t0 in segments:
+                names = [jmap.get(n, n) for n in traj.joint_names]
+                missing = [n for n in names if n not in self.b.joints]
+                if missing:
+                    raise TimingError(
+                        f"replay: segment {k} ({action}): body {body!r} has no movable joint(s) {missing}"
+                    )
+                atts = attachments.get(k, ()) if isinstance(attachments, Mapping) else attachments
+                self.segment(k, traj, action, names, atts, local_t, t0)
+        except _StopReplay:
+            pass
+
+    def segment(self, k, traj, action, names, atts, local_t, t0) -> None:
+        world, b = self.world, self.b
+        q = np.asarray(traj.q, float)
+        world.set_q_array(b, names, q[0])
+        carried = [self.carry(att) for att in atts]
+        for times, states in self.states(traj, names, q, local_t):
+            for t, qs in zip(times, states):
+                self.check(names, qs, carried, float(t0 + t), k, action)
+
+    def carry(self, att: Attachment):
+        """(body uid, link, pose relative to the link) of an attachment, its start pose saved."""
+        import pybullet as pb
+
+        world = self.world
+        try:
+            ob = world.body(att.body)
+            lp, lq = world.link_pose(self.b, att.link)
+        except Exception as exc:
+            raise TimingError(f"replay: attachment {att}: {exc}") from None
+        op, oq = pb.getBasePositionAndOrientation(ob.uid, physicsClientId=world.cid)
+        self.carried_saved.setdefault(att.body, (ob.uid, op, oq))
+        ip, iq = pb.invertTransform(lp, lq)
+        return ob.uid, att.link, pb.multiplyTransforms(ip, iq, op, oq)
+
+    def states(self, traj, names, q, local_t):
+        """Per control sample, the (local times, states) to check up to it, at the workspace resolution."""
+        evaluate = getattr(traj, "evaluate", None)
+        for i in range(len(q)):
+            if i == 0:
+                yield local_t[:1], q[:1]
+                continue
+            n = self.world.motion_steps(self.b, names, q[i - 1], q[i], self.opts.resolution)
+            frac = np.arange(1, n + 1) / n
+            times = local_t[i - 1] + frac * (local_t[i] - local_t[i - 1])
+            if evaluate is not None:
+                yield times, evaluate(times)[0]
+            else:
+                yield times, q[i - 1] + frac[:, None] * (q[i] - q[i - 1])
+
+    def check(self, names, qs, carried, t: float, k: int, action: str) -> None:
+        import pybullet as pb
+
+        world, b, opts, report = self.world, self.b, self.opts, self.report
+        world.set_q_array(b, names, qs)
+        for uid, link, rel in carried:
+            lp, lq = world.link_pose(b, link)
+            p, o = pb.multiplyTransforms(lp, lq, rel[0], rel[1])
             pb.resetBasePositionAndOrientation(uid, p, o, physicsClientId=world.cid)
+        report.states_checked += 1
+        contacts = world.contacts(opts.margin)
+        if contacts:
+            report.ok = False
+            report.colliding_states += 1
+            if len(report.collisions) < opts.max_reported:
+                report.collisions.append(ReplayCollision(t, k, action, [str(c) for c in contacts]))
+            if opts.stop_at_first:
+                raise _StopReplay
+
+    def restore(self) -> None:
+        import pybullet as pb
+
+        self.world.restore(self.saved)
+        for uid, p, o in self.carried_saved.values():
+            pb.resetBasePositionAndOrientation(uid, p, o, physicsClientId=self.world.cid)
 
 
 def grasp_error_hook(

@@ -24,15 +24,22 @@ under velocity, acceleration and jerk limits, with no intermediate waypoints. Th
    piece whose position extrema leave them (a path the planner clamped to a joint limit) is re-planned
    through every reference sample of its span.
 
-Why this and not the online generator (``Ruckig.update`` every cycle with the next TOPPRA sample as
-target), measured with benchmarks/timing_bench.py on a 100-waypoint 10-DoF path (results in
-benchmarks/results/timing.json): the online generator lags its reference and cut the path by 0.30
-(joint-space distance; the verification tolerance is 0.02), while knot-to-knot on the smoothed
-reference stayed within 0.0016 of the checked polyline (the spline's own distance) at every stride
-tried (1, 3, 5, 10) with the same duration (within 1 %); stride 10 took 4 ms of Ruckig time against
-84 ms for stride 1, hence the default. The corner-cap defaults were chosen on the recorded drawer and
-arena paths (tests/timing/data): all pass, no retries, 25 % shorter than share 0.3 / hold 2. Knot-to-knot on TOPPRA's unsmoothed output was tried first and
-rejected: its acceleration steps force long detours (0.1 off the path, durations doubled).
+Why knots of a smoothed reference: the community edition has no waypoints, so the path must be
+handed to Ruckig as a sequence of target states. Used as an online generator (``Ruckig.update``
+every cycle with the next reference sample as target) it lags its target and cuts corners of the
+collision-checked path; a knot that is a full state (q, q̇, q̈) *of the path* makes each piece start
+and end on it, and the jerk limits keep the piece between two nearby knots close to it. Those knot
+states must be ones a jerk-limited profile can reach, hence the smoothing: TOPPRA's own output
+steps its path acceleration at every gridpoint, and knots on it force detours. The stride trades
+Ruckig calls against nothing measurable in duration or path distance, so it is coarse by default
+(``benchmarks/timing_bench.py`` compares strides and the online generator; the figures are in
+``benchmarks/README.md``).
+
+Why those shares: q‴ ṡ³ is the only jerk term that smoothing in time cannot reduce, so it gets a
+fixed share of each jerk limit at corners and the rest is left to the terms the window shapes; a
+larger share or a shorter hold gives shorter trajectories until verification starts to fail and
+forces retries, and the defaults sit where the recorded experiment paths (``tests/timing/data``)
+all pass on the first try.
 
 If Ruckig rejects a target (``RuckigError``), the reference cannot be smoothed within the jerk limits,
 or the result fails verification, the reference is recomputed with the scales multiplied by
@@ -247,11 +254,240 @@ def _initial_window(lim: LimitArrays, a_scale: np.ndarray) -> float:
     return 1.25 * float(np.max(2.0 * a_scale * lim.acceleration / lim.jerk))
 
 
-def _reference_scales(lim: LimitArrays, vs: float, as_: float, margin: float) -> np.ndarray:
-    """Per-joint acceleration scale so that v_ref + a_ref²/(2j) ≤ (1 - margin) v_max."""
+def reference_acceleration_scales(lim: LimitArrays, vs: float, as_: float, margin: float) -> np.ndarray:
+    """Per-joint acceleration scale of the TOPPRA reference: v_ref + a_ref²/(2j) ≤ (1 - margin) v_max.
+
+    Every reference state is then one Ruckig can stop from without exceeding the velocity limit.
+
+    Args:
+        lim: The joints' limits.
+        vs: Velocity scale of the reference.
+        as_: Acceleration scale before the stopping bound (the result never exceeds it).
+        margin: Share of the velocity limit kept free.
+    """
     room = np.maximum((1.0 - margin - vs) * lim.velocity, 0.0)
     a_ok = np.sqrt(2.0 * lim.jerk * room)
     return np.minimum(as_, a_ok / lim.acceleration)
+
+
+def _knot_indices(n: int, stride: int) -> list[int]:
+    """Every ``stride``-th reference sample after the start, and always the last one (``n``)."""
+    knots = list(range(stride, n + 1, stride))
+    if not knots or knots[-1] != n:
+        knots.append(n)
+    return knots
+
+
+@dataclass(frozen=True)
+class _Scales:
+    """The reference's share of the limits on one try (all shrink together on a retry)."""
+
+    velocity: float
+    acceleration: float
+    corner_share: float
+
+    def shrunk(self, factor: float) -> _Scales:
+        return _Scales(self.velocity * factor, self.acceleration * factor, self.corner_share * factor)
+
+    def label(self) -> str:
+        return f"scales v {self.velocity:.3g}, a {self.acceleration:.3g}"
+
+
+class _KnotFollower:
+    """Ruckig segments from knot to knot of a reference, inside the position limits.
+
+    Args:
+        gp: The path (its first waypoint is the start state, at rest).
+        lim: The full limits Ruckig plans under.
+        dt: Control period.
+        margin: Position-limit margin (``RuckigOptions.position_margin``).
+        reference: (knot times, q, q̇, q̈) of the reference samples.
+    """
+
+    def __init__(self, gp: GeometricPath, lim: LimitArrays, dt: float, margin: float, reference):
+        from ruckig import DurationDiscretization, InputParameter, Ruckig
+
+        self.dof = gp.dof
+        self.lim = lim
+        self.margin = margin
+        self.tk, self.rq, self.rqd, self.rqdd = reference
+        self.otg = Ruckig(self.dof, dt)
+        self.inp = InputParameter(self.dof)
+        self.inp.max_velocity = lim.velocity
+        self.inp.max_acceleration = lim.acceleration
+        self.inp.max_jerk = lim.jerk
+        self.inp.duration_discretization = DurationDiscretization.Discrete
+        self.state = (gp.waypoints[0].copy(), np.zeros(self.dof), np.zeros(self.dof))
+        self.segments: list = []
+        self.starts: list[float] = []
+        self.now = 0.0
+
+    def plan_to(self, i: int):
+        """A Ruckig segment from the current state to reference sample ``i``, or why not."""
+        from ruckig import Result, RuckigError
+        from ruckig import Trajectory as RuckigTrajectory
+
+        inp = self.inp
+        inp.current_position, inp.current_velocity, inp.current_acceleration = self.state
+        inp.target_position, inp.target_velocity, inp.target_acceleration = (
+            self.rq[i], self.rqd[i], self.rqdd[i]
+        )
+        seg = RuckigTrajectory(self.dof)
+        try:
+            res = self.otg.calculate(inp, seg)
+        except RuckigError as exc:
+            return f"knot at reference t={self.tk[i]:.3f}s: {str(exc).strip()}"
+        if res not in (Result.Working, Result.Finished):
+            return f"knot at reference t={self.tk[i]:.3f}s: ruckig result {res}"
+        return seg
+
+    def leaves_limits(self, seg) -> bool:
+        ext = seg.position_extrema
+        lo = np.array([e.min for e in ext])
+        hi = np.array([e.max for e in ext])
+        m = self.margin
+        return bool(np.any(lo < self.lim.lower - m) or np.any(hi > self.lim.upper + m))
+
+    def append(self, seg) -> None:
+        self.segments.append(seg)
+        self.starts.append(self.now)
+        self.now += seg.duration
+        p, v, a = seg.at_time(seg.duration)
+        self.state = (np.array(p), np.array(v), np.array(a))
+
+    def follow(self, knots: list[int]) -> str | None:
+        """Plan through ``knots`` in order; None when done, else why a knot failed."""
+        prev = 0
+        for i in knots:
+            seg = self.plan_to(i)
+            if isinstance(seg, str):
+                return seg
+            if i - prev <= 1 or not self.leaves_limits(seg):
+                self.append(seg)
+            else:
+                # Ruckig (community) does not enforce position limits: near a limit, follow every
+                # reference sample of this span instead, so the jerk-limited pieces stay inside.
+                for j in range(prev + 1, i + 1):
+                    seg = self.plan_to(j)
+                    if isinstance(seg, str):
+                        return seg
+                    self.append(seg)
+            prev = i
+        return None
+
+
+class _RuckigTimer:
+    """One :func:`parameterize_ruckig` call: tries with shrinking scales until one is accepted."""
+
+    def __init__(self, gp, lim, rate_hz, opts: RuckigOptions, accept):
+        self.gp, self.lim, self.rate_hz, self.opts, self.accept = gp, lim, rate_hz, opts, accept
+        self.dt = 1.0 / rate_hz
+        self.outcomes: list[str] = []
+
+    def run(self) -> Trajectory:
+        opts = self.opts
+        t_start = time.perf_counter()
+        scales = _Scales(opts.velocity_scale, opts.acceleration_scale, opts.corner_jerk_share)
+        for retry in range(opts.retries + 1):
+            if retry:
+                scales = scales.shrunk(opts.shrink)
+            traj = self.attempt(retry, scales)
+            if traj is not None:
+                traj.info["compute_s"] = time.perf_counter() - t_start
+                return traj
+        gp = self.gp
+        raise TimingError(
+            f"Ruckig could not time the path ({len(gp.waypoints)} waypoints, joints {list(gp.joint_names)})"
+            f" after {opts.retries + 1} tries: " + " | ".join(self.outcomes)
+        )
+
+    def reference(self, retry: int, scales: _Scales, a_scale: np.ndarray):
+        """TOPPRA under the reduced limits, trying each configured attempt; None if all fail."""
+        opts, lim = self.opts, self.lim
+        for attempt in opts.toppra.attempts:
+            try:
+                return solve_toppra(
+                    self.gp, lim, attempt, opts.toppra, scales.velocity, a_scale,
+                    scales.corner_share * lim.jerk,
+                    hold_time=opts.corner_hold_factor * _initial_window(lim, a_scale),
+                )
+            except TimingError as exc:
+                self.outcomes.append(f"retry {retry}: reference {exc}")
+        return None
+
+    def attempt(self, retry: int, scales: _Scales) -> Trajectory | None:
+        """One try with ``scales``; None (and a line in ``outcomes``) when it fails."""
+        opts, lim, gp = self.opts, self.lim, self.gp
+        a_scale = reference_acceleration_scales(lim, scales.velocity, scales.acceleration, opts.stop_margin)
+        if np.any(a_scale <= 1e-6):
+            self.outcomes.append(f"retry {retry}: jerk limits leave no acceleration for the reference")
+            return None
+        t_ref = time.perf_counter()
+        sol = self.reference(retry, scales, a_scale)
+        if sol is None:
+            return None
+        ref = smoothed_reference(sol, lim, self.rate_hz, opts)
+        if isinstance(ref, str):
+            self.outcomes.append(f"retry {retry} ({scales.label()}): {ref}")
+            return None
+        tk, rq, rqd, rqdd, window = ref
+        n = len(tk) - 1
+        rq[-1] = gp.waypoints[-1]
+        rqd[-1] = 0.0
+        rqdd[-1] = 0.0
+        t_ruckig, c_ruckig = time.perf_counter(), time.process_time()
+        follower = _KnotFollower(gp, lim, self.dt, opts.position_margin, (tk, rq, rqd, rqdd))
+        failed = follower.follow(_knot_indices(n, opts.knot_stride))
+        if failed is not None:
+            self.outcomes.append(f"retry {retry} ({scales.label()}): ruckig {failed}")
+            return None
+        t_eval, c_eval = time.perf_counter(), time.process_time()
+        ev = RuckigEvaluator(follower.segments, np.array(follower.starts), gp.dof)
+        traj = self.trajectory(ev, retry, scales, n * self.dt, window)
+        over = ev.max_profile_jerk() > lim.jerk * (1 + 1e-9)
+        if over.any():
+            j = int(np.flatnonzero(over)[0])
+            self.outcomes.append(
+                f"retry {retry}: a Ruckig profile exceeds the jerk limit of '{gp.joint_names[j]}'"
+            )
+            return None
+        t_verify = time.perf_counter()
+        traj.info.update(
+            reference_s=t_ruckig - t_ref,
+            ruckig_s=t_eval - t_ruckig,
+            ruckig_cpu_s=c_eval - c_ruckig,
+            evaluator_s=t_verify - t_eval,
+        )
+        if self.accept is not None:
+            report = self.accept(traj)
+            if not report.ok:
+                self.outcomes.append(f"retry {retry}: verification failed: " + "; ".join(report.violations))
+                return None
+            traj.report = report
+        traj.info["verify_s"] = time.perf_counter() - t_verify
+        return traj
+
+    def trajectory(self, ev: RuckigEvaluator, retry: int, scales: _Scales, ref_duration: float,
+                   window: float) -> Trajectory:
+        """The control-rate samples of ``ev`` with what this try used in ``info``."""
+        gp = self.gp
+        t = uniform_times(ev.duration, self.rate_hz)
+        q, qd, qdd, qddd = ev(t)
+        return Trajectory(
+            joint_names=gp.joint_names, t=t, q=q, qd=qd, qdd=qdd, qddd=qddd, method="ruckig",
+            rate_hz=float(self.rate_hz), evaluate=ev,
+            info={
+                "reference_duration_s": ref_duration,
+                "smoothing_window_s": window,
+                "segments": len(ev.segments),
+                "knot_stride": self.opts.knot_stride,
+                "velocity_scale": scales.velocity,
+                "acceleration_scale": scales.acceleration,
+                "retries": retry,
+                "failed_attempts": list(self.outcomes),
+                "max_profile_jerk": dict(zip(gp.joint_names, ev.max_profile_jerk().tolist())),
+            },
+        )
 
 
 def parameterize_ruckig(
@@ -266,150 +502,7 @@ def parameterize_ruckig(
     Raises:
         TimingError: The reference or Ruckig failed on every retry; the message lists why.
     """
-    from ruckig import DurationDiscretization, InputParameter, Result, Ruckig, RuckigError
-    from ruckig import Trajectory as RuckigTrajectory
-
     opts = options if options is not None else RuckigOptions()
     if opts.knot_stride < 1:
         raise TimingError(f"RuckigOptions.knot_stride must be ≥ 1, got {opts.knot_stride}")
-    dof = gp.dof
-    dt = 1.0 / rate_hz
-    outcomes: list[str] = []
-    t_start = time.perf_counter()
-    vs, as_ = opts.velocity_scale, opts.acceleration_scale
-    corner_share = opts.corner_jerk_share
-    for retry in range(opts.retries + 1):
-        if retry:
-            vs, as_, corner_share = vs * opts.shrink, as_ * opts.shrink, corner_share * opts.shrink
-        a_scale = _reference_scales(lim, vs, as_, opts.stop_margin)
-        if np.any(a_scale <= 1e-6):
-            outcomes.append(f"retry {retry}: jerk limits leave no acceleration for the reference")
-            continue
-        t_ref = time.perf_counter()
-        sol = None
-        for attempt in opts.toppra.attempts:
-            try:
-                sol = solve_toppra(
-                    gp, lim, attempt, opts.toppra, vs, a_scale, corner_share * lim.jerk,
-                    hold_time=opts.corner_hold_factor * _initial_window(lim, a_scale),
-                )
-                break
-            except TimingError as exc:
-                outcomes.append(f"retry {retry}: reference {exc}")
-        if sol is None:
-            continue
-        ref = smoothed_reference(sol, lim, rate_hz, opts)
-        if isinstance(ref, str):
-            outcomes.append(f"retry {retry} (scales v {vs:.3g}, a {as_:.3g}): {ref}")
-            continue
-        tk, rq, rqd, rqdd, window = ref
-        n = len(tk) - 1
-        rq[-1] = gp.waypoints[-1]
-        rqd[-1] = 0.0
-        rqdd[-1] = 0.0
-        knots = list(range(opts.knot_stride, n + 1, opts.knot_stride))
-        if not knots or knots[-1] != n:
-            knots.append(n)
-
-        t_ruckig, c_ruckig = time.perf_counter(), time.process_time()
-        otg = Ruckig(dof, dt)
-        inp = InputParameter(dof)
-        inp.max_velocity = lim.velocity
-        inp.max_acceleration = lim.acceleration
-        inp.max_jerk = lim.jerk
-        inp.duration_discretization = DurationDiscretization.Discrete
-        state = (gp.waypoints[0].copy(), np.zeros(dof), np.zeros(dof))
-        segments, starts, now = [], [], 0.0
-        failed = None
-
-        def plan_to(i, state):
-            inp.current_position, inp.current_velocity, inp.current_acceleration = state
-            inp.target_position, inp.target_velocity, inp.target_acceleration = rq[i], rqd[i], rqdd[i]
-            seg = RuckigTrajectory(dof)
-            try:
-                res = otg.calculate(inp, seg)
-            except RuckigError as exc:
-                return f"knot at reference t={tk[i]:.3f}s: {str(exc).strip()}"
-            if res not in (Result.Working, Result.Finished):
-                return f"knot at reference t={tk[i]:.3f}s: ruckig result {res}"
-            return seg
-
-        def leaves_limits(seg) -> bool:
-            ext = seg.position_extrema
-            lo = np.array([e.min for e in ext])
-            hi = np.array([e.max for e in ext])
-            m = opts.position_margin
-            return bool(np.any(lo < lim.lower - m) or np.any(hi > lim.upper + m))
-
-        prev = 0
-        for i in knots:
-            seg = plan_to(i, state)
-            if not isinstance(seg, str) and i - prev > 1 and leaves_limits(seg):
-                # Ruckig (community) does not enforce position limits: near a limit, follow every
-                # reference sample of this span instead, so the jerk-limited pieces stay inside.
-                plan = list(range(prev + 1, i + 1))
-            else:
-                plan = [None]
-            for j in plan:
-                if j is not None:
-                    seg = plan_to(j, state)
-                if isinstance(seg, str):
-                    failed = seg
-                    break
-                segments.append(seg)
-                starts.append(now)
-                now += seg.duration
-                p, v, a = seg.at_time(seg.duration)
-                state = (np.array(p), np.array(v), np.array(a))
-            if failed is not None:
-                break
-            prev = i
-        if failed is not None:
-            outcomes.append(f"retry {retry} (scales v {vs:.3g}, a {as_:.3g}): ruckig {failed}")
-            continue
-        t_eval, c_eval = time.perf_counter(), time.process_time()
-        ev = RuckigEvaluator(segments, np.array(starts), dof)
-        t = uniform_times(ev.duration, rate_hz)
-        q, qd, qdd, qddd = ev(t)
-        traj = Trajectory(
-            joint_names=gp.joint_names, t=t, q=q, qd=qd, qdd=qdd, qddd=qddd, method="ruckig",
-            rate_hz=float(rate_hz), evaluate=ev,
-            info={
-                "reference_duration_s": n * dt,
-                "smoothing_window_s": window,
-                "segments": len(segments),
-                "knot_stride": opts.knot_stride,
-                "velocity_scale": vs,
-                "acceleration_scale": as_,
-                "retries": retry,
-                "failed_attempts": list(outcomes),
-                "max_profile_jerk": dict(zip(gp.joint_names, ev.max_profile_jerk().tolist())),
-            },
-        )
-        over = ev.max_profile_jerk() > lim.jerk * (1 + 1e-9)
-        if over.any():
-            j = int(np.flatnonzero(over)[0])
-            outcomes.append(
-                f"retry {retry}: a Ruckig profile exceeds the jerk limit of '{gp.joint_names[j]}'"
-            )
-            continue
-        t_verify = time.perf_counter()
-        traj.info.update(
-            reference_s=t_ruckig - t_ref,
-            ruckig_s=t_eval - t_ruckig,
-            ruckig_cpu_s=c_eval - c_ruckig,
-            evaluator_s=t_verify - t_eval,
-        )
-        if accept is not None:
-            report = accept(traj)
-            if not report.ok:
-                outcomes.append(f"retry {retry}: verification failed: " + "; ".join(report.violations))
-                continue
-            traj.report = report
-        traj.info["verify_s"] = time.perf_counter() - t_verify
-        traj.info["compute_s"] = time.perf_counter() - t_start
-        return traj
-    raise TimingError(
-        f"Ruckig could not time the path ({len(gp.waypoints)} waypoints, joints {list(gp.joint_names)})"
-        f" after {opts.retries + 1} tries: " + " | ".join(outcomes)
-    )
+    return _RuckigTimer(gp, lim, rate_hz, opts, accept).run()

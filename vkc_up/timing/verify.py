@@ -145,74 +145,100 @@ def verify(
     t = check_times(trajectory.duration, opts.check_rate_hz)
     q, qd, qdd, qddd = trajectory.evaluate(t)
     report = VerificationReport(ok=True, samples=len(t), check_rate_hz=opts.check_rate_hz)
+    _check_positions(report, names, t, q, lim, opts)
+    kinds = [("velocity", qd, lim.velocity), ("acceleration", qdd, lim.acceleration)]
+    if qddd is not None:
+        kinds.append(("jerk", qddd, lim.jerk))
+    for kind, values, bound in kinds:
+        _check_rate(report, names, t, kind, values, bound, opts)
+    _check_rest(report, qd, qdd, jerk_limited=qddd is not None, opts=opts)
+    if path is not None:
+        _check_path(report, _as_path(path, names), t, q, opts)
+    if closed_chain is not None:
+        _check_closed_chain(report, trajectory, closed_chain, opts)
+    return report
 
-    def fail(msg: str) -> None:
-        report.ok = False
-        report.violations.append(msg)
 
+def _fail(report: VerificationReport, msg: str) -> None:
+    report.ok = False
+    report.violations.append(msg)
+
+
+def _check_positions(report, names, t, q, lim: LimitArrays, opts: VerificationOptions) -> None:
     for side, viol, bound in (
         ("below lower", q < lim.lower - opts.position_tol, lim.lower),
         ("above upper", q > lim.upper + opts.position_tol, lim.upper),
     ):
         if viol.any():
             i, j = np.argwhere(viol)[0]
-            fail(f"joint '{names[j]}' position {q[i, j]:.6g} {side} limit {bound[j]:.6g} at t={t[i]:.4f}s")
+            _fail(report, f"joint '{names[j]}' position {q[i, j]:.6g} {side} limit {bound[j]:.6g} at t={t[i]:.4f}s")
 
-    kinds = [("velocity", qd, lim.velocity), ("acceleration", qdd, lim.acceleration)]
-    if qddd is not None:
-        kinds.append(("jerk", qddd, lim.jerk))
-    for kind, values, bound in kinds:
-        ratio = np.abs(values) / bound
-        i, j = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
-        report.max_ratio[kind] = float(ratio[i, j])
-        report.worst_joint[kind] = names[j]
-        viol = np.abs(values) > bound * (1.0 + opts.rel_tol) + opts.abs_tol
-        if viol.any():
-            i, j = np.argwhere(viol)[0]
-            fail(
-                f"joint '{names[j]}' {kind} {values[i, j]:.6g} exceeds limit {bound[j]:.6g} at t={t[i]:.4f}s"
-                f" ({int(viol.sum())} sample-joint violations)"
-            )
 
+def _check_rate(report, names, t, kind: str, values, bound, opts: VerificationOptions) -> None:
+    """Velocity, acceleration or jerk: record the largest ratio to the limit, fail past the tolerance."""
+    ratio = np.abs(values) / bound
+    i, j = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    report.max_ratio[kind] = float(ratio[i, j])
+    report.worst_joint[kind] = names[j]
+    viol = np.abs(values) > bound * (1.0 + opts.rel_tol) + opts.abs_tol
+    if viol.any():
+        i, j = np.argwhere(viol)[0]
+        _fail(
+            report,
+            f"joint '{names[j]}' {kind} {values[i, j]:.6g} exceeds limit {bound[j]:.6g} at t={t[i]:.4f}s"
+            f" ({int(viol.sum())} sample-joint violations)",
+        )
+
+
+def _check_rest(report, qd, qdd, *, jerk_limited: bool, opts: VerificationOptions) -> None:
     for where, k in (("start", 0), ("end", -1)):
         worst = np.abs(qd[k]).max()
-        if qddd is not None:  # jerk-limited trajectories also start and end with zero acceleration
+        if jerk_limited:  # jerk-limited trajectories also start and end with zero acceleration
             worst = max(worst, np.abs(qdd[k]).max())
         if worst > opts.rest_tol:
-            fail(f"trajectory not at rest at its {where} (|qd| or |qdd| = {worst:.3g})")
+            _fail(report, f"trajectory not at rest at its {where} (|qd| or |qdd| = {worst:.3g})")
 
-    if path is not None:
-        if isinstance(path, GeometricPath):
-            gp = path
-        else:
-            try:
-                arr = np.asarray(path, float)
-            except (TypeError, ValueError):
-                raise TimingError("verify: path is not a numeric (N, dof) array") from None
-            if arr.ndim != 2 or len(arr) < 1 or not np.all(np.isfinite(arr)):
-                raise TimingError(f"verify: path must be a finite (N, dof) array, got shape {arr.shape}")
-            gp = GeometricPath(arr, names, spline_tolerance=None)
-        if gp.dof != len(names):
-            raise TimingError(f"path has {gp.dof} columns, trajectory has {len(names)} joints")
-        dist = gp.distance_to_polyline(q, spacing=opts.path_tolerance / 20.0)
-        report.max_path_deviation = float(dist.max())
-        report.path_tolerance = opts.path_tolerance
-        if report.max_path_deviation > opts.path_tolerance:
-            i = int(np.argmax(dist))
-            fail(
-                f"trajectory leaves the checked path by {report.max_path_deviation:.4g}"
-                f" > {opts.path_tolerance:g} at t={t[i]:.4f}s"
-            )
 
-    if closed_chain is not None:
-        tc = check_times(trajectory.duration, opts.closed_chain_rate_hz)
-        qc = trajectory.evaluate(tc)[0]
-        errors = np.array([float(closed_chain(dict(zip(names, row)))) for row in qc])
-        report.max_closed_chain_error = float(errors.max())
-        if report.max_closed_chain_error > opts.closed_chain_tolerance:
-            i = int(np.argmax(errors))
-            fail(
-                f"closed chain opens by {report.max_closed_chain_error:.4g}"
-                f" > {opts.closed_chain_tolerance:g} at t={tc[i]:.4f}s"
-            )
-    return report
+def _as_path(path, names) -> GeometricPath:
+    """The checked path as a :class:`GeometricPath` with one column per trajectory joint."""
+    if isinstance(path, GeometricPath):
+        gp = path
+    else:
+        try:
+            arr = np.asarray(path, float)
+        except (TypeError, ValueError):
+            raise TimingError("verify: path is not a numeric (N, dof) array") from None
+        if arr.ndim != 2 or len(arr) < 1 or not np.all(np.isfinite(arr)):
+            raise TimingError(f"verify: path must be a finite (N, dof) array, got shape {arr.shape}")
+        gp = GeometricPath(arr, names, spline_tolerance=None)
+    if gp.dof != len(names):
+        raise TimingError(f"path has {gp.dof} columns, trajectory has {len(names)} joints")
+    return gp
+
+
+def _check_path(report, gp: GeometricPath, t, q, opts: VerificationOptions) -> None:
+    dist = gp.distance_to_polyline(q, spacing=opts.path_tolerance / 20.0)
+    report.max_path_deviation = float(dist.max())
+    report.path_tolerance = opts.path_tolerance
+    if report.max_path_deviation > opts.path_tolerance:
+        i = int(np.argmax(dist))
+        _fail(
+            report,
+            f"trajectory leaves the checked path by {report.max_path_deviation:.4g}"
+            f" > {opts.path_tolerance:g} at t={t[i]:.4f}s",
+        )
+
+
+def _check_closed_chain(report, trajectory: Trajectory, closed_chain, opts: VerificationOptions) -> None:
+    names = trajectory.joint_names
+    tc = check_times(trajectory.duration, opts.closed_chain_rate_hz)
+    qc = trajectory.evaluate(tc)[0]
+    errors = np.array([float(closed_chain(dict(zip(names, row)))) for row in qc])
+    report.max_closed_chain_error = float(errors.max())
+    if report.max_closed_chain_error > opts.closed_chain_tolerance:
+        i = int(np.argmax(errors))
+        _fail(
+            report,
+            f"closed chain opens by {report.max_closed_chain_error:.4g}"
+            f" > {opts.closed_chain_tolerance:g} at t={tc[i]:.4f}s",
+        )
