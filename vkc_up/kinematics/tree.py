@@ -93,6 +93,60 @@ def frame_link(name: str):
     return yourdfpy.Link(name=name, inertial=placeholder_inertial())
 
 
+def _check_joint(j: Joint, links: Mapping[str, object], source: str) -> None:
+    """Validate one joint against the links; normalise its origin to a float 4x4 and its axis to unit."""
+    if j.type not in SUPPORTED_JOINT_TYPES:
+        raise UrdfError(
+            f"{source}: joint {j.name!r} has type {j.type!r}, which is not supported "
+            f"(supported: {', '.join(SUPPORTED_JOINT_TYPES)})"
+        )
+    for role, link_name in (("parent", j.parent), ("child", j.child)):
+        if link_name not in links:
+            raise UrdfError(f"{source}: joint {j.name!r} names {role} link {link_name!r}, which does not exist")
+    if j.parent == j.child:
+        raise UrdfError(f"{source}: joint {j.name!r} connects link {j.parent!r} to itself (a loop)")
+    origin = np.asarray(j.origin, dtype=float)
+    if origin.shape != (4, 4) or not np.all(np.isfinite(origin)):
+        raise UrdfError(f"{source}: joint {j.name!r} has an invalid origin")
+    j.origin = origin
+    try:
+        axis = np.asarray(j.axis if j.axis is not None else (1.0, 0.0, 0.0), dtype=float).reshape(3)
+    except (ValueError, TypeError):
+        raise UrdfError(f"{source}: joint {j.name!r} has an axis that is not 3 numbers: {j.axis!r}") from None
+    if j.movable:
+        n = float(np.linalg.norm(axis))
+        if not n > 1e-12 or not np.isfinite(n):
+            raise UrdfError(f"{source}: joint {j.name!r} has a zero or invalid axis {axis.tolist()}")
+        axis = axis / n
+    j.axis = axis
+    _check_limits(j, source)
+
+
+def _check_limits(j: Joint, source: str) -> None:
+    for what in ("lower", "upper", "velocity", "effort"):
+        value = getattr(j, what)
+        if value is not None and np.isnan(value):
+            raise UrdfError(f"{source}: joint {j.name!r} has a {what} limit that is not a number")
+    if j.type in ("revolute", "prismatic"):
+        if j.lower is None or j.upper is None:
+            raise UrdfError(f"{source}: {j.type} joint {j.name!r} needs <limit lower=... upper=...>")
+        if j.lower > j.upper:
+            raise UrdfError(f"{source}: joint {j.name!r} has lower limit {j.lower} > upper limit {j.upper}")
+
+
+def _single_root(links: Mapping[str, object], parent_of: Mapping[str, Joint], source: str) -> str:
+    """The one link without a parent joint."""
+    roots = [n for n in links if n not in parent_of]
+    if len(roots) == 0:
+        raise UrdfError(f"{source}: every link has a parent joint, so the joints form a loop (no root link)")
+    if len(roots) > 1:
+        raise UrdfError(
+            f"{source}: the model has {len(roots)} root links ({', '.join(map(repr, roots))}); "
+            "a kinematic tree has exactly one root (connect them with a joint)"
+        )
+    return roots[0]
+
+
 class KinematicTree:
     """A URDF-style kinematic tree with one root.
 
@@ -128,39 +182,7 @@ class KinematicTree:
         for j in joints:
             if j.name in self.joints:
                 raise UrdfError(f"{source}: duplicate joint name {j.name!r}")
-            if j.type not in SUPPORTED_JOINT_TYPES:
-                raise UrdfError(
-                    f"{source}: joint {j.name!r} has type {j.type!r}, which is not supported "
-                    f"(supported: {', '.join(SUPPORTED_JOINT_TYPES)})"
-                )
-            for role, link_name in (("parent", j.parent), ("child", j.child)):
-                if link_name not in self.links:
-                    raise UrdfError(f"{source}: joint {j.name!r} names {role} link {link_name!r}, which does not exist")
-            if j.parent == j.child:
-                raise UrdfError(f"{source}: joint {j.name!r} connects link {j.parent!r} to itself (a loop)")
-            origin = np.asarray(j.origin, dtype=float)
-            if origin.shape != (4, 4) or not np.all(np.isfinite(origin)):
-                raise UrdfError(f"{source}: joint {j.name!r} has an invalid origin")
-            j.origin = origin
-            try:
-                axis = np.asarray(j.axis if j.axis is not None else (1.0, 0.0, 0.0), dtype=float).reshape(3)
-            except (ValueError, TypeError):
-                raise UrdfError(f"{source}: joint {j.name!r} has an axis that is not 3 numbers: {j.axis!r}") from None
-            if j.movable:
-                n = float(np.linalg.norm(axis))
-                if not n > 1e-12 or not np.isfinite(n):
-                    raise UrdfError(f"{source}: joint {j.name!r} has a zero or invalid axis {axis.tolist()}")
-                axis = axis / n
-            j.axis = axis
-            for what in ("lower", "upper", "velocity", "effort"):
-                value = getattr(j, what)
-                if value is not None and np.isnan(value):
-                    raise UrdfError(f"{source}: joint {j.name!r} has a {what} limit that is not a number")
-            if j.type in ("revolute", "prismatic"):
-                if j.lower is None or j.upper is None:
-                    raise UrdfError(f"{source}: {j.type} joint {j.name!r} needs <limit lower=... upper=...>")
-                if j.lower > j.upper:
-                    raise UrdfError(f"{source}: joint {j.name!r} has lower limit {j.lower} > upper limit {j.upper}")
+            _check_joint(j, self.links, source)
             if j.child in parent_of:
                 raise UrdfError(
                     f"{source}: link {j.child!r} has two parent joints ({parent_of[j.child].name!r} and {j.name!r}):"
@@ -168,20 +190,16 @@ class KinematicTree:
                 )
             parent_of[j.child] = j
             self.joints[j.name] = j
-        roots = [n for n in self.links if n not in parent_of]
-        if len(roots) == 0:
-            raise UrdfError(f"{source}: every link has a parent joint, so the joints form a loop (no root link)")
-        if len(roots) > 1:
-            raise UrdfError(
-                f"{source}: the model has {len(roots)} root links ({', '.join(map(repr, roots))}); "
-                "a kinematic tree has exactly one root (connect them with a joint)"
-            )
-        self.root: str = roots[0]
+        self.root: str = _single_root(self.links, parent_of, source)
         self.parent_joint: dict[str, Joint] = parent_of
         self.child_joints: dict[str, list[Joint]] = {n: [] for n in self.links}
         for j in self.joints.values():
             self.child_joints[j.parent].append(j)
-        # topological order (breadth first from the root); links not reached lie on a loop
+        self.joint_order: list[Joint] = self._breadth_first_joints()
+        self.movable_joint_names: list[str] = [j.name for j in self.joint_order if j.movable]
+
+    def _breadth_first_joints(self) -> list[Joint]:
+        """The joints in topological order (breadth first from the root); raise if a link is not reached."""
         order: list[Joint] = []
         seen = {self.root}
         frontier = [self.root]
@@ -193,11 +211,12 @@ class KinematicTree:
                     seen.add(j.child)
                     nxt.append(j.child)
             frontier = nxt
-        if len(seen) != len(self.links):
+        if len(seen) != len(self.links):  # links not reached lie on a loop
             stuck = sorted(set(self.links) - seen)
-            raise UrdfError(f"{source}: links {stuck} are not reachable from root {self.root!r}: the joints form a loop")
-        self.joint_order: list[Joint] = order
-        self.movable_joint_names: list[str] = [j.name for j in order if j.movable]
+            raise UrdfError(
+                f"{self.source}: links {stuck} are not reachable from root {self.root!r}: the joints form a loop"
+            )
+        return order
 
     # ------------------------------------------------------------------ structure
     def copy(self) -> "KinematicTree":

@@ -76,15 +76,6 @@ def _resolve_mesh(filename: str, base_dir: str | None, package_dirs: Mapping[str
     return str(p.resolve())
 
 
-def _float(text: str | None, where: str, what: str) -> float | None:
-    if text is None:
-        return None
-    try:
-        return float(text)
-    except ValueError:
-        raise UrdfError(f"{where}: {what} {text!r} is not a number") from None
-
-
 def _check_link(link, where: str) -> None:
     """Geometry sizes and origins must be finite numbers of the right count."""
 
@@ -95,32 +86,39 @@ def _check_link(link, where: str) -> None:
         for el in elems:
             if el.origin is not None and not np.all(np.isfinite(el.origin)):
                 bad(kind, "origin is not finite")
-            g = el.geometry
-            if g is None:
+            if el.geometry is None:
                 bad(kind, "no <geometry>")
-            if g.box is not None:
-                size = np.asarray(g.box.size, dtype=float).reshape(-1)
-                if size.shape != (3,) or not np.all(np.isfinite(size)) or np.any(size < 0):
-                    bad(kind, f"box size {size.tolist()} is not 3 non-negative numbers")
-            for shape, fields in ((g.cylinder, ("radius", "length")), (g.sphere, ("radius",))):
-                if shape is not None:
-                    for f in fields:
-                        v = getattr(shape, f)
-                        if v is None or not np.isfinite(v) or v < 0:
-                            bad(kind, f"{f} {v!r} is not a non-negative number")
-            if g.mesh is not None:
-                if not g.mesh.filename:
-                    bad(kind, "mesh without a filename")
-                if g.mesh.scale is not None:
-                    sc = np.asarray(g.mesh.scale, dtype=float).reshape(-1)
-                    if sc.shape not in ((1,), (3,)) or not np.all(np.isfinite(sc)):
-                        bad(kind, f"mesh scale {sc.tolist()} is not 1 or 3 numbers")
+            problem = _geometry_problem(el.geometry)
+            if problem is not None:
+                bad(kind, problem)
     inertial = link.inertial
     if inertial is not None:
         if inertial.origin is not None and not np.all(np.isfinite(inertial.origin)):
             bad("inertial", "origin is not finite")
         if inertial.mass is not None and (not np.isfinite(inertial.mass) or inertial.mass < 0):
             bad("inertial", f"mass {inertial.mass!r} is not a non-negative number")
+
+
+def _geometry_problem(g) -> str | None:
+    """What is wrong with a ``yourdfpy.Geometry``'s sizes, or None."""
+    if g.box is not None:
+        size = np.asarray(g.box.size, dtype=float).reshape(-1)
+        if size.shape != (3,) or not np.all(np.isfinite(size)) or np.any(size < 0):
+            return f"box size {size.tolist()} is not 3 non-negative numbers"
+    for shape, fields in ((g.cylinder, ("radius", "length")), (g.sphere, ("radius",))):
+        if shape is not None:
+            for f in fields:
+                v = getattr(shape, f)
+                if v is None or not np.isfinite(v) or v < 0:
+                    return f"{f} {v!r} is not a non-negative number"
+    if g.mesh is not None:
+        if not g.mesh.filename:
+            return "mesh without a filename"
+        if g.mesh.scale is not None:
+            sc = np.asarray(g.mesh.scale, dtype=float).reshape(-1)
+            if sc.shape not in ((1,), (3,)) or not np.all(np.isfinite(sc)):
+                return f"mesh scale {sc.tolist()} is not 1 or 3 numbers"
+    return None
 
 
 def load_urdf(
@@ -144,10 +142,31 @@ def load_urdf(
             name / type / parent / child, a number does not parse, a geometry is unknown, a mesh file is
             missing, a joint type is unsupported (floating, planar), or the joints do not form one tree.
     """
-    from lxml import etree
     import yourdfpy
 
     data, where, base_dir = _read_source(path_or_string)
+    root = _strict_xml(data, where)
+    _check_elements(root, where)
+    try:
+        # yourdfpy has no public parser for an element tree already checked: URDF.load re-parses the
+        # text and falls back to a recovering parser, which would hide the errors found above.
+        robot = yourdfpy.URDF._parse_robot(xml_element=root)
+    except (ValueError, AttributeError, KeyError, TypeError, IndexError) as err:
+        raise UrdfError(f"{where}: malformed URDF element: {err}") from None
+    for link in robot.links:
+        _check_link(link, where)
+    if check_meshes:
+        _resolve_meshes(robot.links, base_dir, dict(package_dirs or {}), where)
+    joints = [_joint_from(j, where) for j in robot.joints]
+    tree = KinematicTree(robot.links, joints, name=root.get("name") or "robot", source=where)
+    tree.materials = robot.materials
+    return tree
+
+
+def _strict_xml(data: bytes, where: str):
+    """The ``<robot>`` element of ``data``, parsed strictly, comments removed."""
+    from lxml import etree
+
     try:
         root = etree.fromstring(data, parser=etree.XMLParser(remove_blank_text=True, resolve_entities=False))
     except etree.XMLSyntaxError as err:
@@ -155,7 +174,11 @@ def load_urdf(
     etree.strip_tags(root, etree.Comment)
     if root.tag != "robot":
         raise UrdfError(f"{where}: root element is <{root.tag}>, expected <robot>")
-    name = root.get("name") or "robot"
+    return root
+
+
+def _check_elements(root, where: str) -> None:
+    """Names, geometry children, joint types, parents and children that yourdfpy would not check."""
     for i, el in enumerate(root.findall("link")):
         if not el.get("name"):
             raise UrdfError(f"{where}: <link> number {i} has no name")
@@ -174,52 +197,46 @@ def load_urdf(
             sub = el.find(tag)
             if sub is None or not sub.get("link"):
                 raise UrdfError(f"{where}: joint {jn!r} has no <{tag} link=...>")
-    try:
-        robot = yourdfpy.URDF._parse_robot(xml_element=root)
-    except (ValueError, AttributeError, KeyError, TypeError, IndexError) as err:
-        raise UrdfError(f"{where}: malformed URDF element: {err}") from None
-    for link in robot.links:
-        _check_link(link, where)
-    pkg = dict(package_dirs or {})
-    for link in robot.links:
+
+
+def _resolve_meshes(links, base_dir: str | None, pkg: Mapping[str, str], where: str) -> None:
+    """Replace every mesh file name by its absolute path (see :func:`_resolve_mesh`)."""
+    for link in links:
         for kind, elems in (("visual", link.visuals), ("collision", link.collisions)):
             for el in elems:
-                if el.geometry is not None and el.geometry.mesh is not None and check_meshes:
+                if el.geometry is not None and el.geometry.mesh is not None:
                     el.geometry.mesh.filename = _resolve_mesh(
                         el.geometry.mesh.filename, base_dir, pkg, f"{where}: link {link.name!r} {kind}"
                     )
-    joints = []
-    for j in robot.joints:
-        lim = j.limit
-        lower = upper = vel = eff = None
-        if lim is not None:
-            lower, upper, vel, eff = lim.lower, lim.upper, lim.velocity, lim.effort
-        if j.type == "continuous":
-            lower = upper = None
-        elif j.type in ("revolute", "prismatic") and lim is None:
-            raise UrdfError(f"{where}: {j.type} joint {j.name!r} has no <limit>")
-        elif j.type in ("revolute", "prismatic"):
-            lower = 0.0 if lower is None else lower
-            upper = 0.0 if upper is None else upper
-        joints.append(
-            Joint(
-                name=j.name,
-                type=j.type,
-                parent=j.parent,
-                child=j.child,
-                origin=np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float),
-                axis=np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, dtype=float),
-                lower=lower,
-                upper=upper,
-                velocity=vel,
-                effort=eff,
-                damping=None if j.dynamics is None else j.dynamics.damping,
-                friction=None if j.dynamics is None else j.dynamics.friction,
-            )
-        )
-    tree = KinematicTree(robot.links, joints, name=name, source=where)
-    tree.materials = robot.materials
-    return tree
+
+
+def _joint_from(j, where: str) -> Joint:
+    """A :class:`Joint` from a ``yourdfpy.Joint``; revolute and prismatic joints need a ``<limit>``."""
+    lim = j.limit
+    lower = upper = vel = eff = None
+    if lim is not None:
+        lower, upper, vel, eff = lim.lower, lim.upper, lim.velocity, lim.effort
+    if j.type == "continuous":
+        lower = upper = None
+    elif j.type in ("revolute", "prismatic") and lim is None:
+        raise UrdfError(f"{where}: {j.type} joint {j.name!r} has no <limit>")
+    elif j.type in ("revolute", "prismatic"):
+        lower = 0.0 if lower is None else lower
+        upper = 0.0 if upper is None else upper
+    return Joint(
+        name=j.name,
+        type=j.type,
+        parent=j.parent,
+        child=j.child,
+        origin=np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float),
+        axis=np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, dtype=float),
+        lower=lower,
+        upper=upper,
+        velocity=vel,
+        effort=eff,
+        damping=None if j.dynamics is None else j.dynamics.damping,
+        friction=None if j.dynamics is None else j.dynamics.friction,
+    )
 
 
 def _to_yourdfpy_robot(tree: KinematicTree, mesh_dir: str | None):

@@ -10,12 +10,12 @@ Regenerate every file with one command::
 Robot (:mod:`vkc_up.kinematics.models.husky_ur5e`): ``urdf/husky_ur5e.urdf``, root
 ``base_footprint``, end-effector :data:`EE_LINK` = ``ur_arm_ee_link`` (x = approach axis), tool
 centre point :data:`TCP_LINK` = ``gripper_tcp_link`` (0.2 m ahead), arm joints :data:`ARM_JOINTS`,
-the authors' home configuration :data:`HOME`. Base collision: the authors' 2021 cylinder (r 0.5 m)
+the authors' home configuration :data:`HOME`. Base collision: the authors' cylinder (r 0.5 m)
 by default; ``husky_ur5e(collision="box")`` (``urdf/husky_ur5e_box.urdf``; a task spec's
 ``robot.params: {collision: box}``) is the body + wheel envelope 0.9874 x 0.6851 m. **Departure**:
 the door task uses the box, because the cylinder's 1.0 m diameter cannot follow the handle through
 the 1.1 m doorway (numbers in :func:`vkc_up.domains.generators.door`); every other task keeps the
-cylinder, with which their committed results were measured.
+cylinder, so its results compare with the authors'.
 
 Objects (:mod:`vkc_up.kinematics.models.objects`; each generator returns an :class:`ObjectModel`
 with its tree, kind, attach link, grasp transform, joint and named states; all names are prefixed by

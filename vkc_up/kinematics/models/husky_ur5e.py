@@ -11,8 +11,8 @@ Frames and names (what the motion side codes against):
   0.2475 m (visual); wheels (r 0.1651, 0.1143 wide, centres at x +-0.256, y +-0.2854) are visual only,
   on fixed joints. The base's collision geometry is chosen by ``collision``:
 
-  - ``"cylinder"`` (default): one cylinder r 0.5, length 0.3, 0.05 m above ``base_link`` (the authors'
-    2021 model; every committed result except the door's was measured with it);
+  - ``"cylinder"`` (default): one cylinder r 0.5, length 0.3, 0.05 m above ``base_link`` (the
+    authors' model, so results compare with theirs);
   - ``"box"``: the envelope of the body and the wheels, a box :data:`BOX_FOOTPRINT` = 0.9874 x 0.6851
     x 0.3 m at the same height (length of the body; width to the wheels' outer faces, 2 x (0.2854 +
     0.1143 / 2); height of the cylinder). The cylinder's 1.0 m diameter is wider than a 1.1 m doorway
@@ -20,7 +20,7 @@ Frames and names (what the motion side codes against):
     measures this); the box is the real robot's outline, 0.31 m narrower. Written as
     ``urdf/husky_ur5e_box.urdf``.
 * ``top_plate_link`` at (0.0812, 0, 0.225) from ``base_link``; ``arm_mount_joint`` to
-  ``ur_arm_base_link`` at (-0.08122, 0, 0), rpy (0, 0, pi) (reference section 4.1);
+  ``ur_arm_base_link`` at (-0.08122, 0, 0), rpy (0, 0, pi) (the authors' Husky arm mount);
   ``ur_arm_base`` is the UR controller's base frame (rpy (0, 0, -pi) from ``ur_arm_base_link``,
   the ROS-Industrial convention), so the arm's joint angles mean what they mean on the robot.
 * Arm joints (:data:`ARM_JOINTS`): ``ur_arm_shoulder_pan_joint``, ``ur_arm_shoulder_lift_joint``,
@@ -29,7 +29,7 @@ Frames and names (what the motion side codes against):
   a3 -0.3922, d4 0.1333, d5 0.0997, d6 0.0996, alpha (pi/2, 0, 0, pi/2, -pi/2, 0); each link frame is
   DH frame i-1 rotated by theta_i, so joint i+1's origin is Tz(d_i) Tx(a_i) Rx(alpha_i).
   Limits [-pi, pi]; velocity 3.14 rad/s (effort 150) for the first three, 6.28 rad/s (effort 28)
-  for the wrists (reference table, ``joint_limited``).
+  for the wrists (the UR5e description's defaults with ``joint_limited``, as the authors use it).
 * ``ur_arm_flange`` (= UR ``tool0``: z out of the flange) and the end-effector
   :data:`EE_LINK` = ``ur_arm_ee_link``: the authors' ``ee_link`` convention, **x axis out of the
   flange** (approach direction), y and z spanning the flange. Grasp transforms (attach link ->
@@ -114,10 +114,19 @@ def husky_ur5e(name: str = "husky_ur5e", base_height: float = BASE_HEIGHT,
     """
     if collision not in BASE_COLLISIONS:
         raise ValueError(f"unknown base collision {collision!r} (choose from {', '.join(BASE_COLLISIONS)})")
-    links = []
-    joints = []
-    links.append(LinkBuilder(ROOT_LINK).build())
+    links: list = []
+    joints: list = []
+    for part in (_base(base_height, collision), _arm(), _gripper()):
+        links += part[0]
+        joints += part[1]
+    return KinematicTree(links, joints, name=name, source=f"vkc_up.kinematics.models.husky_ur5e({name!r}"
+                         + (f", collision={collision!r})" if collision != "cylinder" else ")"))
 
+
+def _base(base_height: float, collision: str) -> tuple[list, list]:
+    """Links and joints from :data:`ROOT_LINK` to ``top_plate_link``: body, wheels, plate."""
+    links = [LinkBuilder(ROOT_LINK).build()]
+    joints = []
     body = (0.9874, 0.5709, 0.2475)
     base = LinkBuilder("base_link", _YELLOW)
     base.box(body, (0.0, 0.0, 0.04375), collision=False)
@@ -146,7 +155,42 @@ def husky_ur5e(name: str = "husky_ur5e", base_height: float = BASE_HEIGHT,
     plate.mass(1.0)
     links.append(plate.build())
     joints.append(fixed("top_plate_joint", "base_link", "top_plate_link", (0.0812, 0.0, 0.225)))
+    return links, joints
 
+
+#: The six arm links, base to wrist (DH link frames: L_i = F_{i-1} Rz(theta_i)).
+_ARM_LINKS = (
+    "ur_arm_shoulder_link",
+    "ur_arm_upper_arm_link",
+    "ur_arm_forearm_link",
+    "ur_arm_wrist_1_link",
+    "ur_arm_wrist_2_link",
+    "ur_arm_wrist_3_link",
+)
+_ARM_MASSES = (3.761, 8.058, 2.846, 1.37, 1.3, 0.365)
+#: Per arm link, its cylinders ("cyl", radius, length, xyz, rpy) expressed in L_i.
+_ARM_GEOMETRY = {
+    # shoulder: housing around the pan axis, up to the lift axis
+    0: [("cyl", 0.06, 0.09, (0.0, 0.0, 0.14), (0.0, 0.0, 0.0))],
+    # upper arm: tube along -x, offset 0.138 along the lift axis (shoulder offset)
+    1: [
+        ("cyl", 0.06, 0.14, (0.0, 0.0, 0.07), (0.0, 0.0, 0.0)),
+        ("cyl", 0.05, 0.33, (-0.2125, 0.0, 0.138), (0.0, np.pi / 2, 0.0)),
+    ],
+    # forearm: elbow housing then tube along -x, net offset 0.007
+    2: [
+        ("cyl", 0.05, 0.12, (0.0, 0.0, 0.07), (0.0, 0.0, 0.0)),
+        ("cyl", 0.04, 0.30, (-0.196, 0.0, 0.007), (0.0, np.pi / 2, 0.0)),
+    ],
+    3: [("cyl", 0.04, 0.09, (0.0, 0.0, 0.1133), (0.0, 0.0, 0.0))],
+    4: [("cyl", 0.04, 0.08, (0.0, 0.0, 0.0797), (0.0, 0.0, 0.0))],
+    5: [("cyl", 0.04, 0.03, (0.0, 0.0, 0.0816), (0.0, 0.0, 0.0))],
+}
+
+
+def _arm() -> tuple[list, list]:
+    """Links and joints from the arm mount on ``top_plate_link`` to :data:`EE_LINK`."""
+    links, joints = [], []
     arm_base = LinkBuilder("ur_arm_base_link", _BLUE)
     arm_base.cylinder(0.075, 0.09, (0.0, 0.0, 0.045))
     arm_base.mass(4.0, (0.0, 0.0, 0.03), cylinder_inertia(4.0, 0.075, 0.09))
@@ -155,40 +199,14 @@ def husky_ur5e(name: str = "husky_ur5e", base_height: float = BASE_HEIGHT,
     links.append(LinkBuilder("ur_arm_base").build())
     joints.append(fixed("ur_arm_base_link_base_fixed_joint", "ur_arm_base_link", "ur_arm_base", rpy=(0.0, 0.0, -np.pi)))
 
-    # DH link frames: L_i = F_{i-1} Rz(theta_i); geometry expressed in L_i.
-    arm_links = (
-        "ur_arm_shoulder_link",
-        "ur_arm_upper_arm_link",
-        "ur_arm_forearm_link",
-        "ur_arm_wrist_1_link",
-        "ur_arm_wrist_2_link",
-        "ur_arm_wrist_3_link",
-    )
-    masses = (3.761, 8.058, 2.846, 1.37, 1.3, 0.365)
-    geo = {
-        # shoulder: housing around the pan axis, up to the lift axis
-        0: [("cyl", 0.06, 0.09, (0.0, 0.0, 0.14), (0.0, 0.0, 0.0))],
-        # upper arm: tube along -x, offset 0.138 along the lift axis (shoulder offset)
-        1: [
-            ("cyl", 0.06, 0.14, (0.0, 0.0, 0.07), (0.0, 0.0, 0.0)),
-            ("cyl", 0.05, 0.33, (-0.2125, 0.0, 0.138), (0.0, np.pi / 2, 0.0)),
-        ],
-        # forearm: elbow housing then tube along -x, net offset 0.007
-        2: [
-            ("cyl", 0.05, 0.12, (0.0, 0.0, 0.07), (0.0, 0.0, 0.0)),
-            ("cyl", 0.04, 0.30, (-0.196, 0.0, 0.007), (0.0, np.pi / 2, 0.0)),
-        ],
-        3: [("cyl", 0.04, 0.09, (0.0, 0.0, 0.1133), (0.0, 0.0, 0.0))],
-        4: [("cyl", 0.04, 0.08, (0.0, 0.0, 0.0797), (0.0, 0.0, 0.0))],
-        5: [("cyl", 0.04, 0.03, (0.0, 0.0, 0.0816), (0.0, 0.0, 0.0))],
-    }
     parent = "ur_arm_base"
     prev_origin = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
-    for i, lname in enumerate(arm_links):
+    for i, lname in enumerate(_ARM_LINKS):
+        geo = _ARM_GEOMETRY[i]
         lb = LinkBuilder(lname, _BLUE if i % 2 == 0 else _GREY)
-        for _, r, length, xyz, rpy in geo[i]:
+        for _, r, length, xyz, rpy in geo:
             lb.cylinder(r, length, xyz, rpy)
-        lb.mass(masses[i], geo[i][-1][3], cylinder_inertia(masses[i], geo[i][-1][1], geo[i][-1][2]))
+        lb.mass(_ARM_MASSES[i], geo[-1][3], cylinder_inertia(_ARM_MASSES[i], geo[-1][1], geo[-1][2]))
         links.append(lb.build())
         joints.append(
             revolute(
@@ -203,7 +221,12 @@ def husky_ur5e(name: str = "husky_ur5e", base_height: float = BASE_HEIGHT,
     joints.append(fixed("ur_arm_flange_fixed_joint", parent, "ur_arm_flange", prev_origin[0], prev_origin[1]))
     links.append(LinkBuilder(EE_LINK).build())
     joints.append(fixed("ur_arm_ee_fixed_joint", "ur_arm_flange", EE_LINK, rpy=(0.0, -np.pi / 2, 0.0)))
+    return links, joints
 
+
+def _gripper() -> tuple[list, list]:
+    """Links and joints of the fixed parallel gripper on :data:`EE_LINK`, and :data:`TCP_LINK`."""
+    links, joints = [], []
     palm = LinkBuilder("gripper_base_link", _DARK)
     palm.box((0.06, 2 * FINGER_OFFSET + 0.03, 0.06), (0.03, 0.0, 0.0))
     palm.mass(0.5, (0.03, 0.0, 0.0), box_inertia(0.5, (0.06, 2 * FINGER_OFFSET + 0.03, 0.06)))
@@ -217,5 +240,4 @@ def husky_ur5e(name: str = "husky_ur5e", base_height: float = BASE_HEIGHT,
         joints.append(fixed(f"gripper_{side}_finger_joint", "gripper_base_link", f"gripper_{side}_finger_link", (0.06, y, 0.0)))
     links.append(LinkBuilder(TCP_LINK).build())
     joints.append(fixed("gripper_tcp_joint", EE_LINK, TCP_LINK, (TCP_OFFSET, 0.0, 0.0)))
-    return KinematicTree(links, joints, name=name, source=f"vkc_up.kinematics.models.husky_ur5e({name!r}"
-                         + (f", collision={collision!r})" if collision != "cylinder" else ")"))
+    return links, joints
