@@ -86,7 +86,7 @@ def _composition(v, Q):
     poses = dict(robot.fk_batch(Q[:, [col[n] for n in robot.movable_joint_names]], robot.movable_joint_names,
                                 base=_planar_batch(Q[:, :3])))
     for name in v.attached:
-        att = v._objects[name].attachment
+        att = v.attachment(name)
         tree = v.object_tree(name)
         names = tree.movable_joint_names
         q_obj = np.stack([Q[:, col[n]] * jm.joints[n].sign for n in names], axis=1) if names else np.zeros((len(Q), 0))
@@ -360,8 +360,13 @@ def test_name_clash_needs_a_prefix():
     with pytest.raises(KinematicsError, match="link names .*cube_base_link.* already used"):
         v.add_object("cube2", cube().tree)
     tree = v.add_object("cube2", cube().tree, prefix="b_")
+    assert all(n.startswith("b_") for n in (*tree.links, *tree.joints))
+    assert v.object_tree("cube2") is tree
     v.attach("cube2", "b_cube_cube_link")
     assert v.tip_link == "b_cube_base_link"
+    att = v.attachment("cube2")
+    assert (att.attach_link, att.parent_link) == ("b_cube_cube_link", v.ee_link)
+    assert v.attachment("cube") is None
 
 
 def test_ee_link_must_exist():

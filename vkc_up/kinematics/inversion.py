@@ -25,8 +25,9 @@ Conventions (the authors' sign convention, with every link frame preserved):
 * fixed joints on the path are simply reversed with origin ``Tk^{-1}``;
 * inverting an inverted chain merges the frame links back, giving the original joints.
 
-The object's **current** joint values are honoured (the authors' code assumes zero, reference pitfall
-4): the new root's world pose is computed at the given values, and the inverted values are returned.
+The object's **current** joint values are honoured (the authors' code composes raw joint origins, so an
+object whose scene starts with non-zero joints would be placed wrongly): the new root's world pose is
+computed at the given values, and the inverted values are returned.
 """
 
 from __future__ import annotations

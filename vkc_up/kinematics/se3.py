@@ -244,8 +244,8 @@ def jacobian_columns(axes: np.ndarray, origins: np.ndarray, prismatic: np.ndarra
     pr = np.asarray(prismatic, dtype=bool).reshape(-1)
     J = np.zeros((6, len(a)))
     r = np.asarray(point, dtype=float) - o
-    # a × r written out: np.cross costs ~0.2 ms per call in axis handling, which was a fifth of
-    # trajopt's collision linearisation on the door
+    # a × r written out: np.cross spends most of its time in axis handling for these small arrays,
+    # and this runs inside trajopt's collision linearisation for every contact
     cross = np.column_stack([a[:, 1] * r[:, 2] - a[:, 2] * r[:, 1],
                              a[:, 2] * r[:, 0] - a[:, 0] * r[:, 2],
                              a[:, 0] * r[:, 1] - a[:, 1] * r[:, 0]])

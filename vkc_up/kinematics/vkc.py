@@ -25,7 +25,8 @@ Structure of the composed tree (:attr:`VirtualKinematicChain.tree`), root :data:
 Grasp transforms are ``attach-link -> EE`` (the pose of the EE frame in the attach link's frame, as in
 the task spec), so the attachment joint's origin is ``ee_T_at = grasp^{-1}`` (the paper's
 :math:`{}^{ee}_{at}T`). With ``grasp=None`` the attachment freezes the *achieved* relative pose of the
-current state, as the authors' code does (reference pitfall 5).
+current state, as the authors' code does, so a residual pick error is frozen into the attachment
+rather than snapping the object to the nominal grasp.
 """
 
 from __future__ import annotations
@@ -61,7 +62,7 @@ def attach_joint_name(obj: str) -> str:
 
 @dataclass
 class VirtualBaseOptions:
-    """Limits of the virtual planar base (defaults: the authors' values, reference section 4.1).
+    """Limits of the virtual planar base (defaults: the authors' values).
 
     Attributes:
         x_limits, y_limits: position limits (m), default (-10, 10).
@@ -324,6 +325,10 @@ class VirtualKinematicChain:
             return dict(rec.q)
         inv = rec.attachment.inverted
         return {n: self._q[n] * inv.sign[n] for n in inv.tree.movable_joint_names}
+
+    def attachment(self, name: str) -> Attachment | None:
+        """How object ``name`` hangs on the chain (None while it is not attached)."""
+        return self._record(name).attachment
 
     def object_link_poses(self, name: str) -> dict[str, np.ndarray]:
         """World poses of all the object's links in the current state."""

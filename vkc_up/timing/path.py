@@ -19,8 +19,8 @@ The verification then measures the timed trajectory's distance to the original p
 verification's path tolerance (0.005 of 0.02), simplification = a quarter of that.
 
 Repeated waypoints: consecutive waypoints closer than ``repeat_tolerance`` (Euclidean, joint space)
-are **rejected** by default with a TimingError naming both indices (the issue lists them as bad input:
-a chord-length parameterisation has a zero-length segment there). ``on_repeated="drop"`` removes them
+are **rejected** by default with a TimingError naming both indices (bad input: a chord-length
+parameterisation has a zero-length segment there). ``on_repeated="drop"`` removes them
 instead, keeping the first of each run — for callers that concatenate paths end to start.
 """
 

@@ -75,7 +75,7 @@ class RuckigOptions:
         jerk_fill: The smoothed reference may use this fraction of each jerk limit.
         max_window_growth: How often the smoothing window may grow by 1.5×.
         corner_jerk_share: Share of each jerk limit the q‴ ṡ³ term may take at corners (it caps the
-            reference's path velocity there, see ``toppra_backend._velocity_constraint``).
+            reference's path velocity there, see :func:`~vkc_up.timing.toppra_backend.solve_toppra`).
         corner_hold_factor: Each corner cap holds over this many initial smoothing windows of travel.
         position_margin: A knot-to-knot piece whose position extrema leave the position limits by more
             than this is replaced by pieces to every reference sample of its span (Ruckig's community

@@ -37,7 +37,7 @@ Frames and names (what the motion side codes against):
 * Gripper (all fixed): ``gripper_base_link`` (palm 0.06 deep), ``gripper_left_finger_link`` /
   ``gripper_right_finger_link`` (fingers reach 0.21 m ahead of the EE, clear gap 0.218 m along EE y, open and fixed),
   and :data:`TCP_LINK` = ``gripper_tcp_link`` 0.2 m ahead of the EE on its x axis: the point the
-  authors' 2021 attach offsets (a 0.2 m stand-off) put on the grasped feature.
+  authors' IROS-2021 attach offsets (a 0.2 m stand-off) put on the grasped feature.
 
 Robot DoF: 6 (only the arm joints are movable).
 """

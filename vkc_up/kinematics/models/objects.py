@@ -1,4 +1,4 @@
-"""Object models: cabinet, drawer, door in a wall, stick (tool), cube, table (reference section 4.2).
+"""Object models: cabinet, drawer, door in a wall, stick (tool), cube, table (the authors' object classes).
 
 Every generator takes a ``name`` that prefixes all its link and joint names (so several objects live in
 one scene without clashes) and returns an :class:`ObjectModel`: the tree plus what a task spec needs:
@@ -18,7 +18,7 @@ cube      ``<n>_cube_link``            none                        -
 table     none                         none                        -
 ========  ===========================  ==========================  =====================================
 
-Grasp transforms: cabinet, stick and cube use the reference's IROS-2021 attach offsets (made for the
+Grasp transforms: cabinet, stick and cube use the authors' IROS-2021 attach offsets (made for the
 authors' ``ur_arm_ee_link``, a 0.2 m stand-off that puts our TCP on the feature): cabinet (-0.2, 0, 0)
 identity; stick (0, -L-0.1, 0), q_wxyz (0.6533, -0.2706, -0.2706, 0.6533); marker/cube (0, 0, 0.2),
 q_wxyz (0.7071, 0, 0.7071, 0). The drawer and door offsets exist only in the TRO-era code, for the
