@@ -1,5 +1,5 @@
 """Chain inversion (Eq. 1): every link stays where it was for all joint values, the object's current
-joint values are honoured (reference pitfall 4), inverting twice gives the original tree back."""
+joint values are honoured (not assumed zero), inverting twice gives the original tree back."""
 
 from __future__ import annotations
 
@@ -70,7 +70,7 @@ def test_path_joints_negate_value_and_limits_keep_axis():
 
 
 def test_current_joint_values_are_honoured():
-    """Pitfall 4: an object inverted while its door is open must not jump to its zero pose."""
+    """An object inverted while its door is open must not jump to its zero pose."""
     tree = cabinet().tree
     base = se3.planar(0.0, -2.3, -1.57)
     q = {"cabinet_cabinet_door_joint": -1.2}

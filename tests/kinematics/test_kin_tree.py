@@ -218,8 +218,13 @@ def test_zero_axis(tmp_path):
 
 
 def test_string_source_round_trips():
-    text = to_urdf_string(husky_ur5e())
-    assert load_urdf(text).source == "<urdf string>"
+    tree = husky_ur5e()
+    back = load_urdf(to_urdf_string(tree))
+    assert back.source == "<urdf string>"
+    assert back.movable_joint_names == tree.movable_joint_names and set(back.links) == set(tree.links)
+    q = dict(zip(ARM_JOINTS, np.random.default_rng(5).uniform(-3, 3, 6)))
+    a, b = tree.fk(q), back.fk(q)
+    assert max(np.abs(a[k] - b[k]).max() for k in a) < 1e-12
 
 
 def test_no_links(tmp_path):

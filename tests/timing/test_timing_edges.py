@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from vkc_up.timing import JointLimits, parameterize
+from vkc_up.timing import JointLimits, VerificationOptions, parameterize
 
 NAMES = ["a", "b", "c"]
 LIM = {n: JointLimits(n, -20, 20, 1.0, 2.0, 20.0) for n in NAMES}
@@ -39,5 +39,5 @@ def test_path_clamped_at_a_joint_limit_stays_inside_it(method):
     q = np.array([[0, 0, 0], [1.0, 0, 0], [1.0, 0.8, 0], [0.2, 0.8, 0.3]])
     traj = parameterize(q, NAMES, lim, method=method)
     a = traj.evaluate(np.linspace(0.0, traj.duration, 20001))[0][:, 0]
-    assert a.max() <= 1.0 + traj.report.max_ratio.get("position", 1e-4)
+    assert a.max() <= 1.0 + VerificationOptions().position_tol
     assert traj.report.ok

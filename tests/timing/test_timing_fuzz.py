@@ -1,5 +1,5 @@
-"""Random paths and limits of every shape: each call either returns a verified trajectory or raises
-TimingError — never another exception (seeded, numpy default_rng)."""
+"""Random paths and limits of every shape: legal ones give verified trajectories, corrupted ones a
+TimingError that says what is wrong — never another exception (seeded, numpy default_rng)."""
 
 import numpy as np
 import pytest
@@ -28,13 +28,61 @@ def _case(seed: int):
     return q, names, lim
 
 
+def _nan(q, names, lim, rng):
+    q[int(rng.integers(len(q))), int(rng.integers(q.shape[1]))] = np.nan
+    return q, names, lim
+
+
+def _outside(q, names, lim, rng):
+    i, j = int(rng.integers(len(q))), int(rng.integers(q.shape[1]))
+    q[i, j] = lim[names[j]].upper + rng.uniform(0.01, 1.0)
+    return q, names, lim
+
+
+def _repeated(q, names, lim, rng):
+    i = int(rng.integers(len(q)))
+    return np.insert(q, i, q[i], axis=0), names, lim
+
+
+def _unlimited(q, names, lim, rng):
+    gone = names[int(rng.integers(len(names)))]
+    return q, names, {n: v for n, v in lim.items() if n != gone}
+
+
+def _extra_column(q, names, lim, rng):
+    return np.hstack([q, rng.normal(size=(len(q), 1))]), names, lim
+
+
+def _one_waypoint(q, names, lim, rng):
+    return q[int(rng.integers(len(q)))][None, :], names, lim
+
+
+#: corruption -> (how to corrupt a legal case, what the TimingError must say)
+CORRUPTIONS = {
+    "not finite": (_nan, "not finite"),
+    "outside its limits": (_outside, "above upper limit"),
+    "repeated waypoint": (_repeated, "repeat"),
+    "joint without limits": (_unlimited, "has no limits"),
+    "extra column": (_extra_column, "columns but"),
+    "one waypoint": (_one_waypoint, "at least 2 are needed"),
+}
+
+
+@pytest.mark.parametrize("method", ["toppra", "ruckig"])
 @pytest.mark.parametrize("seed", range(8))
-def test_random_inputs_give_verified_trajectories_or_timing_errors(seed):
+def test_random_legal_inputs_give_verified_trajectories(seed, method):
     q, names, lim = _case(seed)
+    traj = parameterize(q, names, lim, method=method)
+    assert traj.report.ok
+    np.testing.assert_allclose(traj.q[0], q[0], atol=1e-9)
+    np.testing.assert_allclose(traj.q[-1], q[-1], atol=1e-9)
+
+
+@pytest.mark.parametrize("corruption", sorted(CORRUPTIONS))
+@pytest.mark.parametrize("seed", range(4))
+def test_random_corrupted_inputs_raise_timing_errors(seed, corruption):
+    corrupt, message = CORRUPTIONS[corruption]
+    q, names, lim = corrupt(*_case(seed), np.random.default_rng(seed))
     for method in ("toppra", "ruckig"):
-        try:
-            traj = parameterize(q, names, lim, method=method)
-        except TimingError:
-            continue
-        assert traj.report.ok
-        np.testing.assert_allclose(traj.q[-1], q[-1], atol=1e-9)
+        with pytest.raises(TimingError, match=message):
+            parameterize(q, names, lim, method=method)

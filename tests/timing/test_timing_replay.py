@@ -69,6 +69,7 @@ PARCEL = """<?xml version="1.0"?>
 def test_attached_body_is_carried_and_checked(world, tmp_path):
     (tmp_path / "parcel.urdf").write_text(PARCEL)
     world.add_urdf("parcel", str(tmp_path / "parcel.urdf"), position=(0.0, 0.6, 0.5), fixed=False)
+    parcel_at = world.link_pose("parcel", -1)
     # the tool passes 0.6 m beside the pillar; the parcel, 0.6 m beside the tool, runs into it
     traj = parameterize([[0.0, 0.0], [0.0, -0.6], [2.0, -0.6]], NAMES, LIM)
     assert replay(world, "robot", traj).ok
@@ -76,6 +77,8 @@ def test_attached_body_is_carried_and_checked(world, tmp_path):
                  attachments=[Attachment("parcel", "tool")])
     assert not rep.ok and any("parcel" in c for c in rep.collisions[0].contacts)
     assert rep.collisions[0].action == "(carry parcel)"
+    for before, after in zip(parcel_at, world.link_pose("parcel", -1)):  # put back where it was
+        np.testing.assert_allclose(after, before, atol=1e-9)
 
 
 def test_replay_from_the_written_file(world, tmp_path):
@@ -86,15 +89,16 @@ def test_replay_from_the_written_file(world, tmp_path):
     assert not rep.ok and rep.colliding_states == 1 and rep.collisions[0].action == "(goto x)"
 
 
-def test_bad_replay_input(world):
-    traj = parameterize([[0.0, 0.0], [0.5, 0.0]], NAMES, LIM)
+def test_bad_replay_input_raises_and_restores_the_world(world):
+    traj = parameterize([[0.3, 0.1], [0.5, 0.0]], NAMES, LIM)
     with pytest.raises(TimingError, match="no movable joint"):
         replay(world, "robot", traj, joint_map={"jx": "nope"})
     with pytest.raises(TimingError, match="replay"):
         replay(world, "ghost", traj)
     with pytest.raises(TimingError, match="attachment"):
         replay(world, "robot", traj, attachments=[Attachment("ghost", "tool")])
-    np.testing.assert_array_equal(traj.q[0], [0.0, 0.0])
+    # the failed attachment came after the body was set to the trajectory's start
+    assert world.get_q("robot") == {"jx": 0.0, "jy": 0.0}
 
 
 TWIN = """<?xml version="1.0"?>

@@ -59,7 +59,7 @@ def test_ruckig_failure_is_reported():
     q = smooth_path(np.random.default_rng(2), n=30, dof=3)
     names = NAMES10[:3]
     opts = RuckigOptions(retries=0, velocity_scale=0.999)  # no room left for the reference to brake
-    with pytest.raises(TimingError, match="Ruckig could not time the path"):
+    with pytest.raises(TimingError, match="Ruckig could not time the path.*jerk limits leave no acceleration"):
         parameterize(q, names, uniform_limits(names), method="ruckig", ruckig_options=opts)
 
 

@@ -1,3 +1,5 @@
+import dataclasses
+
 import numpy as np
 import pytest
 from timing_paths import NAMES10, smooth_path, uniform_limits
@@ -80,3 +82,31 @@ def test_bad_path_argument(traj_and_path):
         verify(traj, uniform_limits(NAMES), [1.0, 2.0])
     with pytest.raises(TimingError, match="no limits"):
         verify(traj, uniform_limits(NAMES[:2]), q)
+
+
+def test_position_below_lower_limit(traj_and_path):
+    traj, q = traj_and_path
+    lim = uniform_limits(NAMES)
+    lo = float(traj.q[:, 2].min())
+    lim[NAMES[2]] = type(lim[NAMES[2]])(NAMES[2], lo + 0.05, 50, 1.0, 2.0, 50.0)
+    rep = verify(traj, lim)
+    assert not rep.ok and f"joint '{NAMES[2]}'" in rep.violations[0] and "below lower" in rep.violations[0]
+
+
+def test_trajectory_not_at_rest_is_caught(traj_and_path):
+    traj, q = traj_and_path
+
+    def drifting(t):  # the same motion on a conveyor: joint 3 gains a constant velocity
+        pos, vel, acc, jerk = traj.evaluate(t)
+        pos, vel = pos.copy(), vel.copy()
+        pos[:, 3] += 0.01 * t
+        vel[:, 3] += 0.01
+        return pos, vel, acc, jerk
+
+    moving = dataclasses.replace(traj, evaluate=drifting)
+    rep = verify(moving, uniform_limits(NAMES), q)
+    assert not rep.ok
+    assert [v for v in rep.violations if "not at rest" in v] == [
+        "trajectory not at rest at its start (|qd| or |qdd| = 0.01)",
+        "trajectory not at rest at its end (|qd| or |qdd| = 0.01)",
+    ]
