@@ -410,6 +410,7 @@ def test_geometry_world_poses_unchanged_in_the_vkc():
         own = tree.fk(q_obj, P["cabinet_base_link"])
         for name, link in tree.links.items():
             vk = v.tree.links[name]
+            assert (len(vk.visuals), len(vk.collisions)) == (len(link.visuals), len(link.collisions))
             pairs = list(zip(link.visuals, vk.visuals)) + list(zip(link.collisions, vk.collisions))
             for a, b in pairs:
                 assert np.abs(own[name] @ a.origin - P[name] @ b.origin).max() < 1e-9

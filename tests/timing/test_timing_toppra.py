@@ -27,7 +27,7 @@ def test_random_smooth_10dof_paths_respect_limits_at_1khz(seed):
     assert traj.report.ok and traj.report.samples >= traj.duration * 1000
     rv, ra = _independent_limit_check(traj, limits)
     assert rv.max() <= 1.0 + 1e-6 and ra.max() <= 1.0 + 1e-6
-    assert rv.max() > 0.9  # time-optimal: some joint runs near its velocity or acceleration limit
+    assert rv.max() > 0.9  # time-optimal: on these long smooth paths some joint runs near its velocity limit
     # rest to rest, ends on the path ends, samples on the 100 Hz grid
     np.testing.assert_allclose(traj.qd[0], 0.0, atol=1e-9)
     np.testing.assert_allclose(traj.qd[-1], 0.0, atol=1e-9)
