@@ -45,11 +45,11 @@ def _time_phase(row: dict, res_list, session, limits_before: dict, method: str) 
     if method == "none" or not row["success"]:
         return
     from vkc_up.errors import TimingError
-    from vkc_up.pipeline import PipelineOptions
+    from vkc_up.pipeline import TimingStage
     from vkc_up.timing import LimitDefaults, build_limits, time_actions
 
     src = {**limits_before, **session.vkc.limits()}
-    d = PipelineOptions()  # the demo's acceleration / jerk bounds for joints whose URDF has none
+    d = TimingStage()  # the demo's acceleration / jerk bounds for joints whose URDF has none
     try:
         names = sorted({n for r in res_list for n in r.joint_names})
         lim = build_limits(names, urdf=src, base_joints=session.base_joints,

@@ -133,8 +133,7 @@ def test_unwritable_output_folder(tmp_path):
 ])
 def test_bad_options(tmp_path, kw, err, needle):
     with pytest.raises(err, match=needle):
-        run_task("drawer", out=tmp_path / "o", **kw) if set(kw) & {"encoding", "motion", "timing"} \
-            else prepare("drawer", PipelineOptions(**kw), tmp_path / "o")
+        run_task("drawer", out=tmp_path / "o", **kw)
     assert not (tmp_path / "o").exists()
 
 
@@ -153,7 +152,8 @@ def test_articulated_place_settles_within_the_joint_goal_tolerance():
     from vkc_up.motion.actions import ActionRunner, MotionOptions
     from vkc_up.motion.results import ActionResult
     from vkc_up.motion.session import MotionSession
-    from vkc_up.pipeline import ActionRecord, _settle_within_tolerance, world_options
+    from vkc_up.pipeline import ActionRecord, world_options
+    from vkc_up.pipeline.motion import _settle_within_tolerance
 
     task = drawer()
     s = MotionSession(task, world_options=world_options(PipelineOptions()))

@@ -25,6 +25,7 @@ import argparse
 import sys
 
 from vkc_up.commands._common import emit_json, positive_float, positive_int
+from vkc_up.domains import ENCODINGS
 
 _TASKS_HELP = "arena (default), drawer, door, rearrange, or a task spec PATH.yaml"
 
@@ -49,12 +50,14 @@ def _progress(total_ref: list, stage: str):
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from vkc_up.pipeline import PipelineOptions, execute, prepare
+    from vkc_up.pipeline import MotionStage, PipelineOptions, RenderStage, TimingStage, execute, prepare
 
     out = args.out or str(Path("out") / f"demo-{Path(str(args.task)).stem}")
     total = [0]
-    opts = PipelineOptions(encoding=args.domain, motion=args.motion, timing=args.timing, seed=args.seed,
-                           phase_budget_s=args.budget, render=not args.no_render,
+    opts = PipelineOptions(encoding=args.domain, seed=args.seed,
+                           motion=MotionStage(backend=args.motion, phase_budget_s=args.budget),
+                           timing=TimingStage(method=args.timing),
+                           render=RenderStage(enabled=not args.no_render),
                            progress=_progress(total, "exec"), motion_progress=_progress(total, "motion"))
     prep = prepare(args.task, opts, out, objects=args.objects, task_seed=args.seed)
     total[0] = len(prep.plan.plan)
@@ -83,7 +86,7 @@ def register(subparsers) -> None:
     p.add_argument("--objects", type=positive_int, default=None, metavar="M",
                    help="number of objects (rearrange only; default 8)")
     p.add_argument("--out", default=None, metavar="DIR", help="output folder (default out/demo-TASK)")
-    p.add_argument("--domain", choices=("vkc", "conventional"), default="vkc",
+    p.add_argument("--domain", choices=ENCODINGS, default="vkc",
                    help="task encoding (default vkc; conventional: move / pick / place / open / close)")
     p.add_argument("--motion", choices=("rrt", "trajopt"), default="rrt",
                    help="motion planner (default rrt)")

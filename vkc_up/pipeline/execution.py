@@ -1,0 +1,306 @@
+"""Execution and sync: every planned path timed, replayed and filmed in a second, independent world.
+
+The planning session rebuilds its chain at the end of every pick and place, and a segment must be
+replayed on the chain it was planned on. The *execution* world therefore starts from the task spec,
+sees only the timed trajectories, and mirrors the chain changes itself after replaying each segment
+(attach what the action picked at the pose the replay reached, detach what it placed). After each
+action, and at the end, the two worlds must agree on the robot configuration and every object pose
+(``sync_error`` in the records): a disagreement means the replayed motion is not the one planned.
+
+A motion, timing or replay failure is not an exception: the action is recorded with its status and
+reason, the run stops there (``stop_on_failure``) and the outputs describe what was done.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import TYPE_CHECKING, Sequence
+
+import numpy as np
+
+from vkc_up.errors import MotionError, TimingError
+from vkc_up.pipeline.motion import make_action_runner, plan_motions, world_options
+from vkc_up.pipeline.options import PipelineOptions
+from vkc_up.pipeline.outputs import write_outputs, write_summary
+from vkc_up.pipeline.preparation import Prepared
+from vkc_up.pipeline.records import ActionRecord, TaskRun
+
+if TYPE_CHECKING:
+    from vkc_up.motion.results import ActionResult, RobotState
+    from vkc_up.motion.session import MotionSession
+    from vkc_up.scene import TaskSpec
+    from vkc_up.timing import TimedSegment, Trajectory
+
+#: Largest disagreement (rad / m) between the planning and the execution world that counts as in sync.
+SYNC_TOLERANCE = 1e-3
+
+
+def state_error(a: RobotState, b: RobotState) -> float:
+    """Largest disagreement between two :class:`~vkc_up.motion.results.RobotState`: base and arm
+    joints (m / rad), object positions (m); infinite if they hold different objects."""
+    if list(a.held) != list(b.held):
+        return float("inf")
+    err = max(abs(x - y) for x, y in zip(a.base, b.base))
+    err = max([err] + [abs(a.arm[n] - b.arm[n]) for n in a.arm])
+    for name, (p, _) in a.object_poses.items():
+        if name in b.object_poses:
+            err = max(err, float(np.max(np.abs(np.subtract(p, b.object_poses[name][0])))))
+    return float(err)
+
+
+def sync_error(a: MotionSession, b: MotionSession) -> float:
+    """Largest disagreement between two sessions: robot joints and object positions."""
+    qa, qb = a.vkc.q, b.vkc.q
+    err = max(abs(qa[n] - qb[n]) for n in a.robot_joints)
+    if list(a.vkc.attached) != list(b.vkc.attached):
+        return float("inf")
+    for o in a.task.objects:
+        pa = a.vkc.object_pose(o.name)[:3, 3]
+        pb_ = b.vkc.object_pose(o.name)[:3, 3]
+        err = max(err, float(np.max(np.abs(pa - pb_))))
+    return float(err)
+
+
+def _limits(session: MotionSession, names: Sequence[str], opts: PipelineOptions):
+    from vkc_up.timing import LimitDefaults, build_limits
+
+    return build_limits(list(names), urdf=session.vkc.limits(), base_joints=session.base_joints,
+                        defaults=LimitDefaults(acceleration=opts.timing.acceleration, jerk=opts.timing.jerk))
+
+
+class _Executor:
+    """Mirrors the planned actions in the execution world: timing, replay, frames, chain changes."""
+
+    def __init__(self, task: TaskSpec, opts: PipelineOptions) -> None:
+        from vkc_up.motion.session import MotionSession
+
+        self.task = task
+        self.opts = opts
+        self.session = MotionSession(task, world_options=world_options(opts, execution=True))
+        self.replay_time = 0.0
+        self.render_time = 0.0
+        self.film = None
+        r = opts.render
+        if r.enabled:
+            from vkc_up.viz.scene_view import TaskFilm
+
+            self.film = TaskFilm(self.session, task, camera=r.camera, width=r.width,
+                                 height=r.height, follow=r.follow, frame_dt=r.frame_dt,
+                                 max_frames=r.max_frames_per_action, hold_frames=r.hold_frames)
+
+    def capture(self, caption: str, n: int = 1) -> None:
+        """``n`` frames of the execution world as it is now (nothing when not rendering)."""
+        if self.film is not None:
+            self.film.capture(caption, n)
+
+    def run_segment(self, rec: ActionRecord, res: ActionResult, caption: str) -> TimedSegment | None:
+        """Timing, replay and chain mirroring of a successful motion result; returns the segment,
+        or None when the timing failed (``rec`` says why)."""
+        from vkc_up.timing import TimedSegment
+
+        s = self.session
+        names = list(res.joint_names)
+        held_after = list(res.state_after.held) if res.state_after is not None else list(s.vkc.attached)
+        self._attach_for(rec, res, names, held_after)
+        traj = self._time(rec, res, names)
+        if traj is None:
+            return None
+        seg = TimedSegment(rec.action, traj, attached=tuple(s.vkc.attached))
+        if self.opts.replay.enabled:
+            self._replay(rec, traj)
+        t2 = time.perf_counter()
+        if self.film is not None:
+            self.film.trajectory(traj, caption)
+        self.render_time += time.perf_counter() - t2
+        # end state and chain changes
+        s.set_q(dict(zip(names, traj.q[-1])))
+        for name in list(s.vkc.attached):
+            if name not in held_after:
+                s.detach(name)
+        for name in held_after:
+            if name not in s.vkc.attached:
+                s.attach(name)
+        if res.state_after is not None:
+            rec.sync_error = state_error(res.state_after, s.state())
+        return seg
+
+    def _attach_for(self, rec: ActionRecord, res: ActionResult, names: list[str],
+                    held_after: list[str]) -> None:
+        """Bring the execution chain to the one the path was planned on, and allow the grasps of
+        what the action picks (its contacts at the end of the path are the grasp)."""
+        s = self.session
+        missing = [n for n in names if n not in s.vkc.joint_names]
+        # an action whose path runs on a chain holding an object the execution world has not
+        # attached yet (the conventional open / close: reach + operate in one result)
+        during = [o.name for o in self.task.objects if o.joint in missing]
+        if during:
+            rec.note = ("the conventional action returns its operate phase only: the reach to the "
+                        "handle before it was planned and checked but is not timed or replayed")
+        for name in during:
+            s.allow_grasp(name)
+            s.set_q({n: v for n, v in zip(names, res.path[0]) if n in s.vkc.joint_names})
+            s.attach(name)
+        missing = [n for n in names if n not in s.vkc.joint_names]
+        if missing:
+            raise MotionError(f"{rec.action}: execution world lacks joints {missing}")
+        picked = [o for o in held_after if o not in s.vkc.attached]
+        for name in picked:
+            s.allow_grasp(name)
+
+    def _time(self, rec: ActionRecord, res: ActionResult, names: list[str]) -> Trajectory | None:
+        """Time-parameterise and verify the path; None (with ``rec`` saying why) if that fails."""
+        from vkc_up.timing import PathOptions, VerificationOptions, parameterize
+        from vkc_up.timing.replay import grasp_error_hook
+
+        s = self.session
+        t0 = time.perf_counter()
+        try:
+            limits = _limits(s, names, self.opts)
+            tol = self.opts.timing.position_tolerance
+            hook, vopts = None, VerificationOptions(position_tol=tol)
+            tip = res.details.get("tip_link")
+            if tip and s.vkc.attached and s.object_spec(s.vkc.attached[-1]).kind == "articulated":
+                # closed chain (Eq. 3): the object's base must stay put along the *timed* trajectory
+                pose = res.details.get("tip_pose")
+                hook = grasp_error_hook(s.world, "vkc", tip, tuple(pose) if pose else None)
+                vopts = VerificationOptions(position_tol=tol, closed_chain_tolerance=1.0)
+            traj = parameterize(res.path, names, limits, method=self.opts.timing.method,
+                                rate_hz=self.opts.timing.rate_hz,
+                                path_options=PathOptions(position_tolerance=tol),
+                                verify_options=vopts, closed_chain=hook)
+            rec.closed_chain_checked = hook is not None
+        except TimingError as err:
+            rec.timing_time_s = time.perf_counter() - t0
+            rec.stage, rec.reason = "timing", str(err)
+            return None
+        rec.timing_time_s = time.perf_counter() - t0
+        rec.duration_s = float(traj.duration)
+        rec.verified = bool(getattr(traj.report, "ok", False))
+        return traj
+
+    def _replay(self, rec: ActionRecord, traj: Trajectory) -> None:
+        """Replay the timed trajectory with a collision report into ``rec``."""
+        from vkc_up.timing.replay import ReplayOptions, replay
+
+        t1 = time.perf_counter()
+        rep = replay(self.session.world, "vkc", traj,
+                     options=ReplayOptions(max_reported=3, margin=-self.opts.replay.tolerance))
+        self.replay_time += time.perf_counter() - t1
+        rec.replay_states = rep.states_checked
+        rec.replay_collisions = rep.colliding_states
+        if not rep.ok:
+            rec.first_collision = rep.summary()
+
+    def close(self) -> None:
+        self.session.close()
+
+
+def execute(prep: Prepared) -> TaskRun:
+    """Run motion, timing, replay and outputs for a :class:`Prepared` task (see
+    :func:`~vkc_up.pipeline.run_task`).
+
+    Motion is planned for the whole plan first (:func:`~vkc_up.pipeline.motion.plan_motions`, which
+    may re-plan a pick when the action after it fails), then every planned path is timed, replayed
+    and rendered in the execution world, in order.
+    """
+    from vkc_up.motion.session import MotionSession
+
+    opts = prep.options
+    t_start = time.perf_counter()
+    run = TaskRun(prep.task.name, opts, prep.plan)
+    run.actions = [ActionRecord(i + 1, a) for i, a in enumerate(prep.plan.plan)]
+    planning = prep.session if prep.session is not None else \
+        MotionSession(prep.task, world_options=world_options(opts))
+    prep.session = None  # closed below, a Prepared runs once
+    executor = None
+    try:
+        executor = _Executor(prep.task, opts)
+        runner = make_action_runner(planning, opts)
+        results = plan_motions(runner, run.actions, opts, opts.motion_progress)
+        t_motion = sum(r.motion_time_s for r in run.actions)
+        # the planning session is at the end state now; the executor replays from the start
+        t_timing = _replay_actions(run, results, executor)
+        _check_end_state(run, results, planning, executor.session)
+        _conclude(run, executor)
+        run.trajectory_duration_s = float(sum(seg.trajectory.duration for seg in run.segments))
+        run.times = {"plan": prep.plan_time_s, "motion": t_motion, "timing": t_timing,
+                     "replay": executor.replay_time, "render": executor.render_time}
+        if prep.out is not None:
+            t_w = time.perf_counter()
+            write_outputs(run, prep, executor.film)
+            run.times["render"] += time.perf_counter() - t_w
+        run.times["total"] = prep.plan_time_s + (time.perf_counter() - t_start)
+        if prep.out is not None:
+            write_summary(run, prep.out)
+        return run
+    finally:
+        planning.close()
+        if executor is not None:
+            executor.close()
+
+
+def _replay_actions(run: TaskRun, results: list, executor: _Executor) -> float:
+    """Time, replay and film every action whose motion was planned, in order, judging each; stops
+    after the first failure when ``stop_on_failure``. Returns the total timing wall time, s."""
+    opts = run.options
+    t_timing = 0.0
+    executor.capture(f"{run.task}: start", opts.render.hold_frames)
+    for k, rec in enumerate(run.actions):
+        if k >= len(results):  # the action whose motion failed (or none: all ran)
+            if rec.status == "failed" and opts.progress is not None:
+                opts.progress(rec)
+            break
+        seg = executor.run_segment(rec, results[k], f"{rec.index}/{len(run.actions)} {rec.action}")
+        t_timing += rec.timing_time_s
+        if _judge(rec, seg):
+            run.segments.append(seg)
+        if opts.progress is not None:
+            opts.progress(rec)
+        if not rec.ok and opts.stop_on_failure:
+            break
+    return t_timing
+
+
+def _judge(rec: ActionRecord, seg: TimedSegment | None) -> bool:
+    """Set the status of a replayed action; True if its timed segment belongs to the outputs
+    (every segment that was timed, also one whose replay failed, so that it can be inspected)."""
+    if seg is None:
+        rec.status = "failed"
+        return False
+    if rec.replay_collisions:
+        rec.status, rec.stage, rec.reason = "failed", "replay", rec.first_collision
+    elif rec.sync_error > SYNC_TOLERANCE:
+        rec.status, rec.stage = "failed", "replay"
+        rec.reason = (f"the execution world ends the action {rec.sync_error:.4f} away from "
+                      "the planned state")
+    else:
+        rec.status, rec.reason = "ok", ""
+    return True
+
+
+def _check_end_state(run: TaskRun, results: list, planning: MotionSession,
+                     execution: MotionSession) -> None:
+    """Mark what was planned but not run as skipped; when every action ran, the two worlds must
+    end in the same state (the last action fails in the replay stage otherwise)."""
+    for rec in run.actions:
+        if rec.status == "planned":
+            rec.status = "skipped"
+    done = [r for r in run.actions if r.ok]
+    if len(done) == len(results) and len(results) == len(run.actions):
+        err = sync_error(planning, execution)
+        if err > SYNC_TOLERANCE:
+            last = run.actions[-1]
+            last.status, last.stage = "failed", "replay"
+            last.reason = f"the execution world ends {err:.4f} away from the planned end state"
+
+
+def _conclude(run: TaskRun, executor: _Executor) -> None:
+    """``run.success`` and ``run.reason`` from the records, and the closing frames of the film."""
+    failed = [r for r in run.actions if r.status == "failed"]
+    run.success = not failed and all(r.ok for r in run.actions)
+    run.reason = "" if run.success else (
+        f"action {failed[0].index} {failed[0].action} failed ({failed[0].stage}): {failed[0].reason}"
+        if failed else "not every action ran")
+    if executor.film is not None:
+        tail = "done" if run.success else f"FAILED at action {failed[0].index}" if failed else "stopped"
+        executor.capture(f"{run.task}: {tail}", max(3, 2 * run.options.render.hold_frames))

@@ -1,0 +1,63 @@
+"""The files a run writes: ``plan.json``, ``trajectory.json`` / ``.csv``, the animation, ``summary.json``.
+
+Every file is written atomically (a temporary file in the same folder, then a rename), so an
+interrupted run never leaves a half-written file; ``summary.json`` is written last, so its presence
+means the run finished.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from vkc_up.atomic_io import write_text_atomic
+
+if TYPE_CHECKING:
+    from vkc_up.pipeline.preparation import Prepared
+    from vkc_up.pipeline.records import TaskRun
+    from vkc_up.viz.scene_view import TaskFilm
+
+#: The files of every run with an output folder (the animation is added when rendered).
+OUTPUT_FILES = ("plan.json", "trajectory.json", "trajectory.csv", "summary.json")
+
+
+def _write_json(path: Path, obj: Any) -> Path:
+    """Write JSON atomically (temporary file in the same folder, then rename)."""
+    return write_text_atomic(path, json.dumps(obj, indent=2, default=_json_default) + "\n")
+
+
+def _json_default(o):
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, Path):
+        return str(o)
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def write_outputs(run: TaskRun, prep: Prepared, film: TaskFilm | None = None) -> None:
+    """plan.json, trajectory.json / .csv (if any segment), the animation (if ``film`` has frames);
+    fills ``run.outputs``. ``summary.json`` is written last, by :func:`write_summary`."""
+    from vkc_up.timing import write_trajectory
+
+    out, o = prep.out, prep.options
+    plan = prep.plan.to_dict() | {"task": prep.task.name, "encoding": o.encoding}
+    run.outputs["plan"] = str(_write_json(out / "plan.json", plan))
+    if run.segments:
+        meta = {"task": prep.task.name, "encoding": o.encoding, "motion": o.motion.backend,
+                "timing": o.timing.method, "seed": o.seed, "success": run.success}
+        pj, pc = write_trajectory(out, run.segments, metadata=meta)
+        run.outputs["trajectory_json"], run.outputs["trajectory_csv"] = str(pj), str(pc)
+    if film is not None and film.frames:
+        path = film.write(out / o.render.animation, fps=o.render.fps)
+        run.outputs["animation"] = str(path)
+    run.outputs["summary"] = str(out / "summary.json")
+
+
+def write_summary(run: TaskRun, out: Path) -> Path:
+    """Write ``summary.json`` (:meth:`~vkc_up.pipeline.records.TaskRun.to_dict`) into ``out``."""
+    return _write_json(out / "summary.json", run.to_dict())

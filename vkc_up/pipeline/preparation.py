@@ -1,0 +1,138 @@
+"""Everything a user can get wrong, checked before the long work starts, and the task plan.
+
+:func:`prepare` checks the task (name or YAML file; model files that do not exist), the options, the
+output folder (must be writable), the plan (a goal the scene cannot satisfy is a
+:class:`~vkc_up.errors.PlanningError`) and the motion scene (every model loads). A failure raises a
+:class:`~vkc_up.errors.VkcError` subclass and writes nothing, so a bad input costs seconds, not the
+minutes of motion planning that would otherwise precede it.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from vkc_up.errors import MotionError, PlanningError, TaskSpecError, VkcError
+from vkc_up.pipeline.motion import world_options
+from vkc_up.pipeline.options import PipelineOptions
+
+if TYPE_CHECKING:
+    from vkc_up.motion.session import MotionSession
+    from vkc_up.planners.result import PlanResult
+    from vkc_up.scene import TaskSpec
+
+
+def resolve_task(task, objects: int | None = None, seed: int = 0):
+    """A :class:`~vkc_up.scene.TaskSpec` from a spec, a generator name or a YAML path.
+
+    Raises:
+        TaskSpecError: unknown name, bad file, or a model file that does not exist.
+    """
+    from vkc_up.domains import get_task
+    from vkc_up.scene import TaskSpec
+
+    spec = task if isinstance(task, TaskSpec) else get_task(task, objects=objects, seed=seed)
+    check_models(spec)
+    return spec
+
+
+def check_models(task) -> None:
+    """Every object and obstacle model is a generator name or an existing URDF file.
+
+    Raises:
+        TaskSpecError: naming the object / obstacle and the missing file.
+    """
+    from vkc_up.kinematics.models import OBJECT_GENERATORS
+
+    entries = [("object", o.name, o.model) for o in task.objects]
+    entries += [("obstacle", b.name, b.model) for b in task.obstacles]
+    for what, name, model in entries:
+        if model is None or model in OBJECT_GENERATORS:
+            continue
+        if not Path(model).is_file():
+            raise TaskSpecError(f"task {task.name!r}: {what} {name!r}: model file {model} does not exist")
+
+
+def check_output_dir(out: str | os.PathLike, create: bool = False) -> Path:
+    """Check that ``out`` can be created (if missing) and written; create it only if ``create``.
+
+    Raises:
+        VkcError: ``out`` is a file, or it (or its nearest existing parent folder) is not writable.
+    """
+    p = Path(out)
+    if p.exists() and not p.is_dir():
+        raise VkcError(f"output folder {p} is a file, not a folder")
+    probe_dir = p
+    while not probe_dir.exists():
+        if probe_dir.parent == probe_dir:
+            break
+        probe_dir = probe_dir.parent
+    if probe_dir.exists() and not probe_dir.is_dir():
+        raise VkcError(f"output folder {p} cannot be created: {probe_dir} is a file")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".vkc_up_probe_", dir=probe_dir)
+        os.close(fd)
+        os.unlink(probe)
+        if create:
+            p.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise VkcError(f"output folder {p} cannot be written: {err.strerror or err}") from None
+    return p
+
+
+@dataclass
+class Prepared:
+    """A task checked and planned, ready for :func:`~vkc_up.pipeline.execute` (see :func:`prepare`).
+
+    ``session`` is the planning world built by the check that every model loads; ``execute`` takes
+    it over (and closes it), so a :class:`Prepared` runs once.
+    """
+
+    task: TaskSpec
+    options: PipelineOptions
+    plan: PlanResult
+    out: Path | None
+    plan_time_s: float
+    session: MotionSession | None = None
+
+
+def prepare(task, options: PipelineOptions | None = None, out: str | os.PathLike | None = None, *,
+            objects: int | None = None, task_seed: int = 0) -> Prepared:
+    """Check everything and plan: the quick part of :func:`~vkc_up.pipeline.run_task`, which raises on bad input.
+
+    Raises:
+        TaskSpecError / MotionError / TimingError / VkcError: bad task, model, option or folder.
+        PlanningError: the planner finds no plan (the goal cannot be reached in this scene).
+    """
+    import vkc_up
+
+    opts = options or PipelineOptions()
+    opts.check()
+    spec = resolve_task(task, objects=objects, seed=task_seed)
+    out_dir = check_output_dir(out) if out is not None else None  # checked, created after planning
+    t0 = time.perf_counter()
+    res = vkc_up.plan(spec, encoding=opts.encoding, planner=opts.planner or vkc_up.DEFAULT_PLANNER,
+                      timeout_s=opts.plan_timeout_s)
+    if not res.solved:
+        why = f": {res.message}" if res.message else ""
+        raise PlanningError(f"task {spec.name!r} ({opts.encoding} encoding): no plan reaches the goal "
+                            f"({res.status}{why})")
+    plan_time = time.perf_counter() - t0
+    from vkc_up.motion.session import MotionSession
+
+    try:  # every model loads (a malformed URDF is found here, not after minutes of planning)
+        session = MotionSession(spec, world_options=world_options(opts))
+    except (VkcError, OSError) as err:
+        raise MotionError(f"task {spec.name!r}: the scene cannot be built: {err}") from None
+    if out_dir is not None:
+        try:
+            check_output_dir(out_dir, create=True)
+        except VkcError:
+            session.close()
+            raise
+    return Prepared(spec, opts, res, out_dir, plan_time, session)
+

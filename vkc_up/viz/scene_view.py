@@ -1,0 +1,144 @@
+"""Framing and filming a task's scene: bounds, an automatic camera, a floor, frames along a trajectory.
+
+:class:`TaskFilm` renders the world of a :class:`~vkc_up.motion.session.MotionSession` into an
+:class:`~vkc_up.viz.animation.AnimationRecorder`: frames along each timed trajectory, captioned with
+the current action, from a camera that frames the whole scene and may drift toward the gripper.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from vkc_up.viz.animation import AnimationRecorder, CameraOptions
+
+if TYPE_CHECKING:
+    import os
+    from pathlib import Path
+
+    from vkc_up.motion.session import MotionSession
+    from vkc_up.scene import TaskSpec
+    from vkc_up.timing import Trajectory
+
+
+def scene_bounds(task: TaskSpec) -> tuple[np.ndarray, np.ndarray]:
+    """Axis-aligned (xy) bounds of the obstacles, objects, places and robot start of a task."""
+    pts = [(task.robot.base.x, task.robot.base.y)]
+    for ob in task.obstacles:
+        x, y = ob.pose.xyz[0], ob.pose.xyz[1]
+        if ob.box is not None:
+            hx, hy = ob.box[0] / 2, ob.box[1] / 2
+        else:
+            hx = float(ob.params.get("width", 1.0)) / 2
+            hy = float(ob.params.get("depth", 1.0)) / 2
+        r = math.hypot(hx, hy)
+        pts += [(x - r, y - r), (x + r, y + r)]
+    for o in task.objects:
+        if o.pose is not None:
+            pts.append(tuple(o.pose.xyz[:2]))
+    for p in task.places:
+        pts.append(tuple(p.pose.xyz[:2]))
+    a = np.asarray(pts, float)
+    return a.min(axis=0), a.max(axis=0)
+
+
+def auto_camera(task: TaskSpec, width: int = 480, height: int = 360, yaw: float = 150.0,
+                pitch: float = -45.0) -> CameraOptions:
+    """A camera that frames the whole scene: looking at the centre of its bounds, 45 degrees down,
+    from the (+x, +y) side by default (PyBullet yaw 150: in the arena this looks past the cabinet's
+    open front and sees under the far table from behind), far enough for the larger side to fit
+    the field of view (walls of a room may be cut)."""
+    lo, hi = scene_bounds(task)
+    c = (lo + hi) / 2
+    extent = float(max(hi - lo))
+    extent = min(extent, 12.0)
+    dist = max(4.5, 0.55 * extent / math.tan(math.radians(30.0)) * 0.9)
+    return CameraOptions(width=width, height=height, target=(float(c[0]), float(c[1]), 0.3),
+                         distance=dist, yaw=yaw, pitch=pitch)
+
+
+def add_floor(client_id: int, task: TaskSpec) -> int:
+    """Add a visual-only floor under the task's scene to a PyBullet client; returns its body id.
+
+    It has no collision shape, so the world's collision checks never see it: it only gives the
+    rendered frames a ground to read heights and shadows against.
+    """
+    import pybullet as pb
+
+    lo, hi = scene_bounds(task)
+    c = (lo + hi) / 2
+    half = [float((hi - lo)[0]) / 2 + 3, float((hi - lo)[1]) / 2 + 3, 0.005]
+    vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=half, rgbaColor=[0.82, 0.82, 0.78, 1],
+                               physicsClientId=client_id)
+    return pb.createMultiBody(baseMass=0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=vis,
+                              basePosition=[float(c[0]), float(c[1]), -0.006], physicsClientId=client_id)
+
+
+class TaskFilm:
+    """Captioned frames of a task's world for one animation.
+
+    Building it adds the floor (:func:`add_floor`) to the world. With ``camera=None`` the camera
+    frames the whole scene (:func:`auto_camera`) and its look-at point moves ``follow`` of the way
+    from the scene's centre toward the end effector, smoothed between frames so that it never jumps.
+
+    Args:
+        session: whose world is rendered; its robot body is read at every frame, because the
+            session rebuilds it when the chain changes at a pick or place.
+        task: the task whose scene is filmed (for the automatic camera and the floor).
+        camera: a fixed camera, or None for the automatic one.
+        width, height: image size of the automatic camera, pixels.
+        follow: see above (0 = fixed overview, 1 = follows the gripper); ignored with a fixed camera.
+        frame_dt: trajectory time between two frames of :meth:`trajectory`, s.
+        max_frames: most frames :meth:`trajectory` renders of one trajectory.
+        hold_frames: frames repeated at the end of each trajectory.
+    """
+
+    def __init__(self, session: MotionSession, task: TaskSpec, *,
+                 camera: CameraOptions | None = None, width: int = 480, height: int = 360,
+                 follow: float = 0.4, frame_dt: float = 0.5, max_frames: int = 14,
+                 hold_frames: int = 2) -> None:
+        self.session = session
+        self.follow = follow if camera is None else 0.0
+        self.frame_dt, self.max_frames, self.hold_frames = frame_dt, max_frames, hold_frames
+        cam = camera or auto_camera(task, width, height)
+        add_floor(session.world.cid, task)
+        self.recorder = AnimationRecorder(session.world.cid, cam)
+        self._centre = np.asarray(cam.target, float)
+        self._target: np.ndarray | None = None
+
+    @property
+    def frames(self) -> list[np.ndarray]:
+        """The frames captured so far."""
+        return self.recorder.frames
+
+    def capture(self, caption: str, n: int = 1) -> None:
+        """Render the world as it is now, ``n`` times (the copies hold the picture still)."""
+        if self.follow > 0:
+            s = self.session
+            ee, _ = s.world.link_pose(s.body, s.ee_link)
+            want = (1 - self.follow) * self._centre + self.follow * np.asarray(ee, float)
+            prev = self._target if self._target is not None else want
+            tgt = prev + 0.5 * (want - prev)  # smoothed: no jumps between actions
+            self._target = tgt
+            self.recorder.camera.target = (float(tgt[0]), float(tgt[1]), 0.4)
+        self.recorder.capture(caption)
+        for _ in range(n - 1):
+            self.recorder.frames.append(self.recorder.frames[-1])
+
+    def trajectory(self, traj: Trajectory, caption: str) -> None:
+        """Frames along a timed trajectory of the robot body (every ``frame_dt`` s, at most
+        ``max_frames``), then ``hold_frames`` of its end. Leaves the body at the last sample."""
+        n = int(min(self.max_frames, max(2, math.ceil(traj.duration / self.frame_dt))))
+        ts = np.linspace(0.0, traj.duration, n)
+        q, *_ = traj.evaluate(ts)
+        s = self.session
+        for row in q:
+            s.world.set_q_array(s.body, list(traj.joint_names), row)
+            self.capture(caption)
+        self.capture(caption, self.hold_frames)
+
+    def write(self, path: str | os.PathLike, fps: float = 10.0) -> Path:
+        """Write the animation (``.gif`` or ``.mp4``); returns the path."""
+        return self.recorder.write(path, fps=fps)
