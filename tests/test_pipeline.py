@@ -6,12 +6,11 @@ from __future__ import annotations
 import json
 
 import pytest
-import yaml
 
 import vkc_up
-from vkc_up.domains.generators import drawer, rearrange
+from vkc_up.domains.generators import drawer
 from vkc_up.errors import MotionError, PlanningError, TaskSpecError, TimingError, VkcError
-from vkc_up.pipeline import PipelineOptions, check_output_dir, prepare, run_task, state_error
+from vkc_up.pipeline import MotionStage, PipelineOptions, check_output_dir, prepare, run_task, state_error
 
 SMALL = dict(width=96, height=72, max_frames_per_action=3, hold_frames=1)
 
@@ -74,40 +73,28 @@ def test_state_error_sees_a_moved_object():
 
 
 # ------------------------------------------------------------------ bad input: raised before motion
-def _yaml(tmp_path, d, name="t.yaml"):
-    p = tmp_path / name
-    p.write_text(yaml.safe_dump(d))
-    return str(p)
-
-
-def test_missing_urdf_is_named(tmp_path):
-    d = drawer().to_dict()
-    d["objects"][0]["model"] = str(tmp_path / "nowhere" / "drawer.urdf")
+def test_missing_urdf_is_named(tmp_path, task_files):
     out = tmp_path / "out"
     with pytest.raises(TaskSpecError, match=r"object 'drawer0': model file .*nowhere/drawer.urdf does not exist"):
-        run_task(_yaml(tmp_path, d), out=out)
+        run_task(task_files.write(task_files.missing_urdf()), out=out)
     assert not out.exists()
 
 
-def test_malformed_urdf_fails_before_motion(tmp_path):
+def test_malformed_urdf_fails_before_motion(tmp_path, task_files):
     bad = tmp_path / "bad.urdf"
     bad.write_text("<robot name='x'><link name='a'/><joint name='j' type='revolute'></joint></robot>")
     d = drawer().to_dict()
     d["objects"][0]["model"] = str(bad)
     out = tmp_path / "out"
     with pytest.raises(VkcError, match="drawer"):
-        run_task(_yaml(tmp_path, d), out=out)
+        run_task(task_files.write(d), out=out)
     assert not out.exists()
 
 
-def test_unreachable_goal_is_a_planning_error(tmp_path):
-    d = rearrange(2, seed=0).to_dict()
-    d["places"] = d["places"][:2]
-    d["initial"] = {"ball_1": "table_1", "ball_2": "table_2"}
-    d["goal"] = {"ball_1": "table_2", "ball_2": "table_1"}
+def test_unreachable_goal_is_a_planning_error(tmp_path, task_files):
     out = tmp_path / "out"
     with pytest.raises(PlanningError, match=r"no plan reaches the goal \(unsolvable"):
-        run_task(_yaml(tmp_path, d), out=out)
+        run_task(task_files.write(task_files.unsolvable()), out=out)
     assert not out.exists()
 
 
@@ -130,10 +117,30 @@ def test_unwritable_output_folder(tmp_path):
     ({"attempts": 0}, VkcError, "attempts must be a whole number >= 1"),
     ({"animation": "demo.avi"}, VkcError, "use a .gif or .mp4"),
     ({"animation": "sub/demo.gif"}, VkcError, "give a file name"),
+    ({"backtracks": -1}, VkcError, "motion.backtracks must be a whole number >= 0"),
+    ({"width": 8}, VkcError, "render.width must be a whole number >= 16"),
+    ({"phase_budget": 5.0}, VkcError, "unknown pipeline option 'phase_budget' \\(did you mean 'phase_budget_s'"),
 ])
 def test_bad_options(tmp_path, kw, err, needle):
     with pytest.raises(err, match=needle):
         run_task("drawer", out=tmp_path / "o", **kw)
+    assert not (tmp_path / "o").exists()
+
+
+def test_flat_overrides_reach_their_groups():
+    o = PipelineOptions().with_overrides(motion="trajopt", timing="ruckig", phase_budget_s=5.0, render=False,
+                                         replay_tolerance=2e-3, width=96, seed=3)
+    assert (o.motion.backend, o.timing.method, o.motion.phase_budget_s, o.seed) == ("trajopt", "ruckig", 5.0, 3)
+    assert not o.render.enabled and o.render.width == 96 and o.replay.tolerance == 2e-3 and o.replay.enabled
+    # a whole group replaces the group; flat names then apply on top of it
+    o2 = o.with_overrides(motion=MotionStage(attempts=5), budget_growth=2.0)
+    assert (o2.motion.backend, o2.motion.attempts, o2.motion.budget_growth) == ("rrt", 5, 2.0)
+    assert o.motion.attempts == MotionStage().attempts  # the original is untouched
+
+
+def test_a_flat_value_where_a_group_belongs(tmp_path):
+    with pytest.raises(VkcError, match="option motion must be a MotionStage, got 'trajopt'"):
+        prepare("drawer", PipelineOptions(motion="trajopt"), tmp_path / "o")
     assert not (tmp_path / "o").exists()
 
 

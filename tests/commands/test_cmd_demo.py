@@ -5,10 +5,8 @@ from __future__ import annotations
 import json
 
 import pytest
-import yaml
 
 from vkc_up.cli import main
-from vkc_up.domains.generators import drawer, rearrange
 
 
 def run(argv, capsys):
@@ -17,35 +15,15 @@ def run(argv, capsys):
     return code, out, err
 
 
-def _yaml(tmp_path, d):
-    p = tmp_path / "t.yaml"
-    p.write_text(yaml.safe_dump(d))
-    return str(p)
-
-
-def _missing_urdf(tmp_path):
-    d = drawer().to_dict()
-    d["objects"][0]["model"] = str(tmp_path / "gone.urdf")
-    return ["--task", _yaml(tmp_path, d)], "model file"
-
-
-def _unsolvable(tmp_path):
-    d = rearrange(2, seed=0).to_dict()
-    d["places"] = d["places"][:2]
-    d["initial"] = {"ball_1": "table_1", "ball_2": "table_2"}
-    d["goal"] = {"ball_1": "table_2", "ball_2": "table_1"}
-    return ["--task", _yaml(tmp_path, d)], "no plan reaches the goal"
-
-
 @pytest.mark.parametrize("make", [
-    lambda t: (["--task", "kitchen"], "unknown task 'kitchen'"),
-    lambda t: (["--task", "drawer", "--objects", "3"], "has a fixed set of objects"),
-    _missing_urdf,
-    _unsolvable,
-    lambda t: (["--task", "drawer", "--out", "/proc/vkc_up_no/x"], "cannot be written"),
-])
-def test_bad_input_one_line_exit_2(tmp_path, capsys, make):
-    extra, needle = make(tmp_path)
+    lambda f: (["--task", "kitchen"], "unknown task 'kitchen'"),
+    lambda f: (["--task", "drawer", "--objects", "3"], "has a fixed set of objects"),
+    lambda f: (["--task", f.write(f.missing_urdf())], "model file"),
+    lambda f: (["--task", f.write(f.unsolvable())], "no plan reaches the goal"),
+    lambda f: (["--task", "drawer", "--out", "/proc/vkc_up_no/x"], "cannot be written"),
+], ids=["unknown-task", "objects-of-a-fixed-task", "missing-urdf", "unsolvable", "unwritable-out"])
+def test_bad_input_one_line_exit_2(tmp_path, capsys, task_files, make):
+    extra, needle = make(task_files)
     out = tmp_path / "out"
     argv = ["demo"] + extra + ([] if "--out" in extra else ["--out", str(out)])
     code, stdout, err = run(argv, capsys)

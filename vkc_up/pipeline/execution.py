@@ -221,6 +221,7 @@ def execute(prep: Prepared) -> TaskRun:
         # the planning session is at the end state now; the executor replays from the start
         t_timing = _replay_actions(run, results, executor)
         _check_end_state(run, results, planning, executor.session)
+        run.end_state = executor.session.state()
         _conclude(run, executor)
         run.trajectory_duration_s = float(sum(seg.trajectory.duration for seg in run.segments))
         run.times = {"plan": prep.plan_time_s, "motion": t_motion, "timing": t_timing,

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from vkc_up.pipeline.options import PipelineOptions
+
+if TYPE_CHECKING:
+    from vkc_up.motion.results import RobotState
 
 
 @dataclass
@@ -98,6 +101,9 @@ class TaskRun:
             ``total``).
         trajectory_duration_s: total duration of the timed trajectories, s.
         segments: the :class:`~vkc_up.timing.TimedSegment` of every successful action.
+        end_state: the execution world's :class:`~vkc_up.motion.results.RobotState` when the run
+            ended (robot, held objects, object poses and joint values): what the replayed
+            trajectories did to the scene, not what the planner meant them to do.
     """
 
     task: str
@@ -110,6 +116,7 @@ class TaskRun:
     times: dict[str, float] = field(default_factory=dict)
     trajectory_duration_s: float = 0.0
     segments: list = field(default_factory=list, repr=False)
+    end_state: RobotState | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict[str, Any]:
         """The content of ``summary.json``."""
