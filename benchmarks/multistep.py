@@ -42,6 +42,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from vkc_up.domains import ENCODINGS
+from vkc_up.pipeline import MotionStage
 
 REPO = Path(__file__).resolve().parent.parent
 RESULTS = REPO / "benchmarks" / "results"
@@ -145,7 +146,6 @@ def run_one(index: int, start, encoding: str, steps: list[list[str]], args) -> d
     from vkc_up.motion.session import MotionSession
     from vkc_up.pipeline import (
         ActionRecord,
-        MotionStage,
         PipelineOptions,
         make_action_runner,
         plan_motions,
@@ -303,15 +303,19 @@ def update_readme(text: str) -> None:
 
 
 # ------------------------------------------------------------------------------------ main
-def main(argv: list[str] | None = None) -> int:
+def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--starts", type=int, default=50, help="random robot starts (default 50)")
     p.add_argument("--seed", type=int, default=0, help="seed of the start sampler (default 0)")
-    p.add_argument("--budget", type=float, default=10.0, help="motion budget per action attempt, s")
-    p.add_argument("--budget-growth", type=float, default=1.5,
-                   help="attempt k gets budget * growth^(k-1) (default 1.5, as the demo)")
-    p.add_argument("--attempts", type=int, default=3, help="tries per action (default 3, as the demo)")
-    p.add_argument("--backtracks", type=int, default=2, help="pick re-plans per failing action (default 2, as the demo)")
+    m = MotionStage()  # the demo's motion defaults
+    p.add_argument("--budget", type=float, default=m.phase_budget_s,
+                   help=f"motion budget per action attempt, s (default {m.phase_budget_s:g}, as the demo)")
+    p.add_argument("--budget-growth", type=float, default=m.budget_growth,
+                   help=f"attempt k gets budget * growth^(k-1) (default {m.budget_growth:g}, as the demo)")
+    p.add_argument("--attempts", type=int, default=m.attempts,
+                   help=f"tries per action (default {m.attempts}, as the demo)")
+    p.add_argument("--backtracks", type=int, default=m.backtracks,
+                   help=f"pick re-plans per failing action (default {m.backtracks}, as the demo)")
     p.add_argument("--motion", choices=("rrt", "trajopt"), default="rrt", help="motion back-end (default rrt)")
     p.add_argument("--encodings", default=",".join(ENCODINGS), help="comma-separated (default both)")
     p.add_argument("--workers", type=int, default=1, help="parallel processes (default 1)")
@@ -320,7 +324,52 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--max-minutes", type=float, default=None,
                    help="stop starting new runs after this wall time; the summary covers what ran")
     p.add_argument("--no-readme", action="store_true", help="do not update benchmarks/README.md")
-    args = p.parse_args(argv)
+    return p
+
+
+def _run_jobs(jobs: list, workers: int, deadline: float | None, record) -> None:
+    """Run the jobs in order (one process) or ``workers`` at a time, passing each row to ``record``;
+    no job starts after ``deadline`` (a ``time.perf_counter`` value, or None)."""
+    if workers <= 1:
+        for job in jobs:
+            if deadline is not None and time.perf_counter() > deadline:
+                break
+            record(_worker(job))
+    else:
+        from concurrent.futures import ProcessPoolExecutor, wait, FIRST_COMPLETED
+
+        with ProcessPoolExecutor(workers) as ex:
+            pending = set()
+            it = iter(jobs)
+            while True:
+                while len(pending) < workers and (deadline is None or time.perf_counter() < deadline):
+                    job = next(it, None)
+                    if job is None:
+                        break
+                    pending.add(ex.submit(_worker, job))
+                if not pending:
+                    break
+                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for f in finished:
+                    record(f.result())
+
+
+def _write_csv(path: Path, rows: list[dict]) -> None:
+    """One line per run: start, encoding, outcome, costs, per-step success, reason."""
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["start", "x", "y", "yaw", "encoding", "n_actions", "success", "failed_step",
+                    "failed_action", "time_s", "base_cost", "arm_cost"]
+                   + [f"step{k + 1}_ok" for k in range(len(STEP_NAMES))] + ["reason"])
+        for r in rows:
+            w.writerow([r["start"], f"{r['x']:.3f}", f"{r['y']:.3f}", f"{r['yaw']:.3f}", r["encoding"],
+                        r["n_actions"], int(r["success"]), r["failed_step"] or "", r["failed_action"],
+                        f"{r['time_s']:.2f}", f"{r['base_cost']:.3f}", f"{r['arm_cost']:.3f}"]
+                       + [int(s) for s in r["steps_ok"]] + [r["reason"]])
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
     from vkc_up.domains.generators import arena
 
     out = Path(args.out)
@@ -350,28 +399,7 @@ def main(argv: list[str] | None = None) -> int:
               f"steps {''.join('1' if s else '0' for s in row['steps_ok'])} {row['time_s']:6.1f} s "
               f"{row['failed_action']} {row['reason'][:90]}", flush=True)
 
-    if args.workers <= 1:
-        for job in jobs:
-            if deadline is not None and time.perf_counter() > deadline:
-                break
-            record(_worker(job))
-    else:
-        from concurrent.futures import ProcessPoolExecutor, wait, FIRST_COMPLETED
-
-        with ProcessPoolExecutor(args.workers) as ex:
-            pending = set()
-            it = iter(jobs)
-            while True:
-                while len(pending) < args.workers and (deadline is None or time.perf_counter() < deadline):
-                    job = next(it, None)
-                    if job is None:
-                        break
-                    pending.add(ex.submit(_worker, job))
-                if not pending:
-                    break
-                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for f in finished:
-                    record(f.result())
+    _run_jobs(jobs, args.workers, deadline, record)
     # a start counts only if every encoding ran on it (side by side)
     per_start: dict[int, set] = {}
     for r in rows:
@@ -386,16 +414,7 @@ def main(argv: list[str] | None = None) -> int:
               "wall_s": time.perf_counter() - t_wall, "load_avg": os.getloadavg()}
     summary = summarise(rows, steps, table, config)
     (out / "multistep.json").write_text(json.dumps(summary | {"runs": rows}, indent=1))
-    with (out / "multistep.csv").open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["start", "x", "y", "yaw", "encoding", "n_actions", "success", "failed_step",
-                    "failed_action", "time_s", "base_cost", "arm_cost"]
-                   + [f"step{k + 1}_ok" for k in range(len(STEP_NAMES))] + ["reason"])
-        for r in rows:
-            w.writerow([r["start"], f"{r['x']:.3f}", f"{r['y']:.3f}", f"{r['yaw']:.3f}", r["encoding"],
-                        r["n_actions"], int(r["success"]), r["failed_step"] or "", r["failed_action"],
-                        f"{r['time_s']:.2f}", f"{r['base_cost']:.3f}", f"{r['arm_cost']:.3f}"]
-                       + [int(s) for s in r["steps_ok"]] + [r["reason"]])
+    _write_csv(out / "multistep.csv", rows)
     if rows:
         plot(summary, out / "multistep.png")
     md = markdown(summary)

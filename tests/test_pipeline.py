@@ -1,10 +1,16 @@
-"""The whole pipeline (vkc_up.pipeline): drawer end to end with real planners, timing, replay and
-rendering at a small size; every bad-input path raises before any motion planning and writes nothing."""
+"""The whole pipeline (vkc_up.pipeline): the arena tool-use task and the drawer end to end with real
+planners, timing, replay and rendering at a small size (the drawer also through the conventional
+encoding and the trajopt back-end); every bad-input path raises before any motion planning and writes
+nothing.
+
+Motion budgets are generous: a seeded run succeeds on its first attempt on an idle machine, and the
+budgets leave room for a loaded one, so the outcome does not depend on the machine's speed."""
 
 from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 import vkc_up
@@ -13,14 +19,16 @@ from vkc_up.errors import MotionError, PlanningError, TaskSpecError, TimingError
 from vkc_up.pipeline import MotionStage, PipelineOptions, check_output_dir, prepare, run_task, state_error
 
 SMALL = dict(width=96, height=72, max_frames_per_action=3, hold_frames=1)
+BUDGET_S = 30.0  # per attempt of an action; seeded runs here need a fraction of it
 
 
 @pytest.fixture(scope="module")
 def drawer_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("drawer")
-    return run_task("drawer", seed=0, out=out, phase_budget_s=20.0, **SMALL), out  # wall-clock budget: room for a loaded machine
+    return run_task("drawer", seed=0, out=out, phase_budget_s=BUDGET_S, **SMALL), out
 
 
+@pytest.mark.slow
 def test_drawer_end_to_end(drawer_run):
     run, out = drawer_run
     assert run.success, run.reason
@@ -37,6 +45,7 @@ def test_drawer_end_to_end(drawer_run):
     assert abs(run.trajectory_duration_s - sum(a.duration_s for a in run.actions)) < 1e-9
 
 
+@pytest.mark.slow
 def test_drawer_outputs(drawer_run):
     from vkc_up.timing import read_trajectory
 
@@ -58,6 +67,67 @@ def test_drawer_outputs(drawer_run):
     frames = imageio.mimread(out / "demo.gif")
     assert len(frames) >= 4 and frames[0].shape[:2] == (72, 96)
     assert len({f.tobytes() for f in frames}) >= 3  # the scene moves
+
+
+def _local(pose, p):
+    """World point ``p`` in the frame of a spec ``pose`` (xyz, quat xyzw)."""
+    from vkc_up.motion.ik import quat_to_matrix
+
+    return quat_to_matrix(pose.quat).T @ (np.asarray(p, float) - np.asarray(pose.xyz, float))
+
+
+@pytest.mark.slow
+def test_arena_end_to_end():
+    """The README's demo task through run_task: ten actions, each timed, verified and replayed
+    without a collision; at the end (in the execution world, which only saw the timed trajectories)
+    the cabinet door is closed, the cube lies on a shelf inside the cabinet and the stick is back on
+    its table."""
+    task = vkc_up.get_task("arena")
+    run = run_task(task, seed=0, out=None, render=False, phase_budget_s=BUDGET_S)
+    assert run.success, run.reason
+    assert len(run.actions) == 10 and [a.status for a in run.actions] == ["ok"] * 10
+    for a in run.actions:
+        assert a.verified and a.replay_states > 0 and a.replay_collisions == 0, a
+        assert a.sync_error < 1e-3
+    assert [a.kind for a in run.actions][2] == "place-pushed"  # the cube pushed out through the stick
+    # the door was opened (action 6) before the cube went in, and closed again (action 10); the
+    # trajectories hold the door joint as the chain runs it (inverted when the chain goes through
+    # the door), so the magnitude is compared
+    door = "cabinet0_cabinet_door_joint"
+    opened = run.segments[5].trajectory
+    assert abs(opened.q[-1, list(opened.joint_names).index(door)]) == pytest.approx(1.5, abs=0.05)
+    end = run.end_state
+    assert end.held == []
+    assert end.object_joints["cabinet0"][door] == pytest.approx(0.0, abs=0.05)
+    # the cube (0.2 m) inside the carcass: x across the width (front at -w/2), y along the depth,
+    # z between the floor board (0.08 m) and the top board (h - 0.02)
+    cab = next(o for o in task.objects if o.name == "cabinet0")
+    w, d, h = (cab.params[k] for k in ("width", "depth", "height"))
+    x, y, z = _local(cab.pose, end.object_poses["marker0"][0])
+    assert abs(x) < w / 2 - 0.1 and abs(y) < d / 2 - 0.1 and 0.08 + 0.1 < z < h - 0.02 - 0.1
+    assert np.allclose(end.object_poses["marker0"][0], task.place("loc_cabinet_room").pose.xyz, atol=0.01)
+    assert np.allclose(end.object_poses["stick0"][0][:2], task.place("loc_on_table1").pose.xyz[:2], atol=0.01)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("encoding, motion, seed, kinds", [
+    ("conventional", "rrt", 3, ["move-base", "arm-operate"]),
+    ("vkc", "trajopt", 0, ["pick", "place-articulated"]),
+], ids=["conventional", "trajopt"])
+def test_drawer_through_the_other_pipelines(encoding, motion, seed, kinds):
+    """The drawer opened through the conventional encoding (base move, then an arm-only open) and
+    through the trajopt back-end: every action timed, verified, replayed without a collision, and the
+    drawer out at its goal (0.6 m) in the execution world."""
+    run = run_task("drawer", encoding=encoding, motion=motion, seed=seed, out=None, render=False,
+                   phase_budget_s=BUDGET_S)
+    assert run.success, run.reason
+    assert [a.kind for a in run.actions] == kinds and all(a.ok for a in run.actions)
+    for a in run.actions:
+        assert a.verified and a.duration_s > 0 and a.replay_states > 0 and a.replay_collisions == 0
+        assert a.sync_error < 1e-3
+    assert run.actions[-1].closed_chain_checked  # the drawer's case stays put along the timed opening
+    assert run.end_state.object_joints["drawer0"]["drawer0_base_drawer_joint"] == pytest.approx(0.6, abs=0.05)
+    assert run.end_state.held == []
 
 
 def test_state_error_sees_a_moved_object():
@@ -153,6 +223,7 @@ def test_api_is_exported():
     assert vkc_up.run_task is run_task and vkc_up.PipelineOptions is PipelineOptions
 
 
+@pytest.mark.slow
 def test_articulated_place_settles_within_the_joint_goal_tolerance():
     """A closed-chain place that stopped 0.01 m short of the goal (within the authors' +-0.05) is
     planned to the value reached, counts as done and says by how much it fell short."""
@@ -165,7 +236,7 @@ def test_articulated_place_settles_within_the_joint_goal_tolerance():
     task = drawer()
     s = MotionSession(task, world_options=world_options(PipelineOptions()))
     try:
-        runner = ActionRunner(s, MotionOptions(strict=False, phase_budget_s=20.0), seed=0)
+        runner = ActionRunner(s, MotionOptions(strict=False, phase_budget_s=BUDGET_S), seed=0)
         assert runner.execute("(pick-vkc drawer0 drawer0_closed vkc)",
                               next_action="(place-vkc drawer0 drawer0_opened vkc)").success
         action = "(place-vkc drawer0 drawer0_opened vkc)"

@@ -13,6 +13,8 @@ from vkc_up.motion.session import MotionSession
 from vkc_up.motion.tool_use import held_through_tool, place_pushed
 from vkc_up.pipeline import ActionRecord, PipelineOptions, plan_motions, world_options
 
+pytestmark = pytest.mark.slow  # motion planning on the arena
+
 
 @pytest.fixture(scope="module")
 def arena_after_push():

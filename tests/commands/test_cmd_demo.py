@@ -39,12 +39,13 @@ def test_bad_choice_is_argparse_exit_2(capsys):
     assert e.value.code == 2
 
 
+@pytest.mark.slow
 def test_demo_drawer_json(tmp_path, capsys):
     """One CLI run end to end: Ruckig timing, JSON summary on stdout, one progress line per action
     and stage on stderr, the output files."""
     out = tmp_path / "d"
     code, stdout, err = run(["demo", "--task", "drawer", "--timing", "ruckig", "--no-render", "--json",
-                             "--budget", "20", "--out", str(out)], capsys)
+                             "--budget", "30", "--out", str(out)], capsys)
     doc = json.loads(stdout)
     assert code == 0, doc["reason"]
     assert doc["success"] and doc["timing"] == "ruckig" and doc["encoding"] == "vkc"
@@ -55,3 +56,27 @@ def test_demo_drawer_json(tmp_path, capsys):
     lines = [ln for ln in err.splitlines() if ln.startswith("[")]
     assert len(lines) == 4 and "motion planned" in lines[0] and "(place-vkc drawer0" in lines[3]
     assert " ok " in lines[3]
+
+
+@pytest.mark.slow
+def test_demo_exit_1_names_the_failed_action(tmp_path, capsys, task_files):
+    """A task whose plan is fine but whose place no arm can reach (2.6 m up): the pick is done,
+    the place fails in the motion stage, ``vkc-up demo`` exits 1, and summary.json records both
+    actions with the failure's stage and reason; the one timed segment is still written."""
+    out = tmp_path / "d"
+    task = task_files.write(task_files.unreachable_place(), "high_shelf.yaml")
+    code, stdout, err = run(["demo", "--task", task, "--no-render", "--json", "--budget", "5",
+                             "--out", str(out)], capsys)
+    assert code == 1, err
+    summary = json.loads((out / "summary.json").read_text())
+    assert json.loads(stdout) == summary
+    assert summary["success"] is False and summary["n_actions"] == 2 and summary["n_succeeded"] == 1
+    pick, place = summary["actions"]
+    assert pick["action"] == "(pick-vkc ball_1 table_1 vkc)" and pick["status"] == "ok"
+    assert place["action"] == "(place-vkc ball_1 table_2 vkc)"
+    assert (place["status"], place["stage"]) == ("failed", "motion")
+    assert "no IK to put 'ball_1' at 'table_2'" in place["reason"]
+    assert summary["reason"].startswith("action 2 (place-vkc ball_1 table_2 vkc) failed (motion)")
+    assert sorted(p.name for p in out.iterdir()) == ["plan.json", "summary.json", "trajectory.csv",
+                                                     "trajectory.json"]
+    assert "FAILED" in err

@@ -26,6 +26,7 @@ import sys
 
 from vkc_up.commands._common import emit_json, positive_float, positive_int
 from vkc_up.domains import ENCODINGS
+from vkc_up.pipeline import MotionStage
 
 _TASKS_HELP = "arena (default), drawer, door, rearrange, or a task spec PATH.yaml"
 
@@ -50,7 +51,7 @@ def _progress(total_ref: list, stage: str):
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from vkc_up.pipeline import MotionStage, PipelineOptions, RenderStage, TimingStage, execute, prepare
+    from vkc_up.pipeline import PipelineOptions, RenderStage, TimingStage, execute, prepare
 
     out = args.out or str(Path("out") / f"demo-{Path(str(args.task)).stem}")
     total = [0]
@@ -94,8 +95,8 @@ def register(subparsers) -> None:
                    help="time parameterisation (default toppra)")
     p.add_argument("--seed", type=int, default=0, metavar="S",
                    help="random seed of the motion layer and the task generator (default 0)")
-    p.add_argument("--budget", type=positive_float, default=10.0, metavar="SEC",
-                   help="motion-planning budget per attempt of an action (default 10)")
+    p.add_argument("--budget", type=positive_float, default=MotionStage.phase_budget_s, metavar="SEC",
+                   help=f"motion-planning budget per attempt of an action (default {MotionStage.phase_budget_s:g})")
     p.add_argument("--no-render", action="store_true", help="do not render the animation")
     p.add_argument("--json", action="store_true", help="print summary.json's content on stdout")
     p.set_defaults(func=run)

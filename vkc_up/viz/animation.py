@@ -5,8 +5,8 @@ PyBullet's TinyRenderer works in DIRECT mode (no screen, no GPU). Each frame is 
 the frames are written with imageio. Files are written to a temporary name beside the target and moved
 into place, so an interrupted render never leaves a half-written animation.
 
-Measured here: one 480x360 TinyRenderer frame of the robot scene takes about 0.1-0.2 s on one core,
-so a demo of ~150 frames renders in well under a minute.
+TinyRenderer draws on the CPU, so the cost of an animation grows with its number of frames; callers
+bound that number (the pipeline renders at most a fixed count per action).
 """
 
 from __future__ import annotations
