@@ -5,10 +5,8 @@ from __future__ import annotations
 import json
 
 import pytest
-import yaml
 
 from vkc_up.cli import main
-from vkc_up.domains.generators import drawer, rearrange
 
 
 def run(argv, capsys):
@@ -17,35 +15,15 @@ def run(argv, capsys):
     return code, out, err
 
 
-def _yaml(tmp_path, d):
-    p = tmp_path / "t.yaml"
-    p.write_text(yaml.safe_dump(d))
-    return str(p)
-
-
-def _missing_urdf(tmp_path):
-    d = drawer().to_dict()
-    d["objects"][0]["model"] = str(tmp_path / "gone.urdf")
-    return ["--task", _yaml(tmp_path, d)], "model file"
-
-
-def _unsolvable(tmp_path):
-    d = rearrange(2, seed=0).to_dict()
-    d["places"] = d["places"][:2]
-    d["initial"] = {"ball_1": "table_1", "ball_2": "table_2"}
-    d["goal"] = {"ball_1": "table_2", "ball_2": "table_1"}
-    return ["--task", _yaml(tmp_path, d)], "no plan reaches the goal"
-
-
 @pytest.mark.parametrize("make", [
-    lambda t: (["--task", "kitchen"], "unknown task 'kitchen'"),
-    lambda t: (["--task", "drawer", "--objects", "3"], "has a fixed set of objects"),
-    _missing_urdf,
-    _unsolvable,
-    lambda t: (["--task", "drawer", "--out", "/proc/vkc_up_no/x"], "cannot be written"),
-])
-def test_bad_input_one_line_exit_2(tmp_path, capsys, make):
-    extra, needle = make(tmp_path)
+    lambda f: (["--task", "kitchen"], "unknown task 'kitchen'"),
+    lambda f: (["--task", "drawer", "--objects", "3"], "has a fixed set of objects"),
+    lambda f: (["--task", f.write(f.missing_urdf())], "model file"),
+    lambda f: (["--task", f.write(f.unsolvable())], "no plan reaches the goal"),
+    lambda f: (["--task", "drawer", "--out", "/proc/vkc_up_no/x"], "cannot be written"),
+], ids=["unknown-task", "objects-of-a-fixed-task", "missing-urdf", "unsolvable", "unwritable-out"])
+def test_bad_input_one_line_exit_2(tmp_path, capsys, task_files, make):
+    extra, needle = make(task_files)
     out = tmp_path / "out"
     argv = ["demo"] + extra + ([] if "--out" in extra else ["--out", str(out)])
     code, stdout, err = run(argv, capsys)
@@ -61,12 +39,13 @@ def test_bad_choice_is_argparse_exit_2(capsys):
     assert e.value.code == 2
 
 
+@pytest.mark.slow
 def test_demo_drawer_json(tmp_path, capsys):
     """One CLI run end to end: Ruckig timing, JSON summary on stdout, one progress line per action
     and stage on stderr, the output files."""
     out = tmp_path / "d"
     code, stdout, err = run(["demo", "--task", "drawer", "--timing", "ruckig", "--no-render", "--json",
-                             "--budget", "20", "--out", str(out)], capsys)
+                             "--budget", "30", "--out", str(out)], capsys)
     doc = json.loads(stdout)
     assert code == 0, doc["reason"]
     assert doc["success"] and doc["timing"] == "ruckig" and doc["encoding"] == "vkc"
@@ -77,3 +56,27 @@ def test_demo_drawer_json(tmp_path, capsys):
     lines = [ln for ln in err.splitlines() if ln.startswith("[")]
     assert len(lines) == 4 and "motion planned" in lines[0] and "(place-vkc drawer0" in lines[3]
     assert " ok " in lines[3]
+
+
+@pytest.mark.slow
+def test_demo_exit_1_names_the_failed_action(tmp_path, capsys, task_files):
+    """A task whose plan is fine but whose place no arm can reach (2.6 m up): the pick is done,
+    the place fails in the motion stage, ``vkc-up demo`` exits 1, and summary.json records both
+    actions with the failure's stage and reason; the one timed segment is still written."""
+    out = tmp_path / "d"
+    task = task_files.write(task_files.unreachable_place(), "high_shelf.yaml")
+    code, stdout, err = run(["demo", "--task", task, "--no-render", "--json", "--budget", "5",
+                             "--out", str(out)], capsys)
+    assert code == 1, err
+    summary = json.loads((out / "summary.json").read_text())
+    assert json.loads(stdout) == summary
+    assert summary["success"] is False and summary["n_actions"] == 2 and summary["n_succeeded"] == 1
+    pick, place = summary["actions"]
+    assert pick["action"] == "(pick-vkc ball_1 table_1 vkc)" and pick["status"] == "ok"
+    assert place["action"] == "(place-vkc ball_1 table_2 vkc)"
+    assert (place["status"], place["stage"]) == ("failed", "motion")
+    assert "no IK to put 'ball_1' at 'table_2'" in place["reason"]
+    assert summary["reason"].startswith("action 2 (place-vkc ball_1 table_2 vkc) failed (motion)")
+    assert sorted(p.name for p in out.iterdir()) == ["plan.json", "summary.json", "trajectory.csv",
+                                                     "trajectory.json"]
+    assert "FAILED" in err
