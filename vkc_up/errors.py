@@ -31,3 +31,7 @@ class MotionError(VkcError):
 
 class TimingError(VkcError):
     """A path cannot be time-parameterised or a trajectory violates its limits."""
+
+
+class RobotError(VkcError):
+    """A robot description (robot YAML, its SRDF, or how they fit the URDF) is malformed or inconsistent."""

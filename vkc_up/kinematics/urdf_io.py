@@ -25,6 +25,7 @@ import numpy as np
 
 from vkc_up.errors import UrdfError
 from vkc_up.kinematics.tree import Joint, KinematicTree
+from vkc_up.kinematics.urdf_source import normalize_xml_declaration, ros_package_dirs
 
 
 def _read_source(path_or_string: str | os.PathLike) -> tuple[bytes, str, str | None]:
@@ -148,6 +149,7 @@ def load_urdf(
     import yourdfpy
 
     data, where, base_dir = _read_source(path_or_string)
+    data = normalize_xml_declaration(data)  # hook (issue 14): headers PyBullet accepts
     try:
         root = etree.fromstring(data, parser=etree.XMLParser(remove_blank_text=True, resolve_entities=False))
     except etree.XMLSyntaxError as err:
@@ -180,7 +182,7 @@ def load_urdf(
         raise UrdfError(f"{where}: malformed URDF element: {err}") from None
     for link in robot.links:
         _check_link(link, where)
-    pkg = dict(package_dirs or {})
+    pkg = {**ros_package_dirs(), **dict(package_dirs or {})}  # hook (issue 14): ROS_PACKAGE_PATH
     for link in robot.links:
         for kind, elems in (("visual", link.visuals), ("collision", link.collisions)):
             for el in elems:
