@@ -1,0 +1,12 @@
+# The paper's robot: Husky base, UR5e arm, fixed parallel gripper (vkc_up.kinematics.models.husky_ur5e,
+# written to urdf/husky_ur5e.urdf). Base collision: one cylinder r 0.5 m (husky_ur5e_box: the body's box).
+name: husky_ur5e
+urdf: vkc_up:husky_ur5e
+group: [ur_arm_shoulder_pan_joint, ur_arm_shoulder_lift_joint, ur_arm_elbow_joint,
+        ur_arm_wrist_1_joint, ur_arm_wrist_2_joint, ur_arm_wrist_3_joint]
+ee_link: ur_arm_ee_link
+tool: {xyz: [0.2, 0, 0], approach: [1, 0, 0], closing: [0, 1, 0]}   # gripper_tcp_link
+base: {link: base_footprint, z: 0.0}
+home: {ur_arm_shoulder_pan_joint: 1.7062, ur_arm_shoulder_lift_joint: -0.8678, ur_arm_elbow_joint: -2.2043,
+       ur_arm_wrist_1_joint: -0.0347, ur_arm_wrist_2_joint: 1.6315, ur_arm_wrist_3_joint: 0.6596}
+limits: {default: {acceleration: 2.0, jerk: 20.0}}

@@ -1,0 +1,94 @@
+"""A robot is data: :class:`RobotDescription` and :func:`load_robot` read a robot YAML file.
+
+A robot file (YAML) names::
+
+    name: panda                                   # default: the file's stem
+    urdf: pybullet_data:franka_panda/panda.urdf   # path (relative to this file), pybullet_data:<rel>,
+                                                  # package://pkg/rel, or vkc_up:<model> (a built-in)
+    srdf: panda.srdf                              # optional; its group_states merge into configurations
+    group: [panda_joint1, ..., panda_joint7]      # or an SRDF group name
+    ee_link: panda_hand
+    tool: {xyz: [0, 0, 0.1034], rpy: [0, 0, 0], approach: [0, 0, 1], closing: [0, 1, 0]}
+    base: {link: panda_link0, z: 0.5, replaces: []}   # the root link the virtual planar base moves
+    home: {panda_joint4: -2.0, ...}
+    start: {panda_finger_joint1: 0.04}            # held values of joints outside the group
+    configurations: {ready: {...}}                # goto-vkc targets
+    collision: {panda_link0: {add: [{box: [0.5, 0.5, 0.5], xyz: [0, 0, -0.25]}]}}
+    limits: {default: {acceleration: 2.0, jerk: 20.0}, panda_joint1: {velocity: 2.0}}
+
+Only the group's joints move; every other movable joint of the URDF (fingers, wheels listed in
+``base.replaces``, a head) is held at its ``start`` value (default 0 clipped into its limits) and
+becomes a fixed joint of :meth:`RobotDescription.planning_tree`, so the VKC built from a description
+has exactly the virtual base and the group as its joints, whatever the robot.
+
+The tool frame is the TCP's pose in the EE link (``tool.xyz`` / ``tool.rpy``) plus two unit axes in
+the TCP frame: ``approach`` (the direction the hand moves in to grasp) and ``closing`` (the direction
+the fingers close along). A grasp written for the *canonical* tool frame (x = approach, y = closing,
+origin at the TCP) carries over to any hand through :meth:`ToolFrame.ee_grasp`.
+
+Shipped names (``husky_ur5e``, ``panda``, ...) resolve to ``vkc_up/data/robots/<name>.yaml``.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from vkc_up.errors import RobotError
+from vkc_up.robots import schema
+from vkc_up.robots.model import RobotDescription
+from vkc_up.robots.schema import Where, echo
+
+__all__ = ["SHIPPED_DIR", "RobotDescription", "load_robot", "robot_file", "shipped_robots"]
+
+#: Folder of the shipped robot files.
+SHIPPED_DIR = Path(__file__).resolve().parent.parent / "data" / "robots"
+
+
+def shipped_robots() -> list[str]:
+    """Names of the shipped robot files."""
+    return sorted(p.stem for p in SHIPPED_DIR.glob("*.yaml"))
+
+
+def robot_file(path_or_name: str | os.PathLike) -> Path:
+    """The robot file for a path or a shipped name.
+
+    Raises:
+        RobotError: neither an existing file nor a shipped name.
+    """
+    text = str(path_or_name)
+    if text in shipped_robots():
+        return SHIPPED_DIR / f"{text}.yaml"
+    p = Path(text).expanduser()
+    if p.is_file():
+        return p
+    raise RobotError(f"robot {echo(text)} is neither a robot file nor a shipped robot "
+                     f"(shipped: {', '.join(shipped_robots())})")
+
+
+def load_robot(path_or_name: str | os.PathLike) -> RobotDescription:
+    """Read and check a robot file (a path, or a shipped name such as ``husky_ur5e``).
+
+    Raises:
+        RobotError: an unknown key, a malformed value, a URDF that does not load (kinematic loop,
+            missing mesh file: the message names the path tried), an SRDF naming links the URDF lacks,
+            a group with no joint, an end-effector outside the group's chain, a planar base on a robot
+            whose root is fixed to the world, a home or configuration value outside the joint limits.
+    """
+    import yaml
+
+    path = robot_file(path_or_name)
+    where = Where(str(path))
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as err:
+        raise where.error(f"not valid YAML: {' '.join(str(err).split())[:160]}") from None
+    data = schema.mapping(data, where, schema.TOP_KEYS)
+    for key in ("urdf", "group", "ee_link"):
+        if key not in data:
+            raise where.error(f"missing key {key!r}")
+    from vkc_up.robots.sections import description
+
+    return description(data, path, where)
+
+

@@ -1,0 +1,261 @@
+"""Assembling a :class:`~vkc_up.robots.description.RobotDescription` from a robot file's parsed YAML.
+
+Each section is read by one function that checks it against the URDF's tree and raises a one-line
+:class:`~vkc_up.errors.RobotError` naming the file and key; :func:`description` calls them in the
+order in which each needs the previous ones (tree, SRDF, group, EE, base, postures, limits).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vkc_up.kinematics import se3
+from vkc_up.kinematics.tree import KinematicTree
+from vkc_up.robots import schema
+from vkc_up.errors import RobotError, VkcError
+from vkc_up.robots.model import BaseSpec, CollisionOverride, RateLimits, RobotDescription, Shape, ToolFrame
+from vkc_up.robots.schema import Where, echo
+from vkc_up.robots.srdf import Srdf, group_joints, parse_srdf, validate_srdf
+
+#: Prefix of a built-in generated model (:func:`vkc_up.kinematics.models.robot_model`).
+BUILTIN_PREFIX = "vkc_up:"
+#: Root link names that mean "this URDF is bolted to the world".
+WORLD_ROOTS = ("world", "map", "odom")
+
+#: Values a joint may take at most this far outside its limits (rounding in hand-written files).
+LIMIT_TOLERANCE = 1e-9
+
+
+def urdf_tree(ref: str, base_dir: Path, where: Where) -> tuple[KinematicTree, Path | None]:
+    """Load the URDF a robot file names (forms of ``ref``: :mod:`vkc_up.robots.description`)."""
+    from vkc_up.kinematics.urdf_io import load_urdf
+    from vkc_up.kinematics.urdf_source import resolve_urdf_reference
+
+    try:
+        if ref.startswith(BUILTIN_PREFIX):
+            from vkc_up.kinematics.models import robot_model
+
+            return robot_model(ref[len(BUILTIN_PREFIX):]), None
+        path, tried = resolve_urdf_reference(ref, base_dir)
+        if not path.is_file():
+            raise where.error(f"URDF {echo(ref)} not found (tried {', '.join(map(str, tried[:3]))})")
+        return load_urdf(path), path
+    except RobotError:
+        raise
+    except VkcError as err:
+        raise where.error(str(err)) from None
+
+
+def load_srdf(ref: Any, base_dir: Path, tree: KinematicTree, where: Where) -> Srdf:
+    """Parse the SRDF a robot file names and check it against the URDF's tree."""
+    from vkc_up.kinematics.urdf_source import resolve_urdf_reference
+
+    path, tried = resolve_urdf_reference(schema.string(ref, where), base_dir)
+    if not path.is_file():
+        raise where.error(f"SRDF {echo(ref)} not found (tried {', '.join(map(str, tried[:3]))})")
+    srdf = parse_srdf(path)
+    validate_srdf(srdf, tree)
+    return srdf
+
+
+def resolve_group(value: Any, srdf: Srdf | None, tree: KinematicTree, where: Where) -> tuple[str, ...]:
+    """The group's movable joints from an SRDF group name or a joint list."""
+    if isinstance(value, str):
+        if srdf is None:
+            raise where.error(f"names SRDF group {echo(value)} but the robot file has no srdf")
+        joints = group_joints(srdf, value, tree)
+    else:
+        joints = schema.names(value, where)
+        for j in joints:
+            if j not in tree.joints:
+                raise where.error(f"joint {echo(j)} is not a joint of the URDF")
+            if not tree.joints[j].movable:
+                raise where.error(f"joint {j!r} is a fixed joint")
+    if not joints:
+        raise where.error("the group has no movable joint")
+    return joints
+
+
+def _shape(value: Any, where: Where) -> Shape:
+    m = schema.mapping(value, where, schema.SHAPE_KEYS)
+    kinds = [k for k in ("box", "cylinder", "sphere") if k in m]
+    if len(kinds) != 1:
+        raise where.error("a shape needs exactly one of box: [x, y, z], cylinder: [radius, length], sphere: radius")
+    kind = kinds[0]
+    if kind == "sphere":
+        size = (schema.number(m[kind], where / kind, positive=True),)
+    else:
+        size = schema.vector(m[kind], where / kind, 3 if kind == "box" else 2)
+        if not all(s > 0 for s in size):
+            raise (where / kind).error(f"sizes must be > 0, got {echo(list(size))}")
+    origin = se3.xyz_rpy_to_matrix(schema.vector(m.get("xyz", (0, 0, 0)), where / "xyz"),
+                                   schema.vector(m.get("rpy", (0, 0, 0)), where / "rpy"))
+    return Shape(kind, size, origin)
+
+
+def _collision_overrides(value: Any, tree: KinematicTree, where: Where) -> dict[str, CollisionOverride]:
+    out = {}
+    for link, spec in schema.mapping(value, where).items():
+        w = where / link
+        if link not in tree.links:
+            raise w.error(f"link {echo(link)} is not a link of the URDF")
+        if isinstance(spec, list):
+            out[link] = CollisionOverride(tuple(_shape(s, w / str(i)) for i, s in enumerate(spec)), replace=True)
+        else:
+            m = schema.mapping(spec, w, ("add",))
+            shapes = m.get("add")
+            if not isinstance(shapes, list):
+                raise (w / "add").error(f"expected a list of shapes, got {echo(shapes)}")
+            out[link] = CollisionOverride(tuple(_shape(s, w / "add" / str(i)) for i, s in enumerate(shapes)),
+                                          replace=False)
+    return out
+
+
+def _apply_collision(tree: KinematicTree, overrides: Mapping[str, CollisionOverride]) -> KinematicTree:
+    import yourdfpy
+
+    if not overrides:
+        return tree
+    tree = tree.copy()
+    for link, ov in overrides.items():
+        collisions = [] if ov.replace else list(tree.links[link].collisions)
+        for s in ov.shapes:
+            if s.kind == "box":
+                geom = yourdfpy.Geometry(box=yourdfpy.Box(size=np.asarray(s.size, dtype=float)))
+            elif s.kind == "cylinder":
+                geom = yourdfpy.Geometry(cylinder=yourdfpy.Cylinder(radius=s.size[0], length=s.size[1]))
+            else:
+                geom = yourdfpy.Geometry(sphere=yourdfpy.Sphere(radius=s.size[0]))
+            collisions.append(yourdfpy.Collision(name=None, origin=s.origin.copy(), geometry=geom))
+        tree.links[link].collisions = collisions
+    return tree
+
+
+def _ee_link(value: Any, tree: KinematicTree, group: tuple[str, ...], where: Where) -> str:
+    ee = schema.string(value, where)
+    if ee not in tree.links:
+        raise where.error(f"link {echo(ee)} is not a link of the URDF")
+    on_path = set()
+    link = ee
+    while link in tree.parent_joint:
+        j = tree.parent_joint[link]
+        on_path.add(j.name)
+        link = j.parent
+    off = [j for j in group if j not in on_path]
+    if off:
+        raise where.error(f"end-effector {ee!r} is outside the group's chain: group joint {off[0]!r} "
+                          f"does not move it ({len(off)} of {len(group)} group joints do not)")
+    return ee
+
+
+def _tool(value: Any, where: Where) -> ToolFrame:
+    m = schema.mapping(value, where, schema.TOOL_KEYS)
+    tcp = se3.xyz_rpy_to_matrix(schema.vector(m.get("xyz", (0, 0, 0)), where / "xyz"),
+                                schema.vector(m.get("rpy", (0, 0, 0)), where / "rpy"))
+    approach = schema.unit(m.get("approach", (1, 0, 0)), where / "approach")
+    closing = schema.unit(m.get("closing", (0, 1, 0)), where / "closing")
+    if abs(float(np.dot(approach, closing))) > 1e-6:
+        raise where.error("approach and closing axes must be perpendicular")
+    return ToolFrame(tcp, approach, closing)
+
+
+def _base(value: Any, tree: KinematicTree, srdf: Srdf | None, group: tuple[str, ...], where: Where) -> BaseSpec:
+    m = schema.mapping(value, where, schema.BASE_KEYS)
+    link = schema.string(m.get("link", tree.root), where / "link")
+    if link not in tree.links:
+        raise (where / "link").error(f"link {echo(link)} is not a link of the URDF")
+    if link != tree.root or tree.root.lower() in WORLD_ROOTS:
+        j = tree.child_joints[tree.root][0] if tree.child_joints[tree.root] else None
+        how = f" by joint {j.name!r}" if j is not None else ""
+        raise (where / "link").error(
+            f"a planar base needs a free root, but the URDF's root {tree.root!r} is fixed to the world{how} "
+            f"(use a URDF whose root is the robot's base link{'' if link == tree.root else ', ' + repr(link)})")
+    for v in (srdf.virtual_joints if srdf is not None else ()):
+        if v.type == "fixed" and v.child_link == link:
+            raise (where / "link").error(f"the SRDF fixes {link!r} to {v.parent_frame!r} "
+                                         f"(virtual_joint {v.name!r} line {v.line}); a planar base needs it free")
+    replaces = schema.names(m.get("replaces", []), where / "replaces")
+    for j in replaces:
+        if j not in tree.joints:
+            raise (where / "replaces").error(f"joint {echo(j)} is not a joint of the URDF")
+        if j in group:
+            raise (where / "replaces").error(f"joint {j!r} is in the planning group")
+    return BaseSpec(link, schema.number(m.get("z", 0.0), where / "z"), replaces)
+
+
+def _check_values(values: Mapping[str, float], tree: KinematicTree, allowed: tuple[str, ...], what: str,
+                  where: Where) -> None:
+    for name, v in values.items():
+        if name not in allowed:
+            raise (where / name).error(f"joint {echo(name)} is not {what}")
+        j = tree.joints[name]
+        lo = -np.inf if j.lower is None else j.lower
+        hi = np.inf if j.upper is None else j.upper
+        if not lo - LIMIT_TOLERANCE <= v <= hi + LIMIT_TOLERANCE:
+            raise (where / name).error(f"value {v:g} is outside the joint limits [{lo:g}, {hi:g}]")
+
+
+def _clip_zero(tree: KinematicTree, name: str) -> float:
+    j = tree.joints[name]
+    lo = -np.inf if j.lower is None else j.lower
+    hi = np.inf if j.upper is None else j.upper
+    return float(np.clip(0.0, lo, hi))
+
+
+def _postures(data: Mapping[str, Any], tree: KinematicTree, srdf: Srdf | None, group: tuple[str, ...],
+              where: Where) -> tuple[dict, dict, dict]:
+    """(home, held, configurations)."""
+    others = tuple(n for n in tree.movable_joint_names if n not in group)
+    start = schema.joint_values(data.get("start"), where / "start")
+    _check_values(start, tree, others, "a movable joint outside the group", where / "start")
+    held = {n: start.get(n, _clip_zero(tree, n)) for n in others}
+    configs: dict[str, dict[str, float]] = {}
+    for s in (srdf.group_states if srdf is not None else ()):
+        values = s.as_dict()
+        if values and all(n in group for n in values):
+            configs[s.name] = values
+    w = where / "configurations"
+    for name, values in schema.mapping(data.get("configurations"), w).items():
+        configs[name] = schema.joint_values(values, w / name)
+    for name, values in configs.items():
+        _check_values(values, tree, group, "in the planning group", w / name)
+    home_given = schema.joint_values(data.get("home"), where / "home")
+    _check_values(home_given, tree, group, "in the planning group", where / "home")
+    base = configs.get("home", {})
+    home = {n: home_given.get(n, base.get(n, _clip_zero(tree, n))) for n in group}
+    return home, held, configs
+
+
+def _limits(value: Any, group: tuple[str, ...], where: Where) -> dict[str, RateLimits]:
+    out = {}
+    for name, spec in schema.mapping(value, where).items():
+        w = where / name
+        if name != schema.DEFAULT_LIMITS and name not in group:
+            raise w.error(f"joint {echo(name)} is not in the planning group")
+        m = schema.mapping(spec, w, schema.LIMIT_KEYS)
+        out[name] = RateLimits(**{k: schema.number(v, w / k, positive=True) for k, v in m.items()})
+    return out
+
+
+def description(data: Mapping[str, Any], path: Path, where: Where) -> RobotDescription:
+    """Build and check a description from a robot file's top-level mapping (keys already known)."""
+    base_dir = path.resolve().parent
+    tree, urdf = urdf_tree(schema.string(data["urdf"], where / "urdf"), base_dir, where / "urdf")
+    overrides = _collision_overrides(data.get("collision"), tree, where / "collision")
+    tree = _apply_collision(tree, overrides)
+    srdf = load_srdf(data["srdf"], base_dir, tree, where / "srdf") if data.get("srdf") is not None else None
+    group = resolve_group(data["group"], srdf, tree, where / "group")
+    ee = _ee_link(data["ee_link"], tree, group, where / "ee_link")
+    tool = _tool(data.get("tool"), where / "tool")
+    base = _base(data.get("base"), tree, srdf, group, where / "base")
+    home, held, configs = _postures(data, tree, srdf, group, where)
+    limits = _limits(data.get("limits"), group, where / "limits")
+    disabled = tuple((d.link1, d.link2, d.reason) for d in (srdf.disabled_collisions if srdf is not None else ()))
+    name = schema.string(data.get("name", path.stem), where / "name")
+    return RobotDescription(name=name, source=str(path), urdf=urdf, tree=tree, srdf=srdf, group=group, ee_link=ee,
+                            tool=tool, base=base, home=home, held=held, configurations=configs,
+                            collision=overrides, limits=limits, disabled_collisions=disabled)
