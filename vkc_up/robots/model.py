@@ -52,11 +52,16 @@ class BaseSpec:
 
 @dataclass(frozen=True)
 class Shape:
-    """A primitive collision shape: ``kind`` box (size x y z), cylinder (radius, length) or sphere (radius)."""
+    """A primitive collision shape: ``kind`` box (size x y z), cylinder (radius, length) or sphere (radius).
+
+    ``visual`` shapes are drawn too: a part the robot file adds (a pedestal), not just a simpler
+    outline of geometry the URDF already draws (a footprint box).
+    """
 
     kind: str
     size: tuple[float, ...]
     origin: np.ndarray
+    visual: bool = False
 
 
 @dataclass(frozen=True)

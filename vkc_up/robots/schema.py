@@ -20,7 +20,7 @@ TOP_KEYS = ("name", "urdf", "srdf", "group", "ee_link", "tool", "base", "home", 
             "configurations", "collision", "limits")
 TOOL_KEYS = ("xyz", "rpy", "approach", "closing")
 BASE_KEYS = ("link", "z", "replaces")
-SHAPE_KEYS = ("box", "cylinder", "sphere", "xyz", "rpy")
+SHAPE_KEYS = ("box", "cylinder", "sphere", "xyz", "rpy", "visual")
 LIMIT_KEYS = ("velocity", "acceleration", "jerk")
 #: ``limits`` entry that applies to every group joint without its own value.
 DEFAULT_LIMITS = "default"
@@ -81,6 +81,13 @@ def string(value: Any, where: Where) -> str:
     """``value`` as a non-empty string."""
     if not isinstance(value, str) or not value:
         raise where.error(f"expected a non-empty string, got {echo(value)}")
+    return value
+
+
+def flag(value: Any, where: Where) -> bool:
+    """``value`` as a boolean (``true`` / ``false``)."""
+    if not isinstance(value, bool):
+        raise where.error(f"expected true or false, got {echo(value)}")
     return value
 
 

@@ -26,6 +26,9 @@ BUILTIN_PREFIX = "vkc_up:"
 #: Root link names that mean "this URDF is bolted to the world".
 WORLD_ROOTS = ("world", "map", "odom")
 
+#: Colour of the visual override shapes (a dark grey part such as a pedestal).
+OVERRIDE_RGBA = (0.25, 0.25, 0.28, 1.0)
+
 #: Values a joint may take at most this far outside its limits (rounding in hand-written files).
 LIMIT_TOLERANCE = 1e-9
 
@@ -94,7 +97,7 @@ def _shape(value: Any, where: Where) -> Shape:
             raise (where / kind).error(f"sizes must be > 0, got {echo(list(size))}")
     origin = se3.xyz_rpy_to_matrix(schema.vector(m.get("xyz", (0, 0, 0)), where / "xyz"),
                                    schema.vector(m.get("rpy", (0, 0, 0)), where / "rpy"))
-    return Shape(kind, size, origin)
+    return Shape(kind, size, origin, schema.flag(m.get("visual", False), where / "visual"))
 
 
 def _collision_overrides(value: Any, tree: KinematicTree, where: Where) -> dict[str, CollisionOverride]:
@@ -115,6 +118,13 @@ def _collision_overrides(value: Any, tree: KinematicTree, where: Where) -> dict[
     return out
 
 
+def _override_material():
+    import yourdfpy
+
+    # PyBullet rejects a <material> without a name
+    return yourdfpy.Material(name="vkc_robot_override", color=yourdfpy.Color(rgba=np.asarray(OVERRIDE_RGBA)))
+
+
 def _apply_collision(tree: KinematicTree, overrides: Mapping[str, CollisionOverride]) -> KinematicTree:
     import yourdfpy
 
@@ -131,6 +141,9 @@ def _apply_collision(tree: KinematicTree, overrides: Mapping[str, CollisionOverr
             else:
                 geom = yourdfpy.Geometry(sphere=yourdfpy.Sphere(radius=s.size[0]))
             collisions.append(yourdfpy.Collision(name=None, origin=s.origin.copy(), geometry=geom))
+            if s.visual:
+                tree.links[link].visuals.append(yourdfpy.Visual(name=None, origin=s.origin.copy(), geometry=geom,
+                                                                material=_override_material()))
         tree.links[link].collisions = collisions
     return tree
 

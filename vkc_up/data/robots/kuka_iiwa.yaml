@@ -10,7 +10,7 @@ base: {link: lbr_iiwa_link_0, z: 0.45}
 home: {lbr_iiwa_joint_1: 0.0, lbr_iiwa_joint_2: 0.6, lbr_iiwa_joint_3: 0.0, lbr_iiwa_joint_4: -1.6,
        lbr_iiwa_joint_5: 0.0, lbr_iiwa_joint_6: 0.9, lbr_iiwa_joint_7: 0.0}
 collision:
-  lbr_iiwa_link_0: {add: [{box: [0.6, 0.5, 0.45], xyz: [0, 0, -0.225]}]}
+  lbr_iiwa_link_0: {add: [{box: [0.6, 0.5, 0.45], xyz: [0, 0, -0.225], visual: true}]}
 limits:   # velocities: the LBR iiwa 7 datasheet (the URDF says 10 rad/s for every joint)
   default: {acceleration: 2.0, jerk: 20.0}
   lbr_iiwa_joint_1: {velocity: 1.71}

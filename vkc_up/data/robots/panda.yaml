@@ -13,5 +13,5 @@ configurations:
   stow: {panda_joint1: 0.0, panda_joint2: -1.2, panda_joint3: 0.0, panda_joint4: -2.8,
          panda_joint5: 0.0, panda_joint6: 1.6, panda_joint7: 0.785}
 collision:
-  panda_link0: {add: [{box: [0.6, 0.5, 0.45], xyz: [0, 0, -0.225]}]}
+  panda_link0: {add: [{box: [0.6, 0.5, 0.45], xyz: [0, 0, -0.225], visual: true}]}
 limits: {default: {acceleration: 2.0, jerk: 20.0}}
