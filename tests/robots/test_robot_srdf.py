@@ -8,35 +8,6 @@ import pytest
 from vkc_up.errors import RobotError
 from vkc_up.robots.srdf import group_joints, parse_srdf, validate_srdf
 
-SRDF = """<?xml version="1.0"?>
-<robot name="mini">
-  <virtual_joint name="odom" type="planar" parent_frame="odom" child_link="base"/>
-  <group name="arm">
-    <chain base_link="base" tip_link="flange"/>
-  </group>
-  <group name="hand">
-    <link name="finger"/>
-  </group>
-  <group name="by_joints">
-    <joint name="j2"/>
-    <joint name="tool_joint"/>
-    <joint name="j1"/>
-  </group>
-  <group name="whole">
-    <group name="arm"/>
-    <group name="hand"/>
-    <joint name="j1"/>
-  </group>
-  <group_state name="home" group="arm">
-    <joint name="j1" value="0.5"/>
-    <joint name="j2" value="-0.25"/>
-  </group_state>
-  <end_effector name="gripper" parent_link="flange" group="hand" parent_group="arm"/>
-  <disable_collisions link1="base" link2="l1" reason="Adjacent"/>
-  <disable_collisions link1="l2" link2="finger" reason="Never"/>
-  <passive_joint name="wheel_joint"/>
-</robot>
-"""
 
 
 def _write(tmp_path, text, name="mini.srdf"):
@@ -45,8 +16,8 @@ def _write(tmp_path, text, name="mini.srdf"):
     return path
 
 
-def test_parse_reads_every_element(tmp_path):
-    s = parse_srdf(_write(tmp_path, SRDF))
+def test_parse_reads_every_element(tmp_path, srdf_text):
+    s = parse_srdf(_write(tmp_path, srdf_text))
     assert s.name == "mini"
     assert list(s.groups) == ["arm", "hand", "by_joints", "whole"]
     chain = s.groups["arm"].members[0]
@@ -61,8 +32,8 @@ def test_parse_reads_every_element(tmp_path):
     assert (v.name, v.type, v.parent_frame, v.child_link) == ("odom", "planar", "odom", "base")
 
 
-def test_groups_resolve_to_ordered_movable_joints(tmp_path, arm_tree):
-    s = parse_srdf(_write(tmp_path, SRDF))
+def test_groups_resolve_to_ordered_movable_joints(tmp_path, arm_tree, srdf_text):
+    s = parse_srdf(_write(tmp_path, srdf_text))
     validate_srdf(s, arm_tree)
     assert group_joints(s, "arm", arm_tree) == ("j1", "j2")  # the chain, base to tip
     assert group_joints(s, "hand", arm_tree) == ("finger_joint",)  # a link: its parent joint
