@@ -64,13 +64,18 @@ def _source_base_pose(p, cid, body, robot, x, y, yaw):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["husky_ur5e", "husky_ur5e_box", "panda", "kuka_iiwa"])
-def test_exported_vkc_matches_pybullet_on_the_source_urdf(name, tmp_path, bullet):
+@pytest.mark.parametrize("name", ["husky_ur5e", "husky_ur5e_box", "panda", "kuka_iiwa", "mini"])
+def test_exported_vkc_matches_pybullet_on_the_source_urdf(name, tmp_path, bullet, arm_urdf):
+    """``mini``: links without inertials or visuals, a continuous wheel and a finger held."""
     p, cid = bullet
+    if name == "mini":
+        (tmp_path / "mini.yaml").write_text("urdf: mini.urdf\ngroup: [j1, j2]\nee_link: flange\n"
+                                            "base: {z: 0.2, replaces: [wheel_joint]}\nstart: {finger_joint: 0.03}\n")
+        name = str(tmp_path / "mini.yaml")
     robot = load_robot(name)
     vkc = robot.vkc()
-    vkc.to_urdf(tmp_path / "vkc.urdf")
-    exported = p.loadURDF(str(tmp_path / "vkc.urdf"), useFixedBase=True, physicsClientId=cid)
+    vkc.to_urdf(tmp_path / "out" / "vkc.urdf")
+    exported = p.loadURDF(str(tmp_path / "out" / "vkc.urdf"), useFixedBase=True, physicsClientId=cid)
     source = p.loadURDF(str(_source_urdf(robot)), useFixedBase=True, physicsClientId=cid)
     ex_joint, ex_link = _indices(p, cid, exported)
     src_joint, src_link = _indices(p, cid, source)
@@ -98,7 +103,7 @@ def test_exported_vkc_matches_pybullet_on_the_source_urdf(name, tmp_path, bullet
             S = se3.pose_to_matrix(s[4], s[5])
             err_export = max(err_export, np.abs(se3.pose_to_matrix(e[4], e[5]) - S).max())
             err_numpy = max(err_numpy, np.abs(P[n][k] - S).max())
-    print(f"{name}: {len(links)} links, max pose error: exported {err_export:.1e}, numpy {err_numpy:.1e}")
+    print(f"{robot.name}: {len(links)} links, max pose error: exported {err_export:.1e}, numpy {err_numpy:.1e}")
     assert err_export < 1e-6 and err_numpy < 1e-6
     p.removeBody(exported, physicsClientId=cid)
     p.removeBody(source, physicsClientId=cid)
