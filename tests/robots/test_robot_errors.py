@@ -112,3 +112,10 @@ def test_robot_check_exits_2_with_one_line_and_writes_nothing(robot_dir, case, c
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("vkc-up robot: error: ") and message in err
     assert not out.exists()
+
+
+def test_a_base_link_other_than_the_root(robot_dir):
+    path = robot_dir / "robot.yaml"
+    path.write_text(GOOD + "base: {link: l1}\n")
+    with pytest.raises(RobotError, match="base.link: link 'l1' is not the URDF's root 'base'; the virtual base"):
+        load_robot(path)

@@ -8,13 +8,18 @@ A robot file (YAML) names::
     srdf: panda.srdf                              # optional; its group_states merge into configurations
     group: [panda_joint1, ..., panda_joint7]      # or an SRDF group name
     ee_link: panda_hand
-    tool: {xyz: [0, 0, 0.1034], rpy: [0, 0, 0], approach: [0, 0, 1], closing: [0, 1, 0]}
-    base: {link: panda_link0, z: 0.5, replaces: []}   # the root link the virtual planar base moves
+    tool: {xyz: [0, 0, 0.105], rpy: [0, 0, 0], approach: [0, 0, 1], closing: [0, 1, 0]}
+    base: {link: panda_link0, z: 0.45, replaces: []}  # the root link the virtual planar base moves,
+                                                  # its height, and the joints it stands for (wheels)
     home: {panda_joint4: -2.0, ...}
     start: {panda_finger_joint1: 0.04}            # held values of joints outside the group
     configurations: {ready: {...}}                # goto-vkc targets
-    collision: {panda_link0: {add: [{box: [0.5, 0.5, 0.5], xyz: [0, 0, -0.25]}]}}
-    limits: {default: {acceleration: 2.0, jerk: 20.0}, panda_joint1: {velocity: 2.0}}
+    collision:                                    # a list replaces the link's collision shapes,
+      panda_link0: {add: [{box: [0.6, 0.5, 0.45], xyz: [0, 0, -0.225], visual: true}]}   # add: adds
+    limits: {default: {acceleration: 2.0, jerk: 20.0}, panda_joint1: {velocity: 2.0}}   # file wins over URDF
+
+The home posture is taken joint by joint from ``home``, else from the SRDF / ``configurations`` state
+named ``home``, else 0 clipped into the joint's limits.
 
 Only the group's joints move; every other movable joint of the URDF (fingers, wheels listed in
 ``base.replaces``, a head) is held at its ``start`` value (default 0 clipped into its limits) and

@@ -85,6 +85,9 @@ class RateLimits:
 class RobotDescription:
     """One robot as data, checked against its URDF (and SRDF).
 
+    Frozen like every options object: derive a variant with :func:`dataclasses.replace`; the tree and
+    the mappings are shared, never mutated (:meth:`planning_tree` works on a copy).
+
     Attributes:
         name: robot name.
         source: the robot file.

@@ -181,12 +181,15 @@ def _base(value: Any, tree: KinematicTree, srdf: Srdf | None, group: tuple[str, 
     link = schema.string(m.get("link", tree.root), where / "link")
     if link not in tree.links:
         raise (where / "link").error(f"link {echo(link)} is not a link of the URDF")
-    if link != tree.root or tree.root.lower() in WORLD_ROOTS:
+    if tree.root.lower() in WORLD_ROOTS:
         j = tree.child_joints[tree.root][0] if tree.child_joints[tree.root] else None
         how = f" by joint {j.name!r}" if j is not None else ""
         raise (where / "link").error(
             f"a planar base needs a free root, but the URDF's root {tree.root!r} is fixed to the world{how} "
-            f"(use a URDF whose root is the robot's base link{'' if link == tree.root else ', ' + repr(link)})")
+            "(use a URDF whose root is the robot's base link)")
+    if link != tree.root:
+        raise (where / "link").error(f"link {link!r} is not the URDF's root {tree.root!r}; the virtual base "
+                                     "moves the root link")
     for v in (srdf.virtual_joints if srdf is not None else ()):
         if v.type == "fixed" and v.child_link == link:
             raise (where / "link").error(f"the SRDF fixes {link!r} to {v.parent_frame!r} "
