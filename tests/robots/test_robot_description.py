@@ -84,6 +84,20 @@ def test_a_canonical_grasp_puts_the_tcp_and_approach_axis_where_it_says(name):
     assert np.abs(tcp[:3, :3] @ np.asarray(robot.tool.closing) - G[:3, 1]).max() < 1e-12
 
 
+@pytest.mark.parametrize("name", ["panda", "kuka_iiwa"])
+def test_a_husky_grasp_carries_over_to_another_hand(name):
+    husky, other = load_robot("husky_ur5e"), load_robot(name)
+    grasp = se3.xyz_rpy_to_matrix((-0.2, 0.01, 0.0), (0.0, 0.1, 3.0))  # attach link -> husky EE
+    assert np.abs(husky.tool.ee_grasp(husky.tool.tool_pose(grasp)) - grasp).max() < 1e-12
+    carried = other.tool.ee_grasp(husky.tool.tool_pose(grasp))
+    tcp_h, tcp_o = grasp @ husky.tool.tcp, carried @ other.tool.tcp
+    assert np.abs(tcp_h[:3, 3] - tcp_o[:3, 3]).max() < 1e-12  # the TCP lands on the same point
+    for axis in ("approach", "closing"):
+        a_h = tcp_h[:3, :3] @ np.asarray(getattr(husky.tool, axis))
+        a_o = tcp_o[:3, :3] @ np.asarray(getattr(other.tool, axis))
+        assert np.abs(a_h - a_o).max() < 1e-12  # and the hand comes in along the same direction
+
+
 def test_husky_canonical_grasp_is_the_authors_standoff():
     robot = load_robot("husky_ur5e")
     assert np.abs(robot.tool.ee_grasp(np.eye(4)) - se3.translation((-0.2, 0.0, 0.0))).max() < 1e-15

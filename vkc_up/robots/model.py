@@ -40,6 +40,11 @@ class ToolFrame:
         """The attach-link -> EE grasp for a grasp given as the canonical tool frame in the attach link."""
         return np.asarray(attach_T_tool, dtype=float) @ self.canonical_to_tcp() @ se3.inverse(self.tcp)
 
+    def tool_pose(self, attach_T_ee: np.ndarray) -> np.ndarray:
+        """The canonical tool frame in the attach link for an attach-link -> EE grasp of this hand
+        (the inverse of :meth:`ee_grasp`): ``other.ee_grasp(self.tool_pose(g))`` carries a grasp over."""
+        return np.asarray(attach_T_ee, dtype=float) @ self.tcp @ se3.inverse(self.canonical_to_tcp())
+
 
 @dataclass(frozen=True)
 class BaseSpec:
