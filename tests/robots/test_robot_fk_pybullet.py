@@ -18,7 +18,7 @@ from vkc_up.robots import load_robot
 
 REPO = Path(__file__).resolve().parents[2]
 #: The committed URDF of each built-in model (the file ``python -m vkc_up.kinematics.models`` writes).
-BUILTIN_URDF = {"vkc_up:husky_ur5e": REPO / "urdf" / "husky_ur5e.urdf"}
+BUILTIN_URDF = {"husky_ur5e": REPO / "urdf" / "husky_ur5e.urdf"}
 N = 1000
 
 
@@ -34,7 +34,7 @@ def bullet():
 def _source_urdf(robot) -> Path:
     if robot.urdf is not None:
         return robot.urdf
-    return BUILTIN_URDF[robot.tree.source if robot.tree.source in BUILTIN_URDF else "vkc_up:husky_ur5e"]
+    return BUILTIN_URDF[robot.tree.name]  # a built-in model: its committed file
 
 
 def _indices(p, cid, body):
