@@ -14,7 +14,7 @@ from vkc_up.robots.schema import DEFAULT_LIMITS
 from vkc_up.robots.srdf import Srdf
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # holds arrays: compared by identity
 class ToolFrame:
     """The TCP relative to the EE link and the hand's approach / closing axes (in the TCP frame).
 
@@ -55,7 +55,7 @@ class BaseSpec:
     replaces: tuple[str, ...] = ()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # holds arrays: compared by identity
 class Shape:
     """A primitive collision shape: ``kind`` box (size x y z), cylinder (radius, length) or sphere (radius).
 
@@ -69,7 +69,7 @@ class Shape:
     visual: bool = False
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # holds arrays: compared by identity
 class CollisionOverride:
     """New collision shapes of one link; ``replace`` drops the URDF's own, else they are added."""
 
@@ -86,7 +86,7 @@ class RateLimits:
     jerk: float | None = None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # holds arrays: compared by identity
 class RobotDescription:
     """One robot as data, checked against its URDF (and SRDF).
 
