@@ -25,6 +25,7 @@ import numpy as np
 
 from vkc_up.errors import UrdfError
 from vkc_up.kinematics.tree import Joint, KinematicTree
+from vkc_up.kinematics.urdf_source import normalize_xml_declaration, ros_package_dirs
 
 
 def _read_source(path_or_string: str | os.PathLike) -> tuple[bytes, str, str | None]:
@@ -145,6 +146,7 @@ def load_urdf(
     import yourdfpy
 
     data, where, base_dir = _read_source(path_or_string)
+    data = normalize_xml_declaration(data)  # the nonstandard headers PyBullet accepts
     root = _strict_xml(data, where)
     _check_elements(root, where)
     try:
@@ -156,7 +158,7 @@ def load_urdf(
     for link in robot.links:
         _check_link(link, where)
     if check_meshes:
-        _resolve_meshes(robot.links, base_dir, dict(package_dirs or {}), where)
+        _resolve_meshes(robot.links, base_dir, {**ros_package_dirs(), **dict(package_dirs or {})}, where)
     joints = [_joint_from(j, where) for j in robot.joints]
     tree = KinematicTree(robot.links, joints, name=root.get("name") or "robot", source=where)
     tree.materials = robot.materials
