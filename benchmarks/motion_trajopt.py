@@ -114,7 +114,7 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     try:
         from vkc_up.domains import get_task
-        from vkc_up.planners.dispatch import plan as task_plan
+        from vkc_up.tasks import plan as task_plan
 
         if args.trials < 1:
             raise VkcError(f"motion_trajopt: --trials must be at least 1, got {args.trials}")

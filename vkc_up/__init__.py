@@ -16,8 +16,9 @@ from vkc_up.errors import (
 )
 from vkc_up.planners.result import PlanResult, PlanStats
 from vkc_up.domains import build_problem, get_task
-from vkc_up.planners.dispatch import DEFAULT_PLANNER, plan, solve
+from vkc_up.planners.dispatch import DEFAULT_PLANNER, solve
 from vkc_up.scene import TaskSpec, load_task
+from vkc_up.tasks import plan
 from vkc_up.pipeline import PipelineOptions, TaskRun, run_task
 
 __version__ = "0.1.0"

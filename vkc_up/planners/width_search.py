@@ -43,17 +43,12 @@ from dataclasses import dataclass, fields, replace
 from typing import Any
 
 from vkc_up.errors import PlanningError
+from vkc_up.planners.names import DEFAULT_PLANNER, WIDTH_SEARCH_VARIANTS as VARIANTS
 from vkc_up.planners.result import PlanResult, PlanStats
 from vkc_up.planners.strips import encode_actions
 
-VARIANTS = ("iws", "siw", "bfws")
 BFWS_SEARCHES = ("k-BFWS", "BFWS-f5", "BFWS-goalcount-only", "BFWS-f5-initstate-relevant",
                  "BFWS-f5-landmarks")
-#: The width-search planner to use when none is named, chosen by measurement (benchmarks/README.md):
-#: k-BFWS solved every rearrangement run in both encodings up to m = 64, with the fewest nodes of the
-#: LAPKT planners in the VKC encoding; SIW is as fast on VKC but incomplete (fails most conventional
-#: tasks from m = 4 on), and the paper's IW(1..2)+BrFS recipe stops scaling at m = 8.
-DEFAULT_PLANNER = "bfws"
 
 
 @dataclass(frozen=True)
