@@ -74,11 +74,15 @@ class LiftedTask:
     fluent_preds: set[str]
     map_back: list[Callable] = field(default_factory=list)  # compiler map_back_action_instance, in order
 
-    def to_original(self, action_instance):
-        """Map an action instance of :attr:`problem` back to the problem the user gave."""
+    def to_original(self, up_plan):
+        """Map a ``SequentialPlan`` of :attr:`problem` back to the problem the user gave.
+
+        An instance of an action a compiler added (the disjunctive-goal remover's goal actions) maps
+        to None and leaves the plan, as UP's own compiling planners do.
+        """
         for fn in reversed(self.map_back):
-            action_instance = fn(action_instance)
-        return action_instance
+            up_plan = up_plan.replace_action_instances(fn)
+        return up_plan
 
 
 def _arg(node, param_index: dict[str, int], where: str):

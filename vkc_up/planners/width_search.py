@@ -184,24 +184,6 @@ def _plan_string(action_instance) -> str:
     return f"({action_instance.action.name}{' ' + args if args else ''})"
 
 
-def _validate(problem, up_plan) -> float:
-    try:
-        from vkc_up.planners.validate import validate_plan  # the shared validator (foundation)
-    except ImportError:  # pragma: no cover - until the shared module exists
-        validate_plan = None
-    if validate_plan is not None:
-        return float(validate_plan(problem, up_plan))
-    from unified_planning.engines import ValidationResultStatus
-    from unified_planning.shortcuts import PlanValidator
-
-    t0 = time.perf_counter()
-    with PlanValidator(problem_kind=problem.kind, plan_kind=up_plan.kind) as validator:
-        res = validator.validate(problem, up_plan)
-    if res.status != ValidationResultStatus.VALID:
-        raise PlanningError(f"UP's validator rejected the plan: {res.reason or res.status.name}")
-    return time.perf_counter() - t0
-
-
 def solve(problem, planner: str = DEFAULT_PLANNER, *, timeout_s: float | None = None, domain: str = "",
           time_build_s: float = 0.0, options: WidthSearchOptions | None = None) -> PlanResult:
     """Solve a unified-planning problem with a width-search planner on LAPKT.
@@ -227,141 +209,176 @@ def solve(problem, planner: str = DEFAULT_PLANNER, *, timeout_s: float | None = 
     timeout = _check_timeout(timeout_s)
     name = planner if options is None else _planner_name(opts)
     domain = domain or getattr(problem, "name", "") or ""
-    from vkc_up.planners.lapkt_isolation import POOL, WorkerOptions
-
-    stats = PlanStats(time_build_s=float(time_build_s))
-
-    worker_cpu = [0.0]
-
-    def finish(status: str, message: str = "", plan=None, up_plan=None) -> PlanResult:
-        stats.time_total_s = stats.time_build_s + stats.time_ground_s + stats.time_search_s
-        if "cpu_ground_search_s" not in stats.extra:
-            stats.extra["cpu_ground_search_s"] = time.process_time() - c0 + worker_cpu[0]
-        return PlanResult(status, name, domain, plan or [], stats, message, up_plan)
-
-    c0 = time.process_time()  # CPU seconds of this process and of the LAPKT worker (load-independent)
-    t0 = time.perf_counter()
-    worker_options = WorkerOptions(memory_limit_mb=opts.memory_limit_mb)
-    # Take a worker first: a new one boots (imports lapkt) while this process grounds the task.
-    held = [POOL.acquire(worker_options)]
+    run = _Run(problem, opts, timeout, name, domain, float(time_build_s))
     try:
-        return _solve_with_worker(problem, opts, timeout, stats, finish, worker_cpu, c0, t0, held,
-                                  worker_options)
+        return run.run()
     finally:
-        for worker in held:
+        run.release()
+
+
+class _Run:
+    """One :func:`solve`: the LAPKT worker held, the statistics, and the pipeline's steps.
+
+    The task goes to the worker while it is being grounded: the worker loads the first actions into
+    LAPKT (on the other core) while this process builds the next ones. The worker is taken first, so
+    that a new one boots (imports lapkt) while this process grounds the task; it is replaced by a
+    fresh one when its static scratch sets are too small for the task, or after a crash.
+    """
+
+    def __init__(self, problem, opts: WidthSearchOptions, timeout: float | None, name: str, domain: str,
+                 time_build_s: float) -> None:
+        from vkc_up.planners.lapkt_isolation import POOL, StreamedTask, WorkerOptions
+
+        self.problem, self.opts, self.timeout, self.name, self.domain = problem, opts, timeout, name, domain
+        self.stats = PlanStats(time_build_s=time_build_s)
+        self.worker_cpu = 0.0
+        self.c0 = time.process_time()  # CPU seconds of this process and of the LAPKT worker
+        self.t0 = time.perf_counter()
+        self.worker_options = WorkerOptions(memory_limit_mb=opts.memory_limit_mb)
+        self.held = [POOL.acquire(self.worker_options)]
+        self.handover = StreamedTask(_stages(opts))
+        self.kinds = [stage["kind"] for stage in _stages(opts)]
+        self.fresh = self.held[0].requests == 0
+        self.handover.attach(self.held[0])
+
+    def release(self) -> None:
+        from vkc_up.planners.lapkt_isolation import POOL
+
+        for worker in self.held:
             POOL.release(worker)
 
+    def finish(self, status: str, message: str = "", plan=None, up_plan=None) -> PlanResult:
+        stats = self.stats
+        stats.time_total_s = stats.time_build_s + stats.time_ground_s + stats.time_search_s
+        if "cpu_ground_search_s" not in stats.extra:
+            stats.extra["cpu_ground_search_s"] = time.process_time() - self.c0 + self.worker_cpu
+        return PlanResult(status, self.name, self.domain, plan or [], stats, message, up_plan)
 
-def _solve_with_worker(problem, opts, timeout, stats, finish, worker_cpu, c0, t0, held, worker_options):
-    """The body of :func:`solve` once a worker is held (``held[0]``; replaced after a crash)."""
-    import gc
+    def _fresh_worker(self) -> None:
+        """Replace the held worker by a fresh one (it boots while grounding goes on); replays the task."""
+        from vkc_up.planners.lapkt_isolation import POOL
 
-    from vkc_up.planners.grounding import ground
-    from vkc_up.planners.lapkt_isolation import POOL, LapktCrashed, LapktTimeout, StreamedTask
-    from vkc_up.planners.strips import StripsStream, compile_strips
+        self.held[0].close()
+        self.held[0] = POOL.acquire_fresh(self.worker_options)
+        self.fresh = True
+        self.handover.attach(self.held[0])
 
-    # The task goes to the worker while it is being grounded: the worker loads the first actions
-    # into LAPKT (on the other core) while this process builds the next ones.
-    handover = StreamedTask(_stages(opts))
-    kinds = [stage["kind"] for stage in _stages(opts)]
-    fresh = held[0].requests == 0
-    handover.attach(held[0])
+    def push(self, message: dict) -> None:
+        if message["cmd"] == "atoms" and self.held and not self.held[0].fits(self.kinds, len(message["atoms"]), 0):
+            self._fresh_worker()  # LAPKT's static scratch sets in this worker are too small for the atoms
+        self.handover.push(message)
 
-    def push(message: dict) -> None:
-        nonlocal fresh
-        if message["cmd"] == "atoms" and held and not held[0].fits(kinds, len(message["atoms"]), 0):
-            # LAPKT's static scratch sets in this worker are too small for the task's atoms: a fresh
-            # worker (it boots while grounding goes on)
-            held[0].close()
-            held[0] = POOL.acquire_fresh(worker_options)
-            fresh = True
-            handover.attach(held[0])
-        handover.push(message)
-
-    sink = StripsStream(push) if opts.stream else None
-    gc_was_enabled = gc.isenabled()
-    gc.disable()  # grounding allocates ~10^5 small tuples and no cycles: the collector only costs
-    try:
-        lifted, ground_task = ground(problem, opts.grounder, sink=sink)
-        streamed = sink is not None and sink.started
-        if streamed:
-            strips = sink.finish()
-        else:  # conditional effects or the fd grounder: compile the finished task, then hand it over
-            strips = compile_strips(ground_task)
-            if ground_task.goal_reachable and strips.actions and not strips.goal_holds_initially():
-                push({"cmd": "atoms", "atoms": strips.atoms})
-                chunk = 1024
-                for i in range(0, len(strips.actions), chunk):
-                    push({"cmd": "actions", "flat": encode_actions(strips.actions[i:i + chunk])})
-    finally:
-        if gc_was_enabled:
-            gc.enable()
-    stats.time_ground_s = time.perf_counter() - t0
-    stats.extra["cpu_ground_s"] = time.process_time() - c0  # this process only
-    stats.extra.update({
-        "ground_actions": len(ground_task.actions),
-        "strips_actions": len(strips.actions),
-        "atoms": len(strips.atoms),
-        "grounder": opts.grounder,
-        "streamed": streamed,
-    })
-    if timeout is not None and stats.time_ground_s >= timeout:
-        handover.abort()
-        return finish("timeout", f"time limit of {timeout:g} s reached while grounding")
-    if not ground_task.goal_reachable:
-        handover.abort()
-        stats.nodes_generated = stats.nodes_expanded = 0
-        return finish("unsolvable", "the goal is unreachable even in the delete relaxation")
-    steps: list[int] = []
-    if not strips.goal_holds_initially():
+    def run(self) -> PlanResult:
+        lifted, ground_task, strips = self.ground()
+        stats, timeout = self.stats, self.timeout
+        if timeout is not None and stats.time_ground_s >= timeout:
+            self.handover.abort()
+            return self.finish("timeout", f"time limit of {timeout:g} s reached while grounding")
+        if not ground_task.goal_reachable:
+            return self._nothing_to_search("unsolvable", "the goal is unreachable even in the delete relaxation")
+        if strips.goal_holds_initially():
+            self.handover.abort()
+            stats.nodes_generated = stats.nodes_expanded = stats.width = 0
+            return self.finish_plan(lifted, ground_task, [], "")
         if not strips.actions:
-            handover.abort()
-            stats.nodes_generated = stats.nodes_expanded = 0
-            return finish("unsolvable", "no action is applicable (relaxed reachability)")
+            return self._nothing_to_search("unsolvable", "no action is applicable (relaxed reachability)")
+        reply = self.search(strips)
+        if isinstance(reply, PlanResult):
+            return reply
+        steps = self.read_reply(reply, strips)
+        if isinstance(steps, PlanResult):
+            return steps
+        return self.finish_plan(lifted, ground_task, steps, "")
+
+    def _nothing_to_search(self, status: str, message: str) -> PlanResult:
+        self.handover.abort()
+        self.stats.nodes_generated = self.stats.nodes_expanded = 0
+        return self.finish(status, message)
+
+    def ground(self):
+        """Read, ground and compile the task to STRIPS, handing it to the worker (timed as grounding)."""
+        import gc
+
+        from vkc_up.planners.grounding import ground
+        from vkc_up.planners.strips import StripsStream, compile_strips
+
+        opts, stats = self.opts, self.stats
+        sink = StripsStream(self.push) if opts.stream else None
+        gc_was_enabled = gc.isenabled()
+        gc.disable()  # grounding allocates ~10^5 small tuples and no cycles: the collector only costs
+        try:
+            lifted, ground_task = ground(self.problem, opts.grounder, sink=sink)
+            streamed = sink is not None and sink.started
+            if streamed:
+                strips = sink.finish()
+            else:  # conditional effects or the fd grounder: compile the finished task, then hand it over
+                strips = compile_strips(ground_task)
+                if ground_task.goal_reachable and strips.actions and not strips.goal_holds_initially():
+                    self.push({"cmd": "atoms", "atoms": strips.atoms})
+                    chunk = 1024
+                    for i in range(0, len(strips.actions), chunk):
+                        self.push({"cmd": "actions", "flat": encode_actions(strips.actions[i:i + chunk])})
+        finally:
+            if gc_was_enabled:
+                gc.enable()
+        stats.time_ground_s = time.perf_counter() - self.t0
+        stats.extra["cpu_ground_s"] = time.process_time() - self.c0  # this process only
+        stats.extra.update({"ground_actions": len(ground_task.actions), "strips_actions": len(strips.actions),
+                            "atoms": len(strips.atoms), "grounder": opts.grounder, "streamed": streamed})
+        return lifted, ground_task, strips
+
+    def search(self, strips):
+        """Run the search stages in the worker: its reply, or the timeout / error result."""
+        from vkc_up.planners.lapkt_isolation import POOL, LapktCrashed, LapktTimeout
+
+        stats, timeout, opts = self.stats, self.timeout, self.opts
         t1 = time.perf_counter()
-        if held and not held[0].fits(kinds, len(strips.atoms), len(strips.actions)):
-            held[0].close()  # too many actions for its static scratch sets (see LapktWorker.fits)
-            held[0] = POOL.acquire_fresh(worker_options)
-            fresh = True
-            handover.attach(held[0])  # replays the task
+        if self.held and not self.held[0].fits(self.kinds, len(strips.atoms), len(strips.actions)):
+            self._fresh_worker()  # too many actions for its static scratch sets (see LapktWorker.fits)
         crashes: list[str] = []
+        timed_out = f"time limit of {timeout:g} s reached during the {opts.variant} search" if timeout else ""
         # LAPKT occasionally corrupts its heap (glibc aborts with 'munmap_chunk(): invalid pointer'
         # in a later solve of the same worker), so a crash in a reused worker is retried once in a
         # fresh one; a crash in a fresh worker is the input's fault and becomes an error row.
         while True:
-            remaining = None if timeout is None else timeout - (time.perf_counter() - t0)
+            remaining = None if timeout is None else timeout - (time.perf_counter() - self.t0)
             if remaining is not None and remaining <= 0:
                 stats.time_search_s = time.perf_counter() - t1
-                return finish("timeout", f"time limit of {timeout:g} s reached during the {opts.variant} search")
-            if not held:
-                held.append(POOL.acquire(worker_options))
-                fresh = held[0].requests == 0
-                handover.attach(held[0])  # replays the whole task
+                return self.finish("timeout", timed_out)
+            if not self.held:
+                self.held.append(POOL.acquire(self.worker_options))
+                self.fresh = self.held[0].requests == 0
+                self.handover.attach(self.held[0])  # replays the whole task
             try:
-                reply = handover.finish(strips.init, strips.goal, remaining)
+                reply = self.handover.finish(strips.init, strips.goal, remaining)
                 break
             except LapktTimeout:
                 stats.time_search_s = time.perf_counter() - t1
-                return finish("timeout", f"time limit of {timeout:g} s reached during the {opts.variant} search")
+                return self.finish("timeout", timed_out)
             except LapktCrashed as exc:
-                held.clear()  # the dead worker is discarded (already killed and cleaned up)
+                self.held.clear()  # the dead worker is discarded (already killed and cleaned up)
                 crashes.append(str(exc))
-                if fresh or len(crashes) > 1:
+                if self.fresh or len(crashes) > 1:
                     stats.time_search_s = time.perf_counter() - t1
                     stats.extra["crashes"] = crashes
-                    return finish("error", str(exc))
+                    return self.finish("error", str(exc))
         if crashes:
             stats.extra["crashes"] = crashes  # recovered in a fresh worker
         stats.time_search_s = time.perf_counter() - t1
-        if reply.get("ok") and held:
-            held[0].note_solved(kinds, len(strips.atoms), len(strips.actions))
+        if reply.get("ok") and self.held:
+            self.held[0].note_solved(self.kinds, len(strips.atoms), len(strips.actions))
         clock = reply.get("clock")
         if clock and not crashes:  # the worker's loading still queued when grounding ended
             stats.extra["load_after_ground_s"] = max(0.0, clock["end_received"] - t1)
+        return reply
+
+    def read_reply(self, reply: dict, strips):
+        """The worker's statistics into :attr:`stats`; the plan as ground-action indices, or a result."""
+        stats, opts = self.stats, self.opts
         if not reply.get("ok"):
-            return finish("error", f"LAPKT failed: {reply.get('error')}")
+            return self.finish("error", f"LAPKT failed: {reply.get('error')}")
         stages = reply["stages"]
-        worker_cpu[0] = sum(st.get("cpu_s", 0.0) for st in stages)
+        self.worker_cpu = sum(st.get("cpu_s", 0.0) for st in stages)
         stats.nodes_generated = int(sum(s["stats"].get("generated", 0) for s in stages))
         stats.nodes_expanded = int(sum(s["stats"].get("expanded", 0) for s in stages))
         stats.extra["stages"] = [
@@ -376,39 +393,46 @@ def _solve_with_worker(problem, opts, timeout, stats, finish, worker_cpu, c0, t0
             complete = opts.variant == "iws" and opts.brfs
             why = "breadth-first search exhausted the state space" if complete else \
                 f"{opts.variant} with max_width={opts.max_width} found no plan (incomplete search)"
-            return finish("unsolvable", why)
+            return self.finish("unsolvable", why)
         if last["kind"] == "iw":
             stats.width = int(last["stats"].get("width", opts.max_width))
         elif last["kind"] == "siw":
             stats.width = int(last["stats"].get("max_ef_width", opts.max_width))
         stats.extra["solved_by"] = last["kind"]
         try:
-            steps = [strips.action_origin[int(sig[1:])] for sig in last["plan"]]
+            return [strips.action_origin[int(sig[1:])] for sig in last["plan"]]
         except (ValueError, IndexError):
-            return finish("error", f"LAPKT returned a plan with unknown actions: {last['plan'][:3]}")
-    else:
-        handover.abort()
-        stats.nodes_generated = stats.nodes_expanded = 0
-        stats.width = 0
+            return self.finish("error", f"LAPKT returned a plan with unknown actions: {last['plan'][:3]}")
+
+    def finish_plan(self, lifted, ground_task, steps: list[int], message: str) -> PlanResult:
+        """Map the ground-action indices back to the user's problem, validate, and finish."""
+        up_plan = plan_in_original(lifted, [ground_task.actions[gi] for gi in steps])
+        plan = [_plan_string(ai) for ai in up_plan.actions]
+        stats = self.stats
+        stats.plan_length = len(plan)
+        stats.extra["cpu_ground_search_s"] = time.process_time() - self.c0 + self.worker_cpu
+        if self.opts.validate:
+            from vkc_up.planners.validate import validate_plan
+
+            try:
+                stats.time_validate_s = validate_plan(self.problem, up_plan)
+            except PlanningError as exc:
+                return self.finish("error", str(exc), plan, up_plan)
+        return self.finish("solved", message, plan, up_plan)
+
+
+def plan_in_original(lifted, ground_actions) -> Any:
+    """The ground actions (of the compiled problem ``lifted`` read) as a ``SequentialPlan`` of the
+    problem the user gave."""
     from unified_planning.plans import ActionInstance, SequentialPlan
 
-    env = problem.environment
+    env = lifted.problem.environment
     instances = []
-    for gi in steps:
-        g = ground_task.actions[gi]
+    for g in ground_actions:
         schema = lifted.schemas[g.schema]
         params = [env.expression_manager.ObjectExp(lifted.objects[a]) for a in g.args]
-        instances.append(lifted.to_original(ActionInstance(schema.up_action, params)))
-    up_plan = SequentialPlan(instances, env)
-    plan = [_plan_string(ai) for ai in instances]
-    stats.plan_length = len(plan)
-    stats.extra["cpu_ground_search_s"] = time.process_time() - c0 + worker_cpu[0]
-    if opts.validate:
-        try:
-            stats.time_validate_s = _validate(problem, up_plan)
-        except PlanningError as exc:
-            return finish("error", str(exc), plan, up_plan)
-    return finish("solved", "", plan, up_plan)
+        instances.append(ActionInstance(schema.up_action, params))
+    return lifted.to_original(SequentialPlan(instances, env))
 
 
 def _planner_name(opts: WidthSearchOptions) -> str:
