@@ -193,10 +193,6 @@ def solve(problem, planner: str = "fd", *, timeout_s: float | None = None, domai
         PlanningError: bad planner string, a search string Fast Downward rejects, or a plan the validator
             rejects (a bug, never silently returned).
     """
-    from unified_planning.engines import PlanGenerationResultStatus as S
-
-    from vkc_up.planners.validate import validate_plan
-
     cfg = parse_planner(planner)
     engine = _engine_class()(fast_downward_alias=cfg.alias, fast_downward_search_config=cfg.search)
     kind = problem.kind
@@ -214,7 +210,13 @@ def solve(problem, planner: str = "fd", *, timeout_s: float | None = None, domai
     logs = res.log_messages or []
     stdout = logs[0].message if logs else ""
     stderr = logs[1].message if len(logs) > 1 else ""
-    nums = parse_log(stdout)
+    stats = _stats(parse_log(stdout), elapsed, time_build_s, engine.last_retval, cfg)
+    result = PlanResult(status="error", planner=cfg.name, domain=domain, stats=stats)
+    return _result(res, result, problem, cfg, engine.last_retval, timeout_s, validate, stdout, stderr)
+
+
+def _stats(nums: dict, elapsed: float, time_build_s: float, exit_code, cfg) -> PlanStats:
+    """The shared statistics of one Fast Downward run (translation counts as grounding)."""
     ground = nums["translate_wall_s"] or 0.0
     stats = PlanStats(
         nodes_generated=nums["generated"],
@@ -228,12 +230,22 @@ def solve(problem, planner: str = "fd", *, timeout_s: float | None = None, domai
             "fd_overhead_s": (elapsed - ground - nums["search_total_s"])
             if nums["search_total_s"] is not None else None,
             "fd_evaluated": nums["evaluated"],
-            "fd_exit_code": engine.last_retval,
+            "fd_exit_code": exit_code,
             "fd_config": cfg.search or f"--alias {cfg.alias}",
         },
     )
     stats.time_total_s = stats.time_build_s + stats.time_ground_s + stats.time_search_s
-    result = PlanResult(status="error", planner=cfg.name, domain=domain, stats=stats)
+    return stats
+
+
+def _result(res, result: PlanResult, problem, cfg, exit_code, timeout_s, validate: bool, stdout: str,
+            stderr: str) -> PlanResult:
+    """Fill ``result`` from UP's result ``res`` (see :func:`solve` for the statuses)."""
+    from unified_planning.engines import PlanGenerationResultStatus as S
+
+    from vkc_up.planners.validate import validate_plan
+
+    stats = result.stats
     if res.status in (S.SOLVED_SATISFICING, S.SOLVED_OPTIMALLY):
         plan = res.plan
         result.status = "solved"
@@ -256,8 +268,8 @@ def solve(problem, planner: str = "fd", *, timeout_s: float | None = None, domai
         result.message = "Fast Downward ran out of memory"
         return result
     line = _error_line(stderr, stdout)
-    if engine.last_retval in (31, 33) or "Usage error" in stderr or "Could not find" in stderr:
+    if exit_code in (31, 33) or "Usage error" in stderr or "Could not find" in stderr:
         what = f"search string {cfg.search!r}" if cfg.search else f"alias {cfg.alias!r}"
         raise PlanningError(f"Fast Downward rejected the {what}: {line}")
-    result.message = f"Fast Downward failed (exit code {engine.last_retval}): {line}"
+    result.message = f"Fast Downward failed (exit code {exit_code}): {line}"
     return result
