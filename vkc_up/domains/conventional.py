@@ -27,6 +27,8 @@ describe the same physical task and reach the same object configurations.
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 from unified_planning.model import Fluent, InstantaneousAction, Object, Problem, Variable
 from unified_planning.shortcuts import And, BoolType, Equals, Not, Or, UserType
 
@@ -50,6 +52,34 @@ def build_conventional_problem(task: TaskSpec) -> Problem:
         TaskSpecError: if a state has no pre-sampled base pose (``base`` of a place or joint state).
     """
     feats = Features.of(task)
+    _check_task(task)
+    types = SimpleNamespace(obj=UserType("obj"), state=UserType("state"), base=UserType("base"))
+    pb = Problem(f"{task.name}-conventional".replace("_", "-"))
+    f = _add_fluents(pb, feats, types)
+    _add_move(pb, f, types)
+    _add_pick(pb, f, feats, types)
+    _add_place(pb, f, feats, types)
+    if feats.articulated:
+        for name, opening in (("open", True), ("close", False)):
+            _add_articulation(pb, f, feats, types, name, opening)
+
+    objs = {ob.name: Object(ob.name, types.obj) for ob in task.objects}
+    states = {name: Object(name, types.state) for name in task.state_symbols()}
+    bases = {START_BASE: Object(START_BASE, types.base)}
+    bases.update({base_symbol(name): Object(base_symbol(name), types.base) for name in task.state_symbols()})
+    pb.add_objects(objs.values())
+    pb.add_objects(states.values())
+    pb.add_objects(bases.values())
+
+    pb.set_initial_value(f.robot_at(bases[START_BASE]), True)
+    pb.set_initial_value(f.able(), True)
+    for name in task.state_symbols():
+        pb.set_initial_value(f.reachable(states[name], bases[base_symbol(name)]), True)
+    add_object_facts(pb, task, objs, states)
+    return pb
+
+
+def _check_task(task: TaskSpec) -> None:
     if task.goal_robot is not None:
         raise TaskSpecError(f"task {task.name!r}: a goal robot configuration ({task.goal_robot}) has no "
                             f"meaning in the conventional encoding, which has base states only")
@@ -58,132 +88,122 @@ def build_conventional_problem(task: TaskSpec) -> Problem:
     if missing:
         raise TaskSpecError(f"task {task.name!r}: the conventional encoding needs a pre-sampled base pose "
                             f"('base: [x, y, yaw]') for state(s) {', '.join(missing)}")
-    Obj, State, Base = UserType("obj"), UserType("state"), UserType("base")
-    pb = Problem(f"{task.name}-conventional".replace("_", "-"))
+
+
+def _add_fluents(pb: Problem, feats: Features, types) -> SimpleNamespace:
+    """Declare the fluents (false by default) in the order the PDDL export lists them."""
+    Obj, State, Base = types.obj, types.state, types.base
 
     def fluent(name: str, **sig) -> Fluent:
-        f = Fluent(name, BoolType(), **sig)
-        pb.add_fluent(f, default_initial_value=False)
-        return f
+        fl = Fluent(name, BoolType(), **sig)
+        pb.add_fluent(fl, default_initial_value=False)
+        return fl
 
-    robot_at = fluent("robotAt", b=Base)
-    obj_conf = fluent("objConf", o=Obj, s=State)
-    carry = fluent("carry", o=Obj)
-    occupied = fluent("occupied", s=State)
-    able = fluent("AbleToPick")
-    reachable = fluent("Reachable", s=State, b=Base)
-    graspable = fluent("Graspable", o=Obj)
-    rigid = fluent("RigidObj", o=Obj)
-    arti = fluent("ArtiObj", o=Obj)
-    tool = fluent("ToolObj", o=Obj)
-    valid = fluent("ValidState", o=Obj, s=State) if feats.valid_states else None
+    f = SimpleNamespace(
+        robot_at=fluent("robotAt", b=Base), obj_conf=fluent("objConf", o=Obj, s=State),
+        carry=fluent("carry", o=Obj), occupied=fluent("occupied", s=State), able=fluent("AbleToPick"),
+        reachable=fluent("Reachable", s=State, b=Base), graspable=fluent("Graspable", o=Obj),
+        rigid=fluent("RigidObj", o=Obj), arti=fluent("ArtiObj", o=Obj), tool=fluent("ToolObj", o=Obj),
+    )
+    f.valid = fluent("ValidState", o=Obj, s=State) if feats.valid_states else None
     if feats.tools:
-        has_tool = fluent("HasTool")
-        tool_reachable = fluent("ToolReachable", s=State)
-        xy_plane = fluent("XYPlane", s=State)
+        f.has_tool = fluent("HasTool")
+        f.tool_reachable = fluent("ToolReachable", s=State)
+        f.xy_plane = fluent("XYPlane", s=State)
     if feats.containers or feats.articulated:
-        open_state = fluent("OpenState", s=State)
+        f.open_state = fluent("OpenState", s=State)
     if feats.containers:
-        contain = fluent("ContainSpace", o=Obj, s=State)
-        accessible = fluent("Accessible", s=State)
+        f.contain = fluent("ContainSpace", o=Obj, s=State)
+        f.accessible = fluent("Accessible", s=State)
+    return f
 
-    move = InstantaneousAction("move", frm=Base, to=Base)
+
+def _add_move(pb: Problem, f, types) -> None:
+    move = InstantaneousAction("move", frm=types.base, to=types.base)
     frm, to = move.parameters
-    move.add_precondition(robot_at(frm))
+    move.add_precondition(f.robot_at(frm))
     move.add_precondition(Not(Equals(frm, to)))
-    move.add_effect(robot_at(to), True)
-    move.add_effect(robot_at(frm), False)
+    move.add_effect(f.robot_at(to), True)
+    move.add_effect(f.robot_at(frm), False)
     pb.add_action(move)
 
-    pick = InstantaneousAction("pick", o=Obj, s=State, b=Base)
+
+def _add_pick(pb: Problem, f, feats: Features, types) -> None:
+    pick = InstantaneousAction("pick", o=types.obj, s=types.state, b=types.base)
     o, s, b = pick.parameters
-    pick.add_precondition(robot_at(b))
-    pick.add_precondition(reachable(s, b))
-    pick.add_precondition(obj_conf(o, s))
-    pick.add_precondition(able())
-    pick.add_precondition(graspable(o))
+    pick.add_precondition(f.robot_at(b))
+    pick.add_precondition(f.reachable(s, b))
+    pick.add_precondition(f.obj_conf(o, s))
+    pick.add_precondition(f.able())
+    pick.add_precondition(f.graspable(o))
     if feats.articulated:
-        pick.add_precondition(Not(arti(o)))
+        pick.add_precondition(Not(f.arti(o)))
     if feats.containers:
-        pick.add_precondition(accessible(s))
+        pick.add_precondition(f.accessible(s))
     if feats.tools:
-        pick.add_precondition(Or(Not(tool_reachable(s)), has_tool()))
-        pick.add_precondition(Or(Not(has_tool()), rigid(o)))
-        pick.add_precondition(Or(Not(has_tool()), xy_plane(s)))
-    pick.add_effect(carry(o), True)
-    pick.add_effect(obj_conf(o, s), False)
-    pick.add_effect(occupied(s), False)
+        pick.add_precondition(Or(Not(f.tool_reachable(s)), f.has_tool()))
+        pick.add_precondition(Or(Not(f.has_tool()), f.rigid(o)))
+        pick.add_precondition(Or(Not(f.has_tool()), f.xy_plane(s)))
+    pick.add_effect(f.carry(o), True)
+    pick.add_effect(f.obj_conf(o, s), False)
+    pick.add_effect(f.occupied(s), False)
     if feats.tools:
-        pick.add_effect(able(), False, condition=Not(tool(o)))
-        pick.add_effect(has_tool(), True, condition=tool(o))
+        pick.add_effect(f.able(), False, condition=Not(f.tool(o)))
+        pick.add_effect(f.has_tool(), True, condition=f.tool(o))
     else:
-        pick.add_effect(able(), False)
+        pick.add_effect(f.able(), False)
     pb.add_action(pick)
 
-    place = InstantaneousAction("place", o=Obj, s=State, b=Base)
+
+def _add_place(pb: Problem, f, feats: Features, types) -> None:
+    place = InstantaneousAction("place", o=types.obj, s=types.state, b=types.base)
     o, s, b = place.parameters
-    place.add_precondition(robot_at(b))
-    place.add_precondition(reachable(s, b))
-    place.add_precondition(carry(o))
-    place.add_precondition(Not(occupied(s)))
-    if valid is not None:
-        place.add_precondition(valid(o, s))
+    place.add_precondition(f.robot_at(b))
+    place.add_precondition(f.reachable(s, b))
+    place.add_precondition(f.carry(o))
+    place.add_precondition(Not(f.occupied(s)))
+    if f.valid is not None:
+        place.add_precondition(f.valid(o, s))
     if feats.containers:
-        place.add_precondition(accessible(s))
+        place.add_precondition(f.accessible(s))
     if feats.tools:
-        place.add_precondition(Or(Not(tool_reachable(s)), And(has_tool(), Not(tool(o)))))
-        place.add_precondition(Or(Not(tool(o)), able()))
-        place.add_precondition(Or(Not(has_tool()), tool(o), xy_plane(s)))
-    place.add_effect(carry(o), False)
-    place.add_effect(obj_conf(o, s), True)
-    place.add_effect(occupied(s), True)
-    place.add_effect(able(), True)
+        place.add_precondition(Or(Not(f.tool_reachable(s)), And(f.has_tool(), Not(f.tool(o)))))
+        place.add_precondition(Or(Not(f.tool(o)), f.able()))
+        place.add_precondition(Or(Not(f.has_tool()), f.tool(o), f.xy_plane(s)))
+    place.add_effect(f.carry(o), False)
+    place.add_effect(f.obj_conf(o, s), True)
+    place.add_effect(f.occupied(s), True)
+    place.add_effect(f.able(), True)
     if feats.tools:
-        place.add_effect(has_tool(), False, condition=tool(o))
+        place.add_effect(f.has_tool(), False, condition=f.tool(o))
     pb.add_action(place)
 
-    if feats.articulated:
-        for name, opening in (("open", True), ("close", False)):
-            act = InstantaneousAction(name, o=Obj, frm=State, to=State, b=Base)
-            o, s1, s2, b = act.parameters
-            act.add_precondition(robot_at(b))
-            act.add_precondition(reachable(s1, b))
-            act.add_precondition(arti(o))
-            act.add_precondition(graspable(o))
-            act.add_precondition(obj_conf(o, s1))
-            act.add_precondition(valid(o, s2))
-            act.add_precondition(Not(occupied(s2)))
-            act.add_precondition(able())
-            if feats.tools:
-                act.add_precondition(Not(has_tool()))
-            if opening:
-                act.add_precondition(open_state(s2))
-                act.add_precondition(Not(open_state(s1)))
-            else:
-                act.add_precondition(open_state(s1))
-                act.add_precondition(Not(open_state(s2)))
-            act.add_effect(obj_conf(o, s1), False)
-            act.add_effect(occupied(s1), False)
-            act.add_effect(obj_conf(o, s2), True)
-            act.add_effect(occupied(s2), True)
-            if feats.containers:
-                x = Variable("x", State)
-                act.add_effect(accessible(x), opening, condition=contain(o, x), forall=[x])
-            pb.add_action(act)
 
-    # ---------------------------------------------------------------------------------- objects
-    objs = {ob.name: Object(ob.name, Obj) for ob in task.objects}
-    states = {name: Object(name, State) for name in task.state_symbols()}
-    bases = {START_BASE: Object(START_BASE, Base)}
-    bases.update({base_symbol(name): Object(base_symbol(name), Base) for name in task.state_symbols()})
-    pb.add_objects(objs.values())
-    pb.add_objects(states.values())
-    pb.add_objects(bases.values())
-
-    # ---------------------------------------------------------------------------------- init
-    pb.set_initial_value(robot_at(bases[START_BASE]), True)
-    pb.set_initial_value(able(), True)
-    for name in task.state_symbols():
-        pb.set_initial_value(reachable(states[name], bases[base_symbol(name)]), True)
-    add_object_facts(pb, task, objs, states)
-    return pb
+def _add_articulation(pb: Problem, f, feats: Features, types, name: str, opening: bool) -> None:
+    """``open`` or ``close``: move an articulated object from joint state ``frm`` to ``to``."""
+    act = InstantaneousAction(name, o=types.obj, frm=types.state, to=types.state, b=types.base)
+    o, s1, s2, b = act.parameters
+    act.add_precondition(f.robot_at(b))
+    act.add_precondition(f.reachable(s1, b))
+    act.add_precondition(f.arti(o))
+    act.add_precondition(f.graspable(o))
+    act.add_precondition(f.obj_conf(o, s1))
+    act.add_precondition(f.valid(o, s2))
+    act.add_precondition(Not(f.occupied(s2)))
+    act.add_precondition(f.able())
+    if feats.tools:
+        act.add_precondition(Not(f.has_tool()))
+    if opening:
+        act.add_precondition(f.open_state(s2))
+        act.add_precondition(Not(f.open_state(s1)))
+    else:
+        act.add_precondition(f.open_state(s1))
+        act.add_precondition(Not(f.open_state(s2)))
+    act.add_effect(f.obj_conf(o, s1), False)
+    act.add_effect(f.occupied(s1), False)
+    act.add_effect(f.obj_conf(o, s2), True)
+    act.add_effect(f.occupied(s2), True)
+    if feats.containers:
+        x = Variable("x", types.state)
+        act.add_effect(f.accessible(x), opening, condition=f.contain(o, x), forall=[x])
+    pb.add_action(act)

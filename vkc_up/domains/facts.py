@@ -44,23 +44,37 @@ def add_object_facts(pb, task: TaskSpec, objs: Mapping, states: Mapping, grasp_a
         if ob.graspable:
             pb.set_initial_value(graspable(o, *grasp_args), True)
         pb.set_initial_value(kind_fluent[ob.kind](o), True)
-        if has("ValidState"):
-            if ob.kind == "articulated":
-                for js in ob.states:
-                    pb.set_initial_value(fl("ValidState")(o, states[f"{ob.name}_{js.name}"]), True)
-            else:
-                for p in task.places:
-                    if task.accepts(p, ob):
-                        pb.set_initial_value(fl("ValidState")(o, states[p.name]), True)
-        if has("ContainSpace"):
-            for c in ob.contains:
-                pb.set_initial_value(fl("ContainSpace")(o, states[c]), True)
-        if has("OpenState"):
-            for js in ob.states:
-                if js.opens:
-                    pb.set_initial_value(fl("OpenState")(states[f"{ob.name}_{js.name}"]), True)
+        _state_facts(pb, task, ob, o, states)
     for b in task.blocked:
         pb.set_initial_value(occupied(states[b]), True)
+    _place_facts(pb, task, states)
+    for obj_name, state in task.goal.items():
+        pb.add_goal(obj_conf(objs[obj_name], states[task.state_symbol(obj_name, state)]))
+
+
+def _state_facts(pb, task: TaskSpec, ob, o, states: Mapping) -> None:
+    """The facts relating object ``ob`` (expression ``o``) to states: valid, contained, open."""
+    has, fl = pb.has_fluent, pb.fluent
+    if has("ValidState"):
+        if ob.kind == "articulated":
+            for js in ob.states:
+                pb.set_initial_value(fl("ValidState")(o, states[f"{ob.name}_{js.name}"]), True)
+        else:
+            for p in task.places:
+                if task.accepts(p, ob):
+                    pb.set_initial_value(fl("ValidState")(o, states[p.name]), True)
+    if has("ContainSpace"):
+        for c in ob.contains:
+            pb.set_initial_value(fl("ContainSpace")(o, states[c]), True)
+    if has("OpenState"):
+        for js in ob.states:
+            if js.opens:
+                pb.set_initial_value(fl("OpenState")(states[f"{ob.name}_{js.name}"]), True)
+
+
+def _place_facts(pb, task: TaskSpec, states: Mapping) -> None:
+    """The facts of places (tool-only, on the floor) and which states are accessible initially."""
+    has, fl = pb.has_fluent, pb.fluent
     for p in task.places:
         if p.tool_only and has("ToolReachable"):
             pb.set_initial_value(fl("ToolReachable")(states[p.name]), True)
@@ -71,5 +85,3 @@ def add_object_facts(pb, task: TaskSpec, objs: Mapping, states: Mapping, grasp_a
             container = task.container_of(name)
             if container is None or container.state(task.initial[container.name]).opens:
                 pb.set_initial_value(fl("Accessible")(states[name]), True)
-    for obj_name, state in task.goal.items():
-        pb.add_goal(obj_conf(objs[obj_name], states[task.state_symbol(obj_name, state)]))

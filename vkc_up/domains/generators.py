@@ -8,11 +8,10 @@
   cube out, put the stick down, open the cabinet, put the cube inside, close the cabinet (the authors'
   ten-action ``place_ball_to_cabinet`` story; geometry of their ``arena_env``).
 
-Geometry (poses, grasps, joint values, obstacles) comes from ``shared/reference/planning-on-vkc.md``
-§2.2, §4.2 and §4.3, with the authors' (w, x, y, z) quaternions converted to our (x, y, z, w) and their
+Geometry (poses, grasps, joint values, obstacles) comes from the authors' benchmark scenes, with their (w, x, y, z) quaternions converted to our (x, y, z, w) and their
 inverted-chain joint objectives converted to the objects' own URDF convention (cabinet door opened =
 -1.5 rad, drawer opened = +0.6 m, door opened = +1.5 rad). Base poses for the conventional encoding are
-pre-sampled by hand where the reference gives none; they are approximate stand-off poses and the motion
+pre-sampled by hand where the authors give none; they are approximate stand-off poses and the motion
 side may re-sample them. Models, link and joint names, grasps and joint values agree with
 :mod:`vkc_up.kinematics.models` (``object_model(spec.model, spec.name, **spec.params)`` builds each
 object; ``tests/domains/test_dom_models.py`` checks the agreement).
@@ -173,14 +172,13 @@ def door() -> TaskSpec:
     whole-body IK (collision-free, base centre at x <= 5.0): with the cylinder the centre must sit
     at y in [0.5, 0.6] (a 10 cm window, touching both sides of the opening; it fits at 1.0-1.2 rad
     only by grazing the wall), with the box aligned with the opening at y in [0.34, 0.76] (42 cm)
-    and, early in the swing, close to the wall end where the pane leaves most room. With the
-    cylinder the closed-chain continuation stopped at 0.36-0.4 rad in 6 of 6 trials and in
-    earlier runs reached 1.5 rad in 2 of 10. Every other task keeps the cylinder (their committed
-    results were measured with it).
+    and, early in the swing, close to the wall end where the pane leaves most room. A 10 cm window
+    leaves the closed-chain continuation almost no way through the doorway, so it stalls early in the
+    swing with the cylinder. Every other task has room to spare and keeps the authors' cylinder.
 
     Pre-sampled base poses (conventional encoding; the VKC look-ahead also uses them as IK seeds):
     closed (4.2, 0.4, 0) in front of the handle, opened (5.35, 0.4, 0) in the doorway, aligned with
-    it (the earlier (5.3, 0.35, pi/4) puts the box into the wall). ``wall_north_right`` starts 6 mm
+    it (a diagonal yaw there puts the box into the wall). ``wall_north_right`` starts 6 mm
     beyond the door post (more than the 5 mm closure tolerance) instead of running through it.
     """
     h = 2.06
@@ -251,8 +249,7 @@ def arena(seed: int | None = None) -> TaskSpec:
               on_floor=True, accepts=("marker0",), base=BasePose(-1.0, 2.1, math.pi / 2), support=None),
         Place("loc_on_ground", Pose((-1.0, 1.5, 0.1), _wxyz(0.0, 0.0, 0.0, 1.0)), free_axes=("yaw",),
               on_floor=True, accepts=("marker0",), base=BasePose(-1.0, 0.7, math.pi / 2)),
-        # The authors put the cube at y = -2.0, but their marker had no collision geometry (reference
-        # pitfall 12): with a real 0.2 m cube that puts its face on the closed door's plane (y = -1.9)
+        # The authors put the cube at y = -2.0, but their marker had no collision geometry: with a real 0.2 m cube that puts its face on the closed door's plane (y = -1.9)
         # and the door cannot close. 5 cm further in leaves the door room to shut.
         Place("loc_cabinet_room", Pose((0.0, -2.05, 1.1), _wxyz(0.5, -0.5, 0.5, 0.5)),
               accepts=("marker0",), base=BasePose(0.0, -1.1, -math.pi / 2), support="cabinet0"),

@@ -33,6 +33,8 @@ Extensions, emitted only when a task needs them (:mod:`vkc_up.domains.features`)
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 from unified_planning.model import Fluent, InstantaneousAction, Object, Problem, Variable
 from unified_planning.shortcuts import And, BoolType, Equals, Not, Or, UserType
 
@@ -55,112 +57,119 @@ def build_vkc_problem(task: TaskSpec) -> Problem:
         ``objConf`` (and ``vkcState`` if the task sets a goal robot configuration).
     """
     feats = Features.of(task)
-    Vkc, Obj, State = UserType("chain"), UserType("obj"), UserType("state")
+    types = SimpleNamespace(vkc=UserType("chain"), obj=UserType("obj"), state=UserType("state"),
+                            config=UserType("config"))
     pb = Problem(f"{task.name}-vkc".replace("_", "-"))
-
-    def fluent(name: str, **sig) -> Fluent:
-        f = Fluent(name, BoolType(), **sig)
-        pb.add_fluent(f, default_initial_value=False)
-        return f
-
-    obj_conf = fluent("objConf", o=Obj, s=State)
-    free = fluent("free", v=Vkc)
-    carry = fluent("carry", o=Obj, v=Vkc)
-    occupied = fluent("occupied", s=State)
-    carried = fluent("Carried", o=Obj)
-    graspable = fluent("Graspable", o=Obj, v=Vkc)
-    rigid = fluent("RigidObj", o=Obj)
-    fluent("ArtiObj", o=Obj)  # set by add_object_facts; no action of this encoding tests it
-    tool = fluent("ToolObj", o=Obj)
-    valid = fluent("ValidState", o=Obj, s=State) if feats.valid_states else None
-    if feats.tools:
-        tool_reachable = fluent("ToolReachable", s=State)
-        xy_plane = fluent("XYPlane", s=State)
-        tool_held = fluent("toolHeld", v=Vkc)
-    if feats.containers:
-        contain = fluent("ContainSpace", o=Obj, s=State)
-        open_state = fluent("OpenState", s=State)
-        accessible = fluent("Accessible", s=State)
-
-    # ---------------------------------------------------------------------------------- actions
-    pick = InstantaneousAction("pick-vkc", o=Obj, s=State, v=Vkc)
-    o, s, v = pick.parameters
-    pick.add_precondition(obj_conf(o, s))
-    pick.add_precondition(free(v))
-    pick.add_precondition(graspable(o, v))
-    if feats.containers:
-        pick.add_precondition(accessible(s))
-    if feats.tools:
-        pick.add_precondition(Or(Not(tool_reachable(s)), tool_held(v)))
-        pick.add_precondition(Or(Not(tool_held(v)), rigid(o)))
-        pick.add_precondition(Or(Not(tool_held(v)), xy_plane(s)))
-    pick.add_effect(carry(o, v), True)
-    pick.add_effect(carried(o), True)
-    pick.add_effect(obj_conf(o, s), False)
-    pick.add_effect(occupied(s), False)
-    if feats.tools:
-        pick.add_effect(free(v), False, condition=Not(tool(o)))
-        pick.add_effect(tool_held(v), True, condition=tool(o))
-    else:
-        pick.add_effect(free(v), False)
-    if feats.containers:
-        x = Variable("x", State)
-        pick.add_effect(accessible(x), False, condition=contain(o, x), forall=[x])
-    pb.add_action(pick)
-
-    place = InstantaneousAction("place-vkc", o=Obj, s=State, v=Vkc)
-    o, s, v = place.parameters
-    place.add_precondition(carry(o, v))
-    place.add_precondition(Not(occupied(s)))
-    if valid is not None:
-        place.add_precondition(valid(o, s))
-    if feats.containers:
-        place.add_precondition(accessible(s))
-    if feats.tools:
-        place.add_precondition(Or(Not(tool_reachable(s)), And(tool_held(v), Not(tool(o)))))
-        place.add_precondition(Or(Not(tool(o)), free(v)))
-        place.add_precondition(Or(Not(tool_held(v)), tool(o), xy_plane(s)))
-    place.add_effect(carry(o, v), False)
-    place.add_effect(carried(o), False)
-    place.add_effect(obj_conf(o, s), True)
-    place.add_effect(occupied(s), True)
-    place.add_effect(free(v), True)
-    if feats.tools:
-        place.add_effect(tool_held(v), False, condition=tool(o))
-    if feats.containers:
-        x = Variable("x", State)
-        place.add_effect(accessible(x), True, condition=And(contain(o, x), open_state(s)), forall=[x])
-    pb.add_action(place)
-
+    f = _add_fluents(pb, feats, types)
+    _add_pick(pb, f, feats, types)
+    _add_place(pb, f, feats, types)
     if feats.configs:
-        Config = UserType("config")
-        vkc_state = fluent("vkcState", r=Vkc, q=Config)
-        goto = InstantaneousAction("goto-vkc", r=Vkc, frm=Config, to=Config)
+        goto = InstantaneousAction("goto-vkc", r=types.vkc, frm=types.config, to=types.config)
         r, frm, to = goto.parameters
-        goto.add_precondition(vkc_state(r, frm))
+        goto.add_precondition(f.vkc_state(r, frm))
         goto.add_precondition(Not(Equals(frm, to)))
-        goto.add_effect(vkc_state(r, to), True)
-        goto.add_effect(vkc_state(r, frm), False)
+        goto.add_effect(f.vkc_state(r, to), True)
+        goto.add_effect(f.vkc_state(r, frm), False)
         pb.add_action(goto)
 
-    # ---------------------------------------------------------------------------------- objects
-    robot = Object(ROBOT, Vkc)
+    robot = Object(ROBOT, types.vkc)
     pb.add_object(robot)
-    objs = {ob.name: Object(ob.name, Obj) for ob in task.objects}
-    states = {name: Object(name, State) for name in task.state_symbols()}
+    objs = {ob.name: Object(ob.name, types.obj) for ob in task.objects}
+    states = {name: Object(name, types.state) for name in task.state_symbols()}
     pb.add_objects(objs.values())
     pb.add_objects(states.values())
     if feats.configs:
-        configs = {START_CONFIG: Object(START_CONFIG, Config)}
-        configs.update({name: Object(name, Config) for name in task.robot.configs})
+        configs = {START_CONFIG: Object(START_CONFIG, types.config)}
+        configs.update({name: Object(name, types.config) for name in task.robot.configs})
         pb.add_objects(configs.values())
-        pb.set_initial_value(vkc_state(robot, configs[START_CONFIG]), True)
+        pb.set_initial_value(f.vkc_state(robot, configs[START_CONFIG]), True)
 
-    # ---------------------------------------------------------------------------------- init
-    pb.set_initial_value(free(robot), True)
+    pb.set_initial_value(f.free(robot), True)
     add_object_facts(pb, task, objs, states, grasp_args=(robot,))
-
-    # ---------------------------------------------------------------------------------- goal
     if task.goal_robot is not None:
-        pb.add_goal(vkc_state(robot, configs[task.goal_robot]))
+        pb.add_goal(f.vkc_state(robot, configs[task.goal_robot]))
     return pb
+
+
+def _add_fluents(pb: Problem, feats: Features, types) -> SimpleNamespace:
+    """Declare the fluents (false by default) in the order the PDDL export lists them."""
+    Vkc, Obj, State = types.vkc, types.obj, types.state
+
+    def fluent(name: str, **sig) -> Fluent:
+        fl = Fluent(name, BoolType(), **sig)
+        pb.add_fluent(fl, default_initial_value=False)
+        return fl
+
+    f = SimpleNamespace(
+        obj_conf=fluent("objConf", o=Obj, s=State), free=fluent("free", v=Vkc),
+        carry=fluent("carry", o=Obj, v=Vkc), occupied=fluent("occupied", s=State),
+        carried=fluent("Carried", o=Obj), graspable=fluent("Graspable", o=Obj, v=Vkc),
+        rigid=fluent("RigidObj", o=Obj),
+    )
+    fluent("ArtiObj", o=Obj)  # set by add_object_facts; no action of this encoding tests it
+    f.tool = fluent("ToolObj", o=Obj)
+    f.valid = fluent("ValidState", o=Obj, s=State) if feats.valid_states else None
+    if feats.tools:
+        f.tool_reachable = fluent("ToolReachable", s=State)
+        f.xy_plane = fluent("XYPlane", s=State)
+        f.tool_held = fluent("toolHeld", v=Vkc)
+    if feats.containers:
+        f.contain = fluent("ContainSpace", o=Obj, s=State)
+        f.open_state = fluent("OpenState", s=State)
+        f.accessible = fluent("Accessible", s=State)
+    if feats.configs:
+        f.vkc_state = fluent("vkcState", r=Vkc, q=types.config)
+    return f
+
+
+def _add_pick(pb: Problem, f, feats: Features, types) -> None:
+    pick = InstantaneousAction("pick-vkc", o=types.obj, s=types.state, v=types.vkc)
+    o, s, v = pick.parameters
+    pick.add_precondition(f.obj_conf(o, s))
+    pick.add_precondition(f.free(v))
+    pick.add_precondition(f.graspable(o, v))
+    if feats.containers:
+        pick.add_precondition(f.accessible(s))
+    if feats.tools:
+        pick.add_precondition(Or(Not(f.tool_reachable(s)), f.tool_held(v)))
+        pick.add_precondition(Or(Not(f.tool_held(v)), f.rigid(o)))
+        pick.add_precondition(Or(Not(f.tool_held(v)), f.xy_plane(s)))
+    pick.add_effect(f.carry(o, v), True)
+    pick.add_effect(f.carried(o), True)
+    pick.add_effect(f.obj_conf(o, s), False)
+    pick.add_effect(f.occupied(s), False)
+    if feats.tools:
+        pick.add_effect(f.free(v), False, condition=Not(f.tool(o)))
+        pick.add_effect(f.tool_held(v), True, condition=f.tool(o))
+    else:
+        pick.add_effect(f.free(v), False)
+    if feats.containers:
+        x = Variable("x", types.state)
+        pick.add_effect(f.accessible(x), False, condition=f.contain(o, x), forall=[x])
+    pb.add_action(pick)
+
+
+def _add_place(pb: Problem, f, feats: Features, types) -> None:
+    place = InstantaneousAction("place-vkc", o=types.obj, s=types.state, v=types.vkc)
+    o, s, v = place.parameters
+    place.add_precondition(f.carry(o, v))
+    place.add_precondition(Not(f.occupied(s)))
+    if f.valid is not None:
+        place.add_precondition(f.valid(o, s))
+    if feats.containers:
+        place.add_precondition(f.accessible(s))
+    if feats.tools:
+        place.add_precondition(Or(Not(f.tool_reachable(s)), And(f.tool_held(v), Not(f.tool(o)))))
+        place.add_precondition(Or(Not(f.tool(o)), f.free(v)))
+        place.add_precondition(Or(Not(f.tool_held(v)), f.tool(o), f.xy_plane(s)))
+    place.add_effect(f.carry(o, v), False)
+    place.add_effect(f.carried(o), False)
+    place.add_effect(f.obj_conf(o, s), True)
+    place.add_effect(f.occupied(s), True)
+    place.add_effect(f.free(v), True)
+    if feats.tools:
+        place.add_effect(f.tool_held(v), False, condition=f.tool(o))
+    if feats.containers:
+        x = Variable("x", types.state)
+        place.add_effect(f.accessible(x), True, condition=And(f.contain(o, x), f.open_state(s)), forall=[x])
+    pb.add_action(place)

@@ -20,8 +20,7 @@ def generated(src: str, name: str = "") -> Callable:
 
     The source depends only on a domain's lifted actions and the join order chosen for them, so it
     repeats from problem to problem of one domain: compiled functions are kept by their source (pure
-    functions of their arguments), which saves compiling them again on every solve (about 1 ms of a
-    16-object solve).
+    functions of their arguments), which saves compiling them again on every solve of that domain.
     """
     key = (src, name)
     fn = _GENERATED.get(key)

@@ -21,7 +21,7 @@ The pipeline of :func:`solve`:
 
 Steps 1 and 2 overlap: unless the task has conditional effects (or ``grounder=fd``), every ground
 action is compiled to STRIPS as soon as it is built and handed to the worker in chunks of 64, and the
-worker loads them into LAPKT (about 9 us of LAPKT calls per action) on the other core while this process
+worker loads them into LAPKT on the other core while this process
 grounds the rest. ``time_ground_s`` ends when the last action has been handed over; ``time_search_s`` is
 the rest of the wall time until the worker's reply (the remaining loading, LAPKT's set-up and search).
 The worker's own loading time, overlapped or not, is ``stats.extra["stages"][0]["lapkt_load_s"]``; the
@@ -65,9 +65,9 @@ class WidthSearchOptions:
         grounder: ``lifted`` (ours, default) or ``fd`` (Fast Downward's translator).
         validate: check the plan with UP's validator. Default True.
         memory_limit_mb: address-space cap of the LAPKT worker process; 0 for none. Default 4096.
-        match_tree: let LAPKT build its successor-generator match tree. It costs more to build than
-            it saves on these tasks (0.27 s vs 0.02 s of set-up for 8,320 actions, same search time),
-            so it is off by default.
+        match_tree: let LAPKT build its successor-generator match tree. On these tasks (few
+            preconditions per action, many actions) it costs more to build than it saves in the
+            search, so it is off by default.
         stream: hand the task to the LAPKT worker while grounding it, so that LAPKT loads it on a
             second core (see the module docstring). Default True; False hands it over once grounded
             (for one-core machines). Either way LAPKT gets the same task.
