@@ -475,40 +475,44 @@ def readme_section(result: dict) -> str:
     planners = sorted({s["planner"] for s in summary}, key=lambda p: (p != AUTHORS, p))
     ms = sorted({s["m"] for s in summary})
     cell = {(s["encoding"], s["planner"], s["m"]): s for s in summary}
-    for enc in cfg["encodings"]:
-        lines += [f"**{enc}**", "", "| m | " + " | ".join(planners) + " |",
-                  "|---|" + "---|" * len(planners)]
-        for m in ms:
-            row = [str(m)]
-            for p in planners:
-                s = cell.get((enc, p, m))
-                row.append("" if s is None else f"{_fmt(s['time_total_s']['median'])} ({s['solved']}/{s['trials']})")
-            lines.append("| " + " | ".join(row) + " |")
-        lines.append("")
+
+    def tables(value) -> list[str]:
+        """One table per encoding: m down, planners across, ``value(summary row)`` in the cells."""
+        out = []
+        for enc in cfg["encodings"]:
+            out += [f"**{enc}**", "", "| m | " + " | ".join(planners) + " |", "|---|" + "---|" * len(planners)]
+            for m in ms:
+                row = [str(m)]
+                for p in planners:
+                    s = cell.get((enc, p, m))
+                    row.append("" if s is None else value(s))
+                out.append("| " + " | ".join(row) + " |")
+            out.append("")
+        return out
+
+    lines += tables(lambda s: f"{_fmt(s['time_total_s']['median'])} ({s['solved']}/{s['trials']})")
     lines += ["### Median CPU time [s] (load-independent: this process + its LAPKT worker or FD subprocesses)",
               ""]
-    for enc in cfg["encodings"]:
-        lines += [f"**{enc}**", "", "| m | " + " | ".join(planners) + " |", "|---|" + "---|" * len(planners)]
-        for m in ms:
-            row = [str(m)]
-            for p in planners:
-                s = cell.get((enc, p, m))
-                row.append("" if s is None else _fmt(s["cpu_total_s"]["median"]))
-            lines.append("| " + " | ".join(row) + " |")
-        lines.append("")
+    lines += tables(lambda s: _fmt(s["cpu_total_s"]["median"]))
     lines += ["### Median nodes generated", ""]
-    for enc in cfg["encodings"]:
-        lines += [f"**{enc}**", "", "| m | " + " | ".join(planners) + " |", "|---|" + "---|" * len(planners)]
-        for m in ms:
-            row = [str(m)]
-            for p in planners:
-                s = cell.get((enc, p, m))
-                row.append("" if s is None else _fmt(s["nodes_generated"]["median"], 0))
-            lines.append("| " + " | ".join(row) + " |")
-        lines.append("")
-    lines += ["### Speed-up over the authors' pipeline (their median time / ours; wall, and CPU in brackets)", "",
-              "| encoding | m | " + " | ".join(p for p in planners if p != AUTHORS) + " |",
-              "|---|---|" + "---|" * (len(planners) - 1)]
+    lines += tables(lambda s: _fmt(s["nodes_generated"]["median"], 0))
+    lines += _speedup_table(result, cfg, ms, planners)
+    lines += ["", "### Growth constants at m = 16 (paper: c1 = 0.75, c2 = 0.22)", "",
+              "Per seed solved in both encodings: N = nodes_conv^(1/d_conv), c2 = d_vkc / d_conv, "
+              "c1 = nodes_vkc^(1/d_vkc) / N, with d the plan length; mean (median) over seeds.", "",
+              "| planner | pairs | c1 | c2 | N (conventional) |", "|---|---|---|---|---|"]
+    for g in result["growth"]:
+        lines.append(f"| {g['planner']} | {g['pairs']} | {g['c1_mean']:.2f} ({g['c1_median']:.2f}) | "
+                     f"{g['c2_mean']:.2f} ({g['c2_median']:.2f}) | {g['N_conventional_median']:.2f} |")
+    lines += _grounding_table(result.get("grounding") or [])
+    lines += ["", README_END]
+    return "\n".join(lines) + "\n"
+
+
+def _speedup_table(result: dict, cfg: dict, ms: list, planners: list) -> list[str]:
+    lines = ["### Speed-up over the authors' pipeline (their median time / ours; wall, and CPU in brackets)", "",
+             "| encoding | m | " + " | ".join(p for p in planners if p != AUTHORS) + " |",
+             "|---|---|" + "---|" * (len(planners) - 1)]
     rat = {(r["encoding"], r["m"], r["planner"]): r for r in result["ratios"]}
     for enc in cfg["encodings"]:
         for m in ms:
@@ -517,28 +521,24 @@ def readme_section(result: dict) -> str:
             lines.append(f"| {enc} | {m} | " + " | ".join(
                 f"{_fmt(rat[(enc, m, p)]['speedup'], 1)} ({_fmt(rat[(enc, m, p)]['cpu_speedup'], 1)})"
                 if (enc, m, p) in rat else "" for p in planners if p != AUTHORS) + " |")
-    lines += ["", "### Growth constants at m = 16 (paper: c1 = 0.75, c2 = 0.22)", "",
-              "Per seed solved in both encodings: N = nodes_conv^(1/d_conv), c2 = d_vkc / d_conv, "
-              "c1 = nodes_vkc^(1/d_vkc) / N, with d the plan length; mean (median) over seeds.", "",
-              "| planner | pairs | c1 | c2 | N (conventional) |", "|---|---|---|---|---|"]
-    for g in result["growth"]:
-        lines.append(f"| {g['planner']} | {g['pairs']} | {g['c1_mean']:.2f} ({g['c1_median']:.2f}) | "
-                     f"{g['c2_mean']:.2f} ({g['c2_median']:.2f}) | {g['N_conventional_median']:.2f} |")
-    grounding = result.get("grounding") or []
-    if grounding:
-        lines += ["", "### Grounding choices (`--grounding`; CPU seconds of this process, wall in brackets)", "",
-                  "| encoding | m | ground actions | " + " | ".join(GROUNDER_ORDER) + " |",
-                  "|---|---|---|" + "---|" * len(GROUNDER_ORDER)]
-        cells = {(g["encoding"], g["m"], g["grounder"]): g for g in grounding}
-        for enc, m in sorted({(g["encoding"], g["m"]) for g in grounding}, key=lambda k: (k[0] != "vkc", k[1])):
-            n = next(g["ground_actions"] for g in grounding if (g["encoding"], g["m"]) == (enc, m))
-            vals = []
-            for name in GROUNDER_ORDER:
-                g = cells.get((enc, m, name))
-                vals.append("not run" if g is None else f"{g['cpu_s']:.3f} ({g['wall_s']:.2f})")
-            lines.append(f"| {enc} | {m} | {n} | " + " | ".join(vals) + " |")
-    lines += ["", README_END]
-    return "\n".join(lines) + "\n"
+    return lines
+
+
+def _grounding_table(grounding: list) -> list[str]:
+    if not grounding:
+        return []
+    lines = ["", "### Grounding choices (`--grounding`; CPU seconds of this process, wall in brackets)", "",
+             "| encoding | m | ground actions | " + " | ".join(GROUNDER_ORDER) + " |",
+             "|---|---|---|" + "---|" * len(GROUNDER_ORDER)]
+    cells = {(g["encoding"], g["m"], g["grounder"]): g for g in grounding}
+    for enc, m in sorted({(g["encoding"], g["m"]) for g in grounding}, key=lambda k: (k[0] != "vkc", k[1])):
+        n = next(g["ground_actions"] for g in grounding if (g["encoding"], g["m"]) == (enc, m))
+        vals = []
+        for name in GROUNDER_ORDER:
+            g = cells.get((enc, m, name))
+            vals.append("not run" if g is None else f"{g['cpu_s']:.3f} ({g['wall_s']:.2f})")
+        lines.append(f"| {enc} | {m} | {n} | " + " | ".join(vals) + " |")
+    return lines
 
 
 def update_readme(section: str, path: Path = README) -> None:
@@ -653,7 +653,7 @@ def config_from_args(args: argparse.Namespace) -> SweepConfig:
     if bad:
         raise PlanningError(f"unknown encoding(s) {', '.join(bad)}; expected vkc, conventional")
     for p in args.planners:
-        if p != AUTHORS and not p.split(":", 1)[0] in ("fd", "iws", "siw", "bfws"):
+        if p != AUTHORS and p.split(":", 1)[0] not in ("fd", "iws", "siw", "bfws"):
             raise PlanningError(f"unknown planner {p!r}; expected fd..., iws, siw, bfws or authors")
     return SweepConfig(objects=args.objects, trials=args.trials, encodings=args.encodings,
                        planners=args.planners, timeout_s=args.timeout, fail_trials=args.fail_trials,
