@@ -25,11 +25,17 @@ def test_oneshot_planner_by_name(name):
 
 
 def test_params_reach_the_search():
+    # rearrange(3, seed=0) needs width 2: IW(1) alone (no breadth-first fallback) cannot solve it, IW(2) can
     problem = build_problem(rearrange(3, seed=0), "vkc")
     with ups.OneshotPlanner(name="iws", params={"max_width": 1, "brfs": False}) as planner:
-        result = planner.solve(problem)
-    assert result.status in (PlanGenerationResultStatus.SOLVED_SATISFICING,
-                             PlanGenerationResultStatus.UNSOLVABLE_INCOMPLETELY)
+        narrow = planner.solve(problem)
+    assert narrow.status == PlanGenerationResultStatus.UNSOLVABLE_INCOMPLETELY
+    assert narrow.plan is None
+    with ups.OneshotPlanner(name="iws", params={"max_width": 2, "brfs": False}) as planner:
+        wide = planner.solve(problem)
+    assert wide.status == PlanGenerationResultStatus.SOLVED_SATISFICING
+    assert wide.metrics["width"] == "2"
+    assert int(wide.metrics["nodes_generated"]) > int(narrow.metrics["nodes_generated"]) > 0
 
 
 def test_bad_params_are_named():

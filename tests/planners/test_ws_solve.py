@@ -39,21 +39,21 @@ def test_variants_solve_vkc_rearrangement(planner):
 def test_iws_reports_the_width_or_the_breadth_first_fallback():
     res = solve(build_problem(drawer(), "vkc"), "iws")
     assert res.solved and res.stats.width == 1 and res.stats.extra["solved_by"] == "iw"
-    # four objects need more than width 2 here: the paper's recipe falls back to BrFS
-    res = solve(build_problem(rearrange(4, seed=0), "vkc"), "iws:max_width=1", timeout_s=20)
+    # rearrange(3, seed=0) needs width 2: with max_width=1 the paper's recipe falls back to BrFS
+    res = solve(build_problem(rearrange(3, seed=0), "vkc"), "iws:max_width=1", timeout_s=20)
     assert res.solved
-    kinds = [st["kind"] for st in res.stats.extra["stages"]]
-    assert kinds[0] == "iw"
-    if kinds[-1] == "brfs":
-        assert res.stats.width is None
-        assert res.stats.nodes_generated == sum(st["generated"] for st in res.stats.extra["stages"])
+    assert [st["kind"] for st in res.stats.extra["stages"]] == ["iw", "brfs"]
+    assert [st["solved"] for st in res.stats.extra["stages"]] == [False, True]
+    assert res.stats.extra["solved_by"] == "brfs" and res.stats.width is None
+    assert res.stats.nodes_generated == sum(st["generated"] for st in res.stats.extra["stages"])
 
 
 def test_incomplete_variant_reports_unsolvable_not_error():
+    # IW(1) without the breadth-first fallback on a task that needs width 2
     res = solve(build_problem(rearrange(3, seed=0), "vkc"), "iws:max_width=1,brfs=false")
-    assert res.status in ("solved", "unsolvable")
-    if res.status == "unsolvable":
-        assert "incomplete" in res.message
+    assert res.status == "unsolvable"
+    assert "incomplete" in res.message and "max_width=1" in res.message
+    assert res.plan == [] and res.stats.nodes_generated > 0
 
 
 def test_arena_uses_compiled_features_and_validates():
@@ -117,8 +117,11 @@ def test_timeout_kills_the_search_and_the_next_solve_works():
     problem = build_problem(rearrange(8, seed=0), "conventional")
     res = solve(problem, "iws:max_width=1", timeout_s=0.5, domain="conventional")
     assert res.status == "timeout"
-    assert "time limit" in res.message
-    assert res.stats.time_total_s < 5
+    assert "time limit of 0.5 s" in res.message
+    s = res.stats
+    assert res.plan == [] and res.up_plan is None
+    assert s.time_total_s == pytest.approx(s.time_build_s + s.time_ground_s + s.time_search_s)
+    assert s.time_ground_s + s.time_search_s >= 0.5 * 0.99  # stopped by the limit, not before it
     assert solve(build_problem(rearrange(2, seed=0), "vkc"), "siw").solved
 
 
