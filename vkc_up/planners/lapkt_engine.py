@@ -19,6 +19,7 @@ from typing import IO, Callable, Optional
 
 import unified_planning as up
 from unified_planning.engines import Credits, Engine, PlanGenerationResult, PlanGenerationResultStatus
+from unified_planning.engines.results import LogLevel, LogMessage
 from unified_planning.engines.mixins.oneshot_planner import OneshotPlannerMixin, OptimalityGuarantee
 from unified_planning.model import ProblemKind
 
@@ -94,39 +95,54 @@ class _WidthSearchEngine(Engine, OneshotPlannerMixin):
         timeout: Optional[float] = None,
         output_stream: Optional[IO[str]] = None,
     ) -> PlanGenerationResult:
-        result = solve(problem, self.VARIANT, timeout_s=timeout, options=self._options)
-        s = result.stats
-        metrics = {
-            "time_total_s": f"{s.time_total_s:.6f}",
-            "time_ground_s": f"{s.time_ground_s:.6f}",
-            "time_search_s": f"{s.time_search_s:.6f}",
-            "time_validate_s": f"{s.time_validate_s:.6f}",
-            "nodes_generated": str(s.nodes_generated),
-            "nodes_expanded": str(s.nodes_expanded),
-            "width": str(s.width),
-            "plan_length": str(s.plan_length),
-        }
-        if result.status == "solved":
-            status = PlanGenerationResultStatus.SOLVED_SATISFICING
-        elif result.status == "timeout":
-            status = PlanGenerationResultStatus.TIMEOUT
-        elif result.status == "unsolvable":
-            proven = (self._options.variant == "iws" and self._options.brfs) or "relaxation" in result.message \
-                or "relaxed" in result.message
-            status = (PlanGenerationResultStatus.UNSOLVABLE_PROVEN if proven
-                      else PlanGenerationResultStatus.UNSOLVABLE_INCOMPLETELY)
-        else:
-            status = PlanGenerationResultStatus.INTERNAL_ERROR
+        try:
+            result = solve(problem, self.VARIANT, timeout_s=timeout, options=self._options)
+        except Exception as exc:  # noqa: BLE001 - a UP engine reports its failures as a result
+            # UP's engines never raise from solve() on a problem they support: the failure becomes an
+            # INTERNAL_ERROR result whose log names it, like a crash of the LAPKT worker does below.
+            message = f"{self.name} failed: {type(exc).__name__}: {exc}"
+            if output_stream is not None:
+                output_stream.write(message + "\n")
+            return PlanGenerationResult(PlanGenerationResultStatus.INTERNAL_ERROR, None, self.name,
+                                        log_messages=[LogMessage(LogLevel.ERROR, message)])
         logs = []
         if result.message:
-            from unified_planning.engines.results import LogLevel, LogMessage
-
             logs.append(LogMessage(LogLevel.ERROR if result.status == "error" else LogLevel.INFO,
                                    result.message))
         if output_stream is not None and result.message:
             output_stream.write(result.message + "\n")
-        return PlanGenerationResult(status, result.up_plan if result.solved else None, self.name,
-                                    metrics=metrics, log_messages=logs or None)
+        return PlanGenerationResult(self._status(result), result.up_plan if result.solved else None, self.name,
+                                    metrics=_metrics(result.stats), log_messages=logs or None)
+
+    def _status(self, result) -> PlanGenerationResultStatus:
+        """UP's status for a :class:`~vkc_up.planners.result.PlanResult` of this engine.
+
+        ``unsolvable`` is proven when the search was complete (IW then breadth-first search) or the
+        goal is not even relaxed-reachable; the incomplete variants only report that they found none.
+        """
+        if result.status == "solved":
+            return PlanGenerationResultStatus.SOLVED_SATISFICING
+        if result.status == "timeout":
+            return PlanGenerationResultStatus.TIMEOUT
+        if result.status == "unsolvable":
+            proven = (self._options.variant == "iws" and self._options.brfs) or "relax" in result.message
+            return (PlanGenerationResultStatus.UNSOLVABLE_PROVEN if proven
+                    else PlanGenerationResultStatus.UNSOLVABLE_INCOMPLETELY)
+        return PlanGenerationResultStatus.INTERNAL_ERROR
+
+
+def _metrics(s) -> dict[str, str]:
+    """The shared statistics as UP's string-valued metrics."""
+    return {
+        "time_total_s": f"{s.time_total_s:.6f}",
+        "time_ground_s": f"{s.time_ground_s:.6f}",
+        "time_search_s": f"{s.time_search_s:.6f}",
+        "time_validate_s": f"{s.time_validate_s:.6f}",
+        "nodes_generated": str(s.nodes_generated),
+        "nodes_expanded": str(s.nodes_expanded),
+        "width": str(s.width),
+        "plan_length": str(s.plan_length),
+    }
 
 
 class IWSEngine(_WidthSearchEngine):

@@ -245,23 +245,36 @@ def _read(problem) -> LiftedTask:
     return LiftedTask(problem, schemas, objects, dict(init), gpos, gneg, geqs, gfalse, effect_preds)
 
 
+#: How often each of UP's compilers may run on one problem. Removing quantifiers writes disjunctions
+#: (an ``exists`` becomes an ``or`` over the objects), and the disjunction remover leaves quantifiers
+#: inside the disjuncts it splits, so a problem with both can need the disjunction remover twice.
+_MAX_RUNS = 2
+
+
 def read_problem(problem) -> LiftedTask:
     """Read a UP problem, compiling quantifiers and disjunctions away with UP's compilers if needed.
+
+    The compilers run in the order the reader meets the features, each again when another one's
+    output needs it (at most twice).
 
     Raises:
         PlanningError: the problem uses a feature that cannot be compiled away (named in the message).
     """
     _check_problem(problem)
     map_back: list[Callable] = []
-    for _ in range(3):
+    runs: dict[str, int] = defaultdict(int)
+    while True:
         try:
             lifted = _read(problem)
             lifted.map_back = map_back
             return lifted
         except _NeedsCompilation as need:
+            if runs[need.kind] >= _MAX_RUNS:
+                raise PlanningError(f"could not compile the problem into conjunctive STRIPS: a {need.feature} "
+                                    f"is left after {_MAX_RUNS} runs of UP's {need.kind} remover") from None
+            runs[need.kind] += 1
             problem, fn = _compile(problem, need)
             map_back.append(fn)
-    raise PlanningError("could not compile the problem into conjunctive STRIPS")  # pragma: no cover
 
 
 def _compile(problem, need: _NeedsCompilation):

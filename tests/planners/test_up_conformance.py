@@ -1,0 +1,113 @@
+"""The LAPKT engines on unified-planning's own example suite, used as a UP user would use them.
+
+The suite is read from the installed UP (``unified_planning.test.examples.get_example_problems()``), so a
+new UP release with more examples is covered without editing this file. For each engine and example:
+``supports(problem.kind)`` decides whether it is run; a supported example gets a result, never an
+exception; a plan passes UP's own validator; a solvable example is solved by the complete engines
+(``iws`` with its breadth-first fallback, ``bfws``) and never called unsolvable by any; an unsolvable one
+is never solved. Where Fast Downward solves an example, ``bfws`` supports and solves it too, unless the
+example uses a feature listed in :data:`NOT_CLAIMED` (with the reason the engines do not claim it).
+"""
+
+import pytest
+import unified_planning.shortcuts as ups
+from unified_planning.engines import PlanGenerationResultStatus as Status
+from unified_planning.engines import ValidationResultStatus
+from unified_planning.test.examples import get_example_problems
+
+import vkc_up  # noqa: F401  (registers the engines)
+
+ups.get_environment().credits_stream = None
+
+EXAMPLES = get_example_problems()
+ENGINES = ("iws", "siw", "bfws")
+#: Engines whose search is complete on finite state spaces: IW(1..2) then breadth-first search, and
+#: best-first width search (novelty orders the open list, it prunes nothing).
+COMPLETE = ("iws", "bfws")
+TIMEOUT_S = 30.0  # per solve; the supported examples have at most a few dozen ground actions
+
+#: Problem-kind features Fast Downward accepts and the LAPKT engines do not claim, with the reason.
+NOT_CLAIMED = {
+    "ACTIONS_COST": "the width-search engines do not minimise action costs, so they do not claim the metric",
+    "INT_NUMBERS_IN_ACTIONS_COST": "action costs (see ACTIONS_COST)",
+    "REAL_NUMBERS_IN_ACTIONS_COST": "action costs (see ACTIONS_COST)",
+    "STATIC_FLUENTS_IN_ACTIONS_COST": "action costs (see ACTIONS_COST)",
+    "FLUENTS_IN_ACTIONS_COST": "action costs (see ACTIONS_COST)",
+    "FLUENTS_IN_BOOLEAN_ASSIGNMENTS": "the grounder reads assignments of constants only (true / false)",
+    "STATIC_FLUENTS_IN_BOOLEAN_ASSIGNMENTS": "the grounder reads assignments of constants only (true / false)",
+}
+
+
+def _engine_class(name):
+    return ups.get_environment().factory.engine(name)
+
+
+def _supported(engine):
+    cls = _engine_class(engine)
+    return [name for name, ex in EXAMPLES.items() if cls.supports(ex.problem.kind)]
+
+
+CASES = [(engine, name) for engine in ENGINES for name in _supported(engine)]
+
+
+def _check_plan(problem, plan):
+    with ups.PlanValidator(problem_kind=problem.kind, plan_kind=plan.kind) as validator:
+        res = validator.validate(problem, plan)
+    assert res.status == ValidationResultStatus.VALID, res.reason
+
+
+def test_the_suite_has_supported_examples_for_every_engine():
+    for engine in ENGINES:
+        assert len(_supported(engine)) >= 19, engine
+
+
+@pytest.mark.parametrize("engine, name", CASES, ids=[f"{e}-{n}" for e, n in CASES])
+def test_supported_examples_get_an_honest_result_and_a_valid_plan(engine, name):
+    example = EXAMPLES[name]
+    problem = example.problem
+    with ups.OneshotPlanner(name=engine) as planner:
+        result = planner.solve(problem, timeout=TIMEOUT_S)  # raises nothing on a supported problem
+    assert result.engine_name == engine
+    assert result.status != Status.INTERNAL_ERROR, result.log_messages
+    if example.solvable:
+        assert result.status != Status.UNSOLVABLE_PROVEN
+        if engine in COMPLETE:
+            assert result.status == Status.SOLVED_SATISFICING, result.log_messages
+    else:
+        assert result.status in (Status.UNSOLVABLE_PROVEN, Status.UNSOLVABLE_INCOMPLETELY)
+    if result.status == Status.SOLVED_SATISFICING:
+        _check_plan(problem, result.plan)
+        assert int(result.metrics["plan_length"]) == len(result.plan.actions)
+
+
+FD_CASES = [name for name, ex in EXAMPLES.items() if _engine_class("fast-downward").supports(ex.problem.kind)]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", FD_CASES)
+def test_bfws_solves_what_fast_downward_solves(name):
+    problem = EXAMPLES[name].problem
+    with ups.OneshotPlanner(name="fast-downward") as planner:
+        fd = planner.solve(problem, timeout=TIMEOUT_S)
+    if fd.status not in (Status.SOLVED_SATISFICING, Status.SOLVED_OPTIMALLY):
+        pytest.skip(f"Fast Downward does not solve {name} ({fd.status.name})")
+    if not _engine_class("bfws").supports(problem.kind):
+        unclaimed = sorted(set(problem.kind.features) & set(NOT_CLAIMED))
+        assert unclaimed, f"bfws does not claim {name}, which Fast Downward solves, and no reason is listed"
+        return
+    with ups.OneshotPlanner(name="bfws") as planner:
+        ours = planner.solve(problem, timeout=TIMEOUT_S)
+    assert ours.status == Status.SOLVED_SATISFICING, ours.log_messages
+    _check_plan(problem, ours.plan)
+
+
+def test_a_failure_inside_the_engine_is_an_internal_error_result():
+    # a problem the engine supports, solved with skip_checks and a time limit solve() rejects: the
+    # PlanningError becomes a result with a log message instead of an exception through solve()
+    problem = EXAMPLES["basic"].problem
+    with ups.OneshotPlanner(name="bfws") as planner:
+        planner.skip_checks = True
+        result = planner.solve(problem, timeout=-1.0)
+    assert result.status == Status.INTERNAL_ERROR
+    assert result.plan is None
+    assert any("time limit must be a finite number" in m.message for m in result.log_messages)
