@@ -10,16 +10,25 @@ Importing :mod:`vkc_up` registers them with UP's factory, so any UP user can wri
 
 ``params`` are the fields of :class:`~vkc_up.planners.width_search.WidthSearchOptions` except
 ``variant`` (``max_width``, ``brfs``, ``search``, ``grounder``, ``validate``, ``memory_limit_mb``,
-``match_tree``). The result's ``metrics`` carry the shared statistics (times, nodes, width) as strings.
+``match_tree``, ``stream``, ``plan_length_bound``). The result's ``metrics`` carry the shared statistics
+(times, nodes, width) as strings. ``bfws`` is also an ``AnytimePlanner`` (successively shorter plans).
+
+What the engines accept (:meth:`_WidthSearchEngine.supported_kind`) is what the compilation chain
+brings to STRIPS: UP's quantifier and disjunction removers, then our grounder (Boolean fluents,
+(in)equalities of objects, negative and conditional conditions) and :mod:`vkc_up.planners.strips`.
+A failure inside ``solve()`` is an ``INTERNAL_ERROR`` result with a log message, never an exception.
 """
 
 from __future__ import annotations
 
-from typing import IO, Callable, Optional
+import time
+from dataclasses import replace
+from typing import IO, Callable, Iterator, Optional
 
 import unified_planning as up
 from unified_planning.engines import Credits, Engine, PlanGenerationResult, PlanGenerationResultStatus
 from unified_planning.engines.results import LogLevel, LogMessage
+from unified_planning.engines.mixins.anytime_planner import AnytimeGuarantee, AnytimePlannerMixin
 from unified_planning.engines.mixins.oneshot_planner import OneshotPlannerMixin, OptimalityGuarantee
 from unified_planning.model import ProblemKind
 
@@ -68,6 +77,14 @@ class _WidthSearchEngine(Engine, OneshotPlannerMixin):
 
     @staticmethod
     def supported_kind() -> ProblemKind:
+        """Exactly what the compilation chain brings to STRIPS (``test_up_conformance`` holds it to that).
+
+        Quantified conditions and ``forall`` effects go through ``up_quantifiers_remover``, disjunctions
+        (also implications) through ``up_disjunctive_conditions_remover``; equalities, negative
+        conditions and conditional effects are read by the grounder. Not claimed: numeric or
+        object-valued fluents, assignments of fluent values, action costs (the search does not
+        minimise them), durative actions, state invariants and trajectory constraints.
+        """
         kind = ProblemKind(version=2)
         kind.set_problem_class("ACTION_BASED")
         kind.set_typing("FLAT_TYPING")
@@ -95,8 +112,13 @@ class _WidthSearchEngine(Engine, OneshotPlannerMixin):
         timeout: Optional[float] = None,
         output_stream: Optional[IO[str]] = None,
     ) -> PlanGenerationResult:
+        return self._result(problem, self._options, timeout, output_stream)[0]
+
+    def _result(self, problem, options: WidthSearchOptions, timeout: Optional[float],
+                output_stream: Optional[IO[str]]) -> tuple[PlanGenerationResult, Optional[int]]:
+        """One solve as UP's result, and the length of the plan LAPKT found (None: no plan)."""
         try:
-            result = solve(problem, self.VARIANT, timeout_s=timeout, options=self._options)
+            result = solve(problem, self.VARIANT, timeout_s=timeout, options=options)
         except Exception as exc:  # noqa: BLE001 - a UP engine reports its failures as a result
             # UP's engines never raise from solve() on a problem they support: the failure becomes an
             # INTERNAL_ERROR result whose log names it, like a crash of the LAPKT worker does below.
@@ -104,15 +126,16 @@ class _WidthSearchEngine(Engine, OneshotPlannerMixin):
             if output_stream is not None:
                 output_stream.write(message + "\n")
             return PlanGenerationResult(PlanGenerationResultStatus.INTERNAL_ERROR, None, self.name,
-                                        log_messages=[LogMessage(LogLevel.ERROR, message)])
+                                        log_messages=[LogMessage(LogLevel.ERROR, message)]), None
         logs = []
         if result.message:
             logs.append(LogMessage(LogLevel.ERROR if result.status == "error" else LogLevel.INFO,
                                    result.message))
         if output_stream is not None and result.message:
             output_stream.write(result.message + "\n")
-        return PlanGenerationResult(self._status(result), result.up_plan if result.solved else None, self.name,
-                                    metrics=_metrics(result.stats), log_messages=logs or None)
+        up_result = PlanGenerationResult(self._status(result), result.up_plan if result.solved else None,
+                                         self.name, metrics=_metrics(result.stats), log_messages=logs or None)
+        return up_result, result.stats.extra.get("search_plan_length") if result.solved else None
 
     def _status(self, result) -> PlanGenerationResultStatus:
         """UP's status for a :class:`~vkc_up.planners.result.PlanResult` of this engine.
@@ -157,10 +180,48 @@ class SIWEngine(_WidthSearchEngine):
     VARIANT = "siw"
 
 
-class BFWSEngine(_WidthSearchEngine):
-    """Best-First Width Search (LAPKT's k-BFWS by default)."""
+class BFWSEngine(_WidthSearchEngine, AnytimePlannerMixin):
+    """Best-First Width Search (LAPKT's k-BFWS by default); also an anytime planner.
+
+    As an anytime planner it solves the problem, then again with every state reached by as many
+    actions as the last plan pruned (LAPKT's ``cost_bound`` with unit costs), and yields each plan
+    found: each is strictly shorter than the one before. It stops when a bounded search finds none
+    (with k-BFWS's novelty pruning that proves nothing: the last plan need not be optimal), the plan
+    is empty, or the time is up. Each round grounds the problem again and runs a new search.
+    """
 
     VARIANT = "bfws"
+
+    def __init__(self, **params) -> None:
+        _WidthSearchEngine.__init__(self, **params)
+        AnytimePlannerMixin.__init__(self)
+
+    @staticmethod
+    def ensures(anytime_guarantee: AnytimeGuarantee) -> bool:
+        return anytime_guarantee == AnytimeGuarantee.INCREASING_QUALITY
+
+    def _get_solutions(
+        self,
+        problem: "up.model.AbstractProblem",
+        timeout: Optional[float] = None,
+        output_stream: Optional[IO[str]] = None,
+    ) -> Iterator[PlanGenerationResult]:
+        deadline = None if timeout is None else time.monotonic() + timeout
+        options = self._options
+        while True:
+            remaining = None if deadline is None else deadline - time.monotonic()
+            if remaining is not None and remaining <= 0:
+                return
+            result, length = self._result(problem, options, remaining, output_stream)
+            if result.status != PlanGenerationResultStatus.SOLVED_SATISFICING:
+                if result.status == PlanGenerationResultStatus.INTERNAL_ERROR:
+                    yield result
+                return
+            yield PlanGenerationResult(PlanGenerationResultStatus.INTERMEDIATE, result.plan, self.name,
+                                       metrics=result.metrics, log_messages=result.log_messages)
+            if not length:
+                return  # the empty plan: nothing is shorter
+            options = replace(options, plan_length_bound=length)
 
 
 def register(environment=None) -> None:

@@ -213,6 +213,8 @@ def _run_stage(stage: dict, task: dict | None, tmpdir: str, n: int, loaded=None)
         p.search = stage["search"]
         p.max_novelty = int(stage["bound"])
         p.verbose = False
+        if stage.get("cost_bound"):  # actions cost 1 (costs are ignored): a bound on the plan length
+            p.cost_bound = float(stage["cost_bound"])
     # Capture the C++ std::cout / std::cerr of this stage in a file.
     sys.stdout.flush()
     saved = os.dup(1), os.dup(2)

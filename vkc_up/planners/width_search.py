@@ -71,6 +71,10 @@ class WidthSearchOptions:
         stream: hand the task to the LAPKT worker while grounding it, so that LAPKT loads it on a
             second core (see the module docstring). Default True; False hands it over once grounded
             (for one-core machines). Either way LAPKT gets the same task.
+        plan_length_bound: ``bfws`` only: prune every state reached by this many actions or more
+            (LAPKT's ``cost_bound`` with unit costs), so that only plans of fewer actions are found;
+            0 for no bound. Default 0. The anytime ``bfws`` engine sets it to the length of its last
+            plan.
     """
 
     variant: str = "iws"
@@ -82,6 +86,7 @@ class WidthSearchOptions:
     memory_limit_mb: int = 4096
     match_tree: bool = False
     stream: bool = True
+    plan_length_bound: int = 0
 
     def __post_init__(self) -> None:
         if self.variant not in VARIANTS:
@@ -105,6 +110,11 @@ class WidthSearchOptions:
             raise PlanningError(f"unknown grounder {self.grounder!r}; expected one of {', '.join(GROUNDERS)}")
         if not isinstance(self.memory_limit_mb, int) or self.memory_limit_mb < 0:
             raise PlanningError(f"memory_limit_mb must be a whole number >= 0, got {self.memory_limit_mb!r}")
+        bound = self.plan_length_bound
+        if isinstance(bound, bool) or not isinstance(bound, int) or bound < 0:
+            raise PlanningError(f"plan_length_bound must be a whole number >= 0, got {bound!r}")
+        if bound and self.variant != "bfws":
+            raise PlanningError(f"plan_length_bound applies to bfws only, not to {self.variant}")
 
 
 def _coerce(name: str, text: str, where: str):
@@ -176,7 +186,10 @@ def _search_stages(options: WidthSearchOptions) -> list[dict]:
         return stages
     if options.variant == "siw":
         return [{"kind": "siw", "bound": options.max_width}]
-    return [{"kind": "bfws", "bound": options.max_width, "search": options.search}]
+    stage = {"kind": "bfws", "bound": options.max_width, "search": options.search}
+    if options.plan_length_bound:
+        stage["cost_bound"] = options.plan_length_bound
+    return [stage]
 
 
 def _plan_string(action_instance) -> str:
@@ -399,6 +412,7 @@ class _Run:
         elif last["kind"] == "siw":
             stats.width = int(last["stats"].get("max_ef_width", opts.max_width))
         stats.extra["solved_by"] = last["kind"]
+        stats.extra["search_plan_length"] = len(last["plan"])  # before compilers' actions are mapped away
         try:
             return [strips.action_origin[int(sig[1:])] for sig in last["plan"]]
         except (ValueError, IndexError):
