@@ -21,9 +21,10 @@ ups.get_environment().credits_stream = None
 
 EXAMPLES = get_example_problems()
 ENGINES = ("iws", "siw", "bfws")
-#: Engines whose search is complete on finite state spaces: IW(1..2) then breadth-first search, and
-#: best-first width search (novelty orders the open list, it prunes nothing).
-COMPLETE = ("iws", "bfws")
+#: Engines that must solve every solvable supported example: ``iws`` ends with a breadth-first search
+#: (complete), and ``bfws`` is held to Fast Downward's coverage of the suite (the default planner).
+#: ``siw`` is incomplete by design and may report that it found none.
+MUST_SOLVE = ("iws", "bfws")
 TIMEOUT_S = 30.0  # per solve; the supported examples have at most a few dozen ground actions
 
 #: Problem-kind features Fast Downward accepts and the LAPKT engines do not claim, with the reason.
@@ -71,7 +72,7 @@ def test_supported_examples_get_an_honest_result_and_a_valid_plan(engine, name):
     assert result.status != Status.INTERNAL_ERROR, result.log_messages
     if example.solvable:
         assert result.status != Status.UNSOLVABLE_PROVEN
-        if engine in COMPLETE:
+        if engine in MUST_SOLVE:
             assert result.status == Status.SOLVED_SATISFICING, result.log_messages
     else:
         assert result.status in (Status.UNSOLVABLE_PROVEN, Status.UNSOLVABLE_INCOMPLETELY)

@@ -185,9 +185,10 @@ class BFWSEngine(_WidthSearchEngine, AnytimePlannerMixin):
 
     As an anytime planner it solves the problem, then again with every state reached by as many
     actions as the last plan pruned (LAPKT's ``cost_bound`` with unit costs), and yields each plan
-    found: each is strictly shorter than the one before. It stops when a bounded search finds none
-    (with k-BFWS's novelty pruning that proves nothing: the last plan need not be optimal), the plan
-    is empty, or the time is up. Each round grounds the problem again and runs a new search.
+    found: each is strictly shorter than the one before. It stops when a bounded search finds none,
+    the plan is empty, or the time is up. Only increasing quality is guaranteed, not optimality: the
+    engines count a ``bfws`` search that finds nothing as incomplete, so the last plan is not claimed
+    to be the shortest. Each round grounds the problem again and runs a new search.
     """
 
     VARIANT = "bfws"
