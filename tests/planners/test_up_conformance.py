@@ -3,7 +3,7 @@
 The suite is read from the installed UP (``unified_planning.test.examples.get_example_problems()``), so a
 new UP release with more examples is covered without editing this file. For each engine and example:
 ``supports(problem.kind)`` decides whether it is run; a supported example gets a result, never an
-exception; a plan passes UP's own validator; a solvable example is solved by the complete engines
+exception; a plan passes UP's own validator; a solvable example is solved by the engines of :data:`MUST_SOLVE`
 (``iws`` with its breadth-first fallback, ``bfws``) and never called unsolvable by any; an unsolvable one
 is never solved. Where Fast Downward solves an example, ``bfws`` supports and solves it too, unless the
 example uses a feature listed in :data:`NOT_CLAIMED` (with the reason the engines do not claim it).
