@@ -2,9 +2,8 @@
 
 LAPKT segfaults on inputs it does not expect and has no time limit of its own, so its searches never
 run in the caller's interpreter. A :class:`LapktWorker` is one child process running
-:mod:`vkc_up.planners.lapkt_worker` as a script; it is started once (about 0.1 s, paid by the first
-solve) and reused, so a solve costs one pipe round trip (well under a millisecond) on top of the
-search. If the child dies (a signal, e.g. SIGSEGV) the solve raises :class:`LapktCrashed`; if it
+:mod:`vkc_up.planners.lapkt_worker` as a script; it is started once (paid by the first solve) and
+reused, so a solve costs one pipe round trip on top of the search. If the child dies (a signal, e.g. SIGSEGV) the solve raises :class:`LapktCrashed`; if it
 overruns its time limit it is killed and the solve raises :class:`LapktTimeout`. Either way the
 broken worker is discarded and its temporary folder removed; the next solve starts a fresh one.
 

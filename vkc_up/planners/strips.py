@@ -52,13 +52,12 @@ def lapkt_padding(n_atoms: int, n_actions: int) -> int:
     every action, and its ``BFWS::solve`` starts with ``compute_edeletes``: for every atom, a test of
     one word of every action's delete set. When those sets' malloc chunks (glibc: 4 * words + 8 bytes,
     rounded up to 16) are a multiple of 64 bytes, the words tested together lie a multiple of four cache
-    lines apart and fall into a quarter of the L2 cache's sets: with 8,320 actions (VKC, m = 64) the
-    set-up takes 0.43 s instead of 0.28 s (measured over |F| = 4,292 .. 5,124: every size with
-    ``words % 16`` in 11..14 is slow, every other one fast). Appending at most 128 atoms moves the word
-    count to the next fast size. The padding atoms are never true and in no action, so they change
-    neither the states nor their novelty (LAPKT's node counts are the same with and without). Below
-    :data:`PAD_MIN_ACTIONS` actions the sets fit the cache either way (2,112 actions: 40 vs 42 ms; 4,704:
-    127 vs 167 ms) and nothing is padded.
+    lines apart and fall into a quarter of the L2 cache's sets, which slows that set-up by about half on
+    the largest tasks (every word count with ``words % 16`` in 11..14 is slow, every other one fast).
+    Appending at most 128 atoms moves the word count to the next fast size. The padding atoms are never
+    true and in no action, so they change neither the states nor their novelty (LAPKT's node counts are
+    the same with and without). Below :data:`PAD_MIN_ACTIONS` actions the sets fit the cache either way
+    and nothing is padded.
     """
     if n_actions < PAD_MIN_ACTIONS:
         return 0
@@ -245,8 +244,8 @@ class StripsStream:
 
     Args:
         emit: called with each message (None: compile only).
-        chunk_size: actions per ``actions`` message. Default 64 (about 0.5 ms of LAPKT loading: the
-            worker's work left when grounding ends).
+        chunk_size: actions per ``actions`` message. Default 64: small, because the last chunk is
+            the worker's loading still left when grounding ends.
     """
 
     def __init__(self, emit: Callable[[dict], None] | None = None, chunk_size: int = 64) -> None:
