@@ -112,3 +112,61 @@ def test_a_failure_inside_the_engine_is_an_internal_error_result():
     assert result.status == Status.INTERNAL_ERROR
     assert result.plan is None
     assert any("time limit must be a finite number" in m.message for m in result.log_messages)
+
+
+def _combination(variant):
+    """A small problem with one combination of the claimed features (see ``supported_kind``)."""
+    T = ups.UserType("T")
+    S = ups.UserType("S", T)
+    f, g = ups.Fluent("f", ups.BoolType(), x=T), ups.Fluent("g", ups.BoolType(), x=T)
+    h = ups.Fluent("h", ups.BoolType())
+    pb = ups.Problem(f"combination-{variant}")
+    for fl in (f, g, h):
+        pb.add_fluent(fl, default_initial_value=False)
+    objs = [ups.Object(f"o{i}", S if i % 2 else T) for i in range(3)]
+    pb.add_objects(objs)
+    act = ups.InstantaneousAction("a", x=T)
+    (x,) = act.parameters
+    y = ups.Variable("y", T)
+    if variant == "disjunctive effect condition":
+        act.add_precondition(ups.Not(f(x)))
+        act.add_effect(f(x), True)
+        act.add_effect(h, True, condition=ups.Or(g(x), f(objs[0])))
+        pb.add_goal(h)
+    elif variant == "existential effect condition":
+        act.add_precondition(ups.Not(f(x)))
+        act.add_effect(f(x), True)
+        act.add_effect(h, True, condition=ups.Exists(f(y), y))
+        pb.add_goal(h)
+    elif variant == "forall effect with a disjunctive condition":
+        act.add_effect(g(y), True, condition=ups.Or(ups.Equals(y, x), f(y)), forall=[y])
+        pb.add_goal(ups.And(g(objs[0]), g(objs[1])))
+    elif variant == "universal goal":
+        act.add_effect(f(x), True)
+        pb.add_goal(ups.Forall(f(y), y))
+    elif variant == "disjunctive goal with an existential":
+        act.add_effect(f(x), True)
+        pb.add_goal(ups.Or(ups.And(f(objs[0]), ups.Not(f(objs[1]))), ups.Exists(ups.And(g(y), f(y)), y)))
+    elif variant == "implication and equivalence":
+        act.add_precondition(ups.Implies(f(x), g(x)))
+        act.add_precondition(ups.Iff(h, h))
+        act.add_effect(f(x), True)
+        pb.add_goal(f(objs[2]))
+    pb.add_action(act)
+    return pb
+
+
+COMBINATIONS = ["disjunctive effect condition", "existential effect condition",
+                "forall effect with a disjunctive condition", "universal goal",
+                "disjunctive goal with an existential", "implication and equivalence"]
+
+
+@pytest.mark.parametrize("variant", COMBINATIONS)
+@pytest.mark.parametrize("engine", ENGINES)
+def test_claimed_feature_combinations_compile_and_solve(engine, variant):
+    problem = _combination(variant)
+    assert _engine_class(engine).supports(problem.kind)
+    with ups.OneshotPlanner(name=engine) as planner:
+        result = planner.solve(problem, timeout=TIMEOUT_S)
+    assert result.status == Status.SOLVED_SATISFICING, result.log_messages
+    _check_plan(problem, result.plan)
