@@ -152,13 +152,22 @@ def _combination(variant):
         act.add_precondition(ups.Iff(h, h))
         act.add_effect(f(x), True)
         pb.add_goal(f(objs[2]))
+    elif variant == "object-valued fluent as an argument":
+        at = ups.Fluent("at", T)  # nullary, object-valued
+        pb.add_fluent(at, default_initial_value=objs[0])
+        act.add_precondition(ups.Not(ups.Equals(at(), x)))
+        act.add_precondition(ups.Not(f(at())))  # f is never true: a(o1), a(o2) is a plan
+        act.add_effect(at(), x)
+        act.add_effect(g(x), True)
+        pb.add_goal(ups.And(g(objs[1]), g(objs[2])))
     pb.add_action(act)
     return pb
 
 
 COMBINATIONS = ["disjunctive effect condition", "existential effect condition",
                 "forall effect with a disjunctive condition", "universal goal",
-                "disjunctive goal with an existential", "implication and equivalence"]
+                "disjunctive goal with an existential", "implication and equivalence",
+                "object-valued fluent as an argument"]
 
 
 @pytest.mark.parametrize("variant", COMBINATIONS)
@@ -170,3 +179,20 @@ def test_claimed_feature_combinations_compile_and_solve(engine, variant):
         result = planner.solve(problem, timeout=TIMEOUT_S)
     assert result.status == Status.SOLVED_SATISFICING, result.log_messages
     _check_plan(problem, result.plan)
+
+
+def test_assigning_a_fluent_value_is_not_claimed():
+    # the grounder reads assignments of constants only (see NOT_CLAIMED)
+    T = ups.UserType("T")
+    f, g = ups.Fluent("f", ups.BoolType(), x=T), ups.Fluent("g", ups.BoolType(), x=T)
+    pb = ups.Problem("fluent-value-assignment")
+    pb.add_fluent(f, default_initial_value=False)
+    pb.add_fluent(g, default_initial_value=True)
+    pb.add_object(ups.Object("o", T))
+    act = ups.InstantaneousAction("copy", x=T)
+    (x,) = act.parameters
+    act.add_effect(f(x), g(x))
+    pb.add_action(act)
+    pb.add_goal(f(pb.object("o")))
+    assert "FLUENTS_IN_BOOLEAN_ASSIGNMENTS" in pb.kind.features
+    assert not any(_engine_class(engine).supports(pb.kind) for engine in ENGINES)

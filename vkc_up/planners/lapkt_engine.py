@@ -14,7 +14,7 @@ Importing :mod:`vkc_up` registers them with UP's factory, so any UP user can wri
 (times, nodes, width) as strings. ``bfws`` is also an ``AnytimePlanner`` (successively shorter plans).
 
 What the engines accept (:meth:`_WidthSearchEngine.supported_kind`) is what the compilation chain
-brings to STRIPS: UP's quantifier and disjunction removers, then our grounder (Boolean fluents,
+brings to STRIPS: UP's object-fluent, quantifier and disjunction removers, then our grounder (Boolean fluents,
 (in)equalities of objects, negative and conditional conditions) and :mod:`vkc_up.planners.strips`.
 A failure inside ``solve()`` is an ``INTERNAL_ERROR`` result with a log message, never an exception.
 """
@@ -79,11 +79,12 @@ class _WidthSearchEngine(Engine, OneshotPlannerMixin):
     def supported_kind() -> ProblemKind:
         """Exactly what the compilation chain brings to STRIPS (``test_up_conformance`` holds it to that).
 
-        Quantified conditions and ``forall`` effects go through ``up_quantifiers_remover``, disjunctions
-        (also implications) through ``up_disjunctive_conditions_remover``; equalities, negative
-        conditions and conditional effects are read by the grounder. Not claimed: numeric or
-        object-valued fluents, assignments of fluent values, action costs (the search does not
-        minimise them), durative actions, state invariants and trajectory constraints.
+        Object-valued fluents go through ``up_usertype_fluents_remover``, quantified conditions and
+        ``forall`` effects through ``up_quantifiers_remover``, disjunctions (also implications) through
+        ``up_disjunctive_conditions_remover``; equalities, negative conditions and conditional effects
+        are read by the grounder. Not claimed: numeric fluents, assignments of fluent values,
+        action costs (the search does not minimise them), durative actions, state invariants and
+        trajectory constraints.
         """
         kind = ProblemKind(version=2)
         kind.set_problem_class("ACTION_BASED")
@@ -94,6 +95,7 @@ class _WidthSearchEngine(Engine, OneshotPlannerMixin):
             kind.set_conditions_kind(feature)
         kind.set_effects_kind("CONDITIONAL_EFFECTS")
         kind.set_effects_kind("FORALL_EFFECTS")
+        kind.set_fluents_type("OBJECT_FLUENTS")
         kind.set_quality_metrics("PLAN_LENGTH")
         return kind
 

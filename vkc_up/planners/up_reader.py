@@ -2,11 +2,12 @@
 
 The grounders read one fragment: conjunctions of (negated) Boolean fluents, (in)equalities of objects
 and constants in preconditions and goals; Boolean assignments of constants, optionally conditional, as
-effects. Disjunctions, implications, quantifiers and ``forall`` effects are compiled away first with
-UP's own compilers (``up_quantifiers_remover``, ``up_disjunctive_conditions_remover``); negative
-preconditions and conditional effects are kept and compiled for LAPKT by
-:func:`~vkc_up.planners.strips.compile_strips`. Anything else (numeric or object-valued fluents,
-durative actions, ...) raises :class:`~vkc_up.errors.PlanningError` naming the feature.
+effects. Object-valued fluents, disjunctions, implications, quantifiers and ``forall`` effects are
+compiled away first with UP's own compilers (``up_usertype_fluents_remover``,
+``up_quantifiers_remover``, ``up_disjunctive_conditions_remover``); negative preconditions and
+conditional effects are kept and compiled for LAPKT by :func:`~vkc_up.planners.strips.compile_strips`.
+Anything else (numeric fluents, durative actions, ...) raises :class:`~vkc_up.errors.PlanningError`
+naming the feature.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ class _NeedsCompilation(Exception):
     def __init__(self, feature: str, kind: str) -> None:
         super().__init__(feature)
         self.feature = feature
-        self.kind = kind  # "quantifiers" | "disjunctions"
+        self.kind = kind  # "quantifiers" | "disjunctions" | "object_fluents"
 
 
 @dataclass(frozen=True)
@@ -174,10 +175,10 @@ def _check_problem(problem) -> None:
     if getattr(problem, "state_invariants", None):
         raise PlanningError("state invariants are not supported by the width-search planners")
     for fluent in problem.fluents:
-        if not fluent.type.is_bool_type():
+        if not (fluent.type.is_bool_type() or fluent.type.is_user_type()):
             raise PlanningError(
                 f"fluent {fluent.name!r} has type {fluent.type}; the width-search planners "
-                "support Boolean fluents only (no numeric or object-valued fluents)"
+                "support Boolean and object-valued fluents only (no numeric fluents)"
             )
 
 
@@ -252,7 +253,8 @@ _MAX_RUNS = 2
 
 
 def read_problem(problem) -> LiftedTask:
-    """Read a UP problem, compiling quantifiers and disjunctions away with UP's compilers if needed.
+    """Read a UP problem, compiling object-valued fluents, quantifiers and disjunctions away with UP's
+    compilers if needed.
 
     The compilers run in the order the reader meets the features, each again when another one's
     output needs it (at most twice).
@@ -262,6 +264,10 @@ def read_problem(problem) -> LiftedTask:
     """
     _check_problem(problem)
     map_back: list[Callable] = []
+    if any(fluent.type.is_user_type() for fluent in problem.fluents):
+        # first, as its output uses quantifiers and conditional effects that the others then remove
+        problem, fn = _compile(problem, _NeedsCompilation("object-valued fluent", "object_fluents"))
+        map_back.append(fn)
     runs: dict[str, int] = defaultdict(int)
     while True:
         try:
@@ -284,6 +290,7 @@ def _compile(problem, need: _NeedsCompilation):
     kinds = {
         "quantifiers": (CompilationKind.QUANTIFIERS_REMOVING, "up_quantifiers_remover"),
         "disjunctions": (CompilationKind.DISJUNCTIVE_CONDITIONS_REMOVING, "up_disjunctive_conditions_remover"),
+        "object_fluents": (CompilationKind.USERTYPE_FLUENTS_REMOVING, "up_usertype_fluents_remover"),
     }
     kind, name = kinds[need.kind]
     try:
