@@ -69,4 +69,4 @@ def test_features_fast_downward_lacks_are_named(tmp_path, capsys):
     code = main(["solve", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl")])
     err = capsys.readouterr().err.strip()
     assert code == 2 and len(err.splitlines()) == 1
-    assert "fuel" in err and "Boolean fluents only" in err
+    assert "fuel" in err and "no numeric fluents" in err
