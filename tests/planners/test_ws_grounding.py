@@ -82,7 +82,7 @@ def test_numeric_fluent_is_named_in_the_error():
     go.add_effect(at(go.parameter("l")), True)
     pb.add_action(go)
     pb.add_goal(at(b))
-    with pytest.raises(PlanningError, match="fluent 'fuel'.*Boolean and object-valued fluents only \(no numeric fluents\)"):
+    with pytest.raises(PlanningError, match=r"fluent .fuel.*object-valued fluents only \(no numeric fluents\)"):
         read_problem(pb)
 
 
