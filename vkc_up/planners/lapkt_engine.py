@@ -10,15 +10,25 @@ Importing :mod:`vkc_up` registers them with UP's factory, so any UP user can wri
 
 ``params`` are the fields of :class:`~vkc_up.planners.width_search.WidthSearchOptions` except
 ``variant`` (``max_width``, ``brfs``, ``search``, ``grounder``, ``validate``, ``memory_limit_mb``,
-``match_tree``). The result's ``metrics`` carry the shared statistics (times, nodes, width) as strings.
+``match_tree``, ``stream``, ``plan_length_bound``). The result's ``metrics`` carry the shared statistics
+(times, nodes, width) as strings. ``bfws`` is also an ``AnytimePlanner`` (successively shorter plans).
+
+What the engines accept (:meth:`_WidthSearchEngine.supported_kind`) is what the compilation chain
+brings to STRIPS: UP's object-fluent, quantifier and disjunction removers, then our grounder (Boolean fluents,
+(in)equalities of objects, negative and conditional conditions) and :mod:`vkc_up.planners.strips`.
+A failure inside ``solve()`` is an ``INTERNAL_ERROR`` result with a log message, never an exception.
 """
 
 from __future__ import annotations
 
-from typing import IO, Callable, Optional
+import time
+from dataclasses import replace
+from typing import IO, Callable, Iterator, Optional
 
 import unified_planning as up
 from unified_planning.engines import Credits, Engine, PlanGenerationResult, PlanGenerationResultStatus
+from unified_planning.engines.results import LogLevel, LogMessage
+from unified_planning.engines.mixins.anytime_planner import AnytimeGuarantee, AnytimePlannerMixin
 from unified_planning.engines.mixins.oneshot_planner import OneshotPlannerMixin, OptimalityGuarantee
 from unified_planning.model import ProblemKind
 
@@ -67,6 +77,15 @@ class _WidthSearchEngine(Engine, OneshotPlannerMixin):
 
     @staticmethod
     def supported_kind() -> ProblemKind:
+        """Exactly what the compilation chain brings to STRIPS (``test_up_conformance`` holds it to that).
+
+        Object-valued fluents go through ``up_usertype_fluents_remover``, quantified conditions and
+        ``forall`` effects through ``up_quantifiers_remover``, disjunctions (also implications) through
+        ``up_disjunctive_conditions_remover``; equalities, negative conditions and conditional effects
+        are read by the grounder. Not claimed: numeric fluents, assignments of fluent values,
+        action costs (the search does not minimise them), durative actions, state invariants and
+        trajectory constraints.
+        """
         kind = ProblemKind(version=2)
         kind.set_problem_class("ACTION_BASED")
         kind.set_typing("FLAT_TYPING")
@@ -76,6 +95,7 @@ class _WidthSearchEngine(Engine, OneshotPlannerMixin):
             kind.set_conditions_kind(feature)
         kind.set_effects_kind("CONDITIONAL_EFFECTS")
         kind.set_effects_kind("FORALL_EFFECTS")
+        kind.set_fluents_type("OBJECT_FLUENTS")
         kind.set_quality_metrics("PLAN_LENGTH")
         return kind
 
@@ -94,39 +114,60 @@ class _WidthSearchEngine(Engine, OneshotPlannerMixin):
         timeout: Optional[float] = None,
         output_stream: Optional[IO[str]] = None,
     ) -> PlanGenerationResult:
-        result = solve(problem, self.VARIANT, timeout_s=timeout, options=self._options)
-        s = result.stats
-        metrics = {
-            "time_total_s": f"{s.time_total_s:.6f}",
-            "time_ground_s": f"{s.time_ground_s:.6f}",
-            "time_search_s": f"{s.time_search_s:.6f}",
-            "time_validate_s": f"{s.time_validate_s:.6f}",
-            "nodes_generated": str(s.nodes_generated),
-            "nodes_expanded": str(s.nodes_expanded),
-            "width": str(s.width),
-            "plan_length": str(s.plan_length),
-        }
-        if result.status == "solved":
-            status = PlanGenerationResultStatus.SOLVED_SATISFICING
-        elif result.status == "timeout":
-            status = PlanGenerationResultStatus.TIMEOUT
-        elif result.status == "unsolvable":
-            proven = (self._options.variant == "iws" and self._options.brfs) or "relaxation" in result.message \
-                or "relaxed" in result.message
-            status = (PlanGenerationResultStatus.UNSOLVABLE_PROVEN if proven
-                      else PlanGenerationResultStatus.UNSOLVABLE_INCOMPLETELY)
-        else:
-            status = PlanGenerationResultStatus.INTERNAL_ERROR
+        return self._result(problem, self._options, timeout, output_stream)[0]
+
+    def _result(self, problem, options: WidthSearchOptions, timeout: Optional[float],
+                output_stream: Optional[IO[str]]) -> tuple[PlanGenerationResult, Optional[int]]:
+        """One solve as UP's result, and the length of the plan LAPKT found (None: no plan)."""
+        try:
+            result = solve(problem, self.VARIANT, timeout_s=timeout, options=options)
+        except Exception as exc:  # noqa: BLE001 - a UP engine reports its failures as a result
+            # UP's engines never raise from solve() on a problem they support: the failure becomes an
+            # INTERNAL_ERROR result whose log names it, like a crash of the LAPKT worker does below.
+            message = f"{self.name} failed: {type(exc).__name__}: {exc}"
+            if output_stream is not None:
+                output_stream.write(message + "\n")
+            return PlanGenerationResult(PlanGenerationResultStatus.INTERNAL_ERROR, None, self.name,
+                                        log_messages=[LogMessage(LogLevel.ERROR, message)]), None
         logs = []
         if result.message:
-            from unified_planning.engines.results import LogLevel, LogMessage
-
             logs.append(LogMessage(LogLevel.ERROR if result.status == "error" else LogLevel.INFO,
                                    result.message))
         if output_stream is not None and result.message:
             output_stream.write(result.message + "\n")
-        return PlanGenerationResult(status, result.up_plan if result.solved else None, self.name,
-                                    metrics=metrics, log_messages=logs or None)
+        up_result = PlanGenerationResult(self._status(result), result.up_plan if result.solved else None,
+                                         self.name, metrics=_metrics(result.stats), log_messages=logs or None)
+        return up_result, result.stats.extra.get("search_plan_length") if result.solved else None
+
+    def _status(self, result) -> PlanGenerationResultStatus:
+        """UP's status for a :class:`~vkc_up.planners.result.PlanResult` of this engine.
+
+        ``unsolvable`` is proven when the search was complete (IW then breadth-first search) or the
+        goal is not even relaxed-reachable; the incomplete variants only report that they found none.
+        """
+        if result.status == "solved":
+            return PlanGenerationResultStatus.SOLVED_SATISFICING
+        if result.status == "timeout":
+            return PlanGenerationResultStatus.TIMEOUT
+        if result.status == "unsolvable":
+            proven = (self._options.variant == "iws" and self._options.brfs) or "relax" in result.message
+            return (PlanGenerationResultStatus.UNSOLVABLE_PROVEN if proven
+                    else PlanGenerationResultStatus.UNSOLVABLE_INCOMPLETELY)
+        return PlanGenerationResultStatus.INTERNAL_ERROR
+
+
+def _metrics(s) -> dict[str, str]:
+    """The shared statistics as UP's string-valued metrics."""
+    return {
+        "time_total_s": f"{s.time_total_s:.6f}",
+        "time_ground_s": f"{s.time_ground_s:.6f}",
+        "time_search_s": f"{s.time_search_s:.6f}",
+        "time_validate_s": f"{s.time_validate_s:.6f}",
+        "nodes_generated": str(s.nodes_generated),
+        "nodes_expanded": str(s.nodes_expanded),
+        "width": str(s.width),
+        "plan_length": str(s.plan_length),
+    }
 
 
 class IWSEngine(_WidthSearchEngine):
@@ -141,10 +182,49 @@ class SIWEngine(_WidthSearchEngine):
     VARIANT = "siw"
 
 
-class BFWSEngine(_WidthSearchEngine):
-    """Best-First Width Search (LAPKT's k-BFWS by default)."""
+class BFWSEngine(_WidthSearchEngine, AnytimePlannerMixin):
+    """Best-First Width Search (LAPKT's k-BFWS by default); also an anytime planner.
+
+    As an anytime planner it solves the problem, then again with every state reached by as many
+    actions as the last plan pruned (LAPKT's ``cost_bound`` with unit costs), and yields each plan
+    found: each is strictly shorter than the one before. It stops when a bounded search finds none,
+    the plan is empty, or the time is up. Only increasing quality is guaranteed, not optimality: the
+    engines count a ``bfws`` search that finds nothing as incomplete, so the last plan is not claimed
+    to be the shortest. Each round grounds the problem again and runs a new search.
+    """
 
     VARIANT = "bfws"
+
+    def __init__(self, **params) -> None:
+        _WidthSearchEngine.__init__(self, **params)
+        AnytimePlannerMixin.__init__(self)
+
+    @staticmethod
+    def ensures(anytime_guarantee: AnytimeGuarantee) -> bool:
+        return anytime_guarantee == AnytimeGuarantee.INCREASING_QUALITY
+
+    def _get_solutions(
+        self,
+        problem: "up.model.AbstractProblem",
+        timeout: Optional[float] = None,
+        output_stream: Optional[IO[str]] = None,
+    ) -> Iterator[PlanGenerationResult]:
+        deadline = None if timeout is None else time.monotonic() + timeout
+        options = self._options
+        while True:
+            remaining = None if deadline is None else deadline - time.monotonic()
+            if remaining is not None and remaining <= 0:
+                return
+            result, length = self._result(problem, options, remaining, output_stream)
+            if result.status != PlanGenerationResultStatus.SOLVED_SATISFICING:
+                if result.status == PlanGenerationResultStatus.INTERNAL_ERROR:
+                    yield result
+                return
+            yield PlanGenerationResult(PlanGenerationResultStatus.INTERMEDIATE, result.plan, self.name,
+                                       metrics=result.metrics, log_messages=result.log_messages)
+            if not length:
+                return  # the empty plan: nothing is shorter
+            options = replace(options, plan_length_bound=length)
 
 
 def register(environment=None) -> None:
