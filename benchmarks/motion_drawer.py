@@ -233,7 +233,7 @@ def run_trial(task, plans, method: str, trial: int, seed: int, reach_budget: flo
         else:
             move, operate = plans["conventional"]
             if presampled and method == "baseline":
-                runner.presampled = {move.split()[2].rstrip(")"): presampled}
+                runner.baseline.presampled = {move.split()[2].rstrip(")"): presampled}
             before = dict(s.vkc.limits())
             t0 = time.perf_counter()
             c0 = time.process_time()

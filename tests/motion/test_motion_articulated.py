@@ -60,18 +60,19 @@ def test_follow_keeps_tip_fixed_and_reaches_goal(chain):
 
 
 def test_blocked_by_obstacle_reports_value_reached(chain):
+    """As the slider extends, the closed chain (one degree of freedom: 3R arm + slider, tip fixed)
+    swings link l2 towards (0.36, 0.37), where j3 passes at obj = 0.2: a post there stops it."""
     w, b = chain
-    # a post where the elbow has to go when the slider retracts
-    w.add_box("post", [0.02, 0.02, 0.3], [0.25, 0.55, 0.3])
+    w.add_box("post", [0.02, 0.02, 0.3], [0.36, 0.37, 0.3])
     w.derive_acm(robot="vkc")
-    if w.in_collision():
-        pytest.skip("post placed on the start configuration")
+    assert not w.in_collision()  # the start is free: the post blocks the way, not the start
     res = follow_object_joint(w, b, ["j1", "j2", "j3"], "obj", 0.3, "tip",
                               rng=np.random.default_rng(0),
-                              options=ContinuationOptions(time_budget_s=5.0, perturbations=3))
-    if not res.success:
-        assert "obj" in res.reason
-        assert res.reached < 0.3
+                              options=ContinuationOptions(time_budget_s=120.0, perturbations=3))
+    assert not res.success
+    assert "cannot advance obj" in res.reason and "post" in res.reason, res.reason
+    assert 0.0 < res.reached < 0.2
+    assert res.path[-1, -1] == pytest.approx(res.reached)
     assert dense_path_contacts(w, b, res.joint_names, res.path) == []
 
 

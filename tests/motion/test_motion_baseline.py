@@ -33,7 +33,7 @@ def test_conventional_move_then_open_with_fixed_base():
         pre = baseline.presample_bases(runner, "base_door_north_closed", budget_s=30.0, n=2)
         if not pre:
             pytest.skip("no base pose from which the arm alone opens the door was sampled in 30 s")
-        runner.presampled = {"base_door_north_closed": pre}
+        runner.baseline.presampled = {"base_door_north_closed": pre}
         move = runner.execute("(move base_start base_door_north_closed)")
         assert move.success and move.kind == "move-base"
         arm_cols = [move.joint_names.index(n) for n in s.arm_joints]

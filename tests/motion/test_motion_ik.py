@@ -65,17 +65,27 @@ def test_free_yaw_accepts_any_yaw_but_keeps_tilt(kuka_world):
 
 
 def test_joint_limits_enforced(kuka_world):
+    """The pose has two elbow branches (joint 4 at about -0.6 or +0.6 rad); from a start with the
+    elbow bent negative the IK takes the negative one, unless the limits allow only the positive."""
     w, b = kuka_world
     names = list(b.joints)
+    w.set_q_array(b, names, [0.4, 0.9, 0.3, 0.6, 0.2, 0.8, 0.0])
+    pos, orn = w.link_pose(b, EE)
+    start = np.array([0, 0, 0, -1.2, 0, 0, 0])
+    opts = IKOptions(restarts=30, time_budget_s=None)  # a fixed number of seeds, no wall clock
+    w.set_q_array(b, names, start)
+    free = solve_ik(w, b, names, IKTarget(EE, pos, orn), rng=np.random.default_rng(2), options=opts)
+    assert free.success and free.q["lbr_iiwa_joint_4"] < 0, free.reason
     tight = dict(b.limits)
-    b.limits["lbr_iiwa_joint_4"] = (-0.1, 0.1)  # forbid the elbow bend the pose needs
+    b.limits["lbr_iiwa_joint_4"] = (0.3, 1.2)  # only the positive elbow branch
     try:
-        w.set_q_array(b, names, [0, 1.0, 0, -1.5, 0, 0.5, 0])
-        pos, orn = w.link_pose(b, EE)
-        w.set_q_array(b, names, np.zeros(7))
+        w.set_q_array(b, names, start)
         r = solve_ik(w, b, names, IKTarget(EE, pos, orn), rng=np.random.default_rng(2),
-                     options=IKOptions(restarts=10))
-        if r.success:
-            assert -0.1 <= r.q["lbr_iiwa_joint_4"] <= 0.1
+                     options=opts)
+        assert r.success, r.reason
+        assert all(0.3 <= q["lbr_iiwa_joint_4"] <= 1.2 for q in r.candidates)
+        w.set_q(b, r.q)
+        pe, re = link_pose_error(w, b, EE, pos, orn)
+        assert pe <= 1e-3 and re <= 0.01
     finally:
         b.limits.update(tight)

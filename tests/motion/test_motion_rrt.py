@@ -53,3 +53,22 @@ def test_start_or_goal_in_collision_is_reported(walled_kuka):
     assert not r.success and r.reason.startswith("goal in collision")
     with pytest.raises(MotionError, match="lacks a value"):
         plan_rrt_connect(w, b, names, {}, free, rng=np.random.default_rng(0))
+
+
+def test_check_cap_ends_the_search_whatever_the_time_budget(walled_kuka):
+    """``max_checks`` stops every search after that many validity checks, so a seeded result does
+    not depend on the machine's speed: a cap too small to get round the wall fails after a bounded
+    number of checks within a 60 s budget; a generous cap finds the same path twice."""
+    w, b = walled_kuka
+    names = list(b.joints)
+    s = _q(names, [-0.8, 0.8, 0, -0.5, 0, 0, 0])
+    g = _q(names, [0.8, 0.8, 0, -0.5, 0, 0, 0])
+    tight = RRTOptions(time_budget_s=60.0, max_checks=3, attempts=2)
+    r = plan_rrt_connect(w, b, names, s, g, rng=np.random.default_rng(5), options=tight)
+    assert not r.success and "no path" in r.reason
+    assert r.plan_time_s < 60.0  # ended by the cap, not by the budget
+    assert r.states_checked <= 2 * (3 + 2)  # each search: the cap, plus start and goal checks
+    wide = RRTOptions(time_budget_s=60.0, max_checks=100_000)
+    r1 = plan_rrt_connect(w, b, names, s, g, rng=np.random.default_rng(5), options=wide)
+    r2 = plan_rrt_connect(w, b, names, s, g, rng=np.random.default_rng(5), options=wide)
+    assert r1.success and np.array_equal(r1.path, r2.path)

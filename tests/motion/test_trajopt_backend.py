@@ -27,15 +27,7 @@ def test_make_runner_picks_the_backend_by_name(drawer_session):
         make_runner(drawer_session, "ompl")
 
 
-def test_the_pipeline_gives_both_back_ends_the_next_action(drawer_session):
-    """The pipeline passes ``next_action`` (the pick look-ahead) only to runners whose ``execute``
-    names it; trajopt's once took ``*args, **kw`` and lost the look-ahead in ``vkc-up demo``."""
-    from vkc_up.pipeline import _accepts_next_action
-
-    for motion in ("rrt", "trajopt"):
-        assert _accepts_next_action(make_runner(drawer_session, motion)), motion
-
-
+@pytest.mark.slow
 def test_trajopt_pick_reaches_the_handle_collision_free(drawer_session):
     s = drawer_session
     runner = make_runner(s, "trajopt", MotionOptions(strict=False, phase_budget_s=60.0), seed=0)
@@ -52,6 +44,25 @@ def test_trajopt_pick_reaches_the_handle_collision_free(drawer_session):
     pos, orn = s.world.link_pose(s.body, EE_LINK)
     assert np.linalg.norm(np.asarray(pos) - xyz) < 2e-3  # 1 mm per axis of the grasp frame
     assert rotation_angle(orn, quat) < 0.02
-    # the base went around table0 / stayed out of the tables: the world's own dense check agrees
-    assert dense_path_contacts(s.world, s.body, s.robot_joints,
-                               res.path[-1:, [res.joint_names.index(n) for n in s.robot_joints]]) == []
+    _recheck_clear_of_table0(res)
+
+
+def _recheck_clear_of_table0(res):
+    """Replay the pick's path in a freshly built drawer scene (nothing attached, the handle allowed
+    to touch the gripper): collision-free at 1 cm / 0.01 rad steps, and the robot keeps a positive
+    clearance from table0 (the corridor's west side) at every waypoint and in between."""
+    import pybullet as pb
+
+    from vkc_up.domains import get_task
+    from vkc_up.motion.world import interpolate_path
+
+    with MotionSession(get_task("drawer")) as s2:
+        s2.allow_grasp("drawer0")
+        assert dense_path_contacts(s2.world, s2.body, res.joint_names, res.path) == []
+        table = s2.world.body("table0")
+        clearance = []
+        for row in interpolate_path(res.path, 0.05):
+            s2.world.set_q_array(s2.body, res.joint_names, row)
+            pts = pb.getClosestPoints(s2.body.uid, table.uid, 1.0, physicsClientId=s2.world.cid)
+            clearance.append(min((p[8] for p in pts), default=1.0))
+        assert min(clearance) > 0.0, min(clearance)

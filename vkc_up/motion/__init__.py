@@ -8,8 +8,14 @@ Modules (PyBullet and OMPL are imported by the modules that need them):
 * :mod:`~vkc_up.motion.rrt` — OMPL RRT-Connect (multi-goal), simplification, interpolation;
 * :mod:`~vkc_up.motion.articulated` — closed-chain continuation along an object joint;
 * :mod:`~vkc_up.motion.session` — the VKC + world of one task spec, attach / detach;
-* :mod:`~vkc_up.motion.actions` — plan actions to motion problems (``goto-vkc``, ``pick-vkc``,
-  ``place-vkc``); :mod:`~vkc_up.motion.baseline` — the conventional actions (non-VKC baseline);
+* :mod:`~vkc_up.motion.actions` — the action runner: IK goals, the path producer, closed-chain
+  motion, results; it dispatches each action through a handler registry
+  (:mod:`~vkc_up.motion.registry`) to :mod:`~vkc_up.motion.vkc_actions` (``goto-vkc``,
+  ``pick-vkc``, ``place-vkc``), :mod:`~vkc_up.motion.baseline` (the conventional actions, non-VKC
+  baseline) and :mod:`~vkc_up.motion.tool_use` (pushes through a held tool);
+  :mod:`~vkc_up.motion.lookahead` chooses a pick's grasp for the motion after it;
+* :mod:`~vkc_up.motion.plan_exec` — a whole plan with retries, joint-goal tolerance, backtracking;
+* :mod:`~vkc_up.motion.options` — :class:`MotionOptions`, :class:`PlanExecutionOptions`;
 * :mod:`~vkc_up.motion.results` — :class:`ActionResult`, costs, scene state.
 
 Example::
@@ -27,12 +33,12 @@ Example::
 
 from __future__ import annotations
 
-__all__ = ["ActionResult", "ActionRunner", "MotionOptions", "MotionSession", "RobotState",
-           "parse_action"]
+__all__ = ["ActionResult", "ActionRunner", "MotionOptions", "MotionSession", "PlanExecutionOptions",
+           "RobotState", "parse_action"]
 
 
 def __getattr__(name: str):
-    if name in ("ActionRunner", "MotionOptions", "parse_action"):
+    if name in ("ActionRunner", "MotionOptions", "PlanExecutionOptions", "parse_action"):
         from vkc_up.motion import actions
 
         return getattr(actions, name)

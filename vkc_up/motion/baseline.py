@@ -7,28 +7,52 @@ to the grasp of the object in ``<state>``, collision-free): for an articulated o
 pose must also let the arm alone reach the grasp at every other named state of the object (the
 conventional ``open(o, s1, s2, b)`` operates from the base of ``s1``), for a rigid object's place it
 must reach the place pose. The same IK, RRT-Connect and continuation run underneath, so the
-comparison isolates the VKC idea (reference section 5: the authors' baselines sample the base pose
-with the VKC IK too, then plan "base" and "arm" groups separately).
+comparison isolates the VKC idea: the base pose comes from the same whole-body IK, only the
+planning of base and arm is split.
+
+The handlers keep what one action hands to the next in the runner's
+:class:`BaselineState` (``runner.baseline``): the base poses sampled for a ``move`` with the arm
+paths verified from each, and the one the ``move`` reached, which the ``open`` / ``close`` after it
+uses.
 """
 
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass, field, replace
 from typing import Sequence
 
 from vkc_up.errors import MotionError
 from vkc_up.motion.ik import IKTarget
+from vkc_up.motion.registry import HandlerRegistry, check_arity
 from vkc_up.motion.results import ActionResult
 
 
-def execute(runner, label: str, name: str, args: list[str]) -> ActionResult:
-    """Dispatch one conventional action (``move``, ``pick``, ``place``, ``open``, ``close``)."""
-    handlers = {"move": _move, "pick": _pick, "place": _place, "open": _operate, "close": _operate}
-    h = handlers.get(name)
-    if h is None:
-        raise MotionError(f"{label}: unknown action {name!r} (known: goto-vkc, pick-vkc, place-vkc, "
-                          "move, pick, place, open, close)")
-    return h(runner, label, args)
+@dataclass
+class BaselineState:
+    """What the conventional actions of one runner hand on.
+
+    Attributes:
+        presampled: ``base_<state>`` symbol -> pre-sampled entries ``(whole-body grasp
+            configuration, arm paths)`` (:func:`presample_bases`); a ``move`` to that symbol drives to
+            one of them instead of sampling.
+        base_plans: base key (:func:`base_key`) -> ``(configuration, arm paths)`` of the base poses
+            the last sampling returned.
+        arm_plan: the entry of the base pose the last ``move`` reached (None if none, or once used).
+    """
+
+    presampled: dict[str, list] = field(default_factory=dict)
+    base_plans: dict[tuple, tuple] = field(default_factory=dict)
+    arm_plan: tuple | None = None
+
+
+def register(registry: HandlerRegistry) -> None:
+    """Add the conventional actions' handlers to ``registry``."""
+    registry.register("move", move)
+    registry.register("pick", pick)
+    registry.register("place", place)
+    registry.register("open", operate)
+    registry.register("close", operate)
 
 
 def _state_of_base_symbol(runner, label: str, symbol: str):
@@ -53,7 +77,7 @@ def _arm_operates(runner, obj, values: Sequence[float], store: dict):
     object from its current value to each of ``values`` with the chain closed (arm-only
     continuation with the object not attached); the arm paths are kept in ``store``."""
     from vkc_up.kinematics import se3
-    from vkc_up.motion.articulated import ContinuationOptions, follow_handle
+    from vkc_up.motion.articulated import follow_handle
 
     s = runner.session
     ob = s.world.body(obj.name)
@@ -69,14 +93,14 @@ def _arm_operates(runner, obj, values: Sequence[float], store: dict):
             s.world.set_q(s.body, q)
             paths = []
             for v in values:
-                opt = ContinuationOptions(**{**runner.options.continuation.__dict__})
-                opt.time_budget_s = max(0.2, runner.options.phase_budget_s * 0.15)
+                opt = replace(runner.options.continuation,
+                              time_budget_s=max(0.2, runner.options.phase_budget_s * 0.15))
                 res = follow_handle(s.world, s.body, s.arm_joints, ob, obj.joint, v, s.ee_link,
                                     obj.grasp.link, grasp, rng=runner.rng, options=opt)
                 if not res.success:
                     return False
                 paths.append((v, res.path, list(res.joint_names)))
-            store[_key(q, s.base_joints)] = (dict(q), paths)
+            store[base_key(q, s.base_joints)] = (dict(q), paths)
             return True
         finally:
             s.world.set_q(s.body, saved)
@@ -84,7 +108,8 @@ def _arm_operates(runner, obj, values: Sequence[float], store: dict):
     return accept
 
 
-def _key(q, names) -> tuple:
+def base_key(q, names) -> tuple:
+    """The base values of ``q`` (rounded to 1e-6) as a dictionary key."""
     return tuple(round(float(q[n]), 6) for n in names)
 
 
@@ -94,9 +119,9 @@ def sample_base(runner, label: str, symbol: str, t0: float):
 
     s = runner.session
     obj, state = _state_of_base_symbol(runner, label, symbol)
-    pre = getattr(runner, "presampled", {}).get(symbol)
+    pre = runner.baseline.presampled.get(symbol)
     if pre:
-        runner._base_plans = {_key(q, s.base_joints): (q, paths) for q, paths in pre}
+        runner.baseline.base_plans = {base_key(q, s.base_joints): (q, paths) for q, paths in pre}
         return [dict(q) for q, _ in pre], "", 0.0
     if obj is None:
         place = s.task.place(state)
@@ -138,15 +163,16 @@ def sample_base(runner, label: str, symbol: str, t0: float):
                                         seed_bounds=runner.base_seed_bounds(main.position),
                                         accept=_arm_operates(runner, obj, values, store)
                                         if values else None)
-        runner._base_plans = {k: v for k, v in store.items()}
+        runner.baseline.base_plans = dict(store)
         return goals, why, t
     finally:
         s.restore_acm(acm_saved)
 
 
-def _move(runner, label: str, args: list[str]) -> ActionResult:
+def move(runner, label: str, args: list[str], next_action: str | None = None) -> ActionResult:
+    """``(move b1 b2)``: the base alone (arm as it is) to a base pose sampled for ``b2``."""
     t0 = time.perf_counter()
-    runner._arity(label, args, 2, "(move b1 b2)")
+    check_arity(label, args, 2, "(move b1 b2)")
     s = runner.session
     if any(s.object_spec(o).kind == "articulated" for o in s.vkc.attached):
         raise MotionError(f"{label}: the robot holds an articulated object; it cannot drive")
@@ -165,15 +191,15 @@ def _move(runner, label: str, args: list[str]) -> ActionResult:
                         rrt_time_s=res.time_s)
     s.set_q(dict(zip(base, res.path[-1])))
     # the arm grasp and arm-only opening path verified for the base pose reached
-    plans = getattr(runner, "_base_plans", {})
-    runner._arm_plan = plans.get(_key(s.vkc.q, s.base_joints))
+    runner.baseline.arm_plan = runner.baseline.base_plans.get(base_key(s.vkc.q, s.base_joints))
     out.state_after = s.state()
     return out
 
 
-def _pick(runner, label: str, args: list[str]) -> ActionResult:
+def pick(runner, label: str, args: list[str], next_action: str | None = None) -> ActionResult:
+    """``(pick o s b)``: the arm alone reaches the grasp of the rigid ``o``; attaches it."""
     t0 = time.perf_counter()
-    runner._arity(label, args, 3, "(pick o s b)")
+    check_arity(label, args, 3, "(pick o s b)")
     s = runner.session
     obj = s.object_spec(args[0], label)
     if obj.kind == "articulated":
@@ -182,7 +208,7 @@ def _pick(runner, label: str, args: list[str]) -> ActionResult:
     if obj.name in s.vkc.attached:
         raise MotionError(f"{label}: object {obj.name!r} is already held")
     acm_saved = s.allow_grasp(obj.name)
-    out = runner._reach(label, "arm-pick", obj, t0, s.arm_joints, whole_body=False)
+    out = runner.reach(label, "arm-pick", obj, t0, s.arm_joints, whole_body=False)
     if not out.success:
         s.restore_acm(acm_saved)
         return out
@@ -191,9 +217,10 @@ def _pick(runner, label: str, args: list[str]) -> ActionResult:
     return out
 
 
-def _place(runner, label: str, args: list[str]) -> ActionResult:
+def place(runner, label: str, args: list[str], next_action: str | None = None) -> ActionResult:
+    """``(place o s b)``: the arm alone puts the held ``o`` at the place pose; detaches it."""
     t0 = time.perf_counter()
-    runner._arity(label, args, 3, "(place o s b)")
+    check_arity(label, args, 3, "(place o s b)")
     s = runner.session
     obj = s.object_spec(args[0], label)
     if obj.name not in s.vkc.attached:
@@ -224,15 +251,15 @@ def reach_handle(runner, label: str, obj, t0: float) -> ActionResult:
     s = runner.session
     acm_saved = s.allow_grasp(obj.name)
     goals = None
-    plan = getattr(runner, "_arm_plan", None)
+    plan = runner.baseline.arm_plan
     if plan is not None:
         q_grasp, paths = plan
         goals = [{n: q_grasp[n] for n in s.arm_joints}]
         if paths:
             v, rows, names = paths[0]
-            runner._planned[obj.name] = (rows, names)
-    runner._arm_plan = None
-    out = runner._reach(label, "arm-reach", obj, t0, s.arm_joints, whole_body=False, goals=goals)
+            runner.planned_paths[obj.name] = (rows, names)
+    runner.baseline.arm_plan = None
+    out = runner.reach(label, "arm-reach", obj, t0, s.arm_joints, whole_body=False, goals=goals)
     if not out.success:
         s.restore_acm(acm_saved)
         return out
@@ -251,13 +278,13 @@ def operate_arm(runner, label: str, obj, value: float, t0: float) -> ActionResul
     return out
 
 
-def _operate(runner, label: str, args: list[str]) -> ActionResult:
+def operate(runner, label: str, args: list[str], next_action: str | None = None) -> ActionResult:
     """``open`` / ``close(o, s1, s2, b)``: arm reach to the handle, then arm-only continuation.
 
     Returns one result whose ``details["phases"]`` holds the reach and the operate results.
     """
     t0 = time.perf_counter()
-    runner._arity(label, args, 4, "(open|close o s1 s2 b)")
+    check_arity(label, args, 4, "(open|close o s1 s2 b)")
     s = runner.session
     obj = s.object_spec(args[0], label)
     if obj.kind != "articulated":
@@ -290,31 +317,26 @@ def _operate(runner, label: str, args: list[str]) -> ActionResult:
 def presample_bases(runner, symbol: str, budget_s: float = 60.0, n: int = 8) -> list:
     """Pre-sample base poses for ``base_<state>`` as the conventional encoding assumes (offline).
 
-    Returns up to ``n`` entries ``(whole-body grasp configuration, arm paths)``; put them in
-    ``runner.presampled[symbol]`` of the runners that should use them (the ``move`` then drives to
-    one of them and the arm reaches and operates from there).
-    """
-    from vkc_up.motion.actions import MotionOptions
+    Each sampling runs with the whole phase on IK (``ik_share`` 1) for one goal at a time, in
+    phases of at most 20 s of IK, until ``budget_s`` is spent or ``n`` poses are found.
 
-    saved = runner.options
-    runner.options = MotionOptions(**{**saved.__dict__})
-    runner.options.ik_share = 1.0
-    runner.options.ik_solutions = 1
+    Returns up to ``n`` entries ``(whole-body grasp configuration, arm paths)``; put them in
+    ``runner.baseline.presampled[symbol]`` of the runners that should use them (the ``move`` then
+    drives to one of them and the arm reaches and operates from there).
+    """
+    base_opts = replace(runner.options, ik_share=1.0, ik_solutions=1)
     s = runner.session
     out: dict = {}
     t0 = time.perf_counter()
-    try:
-        while len(out) < n:
-            left = budget_s - (time.perf_counter() - t0)
-            if left < 1.0:
-                break
-            runner.options.phase_budget_s = min(left, 20.0) / 0.6
+    while len(out) < n:
+        left = budget_s - (time.perf_counter() - t0)
+        if left < 1.0:
+            break
+        with runner.using(replace(base_opts, phase_budget_s=min(left, 20.0) / 0.6)):
             goals, why, _t = sample_base(runner, symbol, symbol, time.perf_counter())
-            plans = getattr(runner, "_base_plans", {})
-            for g in goals:
-                k = _key(g, s.base_joints)
-                if k in plans:
-                    out[k] = plans[k]
-        return list(out.values())
-    finally:
-        runner.options = saved
+        plans = runner.baseline.base_plans
+        for g in goals:
+            k = base_key(g, s.base_joints)
+            if k in plans:
+                out[k] = plans[k]
+    return list(out.values())

@@ -116,13 +116,13 @@ def nearest_free_rotation(r_target: np.ndarray, r_cur: np.ndarray, axis: np.ndar
 def pose_error(world: World, body: Body, link_idx: int, target: IKTarget,
                r_target: np.ndarray, axis: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
     """Current (position error vector, rotation error vector) of the link w.r.t. the target."""
-    pos, orn = world._frame(body.uid, link_idx)
+    pos, orn = world.link_pose(body, link_idx)
     r_cur = quat_to_matrix(orn)
     rt = r_target if axis is None else nearest_free_rotation(r_target, r_cur, axis)
     return np.asarray(target.position, float) - pos, rotation_log(rt @ r_cur.T)
 
 
-class _Jacobian:
+class Jacobian:
     """Geometric Jacobian of a point on a link over chosen joints, from PyBullet's link frames.
 
     Column j: revolute ``[a_j x (p - o_j); a_j]``, prismatic ``[a_j; 0]`` with the joint axis ``a_j``
@@ -223,7 +223,7 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
     if target.free_axis is not None:
         axis = np.asarray(target.free_axis, float)
         axis = axis / np.linalg.norm(axis)
-    jac = _Jacobian(world, b, link, names)
+    jac = Jacobian(world, b, link, names)
     winv = np.array([1.0 / (weights or {}).get(n, 1.0) for n in names])
     lam2 = opt.damping ** 2
     best = (math.inf, math.inf)
@@ -317,4 +317,4 @@ def point_jacobian(world: World, body: Body, link_idx: int, point: Sequence[floa
     """3 x len(names) linear Jacobian of a world point rigidly attached to link ``link_idx``."""
     if link_idx < 0:
         return np.zeros((3, len(names)))
-    return _Jacobian(world, body, link_idx, names)(point)[:3]
+    return Jacobian(world, body, link_idx, names)(point)[:3]

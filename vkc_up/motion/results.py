@@ -1,6 +1,6 @@
 """What one instantiated action returns: its path, costs, time, success and the world state after it.
 
-Costs are measured as the authors record them (reference section 5): the **base cost** is the L1
+Costs are measured as the authors record them, so the figures compare: the **base cost** is the L1
 length of the base's (x, y) path, ``sum_t |dx_t| + |dy_t|``; the **arm cost** is the L1 joint-space
 length of the arm joints, ``sum_t sum_j |dq_j,t|``.
 """

@@ -55,12 +55,16 @@ class RRTOptions:
         attempts: independent searches within the time budget (a fresh tree each time); a search
             that finds nothing in its share of the budget is restarted, which helps with narrow
             passages more than one long search.
+        max_checks: also end each search after this many state-validity checks (None: the time
+            budget alone). With a seed and a generous time budget the outcome then does not depend
+            on the machine's speed (tests use it).
     """
 
     time_budget_s: float = 10.0
     range: float = 0.0
     search_resolution: float | None = 0.03
     attempts: int = 3
+    max_checks: int | None = None
     simplify: bool = True
     simplify_time_s: float = 0.0
     resolution: float = 0.05
@@ -147,7 +151,13 @@ def _search(ob, og, ou, world: World, b: Body, names: list[str], lo: np.ndarray,
         planner.setRange(opt.range)
     planner.setProblemDefinition(pdef)
     planner.setup()
-    status = planner.solve(float(budget))
+    if opt.max_checks:
+        ptc = ob.plannerOrTerminationCondition(
+            ob.timedPlannerTerminationCondition(float(budget)),
+            ob.PlannerTerminationCondition(lambda: counter[0] >= opt.max_checks))
+        status = planner.solve(ptc)
+    else:
+        status = planner.solve(float(budget))
     if not pdef.hasExactSolution():
         return None, status.asString(), counter[0]
     path = pdef.getSolutionPath()

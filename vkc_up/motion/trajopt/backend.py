@@ -109,12 +109,10 @@ class TrajOptRunner(ActionRunner):
         self.chain_step = 0.02
         self._target: tuple[tuple[str, ...], IKTarget] | None = None
 
-    def execute(self, action: str, next_action: str | None = None) -> ActionResult:
-        """As :meth:`ActionRunner.execute` (``next_action`` enables the pick look-ahead; it must be
-        a named parameter: the pipeline looks for it in the signature, and ``*args, **kw`` hid it,
-        so ``vkc-up demo --motion trajopt`` picked the door without the look-ahead)."""
+    def execute(self, action: str, next_action: str | None = None, **kw) -> ActionResult:
+        """As :meth:`ActionRunner.execute`; forgets the pose target of the previous action."""
         self._target = None
-        return super().execute(action, next_action)
+        return super().execute(action, next_action, **kw)
 
     def ik_goals(self, joints: Sequence[str], target: IKTarget, t0: float, **kw):
         """As :meth:`ActionRunner.ik_goals`; remembers the pose target for :meth:`plan_to`."""
@@ -225,22 +223,22 @@ class TrajOptRunner(ActionRunner):
         try:
             # initialise from the motion package's closed-chain continuation (a short budget; a
             # partial path is still a good start), then optimise the whole trajectory
-            from vkc_up.motion.articulated import ContinuationOptions, follow_object_joint
+            from vkc_up.motion.articulated import follow_object_joint
 
             X_init = None
-            guide = self._plan_guide(obj, jname, joints)
-            planned = self._planned_operate(obj, goal, jname, joints)
+            guide = self.plan_guide(obj, jname, joints)
+            planned = self.planned_operate(obj, goal, jname, joints)
             init_by = "continuation"
             if planned is not None:  # the look-ahead's verified closed-chain path
                 rows, pnames = planned[0], planned[1]
                 X_init = np.asarray(rows)[:, [pnames.index(n) for n in names]]
                 init_by = "lookahead"
             else:
-                c_opt = ContinuationOptions(**{**copt.__dict__})
                 budget = max(0.2, self.init_share * (self.options.phase_budget_s
                                                      - (time.perf_counter() - t0)))
-                c_opt.guide_path = guide or self._operate_guide(jname, goal, joints, 0.3 * budget)
-                c_opt.time_budget_s = max(0.2, budget - (time.perf_counter() - t0))
+                c_opt = replace(copt, guide_path=guide or self.operate_guide(jname, goal, joints,
+                                                                            0.3 * budget))
+                c_opt = replace(c_opt, time_budget_s=max(0.2, budget - (time.perf_counter() - t0)))
                 try:
                     cont = follow_object_joint(s.world, s.body, list(joints), jname, goal, tip,
                                                rng=self.rng, options=c_opt, tip_pose=tip_pose)

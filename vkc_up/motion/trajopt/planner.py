@@ -528,7 +528,7 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
         sqp = opts.sqp
         remaining = opts.time_limit_s - (time.perf_counter() - t0)
         if remaining < sqp.time_limit_s:
-            sqp = SQPOptions(**{**sqp.__dict__, "time_limit_s": max(remaining, 1e-3)})
+            sqp = replace(sqp, time_limit_s=max(remaining, 1e-3))
         last = solve_sqp(problem, X0, sqp)
         X = last.trajectory
         model.invalidate()

@@ -1,0 +1,117 @@
+"""Tests of the action layer's dispatch (vkc_up.motion.registry) and plan execution
+(vkc_up.motion.plan_exec): handlers by name, tool use from ``execute``, retries and their limits."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import vkc_up
+from vkc_up.domains.generators import drawer
+from vkc_up.errors import MotionError
+from vkc_up.motion import tool_use
+from vkc_up.motion.actions import ActionRunner, MotionOptions, PlanExecutionOptions
+from vkc_up.motion.ik import quat_to_matrix
+from vkc_up.motion.registry import HandlerRegistry
+from vkc_up.motion.rrt import RRTOptions
+from vkc_up.motion.session import MotionSession
+from vkc_up.motion.world import WorldOptions
+from vkc_up.scene.spec import Pose
+
+
+def test_unknown_action_names_it_and_the_known_ones():
+    reg = HandlerRegistry()
+    reg.register("wave", lambda runner, label, args, nxt: None)
+    with pytest.raises(MotionError, match=r"\(fly drawer0\): unknown action 'fly' \(known: wave\)"):
+        reg.resolve("fly", "(fly drawer0)", None, ["drawer0"], None)
+
+
+def test_the_first_handler_whose_condition_holds_runs():
+    reg = HandlerRegistry()
+    general, special = object(), object()
+    reg.register("place", special, when=lambda runner, args, nxt: args[0] == "cube")
+    reg.register("place", general)
+    assert reg.resolve("place", "(place cube a b)", None, ["cube", "a", "b"], None) is special
+    assert reg.resolve("place", "(place stick a b)", None, ["stick", "a", "b"], None) is general
+
+
+def test_execute_dispatches_through_the_runners_registry():
+    """A registry of one's own: execute runs its handler with the options of the call in effect,
+    records the result, and does not know the default actions."""
+    seen = {}
+
+    def hold(runner, label, args, next_action):
+        seen["budget"], seen["next"] = runner.options.phase_budget_s, next_action
+        s = runner.session
+        row = np.array([[s.vkc.q[n] for n in s.robot_joints]])
+        return runner.result(label, "hold", s.robot_joints, row, 0.0)
+
+    reg = HandlerRegistry()
+    reg.register("hold", hold)
+    with MotionSession(drawer()) as s:
+        runner = ActionRunner(s, MotionOptions(phase_budget_s=4.0), handlers=reg)
+        res = runner.execute("(hold vkc)", "(hold vkc)", budget_s=7.0)
+        assert res.success and res.kind == "hold" and runner.history == [res]
+        assert seen == {"budget": 7.0, "next": "(hold vkc)"}
+        assert runner.options.phase_budget_s == 4.0  # the call's budget did not leak
+        with pytest.raises(MotionError, match="unknown action 'pick-vkc'"):
+            runner.execute("(pick-vkc drawer0 drawer0_closed vkc)")
+
+
+def test_bad_input_is_one_failed_step_and_not_retried():
+    with MotionSession(drawer()) as s:
+        runner = ActionRunner(s, MotionOptions(phase_budget_s=5.0))
+        run = runner.execute_plan(["(place-vkc drawer0 drawer0_opened vkc)",
+                                   "(pick-vkc drawer0 drawer0_closed vkc)"])
+        assert not run.success and len(run) == 1
+        step = run.steps[0]
+        assert step.attempts == 1 and "'drawer0' is not held" in step.reason
+        assert not step.result.success and step.result.reason == step.reason
+
+
+@pytest.mark.slow
+def test_a_failing_action_gets_every_attempt():
+    task = drawer()
+    d = task.objects[0]
+    task = dataclasses.replace(task, objects=(
+        dataclasses.replace(d, pose=Pose((4.0, 2.5, 5.0), d.pose.quat)),))  # grasp 5 m up
+    with MotionSession(task) as s:
+        runner = ActionRunner(s, MotionOptions(phase_budget_s=1.0, lookahead=False))
+        run = runner.execute_plan(["(pick-vkc drawer0 drawer0_closed vkc)"],
+                                  PlanExecutionOptions(attempts=3, budget_growth=1.0))
+        assert not run.success and run.steps[0].attempts == 3
+        assert run.steps[0].reason.startswith("no IK for the grasp of 'drawer0'")
+        assert len(runner.history) == 3 and s.vkc.attached == []
+
+
+@pytest.mark.slow
+def test_execute_plan_pushes_the_cube_through_the_stick():
+    """The arena plan's first three actions: the stick picked, the cube picked through it, and the
+    cube's place run by the tool-use push handler from execute_plan (as in the pipeline): it ends
+    on the floor at loc_on_ground, upright, the stick still held."""
+    task = vkc_up.get_task("arena")
+    plan = vkc_up.plan(task).plan[:3]
+    assert plan[2].startswith("(place-vkc marker0 ")
+    opts = MotionOptions(phase_budget_s=60.0, rrt=RRTOptions(range=1.0, max_checks=200_000))
+    with MotionSession(task, world_options=WorldOptions(margin=-1e-6)) as s:
+        runner = ActionRunner(s, opts, seed=0)
+        handlers = []
+
+        def on_step(step):  # which handler the next place goes to, in the state it runs in
+            _name, args = vkc_up.motion.parse_action(plan[2])
+            handlers.append(runner.handlers.resolve("place-vkc", plan[2], runner, args, None))
+
+        run = runner.execute_plan(plan, on_step=on_step)
+        assert run.success, [st.reason for st in run.steps]
+        assert [r.kind for r in run] == ["pick", "pick", "place-pushed"]
+        assert handlers[1] is tool_use.push_place  # once the cube hangs from the stick
+        assert handlers[0] is not tool_use.push_place
+        push = run[2]
+        assert push.details["pushed_steps"] > 0 and push.details["push_distance_m"] > 2.0
+        assert s.vkc.attached == ["stick0"]
+        (x, y, z), quat = s.state().object_poses["marker0"]
+        goal = task.place("loc_on_ground").pose.xyz
+        assert abs(x - goal[0]) < 2e-3 and abs(y - goal[1]) < 2e-3 and abs(z - 0.1) < 5e-3
+        assert quat_to_matrix(quat)[2, 2] > np.cos(0.02)

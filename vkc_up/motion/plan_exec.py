@@ -1,0 +1,206 @@
+"""Plan execution: every action of a plan in order, with retries, a joint-goal tolerance and
+backtracking (:meth:`~vkc_up.motion.actions.ActionRunner.execute_plan`).
+
+* **Retries.** An action gets up to ``attempts`` tries; attempt k runs with the phase budget times
+  ``budget_growth ** (k - 1)`` (a narrow passage may need more samples than the first attempt had
+  time for). A failed attempt leaves the scene unchanged, the next draws new IK seeds and samples.
+  An action that cannot be posed in this state (bad input, :class:`~vkc_up.errors.MotionError`) is
+  not retried.
+* **Joint-goal tolerance.** An articulated place whose closed-chain motion stopped short of the goal
+  value but within ``joint_goal_tolerance`` of it is planned to the value reached instead and
+  counts as done, with a note saying by how much it fell short.
+* **Backtracking.** When an action fails right after a pick, the pick is rolled back and planned
+  again (new IK goals and samples: the grasp configuration decides whether e.g. a drawer can be
+  pulled out without the base hitting the table behind it), up to ``backtracks`` times.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+from typing import Callable, Iterator, Sequence
+
+from vkc_up.errors import MotionError
+from vkc_up.motion.options import PlanExecutionOptions
+from vkc_up.motion.registry import parse_action
+from vkc_up.motion.results import ActionResult
+
+#: result kinds of the picks that backtracking re-plans
+PICK_KINDS = ("pick", "arm-pick")
+
+
+@dataclass
+class PlanStep:
+    """What happened to one action of a plan.
+
+    Attributes:
+        action: the PDDL action string.
+        result: the successful result, or the last failed one (a failed result with the reason
+            when the action could not be posed at all).
+        reason: why it failed ("" on success).
+        attempts: tries made (all of them, including those after a backtrack).
+        backtracks: times the pick before this action was re-planned because this action failed.
+        note: what the result does not say (e.g. a place accepted within the joint-goal tolerance).
+        time_s: wall time of this action's planning, backtracks included.
+    """
+
+    action: str
+    result: ActionResult | None = None
+    reason: str = ""
+    attempts: int = 0
+    backtracks: int = 0
+    note: str = ""
+    time_s: float = 0.0
+
+    @property
+    def success(self) -> bool:
+        return self.result is not None and self.result.success
+
+
+@dataclass
+class PlanExecution:
+    """The steps of a plan that ran, in order, up to and including the first failure.
+
+    Iterating (and indexing) gives each step's :class:`~vkc_up.motion.results.ActionResult`.
+    """
+
+    steps: list[PlanStep] = field(default_factory=list)
+    n_actions: int = 0
+
+    @property
+    def results(self) -> list[ActionResult]:
+        return [st.result for st in self.steps]
+
+    @property
+    def success(self) -> bool:
+        """Every action of the plan ran and succeeded."""
+        return len(self.steps) == self.n_actions and all(st.success for st in self.steps)
+
+    def __iter__(self) -> Iterator[ActionResult]:
+        return iter(self.results)
+
+    def __len__(self) -> int:
+        return len(self.steps)
+
+    def __getitem__(self, i):
+        return self.results[i]
+
+
+def _snapshot(session):
+    return dict(session.vkc.q), session.world.acm.copy(), list(session.vkc.attached)
+
+
+class PlanExecutor:
+    """Runs a plan on a runner (see the module docstring).
+
+    Args:
+        runner: the :class:`~vkc_up.motion.actions.ActionRunner`.
+        options: :class:`PlanExecutionOptions`.
+        on_step: called with each :class:`PlanStep` once its motion is planned or has failed.
+    """
+
+    def __init__(self, runner, options: PlanExecutionOptions | None = None,
+                 on_step: Callable[[PlanStep], None] | None = None) -> None:
+        self.runner = runner
+        self.options = options or PlanExecutionOptions()
+        self.on_step = on_step
+
+    def run(self, plan: Sequence[str]) -> PlanExecution:
+        """Plan every action in order; stop after the first that fails."""
+        plan = list(plan)
+        out = PlanExecution(n_actions=len(plan))
+        snaps: list = []  # the scene before each successful step
+        o = self.options
+        for k, action in enumerate(plan):
+            t0 = time.perf_counter()
+            step = PlanStep(action)
+            snap = _snapshot(self.runner.session)
+            nxt = plan[k + 1] if k + 1 < len(plan) else None
+            self.attempt(step, o.attempts, nxt, o.budget_growth, o.joint_goal_tolerance)
+            while not step.success and k > 0 and step.backtracks < o.backtracks and \
+                    out.steps[-1].result.kind in PICK_KINDS:
+                step.backtracks += 1
+                if not self._replan_pick(out.steps[-1], snaps[-1], action):
+                    break
+                snap = _snapshot(self.runner.session)
+                self.attempt(step, o.attempts, nxt, o.budget_growth, o.joint_goal_tolerance)
+            step.time_s = time.perf_counter() - t0
+            out.steps.append(step)
+            if self.on_step is not None:
+                self.on_step(step)
+            if not step.success:
+                break
+            snaps.append(snap)
+        return out
+
+    def _replan_pick(self, prev: PlanStep, snap, action: str) -> bool:
+        """Roll the pick ``prev`` back and plan it again (one attempt, then all of them); False if
+        it no longer succeeds (the scene is then as before the pick)."""
+        q, acm, held_before = snap
+        picked = [o for o in prev.result.state_after.held if o not in held_before]
+        self.runner.session.undo_pick(picked[0] if picked else "", q, acm)
+        first = prev.result
+        self.attempt(prev, 1, action)
+        if not prev.success:
+            self.attempt(prev, self.options.attempts, action, self.options.budget_growth)
+        if not prev.success:
+            prev.result, prev.reason = first, ""  # the plan so far keeps the pick it had
+            return False
+        return True
+
+    def attempt(self, step: PlanStep, attempts: int, next_action: str | None,
+                budget_growth: float = 1.0, joint_tolerance: float = 0.0) -> None:
+        """Up to ``attempts`` tries of ``step.action``, attempt k with the phase budget times
+        ``budget_growth ** (k - 1)``; then, if every try failed, the joint-goal tolerance."""
+        runner = self.runner
+        base_budget = runner.options.phase_budget_s
+        res = None
+        for k in range(1, attempts + 1):
+            step.attempts += 1
+            try:
+                res = runner.execute(step.action, next_action,
+                                     budget_s=base_budget * budget_growth ** (k - 1), strict=False)
+            except MotionError as err:  # cannot be posed in this state: not retried
+                step.reason = str(err)
+                step.result = ActionResult(step.action, "", False, str(err))
+                return
+            step.result = res
+            if res.success:
+                step.reason = ""
+                return
+            step.reason = res.reason
+        if res is not None and joint_tolerance > 0:
+            settle_within_tolerance(runner, step, res, joint_tolerance)
+
+
+def settle_within_tolerance(runner, step: PlanStep, failed: ActionResult, tol: float) -> None:
+    """An articulated place whose closed-chain motion stopped short of the goal value, but within
+    ``tol`` of it: plan to the value it reached instead, and note by how much the goal was missed.
+    On success ``step`` gets the new result; otherwise it is left as it is."""
+    reached = failed.details.get("reached")
+    name, args = parse_action(step.action)
+    s = runner.session
+    if reached is None or name != "place-vkc" or len(args) != 3 or not s.vkc.attached:
+        return
+    obj = s.object_spec(args[0])
+    if obj.kind != "articulated" or s.vkc.attached[-1] != obj.name:
+        return
+    goal = runner.local_state(step.action, obj, args[1]).value
+    jname, goal_vkc = s.vkc_value(obj.name, obj.joint, goal)
+    if abs(float(reached) - goal_vkc) > tol or abs(float(reached) - goal_vkc) < 1e-9:
+        return
+    e = s.joint_map.joints[jname]
+    value = (float(reached) - e.offset) / e.sign  # back to the object's own convention
+    t0 = time.perf_counter()
+    with runner.using(replace(runner.options, strict=False)):
+        out = runner.operate(f"({name} {' '.join(args)})", "place-articulated", obj, value, t0,
+                             s.robot_joints)
+    if not out.success:
+        return
+    s.detach(obj.name)
+    out.state_after = s.state()
+    step.note = (f"stopped {abs(value - goal):.4f} short of {args[1]} ({obj.joint} = {goal:g}); "
+                 f"accepted within the joint-goal tolerance {tol:g} (reason it stopped: "
+                 f"{step.reason})")
+    step.reason = ""
+    step.result = out
