@@ -1,6 +1,6 @@
 """Drawer / door opening experiment (paper Section V-B, Fig. 5): VKC vs the non-VKC baseline.
 
-Each trial puts the robot at a random collision-free start (reference section 5: benchmark env 2
+Each trial puts the robot at a random collision-free start (as the authors' benchmark env 2
 draws ``x = u, y = 5u'``; env 1 adapted to our smaller room, see ``START_RANGES``), keeps the start
 yaw of the task spec, plans the task with the task planner in both encodings and instantiates the
 plans at the motion level with the same IK, RRT-Connect and closed-chain continuation:
@@ -188,7 +188,6 @@ def run_trial(task, plans, method: str, trial: int, seed: int, reach_budget: flo
         timing: ``toppra`` / ``ruckig``: time and verify each successful phase's paths (outside the
             phase's measured time); ``none``: do not.
     """
-    from vkc_up.motion import baseline
     from vkc_up.motion.actions import MotionOptions
     from vkc_up.motion.session import MotionSession
     from vkc_up.motion.trajopt.backend import make_runner
@@ -197,67 +196,84 @@ def run_trial(task, plans, method: str, trial: int, seed: int, reach_budget: flo
     probe = MotionSession(task)
     start = sample_start(probe, task.name, rng)
     probe.close()
-    rows = []
     with MotionSession(task, base=start) as s:
-        opts = MotionOptions(phase_budget_s=reach_budget, strict=False)
+        opts = MotionOptions(phase_budget_s=reach_budget, strict=False,
+                             lookahead=method != "vkc-reach")
         runner = make_runner(s, motion, opts, seed=int(rng.integers(1 << 31)))
-        obj = s.object_spec(task.objects[0].name)
-        name = tag or method
-        if method == "vkc-reach":
-            opts.lookahead = False
-            pick, _place = plans["vkc"]
-            before = dict(s.vkc.limits())
-            c0 = time.process_time()
-            r1 = runner.execute(pick)
-            rows.append(_phase(trial, name, "reach", [r1], start, reach_budget,
-                               time.process_time() - c0))
-            _time_phase(rows[-1], [r1], s, before, timing)
-        elif method == "vkc":
-            pick, place = plans["vkc"]
-            before = dict(s.vkc.limits())
-            c0 = time.process_time()
-            r1 = runner.execute(pick, next_action=place)
-            rows.append(_phase(trial, name, "reach", [r1], start, reach_budget,
-                               time.process_time() - c0))
-            _time_phase(rows[-1], [r1], s, before, timing)
-            if r1.success:
-                opts.phase_budget_s = open_budget
-                before = dict(s.vkc.limits())
-                c0 = time.process_time()
-                r2 = runner.execute(place)
-                rows.append(_phase(trial, name, "open", [r2], start, open_budget,
-                                   time.process_time() - c0))
-                _time_phase(rows[-1], [r2], s, before, timing)
-            else:
-                rows.append(_not_run(trial, name, start, open_budget))
+        trial_ = _Trial(runner, trial, tag or method, start, reach_budget, open_budget, timing)
+        if method in ("vkc-reach", "vkc"):
+            return trial_.vkc(plans["vkc"], open_phase=method == "vkc")
+        return trial_.conventional(plans["conventional"], presampled if method == "baseline" else None)
+
+
+class _Trial:
+    """The phases of one trial on one runner; each phase's row measured as the authors' rows are."""
+
+    def __init__(self, runner, trial: int, name: str, start, reach_budget: float,
+                 open_budget: float, timing: str) -> None:
+        self.runner, self.trial, self.name, self.start = runner, trial, name, start
+        self.reach_budget, self.open_budget, self.timing = reach_budget, open_budget, timing
+        self.rows: list[dict] = []
+
+    def measure(self, phase: str, budget: float, run) -> list:
+        """Run ``run() -> [ActionResult]`` as one phase row (CPU time measured, paths timed)."""
+        s = self.runner.session
+        before = dict(s.vkc.limits())
+        c0 = time.process_time()
+        parts = run()
+        self.rows.append(_phase(self.trial, self.name, phase, parts, self.start, budget,
+                                time.process_time() - c0))
+        _time_phase(self.rows[-1], parts, s, before, self.timing)
+        return parts
+
+    def with_budget(self, budget: float) -> None:
+        from dataclasses import replace
+
+        self.runner.options = replace(self.runner.options, phase_budget_s=budget)
+
+    def vkc(self, plan, open_phase: bool) -> list[dict]:
+        """``pick-vkc`` (with the look-ahead when the open phase follows), then ``place-vkc``."""
+        pick, place = plan
+        if not open_phase:
+            self.measure("reach", self.reach_budget, lambda: [self.runner.execute(pick)])
+            return self.rows
+        (r1,) = self.measure("reach", self.reach_budget,
+                             lambda: [self.runner.execute(pick, next_action=place)])
+        if r1.success:
+            self.with_budget(self.open_budget)
+            self.measure("open", self.open_budget, lambda: [self.runner.execute(place)])
         else:
-            move, operate = plans["conventional"]
-            if presampled and method == "baseline":
-                runner.baseline.presampled = {move.split()[2].rstrip(")"): presampled}
-            before = dict(s.vkc.limits())
+            self.rows.append(_not_run(self.trial, self.name, self.start, self.open_budget))
+        return self.rows
+
+    def conventional(self, plan, presampled: list | None) -> list[dict]:
+        """``move`` + the arm's reach to the handle in one reach phase, then the arm-only opening."""
+        from vkc_up.motion import baseline
+
+        move, operate = plan
+        runner = self.runner
+        obj = runner.session.object_spec(runner.session.task.objects[0].name)
+        if presampled:
+            runner.baseline.presampled = {move.split()[2].rstrip(")"): presampled}
+
+        def reach() -> list:
             t0 = time.perf_counter()
-            c0 = time.process_time()
-            m = runner.execute(move)
-            parts = [m]
-            if m.success:
-                opts.phase_budget_s = max(0.05, reach_budget - (time.perf_counter() - t0))
-                t1 = time.perf_counter()
-                parts.append(baseline.reach_handle(runner, "(reach " + obj.name + ")", obj, t1))
-            rows.append(_phase(trial, name, "reach", parts, start, reach_budget,
-                               time.process_time() - c0))
-            _time_phase(rows[-1], parts, s, before, timing)
-            if all(p.success for p in parts):
-                opts.phase_budget_s = open_budget
-                goal = runner.local_state(operate, obj, operate.split()[3]).value
-                before = dict(s.vkc.limits())
-                c0 = time.process_time()
-                r2 = baseline.operate_arm(runner, operate, obj, goal, time.perf_counter())
-                rows.append(_phase(trial, name, "open", [r2], start, open_budget,
-                                   time.process_time() - c0))
-                _time_phase(rows[-1], [r2], s, before, timing)
-            else:
-                rows.append(_not_run(trial, name, start, open_budget))
-    return rows
+            parts = [runner.execute(move)]
+            if parts[0].success:
+                self.with_budget(max(0.05, self.reach_budget - (time.perf_counter() - t0)))
+                parts.append(baseline.reach_handle(runner, "(reach " + obj.name + ")", obj,
+                                                   time.perf_counter()))
+            return parts
+
+        parts = self.measure("reach", self.reach_budget, reach)
+        if all(p.success for p in parts):
+            self.with_budget(self.open_budget)
+            goal = runner.local_state(operate, obj, operate.split()[3]).value
+            self.measure("open", self.open_budget, lambda: [
+                baseline.operate_arm(runner, operate, obj, goal, time.perf_counter())])
+        else:
+            self.rows.append(_not_run(self.trial, self.name, self.start, self.open_budget))
+        return self.rows
 
 
 def _not_run(trial, method, start, budget):

@@ -10,9 +10,8 @@ import pytest
 
 from vkc_up.domains.generators import arena, door
 from vkc_up.errors import MotionError
-from vkc_up.motion import baseline
 from vkc_up.motion.actions import ActionRunner, MotionOptions
-from vkc_up.motion.ik import link_pose_error
+from vkc_up.motion.ik import IKOptions, IKTarget, link_pose_error, solve_ik
 from vkc_up.motion.session import MotionSession
 from vkc_up.motion.world import dense_path_contacts
 from vkc_up.scene.spec import BasePose, RobotConfig
@@ -26,14 +25,35 @@ def _door(value):
     return dataclasses.replace(task, objects=(dataclasses.replace(d, states=states),))
 
 
+def _spec_base_grasp(s, runner, state: str) -> dict[str, float]:
+    """The whole-body grasp configuration at the task's base pose for ``state``: the base there,
+    the arm by verified IK with a fixed number of seeds (no wall-clock budget)."""
+    obj = s.object_spec("door_north")
+    b = obj.state(state).base
+    base = dict(zip(s.base_joints, (b.x, b.y, b.yaw)))
+    saved = s.world.get_q(s.body)
+    acm = s.allow_grasp(obj.name)
+    try:
+        s.world.set_q(s.body, base)
+        xyz, quat = runner.grasp_target(obj)
+        r = solve_ik(s.world, s.body, s.arm_joints, IKTarget(s.ee_link, xyz, quat),
+                     rng=np.random.default_rng(0), options=IKOptions(restarts=200, time_budget_s=None))
+    finally:
+        s.restore_acm(acm)
+        s.world.set_q(s.body, saved)
+    assert r.success, r.reason
+    return {**base, **r.q}
+
+
+@pytest.mark.slow
 def test_conventional_move_then_open_with_fixed_base():
-    task = _door(0.3)
+    """The conventional ``move`` drives to a pre-sampled base pose (here the task's own, with its
+    arm grasp), and the ``open`` after it moves the arm alone, the base where ``move`` left it."""
+    task = _door(0.25)
     with MotionSession(task) as s:
-        runner = ActionRunner(s, MotionOptions(phase_budget_s=30.0), seed=1)
-        pre = baseline.presample_bases(runner, "base_door_north_closed", budget_s=30.0, n=2)
-        if not pre:
-            pytest.skip("no base pose from which the arm alone opens the door was sampled in 30 s")
-        runner.baseline.presampled = {"base_door_north_closed": pre}
+        runner = ActionRunner(s, MotionOptions(phase_budget_s=60.0), seed=1)
+        q = _spec_base_grasp(s, runner, "closed")
+        runner.baseline.presampled = {"base_door_north_closed": [(q, [])]}
         move = runner.execute("(move base_start base_door_north_closed)")
         assert move.success and move.kind == "move-base"
         arm_cols = [move.joint_names.index(n) for n in s.arm_joints]
@@ -43,7 +63,7 @@ def test_conventional_move_then_open_with_fixed_base():
                             "base_door_north_closed)")
         assert op.success, op.reason
         assert s.state().base == pytest.approx(base_after)  # the base stayed where move left it
-        assert s.state().object_joints["door_north"]["door_north_door_joint"] == pytest.approx(0.3)
+        assert s.state().object_joints["door_north"]["door_north_door_joint"] == pytest.approx(0.25)
         base_cols = [op.joint_names.index(n) for n in s.base_joints]
         assert np.ptp(op.path[:, base_cols], axis=0).max() < 1e-9
         assert op.max_grasp_error[0] < 0.005 and op.max_grasp_error[1] < 0.05

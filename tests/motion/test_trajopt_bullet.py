@@ -173,14 +173,12 @@ def test_swept_check_bisects_only_where_a_pair_has_no_room(scene):
     m = BulletModel(scene, "robot", NAMES)
     term = CollisionTerm(m, CollisionOptions())
     X = np.array([_arm_folded(0.6, -4.0), _arm_folded(2.4, -4.0)])
-    rows, states = term._collect(X)
+    rows, states = term.swept_pairs(X)
     assert len(states) == 2 and not rows
     X = np.array([_arm_folded(0.6, 0.0), _arm_folded(2.4, 0.0)])
-    ends = term._collect(X)[1][:2]
+    ends = term.swept_pairs(X)[1][:2]
     assert all(term.state_clearance(q) > 0.1 for q in ends)
-    for key in term._query.thresholds:
-        term.relax[key] = 1e-3
-    term._cache = None
+    term.set_relax({key: 1e-3 for key in term.pair_keys})
     vals = term.evaluate(X)
     assert vals.size and vals.max() > 0.1  # deep inside the block between the steps
 

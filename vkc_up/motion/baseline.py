@@ -314,11 +314,14 @@ def operate(runner, label: str, args: list[str], next_action: str | None = None)
     return op
 
 
-def presample_bases(runner, symbol: str, budget_s: float = 60.0, n: int = 8) -> list:
+def presample_bases(runner, symbol: str, budget_s: float = 60.0, n: int = 8,
+                    samplings: int | None = None) -> list:
     """Pre-sample base poses for ``base_<state>`` as the conventional encoding assumes (offline).
 
     Each sampling runs with the whole phase on IK (``ik_share`` 1) for one goal at a time, in
-    phases of at most 20 s of IK, until ``budget_s`` is spent or ``n`` poses are found.
+    phases of at most 20 s of IK, until ``budget_s`` is spent, ``n`` poses are found or
+    ``samplings`` samplings ran (None: no limit). With a generous budget the IK's ``restarts``
+    and ``samplings`` bound the work, and a seeded result does not depend on the machine's speed.
 
     Returns up to ``n`` entries ``(whole-body grasp configuration, arm paths)``; put them in
     ``runner.baseline.presampled[symbol]`` of the runners that should use them (the ``move`` then
@@ -328,10 +331,12 @@ def presample_bases(runner, symbol: str, budget_s: float = 60.0, n: int = 8) -> 
     s = runner.session
     out: dict = {}
     t0 = time.perf_counter()
-    while len(out) < n:
+    done = 0
+    while len(out) < n and (samplings is None or done < samplings):
         left = budget_s - (time.perf_counter() - t0)
         if left < 1.0:
             break
+        done += 1
         with runner.using(replace(base_opts, phase_budget_s=min(left, 20.0) / 0.6)):
             goals, why, _t = sample_base(runner, symbol, symbol, time.perf_counter())
         plans = runner.baseline.base_plans

@@ -320,6 +320,34 @@ class CollisionTerm(ConstraintTerm):
         self._cache = None
         self._levers = np.array([model.body.lever[n] for n in model.joint_names])
 
+    # -- thresholds ----------------------------------------------------------------------------------
+    def close_pairs(self, max_distance: float) -> list[PairDistance]:
+        """The pairs closer than ``max_distance`` at the model's current state."""
+        return self._query.query(max_distance)
+
+    @property
+    def pair_keys(self) -> list[PairKey]:
+        """Every pair the term checks."""
+        return list(self._query.thresholds)
+
+    def lower_thresholds(self, pairs: Iterable[PairDistance], floor: float) -> None:
+        """Pairs closer than their threshold (not penetrating) get it lowered to their distance
+        less 1 mm, never below ``floor`` (>= 0)."""
+        for p in pairs:
+            if 0.0 <= p.distance < p.threshold:
+                thr = max(p.distance - 1e-3, floor)
+                self.relax[p.key] = min(self.relax.get(p.key, p.threshold), thr)
+        self.invalidate()
+
+    def set_relax(self, relax: dict[PairKey, float]) -> None:
+        """Replace the lowered thresholds (pair -> threshold)."""
+        self.relax = dict(relax)
+        self.invalidate()
+
+    def invalidate(self) -> None:
+        """Forget the cached swept samples (after the thresholds changed)."""
+        self._cache = None
+
     # -- per state ---------------------------------------------------------------------------------
     def _pairs_at(self, q: np.ndarray, max_distance: float | None = None,
                   keys: Iterable[PairKey] | None = None) -> list[tuple[float, PairDistance]]:
@@ -363,8 +391,9 @@ class CollisionTerm(ConstraintTerm):
         return min(self.opts.swept_resolution, max(2.0 * thr, 2e-3))
 
     # -- over the trajectory -----------------------------------------------------------------------
-    def _collect(self, X: np.ndarray):
-        """Rows (segment, pair) -> worst sample over the segment; cached for the trajectory X."""
+    def swept_pairs(self, X: np.ndarray):
+        """Rows (segment, pair) -> worst sample over the segment, and the sampled states; cached
+        for the trajectory X."""
         key = X.tobytes()
         if self._cache is not None and self._cache[0] == key:
             return self._cache[1]
@@ -456,7 +485,7 @@ class CollisionTerm(ConstraintTerm):
 
     def linearize(self, X: np.ndarray) -> Linearization:
         T, n = X.shape
-        rows, states = self._collect(X)
+        rows, states = self.swept_pairs(X)
         by_state: dict[int, list] = {}
         for (seg, _k), (val, si, a, p) in rows.items():
             by_state.setdefault(si, []).append((seg, val, a, p))
@@ -486,7 +515,7 @@ class CollisionTerm(ConstraintTerm):
         return Linearization(np.asarray(vals, dtype=float), jac, tuple(labels))
 
     def evaluate(self, X: np.ndarray) -> np.ndarray:
-        rows, _ = self._collect(X)
+        rows, _ = self.swept_pairs(X)
         return np.array([v[0] for v in rows.values()], dtype=float)
 
     # -- single states (IK, diagnosis) -------------------------------------------------------------

@@ -190,26 +190,17 @@ def _relaxed_collision(model: BulletModel, q_start: np.ndarray, opts: CollisionO
         held |= model.body.rigid_group(model.link_index(link))
     term = CollisionTerm(model, opts, held=held)
     model.set(q_start)
-    close = term._query.query(opts.margin)
-    term.relax = {p.key: min(p.threshold, p.distance - 1e-3) for p in close if p.distance < p.threshold}
+    close = term.close_pairs(opts.margin)
+    term.set_relax({p.key: min(p.threshold, p.distance - 1e-3) for p in close
+                    if p.distance < p.threshold})
     return term
-
-
-def _lower_thresholds(term: CollisionTerm, pairs, floor: float) -> None:
-    """Pairs closer than their threshold (not penetrating) get it lowered to their distance less
-    1 mm, never below ``floor`` (>= 0)."""
-    for p in pairs:
-        if 0.0 <= p.distance < p.threshold:
-            thr = max(p.distance - 1e-3, floor)
-            term.relax[p.key] = min(term.relax.get(p.key, p.threshold), thr)
-    term._cache = None
 
 
 def _relax_at(term: CollisionTerm, model: BulletModel, q: np.ndarray, margin: float) -> None:
     """Lower the margin for pairs a (verified) goal state needs closer than it (a grasp next to a
     door panel): their threshold becomes their distance at the goal, never below zero."""
     model.set(q)
-    _lower_thresholds(term, term._query.query(margin), 0.0)
+    term.lower_thresholds(term.close_pairs(margin), 0.0)
 
 
 def _hold_error(holds: Sequence[PoseError], q: np.ndarray) -> tuple[float, float]:
@@ -261,7 +252,7 @@ def project_onto_holds(X: np.ndarray, holds: Sequence[PoseError], lower: np.ndar
 
 def _swept_clearance(term: CollisionTerm, a: np.ndarray, b: np.ndarray) -> float:
     """Smallest signed distance of a close pair over the term's swept samples of segment a -> b."""
-    rows, _ = term._collect(np.stack([a, b]))
+    rows, _ = term.swept_pairs(np.stack([a, b]))
     return min((p.distance for _v, _si, _a, p in rows.values()), default=np.inf)
 
 
@@ -302,8 +293,8 @@ def thin_path(X: np.ndarray, n_steps: int, holds: Sequence[PoseError], term: Col
 
 def _relax_along(term: CollisionTerm, X: np.ndarray, floor: float) -> None:
     """As :func:`_relax_at` for every swept sample of trajectory X (steps and between them)."""
-    rows, _ = term._collect(np.asarray(X, float))
-    _lower_thresholds(term, [p for _v, _si, _a, p in rows.values()], floor)
+    rows, _ = term.swept_pairs(np.asarray(X, float))
+    term.lower_thresholds([p for _v, _si, _a, p in rows.values()], floor)
 
 
 def verify_trajectory(problem: TrajOptProblem, X: np.ndarray, model: BulletModel,
