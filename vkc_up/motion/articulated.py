@@ -236,32 +236,83 @@ def follow_handle(world: World, robot: Body, robot_joints: Sequence[str], obj: B
 def _continue(chain: _Closed, goal: float, rng: np.random.Generator,
               opt: ContinuationOptions) -> ContinuationResult:
     """The continuation loop (see the module docstring) on a :class:`_Closed` chain."""
-    world, body, robot_joints = chain.world, chain.body, chain.joints
-    object_joint = chain.obj_joint
-    t0 = time.perf_counter()
-    names = list(robot_joints) + [object_joint]
-    lo, hi = chain.obj_body.limits[object_joint]
-    if not lo - 1e-9 <= goal <= hi + 1e-9:
-        raise MotionError(f"continuation: goal {goal:g} of joint {object_joint!r} is outside its "
-                          f"limits [{lo:g}, {hi:g}]")
-    saved = world.get_q(body)
-    ik_opt = IKOptions(max_iters=30, restarts=0, check_collision=False, max_step=0.1)
+    return _Continuation(chain, goal, rng, opt).run()
 
-    def solve_step(seed_q: np.ndarray, v_new: float, weights) -> tuple[np.ndarray | None, str]:
+
+class _Continuation:
+    """One continuation along the object joint: the state the loop's steps share (the path so far,
+    the step size, recovery counters) and the steps themselves."""
+
+    def __init__(self, chain: _Closed, goal: float, rng: np.random.Generator,
+                 opt: ContinuationOptions) -> None:
+        self.chain, self.goal, self.rng, self.opt = chain, goal, rng, opt
+        self.world, self.body, self.joints = chain.world, chain.body, chain.joints
+        self.t0 = time.perf_counter()
+        self.names = list(self.joints) + [chain.obj_joint]
+        lo, hi = chain.obj_body.limits[chain.obj_joint]
+        if not lo - 1e-9 <= goal <= hi + 1e-9:
+            raise MotionError(f"continuation: goal {goal:g} of joint {chain.obj_joint!r} is outside "
+                              f"its limits [{lo:g}, {hi:g}]")
+        self.saved = self.world.get_q(self.body)
+        self.ik_opt = IKOptions(max_iters=30, restarts=0, check_collision=False, max_step=0.1)
+        self.q = np.array([self.saved[n] for n in self.joints])
+        self.v = float(self.world.get_q(chain.obj_body, [chain.obj_joint])[chain.obj_joint])
+        self._set_guide()
+        self.rows = [np.append(self.q, self.v)]
+        self.max_err = [0.0, 0.0]
+        self.step = opt.step
+        self.ik_calls = 0
+
+    def _set_guide(self) -> None:
+        """The guide's reference as arrays over the object value (see ``guide_path``)."""
+        opt, joints = self.opt, self.joints
+        pts = list(opt.guide_path) if opt.guide_path else \
+            ([(self.goal, opt.guide)] if opt.guide else [])
+        self.g_names = list(pts[0][1]) if pts else []
+        for _v, pt in pts:
+            unknown = [n for n in pt if n not in joints]
+            if unknown or sorted(pt) != sorted(self.g_names):
+                raise MotionError(f"continuation: guide waypoint names joints {sorted(pt)}; expected "
+                                  f"the same solved joints at every waypoint (robot joints: "
+                                  f"{list(joints)})")
+        self.g_idx = np.array([joints.index(n) for n in self.g_names], int)
+        self.v_start = self.v
+        self.g_v = np.array([self.v] + [float(pv) for pv, _ in pts])
+        self.g_q = np.array([self.q[self.g_idx]] + [[float(pt[n]) for n in self.g_names]
+                                                    for _, pt in pts]) \
+            if len(self.g_idx) else np.zeros((1, 0))
+        self.g_dir = 1.0 if self.goal >= self.v else -1.0
+
+    def guided(self, seed_q: np.ndarray, v_new: float, weights):
+        """The seed moved towards the guide's reference at ``v_new``, and the weights with the
+        guided joints made dear."""
+        if not len(self.g_idx):
+            return seed_q, weights
+        u = self.g_dir * (self.g_v - self.v_start)  # increasing along the motion
+        x = self.g_dir * (v_new - self.v_start)
+        ref = np.array([np.interp(x, u, self.g_q[:, k]) for k in range(len(self.g_idx))])
+        out = np.array(seed_q, float)
+        out[self.g_idx] += np.clip(ref - out[self.g_idx], -self.opt.guide_rate, self.opt.guide_rate)
+        w = dict(weights)
+        for n in self.g_names:
+            w[n] = w.get(n, 1.0) * self.opt.guide_weight
+        return out, w
+
+    def solve_step(self, seed_q: np.ndarray, v_new: float, weights) -> tuple[np.ndarray | None, str]:
         """Closed-chain IK at object value ``v_new`` from ``seed_q``; repulsion if it collides."""
-        nonlocal ik_calls
+        chain, world, joints, opt = self.chain, self.world, self.joints, self.opt
         qn = seed_q
         w = dict(weights)
         target = chain.target(v_new)
         why = ""
         for k in range(opt.push_iters + 1):
             chain.set(qn, v_new)
-            ik = solve_ik(world, body, robot_joints, target, rng=rng,
-                          seed=dict(zip(robot_joints, qn)), options=ik_opt, weights=w)
-            ik_calls += 1
+            ik = solve_ik(world, self.body, joints, target, rng=self.rng,
+                          seed=dict(zip(joints, qn)), options=self.ik_opt, weights=w)
+            self.ik_calls += 1
             if not ik.success:
                 return None, ik.reason
-            qn = np.array([ik.q[n] for n in robot_joints])
+            qn = np.array([ik.q[n] for n in joints])
             chain.set(qn, v_new)
             cs = world.contacts(first=True)
             if not cs:
@@ -269,131 +320,118 @@ def _continue(chain: _Closed, goal: float, rng: np.random.Generator,
             why = f"in collision ({cs[0]})"
             if k == opt.push_iters:
                 break
-            dq = _repulsion(world, body, robot_joints, cs[0], opt.push_clearance)
+            dq = _repulsion(world, self.body, joints, cs[0], opt.push_clearance)
             if dq is None:
                 break
             qn = qn + dq
             # the joints the push used become dear, so re-closing the chain does not undo it
             rel = np.abs(dq) / max(float(np.max(np.abs(dq))), 1e-12)
-            w = {n: weights.get(n, 1.0) * (1.0 + 50.0 * r) for n, r in zip(robot_joints, rel)}
+            w = {n: weights.get(n, 1.0) * (1.0 + 50.0 * r) for n, r in zip(joints, rel)}
         return None, why
 
-    q = np.array([saved[n] for n in robot_joints])
-    v = float(world.get_q(chain.obj_body, [object_joint])[object_joint])
-    path_pts = list(opt.guide_path) if opt.guide_path else ([(goal, opt.guide)] if opt.guide else [])
-    g_names = list(path_pts[0][1]) if path_pts else []
-    for _v, pt in path_pts:
-        unknown = [n for n in pt if n not in robot_joints]
-        if unknown or sorted(pt) != sorted(g_names):
-            raise MotionError(f"continuation: guide waypoint names joints {sorted(pt)}; expected "
-                              f"the same solved joints at every waypoint (robot joints: "
-                              f"{list(robot_joints)})")
-    g_idx = np.array([robot_joints.index(n) for n in g_names], int)
-    v_start = v
-    g_v = np.array([v_start] + [float(pv) for pv, _ in path_pts])
-    g_q = np.array([q[g_idx]] + [[float(pt[n]) for n in g_names] for _, pt in path_pts]) \
-        if len(g_idx) else np.zeros((1, 0))
-    g_dir = 1.0 if goal >= v_start else -1.0
+    def result(self, reason: str) -> ContinuationResult:
+        return _result(not reason, self.names, self.rows, reason, self.v, self.max_err, self.t0,
+                       self.ik_calls)
 
-    def guided(seed_q: np.ndarray, v_new: float, weights):
-        """The seed moved towards the guide's reference at ``v_new``, and the weights with the
-        guided joints made dear."""
-        if not len(g_idx):
-            return seed_q, weights
-        u = g_dir * (g_v - v_start)  # increasing along the motion
-        x = g_dir * (v_new - v_start)
-        ref = np.array([np.interp(x, u, g_q[:, k]) for k in range(len(g_idx))])
-        out = np.array(seed_q, float)
-        out[g_idx] += np.clip(ref - out[g_idx], -opt.guide_rate, opt.guide_rate)
-        w = dict(weights)
-        for n in g_names:
-            w[n] = w.get(n, 1.0) * opt.guide_weight
-        return out, w
-    rows = [np.append(q, v)]
-    max_err = [0.0, 0.0]
-    step = opt.step
-    ik_calls = 0
-    reason = ""
-    closure = chain.closure
-    obj_saved = world.get_q(chain.obj_body)
+    def run(self) -> ContinuationResult:
+        obj_saved = self.world.get_q(self.chain.obj_body)
+        try:
+            reason = self._start_problem()
+            return self.result(reason or self._loop())
+        finally:
+            self.world.set_q(self.body, self.saved)
+            self.world.set_q(self.chain.obj_body, obj_saved)
 
-    try:
-        e0 = closure(q, v)
-        max_err = [e0[0], e0[1]]
+    def _start_problem(self) -> str:
+        """Why the continuation cannot start here ("" if it can)."""
+        opt = self.opt
+        e0 = self.chain.closure(self.q, self.v)
+        self.max_err = [e0[0], e0[1]]
         if e0[0] > opt.grasp_pos_tol or e0[1] > opt.grasp_rot_tol:
-            reason = (f"the chain is not closed at the start (object base off by "
-                      f"{e0[0] * 1000:.1f} mm, {e0[1]:.3f} rad)")
-            return _result(False, names, rows, reason, v, max_err, t0, ik_calls)
-        chain.set(q, v)
-        if world.in_collision():
-            reason = f"start in collision ({world.contacts(first=True)[0]})"
-            return _result(False, names, rows, reason, v, max_err, t0, ik_calls)
+            return (f"the chain is not closed at the start (object base off by "
+                    f"{e0[0] * 1000:.1f} mm, {e0[1]:.3f} rad)")
+        self.chain.set(self.q, self.v)
+        if self.world.in_collision():
+            return f"start in collision ({self.world.contacts(first=True)[0]})"
+        return ""
+
+    def _loop(self) -> str:
+        """Step towards the goal, halving the step on failure and recovering at the smallest one
+        (alternative weights, perturbed seeds, escapes); the reason it stopped, "" at the goal."""
+        opt, goal = self.opt, self.goal
         perturbed = 0
         escapes_left = opt.escapes
-        while abs(goal - v) > 1e-9:
-            if time.perf_counter() - t0 > opt.time_budget_s:
-                reason = f"timeout after {opt.time_budget_s:g} s at {object_joint} = {v:.4f}"
-                break
-            dv = float(np.clip(goal - v, -step, step))
-            v_new = v + dv
-            seed = q
-            weights = opt.weights
-            n_alt = len(opt.alt_weights)
-            if step <= opt.min_step and perturbed:
+        n_alt = len(opt.alt_weights)
+        while abs(goal - self.v) > 1e-9:
+            if time.perf_counter() - self.t0 > opt.time_budget_s:
+                return f"timeout after {opt.time_budget_s:g} s at {self.chain.obj_joint} = {self.v:.4f}"
+            v_new = self.v + float(np.clip(goal - self.v, -self.step, self.step))
+            seed, weights = self.q, opt.weights
+            if self.step <= opt.min_step and perturbed:
                 if perturbed <= n_alt:
                     weights = opt.alt_weights[perturbed - 1]
                 else:
-                    seed = q + rng.uniform(-opt.perturbation, opt.perturbation, len(q))
-            seed, weights = guided(seed, v_new, weights)
-            q_new, why = solve_step(seed, v_new, weights)
-            ok = q_new is not None
-            if ok and np.max(np.abs(q_new - q)) > opt.max_joint_step:
-                ok, why = False, "joint jump"
-            if ok:
-                a, b = np.append(q, v), np.append(q_new, v_new)
-                errs = []
-                for k in range(1, opt.interior_checks + 1):
-                    row = a + (b - a) * (k / (opt.interior_checks + 1))
-                    errs.append(closure(row[:-1], row[-1]))
-                errs.append(closure(q_new, v_new))
-                pe, re = max(e[0] for e in errs), max(e[1] for e in errs)
-                if pe > opt.grasp_pos_tol or re > opt.grasp_rot_tol:
-                    ok, why = False, f"chain opens between waypoints ({pe * 1000:.1f} mm, {re:.3f} rad)"
-            if ok and not chain.motion_ok(a, b):
-                ok, why = False, "collision between waypoints"
-            if ok:
-                rows.append(b)
-                max_err = [max(max_err[0], pe), max(max_err[1], re)]
-                q, v = q_new, v_new
-                step = min(opt.step, step * 1.5)
+                    seed = self.q + self.rng.uniform(-opt.perturbation, opt.perturbation,
+                                                     len(self.q))
+            seed, weights = self.guided(seed, v_new, weights)
+            why = self._advance(seed, v_new, weights)
+            if not why:
+                self.step = min(opt.step, self.step * 1.5)
                 perturbed = 0
                 continue
-            if step > opt.min_step:
-                step = max(opt.min_step, step / 2)
+            if self.step > opt.min_step:
+                self.step = max(opt.min_step, self.step / 2)
                 continue
             perturbed += 1
-            if perturbed == 1 + len(opt.alt_weights) and escapes_left > 0:
-                walk = _escape(chain, q, v, v_new, rng, opt, solve_step)
+            if perturbed == 1 + n_alt and escapes_left > 0:
                 escapes_left -= 1
-                if walk is not None:
-                    for row in walk:
-                        rows.append(row)
-                    q = walk[-1][:-1]
-                    e_w = [closure(r[:-1], r[-1]) for r in walk]
-                    max_err = [max(max_err[0], max(e[0] for e in e_w)),
-                               max(max_err[1], max(e[1] for e in e_w))]
+                if self._escape(v_new):
                     perturbed = 0
-                    step = opt.step
+                    self.step = opt.step
                     continue
-            if perturbed > opt.perturbations + len(opt.alt_weights):
-                reason = (f"constraint violated: cannot advance {object_joint} beyond {v:.4f} "
-                          f"(goal {goal:g}) with the chain closed and collision-free ({why})")
-                break
-        success = not reason
-        return _result(success, names, rows, reason, v, max_err, t0, ik_calls)
-    finally:
-        world.set_q(body, saved)
-        world.set_q(chain.obj_body, obj_saved)
+            if perturbed > opt.perturbations + n_alt:
+                return (f"constraint violated: cannot advance {self.chain.obj_joint} beyond "
+                        f"{self.v:.4f} (goal {goal:g}) with the chain closed and collision-free "
+                        f"({why})")
+        return ""
+
+    def _advance(self, seed: np.ndarray, v_new: float, weights) -> str:
+        """One step to ``v_new``: IK, joint-jump, interior closure and motion checks; on success
+        the row is added ("" returned), else why not."""
+        opt, closure = self.opt, self.chain.closure
+        q_new, why = self.solve_step(seed, v_new, weights)
+        if q_new is None:
+            return why
+        if np.max(np.abs(q_new - self.q)) > opt.max_joint_step:
+            return "joint jump"
+        a, b = np.append(self.q, self.v), np.append(q_new, v_new)
+        errs = []
+        for k in range(1, opt.interior_checks + 1):
+            row = a + (b - a) * (k / (opt.interior_checks + 1))
+            errs.append(closure(row[:-1], row[-1]))
+        errs.append(closure(q_new, v_new))
+        pe, re = max(e[0] for e in errs), max(e[1] for e in errs)
+        if pe > opt.grasp_pos_tol or re > opt.grasp_rot_tol:
+            return f"chain opens between waypoints ({pe * 1000:.1f} mm, {re:.3f} rad)"
+        if not self.chain.motion_ok(a, b):
+            return "collision between waypoints"
+        self.rows.append(b)
+        self.max_err = [max(self.max_err[0], pe), max(self.max_err[1], re)]
+        self.q, self.v = q_new, v_new
+        return ""
+
+    def _escape(self, v_new: float) -> bool:
+        """A self-motion at the current value towards a solution at ``v_new`` (see
+        :func:`_escape`); its rows are added on success."""
+        walk = _escape(self.chain, self.q, self.v, v_new, self.rng, self.opt, self.solve_step)
+        if walk is None:
+            return False
+        self.rows.extend(walk)
+        self.q = walk[-1][:-1]
+        e_w = [self.chain.closure(r[:-1], r[-1]) for r in walk]
+        self.max_err = [max(self.max_err[0], max(e[0] for e in e_w)),
+                        max(self.max_err[1], max(e[1] for e in e_w))]
+        return True
 
 
 def _result(success: bool, names: list[str], rows: list[np.ndarray], reason: str, v: float,

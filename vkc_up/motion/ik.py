@@ -202,30 +202,10 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
     opt = options or IKOptions()
     b = body if isinstance(body, Body) else world.body(body)
     names = list(joint_names)
-    for n in names:
-        if n not in b.joints:
-            raise MotionError(f"ik: body {b.name!r} has no movable joint {n!r}")
-    if target.link not in b.link_index:
-        raise MotionError(f"ik: body {b.name!r} has no link {target.link!r}")
-    link = b.link_index[target.link]
+    _check_names(b, names, target)
     saved = world.get_q(b)
-    lo = np.array([b.limits[n][0] for n in names])
-    hi = np.array([b.limits[n][1] for n in names])
-    slo, shi = lo.copy(), hi.copy()
-    for i, n in enumerate(names):
-        if b.joint_type[n] == "revolute":
-            slo[i], shi[i] = max(lo[i], -math.pi), min(hi[i], math.pi)
-        if seed_bounds and n in seed_bounds:
-            slo[i] = max(lo[i], seed_bounds[n][0])
-            shi[i] = min(hi[i], seed_bounds[n][1])
-    r_target = quat_to_matrix(target.orientation)
-    axis = None
-    if target.free_axis is not None:
-        axis = np.asarray(target.free_axis, float)
-        axis = axis / np.linalg.norm(axis)
-    jac = Jacobian(world, b, link, names)
-    winv = np.array([1.0 / (weights or {}).get(n, 1.0) for n in names])
-    lam2 = opt.damping ** 2
+    dls = _DLS(world, b, names, target, opt, weights)
+    slo, shi = _seed_box(b, names, dls.lo, dls.hi, seed_bounds)
     best = (math.inf, math.inf)
     result = IKResult(False, None)
     q0 = np.array([(seed or saved).get(n, saved[n]) for n in names], float)
@@ -237,56 +217,18 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
                 reasons.add("time budget exhausted")
                 break
             if attempt == 0:
-                q = np.clip(q0, lo, hi)
+                q = np.clip(q0, dls.lo, dls.hi)
             else:
-                q = np.clip(rng.uniform(slo, shi), lo, hi)
-                for _ in range(30):
-                    if seed_filter is None or seed_filter(dict(zip(names, q))):
-                        break
-                    q = np.clip(rng.uniform(slo, shi), lo, hi)
+                q = _random_seed(rng, names, dls.lo, dls.hi, slo, shi, seed_filter)
             result.attempts = attempt + 1
-            converged = False
-            for it in range(opt.max_iters):
-                world.set_q_array(b, names, q)
-                ep, er = pose_error(world, b, link, target, r_target, axis)
-                pe, re = float(np.linalg.norm(ep)), float(np.linalg.norm(er))
-                if pe <= opt.pos_tol * 0.5 and re <= opt.rot_tol * 0.5:
-                    converged = True
-                    break
-                if it == opt.max_iters // 2 and (pe > 0.05 or re > 0.5):
-                    break  # stalled far from the target: a new seed is cheaper
-                j = jac()
-                e = np.concatenate([ep, er])
-                jw = j * winv
-                dq = jw.T @ np.linalg.solve(jw @ j.T + lam2 * np.eye(6), e)
-                m = float(np.max(np.abs(dq)))
-                if m > opt.max_step:
-                    dq *= opt.max_step / m
-                q = np.clip(q + dq, lo, hi)
-            world.set_q_array(b, names, q)
-            ep, er = pose_error(world, b, link, target, r_target, axis)
-            pe, re = float(np.linalg.norm(ep)), float(np.linalg.norm(er))
-            if (pe, re) < best:
-                best = (pe, re)
-            if not (converged or (pe <= opt.pos_tol and re <= opt.rot_tol)):
-                reasons.add("did not converge")
+            q, pe, re, why = dls.solve(q)
+            best = min(best, (pe, re))
+            if not why:
+                why = _rejection(world, b, names, q, opt, accept)
+            if why:
+                reasons.add(why)
                 continue
-            if pe > opt.pos_tol or re > opt.rot_tol:
-                reasons.add("did not converge")
-                continue
-            if np.any(q < lo - 1e-9) or np.any(q > hi + 1e-9):  # pragma: no cover - clipped above
-                reasons.add("outside joint limits")
-                continue
-            if opt.check_collision:
-                cs = world.contacts(first=True)
-                if cs:
-                    reasons.add(f"in collision ({cs[0]})")
-                    continue
             sol = dict(zip(names, map(float, q)))
-            if accept is not None and not accept(sol):
-                world.set_q_array(b, names, q)
-                reasons.add("rejected by the acceptance test")
-                continue
             result.candidates.append(sol)
             if result.q is None:
                 result.q, result.pos_error, result.rot_error = sol, pe, re
@@ -302,6 +244,106 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
                          f"{'; '.join(sorted(reasons))})")
     result.time_s = time.perf_counter() - t0
     return result
+
+
+def _check_names(b: Body, names: list[str], target: IKTarget) -> None:
+    for n in names:
+        if n not in b.joints:
+            raise MotionError(f"ik: body {b.name!r} has no movable joint {n!r}")
+    if target.link not in b.link_index:
+        raise MotionError(f"ik: body {b.name!r} has no link {target.link!r}")
+
+
+def _seed_box(b: Body, names: list[str], lo: np.ndarray, hi: np.ndarray,
+              seed_bounds: Mapping[str, tuple[float, float]] | None) -> tuple[np.ndarray, np.ndarray]:
+    """Sampling ranges of the random seeds: the limits (revolute ones clipped to [-pi, pi]),
+    narrowed by ``seed_bounds``."""
+    slo, shi = lo.copy(), hi.copy()
+    for i, n in enumerate(names):
+        if b.joint_type[n] == "revolute":
+            slo[i], shi[i] = max(lo[i], -math.pi), min(hi[i], math.pi)
+        if seed_bounds and n in seed_bounds:
+            slo[i] = max(lo[i], seed_bounds[n][0])
+            shi[i] = min(hi[i], seed_bounds[n][1])
+    return slo, shi
+
+
+def _random_seed(rng: np.random.Generator, names: list[str], lo, hi, slo, shi,
+                 seed_filter: Callable[[dict[str, float]], bool] | None) -> np.ndarray:
+    """A random seed in the seed box, redrawn up to 30 times while ``seed_filter`` rejects it."""
+    q = np.clip(rng.uniform(slo, shi), lo, hi)
+    for _ in range(30):
+        if seed_filter is None or seed_filter(dict(zip(names, q))):
+            break
+        q = np.clip(rng.uniform(slo, shi), lo, hi)
+    return q
+
+
+def _rejection(world: World, b: Body, names: list[str], q: np.ndarray, opt: IKOptions,
+               accept: Callable[[dict[str, float]], bool] | None) -> str:
+    """Why the converged ``q`` is not a verified solution ("" if it is one)."""
+    lo = np.array([b.limits[n][0] for n in names])
+    hi = np.array([b.limits[n][1] for n in names])
+    if np.any(q < lo - 1e-9) or np.any(q > hi + 1e-9):  # pragma: no cover - clipped in _DLS
+        return "outside joint limits"
+    if opt.check_collision:
+        cs = world.contacts(first=True)
+        if cs:
+            return f"in collision ({cs[0]})"
+    if accept is not None and not accept(dict(zip(names, map(float, q)))):
+        world.set_q_array(b, names, q)
+        return "rejected by the acceptance test"
+    return ""
+
+
+class _DLS:
+    """Damped least squares from one seed (see the module docstring), limits clamped at every
+    iterate, weighted by per-joint motion costs."""
+
+    def __init__(self, world: World, b: Body, names: list[str], target: IKTarget, opt: IKOptions,
+                 weights: Mapping[str, float] | None) -> None:
+        self.world, self.b, self.names, self.target, self.opt = world, b, names, target, opt
+        self.link = b.link_index[target.link]
+        self.lo = np.array([b.limits[n][0] for n in names])
+        self.hi = np.array([b.limits[n][1] for n in names])
+        self.r_target = quat_to_matrix(target.orientation)
+        self.axis = None
+        if target.free_axis is not None:
+            axis = np.asarray(target.free_axis, float)
+            self.axis = axis / np.linalg.norm(axis)
+        self.jac = Jacobian(world, b, self.link, names)
+        self.winv = np.array([1.0 / (weights or {}).get(n, 1.0) for n in names])
+        self.lam2 = opt.damping ** 2
+
+    def error(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]:
+        self.world.set_q_array(self.b, self.names, q)
+        ep, er = pose_error(self.world, self.b, self.link, self.target, self.r_target, self.axis)
+        return ep, er, float(np.linalg.norm(ep)), float(np.linalg.norm(er))
+
+    def solve(self, q: np.ndarray) -> tuple[np.ndarray, float, float, str]:
+        """Iterate from ``q``; (q, position error, rotation error, "" or "did not converge"), the
+        body left at q."""
+        opt = self.opt
+        converged = False
+        for it in range(opt.max_iters):
+            ep, er, pe, re = self.error(q)
+            if pe <= opt.pos_tol * 0.5 and re <= opt.rot_tol * 0.5:
+                converged = True
+                break
+            if it == opt.max_iters // 2 and (pe > 0.05 or re > 0.5):
+                break  # stalled far from the target: a new seed is cheaper
+            j = self.jac()
+            e = np.concatenate([ep, er])
+            jw = j * self.winv
+            dq = jw.T @ np.linalg.solve(jw @ j.T + self.lam2 * np.eye(6), e)
+            m = float(np.max(np.abs(dq)))
+            if m > opt.max_step:
+                dq *= opt.max_step / m
+            q = np.clip(q + dq, self.lo, self.hi)
+        _ep, _er, pe, re = self.error(q)
+        ok = (converged or (pe <= opt.pos_tol and re <= opt.rot_tol)) and \
+            pe <= opt.pos_tol and re <= opt.rot_tol
+        return q, pe, re, "" if ok else "did not converge"
 
 
 def link_pose_error(world: World, body: Body, link: str, position: Sequence[float],

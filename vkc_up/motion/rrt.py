@@ -200,7 +200,7 @@ def plan_rrt_connect(world: World, body: Body | str, joint_names: Sequence[str],
         PathResult; on failure ``reason`` says "start in collision (...)", "goal in collision (...)",
         "start/goal outside the bounds" or "no path within N s".
     """
-    ob, og, ou = _ompl()
+    _ompl()  # OMPL missing is an error before any work
     opt = options or RRTOptions()
     t0 = time.perf_counter()
     b = body if isinstance(body, Body) else world.body(body)
@@ -219,35 +219,10 @@ def plan_rrt_connect(world: World, body: Body | str, joint_names: Sequence[str],
     saved = world.get_q(b)
     res = PathResult(False, names)
     try:
-        world.set_q_array(b, names, qs)
-        cs = world.contacts(first=True)
-        if cs:
-            res.reason = f"start in collision ({cs[0]})"
+        res.reason, free_goals = _endpoint_problem(world, b, names, qs, qgs)
+        if res.reason:
             return res
-        free_goals = []
-        first_contact = None
-        for i, qg in enumerate(qgs):
-            world.set_q_array(b, names, qg)
-            cs = world.contacts(first=True)
-            if cs:
-                first_contact = first_contact or cs[0]
-            else:
-                free_goals.append(i)
-        if not free_goals:
-            res.reason = f"goal in collision ({first_contact})"
-            return res
-        qg = qgs[free_goals[0]]
-        lo = np.empty(len(names))
-        hi = np.empty(len(names))
-        for i, n in enumerate(names):
-            l, h = b.limits[n]
-            if b.joint_type[n] == "revolute":
-                l, h = max(l, -math.pi), min(h, math.pi)
-            if bounds and n in bounds:
-                l, h = max(l, bounds[n][0]), min(h, bounds[n][1])
-            lo[i], hi[i] = min(l, qs[i]), max(h, qs[i])
-        for qg in qgs:
-            lo, hi = np.minimum(lo, qg), np.maximum(hi, qg)
+        lo, hi = _sampling_box(b, names, qs, qgs, bounds)
         lim_lo = np.array([b.limits[n][0] for n in names])
         lim_hi = np.array([b.limits[n][1] for n in names])
         if np.any(qs < lim_lo - 1e-9) or np.any(qs > lim_hi + 1e-9) or \
@@ -256,51 +231,98 @@ def plan_rrt_connect(world: World, body: Body | str, joint_names: Sequence[str],
             return res
         for i in free_goals:
             if world.check_motion(b, names, qs, qgs[i]):
-                path = np.vstack([qs, qgs[i]])
                 res.success = True
-                res.path = interpolate_path(path, opt.resolution)
+                res.path = interpolate_path(np.vstack([qs, qgs[i]]), opt.resolution)
                 res.plan_time_s = time.perf_counter() - t0
                 res.time_s = res.plan_time_s
                 res.extra["direct"] = True
                 res.extra["goal_index"] = i
                 return res
-        free_qgs = [qgs[i] for i in free_goals]
-
-        deadline = t0 + opt.time_budget_s
-        fine = world.options.motion_resolution
-        coarse = opt.search_resolution or fine
-        tries = max(1, opt.attempts)
-        total_checked = 0
-        last_status = ""
-        for attempt in range(tries):
-            left = deadline - time.perf_counter()
-            if left <= 0.01:
-                break
-            share = left / (tries - attempt)
-            res_k = coarse if attempt < tries - 1 or coarse == fine else fine
-            rows, status, checked = _search(ob, og, ou, world, b, names, lo, hi, qs, free_qgs, rng,
-                                            opt, share, res_k)
-            total_checked += checked
-            last_status = status
-            if rows is None:
-                continue
-            if res_k != fine and not all(world.check_motion(b, names, rows[i], rows[i + 1])
-                                         for i in range(len(rows) - 1)):
-                res.extra["fine_validation_failures"] = res.extra.get("fine_validation_failures", 0) + 1
-                coarse = fine
-                continue
-            res.path = interpolate_path(rows, opt.resolution)
-            res.success = True
-            res.extra["attempt"] = attempt + 1
-            gi = int(np.argmin([np.max(np.abs(rows[-1] - q)) for q in free_qgs]))
-            res.extra["goal_index"] = free_goals[gi]
-            break
-        res.states_checked = total_checked
-        res.plan_time_s = time.perf_counter() - t0
-        res.time_s = res.plan_time_s
-        if not res.success:
-            res.reason = (f"no path within {opt.time_budget_s:g} s "
-                          f"(RRT-Connect: {last_status or 'not run'}, {total_checked} states checked)")
+        _search_attempts(world, b, names, lo, hi, qs, qgs, free_goals, rng, opt, t0, res)
         return res
     finally:
         world.set_q(b, saved)
+
+
+def _endpoint_problem(world: World, b: Body, names: list[str], qs: np.ndarray,
+                      qgs: list[np.ndarray]) -> tuple[str, list[int]]:
+    """("start in collision ..." / "goal in collision ..." or "", indices of the free goals)."""
+    world.set_q_array(b, names, qs)
+    cs = world.contacts(first=True)
+    if cs:
+        return f"start in collision ({cs[0]})", []
+    free_goals = []
+    first_contact = None
+    for i, qg in enumerate(qgs):
+        world.set_q_array(b, names, qg)
+        cs = world.contacts(first=True)
+        if cs:
+            first_contact = first_contact or cs[0]
+        else:
+            free_goals.append(i)
+    if not free_goals:
+        return f"goal in collision ({first_contact})", []
+    return "", free_goals
+
+
+def _sampling_box(b: Body, names: list[str], qs: np.ndarray, qgs: list[np.ndarray],
+                  bounds: Mapping[str, tuple[float, float]] | None) -> tuple[np.ndarray, np.ndarray]:
+    """The search's box: the limits (revolute ones clipped to [-pi, pi]) narrowed by ``bounds``,
+    widened to contain the start and every goal."""
+    lo = np.empty(len(names))
+    hi = np.empty(len(names))
+    for i, n in enumerate(names):
+        lw, hg = b.limits[n]
+        if b.joint_type[n] == "revolute":
+            lw, hg = max(lw, -math.pi), min(hg, math.pi)
+        if bounds and n in bounds:
+            lw, hg = max(lw, bounds[n][0]), min(hg, bounds[n][1])
+        lo[i], hi[i] = min(lw, qs[i]), max(hg, qs[i])
+    for qg in qgs:
+        lo, hi = np.minimum(lo, qg), np.maximum(hi, qg)
+    return lo, hi
+
+
+def _search_attempts(world: World, b: Body, names: list[str], lo: np.ndarray, hi: np.ndarray,
+                     qs: np.ndarray, qgs: list[np.ndarray], free_goals: list[int],
+                     rng: np.random.Generator, opt: RRTOptions, t0: float, res: PathResult) -> None:
+    """Up to ``opt.attempts`` searches sharing what is left of the budget, the coarse motion
+    resolution first and the world's fine one for the last (or after a path failed the fine
+    re-validation); fills ``res``."""
+    ob, og, ou = _ompl()
+    free_qgs = [qgs[i] for i in free_goals]
+    deadline = t0 + opt.time_budget_s
+    fine = world.options.motion_resolution
+    coarse = opt.search_resolution or fine
+    tries = max(1, opt.attempts)
+    total_checked = 0
+    last_status = ""
+    for attempt in range(tries):
+        left = deadline - time.perf_counter()
+        if left <= 0.01:
+            break
+        share = left / (tries - attempt)
+        res_k = coarse if attempt < tries - 1 or coarse == fine else fine
+        rows, status, checked = _search(ob, og, ou, world, b, names, lo, hi, qs, free_qgs, rng,
+                                        opt, share, res_k)
+        total_checked += checked
+        last_status = status
+        if rows is None:
+            continue
+        if res_k != fine and not all(world.check_motion(b, names, rows[i], rows[i + 1])
+                                     for i in range(len(rows) - 1)):
+            res.extra["fine_validation_failures"] = res.extra.get("fine_validation_failures", 0) + 1
+            coarse = fine
+            continue
+        res.path = interpolate_path(rows, opt.resolution)
+        res.success = True
+        res.extra["attempt"] = attempt + 1
+        gi = int(np.argmin([np.max(np.abs(rows[-1] - q)) for q in free_qgs]))
+        res.extra["goal_index"] = free_goals[gi]
+        break
+    res.states_checked = total_checked
+    res.plan_time_s = time.perf_counter() - t0
+    res.time_s = res.plan_time_s
+    if not res.success:
+        res.reason = (f"no path within {opt.time_budget_s:g} s "
+                      f"(RRT-Connect: {last_status or 'not run'}, {total_checked} states checked)")
