@@ -212,8 +212,7 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
     reasons: set[str] = set()
     try:
         for attempt in range(opt.restarts + 1):
-            if attempt and opt.time_budget_s is not None and \
-                    time.perf_counter() - t0 > opt.time_budget_s:
+            if attempt and opt.time_budget_s is not None and time.perf_counter() - t0 > opt.time_budget_s:
                 reasons.add("time budget exhausted")
                 break
             if attempt == 0:

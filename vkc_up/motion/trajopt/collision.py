@@ -137,15 +137,9 @@ class PairQuery:
     def __init__(self, model: BulletModel, margin: float, held: Iterable[int] = ()) -> None:
         self.model = model
         world, body = model.world, model.body
-        cid = world.cid
-        self.cid = cid
-        acm = world.acm
+        self.cid = world.cid
         self.uid = body.uid
-
-        def has_shape(uid, link):
-            return bool(pb.getCollisionShapeData(uid, link, physicsClientId=cid))
-
-        links = [i for i in sorted(body.link_refs) if has_shape(body.uid, i)]
+        links = [i for i in sorted(body.link_refs) if self._has_shape(body.uid, i)]
         names = list(model.joint_names)
         planned = set(names)
         jname = {j: n for n, j in body.joints.items()}
@@ -162,22 +156,39 @@ class PairQuery:
         mv = {i: movers(i) for i in links}
         self.mask = {i: np.array([(n in mv[i]) and (i not in held) for n in names], dtype=float)
                      for i in links}
-        # Per-link levers: a bound on the distance of link i's points from each planned joint's axis,
-        # config-independent: the link's radius about its frame plus the frame-to-frame offsets up to
-        # the joint (prismatic joints on the way add their full travel; moving one by Δq moves the
-        # link by at most |Δq|).
+        self.lever = self._levers(links, held, jname, names)
+        self.lever_matrix = np.array([self.lever[i] for i in links]).reshape(len(links), len(names))
+        self.moving = [i for i in links if mv[i]]
+        self.labels: dict[PairKey, str] = {}
+        self.thresholds: dict[PairKey, float] = {}
+        self.pair_mask: dict[PairKey, np.ndarray] = {}  # pair -> weights: D_ab = weights @ |Δq|
+        self.self_pairs = self._self_pairs(links, mv, held, margin)
+        self._external_pairs(margin)
+        self.links = links
+        self._by_uid = {b.uid: b for b in world.bodies.values()}
+
+    def _has_shape(self, uid: int, link: int) -> bool:
+        return bool(pb.getCollisionShapeData(uid, link, physicsClientId=self.cid))
+
+    def _levers(self, links: list[int], held: set[int], jname: dict, names: list[str]) -> dict:
+        """Per-link levers: a bound on the distance of link i's points from each planned joint's
+        axis, config-independent: the link's radius about its frame plus the frame-to-frame
+        offsets up to the joint (prismatic joints on the way add their full travel; moving one by
+        Δq moves the link by at most |Δq|)."""
+        world, body = self.model.world, self.model.body
+        planned = set(names)
         pos = {i: np.asarray(world.link_pose(body, i)[0]) for i in body.link_refs}
         radius = {}
         for i in body.link_refs:
             if i in links:
-                lo_, hi_ = (np.asarray(v) for v in pb.getAABB(body.uid, i, physicsClientId=cid))
+                lo_, hi_ = (np.asarray(v) for v in pb.getAABB(body.uid, i, physicsClientId=self.cid))
                 corners = np.array([[x, y, z] for x in (lo_[0], hi_[0]) for y in (lo_[1], hi_[1])
                                     for z in (lo_[2], hi_[2])])
                 radius[i] = float(np.max(np.linalg.norm(corners - pos[i], axis=1)))
             else:
                 radius[i] = 0.0
         col = {n: k for k, n in enumerate(names)}
-        self.lever = {}
+        lever = {}
         for i in links:
             lev = np.zeros(len(names))
             if i not in held:
@@ -194,12 +205,12 @@ class PairQuery:
                     if par >= 0 or c in body.parent:
                         acc += float(np.linalg.norm(pos[c] - pos[par]))
                     c = par
-            self.lever[i] = lev
-        self.lever_matrix = np.array([self.lever[i] for i in links]).reshape(len(links), len(names))
-        self.moving = [i for i in links if mv[i]]
-        self.labels: dict[PairKey, str] = {}
-        self.thresholds: dict[PairKey, float] = {}
-        self.pair_mask: dict[PairKey, np.ndarray] = {}  # pair -> weights: D_ab = weights @ |Δq|
+            lever[i] = lev
+        return lever
+
+    def _self_pairs(self, links: list[int], mv: dict, held: set[int], margin: float) -> np.ndarray:
+        """The body's own link pairs whose relative pose the planned joints change (ACM-enabled)."""
+        body, acm = self.model.body, self.model.world.acm
         self_pairs = []
         if body.self_collision:
             for a_i, a in enumerate(links):
@@ -218,15 +229,20 @@ class PairQuery:
                     if a in held or b in held:  # a held link does not move: the other's full motion
                         only_a, only_b = self.mask[a], self.mask[b]
                     self.pair_mask[k] = only_a * self.lever[a] + only_b * self.lever[b]
-        self.self_pairs = np.array(self_pairs, dtype=int).reshape(-1, 2)
+        return np.array(self_pairs, dtype=int).reshape(-1, 2)
+
+    def _external_pairs(self, margin: float) -> None:
+        """Every moving link against every collision link of the other bodies (ACM-enabled), with
+        the other links' boxes for the AABB pre-test."""
+        world, body, acm = self.model.world, self.model.body, self.model.world.acm
         ext = []
         for other in world.bodies.values():
             if other is body:
                 continue
             for lb in sorted(other.link_refs):
-                if not has_shape(other.uid, lb):
+                if not self._has_shape(other.uid, lb):
                     continue
-                lo, hi = pb.getAABB(other.uid, lb, physicsClientId=cid)
+                lo, hi = pb.getAABB(other.uid, lb, physicsClientId=self.cid)
                 ext.append((other, lb, np.asarray(lo), np.asarray(hi)))
         self.ext = ext
         self.ext_lo = np.array([e[2] for e in ext]).reshape(-1, 3)
@@ -242,8 +258,6 @@ class PairQuery:
                     self.thresholds[key] = float(acm.threshold(ra, rb, margin))
                     self.pair_mask[key] = self.lever[a]
         self.ext_pairs = np.array(pairs, dtype=int).reshape(-1, 2)
-        self.links = links
-        self._by_uid = {b.uid: b for b in world.bodies.values()}
 
     def _record(self, out: list, key: PairKey, cp) -> None:
         out.append(PairDistance(key, np.asarray(cp[5]), np.asarray(cp[6]), np.asarray(cp[7]), float(cp[8]),
@@ -425,63 +439,70 @@ class CollisionTerm(ConstraintTerm):
                     put(t, val, t, 0.0, p)
                 if t > 0:
                     put(t - 1, val, t, 1.0, p)
-        pmask = self._query.pair_mask
         for t in range(T - 1):
             if Dmax[t] <= o.swept_resolution:
                 continue
-            # clearance (sd - threshold) of each close pair at both ends; a pair not found at an
-            # end is at least that end's query distance away
-            ends: dict[PairKey, list] = {}
-            for side, lst in enumerate((step_pairs[t], step_pairs[t + 1])):
-                for val, p in lst:
-                    e = ends.setdefault(p.key, [None, None, p])
-                    e[side] = -val
-            # (pair, alpha0, alpha1, clearance0, clearance1, displacement bound, threshold)
-            todo = []
-            for key, (c0, c1, p) in ends.items():
-                thr = self._threshold(p)
-                c0 = c0 if c0 is not None else reach[t] - thr
-                c1 = c1 if c1 is not None else reach[t + 1] - thr
-                todo.append((p, 0.0, 1.0, c0, c1, float(pmask[key] @ W[t]), thr))
-            # adaptive bisection: along the segment a pair's distance changes by at most Dp per
-            # unit of alpha, so on [a0, a1] it stays >= (c0 + c1 - Dp (a1 - a0)) / 2 above its
-            # threshold; an interval is split (sampled at its midpoint) only while that bound is
-            # negative and the interval is longer than the pair's sample spacing
-            budget = o.max_substeps
-            sampled: dict[float, int] = {}
-            while todo and budget > 0:
-                need: dict[float, list] = {}
-                nxt = []
-                for item in todo:
-                    p, a0, a1, c0, c1, Dp, thr = item
-                    D = Dp * (a1 - a0)
-                    if (c0 + c1 - D) / 2 >= 0.0 or D <= self._resolution(thr):
-                        continue
-                    need.setdefault(0.5 * (a0 + a1), []).append(item)
-                for a in sorted(need):
-                    if a not in sampled:
-                        if budget <= 0:
-                            break
-                        budget -= 1
-                        states.append((1 - a) * X[t] + a * X[t + 1])
-                        sampled[a] = len(states) - 1
-                    si = sampled[a]
-                    items = need[a]
-                    found = {pp.key: (v, pp) for v, pp in
-                             self._pairs_at(states[si], o.active_distance, [it[0].key for it in items])}
-                    for p, a0, a1, c0, c1, Dp, thr in items:
-                        hit = found.get(p.key)
-                        if hit is not None:
-                            put(t, hit[0], si, a, hit[1])
-                            cm = -hit[0]
-                        else:
-                            cm = o.active_distance - thr
-                        nxt.append((p, a0, a, c0, cm, Dp, thr))
-                        nxt.append((p, a, a1, cm, c1, Dp, thr))
-                todo = nxt
+            self._bisect(t, X, W[t], step_pairs, reach, states, put)
         out = (rows, states)
         self._cache = (key, out)
         return out
+
+    def _bisect(self, t: int, X: np.ndarray, w: np.ndarray, step_pairs, reach, states: list,
+                put) -> None:
+        """Sub-sample segment t -> t + 1 where a pair may come closer than its threshold
+        (appending the sampled states and ``put``-ting their rows)."""
+        o = self.opts
+        pmask = self._query.pair_mask
+        # clearance (sd - threshold) of each close pair at both ends; a pair not found at an
+        # end is at least that end's query distance away
+        ends: dict[PairKey, list] = {}
+        for side, lst in enumerate((step_pairs[t], step_pairs[t + 1])):
+            for val, p in lst:
+                e = ends.setdefault(p.key, [None, None, p])
+                e[side] = -val
+        # (pair, alpha0, alpha1, clearance0, clearance1, displacement bound, threshold)
+        todo = []
+        for key, (c0, c1, p) in ends.items():
+            thr = self._threshold(p)
+            c0 = c0 if c0 is not None else reach[t] - thr
+            c1 = c1 if c1 is not None else reach[t + 1] - thr
+            todo.append((p, 0.0, 1.0, c0, c1, float(pmask[key] @ w), thr))
+        # adaptive bisection: along the segment a pair's distance changes by at most Dp per
+        # unit of alpha, so on [a0, a1] it stays >= (c0 + c1 - Dp (a1 - a0)) / 2 above its
+        # threshold; an interval is split (sampled at its midpoint) only while that bound is
+        # negative and the interval is longer than the pair's sample spacing
+        budget = o.max_substeps
+        sampled: dict[float, int] = {}
+        while todo and budget > 0:
+            need: dict[float, list] = {}
+            nxt = []
+            for item in todo:
+                p, a0, a1, c0, c1, Dp, thr = item
+                D = Dp * (a1 - a0)
+                if (c0 + c1 - D) / 2 >= 0.0 or D <= self._resolution(thr):
+                    continue
+                need.setdefault(0.5 * (a0 + a1), []).append(item)
+            for a in sorted(need):
+                if a not in sampled:
+                    if budget <= 0:
+                        break
+                    budget -= 1
+                    states.append((1 - a) * X[t] + a * X[t + 1])
+                    sampled[a] = len(states) - 1
+                si = sampled[a]
+                items = need[a]
+                found = {pp.key: (v, pp) for v, pp in
+                         self._pairs_at(states[si], o.active_distance, [it[0].key for it in items])}
+                for p, a0, a1, c0, c1, Dp, thr in items:
+                    hit = found.get(p.key)
+                    if hit is not None:
+                        put(t, hit[0], si, a, hit[1])
+                        cm = -hit[0]
+                    else:
+                        cm = o.active_distance - thr
+                    nxt.append((p, a0, a, c0, cm, Dp, thr))
+                    nxt.append((p, a, a1, cm, c1, Dp, thr))
+            todo = nxt
 
     def linearize(self, X: np.ndarray) -> Linearization:
         T, n = X.shape

@@ -280,91 +280,112 @@ def base_path(model: BulletModel, base_joints: Sequence[str], q_start: np.ndarra
     links = base_links(model, base_joints)
     if not links:
         return straight, "no base footprint links"
-    lo = np.minimum(s, g) - o.padding
-    hi = np.maximum(s, g) + o.padding
-    nx = int(math.ceil((hi[0] - lo[0]) / o.resolution)) + 1
-    ny = int(math.ceil((hi[1] - lo[1]) / o.resolution)) + 1
-    if nx * ny > o.max_cells:
-        return straight, f"base grid of {nx}x{ny} cells exceeds max_cells"
-    q = np.array(q_start, float)
-    free_cache: dict[tuple[int, int], bool] = {}
+    grid = _BaseGrid(model, links, (ix, iy), q_start, s, g, o)
+    if grid.nx * grid.ny > o.max_cells:
+        return straight, f"base grid of {grid.nx}x{grid.ny} cells exceeds max_cells"
+    cells = grid.astar()
+    model.invalidate()
+    if cells is None:
+        return straight, "no collision-free base path on the grid"
+    simp = grid.shortcut(cells)
+    model.invalidate()
+    pts = np.array([grid.cell_xy(c) for c in simp])
+    pts[0], pts[-1] = s, g
+    return pts, ""
 
-    def cell_xy(c):
-        return lo + np.array(c) * o.resolution
 
-    def to_cell(p):
-        return (int(round((p[0] - lo[0]) / o.resolution)), int(round((p[1] - lo[1]) / o.resolution)))
+class _BaseGrid:
+    """The base footprint's occupancy grid between two (x, y) points, its cells checked lazily
+    with the other joints as in q_start."""
 
-    cs, cg = to_cell(s), to_cell(g)
+    MOVES = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)]
 
-    def free(c):
-        if c == cs or c == cg:
+    def __init__(self, model: BulletModel, links, ixy: tuple[int, int], q_start: np.ndarray,
+                 s: np.ndarray, g: np.ndarray, o: GridOptions) -> None:
+        self.model, self.links, self.ixy, self.o = model, links, ixy, o
+        self.lo = np.minimum(s, g) - o.padding
+        hi = np.maximum(s, g) + o.padding
+        self.nx = int(math.ceil((hi[0] - self.lo[0]) / o.resolution)) + 1
+        self.ny = int(math.ceil((hi[1] - self.lo[1]) / o.resolution)) + 1
+        self.q = np.array(q_start, float)
+        self.cache: dict[tuple[int, int], bool] = {}
+        self.cs, self.cg = self.to_cell(s), self.to_cell(g)
+
+    def cell_xy(self, c) -> np.ndarray:
+        return self.lo + np.array(c) * self.o.resolution
+
+    def to_cell(self, p) -> tuple[int, int]:
+        r = self.o.resolution
+        return (int(round((p[0] - self.lo[0]) / r)), int(round((p[1] - self.lo[1]) / r)))
+
+    def free(self, c) -> bool:
+        """The footprint at cell ``c`` is clear (start and goal cells count as free)."""
+        if c == self.cs or c == self.cg:
             return True
-        v = free_cache.get(c)
+        v = self.cache.get(c)
         if v is None:
-            x, y = cell_xy(c)
-            q[ix], q[iy] = x, y
-            model.set(q)
-            v = _footprint_free(model, links, o.clearance)
-            free_cache[c] = v
+            x, y = self.cell_xy(c)
+            self.q[self.ixy[0]], self.q[self.ixy[1]] = x, y
+            self.model.set(self.q)
+            v = self.cache[c] = _footprint_free(self.model, self.links, self.o.clearance)
         return v
 
-    moves = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)]
-    gscore = {cs: 0.0}
-    parent: dict[tuple[int, int], tuple[int, int]] = {}
-    heap = [(math.dist(cs, cg), 0.0, cs)]
-    closed = set()
-    found = False
-    while heap:
-        _, gc, c = heapq.heappop(heap)
-        if c in closed:
-            continue
-        if c == cg:
-            found = True
-            break
-        closed.add(c)
-        for dx, dy in moves:
-            nb = (c[0] + dx, c[1] + dy)
-            if not (0 <= nb[0] < nx and 0 <= nb[1] < ny) or nb in closed:
+    def astar(self) -> list[tuple[int, int]] | None:
+        """8-connected A* without corner cutting; the cells from start to goal, or None."""
+        cs, cg = self.cs, self.cg
+        gscore = {cs: 0.0}
+        parent: dict[tuple[int, int], tuple[int, int]] = {}
+        heap = [(math.dist(cs, cg), 0.0, cs)]
+        closed = set()
+        while heap:
+            _, gc, c = heapq.heappop(heap)
+            if c in closed:
                 continue
-            if not free(nb):
-                continue
-            if dx and dy and not (free((c[0] + dx, c[1])) and free((c[0], c[1] + dy))):
-                continue  # no corner cutting
-            ng = gc + math.hypot(dx, dy)
-            if ng < gscore.get(nb, math.inf):
-                gscore[nb] = ng
-                parent[nb] = c
-                heapq.heappush(heap, (ng + math.dist(nb, cg), ng, nb))
-    model.invalidate()
-    if not found:
-        return straight, "no collision-free base path on the grid"
-    cells = [cg]
-    while cells[-1] != cs:
-        cells.append(parent[cells[-1]])
-    cells.reverse()
+            if c == cg:
+                cells = [cg]
+                while cells[-1] != cs:
+                    cells.append(parent[cells[-1]])
+                return cells[::-1]
+            closed.add(c)
+            for nb, step in self._neighbours(c, closed):
+                ng = gc + step
+                if ng < gscore.get(nb, math.inf):
+                    gscore[nb] = ng
+                    parent[nb] = c
+                    heapq.heappush(heap, (ng + math.dist(nb, cg), ng, nb))
+        return None
 
-    def visible(a, b):
+    def _neighbours(self, c, closed):
+        for dx, dy in self.MOVES:
+            nb = (c[0] + dx, c[1] + dy)
+            if not (0 <= nb[0] < self.nx and 0 <= nb[1] < self.ny) or nb in closed:
+                continue
+            if not self.free(nb):
+                continue
+            if dx and dy and not (self.free((c[0] + dx, c[1])) and self.free((c[0], c[1] + dy))):
+                continue  # no corner cutting
+            yield nb, math.hypot(dx, dy)
+
+    def visible(self, a, b) -> bool:
         n = max(abs(b[0] - a[0]), abs(b[1] - a[1])) * 2
         for k in range(1, n):
             t = k / n
             c = (int(round(a[0] + t * (b[0] - a[0]))), int(round(a[1] + t * (b[1] - a[1]))))
-            if not free(c):
+            if not self.free(c):
                 return False
         return True
 
-    simp = [cells[0]]
-    i = 0
-    while i < len(cells) - 1:
-        j = len(cells) - 1
-        while j > i + 1 and not visible(cells[i], cells[j]):
-            j -= 1
-        simp.append(cells[j])
-        i = j
-    model.invalidate()
-    pts = np.array([cell_xy(c) for c in simp])
-    pts[0], pts[-1] = s, g
-    return pts, ""
+    def shortcut(self, cells: list) -> list:
+        """The path's cells reduced to the farthest visible one from each kept cell."""
+        simp = [cells[0]]
+        i = 0
+        while i < len(cells) - 1:
+            j = len(cells) - 1
+            while j > i + 1 and not self.visible(cells[i], cells[j]):
+                j -= 1
+            simp.append(cells[j])
+            i = j
+        return simp
 
 
 def resample_polyline(pts: np.ndarray, T: int) -> np.ndarray:

@@ -297,6 +297,21 @@ def _relax_along(term: CollisionTerm, X: np.ndarray, floor: float) -> None:
     term.lower_thresholds([p for _v, _si, _a, p in rows.values()], floor)
 
 
+def _worst_hold_error(holds: Sequence[PoseError], X: np.ndarray) -> tuple[float, float]:
+    """Largest (position, angle) error of the held links at the steps and at three interior
+    points of each segment."""
+    worst_p = worst_r = 0.0
+    if not holds:
+        return worst_p, worst_r
+    for t in range(X.shape[0]):
+        qs = [X[t]] + ([(1 - a) * X[t] + a * X[t + 1] for a in (0.25, 0.5, 0.75)]
+                       if t + 1 < X.shape[0] else [])
+        for q in qs:
+            pe, re = _hold_error(holds, q)
+            worst_p, worst_r = max(worst_p, pe), max(worst_r, re)
+    return worst_p, worst_r
+
+
 def verify_trajectory(problem: TrajOptProblem, X: np.ndarray, model: BulletModel,
                       holds: Sequence[PoseError], goal_terms: Sequence[StepTerm],
                       opts: TrajOptOptions) -> tuple[dict[str, float], str]:
@@ -327,17 +342,7 @@ def verify_trajectory(problem: TrajOptProblem, X: np.ndarray, model: BulletModel
     checks["goal"] = max(g, 0.0)
     if checks["goal"] > opts.sqp.cnt_tolerance:
         return checks, f"goal not reached (tolerance exceeded by {checks['goal']:.3g})"
-    worst_p = worst_r = 0.0
-    if holds:
-        dense = []
-        for t in range(X.shape[0]):
-            dense.append(X[t])
-            if t + 1 < X.shape[0]:
-                for a in (0.25, 0.5, 0.75):
-                    dense.append((1 - a) * X[t] + a * X[t + 1])
-        for q in dense:
-            pe, re = _hold_error(holds, q)
-            worst_p, worst_r = max(worst_p, pe), max(worst_r, re)
+    worst_p, worst_r = _worst_hold_error(holds, X)
     checks["chain_pos"], checks["chain_rot"] = worst_p, worst_r
     if worst_p > opts.hold_tol_pos or worst_r > opts.hold_tol_rot:
         return checks, (f"closed chain broken: link held off its pose by {worst_p * 1000:.1f} mm / "
@@ -390,149 +395,191 @@ def plan_trajopt(world: "World", body: "str | Body", joint_names: Sequence[str],
         MotionError: malformed input (unknown joints or links, wrong lengths, negative weights, T < 2).
     """
     t0 = time.perf_counter()
-    opts = options or TrajOptOptions()
     rng = rng if rng is not None else np.random.default_rng(0)
-    names = tuple(joint_names)
-    if not goals:
-        raise MotionError("trajopt: no goal given (need a PoseGoal or a JointGoal)")
-    model = BulletModel(world, body, names, fixed)
-    q1 = np.asarray(q_start, float).reshape(-1)
-    if q1.shape != (len(names),):
-        raise MotionError(f"trajopt: q_start has {q1.size} values for {len(names)} joints {list(names)}")
-    base_joints = tuple(base_joints or ())
-    for n in base_joints:
-        if n not in names:
-            raise MotionError(f"trajopt: base joint {n!r} is not among the planned joints {list(names)}")
-    base_xy = base_joints[:2]
-    hold_fns: list[PoseError] = []
-    for h in holds:
-        pose = h.pose if h.pose is not None else model.link_pose(h.link, q1)
-        hold_fns.append(PoseError(model, h.link, pose, h.free))
-    coll = _relaxed_collision(model, q1, opts.collision, [h.link for h in holds])
-    Xi = None
-    if X_init is not None:
+    run = _Planning(world, body, joint_names, q_start, goals, holds, base_joints, fixed,
+                    options or TrajOptOptions(), w_vel, w_acc, X_init, t0)
+    return run.start_problem() or run.attempts(q_goal, rng)
+
+
+class _Planning:
+    """One :func:`plan_trajopt` call: the problem built from its arguments (model, holds, goal and
+    collision terms, the initial path) and the attempts that solve it."""
+
+    def __init__(self, world, body, joint_names, q_start, goals, holds, base_joints, fixed,
+                 opts: TrajOptOptions, w_vel, w_acc, X_init, t0: float) -> None:
+        self.world, self.opts, self.goals, self.t0 = world, opts, goals, t0
+        names = self.names = tuple(joint_names)
+        if not goals:
+            raise MotionError("trajopt: no goal given (need a PoseGoal or a JointGoal)")
+        model = self.model = BulletModel(world, body, names, fixed)
+        q1 = self.q1 = np.asarray(q_start, float).reshape(-1)
+        if q1.shape != (len(names),):
+            raise MotionError(f"trajopt: q_start has {q1.size} values for {len(names)} joints "
+                              f"{list(names)}")
+        self.base_joints = tuple(base_joints or ())
+        for n in self.base_joints:
+            if n not in names:
+                raise MotionError(f"trajopt: base joint {n!r} is not among the planned joints "
+                                  f"{list(names)}")
+        base_xy = self.base_joints[:2]
+        self.hold_fns: list[PoseError] = []
+        for h in holds:
+            pose = h.pose if h.pose is not None else model.link_pose(h.link, q1)
+            self.hold_fns.append(PoseError(model, h.link, pose, h.free))
+        self.coll = _relaxed_collision(model, q1, opts.collision, [h.link for h in holds])
+        self.Xi = self._initial_path(X_init)
+        opts = self.opts
+        self.problem = TrajOptProblem(
+            names, q1, n_steps=opts.n_steps, lower=model.lower, upper=model.upper,
+            w_vel=_weights(names, base_xy, opts) if w_vel is None else w_vel,
+            w_acc=opts.w_acc if w_acc is None else w_acc,
+            max_step=opts.max_step, max_acc=opts.max_acc,
+        )
+        self.goal_terms, self.ik_fns = self._goal_terms(goals)
+        chain_terms = [StepTerm(f"chain{k}", fn, range(opts.n_steps), "eq", 10.0,
+                                tolerance=opts.chain_tol) for k, fn in enumerate(self.hold_fns)]
+        self.ik_fns.extend((fn, "eq") for fn in self.hold_fns)
+        self.problem.terms = self.goal_terms + chain_terms + [self.coll]
+        self.ix = [names.index(n) for n in base_xy] if len(base_xy) == 2 else None
+        self.wrap = [i for i, n in enumerate(names) if model.body.joint_type[n] == "revolute"
+                     and model.upper[i] - model.lower[i] >= 2 * np.pi - 0.02]
+
+    def _initial_path(self, X_init):
+        """X_init checked, and thinned to about T of its own rows (T becomes the number kept)."""
+        if X_init is None:
+            return None
         Xi = np.asarray(X_init, float)
-        if Xi.ndim != 2 or Xi.shape[1] != len(names) or len(Xi) < 1:
-            raise MotionError(f"trajopt: X_init must be (k, {len(names)}), got shape {Xi.shape}")
-        if len(Xi) > opts.n_steps:  # its own rows, T of them or more where shortcuts are worse
-            Xi = thin_path(Xi, opts.n_steps, hold_fns, coll, opts)
-            opts = replace(opts, n_steps=len(Xi))
-    problem = TrajOptProblem(
-        names, q1, n_steps=opts.n_steps, lower=model.lower, upper=model.upper,
-        w_vel=_weights(names, base_xy, opts) if w_vel is None else w_vel,
-        w_acc=opts.w_acc if w_acc is None else w_acc,
-        max_step=opts.max_step, max_acc=opts.max_acc,
-    )
-    # goal and chain terms
-    goal_terms: list[StepTerm] = []
-    ik_fns = []
-    for k, gspec in enumerate(goals):
-        if isinstance(gspec, PoseGoal):
-            model.link_index(gspec.link)
-            fn = PoseTarget(model, gspec.link, gspec.pose, gspec.free, gspec.pos_tol, gspec.rot_tol)
-            coeff = 10.0
-        elif isinstance(gspec, JointGoal):
-            fn = JointTarget(names, dict(gspec.targets), gspec.tol)
-            coeff = 100.0
-        else:
-            raise MotionError(f"trajopt: goal {k} has unsupported type {type(gspec).__name__}")
-        goal_terms.append(StepTerm(f"goal{k}", fn, [-1], "ineq", coeff))
-        ik_fns.append((fn, "ineq"))
-    chain_terms = [StepTerm(f"chain{k}", fn, range(opts.n_steps), "eq", 10.0, tolerance=opts.chain_tol)
-                   for k, fn in enumerate(hold_fns)]
-    ik_fns.extend((fn, "eq") for fn in hold_fns)
-    problem.terms = goal_terms + chain_terms + [coll]
+        if Xi.ndim != 2 or Xi.shape[1] != len(self.names) or len(Xi) < 1:
+            raise MotionError(f"trajopt: X_init must be (k, {len(self.names)}), got shape {Xi.shape}")
+        if len(Xi) > self.opts.n_steps:  # its own rows, T of them or more where shortcuts are worse
+            Xi = thin_path(Xi, self.opts.n_steps, self.hold_fns, self.coll, self.opts)
+            self.opts = replace(self.opts, n_steps=len(Xi))
+        return Xi
 
-    # start state sanity: collision at q_1 is reported, not optimised away
-    from vkc_up.motion.world import dense_path_contacts
+    def _goal_terms(self, goals) -> tuple[list[StepTerm], list]:
+        goal_terms: list[StepTerm] = []
+        ik_fns = []
+        for k, gspec in enumerate(goals):
+            if isinstance(gspec, PoseGoal):
+                self.model.link_index(gspec.link)
+                fn = PoseTarget(self.model, gspec.link, gspec.pose, gspec.free, gspec.pos_tol,
+                                gspec.rot_tol)
+                coeff = 10.0
+            elif isinstance(gspec, JointGoal):
+                fn = JointTarget(self.names, dict(gspec.targets), gspec.tol)
+                coeff = 100.0
+            else:
+                raise MotionError(f"trajopt: goal {k} has unsupported type {type(gspec).__name__}")
+            goal_terms.append(StepTerm(f"goal{k}", fn, [-1], "ineq", coeff))
+            ik_fns.append((fn, "ineq"))
+        return goal_terms, ik_fns
 
-    bad0 = dense_path_contacts(world, model.body, names, q1[None])
-    model.invalidate()
-    if bad0:
-        return TrajOptPlan(False, f"start state in collision: {bad0[0][1]}", np.repeat(q1[None], opts.n_steps, 0),
-                           names, time_s=time.perf_counter() - t0)
+    def start_problem(self) -> TrajOptPlan | None:
+        """A failed plan if q_1 is in collision (reported, not optimised away), else None."""
+        from vkc_up.motion.world import dense_path_contacts
 
-    def valid(q):
-        return coll.state_clearance(q) >= 0.0
+        q1 = self.q1
+        bad0 = dense_path_contacts(self.world, self.model.body, self.names, q1[None])
+        self.model.invalidate()
+        if not bad0:
+            return None
+        return TrajOptPlan(False, f"start state in collision: {bad0[0][1]}",
+                           np.repeat(q1[None], self.opts.n_steps, 0), self.names,
+                           time_s=time.perf_counter() - self.t0)
 
-    reason = ""
-    reasons: list[str] = []
-    last: TrajOptResult | None = None
-    X = np.repeat(q1[None], opts.n_steps, 0)
-    checks: dict[str, float] = {}
-    ix = [names.index(n) for n in base_xy] if len(base_xy) == 2 else None
-    wrap = [i for i, n in enumerate(names) if model.body.joint_type[n] == "revolute"
-            and model.upper[i] - model.lower[i] >= 2 * np.pi - 0.02]
-    # closed chain with an object-joint goal: the first attempt starts from a continuation along the
-    # object joint (chain restored and collisions pushed out at every step), not from a goal IK
-    chain_joint = None
-    if hold_fns and q_goal is None:
-        for gspec in goals:
-            if isinstance(gspec, JointGoal) and len(gspec.targets) == 1:
-                (jn, jv), = gspec.targets.items()
-                chain_joint = (names.index(jn), float(jv))
-    attempt = 0
-    for attempt in range(1, opts.attempts + 1):
-        if time.perf_counter() - t0 > opts.time_limit_s:
-            reasons.insert(0, f"time limit {opts.time_limit_s:g} s reached after {attempt - 1} attempts")
-            attempt -= 1
-            break
-        X0 = None
-        if attempt == 1 and Xi is not None:
+    def _chain_joint(self, q_goal):
+        """(column, value) of the object joint a closed chain drives to a goal value: the first
+        attempt then starts from a continuation along it (chain restored and collisions pushed out
+        at every step), not from a goal IK. None otherwise."""
+        chain_joint = None
+        if self.hold_fns and q_goal is None:
+            for gspec in self.goals:
+                if isinstance(gspec, JointGoal) and len(gspec.targets) == 1:
+                    (jn, jv), = gspec.targets.items()
+                    chain_joint = (self.names.index(jn), float(jv))
+        return chain_joint
+
+    def attempts(self, q_goal, rng: np.random.Generator) -> TrajOptPlan:
+        """Up to ``attempts`` initial paths optimised and checked; the first accepted one."""
+        opts, names, t0 = self.opts, self.names, self.t0
+        reasons: list[str] = []
+        last: TrajOptResult | None = None
+        X = np.repeat(self.q1[None], opts.n_steps, 0)
+        checks: dict[str, float] = {}
+        chain_joint = self._chain_joint(q_goal)
+        attempt = 0
+        for attempt in range(1, opts.attempts + 1):
+            if time.perf_counter() - t0 > opts.time_limit_s:
+                reasons.insert(0, f"time limit {opts.time_limit_s:g} s reached after "
+                                  f"{attempt - 1} attempts")
+                attempt -= 1
+                break
+            X0, why = self._start_path(attempt, q_goal, chain_joint, rng)
+            if X0 is None:
+                reasons.append(f"attempt {attempt}: {why}")
+                continue
+            sqp = opts.sqp
+            remaining = opts.time_limit_s - (time.perf_counter() - t0)
+            if remaining < sqp.time_limit_s:
+                sqp = replace(sqp, time_limit_s=max(remaining, 1e-3))
+            last = solve_sqp(self.problem, X0, sqp)
+            X = last.trajectory
+            self.model.invalidate()
+            if not last.success:
+                reasons.append(f"attempt {attempt}: optimiser failed: {last.reason}")
+                continue
+            checks, why = verify_trajectory(self.problem, X, self.model, self.hold_fns,
+                                            self.goal_terms, opts)
+            if not why:
+                return TrajOptPlan(True, "", X, names, self.problem.cost(X),
+                                   time.perf_counter() - t0, attempt, last, checks)
+            reasons.append(f"attempt {attempt}: rejected by the acceptance check: {why}")
+        return TrajOptPlan(False, "; ".join(reasons) or "no attempt made", X, names,
+                           self.problem.cost(X), time.perf_counter() - t0, attempt, last, checks)
+
+    def _start_path(self, attempt: int, q_goal, chain_joint, rng):
+        """The initial trajectory of ``attempt``: the given path (first attempt), a closed-chain
+        continuation (first attempt of an object-joint goal), else the interpolation to a goal
+        state (``q_goal`` first, then goal IK from random seeds). (X0, "") or (None, why)."""
+        opts, model, q1, coll = self.opts, self.model, self.q1, self.coll
+        if attempt == 1 and self.Xi is not None:
+            Xi = self.Xi
             # exactly T rows are taken as they are (e.g. waypoints on the closed-chain manifold)
             X0 = Xi.copy() if len(Xi) == opts.n_steps else resample_polyline(Xi, opts.n_steps)
             X0[0] = q1
-            if hold_fns:
-                X0 = project_onto_holds(X0, hold_fns, model.lower, model.upper,
+            if self.hold_fns:
+                X0 = project_onto_holds(X0, self.hold_fns, model.lower, model.upper,
                                         fixed_cols=[] if chain_joint is None else [chain_joint[0]])
                 model.invalidate()
             # pairs the given path passes closer than the margin (a wrist by a door frame), at
             # its steps or between them, keep the clearance it has, but at least 1 mm: with 0,
-            # the sampled sweep let links graze walls between samples (-0.1 mm in the dense
-            # re-check); 3 mm made the door infeasible (the closed chain holds the wrist closer
-            # to the door frame)
+            # the sampled sweep let links graze walls between samples; 3 mm made the door
+            # infeasible (the closed chain holds the wrist closer to the door frame)
             _relax_along(coll, X0, floor=1e-3)
             model.invalidate()
-        elif attempt == 1 and q_goal is not None:
+            return X0, ""
+        if attempt == 1 and q_goal is not None:
             qg = np.asarray(q_goal, float).reshape(-1)
             if qg.shape != q1.shape:
-                raise MotionError(f"trajopt: q_goal has {qg.size} values for {len(names)} joints")
+                raise MotionError(f"trajopt: q_goal has {qg.size} values for {len(self.names)} "
+                                  "joints")
         elif attempt == 1 and chain_joint is not None:
-            X0 = chain_continuation(hold_fns, chain_joint[0], chain_joint[1], q1, opts.n_steps,
-                                    model.lower, model.upper, avoid=coll.state_residual, options=opts.ik)
+            X0 = chain_continuation(self.hold_fns, chain_joint[0], chain_joint[1], q1, opts.n_steps,
+                                    model.lower, model.upper, avoid=coll.state_residual,
+                                    options=opts.ik)
             model.invalidate()
+            return X0, ""
         else:
             seed = q1 if attempt == 1 else q1 + rng.uniform(-1.0, 1.0, q1.size) * 0.5
-            qg, why = goal_ik(ik_fns, seed, model.lower, model.upper, rng, is_valid=valid, options=opts.ik,
+            qg, why = goal_ik(self.ik_fns, seed, model.lower, model.upper, rng,
+                              is_valid=lambda q: coll.state_clearance(q) >= 0.0, options=opts.ik,
                               avoid=coll.state_residual)
             if qg is None:
-                reason = f"attempt {attempt}: {why}"
-                reasons.append(reason)
-                continue
-        if X0 is None:
-            _relax_at(coll, model, qg, opts.collision.margin)
-            xy = None
-            if ix is not None:
-                xy, _why = base_path(model, base_joints, q1, qg, opts.grid)
-            X0 = interpolate_trajectory(q1, qg, opts.n_steps, xy, tuple(ix) if ix else None, wrap,
-                                        model.lower, model.upper)
-        sqp = opts.sqp
-        remaining = opts.time_limit_s - (time.perf_counter() - t0)
-        if remaining < sqp.time_limit_s:
-            sqp = replace(sqp, time_limit_s=max(remaining, 1e-3))
-        last = solve_sqp(problem, X0, sqp)
-        X = last.trajectory
-        model.invalidate()
-        if not last.success:
-            reason = f"attempt {attempt}: optimiser failed: {last.reason}"
-            reasons.append(reason)
-            continue
-        checks, why = verify_trajectory(problem, X, model, hold_fns, goal_terms, opts)
-        if not why:
-            return TrajOptPlan(True, "", X, names, problem.cost(X), time.perf_counter() - t0, attempt, last, checks)
-        reason = f"attempt {attempt}: rejected by the acceptance check: {why}"
-        reasons.append(reason)
-    if reasons:
-        reason = "; ".join(reasons)
-    return TrajOptPlan(False, reason or "no attempt made", X, names, problem.cost(X),
-                       time.perf_counter() - t0, attempt, last, checks)
+                return None, why
+        _relax_at(coll, model, qg, opts.collision.margin)
+        xy = None
+        if self.ix is not None:
+            xy, _why = base_path(model, self.base_joints, q1, qg, opts.grid)
+        X0 = interpolate_trajectory(q1, qg, opts.n_steps, xy, tuple(self.ix) if self.ix else None,
+                                    self.wrap, model.lower, model.upper)
+        return X0, ""

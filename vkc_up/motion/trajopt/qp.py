@@ -33,7 +33,8 @@ class QPResult:
     iterations: int
 
 
-def solve_qp_ipm(P: sp.spmatrix, q: np.ndarray, A: sp.spmatrix, l: np.ndarray, u: np.ndarray, *,
+# long: one primal-dual interior-point iteration (residuals, Newton system, step, update) reads as one algorithm
+def solve_qp_ipm(P: sp.spmatrix, q: np.ndarray, A: sp.spmatrix, l: np.ndarray, u: np.ndarray, *,  # noqa: PLR0915
                  tol: float = 1e-7, max_iter: int = 60, reg: float = 1e-10) -> QPResult:
     """Interior-point solution of ``min ½ xᵀPx + qᵀx, l <= Ax <= u`` (P symmetric PSD, full or upper).
 

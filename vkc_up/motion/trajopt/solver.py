@@ -219,6 +219,32 @@ class _Evaluator:
         return float(total)
 
 
+def _split_satisfied(iq_all):
+    """Inequality rows the iterate satisfies are imposed as hard linearised rows (d = 0 keeps them
+    feasible); only violated rows get an ℓ1 slack. Fewer slack variables make a smaller QP.
+    Returns (violated (term, linearisation) pairs, satisfied (jacobian rows, upper bounds))."""
+    iq, sat = [], []
+    for t, l in iq_all:
+        ok = l.values <= 0.0
+        if np.any(ok):
+            sat.append((l.jac[np.flatnonzero(ok)], -l.values[ok]))
+        if not np.all(ok):
+            bad = np.flatnonzero(~ok)
+            iq.append((t, Linearization(l.values[bad], l.jac[bad])))
+    return iq, sat
+
+
+def _eq_rows(eq, me: int, mi: int, blocks: list, lo: list, hi: list) -> np.ndarray:
+    """Append the equality rows ``J d - s+ + s- = -c`` (two slacks per row); their coefficients."""
+    Je = sp.vstack([l.jac for _, l in eq])
+    ce = np.concatenate([l.values for _, l in eq])
+    Ie = sp.identity(me)
+    blocks.append(sp.hstack([Je, -Ie, Ie, sp.csr_matrix((me, mi))]))
+    lo.append(-ce)
+    hi.append(-ce)
+    return np.concatenate([np.full(l.values.size, t.coeff) for t, l in eq])
+
+
 class _Subproblem:
     """The convex QP of one convexification (x, linearisations, μ); re-solved for several boxes.
 
@@ -240,16 +266,7 @@ class _Subproblem:
                 soft.append((t, l))
         eq = [(t, l) for t, l in soft if t.kind == "eq"]
         iq_all = [(t, l) for t, l in soft if t.kind == "ineq"]
-        # Inequality rows the iterate satisfies are imposed as hard linearised rows (d = 0 keeps them
-        # feasible); only violated rows get an ℓ1 slack. Fewer slack variables make a smaller QP.
-        iq, sat = [], []
-        for t, l in iq_all:
-            ok = l.values <= 0.0
-            if np.any(ok):
-                sat.append((l.jac[np.flatnonzero(ok)], -l.values[ok]))
-            if not np.all(ok):
-                bad = np.flatnonzero(~ok)
-                iq.append((t, Linearization(l.values[bad], l.jac[bad])))
+        iq, sat = _split_satisfied(iq_all)
         mh = sum(t.A.shape[0] for t in hard)
         ms = sum(u_.size for _, u_ in sat)
         me = sum(l.values.size for _, l in eq)
@@ -265,13 +282,7 @@ class _Subproblem:
         blocks, lo, hi = [], [], []
         off = N
         if me:
-            Je = sp.vstack([l.jac for _, l in eq])
-            ce = np.concatenate([l.values for _, l in eq])
-            ke = np.concatenate([np.full(l.values.size, t.coeff) for t, l in eq])
-            Ie = sp.identity(me)
-            blocks.append(sp.hstack([Je, -Ie, Ie, sp.csr_matrix((me, mi))]))
-            lo.append(-ce)
-            hi.append(-ce)
+            ke = _eq_rows(eq, me, mi, blocks, lo, hi)
             qv[off:off + me] = mu * ke
             qv[off + me:off + 2 * me] = mu * ke
             off += 2 * me
@@ -360,110 +371,140 @@ def solve_sqp(problem: TrajOptProblem, X0: np.ndarray, options: SQPOptions | Non
         merely infeasible problem (that is a failure with a reason); raises MotionError for
         malformed input.
     """
-    opts = options or SQPOptions()
-    t0 = time.perf_counter()
-    X0 = problem.check_trajectory_shape(X0, "initial trajectory")
-    ev = _Evaluator(problem)
-    x = np.clip(X0.ravel().copy(), ev.lb, ev.ub)
-    mu = opts.initial_merit_coeff
-    box = opts.initial_trust_box
-    lins = ev.linearize(x)
-    merit = ev.cost(x) + ev.penalty(lins, mu)
-    history = [merit]
-    iterations = qp_solves = 0
-    status = ""
-    best = _BestFeasible(ev, opts.cnt_tolerance)
-    best.offer(x, lins, 0)
-    for _round in range(opts.max_merit_coeff_increases + 1):
-        while True:  # convexification loop
-            if iterations >= opts.max_iter:
-                status = "iteration_limit"
-                break
-            if time.perf_counter() - t0 > opts.time_limit_s:
-                status = "time_limit"
-                break
-            iterations += 1
-            converged_inner = False
-            sub = _Subproblem(ev, x, lins, mu, opts)
-            while box >= opts.min_trust_box:
-                if qp_solves >= opts.max_qp_solves:
-                    status = "iteration_limit"
-                    break
-                d = sub.solve(box)
-                qp_solves += 1
-                if d is None:
-                    box *= opts.trust_shrink
-                    continue
-                model = ev.model_merit(x, d, lins, mu)
-                approx_improve = merit - model
+    return _SQP(problem, X0, options or SQPOptions()).run()
 
-                def small(imp):
-                    return imp < opts.min_approx_improve or imp < opts.min_approx_improve_frac * abs(merit)
 
-                if small(approx_improve):
-                    converged_inner = True
-                    break
-                new_merit = ev.merit(x + d, mu)
-                exact_improve = merit - new_merit
-                ratio = exact_improve / approx_improve
-                if exact_improve > 0 and ratio >= opts.improve_ratio_threshold:
-                    x = x + d
-                    lins = ev.linearize(x)
-                    merit = ev.cost(x) + ev.penalty(lins, mu)
-                    history.append(merit)
-                    best.offer(x, lins, iterations)
-                    box = min(box * opts.trust_expand, opts.max_trust_box)
-                    if opts.verbose:
-                        print(f"[trajopt] it {iterations} mu {mu:g} box {box:.3g} merit {merit:.6g} "
-                              f"cost {ev.cost(x):.6g} ratio {ratio:.3f}")
-                    break
-                box *= opts.trust_shrink
-                if time.perf_counter() - t0 > opts.time_limit_s:
-                    break
-            else:
-                converged_inner = True
-            if status or converged_inner:
+class _SQP:
+    """The state of one :func:`solve_sqp` run (iterate, linearisation, merit, penalty, trust box,
+    counters) and its loops: penalty rounds, convexifications, trust-region steps."""
+
+    def __init__(self, problem: TrajOptProblem, X0: np.ndarray, opts: SQPOptions) -> None:
+        self.problem, self.opts = problem, opts
+        self.t0 = time.perf_counter()
+        X0 = problem.check_trajectory_shape(X0, "initial trajectory")
+        ev = self.ev = _Evaluator(problem)
+        self.x = np.clip(X0.ravel().copy(), ev.lb, ev.ub)
+        self.mu = opts.initial_merit_coeff
+        self.box = opts.initial_trust_box
+        self.lins = ev.linearize(self.x)
+        self.merit = ev.cost(self.x) + ev.penalty(self.lins, self.mu)
+        self.history = [self.merit]
+        self.iterations = self.qp_solves = 0
+        self.status = ""
+        self.best = _BestFeasible(ev, opts.cnt_tolerance)
+        self.best.offer(self.x, self.lins, 0)
+
+    def _out_of_time(self) -> bool:
+        return time.perf_counter() - self.t0 > self.opts.time_limit_s
+
+    def run(self) -> TrajOptResult:
+        opts, ev = self.opts, self.ev
+        for _round in range(opts.max_merit_coeff_increases + 1):
+            self._convexify()
+            if self.status:
                 break
-        if status:
-            break
-        viol, _ = merit_report(ev.terms, lins)
-        if within_tolerance(ev.terms, viol, opts.cnt_tolerance):
-            status = "converged"
-            break
-        if _round < opts.max_merit_coeff_increases:
-            mu *= opts.merit_coeff_increase
-            box = max(box, opts.initial_trust_box)  # a fresh region for the new penalty
-            merit = ev.cost(x) + ev.penalty(lins, mu)
-    else:
-        status = "constraints_violated"
-    viol, worst = merit_report(ev.terms, lins)
-    feasible = within_tolerance(ev.terms, viol, opts.cnt_tolerance)
-    best_iteration = None
-    if status == "converged":
-        reason = "converged; all constraints within tolerance"
-    else:
-        if not status:
-            status = "constraints_violated"
-        if feasible and status in ("iteration_limit", "time_limit"):
-            reason = f"{status.replace('_', ' ')} reached; constraints satisfied at the last iterate"
+            viol, _ = merit_report(ev.terms, self.lins)
+            if within_tolerance(ev.terms, viol, opts.cnt_tolerance):
+                self.status = "converged"
+                break
+            if _round < opts.max_merit_coeff_increases:
+                self.mu *= opts.merit_coeff_increase
+                self.box = max(self.box, opts.initial_trust_box)  # a fresh region for the new penalty
+                self.merit = ev.cost(self.x) + ev.penalty(self.lins, self.mu)
         else:
-            tols = _tolerances(ev.terms, opts.cnt_tolerance)
-            bad = max(viol, key=lambda k: viol[k] - tols.get(k, opts.cnt_tolerance)) if viol else ""
-            reason = (f"{status.replace('_', ' ')}: constraint {bad!r} violated by {viol.get(bad, 0):.3g} "
-                      f"(worst row {worst}) after {iterations} iterations, merit coefficient {mu:g}")
-            if best.x is not None:
-                # The last iterate traded feasibility for cost; an earlier iterate met every
-                # constraint: return that one (the lowest-cost feasible iterate seen).
-                reason += (f"; returned the best feasible iterate instead (iteration {best.iteration}"
-                           f"{', the initial trajectory' if best.iteration == 0 else ''})")
-                x, viol, feasible, best_iteration = best.x, best.viol, True, best.iteration
-    X = x.reshape(ev.shape)
-    success = feasible and status in ("converged", "iteration_limit", "time_limit", "constraints_violated")
-    return TrajOptResult(
-        trajectory=X, joint_names=tuple(problem.joint_names), success=success, status=status,
-        reason=reason, cost=problem.cost(X), violations=viol, iterations=iterations, qp_solves=qp_solves,
-        merit_coeff=mu, time_s=time.perf_counter() - t0, history=history, best_feasible_iteration=best_iteration,
-    )
+            self.status = "constraints_violated"
+        return self._result()
+
+    def _convexify(self) -> None:
+        """Linearise and step until the model promises too little (or a limit sets the status)."""
+        opts = self.opts
+        while True:
+            if self.iterations >= opts.max_iter:
+                self.status = "iteration_limit"
+                return
+            if self._out_of_time():
+                self.status = "time_limit"
+                return
+            self.iterations += 1
+            if self._trust_region(_Subproblem(self.ev, self.x, self.lins, self.mu, opts)) or \
+                    self.status:
+                return
+
+    def _trust_region(self, sub: _Subproblem) -> bool:
+        """Shrink the trust box until a step improves the merit enough (taken; False) or the
+        model's improvement is negligible / the box minimal (converged; True)."""
+        opts, ev = self.opts, self.ev
+        while self.box >= opts.min_trust_box:
+            if self.qp_solves >= opts.max_qp_solves:
+                self.status = "iteration_limit"
+                return False
+            d = sub.solve(self.box)
+            self.qp_solves += 1
+            if d is None:
+                self.box *= opts.trust_shrink
+                continue
+            approx_improve = self.merit - ev.model_merit(self.x, d, self.lins, self.mu)
+            if approx_improve < opts.min_approx_improve or \
+                    approx_improve < opts.min_approx_improve_frac * abs(self.merit):
+                return True
+            exact_improve = self.merit - ev.merit(self.x + d, self.mu)
+            ratio = exact_improve / approx_improve
+            if exact_improve > 0 and ratio >= opts.improve_ratio_threshold:
+                self._take(d, ratio)
+                return False
+            self.box *= opts.trust_shrink
+            if self._out_of_time():
+                return False
+        return True
+
+    def _take(self, d: np.ndarray, ratio: float) -> None:
+        opts, ev = self.opts, self.ev
+        self.x = self.x + d
+        self.lins = ev.linearize(self.x)
+        self.merit = ev.cost(self.x) + ev.penalty(self.lins, self.mu)
+        self.history.append(self.merit)
+        self.best.offer(self.x, self.lins, self.iterations)
+        self.box = min(self.box * opts.trust_expand, opts.max_trust_box)
+        if opts.verbose:
+            print(f"[trajopt] it {self.iterations} mu {self.mu:g} box {self.box:.3g} "
+                  f"merit {self.merit:.6g} cost {ev.cost(self.x):.6g} ratio {ratio:.3f}")
+
+    def _result(self) -> TrajOptResult:
+        opts, ev, status, best = self.opts, self.ev, self.status, self.best
+        x = self.x
+        viol, worst = merit_report(ev.terms, self.lins)
+        feasible = within_tolerance(ev.terms, viol, opts.cnt_tolerance)
+        best_iteration = None
+        if status == "converged":
+            reason = "converged; all constraints within tolerance"
+        else:
+            if not status:
+                status = "constraints_violated"
+            if feasible and status in ("iteration_limit", "time_limit"):
+                reason = f"{status.replace('_', ' ')} reached; constraints satisfied at the last iterate"
+            else:
+                tols = _tolerances(ev.terms, opts.cnt_tolerance)
+                bad = max(viol, key=lambda k: viol[k] - tols.get(k, opts.cnt_tolerance)) if viol else ""
+                reason = (f"{status.replace('_', ' ')}: constraint {bad!r} violated by "
+                          f"{viol.get(bad, 0):.3g} (worst row {worst}) after {self.iterations} "
+                          f"iterations, merit coefficient {self.mu:g}")
+                if best.x is not None:
+                    # The last iterate traded feasibility for cost; an earlier iterate met every
+                    # constraint: return that one (the lowest-cost feasible iterate seen).
+                    reason += (f"; returned the best feasible iterate instead (iteration "
+                               f"{best.iteration}"
+                               f"{', the initial trajectory' if best.iteration == 0 else ''})")
+                    x, viol, feasible, best_iteration = best.x, best.viol, True, best.iteration
+        X = x.reshape(ev.shape)
+        success = feasible and status in ("converged", "iteration_limit", "time_limit",
+                                          "constraints_violated")
+        return TrajOptResult(
+            trajectory=X, joint_names=tuple(self.problem.joint_names), success=success,
+            status=status, reason=reason, cost=self.problem.cost(X), violations=viol,
+            iterations=self.iterations, qp_solves=self.qp_solves, merit_coeff=self.mu,
+            time_s=time.perf_counter() - self.t0, history=self.history,
+            best_feasible_iteration=best_iteration,
+        )
 
 
 class _BestFeasible:
