@@ -33,6 +33,7 @@ def _plan(task):
 
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("gen", [drawer, door_partly], ids=["drawer", "door"])
 def test_reach_and_open_is_dense_collision_free_with_closed_chain(gen, recheck_opening):
     task = gen()

@@ -21,15 +21,17 @@ def _args(tmp_path, **kw):
     return mod, p.parse_args(argv)
 
 
+@pytest.mark.slow
 def test_one_vkc_reach_trial_writes_results(tmp_path):
-    mod, args = _args(tmp_path, methods="vkc-reach", seed=3)
+    mod, args = _args(tmp_path, methods="vkc-reach", seed=3, budget=60)  # budget to spare
     result = mod.run_from_args(args)
     rows = json.loads((tmp_path / "motion_drawer.json").read_text())["rows"]
     assert len(rows) == 1 and rows[0]["method"] == "vkc-reach" and rows[0]["phase"] == "reach"
     assert (tmp_path / "motion_drawer.csv").read_text().count("\n") == 2
-    if rows[0]["success"]:  # every planned path is timed (TOPPRA by default) and verified
-        assert rows[0]["timing_ok"] is True and rows[0]["trajectory_s"] > 0
-        assert result["summary"]["vkc-reach"]["reach"]["timing_verified_rate"] == 1.0
+    assert rows[0]["success"], rows[0]["reason"]
+    # every planned path is timed (TOPPRA by default) and verified
+    assert rows[0]["timing_ok"] is True and rows[0]["trajectory_s"] > 0
+    assert result["summary"]["vkc-reach"]["reach"]["timing_verified_rate"] == 1.0
     assert result["summary"]["vkc-reach"]["reach"]["trials"] == 1
     assert 0.0 <= rows[0]["start_x"] <= 1.0 and 0.0 <= rows[0]["start_y"] <= 5.0
 
@@ -43,6 +45,7 @@ def test_bad_arguments(tmp_path):
         mod.run_from_args(args)
 
 
+@pytest.mark.slow
 def test_trajopt_back_end_runs_the_same_trial(tmp_path):
     mod, args = _args(tmp_path, methods="vkc-reach", seed=3, motion="trajopt")
     result = mod.run_from_args(args)

@@ -21,6 +21,7 @@ PLAN = ["(pick-vkc door_north door_north_closed vkc)", "(place-vkc door_north do
 
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("motion", ["rrt", "trajopt"])
 def test_door_opens_to_1_5_rad(motion, recheck_opening):
     task = door()
