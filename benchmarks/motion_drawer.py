@@ -147,10 +147,9 @@ def drivable(task, pre: list, seed: int, cap_s: float = 2.0) -> list:
     the task's range within ``cap_s`` s of RRT-Connect (all of them if none does).
 
     Offline sampling checks that the arm alone can grasp and open from a pose, not that the robot
-    can get there: in one 50-trial drawer run the 40 s sampling returned 6 poses, all turned
-    diagonally in the 1.25 m corridor between the tables, and the baseline's base move found no
-    path in 40 of 50 trials (20 s each); another sampling returned 4 poses, 2 of them along the
-    corridor, and the base reached one in 0.2-0.3 s.
+    can get there: a pose turned diagonally in the corridor between the tables may have no base
+    path from the trials' starts at all, and trials spent driving to it would measure the sampler,
+    not the planners.
     """
     from vkc_up.motion.actions import ActionRunner, MotionOptions
     from vkc_up.motion.session import MotionSession

@@ -3,9 +3,8 @@
 Solves ``min ½ xᵀPx + qᵀx  s.t.  l <= A x <= u`` (rows with ``l == u`` are equalities, infinite bounds
 are dropped) — the same data OSQP takes. Why a second solver: the trust-region subproblems of
 trajopt mix a small quadratic with large ℓ1 penalty slopes (μκ up to 1e5), on which ADMM needs
-thousands of iterations for even 1e-3 accuracy (measured on dumped drawer/door subproblems; see the
-benchmark notes), while an interior-point method reaches 1e-8 in 15-30 Newton steps, each one sparse
-LU (SuperLU via :func:`scipy.sparse.linalg.splu`) of the reduced KKT matrix
+thousands of iterations for even 1e-3 accuracy, while an interior-point method reaches 1e-8 in
+15-30 Newton steps, each one sparse LU (SuperLU via :func:`scipy.sparse.linalg.splu`) of the reduced KKT matrix
 
     [ P + Gᵀ W G   Aₑᵀ ]
     [ Aₑ           -δI ]      W = Z S⁻¹,

@@ -64,8 +64,9 @@ class SQPOptions:
         cnt_tolerance: a constraint row counts as satisfied when its violation is at most this.
         osqp_eps: OSQP absolute and relative tolerance.
         qp_solver: ``"ipm"`` (default: the sparse interior-point solver of
-            :mod:`~vkc_up.motion.trajopt.qp`, measured 3-10x faster than OSQP on these subproblems at
-            far higher accuracy) or ``"osqp"`` (ADMM, with the ``osqp_*`` settings).
+            :mod:`~vkc_up.motion.trajopt.qp`: these subproblems mix a small quadratic with large
+            ℓ1 slopes, which an interior-point method solves accurately in a few Newton steps) or
+            ``"osqp"`` (ADMM, with the ``osqp_*`` settings).
         ipm_tol: interior-point stopping tolerance.
         osqp_max_iter: OSQP iteration cap per QP.
         slack_reg: quadratic weight on the ℓ1 slack variables (conditioning of the QP).
