@@ -115,3 +115,60 @@ def test_execute_plan_pushes_the_cube_through_the_stick():
         goal = task.place("loc_on_ground").pose.xyz
         assert abs(x - goal[0]) < 2e-3 and abs(y - goal[1]) < 2e-3 and abs(z - 0.1) < 5e-3
         assert quat_to_matrix(quat)[2, 2] > np.cos(0.02)
+
+
+def _counting_registry(fail_uses: int, log: list):
+    """``grab`` (a pick that holds nothing: the robot stays put) and ``use``, which fails its first
+    ``fail_uses`` calls; both log (action, phase budget in effect)."""
+
+    def stay(runner, label, kind):
+        s = runner.session
+        out = runner.result(label, kind, s.robot_joints,
+                            np.array([[s.vkc.q[n] for n in s.robot_joints]]), 0.0)
+        out.state_after = s.state()
+        return out
+
+    def grab(runner, label, args, nxt):
+        log.append(("grab", runner.options.phase_budget_s))
+        return stay(runner, label, "pick")
+
+    def use(runner, label, args, nxt):
+        log.append(("use", runner.options.phase_budget_s))
+        if sum(1 for a, _ in log if a == "use") <= fail_uses:
+            return runner.fail(label, "use", "not from this grasp", 0.0)
+        return stay(runner, label, "use")
+
+    reg = HandlerRegistry()
+    reg.register("grab", grab)
+    reg.register("use", use)
+    return reg
+
+
+def test_retries_grow_the_budget_and_a_failure_after_a_pick_replans_it():
+    log: list = []
+    with MotionSession(drawer()) as s:
+        runner = ActionRunner(s, MotionOptions(phase_budget_s=2.0, strict=False),
+                              handlers=_counting_registry(2, log))
+        run = runner.execute_plan(["(grab x)", "(use x)"],
+                                  PlanExecutionOptions(attempts=2, budget_growth=1.5, backtracks=2))
+        assert run.success
+        assert log == [("grab", 2.0), ("use", 2.0), ("use", 3.0),  # two tries, the second larger
+                       ("grab", 2.0),  # the pick re-planned, one try at the base budget
+                       ("use", 2.0)]
+        grab, use = run.steps
+        assert (grab.attempts, use.attempts, use.backtracks) == (2, 3, 1)
+        assert run[0] is runner.history[3]  # the plan keeps the re-planned pick
+        assert runner.options.phase_budget_s == 2.0
+
+
+def test_backtracking_stops_after_its_limit():
+    log: list = []
+    with MotionSession(drawer()) as s:
+        runner = ActionRunner(s, MotionOptions(phase_budget_s=2.0, strict=False),
+                              handlers=_counting_registry(99, log))
+        run = runner.execute_plan(["(grab x)", "(use x)"],
+                                  PlanExecutionOptions(attempts=1, backtracks=2))
+        assert not run.success and len(run) == 2
+        assert run.steps[1].backtracks == 2 and run.steps[1].attempts == 3
+        assert run.steps[1].reason == "not from this grasp"
+        assert [a for a, _ in log] == ["grab", "use", "grab", "use", "grab", "use"]
