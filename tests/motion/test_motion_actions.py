@@ -38,7 +38,7 @@ def _plan(task):
 def test_reach_and_open_is_dense_collision_free_with_closed_chain(gen, recheck_opening):
     task = gen()
     with MotionSession(task) as s:
-        runner = ActionRunner(s, MotionOptions(phase_budget_s=20.0), seed=0)
+        runner = ActionRunner(s, MotionOptions(phase_budget_s=120.0), seed=0)
         results = runner.execute_plan(_plan(task))
         assert [r.success for r in results] == [True, True], [r.reason for r in results]
         pick, place = results

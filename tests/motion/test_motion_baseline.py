@@ -83,7 +83,7 @@ def test_conventional_bad_input():
 def test_rigid_pick_and_place_on_the_extended_chain():
     task = arena()
     with MotionSession(task, base=(1.2, 1.0, 0.0)) as s:
-        runner = ActionRunner(s, MotionOptions(phase_budget_s=20.0), seed=2)
+        runner = ActionRunner(s, MotionOptions(phase_budget_s=120.0), seed=2)
         pick = runner.execute("(pick-vkc stick0 loc_on_table1 vkc)")
         assert pick.success and s.vkc.attached == ["stick0"]
         # the held stick now moves with the chain: its tip is the stick's base link

@@ -26,7 +26,7 @@ PLAN = ["(pick-vkc door_north door_north_closed vkc)", "(place-vkc door_north do
 def test_door_opens_to_1_5_rad(motion, recheck_opening):
     task = door()
     with MotionSession(task, base=START) as s:
-        runner = make_runner(s, motion, MotionOptions(phase_budget_s=30.0, strict=False), seed=3)
+        runner = make_runner(s, motion, MotionOptions(phase_budget_s=120.0, strict=False), seed=3)
         pick, place = runner.execute_plan(PLAN)
         assert pick.success and place.success, (pick.reason, place.reason)
         assert s.state().object_joints["door_north"]["door_north_door_joint"] == pytest.approx(1.5, abs=1e-2)

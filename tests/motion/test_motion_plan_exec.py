@@ -172,3 +172,18 @@ def test_backtracking_stops_after_its_limit():
         assert run.steps[1].backtracks == 2 and run.steps[1].attempts == 3
         assert run.steps[1].reason == "not from this grasp"
         assert [a for a, _ in log] == ["grab", "use", "grab", "use", "grab", "use"]
+
+
+@pytest.mark.slow
+def test_a_seeded_plan_with_budget_to_spare_is_reproducible():
+    """With budgets no search runs out of, the IK restarts and RRT-Connect's first solution end
+    every search, so the same seed gives the same paths whatever the machine's load."""
+    plan = ["(pick-vkc drawer0 drawer0_closed vkc)", "(place-vkc drawer0 drawer0_opened vkc)"]
+    paths = []
+    for _ in range(2):
+        with MotionSession(drawer()) as s:
+            runner = ActionRunner(s, MotionOptions(phase_budget_s=120.0), seed=4)
+            run = runner.execute_plan(plan)
+            assert run.success, [st.reason for st in run.steps]
+            paths.append([r.path for r in run])
+    assert all(np.array_equal(a, b) for a, b in zip(*paths))
