@@ -230,8 +230,8 @@ def test_articulated_place_settles_within_the_joint_goal_tolerance():
     from vkc_up.motion.actions import ActionRunner, MotionOptions
     from vkc_up.motion.results import ActionResult
     from vkc_up.motion.session import MotionSession
-    from vkc_up.pipeline import ActionRecord, world_options
-    from vkc_up.pipeline.motion import _settle_within_tolerance
+    from vkc_up.motion.plan_exec import PlanStep, settle_within_tolerance
+    from vkc_up.pipeline import world_options
 
     task = drawer()
     s = MotionSession(task, world_options=world_options(PipelineOptions()))
@@ -241,13 +241,15 @@ def test_articulated_place_settles_within_the_joint_goal_tolerance():
                               next_action="(place-vkc drawer0 drawer0_opened vkc)").success
         action = "(place-vkc drawer0 drawer0_opened vkc)"
         jname, goal_vkc = s.vkc_value("drawer0", "drawer0_base_drawer_joint", 0.6)
-        rec = ActionRecord(2, action, reason="constraint violated: cannot advance")
         short = ActionResult(action, "place-articulated", False, "stopped",
                              details={"reached": goal_vkc - 0.01 * (1 if goal_vkc > 0 else -1)})
-        assert _settle_within_tolerance(runner, rec, short, 0.005) is None  # outside the tolerance
-        out = _settle_within_tolerance(runner, rec, short, 0.05)
-        assert out is not None and out.success and s.vkc.attached == []
+        step = PlanStep(action, short, "constraint violated: cannot advance")
+        settle_within_tolerance(runner, step, short, 0.005)  # outside the tolerance
+        assert step.result is short and step.note == ""
+        settle_within_tolerance(runner, step, short, 0.05)
+        out = step.result
+        assert out is not short and out.success and s.vkc.attached == []
         assert abs(s.state().object_joints["drawer0"]["drawer0_base_drawer_joint"] - 0.59) < 1e-3
-        assert "stopped 0.0100 short of drawer0_opened" in rec.note
+        assert "stopped 0.0100 short of drawer0_opened" in step.note and step.reason == ""
     finally:
         s.close()

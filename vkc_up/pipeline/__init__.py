@@ -3,9 +3,9 @@
 :func:`run_task` composes the areas of the library::
 
     task spec ──► vkc_up.plan (UP problem, Fast Downward / LAPKT, validated plan)
-              ──► motion: one action-runner call per plan action on a MotionSession (planning world;
-                  RRT-Connect or trajopt back-end; an object held through a tool is placed by the
-                  planar push of vkc_up.motion.tool_use; a failing action re-plans the pick before it)
+              ──► motion: the motion layer's plan execution on a MotionSession (planning world; one
+                  registered handler per action, tool use included; RRT-Connect or trajopt back-end;
+                  retries with a growing budget; a failing action re-plans the pick before it)
               ──► timing: vkc_up.timing.parameterize (TOPPRA or Ruckig) + verification of each path
               ──► replay: each timed segment driven through a second, independent world (the
                   *execution* world: it starts from the task spec and only ever sees the timed
@@ -33,7 +33,6 @@ Example::
 
 from vkc_up.pipeline.execution import SYNC_TOLERANCE, execute, state_error, sync_error
 from vkc_up.pipeline.motion import (
-    _accepts_next_action,  # noqa: F401  (tests/motion/test_trajopt_backend.py checks the look-ahead hand-off)
     make_action_runner,
     plan_motions,
     world_options,

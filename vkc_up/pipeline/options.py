@@ -20,7 +20,7 @@ from vkc_up.domains import ENCODINGS
 from vkc_up.errors import MotionError, TaskSpecError, TimingError, VkcError
 
 if TYPE_CHECKING:
-    from vkc_up.motion.actions import MotionOptions
+    from vkc_up.motion.options import MotionOptions
     from vkc_up.pipeline.records import ActionRecord
     from vkc_up.viz.animation import CameraOptions
 
@@ -61,7 +61,7 @@ class MotionStage:
             :class:`~vkc_up.motion.world.WorldOptions`): -1 um counts contacts shallower than a
             micrometre as touching, not colliding (an object resting exactly on a table reads
             +3e-17 m before it is picked and -2e-11 m once it hangs from the chain).
-        options: full :class:`~vkc_up.motion.actions.MotionOptions` (overrides
+        options: full :class:`~vkc_up.motion.options.MotionOptions` (overrides
             ``phase_budget_s``; ``strict`` is always off in the pipeline, which records a failed
             action instead of raising).
     """
@@ -77,7 +77,7 @@ class MotionStage:
 
     def check(self) -> None:
         """Raise a :class:`~vkc_up.errors.VkcError` naming the first bad field."""
-        from vkc_up.motion.actions import MotionOptions
+        from vkc_up.motion.options import MotionOptions
         from vkc_up.motion.trajopt.backend import MOTION_BACKENDS
 
         if self.backend not in MOTION_BACKENDS:
