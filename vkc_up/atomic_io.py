@@ -3,6 +3,8 @@
 Each target is written to a temporary file in the same folder, flushed, given the permissions a plain
 ``open(path, "w")`` would give (``0o666`` less the umask; ``tempfile.mkstemp`` alone would leave it
 ``0o600``), and moved into place with ``os.replace``. On any error the temporary file is removed.
+A folder written whole (:func:`write_folder_atomic`) likewise gets ``0o777`` less the umask, not the
+``0o700`` of ``tempfile.mkdtemp``.
 """
 
 from __future__ import annotations
@@ -14,10 +16,18 @@ from pathlib import Path
 from typing import Iterator, Mapping
 
 
-def _file_mode() -> int:
+def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
-    return 0o666 & ~mask
+    return mask
+
+
+def _file_mode() -> int:
+    return 0o666 & ~_umask()
+
+
+def _dir_mode() -> int:
+    return 0o777 & ~_umask()
 
 
 @contextmanager
@@ -78,3 +88,35 @@ def write_files_atomic(out_dir: str | os.PathLike, files: Mapping[str, str],
             if os.path.exists(tmp):
                 os.unlink(tmp)
         raise
+
+
+def write_folder_atomic(out_dir: str | os.PathLike, files: Mapping[str, str],
+                        newline: str | None = None) -> dict[str, Path]:
+    """Write ``{file name: text}`` into ``out_dir``, all or nothing.
+
+    An existing folder gets the files through :func:`write_files_atomic` (other files in it are left
+    alone). A missing one is built as a hidden temporary folder beside it and renamed into place, so
+    that on error nothing of it exists; the folder's parents are created as needed.
+
+    Raises:
+        NotADirectoryError: ``out_dir`` exists and is not a folder.
+        OSError: the folder or a file cannot be written (nothing is left behind).
+    """
+    import shutil
+
+    out = Path(out_dir)
+    if out.is_dir():
+        return write_files_atomic(out, files, newline=newline)
+    if out.exists():
+        raise NotADirectoryError(20, "exists and is not a directory", str(out))
+    parent = out.resolve().parent
+    parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=parent))
+    try:
+        os.chmod(tmp, _dir_mode())
+        write_files_atomic(tmp, files, newline=newline)
+        os.rename(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return {name: out / name for name in files}

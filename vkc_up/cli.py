@@ -2,22 +2,35 @@
 
 Each sub-command lives in its own module under :mod:`vkc_up.commands` and exposes
 ``register(subparsers)``, which adds its parser and sets ``func`` to a callable taking the parsed
-arguments and returning an exit code. Errors derived from :class:`vkc_up.errors.VkcError` are printed
-as one line on stderr with exit code 2; nothing else is caught, so genuine bugs still show a traceback.
+arguments and returning an exit code. Exit status 0 means done, 1 "not solved / an action failed",
+2 bad input or an output that cannot be written (one line on stderr: errors derived from
+:class:`vkc_up.errors.VkcError` and operating-system errors such as a full disk), 130 interrupted.
+Nothing else is caught, so genuine bugs still show a traceback.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import pkgutil
 import sys
+from contextlib import contextmanager
 
-from vkc_up.errors import VkcError
+from vkc_up.errors import VkcError, brief
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose error line quotes the user's arguments briefly (argparse echoes an
+    invalid choice or every unrecognised argument in full); sub-command parsers share the class."""
+
+    def error(self, message: str):
+        self.print_usage(sys.stderr)
+        self.exit(2, _error_line(self.prog, message) + "\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="vkc-up",
         description="Mobile-manipulation task and motion planning on the virtual kinematic chain.",
     )
@@ -33,16 +46,65 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+@contextmanager
+def _stderr_silenced():
+    """Point file descriptor 2 at /dev/null for the duration (C libraries print there directly)."""
+    sys.stderr.flush()
+    saved = os.dup(2)
     try:
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+
+
+def import_physics_quietly() -> None:
+    """Import PyBullet once without its "pybullet build time" banner, which it prints from C on
+    stderr and which would otherwise precede a command's one-line error or its progress lines."""
+    if "pybullet" in sys.modules:
+        return
+    try:
+        with _stderr_silenced():
+            import pybullet  # noqa: F401
+    except OSError:  # no /dev/null or no descriptor 2: import it with its banner
+        import pybullet  # noqa: F401
+
+
+def _os_error_line(err: OSError) -> str:
+    what = err.strerror or type(err).__name__
+    where = err.filename if err.filename is not None else ""
+    return f"{what}: {brief(str(where), 200)[1:-1]}" if where else what
+
+
+#: the longest error line printed; messages quote user values briefly, this is the backstop.
+MAX_ERROR_CHARS = 1000
+
+
+def _error_line(prog: str, message: str) -> str:
+    text = " ".join(message.split())
+    if len(text) > MAX_ERROR_CHARS:
+        text = text[: MAX_ERROR_CHARS - 3] + "..."
+    return f"{prog}: error: {text}"
+
+
+def main(argv: list[str] | None = None) -> int:
+    prog = "vkc-up"
+    try:
+        args = build_parser().parse_args(argv)
+        prog = f"vkc-up {args.command}"
+        if getattr(args, "uses_physics", False):
+            import_physics_quietly()
         return int(args.func(args) or 0)
     except VkcError as err:
-        print(f"vkc-up {args.command}: error: {err}", file=sys.stderr)
+        print(_error_line(prog, str(err)), file=sys.stderr)
+        return 2
+    except OSError as err:
+        print(_error_line(prog, _os_error_line(err)), file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"vkc-up {args.command}: interrupted", file=sys.stderr)
+        print(f"{prog}: interrupted", file=sys.stderr)
         return 130
 
 

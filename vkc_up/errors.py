@@ -31,3 +31,26 @@ class MotionError(VkcError):
 
 class TimingError(VkcError):
     """A path cannot be time-parameterised or a trajectory violates its limits."""
+
+
+#: how many characters of a user's value an error message quotes.
+ECHO_LIMIT = 80
+
+
+def brief(value: object, limit: int = ECHO_LIMIT) -> str:
+    """``repr(value)`` cut to at most ``limit`` characters, for quoting user input in an error.
+
+    The representation is built with :mod:`reprlib`, which stops at a few levels of nesting and a few
+    items per container, so a value that is huge when expanded (a YAML alias bomb, a 3000-deep list,
+    a 400-digit integer) costs a bounded amount of time and memory and never floods the terminal.
+    """
+    import reprlib
+
+    r = reprlib.Repr()
+    r.maxlevel, r.maxdict, r.maxlist, r.maxtuple, r.maxset = 3, 4, 6, 6, 6
+    r.maxstring, r.maxother, r.maxlong = limit, limit, limit
+    try:
+        text = r.repr(value)
+    except Exception:  # a user value whose own __repr__ fails
+        text = f"<{type(value).__name__}>"
+    return text if len(text) <= limit else text[: limit - 3] + "..."

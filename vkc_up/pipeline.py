@@ -313,20 +313,15 @@ def resolve_task(task, objects: int | None = None, seed: int = 0):
 
 
 def check_models(task) -> None:
-    """Every object and obstacle model is a generator name or an existing URDF file.
+    """The task against its models: files exist and load, generator parameters are valid, grasp links
+    and joints exist (:func:`vkc_up.scene.model_checks.check_models`).
 
     Raises:
-        TaskSpecError: naming the object / obstacle and the missing file.
+        TaskSpecError: naming the object / obstacle and what is wrong.
     """
-    from vkc_up.kinematics.models import OBJECT_GENERATORS
+    from vkc_up.scene.model_checks import check_models as check_against_models
 
-    entries = [("object", o.name, o.model) for o in task.objects]
-    entries += [("obstacle", b.name, b.model) for b in task.obstacles]
-    for what, name, model in entries:
-        if model is None or model in OBJECT_GENERATORS:
-            continue
-        if not Path(model).is_file():
-            raise TaskSpecError(f"task {task.name!r}: {what} {name!r}: model file {model} does not exist")
+    check_against_models(task)
 
 
 def check_output_dir(out: str | os.PathLike, create: bool = False) -> Path:

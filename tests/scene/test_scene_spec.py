@@ -162,7 +162,8 @@ def test_errors_from_a_file_name_the_file(tmp_path):
 
 def test_junk_anywhere_gives_a_task_spec_error():
     """Replace every entry of a generated spec by junk values: the result validates or raises
-    TaskSpecError, never another exception."""
+    TaskSpecError with a one-line message of bounded length, never another exception; most
+    replacements are rejected and the untouched spec is accepted."""
     import copy
 
     base = arena().to_dict()
@@ -174,6 +175,8 @@ def test_junk_anywhere_gives_a_task_spec_error():
             yield pre + (k,)
             yield from paths(v, pre + (k,))
 
+    TaskSpec.from_dict(copy.deepcopy(base))
+    tried = rejected = 0
     for p in paths(base):
         for j in junk:
             d = copy.deepcopy(base)
@@ -181,10 +184,13 @@ def test_junk_anywhere_gives_a_task_spec_error():
             for k in p[:-1]:
                 t = t[k]
             t[p[-1]] = j
+            tried += 1
             try:
                 TaskSpec.from_dict(d)
-            except TaskSpecError:
-                pass
+            except TaskSpecError as err:
+                rejected += 1
+                assert "\n" not in str(err) and len(str(err)) < 600, str(err)[:200]
+    assert rejected > tried // 2, (rejected, tried)
 
 
 def test_pose_and_joint_value_lookups():

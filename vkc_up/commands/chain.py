@@ -10,7 +10,7 @@ Examples::
 The URDF has root link ``world`` (load it with ``useFixedBase=True``): virtual base (prismatic x,
 prismatic y, revolute yaw) -> robot -> end-effector -> attachment joint (at the grasp transform) ->
 the object's chain inverted at the attach link (Eq. 1). Beside it (``--map``, default the same name
-with ``.json``) goes the joint map: each VKC joint -> the robot / object joint it stands for, with
+with ``.json``; never the URDF itself, nor an existing file that is not a joint map) goes the joint map: each VKC joint -> the robot / object joint it stands for, with
 ``q_vkc = sign * q_source + offset`` (object joints on the inverted path have sign -1), and each link
 -> its owner. Without ``--object`` the robot alone is written on its virtual base. Without ``--grasp``
 the attachment keeps the relative pose of the given robot and object states.
@@ -19,24 +19,47 @@ the attachment keeps the relative pose of the given robot and object states.
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
+import math
 
 from vkc_up.commands._common import emit_json
 
 
 def _assignments(items: list[str] | None, flag: str) -> dict[str, float]:
-    from vkc_up.errors import KinematicsError
+    from vkc_up.errors import KinematicsError, brief
 
     out: dict[str, float] = {}
     for item in items or []:
         name, sep, value = item.partition("=")
         if not sep or not name:
-            raise KinematicsError(f"{flag} expects JOINT=VALUE, got {item!r}")
+            raise KinematicsError(f"{flag} expects JOINT=VALUE, got {brief(item)}")
         try:
             out[name] = float(value)
         except ValueError:
-            raise KinematicsError(f"{flag} {item!r}: {value!r} is not a number") from None
+            raise KinematicsError(f"{flag} {brief(item)}: {brief(value)} is not a number") from None
+        if not math.isfinite(out[name]):
+            raise KinematicsError(f"{flag} {brief(item)}: the value must be finite")
     return out
+
+
+def _check_numbers(args: argparse.Namespace) -> None:
+    """Every number finite; the quaternions of ``--grasp`` and ``--object-pose`` of unit length (a
+    non-unit quaternion is not a rotation, and normalising it silently would hide a typo)."""
+    from vkc_up.errors import KinematicsError
+
+    if args.grasp is not None and args.object is None:
+        raise KinematicsError("--grasp needs --object")
+    for flag, values in (("--grasp", args.grasp), ("--object-pose", args.object_pose), ("--base", args.base),
+                         ("--axis", args.axis)):
+        if values is not None and not all(math.isfinite(v) for v in values):
+            raise KinematicsError(f"{flag}: every number must be finite, got {' '.join(map(str, values))}")
+    for flag, pose in (("--grasp", args.grasp), ("--object-pose", args.object_pose)):
+        if pose is None:
+            continue
+        norm = math.sqrt(sum(v * v for v in pose[3:]))
+        if norm == 0:
+            raise KinematicsError(f"{flag}: the quaternion QX QY QZ QW is zero")
+        if abs(norm - 1.0) > 1e-3:
+            raise KinematicsError(f"{flag}: the quaternion QX QY QZ QW is not of unit length (norm {norm:.4g})")
 
 
 def _pose7(values: list[float] | None):
@@ -46,14 +69,9 @@ def _pose7(values: list[float] | None):
 
 
 def run(args: argparse.Namespace) -> int:
-    from vkc_up.errors import KinematicsError
-    from vkc_up.kinematics.export import export_chain
+    from vkc_up.kinematics.export import export_chain, joint_map_path
 
-    if args.grasp is not None and args.object is None:
-        raise KinematicsError("--grasp needs --object")
-    for flag, pose in (("--grasp", args.grasp), ("--object-pose", args.object_pose)):
-        if pose is not None and not any(abs(v) > 0 for v in pose[3:]):
-            raise KinematicsError(f"{flag}: the quaternion QX QY QZ QW is zero")
+    _check_numbers(args)
     vkc, jm = export_chain(
         args.robot,
         args.out,
@@ -71,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
         axis=tuple(args.axis),
         map_path=args.map,
     )
-    map_path = args.map or str(Path(args.out).with_suffix(".json"))
+    map_path = str(joint_map_path(args.out, args.map))
     summary = {
         "urdf": str(args.out),
         "map": map_path,

@@ -24,7 +24,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from vkc_up.commands._common import emit_json, positive_float, positive_int
+from vkc_up.commands._common import emit_json, outputs_removed_on_error, positive_float, positive_int, seed_int
 
 _TASKS_HELP = "arena (default), drawer, door, rearrange, or a task spec PATH.yaml"
 
@@ -56,11 +56,12 @@ def run(args: argparse.Namespace) -> int:
     opts = PipelineOptions(encoding=args.domain, motion=args.motion, timing=args.timing, seed=args.seed,
                            phase_budget_s=args.budget, render=not args.no_render,
                            progress=_progress(total, "exec"), motion_progress=_progress(total, "motion"))
-    prep = prepare(args.task, opts, out, objects=args.objects, task_seed=args.seed)
-    total[0] = len(prep.plan.plan)
-    print(f"task {prep.task.name}: {total[0]} actions planned by {prep.plan.planner} "
-          f"in {prep.plan_time_s:.1f} s; planning motions ...", file=sys.stderr, flush=True)
-    run_ = execute(prep)
+    with outputs_removed_on_error(out):
+        prep = prepare(args.task, opts, out, objects=args.objects, task_seed=args.seed)
+        total[0] = len(prep.plan.plan)
+        print(f"task {prep.task.name}: {total[0]} actions planned by {prep.plan.planner} "
+              f"in {prep.plan_time_s:.1f} s; planning motions ...", file=sys.stderr, flush=True)
+        run_ = execute(prep)
     if args.json:
         emit_json(run_.to_dict())
     else:
@@ -89,10 +90,10 @@ def register(subparsers) -> None:
                    help="motion planner (default rrt)")
     p.add_argument("--timing", choices=("toppra", "ruckig"), default="toppra",
                    help="time parameterisation (default toppra)")
-    p.add_argument("--seed", type=int, default=0, metavar="S",
+    p.add_argument("--seed", type=seed_int, default=0, metavar="S",
                    help="random seed of the motion layer and the task generator (default 0)")
     p.add_argument("--budget", type=positive_float, default=10.0, metavar="SEC",
                    help="motion-planning budget per attempt of an action (default 10)")
     p.add_argument("--no-render", action="store_true", help="do not render the animation")
     p.add_argument("--json", action="store_true", help="print summary.json's content on stdout")
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, uses_physics=True)

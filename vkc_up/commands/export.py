@@ -18,8 +18,9 @@ from vkc_up.commands.plan import add_task_arguments, task_from_args
 
 
 def run(args: argparse.Namespace) -> int:
+    from vkc_up.atomic_io import write_folder_atomic
     from vkc_up.domains import build_problem
-    from vkc_up.domains.pddl_export import DOMAIN_FILE, PROBLEM_FILE, pddl_texts, write_files_atomically
+    from vkc_up.domains.pddl_export import DOMAIN_FILE, PROBLEM_FILE, pddl_texts
 
     task = task_from_args(args)
     domain, problem = pddl_texts(build_problem(task, args.domain))
@@ -28,7 +29,7 @@ def run(args: argparse.Namespace) -> int:
         from vkc_up.scene.spec import task_to_yaml
 
         files["task.yaml"] = task_to_yaml(task)
-    written = write_files_atomically(args.out, files)
+    written = write_folder_atomic(args.out, files)
     if args.json:
         emit_json({"task": task.name, "domain": args.domain,
                    "files": {name: str(path) for name, path in written.items()}})

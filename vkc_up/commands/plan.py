@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import argparse
 
-from vkc_up.commands._common import emit_json, positive_float, positive_int
+from vkc_up.commands._common import emit_json, positive_float, positive_int, seed_int
 
 _TASK_HELP = "rearrange, drawer, door, arena, or a task spec PATH.yaml"
 
@@ -25,7 +25,7 @@ def add_task_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--task", required=True, metavar="TASK", help=_TASK_HELP)
     parser.add_argument("--objects", type=positive_int, default=None, metavar="M",
                         help="number of objects (rearrange only; default 8)")
-    parser.add_argument("--seed", type=int, default=0, metavar="S",
+    parser.add_argument("--seed", type=seed_int, default=0, metavar="S",
                         help="random seed of the task generator (rearrange; default 0)")
     parser.add_argument("--domain", choices=("vkc", "conventional"), default="vkc",
                         help="the encoding (default vkc)")

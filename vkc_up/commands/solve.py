@@ -17,12 +17,29 @@ import time
 from pathlib import Path
 
 from vkc_up.commands._common import emit_json, positive_float
-from vkc_up.errors import PlanningError
+from vkc_up.errors import PlanningError, brief
 
 
 def _first_line(err: Exception) -> str:
+    if isinstance(err, KeyError) and err.args:  # UP's reader looks names up in dicts
+        return f"{brief(err.args[0], 60)} is not declared (an unknown type, object or predicate)"
     text = str(err).strip() or type(err).__name__
     return " ".join(text.split())[:300]
+
+
+def _declared_name(path: str, keyword: str) -> str | None:
+    """The name after ``(domain`` / ``(:domain`` in a PDDL file, or None."""
+    text = Path(path).read_text(encoding="utf-8", errors="replace")
+    m = re.search(rf"\(\s*{keyword}\s+([^\s()]+)", text, re.IGNORECASE)
+    return m.group(1) if m else None
+
+
+def _check_same_domain(domain_path: str, problem_path: str) -> None:
+    """A problem names the domain it is for; solving it with another would give a meaningless plan."""
+    domain, wanted = _declared_name(domain_path, "domain"), _declared_name(problem_path, ":domain")
+    if domain is not None and wanted is not None and domain.lower() != wanted.lower():
+        raise PlanningError(f"{problem_path}: the problem is for domain {brief(wanted, 60)}, but "
+                            f"{domain_path} defines domain {brief(domain, 60)}")
 
 
 def read_pddl(domain_path: str, problem_path: str):
@@ -38,21 +55,23 @@ def read_pddl(domain_path: str, problem_path: str):
         if not p.is_file():
             raise PlanningError(f"{path}: no such {label} file")
     try:
-        return PDDLReader().parse_problem(domain_path, problem_path)
+        problem = PDDLReader().parse_problem(domain_path, problem_path)
     except Exception as err:  # pyparsing / UP errors of many kinds; the user gets one line
         problem_err = err
+    else:
+        _check_same_domain(domain_path, problem_path)
+        return problem
     try:  # which file is at fault? parse the domain alone
         PDDLReader().parse_problem(domain_path, None)
     except Exception as err:
         raise PlanningError(f"{domain_path}: cannot parse PDDL domain: {_first_line(err)}") from None
+    _check_same_domain(domain_path, problem_path)
     raise PlanningError(f"{problem_path}: cannot parse PDDL problem for domain {domain_path}: "
                         f"{_first_line(problem_err)}") from None
 
 
 def _domain_name(path: str) -> str:
-    m = re.search(r"\(\s*domain\s+([^\s()]+)", Path(path).read_text(encoding="utf-8", errors="replace"),
-                  re.IGNORECASE)
-    return m.group(1) if m else Path(path).stem
+    return _declared_name(path, "domain") or Path(path).stem
 
 
 def run(args: argparse.Namespace) -> int:

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from vkc_up.errors import TaskSpecError
+from vkc_up.errors import TaskSpecError, brief
 from vkc_up.scene.spec import (
     BasePose,
     Grasp,
@@ -35,6 +35,7 @@ from vkc_up.scene.spec import (
     Place,
     Pose,
     RobotSpec,
+    MAX_OBJECTS,
     TaskSpec,
     load_task,
     yaw_quat,
@@ -76,6 +77,13 @@ def _pose(x: float, y: float, z: float, yaw: float = 0.0) -> Pose:
     return Pose((float(x), float(y), float(z)), yaw_quat(yaw))
 
 
+def _check_seed(seed, task: str) -> int:
+    """``numpy.random.default_rng`` takes whole numbers >= 0 only."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise TaskSpecError(f"{task}: the seed must be a whole number >= 0, got {brief(seed)}")
+    return int(seed)
+
+
 def rearrange(m: int, seed: int = 0) -> TaskSpec:
     """Experiment 1: re-arrange ``m`` objects on ``m + 1`` tables, one object per table.
 
@@ -91,12 +99,14 @@ def rearrange(m: int, seed: int = 0) -> TaskSpec:
         seed: random seed.
 
     Raises:
-        TaskSpecError: if ``m < 1``.
+        TaskSpecError: if ``m < 1`` or ``m >`` :data:`~vkc_up.scene.spec.MAX_OBJECTS`, or ``seed`` is not a
+            whole number >= 0.
     """
-    if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or m < 1:
-        raise TaskSpecError(f"rearrange: the number of objects must be a whole number >= 1, got {m!r}")
+    if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or not 1 <= m <= MAX_OBJECTS:
+        raise TaskSpecError(f"rearrange: the number of objects must be a whole number in 1..{MAX_OBJECTS}, "
+                            f"got {brief(m)}")
     m = int(m)
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(_check_seed(seed, "rearrange"))
     n = m + 1
     radius = max(2.0, 1.6 * n / (2.0 * math.pi))
     places, obstacles = [], []
@@ -230,7 +240,7 @@ def arena(seed: int | None = None) -> TaskSpec:
     if seed is None:
         start = BasePose(0.0, 0.0, 0.0)
     else:
-        rng = np.random.default_rng(seed)
+        rng = np.random.default_rng(_check_seed(seed, "arena"))
         start = BasePose(float(rng.uniform(-1.5, 1.5)), float(rng.uniform(-0.5, 1.5)),
                          float(rng.uniform(-math.pi, math.pi)))
     marker = ObjectSpec("marker0", "rigid", model="cube", params={"size": 0.2},

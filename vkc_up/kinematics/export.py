@@ -12,14 +12,64 @@ Example::
 
 from __future__ import annotations
 
+import json
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+from vkc_up.atomic_io import atomic_target
 from vkc_up.errors import KinematicsError
 from vkc_up.kinematics.joint_map import JointMap
-from vkc_up.kinematics.urdf_io import load_urdf
+from vkc_up.kinematics.urdf_io import load_urdf, to_urdf_string
 from vkc_up.kinematics.vkc import VirtualBaseOptions, VirtualKinematicChain
+
+
+def joint_map_path(out: str | os.PathLike, map_path: str | os.PathLike | None = None) -> Path:
+    """Where :func:`export_chain` writes the joint map: ``map_path``, else ``out`` with ``.json``."""
+    return Path(map_path) if map_path is not None else Path(out).with_suffix(".json")
+
+
+def check_targets(out: str | os.PathLike, map_path: str | os.PathLike | None = None) -> tuple[Path, Path]:
+    """The URDF and joint-map paths, refused if writing them would destroy something.
+
+    Raises:
+        KinematicsError: a target is a folder; the map path is the URDF path (``--out v.json`` without
+            ``--map``, or ``--map`` equal to ``--out``); the map path names an existing file that is not a
+            joint map.
+    """
+    urdf, jmap = Path(out), joint_map_path(out, map_path)
+    for label, p in (("URDF", urdf), ("joint map", jmap)):
+        if p.is_dir():
+            raise KinematicsError(f"{p}: the {label} path is a folder")
+    if os.path.abspath(urdf) == os.path.abspath(jmap):
+        raise KinematicsError(f"{urdf}: the joint map would overwrite the URDF; give a different map path"
+                              + (" (--map)" if map_path is None else ""))
+    if jmap.exists():
+        try:
+            JointMap.load(jmap)
+        except KinematicsError:
+            raise KinematicsError(f"{jmap}: exists and is not a joint map; not overwriting it") from None
+    return urdf, jmap
+
+
+def write_chain(vkc: VirtualKinematicChain, out: str | os.PathLike,
+                map_path: str | os.PathLike | None = None) -> JointMap:
+    """Write the chain's URDF and its joint map, both or neither (each through a unique temporary file
+    beside its target).
+
+    Raises:
+        KinematicsError: see :func:`check_targets`.
+        OSError: a target folder cannot be created or written.
+    """
+    urdf, jmap = check_targets(out, map_path)
+    jm = vkc.joint_map()
+    urdf.parent.mkdir(parents=True, exist_ok=True)
+    jmap.parent.mkdir(parents=True, exist_ok=True)
+    text = to_urdf_string(vkc.tree, mesh_dir=str(urdf.resolve().parent))
+    with atomic_target(urdf) as tmp_urdf, atomic_target(jmap) as tmp_map:
+        Path(tmp_urdf).write_text(text, encoding="utf-8")
+        Path(tmp_map).write_text(json.dumps(jm.to_dict(), indent=2) + "\n", encoding="utf-8")
+    return jm
 
 
 def export_chain(
@@ -65,10 +115,13 @@ def export_chain(
 
     Raises:
         UrdfError: a URDF cannot be read.
-        KinematicsError: ``object`` without ``attach`` (or the reverse), unknown links or joints.
+        KinematicsError: ``object`` without ``attach`` (or the reverse), unknown links or joints, or
+            targets that would overwrite each other or a file that is not a joint map
+            (:func:`check_targets`).
     """
     if (object is None) != (attach is None):
         raise KinematicsError("give both an object URDF and its attach link, or neither")
+    check_targets(out, map_path)
     vkc = VirtualKinematicChain(load_urdf(robot), ee_link=ee_link, base=base, base_pose=base_pose, robot_q=robot_q)
     if object is not None:
         tree = load_urdf(object)
@@ -76,5 +129,4 @@ def export_chain(
         vkc.add_object(name, tree, pose=object_pose, q=object_q, prefix=prefix)
         link = (prefix or "") + attach
         vkc.attach(name, link, grasp=grasp, joint_type=joint_type, axis=axis)
-    jm = vkc.to_urdf(Path(out), map_path=map_path)
-    return vkc, jm
+    return vkc, write_chain(vkc, out, map_path)

@@ -131,11 +131,12 @@ class JointMap:
             raise KinematicsError(f"malformed joint map: {err}") from None
 
     def save(self, path: str | os.PathLike) -> Path:
-        """Write the JSON file."""
+        """Write the JSON file (whole or not at all)."""
+        from vkc_up.atomic_io import write_text_atomic
+
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(self.to_dict(), indent=2) + "\n")
-        return path
+        return write_text_atomic(path, json.dumps(self.to_dict(), indent=2) + "\n")
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "JointMap":

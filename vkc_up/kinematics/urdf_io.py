@@ -276,13 +276,14 @@ def to_urdf_string(tree: KinematicTree, mesh_dir: str | None = None) -> str:
 def write_urdf(tree: KinematicTree, path: str | os.PathLike) -> Path:
     """Write a tree as a URDF file; mesh paths are written relative to the file's directory.
 
+    The file appears whole or not at all, staged through a unique temporary file beside it (two
+    writers of one target never share a staging file, and no neighbouring file is consumed).
+
     Returns:
         The path written.
     """
+    from vkc_up.atomic_io import write_text_atomic
+
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    text = to_urdf_string(tree, mesh_dir=str(path.resolve().parent))
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-    return path
+    return write_text_atomic(path, to_urdf_string(tree, mesh_dir=str(path.resolve().parent)))

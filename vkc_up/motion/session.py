@@ -66,9 +66,7 @@ class MotionSession:
         from vkc_up.kinematics.vkc import VIRTUAL_BASE_JOINTS, VirtualKinematicChain
 
         self.task = task
-        self._own_dir = workdir is None
-        self.workdir = Path(tempfile.mkdtemp(prefix="vkc_motion_")) if workdir is None else Path(workdir)
-        self.workdir.mkdir(parents=True, exist_ok=True)
+        self._own_dir = False  # the temporary folder is made after the checks, so none can leak it
         self._gen = 0
         if task.robot.model not in ("husky_ur5e",):
             raise MotionError(f"task {task.name!r}: robot model {task.robot.model!r} is not supported "
@@ -89,9 +87,12 @@ class MotionSession:
             if n not in self.arm_joints:
                 raise MotionError(f"task {task.name!r}: robot start names unknown arm joint {n!r}")
         self.vkc = VirtualKinematicChain(robot, ee_link=EE_LINK, base_pose=b, robot_q=q_arm)
-        self.world = World(world_options)
+        self._own_dir = workdir is None
+        self.workdir = Path(tempfile.mkdtemp(prefix="vkc_motion_")) if workdir is None else Path(workdir)
         self.grasp_group: dict[str, list[LinkRef]] = {}
         try:
+            self.workdir.mkdir(parents=True, exist_ok=True)
+            self.world = World(world_options)
             for obj in task.objects:
                 self._register_object(obj)
             for ob in task.obstacles:
@@ -106,6 +107,9 @@ class MotionSession:
         except (KinematicsError, UrdfError) as err:
             self.close()
             raise MotionError(f"task {task.name!r}: cannot build the motion scene: {err}") from None
+        except BaseException:
+            self.close()
+            raise
 
     # ------------------------------------------------------------------ building
     def _object_tree(self, obj):

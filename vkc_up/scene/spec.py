@@ -37,36 +37,61 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-from vkc_up.errors import TaskSpecError
+from vkc_up.errors import TaskSpecError, brief
 
 KINDS = ("rigid", "tool", "articulated")
 FREE_AXES = ("x", "y", "z", "roll", "pitch", "yaw")
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_\-]*$")
 #: names the encodings use for their own objects; a task may not reuse them.
 RESERVED_NAMES = frozenset({"vkc", "start", "base_start", "object", "either"})
+#: the most objects a task may have (the grounded problem and the motion world grow with them).
+MAX_OBJECTS = 256
+#: the longest name a spec may give an object, place, state, obstacle or configuration.
+MAX_NAME = 100
+#: text YAML 1.1 leaves a string although it reads as a number (``1e-3``: no dot).
+_NUMBER_TEXT = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+$")
 
 
 def _fail(where: str, what: str) -> TaskSpecError:
     return TaskSpecError(f"{where}: {what}" if where else what)
 
 
+def _shown(name: Any) -> str:
+    """A name as an error message shows it: plain if it is a short string, else briefly quoted."""
+    return name if isinstance(name, str) and len(name) <= 40 and name.isprintable() else brief(name, 40)
+
+
+def _some(names, limit: int = 8) -> str:
+    """At most ``limit`` names, comma-separated, each shown briefly (a long list stays one short line)."""
+    names = list(names)
+    shown = ", ".join(_shown(n) for n in names[:limit])
+    return shown + (f", ... ({len(names)} in all)" if len(names) > limit else "")
+
+
 def _number(value: Any, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise _fail(where, f"expected a number, got {value!r}")
-    if not math.isfinite(float(value)):
-        raise _fail(where, f"expected a finite number, got {value!r}")
-    return float(value)
+        hint = " (YAML 1.1 reads a number without a dot, such as 1e-3, as text: write 1.0e-3)" \
+            if isinstance(value, str) and _NUMBER_TEXT.match(value) else ""
+        raise _fail(where, f"expected a number, got {brief(value)}{hint}")
+    try:
+        number = float(value)
+    except OverflowError:
+        raise _fail(where, f"number {brief(value)} is out of range") from None
+    if not math.isfinite(number):
+        raise _fail(where, f"expected a finite number, got {brief(value)}")
+    return number
 
 
 def _vector(value: Any, n: int, where: str) -> tuple[float, ...]:
     if not isinstance(value, (list, tuple)) or len(value) != n:
-        raise _fail(where, f"expected a list of {n} numbers, got {value!r}")
+        raise _fail(where, f"expected a list of {n} numbers, got {brief(value)}")
     return tuple(_number(v, f"{where}[{i}]") for i, v in enumerate(value))
 
 
 def _check_name(name: Any, where: str) -> str:
-    if not isinstance(name, str) or not _NAME.match(name):
-        raise _fail(where, f"invalid name {name!r} (letters, digits, '_' or '-', starting with a letter)")
+    if not isinstance(name, str) or not _NAME.match(name) or len(name) > MAX_NAME:
+        raise _fail(where, f"invalid name {brief(name)} (letters, digits, '_' or '-', starting with a letter, "
+                           f"at most {MAX_NAME} characters)")
     if name.lower() in RESERVED_NAMES:
         raise _fail(where, f"name {name!r} is reserved by the encodings")
     return name
@@ -79,9 +104,9 @@ def _mapping(value: Any, where: str) -> Mapping[str, Any]:
 
 
 def _no_unknown_keys(d: Mapping[str, Any], allowed: set[str], where: str) -> None:
-    unknown = sorted(set(d) - allowed)
+    unknown = sorted((k for k in d if k not in allowed), key=str)
     if unknown:
-        raise _fail(where, f"unknown key(s) {', '.join(map(repr, unknown))}; expected some of "
+        raise _fail(where, f"unknown key(s) {_some([brief(k, 40) for k in unknown], 4)}; expected some of "
                            f"{', '.join(sorted(allowed))}")
 
 
@@ -156,7 +181,7 @@ class Grasp:
         _no_unknown_keys(d, {"link", "xyz", "quat", "yaw"}, where)
         link = d.get("link")
         if not isinstance(link, str) or not link:
-            raise _fail(where, f"missing or invalid 'link' {link!r}")
+            raise _fail(where, f"missing or invalid 'link' {brief(link)}")
         pose = Pose.from_value({k: v for k, v in d.items() if k != "link"} | {"xyz": d.get("xyz", [0, 0, 0])},
                                where)
         return cls(link, pose)
@@ -264,8 +289,8 @@ class ObjectSpec:
         for st in self.states:
             if st.name == local:
                 return st
-        raise TaskSpecError(f"object {self.name}: no joint state {local!r}; it has "
-                            f"{', '.join(s.name for s in self.states) or 'none'}")
+        raise TaskSpecError(f"object {self.name}: no joint state {brief(local)}; it has "
+                            f"{_some(s.name for s in self.states) or 'none'}")
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {"name": self.name, "kind": self.kind}
@@ -344,6 +369,22 @@ class RobotSpec:
         return d
 
 
+class _NameClaims:
+    """PDDL symbols claimed so far: places, objects and joint states share one case-insensitive
+    namespace."""
+
+    def __init__(self, task_label: str) -> None:
+        self.task_label = task_label
+        self.seen: dict[str, str] = {}
+
+    def __call__(self, symbol: str, what: str) -> None:
+        key = symbol.lower()
+        if key in self.seen:
+            raise TaskSpecError(f"{self.task_label}: name {symbol!r} used twice ({self.seen[key]} and {what}); "
+                                f"PDDL names must be unique (case-insensitive)")
+        self.seen[key] = what
+
+
 @dataclass
 class TaskSpec:
     """A mobile-manipulation task: scene, robot, initial state and goal. See the module docstring."""
@@ -373,13 +414,13 @@ class TaskSpec:
         for o in self.objects:
             if o.name == name:
                 return o
-        raise TaskSpecError(f"task {self.name}: unknown object {name!r}")
+        raise TaskSpecError(f"task {brief(self.name)}: unknown object {brief(name)}")
 
     def place(self, name: str) -> Place:
         for p in self.places:
             if p.name == name:
                 return p
-        raise TaskSpecError(f"task {self.name}: unknown place {name!r}")
+        raise TaskSpecError(f"task {brief(self.name)}: unknown place {brief(name)}")
 
     def state_symbol(self, obj: str, state: str) -> str:
         """PDDL state name of ``obj`` being in ``state`` (a place name, or a local joint-state name)."""
@@ -432,59 +473,86 @@ class TaskSpec:
         Raises:
             TaskSpecError: naming the offending entry.
         """
-        t = f"task {self.name!r}"
         if not isinstance(self.name, str) or not self.name:
-            raise TaskSpecError("task: missing 'name'")
+            raise TaskSpecError(f"task: 'name' must be a non-empty string, got {brief(self.name)}")
+        if not isinstance(self.description, str):
+            raise TaskSpecError(f"task {brief(self.name)}: 'description' must be a string, "
+                                f"got {type(self.description).__name__}")
         if not self.objects:
-            raise TaskSpecError(f"{t}: no objects")
-        seen: dict[str, str] = {}
+            raise TaskSpecError(f"{self._label()}: no objects")
+        if len(self.objects) > MAX_OBJECTS:
+            raise TaskSpecError(f"{self._label()}: {len(self.objects)} objects; at most {MAX_OBJECTS} are "
+                                f"supported")
+        claim = _NameClaims(self._label())
+        self._validate_places(claim)
+        for i, o in enumerate(self.objects):
+            self._validate_object(i, o, claim)
+        self._validate_obstacles()
+        self._validate_containers()
+        t = self._label()
+        for b in self.blocked:
+            if b not in {p.name for p in self.places}:
+                raise TaskSpecError(f"{t}: blocked: unknown place {brief(b)}")
+        for name in self.robot.configs:
+            _check_name(name, f"{t}: robot.configs")
+        if self.goal_robot is not None and self.goal_robot not in self.robot.configs:
+            raise TaskSpecError(f"{t}: goal robot configuration {brief(self.goal_robot)} is not in "
+                                f"robot.configs")
+        self._check_assignment("initial", self.initial, complete=True)
+        self._check_assignment("goal", self.goal, complete=False)
+        if not self.goal and self.goal_robot is None:
+            raise TaskSpecError(f"{t}: empty goal")
 
-        def claim(symbol: str, what: str) -> None:
-            key = symbol.lower()
-            if key in seen:
-                raise TaskSpecError(f"{t}: name {symbol!r} used twice ({seen[key]} and {what}); "
-                                    f"PDDL names must be unique (case-insensitive)")
-            seen[key] = what
+    def _label(self) -> str:
+        return f"task {brief(self.name)}"
 
+    def _validate_places(self, claim: "_NameClaims") -> None:
+        t = self._label()
         for i, p in enumerate(self.places):
             _check_name(p.name, f"{t}: places[{i}]")
             claim(p.name, f"place {p.name}")
             for ax in p.free_axes:
                 if ax not in FREE_AXES:
-                    raise TaskSpecError(f"{t}: place {p.name}: unknown free axis {ax!r}; expected some of "
-                                        f"{', '.join(FREE_AXES)}")
+                    raise TaskSpecError(f"{t}: place {p.name}: unknown free axis {brief(ax)}; expected some "
+                                        f"of {', '.join(FREE_AXES)}")
+
+    def _validate_object(self, i: int, o: ObjectSpec, claim: "_NameClaims") -> None:
+        t = self._label()
+        where = f"{t}: objects[{i}] ({_shown(o.name)})"
+        _check_name(o.name, f"{t}: objects[{i}]")
+        claim(o.name, f"object {o.name}")
+        if o.kind not in KINDS:
+            raise TaskSpecError(f"{where}: unknown kind {brief(o.kind)}; expected one of {', '.join(KINDS)}")
+        if o.kind != "articulated":
+            if o.joint is not None or o.states or o.contains:
+                raise TaskSpecError(f"{where}: only articulated objects have 'joint', 'states' or "
+                                    f"'contains' (kind is {o.kind})")
+            if o.pose is not None:
+                raise TaskSpecError(f"{where}: a {o.kind} object takes its pose from its place; "
+                                    f"remove 'pose'")
+            return
+        if not o.joint:
+            raise TaskSpecError(f"{where}: an articulated object needs 'joint'")
+        if len(o.states) < 2:
+            raise TaskSpecError(f"{where}: an articulated object needs at least two joint states")
+        local: set[str] = set()
+        for s in o.states:
+            _check_name(s.name, f"{where}: states")
+            if s.name in local:
+                raise TaskSpecError(f"{where}: joint state {s.name!r} used twice")
+            local.add(s.name)
+            claim(f"{o.name}_{s.name}", f"joint state {s.name} of {o.name}")
         place_names = {p.name for p in self.places}
-        for i, o in enumerate(self.objects):
-            where = f"{t}: objects[{i}] ({o.name})"
-            _check_name(o.name, f"{t}: objects[{i}]")
-            claim(o.name, f"object {o.name}")
-            if o.kind not in KINDS:
-                raise TaskSpecError(f"{where}: unknown kind {o.kind!r}; expected one of {', '.join(KINDS)}")
-            if o.kind == "articulated":
-                if not o.joint:
-                    raise TaskSpecError(f"{where}: an articulated object needs 'joint'")
-                if len(o.states) < 2:
-                    raise TaskSpecError(f"{where}: an articulated object needs at least two joint states")
-                local: set[str] = set()
-                for s in o.states:
-                    _check_name(s.name, f"{where}: states")
-                    if s.name in local:
-                        raise TaskSpecError(f"{where}: joint state {s.name!r} used twice")
-                    local.add(s.name)
-                    claim(f"{o.name}_{s.name}", f"joint state {s.name} of {o.name}")
-                for c in o.contains:
-                    if c not in place_names:
-                        raise TaskSpecError(f"{where}: contains unknown place {c!r}")
-                if o.contains and not any(s.opens for s in o.states):
-                    raise TaskSpecError(f"{where}: contains {', '.join(o.contains)} but no joint state "
-                                        f"has 'opens: true', so they could never be reached")
-            else:
-                if o.joint is not None or o.states or o.contains:
-                    raise TaskSpecError(f"{where}: only articulated objects have 'joint', 'states' or "
-                                        f"'contains' (kind is {o.kind})")
-                if o.pose is not None:
-                    raise TaskSpecError(f"{where}: a {o.kind} object takes its pose from its place; "
-                                        f"remove 'pose'")
+        for c in o.contains:
+            if c not in place_names:
+                raise TaskSpecError(f"{where}: contains unknown place {brief(c)}")
+        if o.contains and not any(s.opens for s in o.states):
+            raise TaskSpecError(f"{where}: contains {_some(o.contains)} but no joint state "
+                                f"has 'opens: true', so they could never be reached")
+
+    def _validate_containers(self) -> None:
+        """Each place is in at most one container; ``accepts`` and ``support`` name what exists."""
+        t = self._label()
         containers: dict[str, str] = {}
         for o in self.objects:
             for c in o.contains:
@@ -492,72 +560,75 @@ class TaskSpec:
                     raise TaskSpecError(f"{t}: place {c!r} is contained in both {containers[c]} and {o.name}")
                 containers[c] = o.name
         names = {o.name for o in self.objects}
+        supports = names | {b.name for b in self.obstacles}
         for p in self.places:
             for a in p.accepts:
                 if a not in names:
-                    raise TaskSpecError(f"{t}: place {p.name}: 'accepts' names unknown object {a!r}")
+                    raise TaskSpecError(f"{t}: place {p.name}: 'accepts' names unknown object {brief(a)}")
             if p.tool_only and not p.on_floor:
                 raise TaskSpecError(f"{t}: place {p.name}: a tool-only place must be 'on_floor' "
                                     f"(a tool pushes objects to and from it)")
+            if p.support is not None and p.support not in supports:
+                raise TaskSpecError(f"{t}: place {p.name}: 'support' {brief(p.support)} is neither an "
+                                    f"obstacle nor an object")
+
+    def _validate_obstacles(self) -> None:
+        """Obstacle names are unique and differ from every object's (the motion world keys bodies by
+        name); a place may share its obstacle's name (``table_1`` on table ``table_1``)."""
+        t = self._label()
+        objects = {o.name.lower() for o in self.objects}
         obstacle_names: set[str] = set()
         for i, o in enumerate(self.obstacles):
             _check_name(o.name, f"{t}: obstacles[{i}]")
             if o.name in obstacle_names:
                 raise TaskSpecError(f"{t}: obstacle name {o.name!r} used twice")
+            if o.name.lower() in objects:
+                raise TaskSpecError(f"{t}: obstacle {o.name!r} has the name of an object")
             obstacle_names.add(o.name)
             if o.box is None and o.model is None:
                 raise TaskSpecError(f"{t}: obstacle {o.name}: give 'box' or 'model'")
             if o.box is not None and any(v <= 0 for v in o.box):
                 raise TaskSpecError(f"{t}: obstacle {o.name}: box extents must be > 0, got {list(o.box)}")
-        for b in self.blocked:
-            if b not in place_names:
-                raise TaskSpecError(f"{t}: blocked: unknown place {b!r}")
-        for name, cfg in self.robot.configs.items():
-            _check_name(name, f"{t}: robot.configs")
-        if self.goal_robot is not None and self.goal_robot not in self.robot.configs:
-            raise TaskSpecError(f"{t}: goal robot configuration {self.goal_robot!r} is not in robot.configs")
-        self._check_assignment("initial", self.initial, complete=True)
-        self._check_assignment("goal", self.goal, complete=False)
-        if not self.goal and self.goal_robot is None:
-            raise TaskSpecError(f"{t}: empty goal")
 
     def _check_assignment(self, label: str, assignment: Mapping[str, str], complete: bool) -> None:
-        t = f"task {self.name!r}"
+        t = f"{self._label()}: {label}"
         names = {o.name for o in self.objects}
         used: dict[str, str] = {}
         for obj, state in assignment.items():
             if obj not in names:
-                raise TaskSpecError(f"{t}: {label}: unknown object {obj!r}; objects are "
-                                    f"{', '.join(sorted(names))}")
+                raise TaskSpecError(f"{t}: unknown object {brief(obj)}; objects are {_some(sorted(names))}")
             o = self.object(obj)
             if not isinstance(state, str):
-                raise TaskSpecError(f"{t}: {label}: state of {obj} must be a name, got {state!r}")
+                raise TaskSpecError(f"{t}: state of {obj} must be a name, got {brief(state)}")
             if o.kind == "articulated":
-                if state not in {s.name for s in o.states}:
-                    if state in {p.name for p in self.places}:
-                        raise TaskSpecError(f"{t}: {label}: articulated object {obj} given the pose "
-                                            f"{state!r}; it takes a joint state "
-                                            f"({', '.join(s.name for s in o.states)})")
-                    raise TaskSpecError(f"{t}: {label}: {obj} has no joint state {state!r}; it has "
-                                        f"{', '.join(s.name for s in o.states)}")
+                self._check_joint_state(t, o, state)
                 continue
             try:
                 place = self.place(state)
             except TaskSpecError:
-                raise TaskSpecError(f"{t}: {label}: {obj} is put at unknown place {state!r}") from None
+                raise TaskSpecError(f"{t}: {obj} is put at unknown place {brief(state)}") from None
             if not self.accepts(place, o):
-                raise TaskSpecError(f"{t}: {label}: place {state} does not accept {obj} "
-                                    f"(accepts {', '.join(place.accepts)})")
+                raise TaskSpecError(f"{t}: place {state} does not accept {obj} "
+                                    f"(accepts {_some(place.accepts)})")
             if state in used:
-                raise TaskSpecError(f"{t}: {label}: state {state!r} used twice ({used[state]} and {obj}); "
+                raise TaskSpecError(f"{t}: state {state!r} used twice ({used[state]} and {obj}); "
                                     f"a place holds one object")
             if state in self.blocked:
-                raise TaskSpecError(f"{t}: {label}: {obj} is put at blocked place {state!r}")
+                raise TaskSpecError(f"{t}: {obj} is put at blocked place {state!r}")
             used[state] = obj
         if complete:
             missing = sorted(names - set(assignment))
             if missing:
-                raise TaskSpecError(f"{t}: {label}: no state for object(s) {', '.join(missing)}")
+                raise TaskSpecError(f"{t}: no state for object(s) {_some(missing)}")
+
+    def _check_joint_state(self, t: str, o: ObjectSpec, state: str) -> None:
+        if state in {s.name for s in o.states}:
+            return
+        have = _some(s.name for s in o.states)
+        if state in {p.name for p in self.places}:
+            raise TaskSpecError(f"{t}: articulated object {o.name} given the pose {state!r}; it takes a "
+                                f"joint state ({have})")
+        raise TaskSpecError(f"{t}: {o.name} has no joint state {brief(state)}; it has {have}")
 
     # ---------------------------------------------------------------------------------- (de)serialise
     def to_dict(self) -> dict[str, Any]:
@@ -593,6 +664,8 @@ class TaskSpec:
             return _from_dict(data)
         except TaskSpecError as err:
             raise TaskSpecError(f"{pre}{err}") from None
+        except RecursionError:
+            raise TaskSpecError(f"{pre}task: the data is nested too deeply") from None
 
 
 def _list(d: Mapping[str, Any], key: str, where: str) -> list[Any]:
@@ -609,27 +682,129 @@ def _names(d: Mapping[str, Any], key: str, where: str) -> tuple[str, ...]:
     values = _list(d, key, where)
     for i, v in enumerate(values):
         if not isinstance(v, str):
-            raise _fail(f"{where}.{key}[{i}]" if where else f"{key}[{i}]", f"expected a name, got {v!r}")
+            raise _fail(f"{where}.{key}[{i}]" if where else f"{key}[{i}]", f"expected a name, got {brief(v)}")
     return tuple(values)
 
 
 def _bool(d: Mapping[str, Any], key: str, default: bool, where: str) -> bool:
     value = d.get(key, default)
     if not isinstance(value, bool):
-        raise _fail(f"{where}.{key}", f"expected true or false, got {value!r}")
+        raise _fail(f"{where}.{key}", f"expected true or false, got {brief(value)}")
     return value
 
 
 def _opt_str(d: Mapping[str, Any], key: str, where: str) -> str | None:
     value = d.get(key)
     if value is not None and not isinstance(value, str):
-        raise _fail(f"{where}.{key}", f"expected a string, got {value!r}")
+        raise _fail(f"{where}.{key}", f"expected a string, got {brief(value)}")
     return value
+
+
+def _key(k: Any) -> str:
+    """A mapping key as a name: YAML reads ``1:`` or ``yes:`` as a number or boolean."""
+    return k if isinstance(k, str) else brief(k, 40)
 
 
 def _joint_values(value: Any, where: str) -> dict[str, float]:
     d = _mapping(value, where)
-    return {str(k): _number(v, f"{where}.{k}") for k, v in d.items()}
+    return {_key(k): _number(v, f"{where}.{_key(k)}") for k, v in d.items()}
+
+
+def _opt(d: Mapping[str, Any], key: str, parse, where: str):
+    """``parse(d[key], where.key)``, or None if the key is missing or null."""
+    return parse(d[key], f"{where}.{key}") if d.get(key) is not None else None
+
+
+def _params(d: Mapping[str, Any], where: str) -> dict[str, Any]:
+    return {_key(k): v for k, v in _mapping(d.get("params", {}) or {}, f"{where}.params").items()}
+
+
+def _robot_from(d: Mapping[str, Any]) -> RobotSpec:
+    rd = _mapping(d.get("robot", {}) or {}, "robot")
+    _no_unknown_keys(rd, {"model", "base", "arm", "configs", "params"}, "robot")
+    configs = {}
+    for cname, cval in _mapping(rd.get("configs", {}) or {}, "robot.configs").items():
+        w = f"robot.configs.{_key(cname)}"
+        cd = _mapping(cval, w)
+        _no_unknown_keys(cd, {"base", "arm"}, w)
+        configs[_key(cname)] = RobotConfig(BasePose.from_value(cd.get("base"), f"{w}.base"),
+                                           _joint_values(cd.get("arm", {}) or {}, f"{w}.arm"))
+    return RobotSpec(model=_opt_str(rd, "model", "robot") or "husky_ur5e",
+                     base=BasePose.from_value(rd.get("base", [0.0, 0.0, 0.0]), "robot.base"),
+                     arm=_joint_values(rd.get("arm", {}) or {}, "robot.arm"),
+                     configs=configs,
+                     params=_params(rd, "robot"))
+
+
+def _place_from(i: int, pv: Any) -> Place:
+    w = f"places[{i}]"
+    pd = _mapping(pv, w)
+    if "joint" in pd or "value" in pd:
+        raise _fail(w, "a place is a pose; joint values belong to an articulated object's 'states'")
+    _no_unknown_keys(pd, {"name", "pose", "free_axes", "tool_only", "on_floor", "accepts", "base",
+                          "support"}, w)
+    if "pose" not in pd:
+        raise _fail(f"{w} ({_shown(pd.get('name'))})", "missing 'pose'")
+    return Place(
+        name=pd.get("name"),
+        pose=Pose.from_value(pd["pose"], f"{w}.pose"),
+        free_axes=_names(pd, "free_axes", w),
+        tool_only=_bool(pd, "tool_only", False, w),
+        on_floor=_bool(pd, "on_floor", False, w),
+        accepts=_names(pd, "accepts", w),
+        base=_opt(pd, "base", BasePose.from_value, w),
+        support=_opt_str(pd, "support", w),
+    )
+
+
+def _state_from(sw: str, sv: Any) -> JointState:
+    sd = _mapping(sv, sw)
+    if "pose" in sd or "xyz" in sd:
+        raise _fail(sw, "an articulated object's states are joint values ('value'), not poses")
+    _no_unknown_keys(sd, {"name", "value", "opens", "base"}, sw)
+    if "value" not in sd:
+        raise _fail(sw, "missing joint 'value'")
+    return JointState(
+        name=sd.get("name"),
+        value=_number(sd["value"], f"{sw}.value"),
+        opens=_bool(sd, "opens", False, sw),
+        base=_opt(sd, "base", BasePose.from_value, sw),
+    )
+
+
+def _object_from(i: int, ov: Any) -> ObjectSpec:
+    od = _mapping(ov, f"objects[{i}]")
+    w = f"objects[{i}] ({_shown(od.get('name'))})"
+    _no_unknown_keys(od, {"name", "kind", "graspable", "model", "params", "grasp", "joint", "pose",
+                          "states", "contains"}, w)
+    states = [_state_from(f"{w}.states[{j}]", sv) for j, sv in enumerate(_list(od, "states", w))]
+    return ObjectSpec(
+        name=od.get("name"),
+        kind=od.get("kind", "rigid"),
+        graspable=_bool(od, "graspable", True, w),
+        model=_opt_str(od, "model", w),
+        params=_params(od, w),
+        grasp=_opt(od, "grasp", Grasp.from_value, w),
+        joint=_opt_str(od, "joint", w),
+        pose=_opt(od, "pose", Pose.from_value, w),
+        states=tuple(states),
+        contains=_names(od, "contains", w),
+    )
+
+
+def _obstacle_from(i: int, bv: Any) -> Obstacle:
+    w = f"obstacles[{i}]"
+    bd = _mapping(bv, w)
+    _no_unknown_keys(bd, {"name", "pose", "box", "model", "params"}, w)
+    if "pose" not in bd:
+        raise _fail(f"{w} ({_shown(bd.get('name'))})", "missing 'pose'")
+    return Obstacle(
+        name=bd.get("name"),
+        pose=Pose.from_value(bd["pose"], f"{w}.pose"),
+        box=_opt(bd, "box", lambda v, where: _vector(v, 3, where), w),  # type: ignore[arg-type]
+        model=_opt_str(bd, "model", w),
+        params=_params(bd, w),
+    )
 
 
 def _from_dict(data: Any) -> TaskSpec:
@@ -637,154 +812,90 @@ def _from_dict(data: Any) -> TaskSpec:
     _no_unknown_keys(d, {"name", "description", "robot", "objects", "places", "obstacles", "blocked",
                          "initial", "goal", "goal_robot"}, "task")
     name = d.get("name")
-    if not isinstance(name, str) or not name:
+    if name is None or name == "":
         raise _fail("task", "missing 'name'")
-
-    rd = _mapping(d.get("robot", {}) or {}, "robot")
-    _no_unknown_keys(rd, {"model", "base", "arm", "configs", "params"}, "robot")
-    configs = {}
-    for cname, cval in _mapping(rd.get("configs", {}) or {}, "robot.configs").items():
-        cd = _mapping(cval, f"robot.configs.{cname}")
-        _no_unknown_keys(cd, {"base", "arm"}, f"robot.configs.{cname}")
-        configs[str(cname)] = RobotConfig(BasePose.from_value(cd.get("base"), f"robot.configs.{cname}.base"),
-                                          _joint_values(cd.get("arm", {}) or {}, f"robot.configs.{cname}.arm"))
-    robot = RobotSpec(model=_opt_str(rd, "model", "robot") or "husky_ur5e",
-                      base=BasePose.from_value(rd.get("base", [0.0, 0.0, 0.0]), "robot.base"),
-                      arm=_joint_values(rd.get("arm", {}) or {}, "robot.arm"),
-                      configs=configs,
-                      params=dict(_mapping(rd.get("params", {}) or {}, "robot.params")))
-
-    places = []
-    for i, pv in enumerate(_list(d, "places", "")):
-        w = f"places[{i}]"
-        pd = _mapping(pv, w)
-        _no_unknown_keys(pd, {"name", "pose", "free_axes", "tool_only", "on_floor", "accepts", "base",
-                              "support"}, w)
-        if "joint" in pd or "value" in pd:
-            raise _fail(w, "a place is a pose; joint values belong to an articulated object's 'states'")
-        if "pose" not in pd:
-            raise _fail(f"{w} ({pd.get('name')})", "missing 'pose'")
-        places.append(Place(
-            name=pd.get("name"),
-            pose=Pose.from_value(pd["pose"], f"{w}.pose"),
-            free_axes=_names(pd, "free_axes", w),
-            tool_only=_bool(pd, "tool_only", False, w),
-            on_floor=_bool(pd, "on_floor", False, w),
-            accepts=_names(pd, "accepts", w),
-            base=BasePose.from_value(pd["base"], f"{w}.base") if pd.get("base") is not None else None,
-            support=_opt_str(pd, "support", w),
-        ))
-
-    objects = []
-    for i, ov in enumerate(_list(d, "objects", "")):
-        od = _mapping(ov, f"objects[{i}]")
-        w = f"objects[{i}] ({od.get('name')})"
-        _no_unknown_keys(od, {"name", "kind", "graspable", "model", "params", "grasp", "joint", "pose",
-                              "states", "contains"}, w)
-        states = []
-        for j, sv in enumerate(_list(od, "states", w)):
-            sw = f"{w}.states[{j}]"
-            sd = _mapping(sv, sw)
-            if "pose" in sd or "xyz" in sd:
-                raise _fail(sw, "an articulated object's states are joint values ('value'), not poses")
-            _no_unknown_keys(sd, {"name", "value", "opens", "base"}, sw)
-            if "value" not in sd:
-                raise _fail(sw, "missing joint 'value'")
-            states.append(JointState(
-                name=sd.get("name"),
-                value=_number(sd["value"], f"{sw}.value"),
-                opens=_bool(sd, "opens", False, sw),
-                base=BasePose.from_value(sd["base"], f"{sw}.base") if sd.get("base") is not None else None,
-            ))
-        kind = od.get("kind", "rigid")
-        objects.append(ObjectSpec(
-            name=od.get("name"),
-            kind=kind,
-            graspable=_bool(od, "graspable", True, w),
-            model=_opt_str(od, "model", w),
-            params=dict(_mapping(od.get("params", {}) or {}, f"{w}.params")),
-            grasp=Grasp.from_value(od["grasp"], f"{w}.grasp") if od.get("grasp") is not None else None,
-            joint=_opt_str(od, "joint", w),
-            pose=Pose.from_value(od["pose"], f"{w}.pose") if od.get("pose") is not None else None,
-            states=tuple(states),
-            contains=_names(od, "contains", w),
-        ))
-
-    obstacles = []
-    for i, bv in enumerate(_list(d, "obstacles", "")):
-        w = f"obstacles[{i}]"
-        bd = _mapping(bv, w)
-        _no_unknown_keys(bd, {"name", "pose", "box", "model", "params"}, w)
-        if "pose" not in bd:
-            raise _fail(f"{w} ({bd.get('name')})", "missing 'pose'")
-        obstacles.append(Obstacle(
-            name=bd.get("name"),
-            pose=Pose.from_value(bd["pose"], f"{w}.pose"),
-            box=_vector(bd["box"], 3, f"{w}.box") if bd.get("box") is not None else None,  # type: ignore
-            model=_opt_str(bd, "model", w),
-            params=dict(_mapping(bd.get("params", {}) or {}, f"{w}.params")),
-        ))
-
-    initial = {str(k): v for k, v in _mapping(d.get("initial", {}) or {}, "initial").items()}
-    goal = {str(k): v for k, v in _mapping(d.get("goal", {}) or {}, "goal").items()}
+    if not isinstance(name, str):
+        raise _fail("task", f"'name' must be a string, got {brief(name)} (quote it: name: \"123\")")
     return TaskSpec(
         name=name,
         description=d.get("description", "") or "",
-        robot=robot,
-        objects=tuple(objects),
-        places=tuple(places),
-        obstacles=tuple(obstacles),
+        robot=_robot_from(d),
+        objects=tuple(_object_from(i, v) for i, v in enumerate(_list(d, "objects", ""))),
+        places=tuple(_place_from(i, v) for i, v in enumerate(_list(d, "places", ""))),
+        obstacles=tuple(_obstacle_from(i, v) for i, v in enumerate(_list(d, "obstacles", ""))),
         blocked=_names(d, "blocked", ""),
-        initial=initial,
-        goal=goal,
+        initial={_key(k): v for k, v in _mapping(d.get("initial", {}) or {}, "initial").items()},
+        goal={_key(k): v for k, v in _mapping(d.get("goal", {}) or {}, "goal").items()},
         goal_robot=_opt_str(d, "goal_robot", "task"),
     )
 
 
 # ------------------------------------------------------------------------------------------- YAML I/O
+#: the largest task file :func:`load_task` reads (a real scene is a few kilobytes).
+MAX_TASK_FILE_BYTES = 4 * 1024 * 1024
+
+
 def _yaml_loader():
     import yaml
 
-    class _UniqueKeyLoader(yaml.SafeLoader):
-        """SafeLoader that rejects duplicate mapping keys (PyYAML silently keeps the last one)."""
+    class _TaskLoader(yaml.SafeLoader):
+        """SafeLoader that rejects duplicate keys (PyYAML silently keeps the last one), keys that are
+        not scalars and merge keys, and reads ``1e-3`` as a number (as YAML 1.2 does; YAML 1.1 needs a
+        dot and would read text)."""
 
     def construct_mapping(loader, node, deep=False):
         keys: set[Any] = set()
         for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                raise yaml.constructor.ConstructorError(
+                    None, None, "merge keys ('<<') are not supported; write the entries out",
+                    key_node.start_mark)
+            if not isinstance(key_node, yaml.ScalarNode):
+                raise yaml.constructor.ConstructorError(
+                    None, None, "a mapping key must be a name, not a list or a mapping", key_node.start_mark)
             key = loader.construct_object(key_node, deep=deep)
             if key in keys:
                 raise yaml.constructor.ConstructorError(
-                    None, None, f"duplicate key {key!r}", key_node.start_mark)
+                    None, None, f"duplicate key {brief(key)}", key_node.start_mark)
             keys.add(key)
         return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
 
-    _UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, construct_mapping)
-    return _UniqueKeyLoader
+    _TaskLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, construct_mapping)
+    _TaskLoader.add_implicit_resolver("tag:yaml.org,2002:float", _NUMBER_TEXT, list("-+0123456789."))
+    return _TaskLoader
+
+
+def _parse_yaml(text: str, path: Path) -> Any:
+    import yaml
+
+    try:
+        return yaml.load(text, Loader=_yaml_loader())  # noqa: S506 - a SafeLoader subclass
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
+        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        raise TaskSpecError(f"{path}: malformed YAML{at}: {brief(problem, 200)[1:-1]}") from None
+    except RecursionError:
+        raise TaskSpecError(f"{path}: the YAML is nested too deeply") from None
 
 
 def load_task(path: str | Path) -> TaskSpec:
     """Load and validate a task spec from a YAML file.
 
     Raises:
-        TaskSpecError: the file is missing, is not valid YAML (the message gives line and column), or the
-            spec is inconsistent (the message names the entry).
+        TaskSpecError: the file is missing, larger than :data:`MAX_TASK_FILE_BYTES`, is not valid YAML
+            (the message gives line and column), or the spec is inconsistent (the message names the entry).
     """
-    import yaml
-
     path = Path(path)
     try:
+        if path.stat().st_size > MAX_TASK_FILE_BYTES:
+            raise TaskSpecError(f"{path}: task file larger than {MAX_TASK_FILE_BYTES // (1024 * 1024)} MB")
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise TaskSpecError(f"{path}: no such task file") from None
     except (OSError, UnicodeDecodeError) as err:
-        raise TaskSpecError(f"{path}: cannot read task file ({err})") from None
-    try:
-        data = yaml.load(text, Loader=_yaml_loader())  # noqa: S506 - a SafeLoader subclass
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise TaskSpecError(f"{path}: malformed YAML{at}: {problem}") from None
+        raise TaskSpecError(f"{path}: cannot read task file ({brief(str(err), 120)[1:-1]})") from None
+    data = _parse_yaml(text, path)
     if data is None:
         raise TaskSpecError(f"{path}: empty task file")
     return TaskSpec.from_dict(data, source=str(path))
