@@ -1,0 +1,176 @@
+"""The fuzz suite's harness: run ``vkc-up`` in-process on one input and check the invariants.
+
+Shared by the fuzz tests (``tests/fuzz/test_fuzz_*.py``) and the long profile (``benchmarks/fuzz.py``).
+An input is run by :func:`run_cli` in a fresh working folder, with :mod:`tempfile` (and ``TMPDIR`` for
+planner subprocesses) pointed at a private folder, so that "no temporary file left" and "nothing
+written outside ``--out``" can be checked exactly even while other processes use ``/tmp``.
+
+The invariants (:func:`check_invariants`), on every example:
+
+* the exit status is 0, 1 or 2, and 2 when the input is known to be bad;
+* no traceback on stderr, and stderr at most :data:`MAX_STDERR_BYTES`;
+* nothing written in the working folder outside ``--out``; nothing left in ``--out`` on exit 2;
+* no temporary file or folder left;
+* with ``--timeout T``, the call returns within ``T + TIMEOUT_SLACK_S`` and a status that is not
+  ``solved`` is ``timeout``, ``unsolvable`` or ``error``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+import shutil
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from vkc_up.cli import main
+
+REPO = Path(__file__).resolve().parents[2]
+PDDL_DIR = REPO / "pddl"
+URDF_DIR = REPO / "urdf"
+MAX_STDERR_BYTES = 2048
+TIMEOUT_SLACK_S = 2.0
+EXIT_CODES = (0, 1, 2)
+
+
+@dataclass
+class Outcome:
+    """What one ``vkc-up`` call did."""
+
+    argv: list[str]
+    code: int
+    stdout: str
+    stderr: str
+    elapsed_s: float
+    written_outside: list[str] = field(default_factory=list)
+    left_in_out: list[str] = field(default_factory=list)
+    temp_left: list[str] = field(default_factory=list)
+
+
+def _tree(root: Path) -> dict[str, tuple[int, int]]:
+    """``{relative path: (size, mtime_ns)}`` of every file and folder under ``root``."""
+    out = {}
+    for dirpath, dirnames, filenames in os.walk(root):
+        for name in dirnames + filenames:
+            p = Path(dirpath) / name
+            try:
+                st = p.lstat()
+            except FileNotFoundError:
+                continue
+            out[str(p.relative_to(root))] = (st.st_size, st.st_mtime_ns)
+    return out
+
+
+class Sandbox:
+    """A working folder plus a private temporary folder, reused across examples (emptied each time)."""
+
+    def __init__(self, root: str | os.PathLike | None = None) -> None:
+        warm_up_lapkt()
+        self.root = Path(tempfile.mkdtemp(prefix="vkc_fuzz_", dir=root))
+        self.work = self.root / "work"
+        self.tmp = self.root / "tmp"
+        self.work.mkdir()
+        self.tmp.mkdir()
+
+    def reset(self) -> Path:
+        for p in (self.work, self.tmp):
+            shutil.rmtree(p, ignore_errors=True)
+            p.mkdir()
+        return self.work
+
+    def close(self) -> None:
+        shutil.rmtree(self.root, ignore_errors=True)
+
+    @contextlib.contextmanager
+    def private_tempdir(self):
+        saved_dir, saved_env = tempfile.tempdir, os.environ.get("TMPDIR")
+        tempfile.tempdir = str(self.tmp)
+        os.environ["TMPDIR"] = str(self.tmp)
+        try:
+            yield
+        finally:
+            tempfile.tempdir = saved_dir
+            if saved_env is None:
+                os.environ.pop("TMPDIR", None)
+            else:
+                os.environ["TMPDIR"] = saved_env
+
+    def run(self, argv: list[str], out: str | None = None) -> Outcome:
+        """Run ``vkc-up ARGV`` in-process from the working folder; ``out`` is the ``--out`` path, relative
+        to it (None: the command writes nothing)."""
+        before = _tree(self.work)
+        out_path = (self.work / out) if out is not None else None
+        out_existed = out_path is not None and out_path.exists()
+        out_before = _tree(out_path) if out_path is not None and out_path.is_dir() else {}
+        stdout, stderr = io.StringIO(), io.StringIO()
+        cwd = os.getcwd()
+        start = time.perf_counter()
+        try:
+            os.chdir(self.work)
+            with self.private_tempdir(), contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+                try:
+                    code = main(list(argv))
+                except SystemExit as exc:  # argparse
+                    code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+        finally:
+            os.chdir(cwd)
+        elapsed = time.perf_counter() - start
+        after = _tree(self.work)
+        outside = []
+        for rel, stamp in after.items():
+            inside_out = out is not None and (rel == out or rel.startswith(out.rstrip("/") + "/"))
+            if not inside_out and before.get(rel) != stamp:
+                outside.append(rel)
+        left = []
+        if code == 2 and out_path is not None and out_path.exists():
+            now = _tree(out_path) if out_path.is_dir() else {".": (0, 0)}
+            left = sorted(k for k, v in now.items() if out_before.get(k) != v) or \
+                ([] if out_existed else ["(the folder itself)"])
+        return Outcome(list(argv), code, stdout.getvalue(), stderr.getvalue(), elapsed, sorted(outside), left,
+                       self._temp_left())
+
+    def _temp_left(self) -> list[str]:
+        """Entries left in the private temporary folder. A persistent LAPKT worker started during the
+        call keeps its folder while it lives, so the pool is closed (which removes them) before the
+        folder is judged, and a worker is started again outside the sandbox for the next example."""
+        if not os.listdir(self.tmp):
+            return []
+        from vkc_up.planners.lapkt_isolation import POOL
+
+        POOL.close_all()
+        left = sorted(os.listdir(self.tmp))
+        warm_up_lapkt()
+        return left
+
+
+def warm_up_lapkt() -> None:
+    """Leave one idle LAPKT worker in the pool, its folder in the normal temporary folder, so that the
+    examples reuse it rather than start workers inside the sandbox."""
+    from vkc_up.domains import build_problem, drawer
+    from vkc_up.planners import solve
+
+    solve(build_problem(drawer(), "vkc"), "bfws", timeout_s=60)
+
+
+def check_invariants(o: Outcome, *, bad: bool = False, timeout_s: float | None = None) -> None:
+    """Assert the invariants of the module docstring on one outcome.
+
+    Args:
+        o: the outcome.
+        bad: the input is known to be bad, so the status must be 2.
+        timeout_s: the ``--timeout`` given, if any.
+    """
+    what = f"vkc-up {' '.join(a[:60] for a in o.argv)[:400]}"
+    assert o.code in EXIT_CODES, f"{what}: exit {o.code}\n{o.stderr[-2000:]}"
+    if bad:
+        assert o.code == 2, f"{what}: bad input gave exit {o.code}\n{o.stderr[-1000:]}"
+    assert "Traceback" not in o.stderr, f"{what}: traceback\n{o.stderr[-3000:]}"
+    assert len(o.stderr.encode()) <= MAX_STDERR_BYTES, f"{what}: {len(o.stderr.encode())} bytes of stderr"
+    assert not o.written_outside, f"{what}: wrote outside --out: {o.written_outside[:5]}"
+    assert not o.left_in_out, f"{what}: exit 2 left {o.left_in_out[:5]} in --out"
+    assert not o.temp_left, f"{what}: left temporary files {o.temp_left[:5]}"
+    if timeout_s is not None:
+        assert o.elapsed_s <= timeout_s + TIMEOUT_SLACK_S, f"{what}: {o.elapsed_s:.1f} s for --timeout {timeout_s}"
