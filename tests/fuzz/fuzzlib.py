@@ -64,6 +64,12 @@ def _tree(root: Path) -> dict[str, tuple[int, int]]:
     return out
 
 
+def _within(rel: str, out: str) -> bool:
+    """Whether ``rel`` is the output ``out``, inside it, or a folder made to hold it."""
+    out = os.path.normpath(out)
+    return rel == out or rel.startswith(out + "/") or out.startswith(rel + "/")
+
+
 class Sandbox:
     """A working folder plus a private temporary folder, reused across examples (emptied each time)."""
 
@@ -98,13 +104,18 @@ class Sandbox:
             else:
                 os.environ["TMPDIR"] = saved_env
 
-    def run(self, argv: list[str], out: str | None = None) -> Outcome:
-        """Run ``vkc-up ARGV`` in-process from the working folder; ``out`` is the ``--out`` path, relative
-        to it (None: the command writes nothing)."""
+    def run(self, argv: list[str], out: str | list[str] | None = None) -> Outcome:
+        """Run ``vkc-up ARGV`` in-process from the working folder.
+
+        Args:
+            argv: the arguments.
+            out: the output path(s) the command may write (``--out``, and ``--map`` for ``chain``),
+                relative to the working folder; None if it writes nothing.
+        """
+        outs = [] if out is None else [out] if isinstance(out, str) else list(out)
         before = _tree(self.work)
-        out_path = (self.work / out) if out is not None else None
-        out_existed = out_path is not None and out_path.exists()
-        out_before = _tree(out_path) if out_path is not None and out_path.is_dir() else {}
+        existed = {o: (self.work / o).exists() for o in outs}
+        out_before = {o: _tree(self.work / o) if (self.work / o).is_dir() else {} for o in outs}
         stdout, stderr = io.StringIO(), io.StringIO()
         cwd = os.getcwd()
         start = time.perf_counter()
@@ -119,16 +130,21 @@ class Sandbox:
             os.chdir(cwd)
         elapsed = time.perf_counter() - start
         after = _tree(self.work)
-        outside = []
-        for rel, stamp in after.items():
-            inside_out = out is not None and (rel == out or rel.startswith(out.rstrip("/") + "/"))
-            if not inside_out and before.get(rel) != stamp:
-                outside.append(rel)
+        outside = [rel for rel, stamp in after.items()
+                   if before.get(rel) != stamp and not any(_within(rel, o) for o in outs)]
         left = []
-        if code == 2 and out_path is not None and out_path.exists():
-            now = _tree(out_path) if out_path.is_dir() else {".": (0, 0)}
-            left = sorted(k for k, v in now.items() if out_before.get(k) != v) or \
-                ([] if out_existed else ["(the folder itself)"])
+        if code == 2:
+            for o in outs:
+                p = self.work / o
+                if not p.exists():
+                    continue
+                now = _tree(p) if p.is_dir() else {}
+                changed = sorted(f"{o}/{k}" for k, v in now.items() if out_before[o].get(k) != v)
+                if not existed[o]:
+                    changed = changed or [o]
+                elif p.is_file() and before.get(o) != after.get(o):
+                    changed.append(o)
+                left += changed
         return Outcome(list(argv), code, stdout.getvalue(), stderr.getvalue(), elapsed, sorted(outside), left,
                        self._temp_left())
 

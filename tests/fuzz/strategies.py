@@ -1,0 +1,399 @@
+"""Hypothesis strategies for the four input kinds of the fuzz suite, and one runner per kind.
+
+Each ``*_case`` strategy draws one input (files to write plus a ``vkc-up`` argument vector); each
+``run_*`` function writes it into a :class:`fuzzlib.Sandbox`, runs it and checks the invariants
+(:func:`fuzzlib.check_invariants`). The test modules and ``benchmarks/fuzz.py`` share them.
+
+* **task specs**: the specs of the generated tasks (``vkc_up.domains.get_task``) as plain data,
+  mutated by key deletion, type swaps, NaN / inf / huge / negative numbers, long or odd strings,
+  unknown and non-string keys, names copied from other entries, shared (aliased) structures that expand
+  exponentially, deep nesting, and a few text-level edits of the YAML;
+* **PDDL**: token-level mutations (delete, duplicate, swap, replace, deep nesting, truncation) of the
+  repository's ``pddl/`` domains and problems;
+* **URDF**: structural mutations of ``urdf/*.urdf`` (elements removed or duplicated, attributes set to
+  junk, names clashing, joint loops, entity declarations, truncation);
+* **CLI argument vectors**: sub-commands with flags drawn from their real ones and values drawn from
+  valid and junk pools.
+"""
+
+from __future__ import annotations
+
+import copy
+import re
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import yaml
+from hypothesis import strategies as st
+
+from fuzzlib import PDDL_DIR, URDF_DIR, Sandbox, check_invariants
+
+#: the planner time budget of every fuzzed ``plan`` / ``solve`` call (s).
+FUZZ_TIMEOUT_S = 3.0
+
+
+@dataclass
+class Case:
+    """One fuzz input: files to write into the working folder, the arguments, and what to expect."""
+
+    files: dict[str, str]
+    argv: list[str]
+    out: str | list[str] | None = None
+    bad: bool = False
+    timeout_s: float | None = None
+    notes: list[str] = field(default_factory=list)
+
+
+def run_case(box: Sandbox, case: Case):
+    """Write the case's files, run it and check the invariants; returns the outcome."""
+    work = box.reset()
+    (work / "dir").mkdir()
+    for name, text in case.files.items():
+        (work / name).write_text(text, encoding="utf-8")
+    outcome = box.run(case.argv, out=case.out)
+    check_invariants(outcome, bad=case.bad, timeout_s=case.timeout_s)
+    return outcome
+
+
+# ------------------------------------------------------------------------------------------ values
+JUNK_SCALARS = st.one_of(
+    st.none(), st.booleans(),
+    st.integers(min_value=-(10 ** 6), max_value=10 ** 6),
+    st.sampled_from([10 ** 400, -(10 ** 40), 2 ** 63, 0, -1]),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.sampled_from([1e308, -1e308, 5e-324, -0.0, float("nan"), float("inf")]),
+    st.text(max_size=12),
+    st.sampled_from(["", " ", "x" * 5000, "1e-3", "é", "null", "~", "\x00", "a:b", "-", "../x", "<<"]),
+)
+
+
+def _nested(depth: int):
+    value: list = []
+    for _ in range(depth):
+        value = [value]
+    return value
+
+
+def _alias_bomb(levels: int):
+    """A structure of shared lists: YAML writes it with anchors in a few hundred bytes, but it expands
+    to ``9 ** levels`` items."""
+    value: list = [1] * 9
+    for _ in range(levels):
+        value = [value] * 9
+    return value
+
+
+JUNK_VALUES = st.one_of(
+    JUNK_SCALARS,
+    st.lists(JUNK_SCALARS, max_size=4),
+    st.dictionaries(st.text(max_size=6), JUNK_SCALARS, max_size=3),
+    st.integers(min_value=2, max_value=400).map(_nested),
+    st.integers(min_value=1, max_value=7).map(_alias_bomb),
+)
+NON_STRING_KEYS = st.one_of(st.integers(-5, 5), st.booleans(), st.none(), st.floats(allow_nan=False))
+
+
+# -------------------------------------------------------------------------------------- task specs
+@lru_cache(maxsize=None)
+def _base_specs() -> tuple[tuple[str, dict], ...]:
+    from vkc_up.domains import get_task
+
+    tasks = [get_task("drawer"), get_task("door"), get_task("arena"), get_task("rearrange", objects=2),
+             get_task("rearrange", objects=3, seed=4)]
+    return tuple((t.name, t.to_dict()) for t in tasks)
+
+
+def _paths(d, pre=(), seen=None):
+    """Every key path of ``d``, entering each container once (earlier mutations may have put shared
+    or very deep structures in) and at most 12 levels deep."""
+    seen = set() if seen is None else seen
+    if id(d) in seen or len(pre) >= 12:
+        return
+    seen.add(id(d))
+    items = list(d.items()) if isinstance(d, dict) else list(enumerate(d)) if isinstance(d, list) else []
+    for k, v in items:
+        yield pre + (k,)
+        yield from _paths(v, pre + (k,), seen)
+
+
+def _parent(data, path):
+    for k in path[:-1]:
+        data = data[k]
+    return data
+
+
+def _strings_of(data) -> list[str]:
+    out = []
+    for p in _paths(data):
+        v = _parent(data, p)[p[-1]]
+        if isinstance(v, str):
+            out.append(v)
+    return out or ["x"]
+
+
+@st.composite
+def _mutate_spec(draw, data: dict) -> dict:
+    paths = list(_paths(data))
+    kind = draw(st.sampled_from(["delete", "junk", "swap", "unknown_key", "non_str_key", "copy_name",
+                                 "alias", "deep", "number"]))
+    path = draw(st.sampled_from(paths))
+    parent = _parent(data, path)
+    key = path[-1]
+    if kind == "delete":
+        del parent[key]
+    elif kind == "junk":
+        parent[key] = draw(JUNK_VALUES)
+    elif kind == "swap":
+        v = parent[key]
+        parent[key] = {"v": v} if isinstance(v, list) else list(v.values()) if isinstance(v, dict) else \
+            [v] if draw(st.booleans()) else str(v)
+    elif kind in ("unknown_key", "non_str_key"):
+        target = parent if isinstance(parent, dict) else data
+        new_key = draw(st.text(min_size=1, max_size=8)) if kind == "unknown_key" else draw(NON_STRING_KEYS)
+        target[new_key] = draw(JUNK_SCALARS)
+    elif kind == "copy_name":
+        parent[key] = draw(st.sampled_from(_strings_of(data)))
+    elif kind == "alias":
+        parent[key] = _alias_bomb(draw(st.integers(2, 8)))
+    elif kind == "deep":
+        parent[key] = _nested(draw(st.integers(50, 3000)))
+    else:
+        parent[key] = draw(st.sampled_from([float("nan"), float("inf"), -float("inf"), 10 ** 400, -1e-300,
+                                            1e300, -5, 0]))
+    return data
+
+
+def _text_edit(text: str, draw) -> str:
+    i = draw(st.integers(0, max(len(text) - 1, 0)))
+    edit = draw(st.sampled_from(["cut", "insert", "truncate", "tab"]))
+    if edit == "cut":
+        return text[:i] + text[i + draw(st.integers(1, 20)):]
+    if edit == "insert":
+        return text[:i] + draw(st.sampled_from([":", "- ", "[", "{", "&a ", "*a", "!!python/object ", "? ", "%",
+                                                "\t", "'", '"', "<<: *a\n"])) + text[i:]
+    if edit == "truncate":
+        return text[:i]
+    return text.replace("  ", "\t", 1)
+
+
+def _dump(data) -> str:
+    return yaml.safe_dump(data, sort_keys=False, width=10 ** 6)
+
+
+@st.composite
+def spec_case(draw) -> Case:
+    """A task spec mutated 0-3 times, run through ``export`` (building both encodings' PDDL) or
+    ``plan`` (with a time budget)."""
+    name, data = draw(st.sampled_from(_base_specs()))
+    data = copy.deepcopy(data)
+    for _ in range(draw(st.integers(0, 3))):
+        data = draw(_mutate_spec(data))
+    try:
+        text = _dump(data)
+    except (yaml.YAMLError, RecursionError):
+        text = _dump({"name": name, "junk": "unrepresentable"})
+    if draw(st.integers(0, 9)) == 0:
+        text = _text_edit(text, draw)
+    encoding = draw(st.sampled_from(["vkc", "conventional"]))
+    if draw(st.integers(0, 4)) == 0:
+        argv = ["plan", "--task", "t.yaml", "--domain", encoding, "--timeout", str(FUZZ_TIMEOUT_S)]
+        return Case({"t.yaml": text}, argv, timeout_s=FUZZ_TIMEOUT_S)
+    argv = ["export", "--task", "t.yaml", "--domain", encoding, "--out", "o"] + \
+        (["--spec"] if draw(st.booleans()) else [])
+    return Case({"t.yaml": text}, argv, out="o")
+
+
+# ------------------------------------------------------------------------------------------------ PDDL
+_PDDL_TOKEN = re.compile(r"\(|\)|[^\s()]+|\s+")
+PDDL_JUNK = ["(", ")", "((((", "))))", ":requirements", ":strips", ":typing", "-", "?x", "?", "and", "or", "not",
+             "either", "forall", "exists", "when", "=", ":action", ":parameters", ":precondition", ":effect",
+             ":objects", ":init", ":goal", ":types", ":predicates", ":domain", "object", "9" * 400, "x" * 3000,
+             "é", ";", "\"", "#t", "define", "increase", ":durative-action", ":constants"]
+PDDL_SAMPLES = ["vkc/drawer", "vkc/door", "vkc/arena", "vkc/rearrange_m2_s0", "conventional/drawer",
+                "conventional/rearrange_m2_s0"]
+
+
+@lru_cache(maxsize=None)
+def _pddl_tokens(sample: str, which: str) -> tuple[str, ...]:
+    return tuple(_PDDL_TOKEN.findall((PDDL_DIR / sample / f"{which}.pddl").read_text()))
+
+
+@st.composite
+def _mutate_tokens(draw, tokens: list[str]) -> list[str]:
+    words = [i for i, t in enumerate(tokens) if not t.isspace()]
+    for _ in range(draw(st.integers(1, 4))):
+        if not words:
+            break
+        i = draw(st.sampled_from(words))
+        kind = draw(st.sampled_from(["delete", "duplicate", "swap", "replace", "junk", "nest", "truncate"]))
+        if kind == "delete":
+            tokens[i] = ""
+        elif kind == "duplicate":
+            tokens[i] = tokens[i] + " " + tokens[i]
+        elif kind == "swap":
+            j = draw(st.sampled_from(words))
+            tokens[i], tokens[j] = tokens[j], tokens[i]
+        elif kind == "replace":
+            tokens[i] = tokens[draw(st.sampled_from(words))]
+        elif kind == "junk":
+            tokens[i] = draw(st.sampled_from(PDDL_JUNK))
+        elif kind == "nest":
+            n = draw(st.integers(10, 3000))
+            tokens[i] = "(" * n + tokens[i] + ")" * n
+        else:
+            del tokens[i:]
+            break
+    return tokens
+
+
+@st.composite
+def pddl_case(draw) -> Case:
+    """A domain and problem of ``pddl/``, one or both mutated, solved with a time budget."""
+    sample = draw(st.sampled_from(PDDL_SAMPLES))
+    files = {}
+    which = draw(st.sampled_from(["domain", "problem", "both"]))
+    for part in ("domain", "problem"):
+        tokens = list(_pddl_tokens(sample, part))
+        if which in (part, "both"):
+            tokens = draw(_mutate_tokens(tokens))
+        files[f"{part}.pddl"] = "".join(tokens)
+    planner = draw(st.sampled_from(["bfws", "iws", "bfws", "fd"]))
+    argv = ["solve", "domain.pddl", "problem.pddl", "--planner", planner, "--timeout", str(FUZZ_TIMEOUT_S)]
+    return Case(files, argv, timeout_s=FUZZ_TIMEOUT_S)
+
+
+# ------------------------------------------------------------------------------------------------ URDF
+#: object URDF -> its attach link (``vkc-up chain --object F --attach LINK``).
+URDF_OBJECTS = {"cube": "cube_cube_link", "stick": "stick_stick_link", "cabinet": "cabinet_handle_link",
+                "drawer": "drawer_handle_link", "door": "door_handle_link", "table": "table_base_link"}
+URDF_JUNK_VALUES = ["nan 0 0", "inf inf inf", "1e999 0 0", "a b c", "", "0 0 0", "1 2", "1 2 3 4", "-1",
+                    "0", "1e308", "floating", "planar", "continuous", "bogus", "x" * 3000, "é", "-0"]
+
+
+@lru_cache(maxsize=None)
+def _urdf_text(stem: str) -> str:
+    return (URDF_DIR / f"{stem}.urdf").read_text()
+
+
+def _elements(root: ET.Element) -> list[tuple[ET.Element, ET.Element]]:
+    """(parent, child) pairs of every element below the root."""
+    return [(p, c) for p in root.iter() for c in p]
+
+
+@st.composite
+def _mutate_urdf(draw, root: ET.Element) -> ET.Element:
+    for _ in range(draw(st.integers(1, 3))):
+        pairs = _elements(root)
+        if not pairs:
+            break
+        parent, child = draw(st.sampled_from(pairs))
+        kind = draw(st.sampled_from(["remove", "duplicate", "attribute", "rename_clash", "loop", "tag"]))
+        if kind == "remove":
+            parent.remove(child)
+        elif kind == "duplicate":
+            parent.append(copy.deepcopy(child))
+        elif kind == "attribute":
+            attrs = sorted(child.attrib) or ["name"]
+            child.set(draw(st.sampled_from(attrs)), draw(st.sampled_from(URDF_JUNK_VALUES)))
+        elif kind == "rename_clash":
+            names = [e.get("name") for e in root.iter() if e.get("name")] or ["x"]
+            child.set("name", draw(st.sampled_from(names)))
+        elif kind == "loop":
+            links = [e.get("name") for e in root.findall("link")] or ["x"]
+            joint = ET.SubElement(root, "joint", name=f"loop_{len(root)}", type="fixed")
+            ET.SubElement(joint, "parent", link=draw(st.sampled_from(links)))
+            ET.SubElement(joint, "child", link=draw(st.sampled_from(links)))
+        else:
+            child.tag = draw(st.sampled_from(["link", "joint", "visual", "collision", "inertial", "limit",
+                                              "origin", "mesh", "bogus"]))
+    return root
+
+
+@st.composite
+def urdf_case(draw) -> Case:
+    """An object URDF (or, rarely, the robot's) structurally mutated, exported by ``chain``."""
+    stem = draw(st.sampled_from(sorted(URDF_OBJECTS) + ["husky_ur5e"] * 1))
+    root = draw(_mutate_urdf(ET.fromstring(_urdf_text(stem))))
+    text = ET.tostring(root, encoding="unicode")
+    edit = draw(st.integers(0, 11))
+    if edit == 0:
+        text = text[: draw(st.integers(0, len(text)))]
+    elif edit == 1:  # an entity bomb in a DOCTYPE
+        text = ('<?xml version="1.0"?>\n<!DOCTYPE r [<!ENTITY a "aaaaaaaaaa">'
+                '<!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;"><!ENTITY c "&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;">]>\n'
+                + text.replace('name="', 'name="&c;', 1))
+    if stem == "husky_ur5e":
+        argv = ["chain", "--robot", "m.urdf", "--out", "o/v.urdf"]
+    else:
+        argv = ["chain", "--object", "m.urdf", "--attach", URDF_OBJECTS[stem], "--out", "o/v.urdf"]
+    return Case({"m.urdf": text}, argv, out="o")
+
+
+# ------------------------------------------------------------------------------------- CLI arguments
+def _chain_outputs(argv: list[str]) -> list[str]:
+    """What ``chain`` may write: the last ``--out`` and ``--map`` values (argparse keeps the last), the
+    map defaulting to the URDF path with ``.json``."""
+    import os
+
+    def last(flag):
+        idx = [i for i, a in enumerate(argv[:-1]) if a == flag]
+        return argv[idx[-1] + 1] if idx else None
+
+    urdf = last("--out") or "o"
+    jmap = last("--map") or os.path.splitext(urdf)[0] + ".json"
+    return [urdf, jmap]
+
+
+VALUE_POOL = ["0", "1", "2", "-1", "-5", "nan", "inf", "-inf", "1e9", "9" * 50, "0.5", "", " ", "x", "x" * 3000,
+              "--", "-", "drawer", "door", "arena", "rearrange", "vkc", "conventional", "fd", "bfws", "iws",
+              "fd:astar-blind", "fd:'astar(nosuch())'", "rrt", "trajopt", "toppra", "ruckig", "missing.yaml",
+              "dir", "file.txt", "/dev/null", "o", "o/v.urdf", "v.json", "a=1", "=", "é", "t.yaml"]
+COMMAND_FLAGS = {
+    "plan": ["--task", "--objects", "--seed", "--domain", "--planner", "--json"],
+    "export": ["--task", "--objects", "--seed", "--domain", "--spec", "--json"],
+    "solve": ["--planner", "--json"],
+    "chain": ["--robot", "--object", "--attach", "--grasp", "--object-pose", "--object-q", "--robot-q", "--base",
+              "--ee", "--name", "--prefix", "--joint-type", "--axis", "--map", "--json"],
+    "demo": ["--objects", "--domain", "--motion", "--timing", "--seed", "--budget", "--no-render", "--json"],
+    "bench": [],
+    "frobnicate": [],
+}
+#: flags that take no value, and how many values the others take
+ARITY = {"--json": 0, "--spec": 0, "--no-render": 0, "--grasp": 7, "--object-pose": 7, "--base": 3, "--axis": 3}
+
+
+@st.composite
+def cli_case(draw) -> Case:
+    """A sub-command with flags from its real ones and values from :data:`VALUE_POOL`.
+
+    ``plan`` and ``solve`` always get ``--timeout``, ``export`` and ``chain`` always ``--out`` (so
+    that "nothing outside --out" is checkable); ``demo`` always gets a task that cannot load (a full
+    motion run per example would take minutes), and ``bench`` is fuzzed only at its argument parser.
+    """
+    command = draw(st.sampled_from(sorted(COMMAND_FLAGS)))
+    argv = [command]
+    files = {"file.txt": "not a task\n", "t.yaml": "name: t\nobjects: 3\n"}
+    for flag in draw(st.lists(st.sampled_from(COMMAND_FLAGS[command] or ["--x"]), max_size=5)):
+        argv.append(flag)
+        argv += [draw(st.sampled_from(VALUE_POOL)) for _ in range(ARITY.get(flag, 1))]
+    if draw(st.integers(0, 6)) == 0:
+        argv.append(draw(st.sampled_from(VALUE_POOL + ["--help", "-h", "--nope"])))
+    timeout = None
+    out = None
+    if command in ("plan", "solve"):
+        timeout = FUZZ_TIMEOUT_S
+        argv += ["--timeout", str(timeout)]
+    if command == "solve":
+        argv[1:1] = [draw(st.sampled_from([str(PDDL_DIR / "vkc/drawer/domain.pddl"), "file.txt", "missing"])),
+                     draw(st.sampled_from([str(PDDL_DIR / "vkc/drawer/problem.pddl"), "file.txt", "dir"]))]
+    if command in ("export", "chain", "demo"):
+        out = "o"
+        argv += ["--out", draw(st.sampled_from(["o", "o/v.urdf", "o/x"]))]
+    if command == "demo":
+        argv += ["--task", draw(st.sampled_from(["missing.yaml", "file.txt", "t.yaml", "kitchen"]))]
+    if command == "chain":
+        out = _chain_outputs(argv)
+    if command == "plan" and "--objects" in argv:
+        argv += ["--objects", draw(st.sampled_from(["1", "2", "3", "0", "-1", "300", "x"]))]
+    return Case(files, argv, out=out, timeout_s=timeout)
