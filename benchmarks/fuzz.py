@@ -63,6 +63,9 @@ def fuzz_kind(kind: str, examples: int, max_seconds: float | None, rng_seed: int
             strategies.run_case(box, case)
         except AssertionError as err:
             failures.append({"argv": [a[:200] for a in case.argv], "error": str(err)[:1500]})
+        except Exception as err:  # the harness itself failed on this input: counted, the run goes on
+            failures.append({"argv": [a[:200] for a in case.argv],
+                             "error": f"harness: {type(err).__name__}: {str(err)[:1500]}"})
 
     try:
         prop()

@@ -64,6 +64,20 @@ def _tree(root: Path) -> dict[str, tuple[int, int]]:
     return out
 
 
+def _exists(p: Path) -> bool:
+    try:
+        return p.exists()
+    except OSError:  # a name too long for the file system
+        return False
+
+
+def _is_dir(p: Path) -> bool:
+    try:
+        return p.is_dir()
+    except OSError:
+        return False
+
+
 def _within(rel: str, out: str) -> bool:
     """Whether ``rel`` is the output ``out``, inside it, or a folder made to hold it."""
     out = os.path.normpath(out)
@@ -114,8 +128,8 @@ class Sandbox:
         """
         outs = [] if out is None else [out] if isinstance(out, str) else list(out)
         before = _tree(self.work)
-        existed = {o: (self.work / o).exists() for o in outs}
-        out_before = {o: _tree(self.work / o) if (self.work / o).is_dir() else {} for o in outs}
+        existed = {o: _exists(self.work / o) for o in outs}
+        out_before = {o: _tree(self.work / o) if _is_dir(self.work / o) else {} for o in outs}
         stdout, stderr = io.StringIO(), io.StringIO()
         cwd = os.getcwd()
         start = time.perf_counter()
@@ -136,9 +150,9 @@ class Sandbox:
         if code == 2:
             for o in outs:
                 p = self.work / o
-                if not p.exists():
+                if not _exists(p):
                     continue
-                now = _tree(p) if p.is_dir() else {}
+                now = _tree(p) if _is_dir(p) else {}
                 changed = sorted(f"{o}/{k}" for k, v in now.items() if out_before[o].get(k) != v)
                 if not existed[o]:
                     changed = changed or [o]

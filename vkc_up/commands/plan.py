@@ -64,17 +64,38 @@ def format_result(res, task_name: str, header: str | None = None) -> str:
     return "\n".join(lines)
 
 
+def timeout_result(err, planner: str, domain: str, time_build_s: float):
+    """The :class:`~vkc_up.planners.PlanResult` of a call whose deadline ran out before the planner ran
+    (``err``: the :class:`~vkc_up.deadline.DeadlineExceeded`)."""
+    from vkc_up.planners.result import PlanResult, PlanStats
+
+    stats = PlanStats(time_build_s=time_build_s, time_total_s=time_build_s)
+    return PlanResult("timeout", planner, domain, [], stats, str(err))
+
+
+def solve_within(problem, planner: str, deadline, domain: str, time_build_s: float):
+    """Solve with the time the deadline has left; a timeout result if none is left."""
+    from vkc_up.deadline import DeadlineExceeded
+    from vkc_up.planners import solve
+
+    try:  # deadline: the task was built; the planner gets what is left
+        deadline.check("building the task")
+    except DeadlineExceeded as err:
+        return timeout_result(err, planner, domain, time_build_s)
+    return solve(problem, planner, timeout_s=deadline.remaining(), domain=domain, time_build_s=time_build_s)
+
+
 def run(args: argparse.Namespace) -> int:
     import time
 
+    from vkc_up.deadline import Deadline
     from vkc_up.domains import build_problem
-    from vkc_up.planners import solve
 
-    start = time.perf_counter()
+    deadline = Deadline(args.timeout)
     task = task_from_args(args)
     problem = build_problem(task, args.domain)
-    build = time.perf_counter() - start
-    res = solve(problem, args.planner, timeout_s=args.timeout, domain=args.domain, time_build_s=build)
+    build = time.perf_counter() - deadline.start
+    res = solve_within(problem, args.planner, deadline, args.domain, build)
     if args.json:
         emit_json(res.to_dict() | {"task": task.name})
     else:
@@ -94,6 +115,6 @@ def register(subparsers) -> None:
     add_task_arguments(p)
     p.add_argument("--planner", default=DEFAULT_PLANNER, help=f"planner (default {DEFAULT_PLANNER})")
     p.add_argument("--timeout", type=positive_float, default=None, metavar="SEC",
-                   help="planner time budget in seconds (default: none)")
+                   help="time budget of the whole call in seconds: building, grounding and search (default: none)")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.set_defaults(func=run)

@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 
 from vkc_up.commands._common import emit_json, positive_float
+from vkc_up.deadline import DeadlineExceeded
 from vkc_up.errors import PlanningError, brief
 
 
@@ -56,6 +57,8 @@ def read_pddl(domain_path: str, problem_path: str):
             raise PlanningError(f"{path}: no such {label} file")
     try:
         problem = PDDLReader().parse_problem(domain_path, problem_path)
+    except DeadlineExceeded:
+        raise
     except Exception as err:  # pyparsing / UP errors of many kinds; the user gets one line
         problem_err = err
     else:
@@ -63,6 +66,8 @@ def read_pddl(domain_path: str, problem_path: str):
         return problem
     try:  # which file is at fault? parse the domain alone
         PDDLReader().parse_problem(domain_path, None)
+    except DeadlineExceeded:
+        raise
     except Exception as err:
         raise PlanningError(f"{domain_path}: cannot parse PDDL domain: {_first_line(err)}") from None
     _check_same_domain(domain_path, problem_path)
@@ -71,22 +76,31 @@ def read_pddl(domain_path: str, problem_path: str):
 
 
 def _domain_name(path: str) -> str:
-    return _declared_name(path, "domain") or Path(path).stem
+    try:
+        return _declared_name(path, "domain") or Path(path).stem
+    except OSError:
+        return Path(path).stem
 
 
 def run(args: argparse.Namespace) -> int:
-    from vkc_up.commands.plan import format_result
-    from vkc_up.planners import solve
+    from vkc_up.commands.plan import format_result, solve_within, timeout_result
+    from vkc_up.deadline import Deadline
 
-    start = time.perf_counter()
-    problem = read_pddl(args.domain_file, args.problem_file)
-    build = time.perf_counter() - start
-    res = solve(problem, args.planner, timeout_s=args.timeout, domain=_domain_name(args.domain_file),
-                time_build_s=build)
-    if args.json:
-        emit_json(res.to_dict() | {"task": problem.name})
+    deadline = Deadline(args.timeout)
+    try:  # deadline: UP's reader has no check points of its own; a timer stops it
+        with deadline.interrupting("reading the PDDL files"):
+            problem = read_pddl(args.domain_file, args.problem_file)
+    except DeadlineExceeded as err:
+        build, name = time.perf_counter() - deadline.start, None
+        res = timeout_result(err, args.planner, _domain_name(args.domain_file), build)
     else:
-        print(format_result(res, problem.name, header=f"problem {problem.name} of domain {res.domain}"))
+        name, build = problem.name, time.perf_counter() - deadline.start
+        res = solve_within(problem, args.planner, deadline, _domain_name(args.domain_file), build)
+    name = name or Path(args.problem_file).stem
+    if args.json:
+        emit_json(res.to_dict() | {"task": name})
+    else:
+        print(format_result(res, name, header=f"problem {name} of domain {res.domain}"))
     return 0 if res.solved else 1
 
 
@@ -99,6 +113,6 @@ def register(subparsers) -> None:
     p.add_argument("problem_file", metavar="PROBLEM.pddl")
     p.add_argument("--planner", default=DEFAULT_PLANNER, help=f"planner (default {DEFAULT_PLANNER})")
     p.add_argument("--timeout", type=positive_float, default=None, metavar="SEC",
-                   help="planner time budget in seconds (default: none)")
+                   help="time budget of the whole call in seconds: reading, grounding and search (default: none)")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.set_defaults(func=run)

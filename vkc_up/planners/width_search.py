@@ -261,6 +261,7 @@ def _solve_with_worker(problem, opts, timeout, stats, finish, worker_cpu, c0, t0
     """The body of :func:`solve` once a worker is held (``held[0]``; replaced after a crash)."""
     import gc
 
+    from vkc_up.deadline import Deadline, DeadlineExceeded
     from vkc_up.planners.grounding import ground
     from vkc_up.planners.lapkt_isolation import POOL, LapktCrashed, LapktTimeout, StreamedTask
     from vkc_up.planners.strips import StripsStream, compile_strips
@@ -272,8 +273,11 @@ def _solve_with_worker(problem, opts, timeout, stats, finish, worker_cpu, c0, t0
     fresh = held[0].requests == 0
     handover.attach(held[0])
 
+    deadline = Deadline(timeout, start=t0)
+
     def push(message: dict) -> None:
         nonlocal fresh
+        deadline.check("grounding")  # deadline: between chunks, so the worker gets whole frames
         if message["cmd"] == "atoms" and held and not held[0].fits(kinds, len(message["atoms"]), 0):
             # LAPKT's static scratch sets in this worker are too small for the task's atoms: a fresh
             # worker (it boots while grounding goes on)
@@ -287,7 +291,14 @@ def _solve_with_worker(problem, opts, timeout, stats, finish, worker_cpu, c0, t0
     gc_was_enabled = gc.isenabled()
     gc.disable()  # grounding allocates ~10^5 small tuples and no cycles: the collector only costs
     try:
-        lifted, ground_task = ground(problem, opts.grounder, sink=sink)
+        try:
+            lifted, ground_task = ground(problem, opts.grounder, sink=sink)
+        except DeadlineExceeded as err:  # deadline: the worker holds a partial task; discard it
+            for worker in held:
+                worker.close()
+            held.clear()
+            stats.time_ground_s = time.perf_counter() - t0
+            return finish("timeout", str(err))
         streamed = sink is not None and sink.started
         if streamed:
             strips = sink.finish()
