@@ -356,3 +356,29 @@ def test_no_pybullet_banner_before_an_error_line(tmp_path):
 def test_too_many_objects_is_a_clear_error_not_a_7_gb_process(box):
     _bad(box, ["plan", "--task", "rearrange", "--objects", "10000"], needle="whole number in 1..256")
 
+
+
+def test_too_many_places_is_a_clear_error():
+    from vkc_up.errors import TaskSpecError
+    from vkc_up.scene import TaskSpec
+    from vkc_up.scene.spec import MAX_PLACES
+
+    data = drawer().to_dict()
+    data["places"] = [{"name": f"p{i}", "pose": {"xyz": [i, 0, 0]}} for i in range(MAX_PLACES + 1)]
+    with pytest.raises(TaskSpecError, match=f"{MAX_PLACES + 1} places; at most {MAX_PLACES}"):
+        TaskSpec.from_dict(data)
+
+
+def test_oversized_pddl_file_is_refused_before_parsing(box):
+    from vkc_up.commands.solve import MAX_PDDL_BYTES
+
+    with open(box.work / "p.pddl", "wb") as fh:
+        fh.truncate(MAX_PDDL_BYTES + 1)
+    _bad(box, ["solve", str(PDDL_DIR / "vkc" / "drawer" / "domain.pddl"), "p.pddl"], needle="problem file larger than")
+
+
+def test_oversized_task_file_is_refused_before_parsing(box):
+    from vkc_up.scene.spec import MAX_TASK_FILE_BYTES
+
+    (box.work / "t.yaml").write_text("name: big\n" + "#" * MAX_TASK_FILE_BYTES + "\n")
+    _bad(box, ["plan", "--task", "t.yaml"], needle="task file larger than 4 MB")

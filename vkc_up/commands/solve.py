@@ -21,6 +21,10 @@ from vkc_up.deadline import DeadlineExceeded
 from vkc_up.errors import PlanningError, brief
 
 
+#: the largest PDDL file ``vkc-up solve`` reads (UP's reader needs minutes for a few megabytes).
+MAX_PDDL_BYTES = 16 << 20
+
+
 def _first_line(err: Exception) -> str:
     if isinstance(err, KeyError) and err.args:  # UP's reader looks names up in dicts
         return f"{brief(err.args[0], 60)} is not declared (an unknown type, object or predicate)"
@@ -55,6 +59,8 @@ def read_pddl(domain_path: str, problem_path: str):
         p = Path(path)
         if not p.is_file():
             raise PlanningError(f"{path}: no such {label} file")
+        if p.stat().st_size > MAX_PDDL_BYTES:
+            raise PlanningError(f"{path}: {label} file larger than {MAX_PDDL_BYTES >> 20} MB")
     try:
         problem = PDDLReader().parse_problem(domain_path, problem_path)
     except DeadlineExceeded:

@@ -46,6 +46,8 @@ _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_\-]*$")
 RESERVED_NAMES = frozenset({"vkc", "start", "base_start", "object", "either"})
 #: the most objects a task may have (the grounded problem and the motion world grow with them).
 MAX_OBJECTS = 256
+#: the most places a task may have (the grounded actions grow with objects times places).
+MAX_PLACES = 4 * MAX_OBJECTS
 #: the longest name a spec may give an object, place, state, obstacle or configuration.
 MAX_NAME = 100
 #: text YAML 1.1 leaves a string although it reads as a number (``1e-3``: no dot).
@@ -482,6 +484,9 @@ class TaskSpec:
             raise TaskSpecError(f"{self._label()}: no objects")
         if len(self.objects) > MAX_OBJECTS:
             raise TaskSpecError(f"{self._label()}: {len(self.objects)} objects; at most {MAX_OBJECTS} are "
+                                f"supported")
+        if len(self.places) > MAX_PLACES:
+            raise TaskSpecError(f"{self._label()}: {len(self.places)} places; at most {MAX_PLACES} are "
                                 f"supported")
         claim = _NameClaims(self._label())
         self._validate_places(claim)
