@@ -382,3 +382,16 @@ def test_oversized_task_file_is_refused_before_parsing(box):
 
     (box.work / "t.yaml").write_text("name: big\n" + "#" * MAX_TASK_FILE_BYTES + "\n")
     _bad(box, ["plan", "--task", "t.yaml"], needle="task file larger than 4 MB")
+
+
+def test_chain_map_path_that_is_the_urdf_folder_is_refused_and_leaves_nothing(box):
+    """Found by the CLI fuzzer: ``--map o --out o/x`` made the folder ``o`` and then failed to write the
+    map onto it."""
+    _bad(box, ["chain", "--map", "o", "--out", "o/x"], out=["o", "o/x"], needle="a folder holding the other")
+    assert list(box.work.iterdir()) == []
+
+
+def test_chain_write_failure_removes_the_folders_it_made(box):
+    _bad(box, ["chain", "--out", "new/deep/v.urdf", "--map", "/proc/vkc_up_no.json"], out="new",
+         needle="vkc-up chain: error:")
+    assert list(box.work.iterdir()) == []

@@ -41,9 +41,12 @@ def check_targets(out: str | os.PathLike, map_path: str | os.PathLike | None = N
     for label, p in (("URDF", urdf), ("joint map", jmap)):
         if p.is_dir():
             raise KinematicsError(f"{p}: the {label} path is a folder")
-    if os.path.abspath(urdf) == os.path.abspath(jmap):
+    a, b = os.path.abspath(urdf), os.path.abspath(jmap)
+    if a == b:
         raise KinematicsError(f"{urdf}: the joint map would overwrite the URDF; give a different map path"
                               + (" (--map)" if map_path is None else ""))
+    if a.startswith(b + os.sep) or b.startswith(a + os.sep):
+        raise KinematicsError(f"{urdf} and {jmap}: one output would be a folder holding the other")
     if jmap.exists():
         try:
             JointMap.load(jmap)
@@ -63,13 +66,31 @@ def write_chain(vkc: VirtualKinematicChain, out: str | os.PathLike,
     """
     urdf, jmap = check_targets(out, map_path)
     jm = vkc.joint_map()
-    urdf.parent.mkdir(parents=True, exist_ok=True)
-    jmap.parent.mkdir(parents=True, exist_ok=True)
-    text = to_urdf_string(vkc.tree, mesh_dir=str(urdf.resolve().parent))
-    with atomic_target(urdf) as tmp_urdf, atomic_target(jmap) as tmp_map:
-        Path(tmp_urdf).write_text(text, encoding="utf-8")
-        Path(tmp_map).write_text(json.dumps(jm.to_dict(), indent=2) + "\n", encoding="utf-8")
+    made = {*_missing_folders(urdf.parent), *_missing_folders(jmap.parent)}
+    try:
+        urdf.parent.mkdir(parents=True, exist_ok=True)
+        jmap.parent.mkdir(parents=True, exist_ok=True)
+        text = to_urdf_string(vkc.tree, mesh_dir=str(urdf.resolve().parent))
+        with atomic_target(urdf) as tmp_urdf, atomic_target(jmap) as tmp_map:
+            Path(tmp_urdf).write_text(text, encoding="utf-8")
+            Path(tmp_map).write_text(json.dumps(jm.to_dict(), indent=2) + "\n", encoding="utf-8")
+    except BaseException:
+        for folder in sorted(made, key=lambda p: len(p.parts), reverse=True):  # deepest first
+            try:
+                folder.rmdir()
+            except OSError:
+                pass
+        raise
     return jm
+
+
+def _missing_folders(folder: Path) -> list[Path]:
+    """``folder`` and its ancestors that do not exist yet (what ``mkdir(parents=True)`` would make)."""
+    out = []
+    while not folder.exists() and folder.parent != folder:
+        out.append(folder)
+        folder = folder.parent
+    return out
 
 
 def export_chain(
