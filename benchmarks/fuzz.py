@@ -94,6 +94,8 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--max-seconds", type=float, default=None, help="time budget per kind (default none)")
     parser.add_argument("--seed", type=int, default=0, help="Hypothesis seed (default 0)")
     parser.add_argument("--out", default=str(RESULTS), help=f"result JSON (default {RESULTS.relative_to(ROOT)})")
+    parser.add_argument("--merge", action="store_true",
+                        help="keep the rows of other kinds already in --out (run the kinds one at a time)")
     args = parser.parse_args(argv)
     kinds = [k.strip() for k in args.kinds.split(",") if k.strip()]
     unknown = [k for k in kinds if k not in KINDS]
@@ -104,9 +106,13 @@ def main(argv: list[str] | None = None) -> dict:
         rows = [fuzz_kind(k, args.examples, args.max_seconds, args.seed, box) for k in kinds]
     finally:
         box.close()
-    result = {"examples_requested": args.examples, "max_seconds": args.max_seconds, "seed": args.seed,
-              "machine": {"cpus": os.cpu_count(), "load_avg": os.getloadavg(), "python": platform.python_version()},
-              "kinds": rows}
+    machine = {"cpus": os.cpu_count(), "load_avg": os.getloadavg(), "python": platform.python_version()}
+    for row in rows:
+        row.update(requested=args.examples, max_seconds=args.max_seconds, seed=args.seed, load_avg=machine["load_avg"])
+    if args.merge and Path(args.out).is_file():
+        kept = [r for r in json.loads(Path(args.out).read_text()).get("kinds", []) if r["kind"] not in kinds]
+        rows = sorted(kept + rows, key=lambda r: list(KINDS).index(r["kind"]))
+    result = {"machine": machine, "kinds": rows}
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(result, indent=2) + "\n")
     print_headline(result)
