@@ -23,6 +23,7 @@ import os
 import shutil
 import tempfile
 import time
+import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -140,6 +141,9 @@ class Sandbox:
                     code = main(list(argv))
                 except SystemExit as exc:  # argparse
                     code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+                except Exception:  # what the real command would print before exiting 1
+                    traceback.print_exc()
+                    code = 1
         finally:
             os.chdir(cwd)
         elapsed = time.perf_counter() - start
