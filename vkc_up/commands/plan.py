@@ -82,7 +82,9 @@ def solve_within(problem, planner: str, deadline, domain: str, time_build_s: flo
         deadline.check("building the task")
     except DeadlineExceeded as err:
         return timeout_result(err, planner, domain, time_build_s)
-    return solve(problem, planner, timeout_s=deadline.remaining(), domain=domain, time_build_s=time_build_s)
+    left = deadline.remaining()
+    timeout_s = None if left is None else max(left, 1e-3)  # the planners take budgets > 0 only
+    return solve(problem, planner, timeout_s=timeout_s, domain=domain, time_build_s=time_build_s)
 
 
 def run(args: argparse.Namespace) -> int:
