@@ -1,6 +1,8 @@
 """Task and scene specifications: objects, symbolic states and their geometry, robot start, goal.
 
-See :mod:`vkc_up.scene.spec` for the layout of a spec and its YAML form.
+See :mod:`vkc_up.scene.spec` for the layout of a spec, its YAML form and its validation;
+:mod:`vkc_up.scene.model_checks` checks a spec against the models it names (generator parameters,
+grasp links, joints), which needs the models built.
 """
 
 from vkc_up.scene.spec import (
