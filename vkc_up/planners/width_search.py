@@ -42,6 +42,7 @@ import time
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
+from vkc_up.deadline import Deadline, DeadlineExceeded
 from vkc_up.errors import PlanningError
 from vkc_up.planners.names import DEFAULT_PLANNER, WIDTH_SEARCH_VARIANTS as VARIANTS
 from vkc_up.planners.result import PlanResult, PlanStats
@@ -253,6 +254,7 @@ class _Run:
         self.kinds = [stage["kind"] for stage in _stages(opts)]
         self.fresh = self.held[0].requests == 0
         self.handover.attach(self.held[0])
+        self.deadline = Deadline(timeout, start=self.t0)
 
     def release(self) -> None:
         from vkc_up.planners.lapkt_isolation import POOL
@@ -277,12 +279,20 @@ class _Run:
         self.handover.attach(self.held[0])
 
     def push(self, message: dict) -> None:
+        self.deadline.check("grounding")  # between chunks, so the worker only ever gets whole frames
         if message["cmd"] == "atoms" and self.held and not self.held[0].fits(self.kinds, len(message["atoms"]), 0):
             self._fresh_worker()  # LAPKT's static scratch sets in this worker are too small for the atoms
         self.handover.push(message)
 
     def run(self) -> PlanResult:
-        lifted, ground_task, strips = self.ground()
+        try:
+            lifted, ground_task, strips = self.ground()
+        except DeadlineExceeded as err:  # the worker holds a partial task: discard it
+            for worker in self.held:
+                worker.close()
+            self.held.clear()
+            self.stats.time_ground_s = time.perf_counter() - self.t0
+            return self.finish("timeout", str(err))
         stats, timeout = self.stats, self.timeout
         if timeout is not None and stats.time_ground_s >= timeout:
             self.handover.abort()
