@@ -14,7 +14,8 @@ from vkc_up.planners.result import PlanResult
 __all__ = ["DEFAULT_PLANNER", "solve"]
 
 
-def _check_timeout(timeout_s: float | None) -> None:
+def check_timeout(timeout_s: float | None) -> None:
+    """Raise PlanningError unless ``timeout_s`` is None or a finite number of seconds > 0."""
     if timeout_s is not None and not (timeout_s > 0 and timeout_s != float("inf")):
         raise PlanningError(f"timeout must be a finite number of seconds > 0, got {timeout_s!r}")
 
@@ -40,7 +41,7 @@ def solve(problem, planner: str = DEFAULT_PLANNER, *, timeout_s: float | None = 
     """
     if not isinstance(planner, str) or not planner.strip():
         raise PlanningError(f"planner must be a non-empty string, got {planner!r}")
-    _check_timeout(timeout_s)
+    check_timeout(timeout_s)
     head = planner.strip().split(":", 1)[0]
     if head == "fd":
         from vkc_up.planners import fast_downward

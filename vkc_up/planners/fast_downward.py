@@ -186,8 +186,8 @@ def solve(problem, planner: str = "fd", *, timeout_s: float | None = None, domai
         validate: check the plan with UP's sequential plan validator before returning it.
 
     Returns:
-        A :class:`PlanResult`: ``solved`` (validated plan), ``unsolvable`` (search space exhausted),
-        ``timeout``, or ``error`` (out of memory, unsupported problem) with a one-line ``message``.
+        A :class:`PlanResult`: ``solved`` (validated plan), ``unsolvable`` (proven), ``not_found``
+        (an incomplete configuration gave up), ``timeout``, or ``error`` (out of memory, unsupported problem) with a one-line ``message``.
 
     Raises:
         PlanningError: bad planner string, a search string Fast Downward rejects, or a plan the validator
@@ -255,10 +255,13 @@ def _result(res, result: PlanResult, problem, cfg, exit_code, timeout_s, validat
         if validate:
             stats.time_validate_s = validate_plan(problem, plan)
         return result
-    if res.status in (S.UNSOLVABLE_PROVEN, S.UNSOLVABLE_INCOMPLETELY):
+    if res.status == S.UNSOLVABLE_PROVEN:
         result.status = "unsolvable"
-        result.message = ("Fast Downward proved the problem unsolvable" if res.status == S.UNSOLVABLE_PROVEN
-                          else "Fast Downward's search space was exhausted without a plan")
+        result.message = "Fast Downward proved the problem unsolvable"
+        return result
+    if res.status == S.UNSOLVABLE_INCOMPLETELY:
+        result.status = "not_found"
+        result.message = "Fast Downward's incomplete search stopped without a plan"
         return result
     if res.status == S.TIMEOUT:
         result.status = "timeout"

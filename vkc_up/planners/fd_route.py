@@ -14,6 +14,38 @@ from typing import Any
 from vkc_up.planners.strips import CondEffect, GroundAction, GroundTask
 from vkc_up.planners.up_reader import LiftedTask
 
+def fd_explore(domain_lines, problem_lines) -> tuple[Any, tuple]:
+    """Fast Downward's front end in this process: parse, normalise, relaxed exploration.
+
+    Args:
+        domain_lines / problem_lines: the PDDL texts as iterables of lines.
+
+    Returns:
+        ``(task, explore_result)``: the normalised ``pddl.Task`` and ``instantiate.explore``'s tuple
+        ``(relaxed_reachable, fluent_atoms, actions, goal_literals, axioms, parameters)``.
+
+    Raises:
+        fast_downward.translate.pddl_parser.ParseError (or SystemExit from the translator's own input
+        checks); callers name the file.
+    """
+    from fast_downward.translate.instantiate import explore
+    from fast_downward.translate.normalize import normalize
+    from fast_downward.translate.options import set_options
+    from fast_downward.translate.pddl_parser import lisp_parser, parsing_functions
+
+    saved = sys.stdout
+    sys.stdout = io.StringIO()
+    try:
+        set_options(["domain.pddl", "problem.pddl"])
+        task = parsing_functions.parse_task(lisp_parser.parse_nested_list(domain_lines),
+                                            lisp_parser.parse_nested_list(problem_lines))
+        normalize(task)
+        result = explore(task)
+    finally:
+        sys.stdout = saved
+    return task, result
+
+
 def fd_reachable_actions(problem) -> tuple[Any, list, Any]:
     """Run Fast Downward's translator (normalize + relaxed exploration) on a UP problem.
 
@@ -21,24 +53,9 @@ def fd_reachable_actions(problem) -> tuple[Any, list, Any]:
     PDDL writer's namespace (``writer.get_item_named`` maps them back).
     """
     import unified_planning as up
-    from fast_downward.translate.instantiate import explore
-    from fast_downward.translate.normalize import normalize
-    from fast_downward.translate.options import set_options
-    from fast_downward.translate.pddl_parser import lisp_parser, parsing_functions
 
     writer = up.io.PDDLWriter(problem)
-    domain = writer.get_domain().split("\n")
-    prob = writer.get_problem().split("\n")
-    saved = sys.stdout
-    sys.stdout = io.StringIO()
-    try:
-        set_options(["domain.pddl", "problem.pddl"])
-        task = parsing_functions.parse_task(lisp_parser.parse_nested_list(domain),
-                                            lisp_parser.parse_nested_list(prob))
-        normalize(task)
-        result = explore(task)
-    finally:
-        sys.stdout = saved
+    _, result = fd_explore(writer.get_domain().split("\n"), writer.get_problem().split("\n"))
     return writer, result[2], result
 
 

@@ -142,17 +142,17 @@ class _WidthSearchEngine(Engine, OneshotPlannerMixin):
     def _status(self, result) -> PlanGenerationResultStatus:
         """UP's status for a :class:`~vkc_up.planners.result.PlanResult` of this engine.
 
-        ``unsolvable`` is proven when the search was complete (IW then breadth-first search) or the
-        goal is not even relaxed-reachable; the incomplete variants only report that they found none.
+        ``unsolvable`` is proven (the search was complete -- IW then breadth-first search -- or the
+        goal is not even relaxed-reachable); ``not_found`` is an incomplete search that found none.
         """
         if result.status == "solved":
             return PlanGenerationResultStatus.SOLVED_SATISFICING
         if result.status == "timeout":
             return PlanGenerationResultStatus.TIMEOUT
         if result.status == "unsolvable":
-            proven = (self._options.variant == "iws" and self._options.brfs) or "relax" in result.message
-            return (PlanGenerationResultStatus.UNSOLVABLE_PROVEN if proven
-                    else PlanGenerationResultStatus.UNSOLVABLE_INCOMPLETELY)
+            return PlanGenerationResultStatus.UNSOLVABLE_PROVEN
+        if result.status == "not_found":
+            return PlanGenerationResultStatus.UNSOLVABLE_INCOMPLETELY
         return PlanGenerationResultStatus.INTERNAL_ERROR
 
 

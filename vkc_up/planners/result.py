@@ -11,6 +11,18 @@ One :class:`PlanResult` per solve. ``to_dict()`` gives the JSON object the CLI p
 
 ``time_total_s`` = build + ground + search, measured inside the process (interpreter start-up is not
 counted); validation is timed apart in ``time_validate_s``.
+
+Statuses (:data:`STATUSES`) say only what the planner established:
+
+- ``solved``: a plan, checked by a validator (for PDDL files, on an independent parse);
+- ``unsolvable``: no plan exists, proven — by a complete search (Fast Downward's, or ``iws`` with its
+  breadth-first fallback exhausting the state space) or because the goal is unreachable even in the
+  delete relaxation;
+- ``not_found``: an incomplete search (IW or SIW with a width cap, BFWS with a novelty bound, Fast
+  Downward's incomplete configurations) stopped without a plan; the task may still be solvable, and
+  ``message`` says which search gave up;
+- ``timeout``: the time budget ran out;
+- ``error``: the planner failed (crash, out of memory) or its plan failed the check; ``message`` says why.
 """
 
 from __future__ import annotations
@@ -19,7 +31,7 @@ import json
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-STATUSES = ("solved", "unsolvable", "timeout", "error")
+STATUSES = ("solved", "unsolvable", "not_found", "timeout", "error")
 
 
 @dataclass
@@ -43,7 +55,7 @@ class PlanResult:
     """Outcome of one task-planning run.
 
     Attributes:
-        status: one of ``solved``, ``unsolvable``, ``timeout``, ``error``.
+        status: one of :data:`STATUSES` (see the module docstring).
         planner: the planner as the user named it (``fd:lama-first``, ``iws``, ...).
         domain: ``vkc``, ``conventional`` or the PDDL domain name for user files.
         plan: the actions as PDDL strings, e.g. ``"(pick-vkc ball_3 table_5 vkc)"``.

@@ -229,6 +229,37 @@ def solve(problem, planner: str = DEFAULT_PLANNER, *, timeout_s: float | None = 
         run.release()
 
 
+@dataclass(frozen=True)
+class GroundSource:
+    """A task grounded elsewhere (Fast Downward's front end on PDDL files) and how to finish its plans.
+
+    Attributes:
+        task: the ground task; conditional effects are compiled as for UP problems.
+        plan_strings: the PDDL strings of a plan given as its ground actions (drops helper actions).
+        check: checks a plan (PDDL strings) on an independent parse; returns the seconds it took and
+            raises :class:`PlanningError` naming the failing step.
+        time_ground_s: the seconds the caller spent grounding, counted into ``time_ground_s``.
+    """
+
+    task: Any
+    plan_strings: Any
+    check: Any
+    time_ground_s: float = 0.0
+
+
+def solve_ground(source: GroundSource, planner: str, *, timeout_s: float | None = None, domain: str = "",
+                 time_build_s: float = 0.0) -> PlanResult:
+    """:func:`solve` on a task grounded elsewhere (see :class:`GroundSource`); ``up_plan`` stays None."""
+    opts = parse_planner(planner)
+    if not opts.validate:
+        source = replace(source, check=lambda plan: 0.0)
+    run = _Run(None, opts, _check_timeout(timeout_s), planner, domain, float(time_build_s), source)
+    try:
+        return run.run()
+    finally:
+        run.release()
+
+
 class _Run:
     """One :func:`solve`: the LAPKT worker held, the statistics, and the pipeline's steps.
 
@@ -239,10 +270,11 @@ class _Run:
     """
 
     def __init__(self, problem, opts: WidthSearchOptions, timeout: float | None, name: str, domain: str,
-                 time_build_s: float) -> None:
+                 time_build_s: float, source: GroundSource | None = None) -> None:
         from vkc_up.planners.lapkt_isolation import POOL, StreamedTask, WorkerOptions
 
         self.problem, self.opts, self.timeout, self.name, self.domain = problem, opts, timeout, name, domain
+        self.source = source
         self.stats = PlanStats(time_build_s=time_build_s)
         self.worker_cpu = 0.0
         self.c0 = time.process_time()  # CPU seconds of this process and of the LAPKT worker
@@ -320,7 +352,10 @@ class _Run:
         gc_was_enabled = gc.isenabled()
         gc.disable()  # grounding allocates ~10^5 small tuples and no cycles: the collector only costs
         try:
-            lifted, ground_task = ground(self.problem, opts.grounder, sink=sink)
+            if self.source is not None:
+                lifted, ground_task = None, self.source.task
+            else:
+                lifted, ground_task = ground(self.problem, opts.grounder, sink=sink)
             streamed = sink is not None and sink.started
             if streamed:
                 strips = sink.finish()
@@ -334,10 +369,11 @@ class _Run:
         finally:
             if gc_was_enabled:
                 gc.enable()
-        stats.time_ground_s = time.perf_counter() - self.t0
+        stats.time_ground_s = time.perf_counter() - self.t0 + (self.source.time_ground_s if self.source else 0.0)
         stats.extra["cpu_ground_s"] = time.process_time() - self.c0  # this process only
         stats.extra.update({"ground_actions": len(ground_task.actions), "strips_actions": len(strips.actions),
-                            "atoms": len(strips.atoms), "grounder": opts.grounder, "streamed": streamed})
+                            "atoms": len(strips.atoms), "streamed": streamed,
+                            "grounder": ground_task.stats.get("grounder", opts.grounder)})
         return lifted, ground_task, strips
 
     def search(self, strips):
@@ -403,10 +439,10 @@ class _Run:
         ]
         last = stages[-1]
         if not last["solved"]:
-            complete = opts.variant == "iws" and opts.brfs
-            why = "breadth-first search exhausted the state space" if complete else \
-                f"{opts.variant} with max_width={opts.max_width} found no plan (incomplete search)"
-            return self.finish("unsolvable", why)
+            if opts.variant == "iws" and opts.brfs:
+                return self.finish("unsolvable", "breadth-first search exhausted the state space")
+            return self.finish("not_found", f"{opts.variant} with max_width={opts.max_width} found no plan "
+                                            f"(an incomplete search: the task may still be solvable)")
         if last["kind"] == "iw":
             stats.width = int(last["stats"].get("width", opts.max_width))
         elif last["kind"] == "siw":
@@ -420,11 +456,19 @@ class _Run:
 
     def finish_plan(self, lifted, ground_task, steps: list[int], message: str) -> PlanResult:
         """Map the ground-action indices back to the user's problem, validate, and finish."""
+        stats = self.stats
+        stats.extra["cpu_ground_search_s"] = time.process_time() - self.c0 + self.worker_cpu
+        if self.source is not None:
+            plan = self.source.plan_strings([ground_task.actions[gi] for gi in steps])
+            stats.plan_length = len(plan)
+            try:
+                stats.time_validate_s = self.source.check(plan)
+            except PlanningError as exc:
+                return self.finish("error", f"the plan fails the independent check: {exc}", plan)
+            return self.finish("solved", message, plan)
         up_plan = plan_in_original(lifted, [ground_task.actions[gi] for gi in steps])
         plan = [_plan_string(ai) for ai in up_plan.actions]
-        stats = self.stats
         stats.plan_length = len(plan)
-        stats.extra["cpu_ground_search_s"] = time.process_time() - self.c0 + self.worker_cpu
         if self.opts.validate:
             from vkc_up.planners.validate import validate_plan
 

@@ -1,0 +1,6 @@
+(define (problem lit-two)
+  (:domain lit-rooms)
+  (:requirements :strips :typing)
+  (:objects kitchen hall - room l1 l2 l3 - lamp)
+  (:init (in l1 kitchen) (in l2 hall) (in l3 hall) (broken l2))
+  (:goal (and (lit kitchen) (lit hall))))

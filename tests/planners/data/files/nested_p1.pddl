@@ -1,0 +1,6 @@
+(define (problem nested-1)
+  (:domain nested-when)
+  (:requirements :adl :typing)
+  (:objects box cup - Thing inside - Space)
+  (:init (Holding box) (ArtiObj box) (ContainSpace box inside) (In cup inside))
+  (:goal (Holding cup)))
