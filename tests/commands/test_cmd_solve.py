@@ -13,7 +13,7 @@ def test_solve_exported_sample(capsys):
     assert code == 0
     data = json.loads(capsys.readouterr().out)
     assert data["status"] == "solved" and data["domain"] == "arena-conventional-domain"
-    assert data["stats"]["time_build_s"] > 0  # the PDDL parse
+    assert data["stats"]["time_build_s"] > 0  # reading and checking the files
 
 
 def test_hand_written_pddl(tmp_path, capsys):
@@ -43,11 +43,11 @@ def test_pddl_that_does_not_parse(tmp_path, capsys):
     code = main(["solve", str(tmp_path / "bad.pddl"), str(good / "problem.pddl")])
     err = capsys.readouterr().err.strip()
     assert code == 2 and len(err.splitlines()) == 1
-    assert "bad.pddl: cannot parse PDDL domain" in err
+    assert "bad.pddl:3: unbalanced parentheses" in err
     (tmp_path / "badp.pddl").write_text("(define (problem q) (:domain drawer-vkc-domain) (:init (nosuch)))")
     code = main(["solve", str(good / "domain.pddl"), str(tmp_path / "badp.pddl")])
     err = capsys.readouterr().err.strip()
-    assert code == 2 and len(err.splitlines()) == 1 and "badp.pddl: cannot parse PDDL problem" in err
+    assert code == 2 and len(err.splitlines()) == 1 and "badp.pddl:1: expected (:goal CONDITION)" in err
 
 
 def test_missing_file(tmp_path, capsys):
@@ -61,12 +61,14 @@ def test_features_fast_downward_lacks_are_named(tmp_path, capsys):
         " (:functions (fuel))\n"
         " (:action go :parameters () :precondition (> (fuel) 0) :effect (and (done) (decrease (fuel) 1))))\n")
     (tmp_path / "p.pddl").write_text("(define (problem n) (:domain num) (:init (= (fuel) 2)) (:goal (done)))\n")
-    code = main(["solve", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"), "--planner", "fd"])
-    err = capsys.readouterr().err.strip()
-    assert code == 2 and len(err.splitlines()) == 1
-    assert "does not support" in err and "real fluents" in err
-    # the default planner (width search on LAPKT) names the feature too
+    for planner in ("fd", "bfws"):
+        code = main(["solve", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"), "--planner", planner])
+        err = capsys.readouterr().err.strip()
+        assert code == 2 and len(err.splitlines()) == 1
+        assert "d.pddl:1: numeric fluents (:numeric-fluents) are not supported" in err
+    # without the requirement, the construct is named with its line
+    text = (tmp_path / "d.pddl").read_text().replace(" :numeric-fluents", "")
+    (tmp_path / "d.pddl").write_text(text)
     code = main(["solve", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl")])
     err = capsys.readouterr().err.strip()
-    assert code == 2 and len(err.splitlines()) == 1
-    assert "fuel" in err and "no numeric fluents" in err
+    assert code == 2 and "d.pddl:3: numeric fluents are not supported: (> (fuel) 0) in action 'go'" in err

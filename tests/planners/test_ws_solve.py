@@ -48,10 +48,10 @@ def test_iws_reports_the_width_or_the_breadth_first_fallback():
     assert res.stats.nodes_generated == sum(st["generated"] for st in res.stats.extra["stages"])
 
 
-def test_incomplete_variant_reports_unsolvable_not_error():
+def test_incomplete_variant_reports_not_found_not_unsolvable():
     # IW(1) without the breadth-first fallback on a task that needs width 2
     res = solve(build_problem(rearrange(3, seed=0), "vkc"), "iws:max_width=1,brfs=false")
-    assert res.status == "unsolvable"
+    assert res.status == "not_found"
     assert "incomplete" in res.message and "max_width=1" in res.message
     assert res.plan == [] and res.stats.nodes_generated > 0
 

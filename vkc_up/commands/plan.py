@@ -7,7 +7,7 @@ Examples::
     vkc-up plan --task rearrange --objects 12 --seed 3 --domain conventional --planner "fd:'astar(lmcut())'"
     vkc-up plan --task my_task.yaml --json
 
-Exit status: 0 solved; 1 not solved (``unsolvable``, ``timeout`` or ``error``, printed as the status);
+Exit status: 0 solved; 1 not solved (``unsolvable``, ``not_found``, ``timeout`` or ``error``, printed as the status);
 2 bad input (a one-line message).
 """
 
@@ -60,7 +60,8 @@ def format_result(res, task_name: str, header: str | None = None) -> str:
     inner = f" of which Fast Downward's search {fd_search:.3f}" if fd_search is not None else ""
     lines.append(f"time {s.time_total_s:.3f} s (build {s.time_build_s:.3f}, ground {s.time_ground_s:.3f}, "
                  f"search {s.time_search_s:.3f}{inner})" +
-                 (f"; validated by UP in {s.time_validate_s:.3f} s" if res.solved else ""))
+                 (f"; validated by {s.extra.get('validated_by', 'UP')} in {s.time_validate_s:.3f} s"
+                  if res.solved else ""))
     return "\n".join(lines)
 
 

@@ -6,9 +6,11 @@ compilation (:func:`vkc_up.planners.strips.compile_strips`) does not take direct
 - derived atoms (the domain's ``:derived`` predicates, and the axioms the normaliser makes for universal
   and disjunctive conditions): every condition that names one is rewritten into the disjunction of the
   rules that derive it (a positive derived atom) or the conjunction of their negations (a negative one),
-  as long as the rules' bodies name only basic atoms; an action with a disjunctive precondition becomes
+  expanding positive derived atoms recursively (a derivation that cycles back to an atom being
+  expanded adds nothing: derived atoms are a least fixpoint) and negative ones when their rules' bodies
+  name only basic atoms; an action with a disjunctive precondition becomes
   one ground action per disjunct, a conditional effect one effect per disjunct. Anything else (derived
-  atoms defined by derived atoms under a negation, or more than :data:`MAX_ALTERNATIVES` disjuncts)
+  atoms defined by derived atoms under a negation, more than :data:`MAX_ALTERNATIVES` disjuncts)
   cannot be compiled to STRIPS here and raises :class:`PlanningError` naming the predicate;
 - a goal that names a derived atom becomes helper actions :data:`GOAL_ACTION` (one per disjunct) that
   add the atom ``(vkc-up-goal)``, the new goal; plans drop them (:func:`plan_strings`);
@@ -48,17 +50,17 @@ class _Compiler:
             self.atoms.append(f"({key[0]}{''.join(' ' + a for a in key[1])})")
         return self.atom_index[key]
 
-    def _one(self, lit, depth: int) -> list[list[tuple[bool, tuple]]]:
-        """The disjuncts (each a list of (positive, atom key)) of one literal."""
+    def _one(self, lit, path: frozenset) -> list[list[tuple[bool, tuple]]]:
+        """The disjuncts (each a list of (positive, atom key)) of one literal; ``path`` holds the derived
+        atoms being expanded (a derivation through one of them again is not well-founded: it adds none)."""
         key = _key(lit)
         if key[0] not in self.derived:
             return [[(not lit.negated, key)]]
-        if depth > 16:
-            raise PlanningError(f"derived predicate {key[0]!r} is defined recursively; the LAPKT planners "
-                                f"cannot compile it to STRIPS (use fd)")
         bodies = self.rules.get(key, [])
         if not lit.negated:
-            return [alt for body in bodies for alt in self.alternatives(body, depth + 1)]
+            if key in path:
+                return []
+            return [alt for body in bodies for alt in self.alternatives(body, path | {key})]
         for body in bodies:
             for b in body:
                 if b.predicate in self.derived:
@@ -83,12 +85,12 @@ class _Compiler:
             out.append(list(lits))
         return out
 
-    def alternatives(self, lits, depth: int = 0) -> list[list[tuple[bool, tuple]]]:
+    def alternatives(self, lits, path: frozenset = frozenset()) -> list[list[tuple[bool, tuple]]]:
         """The disjuncts of a conjunction of FD literals, over basic atoms only."""
         if not any(lit.predicate in self.derived for lit in lits):
             return [[(not lit.negated, _key(lit)) for lit in lits]]
         what = next(lit.predicate for lit in lits if lit.predicate in self.derived)
-        return self._product([self._one(lit, depth) for lit in lits], what)
+        return self._product([self._one(lit, path) for lit in lits], what)
 
     def split(self, alt) -> tuple[tuple[int, ...], tuple[int, ...]]:
         return (tuple(self.idx(k) for pos, k in alt if pos), tuple(self.idx(k) for pos, k in alt if not pos))

@@ -116,6 +116,7 @@ def solve_files(domain_path: str, problem_path: str, planner: str = DEFAULT_PLAN
         raise PlanningError(f"unknown planner {planner!r}; expected fd, fd:PRESET, fd:'SEARCH STRING', "
                             f"{', '.join(WIDTH_SEARCH_VARIANTS)}")
     res.stats.extra["problem"] = problem.name
+    res.stats.extra["validated_by"] = "an independent simulator of the files"
     return res
 
 
@@ -169,7 +170,8 @@ def _read_plan(folder: str) -> list[str] | None:
     files = sorted(Path(folder).glob("plan*"), key=lambda p: (len(p.name), p.name))
     if not files:
         return None
-    return [ln.strip() for ln in files[-1].read_text().splitlines() if ln.strip() and not ln.startswith(";")]
+    lines = [ln.strip() for ln in files[-1].read_text().splitlines() if ln.strip() and not ln.startswith(";")]
+    return ["(" + " ".join(ln.strip("()").split()) + ")" for ln in lines]
 
 
 def _solve_fd(domain_path, problem_path, planner, timeout_s, label, build, check) -> PlanResult:
@@ -220,3 +222,119 @@ def _checked(res: PlanResult, plan: list[str], check) -> PlanResult:
         res.status = "error"
         res.message = f"the plan fails the independent check: {exc}"
     return res
+
+
+CROSS_CHECK_STATES = 48
+
+
+def read_pddl(domain_path: str, problem_path: str):
+    """A unified-planning ``Problem`` of the files, refused when UP reads them differently from Fast Downward.
+
+    The files are checked as for :func:`solve_files`, parsed by UP's ``PDDLReader`` and compared with
+    Fast Downward's reading by :func:`cross_check`.
+
+    Raises:
+        PlanningError: bad input (file and line), a file UP cannot parse (named), or an action UP reads
+            differently from Fast Downward (named, with the atom on which they differ).
+    """
+    from unified_planning.io import PDDLReader
+
+    from vkc_up.planners import fd_ground
+
+    read_files(domain_path, problem_path)
+    try:
+        problem = PDDLReader().parse_problem(str(domain_path), str(problem_path))
+    except Exception as err:  # pyparsing / UP errors of many kinds; the user gets one line
+        text = " ".join(str(err).split())[:300] or type(err).__name__
+        raise PlanningError(f"{domain_path}: unified-planning cannot read the files (use solve_files, "
+                            f"which reads them with Fast Downward): {text}") from None
+    task, result = fd_front_end(domain_path, problem_path)
+    cross_check(problem, fd_ground.ground_task(task, result))
+    return problem
+
+
+def _fd_successor(action, state: frozenset) -> frozenset | None:
+    if not all(a in state for a in action.pre) or any(a in state for a in action.neg):
+        return None
+    add, delete = set(action.add), set(action.delete)
+    for ce in action.cond:
+        if all(a in state for a in ce.pos) and not any(a in state for a in ce.neg):
+            add.update(ce.add)
+            delete.update(ce.delete)
+    return frozenset((state - delete) | add)
+
+
+class _UpView:
+    """UP's simulator on ``problem``, addressed with Fast Downward's (lower-case) names."""
+
+    def __init__(self, problem, atoms: list[str]) -> None:
+        from unified_planning.engines.sequential_simulator import UPSequentialSimulator
+
+        self.sim = UPSequentialSimulator(problem)
+        self.actions = {a.name.lower(): a for a in problem.actions}
+        self.objects = {o.name.lower(): o for o in problem.all_objects}
+        fluents = {f.name.lower(): f for f in problem.fluents}
+        em = problem.environment.expression_manager
+        self.atoms: dict[int, object] = {}
+        for i, text in enumerate(atoms):
+            pred, *args = text.strip("()").split()
+            if pred in fluents and all(a in self.objects for a in args):
+                self.atoms[i] = fluents[pred](*[em.ObjectExp(self.objects[a]) for a in args])
+        self.true = em.TRUE()
+
+    def facts(self, state) -> frozenset:
+        return frozenset(i for i, f in self.atoms.items() if state.get_value(f) == self.true)
+
+    def step(self, state, name: str, args: tuple):
+        act = self.actions.get(name)
+        if act is None or len(act.parameters) != len(args):
+            return "missing", None
+        params = [self.objects[a] for a in args]
+        if not self.sim.is_applicable(state, act, params):
+            return "inapplicable", None
+        return "ok", self.sim.apply(state, act, params)
+
+
+def cross_check(problem, ground) -> None:
+    """Compare UP's reading of ``problem`` with Fast Downward's ground task ``ground`` on reachable states.
+
+    From the initial state, breadth-first over Fast Downward's successors (at most
+    :data:`CROSS_CHECK_STATES` states), every ground action Fast Downward can apply must be applicable
+    in UP's reading and lead to the same atoms; the initial states must agree. Actions UP could apply
+    but Fast Downward's reachability analysis pruned are not compared.
+
+    Raises:
+        PlanningError: naming the action and the atom on which the two readings differ.
+    """
+    view = _UpView(problem, ground.atoms)
+    up_init = view.sim.get_initial_state()
+    fd_init = frozenset(ground.init)
+    known = frozenset(view.atoms)
+    _same(view, ground, fd_init, view.facts(up_init), "in the initial state")
+    frontier, seen = [(fd_init, up_init)], {fd_init}
+    while frontier and len(seen) < CROSS_CHECK_STATES:
+        fd_state, up_state = frontier.pop(0)
+        for action in ground.actions:
+            nxt = _fd_successor(action, fd_state)
+            if nxt is None or action.schema_name.startswith("vkc-up-"):
+                continue
+            verdict, up_next = view.step(up_state, action.schema_name, action.args)
+            if verdict != "ok":
+                raise PlanningError(f"unified-planning reads action {action.name} differently from Fast "
+                                    f"Downward: {'it has no such action' if verdict == 'missing' else 'it is not applicable'} "
+                                    f"where Fast Downward applies it; solve the files with solve_files instead")
+            _same(view, ground, nxt & known, view.facts(up_next), f"after {action.name}")
+            if nxt not in seen and len(seen) < CROSS_CHECK_STATES:
+                seen.add(nxt)
+                frontier.append((nxt, up_next))
+
+
+def _same(view: _UpView, ground, fd_facts: frozenset, up_facts: frozenset, where: str) -> None:
+    diff = sorted((fd_facts & frozenset(view.atoms)) ^ up_facts)
+    if diff:
+        atom = ground.atoms[diff[0]]
+        up_true = diff[0] in up_facts
+        raise PlanningError(f"unified-planning reads the files differently from Fast Downward {where}: "
+                            f"{atom} is {'true' if up_true else 'false'} in UP's reading and "
+                            f"{'false' if up_true else 'true'} in Fast Downward's; solve the files with "
+                            f"solve_files instead")

@@ -68,6 +68,7 @@ class Domain:
     functions: set[str]
     derived: list[SList]
     actions: dict[str, SList]
+    type_uses: list[tuple[str, int]] = field(default_factory=list)  # (type, line) in :predicates etc.
 
 
 @dataclass
@@ -230,9 +231,12 @@ def read_domain(path: str) -> Domain:
                 types.setdefault(parent, "object")  # a supertype used but not declared
     types.pop("object", None)
     preds: dict[str, int] = {}
+    uses: list[tuple[str, int]] = []
     for decl in secs.get(":predicates", SList())[1:]:
         if isinstance(decl, SList) and decl:
-            preds[decl[0]] = len(typed_list(decl[1:], path, decl.line))
+            params = typed_list(decl[1:], path, decl.line)
+            preds[decl[0]] = len(params)
+            uses += [(t, decl.line) for _, t in params]
     funcs = {d[0] for d in secs.get(":functions", SList())[1:] if isinstance(d, SList) and d}
     derived, actions = [], {}
     for sec in pf.tree[2:]:
@@ -248,7 +252,7 @@ def read_domain(path: str) -> Domain:
     constants = dict(typed_list(secs[":constants"][1:], path, secs[":constants"].line)) \
         if ":constants" in secs else {}
     return Domain(pf, pf.tree[1][1], _requirements(pf, secs), types, constants, preds, funcs, derived,
-                  actions)
+                  actions, uses)
 
 
 def read_problem(path: str) -> Problem:
@@ -416,6 +420,8 @@ def check_pair(domain: Domain, problem: Problem) -> None:
         line = problem.sections[":domain"].line
         raise PlanningError(f"{_where(ppath, line)}: the problem is for domain {problem.domain_name!r}, "
                             f"but {dpath} defines domain {domain.name!r}")
+    for kind, line in domain.type_uses:
+        _check_type(kind, domain, dpath, line)
     for kind in set(domain.constants.values()):
         _check_type(kind, domain, dpath, domain.file.tree.line)
     for kind in set(problem.objects.values()):

@@ -1,0 +1,189 @@
+"""PDDL files read with Fast Downward's semantics, plans checked on an independent parse, bad input named."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from vkc_up.cli import main
+from vkc_up.errors import PlanningError
+from vkc_up.planners import read_pddl, solve, solve_files
+from vkc_up.planners.pddl_check import check_plan
+from vkc_up.planners.pddl_files import read_files
+
+DATA = Path(__file__).parent / "data" / "files"
+NESTED = (str(DATA / "nested_domain.pddl"), str(DATA / "nested_p1.pddl"))
+DERIVED = (str(DATA / "derived_domain.pddl"), str(DATA / "derived_p1.pddl"))
+FD_PLAN = ["(unlatch box)", "(place box opened)", "(takeout cup inside)"]
+UP_PLAN = ["(place box closed)", "(takeout cup inside)"]  # valid only in UP's reading
+
+
+def _check(files, plan):
+    check_plan(*read_files(*files), plan)
+
+
+@pytest.mark.parametrize("planner", ["fd", "bfws", "iws", "siw"])
+def test_nested_conditional_effect_under_forall_gives_fast_downwards_plan(planner):
+    res = solve_files(*NESTED, planner)
+    assert res.status == "solved" and res.plan == FD_PLAN
+    assert res.domain == "nested-when" and res.stats.extra["problem"] == "nested-1"
+
+
+def test_ups_reading_of_the_nested_effect_gives_a_shorter_wrong_plan_the_check_rejects():
+    from unified_planning.io import PDDLReader
+
+    problem = PDDLReader().parse_problem(*NESTED)  # UP drops the outer (= ?s Opened) condition
+    assert solve(problem, "fd").plan == UP_PLAN
+    with pytest.raises(PlanningError, match=r"plan step 2 \(takeout cup inside\): precondition "
+                                            r"\(freehandreachable inside\) is false"):
+        _check(NESTED, UP_PLAN)
+
+
+def test_plan_missing_a_goal_is_rejected():
+    with pytest.raises(PlanningError, match=r"does not reach the goal: \(holding cup\) is false"):
+        _check(NESTED, FD_PLAN[:-1])
+    _check(NESTED, FD_PLAN)  # the full plan passes
+
+
+def test_read_pddl_refuses_ups_misreading_and_names_the_action():
+    with pytest.raises(PlanningError, match=r"after \(place box closed\): \(freehandreachable inside\) is "
+                                            r"true in UP's reading and false in Fast Downward's"):
+        read_pddl(*NESTED)
+    problem = read_pddl(DATA.parent / "features_domain.pddl", DATA.parent / "features_p1.pddl")
+    assert problem.name == "features-1"
+
+
+@pytest.mark.parametrize("planner", ["fd", "bfws"])
+def test_derived_predicates_and_problem_requirements(planner):
+    res = solve_files(*DERIVED, planner)
+    assert res.solved and sorted(res.plan) == ["(switch-on l1)", "(switch-on l3)"]
+    with pytest.raises(PlanningError, match=r"does not reach the goal: \(lit hall\) is false"):
+        _check(DERIVED, ["(switch-on l1)"])
+    with pytest.raises(PlanningError, match=r"precondition \(not \(broken l2\)\) is false"):
+        _check(DERIVED, ["(switch-on l1)", "(switch-on l2)"])
+
+
+def _write(tmp_path, domain: str, problem: str) -> tuple[str, str]:
+    (tmp_path / "d.pddl").write_text(domain)
+    (tmp_path / "p.pddl").write_text(problem)
+    return str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl")
+
+
+ADL = """(define (domain adl) (:requirements :adl :action-costs)
+ (:types block) (:predicates (clear ?b - block) (done) (marked ?b - block))
+ (:functions (total-cost) - number)
+ (:action mark :parameters (?b - block) :precondition (and (clear ?b) (not (marked ?b)))
+   :effect (and (marked ?b) (increase (total-cost) 2)))
+ (:action finish :parameters ()
+   :precondition (and (forall (?b - block) (or (marked ?b) (not (clear ?b))))
+                      (exists (?b - block) (marked ?b)))
+   :effect (and (done) (increase (total-cost) 1))))"""
+ADL_P = """(define (problem adl-1) (:domain ADL) (:objects a b c - block)
+ (:init (clear a) (clear c) (= (total-cost) 0)) (:goal (done)) (:metric minimize (total-cost)))"""
+
+
+@pytest.mark.parametrize("planner", ["fd", "bfws", "iws"])
+def test_universal_existential_disjunctive_preconditions_and_costs(tmp_path, planner):
+    res = solve_files(*_write(tmp_path, ADL, ADL_P), planner)
+    assert res.solved and sorted(res.plan) == ["(finish)", "(mark a)", "(mark c)"]
+    assert res.plan[-1] == "(finish)"
+
+
+GRAPH = """(define (domain graph) (:requirements :strips :derived-predicates :negative-preconditions)
+ (:predicates (edge ?a ?b) (conn ?a ?b) (at ?a) (seen ?b))
+ (:derived (conn ?a ?b) (or (edge ?a ?b) (exists (?c) (and (edge ?a ?c) (conn ?c ?b)))))
+ (:action look :parameters (?a ?b) :precondition (and (at ?a) PRE) :effect (seen ?b)))"""
+GRAPH_P = """(define (problem g) (:domain graph) (:objects x y z w)
+ (:init (at x) (edge x y) (edge y x) (edge y z)) (:goal (and (seen z) GOAL)))"""
+
+
+@pytest.mark.parametrize("planner", ["fd", "bfws"])
+def test_recursive_derived_predicates_on_a_cyclic_graph(tmp_path, planner):
+    files = _write(tmp_path, GRAPH.replace("PRE", "(conn ?a ?b)"), GRAPH_P.replace("GOAL", ""))
+    res = solve_files(*files, planner)
+    assert res.solved and res.plan == ["(look x z)"]
+    with pytest.raises(PlanningError, match=r"precondition \(conn x w\) is false"):
+        _check(files, ["(look x w)"])
+
+
+def test_derived_predicates_lapkt_cannot_compile_are_named_and_fd_solves(tmp_path):
+    files = _write(tmp_path, GRAPH.replace("PRE", "(not (conn ?b ?a))"), GRAPH_P.replace("GOAL", "(seen w)"))
+    res = solve_files(*files, "fd")
+    assert res.solved and sorted(res.plan) in (["(look x w)", "(look x z)"],)
+    with pytest.raises(PlanningError, match="derived predicate 'conn' is negated.*use fd"):
+        solve_files(*files, "bfws")
+
+
+def test_incomplete_search_is_not_found_and_proof_is_unsolvable(tmp_path, capsys):
+    vkc = (str(DATA.parent / "vkc_domain.pddl"), str(DATA.parent / "vkc_p4.pddl"))
+    res = solve_files(*vkc, "iws:max_width=1,brfs=false")
+    assert res.status == "not_found" and "incomplete" in res.message
+    stuck = _write(tmp_path, "(define (domain stuck) (:predicates (p) (q) (r))\n"
+                             " (:action a :parameters () :precondition (p) :effect (q))\n"
+                             " (:action b :parameters () :precondition (q) :effect (and (r) (not (p)))))\n",
+                   "(define (problem s) (:domain stuck) (:init (p)) (:goal (and (r) (p))))\n")
+    for planner in ("fd:astar-blind", "iws"):
+        assert solve_files(*stuck, planner).status == "unsolvable"
+    code = main(["solve", *vkc, "--planner", "iws:max_width=1,brfs=false", "--json"])
+    assert code == 1 and json.loads(capsys.readouterr().out)["status"] == "not_found"
+
+
+@pytest.mark.parametrize("planner", ["fd", "bfws"])
+def test_vkc_up_solve_end_to_end(planner, capsys):
+    for files, plan in ((NESTED, FD_PLAN), (DERIVED, None)):
+        code = main(["solve", *files, "--planner", planner, "--json"])
+        data = json.loads(capsys.readouterr().out)
+        assert code == 0 and data["status"] == "solved" and data["stats"]["time_validate_s"] > 0
+        if plan is not None:
+            assert data["plan"] == plan and data["task"] == "nested-1"
+
+
+GOOD_D = """(define (domain lights) (:requirements :strips :typing) (:types lamp)
+ (:predicates (on ?l - lamp))
+ (:action switch-on :parameters (?l - lamp) :precondition (not (on ?l)) :effect (on ?l)))
+"""
+GOOD_P = "(define (problem two) (:domain lights) (:objects a b - lamp) (:init) (:goal (and (on a) (on b))))\n"
+
+BAD_INPUT = {
+    "other-domain": (GOOD_D, GOOD_P.replace("(:domain lights)", "\n(:domain heating)"),
+                     r"p\.pddl:2: the problem is for domain 'heating', but .*d\.pddl defines domain 'lights'"),
+    "undefined-predicate": (GOOD_D.replace(":effect (on ?l)", ":effect\n (lit ?l)"), GOOD_P,
+                            r"d\.pddl:4: undefined predicate 'lit' in action 'switch-on'"),
+    "undefined-type": (GOOD_D.replace("(on ?l - lamp)", "(on ?l - bulb)"), GOOD_P,
+                       r"d\.pddl:2: undefined type 'bulb'"),
+    "unbalanced": (GOOD_D.rstrip()[:-1] + "\n", GOOD_P,
+                   r"d\.pddl:4: unbalanced parentheses: the '\(' opened on line 1 is not closed"),
+    "not-utf8": (GOOD_D.encode() + b"; caf\xe9\n", GOOD_P, r"d\.pddl:4: not UTF-8 text \(byte 0xe9"),
+    "numeric": (GOOD_D.replace(":precondition (not (on ?l))", ":precondition\n (> (power ?l) 0)"), GOOD_P,
+                r"d\.pddl:4: numeric fluents are not supported: \(> \(power \?l\) 0\)"),
+    "durative": (GOOD_D.replace("(:action", "\n(:durative-action"), GOOD_P,
+                 r"d\.pddl:4: durative actions \(:durative-action\) are not supported"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_INPUT))
+def test_bad_input_is_one_line_with_file_and_line(tmp_path, capsys, case):
+    domain, problem, message = BAD_INPUT[case]
+    (tmp_path / "d.pddl").write_bytes(domain if isinstance(domain, bytes) else domain.encode())
+    (tmp_path / "p.pddl").write_text(problem)
+    before = sorted(tmp_path.iterdir())
+    code = main(["solve", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"), "--json"])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert __import__("re").search(message, err), err
+    assert sorted(tmp_path.iterdir()) == before
+
+
+def test_twenty_megabyte_file_is_refused(tmp_path, capsys):
+    big = tmp_path / "d.pddl"
+    with big.open("w") as f:
+        f.write(GOOD_D[:-2] + "\n")
+        line = "; " + "x" * 1000 + "\n"
+        for _ in range(20 * 1024):
+            f.write(line)
+        f.write(")\n")
+    (tmp_path / "p.pddl").write_text(GOOD_P)
+    code = main(["solve", str(big), str(tmp_path / "p.pddl")])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert "d.pddl:1: the domain file is 20." in err and "MB" in err
