@@ -2,7 +2,7 @@
 
 The corpus is the PDDL folders that the installed unified-planning ships in its test package
 (``unified_planning/test/pddl/*``: IPC domains such as depot, miconic, citycar, and numeric, temporal
-and PDDL+ ones). Every problem is solved by ``fd`` (Fast Downward on the files, ``lama-first``) and
+and PDDL+ ones), followed by vkc_up's own exported samples (``pddl/``, ADL with conditional effects). Every problem is solved by ``fd`` (Fast Downward on the files, ``lama-first``) and
 ``bfws`` (k-BFWS on Fast Downward's instantiated task) through :func:`vkc_up.planners.solve_files`,
 which replays each plan on its own parse of the files; input vkc_up refuses (numeric fluents, durative
 actions, ...) is a row with the reason. ``agree`` says whether ``bfws`` reaches the same verdict as
@@ -27,19 +27,30 @@ PLANNERS = ("fd", "bfws")
 OUT = Path(__file__).parent / "results"
 
 
+REPO_PDDL = Path(__file__).resolve().parent.parent / "pddl"
+
+
 def corpus() -> list[tuple[str, Path, Path]]:
-    """``(name, domain file, problem file)`` of every problem in unified-planning's PDDL test folders."""
+    """``(name, domain file, problem file)`` of every problem in unified-planning's PDDL test folders,
+    then of vkc_up's own exported samples (``pddl/ENCODING/TASK``, named ``vkc_up:ENCODING/TASK``)."""
     import unified_planning.test.pddl as pddl_tests
 
-    root = Path(pddl_tests.__file__).parent
+    out = _folders(sorted(p for p in Path(pddl_tests.__file__).parent.iterdir() if p.is_dir()), "")
+    if REPO_PDDL.is_dir():
+        out += _folders(sorted(p for p in REPO_PDDL.glob("*/*") if p.is_dir()), "vkc_up:")
+    return out
+
+
+def _folders(folders: list[Path], prefix: str) -> list[tuple[str, Path, Path]]:
     out = []
-    for folder in sorted(p for p in root.iterdir() if p.is_dir()):
+    for folder in folders:
         files = sorted(folder.glob("*.pddl"))
         domains = [f for f in files if f.stem in ("domain", "d")]
         if len(domains) != 1:
             continue
         for prob in (f for f in files if f not in domains):
-            out.append((f"{folder.name}/{prob.stem}", domains[0], prob))
+            label = f"{folder.parent.name}/{folder.name}" if prefix else f"{folder.name}/{prob.stem}"
+            out.append((prefix + label, domains[0], prob))
     return out
 
 

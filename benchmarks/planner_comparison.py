@@ -3,7 +3,7 @@
 For every m (objects), seed (trial), encoding and planner, one run: generate ``rearrange(m, seed)``, build
 the UP problem (timed: ``time_build_s``), solve it with a vkc_up planner (``iws``, ``siw``, ``bfws``,
 ``fd:lama-first``, ``fd:lazy-gbfs-ff``, ...), and record status, times, nodes generated / expanded and
-plan length. Failures (timeout, unsolvable, error) are rows like any other.
+plan length. Failures (timeout, unsolvable, not_found, error) are rows like any other.
 
 ``authors`` is the pipeline the paper's authors use, side by side on the same problems: the PDDL files
 are written to disk first (untimed: theirs come from a generator script), then Fast Downward runs as a
@@ -112,8 +112,10 @@ def _run_authors(problem, spec: RunSpec) -> dict:
     exp = re.findall(r"Expanded (\d+) state", out)
     if proc.returncode == 0 and (steps or plan_exists):  # an empty plan: the goal holds initially
         status, message = "solved", ""
-    elif proc.returncode in (11, 12):
-        status, message = "unsolvable", "Fast Downward: search exhausted"
+    elif proc.returncode in (10, 11):
+        status, message = "unsolvable", "Fast Downward proved the problem unsolvable"
+    elif proc.returncode in (12, 13):
+        status, message = "not_found", "Fast Downward's incomplete search stopped without a plan"
     else:
         status, message = "error", f"Fast Downward exited with code {proc.returncode}"
     return {"status": status, "time_total_s": wall, "time_search_s": wall,

@@ -195,18 +195,18 @@ def _solve_fd(domain_path, problem_path, planner, timeout_s, label, build, check
     if status == "solved":
         return _checked(res, plan or [], check)
     if status == "error":
-        _fd_failure(res, code, out, err, planner, domain_path)
+        _fd_failure(res, code, out, err, planner, problem_path if "Parsing problem" in out else domain_path)
     return res
 
 
-def _fd_failure(res: PlanResult, code, out: str, err: str, planner: str, domain_path: str) -> None:
+def _fd_failure(res: PlanResult, code, out: str, err: str, planner: str, path: str) -> None:
     skip = ("INFO", "Parsing", "->", "Driver aborting", "translate exit code", "search exit code", "File ")
     lines = [ln.strip() for ln in (out + "\n" + err).splitlines()
              if ln.strip() and not ln.strip().startswith(skip) and "Traceback" not in ln]
     line = " ".join(lines[:3]) if code in (30, 31) else next(
         (ln for ln in reversed(lines) if "error" in ln.lower()), lines[-1] if lines else "no output")
     if code in (30, 31):
-        raise PlanningError(f"{domain_path}: Fast Downward's translator rejects the files: {line}")
+        raise PlanningError(f"{path}: Fast Downward's translator rejects the file: {line}")
     if code in (33, 36) or "Usage error" in err:
         raise PlanningError(f"Fast Downward rejected the planner {planner!r}: {line}")
     res.message = ("Fast Downward ran out of memory" if code in (20, 22)

@@ -267,7 +267,7 @@ def read_problem(path: str) -> Problem:
     objects = dict(typed_list(secs[":objects"][1:], path, secs[":objects"].line)) if ":objects" in secs else {}
     init = [x for x in secs.get(":init", SList())[1:]]
     goal = secs[":goal"][1] if ":goal" in secs and len(secs[":goal"]) == 2 else None
-    if goal is None:
+    if goal is None or goal == SList():
         raise PlanningError(f"{_where(path, secs[':goal'].line if ':goal' in secs else pf.tree.line)}: "
                             f"expected (:goal CONDITION)")
     return Problem(pf, pf.tree[1][1], dom[1], objects, init, goal, secs)

@@ -19,6 +19,11 @@ The pipeline of :func:`solve`:
    becomes an ``error`` row naming the signal, a time limit kills the worker -- ``time_search_s``;
 3. map the plan back to the user's problem and check it with UP's validator -- ``time_validate_s``.
 
+:func:`solve_ground` runs steps 2 and 3 on a task grounded elsewhere (Fast Downward's front end on PDDL
+files, :mod:`vkc_up.planners.pddl_files`), with the caller's plan check. A search that stops without a
+plan is ``unsolvable`` only when it was complete (``iws`` with its breadth-first fallback) or the goal
+is relaxed-unreachable; IW / SIW with a width cap and BFWS are incomplete and report ``not_found``.
+
 Steps 1 and 2 overlap: unless the task has conditional effects (or ``grounder=fd``), every ground
 action is compiled to STRIPS as soon as it is built and handed to the worker in chunks of 64, and the
 worker loads them into LAPKT on the other core while this process
