@@ -187,3 +187,27 @@ def test_twenty_megabyte_file_is_refused(tmp_path, capsys):
     out, err = capsys.readouterr()
     assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
     assert "d.pddl:1: the domain file is 20." in err and "MB" in err
+
+
+def test_supertypes_used_but_not_declared_and_names_in_any_case(tmp_path):
+    files = _write(tmp_path, """(define (domain Shelf) (:requirements :typing)
+ (:types Book Box - Item)
+ (:predicates (On-Shelf ?x - Item) (Free))
+ (:action SHELVE :parameters (?x - ITEM) :precondition (FREE) :effect (On-Shelf ?x)))""",
+                   """(define (problem S1) (:domain SHELF) (:objects Novel - BOOK Crate - box)
+ (:init (free)) (:goal (and (on-shelf novel) (ON-SHELF crate))))""")
+    for planner in ("fd", "bfws"):
+        res = solve_files(*files, planner)
+        assert res.solved and sorted(res.plan) == ["(shelve crate)", "(shelve novel)"]
+    _check(files, ["(SHELVE Novel)", "(Shelve CRATE)"])
+    with pytest.raises(PlanningError, match=r"'free' is not an object of type 'item'"):
+        _check(files, ["(shelve free)"])
+
+
+def test_search_that_cannot_take_the_task_is_named():
+    # lmcut does not support conditional effects; Fast Downward's exit code 34 becomes one line
+    citycar = Path(__import__("unified_planning.test.pddl", fromlist=["x"]).__file__).parent / "citycar"
+    with pytest.raises(PlanningError, match="does not support conditional effects"):
+        solve_files(str(citycar / "domain.pddl"), str(citycar / "problem.pddl"), "fd:'astar(lmcut())'")
+    res = solve_files(str(citycar / "domain.pddl"), str(citycar / "problem.pddl"), "bfws", timeout_s=1)
+    assert res.status == "timeout" and res.plan == []

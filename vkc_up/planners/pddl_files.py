@@ -23,9 +23,6 @@ Statuses are those of :mod:`vkc_up.planners.result`; Fast Downward's exit codes 
 from __future__ import annotations
 
 import os
-import signal
-import subprocess
-import tempfile
 import time
 from pathlib import Path
 
@@ -155,6 +152,9 @@ def _fd_command(planner: str, domain_path: str, problem_path: str, folder: str, 
 
 def _run_driver(cmd: list[str], folder: str, timeout_s) -> tuple[int | None, str, str]:
     """Run the driver in its own process group; on timeout the whole group is killed (code None)."""
+    import signal
+    import subprocess
+
     proc = subprocess.Popen(cmd, cwd=folder, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             start_new_session=True)
     try:
@@ -175,6 +175,8 @@ def _read_plan(folder: str) -> list[str] | None:
 
 
 def _solve_fd(domain_path, problem_path, planner, timeout_s, label, build, check) -> PlanResult:
+    import tempfile
+
     from vkc_up.planners.fast_downward import parse_log
 
     with tempfile.TemporaryDirectory(prefix="vkc_up_fd_") as folder:
@@ -195,18 +197,22 @@ def _solve_fd(domain_path, problem_path, planner, timeout_s, label, build, check
     if status == "solved":
         return _checked(res, plan or [], check)
     if status == "error":
-        _fd_failure(res, code, out, err, planner, problem_path if "Parsing problem" in out else domain_path)
+        at_fault = problem_path if code in (30, 31) and "Parsing problem" in out else domain_path
+        _fd_failure(res, code, out, err, planner, at_fault)
     return res
 
 
 def _fd_failure(res: PlanResult, code, out: str, err: str, planner: str, path: str) -> None:
-    skip = ("INFO", "Parsing", "->", "Driver aborting", "translate exit code", "search exit code", "File ")
+    skip = ("INFO", "[t=", "Parsing", "->", "Driver aborting", "translate exit code", "search exit code", "File ")
     lines = [ln.strip() for ln in (out + "\n" + err).splitlines()
              if ln.strip() and not ln.strip().startswith(skip) and "Traceback" not in ln]
     line = " ".join(lines[:3]) if code in (30, 31) else next(
         (ln for ln in reversed(lines) if "error" in ln.lower()), lines[-1] if lines else "no output")
     if code in (30, 31):
         raise PlanningError(f"{path}: Fast Downward's translator rejects the file: {line}")
+    if code == 34:  # the search configuration cannot take the task (e.g. lmcut and conditional effects)
+        why = next((ln for ln in lines if "does not support" in ln), line)
+        raise PlanningError(f"Fast Downward's {planner!r} cannot solve {path}: {why}")
     if code in (33, 36) or "Usage error" in err:
         raise PlanningError(f"Fast Downward rejected the planner {planner!r}: {line}")
     res.message = ("Fast Downward ran out of memory" if code in (20, 22)
