@@ -156,6 +156,10 @@ BAD_INPUT = {
     "not-utf8": (GOOD_D.encode() + b"; caf\xe9\n", GOOD_P, r"d\.pddl:4: not UTF-8 text \(byte 0xe9"),
     "numeric": (GOOD_D.replace(":precondition (not (on ?l))", ":precondition\n (> (power ?l) 0)"), GOOD_P,
                 r"d\.pddl:4: numeric fluents are not supported: \(> \(power \?l\) 0\)"),
+    "unknown-requirement": (GOOD_D.replace(":typing)", ":typing\n :teleportation)"), GOOD_P,
+                            r"d\.pddl:1: unknown requirement ':teleportation'"),
+    "empty-negation": (GOOD_D.replace("(not (on ?l))", "(and (not\n ()))"), GOOD_P,
+                       r"d\.pddl:3: malformed not: \(not \(\)\) in action 'switch-on'"),
     "durative": (GOOD_D.replace("(:action", "\n(:durative-action"), GOOD_P,
                  r"d\.pddl:4: durative actions \(:durative-action\) are not supported"),
 }

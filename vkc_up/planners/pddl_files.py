@@ -61,7 +61,8 @@ def fd_front_end(domain_path: str, problem_path: str):
                             f"(exit {exc.code})") from None
     except Exception as exc:  # ParseError and the translator's assertions on malformed input
         text = " ".join(str(exc).split()) or type(exc).__name__
-        raise PlanningError(f"{domain_path}: Fast Downward's front end rejects the files: {text}") from None
+        path = problem_path if text.startswith("Parsing problem") else domain_path
+        raise PlanningError(f"{path}: Fast Downward's front end rejects the file: {text}") from None
 
 
 def _checker(domain, problem):

@@ -31,6 +31,11 @@ UNSUPPORTED_REQUIREMENTS = {
     ":continuous-effects": "continuous effects", ":timed-initial-literals": "timed initial literals",
     ":preferences": "preferences", ":constraints": "trajectory constraints",
 }
+#: The requirements Fast Downward's translator accepts (it refuses any other).
+KNOWN_REQUIREMENTS = (":strips", ":adl", ":typing", ":negation", ":equality", ":negative-preconditions",
+                      ":disjunctive-preconditions", ":existential-preconditions", ":universal-preconditions",
+                      ":quantified-preconditions", ":conditional-effects", ":derived-predicates",
+                      ":action-costs")
 UNSUPPORTED_SECTIONS = {
     ":durative-action": "durative actions", ":process": "processes", ":event": "events",
     ":constraints": "trajectory constraints",
@@ -162,7 +167,7 @@ def read_file(path: str, label: str) -> PddlFile:
     """Read and parse one PDDL file (see :func:`read_text` and :func:`parse_sexpr`)."""
     tree, lines = parse_sexpr(read_text(path, label), path)
     if not tree or tree[0] != "define" or len(tree) < 2 or not isinstance(tree[1], SList) \
-            or len(tree[1]) != 2 or tree[1][0] != label:
+            or len(tree[1]) != 2 or tree[1][0] != label or not isinstance(tree[1][1], str):
         raise PlanningError(f"{_where(path, tree.line)}: expected (define ({label} NAME) ...)")
     return PddlFile(path, tree, lines)
 
@@ -215,6 +220,9 @@ def _requirements(pf: PddlFile, secs: dict[str, SList]) -> list[str]:
         if r in UNSUPPORTED_REQUIREMENTS:
             raise PlanningError(f"{_where(pf.path, req.line)}: {UNSUPPORTED_REQUIREMENTS[r]} ({r}) are "
                                 f"not supported")
+        if r not in KNOWN_REQUIREMENTS:
+            raise PlanningError(f"{_where(pf.path, req.line)}: unknown requirement {r!r}; expected some of "
+                                f"{' '.join(KNOWN_REQUIREMENTS)}")
     return names
 
 
@@ -233,15 +241,18 @@ def read_domain(path: str) -> Domain:
     preds: dict[str, int] = {}
     uses: list[tuple[str, int]] = []
     for decl in secs.get(":predicates", SList())[1:]:
-        if isinstance(decl, SList) and decl:
+        if not isinstance(decl, SList) or not decl or not isinstance(decl[0], str):
+            raise PlanningError(f"{_where(path, secs[':predicates'].line)}: expected (PREDICATE ?x ...), "
+                                f"found {unparse(decl)}")
+        if decl:
             params = typed_list(decl[1:], path, decl.line)
             preds[decl[0]] = len(params)
             uses += [(t, decl.line) for _, t in params]
-    funcs = {d[0] for d in secs.get(":functions", SList())[1:] if isinstance(d, SList) and d}
+    funcs = {d[0] for d in secs.get(":functions", SList())[1:] if isinstance(d, SList) and d and isinstance(d[0], str)}
     derived, actions = [], {}
     for sec in pf.tree[2:]:
         if sec[0] == ":derived":
-            if len(sec) != 3 or not isinstance(sec[1], SList) or not sec[1]:
+            if len(sec) != 3 or not isinstance(sec[1], SList) or not sec[1] or not isinstance(sec[1][0], str):
                 raise PlanningError(f"{_where(path, sec.line)}: expected (:derived (PREDICATE ...) CONDITION)")
             derived.append(sec)
             preds.setdefault(sec[1][0], len(typed_list(sec[1][1:], path, sec.line)))
@@ -318,7 +329,7 @@ def _check_term(term, scope: _Scope, node: SList) -> None:
 
 
 def _check_atom(node: SList, scope: _Scope) -> None:
-    pred = node[0]
+    pred = node[0] if node else None
     if not isinstance(pred, str):
         scope.fail(node, f"expected a predicate, found {unparse(node)}")
     arity = scope.domain.predicates.get(pred)
@@ -342,7 +353,7 @@ def check_condition(node, scope: _Scope) -> None:
         for child in node[1:]:
             check_condition(child, scope)
     elif head in ("not", "imply"):
-        if len(node) != (2 if head == "not" else 3):
+        if len(node) != (2 if head == "not" else 3) or SList() in node[1:]:
             scope.fail(node, f"malformed {head}: {unparse(node)}")
         for child in node[1:]:
             check_condition(child, scope)
@@ -397,7 +408,7 @@ def _action_parts(action: SList, path: str) -> dict[str, object]:
     items = action[2:]
     for i in range(0, len(items), 2):
         key = items[i]
-        if key not in parts or i + 1 >= len(items):
+        if not isinstance(key, str) or key not in parts or i + 1 >= len(items):
             raise PlanningError(f"{_where(path, action.line)}: unexpected {unparse(key)!s} in action "
                                 f"{action[1]!r}")
         parts[key] = items[i + 1]
