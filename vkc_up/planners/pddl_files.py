@@ -86,7 +86,9 @@ def solve_files(domain_path: str, problem_path: str, planner: str = DEFAULT_PLAN
         domain_path / problem_path: the files.
         planner: as for :func:`vkc_up.planners.solve` (``fd``, ``fd:PRESET``, ``fd:'SEARCH'``, ``iws``,
             ``siw``, ``bfws`` with options).
-        timeout_s: wall-clock budget of grounding and search (None: no limit).
+        timeout_s: wall-clock budget of grounding and search (None: no limit). Fast Downward's driver is
+            killed when it is reached; the LAPKT route checks it once Fast Downward's front end (in
+            this process) has finished grounding, then passes the rest to the search.
 
     Returns:
         A :class:`PlanResult`; ``domain`` is the PDDL domain name, ``stats.extra["problem"]`` the
@@ -120,10 +122,11 @@ def solve_files(domain_path: str, problem_path: str, planner: str = DEFAULT_PLAN
 
 def _solve_lapkt(domain_path, problem_path, planner, timeout_s, label, build, check) -> PlanResult:
     from vkc_up.planners import fd_ground
-    from vkc_up.planners.width_search import GroundSource, solve_ground
+    from vkc_up.planners.width_search import GroundSource, parse_planner, solve_ground
 
+    parse_planner(planner)  # a bad option is named before the grounding
     start = time.perf_counter()
-    task, result = fd_front_end(domain_path, problem_path)
+    task, result = fd_front_end(domain_path, problem_path)  # in this process: the time limit is checked after
     ground = fd_ground.ground_task(task, result)
     spent = time.perf_counter() - start
     if timeout_s is not None and spent >= timeout_s:
