@@ -286,7 +286,7 @@ def test_wrong_domain_problem_error_names_the_undeclared_symbol(box):
     (box.work / "p.pddl").write_text((PDDL_DIR / "vkc" / "drawer" / "problem.pddl").read_text().replace(
         "- chain", "- kette"))
     _bad(box, ["solve", str(PDDL_DIR / "vkc" / "drawer" / "domain.pddl"), "p.pddl"],
-         needle="'kette' is not declared")
+         needle="undefined type 'kette'")
 
 
 def test_name_123_is_reported_as_not_a_string(box):
@@ -370,11 +370,11 @@ def test_too_many_places_is_a_clear_error():
 
 
 def test_oversized_pddl_file_is_refused_before_parsing(box):
-    from vkc_up.commands.solve import MAX_PDDL_BYTES
+    from vkc_up.planners.pddl_text import MAX_BYTES
 
     with open(box.work / "p.pddl", "wb") as fh:
-        fh.truncate(MAX_PDDL_BYTES + 1)
-    _bad(box, ["solve", str(PDDL_DIR / "vkc" / "drawer" / "domain.pddl"), "p.pddl"], needle="problem file larger than")
+        fh.truncate(MAX_BYTES + 1)
+    _bad(box, ["solve", str(PDDL_DIR / "vkc" / "drawer" / "domain.pddl"), "p.pddl"], needle="MB a PDDL file may have")
 
 
 def test_oversized_task_file_is_refused_before_parsing(box):
