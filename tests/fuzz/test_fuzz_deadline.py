@@ -53,7 +53,7 @@ def test_plan_timeout_covers_grounding_of_a_large_task():
 
 @pytest.mark.slow
 def test_solve_timeout_covers_reading_the_pddl_files(tmp_path):
-    """UP's PDDL reader has no check points: the timer stops it."""
+    """Reading and Fast Downward's front end have no check points: the timer stops them."""
     box = Sandbox()
     try:
         o = box.run(["export", "--task", "rearrange", "--objects", "256", "--out", "r"], out="r")
@@ -62,7 +62,8 @@ def test_solve_timeout_covers_reading_the_pddl_files(tmp_path):
         (tmp_path / "p.pddl").write_bytes((box.work / "r" / "problem.pddl").read_bytes())
         o = box.run(["solve", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"), "--timeout", "0.5"])
         check_invariants(o, timeout_s=0.5)
-        assert o.code == 1 and "reached while reading the PDDL files" in o.stdout
+        assert o.code == 1 and ("reached while reading the PDDL files" in o.stdout
+                                or "reached while grounding" in o.stdout), o.stdout + o.stderr
         assert o.elapsed_s <= 0.5 + TIMEOUT_SLACK_S
     finally:
         box.close()

@@ -57,6 +57,8 @@ def fd_front_end(domain_path: str, problem_path: str):
     prob = read_text(problem_path, "problem").splitlines()
     try:
         return fd_explore(dom, prob)
+    except DeadlineExceeded:  # the caller's timer, not the file's fault
+        raise
     except SystemExit as exc:  # the translator exits on input it rejects
         raise PlanningError(f"{domain_path}: Fast Downward's front end rejects {problem_path} "
                             f"(exit {exc.code})") from None
