@@ -34,10 +34,11 @@ def _costs(phase: dict) -> str:
     return f"{b:.2f} m / {a:.2f} rad"
 
 
-def task_table(result: dict) -> list[str]:
-    """The method × back-end table of one task's result."""
+def task_table(result: dict, label: str | None = None) -> list[str]:
+    """The method × back-end table of one task's result (``label``: the result's name, default the task)."""
     meta = result["meta"]
-    rows = [f"**{meta['task']}** ({meta['trials']} trials, {meta['budget_s']:g} s per phase, seed {meta['seed']})",
+    rows = [f"**{label or meta['task']}** ({meta['trials']} trials, {meta['budget_s']:g} s per phase, "
+            f"seed {meta['seed']})",
             "",
             "| method / back-end | reach | reach median (CPU) | open | open median (CPU) | task "
             "| base / arm cost, reach | base / arm cost, open |",
@@ -71,7 +72,8 @@ def task_table(result: dict) -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--results", default=str(ROOT / "benchmarks" / "results"))
-    p.add_argument("--tasks", default="door,drawer")
+    p.add_argument("--tasks", default="door,drawer",
+                   help="results to show: motion_trajopt_<NAME>.json for each NAME (default door,drawer)")
     a = p.parse_args(argv)
     out = []
     for task in a.tasks.split(","):
@@ -81,7 +83,7 @@ def main(argv: list[str] | None = None) -> int:
         except (OSError, ValueError) as err:
             print(f"motion_report: cannot read {path}: {err}", file=sys.stderr)
             return 2
-        out += task_table(result)
+        out += task_table(result, task)
     print("\n".join(out))
     return 0
 
