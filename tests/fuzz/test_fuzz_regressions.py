@@ -395,3 +395,24 @@ def test_chain_write_failure_removes_the_folders_it_made(box):
     _bad(box, ["chain", "--out", "new/deep/v.urdf", "--map", "/proc/vkc_up_no.json"], out="new",
          needle="vkc-up chain: error:")
     assert list(box.work.iterdir()) == []
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("argv", [
+    ["plan", "--task", "rearrange", "--objects", "4", "--seed", "-5"],
+    ["chain", "--out", "EXISTING_DIR"],
+    ["solve", str(PDDL_DIR / "conventional" / "drawer" / "domain.pddl"),
+     str(PDDL_DIR / "vkc" / "drawer" / "problem.pddl")],
+])
+def test_real_process_prints_one_error_line_and_no_traceback(tmp_path, argv):
+    """The in-process checks of the fuzz suite, once through a real interpreter (C-level output and
+    the interpreter's own traceback printing included)."""
+    (tmp_path / "EXISTING_DIR").mkdir()
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    p = subprocess.run([sys.executable, "-m", "vkc_up.cli", *argv], capture_output=True, text=True, env=env,
+                       cwd=tmp_path, timeout=300)
+    assert p.returncode == 2, p.stderr
+    assert "Traceback" not in p.stderr and "pybullet build time" not in p.stderr
+    assert [ln for ln in p.stderr.splitlines() if not ln.startswith(("usage:", " "))] == \
+        [p.stderr.strip().splitlines()[-1]]
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["EXISTING_DIR"]
