@@ -1,9 +1,19 @@
 """vkc_up: mobile-manipulation task and motion planning on the virtual kinematic chain.
 
-The public API is re-exported here. Importing :mod:`vkc_up` registers its unified-planning engines
-(``iws``, ``siw``, ``bfws`` on LAPKT) with UP's factory so that ``OneshotPlanner(name="iws")`` works.
-Heavy back-ends (PyBullet, OMPL, TOPPRA, Ruckig) are imported only by the modules that need them.
+The public API is re-exported here and imported on first use (module ``__getattr__``): ``import vkc_up``
+stays cheap for the ``vkc-up`` command line and for users of one part, while ``vkc_up.plan``,
+``from vkc_up import run_task`` and ``dir(vkc_up)`` work as if everything were imported eagerly.
+Heavy back-ends (unified-planning, PyBullet, OMPL, TOPPRA, Ruckig) are imported only by the modules
+that need them.
+
+Importing :mod:`vkc_up` registers its unified-planning engines (``iws``, ``siw``, ``bfws`` on LAPKT)
+with UP's factory so that ``OneshotPlanner(name="iws")`` works; the registration is by name and
+imports neither UP nor the engines (see :mod:`vkc_up.planners.up_registration`).
 """
+
+from __future__ import annotations
+
+import importlib
 
 from vkc_up.errors import (
     KinematicsError,
@@ -14,14 +24,25 @@ from vkc_up.errors import (
     UrdfError,
     VkcError,
 )
-from vkc_up.planners.result import PlanResult, PlanStats
-from vkc_up.domains import build_problem, get_task
-from vkc_up.planners.dispatch import DEFAULT_PLANNER, solve
-from vkc_up.scene import TaskSpec, load_task
-from vkc_up.tasks import plan
-from vkc_up.pipeline import PipelineOptions, TaskRun, run_task
+from vkc_up.planners.up_registration import install as _install_engine_registration
 
 __version__ = "0.1.0"
+
+#: public name -> the module that defines it (imported when the name is first used)
+_LAZY = {
+    "PlanResult": "vkc_up.planners.result",
+    "PlanStats": "vkc_up.planners.result",
+    "build_problem": "vkc_up.domains",
+    "get_task": "vkc_up.domains",
+    "DEFAULT_PLANNER": "vkc_up.planners.names",
+    "solve": "vkc_up.planners.dispatch",
+    "TaskSpec": "vkc_up.scene",
+    "load_task": "vkc_up.scene",
+    "plan": "vkc_up.tasks",
+    "PipelineOptions": "vkc_up.pipeline",
+    "TaskRun": "vkc_up.pipeline",
+    "run_task": "vkc_up.pipeline",
+}
 
 __all__ = [
     "DEFAULT_PLANNER",
@@ -47,11 +68,17 @@ __all__ = [
 ]
 
 
-def _register_engines() -> None:
-    """Register the LAPKT width-search engines (iws, siw, bfws) with unified-planning's factory."""
-    from vkc_up.planners.lapkt_engine import register
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value  # later look-ups skip this function
+    return value
 
-    register()
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
 
 
-_register_engines()
+_install_engine_registration()

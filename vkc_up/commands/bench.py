@@ -22,6 +22,9 @@ from pathlib import Path
 
 from vkc_up.errors import VkcError
 
+#: The one-line help ``vkc-up --help`` lists (read without calling :func:`register`).
+HELP = "run a benchmark (planners, ...)"
+
 BENCH_DIR = Path(__file__).resolve().parents[2] / "benchmarks"
 
 #: name -> (help, script file in benchmarks/)
@@ -63,7 +66,7 @@ class _LazyBench:
 
 
 def register(subparsers) -> None:
-    parser = subparsers.add_parser("bench", help="run a benchmark (planners, ...)",
+    parser = subparsers.add_parser("bench", help=HELP,
                                    description="Run one of the project's benchmarks.")
     sub = parser.add_subparsers(dest="bench", metavar="BENCH")
     sub.required = True

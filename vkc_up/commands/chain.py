@@ -23,6 +23,9 @@ from pathlib import Path
 
 from vkc_up.commands._common import emit_json
 
+#: The one-line help ``vkc-up --help`` lists (read without calling :func:`register`).
+HELP = "write a robot(+object) virtual kinematic chain as one URDF plus a joint map"
+
 
 def _assignments(items: list[str] | None, flag: str) -> dict[str, float]:
     from vkc_up.errors import KinematicsError
@@ -97,7 +100,7 @@ def register(subparsers) -> None:
     from vkc_up.kinematics.models import model_path
 
     p = subparsers.add_parser(
-        "chain", help="write a robot(+object) virtual kinematic chain as one URDF plus a joint map",
+        "chain", help=HELP,
         description=__doc__.split("\n\n")[0],
     )
     p.add_argument("--robot", default=str(model_path("husky_ur5e")), metavar="ROBOT.urdf",

@@ -25,8 +25,9 @@ import argparse
 import sys
 
 from vkc_up.commands._common import emit_json, positive_float, positive_int
-from vkc_up.domains import ENCODINGS
-from vkc_up.pipeline import MotionStage
+
+#: The one-line help ``vkc-up --help`` lists (read without calling :func:`register`).
+HELP = "run the whole pipeline on a task (default: the arena tool-use task) and render it"
 
 _TASKS_HELP = "arena (default), drawer, door, rearrange, or a task spec PATH.yaml"
 
@@ -51,7 +52,7 @@ def _progress(total_ref: list, stage: str):
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from vkc_up.pipeline import PipelineOptions, RenderStage, TimingStage, execute, prepare
+    from vkc_up.pipeline import MotionStage, PipelineOptions, RenderStage, TimingStage, execute, prepare
 
     out = args.out or str(Path("out") / f"demo-{Path(str(args.task)).stem}")
     total = [0]
@@ -79,8 +80,11 @@ def run(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
+    from vkc_up.domains import ENCODINGS
+    from vkc_up.pipeline import MotionStage
+
     p = subparsers.add_parser(
-        "demo", help="run the whole pipeline on a task (default: the arena tool-use task) and render it",
+        "demo", help=HELP,
         description=__doc__.split("\n\n")[0].replace("``", ""),
         epilog="Exit status 0 success, 1 an action failed (see summary.json), 2 bad input.")
     p.add_argument("--task", default="arena", metavar="TASK", help=_TASKS_HELP)

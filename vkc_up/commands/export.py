@@ -16,6 +16,9 @@ import argparse
 from vkc_up.commands._common import emit_json
 from vkc_up.commands.plan import add_task_arguments, task_from_args
 
+#: The one-line help ``vkc-up --help`` lists (read without calling :func:`register`).
+HELP = "write a task's domain.pddl and problem.pddl"
+
 
 def run(args: argparse.Namespace) -> int:
     from vkc_up.domains import build_problem
@@ -39,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("export", help="write a task's domain.pddl and problem.pddl",
+    p = subparsers.add_parser("export", help=HELP,
                               description=__doc__.split("\n\n")[0].replace("``", ""))
     add_task_arguments(p)
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")

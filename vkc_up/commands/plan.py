@@ -17,6 +17,9 @@ import argparse
 
 from vkc_up.commands._common import emit_json, positive_float, positive_int
 
+#: The one-line help ``vkc-up --help`` lists (read without calling :func:`register`).
+HELP = "plan a task (rearrange, drawer, door, arena or a YAML spec)"
+
 _TASK_HELP = "rearrange, drawer, door, arena, or a task spec PATH.yaml"
 
 
@@ -67,7 +70,12 @@ def format_result(res, task_name: str, header: str | None = None) -> str:
 def run(args: argparse.Namespace) -> int:
     import time
 
-    from vkc_up.domains import build_problem
+    from vkc_up.planners.dispatch import prestart
+
+    prestart(args.planner)  # the LAPKT worker boots on the other core while UP is imported below
+
+    # the libraries load before the clock starts, so that time_build_s is the build alone
+    from vkc_up.domains import build_problem, get_task  # noqa: F401 - get_task: for task_from_args
     from vkc_up.planners import solve
 
     start = time.perf_counter()
@@ -86,7 +94,7 @@ def register(subparsers) -> None:
     from vkc_up.planners import DEFAULT_PLANNER
 
     p = subparsers.add_parser(
-        "plan", help="plan a task (rearrange, drawer, door, arena or a YAML spec)",
+        "plan", help=HELP,
         description=__doc__.split("\n\n")[0].replace("``", ""),
         epilog="planners: fd (= fd:lama-first), fd:lama-first, fd:lazy-gbfs-ff, fd:astar-blind, "
                "fd:astar-lmcut, fd:'SEARCH STRING', iws, siw, bfws. Exit status 0 solved, 1 not solved, "

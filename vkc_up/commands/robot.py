@@ -18,9 +18,10 @@ import argparse
 import tempfile
 from pathlib import Path
 
-import numpy as np
-
 from vkc_up.commands._common import emit_json, positive_int
+
+#: The one-line help ``vkc-up --help`` lists (read without calling :func:`register`).
+HELP = "check a robot file (URDF + SRDF + group, tool frame, base)"
 
 
 def _tool_text(robot) -> str:
@@ -69,6 +70,7 @@ def report(robot, reach, pairs) -> str:
 
 def render_home(robot, path: Path, width: int = 640, height: int = 480) -> Path:
     """Draw the robot at home on its virtual base at the origin (PyBullet DIRECT, TinyRenderer) as PNG."""
+    import numpy as np
     import pybullet as pb
     import pybullet_data
     from PIL import Image
@@ -129,7 +131,7 @@ def _check(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("robot", help="check a robot file (URDF + SRDF + group, tool frame, base)",
+    p = subparsers.add_parser("robot", help=HELP,
                               description=__doc__.split("\n\n")[0])
     sub = p.add_subparsers(dest="robot_command", metavar="ACTION")
     sub.required = True

@@ -19,6 +19,9 @@ from pathlib import Path
 from vkc_up.commands._common import emit_json, positive_float
 from vkc_up.errors import PlanningError
 
+#: The one-line help ``vkc-up --help`` lists (read without calling :func:`register`).
+HELP = "solve PDDL files you bring"
+
 
 def _first_line(err: Exception) -> str:
     text = str(err).strip() or type(err).__name__
@@ -74,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
 def register(subparsers) -> None:
     from vkc_up.planners import DEFAULT_PLANNER
 
-    p = subparsers.add_parser("solve", help="solve PDDL files you bring",
+    p = subparsers.add_parser("solve", help=HELP,
                               description=__doc__.split("\n\n")[0].replace("``", ""))
     p.add_argument("domain_file", metavar="DOMAIN.pddl")
     p.add_argument("problem_file", metavar="PROBLEM.pddl")

@@ -1,6 +1,7 @@
 """unified-planning problem builders for the VKC and conventional encodings, and task generators.
 
-- :func:`build_problem` (``task``, ``"vkc"`` | ``"conventional"``) -> :class:`unified_planning.model.Problem`;
+- :func:`build_problem` (``task``, ``"vkc"`` | ``"conventional"``) -> :class:`unified_planning.model.Problem`
+  (in :mod:`vkc_up.domains.build`);
 - :mod:`vkc_up.domains.vkc` (:func:`build_vkc_problem`), :mod:`vkc_up.domains.conventional`
   (:func:`build_conventional_problem`);
 - :mod:`vkc_up.domains.generators`: :func:`rearrange`, :func:`drawer`, :func:`door`, :func:`arena`,
@@ -14,31 +15,41 @@
 
 from __future__ import annotations
 
-from vkc_up.domains.actions import SymbolicAction, parse_plan
-from vkc_up.domains.conventional import build_conventional_problem
-from vkc_up.domains.generators import TASKS, arena, door, drawer, get_task, rearrange
-from vkc_up.domains.summary import DomainSummary, describe_problem
-from vkc_up.domains.vkc import build_vkc_problem
-from vkc_up.errors import TaskSpecError
+import importlib
 
 ENCODINGS = ("vkc", "conventional")
 
+#: public name -> the module that defines it, imported on first use (module ``__getattr__``): the
+#: builders import unified-planning, whose start-up costs seconds (see :mod:`vkc_up.domains.build`),
+#: and the generators numpy, so that ``ENCODINGS`` or a generator does not pay for the rest.
+_LAZY = {
+    "build_problem": "vkc_up.domains.build",
+    "SymbolicAction": "vkc_up.domains.actions",
+    "parse_plan": "vkc_up.domains.actions",
+    "build_conventional_problem": "vkc_up.domains.conventional",
+    "TASKS": "vkc_up.domains.generators",
+    "arena": "vkc_up.domains.generators",
+    "door": "vkc_up.domains.generators",
+    "drawer": "vkc_up.domains.generators",
+    "get_task": "vkc_up.domains.generators",
+    "rearrange": "vkc_up.domains.generators",
+    "DomainSummary": "vkc_up.domains.summary",
+    "describe_problem": "vkc_up.domains.summary",
+    "build_vkc_problem": "vkc_up.domains.vkc",
+}
 
-def build_problem(task, encoding: str = "vkc"):
-    """Build the planning problem of ``task`` in ``encoding`` (``"vkc"`` or ``"conventional"``).
 
-    Args:
-        task: a :class:`~vkc_up.scene.TaskSpec`.
-        encoding: ``"vkc"`` (paper Section IV) or ``"conventional"`` (paper Table I, non-VKC).
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value  # later look-ups skip this function
+    return value
 
-    Raises:
-        TaskSpecError: unknown encoding, or the task lacks what the encoding needs.
-    """
-    if encoding == "vkc":
-        return build_vkc_problem(task)
-    if encoding == "conventional":
-        return build_conventional_problem(task)
-    raise TaskSpecError(f"unknown domain encoding {encoding!r}; expected one of {', '.join(ENCODINGS)}")
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
 
 
 __all__ = [

@@ -11,7 +11,7 @@ from vkc_up.errors import PlanningError
 from vkc_up.planners.names import DEFAULT_PLANNER, WIDTH_SEARCH_VARIANTS
 from vkc_up.planners.result import PlanResult
 
-__all__ = ["DEFAULT_PLANNER", "solve"]
+__all__ = ["DEFAULT_PLANNER", "prestart", "solve"]
 
 
 def _check_timeout(timeout_s: float | None) -> None:
@@ -60,3 +60,19 @@ def solve(problem, planner: str = DEFAULT_PLANNER, *, timeout_s: float | None = 
     raise PlanningError(f"unknown planner {planner!r}; expected fd, fd:PRESET, fd:'SEARCH STRING', "
                         f"{', '.join(WIDTH_SEARCH_VARIANTS)}")
 
+
+
+def prestart(planner: str = DEFAULT_PLANNER) -> None:
+    """Start what a later :func:`solve` with ``planner`` will need that can boot on its own -- the
+    LAPKT worker process of the width-search planners -- so that it starts while the caller builds
+    its problem (a command line pays unified-planning's import meanwhile). Nothing for Fast Downward,
+    an unknown planner or a missing LAPKT; never raises for a bad planner string (:func:`solve` does).
+    """
+    if not isinstance(planner, str):
+        return
+    if planner.strip().split(":", 1)[0] in WIDTH_SEARCH_VARIANTS:
+        try:
+            from vkc_up.planners import width_search
+        except ModuleNotFoundError:
+            return
+        width_search.prestart(planner)

@@ -1,6 +1,7 @@
 """unified-planning engines for the LAPKT width-search planners: ``iws``, ``siw``, ``bfws``.
 
-Importing :mod:`vkc_up` registers them with UP's factory, so any UP user can write::
+Importing :mod:`vkc_up` registers them with UP's factory (by name, without importing this module or
+UP; see :mod:`vkc_up.planners.up_registration`), so any UP user can write::
 
     import vkc_up
     from unified_planning.shortcuts import OneshotPlanner
@@ -33,9 +34,10 @@ from unified_planning.engines.mixins.oneshot_planner import OneshotPlannerMixin,
 from unified_planning.model import ProblemKind
 
 from vkc_up.errors import PlanningError
+from vkc_up.planners.up_registration import ENGINES, add_to_factory
 from vkc_up.planners.width_search import WidthSearchOptions, solve
 
-ENGINES = {"iws": "IWSEngine", "siw": "SIWEngine", "bfws": "BFWSEngine"}
+__all__ = ["BFWSEngine", "ENGINES", "IWSEngine", "SIWEngine", "register"]
 
 _CREDITS = Credits(
     "LAPKT width search (vkc_up)",
@@ -228,11 +230,11 @@ class BFWSEngine(_WidthSearchEngine, AnytimePlannerMixin):
 
 
 def register(environment=None) -> None:
-    """Register the engines with UP's factory (idempotent)."""
+    """Register the engines with the factory of ``environment`` (default UP's global one); idempotent.
+
+    ``import vkc_up`` already makes them part of every factory (:mod:`vkc_up.planners.up_registration`);
+    this is for an environment constructed before that.
+    """
     from unified_planning.environment import get_environment
 
-    factory = (environment or get_environment()).factory
-    existing = set(factory.engines)
-    for name, cls in ENGINES.items():
-        if name not in existing:
-            factory.add_engine(name, __name__, cls)
+    add_to_factory((environment or get_environment()).factory)

@@ -427,6 +427,22 @@ class WorkerPool:
                 worker.close()
         return LapktWorker(options)
 
+    def prestart(self, options: WorkerOptions | None = None) -> None:
+        """Start a worker now, idle in the pool, unless one with these options is idle already.
+
+        A new worker takes a few tenths of a second to boot (the interpreter, ``import lapkt``, its
+        warm-up task); started before the caller builds its problem, it boots on the other core
+        meanwhile, and the next :meth:`acquire` with the same options takes it.
+        """
+        options = options or WorkerOptions()
+        with self._lock:
+            self._check_fork()
+            if any(w.alive and w.options == options for w in self._idle):
+                return
+        worker = LapktWorker(options)
+        with self._lock:
+            self._idle.append(worker)
+
     def acquire_fresh(self, options: WorkerOptions | None = None) -> LapktWorker:
         """A new worker (never one that has solved a task)."""
         with self._lock:

@@ -229,6 +229,26 @@ def solve(problem, planner: str = DEFAULT_PLANNER, *, timeout_s: float | None = 
         run.release()
 
 
+def worker_options(opts: WidthSearchOptions):
+    """The :class:`~vkc_up.planners.lapkt_isolation.WorkerOptions` a solve with ``opts`` runs in."""
+    from vkc_up.planners.lapkt_isolation import WorkerOptions
+
+    return WorkerOptions(memory_limit_mb=opts.memory_limit_mb)
+
+
+def prestart(planner: str) -> None:
+    """Start the LAPKT worker that a later :func:`solve` with ``planner`` takes, so that it boots
+    while the caller builds its problem. A planner string that does not parse starts nothing (the
+    solve reports it)."""
+    from vkc_up.planners.lapkt_isolation import POOL
+
+    try:
+        opts = parse_planner(planner)
+    except PlanningError:
+        return
+    POOL.prestart(worker_options(opts))
+
+
 class _Run:
     """One :func:`solve`: the LAPKT worker held, the statistics, and the pipeline's steps.
 
@@ -240,14 +260,14 @@ class _Run:
 
     def __init__(self, problem, opts: WidthSearchOptions, timeout: float | None, name: str, domain: str,
                  time_build_s: float) -> None:
-        from vkc_up.planners.lapkt_isolation import POOL, StreamedTask, WorkerOptions
+        from vkc_up.planners.lapkt_isolation import POOL, StreamedTask
 
         self.problem, self.opts, self.timeout, self.name, self.domain = problem, opts, timeout, name, domain
         self.stats = PlanStats(time_build_s=time_build_s)
         self.worker_cpu = 0.0
         self.c0 = time.process_time()  # CPU seconds of this process and of the LAPKT worker
         self.t0 = time.perf_counter()
-        self.worker_options = WorkerOptions(memory_limit_mb=opts.memory_limit_mb)
+        self.worker_options = worker_options(opts)
         self.held = [POOL.acquire(self.worker_options)]
         self.handover = StreamedTask(_stages(opts))
         self.kinds = [stage["kind"] for stage in _stages(opts)]
