@@ -5,6 +5,9 @@ operating system's file cache), and reported as min / median / max wall seconds.
 
 - ``help``: ``vkc-up --help``;
 - ``import``: ``python -c "import vkc_up"``;
+- ``up-environment``: constructing unified-planning's global environment in a bare interpreter (its
+  factory imports ``unified_planning.engines``, hence ConfigSpace and ``scipy.stats``, and every
+  installed planner integration): the floor of any command that builds or reads a UP ``Problem``;
 - ``plan``: ``vkc-up plan --task rearrange --objects 16 --json`` (default planner), with the
   ``time_total_s`` it reports;
 - ``export``: ``vkc-up export --task rearrange --objects 16 --domain conventional --out DIR``;
@@ -81,6 +84,8 @@ def cases(objects: int, pair: Path, scratch: Path) -> dict[str, list[str]]:
     return {
         "help": [*cli, "--help"],
         "import": [sys.executable, "-c", "import vkc_up"],
+        "up-environment": [sys.executable, "-c",
+                           "from unified_planning.environment import get_environment; get_environment()"],
         "plan": [*cli, "plan", "--task", "rearrange", "--objects", str(objects), "--json"],
         "export": [*cli, "export", "--task", "rearrange", "--objects", str(objects), "--domain",
                    "conventional", "--out", str(scratch / "export")],
