@@ -142,9 +142,9 @@ def test_ctrl_c_during_start_up_exits_130_with_one_line():
             "import vkc_up.cli as cli\n"
             "import vkc_up.commands._common as common\n"
             "real = cli.build_parser\n"
-            "def build():\n"
+            "def build(argv=None):\n"
             "    os.kill(os.getpid(), signal.SIGINT)\n"
-            "    return real()\n"
+            "    return real(argv)\n"
             "cli.build_parser = build\n"
             "sys.exit(cli.main(['plan', '--task', 'drawer']))\n")
     env = dict(os.environ, PYTHONPATH=str(REPO))

@@ -17,6 +17,9 @@ import argparse
 
 from vkc_up.commands._common import emit_json, positive_float, positive_int, seed_int
 
+#: The one-line help ``vkc-up --help`` lists (read without calling :func:`register`).
+HELP = "plan a task (rearrange, drawer, door, arena or a YAML spec)"
+
 _TASK_HELP = "rearrange, drawer, door, arena, or a task spec PATH.yaml"
 
 
@@ -92,12 +95,18 @@ def run(args: argparse.Namespace) -> int:
     import time
 
     from vkc_up.deadline import Deadline
-    from vkc_up.domains import build_problem
+    from vkc_up.planners.dispatch import prestart
 
-    deadline = Deadline(args.timeout)
+    deadline = Deadline(args.timeout)  # the whole call, library imports included
+    prestart(args.planner)  # the LAPKT worker boots on the other core while UP is imported below
+
+    # the libraries load before the build's clock starts, so that time_build_s is the build alone
+    from vkc_up.domains import build_problem, get_task  # noqa: F401 - get_task: for task_from_args
+
+    start = time.perf_counter()
     task = task_from_args(args)
     problem = build_problem(task, args.domain)
-    build = time.perf_counter() - deadline.start
+    build = time.perf_counter() - start
     res = solve_within(problem, args.planner, deadline, args.domain, build)
     if args.json:
         emit_json(res.to_dict() | {"task": task.name})
@@ -110,7 +119,7 @@ def register(subparsers) -> None:
     from vkc_up.planners import DEFAULT_PLANNER
 
     p = subparsers.add_parser(
-        "plan", help="plan a task (rearrange, drawer, door, arena or a YAML spec)",
+        "plan", help=HELP,
         description=__doc__.split("\n\n")[0].replace("``", ""),
         epilog="planners: fd (= fd:lama-first), fd:lama-first, fd:lazy-gbfs-ff, fd:astar-blind, "
                "fd:astar-lmcut, fd:'SEARCH STRING', iws, siw, bfws. Exit status 0 solved, 1 not solved, "

@@ -18,8 +18,14 @@ import argparse
 
 from vkc_up.commands._common import emit_json, positive_float
 
+#: The one-line help ``vkc-up --help`` lists (read without calling :func:`register`).
+HELP = "solve PDDL files you bring"
+
 
 def run(args: argparse.Namespace) -> int:
+    from vkc_up.planners.dispatch import prestart
+
+    prestart(args.planner)  # the LAPKT worker boots on the other core while the files are read
     from vkc_up.commands.plan import format_result
     from vkc_up.planners.pddl_files import solve_files
 
@@ -35,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
 def register(subparsers) -> None:
     from vkc_up.planners import DEFAULT_PLANNER
 
-    p = subparsers.add_parser("solve", help="solve PDDL files you bring",
+    p = subparsers.add_parser("solve", help=HELP,
                               description=__doc__.split("\n\n")[0].replace("``", ""))
     p.add_argument("domain_file", metavar="DOMAIN.pddl")
     p.add_argument("problem_file", metavar="PROBLEM.pddl")
