@@ -35,6 +35,20 @@ class DeadlineExceeded(VkcError):
         super().__init__(f"time limit of {budget_s:.3g} s reached while {stage}")
 
 
+def _in_finaliser(frame) -> bool:
+    """Whether the interrupted code is a ``__del__`` or a garbage-collector callback: an exception
+    raised there is printed as "Exception ignored" and lost, so the timer waits for its next tick."""
+    import gc
+
+    callbacks = {getattr(cb, "__code__", None) for cb in gc.callbacks}
+    depth = 0
+    while frame is not None and depth < 50:
+        if frame.f_code.co_name == "__del__" or frame.f_code in callbacks:
+            return True
+        frame, depth = frame.f_back, depth + 1
+    return False
+
+
 class Deadline:
     """A point on the monotonic clock (``time.perf_counter``) a call must finish by.
 
@@ -79,7 +93,7 @@ class Deadline:
         armed = [True]
 
         def _expire(signum, frame):
-            if armed[0]:
+            if armed[0] and not _in_finaliser(frame):
                 raise DeadlineExceeded(stage, self.budget_s)
 
         previous = signal.signal(signal.SIGALRM, _expire)

@@ -66,3 +66,26 @@ def test_solve_timeout_covers_reading_the_pddl_files(tmp_path):
         assert o.elapsed_s <= 0.5 + TIMEOUT_SLACK_S
     finally:
         box.close()
+
+
+def test_interrupting_never_raises_inside_a_gc_callback(capfd):
+    """Found by the PDDL fuzzer: the timer fired inside a garbage-collector callback, where Python
+    prints the exception as "Exception ignored" on stderr and drops it; the timer now waits for its
+    next tick, and the deadline still stops the block."""
+    import gc
+
+    def slow_callback(phase, info):
+        t = time.perf_counter()
+        while time.perf_counter() - t < 0.05:
+            pass
+
+    gc.callbacks.append(slow_callback)
+    try:
+        with pytest.raises(DeadlineExceeded):
+            with Deadline(0.1).interrupting("parsing"):
+                while True:
+                    [[] for _ in range(1000)]
+                    gc.collect()
+    finally:
+        gc.callbacks.remove(slow_callback)
+    assert "Exception ignored" not in capfd.readouterr().err
