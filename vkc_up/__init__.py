@@ -13,7 +13,7 @@ imports neither UP nor the engines (see :mod:`vkc_up.planners.up_registration`).
 
 from __future__ import annotations
 
-import importlib
+from vkc_up.lazy import lazy_attributes
 
 from vkc_up.errors import (
     KinematicsError,
@@ -67,18 +67,6 @@ __all__ = [
     "__version__",
 ]
 
-
-def __getattr__(name: str):
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value  # later look-ups skip this function
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
-
+__getattr__, __dir__ = lazy_attributes(__name__, _LAZY, __all__)
 
 _install_engine_registration()

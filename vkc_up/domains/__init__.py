@@ -15,7 +15,7 @@
 
 from __future__ import annotations
 
-import importlib
+from vkc_up.lazy import lazy_attributes
 
 ENCODINGS = ("vkc", "conventional")
 
@@ -39,17 +39,6 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str):
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value  # later look-ups skip this function
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
 
 
 __all__ = [
@@ -68,3 +57,5 @@ __all__ = [
     "parse_plan",
     "rearrange",
 ]
+
+__getattr__, __dir__ = lazy_attributes(__name__, _LAZY, __all__)

@@ -24,7 +24,7 @@ from typing import Sequence
 
 from vkc_up.errors import MotionError
 from vkc_up.motion.ik import IKTarget
-from vkc_up.motion.registry import HandlerRegistry, check_arity
+from vkc_up.motion.registry import HandlerRegistry, check_arity, held_object, task_place
 from vkc_up.motion.results import ActionResult
 
 
@@ -222,14 +222,8 @@ def place(runner, label: str, args: list[str], next_action: str | None = None) -
     t0 = time.perf_counter()
     check_arity(label, args, 3, "(place o s b)")
     s = runner.session
-    obj = s.object_spec(args[0], label)
-    if obj.name not in s.vkc.attached:
-        raise MotionError(f"{label}: object {obj.name!r} is not held "
-                          f"(held: {', '.join(s.vkc.attached) or 'nothing'})")
-    try:
-        place = s.task.place(args[1])
-    except Exception:
-        raise MotionError(f"{label}: no place {args[1]!r} in task {s.task.name!r}") from None
+    obj = held_object(s, label, args[0])
+    place = task_place(s, label, args[1])
     target = IKTarget(s.vkc.tip_link, place.pose.xyz, place.pose.quat,
                       free_axis=(0, 0, 1) if "yaw" in place.free_axes else None)
     goals, why, t_ik = runner.ik_goals(s.arm_joints, target, t0)

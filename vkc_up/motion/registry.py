@@ -45,6 +45,23 @@ def check_arity(label: str, args: list[str], n: int, form: str) -> None:
         raise MotionError(f"{label}: expected {form}, got {len(args)} argument(s)")
 
 
+def held_object(session, label: str, name: str):
+    """The spec of ``name``, which the chain must hold; MotionError naming the action otherwise."""
+    obj = session.object_spec(name, label)
+    if obj.name not in session.vkc.attached:
+        raise MotionError(f"{label}: object {obj.name!r} is not held "
+                          f"(held: {', '.join(session.vkc.attached) or 'nothing'})")
+    return obj
+
+
+def task_place(session, label: str, name: str):
+    """The task's place ``name``; MotionError naming the action if the task has none."""
+    try:
+        return session.task.place(name)
+    except Exception:
+        raise MotionError(f"{label}: no place {name!r} in task {session.task.name!r}") from None
+
+
 @dataclass(frozen=True)
 class _Entry:
     handler: Handler

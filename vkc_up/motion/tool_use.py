@@ -39,7 +39,7 @@ import numpy as np
 
 from vkc_up.errors import MotionError
 from vkc_up.motion.ik import IKOptions, IKTarget, quat_to_matrix, solve_ik
-from vkc_up.motion.registry import HandlerRegistry, parse_action
+from vkc_up.motion.registry import HandlerRegistry, parse_action, task_place
 from vkc_up.motion.results import ActionResult
 
 
@@ -249,10 +249,7 @@ def push_place(runner, label: str, args: list[str], next_action: str | None = No
     t0 = time.perf_counter()
     s = runner.session
     obj = s.object_spec(args[0], label)
-    try:
-        place = s.task.place(args[1])
-    except Exception:
-        raise MotionError(f"{label}: no place {args[1]!r} in task {s.task.name!r}") from None
+    place = task_place(s, label, args[1])
     whole_body = label.startswith("(place-vkc ")
     joints = s.robot_joints if whole_body else s.arm_joints
     kind = "place-pushed" if whole_body else "arm-place-pushed"

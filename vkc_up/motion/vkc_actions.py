@@ -23,7 +23,7 @@ import time
 from vkc_up.errors import MotionError
 from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.lookahead import LookaheadPlanner
-from vkc_up.motion.registry import HandlerRegistry, check_arity
+from vkc_up.motion.registry import HandlerRegistry, check_arity, held_object, task_place
 from vkc_up.motion.results import ActionResult
 
 FREE_AXIS = {"yaw": (0.0, 0.0, 1.0), "roll": (1.0, 0.0, 0.0), "pitch": (0.0, 1.0, 0.0)}
@@ -125,10 +125,7 @@ def place(runner, label: str, args: list[str], next_action: str | None = None) -
     t0 = time.perf_counter()
     check_arity(label, args, 3, "(place-vkc o s vkc)")
     s = runner.session
-    obj = s.object_spec(args[0], label)
-    if obj.name not in s.vkc.attached:
-        raise MotionError(f"{label}: object {obj.name!r} is not held "
-                          f"(held: {', '.join(s.vkc.attached) or 'nothing'})")
+    obj = held_object(s, label, args[0])
     if s.vkc.attached[-1] != obj.name:
         raise MotionError(f"{label}: object {obj.name!r} is held under "
                           f"{s.vkc.attached[-1]!r}; place that first")
@@ -146,10 +143,7 @@ def place(runner, label: str, args: list[str], next_action: str | None = None) -
 def place_rigid(runner, label: str, obj, place_name: str, t0: float) -> ActionResult:
     """Whole-body IK of the held rigid ``obj`` at the place pose, then a path there."""
     s = runner.session
-    try:
-        place = s.task.place(place_name)
-    except Exception:
-        raise MotionError(f"{label}: no place {place_name!r} in task {s.task.name!r}") from None
+    place = task_place(s, label, place_name)
     axes = [a for a in place.free_axes if a in FREE_AXIS]
     if len(axes) > 1:
         raise MotionError(f"{label}: place {place_name!r} frees {axes}; only one free rotation "
