@@ -124,7 +124,7 @@ def test_grasp_puts_the_tcp_on_the_attach_link(kind):
         assert all(j.lower <= v <= j.upper for v in m.states.values())
     else:
         assert m.tree.movable_joint_names == []
-    v = VirtualKinematicChain(husky_ur5e(), robot_q=HOME)
+    v = VirtualKinematicChain(husky_ur5e(), ee_link=EE_LINK, robot_q=HOME)
     v.add_object(m.name, m.tree)
     v.attach(m.name, m.attach_link, grasp=(m.grasp_xyz, m.grasp_quat))
     P = v.fk()

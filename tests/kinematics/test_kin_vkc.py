@@ -29,7 +29,7 @@ def _yaw(x, y, z, yaw):
 
 def _cabinet_vkc():
     m = cabinet()
-    v = VirtualKinematicChain(husky_ur5e(), robot_q=HOME, base_pose=(0.3, 0.2, 0.1))
+    v = VirtualKinematicChain(husky_ur5e(), ee_link=EE_LINK, robot_q=HOME, base_pose=(0.3, 0.2, 0.1))
     v.add_object("cabinet", m.tree, pose=_yaw(1.5, 0.3, 0.0, np.pi), q={m.joint: -0.4})
     v.attach("cabinet", m.attach_link, grasp=(m.grasp_xyz, m.grasp_quat))
     return v, {"cabinet": m}
@@ -37,7 +37,7 @@ def _cabinet_vkc():
 
 def _drawer_vkc():
     m = drawer()
-    v = VirtualKinematicChain(husky_ur5e(), robot_q=HOME)
+    v = VirtualKinematicChain(husky_ur5e(), ee_link=EE_LINK, robot_q=HOME)
     v.add_object("drawer", m.tree, pose=_yaw(1.2, -0.2, 0.9, np.pi), q={m.joint: 0.2})
     v.attach("drawer", m.attach_link)
     return v, {"drawer": m}
@@ -45,7 +45,7 @@ def _drawer_vkc():
 
 def _stick_cube_vkc(cube_joint="fixed"):
     s, c = stick(), cube()
-    v = VirtualKinematicChain(husky_ur5e(), robot_q=HOME)
+    v = VirtualKinematicChain(husky_ur5e(), ee_link=EE_LINK, robot_q=HOME)
     v.add_object("stick", s.tree, pose=_yaw(0.8, 0.5, 0.8, -1.57))
     v.add_object("cube", c.tree, pose=_yaw(1.0, 1.2, 0.04, 0.3))
     v.attach("stick", s.attach_link, grasp=(s.grasp_xyz, s.grasp_quat))
@@ -241,7 +241,7 @@ def _max_diff(a, b):
 
 def test_attach_then_detach_leaves_object_in_place():
     m = cabinet()
-    v = VirtualKinematicChain(husky_ur5e(), robot_q=HOME, base_pose=(0.5, -0.2, 0.3))
+    v = VirtualKinematicChain(husky_ur5e(), ee_link=EE_LINK, robot_q=HOME, base_pose=(0.5, -0.2, 0.3))
     v.add_object("cabinet", m.tree, pose=_yaw(1.5, 0.3, 0.0, np.pi), q={m.joint: -0.7})
     before = v.object_link_poses("cabinet")
     v.attach("cabinet", m.attach_link)  # achieved pose: nothing moves
@@ -272,7 +272,7 @@ def test_detach_after_motion_puts_articulated_object_under_the_world_at_its_curr
 
 def test_nested_attach_detach_round_trip():
     s, c = stick(), cube()
-    v = VirtualKinematicChain(husky_ur5e(), robot_q=HOME)
+    v = VirtualKinematicChain(husky_ur5e(), ee_link=EE_LINK, robot_q=HOME)
     v.add_object("stick", s.tree, pose=_yaw(0.8, 0.5, 0.8, -1.57))
     v.add_object("cube", c.tree, pose=_yaw(1.0, 1.2, 0.04, 0.3))
     stick0, cube0 = v.object_link_poses("stick"), v.object_link_poses("cube")
@@ -332,7 +332,7 @@ def test_joint_map_conversions():
 # ---------------------------------------------------------------------------------------- errors
 def test_attach_link_not_in_object_tree():
     m = cabinet()
-    v = VirtualKinematicChain(husky_ur5e())
+    v = VirtualKinematicChain(husky_ur5e(), ee_link=EE_LINK)
     v.add_object("cabinet", m.tree)
     with pytest.raises(KinematicsError, match="attach link 'cabinet_knob' is not in the tree of object 'cabinet'"):
         v.attach("cabinet", "cabinet_knob")
@@ -346,7 +346,7 @@ def test_attaching_an_attached_object():
 
 
 def test_unknown_object_and_detaching_a_free_object():
-    v = VirtualKinematicChain(husky_ur5e())
+    v = VirtualKinematicChain(husky_ur5e(), ee_link=EE_LINK)
     with pytest.raises(KinematicsError, match="object 'ghost' is not in the VKC"):
         v.attach("ghost", "x")
     v.add_object("cube", cube().tree)
@@ -355,7 +355,7 @@ def test_unknown_object_and_detaching_a_free_object():
 
 
 def test_name_clash_needs_a_prefix():
-    v = VirtualKinematicChain(husky_ur5e())
+    v = VirtualKinematicChain(husky_ur5e(), ee_link=EE_LINK)
     v.add_object("cube", cube().tree)
     with pytest.raises(KinematicsError, match="link names .*cube_base_link.* already used"):
         v.add_object("cube2", cube().tree)
@@ -375,7 +375,7 @@ def test_ee_link_must_exist():
 
 
 def test_unknown_vkc_joint_value():
-    v = VirtualKinematicChain(husky_ur5e())
+    v = VirtualKinematicChain(husky_ur5e(), ee_link=EE_LINK)
     with pytest.raises(KinematicsError, match="'cabinet_cabinet_door_joint' is not a joint of the VKC"):
         v.set_joint_values({"cabinet_cabinet_door_joint": 1.0})
 
@@ -430,7 +430,7 @@ def test_failed_attach_restores_the_chain():
     from vkc_up.kinematics.tree import KinematicTree, frame_link
 
     m = cabinet()
-    v = VirtualKinematicChain(husky_ur5e())
+    v = VirtualKinematicChain(husky_ur5e(), ee_link=EE_LINK)
     v.add_object("cabinet", m.tree)
     v.add_object("odd", KinematicTree([frame_link("cabinet_cabinet_door_joint__inv_frame")], []))
     v.attach("odd", "cabinet_cabinet_door_joint__inv_frame")

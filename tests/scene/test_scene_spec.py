@@ -6,6 +6,7 @@ import pytest
 
 from vkc_up.domains import arena, door, drawer, rearrange
 from vkc_up.errors import TaskSpecError
+from vkc_up.robots import load_robot
 from vkc_up.scene import TaskSpec, dump_task, load_task
 
 GENERATED = [rearrange(1), rearrange(5, seed=3), drawer(), door(), arena(), arena(seed=2)]
@@ -45,7 +46,8 @@ def test_geometry_is_carried():
     # authors' (w,x,y,z) = (0.7071, 0, 0, -0.7071) is a yaw of -pi/2; ours is (x, y, z, w)
     assert stick.quat == pytest.approx((0.0, 0.0, -math.sqrt(0.5), math.sqrt(0.5)), abs=1e-4)
     assert all(p.base is not None for p in t.places)
-    assert t.robot.arm["ur_arm_elbow_joint"] == pytest.approx(-2.2043)
+    assert t.robot.arm == {}  # the arm starts at the robot file's home: the authors' "home" state
+    assert load_robot(t.robot.model).home["ur_arm_elbow_joint"] == pytest.approx(-2.2043)
 
 
 def test_rearrange_is_seeded_and_one_object_per_table():

@@ -75,11 +75,11 @@ def test_scaled_copy():
 def test_limits_from_the_real_vkc_and_a_timed_path():
     import numpy as np
 
-    from vkc_up.kinematics.models import HOME, husky_ur5e
+    from vkc_up.kinematics.models import EE_LINK, HOME, husky_ur5e
     from vkc_up.kinematics.vkc import VIRTUAL_BASE_JOINTS, VirtualKinematicChain
     from vkc_up.timing import parameterize
 
-    chain = VirtualKinematicChain(husky_ur5e())
+    chain = VirtualKinematicChain(husky_ur5e(), ee_link=EE_LINK)
     names = chain.joint_names
     lim = build_limits(names, chain.limits(), base_joints=VIRTUAL_BASE_JOINTS,
                        defaults=LimitDefaults(acceleration=3.0, jerk=30.0))

@@ -130,7 +130,8 @@ def register(subparsers) -> None:
     p.add_argument("--robot-q", action="append", metavar="JOINT=VALUE", help="robot joint value (repeatable)")
     p.add_argument("--base", type=float, nargs=3, default=(0.0, 0.0, 0.0), metavar=("X", "Y", "YAW"),
                    help="virtual base pose (default 0 0 0)")
-    p.add_argument("--ee", metavar="LINK", help="robot end-effector link (default ur_arm_ee_link)")
+    p.add_argument("--ee", default="ur_arm_ee_link", metavar="LINK",
+                   help="robot end-effector link (default ur_arm_ee_link)")
     p.add_argument("--name", metavar="NAME", help="object name in the joint map (default: its <robot name>)")
     p.add_argument("--prefix", metavar="PREFIX", help="prefix for the object's link and joint names")
     p.add_argument("--joint-type", choices=("fixed", "revolute", "prismatic"), default="fixed",

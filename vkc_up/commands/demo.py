@@ -10,13 +10,14 @@ Examples::
     vkc-up demo --task rearrange --objects 4 --seed 1 --timing ruckig
     vkc-up demo --task drawer --domain conventional   # base and arm planned apart
     vkc-up demo --task my_task.yaml --json
+    vkc-up demo --task drawer --robot panda          # another robot (a shipped name or ROBOT.yaml)
 
 Writes ``plan.json``, ``trajectory.json``, ``trajectory.csv``, ``summary.json`` (per-action status,
 costs, times) and ``demo.gif`` into ``--out``. Progress goes to stderr, one line per action.
 
 Exit status: 0 every action succeeded; 1 an action failed (its status and reason are in
-summary.json and printed); 2 bad input (one line; nothing is written): an unknown task, a scene
-file naming a missing URDF, a goal the scene cannot satisfy, an output folder that cannot be written.
+summary.json and printed); 2 bad input (one line; nothing is written): an unknown task or robot, a
+scene file naming a missing URDF, a goal the scene cannot satisfy, an output folder that cannot be written.
 """
 
 from __future__ import annotations
@@ -61,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
                            render=RenderStage(enabled=not args.no_render),
                            progress=_progress(total, "exec"), motion_progress=_progress(total, "motion"))
     with outputs_removed_on_error(out):
-        prep = prepare(args.task, opts, out, objects=args.objects, task_seed=args.seed)
+        prep = prepare(args.task, opts, out, objects=args.objects, task_seed=args.seed, robot=args.robot)
         total[0] = len(prep.plan.plan)
         print(f"task {prep.task.name}: {total[0]} actions planned by {prep.plan.planner} "
               f"in {prep.plan_time_s:.1f} s; planning motions ...", file=sys.stderr, flush=True)
@@ -85,6 +86,9 @@ def register(subparsers) -> None:
         description=__doc__.split("\n\n")[0].replace("``", ""),
         epilog="Exit status 0 success, 1 an action failed (see summary.json), 2 bad input.")
     p.add_argument("--task", default="arena", metavar="TASK", help=_TASKS_HELP)
+    p.add_argument("--robot", default=None, metavar="ROBOT",
+                   help="run the task with this robot: a shipped name (e.g. panda, kuka_iiwa) or a robot "
+                        "file ROBOT.yaml (default: the task's own)")
     p.add_argument("--objects", type=positive_int, default=None, metavar="M",
                    help="number of objects (rearrange only; default 8)")
     p.add_argument("--out", default=None, metavar="DIR", help="output folder (default out/demo-TASK)")

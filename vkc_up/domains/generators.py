@@ -47,16 +47,6 @@ TASKS = ("rearrange", "drawer", "door", "arena")
 #: (authors' 2021 marker attach offset, (w,x,y,z) = (0.7071, 0, 0.7071, 0)).
 TOP_GRASP = Pose((0.0, 0.0, 0.2), (0.0, math.sqrt(0.5), 0.0, math.sqrt(0.5)))
 
-#: The authors' "home" arm configuration (env.srdf), by joint name: every generated task starts here.
-HOME_ARM = {
-    "ur_arm_shoulder_pan_joint": 1.7062,
-    "ur_arm_shoulder_lift_joint": -0.8678,
-    "ur_arm_elbow_joint": -2.2043,
-    "ur_arm_wrist_1_joint": -0.0347,
-    "ur_arm_wrist_2_joint": 1.6315,
-    "ur_arm_wrist_3_joint": 0.6596,
-}
-
 #: Rearrangement tables: 0.5 m square, 0.55 m high boxes, low enough for the UR5e on the Husky to reach
 #: the table centre from the base pose BASE_STANDOFF in front of it (the base's 0.5 m collision
 #: cylinder then clears the table by 5 cm).
@@ -130,7 +120,7 @@ def rearrange(m: int, seed: int = 0) -> TaskSpec:
     return TaskSpec(
         name=f"rearrange_m{m}_s{seed}",
         description=f"re-arrange {m} objects on {n} tables, one object per table (seed {seed})",
-        robot=RobotSpec(base=BasePose(r * math.cos(phi), r * math.sin(phi), yaw), arm=HOME_ARM),
+        robot=RobotSpec(base=BasePose(r * math.cos(phi), r * math.sin(phi), yaw)),
         objects=objects,
         places=tuple(places),
         obstacles=tuple(obstacles),
@@ -157,7 +147,7 @@ def drawer() -> TaskSpec:
     return TaskSpec(
         name="drawer",
         description="open the drawer (authors' benchmark env 2)",
-        robot=RobotSpec(base=BasePose(2.9, -0.5, math.pi / 2.0), arm=HOME_ARM),
+        robot=RobotSpec(base=BasePose(2.9, -0.5, math.pi / 2.0)),
         objects=(d,),
         places=(),
         obstacles=(Obstacle("table0", _pose(1.125, 2.5, 0.35), box=(2.25, 3.25, 0.7)),
@@ -211,7 +201,7 @@ def door() -> TaskSpec:
     return TaskSpec(
         name="door",
         description="open the door in the north wall (authors' benchmark env 1, simplified)",
-        robot=RobotSpec(base=BasePose(2.0, 0.5, 0.0), arm=HOME_ARM, params={"collision": "box"}),
+        robot=RobotSpec(base=BasePose(2.0, 0.5, 0.0), params={"collision": "box"}),
         objects=(d,),
         places=(),
         obstacles=walls,
@@ -275,7 +265,7 @@ def arena(seed: int | None = None) -> TaskSpec:
     return TaskSpec(
         name="arena" if seed is None else f"arena_s{seed}",
         description="fetch the cube from under the table with the stick and put it in the cabinet",
-        robot=RobotSpec(base=start, arm=HOME_ARM),
+        robot=RobotSpec(base=start),
         objects=(marker, stick, cabinet),
         places=places,
         obstacles=obstacles,

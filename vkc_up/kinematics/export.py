@@ -104,7 +104,7 @@ def export_chain(
     object_q: Mapping[str, float] | None = None,
     robot_q: Mapping[str, float] | None = None,
     base_pose: Sequence[float] = (0.0, 0.0, 0.0),
-    ee_link: str | None = None,
+    ee_link: str = "ur_arm_ee_link",
     object_name: str | None = None,
     prefix: str | None = None,
     joint_type: str = "fixed",
@@ -124,7 +124,7 @@ def export_chain(
         object_pose: world pose of the object's root link (identity if ``None``).
         object_q, robot_q: joint values by name (in each model's own convention).
         base_pose: ``(x, y, yaw)`` of the virtual base.
-        ee_link: robot end-effector link (default ``ur_arm_ee_link``).
+        ee_link: robot end-effector link (default ``ur_arm_ee_link``, the shipped URDF's robot).
         object_name: the object's name in the joint map (default: its URDF ``<robot name>``).
         prefix: prefix for the object's link / joint names (if they clash with the robot's).
         joint_type, axis: the attachment joint (``fixed``, ``revolute``, ``prismatic``).

@@ -140,7 +140,7 @@ class VirtualKinematicChain:
 
     Args:
         robot: the robot's tree or URDF path (its root link is moved by the virtual base).
-        ee_link: the robot's end-effector link (default: our Husky+UR5e's ``ur_arm_ee_link``).
+        ee_link: the robot's end-effector link (a robot file's ``ee_link``).
         base: virtual-base limits.
         base_pose: initial ``(x, y, yaw)``.
         robot_q: initial robot joint values by name (others 0).
@@ -152,15 +152,13 @@ class VirtualKinematicChain:
     def __init__(
         self,
         robot: KinematicTree | str | os.PathLike,
-        ee_link: str | None = None,
+        ee_link: str,
         base: VirtualBaseOptions | None = None,
         base_pose: Sequence[float] = (0.0, 0.0, 0.0),
         robot_q: Mapping[str, float] | None = None,
     ):
-        from vkc_up.kinematics.models.husky_ur5e import EE_LINK
-
         self.robot = _load(robot, "robot")
-        self.ee_link = EE_LINK if ee_link is None else ee_link
+        self.ee_link = ee_link
         if self.ee_link not in self.robot.links:
             raise KinematicsError(
                 f"end-effector link {self.ee_link!r} is not a link of robot {self.robot.name!r} ({self.robot.source})"

@@ -32,6 +32,17 @@ from vkc_up.motion.world import Body, World, WorldOptions
 VKC_BODY = "vkc"
 
 
+def _task_robot(task):
+    """The task's :class:`~vkc_up.robots.RobotDescription` (a shipped name or a robot file path)."""
+    from vkc_up.errors import RobotError
+    from vkc_up.robots import task_robot
+
+    try:
+        return task_robot(task.robot.model, task.robot.params)
+    except RobotError as err:
+        raise MotionError(f"task {task.name!r}: robot: {err}") from None
+
+
 def _pose_tuple(pose) -> tuple[tuple[float, ...], tuple[float, ...]]:
     return tuple(map(float, pose.xyz)), tuple(map(float, pose.quat))
 
@@ -62,31 +73,27 @@ class MotionSession:
                  base: tuple[float, float, float] | None = None,
                  arm: Mapping[str, float] | None = None, workdir: str | Path | None = None,
                  rng: np.random.Generator | None = None) -> None:
-        from vkc_up.kinematics.models import ARM_JOINTS, EE_LINK, HOME, robot_model
-        from vkc_up.kinematics.vkc import VIRTUAL_BASE_JOINTS, VirtualKinematicChain
+        from vkc_up.kinematics.vkc import VIRTUAL_BASE_JOINTS, VirtualBaseOptions, VirtualKinematicChain
 
         self.task = task
         self._own_dir = False  # the temporary folder is made after the checks, so none can leak it
         self._gen = 0
-        if task.robot.model not in ("husky_ur5e",):
-            raise MotionError(f"task {task.name!r}: robot model {task.robot.model!r} is not supported "
-                              "(have: husky_ur5e)")
-        try:
-            robot = robot_model(task.robot.model, params=dict(getattr(task.robot, "params", {}) or {}))
-        except UrdfError as err:
-            raise MotionError(f"task {task.name!r}: robot: {err}") from None
-        self.ee_link = EE_LINK
-        self.arm_joints = list(ARM_JOINTS)
+        self.robot = _task_robot(task)
+        self.ee_link = self.robot.ee_link
+        self.arm_joints = list(self.robot.group)
         self.base_joints = list(VIRTUAL_BASE_JOINTS)
         b = base if base is not None else (task.robot.base.x, task.robot.base.y, task.robot.base.yaw)
-        q_arm = dict(HOME)
-        q_arm.update(task.robot.arm)
-        if arm:
-            q_arm.update(arm)
+        q_arm = {**self.robot.home, **task.robot.arm, **dict(arm or {})}
         for n in q_arm:
             if n not in self.arm_joints:
-                raise MotionError(f"task {task.name!r}: robot start names unknown arm joint {n!r}")
-        self.vkc = VirtualKinematicChain(robot, ee_link=EE_LINK, base_pose=b, robot_q=q_arm)
+                raise MotionError(f"task {task.name!r}: robot start names joint {n!r}, which is not in "
+                                  f"the planning group of robot {self.robot.name!r}")
+        try:
+            self.vkc = VirtualKinematicChain(self.robot.planning_tree(), ee_link=self.ee_link,
+                                             base=VirtualBaseOptions(z=self.robot.base.z), base_pose=b,
+                                             robot_q=q_arm)
+        except KinematicsError as err:
+            raise MotionError(f"task {task.name!r}: robot: {err}") from None
         self._own_dir = workdir is None
         self.workdir = Path(tempfile.mkdtemp(prefix="vkc_motion_")) if workdir is None else Path(workdir)
         self.grasp_group: dict[str, list[LinkRef]] = {}
@@ -100,6 +107,7 @@ class MotionSession:
             self._load_vkc_body()
             for obj in task.objects:
                 self._load_object_body(obj.name)
+            self._disable_robot_pairs()
             self.world.derive_acm(robot=VKC_BODY, rng=rng or np.random.default_rng(0))
             for obj in task.objects:
                 if obj.kind == "articulated" and obj.joint:
@@ -112,6 +120,15 @@ class MotionSession:
             raise
 
     # ------------------------------------------------------------------ building
+    def _disable_robot_pairs(self) -> None:
+        """Seed the allowed-collision list with the robot file's disabled pairs (SRDF
+        ``disable_collisions``) whose links are in the exported chain; the derivation adds its own."""
+        refs = set(self.body.link_refs.values())
+        for a, b, reason in self.robot.disabled_collisions:
+            ra, rb = LinkRef("robot", a), LinkRef("robot", b)
+            if ra in refs and rb in refs:
+                self.world.acm.disable(ra, rb, f"srdf {reason}".strip())
+
     def _object_tree(self, obj):
         from vkc_up.kinematics.models import OBJECT_GENERATORS, object_model
         from vkc_up.kinematics.urdf_io import load_urdf

@@ -64,7 +64,15 @@ def sync_error(a: MotionSession, b: MotionSession) -> float:
 def _limits(session: MotionSession, names: Sequence[str], opts: PipelineOptions):
     from vkc_up.timing import LimitDefaults, build_limits
 
+    robot = session.robot
+    own = {}  # the robot file's rate limits of the group joints win over the URDF's
+    for n in session.arm_joints:
+        lim = robot.rate_limits(n)
+        fields = {f: getattr(lim, f) for f in ("velocity", "acceleration", "jerk") if getattr(lim, f) is not None}
+        if fields and n in names:
+            own[n] = fields
     return build_limits(list(names), urdf=session.vkc.limits(), base_joints=session.base_joints,
+                        overrides=own,
                         defaults=LimitDefaults(acceleration=opts.timing.acceleration, jerk=opts.timing.jerk))
 
 

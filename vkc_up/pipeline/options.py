@@ -101,9 +101,10 @@ class TimingStage:
     Attributes:
         method: ``"toppra"`` (velocity + acceleration limits) or ``"ruckig"`` (jerk-limited).
         rate_hz: control rate of the timed trajectories, Hz.
-        acceleration: acceleration bound of joints whose URDF gives none (arm, object joints),
-            rad/s^2 or m/s^2 (the base uses :class:`~vkc_up.timing.BaseLimitSettings`).
-        jerk: jerk bound of joints whose URDF gives none.
+        acceleration: acceleration bound of joints that neither the robot file's ``limits`` nor the
+            URDF bound (object joints; a robot file without ``limits.default``), rad/s^2 or m/s^2
+            (the base uses :class:`~vkc_up.timing.BaseLimitSettings`).
+        jerk: jerk bound of those joints.
         position_tolerance: how far (rad / m) a timed trajectory may pass a joint's position limit
             (planned paths may end exactly on a limit, e.g. a wrist at +-pi, and the spline through
             them overshoots by ~1e-6).

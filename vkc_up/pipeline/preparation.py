@@ -96,8 +96,11 @@ class Prepared:
 
 
 def prepare(task, options: PipelineOptions | None = None, out: str | os.PathLike | None = None, *,
-            objects: int | None = None, task_seed: int = 0) -> Prepared:
+            objects: int | None = None, task_seed: int = 0, robot: str | os.PathLike | None = None) -> Prepared:
     """Check everything and plan: the quick part of :func:`~vkc_up.pipeline.run_task`, which raises on bad input.
+
+    ``robot`` (a shipped name or a robot file path) replaces the task's robot
+    (:func:`~vkc_up.pipeline.robot_swap.with_robot`: grasps carried over through the tool frames).
 
     Raises:
         TaskSpecError / MotionError / TimingError / VkcError: bad task, model, option or folder.
@@ -108,6 +111,10 @@ def prepare(task, options: PipelineOptions | None = None, out: str | os.PathLike
     opts = options or PipelineOptions()
     opts.check()
     spec = resolve_task(task, objects=objects, seed=task_seed)
+    if robot is not None:
+        from vkc_up.pipeline.robot_swap import with_robot
+
+        spec = with_robot(spec, robot)
     out_dir = check_output_dir(out) if out is not None else None  # checked, created after planning
     t0 = time.perf_counter()
     res = vkc_up.plan(spec, encoding=opts.encoding, planner=opts.planner or vkc_up.DEFAULT_PLANNER,

@@ -14,7 +14,7 @@ from vkc_up.pipeline.records import TaskRun
 def run_task(task, encoding: str = "vkc", motion: str | MotionStage = "rrt",
              timing: str | TimingStage = "toppra", seed: int = 0, out: str | os.PathLike | None = None, *,
              objects: int | None = None, options: PipelineOptions | None = None,
-             **overrides: Any) -> TaskRun:
+             robot: str | os.PathLike | None = None, **overrides: Any) -> TaskRun:
     """Plan a task and execute it: motion per action, timing, replay, outputs.
 
     Args:
@@ -28,6 +28,8 @@ def run_task(task, encoding: str = "vkc", motion: str | MotionStage = "rrt",
         seed: random seed of the motion layer (and of the ``rearrange`` generator).
         out: output folder (None: nothing is written, the result is returned only).
         objects: number of objects (``rearrange``).
+        robot: run the task with this robot instead of its own (a shipped name or a robot file;
+            :func:`~vkc_up.pipeline.robot_swap.with_robot`).
         options: full :class:`~vkc_up.pipeline.options.PipelineOptions` (its encoding, motion
             back-end, timing method and seed are replaced by the arguments above).
         **overrides: any other option, by its field name in :class:`PipelineOptions` or its flat
@@ -50,5 +52,5 @@ def run_task(task, encoding: str = "vkc", motion: str | MotionStage = "rrt",
     """
     opts = (options or PipelineOptions()).with_overrides(encoding=encoding, motion=motion, timing=timing,
                                                          seed=seed, **overrides)
-    prep = prepare(task, opts, out, objects=objects, task_seed=seed)
+    prep = prepare(task, opts, out, objects=objects, task_seed=seed, robot=robot)
     return execute(prep)

@@ -6,7 +6,8 @@ The package sits above :mod:`vkc_up.kinematics` and below motion, timing and the
 a description instead of robot-specific constants.
 """
 
-from vkc_up.robots.description import SHIPPED_DIR, load_robot, robot_file, shipped_robots
+from vkc_up.robots.description import SHIPPED_DIR, load_robot, robot_file, shipped_robots, task_robot
 from vkc_up.robots.model import RobotDescription, ToolFrame
 
-__all__ = ["SHIPPED_DIR", "RobotDescription", "ToolFrame", "load_robot", "robot_file", "shipped_robots"]
+__all__ = ["SHIPPED_DIR", "RobotDescription", "ToolFrame", "load_robot", "robot_file", "shipped_robots",
+           "task_robot"]

@@ -37,17 +37,27 @@ Shipped names (``husky_ur5e``, ``panda``, ...) resolve to ``vkc_up/data/robots/<
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
+from functools import lru_cache
 from pathlib import Path
+from typing import Any
 
 from vkc_up.errors import RobotError
 from vkc_up.robots import schema
 from vkc_up.robots.model import RobotDescription
 from vkc_up.robots.schema import Where, echo
 
-__all__ = ["SHIPPED_DIR", "RobotDescription", "load_robot", "robot_file", "shipped_robots"]
+__all__ = ["SHIPPED_DIR", "RobotDescription", "load_robot", "robot_file", "shipped_robots", "task_robot"]
 
 #: Folder of the shipped robot files.
 SHIPPED_DIR = Path(__file__).resolve().parent.parent / "data" / "robots"
+
+#: Task-spec ``robot.params`` of a shipped robot that select another shipped file: the task format
+#: predates robot files and chose the Husky's box footprint with the model generator's parameter.
+PARAM_VARIANTS: Mapping[tuple[str, tuple[tuple[str, Any], ...]], str] = {
+    ("husky_ur5e", (("collision", "cylinder"),)): "husky_ur5e",
+    ("husky_ur5e", (("collision", "box"),)): "husky_ur5e_box",
+}
 
 
 def shipped_robots() -> list[str]:
@@ -97,3 +107,29 @@ def load_robot(path_or_name: str | os.PathLike) -> RobotDescription:
     return description(data, path, where)
 
 
+
+
+def task_robot(model: str, params: Mapping[str, Any] | None = None) -> RobotDescription:
+    """The robot a task spec names: ``model`` is a shipped name or a robot file path; ``params`` may
+    only select a shipped variant (:data:`PARAM_VARIANTS`, e.g. ``husky_ur5e`` + ``{collision: box}``).
+
+    Descriptions are immutable, so one loaded file is shared by every caller until the file changes.
+
+    Raises:
+        RobotError: an unknown robot or file, a bad robot file, or ``params`` that select no variant.
+    """
+    if params:
+        key = (str(model), tuple(sorted(dict(params).items())))
+        if key not in PARAM_VARIANTS:
+            raise RobotError(f"robot {echo(str(model))}: params {dict(params)!r} select no shipped variant "
+                             "(a robot file describes its collision geometry itself)")
+        model = PARAM_VARIANTS[key]
+    path = robot_file(model).resolve()
+    stat = path.stat()
+    return _cached_robot(str(path), stat.st_mtime_ns, stat.st_size)
+
+
+@lru_cache(maxsize=16)
+def _cached_robot(path: str, mtime_ns: int, size: int) -> RobotDescription:
+    """:func:`load_robot` of one version of a file (the stamp is part of the key)."""
+    return load_robot(path)

@@ -15,7 +15,7 @@ import math
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
-from vkc_up.errors import TaskSpecError, UrdfError, brief
+from vkc_up.errors import RobotError, TaskSpecError, UrdfError, brief
 
 #: the largest value a size, length or mass parameter of a model generator may take (m or kg).
 MAX_MODEL_PARAMETER = 100.0
@@ -98,14 +98,12 @@ def check_models(task) -> None:
     Raises:
         TaskSpecError: naming the object, obstacle or robot and what is wrong.
     """
-    from vkc_up.kinematics.models import husky_ur5e, robot_model
+    from vkc_up.robots import task_robot
 
     label = f"task {brief(task.name)}"
-    if task.robot.model == "husky_ur5e":
-        check_generator_params(husky_ur5e, task.robot.params, f"{label}: robot.params")
     try:
-        robot_model(task.robot.model, params=dict(task.robot.params))
-    except UrdfError as err:
+        task_robot(task.robot.model, task.robot.params)
+    except RobotError as err:
         raise TaskSpecError(f"{label}: robot: {err}") from None
     models = _Models(label)
     for o in task.objects:

@@ -349,8 +349,10 @@ class RobotConfig:
 class RobotSpec:
     """The robot: model, start base pose, start arm joint values (by joint name), named configurations.
 
-    ``params`` are the model generator's keyword parameters, as for objects (e.g. ``{"collision":
-    "box"}`` for the Husky's box footprint, :func:`vkc_up.kinematics.models.husky_ur5e`).
+    ``model`` is a shipped robot name (``husky_ur5e``, ``panda``, ...) or the path of a robot file
+    (:mod:`vkc_up.robots.description`); joints ``arm`` leaves out start at the robot's home.
+    ``params`` may only select a shipped variant (``{"collision": "box"}`` on ``husky_ur5e``: the
+    Husky's box footprint, ``husky_ur5e_box``).
     """
 
     model: str = "husky_ur5e"
