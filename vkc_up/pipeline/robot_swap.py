@@ -37,10 +37,12 @@ def with_robot(task, robot: str | os.PathLike):
     label = f"task {task.name!r} with robot {new.name!r}"
     objects = tuple(replace(o, grasp=_carried(o.grasp, old, new)) if o.grasp is not None else o
                     for o in task.objects)
-    configs = {k: replace(c, arm=_posture(c.arm, old, new, f"{label}: robot.configs.{k}.arm") or dict(new.home))
-               for k, c in task.robot.configs.items()}
-    spec = replace(task.robot, model=str(robot), params={},
-                   arm=_posture(task.robot.arm, old, new, f"{label}: robot.arm"), configs=configs)
+    configs = {}
+    for k, c in task.robot.configs.items():
+        arm = _posture(c.arm, old, new, f"{label}: robot.configs.{k}.arm")
+        configs[k] = replace(c, arm=dict(new.home) if arm is None else arm)
+    start = _posture(task.robot.arm, old, new, f"{label}: robot.arm")
+    spec = replace(task.robot, model=str(robot), params={}, arm={} if start is None else start, configs=configs)
     return replace(task, objects=objects, robot=spec)
 
 
@@ -54,13 +56,13 @@ def _carried(grasp, old, new):
     return replace(grasp, pose=Pose(tuple(map(float, xyz)), tuple(map(float, quat))))
 
 
-def _posture(arm: Mapping[str, float], old, new, where: str) -> dict[str, float]:
-    """A start posture for ``new``: kept if it names ``new``'s group joints; empty (the new robot's
-    home) if it is ``old``'s home or a part of it."""
+def _posture(arm: Mapping[str, float], old, new, where: str) -> dict[str, float] | None:
+    """A posture for ``new``: kept if it names only ``new``'s group joints; None (stands for the new
+    robot's home) if it is ``old``'s home or a part of it."""
     if all(n in new.group for n in arm):
         return dict(arm)
     if all(n in old.home and abs(v - old.home[n]) <= HOME_TOLERANCE for n, v in arm.items()):
-        return {}
+        return None
     foreign = sorted(n for n in arm if n not in new.group)
     raise TaskSpecError(f"{where} sets joint(s) {', '.join(foreign[:4])} away from robot {old.name!r}'s home; "
                         f"robot {new.name!r} has no such joint (its group: {', '.join(new.group)})")

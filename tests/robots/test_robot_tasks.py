@@ -1,0 +1,85 @@
+"""Tasks with another robot: the swap carries grasps through the tool frames and the start posture to
+the new robot's home; the drawer task and a 4-object rearrangement run to success with the panda and
+the KUKA iiwa through the whole pipeline (motion, timing, verification, replay)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from vkc_up.domains import drawer, rearrange
+from vkc_up.errors import RobotError, TaskSpecError
+from vkc_up.kinematics import se3
+from vkc_up.motion.session import MotionSession
+from vkc_up.pipeline import run_task
+from vkc_up.pipeline.robot_swap import with_robot
+from vkc_up.robots import load_robot, task_robot
+
+ROBOTS = ("panda", "kuka_iiwa")
+
+
+def _tcp_in_attach(robot, grasp):
+    """The TCP's pose in the attach link for an attach -> EE grasp of ``robot``."""
+    return se3.pose_to_matrix(grasp.pose.xyz, grasp.pose.quat) @ robot.tool.tcp
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_swapped_grasps_put_the_tcp_where_the_husky_put_it(name):
+    task = rearrange(2, seed=0)
+    swapped = with_robot(task, name)
+    husky, new = load_robot("husky_ur5e"), load_robot(name)
+    assert swapped.robot.model == name and swapped.robot.arm == {}
+    for before, after in zip(task.objects, swapped.objects):
+        a, b = _tcp_in_attach(husky, before.grasp), _tcp_in_attach(new, after.grasp)
+        assert np.allclose(a[:3, 3], b[:3, 3], atol=1e-9)  # same TCP point
+        approach_husky = a[:3, :3] @ np.asarray(husky.tool.approach)
+        approach_new = b[:3, :3] @ np.asarray(new.tool.approach)
+        assert np.allclose(approach_husky, approach_new, atol=1e-9)  # same approach direction
+
+
+def test_swapping_to_the_task_robot_changes_nothing():
+    task = drawer()
+    assert with_robot(task, "husky_ur5e") is task
+
+
+def test_a_start_posture_away_from_home_of_joints_the_new_robot_lacks_is_an_error():
+    task = drawer()
+    bent = replace(task, robot=replace(task.robot, arm={"ur_arm_elbow_joint": -1.0}))
+    with pytest.raises(TaskSpecError, match="ur_arm_elbow_joint.*panda"):
+        with_robot(bent, "panda")
+    at_home = replace(task, robot=replace(task.robot, arm=dict(load_robot("husky_ur5e").home)))
+    assert with_robot(at_home, "panda").robot.arm == {}
+
+
+def test_the_task_robot_is_a_name_a_variant_or_a_file(tmp_path):
+    assert task_robot("husky_ur5e", {"collision": "box"}).name == "husky_ur5e_box"
+    with pytest.raises(RobotError, match="select no shipped variant"):
+        task_robot("husky_ur5e", {"collision": "hexagon"})
+    path = tmp_path / "mine.yaml"
+    path.write_text(open(load_robot("panda").source).read())  # its URDF reference is pybullet_data:
+    task = with_robot(drawer(), path)
+    with MotionSession(task) as s:
+        assert s.ee_link == "panda_hand" and s.arm_joints == list(load_robot("panda").group)
+        assert s.vkc.q["panda_joint4"] == pytest.approx(load_robot("panda").home["panda_joint4"])
+
+
+def _assert_verified(run):
+    assert run.success, run.reason
+    for a in run.actions:
+        assert a.status == "ok", (a.action, a.reason)
+        assert a.verified, a.action
+        assert a.replay_collisions == 0, (a.action, a.first_collision)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ROBOTS)
+def test_drawer_task_succeeds_with_another_robot(name):
+    _assert_verified(run_task("drawer", robot=name, seed=0, render=False, phase_budget_s=30.0))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ROBOTS)
+def test_four_object_rearrangement_succeeds_with_another_robot(name):
+    _assert_verified(run_task("rearrange", objects=4, robot=name, seed=0, render=False, phase_budget_s=30.0))
