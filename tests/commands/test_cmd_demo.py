@@ -21,7 +21,9 @@ def run(argv, capsys):
     lambda f: (["--task", f.write(f.missing_urdf())], "model file"),
     lambda f: (["--task", f.write(f.unsolvable())], "no plan reaches the goal"),
     lambda f: (["--task", "drawer", "--out", "/proc/vkc_up_no/x"], "cannot be written"),
-], ids=["unknown-task", "objects-of-a-fixed-task", "missing-urdf", "unsolvable", "unwritable-out"])
+    lambda f: (["--task", "drawer", "--robot", "r2d2"], "neither a robot file nor a shipped robot"),
+], ids=["unknown-task", "objects-of-a-fixed-task", "missing-urdf", "unsolvable", "unwritable-out",
+        "unknown-robot"])
 def test_bad_input_one_line_exit_2(tmp_path, capsys, task_files, make):
     extra, needle = make(task_files)
     out = tmp_path / "out"
@@ -59,6 +61,16 @@ def test_demo_drawer_json(tmp_path, capsys):
 
 
 @pytest.mark.slow
+@pytest.mark.slow
+def test_demo_runs_a_task_with_another_robot(tmp_path, capsys):
+    out = tmp_path / "p"
+    code, stdout, err = run(["demo", "--task", "drawer", "--robot", "panda", "--no-render", "--json",
+                             "--budget", "30", "--out", str(out)], capsys)
+    doc = json.loads(stdout)
+    assert code == 0, doc["reason"]
+    assert all(a["verified"] and a["replay_collisions"] == 0 for a in doc["actions"])
+
+
 def test_demo_exit_1_names_the_failed_action(tmp_path, capsys, task_files):
     """A task whose plan is fine but whose place no arm can reach (2.6 m up): the pick is done,
     the place fails in the motion stage, ``vkc-up demo`` exits 1, and summary.json records both

@@ -86,8 +86,8 @@ class MotionSession:
         q_arm = {**self.robot.home, **task.robot.arm, **dict(arm or {})}
         for n in q_arm:
             if n not in self.arm_joints:
-                raise MotionError(f"task {task.name!r}: robot start names joint {n!r}, which is not in "
-                                  f"the planning group of robot {self.robot.name!r}")
+                raise MotionError(f"task {task.name!r}: robot start names unknown arm joint {n!r} (not in "
+                                  f"the planning group of robot {self.robot.name!r})")
         try:
             self.vkc = VirtualKinematicChain(self.robot.planning_tree(), ee_link=self.ee_link,
                                              base=VirtualBaseOptions(z=self.robot.base.z), base_pose=b,
