@@ -83,3 +83,16 @@ def test_drawer_task_succeeds_with_another_robot(name):
 @pytest.mark.parametrize("name", ROBOTS)
 def test_four_object_rearrangement_succeeds_with_another_robot(name):
     _assert_verified(run_task("rearrange", objects=4, robot=name, seed=0, render=False, phase_budget_s=30.0))
+
+
+def test_the_srdf_disabled_pairs_seed_the_session_collision_list(tmp_path, arm_urdf, srdf_text):
+    from vkc_up.motion.acm import LinkRef
+
+    extra = '<disable_collisions link1="base" link2="l2" reason="Never"/>'  # no kinematic reason of ours
+    (tmp_path / "mini.srdf").write_text(srdf_text.replace("<passive_joint", extra + "\n  <passive_joint"))
+    path = tmp_path / "mini.yaml"
+    path.write_text(f"urdf: {arm_urdf.name}\nsrdf: mini.srdf\ngroup: arm\nee_link: flange\n")
+    with MotionSession(with_robot(drawer(), path)) as s:
+        a, b = LinkRef("robot", "base"), LinkRef("robot", "l2")
+        assert s.world.acm.is_disabled(a, b)
+        assert "srdf" in (s.world.acm.disabled.get((a, b)) or s.world.acm.disabled.get((b, a)))
