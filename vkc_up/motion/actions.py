@@ -37,6 +37,7 @@ import numpy as np
 
 from vkc_up.errors import MotionError
 from vkc_up.motion import baseline, tool_use, vkc_actions
+from vkc_up.motion.base_seeds import make_seeder
 from vkc_up.motion.articulated import closure_errors, follow_object_joint
 from vkc_up.motion.ik import IKTarget, Jacobian, quat_to_matrix, solve_ik
 from vkc_up.motion.options import MotionOptions, PlanExecutionOptions
@@ -79,6 +80,7 @@ class ActionRunner:
             :meth:`plan_to` when the pick plans from that start to those goals (consumed by the
             next :meth:`plan_to`).
         baseline: the conventional actions' state (:class:`~vkc_up.motion.baseline.BaselineState`).
+        ik_details: the last :meth:`ik_goals`' seeds and rejections (a failed reach's details).
     """
 
     def __init__(self, session: MotionSession, options: MotionOptions | None = None,
@@ -92,6 +94,7 @@ class ActionRunner:
         self.planned_paths: dict[str, tuple[np.ndarray, list[str]]] = {}
         self.reach_hint: tuple[np.ndarray, list[dict[str, float]], PathResult] | None = None
         self.baseline = baseline.BaselineState()
+        self.ik_details: dict = {}
 
     # ------------------------------------------------------------------ options
     @property
@@ -208,8 +211,13 @@ class ActionRunner:
             quality: spend ``quality_share`` of the time on goals that pass both quality tests first.
             n_solutions: goals to collect (default ``options.ik_solutions``).
 
+        With base joints among ``joints`` the random seeds come from a
+        :class:`~vkc_up.motion.base_seeds.BaseSeeder` (bases where the arm reaches the target,
+        outside the obstacles, whole posture collision-free) within ``seed_bounds``.
+
         Returns:
-            (goals, reason if there are none, IK time).
+            (goals, reason if there are none: one line, IK time); :attr:`ik_details` holds the
+            seeds tried and why they were rejected.
         """
         opt = self.options
         n = opt.ik_solutions if n_solutions is None else n_solutions
@@ -218,8 +226,12 @@ class ActionRunner:
                               0.6 * left))
         s = self.session
         cur = s.world.get_q(s.body, joints)
-        base = [j for j in s.base_joints if j in joints]
-        seed_filter = self._free_base_seed if base else None
+        seeder = None
+        self.ik_details = {}
+        if any(j in joints for j in s.base_joints):
+            seeder, why = make_seeder(s, joints, target.position, seed_bounds)
+            if seeder is None:
+                return [], why, 0.0
 
         def good_quality(q) -> bool:
             m, w = self.candidate_quality(q, target.link)
@@ -228,7 +240,8 @@ class ActionRunner:
         def solve(time_budget: float, test):
             return solve_ik(s.world, s.body, joints, target, rng=self.rng, seed_bounds=seed_bounds,
                             options=replace(opt.ik, time_budget_s=time_budget), accept=test,
-                            n_solutions=n, seed_filter=seed_filter)
+                            n_solutions=n, seed_sampler=seeder,
+                            seed_slack=seeder.slack if seeder is not None else None)
 
         t_start = time.perf_counter()
         r = None
@@ -238,8 +251,10 @@ class ActionRunner:
         if r is None or not r.success:  # fall back to goals near limits / singularities
             r = solve(max(0.05, total - (time.perf_counter() - t_start)), accept)
         r.time_s = time.perf_counter() - t_start
+        self.ik_details = {"ik": r.details, **({"base_seeds": seeder.stats.as_dict()} if seeder else {})}
         if not r.success:
-            return [], r.reason, r.time_s
+            why = seeder.unreachable_reason(self.rng) if seeder is not None else None
+            return [], why or r.reason, r.time_s
         flags = [good_quality(q) for q in r.candidates]
         good = [q for q, f in zip(r.candidates, flags) if f]
         rest = [q for q, f in zip(r.candidates, flags) if not f]
@@ -248,18 +263,6 @@ class ActionRunner:
             return sum(abs(q[j] - cur[j]) for j in joints)
 
         return sorted(good, key=l1) + sorted(rest, key=l1), "", r.time_s
-
-    def _free_base_seed(self, q: Mapping[str, float]) -> bool:
-        """A whole-body IK seed is kept if the robot, at the seed's base and its current arm
-        configuration, is collision-free (base seeds inside tables are redrawn)."""
-        s = self.session
-        b = s.body
-        saved = s.world.get_q(b, s.base_joints)
-        try:
-            s.world.set_q(b, {n: q[n] for n in s.base_joints if n in q})
-            return not s.world.in_collision()
-        finally:
-            s.world.set_q(b, saved)
 
     def candidate_quality(self, q: Mapping[str, float], link: str) -> tuple[float, float]:
         """(smallest arm-joint distance to a limit, arm manipulability sqrt(det(J J^T))) at ``q``."""
@@ -347,7 +350,7 @@ class ActionRunner:
         if not goals:
             return self.fail(label, kind, f"no IK for the grasp of {obj.name!r} at "
                              f"({xyz[0]:.2f}, {xyz[1]:.2f}, {xyz[2]:.2f}): {why}", t0,
-                             strict=strict, ik_time_s=t_ik)
+                             strict=strict, ik_time_s=t_ik, **self.ik_details)
         bounds = self.base_bounds(s.vkc.q, goals) if whole_body else None
         res = self.plan_to(joints, goals, t0, bounds, time_cap=time_cap)
         if not res.success:

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections import Counter
 from dataclasses import dataclass, field
 from typing import Callable, Mapping, Sequence
 
@@ -27,6 +28,11 @@ import pybullet as pb
 from vkc_up.errors import MotionError
 from vkc_up.kinematics.se3 import jacobian_columns, quat_to_matrix, rotation_log
 from vkc_up.motion.world import Body, World
+
+#: colliding pairs a failed solve keeps in its details (the reason only counts them).
+MAX_CONTACTS_KEPT = 5
+#: ``seed_sampler(rng, box_seed) -> seed or None`` (see :func:`solve_ik`).
+SeedSampler = Callable[[np.random.Generator, Mapping[str, float]], "Mapping[str, float] | None"]
 
 
 @dataclass
@@ -81,8 +87,10 @@ class IKResult:
         pos_error: position error of the best candidate (m).
         rot_error: orientation error of the best candidate (rad).
         attempts: seeds tried.
-        reason: why it failed ("" on success).
+        reason: why it failed ("" on success): one line, each cause counted once.
         time_s: wall time.
+        candidates: every verified solution found.
+        details: ``rejected`` (seeds per cause) and ``contacts`` (a few colliding pairs seen).
     """
 
     success: bool
@@ -93,6 +101,7 @@ class IKResult:
     reason: str = ""
     time_s: float = 0.0
     candidates: list[dict[str, float]] = field(default_factory=list)
+    details: dict = field(default_factory=dict)
 
 
 def axis_rotation(a: np.ndarray, phi: float) -> np.ndarray:
@@ -163,6 +172,7 @@ class Jacobian:
         return j
 
 
+# long: half of it is the docstring of its eleven arguments; the restart loop reads best whole
 def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target: IKTarget, *,
              rng: np.random.Generator, seed: Mapping[str, float] | None = None,
              seed_bounds: Mapping[str, tuple[float, float]] | None = None,
@@ -170,7 +180,9 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
              accept: Callable[[dict[str, float]], bool] | None = None,
              n_solutions: int = 1,
              weights: Mapping[str, float] | None = None,
-             seed_filter: Callable[[dict[str, float]], bool] | None = None) -> IKResult:
+             seed_filter: Callable[[dict[str, float]], bool] | None = None,
+             seed_sampler: SeedSampler | None = None,
+             seed_slack: Mapping[str, float] | None = None) -> IKResult:
     """Solve for ``joint_names`` so that ``target.link`` reaches the target pose; verified.
 
     Joints of the body not in ``joint_names`` keep their current values. The world's joint values
@@ -194,6 +206,11 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
             ``dq = W^-1 J^T (J W^-1 J^T + lambda^2 I)^-1 e``.
         seed_filter: a random seed is redrawn (up to 30 times) while this returns False (e.g. a
             mobile base seed inside a table).
+        seed_sampler: draws the random seeds instead of the seed box: called with the generator and
+            a seed drawn from the box, it returns the seed to use (e.g. a base where the arm reaches
+            the target, collision-free) or None when it found none (counted as a rejected seed).
+        seed_slack: joints that stay within this distance of a random seed's value while iterating
+            (a base seeded clear of a table is not pulled into it by the arm's error).
 
     Returns:
         IKResult (``success`` False with a reason when no verified solution was found).
@@ -209,23 +226,28 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
     best = (math.inf, math.inf)
     result = IKResult(False, None)
     q0 = np.array([(seed or saved).get(n, saved[n]) for n in names], float)
-    reasons: set[str] = set()
+    reasons: Counter = Counter()
+    contacts: list[str] = []
+    stopped = False
     try:
         for attempt in range(opt.restarts + 1):
             if attempt and opt.time_budget_s is not None and time.perf_counter() - t0 > opt.time_budget_s:
-                reasons.add("time budget exhausted")
+                stopped = True
                 break
+            result.attempts = attempt + 1
             if attempt == 0:
                 q = np.clip(q0, dls.lo, dls.hi)
             else:
-                q = _random_seed(rng, names, dls.lo, dls.hi, slo, shi, seed_filter)
-            result.attempts = attempt + 1
-            q, pe, re, why = dls.solve(q)
+                q = _random_seed(rng, names, dls.lo, dls.hi, slo, shi, seed_filter, seed_sampler)
+                if q is None:
+                    reasons["no collision-free seed"] += 1
+                    continue
+            q, pe, re, why = dls.solve(q, _slack_box(names, q, seed_slack) if attempt else None)
             best = min(best, (pe, re))
             if not why:
-                why = _rejection(world, b, names, q, opt, accept)
+                why = _rejection(world, b, names, q, opt, accept, contacts)
             if why:
-                reasons.add(why)
+                reasons[why] += 1
                 continue
             sol = dict(zip(names, map(float, q)))
             result.candidates.append(sol)
@@ -236,11 +258,11 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
                 break
     finally:
         world.set_q(b, saved)
+    result.details = {"seeds": result.attempts, "rejected": dict(reasons), "contacts": contacts,
+                      "time_budget_exhausted": stopped}
     if not result.success:
         result.pos_error, result.rot_error = best
-        result.reason = (f"no verified IK for link {target.link!r} after {result.attempts} seeds "
-                         f"(best error {best[0] * 1000:.1f} mm, {best[1]:.3f} rad; "
-                         f"{'; '.join(sorted(reasons))})")
+        result.reason = _failure_reason(target, result.attempts, best, reasons, stopped)
     result.time_s = time.perf_counter() - t0
     return result
 
@@ -268,19 +290,43 @@ def _seed_box(b: Body, names: list[str], lo: np.ndarray, hi: np.ndarray,
 
 
 def _random_seed(rng: np.random.Generator, names: list[str], lo, hi, slo, shi,
-                 seed_filter: Callable[[dict[str, float]], bool] | None) -> np.ndarray:
-    """A random seed in the seed box, redrawn up to 30 times while ``seed_filter`` rejects it."""
+                 seed_filter: Callable[[dict[str, float]], bool] | None,
+                 seed_sampler: SeedSampler | None = None) -> np.ndarray | None:
+    """A random seed in the seed box, redrawn up to 30 times while ``seed_filter`` rejects it, then
+    handed to ``seed_sampler`` if given (None when the sampler finds no seed)."""
     q = np.clip(rng.uniform(slo, shi), lo, hi)
     for _ in range(30):
         if seed_filter is None or seed_filter(dict(zip(names, q))):
             break
         q = np.clip(rng.uniform(slo, shi), lo, hi)
-    return q
+    if seed_sampler is None:
+        return q
+    drawn = seed_sampler(rng, dict(zip(names, map(float, q))))
+    return None if drawn is None else np.clip([drawn[n] for n in names], lo, hi)
+
+
+def _failure_reason(target: IKTarget, attempts: int, best: tuple[float, float], reasons: Counter,
+                    stopped: bool) -> str:
+    """One line: seeds tried, the best error, and each cause once with its count."""
+    causes = ", ".join(f"{why} {k}" for why, k in reasons.most_common())
+    if stopped:
+        causes += ("; " if causes else "") + "time budget exhausted"
+    return (f"no verified IK for link {target.link!r} after {attempts} seeds "
+            f"(best error {best[0] * 1000:.1f} mm, {best[1]:.3f} rad; {causes})")
+
+
+def _slack_box(names: list[str], q: np.ndarray, slack: Mapping[str, float] | None):
+    """Per-joint ``(lo, hi)`` keeping the joints in ``slack`` near their values in ``q``."""
+    if not slack:
+        return None
+    d = np.array([slack.get(n, np.inf) for n in names])
+    return q - d, q + d
 
 
 def _rejection(world: World, b: Body, names: list[str], q: np.ndarray, opt: IKOptions,
-               accept: Callable[[dict[str, float]], bool] | None) -> str:
-    """Why the converged ``q`` is not a verified solution ("" if it is one)."""
+               accept: Callable[[dict[str, float]], bool] | None, contacts: list[str]) -> str:
+    """Why the converged ``q`` is not a verified solution ("" if it is one): a cause without
+    particulars, so causes count; the first few colliding pairs go to ``contacts``."""
     lo = np.array([b.limits[n][0] for n in names])
     hi = np.array([b.limits[n][1] for n in names])
     if np.any(q < lo - 1e-9) or np.any(q > hi + 1e-9):  # pragma: no cover - clipped in _DLS
@@ -288,7 +334,9 @@ def _rejection(world: World, b: Body, names: list[str], q: np.ndarray, opt: IKOp
     if opt.check_collision:
         cs = world.contacts(first=True)
         if cs:
-            return f"in collision ({cs[0]})"
+            if len(contacts) < MAX_CONTACTS_KEPT:
+                contacts.append(str(cs[0]))
+            return "in collision"
     if accept is not None and not accept(dict(zip(names, map(float, q)))):
         world.set_q_array(b, names, q)
         return "rejected by the acceptance test"
@@ -319,10 +367,11 @@ class _DLS:
         ep, er = pose_error(self.world, self.b, self.link, self.target, self.r_target, self.axis)
         return ep, er, float(np.linalg.norm(ep)), float(np.linalg.norm(er))
 
-    def solve(self, q: np.ndarray) -> tuple[np.ndarray, float, float, str]:
-        """Iterate from ``q``; (q, position error, rotation error, "" or "did not converge"), the
-        body left at q."""
+    def solve(self, q: np.ndarray, box=None) -> tuple[np.ndarray, float, float, str]:
+        """Iterate from ``q`` (within the limits, narrowed by ``box`` = (lo, hi) if given);
+        (q, position error, rotation error, "" or "did not converge"), the body left at q."""
         opt = self.opt
+        lo, hi = (self.lo, self.hi) if box is None else (np.maximum(self.lo, box[0]), np.minimum(self.hi, box[1]))
         converged = False
         for it in range(opt.max_iters):
             ep, er, pe, re = self.error(q)
@@ -338,7 +387,7 @@ class _DLS:
             m = float(np.max(np.abs(dq)))
             if m > opt.max_step:
                 dq *= opt.max_step / m
-            q = np.clip(q + dq, self.lo, self.hi)
+            q = np.clip(q + dq, lo, hi)
         _ep, _er, pe, re = self.error(q)
         ok = (converged or (pe <= opt.pos_tol and re <= opt.rot_tol)) and \
             pe <= opt.pos_tol and re <= opt.rot_tol

@@ -114,13 +114,13 @@ class MotionSession:
     # ------------------------------------------------------------------ building
     def _object_tree(self, obj):
         from vkc_up.kinematics.models import OBJECT_GENERATORS, object_model
-        from vkc_up.kinematics.urdf_io import load_urdf
+        from vkc_up.kinematics.models.urdf_objects import urdf_object_tree
 
         if obj.model is None:
             raise MotionError(f"object {obj.name!r} has no model (needed for motion planning)")
         if obj.model in OBJECT_GENERATORS:
             return object_model(obj.model, obj.name, **dict(obj.params)).tree
-        return load_urdf(obj.model)
+        return urdf_object_tree(obj.model, obj.name)  # names as the spec holds them: namespaced
 
     def _register_object(self, obj) -> None:
         tree = self._object_tree(obj)
@@ -143,9 +143,13 @@ class MotionSession:
         if ob.box is not None:
             self.world.add_box(ob.name, [v / 2 for v in ob.box], xyz, quat)
             return
-        from vkc_up.kinematics.models import object_model
+        from vkc_up.kinematics.models import OBJECT_GENERATORS, object_model
+        from vkc_up.kinematics.models.urdf_objects import urdf_object_tree
 
-        tree = object_model(ob.model, ob.name, **dict(ob.params)).tree
+        if ob.model in OBJECT_GENERATORS:
+            tree = object_model(ob.model, ob.name, **dict(ob.params)).tree
+        else:  # a URDF file (meshes resolved from its folder), static where the spec puts it
+            tree = urdf_object_tree(ob.model, ob.name)
         path = self._write(tree, f"obstacle_{ob.name}")
         self.world.add_urdf(ob.name, path, position=xyz, orientation=quat, owner=ob.name)
 

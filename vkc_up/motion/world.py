@@ -73,6 +73,14 @@ class Contact:
         return f"{self.a} <-> {self.b} ({self.distance * 1000:.1f} mm)"
 
 
+def describe_contacts(contacts: Sequence[Contact], limit: int = 3) -> str:
+    """At most ``limit`` contacts, deepest first, and how many more: a reason stays one short line
+    however many pairs collide."""
+    shown = sorted(contacts, key=lambda c: c.distance)[:limit]
+    more = len(contacts) - len(shown)
+    return "; ".join(map(str, shown)) + (f"; and {more} more" if more > 0 else "")
+
+
 @dataclass
 class Body:
     """A body loaded into the world, with its link and joint tables (indices stay inside this class).
@@ -509,6 +517,27 @@ class World:
                     continue
                 pts.extend(pb.getClosestPoints(ba.uid, bb.uid, m, physicsClientId=self.cid))
         return pts
+
+    def aabb(self, body: str | Body) -> tuple[np.ndarray, np.ndarray]:
+        """World axis-aligned bounding box ``(lo, hi)`` of all of a body's links at its current values."""
+        b = body if isinstance(body, Body) else self.body(body)
+        boxes = [pb.getAABB(b.uid, i, physicsClientId=self.cid) for i in b.link_refs]
+        lo = np.min([np.asarray(x[0]) for x in boxes], axis=0)
+        hi = np.max([np.asarray(x[1]) for x in boxes], axis=0)
+        return lo, hi
+
+    def local_aabb(self, body: str | Body) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(lo, hi, position, rotation matrix)``: the body's bounding box in its base frame (a
+        rotated table's own box, not the larger world-aligned one) and that frame in the world."""
+        b = body if isinstance(body, Body) else self.body(body)
+        pos, quat = pb.getBasePositionAndOrientation(b.uid, physicsClientId=self.cid)
+        pb.resetBasePositionAndOrientation(b.uid, (0, 0, 0), (0, 0, 0, 1), physicsClientId=self.cid)
+        try:
+            lo, hi = self.aabb(b)
+        finally:
+            pb.resetBasePositionAndOrientation(b.uid, pos, quat, physicsClientId=self.cid)
+        rot = np.asarray(pb.getMatrixFromQuaternion(quat), float).reshape(3, 3)
+        return lo, hi, np.asarray(pos, float), rot
 
     def in_collision(self, margin: float | None = None) -> bool:
         """True if any pair that may collide is closer than the margin."""

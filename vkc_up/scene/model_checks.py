@@ -70,6 +70,7 @@ class _Models:
     def tree(self, what: str, name: str, model: str, params: Mapping[str, Any]):
         """The kinematic tree of ``model`` as the motion side builds it, or raise TaskSpecError."""
         from vkc_up.kinematics.models import OBJECT_GENERATORS, object_model
+        from vkc_up.kinematics.models.urdf_objects import namespaced_tree
         from vkc_up.kinematics.urdf_io import load_urdf
 
         where = f"{self.task_label}: {what} {name!r}"
@@ -89,7 +90,7 @@ class _Models:
                 self._files[model] = load_urdf(model)
             except UrdfError as err:
                 raise TaskSpecError(f"{where}: {err}") from None
-        return self._files[model]
+        return namespaced_tree(self._files[model], name)
 
 
 def check_models(task) -> None:
@@ -118,6 +119,9 @@ def check_models(task) -> None:
         if o.kind == "articulated" and o.joint not in tree.joints:
             raise TaskSpecError(f"{label}: object {o.name!r}: joint {brief(o.joint)} is not a joint of its "
                                 f"model {brief(o.model)}")
+        if o.kind == "articulated" and not tree.joints[o.joint].movable:
+            raise TaskSpecError(f"{label}: object {o.name!r}: joint {brief(o.joint)} of its model is "
+                                f"{tree.joints[o.joint].type}, not prismatic or revolute")
     for b in task.obstacles:
         if b.model is not None:
             models.tree("obstacle", b.name, b.model, b.params)

@@ -112,6 +112,15 @@ def _no_unknown_keys(d: Mapping[str, Any], allowed: set[str], where: str) -> Non
                            f"{', '.join(sorted(allowed))}")
 
 
+def is_model_file(model: Any) -> bool:
+    """``model`` names a URDF file (not a model generator, not absent)."""
+    if not isinstance(model, str) or not model:
+        return False
+    from vkc_up.kinematics.models import OBJECT_GENERATORS
+
+    return model not in OBJECT_GENERATORS
+
+
 def yaw_quat(yaw: float) -> tuple[float, float, float, float]:
     """Quaternion (x, y, z, w) of a rotation by ``yaw`` radians about the world z axis."""
     return (0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0))
@@ -286,6 +295,19 @@ class ObjectSpec:
     pose: Pose | None = None
     states: tuple[JointState, ...] = ()
     contains: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        # A URDF file's links and joints are namespaced in the scene (``<name>_<link>``, as the
+        # generated models name theirs), so two objects from one file do not clash; the grasp link
+        # and the joint, written as the file names them, are held as the scene names them.
+        if not (is_model_file(self.model) and isinstance(self.name, str)):
+            return
+        from vkc_up.kinematics.models.urdf_objects import namespaced
+
+        if self.grasp is not None and isinstance(self.grasp.link, str):
+            object.__setattr__(self, "grasp", Grasp(namespaced(self.grasp.link, self.name), self.grasp.pose))
+        if isinstance(self.joint, str):
+            object.__setattr__(self, "joint", namespaced(self.joint, self.name))
 
     def state(self, local: str) -> JointState:
         for st in self.states:
@@ -903,7 +925,30 @@ def load_task(path: str | Path) -> TaskSpec:
     data = _parse_yaml(text, path)
     if data is None:
         raise TaskSpecError(f"{path}: empty task file")
-    return TaskSpec.from_dict(data, source=str(path))
+    return TaskSpec.from_dict(_resolve_model_paths(data, path.resolve().parent), source=str(path))
+
+
+def _resolve_model_paths(data: Any, base_dir: Path) -> Any:
+    """``data`` with each object's and obstacle's URDF ``model`` resolved relative to the task
+    file's folder (``pybullet_data:`` and ``package://`` references too), so a task runs from any
+    working directory; generator names and malformed entries are left for validation to report."""
+    from vkc_up.kinematics.urdf_source import resolve_urdf_reference
+
+    if not isinstance(data, Mapping):
+        return data
+    out = dict(data)
+    for key in ("objects", "obstacles"):
+        entries = out.get(key)
+        if not isinstance(entries, list):
+            continue
+        resolved = []
+        for e in entries:
+            model = e.get("model") if isinstance(e, Mapping) else None
+            if is_model_file(model):
+                e = {**e, "model": str(resolve_urdf_reference(model, base_dir)[0])}
+            resolved.append(e)
+        out[key] = resolved
+    return out
 
 
 def task_to_yaml(task: TaskSpec) -> str:
