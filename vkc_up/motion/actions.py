@@ -37,7 +37,7 @@ import numpy as np
 
 from vkc_up.errors import MotionError
 from vkc_up.motion import baseline, tool_use, vkc_actions
-from vkc_up.motion.base_seeds import make_seeder
+from vkc_up.motion.base_seeds import gives_base_poses, make_seeder
 from vkc_up.motion.articulated import closure_errors, follow_object_joint
 from vkc_up.motion.ik import IKTarget, Jacobian, quat_to_matrix, solve_ik
 from vkc_up.motion.options import MotionOptions, PlanExecutionOptions
@@ -211,7 +211,8 @@ class ActionRunner:
             quality: spend ``quality_share`` of the time on goals that pass both quality tests first.
             n_solutions: goals to collect (default ``options.ik_solutions``).
 
-        With base joints among ``joints`` the random seeds come from a
+        With base joints among ``joints``, no ``accept`` test and a task that gives no base poses
+        (a user's scene), the random seeds come from a
         :class:`~vkc_up.motion.base_seeds.BaseSeeder` (bases where the arm reaches the target,
         outside the obstacles, whole posture collision-free) within ``seed_bounds``.
 
@@ -228,10 +229,15 @@ class ActionRunner:
         cur = s.world.get_q(s.body, joints)
         seeder = None
         self.ik_details = {}
-        if any(j in joints for j in s.base_joints):
-            seeder, why = make_seeder(s, joints, target.position, seed_bounds)
+        base = any(j in joints for j in s.base_joints)
+        # An acceptance test asks more of a base than reaching (the arm alone must follow a handle
+        # from it: the conventional encoding's base sampling), so its seeds keep the whole box; so
+        # do tasks laid out with base poses, whose results compare with the authors' box seeding.
+        if base and accept is None and not gives_base_poses(s.task):
+            t_seed = time.perf_counter()
+            seeder, why = make_seeder(s, joints, target, self.rng, seed_bounds)
             if seeder is None:
-                return [], why, 0.0
+                return [], why, time.perf_counter() - t_seed
 
         def good_quality(q) -> bool:
             m, w = self.candidate_quality(q, target.link)
@@ -241,6 +247,7 @@ class ActionRunner:
             return solve_ik(s.world, s.body, joints, target, rng=self.rng, seed_bounds=seed_bounds,
                             options=replace(opt.ik, time_budget_s=time_budget), accept=test,
                             n_solutions=n, seed_sampler=seeder,
+                            seed_filter=self._free_base_seed if base and seeder is None else None,
                             seed_slack=seeder.slack if seeder is not None else None)
 
         t_start = time.perf_counter()
@@ -253,8 +260,7 @@ class ActionRunner:
         r.time_s = time.perf_counter() - t_start
         self.ik_details = {"ik": r.details, **({"base_seeds": seeder.stats.as_dict()} if seeder else {})}
         if not r.success:
-            why = seeder.unreachable_reason(self.rng) if seeder is not None else None
-            return [], why or r.reason, r.time_s
+            return [], r.reason, r.time_s
         flags = [good_quality(q) for q in r.candidates]
         good = [q for q, f in zip(r.candidates, flags) if f]
         rest = [q for q, f in zip(r.candidates, flags) if not f]
@@ -263,6 +269,18 @@ class ActionRunner:
             return sum(abs(q[j] - cur[j]) for j in joints)
 
         return sorted(good, key=l1) + sorted(rest, key=l1), "", r.time_s
+
+    def _free_base_seed(self, q: Mapping[str, float]) -> bool:
+        """A box seed is kept if the robot, at the seed's base and its current arm configuration,
+        is collision-free (base seeds inside tables are redrawn)."""
+        s = self.session
+        b = s.body
+        saved = s.world.get_q(b, s.base_joints)
+        try:
+            s.world.set_q(b, {n: q[n] for n in s.base_joints if n in q})
+            return not s.world.in_collision()
+        finally:
+            s.world.set_q(b, saved)
 
     def candidate_quality(self, q: Mapping[str, float], link: str) -> tuple[float, float]:
         """(smallest arm-joint distance to a limit, arm manipulability sqrt(det(J J^T))) at ``q``."""
@@ -344,7 +362,7 @@ class ActionRunner:
         target = IKTarget(s.vkc.tip_link, xyz, quat)
         seeds = self.base_seed_bounds(xyz) if whole_body else None
         if goals:
-            why, t_ik = "", 0.0
+            why, t_ik, self.ik_details = "", 0.0, {}
         else:
             goals, why, t_ik = self.ik_goals(joints, target, t0, seed_bounds=seeds, accept=accept)
         if not goals:
@@ -358,7 +376,7 @@ class ActionRunner:
         out = self.result(label, kind, joints, res.path, t0, ik_time_s=t_ik,
                           rrt_time_s=res.time_s, ik_goals=len(goals),
                           states_checked=res.states_checked,
-                          goal_index=int(res.extra.get("goal_index", 0)))
+                          goal_index=int(res.extra.get("goal_index", 0)), **self.ik_details)
         s.set_q(dict(zip(joints, res.path[-1])))
         return out
 

@@ -37,12 +37,13 @@ SEED_TRIES = 40
 
 @lru_cache(maxsize=8)
 def robot_reach(model: str):
-    """``(ReachModel, TCP offset length)`` of a shipped robot or robot file, computed once."""
+    """``(ReachModel, end-effector -> TCP translation)`` of a shipped robot or robot file, computed
+    once per process."""
     from vkc_up.robots.description import load_robot
     from vkc_up.robots.reach import reach_model
 
     robot = load_robot(model)
-    return reach_model(robot), float(np.linalg.norm(robot.tool.tcp[:3, 3]))
+    return reach_model(robot), np.array(robot.tool.tcp[:3, 3], float)
 
 
 @dataclass
@@ -62,23 +63,30 @@ class BaseSeeder:
     Args:
         session: the :class:`~vkc_up.motion.session.MotionSession`.
         joints: the solved joints (base joints first or anywhere; the arm's among them).
-        target_xyz: the IK target's position.
+        target: the IK target (:class:`~vkc_up.motion.ik.IKTarget`): the ring is the reach model's
+            at the tool centre point's height when the target is the end effector's pose, else
+            widened by the TCP offset (a held object's root is about as far from the hand).
         bounds: optional per-joint boxes the base must also stay in.
 
     Raises:
         RobotError: the target's height is outside the robot's reach.
     """
 
-    def __init__(self, session, joints: Sequence[str], target_xyz: Sequence[float],
+    def __init__(self, session, joints: Sequence[str], target,
                  bounds: Mapping[str, tuple[float, float]] | None = None) -> None:
-        self.s = session
-        self.joints = list(joints)
-        self.target = np.asarray(target_xyz, float)
-        reach, offset = robot_reach(session.task.robot.model)
+        from vkc_up.kinematics.se3 import quat_to_matrix
         from vkc_up.robots.reach import base_ring
 
+        self.s = session
+        self.joints = list(joints)
+        reach, tcp = robot_reach(session.task.robot.model)
+        pos = np.asarray(target.position, float)
+        if target.link == session.ee_link:
+            self.target, slack = pos + quat_to_matrix(target.orientation) @ tcp, 0.0
+        else:
+            self.target, slack = pos, float(np.linalg.norm(tcp))
         r_lo, r_hi = base_ring(self.target, reach)
-        self.r_lo, self.r_hi = max(0.0, r_lo - offset), r_hi + offset
+        self.r_lo, self.r_hi = max(0.0, r_lo - slack), r_hi + slack
         self.reach = r_hi
         self.bounds = dict(bounds or {})
         self.radius = self._base_radius()
@@ -87,23 +95,31 @@ class BaseSeeder:
         self.slack = dict(zip(session.base_joints, BASE_SLACK))
 
     def _base_radius(self) -> float:
-        """Half the smaller horizontal extent of the robot's base (the links rigid with its root)."""
-        w, b = self.s.world, self.s.body
-        root = min(i for i, ref in b.link_refs.items() if ref.owner == "robot")
+        """Half the smaller horizontal extent of the robot's base (the links rigid with its root),
+        measured with the base at yaw 0 (a world AABB of a turned base is larger)."""
         import pybullet as pb
 
-        boxes = [pb.getAABB(b.uid, i, physicsClientId=w.cid) for i in b.rigid_group(root)]
+        w, b = self.s.world, self.s.body
+        root = min(i for i, ref in b.link_refs.items() if ref.owner == "robot")
+        saved = w.get_q(b, self.s.base_joints)
+        try:
+            w.set_q(b, dict.fromkeys(self.s.base_joints, 0.0))
+            boxes = [pb.getAABB(b.uid, i, physicsClientId=w.cid) for i in b.rigid_group(root)]
+        finally:
+            w.set_q(b, saved)
         lo = np.min([x[0] for x in boxes], axis=0)
         hi = np.max([x[1] for x in boxes], axis=0)
         return float(min(hi[0] - lo[0], hi[1] - lo[1]) / 2)
 
     def _footprints(self) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
-        """Every body but the robot that reaches down to the base's height: its box in its own
-        frame, padded by the base radius in x and y, and that frame."""
+        """Every rigid body that reaches down to the base's height: its box in its own frame,
+        padded by the base radius in x and y, and that frame. Articulated bodies are left to the
+        collision check: the box of an opened cabinet covers the floor in front of it, where the
+        robot must stand to reach inside."""
         out = []
         w = self.s.world
-        for name in w.bodies:
-            if name == self.s.body.name:
+        for name, body in w.bodies.items():
+            if name == self.s.body.name or body.joints:
                 continue
             if w.aabb(name)[0][2] > FOOTPRINT_HEIGHT:  # above the base (a shelf): the arm's business
                 continue
@@ -196,10 +212,20 @@ class BaseSeeder:
         return None
 
 
-def make_seeder(session, joints: Sequence[str], target_xyz: Sequence[float],
+def gives_base_poses(task) -> bool:
+    """The task names base poses (a place's or a joint state's pre-sampled ``base``)."""
+    return any(p.base is not None for p in task.places) or \
+        any(st.base is not None for o in task.objects for st in o.states)
+
+
+def make_seeder(session, joints: Sequence[str], target, rng: np.random.Generator,
                 bounds: Mapping[str, tuple[float, float]] | None = None) -> tuple[BaseSeeder | None, str]:
-    """A :class:`BaseSeeder`, or ``(None, reason)`` when the target's height is out of reach."""
+    """A :class:`BaseSeeder`, or ``(None, reason)`` when the target is out of reach: its height is
+    outside the reach model's, or no collision-free base stands within the reach ring (measured at
+    once, so an unreachable target costs no IK iterations)."""
     try:
-        return BaseSeeder(session, joints, target_xyz, bounds), ""
+        seeder = BaseSeeder(session, joints, target, bounds)
     except RobotError as err:
         return None, str(err)
+    why = seeder.unreachable_reason(rng)
+    return (None, why) if why else (seeder, "")

@@ -1,0 +1,93 @@
+"""Whole-body IK seeds for the mobile base: on the reach ring, outside the obstacles' footprints,
+collision-free with their arm; an unreachable target fails at once with one short line."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from vkc_up.motion.actions import ActionRunner
+from vkc_up.motion.base_seeds import BaseSeeder, make_seeder
+from vkc_up.motion.ik import IKTarget
+from vkc_up.motion.session import MotionSession
+from vkc_up.scene import TaskSpec
+
+TOP = [0.0, math.sqrt(0.5), 0.0, math.sqrt(0.5)]
+
+
+def table_scene(cube_xy=(0.5, 0.0), table=(1.6, 1.0, 0.75)) -> TaskSpec:
+    """One box table at the origin, a 6 cm cube on it, the robot 2.5 m away; no base poses."""
+    return TaskSpec.from_dict({
+        "name": "seeds",
+        "robot": {"base": [2.5, 0.0, 3.0]},
+        "objects": [{"name": "cube", "kind": "rigid", "model": "cube", "params": {"size": 0.06},
+                     "grasp": {"link": "cube_cube_link", "xyz": [0, 0, 0.2], "quat": TOP}}],
+        "places": [{"name": "top", "pose": {"xyz": [cube_xy[0], cube_xy[1], table[2] + 0.03]}}],
+        "obstacles": [{"name": "table", "box": list(table), "pose": {"xyz": [0, 0, table[2] / 2]}}],
+        "initial": {"cube": "top"},
+        "goal": {"cube": "top"},
+    })
+
+
+def grasp_target(s, runner):
+    xyz, quat = runner.grasp_target(s.object_spec("cube"))
+    return IKTarget(s.vkc.tip_link, xyz, quat)
+
+
+@pytest.mark.slow
+def test_seeds_are_outside_footprints_on_the_ring_and_collision_free():
+    with MotionSession(table_scene()) as s:
+        runner = ActionRunner(s)
+        seeder = BaseSeeder(s, s.robot_joints, grasp_target(s, runner))
+        rng = np.random.default_rng(0)
+        seeds = [q for q in (seeder(rng, {}) for _ in range(15)) if q is not None]
+        assert len(seeds) >= 10
+        for q in seeds:
+            xy = np.array([q[n] for n in s.base_joints[:2]])
+            assert seeder.outside_footprints(xy)
+            assert not (abs(xy[0]) <= 0.8 + seeder.radius and abs(xy[1]) <= 0.5 + seeder.radius)
+            assert seeder.r_lo - 1e-9 <= np.hypot(*(xy - seeder.target[:2])) <= seeder.r_hi + 1e-9
+            s.world.set_q(s.body, q)
+            assert not s.world.in_collision()
+        assert seeder.stats.seeds == len(seeds)
+        assert seeder.stats.rejected["base in an obstacle's footprint"] > 0
+
+
+@pytest.mark.slow
+def test_unreachable_target_fails_with_one_short_line_and_details():
+    # the cube in the middle of a 3 x 3 m table: no base outside it comes within the arm's reach
+    task = table_scene(cube_xy=(0.0, 0.0), table=(3.0, 3.0, 0.75))
+    with MotionSession(task) as s:
+        runner = ActionRunner(s, seed=0)
+        seeder, why = make_seeder(s, s.robot_joints, grasp_target(s, runner), np.random.default_rng(0))
+        assert seeder is None and why.startswith("no collision-free base pose reaches")
+        res = runner.execute("(pick-vkc cube top vkc)", budget_s=10.0, strict=False)
+        assert not res.success
+        assert "\n" not in res.reason and len(res.reason) < 250, res.reason
+        assert "no collision-free base pose reaches" in res.reason and "closest" in res.reason
+        assert res.time_s < 10.0 * 1.5
+        assert "ik_time_s" in res.details
+
+
+@pytest.mark.slow
+def test_failed_ik_reason_counts_causes_and_keeps_details():
+    # reachable in principle, but too little time to converge: the reason is bounded, details kept
+    with MotionSession(table_scene()) as s:
+        runner = ActionRunner(s, seed=0)
+        goals, why, _t = runner.ik_goals(s.robot_joints, grasp_target(s, runner), 0.0, budget=0.05)
+        if not goals:
+            assert len(why) < 400 and "<->" not in why, why
+        details = runner.ik_details
+        assert details["ik"]["seeds"] >= 1 and "rejected" in details["ik"]
+        assert "base_seeds" in details and details["base_seeds"]["seeds"] >= 0
+        assert len(details["ik"]["contacts"]) <= 5
+
+
+@pytest.mark.slow
+def test_pick_without_base_poses_succeeds():
+    with MotionSession(table_scene(cube_xy=(0.65, 0.0))) as s:
+        res = ActionRunner(s, seed=0).execute("(pick-vkc cube top vkc)", budget_s=60.0, strict=False)
+        assert res.success, res.reason
+        assert res.details["base_seeds"]["seeds"] >= 1
