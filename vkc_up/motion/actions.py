@@ -37,6 +37,7 @@ import numpy as np
 
 from vkc_up.errors import MotionError
 from vkc_up.motion import baseline, tool_use, vkc_actions
+from vkc_up.motion.base_seeds import gives_base_poses, make_seeder
 from vkc_up.motion.articulated import closure_errors, follow_object_joint
 from vkc_up.motion.ik import IKTarget, Jacobian, quat_to_matrix, solve_ik
 from vkc_up.motion.options import MotionOptions, PlanExecutionOptions
@@ -79,6 +80,7 @@ class ActionRunner:
             :meth:`plan_to` when the pick plans from that start to those goals (consumed by the
             next :meth:`plan_to`).
         baseline: the conventional actions' state (:class:`~vkc_up.motion.baseline.BaselineState`).
+        ik_details: the last :meth:`ik_goals`' seeds and rejections (a failed reach's details).
     """
 
     def __init__(self, session: MotionSession, options: MotionOptions | None = None,
@@ -92,6 +94,7 @@ class ActionRunner:
         self.planned_paths: dict[str, tuple[np.ndarray, list[str]]] = {}
         self.reach_hint: tuple[np.ndarray, list[dict[str, float]], PathResult] | None = None
         self.baseline = baseline.BaselineState()
+        self.ik_details: dict = {}
 
     # ------------------------------------------------------------------ options
     @property
@@ -208,8 +211,14 @@ class ActionRunner:
             quality: spend ``quality_share`` of the time on goals that pass both quality tests first.
             n_solutions: goals to collect (default ``options.ik_solutions``).
 
+        With base joints among ``joints``, no ``accept`` test and a task that gives no base poses
+        (a user's scene), the random seeds come from a
+        :class:`~vkc_up.motion.base_seeds.BaseSeeder` (bases where the arm reaches the target,
+        outside the obstacles, whole posture collision-free) within ``seed_bounds``.
+
         Returns:
-            (goals, reason if there are none, IK time).
+            (goals, reason if there are none: one line, IK time); :attr:`ik_details` holds the
+            seeds tried and why they were rejected.
         """
         opt = self.options
         n = opt.ik_solutions if n_solutions is None else n_solutions
@@ -218,8 +227,17 @@ class ActionRunner:
                               0.6 * left))
         s = self.session
         cur = s.world.get_q(s.body, joints)
-        base = [j for j in s.base_joints if j in joints]
-        seed_filter = self._free_base_seed if base else None
+        seeder = None
+        self.ik_details = {}
+        base = any(j in joints for j in s.base_joints)
+        # An acceptance test asks more of a base than reaching (the arm alone must follow a handle
+        # from it: the conventional encoding's base sampling), so its seeds keep the whole box; so
+        # do tasks laid out with base poses, whose results compare with the authors' box seeding.
+        if base and accept is None and not gives_base_poses(s.task):
+            t_seed = time.perf_counter()
+            seeder, why = make_seeder(s, joints, target, self.rng, seed_bounds)
+            if seeder is None:
+                return [], why, time.perf_counter() - t_seed
 
         def good_quality(q) -> bool:
             m, w = self.candidate_quality(q, target.link)
@@ -228,7 +246,9 @@ class ActionRunner:
         def solve(time_budget: float, test):
             return solve_ik(s.world, s.body, joints, target, rng=self.rng, seed_bounds=seed_bounds,
                             options=replace(opt.ik, time_budget_s=time_budget), accept=test,
-                            n_solutions=n, seed_filter=seed_filter)
+                            n_solutions=n, seed_sampler=seeder,
+                            seed_filter=self._free_base_seed if base and seeder is None else None,
+                            seed_slack=seeder.slack if seeder is not None else None)
 
         t_start = time.perf_counter()
         r = None
@@ -238,6 +258,7 @@ class ActionRunner:
         if r is None or not r.success:  # fall back to goals near limits / singularities
             r = solve(max(0.05, total - (time.perf_counter() - t_start)), accept)
         r.time_s = time.perf_counter() - t_start
+        self.ik_details = {"ik": r.details, **({"base_seeds": seeder.stats.as_dict()} if seeder else {})}
         if not r.success:
             return [], r.reason, r.time_s
         flags = [good_quality(q) for q in r.candidates]
@@ -250,8 +271,8 @@ class ActionRunner:
         return sorted(good, key=l1) + sorted(rest, key=l1), "", r.time_s
 
     def _free_base_seed(self, q: Mapping[str, float]) -> bool:
-        """A whole-body IK seed is kept if the robot, at the seed's base and its current arm
-        configuration, is collision-free (base seeds inside tables are redrawn)."""
+        """A box seed is kept if the robot, at the seed's base and its current arm configuration,
+        is collision-free (base seeds inside tables are redrawn)."""
         s = self.session
         b = s.body
         saved = s.world.get_q(b, s.base_joints)
@@ -341,13 +362,13 @@ class ActionRunner:
         target = IKTarget(s.vkc.tip_link, xyz, quat)
         seeds = self.base_seed_bounds(xyz) if whole_body else None
         if goals:
-            why, t_ik = "", 0.0
+            why, t_ik, self.ik_details = "", 0.0, {}
         else:
             goals, why, t_ik = self.ik_goals(joints, target, t0, seed_bounds=seeds, accept=accept)
         if not goals:
             return self.fail(label, kind, f"no IK for the grasp of {obj.name!r} at "
                              f"({xyz[0]:.2f}, {xyz[1]:.2f}, {xyz[2]:.2f}): {why}", t0,
-                             strict=strict, ik_time_s=t_ik)
+                             strict=strict, ik_time_s=t_ik, **self.ik_details)
         bounds = self.base_bounds(s.vkc.q, goals) if whole_body else None
         res = self.plan_to(joints, goals, t0, bounds, time_cap=time_cap)
         if not res.success:
@@ -355,7 +376,7 @@ class ActionRunner:
         out = self.result(label, kind, joints, res.path, t0, ik_time_s=t_ik,
                           rrt_time_s=res.time_s, ik_goals=len(goals),
                           states_checked=res.states_checked,
-                          goal_index=int(res.extra.get("goal_index", 0)))
+                          goal_index=int(res.extra.get("goal_index", 0)), **self.ik_details)
         s.set_q(dict(zip(joints, res.path[-1])))
         return out
 
