@@ -91,10 +91,15 @@ def driver_command() -> list[str]:
     (``[python, .../up_fast_downward/downward/fast-downward.py]``), for running it on PDDL files directly,
     e.g. ``driver_command() + ["--plan-file", "plan.txt", "--sas-file", "out.sas", "domain.pddl",
     "problem.pddl", "--search", "astar(lmcut())"]``."""
-    import importlib.resources
+    import importlib.util
     import sys
+    from pathlib import Path
 
-    driver = importlib.resources.files("up_fast_downward").joinpath("downward/fast-downward.py")
+    # found, not imported: the package's __init__ imports unified-planning's engines (seconds)
+    spec = importlib.util.find_spec("up_fast_downward")
+    if spec is None or not spec.submodule_search_locations:
+        raise PlanningError("Fast Downward is not installed (the up-fast-downward package is missing)")
+    driver = Path(list(spec.submodule_search_locations)[0]) / "downward" / "fast-downward.py"
     return [sys.executable, str(driver)]
 
 
