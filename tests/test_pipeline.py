@@ -163,7 +163,8 @@ def test_malformed_urdf_fails_before_motion(tmp_path, task_files):
 
 def test_unreachable_goal_is_a_planning_error(tmp_path, task_files):
     out = tmp_path / "out"
-    with pytest.raises(PlanningError, match=r"no plan reaches the goal \(unsolvable"):
+    # the default planner (bfws) is incomplete: it reports not_found, never a proof of unsolvability
+    with pytest.raises(PlanningError, match=r"no plan reaches the goal \(not_found"):
         run_task(task_files.write(task_files.unsolvable()), out=out)
     assert not out.exists()
 
