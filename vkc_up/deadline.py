@@ -37,7 +37,7 @@ class DeadlineExceeded(VkcError):
 
 def _in_finaliser(frame) -> bool:
     """Whether the interrupted code is a ``__del__`` or a garbage-collector callback: an exception
-    raised there is printed as "Exception ignored" and lost, so the timer waits for its next tick."""
+    raised there is printed as "Exception ignored" and lost, so the timer tries again a moment later."""
     import gc
 
     callbacks = {getattr(cb, "__code__", None) for cb in gc.callbacks}
@@ -93,8 +93,12 @@ class Deadline:
         armed = [True]
 
         def _expire(signum, frame):
-            if armed[0] and not _in_finaliser(frame):
-                raise DeadlineExceeded(stage, self.budget_s)
+            if not armed[0]:
+                return
+            if _in_finaliser(frame):  # try again just after it, not a whole tick later
+                signal.setitimer(signal.ITIMER_REAL, 1e-3, 0.2)
+                return
+            raise DeadlineExceeded(stage, self.budget_s)
 
         previous = signal.signal(signal.SIGALRM, _expire)
         # repeats every 0.2 s, in case the interrupted code swallows the first exception

@@ -75,18 +75,24 @@ def test_interrupting_never_raises_inside_a_gc_callback(capfd):
     next tick, and the deadline still stops the block."""
     import gc
 
+    spun = []
+
     def slow_callback(phase, info):
+        if spun:
+            return
+        spun.append(phase)  # the first call spans the deadline (0.1 s): the timer fires in here
         t = time.perf_counter()
-        while time.perf_counter() - t < 0.05:
+        while time.perf_counter() - t < 0.25:
             pass
 
     gc.callbacks.append(slow_callback)
     try:
         with pytest.raises(DeadlineExceeded):
             with Deadline(0.1).interrupting("parsing"):
-                while True:
+                while True:  # mostly Python work, as a parser's; young-generation collections
                     [[] for _ in range(1000)]
-                    gc.collect()
+                    gc.collect(0)
     finally:
         gc.callbacks.remove(slow_callback)
+    assert spun, "the collector never ran the callback"
     assert "Exception ignored" not in capfd.readouterr().err
