@@ -215,3 +215,15 @@ def test_search_that_cannot_take_the_task_is_named():
         solve_files(str(citycar / "domain.pddl"), str(citycar / "problem.pddl"), "fd:'astar(lmcut())'")
     res = solve_files(str(citycar / "domain.pddl"), str(citycar / "problem.pddl"), "bfws", timeout_s=1)
     assert res.status == "timeout" and res.plan == []
+
+
+def test_deeply_nested_parentheses_are_one_line_not_a_recursion_error(tmp_path):
+    """Found by the PDDL fuzzer: 1,000 nested (and ...) forms in a goal overflowed the recursive checks."""
+    from vkc_up.planners.pddl_text import MAX_DEPTH
+
+    d = tmp_path / "d.pddl"
+    d.write_text("(define (domain x) (:predicates (p)) (:action a :parameters () :precondition () :effect (p)))")
+    prob = tmp_path / "p.pddl"
+    prob.write_text("(define (problem q) (:domain x) (:init) (:goal " + "(and " * 1000 + "(p)" + ")" * 1000 + "))")
+    with pytest.raises(PlanningError, match=f"nested deeper than {MAX_DEPTH} levels"):
+        solve_files(str(d), str(prob), "bfws")

@@ -23,6 +23,9 @@ from pathlib import Path
 from vkc_up.errors import PlanningError
 
 MAX_BYTES = 10 * 1024 * 1024
+#: deepest nesting of parentheses read: the checks, the plan simulator and Fast Downward's translator
+#: walk the forms recursively, and real domains stay within a few tens of levels.
+MAX_DEPTH = 100
 
 #: Requirements and sections that ask for what no vkc_up planner does.
 UNSUPPORTED_REQUIREMENTS = {
@@ -132,6 +135,8 @@ def parse_sexpr(text: str, path: str) -> tuple[SList, int]:
             if top is not None and not stack:
                 raise PlanningError(f"{_where(path, line)}: text after the end of the definition that "
                                     f"closes on line {top.line}")
+            if len(stack) >= MAX_DEPTH:
+                raise PlanningError(f"{_where(path, line)}: parentheses nested deeper than {MAX_DEPTH} levels")
             node = SList()
             node.line = line
             stack.append(node)
