@@ -263,7 +263,7 @@ def markdown(summary: dict) -> str:
              f"Measured with `python benchmarks/multistep.py --starts {c['requested_starts']} --budget {c['budget']} "
              f"--attempts {c['attempts']} --backtracks {c['backtracks']} --workers {c['workers']}"
              + (f" --max-minutes {c['max_minutes']:g}" if c.get("max_minutes") else "")
-             + f"` ({c['date']}, {c['wall_s']:.0f} s wall on a shared 2-core machine, load average "
+             + f"` ({c['wall_s']:.0f} s wall on a shared 2-core machine, load average "
              f"{c['load_avg'][0]:.1f}): **{c['starts']} starts** ran with both encodings"
              + (" within the time limit" if c["starts"] < c["requested_starts"] else "")
              + ". Accumulated success after each step:", "",
