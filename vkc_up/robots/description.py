@@ -42,10 +42,10 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
-from vkc_up.errors import RobotError
+from vkc_up.errors import RobotError, brief
 from vkc_up.robots import schema
 from vkc_up.robots.model import RobotDescription
-from vkc_up.robots.schema import Where, echo
+from vkc_up.robots.schema import Where
 
 __all__ = ["SHIPPED_DIR", "RobotDescription", "load_robot", "robot_file", "shipped_robots", "task_robot"]
 
@@ -77,7 +77,7 @@ def robot_file(path_or_name: str | os.PathLike) -> Path:
     p = Path(text).expanduser()
     if p.is_file():
         return p
-    raise RobotError(f"robot {echo(text)} is neither a robot file nor a shipped robot "
+    raise RobotError(f"robot {brief(text)} is neither a robot file nor a shipped robot "
                      f"(shipped: {', '.join(shipped_robots())})")
 
 
@@ -121,7 +121,7 @@ def task_robot(model: str, params: Mapping[str, Any] | None = None) -> RobotDesc
     if params:
         key = (str(model), tuple(sorted(dict(params).items())))
         if key not in PARAM_VARIANTS:
-            raise RobotError(f"robot {echo(str(model))}: params {dict(params)!r} select no shipped variant "
+            raise RobotError(f"robot {brief(str(model))}: params {dict(params)!r} select no shipped variant "
                              "(a robot file describes its collision geometry itself)")
         model = PARAM_VARIANTS[key]
     path = robot_file(model).resolve()

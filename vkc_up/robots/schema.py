@@ -10,10 +10,7 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from vkc_up.errors import RobotError
-
-#: Longest user value echoed in a message.
-ECHO = 80
+from vkc_up.errors import RobotError, brief
 
 #: Top-level keys of a robot file.
 TOP_KEYS = ("name", "urdf", "srdf", "group", "ee_link", "tool", "base", "home", "start",
@@ -24,12 +21,6 @@ SHAPE_KEYS = ("box", "cylinder", "sphere", "xyz", "rpy", "visual")
 LIMIT_KEYS = ("velocity", "acceleration", "jerk")
 #: ``limits`` entry that applies to every group joint without its own value.
 DEFAULT_LIMITS = "default"
-
-
-def echo(value: Any) -> str:
-    """``repr`` of a user value, cut to :data:`ECHO` characters."""
-    text = repr(value)
-    return text if len(text) <= ECHO else text[: ECHO - 4] + "...'"
 
 
 class Where:
@@ -52,53 +43,53 @@ def mapping(value: Any, where: Where, known: Sequence[str] | None = None) -> Map
     if value is None:
         return {}
     if not isinstance(value, Mapping):
-        raise where.error(f"expected a mapping, got {echo(value)}")
+        raise where.error(f"expected a mapping, got {brief(value)}")
     for key in value:
         if not isinstance(key, str):
-            raise where.error(f"key {echo(key)} is not a string")
+            raise where.error(f"key {brief(key)} is not a string")
         if known is not None and key not in known:
-            raise where.error(f"unknown key {echo(key)} (known: {', '.join(known)})")
+            raise where.error(f"unknown key {brief(key)} (known: {', '.join(known)})")
     return value
 
 
 def number(value: Any, where: Where, positive: bool = False) -> float:
     """``value`` as a finite float (> 0 when ``positive``)."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise where.error(f"expected a finite number, got {echo(value)}")
+        raise where.error(f"expected a finite number, got {brief(value)}")
     if positive and not value > 0:
-        raise where.error(f"must be > 0, got {echo(value)}")
+        raise where.error(f"must be > 0, got {brief(value)}")
     return float(value)
 
 
 def vector(value: Any, where: Where, n: int = 3) -> tuple[float, ...]:
     """``value`` as ``n`` finite floats."""
     if not isinstance(value, (list, tuple)) or len(value) != n:
-        raise where.error(f"expected a list of {n} numbers, got {echo(value)}")
+        raise where.error(f"expected a list of {n} numbers, got {brief(value)}")
     return tuple(number(v, where) for v in value)
 
 
 def string(value: Any, where: Where) -> str:
     """``value`` as a non-empty string."""
     if not isinstance(value, str) or not value:
-        raise where.error(f"expected a non-empty string, got {echo(value)}")
+        raise where.error(f"expected a non-empty string, got {brief(value)}")
     return value
 
 
 def flag(value: Any, where: Where) -> bool:
     """``value`` as a boolean (``true`` / ``false``)."""
     if not isinstance(value, bool):
-        raise where.error(f"expected true or false, got {echo(value)}")
+        raise where.error(f"expected true or false, got {brief(value)}")
     return value
 
 
 def names(value: Any, where: Where) -> tuple[str, ...]:
     """``value`` as a list of distinct non-empty strings."""
     if not isinstance(value, (list, tuple)):
-        raise where.error(f"expected a list of names, got {echo(value)}")
+        raise where.error(f"expected a list of names, got {brief(value)}")
     out = tuple(string(v, where) for v in value)
     dup = sorted({n for n in out if out.count(n) > 1})
     if dup:
-        raise where.error(f"{echo(dup[0])} is listed twice")
+        raise where.error(f"{brief(dup[0])} is listed twice")
     return out
 
 

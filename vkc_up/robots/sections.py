@@ -16,9 +16,9 @@ import numpy as np
 from vkc_up.kinematics import se3
 from vkc_up.kinematics.tree import KinematicTree
 from vkc_up.robots import schema
-from vkc_up.errors import RobotError, VkcError
+from vkc_up.errors import RobotError, VkcError, brief
 from vkc_up.robots.model import BaseSpec, CollisionOverride, RateLimits, RobotDescription, Shape, ToolFrame
-from vkc_up.robots.schema import Where, echo
+from vkc_up.robots.schema import Where
 from vkc_up.robots.srdf import Srdf, group_joints, parse_srdf, validate_srdf
 
 #: Prefix of a built-in generated model (:func:`vkc_up.kinematics.models.robot_model`).
@@ -45,7 +45,7 @@ def urdf_tree(ref: str, base_dir: Path, where: Where) -> tuple[KinematicTree, Pa
             return robot_model(ref[len(BUILTIN_PREFIX):]), None
         path, tried = resolve_urdf_reference(ref, base_dir)
         if not path.is_file():
-            raise where.error(f"URDF {echo(ref)} not found (tried {', '.join(map(str, tried[:3]))})")
+            raise where.error(f"URDF {brief(ref)} not found (tried {', '.join(map(str, tried[:3]))})")
         return load_urdf(path), path
     except RobotError:
         raise
@@ -59,7 +59,7 @@ def load_srdf(ref: Any, base_dir: Path, tree: KinematicTree, where: Where) -> Sr
 
     path, tried = resolve_urdf_reference(schema.string(ref, where), base_dir)
     if not path.is_file():
-        raise where.error(f"SRDF {echo(ref)} not found (tried {', '.join(map(str, tried[:3]))})")
+        raise where.error(f"SRDF {brief(ref)} not found (tried {', '.join(map(str, tried[:3]))})")
     srdf = parse_srdf(path)
     validate_srdf(srdf, tree)
     return srdf
@@ -69,13 +69,13 @@ def resolve_group(value: Any, srdf: Srdf | None, tree: KinematicTree, where: Whe
     """The group's movable joints from an SRDF group name or a joint list."""
     if isinstance(value, str):
         if srdf is None:
-            raise where.error(f"names SRDF group {echo(value)} but the robot file has no srdf")
+            raise where.error(f"names SRDF group {brief(value)} but the robot file has no srdf")
         joints = group_joints(srdf, value, tree)
     else:
         joints = schema.names(value, where)
         for j in joints:
             if j not in tree.joints:
-                raise where.error(f"joint {echo(j)} is not a joint of the URDF")
+                raise where.error(f"joint {brief(j)} is not a joint of the URDF")
             if not tree.joints[j].movable:
                 raise where.error(f"joint {j!r} is a fixed joint")
     if not joints:
@@ -94,7 +94,7 @@ def _shape(value: Any, where: Where) -> Shape:
     else:
         size = schema.vector(m[kind], where / kind, 3 if kind == "box" else 2)
         if not all(s > 0 for s in size):
-            raise (where / kind).error(f"sizes must be > 0, got {echo(list(size))}")
+            raise (where / kind).error(f"sizes must be > 0, got {brief(list(size))}")
     origin = se3.xyz_rpy_to_matrix(schema.vector(m.get("xyz", (0, 0, 0)), where / "xyz"),
                                    schema.vector(m.get("rpy", (0, 0, 0)), where / "rpy"))
     return Shape(kind, size, origin, schema.flag(m.get("visual", False), where / "visual"))
@@ -105,14 +105,14 @@ def _collision_overrides(value: Any, tree: KinematicTree, where: Where) -> dict[
     for link, spec in schema.mapping(value, where).items():
         w = where / link
         if link not in tree.links:
-            raise w.error(f"link {echo(link)} is not a link of the URDF")
+            raise w.error(f"link {brief(link)} is not a link of the URDF")
         if isinstance(spec, list):
             out[link] = CollisionOverride(tuple(_shape(s, w / str(i)) for i, s in enumerate(spec)), replace=True)
         else:
             m = schema.mapping(spec, w, ("add",))
             shapes = m.get("add")
             if not isinstance(shapes, list):
-                raise (w / "add").error(f"expected a list of shapes, got {echo(shapes)}")
+                raise (w / "add").error(f"expected a list of shapes, got {brief(shapes)}")
             out[link] = CollisionOverride(tuple(_shape(s, w / "add" / str(i)) for i, s in enumerate(shapes)),
                                           replace=False)
     return out
@@ -151,7 +151,7 @@ def _apply_collision(tree: KinematicTree, overrides: Mapping[str, CollisionOverr
 def _ee_link(value: Any, tree: KinematicTree, group: tuple[str, ...], where: Where) -> str:
     ee = schema.string(value, where)
     if ee not in tree.links:
-        raise where.error(f"link {echo(ee)} is not a link of the URDF")
+        raise where.error(f"link {brief(ee)} is not a link of the URDF")
     on_path = set()
     link = ee
     while link in tree.parent_joint:
@@ -180,7 +180,7 @@ def _base(value: Any, tree: KinematicTree, srdf: Srdf | None, group: tuple[str, 
     m = schema.mapping(value, where, schema.BASE_KEYS)
     link = schema.string(m.get("link", tree.root), where / "link")
     if link not in tree.links:
-        raise (where / "link").error(f"link {echo(link)} is not a link of the URDF")
+        raise (where / "link").error(f"link {brief(link)} is not a link of the URDF")
     if tree.root.lower() in WORLD_ROOTS:
         j = tree.child_joints[tree.root][0] if tree.child_joints[tree.root] else None
         how = f" by joint {j.name!r}" if j is not None else ""
@@ -197,7 +197,7 @@ def _base(value: Any, tree: KinematicTree, srdf: Srdf | None, group: tuple[str, 
     replaces = schema.names(m.get("replaces", []), where / "replaces")
     for j in replaces:
         if j not in tree.joints:
-            raise (where / "replaces").error(f"joint {echo(j)} is not a joint of the URDF")
+            raise (where / "replaces").error(f"joint {brief(j)} is not a joint of the URDF")
         if j in group:
             raise (where / "replaces").error(f"joint {j!r} is in the planning group")
     return BaseSpec(link, schema.number(m.get("z", 0.0), where / "z"), replaces)
@@ -207,7 +207,7 @@ def _check_values(values: Mapping[str, float], tree: KinematicTree, allowed: tup
                   where: Where) -> None:
     for name, v in values.items():
         if name not in allowed:
-            raise (where / name).error(f"joint {echo(name)} is not {what}")
+            raise (where / name).error(f"joint {brief(name)} is not {what}")
         j = tree.joints[name]
         lo = -np.inf if j.lower is None else j.lower
         hi = np.inf if j.upper is None else j.upper
@@ -251,7 +251,7 @@ def _limits(value: Any, group: tuple[str, ...], where: Where) -> dict[str, RateL
     for name, spec in schema.mapping(value, where).items():
         w = where / name
         if name != schema.DEFAULT_LIMITS and name not in group:
-            raise w.error(f"joint {echo(name)} is not in the planning group")
+            raise w.error(f"joint {brief(name)} is not in the planning group")
         m = schema.mapping(spec, w, schema.LIMIT_KEYS)
         out[name] = RateLimits(**{k: schema.number(v, w / k, positive=True) for k, v in m.items()})
     return out

@@ -23,19 +23,13 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from vkc_up.errors import RobotError
+from vkc_up.errors import RobotError, brief
 from vkc_up.kinematics.tree import KinematicTree
 
 #: Virtual joint types MoveIt writes.
 VIRTUAL_JOINT_TYPES = ("fixed", "planar", "floating")
 #: Top-level elements read but not used by vkc_up.
 _IGNORED = ("passive_joint", "joint_property", "link_sphere_approximation")
-#: Longest user value echoed in a message.
-_ECHO = 80
-
-
-def _echo(text: str) -> str:
-    return repr(text if len(text) <= _ECHO else text[: _ECHO - 3] + "...")
 
 
 @dataclass(frozen=True)
@@ -137,7 +131,7 @@ class _Reader:
         where = self.where(el, el.get("name"))
         unknown = sorted(set(el.attrib) - set(required) - set(optional))
         if unknown:
-            raise RobotError(f"{where}: unknown attribute {_echo(unknown[0])} "
+            raise RobotError(f"{where}: unknown attribute {brief(unknown[0])} "
                              f"(known: {', '.join(required + optional)})")
         out: dict[str, str | None] = {}
         for key in required:
@@ -186,7 +180,7 @@ def _group_state(r: _Reader, el) -> GroupState:
         try:
             value = float(j["value"])
         except ValueError:
-            raise RobotError(f"{r.where(child, j['name'])}: value {_echo(j['value'])} is not one number") from None
+            raise RobotError(f"{r.where(child, j['name'])}: value {brief(j['value'])} is not one number") from None
         values.append((j["name"], value))
     return GroupState(a["name"], a["group"], tuple(values), el.sourceline)
 
@@ -205,7 +199,7 @@ def _disabled(r: _Reader, el) -> DisabledCollision:
 def _virtual_joint(r: _Reader, el) -> VirtualJoint:
     a = r.attrs(el, ("name", "type", "parent_frame", "child_link"))
     if a["type"] not in VIRTUAL_JOINT_TYPES:
-        raise RobotError(f"{r.where(el, a['name'])}: type {_echo(a['type'])} is not one of "
+        raise RobotError(f"{r.where(el, a['name'])}: type {brief(a['type'])} is not one of "
                          f"{', '.join(VIRTUAL_JOINT_TYPES)}")
     return VirtualJoint(a["name"], a["type"], a["parent_frame"], a["child_link"], el.sourceline)
 
@@ -266,18 +260,18 @@ def _member_joints(srdf: Srdf, group: Group, m: Member, tree: KinematicTree, sta
     where = srdf.where(m.line, "group", group.name)
     if m.kind == "joint":
         if m.names[0] not in tree.joints:
-            raise RobotError(f"{where}: joint {_echo(m.names[0])} is not a joint of the URDF")
+            raise RobotError(f"{where}: joint {brief(m.names[0])} is not a joint of the URDF")
         return [m.names[0]]
     if m.kind == "link":
         if m.names[0] not in tree.links:
-            raise RobotError(f"{where}: link {_echo(m.names[0])} is not a link of the URDF")
+            raise RobotError(f"{where}: link {brief(m.names[0])} is not a link of the URDF")
         j = tree.parent_joint.get(m.names[0])
         return [] if j is None else [j.name]
     if m.kind == "chain":
         base, tip = m.names
         for role, link in (("base", base), ("tip", tip)):
             if link not in tree.links:
-                raise RobotError(f"{where}: chain {role} {_echo(link)} is not a link of the URDF")
+                raise RobotError(f"{where}: chain {role} {brief(link)} is not a link of the URDF")
         path = _chain_joints(tree, base, tip)
         if path is None:
             raise RobotError(f"{where}: chain tip {tip!r} is not below chain base {base!r} in the URDF")
@@ -287,7 +281,7 @@ def _member_joints(srdf: Srdf, group: Group, m: Member, tree: KinematicTree, sta
 
 def _resolve(srdf: Srdf, name: str, tree: KinematicTree, stack: tuple[str, ...], where: str) -> list[str]:
     if name not in srdf.groups:
-        raise RobotError(f"{where}: no group {_echo(name)} in the SRDF (groups: {', '.join(srdf.groups) or 'none'})")
+        raise RobotError(f"{where}: no group {brief(name)} in the SRDF (groups: {', '.join(srdf.groups) or 'none'})")
     if name in stack:
         raise RobotError(f"{where}: subgroups form a cycle: {' -> '.join((*stack, name))}")
     group = srdf.groups[name]
@@ -322,23 +316,23 @@ def validate_srdf(srdf: Srdf, tree: KinematicTree) -> None:
     for e in srdf.end_effectors:
         where = srdf.where(e.line, "end_effector", e.name)
         if e.parent_link not in tree.links:
-            raise RobotError(f"{where}: parent_link {_echo(e.parent_link)} is not a link of the URDF")
+            raise RobotError(f"{where}: parent_link {brief(e.parent_link)} is not a link of the URDF")
         for role, g in (("group", e.group), ("parent_group", e.parent_group)):
             if g is not None and g not in srdf.groups:
-                raise RobotError(f"{where}: {role} {_echo(g)} is not a group of the SRDF")
+                raise RobotError(f"{where}: {role} {brief(g)} is not a group of the SRDF")
     for d in srdf.disabled_collisions:
         for link in (d.link1, d.link2):
             if link not in tree.links:
-                raise RobotError(f"{srdf.where(d.line, 'disable_collisions')}: link {_echo(link)} "
+                raise RobotError(f"{srdf.where(d.line, 'disable_collisions')}: link {brief(link)} "
                                  "is not a link of the URDF")
     for s in srdf.group_states:
         where = srdf.where(s.line, "group_state", s.name)
         if s.group not in srdf.groups:
-            raise RobotError(f"{where}: group {_echo(s.group)} is not a group of the SRDF")
+            raise RobotError(f"{where}: group {brief(s.group)} is not a group of the SRDF")
         for j, _ in s.values:
             if j not in tree.joints:
-                raise RobotError(f"{where}: joint {_echo(j)} is not a joint of the URDF")
+                raise RobotError(f"{where}: joint {brief(j)} is not a joint of the URDF")
     for v in srdf.virtual_joints:
         if v.child_link not in tree.links:
             raise RobotError(f"{srdf.where(v.line, 'virtual_joint', v.name)}: child_link "
-                             f"{_echo(v.child_link)} is not a link of the URDF")
+                             f"{brief(v.child_link)} is not a link of the URDF")
