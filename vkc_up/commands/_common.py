@@ -12,15 +12,20 @@ from pathlib import Path
 from typing import Any, Iterator
 
 
-def positive_int(text: str) -> int:
-    """argparse type: an integer >= 1."""
+def _whole_number(text: str, minimum: int, rule: str) -> int:
+    """``text`` as an integer >= ``minimum``; argparse's error says ``rule`` otherwise."""
     try:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a whole number, got {text[:40]!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {text[:40]}")
+    if value < minimum:
+        raise argparse.ArgumentTypeError(f"{rule}, got {text[:40]}")
     return value
+
+
+def positive_int(text: str) -> int:
+    """argparse type: an integer >= 1."""
+    return _whole_number(text, 1, "must be at least 1")
 
 
 def positive_float(text: str) -> float:
@@ -42,13 +47,7 @@ def emit_json(obj: Any) -> None:
 
 def seed_int(text: str) -> int:
     """argparse type: a random seed, a whole number >= 0 (what ``numpy.random.default_rng`` takes)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text[:40]!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be a whole number >= 0, got {text[:40]}")
-    return value
+    return _whole_number(text, 0, "must be a whole number >= 0")
 
 
 @contextmanager
