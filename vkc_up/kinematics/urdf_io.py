@@ -6,7 +6,8 @@ elements a kinematic tree needs, and only then lets yourdfpy turn elements into 
 problem becomes a :class:`~vkc_up.errors.UrdfError` naming the file and the link or joint.
 
 Mesh file names are resolved relative to the URDF's directory (``file://`` prefixes are stripped,
-``package://NAME/rest`` is looked up in the ancestors of the URDF's directory and in ``package_dirs``)
+``package://NAME/rest`` is looked up as :func:`~vkc_up.kinematics.urdf_source.package_candidates` says:
+``package_dirs``, ``ROS_PACKAGE_PATH``, then the ancestors of the URDF's directory)
 and stored as absolute paths; a mesh file that does not exist is an error. :func:`write_urdf` writes
 them back relative to the output file's directory.
 
@@ -25,7 +26,7 @@ import numpy as np
 
 from vkc_up.errors import UrdfError
 from vkc_up.kinematics.tree import Joint, KinematicTree
-from vkc_up.kinematics.urdf_source import normalize_xml_declaration, ros_package_dirs
+from vkc_up.kinematics.urdf_source import normalize_xml_declaration, package_candidates
 
 
 def _read_source(path_or_string: str | os.PathLike) -> tuple[bytes, str, str | None]:
@@ -54,16 +55,7 @@ def _resolve_mesh(filename: str, base_dir: str | None, package_dirs: Mapping[str
         name = name[len("file://") :]
     if name.startswith("package://"):
         pkg, _, rest = name[len("package://") :].partition("/")
-        candidates = []
-        if pkg in package_dirs:
-            candidates.append(Path(package_dirs[pkg]) / rest)
-        if base_dir is not None:
-            d = Path(base_dir)
-            for anc in [d, *d.parents]:
-                if anc.name == pkg:
-                    candidates.append(anc / rest)
-                candidates.append(anc / pkg / rest)
-        for c in candidates:
+        for c in package_candidates(pkg, rest, base_dir, package_dirs):
             if c.is_file():
                 return str(c.resolve())
         raise UrdfError(f"{where}: mesh file {filename!r} not found (package {pkg!r} not located)")
@@ -158,7 +150,7 @@ def load_urdf(
     for link in robot.links:
         _check_link(link, where)
     if check_meshes:
-        _resolve_meshes(robot.links, base_dir, {**ros_package_dirs(), **dict(package_dirs or {})}, where)
+        _resolve_meshes(robot.links, base_dir, dict(package_dirs or {}), where)
     joints = [_joint_from(j, where) for j in robot.joints]
     tree = KinematicTree(robot.links, joints, name=root.get("name") or "robot", source=where)
     tree.materials = robot.materials
