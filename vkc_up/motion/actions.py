@@ -40,7 +40,8 @@ from vkc_up.motion import baseline, tool_use, vkc_actions
 from vkc_up.motion.base_seeds import gives_base_poses, make_seeder
 from vkc_up.motion.articulated import closure_errors, follow_object_joint
 from vkc_up.motion.ik import IKTarget, Jacobian, quat_to_matrix, solve_ik
-from vkc_up.motion.options import MotionOptions, PlanExecutionOptions
+from vkc_up.motion.options import MotionOptions
+from vkc_up.motion.plan_options import PlanExecutionOptions
 from vkc_up.motion.plan_exec import PlanExecution, PlanExecutor, PlanStep
 from vkc_up.motion.registry import HandlerRegistry, parse_action
 from vkc_up.motion.results import ActionResult, arm_cost, base_cost, split_path

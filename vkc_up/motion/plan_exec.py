@@ -21,7 +21,7 @@ from dataclasses import dataclass, field, replace
 from typing import Callable, Iterator, Sequence
 
 from vkc_up.errors import MotionError
-from vkc_up.motion.options import PlanExecutionOptions
+from vkc_up.motion.plan_options import PlanExecutionOptions
 from vkc_up.motion.registry import parse_action
 from vkc_up.motion.results import ActionResult
 

@@ -15,7 +15,7 @@ from vkc_up.pipeline.records import ActionRecord
 
 def plan_execution_options(opts: PipelineOptions):
     """The motion layer's :class:`~vkc_up.motion.options.PlanExecutionOptions` of ``opts``."""
-    from vkc_up.motion.options import PlanExecutionOptions
+    from vkc_up.motion.plan_options import PlanExecutionOptions
 
     m = opts.motion
     return PlanExecutionOptions(attempts=m.attempts, budget_growth=m.budget_growth, backtracks=m.backtracks,

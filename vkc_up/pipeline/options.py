@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any, Callable
 
 from vkc_up.domains import ENCODINGS
 from vkc_up.errors import MotionError, TaskSpecError, TimingError, VkcError
+from vkc_up.motion.plan_options import PlanExecutionOptions
 
 if TYPE_CHECKING:
     from vkc_up.motion.options import MotionOptions
@@ -68,10 +69,10 @@ class MotionStage:
 
     backend: str = "rrt"
     phase_budget_s: float = 10.0
-    attempts: int = 3
-    budget_growth: float = 1.5
-    backtracks: int = 2
-    joint_goal_tolerance: float = 0.05
+    attempts: int = PlanExecutionOptions.attempts
+    budget_growth: float = PlanExecutionOptions.budget_growth
+    backtracks: int = PlanExecutionOptions.backtracks
+    joint_goal_tolerance: float = PlanExecutionOptions.joint_goal_tolerance
     world_margin: float = -1e-6
     options: MotionOptions | None = None
 
