@@ -1,4 +1,4 @@
-"""The conventional encoding (paper Table I, non-VKC), built with unified-planning.
+"""The conventional encoding (paper Table I, non-VKC), built as a :class:`~vkc_up.domains.lifted.LiftedTask`.
 
 Base and arm are separate: the robot base is at one of a finite set of pre-sampled *base states*
 (``base_start`` plus one ``base_<state>`` per object state, from the task's ``base`` poses), and an
@@ -29,11 +29,9 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-from unified_planning.model import Fluent, InstantaneousAction, Object, Problem, Variable
-from unified_planning.shortcuts import And, BoolType, Equals, Not, Or, UserType
-
 from vkc_up.domains.facts import add_object_facts
 from vkc_up.domains.features import Features
+from vkc_up.domains.lifted import And, Equals, LiftedTask, Not, Or, Param
 from vkc_up.errors import TaskSpecError
 from vkc_up.scene.spec import TaskSpec
 
@@ -45,16 +43,28 @@ def base_symbol(state: str) -> str:
     return f"base_{state}"
 
 
-def build_conventional_problem(task: TaskSpec) -> Problem:
-    """Build the conventionally encoded planning problem of ``task``.
+def build_conventional_problem(task: TaskSpec):
+    """Build the conventionally encoded planning problem of ``task`` as a unified-planning ``Problem``
+    (:func:`conventional_model` converted by :func:`~vkc_up.domains.lifted_up.to_up`).
+
+    Raises:
+        TaskSpecError: as :func:`conventional_model`.
+    """
+    from vkc_up.domains.lifted_up import to_up
+
+    return to_up(conventional_model(task))
+
+
+def conventional_model(task: TaskSpec) -> LiftedTask:
+    """The conventionally encoded planning task of ``task``.
 
     Raises:
         TaskSpecError: if a state has no pre-sampled base pose (``base`` of a place or joint state).
     """
     feats = Features.of(task)
     _check_task(task)
-    types = SimpleNamespace(obj=UserType("obj"), state=UserType("state"), base=UserType("base"))
-    pb = Problem(f"{task.name}-conventional".replace("_", "-"))
+    types = SimpleNamespace(obj="obj", state="state", base="base")
+    pb = LiftedTask(f"{task.name}-conventional".replace("_", "-"))
     f = _add_fluents(pb, feats, types)
     _add_move(pb, f, types)
     _add_pick(pb, f, feats, types)
@@ -63,19 +73,16 @@ def build_conventional_problem(task: TaskSpec) -> Problem:
         for name, opening in (("open", True), ("close", False)):
             _add_articulation(pb, f, feats, types, name, opening)
 
-    objs = {ob.name: Object(ob.name, types.obj) for ob in task.objects}
-    states = {name: Object(name, types.state) for name in task.state_symbols()}
-    bases = {START_BASE: Object(START_BASE, types.base)}
-    bases.update({base_symbol(name): Object(base_symbol(name), types.base) for name in task.state_symbols()})
-    pb.add_objects(objs.values())
-    pb.add_objects(states.values())
-    pb.add_objects(bases.values())
+    states = task.state_symbols()
+    pb.add_objects([ob.name for ob in task.objects], types.obj)
+    pb.add_objects(states, types.state)
+    pb.add_objects([START_BASE, *(base_symbol(name) for name in states)], types.base)
 
-    pb.set_initial_value(f.robot_at(bases[START_BASE]), True)
-    pb.set_initial_value(f.able(), True)
-    for name in task.state_symbols():
-        pb.set_initial_value(f.reachable(states[name], bases[base_symbol(name)]), True)
-    add_object_facts(pb, task, objs, states)
+    pb.add_init(f.robot_at(START_BASE))
+    pb.add_init(f.able())
+    for name in states:
+        pb.add_init(f.reachable(name, base_symbol(name)))
+    add_object_facts(pb, task)
     return pb
 
 
@@ -90,14 +97,10 @@ def _check_task(task: TaskSpec) -> None:
                             f"('base: [x, y, yaw]') for state(s) {', '.join(missing)}")
 
 
-def _add_fluents(pb: Problem, feats: Features, types) -> SimpleNamespace:
-    """Declare the fluents (false by default) in the order the PDDL export lists them."""
+def _add_fluents(pb: LiftedTask, feats: Features, types) -> SimpleNamespace:
+    """Declare the predicates (false by default) in the order the PDDL export lists them."""
     Obj, State, Base = types.obj, types.state, types.base
-
-    def fluent(name: str, **sig) -> Fluent:
-        fl = Fluent(name, BoolType(), **sig)
-        pb.add_fluent(fl, default_initial_value=False)
-        return fl
+    fluent = pb.add_predicate
 
     f = SimpleNamespace(
         robot_at=fluent("robotAt", b=Base), obj_conf=fluent("objConf", o=Obj, s=State),
@@ -118,18 +121,17 @@ def _add_fluents(pb: Problem, feats: Features, types) -> SimpleNamespace:
     return f
 
 
-def _add_move(pb: Problem, f, types) -> None:
-    move = InstantaneousAction("move", frm=types.base, to=types.base)
+def _add_move(pb: LiftedTask, f, types) -> None:
+    move = pb.add_action("move", frm=types.base, to=types.base)
     frm, to = move.parameters
     move.add_precondition(f.robot_at(frm))
     move.add_precondition(Not(Equals(frm, to)))
     move.add_effect(f.robot_at(to), True)
     move.add_effect(f.robot_at(frm), False)
-    pb.add_action(move)
 
 
-def _add_pick(pb: Problem, f, feats: Features, types) -> None:
-    pick = InstantaneousAction("pick", o=types.obj, s=types.state, b=types.base)
+def _add_pick(pb: LiftedTask, f, feats: Features, types) -> None:
+    pick = pb.add_action("pick", o=types.obj, s=types.state, b=types.base)
     o, s, b = pick.parameters
     pick.add_precondition(f.robot_at(b))
     pick.add_precondition(f.reachable(s, b))
@@ -152,11 +154,10 @@ def _add_pick(pb: Problem, f, feats: Features, types) -> None:
         pick.add_effect(f.has_tool(), True, condition=f.tool(o))
     else:
         pick.add_effect(f.able(), False)
-    pb.add_action(pick)
 
 
-def _add_place(pb: Problem, f, feats: Features, types) -> None:
-    place = InstantaneousAction("place", o=types.obj, s=types.state, b=types.base)
+def _add_place(pb: LiftedTask, f, feats: Features, types) -> None:
+    place = pb.add_action("place", o=types.obj, s=types.state, b=types.base)
     o, s, b = place.parameters
     place.add_precondition(f.robot_at(b))
     place.add_precondition(f.reachable(s, b))
@@ -176,12 +177,11 @@ def _add_place(pb: Problem, f, feats: Features, types) -> None:
     place.add_effect(f.able(), True)
     if feats.tools:
         place.add_effect(f.has_tool(), False, condition=f.tool(o))
-    pb.add_action(place)
 
 
-def _add_articulation(pb: Problem, f, feats: Features, types, name: str, opening: bool) -> None:
+def _add_articulation(pb: LiftedTask, f, feats: Features, types, name: str, opening: bool) -> None:
     """``open`` or ``close``: move an articulated object from joint state ``frm`` to ``to``."""
-    act = InstantaneousAction(name, o=types.obj, frm=types.state, to=types.state, b=types.base)
+    act = pb.add_action(name, o=types.obj, frm=types.state, to=types.state, b=types.base)
     o, s1, s2, b = act.parameters
     act.add_precondition(f.robot_at(b))
     act.add_precondition(f.reachable(s1, b))
@@ -204,6 +204,5 @@ def _add_articulation(pb: Problem, f, feats: Features, types, name: str, opening
     act.add_effect(f.obj_conf(o, s2), True)
     act.add_effect(f.occupied(s2), True)
     if feats.containers:
-        x = Variable("x", types.state)
+        x = Param("x", types.state)
         act.add_effect(f.accessible(x), opening, condition=f.contain(o, x), forall=[x])
-    pb.add_action(act)

@@ -1,4 +1,4 @@
-"""The VKC encoding (paper Section IV and Table I), built with unified-planning.
+"""The VKC encoding (paper Section IV and Table I), built as a :class:`~vkc_up.domains.lifted.LiftedTask`.
 
 Base, arm and held object form one chain, the object ``vkc`` of type ``chain`` (a type may not share
 the object's name in UP), so there are no base poses and no ``move``:
@@ -35,70 +35,65 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-from unified_planning.model import Fluent, InstantaneousAction, Object, Problem, Variable
-from unified_planning.shortcuts import And, BoolType, Equals, Not, Or, UserType
-
 from vkc_up.domains.facts import add_object_facts
 from vkc_up.domains.features import Features
+from vkc_up.domains.lifted import And, Equals, LiftedTask, Not, Or, Param
 from vkc_up.scene.spec import TaskSpec
 
 ROBOT = "vkc"
 START_CONFIG = "start"
 
 
-def build_vkc_problem(task: TaskSpec) -> Problem:
-    """Build the VKC-encoded planning problem of ``task``.
+def build_vkc_problem(task: TaskSpec):
+    """Build the VKC-encoded planning problem of ``task`` as a unified-planning ``Problem``
+    (:func:`vkc_model` converted by :func:`~vkc_up.domains.lifted_up.to_up`)."""
+    from vkc_up.domains.lifted_up import to_up
+
+    return to_up(vkc_model(task))
+
+
+def vkc_model(task: TaskSpec) -> LiftedTask:
+    """The VKC-encoded planning task of ``task``.
 
     Args:
         task: a validated task spec.
 
     Returns:
-        A :class:`unified_planning.model.Problem` named ``<task>-vkc`` whose goal is every goal entry's
-        ``objConf`` (and ``vkcState`` if the task sets a goal robot configuration).
+        A :class:`LiftedTask` named ``<task>-vkc`` whose goal is every goal entry's ``objConf`` (and
+        ``vkcState`` if the task sets a goal robot configuration).
     """
     feats = Features.of(task)
-    types = SimpleNamespace(vkc=UserType("chain"), obj=UserType("obj"), state=UserType("state"),
-                            config=UserType("config"))
-    pb = Problem(f"{task.name}-vkc".replace("_", "-"))
+    types = SimpleNamespace(vkc="chain", obj="obj", state="state", config="config")
+    pb = LiftedTask(f"{task.name}-vkc".replace("_", "-"))
     f = _add_fluents(pb, feats, types)
     _add_pick(pb, f, feats, types)
     _add_place(pb, f, feats, types)
     if feats.configs:
-        goto = InstantaneousAction("goto-vkc", r=types.vkc, frm=types.config, to=types.config)
+        goto = pb.add_action("goto-vkc", r=types.vkc, frm=types.config, to=types.config)
         r, frm, to = goto.parameters
         goto.add_precondition(f.vkc_state(r, frm))
         goto.add_precondition(Not(Equals(frm, to)))
         goto.add_effect(f.vkc_state(r, to), True)
         goto.add_effect(f.vkc_state(r, frm), False)
-        pb.add_action(goto)
 
-    robot = Object(ROBOT, types.vkc)
-    pb.add_object(robot)
-    objs = {ob.name: Object(ob.name, types.obj) for ob in task.objects}
-    states = {name: Object(name, types.state) for name in task.state_symbols()}
-    pb.add_objects(objs.values())
-    pb.add_objects(states.values())
+    pb.add_objects([ROBOT], types.vkc)
+    pb.add_objects([ob.name for ob in task.objects], types.obj)
+    pb.add_objects(task.state_symbols(), types.state)
     if feats.configs:
-        configs = {START_CONFIG: Object(START_CONFIG, types.config)}
-        configs.update({name: Object(name, types.config) for name in task.robot.configs})
-        pb.add_objects(configs.values())
-        pb.set_initial_value(f.vkc_state(robot, configs[START_CONFIG]), True)
+        pb.add_objects([START_CONFIG, *task.robot.configs], types.config)
+        pb.add_init(f.vkc_state(ROBOT, START_CONFIG))
 
-    pb.set_initial_value(f.free(robot), True)
-    add_object_facts(pb, task, objs, states, grasp_args=(robot,))
+    pb.add_init(f.free(ROBOT))
+    add_object_facts(pb, task, grasp_args=(ROBOT,))
     if task.goal_robot is not None:
-        pb.add_goal(f.vkc_state(robot, configs[task.goal_robot]))
+        pb.add_goal(f.vkc_state(ROBOT, task.goal_robot))
     return pb
 
 
-def _add_fluents(pb: Problem, feats: Features, types) -> SimpleNamespace:
-    """Declare the fluents (false by default) in the order the PDDL export lists them."""
+def _add_fluents(pb: LiftedTask, feats: Features, types) -> SimpleNamespace:
+    """Declare the predicates (false by default) in the order the PDDL export lists them."""
     Vkc, Obj, State = types.vkc, types.obj, types.state
-
-    def fluent(name: str, **sig) -> Fluent:
-        fl = Fluent(name, BoolType(), **sig)
-        pb.add_fluent(fl, default_initial_value=False)
-        return fl
+    fluent = pb.add_predicate
 
     f = SimpleNamespace(
         obj_conf=fluent("objConf", o=Obj, s=State), free=fluent("free", v=Vkc),
@@ -122,8 +117,8 @@ def _add_fluents(pb: Problem, feats: Features, types) -> SimpleNamespace:
     return f
 
 
-def _add_pick(pb: Problem, f, feats: Features, types) -> None:
-    pick = InstantaneousAction("pick-vkc", o=types.obj, s=types.state, v=types.vkc)
+def _add_pick(pb: LiftedTask, f, feats: Features, types) -> None:
+    pick = pb.add_action("pick-vkc", o=types.obj, s=types.state, v=types.vkc)
     o, s, v = pick.parameters
     pick.add_precondition(f.obj_conf(o, s))
     pick.add_precondition(f.free(v))
@@ -144,13 +139,12 @@ def _add_pick(pb: Problem, f, feats: Features, types) -> None:
     else:
         pick.add_effect(f.free(v), False)
     if feats.containers:
-        x = Variable("x", types.state)
+        x = Param("x", types.state)
         pick.add_effect(f.accessible(x), False, condition=f.contain(o, x), forall=[x])
-    pb.add_action(pick)
 
 
-def _add_place(pb: Problem, f, feats: Features, types) -> None:
-    place = InstantaneousAction("place-vkc", o=types.obj, s=types.state, v=types.vkc)
+def _add_place(pb: LiftedTask, f, feats: Features, types) -> None:
+    place = pb.add_action("place-vkc", o=types.obj, s=types.state, v=types.vkc)
     o, s, v = place.parameters
     place.add_precondition(f.carry(o, v))
     place.add_precondition(Not(f.occupied(s)))
@@ -170,6 +164,5 @@ def _add_place(pb: Problem, f, feats: Features, types) -> None:
     if feats.tools:
         place.add_effect(f.tool_held(v), False, condition=f.tool(o))
     if feats.containers:
-        x = Variable("x", types.state)
+        x = Param("x", types.state)
         place.add_effect(f.accessible(x), True, condition=And(f.contain(o, x), f.open_state(s)), forall=[x])
-    pb.add_action(place)
