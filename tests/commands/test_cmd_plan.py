@@ -26,7 +26,8 @@ def test_readme_main_command(capsys):
     code, out, err = run(["plan", "--task", "rearrange", "--objects", "8"], capsys)
     assert code == 0, err
     assert "solved" in out.splitlines()[0]
-    assert "(pick-vkc " in out and "nodes generated" in out and "validated by UP" in out
+    assert "(pick-vkc " in out and "nodes generated" in out
+    assert "validated by an independent simulator of the files" in out
 
 
 def test_json_result_schema(capsys):
@@ -81,7 +82,7 @@ def test_unsolvable_is_a_status_not_a_crash(tmp_path, capsys):
     (["--task", "rearrange", "--planner", "fd:fastest"], "unknown Fast Downward preset 'fastest'"),
     (["--task", "rearrange", "--planner", "magic"], "unknown planner 'magic'"),
     (["--task", "rearrange", "--objects", "2", "--planner", "fd:'no_such_search()'"],
-     "Fast Downward rejected the search string"),
+     "Fast Downward rejected the planner"),
     (["--task", "arena", "--objects", "3"], "fixed set of objects"),
 ])
 def test_bad_input_one_line_exit_2(argv, needle, capsys):

@@ -5,7 +5,8 @@ Examples::
     vkc-up export --task rearrange --objects 8 --seed 0 --domain vkc --out out/r8
     vkc-up export --task arena --domain conventional --out out/arena --spec
 
-The files come from unified-planning's ``PDDLWriter``; Fast Downward and UP's ``PDDLReader`` read them.
+The files are written by :mod:`vkc_up.domains.lifted_pddl` without importing unified-planning, as
+UP's ``PDDLWriter`` writes the same problem; Fast Downward and UP's ``PDDLReader`` read them.
 Nothing is written unless everything succeeds (files go through a temporary folder).
 """
 
@@ -22,11 +23,12 @@ HELP = "write a task's domain.pddl and problem.pddl"
 
 def run(args: argparse.Namespace) -> int:
     from vkc_up.atomic_io import write_folder_atomic
-    from vkc_up.domains import build_problem
-    from vkc_up.domains.pddl_export import DOMAIN_FILE, PROBLEM_FILE, pddl_texts
+    from vkc_up.domains.encodings import build_model
+    from vkc_up.domains.lifted_pddl import to_pddl
+    from vkc_up.domains.pddl_export import DOMAIN_FILE, PROBLEM_FILE
 
     task = task_from_args(args)
-    domain, problem = pddl_texts(build_problem(task, args.domain))
+    domain, problem = to_pddl(build_model(task, args.domain))
     files = {DOMAIN_FILE: domain, PROBLEM_FILE: problem}
     if args.spec:
         from vkc_up.scene.spec import task_to_yaml

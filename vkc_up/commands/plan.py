@@ -7,6 +7,12 @@ Examples::
     vkc-up plan --task rearrange --objects 12 --seed 3 --domain conventional --planner "fd:'astar(lmcut())'"
     vkc-up plan --task my_task.yaml --json
 
+The task's encoding is written as PDDL text (:mod:`vkc_up.domains.lifted_pddl`) and solved on the
+route of ``vkc-up solve`` -- Fast Downward's front end, LAPKT or Fast Downward, the plan checked on an
+independent parse of the text -- so that no unified-planning ``Problem`` is built: UP's start-up costs
+seconds. A width-search planner string with a ``grounder=`` option takes the UP route instead
+(:func:`~vkc_up.domains.build_problem`, :func:`~vkc_up.planners.solve`), where that option applies.
+
 Exit status: 0 solved; 1 not solved (``unsolvable``, ``not_found``, ``timeout`` or ``error``, printed as the status);
 2 bad input (a one-line message).
 """
@@ -14,6 +20,7 @@ Exit status: 0 solved; 1 not solved (``unsolvable``, ``not_found``, ``timeout`` 
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 
 from vkc_up.commands._common import emit_json, positive_float, positive_int, seed_int
 
@@ -77,37 +84,85 @@ def timeout_result(err, planner: str, domain: str, time_build_s: float):
     return PlanResult("timeout", planner, domain, [], stats, str(err))
 
 
+def up_route(planner: str) -> bool:
+    """Whether ``planner`` needs the unified-planning route: a width-search ``grounder=`` option chooses
+    between the groundings of a UP problem, while the PDDL route always grounds with Fast Downward's
+    front end."""
+    from vkc_up.planners.names import WIDTH_SEARCH_VARIANTS
+
+    head, _, options = planner.strip().partition(":")
+    keys = {item.split("=", 1)[0].strip() for item in options.split(",")}
+    return head in WIDTH_SEARCH_VARIANTS and "grounder" in keys
+
+
+def _budget(deadline) -> float | None:
+    """The seconds the planner gets: what the deadline has left (raises DeadlineExceeded if nothing)."""
+    deadline.check("building the task")
+    left = deadline.remaining()
+    return None if left is None else max(left, 1e-3)  # the planners take budgets > 0 only
+
+
 def solve_within(problem, planner: str, deadline, domain: str, time_build_s: float):
-    """Solve with the time the deadline has left; a timeout result if none is left."""
+    """Solve a unified-planning problem with the time the deadline has left; a timeout result if none is left."""
     from vkc_up.deadline import DeadlineExceeded
     from vkc_up.planners import solve
 
-    try:  # deadline: the task was built; the planner gets what is left
-        deadline.check("building the task")
+    try:
+        timeout_s = _budget(deadline)
     except DeadlineExceeded as err:
         return timeout_result(err, planner, domain, time_build_s)
-    left = deadline.remaining()
-    timeout_s = None if left is None else max(left, 1e-3)  # the planners take budgets > 0 only
     return solve(problem, planner, timeout_s=timeout_s, domain=domain, time_build_s=time_build_s)
 
 
-def run(args: argparse.Namespace) -> int:
+def solve_pddl_within(text, planner: str, deadline, domain: str, time_build_s: float):
+    """Solve the PDDL ``text`` (a :class:`~vkc_up.domains.lifted_pddl.PddlText`) on the route
+    ``vkc-up solve`` takes, with the time the deadline has left; a timeout result if none is left.
+
+    The result is labelled with ``domain``, its plan is in the task's names (Fast Downward answers in
+    lower case) and ``time_build_s`` counts the build before the files were read.
+    """
+    from vkc_up.deadline import DeadlineExceeded
+    from vkc_up.planners.pddl_files import solve_texts
+
+    try:
+        timeout_s = _budget(deadline)
+    except DeadlineExceeded as err:
+        return timeout_result(err, planner, domain, time_build_s)
+    res = solve_texts(text.domain, text.problem, planner, timeout_s=timeout_s)
+    stats = replace(res.stats, time_build_s=res.stats.time_build_s + time_build_s,
+                    time_total_s=res.stats.time_total_s + time_build_s)
+    return replace(res, domain=domain, plan=text.names.plan_in_model_names(res.plan), stats=stats)
+
+
+def _plan_task(args: argparse.Namespace, deadline):
+    """``(task, result)``: the task built and solved, through PDDL text unless the planner needs UP."""
     import time
 
+    if up_route(args.planner):
+        # the libraries load before the build's clock starts, so that time_build_s is the build alone
+        from vkc_up.domains import build_problem, get_task  # noqa: F401 - get_task: for task_from_args
+
+        start = time.perf_counter()
+        task = task_from_args(args)
+        problem = build_problem(task, args.domain)
+        return task, solve_within(problem, args.planner, deadline, args.domain, time.perf_counter() - start)
+    from vkc_up.domains import get_task  # noqa: F401 - for task_from_args
+    from vkc_up.domains.encodings import build_model
+    from vkc_up.domains.lifted_pddl import write_pddl
+
+    start = time.perf_counter()
+    task = task_from_args(args)
+    text = write_pddl(build_model(task, args.domain))
+    return task, solve_pddl_within(text, args.planner, deadline, args.domain, time.perf_counter() - start)
+
+
+def run(args: argparse.Namespace) -> int:
     from vkc_up.deadline import Deadline
     from vkc_up.planners.dispatch import prestart
 
     deadline = Deadline(args.timeout)  # the whole call, library imports included
-    prestart(args.planner)  # the LAPKT worker boots on the other core while UP is imported below
-
-    # the libraries load before the build's clock starts, so that time_build_s is the build alone
-    from vkc_up.domains import build_problem, get_task  # noqa: F401 - get_task: for task_from_args
-
-    start = time.perf_counter()
-    task = task_from_args(args)
-    problem = build_problem(task, args.domain)
-    build = time.perf_counter() - start
-    res = solve_within(problem, args.planner, deadline, args.domain, build)
+    prestart(args.planner)  # the LAPKT worker boots on the other core while the task is built
+    task, res = _plan_task(args, deadline)
     if args.json:
         emit_json(res.to_dict() | {"task": task.name})
     else:

@@ -11,10 +11,11 @@ to the task's (:meth:`PddlNames.plan_in_model_names`), since Fast Downward repor
 from __future__ import annotations
 
 import re
+from dataclasses import dataclass
 
 from vkc_up.domains import lifted as lt
 
-__all__ = ["PddlNames", "to_pddl"]
+__all__ = ["PddlNames", "PddlText", "to_pddl", "write_pddl"]
 
 #: Words a PDDL name may not be (unified-planning's list for untimed PDDL).
 PDDL_KEYWORDS = frozenset({
@@ -197,7 +198,28 @@ def requirements(model: lt.LiftedTask) -> list[str]:
     return out + ([":conditional-effects"] if conditional else [])
 
 
-def to_pddl(model: lt.LiftedTask) -> tuple[str, str]:
-    """``(domain_text, problem_text)`` of ``model``; the second names its domain as the first does."""
+@dataclass(frozen=True)
+class PddlText:
+    """The PDDL of one task and the names it was written with.
+
+    Attributes:
+        domain / problem: the texts.
+        names: the written names (:meth:`PddlNames.plan_in_model_names` reads a plan back).
+    """
+
+    domain: str
+    problem: str
+    names: PddlNames
+
+
+def write_pddl(model: lt.LiftedTask) -> PddlText:
+    """The PDDL of ``model`` with its names; the problem names its domain as the domain text does."""
     writer = _Writer(model)
-    return writer.domain(), writer.problem()
+    domain = writer.domain()  # first: the domain meets the names first, as in UP's writer
+    return PddlText(domain, writer.problem(), writer.names)
+
+
+def to_pddl(model: lt.LiftedTask) -> tuple[str, str]:
+    """``(domain_text, problem_text)`` of ``model``."""
+    text = write_pddl(model)
+    return text.domain, text.problem

@@ -12,12 +12,14 @@
 3. every plan is replayed by :mod:`vkc_up.planners.pddl_check` on its own parse of the files, not the
    one the search used; a plan it rejects is an ``error`` result naming the step and the condition.
 
+:func:`solve_texts` does the same for PDDL given as text.
+
 :func:`read_pddl` gives a unified-planning ``Problem`` of the files for API users, refusing one whose
 actions UP reads differently from Fast Downward (see :func:`cross_check`).
 
 Statuses are those of :mod:`vkc_up.planners.result`; Fast Downward's exit codes map to them as: 0-3
-``solved``, 10 and 11 ``unsolvable`` (proven), 12 and 13 ``not_found`` (incomplete search), 21 and 23
-``timeout``; an input error of the translator is a :class:`PlanningError`.
+``solved``, 10 and 11 ``unsolvable`` (proven), 12 and 13 ``not_found`` (incomplete search), 21, 23, 24
+and 232 (the driver's CPU limit) ``timeout``; an input error of the translator is a :class:`PlanningError`.
 """
 
 from __future__ import annotations
@@ -32,7 +34,10 @@ from vkc_up.planners.names import DEFAULT_PLANNER, WIDTH_SEARCH_VARIANTS
 from vkc_up.planners.result import PlanResult, PlanStats
 
 _FD_STATUS = {0: "solved", 1: "solved", 2: "solved", 3: "solved", 10: "unsolvable", 11: "unsolvable",
-              12: "not_found", 13: "not_found", 21: "timeout", 23: "timeout", 24: "timeout"}
+              12: "not_found", 13: "not_found", 21: "timeout", 23: "timeout", 24: "timeout",
+              # SIGXCPU (-24 as an exit status): the CPU limit the driver derives from
+              # --overall-time-limit stopped it, which happens before any output on budgets near 1 s
+              232: "timeout"}
 _FD_MESSAGE = {"unsolvable": "Fast Downward proved the problem unsolvable",
                "not_found": "Fast Downward's incomplete search stopped without a plan",
                "timeout": "Fast Downward ran out of time"}
@@ -128,6 +133,25 @@ def solve_files(domain_path: str, problem_path: str, planner: str = DEFAULT_PLAN
     res.stats.extra["problem"] = problem.name
     res.stats.extra["validated_by"] = "an independent simulator of the files"
     return res
+
+
+def solve_texts(domain_text: str, problem_text: str, planner: str = DEFAULT_PLANNER, *,
+                timeout_s: float | None = None) -> PlanResult:
+    """:func:`solve_files` on PDDL given as text (written to a private temporary folder first).
+
+    For callers that generate PDDL (``vkc-up plan``), so that generated and user-written files take
+    one route. Messages name the files ``domain.pddl`` and ``problem.pddl``, without the folder.
+    """
+    import tempfile
+
+    with tempfile.TemporaryDirectory(prefix="vkc_up_pddl_") as folder:
+        paths = [os.path.join(folder, name) for name in ("domain.pddl", "problem.pddl")]
+        for path, text in zip(paths, (domain_text, problem_text)):
+            Path(path).write_text(text, encoding="utf-8")
+        try:
+            return solve_files(*paths, planner, timeout_s=timeout_s)
+        except PlanningError as err:
+            raise PlanningError(str(err).replace(folder + os.sep, "")) from None
 
 
 def _solve_lapkt(domain_path, problem_path, planner, deadline: Deadline, label, build, check) -> PlanResult:
