@@ -106,3 +106,14 @@ def test_plan_from_a_fresh_import():
     out = fresh("import vkc_up\nres = vkc_up.plan('rearrange', objects=2, seed=0)\nprint(res.status, len(res.plan))")
     status, length = out.split()[-2:]
     assert status == "solved" and int(length) > 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("command", ["plan", "export"])
+def test_plan_and_export_never_import_unified_planning(command, tmp_path):
+    argv = [command, "--task", "rearrange", "--objects", "4"]
+    argv += ["--out", str(tmp_path / "out")] if command == "export" else []
+    code = ("import contextlib, io\nfrom vkc_up.cli import main\nwith contextlib.redirect_stdout(io.StringIO()):\n"
+            f"    assert main({argv!r}) == 0")
+    # numpy: the task generator's random numbers
+    assert loaded_after(code) - {"numpy"} == set()
