@@ -1,7 +1,10 @@
-"""unified-planning problem builders for the VKC and conventional encodings, and task generators.
+"""Problem builders for the VKC and conventional encodings, and task generators.
 
-- :func:`build_problem` (``task``, ``"vkc"`` | ``"conventional"``) -> :class:`unified_planning.model.Problem`
-  (in :mod:`vkc_up.domains.build`);
+- :func:`build_model` (``task``, ``"vkc"`` | ``"conventional"``) -> :class:`~vkc_up.domains.lifted.LiftedTask`,
+  our own UP-free task model (in :mod:`vkc_up.domains.encodings`), written to PDDL by
+  :func:`vkc_up.domains.lifted_pddl.to_pddl`;
+- :func:`build_problem` (same arguments) -> :class:`unified_planning.model.Problem`
+  (in :mod:`vkc_up.domains.build`, through :func:`vkc_up.domains.lifted_up.to_up`);
 - :mod:`vkc_up.domains.vkc` (:func:`build_vkc_problem`), :mod:`vkc_up.domains.conventional`
   (:func:`build_conventional_problem`);
 - :mod:`vkc_up.domains.generators`: :func:`rearrange`, :func:`drawer`, :func:`door`, :func:`arena`,
@@ -19,10 +22,12 @@ from vkc_up.lazy import lazy_attributes
 
 ENCODINGS = ("vkc", "conventional")
 
-#: public name -> the module that defines it, imported on first use (module ``__getattr__``): the
-#: builders import unified-planning, whose start-up costs seconds (see :mod:`vkc_up.domains.build`),
-#: and the generators numpy, so that ``ENCODINGS`` or a generator does not pay for the rest.
+#: public name -> the module that defines it, imported on first use (module ``__getattr__``):
+#: ``build_problem`` imports unified-planning, whose start-up costs seconds (see
+#: :mod:`vkc_up.domains.build`), and the generators numpy, so that ``ENCODINGS``, ``build_model`` or a
+#: generator does not pay for the rest.
 _LAZY = {
+    "build_model": "vkc_up.domains.encodings",
     "build_problem": "vkc_up.domains.build",
     "SymbolicAction": "vkc_up.domains.actions",
     "parse_plan": "vkc_up.domains.actions",
@@ -48,6 +53,7 @@ __all__ = [
     "TASKS",
     "arena",
     "build_conventional_problem",
+    "build_model",
     "build_problem",
     "build_vkc_problem",
     "describe_problem",
