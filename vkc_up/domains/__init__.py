@@ -1,6 +1,6 @@
 """Problem builders for the VKC and conventional encodings, and task generators.
 
-- :func:`build_model` (``task``, ``"vkc"`` | ``"conventional"``) -> :class:`~vkc_up.domains.lifted.LiftedTask`,
+- :func:`build_model` (``task``, ``"vkc"`` | ``"conventional"``) -> :class:`~vkc_up.domains.lifted.TaskModel`,
   our own UP-free task model (in :mod:`vkc_up.domains.encodings`), written to PDDL by
   :func:`vkc_up.domains.lifted_pddl.to_pddl`;
 - :func:`build_problem` (same arguments) -> :class:`unified_planning.model.Problem`

@@ -1,6 +1,6 @@
 """:func:`build_problem`: a task's planning problem in one encoding, as a unified-planning ``Problem``.
 
-The encodings build a UP-free :class:`~vkc_up.domains.lifted.LiftedTask`
+The encodings build a UP-free :class:`~vkc_up.domains.lifted.TaskModel`
 (:func:`~vkc_up.domains.encodings.build_model`), converted here by :func:`~vkc_up.domains.lifted_up.to_up`.
 Importing this module imports unified-planning and constructs UP's global environment, whose factory imports UP's engines and every installed planner integration: the
 one-time start-up cost of UP, paid here, when ``build_problem`` is imported, rather than inside the

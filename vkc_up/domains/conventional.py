@@ -1,4 +1,4 @@
-"""The conventional encoding (paper Table I, non-VKC), built as a :class:`~vkc_up.domains.lifted.LiftedTask`.
+"""The conventional encoding (paper Table I, non-VKC), built as a :class:`~vkc_up.domains.lifted.TaskModel`.
 
 Base and arm are separate: the robot base is at one of a finite set of pre-sampled *base states*
 (``base_start`` plus one ``base_<state>`` per object state, from the task's ``base`` poses), and an
@@ -31,7 +31,7 @@ from types import SimpleNamespace
 
 from vkc_up.domains.facts import add_object_facts
 from vkc_up.domains.features import Features
-from vkc_up.domains.lifted import And, Equals, LiftedTask, Not, Or, Param
+from vkc_up.domains.lifted import And, Equals, TaskModel, Not, Or, Param
 from vkc_up.errors import TaskSpecError
 from vkc_up.scene.spec import TaskSpec
 
@@ -55,7 +55,7 @@ def build_conventional_problem(task: TaskSpec):
     return to_up(conventional_model(task))
 
 
-def conventional_model(task: TaskSpec) -> LiftedTask:
+def conventional_model(task: TaskSpec) -> TaskModel:
     """The conventionally encoded planning task of ``task``.
 
     Raises:
@@ -64,7 +64,7 @@ def conventional_model(task: TaskSpec) -> LiftedTask:
     feats = Features.of(task)
     _check_task(task)
     types = SimpleNamespace(obj="obj", state="state", base="base")
-    pb = LiftedTask(f"{task.name}-conventional".replace("_", "-"))
+    pb = TaskModel(f"{task.name}-conventional".replace("_", "-"))
     f = _add_fluents(pb, feats, types)
     _add_move(pb, f, types)
     _add_pick(pb, f, feats, types)
@@ -97,7 +97,7 @@ def _check_task(task: TaskSpec) -> None:
                             f"('base: [x, y, yaw]') for state(s) {', '.join(missing)}")
 
 
-def _add_fluents(pb: LiftedTask, feats: Features, types) -> SimpleNamespace:
+def _add_fluents(pb: TaskModel, feats: Features, types) -> SimpleNamespace:
     """Declare the predicates (false by default) in the order the PDDL export lists them."""
     Obj, State, Base = types.obj, types.state, types.base
     fluent = pb.add_predicate
@@ -121,7 +121,7 @@ def _add_fluents(pb: LiftedTask, feats: Features, types) -> SimpleNamespace:
     return f
 
 
-def _add_move(pb: LiftedTask, f, types) -> None:
+def _add_move(pb: TaskModel, f, types) -> None:
     move = pb.add_action("move", frm=types.base, to=types.base)
     frm, to = move.parameters
     move.add_precondition(f.robot_at(frm))
@@ -130,7 +130,7 @@ def _add_move(pb: LiftedTask, f, types) -> None:
     move.add_effect(f.robot_at(frm), False)
 
 
-def _add_pick(pb: LiftedTask, f, feats: Features, types) -> None:
+def _add_pick(pb: TaskModel, f, feats: Features, types) -> None:
     pick = pb.add_action("pick", o=types.obj, s=types.state, b=types.base)
     o, s, b = pick.parameters
     pick.add_precondition(f.robot_at(b))
@@ -156,7 +156,7 @@ def _add_pick(pb: LiftedTask, f, feats: Features, types) -> None:
         pick.add_effect(f.able(), False)
 
 
-def _add_place(pb: LiftedTask, f, feats: Features, types) -> None:
+def _add_place(pb: TaskModel, f, feats: Features, types) -> None:
     place = pb.add_action("place", o=types.obj, s=types.state, b=types.base)
     o, s, b = place.parameters
     place.add_precondition(f.robot_at(b))
@@ -179,7 +179,7 @@ def _add_place(pb: LiftedTask, f, feats: Features, types) -> None:
         place.add_effect(f.has_tool(), False, condition=f.tool(o))
 
 
-def _add_articulation(pb: LiftedTask, f, feats: Features, types, name: str, opening: bool) -> None:
+def _add_articulation(pb: TaskModel, f, feats: Features, types, name: str, opening: bool) -> None:
     """``open`` or ``close``: move an articulated object from joint state ``frm`` to ``to``."""
     act = pb.add_action(name, o=types.obj, frm=types.state, to=types.state, b=types.base)
     o, s1, s2, b = act.parameters

@@ -1,18 +1,18 @@
 """:func:`build_model`: a task's planning problem in one encoding, as a UP-free
-:class:`~vkc_up.domains.lifted.LiftedTask` (what the command line writes to PDDL and
+:class:`~vkc_up.domains.lifted.TaskModel` (what the command line writes to PDDL and
 :func:`~vkc_up.domains.build.build_problem` converts to unified-planning).
 """
 
 from __future__ import annotations
 
 from vkc_up.domains import ENCODINGS
-from vkc_up.domains.lifted import LiftedTask
+from vkc_up.domains.lifted import TaskModel
 from vkc_up.errors import TaskSpecError
 
 __all__ = ["build_model"]
 
 
-def build_model(task, encoding: str = "vkc") -> LiftedTask:
+def build_model(task, encoding: str = "vkc") -> TaskModel:
     """The planning task of ``task`` (a :class:`~vkc_up.scene.TaskSpec`) in ``encoding``.
 
     Args:

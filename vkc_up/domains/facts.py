@@ -11,13 +11,13 @@ a predicate only for tasks that use it), so the predicates are looked up by name
 
 from __future__ import annotations
 
-from vkc_up.domains.lifted import LiftedTask
+from vkc_up.domains.lifted import TaskModel
 from vkc_up.scene.spec import TaskSpec
 
 _KIND_FLUENT = {"rigid": "RigidObj", "tool": "ToolObj", "articulated": "ArtiObj"}
 
 
-def add_object_facts(pb: LiftedTask, task: TaskSpec, grasp_args: tuple[str, ...] = ()) -> None:
+def add_object_facts(pb: TaskModel, task: TaskSpec, grasp_args: tuple[str, ...] = ()) -> None:
     """Set the object facts of ``task`` as initial atoms of ``pb`` and add its object goals.
 
     Args:
@@ -44,7 +44,7 @@ def add_object_facts(pb: LiftedTask, task: TaskSpec, grasp_args: tuple[str, ...]
         pb.add_goal(obj_conf(obj_name, task.state_symbol(obj_name, state)))
 
 
-def _state_facts(pb: LiftedTask, task: TaskSpec, ob) -> None:
+def _state_facts(pb: TaskModel, task: TaskSpec, ob) -> None:
     """The facts relating object ``ob`` to states: valid, contained, open."""
     has, fl = pb.has_predicate, pb.predicate
     if has("ValidState"):
@@ -64,7 +64,7 @@ def _state_facts(pb: LiftedTask, task: TaskSpec, ob) -> None:
                 pb.add_init(fl("OpenState")(f"{ob.name}_{js.name}"))
 
 
-def _place_facts(pb: LiftedTask, task: TaskSpec) -> None:
+def _place_facts(pb: TaskModel, task: TaskSpec) -> None:
     """The facts of places (tool-only, on the floor) and which states are accessible initially."""
     has, fl = pb.has_predicate, pb.predicate
     for p in task.places:

@@ -1,7 +1,7 @@
 """A small lifted planning task of our own: what the encodings build, free of unified-planning.
 
 The encodings (:mod:`vkc_up.domains.vkc`, :mod:`vkc_up.domains.conventional`) describe their domain
-once, as a :class:`LiftedTask`: typed predicates, actions with typed parameters whose preconditions and
+once, as a :class:`TaskModel`: typed predicates, actions with typed parameters whose preconditions and
 effects are small expression trees (:class:`Atom`, :class:`Not`, :class:`And`, :class:`Or`,
 :class:`Equals`; effects with a condition and ``forall`` variables), objects, initial atoms and goal
 atoms. Two converters read it: :func:`vkc_up.domains.lifted_up.to_up` (the unified-planning ``Problem``
@@ -110,7 +110,7 @@ class Action:
         self.effects.append(Effect(atom, value, condition, tuple(forall)))
 
 
-class LiftedTask:
+class TaskModel:
     """A typed lifted planning task (flat types, boolean predicates, instantaneous actions).
 
     Attributes:

@@ -1,4 +1,4 @@
-""":func:`to_pddl`: a :class:`~vkc_up.domains.lifted.LiftedTask` as PDDL domain and problem text.
+""":func:`to_pddl`: a :class:`~vkc_up.domains.lifted.TaskModel` as PDDL domain and problem text.
 
 The text is what unified-planning's ``PDDLWriter`` writes for :func:`~vkc_up.domains.lifted_up.to_up`
 of the same task -- layout, requirements, and the names (lower case; a PDDL keyword gets a trailing
@@ -52,7 +52,7 @@ class PddlNames:
     name and type are one item wherever they appear (a predicate's slot and an action's parameter).
     """
 
-    def __init__(self, model: lt.LiftedTask) -> None:
+    def __init__(self, model: lt.TaskModel) -> None:
         self.taken = set(model.predicates) | set(model.objects) | {a.name for a in model.actions}
         self.taken |= set(model.types)
         self.written: dict[tuple, str] = {}
@@ -85,7 +85,7 @@ class PddlNames:
 
 
 class _Writer:
-    def __init__(self, model: lt.LiftedTask) -> None:
+    def __init__(self, model: lt.TaskModel) -> None:
         self.model = model
         self.names = PddlNames(model)
 
@@ -181,7 +181,7 @@ def _walk(e: lt.Expr):
         yield from _walk(child)
 
 
-def requirements(model: lt.LiftedTask) -> list[str]:
+def requirements(model: lt.TaskModel) -> list[str]:
     """The ``:requirements`` of ``model``, from the constructs its conditions and effects use."""
     conditions = list(model.goals)
     conditional = False
@@ -212,14 +212,14 @@ class PddlText:
     names: PddlNames
 
 
-def write_pddl(model: lt.LiftedTask) -> PddlText:
+def write_pddl(model: lt.TaskModel) -> PddlText:
     """The PDDL of ``model`` with its names; the problem names its domain as the domain text does."""
     writer = _Writer(model)
     domain = writer.domain()  # first: the domain meets the names first, as in UP's writer
     return PddlText(domain, writer.problem(), writer.names)
 
 
-def to_pddl(model: lt.LiftedTask) -> tuple[str, str]:
+def to_pddl(model: lt.TaskModel) -> tuple[str, str]:
     """``(domain_text, problem_text)`` of ``model``."""
     text = write_pddl(model)
     return text.domain, text.problem

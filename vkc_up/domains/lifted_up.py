@@ -1,4 +1,4 @@
-""":func:`to_up`: a :class:`~vkc_up.domains.lifted.LiftedTask` as a unified-planning ``Problem``.
+""":func:`to_up`: a :class:`~vkc_up.domains.lifted.TaskModel` as a unified-planning ``Problem``.
 
 The mapping is one to one: a predicate is a boolean ``Fluent`` (default false) with the same name and
 signature, an action an ``InstantaneousAction`` with the same parameters, preconditions and effects
@@ -18,7 +18,7 @@ __all__ = ["to_up"]
 class _Converter:
     """Expressions of one task: types, fluents and objects made once and shared by every expression."""
 
-    def __init__(self, model: lt.LiftedTask, pb: Problem) -> None:
+    def __init__(self, model: lt.TaskModel, pb: Problem) -> None:
         self.pb = pb
         self.em = pb.environment.expression_manager
         self.types = {name: UserType(name) for name in model.types}
@@ -60,7 +60,7 @@ class _Converter:
         return act
 
 
-def to_up(model: lt.LiftedTask) -> Problem:
+def to_up(model: lt.TaskModel) -> Problem:
     """The unified-planning ``Problem`` of ``model`` (names, signatures and order as in the model)."""
     pb = Problem(model.name)
     conv = _Converter(model, pb)

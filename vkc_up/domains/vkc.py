@@ -1,4 +1,4 @@
-"""The VKC encoding (paper Section IV and Table I), built as a :class:`~vkc_up.domains.lifted.LiftedTask`.
+"""The VKC encoding (paper Section IV and Table I), built as a :class:`~vkc_up.domains.lifted.TaskModel`.
 
 Base, arm and held object form one chain, the object ``vkc`` of type ``chain`` (a type may not share
 the object's name in UP), so there are no base poses and no ``move``:
@@ -37,7 +37,7 @@ from types import SimpleNamespace
 
 from vkc_up.domains.facts import add_object_facts
 from vkc_up.domains.features import Features
-from vkc_up.domains.lifted import And, Equals, LiftedTask, Not, Or, Param
+from vkc_up.domains.lifted import And, Equals, TaskModel, Not, Or, Param
 from vkc_up.scene.spec import TaskSpec
 
 ROBOT = "vkc"
@@ -52,19 +52,19 @@ def build_vkc_problem(task: TaskSpec):
     return to_up(vkc_model(task))
 
 
-def vkc_model(task: TaskSpec) -> LiftedTask:
+def vkc_model(task: TaskSpec) -> TaskModel:
     """The VKC-encoded planning task of ``task``.
 
     Args:
         task: a validated task spec.
 
     Returns:
-        A :class:`LiftedTask` named ``<task>-vkc`` whose goal is every goal entry's ``objConf`` (and
+        A :class:`TaskModel` named ``<task>-vkc`` whose goal is every goal entry's ``objConf`` (and
         ``vkcState`` if the task sets a goal robot configuration).
     """
     feats = Features.of(task)
     types = SimpleNamespace(vkc="chain", obj="obj", state="state", config="config")
-    pb = LiftedTask(f"{task.name}-vkc".replace("_", "-"))
+    pb = TaskModel(f"{task.name}-vkc".replace("_", "-"))
     f = _add_fluents(pb, feats, types)
     _add_pick(pb, f, feats, types)
     _add_place(pb, f, feats, types)
@@ -90,7 +90,7 @@ def vkc_model(task: TaskSpec) -> LiftedTask:
     return pb
 
 
-def _add_fluents(pb: LiftedTask, feats: Features, types) -> SimpleNamespace:
+def _add_fluents(pb: TaskModel, feats: Features, types) -> SimpleNamespace:
     """Declare the predicates (false by default) in the order the PDDL export lists them."""
     Vkc, Obj, State = types.vkc, types.obj, types.state
     fluent = pb.add_predicate
@@ -117,7 +117,7 @@ def _add_fluents(pb: LiftedTask, feats: Features, types) -> SimpleNamespace:
     return f
 
 
-def _add_pick(pb: LiftedTask, f, feats: Features, types) -> None:
+def _add_pick(pb: TaskModel, f, feats: Features, types) -> None:
     pick = pb.add_action("pick-vkc", o=types.obj, s=types.state, v=types.vkc)
     o, s, v = pick.parameters
     pick.add_precondition(f.obj_conf(o, s))
@@ -143,7 +143,7 @@ def _add_pick(pb: LiftedTask, f, feats: Features, types) -> None:
         pick.add_effect(f.accessible(x), False, condition=f.contain(o, x), forall=[x])
 
 
-def _add_place(pb: LiftedTask, f, feats: Features, types) -> None:
+def _add_place(pb: TaskModel, f, feats: Features, types) -> None:
     place = pb.add_action("place-vkc", o=types.obj, s=types.state, v=types.vkc)
     o, s, v = place.parameters
     place.add_precondition(f.carry(o, v))
