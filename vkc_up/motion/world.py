@@ -21,6 +21,7 @@ import numpy as np
 import pybullet as pb
 
 from vkc_up.errors import MotionError
+from vkc_up.kinematics import adjacency
 from vkc_up.motion.acm import AllowedCollisions, LinkRef
 
 _FIXED = pb.JOINT_FIXED
@@ -115,19 +116,11 @@ class Body:
 
     def rigid_group(self, link: int) -> set[int]:
         """Links joined to ``link`` by fixed joints only (including ``link``)."""
-        adj: dict[int, list[int]] = {}
-        for child, par in self.parent.items():
-            if self.child_joint_type[child] == _FIXED:
-                adj.setdefault(child, []).append(par)
-                adj.setdefault(par, []).append(child)
-        seen, todo = {link}, [link]
-        while todo:
-            n = todo.pop()
-            for m in adj.get(n, []):
-                if m not in seen:
-                    seen.add(m)
-                    todo.append(m)
-        return seen
+        return set(adjacency.rigid_groups(self.tree_joints(), [link])[link])
+
+    def tree_joints(self) -> dict[int, tuple[int, bool]]:
+        """``{child link: (parent link, fixed)}``, the tree as :mod:`vkc_up.kinematics.adjacency` takes it."""
+        return {child: (par, self.child_joint_type[child] == _FIXED) for child, par in self.parent.items()}
 
 
 class World:
@@ -385,29 +378,14 @@ class World:
         * ``adjacent``: across a movable joint, every link of the child's rigid group against every
           link of the parent's rigid group (the joint's housing overlaps its neighbours).
         """
-        group_of: dict[int, frozenset[int]] = {}
-        for idx in b.link_refs:
-            if idx not in group_of:
-                grp = frozenset(b.rigid_group(idx))
-                for i in grp:
-                    group_of[i] = grp
-        for grp in set(group_of.values()):
-            g = sorted(grp)
-            for i, la in enumerate(g):
-                for lb in g[i + 1:]:
-                    self.acm.disable(b.link_refs[la], b.link_refs[lb], "rigid")
-        for child, par in b.parent.items():
-            if b.child_joint_type[child] == _FIXED:
-                continue
-            for la in group_of[child]:
-                for lb in group_of[par]:
-                    self.acm.disable(b.link_refs[la], b.link_refs[lb], "adjacent")
+        for la, lb, reason in adjacency.kinematic_pairs(b.tree_joints(), sorted(b.link_refs)):
+            self.acm.disable(b.link_refs[la], b.link_refs[lb], reason)
         self._sync_filters()
 
     def rebuild_kinematic_pairs(self) -> None:
         """Recompute the ``rigid`` and ``adjacent`` pairs of every body (after a chain changed)."""
-        self.acm.remove_reason("rigid")
-        self.acm.remove_reason("adjacent")
+        self.acm.remove_reason(adjacency.RIGID)
+        self.acm.remove_reason(adjacency.ADJACENT)
         for b in self.bodies.values():
             self.add_kinematic_pairs(b)
 

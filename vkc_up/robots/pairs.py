@@ -1,16 +1,18 @@
 """The robot's self-collision pairs that are disabled, and why, derived from the kinematics alone.
 
-The same two rules the motion layer's allowed-collision matrix applies to every body, restricted to
-links with collision geometry: ``rigid`` (links joined by fixed joints only never move relative to each
-other) and ``adjacent`` (across a movable joint, the child's rigid group against the parent's: the
-joint's housings overlap). SRDF ``disable_collisions`` pairs come on top with the setup assistant's
-reason (``Adjacent``, ``Never``, ``Default``, ...), as seeds of the matrix; the derivation still runs.
+The same two rules the motion layer's allowed-collision matrix applies to every body
+(:mod:`vkc_up.kinematics.adjacency`), restricted to links with collision geometry: ``rigid`` (links
+joined by fixed joints only never move relative to each other) and ``adjacent`` (across a movable
+joint, the child's rigid group against the parent's: the joint's housings overlap). SRDF
+``disable_collisions`` pairs come on top with the setup assistant's reason (``Adjacent``, ``Never``,
+``Default``, ...), as seeds of the matrix; the derivation still runs.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+from vkc_up.kinematics import adjacency
 from vkc_up.kinematics.tree import KinematicTree
 from vkc_up.robots.model import RobotDescription
 
@@ -24,31 +26,11 @@ class DisabledPair:
     reason: str
 
 
-def _rigid_groups(tree: KinematicTree) -> dict[str, str]:
-    """``{link: representative}``: links joined through fixed joints share a representative."""
-    rep = {tree.root: tree.root}
-    for j in tree.joint_order:
-        rep[j.child] = rep[j.parent] if j.type == "fixed" else j.child
-    return rep
-
-
 def kinematic_pairs(tree: KinematicTree) -> list[DisabledPair]:
     """The ``rigid`` and ``adjacent`` pairs among links with collision geometry."""
-    rep = _rigid_groups(tree)
+    joints = {j.child: (j.parent, j.type == "fixed") for j in tree.joint_order}
     solid = [n for n, link in tree.links.items() if link.collisions]
-    members: dict[str, list[str]] = {}
-    for n in solid:
-        members.setdefault(rep[n], []).append(n)
-    out = []
-    for grp in members.values():
-        for i, a in enumerate(grp):
-            out.extend(DisabledPair(a, b, "rigid") for b in grp[i + 1:])
-    for j in tree.joint_order:
-        if j.type == "fixed":
-            continue
-        for a in members.get(rep[j.parent], []):
-            out.extend(DisabledPair(a, b, "adjacent") for b in members.get(rep[j.child], []))
-    return out
+    return [DisabledPair(a, b, reason) for a, b, reason in adjacency.kinematic_pairs(joints, solid)]
 
 
 def disabled_pairs(robot: RobotDescription) -> list[DisabledPair]:
