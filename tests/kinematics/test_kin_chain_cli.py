@@ -21,9 +21,42 @@ CABINET_ARGS = [
 ]
 
 
+@pytest.mark.parametrize("robot", ["husky_ur5e", str(model_path("husky_ur5e"))])
+def test_the_default_robot_is_husky_ur5e_s_description_and_equals_its_urdf(robot, tmp_path):
+    """The default comes from the shipped robot file; its chain is the URDF's with the file's EE link."""
+    assert main(["chain", "--out", str(tmp_path / "default.urdf")]) == 0
+    assert main(["chain", "--robot", robot, "--ee", "ur_arm_ee_link", "--out", str(tmp_path / "r.urdf")]) == 0
+    assert (tmp_path / "default.json").read_text() == (tmp_path / "r.json").read_text()
+    a, b = load_urdf(tmp_path / "default.urdf"), load_urdf(tmp_path / "r.urdf")
+    q = dict(zip(a.movable_joint_names, np.random.default_rng(2).uniform(-1, 1, len(a.movable_joint_names))))
+    pa, pb = a.fk(q), b.fk(q)
+    assert pa.keys() == pb.keys() and all(np.abs(pa[n] - pb[n]).max() < 1e-12 for n in pa)
+
+
+def test_a_robot_file_gives_its_ee_link_base_height_and_group(tmp_path, capsys):
+    assert main(["chain", "--robot", "panda", "--out", str(tmp_path / "p.urdf"), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["ee_link"] == "panda_hand" and summary["dof"] == 10  # fingers held: 3 + 7 arm joints
+    tree = load_urdf(tmp_path / "p.urdf")
+    assert tree.link_pose("panda_link0")[2, 3] == pytest.approx(0.45)  # the file's base height
+    assert main(["chain", "--robot", "panda", "--ee", "panda_link7", "--out", str(tmp_path / "q.urdf"),
+                 "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["ee_link"] == "panda_link7"
+
+
+def test_a_bare_urdf_without_ee_fails_with_one_line_listing_leaf_links(tmp_path, capsys):
+    assert main(["chain", "--robot", str(model_path("husky_ur5e")), "--out", str(tmp_path / "x.urdf")]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "--ee" in err
+    assert "leaf links: " in err and "gripper_tcp_link" in err and "ur_arm_base_link," not in err
+    assert not (tmp_path / "x.urdf").exists()
+    with pytest.raises(KinematicsError, match="leaf links"):
+        export_chain(model_path("husky_ur5e"), tmp_path / "x.urdf")
+
+
 def test_robot_alone_on_the_virtual_base(tmp_path, capsys):
     out = tmp_path / "robot.urdf"
-    assert main(["chain", "--robot", str(model_path("husky_ur5e")), "--out", str(out), "--json"]) == 0
+    assert main(["chain", "--robot", "husky_ur5e", "--out", str(out), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["dof"] == 9 and summary["tip_link"] == "ur_arm_ee_link"
     tree = load_urdf(out)
@@ -52,9 +85,10 @@ def test_robot_with_cabinet(tmp_path, capsys):
 
 
 def test_python_api_writes_the_same_files(tmp_path):
-    assert main(["chain", *CABINET_ARGS, "--out", str(tmp_path / "cli.urdf")]) == 0
+    urdf = ["--robot", str(model_path("husky_ur5e")), "--ee", "ur_arm_ee_link"]
+    assert main(["chain", *urdf, *CABINET_ARGS, "--out", str(tmp_path / "cli.urdf")]) == 0
     vkc, jm = export_chain(
-        model_path("husky_ur5e"), tmp_path / "api.urdf", object=model_path("cabinet"),
+        model_path("husky_ur5e"), tmp_path / "api.urdf", ee_link="ur_arm_ee_link", object=model_path("cabinet"),
         attach="cabinet_handle_link", grasp=((-0.2, 0, 0), (0, 0, 0, 1)),
         object_pose=((0, -2.3, 0), (0, 0, -0.7071068, 0.7071068)), object_q={"cabinet_cabinet_door_joint": -0.3},
         base_pose=(0.1, -1.0, -1.5),

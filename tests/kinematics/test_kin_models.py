@@ -7,9 +7,8 @@ import numpy as np
 import pytest
 
 from vkc_up.errors import UrdfError
-from vkc_up.kinematics import EE_LINK, TCP_LINK, VirtualKinematicChain, load_urdf, se3
+from vkc_up.kinematics import VirtualKinematicChain, load_urdf, se3
 from vkc_up.kinematics.models import (
-    HOME,
     OBJECT_GENERATORS,
     URDF_DIR,
     default_models,
@@ -18,6 +17,7 @@ from vkc_up.kinematics.models import (
     object_model,
     write_models,
 )
+from vkc_up.kinematics.models.husky_ur5e import EE_LINK, HOME, TCP_LINK
 
 
 def test_written_models_are_fresh(tmp_path):
@@ -35,7 +35,8 @@ def test_robot_base_collision_variants():
     (same links, joints and kinematics); an unknown variant is a clear error."""
     import pybullet as p
 
-    from vkc_up.kinematics.models import BOX_FOOTPRINT, load_model
+    from vkc_up.kinematics.models import load_model
+    from vkc_up.kinematics.models.husky_ur5e import BOX_FOOTPRINT
 
     cyl, box = husky_ur5e(), husky_ur5e(collision="box")
     assert [c.geometry.cylinder.radius for c in cyl.links["base_link"].collisions] == [0.5]

@@ -8,8 +8,8 @@ import pytest
 
 from vkc_up.errors import KinematicsError, UrdfError
 from vkc_up.kinematics import load_urdf, se3, to_urdf_string, write_urdf
-from vkc_up.kinematics.models import ARM_JOINTS, husky_ur5e
-from vkc_up.kinematics.models.husky_ur5e import UR5E_DH
+from vkc_up.kinematics.models import husky_ur5e
+from vkc_up.kinematics.models.husky_ur5e import ARM_JOINTS, UR5E_DH
 
 
 def _dh(q):

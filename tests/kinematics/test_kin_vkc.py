@@ -9,15 +9,14 @@ import pytest
 
 from vkc_up.errors import KinematicsError
 from vkc_up.kinematics import (
-    ARM_JOINTS,
-    EE_LINK,
     VIRTUAL_BASE_JOINTS,
     JointMap,
     VirtualKinematicChain,
     load_urdf,
     se3,
 )
-from vkc_up.kinematics.models import HOME, cabinet, cube, drawer, husky_ur5e, stick
+from vkc_up.kinematics.models import cabinet, cube, drawer, husky_ur5e, stick
+from vkc_up.kinematics.models.husky_ur5e import ARM_JOINTS, EE_LINK, HOME
 
 N_NUMPY = 1000
 N_PYBULLET = 1000

@@ -38,10 +38,9 @@ def test_trajopt_pick_reaches_the_handle_collision_free(drawer_session):
     assert res.base_cost > 0 and res.arm_cost > 0
     # the chain now holds the drawer; the grasp pose was reached at the last waypoint
     assert s.vkc.attached == ["drawer0"]
-    from vkc_up.kinematics import EE_LINK
     from vkc_up.motion.actions import rotation_angle
 
-    pos, orn = s.world.link_pose(s.body, EE_LINK)
+    pos, orn = s.world.link_pose(s.body, s.ee_link)
     assert np.linalg.norm(np.asarray(pos) - xyz) < 2e-3  # 1 mm per axis of the grasp frame
     assert rotation_angle(orn, quat) < 0.02
     _recheck_clear_of_table0(res)

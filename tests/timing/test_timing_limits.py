@@ -75,7 +75,8 @@ def test_scaled_copy():
 def test_limits_from_the_real_vkc_and_a_timed_path():
     import numpy as np
 
-    from vkc_up.kinematics.models import EE_LINK, HOME, husky_ur5e
+    from vkc_up.kinematics.models import husky_ur5e
+    from vkc_up.kinematics.models.husky_ur5e import EE_LINK, HOME
     from vkc_up.kinematics.vkc import VIRTUAL_BASE_JOINTS, VirtualKinematicChain
     from vkc_up.timing import parameterize
 

@@ -2,8 +2,9 @@
 
 Examples::
 
-    vkc-up chain --robot urdf/husky_ur5e.urdf --out out/robot_vkc.urdf
-    vkc-up chain --robot urdf/husky_ur5e.urdf --object urdf/cabinet.urdf --attach cabinet_handle_link \\
+    vkc-up chain --robot panda --out out/robot_vkc.urdf
+    vkc-up chain --robot my_arm.urdf --ee tool_link --out out/arm_vkc.urdf
+    vkc-up chain --robot husky_ur5e --object urdf/cabinet.urdf --attach cabinet_handle_link \\
         --grasp -0.2 0 0 0 0 0 1 --object-pose 0 -2.3 0 0 0 -0.7071 0.7071 \\
         --object-q cabinet_cabinet_door_joint=-0.3 --out out/cabinet_vkc.urdf
 
@@ -14,6 +15,10 @@ with ``.json``; never the URDF itself, nor an existing file that is not a joint 
 ``q_vkc = sign * q_source + offset`` (object joints on the inverted path have sign -1), and each link
 -> its owner. Without ``--object`` the robot alone is written on its virtual base. Without ``--grasp``
 the attachment keeps the relative pose of the given robot and object states.
+
+``--robot`` is a shipped robot name or a robot file (YAML): the chain is built from its planning
+tree (joints outside the group held), with its end-effector link, base height and home posture
+(``--robot-q`` on top). A bare URDF has no such description: give its end-effector with ``--ee``.
 """
 
 from __future__ import annotations
@@ -71,21 +76,33 @@ def _pose7(values: list[float] | None):
     return (tuple(values[:3]), tuple(values[3:]))
 
 
+def _robot(args: argparse.Namespace, robot_q: dict[str, float]) -> dict:
+    """The robot keywords of :func:`~vkc_up.kinematics.export.export_chain` for ``--robot``: from the
+    robot description a shipped name or robot file gives, else the URDF with ``--ee`` (no default)."""
+    from pathlib import Path
+
+    from vkc_up.robots import load_robot, shipped_robots
+
+    if args.robot in shipped_robots() or Path(args.robot).suffix.lower() in (".yaml", ".yml"):
+        robot = load_robot(args.robot)
+        return {"robot": robot.planning_tree(), "ee_link": args.ee or robot.ee_link,
+                "base": robot.base_options(), "robot_q": {**robot.home, **robot_q}}
+    return {"robot": args.robot, "ee_link": args.ee, "robot_q": robot_q}
+
+
 def run(args: argparse.Namespace) -> int:
     from vkc_up.kinematics.export import export_chain, joint_map_path
 
     _check_numbers(args)
     vkc, jm = export_chain(
-        args.robot,
-        args.out,
+        out=args.out,
+        **_robot(args, _assignments(args.robot_q, "--robot-q")),
         object=args.object,
         attach=args.attach,
         grasp=_pose7(args.grasp),
         object_pose=_pose7(args.object_pose),
         object_q=_assignments(args.object_q, "--object-q"),
-        robot_q=_assignments(args.robot_q, "--robot-q"),
         base_pose=tuple(args.base),
-        ee_link=args.ee,
         object_name=args.name,
         prefix=args.prefix,
         joint_type=args.joint_type,
@@ -115,14 +132,12 @@ def run(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    from vkc_up.kinematics.models import model_path
-
     p = subparsers.add_parser(
         "chain", help=HELP,
         description=__doc__.split("\n\n")[0],
     )
-    p.add_argument("--robot", default=str(model_path("husky_ur5e")), metavar="ROBOT.urdf",
-                   help="robot URDF (default: the bundled Husky + UR5e)")
+    p.add_argument("--robot", default="husky_ur5e", metavar="NAME|FILE",
+                   help="shipped robot name, robot file (YAML) or robot URDF (default husky_ur5e)")
     p.add_argument("--object", metavar="OBJECT.urdf", help="object URDF to attach")
     p.add_argument("--attach", metavar="LINK", help="the object's attach link (required with --object)")
     p.add_argument("--grasp", type=float, nargs=7, metavar=("X", "Y", "Z", "QX", "QY", "QZ", "QW"),
@@ -133,8 +148,8 @@ def register(subparsers) -> None:
     p.add_argument("--robot-q", action="append", metavar="JOINT=VALUE", help="robot joint value (repeatable)")
     p.add_argument("--base", type=float, nargs=3, default=(0.0, 0.0, 0.0), metavar=("X", "Y", "YAW"),
                    help="virtual base pose (default 0 0 0)")
-    p.add_argument("--ee", default="ur_arm_ee_link", metavar="LINK",
-                   help="robot end-effector link (default ur_arm_ee_link)")
+    p.add_argument("--ee", metavar="LINK",
+                   help="robot end-effector link (default: the robot description's; required for a URDF)")
     p.add_argument("--name", metavar="NAME", help="object name in the joint map (default: its <robot name>)")
     p.add_argument("--prefix", metavar="PREFIX", help="prefix for the object's link and joint names")
     p.add_argument("--joint-type", choices=("fixed", "revolute", "prismatic"), default="fixed",

@@ -8,22 +8,19 @@ Public API::
     robot = load_urdf("urdf/husky_ur5e.urdf")                  # KinematicTree
     poses = robot.fk({"ur_arm_elbow_joint": -1.0})             # {link: 4x4}
     J = robot.jacobian("ur_arm_ee_link", q)                    # 6 x N (v; w), world frame
-    vkc = VirtualKinematicChain(robot, ee_link=models.EE_LINK)
+    vkc = VirtualKinematicChain(robot, ee_link="ur_arm_ee_link")   # a robot file's ee_link
     vkc.add_object("cabinet", "urdf/cabinet.urdf", pose=(xyz, quat_xyzw), q={"cabinet_cabinet_door_joint": 0.0})
     vkc.attach("cabinet", "cabinet_handle_link", grasp=(xyz, quat_xyzw))   # attach link -> EE
     vkc.joint_names   # [virtual_base_x, virtual_base_y, virtual_base_yaw, 6 arm joints, cabinet_cabinet_door_joint]
     jmap = vkc.to_urdf("/tmp/vkc.urdf")                         # + /tmp/vkc.json (JointMap)
     vkc.detach("cabinet")
 
-Names the motion side needs:
+Names the motion side needs (a robot's own links and joints -- end-effector, tool frame, group, home
+-- come from its robot file, :mod:`vkc_up.robots`):
 
-* end-effector link :data:`EE_LINK` = ``"ur_arm_ee_link"`` (x axis = approach direction); tool centre
-  point :data:`TCP_LINK` = ``"gripper_tcp_link"`` 0.2 m ahead of it;
 * virtual base joints :data:`VIRTUAL_BASE_JOINTS` = ``("virtual_base_x", "virtual_base_y",
   "virtual_base_yaw")`` (prismatic x, prismatic y, revolute z; values = planar pose of the robot's
-  root link ``base_footprint``), VKC root link :data:`WORLD_LINK` = ``"world"``;
-* arm joints :data:`ARM_JOINTS` = ``ur_arm_shoulder_pan_joint, ur_arm_shoulder_lift_joint,
-  ur_arm_elbow_joint, ur_arm_wrist_1_joint, ur_arm_wrist_2_joint, ur_arm_wrist_3_joint``;
+  root link), VKC root link :data:`WORLD_LINK` = ``"world"``;
 * object models, their attach links, grasp transforms and joints: :mod:`vkc_up.kinematics.models`.
 
 Sign convention: an object joint on the inverted path keeps its name in the VKC but its VKC value is
@@ -33,7 +30,6 @@ Sign convention: an object joint on the inverted path keeps its name in the VKC 
 from vkc_up.kinematics import se3
 from vkc_up.kinematics.inversion import InvertedChain, invert_chain
 from vkc_up.kinematics.joint_map import JointMap, JointMapEntry, LinkMapEntry
-from vkc_up.kinematics.models.husky_ur5e import ARM_JOINTS, EE_LINK, TCP_LINK
 from vkc_up.kinematics.tree import Joint, KinematicTree
 from vkc_up.kinematics.urdf_io import load_urdf, to_urdf_string, write_urdf
 from vkc_up.kinematics.vkc import (
@@ -48,9 +44,6 @@ from vkc_up.kinematics.vkc import (
 from vkc_up.kinematics import models  # noqa: E402  (models build on the classes above)
 
 __all__ = [
-    "ARM_JOINTS",
-    "EE_LINK",
-    "TCP_LINK",
     "VIRTUAL_BASE_JOINTS",
     "VIRTUAL_BASE_LINKS",
     "WORLD_LINK",

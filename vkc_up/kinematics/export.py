@@ -3,7 +3,7 @@
 Example::
 
     from vkc_up.kinematics.export import export_chain
-    vkc, jmap = export_chain("urdf/husky_ur5e.urdf", "out/vkc.urdf",
+    vkc, jmap = export_chain("urdf/husky_ur5e.urdf", "out/vkc.urdf", ee_link="ur_arm_ee_link",
                              object="urdf/cabinet.urdf", attach="cabinet_handle_link",
                              grasp=((-0.2, 0, 0), (0, 0, 0, 1)),
                              object_pose=((0, -2.3, 0), (0, 0, -0.707, 0.707)))
@@ -20,6 +20,7 @@ from pathlib import Path
 from vkc_up.atomic_io import atomic_target
 from vkc_up.errors import KinematicsError
 from vkc_up.kinematics.joint_map import JointMap
+from vkc_up.kinematics.tree import KinematicTree
 from vkc_up.kinematics.urdf_io import load_urdf, to_urdf_string
 from vkc_up.kinematics.vkc import VirtualBaseOptions, VirtualKinematicChain
 
@@ -94,7 +95,7 @@ def _missing_folders(folder: Path) -> list[Path]:
 
 
 def export_chain(
-    robot: str | os.PathLike,
+    robot: str | os.PathLike | KinematicTree,
     out: str | os.PathLike,
     *,
     object: str | os.PathLike | None = None,
@@ -104,7 +105,7 @@ def export_chain(
     object_q: Mapping[str, float] | None = None,
     robot_q: Mapping[str, float] | None = None,
     base_pose: Sequence[float] = (0.0, 0.0, 0.0),
-    ee_link: str = "ur_arm_ee_link",
+    ee_link: str | None = None,
     object_name: str | None = None,
     prefix: str | None = None,
     joint_type: str = "fixed",
@@ -115,7 +116,7 @@ def export_chain(
     """Build a VKC from a robot URDF (and optionally one object URDF) and write it.
 
     Args:
-        robot: robot URDF.
+        robot: robot URDF, or its tree (e.g. a robot description's planning tree).
         out: the VKC URDF to write; the joint map goes to ``map_path`` (default ``out`` with ``.json``).
         object: object URDF; ``None`` writes the robot on its virtual base.
         attach: the object's attach link (required with ``object``).
@@ -124,7 +125,8 @@ def export_chain(
         object_pose: world pose of the object's root link (identity if ``None``).
         object_q, robot_q: joint values by name (in each model's own convention).
         base_pose: ``(x, y, yaw)`` of the virtual base.
-        ee_link: robot end-effector link (default ``ur_arm_ee_link``, the shipped URDF's robot).
+        ee_link: robot end-effector link; required (a URDF does not say which link is the hand: a robot
+            file's ``ee_link`` does).
         object_name: the object's name in the joint map (default: its URDF ``<robot name>``).
         prefix: prefix for the object's link / joint names (if they clash with the robot's).
         joint_type, axis: the attachment joint (``fixed``, ``revolute``, ``prismatic``).
@@ -136,14 +138,19 @@ def export_chain(
 
     Raises:
         UrdfError: a URDF cannot be read.
-        KinematicsError: ``object`` without ``attach`` (or the reverse), unknown links or joints, or
+        KinematicsError: ``object`` without ``attach`` (or the reverse), no ``ee_link`` (the message
+            lists the robot's leaf links), unknown links or joints, or
             targets that would overwrite each other or a file that is not a joint map
             (:func:`check_targets`).
     """
     if (object is None) != (attach is None):
         raise KinematicsError("give both an object URDF and its attach link, or neither")
     check_targets(out, map_path)
-    vkc = VirtualKinematicChain(load_urdf(robot), ee_link=ee_link, base=base, base_pose=base_pose, robot_q=robot_q)
+    tree = robot if isinstance(robot, KinematicTree) else load_urdf(robot)
+    if ee_link is None:
+        raise KinematicsError(f"{tree.source}: a URDF does not say which link is the end-effector: give it "
+                              f"(--ee LINK) or use a robot description; leaf links: {', '.join(tree.leaf_links)}")
+    vkc = VirtualKinematicChain(tree, ee_link=ee_link, base=base, base_pose=base_pose, robot_q=robot_q)
     if object is not None:
         tree = load_urdf(object)
         name = object_name or tree.name

@@ -252,6 +252,12 @@ class KinematicTree:
         """All link names, root first, in topological order."""
         return [self.root] + [j.child for j in self.joint_order]
 
+    @property
+    def leaf_links(self) -> list[str]:
+        """Links that are no joint's parent, in topological order (where an end-effector usually is)."""
+        parents = {j.parent for j in self.joint_order}
+        return [n for n in self.link_names if n not in parents]
+
     def require_link(self, link: str) -> None:
         """Raise KinematicsError if ``link`` is not in the tree."""
         if link not in self.links:

@@ -73,7 +73,7 @@ class MotionSession:
                  base: tuple[float, float, float] | None = None,
                  arm: Mapping[str, float] | None = None, workdir: str | Path | None = None,
                  rng: np.random.Generator | None = None) -> None:
-        from vkc_up.kinematics.vkc import VIRTUAL_BASE_JOINTS, VirtualBaseOptions, VirtualKinematicChain
+        from vkc_up.kinematics.vkc import VIRTUAL_BASE_JOINTS
 
         self.task = task
         self._own_dir = False  # the temporary folder is made after the checks, so none can leak it
@@ -89,9 +89,7 @@ class MotionSession:
                 raise MotionError(f"task {task.name!r}: robot start names unknown arm joint {n!r} (not in "
                                   f"the planning group of robot {self.robot.name!r})")
         try:
-            self.vkc = VirtualKinematicChain(self.robot.planning_tree(), ee_link=self.ee_link,
-                                             base=VirtualBaseOptions(z=self.robot.base.z), base_pose=b,
-                                             robot_q=q_arm)
+            self.vkc = self.robot.vkc(base_pose=b, q=q_arm)
         except KinematicsError as err:
             raise MotionError(f"task {task.name!r}: robot: {err}") from None
         self._own_dir = workdir is None

@@ -146,11 +146,17 @@ class RobotDescription:
                 tree.joints[name].velocity = lim.velocity
         return KinematicTree(tree.links.values(), tree.joint_order, name=tree.name, source=tree.source)
 
+    def base_options(self):
+        """The :class:`~vkc_up.kinematics.vkc.VirtualBaseOptions` of this robot's virtual planar base."""
+        from vkc_up.kinematics.vkc import VirtualBaseOptions
+
+        return VirtualBaseOptions(z=self.base.z)
+
     def vkc(self, base_pose=(0.0, 0.0, 0.0), q: Mapping[str, float] | None = None):
         """A :class:`~vkc_up.kinematics.vkc.VirtualKinematicChain` of the robot at ``home`` (updated by ``q``)."""
-        from vkc_up.kinematics.vkc import VirtualBaseOptions, VirtualKinematicChain
+        from vkc_up.kinematics.vkc import VirtualKinematicChain
 
-        return VirtualKinematicChain(self.planning_tree(), ee_link=self.ee_link, base=VirtualBaseOptions(z=self.base.z),
+        return VirtualKinematicChain(self.planning_tree(), ee_link=self.ee_link, base=self.base_options(),
                                      base_pose=base_pose, robot_q={**self.home, **dict(q or {})})
 
     def rate_limits(self, joint: str) -> RateLimits:

@@ -8,9 +8,10 @@ Regenerate every file with one command::
 ``tests/kinematics/test_kin_models.py`` fails when a written file is stale.
 
 Robot (:mod:`vkc_up.kinematics.models.husky_ur5e`): ``urdf/husky_ur5e.urdf``, root
-``base_footprint``, end-effector :data:`EE_LINK` = ``ur_arm_ee_link`` (x = approach axis), tool
-centre point :data:`TCP_LINK` = ``gripper_tcp_link`` (0.2 m ahead), arm joints :data:`ARM_JOINTS`,
-the authors' home configuration :data:`HOME`. Base collision: the authors' cylinder (r 0.5 m)
+``base_footprint``, end-effector ``ur_arm_ee_link`` (x = approach axis), tool centre point
+``gripper_tcp_link`` (0.2 m ahead); its link / joint names and the authors' home configuration are
+that module's constants (``EE_LINK``, ``TCP_LINK``, ``ARM_JOINTS``, ``HOME``), and what the planner
+uses is its robot file ``vkc_up/data/robots/husky_ur5e.yaml``. Base collision: the authors' cylinder (r 0.5 m)
 by default; ``husky_ur5e(collision="box")`` (``urdf/husky_ur5e_box.urdf``; a task spec's
 ``robot.params: {collision: box}``) is the body + wheel envelope 0.9874 x 0.6851 m. **Departure**:
 the door task uses the box, because the cylinder's 1.0 m diameter cannot follow the handle through
@@ -40,16 +41,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from vkc_up.kinematics.models.husky_ur5e import (
-    ARM_JOINTS,
-    BASE_COLLISIONS,
-    BOX_FOOTPRINT,
-    EE_LINK,
-    HOME,
-    ROOT_LINK,
-    TCP_LINK,
-    husky_ur5e,
-)
+from vkc_up.kinematics.models.husky_ur5e import husky_ur5e
 
 from vkc_up.kinematics.models.objects import ObjectModel, cabinet, cube, door, drawer, stick, table
 
@@ -169,13 +161,6 @@ __all__ = [
     "stick",
     "table",
     "write_object",
-    "ARM_JOINTS",
-    "BASE_COLLISIONS",
-    "BOX_FOOTPRINT",
-    "EE_LINK",
-    "HOME",
-    "ROOT_LINK",
-    "TCP_LINK",
     "URDF_DIR",
     "default_models",
     "husky_ur5e",
