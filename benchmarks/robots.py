@@ -45,7 +45,7 @@ def start_task(task_name: str, robot: str, k: int):
     from vkc_up.scene import BasePose
 
     objects = REARRANGE_OBJECTS if task_name == "rearrange" else None
-    task = with_robot(get_task(task_name, objects=objects, seed=k), robot)
+    task = with_robot(get_task(task_name, objects=objects, seed=k, robot=robot), robot)
     if task_name not in START_RANGES:
         return task
     with MotionSession(task) as s:

@@ -92,7 +92,10 @@ def test_long_user_values_are_cut(robot_dir):
     path.write_text(GOOD + f"{'x' * 500}: 1\n")
     with pytest.raises(RobotError) as err:
         load_robot(path)
-    assert "x" * 90 not in str(err.value) and len(str(err.value)) < 200 + len(str(path))
+    from vkc_up.robots.schema import TOP_KEYS
+
+    known = len(", ".join(TOP_KEYS))  # the message lists the known keys after the cut value
+    assert "x" * 90 not in str(err.value) and len(str(err.value)) < 120 + known + len(str(path))
 
 
 def test_unknown_robot_name():

@@ -47,13 +47,15 @@ TASKS = ("rearrange", "drawer", "door", "arena")
 #: (authors' 2021 marker attach offset, (w,x,y,z) = (0.7071, 0, 0.7071, 0)).
 TOP_GRASP = Pose((0.0, 0.0, 0.2), (0.0, math.sqrt(0.5), 0.0, math.sqrt(0.5)))
 
-#: Rearrangement tables: 0.5 m square, 0.55 m high boxes, low enough for the UR5e on the Husky to reach
-#: the table centre from the base pose BASE_STANDOFF in front of it (the base's 0.5 m collision
-#: cylinder then clears the table by 5 cm).
+#: Rearrangement tables: 0.5 m square boxes, by default 0.55 m high. Their height and the base pose's
+#: standoff in front of each come from the task's robot (:func:`vkc_up.robots.layout.table_layout`):
+#: the Husky's file gives 0.55 m and 0.8 m (its UR5e reaches the table centre, its 0.5 m collision
+#: cylinder then clears the table by 5 cm); other robots' follow from their reach.
 TABLE_HEIGHT = 0.55
 TABLE_SIZE = 0.5
 CUBE_SIZE = 0.06
-BASE_STANDOFF = 0.8
+#: The robot a generated task is laid out for when none is named (the spec's default robot).
+DEFAULT_ROBOT = "husky_ur5e"
 
 
 def _wxyz(w: float, x: float, y: float, z: float) -> tuple[float, float, float, float]:
@@ -73,29 +75,35 @@ def _check_seed(seed, task: str) -> int:
     return int(seed)
 
 
-def rearrange(m: int, seed: int = 0) -> TaskSpec:
+def rearrange(m: int, seed: int = 0, robot: str | None = None) -> TaskSpec:
     """Experiment 1: re-arrange ``m`` objects on ``m + 1`` tables, one object per table.
 
     Tables ``table_1 .. table_{m+1}`` stand on a ring of radius ``R = max(2, 1.6 (m+1) / 2 pi)`` m
-    (about 1.6 m apart; 0.5 m square, 0.55 m high); objects ``ball_1 .. ball_m`` are 6 cm cubes on
-    the table tops (free yaw). Each table has one pre-sampled robot base pose 0.8 m in front of it
-    (conventional encoding). Randomness, all from ``numpy.random.default_rng(seed)`` in this order: the
+    (about 1.6 m apart; 0.5 m square, for the Husky 0.55 m high); objects ``ball_1 .. ball_m`` are
+    6 cm cubes on the table tops (free yaw). Each table has one pre-sampled robot base pose in front
+    of it (conventional encoding), for the Husky 0.8 m from its centre. Table height and standoff
+    follow ``robot`` (:data:`DEFAULT_ROBOT` if None; the spec still names the default robot, which
+    :func:`vkc_up.pipeline.robot_swap.with_robot` replaces). Randomness, all from ``numpy.random.default_rng(seed)`` in this order: the
     initial tables (a random permutation), the goal tables (another), the robot start (uniform in the
     disc of radius ``R - 1.4`` m inside the ring, uniform yaw).
 
     Args:
         m: number of objects, >= 1.
         seed: random seed.
+        robot: the robot (shipped name or robot file) the tables and base poses are laid out for.
 
     Raises:
         TaskSpecError: if ``m < 1`` or ``m >`` :data:`~vkc_up.scene.spec.MAX_OBJECTS`, or ``seed`` is not a
             whole number >= 0.
+        RobotError: ``robot`` is not a valid robot, or reaches no table height.
     """
     if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or not 1 <= m <= MAX_OBJECTS:
         raise TaskSpecError(f"rearrange: the number of objects must be a whole number in 1..{MAX_OBJECTS}, "
                             f"got {brief(m)}")
     m = int(m)
     rng = np.random.default_rng(_check_seed(seed, "rearrange"))
+    layout = _table_layout(robot)
+    height, standoff = layout.table_height, layout.standoff
     n = m + 1
     radius = max(2.0, 1.6 * n / (2.0 * math.pi))
     places, obstacles = [], []
@@ -103,10 +111,10 @@ def rearrange(m: int, seed: int = 0) -> TaskSpec:
         theta = 2.0 * math.pi * i / n
         cx, cy = radius * math.cos(theta), radius * math.sin(theta)
         name = f"table_{i + 1}"
-        obstacles.append(Obstacle(name, _pose(cx, cy, TABLE_HEIGHT / 2.0, theta),
-                                  box=(TABLE_SIZE, TABLE_SIZE, TABLE_HEIGHT)))
-        bx, by = (radius - BASE_STANDOFF) * math.cos(theta), (radius - BASE_STANDOFF) * math.sin(theta)
-        places.append(Place(name, _pose(cx, cy, TABLE_HEIGHT + CUBE_SIZE / 2.0, theta), free_axes=("yaw",),
+        obstacles.append(Obstacle(name, _pose(cx, cy, height / 2.0, theta),
+                                  box=(TABLE_SIZE, TABLE_SIZE, height)))
+        bx, by = (radius - standoff) * math.cos(theta), (radius - standoff) * math.sin(theta)
+        places.append(Place(name, _pose(cx, cy, height + CUBE_SIZE / 2.0, theta), free_axes=("yaw",),
                             base=BasePose(bx, by, theta), support=name))
     initial_tables = rng.permutation(n)[:m]
     goal_tables = rng.permutation(n)[:m]
@@ -127,6 +135,14 @@ def rearrange(m: int, seed: int = 0) -> TaskSpec:
         initial={f"ball_{k + 1}": f"table_{int(initial_tables[k]) + 1}" for k in range(m)},
         goal={f"ball_{k + 1}": f"table_{int(goal_tables[k]) + 1}" for k in range(m)},
     )
+
+
+def _table_layout(robot: str | None):
+    """The rearrangement tables' layout for ``robot``: the grasp point is the cube's centre."""
+    from vkc_up.robots import task_robot
+    from vkc_up.robots.layout import table_layout
+
+    return table_layout(task_robot(robot or DEFAULT_ROBOT), TABLE_HEIGHT, CUBE_SIZE / 2.0)
 
 
 def drawer() -> TaskSpec:
@@ -274,7 +290,7 @@ def arena(seed: int | None = None) -> TaskSpec:
     )
 
 
-def get_task(name: str | Path, objects: int | None = None, seed: int = 0) -> TaskSpec:
+def get_task(name: str | Path, objects: int | None = None, seed: int = 0, robot: str | None = None) -> TaskSpec:
     """A task by name (``rearrange``, ``drawer``, ``door``, ``arena``) or from a YAML file.
 
     Args:
@@ -282,6 +298,9 @@ def get_task(name: str | Path, objects: int | None = None, seed: int = 0) -> Tas
         objects: number of objects (``rearrange`` only; default 8).
         seed: random seed (``rearrange``; ``arena`` uses it for the robot start when given explicitly
             through :func:`arena`).
+        robot: the robot a generated task is laid out for (``rearrange``'s tables and base poses; the
+            other scenes are the authors' and keep their Husky base poses, which the motion side
+            re-samples); ignored for YAML files, which give their own.
 
     Raises:
         TaskSpecError: unknown task name, an object count given to a task that takes none, a bad count,
@@ -293,7 +312,7 @@ def get_task(name: str | Path, objects: int | None = None, seed: int = 0) -> Tas
             raise TaskSpecError(f"task file {text}: --objects applies to generated tasks only")
         return load_task(text)
     if text == "rearrange":
-        return rearrange(8 if objects is None else objects, seed=seed)
+        return rearrange(8 if objects is None else objects, seed=seed, robot=robot)
     if text in ("drawer", "door", "arena"):
         if objects is not None:
             raise TaskSpecError(f"task {text} has a fixed set of objects; --objects applies to rearrange")

@@ -26,8 +26,9 @@ if TYPE_CHECKING:
     from vkc_up.scene import TaskSpec
 
 
-def resolve_task(task, objects: int | None = None, seed: int = 0):
-    """A :class:`~vkc_up.scene.TaskSpec` from a spec, a generator name or a YAML path.
+def resolve_task(task, objects: int | None = None, seed: int = 0, robot: str | os.PathLike | None = None):
+    """A :class:`~vkc_up.scene.TaskSpec` from a spec, a generator name or a YAML path; a generated
+    task is laid out for ``robot`` (its tables and base poses, :func:`vkc_up.domains.get_task`).
 
     Raises:
         TaskSpecError: unknown name, bad file, or a model file that does not exist.
@@ -35,7 +36,8 @@ def resolve_task(task, objects: int | None = None, seed: int = 0):
     from vkc_up.domains import get_task
     from vkc_up.scene import TaskSpec
 
-    spec = task if isinstance(task, TaskSpec) else get_task(task, objects=objects, seed=seed)
+    spec = task if isinstance(task, TaskSpec) else get_task(task, objects=objects, seed=seed,
+                                                            robot=None if robot is None else str(robot))
     check_models(spec)
     return spec
 
@@ -110,7 +112,7 @@ def prepare(task, options: PipelineOptions | None = None, out: str | os.PathLike
 
     opts = options or PipelineOptions()
     opts.check()
-    spec = resolve_task(task, objects=objects, seed=task_seed)
+    spec = resolve_task(task, objects=objects, seed=task_seed, robot=robot)
     if robot is not None:
         from vkc_up.pipeline.robot_swap import with_robot
 

@@ -17,6 +17,8 @@ A robot file (YAML) names::
     collision:                                    # a list replaces the link's collision shapes,
       panda_link0: {add: [{box: [0.6, 0.5, 0.45], xyz: [0, 0, -0.225], visual: true}]}   # add: adds
     limits: {default: {acceleration: 2.0, jerk: 20.0}, panda_joint1: {velocity: 2.0}}   # file wins over URDF
+    layout: {table_height: 0.55, standoff: 0.65}  # optional: generated tables and base standoff
+                                                  # (default: from the reach model, robots.layout)
 
 The home posture is taken joint by joint from ``home``, else from the SRDF / ``configurations`` state
 named ``home``, else 0 clipped into the joint's limits.

@@ -109,6 +109,8 @@ class RobotDescription:
         collision: collision overrides by link.
         limits: rate limits by joint (``default`` for every group joint without its own).
         disabled_collisions: ``(link1, link2, reason)`` from the SRDF.
+        layout: the file's task-layout values (``table_height``, ``standoff``;
+            :mod:`vkc_up.robots.layout` derives those not given).
     """
 
     name: str
@@ -126,6 +128,7 @@ class RobotDescription:
     collision: Mapping[str, CollisionOverride]
     limits: Mapping[str, RateLimits]
     disabled_collisions: tuple[tuple[str, str, str], ...] = ()
+    layout: Mapping[str, float] = field(default_factory=dict)
 
     @property
     def dof(self) -> int:

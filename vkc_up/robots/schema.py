@@ -14,11 +14,13 @@ from vkc_up.errors import RobotError, brief
 
 #: Top-level keys of a robot file.
 TOP_KEYS = ("name", "urdf", "srdf", "group", "ee_link", "tool", "base", "home", "start",
-            "configurations", "collision", "limits")
+            "configurations", "collision", "limits", "layout")
 TOOL_KEYS = ("xyz", "rpy", "approach", "closing")
 BASE_KEYS = ("link", "z", "replaces")
 SHAPE_KEYS = ("box", "cylinder", "sphere", "xyz", "rpy", "visual")
 LIMIT_KEYS = ("velocity", "acceleration", "jerk")
+#: ``layout`` keys: task generators' table height and base standoff (:mod:`vkc_up.robots.layout`).
+LAYOUT_KEYS = ("table_height", "standoff")
 #: ``limits`` entry that applies to every group joint without its own value.
 DEFAULT_LIMITS = "default"
 

@@ -10,3 +10,5 @@ base: {link: base_footprint, z: 0.0}
 home: {ur_arm_shoulder_pan_joint: 1.7062, ur_arm_shoulder_lift_joint: -0.8678, ur_arm_elbow_joint: -2.2043,
        ur_arm_wrist_1_joint: -0.0347, ur_arm_wrist_2_joint: 1.6315, ur_arm_wrist_3_joint: 0.6596}
 limits: {default: {acceleration: 2.0, jerk: 20.0}}
+# generated tables: 0.55 m high, the base 0.8 m from their centre (its cylinder clears them by 5 cm)
+layout: {table_height: 0.55, standoff: 0.8}

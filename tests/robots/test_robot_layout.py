@@ -1,0 +1,47 @@
+"""Generated tables and pre-sampled base poses follow the task's robot (``vkc_up.robots.layout``)."""
+
+import math
+
+import pytest
+
+from vkc_up.domains import get_task
+from vkc_up.domains.generators import CUBE_SIZE, TABLE_HEIGHT
+from vkc_up.errors import RobotError
+from vkc_up.robots import load_robot
+from vkc_up.robots.layout import STANDOFF_FRACTION, table_layout
+from vkc_up.robots.reach import base_ring, reach_model
+
+
+def _standoffs(task):
+    return {round(math.hypot(p.pose.xyz[0] - p.base.x, p.pose.xyz[1] - p.base.y), 9) for p in task.places}
+
+
+def test_the_husky_file_keeps_its_hand_tuned_tables():
+    task = get_task("rearrange", objects=4, seed=0, robot="husky_ur5e")
+    assert task.to_dict() == get_task("rearrange", objects=4, seed=0).to_dict()
+    assert _standoffs(task) == {0.8} and {o.box[2] for o in task.obstacles} == {TABLE_HEIGHT}
+
+
+def test_a_robot_without_layout_stands_at_a_fraction_of_its_reach():
+    panda = load_robot("panda")
+    assert not panda.layout
+    _lo, r_max = base_ring((0, 0, TABLE_HEIGHT + CUBE_SIZE / 2), reach_model(panda))
+    task = get_task("rearrange", objects=4, seed=0, robot="panda")
+    assert _standoffs(task) == {round(STANDOFF_FRACTION * r_max, 9)}
+    assert _standoffs(task) != _standoffs(get_task("rearrange", objects=4, seed=0))
+
+
+def test_layout_values_in_a_robot_file_win_and_a_low_reach_lowers_the_tables(tmp_path):
+    src = load_robot("panda").source
+    text = open(src).read()
+    f = tmp_path / "panda_layout.yaml"
+    f.write_text(text + "layout: {standoff: 0.7}\n")
+    robot = load_robot(f)
+    lay = table_layout(robot, TABLE_HEIGHT, CUBE_SIZE / 2)
+    assert lay.standoff == 0.7 and lay.table_height == TABLE_HEIGHT
+    reach = reach_model(robot)
+    hi = reach.heights[1]
+    lower = table_layout(robot, hi + 0.5, CUBE_SIZE / 2)  # a table above the TCP's reach comes down
+    assert lower.table_height < hi and reach.band_of(lower.table_height + CUBE_SIZE / 2) is not None
+    with pytest.raises(RobotError, match="no table top"):
+        table_layout(robot, 1.0, hi + 1.0)  # the grasp point would be above every reachable height

@@ -1,0 +1,83 @@
+"""Where task generators put tables and pre-sampled base poses for a robot: its task layout.
+
+The conventional encoding needs a base pose per place, and a generated scene needs tables the arm can
+reach over. Both depend on the robot: a UR5e on a Husky reaches a 0.55 m table top from 0.8 m, a
+Panda on its pedestal from less. A robot file may state them (``layout: {table_height: ..., standoff:
+...}``, e.g. numbers tuned by hand for the robot); otherwise they come from the reach model
+(:mod:`vkc_up.robots.reach`):
+
+* ``table_height``: the generator's own height when the TCP reaches the grasp height above it,
+  else the highest table whose grasp height it reaches;
+* ``standoff`` (horizontal distance from the base's origin to the grasp point):
+  :data:`STANDOFF_FRACTION` of the largest horizontal reach at the grasp height. The reach model
+  ignores orientation, and a top-down grasp at full stretch is rare, so the base stands well inside
+  the reach; the fraction also leaves room for the base's footprint in front of a small table.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from vkc_up.errors import RobotError
+from vkc_up.robots.model import RobotDescription
+from vkc_up.robots.reach import ReachModel, base_ring, reach_model
+
+#: Part of the largest horizontal reach at the grasp height at which a derived standoff stands.
+STANDOFF_FRACTION = 0.7
+
+
+@dataclass(frozen=True)
+class TableLayout:
+    """Tables and base poses a generator uses for one robot.
+
+    Attributes:
+        table_height: height of the table tops (m).
+        standoff: horizontal distance (m) from the base's origin to the grasp point on a table.
+    """
+
+    table_height: float
+    standoff: float
+
+
+@lru_cache(maxsize=16)
+def _reach(robot: RobotDescription) -> ReachModel:
+    """The robot's reach model (descriptions are immutable and hashed by identity)."""
+    return reach_model(robot)
+
+
+def table_layout(robot: RobotDescription, table_height: float, grasp_height: float) -> TableLayout:
+    """The layout of tables for ``robot``: its file's ``layout`` values, the rest from its reach model.
+
+    Args:
+        robot: the robot.
+        table_height: the generator's table height (kept if the robot reaches over it).
+        grasp_height: height of the grasp point above the table top (m).
+
+    Raises:
+        RobotError: the robot's TCP reaches no height a table could stand at.
+    """
+    given = robot.layout
+    height = given.get("table_height")
+    if height is None:
+        height = _reachable_table(robot, table_height, grasp_height)
+    standoff = given.get("standoff")
+    if standoff is None:
+        _r_min, r_max = base_ring((0.0, 0.0, height + grasp_height), _reach(robot))
+        standoff = STANDOFF_FRACTION * r_max
+    return TableLayout(float(height), float(standoff))
+
+
+def _reachable_table(robot: RobotDescription, table_height: float, grasp_height: float) -> float:
+    reach = _reach(robot)
+    if reach.band_of(table_height + grasp_height) is not None:
+        return table_height
+    filled = [i for i, c in enumerate(reach.counts) if c and reach.z0 + i * reach.band >= grasp_height]
+    below = [i for i in filled if reach.z0 + (i + 0.5) * reach.band - grasp_height < table_height]
+    if not below:
+        lo, hi = reach.heights
+        raise RobotError(f"{robot.name}: its TCP reaches heights {lo:.2f}..{hi:.2f} m, no table top "
+                         f"{grasp_height:.2f} m below one of them")
+    return float(np.round(reach.z0 + (below[-1] + 0.5) * reach.band - grasp_height, 3))
