@@ -1,4 +1,13 @@
-"""A small arm on a mobile base (a wheel, two revolute joints, a prismatic finger) as URDF and SRDF text."""
+"""A small arm on a mobile base (a wheel, two revolute joints, a prismatic finger) as URDF and SRDF text,
+and the marker of tests that need the optional ``example-robot-data`` package."""
+
+import pytest
+
+from vkc_up.kinematics.urdf_source import installed_share_dir
+
+#: Tests of the shipped robots built from ``example-robot-data`` (the ``robots`` / ``test`` extras).
+needs_erd = pytest.mark.skipif(installed_share_dir("example-robot-data") is None,
+                               reason="example-robot-data is not installed (pip install 'vkc_up[robots]')")
 
 ARM_URDF = """<?xml version="1.0"?>
 <robot name="mini">

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from vkc_up.cli import main
+from robot_texts import needs_erd
 
 
 def _robot_pixels(path) -> float:
@@ -21,7 +22,8 @@ def _robot_pixels(path) -> float:
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name, dof, pairs", [("husky_ur5e", 9, "rigid"), ("husky_ur5e_box", 9, "rigid"),
-                                              ("panda", 10, "adjacent"), ("kuka_iiwa", 10, "adjacent")])
+                                              ("panda", 10, "adjacent"), ("kuka_iiwa", 10, "adjacent"),
+                                              pytest.param("erd_panda", 10, "srdf: Adjacent", marks=needs_erd)])
 def test_robot_check_prints_the_robot_and_writes_its_picture(name, dof, pairs, tmp_path, capsys):
     assert main(["robot", "check", name, "--out", str(tmp_path), "--samples", "3000"]) == 0
     out = capsys.readouterr().out

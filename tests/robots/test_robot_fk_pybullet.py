@@ -15,6 +15,7 @@ import pytest
 from vkc_up.kinematics import se3
 from vkc_up.kinematics.vkc import VIRTUAL_BASE_JOINTS
 from vkc_up.robots import load_robot
+from robot_texts import needs_erd
 
 REPO = Path(__file__).resolve().parents[2]
 #: The committed URDF of each built-in model (the file ``python -m vkc_up.kinematics.models`` writes).
@@ -64,7 +65,8 @@ def _source_base_pose(p, cid, body, robot, x, y, yaw):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["husky_ur5e", "husky_ur5e_box", "panda", "kuka_iiwa", "mini"])
+@pytest.mark.parametrize("name", ["husky_ur5e", "husky_ur5e_box", "panda", "kuka_iiwa", "mini",
+                                  pytest.param("erd_panda", marks=needs_erd)])
 def test_exported_vkc_matches_pybullet_on_the_source_urdf(name, tmp_path, bullet, arm_urdf):
     """``mini``: links without inertials or visuals, a continuous wheel and a finger held."""
     p, cid = bullet

@@ -8,7 +8,10 @@ still checked strictly.
 
 ``package://NAME/rest`` URIs are found as ROS finds them, through the directories listed in
 ``ROS_PACKAGE_PATH`` (each directory is a package named after its folder or holds packages as
-sub-folders), and, as PyBullet and the existing mesh resolution do, in the URDF's ancestor folders.
+sub-folders); then in an installed Python distribution named ``NAME`` that carries the package's
+share folder (``example-robot-data`` on PyPI installs ``<prefix>/share/example-robot-data/robots/...``,
+the layout of a ROS install prefix, found through :mod:`importlib.metadata` wherever pip put it);
+and, as PyBullet and the existing mesh resolution do, in the URDF's ancestor folders.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ from __future__ import annotations
 import os
 import re
 from collections.abc import Mapping
+from functools import lru_cache
 from pathlib import Path
 
 #: The XML declaration's version attribute (lxml accepts only 1.x).
@@ -54,15 +58,42 @@ def ros_package_dirs(env: Mapping[str, str] | None = None) -> dict[str, str]:
     return out
 
 
+@lru_cache(maxsize=64)
+def installed_share_dir(pkg: str) -> Path | None:
+    """The ``share/<pkg>`` folder of the installed Python distribution named ``pkg``, or None.
+
+    A distribution that ships a ROS package (a cmeel wheel such as ``example-robot-data``) lists files
+    under ``<prefix>/share/<pkg>/``; the folder is derived from the first such file the distribution's
+    record names, so no install prefix is assumed.
+    """
+    from importlib import metadata
+
+    try:
+        dist = metadata.distribution(pkg)
+    except metadata.PackageNotFoundError:
+        return None
+    for f in dist.files or ():
+        parts = Path(str(f)).parts
+        for i in range(len(parts) - 2):
+            if parts[i] == "share" and parts[i + 1] == pkg:
+                folder = Path(str(dist.locate_file(Path(*parts[:i + 2]))))
+                return folder if folder.is_dir() else None
+    return None
+
+
 def package_candidates(pkg: str, rest: str, start_dir: str | os.PathLike | None,
                        package_dirs: Mapping[str, str] | None = None) -> list[Path]:
     """The paths ``package://pkg/rest`` may mean, in the order they are tried.
 
-    First the package's directory from ``package_dirs`` or ``ROS_PACKAGE_PATH``, then each ancestor of
+    First the package's directory from ``package_dirs`` or ``ROS_PACKAGE_PATH``, then the share folder
+    of an installed distribution of that name (:func:`installed_share_dir`), then each ancestor of
     ``start_dir`` that is named ``pkg`` or holds a folder named ``pkg``.
     """
     dirs = {**ros_package_dirs(), **dict(package_dirs or {})}
     out = [Path(dirs[pkg]) / rest] if pkg in dirs else []
+    share = installed_share_dir(pkg)
+    if share is not None:
+        out.append(share / rest)
     if start_dir is not None:
         d = Path(start_dir).resolve()
         for anc in [d, *d.parents]:

@@ -45,12 +45,25 @@ def urdf_tree(ref: str, base_dir: Path, where: Where) -> tuple[KinematicTree, Pa
             return robot_model(ref[len(BUILTIN_PREFIX):]), None
         path, tried = resolve_urdf_reference(ref, base_dir)
         if not path.is_file():
-            raise where.error(f"URDF {brief(ref)} not found (tried {', '.join(map(str, tried[:3]))})")
+            raise _not_found("URDF", ref, tried, where)
         return load_urdf(path), path
     except RobotError:
         raise
     except VkcError as err:
         raise where.error(str(err)) from None
+
+
+def _not_found(what: str, ref: str, tried: list, where: Where) -> RobotError:
+    """The one-line error for a file reference that resolves to no file; a ``package://`` URI whose
+    package is found nowhere says how to get it instead of listing guesses."""
+    from vkc_up.kinematics.urdf_source import PACKAGE_PREFIX, installed_share_dir, ros_package_dirs
+
+    if ref.startswith(PACKAGE_PREFIX):
+        pkg = ref[len(PACKAGE_PREFIX):].partition("/")[0]
+        if installed_share_dir(pkg) is None and pkg not in ros_package_dirs():
+            return where.error(f"{what} {brief(ref)}: package {pkg!r} is not installed (pip install {pkg}, "
+                               f"or vkc_up[robots] for the shipped robots) nor on ROS_PACKAGE_PATH")
+    return where.error(f"{what} {brief(ref)} not found (tried {', '.join(map(str, tried[:3]))})")
 
 
 def load_srdf(ref: Any, base_dir: Path, tree: KinematicTree, where: Where) -> Srdf:
@@ -59,7 +72,7 @@ def load_srdf(ref: Any, base_dir: Path, tree: KinematicTree, where: Where) -> Sr
 
     path, tried = resolve_urdf_reference(schema.string(ref, where), base_dir)
     if not path.is_file():
-        raise where.error(f"SRDF {brief(ref)} not found (tried {', '.join(map(str, tried[:3]))})")
+        raise _not_found("SRDF", ref, tried, where)
     srdf = parse_srdf(path)
     validate_srdf(srdf, tree)
     return srdf
