@@ -324,7 +324,7 @@ def urdf_case(draw) -> Case:
                 '<!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;"><!ENTITY c "&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;">]>\n'
                 + text.replace('name="', 'name="&c;', 1))
     if stem == "husky_ur5e":
-        argv = ["chain", "--robot", "m.urdf", "--out", "o/v.urdf"]
+        argv = ["chain", "--robot", "m.urdf", "--ee", "ur_arm_ee_link", "--out", "o/v.urdf"]
     else:
         argv = ["chain", "--object", "m.urdf", "--attach", URDF_OBJECTS[stem], "--out", "o/v.urdf"]
     return Case({"m.urdf": text}, argv, out="o")

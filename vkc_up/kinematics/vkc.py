@@ -69,8 +69,8 @@ class VirtualBaseOptions:
         yaw_limits: yaw limits (rad), default (-3.14, 3.14).
         velocity: velocity limits (x m/s, y m/s, yaw rad/s), default (5, 5, 5).
         effort: effort written to the URDF, default 20.
-        z: height of the robot's root link above the world (m), default 0 (our robot's root
-            ``base_footprint`` is on the ground; ``base_link`` sits 0.13 m above it in the model).
+        z: height of the robot's root link above the world (m), default 0 (a root on the ground, as a
+            mobile base's footprint link is; a robot file's ``base.z`` sets it, e.g. an arm's pedestal).
     """
 
     x_limits: tuple[float, float] = (-10.0, 10.0)
