@@ -13,6 +13,7 @@ from vkc_up.kinematics import load_urdf, se3
 from vkc_up.kinematics.models import husky_ur5e
 from vkc_up.kinematics.models.husky_ur5e import ARM_JOINTS, EE_LINK, HOME, ROOT_LINK, TCP_LINK
 from vkc_up.kinematics.vkc import VIRTUAL_BASE_JOINTS
+from vkc_up.errors import RobotError
 from vkc_up.robots import load_robot, shipped_robots
 from vkc_up.robots.pairs import disabled_pairs
 from vkc_up.robots.reach import base_ring, reach_model
@@ -147,6 +148,21 @@ def test_mini_robot_with_srdf_group_states_and_disabled_pairs(tmp_path, arm_urdf
     pairs = {(p.link1, p.link2): p.reason for p in disabled_pairs(robot)}
     assert pairs[("base", "l1")] == "srdf: Adjacent" and pairs[("l2", "finger")] == "srdf: Never"
     assert pairs[("l1", "l2")] == "adjacent"
+
+
+def test_home_may_name_a_configuration_and_states_of_a_larger_group_are_restricted(tmp_path, arm_urdf, srdf_text):
+    whole = ('<group_state name="open_up" group="whole"><joint name="j1" value="0.1"/>'
+             '<joint name="j2" value="0.2"/><joint name="finger_joint" value="0.04"/></group_state>\n'
+             '  <group_state name="part" group="whole"><joint name="j1" value="0.3"/>'
+             '<joint name="finger_joint" value="0.01"/></group_state>\n  <end_effector')
+    (tmp_path / "mini.srdf").write_text(srdf_text.replace("<end_effector", whole, 1))
+    text = "urdf: mini.urdf\nsrdf: mini.srdf\ngroup: arm\nee_link: flange\nbase: {replaces: [wheel_joint]}\n"
+    robot = load_robot(_robot_file(tmp_path, text + "home: open_up\n"))
+    assert robot.configurations["open_up"] == {"j1": 0.1, "j2": 0.2}  # the arm's part of the whole's state
+    assert "part" not in robot.configurations  # sets a joint outside the group and not all of the group
+    assert robot.home == {"j1": 0.1, "j2": 0.2} and robot.held["finger_joint"] == 0.0
+    with pytest.raises(RobotError, match="home: names configuration 'nope', which is none of home, open_up"):
+        load_robot(_robot_file(tmp_path, text + "home: nope\n"))
 
 
 def test_urdf_through_ros_package_path_and_relative(tmp_path, monkeypatch, arm_urdf):

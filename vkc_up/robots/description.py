@@ -20,8 +20,10 @@ A robot file (YAML) names::
     layout: {table_height: 0.55, standoff: 0.65}  # optional: generated tables and base standoff
                                                   # (default: from the reach model, robots.layout)
 
-The home posture is taken joint by joint from ``home``, else from the SRDF / ``configurations`` state
-named ``home``, else 0 clipped into the joint's limits.
+The home posture is taken joint by joint from ``home`` (joint values, or the name of a configuration
+such as an SRDF group state: ``home: ready``), else from the SRDF / ``configurations`` state named
+``home``, else 0 clipped into the joint's limits. An SRDF group state becomes a configuration if it
+sets only group joints, or, restricted to the group, if it sets all of them (a state of arm + hand).
 
 Only the group's joints move; every other movable joint of the URDF (fingers, wheels listed in
 ``base.replaces``, a head) is held at its ``start`` value (default 0 clipped into its limits) and

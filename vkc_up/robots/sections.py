@@ -235,6 +235,20 @@ def _clip_zero(tree: KinematicTree, name: str) -> float:
     return float(np.clip(0.0, lo, hi))
 
 
+def _srdf_configurations(srdf: Srdf | None, group: tuple[str, ...]) -> dict[str, dict[str, float]]:
+    """The SRDF group states as configurations of the planning group: a state of joints of the group,
+    or the group's part of a state that sets every group joint (a state of a larger group such as
+    arm + hand; its other joints keep their held values)."""
+    configs: dict[str, dict[str, float]] = {}
+    for s in (srdf.group_states if srdf is not None else ()):
+        values = s.as_dict()
+        if values and all(n in group for n in values):
+            configs[s.name] = values
+        elif all(n in values for n in group):
+            configs[s.name] = {n: values[n] for n in group}
+    return configs
+
+
 def _postures(data: Mapping[str, Any], tree: KinematicTree, srdf: Srdf | None, group: tuple[str, ...],
               where: Where) -> tuple[dict, dict, dict]:
     """(home, held, configurations)."""
@@ -242,18 +256,21 @@ def _postures(data: Mapping[str, Any], tree: KinematicTree, srdf: Srdf | None, g
     start = schema.joint_values(data.get("start"), where / "start")
     _check_values(start, tree, others, "a movable joint outside the group", where / "start")
     held = {n: start.get(n, _clip_zero(tree, n)) for n in others}
-    configs: dict[str, dict[str, float]] = {}
-    for s in (srdf.group_states if srdf is not None else ()):
-        values = s.as_dict()
-        if values and all(n in group for n in values):
-            configs[s.name] = values
+    configs = _srdf_configurations(srdf, group)
     w = where / "configurations"
     for name, values in schema.mapping(data.get("configurations"), w).items():
         configs[name] = schema.joint_values(values, w / name)
     for name, values in configs.items():
         _check_values(values, tree, group, "in the planning group", w / name)
-    home_given = schema.joint_values(data.get("home"), where / "home")
-    _check_values(home_given, tree, group, "in the planning group", where / "home")
+    home_value = data.get("home")
+    if isinstance(home_value, str):  # the name of a configuration (an SRDF group state, say)
+        if home_value not in configs:
+            raise (where / "home").error(f"names configuration {brief(home_value)}, which is none of "
+                                         f"{', '.join(configs) or 'no configuration'}")
+        home_given = configs[home_value]
+    else:
+        home_given = schema.joint_values(home_value, where / "home")
+        _check_values(home_given, tree, group, "in the planning group", where / "home")
     base = configs.get("home", {})
     home = {n: home_given.get(n, base.get(n, _clip_zero(tree, n))) for n in group}
     return home, held, configs

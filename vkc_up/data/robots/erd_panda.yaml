@@ -9,9 +9,7 @@ group: arm
 ee_link: panda_hand
 tool: {xyz: [0, 0, 0.1034], approach: [0, 0, 1], closing: [0, 1, 0]}
 base: {link: panda_link0, z: 0.45}
-# the SRDF's "default" state (of arm_and_hand) for the arm joints
-home: {panda_joint1: 0.0, panda_joint2: -0.785398, panda_joint3: 0.0, panda_joint4: -2.35619,
-       panda_joint5: 0.0, panda_joint6: 1.5707, panda_joint7: 0.785398}
+home: default                 # the SRDF's group state (of arm_and_hand; its arm joints)
 start: {panda_finger_joint1: 0.04, panda_finger_joint2: 0.04}
 configurations:
   stow: {panda_joint1: 0.0, panda_joint2: -1.2, panda_joint3: 0.0, panda_joint4: -2.8,
