@@ -45,3 +45,17 @@ def test_layout_values_in_a_robot_file_win_and_a_low_reach_lowers_the_tables(tmp
     assert lower.table_height < hi and reach.band_of(lower.table_height + CUBE_SIZE / 2) is not None
     with pytest.raises(RobotError, match="no table top"):
         table_layout(robot, 1.0, hi + 1.0)  # the grasp point would be above every reachable height
+
+
+def test_a_stated_layout_is_read_from_the_file_alone(tmp_path):
+    """A generator whose robot states both values builds no robot model (the URDF here does not exist)."""
+    from vkc_up.robots.layout import declared_layout
+
+    f = tmp_path / "r.yaml"
+    f.write_text("urdf: missing.urdf\ngroup: [j]\nee_link: e\nlayout: {table_height: 0.7, standoff: 0.6}\n")
+    assert declared_layout("husky_ur5e") == {"table_height": 0.55, "standoff": 0.8}
+    lay = table_layout(str(f), TABLE_HEIGHT, CUBE_SIZE / 2)
+    assert (lay.table_height, lay.standoff) == (0.7, 0.6)
+    f.write_text("urdf: missing.urdf\ngroup: [j]\nee_link: e\nlayout: {standoff: -1}\n")
+    with pytest.raises(RobotError, match="layout.standoff: must be > 0"):
+        table_layout(str(f), TABLE_HEIGHT, CUBE_SIZE / 2)

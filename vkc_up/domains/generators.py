@@ -139,10 +139,9 @@ def rearrange(m: int, seed: int = 0, robot: str | None = None) -> TaskSpec:
 
 def _table_layout(robot: str | None):
     """The rearrangement tables' layout for ``robot``: the grasp point is the cube's centre."""
-    from vkc_up.robots import task_robot
     from vkc_up.robots.layout import table_layout
 
-    return table_layout(task_robot(robot or DEFAULT_ROBOT), TABLE_HEIGHT, CUBE_SIZE / 2.0)
+    return table_layout(robot or DEFAULT_ROBOT, TABLE_HEIGHT, CUBE_SIZE / 2.0)
 
 
 def drawer() -> TaskSpec:

@@ -16,14 +16,17 @@ Panda on its pedestal from less. A robot file may state them (``layout: {table_h
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from functools import lru_cache
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from vkc_up.errors import RobotError
-from vkc_up.robots.model import RobotDescription
-from vkc_up.robots.reach import ReachModel, base_ring, reach_model
+from vkc_up.robots import schema
+
+if TYPE_CHECKING:
+    from vkc_up.robots.model import RobotDescription
+    from vkc_up.robots.reach import ReachModel
 
 #: Part of the largest horizontal reach at the grasp height at which a derived standoff stands.
 STANDOFF_FRACTION = 0.7
@@ -43,34 +46,69 @@ class TableLayout:
 
 
 @lru_cache(maxsize=16)
-def _reach(robot: RobotDescription) -> ReachModel:
+def _reach(robot: "RobotDescription") -> "ReachModel":
     """The robot's reach model (descriptions are immutable and hashed by identity)."""
+    from vkc_up.robots.reach import reach_model
+
     return reach_model(robot)
 
 
-def table_layout(robot: RobotDescription, table_height: float, grasp_height: float) -> TableLayout:
+def declared_layout(robot: str | os.PathLike) -> dict[str, float]:
+    """The ``layout`` section of a robot file (a path or a shipped name), read without its URDF, so a
+    generator whose robot states its layout builds no robot model. A file that is not valid YAML
+    gives ``{}``; loading the robot then reports it.
+
+    Raises:
+        RobotError: not a robot file nor a shipped name, or a malformed ``layout`` section.
+    """
+    import yaml
+
+    from vkc_up.robots.description import robot_file
+
+    path = robot_file(robot)
+    where = schema.Where(str(path))
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError:
+        return {}
+    if not isinstance(data, dict):
+        return {}
+    return schema.layout_values(data.get("layout"), where / "layout")
+
+
+def table_layout(robot: "RobotDescription | str | os.PathLike", table_height: float,
+                 grasp_height: float) -> TableLayout:
     """The layout of tables for ``robot``: its file's ``layout`` values, the rest from its reach model.
 
     Args:
-        robot: the robot.
+        robot: the robot, or its file / shipped name (loaded only if its file lacks a layout value).
         table_height: the generator's table height (kept if the robot reaches over it).
         grasp_height: height of the grasp point above the table top (m).
 
     Raises:
-        RobotError: the robot's TCP reaches no height a table could stand at.
+        RobotError: not a valid robot, or its TCP reaches no height a table could stand at.
     """
+    if isinstance(robot, (str, os.PathLike)):
+        given = declared_layout(robot)
+        if all(k in given for k in schema.LAYOUT_KEYS):
+            return TableLayout(float(given["table_height"]), float(given["standoff"]))
+        from vkc_up.robots.description import task_robot
+
+        robot = task_robot(str(robot))
     given = robot.layout
     height = given.get("table_height")
     if height is None:
         height = _reachable_table(robot, table_height, grasp_height)
     standoff = given.get("standoff")
     if standoff is None:
+        from vkc_up.robots.reach import base_ring
+
         _r_min, r_max = base_ring((0.0, 0.0, height + grasp_height), _reach(robot))
         standoff = STANDOFF_FRACTION * r_max
     return TableLayout(float(height), float(standoff))
 
 
-def _reachable_table(robot: RobotDescription, table_height: float, grasp_height: float) -> float:
+def _reachable_table(robot: "RobotDescription", table_height: float, grasp_height: float) -> float:
     reach = _reach(robot)
     if reach.band_of(table_height + grasp_height) is not None:
         return table_height
@@ -80,4 +118,4 @@ def _reachable_table(robot: RobotDescription, table_height: float, grasp_height:
         lo, hi = reach.heights
         raise RobotError(f"{robot.name}: its TCP reaches heights {lo:.2f}..{hi:.2f} m, no table top "
                          f"{grasp_height:.2f} m below one of them")
-    return float(np.round(reach.z0 + (below[-1] + 0.5) * reach.band - grasp_height, 3))
+    return round(reach.z0 + (below[-1] + 0.5) * reach.band - grasp_height, 3)

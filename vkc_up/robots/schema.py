@@ -107,3 +107,8 @@ def unit(value: Any, where: Where) -> tuple[float, float, float]:
     if not n > 1e-9:
         raise where.error("is a zero vector")
     return (v[0] / n, v[1] / n, v[2] / n)
+
+
+def layout_values(value: Any, where: Where) -> dict[str, float]:
+    """The ``layout`` section: ``{key: number > 0}`` for keys of :data:`LAYOUT_KEYS`."""
+    return {k: number(v, where / k, positive=True) for k, v in mapping(value, where, LAYOUT_KEYS).items()}

@@ -287,11 +287,6 @@ def _limits(value: Any, group: tuple[str, ...], where: Where) -> dict[str, RateL
     return out
 
 
-def _layout(value: Any, where: Where) -> dict[str, float]:
-    return {k: schema.number(v, where / k, positive=True)
-            for k, v in schema.mapping(value, where, schema.LAYOUT_KEYS).items()}
-
-
 def description(data: Mapping[str, Any], path: Path, where: Where) -> RobotDescription:
     """Build and check a description from a robot file's top-level mapping (keys already known)."""
     base_dir = path.resolve().parent
@@ -310,4 +305,4 @@ def description(data: Mapping[str, Any], path: Path, where: Where) -> RobotDescr
     return RobotDescription(name=name, source=str(path), urdf=urdf, tree=tree, srdf=srdf, group=group, ee_link=ee,
                             tool=tool, base=base, home=home, held=held, configurations=configs,
                             collision=overrides, limits=limits, disabled_collisions=disabled,
-                            layout=_layout(data.get("layout"), where / "layout"))
+                            layout=schema.layout_values(data.get("layout"), where / "layout"))
