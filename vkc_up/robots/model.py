@@ -109,6 +109,8 @@ class RobotDescription:
         collision: collision overrides by link.
         limits: rate limits by joint (``default`` for every group joint without its own).
         disabled_collisions: ``(link1, link2, reason)`` from the SRDF.
+        layout: the file's task-layout values (``table_height``, ``standoff``;
+            :mod:`vkc_up.robots.layout` derives those not given).
     """
 
     name: str
@@ -126,6 +128,7 @@ class RobotDescription:
     collision: Mapping[str, CollisionOverride]
     limits: Mapping[str, RateLimits]
     disabled_collisions: tuple[tuple[str, str, str], ...] = ()
+    layout: Mapping[str, float] = field(default_factory=dict)
 
     @property
     def dof(self) -> int:
@@ -146,11 +149,17 @@ class RobotDescription:
                 tree.joints[name].velocity = lim.velocity
         return KinematicTree(tree.links.values(), tree.joint_order, name=tree.name, source=tree.source)
 
+    def base_options(self):
+        """The :class:`~vkc_up.kinematics.vkc.VirtualBaseOptions` of this robot's virtual planar base."""
+        from vkc_up.kinematics.vkc import VirtualBaseOptions
+
+        return VirtualBaseOptions(z=self.base.z)
+
     def vkc(self, base_pose=(0.0, 0.0, 0.0), q: Mapping[str, float] | None = None):
         """A :class:`~vkc_up.kinematics.vkc.VirtualKinematicChain` of the robot at ``home`` (updated by ``q``)."""
-        from vkc_up.kinematics.vkc import VirtualBaseOptions, VirtualKinematicChain
+        from vkc_up.kinematics.vkc import VirtualKinematicChain
 
-        return VirtualKinematicChain(self.planning_tree(), ee_link=self.ee_link, base=VirtualBaseOptions(z=self.base.z),
+        return VirtualKinematicChain(self.planning_tree(), ee_link=self.ee_link, base=self.base_options(),
                                      base_pose=base_pose, robot_q={**self.home, **dict(q or {})})
 
     def rate_limits(self, joint: str) -> RateLimits:

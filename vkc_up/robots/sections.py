@@ -45,12 +45,25 @@ def urdf_tree(ref: str, base_dir: Path, where: Where) -> tuple[KinematicTree, Pa
             return robot_model(ref[len(BUILTIN_PREFIX):]), None
         path, tried = resolve_urdf_reference(ref, base_dir)
         if not path.is_file():
-            raise where.error(f"URDF {brief(ref)} not found (tried {', '.join(map(str, tried[:3]))})")
+            raise _not_found("URDF", ref, tried, where)
         return load_urdf(path), path
     except RobotError:
         raise
     except VkcError as err:
         raise where.error(str(err)) from None
+
+
+def _not_found(what: str, ref: str, tried: list, where: Where) -> RobotError:
+    """The one-line error for a file reference that resolves to no file; a ``package://`` URI whose
+    package is found nowhere says how to get it instead of listing guesses."""
+    from vkc_up.kinematics.urdf_source import PACKAGE_PREFIX, installed_share_dir, ros_package_dirs
+
+    if ref.startswith(PACKAGE_PREFIX):
+        pkg = ref[len(PACKAGE_PREFIX):].partition("/")[0]
+        if installed_share_dir(pkg) is None and pkg not in ros_package_dirs():
+            return where.error(f"{what} {brief(ref)}: package {pkg!r} is not installed (pip install {pkg}, "
+                               f"or vkc_up[robots] for the shipped robots) nor on ROS_PACKAGE_PATH")
+    return where.error(f"{what} {brief(ref)} not found (tried {', '.join(map(str, tried[:3]))})")
 
 
 def load_srdf(ref: Any, base_dir: Path, tree: KinematicTree, where: Where) -> Srdf:
@@ -59,7 +72,7 @@ def load_srdf(ref: Any, base_dir: Path, tree: KinematicTree, where: Where) -> Sr
 
     path, tried = resolve_urdf_reference(schema.string(ref, where), base_dir)
     if not path.is_file():
-        raise where.error(f"SRDF {brief(ref)} not found (tried {', '.join(map(str, tried[:3]))})")
+        raise _not_found("SRDF", ref, tried, where)
     srdf = parse_srdf(path)
     validate_srdf(srdf, tree)
     return srdf
@@ -222,6 +235,20 @@ def _clip_zero(tree: KinematicTree, name: str) -> float:
     return float(np.clip(0.0, lo, hi))
 
 
+def _srdf_configurations(srdf: Srdf | None, group: tuple[str, ...]) -> dict[str, dict[str, float]]:
+    """The SRDF group states as configurations of the planning group: a state of joints of the group,
+    or the group's part of a state that sets every group joint (a state of a larger group such as
+    arm + hand; its other joints keep their held values)."""
+    configs: dict[str, dict[str, float]] = {}
+    for s in (srdf.group_states if srdf is not None else ()):
+        values = s.as_dict()
+        if values and all(n in group for n in values):
+            configs[s.name] = values
+        elif all(n in values for n in group):
+            configs[s.name] = {n: values[n] for n in group}
+    return configs
+
+
 def _postures(data: Mapping[str, Any], tree: KinematicTree, srdf: Srdf | None, group: tuple[str, ...],
               where: Where) -> tuple[dict, dict, dict]:
     """(home, held, configurations)."""
@@ -229,18 +256,21 @@ def _postures(data: Mapping[str, Any], tree: KinematicTree, srdf: Srdf | None, g
     start = schema.joint_values(data.get("start"), where / "start")
     _check_values(start, tree, others, "a movable joint outside the group", where / "start")
     held = {n: start.get(n, _clip_zero(tree, n)) for n in others}
-    configs: dict[str, dict[str, float]] = {}
-    for s in (srdf.group_states if srdf is not None else ()):
-        values = s.as_dict()
-        if values and all(n in group for n in values):
-            configs[s.name] = values
+    configs = _srdf_configurations(srdf, group)
     w = where / "configurations"
     for name, values in schema.mapping(data.get("configurations"), w).items():
         configs[name] = schema.joint_values(values, w / name)
     for name, values in configs.items():
         _check_values(values, tree, group, "in the planning group", w / name)
-    home_given = schema.joint_values(data.get("home"), where / "home")
-    _check_values(home_given, tree, group, "in the planning group", where / "home")
+    home_value = data.get("home")
+    if isinstance(home_value, str):  # the name of a configuration (an SRDF group state, say)
+        if home_value not in configs:
+            raise (where / "home").error(f"names configuration {brief(home_value)}, which is none of "
+                                         f"{', '.join(configs) or 'no configuration'}")
+        home_given = configs[home_value]
+    else:
+        home_given = schema.joint_values(home_value, where / "home")
+        _check_values(home_given, tree, group, "in the planning group", where / "home")
     base = configs.get("home", {})
     home = {n: home_given.get(n, base.get(n, _clip_zero(tree, n))) for n in group}
     return home, held, configs
@@ -274,4 +304,5 @@ def description(data: Mapping[str, Any], path: Path, where: Where) -> RobotDescr
     name = schema.string(data.get("name", path.stem), where / "name")
     return RobotDescription(name=name, source=str(path), urdf=urdf, tree=tree, srdf=srdf, group=group, ee_link=ee,
                             tool=tool, base=base, home=home, held=held, configurations=configs,
-                            collision=overrides, limits=limits, disabled_collisions=disabled)
+                            collision=overrides, limits=limits, disabled_collisions=disabled,
+                            layout=schema.layout_values(data.get("layout"), where / "layout"))
