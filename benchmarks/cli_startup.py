@@ -1,6 +1,7 @@
 """Fresh-process wall times of the ``vkc-up`` command line, beside Fast Downward on the same files.
 
-Every case is run ``--runs`` times, each in a new process (nothing is cached between runs but the
+Every case is run once untimed (as a user's first run, it writes Python's bytecode caches), then
+``--runs`` times, each in a new process (nothing is cached between runs but the bytecode and the
 operating system's file cache), and reported as min / median / max wall seconds. The cases:
 
 - ``help``: ``vkc-up --help``;
@@ -67,10 +68,19 @@ def fd_driver() -> list[str]:
     return [sys.executable, str(Path(spec.origin).parent / "downward" / "fast-downward.py")]
 
 
+def user_environment() -> dict[str, str]:
+    """This process's environment as a user's shell has it: with bytecode caching on.
+
+    A development shell may set ``PYTHONDONTWRITEBYTECODE``; every fresh process would then recompile
+    the modules it imports, which no installed ``vkc-up`` does after its first run.
+    """
+    return {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
+
 def timed(cmd: list[str], cwd: Path) -> tuple[float, str]:
     """Wall seconds of one fresh process running ``cmd`` and its stdout; a failure stops the benchmark."""
     start = time.perf_counter()
-    proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, check=False)
+    proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, check=False, env=user_environment())
     wall = time.perf_counter() - start
     if proc.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} exited {proc.returncode}:\n{proc.stderr[-2000:]}")
@@ -113,6 +123,8 @@ def measure(objects: int, runs: int) -> dict:
         walls: dict[str, list[float]] = {name: [] for name in commands}
         totals: dict[str, list[float]] = {}
         plan_lengths: dict[str, set[int]] = {}
+        for cmd in commands.values():  # untimed: writes the bytecode caches a first run writes
+            timed(cmd, scratch)
         load_before = os.getloadavg()
         for _ in range(runs):
             for name, cmd in commands.items():
