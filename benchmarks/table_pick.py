@@ -14,6 +14,13 @@ Run::
 
 Writes ``benchmarks/results/table_pick.json`` and ``table_pick.md`` (``--out`` folder, ``--tag`` for
 the file stem): success rate and median / p90 of the pick, IK and RRT times, and every trial.
+
+The cube's spot is drawn regardless of the robot, so some targets lie farther from every free spot
+beside the table than the arm reaches with the top-down grasp. The pick reports those itself ("no
+collision-free base pose reaches ... within R m: closest D m": the closest collision-free base is
+farther than the reach with that approach) and fails at once; the summary counts them as *out of
+reach* and gives the pick's median over all trials and over the others (reachable or not proven
+out of reach).
 """
 
 from __future__ import annotations
@@ -21,6 +28,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import platform
 import time
 from pathlib import Path
@@ -31,6 +39,8 @@ ROOT = Path(__file__).resolve().parents[1]
 #: the room the tables and the robot start are drawn in (m, centred on the origin).
 ROOM = 7.0
 CUBE = 0.06
+#: how the pick's reason starts when no collision-free base pose comes within the arm's reach.
+OUT_OF_REACH = "no collision-free base pose reaches"
 
 
 def _tables(rng: np.random.Generator, n: int) -> list[dict]:
@@ -127,7 +137,7 @@ def trial(seed: int, pybullet_tables: bool) -> dict:
     finally:
         s.close()
     return {"seed": seed, "edge_distance_m": round(d, 3), "start": [round(v, 3) for v in base],
-            "success": bool(res.success), "pick_s": wall,
+            "success": bool(res.success), "out_of_reach": OUT_OF_REACH in res.reason, "pick_s": wall,
             "ik_s": float(res.details.get("ik_time_s", float("nan"))),
             "rrt_s": float(res.details.get("rrt_time_s", float("nan"))),
             "reason": res.reason[:300]}
@@ -140,9 +150,14 @@ def _stats(values: list[float]) -> dict:
     return {"median": float(np.median(v)), "p90": float(np.percentile(v, 90))}
 
 
-def summarise(rows: list[dict], args) -> dict:
-    return {"trials": len(rows), "success_rate": sum(r["success"] for r in rows) / max(1, len(rows)),
+def summarise(rows: list[dict], args, load: tuple[float, ...] = ()) -> dict:
+    rest = [r for r in rows if not r["out_of_reach"]]
+    return {"load_average_1_5_15": [round(x, 2) for x in load],"trials": len(rows), "success_rate": sum(r["success"] for r in rows) / max(1, len(rows)),
+            "out_of_reach": len(rows) - len(rest),
+            "success_rate_not_out_of_reach": sum(r["success"] for r in rest) / max(1, len(rest)),
             "pick_s": _stats([r["pick_s"] for r in rows]),
+            "pick_s_not_out_of_reach": _stats([r["pick_s"] for r in rest]),
+            "pick_s_out_of_reach": _stats([r["pick_s"] for r in rows if r["out_of_reach"]]),
             "pick_s_successful": _stats([r["pick_s"] for r in rows if r["success"]]),
             "ik_s": _stats([r["ik_s"] for r in rows]), "rrt_s": _stats([r["rrt_s"] for r in rows]),
             "tables": "pybullet_data table/table.urdf" if args.pybullet_tables else "boxes",
@@ -155,13 +170,16 @@ def markdown(summary: dict, tag: str) -> str:
 
     lines = [f"# table_pick ({tag})", "",
              f"{summary['trials']} trials, tables: {summary['tables']}, success "
-             f"{summary['success_rate'] * 100:.0f} %", "",
+             f"{summary['success_rate'] * 100:.0f} %; {summary['out_of_reach']} out of reach (failed at "
+             f"once), success on the others {summary['success_rate_not_out_of_reach'] * 100:.0f} %; "
+             f"load average (1, 5, 15 min) up to {summary['load_average_1_5_15']}", "",
              "| figure | median (s) | p90 (s) |", "|---|---|---|"]
-    for key in ("pick_s", "pick_s_successful", "ik_s", "rrt_s"):
+    for key in ("pick_s", "pick_s_not_out_of_reach", "pick_s_out_of_reach", "pick_s_successful", "ik_s", "rrt_s"):
         lines.append(f"| {key} | {f(summary[key]['median'])} | {f(summary[key]['p90'])} |")
     lines += ["", "| seed | edge d (m) | ok | pick (s) | IK (s) | RRT (s) | reason |", "|---|---|---|---|---|---|---|"]
     for r in summary["rows"]:
-        lines.append(f"| {r['seed']} | {r['edge_distance_m']} | {'yes' if r['success'] else 'no'} | "
+        ok = "yes" if r["success"] else "out of reach" if r["out_of_reach"] else "no"
+        lines.append(f"| {r['seed']} | {r['edge_distance_m']} | {ok} | "
                      f"{r['pick_s']:.2f} | {r['ik_s']:.2f} | {r['rrt_s']:.2f} | {r['reason'][:120]} |")
     return "\n".join(lines) + "\n"
 
@@ -175,17 +193,19 @@ def main(argv=None) -> int:
     p.add_argument("--tag", default="table_pick", help="stem of the result files")
     args = p.parse_args(argv)
     rows = []
+    load = os.getloadavg()  # other processes share the machine: the figures are read beside it
     for k in range(args.trials):
         rows.append(trial(args.seed + k, args.pybullet_tables))
         r = rows[-1]
-        print(f"trial {r['seed']}: {'ok' if r['success'] else 'FAIL'} {r['pick_s']:.2f} s "
+        print(f"trial {r['seed']}: {'ok' if r['success'] else 'OUT' if r['out_of_reach'] else 'FAIL'} "
+              f"{r['pick_s']:.2f} s "
               f"(IK {r['ik_s']:.2f}, RRT {r['rrt_s']:.2f}) {r['reason'][:100]}", flush=True)
-    summary = summarise(rows, args)
+    summary = summarise(rows, args, tuple(max(a, b) for a, b in zip(load, os.getloadavg())))
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / f"{args.tag}.json").write_text(json.dumps(summary, indent=1))
     (out / f"{args.tag}.md").write_text(markdown(summary, args.tag))
-    print(markdown(summary, args.tag).split("\n\n")[2])
+    print("\n\n".join(markdown(summary, args.tag).split("\n\n")[1:3]))
     return 0
 
 

@@ -4,13 +4,17 @@ collision-free with their arm; an unreachable target fails at once with one shor
 from __future__ import annotations
 
 import math
+import re
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from vkc_up.motion.actions import ActionRunner
 from vkc_up.motion.base_seeds import BaseSeeder, make_seeder
-from vkc_up.motion.ik import IKTarget
+from vkc_up.motion.ik import IKOptions, IKTarget
+from vkc_up.motion.options import MotionOptions
+from vkc_up.motion.rrt import RRTOptions
 from vkc_up.motion.session import MotionSession
 from vkc_up.scene import TaskSpec
 
@@ -38,7 +42,7 @@ def grasp_target(s, runner):
 
 @pytest.mark.slow
 def test_seeds_are_outside_footprints_on_the_ring_and_collision_free():
-    with MotionSession(table_scene()) as s:
+    with MotionSession(table_scene(cube_xy=(0.65, 0.0))) as s:
         runner = ActionRunner(s)
         seeder = BaseSeeder(s, s.robot_joints, grasp_target(s, runner))
         rng = np.random.default_rng(0)
@@ -74,7 +78,7 @@ def test_unreachable_target_fails_with_one_short_line_and_details():
 @pytest.mark.slow
 def test_failed_ik_reason_counts_causes_and_keeps_details():
     # reachable in principle, but too little time to converge: the reason is bounded, details kept
-    with MotionSession(table_scene()) as s:
+    with MotionSession(table_scene(cube_xy=(0.65, 0.0))) as s:
         runner = ActionRunner(s, seed=0)
         goals, why, _t = runner.ik_goals(s.robot_joints, grasp_target(s, runner), 0.0, budget=0.05)
         if not goals:
@@ -91,3 +95,78 @@ def test_pick_without_base_poses_succeeds():
         res = ActionRunner(s, seed=0).execute("(pick-vkc cube top vkc)", budget_s=60.0, strict=False)
         assert res.success, res.reason
         assert res.details["base_seeds"]["seeds"] >= 1
+
+
+def box_tables_scene() -> TaskSpec:
+    """Two turned box tables, the cube 0.18 m from the first one's long edge, no base poses."""
+    yaw = 0.6
+    local = (0.3, 0.5 - 0.18)  # on the 1.6 x 1.0 table, near its +y edge
+    c, s_ = math.cos(yaw), math.sin(yaw)
+    x, y = 1.0 + c * local[0] - s_ * local[1], -0.5 + s_ * local[0] + c * local[1]
+    return TaskSpec.from_dict({
+        "name": "box_tables",
+        "robot": {"base": [-1.5, 1.5, 0.0]},
+        "objects": [{"name": "cube", "kind": "rigid", "model": "cube", "params": {"size": 0.06},
+                     "grasp": {"link": "cube_cube_link", "xyz": [0, 0, 0.2], "quat": TOP}}],
+        "places": [{"name": "top", "pose": {"xyz": [x, y, 0.78], "yaw": 0.4}, "support": "table_0"}],
+        "obstacles": [{"name": "table_0", "box": [1.6, 1.0, 0.75], "pose": {"xyz": [1.0, -0.5, 0.375], "yaw": yaw}},
+                      {"name": "table_1", "box": [1.4, 1.1, 0.72], "pose": {"xyz": [-1.2, -1.6, 0.36], "yaw": -0.3}}],
+        "initial": {"cube": "top"},
+        "goal": {"cube": "top"},
+    })
+
+
+def fixed_counts() -> MotionOptions:
+    """Fixed IK restarts and RRT checks under a wall budget no loaded machine reaches."""
+    return replace(MotionOptions(), phase_budget_s=300.0, ik=IKOptions(restarts=60),
+                   rrt=RRTOptions(range=1.0, max_checks=20000))
+
+
+@pytest.mark.slow
+def test_pick_on_box_tables_without_base_poses_succeeds_with_the_base_outside_the_table():
+    with MotionSession(box_tables_scene()) as s:
+        res = ActionRunner(s, options=fixed_counts(), seed=0).execute("(pick-vkc cube top vkc)",
+                                                                      strict=False)
+        assert res.success, res.reason
+        seeder = BaseSeeder(s, s.robot_joints, IKTarget(s.ee_link, (1.0, -0.5, 1.0), TOP))
+        end = res.path[-1]
+        xy = np.array([end[res.joint_names.index(n)] for n in s.base_joints[:2]])
+        assert seeder.outside_footprints(xy)
+
+
+@pytest.mark.slow
+def test_target_beyond_the_top_down_reach_fails_before_any_ik_with_one_line():
+    # the cube in the middle of a 1.6 x 0.8 table: 0.4 m from the long edges, so the base centre
+    # stays at least 0.4 m + its radius away, beyond the arm's reach with a top-down grasp
+    # (though within its reach at other orientations)
+    task = table_scene(cube_xy=(0.0, 0.0), table=(1.6, 0.8, 0.75))
+    with MotionSession(task) as s:
+        res = ActionRunner(s, options=fixed_counts(), seed=0).execute("(pick-vkc cube top vkc)",
+                                                                      strict=False)
+        assert not res.success
+        assert "\n" not in res.reason and len(res.reason) < 250, res.reason
+        m = re.search(r"no collision-free base pose reaches \(.*\) within ([\d.]+) m: closest ([\d.]+) m",
+                      res.reason)
+        assert m, res.reason
+        assert float(m.group(2)) > float(m.group(1))
+        assert "ik" not in res.details  # no IK seed was tried
+
+
+def test_push_out_and_exit_distance_follow_the_padded_footprint():
+    with MotionSession(table_scene(cube_xy=(0.65, 0.0))) as s:
+        seeder = BaseSeeder(s, s.robot_joints, IKTarget(s.ee_link, (0.65, 0.0, 1.0), TOP))
+        edge = 0.8 + seeder.radius  # the padded footprint's +x side
+        inside = np.array([edge - 0.1, 0.2])
+        assert not seeder.outside_footprints(inside)
+        out = seeder.push_out(inside)
+        assert seeder.outside_footprints(out) and out[0] == pytest.approx(edge, abs=2e-3)
+        assert out[1] == pytest.approx(0.2)
+        far = np.array([3.0, 0.0])
+        assert np.array_equal(seeder.push_out(far), far)
+        x0 = seeder.target[0]
+        assert seeder.exit_distance(0.0, 5.0) == pytest.approx(edge - x0, abs=2e-3)
+        project = seeder.projection(s.robot_joints)
+        q = np.zeros(len(s.robot_joints))
+        q[s.robot_joints.index(s.base_joints[0])], q[s.robot_joints.index(s.base_joints[1])] = inside
+        moved = project(q)
+        assert moved[s.robot_joints.index(s.base_joints[0])] == pytest.approx(edge, abs=2e-3)

@@ -15,7 +15,7 @@ from vkc_up.kinematics.models.husky_ur5e import ARM_JOINTS, EE_LINK, HOME, ROOT_
 from vkc_up.kinematics.vkc import VIRTUAL_BASE_JOINTS
 from vkc_up.robots import load_robot, shipped_robots
 from vkc_up.robots.pairs import disabled_pairs
-from vkc_up.robots.reach import base_ring, reach_model
+from vkc_up.robots.reach import base_ring, reach_model, reach_samples
 
 REPO = Path(__file__).resolve().parents[2]
 SHIPPED = ("husky_ur5e", "husky_ur5e_box", "panda", "kuka_iiwa")
@@ -204,3 +204,22 @@ def test_reach_model_refuses_a_height_out_of_reach():
     reach = reach_model(load_robot("panda"), samples=2000)
     with pytest.raises(RobotError, match=r"panda cannot reach height 3.00 m \(its TCP reaches 0.00\.\.1\.\d0 m\)"):
         base_ring((0.0, 0.0, 3.0), reach)
+
+
+def test_reach_samples_read_backwards_give_the_base_pose_of_a_sample():
+    import math
+
+    samples = reach_samples(load_robot("husky_ur5e"), samples=4000, seed=3)
+    k = 17
+    base = np.array([1.2, -0.4, 0.7])
+    c, s = math.cos(base[2]), math.sin(base[2])
+    rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    target_pos = rz @ samples.tcp[k, :3, 3] + [base[0], base[1], 0.0]
+    target_rot = rz @ samples.tcp[k, :3, :3]
+    bases, arms, r = samples.matching(target_pos, target_rot, math.radians(10.0), 0.05)
+    hit = [i for i, a in enumerate(arms) if np.array_equal(a, samples.q[k])]
+    assert len(hit) == 1
+    assert np.allclose(bases[hit[0]], base, atol=1e-9)
+    assert r[hit[0]] == pytest.approx(float(np.hypot(*samples.tcp[k, :2, 3])))
+    for b, rr in zip(bases, r):  # every match puts its TCP at the target's xy from its base
+        assert np.hypot(*(target_pos[:2] - b[:2])) == pytest.approx(rr)

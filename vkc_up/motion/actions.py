@@ -249,7 +249,8 @@ class ActionRunner:
                             options=replace(opt.ik, time_budget_s=time_budget), accept=test,
                             n_solutions=n, seed_sampler=seeder,
                             seed_filter=self._free_base_seed if base and seeder is None else None,
-                            seed_slack=seeder.slack if seeder is not None else None)
+                            seed_slack=seeder.slack if seeder is not None else None,
+                            project=seeder.projection(joints) if seeder is not None else None)
 
         t_start = time.perf_counter()
         r = None
@@ -257,6 +258,8 @@ class ActionRunner:
             r = solve(total * opt.quality_share,
                       lambda q: good_quality(q) and (accept is None or accept(q)))
         if r is None or not r.success:  # fall back to goals near limits / singularities
+            if seeder is not None:
+                seeder.restart()
             r = solve(max(0.05, total - (time.perf_counter() - t_start)), accept)
         r.time_s = time.perf_counter() - t_start
         self.ik_details = {"ik": r.details, **({"base_seeds": seeder.stats.as_dict()} if seeder else {})}

@@ -2,15 +2,25 @@
 
 Uniform seeds in a box around the target put most bases inside the table the target lies on, or
 too far for the arm, and each such seed costs a full damped-least-squares run before its collision
-shows. :class:`BaseSeeder` draws the base instead on the ring of distances from which the robot's
-reach model (:mod:`vkc_up.robots.reach`, computed once per robot and cached) says the tool gets to
-the target's height, facing the target, rejects at once a base inside an obstacle's footprint (its
-world AABB padded by the base's radius), and keeps a seed only if the whole posture - base and arm -
-is collision-free, so the iterations start from postures that can become solutions.
+shows. :class:`BaseSeeder` seeds instead from the robot's reach, computed once per robot and cached
+(:mod:`vkc_up.robots.reach`):
+
+* the *reach samples* whose tool orientation matches the target's up to a turn about the vertical
+  give whole postures - base and arm - that put the tool (almost) on the target; those with the
+  base outside every obstacle's footprint (its world AABB padded by the base's radius) seed first.
+  They also bound how far the arm reaches *with the target's approach* (a top-down grasp reaches
+  far less than the arm at any orientation), which is what decides whether a base beside a table
+  can reach a point on it;
+* then bases on the ring of distances from which the tool gets to the target's height within that
+  bound, drawn only where a bearing leaves the footprints, facing the target, with the current arm.
+
+A seed is kept only if the whole posture is collision-free, so the iterations start from postures
+that can become solutions; and while iterating, :meth:`BaseSeeder.projection` keeps the base out of
+the footprints (the arm's error would otherwise pull it straight into the table).
 
 When nothing can be reached, :meth:`BaseSeeder.closest_free` measures how close to the target a
 collision-free base can stand, for a one-line reason ("no collision-free base pose reaches ...
-within 1.06 m: closest 1.32 m").
+within 0.79 m: closest 0.92 m").
 """
 
 from __future__ import annotations
@@ -31,19 +41,39 @@ from vkc_up.errors import RobotError
 BASE_SLACK = (0.4, 0.4, 3.2)
 #: height (m) below which a body's bottom makes it a footprint the base cannot stand in.
 FOOTPRINT_HEIGHT = 0.4
+#: how far (m) beyond a footprint's border :meth:`BaseSeeder.push_out` puts the base.
+PUSH_EPS = 1e-3
 #: tries for one seed before the seeder gives up on it (each a footprint test, most a collision test).
 SEED_TRIES = 40
 
 
+#: largest tilt (rad) between a reach sample's tool orientation and the target's for the sample to
+#: seed the IK: the iterations remove the rest, and a wider cone leaves more bases to choose from.
+SAMPLE_TILT = math.radians(20.0)
+#: largest TCP height difference (m) between a reach sample and the target.
+SAMPLE_DZ = 0.06
+#: turns (rad) about the target's vertical applied to each matching sample (see
+#: :meth:`BaseSeeder._match`): 5 degree steps up to 30 (a larger turn leaves the DLS an orientation
+#: error it seldom removes), nearest first.
+SAMPLE_TURNS = tuple(sorted((math.radians(d) for d in range(-30, 35, 5)), key=abs))
+#: largest turn (rad) of a ring seed's base away from facing the target.
+FACING_SPREAD = math.pi / 4
+#: matching samples below which the approach's reach is not trusted (too few to bound it).
+MIN_MATCHES = 20
+#: added to the largest reach of the matching samples before a target is called out of reach: the
+#: samples' largest distance falls short of the arm's true limit by about their spacing.
+REACH_MARGIN = 0.03
+
+
 @lru_cache(maxsize=8)
 def robot_reach(model: str):
-    """``(ReachModel, end-effector -> TCP translation)`` of a shipped robot or robot file, computed
-    once per process."""
+    """``(ReachModel, ReachSamples, end-effector -> TCP pose)`` of a shipped robot or robot file,
+    computed once per process."""
     from vkc_up.robots.description import load_robot
-    from vkc_up.robots.reach import reach_model
+    from vkc_up.robots.reach import reach_model, reach_samples
 
     robot = load_robot(model)
-    return reach_model(robot), np.array(robot.tool.tcp[:3, 3], float)
+    return reach_model(robot), reach_samples(robot), np.array(robot.tool.tcp, float)
 
 
 @dataclass
@@ -79,20 +109,63 @@ class BaseSeeder:
 
         self.s = session
         self.joints = list(joints)
-        reach, tcp = robot_reach(session.task.robot.model)
+        reach, samples, tcp = robot_reach(session.task.robot.model)
         pos = np.asarray(target.position, float)
+        rot = quat_to_matrix(target.orientation)
         if target.link == session.ee_link:
-            self.target, slack = pos + quat_to_matrix(target.orientation) @ tcp, 0.0
+            self.target, slack = pos + rot @ tcp[:3, 3], 0.0
         else:
-            self.target, slack = pos, float(np.linalg.norm(tcp))
+            self.target, slack = pos, float(np.linalg.norm(tcp[:3, 3]))
         r_lo, r_hi = base_ring(self.target, reach)
         self.r_lo, self.r_hi = max(0.0, r_lo - slack), r_hi + slack
-        self.reach = r_hi
         self.bounds = dict(bounds or {})
         self.radius = self._base_radius()
         self.footprints = self._footprints()
         self.stats = SeedStats()
         self.slack = dict(zip(session.base_joints, BASE_SLACK))
+        self.candidates: list[tuple[float, np.ndarray, np.ndarray]] = []
+        self.arm_names = samples.names
+        if target.link == session.ee_link and target.free_axis is None:
+            self._match(samples, rot @ tcp[:3, :3])
+        self._shuffled = False
+        self._next = 0
+
+    def _match(self, samples, tcp_rot: np.ndarray) -> None:
+        """The reach samples that put the TCP on the target (:class:`ReachSamples`), each also
+        turned about the target's vertical by the angles of :data:`SAMPLE_TURNS`, with their base
+        inside the seed box and outside the footprints, as :attr:`candidates`. A turned sample
+        misses the target's orientation by the turn only (a top-down grasp's wrist takes it up),
+        and turning is what brings a sample whose base lands in the table round to the free side
+        of it. With enough matches, the ring's outer radius becomes the reach *with this
+        approach* (a top-down grasp reaches far less than the arm at any orientation)."""
+        bases, arms, r = samples.matching(self.target, tcp_rot, SAMPLE_TILT, SAMPLE_DZ)
+        if len(r) >= MIN_MATCHES:
+            self.r_hi = min(self.r_hi, float(r.max()) + REACH_MARGIN)
+        n = len(SAMPLE_TURNS)
+        turns = np.repeat(np.asarray(SAMPLE_TURNS), len(bases))
+        c, s = np.cos(turns), np.sin(turns)
+        rel = np.tile(bases[:, :2] - self.target[:2], (n, 1))
+        cand = np.column_stack([self.target[0] + c * rel[:, 0] - s * rel[:, 1],
+                                self.target[1] + s * rel[:, 0] + c * rel[:, 1],
+                                (np.tile(bases[:, 2], n) + turns + math.pi) % (2 * math.pi) - math.pi])
+        inside = np.ones(len(cand), bool)
+        for i, name in enumerate(self.s.base_joints):
+            if name in self.bounds:
+                inside &= (self.bounds[name][0] <= cand[:, i]) & (cand[:, i] <= self.bounds[name][1])
+        free = self.outside_all(cand[:, :2])
+        self.stats.rejected["outside the seed box"] += int(np.sum(~inside))
+        self.stats.rejected["base in an obstacle's footprint"] += int(np.sum(inside & ~free))
+        rows = np.tile(np.arange(len(bases)), n)
+        self.candidates = [(abs(float(turns[k])), cand[k], arms[rows[k]]) for k in np.flatnonzero(inside & free)]
+
+    def outside_all(self, xy: np.ndarray) -> np.ndarray:
+        """:meth:`outside_footprints` of many base positions ``xy`` (n, 2) at once."""
+        p = np.column_stack([xy, np.full(len(xy), FOOTPRINT_HEIGHT / 2)])
+        out = np.ones(len(xy), bool)
+        for lo, hi, pos, rot in self.footprints:
+            local = (p - pos) @ rot
+            out &= ~np.all((local[:, :2] >= lo[:2]) & (local[:, :2] <= hi[:2]), axis=1)
+        return out
 
     def _base_radius(self) -> float:
         """Half the smaller horizontal extent of the robot's base (the links rigid with its root),
@@ -137,15 +210,51 @@ class BaseSeeder:
                 return False
         return True
 
+    def push_out(self, xy: np.ndarray) -> np.ndarray:
+        """``xy`` moved to the nearest border of each padded footprint it lies in (unchanged when
+        outside all of them)."""
+        p = np.array([xy[0], xy[1], FOOTPRINT_HEIGHT / 2])
+        for lo, hi, pos, rot in self.footprints:
+            local = rot.T @ (p - pos)
+            if np.all(local[:2] >= lo[:2]) and np.all(local[:2] <= hi[:2]):
+                gaps = np.array([local[0] - lo[0], hi[0] - local[0], local[1] - lo[1], hi[1] - local[1]])
+                k = int(np.argmin(gaps))
+                local[k // 2] = (lo, hi)[k % 2][k // 2] + (-PUSH_EPS if k % 2 == 0 else PUSH_EPS)
+                p = pos + rot @ local
+        return p[:2]
+
+    def projection(self, names: Sequence[str]):
+        """The IK projection (:func:`~vkc_up.motion.ik.solve_ik` ``project``) over ``names``: the
+        base kept out of the padded footprints while iterating, so that the arm, not the base,
+        makes up the last centimetres when the seed stands at a table's edge."""
+        ix, iy = (list(names).index(n) for n in self.s.base_joints[:2])
+
+        def project(q: np.ndarray) -> np.ndarray:
+            xy = self.push_out(q[[ix, iy]])
+            if xy[0] == q[ix] and xy[1] == q[iy]:
+                return q
+            out = q.copy()
+            out[ix], out[iy] = xy
+            return out
+
+        return project
+
     def _in_bounds(self, base: Sequence[float]) -> bool:
         return all(n not in self.bounds or self.bounds[n][0] <= v <= self.bounds[n][1]
                    for n, v in zip(self.s.base_joints, base))
 
-    def _draw_base(self, rng: np.random.Generator) -> np.ndarray:
-        r = rng.uniform(self.r_lo, self.r_hi)
+    def _draw_base(self, rng: np.random.Generator) -> np.ndarray | None:
+        """A base on the reach ring outside the footprints, about facing the target: the bearing
+        is drawn first, then the distance between where that bearing leaves the footprints and
+        the ring's outer radius, so no draw is wasted inside a table. None when the bearing drawn
+        has no room."""
         phi = rng.uniform(-math.pi, math.pi)
+        r_min = max(self.r_lo, self.exit_distance(phi, self.r_hi + PUSH_EPS))
+        if r_min > self.r_hi:
+            return None
+        r = rng.uniform(r_min, self.r_hi)
         xy = self.target[:2] + r * np.array([math.cos(phi), math.sin(phi)])
-        yaw = math.atan2(-math.sin(phi), -math.cos(phi)) + rng.uniform(-math.pi / 4, math.pi / 4)
+        yaw = math.atan2(-math.sin(phi), -math.cos(phi)) + rng.uniform(-FACING_SPREAD, FACING_SPREAD)
         return np.array([xy[0], xy[1], (yaw + math.pi) % (2 * math.pi) - math.pi])
 
     def _free(self, q: Mapping[str, float]) -> bool:
@@ -158,19 +267,59 @@ class BaseSeeder:
         finally:
             w.set_q(b, saved)
 
+    def _from_samples(self, rng: np.random.Generator, cur: Mapping[str, float]) -> dict[str, float] | None:
+        """The next collision-free candidate (base and arm from a reach sample), nearest arm first
+        (:meth:`_order`); None when every candidate is used up (until :meth:`restart`)."""
+        if not self._shuffled:
+            self._order(rng, cur)
+        while self._next < len(self.candidates):
+            _turn, base, arm = self.candidates[self._next]
+            self._next += 1
+            q = {**dict(zip(self.s.base_joints, map(float, base))),
+                 **{n: float(v) for n, v in zip(self.arm_names, arm) if n in self.joints}}
+            if self._free(q):
+                self.stats.seeds += 1
+                return {**cur, **q}
+            self.stats.rejected["posture in collision"] += 1
+        return None
+
+    def _order(self, rng: np.random.Generator, cur: Mapping[str, float]) -> None:
+        """Sort the candidates by their turn (untouched samples first: they converge fastest),
+        then by how far their arm is from the current one (joint angles wrapped: goals near the
+        current arm make short paths, and the first goals found are the ones the path producer
+        gets), ties broken at random."""
+        now = np.array([cur.get(n, 0.0) for n in self.arm_names])
+        arm_gap = [float(np.abs((arm - now + math.pi) % (2 * math.pi) - math.pi).sum())
+                   for _, _, arm in self.candidates]
+        turns = [round(t, 6) for t, _, _ in self.candidates]
+        order = np.lexsort((rng.permutation(len(turns)), arm_gap, turns))
+        self.candidates = [self.candidates[i] for i in order]
+        self._shuffled = True
+
+    def restart(self) -> None:
+        """Hand the reach samples' candidates out again from the first: a second solve with a
+        weaker acceptance test (goals near limits after good ones were sought) starts from the
+        best seeds too."""
+        self._next = 0
+
     def __call__(self, rng: np.random.Generator, arm_seed: Mapping[str, float]) -> dict[str, float] | None:
-        """A seed: a base on the reach ring, outside the footprints, facing the target, with
-        the current arm (or ``arm_seed`` if that collides: the current posture is usually a
-        tidy one the DLS converges from), the whole posture collision-free;
-        None after :data:`SEED_TRIES` rejected candidates."""
+        """A seed: a reach sample's base and arm that put the TCP near the target, outside the
+        footprints and collision-free (:meth:`_from_samples`); once those are used up, a base on
+        the reach ring, outside the footprints, facing the target, with the current arm (or
+        ``arm_seed`` if that collides: the current posture is usually a tidy one the DLS
+        converges from), the whole posture collision-free; None after :data:`SEED_TRIES`
+        rejected candidates."""
         cur = self.s.world.get_q(self.s.body, self.joints)
+        q = self._from_samples(rng, cur)
+        if q is not None:
+            return q
         for _ in range(SEED_TRIES):
             base = self._draw_base(rng)
+            if base is None:
+                self.stats.rejected["no room on the bearing drawn"] += 1
+                continue
             if not self._in_bounds(base):
                 self.stats.rejected["outside the seed box"] += 1
-                continue
-            if not self.outside_footprints(base[:2]):
-                self.stats.rejected["base in an obstacle's footprint"] += 1
                 continue
             bq = dict(zip(self.s.base_joints, map(float, base)))
             for arm in (cur, arm_seed):
@@ -181,22 +330,53 @@ class BaseSeeder:
             self.stats.rejected["posture in collision"] += 1
         return None
 
-    def closest_free(self, rng: np.random.Generator, samples: int = 400, beyond: float = 1.5) -> float | None:
-        """The smallest horizontal distance from the target at which a base (current arm) is
-        collision-free, over ``samples`` positions up to ``reach + beyond`` (None if none is)."""
+    def exit_distance(self, phi: float, limit: float) -> float:
+        """How far from the target along the horizontal direction ``phi`` the base first stands
+        outside every padded footprint (``limit`` if not before): the ray leaves each footprint it
+        is in through the nearer side of that box."""
+        u = np.array([math.cos(phi), math.sin(phi), 0.0])
+        origin = np.array([self.target[0], self.target[1], FOOTPRINT_HEIGHT / 2])
+        r = 0.0
+        for _ in range(4 * len(self.footprints) + 1):
+            p = origin + r * u
+            inside = None
+            for lo, hi, pos, rot in self.footprints:
+                local = rot.T @ (p - pos)
+                if np.all(local[:2] >= lo[:2]) and np.all(local[:2] <= hi[:2]):
+                    inside = (lo, hi, local, rot.T @ u)
+                    break
+            if inside is None or r >= limit:
+                return min(r, limit)
+            lo, hi, local, ul = inside
+            r += min((hi[i] - local[i]) / ul[i] if ul[i] > 0 else (lo[i] - local[i]) / ul[i]
+                     for i in range(2) if abs(ul[i]) > 1e-12) + PUSH_EPS
+        return limit
+
+    def closest_free(self, rng: np.random.Generator, directions: int = 180, beyond: float = 1.5,
+                     step: float = 0.02) -> float | None:
+        """The smallest horizontal distance from the target at which a base (current arm, facing
+        the target) is collision-free, up to ``reach + beyond`` (None if none is).
+
+        Along each of ``directions`` evenly spaced bearings (turned by a random phase) the base is
+        put where it leaves the footprints (:meth:`exit_distance`) and moved out by ``step`` while
+        it collides; bearings are visited nearest exit first, so the search stops at the first
+        bearing whose exit lies beyond the best distance found."""
         cur = self.s.world.get_q(self.s.body, self.joints)
+        limit = self.r_hi + beyond
+        phase = rng.uniform(0.0, 2 * math.pi / directions)
+        phis = phase + np.arange(directions) * (2 * math.pi / directions)
+        exits = sorted((self.exit_distance(float(phi), limit), float(phi)) for phi in phis)
         best = None
-        for _ in range(samples):
-            r = rng.uniform(0.0, self.r_hi + beyond)
+        for r, phi in exits:
             if best is not None and r >= best:
-                continue
-            phi = rng.uniform(-math.pi, math.pi)
-            xy = self.target[:2] + r * np.array([math.cos(phi), math.sin(phi)])
-            if not self.outside_footprints(xy):
-                continue
+                break
             yaw = math.atan2(-math.sin(phi), -math.cos(phi))
-            if self._free({**cur, **dict(zip(self.s.base_joints, (xy[0], xy[1], yaw)))}):
-                best = r
+            while r < limit and (best is None or r < best):
+                xy = self.target[:2] + r * np.array([math.cos(phi), math.sin(phi)])
+                if self._free({**cur, **dict(zip(self.s.base_joints, (xy[0], xy[1], yaw)))}):
+                    best = r
+                    break
+                r += step
         return best
 
     def unreachable_reason(self, rng: np.random.Generator) -> str | None:

@@ -33,6 +33,9 @@ from vkc_up.motion.world import Body, World
 MAX_CONTACTS_KEPT = 5
 #: ``seed_sampler(rng, box_seed) -> seed or None`` (see :func:`solve_ik`).
 SeedSampler = Callable[[np.random.Generator, Mapping[str, float]], "Mapping[str, float] | None"]
+#: ``project(q) -> q``: maps an iterate (values in the solved joints' order) into the set the
+#: solution must lie in (see :func:`solve_ik`).
+Projection = Callable[[np.ndarray], np.ndarray]
 
 
 @dataclass
@@ -182,7 +185,8 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
              weights: Mapping[str, float] | None = None,
              seed_filter: Callable[[dict[str, float]], bool] | None = None,
              seed_sampler: SeedSampler | None = None,
-             seed_slack: Mapping[str, float] | None = None) -> IKResult:
+             seed_slack: Mapping[str, float] | None = None,
+             project: Projection | None = None) -> IKResult:
     """Solve for ``joint_names`` so that ``target.link`` reaches the target pose; verified.
 
     Joints of the body not in ``joint_names`` keep their current values. The world's joint values
@@ -211,6 +215,9 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
             the target, collision-free) or None when it found none (counted as a rejected seed).
         seed_slack: joints that stay within this distance of a random seed's value while iterating
             (a base seeded clear of a table is not pulled into it by the arm's error).
+        project: applied to every iterate after the limits (e.g. a mobile base pushed back out of
+            the obstacles' footprints), so the iterations slide along the set's border instead of
+            converging to a posture that is then rejected in collision.
 
     Returns:
         IKResult (``success`` False with a reason when no verified solution was found).
@@ -221,7 +228,7 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
     names = list(joint_names)
     _check_names(b, names, target)
     saved = world.get_q(b)
-    dls = _DLS(world, b, names, target, opt, weights)
+    dls = _DLS(world, b, names, target, opt, weights, project)
     slo, shi = _seed_box(b, names, dls.lo, dls.hi, seed_bounds)
     best = (math.inf, math.inf)
     result = IKResult(False, None)
@@ -345,11 +352,12 @@ def _rejection(world: World, b: Body, names: list[str], q: np.ndarray, opt: IKOp
 
 class _DLS:
     """Damped least squares from one seed (see the module docstring), limits clamped at every
-    iterate, weighted by per-joint motion costs."""
+    iterate (then the optional projection), weighted by per-joint motion costs."""
 
     def __init__(self, world: World, b: Body, names: list[str], target: IKTarget, opt: IKOptions,
-                 weights: Mapping[str, float] | None) -> None:
+                 weights: Mapping[str, float] | None, project: Projection | None = None) -> None:
         self.world, self.b, self.names, self.target, self.opt = world, b, names, target, opt
+        self.project = project
         self.link = b.link_index[target.link]
         self.lo = np.array([b.limits[n][0] for n in names])
         self.hi = np.array([b.limits[n][1] for n in names])
@@ -388,6 +396,8 @@ class _DLS:
             if m > opt.max_step:
                 dq *= opt.max_step / m
             q = np.clip(q + dq, lo, hi)
+            if self.project is not None:
+                q = np.clip(self.project(q), lo, hi)
         _ep, _er, pe, re = self.error(q)
         ok = (converged or (pe <= opt.pos_tol and re <= opt.rot_tol)) and \
             pe <= opt.pos_tol and re <= opt.rot_tol

@@ -24,6 +24,9 @@ from vkc_up.robots.model import RobotDescription
 DEFAULT_SAMPLES = 20000
 #: Height band width (m).
 DEFAULT_BAND = 0.1
+#: Configurations of a robot's :class:`ReachSamples` by default: enough that a target's approach and
+#: height (within a few degrees and centimetres) leave some dozens.
+DEFAULT_POSE_SAMPLES = 60000
 
 
 @dataclass(frozen=True)
@@ -80,8 +83,10 @@ class ReachModel:
         return "\n".join(lines)
 
 
-def tcp_points(robot: RobotDescription, n: int, seed: int = 0) -> np.ndarray:
-    """World TCP positions (n, 3) of ``n`` random group configurations, the base at the origin."""
+def tcp_poses(robot: RobotDescription, n: int, seed: int = 0) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+    """``(group joint names, configurations (n, k), TCP poses (n, 4, 4))`` of ``n`` random group
+    configurations within the joint limits (revolute ones unbounded: [-pi, pi]), the base at the
+    origin."""
     vkc = robot.vkc()
     limits = vkc.limits()
     rng = np.random.default_rng(seed)
@@ -94,7 +99,13 @@ def tcp_points(robot: RobotDescription, n: int, seed: int = 0) -> np.ndarray:
             hi = np.pi if hi is None else hi
             Q[:, k] = rng.uniform(lo, hi, n)
     ee = vkc.fk_batch(Q)[robot.ee_link]
-    return (ee @ robot.tool.tcp)[:, :3, 3]
+    cols = [k for k, name in enumerate(names) if name in robot.group]
+    return tuple(names[k] for k in cols), Q[:, cols], ee @ robot.tool.tcp
+
+
+def tcp_points(robot: RobotDescription, n: int, seed: int = 0) -> np.ndarray:
+    """World TCP positions (n, 3) of ``n`` random group configurations, the base at the origin."""
+    return tcp_poses(robot, n, seed)[2][:, :3, 3]
 
 
 def reach_model(robot: RobotDescription, samples: int = DEFAULT_SAMPLES, band: float = DEFAULT_BAND,
@@ -131,3 +142,60 @@ def base_ring(target_xyz, reach: ReachModel) -> tuple[float, float]:
         lo, hi = reach.heights
         raise RobotError(f"{reach.robot} cannot reach height {z:.2f} m (its TCP reaches {lo:.2f}..{hi:.2f} m)")
     return reach.r_min[i], reach.r_max[i]
+
+
+@dataclass(frozen=True, eq=False)  # holds arrays: compared by identity
+class ReachSamples:
+    """Random group configurations and their TCP poses, the base at the origin, read backwards.
+
+    A sample whose tool orientation matches a target's up to a turn about the vertical (the one
+    rotation a planar base adds) and whose TCP height matches the target's says where the base must
+    stand, turned how, and how the arm is posed, to put the TCP (almost) on the target: an inverse
+    reachability map for that target's approach. It also bounds how far the arm reaches *with that
+    approach*, which for a top-down grasp is well short of the reach at any orientation.
+
+    Attributes:
+        robot: the robot's name.
+        names: the group's joints (columns of ``q``).
+        q: configurations (n, k).
+        tcp: TCP poses (n, 4, 4) with the base at the origin.
+    """
+
+    robot: str
+    names: tuple[str, ...]
+    q: np.ndarray
+    tcp: np.ndarray
+
+    def matching(self, position, rotation: np.ndarray, tilt_tol: float,
+                 dz: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The samples that reach the TCP pose ``(position, rotation)`` from some base pose.
+
+        Args:
+            position: the target TCP position (world, m).
+            rotation: the target TCP orientation (3 x 3, world).
+            tilt_tol: largest angle (rad) between the sample's and the target's tool orientation
+                once the base's turn is chosen (the vertical seen from the tool).
+            dz: largest TCP height difference (m).
+
+        Returns:
+            ``(bases (m, 3) as x, y, yaw; arm configurations (m, k); horizontal TCP distance from
+            the base axis (m,))`` of the matching samples.
+        """
+        p = np.asarray(position, float)
+        r = np.asarray(rotation, float)
+        ok = (self.tcp[:, 2, :3] @ r[2] >= np.cos(tilt_tol)) & (np.abs(self.tcp[:, 2, 3] - p[2]) <= dz)
+        rot = self.tcp[ok, :3, :3]
+        m = r @ np.transpose(rot, (0, 2, 1))  # the base turn (about z, up to the tilt left)
+        yaw = np.arctan2(m[:, 1, 0] - m[:, 0, 1], m[:, 0, 0] + m[:, 1, 1])
+        local = self.tcp[ok, :2, 3]
+        c, s = np.cos(yaw), np.sin(yaw)
+        xy = p[:2] - np.column_stack([c * local[:, 0] - s * local[:, 1], s * local[:, 0] + c * local[:, 1]])
+        return np.column_stack([xy, yaw]), self.q[ok], np.hypot(local[:, 0], local[:, 1])
+
+
+def reach_samples(robot: RobotDescription, samples: int = DEFAULT_POSE_SAMPLES, seed: int = 0) -> ReachSamples:
+    """:class:`ReachSamples` of ``samples`` random configurations (deterministic for a seed)."""
+    if samples < 1:
+        raise RobotError(f"reach samples need samples >= 1, got {samples}")
+    names, q, tcp = tcp_poses(robot, samples, seed)
+    return ReachSamples(robot.name, names, q, tcp)
