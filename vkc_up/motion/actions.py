@@ -215,7 +215,10 @@ class ActionRunner:
         With base joints among ``joints``, no ``accept`` test and a task that gives no base poses
         (a user's scene), the random seeds come from a
         :class:`~vkc_up.motion.base_seeds.BaseSeeder` (bases where the arm reaches the target,
-        outside the obstacles, whole posture collision-free) within ``seed_bounds``.
+        outside the obstacles, whole posture collision-free) within ``seed_bounds``, and the base
+        is kept out of the obstacles' footprints while iterating; the search for well-posed goals
+        takes the seeder's reach-sample postures only (:meth:`BaseSeeder.restart
+        <vkc_up.motion.base_seeds.BaseSeeder.restart>`).
 
         Returns:
             (goals, reason if there are none: one line, IK time); :attr:`ik_details` holds the
@@ -255,6 +258,8 @@ class ActionRunner:
         t_start = time.perf_counter()
         r = None
         if quality and opt.quality_share > 0:
+            if seeder is not None:
+                seeder.restart(ring=False)
             r = solve(total * opt.quality_share,
                       lambda q: good_quality(q) and (accept is None or accept(q)))
         if r is None or not r.success:  # fall back to goals near limits / singularities

@@ -129,6 +129,7 @@ class BaseSeeder:
             self._match(samples, rot @ tcp[:3, :3])
         self._shuffled = False
         self._next = 0
+        self.ring = True
 
     def _match(self, samples, tcp_rot: np.ndarray) -> None:
         """The reach samples that put the TCP on the target (:class:`ReachSamples`), each also
@@ -296,22 +297,27 @@ class BaseSeeder:
         self.candidates = [self.candidates[i] for i in order]
         self._shuffled = True
 
-    def restart(self) -> None:
-        """Hand the reach samples' candidates out again from the first: a second solve with a
-        weaker acceptance test (goals near limits after good ones were sought) starts from the
-        best seeds too."""
+    def restart(self, ring: bool = True) -> None:
+        """Hand the reach samples' candidates out again from the first, then ring draws if
+        ``ring``. A first solve that seeks well-posed goals only (away from limits and
+        singularities) asks for ``ring=False``: the samples' postures are the arm's own, while a
+        base on the ring's far side converges, if at all, with the arm stretched, which that test
+        rejects, so those draws would only use its time. The second solve, accepting any goal,
+        starts again from the best seeds."""
         self._next = 0
+        self.ring = ring
 
     def __call__(self, rng: np.random.Generator, arm_seed: Mapping[str, float]) -> dict[str, float] | None:
         """A seed: a reach sample's base and arm that put the TCP near the target, outside the
-        footprints and collision-free (:meth:`_from_samples`); once those are used up, a base on
+        footprints and collision-free (:meth:`_from_samples`); once those are used up (and unless
+        :meth:`restart` said otherwise), a base on
         the reach ring, outside the footprints, facing the target, with the current arm (or
         ``arm_seed`` if that collides: the current posture is usually a tidy one the DLS
         converges from), the whole posture collision-free; None after :data:`SEED_TRIES`
         rejected candidates."""
         cur = self.s.world.get_q(self.s.body, self.joints)
         q = self._from_samples(rng, cur)
-        if q is not None:
+        if q is not None or not self.ring:
             return q
         for _ in range(SEED_TRIES):
             base = self._draw_base(rng)
