@@ -10,12 +10,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from vkc_up.kinematics import se3
 from vkc_up.motion.actions import ActionRunner
-from vkc_up.motion.base_seeds import BaseSeeder, make_seeder
-from vkc_up.motion.ik import IKOptions, IKTarget
+from vkc_up.motion.base_seeds import BaseSeeder, make_seeder, robot_reach
+from vkc_up.motion.ik import IKOptions, IKTarget, solve_ik
 from vkc_up.motion.options import MotionOptions
 from vkc_up.motion.rrt import RRTOptions
 from vkc_up.motion.session import MotionSession
+from vkc_up.robots.reach import base_ring
 from vkc_up.scene import TaskSpec
 
 TOP = [0.0, math.sqrt(0.5), 0.0, math.sqrt(0.5)]
@@ -170,3 +172,29 @@ def test_push_out_and_exit_distance_follow_the_padded_footprint():
         q[s.robot_joints.index(s.base_joints[0])], q[s.robot_joints.index(s.base_joints[1])] = inside
         moved = project(q)
         assert moved[s.robot_joints.index(s.base_joints[0])] == pytest.approx(edge, abs=2e-3)
+
+
+@pytest.mark.slow
+def test_top_down_reach_bounds_what_the_arm_solves():
+    # the reach with the approach is short of the reach at any orientation, the arm holds the
+    # approach just inside it and no restart holds it well beyond
+    with MotionSession(table_scene(cube_xy=(0.65, 0.0))) as s:
+        runner = ActionRunner(s)
+        target = grasp_target(s, runner)
+        seeder = BaseSeeder(s, s.robot_joints, target)
+        reach = seeder.r_hi
+        model, _samples, tcp = robot_reach(s.task.robot.model)
+        assert reach < base_ring(seeder.target, model)[1] - 0.1
+        rot = se3.quat_to_matrix(target.orientation)
+
+        def solves(r: float) -> bool:
+            s.world.set_q(s.body, dict(zip(s.base_joints, (seeder.target[0] - r, seeder.target[1], 0.0))))
+            ee = np.eye(4)
+            ee[:3, :3], ee[:3, 3] = rot, seeder.target
+            xyz, quat = se3.matrix_to_pose(ee @ se3.inverse(tcp))
+            res = solve_ik(s.world, s.body, s.arm_joints, IKTarget(s.ee_link, xyz, quat),
+                           rng=np.random.default_rng(0), options=IKOptions(restarts=60, check_collision=False))
+            return res.success
+
+        assert solves(reach - 0.1)
+        assert not solves(reach + 0.05)

@@ -34,6 +34,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from vkc_up.errors import RobotError
+from vkc_up.motion.approach_reach import approach_reach
 
 #: how far (m, m, rad) the iterations may move a seeded base: it already stands where the arm
 #: reaches, clear of the obstacles; a free base would be pulled straight at the target, into the
@@ -63,6 +64,9 @@ MIN_MATCHES = 20
 #: added to the largest reach of the matching samples before a target is called out of reach: the
 #: samples' largest distance falls short of the arm's true limit by about their spacing.
 REACH_MARGIN = 0.03
+#: added to the reach found by continuation (:mod:`vkc_up.motion.approach_reach`): its last
+#: bisection step and the solver's tolerance.
+EXACT_MARGIN = 0.01
 
 
 @lru_cache(maxsize=8)
@@ -126,22 +130,26 @@ class BaseSeeder:
         self.candidates: list[tuple[float, np.ndarray, np.ndarray]] = []
         self.arm_names = samples.names
         if target.link == session.ee_link and target.free_axis is None:
-            self._match(samples, rot @ tcp[:3, :3])
+            self._match(samples, tcp, rot @ tcp[:3, :3])
         self._shuffled = False
         self._next = 0
         self.ring = True
 
-    def _match(self, samples, tcp_rot: np.ndarray) -> None:
+    def _match(self, samples, tcp: np.ndarray, tcp_rot: np.ndarray) -> None:
         """The reach samples that put the TCP on the target (:class:`ReachSamples`), each also
         turned about the target's vertical by the angles of :data:`SAMPLE_TURNS`, with their base
         inside the seed box and outside the footprints, as :attr:`candidates`. A turned sample
         misses the target's orientation by the turn only (a top-down grasp's wrist takes it up),
         and turning is what brings a sample whose base lands in the table round to the free side
         of it. With enough matches, the ring's outer radius becomes the reach *with this
-        approach* (a top-down grasp reaches far less than the arm at any orientation)."""
+        approach* (:func:`~vkc_up.motion.approach_reach.approach_reach`; a top-down grasp reaches
+        far less than the arm at any orientation)."""
         bases, arms, r = samples.matching(self.target, tcp_rot, SAMPLE_TILT, SAMPLE_DZ)
         if len(r) >= MIN_MATCHES:
-            self.r_hi = min(self.r_hi, float(r.max()) + REACH_MARGIN)
+            exact = approach_reach(self.s, tcp, self.target, tcp_rot, bases, arms, samples.names, r)
+            self.r_hi = min(self.r_hi, float(r.max()) + REACH_MARGIN if exact is None else exact + EXACT_MARGIN)
+        near = r <= self.r_hi  # a sample farther out holds the approach only tilted
+        bases, arms = bases[near], arms[near]
         n = len(SAMPLE_TURNS)
         turns = np.repeat(np.asarray(SAMPLE_TURNS), len(bases))
         c, s = np.cos(turns), np.sin(turns)
