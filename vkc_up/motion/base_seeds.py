@@ -366,36 +366,50 @@ class BaseSeeder:
                      for i in range(2) if abs(ul[i]) > 1e-12) + PUSH_EPS
         return limit
 
-    def closest_free(self, rng: np.random.Generator, directions: int = 180, beyond: float = 1.5,
-                     step: float = 0.02) -> float | None:
+    def closest_free(self, rng: np.random.Generator, directions: int = 72, beyond: float = 1.5,
+                     step: float = 0.1, enough: float | None = None) -> float | None:
         """The smallest horizontal distance from the target at which a base (current arm, facing
-        the target) is collision-free, up to ``reach + beyond`` (None if none is).
+        the target) is collision-free, up to ``reach + beyond`` (None if none is); with
+        ``enough``, the first such distance found that is not beyond it.
 
         Along each of ``directions`` evenly spaced bearings (turned by a random phase) the base is
         put where it leaves the footprints (:meth:`exit_distance`) and moved out by ``step`` while
-        it collides; bearings are visited nearest exit first, so the search stops at the first
-        bearing whose exit lies beyond the best distance found."""
+        it collides, the last step then halved four times; bearings are visited nearest exit
+        first, so the search stops at the first bearing whose exit lies beyond the best distance
+        found."""
         cur = self.s.world.get_q(self.s.body, self.joints)
         limit = self.r_hi + beyond
         phase = rng.uniform(0.0, 2 * math.pi / directions)
         phis = phase + np.arange(directions) * (2 * math.pi / directions)
         exits = sorted((self.exit_distance(float(phi), limit), float(phi)) for phi in phis)
         best = None
-        for r, phi in exits:
-            if best is not None and r >= best:
+        for r0, phi in exits:
+            if best is not None and r0 >= best:
                 break
-            yaw = math.atan2(-math.sin(phi), -math.cos(phi))
-            while r < limit and (best is None or r < best):
-                xy = self.target[:2] + r * np.array([math.cos(phi), math.sin(phi)])
-                if self._free({**cur, **dict(zip(self.s.base_joints, (xy[0], xy[1], yaw)))}):
-                    best = r
-                    break
+            u = np.array([math.cos(phi), math.sin(phi)])
+            yaw = math.atan2(-u[1], -u[0])
+
+            def free(r: float) -> bool:
+                xy = self.target[:2] + r * u
+                return self._free({**cur, **dict(zip(self.s.base_joints, (xy[0], xy[1], yaw)))})
+
+            r = r0
+            while r < limit and (best is None or r < best) and not free(r):
                 r += step
+            if r >= limit or (best is not None and r >= best):
+                continue
+            lo = max(r0, r - step)
+            for _ in range(4 if r > r0 else 0):  # the border between the last collision and r
+                mid = (lo + r) / 2
+                lo, r = (lo, mid) if free(mid) else (mid, r)
+            best = r
+            if enough is not None and best <= enough:
+                break
         return best
 
     def unreachable_reason(self, rng: np.random.Generator) -> str | None:
         """The one-line reason when no collision-free base lies within reach, else None."""
-        closest = self.closest_free(rng)
+        closest = self.closest_free(rng, enough=self.r_hi)
         x, y, z = self.target
         where = f"({x:.2f}, {y:.2f}, {z:.2f})"
         if closest is None:
