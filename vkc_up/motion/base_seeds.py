@@ -57,6 +57,7 @@ SAMPLE_DZ = 0.06
 #: :meth:`BaseSeeder._match`): 5 degree steps up to 30 (a larger turn leaves the DLS an orientation
 #: error it seldom removes), nearest first.
 SAMPLE_TURNS = tuple(sorted((math.radians(d) for d in range(-30, 35, 5)), key=abs))
+
 #: largest turn (rad) of a ring seed's base away from facing the target.
 FACING_SPREAD = math.pi / 4
 #: matching samples below which the approach's reach is not trusted (too few to bound it).
@@ -113,6 +114,10 @@ class BaseSeeder:
 
         self.s = session
         self.joints = list(joints)
+        # the posture the IK starts from (the solver leaves the world at its last iterate between
+        # seeds): the candidates are ordered by their distance from it, the closest free base is
+        # measured with it
+        self.start = session.world.get_q(session.body, self.joints)
         reach, samples, tcp = robot_reach(session.task.robot.model)
         pos = np.asarray(target.position, float)
         rot = quat_to_matrix(target.orientation)
@@ -318,15 +323,19 @@ class BaseSeeder:
     def __call__(self, rng: np.random.Generator, arm_seed: Mapping[str, float]) -> dict[str, float] | None:
         """A seed: a reach sample's base and arm that put the TCP near the target, outside the
         footprints and collision-free (:meth:`_from_samples`); once those are used up (and unless
-        :meth:`restart` said otherwise), a base on
-        the reach ring, outside the footprints, facing the target, with the current arm (or
-        ``arm_seed`` if that collides: the current posture is usually a tidy one the DLS
-        converges from), the whole posture collision-free; None after :data:`SEED_TRIES`
-        rejected candidates."""
-        cur = self.s.world.get_q(self.s.body, self.joints)
-        q = self._from_samples(rng, cur)
+        :meth:`restart` said otherwise), a base on the reach ring, outside the footprints, facing
+        the target, the whole posture collision-free; None after :data:`SEED_TRIES` rejected
+        candidates.
+
+        A ring seed takes the arm where the solver's last iterations ended (the world is left
+        there between seeds), else the start posture, else ``arm_seed``: that arm reaches towards
+        the target from a base nearby, and from it the DLS converges at a table's edge, where
+        from a tucked arm it stalls with the base against the table and the elbow the wrong way.
+        """
+        q = self._from_samples(rng, self.start)
         if q is not None or not self.ring:
             return q
+        last = self.s.world.get_q(self.s.body, self.joints)
         for _ in range(SEED_TRIES):
             base = self._draw_base(rng)
             if base is None:
@@ -336,11 +345,11 @@ class BaseSeeder:
                 self.stats.rejected["outside the seed box"] += 1
                 continue
             bq = dict(zip(self.s.base_joints, map(float, base)))
-            for arm in (cur, arm_seed):
+            for arm in (last, self.start, arm_seed):
                 q = {**{n: float(arm[n]) for n in self.joints if n in arm}, **bq}
                 if self._free(q):
                     self.stats.seeds += 1
-                    return {**cur, **q}
+                    return {**self.start, **q}
             self.stats.rejected["posture in collision"] += 1
         return None
 
@@ -377,7 +386,7 @@ class BaseSeeder:
         it collides, the last step then halved four times; bearings are visited nearest exit
         first, so the search stops at the first bearing whose exit lies beyond the best distance
         found."""
-        cur = self.s.world.get_q(self.s.body, self.joints)
+        cur = self.start
         limit = self.r_hi + beyond
         phase = rng.uniform(0.0, 2 * math.pi / directions)
         phis = phase + np.arange(directions) * (2 * math.pi / directions)
