@@ -191,11 +191,18 @@ class ActionRunner:
 
     def base_bounds(self, start: Mapping[str, float],
                     goals: Sequence[Mapping[str, float]]) -> dict[str, tuple[float, float]]:
-        """The base's RRT search box: start and goals plus a margin."""
+        """The base's RRT search box: start and goals plus a margin; in a task that gives no base
+        poses (a user's scene) also every obstacle plus that margin, since a goal found by the
+        seeder beside one table may be reached only round another, outside the start-goal box."""
         m = self.options.base_bounds_margin
+        s = self.session
+        extra: list[np.ndarray] = []
+        if not gives_base_poses(s.task):
+            for ob in s.task.obstacles:
+                extra.extend(s.world.aabb(ob.name))
         out = {}
-        for n in self.session.base_joints[:2]:
-            vals = [start[n]] + [g[n] for g in goals]
+        for k, n in enumerate(s.base_joints[:2]):
+            vals = [start[n]] + [g[n] for g in goals] + [float(p[k]) for p in extra]
             out[n] = (min(vals) - m, max(vals) + m)
         return out
 

@@ -58,6 +58,10 @@ SAMPLE_DZ = 0.06
 #: error it seldom removes), nearest first.
 SAMPLE_TURNS = tuple(sorted((math.radians(d) for d in range(-30, 35, 5)), key=abs))
 
+#: every this many ring seeds, one takes a matching reach sample's arm instead of the last
+#: iterate's: the chain of last iterates stays in one arm branch (the wrist flipped or not), and
+#: when that branch needs a joint past its limit at every free bearing only another one converges.
+RESEED_EVERY = 16
 #: largest turn (rad) of a ring seed's base away from facing the target.
 FACING_SPREAD = math.pi / 4
 #: matching samples below which the approach's reach is not trusted (too few to bound it).
@@ -134,6 +138,7 @@ class BaseSeeder:
         self.slack = dict(zip(session.base_joints, BASE_SLACK))
         self.candidates: list[tuple[float, np.ndarray, np.ndarray]] = []
         self.arm_names = samples.names
+        self.arm_pool: list[dict[str, float]] = []
         if target.link == session.ee_link and target.free_axis is None:
             self._match(samples, tcp, rot @ tcp[:3, :3])
         self._shuffled = False
@@ -153,6 +158,7 @@ class BaseSeeder:
         if len(r) >= MIN_MATCHES:
             exact = approach_reach(self.s, tcp, self.target, tcp_rot, bases, arms, samples.names, r)
             self.r_hi = min(self.r_hi, float(r.max()) + REACH_MARGIN if exact is None else exact + EXACT_MARGIN)
+        self.arm_pool = [dict(zip(samples.names, map(float, a))) for a in arms]
         near = r <= self.r_hi  # a sample farther out holds the approach only tilted
         bases, arms = bases[near], arms[near]
         n = len(SAMPLE_TURNS)
@@ -328,14 +334,17 @@ class BaseSeeder:
         candidates.
 
         A ring seed takes the arm where the solver's last iterations ended (the world is left
-        there between seeds), else the start posture, else ``arm_seed``: that arm reaches towards
-        the target from a base nearby, and from it the DLS converges at a table's edge, where
-        from a tucked arm it stalls with the base against the table and the elbow the wrong way.
+        there between seeds; every :data:`RESEED_EVERY` th seed a matching sample's arm), else
+        the start posture, else ``arm_seed``: that arm reaches towards the target from a base
+        nearby, and from it the DLS converges at a table's edge, where from a tucked arm it
+        stalls with the base against the table and the elbow the wrong way.
         """
         q = self._from_samples(rng, self.start)
         if q is not None or not self.ring:
             return q
         last = self.s.world.get_q(self.s.body, self.joints)
+        if self.arm_pool and self.stats.seeds % RESEED_EVERY == RESEED_EVERY - 1:
+            last = self.arm_pool[int(rng.integers(len(self.arm_pool)))]
         for _ in range(SEED_TRIES):
             base = self._draw_base(rng)
             if base is None:
