@@ -10,9 +10,11 @@ shows. :class:`BaseSeeder` seeds instead from the robot's reach, computed once p
   base outside every obstacle's footprint (its world AABB padded by the base's radius) seed first.
   They also bound how far the arm reaches *with the target's approach* (a top-down grasp reaches
   far less than the arm at any orientation), which is what decides whether a base beside a table
-  can reach a point on it;
+  can reach a point on it. The cone of tilts overstates that reach by centimetres, so it is found
+  by continuation from the farthest samples (:mod:`vkc_up.motion.approach_reach`);
 * then bases on the ring of distances from which the tool gets to the target's height within that
-  bound, drawn only where a bearing leaves the footprints, facing the target, with the current arm.
+  reach, drawn only where a bearing leaves the footprints, facing the target, with the arm where
+  the solver's last iterations ended (it reaches towards the target).
 
 A seed is kept only if the whole posture is collision-free, so the iterations start from postures
 that can become solutions; and while iterating, :meth:`BaseSeeder.projection` keeps the base out of
@@ -20,7 +22,7 @@ the footprints (the arm's error would otherwise pull it straight into the table)
 
 When nothing can be reached, :meth:`BaseSeeder.closest_free` measures how close to the target a
 collision-free base can stand, for a one-line reason ("no collision-free base pose reaches ...
-within 0.79 m: closest 0.92 m").
+within 0.70 m: closest 0.77 m").
 """
 
 from __future__ import annotations
@@ -46,8 +48,6 @@ FOOTPRINT_HEIGHT = 0.4
 PUSH_EPS = 1e-3
 #: tries for one seed before the seeder gives up on it (each a footprint test, most a collision test).
 SEED_TRIES = 40
-
-
 #: largest tilt (rad) between a reach sample's tool orientation and the target's for the sample to
 #: seed the IK: the iterations remove the rest, and a wider cone leaves more bases to choose from.
 SAMPLE_TILT = math.radians(20.0)
@@ -57,7 +57,6 @@ SAMPLE_DZ = 0.06
 #: :meth:`BaseSeeder._match`): 5 degree steps up to 30 (a larger turn leaves the DLS an orientation
 #: error it seldom removes), nearest first.
 SAMPLE_TURNS = tuple(sorted((math.radians(d) for d in range(-30, 35, 5)), key=abs))
-
 #: every this many ring seeds, one takes a matching reach sample's arm instead of the last
 #: iterate's: the chain of last iterates stays in one arm branch (the wrist flipped or not), and
 #: when that branch needs a joint past its limit at every free bearing only another one converges.
