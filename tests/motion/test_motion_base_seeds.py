@@ -68,7 +68,8 @@ def test_unreachable_target_fails_with_one_short_line_and_details():
     with MotionSession(task) as s:
         runner = ActionRunner(s, seed=0)
         seeder, why = make_seeder(s, s.robot_joints, grasp_target(s, runner), np.random.default_rng(0))
-        assert seeder is None and why.startswith("no collision-free base pose reaches")
+        assert why.startswith("no collision-free base pose reaches")
+        assert seeder.stats.closest_m > seeder.stats.reach_m
         res = runner.execute("(pick-vkc cube top vkc)", budget_s=10.0, strict=False)
         assert not res.success
         assert "\n" not in res.reason and len(res.reason) < 250, res.reason
@@ -152,6 +153,8 @@ def test_target_beyond_the_top_down_reach_fails_before_any_ik_with_one_line():
         assert m, res.reason
         assert float(m.group(2)) > float(m.group(1))
         assert "ik" not in res.details  # no IK seed was tried
+        seeds = res.details["base_seeds"]
+        assert seeds["closest_free_m"] > seeds["reach_m"] and seeds["seeds"] == 0
 
 
 def test_push_out_and_exit_distance_follow_the_padded_footprint():

@@ -247,7 +247,8 @@ class ActionRunner:
         if base and accept is None and not gives_base_poses(s.task):
             t_seed = time.perf_counter()
             seeder, why = make_seeder(s, joints, target, self.rng, seed_bounds)
-            if seeder is None:
+            if why:
+                self.ik_details = {"base_seeds": seeder.stats.as_dict()} if seeder is not None else {}
                 return [], why, time.perf_counter() - t_seed
 
         def good_quality(q) -> bool:

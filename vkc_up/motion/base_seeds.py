@@ -86,13 +86,21 @@ def robot_reach(model: str):
 
 @dataclass
 class SeedStats:
-    """What the seeder did: seeds handed out and candidates rejected, by reason."""
+    """What the seeder did: seeds handed out and candidates rejected, by reason; and, once the
+    reach was checked, the reach with the target's approach and the closest collision-free base
+    distance it was compared with (the latter only a distance within reach when there is one)."""
 
     seeds: int = 0
     rejected: Counter = field(default_factory=Counter)
+    reach_m: float | None = None
+    closest_m: float | None = None
 
     def as_dict(self) -> dict:
-        return {"seeds": self.seeds, "rejected": dict(self.rejected)}
+        out = {"seeds": self.seeds, "rejected": dict(self.rejected)}
+        if self.reach_m is not None:
+            out.update(reach_m=round(self.reach_m, 4),
+                       closest_free_m=None if self.closest_m is None else round(self.closest_m, 4))
+        return out
 
 
 class BaseSeeder:
@@ -427,6 +435,7 @@ class BaseSeeder:
     def unreachable_reason(self, rng: np.random.Generator) -> str | None:
         """The one-line reason when no collision-free base lies within reach, else None."""
         closest = self.closest_free(rng, enough=self.r_hi)
+        self.stats.reach_m, self.stats.closest_m = self.r_hi, closest
         x, y, z = self.target
         where = f"({x:.2f}, {y:.2f}, {z:.2f})"
         if closest is None:
@@ -445,12 +454,12 @@ def gives_base_poses(task) -> bool:
 
 def make_seeder(session, joints: Sequence[str], target, rng: np.random.Generator,
                 bounds: Mapping[str, tuple[float, float]] | None = None) -> tuple[BaseSeeder | None, str]:
-    """A :class:`BaseSeeder`, or ``(None, reason)`` when the target is out of reach: its height is
-    outside the reach model's, or no collision-free base stands within the reach ring (measured at
-    once, so an unreachable target costs no IK iterations)."""
+    """``(seeder, "")``, or ``(seeder or None, reason)`` when the target is out of reach: its
+    height is outside the reach model's (no seeder), or no collision-free base stands within the
+    reach with the target's approach (the seeder's :attr:`~BaseSeeder.stats` hold both distances).
+    Measured at once, so an unreachable target costs no IK iterations."""
     try:
         seeder = BaseSeeder(session, joints, target, bounds)
     except RobotError as err:
         return None, str(err)
-    why = seeder.unreachable_reason(rng)
-    return (None, why) if why else (seeder, "")
+    return seeder, seeder.unreachable_reason(rng) or ""
