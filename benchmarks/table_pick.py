@@ -16,11 +16,12 @@ Writes ``benchmarks/results/table_pick.json`` and ``table_pick.md`` (``--out`` f
 the file stem): success rate and median / p90 of the pick, IK and RRT times, and every trial.
 
 The cube's spot is drawn regardless of the robot, so some targets lie farther from every free spot
-beside the table than the arm reaches with the top-down grasp. The pick reports those itself ("no
-collision-free base pose reaches ... within R m: closest D m": the closest collision-free base is
-farther than the reach with that approach) and fails at once; the summary counts them as *out of
-reach* and gives the pick's median over all trials and over the others (reachable or not proven
-out of reach).
+beside the table than the arm reaches with the top-down grasp (a box table reaches the floor, so
+the base's 0.5 m collision cylinder keeps its centre that far beyond the edge). The pick reports
+those itself ("no collision-free base pose reaches ... within R m: closest D m": R is the reach
+with that approach, found by continuation, D the closest collision-free base) and fails at once;
+the summary counts them as *out of reach* and gives the pick's median over all trials and over
+the others (reachable, or too close to the limit to be ruled out).
 """
 
 from __future__ import annotations
