@@ -191,11 +191,18 @@ class ActionRunner:
 
     def base_bounds(self, start: Mapping[str, float],
                     goals: Sequence[Mapping[str, float]]) -> dict[str, tuple[float, float]]:
-        """The base's RRT search box: start and goals plus a margin."""
+        """The base's RRT search box: start and goals plus a margin; in a task that gives no base
+        poses (a user's scene) also every obstacle plus that margin, since a goal found by the
+        seeder beside one table may be reached only round another, outside the start-goal box."""
         m = self.options.base_bounds_margin
+        s = self.session
+        extra: list[np.ndarray] = []
+        if not gives_base_poses(s.task):
+            for ob in s.task.obstacles:
+                extra.extend(s.world.aabb(ob.name))
         out = {}
-        for n in self.session.base_joints[:2]:
-            vals = [start[n]] + [g[n] for g in goals]
+        for k, n in enumerate(s.base_joints[:2]):
+            vals = [start[n]] + [g[n] for g in goals] + [float(p[k]) for p in extra]
             out[n] = (min(vals) - m, max(vals) + m)
         return out
 
@@ -215,7 +222,10 @@ class ActionRunner:
         With base joints among ``joints``, no ``accept`` test and a task that gives no base poses
         (a user's scene), the random seeds come from a
         :class:`~vkc_up.motion.base_seeds.BaseSeeder` (bases where the arm reaches the target,
-        outside the obstacles, whole posture collision-free) within ``seed_bounds``.
+        outside the obstacles, whole posture collision-free) within ``seed_bounds``, and the base
+        is kept out of the obstacles' footprints while iterating; the search for well-posed goals
+        takes the seeder's reach-sample postures only (:meth:`BaseSeeder.restart
+        <vkc_up.motion.base_seeds.BaseSeeder.restart>`).
 
         Returns:
             (goals, reason if there are none: one line, IK time); :attr:`ik_details` holds the
@@ -237,7 +247,8 @@ class ActionRunner:
         if base and accept is None and not gives_base_poses(s.task):
             t_seed = time.perf_counter()
             seeder, why = make_seeder(s, joints, target, self.rng, seed_bounds)
-            if seeder is None:
+            if why:
+                self.ik_details = {"base_seeds": seeder.stats.as_dict()} if seeder is not None else {}
                 return [], why, time.perf_counter() - t_seed
 
         def good_quality(q) -> bool:
@@ -249,14 +260,19 @@ class ActionRunner:
                             options=replace(opt.ik, time_budget_s=time_budget), accept=test,
                             n_solutions=n, seed_sampler=seeder,
                             seed_filter=self._free_base_seed if base and seeder is None else None,
-                            seed_slack=seeder.slack if seeder is not None else None)
+                            seed_slack=seeder.slack if seeder is not None else None,
+                            project=seeder.projection(joints) if seeder is not None else None)
 
         t_start = time.perf_counter()
         r = None
         if quality and opt.quality_share > 0:
+            if seeder is not None:
+                seeder.restart(ring=False)
             r = solve(total * opt.quality_share,
                       lambda q: good_quality(q) and (accept is None or accept(q)))
         if r is None or not r.success:  # fall back to goals near limits / singularities
+            if seeder is not None:
+                seeder.restart()
             r = solve(max(0.05, total - (time.perf_counter() - t_start)), accept)
         r.time_s = time.perf_counter() - t_start
         self.ik_details = {"ik": r.details, **({"base_seeds": seeder.stats.as_dict()} if seeder else {})}
