@@ -28,6 +28,10 @@ from vkc_up.motion.registry import HandlerRegistry, check_arity, held_object, ta
 from vkc_up.motion.results import ActionResult
 
 
+#: Gap (m) between a held object and an object lying at the place whose base pose is sampled.
+PASS_CLEARANCE = 0.05
+
+
 @dataclass
 class BaselineState:
     """What the conventional actions of one runner hand on.
@@ -113,6 +117,33 @@ def base_key(q, names) -> tuple:
     return tuple(round(float(q[n]), 6) for n in names)
 
 
+def _object_at(s, place):
+    """The rigid object lying at ``place`` (its grasp link within 0.3 m, L1 in x and y), or None."""
+    for o in s.task.objects:
+        if o.kind != "articulated" and o.name in s.world.bodies and o.grasp is not None:
+            pos, _ = s.world.link_pose(o.name, o.grasp.link)
+            if abs(pos[0] - place.pose.xyz[0]) + abs(pos[1] - place.pose.xyz[1]) < 0.3:
+                return o
+    return None
+
+
+def _hold_over(s, place, lying):
+    """Where the held object's root goes when the base pose of ``place`` is sampled: the place
+    pose, or, with ``lying`` (another object) on it, that pose raised by the lying object's height
+    and :data:`PASS_CLEARANCE`.
+
+    A plan may drive through a place's base pose while holding an object (a ``move`` on to another
+    place follows); the held object cannot be put where another one lies, so every IK solution at
+    the place pose itself collides. Held just above the lying one, it needs the same reach over
+    the place, and the pose is free. Both objects rest on the place's support, so the lying one's
+    height is how far the held one's bottom must rise."""
+    if lying is None:
+        return place.pose.xyz
+    lo, hi = s.world.aabb(lying.name)
+    x, y, z = place.pose.xyz
+    return (x, y, z + float(hi[2] - lo[2]) + PASS_CLEARANCE)
+
+
 def sample_base(runner, label: str, symbol: str, t0: float):
     """Sample the base pose of ``base_<state>``; returns (goal configs, reason, IK time)."""
     from vkc_up.kinematics import se3
@@ -125,21 +156,16 @@ def sample_base(runner, label: str, symbol: str, t0: float):
         return [dict(q) for q, _ in pre], "", 0.0
     if obj is None:
         place = s.task.place(state)
-        held = [o for o in s.vkc.attached]
-        if held:
-            target = IKTarget(s.vkc.tip_link, place.pose.xyz, place.pose.quat,
+        lying = _object_at(s, place)
+        if s.vkc.attached:
+            target = IKTarget(s.vkc.tip_link, _hold_over(s, place, lying), place.pose.quat,
                               free_axis=(0, 0, 1) if "yaw" in place.free_axes else None)
             return runner.ik_goals(s.robot_joints, target, t0,
-                                   seed_bounds=runner.base_seed_bounds(place.pose.xyz))
+                                   seed_bounds=runner.base_seed_bounds(target.position))
         # an object lying at the place: reach its grasp
-        for o in s.task.objects:
-            if o.kind != "articulated" and o.name in s.world.bodies and o.grasp is not None:
-                pos, _ = s.world.link_pose(o.name, o.grasp.link)
-                if abs(pos[0] - place.pose.xyz[0]) + abs(pos[1] - place.pose.xyz[1]) < 0.3:
-                    obj = o
-                    break
-        if obj is None:
+        if lying is None:
             raise MotionError(f"{label}: nothing to reach at {state!r}")
+        obj = lying
         xyz, quat = runner.grasp_target(obj)
         return runner.ik_goals(s.robot_joints, IKTarget(s.vkc.tip_link, xyz, quat), t0,
                                seed_bounds=runner.base_seed_bounds(xyz))
