@@ -8,7 +8,7 @@ from vkc_up.domains import get_task
 from vkc_up.domains.generators import CUBE_SIZE, TABLE_HEIGHT
 from vkc_up.errors import RobotError
 from vkc_up.robots import load_robot
-from vkc_up.robots.layout import STANDOFF_FRACTION, table_layout
+from vkc_up.robots.layout import STANDOFF_FRACTION, seed_radius, table_layout
 from vkc_up.robots.reach import base_ring, reach_model
 
 
@@ -53,9 +53,39 @@ def test_a_stated_layout_is_read_from_the_file_alone(tmp_path):
 
     f = tmp_path / "r.yaml"
     f.write_text("urdf: missing.urdf\ngroup: [j]\nee_link: e\nlayout: {table_height: 0.7, standoff: 0.6}\n")
-    assert declared_layout("husky_ur5e") == {"table_height": 0.55, "standoff": 0.8}
+    assert declared_layout("husky_ur5e") == {"table_height": 0.55, "standoff": 0.8, "seed_radius": 1.3}
     lay = table_layout(str(f), TABLE_HEIGHT, CUBE_SIZE / 2)
     assert (lay.table_height, lay.standoff) == (0.7, 0.6)
     f.write_text("urdf: missing.urdf\ngroup: [j]\nee_link: e\nlayout: {standoff: -1}\n")
     with pytest.raises(RobotError, match="layout.standoff: must be > 0"):
         table_layout(str(f), TABLE_HEIGHT, CUBE_SIZE / 2)
+
+
+def test_the_ik_seed_radius_is_the_husky_files_or_the_reach_plus_the_tcp_offset(tmp_path):
+    assert seed_radius(load_robot("husky_ur5e")) == 1.3 == seed_radius(load_robot("husky_ur5e_box"))
+    for name in ("panda", "kuka_iiwa"):
+        robot = load_robot(name)
+        want = reach_model(robot).max_reach + math.hypot(*robot.tool.tcp[:3, 3])
+        assert seed_radius(robot) == pytest.approx(want, abs=1e-12)
+        assert 0.9 < seed_radius(robot) < 1.3  # these arms reach less far than the UR5e on the Husky
+    f = tmp_path / "panda_seed.yaml"
+    f.write_text(open(load_robot("panda").source).read() + "layout: {seed_radius: 0.9}\n")
+    assert seed_radius(load_robot(f)) == 0.9
+
+
+def test_the_runner_seeds_the_base_within_the_task_robots_radius():
+    from dataclasses import replace
+
+    from vkc_up.motion.actions import ActionRunner, MotionOptions
+    from vkc_up.motion.session import MotionSession
+    from vkc_up.pipeline.robot_swap import with_robot
+
+    with MotionSession(with_robot(get_task("rearrange", objects=1, seed=0), "panda")) as s:
+        runner = ActionRunner(s)
+        bx, by, byaw = s.base_joints
+        box = runner.base_seed_bounds((1.0, 2.0, 0.6))
+        r = seed_radius(s.robot)
+        assert box[bx] == pytest.approx((1.0 - r, 1.0 + r)) and box[by] == pytest.approx((2.0 - r, 2.0 + r))
+        assert box[byaw] == pytest.approx((-math.pi, math.pi))
+        runner.options = replace(runner.options, base_seed_radius=0.5)  # an explicit radius wins
+        assert runner.base_seed_bounds((1.0, 2.0, 0.6))[bx] == pytest.approx((0.5, 1.5))

@@ -47,6 +47,7 @@ from vkc_up.motion.registry import HandlerRegistry, parse_action
 from vkc_up.motion.results import ActionResult, arm_cost, base_cost, split_path
 from vkc_up.motion.rrt import PathResult, plan_rrt_connect
 from vkc_up.motion.session import MotionSession
+from vkc_up.robots.layout import seed_radius
 
 __all__ = ["ActionRunner", "MotionOptions", "PlanExecutionOptions", "default_registry",
            "parse_action", "rotation_angle"]
@@ -186,6 +187,8 @@ class ActionRunner:
     def base_seed_bounds(self, xy: Sequence[float]) -> dict[str, tuple[float, float]]:
         """IK seed box for the base around a target position."""
         r = self.options.base_seed_radius
+        if r is None:
+            r = seed_radius(self.session.robot)
         bx, by, byaw = self.session.base_joints
         return {bx: (xy[0] - r, xy[0] + r), by: (xy[1] - r, xy[1] + r), byaw: (-math.pi, math.pi)}
 

@@ -30,7 +30,8 @@ class MotionOptions:
         quality_share: share of the IK budget spent looking for goals that pass both tests
             before any verified goal is accepted.
         ik_share: largest share of the phase budget the IK may use.
-        base_seed_radius: whole-body IK seeds put the base within this distance of the target (m).
+        base_seed_radius: whole-body IK seeds put the base within this distance of the target (m);
+            None: the task robot's (:func:`vkc_up.robots.layout.seed_radius`).
         base_bounds_margin: the base's search box extends this far beyond start and goals (m).
         rrt: RRT-Connect options (its ``time_budget_s`` is replaced by what is left of the phase).
         continuation: closed-chain continuation options (its budget likewise).
@@ -68,7 +69,7 @@ class MotionOptions:
     limit_margin: float = 0.3
     min_manipulability: float = 0.02
     quality_share: float = 0.2
-    base_seed_radius: float = 1.3
+    base_seed_radius: float | None = None
     base_bounds_margin: float = 1.5
     rrt: RRTOptions = field(default_factory=lambda: RRTOptions(range=1.0))
     continuation: ContinuationOptions = field(default_factory=ContinuationOptions)

@@ -17,8 +17,9 @@ A robot file (YAML) names::
     collision:                                    # a list replaces the link's collision shapes,
       panda_link0: {add: [{box: [0.6, 0.5, 0.45], xyz: [0, 0, -0.225], visual: true}]}   # add: adds
     limits: {default: {acceleration: 2.0, jerk: 20.0}, panda_joint1: {velocity: 2.0}}   # file wins over URDF
-    layout: {table_height: 0.55, standoff: 0.65}  # optional: generated tables and base standoff
-                                                  # (default: from the reach model, robots.layout)
+    layout: {table_height: 0.55, standoff: 0.65}  # optional: generated tables, base standoff and
+                                                  # IK base seed radius (seed_radius; default: from
+                                                  # the reach model, robots.layout)
 
 The home posture is taken joint by joint from ``home`` (joint values, or the name of a configuration
 such as an SRDF group state: ``home: ready``), else from the SRDF / ``configurations`` state named

@@ -8,6 +8,7 @@ Panda on its pedestal from less. A robot file may state them (``layout: {table_h
 
 * ``table_height``: the generator's own height when the TCP reaches the grasp height above it,
   else the highest table whose grasp height it reaches;
+* ``seed_radius``: see :func:`seed_radius` (the motion layer's whole-body IK seeds, not the tables);
 * ``standoff`` (horizontal distance from the base's origin to the grasp point):
   :data:`STANDOFF_FRACTION` of the largest horizontal reach at the grasp height. The reach model
   ignores orientation, and a top-down grasp at full stretch is rare, so the base stands well inside
@@ -16,6 +17,7 @@ Panda on its pedestal from less. A robot file may state them (``layout: {table_h
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass
 from functools import lru_cache
@@ -30,6 +32,21 @@ if TYPE_CHECKING:
 
 #: Part of the largest horizontal reach at the grasp height at which a derived standoff stands.
 STANDOFF_FRACTION = 0.7
+
+
+def seed_radius(robot: "RobotDescription") -> float:
+    """How far from an IK target (m) whole-body IK seeds may put the robot's base: its file's
+    ``layout.seed_radius``, else the largest horizontal TCP reach plus the TCP's distance from the
+    end effector.
+
+    A seed's base further away than the arm reaches only costs iterations; the targets are the end
+    effector's pose or a held object's root, about the TCP offset beyond the TCP, hence the sum.
+    """
+    given = robot.layout.get("seed_radius")
+    if given is not None:
+        return float(given)
+    tcp = robot.tool.tcp[:3, 3]
+    return float(_reach(robot).max_reach + math.hypot(*tcp))
 
 
 @dataclass(frozen=True)
@@ -90,7 +107,7 @@ def table_layout(robot: "RobotDescription | str | os.PathLike", table_height: fl
     """
     if isinstance(robot, (str, os.PathLike)):
         given = declared_layout(robot)
-        if all(k in given for k in schema.LAYOUT_KEYS):
+        if all(k in given for k in schema.TABLE_KEYS):
             return TableLayout(float(given["table_height"]), float(given["standoff"]))
         from vkc_up.robots.description import task_robot
 

@@ -109,7 +109,7 @@ class RobotDescription:
         collision: collision overrides by link.
         limits: rate limits by joint (``default`` for every group joint without its own).
         disabled_collisions: ``(link1, link2, reason)`` from the SRDF.
-        layout: the file's task-layout values (``table_height``, ``standoff``;
+        layout: the file's task-layout values (``table_height``, ``standoff``, ``seed_radius``;
             :mod:`vkc_up.robots.layout` derives those not given).
     """
 

@@ -19,8 +19,11 @@ TOOL_KEYS = ("xyz", "rpy", "approach", "closing")
 BASE_KEYS = ("link", "z", "replaces")
 SHAPE_KEYS = ("box", "cylinder", "sphere", "xyz", "rpy", "visual")
 LIMIT_KEYS = ("velocity", "acceleration", "jerk")
-#: ``layout`` keys: task generators' table height and base standoff (:mod:`vkc_up.robots.layout`).
-LAYOUT_KEYS = ("table_height", "standoff")
+#: ``layout`` keys: task generators' table height and base standoff, whole-body IK's base seed
+#: radius (:mod:`vkc_up.robots.layout`).
+LAYOUT_KEYS = ("table_height", "standoff", "seed_radius")
+#: The ``layout`` keys of generated tables (:func:`vkc_up.robots.layout.table_layout`).
+TABLE_KEYS = ("table_height", "standoff")
 #: ``limits`` entry that applies to every group joint without its own value.
 DEFAULT_LIMITS = "default"
 

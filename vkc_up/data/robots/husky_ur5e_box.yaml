@@ -12,5 +12,6 @@ home: {ur_arm_shoulder_pan_joint: 1.7062, ur_arm_shoulder_lift_joint: -0.8678, u
 collision:
   base_link: [{box: [0.9874, 0.6851, 0.3], xyz: [0, 0, 0.05]}]
 limits: {default: {acceleration: 2.0, jerk: 20.0}}
-# generated tables: 0.55 m high, the base 0.8 m from their centre (its cylinder clears them by 5 cm)
-layout: {table_height: 0.55, standoff: 0.8}
+# generated tables: 0.55 m high, the base 0.8 m from their centre (its cylinder clears them by 5 cm);
+# whole-body IK seeds the base within 1.3 m of a target (the reach model gives 1.33 m)
+layout: {table_height: 0.55, standoff: 0.8, seed_radius: 1.3}
