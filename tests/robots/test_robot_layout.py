@@ -76,7 +76,7 @@ def test_the_ik_seed_radius_is_the_husky_files_or_the_reach_plus_the_tcp_offset(
 def test_the_runner_seeds_the_base_within_the_task_robots_radius():
     from dataclasses import replace
 
-    from vkc_up.motion.actions import ActionRunner, MotionOptions
+    from vkc_up.motion.actions import ActionRunner
     from vkc_up.motion.session import MotionSession
     from vkc_up.pipeline.robot_swap import with_robot
 

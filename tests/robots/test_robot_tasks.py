@@ -85,6 +85,37 @@ def test_four_object_rearrangement_succeeds_with_another_robot(name):
     _assert_verified(run_task("rearrange", objects=4, robot=name, seed=0, render=False, phase_budget_s=30.0))
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ROBOTS)
+def test_conventional_two_object_rearrangement_succeeds_with_another_robot(name):
+    # a phase budget far above what the IK restarts and RRT need: the attempt counts bound the work
+    _assert_verified(run_task("rearrange", encoding="conventional", objects=2, robot=name, seed=0,
+                              render=False, phase_budget_s=120.0))
+
+
+@pytest.mark.slow
+def test_a_conventional_move_holding_an_object_passes_a_place_another_object_lies_at():
+    """The plan may drive, holding one cube, through the base pose of a table another cube lies on:
+    the base pose is sampled for holding the cube above the lying one, and the move gets there."""
+    from vkc_up.motion.actions import ActionRunner, MotionOptions
+    from vkc_up.pipeline.motion import world_options
+    from vkc_up.pipeline.options import PipelineOptions
+    from vkc_up.robots.layout import seed_radius
+
+    task = with_robot(rearrange(2, seed=0), "panda")
+    src, other = task.initial["ball_1"], task.initial["ball_2"]
+    # the pipeline's world: a cube resting on its table after the pick touches it, not collides
+    with MotionSession(task, world_options=world_options(PipelineOptions())) as s:
+        runner = ActionRunner(s, MotionOptions(phase_budget_s=120.0), seed=0)
+        for action in (f"(move base_start base_{src})", f"(pick ball_1 {src} base_{src})",
+                       f"(move base_{src} base_{other})"):
+            assert runner.execute(action).success, action
+        assert s.vkc.attached == ["ball_1"] and not s.world.in_collision()
+        lying, _ = s.world.link_pose("ball_2", "ball_2_base_link")
+        base = s.state().base
+        assert np.hypot(base[0] - lying[0], base[1] - lying[1]) < seed_radius(s.robot)
+
+
 def test_the_srdf_disabled_pairs_seed_the_session_collision_list(tmp_path, arm_urdf, srdf_text):
     from vkc_up.motion.acm import LinkRef
 
