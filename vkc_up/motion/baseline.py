@@ -6,7 +6,8 @@ The base pose of a symbol ``base_<state>`` is *sampled with the same IK* the VKC
 to the grasp of the object in ``<state>``, collision-free): for an articulated object the sampled
 pose must also let the arm alone reach the grasp at every other named state of the object (the
 conventional ``open(o, s1, s2, b)`` operates from the base of ``s1``), for a rigid object's place it
-must reach the place pose. The same IK, RRT-Connect and continuation run underneath, so the
+must reach the place pose (just above the object lying there, if another one does: the plan then
+only drives through). The same IK, RRT-Connect and continuation run underneath, so the
 comparison isolates the VKC idea: the base pose comes from the same whole-body IK, only the
 planning of base and arm is split.
 
