@@ -1,6 +1,6 @@
 """Tasks with another robot: the swap carries grasps through the tool frames and the start posture to
-the new robot's home; the drawer task and a 4-object rearrangement run to success with the panda and
-the KUKA iiwa through the whole pipeline (motion, timing, verification, replay)."""
+the new robot's home; the drawer task, the door task and a 4-object rearrangement run to success with the
+panda and the KUKA iiwa through the whole pipeline (motion, timing, verification, replay)."""
 
 from __future__ import annotations
 
@@ -77,6 +77,13 @@ def _assert_verified(run):
 @pytest.mark.parametrize("name", ROBOTS)
 def test_drawer_task_succeeds_with_another_robot(name):
     _assert_verified(run_task("drawer", robot=name, seed=0, render=False, phase_budget_s=30.0))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ROBOTS)
+def test_door_task_succeeds_with_another_robot(name):
+    # the iiwa's inline wrist passes the wall's end beside the doorway closely (its robot file's tool)
+    _assert_verified(run_task("door", robot=name, seed=0, render=False, phase_budget_s=30.0))
 
 
 @pytest.mark.slow
