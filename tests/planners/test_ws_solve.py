@@ -48,6 +48,25 @@ def test_iws_reports_the_width_or_the_breadth_first_fallback():
     assert res.stats.nodes_generated == sum(st["generated"] for st in res.stats.extra["stages"])
 
 
+def test_default_bfws_falls_back_from_1_bfws_to_the_goal_count_search():
+    # rearrange(6, seed=1), conventional: 1-BFWS prunes every way to the goal; BFWS(w, #g) solves it
+    problem = build_problem(rearrange(6, seed=1), "conventional")
+    res = solve(problem, "bfws", timeout_s=20)
+    assert res.solved and res.stats.time_validate_s > 0
+    stages = res.stats.extra["stages"]
+    assert [(st["search"], st["solved"]) for st in stages] == [("1-BFWS", False), ("BFWS-goalcount-only", True)]
+    assert res.stats.nodes_generated == sum(st["generated"] for st in stages)
+    # a task 1-BFWS solves ends there
+    res = solve(build_problem(rearrange(3, seed=2), "vkc"), "bfws", timeout_s=20)
+    assert res.solved and [st["search"] for st in res.stats.extra["stages"]] == ["1-BFWS"]
+
+
+def test_k_bfws_alone_stays_reachable_by_name():
+    res = solve(build_problem(rearrange(6, seed=1), "conventional"), "bfws:search=k-BFWS", timeout_s=20)
+    assert res.solved
+    assert [(st["search"], st["bound"]) for st in res.stats.extra["stages"]] == [("k-BFWS", 2)]
+
+
 def test_incomplete_variant_reports_not_found_not_unsolvable():
     # IW(1) without the breadth-first fallback on a task that needs width 2
     res = solve(build_problem(rearrange(3, seed=0), "vkc"), "iws:max_width=1,brfs=false")

@@ -251,6 +251,7 @@ def _run_stage(stage: dict, task: dict | None, tmpdir: str, n: int, loaded=None)
     return {
         "kind": kind,
         "bound": stage.get("bound"),
+        "search": stage.get("search"),
         "solved": solved,
         "plan": plan,
         "stats": stats,

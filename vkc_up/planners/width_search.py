@@ -7,8 +7,9 @@ for the first time); if none finds a plan, a breadth-first search without width 
 ``iws`` here, faithfully: LAPKT's ``IW_Planner`` with ``iw_bound = max_width`` runs IW(1) .. IW(max_width)
 and stops at the first that solves; if none does, LAPKT's ``BRFS_Planner`` runs (``brfs=false`` skips it).
 ``siw`` is Serialized IW (IW on one goal atom at a time, LAPKT's ``SIW_Planner``, width cap
-``max_width``); ``bfws`` is best-first width search (LAPKT's ``BFWS``, default variant ``k-BFWS``,
-novelty bound ``max_width``).
+``max_width``); ``bfws`` is best-first width search (LAPKT's ``BFWS``): by default 1-BFWS, then
+BFWS(w, #g) if it finds no plan (:data:`DUAL_SEARCH`); ``bfws:search=k-BFWS`` is k-BFWS alone with
+novelty bound ``max_width``.
 
 The pipeline of :func:`solve`:
 
@@ -53,7 +54,14 @@ from vkc_up.planners.names import DEFAULT_PLANNER, WIDTH_SEARCH_VARIANTS as VARI
 from vkc_up.planners.result import PlanResult, PlanStats
 from vkc_up.planners.strips import encode_actions
 
-BFWS_SEARCHES = ("k-BFWS", "BFWS-f5", "BFWS-goalcount-only", "BFWS-f5-initstate-relevant",
+#: The two-stage BFWS search (the default): LAPKT's 1-BFWS (states of novelty > 1 pruned), and if it
+#: stops without a plan, LAPKT's BFWS(w, #g) with novelty measured on single atoms and nothing pruned.
+#: 1-BFWS solves the VKC encoding with fewer nodes than k-BFWS; the conventional encoding's extra
+#: move / reach steps need more than novelty 1 admits, and there the goal-count fallback ranks states
+#: far better than k-BFWS's relaxed-plan counts (fewer nodes and shorter plans).
+DUAL_SEARCH = "DUAL-goalcount"
+
+BFWS_SEARCHES = (DUAL_SEARCH, "k-BFWS", "BFWS-f5", "BFWS-goalcount-only", "BFWS-f5-initstate-relevant",
                  "BFWS-f5-landmarks")
 
 
@@ -64,10 +72,12 @@ class WidthSearchOptions:
     Attributes:
         variant: ``iws`` (IW(1..max_width), then BrFS), ``siw`` or ``bfws``. Default ``iws``.
         max_width: the largest width tried (IW / SIW) or the novelty bound (BFWS); at least 1.
-            Default 2, as in the paper's recipe.
+            Default 2, as in the paper's recipe. The :data:`DUAL_SEARCH` of ``bfws`` has fixed
+            bounds (both of its stages measure the novelty of single atoms) and does not read it.
         brfs: run the unbounded breadth-first search when IW(1..max_width) fails (``iws`` only).
             Default True.
-        search: the LAPKT BFWS variant (``bfws`` only), one of :data:`BFWS_SEARCHES`. Default ``k-BFWS``.
+        search: the BFWS search (``bfws`` only), one of :data:`BFWS_SEARCHES`: :data:`DUAL_SEARCH`
+            (default) or one LAPKT BFWS search alone (``k-BFWS``: novelty bound ``max_width``, ...).
         grounder: ``lifted`` (ours, default) or ``fd`` (Fast Downward's translator).
         validate: check the plan with UP's validator. Default True.
         memory_limit_mb: address-space cap of the LAPKT worker process; 0 for none. Default 4096.
@@ -86,7 +96,7 @@ class WidthSearchOptions:
     variant: str = "iws"
     max_width: int = 2
     brfs: bool = True
-    search: str = "k-BFWS"
+    search: str = DUAL_SEARCH
     grounder: str = "lifted"
     validate: bool = True
     memory_limit_mb: int = 4096
@@ -192,10 +202,15 @@ def _search_stages(options: WidthSearchOptions) -> list[dict]:
         return stages
     if options.variant == "siw":
         return [{"kind": "siw", "bound": options.max_width}]
-    stage = {"kind": "bfws", "bound": options.max_width, "search": options.search}
+    if options.search == DUAL_SEARCH:
+        stages = [{"kind": "bfws", "bound": 1, "search": "1-BFWS"},
+                  {"kind": "bfws", "bound": 1, "search": "BFWS-goalcount-only"}]
+    else:
+        stages = [{"kind": "bfws", "bound": options.max_width, "search": options.search}]
     if options.plan_length_bound:
-        stage["cost_bound"] = options.plan_length_bound
-    return [stage]
+        for stage in stages:
+            stage["cost_bound"] = options.plan_length_bound
+    return stages
 
 
 def _plan_string(action_instance) -> str:
@@ -466,7 +481,7 @@ class _Run:
         stats.nodes_generated = int(sum(s["stats"].get("generated", 0) for s in stages))
         stats.nodes_expanded = int(sum(s["stats"].get("expanded", 0) for s in stages))
         stats.extra["stages"] = [
-            {"kind": s["kind"], "bound": s.get("bound"), "solved": s["solved"],
+            {"kind": s["kind"], "bound": s.get("bound"), "search": s.get("search"), "solved": s["solved"],
              "generated": int(s["stats"].get("generated", 0)), "expanded": int(s["stats"].get("expanded", 0)),
              "lapkt_search_s": s["stats"].get("lapkt_time"), "lapkt_load_s": s["time_load_s"],
              "lapkt_setup_solve_s": s["time_solve_s"], "cpu_s": s.get("cpu_s"), "cpu_load_s": s.get("cpu_load_s")}
@@ -476,7 +491,7 @@ class _Run:
         if not last["solved"]:
             if opts.variant == "iws" and opts.brfs:
                 return self.finish("unsolvable", "breadth-first search exhausted the state space")
-            return self.finish("not_found", f"{opts.variant} with max_width={opts.max_width} found no plan "
+            return self.finish("not_found", f"{_search_label(opts)} found no plan "
                                             f"(an incomplete search: the task may still be solvable)")
         if last["kind"] == "iw":
             stats.width = int(last["stats"].get("width", opts.max_width))
@@ -526,6 +541,15 @@ def plan_in_original(lifted, ground_actions) -> Any:
         params = [env.expression_manager.ObjectExp(lifted.objects[a]) for a in g.args]
         instances.append(ActionInstance(schema.up_action, params))
     return lifted.to_original(SequentialPlan(instances, env))
+
+
+def _search_label(opts: WidthSearchOptions) -> str:
+    """How a not-found message names the search: the variant and the bound or search it ran."""
+    if opts.variant == "bfws" and opts.search == DUAL_SEARCH:
+        return f"bfws ({DUAL_SEARCH}: 1-BFWS, then BFWS(w, #g))"
+    if opts.variant == "bfws":
+        return f"bfws ({opts.search}) with max_width={opts.max_width}"
+    return f"{opts.variant} with max_width={opts.max_width}"
 
 
 def _planner_name(opts: WidthSearchOptions) -> str:
