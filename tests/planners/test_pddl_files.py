@@ -227,3 +227,54 @@ def test_deeply_nested_parentheses_are_one_line_not_a_recursion_error(tmp_path):
     prob.write_text("(define (problem q) (:domain x) (:init) (:goal " + "(and " * 1000 + "(p)" + ")" * 1000 + "))")
     with pytest.raises(PlanningError, match=f"nested deeper than {MAX_DEPTH} levels"):
         solve_files(str(d), str(prob), "bfws")
+
+
+def _driver_plan(files, tmp_path, before: list[str], after: list[str]) -> list[str]:
+    """Fast Downward's driver itself on the files (translator subprocess, then the search binary)."""
+    import subprocess
+
+    from vkc_up.planners.fast_downward import driver_command
+
+    plan = tmp_path / "driver_plan"
+    subprocess.run(driver_command() + ["--plan-file", str(plan), "--sas-file", str(tmp_path / "out.sas"),
+                                       *before, *files, *after],
+                   cwd=tmp_path, check=True, capture_output=True, timeout=120)
+    return ["(" + " ".join(ln.strip("()").split()) + ")" for ln in plan.read_text().splitlines()
+            if ln.strip() and not ln.startswith(";")]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("planner, before, after", [
+    ("fd:lazy-gbfs-ff", [], ["--search", "lazy_greedy([ff()], preferred=[ff()])"]),
+    ("fd", ["--alias", "lama-first"], []),
+])
+def test_fd_route_without_the_driver_gives_the_drivers_plan(tmp_path, planner, before, after):
+    conv = (str(DATA.parent / "conv_domain.pddl"), str(DATA.parent / "conv_p3.pddl"))
+    for files in (conv, NESTED, DERIVED):
+        res = solve_files(*files, planner)
+        assert res.solved and res.stats.extra["route"] == "fast-downward-translator-in-process"
+        assert res.plan == _driver_plan(files, tmp_path, before, after)
+        assert res.stats.nodes_generated > 0 and res.stats.time_ground_s > 0
+
+
+def test_fd_route_statuses_and_errors_are_one_line(tmp_path):
+    # a relaxed-unreachable goal: the translator's trivially false task, which the search proves
+    never = _write(tmp_path, "(define (domain never) (:predicates (p) (q))\n"
+                             " (:action a :parameters () :precondition (q) :effect (p)))\n",
+                   "(define (problem n) (:domain never) (:init) (:goal (p)))\n")
+    res = solve_files(*never, "fd")
+    assert res.status == "unsolvable" and res.plan == [] and "proved" in res.message
+    with pytest.raises(PlanningError, match=r"^Fast Downward rejected the planner \"fd:'no_such_search\(\)'\"") as err:
+        solve_files(*never, "fd:'no_such_search()'")
+    assert "\n" not in str(err.value)
+    with pytest.raises(PlanningError, match="unknown Fast Downward preset 'fastest'"):
+        solve_files(*never, "fd:fastest")
+
+
+def test_fd_route_timeout_kills_the_search(tmp_path):
+    citycar = Path(__import__("unified_planning.test.pddl", fromlist=["x"]).__file__).parent / "citycar"
+    res = solve_files(str(citycar / "domain.pddl"), str(citycar / "problem.pddl"), "fd:astar-blind",
+                      timeout_s=1.5)
+    assert res.status == "timeout" and res.plan == []
+    assert res.stats.time_total_s == pytest.approx(res.stats.time_build_s + res.stats.time_ground_s
+                                                   + res.stats.time_search_s)

@@ -4,8 +4,9 @@
 
 1. the files are read by :mod:`vkc_up.planners.pddl_text` (size, encoding, parentheses, undefined
    names, a problem for another domain, unsupported constructs: one-line errors with file and line);
-2. ``fd...`` planners: Fast Downward's driver runs on the user's files themselves (translator, then
-   search) in a private temporary folder — no unified-planning round trip;
+2. ``fd...`` planners: Fast Downward's translator runs on the user's files in this process and its SAS
+   task goes to Fast Downward's search binary (:mod:`vkc_up.planners.fd_direct`, the steps its driver
+   takes, without the driver's two Python processes) — no unified-planning round trip;
    ``iws`` / ``siw`` / ``bfws``: Fast Downward's front end (parser, normaliser, relaxed exploration)
    runs in this process and its instantiated task, compiled to STRIPS (:mod:`vkc_up.planners.fd_ground`,
    then :func:`~vkc_up.planners.strips.compile_strips`), goes to the LAPKT worker;
@@ -48,15 +49,20 @@ def read_files(domain_path: str, problem_path: str):
     return domain, problem
 
 
-def fd_front_end(domain_path: str, problem_path: str):
-    """Fast Downward's normalised task and relaxed exploration of the files (see ``fd_route.fd_explore``)."""
-    from vkc_up.planners.fd_route import fd_explore
+def fd_front_end(domain_path: str, problem_path: str, run=None):
+    """Fast Downward's front end on the files, its input errors as one-line :class:`PlanningError`.
+
+    ``run`` takes the two files' lines: by default ``fd_route.fd_explore`` (the normalised task and its
+    relaxed exploration); ``fd_direct.translate`` gives the SAS task.
+    """
     from vkc_up.planners.pddl_text import read_text
 
+    if run is None:
+        from vkc_up.planners.fd_route import fd_explore as run
     dom = read_text(domain_path, "domain").splitlines()
     prob = read_text(problem_path, "problem").splitlines()
     try:
-        return fd_explore(dom, prob)
+        return run(dom, prob)
     except DeadlineExceeded:  # the caller's timer, not the file's fault
         raise
     except SystemExit as exc:  # the translator exits on input it rejects
@@ -90,8 +96,8 @@ def solve_files(domain_path: str, problem_path: str, planner: str = DEFAULT_PLAN
         planner: as for :func:`vkc_up.planners.solve` (``fd``, ``fd:PRESET``, ``fd:'SEARCH'``, ``iws``,
             ``siw``, ``bfws`` with options).
         timeout_s: wall-clock budget of the whole call: reading, grounding and search (None: no
-            limit). Fast Downward's driver is killed when it is reached; on the LAPKT route a timer
-            stops the reading and Fast Downward's front end (in this process), and the search gets
+            limit). A timer stops the reading and Fast Downward's front end (in this process), and
+            the search (Fast Downward's binary or the LAPKT worker, killed when it is reached) gets
             what is left.
 
     Returns:
@@ -119,7 +125,7 @@ def solve_files(domain_path: str, problem_path: str, planner: str = DEFAULT_PLAN
     build = time.perf_counter() - deadline.start
     head = planner.strip().split(":", 1)[0]
     if head == "fd":
-        res = _solve_fd(domain_path, problem_path, planner.strip(), deadline.remaining(), domain.name, build, check)
+        res = _solve_fd(domain_path, problem_path, planner.strip(), deadline, domain.name, build, check)
     elif head in WIDTH_SEARCH_VARIANTS:
         res = _solve_lapkt(domain_path, problem_path, planner.strip(), deadline, domain.name, build, check)
     else:
@@ -152,38 +158,6 @@ def _solve_lapkt(domain_path, problem_path, planner, deadline: Deadline, label, 
                         time_build_s=build)
 
 
-def _fd_command(planner: str, domain_path: str, problem_path: str, folder: str, timeout_s) -> list[str]:
-    from vkc_up.planners.fast_downward import driver_command, parse_planner
-
-    cfg = parse_planner(planner)
-    cmd = driver_command() + ["--plan-file", os.path.join(folder, "plan"),
-                              "--sas-file", os.path.join(folder, "output.sas")]
-    if timeout_s is not None:
-        cmd += ["--overall-time-limit", f"{max(1, int(timeout_s + 0.999))}s"]
-    if cfg.alias:
-        cmd += ["--alias", cfg.alias]
-    cmd += [str(Path(domain_path).resolve()), str(Path(problem_path).resolve())]
-    if cfg.search:
-        cmd += ["--search", cfg.search]
-    return cmd
-
-
-def _run_driver(cmd: list[str], folder: str, timeout_s) -> tuple[int | None, str, str]:
-    """Run the driver in its own process group; on timeout the whole group is killed (code None)."""
-    import signal
-    import subprocess
-
-    proc = subprocess.Popen(cmd, cwd=folder, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
-    try:
-        out, err = proc.communicate(timeout=None if timeout_s is None else timeout_s + 2.0)
-        return proc.returncode, out, err
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        out, err = proc.communicate()
-        return None, out, err
-
-
 def _read_plan(folder: str) -> list[str] | None:
     files = sorted(Path(folder).glob("plan*"), key=lambda p: (len(p.name), p.name))
     if not files:
@@ -192,31 +166,41 @@ def _read_plan(folder: str) -> list[str] | None:
     return ["(" + " ".join(ln.strip("()").split()) + ")" for ln in lines]
 
 
-def _solve_fd(domain_path, problem_path, planner, timeout_s, label, build, check) -> PlanResult:
+def _solve_fd(domain_path, problem_path, planner, deadline: Deadline, label, build, check) -> PlanResult:
     import tempfile
 
-    from vkc_up.planners.fast_downward import parse_log
+    from vkc_up.planners import fd_direct
+    from vkc_up.planners.fast_downward import parse_log, parse_planner
 
+    cfg = parse_planner(planner)  # a bad preset is named before the translation
+    start = time.perf_counter()
+    try:  # deadline: the translator builds fresh objects only, so a timer may stop it
+        with deadline.interrupting("translating"):
+            sas = fd_front_end(domain_path, problem_path, fd_direct.translate)
+    except DeadlineExceeded as err:
+        spent = time.perf_counter() - start
+        return PlanResult("timeout", planner, label, stats=PlanStats(time_build_s=build, time_ground_s=spent,
+                                                                      time_total_s=build + spent),
+                          message=str(err))
+    ground = time.perf_counter() - start
     with tempfile.TemporaryDirectory(prefix="vkc_up_fd_") as folder:
-        cmd = _fd_command(planner, domain_path, problem_path, folder, timeout_s)
+        cmd = fd_direct.search_command(cfg.alias, cfg.search, os.path.join(folder, "plan"))
         start = time.perf_counter()
-        code, out, err = _run_driver(cmd, folder, timeout_s)
+        code, out, err = fd_direct.run_search(cmd, sas, folder, deadline.remaining())
         elapsed = time.perf_counter() - start
         plan = _read_plan(folder) if code in (0, 1, 2, 3) else None
     nums = parse_log(out)
-    ground = nums["translate_wall_s"] or 0.0
     stats = PlanStats(nodes_generated=nums["generated"], nodes_expanded=nums["expanded"], time_build_s=build,
-                      time_ground_s=ground, time_search_s=max(elapsed - ground, 0.0),
-                      extra={"fd_translate_s": nums["translate_wall_s"], "fd_search_s": nums["search_total_s"],
-                             "fd_exit_code": code, "route": "fast-downward-files"})
+                      time_ground_s=ground, time_search_s=elapsed,
+                      extra={"fd_translate_s": ground, "fd_search_s": nums["search_total_s"],
+                             "fd_exit_code": code, "route": "fast-downward-translator-in-process"})
     stats.time_total_s = build + stats.time_ground_s + stats.time_search_s
     status = "timeout" if code is None else _FD_STATUS.get(code, "error")
     res = PlanResult(status, planner, label, stats=stats, message=_FD_MESSAGE.get(status, ""))
     if status == "solved":
         return _checked(res, plan or [], check)
     if status == "error":
-        at_fault = problem_path if code in (30, 31) and "Parsing problem" in out else domain_path
-        _fd_failure(res, code, out, err, planner, at_fault)
+        _fd_failure(res, code, out, err, planner, domain_path)
     return res
 
 
