@@ -335,6 +335,26 @@ def test_padding_atoms_change_no_search():
         worker.close()
 
 
+def test_a_stage_over_its_memory_budget_gives_way_to_the_next():
+    from vkc_up.planners.grounding import ground
+    from vkc_up.planners.strips import compile_strips
+
+    task = compile_strips(ground(build_problem(rearrange(16, seed=0), "conventional"))[1]).to_lapkt()
+    goalcount = {"kind": "bfws", "bound": 1, "search": "BFWS-goalcount-only"}
+    worker = LapktWorker()
+    try:
+        # 1 MiB beyond what the fresh worker holds cannot hold the search's nodes: the stage stops
+        # unsolved, the next one runs in the same worker and solves the task
+        tight = worker.run([dict(goalcount, memory_budget_mb=1), goalcount], task, 60)["stages"]
+        assert [(st["solved"], st["over_budget"]) for st in tight] == [(False, True), (True, False)]
+        # and the worker keeps working, with the budget lifted
+        roomy = worker.run([dict(goalcount, memory_budget_mb=1024)], task, 60)["stages"]
+        assert roomy[0]["solved"] and not roomy[0]["over_budget"]
+        assert roomy[0]["plan"] == tight[1]["plan"]
+    finally:
+        worker.close()
+
+
 def test_node_counts_do_not_depend_on_what_the_worker_solved_before():
     # LAPKT sizes static scratch sets by the first task a process solves; a larger task in the same
     # worker overran them (heap corruption, perturbed counts). Workers now size BFWS's at start-up

@@ -30,6 +30,7 @@ _HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path[:] = [p for p in sys.path if os.path.abspath(p or ".") != _HERE]
 
 import pickle  # noqa: E402
+from contextlib import contextmanager  # noqa: E402
 import re  # noqa: E402
 import struct  # noqa: E402
 import time  # noqa: E402
@@ -190,6 +191,49 @@ class _Stream:
         return {"atoms": self.atoms, "actions": self.actions, "init": request["init"], "goal": request["goal"]}
 
 
+@contextmanager
+def _memory_budget(budget_mb):
+    """Let the block allocate at most ``budget_mb`` MiB more address space (None: no budget).
+
+    The soft ``RLIMIT_AS`` is lowered to the current size plus the budget (never above the limit in
+    force) and restored afterwards, so that LAPKT's allocation beyond it raises ``std::bad_alloc``
+    (Python's ``MemoryError``). A budget in memory is a budget in search nodes: unlike a time
+    budget it ends the stage at the same point on a busy machine as on an idle one. It bounds the
+    growth of the address space: heap the process freed earlier (an earlier, larger search in the
+    same worker) is reused first, so a reused worker may give the stage somewhat more nodes.
+    """
+    if not budget_mb or not os.path.exists("/proc/self/statm"):
+        yield
+        return
+    import resource
+
+    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    with open("/proc/self/statm", encoding="ascii") as fh:
+        size = int(fh.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+    cap = size + (int(budget_mb) << 20)
+    for limit in (soft, hard):
+        if limit != resource.RLIM_INFINITY:
+            cap = min(cap, limit)
+    resource.setrlimit(resource.RLIMIT_AS, (cap, hard))
+    try:
+        yield
+    finally:
+        resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
+
+
+def _solve_within_budget(p, budget_mb) -> bool:
+    """Run the search; True when it stopped at its memory budget (std::bad_alloc), which then gives way
+    to the next stage. Without a budget a failed allocation is an error of the request."""
+    try:
+        with _memory_budget(budget_mb):
+            p.solve()
+    except MemoryError:
+        if not budget_mb:
+            raise
+        return True
+    return False
+
+
 def _run_stage(stage: dict, task: dict | None, tmpdir: str, n: int, loaded=None) -> dict:
     """Run one search stage; ``loaded`` is ``(planner, load_s, load_cpu_s)`` of a streamed task."""
     kind = stage["kind"]
@@ -224,7 +268,7 @@ def _run_stage(stage: dict, task: dict | None, tmpdir: str, n: int, loaded=None)
     try:
         t1 = time.perf_counter()
         p.setup(bool(stage.get("match_tree", False)))
-        p.solve()
+        over_budget = _solve_within_budget(p, stage.get("memory_budget_mb"))
         t2 = time.perf_counter()
     finally:
         os.dup2(saved[0], 1)
@@ -247,12 +291,13 @@ def _run_stage(stage: dict, task: dict | None, tmpdir: str, n: int, loaded=None)
         if found:
             stats[key] = float(found[-1])
     not_found = ("NOT I-REACHABLE" in out) or ("NOTFOUND" in out) or ("No Solution" in out)
-    solved = bool(plan) or (not not_found and "Plan found" in out)
+    solved = not over_budget and (bool(plan) or (not not_found and "Plan found" in out))
     return {
         "kind": kind,
         "bound": stage.get("bound"),
         "search": stage.get("search"),
         "solved": solved,
+        "over_budget": over_budget,
         "plan": plan,
         "stats": stats,
         "time_load_s": t1 - t0,

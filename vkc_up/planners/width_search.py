@@ -8,8 +8,8 @@ for the first time); if none finds a plan, a breadth-first search without width 
 and stops at the first that solves; if none does, LAPKT's ``BRFS_Planner`` runs (``brfs=false`` skips it).
 ``siw`` is Serialized IW (IW on one goal atom at a time, LAPKT's ``SIW_Planner``, width cap
 ``max_width``); ``bfws`` is best-first width search (LAPKT's ``BFWS``): by default 1-BFWS, then
-BFWS(w, #g) if it finds no plan (:data:`DUAL_SEARCH`); ``bfws:search=k-BFWS`` is k-BFWS alone with
-novelty bound ``max_width``.
+BFWS(w, #g) within a memory budget, then k-BFWS with novelty bound ``max_width``, each only if the one
+before found no plan (:data:`DUAL_SEARCH`); ``bfws:search=k-BFWS`` is k-BFWS alone.
 
 The pipeline of :func:`solve`:
 
@@ -54,12 +54,22 @@ from vkc_up.planners.names import DEFAULT_PLANNER, WIDTH_SEARCH_VARIANTS as VARI
 from vkc_up.planners.result import PlanResult, PlanStats
 from vkc_up.planners.strips import encode_actions
 
-#: The two-stage BFWS search (the default): LAPKT's 1-BFWS (states of novelty > 1 pruned), and if it
-#: stops without a plan, LAPKT's BFWS(w, #g) with novelty measured on single atoms and nothing pruned.
-#: 1-BFWS solves the VKC encoding with fewer nodes than k-BFWS; the conventional encoding's extra
-#: move / reach steps need more than novelty 1 admits, and there the goal-count fallback ranks states
-#: far better than k-BFWS's relaxed-plan counts (fewer nodes and shorter plans).
+#: The staged BFWS search (the default), each stage run only if the one before found no plan:
+#:
+#: 1. LAPKT's 1-BFWS (states of novelty > 1 pruned): it solves the VKC encoding with fewer nodes than
+#:    k-BFWS;
+#: 2. LAPKT's BFWS(w, #g), novelty of single atoms, nothing pruned, within :data:`GOALCOUNT_BUDGET_MB`:
+#:    the conventional encoding's extra move / reach steps need more than novelty 1 admits, and there
+#:    goal counting ranks states far better than k-BFWS's relaxed-plan counts (fewer nodes, shorter
+#:    plans); on tasks with few goal atoms (IPC citycar) it is no guide and exhausts any memory, hence
+#:    the budget;
+#: 3. k-BFWS with novelty bound ``max_width``, the single search this one improves on.
 DUAL_SEARCH = "DUAL-goalcount"
+
+#: Memory budget of the goal-count stage of :data:`DUAL_SEARCH`, in MiB: about 7 million search nodes,
+#: enough for the conventional rearrangement with 64 objects, and a few seconds on a task where goal
+#: counting does not guide the search.
+GOALCOUNT_BUDGET_MB = 1024
 
 BFWS_SEARCHES = (DUAL_SEARCH, "k-BFWS", "BFWS-f5", "BFWS-goalcount-only", "BFWS-f5-initstate-relevant",
                  "BFWS-f5-landmarks")
@@ -72,8 +82,8 @@ class WidthSearchOptions:
     Attributes:
         variant: ``iws`` (IW(1..max_width), then BrFS), ``siw`` or ``bfws``. Default ``iws``.
         max_width: the largest width tried (IW / SIW) or the novelty bound (BFWS); at least 1.
-            Default 2, as in the paper's recipe. The :data:`DUAL_SEARCH` of ``bfws`` has fixed
-            bounds (both of its stages measure the novelty of single atoms) and does not read it.
+            Default 2, as in the paper's recipe. In the :data:`DUAL_SEARCH` of ``bfws`` it bounds the
+            last stage (k-BFWS); the first two measure the novelty of single atoms.
         brfs: run the unbounded breadth-first search when IW(1..max_width) fails (``iws`` only).
             Default True.
         search: the BFWS search (``bfws`` only), one of :data:`BFWS_SEARCHES`: :data:`DUAL_SEARCH`
@@ -204,7 +214,9 @@ def _search_stages(options: WidthSearchOptions) -> list[dict]:
         return [{"kind": "siw", "bound": options.max_width}]
     if options.search == DUAL_SEARCH:
         stages = [{"kind": "bfws", "bound": 1, "search": "1-BFWS"},
-                  {"kind": "bfws", "bound": 1, "search": "BFWS-goalcount-only"}]
+                  {"kind": "bfws", "bound": 1, "search": "BFWS-goalcount-only",
+                   "memory_budget_mb": GOALCOUNT_BUDGET_MB},
+                  {"kind": "bfws", "bound": options.max_width, "search": "k-BFWS"}]
     else:
         stages = [{"kind": "bfws", "bound": options.max_width, "search": options.search}]
     if options.plan_length_bound:
@@ -482,6 +494,7 @@ class _Run:
         stats.nodes_expanded = int(sum(s["stats"].get("expanded", 0) for s in stages))
         stats.extra["stages"] = [
             {"kind": s["kind"], "bound": s.get("bound"), "search": s.get("search"), "solved": s["solved"],
+             "over_budget": s.get("over_budget", False),
              "generated": int(s["stats"].get("generated", 0)), "expanded": int(s["stats"].get("expanded", 0)),
              "lapkt_search_s": s["stats"].get("lapkt_time"), "lapkt_load_s": s["time_load_s"],
              "lapkt_setup_solve_s": s["time_solve_s"], "cpu_s": s.get("cpu_s"), "cpu_load_s": s.get("cpu_load_s")}
@@ -546,7 +559,7 @@ def plan_in_original(lifted, ground_actions) -> Any:
 def _search_label(opts: WidthSearchOptions) -> str:
     """How a not-found message names the search: the variant and the bound or search it ran."""
     if opts.variant == "bfws" and opts.search == DUAL_SEARCH:
-        return f"bfws ({DUAL_SEARCH}: 1-BFWS, then BFWS(w, #g))"
+        return f"bfws ({DUAL_SEARCH}: 1-BFWS, BFWS(w, #g), k-BFWS with max_width={opts.max_width})"
     if opts.variant == "bfws":
         return f"bfws ({opts.search}) with max_width={opts.max_width}"
     return f"{opts.variant} with max_width={opts.max_width}"
