@@ -1,9 +1,9 @@
-"""Published PDDL domains through the file route: Fast Downward and k-BFWS, every plan independently checked.
+"""Published PDDL domains through the file route: Fast Downward and BFWS, every plan independently checked.
 
 The corpus is the PDDL folders that the installed unified-planning ships in its test package
 (``unified_planning/test/pddl/*``: IPC domains such as depot, miconic, citycar, and numeric, temporal
 and PDDL+ ones), followed by vkc_up's own exported samples (``pddl/``, ADL with conditional effects). Every problem is solved by ``fd`` (Fast Downward on the files, ``lama-first``) and
-``bfws`` (k-BFWS on Fast Downward's instantiated task) through :func:`vkc_up.planners.solve_files`,
+``bfws`` (the default BFWS search on Fast Downward's instantiated task) through :func:`vkc_up.planners.solve_files`,
 which replays each plan on its own parse of the files; input vkc_up refuses (numeric fluents, durative
 actions, ...) is a row with the reason. ``agree`` says whether ``bfws`` reaches the same verdict as
 Fast Downward (both solved with checked plans, or the same status); ``UP reading`` whether

@@ -185,7 +185,7 @@ class SIWEngine(_WidthSearchEngine):
 
 
 class BFWSEngine(_WidthSearchEngine, AnytimePlannerMixin):
-    """Best-First Width Search (LAPKT's k-BFWS by default); also an anytime planner.
+    """Best-First Width Search (by default 1-BFWS, then BFWS(w, #g), then k-BFWS); also an anytime planner.
 
     As an anytime planner it solves the problem, then again with every state reached by as many
     actions as the last plan pruned (LAPKT's ``cost_bound`` with unit costs), and yields each plan
