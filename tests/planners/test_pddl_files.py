@@ -271,10 +271,12 @@ def test_fd_route_statuses_and_errors_are_one_line(tmp_path):
         solve_files(*never, "fd:fastest")
 
 
-def test_fd_route_timeout_kills_the_search(tmp_path):
+@pytest.mark.slow
+def test_fd_route_timeout_is_a_status_with_every_second_counted(tmp_path):
     citycar = Path(__import__("unified_planning.test.pddl", fromlist=["x"]).__file__).parent / "citycar"
     res = solve_files(str(citycar / "domain.pddl"), str(citycar / "problem.pddl"), "fd:astar-blind",
                       timeout_s=1.5)
     assert res.status == "timeout" and res.plan == []
+    assert res.stats.time_total_s >= 1.5 * 0.99  # stopped by the limit, and the whole call counted
     assert res.stats.time_total_s == pytest.approx(res.stats.time_build_s + res.stats.time_ground_s
                                                    + res.stats.time_search_s)

@@ -335,6 +335,7 @@ def test_padding_atoms_change_no_search():
         worker.close()
 
 
+@pytest.mark.slow
 def test_a_stage_over_its_memory_budget_gives_way_to_the_next():
     from vkc_up.planners.grounding import ground
     from vkc_up.planners.strips import compile_strips
