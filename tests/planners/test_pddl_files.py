@@ -280,3 +280,42 @@ def test_fd_route_timeout_is_a_status_with_every_second_counted(tmp_path):
     assert res.stats.time_total_s >= 1.5 * 0.99  # stopped by the limit, and the whole call counted
     assert res.stats.time_total_s == pytest.approx(res.stats.time_build_s + res.stats.time_ground_s
                                                    + res.stats.time_search_s)
+
+
+def _processes_naming(text: str) -> list[int]:
+    pids = []
+    for entry in Path("/proc").iterdir():
+        try:
+            if entry.name.isdigit() and text in (entry / "cmdline").read_bytes().decode(errors="replace"):
+                pids.append(int(entry.name))
+        except OSError:
+            continue
+    return pids
+
+
+@pytest.mark.slow
+def test_fd_search_binary_dies_with_an_interrupted_caller(tmp_path):
+    import signal
+
+    from vkc_up.planners import fd_direct
+
+    class Interrupted(Exception):
+        pass
+
+    def interrupt(signum, frame):
+        raise Interrupted
+
+    citycar = Path(__import__("unified_planning.test.pddl", fromlist=["x"]).__file__).parent / "citycar"
+    sas = fd_direct.translate((citycar / "domain.pddl").read_text().splitlines(),
+                              (citycar / "problem.pddl").read_text().splitlines())
+    plan = str(tmp_path / "interrupted_plan")
+    cmd = fd_direct.search_command(None, "astar(blind())", plan)
+    previous = signal.signal(signal.SIGALRM, interrupt)
+    signal.setitimer(signal.ITIMER_REAL, 1.0)
+    try:
+        with pytest.raises(Interrupted):
+            fd_direct.run_search(cmd, sas, str(tmp_path), None)
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+    assert _processes_naming(plan) == []

@@ -106,7 +106,7 @@ def run_search(cmd: list[str], sas_text: str, folder: str, timeout_s: float | No
 
     Returns:
         ``(exit code, stdout, stderr)``; the code is None when ``timeout_s`` ran out and the process
-        group was killed.
+        group was killed. An exception while waiting (``KeyboardInterrupt``) kills the group too.
     """
     proc = subprocess.Popen(cmd, cwd=folder, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
@@ -117,3 +117,7 @@ def run_search(cmd: list[str], sas_text: str, folder: str, timeout_s: float | No
         os.killpg(proc.pid, signal.SIGKILL)
         out, err = proc.communicate()
         return None, out, err
+    except BaseException:  # Ctrl-C or a caller's timer: its own session would outlive us otherwise
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        raise
