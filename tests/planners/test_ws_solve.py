@@ -48,6 +48,25 @@ def test_iws_reports_the_width_or_the_breadth_first_fallback():
     assert res.stats.nodes_generated == sum(st["generated"] for st in res.stats.extra["stages"])
 
 
+def test_default_bfws_falls_back_from_1_bfws_to_the_goal_count_search():
+    # rearrange(6, seed=1), conventional: 1-BFWS prunes every way to the goal; BFWS(w, #g) solves it
+    problem = build_problem(rearrange(6, seed=1), "conventional")
+    res = solve(problem, "bfws", timeout_s=20)
+    assert res.solved and res.stats.time_validate_s > 0
+    stages = res.stats.extra["stages"]
+    assert [(st["search"], st["solved"]) for st in stages] == [("1-BFWS", False), ("BFWS-goalcount-only", True)]
+    assert res.stats.nodes_generated == sum(st["generated"] for st in stages)
+    # a task 1-BFWS solves ends there
+    res = solve(build_problem(rearrange(3, seed=2), "vkc"), "bfws", timeout_s=20)
+    assert res.solved and [st["search"] for st in res.stats.extra["stages"]] == ["1-BFWS"]
+
+
+def test_k_bfws_alone_stays_reachable_by_name():
+    res = solve(build_problem(rearrange(6, seed=1), "conventional"), "bfws:search=k-BFWS", timeout_s=20)
+    assert res.solved
+    assert [(st["search"], st["bound"]) for st in res.stats.extra["stages"]] == [("k-BFWS", 2)]
+
+
 def test_incomplete_variant_reports_not_found_not_unsolvable():
     # IW(1) without the breadth-first fallback on a task that needs width 2
     res = solve(build_problem(rearrange(3, seed=0), "vkc"), "iws:max_width=1,brfs=false")
@@ -312,6 +331,27 @@ def test_padding_atoms_change_no_search():
             a, b = (worker.run(stages, t, 30)["stages"][0] for t in (task, padded))
             assert a["solved"] and a["plan"] == b["plan"]
             assert a["stats"]["generated"] == b["stats"]["generated"]
+    finally:
+        worker.close()
+
+
+@pytest.mark.slow
+def test_a_stage_over_its_memory_budget_gives_way_to_the_next():
+    from vkc_up.planners.grounding import ground
+    from vkc_up.planners.strips import compile_strips
+
+    task = compile_strips(ground(build_problem(rearrange(16, seed=0), "conventional"))[1]).to_lapkt()
+    goalcount = {"kind": "bfws", "bound": 1, "search": "BFWS-goalcount-only"}
+    worker = LapktWorker()
+    try:
+        # 1 MiB beyond what the fresh worker holds cannot hold the search's nodes: the stage stops
+        # unsolved, the next one runs in the same worker and solves the task
+        tight = worker.run([dict(goalcount, memory_budget_mb=1), goalcount], task, 60)["stages"]
+        assert [(st["solved"], st["over_budget"]) for st in tight] == [(False, True), (True, False)]
+        # and the worker keeps working, with the budget lifted
+        roomy = worker.run([dict(goalcount, memory_budget_mb=1024)], task, 60)["stages"]
+        assert roomy[0]["solved"] and not roomy[0]["over_budget"]
+        assert roomy[0]["plan"] == tight[1]["plan"]
     finally:
         worker.close()
 
