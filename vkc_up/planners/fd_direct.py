@@ -33,23 +33,15 @@ def translate(domain_lines, problem_lines) -> str:
         checks); callers name the file.
     """
     from fast_downward.translate.main import pddl_to_sas
-    from fast_downward.translate.normalize import normalize
-    from fast_downward.translate.options import set_options
-    from fast_downward.translate.pddl_parser import lisp_parser, parsing_functions
 
-    saved = sys.stdout
-    sys.stdout = io.StringIO()  # the translator reports its progress on stdout
-    try:
-        set_options(["domain.pddl", "problem.pddl"])
-        task = parsing_functions.parse_task(lisp_parser.parse_nested_list(domain_lines),
-                                            lisp_parser.parse_nested_list(problem_lines))
-        normalize(task)
-        sas_task = pddl_to_sas(task)
+    from vkc_up.planners.fd_route import fd_translator
+
+    def to_sas_text(task) -> str:
         out = io.StringIO()
-        sas_task.output(out)
-    finally:
-        sys.stdout = saved
-    return out.getvalue()
+        pddl_to_sas(task).output(out)
+        return out.getvalue()
+
+    return fd_translator(domain_lines, problem_lines, to_sas_text)[1]
 
 
 def _downward_dir() -> Path:

@@ -9,26 +9,27 @@ from __future__ import annotations
 
 import io
 import sys
-from typing import Any
+from typing import Any, Callable
 
 from vkc_up.planners.strips import CondEffect, GroundAction, GroundTask
 from vkc_up.planners.up_reader import LiftedTask
 
-def fd_explore(domain_lines, problem_lines) -> tuple[Any, tuple]:
-    """Fast Downward's front end in this process: parse, normalise, relaxed exploration.
+def fd_translator(domain_lines, problem_lines, step: Callable[[Any], Any]) -> tuple[Any, Any]:
+    """Fast Downward's translator in this process: parse and normalise the texts, then ``step(task)``.
+
+    The translator reports its progress on stdout; it is kept off ours for the whole call.
 
     Args:
         domain_lines / problem_lines: the PDDL texts as iterables of lines.
+        step: what to do with the normalised ``pddl.Task`` (explore it, translate it to SAS, ...).
 
     Returns:
-        ``(task, explore_result)``: the normalised ``pddl.Task`` and ``instantiate.explore``'s tuple
-        ``(relaxed_reachable, fluent_atoms, actions, goal_literals, axioms, parameters)``.
+        ``(task, step(task))``.
 
     Raises:
         fast_downward.translate.pddl_parser.ParseError (or SystemExit from the translator's own input
         checks); callers name the file.
     """
-    from fast_downward.translate.instantiate import explore
     from fast_downward.translate.normalize import normalize
     from fast_downward.translate.options import set_options
     from fast_downward.translate.pddl_parser import lisp_parser, parsing_functions
@@ -40,10 +41,23 @@ def fd_explore(domain_lines, problem_lines) -> tuple[Any, tuple]:
         task = parsing_functions.parse_task(lisp_parser.parse_nested_list(domain_lines),
                                             lisp_parser.parse_nested_list(problem_lines))
         normalize(task)
-        result = explore(task)
+        result = step(task)
     finally:
         sys.stdout = saved
     return task, result
+
+
+def fd_explore(domain_lines, problem_lines) -> tuple[Any, tuple]:
+    """Fast Downward's front end in this process: parse, normalise, relaxed exploration.
+
+    Returns:
+        ``(task, explore_result)``: the normalised ``pddl.Task`` and ``instantiate.explore``'s tuple
+        ``(relaxed_reachable, fluent_atoms, actions, goal_literals, axioms, parameters)``; errors as
+        :func:`fd_translator`'s.
+    """
+    from fast_downward.translate.instantiate import explore
+
+    return fd_translator(domain_lines, problem_lines, explore)
 
 
 def fd_reachable_actions(problem) -> tuple[Any, list, Any]:

@@ -171,15 +171,19 @@ def _solve_lapkt(domain_path, problem_path, planner, deadline: Deadline, label, 
             task, result = fd_front_end(domain_path, problem_path)
             ground = fd_ground.ground_task(task, result)
     except DeadlineExceeded as err:
-        spent = time.perf_counter() - start
-        return PlanResult("timeout", planner, label, stats=PlanStats(time_build_s=build, time_ground_s=spent,
-                                                                      time_total_s=build + spent),
-                          message=str(err))
+        return _front_end_timeout(err, planner, label, build, time.perf_counter() - start)
     spent = time.perf_counter() - start
     source = GroundSource(ground, fd_ground.plan_strings, check, spent)
     left = deadline.remaining()
     return solve_ground(source, planner, timeout_s=None if left is None else max(left, 1e-3), domain=label,
                         time_build_s=build)
+
+
+def _front_end_timeout(err, planner: str, label: str, build: float, spent: float) -> PlanResult:
+    """The result of a call whose deadline ran out in Fast Downward's front end (``spent`` seconds)."""
+    return PlanResult("timeout", planner, label, stats=PlanStats(time_build_s=build, time_ground_s=spent,
+                                                                  time_total_s=build + spent),
+                      message=str(err))
 
 
 def _read_plan(folder: str) -> list[str] | None:
@@ -202,10 +206,7 @@ def _solve_fd(domain_path, problem_path, planner, deadline: Deadline, label, bui
         with deadline.interrupting("translating"):
             sas = fd_front_end(domain_path, problem_path, fd_direct.translate)
     except DeadlineExceeded as err:
-        spent = time.perf_counter() - start
-        return PlanResult("timeout", planner, label, stats=PlanStats(time_build_s=build, time_ground_s=spent,
-                                                                      time_total_s=build + spent),
-                          message=str(err))
+        return _front_end_timeout(err, planner, label, build, time.perf_counter() - start)
     ground = time.perf_counter() - start
     with tempfile.TemporaryDirectory(prefix="vkc_up_fd_") as folder:
         cmd = fd_direct.search_command(cfg.alias, cfg.search, os.path.join(folder, "plan"))
