@@ -67,7 +67,7 @@ def test_unsolvable_is_a_status_not_a_crash(tmp_path, capsys):
     d["goal"] = {"ball_1": "table_2", "ball_2": "table_1"}
     path = tmp_path / "swap.yaml"
     path.write_text(yaml.safe_dump(d))
-    # Fast Downward's complete search proves it; the default planner (k-BFWS, incomplete) only fails
+    # Fast Downward's complete search proves it; the default planner (staged BFWS, incomplete) only fails
     code, out, err = run(["plan", "--task", str(path), "--planner", "fd", "--json"], capsys)
     assert code == 1 and json.loads(out)["status"] == "unsolvable"
     code, out, err = run(["plan", "--task", str(path), "--planner", "fd"], capsys)

@@ -19,8 +19,8 @@
 actions UP reads differently from Fast Downward (see :func:`cross_check`).
 
 Statuses are those of :mod:`vkc_up.planners.result`; Fast Downward's exit codes map to them as: 0-3
-``solved``, 10 and 11 ``unsolvable`` (proven), 12 and 13 ``not_found`` (incomplete search), 21, 23, 24
-and 232 (the driver's CPU limit) ``timeout``; an input error of the translator is a :class:`PlanningError`.
+``solved``, 10 and 11 ``unsolvable`` (proven), 12 and 13 ``not_found`` (incomplete search), 21, 23 and 24
+``timeout``; an input error of the translator (which runs in this process) is a :class:`PlanningError`.
 """
 
 from __future__ import annotations
@@ -35,10 +35,7 @@ from vkc_up.planners.names import DEFAULT_PLANNER, WIDTH_SEARCH_VARIANTS
 from vkc_up.planners.result import PlanResult, PlanStats
 
 _FD_STATUS = {0: "solved", 1: "solved", 2: "solved", 3: "solved", 10: "unsolvable", 11: "unsolvable",
-              12: "not_found", 13: "not_found", 21: "timeout", 23: "timeout", 24: "timeout",
-              # SIGXCPU (-24 as an exit status): the CPU limit the driver derives from
-              # --overall-time-limit stopped it, which happens before any output on budgets near 1 s
-              232: "timeout"}
+              12: "not_found", 13: "not_found", 21: "timeout", 23: "timeout", 24: "timeout"}
 _FD_MESSAGE = {"unsolvable": "Fast Downward proved the problem unsolvable",
                "not_found": "Fast Downward's incomplete search stopped without a plan",
                "timeout": "Fast Downward ran out of time"}
@@ -233,10 +230,7 @@ def _fd_failure(res: PlanResult, code, out: str, err: str, planner: str, path: s
     skip = ("INFO", "[t=", "Parsing", "->", "Driver aborting", "translate exit code", "search exit code", "File ")
     lines = [ln.strip() for ln in (out + "\n" + err).splitlines()
              if ln.strip() and not ln.strip().startswith(skip) and "Traceback" not in ln]
-    line = " ".join(lines[:3]) if code in (30, 31) else next(
-        (ln for ln in reversed(lines) if "error" in ln.lower()), lines[-1] if lines else "no output")
-    if code in (30, 31):
-        raise PlanningError(f"{path}: Fast Downward's translator rejects the file: {line}")
+    line = next((ln for ln in reversed(lines) if "error" in ln.lower()), lines[-1] if lines else "no output")
     if code == 34:  # the search configuration cannot take the task (e.g. lmcut and conditional effects)
         why = next((ln for ln in lines if "does not support" in ln), line)
         raise PlanningError(f"Fast Downward's {planner!r} cannot solve {path}: {why}")
