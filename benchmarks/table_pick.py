@@ -3,8 +3,8 @@
 A user's scene names tables and an object, not the places the robot should stand, so whole-body IK
 must find the base by itself. Each trial generates such a scene from its seed: 2-3 tables (boxes, or
 PyBullet's ``table/table.urdf`` with ``--pybullet-tables``) scattered in a 7 x 7 m room, a cube on the
-first table at a random spot 0.1-0.5 m from one of its edges, the robot (``husky_ur5e``) at a random
-collision-free start, and **no base pose anywhere in the spec**. The pick ``(pick-vkc cube on_table
+first table at a random spot 0.1-0.5 m from one of its edges, the robot (``--robot``, default
+``husky_ur5e``) at a random collision-free start, and **no base pose anywhere in the spec**. The pick ``(pick-vkc cube on_table
 vkc)`` runs through :meth:`ActionRunner.execute` (IK + RRT-Connect, the default options), and the
 trial records success, pick time, IK time and RRT time.
 
@@ -82,8 +82,9 @@ def _obstacle(i: int, t: dict, pybullet_tables: bool) -> dict:
             "pose": {"xyz": [t["xy"][0], t["xy"][1], t["size"][2] / 2], "yaw": yaw}}
 
 
-def scene(seed: int, pybullet_tables: bool = False) -> tuple[dict, float]:
-    """The spec (plain data) of trial ``seed`` and the cube's distance from its table's edge."""
+def scene(seed: int, pybullet_tables: bool = False, robot: str = "husky_ur5e") -> tuple[dict, float]:
+    """The spec (plain data) of trial ``seed`` with ``robot`` (a shipped name or a robot file) and the
+    cube's distance from its table's edge; the scene does not depend on the robot."""
     rng = np.random.default_rng(seed)
     tables = _tables(rng, int(rng.integers(2, 4)))
     if pybullet_tables:
@@ -95,7 +96,7 @@ def scene(seed: int, pybullet_tables: bool = False) -> tuple[dict, float]:
 
     spec = {
         "name": f"table_pick_{seed}",
-        "robot": {"model": "husky_ur5e", "base": [0.0, 0.0, 0.0]},
+        "robot": {"model": robot, "base": [0.0, 0.0, 0.0]},
         "objects": [{"name": "cube", "kind": "rigid", "model": "cube", "params": {"size": CUBE},
                      "grasp": {"link": "cube_cube_link", "xyz": list(TOP_GRASP.xyz),
                                "quat": list(TOP_GRASP.quat)}}],
@@ -123,12 +124,12 @@ def _session(task, rng: np.random.Generator):
     raise RuntimeError(f"{task.name}: no collision-free start found")
 
 
-def trial(seed: int, pybullet_tables: bool) -> dict:
+def trial(seed: int, pybullet_tables: bool, robot: str = "husky_ur5e") -> dict:
     """One generated scene, one pick; the figures of the result."""
     from vkc_up.motion.actions import ActionRunner
     from vkc_up.scene import TaskSpec
 
-    data, d = scene(seed, pybullet_tables)
+    data, d = scene(seed, pybullet_tables, robot)
     task = TaskSpec.from_dict(data)
     s, base = _session(task, np.random.default_rng(seed + 10_000))
     try:
@@ -153,7 +154,7 @@ def _stats(values: list[float]) -> dict:
 
 def summarise(rows: list[dict], args, load: tuple[float, ...] = ()) -> dict:
     rest = [r for r in rows if not r["out_of_reach"]]
-    return {"load_average_1_5_15": [round(x, 2) for x in load],"trials": len(rows), "success_rate": sum(r["success"] for r in rows) / max(1, len(rows)),
+    return {"robot": args.robot, "load_average_1_5_15": [round(x, 2) for x in load], "trials": len(rows), "success_rate": sum(r["success"] for r in rows) / max(1, len(rows)),
             "out_of_reach": len(rows) - len(rest),
             "success_rate_not_out_of_reach": sum(r["success"] for r in rest) / max(1, len(rest)),
             "pick_s": _stats([r["pick_s"] for r in rows]),
@@ -170,7 +171,7 @@ def markdown(summary: dict, tag: str) -> str:
         return "-" if x is None else f"{x:.2f}"
 
     lines = [f"# table_pick ({tag})", "",
-             f"{summary['trials']} trials, tables: {summary['tables']}, success "
+             f"{summary['trials']} trials, robot {summary['robot']}, tables: {summary['tables']}, success "
              f"{summary['success_rate'] * 100:.0f} %; {summary['out_of_reach']} out of reach (failed at "
              f"once), success on the others {summary['success_rate_not_out_of_reach'] * 100:.0f} %; "
              f"load average (1, 5, 15 min) up to {summary['load_average_1_5_15']}", "",
@@ -190,13 +191,14 @@ def main(argv=None) -> int:
     p.add_argument("--trials", type=int, default=20)
     p.add_argument("--seed", type=int, default=0, help="first trial's seed")
     p.add_argument("--pybullet-tables", action="store_true", help="tables from pybullet_data table.urdf")
+    p.add_argument("--robot", default="husky_ur5e", help="shipped robot name or robot file (default husky_ur5e)")
     p.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
     p.add_argument("--tag", default="table_pick", help="stem of the result files")
     args = p.parse_args(argv)
     rows = []
     load = os.getloadavg()  # other processes share the machine: the figures are read beside it
     for k in range(args.trials):
-        rows.append(trial(args.seed + k, args.pybullet_tables))
+        rows.append(trial(args.seed + k, args.pybullet_tables, args.robot))
         r = rows[-1]
         print(f"trial {r['seed']}: {'ok' if r['success'] else 'OUT' if r['out_of_reach'] else 'FAIL'} "
               f"{r['pick_s']:.2f} s "
