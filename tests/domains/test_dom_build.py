@@ -47,10 +47,10 @@ def test_validator_rejects_physically_wrong_arena_plans():
 
     pb = build_problem(get_task("arena"), "vkc")
     # the cube under the table cannot be reached by the bare hand
-    with pytest.raises(PlanningError, match=r"1-th action instance pick-vkc\(marker0"):
+    with pytest.raises(PlanningError, match=r"step 1 \(pick-vkc marker0 "):
         validate_plan(pb, _plan(pb, ["(pick-vkc marker0 loc_under_table0 vkc)"]))
     # a cube held through the stick cannot be lifted into the cabinet, even an open one
-    with pytest.raises(PlanningError, match=r"place-vkc\(marker0, loc_cabinet_room, vkc\)"):
+    with pytest.raises(PlanningError, match=r"step 5 \(place-vkc marker0 loc_cabinet_room vkc\)"):
         validate_plan(pb, _plan(pb, [
             "(pick-vkc cabinet0 cabinet0_closed vkc)", "(place-vkc cabinet0 cabinet0_opened vkc)",
             "(pick-vkc stick0 loc_on_table1 vkc)", "(pick-vkc marker0 loc_under_table0 vkc)",

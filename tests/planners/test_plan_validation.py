@@ -1,4 +1,4 @@
-"""Every plan passes UP's validator before `solve` returns it: corrupt plans are rejected, naming the step."""
+"""Every plan passes the plan check before `solve` returns it: corrupt plans are rejected, naming the step."""
 
 import pytest
 from unified_planning.plans import SequentialPlan
@@ -28,7 +28,7 @@ def test_a_step_whose_precondition_fails_is_rejected_and_named(solved):
     steps = res.up_plan.actions
     assert str(steps[0]).startswith("pick-vkc") and str(steps[1]).startswith("place-vkc")
     corrupt = SequentialPlan(steps[1:], problem.environment)  # place before the pick it needs
-    with pytest.raises(PlanningError, match=r"Preconditions \[carry\(.*\)\] of 1-th action instance place-vkc"):
+    with pytest.raises(PlanningError, match=r"step 1 \(place-vkc .*\): precondition carry\(.*\) does not hold"):
         validate_plan(problem, corrupt)
 
 
@@ -37,5 +37,5 @@ def test_a_plan_that_misses_a_goal_is_rejected_and_names_the_goal(solved):
     last = res.up_plan.actions[-1]
     corrupt = SequentialPlan(res.up_plan.actions[:-1], problem.environment)
     obj, place = (str(p) for p in last.actual_parameters[:2])
-    with pytest.raises(PlanningError, match=rf"Goals \[.*objConf\({obj}, {place}\).*\] are not satisfied"):
+    with pytest.raises(PlanningError, match=rf"goal .*objConf\({obj}, {place}\).* does not hold"):
         validate_plan(problem, corrupt)

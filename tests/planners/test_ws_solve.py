@@ -12,7 +12,7 @@ from vkc_up.domains.generators import arena, drawer, rearrange
 from vkc_up.errors import PlanningError
 from vkc_up.planners import strips as strips_module
 from vkc_up.planners.lapkt_isolation import POOL, LapktCrashed, LapktWorker
-from vkc_up.planners.width_search import WidthSearchOptions, parse_planner, solve
+from vkc_up.planners.width_search import LOCAL_SEARCH, WidthSearchOptions, parse_planner, solve
 
 DATA = Path(__file__).parent / "data"
 
@@ -48,17 +48,20 @@ def test_iws_reports_the_width_or_the_breadth_first_fallback():
     assert res.stats.nodes_generated == sum(st["generated"] for st in res.stats.extra["stages"])
 
 
-def test_default_bfws_falls_back_from_1_bfws_to_the_goal_count_search():
-    # rearrange(6, seed=1), conventional: 1-BFWS prunes every way to the goal; BFWS(w, #g) solves it
+def test_default_bfws_falls_back_from_stage_0_and_1_bfws_to_the_goal_count_search():
+    # rearrange(6, seed=1), conventional: width 1 (in this process, then LAPKT's 1-BFWS) prunes every
+    # way to the goal; BFWS(w, #g) solves it
     problem = build_problem(rearrange(6, seed=1), "conventional")
     res = solve(problem, "bfws", timeout_s=20)
     assert res.solved and res.stats.time_validate_s > 0
     stages = res.stats.extra["stages"]
-    assert [(st["search"], st["solved"]) for st in stages] == [("1-BFWS", False), ("BFWS-goalcount-only", True)]
+    assert [(st["search"], st["solved"]) for st in stages] == [
+        (LOCAL_SEARCH, False), ("1-BFWS", False), ("BFWS-goalcount-only", True)]
     assert res.stats.nodes_generated == sum(st["generated"] for st in stages)
-    # a task 1-BFWS solves ends there
+    # a task stage 0 solves ends there, without LAPKT
     res = solve(build_problem(rearrange(3, seed=2), "vkc"), "bfws", timeout_s=20)
-    assert res.solved and [st["search"] for st in res.stats.extra["stages"]] == ["1-BFWS"]
+    assert res.solved and [st["search"] for st in res.stats.extra["stages"]] == [LOCAL_SEARCH]
+    assert res.stats.extra["solved_by"] == "local"
 
 
 def test_k_bfws_alone_stays_reachable_by_name():
@@ -182,6 +185,10 @@ def test_lapkt_segfault_on_a_batch_hand_over_becomes_an_error_row(monkeypatch):
     assert solve(problem, "bfws", timeout_s=20).solved
 
 
+#: the staged default without its stage 0, so that the task goes to the LAPKT worker
+LAPKT_DUAL = "bfws:local=false"
+
+
 def _kill_worker_after_first_actions(monkeypatch, times: int):
     """Make the worker die (SIGKILL) right after it received the first actions of the next
     ``times`` streamed tasks; returns the list of killed pids."""
@@ -210,10 +217,10 @@ def test_streamed_hand_over_survives_a_crash_of_a_reused_worker(monkeypatch):
     POOL.close_all()
     # LAPKT's node counts can depend (by a few nodes) on what its process solved before, so the
     # reference is a fresh worker's, like the one the crashed hand-over is replayed in
-    reference = solve(problem, "bfws")  # and it leaves a used worker in the pool
+    reference = solve(problem, LAPKT_DUAL)  # and it leaves a used worker in the pool
     assert reference.solved and reference.stats.extra["streamed"]
     killed = _kill_worker_after_first_actions(monkeypatch, 1)
-    res = solve(problem, "bfws")
+    res = solve(problem, LAPKT_DUAL)
     assert len(killed) == 1
     assert res.solved, res.message
     assert len(res.stats.extra["crashes"]) == 1  # replayed in a fresh worker
@@ -224,11 +231,11 @@ def test_streamed_hand_over_survives_a_crash_of_a_reused_worker(monkeypatch):
 def test_streamed_hand_over_crash_in_a_fresh_worker_is_an_error_row(monkeypatch):
     POOL.close_all()  # the next solve starts a fresh worker
     killed = _kill_worker_after_first_actions(monkeypatch, 1)
-    res = solve(build_problem(rearrange(8, seed=1), "vkc"), "bfws")
+    res = solve(build_problem(rearrange(8, seed=1), "vkc"), LAPKT_DUAL)
     assert len(killed) == 1
     assert res.status == "error" and "signal 9" in res.message
     monkeypatch.undo()
-    assert solve(build_problem(rearrange(2, seed=0), "vkc"), "bfws").solved
+    assert solve(build_problem(rearrange(2, seed=0), "vkc"), LAPKT_DUAL).solved
 
 
 def test_streamed_task_that_needs_no_search_leaves_the_worker_usable():
@@ -245,11 +252,11 @@ def test_streamed_task_that_needs_no_search_leaves_the_worker_usable():
     a.add_effect(q, True)
     pb.add_action(a)
     pb.add_goal(Not(q))
-    solve(build_problem(rearrange(2, seed=0), "vkc"), "bfws")
+    solve(build_problem(rearrange(2, seed=0), "vkc"), LAPKT_DUAL)
     pid = POOL._idle[-1].proc.pid
-    res = solve(pb, "bfws")
+    res = solve(pb, LAPKT_DUAL)
     assert res.solved and res.plan == [] and res.stats.extra["streamed"]
-    after = solve(build_problem(rearrange(2, seed=0), "vkc"), "bfws")
+    after = solve(build_problem(rearrange(2, seed=0), "vkc"), LAPKT_DUAL)
     assert after.solved and POOL._idle[-1].proc.pid == pid  # the same worker, still in step
 
 
@@ -367,7 +374,7 @@ def test_node_counts_do_not_depend_on_what_the_worker_solved_before():
         assert planner == "siw" or "crashes" not in res.stats.extra
         return res.stats.nodes_generated, POOL._idle[-1].proc.pid
 
-    for planner in ("bfws", "siw"):
+    for planner in (LAPKT_DUAL, "siw"):
         POOL.close_all()
         fresh, _ = run(12, 1, planner)
         POOL.close_all()
@@ -375,8 +382,8 @@ def test_node_counts_do_not_depend_on_what_the_worker_solved_before():
         grown, grown_pid = run(12, 1, planner)
         assert grown == fresh, planner
         # bfws: the worker was sized at start-up and is kept; siw: a worker sized for 2 objects is not
-        assert (grown_pid == small_pid) == (planner == "bfws"), planner
-        if planner == "bfws":
+        assert (grown_pid == small_pid) == (planner == LAPKT_DUAL), planner
+        if planner == LAPKT_DUAL:
             _, again_pid = run(3, 0, planner)
             assert again_pid == grown_pid  # a smaller task fits
 
@@ -401,8 +408,8 @@ def test_worker_fits_only_tasks_no_larger_than_its_first():
 @pytest.mark.parametrize("encoding", ["vkc", "conventional"])
 def test_streamed_and_one_shot_hand_over_give_the_same_search(encoding):
     problem = build_problem(rearrange(5, seed=2), encoding)
-    streamed = solve(problem, "bfws", timeout_s=30)
-    one_shot = solve(problem, "bfws:stream=false", timeout_s=30)
+    streamed = solve(problem, LAPKT_DUAL, timeout_s=30)
+    one_shot = solve(problem, LAPKT_DUAL + ",stream=false", timeout_s=30)
     assert streamed.stats.extra["streamed"] and not one_shot.stats.extra["streamed"]
     assert streamed.solved and one_shot.solved
     assert streamed.plan == one_shot.plan

@@ -1,4 +1,6 @@
-"""Plan validation with unified-planning's sequential plan validator."""
+"""Plan validation for unified-planning problems: our simulator on the user's problem
+(:mod:`vkc_up.planners.up_check`), or unified-planning's sequential plan validator where the simulator
+does not cover the problem."""
 
 from __future__ import annotations
 
@@ -8,11 +10,12 @@ from vkc_up.errors import PlanningError
 
 
 def validate_plan(problem, up_plan) -> float:
-    """Check ``up_plan`` against ``problem`` with UP's ``SequentialPlanValidator``.
+    """Check ``up_plan`` against ``problem`` by replaying it on the problem's own expressions.
 
-    The validator simulates the plan from the initial state (every precondition of every action holds
-    when it is applied; conditional and ``forall`` effects are applied as PDDL defines them) and checks
-    that the goal holds at the end.
+    Every precondition of every action holds when it is applied, conditional and ``forall`` effects
+    are applied as PDDL defines them, and the goal holds at the end. Classical problems with Boolean
+    fluents are replayed by :class:`~vkc_up.planners.up_check.PlanSimulator`; any other problem by
+    UP's ``SequentialPlanValidator``. Neither reads the compiled or grounded task a planner searched.
 
     Args:
         problem: a :class:`unified_planning.model.Problem`.
@@ -22,11 +25,25 @@ def validate_plan(problem, up_plan) -> float:
         The seconds the validation took.
 
     Raises:
-        PlanningError: if the validator rejects the plan; the message says which action or goal failed.
+        PlanningError: if the plan is rejected; the message names the failing step and condition (or
+            the goal).
     """
-    from unified_planning.engines.plan_validator import SequentialPlanValidator
+    from vkc_up.planners.up_check import PlanSimulator, Unsupported
 
     start = time.perf_counter()
+    try:
+        PlanSimulator(problem).check(up_plan)
+    except Unsupported:
+        return _validate_with_up(problem, up_plan, start)
+    except PlanningError as err:
+        raise PlanningError(f"the plan for {problem.name!r} is invalid: {err}") from None
+    return time.perf_counter() - start
+
+
+def _validate_with_up(problem, up_plan, start: float) -> float:
+    """UP's ``SequentialPlanValidator``; returns the seconds since ``start``."""
+    from unified_planning.engines.plan_validator import SequentialPlanValidator
+
     validator = SequentialPlanValidator()
     try:
         result = validator.validate(problem, up_plan)

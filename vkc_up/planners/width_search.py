@@ -56,6 +56,10 @@ from vkc_up.planners.strips import encode_actions
 
 #: The staged BFWS search (the default), each stage run only if the one before found no plan:
 #:
+#: 0. BFWS(1; #g, #r) of :mod:`vkc_up.planners.novelty_search`, in this process, within
+#:    :data:`LOCAL_BUDGET_PER_ACTION` generated states per ground action: its set-up and novelty tables
+#:    grow with the task's size, where LAPKT's BFWS set-up grows with atoms x actions (m^4 on the
+#:    rearrangements); when it solves, LAPKT is not needed at all;
 #: 1. LAPKT's 1-BFWS (states of novelty > 1 pruned): it solves the VKC encoding with fewer nodes than
 #:    k-BFWS;
 #: 2. LAPKT's BFWS(w, #g), novelty of single atoms, nothing pruned, within :data:`GOALCOUNT_BUDGET_MB`:
@@ -70,6 +74,14 @@ DUAL_SEARCH = "DUAL-goalcount"
 #: enough for the conventional rearrangement with 64 objects, and a few seconds on a task where goal
 #: counting does not guide the search.
 GOALCOUNT_BUDGET_MB = 1024
+
+#: Generated-state budget of stage 0 of :data:`DUAL_SEARCH`, per STRIPS action of the task (a count:
+#: the task decides where the stage stops): the VKC rearrangements need one to two; on a task where
+#: width 1 does not suffice (the conventional encoding) the stage gives way after a few passes'
+#: worth of the actions.
+LOCAL_BUDGET_PER_ACTION = 4
+LOCAL_BUDGET_MIN = 20_000
+LOCAL_SEARCH = "BFWS(1; #g, #r)"
 
 BFWS_SEARCHES = (DUAL_SEARCH, "k-BFWS", "BFWS-f5", "BFWS-goalcount-only", "BFWS-f5-initstate-relevant",
                  "BFWS-f5-landmarks")
@@ -97,6 +109,8 @@ class WidthSearchOptions:
         stream: hand the task to the LAPKT worker while grounding it, so that LAPKT loads it on a
             second core (see the module docstring). Default True; False hands it over once grounded
             (for one-core machines). Either way LAPKT gets the same task.
+        local: ``bfws`` with :data:`DUAL_SEARCH` only: run its stage 0 (BFWS(1; #g, #r) in this
+            process) before the LAPKT stages. Default True; False runs the LAPKT stages alone.
         plan_length_bound: ``bfws`` only: prune every state reached by this many actions or more
             (LAPKT's ``cost_bound`` with unit costs), so that only plans of fewer actions are found;
             0 for no bound. Default 0. The anytime ``bfws`` engine sets it to the length of its last
@@ -112,6 +126,7 @@ class WidthSearchOptions:
     memory_limit_mb: int = 4096
     match_tree: bool = False
     stream: bool = True
+    local: bool = True
     plan_length_bound: int = 0
 
     def __post_init__(self) -> None:
@@ -310,7 +325,13 @@ def prestart(planner: str) -> None:
         opts = parse_planner(planner)
     except PlanningError:
         return
-    POOL.prestart(worker_options(opts))
+    if not _local_first(opts):  # otherwise the worker is needed only when stage 0 fails
+        POOL.prestart(worker_options(opts))
+
+
+def _local_first(opts: WidthSearchOptions) -> bool:
+    """Whether a solve with ``opts`` starts with stage 0 of :data:`DUAL_SEARCH`, in this process."""
+    return opts.variant == "bfws" and opts.search == DUAL_SEARCH and opts.local and not opts.plan_length_bound
 
 
 class _Run:
@@ -333,12 +354,16 @@ class _Run:
         self.c0 = time.process_time()  # CPU seconds of this process and of the LAPKT worker
         self.t0 = time.perf_counter()
         self.worker_options = worker_options(opts)
-        self.held = [POOL.acquire(self.worker_options)]
         self.handover = StreamedTask(_stages(opts))
         self.kinds = [stage["kind"] for stage in _stages(opts)]
-        self.fresh = self.held[0].requests == 0
-        self.handover.attach(self.held[0])
         self.deadline = Deadline(timeout, start=self.t0)
+        self.local_stage: dict | None = None
+        self.local_first = _local_first(opts)
+        # with stage 0 first, a worker is taken only when the LAPKT stages run (search)
+        self.held = [] if self.local_first else [POOL.acquire(self.worker_options)]
+        self.fresh = bool(self.held) and self.held[0].requests == 0
+        if self.held:
+            self.handover.attach(self.held[0])
 
     def release(self) -> None:
         from vkc_up.planners.lapkt_isolation import POOL
@@ -389,6 +414,17 @@ class _Run:
             return self.finish_plan(lifted, ground_task, [], "")
         if not strips.actions:
             return self._nothing_to_search("unsolvable", "no action is applicable (relaxed reachability)")
+        try:
+            steps = self.search_local(strips)
+        except DeadlineExceeded as err:
+            return self.finish("timeout", str(err))
+        if steps is not None:
+            return self.finish_plan(lifted, ground_task, steps, "")
+        if self.local_first:
+            try:
+                self.hand_over(ground_task, strips)
+            except DeadlineExceeded as err:
+                return self.finish("timeout", str(err))
         reply = self.search(strips)
         if isinstance(reply, PlanResult):
             return reply
@@ -410,7 +446,9 @@ class _Run:
         from vkc_up.planners.strips import StripsStream, compile_strips
 
         opts, stats = self.opts, self.stats
-        sink = StripsStream(self.push) if opts.stream else None
+        # with stage 0 first, the task goes to LAPKT only if that stage fails (see hand_over); the
+        # stream then only compiles while grounding
+        sink = StripsStream(None if self.local_first else self.push) if opts.stream else None
         gc_was_enabled = gc.isenabled()
         gc.disable()  # grounding allocates ~10^5 small tuples and no cycles: the collector only costs
         try:
@@ -418,16 +456,13 @@ class _Run:
                 lifted, ground_task = None, self.source.task
             else:
                 lifted, ground_task = ground(self.problem, opts.grounder, sink=sink)
-            streamed = sink is not None and sink.started
-            if streamed:
+            streamed = sink is not None and sink.started and not self.local_first
+            if sink is not None and sink.started:
                 strips = sink.finish()
-            else:  # conditional effects or the fd grounder: compile the finished task, then hand it over
+            else:  # conditional effects or the fd grounder: compile the finished task
                 strips = compile_strips(ground_task)
-                if ground_task.goal_reachable and strips.actions and not strips.goal_holds_initially():
-                    self.push({"cmd": "atoms", "atoms": strips.atoms})
-                    chunk = 1024
-                    for i in range(0, len(strips.actions), chunk):
-                        self.push({"cmd": "actions", "flat": encode_actions(strips.actions[i:i + chunk])})
+            if not streamed and not self.local_first:
+                self.hand_over(ground_task, strips)
         finally:
             if gc_was_enabled:
                 gc.enable()
@@ -438,14 +473,54 @@ class _Run:
                             "grounder": ground_task.stats.get("grounder", opts.grounder)})
         return lifted, ground_task, strips
 
+    def search_local(self, strips) -> list[int] | None:
+        """Stage 0 of :data:`DUAL_SEARCH` (see there), in this process: the plan as ground-action
+        indices, or None (the LAPKT stages follow; the worker has been loading the task meanwhile)."""
+        opts, stats = self.opts, self.stats
+        if not self.local_first:
+            return None
+        from vkc_up.planners.novelty_search import search
+
+        t0 = time.perf_counter()
+        budget = max(LOCAL_BUDGET_MIN, LOCAL_BUDGET_PER_ACTION * len(strips.actions))
+        found = search(strips.actions, strips.init, strips.goal, budget,
+                       check=lambda: self.deadline.check("the bfws search"))
+        elapsed = time.perf_counter() - t0
+        stats.time_search_s = elapsed
+        self.local_stage = {"kind": "local", "bound": 1, "search": LOCAL_SEARCH, "solved": found.plan is not None,
+                            "over_budget": not found.exhausted and found.plan is None,
+                            "generated": found.generated, "expanded": found.expanded, "local_search_s": elapsed}
+        stats.nodes_generated, stats.nodes_expanded = found.generated, found.expanded
+        stats.extra["stages"] = [self.local_stage]
+        if found.plan is None:
+            return None
+        stats.extra["solved_by"] = "local"
+        stats.extra["search_plan_length"] = len(found.plan)
+        return [strips.action_origin[i] for i in found.plan]
+
+    def hand_over(self, ground_task, strips) -> None:
+        """Send the whole compiled task to the worker (when it was not streamed while grounding)."""
+        if ground_task.goal_reachable and strips.actions and not strips.goal_holds_initially():
+            self.push({"cmd": "atoms", "atoms": strips.atoms})
+            chunk = 1024
+            for i in range(0, len(strips.actions), chunk):
+                self.push({"cmd": "actions", "flat": encode_actions(strips.actions[i:i + chunk])})
+
     def search(self, strips):
         """Run the search stages in the worker: its reply, or the timeout / error result."""
         from vkc_up.planners.lapkt_isolation import POOL, LapktCrashed, LapktTimeout
 
         stats, timeout, opts = self.stats, self.timeout, self.opts
-        t1 = time.perf_counter()
-        if self.held and not self.held[0].fits(self.kinds, len(strips.atoms), len(strips.actions)):
-            self._fresh_worker()  # too many actions for its static scratch sets (see LapktWorker.fits)
+        t1 = time.perf_counter() - stats.time_search_s  # stage 0's time counts into the search
+        fits = not self.held or self.held[0].fits(self.kinds, len(strips.atoms), len(strips.actions))
+        if not self.held:  # stage 0 ran first: take a worker now
+            self.held.append(POOL.acquire(self.worker_options))
+            self.fresh = self.held[0].requests == 0
+            fits = self.held[0].fits(self.kinds, len(strips.atoms), len(strips.actions))
+            if fits:
+                self.handover.attach(self.held[0])  # sends the whole task
+        if not fits:
+            self._fresh_worker()  # too many atoms / actions for its static scratch sets (see LapktWorker.fits)
         crashes: list[str] = []
         timed_out = f"time limit of {timeout:g} s reached during the {opts.variant} search" if timeout else ""
         # LAPKT occasionally corrupts its heap (glibc aborts with 'munmap_chunk(): invalid pointer'
@@ -489,10 +564,13 @@ class _Run:
         if not reply.get("ok"):
             return self.finish("error", f"LAPKT failed: {reply.get('error')}")
         stages = reply["stages"]
+        local = [self.local_stage] if self.local_stage else []
         self.worker_cpu = sum(st.get("cpu_s", 0.0) for st in stages)
-        stats.nodes_generated = int(sum(s["stats"].get("generated", 0) for s in stages))
-        stats.nodes_expanded = int(sum(s["stats"].get("expanded", 0) for s in stages))
-        stats.extra["stages"] = [
+        stats.nodes_generated = int(sum(s["stats"].get("generated", 0) for s in stages)) + \
+            sum(s["generated"] for s in local)
+        stats.nodes_expanded = int(sum(s["stats"].get("expanded", 0) for s in stages)) + \
+            sum(s["expanded"] for s in local)
+        stats.extra["stages"] = local + [
             {"kind": s["kind"], "bound": s.get("bound"), "search": s.get("search"), "solved": s["solved"],
              "over_budget": s.get("over_budget", False),
              "generated": int(s["stats"].get("generated", 0)), "expanded": int(s["stats"].get("expanded", 0)),
@@ -559,7 +637,8 @@ def plan_in_original(lifted, ground_actions) -> Any:
 def _search_label(opts: WidthSearchOptions) -> str:
     """How a not-found message names the search: the variant and the bound or search it ran."""
     if opts.variant == "bfws" and opts.search == DUAL_SEARCH:
-        return f"bfws ({DUAL_SEARCH}: 1-BFWS, BFWS(w, #g), k-BFWS with max_width={opts.max_width})"
+        return (f"bfws ({DUAL_SEARCH}: {LOCAL_SEARCH}, 1-BFWS, BFWS(w, #g), k-BFWS with "
+                f"max_width={opts.max_width})")
     if opts.variant == "bfws":
         return f"bfws ({opts.search}) with max_width={opts.max_width}"
     return f"{opts.variant} with max_width={opts.max_width}"
