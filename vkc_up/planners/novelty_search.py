@@ -148,77 +148,90 @@ def search(actions, init, goal, max_generated: int = MAX_GENERATED, check=None) 
     Returns:
         A :class:`SearchResult`; ``plan`` lists action indices in order.
     """
-    goal_set = frozenset(goal)
     root = frozenset(init)
-    root_g = len(goal_set - root)
-    if root_g == 0:
+    if frozenset(goal) <= root:
         return SearchResult([], 1, 0)
-    succ = _Successors(actions)
-    relaxed = sorted(relaxed_plan_atoms(actions, init, goal) - root)
-    bit = {a: 1 << k for k, a in enumerate(relaxed)}
-    adds = [tuple(a) for _, _, a, _ in actions]
-    dels = [frozenset(d) for _, _, _, d in actions]
-    goal_adds = [tuple(x for x in a if x in goal_set) for a in adds]
-    goal_dels = [tuple(x for x in d if x in goal_set) for d in dels]
-    r_adds = [sum(bit.get(x, 0) for x in a) for a in adds]
+    return _Search(actions, root, goal).run(max_generated, check)
 
-    tables: dict[tuple[int, int], set[int]] = {(root_g, 0): set(root)}
-    # node i: (parent node, action); a node not yet expanded keeps its parent's state and its #r bit set
-    parents: list[tuple[int, int]] = [(-1, -1)]
-    states: dict[int, tuple[frozenset, int]] = {0: (root, 0)}
-    open_list: list[tuple[int, int, int]] = [(root_g, 0, 0)]
-    generated, expanded = 1, 0
-    while open_list:
-        g, node, r = heapq.heappop(open_list)
-        state, achieved = states.pop(node)
-        if node:  # made from the parent's state here, when expanded, not when generated
-            a = parents[node][1]
-            dele = dels[a]
-            state = (state - dele).union(adds[a]) if dele else state.union(adds[a])
-        expanded += 1
-        if check is not None and not expanded % CHECK_EVERY:
-            check()
-        table = tables[g, r]
-        for a in succ.applicable(state):
-            if generated >= max_generated:
-                return SearchResult(None, generated, expanded, False, {"partitions": len(tables)})
-            add = adds[a]
-            child_g = g
-            for x in goal_adds[a]:
-                if x not in state:
-                    child_g -= 1
-            for x in goal_dels[a]:
-                if x in state and x not in add:
-                    child_g += 1
-            child_achieved = achieved | r_adds[a]
-            child_r = child_achieved.bit_count() if child_achieved != achieved else r
-            generated += 1
-            dele = dels[a]
-            if child_g == g and child_r == r:  # the parent's atoms are all in this table already
-                novel = [x for x in add if x not in table]
-                if not novel:
-                    continue
-                table.update(novel)
-            else:
-                other = tables.get((child_g, child_r))
-                if other is None:
-                    tables[child_g, child_r] = set(state - dele).union(add)
-                else:
-                    missing = state.difference(other)
-                    if missing and dele:
-                        missing = missing.difference(dele)
-                    novel = [x for x in add if x not in other]
-                    if not missing and not novel:
+
+class _Search:
+    """The tables of one :func:`search`: per action its effects and what they do to ``#g`` and ``#r``;
+    per partition ``(#g, #r)`` the atoms seen; per node its parent and action."""
+
+    def __init__(self, actions, root: frozenset, goal) -> None:
+        goal_set = frozenset(goal)
+        self.succ = _Successors(actions)
+        relaxed = sorted(relaxed_plan_atoms(actions, root, goal) - root)
+        bit = {a: 1 << k for k, a in enumerate(relaxed)}
+        self.adds = [tuple(a) for _, _, a, _ in actions]
+        self.dels = [frozenset(d) for _, _, _, d in actions]
+        self.goal_adds = [tuple(x for x in a if x in goal_set) for a in self.adds]
+        self.goal_dels = [tuple(x for x in d if x in goal_set) for d in self.dels]
+        self.r_adds = [sum(bit.get(x, 0) for x in a) for a in self.adds]
+        self.root, self.root_g = root, len(goal_set - root)
+        self.tables: dict[tuple[int, int], set[int]] = {(self.root_g, 0): set(root)}
+        # node i: (parent node, action); a node not yet expanded keeps its parent's state and #r bits
+        self.parents: list[tuple[int, int]] = [(-1, -1)]
+
+    def novel_elsewhere(self, state: frozenset, a: int, key: tuple[int, int]) -> bool:
+        """Whether the child of ``state`` by ``a`` is novel in partition ``key`` (another partition
+        than its parent's), recording its atoms there."""
+        dele, add = self.dels[a], self.adds[a]
+        table = self.tables.get(key)
+        if table is None:
+            self.tables[key] = set(state - dele).union(add)
+            return True
+        missing = state.difference(table)
+        if missing and dele:
+            missing = missing.difference(dele)
+        novel = [x for x in add if x not in table]
+        if not missing and not novel:
+            return False
+        table.update(missing)
+        table.update(novel)
+        return True
+
+    def result(self, plan, generated: int, expanded: int, exhausted: bool = False) -> SearchResult:
+        return SearchResult(plan, generated, expanded, exhausted, {"partitions": len(self.tables)})
+
+    def run(self, max_generated: int, check) -> SearchResult:
+        adds, dels, goal_adds, goal_dels, r_adds = self.adds, self.dels, self.goal_adds, self.goal_dels, self.r_adds
+        tables, parents, applicable = self.tables, self.parents, self.succ.applicable
+        states: dict[int, tuple[frozenset, int]] = {0: (self.root, 0)}
+        open_list: list[tuple[int, int, int]] = [(self.root_g, 0, 0)]  # (#g, node, #r): FIFO on ties
+        generated, expanded = 1, 0
+        while open_list:
+            g, node, r = heapq.heappop(open_list)
+            state, achieved = states.pop(node)
+            if node:  # made from the parent's state when expanded, not when generated
+                a = parents[node][1]
+                state = (state - dels[a]).union(adds[a])
+            expanded += 1
+            if check is not None and not expanded % CHECK_EVERY:
+                check()
+            table = tables[g, r]
+            for a in applicable(state):
+                if generated >= max_generated:
+                    return self.result(None, generated, expanded)
+                generated += 1
+                add = adds[a]
+                child_g = g - sum(1 for x in goal_adds[a] if x not in state) + \
+                    sum(1 for x in goal_dels[a] if x in state and x not in add)
+                child_achieved = achieved | r_adds[a]
+                child_r = child_achieved.bit_count() if child_achieved != achieved else r
+                if child_g == g and child_r == r:  # the parent's atoms are all in this table already
+                    novel = [x for x in add if x not in table]
+                    if not novel:
                         continue
-                    other.update(missing)
-                    other.update(novel)
-            parents.append((node, a))
-            if child_g == 0:
-                return SearchResult(_plan(parents, len(parents) - 1), generated, expanded,
-                                    stats={"partitions": len(tables)})
-            states[len(parents) - 1] = (state, child_achieved)
-            heapq.heappush(open_list, (child_g, len(parents) - 1, child_r))
-    return SearchResult(None, generated, expanded, True, {"partitions": len(tables)})
+                    table.update(novel)
+                elif not self.novel_elsewhere(state, a, (child_g, child_r)):
+                    continue
+                parents.append((node, a))
+                if child_g == 0:
+                    return self.result(_plan(parents, len(parents) - 1), generated, expanded)
+                states[len(parents) - 1] = (state, child_achieved)
+                heapq.heappush(open_list, (child_g, len(parents) - 1, child_r))
+        return self.result(None, generated, expanded, exhausted=True)
 
 
 def _plan(parents: list[tuple[int, int]], node: int) -> list[int]:

@@ -476,7 +476,7 @@ class _Run:
     def search_local(self, strips) -> list[int] | None:
         """Stage 0 of :data:`DUAL_SEARCH` (see there), in this process: the plan as ground-action
         indices, or None (the LAPKT stages follow; the worker has been loading the task meanwhile)."""
-        opts, stats = self.opts, self.stats
+        stats = self.stats
         if not self.local_first:
             return None
         from vkc_up.planners.novelty_search import search
