@@ -20,8 +20,10 @@ seeds are reported.
 Sweep schedule: levels of m run in order, each level in parallel. A (encoding, planner) whose runs at one
 level mostly failed (more than half not solved) runs only ``--fail-trials`` seeds at the larger levels —
 those rows are real runs, and the summary says how many trials each cell has. The extension levels
-(``--extend``, default 24, 32, 64) run ``--extend-trials`` seeds for the combinations that solved every
-trial at the last main level, and stop for a combination once its median time passes ``--extend-stop``.
+(``--extend``, default 24, 32, 64, 96, 128, 192, 256) run ``--extend-trials`` seeds for the combinations
+that solved every trial at the last main level, up to ``--extend-cap`` objects per encoding (default
+conventional to 64: its ground task grows much faster), and stop for a combination once its median time
+passes ``--extend-stop``.
 
 Run: ``python benchmarks/planner_comparison.py`` or ``vkc-up bench planners`` (same options);
 ``--executor dask --scheduler ADDRESS`` runs the same sweep on a Dask cluster.
@@ -262,10 +264,11 @@ class SweepConfig:
     planners: tuple[str, ...] = DEFAULT_PLANNERS
     timeout_s: float = 10.0
     fail_trials: int = 5
-    extend: tuple[int, ...] = (24, 32, 64)
+    extend: tuple[int, ...] = (24, 32, 64, 96, 128, 192, 256)
     extend_trials: int = 5
     extend_timeout_s: float = 60.0
     extend_stop_s: float = 60.0
+    extend_caps: tuple[tuple[str, int], ...] = (("conventional", 64),)
     seed0: int = 0
 
 
@@ -296,6 +299,10 @@ def run_sweep(config: SweepConfig, executor) -> list[dict]:
     # extension: only combinations that solved everything at the last main level
     active = [k for k in combos if k in last and all(r["status"] == "solved" for r in last[k])]
     for m in config.extend:
+        if not active:
+            break
+        caps = dict(config.extend_caps)
+        active = [(e, p) for e, p in active if m <= caps.get(e, m)]
         if not active:
             break
         specs = [RunSpec(e, m, config.seed0 + k, p, config.extend_timeout_s, "extension")
@@ -603,6 +610,16 @@ def _path_list(text: str) -> tuple[Path, ...]:
     return paths
 
 
+def _caps(text: str) -> tuple[tuple[str, int], ...]:
+    caps = []
+    for item in (t for t in text.split(",") if t.strip()):
+        enc, eq, m = item.partition("=")
+        if not eq or enc.strip() not in ENCODINGS or not m.strip().isdigit():
+            raise argparse.ArgumentTypeError(f"expected ENCODING=M,..., got {text!r}")
+        caps.append((enc.strip(), int(m)))
+    return tuple(caps)
+
+
 def _extend_list(text: str) -> tuple[int, ...]:
     if text.strip().lower() in ("", "0", "none"):
         return ()
@@ -627,9 +644,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--fail-trials", type=int, default=d.fail_trials,
                         help="trials per m after a combination mostly failed (default 5)")
     parser.add_argument("--extend", type=_extend_list, default=d.extend, metavar="M,M,...",
-                        help="extension levels (default 24,32,64); '--extend none' for none")
+                        help="extension levels (default 24,32,64,96,128,192,256); '--extend none' for none")
     parser.add_argument("--extend-trials", type=int, default=d.extend_trials, help="trials per extension m")
     parser.add_argument("--extend-timeout", type=float, default=d.extend_timeout_s)
+    parser.add_argument("--extend-stop", type=float, default=d.extend_stop_s,
+                        help="drop a combination from the extension once its median passes this (s)")
+    parser.add_argument("--extend-cap", type=_caps, default=d.extend_caps, metavar="ENC=M,...",
+                        help="largest extension m per encoding (default conventional=64)")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="local worker processes")
     parser.add_argument("--executor", choices=("local", "dask"), default="local")
     parser.add_argument("--scheduler", default=None, help="Dask scheduler address (with --executor dask)")
@@ -659,8 +680,9 @@ def config_from_args(args: argparse.Namespace) -> SweepConfig:
             raise PlanningError(f"unknown planner {p!r}; expected fd..., iws, siw, bfws or authors")
     return SweepConfig(objects=args.objects, trials=args.trials, encodings=args.encodings,
                        planners=args.planners, timeout_s=args.timeout, fail_trials=args.fail_trials,
-                       extend=tuple(args.extend),
-                       extend_trials=args.extend_trials, extend_timeout_s=args.extend_timeout)
+                       extend=tuple(args.extend), extend_trials=args.extend_trials,
+                       extend_timeout_s=args.extend_timeout, extend_stop_s=args.extend_stop,
+                       extend_caps=tuple(args.extend_cap))
 
 
 def measure_grounders(objects=(16, 64), encodings=ENCODINGS, seed: int = 0, up_limit_m: int = 16) -> list[dict]:

@@ -1,4 +1,4 @@
-"""validate_plan: UP's sequential validator, timed, with one-line PlanningErrors."""
+"""validate_plan: the plan check of UP problems, timed, with one-line PlanningErrors."""
 
 import pytest
 from unified_planning.io import PDDLReader
@@ -18,12 +18,12 @@ def test_unmet_goal_is_rejected():
     pb = build_problem(rearrange(3, seed=0), "vkc")
     first = solve(pb, "fd").plan[:1]
     plan = PDDLReader().parse_plan_string(pb, "\n".join(first))
-    with pytest.raises(PlanningError, match="Goals .* are not satisfied"):
+    with pytest.raises(PlanningError, match=r"after the last step \(1 steps\): goal objConf\(.*\) does not hold"):
         validate_plan(pb, plan)
 
 
 def test_plan_of_another_problem_is_rejected():
     a = build_problem(rearrange(3, seed=0), "vkc")
     b = build_problem(rearrange(3, seed=1), "conventional")
-    with pytest.raises(PlanningError, match="plan validation of problem|rejects the plan"):
+    with pytest.raises(PlanningError, match=r"step 1 \(move .*\): move is not an action of the problem"):
         validate_plan(a, solve(b, "fd").up_plan)

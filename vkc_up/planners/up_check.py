@@ -150,6 +150,9 @@ class PlanSimulator:
         state = self.init
         for k, ai in enumerate(up_plan.actions, 1):
             action = ai.action
+            own = self.problem.action(action.name) if self.problem.has_action(action.name) else None
+            if own is not action and own != action:  # identity first: equality compares the bodies
+                raise PlanningError(f"step {k} {_show_step(ai)}: {action.name} is not an action of the problem")
             if len(ai.actual_parameters) != len(action.parameters):
                 raise PlanningError(f"step {k} {_show_step(ai)}: {len(ai.actual_parameters)} arguments "
                                     f"for the {len(action.parameters)} parameters of {action.name}")
