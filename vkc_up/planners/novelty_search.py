@@ -173,22 +173,30 @@ class _Search:
         # node i: (parent node, action); a node not yet expanded keeps its parent's state and #r bits
         self.parents: list[tuple[int, int]] = [(-1, -1)]
 
-    def novel_elsewhere(self, state: frozenset, a: int, key: tuple[int, int]) -> bool:
+    def novel_elsewhere(self, state: frozenset, a: int, key: tuple[int, int], missing: dict) -> bool:
         """Whether the child of ``state`` by ``a`` is novel in partition ``key`` (another partition
-        than its parent's), recording its atoms there."""
+        than its parent's), recording its atoms there.
+
+        ``missing`` holds, per partition, the parent's atoms not yet in its table, for the siblings
+        that follow: one pass over the parent's atoms per partition and expansion, not per child.
+        """
         dele, add = self.dels[a], self.adds[a]
         table = self.tables.get(key)
         if table is None:
             self.tables[key] = set(state - dele).union(add)
+            missing[key] = state.intersection(dele)
             return True
-        missing = state.difference(table)
-        if missing and dele:
-            missing = missing.difference(dele)
+        left = missing.get(key)
+        if left is None:
+            left = state.difference(table)
+        new_atoms = left.difference(dele) if left and dele else left
         novel = [x for x in add if x not in table]
-        if not missing and not novel:
+        if not new_atoms and not novel:
+            missing[key] = left
             return False
-        table.update(missing)
+        table.update(new_atoms)
         table.update(novel)
+        missing[key] = left.intersection(dele) if left else left
         return True
 
     def result(self, plan, generated: int, expanded: int, exhausted: bool = False) -> SearchResult:
@@ -210,13 +218,17 @@ class _Search:
             if check is not None and not expanded % CHECK_EVERY:
                 check()
             table = tables[g, r]
+            missing: dict[tuple[int, int], frozenset] = {}
             for a in applicable(state):
                 if generated >= max_generated:
                     return self.result(None, generated, expanded)
                 generated += 1
                 add = adds[a]
-                child_g = g - sum(1 for x in goal_adds[a] if x not in state) + \
-                    sum(1 for x in goal_dels[a] if x in state and x not in add)
+                child_g = g
+                if goal_adds[a]:
+                    child_g -= sum(1 for x in goal_adds[a] if x not in state)
+                if goal_dels[a]:
+                    child_g += sum(1 for x in goal_dels[a] if x in state and x not in add)
                 child_achieved = achieved | r_adds[a]
                 child_r = child_achieved.bit_count() if child_achieved != achieved else r
                 if child_g == g and child_r == r:  # the parent's atoms are all in this table already
@@ -224,7 +236,7 @@ class _Search:
                     if not novel:
                         continue
                     table.update(novel)
-                elif not self.novel_elsewhere(state, a, (child_g, child_r)):
+                elif not self.novel_elsewhere(state, a, (child_g, child_r), missing):
                     continue
                 parents.append((node, a))
                 if child_g == 0:

@@ -479,12 +479,20 @@ class _Run:
         stats = self.stats
         if not self.local_first:
             return None
+        import gc
+
         from vkc_up.planners.novelty_search import search
 
         t0 = time.perf_counter()
         budget = max(LOCAL_BUDGET_MIN, LOCAL_BUDGET_PER_ACTION * len(strips.actions))
-        found = search(strips.actions, strips.init, strips.goal, budget,
-                       check=lambda: self.deadline.check("the bfws search"))
+        gc_was_enabled = gc.isenabled()
+        gc.disable()  # the search allocates states and tuples by the thousand and no cycles
+        try:
+            found = search(strips.actions, strips.init, strips.goal, budget,
+                           check=lambda: self.deadline.check("the bfws search"))
+        finally:
+            if gc_was_enabled:
+                gc.enable()
         elapsed = time.perf_counter() - t0
         stats.time_search_s = elapsed
         self.local_stage = {"kind": "local", "bound": 1, "search": LOCAL_SEARCH, "solved": found.plan is not None,
