@@ -15,7 +15,9 @@ operating system's file cache), and reported as min / median / max wall seconds.
 - ``solve``: ``vkc-up solve`` on the exported pair (default planner), with its ``time_total_s``;
 - ``solve-fd``: the same with ``--planner fd:lazy-gbfs-ff``;
 - ``fd``: the Fast Downward driver that up-fast-downward ships, run directly on the exported pair with
-  lazy GBFS-FF (``--search "lazy_greedy([ff()], preferred=[ff()])"``), the anchor.
+  lazy GBFS-FF (``--search "lazy_greedy([ff()], preferred=[ff()])"``), the anchor;
+- ``fd-vkc``: the same driver on the VKC encoding's exported pair, the task ``plan`` solves: the
+  anchor of ``plan`` (the ratio of their medians is printed under the table).
 
 The machine's load average before and after is recorded beside the figures: on a busy machine they
 are slower. Writes ``results/cli_startup.json`` and ``results/cli_startup.md`` (``--name`` changes the
@@ -87,10 +89,11 @@ def timed(cmd: list[str], cwd: Path) -> tuple[float, str]:
     return wall, proc.stdout
 
 
-def cases(objects: int, pair: Path, scratch: Path) -> dict[str, list[str]]:
+def cases(objects: int, pair: Path, scratch: Path, vkc_pair: Path) -> dict[str, list[str]]:
     """case name -> command line."""
     cli = vkc_up_command()
     files = [str(pair / "domain.pddl"), str(pair / "problem.pddl")]
+    vkc_files = [str(vkc_pair / "domain.pddl"), str(vkc_pair / "problem.pddl")]
     return {
         "help": [*cli, "--help"],
         "import": [sys.executable, "-c", "import vkc_up"],
@@ -103,6 +106,8 @@ def cases(objects: int, pair: Path, scratch: Path) -> dict[str, list[str]]:
         "solve-fd": [*cli, "solve", *files, "--planner", "fd:lazy-gbfs-ff", "--json"],
         "fd": [*fd_driver(), "--plan-file", str(scratch / "fd_plan"), "--sas-file", str(scratch / "fd.sas"),
                *files, "--search", FD_SEARCH],
+        "fd-vkc": [*fd_driver(), "--plan-file", str(scratch / "fd_vkc_plan"), "--sas-file",
+                   str(scratch / "fd_vkc.sas"), *vkc_files, "--search", FD_SEARCH],
     }
 
 
@@ -119,7 +124,10 @@ def measure(objects: int, runs: int) -> dict:
         cli = vkc_up_command()
         timed([*cli, "export", "--task", "rearrange", "--objects", str(objects), "--domain", "conventional",
                "--out", str(pair)], scratch)
-        commands = cases(objects, pair, scratch)
+        vkc_pair = scratch / "vkc_pair"
+        timed([*cli, "export", "--task", "rearrange", "--objects", str(objects), "--domain", "vkc",
+               "--out", str(vkc_pair)], scratch)
+        commands = cases(objects, pair, scratch, vkc_pair)
         walls: dict[str, list[float]] = {name: [] for name in commands}
         totals: dict[str, list[float]] = {}
         plan_lengths: dict[str, set[int]] = {}
@@ -161,6 +169,10 @@ def markdown(result: dict) -> str:
             f"{'' if wall_target is None else f'≤ {wall_target:g}'} | "
             f"{'' if tot is None else format(tot['median'], '.3f')} | "
             f"{'' if total_target is None else f'≤ {total_target:g}'} |")
+    walls = result["wall_s"]
+    if "plan" in walls and "fd-vkc" in walls:
+        lines += ["", f"`plan` / `fd-vkc` (wall medians): {walls['plan']['median'] / walls['fd-vkc']['median']:.2f}× "
+                      "(target ≤ 1.5×)."]
     lines += ["", "Commands:", ""] + [f"- `{name}`: `{cmd}`" for name, cmd in result["commands"].items()]
     return "\n".join(lines) + "\n"
 

@@ -5,7 +5,7 @@ width-search planners (:mod:`vkc_up.planners.width_search`), so that each name h
 #: :mod:`vkc_up.planners.width_search`.
 WIDTH_SEARCH_VARIANTS = ("iws", "siw", "bfws")
 
-#: The planner used when none is named. BFWS on LAPKT (1-BFWS, then BFWS(w, #g)), chosen by the planner comparison in
+#: The planner used when none is named. Staged BFWS (in this process, then on LAPKT), chosen by the planner comparison in
 #: ``benchmarks/planner_comparison.py``: it solves every rearrangement task of both encodings there,
 #: while SIW is incomplete on the conventional encoding and the paper's IW(1), IW(2), BrFS recipe does
 #: not scale to many objects.

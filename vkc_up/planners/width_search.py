@@ -7,25 +7,31 @@ for the first time); if none finds a plan, a breadth-first search without width 
 ``iws`` here, faithfully: LAPKT's ``IW_Planner`` with ``iw_bound = max_width`` runs IW(1) .. IW(max_width)
 and stops at the first that solves; if none does, LAPKT's ``BRFS_Planner`` runs (``brfs=false`` skips it).
 ``siw`` is Serialized IW (IW on one goal atom at a time, LAPKT's ``SIW_Planner``, width cap
-``max_width``); ``bfws`` is best-first width search (LAPKT's ``BFWS``): by default 1-BFWS, then
+``max_width``); ``bfws`` is best-first width search: by default BFWS(1; #g, #r) in this process
+(:mod:`vkc_up.planners.novelty_search`, within a budget of generated states), then LAPKT's 1-BFWS, then
 BFWS(w, #g) within a memory budget, then k-BFWS with novelty bound ``max_width``, each only if the one
-before found no plan (:data:`DUAL_SEARCH`); ``bfws:search=k-BFWS`` is k-BFWS alone.
+before found no plan (:data:`DUAL_SEARCH`); ``bfws:local=false`` skips the first,
+``bfws:search=k-BFWS`` is k-BFWS alone.
 
 The pipeline of :func:`solve`:
 
 1. read the UP problem (UP compilers remove quantifiers / disjunctions if present), ground it by relaxed
    reachability (:mod:`vkc_up.planners.grounding`), compile negations and conditional effects away
    (:mod:`vkc_up.planners.strips`) -- timed as ``time_ground_s``;
-2. search in a persistent LAPKT worker process (:mod:`vkc_up.planners.lapkt_isolation`): a crash
+2. search (stage 0 of the default ``bfws`` in this process, the rest) in a persistent LAPKT worker
+   process (:mod:`vkc_up.planners.lapkt_isolation`): a crash
    becomes an ``error`` row naming the signal, a time limit kills the worker -- ``time_search_s``;
-3. map the plan back to the user's problem and check it with UP's validator -- ``time_validate_s``.
+3. map the plan back to the user's problem and check it on that problem
+   (:mod:`vkc_up.planners.validate`) -- ``time_validate_s``.
 
 :func:`solve_ground` runs steps 2 and 3 on a task grounded elsewhere (Fast Downward's front end on PDDL
 files, :mod:`vkc_up.planners.pddl_files`), with the caller's plan check. A search that stops without a
 plan is ``unsolvable`` only when it was complete (``iws`` with its breadth-first fallback) or the goal
 is relaxed-unreachable; IW / SIW with a width cap and BFWS are incomplete and report ``not_found``.
 
-Steps 1 and 2 overlap: unless the task has conditional effects (or ``grounder=fd``), every ground
+With the default ``bfws``, step 2 starts in this process (stage 0 of :data:`DUAL_SEARCH`) and the task
+goes to a LAPKT worker only if that stage finds no plan. Otherwise steps 1 and 2 overlap: unless the
+task has conditional effects (or ``grounder=fd``), every ground
 action is compiled to STRIPS as soon as it is built and handed to the worker in chunks of 64, and the
 worker loads them into LAPKT on the other core while this process
 grounds the rest. ``time_ground_s`` ends when the last action has been handed over; ``time_search_s`` is
@@ -101,7 +107,7 @@ class WidthSearchOptions:
         search: the BFWS search (``bfws`` only), one of :data:`BFWS_SEARCHES`: :data:`DUAL_SEARCH`
             (default) or one LAPKT BFWS search alone (``k-BFWS``: novelty bound ``max_width``, ...).
         grounder: ``lifted`` (ours, default) or ``fd`` (Fast Downward's translator).
-        validate: check the plan with UP's validator. Default True.
+        validate: check the plan (:func:`vkc_up.planners.validate.validate_plan`). Default True.
         memory_limit_mb: address-space cap of the LAPKT worker process; 0 for none. Default 4096.
         match_tree: let LAPKT build its successor-generator match tree. On these tasks (few
             preconditions per action, many actions) it costs more to build than it saves in the
