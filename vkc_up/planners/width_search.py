@@ -63,7 +63,7 @@ from vkc_up.planners.strips import encode_actions
 #: The staged BFWS search (the default), each stage run only if the one before found no plan:
 #:
 #: 0. BFWS(1; #g, #r) of :mod:`vkc_up.planners.novelty_search`, in this process, within
-#:    :data:`LOCAL_BUDGET_PER_ACTION` generated states per ground action: its set-up and novelty tables
+#:    :data:`LOCAL_BUDGET_PER_ACTION` generated states per STRIPS action: its set-up and novelty tables
 #:    grow with the task's size, where LAPKT's BFWS set-up grows with atoms x actions (m^4 on the
 #:    rearrangements); when it solves, LAPKT is not needed at all;
 #: 1. LAPKT's 1-BFWS (states of novelty > 1 pruned): it solves the VKC encoding with fewer nodes than
@@ -81,12 +81,12 @@ DUAL_SEARCH = "DUAL-goalcount"
 #: counting does not guide the search.
 GOALCOUNT_BUDGET_MB = 1024
 
-#: Generated-state budget of stage 0 of :data:`DUAL_SEARCH`, per STRIPS action of the task (a count:
-#: the task decides where the stage stops): the VKC rearrangements need one to two; on a task where
-#: width 1 does not suffice (the conventional encoding) the stage gives way after a few passes'
-#: worth of the actions.
-LOCAL_BUDGET_PER_ACTION = 4
-LOCAL_BUDGET_MIN = 20_000
+#: Generated-state budget of stage 0 of :data:`DUAL_SEARCH`, per STRIPS action of the task, and its
+#: floor (counts: the task decides where the stage stops). The VKC rearrangements up to m = 256 need at
+#: most about two per action; where width 1 does not suffice (the conventional encoding) the stage
+#: gives way after a few passes' worth of the actions.
+LOCAL_BUDGET_PER_ACTION = 8
+LOCAL_BUDGET_MIN = 5_000
 LOCAL_SEARCH = "BFWS(1; #g, #r)"
 
 BFWS_SEARCHES = (DUAL_SEARCH, "k-BFWS", "BFWS-f5", "BFWS-goalcount-only", "BFWS-f5-initstate-relevant",
