@@ -57,3 +57,23 @@ def test_relaxed_plan_atoms_follow_the_supporters_to_the_goal():
     # 0 -a0-> 1 -a1-> 2 (goal); a2 adds 3, which the goal does not need
     actions = [("a0", (0,), (1,), ()), ("a1", (1,), (2,), ()), ("a2", (0,), (3,), ())]
     assert relaxed_plan_atoms(actions, [0], [2]) == {1, 2}
+
+
+def test_the_wall_clock_caps_the_search_through_its_check():
+    import pytest
+
+    from vkc_up.deadline import DeadlineExceeded
+    from vkc_up.planners.novelty_search import CHECK_EVERY
+
+    task = _strips(64, 0)  # expands well over CHECK_EVERY states (1,447)
+    calls = []
+
+    def check():
+        calls.append(1)
+        if len(calls) == 2:
+            raise DeadlineExceeded("the test", 1.0)
+
+    with pytest.raises(DeadlineExceeded):
+        search(task.actions, task.init, task.goal, check=check)
+    free = search(task.actions, task.init, task.goal, check=lambda: None)
+    assert free.plan is not None and free.expanded > 2 * CHECK_EVERY

@@ -325,6 +325,8 @@ class StripsStream:
             pre = (self.true_atom,)
         self._raw.append((pre, add, delete))
         self.origin.append(origin)
+        if self.emit is None:  # compiling only: no wire form to build
+            return
         flat = self._flat
         flat.append(len(pre))
         flat += pre
