@@ -414,3 +414,11 @@ def test_streamed_and_one_shot_hand_over_give_the_same_search(encoding):
     assert streamed.solved and one_shot.solved
     assert streamed.plan == one_shot.plan
     assert streamed.stats.nodes_generated == one_shot.stats.nodes_generated
+
+
+def test_a_time_limit_during_grounding_or_stage_0_is_a_timeout_row():
+    res = solve(build_problem(rearrange(128, seed=0), "vkc"), "bfws", timeout_s=0.3)
+    assert res.status == "timeout" and res.plan == []
+    s = res.stats
+    assert s.time_total_s == pytest.approx(s.time_build_s + s.time_ground_s + s.time_search_s)
+    assert s.time_ground_s + s.time_search_s >= 0.3 * 0.99

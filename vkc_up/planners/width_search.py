@@ -499,8 +499,8 @@ class _Run:
         finally:
             if gc_was_enabled:
                 gc.enable()
-        elapsed = time.perf_counter() - t0
-        stats.time_search_s = elapsed
+            stats.time_search_s = time.perf_counter() - t0  # a timeout result counts the stage too
+        elapsed = stats.time_search_s
         self.local_stage = {"kind": "local", "bound": 1, "search": LOCAL_SEARCH, "solved": found.plan is not None,
                             "over_budget": not found.exhausted and found.plan is None,
                             "generated": found.generated, "expanded": found.expanded, "local_search_s": elapsed}
