@@ -8,6 +8,7 @@ accepts stacks of transforms / angles (leading batch dimensions) where noted.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -51,8 +52,9 @@ def quat_to_matrix(quat_xyzw: Sequence[float]) -> np.ndarray:
     Raises:
         ValueError: for a zero quaternion.
     """
-    x, y, z, w = (float(v) for v in quat_xyzw)
-    n = np.sqrt(x * x + y * y + z * z + w * w)
+    # scalar floats, not numpy: this runs for every link frame of every IK iteration
+    x, y, z, w = map(float, quat_xyzw)
+    n = math.sqrt(x * x + y * y + z * z + w * w)
     if not n > 1e-12:
         raise ValueError(f"quaternion {tuple(quat_xyzw)} has zero norm")
     x, y, z, w = x / n, y / n, z / n, w / n
@@ -63,6 +65,32 @@ def quat_to_matrix(quat_xyzw: Sequence[float]) -> np.ndarray:
             [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
         ]
     )
+
+
+def quats_to_matrices(quats_xyzw: np.ndarray) -> np.ndarray:
+    """``(k, 3, 3)`` rotation matrices of ``(k, 4)`` quaternions ``(x, y, z, w)``: the operations of
+    :func:`quat_to_matrix`, element by element, so each matrix equals its result bit for bit.
+
+    Raises:
+        ValueError: for a zero quaternion.
+    """
+    Q = np.asarray(quats_xyzw, dtype=float).reshape(-1, 4)
+    x, y, z, w = Q[:, 0], Q[:, 1], Q[:, 2], Q[:, 3]
+    n = np.sqrt(x * x + y * y + z * z + w * w)
+    if not np.all(n > 1e-12):
+        raise ValueError(f"quaternion {tuple(Q[int(np.argmin(n))])} has zero norm")
+    x, y, z, w = x / n, y / n, z / n, w / n
+    R = np.empty((len(Q), 3, 3))
+    R[:, 0, 0] = 1 - 2 * (y * y + z * z)
+    R[:, 0, 1] = 2 * (x * y - z * w)
+    R[:, 0, 2] = 2 * (x * z + y * w)
+    R[:, 1, 0] = 2 * (x * y + z * w)
+    R[:, 1, 1] = 1 - 2 * (x * x + z * z)
+    R[:, 1, 2] = 2 * (y * z - x * w)
+    R[:, 2, 0] = 2 * (x * z - y * w)
+    R[:, 2, 1] = 2 * (y * z + x * w)
+    R[:, 2, 2] = 1 - 2 * (x * x + y * y)
+    return R
 
 
 def rotate_by_quats(quats_xyzw: np.ndarray, vectors: np.ndarray) -> np.ndarray:
@@ -239,16 +267,18 @@ def jacobian_columns(axes: np.ndarray, origins: np.ndarray, prismatic: np.ndarra
     Returns:
         ``(6, k)``.
     """
-    a = np.asarray(axes, dtype=float).reshape(-1, 3)
-    o = np.asarray(origins, dtype=float).reshape(-1, 3)
+    a = np.asarray(axes, dtype=float).reshape(-1, 3).T
+    o = np.asarray(origins, dtype=float).reshape(-1, 3).T
     pr = np.asarray(prismatic, dtype=bool).reshape(-1)
-    J = np.zeros((6, len(a)))
-    r = np.asarray(point, dtype=float) - o
-    # a × r written out: np.cross spends most of its time in axis handling for these small arrays,
-    # and this runs inside trajopt's collision linearisation for every contact
-    cross = np.column_stack([a[:, 1] * r[:, 2] - a[:, 2] * r[:, 1],
-                             a[:, 2] * r[:, 0] - a[:, 0] * r[:, 2],
-                             a[:, 0] * r[:, 1] - a[:, 1] * r[:, 0]])
-    J[:3] = np.where(pr[:, None], a, cross).T
-    J[3:] = np.where(pr[:, None], 0.0, a).T
+    r = np.asarray(point, dtype=float).reshape(3, 1) - o
+    J = np.empty((6, a.shape[1]))
+    # a × r written out row by row: np.cross spends most of its time in axis handling for these
+    # small arrays, and this runs for every IK iteration and in trajopt's collision linearisation
+    J[0] = a[1] * r[2] - a[2] * r[1]
+    J[1] = a[2] * r[0] - a[0] * r[2]
+    J[2] = a[0] * r[1] - a[1] * r[0]
+    J[3:] = a
+    if pr.any():
+        J[:3, pr] = a[:, pr]
+        J[3:, pr] = 0.0
     return J

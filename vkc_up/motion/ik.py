@@ -26,7 +26,7 @@ import numpy as np
 import pybullet as pb
 
 from vkc_up.errors import MotionError
-from vkc_up.kinematics.se3 import jacobian_columns, quat_to_matrix, rotation_log
+from vkc_up.kinematics.se3 import jacobian_columns, quat_to_matrix, quats_to_matrices, rotation_log
 from vkc_up.motion.world import Body, World
 
 #: colliding pairs a failed solve keeps in its details (the reason only counts them).
@@ -159,19 +159,26 @@ class Jacobian:
                      for j in self.idx]
         self.prismatic = [body.joint_type[n] == "prismatic" for n in names]
         self.frames = sorted(set(self.idx) | {link_idx})
+        row = {f: r for r, f in enumerate(self.frames)}
+        self._link_row = row[link_idx]
+        self._cols = [c for c, act in enumerate(self.active) if act]
+        self._col_rows = [row[self.idx[c]] for c in self._cols]
+        self._col_axes = np.array([self.axes[c] for c in self._cols], float).reshape(-1, 3, 1)
+        self._col_prismatic = [self.prismatic[c] for c in self._cols]
 
     def __call__(self, point: Sequence[float] | None = None) -> np.ndarray:
         w, b = self.world, self.body
         states = pb.getLinkStates(b.uid, self.frames, computeForwardKinematics=True,
                                   physicsClientId=w.cid)
-        frame = {i: (np.asarray(st[4]), st[5]) for i, st in zip(self.frames, states)}
-        p = frame[self.link][0] if point is None else np.asarray(point, float)
         j = np.zeros((6, len(self.idx)))
-        cols = [c for c, act in enumerate(self.active) if act]
-        if cols:
-            j[:, cols] = jacobian_columns([quat_to_matrix(frame[self.idx[c]][1]) @ self.axes[c] for c in cols],
-                                          [frame[self.idx[c]][0] for c in cols],
-                                          [self.prismatic[c] for c in cols], p)
+        pos = np.array([st[4] for st in states], float)
+        p = pos[self._link_row] if point is None else np.asarray(point, float)
+        if self._cols:
+            rows = self._col_rows
+            # world axes R_j a_j, all columns in one call (each product as the 3x3 @ 3 it replaces)
+            rot = quats_to_matrices([states[r][5] for r in rows])
+            axes = np.matmul(rot, self._col_axes)[..., 0]
+            j[:, self._cols] = jacobian_columns(axes, pos[rows], self._col_prismatic, p)
         return j
 
 

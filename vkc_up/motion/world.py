@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -294,7 +295,7 @@ class World:
         idx = body._index_cache.get(key)
         if idx is None:
             idx = body._index_cache[key] = [body.joints[n] for n in names]
-        pb.resetJointStatesMultiDof(body.uid, idx, [[float(v)] for v in values],
+        pb.resetJointStatesMultiDof(body.uid, idx, np.asarray(values, float).reshape(-1, 1).tolist(),
                                     physicsClientId=self.cid)
 
     def get_q(self, body: str | Body, names: Sequence[str] | None = None) -> dict[str, float]:
@@ -599,7 +600,7 @@ class World:
         n = self.motion_steps(body, names, qa, qb, resolution)
         order = _bisection_order(n)
         if check_start:
-            order = [0] + order
+            order = (0, *order)
         for k in order:
             self.set_q_array(body, names, qa + (qb - qa) * (k / n))
             if self.in_collision():
@@ -607,8 +608,10 @@ class World:
         return True
 
 
-def _bisection_order(n: int) -> list[int]:
-    """Indices 1..n, the end first, then midpoints of ever finer halvings."""
+@lru_cache(maxsize=512)
+def _bisection_order(n: int) -> tuple[int, ...]:
+    """Indices 1..n, the end first, then midpoints of ever finer halvings (cached: planners ask
+    for the same few lengths thousands of times)."""
     out = [n]
     seen = {0, n}
     segs = [(0, n)]
@@ -623,7 +626,7 @@ def _bisection_order(n: int) -> list[int]:
                 nxt.append((a, m))
                 nxt.append((m, b))
         segs = nxt
-    return out
+    return tuple(out)
 
 
 def interpolate_path(path: np.ndarray, max_step: float) -> np.ndarray:
