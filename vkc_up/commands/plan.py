@@ -20,7 +20,6 @@ Exit status: 0 solved; 1 not solved (``unsolvable``, ``not_found``, ``timeout`` 
 from __future__ import annotations
 
 import argparse
-from dataclasses import replace
 
 from vkc_up.commands._common import emit_json, positive_float, positive_int, seed_int
 
@@ -84,17 +83,6 @@ def timeout_result(err, planner: str, domain: str, time_build_s: float):
     return PlanResult("timeout", planner, domain, [], stats, str(err))
 
 
-def up_route(planner: str) -> bool:
-    """Whether ``planner`` needs the unified-planning route: a width-search ``grounder=`` option chooses
-    between the groundings of a UP problem, while the PDDL route always grounds with Fast Downward's
-    front end."""
-    from vkc_up.planners.names import WIDTH_SEARCH_VARIANTS
-
-    head, _, options = planner.strip().partition(":")
-    keys = {item.split("=", 1)[0].strip() for item in options.split(",")}
-    return head in WIDTH_SEARCH_VARIANTS and "grounder" in keys
-
-
 def _budget(deadline) -> float | None:
     """The seconds the planner gets: what the deadline has left (raises DeadlineExceeded if nothing)."""
     deadline.check("building the task")
@@ -116,29 +104,25 @@ def solve_within(problem, planner: str, deadline, domain: str, time_build_s: flo
 
 def solve_pddl_within(text, planner: str, deadline, domain: str, time_build_s: float):
     """Solve the PDDL ``text`` (a :class:`~vkc_up.domains.lifted_pddl.PddlText`) on the route
-    ``vkc-up solve`` takes, with the time the deadline has left; a timeout result if none is left.
-
-    The result is labelled with ``domain``, its plan is in the task's names (Fast Downward answers in
-    lower case) and ``time_build_s`` counts the build before the files were read.
-    """
+    ``vkc-up solve`` takes (:func:`vkc_up.tasks.solve_pddl`), with the time the deadline has left;
+    a timeout result if none is left."""
     from vkc_up.deadline import DeadlineExceeded
-    from vkc_up.planners.pddl_files import solve_texts
+    from vkc_up.tasks import solve_pddl
 
     try:
         timeout_s = _budget(deadline)
     except DeadlineExceeded as err:
         return timeout_result(err, planner, domain, time_build_s)
-    res = solve_texts(text.domain, text.problem, planner, timeout_s=timeout_s)
-    stats = replace(res.stats, time_build_s=res.stats.time_build_s + time_build_s,
-                    time_total_s=res.stats.time_total_s + time_build_s)
-    return replace(res, domain=domain, plan=text.names.plan_in_model_names(res.plan), stats=stats)
+    return solve_pddl(text, domain, planner, timeout_s, time_build_s)
 
 
 def _plan_task(args: argparse.Namespace, deadline):
     """``(task, result)``: the task built and solved, through PDDL text unless the planner needs UP."""
     import time
 
-    if up_route(args.planner):
+    from vkc_up.tasks import needs_up
+
+    if needs_up(args.planner):
         # the libraries load before the build's clock starts, so that time_build_s is the build alone
         from vkc_up.domains import build_problem, get_task  # noqa: F401 - get_task: for task_from_args
 
@@ -147,12 +131,11 @@ def _plan_task(args: argparse.Namespace, deadline):
         problem = build_problem(task, args.domain)
         return task, solve_within(problem, args.planner, deadline, args.domain, time.perf_counter() - start)
     from vkc_up.domains import get_task  # noqa: F401 - for task_from_args
-    from vkc_up.domains.encodings import build_model
-    from vkc_up.domains.lifted_pddl import write_pddl
+    from vkc_up.tasks import task_pddl
 
     start = time.perf_counter()
     task = task_from_args(args)
-    text = write_pddl(build_model(task, args.domain))
+    text = task_pddl(task, args.domain)
     return task, solve_pddl_within(text, args.planner, deadline, args.domain, time.perf_counter() - start)
 
 

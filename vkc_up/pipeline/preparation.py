@@ -108,7 +108,8 @@ def prepare(task, options: PipelineOptions | None = None, out: str | os.PathLike
         TaskSpecError / MotionError / TimingError / VkcError: bad task, model, option or folder.
         PlanningError: the planner finds no plan (the goal cannot be reached in this scene).
     """
-    import vkc_up
+    from vkc_up.planners.names import DEFAULT_PLANNER
+    from vkc_up.tasks import needs_up, plan, plan_text
 
     opts = options or PipelineOptions()
     opts.check()
@@ -119,8 +120,10 @@ def prepare(task, options: PipelineOptions | None = None, out: str | os.PathLike
         spec = with_robot(spec, robot)
     out_dir = check_output_dir(out) if out is not None else None  # checked, created after planning
     t0 = time.perf_counter()
-    res = vkc_up.plan(spec, encoding=opts.encoding, planner=opts.planner or vkc_up.DEFAULT_PLANNER,
-                      timeout_s=opts.plan_timeout_s)
+    planner = opts.planner or DEFAULT_PLANNER
+    # the PDDL route unless the planner string needs a UP problem: no unified-planning start-up
+    route = plan if needs_up(planner) else plan_text
+    res = route(spec, encoding=opts.encoding, planner=planner, timeout_s=opts.plan_timeout_s)
     if not res.solved:
         why = f": {res.message}" if res.message else ""
         raise PlanningError(f"task {spec.name!r} ({opts.encoding} encoding): no plan reaches the goal "
