@@ -16,7 +16,6 @@ It knows nothing of PDDL: :mod:`vkc_up.motion.actions` maps plan actions onto it
 
 from __future__ import annotations
 
-import math
 import shutil
 import tempfile
 from pathlib import Path
@@ -30,6 +29,8 @@ from vkc_up.motion.results import RobotState
 from vkc_up.motion.world import Body, World, WorldOptions
 
 VKC_BODY = "vkc"
+#: chain bodies kept parked for reuse (see MotionSession._load_vkc_body)
+PARKED_CHAINS = 4
 
 
 def _task_robot(task):
@@ -78,6 +79,9 @@ class MotionSession:
         self.task = task
         self._own_dir = False  # the temporary folder is made after the checks, so none can leak it
         self._gen = 0
+        self._parked: dict[str, Body] = {}  # URDF text -> parked VKC body
+        self._vkc_text = ""
+        self._object_files: dict[str, Path] = {}
         self.robot = _task_robot(task)
         self.ee_link = self.robot.ee_link
         self.arm_joints = list(self.robot.group)
@@ -128,14 +132,11 @@ class MotionSession:
                 self.world.acm.disable(ra, rb, f"srdf {reason}".strip())
 
     def _object_tree(self, obj):
-        from vkc_up.kinematics.models import OBJECT_GENERATORS, object_model
-        from vkc_up.kinematics.models.urdf_objects import urdf_object_tree
+        from vkc_up.kinematics.models import scene_tree
 
         if obj.model is None:
             raise MotionError(f"object {obj.name!r} has no model (needed for motion planning)")
-        if obj.model in OBJECT_GENERATORS:
-            return object_model(obj.model, obj.name, **dict(obj.params)).tree
-        return urdf_object_tree(obj.model, obj.name)  # names as the spec holds them: namespaced
+        return scene_tree(obj.model, obj.name, obj.params)  # names as the spec holds them: namespaced
 
     def _register_object(self, obj) -> None:
         tree = self._object_tree(obj)
@@ -158,14 +159,10 @@ class MotionSession:
         if ob.box is not None:
             self.world.add_box(ob.name, [v / 2 for v in ob.box], xyz, quat)
             return
-        from vkc_up.kinematics.models import OBJECT_GENERATORS, object_model
-        from vkc_up.kinematics.models.urdf_objects import urdf_object_tree
+        from vkc_up.kinematics.models import scene_tree
 
-        if ob.model in OBJECT_GENERATORS:
-            tree = object_model(ob.model, ob.name, **dict(ob.params)).tree
-        else:  # a URDF file (meshes resolved from its folder), static where the spec puts it
-            tree = urdf_object_tree(ob.model, ob.name)
-        path = self._write(tree, f"obstacle_{ob.name}")
+        # a generator or a URDF file (meshes resolved from its folder), static where the spec puts it
+        path = self._write(scene_tree(ob.model, ob.name, ob.params), f"obstacle_{ob.name}")
         self.world.add_urdf(ob.name, path, position=xyz, orientation=quat, owner=ob.name)
 
     def _sweep_tolerances(self, obj, steps: int = 60) -> None:
@@ -209,27 +206,55 @@ class MotionSession:
         return path
 
     def _load_vkc_body(self) -> None:
+        """Make the world's VKC body the chain as it is now.
+
+        The body it replaces is parked, keyed by its URDF text; a chain whose text a parked body
+        has (the robot alone after the last detach, the robot with the stick after the cube held
+        through it is put down) takes that body back instead of a file written and loaded again.
+        """
+        from vkc_up.atomic_io import write_text_atomic
+        from vkc_up.kinematics.urdf_io import to_urdf_string
+
+        text = to_urdf_string(self.vkc.tree, mesh_dir=str(self.workdir.resolve()))
         if VKC_BODY in self.world.bodies:
-            self.world.remove(VKC_BODY)
-        self._gen += 1
-        path = self.workdir / f"vkc_{self._gen}.urdf"
-        jm = self.vkc.to_urdf(path)
-        owners = {link: LinkRef(e.owner, e.source or link) for link, e in jm.links.items()}
+            self._park_vkc_body()
+        jm = self.vkc.joint_map()
+        body = self._parked.pop(text, None)
+        if body is not None:
+            self.world.unpark(body, VKC_BODY)
+        else:
+            self._gen += 1
+            path = self.workdir / f"vkc_{self._gen}.urdf"
+            write_text_atomic(path, text)
+            jm.save(path.with_suffix(".json"))
+            owners = {link: LinkRef(e.owner, e.source or link) for link, e in jm.links.items()}
+            body = self.world.add_urdf(VKC_BODY, path, link_owners=owners, self_collision=True)
+            missing = [n for n in jm.joint_names if n not in body.joints]
+            if missing:
+                raise MotionError(f"exported VKC lacks joints {missing} in PyBullet")
         self.joint_map = jm
-        body = self.world.add_urdf(VKC_BODY, path, link_owners=owners, self_collision=True)
-        missing = [n for n in jm.joint_names if n not in body.joints]
-        if missing:
-            raise MotionError(f"exported VKC lacks joints {missing} in PyBullet")
+        self._vkc_text = text
         self.world.set_q(body, self.vkc.q)
         self.world.rebuild_kinematic_pairs()
+
+    def _park_vkc_body(self) -> None:
+        """Park the current VKC body under its URDF text (the oldest parked one is removed when
+        :data:`PARKED_CHAINS` are kept)."""
+        if self._vkc_text in self._parked:  # pragma: no cover - a chain is never loaded twice
+            self.world.remove(VKC_BODY)
+            return
+        self._parked[self._vkc_text] = self.world.park(VKC_BODY)
+        while len(self._parked) > PARKED_CHAINS:
+            self.world.discard_parked(self._parked.pop(next(iter(self._parked))))
 
     def _load_object_body(self, name: str) -> None:
         if name in self.world.bodies:
             self.world.remove(name)
         if name in self.vkc.attached:
             return
-        tree = self.vkc.object_tree(name)
-        path = self._write(tree, f"object_{name}")
+        path = self._object_files.get(name)
+        if path is None:  # an object's model never changes: one file, loaded again after a detach
+            path = self._object_files[name] = self._write(self.vkc.object_tree(name), f"object_{name}")
         xyz, quat = _matrix_pose(self.vkc.object_pose(name))
         body = self.world.add_urdf(name, path, position=xyz, orientation=quat, owner=name)
         q = self.vkc.object_joint_values(name)
@@ -365,7 +390,3 @@ class MotionSession:
     def __exit__(self, *exc) -> None:
         self.close()
 
-
-def wrap_to_pi(a: float) -> float:
-    """Angle wrapped to [-pi, pi)."""
-    return (a + math.pi) % (2 * math.pi) - math.pi

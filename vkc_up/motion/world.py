@@ -28,6 +28,8 @@ from vkc_up.motion.acm import AllowedCollisions, LinkRef
 _FIXED = pb.JOINT_FIXED
 _REVOLUTE = pb.JOINT_REVOLUTE
 _PRISMATIC = pb.JOINT_PRISMATIC
+#: height (m) below which parked bodies wait, far from any scene and camera
+_PARKING_Z = -1000.0
 
 
 @dataclass
@@ -73,14 +75,6 @@ class Contact:
 
     def __str__(self) -> str:
         return f"{self.a} <-> {self.b} ({self.distance * 1000:.1f} mm)"
-
-
-def describe_contacts(contacts: Sequence[Contact], limit: int = 3) -> str:
-    """At most ``limit`` contacts, deepest first, and how many more: a reason stays one short line
-    however many pairs collide."""
-    shown = sorted(contacts, key=lambda c: c.distance)[:limit]
-    more = len(contacts) - len(shown)
-    return "; ".join(map(str, shown)) + (f"; and {more} more" if more > 0 else "")
 
 
 @dataclass
@@ -144,6 +138,7 @@ class World:
         self.acm = AllowedCollisions()
         self._by_uid: dict[int, Body] = {}
         self._filtered: set[tuple[int, int, int, int]] = set()
+        self._parked: set[int] = set()  # uids of parked bodies (see park)
 
     # ------------------------------------------------------------------ lifetime
     def close(self) -> None:
@@ -252,6 +247,56 @@ class World:
         del self.bodies[name]
         del self._by_uid[body.uid]
         self._filtered = {f for f in self._filtered if body.uid not in (f[0], f[1])}
+
+    def park(self, name: str) -> Body:
+        """Take body ``name`` out of the scene but keep it loaded, to :meth:`unpark` it later
+        instead of loading its URDF again.
+
+        A parked body is in no query (contacts, distances, :attr:`bodies`, the allowed-collision
+        filters) and waits far below the scene. Only a body whose base frame is the world origin can
+        be parked (an exported VKC, root ``world``): PyBullet keeps a base pose that is reset in
+        single precision, and the origin is the one pose that survives that exactly.
+
+        Raises:
+            MotionError: the body's base is not at the origin.
+        """
+        body = self.body(name)
+        c = self.cid
+        if pb.getBasePositionAndOrientation(body.uid, physicsClientId=c) != ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)):
+            raise MotionError(f"world: body {name!r} is not based at the origin and cannot be parked")
+        for key in [f for f in self._filtered if body.uid in (f[0], f[1])]:
+            ua, ub, la, lb = key
+            if ua in self._by_uid and ub in self._by_uid:  # Bullet keeps filters of parked bodies
+                pb.setCollisionFilterPair(ua, ub, la, lb, 1, physicsClientId=c)
+            self._filtered.discard(key)
+        del self.bodies[name]
+        del self._by_uid[body.uid]
+        self._parked.add(body.uid)
+        pb.resetBasePositionAndOrientation(body.uid, (0.0, 0.0, _PARKING_Z - 10.0 * len(self._parked)),
+                                           (0.0, 0.0, 0.0, 1.0), physicsClientId=c)
+        return body
+
+    def unpark(self, body: Body, name: str) -> Body:
+        """Put a :meth:`park`-ed body back into the scene as ``name``, at the origin; its joint
+        values are those it was parked with (set them)."""
+        if body.uid not in self._parked:
+            raise MotionError(f"world: body {body.name!r} is not parked")
+        if name in self.bodies:
+            raise MotionError(f"world: a body named {name!r} is already loaded")
+        self._parked.discard(body.uid)
+        pb.resetBasePositionAndOrientation(body.uid, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0),
+                                           physicsClientId=self.cid)
+        body.name = name
+        self.bodies[name] = body
+        self._by_uid[body.uid] = body
+        self._sync_filters()
+        return body
+
+    def discard_parked(self, body: Body) -> None:
+        """Remove a parked body from PyBullet for good."""
+        if body.uid in self._parked:
+            self._parked.discard(body.uid)
+            pb.removeBody(body.uid, physicsClientId=self.cid)
 
     def body(self, name: str) -> Body:
         """The body called ``name``; MotionError if there is none."""
