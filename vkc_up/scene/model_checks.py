@@ -60,37 +60,27 @@ def _check_size(value: Any, where: str, may_be_zero: bool) -> None:
                             f"got {brief(value)}")
 
 
-class _Models:
-    """Builds (and caches, by file) the models a spec names."""
+def _model_tree(label: str, what: str, name: str, model: str, params: Mapping[str, Any]):
+    """The kinematic tree of ``model`` as the motion side builds it
+    (:func:`~vkc_up.kinematics.models.scene_tree`), or raise TaskSpecError naming the entry."""
+    from vkc_up.kinematics.models import OBJECT_GENERATORS, scene_tree
 
-    def __init__(self, task_label: str) -> None:
-        self.task_label = task_label
-        self._files: dict[str, Any] = {}
-
-    def tree(self, what: str, name: str, model: str, params: Mapping[str, Any]):
-        """The kinematic tree of ``model`` as the motion side builds it, or raise TaskSpecError."""
-        from vkc_up.kinematics.models import OBJECT_GENERATORS, object_model
-        from vkc_up.kinematics.models.urdf_objects import namespaced_tree
-        from vkc_up.kinematics.urdf_io import load_urdf
-
-        where = f"{self.task_label}: {what} {name!r}"
-        if model in OBJECT_GENERATORS:
-            check_generator_params(OBJECT_GENERATORS[model], params, f"{where}: params")
-            try:
-                return object_model(model, name, **dict(params)).tree
-            except (UrdfError, TypeError, ValueError) as err:
-                raise TaskSpecError(f"{where}: model {model!r}: {brief(str(err), 160)[1:-1]}") from None
-        if params:
-            raise TaskSpecError(f"{where}: model {brief(model)} is a URDF file: generator parameters "
-                                f"do not apply")
-        if not Path(model).is_file():
-            raise TaskSpecError(f"{where}: model file {brief(model, 200)[1:-1]} does not exist")
-        if model not in self._files:
-            try:
-                self._files[model] = load_urdf(model)
-            except UrdfError as err:
-                raise TaskSpecError(f"{where}: {err}") from None
-        return namespaced_tree(self._files[model], name)
+    where = f"{label}: {what} {name!r}"
+    if model in OBJECT_GENERATORS:
+        check_generator_params(OBJECT_GENERATORS[model], params, f"{where}: params")
+        try:
+            return scene_tree(model, name, params)
+        except (UrdfError, TypeError, ValueError) as err:
+            raise TaskSpecError(f"{where}: model {model!r}: {brief(str(err), 160)[1:-1]}") from None
+    if params:
+        raise TaskSpecError(f"{where}: model {brief(model)} is a URDF file: generator parameters "
+                            f"do not apply")
+    if not Path(model).is_file():
+        raise TaskSpecError(f"{where}: model file {brief(model, 200)[1:-1]} does not exist")
+    try:
+        return scene_tree(model, name)
+    except UrdfError as err:
+        raise TaskSpecError(f"{where}: {err}") from None
 
 
 def check_models(task) -> None:
@@ -106,11 +96,10 @@ def check_models(task) -> None:
         task_robot(task.robot.model, task.robot.params)
     except RobotError as err:
         raise TaskSpecError(f"{label}: robot: {err}") from None
-    models = _Models(label)
     for o in task.objects:
         if o.model is None:
             continue
-        tree = models.tree("object", o.name, o.model, o.params)
+        tree = _model_tree(label, "object", o.name, o.model, o.params)
         if o.grasp is not None and o.grasp.link not in tree.links:
             raise TaskSpecError(f"{label}: object {o.name!r}: grasp link {brief(o.grasp.link)} is not a link "
                                 f"of its model {brief(o.model)}")
@@ -122,4 +111,4 @@ def check_models(task) -> None:
                                 f"{tree.joints[o.joint].type}, not prismatic or revolute")
     for b in task.obstacles:
         if b.model is not None:
-            models.tree("obstacle", b.name, b.model, b.params)
+            _model_tree(label, "obstacle", b.name, b.model, b.params)

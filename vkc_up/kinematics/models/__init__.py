@@ -15,7 +15,7 @@ uses is its robot file ``vkc_up/data/robots/husky_ur5e.yaml``. Base collision: t
 by default; ``husky_ur5e(collision="box")`` (``urdf/husky_ur5e_box.urdf``; a task spec's
 ``robot.params: {collision: box}``) is the body + wheel envelope 0.9874 x 0.6851 m. **Departure**:
 the door task uses the box, because the cylinder's 1.0 m diameter cannot follow the handle through
-the 1.1 m doorway (numbers in :func:`vkc_up.domains.generators.door`); every other task keeps the
+the 1.1 m doorway (numbers in :func:`vkc_up.scene.generators.door`); every other task keeps the
 cylinder, so its results compare with the authors'.
 
 Objects (:mod:`vkc_up.kinematics.models.objects`; each generator returns an :class:`ObjectModel`
@@ -40,10 +40,12 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any, Mapping
 
 from vkc_up.kinematics.models.husky_ur5e import husky_ur5e
 
 from vkc_up.kinematics.models.objects import ObjectModel, cabinet, cube, door, drawer, stick, table
+from vkc_up.kinematics.tree import KinematicTree
 
 #: Object generators by model name.
 OBJECT_GENERATORS = {
@@ -99,6 +101,65 @@ def load_model(model: str | os.PathLike, name: str | None = None, params: dict |
     if params:
         raise UrdfError(f"model {key!r} is a URDF file: generator parameters {sorted(params)} do not apply")
     return load_urdf(model)
+
+
+def scene_tree(model: str | os.PathLike, name: str, params: Mapping[str, Any] | None = None) -> KinematicTree:
+    """The tree of a task spec's object or obstacle ``name`` whose ``model`` is a generator name
+    (built with ``params``) or a URDF path (its names prefixed with ``<name>_``, see
+    :mod:`~vkc_up.kinematics.models.urdf_objects`): the one lookup the scene checks and the motion
+    side share.
+
+    Each model is built once per process (a URDF file again when it changes): the tree returned is
+    shared, so callers read it or copy it (:class:`~vkc_up.kinematics.vkc.VirtualKinematicChain`
+    copies what it is given).
+
+    Raises:
+        UrdfError: an unknown generator parameter or a bad value, generator parameters given with a
+            URDF path, or a missing / unreadable URDF.
+        TypeError, ValueError: a generator rejects its parameters.
+    """
+    from vkc_up.errors import UrdfError
+
+    key = str(model)
+    params = dict(params or {})
+    if key in OBJECT_GENERATORS:
+        return _generated_tree(key, name, repr(sorted(params.items())), params)
+    if params:
+        raise UrdfError(f"model {key!r} is a URDF file: generator parameters {sorted(params)} do not apply")
+    path = Path(key)
+    stat = path.stat() if path.is_file() else None
+    return _file_tree(key, name, stat.st_mtime_ns if stat else None, stat.st_size if stat else None)
+
+
+#: built trees by (source, model, name, parameters or file stamp); cleared when it grows past
+#: :data:`_TREES_KEPT` (a generated task names its objects ``ball_1`` ... ``ball_m``)
+_TREES: dict[tuple, KinematicTree] = {}
+_TREES_KEPT = 256
+
+
+def _keep(key: tuple, tree: KinematicTree) -> KinematicTree:
+    if len(_TREES) >= _TREES_KEPT:
+        _TREES.clear()
+    _TREES[key] = tree
+    return tree
+
+
+def _generated_tree(model: str, name: str, key: str, params: dict) -> KinematicTree:
+    k = ("gen", model, name, key)
+    tree = _TREES.get(k)
+    return tree if tree is not None else _keep(k, object_model(model, name, **params).tree)
+
+
+def _file_tree(path: str, name: str, mtime_ns, size) -> KinematicTree:
+    from vkc_up.kinematics.models.urdf_objects import urdf_object_tree
+
+    k = ("file", path, name, mtime_ns, size)
+    tree = _TREES.get(k)
+    if tree is None:
+        tree = urdf_object_tree(path, name)  # raises UrdfError for a missing file
+        if mtime_ns is not None:
+            _keep(k, tree)
+    return tree
 
 
 def robot_model(model: str = "husky_ur5e", name: str | None = None, params: dict | None = None):
@@ -165,6 +226,7 @@ __all__ = [
     "default_models",
     "husky_ur5e",
     "load_model",
+    "scene_tree",
     "model_path",
     "robot_model",
     "write_models",

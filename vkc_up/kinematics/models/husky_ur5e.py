@@ -16,7 +16,7 @@ Frames and names (what the motion side codes against):
   - ``"box"``: the envelope of the body and the wheels, a box :data:`BOX_FOOTPRINT` = 0.9874 x 0.6851
     x 0.3 m at the same height (length of the body; width to the wheels' outer faces, 2 x (0.2854 +
     0.1143 / 2); height of the cylinder). The cylinder's 1.0 m diameter is wider than a 1.1 m doorway
-    allows with a door pane swinging in it (the door task, :func:`vkc_up.domains.generators.door`,
+    allows with a door pane swinging in it (the door task, :func:`vkc_up.scene.generators.door`,
     measures this); the box is the real robot's outline, 0.31 m narrower. Written as
     ``urdf/husky_ur5e_box.urdf``.
 * ``top_plate_link`` at (0.0812, 0, 0.225) from ``base_link``; ``arm_mount_joint`` to
