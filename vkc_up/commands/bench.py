@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import importlib.machinery
+import importlib.util
 import sys
 from pathlib import Path
 
@@ -39,16 +41,20 @@ BENCHES: dict[str, tuple[str, str]] = {
 def load_bench(script: str):
     """Import a benchmark script from ``benchmarks/`` as ``benchmarks.<name>``.
 
-    The repository root goes on ``sys.path`` so that the module has a stable importable name: process
-    pools and Dask workers unpickle its functions by that name (a remote Dask worker needs the same
-    checkout on its path).
+    ``benchmarks`` is made a package whose one search location is the checkout's ``benchmarks/``
+    folder (nothing goes on ``sys.path``, so no other module of the repository root can shadow an
+    installed one), and the script is imported under it: a stable name, by which forked process
+    pools unpickle its functions, and by which its siblings import each other (a remote Dask
+    worker needs the same checkout importable by that name).
     """
     path = BENCH_DIR / script
     if not path.is_file():
         raise VkcError(f"benchmark script {path} not found: `vkc-up bench` needs a source checkout of vkc_up")
-    root = str(BENCH_DIR.parent)
-    if root not in sys.path:
-        sys.path.insert(0, root)
+    pkg = sys.modules.get("benchmarks")
+    if pkg is None or str(BENCH_DIR) not in list(getattr(pkg, "__path__", [])):
+        spec = importlib.machinery.ModuleSpec("benchmarks", None, is_package=True)
+        spec.submodule_search_locations = [str(BENCH_DIR)]
+        sys.modules["benchmarks"] = importlib.util.module_from_spec(spec)
     return importlib.import_module(f"benchmarks.{path.stem}")
 
 
