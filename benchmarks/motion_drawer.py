@@ -370,7 +370,7 @@ def plot(rows: list[dict], summary: dict, path: Path, title: str) -> None:
 
 def run_from_args(args: argparse.Namespace) -> dict:
     """Run the experiment and write CSV, JSON and PNG into ``args.out``."""
-    from vkc_up.domains import get_task
+    from vkc_up.scene.generators import get_task
     from vkc_up.tasks import plan as task_plan
 
     if args.trials < 1:

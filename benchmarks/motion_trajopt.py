@@ -113,7 +113,7 @@ def main(argv: list[str] | None = None) -> int:
                         "are recomputed and meta.runs records each part")
     args = p.parse_args(argv)
     try:
-        from vkc_up.domains import get_task
+        from vkc_up.scene.generators import get_task
         from vkc_up.tasks import plan as task_plan
 
         if args.trials < 1:

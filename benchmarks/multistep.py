@@ -120,7 +120,7 @@ def sample_starts(n: int, seed: int) -> list[tuple[float, float, float]]:
     """``n`` collision-free robot starts drawn from ``default_rng(seed)`` in :data:`START_BOX`."""
     import numpy as np
 
-    from vkc_up.domains.generators import arena
+    from vkc_up.scene.generators import arena
     from vkc_up.motion.session import MotionSession
     from vkc_up.pipeline import PipelineOptions, world_options
     from vkc_up.scene.spec import BasePose
@@ -141,7 +141,7 @@ def sample_starts(n: int, seed: int) -> list[tuple[float, float, float]]:
 # ------------------------------------------------------------------------------------ one run
 def run_one(index: int, start, encoding: str, steps: list[list[str]], args) -> dict:
     """Motion for the whole step sequence from one start; returns a result row."""
-    from vkc_up.domains.generators import arena
+    from vkc_up.scene.generators import arena
     from vkc_up.motion.actions import MotionOptions
     from vkc_up.motion.session import MotionSession
     from vkc_up.pipeline import (
@@ -370,7 +370,7 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    from vkc_up.domains.generators import arena
+    from vkc_up.scene.generators import arena
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -134,7 +134,7 @@ def _warm_lapkt_worker() -> None:
 def run_one(spec: RunSpec) -> dict:
     """Run one spec and return its row (never raises for a planner failure)."""
     from vkc_up.domains import build_problem
-    from vkc_up.domains.generators import rearrange
+    from vkc_up.scene.generators import rearrange
     from vkc_up.errors import VkcError
 
     row = {**asdict(spec), "status": "error", "time_total_s": None, "time_build_s": None,
@@ -676,7 +676,7 @@ def measure_grounders(objects=(16, 64), encodings=ENCODINGS, seed: int = 0, up_l
     from unified_planning.shortcuts import Compiler, get_environment
 
     from vkc_up.domains import build_problem
-    from vkc_up.domains.generators import rearrange
+    from vkc_up.scene.generators import rearrange
     from vkc_up.planners.grounding import ground, read_problem
     from vkc_up.planners.strips import compile_strips
 

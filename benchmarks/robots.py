@@ -39,7 +39,7 @@ REARRANGE_OBJECTS = 4
 
 def start_task(task_name: str, robot: str, k: int):
     """The task of start ``k`` with ``robot``: its start drawn as the module docstring says."""
-    from vkc_up.domains import get_task
+    from vkc_up.scene.generators import get_task
     from vkc_up.motion.session import MotionSession
     from vkc_up.pipeline.robot_swap import with_robot
     from vkc_up.scene import BasePose

@@ -92,7 +92,7 @@ def scene(seed: int, pybullet_tables: bool = False, robot: str = "husky_ur5e") -
             t["size"] = (1.5, 1.0, 0.625)
     x, y, d = _cube_spot(rng, tables[0])
     top = tables[0]["size"][2]
-    from vkc_up.domains.generators import TOP_GRASP
+    from vkc_up.scene.generators import TOP_GRASP
 
     spec = {
         "name": f"table_pick_{seed}",

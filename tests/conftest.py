@@ -31,7 +31,7 @@ class TaskFiles:
     def missing_urdf(self) -> dict:
         """The drawer task whose drawer model is a URDF file that does not exist
         (``<folder>/nowhere/drawer.urdf``)."""
-        from vkc_up.domains.generators import drawer
+        from vkc_up.scene.generators import drawer
 
         d = drawer().to_dict()
         d["objects"][0]["model"] = str(self.folder / "nowhere" / "drawer.urdf")
@@ -41,7 +41,7 @@ class TaskFiles:
     def unsolvable() -> dict:
         """Two balls on two tables that must swap places, with no third table: every model and pose
         is fine, but no task plan reaches the goal (a ball can only be put on a free table)."""
-        from vkc_up.domains.generators import rearrange
+        from vkc_up.scene.generators import rearrange
 
         d = rearrange(2, seed=0).to_dict()
         d["places"] = d["places"][:2]
@@ -54,7 +54,7 @@ class TaskFiles:
         """One ball to carry from ``table_1`` to ``table_2``, whose place pose is raised to ``height``
         m: the plan (pick, place) is found, the pick works, but no arm reaches 2.6 m above the floor,
         so the place fails in the motion stage whatever the budget."""
-        from vkc_up.domains.generators import rearrange
+        from vkc_up.scene.generators import rearrange
 
         d = rearrange(1, seed=0).to_dict()
         d["initial"], d["goal"] = {"ball_1": "table_1"}, {"ball_1": "table_2"}

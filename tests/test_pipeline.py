@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import vkc_up
-from vkc_up.domains.generators import drawer
+from vkc_up.scene.generators import drawer
 from vkc_up.errors import MotionError, PlanningError, TaskSpecError, TimingError, VkcError
 from vkc_up.pipeline import MotionStage, PipelineOptions, check_output_dir, prepare, run_task, state_error
 

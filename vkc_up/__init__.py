@@ -33,7 +33,7 @@ _LAZY = {
     "PlanResult": "vkc_up.planners.result",
     "PlanStats": "vkc_up.planners.result",
     "build_problem": "vkc_up.domains",
-    "get_task": "vkc_up.domains",
+    "get_task": "vkc_up.scene.generators",
     "DEFAULT_PLANNER": "vkc_up.planners.names",
     "solve": "vkc_up.planners.dispatch",
     "TaskSpec": "vkc_up.scene",

@@ -25,7 +25,7 @@ __all__ = ["needs_up", "plan", "plan_text", "solve_pddl", "task_pddl"]
 
 
 def _task(task_or_name, gen_kwargs) -> TaskSpec:
-    from vkc_up.domains import get_task
+    from vkc_up.scene.generators import get_task
 
     if isinstance(task_or_name, TaskSpec):
         if gen_kwargs:
@@ -46,7 +46,7 @@ def plan(task_or_name, encoding: str = "vkc", planner: str = DEFAULT_PLANNER,
         encoding: ``vkc`` or ``conventional``.
         planner: see :func:`vkc_up.planners.solve`.
         timeout_s: planner budget in seconds.
-        **gen_kwargs: passed to :func:`vkc_up.domains.get_task` (``objects``, ``seed``).
+        **gen_kwargs: passed to :func:`vkc_up.scene.generators.get_task` (``objects``, ``seed``).
 
     Raises:
         PlanningError: generator arguments given with a :class:`~vkc_up.scene.TaskSpec`, or as

@@ -6,7 +6,7 @@ import pytest
 import yaml
 
 from vkc_up.cli import main
-from vkc_up.domains import rearrange
+from vkc_up.scene.generators import rearrange
 
 
 def run(argv, capsys):

@@ -2,7 +2,7 @@
 
 import pytest
 
-from vkc_up.domains import arena, rearrange
+from vkc_up.scene.generators import arena, rearrange
 from vkc_up.domains.actions import parse_plan
 from vkc_up.errors import PlanningError
 

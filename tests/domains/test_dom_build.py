@@ -5,7 +5,8 @@
 
 import pytest
 
-from vkc_up.domains import build_problem, get_task, rearrange
+from vkc_up.domains import build_problem
+from vkc_up.scene.generators import get_task, rearrange
 from vkc_up.errors import TaskSpecError
 from vkc_up.planners import solve
 

@@ -9,7 +9,8 @@ against it) reaches the same object configuration.
 import pytest
 from unified_planning.engines.sequential_simulator import UPSequentialSimulator
 
-from vkc_up.domains import arena, build_problem, door, drawer, rearrange
+from vkc_up.domains import build_problem
+from vkc_up.scene.generators import arena, door, drawer, rearrange
 from vkc_up.planners import solve
 from vkc_up.scene import TaskSpec
 

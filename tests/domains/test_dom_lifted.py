@@ -6,7 +6,7 @@ import json
 import pytest
 
 from vkc_up.cli import main
-from vkc_up.domains import get_task, rearrange
+from vkc_up.scene.generators import get_task, rearrange
 from vkc_up.domains.encodings import build_model
 from vkc_up.domains.lifted_pddl import to_pddl, write_pddl
 from vkc_up.errors import PlanningError

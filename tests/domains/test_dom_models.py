@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from vkc_up.domains import arena, door, drawer, rearrange
+from vkc_up.scene.generators import arena, door, drawer, rearrange
 from vkc_up.kinematics.models import object_model
 
 TASKS = [rearrange(3, seed=1), drawer(), door(), arena()]

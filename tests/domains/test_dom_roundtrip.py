@@ -7,7 +7,8 @@ import subprocess
 import pytest
 from unified_planning.io import PDDLReader
 
-from vkc_up.domains import arena, build_problem, rearrange
+from vkc_up.domains import build_problem
+from vkc_up.scene.generators import arena, rearrange
 from vkc_up.domains.pddl_export import export_pddl
 from vkc_up.planners.fast_downward import driver_command
 from vkc_up.planners.validate import validate_plan

@@ -1,6 +1,7 @@
 """Table I from the generated domains."""
 
-from vkc_up.domains import arena, build_problem, rearrange
+from vkc_up.domains import build_problem
+from vkc_up.scene.generators import arena, rearrange
 from vkc_up.domains.summary import describe_problem
 
 

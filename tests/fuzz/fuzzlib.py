@@ -183,7 +183,8 @@ class Sandbox:
 def warm_up_lapkt() -> None:
     """Leave one idle LAPKT worker in the pool, its folder in the normal temporary folder, so that the
     examples reuse it rather than start workers inside the sandbox."""
-    from vkc_up.domains import build_problem, drawer
+    from vkc_up.domains import build_problem
+    from vkc_up.scene.generators import drawer
     from vkc_up.planners import solve
 
     solve(build_problem(drawer(), "vkc"), "bfws", timeout_s=60)

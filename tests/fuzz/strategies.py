@@ -4,7 +4,7 @@ Each ``*_case`` strategy draws one input (files to write plus a ``vkc-up`` argum
 ``run_*`` function writes it into a :class:`fuzzlib.Sandbox`, runs it and checks the invariants
 (:func:`fuzzlib.check_invariants`). The test modules and ``benchmarks/fuzz.py`` share them.
 
-* **task specs**: the specs of the generated tasks (``vkc_up.domains.get_task``) as plain data,
+* **task specs**: the specs of the generated tasks (``vkc_up.scene.generators.get_task``) as plain data,
   mutated by key deletion, type swaps, NaN / inf / huge / negative numbers, long or odd strings,
   unknown and non-string keys, names copied from other entries, shared (aliased) structures that expand
   exponentially, deep nesting, and a few text-level edits of the YAML;
@@ -97,7 +97,7 @@ NON_STRING_KEYS = st.one_of(st.integers(-5, 5), st.booleans(), st.none(), st.flo
 # -------------------------------------------------------------------------------------- task specs
 @lru_cache(maxsize=None)
 def _base_specs() -> tuple[tuple[str, dict], ...]:
-    from vkc_up.domains import get_task
+    from vkc_up.scene.generators import get_task
 
     tasks = [get_task("drawer"), get_task("door"), get_task("arena"), get_task("rearrange", objects=2),
              get_task("rearrange", objects=3, seed=4)]

@@ -17,7 +17,7 @@ import pytest
 import yaml
 
 from fuzzlib import PDDL_DIR, REPO, URDF_DIR, Sandbox, check_invariants
-from vkc_up.domains.generators import arena, drawer
+from vkc_up.scene.generators import arena, drawer
 
 
 @pytest.fixture
@@ -50,7 +50,7 @@ def test_negative_seed_is_exit_2_not_a_numpy_traceback(box, command):
 
 
 def test_negative_seed_in_the_python_api_is_a_task_spec_error():
-    from vkc_up.domains import get_task
+    from vkc_up.scene.generators import get_task
     from vkc_up.errors import TaskSpecError
 
     with pytest.raises(TaskSpecError, match="seed must be a whole number >= 0"):

@@ -10,7 +10,7 @@ import dataclasses
 
 import pytest
 
-from vkc_up.domains.generators import door, drawer
+from vkc_up.scene.generators import door, drawer
 from vkc_up.errors import MotionError
 from vkc_up.motion.actions import ActionRunner, MotionOptions, parse_action
 from vkc_up.motion.session import MotionSession

@@ -8,7 +8,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from vkc_up.domains.generators import arena, door
+from vkc_up.scene.generators import arena, door
 from vkc_up.errors import MotionError
 from vkc_up.motion.actions import ActionRunner, MotionOptions
 from vkc_up.motion.ik import IKOptions, IKTarget, link_pose_error, solve_ik

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vkc_up.domains.generators import door
+from vkc_up.scene.generators import door
 from vkc_up.motion.actions import MotionOptions
 from vkc_up.motion.session import MotionSession
 from vkc_up.motion.trajopt.backend import make_runner

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import vkc_up
-from vkc_up.domains.generators import drawer
+from vkc_up.scene.generators import drawer
 from vkc_up.errors import MotionError
 from vkc_up.motion import tool_use
 from vkc_up.motion.actions import ActionRunner, MotionOptions, PlanExecutionOptions

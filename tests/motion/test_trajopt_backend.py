@@ -14,7 +14,7 @@ from vkc_up.motion.world import dense_path_contacts
 
 @pytest.fixture
 def drawer_session():
-    from vkc_up.domains import get_task
+    from vkc_up.scene.generators import get_task
 
     with MotionSession(get_task("drawer")) as s:
         yield s
@@ -52,7 +52,7 @@ def _recheck_clear_of_table0(res):
     clearance from table0 (the corridor's west side) at every waypoint and in between."""
     import pybullet as pb
 
-    from vkc_up.domains import get_task
+    from vkc_up.scene.generators import get_task
     from vkc_up.motion.world import interpolate_path
 
     with MotionSession(get_task("drawer")) as s2:

@@ -4,7 +4,8 @@ import os
 
 import pytest
 
-from vkc_up.domains import build_problem, rearrange
+from vkc_up.domains import build_problem
+from vkc_up.scene.generators import rearrange
 from vkc_up.errors import PlanningError
 from vkc_up.planners import solve
 from vkc_up.planners.fast_downward import PRESETS, parse_planner, parse_log

@@ -3,7 +3,8 @@
 import pytest
 from unified_planning.io import PDDLReader
 
-from vkc_up.domains import build_problem, rearrange
+from vkc_up.domains import build_problem
+from vkc_up.scene.generators import rearrange
 from vkc_up.errors import PlanningError
 from vkc_up.planners import solve, validate_plan
 

@@ -4,7 +4,7 @@ import pytest
 from unified_planning.plans import SequentialPlan
 
 from vkc_up.domains import build_problem
-from vkc_up.domains.generators import rearrange
+from vkc_up.scene.generators import rearrange
 from vkc_up.errors import PlanningError
 from vkc_up.planners import solve, validate_plan
 

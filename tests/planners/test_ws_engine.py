@@ -7,7 +7,7 @@ from unified_planning.engines.mixins.anytime_planner import AnytimeGuarantee
 
 import vkc_up  # noqa: F401  (registers the engines)
 from vkc_up.domains import build_problem
-from vkc_up.domains.generators import rearrange
+from vkc_up.scene.generators import rearrange
 from vkc_up.errors import PlanningError
 
 ups.get_environment().credits_stream = None

@@ -8,7 +8,7 @@ from unified_planning.model import Fluent, InstantaneousAction, Object, Problem
 from unified_planning.shortcuts import BoolType, IntType, UserType
 
 from vkc_up.domains import build_problem
-from vkc_up.domains.generators import arena, door, drawer, rearrange
+from vkc_up.scene.generators import arena, door, drawer, rearrange
 from vkc_up.errors import PlanningError
 from vkc_up.planners.grounding import fd_reachable_actions, ground, ground_lifted, read_problem
 

@@ -8,7 +8,7 @@ import pytest
 from unified_planning.io import PDDLReader
 
 from vkc_up.domains import build_problem
-from vkc_up.domains.generators import arena, drawer, rearrange
+from vkc_up.scene.generators import arena, drawer, rearrange
 from vkc_up.errors import PlanningError
 from vkc_up.planners import strips as strips_module
 from vkc_up.planners.lapkt_isolation import POOL, LapktCrashed, LapktWorker

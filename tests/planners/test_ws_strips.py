@@ -90,7 +90,7 @@ def _generated_problems():
     from unified_planning.io import PDDLReader
 
     from vkc_up.domains import build_problem
-    from vkc_up.domains.generators import get_task
+    from vkc_up.scene.generators import get_task
 
     data = Path(__file__).parent / "data"
     for name, kwargs in [("rearrange", {"objects": 5, "seed": 3}), ("drawer", {}), ("door", {}), ("arena", {})]:

@@ -4,8 +4,8 @@ import math
 
 import pytest
 
-from vkc_up.domains import get_task
-from vkc_up.domains.generators import CUBE_SIZE, TABLE_HEIGHT
+from vkc_up.scene.generators import get_task
+from vkc_up.scene.generators import CUBE_SIZE, TABLE_HEIGHT
 from vkc_up.errors import RobotError
 from vkc_up.robots import load_robot
 from vkc_up.robots.layout import STANDOFF_FRACTION, seed_radius, table_layout

@@ -9,7 +9,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from vkc_up.domains import drawer, rearrange
+from vkc_up.scene.generators import drawer, rearrange
 from vkc_up.errors import RobotError, TaskSpecError
 from vkc_up.kinematics import se3
 from vkc_up.motion.session import MotionSession

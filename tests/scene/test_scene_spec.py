@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from vkc_up.domains import arena, door, drawer, rearrange
+from vkc_up.scene.generators import arena, door, drawer, rearrange
 from vkc_up.errors import TaskSpecError
 from vkc_up.robots import load_robot
 from vkc_up.scene import TaskSpec, dump_task, load_task

@@ -42,7 +42,7 @@ def add_task_arguments(parser: argparse.ArgumentParser) -> None:
 
 def task_from_args(args: argparse.Namespace):
     """The :class:`~vkc_up.scene.TaskSpec` the task arguments name."""
-    from vkc_up.domains import get_task
+    from vkc_up.scene.generators import get_task
 
     return get_task(args.task, objects=args.objects, seed=args.seed)
 
@@ -124,13 +124,14 @@ def _plan_task(args: argparse.Namespace, deadline):
 
     if needs_up(args.planner):
         # the libraries load before the build's clock starts, so that time_build_s is the build alone
-        from vkc_up.domains import build_problem, get_task  # noqa: F401 - get_task: for task_from_args
+        from vkc_up.domains import build_problem  # noqa: F401 - get_task: for task_from_args
+        from vkc_up.scene.generators import get_task
 
         start = time.perf_counter()
         task = task_from_args(args)
         problem = build_problem(task, args.domain)
         return task, solve_within(problem, args.planner, deadline, args.domain, time.perf_counter() - start)
-    from vkc_up.domains import get_task  # noqa: F401 - for task_from_args
+    from vkc_up.scene.generators import get_task  # noqa: F401 - for task_from_args
     from vkc_up.tasks import task_pddl
 
     start = time.perf_counter()

@@ -1,4 +1,5 @@
-"""Problem builders for the VKC and conventional encodings, and task generators.
+"""Problem builders for the VKC and conventional encodings (the task generators, which lay scenes
+out from the robot's reach, are :mod:`vkc_up.scene.generators`).
 
 - :func:`build_model` (``task``, ``"vkc"`` | ``"conventional"``) -> :class:`~vkc_up.domains.lifted.TaskModel`,
   our own UP-free task model (in :mod:`vkc_up.domains.encodings`), written to PDDL by
@@ -7,8 +8,6 @@
   (in :mod:`vkc_up.domains.build`, through :func:`vkc_up.domains.lifted_up.to_up`);
 - :mod:`vkc_up.domains.vkc` (:func:`build_vkc_problem`), :mod:`vkc_up.domains.conventional`
   (:func:`build_conventional_problem`);
-- :mod:`vkc_up.domains.generators`: :func:`rearrange`, :func:`drawer`, :func:`door`, :func:`arena`,
-  :func:`get_task`;
 - :mod:`vkc_up.domains.actions`: :func:`parse_plan` resolves plan strings against the task spec (object,
   place or joint state, base pose, the tool an object is held through) for the motion side;
 - :mod:`vkc_up.domains.pddl_export` (atomic PDDL export), :mod:`vkc_up.domains.export_samples`
@@ -24,20 +23,13 @@ ENCODINGS = ("vkc", "conventional")
 
 #: public name -> the module that defines it, imported on first use (module ``__getattr__``):
 #: ``build_problem`` imports unified-planning, whose start-up costs seconds (see
-#: :mod:`vkc_up.domains.build`), and the generators numpy, so that ``ENCODINGS``, ``build_model`` or a
-#: generator does not pay for the rest.
+#: :mod:`vkc_up.domains.build`), so that ``ENCODINGS`` or ``build_model`` does not pay for it.
 _LAZY = {
     "build_model": "vkc_up.domains.encodings",
     "build_problem": "vkc_up.domains.build",
     "SymbolicAction": "vkc_up.domains.actions",
     "parse_plan": "vkc_up.domains.actions",
     "build_conventional_problem": "vkc_up.domains.conventional",
-    "TASKS": "vkc_up.domains.generators",
-    "arena": "vkc_up.domains.generators",
-    "door": "vkc_up.domains.generators",
-    "drawer": "vkc_up.domains.generators",
-    "get_task": "vkc_up.domains.generators",
-    "rearrange": "vkc_up.domains.generators",
     "DomainSummary": "vkc_up.domains.summary",
     "describe_problem": "vkc_up.domains.summary",
     "build_vkc_problem": "vkc_up.domains.vkc",
@@ -50,18 +42,12 @@ __all__ = [
     "DomainSummary",
     "ENCODINGS",
     "SymbolicAction",
-    "TASKS",
-    "arena",
     "build_conventional_problem",
     "build_model",
     "build_problem",
     "build_vkc_problem",
     "describe_problem",
-    "door",
-    "drawer",
-    "get_task",
     "parse_plan",
-    "rearrange",
 ]
 
 __getattr__, __dir__ = lazy_attributes(__name__, _LAZY, __all__)

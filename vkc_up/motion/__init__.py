@@ -20,7 +20,7 @@ Modules (PyBullet and OMPL are imported by the modules that need them):
 
 Example::
 
-    from vkc_up.domains import get_task
+    from vkc_up.scene.generators import get_task
     from vkc_up.motion import ActionRunner, MotionSession
 
     task = get_task("drawer")

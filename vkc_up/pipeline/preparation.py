@@ -28,12 +28,12 @@ if TYPE_CHECKING:
 
 def resolve_task(task, objects: int | None = None, seed: int = 0, robot: str | os.PathLike | None = None):
     """A :class:`~vkc_up.scene.TaskSpec` from a spec, a generator name or a YAML path; a generated
-    task is laid out for ``robot`` (its tables and base poses, :func:`vkc_up.domains.get_task`).
+    task is laid out for ``robot`` (its tables and base poses, :func:`vkc_up.scene.generators.get_task`).
 
     Raises:
         TaskSpecError: unknown name, bad file, or a model file that does not exist.
     """
-    from vkc_up.domains import get_task
+    from vkc_up.scene.generators import get_task
     from vkc_up.scene import TaskSpec
 
     spec = task if isinstance(task, TaskSpec) else get_task(task, objects=objects, seed=seed,
