@@ -225,9 +225,13 @@ def axis_translation(axis: np.ndarray, distance: np.ndarray) -> np.ndarray:
 def rotation_log(R: np.ndarray) -> np.ndarray:
     """Rotation vector (axis * angle) of a 3x3 rotation matrix (angle in [0, pi])."""
     R = np.asarray(R, dtype=float)[:3, :3]
-    cos = np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    angle = float(np.arctan2(np.linalg.norm(w) / 2.0, cos))  # accurate near 0 and pi, unlike arccos
+    # the operations of np.clip(np.trace(R) ...) and np.linalg.norm(w) (= sqrt(w . w)) on Python
+    # floats: the same results without numpy's per-call overhead (this runs every IK iteration)
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
+    c = (r00 + r11 + r22 - 1.0) / 2.0
+    cos = c if c != c else (-1.0 if c < -1.0 else (1.0 if c > 1.0 else c))
+    w = np.array([r21 - r12, r02 - r20, r10 - r01])
+    angle = float(np.arctan2(math.sqrt(w.dot(w)) / 2.0, cos))  # accurate near 0 and pi, unlike arccos
     if angle < 1e-9:
         return 0.5 * w
     if np.pi - angle < 1e-4:
