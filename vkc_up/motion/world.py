@@ -138,7 +138,8 @@ class World:
         self.acm = AllowedCollisions()
         self._by_uid: dict[int, Body] = {}
         self._filtered: set[tuple[int, int, int, int]] = set()
-        self._parked: set[int] = set()  # uids of parked bodies (see park)
+        self._parked: dict[int, set] = {}  # parked body uid -> its own pair filters (see park)
+        self._parkings = 0
 
     # ------------------------------------------------------------------ lifetime
     def close(self) -> None:
@@ -264,15 +265,22 @@ class World:
         c = self.cid
         if pb.getBasePositionAndOrientation(body.uid, physicsClientId=c) != ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)):
             raise MotionError(f"world: body {name!r} is not based at the origin and cannot be parked")
+        # Bullet keeps a parked body's pair filters: those against other bodies are switched back
+        # on now; its own pairs stay filtered and go back on the books at unpark, where
+        # _sync_filters switches on any the allowed-collision list no longer disables
+        own = set()
         for key in [f for f in self._filtered if body.uid in (f[0], f[1])]:
             ua, ub, la, lb = key
-            if ua in self._by_uid and ub in self._by_uid:  # Bullet keeps filters of parked bodies
+            if ua == ub:
+                own.add(key)
+            elif ua in self._by_uid and ub in self._by_uid:
                 pb.setCollisionFilterPair(ua, ub, la, lb, 1, physicsClientId=c)
             self._filtered.discard(key)
         del self.bodies[name]
         del self._by_uid[body.uid]
-        self._parked.add(body.uid)
-        pb.resetBasePositionAndOrientation(body.uid, (0.0, 0.0, _PARKING_Z - 10.0 * len(self._parked)),
+        self._parked[body.uid] = own
+        self._parkings += 1  # each at its own place, so that parked bodies never touch
+        pb.resetBasePositionAndOrientation(body.uid, (0.0, 0.0, _PARKING_Z - 10.0 * self._parkings),
                                            (0.0, 0.0, 0.0, 1.0), physicsClientId=c)
         return body
 
@@ -283,19 +291,20 @@ class World:
             raise MotionError(f"world: body {body.name!r} is not parked")
         if name in self.bodies:
             raise MotionError(f"world: a body named {name!r} is already loaded")
-        self._parked.discard(body.uid)
+        own = self._parked.pop(body.uid)
         pb.resetBasePositionAndOrientation(body.uid, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0),
                                            physicsClientId=self.cid)
         body.name = name
         self.bodies[name] = body
         self._by_uid[body.uid] = body
+        self._filtered |= own
         self._sync_filters()
         return body
 
     def discard_parked(self, body: Body) -> None:
         """Remove a parked body from PyBullet for good."""
         if body.uid in self._parked:
-            self._parked.discard(body.uid)
+            del self._parked[body.uid]
             pb.removeBody(body.uid, physicsClientId=self.cid)
 
     def body(self, name: str) -> Body:
