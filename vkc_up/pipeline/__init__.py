@@ -2,7 +2,7 @@
 
 :func:`run_task` composes the areas of the library::
 
-    task spec ──► vkc_up.plan (UP problem, Fast Downward / LAPKT, validated plan)
+    task spec ──► vkc_up.tasks.plan_text (PDDL text, Fast Downward / LAPKT, independently checked plan)
               ──► motion: the motion layer's plan execution on a MotionSession (planning world; one
                   registered handler per action, tool use included; RRT-Connect or trajopt back-end;
                   retries with a growing budget; a failing action re-plans the pick before it)
