@@ -8,6 +8,10 @@
   cube out, put the stick down, open the cabinet, put the cube inside, close the cabinet (the authors'
   ten-action ``place_ball_to_cabinet`` story; geometry of their ``arena_env``).
 
+They build scenes, and ``rearrange`` lays its tables out from the robot's reach
+(:mod:`vkc_up.robots.layout`), so they live on the scene side: the encodings (:mod:`vkc_up.domains`)
+take the spec they return and know nothing of robots or geometry.
+
 Geometry (poses, grasps, joint values, obstacles) comes from the authors' benchmark scenes, with their (w, x, y, z) quaternions converted to our (x, y, z, w) and their
 inverted-chain joint objectives converted to the objects' own URDF convention (cabinet door opened =
 -1.5 rad, drawer opened = +0.6 m, door opened = +1.5 rad). Base poses for the conventional encoding are
