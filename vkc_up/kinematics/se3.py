@@ -46,6 +46,20 @@ def translation(xyz: Sequence[float]) -> np.ndarray:
     return T
 
 
+def _quat_rows(quat_xyzw) -> list[list[float]]:
+    """The rows of :func:`quat_to_matrix` as Python floats."""
+    x, y, z, w = map(float, quat_xyzw)
+    n = math.sqrt(x * x + y * y + z * z + w * w)
+    if not n > 1e-12:
+        raise ValueError(f"quaternion {tuple(quat_xyzw)} has zero norm")
+    x, y, z, w = x / n, y / n, z / n, w / n
+    return [
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ]
+
+
 def quat_to_matrix(quat_xyzw: Sequence[float]) -> np.ndarray:
     """3x3 rotation matrix of a quaternion ``(x, y, z, w)`` (normalised first).
 
@@ -53,44 +67,17 @@ def quat_to_matrix(quat_xyzw: Sequence[float]) -> np.ndarray:
         ValueError: for a zero quaternion.
     """
     # scalar floats, not numpy: this runs for every link frame of every IK iteration
-    x, y, z, w = map(float, quat_xyzw)
-    n = math.sqrt(x * x + y * y + z * z + w * w)
-    if not n > 1e-12:
-        raise ValueError(f"quaternion {tuple(quat_xyzw)} has zero norm")
-    x, y, z, w = x / n, y / n, z / n, w / n
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-        ]
-    )
+    return np.array(_quat_rows(quat_xyzw))
 
 
-def quats_to_matrices(quats_xyzw: np.ndarray) -> np.ndarray:
-    """``(k, 3, 3)`` rotation matrices of ``(k, 4)`` quaternions ``(x, y, z, w)``: the operations of
-    :func:`quat_to_matrix`, element by element, so each matrix equals its result bit for bit.
+def quats_to_matrices(quats_xyzw) -> np.ndarray:
+    """``(k, 3, 3)`` rotation matrices of ``k`` quaternions ``(x, y, z, w)``, each equal to
+    :func:`quat_to_matrix`'s bit for bit (the same scalar operations; one array built at the end).
 
     Raises:
         ValueError: for a zero quaternion.
     """
-    Q = np.asarray(quats_xyzw, dtype=float).reshape(-1, 4)
-    x, y, z, w = Q[:, 0], Q[:, 1], Q[:, 2], Q[:, 3]
-    n = np.sqrt(x * x + y * y + z * z + w * w)
-    if not np.all(n > 1e-12):
-        raise ValueError(f"quaternion {tuple(Q[int(np.argmin(n))])} has zero norm")
-    x, y, z, w = x / n, y / n, z / n, w / n
-    R = np.empty((len(Q), 3, 3))
-    R[:, 0, 0] = 1 - 2 * (y * y + z * z)
-    R[:, 0, 1] = 2 * (x * y - z * w)
-    R[:, 0, 2] = 2 * (x * z + y * w)
-    R[:, 1, 0] = 2 * (x * y + z * w)
-    R[:, 1, 1] = 1 - 2 * (x * x + z * z)
-    R[:, 1, 2] = 2 * (y * z - x * w)
-    R[:, 2, 0] = 2 * (x * z - y * w)
-    R[:, 2, 1] = 2 * (y * z + x * w)
-    R[:, 2, 2] = 1 - 2 * (x * x + y * y)
-    return R
+    return np.array([_quat_rows(q) for q in quats_xyzw], dtype=float).reshape(-1, 3, 3)
 
 
 def rotate_by_quats(quats_xyzw: np.ndarray, vectors: np.ndarray) -> np.ndarray:
@@ -271,18 +258,18 @@ def jacobian_columns(axes: np.ndarray, origins: np.ndarray, prismatic: np.ndarra
     Returns:
         ``(6, k)``.
     """
-    a = np.asarray(axes, dtype=float).reshape(-1, 3).T
-    o = np.asarray(origins, dtype=float).reshape(-1, 3).T
-    pr = np.asarray(prismatic, dtype=bool).reshape(-1)
-    r = np.asarray(point, dtype=float).reshape(3, 1) - o
-    J = np.empty((6, a.shape[1]))
-    # a × r written out row by row: np.cross spends most of its time in axis handling for these
-    # small arrays, and this runs for every IK iteration and in trajopt's collision linearisation
-    J[0] = a[1] * r[2] - a[2] * r[1]
-    J[1] = a[2] * r[0] - a[0] * r[2]
-    J[2] = a[0] * r[1] - a[1] * r[0]
-    J[3:] = a
-    if pr.any():
-        J[:3, pr] = a[:, pr]
-        J[3:, pr] = 0.0
-    return J
+    a = np.asarray(axes, dtype=float).reshape(-1, 3).tolist()
+    o = np.asarray(origins, dtype=float).reshape(-1, 3).tolist()
+    pr = np.asarray(prismatic, dtype=bool).reshape(-1).tolist()
+    p0, p1, p2 = np.asarray(point, dtype=float).reshape(3).tolist()
+    # a × (p - o) on Python floats, column by column: numpy's per-call overhead costs more than the
+    # arithmetic for these few columns, and this runs for every IK iteration and in trajopt's
+    # collision linearisation for every contact
+    cols = []
+    for (a0, a1, a2), (o0, o1, o2), prismatic_j in zip(a, o, pr):
+        if prismatic_j:
+            cols.append((a0, a1, a2, 0.0, 0.0, 0.0))
+        else:
+            r0, r1, r2 = p0 - o0, p1 - o1, p2 - o2
+            cols.append((a1 * r2 - a2 * r1, a2 * r0 - a0 * r2, a0 * r1 - a1 * r0, a0, a1, a2))
+    return np.array(cols, dtype=float).reshape(-1, 6).T.copy()
