@@ -8,6 +8,7 @@ accepts stacks of transforms / angles (leading batch dimensions) where noted.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -45,24 +46,38 @@ def translation(xyz: Sequence[float]) -> np.ndarray:
     return T
 
 
+def _quat_rows(quat_xyzw) -> list[list[float]]:
+    """The rows of :func:`quat_to_matrix` as Python floats."""
+    x, y, z, w = map(float, quat_xyzw)
+    n = math.sqrt(x * x + y * y + z * z + w * w)
+    if not n > 1e-12:
+        raise ValueError(f"quaternion {tuple(quat_xyzw)} has zero norm")
+    x, y, z, w = x / n, y / n, z / n, w / n
+    return [
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ]
+
+
 def quat_to_matrix(quat_xyzw: Sequence[float]) -> np.ndarray:
     """3x3 rotation matrix of a quaternion ``(x, y, z, w)`` (normalised first).
 
     Raises:
         ValueError: for a zero quaternion.
     """
-    x, y, z, w = (float(v) for v in quat_xyzw)
-    n = np.sqrt(x * x + y * y + z * z + w * w)
-    if not n > 1e-12:
-        raise ValueError(f"quaternion {tuple(quat_xyzw)} has zero norm")
-    x, y, z, w = x / n, y / n, z / n, w / n
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-        ]
-    )
+    # scalar floats, not numpy: this runs for every link frame of every IK iteration
+    return np.array(_quat_rows(quat_xyzw))
+
+
+def quats_to_matrices(quats_xyzw) -> np.ndarray:
+    """``(k, 3, 3)`` rotation matrices of ``k`` quaternions ``(x, y, z, w)``, each equal to
+    :func:`quat_to_matrix`'s bit for bit (the same scalar operations; one array built at the end).
+
+    Raises:
+        ValueError: for a zero quaternion.
+    """
+    return np.array([_quat_rows(q) for q in quats_xyzw], dtype=float).reshape(-1, 3, 3)
 
 
 def rotate_by_quats(quats_xyzw: np.ndarray, vectors: np.ndarray) -> np.ndarray:
@@ -197,9 +212,13 @@ def axis_translation(axis: np.ndarray, distance: np.ndarray) -> np.ndarray:
 def rotation_log(R: np.ndarray) -> np.ndarray:
     """Rotation vector (axis * angle) of a 3x3 rotation matrix (angle in [0, pi])."""
     R = np.asarray(R, dtype=float)[:3, :3]
-    cos = np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    angle = float(np.arctan2(np.linalg.norm(w) / 2.0, cos))  # accurate near 0 and pi, unlike arccos
+    # the operations of np.clip(np.trace(R) ...) and np.linalg.norm(w) (= sqrt(w . w)) on Python
+    # floats: the same results without numpy's per-call overhead (this runs every IK iteration)
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
+    c = (r00 + r11 + r22 - 1.0) / 2.0
+    cos = c if c != c else (-1.0 if c < -1.0 else (1.0 if c > 1.0 else c))
+    w = np.array([r21 - r12, r02 - r20, r10 - r01])
+    angle = float(np.arctan2(math.sqrt(w.dot(w)) / 2.0, cos))  # accurate near 0 and pi, unlike arccos
     if angle < 1e-9:
         return 0.5 * w
     if np.pi - angle < 1e-4:
@@ -239,16 +258,18 @@ def jacobian_columns(axes: np.ndarray, origins: np.ndarray, prismatic: np.ndarra
     Returns:
         ``(6, k)``.
     """
-    a = np.asarray(axes, dtype=float).reshape(-1, 3)
-    o = np.asarray(origins, dtype=float).reshape(-1, 3)
-    pr = np.asarray(prismatic, dtype=bool).reshape(-1)
-    J = np.zeros((6, len(a)))
-    r = np.asarray(point, dtype=float) - o
-    # a × r written out: np.cross spends most of its time in axis handling for these small arrays,
-    # and this runs inside trajopt's collision linearisation for every contact
-    cross = np.column_stack([a[:, 1] * r[:, 2] - a[:, 2] * r[:, 1],
-                             a[:, 2] * r[:, 0] - a[:, 0] * r[:, 2],
-                             a[:, 0] * r[:, 1] - a[:, 1] * r[:, 0]])
-    J[:3] = np.where(pr[:, None], a, cross).T
-    J[3:] = np.where(pr[:, None], 0.0, a).T
-    return J
+    a = np.asarray(axes, dtype=float).reshape(-1, 3).tolist()
+    o = np.asarray(origins, dtype=float).reshape(-1, 3).tolist()
+    pr = np.asarray(prismatic, dtype=bool).reshape(-1).tolist()
+    p0, p1, p2 = np.asarray(point, dtype=float).reshape(3).tolist()
+    # a × (p - o) on Python floats, column by column: numpy's per-call overhead costs more than the
+    # arithmetic for these few columns, and this runs for every IK iteration and in trajopt's
+    # collision linearisation for every contact
+    cols = []
+    for (a0, a1, a2), (o0, o1, o2), prismatic_j in zip(a, o, pr):
+        if prismatic_j:
+            cols.append((a0, a1, a2, 0.0, 0.0, 0.0))
+        else:
+            r0, r1, r2 = p0 - o0, p1 - o1, p2 - o2
+            cols.append((a1 * r2 - a2 * r1, a2 * r0 - a0 * r2, a0 * r1 - a1 * r0, a0, a1, a2))
+    return np.array(cols, dtype=float).reshape(-1, 6).T.copy()

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -27,6 +28,8 @@ from vkc_up.motion.acm import AllowedCollisions, LinkRef
 _FIXED = pb.JOINT_FIXED
 _REVOLUTE = pb.JOINT_REVOLUTE
 _PRISMATIC = pb.JOINT_PRISMATIC
+#: height (m) below which parked bodies wait, far from any scene and camera
+_PARKING_Z = -1000.0
 
 
 @dataclass
@@ -72,14 +75,6 @@ class Contact:
 
     def __str__(self) -> str:
         return f"{self.a} <-> {self.b} ({self.distance * 1000:.1f} mm)"
-
-
-def describe_contacts(contacts: Sequence[Contact], limit: int = 3) -> str:
-    """At most ``limit`` contacts, deepest first, and how many more: a reason stays one short line
-    however many pairs collide."""
-    shown = sorted(contacts, key=lambda c: c.distance)[:limit]
-    more = len(contacts) - len(shown)
-    return "; ".join(map(str, shown)) + (f"; and {more} more" if more > 0 else "")
 
 
 @dataclass
@@ -143,6 +138,8 @@ class World:
         self.acm = AllowedCollisions()
         self._by_uid: dict[int, Body] = {}
         self._filtered: set[tuple[int, int, int, int]] = set()
+        self._parked: dict[int, set] = {}  # parked body uid -> its own pair filters (see park)
+        self._parkings = 0
 
     # ------------------------------------------------------------------ lifetime
     def close(self) -> None:
@@ -252,6 +249,64 @@ class World:
         del self._by_uid[body.uid]
         self._filtered = {f for f in self._filtered if body.uid not in (f[0], f[1])}
 
+    def park(self, name: str) -> Body:
+        """Take body ``name`` out of the scene but keep it loaded, to :meth:`unpark` it later
+        instead of loading its URDF again.
+
+        A parked body is in no query (contacts, distances, :attr:`bodies`, the allowed-collision
+        filters) and waits far below the scene. Only a body whose base frame is the world origin can
+        be parked (an exported VKC, root ``world``): PyBullet keeps a base pose that is reset in
+        single precision, and the origin is the one pose that survives that exactly.
+
+        Raises:
+            MotionError: the body's base is not at the origin.
+        """
+        body = self.body(name)
+        c = self.cid
+        if pb.getBasePositionAndOrientation(body.uid, physicsClientId=c) != ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)):
+            raise MotionError(f"world: body {name!r} is not based at the origin and cannot be parked")
+        # Bullet keeps a parked body's pair filters: those against other bodies are switched back
+        # on now; its own pairs stay filtered and go back on the books at unpark, where
+        # _sync_filters switches on any the allowed-collision list no longer disables
+        own = set()
+        for key in [f for f in self._filtered if body.uid in (f[0], f[1])]:
+            ua, ub, la, lb = key
+            if ua == ub:
+                own.add(key)
+            elif ua in self._by_uid and ub in self._by_uid:
+                pb.setCollisionFilterPair(ua, ub, la, lb, 1, physicsClientId=c)
+            self._filtered.discard(key)
+        del self.bodies[name]
+        del self._by_uid[body.uid]
+        self._parked[body.uid] = own
+        self._parkings += 1  # each at its own place, so that parked bodies never touch
+        pb.resetBasePositionAndOrientation(body.uid, (0.0, 0.0, _PARKING_Z - 10.0 * self._parkings),
+                                           (0.0, 0.0, 0.0, 1.0), physicsClientId=c)
+        return body
+
+    def unpark(self, body: Body, name: str) -> Body:
+        """Put a :meth:`park`-ed body back into the scene as ``name``, at the origin; its joint
+        values are those it was parked with (set them)."""
+        if body.uid not in self._parked:
+            raise MotionError(f"world: body {body.name!r} is not parked")
+        if name in self.bodies:
+            raise MotionError(f"world: a body named {name!r} is already loaded")
+        own = self._parked.pop(body.uid)
+        pb.resetBasePositionAndOrientation(body.uid, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0),
+                                           physicsClientId=self.cid)
+        body.name = name
+        self.bodies[name] = body
+        self._by_uid[body.uid] = body
+        self._filtered |= own
+        self._sync_filters()
+        return body
+
+    def discard_parked(self, body: Body) -> None:
+        """Remove a parked body from PyBullet for good."""
+        if body.uid in self._parked:
+            del self._parked[body.uid]
+            pb.removeBody(body.uid, physicsClientId=self.cid)
+
     def body(self, name: str) -> Body:
         """The body called ``name``; MotionError if there is none."""
         try:
@@ -294,7 +349,7 @@ class World:
         idx = body._index_cache.get(key)
         if idx is None:
             idx = body._index_cache[key] = [body.joints[n] for n in names]
-        pb.resetJointStatesMultiDof(body.uid, idx, [[float(v)] for v in values],
+        pb.resetJointStatesMultiDof(body.uid, idx, np.asarray(values, float).reshape(-1, 1).tolist(),
                                     physicsClientId=self.cid)
 
     def get_q(self, body: str | Body, names: Sequence[str] | None = None) -> dict[str, float]:
@@ -599,7 +654,7 @@ class World:
         n = self.motion_steps(body, names, qa, qb, resolution)
         order = _bisection_order(n)
         if check_start:
-            order = [0] + order
+            order = (0, *order)
         for k in order:
             self.set_q_array(body, names, qa + (qb - qa) * (k / n))
             if self.in_collision():
@@ -607,8 +662,10 @@ class World:
         return True
 
 
-def _bisection_order(n: int) -> list[int]:
-    """Indices 1..n, the end first, then midpoints of ever finer halvings."""
+@lru_cache(maxsize=512)
+def _bisection_order(n: int) -> tuple[int, ...]:
+    """Indices 1..n, the end first, then midpoints of ever finer halvings (cached: planners ask
+    for the same few lengths thousands of times)."""
     out = [n]
     seen = {0, n}
     segs = [(0, n)]
@@ -623,7 +680,7 @@ def _bisection_order(n: int) -> list[int]:
                 nxt.append((a, m))
                 nxt.append((m, b))
         segs = nxt
-    return out
+    return tuple(out)
 
 
 def interpolate_path(path: np.ndarray, max_step: float) -> np.ndarray:

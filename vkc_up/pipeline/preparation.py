@@ -28,12 +28,12 @@ if TYPE_CHECKING:
 
 def resolve_task(task, objects: int | None = None, seed: int = 0, robot: str | os.PathLike | None = None):
     """A :class:`~vkc_up.scene.TaskSpec` from a spec, a generator name or a YAML path; a generated
-    task is laid out for ``robot`` (its tables and base poses, :func:`vkc_up.domains.get_task`).
+    task is laid out for ``robot`` (its tables and base poses, :func:`vkc_up.scene.generators.get_task`).
 
     Raises:
         TaskSpecError: unknown name, bad file, or a model file that does not exist.
     """
-    from vkc_up.domains import get_task
+    from vkc_up.scene.generators import get_task
     from vkc_up.scene import TaskSpec
 
     spec = task if isinstance(task, TaskSpec) else get_task(task, objects=objects, seed=seed,
@@ -108,7 +108,8 @@ def prepare(task, options: PipelineOptions | None = None, out: str | os.PathLike
         TaskSpecError / MotionError / TimingError / VkcError: bad task, model, option or folder.
         PlanningError: the planner finds no plan (the goal cannot be reached in this scene).
     """
-    import vkc_up
+    from vkc_up.planners.names import DEFAULT_PLANNER
+    from vkc_up.tasks import needs_up, plan, plan_text
 
     opts = options or PipelineOptions()
     opts.check()
@@ -119,8 +120,10 @@ def prepare(task, options: PipelineOptions | None = None, out: str | os.PathLike
         spec = with_robot(spec, robot)
     out_dir = check_output_dir(out) if out is not None else None  # checked, created after planning
     t0 = time.perf_counter()
-    res = vkc_up.plan(spec, encoding=opts.encoding, planner=opts.planner or vkc_up.DEFAULT_PLANNER,
-                      timeout_s=opts.plan_timeout_s)
+    planner = opts.planner or DEFAULT_PLANNER
+    # the PDDL route unless the planner string needs a UP problem: no unified-planning start-up
+    route = plan if needs_up(planner) else plan_text
+    res = route(spec, encoding=opts.encoding, planner=planner, timeout_s=opts.plan_timeout_s)
     if not res.solved:
         why = f": {res.message}" if res.message else ""
         raise PlanningError(f"task {spec.name!r} ({opts.encoding} encoding): no plan reaches the goal "
