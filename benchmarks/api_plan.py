@@ -25,7 +25,7 @@ OUT = Path(__file__).parent / "results"
 
 def measure(m: int, runs: int, warm_up: int, planner: str) -> dict:
     import vkc_up
-    from vkc_up.domains.generators import rearrange
+    from vkc_up.scene.generators import rearrange
 
     task = rearrange(m, seed=0)
     for _ in range(warm_up):

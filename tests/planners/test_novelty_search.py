@@ -1,7 +1,7 @@
 """BFWS(1; #g, #r) of vkc_up.planners.novelty_search on STRIPS tasks compiled from our domains."""
 
 from vkc_up.domains import build_problem
-from vkc_up.domains.generators import rearrange
+from vkc_up.scene.generators import rearrange
 from vkc_up.planners.grounding import ground
 from vkc_up.planners.novelty_search import relaxed_plan_atoms, search
 from vkc_up.planners.strips import compile_strips

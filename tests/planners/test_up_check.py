@@ -7,8 +7,9 @@ from unified_planning.engines.plan_validator import SequentialPlanValidator
 from unified_planning.io import PDDLReader
 from unified_planning.plans import SequentialPlan
 
-from vkc_up.domains import build_problem, get_task
-from vkc_up.domains.generators import rearrange
+from vkc_up.domains import build_problem
+from vkc_up.scene.generators import get_task
+from vkc_up.scene.generators import rearrange
 from vkc_up.errors import PlanningError
 from vkc_up.planners import solve
 from vkc_up.planners.up_check import PlanSimulator
