@@ -392,7 +392,9 @@ def test_panda_on_the_virtual_base(tmp_path, bullet):
     body = p.loadURDF(str(tmp_path / "panda_vkc.urdf"), useFixedBase=True, physicsClientId=cid)
     n = p.getNumJoints(body, physicsClientId=cid)
     movable = [i for i in range(n) if p.getJointInfo(body, i, physicsClientId=cid)[2] != p.JOINT_FIXED]
-    assert len(movable) == len(panda.movable_joint_names) + 3 == len(v.joint_names)
+    # the second finger mimics the first: a joint in PyBullet, not a degree of freedom of the VKC
+    assert panda.mimic_joint_names == ["panda_finger_joint2"]
+    assert len(movable) == len(panda.movable_joint_names) + 3 + 1 == len(v.joint_names) + 1
     p.removeBody(body, physicsClientId=cid)
 
 

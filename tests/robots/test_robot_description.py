@@ -111,7 +111,9 @@ def test_held_joints_are_fixed_at_their_start_values():
     full = robot.tree.fk({**robot.home, **robot.held})
     fixed = tree.fk(robot.home)
     assert max(np.abs(full[k] - fixed[k]).max() for k in full) < 1e-12
-    assert robot.held == {"panda_finger_joint1": 0.04, "panda_finger_joint2": 0.04}
+    # finger 2 mimics finger 1: it is held with its driver, not a held joint of its own
+    assert robot.held == {"panda_finger_joint1": 0.04}
+    assert tree.links["panda_rightfinger"] and tree.joints["panda_finger_joint2"].type == "fixed"
 
 
 def test_override_shapes_replace_or_add_and_visual_only_when_asked():

@@ -33,7 +33,7 @@ def test_the_srdf_groups_disabled_pairs_and_states_are_read_and_used():
     s = robot.srdf
     assert set(s.groups) == {"arm", "hand", "arm_and_hand"}
     assert robot.group == ARM  # the robot file's group: the SRDF's "arm"
-    assert set(robot.held) == {"panda_finger_joint1", "panda_finger_joint2"}
+    assert set(robot.held) == {"panda_finger_joint1"}  # finger 2 mimics finger 1
     default = {g.name: g for g in s.group_states}["default"]
     assert default.group == "arm_and_hand" and default.as_dict()["panda_joint4"] == pytest.approx(-2.35619)
     assert all(robot.home[n] == pytest.approx(default.as_dict()[n]) for n in ARM)  # home = the SRDF default

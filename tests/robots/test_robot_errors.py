@@ -19,6 +19,8 @@ WORLD_URDF = ARM_URDF.replace('<link name="base">', '<link name="world"/><joint 
                               '<parent link="world"/><child link="base"/></joint><link name="base">')
 BAD_SRDF = ('<?xml version="1.0"?>\n<robot name="mini">\n<group name="arm">\n'
             '  <chain base_link="base" tip_link="gripper_tip"/>\n</group>\n</robot>\n')
+VJ_SRDF = ('<?xml version="1.0"?>\n<robot name="mini">\n<virtual_joint name="v" type="fixed" parent_frame="world" '
+           'child_link="l1"/>\n</robot>\n')
 
 CASES = {
     "unknown key": (GOOD + "gripper: parallel\n", "unknown key 'gripper' (known: name, urdf, srdf, group"),
@@ -31,9 +33,9 @@ CASES = {
                                   ':4: <group name="arm">: chain tip \'gripper_tip\' is not a link of the URDF'),
     "group with no joint": (GOOD.replace("[j1, j2]", "[]"), "group: the group has no movable joint"),
     "group of a fixed joint": (GOOD.replace("[j1, j2]", "[tool_joint]"), "joint 'tool_joint' is a fixed joint"),
-    "root fixed to the world": (GOOD.replace("mini.urdf", "world.urdf"),
-                                "base.link: a planar base needs a free root, but the URDF's root 'world' is fixed "
-                                "to the world by joint 'world_joint'"),
+    "virtual joint off the root": (GOOD.replace("group: [j1, j2]", "srdf: vj.srdf\ngroup: [j1, j2]"),
+                                   "base.link: the SRDF's virtual_joint 'v' (line 3) holds link 'l1', but the "
+                                   "virtual base moves the URDF's root 'base'"),
     "home outside limits": (GOOD + "home: {j2: 2.0}\n", "home.j2: value 2 is outside the joint limits [-1.5, 1.5]"),
     "configuration outside limits": (GOOD + "configurations: {up: {j1: -3}}\n",
                                      "configurations.up.j1: value -3 is outside the joint limits [-2, 2]"),
@@ -50,7 +52,8 @@ CASES = {
 @pytest.fixture
 def robot_dir(tmp_path):
     for name, text in (("mini.urdf", ARM_URDF), ("loop.urdf", LOOP_URDF), ("mesh.urdf", MESH_URDF),
-                       ("world.urdf", WORLD_URDF), ("bad.srdf", BAD_SRDF)):
+                       ("world.urdf", WORLD_URDF), ("bad.srdf", BAD_SRDF),
+                       ("vj.srdf", VJ_SRDF)):
         (tmp_path / name).write_text(text)
     return tmp_path
 
@@ -78,13 +81,30 @@ def test_the_mesh_error_names_the_path_it_tried(robot_dir):
         load_robot(path)
 
 
-def test_a_fixed_world_root_from_pybullet_data_is_refused(tmp_path):
-    """xArm6 in pybullet_data is bolted to the world: no planar base without a URDF rooted at its base."""
+def test_a_fixed_world_root_from_pybullet_data_is_dropped(tmp_path):
+    """xArm6 in pybullet_data is bolted to a ``world`` link: the virtual base takes the world joint's place."""
     path = tmp_path / "xarm.yaml"
     path.write_text("urdf: pybullet_data:xarm/xarm6_robot.urdf\ngroup: [joint1, joint2, joint3, joint4, joint5, "
                     "joint6]\nee_link: link6\n")
-    with pytest.raises(RobotError, match="root 'world' is fixed to the world by joint 'world_joint'"):
-        load_robot(path)
+    robot = load_robot(path)
+    assert robot.tree.root == robot.base.link == "link_base" and "world" not in robot.tree.links
+    assert "world_joint" not in robot.tree.joints
+
+
+def test_a_root_fixed_to_a_world_link_is_accepted(robot_dir):
+    (robot_dir / "robot.yaml").write_text(GOOD.replace("mini.urdf", "world.urdf"))
+    robot = load_robot(robot_dir / "robot.yaml")
+    assert robot.tree.root == robot.base.link == "base"
+    assert robot.vkc().tree.parent_joint["base"].name == "virtual_base_yaw"
+
+
+def test_a_world_root_with_a_movable_joint_is_refused(robot_dir):
+    (robot_dir / "slide.urdf").write_text(ARM_URDF.replace('<link name="base">', (
+        '<link name="world"/><joint name="rail" type="prismatic"><parent link="world"/><child link="base"/>'
+        '<limit lower="0" upper="1" velocity="1" effort="1"/></joint><link name="base">')))
+    (robot_dir / "robot.yaml").write_text(GOOD.replace("mini.urdf", "slide.urdf"))
+    with pytest.raises(RobotError, match="root 'world' holds the robot by prismatic joint 'rail'"):
+        load_robot(robot_dir / "robot.yaml")
 
 
 def test_long_user_values_are_cut(robot_dir):
@@ -104,7 +124,7 @@ def test_unknown_robot_name():
 
 
 @pytest.mark.parametrize("case", ["unknown key", "kinematic loop", "missing mesh", "ee outside the chain",
-                                  "srdf names a missing link", "group with no joint", "root fixed to the world",
+                                  "srdf names a missing link", "group with no joint", "virtual joint off the root",
                                   "home outside limits"])
 def test_robot_check_exits_2_with_one_line_and_writes_nothing(robot_dir, case, capsys):
     text, message = CASES[case]

@@ -72,7 +72,6 @@ def test_names_the_urdf_lacks_are_errors_with_file_and_line(tmp_path, arm_tree, 
 
 @pytest.mark.parametrize("body, message", [
     ('<group name="arm"><chain base_link="base"/></group>', ":3: <chain>: missing attribute 'tip_link'"),
-    ('<grup name="arm"/>', ":3: <grup>: unexpected element inside <robot>"),
     ('<group name="arm"><joint name="j1" valu="1"/></group>', "unknown attribute 'valu' (known: name)"),
     ('<group_state name="s" group="g"><joint name="j1" value="1 2"/></group_state>',
      ":3: <joint name=\"j1\">: value '1 2' is not one number"),

@@ -12,7 +12,9 @@ Convention: ``q_vkc = sign * q_source + offset`` for every VKC joint. Owners:
 
 The JSON file (:meth:`JointMap.save`) holds ``{"version", "root_link", "ee_link", "tip_link",
 "joint_names", "joints": {vkc joint: {"owner", "source", "sign", "offset", "type", "lower", "upper",
-"velocity"}}, "links": {vkc link: {"owner", "source"}}, "attached": [objects, bottom first]}``.
+"velocity"}}, "links": {vkc link: {"owner", "source"}}, "attached": [objects, bottom first],
+"mimic": {vkc joint: {"joint", "multiplier", "offset"}}}``; a mimic joint (a gripper's second finger)
+is not in ``joint_names``: its value is ``multiplier * q[joint] + offset``.
 """
 
 from __future__ import annotations
@@ -69,6 +71,8 @@ class JointMap:
     ee_link: str = ""
     tip_link: str = ""
     attached: list[str] = field(default_factory=list)
+    #: mimic joint -> ``{"joint": driver, "multiplier": m, "offset": c}``
+    mimic: dict[str, dict] = field(default_factory=dict)
 
     # ------------------------------------------------------------- conversions
     def vkc_joint(self, owner: str, source: str) -> str:
@@ -112,6 +116,7 @@ class JointMap:
             "joint_names": list(self.joint_names),
             "joints": {k: asdict(v) for k, v in self.joints.items()},
             "links": {k: asdict(v) for k, v in self.links.items()},
+            "mimic": {k: dict(v) for k, v in self.mimic.items()},
         }
 
     @classmethod
@@ -126,6 +131,7 @@ class JointMap:
                 ee_link=d.get("ee_link", ""),
                 tip_link=d.get("tip_link", ""),
                 attached=list(d.get("attached", [])),
+                mimic={k: dict(v) for k, v in d.get("mimic", {}).items()},
             )
         except (KeyError, TypeError) as err:
             raise KinematicsError(f"malformed joint map: {err}") from None

@@ -11,6 +11,13 @@ Joint semantics (URDF): ``T_world_child = T_world_parent @ origin @ M(q)`` with 
 and the identity for fixed joints. Joint values are passed as ``dict[joint_name, float]``; movable
 joints missing from the dict are taken at 0.0, unknown names raise :class:`~vkc_up.errors.KinematicsError`.
 
+A **mimic** joint (URDF ``<mimic joint=... multiplier=... offset=...>``) is not a degree of freedom: its
+value is always ``multiplier * q[driver] + offset``, in FK, batch FK and Jacobians (its motion adds to the
+driver's column), so it is not in :attr:`KinematicTree.movable_joint_names` and may not be given a value;
+:attr:`KinematicTree.mimic_joint_names` lists them and :meth:`KinematicTree.mimic_values` computes them.
+Its own position limits are not enforced (the driver's are): published URDFs give a mimic joint the
+driver's range even when the multiplier is negative (PR2's gripper), as MoveIt also ignores them.
+
 Jacobians are geometric, in the world frame, rows ``(v_x, v_y, v_z, w_x, w_y, w_z)`` of the link
 frame's origin, columns over the given joint names (default: :attr:`KinematicTree.movable_joint_names`).
 """
@@ -31,6 +38,19 @@ SUPPORTED_JOINT_TYPES = ("fixed", "revolute", "continuous", "prismatic")
 MOVABLE_JOINT_TYPES = ("revolute", "continuous", "prismatic")
 
 
+@dataclass(frozen=True)
+class Mimic:
+    """A mimic relation: the joint's value is ``multiplier * q[joint] + offset``."""
+
+    joint: str
+    multiplier: float = 1.0
+    offset: float = 0.0
+
+    def value(self, q_driver):
+        """The mimicking joint's value(s) for the driver's value(s)."""
+        return self.multiplier * q_driver + self.offset
+
+
 @dataclass
 class Joint:
     """One joint of a kinematic tree.
@@ -45,6 +65,7 @@ class Joint:
         lower, upper: position limits (rad or m); ``None`` when unlimited (continuous).
         velocity, effort: limits from ``<limit>``, ``None`` if absent.
         damping, friction: from ``<dynamics>``, ``None`` if absent.
+        mimic: the :class:`Mimic` relation to a driving joint, ``None`` for an independent joint.
     """
 
     name: str
@@ -59,6 +80,7 @@ class Joint:
     effort: float | None = None
     damping: float | None = None
     friction: float | None = None
+    mimic: Mimic | None = None
 
     @property
     def movable(self) -> bool:
@@ -134,6 +156,25 @@ def _check_limits(j: Joint, source: str) -> None:
             raise UrdfError(f"{source}: joint {j.name!r} has lower limit {j.lower} > upper limit {j.upper}")
 
 
+def _check_mimic(j: Joint, joints: Mapping[str, Joint], source: str) -> None:
+    """A mimic joint is movable and follows an independent movable joint of the tree."""
+    if j.mimic is None:
+        return
+    if not j.movable:  # a fixed joint's mimic tag has no effect
+        j.mimic = None
+        return
+    driver = joints.get(j.mimic.joint)
+    if driver is None:
+        raise UrdfError(f"{source}: joint {j.name!r} mimics joint {j.mimic.joint!r}, which does not exist")
+    if not driver.movable or driver.mimic is not None or driver.name == j.name:
+        what = "a fixed joint" if not driver.movable else "itself a mimic joint"
+        raise UrdfError(f"{source}: joint {j.name!r} mimics joint {driver.name!r}, which is {what} "
+                        "(a mimic joint follows an independent movable joint)")
+    for what in ("multiplier", "offset"):
+        if not np.isfinite(getattr(j.mimic, what)):
+            raise UrdfError(f"{source}: joint {j.name!r} has a mimic {what} that is not a finite number")
+
+
 def _single_root(links: Mapping[str, object], parent_of: Mapping[str, Joint], source: str) -> str:
     """The one link without a parent joint."""
     roots = [n for n in links if n not in parent_of]
@@ -196,7 +237,12 @@ class KinematicTree:
         for j in self.joints.values():
             self.child_joints[j.parent].append(j)
         self.joint_order: list[Joint] = self._breadth_first_joints()
-        self.movable_joint_names: list[str] = [j.name for j in self.joint_order if j.movable]
+        for j in self.joint_order:
+            _check_mimic(j, self.joints, source)
+        #: the independent movable joints (mimic joints follow their drivers and are not listed)
+        self.movable_joint_names: list[str] = [j.name for j in self.joint_order if j.movable and j.mimic is None]
+        #: the movable joints that mimic another one, in topological order
+        self.mimic_joint_names: list[str] = [j.name for j in self.joint_order if j.movable and j.mimic is not None]
 
     def _breadth_first_joints(self) -> list[Joint]:
         """The joints in topological order (breadth first from the root); raise if a link is not reached."""
@@ -241,6 +287,8 @@ class KinematicTree:
         joints = []
         for j in out.joints.values():
             j.name, j.parent, j.child = prefix + j.name, prefix + j.parent, prefix + j.child
+            if j.mimic is not None:
+                j.mimic = Mimic(prefix + j.mimic.joint, j.mimic.multiplier, j.mimic.offset)
             joints.append(j)
         res = KinematicTree(links, joints, name=prefix + self.name, source=self.source)
         res.frame_links = {prefix + n for n in out.frame_links}
@@ -294,7 +342,21 @@ class KinematicTree:
             j = self.joints.get(name)
             if j is None or not j.movable:
                 raise KinematicsError(f"{name!r} is not a movable joint of model {self.name!r} ({self.source})")
+            if j.mimic is not None:
+                raise KinematicsError(f"{name!r} mimics {j.mimic.joint!r} in model {self.name!r} ({self.source}): "
+                                      "set the driving joint")
         return q
+
+    def _value(self, j: Joint, q: Mapping[str, float]) -> float:
+        """The value of movable joint ``j`` under ``q`` (a mimic joint's from its driver)."""
+        if j.mimic is not None:
+            return float(j.mimic.value(float(q.get(j.mimic.joint, 0.0))))
+        return float(q.get(j.name, 0.0))
+
+    def mimic_values(self, q: Mapping[str, float] | None = None) -> dict[str, float]:
+        """``{mimic joint: value}`` for the independent joint values ``q`` (missing drivers at 0)."""
+        q = dict(q or {})
+        return {n: self._value(self.joints[n], q) for n in self.mimic_joint_names}
 
     def fk(self, q: Mapping[str, float] | None = None, base: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """Forward kinematics: world pose of every link.
@@ -311,7 +373,7 @@ class KinematicTree:
         for j in self.joint_order:
             T = poses[j.parent] @ j.origin
             if j.movable:
-                T = T @ j.motion(float(q.get(j.name, 0.0)))
+                T = T @ j.motion(self._value(j, q))
             poses[j.child] = T
         return poses
 
@@ -339,8 +401,10 @@ class KinematicTree:
         poses = {self.root: np.broadcast_to(B, (N, 4, 4)).copy()}
         for j in self.joint_order:
             T = poses[j.parent] @ j.origin
-            if j.movable and j.name in col:
-                T = T @ j.motion(Q[:, col[j.name]])
+            source = j.name if j.mimic is None else j.mimic.joint
+            if j.movable and source in col:
+                values = Q[:, col[source]]
+                T = T @ j.motion(values if j.mimic is None else j.mimic.value(values))
             poses[j.child] = T
         return poses
 
@@ -352,7 +416,7 @@ class KinematicTree:
         for j in self.path_from_root(link):
             T = T @ j.origin
             if j.movable:
-                T = T @ j.motion(float(q.get(j.name, 0.0)))
+                T = T @ j.motion(self._value(j, q))
         return T
 
     def jacobian(
@@ -386,14 +450,18 @@ class KinematicTree:
             Tj = T @ j.origin
             if j.movable:
                 frames.append((j, Tj))
-                T = Tj @ j.motion(float(q.get(j.name, 0.0)))
+                T = Tj @ j.motion(self._value(j, q))
             else:
                 T = Tj
-        frames = [(j, Tj) for j, Tj in frames if j.name in col]
+        # a mimic joint's motion is its driver's, scaled by the multiplier
+        frames = [(j, Tj, j.name if j.mimic is None else j.mimic.joint) for j, Tj in frames]
+        frames = [(j, Tj, src) for j, Tj, src in frames if src in col]
         if frames:
-            J[:, [col[j.name] for j, _ in frames]] = se3.jacobian_columns(
-                [Tj[:3, :3] @ j.axis for j, Tj in frames], [Tj[:3, 3] for _, Tj in frames],
-                [j.type == "prismatic" for j, _ in frames], T[:3, 3])
+            cols = se3.jacobian_columns(
+                [Tj[:3, :3] @ j.axis for j, Tj, _ in frames], [Tj[:3, 3] for _, Tj, _ in frames],
+                [j.type == "prismatic" for j, _, _ in frames], T[:3, 3])
+            for i, (j, _, src) in enumerate(frames):
+                J[:, col[src]] += cols[:, i] * (1.0 if j.mimic is None else j.mimic.multiplier)
         return J
 
     def __repr__(self) -> str:

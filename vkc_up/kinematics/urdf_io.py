@@ -11,8 +11,8 @@ Mesh file names are resolved relative to the URDF's directory (``file://`` prefi
 and stored as absolute paths; a mesh file that does not exist is an error. :func:`write_urdf` writes
 them back relative to the output file's directory.
 
-``<mimic>`` tags are ignored (a mimic joint is an independent joint here, as in PyBullet);
-``<transmission>`` and ``<gazebo>`` elements are dropped on export.
+``<mimic>`` tags become :class:`~vkc_up.kinematics.tree.Mimic` relations (the joint follows its driver;
+see :mod:`vkc_up.kinematics.tree`) and are written back on export; ``<transmission>`` and ``<gazebo>`` elements are dropped on export.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from vkc_up.errors import UrdfError
-from vkc_up.kinematics.tree import Joint, KinematicTree
+from vkc_up.kinematics.tree import Joint, KinematicTree, Mimic
 from vkc_up.kinematics.urdf_source import normalize_xml_declaration, package_candidates
 
 
@@ -157,6 +157,21 @@ def load_urdf(
     return tree
 
 
+def read_mimic(path: str | os.PathLike) -> dict[str, Mimic]:
+    """``{joint: Mimic}`` of a URDF file's mimic joints (for loaders such as PyBullet that drop them)."""
+    data, where, _ = _read_source(path)
+    out = {}
+    for el in _strict_xml(normalize_xml_declaration(data), where).findall("joint"):
+        m = el.find("mimic")
+        if m is not None and el.get("type") not in (None, "fixed") and m.get("joint"):
+            try:
+                out[el.get("name")] = Mimic(m.get("joint"), float(m.get("multiplier", 1.0)),
+                                            float(m.get("offset", 0.0)))
+            except ValueError:
+                raise UrdfError(f"{where}: joint {el.get('name')!r}: <mimic> numbers do not parse") from None
+    return out
+
+
 def _strict_xml(data: bytes, where: str):
     """The ``<robot>`` element of ``data``, parsed strictly, comments removed."""
     from lxml import etree
@@ -230,7 +245,19 @@ def _joint_from(j, where: str) -> Joint:
         effort=eff,
         damping=None if j.dynamics is None else j.dynamics.damping,
         friction=None if j.dynamics is None else j.dynamics.friction,
+        mimic=_mimic_from(j, where),
     )
+
+
+def _mimic_from(j, where: str) -> Mimic | None:
+    """The :class:`Mimic` of a ``yourdfpy.Joint`` (URDF defaults: multiplier 1, offset 0)."""
+    m = j.mimic
+    if m is None:
+        return None
+    if not m.joint:
+        raise UrdfError(f"{where}: joint {j.name!r} has a <mimic> without joint=...")
+    return Mimic(m.joint, 1.0 if m.multiplier is None else float(m.multiplier),
+                 0.0 if m.offset is None else float(m.offset))
 
 
 def _to_yourdfpy_robot(tree: KinematicTree, mesh_dir: str | None):
@@ -268,6 +295,7 @@ def _to_yourdfpy_robot(tree: KinematicTree, mesh_dir: str | None):
                 axis=np.asarray(j.axis, dtype=float) if j.movable else None,
                 limit=limit,
                 dynamics=dyn,
+                mimic=None if j.mimic is None else yourdfpy.Mimic(j.mimic.joint, j.mimic.multiplier, j.mimic.offset),
             )
         )
     return yourdfpy.Robot(name=tree.name, links=links, joints=joints, materials=list(tree.materials))

@@ -551,8 +551,10 @@ class VirtualKinematicChain:
                 source = n
             joints[n] = JointMapEntry(owner=owner, source=source, sign=sign, offset=0.0, type=j.type,
                                       lower=j.lower, upper=j.upper, velocity=j.velocity)
+        mimic = {n: {"joint": m.joint, "multiplier": m.multiplier, "offset": m.offset}
+                 for n in self._tree.mimic_joint_names for m in (self._tree.joints[n].mimic,)}
         return JointMap(joint_names=list(self._joint_names), joints=joints, links=links, root_link=WORLD_LINK,
-                        ee_link=self.ee_link, tip_link=self.tip_link, attached=list(self._stack))
+                        ee_link=self.ee_link, tip_link=self.tip_link, attached=list(self._stack), mimic=mimic)
 
     def to_urdf(self, path: str | os.PathLike, map_path: str | os.PathLike | None = None) -> JointMap:
         """Write the VKC as one URDF (root ``world``, load with ``useFixedBase=True``) and its joint map.

@@ -22,6 +22,7 @@ import pybullet as pb
 
 from vkc_up.errors import MotionError
 from vkc_up.kinematics import adjacency
+from vkc_up.kinematics.tree import Mimic
 from vkc_up.motion.acm import AllowedCollisions, LinkRef
 
 _FIXED = pb.JOINT_FIXED
@@ -98,6 +99,9 @@ class Body:
         lever: movable joint name -> bound on the distance from its axis of any point it moves (m);
             1.0 for prismatic joints (displacement per metre of travel).
         self_collision: whether links of this body are checked against each other.
+        mimic: mimic joint name -> (PyBullet joint index, :class:`~vkc_up.kinematics.tree.Mimic`);
+            PyBullet loads a mimic joint as an independent one, so :meth:`World.set_q` and
+            :meth:`World.set_q_array` move it with its driver; it is not in ``joints``.
     """
 
     name: str
@@ -112,7 +116,13 @@ class Body:
     lever: dict[str, float] = field(default_factory=dict)
     self_collision: bool = False
     dof_order: list[str] = field(default_factory=list)
+    mimic: dict[str, tuple[int, Mimic]] = field(default_factory=dict)
     _index_cache: dict = field(default_factory=dict, repr=False)
+
+    def followers(self, names: Sequence[str]) -> list[tuple[int, int, Mimic]]:
+        """``(PyBullet index, position in names, mimic)`` of the mimic joints driven by ``names``."""
+        pos = {n: i for i, n in enumerate(names)}
+        return [(idx, pos[m.joint], m) for idx, m in self.mimic.values() if m.joint in pos]
 
     def rigid_group(self, link: int) -> set[int]:
         """Links joined to ``link`` by fixed joints only (including ``link``)."""
@@ -193,8 +203,14 @@ class World:
                               physicsClientId=self.cid)
         except pb.error as err:
             raise MotionError(f"world: cannot load URDF {path} for body {name!r}: {err}") from None
-        body = self._index_body(name, uid, owner or name, link_owners or {}, self_collision)
-        return body
+        from vkc_up.errors import UrdfError
+        from vkc_up.kinematics.urdf_io import read_mimic
+
+        try:
+            mimic = read_mimic(path)
+        except UrdfError as err:
+            raise MotionError(f"world: {err}") from None
+        return self._index_body(name, uid, owner or name, link_owners or {}, self_collision, mimic=mimic)
 
     def add_box(self, name: str, half_extents: Sequence[float], position: Sequence[float],
                 orientation: Sequence[float] = (0, 0, 0, 1)) -> Body:
@@ -208,7 +224,8 @@ class World:
         return self._index_body(name, uid, name, {}, False, base_name=name)
 
     def _index_body(self, name: str, uid: int, owner: str, link_owners: Mapping[str, LinkRef],
-                    self_collision: bool, base_name: str | None = None) -> Body:
+                    self_collision: bool, base_name: str | None = None,
+                    mimic: Mapping[str, Mimic] | None = None) -> Body:
         c = self.cid
         base = base_name or pb.getBodyInfo(uid, physicsClientId=c)[0].decode()
         refs = {-1: link_owners.get(base, LinkRef(owner, base))}
@@ -218,6 +235,7 @@ class World:
         limits: dict[str, tuple[float, float]] = {}
         parent: dict[int, int] = {}
         cjt: dict[int, int] = {}
+        followers: dict[str, tuple[int, Mimic]] = {}
         for j in range(pb.getNumJoints(uid, physicsClientId=c)):
             info = pb.getJointInfo(uid, j, physicsClientId=c)
             jname, t, lo, hi = info[1].decode(), info[2], info[8], info[9]
@@ -226,7 +244,9 @@ class World:
             link_index[lname] = j
             parent[j] = info[16]
             cjt[j] = t
-            if t in (_REVOLUTE, _PRISMATIC):
+            if jname in (mimic or {}) and t in (_REVOLUTE, _PRISMATIC):
+                followers[jname] = (j, mimic[jname])
+            elif t in (_REVOLUTE, _PRISMATIC):
                 joints[jname] = j
                 jtype[jname] = "revolute" if t == _REVOLUTE else "prismatic"
                 if hi < lo:  # continuous joints come with lower > upper in PyBullet
@@ -237,7 +257,7 @@ class World:
                     f"world: body {name!r} joint {jname!r} has an unsupported type {t} "
                     "(only fixed, revolute, prismatic)")
         body = Body(name, uid, refs, link_index, joints, jtype, limits, parent, cjt,
-                    self_collision=self_collision, dof_order=list(joints))
+                    self_collision=self_collision, dof_order=list(joints), mimic=followers)
         self.bodies[name] = body
         self._by_uid[uid] = body
         body.lever = self._levers(body)
@@ -283,19 +303,27 @@ class World:
             if name not in b.joints:
                 raise MotionError(f"world: body {b.name!r} has no movable joint {name!r}")
         if q:
-            pb.resetJointStatesMultiDof(b.uid, [b.joints[n] for n in q],
-                                        [[float(v)] for v in q.values()], physicsClientId=self.cid)
+            names, values = list(q), [float(v) for v in q.values()]
+            idx = [b.joints[n] for n in names]
+            for i, k, m in b.followers(names):
+                idx.append(i)
+                values.append(float(m.value(values[k])))
+            pb.resetJointStatesMultiDof(b.uid, idx, [[v] for v in values], physicsClientId=self.cid)
 
     def set_q_array(self, body: Body, names: Sequence[str], values: Sequence[float]) -> None:
         """Fast path of :meth:`set_q` for planners (names must be valid)."""
         key = tuple(names)
         if len(values) != len(key):
             raise MotionError(f"world: {len(values)} values for {len(key)} joints of {body.name!r}")
-        idx = body._index_cache.get(key)
-        if idx is None:
-            idx = body._index_cache[key] = [body.joints[n] for n in names]
-        pb.resetJointStatesMultiDof(body.uid, idx, [[float(v)] for v in values],
-                                    physicsClientId=self.cid)
+        cached = body._index_cache.get(key)
+        if cached is None:
+            cached = body._index_cache[key] = ([body.joints[n] for n in names], body.followers(key))
+        idx, followers = cached
+        vals = [[float(v)] for v in values]
+        if followers:
+            idx = idx + [i for i, _, _ in followers]
+            vals += [[float(m.value(float(values[k])))] for _, k, m in followers]
+        pb.resetJointStatesMultiDof(body.uid, idx, vals, physicsClientId=self.cid)
 
     def get_q(self, body: str | Body, names: Sequence[str] | None = None) -> dict[str, float]:
         """Joint values by name (all movable joints if ``names`` is None)."""

@@ -78,6 +78,18 @@ class CollisionOverride:
 
 
 @dataclass(frozen=True)
+class Hand:
+    """The gripper (:mod:`vkc_up.robots.hand`): its joints, their open and closed values, the links
+    that may touch a grasped object, and the opening width (m)."""
+
+    joints: tuple[str, ...]
+    open: Mapping[str, float]
+    closed: Mapping[str, float]
+    contact_links: tuple[str, ...]
+    width: float
+
+
+@dataclass(frozen=True)
 class RateLimits:
     """Velocity / acceleration / jerk bounds of one joint (None: take the URDF's or the defaults)."""
 
@@ -111,6 +123,8 @@ class RobotDescription:
         disabled_collisions: ``(link1, link2, reason)`` from the SRDF.
         layout: the file's task-layout values (``table_height``, ``standoff``, ``seed_radius``;
             :mod:`vkc_up.robots.layout` derives those not given).
+        hand: the gripper, if the file describes one.
+        warnings: what was skipped while reading (SRDF elements and unused groups), one line each.
     """
 
     name: str
@@ -129,6 +143,8 @@ class RobotDescription:
     limits: Mapping[str, RateLimits]
     disabled_collisions: tuple[tuple[str, str, str], ...] = ()
     layout: Mapping[str, float] = field(default_factory=dict)
+    hand: Hand | None = None
+    warnings: tuple[str, ...] = ()
 
     @property
     def dof(self) -> int:
@@ -136,13 +152,16 @@ class RobotDescription:
         return 3 + len(self.group)
 
     def planning_tree(self) -> KinematicTree:
-        """The tree with every movable joint outside the group fixed at its held value, and the rate
-        limits' velocities written into the group joints."""
+        """The tree with every movable joint outside the group fixed at its held value (a mimic joint
+        of a held driver at the value the driver gives it; mimic joints of group joints stay and
+        follow them), and the rate limits' velocities written into the group joints."""
         tree = self.tree.copy()
-        for name, value in self.held.items():
+        held = {**self.held, **{n: v for n, v in tree.mimic_values(self.held).items()
+                                if tree.joints[n].mimic.joint in self.held}}
+        for name, value in held.items():  # mimic joints of a held driver are held with it
             j = tree.joints[name]
             j.origin = j.origin @ j.motion(value)
-            j.type, j.lower, j.upper = "fixed", None, None
+            j.type, j.lower, j.upper, j.mimic = "fixed", None, None, None
         for name in self.group:
             lim = self.limits.get(name) or self.limits.get(DEFAULT_LIMITS)
             if lim is not None and lim.velocity is not None:

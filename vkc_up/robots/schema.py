@@ -14,7 +14,8 @@ from vkc_up.errors import RobotError, brief
 
 #: Top-level keys of a robot file.
 TOP_KEYS = ("name", "urdf", "srdf", "group", "ee_link", "tool", "base", "home", "start",
-            "configurations", "collision", "limits", "layout")
+            "configurations", "collision", "limits", "layout", "hand")
+HAND_KEYS = ("end_effector", "joints", "open", "closed", "contact", "width")
 TOOL_KEYS = ("xyz", "rpy", "approach", "closing")
 BASE_KEYS = ("link", "z", "replaces")
 SHAPE_KEYS = ("box", "cylinder", "sphere", "xyz", "rpy", "visual")

@@ -17,9 +17,9 @@ from vkc_up.kinematics import se3
 from vkc_up.kinematics.tree import KinematicTree
 from vkc_up.robots import schema
 from vkc_up.errors import RobotError, VkcError, brief
-from vkc_up.robots.model import BaseSpec, CollisionOverride, RateLimits, RobotDescription, Shape, ToolFrame
+from vkc_up.robots.model import BaseSpec, CollisionOverride, Hand, RateLimits, RobotDescription, Shape, ToolFrame
 from vkc_up.robots.schema import Where
-from vkc_up.robots.srdf import Srdf, group_joints, parse_srdf, validate_srdf
+from vkc_up.robots.srdf import Srdf, group_joints, parse_srdf, usable_states, validate_srdf
 
 #: Prefix of a built-in generated model (:func:`vkc_up.kinematics.models.robot_model`).
 BUILTIN_PREFIX = "vkc_up:"
@@ -46,11 +46,29 @@ def urdf_tree(ref: str, base_dir: Path, where: Where) -> tuple[KinematicTree, Pa
         path, tried = resolve_urdf_reference(ref, base_dir)
         if not path.is_file():
             raise _not_found("URDF", ref, tried, where)
-        return load_urdf(path), path
+        return free_root(load_urdf(path)), path
     except RobotError:
         raise
     except VkcError as err:
         raise where.error(str(err)) from None
+
+
+def free_root(tree: KinematicTree) -> KinematicTree:
+    """The tree without a ``world`` root: a geometry-less root of :data:`WORLD_ROOTS` joined by one
+    fixed joint to the robot's base link (as ``ur_description`` ships 8 of its 9 URDFs) is dropped, and
+    the virtual base takes the world joint's place (its origin gives way to the base pose and
+    ``base.z``). Any other tree is returned as it is."""
+    root = tree.links[tree.root]
+    kids = tree.child_joints[tree.root]
+    if (tree.root.lower() not in WORLD_ROOTS or len(kids) != 1 or kids[0].type != "fixed"
+            or root.visuals or root.collisions):
+        return tree
+    world_joint = kids[0]
+    out = KinematicTree([link for n, link in tree.links.items() if n != tree.root],
+                        [j for j in tree.joints.values() if j.name != world_joint.name],
+                        name=tree.name, source=tree.source)
+    out.materials = tree.materials
+    return out
 
 
 def _not_found(what: str, ref: str, tried: list, where: Where) -> RobotError:
@@ -66,16 +84,30 @@ def _not_found(what: str, ref: str, tried: list, where: Where) -> RobotError:
     return where.error(f"{what} {brief(ref)} not found (tried {', '.join(map(str, tried[:3]))})")
 
 
-def load_srdf(ref: Any, base_dir: Path, tree: KinematicTree, where: Where) -> Srdf:
-    """Parse the SRDF a robot file names and check it against the URDF's tree."""
+def load_srdf(ref: Any, base_dir: Path, where: Where) -> Srdf:
+    """Parse the SRDF a robot file names (checked against the URDF by :func:`check_srdf`)."""
     from vkc_up.kinematics.urdf_source import resolve_urdf_reference
 
     path, tried = resolve_urdf_reference(schema.string(ref, where), base_dir)
     if not path.is_file():
         raise _not_found("SRDF", ref, tried, where)
-    srdf = parse_srdf(path)
-    validate_srdf(srdf, tree)
-    return srdf
+    return parse_srdf(path)
+
+
+def check_srdf(srdf: Srdf | None, tree: KinematicTree, data: Mapping[str, Any]) -> tuple[str, ...]:
+    """Check the SRDF against the URDF, strictly for the groups the robot file uses (its ``group``
+    and the hand's end-effector group); the warnings of the rest and of the skipped elements."""
+    if srdf is None:
+        return ()
+    used = tuple(v for v in (data.get("group"), _hand_group_name(srdf, data)) if isinstance(v, str))
+    return (*srdf.warnings, *validate_srdf(srdf, tree, used))
+
+
+def _hand_group_name(srdf: Srdf, data: Mapping[str, Any]) -> str | None:
+    hand = data.get("hand")
+    if isinstance(hand, Mapping) and isinstance(hand.get("end_effector"), str):
+        return next((e.group for e in srdf.end_effectors if e.name == hand["end_effector"]), None)
+    return None
 
 
 def resolve_group(value: Any, srdf: Srdf | None, tree: KinematicTree, where: Where) -> tuple[str, ...]:
@@ -194,19 +226,21 @@ def _base(value: Any, tree: KinematicTree, srdf: Srdf | None, group: tuple[str, 
     link = schema.string(m.get("link", tree.root), where / "link")
     if link not in tree.links:
         raise (where / "link").error(f"link {brief(link)} is not a link of the URDF")
-    if tree.root.lower() in WORLD_ROOTS:
+    if tree.root.lower() in WORLD_ROOTS:  # one free_root could not drop (geometry, a movable joint)
         j = tree.child_joints[tree.root][0] if tree.child_joints[tree.root] else None
-        how = f" by joint {j.name!r}" if j is not None else ""
+        how = f" by {j.type} joint {j.name!r}" if j is not None else ""
         raise (where / "link").error(
-            f"a planar base needs a free root, but the URDF's root {tree.root!r} is fixed to the world{how} "
-            "(use a URDF whose root is the robot's base link)")
+            f"a planar base needs a free root, but the URDF's root {tree.root!r} holds the robot{how} "
+            "(a geometry-less world link joined by one fixed joint is dropped; this one is not)")
     if link != tree.root:
         raise (where / "link").error(f"link {link!r} is not the URDF's root {tree.root!r}; the virtual base "
                                      "moves the root link")
     for v in (srdf.virtual_joints if srdf is not None else ()):
-        if v.type == "fixed" and v.child_link == link:
-            raise (where / "link").error(f"the SRDF fixes {link!r} to {v.parent_frame!r} "
-                                         f"(virtual_joint {v.name!r} line {v.line}); a planar base needs it free")
+        # planar, floating or fixed: the virtual planar base takes its place, so it must hold the root
+        if v.child_link != link:
+            raise (where / "link").error(
+                f"the SRDF's virtual_joint {v.name!r} (line {v.line}) holds link {v.child_link!r}, but the "
+                f"virtual base moves the URDF's root {link!r}")
     replaces = schema.names(m.get("replaces", []), where / "replaces")
     for j in replaces:
         if j not in tree.joints:
@@ -228,6 +262,19 @@ def _check_values(values: Mapping[str, float], tree: KinematicTree, allowed: tup
             raise (where / name).error(f"value {v:g} is outside the joint limits [{lo:g}, {hi:g}]")
 
 
+def _without_mimics(values: dict[str, float], tree: KinematicTree, where: Where) -> dict[str, float]:
+    """``values`` without its mimic joints, each of which must agree with its driver's value there."""
+    out = {n: v for n, v in values.items() if n not in tree.mimic_joint_names}
+    for n in values:
+        if n in tree.mimic_joint_names:
+            m = tree.joints[n].mimic
+            want = float(m.value(out.get(m.joint, _clip_zero(tree, m.joint))))
+            if abs(values[n] - want) > 1e-6:
+                raise (where / n).error(f"joint {n!r} mimics {m.joint!r} and follows it: its value there is "
+                                        f"{want:g}, not {values[n]:g} (set {m.joint!r} instead)")
+    return out
+
+
 def _clip_zero(tree: KinematicTree, name: str) -> float:
     j = tree.joints[name]
     lo = -np.inf if j.lower is None else j.lower
@@ -235,12 +282,12 @@ def _clip_zero(tree: KinematicTree, name: str) -> float:
     return float(np.clip(0.0, lo, hi))
 
 
-def _srdf_configurations(srdf: Srdf | None, group: tuple[str, ...]) -> dict[str, dict[str, float]]:
+def _srdf_configurations(srdf: Srdf | None, tree: KinematicTree, group: tuple[str, ...]) -> dict[str, dict[str, float]]:
     """The SRDF group states as configurations of the planning group: a state of joints of the group,
     or the group's part of a state that sets every group joint (a state of a larger group such as
     arm + hand; its other joints keep their held values)."""
     configs: dict[str, dict[str, float]] = {}
-    for s in (srdf.group_states if srdf is not None else ()):
+    for s in (usable_states(srdf, tree) if srdf is not None else ()):
         values = s.as_dict()
         if values and all(n in group for n in values):
             configs[s.name] = values
@@ -250,13 +297,15 @@ def _srdf_configurations(srdf: Srdf | None, group: tuple[str, ...]) -> dict[str,
 
 
 def _postures(data: Mapping[str, Any], tree: KinematicTree, srdf: Srdf | None, group: tuple[str, ...],
-              where: Where) -> tuple[dict, dict, dict]:
-    """(home, held, configurations)."""
+              hand: Hand | None, where: Where) -> tuple[dict, dict, dict]:
+    """(home, held, configurations); the hand is held open unless ``start`` says otherwise."""
     others = tuple(n for n in tree.movable_joint_names if n not in group)
     start = schema.joint_values(data.get("start"), where / "start")
+    start = _without_mimics(start, tree, where / "start")
     _check_values(start, tree, others, "a movable joint outside the group", where / "start")
-    held = {n: start.get(n, _clip_zero(tree, n)) for n in others}
-    configs = _srdf_configurations(srdf, group)
+    opened = dict(hand.open) if hand is not None else {}
+    held = {n: start.get(n, opened.get(n, _clip_zero(tree, n))) for n in others}
+    configs = _srdf_configurations(srdf, tree, group)
     w = where / "configurations"
     for name, values in schema.mapping(data.get("configurations"), w).items():
         configs[name] = schema.joint_values(values, w / name)
@@ -287,22 +336,44 @@ def _limits(value: Any, group: tuple[str, ...], where: Where) -> dict[str, RateL
     return out
 
 
+def srdf_disabled_pairs(srdf: Srdf | None, tree: KinematicTree) -> tuple[tuple[str, str, str], ...]:
+    """``(link1, link2, reason)`` the SRDF disables: its ``disable_collisions`` pairs, every pair of a
+    ``disable_default_collisions`` link with a link with collision geometry, less the
+    ``enable_collisions`` pairs (MoveIt 2: enabling wins)."""
+    if srdf is None:
+        return ()
+    enabled = {frozenset((e.link1, e.link2)) for e in srdf.enabled_collisions}
+    out: dict[frozenset, tuple[str, str, str]] = {}
+    for d in srdf.disabled_collisions:
+        out.setdefault(frozenset((d.link1, d.link2)), (d.link1, d.link2, d.reason))
+    solid = [n for n, link in tree.links.items() if link.collisions]
+    for rule in srdf.default_disabled:
+        for other in solid:
+            if other != rule.name:
+                out.setdefault(frozenset((rule.name, other)), (rule.name, other, rule.reason or "Default"))
+    return tuple(v for k, v in out.items() if k not in enabled)
+
+
 def description(data: Mapping[str, Any], path: Path, where: Where) -> RobotDescription:
     """Build and check a description from a robot file's top-level mapping (keys already known)."""
+    from vkc_up.robots.hand import read_hand
+
     base_dir = path.resolve().parent
     tree, urdf = urdf_tree(schema.string(data["urdf"], where / "urdf"), base_dir, where / "urdf")
     overrides = _collision_overrides(data.get("collision"), tree, where / "collision")
     tree = _apply_collision(tree, overrides)
-    srdf = load_srdf(data["srdf"], base_dir, tree, where / "srdf") if data.get("srdf") is not None else None
+    srdf = load_srdf(data["srdf"], base_dir, where / "srdf") if data.get("srdf") is not None else None
+    warnings = check_srdf(srdf, tree, data)
     group = resolve_group(data["group"], srdf, tree, where / "group")
     ee = _ee_link(data["ee_link"], tree, group, where / "ee_link")
     tool = _tool(data.get("tool"), where / "tool")
     base = _base(data.get("base"), tree, srdf, group, where / "base")
-    home, held, configs = _postures(data, tree, srdf, group, where)
+    hand = read_hand(data.get("hand"), tree, srdf, group, ee, tool, where / "hand")
+    home, held, configs = _postures(data, tree, srdf, group, hand, where)
     limits = _limits(data.get("limits"), group, where / "limits")
-    disabled = tuple((d.link1, d.link2, d.reason) for d in (srdf.disabled_collisions if srdf is not None else ()))
     name = schema.string(data.get("name", path.stem), where / "name")
     return RobotDescription(name=name, source=str(path), urdf=urdf, tree=tree, srdf=srdf, group=group, ee_link=ee,
                             tool=tool, base=base, home=home, held=held, configurations=configs,
-                            collision=overrides, limits=limits, disabled_collisions=disabled,
-                            layout=schema.layout_values(data.get("layout"), where / "layout"))
+                            collision=overrides, limits=limits, disabled_collisions=srdf_disabled_pairs(srdf, tree),
+                            layout=schema.layout_values(data.get("layout"), where / "layout"), hand=hand,
+                            warnings=warnings)

@@ -1,10 +1,13 @@
 """SRDF (the Semantic Robot Description Format) as MoveIt's setup assistant writes it.
 
 No maintained, pip-installable SRDF parser exists outside ROS (``srdfdom`` ships with ROS only), and
-the format is small, so this is a strict parser on lxml. It reads ``group`` (``joint``, ``link``,
-``chain base_link / tip_link`` and subgroups ``group``), ``end_effector``, ``disable_collisions``,
-``group_state`` and ``virtual_joint``; ``passive_joint``, ``joint_property`` and
-``link_sphere_approximation`` are accepted and not used. Any other element or attribute is an error.
+the format is small, so this is a parser on lxml. It reads ``group`` (``joint``, ``link``, ``chain
+base_link / tip_link`` and subgroups ``group``), ``end_effector``, ``disable_collisions``,
+``group_state``, ``virtual_joint``, ``passive_joint`` and MoveIt 2's ``disable_default_collisions``
+(every pair of that link is off) and ``enable_collisions`` (a pair back on); ``joint_property`` and
+``link_sphere_approximation`` are accepted and not used. Any other element (``<gripper>``, a
+vendor's extension) is skipped with a warning naming the element and line (:attr:`Srdf.warnings`); an
+unknown attribute of a known element is an error (a typo would silently change the meaning).
 
 Every error is a :class:`~vkc_up.errors.RobotError` that names the file, the source line and the
 element, e.g. ``arm.srdf:7: <group name="arm">: chain tip 'x' is not a link of the URDF``, because a
@@ -12,8 +15,11 @@ hand-edited SRDF is usually wrong in one line and the user should not have to se
 
 A group resolves to an ordered joint list against a :class:`~vkc_up.kinematics.tree.KinematicTree`
 (:func:`group_joints`): members in document order; a chain contributes the joints on the path from
-its base to its tip, a link its parent joint, a subgroup its own resolution; only movable joints are
-kept, each once.
+its base to its tip, a link its parent joint, a subgroup its own resolution; only independent movable
+joints are kept, each once. A member naming a ``virtual_joint`` (PR2's ``base`` group holds its planar
+``world_joint``) contributes nothing: the virtual planar base stands for it. Groups are checked when
+they are used (:func:`validate_srdf` with ``used``); a group nobody uses that does not fit the URDF
+gives a warning, as does a group state or end effector naming what the URDF lacks.
 """
 
 from __future__ import annotations
@@ -29,7 +35,7 @@ from vkc_up.kinematics.tree import KinematicTree
 #: Virtual joint types MoveIt writes.
 VIRTUAL_JOINT_TYPES = ("fixed", "planar", "floating")
 #: Top-level elements read but not used by vkc_up.
-_IGNORED = ("passive_joint", "joint_property", "link_sphere_approximation")
+_IGNORED = ("joint_property", "link_sphere_approximation")
 
 
 @dataclass(frozen=True)
@@ -100,8 +106,21 @@ class VirtualJoint:
 
 
 @dataclass(frozen=True)
+class LinkRule:
+    """A ``disable_default_collisions`` link (every pair with it is off) or a ``passive_joint`` name."""
+
+    name: str
+    reason: str
+    line: int
+
+
+@dataclass(frozen=True)
 class Srdf:
-    """A parsed SRDF file; ``source`` is the file path (or ``<srdf string>``) used in messages."""
+    """A parsed SRDF file; ``source`` is the file path (or ``<srdf string>``) used in messages.
+
+    ``enabled_collisions`` are MoveIt 2's ``enable_collisions`` pairs (they win over the disabled
+    ones); ``warnings`` are the elements skipped, one line each with file and line.
+    """
 
     name: str
     source: str
@@ -110,6 +129,10 @@ class Srdf:
     disabled_collisions: tuple[DisabledCollision, ...]
     group_states: tuple[GroupState, ...]
     virtual_joints: tuple[VirtualJoint, ...]
+    passive_joints: tuple[LinkRule, ...] = ()
+    default_disabled: tuple[LinkRule, ...] = ()
+    enabled_collisions: tuple[DisabledCollision, ...] = ()
+    warnings: tuple[str, ...] = ()
 
     def where(self, line: int, tag: str, name: str | None = None) -> str:
         """``<file>:<line>: <tag name="...">`` for a message."""
@@ -118,10 +141,12 @@ class Srdf:
 
 
 class _Reader:
-    """Attribute access that fails naming the file, line and element."""
+    """Attribute access that fails naming the file, line and element; unknown elements are skipped
+    into :attr:`warnings`."""
 
     def __init__(self, source: str) -> None:
         self.source = source
+        self.warnings: list[str] = []
 
     def where(self, el, name: str | None = None) -> str:
         label = f'<{el.tag} name="{name}">' if name is not None else f"<{el.tag}>"
@@ -145,9 +170,12 @@ class _Reader:
 
     def children(self, el, allowed: tuple[str, ...]):
         for child in el:
+            if not isinstance(child.tag, str):  # a processing instruction
+                continue
             if child.tag not in allowed:
-                raise RobotError(f"{self.where(child)}: unexpected element inside <{el.tag}> "
-                                 f"(allowed: {', '.join(allowed)})")
+                self.warnings.append(f"{self.where(child)}: unknown element inside <{el.tag}>, skipped "
+                                     f"(known: {', '.join(allowed) or 'none'})")
+                continue
             yield child
 
 
@@ -204,16 +232,23 @@ def _virtual_joint(r: _Reader, el) -> VirtualJoint:
     return VirtualJoint(a["name"], a["type"], a["parent_frame"], a["child_link"], el.sourceline)
 
 
+def _link_rule(r: _Reader, el) -> LinkRule:
+    if el.tag == "passive_joint":
+        return LinkRule(r.attrs(el, ("name",))["name"], "", el.sourceline)
+    a = r.attrs(el, ("link",), ("reason",))
+    return LinkRule(a["link"], a["reason"] or "", el.sourceline)
+
+
 _READERS = {"group": _group, "group_state": _group_state, "end_effector": _end_effector,
-            "disable_collisions": _disabled, "virtual_joint": _virtual_joint}
+            "disable_collisions": _disabled, "virtual_joint": _virtual_joint, "passive_joint": _link_rule,
+            "disable_default_collisions": _link_rule, "enable_collisions": _disabled}
 
 
 def parse_srdf(path_or_string: str | os.PathLike) -> Srdf:
     """Parse an SRDF file (or an XML string starting with ``<``) strictly.
 
     Raises:
-        RobotError: not XML, the root is not ``<robot>``, an unknown element or attribute, a missing
-            attribute, a value that is not a number, two groups of one name, a virtual joint type MoveIt
+        RobotError: not XML, the root is not ``<robot>``, an unknown attribute, a missing attribute, a value that is not a number, two groups of one name, a virtual joint type MoveIt
             does not know; the message names the file, line and element.
     """
     from lxml import etree
@@ -240,7 +275,10 @@ def parse_srdf(path_or_string: str | os.PathLike) -> Srdf:
                              f"(first at line {groups[g.name].line})")
         groups[g.name] = g
     return Srdf(root.get("name") or "", source, groups, tuple(parsed["end_effector"]),
-                tuple(parsed["disable_collisions"]), tuple(parsed["group_state"]), tuple(parsed["virtual_joint"]))
+                tuple(parsed["disable_collisions"]), tuple(parsed["group_state"]), tuple(parsed["virtual_joint"]),
+                passive_joints=tuple(parsed["passive_joint"]),
+                default_disabled=tuple(parsed["disable_default_collisions"]),
+                enabled_collisions=tuple(parsed["enable_collisions"]), warnings=tuple(r.warnings))
 
 
 def _chain_joints(tree: KinematicTree, base: str, tip: str) -> list[str] | None:
@@ -259,6 +297,8 @@ def _chain_joints(tree: KinematicTree, base: str, tip: str) -> list[str] | None:
 def _member_joints(srdf: Srdf, group: Group, m: Member, tree: KinematicTree, stack: tuple[str, ...]) -> list[str]:
     where = srdf.where(m.line, "group", group.name)
     if m.kind == "joint":
+        if any(v.name == m.names[0] for v in srdf.virtual_joints):
+            return []  # the virtual planar base stands for it
         if m.names[0] not in tree.joints:
             raise RobotError(f"{where}: joint {brief(m.names[0])} is not a joint of the URDF")
         return [m.names[0]]
@@ -301,38 +341,74 @@ def group_joints(srdf: Srdf, name: str, tree: KinematicTree) -> tuple[str, ...]:
             is not below its base, a cycle of subgroups.
     """
     joints = _resolve(srdf, name, tree, (), f"{srdf.source}: group {name!r}")
-    return tuple(j for j in joints if tree.joints[j].movable)
+    return tuple(j for j in joints if tree.joints[j].movable and tree.joints[j].mimic is None)
 
 
-def validate_srdf(srdf: Srdf, tree: KinematicTree) -> None:
-    """Check every name the SRDF uses against the URDF's tree.
+def validate_srdf(srdf: Srdf, tree: KinematicTree, used: tuple[str, ...] | None = None) -> list[str]:
+    """Check the names the SRDF uses against the URDF's tree.
+
+    Args:
+        srdf: the parsed file.
+        tree: the URDF's tree.
+        used: the groups the robot file uses (its planning group, the hand's group); ``None`` checks
+            every group strictly.
+
+    Returns:
+        Warnings (one line each, with file and line): unused groups that do not fit the URDF, end
+        effectors and group states naming what the URDF lacks or an unused group.
 
     Raises:
-        RobotError: a group member, end effector, disabled pair, group state or virtual joint naming
-            a link, joint or group that does not exist; the message names the file, line and element.
+        RobotError: a used group that does not resolve, a disabled / enabled pair or a
+            ``disable_default_collisions`` naming a link the URDF lacks, a virtual joint whose child is
+            not a link of the URDF; the message names the file, line and element.
     """
+    warnings: list[str] = []
     for g in srdf.groups:
-        group_joints(srdf, g, tree)
+        try:
+            group_joints(srdf, g, tree)
+        except RobotError as err:
+            if used is None or g in used:
+                raise
+            warnings.append(f"{err} (group {g!r} is not used: skipped)")
     for e in srdf.end_effectors:
         where = srdf.where(e.line, "end_effector", e.name)
+        problem = None
         if e.parent_link not in tree.links:
-            raise RobotError(f"{where}: parent_link {brief(e.parent_link)} is not a link of the URDF")
+            problem = f"parent_link {brief(e.parent_link)} is not a link of the URDF"
         for role, g in (("group", e.group), ("parent_group", e.parent_group)):
-            if g is not None and g not in srdf.groups:
-                raise RobotError(f"{where}: {role} {brief(g)} is not a group of the SRDF")
-    for d in srdf.disabled_collisions:
+            if problem is None and g is not None and g not in srdf.groups:
+                problem = f"{role} {brief(g)} is not a group of the SRDF"
+        if problem is not None:
+            if used is None or e.group in used:
+                raise RobotError(f"{where}: {problem}")
+            warnings.append(f"{where}: {problem} (skipped)")
+    for d in (*srdf.disabled_collisions, *srdf.enabled_collisions):
         for link in (d.link1, d.link2):
             if link not in tree.links:
                 raise RobotError(f"{srdf.where(d.line, 'disable_collisions')}: link {brief(link)} "
                                  "is not a link of the URDF")
+    for rule in srdf.default_disabled:
+        if rule.name not in tree.links:
+            raise RobotError(f"{srdf.where(rule.line, 'disable_default_collisions')}: link {brief(rule.name)} "
+                             "is not a link of the URDF")
     for s in srdf.group_states:
         where = srdf.where(s.line, "group_state", s.name)
-        if s.group not in srdf.groups:
-            raise RobotError(f"{where}: group {brief(s.group)} is not a group of the SRDF")
+        problem = None if s.group in srdf.groups else f"group {brief(s.group)} is not a group of the SRDF"
         for j, _ in s.values:
-            if j not in tree.joints:
-                raise RobotError(f"{where}: joint {brief(j)} is not a joint of the URDF")
+            if problem is None and j not in tree.joints:
+                problem = f"joint {brief(j)} is not a joint of the URDF"
+        if problem is not None:
+            if used is None or s.group in used:
+                raise RobotError(f"{where}: {problem}")
+            warnings.append(f"{where}: {problem} (skipped)")
     for v in srdf.virtual_joints:
         if v.child_link not in tree.links:
             raise RobotError(f"{srdf.where(v.line, 'virtual_joint', v.name)}: child_link "
                              f"{brief(v.child_link)} is not a link of the URDF")
+    return warnings
+
+
+def usable_states(srdf: Srdf, tree: KinematicTree) -> tuple[GroupState, ...]:
+    """The group states whose group exists and whose joints are all independent joints of the URDF."""
+    return tuple(s for s in srdf.group_states if s.group in srdf.groups and all(
+        j in tree.joints and tree.joints[j].movable and tree.joints[j].mimic is None for j, _ in s.values))
