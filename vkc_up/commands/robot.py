@@ -6,10 +6,14 @@ Examples::
     vkc-up robot check my_robot.yaml --out out/    # also writes out/<name>_home.png
 
 Printed: degrees of freedom (virtual base + group), the group's joints with limits, the joints held
-fixed and at what value, the end-effector and tool frame, the reach model (TCP distance from the base
-axis per height band), and the self-collision pairs that are disabled and why (SRDF
-``disable_collisions`` with their reasons, links joined rigidly, adjacent links). A robot file that
-does not load exits with code 2 and one line on stderr, and nothing is written.
+fixed and at what value, the end-effector and tool frame, the hand (joints open / closed, contact
+links, opening width), the reach model (TCP distance from the base axis per height band), the
+warnings of the robot file's SRDF (skipped elements, unused groups that do not fit), the
+self-collision of every posture the demo may ask for (home, every named configuration, the hand open
+and closed) against the allowed-collision matrix the demo builds, and a one-line count of the disabled
+pairs by reason (each pair with ``--verbose`` and in ``--json``). A robot file that does not load exits
+with code 2 and one line on stderr, and nothing is written; a posture in self-collision exits 1 and
+lists the pairs with their depth.
 """
 
 from __future__ import annotations
@@ -44,8 +48,31 @@ def _joint_lines(robot) -> list[str]:
     return lines
 
 
-def report(robot, reach, pairs) -> str:
-    """The text ``robot check`` prints."""
+def _contacts_text(contacts) -> str:
+    from vkc_up.motion.world import describe_contacts
+
+    return "ok" if not contacts else "IN SELF-COLLISION: " + describe_contacts(
+        [_robot_names(c) for c in contacts], limit=5)
+
+
+def _robot_names(c):
+    """A contact whose links print as their robot link names."""
+    from dataclasses import replace
+
+    return replace(c, a=c.a.link, b=c.b.link)
+
+
+def _hand_line(robot) -> str | None:
+    h = robot.hand
+    if h is None:
+        return None
+    fmt = lambda values: ", ".join(f"{n} = {v:g}" for n, v in values.items())  # noqa: E731
+    return (f"hand: open {{{fmt(h.open)}}}, closed {{{fmt(h.closed)}}}, width {h.width:.3f} m; "
+            f"contact links: {', '.join(h.contact_links)}")
+
+
+def report(robot, reach, pairs, checks=None, verbose: bool = False) -> str:
+    """The text ``robot check`` prints (``checks``: posture -> contacts, from :func:`self_checks`)."""
     lines = [f"robot {robot.name} ({robot.source})",
              f"URDF: {robot.urdf if robot.urdf is not None else robot.tree.source}",
              f"DoF: {robot.dof} (virtual base x, y, yaw on {robot.base.link} at z {robot.base.z:g} m"
@@ -53,19 +80,43 @@ def report(robot, reach, pairs) -> str:
              "group:", *_joint_lines(robot)]
     if robot.held:
         lines.append("held fixed: " + ", ".join(f"{n} = {v:g}" for n, v in robot.held.items()))
+    if robot.tree.mimic_joint_names:
+        lines.append("mimic joints (follow their drivers): " + ", ".join(
+            f"{n} = {robot.tree.joints[n].mimic.multiplier:g} * {robot.tree.joints[n].mimic.joint}"
+            for n in robot.tree.mimic_joint_names))
     if robot.base.replaces:
         lines.append("replaced by the virtual base: " + ", ".join(robot.base.replaces))
     lines.append(f"end-effector: {robot.ee_link}; tool: {_tool_text(robot)}")
+    hand = _hand_line(robot)
+    if hand is not None:
+        lines.append(hand)
     if robot.configurations:
         lines.append("configurations: " + ", ".join(robot.configurations))
     lines.append(reach.summary())
+    lines.extend(f"warning: {w}" for w in robot.warnings)
     counts: dict[str, int] = {}
     for p in pairs:
         counts[p.reason.split(":")[0]] = counts.get(p.reason.split(":")[0], 0) + 1
     lines.append(f"disabled collision pairs: {len(pairs)} ("
-                 + ", ".join(f"{k} {v}" for k, v in counts.items()) + ")")
-    lines.extend(f"  {p.link1} - {p.link2}: {p.reason}" for p in pairs)
+                 + ", ".join(f"{k} {v}" for k, v in counts.items()) + ")"
+                 + ("" if verbose else "; --verbose lists them"))
+    if verbose:
+        lines.extend(f"  {p.link1} - {p.link2}: {p.reason}" for p in pairs)
+    for name, contacts in (checks or {}).items():
+        lines.append(f"self-collision at {name}: {_contacts_text(contacts)}")
     return "\n".join(lines)
+
+
+def self_checks(robot) -> dict[str, list]:
+    """``{posture: contacts}``: home, every configuration, and the hand open and closed (at home)."""
+    from vkc_up.motion.self_collision import posture_collisions
+
+    postures = {"home": dict(robot.home), **{f"configuration {n}": q for n, q in robot.configurations.items()}}
+    out = posture_collisions(robot, postures)
+    if robot.hand is not None:
+        for label, values in (("hand open", robot.hand.open), ("hand closed", robot.hand.closed)):
+            out[label] = posture_collisions(robot, {label: robot.home}, held=values)[label]
+    return out
 
 
 def render_home(robot, path: Path, width: int = 640, height: int = 480) -> Path:
@@ -112,22 +163,34 @@ def _check(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot)
     reach = reach_model(robot, samples=args.samples, seed=args.seed)
     pairs = disabled_pairs(robot)
+    checks = self_checks(robot)
+    problems = {k: v for k, v in checks.items() if v}
     picture = None
     if args.out is not None:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         picture = render_home(robot, out / f"{robot.name}_home.png")
     if args.json:
+        h = robot.hand
         emit_json({"robot": robot.name, "source": robot.source, "dof": robot.dof, "group": list(robot.group),
                    "ee_link": robot.ee_link, "tcp": robot.tool.tcp[:3, 3].tolist(),
                    "approach": list(robot.tool.approach), "max_reach": reach.max_reach,
+                   "mimic": {n: robot.tree.joints[n].mimic.joint for n in robot.tree.mimic_joint_names},
+                   "hand": None if h is None else {"joints": list(h.joints), "open": dict(h.open),
+                                                   "closed": dict(h.closed), "contact_links": list(h.contact_links),
+                                                   "width": h.width},
+                   "warnings": list(robot.warnings),
+                   "self_collision": {k: [[c.a.link, c.b.link, c.distance] for c in v] for k, v in checks.items()},
                    "disabled_pairs": [[p.link1, p.link2, p.reason] for p in pairs],
-                   "picture": None if picture is None else str(picture)})
+                   "picture": None if picture is None else str(picture), "ok": not problems})
     else:
-        print(report(robot, reach, pairs))
+        print(report(robot, reach, pairs, checks, verbose=args.verbose))
         if picture is not None:
             print(f"picture: {picture}")
-    return 0
+        if problems:
+            print(f"problems: the demo would stop on {len(problems)} posture(s): " + "; ".join(
+                f"{k}: {_contacts_text(v)}" for k, v in problems.items()))
+    return 1 if problems else 0
 
 
 def register(subparsers) -> None:
@@ -141,4 +204,5 @@ def register(subparsers) -> None:
     c.add_argument("--samples", type=positive_int, default=20000, help="reach model samples (default 20000)")
     c.add_argument("--seed", type=int, default=0, help="reach model seed (default 0)")
     c.add_argument("--json", action="store_true", help="print a JSON summary instead of text")
-    c.set_defaults(func=_check)
+    c.add_argument("--verbose", action="store_true", help="list every disabled collision pair")
+    c.set_defaults(func=_check, uses_physics=True)

@@ -27,6 +27,7 @@ import numpy as np
 from vkc_up.errors import KinematicsError, MotionError, UrdfError
 from vkc_up.motion.acm import LinkRef
 from vkc_up.motion.results import RobotState
+from vkc_up.motion.self_collision import disable_robot_pairs
 from vkc_up.motion.world import Body, World, WorldOptions
 
 VKC_BODY = "vkc"
@@ -105,7 +106,7 @@ class MotionSession:
             self._load_vkc_body()
             for obj in task.objects:
                 self._load_object_body(obj.name)
-            self._disable_robot_pairs()
+            disable_robot_pairs(self.world, VKC_BODY, self.robot)
             self.world.derive_acm(robot=VKC_BODY, rng=rng or np.random.default_rng(0))
             for obj in task.objects:
                 if obj.kind == "articulated" and obj.joint:
@@ -118,15 +119,6 @@ class MotionSession:
             raise
 
     # ------------------------------------------------------------------ building
-    def _disable_robot_pairs(self) -> None:
-        """Seed the allowed-collision list with the robot file's disabled pairs (SRDF
-        ``disable_collisions``) whose links are in the exported chain; the derivation adds its own."""
-        refs = set(self.body.link_refs.values())
-        for a, b, reason in self.robot.disabled_collisions:
-            ra, rb = LinkRef("robot", a), LinkRef("robot", b)
-            if ra in refs and rb in refs:
-                self.world.acm.disable(ra, rb, f"srdf {reason}".strip())
-
     def _object_tree(self, obj):
         from vkc_up.kinematics.models import OBJECT_GENERATORS, object_model
         from vkc_up.kinematics.models.urdf_objects import urdf_object_tree

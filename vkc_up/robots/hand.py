@@ -122,7 +122,8 @@ def read_hand(value: Any, tree: KinematicTree, srdf: Srdf | None, group: tuple[s
             if n not in tree.links:
                 raise (where / "contact").error(f"link {brief(n)} is not a link of the URDF")
     else:
-        contact = [n for n in (links or [*moved, ee_link]) if tree.links[n].collisions] or [ee_link]
+        named = [*links, *(n for n in moved if n not in links)] if links else [*moved, ee_link]
+        contact = [n for n in named if tree.links[n].collisions] or [ee_link]
     fingers = [n for n in contact if n in moved and tree.links[n].collisions]
     width = (schema.number(m["width"], where / "width", positive=True) if "width" in m
              else opening_width(tree, tool, ee_link, opened, fingers))

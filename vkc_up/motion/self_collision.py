@@ -1,0 +1,94 @@
+"""Self-collision of a robot description in the postures it will be asked to hold, as the demo sees it.
+
+:func:`posture_collisions` builds the same PyBullet scene the motion session builds for the robot
+alone (the exported VKC body, the robot file's disabled pairs, the derived allowed-collision matrix
+with the session's seed) and lists, per named posture, the colliding link pairs and their depth. So a
+posture it passes is one the demo's "start in collision" check passes too. PyBullet's C-level
+warnings (unknown URDF tags, missing inertia) are kept off stdout and stderr.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from vkc_up.motion.acm import LinkRef
+from vkc_up.motion.world import Contact, World, WorldOptions
+
+#: The body name of the robot, as the motion session names its chain.
+ROBOT_BODY = "vkc"
+
+
+@contextmanager
+def c_output_silenced() -> Iterator[None]:
+    """Point file descriptors 1 and 2 at /dev/null (PyBullet prints from C there directly)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = os.dup(1), os.dup(2)
+    try:
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), 1)
+            os.dup2(null.fileno(), 2)
+        yield
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        os.close(saved[0])
+        os.close(saved[1])
+
+
+def disable_robot_pairs(world: World, body_name: str, robot) -> None:
+    """Seed the world's allowed collisions with the robot file's disabled pairs (SRDF
+    ``disable_collisions``) whose links are in body ``body_name``."""
+    refs = set(world.body(body_name).link_refs.values())
+    for a, b, reason in robot.disabled_collisions:
+        ra, rb = LinkRef("robot", a), LinkRef("robot", b)
+        if ra in refs and rb in refs:
+            world.acm.disable(ra, rb, f"srdf {reason}".strip())
+
+
+def _robot_world(robot, workdir: Path, options: WorldOptions, seed: int) -> World:
+    world = World(options)
+    vkc = robot.vkc()
+    path = workdir / f"{robot.name}_vkc.urdf"
+    jm = vkc.to_urdf(path)
+    owners = {link: LinkRef(e.owner, e.source or link) for link, e in jm.links.items()}
+    with c_output_silenced():
+        body = world.add_urdf(ROBOT_BODY, path, link_owners=owners, self_collision=True)
+    world.set_q(body, vkc.q)
+    world.rebuild_kinematic_pairs()
+    disable_robot_pairs(world, ROBOT_BODY, robot)
+    world.derive_acm(robot=ROBOT_BODY, rng=np.random.default_rng(seed))
+    return world
+
+
+def posture_collisions(robot, postures: Mapping[str, Mapping[str, float]], *, held: Mapping[str, float] | None = None,
+                       options: WorldOptions | None = None, seed: int = 0) -> dict[str, list[Contact]]:
+    """``{posture: colliding pairs}`` of the robot at each posture (group joint values over ``home``).
+
+    Args:
+        robot: a :class:`~vkc_up.robots.model.RobotDescription`.
+        postures: named group configurations.
+        held: values of held joints to use instead of the file's (the hand open or closed).
+        options: the world's options (default: those of the motion session).
+        seed: the allowed-collision derivation's seed (the session's default 0).
+    """
+    if held:
+        robot = replace(robot, held={**robot.held, **dict(held)})
+    with tempfile.TemporaryDirectory(prefix="vkc_selfcheck_") as tmp:
+        world = _robot_world(robot, Path(tmp), options or WorldOptions(), seed)
+    try:
+        out = {}
+        for name, q in postures.items():
+            world.set_q(ROBOT_BODY, {**robot.home, **dict(q)})
+            out[name] = sorted(world.contacts(), key=lambda c: c.distance)
+        return out
+    finally:
+        world.close()
