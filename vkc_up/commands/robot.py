@@ -127,6 +127,7 @@ def render_home(robot, path: Path, width: int = 640, height: int = 480) -> Path:
     from PIL import Image
 
     from vkc_up.atomic_io import atomic_target
+    from vkc_up.motion.world import c_output_silenced
     from vkc_up.viz.animation import CameraOptions, render_frame
 
     vkc = robot.vkc()
@@ -138,9 +139,10 @@ def render_home(robot, path: Path, width: int = 640, height: int = 480) -> Path:
         with tempfile.TemporaryDirectory(prefix="vkc_robot_") as tmp:
             urdf = Path(tmp) / f"{robot.name}_vkc.urdf"
             vkc.to_urdf(urdf)
-            pb.loadURDF(str(Path(pybullet_data.getDataPath()) / "plane.urdf"), physicsClientId=cid)
-            body = pb.loadURDF(str(urdf), useFixedBase=True, physicsClientId=cid)
-        q = vkc.q
+            with c_output_silenced():
+                pb.loadURDF(str(Path(pybullet_data.getDataPath()) / "plane.urdf"), physicsClientId=cid)
+                body = pb.loadURDF(str(urdf), useFixedBase=True, physicsClientId=cid)
+        q = {**vkc.q, **vkc.tree.mimic_values(vkc.q)}
         for i in range(pb.getNumJoints(body, physicsClientId=cid)):
             name = pb.getJointInfo(body, i, physicsClientId=cid)[1].decode()
             if name in q:

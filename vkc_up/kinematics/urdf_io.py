@@ -295,7 +295,6 @@ def _to_yourdfpy_robot(tree: KinematicTree, mesh_dir: str | None):
                 axis=np.asarray(j.axis, dtype=float) if j.movable else None,
                 limit=limit,
                 dynamics=dyn,
-                mimic=None if j.mimic is None else yourdfpy.Mimic(j.mimic.joint, j.mimic.multiplier, j.mimic.offset),
             )
         )
     return yourdfpy.Robot(name=tree.name, links=links, joints=joints, materials=list(tree.materials))
@@ -309,7 +308,13 @@ def to_urdf_string(tree: KinematicTree, mesh_dir: str | None = None) -> str:
     urdf = yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False, filename_handler=lambda f: f)
     from lxml import etree
 
-    return etree.tostring(urdf.write_xml(), xml_declaration=True, encoding="utf-8", pretty_print=True).decode()
+    xml = urdf.write_xml()
+    for el in xml.findall("joint"):  # yourdfpy's writer drops <mimic> (it reads it)
+        m = tree.joints[el.get("name")].mimic
+        if m is not None:
+            etree.SubElement(el, "mimic", attrib={"joint": m.joint, "multiplier": repr(float(m.multiplier)),
+                                                  "offset": repr(float(m.offset))})
+    return etree.tostring(xml, xml_declaration=True, encoding="utf-8", pretty_print=True).decode()
 
 
 def write_urdf(tree: KinematicTree, path: str | os.PathLike) -> Path:

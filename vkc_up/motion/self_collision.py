@@ -4,16 +4,14 @@
 alone (the exported VKC body, the robot file's disabled pairs, the derived allowed-collision matrix
 with the session's seed) and lists, per named posture, the colliding link pairs and their depth. So a
 posture it passes is one the demo's "start in collision" check passes too. PyBullet's C-level
-warnings (unknown URDF tags, missing inertia) are kept off stdout and stderr.
+warnings (unknown URDF tags, missing inertia) are kept off stdout and stderr by
+:meth:`~vkc_up.motion.world.World.add_urdf`.
 """
 
 from __future__ import annotations
 
-import os
-import sys
 import tempfile
-from collections.abc import Iterator, Mapping
-from contextlib import contextmanager
+from collections.abc import Mapping
 from dataclasses import replace
 from pathlib import Path
 
@@ -24,24 +22,6 @@ from vkc_up.motion.world import Contact, World, WorldOptions
 
 #: The body name of the robot, as the motion session names its chain.
 ROBOT_BODY = "vkc"
-
-
-@contextmanager
-def c_output_silenced() -> Iterator[None]:
-    """Point file descriptors 1 and 2 at /dev/null (PyBullet prints from C there directly)."""
-    sys.stdout.flush()
-    sys.stderr.flush()
-    saved = os.dup(1), os.dup(2)
-    try:
-        with open(os.devnull, "wb") as null:
-            os.dup2(null.fileno(), 1)
-            os.dup2(null.fileno(), 2)
-        yield
-    finally:
-        os.dup2(saved[0], 1)
-        os.dup2(saved[1], 2)
-        os.close(saved[0])
-        os.close(saved[1])
 
 
 def disable_robot_pairs(world: World, body_name: str, robot) -> None:
@@ -60,8 +40,7 @@ def _robot_world(robot, workdir: Path, options: WorldOptions, seed: int) -> Worl
     path = workdir / f"{robot.name}_vkc.urdf"
     jm = vkc.to_urdf(path)
     owners = {link: LinkRef(e.owner, e.source or link) for link, e in jm.links.items()}
-    with c_output_silenced():
-        body = world.add_urdf(ROBOT_BODY, path, link_owners=owners, self_collision=True)
+    body = world.add_urdf(ROBOT_BODY, path, link_owners=owners, self_collision=True)
     world.set_q(body, vkc.q)
     world.rebuild_kinematic_pairs()
     disable_robot_pairs(world, ROBOT_BODY, robot)

@@ -14,6 +14,10 @@ pipeline (``performCollisionDetection``) is run on demand.
 from __future__ import annotations
 
 import math
+import os
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
 
@@ -28,6 +32,24 @@ from vkc_up.motion.acm import AllowedCollisions, LinkRef
 _FIXED = pb.JOINT_FIXED
 _REVOLUTE = pb.JOINT_REVOLUTE
 _PRISMATIC = pb.JOINT_PRISMATIC
+
+
+@contextmanager
+def c_output_silenced() -> Iterator[None]:
+    """Point file descriptors 1 and 2 at /dev/null (PyBullet prints from C there directly)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = os.dup(1), os.dup(2)
+    try:
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), 1)
+            os.dup2(null.fileno(), 2)
+        yield
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        os.close(saved[0])
+        os.close(saved[1])
 
 
 @dataclass
@@ -197,10 +219,11 @@ class World:
         if name in self.bodies:
             raise MotionError(f"world: a body named {name!r} is already loaded")
         flags = pb.URDF_USE_SELF_COLLISION if self_collision else 0
-        try:
-            uid = pb.loadURDF(str(path), basePosition=list(position),
-                              baseOrientation=list(orientation), useFixedBase=fixed, flags=flags,
-                              physicsClientId=self.cid)
+        try:  # PyBullet warns from C on stdout / stderr for every frame link without inertia
+            with c_output_silenced():
+                uid = pb.loadURDF(str(path), basePosition=list(position),
+                                  baseOrientation=list(orientation), useFixedBase=fixed, flags=flags,
+                                  physicsClientId=self.cid)
         except pb.error as err:
             raise MotionError(f"world: cannot load URDF {path} for body {name!r}: {err}") from None
         from vkc_up.errors import UrdfError
@@ -583,9 +606,8 @@ class World:
         travel = {}
         for ch in b.parent:
             t = b.child_joint_type[ch]
-            if t == _PRISMATIC:
-                jn = next(n for n, j in b.joints.items() if j == ch)
-                lo, hi = b.limits[jn]
+            if t == _PRISMATIC:  # a mimic joint's travel from its own URDF limits
+                lo, hi = pb.getJointInfo(b.uid, ch, physicsClientId=c)[8:10]
                 travel[ch] = max(abs(lo), abs(hi))
             else:
                 travel[ch] = 0.0
@@ -597,9 +619,12 @@ class World:
                 best = max(best, off + reach(ch))
             return best
 
-        levers = {}
-        for n, j in b.joints.items():
-            levers[n] = 1.0 if b.joint_type[n] == "prismatic" else reach(j) + 1e-3
+        def lever(j: int) -> float:
+            return 1.0 if b.child_joint_type[j] == _PRISMATIC else reach(j) + 1e-3
+
+        levers = {n: lever(j) for n, j in b.joints.items()}
+        for j, m in b.mimic.values():  # a driver also moves its followers, scaled
+            levers[m.joint] += abs(m.multiplier) * lever(j)
         self.set_q(b, saved)
         return levers
 

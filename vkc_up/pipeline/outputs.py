@@ -50,12 +50,28 @@ def write_outputs(run: TaskRun, prep: Prepared, film: TaskFilm | None = None) ->
     if run.segments:
         meta = {"task": prep.task.name, "encoding": o.encoding, "motion": o.motion.backend,
                 "timing": o.timing.method, "seed": o.seed, "success": run.success}
-        pj, pc = write_trajectory(out, run.segments, metadata=meta)
+        pj, pc = write_trajectory(out, _with_mimic_joints(run.segments, prep), metadata=meta)
         run.outputs["trajectory_json"], run.outputs["trajectory_csv"] = str(pj), str(pc)
     if film is not None and film.frames:
         path = film.write(out / o.render.animation, fps=o.render.fps)
         run.outputs["animation"] = str(path)
     run.outputs["summary"] = str(out / "summary.json")
+
+
+def _with_mimic_joints(segments, prep: Prepared):
+    """The segments with the robot's mimic joints as columns beside their drivers."""
+    from dataclasses import replace
+
+    from vkc_up.robots import task_robot
+    from vkc_up.timing.export import with_followers
+
+    robot = task_robot(prep.task.robot.model, prep.task.robot.params)
+    tree = robot.planning_tree()
+    followers = {n: (m.joint, m.multiplier, m.offset) for n in tree.mimic_joint_names
+                 for m in (tree.joints[n].mimic,)}
+    if not followers:
+        return segments
+    return [replace(seg, trajectory=with_followers(seg.trajectory, followers)) for seg in segments]
 
 
 def write_summary(run: TaskRun, out: Path) -> Path:

@@ -17,6 +17,10 @@ JSON (``format: "vkc_up.trajectory/1"``)::
 ``qdd:<joint>`` (and ``qddd:<joint>`` when some segment is jerk-limited) for every joint in the
 union. Consecutive segments share their boundary time (both rows are kept: the robot is at rest).
 
+A robot's mimic joints (a gripper's second finger, a counter-rotating link) are not degrees of
+freedom the planner or the time parameterisation sees; :func:`with_followers` adds their columns
+(``multiplier * driver + offset``, derivatives scaled) so the files show every joint that moves.
+
 Both files are written to temporary files in the output folder and renamed into place only after
 both are complete, so a crash never leaves a half-written trajectory.
 """
@@ -73,6 +77,27 @@ class LoadedSegment:
     qdd: np.ndarray
     qddd: np.ndarray | None
     verification: dict | None
+
+
+def with_followers(traj: Trajectory, followers: Mapping[str, tuple[str, float, float]]) -> Trajectory:
+    """``traj`` with a column per follower ``{joint: (driver, multiplier, offset)}`` whose driver it has
+    (position ``multiplier * q + offset``, velocity, acceleration and jerk ``multiplier *``)."""
+    from dataclasses import replace
+
+    names = list(traj.joint_names)
+    add = [(n, names.index(d), m, c) for n, (d, m, c) in followers.items() if d in names and n not in names]
+    if not add:
+        return traj
+
+    def extend(arr, with_offset: bool):
+        if arr is None:
+            return None
+        arr = np.asarray(arr, float)
+        cols = [m * arr[:, k] + (c if with_offset else 0.0) for _, k, m, c in add]
+        return np.column_stack([arr, *cols])
+
+    return replace(traj, joint_names=(*names, *(n for n, *_ in add)), q=extend(traj.q, True),
+                   qd=extend(traj.qd, False), qdd=extend(traj.qdd, False), qddd=extend(traj.qddd, False))
 
 
 def write_trajectory(

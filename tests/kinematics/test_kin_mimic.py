@@ -1,0 +1,99 @@
+"""Mimic joints follow their drivers: FK, batch FK, Jacobians, export and PyBullet; they are not DoF;
+bad mimic tags and unbounded limits (where the joint type allows them) are read as the URDF says."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vkc_up.errors import KinematicsError, UrdfError
+from vkc_up.kinematics import load_urdf, to_urdf_string
+from vkc_up.kinematics.urdf_io import read_mimic
+
+GRIPPER = """<?xml version="1.0"?>
+<robot name="g">
+  <link name="base"/>
+  <link name="palm"><collision><geometry><box size="0.1 0.1 0.05"/></geometry></collision></link>
+  <link name="left"><collision><geometry><box size="0.01 0.02 0.05"/></geometry></collision></link>
+  <link name="right"><collision><geometry><box size="0.01 0.02 0.05"/></geometry></collision></link>
+  <link name="tip"/>
+  <joint name="wrist" type="revolute"><parent link="base"/><child link="palm"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" velocity="1" effort="1"/></joint>
+  <joint name="left_joint" type="prismatic"><parent link="palm"/><child link="left"/><origin xyz="0 0.02 0.05"/>
+    <axis xyz="0 1 0"/><limit lower="0" upper="0.04" velocity="0.1" effort="1"/></joint>
+  <joint name="right_joint" type="prismatic"><parent link="palm"/><child link="right"/><origin xyz="0 -0.02 0.05"/>
+    <axis xyz="0 1 0"/><limit lower="0" upper="0.04" velocity="0.1" effort="1"/>
+    <mimic joint="left_joint" multiplier="-1" offset="0.001"/></joint>
+  <joint name="tip_joint" type="revolute"><parent link="left"/><child link="tip"/><origin xyz="0.1 0 0"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/><mimic joint="wrist" multiplier="2"/></joint>
+</robot>
+"""
+
+
+@pytest.fixture
+def tree():
+    return load_urdf(GRIPPER)
+
+
+def test_mimic_joints_are_not_degrees_of_freedom(tree):
+    assert tree.movable_joint_names == ["wrist", "left_joint"]
+    assert tree.mimic_joint_names == ["right_joint", "tip_joint"]
+    assert tree.mimic_values({"left_joint": 0.03, "wrist": 0.5}) == pytest.approx(
+        {"right_joint": -0.029, "tip_joint": 1.0})
+    with pytest.raises(KinematicsError, match="'right_joint' mimics 'left_joint'"):
+        tree.fk({"right_joint": 0.01})
+
+
+def test_fk_moves_the_mimic_joint_with_its_driver(tree):
+    poses = tree.fk({"left_joint": 0.03})
+    assert poses["right"][:3, 3] == pytest.approx([0, -0.02 - 0.029, 0.05])
+    assert poses["left"][:3, 3] == pytest.approx([0, 0.05, 0.05])
+    assert tree.link_pose("right", {"left_joint": 0.03}) == pytest.approx(poses["right"])
+
+
+def test_batch_fk_and_jacobian_follow_the_drivers(tree):
+    rng = np.random.default_rng(0)
+    Q = rng.uniform([-3, 0], [3, 0.04], (20, 2))
+    batch = tree.fk_batch(Q, ["wrist", "left_joint"])
+    for k in range(len(Q)):
+        q = {"wrist": Q[k, 0], "left_joint": Q[k, 1]}
+        single = tree.fk(q)
+        assert all(np.abs(batch[n][k] - single[n]).max() < 1e-12 for n in single)
+        J = tree.jacobian("tip", q, ["wrist", "left_joint"])
+        h = 1e-7
+        for c, name in enumerate(["wrist", "left_joint"]):
+            dq = dict(q, **{name: q[name] + h})
+            v = (tree.link_pose("tip", dq)[:3, 3] - tree.link_pose("tip", q)[:3, 3]) / h
+            assert J[:3, c] == pytest.approx(v, abs=1e-5)
+
+
+def test_export_keeps_the_mimic_tags(tree, tmp_path):
+    text = to_urdf_string(tree)
+    assert '<mimic joint="left_joint" multiplier="-1.0" offset="0.001"' in text.replace("'", '"')
+    again = load_urdf(text)
+    assert again.mimic_joint_names == tree.mimic_joint_names
+    (tmp_path / "g.urdf").write_text(text)
+    assert read_mimic(tmp_path / "g.urdf")["tip_joint"].multiplier == 2.0
+
+
+def test_renamed_trees_keep_their_mimic_drivers(tree):
+    r = tree.renamed("a_")
+    assert r.joints["a_right_joint"].mimic.joint == "a_left_joint"
+
+
+@pytest.mark.parametrize("mimic, message", [
+    ('<mimic joint="nope"/>', "mimics joint 'nope', which does not exist"),
+    ('<mimic joint="right_joint"/>', "which is itself a mimic joint"),
+])
+def test_bad_mimic_tags_are_errors(mimic, message):
+    text = GRIPPER.replace('<mimic joint="wrist" multiplier="2"/>', mimic)
+    with pytest.raises(UrdfError, match=message):
+        load_urdf(text)
+
+
+def test_unbounded_limits_where_the_joint_type_allows(tmp_path):
+    text = GRIPPER.replace('lower="-3" upper="3"', 'lower="-inf" upper="inf"')
+    wrist = load_urdf(text).joints["wrist"]
+    assert wrist.lower == -np.inf and wrist.upper == np.inf
+    cont = load_urdf(GRIPPER.replace('name="wrist" type="revolute"', 'name="wrist" type="continuous"'))
+    assert cont.joints["wrist"].lower is None and cont.joints["wrist"].upper is None
