@@ -25,7 +25,7 @@ def _robot_pixels(path) -> float:
                                               ("panda", 10, "adjacent"), ("kuka_iiwa", 10, "adjacent"),
                                               pytest.param("erd_panda", 10, "srdf: Adjacent", marks=needs_erd)])
 def test_robot_check_prints_the_robot_and_writes_its_picture(name, dof, pairs, tmp_path, capsys):
-    assert main(["robot", "check", name, "--out", str(tmp_path), "--samples", "3000"]) == 0
+    assert main(["robot", "check", name, "--out", str(tmp_path), "--samples", "3000", "--verbose"]) == 0
     out = capsys.readouterr().out
     assert f"DoF: {dof} (virtual base x, y, yaw on " in out
     assert "group:\n" in out and "end-effector: " in out and "tool: TCP at (" in out
@@ -40,7 +40,7 @@ def test_robot_check_shows_srdf_reasons_and_held_joints(tmp_path, arm_urdf, srdf
     (tmp_path / "mini.srdf").write_text(srdf_text)
     (tmp_path / "mini.yaml").write_text("urdf: mini.urdf\nsrdf: mini.srdf\ngroup: arm\nee_link: flange\n"
                                         "base: {replaces: [wheel_joint]}\n")
-    assert main(["robot", "check", str(tmp_path / "mini.yaml"), "--samples", "500"]) == 0
+    assert main(["robot", "check", str(tmp_path / "mini.yaml"), "--samples", "500", "--verbose"]) == 0
     out = capsys.readouterr().out
     assert "  base - l1: srdf: Adjacent\n" in out and "  l2 - finger: srdf: Never\n" in out
     assert "held fixed: wheel_joint = 0, finger_joint = 0" in out

@@ -1,12 +1,16 @@
 """For each shipped robot, the exported VKC (virtual base + group, other joints held) puts every link
 where PyBullet puts it on the robot's source URDF with the base at the virtual base pose and the held
 joints at their values: 1,000 random joint vectors, PyBullet on the exported file and numpy FK alike.
+The published robots of example-robot-data are checked on their files as published: PR2's mimic
+joints set from their drivers in the source (PyBullet does not follow them), the UR5's world link the
+source body's base.
 
 PyBullet computes link states in single precision (about 1e-7 per metre from the origin), so the base
 is sampled within +-3 m and poses are compared to 1e-6."""
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -54,10 +58,19 @@ def _random_q(vkc, rng):
     return Q
 
 
+@functools.lru_cache(maxsize=None)
+def _source_root_inertial(path: Path):
+    from vkc_up.kinematics import load_urdf
+
+    source = load_urdf(path, check_meshes=False)
+    return source.links[source.root].inertial
+
+
 def _source_base_pose(p, cid, body, robot, x, y, yaw):
-    """Place the source body so that its root link frame sits at the virtual base pose."""
+    """Place the source body so that its root link frame sits at the virtual base pose (a dropped world
+    root is joined to the robot's root by an identity joint in these files)."""
     T = se3.planar(x, y, yaw, robot.base.z)
-    inertial = robot.tree.links[robot.tree.root].inertial
+    inertial = _source_root_inertial(_source_urdf(robot))
     if inertial is not None and inertial.origin is not None:
         T = T @ np.asarray(inertial.origin, dtype=float)  # PyBullet places a body's base by its inertial frame
     pos, quat = se3.matrix_to_pose(T)
@@ -66,7 +79,8 @@ def _source_base_pose(p, cid, body, robot, x, y, yaw):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["husky_ur5e", "husky_ur5e_box", "panda", "kuka_iiwa", "mini",
-                                  pytest.param("erd_panda", marks=needs_erd)])
+                                  *(pytest.param(n, marks=needs_erd)
+                                    for n in ("erd_panda", "erd_tiago", "erd_pr2", "erd_ur5"))])
 def test_exported_vkc_matches_pybullet_on_the_source_urdf(name, tmp_path, bullet, arm_urdf):
     """``mini``: links without inertials or visuals, a continuous wheel and a finger held."""
     p, cid = bullet
@@ -82,7 +96,7 @@ def test_exported_vkc_matches_pybullet_on_the_source_urdf(name, tmp_path, bullet
     ex_joint, ex_link = _indices(p, cid, exported)
     src_joint, src_link = _indices(p, cid, source)
     assert sorted(n for n in ex_joint if p.getJointInfo(exported, ex_joint[n], physicsClientId=cid)[2]
-                  != p.JOINT_FIXED) == sorted(vkc.joint_names)
+                  != p.JOINT_FIXED and n not in vkc.tree.mimic_joint_names) == sorted(vkc.joint_names)
     links = [n for n in robot.tree.links if n != robot.tree.root]
     assert set(links) <= set(src_link) and set(links) <= set(ex_link)
     for n, v in robot.held.items():
@@ -96,6 +110,10 @@ def test_exported_vkc_matches_pybullet_on_the_source_urdf(name, tmp_path, bullet
             p.resetJointState(exported, ex_joint[n], v, physicsClientId=cid)
             if n in robot.group:
                 p.resetJointState(source, src_joint[n], v, physicsClientId=cid)
+        for n, v in robot.tree.mimic_values({**robot.held, **q}).items():  # PyBullet does not follow them
+            p.resetJointState(source, src_joint[n], v, physicsClientId=cid)
+            if n in vkc.tree.mimic_joint_names:
+                p.resetJointState(exported, ex_joint[n], v, physicsClientId=cid)
         _source_base_pose(p, cid, source, robot, *(q[n] for n in VIRTUAL_BASE_JOINTS))
         s_states = p.getLinkStates(source, [src_link[n] for n in links], physicsClientId=cid,
                                    computeForwardKinematics=True)

@@ -1,5 +1,6 @@
-"""SRDF parsing: groups (joints, links, chains, subgroups), end effectors, disabled pairs, group states,
-virtual joints; resolution of groups to joint lists; errors naming the file, line and element."""
+"""SRDF parsing: groups (joints, links, chains, subgroups, virtual joints), end effectors, disabled pairs,
+group states, MoveIt 2's default-disabled links and enabled pairs; unknown elements and unused groups
+that do not fit as warnings; resolution of groups to joint lists; errors naming the file, line and element."""
 
 from __future__ import annotations
 
@@ -93,3 +94,72 @@ def test_not_xml_and_missing_file(tmp_path):
         parse_srdf(tmp_path / "none.srdf")
     with pytest.raises(RobotError, match="root element is <robt>"):
         parse_srdf(_write(tmp_path, "<robt/>"))
+
+
+PR2_LIKE = """<?xml version="1.0"?>
+<robot name="mini">
+  <virtual_joint name="world_joint" type="planar" parent_frame="odom_combined" child_link="base"/>
+  <group name="base">
+    <joint name="world_joint"/>
+  </group>
+  <group name="arm"><chain base_link="base" tip_link="flange"/></group>
+  <group name="whole_body"><group name="base"/><group name="arm"/></group>
+  <group name="other_robot"><chain base_link="base" tip_link="left_gripper"/></group>
+  <group_state name="wave" group="other_robot"><joint name="left_joint" value="1"/></group_state>
+  <end_effector name="left" parent_link="left_wrist" group="other_robot"/>
+  <gripper name="g">
+    <finger link="finger"/>
+  </gripper>
+  <group name="hand"><link name="finger"/><unknown_member name="x"/></group>
+  <passive_joint name="world_joint"/>
+  <disable_default_collisions link="finger" reason="Default"/>
+  <enable_collisions link1="finger" link2="base" reason="User"/>
+</robot>
+"""
+
+
+def test_a_group_may_name_the_virtual_joint(tmp_path, arm_tree):
+    s = parse_srdf(_write(tmp_path, PR2_LIKE))
+    assert group_joints(s, "base", arm_tree) == ()  # the virtual planar base stands for it
+    assert group_joints(s, "whole_body", arm_tree) == ("j1", "j2")
+    assert [p.name for p in s.passive_joints] == ["world_joint"]
+
+
+def test_unused_groups_that_do_not_fit_are_warnings_used_ones_errors(tmp_path, arm_tree):
+    path = _write(tmp_path, PR2_LIKE)
+    s = parse_srdf(path)
+    warnings = validate_srdf(s, arm_tree, used=("arm",))
+    assert any(w.startswith(f"{path}:9: <group name=\"other_robot\">: chain tip 'left_gripper' is not a link")
+               and "not used: skipped" in w for w in warnings)
+    assert any(f"{path}:10: <group_state name=\"wave\">" in w for w in warnings)
+    assert any(f"{path}:11: <end_effector name=\"left\">" in w for w in warnings)
+    with pytest.raises(RobotError, match=":9: <group name=\"other_robot\">: chain tip 'left_gripper'"):
+        validate_srdf(s, arm_tree, used=("other_robot",))
+    with pytest.raises(RobotError, match="other_robot"):
+        validate_srdf(s, arm_tree)  # nothing said about use: every group strictly
+
+
+def test_unknown_elements_are_skipped_with_a_warning_naming_element_and_line(tmp_path, arm_tree):
+    path = _write(tmp_path, PR2_LIKE)
+    s = parse_srdf(path)
+    assert f"{path}:12: <gripper>: unknown element inside <robot>, skipped" in s.warnings[0]
+    assert f"{path}:15: <unknown_member>: unknown element inside <group>, skipped" in s.warnings[1]
+    assert group_joints(s, "hand", arm_tree) == ("finger_joint",)
+
+
+def test_moveit2_default_disabled_links_and_enabled_pairs(tmp_path, arm_tree):
+    from vkc_up.robots.sections import srdf_disabled_pairs
+
+    s = parse_srdf(_write(tmp_path, PR2_LIKE))
+    assert [(r.name, r.reason) for r in s.default_disabled] == [("finger", "Default")]
+    assert [(e.link1, e.link2) for e in s.enabled_collisions] == [("finger", "base")]
+    pairs = {frozenset(p[:2]): p[2] for p in srdf_disabled_pairs(s, arm_tree)}
+    # finger against every link with geometry, but base: enable_collisions wins
+    assert pairs == {frozenset(("finger", "l1")): "Default", frozenset(("finger", "l2")): "Default"}
+
+
+def test_a_bad_default_disabled_link_is_an_error_with_file_and_line(tmp_path, arm_tree):
+    path = _write(tmp_path, '<?xml version="1.0"?>\n<robot name="m">\n<disable_default_collisions link="ghost"/>\n'
+                            '</robot>\n')
+    with pytest.raises(RobotError, match=r"mini.srdf:3: <disable_default_collisions>: link 'ghost' is not a link"):
+        validate_srdf(parse_srdf(path), arm_tree, used=())
