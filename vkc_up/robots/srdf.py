@@ -344,6 +344,39 @@ def group_joints(srdf: Srdf, name: str, tree: KinematicTree) -> tuple[str, ...]:
     return tuple(j for j in joints if tree.joints[j].movable and tree.joints[j].mimic is None)
 
 
+def _end_effector_problem(srdf: Srdf, e: EndEffector, tree: KinematicTree) -> str | None:
+    if e.parent_link not in tree.links:
+        return f"parent_link {brief(e.parent_link)} is not a link of the URDF"
+    for role, g in (("group", e.group), ("parent_group", e.parent_group)):
+        if g is not None and g not in srdf.groups:
+            return f"{role} {brief(g)} is not a group of the SRDF"
+    return None
+
+
+def _state_problem(srdf: Srdf, s: GroupState, tree: KinematicTree) -> str | None:
+    if s.group not in srdf.groups:
+        return f"group {brief(s.group)} is not a group of the SRDF"
+    missing = next((j for j, _ in s.values if j not in tree.joints), None)
+    return None if missing is None else f"joint {brief(missing)} is not a joint of the URDF"
+
+
+def _check_links(srdf: Srdf, tree: KinematicTree) -> None:
+    """Collision rules and virtual joints name links of the URDF, used or not (a typo changes them)."""
+    for d in (*srdf.disabled_collisions, *srdf.enabled_collisions):
+        for link in (d.link1, d.link2):
+            if link not in tree.links:
+                raise RobotError(f"{srdf.where(d.line, 'disable_collisions')}: link {brief(link)} "
+                                 "is not a link of the URDF")
+    for rule in srdf.default_disabled:
+        if rule.name not in tree.links:
+            raise RobotError(f"{srdf.where(rule.line, 'disable_default_collisions')}: link {brief(rule.name)} "
+                             "is not a link of the URDF")
+    for v in srdf.virtual_joints:
+        if v.child_link not in tree.links:
+            raise RobotError(f"{srdf.where(v.line, 'virtual_joint', v.name)}: child_link "
+                             f"{brief(v.child_link)} is not a link of the URDF")
+
+
 def validate_srdf(srdf: Srdf, tree: KinematicTree, used: tuple[str, ...] | None = None) -> list[str]:
     """Check the names the SRDF uses against the URDF's tree.
 
@@ -358,53 +391,32 @@ def validate_srdf(srdf: Srdf, tree: KinematicTree, used: tuple[str, ...] | None 
         effectors and group states naming what the URDF lacks or an unused group.
 
     Raises:
-        RobotError: a used group that does not resolve, a disabled / enabled pair or a
-            ``disable_default_collisions`` naming a link the URDF lacks, a virtual joint whose child is
-            not a link of the URDF; the message names the file, line and element.
+        RobotError: a used group that does not resolve (or its end effector or state naming what the
+            URDF lacks), a disabled / enabled pair or a ``disable_default_collisions`` naming a link the
+            URDF lacks, a virtual joint whose child is not a link of the URDF; the message names the
+            file, line and element.
     """
+    def strict(group: str | None) -> bool:
+        return used is None or group in used
+
     warnings: list[str] = []
     for g in srdf.groups:
         try:
             group_joints(srdf, g, tree)
         except RobotError as err:
-            if used is None or g in used:
+            if strict(g):
                 raise
             warnings.append(f"{err} (group {g!r} is not used: skipped)")
-    for e in srdf.end_effectors:
-        where = srdf.where(e.line, "end_effector", e.name)
-        problem = None
-        if e.parent_link not in tree.links:
-            problem = f"parent_link {brief(e.parent_link)} is not a link of the URDF"
-        for role, g in (("group", e.group), ("parent_group", e.parent_group)):
-            if problem is None and g is not None and g not in srdf.groups:
-                problem = f"{role} {brief(g)} is not a group of the SRDF"
+    checks = [(srdf.where(e.line, "end_effector", e.name), e.group, _end_effector_problem(srdf, e, tree))
+              for e in srdf.end_effectors]
+    checks += [(srdf.where(s.line, "group_state", s.name), s.group, _state_problem(srdf, s, tree))
+               for s in srdf.group_states]
+    for where, group, problem in checks:
         if problem is not None:
-            if used is None or e.group in used:
+            if strict(group):
                 raise RobotError(f"{where}: {problem}")
             warnings.append(f"{where}: {problem} (skipped)")
-    for d in (*srdf.disabled_collisions, *srdf.enabled_collisions):
-        for link in (d.link1, d.link2):
-            if link not in tree.links:
-                raise RobotError(f"{srdf.where(d.line, 'disable_collisions')}: link {brief(link)} "
-                                 "is not a link of the URDF")
-    for rule in srdf.default_disabled:
-        if rule.name not in tree.links:
-            raise RobotError(f"{srdf.where(rule.line, 'disable_default_collisions')}: link {brief(rule.name)} "
-                             "is not a link of the URDF")
-    for s in srdf.group_states:
-        where = srdf.where(s.line, "group_state", s.name)
-        problem = None if s.group in srdf.groups else f"group {brief(s.group)} is not a group of the SRDF"
-        for j, _ in s.values:
-            if problem is None and j not in tree.joints:
-                problem = f"joint {brief(j)} is not a joint of the URDF"
-        if problem is not None:
-            if used is None or s.group in used:
-                raise RobotError(f"{where}: {problem}")
-            warnings.append(f"{where}: {problem} (skipped)")
-    for v in srdf.virtual_joints:
-        if v.child_link not in tree.links:
-            raise RobotError(f"{srdf.where(v.line, 'virtual_joint', v.name)}: child_link "
-                             f"{brief(v.child_link)} is not a link of the URDF")
+    _check_links(srdf, tree)
     return warnings
 
 
