@@ -46,6 +46,11 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
+if str(REPO) not in sys.path:  # run as a script: benchmarks.<module> must import (workers unpickle by it)
+    sys.path.insert(0, str(REPO))
+
+from benchmarks.executors import DaskExecutor, LocalExecutor, make_executor  # noqa: E402,F401
+
 RESULTS = REPO / "benchmarks" / "results"
 README = REPO / "benchmarks" / "README.md"
 AUTHORS = "authors"
@@ -181,70 +186,7 @@ def run_one(spec: RunSpec) -> dict:
 # ------------------------------------------------------------------------------------------------
 
 
-def _progress(total: int, desc: str, enabled: bool):
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc=desc, unit="run", disable=not enabled, leave=False, file=sys.stderr)
-
-
-class LocalExecutor:
-    """Runs specs on the local cores (a process pool; ``jobs=1`` runs in this process)."""
-
-    def __init__(self, jobs: int, progress: bool = True) -> None:
-        self.jobs = jobs
-        self.progress = progress
-        self._pool = None
-        if jobs > 1:
-            import multiprocessing
-            from concurrent.futures import ProcessPoolExecutor
-
-            self._pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork"))
-
-    def map(self, specs: list[RunSpec], desc: str) -> list[dict]:
-        bar = _progress(len(specs), desc, self.progress)
-        rows: list[dict | None] = [None] * len(specs)
-        if self._pool is None:
-            for i, spec in enumerate(specs):
-                rows[i] = run_one(spec)
-                bar.update(1)
-        else:
-            from concurrent.futures import as_completed
-
-            futures = {self._pool.submit(run_one, spec): i for i, spec in enumerate(specs)}
-            for fut in as_completed(futures):
-                rows[futures[fut]] = fut.result()
-                bar.update(1)
-        bar.close()
-        return rows  # type: ignore[return-value]
-
-    def close(self) -> None:
-        if self._pool is not None:
-            self._pool.shutdown()
-
-
-class DaskExecutor:
-    """Runs specs on a Dask cluster (``dask.distributed.Client(scheduler)``)."""
-
-    def __init__(self, scheduler, progress: bool = True) -> None:
-        from dask.distributed import Client
-
-        self.client = scheduler if hasattr(scheduler, "submit") else Client(scheduler)
-        self._own = not hasattr(scheduler, "submit")
-        self.progress = progress
-
-    def map(self, specs: list[RunSpec], desc: str) -> list[dict]:
-        from dask.distributed import as_completed
-
-        bar = _progress(len(specs), desc, self.progress)
-        futures = self.client.map(run_one, specs, pure=False)
-        for _ in as_completed(futures):
-            bar.update(1)
-        bar.close()
-        return self.client.gather(futures)
-
-    def close(self) -> None:
-        if self._own:
-            self.client.close()
+# LocalExecutor / DaskExecutor: benchmarks/executors.py (shared with benchmarks/robots.py)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -775,14 +717,11 @@ def run_from_args(args: argparse.Namespace) -> dict:
                   f"wall {r['wall_s']:.3f} s  cpu {r['cpu_s']:.3f} s")
         return {"summary": [], "grounding": rows}
     config = config_from_args(args)
-    if args.executor == "dask":
-        if not args.scheduler:
-            raise PlanningError("--executor dask needs --scheduler ADDRESS")
-        executor = DaskExecutor(args.scheduler, progress=not args.no_progress)
-    else:
-        if args.jobs < 1:
-            raise PlanningError(f"--jobs must be >= 1, got {args.jobs}")
-        executor = LocalExecutor(args.jobs, progress=not args.no_progress)
+    try:
+        executor = make_executor(run_one, args.executor, jobs=args.jobs, scheduler=args.scheduler,
+                                 progress=not args.no_progress)
+    except ValueError as err:
+        raise PlanningError(str(err)) from None
     try:
         result = benchmark(config, executor, args.out, None if args.no_readme else README, args.prefix)
     finally:

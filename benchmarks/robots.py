@@ -10,6 +10,10 @@ collision. Recorded: success rate, median motion-planning time of the picks and 
 the actions of successful runs), median base cost (m) and arm cost (rad) of a successful run.
 
 Run: ``python benchmarks/robots.py --starts 20`` → ``benchmarks/results/robots.{json,md}``.
+``--jobs N`` runs N at a time on this machine, ``--executor dask --scheduler ADDRESS`` on a Dask
+cluster: the executors of the planner sweep (``benchmarks/executors.py``). A run's outcome and costs
+depend on its robot, task and start only (searches are bounded by counts), so the rows are the same
+either way; wall-clock times differ.
 """
 
 from __future__ import annotations
@@ -29,6 +33,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+from benchmarks.executors import make_executor  # noqa: E402
 from benchmarks.motion_drawer import START_RANGES, sample_start  # noqa: E402
 from vkc_up.errors import VkcError  # noqa: E402
 
@@ -51,6 +56,11 @@ def start_task(task_name: str, robot: str, k: int):
     with MotionSession(task) as s:
         x, y, yaw = sample_start(s, task_name, np.random.default_rng(k))
     return replace(task, robot=replace(task.robot, base=BasePose(x, y, yaw)))
+
+
+def run_spec(spec: tuple[str, str, int, float]) -> dict:
+    """:func:`one_run` of a ``(task, robot, start, budget)`` spec (what the executors map)."""
+    return one_run(*spec)
 
 
 def one_run(task_name: str, robot: str, k: int, budget: float) -> dict:
@@ -116,27 +126,46 @@ def _write(out: Path, rows: list[dict], args, command: str, wall_s: float) -> No
     (out / "robots.md").write_text(markdown(summary, command))
 
 
+def run_grid(robots: list[str], tasks: list[str], starts: int, budget: float, executor, log=None) -> list[dict]:
+    """Every robot × task × start through ``executor``, one robot × task batch at a time (``log`` is
+    called with the rows so far after each batch); rows in grid order."""
+    rows: list[dict] = []
+    for robot in robots:
+        for task in tasks:
+            batch = executor.map([(task, robot, k, budget) for k in range(starts)], f"{robot} {task}")
+            for r in batch:
+                print(f"{robot:>10} {task:>9} start {r['start']:>2}: {'ok' if r['success'] else 'FAILED'} "
+                      f"{r['wall_s']:5.1f} s {'' if r['success'] else r['reason'][:100]}", file=sys.stderr, flush=True)
+            rows.extend(batch)
+            if log is not None:
+                log(rows)  # a cut-short sweep keeps its rows
+    return rows
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--starts", type=int, default=20, help="starts per robot and task (default 20)")
     p.add_argument("--robots", default=",".join(ROBOTS), help="comma-separated robot names or files")
     p.add_argument("--tasks", default=",".join(TASKS), help=f"comma-separated, of {', '.join(TASKS)}")
     p.add_argument("--budget", type=float, default=10.0, help="motion budget per attempt of an action (s)")
+    p.add_argument("--executor", choices=("local", "dask"), default="local")
+    p.add_argument("--scheduler", default=None, help="Dask scheduler address (with --executor dask)")
+    p.add_argument("--jobs", type=int, default=1, help="local processes (default 1)")
     p.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
     args = p.parse_args(argv)
     command = "python benchmarks/robots.py " + " ".join(argv if argv is not None else sys.argv[1:])
+    try:
+        executor = make_executor(run_spec, args.executor, jobs=args.jobs, scheduler=args.scheduler, progress=False)
+    except ValueError as err:
+        p.error(str(err))
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    rows: list[dict] = []
     t0 = time.perf_counter()
-    for robot in args.robots.split(","):
-        for task in args.tasks.split(","):
-            for k in range(args.starts):
-                r = one_run(task, robot, k, args.budget)
-                rows.append(r)
-                print(f"{robot:>10} {task:>9} start {k:>2}: {'ok' if r['success'] else 'FAILED'} "
-                      f"{r['wall_s']:5.1f} s {'' if r['success'] else r['reason'][:100]}", file=sys.stderr, flush=True)
-                _write(out, rows, args, command, time.perf_counter() - t0)  # a cut-short sweep keeps its rows
+    try:
+        rows = run_grid(args.robots.split(","), args.tasks.split(","), args.starts, args.budget, executor,
+                        log=lambda rows: _write(out, rows, args, command, time.perf_counter() - t0))
+    finally:
+        executor.close()
     print(markdown(summarize(rows), command))
     return 0
 
