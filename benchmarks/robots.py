@@ -122,8 +122,8 @@ def _write(out: Path, rows: list[dict], args, command: str, wall_s: float) -> No
     summary = summarize(rows)
     meta = {"command": command, "starts": args.starts, "budget_s": args.budget, "wall_s": wall_s, "runs": len(rows),
             "machine": f"{platform.machine()}, Python {platform.python_version()}"}
-    (out / "robots.json").write_text(json.dumps({"meta": meta, "summary": summary, "runs": rows}, indent=1))
-    (out / "robots.md").write_text(markdown(summary, command))
+    (out / f"{args.name}.json").write_text(json.dumps({"meta": meta, "summary": summary, "runs": rows}, indent=1))
+    (out / f"{args.name}.md").write_text(markdown(summary, command))
 
 
 def run_grid(robots: list[str], tasks: list[str], starts: int, budget: float, executor, log=None) -> list[dict]:
@@ -152,6 +152,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--scheduler", default=None, help="Dask scheduler address (with --executor dask)")
     p.add_argument("--jobs", type=int, default=1, help="local processes (default 1)")
     p.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
+    p.add_argument("--name", default="robots", help="results file stem: OUT/NAME.{json,md} (default robots)")
     args = p.parse_args(argv)
     command = "python benchmarks/robots.py " + " ".join(argv if argv is not None else sys.argv[1:])
     try:

@@ -82,13 +82,26 @@ def test_renamed_trees_keep_their_mimic_drivers(tree):
 
 
 @pytest.mark.parametrize("mimic, message", [
-    ('<mimic joint="nope"/>', "mimics joint 'nope', which does not exist"),
-    ('<mimic joint="right_joint"/>', "which is itself a mimic joint"),
+    ('<mimic joint="nope"/>', "<urdf string>:16: joint 'tip_joint': <mimic> names joint 'nope', which does not exist"),
+    ('<mimic multiplier="2"/>', "<urdf string>:16: joint 'tip_joint': <mimic> has no joint=..."),
+    ('<mimic joint="wrist" offset="x"/>', ":16: joint 'tip_joint': <mimic> offset 'x' is not a finite number"),
+    ('<mimic joint="right_joint"/>', "joint 'tip_joint' mimics joint 'right_joint', which is itself a mimic joint"),
 ])
 def test_bad_mimic_tags_are_errors(mimic, message):
     text = GRIPPER.replace('<mimic joint="wrist" multiplier="2"/>', mimic)
-    with pytest.raises(UrdfError, match=message):
+    with pytest.raises(UrdfError) as err:
         load_urdf(text)
+    assert message in str(err.value)
+
+
+def test_a_bad_mimic_in_a_robot_file_exits_2_with_file_and_line(tmp_path, capsys):
+    from vkc_up.cli import main
+
+    (tmp_path / "g.urdf").write_text(GRIPPER.replace('<mimic joint="wrist" multiplier="2"/>', '<mimic joint="nope"/>'))
+    (tmp_path / "g.yaml").write_text("urdf: g.urdf\ngroup: [wrist]\nee_link: palm\n")
+    assert main(["robot", "check", str(tmp_path / "g.yaml")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{tmp_path / 'g.urdf'}:16: joint 'tip_joint': <mimic> names joint 'nope'" in err
 
 
 def test_unbounded_limits_where_the_joint_type_allows(tmp_path):

@@ -206,6 +206,27 @@ def _check_elements(root, where: str) -> None:
             sub = el.find(tag)
             if sub is None or not sub.get("link"):
                 raise UrdfError(f"{where}: joint {jn!r} has no <{tag} link=...>")
+    _check_mimic_elements(root, where)
+
+
+def _check_mimic_elements(root, where: str) -> None:
+    """A ``<mimic>`` names a joint of the file and its numbers parse (the line is in the message)."""
+    names = {el.get("name") for el in root.findall("joint")}
+    for el in root.findall("joint"):
+        m = el.find("mimic")
+        if m is None:
+            continue
+        at = f"{where}:{m.sourceline}: joint {el.get('name')!r}: <mimic>"
+        if not m.get("joint"):
+            raise UrdfError(f"{at} has no joint=...")
+        if m.get("joint") not in names:
+            raise UrdfError(f"{at} names joint {m.get('joint')!r}, which does not exist")
+        for key in ("multiplier", "offset"):
+            try:
+                if not np.isfinite(float(m.get(key, 0.0))):
+                    raise ValueError
+            except ValueError:
+                raise UrdfError(f"{at} {key} {m.get(key)!r} is not a finite number") from None
 
 
 def _resolve_meshes(links, base_dir: str | None, pkg: Mapping[str, str], where: str) -> None:
@@ -245,17 +266,15 @@ def _joint_from(j, where: str) -> Joint:
         effort=eff,
         damping=None if j.dynamics is None else j.dynamics.damping,
         friction=None if j.dynamics is None else j.dynamics.friction,
-        mimic=_mimic_from(j, where),
+        mimic=_mimic_from(j),
     )
 
 
-def _mimic_from(j, where: str) -> Mimic | None:
+def _mimic_from(j) -> Mimic | None:
     """The :class:`Mimic` of a ``yourdfpy.Joint`` (URDF defaults: multiplier 1, offset 0)."""
     m = j.mimic
     if m is None:
         return None
-    if not m.joint:
-        raise UrdfError(f"{where}: joint {j.name!r} has a <mimic> without joint=...")
     return Mimic(m.joint, 1.0 if m.multiplier is None else float(m.multiplier),
                  0.0 if m.offset is None else float(m.offset))
 
