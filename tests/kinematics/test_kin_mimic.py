@@ -104,9 +104,14 @@ def test_a_bad_mimic_in_a_robot_file_exits_2_with_file_and_line(tmp_path, capsys
     assert err.count("\n") == 1 and f"{tmp_path / 'g.urdf'}:16: joint 'tip_joint': <mimic> names joint 'nope'" in err
 
 
-def test_unbounded_limits_where_the_joint_type_allows(tmp_path):
-    text = GRIPPER.replace('lower="-3" upper="3"', 'lower="-inf" upper="inf"')
-    wrist = load_urdf(text).joints["wrist"]
-    assert wrist.lower == -np.inf and wrist.upper == np.inf
+def test_unbounded_limits_where_the_joint_type_allows():
+    wrist = load_urdf(GRIPPER.replace('lower="-3" upper="3"', 'lower="-inf" upper="inf"')).joints["wrist"]
+    assert wrist.type == "continuous" and wrist.lower is None and wrist.upper is None
     cont = load_urdf(GRIPPER.replace('name="wrist" type="revolute"', 'name="wrist" type="continuous"'))
     assert cont.joints["wrist"].lower is None and cont.joints["wrist"].upper is None
+    for text, joint in ((GRIPPER.replace('lower="-3" upper="3"', 'lower="-inf" upper="3"'), "revolute joint 'wrist'"),
+                        (GRIPPER.replace('lower="0" upper="0.04" velocity="0.1" effort="1"/></joint>\n  <joint '
+                                         'name="right_joint"', 'lower="0" upper="inf" velocity="0.1" effort="1"/>'
+                                         '</joint>\n  <joint name="right_joint"'), "prismatic joint 'left_joint'")):
+        with pytest.raises(UrdfError, match=f"{joint} has limits .*needs finite limits"):
+            load_urdf(text)

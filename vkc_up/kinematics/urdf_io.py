@@ -241,7 +241,8 @@ def _resolve_meshes(links, base_dir: str | None, pkg: Mapping[str, str], where: 
 
 
 def _joint_from(j, where: str) -> Joint:
-    """A :class:`Joint` from a ``yourdfpy.Joint``; revolute and prismatic joints need a ``<limit>``."""
+    """A :class:`Joint` from a ``yourdfpy.Joint``; revolute and prismatic joints need a ``<limit>``
+    (a revolute one limited to ``-inf`` / ``inf`` is read as continuous)."""
     lim = j.limit
     lower = upper = vel = eff = None
     if lim is not None:
@@ -253,9 +254,18 @@ def _joint_from(j, where: str) -> Joint:
     elif j.type in ("revolute", "prismatic"):
         lower = 0.0 if lower is None else lower
         upper = 0.0 if upper is None else upper
+    jtype = j.type
+    if jtype in ("revolute", "prismatic") and not (np.isfinite(lower) and np.isfinite(upper)):
+        # a revolute joint limited to (-inf, inf) is a continuous one; a slide or a half-bounded
+        # revolute joint has no such reading, and samplers need finite ranges
+        if jtype == "revolute" and lower == -np.inf and upper == np.inf:
+            jtype, lower, upper = "continuous", None, None
+        else:
+            raise UrdfError(f"{where}: {jtype} joint {j.name!r} has limits [{lower}, {upper}]: a {jtype} joint "
+                            "needs finite limits (only a revolute joint may be unbounded both ways: continuous)")
     return Joint(
         name=j.name,
-        type=j.type,
+        type=jtype,
         parent=j.parent,
         child=j.child,
         origin=np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float),
