@@ -13,6 +13,9 @@ A robot file (YAML) names::
                                                   # its height, and the joints it stands for (wheels)
     home: {panda_joint4: -2.0, ...}
     start: {panda_finger_joint1: 0.04}            # held values of joints outside the group
+    hand: {joints: [panda_finger_joint1], width: 0.08}   # the gripper: joints with open / closed
+                                                  # values, contact links, width (robots.hand); or
+                                                  # {end_effector: hand}: an SRDF end effector
     configurations: {ready: {...}}                # goto-vkc targets
     collision:                                    # a list replaces the link's collision shapes,
       panda_link0: {add: [{box: [0.6, 0.5, 0.45], xyz: [0, 0, -0.225], visual: true}]}   # add: adds
@@ -30,6 +33,13 @@ Only the group's joints move; every other movable joint of the URDF (fingers, wh
 ``base.replaces``, a head) is held at its ``start`` value (default 0 clipped into its limits) and
 becomes a fixed joint of :meth:`RobotDescription.planning_tree`, so the VKC built from a description
 has exactly the virtual base and the group as its joints, whatever the robot.
+
+Published files are read as they are: a geometry-less ``world`` root fixed to the base link is
+dropped (the virtual base takes the world joint's place); an SRDF ``virtual_joint`` (planar, floating
+or fixed) must hold the base link, the root, and a group may name it; mimic joints follow their
+drivers and are neither group nor held joints (a held driver holds its mimics); SRDF groups are checked
+when the file uses them (``group``, the hand's end effector), the others and skipped elements are
+:attr:`RobotDescription.warnings`.
 
 The tool frame is the TCP's pose in the EE link (``tool.xyz`` / ``tool.rpy``) plus two unit axes in
 the TCP frame: ``approach`` (the direction the hand moves in to grasp) and ``closing`` (the direction
