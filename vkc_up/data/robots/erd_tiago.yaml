@@ -13,4 +13,7 @@ base: {link: base_footprint, z: 0.0, replaces: [wheel_left_joint, wheel_right_jo
 hand: {end_effector: hand_ee, width: 0.08}   # its fingers are not chains of the three joints
 home: ready                   # the SRDF state (of arm_torso; its arm joints)
 start: {torso_lift_joint: 0.15}
+collision:   # PAL's hand_safety_box (a box around the whole hand for their planner) is dropped: the
+             # hand's links collide as their own meshes, and the box hits the wall on the door task
+  hand_safety_box: []
 limits: {default: {acceleration: 2.0, jerk: 20.0}}
