@@ -12,5 +12,5 @@ base: {link: base_link, z: 0.45}
 home: {shoulder_pan_joint: 0.0, shoulder_lift_joint: -1.9, elbow_joint: 1.9, wrist_1_joint: -1.57,
        wrist_2_joint: -1.57, wrist_3_joint: 0.0}
 collision:
-  base_link: {add: [{box: [0.5, 0.5, 0.45], xyz: [0, 0, -0.225], visual: true}]}
+  base_link: {add: [{box: [0.3, 0.3, 0.45], xyz: [0, 0, -0.225], visual: true}]}   # a narrow pedestal
 limits: {default: {acceleration: 2.0, jerk: 20.0}}
