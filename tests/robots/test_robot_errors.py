@@ -142,3 +142,40 @@ def test_a_base_link_other_than_the_root(robot_dir):
     path.write_text(GOOD + "base: {link: l1}\n")
     with pytest.raises(RobotError, match="base.link: link 'l1' is not the URDF's root 'base'; the virtual base"):
         load_robot(path)
+
+
+@pytest.mark.parametrize("kind", ["fixed", "floating", "planar"])
+def test_every_virtual_joint_type_on_the_root_maps_onto_the_virtual_base(robot_dir, kind):
+    (robot_dir / "v.srdf").write_text(f'<?xml version="1.0"?>\n<robot name="mini">\n<virtual_joint name="v" '
+                                      f'type="{kind}" parent_frame="world" child_link="base"/>\n</robot>\n')
+    (robot_dir / "robot.yaml").write_text(GOOD.replace("group: [j1, j2]", "srdf: v.srdf\ngroup: [j1, j2]"))
+    robot = load_robot(robot_dir / "robot.yaml")
+    assert robot.base.link == "base" and robot.dof == 5
+
+
+def test_robot_check_prints_the_srdf_warnings(robot_dir, capsys):
+    (robot_dir / "w.srdf").write_text('<?xml version="1.0"?>\n<robot name="mini">\n<gripper name="g"/>\n'
+                                      '<group name="other"><link name="ghost"/></group>\n</robot>\n')
+    (robot_dir / "robot.yaml").write_text(GOOD.replace("group: [j1, j2]", "srdf: w.srdf\ngroup: [j1, j2]"))
+    assert main(["robot", "check", str(robot_dir / "robot.yaml"), "--samples", "200"]) == 0
+    out = capsys.readouterr().out
+    assert f"warning: {robot_dir / 'w.srdf'}:3: <gripper>: unknown element inside <robot>, skipped" in out
+    assert f"warning: {robot_dir / 'w.srdf'}:4: <group name=\"other\">: link 'ghost' is not a link" in out
+
+
+def test_a_mimic_joint_is_held_with_its_driver_outside_its_own_limits(robot_dir):
+    """PR2's gripper: a -1 mimic given the driver's range [0, 0.04] is not 'outside its limits'."""
+    (robot_dir / "m.urdf").write_text(ARM_URDF.replace("</robot>", (
+        '<link name="finger2"/><joint name="finger2_joint" type="prismatic"><parent link="flange"/>'
+        '<child link="finger2"/><axis xyz="0 1 0"/><limit lower="0" upper="0.04" velocity="0.1" effort="1"/>'
+        '<mimic joint="finger_joint" multiplier="-1"/></joint>\n</robot>')))
+    (robot_dir / "robot.yaml").write_text(GOOD.replace("mini.urdf", "m.urdf") + "start: {finger_joint: 0.03}\n")
+    robot = load_robot(robot_dir / "robot.yaml")
+    assert "finger2_joint" not in robot.held and robot.held["finger_joint"] == 0.03
+    fk = robot.planning_tree().fk(robot.home)
+    assert fk["finger2"][:3, 3] - fk["flange"][:3, 3] == pytest.approx([0, -0.03, 0])
+    (robot_dir / "robot.yaml").write_text(GOOD.replace("mini.urdf", "m.urdf")
+                                          + "start: {finger_joint: 0.03, finger2_joint: 0.03}\n")
+    with pytest.raises(RobotError, match="start.finger2_joint: joint 'finger2_joint' mimics 'finger_joint' and "
+                                         "follows it: its value there is -0.03, not 0.03"):
+        load_robot(robot_dir / "robot.yaml")
