@@ -11,8 +11,8 @@ Mesh file names are resolved relative to the URDF's directory (``file://`` prefi
 and stored as absolute paths; a mesh file that does not exist is an error. :func:`write_urdf` writes
 them back relative to the output file's directory.
 
-``<mimic>`` tags are ignored (a mimic joint is an independent joint here, as in PyBullet);
-``<transmission>`` and ``<gazebo>`` elements are dropped on export.
+``<mimic>`` tags become :class:`~vkc_up.kinematics.tree.Mimic` relations (the joint follows its driver;
+see :mod:`vkc_up.kinematics.tree`) and are written back on export; ``<transmission>`` and ``<gazebo>`` elements are dropped on export.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from vkc_up.errors import UrdfError
-from vkc_up.kinematics.tree import Joint, KinematicTree
+from vkc_up.kinematics.tree import Joint, KinematicTree, Mimic
 from vkc_up.kinematics.urdf_source import normalize_xml_declaration, package_candidates
 
 
@@ -157,6 +157,21 @@ def load_urdf(
     return tree
 
 
+def read_mimic(path: str | os.PathLike) -> dict[str, Mimic]:
+    """``{joint: Mimic}`` of a URDF file's mimic joints (for loaders such as PyBullet that drop them)."""
+    data, where, _ = _read_source(path)
+    out = {}
+    for el in _strict_xml(normalize_xml_declaration(data), where).findall("joint"):
+        m = el.find("mimic")
+        if m is not None and el.get("type") not in (None, "fixed") and m.get("joint"):
+            try:
+                out[el.get("name")] = Mimic(m.get("joint"), float(m.get("multiplier", 1.0)),
+                                            float(m.get("offset", 0.0)))
+            except ValueError:
+                raise UrdfError(f"{where}: joint {el.get('name')!r}: <mimic> numbers do not parse") from None
+    return out
+
+
 def _strict_xml(data: bytes, where: str):
     """The ``<robot>`` element of ``data``, parsed strictly, comments removed."""
     from lxml import etree
@@ -191,6 +206,27 @@ def _check_elements(root, where: str) -> None:
             sub = el.find(tag)
             if sub is None or not sub.get("link"):
                 raise UrdfError(f"{where}: joint {jn!r} has no <{tag} link=...>")
+    _check_mimic_elements(root, where)
+
+
+def _check_mimic_elements(root, where: str) -> None:
+    """A ``<mimic>`` names a joint of the file and its numbers parse (the line is in the message)."""
+    names = {el.get("name") for el in root.findall("joint")}
+    for el in root.findall("joint"):
+        m = el.find("mimic")
+        if m is None:
+            continue
+        at = f"{where}:{m.sourceline}: joint {el.get('name')!r}: <mimic>"
+        if not m.get("joint"):
+            raise UrdfError(f"{at} has no joint=...")
+        if m.get("joint") not in names:
+            raise UrdfError(f"{at} names joint {m.get('joint')!r}, which does not exist")
+        for key in ("multiplier", "offset"):
+            try:
+                if not np.isfinite(float(m.get(key, 0.0))):
+                    raise ValueError
+            except ValueError:
+                raise UrdfError(f"{at} {key} {m.get(key)!r} is not a finite number") from None
 
 
 def _resolve_meshes(links, base_dir: str | None, pkg: Mapping[str, str], where: str) -> None:
@@ -205,7 +241,8 @@ def _resolve_meshes(links, base_dir: str | None, pkg: Mapping[str, str], where: 
 
 
 def _joint_from(j, where: str) -> Joint:
-    """A :class:`Joint` from a ``yourdfpy.Joint``; revolute and prismatic joints need a ``<limit>``."""
+    """A :class:`Joint` from a ``yourdfpy.Joint``; revolute and prismatic joints need a ``<limit>``
+    (a revolute one limited to ``-inf`` / ``inf`` is read as continuous)."""
     lim = j.limit
     lower = upper = vel = eff = None
     if lim is not None:
@@ -217,9 +254,18 @@ def _joint_from(j, where: str) -> Joint:
     elif j.type in ("revolute", "prismatic"):
         lower = 0.0 if lower is None else lower
         upper = 0.0 if upper is None else upper
+    jtype = j.type
+    if jtype in ("revolute", "prismatic") and not (np.isfinite(lower) and np.isfinite(upper)):
+        # a revolute joint limited to (-inf, inf) is a continuous one; a slide or a half-bounded
+        # revolute joint has no such reading, and samplers need finite ranges
+        if jtype == "revolute" and lower == -np.inf and upper == np.inf:
+            jtype, lower, upper = "continuous", None, None
+        else:
+            raise UrdfError(f"{where}: {jtype} joint {j.name!r} has limits [{lower}, {upper}]: a {jtype} joint "
+                            "needs finite limits (only a revolute joint may be unbounded both ways: continuous)")
     return Joint(
         name=j.name,
-        type=j.type,
+        type=jtype,
         parent=j.parent,
         child=j.child,
         origin=np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float),
@@ -230,7 +276,17 @@ def _joint_from(j, where: str) -> Joint:
         effort=eff,
         damping=None if j.dynamics is None else j.dynamics.damping,
         friction=None if j.dynamics is None else j.dynamics.friction,
+        mimic=_mimic_from(j),
     )
+
+
+def _mimic_from(j) -> Mimic | None:
+    """The :class:`Mimic` of a ``yourdfpy.Joint`` (URDF defaults: multiplier 1, offset 0)."""
+    m = j.mimic
+    if m is None:
+        return None
+    return Mimic(m.joint, 1.0 if m.multiplier is None else float(m.multiplier),
+                 0.0 if m.offset is None else float(m.offset))
 
 
 def _to_yourdfpy_robot(tree: KinematicTree, mesh_dir: str | None):
@@ -281,7 +337,13 @@ def to_urdf_string(tree: KinematicTree, mesh_dir: str | None = None) -> str:
     urdf = yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False, filename_handler=lambda f: f)
     from lxml import etree
 
-    return etree.tostring(urdf.write_xml(), xml_declaration=True, encoding="utf-8", pretty_print=True).decode()
+    xml = urdf.write_xml()
+    for el in xml.findall("joint"):  # yourdfpy's writer drops <mimic> (it reads it)
+        m = tree.joints[el.get("name")].mimic
+        if m is not None:
+            etree.SubElement(el, "mimic", attrib={"joint": m.joint, "multiplier": repr(float(m.multiplier)),
+                                                  "offset": repr(float(m.offset))})
+    return etree.tostring(xml, xml_declaration=True, encoding="utf-8", pretty_print=True).decode()
 
 
 def write_urdf(tree: KinematicTree, path: str | os.PathLike) -> Path:

@@ -14,6 +14,10 @@ pipeline (``performCollisionDetection``) is run on demand.
 from __future__ import annotations
 
 import math
+import os
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Mapping, Sequence
@@ -23,6 +27,7 @@ import pybullet as pb
 
 from vkc_up.errors import MotionError
 from vkc_up.kinematics import adjacency
+from vkc_up.kinematics.tree import Mimic
 from vkc_up.motion.acm import AllowedCollisions, LinkRef
 
 _FIXED = pb.JOINT_FIXED
@@ -30,6 +35,24 @@ _REVOLUTE = pb.JOINT_REVOLUTE
 _PRISMATIC = pb.JOINT_PRISMATIC
 #: height (m) below which parked bodies wait, far from any scene and camera
 _PARKING_Z = -1000.0
+
+
+@contextmanager
+def c_output_silenced() -> Iterator[None]:
+    """Point file descriptors 1 and 2 at /dev/null (PyBullet prints from C there directly)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = os.dup(1), os.dup(2)
+    try:
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), 1)
+            os.dup2(null.fileno(), 2)
+        yield
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        os.close(saved[0])
+        os.close(saved[1])
 
 
 @dataclass
@@ -93,6 +116,9 @@ class Body:
         lever: movable joint name -> bound on the distance from its axis of any point it moves (m);
             1.0 for prismatic joints (displacement per metre of travel).
         self_collision: whether links of this body are checked against each other.
+        mimic: mimic joint name -> (PyBullet joint index, :class:`~vkc_up.kinematics.tree.Mimic`);
+            PyBullet loads a mimic joint as an independent one, so :meth:`World.set_q` and
+            :meth:`World.set_q_array` move it with its driver; it is not in ``joints``.
     """
 
     name: str
@@ -107,7 +133,13 @@ class Body:
     lever: dict[str, float] = field(default_factory=dict)
     self_collision: bool = False
     dof_order: list[str] = field(default_factory=list)
+    mimic: dict[str, tuple[int, Mimic]] = field(default_factory=dict)
     _index_cache: dict = field(default_factory=dict, repr=False)
+
+    def followers(self, names: Sequence[str]) -> list[tuple[int, int, Mimic]]:
+        """``(PyBullet index, position in names, mimic)`` of the mimic joints driven by ``names``."""
+        pos = {n: i for i, n in enumerate(names)}
+        return [(idx, pos[m.joint], m) for idx, m in self.mimic.values() if m.joint in pos]
 
     def rigid_group(self, link: int) -> set[int]:
         """Links joined to ``link`` by fixed joints only (including ``link``)."""
@@ -184,14 +216,21 @@ class World:
         if name in self.bodies:
             raise MotionError(f"world: a body named {name!r} is already loaded")
         flags = pb.URDF_USE_SELF_COLLISION if self_collision else 0
-        try:
-            uid = pb.loadURDF(str(path), basePosition=list(position),
-                              baseOrientation=list(orientation), useFixedBase=fixed, flags=flags,
-                              physicsClientId=self.cid)
+        try:  # PyBullet warns from C on stdout / stderr for every frame link without inertia
+            with c_output_silenced():
+                uid = pb.loadURDF(str(path), basePosition=list(position),
+                                  baseOrientation=list(orientation), useFixedBase=fixed, flags=flags,
+                                  physicsClientId=self.cid)
         except pb.error as err:
             raise MotionError(f"world: cannot load URDF {path} for body {name!r}: {err}") from None
-        body = self._index_body(name, uid, owner or name, link_owners or {}, self_collision)
-        return body
+        from vkc_up.errors import UrdfError
+        from vkc_up.kinematics.urdf_io import read_mimic
+
+        try:
+            mimic = read_mimic(path)
+        except UrdfError as err:
+            raise MotionError(f"world: {err}") from None
+        return self._index_body(name, uid, owner or name, link_owners or {}, self_collision, mimic=mimic)
 
     def add_box(self, name: str, half_extents: Sequence[float], position: Sequence[float],
                 orientation: Sequence[float] = (0, 0, 0, 1)) -> Body:
@@ -205,7 +244,8 @@ class World:
         return self._index_body(name, uid, name, {}, False, base_name=name)
 
     def _index_body(self, name: str, uid: int, owner: str, link_owners: Mapping[str, LinkRef],
-                    self_collision: bool, base_name: str | None = None) -> Body:
+                    self_collision: bool, base_name: str | None = None,
+                    mimic: Mapping[str, Mimic] | None = None) -> Body:
         c = self.cid
         base = base_name or pb.getBodyInfo(uid, physicsClientId=c)[0].decode()
         refs = {-1: link_owners.get(base, LinkRef(owner, base))}
@@ -215,6 +255,7 @@ class World:
         limits: dict[str, tuple[float, float]] = {}
         parent: dict[int, int] = {}
         cjt: dict[int, int] = {}
+        followers: dict[str, tuple[int, Mimic]] = {}
         for j in range(pb.getNumJoints(uid, physicsClientId=c)):
             info = pb.getJointInfo(uid, j, physicsClientId=c)
             jname, t, lo, hi = info[1].decode(), info[2], info[8], info[9]
@@ -223,7 +264,9 @@ class World:
             link_index[lname] = j
             parent[j] = info[16]
             cjt[j] = t
-            if t in (_REVOLUTE, _PRISMATIC):
+            if jname in (mimic or {}) and t in (_REVOLUTE, _PRISMATIC):
+                followers[jname] = (j, mimic[jname])
+            elif t in (_REVOLUTE, _PRISMATIC):
                 joints[jname] = j
                 jtype[jname] = "revolute" if t == _REVOLUTE else "prismatic"
                 if hi < lo:  # continuous joints come with lower > upper in PyBullet
@@ -234,7 +277,7 @@ class World:
                     f"world: body {name!r} joint {jname!r} has an unsupported type {t} "
                     "(only fixed, revolute, prismatic)")
         body = Body(name, uid, refs, link_index, joints, jtype, limits, parent, cjt,
-                    self_collision=self_collision, dof_order=list(joints))
+                    self_collision=self_collision, dof_order=list(joints), mimic=followers)
         self.bodies[name] = body
         self._by_uid[uid] = body
         body.lever = self._levers(body)
@@ -338,19 +381,27 @@ class World:
             if name not in b.joints:
                 raise MotionError(f"world: body {b.name!r} has no movable joint {name!r}")
         if q:
-            pb.resetJointStatesMultiDof(b.uid, [b.joints[n] for n in q],
-                                        [[float(v)] for v in q.values()], physicsClientId=self.cid)
+            names, values = list(q), [float(v) for v in q.values()]
+            idx = [b.joints[n] for n in names]
+            for i, k, m in b.followers(names):
+                idx.append(i)
+                values.append(float(m.value(values[k])))
+            pb.resetJointStatesMultiDof(b.uid, idx, [[v] for v in values], physicsClientId=self.cid)
 
     def set_q_array(self, body: Body, names: Sequence[str], values: Sequence[float]) -> None:
         """Fast path of :meth:`set_q` for planners (names must be valid)."""
         key = tuple(names)
         if len(values) != len(key):
             raise MotionError(f"world: {len(values)} values for {len(key)} joints of {body.name!r}")
-        idx = body._index_cache.get(key)
-        if idx is None:
-            idx = body._index_cache[key] = [body.joints[n] for n in names]
-        pb.resetJointStatesMultiDof(body.uid, idx, np.asarray(values, float).reshape(-1, 1).tolist(),
-                                    physicsClientId=self.cid)
+        cached = body._index_cache.get(key)
+        if cached is None:
+            cached = body._index_cache[key] = ([body.joints[n] for n in names], body.followers(key))
+        idx, followers = cached
+        vals = [[float(v)] for v in values]
+        if followers:
+            idx = idx + [i for i, _, _ in followers]
+            vals += [[float(m.value(float(values[k])))] for _, k, m in followers]
+        pb.resetJointStatesMultiDof(body.uid, idx, vals, physicsClientId=self.cid)
 
     def get_q(self, body: str | Body, names: Sequence[str] | None = None) -> dict[str, float]:
         """Joint values by name (all movable joints if ``names`` is None)."""
@@ -610,9 +661,8 @@ class World:
         travel = {}
         for ch in b.parent:
             t = b.child_joint_type[ch]
-            if t == _PRISMATIC:
-                jn = next(n for n, j in b.joints.items() if j == ch)
-                lo, hi = b.limits[jn]
+            if t == _PRISMATIC:  # a mimic joint's travel from its own URDF limits
+                lo, hi = pb.getJointInfo(b.uid, ch, physicsClientId=c)[8:10]
                 travel[ch] = max(abs(lo), abs(hi))
             else:
                 travel[ch] = 0.0
@@ -624,9 +674,12 @@ class World:
                 best = max(best, off + reach(ch))
             return best
 
-        levers = {}
-        for n, j in b.joints.items():
-            levers[n] = 1.0 if b.joint_type[n] == "prismatic" else reach(j) + 1e-3
+        def lever(j: int) -> float:
+            return 1.0 if b.child_joint_type[j] == _PRISMATIC else reach(j) + 1e-3
+
+        levers = {n: lever(j) for n, j in b.joints.items()}
+        for j, m in b.mimic.values():  # a driver also moves its followers, scaled
+            levers[m.joint] += abs(m.multiplier) * lever(j)
         self.set_q(b, saved)
         return levers
 
