@@ -79,7 +79,7 @@ def _limits(session: MotionSession, names: Sequence[str], opts: PipelineOptions)
 class _Executor:
     """Mirrors the planned actions in the execution world: timing, replay, frames, chain changes."""
 
-    def __init__(self, task: TaskSpec, opts: PipelineOptions) -> None:
+    def __init__(self, task: TaskSpec, opts: PipelineOptions, record: bool = False) -> None:
         from vkc_up.motion.session import MotionSession
 
         self.task = task
@@ -95,6 +95,14 @@ class _Executor:
             self.film = TaskFilm(self.session, task, camera=r.camera, width=r.width,
                                  height=r.height, follow=r.follow, frame_dt=r.frame_dt,
                                  max_frames=r.max_frames_per_action, hold_frames=r.hold_frames)
+        self.recorder = None
+        self.record_time = 0.0
+        if record and opts.record.enabled:
+            from vkc_up.viz.recording import RunRecorder
+
+            s = self.session
+            self.recorder = RunRecorder(s, _limits(s, s.robot_joints, opts), rate_hz=opts.record.record_hz)
+            self.recorder.still(0)
 
     def capture(self, caption: str, n: int = 1) -> None:
         """``n`` frames of the execution world as it is now (nothing when not rendering)."""
@@ -114,12 +122,15 @@ class _Executor:
         if traj is None:
             return None
         seg = TimedSegment(rec.action, traj, attached=tuple(s.vkc.attached))
-        if self.opts.replay.enabled:
-            self._replay(rec, traj)
+        rep = self._replay(rec, traj) if self.opts.replay.enabled else None
         t2 = time.perf_counter()
         if self.film is not None:
             self.film.trajectory(traj, caption)
-        self.render_time += time.perf_counter() - t2
+        t3 = time.perf_counter()
+        self.render_time += t3 - t2
+        if self.recorder is not None:
+            self.recorder.trajectory(traj, rec.index, rec.action, rep.collisions if rep is not None else ())
+            self.record_time += time.perf_counter() - t3
         # end state and chain changes
         s.set_q(dict(zip(names, traj.q[-1])))
         for name in list(s.vkc.attached):
@@ -186,8 +197,9 @@ class _Executor:
         rec.verified = bool(getattr(traj.report, "ok", False))
         return traj
 
-    def _replay(self, rec: ActionRecord, traj: Trajectory) -> None:
-        """Replay the timed trajectory with a collision report into ``rec``."""
+    def _replay(self, rec: ActionRecord, traj: Trajectory):
+        """Replay the timed trajectory with a collision report into ``rec``; returns the
+        :class:`~vkc_up.timing.replay.ReplayReport`."""
         from vkc_up.timing.replay import ReplayOptions, replay
 
         t1 = time.perf_counter()
@@ -198,6 +210,7 @@ class _Executor:
         rec.replay_collisions = rep.colliding_states
         if not rep.ok:
             rec.first_collision = rep.summary()
+        return rep
 
     def close(self) -> None:
         self.session.close()
@@ -222,7 +235,7 @@ def execute(prep: Prepared) -> TaskRun:
     prep.session = None  # closed below, a Prepared runs once
     executor = None
     try:
-        executor = _Executor(prep.task, opts)
+        executor = _Executor(prep.task, opts, record=prep.out is not None)
         runner = make_action_runner(planning, opts)
         results = plan_motions(runner, run.actions, opts, opts.motion_progress)
         t_motion = sum(r.motion_time_s for r in run.actions)
@@ -236,8 +249,14 @@ def execute(prep: Prepared) -> TaskRun:
                      "replay": executor.replay_time, "render": executor.render_time}
         if prep.out is not None:
             t_w = time.perf_counter()
-            write_outputs(run, prep, executor.film)
-            run.times["render"] += time.perf_counter() - t_w
+            recording = None
+            if executor.recorder is not None:
+                recording = executor.recorder.finish(
+                    [(r.index, r.action, r.status, r.reason) for r in run.actions], run.success, run.reason)
+            run.times["record"] = before = executor.record_time + time.perf_counter() - t_w
+            t_w = time.perf_counter()
+            write_outputs(run, prep, executor.film, recording)  # adds the recording's write to "record"
+            run.times["render"] += time.perf_counter() - t_w - (run.times["record"] - before)
         run.times["total"] = prep.plan_time_s + (time.perf_counter() - t_start)
         if prep.out is not None:
             write_summary(run, prep.out)

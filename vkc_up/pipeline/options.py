@@ -2,10 +2,10 @@
 
 :class:`PipelineOptions` holds the task-planning options and one immutable group for each later
 stage: :class:`MotionStage` (motion planning per action), :class:`TimingStage` (time
-parameterisation), :class:`ReplayStage` (the collision-checked replay in the execution world) and
-:class:`RenderStage` (the animation). :meth:`PipelineOptions.with_overrides` maps the flat keyword
-names that :func:`~vkc_up.pipeline.run_task` accepts (``phase_budget_s=5.0``, ``render=False``) onto
-the groups.
+parameterisation), :class:`ReplayStage` (the collision-checked replay in the execution world),
+:class:`RenderStage` (the animation) and :class:`RecordStage` (the recording ``vkc-up view`` plays).
+:meth:`PipelineOptions.with_overrides` maps the flat keyword names that
+:func:`~vkc_up.pipeline.run_task` accepts (``phase_budget_s=5.0``, ``render=False``) onto the groups.
 """
 
 from __future__ import annotations
@@ -201,8 +201,32 @@ class RenderStage:
                            "(it is written into the output folder)")
 
 
+@dataclass(frozen=True)
+class RecordStage:
+    """The recording of the execution world that ``vkc-up view`` plays (:mod:`vkc_up.viz.recording`).
+
+    Attributes:
+        enabled: write the recording (with an output folder).
+        recording: its file name in the output folder (``.npz``).
+        record_hz: poses sampled per second of trajectory time.
+    """
+
+    enabled: bool = True
+    recording: str = "recording.npz"
+    record_hz: float = 20.0
+
+    def check(self) -> None:
+        """Raise a :class:`~vkc_up.errors.VkcError` naming the first bad field (none if disabled)."""
+        if not self.enabled:
+            return
+        _positive("record.record_hz", self.record_hz)
+        if Path(self.recording).suffix.lower() != ".npz" or Path(self.recording).name != self.recording:
+            raise VkcError(f"recording {self.recording!r}: give a file name ending in .npz, not a path")
+
+
 #: The option groups: field of :class:`PipelineOptions` -> its class.
-STAGES = {"motion": MotionStage, "timing": TimingStage, "replay": ReplayStage, "render": RenderStage}
+STAGES = {"motion": MotionStage, "timing": TimingStage, "replay": ReplayStage, "render": RenderStage,
+          "record": RecordStage}
 
 #: Flat names whose group field name alone would be ambiguous or unclear: flat name -> (group, field).
 #: Every other group field is known by its own name (``phase_budget_s`` -> ``motion.phase_budget_s``).
@@ -213,6 +237,7 @@ _ALIASES = {
     "replay": ("replay", "enabled"),
     "replay_tolerance": ("replay", "tolerance"),
     "render": ("render", "enabled"),
+    "record": ("record", "enabled"),
 }
 
 
@@ -245,6 +270,7 @@ class PipelineOptions:
         timing: time parameterisation (:class:`TimingStage`).
         replay: replay with a collision report (:class:`ReplayStage`).
         render: the animation (:class:`RenderStage`).
+        record: the recording ``vkc-up view`` plays (:class:`RecordStage`).
         stop_on_failure: stop at the first action whose timing or replay fails.
         progress: called with each finished :class:`~vkc_up.pipeline.records.ActionRecord` (the
             CLI prints a line).
@@ -259,6 +285,7 @@ class PipelineOptions:
     timing: TimingStage = field(default_factory=TimingStage)
     replay: ReplayStage = field(default_factory=ReplayStage)
     render: RenderStage = field(default_factory=RenderStage)
+    record: RecordStage = field(default_factory=RecordStage)
     stop_on_failure: bool = True
     progress: Callable[[ActionRecord], None] | None = None
     motion_progress: Callable[[ActionRecord], None] | None = None

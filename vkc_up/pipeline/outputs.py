@@ -8,6 +8,7 @@ means the run finished.
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -18,9 +19,10 @@ from vkc_up.atomic_io import write_text_atomic
 if TYPE_CHECKING:
     from vkc_up.pipeline.preparation import Prepared
     from vkc_up.pipeline.records import TaskRun
+    from vkc_up.viz.recording import Recording
     from vkc_up.viz.scene_view import TaskFilm
 
-#: The files of every run with an output folder (the animation is added when rendered).
+#: The files of every run with an output folder (the animation and the recording are added when made).
 OUTPUT_FILES = ("plan.json", "trajectory.json", "trajectory.csv", "summary.json")
 
 
@@ -39,9 +41,10 @@ def _json_default(o):
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
 
-def write_outputs(run: TaskRun, prep: Prepared, film: TaskFilm | None = None) -> None:
-    """plan.json, trajectory.json / .csv (if any segment), the animation (if ``film`` has frames);
-    fills ``run.outputs``. ``summary.json`` is written last, by :func:`write_summary`."""
+def write_outputs(run: TaskRun, prep: Prepared, film: TaskFilm | None = None,
+                  recording: Recording | None = None) -> None:
+    """plan.json, trajectory.json / .csv (if any segment), the animation (if ``film`` has frames),
+    the recording ``vkc-up view`` plays (if any); fills ``run.outputs``. ``summary.json`` is written last, by :func:`write_summary`."""
     from vkc_up.timing import write_trajectory
 
     out, o = prep.out, prep.options
@@ -55,6 +58,10 @@ def write_outputs(run: TaskRun, prep: Prepared, film: TaskFilm | None = None) ->
     if film is not None and film.frames:
         path = film.write(out / o.render.animation, fps=o.render.fps)
         run.outputs["animation"] = str(path)
+    if recording is not None:
+        t0 = time.perf_counter()
+        run.outputs["recording"] = str(recording.write(out / o.record.recording))
+        run.times["record"] = run.times.get("record", 0.0) + time.perf_counter() - t0
     run.outputs["summary"] = str(out / "summary.json")
 
 

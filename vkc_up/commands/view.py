@@ -1,0 +1,77 @@
+"""``vkc-up view OUT``: play a run's recording in the browser (viser, offline, on localhost).
+
+``OUT`` is a run's output folder (its ``recording.npz``, which ``vkc-up demo`` writes) or a
+recording file. The command serves the viewer, prints its URL and runs until interrupted (Ctrl-C).
+
+Examples::
+
+    vkc-up demo && vkc-up view out/demo-arena
+    vkc-up view out/demo-arena --port 8090 --time 12.5
+
+Exit status: 0 stopped with Ctrl-C; 2 bad input (one line): no recording there, not a recording,
+viser not installed (``pip install -e ".[view]"``), the port taken.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+#: The one-line help ``vkc-up --help`` lists (read without calling :func:`register`).
+HELP = "play a run's recording in the browser: 3D replay, timeline, actions, joint plots"
+
+
+def _port(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a port number, got {text[:40]!r}") from None
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"a port is 0..65535 (0: any free port), got {text[:40]}")
+    return value
+
+
+def recording_path(out: str):
+    """The recording a ``vkc-up view`` argument names: the file, or ``recording.npz`` in the folder."""
+    from pathlib import Path
+
+    from vkc_up.pipeline import RecordStage
+    from vkc_up.viz.recording import RecordingError
+
+    path = Path(out)
+    if path.is_dir():
+        path = path / RecordStage.recording
+    if not path.is_file():
+        raise RecordingError(f"no recording at {path} (vkc-up demo writes one into its output folder)")
+    return path
+
+
+def run(args: argparse.Namespace) -> int:
+    import time
+
+    from vkc_up.viz.recording import read_recording
+    from vkc_up.viz.viewer import RecordingViewer, require_viser
+
+    require_viser()  # the hint before reading anything
+    rec = read_recording(recording_path(args.out))
+    viewer = RecordingViewer(rec, host=args.host, port=args.port, start=args.time)
+    print(f"viewing {rec.task} ({rec.duration:.1f} s, {len(rec.actions)} actions) at {viewer.url}  "
+          "(Ctrl-C to stop)", flush=True)
+    try:
+        while True:
+            time.sleep(3600)
+    except KeyboardInterrupt:
+        print("stopped", file=sys.stderr)
+        return 0
+    finally:
+        viewer.close()
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("view", help=HELP, description=__doc__.split("\n\n")[0].replace("``", ""),
+                              epilog="Exit status 0 stopped, 2 bad input.")
+    p.add_argument("out", metavar="OUT", help="a run's output folder (its recording.npz) or a recording file")
+    p.add_argument("--port", type=_port, default=8080, help="port to serve on (default 8080; 0: any free)")
+    p.add_argument("--host", default="127.0.0.1", help="address to serve on (default 127.0.0.1: this machine)")
+    p.add_argument("--time", type=float, default=0.0, metavar="SEC", help="trajectory time shown first (default 0)")
+    p.set_defaults(func=run)
