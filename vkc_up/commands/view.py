@@ -7,9 +7,10 @@ Examples::
 
     vkc-up demo && vkc-up view out/demo-arena
     vkc-up view out/demo-arena --port 8090 --time 12.5
+    vkc-up view out/demo-arena --time 20 --screenshot arena.png   # headless Chromium, then exit
 
 Exit status: 0 stopped with Ctrl-C; 2 bad input (one line): no recording there, not a recording,
-viser not installed (``pip install -e ".[view]"``), the port taken.
+viser not installed (``pip install -e ".[view]"``), no Chromium for ``--screenshot``.
 """
 
 from __future__ import annotations
@@ -55,6 +56,11 @@ def run(args: argparse.Namespace) -> int:
     require_viser()  # the hint before reading anything
     rec = read_recording(recording_path(args.out))
     viewer = RecordingViewer(rec, host=args.host, port=args.port, start=args.time)
+    if args.screenshot:
+        try:
+            return _screenshot(viewer, args.screenshot)
+        finally:
+            viewer.close()
     print(f"viewing {rec.task} ({rec.duration:.1f} s, {len(rec.actions)} actions) at {viewer.url}  "
           "(Ctrl-C to stop)", flush=True)
     try:
@@ -67,6 +73,21 @@ def run(args: argparse.Namespace) -> int:
         viewer.close()
 
 
+def _screenshot(viewer, path: str) -> int:
+    from PIL import Image
+
+    from vkc_up.atomic_io import atomic_target
+    from vkc_up.viz.browser import HeadlessChromium
+
+    with HeadlessChromium(1000, 700, timeout=60.0) as browser:
+        browser.open(viewer.url)
+        img = browser.settled_screenshot(min_wait=2.0)
+    with atomic_target(path) as tmp:
+        Image.fromarray(img).save(tmp, format="PNG", optimize=True)
+    print(f"wrote {path}")
+    return 0
+
+
 def register(subparsers) -> None:
     p = subparsers.add_parser("view", help=HELP, description=__doc__.split("\n\n")[0].replace("``", ""),
                               epilog="Exit status 0 stopped, 2 bad input.")
@@ -74,4 +95,6 @@ def register(subparsers) -> None:
     p.add_argument("--port", type=_port, default=8080, help="port to serve on (default 8080; 0: any free)")
     p.add_argument("--host", default="127.0.0.1", help="address to serve on (default 127.0.0.1: this machine)")
     p.add_argument("--time", type=float, default=0.0, metavar="SEC", help="trajectory time shown first (default 0)")
+    p.add_argument("--screenshot", default=None, metavar="PNG",
+                   help="instead of serving: draw the page at --time in headless Chromium, save it, exit")
     p.set_defaults(func=run)

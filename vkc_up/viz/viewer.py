@@ -123,11 +123,8 @@ class RecordingViewer:
         scene.add_grid("/floor", width=ext, height=ext, position=(float(c[0]), float(c[1]), 0.0),
                        plane_color=(235, 235, 228), plane_opacity=1.0, cell_size=0.5, section_size=1.0)
         self.handles = [self._add_node(f"/run/{k}", n) for k, n in enumerate(rec.nodes)]
-        xy = rec.q[:, :2].astype(float)
-        if len(xy) > 1:
-            pts = np.column_stack([xy, np.full(len(xy), 0.01)])
-            scene.add_line_segments("/base_path", np.stack([pts[:-1], pts[1:]], axis=1),
-                                    colors=(30, 110, 220), line_width=3.0)
+        self._path("/base_path", np.arange(len(rec.t)), (150, 180, 230), 2.0)
+        self.current_path = None
         for k, m in enumerate(rec.markers):
             color = (230, 40, 40) if m.kind == "failure" else (250, 150, 0)
             scene.add_icosphere(f"/markers/{k}", radius=0.06, color=color, position=m.position)
@@ -135,6 +132,16 @@ class RecordingViewer:
         cam = self.server.initial_camera
         cam.look_at = (float(c[0]), float(c[1]), 0.4)
         cam.position = (float(c[0]) + 0.3 * ext, float(c[1]) - 0.45 * ext, 0.4 * ext)
+
+    def _path(self, name: str, rows: np.ndarray, color, width: float):
+        """The base's (x, y) path over the samples ``rows``, drawn just above the floor."""
+        if len(rows) < 2:
+            return None
+        xy = self.rec.q[rows, :2].astype(float)
+        pts = np.column_stack([xy, np.full(len(xy), 0.01)])
+        return self.server.scene.add_line_segments(name, np.stack([pts[:-1], pts[1:]], axis=1),
+                                                   colors=color, thickness=width,
+                                                   thickness_units="screen")
 
     def _add_node(self, name: str, node: Node):
         scene, color = self.server.scene, _rgb(node.rgba)
@@ -181,10 +188,13 @@ class RecordingViewer:
         from viser import uplot
 
         rec = self.rec
-        for h in (self.plot_q, self.plot_v):
+        for h in (self.plot_q, self.plot_v):  # viser has no in-place series change: rebuild
             if h is not None:
                 h.remove()
         rows = np.flatnonzero(rec.action == index)
+        if self.current_path is not None:
+            self.current_path.remove()
+        self.current_path = self._path("/base_path_now", rows, (20, 60, 200), 5.0)
         if len(rows) < 2:
             self.plot_q = self.plot_v = None
             return
