@@ -51,7 +51,8 @@ def test_drawer_outputs(drawer_run):
 
     run, out = drawer_run
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["demo.gif", "plan.json", "summary.json", "trajectory.csv", "trajectory.json"]
+    assert names == ["demo.gif", "plan.json", "recording.npz", "summary.json", "trajectory.csv",
+                     "trajectory.json"]
     summary = json.loads((out / "summary.json").read_text())
     assert summary["success"] is True and summary["n_succeeded"] == 2
     assert summary["actions"][1]["action"] == "(place-vkc drawer0 drawer0_opened vkc)"
@@ -67,6 +68,27 @@ def test_drawer_outputs(drawer_run):
     frames = imageio.mimread(out / "demo.gif")
     assert len(frames) >= 4 and frames[0].shape[:2] == (72, 96)
     assert len({f.tobytes() for f in frames}) >= 3  # the scene moves
+
+
+@pytest.mark.slow
+def test_drawer_recording(drawer_run):
+    """The recording follows the run: its actions, the robot moving in each, the drawer only while
+    it is held (it opens in the second action), the timeline as long as the timed motion."""
+    from vkc_up.viz.recording import read_recording
+
+    run, out = drawer_run
+    rec = read_recording(out / "recording.npz")
+    assert rec.success and [(a.action, a.status) for a in rec.actions] == [(a.action, "ok") for a in run.actions]
+    assert rec.duration == pytest.approx(run.trajectory_duration_s, abs=(len(run.actions) + 1) / 20.0)
+    robot, drawer = rec.owner_mask("robot"), rec.owner_mask("drawer0")
+
+    def moved(mask, index):
+        rows = np.flatnonzero(rec.action == index)
+        p = rec.poses[rows][:, mask, :3]
+        return float(np.nanmax(np.abs(p - p[0])))
+
+    assert moved(robot, 1) > 0.1 and moved(robot, 2) > 0.1
+    assert moved(drawer, 1) == 0.0 and moved(drawer, 2) > 0.3  # the drawer slides out 0.6 m
 
 
 def _local(pose, p):

@@ -53,8 +53,8 @@ def test_demo_drawer_json(tmp_path, capsys):
     assert doc["success"] and doc["timing"] == "ruckig" and doc["encoding"] == "vkc"
     assert [a["kind"] for a in doc["actions"]] == ["pick", "place-articulated"]
     assert doc["actions"][1]["closed_chain_checked"]
-    assert sorted(p.name for p in out.iterdir()) == ["plan.json", "summary.json", "trajectory.csv",
-                                                     "trajectory.json"]
+    assert sorted(p.name for p in out.iterdir()) == ["plan.json", "recording.npz", "summary.json",
+                                                     "trajectory.csv", "trajectory.json"]
     lines = [ln for ln in err.splitlines() if ln.startswith("[")]
     assert len(lines) == 4 and "motion planned" in lines[0] and "(place-vkc drawer0" in lines[3]
     assert " ok " in lines[3]
@@ -89,6 +89,16 @@ def test_demo_exit_1_names_the_failed_action(tmp_path, capsys, task_files):
     assert (place["status"], place["stage"]) == ("failed", "motion")
     assert "no IK to put 'ball_1' at 'table_2'" in place["reason"]
     assert summary["reason"].startswith("action 2 (place-vkc ball_1 table_2 vkc) failed (motion)")
-    assert sorted(p.name for p in out.iterdir()) == ["plan.json", "summary.json", "trajectory.csv",
-                                                     "trajectory.json"]
+    assert sorted(p.name for p in out.iterdir()) == ["plan.json", "recording.npz", "summary.json",
+                                                     "trajectory.csv", "trajectory.json"]
     assert "FAILED" in err
+    # the recording shows where it failed: the pick moved, the place has a failure marker there
+    from vkc_up.viz.recording import read_recording
+
+    rec = read_recording(out / "recording.npz")
+    assert not rec.success and [a.status for a in rec.actions] == ["ok", "failed"]
+    pick, place = rec.actions
+    assert pick.t1 > pick.t0 and place.t0 == place.t1 == pytest.approx(rec.duration)
+    (marker,) = rec.markers
+    assert (marker.kind, marker.action) == ("failure", 2) and "no IK to put 'ball_1'" in marker.text
+    assert marker.t == pytest.approx(rec.duration)

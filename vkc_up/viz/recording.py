@@ -171,8 +171,10 @@ def read_recording(path: str | os.PathLike) -> Recording:
         with np.load(path, allow_pickle=False) as z:
             arrays = {k: z[k] for k in z.files}
         header = json.loads(arrays.pop("header").tobytes().decode())
-    except (OSError, ValueError, KeyError, zipfile.BadZipFile, UnicodeDecodeError) as err:
-        raise RecordingError(f"{path} is not a vkc_up recording ({type(err).__name__}: {err})") from None
+    except OSError as err:
+        raise RecordingError(f"cannot read recording {path}: {err.strerror or err}") from None
+    except (ValueError, KeyError, zipfile.BadZipFile, UnicodeDecodeError):
+        raise RecordingError(f"{path} is not a vkc_up recording (vkc-up demo writes them, as recording.npz)") from None
     if header.get("format") != FORMAT:
         raise RecordingError(f"{path}: recording format {header.get('format')!r}, this vkc_up reads {FORMAT}")
     meshes = [(s, arrays[f"mesh_{k}"].tobytes()) for k, s in enumerate(header["meshes"])]

@@ -1,0 +1,43 @@
+"""``vkc-up view``: every bad input is one line and exit 2 (the served page itself is tested in a
+browser by tests/viz/test_viewer_browser.py)."""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import pytest
+
+from vkc_up.cli import main
+
+
+def _error(argv, capsys) -> str:
+    code = main(argv)
+    _, err = capsys.readouterr()
+    assert code == 2
+    lines = [ln for ln in err.splitlines() if ln.startswith("vkc-up view: error:")]
+    assert len(lines) == 1, err
+    return lines[0]
+
+
+def test_a_folder_without_a_recording(tmp_path, capsys):
+    assert "no recording at" in _error(["view", str(tmp_path)], capsys)
+
+
+def test_a_file_that_is_not_a_recording(tmp_path, capsys):
+    text = tmp_path / "recording.npz"
+    text.write_text("not a recording")
+    assert "is not a vkc_up recording" in _error(["view", str(tmp_path)], capsys)
+    np.savez(text, a=np.zeros(3))  # an .npz, but not ours
+    assert "is not a vkc_up recording" in _error(["view", str(text)], capsys)
+
+
+def test_without_viser_the_line_says_how_to_install_it(tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "viser", None)  # import viser now raises ImportError
+    assert 'pip install -e ".[view]"' in _error(["view", str(tmp_path)], capsys)
+
+
+def test_a_bad_port(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["view", "out", "--port", "70000"])
+    assert e.value.code == 2
