@@ -164,7 +164,8 @@ class RenderStage:
         camera: a fixed :class:`~vkc_up.viz.animation.CameraOptions`; None frames the scene
             automatically (see :func:`vkc_up.viz.scene_view.auto_camera`).
         follow: with the automatic camera, how far the look-at point moves from the scene's centre
-            toward the robot's end effector (0 = fixed overview, 1 = follows the gripper).
+            toward the robot (0 = fixed overview, 1 = follows the robot); a following camera also
+            swings round what would hide the robot (:class:`~vkc_up.viz.scene_view.TaskFilm`).
     """
 
     enabled: bool = True
@@ -176,7 +177,7 @@ class RenderStage:
     width: int = 480
     height: int = 360
     camera: CameraOptions | None = None
-    follow: float = 0.4
+    follow: float = 0.8
 
     def check(self) -> None:
         """Raise a :class:`~vkc_up.errors.VkcError` naming the first bad field (none if disabled)."""

@@ -7,6 +7,7 @@ the current action, from a camera that frames the whole scene and may drift towa
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import TYPE_CHECKING
 
@@ -76,12 +77,43 @@ def add_floor(client_id: int, task: TaskSpec) -> int:
                               basePosition=[float(c[0]), float(c[1]), -0.006], physicsClientId=client_id)
 
 
+#: Yaw offsets (degrees) the following camera tries, nearest first, when walls hide the robot.
+YAW_STEPS = (0, 30, -30, 60, -60, 90, -90, 120, -120, 150, -150, 180)
+
+#: Most the following camera turns between two frames, degrees (it swings, never jumps).
+MAX_TURN = 25.0
+
+
+def camera_eye(client_id: int, camera: CameraOptions) -> np.ndarray:
+    """World position of the camera's eye (from PyBullet's own view matrix, so the conventions agree)."""
+    import pybullet as pb
+
+    view = pb.computeViewMatrixFromYawPitchRoll(list(camera.target), camera.distance, camera.yaw,
+                                                camera.pitch, 0.0, 2, physicsClientId=client_id)
+    m = np.asarray(view, float).reshape(4, 4).T  # column-major -> rows
+    return -m[:3, :3].T @ m[:3, 3]
+
+
+def hidden(client_id: int, eye: np.ndarray, points: np.ndarray, robot_uid: int) -> np.ndarray:
+    """For each point, whether the straight line from ``eye`` to it first meets a body other than
+    the robot (``robot_uid``); visual-only bodies (the floor) have no collision shape and never hide."""
+    import pybullet as pb
+
+    hits = pb.rayTestBatch([list(map(float, eye))] * len(points), [list(map(float, p)) for p in points],
+                           physicsClientId=client_id)
+    return np.array([h[0] not in (-1, robot_uid) and h[2] < 0.97 for h in hits], bool)
+
+
 class TaskFilm:
     """Captioned frames of a task's world for one animation.
 
     Building it adds the floor (:func:`add_floor`) to the world. With ``camera=None`` the camera
-    frames the whole scene (:func:`auto_camera`) and its look-at point moves ``follow`` of the way
-    from the scene's centre toward the end effector, smoothed between frames so that it never jumps.
+    frames the whole scene (:func:`auto_camera`), its look-at point moves ``follow`` of the way
+    from the scene's centre toward the robot (midway between its base and its end effector), and
+    when a wall or a cabinet stands between the camera and the robot it swings about the look-at
+    point to the nearest yaw that sees it (:data:`YAW_STEPS`; at most :data:`MAX_TURN` per frame
+    where that turn already sees it, else at once), so the robot is never hidden; the look-at point
+    is smoothed between frames.
 
     Args:
         session: whose world is rendered; its robot body is read at every frame, because the
@@ -89,7 +121,7 @@ class TaskFilm:
         task: the task whose scene is filmed (for the automatic camera and the floor).
         camera: a fixed camera, or None for the automatic one.
         width, height: image size of the automatic camera, pixels.
-        follow: see above (0 = fixed overview, 1 = follows the gripper); ignored with a fixed camera.
+        follow: see above (0 = fixed overview, 1 = follows the robot); ignored with a fixed camera.
         frame_dt: trajectory time between two frames of :meth:`trajectory`, s.
         max_frames: most frames :meth:`trajectory` renders of one trajectory.
         hold_frames: frames repeated at the end of each trajectory.
@@ -97,7 +129,7 @@ class TaskFilm:
 
     def __init__(self, session: MotionSession, task: TaskSpec, *,
                  camera: CameraOptions | None = None, width: int = 480, height: int = 360,
-                 follow: float = 0.4, frame_dt: float = 0.5, max_frames: int = 14,
+                 follow: float = 0.8, frame_dt: float = 0.5, max_frames: int = 14,
                  hold_frames: int = 2) -> None:
         self.session = session
         self.follow = follow if camera is None else 0.0
@@ -113,16 +145,36 @@ class TaskFilm:
         """The frames captured so far."""
         return self.recorder.frames
 
+    def _robot_points(self) -> np.ndarray:
+        """The end effector and the base (0.3 m up) of the robot, world frame."""
+        s = self.session
+        ee, _ = s.world.link_pose(s.body, s.ee_link)
+        q = s.world.get_q(s.body, s.base_joints[:2])  # the world's: a trajectory drives it alone
+        return np.array([ee, (q[s.base_joints[0]], q[s.base_joints[1]], 0.3)], float)
+
+    def _aim(self) -> None:
+        """Move the look-at point toward the robot and swing the yaw until the robot is in sight."""
+        s, cam = self.session, self.recorder.camera
+        pts = self._robot_points()
+        want = (1 - self.follow) * self._centre + self.follow * pts.mean(axis=0)
+        prev = self._target if self._target is not None else want
+        tgt = prev + 0.5 * (want - prev)  # smoothed: no jumps between actions
+        self._target = tgt
+        cam.target = (float(tgt[0]), float(tgt[1]), 0.4)
+        uid, cid = s.body.uid, s.world.cid
+        def clear(yaw: float) -> bool:
+            return not hidden(cid, camera_eye(cid, dataclasses.replace(cam, yaw=yaw)), pts, uid).any()
+
+        for step in YAW_STEPS:
+            if clear(cam.yaw + step):
+                turn = float(np.clip(step, -MAX_TURN, MAX_TURN))  # a swing, unless it would still hide
+                cam.yaw += turn if clear(cam.yaw + turn) else step
+                return
+
     def capture(self, caption: str, n: int = 1) -> None:
         """Render the world as it is now, ``n`` times (the copies hold the picture still)."""
         if self.follow > 0:
-            s = self.session
-            ee, _ = s.world.link_pose(s.body, s.ee_link)
-            want = (1 - self.follow) * self._centre + self.follow * np.asarray(ee, float)
-            prev = self._target if self._target is not None else want
-            tgt = prev + 0.5 * (want - prev)  # smoothed: no jumps between actions
-            self._target = tgt
-            self.recorder.camera.target = (float(tgt[0]), float(tgt[1]), 0.4)
+            self._aim()
         self.recorder.capture(caption)
         for _ in range(n - 1):
             self.recorder.frames.append(self.recorder.frames[-1])
