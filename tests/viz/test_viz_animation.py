@@ -41,3 +41,16 @@ def test_bad_animation_requests_are_clear_errors(tmp_path):
     with pytest.raises(RenderError, match="at least 16x16"):
         CameraOptions(width=4, height=4)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_held_picture_is_one_longer_gif_frame(tmp_path):
+    a = np.zeros((16, 16, 3), np.uint8)
+    b = np.full((16, 16, 3), 200, np.uint8)
+    out = write_animation([a, a.copy(), a, b], tmp_path / "held.gif", fps=10)
+    im = Image.open(out)
+    assert im.n_frames == 2
+    durations = []
+    for k in range(im.n_frames):
+        im.seek(k)
+        durations.append(im.info["duration"])
+    assert durations == [300, 100]

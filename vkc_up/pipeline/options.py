@@ -171,7 +171,7 @@ class RenderStage:
     enabled: bool = True
     animation: str = "demo.gif"
     fps: float = 10.0
-    frame_dt: float = 0.5
+    frame_dt: float = 0.75
     max_frames_per_action: int = 14
     hold_frames: int = 2
     width: int = 480

@@ -119,6 +119,19 @@ class AnimationRecorder:
         return write_animation(self.frames, path, fps)
 
 
+def _held(frames: Sequence[np.ndarray], frame_ms: float) -> tuple[list[np.ndarray], list[float]]:
+    """Runs of identical consecutive frames merged: (distinct frames, each one's duration in ms)."""
+    shown: list[np.ndarray] = []
+    durations: list[float] = []
+    for f in frames:
+        if shown and (f is shown[-1] or np.array_equal(f, shown[-1])):
+            durations[-1] += frame_ms
+        else:
+            shown.append(f)
+            durations.append(frame_ms)
+    return shown, durations
+
+
 def write_animation(frames: Sequence[np.ndarray], path: str | os.PathLike, fps: float = 10.0) -> Path:
     """Write frames as a GIF (any imageio) or MP4 (needs imageio-ffmpeg), atomically.
 
@@ -138,7 +151,9 @@ def write_animation(frames: Sequence[np.ndarray], path: str | os.PathLike, fps: 
     try:
         with atomic_target(path) as tmp:
             if suffix == ".gif":
-                imageio.mimsave(tmp, list(frames), format="GIF", duration=1000.0 / fps, loop=0)  # ms
+                # a run of identical frames (a held picture) is one GIF frame shown that much longer
+                shown, durations = _held(frames, 1000.0 / fps)
+                imageio.mimsave(tmp, shown, format="GIF", duration=durations, loop=0)  # ms
             else:
                 imageio.mimsave(tmp, list(frames), fps=fps)
     except (OSError, ValueError, RuntimeError) as err:

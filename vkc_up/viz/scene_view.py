@@ -104,6 +104,17 @@ def hidden(client_id: int, eye: np.ndarray, points: np.ndarray, robot_uid: int) 
     return np.array([h[0] not in (-1, robot_uid) and h[2] < 0.97 for h in hits], bool)
 
 
+def path_frames(q: np.ndarray, n: int) -> np.ndarray:
+    """``n`` configurations (n, dof) evenly spaced in arc length along the sampled path ``q``
+    (M, dof), its first and last sample included (evenly in samples if the path does not move)."""
+    step = np.linalg.norm(np.diff(q, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(step)])
+    if s[-1] <= 0:
+        return q[np.linspace(0, len(q) - 1, n).round().astype(int)]
+    want = np.linspace(0.0, s[-1], n)
+    return np.stack([np.interp(want, s, q[:, j]) for j in range(q.shape[1])], axis=1)
+
+
 class TaskFilm:
     """Captioned frames of a task's world for one animation.
 
@@ -129,7 +140,7 @@ class TaskFilm:
 
     def __init__(self, session: MotionSession, task: TaskSpec, *,
                  camera: CameraOptions | None = None, width: int = 480, height: int = 360,
-                 follow: float = 0.8, frame_dt: float = 0.5, max_frames: int = 14,
+                 follow: float = 0.8, frame_dt: float = 0.75, max_frames: int = 14,
                  hold_frames: int = 2) -> None:
         self.session = session
         self.follow = follow if camera is None else 0.0
@@ -180,11 +191,15 @@ class TaskFilm:
             self.recorder.frames.append(self.recorder.frames[-1])
 
     def trajectory(self, traj: Trajectory, caption: str) -> None:
-        """Frames along a timed trajectory of the robot body (every ``frame_dt`` s, at most
-        ``max_frames``), then ``hold_frames`` of its end. Leaves the body at the last sample."""
+        """Frames along a timed trajectory of the robot body (one per ``frame_dt`` s of its
+        duration, at most ``max_frames``), then ``hold_frames`` of its end. Leaves the body at the
+        last sample.
+
+        The frames are spaced evenly along the path (joint-space arc length), not in time: a
+        time-optimal trajectory spends much of its time accelerating and braking near its ends,
+        where frames even in time would show the same picture."""
         n = int(min(self.max_frames, max(2, math.ceil(traj.duration / self.frame_dt))))
-        ts = np.linspace(0.0, traj.duration, n)
-        q, *_ = traj.evaluate(ts)
+        q = path_frames(np.asarray(traj.q, float), n)
         s = self.session
         for row in q:
             s.world.set_q_array(s.body, list(traj.joint_names), row)
