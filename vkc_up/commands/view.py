@@ -74,6 +74,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _screenshot(viewer, path: str) -> int:
+    import time
+
     from PIL import Image
 
     from vkc_up.atomic_io import atomic_target
@@ -81,6 +83,10 @@ def _screenshot(viewer, path: str) -> int:
 
     with HeadlessChromium(1000, 700, timeout=60.0) as browser:
         browser.open(viewer.url)
+        time.sleep(1.0)
+        # the client's notices (software WebGL in headless Chromium) would cover the scene
+        browser.evaluate("document.head.insertAdjacentHTML('beforeend', "
+                         "'<style>.mantine-Notifications-root{display:none!important}</style>')")
         img = browser.settled_screenshot(min_wait=2.0)
     with atomic_target(path) as tmp:
         Image.fromarray(img).save(tmp, format="PNG", optimize=True)

@@ -112,6 +112,10 @@ class HeadlessChromium:
         """Navigate to ``url`` (returns when the request is sent; the page loads on its own)."""
         self._call("Page.navigate", url=url)
 
+    def evaluate(self, expression: str):
+        """The value of a JavaScript expression in the page."""
+        return self._call("Runtime.evaluate", expression=expression, returnByValue=True).get("result", {}).get("value")
+
     def screenshot(self) -> np.ndarray:
         """The page as it is drawn now: RGB (H, W, 3) uint8."""
         from PIL import Image

@@ -131,7 +131,8 @@ class RecordingViewer:
             scene.add_label(f"/markers/{k}/label", f"{m.kind} (action {m.action})", position=(0, 0, 0.1))
         cam = self.server.initial_camera
         cam.look_at = (float(c[0]), float(c[1]), 0.4)
-        cam.position = (float(c[0]) + 0.3 * ext, float(c[1]) - 0.45 * ext, 0.4 * ext)
+        # from the (+x, +y) side, as the GIF's automatic camera (the arena's cabinet opens that way)
+        cam.position = (float(c[0]) + 0.25 * ext, float(c[1]) + 0.45 * ext, 0.4 * ext)
 
     def _path(self, name: str, rows: np.ndarray, color, width: float):
         """The base's (x, y) path over the samples ``rows``, drawn just above the floor."""
