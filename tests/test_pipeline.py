@@ -212,6 +212,8 @@ def test_unwritable_output_folder(tmp_path):
     ({"animation": "sub/demo.gif"}, VkcError, "give a file name"),
     ({"backtracks": -1}, VkcError, "motion.backtracks must be a whole number >= 0"),
     ({"width": 8}, VkcError, "render.width must be a whole number >= 16"),
+    ({"record_hz": 0}, VkcError, "record.record_hz must be a finite number > 0"),
+    ({"recording": "run.rrd"}, VkcError, "give a file name ending in .npz"),
     ({"phase_budget": 5.0}, VkcError, "unknown pipeline option 'phase_budget' \\(did you mean 'phase_budget_s'"),
 ])
 def test_bad_options(tmp_path, kw, err, needle):

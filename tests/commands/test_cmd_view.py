@@ -41,3 +41,9 @@ def test_a_bad_port(capsys):
     with pytest.raises(SystemExit) as e:
         main(["view", "out", "--port", "70000"])
     assert e.value.code == 2
+
+
+def test_a_bad_time(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["view", "out", "--time", "nan"])
+    assert e.value.code == 2

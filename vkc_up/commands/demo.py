@@ -13,7 +13,8 @@ Examples::
     vkc-up demo --task drawer --robot panda          # another robot (a shipped name or ROBOT.yaml)
 
 Writes ``plan.json``, ``trajectory.json``, ``trajectory.csv``, ``summary.json`` (per-action status,
-costs, times) and ``demo.gif`` into ``--out``. Progress goes to stderr, one line per action.
+costs, times), ``recording.npz`` (for ``vkc-up view``) and ``demo.gif`` into ``--out``. Progress goes
+to stderr, one line per action.
 
 Exit status: 0 every action succeeded; 1 an action failed (its status and reason are in
 summary.json and printed); 2 bad input (one line; nothing is written): an unknown task or robot, a
@@ -75,7 +76,8 @@ def run(args: argparse.Namespace) -> int:
         state = "succeeded" if run_.success else f"FAILED: {run_.reason}"
         print(f"task {run_.task}: {sum(a.ok for a in run_.actions)}/{len(run_.actions)} actions, {state}")
         print(f"time {t.get('total', 0):.1f} s (plan {t.get('plan', 0):.1f}, motion {t.get('motion', 0):.1f}, "
-              f"timing {t.get('timing', 0):.1f}, replay {t.get('replay', 0):.1f}, render {t.get('render', 0):.1f}); "
+              f"timing {t.get('timing', 0):.1f}, replay {t.get('replay', 0):.1f}, render {t.get('render', 0):.1f}, "
+              f"record {t.get('record', 0):.1f}); "
               f"{run_.trajectory_duration_s:.1f} s of timed motion")
         print(f"outputs in {prep.out}: " + ", ".join(Path(p).name for p in run_.outputs.values()))
     return 0 if run_.success else 1

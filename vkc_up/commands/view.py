@@ -32,6 +32,16 @@ def _port(text: str) -> int:
     return value
 
 
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds, got {text[:40]!r}") from None
+    if not 0 <= value < float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text[:40]}")
+    return value
+
+
 def recording_path(out: str):
     """The recording a ``vkc-up view`` argument names: the file, or ``recording.npz`` in the folder."""
     from pathlib import Path
@@ -100,7 +110,7 @@ def register(subparsers) -> None:
     p.add_argument("out", metavar="OUT", help="a run's output folder (its recording.npz) or a recording file")
     p.add_argument("--port", type=_port, default=8080, help="port to serve on (default 8080; 0: any free)")
     p.add_argument("--host", default="127.0.0.1", help="address to serve on (default 127.0.0.1: this machine)")
-    p.add_argument("--time", type=float, default=0.0, metavar="SEC", help="trajectory time shown first (default 0)")
+    p.add_argument("--time", type=_seconds, default=0.0, metavar="SEC", help="trajectory time shown first (default 0)")
     p.add_argument("--screenshot", default=None, metavar="PNG",
                    help="instead of serving: draw the page at --time in headless Chromium, save it, exit")
     p.set_defaults(func=run)

@@ -77,7 +77,8 @@ def _limits(session: MotionSession, names: Sequence[str], opts: PipelineOptions)
 
 
 class _Executor:
-    """Mirrors the planned actions in the execution world: timing, replay, frames, chain changes."""
+    """Mirrors the planned actions in the execution world: timing, replay, frames, the recording
+    (with an output folder), chain changes."""
 
     def __init__(self, task: TaskSpec, opts: PipelineOptions, record: bool = False) -> None:
         from vkc_up.motion.session import MotionSession
