@@ -84,8 +84,6 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _screenshot(viewer, path: str) -> int:
-    import time
-
     from PIL import Image
 
     from vkc_up.atomic_io import atomic_target
@@ -93,7 +91,6 @@ def _screenshot(viewer, path: str) -> int:
 
     with HeadlessChromium(1000, 700, timeout=60.0) as browser:
         browser.open(viewer.url)
-        time.sleep(1.0)
         # the client's notices (software WebGL in headless Chromium) would cover the scene
         browser.evaluate("document.head.insertAdjacentHTML('beforeend', "
                          "'<style>.mantine-Notifications-root{display:none!important}</style>')")

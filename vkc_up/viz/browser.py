@@ -109,8 +109,15 @@ class HeadlessChromium:
                 return msg.get("result", {})
 
     def open(self, url: str) -> None:
-        """Navigate to ``url`` (returns when the request is sent; the page loads on its own)."""
+        """Navigate to ``url`` and wait until its document has loaded (its scripts then keep
+        drawing on their own)."""
         self._call("Page.navigate", url=url)
+        deadline = time.monotonic() + self.timeout
+        check = f"document.readyState === 'complete' && location.href === {json.dumps(url)}"
+        while not self.evaluate(check):
+            if time.monotonic() > deadline:
+                raise BrowserError(f"{url} did not load within {self.timeout:g} s")
+            time.sleep(0.1)
 
     def evaluate(self, expression: str):
         """The value of a JavaScript expression in the page."""

@@ -154,10 +154,19 @@ class Recording:
             arrays[f"mesh_{k}"] = np.frombuffer(data, np.uint8)
         try:
             with atomic_target(path) as tmp:
-                np.savez_compressed(tmp, **arrays)
+                _write_npz(tmp, arrays)
         except OSError as err:
             raise RecordingError(f"cannot write recording {path}: {err.strerror or err}") from None
         return path
+
+
+def _write_npz(path: str, arrays: Mapping[str, np.ndarray]) -> None:
+    """An ``.npz`` that :func:`numpy.load` reads, deflated at level 1: meshes of a few MB compress
+    about as well as at NumPy's default level, in a fraction of the time."""
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1) as zf:
+        for name, arr in arrays.items():
+            with zf.open(f"{name}.npy", "w", force_zip64=True) as fh:
+                np.lib.format.write_array(fh, np.asanyarray(arr), allow_pickle=False)
 
 
 def read_recording(path: str | os.PathLike) -> Recording:

@@ -49,7 +49,9 @@ def require_viser():
 
 
 def _rgb(rgba) -> tuple[int, int, int]:
-    return tuple(int(round(255 * float(c))) for c in rgba[:3])
+    """0..255 colour; pure white (a mesh whose colour is in a texture) a light grey, to be seen."""
+    rgb = tuple(int(round(255 * float(c))) for c in rgba[:3])
+    return (215, 215, 220) if rgb == (255, 255, 255) else rgb
 
 
 def _wxyz(xyzw: np.ndarray) -> np.ndarray:
@@ -153,8 +155,7 @@ class RecordingViewer:
         mesh = _mesh(self.rec, node)
         if mesh is None:
             return None
-        if node.shape == "mesh" and getattr(mesh.visual, "kind", None) is not None:
-            return scene.add_mesh_trimesh(name, mesh)
+        # one colour per shape, the URDF's (textures are not embedded in a recording)
         return scene.add_mesh_simple(name, np.asarray(mesh.vertices, np.float32),
                                      np.asarray(mesh.faces, np.uint32), color=color)
 
