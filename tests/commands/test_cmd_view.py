@@ -47,3 +47,41 @@ def test_a_bad_time(capsys):
     with pytest.raises(SystemExit) as e:
         main(["view", "out", "--time", "nan"])
     assert e.value.code == 2
+
+
+@pytest.mark.slow
+def test_serves_until_ctrl_c(tmp_path):
+    """The command prints its URL, the URL serves viser's page, and Ctrl-C ends the process."""
+    import signal
+    import subprocess
+    import threading
+    import urllib.request
+
+    from tests.viz.conftest import drive
+    from vkc_up.domains.generators import drawer
+    from vkc_up.motion.session import MotionSession
+    from vkc_up.viz.recording import RunRecorder
+
+    pytest.importorskip("viser")
+    with MotionSession(drawer()) as s:
+        traj, limits = drive(s)
+        rec = RunRecorder(s, limits)
+        rec.trajectory(traj, 1, "(drive)")
+        rec.finish([(1, "(drive)", "ok", "")], True, "").write(tmp_path / "recording.npz")
+    proc = subprocess.Popen([sys.executable, "-m", "vkc_up.cli", "view", str(tmp_path), "--port", "0"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    watchdog = threading.Timer(90.0, proc.kill)  # a hung start fails the test, never hangs it
+    watchdog.start()
+    try:
+        line = proc.stdout.readline()  # the command prints its first line once it serves
+        assert line.startswith("viewing drawer"), line + proc.stderr.read()
+        url = line.split(" at ")[1].split()[0]
+        with urllib.request.urlopen(url, timeout=30) as r:
+            assert r.status == 200 and b"<html" in r.read(2000)
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=30) == 0
+    finally:
+        watchdog.cancel()
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()

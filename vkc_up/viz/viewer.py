@@ -76,6 +76,24 @@ def _mesh(rec: Recording, node: Node):
     return mesh
 
 
+@contextlib.contextmanager
+def _interrupt_deferred():
+    """Hold a Ctrl-C (SIGINT) back for the block, in the main thread; yields a list that holds a
+    True if one came. viser starts a non-daemon server thread inside its constructor: an interrupt
+    landing there would leave a server nobody can stop, and the process would never exit."""
+    import signal
+
+    hit: list[bool] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield hit
+        return
+    old = signal.signal(signal.SIGINT, lambda *_: hit.append(True))
+    try:
+        yield hit
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
 class RecordingViewer:
     """A viser server playing one recording (see the module docstring).
 
@@ -91,22 +109,30 @@ class RecordingViewer:
     def __init__(self, rec: Recording, host: str = "127.0.0.1", port: int = 8080, start: float = 0.0) -> None:
         viser = require_viser()
         self.rec = rec
-        try:
-            with contextlib.redirect_stdout(io.StringIO()):  # viser's banner: the command prints the URL
-                self.server = viser.ViserServer(host=host, port=port, verbose=False)
-        except OSError as err:
-            raise ViewerError(f"cannot serve on {host}:{port}: {err.strerror or err}") from None
-        self.host, self.port = host, self.server.get_port()
         self._lock = threading.Lock()
         self._shown = -1
         self._action = -1
         self._stop = threading.Event()
-        self.server.scene.set_up_direction("+z")
-        self._build_scene()
-        self._build_gui()
-        self.seek(start)
         self._thread = threading.Thread(target=self._play_loop, name="vkc-view-play", daemon=True)
-        self._thread.start()
+        with _interrupt_deferred() as interrupted:
+            try:
+                with contextlib.redirect_stdout(io.StringIO()):  # viser's banner: the command prints the URL
+                    self.server = viser.ViserServer(host=host, port=port, verbose=False)
+            except OSError as err:
+                raise ViewerError(f"cannot serve on {host}:{port}: {err.strerror or err}") from None
+            try:  # the server's thread keeps the process alive: stop it on any failure
+                self.host, self.port = host, self.server.get_port()
+                self.server.scene.set_up_direction("+z")
+                self._build_scene()
+                self._build_gui()
+                self.seek(start)
+                self._thread.start()
+            except BaseException:
+                self.close()
+                raise
+        if interrupted:
+            self.close()
+            raise KeyboardInterrupt
 
     @property
     def url(self) -> str:
@@ -290,5 +316,6 @@ class RecordingViewer:
     def close(self) -> None:
         """Stop playback and the server."""
         self._stop.set()
-        self._thread.join(timeout=2.0)
+        if self._thread.is_alive():
+            self._thread.join(timeout=2.0)
         self.server.stop()
