@@ -53,7 +53,7 @@ def write_rrd(rec, path: Path) -> None:
     """The recording in Rerun's types, saved to ``path`` (see the module docstring)."""
     import rerun as rr
 
-    from vkc_up.viz.viewer import _mesh
+    from vkc_up.viz.viewer import shape_mesh
 
     stream = rr.RecordingStream("vkc_up_run")
     stream.save(str(path))
@@ -65,7 +65,7 @@ def write_rrd(rec, path: Path) -> None:
         elif node.shape == "sphere":
             geom = rr.Ellipsoids3D(half_sizes=[[node.size[0]] * 3], colors=[color], fill_mode="solid")
         else:
-            mesh = _mesh(rec, node)
+            mesh = shape_mesh(rec, node)
             if mesh is None:
                 continue
             geom = rr.Mesh3D(vertex_positions=mesh.vertices, triangle_indices=mesh.faces, albedo_factor=color)

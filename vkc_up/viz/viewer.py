@@ -58,7 +58,7 @@ def _wxyz(xyzw: np.ndarray) -> np.ndarray:
     return np.array([xyzw[3], xyzw[0], xyzw[1], xyzw[2]], float)
 
 
-def _mesh(rec: Recording, node: Node):
+def shape_mesh(rec: Recording, node: Node):
     """The trimesh of a node drawn as a mesh (cylinders and capsules too: z-axis, as in URDF);
     None if its file cannot be read."""
     import trimesh
@@ -178,7 +178,7 @@ class RecordingViewer:
             return scene.add_box(name, color=color, dimensions=node.size)
         if node.shape == "sphere":
             return scene.add_icosphere(name, radius=node.size[0], color=color)
-        mesh = _mesh(self.rec, node)
+        mesh = shape_mesh(self.rec, node)
         if mesh is None:
             return None
         # one colour per shape, the URDF's (textures are not embedded in a recording)
