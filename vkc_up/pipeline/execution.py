@@ -213,6 +213,17 @@ class _Executor:
             rec.first_collision = rep.summary()
         return rep
 
+    def recording(self, run: TaskRun):
+        """The run's :class:`~vkc_up.viz.recording.Recording` with its actions' outcomes (None when
+        not recording); the time it takes is added to ``record_time``."""
+        if self.recorder is None:
+            return None
+        t0 = time.perf_counter()
+        out = self.recorder.finish([(r.index, r.action, r.status, r.reason) for r in run.actions],
+                                   run.success, run.reason)
+        self.record_time += time.perf_counter() - t0
+        return out
+
     def close(self) -> None:
         self.session.close()
 
@@ -249,15 +260,11 @@ def execute(prep: Prepared) -> TaskRun:
         run.times = {"plan": prep.plan_time_s, "motion": t_motion, "timing": t_timing,
                      "replay": executor.replay_time, "render": executor.render_time}
         if prep.out is not None:
-            t_w = time.perf_counter()
-            recording = None
-            if executor.recorder is not None:
-                recording = executor.recorder.finish(
-                    [(r.index, r.action, r.status, r.reason) for r in run.actions], run.success, run.reason)
-            run.times["record"] = before = executor.record_time + time.perf_counter() - t_w
+            recording = executor.recording(run)
+            run.times["record"] = executor.record_time
             t_w = time.perf_counter()
             write_outputs(run, prep, executor.film, recording)  # adds the recording's write to "record"
-            run.times["render"] += time.perf_counter() - t_w - (run.times["record"] - before)
+            run.times["render"] += time.perf_counter() - t_w - (run.times["record"] - executor.record_time)
         run.times["total"] = prep.plan_time_s + (time.perf_counter() - t_start)
         if prep.out is not None:
             write_summary(run, prep.out)
