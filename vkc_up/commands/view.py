@@ -1,7 +1,8 @@
 """``vkc-up view OUT``: play a run's recording in the browser (viser, offline, on localhost).
 
 ``OUT`` is a run's output folder (its ``recording.npz``, which ``vkc-up demo`` writes) or a
-recording file. The command serves the viewer, prints its URL and runs until interrupted (Ctrl-C).
+recording file. The command serves the viewer, prints its URL (viser takes the next free port when
+``--port`` is taken) and runs until interrupted (Ctrl-C).
 
 Examples::
 
