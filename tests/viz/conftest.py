@@ -1,6 +1,8 @@
 """A small real recording for the recording and viewer tests: the drawer task's execution world
 (:class:`~vkc_up.motion.session.MotionSession`) with its robot driven 1.5 m along +x by a TOPPRA
-trajectory, sampled by :class:`~vkc_up.viz.recording.RunRecorder` (no motion planning: fast)."""
+trajectory, sampled by :class:`~vkc_up.viz.recording.RunRecorder` (no motion planning: fast). The
+drive runs the base into a table: the replay's contacts become the recording's markers, and the
+action is recorded as failed in the replay, as the pipeline would."""
 
 from __future__ import annotations
 
@@ -26,17 +28,19 @@ def drive(session, dx: float = DRIVE):
 
 @pytest.fixture(scope="module")
 def drawer_recording(tmp_path_factory):
-    """(recording written and read back, its path, the base's start x)."""
+    """(recording written and read back, its path, the base's start x, the replay report)."""
     from vkc_up.domains.generators import drawer
     from vkc_up.motion.session import MotionSession
+    from vkc_up.timing import ReplayOptions, replay
     from vkc_up.viz.recording import RunRecorder, read_recording
 
     with MotionSession(drawer()) as s:
         traj, limits = drive(s)
         x0 = s.vkc.q["virtual_base_x"]
+        report = replay(s.world, "vkc", traj, options=ReplayOptions(max_reported=3))
         rec = RunRecorder(s, limits, rate_hz=10.0)
         rec.still(0)
-        rec.trajectory(traj, 1, "(drive)")
-        out = rec.finish([(1, "(drive)", "ok", "")], True, "")
+        rec.trajectory(traj, 1, "(drive)", report.collisions)
+        out = rec.finish([(1, "(drive)", "failed", report.summary())], False, "action 1 (drive) failed")
     path = out.write(tmp_path_factory.mktemp("rec") / "recording.npz")
-    return read_recording(path), path, x0
+    return read_recording(path), path, x0, report

@@ -29,7 +29,7 @@ def _robot_pixels(shown: np.ndarray, hidden: np.ndarray) -> np.ndarray:
 def test_the_browser_draws_the_robot_where_the_timeline_puts_it(drawer_recording):
     from vkc_up.viz.viewer import RecordingViewer
 
-    rec, _, _ = drawer_recording
+    rec, _, _, _ = drawer_recording
     viewer = RecordingViewer(rec, port=0, start=0.0)
     shots = {}
     try:
