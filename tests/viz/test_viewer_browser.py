@@ -3,7 +3,8 @@
 in it, and the robot elsewhere at another time of the timeline.
 
 The robot's pixels are the difference between a screenshot with the robot shown and one with it
-hidden (same time, same camera), on the 3D canvas left of the control panel."""
+hidden (same camera), on the 3D canvas left of the control panel; in this recording only the robot
+moves, so one screenshot without it serves both times."""
 
 from __future__ import annotations
 
@@ -31,21 +32,18 @@ def test_the_browser_draws_the_robot_where_the_timeline_puts_it(drawer_recording
 
     rec, _, _, _ = drawer_recording
     viewer = RecordingViewer(rec, port=0, start=0.0)
-    shots = {}
     try:
         with HeadlessChromium(800, 560, timeout=90.0) as browser:
             browser.open(viewer.url)
-            for t in (0.0, rec.duration):
-                viewer.seek(t)
-                viewer.set_robot_visible(True)
-                shots[t, True] = browser.settled_screenshot(min_wait=2.0 if t == 0 else 0.5)
-                viewer.set_robot_visible(False)
-                shots[t, False] = browser.settled_screenshot(min_wait=0.5)
+            start = browser.settled_screenshot(min_wait=2.0)
+            viewer.seek(rec.duration)
+            end = browser.settled_screenshot(min_wait=0.5)
+            viewer.set_robot_visible(False)
+            empty = browser.settled_screenshot(min_wait=0.5)
     finally:
         viewer.close()
-    start = shots[0.0, True]
     assert start.std() > 10, "the page is blank"
-    masks = [_robot_pixels(shots[t, True], shots[t, False]) for t in (0.0, rec.duration)]
+    masks = [_robot_pixels(shot, empty) for shot in (start, end)]
     for m in masks:
         assert m.sum() > 300, f"the robot covers only {m.sum()} pixels"
     (y0, x0), (y1, x1) = (np.argwhere(m).mean(axis=0) for m in masks)
