@@ -1,6 +1,7 @@
 """vkc_up.viz.viewer in a real browser: headless Chromium (SwiftShader WebGL) opens the page that
 :class:`~vkc_up.viz.viewer.RecordingViewer` serves, and screenshots show the scene drawn, the robot
-in it, and the robot elsewhere at another time of the timeline.
+in it, and the robot elsewhere at another time of the timeline; the page requests nothing from
+outside.
 
 The robot's pixels are the difference between a screenshot with the robot shown and one with it
 hidden (same camera), on the 3D canvas left of the control panel; in this recording only the robot
@@ -43,6 +44,9 @@ def test_the_browser_draws_the_robot_where_the_timeline_puts_it(drawer_recording
     finally:
         viewer.close()
     assert start.std() > 10, "the page is blank"
+    # offline: the page fetched nothing but from the viewer itself (or inline data)
+    assert browser.requests and all(u.startswith((viewer.url, "data:", "blob:")) for u in browser.requests), \
+        browser.requests
     masks = [_robot_pixels(shot, empty) for shot in (start, end)]
     for m in masks:
         assert m.sum() > 300, f"the robot covers only {m.sum()} pixels"

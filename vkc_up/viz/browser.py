@@ -67,6 +67,8 @@ class HeadlessChromium:
                                       start_new_session=True)
         self._ws = None
         self._id = 0
+        #: URLs the page requested since :meth:`open` (seen while waiting for command answers).
+        self.requests: list[str] = []
         try:
             self._connect()
         except BaseException:
@@ -103,6 +105,10 @@ class HeadlessChromium:
                 msg = json.loads(self._ws.recv(timeout=left))
             except TimeoutError:
                 continue
+            if "method" in msg:  # an event: keep the page's requests
+                if msg["method"] == "Network.requestWillBeSent":
+                    self.requests.append(msg["params"]["request"]["url"])
+                continue
             if msg.get("id") == self._id:
                 if "error" in msg:
                     raise BrowserError(f"Chromium: {method}: {msg['error'].get('message')}")
@@ -111,6 +117,8 @@ class HeadlessChromium:
     def open(self, url: str) -> None:
         """Navigate to ``url`` and wait until its document has loaded (its scripts then keep
         drawing on their own)."""
+        self._call("Network.enable")
+        self.requests = []
         self._call("Page.navigate", url=url)
         deadline = time.monotonic() + self.timeout
         check = f"document.readyState === 'complete' && location.href === {json.dumps(url)}"
