@@ -58,7 +58,7 @@ def test_serves_until_ctrl_c(tmp_path):
     import urllib.request
 
     from tests.viz.conftest import drive
-    from vkc_up.domains.generators import drawer
+    from vkc_up.scene.generators import drawer
     from vkc_up.motion.session import MotionSession
     from vkc_up.viz.recording import RunRecorder
 

@@ -29,7 +29,7 @@ def drive(session, dx: float = DRIVE):
 @pytest.fixture(scope="module")
 def drawer_recording(tmp_path_factory):
     """(recording written and read back, its path, the base's start x, the replay report)."""
-    from vkc_up.domains.generators import drawer
+    from vkc_up.scene.generators import drawer
     from vkc_up.motion.session import MotionSession
     from vkc_up.timing import ReplayOptions, replay
     from vkc_up.viz.recording import RunRecorder, read_recording

@@ -100,6 +100,14 @@ class Contact:
         return f"{self.a} <-> {self.b} ({self.distance * 1000:.1f} mm)"
 
 
+def describe_contacts(contacts: Sequence[Contact], limit: int = 3) -> str:
+    """At most ``limit`` contacts, deepest first, and how many more: a reason stays one short line
+    however many pairs collide."""
+    shown = sorted(contacts, key=lambda c: c.distance)[:limit]
+    more = len(contacts) - len(shown)
+    return "; ".join(map(str, shown)) + (f"; and {more} more" if more > 0 else "")
+
+
 @dataclass
 class Body:
     """A body loaded into the world, with its link and joint tables (indices stay inside this class).
