@@ -16,16 +16,17 @@ import pytest
 import vkc_up
 from vkc_up.domains.generators import drawer
 from vkc_up.errors import MotionError, PlanningError, TaskSpecError, TimingError, VkcError
+from vkc_up.motion.budget import MotionBudget
 from vkc_up.pipeline import MotionStage, PipelineOptions, check_output_dir, prepare, run_task, state_error
 
 SMALL = dict(width=96, height=72, max_frames_per_action=3, hold_frames=1)
-BUDGET_S = 30.0  # per attempt of an action; seeded runs here need a fraction of it
+BUDGET = 180_000  # evaluations per attempt of an action; seeded runs here need a fraction of it
 
 
 @pytest.fixture(scope="module")
 def drawer_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("drawer")
-    return run_task("drawer", seed=0, out=out, phase_budget_s=BUDGET_S, **SMALL), out
+    return run_task("drawer", seed=0, out=out, evaluations=BUDGET, **SMALL), out
 
 
 @pytest.mark.slow
@@ -83,7 +84,7 @@ def test_arena_end_to_end():
     the cabinet door is closed, the cube lies on a shelf inside the cabinet and the stick is back on
     its table."""
     task = vkc_up.get_task("arena")
-    run = run_task(task, seed=0, out=None, render=False, phase_budget_s=BUDGET_S)
+    run = run_task(task, seed=0, out=None, render=False, evaluations=BUDGET)
     assert run.success, run.reason
     assert len(run.actions) == 10 and [a.status for a in run.actions] == ["ok"] * 10
     for a in run.actions:
@@ -119,7 +120,7 @@ def test_drawer_through_the_other_pipelines(encoding, motion, seed, kinds):
     through the trajopt back-end: every action timed, verified, replayed without a collision, and the
     drawer out at its goal (0.6 m) in the execution world."""
     run = run_task("drawer", encoding=encoding, motion=motion, seed=seed, out=None, render=False,
-                   phase_budget_s=BUDGET_S)
+                   evaluations=BUDGET)
     assert run.success, run.reason
     assert [a.kind for a in run.actions] == kinds and all(a.ok for a in run.actions)
     for a in run.actions:
@@ -188,9 +189,11 @@ def test_unwritable_output_folder(tmp_path):
     ({"attempts": 0}, VkcError, "attempts must be a whole number >= 1"),
     ({"animation": "demo.avi"}, VkcError, "use a .gif or .mp4"),
     ({"animation": "sub/demo.gif"}, VkcError, "give a file name"),
-    ({"backtracks": -1}, VkcError, "motion.backtracks must be a whole number >= 0"),
+    ({"backtracks": -1}, VkcError, "motion.budget.backtracks must be a whole number >= 0"),
     ({"width": 8}, VkcError, "render.width must be a whole number >= 16"),
-    ({"phase_budget": 5.0}, VkcError, "unknown pipeline option 'phase_budget' \\(did you mean 'phase_budget_s'"),
+    ({"evaluation": 5}, VkcError, "unknown pipeline option 'evaluation' \\(did you mean 'evaluations'"),
+    ({"evaluations": 0}, VkcError, "motion.budget.evaluations must be a whole number >= 1"),
+    ({"time_limit_s": -1.0}, VkcError, "motion.budget.time_limit_s must be a finite number > 0"),
 ])
 def test_bad_options(tmp_path, kw, err, needle):
     with pytest.raises(err, match=needle):
@@ -199,14 +202,14 @@ def test_bad_options(tmp_path, kw, err, needle):
 
 
 def test_flat_overrides_reach_their_groups():
-    o = PipelineOptions().with_overrides(motion="trajopt", timing="ruckig", phase_budget_s=5.0, render=False,
+    o = PipelineOptions().with_overrides(motion="trajopt", timing="ruckig", evaluations=30_000, render=False,
                                          replay_tolerance=2e-3, width=96, seed=3)
-    assert (o.motion.backend, o.timing.method, o.motion.phase_budget_s, o.seed) == ("trajopt", "ruckig", 5.0, 3)
+    assert (o.motion.backend, o.timing.method, o.motion.budget.evaluations, o.seed) == ("trajopt", "ruckig", 30_000, 3)
     assert not o.render.enabled and o.render.width == 96 and o.replay.tolerance == 2e-3 and o.replay.enabled
     # a whole group replaces the group; flat names then apply on top of it
-    o2 = o.with_overrides(motion=MotionStage(attempts=5), budget_growth=2.0)
-    assert (o2.motion.backend, o2.motion.attempts, o2.motion.budget_growth) == ("rrt", 5, 2.0)
-    assert o.motion.attempts == MotionStage().attempts  # the original is untouched
+    o2 = o.with_overrides(motion=MotionStage(budget=MotionBudget(attempts=5)), growth=2.0)
+    assert (o2.motion.backend, o2.motion.budget.attempts, o2.motion.budget.growth) == ("rrt", 5, 2.0)
+    assert o.motion.budget.attempts == MotionStage().budget.attempts  # the original is untouched
 
 
 def test_a_flat_value_where_a_group_belongs(tmp_path):
@@ -237,7 +240,7 @@ def test_articulated_place_settles_within_the_joint_goal_tolerance():
     task = drawer()
     s = MotionSession(task, world_options=world_options(PipelineOptions()))
     try:
-        runner = ActionRunner(s, MotionOptions(strict=False, phase_budget_s=BUDGET_S), seed=0)
+        runner = ActionRunner(s, MotionOptions(strict=False, budget=MotionBudget(evaluations=BUDGET)), seed=0)
         assert runner.execute("(pick-vkc drawer0 drawer0_closed vkc)",
                               next_action="(place-vkc drawer0 drawer0_opened vkc)").success
         action = "(place-vkc drawer0 drawer0_opened vkc)"

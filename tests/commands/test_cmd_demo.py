@@ -47,7 +47,7 @@ def test_demo_drawer_json(tmp_path, capsys):
     and stage on stderr, the output files."""
     out = tmp_path / "d"
     code, stdout, err = run(["demo", "--task", "drawer", "--timing", "ruckig", "--no-render", "--json",
-                             "--budget", "30", "--out", str(out)], capsys)
+                             "--budget", "180000", "--out", str(out)], capsys)
     doc = json.loads(stdout)
     assert code == 0, doc["reason"]
     assert doc["success"] and doc["timing"] == "ruckig" and doc["encoding"] == "vkc"
@@ -65,7 +65,7 @@ def test_demo_drawer_json(tmp_path, capsys):
 def test_demo_runs_a_task_with_another_robot(tmp_path, capsys):
     out = tmp_path / "p"
     code, stdout, err = run(["demo", "--task", "drawer", "--robot", "panda", "--no-render", "--json",
-                             "--budget", "30", "--out", str(out)], capsys)
+                             "--budget", "180000", "--out", str(out)], capsys)
     doc = json.loads(stdout)
     assert code == 0, doc["reason"]
     assert all(a["verified"] and a["replay_collisions"] == 0 for a in doc["actions"])
@@ -77,7 +77,7 @@ def test_demo_exit_1_names_the_failed_action(tmp_path, capsys, task_files):
     actions with the failure's stage and reason; the one timed segment is still written."""
     out = tmp_path / "d"
     task = task_files.write(task_files.unreachable_place(), "high_shelf.yaml")
-    code, stdout, err = run(["demo", "--task", task, "--no-render", "--json", "--budget", "5",
+    code, stdout, err = run(["demo", "--task", task, "--no-render", "--json", "--budget", "30000",
                              "--out", str(out)], capsys)
     assert code == 1, err
     summary = json.loads((out / "summary.json").read_text())

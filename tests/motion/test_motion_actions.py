@@ -10,6 +10,7 @@ import dataclasses
 
 import pytest
 
+from vkc_up.motion.budget import MotionBudget
 from vkc_up.domains.generators import door, drawer
 from vkc_up.errors import MotionError
 from vkc_up.motion.actions import ActionRunner, MotionOptions, parse_action
@@ -38,7 +39,7 @@ def _plan(task):
 def test_reach_and_open_is_dense_collision_free_with_closed_chain(gen, recheck_opening):
     task = gen()
     with MotionSession(task) as s:
-        runner = ActionRunner(s, MotionOptions(phase_budget_s=120.0), seed=0)
+        runner = ActionRunner(s, MotionOptions(budget=MotionBudget(evaluations=720_000)), seed=0)
         results = runner.execute_plan(_plan(task))
         assert [r.success for r in results] == [True, True], [r.reason for r in results]
         pick, place = results
@@ -89,7 +90,7 @@ def test_unreachable_grasp_5m_above_floor():
     task = dataclasses.replace(task, objects=(high,))
     with MotionSession(task) as s:
         before = _snapshot(s)
-        runner = ActionRunner(s, MotionOptions(phase_budget_s=2.0, lookahead=False))
+        runner = ActionRunner(s, MotionOptions(budget=MotionBudget(evaluations=12_000), lookahead=False))
         with pytest.raises(MotionError, match=r"\(pick-vkc drawer0 drawer0_closed vkc\): no IK"):
             runner.execute("(pick-vkc drawer0 drawer0_closed vkc)")
         assert _snapshot(s) == before
@@ -112,7 +113,7 @@ def test_start_in_collision():
     with MotionSession(task, base=(1.0, 2.5, 0.0)) as s:  # the robot starts inside table0
         assert s.world.in_collision()
         before = _snapshot(s)
-        runner = ActionRunner(s, MotionOptions(phase_budget_s=3.0, lookahead=False))
+        runner = ActionRunner(s, MotionOptions(budget=MotionBudget(evaluations=18_000), lookahead=False))
         with pytest.raises(MotionError, match=r"pick-vkc drawer0 .*start in collision"):
             runner.execute("(pick-vkc drawer0 drawer0_closed vkc)")
         assert _snapshot(s) == before

@@ -68,7 +68,7 @@ def test_blocked_by_obstacle_reports_value_reached(chain):
     assert not w.in_collision()  # the start is free: the post blocks the way, not the start
     res = follow_object_joint(w, b, ["j1", "j2", "j3"], "obj", 0.3, "tip",
                               rng=np.random.default_rng(0),
-                              options=ContinuationOptions(time_budget_s=120.0, perturbations=3))
+                              options=ContinuationOptions(max_evaluations=720_000, perturbations=3))
     assert not res.success
     assert "cannot advance obj" in res.reason and "post" in res.reason, res.reason
     assert 0.0 < res.reached < 0.2

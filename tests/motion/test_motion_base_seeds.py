@@ -12,6 +12,7 @@ import pytest
 
 from vkc_up.kinematics import se3
 from vkc_up.motion.actions import ActionRunner
+from vkc_up.motion.budget import MotionBudget
 from vkc_up.motion.base_seeds import BaseSeeder, make_seeder, robot_reach
 from vkc_up.motion.ik import IKOptions, IKTarget, solve_ik
 from vkc_up.motion.options import MotionOptions
@@ -70,7 +71,7 @@ def test_unreachable_target_fails_with_one_short_line_and_details():
         seeder, why = make_seeder(s, s.robot_joints, grasp_target(s, runner), np.random.default_rng(0))
         assert why.startswith("no collision-free base pose reaches")
         assert seeder.stats.closest_m > seeder.stats.reach_m
-        res = runner.execute("(pick-vkc cube top vkc)", budget_s=10.0, strict=False)
+        res = runner.execute("(pick-vkc cube top vkc)", evaluations=60_000, strict=False)
         assert not res.success
         assert "\n" not in res.reason and len(res.reason) < 250, res.reason
         assert "no collision-free base pose reaches" in res.reason and "closest" in res.reason
@@ -95,7 +96,7 @@ def test_failed_ik_reason_counts_causes_and_keeps_details():
 @pytest.mark.slow
 def test_pick_without_base_poses_succeeds():
     with MotionSession(table_scene(cube_xy=(0.65, 0.0))) as s:
-        res = ActionRunner(s, seed=0).execute("(pick-vkc cube top vkc)", budget_s=60.0, strict=False)
+        res = ActionRunner(s, seed=0).execute("(pick-vkc cube top vkc)", evaluations=360_000, strict=False)
         assert res.success, res.reason
         assert res.details["base_seeds"]["seeds"] >= 1
 
@@ -121,7 +122,7 @@ def box_tables_scene() -> TaskSpec:
 
 def fixed_counts() -> MotionOptions:
     """Fixed IK restarts and RRT checks under a wall budget no loaded machine reaches."""
-    return replace(MotionOptions(), phase_budget_s=300.0, ik=IKOptions(restarts=60),
+    return replace(MotionOptions(), budget=MotionBudget(evaluations=1_800_000), ik=IKOptions(restarts=60),
                    rrt=RRTOptions(range=1.0, max_checks=20000))
 
 

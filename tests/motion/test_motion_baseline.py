@@ -8,6 +8,7 @@ import dataclasses
 import numpy as np
 import pytest
 
+from vkc_up.motion.budget import MotionBudget
 from vkc_up.domains.generators import arena, door
 from vkc_up.errors import MotionError
 from vkc_up.motion.actions import ActionRunner, MotionOptions
@@ -37,7 +38,7 @@ def _spec_base_grasp(s, runner, state: str) -> dict[str, float]:
         s.world.set_q(s.body, base)
         xyz, quat = runner.grasp_target(obj)
         r = solve_ik(s.world, s.body, s.arm_joints, IKTarget(s.ee_link, xyz, quat),
-                     rng=np.random.default_rng(0), options=IKOptions(restarts=200, time_budget_s=None))
+                     rng=np.random.default_rng(0), options=IKOptions(restarts=200))
     finally:
         s.restore_acm(acm)
         s.world.set_q(s.body, saved)
@@ -51,7 +52,7 @@ def test_conventional_move_then_open_with_fixed_base():
     arm grasp), and the ``open`` after it moves the arm alone, the base where ``move`` left it."""
     task = _door(0.25)
     with MotionSession(task) as s:
-        runner = ActionRunner(s, MotionOptions(phase_budget_s=60.0), seed=1)
+        runner = ActionRunner(s, MotionOptions(budget=MotionBudget(evaluations=360_000)), seed=1)
         q = _spec_base_grasp(s, runner, "closed")
         runner.baseline.presampled = {"base_door_north_closed": [(q, [])]}
         move = runner.execute("(move base_start base_door_north_closed)")
@@ -83,7 +84,7 @@ def test_conventional_bad_input():
 def test_rigid_pick_and_place_on_the_extended_chain():
     task = arena()
     with MotionSession(task, base=(1.2, 1.0, 0.0)) as s:
-        runner = ActionRunner(s, MotionOptions(phase_budget_s=120.0), seed=2)
+        runner = ActionRunner(s, MotionOptions(budget=MotionBudget(evaluations=720_000)), seed=2)
         pick = runner.execute("(pick-vkc stick0 loc_on_table1 vkc)")
         assert pick.success and s.vkc.attached == ["stick0"]
         # the held stick now moves with the chain: its tip is the stick's base link

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from vkc_up.motion.budget import MotionBudget
 from vkc_up.domains.generators import door
 from vkc_up.motion.actions import MotionOptions
 from vkc_up.motion.session import MotionSession
@@ -26,7 +27,7 @@ PLAN = ["(pick-vkc door_north door_north_closed vkc)", "(place-vkc door_north do
 def test_door_opens_to_1_5_rad(motion, recheck_opening):
     task = door()
     with MotionSession(task, base=START) as s:
-        runner = make_runner(s, motion, MotionOptions(phase_budget_s=120.0, strict=False), seed=3)
+        runner = make_runner(s, motion, MotionOptions(budget=MotionBudget(evaluations=720_000), strict=False), seed=3)
         pick, place = runner.execute_plan(PLAN)
         assert pick.success and place.success, (pick.reason, place.reason)
         assert s.state().object_joints["door_north"]["door_north_door_joint"] == pytest.approx(1.5, abs=1e-2)

@@ -72,7 +72,7 @@ def test_joint_limits_enforced(kuka_world):
     w.set_q_array(b, names, [0.4, 0.9, 0.3, 0.6, 0.2, 0.8, 0.0])
     pos, orn = w.link_pose(b, EE)
     start = np.array([0, 0, 0, -1.2, 0, 0, 0])
-    opts = IKOptions(restarts=30, time_budget_s=None)  # a fixed number of seeds, no wall clock
+    opts = IKOptions(restarts=30)  # a fixed number of seeds, no wall clock
     w.set_q_array(b, names, start)
     free = solve_ik(w, b, names, IKTarget(EE, pos, orn), rng=np.random.default_rng(2), options=opts)
     assert free.success and free.q["lbr_iiwa_joint_4"] < 0, free.reason

@@ -9,10 +9,11 @@ import numpy as np
 import pytest
 
 import vkc_up
+from vkc_up.motion.budget import MotionBudget
 from vkc_up.domains.generators import drawer
 from vkc_up.errors import MotionError
 from vkc_up.motion import tool_use
-from vkc_up.motion.actions import ActionRunner, MotionOptions, PlanExecutionOptions
+from vkc_up.motion.actions import ActionRunner, MotionOptions
 from vkc_up.motion.ik import quat_to_matrix
 from vkc_up.motion.registry import HandlerRegistry
 from vkc_up.motion.rrt import RRTOptions
@@ -43,26 +44,26 @@ def test_execute_dispatches_through_the_runners_registry():
     seen = {}
 
     def hold(runner, label, args, next_action):
-        seen["budget"], seen["next"] = runner.options.phase_budget_s, next_action
+        seen["budget"], seen["next"] = runner.options.budget.evaluations, next_action
         s = runner.session
         row = np.array([[s.vkc.q[n] for n in s.robot_joints]])
-        return runner.result(label, "hold", s.robot_joints, row, 0.0)
+        return runner.result(label, "hold", s.robot_joints, row, runner.start())
 
     reg = HandlerRegistry()
     reg.register("hold", hold)
     with MotionSession(drawer()) as s:
-        runner = ActionRunner(s, MotionOptions(phase_budget_s=4.0), handlers=reg)
-        res = runner.execute("(hold vkc)", "(hold vkc)", budget_s=7.0)
+        runner = ActionRunner(s, MotionOptions(budget=MotionBudget(evaluations=24_000)), handlers=reg)
+        res = runner.execute("(hold vkc)", "(hold vkc)", evaluations=42_000)
         assert res.success and res.kind == "hold" and runner.history == [res]
-        assert seen == {"budget": 7.0, "next": "(hold vkc)"}
-        assert runner.options.phase_budget_s == 4.0  # the call's budget did not leak
+        assert seen == {"budget": 42_000, "next": "(hold vkc)"}
+        assert runner.options.budget.evaluations == 24_000  # the call's budget did not leak
         with pytest.raises(MotionError, match="unknown action 'pick-vkc'"):
             runner.execute("(pick-vkc drawer0 drawer0_closed vkc)")
 
 
 def test_bad_input_is_one_failed_step_and_not_retried():
     with MotionSession(drawer()) as s:
-        runner = ActionRunner(s, MotionOptions(phase_budget_s=5.0))
+        runner = ActionRunner(s, MotionOptions(budget=MotionBudget(evaluations=30_000)))
         run = runner.execute_plan(["(place-vkc drawer0 drawer0_opened vkc)",
                                    "(pick-vkc drawer0 drawer0_closed vkc)"])
         assert not run.success and len(run) == 1
@@ -78,9 +79,9 @@ def test_a_failing_action_gets_every_attempt():
     task = dataclasses.replace(task, objects=(
         dataclasses.replace(d, pose=Pose((4.0, 2.5, 5.0), d.pose.quat)),))  # grasp 5 m up
     with MotionSession(task) as s:
-        runner = ActionRunner(s, MotionOptions(phase_budget_s=1.0, lookahead=False))
-        run = runner.execute_plan(["(pick-vkc drawer0 drawer0_closed vkc)"],
-                                  PlanExecutionOptions(attempts=3, budget_growth=1.0))
+        budget = MotionBudget(evaluations=6_000, attempts=3, growth=1.0)
+        runner = ActionRunner(s, MotionOptions(budget=budget, lookahead=False))
+        run = runner.execute_plan(["(pick-vkc drawer0 drawer0_closed vkc)"])
         assert not run.success and run.steps[0].attempts == 3
         assert run.steps[0].reason.startswith("no IK for the grasp of 'drawer0'")
         assert len(runner.history) == 3 and s.vkc.attached == []
@@ -94,7 +95,7 @@ def test_execute_plan_pushes_the_cube_through_the_stick():
     task = vkc_up.get_task("arena")
     plan = vkc_up.plan(task).plan[:3]
     assert plan[2].startswith("(place-vkc marker0 ")
-    opts = MotionOptions(phase_budget_s=60.0, rrt=RRTOptions(range=1.0, max_checks=200_000))
+    opts = MotionOptions(budget=MotionBudget(evaluations=360_000), rrt=RRTOptions(range=1.0, max_checks=200_000))
     with MotionSession(task, world_options=WorldOptions(margin=-1e-6)) as s:
         runner = ActionRunner(s, opts, seed=0)
         handlers = []
@@ -124,18 +125,18 @@ def _counting_registry(fail_uses: int, log: list):
     def stay(runner, label, kind):
         s = runner.session
         out = runner.result(label, kind, s.robot_joints,
-                            np.array([[s.vkc.q[n] for n in s.robot_joints]]), 0.0)
+                            np.array([[s.vkc.q[n] for n in s.robot_joints]]), runner.start())
         out.state_after = s.state()
         return out
 
     def grab(runner, label, args, nxt):
-        log.append(("grab", runner.options.phase_budget_s))
+        log.append(("grab", runner.options.budget.evaluations))
         return stay(runner, label, "pick")
 
     def use(runner, label, args, nxt):
-        log.append(("use", runner.options.phase_budget_s))
+        log.append(("use", runner.options.budget.evaluations))
         if sum(1 for a, _ in log if a == "use") <= fail_uses:
-            return runner.fail(label, "use", "not from this grasp", 0.0)
+            return runner.fail(label, "use", "not from this grasp", runner.start())
         return stay(runner, label, "use")
 
     reg = HandlerRegistry()
@@ -147,27 +148,27 @@ def _counting_registry(fail_uses: int, log: list):
 def test_retries_grow_the_budget_and_a_failure_after_a_pick_replans_it():
     log: list = []
     with MotionSession(drawer()) as s:
-        runner = ActionRunner(s, MotionOptions(phase_budget_s=2.0, strict=False),
+        budget = MotionBudget(evaluations=12_000, attempts=2, growth=1.5, backtracks=2)
+        runner = ActionRunner(s, MotionOptions(budget=budget, strict=False),
                               handlers=_counting_registry(2, log))
-        run = runner.execute_plan(["(grab x)", "(use x)"],
-                                  PlanExecutionOptions(attempts=2, budget_growth=1.5, backtracks=2))
+        run = runner.execute_plan(["(grab x)", "(use x)"])
         assert run.success
-        assert log == [("grab", 2.0), ("use", 2.0), ("use", 3.0),  # two tries, the second larger
-                       ("grab", 2.0),  # the pick re-planned, one try at the base budget
-                       ("use", 2.0)]
+        assert log == [("grab", 12_000), ("use", 12_000), ("use", 18_000),  # two tries, the second larger
+                       ("grab", 12_000),  # the pick re-planned, one try at the base budget
+                       ("use", 12_000)]
         grab, use = run.steps
         assert (grab.attempts, use.attempts, use.backtracks) == (2, 3, 1)
         assert run[0] is runner.history[3]  # the plan keeps the re-planned pick
-        assert runner.options.phase_budget_s == 2.0
+        assert runner.options.budget.evaluations == 12_000
 
 
 def test_backtracking_stops_after_its_limit():
     log: list = []
     with MotionSession(drawer()) as s:
-        runner = ActionRunner(s, MotionOptions(phase_budget_s=2.0, strict=False),
+        budget = MotionBudget(evaluations=12_000, attempts=1, backtracks=2)
+        runner = ActionRunner(s, MotionOptions(budget=budget, strict=False),
                               handlers=_counting_registry(99, log))
-        run = runner.execute_plan(["(grab x)", "(use x)"],
-                                  PlanExecutionOptions(attempts=1, backtracks=2))
+        run = runner.execute_plan(["(grab x)", "(use x)"])
         assert not run.success and len(run) == 2
         assert run.steps[1].backtracks == 2 and run.steps[1].attempts == 3
         assert run.steps[1].reason == "not from this grasp"
@@ -182,7 +183,7 @@ def test_a_seeded_plan_with_budget_to_spare_is_reproducible():
     paths = []
     for _ in range(2):
         with MotionSession(drawer()) as s:
-            runner = ActionRunner(s, MotionOptions(phase_budget_s=120.0), seed=4)
+            runner = ActionRunner(s, MotionOptions(budget=MotionBudget(evaluations=720_000)), seed=4)
             run = runner.execute_plan(plan)
             assert run.success, [st.reason for st in run.steps]
             paths.append([r.path for r in run])

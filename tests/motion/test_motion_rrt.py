@@ -30,7 +30,7 @@ def test_path_around_wall_is_dense_collision_free_and_repeatable(walled_kuka):
     s = _q(names, [-0.8, 0.8, 0, -0.5, 0, 0, 0])
     g = _q(names, [0.8, 0.8, 0, -0.5, 0, 0, 0])
     r1 = plan_rrt_connect(w, b, names, s, g, rng=np.random.default_rng(5),
-                          options=RRTOptions(time_budget_s=10.0))
+                          options=RRTOptions(max_evaluations=60_000))
     assert r1.success, r1.reason
     assert r1.path[0] == pytest.approx(list(s.values()))
     assert r1.path[-1] == pytest.approx(list(g.values()))
@@ -55,20 +55,29 @@ def test_start_or_goal_in_collision_is_reported(walled_kuka):
         plan_rrt_connect(w, b, names, {}, free, rng=np.random.default_rng(0))
 
 
-def test_check_cap_ends_the_search_whatever_the_time_budget(walled_kuka):
-    """``max_checks`` stops every search after that many validity checks, so a seeded result does
-    not depend on the machine's speed: a cap too small to get round the wall fails after a bounded
-    number of checks within a 60 s budget; a generous cap finds the same path twice."""
+def test_counts_end_the_search_so_a_seed_decides_the_path(walled_kuka):
+    """The evaluation budget and ``max_checks`` are counts, not seconds: a budget too small to get
+    round the wall fails after that many evaluations (state and motion checks, as the world's
+    meter counts them); a generous one finds the same path twice from the same seed."""
     w, b = walled_kuka
     names = list(b.joints)
     s = _q(names, [-0.8, 0.8, 0, -0.5, 0, 0, 0])
     g = _q(names, [0.8, 0.8, 0, -0.5, 0, 0, 0])
-    tight = RRTOptions(time_budget_s=60.0, max_checks=3, attempts=2)
+    tight = RRTOptions(max_evaluations=360_000, max_checks=3, attempts=2)
     r = plan_rrt_connect(w, b, names, s, g, rng=np.random.default_rng(5), options=tight)
     assert not r.success and "no path" in r.reason
-    assert r.plan_time_s < 60.0  # ended by the cap, not by the budget
     assert r.states_checked <= 2 * (3 + 2)  # each search: the cap, plus start and goal checks
-    wide = RRTOptions(time_budget_s=60.0, max_checks=100_000)
+    small = RRTOptions(max_evaluations=40, attempts=1)
+    spent = []
+    for _ in range(2):
+        mark = w.meter.count
+        r = plan_rrt_connect(w, b, names, s, g, rng=np.random.default_rng(5), options=small)
+        assert not r.success and "no path within 40 evaluations" in r.reason
+        spent.append(w.meter.since(mark))
+    # the same evaluations each time: the search ends at its first termination check past the
+    # budget (one extension's motion checks beyond it, after the endpoint and direct-motion checks)
+    assert spent[0] == spent[1] < 2_000
+    wide = RRTOptions(max_evaluations=360_000, max_checks=100_000)
     r1 = plan_rrt_connect(w, b, names, s, g, rng=np.random.default_rng(5), options=wide)
     r2 = plan_rrt_connect(w, b, names, s, g, rng=np.random.default_rng(5), options=wide)
     assert r1.success and np.array_equal(r1.path, r2.path)

@@ -7,6 +7,7 @@ import pytest
 
 from vkc_up.errors import MotionError
 from vkc_up.motion.actions import ActionRunner, MotionOptions
+from vkc_up.motion.budget import MotionBudget
 from vkc_up.motion.session import MotionSession
 from vkc_up.motion.trajopt.backend import TrajOptRunner, make_runner
 from vkc_up.motion.world import dense_path_contacts
@@ -30,7 +31,7 @@ def test_make_runner_picks_the_backend_by_name(drawer_session):
 @pytest.mark.slow
 def test_trajopt_pick_reaches_the_handle_collision_free(drawer_session):
     s = drawer_session
-    runner = make_runner(s, "trajopt", MotionOptions(strict=False, phase_budget_s=60.0), seed=0)
+    runner = make_runner(s, "trajopt", MotionOptions(strict=False, budget=MotionBudget(evaluations=360_000)), seed=0)
     xyz, quat = runner.grasp_target(s.object_spec("drawer0"))
     res = runner.execute("(pick-vkc drawer0 drawer0_closed vkc)")
     assert res.success, res.reason

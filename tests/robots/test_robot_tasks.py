@@ -12,6 +12,7 @@ import pytest
 from vkc_up.domains import drawer, rearrange
 from vkc_up.errors import RobotError, TaskSpecError
 from vkc_up.kinematics import se3
+from vkc_up.motion.budget import MotionBudget
 from vkc_up.motion.session import MotionSession
 from vkc_up.pipeline import run_task
 from vkc_up.pipeline.robot_swap import with_robot
@@ -76,20 +77,20 @@ def _assert_verified(run):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ROBOTS)
 def test_drawer_task_succeeds_with_another_robot(name):
-    _assert_verified(run_task("drawer", robot=name, seed=0, render=False, phase_budget_s=30.0))
+    _assert_verified(run_task("drawer", robot=name, seed=0, render=False, evaluations=180_000))
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ROBOTS)
 def test_door_task_succeeds_with_another_robot(name):
     # the iiwa's inline wrist passes the wall's end beside the doorway closely (its robot file's tool)
-    _assert_verified(run_task("door", robot=name, seed=0, render=False, phase_budget_s=30.0))
+    _assert_verified(run_task("door", robot=name, seed=0, render=False, evaluations=180_000))
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ROBOTS)
 def test_four_object_rearrangement_succeeds_with_another_robot(name):
-    _assert_verified(run_task("rearrange", objects=4, robot=name, seed=0, render=False, phase_budget_s=30.0))
+    _assert_verified(run_task("rearrange", objects=4, robot=name, seed=0, render=False, evaluations=180_000))
 
 
 @pytest.mark.slow
@@ -97,7 +98,7 @@ def test_four_object_rearrangement_succeeds_with_another_robot(name):
 def test_conventional_two_object_rearrangement_succeeds_with_another_robot(name):
     # a phase budget far above what the IK restarts and RRT need: the attempt counts bound the work
     _assert_verified(run_task("rearrange", encoding="conventional", objects=2, robot=name, seed=0,
-                              render=False, phase_budget_s=120.0))
+                              render=False, evaluations=720_000))
 
 
 @pytest.mark.slow
@@ -113,7 +114,7 @@ def test_a_conventional_move_holding_an_object_passes_a_place_another_object_lie
     src, other = task.initial["ball_1"], task.initial["ball_2"]
     # the pipeline's world: a cube resting on its table after the pick touches it, not collides
     with MotionSession(task, world_options=world_options(PipelineOptions())) as s:
-        runner = ActionRunner(s, MotionOptions(phase_budget_s=120.0), seed=0)
+        runner = ActionRunner(s, MotionOptions(budget=MotionBudget(evaluations=720_000)), seed=0)
         for action in (f"(move base_start base_{src})", f"(pick ball_1 {src} base_{src})",
                        f"(move base_{src} base_{other})"):
             assert runner.execute(action).success, action

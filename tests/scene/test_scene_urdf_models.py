@@ -95,7 +95,7 @@ def test_pick_pybullet_cube_from_pybullet_table():
 
     with MotionSession(TaskSpec.from_dict(cube_on_table())) as s:
         assert s.world.body("table").link_index  # the mesh table is in the world, static
-        res = ActionRunner(s, seed=1).execute("(pick-vkc cube on_table vkc)", budget_s=60.0, strict=False)
+        res = ActionRunner(s, seed=1).execute("(pick-vkc cube on_table vkc)", evaluations=360_000, strict=False)
         assert res.success, res.reason
         assert "cube" in s.vkc.attached
 
@@ -107,8 +107,8 @@ def test_articulated_urdf_object_opens():
 
     with MotionSession(TaskSpec.from_dict(drawer_box())) as s:
         runner = ActionRunner(s, seed=0)
-        pick = runner.execute("(pick-vkc box box_closed vkc)", budget_s=60.0, strict=False)
+        pick = runner.execute("(pick-vkc box box_closed vkc)", evaluations=360_000, strict=False)
         assert pick.success, pick.reason
-        place = runner.execute("(place-vkc box box_opened vkc)", budget_s=60.0, strict=False)
+        place = runner.execute("(place-vkc box box_opened vkc)", evaluations=360_000, strict=False)
         assert place.success, place.reason
         assert abs(s.vkc.object_joint_values("box")["box_slide"] - 0.3) < 0.05

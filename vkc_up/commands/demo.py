@@ -53,12 +53,14 @@ def _progress(total_ref: list, stage: str):
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
+    from vkc_up.motion.budget import MotionBudget
     from vkc_up.pipeline import MotionStage, PipelineOptions, RenderStage, TimingStage, execute, prepare
 
     out = args.out or str(Path("out") / f"demo-{Path(str(args.task)).stem}")
     total = [0]
     opts = PipelineOptions(encoding=args.domain, seed=args.seed,
-                           motion=MotionStage(backend=args.motion, phase_budget_s=args.budget),
+                           motion=MotionStage(backend=args.motion, budget=MotionBudget(
+                               evaluations=args.budget, time_limit_s=args.time_limit)),
                            timing=TimingStage(method=args.timing),
                            render=RenderStage(enabled=not args.no_render),
                            progress=_progress(total, "exec"), motion_progress=_progress(total, "motion"))
@@ -83,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
 
 def register(subparsers) -> None:
     from vkc_up.domains import ENCODINGS
-    from vkc_up.pipeline import MotionStage
+    from vkc_up.motion.budget import MotionBudget
 
     p = subparsers.add_parser(
         "demo", help=HELP,
@@ -104,8 +106,13 @@ def register(subparsers) -> None:
                    help="time parameterisation (default toppra)")
     p.add_argument("--seed", type=seed_int, default=0, metavar="S",
                    help="random seed of the motion layer and the task generator (default 0)")
-    p.add_argument("--budget", type=positive_float, default=MotionStage.phase_budget_s, metavar="SEC",
-                   help=f"motion-planning budget per attempt of an action (default {MotionStage.phase_budget_s:g})")
+    p.add_argument("--budget", type=positive_int, default=MotionBudget.evaluations, metavar="N",
+                   help="motion-planning budget per attempt of an action, in evaluations: collision "
+                        "checks, IK iterations and trajopt collision queries (a count, so the seed "
+                        f"decides the run; default {MotionBudget.evaluations}, about 10 s of work)")
+    p.add_argument("--time-limit", type=positive_float, default=None, metavar="SEC",
+                   help="wall-clock cap of the motion planning: when it passes the run stops with status "
+                        "timeout (default: none); it never changes which path is found")
     p.add_argument("--no-render", action="store_true", help="do not render the animation")
     p.add_argument("--json", action="store_true", help="print summary.json's content on stdout")
     p.set_defaults(func=run, uses_physics=True)

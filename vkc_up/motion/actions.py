@@ -38,6 +38,7 @@ import numpy as np
 from vkc_up.errors import MotionError
 from vkc_up.motion import baseline, tool_use, vkc_actions
 from vkc_up.motion.base_seeds import gives_base_poses, make_seeder
+from vkc_up.motion.budget import MIN_IK, MIN_SEARCH, Start
 from vkc_up.motion.articulated import closure_errors, follow_object_joint
 from vkc_up.motion.ik import IKTarget, Jacobian, quat_to_matrix, solve_ik
 from vkc_up.motion.options import MotionOptions
@@ -120,14 +121,14 @@ class ActionRunner:
 
     # ------------------------------------------------------------------ dispatch
     def execute(self, action: str, next_action: str | None = None, *,
-                budget_s: float | None = None, strict: bool | None = None) -> ActionResult:
+                evaluations: int | None = None, strict: bool | None = None) -> ActionResult:
         """Instantiate and plan one action; on success the scene moves to its end state.
 
         Args:
             action: the PDDL action, e.g. ``"(pick-vkc drawer0 drawer0_closed vkc)"``.
             next_action: the plan's following action, if any (the pick look-ahead and the move
                 before a pick through a tool use it).
-            budget_s: this call's phase budget (default ``options.phase_budget_s``).
+            evaluations: this call's budget in evaluations (default ``options.budget.evaluations``).
             strict: this call's strictness (default ``options.strict``).
 
         Raises:
@@ -137,8 +138,9 @@ class ActionRunner:
         name, args = parse_action(action)
         label = f"({name} {' '.join(args)})"
         handler = self.handlers.resolve(name, label, self, args, next_action)
-        changes = {k: v for k, v in (("phase_budget_s", budget_s), ("strict", strict))
-                   if v is not None}
+        changes = {} if strict is None else {"strict": strict}
+        if evaluations is not None:
+            changes["budget"] = replace(self.options.budget, evaluations=int(evaluations))
         with self.using(replace(self.options, **changes) if changes else self.options):
             res = handler(self, label, args, next_action)
         self.history.append(res)
@@ -156,13 +158,20 @@ class ActionRunner:
         return PlanExecutor(self, options, on_step).run(plan)
 
     # ------------------------------------------------------------------ helpers
-    def fail(self, label: str, kind: str, reason: str, t0: float, *, strict: bool | None = None,
+    def start(self) -> Start:
+        """The start of an action: its budget counts evaluations from here."""
+        return Start.now(self.session.world.meter)
+
+    def left(self, t0: Start) -> int:
+        """Evaluations left of the action's budget (started at ``t0``); may be negative."""
+        return self.options.budget.evaluations - t0.spent()
+
+    def fail(self, label: str, kind: str, reason: str, t0: Start, *, strict: bool | None = None,
              **details) -> ActionResult:
         """A failed result, or MotionError in strict mode (``strict`` overrides the options')."""
         if self.options.strict if strict is None else strict:
             raise MotionError(f"{label}: {reason}")
-        return ActionResult(label, kind, False, reason, time_s=time.perf_counter() - t0,
-                            details=details)
+        return ActionResult(label, kind, False, reason, time_s=t0.seconds(), details=details)
 
     def local_state(self, label: str, obj, symbol: str):
         """The object's joint state named by a PDDL state symbol (``<obj>_<state>`` or ``<state>``)."""
@@ -209,17 +218,17 @@ class ActionRunner:
             out[n] = (min(vals) - m, max(vals) + m)
         return out
 
-    def ik_goals(self, joints: Sequence[str], target: IKTarget, t0: float, *,
+    def ik_goals(self, joints: Sequence[str], target: IKTarget, t0: Start, *,
                  seed_bounds: Mapping[str, tuple[float, float]] | None = None,
-                 accept=None, budget: float | None = None, quality: bool = True,
+                 accept=None, budget: int | None = None, quality: bool = True,
                  n_solutions: int | None = None) -> tuple[list[dict[str, float]], str, float]:
         """Verified IK goals for ``target`` over ``joints``: good ones (away from limits and
         singularities) first, each group cheapest first (L1 from the current q).
 
         Args:
-            budget: the IK's time (default: ``ik_share`` of the phase budget; at most 60 % of what
-                is left of it either way).
-            quality: spend ``quality_share`` of the time on goals that pass both quality tests first.
+            budget: the IK's evaluations (default: ``ik_share`` of the action's budget; at most 60 %
+                of what is left of it either way).
+            quality: spend ``quality_share`` of them on goals that pass both quality tests first.
             n_solutions: goals to collect (default ``options.ik_solutions``).
 
         With base joints among ``joints``, no ``accept`` test and a task that gives no base poses
@@ -236,9 +245,8 @@ class ActionRunner:
         """
         opt = self.options
         n = opt.ik_solutions if n_solutions is None else n_solutions
-        left = opt.phase_budget_s - (time.perf_counter() - t0)
-        total = max(0.05, min(opt.phase_budget_s * opt.ik_share if budget is None else budget,
-                              0.6 * left))
+        total = max(MIN_SEARCH, int(min(opt.budget.evaluations * opt.ik_share if budget is None else budget,
+                                        0.6 * self.left(t0))))
         s = self.session
         cur = s.world.get_q(s.body, joints)
         seeder = None
@@ -258,15 +266,15 @@ class ActionRunner:
             m, w = self.candidate_quality(q, target.link)
             return m >= opt.limit_margin and w >= opt.min_manipulability
 
-        def solve(time_budget: float, test):
+        def solve(evaluations: float, test):
             return solve_ik(s.world, s.body, joints, target, rng=self.rng, seed_bounds=seed_bounds,
-                            options=replace(opt.ik, time_budget_s=time_budget), accept=test,
+                            options=replace(opt.ik, max_evaluations=int(evaluations)), accept=test,
                             n_solutions=n, seed_sampler=seeder,
                             seed_filter=self._free_base_seed if base and seeder is None else None,
                             seed_slack=seeder.slack if seeder is not None else None,
                             project=seeder.projection(joints) if seeder is not None else None)
 
-        t_start = time.perf_counter()
+        t_start = Start.now(s.world.meter)
         r = None
         if quality and opt.quality_share > 0:
             if seeder is not None:
@@ -276,8 +284,8 @@ class ActionRunner:
         if r is None or not r.success:  # fall back to goals near limits / singularities
             if seeder is not None:
                 seeder.restart()
-            r = solve(max(0.05, total - (time.perf_counter() - t_start)), accept)
-        r.time_s = time.perf_counter() - t_start
+            r = solve(max(MIN_SEARCH, total - t_start.spent()), accept)
+        r.time_s = t_start.seconds()
         self.ik_details = {"ik": r.details, **({"base_seeds": seeder.stats.as_dict()} if seeder else {})}
         if not r.success:
             return [], r.reason, r.time_s
@@ -317,24 +325,24 @@ class ActionRunner:
             s.world.set_q(b, saved)
         return margin, w
 
-    def rrt_connect(self, joints: Sequence[str], goals: Sequence[Mapping[str, float]], t0: float,
+    def rrt_connect(self, joints: Sequence[str], goals: Sequence[Mapping[str, float]], t0: Start,
                     bounds: Mapping[str, tuple[float, float]] | None = None,
-                    time_cap: float | None = None) -> PathResult:
-        """RRT-Connect from the current values to any of ``goals`` within the phase budget left
-        (at most ``time_cap`` seconds if given). Every back-end has it: the look-ahead's
+                    cap: int | None = None) -> PathResult:
+        """RRT-Connect from the current values to any of ``goals`` within the action's budget left
+        (at most ``cap`` evaluations if given). Every back-end has it: the look-ahead's
         reachability check uses it (:class:`~vkc_up.motion.lookahead.LookaheadPlanner`)."""
         s = self.session
-        left = self.options.phase_budget_s - (time.perf_counter() - t0)
-        if time_cap is not None:
-            left = min(left, time_cap)
-        rrt = replace(self.options.rrt, time_budget_s=max(0.05, left))
+        left = self.left(t0)
+        if cap is not None:
+            left = min(left, cap)
+        rrt = replace(self.options.rrt, max_evaluations=max(MIN_SEARCH, int(left)))
         start = s.world.get_q(s.body, joints)
         return plan_rrt_connect(s.world, s.body, joints, start, list(goals), rng=self.rng,
                                 bounds=bounds, options=rrt)
 
-    def plan_to(self, joints: Sequence[str], goals: Sequence[Mapping[str, float]], t0: float,
+    def plan_to(self, joints: Sequence[str], goals: Sequence[Mapping[str, float]], t0: Start,
                 bounds: Mapping[str, tuple[float, float]] | None = None,
-                time_cap: float | None = None) -> PathResult:
+                cap: int | None = None) -> PathResult:
         """The path producer: :meth:`rrt_connect`, or the :attr:`reach_hint`'s path when the
         look-ahead planned this very query already."""
         s = self.session
@@ -346,9 +354,9 @@ class ActionRunner:
             if list(joints) == list(h_res.joint_names) and np.array_equal(now, h_start) and \
                     [dict(g) for g in goals] == h_goals:
                 return h_res
-        return self.rrt_connect(joints, goals, t0, bounds, time_cap)
+        return self.rrt_connect(joints, goals, t0, bounds, cap)
 
-    def result(self, label: str, kind: str, names: Sequence[str], path: np.ndarray, t0: float,
+    def result(self, label: str, kind: str, names: Sequence[str], path: np.ndarray, t0: Start,
                **details) -> ActionResult:
         """A successful result for a path over ``names`` (the other VKC joints at their values)."""
         s = self.session
@@ -368,10 +376,10 @@ class ActionRunner:
         arm = np.column_stack([rp[n] for n in s.arm_joints])
         return ActionResult(label, kind, True, "", list(full_names), full, rp, op,
                             base_cost=base_cost(xy), arm_cost=arm_cost(arm),
-                            time_s=time.perf_counter() - t0, details=details)
+                            time_s=t0.seconds(), details=details)
 
-    def reach(self, label: str, kind: str, obj, t0: float, joints: Sequence[str], *,
-              whole_body: bool, accept=None, goals=None, time_cap: float | None = None,
+    def reach(self, label: str, kind: str, obj, t0: Start, joints: Sequence[str], *,
+              whole_body: bool, accept=None, goals=None, cap: int | None = None,
               strict: bool | None = None) -> ActionResult:
         """IK to the grasp pose of ``obj`` over ``joints``, then a path there; sets the end state.
 
@@ -390,7 +398,7 @@ class ActionRunner:
                              f"({xyz[0]:.2f}, {xyz[1]:.2f}, {xyz[2]:.2f}): {why}", t0,
                              strict=strict, ik_time_s=t_ik, **self.ik_details)
         bounds = self.base_bounds(s.vkc.q, goals) if whole_body else None
-        res = self.plan_to(joints, goals, t0, bounds, time_cap=time_cap)
+        res = self.plan_to(joints, goals, t0, bounds, cap=cap)
         if not res.success:
             return self.fail(label, kind, res.reason, t0, strict=strict, ik_time_s=t_ik)
         out = self.result(label, kind, joints, res.path, t0, ik_time_s=t_ik,
@@ -401,16 +409,16 @@ class ActionRunner:
         return out
 
     # ------------------------------------------------------------------ closed chain
-    def near_ik(self, q_from: Mapping[str, float], target: IKTarget, *, budget: float,
+    def near_ik(self, q_from: Mapping[str, float], target: IKTarget, *, budget: int,
                 spread: float = 0.4, joints: Sequence[str] | None = None,
                 n_solutions: int = 3) -> dict[str, float] | None:
         """A verified, collision-free IK solution for ``target`` near ``q_from``: seeded at it first,
         then at random within ``spread`` (m / rad) of it; the base is dear (5 times an arm joint),
         so a seed's base stays where it was drawn and the arm does the reaching; of up to
-        ``n_solutions`` found, the nearest (L1); None if none within ``budget`` s."""
+        ``n_solutions`` found, the nearest (L1); None if none within ``budget`` evaluations."""
         s = self.session
         joints = list(joints or s.robot_joints)
-        ik_opt = replace(self.options.ik, time_budget_s=max(0.02, budget), restarts=40)
+        ik_opt = replace(self.options.ik, max_evaluations=max(MIN_IK, int(budget)), restarts=40)
         bounds = {n: (q_from[n] - spread, q_from[n] + spread) for n in joints}
         weights = {n: 5.0 for n in s.base_joints if n in joints}
         r = solve_ik(s.world, s.body, joints, target, rng=self.rng,
@@ -421,7 +429,7 @@ class ActionRunner:
         return min(r.candidates, key=lambda q: sum(abs(q[n] - q_from[n]) for n in joints))
 
     def coarse_guide(self, q_from: Mapping[str, float], v_from: float, v_to: float, prepare,
-                     joints: Sequence[str], *, budget: float, layer: float = 0.25):
+                     joints: Sequence[str], *, budget: int, layer: float = 0.25):
         """Coarse closed-chain solutions every ``layer`` (object units) from ``v_from`` to ``v_to``,
         each the nearest collision-free IK solution to the previous one (:meth:`near_ik`), as a
         continuation ``guide_path``; None if a layer has none.
@@ -429,13 +437,13 @@ class ActionRunner:
         Args:
             prepare: ``v -> IKTarget``: puts the object at value ``v`` and returns the chain's target.
         """
-        t0 = time.perf_counter()
+        t0 = Start.now(self.session.world.meter)
         n = max(1, int(math.ceil(abs(v_to - v_from) / layer - 1e-9)))
         q = dict(q_from)
         pts = []
         for k in range(1, n + 1):
-            left = budget - (time.perf_counter() - t0)
-            if left <= 0.02:
+            left = budget - t0.spent()
+            if left <= MIN_IK:
                 return None
             v = v_from + (v_to - v_from) * k / n
             tg = prepare(v)
@@ -446,12 +454,12 @@ class ActionRunner:
             q = {**q, **qn}
         return pts
 
-    def operate_guide(self, jname: str, goal: float, joints: Sequence[str], budget: float):
+    def operate_guide(self, jname: str, goal: float, joints: Sequence[str], budget: int):
         """Guide for a forward closed-chain continuation of the attached object
         (:meth:`coarse_guide` with the tip held at its pose); () if there is none."""
         s = self.session
         base = [n for n in s.base_joints if n in joints]
-        if not self.options.guide_base or len(base) < 3 or budget <= 0.05:
+        if not self.options.guide_base or len(base) < 3 or budget <= MIN_SEARCH:
             return ()
         w, b = s.world, s.body
         saved = w.get_q(b)
@@ -533,7 +541,7 @@ class ActionRunner:
             return None
         return vkc_rows, vkc_names, (pe, re), tip, tip_pose
 
-    def operate(self, label: str, kind: str, obj, value: float, t0: float,
+    def operate(self, label: str, kind: str, obj, value: float, t0: Start,
                 joints: Sequence[str]) -> ActionResult:
         """Closed-chain continuation of the held articulated ``obj`` to its joint ``value``.
 
@@ -543,7 +551,7 @@ class ActionRunner:
         """
         s = self.session
         jname, goal = s.vkc_value(obj.name, obj.joint, value)
-        first_budget = max(0.05, self.options.phase_budget_s - (time.perf_counter() - t0))
+        first_budget = max(MIN_SEARCH, self.left(t0))
         guide = self.plan_guide(obj, jname, joints)
         planned = self.planned_operate(obj, goal, jname, joints)
         if planned is not None:
@@ -559,9 +567,8 @@ class ActionRunner:
         # the planned path (it failed the attached-chain re-check) or coarse IK solutions
         opt = self._continuation_options()
         opt = replace(opt, guide_path=guide or self.operate_guide(jname, goal, joints,
-                                                                 0.2 * first_budget))
-        opt = replace(opt, time_budget_s=max(0.05, self.options.phase_budget_s
-                                             - (time.perf_counter() - t0)))
+                                                                 int(0.2 * first_budget)))
+        opt = replace(opt, max_evaluations=max(MIN_SEARCH, self.left(t0)))
         res = follow_object_joint(s.world, s.body, list(joints), jname, goal, tip, rng=self.rng,
                                   options=opt, tip_pose=tip_pose)
         if not res.success:

@@ -46,7 +46,8 @@ class ContinuationOptions:
         grasp_rot_tol: the same for its orientation (rad).
         max_joint_step: largest change of any robot joint between consecutive waypoints.
         interior_checks: interior points per segment at which the chain closure is checked.
-        time_budget_s: wall-time limit (s).
+        max_evaluations: the continuation's budget in evaluations (IK iterations and collision
+            checks, counted by the world's :class:`~vkc_up.motion.budget.WorkMeter`).
         weights: per-joint IK motion cost (a cheaper joint moves more; default 1).
         alt_weights: other weightings tried, in order, when a step fails at the smallest
             increment (e.g. a dearer base so the arm takes over when the base meets an obstacle).
@@ -85,7 +86,7 @@ class ContinuationOptions:
     grasp_rot_tol: float = 0.05
     max_joint_step: float = 0.12
     interior_checks: int = 3
-    time_budget_s: float = 10.0
+    max_evaluations: int = 60_000
     weights: Mapping[str, float] = field(default_factory=dict)
     alt_weights: Sequence[Mapping[str, float]] = ()
     perturbations: int = 20
@@ -248,6 +249,7 @@ class _Continuation:
         self.chain, self.goal, self.rng, self.opt = chain, goal, rng, opt
         self.world, self.body, self.joints = chain.world, chain.body, chain.joints
         self.t0 = time.perf_counter()
+        self.mark = self.world.meter.count
         self.names = list(self.joints) + [chain.obj_joint]
         lo, hi = chain.obj_body.limits[chain.obj_joint]
         if not lo - 1e-9 <= goal <= hi + 1e-9:
@@ -363,8 +365,9 @@ class _Continuation:
         escapes_left = opt.escapes
         n_alt = len(opt.alt_weights)
         while abs(goal - self.v) > 1e-9:
-            if time.perf_counter() - self.t0 > opt.time_budget_s:
-                return f"timeout after {opt.time_budget_s:g} s at {self.chain.obj_joint} = {self.v:.4f}"
+            if self.world.meter.since(self.mark) > opt.max_evaluations:
+                return (f"budget of {opt.max_evaluations} evaluations spent at "
+                        f"{self.chain.obj_joint} = {self.v:.4f}")
             v_new = self.v + float(np.clip(goal - self.v, -self.step, self.step))
             seed, weights = self.q, opt.weights
             if self.step <= opt.min_step and perturbed:

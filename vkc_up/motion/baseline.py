@@ -19,11 +19,12 @@ uses.
 
 from __future__ import annotations
 
-import time
+
 from dataclasses import dataclass, field, replace
 from typing import Sequence
 
 from vkc_up.errors import MotionError
+from vkc_up.motion.budget import MIN_SEARCH
 from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.registry import HandlerRegistry, check_arity, held_object, task_place
 from vkc_up.motion.results import ActionResult
@@ -99,7 +100,7 @@ def _arm_operates(runner, obj, values: Sequence[float], store: dict):
             paths = []
             for v in values:
                 opt = replace(runner.options.continuation,
-                              time_budget_s=max(0.2, runner.options.phase_budget_s * 0.15))
+                              max_evaluations=max(MIN_SEARCH, int(runner.options.budget.evaluations * 0.15)))
                 res = follow_handle(s.world, s.body, s.arm_joints, ob, obj.joint, v, s.ee_link,
                                     obj.grasp.link, grasp, rng=runner.rng, options=opt)
                 if not res.success:
@@ -145,7 +146,7 @@ def _hold_over(s, place, lying):
     return (x, y, z + float(hi[2] - lo[2]) + PASS_CLEARANCE)
 
 
-def sample_base(runner, label: str, symbol: str, t0: float):
+def sample_base(runner, label: str, symbol: str, t0):
     """Sample the base pose of ``base_<state>``; returns (goal configs, reason, IK time)."""
     from vkc_up.kinematics import se3
 
@@ -198,7 +199,7 @@ def sample_base(runner, label: str, symbol: str, t0: float):
 
 def move(runner, label: str, args: list[str], next_action: str | None = None) -> ActionResult:
     """``(move b1 b2)``: the base alone (arm as it is) to a base pose sampled for ``b2``."""
-    t0 = time.perf_counter()
+    t0 = runner.start()
     check_arity(label, args, 2, "(move b1 b2)")
     s = runner.session
     if any(s.object_spec(o).kind == "articulated" for o in s.vkc.attached):
@@ -225,7 +226,7 @@ def move(runner, label: str, args: list[str], next_action: str | None = None) ->
 
 def pick(runner, label: str, args: list[str], next_action: str | None = None) -> ActionResult:
     """``(pick o s b)``: the arm alone reaches the grasp of the rigid ``o``; attaches it."""
-    t0 = time.perf_counter()
+    t0 = runner.start()
     check_arity(label, args, 3, "(pick o s b)")
     s = runner.session
     obj = s.object_spec(args[0], label)
@@ -246,7 +247,7 @@ def pick(runner, label: str, args: list[str], next_action: str | None = None) ->
 
 def place(runner, label: str, args: list[str], next_action: str | None = None) -> ActionResult:
     """``(place o s b)``: the arm alone puts the held ``o`` at the place pose; detaches it."""
-    t0 = time.perf_counter()
+    t0 = runner.start()
     check_arity(label, args, 3, "(place o s b)")
     s = runner.session
     obj = held_object(s, label, args[0])
@@ -267,7 +268,7 @@ def place(runner, label: str, args: list[str], next_action: str | None = None) -
     return out
 
 
-def reach_handle(runner, label: str, obj, t0: float) -> ActionResult:
+def reach_handle(runner, label: str, obj, t0) -> ActionResult:
     """Arm-only reach of an articulated object's handle from the current base; attaches it."""
     s = runner.session
     acm_saved = s.allow_grasp(obj.name)
@@ -289,7 +290,7 @@ def reach_handle(runner, label: str, obj, t0: float) -> ActionResult:
     return out
 
 
-def operate_arm(runner, label: str, obj, value: float, t0: float) -> ActionResult:
+def operate_arm(runner, label: str, obj, value: float, t0) -> ActionResult:
     """Arm-only closed-chain continuation (base fixed) to the object joint ``value``; detaches."""
     s = runner.session
     out = runner.operate(label, "arm-operate", obj, value, t0, s.arm_joints)
@@ -304,7 +305,7 @@ def operate(runner, label: str, args: list[str], next_action: str | None = None)
 
     Returns one result whose ``details["phases"]`` holds the reach and the operate results.
     """
-    t0 = time.perf_counter()
+    t0 = runner.start()
     check_arity(label, args, 4, "(open|close o s1 s2 b)")
     s = runner.session
     obj = s.object_spec(args[0], label)
@@ -319,7 +320,7 @@ def operate(runner, label: str, args: list[str], next_action: str | None = None)
     reach = reach_handle(runner, label, obj, t0)
     if not reach.success:
         return reach
-    t1 = time.perf_counter()
+    t1 = runner.start()
     try:
         op = operate_arm(runner, label, obj, st2.value, t1)
     except MotionError:
@@ -329,20 +330,19 @@ def operate(runner, label: str, args: list[str], next_action: str | None = None)
         s.undo_pick(obj.name, q_before, acm_before)
         return op
     op.details["phases"] = [reach.to_dict(), op.to_dict()]
-    op.time_s = time.perf_counter() - t0
+    op.time_s = t0.seconds()
     op.base_cost += reach.base_cost
     op.arm_cost += reach.arm_cost
     return op
 
 
-def presample_bases(runner, symbol: str, budget_s: float = 60.0, n: int = 8,
+def presample_bases(runner, symbol: str, budget: int = 360_000, n: int = 8,
                     samplings: int | None = None) -> list:
     """Pre-sample base poses for ``base_<state>`` as the conventional encoding assumes (offline).
 
     Each sampling runs with the whole phase on IK (``ik_share`` 1) for one goal at a time, in
-    phases of at most 20 s of IK, until ``budget_s`` is spent, ``n`` poses are found or
-    ``samplings`` samplings ran (None: no limit). With a generous budget the IK's ``restarts``
-    and ``samplings`` bound the work, and a seeded result does not depend on the machine's speed.
+    phases of at most 120,000 evaluations of IK, until ``budget`` evaluations are spent, ``n``
+    poses are found or ``samplings`` samplings ran (None: no limit).
 
     Returns up to ``n`` entries ``(whole-body grasp configuration, arm paths)``; put them in
     ``runner.baseline.presampled[symbol]`` of the runners that should use them (the ``move`` then
@@ -351,15 +351,16 @@ def presample_bases(runner, symbol: str, budget_s: float = 60.0, n: int = 8,
     base_opts = replace(runner.options, ik_share=1.0, ik_solutions=1)
     s = runner.session
     out: dict = {}
-    t0 = time.perf_counter()
+    t0 = runner.start()
     done = 0
     while len(out) < n and (samplings is None or done < samplings):
-        left = budget_s - (time.perf_counter() - t0)
-        if left < 1.0:
+        left = budget - t0.spent()
+        if left < 6_000:
             break
         done += 1
-        with runner.using(replace(base_opts, phase_budget_s=min(left, 20.0) / 0.6)):
-            goals, why, _t = sample_base(runner, symbol, symbol, time.perf_counter())
+        phase = replace(base_opts.budget, evaluations=int(min(left, 120_000) / 0.6))
+        with runner.using(replace(base_opts, budget=phase)):
+            goals, why, _t = sample_base(runner, symbol, symbol, runner.start())
         plans = runner.baseline.base_plans
         for g in goals:
             k = base_key(g, s.base_joints)

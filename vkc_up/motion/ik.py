@@ -50,7 +50,9 @@ class IKOptions:
         damping: DLS damping lambda.
         max_step: largest joint change per iteration (rad or m).
         check_collision: require the solution to be collision-free in the world.
-        time_budget_s: stop restarting after this wall time (None = no limit).
+        max_evaluations: stop restarting once the solve has done this many evaluations (DLS
+            iterations and collision checks, counted by the world's
+            :class:`~vkc_up.motion.budget.WorkMeter`; None = ``restarts`` alone bounds it).
     """
 
     pos_tol: float = 1e-3
@@ -60,7 +62,7 @@ class IKOptions:
     damping: float = 0.02
     max_step: float = 0.3
     check_collision: bool = True
-    time_budget_s: float | None = None
+    max_evaluations: int | None = None
 
 
 @dataclass
@@ -223,6 +225,7 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
         IKResult (``success`` False with a reason when no verified solution was found).
     """
     t0 = time.perf_counter()
+    mark = world.meter.count
     opt = options or IKOptions()
     b = body if isinstance(body, Body) else world.body(body)
     names = list(joint_names)
@@ -238,7 +241,7 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
     stopped = False
     try:
         for attempt in range(opt.restarts + 1):
-            if attempt and opt.time_budget_s is not None and time.perf_counter() - t0 > opt.time_budget_s:
+            if attempt and opt.max_evaluations is not None and world.meter.since(mark) > opt.max_evaluations:
                 stopped = True
                 break
             result.attempts = attempt + 1
@@ -266,7 +269,7 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
     finally:
         world.set_q(b, saved)
     result.details = {"seeds": result.attempts, "rejected": dict(reasons), "contacts": contacts,
-                      "time_budget_exhausted": stopped}
+                      "budget_exhausted": stopped}
     if not result.success:
         result.pos_error, result.rot_error = best
         result.reason = _failure_reason(target, result.attempts, best, reasons, stopped)
@@ -317,7 +320,7 @@ def _failure_reason(target: IKTarget, attempts: int, best: tuple[float, float], 
     """One line: seeds tried, the best error, and each cause once with its count."""
     causes = ", ".join(f"{why} {k}" for why, k in reasons.most_common())
     if stopped:
-        causes += ("; " if causes else "") + "time budget exhausted"
+        causes += ("; " if causes else "") + "evaluation budget exhausted"
     return (f"no verified IK for link {target.link!r} after {attempts} seeds "
             f"(best error {best[0] * 1000:.1f} mm, {best[1]:.3f} rad; {causes})")
 
@@ -371,6 +374,7 @@ class _DLS:
         self.lam2 = opt.damping ** 2
 
     def error(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]:
+        self.world.meter.tick()
         self.world.set_q_array(self.b, self.names, q)
         ep, er = pose_error(self.world, self.b, self.link, self.target, self.r_target, self.axis)
         return ep, er, float(np.linalg.norm(ep)), float(np.linalg.norm(er))

@@ -10,7 +10,6 @@ re-verifies them on the attached chain.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field, replace
 from typing import Callable, Mapping, Sequence
 
@@ -18,11 +17,12 @@ import numpy as np
 
 from vkc_up.errors import MotionError
 from vkc_up.motion.articulated import follow_handle
+from vkc_up.motion.budget import MIN_SEARCH, Start
 from vkc_up.motion.ik import IKTarget, solve_ik
 from vkc_up.motion.registry import parse_action
 from vkc_up.motion.rrt import PathResult
 
-#: A path producer: ``(joints, goals, t0, bounds, time_cap) -> PathResult``.
+#: A path producer: ``(joints, goals, t0, bounds, cap) -> PathResult`` (``cap``: evaluations).
 PathProducer = Callable[..., PathResult]
 
 
@@ -54,7 +54,7 @@ class LookaheadPlanner:
        skipped), and the continuation from the grasp to the goal with the base guided straight
        towards it, first as a quick screen (``lookahead_screen``), then, if no grasp got through,
        resumed with the full recovery tries from where the three furthest stopped; a grasp that
-       gets through must be reachable from the start (``lookahead_reach_s``). Whether a grasp can
+       gets through must be reachable from the start (``lookahead_reach``). Whether a grasp can
        go on is mostly a matter of its arm posture, and a full try of a stuck grasp costs several
        times a screen, hence the two passes;
     2. :meth:`backward_from_goal`: whole-body grasps at the goal value, followed back to the current
@@ -68,17 +68,17 @@ class LookaheadPlanner:
 
     The reachability check plans with ``reach``, by default the runner's RRT-Connect
     (:meth:`~vkc_up.motion.actions.ActionRunner.rrt_connect`) whatever the runner's back-end: it is
-    a feasibility probe with a cap of ``lookahead_reach_s`` seconds, which an optimiser that always
+    a feasibility probe with a cap of ``lookahead_reach`` evaluations, which an optimiser that always
     runs to convergence does not answer as cheaply; the trajopt back-end plans the pick itself.
 
     Args:
         runner: the :class:`~vkc_up.motion.actions.ActionRunner` (session, options, rng, IK goals).
         obj: the articulated object's spec (not attached yet; its grasp is allowed to touch).
-        t0: start time of the pick (the look-ahead's budget counts from it).
+        t0: the pick's :class:`~vkc_up.motion.budget.Start` (the look-ahead's budget counts from it).
         reach: the path producer of the reachability check (see above).
     """
 
-    def __init__(self, runner, obj, t0: float, reach: PathProducer | None = None) -> None:
+    def __init__(self, runner, obj, t0: Start, reach: PathProducer | None = None) -> None:
         self.runner = runner
         self.obj = obj
         self.t0 = t0
@@ -88,7 +88,7 @@ class LookaheadPlanner:
         self.world = self.session.world
         self.body = self.session.body
         self.ob = self.world.body(obj.name)
-        self.budget = self.options.phase_budget_s * self.options.lookahead_share
+        self.budget = self.options.budget.evaluations * self.options.lookahead_share
         from vkc_up.kinematics import se3
 
         self.grasp = se3.pose_to_matrix(obj.grasp.pose.xyz, obj.grasp.pose.quat)
@@ -204,7 +204,7 @@ class LookaheadPlanner:
                 break
             self.world.set_q(self.body, self.saved_robot)
             pts = self.runner.coarse_guide(q_closed, self.cur, self.goal, self._target_at,
-                                           s.robot_joints, budget=0.25 * self.budget)
+                                           s.robot_joints, budget=int(0.25 * self.budget))
             if pts is None:
                 continue
             res = self._follow(q_closed, self.cur, self.goal, pts)
@@ -213,8 +213,9 @@ class LookaheadPlanner:
                 break
 
     # ------------------------------------------------------------------ steps
-    def _elapsed(self) -> float:
-        return time.perf_counter() - self.t0
+    def _elapsed(self) -> int:
+        """Evaluations spent since the pick began."""
+        return self.t0.spent()
 
     def _keep(self, q: dict[str, float], rows: np.ndarray, names: Sequence[str]) -> None:
         self.result.goals.append(q)
@@ -232,7 +233,7 @@ class LookaheadPlanner:
         n = self.options.lookahead_goals
         out, _why, _t = self.runner.ik_goals(self.session.robot_joints, tg, self.t0,
                                              seed_bounds=self.runner.base_seed_bounds(tg.position),
-                                             budget=self.budget * share, quality=False,
+                                             budget=int(self.budget * share), quality=False,
                                              n_solutions=n)
         return out[:n]
 
@@ -241,7 +242,7 @@ class LookaheadPlanner:
         """Closed-chain continuation (object not attached) from ``q_from`` at ``v_from`` to
         ``v_to`` along ``guide``; None when the budget is spent."""
         left = self.budget - self._elapsed()
-        if left <= 0.1:
+        if left <= 2 * MIN_SEARCH:
             return None
         s, o = self.session, self.options
         self.world.set_q(self.body, q_from)
@@ -250,7 +251,7 @@ class LookaheadPlanner:
         if screen:  # a quick first pass: give up early where the grasp's arm gets stuck
             opt = replace(opt, perturbations=min(opt.perturbations, o.lookahead_screen[0]),
                           escapes=min(opt.escapes, o.lookahead_screen[1]))
-        opt = replace(opt, time_budget_s=left, guide_path=guide,
+        opt = replace(opt, max_evaluations=int(left), guide_path=guide,
                       weights={**dict(opt.weights), **{n: o.base_weight for n in s.base_joints}})
         return follow_handle(self.world, self.body, s.robot_joints, self.ob, self.obj.joint, v_to,
                              s.ee_link, self.obj.grasp.link, self.grasp, rng=self.runner.rng,
@@ -258,10 +259,10 @@ class LookaheadPlanner:
 
     def _reachable(self, qs: Sequence[Mapping[str, float]]) -> bool:
         """The path producer finds a path from the start to one of the grasps ``qs`` within
-        ``lookahead_reach_s``. A grasp with the shoulder swung over to its other limit can open a
+        ``lookahead_reach`` evaluations. A grasp with the shoulder swung over to its other limit can open a
         door but may have no path from the start at all, and a pick that cannot reach its
         look-ahead grasp falls back to one from which the opening fails."""
-        cap = self.options.lookahead_reach_s
+        cap = self.options.lookahead_reach
         if cap <= 0:
             return True
         s = self.session
@@ -270,7 +271,7 @@ class LookaheadPlanner:
         goals_q = [{n: float(q[n]) for n in s.robot_joints} for q in qs]
         self.result.reach_hint = None
         res = self.reach(s.robot_joints, goals_q, self.t0,
-                         self.runner.base_bounds(self.saved_robot, goals_q), time_cap=cap)
+                         self.runner.base_bounds(self.saved_robot, goals_q), cap=cap)
         if res.success:
             start = np.array([self.saved_robot[n] for n in s.robot_joints])
             self.result.reach_hint = (start, goals_q, res)
@@ -313,7 +314,7 @@ class LookaheadPlanner:
         seed = {**arm_from, **dict(zip(bj, (b.x, b.y, b.yaw)))}
         bounds = {bj[0]: (b.x - 0.15, b.x + 0.15), bj[1]: (b.y - 0.15, b.y + 0.15),
                   bj[2]: (b.yaw - 0.2, b.yaw + 0.2)}
-        ik_opt = replace(self.options.ik, time_budget_s=self.budget * share)
+        ik_opt = replace(self.options.ik, max_evaluations=int(self.budget * share))
         r = solve_ik(self.world, self.body, s.robot_joints, tg, rng=self.runner.rng, seed=seed,
                      seed_bounds=bounds, options=ik_opt, weights={n: 20.0 for n in bj},
                      accept=lambda q: all(lo - 0.05 <= q[n] <= hi + 0.05

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from vkc_up.motion.articulated import ContinuationOptions
+from vkc_up.motion.budget import MotionBudget
 from vkc_up.motion.ik import IKOptions
 from vkc_up.motion.plan_options import PlanExecutionOptions  # noqa: F401 - re-exported
 from vkc_up.motion.rrt import RRTOptions
@@ -20,8 +21,10 @@ class MotionOptions:
     """Options of the action instantiation.
 
     Attributes:
-        phase_budget_s: wall-time budget of one action (IK + search), s. The paper used 5 min for the
-            reach and 50 s for the opening; 10 s is the default here.
+        budget: :class:`~vkc_up.motion.budget.MotionBudget`: the evaluations one attempt of one
+            action may spend (IK + search; the default is about 10 s of work on a quiet 2-core
+            machine, where the paper gave 5 min to the reach and 50 s to the opening), the
+            attempts, their growth and the pick backtracks of a plan.
         ik: IK options (tolerances 1 mm / 0.01 rad; restarts).
         ik_solutions: verified IK goals collected per pose goal (RRT-Connect takes them all).
         limit_margin: IK goals whose arm joints come closer than this to a limit (rad) ...
@@ -29,11 +32,11 @@ class MotionOptions:
             used only after the others (they make poor starts for the next action).
         quality_share: share of the IK budget spent looking for goals that pass both tests
             before any verified goal is accepted.
-        ik_share: largest share of the phase budget the IK may use.
+        ik_share: largest share of the action's budget the IK may use.
         base_seed_radius: whole-body IK seeds put the base within this distance of the target (m);
             None: the task robot's (:func:`vkc_up.robots.layout.seed_radius`).
         base_bounds_margin: the base's search box extends this far beyond start and goals (m).
-        rrt: RRT-Connect options (its ``time_budget_s`` is replaced by what is left of the phase).
+        rrt: RRT-Connect options (its ``max_evaluations`` is replaced by what is left of the budget).
         continuation: closed-chain continuation options (its budget likewise).
         base_weight: IK motion cost of the base joints during continuation (arm joints cost 1):
             below 1 the base takes over more of the motion.
@@ -47,8 +50,8 @@ class MotionOptions:
         lookahead_screen: (perturbations, escapes) of the look-ahead's first, quick pass over its
             grasps near the pre-sampled base (the continuation's full numbers resume the grasps
             that got furthest).
-        lookahead_reach_s: a grasp the look-ahead follows forward is kept only if RRT-Connect
-            reaches it from the start within this many seconds (0: not checked). A reachable grasp
+        lookahead_reach: a grasp the look-ahead follows forward is kept only if RRT-Connect
+            reaches it from the start within this many evaluations (0: not checked). A reachable grasp
             connects quickly, an unreachable one usually never does, so a short cap separates
             them cheaply; the backward grasps are checked together and kept either way.
             RRT-Connect's path from the check is the pick's path for the RRT back-end.
@@ -62,7 +65,7 @@ class MotionOptions:
         strict: raise MotionError on a planning failure instead of returning it.
     """
 
-    phase_budget_s: float = 10.0
+    budget: MotionBudget = field(default_factory=MotionBudget)
     ik: IKOptions = field(default_factory=lambda: IKOptions(restarts=300))
     ik_solutions: int = 2
     ik_share: float = 0.3
@@ -78,6 +81,6 @@ class MotionOptions:
     lookahead_goals: int = 3
     lookahead_share: float = 0.6
     lookahead_screen: tuple[int, int] = (3, 1)
-    lookahead_reach_s: float = 1.0
+    lookahead_reach: int = 6_000
     guide_base: bool = True
     strict: bool = True

@@ -1,9 +1,9 @@
 """Plan execution: every action of a plan in order, with retries, a joint-goal tolerance and
 backtracking (:meth:`~vkc_up.motion.actions.ActionRunner.execute_plan`).
 
-* **Retries.** An action gets up to ``attempts`` tries; attempt k runs with the phase budget times
-  ``budget_growth ** (k - 1)`` (a narrow passage may need more samples than the first attempt had
-  time for). A failed attempt leaves the scene unchanged, the next draws new IK seeds and samples.
+* **Retries.** An action gets up to ``budget.attempts`` tries (the runner's
+  :class:`~vkc_up.motion.budget.MotionBudget`); attempt k runs with ``budget.for_attempt(k)``
+  evaluations (a narrow passage may need more samples than the first attempt had). A failed attempt leaves the scene unchanged, the next draws new IK seeds and samples.
   An action that cannot be posed in this state (bad input, :class:`~vkc_up.errors.MotionError`) is
   not retried.
 * **Joint-goal tolerance.** An articulated place whose closed-chain motion stopped short of the goal
@@ -11,12 +11,11 @@ backtracking (:meth:`~vkc_up.motion.actions.ActionRunner.execute_plan`).
   counts as done, with a note saying by how much it fell short.
 * **Backtracking.** When an action fails right after a pick, the pick is rolled back and planned
   again (new IK goals and samples: the grasp configuration decides whether e.g. a drawer can be
-  pulled out without the base hitting the table behind it), up to ``backtracks`` times.
+  pulled out without the base hitting the table behind it), up to ``budget.backtracks`` times.
 """
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field, replace
 from typing import Callable, Iterator, Sequence
 
@@ -42,6 +41,7 @@ class PlanStep:
         backtracks: times the pick before this action was re-planned because this action failed.
         note: what the result does not say (e.g. a place accepted within the joint-goal tolerance).
         time_s: wall time of this action's planning, backtracks included.
+        evaluations: the evaluations it spent, backtracks included (the count budgets bound).
     """
 
     action: str
@@ -51,6 +51,7 @@ class PlanStep:
     backtracks: int = 0
     note: str = ""
     time_s: float = 0.0
+    evaluations: int = 0
 
     @property
     def success(self) -> bool:
@@ -110,21 +111,22 @@ class PlanExecutor:
         plan = list(plan)
         out = PlanExecution(n_actions=len(plan))
         snaps: list = []  # the scene before each successful step
-        o = self.options
+        tol = self.options.joint_goal_tolerance
+        budget = self.runner.options.budget
         for k, action in enumerate(plan):
-            t0 = time.perf_counter()
+            t0 = self.runner.start()
             step = PlanStep(action)
             snap = _snapshot(self.runner.session)
             nxt = plan[k + 1] if k + 1 < len(plan) else None
-            self.attempt(step, o.attempts, nxt, o.budget_growth, o.joint_goal_tolerance)
-            while not step.success and k > 0 and step.backtracks < o.backtracks and \
+            self.attempt(step, budget.attempts, nxt, tol)
+            while not step.success and k > 0 and step.backtracks < budget.backtracks and \
                     out.steps[-1].result.kind in PICK_KINDS:
                 step.backtracks += 1
                 if not self._replan_pick(out.steps[-1], snaps[-1], action):
                     break
                 snap = _snapshot(self.runner.session)
-                self.attempt(step, o.attempts, nxt, o.budget_growth, o.joint_goal_tolerance)
-            step.time_s = time.perf_counter() - t0
+                self.attempt(step, budget.attempts, nxt, tol)
+            step.time_s, step.evaluations = t0.seconds(), t0.spent()
             out.steps.append(step)
             if self.on_step is not None:
                 self.on_step(step)
@@ -142,24 +144,24 @@ class PlanExecutor:
         first = prev.result
         self.attempt(prev, 1, action)
         if not prev.success:
-            self.attempt(prev, self.options.attempts, action, self.options.budget_growth)
+            self.attempt(prev, self.runner.options.budget.attempts, action)
         if not prev.success:
             prev.result, prev.reason = first, ""  # the plan so far keeps the pick it had
             return False
         return True
 
     def attempt(self, step: PlanStep, attempts: int, next_action: str | None,
-                budget_growth: float = 1.0, joint_tolerance: float = 0.0) -> None:
-        """Up to ``attempts`` tries of ``step.action``, attempt k with the phase budget times
-        ``budget_growth ** (k - 1)``; then, if every try failed, the joint-goal tolerance."""
+                joint_tolerance: float = 0.0) -> None:
+        """Up to ``attempts`` tries of ``step.action``, attempt k with ``budget.for_attempt(k)``
+        evaluations; then, if every try failed, the joint-goal tolerance."""
         runner = self.runner
-        base_budget = runner.options.phase_budget_s
+        budget = runner.options.budget
         res = None
         for k in range(1, attempts + 1):
             step.attempts += 1
             try:
-                res = runner.execute(step.action, next_action,
-                                     budget_s=base_budget * budget_growth ** (k - 1), strict=False)
+                res = runner.execute(step.action, next_action, evaluations=budget.for_attempt(k),
+                                     strict=False)
             except MotionError as err:  # cannot be posed in this state: not retried
                 step.reason = str(err)
                 step.result = ActionResult(step.action, "", False, str(err))
@@ -191,7 +193,7 @@ def settle_within_tolerance(runner, step: PlanStep, failed: ActionResult, tol: f
         return
     e = s.joint_map.joints[jname]
     value = (float(reached) - e.offset) / e.sign  # back to the object's own convention
-    t0 = time.perf_counter()
+    t0 = runner.start()
     with runner.using(replace(runner.options, strict=False)):
         out = runner.operate(f"({name} {' '.join(args)})", "place-articulated", obj, value, t0,
                              s.robot_joints)

@@ -42,31 +42,32 @@ class RRTOptions:
     """Options of :func:`plan_rrt_connect`.
 
     Attributes:
-        time_budget_s: wall-time limit of the search (s).
+        max_evaluations: the search's budget in evaluations (state and motion checks, counted by
+            the world's :class:`~vkc_up.motion.budget.WorkMeter`): OMPL's termination condition
+            reads that count, not a clock, so a seeded search finds the same path at any load.
         range: RRT-Connect's extension length in joint space (0 = OMPL's default, 20 % of the extent).
         simplify: shorten the path with OMPL's PathSimplifier.
-        simplify_time_s: time for OMPL's full ``simplify`` after vertex reduction (s; 0 = only
-            ``reduceVertices`` and ``collapseCloseVertices``, which are bounded and cheap).
+        simplify_evaluations: evaluations for OMPL's full ``simplify`` after vertex reduction
+            (0 = only ``reduceVertices`` and ``collapseCloseVertices``, which are bounded and cheap).
         resolution: largest change of any joint between rows of the returned path (rad or m).
         search_resolution: workspace resolution (m) of the motion checks during search and
             simplification (None = the world's ``motion_resolution``). The returned path is always
             re-validated at the world's (finer) resolution; a path that fails there is discarded and
             the search repeated at the fine resolution.
-        attempts: independent searches within the time budget (a fresh tree each time); a search
+        attempts: independent searches within the budget (a fresh tree each time); a search
             that finds nothing in its share of the budget is restarted, which helps with narrow
             passages more than one long search.
-        max_checks: also end each search after this many state-validity checks (None: the time
-            budget alone). With a seed and a generous time budget the outcome then does not depend
-            on the machine's speed (tests use it).
+        max_checks: also end each search after this many state-validity checks (None: the
+            evaluation budget alone).
     """
 
-    time_budget_s: float = 10.0
+    max_evaluations: int = 60_000
     range: float = 0.0
     search_resolution: float | None = 0.03
     attempts: int = 3
     max_checks: int | None = None
     simplify: bool = True
-    simplify_time_s: float = 0.0
+    simplify_evaluations: int = 0
     resolution: float = 0.05
 
 
@@ -112,7 +113,7 @@ def _make_validator(ob, world: World, body: Body, names: Sequence[str], si, reso
 
 def _search(ob, og, ou, world: World, b: Body, names: list[str], lo: np.ndarray, hi: np.ndarray,
             qs: np.ndarray, qgs: list[np.ndarray], rng: np.random.Generator, opt: RRTOptions,
-            budget: float, resolution: float):
+            budget: int, resolution: float):
     """One RRT-Connect search + simplification; returns (rows or None, status, states checked)."""
     ou.RNG.setSeed(int(rng.integers(1, 2**31 - 1)))
     n_dof = len(names)
@@ -151,13 +152,11 @@ def _search(ob, og, ou, world: World, b: Body, names: list[str], lo: np.ndarray,
         planner.setRange(opt.range)
     planner.setProblemDefinition(pdef)
     planner.setup()
-    if opt.max_checks:
-        ptc = ob.plannerOrTerminationCondition(
-            ob.timedPlannerTerminationCondition(float(budget)),
-            ob.PlannerTerminationCondition(lambda: counter[0] >= opt.max_checks))
-        status = planner.solve(ptc)
-    else:
-        status = planner.solve(float(budget))
+    meter = world.meter
+    mark = meter.count
+    cap = opt.max_checks or math.inf
+    status = planner.solve(ob.PlannerTerminationCondition(
+        lambda: meter.count - mark >= budget or counter[0] >= cap))
     if not pdef.hasExactSolution():
         return None, status.asString(), counter[0]
     path = pdef.getSolutionPath()
@@ -165,8 +164,9 @@ def _search(ob, og, ou, world: World, b: Body, names: list[str], lo: np.ndarray,
         ps = og.PathSimplifier(si)
         ps.reduceVertices(path)
         ps.collapseCloseVertices(path)
-        if opt.simplify_time_s > 0:
-            ps.simplify(path, float(opt.simplify_time_s))
+        if opt.simplify_evaluations > 0:
+            end = meter.count + opt.simplify_evaluations
+            ps.simplify(path, ob.PlannerTerminationCondition(lambda: meter.count >= end))
     rows = np.array([[st[i] for i in range(n_dof)] for st in path.getStates()])
     gi = int(np.argmin([np.max(np.abs(rows[-1] - q)) for q in qgs]))
     rows[0], rows[-1] = qs, qgs[gi]
@@ -198,7 +198,7 @@ def plan_rrt_connect(world: World, body: Body | str, joint_names: Sequence[str],
 
     Returns:
         PathResult; on failure ``reason`` says "start in collision (...)", "goal in collision (...)",
-        "start/goal outside the bounds" or "no path within N s".
+        "start/goal outside the bounds" or "no path within N evaluations".
     """
     _ompl()  # OMPL missing is an error before any work
     opt = options or RRTOptions()
@@ -291,17 +291,18 @@ def _search_attempts(world: World, b: Body, names: list[str], lo: np.ndarray, hi
     re-validation); fills ``res``."""
     ob, og, ou = _ompl()
     free_qgs = [qgs[i] for i in free_goals]
-    deadline = t0 + opt.time_budget_s
+    meter = world.meter
+    end = meter.count + opt.max_evaluations
     fine = world.options.motion_resolution
     coarse = opt.search_resolution or fine
     tries = max(1, opt.attempts)
     total_checked = 0
     last_status = ""
     for attempt in range(tries):
-        left = deadline - time.perf_counter()
-        if left <= 0.01:
+        left = end - meter.count
+        if left <= 0:
             break
-        share = left / (tries - attempt)
+        share = max(1, left // (tries - attempt))
         res_k = coarse if attempt < tries - 1 or coarse == fine else fine
         rows, status, checked = _search(ob, og, ou, world, b, names, lo, hi, qs, free_qgs, rng,
                                         opt, share, res_k)
@@ -324,5 +325,5 @@ def _search_attempts(world: World, b: Body, names: list[str], lo: np.ndarray, hi
     res.plan_time_s = time.perf_counter() - t0
     res.time_s = res.plan_time_s
     if not res.success:
-        res.reason = (f"no path within {opt.time_budget_s:g} s "
+        res.reason = (f"no path within {opt.max_evaluations} evaluations "
                       f"(RRT-Connect: {last_status or 'not run'}, {total_checked} states checked)")

@@ -31,13 +31,14 @@ stays where ``move`` left it).
 from __future__ import annotations
 
 import math
-import time
+
 from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
 
 from vkc_up.errors import MotionError
+from vkc_up.motion.budget import MIN_SEARCH
 from vkc_up.motion.ik import IKOptions, IKTarget, quat_to_matrix, solve_ik
 from vkc_up.motion.registry import HandlerRegistry, parse_action, task_place
 from vkc_up.motion.results import ActionResult
@@ -99,7 +100,7 @@ def _quat(r: np.ndarray) -> tuple[float, float, float, float]:
     return tuple(map(float, se3.matrix_to_pose(T)[1]))
 
 
-def push_to_place(runner, label: str, obj, place, joints: Sequence[str], t0: float, *,
+def push_to_place(runner, label: str, obj, place, joints: Sequence[str], t0, *,
                   kind: str = "place-pushed", options: PushOptions | None = None) -> ActionResult:
     """Push the held ``obj`` (through a tool) along the floor to ``place``; sets the end state.
 
@@ -109,7 +110,7 @@ def push_to_place(runner, label: str, obj, place, joints: Sequence[str], t0: flo
         obj: the object's spec; it must be the chain's tip, held through a tool.
         place: the target :class:`~vkc_up.scene.spec.Place`.
         joints: the robot joints that move (whole body for the VKC, the arm for the baseline).
-        t0: start time of the action (the runner's phase budget counts from it).
+        t0: the action's :class:`~vkc_up.motion.budget.Start` (its budget counts from it).
         kind: the result's kind.
         options: :class:`PushOptions`.
 
@@ -139,13 +140,13 @@ class _PlanarPush:
     """The waypoints of one push (see the module docstring): the straight planar line cut into
     ``n`` steps, each solved by local IK from the previous waypoint and checked."""
 
-    def __init__(self, runner, obj, place, joints: Sequence[str], t0: float,
+    def __init__(self, runner, obj, place, joints: Sequence[str], t0,
                  opt: PushOptions) -> None:
         self.runner, self.opt, self.t0 = runner, opt, t0
         s = runner.session
         self.w, self.body = s.world, s.body
         self.tip = s.vkc.tip_link
-        self.budget = runner.options.phase_budget_s
+        self.budget = runner.options.budget.evaluations
         p0, q0 = self.w.link_pose(self.body, self.tip)
         self.p0 = np.asarray(p0, float)
         self.r0 = quat_to_matrix(q0)
@@ -169,8 +170,8 @@ class _PlanarPush:
         reached, why = 0, ""
         try:
             for i in range(1, self.n + 1):
-                if time.perf_counter() - self.t0 > self.budget:
-                    why = "time budget exhausted"
+                if self.t0.spent() > self.budget:
+                    why = "evaluation budget exhausted"
                     break
                 q, why = self._step(i)
                 if q is None:
@@ -193,7 +194,7 @@ class _PlanarPush:
         seed = dict(zip(self.names, prev))
         bounds = {nm: (v - opt.seed_radius, v + opt.seed_radius) for nm, v in seed.items()}
         ik = IKOptions(restarts=opt.seeds, max_iters=40, check_collision=True,
-                       time_budget_s=max(0.05, self.budget - (time.perf_counter() - self.t0)))
+                       max_evaluations=max(MIN_SEARCH, self.budget - self.t0.spent()))
         r = solve_ik(self.w, self.body, self.names, target, rng=self.runner.rng, seed=seed,
                      seed_bounds=bounds, options=ik, weights=self.weights,
                      n_solutions=min(3, opt.seeds + 1))
@@ -246,7 +247,7 @@ def push_place(runner, label: str, args: list[str], next_action: str | None = No
     """The place of an object held through a tool as a planar push; detaches it on success.
 
     ``place-vkc`` pushes with the whole body, the conventional ``place`` with the arm alone."""
-    t0 = time.perf_counter()
+    t0 = runner.start()
     s = runner.session
     obj = s.object_spec(args[0], label)
     place = task_place(s, label, args[1])
@@ -298,7 +299,7 @@ def tool_move(runner, label: str, args: list[str], next_action: str | None = Non
     object, which for a tool means putting the tool where the object lies); then the base alone
     drives there with the arm as it is, as every ``move`` does.
     """
-    t0 = time.perf_counter()
+    t0 = runner.start()
     s = runner.session
     obj = _tool_pick_object(runner, args, next_action)
     tool = s.vkc.attached[-1]

@@ -18,8 +18,6 @@
 
 from __future__ import annotations
 
-import time
-
 from vkc_up.errors import MotionError
 from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.lookahead import LookaheadPlanner
@@ -38,7 +36,7 @@ def register(registry: HandlerRegistry) -> None:
 
 def goto(runner, label: str, args: list[str], next_action: str | None = None) -> ActionResult:
     """``(goto-vkc r q1 q2)``: the whole body to the task's named configuration ``q2``."""
-    t0 = time.perf_counter()
+    t0 = runner.start()
     check_arity(label, args, 3, "(goto-vkc r q1 q2)")
     s = runner.session
     cfg = s.task.robot.configs.get(args[2])
@@ -75,7 +73,7 @@ def pick(runner, label: str, args: list[str], next_action: str | None = None) ->
 
     For an articulated ``o`` whose next action moves it, the look-ahead's grasps are tried first
     (with a share of the budget, never strictly: out of reach, plain IK goals follow)."""
-    t0 = time.perf_counter()
+    t0 = runner.start()
     check_arity(label, args, 3, "(pick-vkc o s vkc)")
     s = runner.session
     obj = s.object_spec(args[0], label)
@@ -87,7 +85,7 @@ def pick(runner, label: str, args: list[str], next_action: str | None = None) ->
         t_la = 0.0
         if runner.options.lookahead and obj.kind == "articulated" and next_action:
             la = LookaheadPlanner(runner, obj, t0).plan(next_action)
-            t_la = time.perf_counter() - t0
+            t_la = t0.seconds()
             if la is not None:  # its reachability check's path, for the pick's path producer
                 runner.reach_hint = la.reach_hint
         out = _pick_lookahead_goals(runner, label, obj, t0, la) if la is not None and la.goals \
@@ -107,12 +105,11 @@ def pick(runner, label: str, args: list[str], next_action: str | None = None) ->
     return out
 
 
-def _pick_lookahead_goals(runner, label: str, obj, t0: float, la) -> ActionResult | None:
+def _pick_lookahead_goals(runner, label: str, obj, t0, la) -> ActionResult | None:
     """Reach one of the look-ahead's grasps and keep its closed-chain path for the place; None if
     none is reached (the pick then falls back to plain IK goals)."""
-    left = runner.options.phase_budget_s - (time.perf_counter() - t0)
     out = runner.reach(label, "pick", obj, t0, runner.session.robot_joints, whole_body=True,
-                       goals=la.goals, time_cap=0.8 * left, strict=False)
+                       goals=la.goals, cap=int(0.8 * runner.left(t0)), strict=False)
     if out.success:  # keep the closed-chain path of the look-ahead goal reached
         runner.planned_paths[obj.name] = la.paths[out.details.get("goal_index", 0)]
         return out
@@ -122,7 +119,7 @@ def _pick_lookahead_goals(runner, label: str, obj, t0: float, la) -> ActionResul
 
 def place(runner, label: str, args: list[str], next_action: str | None = None) -> ActionResult:
     """``(place-vkc o s vkc)``: rigid objects to a place pose, articulated ones to a joint value."""
-    t0 = time.perf_counter()
+    t0 = runner.start()
     check_arity(label, args, 3, "(place-vkc o s vkc)")
     s = runner.session
     obj = held_object(s, label, args[0])
@@ -140,7 +137,7 @@ def place(runner, label: str, args: list[str], next_action: str | None = None) -
     return out
 
 
-def place_rigid(runner, label: str, obj, place_name: str, t0: float) -> ActionResult:
+def place_rigid(runner, label: str, obj, place_name: str, t0) -> ActionResult:
     """Whole-body IK of the held rigid ``obj`` at the place pose, then a path there."""
     s = runner.session
     place = task_place(s, label, place_name)

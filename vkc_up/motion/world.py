@@ -23,6 +23,7 @@ import pybullet as pb
 from vkc_up.errors import MotionError
 from vkc_up.kinematics import adjacency
 from vkc_up.motion.acm import AllowedCollisions, LinkRef
+from vkc_up.motion.budget import WorkMeter
 
 _FIXED = pb.JOINT_FIXED
 _REVOLUTE = pb.JOINT_REVOLUTE
@@ -143,6 +144,8 @@ class World:
         self.acm = AllowedCollisions()
         self._by_uid: dict[int, Body] = {}
         self._filtered: set[tuple[int, int, int, int]] = set()
+        #: evaluations done in this world (the searches' budgets count them, see motion.budget)
+        self.meter = WorkMeter()
 
     # ------------------------------------------------------------------ lifetime
     def close(self) -> None:
@@ -453,6 +456,7 @@ class World:
             margin: signed-distance threshold (default ``options.margin``).
             first: stop at the first colliding pair.
         """
+        self.meter.tick()
         m = self.options.margin if margin is None else margin
         c = self.cid
         if m > 0:

@@ -256,7 +256,7 @@ def _replay_actions(run: TaskRun, results: list, executor: _Executor) -> float:
     executor.capture(f"{run.task}: start", opts.render.hold_frames)
     for k, rec in enumerate(run.actions):
         if k >= len(results):  # the action whose motion failed (or none: all ran)
-            if rec.status == "failed" and opts.progress is not None:
+            if rec.status in ("failed", "timeout") and opts.progress is not None:
                 opts.progress(rec)
             break
         seg = executor.run_segment(rec, results[k], f"{rec.index}/{len(run.actions)} {rec.action}")
@@ -305,8 +305,10 @@ def _check_end_state(run: TaskRun, results: list, planning: MotionSession,
 
 def _conclude(run: TaskRun, executor: _Executor) -> None:
     """``run.success`` and ``run.reason`` from the records, and the closing frames of the film."""
-    failed = [r for r in run.actions if r.status == "failed"]
+    failed = [r for r in run.actions if r.status in ("failed", "timeout")]
     run.success = not failed and all(r.ok for r in run.actions)
+    run.status = "succeeded" if run.success else \
+        "timeout" if any(r.status == "timeout" for r in failed) else "failed"
     run.reason = "" if run.success else (
         f"action {failed[0].index} {failed[0].action} failed ({failed[0].stage}): {failed[0].reason}"
         if failed else "not every action ran")

@@ -17,14 +17,13 @@ def plan_execution_options(opts: PipelineOptions):
     """The motion layer's :class:`~vkc_up.motion.options.PlanExecutionOptions` of ``opts``."""
     from vkc_up.motion.plan_options import PlanExecutionOptions
 
-    m = opts.motion
-    return PlanExecutionOptions(attempts=m.attempts, budget_growth=m.budget_growth, backtracks=m.backtracks,
-                                joint_goal_tolerance=m.joint_goal_tolerance)
+    return PlanExecutionOptions(joint_goal_tolerance=opts.motion.joint_goal_tolerance)
 
 
 def _copy_step(rec: ActionRecord, step) -> None:
     """Copy a motion layer :class:`~vkc_up.motion.plan_exec.PlanStep` into its record."""
     rec.reason, rec.attempts, rec.backtracks = step.reason, step.attempts, step.backtracks
+    rec.evaluations = step.evaluations
     rec.motion_time_s = step.time_s
     if step.note:
         rec.note = step.note
@@ -51,17 +50,31 @@ def plan_motions(runner, records: Sequence[ActionRecord], opts: PipelineOptions,
         The successful :class:`~vkc_up.motion.results.ActionResult` of each action, in order, up to
         the first failure (whose record then has status ``failed``).
     """
+    from vkc_up.motion.budget import MotionTimeout
+
     records = list(records)
     done: list[ActionRecord] = []
+    steps: list = []
 
     def on_step(step) -> None:
         rec = records[len(done)]
         done.append(rec)
+        steps.append(step)
         _copy_step(rec, step)
         if progress is not None:
             progress(rec)
 
-    run = runner.execute_plan([r.action for r in records], plan_execution_options(opts), on_step)
+    meter = runner.session.world.meter
+    meter.cap(opts.motion.budget.time_limit_s)  # the outer cap only: it ends the run, never steers it
+    try:
+        run = runner.execute_plan([r.action for r in records], plan_execution_options(opts), on_step)
+    except MotionTimeout as err:
+        if len(done) < len(records):
+            rec = records[len(done)]
+            rec.status, rec.stage, rec.reason = "timeout", "motion", str(err)
+        return [st.result for st in steps if st.success]
+    finally:
+        meter.cap(None)
     for rec, step in zip(records, run.steps):  # a backtrack re-plans the pick before a failure
         if step.success:
             _copy_step(rec, step)
@@ -73,9 +86,8 @@ def _motion_options(opts: PipelineOptions):
 
     from vkc_up.motion.options import MotionOptions
 
-    mo = opts.motion.options if opts.motion.options is not None else \
-        MotionOptions(phase_budget_s=opts.motion.phase_budget_s)
-    return replace(mo, strict=False)
+    mo = opts.motion.options if opts.motion.options is not None else MotionOptions()
+    return replace(mo, budget=opts.motion.budget, strict=False)
 
 
 def make_action_runner(session, opts: PipelineOptions, motion_options=None):

@@ -4,7 +4,7 @@
 stage: :class:`MotionStage` (motion planning per action), :class:`TimingStage` (time
 parameterisation), :class:`ReplayStage` (the collision-checked replay in the execution world) and
 :class:`RenderStage` (the animation). :meth:`PipelineOptions.with_overrides` maps the flat keyword
-names that :func:`~vkc_up.pipeline.run_task` accepts (``phase_budget_s=5.0``, ``render=False``) onto
+names that :func:`~vkc_up.pipeline.run_task` accepts (``evaluations=30_000``, ``render=False``) onto
 the groups.
 """
 
@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any, Callable
 
 from vkc_up.domains import ENCODINGS
 from vkc_up.errors import MotionError, TaskSpecError, TimingError, VkcError
+from vkc_up.motion.budget import MotionBudget
 from vkc_up.motion.plan_options import PlanExecutionOptions
 
 if TYPE_CHECKING:
@@ -48,12 +49,11 @@ class MotionStage:
     Attributes:
         backend: ``"rrt"`` (OMPL RRT-Connect, closed-chain continuation for articulated objects) or
             ``"trajopt"`` (the optimisation-based planner).
-        phase_budget_s: motion-planning budget of one attempt of one action, s.
-        attempts: tries per action (the authors' ``nruns`` is 5); a failed attempt leaves the
-            scene unchanged, the next draws new IK seeds and samples.
-        budget_growth: attempt k of an action gets ``phase_budget_s * budget_growth ** (k - 1)``.
-        backtracks: when an action fails right after a pick, how often the pick is re-planned
-            (another grasp configuration) before the action counts as failed.
+        budget: the :class:`~vkc_up.motion.budget.MotionBudget`: evaluations per attempt of one
+            action (collision checks, IK iterations, trajopt collision queries; a count, so that a
+            seed decides the run), attempts, their growth, pick backtracks and the wall-clock cap
+            of the whole motion planning (status ``timeout``). Its fields are also flat names
+            (``evaluations=30_000``, ``attempts=5``, ``time_limit_s=120``).
         joint_goal_tolerance: an articulated place (door, drawer) whose closed-chain motion stops
             short of the goal value but within this distance (rad or m; the authors' joint-goal
             tolerance is 0.05) is planned to the value reached and counts as done, with a note
@@ -62,16 +62,13 @@ class MotionStage:
             :class:`~vkc_up.motion.world.WorldOptions`): -1 um counts contacts shallower than a
             micrometre as touching, not colliding (an object resting exactly on a table reads
             +3e-17 m before it is picked and -2e-11 m once it hangs from the chain).
-        options: full :class:`~vkc_up.motion.options.MotionOptions` (overrides
-            ``phase_budget_s``; ``strict`` is always off in the pipeline, which records a failed
+        options: full :class:`~vkc_up.motion.options.MotionOptions` (its ``budget`` is replaced
+            by this stage's; ``strict`` is always off in the pipeline, which records a failed
             action instead of raising).
     """
 
     backend: str = "rrt"
-    phase_budget_s: float = 10.0
-    attempts: int = PlanExecutionOptions.attempts
-    budget_growth: float = PlanExecutionOptions.budget_growth
-    backtracks: int = PlanExecutionOptions.backtracks
+    budget: MotionBudget = field(default_factory=MotionBudget)
     joint_goal_tolerance: float = PlanExecutionOptions.joint_goal_tolerance
     world_margin: float = -1e-6
     options: MotionOptions | None = None
@@ -84,10 +81,8 @@ class MotionStage:
         if self.backend not in MOTION_BACKENDS:
             raise MotionError(f"unknown motion planner {self.backend!r}; expected one of "
                               f"{', '.join(MOTION_BACKENDS)}")
-        _positive("motion.phase_budget_s", self.phase_budget_s)
-        _positive("motion.budget_growth", self.budget_growth)
-        _whole("motion.attempts", self.attempts, 1)
-        _whole("motion.backtracks", self.backtracks, 0)
+        if not isinstance(self.budget, MotionBudget):
+            raise VkcError(f"option motion.budget must be a MotionBudget, got {self.budget!r}")
         _non_negative("motion.joint_goal_tolerance", self.joint_goal_tolerance)
         if not isinstance(self.world_margin, (int, float)) or not math.isfinite(self.world_margin):
             raise VkcError(f"option motion.world_margin must be a finite number, got {self.world_margin!r}")
@@ -205,7 +200,8 @@ class RenderStage:
 STAGES = {"motion": MotionStage, "timing": TimingStage, "replay": ReplayStage, "render": RenderStage}
 
 #: Flat names whose group field name alone would be ambiguous or unclear: flat name -> (group, field).
-#: Every other group field is known by its own name (``phase_budget_s`` -> ``motion.phase_budget_s``).
+#: Every other group field is known by its own name (``width`` -> ``render.width``), and so is every
+#: field of the motion budget (``evaluations`` -> ``motion.budget.evaluations``).
 _ALIASES = {
     "motion": ("motion", "backend"),
     "motion_options": ("motion", "options"),
@@ -224,6 +220,9 @@ def _flat_names() -> dict[str, tuple[str, str]]:
             if (group, f.name) not in _ALIASES.values():
                 assert f.name not in names and f.name not in taken, f"flat option name {f.name} is ambiguous"
                 names[f.name] = (group, f.name)
+    for f in fields(MotionBudget):
+        assert f.name not in names, f"flat option name {f.name} is ambiguous"
+        names[f.name] = ("motion", f"budget.{f.name}")
     return names
 
 
@@ -282,7 +281,7 @@ class PipelineOptions:
 
         A name is a field of :class:`PipelineOptions` (a group given whole, e.g.
         ``render=RenderStage(width=96)``) or a flat name of a group field (:data:`FLAT_OPTIONS`:
-        ``phase_budget_s=5.0``, ``motion="trajopt"``, ``render=False``, ``replay_tolerance=2e-3``).
+        ``evaluations=30_000``, ``motion="trajopt"``, ``render=False``, ``replay_tolerance=2e-3``).
         Whole groups are applied first, then the flat names.
 
         Raises:
@@ -302,5 +301,20 @@ class PipelineOptions:
             group, key = FLAT_OPTIONS[name]
             per_group.setdefault(group, {})[key] = value
         out = replace(self, **whole)
-        groups = {g: replace(getattr(out, g), **kw) for g, kw in per_group.items()}
+        groups = {g: _replaced(getattr(out, g), kw) for g, kw in per_group.items()}
         return replace(out, **groups)
+
+
+def _replaced(group, changes: dict[str, Any]):
+    """``group`` with ``changes`` applied; a key ``"sub.field"`` replaces a field of a nested group
+    (the motion budget's), which the check of ``group`` then validates."""
+    flat = {k: v for k, v in changes.items() if "." not in k}
+    nested: dict[str, dict[str, Any]] = {}
+    for k, v in changes.items():
+        if "." in k:
+            sub, name = k.split(".", 1)
+            nested.setdefault(sub, {})[name] = v
+    out = replace(group, **flat)
+    for sub, kw in nested.items():
+        out = replace(out, **{sub: replace(getattr(out, sub), **kw)})
+    return out

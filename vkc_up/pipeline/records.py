@@ -18,12 +18,15 @@ class ActionRecord:
     Attributes:
         index: 1-based position in the plan.
         action: the PDDL action string.
-        status: ``ok``, ``failed`` (motion, timing or replay), ``skipped`` (after a failure), or
+        status: ``ok``, ``failed`` (motion, timing or replay), ``timeout`` (the motion budget's
+            wall-clock cap passed while it was planned), ``skipped`` (after a failure), or
             ``planned`` while its motion is planned but not yet timed and replayed.
         stage: where it failed: ``motion``, ``timing``, ``replay`` ("" if ok or skipped).
         reason: why it failed.
         kind: the motion layer's action kind (``pick``, ``place-rigid``, ``move-base``, ...).
         attempts: motion attempts made.
+        evaluations: evaluations the motion planning spent (all attempts; the count its budget
+            bounds, see :mod:`vkc_up.motion.budget`).
         motion_time_s: wall time of motion planning (all attempts), s.
         base_cost: L1 length of the base's (x, y) path, m.
         arm_cost: L1 joint-space length of the arm path, rad.
@@ -50,6 +53,7 @@ class ActionRecord:
     reason: str = ""
     kind: str = ""
     attempts: int = 0
+    evaluations: int = 0
     motion_time_s: float = 0.0
     base_cost: float = 0.0
     arm_cost: float = 0.0
@@ -94,6 +98,7 @@ class TaskRun:
         plan: the :class:`~vkc_up.planners.result.PlanResult`.
         actions: one :class:`ActionRecord` per plan action.
         success: every action succeeded (motion, timing and collision-free replay).
+        status: ``succeeded``, ``failed`` or ``timeout`` (the wall-clock cap ended the run).
         reason: the first failure ("" on success).
         outputs: output name -> path (``plan``, ``trajectory_json``, ``trajectory_csv``,
             ``summary``, ``animation``).
@@ -111,6 +116,7 @@ class TaskRun:
     plan: Any
     actions: list[ActionRecord] = field(default_factory=list)
     success: bool = False
+    status: str = "failed"
     reason: str = ""
     outputs: dict[str, str] = field(default_factory=dict)
     times: dict[str, float] = field(default_factory=dict)
@@ -126,7 +132,7 @@ class TaskRun:
             "task": self.task, "encoding": o.encoding,
             "planner": self.plan.planner if self.plan is not None else o.planner,
             "motion": o.motion.backend, "timing": o.timing.method, "seed": o.seed,
-            "success": self.success, "reason": self.reason,
+            "success": self.success, "status": self.status, "reason": self.reason,
             "n_actions": len(self.actions),
             "n_succeeded": sum(a.ok for a in self.actions),
             "base_cost": float(sum(a.base_cost for a in self.actions)),

@@ -33,7 +33,7 @@ def run_task(task, encoding: str = "vkc", motion: str | MotionStage = "rrt",
         options: full :class:`~vkc_up.pipeline.options.PipelineOptions` (its encoding, motion
             back-end, timing method and seed are replaced by the arguments above).
         **overrides: any other option, by its field name in :class:`PipelineOptions` or its flat
-            name in a group (``phase_budget_s=5.0``, ``render=False``, ``width=96``; see
+            name in a group (``evaluations=30_000``, ``render=False``, ``width=96``; see
             :data:`~vkc_up.pipeline.options.FLAT_OPTIONS`).
 
     Returns:

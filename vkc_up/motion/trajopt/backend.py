@@ -28,7 +28,6 @@ Use :func:`make_runner` to pick a back-end by name.
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 
@@ -36,6 +35,7 @@ import numpy as np
 
 from vkc_up.errors import MotionError
 from vkc_up.motion.actions import ActionRunner, MotionOptions
+from vkc_up.motion.budget import Start
 from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.results import ActionResult
 from vkc_up.motion.rrt import PathResult
@@ -44,6 +44,10 @@ from vkc_up.motion.trajopt.planner import JointGoal, LinkHold, PoseGoal, TrajOpt
 
 __all__ = ["MOTION_BACKENDS", "TrajOptRunner", "make_runner"]
 
+#: the least an optimisation (about 0.5 s of work) and the continuation that initialises a
+#: closed-chain one (about 0.2 s) are given when little of the action's budget is left.
+MIN_TRAJOPT = 3_000
+MIN_INIT = 1_200
 #: Names accepted by :func:`make_runner` (``--motion`` in a CLI).
 MOTION_BACKENDS = ("rrt", "trajopt")
 
@@ -55,7 +59,7 @@ def make_runner(session: MotionSession, motion: str = "rrt", options: MotionOpti
     Args:
         session: the scene.
         motion: ``"rrt"`` (OMPL RRT-Connect + closed-chain continuation) or ``"trajopt"``.
-        options: :class:`MotionOptions` (phase budget, IK, strictness) shared by both back-ends.
+        options: :class:`MotionOptions` (budget, IK, strictness) shared by both back-ends.
         seed: seed of the runner's ``numpy.random.default_rng``.
         trajopt: :class:`TrajOptOptions` for ``motion="trajopt"``.
 
@@ -92,7 +96,7 @@ class TrajOptRunner(ActionRunner):
 
     Args:
         session: the scene.
-        options: :class:`MotionOptions` (the phase budget bounds each optimisation).
+        options: :class:`MotionOptions` (the action's budget bounds each optimisation).
         seed: seed of the random generator (IK restarts).
         trajopt: :class:`TrajOptOptions` (defaults: the authors' numbers).
     """
@@ -103,7 +107,7 @@ class TrajOptRunner(ActionRunner):
                  trajopt: TrajOptOptions | None = None) -> None:
         super().__init__(session, options, seed)
         self.trajopt = trajopt or TrajOptOptions()
-        #: share of the phase budget the closed-chain continuation may use to initialise ``operate``
+        #: share of the action's budget the closed-chain continuation may use to initialise ``operate``
         self.init_share = 0.3
         #: largest object-joint change per trajopt step of a closed-chain motion (m or rad)
         self.chain_step = 0.02
@@ -114,18 +118,19 @@ class TrajOptRunner(ActionRunner):
         self._target = None
         return super().execute(action, next_action, **kw)
 
-    def ik_goals(self, joints: Sequence[str], target: IKTarget, t0: float, **kw):
+    def ik_goals(self, joints: Sequence[str], target: IKTarget, t0: Start, **kw):
         """As :meth:`ActionRunner.ik_goals`; remembers the pose target for :meth:`plan_to`."""
         self._target = (tuple(joints), target)
         return super().ik_goals(joints, target, t0, **kw)
 
-    def _options(self, t0: float, cap: float | None = None) -> TrajOptOptions:
-        left = max(0.5, self.options.phase_budget_s - (time.perf_counter() - t0))
+    def _options(self, t0: Start, cap: int | None = None) -> TrajOptOptions:
+        left = max(MIN_TRAJOPT, self.left(t0))
         if cap is not None:
-            left = min(left, max(0.5, cap))
-        return replace(self.trajopt, time_limit_s=min(self.trajopt.time_limit_s, left))
+            left = min(left, max(MIN_TRAJOPT, cap))
+        own = self.trajopt.max_evaluations
+        return replace(self.trajopt, max_evaluations=int(left if own is None else min(own, left)))
 
-    def _chain_options(self, t0: float, travel: float) -> TrajOptOptions:
+    def _chain_options(self, t0: Start, travel: float) -> TrajOptOptions:
         """Options for a closed-chain motion over ``travel`` (object joint units): at least
         ``ceil(travel / chain_step)`` steps. Robot joints move linearly between steps while the
         object turns, so the chain opens between steps by roughly the square of the step; the
@@ -158,9 +163,9 @@ class TrajOptRunner(ActionRunner):
             return None  # the goals were made for another target (e.g. a look-ahead grasp)
         return PoseGoal(tg.link, (tg.position, tg.orientation), free)
 
-    def plan_to(self, joints: Sequence[str], goals: Sequence[Mapping[str, float]], t0: float,
+    def plan_to(self, joints: Sequence[str], goals: Sequence[Mapping[str, float]], t0: Start,
                 bounds: Mapping[str, tuple[float, float]] | None = None,
-                time_cap: float | None = None, **_ignored) -> PathResult:
+                cap: int | None = None, **_ignored) -> PathResult:
         """Optimise a trajectory from the current state to the pose target or to one of ``goals``."""
         s = self.session
         joints = list(joints)
@@ -172,15 +177,15 @@ class TrajOptRunner(ActionRunner):
         # (arm-only, non-VKC baseline) motions go to the verified IK configuration, as RRT-Connect
         # does: the conventional encoding checked its base pose against that arm configuration
         pose_goal = self._pose_goal(joints, goals) if base else None
-        t_plan = time.perf_counter()
-        t_start = time.perf_counter()
+        t_start = Start.now(s.world.meter)
         reason = "no goal"
         try:
             for k, g in enumerate(goals):
-                cap = None if time_cap is None else time_cap - (time.perf_counter() - t_plan)
-                opts = self._options(t0, cap)
-                if k and (time.perf_counter() - t0 > self.options.phase_budget_s or (cap is not None and cap <= 0)):
-                    reason = f"time budget {self.options.phase_budget_s:g} s spent; last: {reason}"
+                cap_left = None if cap is None else cap - t_start.spent()
+                opts = self._options(t0, cap_left)
+                if k and (self.left(t0) < 0 or (cap_left is not None and cap_left <= 0)):
+                    reason = (f"budget of {self.options.budget.evaluations} evaluations spent; "
+                              f"last: {reason}")
                     break
                 qg = np.array([g[n] for n in joints])
                 goal = pose_goal or JointGoal(dict(zip(joints, qg)), tol=1e-3)
@@ -196,16 +201,16 @@ class TrajOptRunner(ActionRunner):
                         r.path = snapped
                     s.sync_world()
                 if r.success:
-                    return PathResult(True, joints, r.path, "", time.perf_counter() - t_start,
+                    return PathResult(True, joints, r.path, "", t_start.seconds(),
                                       r.time_s, extra={"trajopt_iterations": r.solver.iterations,
                                                        "trajopt_qp_solves": r.solver.qp_solves,
                                                        "trajopt_cost": r.cost, "ik_goal": k})
                 reason = f"trajopt from IK goal {k}: {r.reason}"
         finally:
             s.sync_world()
-        return PathResult(False, joints, None, reason, time.perf_counter() - t_start)
+        return PathResult(False, joints, None, reason, t_start.seconds())
 
-    def operate(self, label: str, kind: str, obj, value: float, t0: float,
+    def operate(self, label: str, kind: str, obj, value: float, t0: Start,
                 joints: Sequence[str], **_ignored) -> ActionResult:
         """Closed-chain trajectory optimisation of the held articulated ``obj`` to joint ``value``."""
         from vkc_up.motion.articulated import closure_errors
@@ -234,11 +239,10 @@ class TrajOptRunner(ActionRunner):
                 X_init = np.asarray(rows)[:, [pnames.index(n) for n in names]]
                 init_by = "lookahead"
             else:
-                budget = max(0.2, self.init_share * (self.options.phase_budget_s
-                                                     - (time.perf_counter() - t0)))
+                budget = max(MIN_INIT, int(self.init_share * self.left(t0)))
                 c_opt = replace(copt, guide_path=guide or self.operate_guide(jname, goal, joints,
-                                                                            0.3 * budget))
-                c_opt = replace(c_opt, time_budget_s=max(0.2, budget - (time.perf_counter() - t0)))
+                                                                            int(0.3 * budget)))
+                c_opt = replace(c_opt, max_evaluations=max(MIN_INIT, budget - t0.spent()))
                 try:
                     cont = follow_object_joint(s.world, s.body, list(joints), jname, goal, tip,
                                                rng=self.rng, options=c_opt, tip_pose=tip_pose)

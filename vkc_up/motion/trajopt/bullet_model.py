@@ -77,6 +77,7 @@ class BulletModel:
         q = np.asarray(q, dtype=float)
         if self._q is not None and np.array_equal(q, self._q):
             return
+        self.world.meter.tick()  # one state evaluated: the optimiser's budgets count these
         self.world.set_q_array(self.body, self.joint_names, q)
         self._q = q.copy()
         self._frames = None

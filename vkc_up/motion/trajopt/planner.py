@@ -120,7 +120,9 @@ class TrajOptOptions:
         hold_tol_pos, hold_tol_rot: chain-closure acceptance (m, rad) at steps and between steps.
         bound_tol: slack accepted on limits and step bounds in the final check.
         dense_check: run the world's dense collision re-check before accepting.
-        time_limit_s: total budget over all attempts.
+        max_evaluations: budget over all attempts, in evaluations (states the optimiser and its
+            goal IK evaluate, counted by the world's :class:`~vkc_up.motion.budget.WorkMeter`;
+            None: the attempts and the SQP's iteration limits alone).
     """
 
     n_steps: int = 30
@@ -139,7 +141,7 @@ class TrajOptOptions:
     hold_tol_rot: float = 2e-2
     bound_tol: float = 2e-3
     dense_check: bool = True
-    time_limit_s: float = 60.0
+    max_evaluations: int | None = 360_000
 
 
 @dataclass
@@ -508,21 +510,18 @@ class _Planning:
         checks: dict[str, float] = {}
         chain_joint = self._chain_joint(q_goal)
         attempt = 0
+        meter, mark, cap = self.world.meter, self.world.meter.count, opts.max_evaluations
+        spent_all = (lambda: False) if cap is None else (lambda: meter.count - mark > cap)
         for attempt in range(1, opts.attempts + 1):
-            if time.perf_counter() - t0 > opts.time_limit_s:
-                reasons.insert(0, f"time limit {opts.time_limit_s:g} s reached after "
-                                  f"{attempt - 1} attempts")
+            if spent_all():
+                reasons.insert(0, f"budget of {cap} evaluations spent after {attempt - 1} attempts")
                 attempt -= 1
                 break
             X0, why = self._start_path(attempt, q_goal, chain_joint, rng)
             if X0 is None:
                 reasons.append(f"attempt {attempt}: {why}")
                 continue
-            sqp = opts.sqp
-            remaining = opts.time_limit_s - (time.perf_counter() - t0)
-            if remaining < sqp.time_limit_s:
-                sqp = replace(sqp, time_limit_s=max(remaining, 1e-3))
-            last = solve_sqp(self.problem, X0, sqp)
+            last = solve_sqp(self.problem, X0, opts.sqp, out_of_budget=spent_all)
             X = last.trajectory
             self.model.invalidate()
             if not last.success:

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 import osqp
@@ -47,9 +48,6 @@ class SQPOptions:
     Attributes:
         max_iter: maximum number of convexifications (QP linearisation points) over all penalty rounds.
         max_qp_solves: maximum number of QP solves in total.
-        time_limit_s: wall-clock budget; on expiry the best iterate so far is returned (it still has to
-            pass the constraint check to count as success; if it does not, the lowest-cost feasible
-            iterate seen is returned instead).
         initial_trust_box: Δ at start, in joint units (m, rad), ∞-norm on each variable.
         trust_shrink: factor on Δ after a rejected step (authors 0.5).
         trust_expand: factor on Δ after an accepted step (authors 1.5).
@@ -75,7 +73,6 @@ class SQPOptions:
 
     max_iter: int = 200
     max_qp_solves: int = 600
-    time_limit_s: float = 30.0
     initial_trust_box: float = 0.1
     trust_shrink: float = 0.5
     trust_expand: float = 1.5
@@ -99,7 +96,7 @@ class SQPOptions:
     def __post_init__(self) -> None:
         checks = {
             "max_iter": self.max_iter >= 1, "max_qp_solves": self.max_qp_solves >= 1,
-            "time_limit_s": self.time_limit_s > 0, "initial_trust_box": self.initial_trust_box > 0,
+            "initial_trust_box": self.initial_trust_box > 0,
             "trust_shrink": 0 < self.trust_shrink < 1, "trust_expand": self.trust_expand >= 1,
             "min_trust_box": 0 < self.min_trust_box <= self.initial_trust_box,
             "max_trust_box": self.max_trust_box >= self.initial_trust_box,
@@ -125,7 +122,7 @@ class TrajOptResult:
         joint_names: its columns.
         success: every constraint row of the returned trajectory is within ``cnt_tolerance`` (or its
             term's own ``tolerance``).
-        status: "converged", "constraints_violated", "iteration_limit", "time_limit", "qp_failed".
+        status: "converged", "constraints_violated", "iteration_limit", "budget_limit", "qp_failed".
         reason: human-readable explanation (names the worst violated term / row on failure).
         cost: Eq. 2 objective at the final iterate.
         violations: term name -> max violation at the final iterate.
@@ -360,10 +357,14 @@ class _Subproblem:
         return np.clip(d, dlo, dhi)
 
 
-def solve_sqp(problem: TrajOptProblem, X0: np.ndarray, options: SQPOptions | None = None) -> TrajOptResult:
+def solve_sqp(problem: TrajOptProblem, X0: np.ndarray, options: SQPOptions | None = None,
+              out_of_budget: Callable[[], bool] | None = None) -> TrajOptResult:
     """Solve ``problem`` from initial trajectory ``X0`` (shape (T, n)) by trust-region SQP.
 
     The first row of X0 is replaced by ``problem.q_start`` and X0 is clipped into the joint limits.
+    ``out_of_budget`` (a count-based test, see :mod:`vkc_up.motion.budget`) ends the iterations
+    early; the best iterate so far is returned then (it still has to pass the constraint check to
+    count as success; if it does not, the lowest-cost feasible iterate seen is returned instead).
 
     Returns:
         TrajOptResult; ``success`` only if the returned trajectory has every constraint row within
@@ -372,15 +373,17 @@ def solve_sqp(problem: TrajOptProblem, X0: np.ndarray, options: SQPOptions | Non
         merely infeasible problem (that is a failure with a reason); raises MotionError for
         malformed input.
     """
-    return _SQP(problem, X0, options or SQPOptions()).run()
+    return _SQP(problem, X0, options or SQPOptions(), out_of_budget).run()
 
 
 class _SQP:
     """The state of one :func:`solve_sqp` run (iterate, linearisation, merit, penalty, trust box,
     counters) and its loops: penalty rounds, convexifications, trust-region steps."""
 
-    def __init__(self, problem: TrajOptProblem, X0: np.ndarray, opts: SQPOptions) -> None:
+    def __init__(self, problem: TrajOptProblem, X0: np.ndarray, opts: SQPOptions,
+                 out_of_budget: Callable[[], bool] | None = None) -> None:
         self.problem, self.opts = problem, opts
+        self.out_of_budget = out_of_budget
         self.t0 = time.perf_counter()
         X0 = problem.check_trajectory_shape(X0, "initial trajectory")
         ev = self.ev = _Evaluator(problem)
@@ -396,7 +399,7 @@ class _SQP:
         self.best.offer(self.x, self.lins, 0)
 
     def _out_of_time(self) -> bool:
-        return time.perf_counter() - self.t0 > self.opts.time_limit_s
+        return self.out_of_budget is not None and self.out_of_budget()
 
     def run(self) -> TrajOptResult:
         opts, ev = self.opts, self.ev
@@ -424,7 +427,7 @@ class _SQP:
                 self.status = "iteration_limit"
                 return
             if self._out_of_time():
-                self.status = "time_limit"
+                self.status = "budget_limit"
                 return
             self.iterations += 1
             if self._trust_region(_Subproblem(self.ev, self.x, self.lins, self.mu, opts)) or \
@@ -481,7 +484,7 @@ class _SQP:
         else:
             if not status:
                 status = "constraints_violated"
-            if feasible and status in ("iteration_limit", "time_limit"):
+            if feasible and status in ("iteration_limit", "budget_limit"):
                 reason = f"{status.replace('_', ' ')} reached; constraints satisfied at the last iterate"
             else:
                 tols = _tolerances(ev.terms, opts.cnt_tolerance)
@@ -497,7 +500,7 @@ class _SQP:
                                f"{', the initial trajectory' if best.iteration == 0 else ''})")
                     x, viol, feasible, best_iteration = best.x, best.viol, True, best.iteration
         X = x.reshape(ev.shape)
-        success = feasible and status in ("converged", "iteration_limit", "time_limit",
+        success = feasible and status in ("converged", "iteration_limit", "budget_limit",
                                           "constraints_violated")
         return TrajOptResult(
             trajectory=X, joint_names=tuple(self.problem.joint_names), success=success,
