@@ -11,8 +11,9 @@ plans at the motion level with the same IK, RRT-Connect and closed-chain continu
   pose sampled with the same IK, base planned alone, then the arm alone), the arm-only closed-chain
   continuation with the base fixed = *open*.
 
-Every phase gets the same wall-time budget (10 s by default; ``--paper-budgets`` uses the paper's
-5 min reach / 50 s open). Success, time, base cost (L1 of the base x, y path) and arm cost (L1 of
+Every phase gets the same budget in evaluations (60,000 by default, about 10 s of work on a quiet
+2-core machine; ``--paper-budgets`` scales the paper's 5 min reach / 50 s open the same way): a
+count, so a trial's outcome does not depend on the machine's load. Success, time, base cost (L1 of the base x, y path) and arm cost (L1 of
 the six arm joints) are recorded per phase, as the authors' benchmark rows do.
 
 Run: ``vkc-up bench motion --task drawer --trials 50 --out benchmarks/results``
@@ -78,14 +79,16 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--timing", choices=("toppra", "ruckig", "none"), default="toppra",
                    help="time-parameterise and verify every planned path (default toppra)")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--budget", type=float, default=10.0, help="wall-time budget per phase (s)")
-    p.add_argument("--paper-budgets", action="store_true", help="5 min reach, 50 s open")
+    p.add_argument("--budget", type=int, default=60_000,
+                   help="budget per phase in evaluations (collision checks, IK iterations; ~10 s of work)")
+    p.add_argument("--paper-budgets", action="store_true",
+                   help="the paper's 5 min reach, 50 s open, as 1,800,000 / 300,000 evaluations")
     p.add_argument("--methods", default=",".join(METHODS),
                    help="comma list of vkc, baseline (base poses pre-sampled offline), "
                         "baseline-online (base pose sampled inside the reach budget), vkc-reach "
                         "(the VKC pick alone, no look-ahead: whole-body IK + RRT-Connect)")
-    p.add_argument("--presample-budget", type=float, default=120.0,
-                   help="offline budget (s) for the baseline's pre-sampled base poses")
+    p.add_argument("--presample-budget", type=int, default=720_000,
+                   help="offline budget (evaluations) for the baseline's pre-sampled base poses")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--no-plot", action="store_true")
 
@@ -123,12 +126,12 @@ def _phase(trial, method, phase, res_list, start, budget, cpu_s=None):
         "arm_cost": sum(r.arm_cost for r in res_list) if ok else -1.0,
         "max_grasp_error_m": (res_list[-1].max_grasp_error or (None, None))[0] if ok else None,
         "max_grasp_error_rad": (res_list[-1].max_grasp_error or (None, None))[1] if ok else None,
-        "budget_s": budget, "start_x": start[0], "start_y": start[1], "start_yaw": start[2],
+        "budget_evaluations": budget, "start_x": start[0], "start_y": start[1], "start_yaw": start[2],
         "reason": reasons, "cpu_s": cpu_s, **{k: v for k, v in det.items()},
     }
 
 
-def presample(task, plans, seed: int, budget: float) -> tuple[list, float]:
+def presample(task, plans, seed: int, budget: int) -> tuple[list, float]:
     """The baseline's pre-sampled base poses (offline, as the conventional encoding assumes)."""
     from vkc_up.motion import baseline
     from vkc_up.motion.actions import ActionRunner, MotionOptions, parse_action
@@ -138,13 +141,13 @@ def presample(task, plans, seed: int, budget: float) -> tuple[list, float]:
     t0 = time.perf_counter()
     with MotionSession(task) as s:
         runner = ActionRunner(s, MotionOptions(strict=False), seed=seed)
-        pre = baseline.presample_bases(runner, args[1], budget_s=budget)
+        pre = baseline.presample_bases(runner, args[1], budget=budget)
     return drivable(task, pre, seed), time.perf_counter() - t0
 
 
-def drivable(task, pre: list, seed: int, cap_s: float = 2.0) -> list:
+def drivable(task, pre: list, seed: int, cap: int = 12_000) -> list:
     """The pre-sampled base poses the base, with the arm as at the start, drives to from a start of
-    the task's range within ``cap_s`` s of RRT-Connect (all of them if none does).
+    the task's range within ``cap`` evaluations of RRT-Connect (all of them if none does).
 
     Offline sampling checks that the arm alone can grasp and open from a pose, not that the robot
     can get there: a pose turned diagonally in the corridor between the tables may have no base
@@ -166,17 +169,16 @@ def drivable(task, pre: list, seed: int, cap_s: float = 2.0) -> list:
         cur = s.vkc.q
         for q, paths in pre:
             goal = {n: q[n] for n in base}
-            res = runner.plan_to(base, [goal], time.perf_counter(), runner.base_bounds(cur, [goal]),
-                                 time_cap=cap_s)
+            res = runner.plan_to(base, [goal], runner.start(), runner.base_bounds(cur, [goal]), cap=cap)
             if res.success:
                 keep.append((q, paths))
-    print(f"presampled {len(pre)} base poses, {len(keep)} drivable from a start in {cap_s:g} s",
+    print(f"presampled {len(pre)} base poses, {len(keep)} drivable from a start in {cap} evaluations",
           file=sys.stderr)
     return keep or pre
 
 
-def run_trial(task, plans, method: str, trial: int, seed: int, reach_budget: float,
-              open_budget: float, presampled: list | None = None, motion: str = "rrt",
+def run_trial(task, plans, method: str, trial: int, seed: int, reach_budget: int,
+              open_budget: int, presampled: list | None = None, motion: str = "rrt",
               tag: str | None = None, timing: str = "none") -> list[dict]:
     """One trial of one method: reach then open. Returns two phase rows.
 
@@ -188,6 +190,7 @@ def run_trial(task, plans, method: str, trial: int, seed: int, reach_budget: flo
             phase's measured time); ``none``: do not.
     """
     from vkc_up.motion.actions import MotionOptions
+    from vkc_up.motion.budget import MotionBudget
     from vkc_up.motion.session import MotionSession
     from vkc_up.motion.trajopt.backend import make_runner
 
@@ -196,7 +199,7 @@ def run_trial(task, plans, method: str, trial: int, seed: int, reach_budget: flo
     start = sample_start(probe, task.name, rng)
     probe.close()
     with MotionSession(task, base=start) as s:
-        opts = MotionOptions(phase_budget_s=reach_budget, strict=False,
+        opts = MotionOptions(budget=MotionBudget(evaluations=reach_budget), strict=False,
                              lookahead=method != "vkc-reach")
         runner = make_runner(s, motion, opts, seed=int(rng.integers(1 << 31)))
         trial_ = _Trial(runner, trial, tag or method, start, reach_budget, open_budget, timing)
@@ -208,13 +211,13 @@ def run_trial(task, plans, method: str, trial: int, seed: int, reach_budget: flo
 class _Trial:
     """The phases of one trial on one runner; each phase's row measured as the authors' rows are."""
 
-    def __init__(self, runner, trial: int, name: str, start, reach_budget: float,
-                 open_budget: float, timing: str) -> None:
+    def __init__(self, runner, trial: int, name: str, start, reach_budget: int,
+                 open_budget: int, timing: str) -> None:
         self.runner, self.trial, self.name, self.start = runner, trial, name, start
         self.reach_budget, self.open_budget, self.timing = reach_budget, open_budget, timing
         self.rows: list[dict] = []
 
-    def measure(self, phase: str, budget: float, run) -> list:
+    def measure(self, phase: str, budget: int, run) -> list:
         """Run ``run() -> [ActionResult]`` as one phase row (CPU time measured, paths timed)."""
         s = self.runner.session
         before = dict(s.vkc.limits())
@@ -225,10 +228,11 @@ class _Trial:
         _time_phase(self.rows[-1], parts, s, before, self.timing)
         return parts
 
-    def with_budget(self, budget: float) -> None:
+    def with_budget(self, budget: int) -> None:
         from dataclasses import replace
 
-        self.runner.options = replace(self.runner.options, phase_budget_s=budget)
+        o = self.runner.options
+        self.runner.options = replace(o, budget=replace(o.budget, evaluations=int(budget)))
 
     def vkc(self, plan, open_phase: bool) -> list[dict]:
         """``pick-vkc`` (with the look-ahead when the open phase follows), then ``place-vkc``."""
@@ -256,12 +260,12 @@ class _Trial:
             runner.baseline.presampled = {move.split()[2].rstrip(")"): presampled}
 
         def reach() -> list:
-            t0 = time.perf_counter()
+            t0 = runner.start()
             parts = [runner.execute(move)]
             if parts[0].success:
-                self.with_budget(max(0.05, self.reach_budget - (time.perf_counter() - t0)))
+                self.with_budget(max(300, self.reach_budget - t0.spent()))
                 parts.append(baseline.reach_handle(runner, "(reach " + obj.name + ")", obj,
-                                                   time.perf_counter()))
+                                                   runner.start()))
             return parts
 
         parts = self.measure("reach", self.reach_budget, reach)
@@ -269,7 +273,7 @@ class _Trial:
             self.with_budget(self.open_budget)
             goal = runner.local_state(operate, obj, operate.split()[3]).value
             self.measure("open", self.open_budget, lambda: [
-                baseline.operate_arm(runner, operate, obj, goal, time.perf_counter())])
+                baseline.operate_arm(runner, operate, obj, goal, runner.start())])
         else:
             self.rows.append(_not_run(self.trial, self.name, self.start, self.open_budget))
         return self.rows
@@ -278,7 +282,7 @@ class _Trial:
 def _not_run(trial, method, start, budget):
     return {"trial": trial, "method": method, "phase": "open", "success": False, "time_s": -1.0,
             "base_cost": -1.0, "arm_cost": -1.0, "max_grasp_error_m": None,
-            "max_grasp_error_rad": None, "budget_s": budget, "start_x": start[0],
+            "max_grasp_error_rad": None, "budget_evaluations": budget, "start_x": start[0],
             "start_y": start[1], "start_yaw": start[2], "reason": "not run (reach failed)"}
 
 
@@ -379,7 +383,7 @@ def run_from_args(args: argparse.Namespace) -> dict:
     bad = [m for m in methods if m not in METHODS]
     if bad:
         raise VkcError(f"bench motion: unknown method(s) {bad} (have {', '.join(METHODS)})")
-    reach_b, open_b = (300.0, 50.0) if args.paper_budgets else (args.budget, args.budget)
+    reach_b, open_b = (1_800_000, 300_000) if args.paper_budgets else (args.budget, args.budget)
     task = get_task(args.task)
     plans = {}
     for enc in ("vkc", "conventional"):
@@ -417,7 +421,7 @@ def run_from_args(args: argparse.Namespace) -> dict:
         wr.writerows(rows)
     meta = {"task": args.task, "trials": args.trials, "seed": args.seed, "motion": args.motion,
             "timing": args.timing,
-            "budgets_s": {"reach": reach_b, "open": open_b}, "methods": methods,
+            "budgets_evaluations": {"reach": reach_b, "open": open_b}, "methods": methods,
             "plans": plans, "wall_time_s": wall, "presampled_bases": len(presampled or []),
             "presample_time_s": t_pre, "python": platform.python_version(),
             "machine": platform.machine(), "start_range": START_RANGES[args.task]}
@@ -425,7 +429,7 @@ def run_from_args(args: argparse.Namespace) -> dict:
     (out / f"{stem}.json").write_text(json.dumps(result, indent=2, default=float))
     if not args.no_plot:
         plot(rows, summary, out / f"{stem}.png",
-             f"{args.task}: {args.trials} trials, {reach_b:g} s reach / {open_b:g} s open budget")
+             f"{args.task}: {args.trials} trials, {reach_b} reach / {open_b} open evaluations")
     result["json_only"] = args.json
     return result
 
@@ -438,7 +442,7 @@ def print_headline(result: dict) -> None:
         sys.stdout.write("\n")
         return
     meta = result["meta"]
-    print(f"{meta['task']}: {meta['trials']} trials, budgets {meta['budgets_s']}, "
+    print(f"{meta['task']}: {meta['trials']} trials, budgets {meta['budgets_evaluations']}, "
           f"wall {meta['wall_time_s']:.0f} s")
     for m, d in result["summary"].items():
         for phase in ("reach", "open"):
@@ -477,9 +481,9 @@ def replot(json_path: str) -> None:
     """Redraw the PNG of a results JSON (``python benchmarks/motion_drawer.py --replot FILE``)."""
     d = json.loads(Path(json_path).read_text())
     m = d["meta"]
-    b = m["budgets_s"]
+    b = m["budgets_evaluations"]
     plot(d["rows"], d["summary"], Path(json_path).with_suffix(".png"),
-         f"{m['task']}: {m['trials']} trials, {b['reach']:g} s reach / {b['open']:g} s open budget")
+         f"{m['task']}: {m['trials']} trials, {b['reach']} reach / {b['open']} open evaluations")
 
 
 if __name__ == "__main__":

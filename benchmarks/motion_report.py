@@ -37,7 +37,8 @@ def _costs(phase: dict) -> str:
 def task_table(result: dict, label: str | None = None) -> list[str]:
     """The method × back-end table of one task's result (``label``: the result's name, default the task)."""
     meta = result["meta"]
-    rows = [f"**{label or meta['task']}** ({meta['trials']} trials, {meta['budget_s']:g} s per phase, "
+    per_phase = f"{meta['budget_evaluations']} evaluations" if "budget_evaluations" in meta else f"{meta['budget_s']:g} s"
+    rows = [f"**{label or meta['task']}** ({meta['trials']} trials, {per_phase} per phase, "
             f"seed {meta['seed']})",
             "",
             "| method / back-end | reach | reach median (CPU) | open | open median (CPU) | task "

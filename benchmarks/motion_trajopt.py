@@ -102,10 +102,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--task", choices=sorted(MD.START_RANGES), default="drawer")
     p.add_argument("--trials", type=int, default=10)
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--budget", type=float, default=20.0, help="wall-time budget per phase (s)")
+    p.add_argument("--budget", type=int, default=120_000,
+                   help="budget per phase in evaluations (collision checks, IK iterations, trajopt states; ~20 s of work)")
     p.add_argument("--methods", default=",".join(METHODS))
     p.add_argument("--backends", default=",".join(BACKENDS))
-    p.add_argument("--presample-budget", type=float, default=60.0)
+    p.add_argument("--presample-budget", type=int, default=360_000, help="offline base sampling, evaluations")
     p.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
     p.add_argument("--merge", action="store_true",
                    help="replace only this run's methods in an existing result of the same task, "
@@ -139,7 +140,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"trial {trial + 1}/{args.trials}: " + ", ".join(
                 f"{r['method']}-{r['phase']} {'ok' if r['success'] else 'FAIL'} {r['time_s']:.1f}s"
                 for r in done), file=sys.stderr, flush=True)
-        meta = {"task": args.task, "trials": args.trials, "seed": args.seed, "budget_s": args.budget,
+        meta = {"task": args.task, "trials": args.trials, "seed": args.seed, "budget_evaluations": args.budget,
                 "methods": methods, "backends": backends, "plans": plans,
                 "presampled_bases": len(presampled or []), "presample_time_s": t_pre,
                 "wall_time_s": time.perf_counter() - t_start, "python": platform.python_version()}

@@ -43,6 +43,7 @@ from pathlib import Path
 
 from vkc_up.domains import ENCODINGS
 from vkc_up.pipeline import MotionStage
+from vkc_up.motion.budget import MotionBudget
 
 REPO = Path(__file__).resolve().parent.parent
 RESULTS = REPO / "benchmarks" / "results"
@@ -156,15 +157,15 @@ def run_one(index: int, start, encoding: str, steps: list[list[str]], args) -> d
     task = arena()
     task = replace(task, robot=replace(task.robot, base=BasePose(*start)))
     opts = PipelineOptions(encoding=encoding, seed=index,
-                           motion=MotionStage(backend=args.motion, phase_budget_s=args.budget,
-                                              attempts=args.attempts, backtracks=args.backtracks,
-                                              budget_growth=args.budget_growth))
+                           motion=MotionStage(backend=args.motion, budget=MotionBudget(
+                               evaluations=args.budget, attempts=args.attempts, backtracks=args.backtracks,
+                               growth=args.budget_growth)))
     actions = [a for st in steps for a in st]
     step_of = [k for k, st in enumerate(steps) for _ in st]
     records = [ActionRecord(i + 1, a) for i, a in enumerate(actions)]
     t0 = time.perf_counter()
     with MotionSession(task, world_options=world_options(opts)) as s:
-        runner = make_action_runner(s, opts, MotionOptions(phase_budget_s=args.budget, strict=False))
+        runner = make_action_runner(s, opts, MotionOptions(budget=opts.motion.budget, strict=False))
         plan_motions(runner, records, opts)
     ok_steps = []
     for k in range(len(steps)):
@@ -307,11 +308,11 @@ def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--starts", type=int, default=50, help="random robot starts (default 50)")
     p.add_argument("--seed", type=int, default=0, help="seed of the start sampler (default 0)")
-    m = MotionStage()  # the demo's motion defaults
-    p.add_argument("--budget", type=float, default=m.phase_budget_s,
-                   help=f"motion budget per action attempt, s (default {m.phase_budget_s:g}, as the demo)")
-    p.add_argument("--budget-growth", type=float, default=m.budget_growth,
-                   help=f"attempt k gets budget * growth^(k-1) (default {m.budget_growth:g}, as the demo)")
+    m = MotionStage().budget  # the demo's motion defaults
+    p.add_argument("--budget", type=int, default=m.evaluations,
+                   help=f"motion budget per action attempt, evaluations (default {m.evaluations}, as the demo)")
+    p.add_argument("--budget-growth", type=float, default=m.growth,
+                   help=f"attempt k gets budget * growth^(k-1) (default {m.growth:g}, as the demo)")
     p.add_argument("--attempts", type=int, default=m.attempts,
                    help=f"tries per action (default {m.attempts}, as the demo)")
     p.add_argument("--backtracks", type=int, default=m.backtracks,

@@ -53,13 +53,13 @@ def start_task(task_name: str, robot: str, k: int):
     return replace(task, robot=replace(task.robot, base=BasePose(x, y, yaw)))
 
 
-def one_run(task_name: str, robot: str, k: int, budget: float) -> dict:
+def one_run(task_name: str, robot: str, k: int, budget: int) -> dict:
     """One pipeline run; a row with its outcome, per-action times and costs."""
     from vkc_up.pipeline import run_task
 
     t0 = time.perf_counter()
     try:
-        run = run_task(start_task(task_name, robot, k), seed=k, render=False, phase_budget_s=budget)
+        run = run_task(start_task(task_name, robot, k), seed=k, render=False, evaluations=budget)
     except VkcError as err:
         return {"robot": robot, "task": task_name, "start": k, "success": False, "reason": str(err),
                 "wall_s": time.perf_counter() - t0, "picks_s": [], "places_s": [], "base": 0.0, "arm": 0.0}
@@ -110,7 +110,7 @@ def markdown(summary: list[dict], command: str) -> str:
 
 def _write(out: Path, rows: list[dict], args, command: str, wall_s: float) -> None:
     summary = summarize(rows)
-    meta = {"command": command, "starts": args.starts, "budget_s": args.budget, "wall_s": wall_s, "runs": len(rows),
+    meta = {"command": command, "starts": args.starts, "budget_evaluations": args.budget, "wall_s": wall_s, "runs": len(rows),
             "machine": f"{platform.machine()}, Python {platform.python_version()}"}
     (out / "robots.json").write_text(json.dumps({"meta": meta, "summary": summary, "runs": rows}, indent=1))
     (out / "robots.md").write_text(markdown(summary, command))
@@ -121,7 +121,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--starts", type=int, default=20, help="starts per robot and task (default 20)")
     p.add_argument("--robots", default=",".join(ROBOTS), help="comma-separated robot names or files")
     p.add_argument("--tasks", default=",".join(TASKS), help=f"comma-separated, of {', '.join(TASKS)}")
-    p.add_argument("--budget", type=float, default=10.0, help="motion budget per attempt of an action (s)")
+    p.add_argument("--budget", type=int, default=60_000,
+                   help="motion budget per attempt of an action, in evaluations (default 60000, as the demo)")
     p.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
     args = p.parse_args(argv)
     command = "python benchmarks/robots.py " + " ".join(argv if argv is not None else sys.argv[1:])

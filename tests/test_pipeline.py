@@ -246,7 +246,7 @@ def test_articulated_place_settles_within_the_joint_goal_tolerance():
         action = "(place-vkc drawer0 drawer0_opened vkc)"
         jname, goal_vkc = s.vkc_value("drawer0", "drawer0_base_drawer_joint", 0.6)
         short = ActionResult(action, "place-articulated", False, "stopped",
-                             details={"reached": goal_vkc - 0.01 * (1 if goal_vkc > 0 else -1)})
+                             reached=goal_vkc - 0.01 * (1 if goal_vkc > 0 else -1))
         step = PlanStep(action, short, "constraint violated: cannot advance")
         settle_within_tolerance(runner, step, short, 0.005)  # outside the tolerance
         assert step.result is short and step.note == ""

@@ -45,7 +45,7 @@ from vkc_up.motion.options import MotionOptions
 from vkc_up.motion.plan_options import PlanExecutionOptions
 from vkc_up.motion.plan_exec import PlanExecution, PlanExecutor, PlanStep
 from vkc_up.motion.registry import HandlerRegistry, parse_action
-from vkc_up.motion.results import ActionResult, arm_cost, base_cost, split_path
+from vkc_up.motion.results import ActionResult, ChainHold, arm_cost, base_cost, split_path
 from vkc_up.motion.rrt import PathResult, plan_rrt_connect
 from vkc_up.motion.session import MotionSession
 from vkc_up.robots.layout import seed_radius
@@ -403,8 +403,8 @@ class ActionRunner:
             return self.fail(label, kind, res.reason, t0, strict=strict, ik_time_s=t_ik)
         out = self.result(label, kind, joints, res.path, t0, ik_time_s=t_ik,
                           rrt_time_s=res.time_s, ik_goals=len(goals),
-                          states_checked=res.states_checked,
-                          goal_index=int(res.extra.get("goal_index", 0)), **self.ik_details)
+                          states_checked=res.states_checked, **self.ik_details)
+        out.goal_index = res.goal_index
         s.set_q(dict(zip(joints, res.path[-1])))
         return out
 
@@ -558,8 +558,7 @@ class ActionRunner:
             rows, names, err, tip, tip_pose = planned
             out = self.result(label, kind, names, rows, t0, planned_by="lookahead")
             out.max_grasp_error = err
-            out.details["tip_link"] = tip
-            out.details["tip_pose"] = [list(map(float, tip_pose[0])), list(map(float, tip_pose[1]))]
+            out.hold = ChainHold.at(tip, tip_pose)
             s.set_q(dict(zip(names, rows[-1])))
             return out
         tip = s.vkc.tip_link
@@ -572,13 +571,13 @@ class ActionRunner:
         res = follow_object_joint(s.world, s.body, list(joints), jname, goal, tip, rng=self.rng,
                                   options=opt, tip_pose=tip_pose)
         if not res.success:
-            return self.fail(label, kind, res.reason, t0, reached=res.reached,
-                             continuation_time_s=res.time_s)
+            out = self.fail(label, kind, res.reason, t0, continuation_time_s=res.time_s)
+            out.reached = float(res.reached)
+            return out
         out = self.result(label, kind, res.joint_names, res.path, t0,
                           continuation_time_s=res.time_s, ik_calls=res.ik_calls)
         out.max_grasp_error = res.max_grasp_error
-        out.details["tip_link"] = tip
-        out.details["tip_pose"] = [list(map(float, tip_pose[0])), list(map(float, tip_pose[1]))]
+        out.hold = ChainHold.at(tip, tip_pose)
         s.set_q(dict(zip(res.joint_names, res.path[-1])))
         return out
 

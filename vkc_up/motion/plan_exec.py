@@ -22,10 +22,8 @@ from typing import Callable, Iterator, Sequence
 from vkc_up.errors import MotionError
 from vkc_up.motion.plan_options import PlanExecutionOptions
 from vkc_up.motion.registry import parse_action
-from vkc_up.motion.results import ActionResult
+from vkc_up.motion.results import ActionKind, ActionResult
 
-#: result kinds of the picks that backtracking re-plans
-PICK_KINDS = ("pick", "arm-pick")
 
 
 @dataclass
@@ -120,7 +118,7 @@ class PlanExecutor:
             nxt = plan[k + 1] if k + 1 < len(plan) else None
             self.attempt(step, budget.attempts, nxt, tol)
             while not step.success and k > 0 and step.backtracks < budget.backtracks and \
-                    out.steps[-1].result.kind in PICK_KINDS:
+                    ActionKind(out.steps[-1].result.kind).is_pick:
                 step.backtracks += 1
                 if not self._replan_pick(out.steps[-1], snaps[-1], action):
                     break
@@ -179,7 +177,7 @@ def settle_within_tolerance(runner, step: PlanStep, failed: ActionResult, tol: f
     """An articulated place whose closed-chain motion stopped short of the goal value, but within
     ``tol`` of it: plan to the value it reached instead, and note by how much the goal was missed.
     On success ``step`` gets the new result; otherwise it is left as it is."""
-    reached = failed.details.get("reached")
+    reached = failed.reached
     name, args = parse_action(step.action)
     s = runner.session
     if reached is None or name != "place-vkc" or len(args) != 3 or not s.vkc.attached:

@@ -8,6 +8,7 @@ length of the arm joints, ``sum_t sum_j |dq_j,t|``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import Enum
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -59,6 +60,43 @@ def arm_cost(q: np.ndarray) -> float:
     return float(np.sum(np.abs(np.diff(q, axis=0)))) if len(q) > 1 else 0.0
 
 
+class ActionKind(str, Enum):
+    """What an action's motion was (a ``str``, so records and JSON hold its value)."""
+
+    GOTO = "goto"
+    PICK = "pick"
+    PLACE_RIGID = "place-rigid"
+    PLACE_ARTICULATED = "place-articulated"
+    PLACE_PUSHED = "place-pushed"
+    MOVE_BASE = "move-base"
+    ARM_PICK = "arm-pick"
+    ARM_PLACE = "arm-place"
+    ARM_PLACE_PUSHED = "arm-place-pushed"
+    ARM_REACH = "arm-reach"
+    ARM_OPERATE = "arm-operate"
+
+    def __str__(self) -> str:
+        return self.value
+
+    @property
+    def is_pick(self) -> bool:
+        """A pick, which plan execution may re-plan when the action after it fails."""
+        return self in (ActionKind.PICK, ActionKind.ARM_PICK)
+
+
+@dataclass(frozen=True)
+class ChainHold:
+    """The held link of a closed-chain motion: the chain's tip link and the world pose it keeps
+    (Eq. 3), which the timing's verification holds the timed trajectory to."""
+
+    tip_link: str
+    tip_pose: tuple[tuple[float, ...], tuple[float, ...]]
+
+    @classmethod
+    def at(cls, tip_link: str, pose) -> "ChainHold":
+        return cls(tip_link, (tuple(map(float, pose[0])), tuple(map(float, pose[1]))))
+
+
 @dataclass
 class ActionResult:
     """The outcome of one action of a plan.
@@ -80,7 +118,12 @@ class ActionResult:
         state_after: the scene state after the action (None on failure: the world is unchanged).
         max_grasp_error: for closed-chain motions, the largest (position m, angle rad) deviation of
             the object's base from its fixed pose over the returned waypoints.
-        details: free-form timings and counts (IK time, planner time, states checked, ...).
+        hold: for closed-chain motions, the :class:`ChainHold` (tip link and the pose it keeps).
+        reached: for a closed-chain motion that stopped short, the object-joint value it reached
+            (VKC convention; None otherwise).
+        goal_index: which of the goals given to the path producer the path ends at.
+        details: timings and counts for the record (IK time, planner time, states checked, ...);
+            written to summary.json, never read by another module.
     """
 
     action: str
@@ -96,6 +139,9 @@ class ActionResult:
     time_s: float = 0.0
     state_after: RobotState | None = None
     max_grasp_error: tuple[float, float] | None = None
+    hold: ChainHold | None = None
+    reached: float | None = None
+    goal_index: int = 0
     details: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self, with_path: bool = False) -> dict[str, Any]:
@@ -105,6 +151,7 @@ class ActionResult:
             "reason": self.reason, "base_cost": self.base_cost, "arm_cost": self.arm_cost,
             "time_s": self.time_s, "n_waypoints": 0 if self.path is None else int(len(self.path)),
             "max_grasp_error": None if self.max_grasp_error is None else list(self.max_grasp_error),
+            "reached": self.reached,
             "details": {k: v for k, v in self.details.items() if _jsonable(v)},
         }
         if with_path and self.path is not None:

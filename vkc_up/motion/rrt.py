@@ -83,6 +83,7 @@ class PathResult:
         time_s: wall time of search + simplification.
         plan_time_s: wall time of the search alone.
         states_checked: number of state validity checks.
+        goal_index: which of the goals the path ends at.
     """
 
     success: bool
@@ -92,6 +93,7 @@ class PathResult:
     time_s: float = 0.0
     plan_time_s: float = 0.0
     states_checked: int = 0
+    goal_index: int = 0
     extra: dict = field(default_factory=dict)
 
 
@@ -190,7 +192,7 @@ def plan_rrt_connect(world: World, body: Body | str, joint_names: Sequence[str],
         start: start values (every planned joint).
         goal: goal values (every planned joint), or a list of alternative goals (e.g. several IK
             solutions): RRT-Connect grows its goal tree from all of them and returns a path to the
-            first it connects to (``result.extra["goal_index"]`` says which).
+            first it connects to (``result.goal_index`` says which).
         rng: generator from which OMPL's seed is drawn.
         bounds: per-joint sampling bounds (default: the joint limits; revolute clipped to [-pi, pi]).
             Use it to keep a mobile base's x, y search near the start and the goal.
@@ -236,7 +238,7 @@ def plan_rrt_connect(world: World, body: Body | str, joint_names: Sequence[str],
                 res.plan_time_s = time.perf_counter() - t0
                 res.time_s = res.plan_time_s
                 res.extra["direct"] = True
-                res.extra["goal_index"] = i
+                res.goal_index = i
                 return res
         _search_attempts(world, b, names, lo, hi, qs, qgs, free_goals, rng, opt, t0, res)
         return res
@@ -319,7 +321,7 @@ def _search_attempts(world: World, b: Body, names: list[str], lo: np.ndarray, hi
         res.success = True
         res.extra["attempt"] = attempt + 1
         gi = int(np.argmin([np.max(np.abs(rows[-1] - q)) for q in free_qgs]))
-        res.extra["goal_index"] = free_goals[gi]
+        res.goal_index = free_goals[gi]
         break
     res.states_checked = total_checked
     res.plan_time_s = time.perf_counter() - t0

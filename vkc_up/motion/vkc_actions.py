@@ -111,7 +111,7 @@ def _pick_lookahead_goals(runner, label: str, obj, t0, la) -> ActionResult | Non
     out = runner.reach(label, "pick", obj, t0, runner.session.robot_joints, whole_body=True,
                        goals=la.goals, cap=int(0.8 * runner.left(t0)), strict=False)
     if out.success:  # keep the closed-chain path of the look-ahead goal reached
-        runner.planned_paths[obj.name] = la.paths[out.details.get("goal_index", 0)]
+        runner.planned_paths[obj.name] = la.paths[out.goal_index]
         return out
     runner.planned_paths.pop(obj.name, None)
     return None

@@ -166,11 +166,9 @@ class _Executor:
             limits = _limits(s, names, self.opts)
             tol = self.opts.timing.position_tolerance
             hook, vopts = None, VerificationOptions(position_tol=tol)
-            tip = res.details.get("tip_link")
-            if tip and s.vkc.attached and s.object_spec(s.vkc.attached[-1]).kind == "articulated":
+            if res.hold is not None and s.vkc.attached:
                 # closed chain (Eq. 3): the object's base must stay put along the *timed* trajectory
-                pose = res.details.get("tip_pose")
-                hook = grasp_error_hook(s.world, "vkc", tip, tuple(pose) if pose else None)
+                hook = grasp_error_hook(s.world, "vkc", res.hold.tip_link, res.hold.tip_pose)
                 vopts = VerificationOptions(position_tol=tol, closed_chain_tolerance=1.0)
             traj = parameterize(res.path, names, limits, method=self.opts.timing.method,
                                 rate_hz=self.opts.timing.rate_hz,

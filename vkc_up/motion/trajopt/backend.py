@@ -37,7 +37,7 @@ from vkc_up.errors import MotionError
 from vkc_up.motion.actions import ActionRunner, MotionOptions
 from vkc_up.motion.budget import Start
 from vkc_up.motion.ik import IKTarget
-from vkc_up.motion.results import ActionResult
+from vkc_up.motion.results import ActionResult, ChainHold
 from vkc_up.motion.rrt import PathResult
 from vkc_up.motion.session import MotionSession
 from vkc_up.motion.trajopt.planner import JointGoal, LinkHold, PoseGoal, TrajOptOptions, plan_trajopt
@@ -204,7 +204,7 @@ class TrajOptRunner(ActionRunner):
                     return PathResult(True, joints, r.path, "", t_start.seconds(),
                                       r.time_s, extra={"trajopt_iterations": r.solver.iterations,
                                                        "trajopt_qp_solves": r.solver.qp_solves,
-                                                       "trajopt_cost": r.cost, "ik_goal": k})
+                                                       "trajopt_cost": r.cost}, goal_index=k)
                 reason = f"trajopt from IK goal {k}: {r.reason}"
         finally:
             s.sync_world()
@@ -268,12 +268,13 @@ class TrajOptRunner(ActionRunner):
         finally:
             s.sync_world()
         if not r.success:
-            reached = float(r.path[-1, -1]) if r.path is not None and len(r.path) else math.nan
-            return self.fail(label, kind, f"trajopt: {r.reason}", t0, reached=reached)
+            out = self.fail(label, kind, f"trajopt: {r.reason}", t0)
+            out.reached = float(r.path[-1, -1]) if r.path is not None and len(r.path) else None
+            return out
         out = self.result(label, kind, names, r.path, t0, trajopt_time_s=r.time_s,
                           trajopt_iterations=r.solver.iterations, trajopt_cost=r.cost,
                           trajopt_init=init_by)
         out.max_grasp_error = (float(pe), float(re))
-        out.details["tip_link"] = tip
+        out.hold = ChainHold.at(tip, tip_pose)
         s.set_q(dict(zip(names, r.path[-1])))
         return out
