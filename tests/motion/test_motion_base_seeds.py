@@ -81,16 +81,20 @@ def test_unreachable_target_fails_with_one_short_line_and_details():
 
 @pytest.mark.slow
 def test_failed_ik_reason_counts_causes_and_keeps_details():
-    # reachable in principle, but too little time to converge: the reason is bounded, details kept
+    # reachable in principle, but too small a budget to converge: the reason is one bounded line
+    # that names the deepest colliding pairs (if any candidate collided), details kept
     with MotionSession(table_scene(cube_xy=(0.65, 0.0))) as s:
         runner = ActionRunner(s, seed=0)
-        goals, why, _t = runner.ik_goals(s.robot_joints, grasp_target(s, runner), 0.0, budget=0.05)
+        goals, why, _t = runner.ik_goals(s.robot_joints, grasp_target(s, runner), runner.start(),
+                                         budget=300)
         if not goals:
-            assert len(why) < 400 and "<->" not in why, why
+            assert len(why) < 600 and "\n" not in why, why
+            assert ("in collision" in why) == ("closest candidate" in why), why
         details = runner.ik_details
         assert details["ik"]["seeds"] >= 1 and "rejected" in details["ik"]
         assert "base_seeds" in details and details["base_seeds"]["seeds"] >= 0
         assert len(details["ik"]["contacts"]) <= 5
+        assert all(c["depth_m"] <= 0 and c["candidates"] >= 1 for c in details["ik"]["contacts"])
 
 
 @pytest.mark.slow

@@ -19,7 +19,9 @@ from __future__ import annotations
 
 import math
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
+from typing import Iterator
 
 from vkc_up.deadline import DeadlineExceeded
 
@@ -96,6 +98,16 @@ class WorkMeter:
             at, limit = self._cap
             if time.perf_counter() >= at:
                 raise MotionTimeout("motion planning", limit)
+
+    @contextmanager
+    def uncounted(self) -> Iterator[None]:
+        """Work done for a report, not for a search (e.g. every colliding pair of a rejected IK
+        candidate): the count is as before the block, so reporting never shifts a budget."""
+        count, look = self.count, self._next_look
+        try:
+            yield
+        finally:
+            self.count, self._next_look = count, look
 
     def since(self, mark: int) -> int:
         """Evaluations done since ``mark`` (an earlier :attr:`count`)."""

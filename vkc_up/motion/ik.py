@@ -29,8 +29,9 @@ from vkc_up.errors import MotionError
 from vkc_up.kinematics.se3 import jacobian_columns, quat_to_matrix, rotation_log
 from vkc_up.motion.world import Body, World
 
-#: colliding pairs a failed solve keeps in its details (the reason only counts them).
+#: colliding pairs a failed solve keeps in its details (deepest first); the reason names three.
 MAX_CONTACTS_KEPT = 5
+REASON_PAIRS = 3
 #: ``seed_sampler(rng, box_seed) -> seed or None`` (see :func:`solve_ik`).
 SeedSampler = Callable[[np.random.Generator, Mapping[str, float]], "Mapping[str, float] | None"]
 #: ``project(q) -> q``: maps an iterate (values in the solved joints' order) into the set the
@@ -95,7 +96,9 @@ class IKResult:
         reason: why it failed ("" on success): one line, each cause counted once.
         time_s: wall time.
         candidates: every verified solution found.
-        details: ``rejected`` (seeds per cause) and ``contacts`` (a few colliding pairs seen).
+        collisions: the :class:`CollisionTally` of the converged candidates rejected in collision.
+        details: ``rejected`` (seeds per cause) and ``contacts`` (the deepest colliding pairs seen,
+            with their counts), for the record.
     """
 
     success: bool
@@ -106,7 +109,46 @@ class IKResult:
     reason: str = ""
     time_s: float = 0.0
     candidates: list[dict[str, float]] = field(default_factory=list)
+    collisions: "CollisionTally" = field(default_factory=lambda: CollisionTally())
     details: dict = field(default_factory=dict)
+
+
+@dataclass
+class CollisionTally:
+    """The colliding pairs of the candidates a solve rejected in collision.
+
+    Attributes:
+        pairs: ``"a <-> b"`` -> (candidates it collided in, its deepest signed distance, m).
+        closest: the shallowest deepest-penetration of any rejected candidate (m, <= 0): how close
+            the solve came to a collision-free solution (``-inf`` when none collided).
+    """
+
+    pairs: dict[str, tuple[int, float]] = field(default_factory=dict)
+    closest: float = -math.inf
+
+    def add(self, contacts) -> None:
+        """Count the contacts of one rejected candidate."""
+        if not contacts:
+            return
+        for c in contacts:
+            key = f"{c.a} <-> {c.b}"
+            n, d = self.pairs.get(key, (0, 0.0))
+            self.pairs[key] = (n + 1, min(d, c.distance))
+        self.closest = max(self.closest, min(c.distance for c in contacts))
+
+    def worst(self, k: int) -> list[tuple[str, int, float]]:
+        """The ``k`` deepest pairs: (pair, candidates, depth m)."""
+        rows = sorted(self.pairs.items(), key=lambda kv: kv[1][1])[:k]
+        return [(key, n, d) for key, (n, d) in rows]
+
+    def summary(self, k: int = REASON_PAIRS) -> str:
+        """One clause: the deepest pairs with their depths and counts, and the closest approach."""
+        if not self.pairs:
+            return ""
+        pairs = ", ".join(f"{key} {d * 1000:.1f} mm x{n}" for key, n, d in self.worst(k))
+        more = len(self.pairs) - min(k, len(self.pairs))
+        return (f"deepest: {pairs}" + (f" and {more} more pairs" if more > 0 else "")
+                + f"; closest candidate {self.closest * 1000:.1f} mm")
 
 
 def axis_rotation(a: np.ndarray, phi: float) -> np.ndarray:
@@ -237,7 +279,7 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
     result = IKResult(False, None)
     q0 = np.array([(seed or saved).get(n, saved[n]) for n in names], float)
     reasons: Counter = Counter()
-    contacts: list[str] = []
+    tally = result.collisions
     stopped = False
     try:
         for attempt in range(opt.restarts + 1):
@@ -255,7 +297,7 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
             q, pe, re, why = dls.solve(q, _slack_box(names, q, seed_slack) if attempt else None)
             best = min(best, (pe, re))
             if not why:
-                why = _rejection(world, b, names, q, opt, accept, contacts)
+                why = _rejection(world, b, names, q, opt, accept, tally)
             if why:
                 reasons[why] += 1
                 continue
@@ -268,11 +310,13 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
                 break
     finally:
         world.set_q(b, saved)
-    result.details = {"seeds": result.attempts, "rejected": dict(reasons), "contacts": contacts,
+    result.details = {"seeds": result.attempts, "rejected": dict(reasons),
+                      "contacts": [{"pair": key, "candidates": n, "depth_m": d}
+                                   for key, n, d in tally.worst(MAX_CONTACTS_KEPT)],
                       "budget_exhausted": stopped}
     if not result.success:
         result.pos_error, result.rot_error = best
-        result.reason = _failure_reason(target, result.attempts, best, reasons, stopped)
+        result.reason = _failure_reason(target, result.attempts, best, reasons, stopped, tally)
     result.time_s = time.perf_counter() - t0
     return result
 
@@ -316,9 +360,12 @@ def _random_seed(rng: np.random.Generator, names: list[str], lo, hi, slo, shi,
 
 
 def _failure_reason(target: IKTarget, attempts: int, best: tuple[float, float], reasons: Counter,
-                    stopped: bool) -> str:
-    """One line: seeds tried, the best error, and each cause once with its count."""
-    causes = ", ".join(f"{why} {k}" for why, k in reasons.most_common())
+                    stopped: bool, tally: CollisionTally | None = None) -> str:
+    """One line: seeds tried, the best error, each cause once with its count, and for the
+    candidates in collision the deepest pairs and the closest approach."""
+    clash = tally.summary() if tally is not None else ""
+    causes = ", ".join(f"{why} {k}" + (f" ({clash})" if why == "in collision" and clash else "")
+                       for why, k in reasons.most_common())
     if stopped:
         causes += ("; " if causes else "") + "evaluation budget exhausted"
     return (f"no verified IK for link {target.link!r} after {attempts} seeds "
@@ -334,9 +381,9 @@ def _slack_box(names: list[str], q: np.ndarray, slack: Mapping[str, float] | Non
 
 
 def _rejection(world: World, b: Body, names: list[str], q: np.ndarray, opt: IKOptions,
-               accept: Callable[[dict[str, float]], bool] | None, contacts: list[str]) -> str:
+               accept: Callable[[dict[str, float]], bool] | None, tally: CollisionTally) -> str:
     """Why the converged ``q`` is not a verified solution ("" if it is one): a cause without
-    particulars, so causes count; the first few colliding pairs go to ``contacts``."""
+    particulars, so causes count; a candidate in collision has all its pairs counted in ``tally``."""
     lo = np.array([b.limits[n][0] for n in names])
     hi = np.array([b.limits[n][1] for n in names])
     if np.any(q < lo - 1e-9) or np.any(q > hi + 1e-9):  # pragma: no cover - clipped in _DLS
@@ -344,8 +391,8 @@ def _rejection(world: World, b: Body, names: list[str], q: np.ndarray, opt: IKOp
     if opt.check_collision:
         cs = world.contacts(first=True)
         if cs:
-            if len(contacts) < MAX_CONTACTS_KEPT:
-                contacts.append(str(cs[0]))
+            with world.meter.uncounted():  # every pair of this candidate, for the failure's report
+                tally.add(world.contacts())
             return "in collision"
     if accept is not None and not accept(dict(zip(names, map(float, q)))):
         world.set_q_array(b, names, q)

@@ -323,22 +323,3 @@ def tool_move(runner, label: str, args: list[str], next_action: str | None = Non
     runner.baseline.arm_plan = None  # the baseline's stored arm plan belongs to its own base samples
     out.state_after = s.state()
     return out
-
-
-# ---------------------------------------------------------------------------------------- by text
-def place_pushed(runner, action: str) -> ActionResult | None:
-    """Execute ``action`` on ``runner`` if it is the place of an object held through a tool (a
-    planar push); None if it is not such a place (nothing is done then)."""
-    name, args = parse_action(action)
-    if name not in ("place-vkc", "place") or not is_pushed_place(runner, args):
-        return None
-    return runner.execute(action)
-
-
-def move_to_tool_pick(runner, action: str, next_action: str | None) -> ActionResult | None:
-    """Execute ``action`` on ``runner`` if it is the conventional move that brings a held tool to
-    the object ``next_action`` picks through it; None if it is not such a move."""
-    name, args = parse_action(action)
-    if name != "move" or not is_tool_move(runner, args, next_action):
-        return None
-    return runner.execute(action, next_action)
