@@ -4,6 +4,7 @@ from timing_paths import NAMES10, polyline_path, smooth_path, uniform_limits
 
 from vkc_up.errors import TimingError
 from vkc_up.timing import JointLimits, RuckigOptions, parameterize
+from vkc_up.timing.parameterize import DEFAULT_RATE_HZ
 from vkc_up.timing.verify import check_times
 
 
@@ -25,13 +26,13 @@ def test_random_smooth_10dof_paths_respect_jerk_limits_at_1khz(seed):
     # finite differences of acceleration agree with the exact jerk bound (mean value theorem)
     fd = np.abs(np.diff(qdd, axis=0) / np.diff(t)[:, None]).max(axis=0)
     assert (fd <= jerk * (1 + 1e-6)).all()
-    # rest to rest including acceleration, ends on the path ends, on the 100 Hz grid
+    # rest to rest including acceleration, ends on the path ends, on the default rate's grid
     for k in (0, -1):
         np.testing.assert_allclose(traj.qd[k], 0.0, atol=1e-9)
         np.testing.assert_allclose(traj.qdd[k], 0.0, atol=1e-9)
     np.testing.assert_allclose(traj.q[0], q[0], atol=1e-9)
     np.testing.assert_allclose(traj.q[-1], q[-1], atol=1e-9)
-    np.testing.assert_allclose(np.diff(traj.t), 0.01, atol=1e-9)
+    np.testing.assert_allclose(np.diff(traj.t), 1.0 / DEFAULT_RATE_HZ, atol=1e-9)
     assert traj.report.max_path_deviation < 0.01
     assert traj.qddd is not None
 

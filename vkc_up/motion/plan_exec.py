@@ -174,33 +174,22 @@ class PlanExecutor:
 
 
 def settle_within_tolerance(runner, step: PlanStep, failed: ActionResult, tol: float) -> None:
-    """An articulated place whose closed-chain motion stopped short of the goal value, but within
-    ``tol`` of it: plan to the value it reached instead, and note by how much the goal was missed.
-    On success ``step`` gets the new result; otherwise it is left as it is."""
-    reached = failed.reached
+    """Ask the action's handler whether its failed attempt ``failed`` settles within ``tol`` (e.g.
+    an articulated place that stopped just short of its goal value: planned to the value reached);
+    on success ``step`` gets the new result and the handler's note, otherwise it is left as it is."""
     name, args = parse_action(step.action)
-    s = runner.session
-    if reached is None or name != "place-vkc" or len(args) != 3 or not s.vkc.attached:
+    label = f"({name} {' '.join(args)})"
+    try:
+        settle = runner.handlers.settler(name, label, runner, args, None)
+    except MotionError:
         return
-    obj = s.object_spec(args[0])
-    if obj.kind != "articulated" or s.vkc.attached[-1] != obj.name:
+    if settle is None:
         return
-    goal = runner.local_state(step.action, obj, args[1]).value
-    jname, goal_vkc = s.vkc_value(obj.name, obj.joint, goal)
-    if abs(float(reached) - goal_vkc) > tol or abs(float(reached) - goal_vkc) < 1e-9:
-        return
-    e = s.joint_map.joints[jname]
-    value = (float(reached) - e.offset) / e.sign  # back to the object's own convention
-    t0 = runner.start()
     with runner.using(replace(runner.options, strict=False)):
-        out = runner.operate(f"({name} {' '.join(args)})", "place-articulated", obj, value, t0,
-                             s.robot_joints)
-    if not out.success:
+        settled = settle(runner, label, args, failed, tol)
+    if settled is None:
         return
-    s.detach(obj.name)
-    out.state_after = s.state()
-    step.note = (f"stopped {abs(value - goal):.4f} short of {args[1]} ({obj.joint} = {goal:g}); "
-                 f"accepted within the joint-goal tolerance {tol:g} (reason it stopped: "
-                 f"{step.reason})")
+    out, note = settled
+    step.note = f"{note} (reason it stopped: {step.reason})"
     step.reason = ""
     step.result = out

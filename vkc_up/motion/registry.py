@@ -8,6 +8,10 @@ plan's following action (or None). A handler may be registered with a condition
 condition holds (or that has none) runs. That is how a special case of an action (the place of an
 object held through a tool, :mod:`vkc_up.motion.tool_use`) takes over from the general handler
 without the general handler knowing of it.
+
+A handler may also say how a failed attempt settles within the plan's joint-goal tolerance
+(``settle(runner, label, args, failed, tol) -> (ActionResult, note) | None``): plan execution asks the
+action's handler, and names no action itself.
 """
 
 from __future__ import annotations
@@ -23,6 +27,8 @@ if TYPE_CHECKING:  # pragma: no cover
 
 Handler = Callable[..., "ActionResult"]
 Condition = Callable[..., bool]
+#: ``settle(runner, label, args, failed, tol) -> (result, note) | None`` (see the module docstring)
+Settler = Callable[..., "tuple[ActionResult, str] | None"]
 
 _ACTION = re.compile(r"^\s*\(?\s*([A-Za-z][\w\-]*)((?:\s+[^\s()]+)*)\s*\)?\s*$")
 
@@ -66,6 +72,7 @@ def task_place(session, label: str, name: str):
 class _Entry:
     handler: Handler
     when: Optional[Condition]
+    settle: Optional[Settler] = None
 
 
 class HandlerRegistry:
@@ -74,9 +81,11 @@ class HandlerRegistry:
     def __init__(self) -> None:
         self._entries: dict[str, list[_Entry]] = {}
 
-    def register(self, name: str, handler: Handler, *, when: Condition | None = None) -> None:
-        """Add ``handler`` for action ``name`` (lower case), after the ones registered before."""
-        self._entries.setdefault(name.lower(), []).append(_Entry(handler, when))
+    def register(self, name: str, handler: Handler, *, when: Condition | None = None,
+                 settle: Settler | None = None) -> None:
+        """Add ``handler`` for action ``name`` (lower case), after the ones registered before;
+        ``settle``: how its failed attempt settles within the joint-goal tolerance (None: never)."""
+        self._entries.setdefault(name.lower(), []).append(_Entry(handler, when, settle))
 
     def names(self) -> list[str]:
         """The action names that have a handler, in registration order."""
@@ -89,7 +98,15 @@ class HandlerRegistry:
         Raises:
             MotionError: no handler for ``name`` (the message names the action and the known ones).
         """
+        return self._entry(name, label, runner, args, next_action).handler
+
+    def settler(self, name: str, label: str, runner, args: list[str],
+                next_action: str | None) -> Settler | None:
+        """How the handler that runs ``name`` settles a failed attempt (None: it does not)."""
+        return self._entry(name, label, runner, args, next_action).settle
+
+    def _entry(self, name: str, label: str, runner, args: list[str], next_action: str | None) -> _Entry:
         for e in self._entries.get(name, ()):
             if e.when is None or e.when(runner, args, next_action):
-                return e.handler
+                return e
         raise MotionError(f"{label}: unknown action {name!r} (known: {', '.join(self.names())})")

@@ -31,7 +31,7 @@ def register(registry: HandlerRegistry) -> None:
     """Add the VKC actions' handlers to ``registry``."""
     registry.register("goto-vkc", goto)
     registry.register("pick-vkc", pick)
-    registry.register("place-vkc", place)
+    registry.register("place-vkc", place, settle=settle_place)
 
 
 def goto(runner, label: str, args: list[str], next_action: str | None = None) -> ActionResult:
@@ -160,3 +160,29 @@ def place_rigid(runner, label: str, obj, place_name: str, t0) -> ActionResult:
                         rrt_time_s=res.time_s)
     s.set_q(dict(zip(joints, res.path[-1])))
     return out
+
+
+def settle_place(runner, label: str, args: list[str], failed: ActionResult, tol: float):
+    """An articulated place whose closed-chain motion stopped short of the goal value, but within
+    ``tol`` of it: planned to the value it reached instead; ``(result, note)``, or None when the
+    attempt does not settle (not such a place, too far off, or the shorter motion fails too)."""
+    s = runner.session
+    reached = failed.reached
+    if reached is None or len(args) != 3 or not s.vkc.attached:
+        return None
+    obj = s.object_spec(args[0])
+    if obj.kind != "articulated" or s.vkc.attached[-1] != obj.name:
+        return None
+    goal = runner.local_state(label, obj, args[1]).value
+    jname, goal_vkc = s.vkc_value(obj.name, obj.joint, goal)
+    if abs(float(reached) - goal_vkc) > tol or abs(float(reached) - goal_vkc) < 1e-9:
+        return None
+    e = s.joint_map.joints[jname]
+    value = (float(reached) - e.offset) / e.sign  # back to the object's own convention
+    out = runner.operate(label, "place-articulated", obj, value, runner.start(), s.robot_joints)
+    if not out.success:
+        return None
+    s.detach(obj.name)
+    out.state_after = s.state()
+    return out, (f"stopped {abs(value - goal):.4f} short of {args[1]} ({obj.joint} = {goal:g}); "
+                 f"accepted within the joint-goal tolerance {tol:g}")

@@ -158,6 +158,7 @@ class _Executor:
     def _time(self, rec: ActionRecord, res: ActionResult, names: list[str]) -> Trajectory | None:
         """Time-parameterise and verify the path; None (with ``rec`` saying why) if that fails."""
         from vkc_up.timing import PathOptions, VerificationOptions, parameterize
+        from vkc_up.timing.parameterize import DEFAULT_RATE_HZ
         from vkc_up.timing.replay import grasp_error_hook
 
         s = self.session
@@ -171,7 +172,7 @@ class _Executor:
                 hook = grasp_error_hook(s.world, "vkc", res.hold.tip_link, res.hold.tip_pose)
                 vopts = VerificationOptions(position_tol=tol, closed_chain_tolerance=1.0)
             traj = parameterize(res.path, names, limits, method=self.opts.timing.method,
-                                rate_hz=self.opts.timing.rate_hz,
+                                rate_hz=self.opts.timing.rate_hz or DEFAULT_RATE_HZ,
                                 path_options=PathOptions(position_tolerance=tol),
                                 verify_options=vopts, closed_chain=hook)
             rec.closed_chain_checked = hook is not None

@@ -96,7 +96,8 @@ class TimingStage:
 
     Attributes:
         method: ``"toppra"`` (velocity + acceleration limits) or ``"ruckig"`` (jerk-limited).
-        rate_hz: control rate of the timed trajectories, Hz.
+        rate_hz: control rate of the timed trajectories, Hz (None: the timing library's
+            :data:`~vkc_up.timing.parameterize.DEFAULT_RATE_HZ`, 50 Hz).
         acceleration: acceleration bound of joints that neither the robot file's ``limits`` nor the
             URDF bound (object joints; a robot file without ``limits.default``), rad/s^2 or m/s^2
             (the base uses :class:`~vkc_up.timing.BaseLimitSettings`).
@@ -107,7 +108,7 @@ class TimingStage:
     """
 
     method: str = "toppra"
-    rate_hz: float = 50.0
+    rate_hz: float | None = None
     acceleration: float = 2.0
     jerk: float = 20.0
     position_tolerance: float = 1e-4
@@ -118,7 +119,7 @@ class TimingStage:
 
         if self.method not in METHODS:
             raise TimingError(f"unknown timing method {self.method!r}; expected one of {', '.join(METHODS)}")
-        for name in ("rate_hz", "acceleration", "jerk"):
+        for name in ("rate_hz", "acceleration", "jerk") if self.rate_hz is not None else ("acceleration", "jerk"):
             _positive(f"timing.{name}", getattr(self, name))
         _non_negative("timing.position_tolerance", self.position_tolerance)
 

@@ -17,13 +17,16 @@ from vkc_up.timing.verify import VerificationOptions, verify
 
 METHODS = ("toppra", "ruckig")
 
+#: The control rate of timed trajectories, Hz: the library's and the pipeline's one default.
+DEFAULT_RATE_HZ = 50.0
+
 
 def parameterize(
     path: np.ndarray | Sequence[Sequence[float]],
     joint_names: Sequence[str],
     limits: Mapping[str, JointLimits],
     method: str = "toppra",
-    rate_hz: float = 100.0,
+    rate_hz: float = DEFAULT_RATE_HZ,
     *,
     path_options: PathOptions | None = None,
     toppra_options: ToppraOptions | None = None,
@@ -40,7 +43,7 @@ def parameterize(
             every joint name (extra entries are ignored).
         method: ``"toppra"`` (time-optimal, velocity + acceleration limits) or ``"ruckig"``
             (jerk-limited, following a TOPPRA reference).
-        rate_hz: Control rate of the returned samples (default 100 Hz).
+        rate_hz: Control rate of the returned samples (default :data:`DEFAULT_RATE_HZ`, 50 Hz).
         path_options: Waypoint validation and densification.
         toppra_options / ruckig_options: Backend options.
         verify_options: Tolerances of the verification every trajectory passes.

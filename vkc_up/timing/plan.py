@@ -24,7 +24,7 @@ import numpy as np
 from vkc_up.errors import TimingError
 from vkc_up.timing.export import TimedSegment
 from vkc_up.timing.limits import JointLimits
-from vkc_up.timing.parameterize import parameterize
+from vkc_up.timing.parameterize import DEFAULT_RATE_HZ, parameterize
 from vkc_up.timing.path import PathOptions
 from vkc_up.timing.trajectory import Trajectory
 from vkc_up.timing.verify import VerificationReport
@@ -53,7 +53,7 @@ def time_actions(
     limits: LimitsSource,
     *,
     method: str = "toppra",
-    rate_hz: float = 100.0,
+    rate_hz: float = DEFAULT_RATE_HZ,
     initial_attached: Sequence[str] = (),
     path_options: PathOptions | None = None,
     closed_chain: Callable[[Any], Callable[[dict[str, float]], float] | None] | None = None,

@@ -15,7 +15,7 @@ under velocity, acceleration and jerk limits, with no intermediate waypoints. Th
    stays exactly on the path spline, and its jerk q⃛ = q' s⃛ + 3 q'' ṡ s̈ + q‴ ṡ³ is brought within
    ``jerk_fill`` (0.9) of every joint's limit by growing the window. TOPPRA's own output has a step in
    path acceleration at every gridpoint, which no finite jerk can follow.
-3. Every ``knot_stride``-th reference sample (default 10, i.e. every 0.1 s at 100 Hz) becomes a
+3. Every ``knot_stride``-th reference sample (default 10, i.e. every 0.2 s at 50 Hz) becomes a
    Ruckig target state (position, velocity, acceleration; the last is the rest state at the path end).
    Ruckig, with ``DurationDiscretization.Discrete``, returns per knot a time-synchronised jerk-limited
    segment whose duration is a multiple of the control period, under the *full* limits. The
