@@ -259,3 +259,12 @@ def test_articulated_place_settles_within_the_joint_goal_tolerance():
         assert "stopped 0.0100 short of drawer0_opened" in step.note and step.reason == ""
     finally:
         s.close()
+
+
+def test_the_wall_clock_cap_ends_the_run_with_status_timeout():
+    """``time_limit_s`` is an outer cap only: when it has passed, the action being planned is
+    recorded as ``timeout``, the rest as skipped, and the run's status is ``timeout``."""
+    run = run_task("drawer", seed=0, out=None, render=False, time_limit_s=1e-6)
+    assert not run.success and run.status == "timeout"
+    assert [a.status for a in run.actions] == ["timeout", "skipped"]
+    assert "time limit of 1e-06 s reached while motion planning" in run.actions[0].reason
