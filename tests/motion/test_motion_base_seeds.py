@@ -12,6 +12,7 @@ import pytest
 
 from vkc_up.kinematics import se3
 from vkc_up.motion.actions import ActionRunner
+from vkc_up.motion.budget import MotionBudget
 from vkc_up.motion.base_seeds import BaseSeeder, make_seeder, robot_reach
 from vkc_up.motion.ik import IKOptions, IKTarget, solve_ik
 from vkc_up.motion.options import MotionOptions
@@ -70,7 +71,7 @@ def test_unreachable_target_fails_with_one_short_line_and_details():
         seeder, why = make_seeder(s, s.robot_joints, grasp_target(s, runner), np.random.default_rng(0))
         assert why.startswith("no collision-free base pose reaches")
         assert seeder.stats.closest_m > seeder.stats.reach_m
-        res = runner.execute("(pick-vkc cube top vkc)", budget_s=10.0, strict=False)
+        res = runner.execute("(pick-vkc cube top vkc)", evaluations=60_000, strict=False)
         assert not res.success
         assert "\n" not in res.reason and len(res.reason) < 250, res.reason
         assert "no collision-free base pose reaches" in res.reason and "closest" in res.reason
@@ -80,22 +81,26 @@ def test_unreachable_target_fails_with_one_short_line_and_details():
 
 @pytest.mark.slow
 def test_failed_ik_reason_counts_causes_and_keeps_details():
-    # reachable in principle, but too little time to converge: the reason is bounded, details kept
+    # reachable in principle, but too small a budget to converge: the reason is one bounded line
+    # that names the deepest colliding pairs (if any candidate collided), details kept
     with MotionSession(table_scene(cube_xy=(0.65, 0.0))) as s:
         runner = ActionRunner(s, seed=0)
-        goals, why, _t = runner.ik_goals(s.robot_joints, grasp_target(s, runner), 0.0, budget=0.05)
+        goals, why, _t = runner.ik_goals(s.robot_joints, grasp_target(s, runner), runner.start(),
+                                         budget=300)
         if not goals:
-            assert len(why) < 400 and "<->" not in why, why
+            assert len(why) < 600 and "\n" not in why, why
+            assert ("in collision" in why) == ("closest candidate" in why), why
         details = runner.ik_details
         assert details["ik"]["seeds"] >= 1 and "rejected" in details["ik"]
         assert "base_seeds" in details and details["base_seeds"]["seeds"] >= 0
         assert len(details["ik"]["contacts"]) <= 5
+        assert all(c["depth_m"] <= 0 and c["candidates"] >= 1 for c in details["ik"]["contacts"])
 
 
 @pytest.mark.slow
 def test_pick_without_base_poses_succeeds():
     with MotionSession(table_scene(cube_xy=(0.65, 0.0))) as s:
-        res = ActionRunner(s, seed=0).execute("(pick-vkc cube top vkc)", budget_s=60.0, strict=False)
+        res = ActionRunner(s, seed=0).execute("(pick-vkc cube top vkc)", evaluations=360_000, strict=False)
         assert res.success, res.reason
         assert res.details["base_seeds"]["seeds"] >= 1
 
@@ -121,7 +126,7 @@ def box_tables_scene() -> TaskSpec:
 
 def fixed_counts() -> MotionOptions:
     """Fixed IK restarts and RRT checks under a wall budget no loaded machine reaches."""
-    return replace(MotionOptions(), phase_budget_s=300.0, ik=IKOptions(restarts=60),
+    return replace(MotionOptions(), budget=MotionBudget(evaluations=1_800_000), ik=IKOptions(restarts=60),
                    rrt=RRTOptions(range=1.0, max_checks=20000))
 
 

@@ -76,7 +76,7 @@ def test_mimic_joints_move_with_their_drivers_in_the_trajectory_files(tmp_path):
     (tmp_path / "panda_cw.yaml").write_text(text.replace("pybullet_data:franka_panda/panda.urdf", "panda_cw.urdf")
                                             .replace("name: panda", "name: panda_cw"))
     run = run_task("drawer", robot=str(tmp_path / "panda_cw.yaml"), seed=0, render=False, out=tmp_path / "out",
-                   phase_budget_s=30.0)
+                   evaluations=180_000)
     assert run.success, run.reason
     segs, doc = read_trajectory(tmp_path / "out" / "trajectory.json")
     assert "counterweight_joint" in doc["joint_names"]

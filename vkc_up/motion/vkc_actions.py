@@ -18,8 +18,6 @@
 
 from __future__ import annotations
 
-import time
-
 from vkc_up.errors import MotionError
 from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.lookahead import LookaheadPlanner
@@ -33,12 +31,12 @@ def register(registry: HandlerRegistry) -> None:
     """Add the VKC actions' handlers to ``registry``."""
     registry.register("goto-vkc", goto)
     registry.register("pick-vkc", pick)
-    registry.register("place-vkc", place)
+    registry.register("place-vkc", place, settle=settle_place)
 
 
 def goto(runner, label: str, args: list[str], next_action: str | None = None) -> ActionResult:
     """``(goto-vkc r q1 q2)``: the whole body to the task's named configuration ``q2``."""
-    t0 = time.perf_counter()
+    t0 = runner.start()
     check_arity(label, args, 3, "(goto-vkc r q1 q2)")
     s = runner.session
     cfg = s.task.robot.configs.get(args[2])
@@ -75,7 +73,7 @@ def pick(runner, label: str, args: list[str], next_action: str | None = None) ->
 
     For an articulated ``o`` whose next action moves it, the look-ahead's grasps are tried first
     (with a share of the budget, never strictly: out of reach, plain IK goals follow)."""
-    t0 = time.perf_counter()
+    t0 = runner.start()
     check_arity(label, args, 3, "(pick-vkc o s vkc)")
     s = runner.session
     obj = s.object_spec(args[0], label)
@@ -87,7 +85,7 @@ def pick(runner, label: str, args: list[str], next_action: str | None = None) ->
         t_la = 0.0
         if runner.options.lookahead and obj.kind == "articulated" and next_action:
             la = LookaheadPlanner(runner, obj, t0).plan(next_action)
-            t_la = time.perf_counter() - t0
+            t_la = t0.seconds()
             if la is not None:  # its reachability check's path, for the pick's path producer
                 runner.reach_hint = la.reach_hint
         out = _pick_lookahead_goals(runner, label, obj, t0, la) if la is not None and la.goals \
@@ -107,14 +105,13 @@ def pick(runner, label: str, args: list[str], next_action: str | None = None) ->
     return out
 
 
-def _pick_lookahead_goals(runner, label: str, obj, t0: float, la) -> ActionResult | None:
+def _pick_lookahead_goals(runner, label: str, obj, t0, la) -> ActionResult | None:
     """Reach one of the look-ahead's grasps and keep its closed-chain path for the place; None if
     none is reached (the pick then falls back to plain IK goals)."""
-    left = runner.options.phase_budget_s - (time.perf_counter() - t0)
     out = runner.reach(label, "pick", obj, t0, runner.session.robot_joints, whole_body=True,
-                       goals=la.goals, time_cap=0.8 * left, strict=False)
+                       goals=la.goals, cap=int(0.8 * runner.left(t0)), strict=False)
     if out.success:  # keep the closed-chain path of the look-ahead goal reached
-        runner.planned_paths[obj.name] = la.paths[out.details.get("goal_index", 0)]
+        runner.planned_paths[obj.name] = la.paths[out.goal_index]
         return out
     runner.planned_paths.pop(obj.name, None)
     return None
@@ -122,7 +119,7 @@ def _pick_lookahead_goals(runner, label: str, obj, t0: float, la) -> ActionResul
 
 def place(runner, label: str, args: list[str], next_action: str | None = None) -> ActionResult:
     """``(place-vkc o s vkc)``: rigid objects to a place pose, articulated ones to a joint value."""
-    t0 = time.perf_counter()
+    t0 = runner.start()
     check_arity(label, args, 3, "(place-vkc o s vkc)")
     s = runner.session
     obj = held_object(s, label, args[0])
@@ -140,7 +137,7 @@ def place(runner, label: str, args: list[str], next_action: str | None = None) -
     return out
 
 
-def place_rigid(runner, label: str, obj, place_name: str, t0: float) -> ActionResult:
+def place_rigid(runner, label: str, obj, place_name: str, t0) -> ActionResult:
     """Whole-body IK of the held rigid ``obj`` at the place pose, then a path there."""
     s = runner.session
     place = task_place(s, label, place_name)
@@ -163,3 +160,29 @@ def place_rigid(runner, label: str, obj, place_name: str, t0: float) -> ActionRe
                         rrt_time_s=res.time_s)
     s.set_q(dict(zip(joints, res.path[-1])))
     return out
+
+
+def settle_place(runner, label: str, args: list[str], failed: ActionResult, tol: float):
+    """An articulated place whose closed-chain motion stopped short of the goal value, but within
+    ``tol`` of it: planned to the value it reached instead; ``(result, note)``, or None when the
+    attempt does not settle (not such a place, too far off, or the shorter motion fails too)."""
+    s = runner.session
+    reached = failed.reached
+    if reached is None or len(args) != 3 or not s.vkc.attached:
+        return None
+    obj = s.object_spec(args[0])
+    if obj.kind != "articulated" or s.vkc.attached[-1] != obj.name:
+        return None
+    goal = runner.local_state(label, obj, args[1]).value
+    jname, goal_vkc = s.vkc_value(obj.name, obj.joint, goal)
+    if abs(float(reached) - goal_vkc) > tol or abs(float(reached) - goal_vkc) < 1e-9:
+        return None
+    e = s.joint_map.joints[jname]
+    value = (float(reached) - e.offset) / e.sign  # back to the object's own convention
+    out = runner.operate(label, "place-articulated", obj, value, runner.start(), s.robot_joints)
+    if not out.success:
+        return None
+    s.detach(obj.name)
+    out.state_after = s.state()
+    return out, (f"stopped {abs(value - goal):.4f} short of {args[1]} ({obj.joint} = {goal:g}); "
+                 f"accepted within the joint-goal tolerance {tol:g}")

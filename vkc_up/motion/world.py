@@ -29,6 +29,7 @@ from vkc_up.errors import MotionError
 from vkc_up.kinematics import adjacency
 from vkc_up.kinematics.tree import Mimic
 from vkc_up.motion.acm import AllowedCollisions, LinkRef
+from vkc_up.motion.budget import WorkMeter
 
 _FIXED = pb.JOINT_FIXED
 _REVOLUTE = pb.JOINT_REVOLUTE
@@ -180,6 +181,8 @@ class World:
         self._filtered: set[tuple[int, int, int, int]] = set()
         self._parked: dict[int, set] = {}  # parked body uid -> its own pair filters (see park)
         self._parkings = 0
+        #: evaluations done in this world (the searches' budgets count them, see motion.budget)
+        self.meter = WorkMeter()
 
     # ------------------------------------------------------------------ lifetime
     def close(self) -> None:
@@ -567,6 +570,7 @@ class World:
             margin: signed-distance threshold (default ``options.margin``).
             first: stop at the first colliding pair.
         """
+        self.meter.tick()
         m = self.options.margin if margin is None else margin
         c = self.cid
         if m > 0:

@@ -170,6 +170,7 @@ class _Executor:
     def _time(self, rec: ActionRecord, res: ActionResult, names: list[str]) -> Trajectory | None:
         """Time-parameterise and verify the path; None (with ``rec`` saying why) if that fails."""
         from vkc_up.timing import PathOptions, VerificationOptions, parameterize
+        from vkc_up.timing.parameterize import DEFAULT_RATE_HZ
         from vkc_up.timing.replay import grasp_error_hook
 
         s = self.session
@@ -178,14 +179,12 @@ class _Executor:
             limits = _limits(s, names, self.opts)
             tol = self.opts.timing.position_tolerance
             hook, vopts = None, VerificationOptions(position_tol=tol)
-            tip = res.details.get("tip_link")
-            if tip and s.vkc.attached and s.object_spec(s.vkc.attached[-1]).kind == "articulated":
+            if res.hold is not None and s.vkc.attached:
                 # closed chain (Eq. 3): the object's base must stay put along the *timed* trajectory
-                pose = res.details.get("tip_pose")
-                hook = grasp_error_hook(s.world, "vkc", tip, tuple(pose) if pose else None)
+                hook = grasp_error_hook(s.world, "vkc", res.hold.tip_link, res.hold.tip_pose)
                 vopts = VerificationOptions(position_tol=tol, closed_chain_tolerance=1.0)
             traj = parameterize(res.path, names, limits, method=self.opts.timing.method,
-                                rate_hz=self.opts.timing.rate_hz,
+                                rate_hz=self.opts.timing.rate_hz or DEFAULT_RATE_HZ,
                                 path_options=PathOptions(position_tolerance=tol),
                                 verify_options=vopts, closed_chain=hook)
             rec.closed_chain_checked = hook is not None
@@ -283,7 +282,7 @@ def _replay_actions(run: TaskRun, results: list, executor: _Executor) -> float:
     executor.capture(f"{run.task}: start", opts.render.hold_frames)
     for k, rec in enumerate(run.actions):
         if k >= len(results):  # the action whose motion failed (or none: all ran)
-            if rec.status == "failed" and opts.progress is not None:
+            if rec.status in ("failed", "timeout") and opts.progress is not None:
                 opts.progress(rec)
             break
         seg = executor.run_segment(rec, results[k], f"{rec.index}/{len(run.actions)} {rec.action}")
@@ -332,8 +331,10 @@ def _check_end_state(run: TaskRun, results: list, planning: MotionSession,
 
 def _conclude(run: TaskRun, executor: _Executor) -> None:
     """``run.success`` and ``run.reason`` from the records, and the closing frames of the film."""
-    failed = [r for r in run.actions if r.status == "failed"]
+    failed = [r for r in run.actions if r.status in ("failed", "timeout")]
     run.success = not failed and all(r.ok for r in run.actions)
+    run.status = "succeeded" if run.success else \
+        "timeout" if any(r.status == "timeout" for r in failed) else "failed"
     run.reason = "" if run.success else (
         f"action {failed[0].index} {failed[0].action} failed ({failed[0].stage}): {failed[0].reason}"
         if failed else "not every action ran")
