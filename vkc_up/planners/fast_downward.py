@@ -192,11 +192,11 @@ def solve(problem, planner: str = "fd", *, timeout_s: float | None = None, domai
 
     Returns:
         A :class:`PlanResult`: ``solved`` (validated plan), ``unsolvable`` (proven), ``not_found``
-        (an incomplete configuration gave up), ``timeout``, or ``error`` (out of memory, unsupported problem) with a one-line ``message``.
+        (an incomplete configuration gave up), ``timeout``, or ``error`` (out of memory, unsupported
+        problem, or a plan the validator rejects, the failing step named) with a one-line ``message``.
 
     Raises:
-        PlanningError: bad planner string, a search string Fast Downward rejects, or a plan the validator
-            rejects (a bug, never silently returned).
+        PlanningError: bad planner string or a search string Fast Downward rejects.
     """
     cfg = parse_planner(planner)
     engine = _engine_class()(fast_downward_alias=cfg.alias, fast_downward_search_config=cfg.search)
@@ -258,7 +258,10 @@ def _result(res, result: PlanResult, problem, cfg, exit_code, timeout_s, validat
         result.plan = [action_string(a) for a in plan.actions]
         stats.plan_length = len(plan.actions)
         if validate:
-            stats.time_validate_s = validate_plan(problem, plan)
+            try:
+                stats.time_validate_s = validate_plan(problem, plan)
+            except PlanningError as exc:  # a planner bug: README's status `error`, the step named
+                result.status, result.message = "error", str(exc)
         return result
     if res.status == S.UNSOLVABLE_PROVEN:
         result.status = "unsolvable"
