@@ -3,6 +3,8 @@
 import numpy as np
 import pytest
 
+from limit_oracle import assert_within_limits
+
 from vkc_up.timing import JointLimits, VerificationOptions, parameterize
 
 NAMES = ["a", "b", "c"]
@@ -21,7 +23,7 @@ CASES = {
 def test_awkward_paths_are_timed_and_verified(case, method):
     q = np.array(CASES[case], float)
     traj = parameterize(q, NAMES, LIM, method=method)
-    assert traj.report.ok
+    assert_within_limits(traj, LIM, q)
     np.testing.assert_allclose(traj.q[0], q[0], atol=1e-9)
     np.testing.assert_allclose(traj.q[-1], q[-1], atol=1e-9)
     assert traj.duration > 0
@@ -40,4 +42,4 @@ def test_path_clamped_at_a_joint_limit_stays_inside_it(method):
     traj = parameterize(q, NAMES, lim, method=method)
     a = traj.evaluate(np.linspace(0.0, traj.duration, 20001))[0][:, 0]
     assert a.max() <= 1.0 + VerificationOptions().position_tol
-    assert traj.report.ok
+    assert_within_limits(traj, lim, q)

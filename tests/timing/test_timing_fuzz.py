@@ -4,6 +4,8 @@ TimingError that says what is wrong — never another exception (seeded, numpy d
 import numpy as np
 import pytest
 
+from limit_oracle import assert_within_limits
+
 from vkc_up.errors import TimingError
 from vkc_up.timing import JointLimits, parameterize
 
@@ -73,7 +75,7 @@ CORRUPTIONS = {
 def test_random_legal_inputs_give_verified_trajectories(seed, method):
     q, names, lim = _case(seed)
     traj = parameterize(q, names, lim, method=method)
-    assert traj.report.ok
+    assert_within_limits(traj, lim, q)
     np.testing.assert_allclose(traj.q[0], q[0], atol=1e-9)
     np.testing.assert_allclose(traj.q[-1], q[-1], atol=1e-9)
 

@@ -2,6 +2,8 @@ import math
 
 import pytest
 
+from limit_oracle import assert_within_limits
+
 from vkc_up.errors import TimingError
 from vkc_up.timing import BaseLimitSettings, JointLimits, LimitDefaults, build_limits
 
@@ -95,4 +97,5 @@ def test_limits_from_the_real_vkc_and_a_timed_path():
     path[3] += np.r_[0.2, 0.2, 0.0, 0.2 * np.ones(len(arm))]
     for method in ("toppra", "ruckig"):
         traj = parameterize(path, names, lim, method=method)
-        assert traj.report.ok and traj.joint_names == tuple(names)
+        assert traj.joint_names == tuple(names)
+        assert_within_limits(traj, lim, path)

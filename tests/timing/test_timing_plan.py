@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+from limit_oracle import assert_within_limits
 from timing_paths import smooth_path, uniform_limits
 
 from vkc_up.errors import TimingError
@@ -33,7 +34,9 @@ def test_plan_segments_carry_actions_and_attachments(tmp_path, method):
     segs = time_actions(_results(), uniform_limits(ARM + [OBJ]), method=method)
     assert [s.action for s in segs] == [r.action for r in _results()]
     assert [tuple(s.attached) for s in segs] == [(), ("drawer0",), ()]
-    assert all(s.trajectory.report.ok for s in segs)
+    for seg, res in zip(segs, _results()):
+        assert_within_limits(seg.trajectory, uniform_limits(ARM + [OBJ])
+                             if len(res.joint_names) == 4 else uniform_limits(ARM), res.path)
     assert segs[2].trajectory.duration == 0.0 and segs[2].trajectory.info["stationary"]
     write_trajectory(tmp_path, segs)
     loaded, doc = read_trajectory(tmp_path)

@@ -11,6 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from limit_oracle import assert_within_limits
+
 from vkc_up.kinematics.vkc import VIRTUAL_BASE_JOINTS
 from vkc_up.timing import LimitDefaults, build_limits, parameterize
 
@@ -29,6 +31,6 @@ def test_recorded_experiment_paths_pass_verification(task, index, rec, method):
                           defaults=LimitDefaults(acceleration=2.0, jerk=20.0))
     path = np.array(rec["path"])
     traj = parameterize(path, names, limits, method=method)
-    assert traj.report.ok, rec["action"]
+    assert_within_limits(traj, limits, path)
     assert traj.report.max_path_deviation <= 0.02
     np.testing.assert_allclose(traj.q[-1], path[-1], atol=1e-9)

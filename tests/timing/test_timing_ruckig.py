@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+from limit_oracle import assert_within_limits
 from timing_paths import NAMES10, polyline_path, smooth_path, uniform_limits
 
 from vkc_up.errors import TimingError
@@ -16,7 +17,8 @@ def test_random_smooth_10dof_paths_respect_jerk_limits_at_1khz(seed):
     jerk = rng.uniform(10.0, 100.0, size=10)
     limits = {n: JointLimits(n, -50, 50, v, a, j) for n, v, a, j in zip(NAMES10, vel, acc, jerk)}
     traj = parameterize(q, NAMES10, limits, method="ruckig")
-    assert traj.method == "ruckig" and traj.report.ok
+    assert traj.method == "ruckig"
+    assert_within_limits(traj, limits, q)
     t = check_times(traj.duration, 1000.0)
     _, qd, qdd, qddd = traj.evaluate(t)
     assert (np.abs(qd).max(axis=0) <= vel * (1 + 1e-6)).all()
@@ -68,6 +70,6 @@ def test_other_control_rates(rate):
     q = smooth_path(np.random.default_rng(12), n=30, dof=4)
     names = NAMES10[:4]
     traj = parameterize(q, names, uniform_limits(names), method="ruckig", rate_hz=rate)
-    assert traj.report.ok
+    assert_within_limits(traj, uniform_limits(names), q)
     np.testing.assert_allclose(np.diff(traj.t), 1.0 / rate, atol=1e-9)
     np.testing.assert_allclose(traj.q[-1], q[-1], atol=1e-9)
