@@ -3,7 +3,7 @@
 The test run (``tests/fuzz/``) tries a fixed, small set of examples per input kind; this script draws
 fresh random ones (Hypothesis, not derandomised) from the same strategies (``tests/fuzz/strategies.py``)
 and checks the same invariants (``tests/fuzz/fuzzlib.py``): exit status 0 / 1 / 2 (2 for known-bad
-input), no traceback, stderr <= 2 KB, nothing written outside ``--out``, nothing left in it on exit 2,
+input, and the status a labelled example must give), no traceback, stderr <= 2 KB, nothing written outside ``--out``, nothing left in it on exit 2,
 no temporary file left, ``--timeout T`` honoured within T + 2 s.
 
 Unlike a test, a failing example does not stop the run: it is recorded (arguments and the first lines
@@ -15,7 +15,9 @@ Run::
     /work/venv/bin/python benchmarks/fuzz.py --kinds specs,urdf --examples 2000 --max-seconds 600
 
 Writes ``benchmarks/results/fuzz.json`` (``--out``): per kind, examples tried, seconds, examples per
-second, failures and up to 20 failing examples.
+second, failures, how far the examples got (``stages``: refused / planner / output / failed; the
+share that reached a planner), their labels (good / bad / unknown), edits, and up to 20 failing
+examples.
 """
 
 from __future__ import annotations
@@ -48,6 +50,7 @@ class _Stop(Exception):
 def fuzz_kind(kind: str, examples: int, max_seconds: float | None, rng_seed: int, box: Sandbox) -> dict:
     """Run up to ``examples`` examples of one kind (or until ``max_seconds``); never stops on a failure."""
     tried, failures = 0, []
+    counts = strategies.Tally()
     start = time.perf_counter()
 
     @seed(rng_seed)
@@ -59,9 +62,12 @@ def fuzz_kind(kind: str, examples: int, max_seconds: float | None, rng_seed: int
         if max_seconds is not None and time.perf_counter() - start > max_seconds:
             raise _Stop
         tried += 1
+        counts.labels[case.label] += 1
+        counts.edits[case.mutation or "none"] += 1
         try:
-            strategies.run_case(box, case)
+            counts.stages[strategies.run_case(box, case).stage] += 1
         except AssertionError as err:
+            counts.stages["failed invariant"] += 1
             failures.append({"argv": [a[:200] for a in case.argv], "error": str(err)[:1500]})
         except Exception as err:  # the harness itself failed on this input: counted, the run goes on
             failures.append({"argv": [a[:200] for a in case.argv],
@@ -74,14 +80,16 @@ def fuzz_kind(kind: str, examples: int, max_seconds: float | None, rng_seed: int
     elapsed = time.perf_counter() - start
     return {"kind": kind, "examples": tried, "seconds": round(elapsed, 1),
             "examples_per_s": round(tried / elapsed, 2) if elapsed > 0 else None,
-            "failures": len(failures), "failing_examples": failures[:20]}
+            "failures": len(failures), "planner_share": round(counts.share("planner"), 3),
+            "stages": dict(counts.stages), "labels": dict(counts.labels), "edits": dict(counts.edits),
+            "failing_examples": failures[:20]}
 
 
 def print_headline(result: dict) -> None:
-    print(f"{'kind':<6} {'examples':>9} {'seconds':>8} {'per s':>7} {'failures':>9}")
+    print(f"{'kind':<6} {'examples':>9} {'seconds':>8} {'per s':>7} {'failures':>9} {'planner':>8}")
     for r in result["kinds"]:
         print(f"{r['kind']:<6} {r['examples']:>9} {r['seconds']:>8.1f} {r['examples_per_s'] or 0:>7.2f} "
-              f"{r['failures']:>9}")
+              f"{r['failures']:>9} {r['planner_share']:>8.0%}")
     for r in result["kinds"]:
         for f in r["failing_examples"][:3]:
             print(f"  {r['kind']}: vkc-up {' '.join(f['argv'])[:200]}\n    {f['error'].splitlines()[0][:300]}")

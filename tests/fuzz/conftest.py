@@ -2,7 +2,9 @@
 
 ``ci`` (the default) is fixed-seed and bounded so that the suite runs in the normal test run;
 ``long`` is for ``benchmarks/fuzz.py`` (it sets the example count per input kind itself). Select one
-with ``VKC_FUZZ_PROFILE=long``.
+with ``VKC_FUZZ_PROFILE=long``. Each fuzz test's tally (how many examples were refused, reached a
+planner, wrote their output; good / bad / unknown labels; edits) is printed under "fuzz statistics"
+at the end of the run.
 """
 
 from __future__ import annotations
@@ -18,6 +20,23 @@ _COMMON = dict(deadline=None, print_blob=True,
 settings.register_profile("ci", derandomize=True, database=None, **_COMMON)
 settings.register_profile("long", derandomize=False, database=None, **_COMMON)
 settings.load_profile(os.environ.get("VKC_FUZZ_PROFILE", "ci"))
+
+
+#: lines for the terminal summary: one tally of stages, labels and edits per fuzz test
+REPORT: list[str] = []
+
+
+@pytest.fixture
+def fuzz_report(request):
+    """Record a line (a :class:`strategies.Tally`) for the "fuzz statistics" section of the summary."""
+    return lambda tally: REPORT.append(f"{request.node.name}: {tally}")
+
+
+def pytest_terminal_summary(terminalreporter):
+    if REPORT:
+        terminalreporter.section("fuzz statistics")
+        for line in REPORT:
+            terminalreporter.write_line(line)
 
 
 @pytest.fixture(scope="session")

@@ -11,14 +11,23 @@ The invariants (:func:`check_invariants`), on every example:
 * no traceback on stderr, and stderr at most :data:`MAX_STDERR_BYTES`;
 * nothing written in the working folder outside ``--out``; nothing left in ``--out`` on exit 2;
 * no temporary file or folder left;
-* with ``--timeout T``, the call returns within ``T + TIMEOUT_SLACK_S`` and a status that is not
-  ``solved`` is ``timeout``, ``unsolvable`` or ``error``.
+* with ``--timeout T``, the call returns within ``T + TIMEOUT_SLACK_S``.
+
+And what the example's label says it must give (:func:`check_expectation`): its exit status, and for
+``plan`` / ``solve`` with ``--json`` a result object whose ``status`` agrees with the exit status (0
+``solved``, 1 any other) and is one the example allows. A ``timeout`` status is always allowed when
+the call had ``--timeout``: the wall clock only caps a run.
+
+:attr:`Outcome.stage` says how far an input got: ``refused`` (exit 2), ``planner`` (a ``plan`` /
+``solve`` result came back: the input was read and a planner ran), ``output`` (another command
+succeeded) or ``failed`` (exit 1 without a planner result).
 """
 
 from __future__ import annotations
 
 import contextlib
 import io
+import json
 import os
 import shutil
 import tempfile
@@ -35,6 +44,9 @@ URDF_DIR = REPO / "urdf"
 MAX_STDERR_BYTES = 2048
 TIMEOUT_SLACK_S = 2.0
 EXIT_CODES = (0, 1, 2)
+#: the ``status`` values of a ``plan`` / ``solve`` result (README, "Statuses")
+PLAN_STATUSES = ("solved", "unsolvable", "not_found", "timeout", "error")
+PLANNING_COMMANDS = ("plan", "solve")
 
 
 @dataclass
@@ -49,6 +61,28 @@ class Outcome:
     written_outside: list[str] = field(default_factory=list)
     left_in_out: list[str] = field(default_factory=list)
     temp_left: list[str] = field(default_factory=list)
+
+    @property
+    def command(self) -> str:
+        return self.argv[0] if self.argv else ""
+
+    def result(self) -> dict | None:
+        """The JSON object the command printed on stdout, or None."""
+        try:
+            data = json.loads(self.stdout)
+        except ValueError:
+            return None
+        return data if isinstance(data, dict) else None
+
+    @property
+    def stage(self) -> str:
+        """How far the input got (see the module docstring)."""
+        if self.code == 2:
+            return "refused"
+        data = self.result()
+        if self.command in PLANNING_COMMANDS and data is not None and data.get("status") in PLAN_STATUSES:
+            return "planner"
+        return "output" if self.code == 0 else "failed"
 
 
 def _tree(root: Path) -> dict[str, tuple[int, int]]:
@@ -208,3 +242,24 @@ def check_invariants(o: Outcome, *, bad: bool = False, timeout_s: float | None =
     assert not o.temp_left, f"{what}: left temporary files {o.temp_left[:5]}"
     if timeout_s is not None:
         assert o.elapsed_s <= timeout_s + TIMEOUT_SLACK_S, f"{what}: {o.elapsed_s:.1f} s for --timeout {timeout_s}"
+
+
+def check_expectation(o: Outcome, expect: tuple[int, ...] | None = None,
+                      statuses: tuple[str, ...] | None = None) -> None:
+    """Assert the exit status is one of ``expect`` and, for ``plan`` / ``solve --json``, that the
+    printed result's status agrees with the exit status and is one of ``statuses`` (see the module
+    docstring; ``timeout`` passes when the call had ``--timeout``)."""
+    what = f"vkc-up {' '.join(a[:60] for a in o.argv)[:400]}"
+    data = o.result()
+    status = data.get("status") if data is not None else None
+    timed = "--timeout" in o.argv
+    if o.command in PLANNING_COMMANDS and "--json" in o.argv and o.code in (0, 1) and "--help" not in o.argv:
+        assert status in PLAN_STATUSES, f"{what}: exit {o.code} without a JSON result\n{o.stdout[:500]}"
+        assert (o.code == 0) == (status == "solved"), f"{what}: exit {o.code} with status {status}"
+    if timed and status == "timeout":
+        return
+    if expect is not None:
+        assert o.code in expect, (f"{what}: exit {o.code} (status {status}), expected {expect}\n"
+                                  f"{o.stderr[-1000:]}{(data or {}).get('message', '')}")
+    if statuses is not None and status is not None:
+        assert status in statuses, f"{what}: status {status}, expected {statuses}: {data.get('message')}"
