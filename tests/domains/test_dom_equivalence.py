@@ -75,13 +75,37 @@ def test_rearrange_encodings_agree(m):
         assert all(a.split()[0] in ("(pick-vkc", "(place-vkc") for a in rv.plan)
 
 
-@pytest.mark.parametrize("make", [arena, drawer, door], ids=["arena", "drawer", "door"])
-def test_fixed_tasks_encodings_agree(make):
-    task = make()
-    (pv, rv), (pc, rc) = both(task)
+#: The verbs of each encoding's plan, derived from the task rather than from a planner run. Opening
+#: the one articulated object takes a pick-vkc and a place-vkc on the VKC (a place needs the chain to
+#: carry the object) and, conventionally, a move to its base pose and an open (open needs the base
+#: there): two actions either way, so the encodings tie. The arena's VKC plan is the authors' ten
+#: pick / place actions; conventionally each of its pick, place, open and close also needs the base
+#: moved to that place's pose first, so that plan is strictly longer.
+SINGLE_JOINT_PLANS = {"drawer": (drawer, ["pick-vkc", "place-vkc"], ["move", "open"]),
+                      "door": (door, ["pick-vkc", "place-vkc"], ["move", "open"])}
+
+
+def _verbs(plan: list[str]) -> list[str]:
+    return [a.strip("()").split()[0] for a in plan]
+
+
+@pytest.mark.parametrize("name", sorted(SINGLE_JOINT_PLANS))
+def test_opening_one_object_takes_two_actions_in_both_encodings(name):
+    make, vkc_verbs, conventional_verbs = SINGLE_JOINT_PLANS[name]
+    (pv, rv), (pc, rc) = both(make())
     assert rv.status == rc.status == "solved"
     assert configuration(pv, rv.up_plan) == configuration(pc, rc.up_plan)
-    assert len(rv.plan) < len(rc.plan) or make is not arena
+    assert _verbs(rv.plan) == vkc_verbs and _verbs(rc.plan) == conventional_verbs, (rv.plan, rc.plan)
+
+
+def test_arena_vkc_plan_is_the_authors_ten_actions_and_shorter_than_the_conventional():
+    (pv, rv), (pc, rc) = both(arena())
+    assert rv.status == rc.status == "solved"
+    assert configuration(pv, rv.up_plan) == configuration(pc, rc.up_plan)
+    assert len(rv.plan) == 10 and set(_verbs(rv.plan)) == {"pick-vkc", "place-vkc"}
+    manipulations = [v for v in _verbs(rc.plan) if v != "move"]
+    assert len(manipulations) == len(rv.plan) - 2  # the cabinet's pick + place are one open / close
+    assert len(rc.plan) > len(rv.plan)
 
 
 def test_swap_on_two_tables_is_unsolvable_in_both_encodings():

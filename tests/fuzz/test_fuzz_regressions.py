@@ -114,24 +114,51 @@ def test_chain_out_existing_dir_is_exit_2_and_leaves_no_tmp(box):
     assert sorted(p.name for p in box.work.iterdir()) == ["EXISTING_DIR"]
 
 
+def _mount_small_tmpfs(disk) -> bool:
+    return subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(disk)],
+                          capture_output=True).returncode == 0
+
+
 @pytest.mark.slow
 def test_demo_on_a_full_disk_is_exit_2_and_leaves_nothing(tmp_path):
-    """A 64 KiB tmpfs holds plan.json but not the trajectory: exit 2, one error line, no partial outputs."""
+    """A 64 KiB tmpfs holds plan.json but not the trajectory: exit 2, one error line, no partial outputs.
+
+    As root the tmpfs is mounted here and the run checked in the sandbox; otherwise the demo runs in a
+    user and mount namespace of its own (``unshare -rm``), where mounting needs no privilege."""
     disk = tmp_path / "full"
     disk.mkdir()
-    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(disk)],
-                             capture_output=True).returncode == 0
-    if not mounted:
-        pytest.skip("cannot mount a small tmpfs here (needs root)")
-    box = Sandbox(disk)
-    try:
-        o = box.run(["demo", "--task", "drawer", "--no-render", "--out", "d"], out="d")
-        check_invariants(o, bad=True)
-        assert "No space left on device" in o.stderr.strip().splitlines()[-1]
-        assert not (box.work / "d").exists()
-    finally:
-        box.close()
-        subprocess.run(["umount", str(disk)], check=False)
+    if _mount_small_tmpfs(disk):
+        box = Sandbox(disk)
+        try:
+            o = box.run(["demo", "--task", "drawer", "--no-render", "--out", "d"], out="d")
+            check_invariants(o, bad=True)
+            assert "No space left on device" in o.stderr.strip().splitlines()[-1]
+            assert not (box.work / "d").exists()
+        finally:
+            box.close()
+            subprocess.run(["umount", str(disk)], check=False)
+        return
+    script = (f"mount -t tmpfs -o size=64k tmpfs {disk} && cd {disk} && "
+              f"{sys.executable} -m vkc_up.cli demo --task drawer --no-render --out d; "
+              f"echo \"exit $?\"; ls {disk}")
+    run = subprocess.run(["unshare", "-rm", "sh", "-c", script], capture_output=True, text=True, timeout=300)
+    assert "exit " in run.stdout, f"neither mount nor unshare -rm gives a small tmpfs here: {run.stderr[-300:]}"
+    assert "exit 2" in run.stdout and "\nd\n" not in run.stdout + "\n", run.stdout
+    assert "Traceback" not in run.stderr, run.stderr
+    assert run.stderr.strip().splitlines()[-1] == "vkc-up demo: error: No space left on device", run.stderr
+
+
+@pytest.mark.parametrize("argv", [["plan", "--task", "drawer", "--json"],
+                                  ["solve", str(PDDL_DIR / "vkc/drawer/domain.pddl"),
+                                   str(PDDL_DIR / "vkc/drawer/problem.pddl"), "--json"]])
+def test_stdout_on_a_full_device_is_exit_2_with_one_line(argv):
+    """``/dev/full`` refuses every write with ENOSPC: the result cannot be printed, so exit 2 and one
+    line on stderr, not a traceback."""
+    with open("/dev/full", "w") as full:
+        run = subprocess.run([sys.executable, "-m", "vkc_up.cli", *argv], stdout=full, stderr=subprocess.PIPE,
+                             text=True, timeout=120)
+    assert run.returncode == 2, run.stderr
+    assert run.stderr.strip().splitlines() == [f"vkc-up {argv[0]}: error: No space left on device"], run.stderr
 
 
 def test_ctrl_c_during_start_up_exits_130_with_one_line():

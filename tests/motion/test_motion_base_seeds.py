@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import re
+import time
 from dataclasses import replace
 
 import numpy as np
@@ -80,15 +81,20 @@ def test_unreachable_target_fails_with_one_short_line_and_details():
 
 @pytest.mark.slow
 def test_failed_ik_reason_counts_causes_and_keeps_details():
-    # reachable in principle, but too little time to converge: the reason is bounded, details kept
+    # reachable in principle, but one DLS iteration per seed cannot converge: the IK stops on its seed
+    # count (five seeds; the 30 s budget is far off), whatever the machine's speed, and the reason counts
+    # the causes in one bounded line
+    opts = MotionOptions(phase_budget_s=60.0, ik=IKOptions(max_iters=1, restarts=4))
     with MotionSession(table_scene(cube_xy=(0.65, 0.0))) as s:
-        runner = ActionRunner(s, seed=0)
-        goals, why, _t = runner.ik_goals(s.robot_joints, grasp_target(s, runner), 0.0, budget=0.05)
-        if not goals:
-            assert len(why) < 400 and "<->" not in why, why
+        runner = ActionRunner(s, opts, seed=0)
+        goals, why, _t = runner.ik_goals(s.robot_joints, grasp_target(s, runner), time.perf_counter(), budget=30.0)
+        assert goals == []
+        assert re.fullmatch(r"no verified IK for link 'ur_arm_ee_link' after 5 seeds \(best error [\d.]+ mm, "
+                            r"[\d.]+ rad; did not converge 5\)", why), why
         details = runner.ik_details
-        assert details["ik"]["seeds"] >= 1 and "rejected" in details["ik"]
-        assert "base_seeds" in details and details["base_seeds"]["seeds"] >= 0
+        assert details["ik"]["seeds"] == 5 and details["ik"]["rejected"] == {"did not converge": 5}
+        assert not details["ik"]["time_budget_exhausted"]
+        assert details["base_seeds"]["seeds"] >= 1  # the seeds came from the base seeder
         assert len(details["ik"]["contacts"]) <= 5
 
 

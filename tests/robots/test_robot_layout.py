@@ -1,7 +1,9 @@
 """Generated tables and pre-sampled base poses follow the task's robot (``vkc_up.robots.layout``)."""
 
 import math
+from functools import lru_cache
 
+import numpy as np
 import pytest
 
 from vkc_up.domains import get_task
@@ -10,6 +12,52 @@ from vkc_up.errors import RobotError
 from vkc_up.robots import load_robot
 from vkc_up.robots.layout import STANDOFF_FRACTION, seed_radius, table_layout
 from vkc_up.robots.reach import base_ring, reach_model
+
+
+@lru_cache(maxsize=None)
+def _pybullet_tcp_points(name: str, n: int = 8000, seed: int = 7) -> np.ndarray:
+    """TCP positions of ``n`` random group configurations, the base at the origin, computed by
+    PyBullet's forward kinematics on the robot's URDF (not by ``vkc_up.kinematics``): the reference
+    the reach-derived layout values are checked against. Joint limits are PyBullet's reading of the
+    URDF (a joint without limits: [-pi, pi])."""
+    import pybullet as pb
+
+    robot = load_robot(name)
+    cid = pb.connect(pb.DIRECT)
+    try:
+        body = pb.loadURDF(str(robot.urdf), basePosition=[0, 0, robot.base.z], useFixedBase=True,
+                           physicsClientId=cid)
+        joints = {pb.getJointInfo(body, i, physicsClientId=cid)[1].decode(): i
+                  for i in range(pb.getNumJoints(body, physicsClientId=cid))}
+        links = {pb.getJointInfo(body, i, physicsClientId=cid)[12].decode(): i for i in joints.values()}
+        ee = links[robot.ee_link]
+        rng = np.random.default_rng(seed)
+        bounds = []
+        for name in robot.group:
+            lo, hi = pb.getJointInfo(body, joints[name], physicsClientId=cid)[8:10]
+            bounds.append((lo, hi) if hi > lo else (-math.pi, math.pi))
+        Q = np.column_stack([rng.uniform(lo, hi, n) for lo, hi in bounds])
+        tcp = np.asarray(robot.tool.tcp)[:3, 3]
+        out = np.empty((n, 3))
+        for k, q in enumerate(Q):
+            for name, v in zip(robot.group, q):
+                pb.resetJointState(body, joints[name], v, physicsClientId=cid)
+            pos, quat = pb.getLinkState(body, ee, computeForwardKinematics=True, physicsClientId=cid)[4:6]
+            rot = np.array(pb.getMatrixFromQuaternion(quat)).reshape(3, 3)
+            out[k] = np.array(pos) + rot @ tcp
+        return out
+    finally:
+        pb.disconnect(cid)
+
+
+def _reach_at(points: np.ndarray, z: float | None = None) -> float:
+    """The largest horizontal TCP distance from the base axis, over the 10 cm height band (edges at
+    multiples of 10 cm) holding ``z``, or over every height above the floor."""
+    above = points[points[:, 2] >= 0]
+    if z is not None:
+        band = math.floor(z / 0.1)
+        above = above[np.floor(above[:, 2] / 0.1) == band]
+    return float(np.hypot(above[:, 0], above[:, 1]).max())
 
 
 def _standoffs(task):
@@ -23,11 +71,17 @@ def test_the_husky_file_keeps_its_hand_tuned_tables():
 
 
 def test_a_robot_without_layout_stands_at_a_fraction_of_its_reach():
+    """The standoff is 0.7 of the arm's horizontal reach at the grasp height, the reach measured here
+    with PyBullet's kinematics on other random samples (the two sampled maxima agree to a few mm)."""
     panda = load_robot("panda")
     assert not panda.layout
-    _lo, r_max = base_ring((0, 0, TABLE_HEIGHT + CUBE_SIZE / 2), reach_model(panda))
     task = get_task("rearrange", objects=4, seed=0, robot="panda")
-    assert _standoffs(task) == {round(STANDOFF_FRACTION * r_max, 9)}
+    grasp_z = TABLE_HEIGHT + CUBE_SIZE / 2
+    (standoff,) = _standoffs(task)
+    assert standoff == pytest.approx(0.7 * _reach_at(_pybullet_tcp_points("panda"), grasp_z), abs=0.015)
+    assert STANDOFF_FRACTION == 0.7
+    _lo, r_max = base_ring((0, 0, grasp_z), reach_model(panda))
+    assert standoff == round(STANDOFF_FRACTION * r_max, 9)  # one model: the generator used it as is
     assert _standoffs(task) != _standoffs(get_task("rearrange", objects=4, seed=0))
 
 
@@ -63,10 +117,11 @@ def test_a_stated_layout_is_read_from_the_file_alone(tmp_path):
 
 def test_the_ik_seed_radius_is_the_husky_files_or_the_reach_plus_the_tcp_offset(tmp_path):
     assert seed_radius(load_robot("husky_ur5e")) == 1.3 == seed_radius(load_robot("husky_ur5e_box"))
-    for name in ("panda", "kuka_iiwa"):
+    tool_offsets = {"panda": 0.105, "kuka_iiwa": 0.095}  # the robot files' tool xyz: on the z axis
+    for name, offset in tool_offsets.items():
         robot = load_robot(name)
-        want = reach_model(robot).max_reach + math.hypot(*robot.tool.tcp[:3, 3])
-        assert seed_radius(robot) == pytest.approx(want, abs=1e-12)
+        want = _reach_at(_pybullet_tcp_points(name)) + offset  # PyBullet's FK, other samples
+        assert seed_radius(robot) == pytest.approx(want, abs=0.015)
         assert 0.9 < seed_radius(robot) < 1.3  # these arms reach less far than the UR5e on the Husky
     f = tmp_path / "panda_seed.yaml"
     f.write_text(open(load_robot("panda").source).read() + "layout: {seed_radius: 0.9}\n")
