@@ -1,6 +1,6 @@
 """The whole pipeline (vkc_up.pipeline): the arena tool-use task and the drawer end to end with real
-planners, timing, replay and rendering at a small size (the drawer also through the conventional
-encoding and the trajopt back-end); every bad-input path raises before any motion planning and writes
+planners, timing, replay and rendering at a small size (the drawer through the conventional encoding
+and the trajopt back-end runs from the command line, ``tests/commands/test_cmd_demo_readme.py``); every bad-input path raises before any motion planning and writes
 nothing.
 
 Motion budgets are generous: a seeded run succeeds on its first attempt on an idle machine, and the
@@ -107,27 +107,6 @@ def test_arena_end_to_end():
     assert abs(x) < w / 2 - 0.1 and abs(y) < d / 2 - 0.1 and 0.08 + 0.1 < z < h - 0.02 - 0.1
     assert np.allclose(end.object_poses["marker0"][0], task.place("loc_cabinet_room").pose.xyz, atol=0.01)
     assert np.allclose(end.object_poses["stick0"][0][:2], task.place("loc_on_table1").pose.xyz[:2], atol=0.01)
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("encoding, motion, seed, kinds", [
-    ("conventional", "rrt", 3, ["move-base", "arm-operate"]),
-    ("vkc", "trajopt", 0, ["pick", "place-articulated"]),
-], ids=["conventional", "trajopt"])
-def test_drawer_through_the_other_pipelines(encoding, motion, seed, kinds):
-    """The drawer opened through the conventional encoding (base move, then an arm-only open) and
-    through the trajopt back-end: every action timed, verified, replayed without a collision, and the
-    drawer out at its goal (0.6 m) in the execution world."""
-    run = run_task("drawer", encoding=encoding, motion=motion, seed=seed, out=None, render=False,
-                   phase_budget_s=BUDGET_S)
-    assert run.success, run.reason
-    assert [a.kind for a in run.actions] == kinds and all(a.ok for a in run.actions)
-    for a in run.actions:
-        assert a.verified and a.duration_s > 0 and a.replay_states > 0 and a.replay_collisions == 0
-        assert a.sync_error < 1e-3
-    assert run.actions[-1].closed_chain_checked  # the drawer's case stays put along the timed opening
-    assert run.end_state.object_joints["drawer0"]["drawer0_base_drawer_joint"] == pytest.approx(0.6, abs=0.05)
-    assert run.end_state.held == []
 
 
 def test_state_error_sees_a_moved_object():

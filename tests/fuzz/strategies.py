@@ -1,19 +1,27 @@
-"""Hypothesis strategies for the four input kinds of the fuzz suite, and one runner per kind.
+"""Hypothesis strategies for the four input kinds of the fuzz suite, and one runner for all.
 
-Each ``*_case`` strategy draws one input (files to write plus a ``vkc-up`` argument vector); each
-``run_*`` function writes it into a :class:`fuzzlib.Sandbox`, runs it and checks the invariants
-(:func:`fuzzlib.check_invariants`). The test modules and ``benchmarks/fuzz.py`` share them.
+Each ``*_case`` strategy draws one input (files to write plus a ``vkc-up`` argument vector) labelled
+with what it must give: ``good`` (a valid input: exit 0, ``solved`` for ``plan`` / ``solve``; or a
+known unsolvable one: exit 1, ``unsolvable``), ``bad`` (exit 2) or ``unknown`` (a random mutation:
+only the invariants hold). :func:`run_case` writes it into a :class:`fuzzlib.Sandbox`, runs it, checks
+the invariants (:func:`fuzzlib.check_invariants`) and the label (:func:`fuzzlib.check_expectation`,
+the status read from ``--json``), and counts ``hypothesis.event`` s; :func:`tally` runs a strategy's
+examples and says how far they got. The test modules and ``benchmarks/fuzz.py`` share them.
 
-* **task specs**: the specs of the generated tasks (``vkc_up.domains.get_task``) as plain data,
-  mutated by key deletion, type swaps, NaN / inf / huge / negative numbers, long or odd strings,
-  unknown and non-string keys, names copied from other entries, shared (aliased) structures that expand
-  exponentially, deep nesting, and a few text-level edits of the YAML;
-* **PDDL**: token-level mutations (delete, duplicate, swap, replace, deep nesting, truncation) of the
-  repository's ``pddl/`` domains and problems;
-* **URDF**: structural mutations of ``urdf/*.urdf`` (elements removed or duplicated, attributes set to
-  junk, names clashing, joint loops, entity declarations, truncation);
-* **CLI argument vectors**: sub-commands with flags drawn from their real ones and values drawn from
-  valid and junk pools.
+* **task specs**: the generated tasks' specs as plain data (good), with one edit every loader must
+  refuse (:data:`SPEC_BAD_EDITS`), or mutated by key deletion, type swaps, NaN / inf / huge / negative
+  numbers, long or odd strings, unknown and non-string keys, names copied from other entries, shared
+  (aliased) structures that expand exponentially, deep nesting, and a few text-level edits of the YAML;
+* **PDDL**: the repository's ``pddl/`` domains and problems, as shipped or with a structured edit of
+  known outcome (:mod:`pddl_edits`: still solvable, unsolvable, or bad input), so that most examples
+  reach a planner; a few token-level mutations (delete, duplicate, swap, replace, deep nesting,
+  truncation) as before;
+* **URDF**: ``urdf/*.urdf`` as shipped, with one edit ``chain`` must refuse (:data:`URDF_BAD_EDITS`),
+  or structurally mutated (elements removed or duplicated, attributes set to junk, names clashing,
+  joint loops, entity declarations, truncation);
+* **CLI argument vectors**: valid ``plan`` / ``solve`` / ``export`` / ``chain`` calls, as drawn or
+  with one edit of known outcome (:data:`CLI_EDITS`), and a few sub-commands with flags drawn from
+  their real ones and values from valid and junk pools (:func:`cli_random_case`).
 """
 
 from __future__ import annotations

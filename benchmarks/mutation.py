@@ -1,0 +1,134 @@
+"""Mutation testing of the oracles: how many mutants of each checking module the tests kill.
+
+The modules that decide correctness -- the plan checkers, the trajectory verifier, the replay's
+collision report, the robot-file and task-model validators -- are mutated one at a time with mutmut
+(``pip install -e ".[mutation]"``): each mutant (an operator, constant or call changed in one place)
+is run against the few fast tests that cover the module, and a mutant the tests still pass "survived".
+
+Each module runs in its own scratch copy of the repository (``git ls-files``), so the checkout is never
+touched, under ``nice -n 19`` and with one mutmut worker (``--max-children``), since the machine is
+shared. mutmut runs, per mutant, only the selected tests that executed the mutated function.
+
+Run::
+
+    python benchmarks/mutation.py                          # every module below, one after another
+    python benchmarks/mutation.py --modules pddl_check,verify --max-children 2
+
+Writes ``benchmarks/results/mutation.json`` (``--out``): per module, mutants killed / survived / other
+(timeout, suspicious, no covering test), the kill ratio, seconds, and the surviving mutants with their
+diffs. The table and the reasons for the survivors are in ``benchmarks/README.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "benchmarks" / "results" / "mutation.json"
+
+#: module label -> (file to mutate, the fast tests that cover it: pytest arguments)
+MODULES = {
+    "pddl_check": ("vkc_up/planners/pddl_check.py",
+                   ["tests/planners/test_pddl_check.py", "tests/planners/test_plan_check_guard.py",
+                    "tests/planners/test_pddl_files.py", "-k",
+                    "not ups_reading and not fd_route and not cannot_take and not read_pddl and not fd_search"]),
+    "validate": ("vkc_up/planners/validate.py",
+                 ["tests/planners/test_plan_validation.py", "tests/planners/test_fd_validate.py",
+                  "tests/planners/test_plan_check_guard.py", "-k", "validat or up_route"]),
+    "verify": ("vkc_up/timing/verify.py", ["tests/timing/test_timing_verify.py"]),
+    "replay": ("vkc_up/timing/replay.py", ["tests/timing/test_timing_replay.py"]),
+    "robot_schema": ("vkc_up/robots/schema.py", ["tests/robots/test_robot_errors.py"]),
+    "model_checks": ("vkc_up/scene/model_checks.py", ["tests/scene/test_scene_urdf_models.py",
+                                                      "tests/scene/test_scene_urdf_bad_input.py"]),
+}
+STATUS = {1: "killed", 3: "killed", 0: "survived", 37: "killed"}  # mutmut's exit codes (37: type check)
+
+
+def _scratch_copy() -> Path:
+    """The repository's tracked and new files (not ignored ones) in a fresh temporary folder."""
+    root = Path(tempfile.mkdtemp(prefix="vkc_mutation_"))
+    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=ROOT, check=True,
+                           capture_output=True).stdout.decode().split("\0")
+    for rel in filter(None, files):
+        src = ROOT / rel
+        if src.is_file():
+            (root / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, root / rel)
+    return root
+
+
+def _config(path: str, tests: list[str]) -> str:
+    lines = ["[mutmut]", "source_paths = vkc_up/", f"only_mutate = {path}", "also_copy = pddl/", "    urdf/",
+             "pytest_add_cli_args_test_selection = " + "\n    ".join(tests),
+             "pytest_add_cli_args = -p no:cacheprovider", ""]
+    return "\n".join(lines)
+
+
+def run_module(label: str, max_children: int) -> dict:
+    """Mutate one module in a scratch copy and count what the tests kill."""
+    path, tests = MODULES[label]
+    work = _scratch_copy()
+    try:
+        with open(work / "setup.cfg", "a", encoding="utf-8") as f:
+            f.write("\n" + _config(path, tests))
+        start = time.perf_counter()
+        run = subprocess.run(["nice", "-n", "19", sys.executable, "-m", "mutmut", "run", "--max-children",
+                              str(max_children)], cwd=work, capture_output=True, text=True)
+        seconds = time.perf_counter() - start
+        meta = work / "mutants" / f"{path}.meta"
+        if not meta.is_file():
+            return {"module": label, "file": path, "error": (run.stdout + run.stderr)[-2000:]}
+        codes = json.loads(meta.read_text())["exit_code_by_key"]
+        status = {name: STATUS.get(code, "other") for name, code in codes.items()}
+        survived = sorted(n for n, s in status.items() if s == "survived")
+        diffs = {n: subprocess.run([sys.executable, "-m", "mutmut", "show", n], cwd=work, capture_output=True,
+                                   text=True).stdout[-1500:] for n in survived}
+        killed = sum(s == "killed" for s in status.values())
+        other = sorted(n for n, s in status.items() if s == "other")
+        return {"module": label, "file": path, "tests": tests, "mutants": len(status), "killed": killed,
+                "survived": len(survived), "other": len(other),
+                "killed_ratio": round(killed / max(killed + len(survived), 1), 3), "seconds": round(seconds, 1),
+                "surviving": [{"name": n, "diff": diffs[n]} for n in survived],
+                "other_mutants": {n: codes[n] for n in other}}
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def main(argv: list[str] | None = None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--modules", default=",".join(MODULES), help=f"comma-separated, of {', '.join(MODULES)}")
+    parser.add_argument("--max-children", type=int, default=1, help="mutmut workers (default 1)")
+    parser.add_argument("--out", default=str(RESULTS), help=f"result JSON (default {RESULTS.relative_to(ROOT)})")
+    args = parser.parse_args(argv)
+    labels = [m.strip() for m in args.modules.split(",") if m.strip()]
+    unknown = [m for m in labels if m not in MODULES]
+    if unknown:
+        parser.error(f"unknown module(s) {', '.join(unknown)}; expected some of {', '.join(MODULES)}")
+    out = Path(args.out)
+    kept = json.loads(out.read_text()).get("modules", []) if out.is_file() else []
+    rows = []
+    for label in labels:  # one module at a time; each result is saved as soon as it is known
+        rows.append(run_module(label, args.max_children))
+        row = rows[-1]
+        print(f"{label:<13} {row.get('mutants', 0):>5} mutants  {row.get('killed', 0):>5} killed  "
+              f"{row.get('survived', 0):>4} survived  {row.get('other', 0):>3} other  "
+              f"{row.get('killed_ratio', 0):>6.1%}  {row.get('seconds', 0):>7.1f} s", flush=True)
+        merged = [r for r in kept if r["module"] not in {r2["module"] for r2 in rows}] + rows
+        merged.sort(key=lambda r: list(MODULES).index(r["module"]) if r["module"] in MODULES else 99)
+        machine = {"cpus": os.cpu_count(), "load_avg": os.getloadavg(), "python": platform.python_version()}
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps({"machine": machine, "modules": merged}, indent=2) + "\n")
+    return {"modules": rows}
+
+
+if __name__ == "__main__":
+    main()
