@@ -1,7 +1,7 @@
 """The whole pipeline (vkc_up.pipeline): the arena tool-use task and the drawer end to end with real
 planners, timing, replay and rendering at a small size (the drawer through the conventional encoding
-and the trajopt back-end runs from the command line, ``tests/commands/test_cmd_demo_readme.py``); every bad-input path raises before any motion planning and writes
-nothing.
+and the trajopt back-end runs from the command line, ``tests/commands/test_cmd_demo_readme.py``);
+every bad-input path raises before any motion planning and writes nothing.
 
 Motion budgets are generous: a seeded run succeeds on its first attempt on an idle machine, and the
 budgets leave room for a loaded one, so the outcome does not depend on the machine's speed."""

@@ -1,5 +1,7 @@
 """validate_plan: UP's sequential validator, timed, with one-line PlanningErrors."""
 
+import time
+
 import pytest
 from unified_planning.io import PDDLReader
 
@@ -11,7 +13,9 @@ from vkc_up.planners import solve, validate_plan
 def test_valid_plan_returns_the_time_taken():
     pb = build_problem(rearrange(3, seed=0), "vkc")
     res = solve(pb, "fd")
-    assert validate_plan(pb, res.up_plan) > 0
+    start = time.perf_counter()
+    taken = validate_plan(pb, res.up_plan)
+    assert 0 < taken <= time.perf_counter() - start
 
 
 def test_unmet_goal_is_rejected():
@@ -25,5 +29,11 @@ def test_unmet_goal_is_rejected():
 def test_plan_of_another_problem_is_rejected():
     a = build_problem(rearrange(3, seed=0), "vkc")
     b = build_problem(rearrange(3, seed=1), "conventional")
-    with pytest.raises(PlanningError, match="plan validation of problem|rejects the plan"):
+    with pytest.raises(PlanningError, match="rejects the plan for 'rearrange-m3-s0-vkc': .*does not belong"):
         validate_plan(a, solve(b, "fd").up_plan)
+
+
+def test_a_validator_that_raises_becomes_one_planning_error_naming_the_problem():
+    a = build_problem(rearrange(2, seed=0), "vkc")
+    with pytest.raises(PlanningError, match="plan validation of problem 'rearrange-m2-s0-vkc' failed: .+"):
+        validate_plan(a, "(pick-vkc ball_1 table_1 vkc)")  # text, not a UP plan
