@@ -47,7 +47,7 @@ MODULES = {
     "verify": ("vkc_up/timing/verify.py", ["tests/timing/test_timing_verify.py",
                                            "tests/timing/test_timing_verify_edges.py"]),
     "replay": ("vkc_up/timing/replay.py", ["tests/timing/test_timing_replay.py"]),
-    "robot_schema": ("vkc_up/robots/schema.py", ["tests/robots/test_robot_errors.py"]),
+    "robot_schema": ("vkc_up/robots/schema.py", ["tests/robots/test_robot_schema.py", "tests/robots/test_robot_errors.py"]),
     "model_checks": ("vkc_up/scene/model_checks.py", ["tests/scene/test_scene_urdf_models.py",
                                                       "tests/scene/test_scene_urdf_bad_input.py"]),
 }
