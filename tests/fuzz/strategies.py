@@ -119,6 +119,16 @@ class Tally:
                 f"labels {dict(sorted(self.labels.items()))}; edits {dict(sorted(self.edits.items()))}")
 
 
+#: the least share of PDDL and CLI examples that must reach a planner (a result with a status)
+MIN_PLANNER_SHARE = 0.5
+
+
+def assert_mostly_reaches_a_planner(counts: Tally, share: float = MIN_PLANNER_SHARE) -> None:
+    """The examples reached a planner at least ``share`` of the time, and both labels occurred."""
+    assert counts.share("planner") >= share, counts
+    assert counts.labels["good"] and counts.labels["bad"], counts
+
+
 def tally(box: Sandbox, strategy, max_examples: int) -> Tally:
     """Run ``max_examples`` examples of ``strategy`` through :func:`run_case` under the loaded
     Hypothesis profile (a failing example fails the caller, shrunk) and count how far they got.
