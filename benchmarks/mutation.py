@@ -14,9 +14,10 @@ Run::
     python benchmarks/mutation.py                          # every module below, one after another
     python benchmarks/mutation.py --modules pddl_check,verify --max-children 2
 
-Writes ``benchmarks/results/mutation.json`` (``--out``): per module, mutants killed / survived / other
-(timeout, suspicious, no covering test), the kill ratio, seconds, and the surviving mutants with their
-diffs. The table and the reasons for the survivors are in ``benchmarks/README.md``.
+Writes ``benchmarks/results/mutation.json`` (``--out``): per module, mutants killed (tests failed, or
+timed out) / survived / covered by no selected test / other (suspicious, segfault), the share killed of
+all mutants, seconds, and the surviving mutants with their diffs; ``--table`` prints the README's table
+of a result file. The table and the reasons for the survivors are in ``benchmarks/README.md``.
 """
 
 from __future__ import annotations
@@ -51,7 +52,10 @@ MODULES = {
     "model_checks": ("vkc_up/scene/model_checks.py", ["tests/scene/test_scene_urdf_models.py",
                                                       "tests/scene/test_scene_urdf_bad_input.py"]),
 }
-STATUS = {1: "killed", 3: "killed", 0: "survived", 37: "killed"}  # mutmut's exit codes (37: type check)
+#: mutmut's exit codes: tests failed (1, 3: pytest internal error), a type check (37) or a time-out (a
+#: hang the tests' timeout caught: 36, 24, -24, 152, 255) kill a mutant; 33 / 5 is "no test covers it"
+STATUS = {1: "killed", 3: "killed", 37: "killed", 36: "killed", 24: "killed", -24: "killed", 152: "killed",
+          255: "killed", 0: "survived", 33: "no test", 5: "no test"}
 
 
 def _scratch_copy() -> Path:
@@ -94,14 +98,29 @@ def run_module(label: str, max_children: int) -> dict:
         diffs = {n: subprocess.run([sys.executable, "-m", "mutmut", "show", n], cwd=work, capture_output=True,
                                    text=True).stdout[-1500:] for n in survived}
         killed = sum(s == "killed" for s in status.values())
+        untested = sorted(n for n, s in status.items() if s == "no test")
         other = sorted(n for n, s in status.items() if s == "other")
         return {"module": label, "file": path, "tests": tests, "mutants": len(status), "killed": killed,
-                "survived": len(survived), "other": len(other),
-                "killed_ratio": round(killed / max(killed + len(survived), 1), 3), "seconds": round(seconds, 1),
+                "survived": len(survived), "no_test": len(untested), "other": len(other),
+                "killed_ratio": round(killed / max(len(status), 1), 3), "seconds": round(seconds, 1),
+                "untested": untested,
                 "surviving": [{"name": n, "diff": diffs[n]} for n in survived],
                 "other_mutants": {n: codes[n] for n in other}}
     finally:
         shutil.rmtree(work, ignore_errors=True)
+
+
+def markdown_table(modules: list[dict]) -> str:
+    """The benchmarks README's table of one result file's modules."""
+    lines = ["| module | mutants | killed | survived | no covering test | other | killed |",
+             "|---|---|---|---|---|---|---|"]
+    for r in modules:
+        if "mutants" not in r:
+            lines.append(f"| `{r['file']}` | – | – | – | – | run failed |")
+            continue
+        lines.append(f"| `{r['file']}` | {r['mutants']} | {r['killed']} | {r['survived']} | {r.get('no_test', 0)} | "
+                     f"{r['other']} | {r['killed_ratio']:.1%} |")
+    return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> dict:
@@ -109,7 +128,11 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--modules", default=",".join(MODULES), help=f"comma-separated, of {', '.join(MODULES)}")
     parser.add_argument("--max-children", type=int, default=1, help="mutmut workers (default 1)")
     parser.add_argument("--out", default=str(RESULTS), help=f"result JSON (default {RESULTS.relative_to(ROOT)})")
+    parser.add_argument("--table", action="store_true", help="print the table of --out's results and stop")
     args = parser.parse_args(argv)
+    if args.table:
+        print(markdown_table(json.loads(Path(args.out).read_text())["modules"]))
+        return {}
     labels = [m.strip() for m in args.modules.split(",") if m.strip()]
     unknown = [m for m in labels if m not in MODULES]
     if unknown:
@@ -121,7 +144,7 @@ def main(argv: list[str] | None = None) -> dict:
         rows.append(run_module(label, args.max_children))
         row = rows[-1]
         print(f"{label:<13} {row.get('mutants', 0):>5} mutants  {row.get('killed', 0):>5} killed  "
-              f"{row.get('survived', 0):>4} survived  {row.get('other', 0):>3} other  "
+              f"{row.get('survived', 0):>4} survived  {row.get('no_test', 0):>3} no test  {row.get('other', 0):>3} other  "
               f"{row.get('killed_ratio', 0):>6.1%}  {row.get('seconds', 0):>7.1f} s", flush=True)
         merged = [r for r in kept if r["module"] not in {r2["module"] for r2 in rows}] + rows
         merged.sort(key=lambda r: list(MODULES).index(r["module"]) if r["module"] in MODULES else 99)
