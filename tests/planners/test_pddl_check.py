@@ -40,6 +40,9 @@ DOMAIN = """(define (domain lab)
   :effect (and (when (open ?r) (not (open ?r))) (when (not (open ?r)) (open ?r))))
  (:action relabel :parameters (?p - (either room tool))
   :effect (and (not (marked ?p)) (marked ?p)))
+ (:action lock :parameters (?r - room)
+  :precondition (and (at ?r) (and (open ?r) (lit hall)))
+  :effect (and (not (open ?r)) (forall (?x - room) (when (linked ?x ?r) (not (linked ?x ?r)))) (marked hall)))
 )
 """
 PROBLEM = """(define (problem one) (:domain lab)
@@ -75,6 +78,9 @@ CASES = {
     # sweep without light or spanner: the forall-or precondition names no conjunct, the whole forall
     "forall precondition": (["(sweep)"], "plan step 1 (sweep): precondition (forall (?r - room) (or (lit ?r) "
                                          "(has spanner))) is false"),
+    # the failing conjunct inside a nested and is the one named
+    "nested and": (["(go hall kitchen)", "(lock kitchen)"],
+                   "plan step 2 (lock kitchen): precondition (lit hall) is false"),
     "unknown action": (["(fly hall)"], "plan step 1 (fly hall): no action 'fly'"),
     "arity": (["(light hall kitchen)"], "plan step 1 (light hall kitchen): action 'light' takes 1 arguments, got 2"),
     "type": (["(light spanner)"], "plan step 1 (light spanner): 'spanner' is not an object of type 'room'"),
@@ -131,6 +137,15 @@ def test_forall_when_effect_and_stratified_negation(lab):
     assert {("lit", "hall"), ("lit", "kitchen")} <= state and ("lit", "cellar") not in state
     assert ("dark", "cellar") in state and ("dark", "hall") not in state  # recomputed after the step
     assert ("connected", "hall", "cellar") in state and ("connected", "cellar", "hall") not in state
+
+
+def test_deletes_inside_forall_and_constants_in_effects(lab):
+    """lock closes the room, unlinks every room linked to it (a delete under forall / when) and marks
+    the constant hall; the derived connected atoms through the lost link are gone after the step."""
+    _c, state = _state_after(lab, ["(light hall)", "(go hall kitchen)", "(lock kitchen)"])
+    assert ("open", "kitchen") not in state and ("linked", "hall", "kitchen") not in state
+    assert ("linked", "kitchen", "cellar") in state and ("marked", "hall") in state
+    assert ("connected", "hall", "cellar") not in state and ("connected", "kitchen", "cellar") in state
 
 
 def test_either_types_and_the_type_hierarchy(lab):
