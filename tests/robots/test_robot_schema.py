@@ -52,6 +52,8 @@ def test_vector_and_unit():
     assert schema.unit([3, 4, 0], TOOL) == pytest.approx((0.6, 0.8, 0.0))
     assert schema.unit([0, 0, -2], TOOL) == (0.0, 0.0, -1.0) and schema.unit([0, 5, 0], TOOL) == (0.0, 1.0, 0.0)
     refuses(lambda: schema.unit([0, 0, 0], TOOL), "r.yaml: tool: is a zero vector")
+    refuses(lambda: schema.unit([1e-9, 0, 0], TOOL), "r.yaml: tool: is a zero vector")  # norm 1e-9: too short
+    assert schema.unit([2e-9, 0, 0], TOOL) == (1.0, 0.0, 0.0)
     refuses(lambda: schema.unit([1, 2], TOOL / "approach"), "r.yaml: tool.approach: expected a list of 3 numbers, got [1, 2]")
 
 
