@@ -52,6 +52,9 @@ def test_check_times_step_by_the_rate_and_end_on_the_duration():
     np.testing.assert_allclose(check_times(0.3, 10.0), [0.0, 0.1, 0.2, 0.3])
     np.testing.assert_array_equal(check_times(0.0, 10.0), [0.0])
     assert len(check_times(1.0, 1000.0)) == 1001 and check_times(1.0, 1000.0)[-1] == 1.0
+    # numpy's arange reaches 0.07 itself here (rounding): the end is not appended a second time
+    t = check_times(0.07, 100.0)
+    assert len(t) == 8 and t[-1] == 0.07 and np.all(np.diff(t) > 0)
 
 
 def test_positions_hold_up_to_the_tolerance_and_fail_past_it():
@@ -122,6 +125,8 @@ def test_path_deviation_holds_up_to_the_tolerance_and_names_the_time():
     custom = verify(trajectory(q=(0.5, 0.05)), LIMITS, path, options=VerificationOptions(path_tolerance=0.1))
     assert custom.ok and custom.path_tolerance == 0.1
     assert verify(trajectory(q=(0.5, 0.0)), LIMITS, [["0", "0"], ["1", "0"]]).ok  # numbers as text
+    still = verify(trajectory(q=(0.5, 0.0)), LIMITS, [[0.5, 0.0]])  # one waypoint: a path that stays put
+    assert still.ok and still.max_path_deviation == 0.0
 
 
 def test_bad_paths_are_named():
