@@ -43,10 +43,11 @@ DOMAIN = """(define (domain lab)
  (:action lock :parameters (?r - room)
   :precondition (and (at ?r) (and (open ?r) (lit hall)))
   :effect (and (not (open ?r)) (forall (?x - room) (when (linked ?x ?r) (not (linked ?x ?r)))) (marked hall)))
+ (:action unmark-hall :parameters () :effect (not (marked hall)))
 )
 """
 PROBLEM = """(define (problem one) (:domain lab)
- (:objects kitchen cellar attic - room probe - gadget)
+ (:objects kitchen cellar attic annex - room probe - gadget)
  (:init (at hall) (linked hall kitchen) (linked kitchen cellar) (open kitchen) (open cellar) (= (total-cost) 0))
  (:goal (and (at cellar) (has probe) (clean attic)))
 )
@@ -82,6 +83,9 @@ CASES = {
     "nested and": (["(go hall kitchen)", "(lock kitchen)"],
                    "plan step 2 (lock kitchen): precondition (lit hall) is false"),
     "unknown action": (["(fly hall)"], "plan step 1 (fly hall): no action 'fly'"),
+    "empty step": (["()"], "plan step 1 (): no action ''"),
+    # upper case to the last letter: "(RELABEL ANNEX)" is the annex, not "anne"
+    "upper-case name ending in x": (["(RELABEL ANNEX)", "(fly hall)"], "plan step 2 (fly hall): no action 'fly'"),
     "arity": (["(light hall kitchen)"], "plan step 1 (light hall kitchen): action 'light' takes 1 arguments, got 2"),
     "type": (["(light spanner)"], "plan step 1 (light spanner): 'spanner' is not an object of type 'room'"),
     "subtype is a tool but not a room": (["(go hall probe)"], "plan step 1 (go hall probe): 'probe' is not an object"),
@@ -148,10 +152,15 @@ def test_deletes_inside_forall_and_constants_in_effects(lab):
     assert ("connected", "hall", "cellar") not in state and ("connected", "kitchen", "cellar") in state
 
 
+def test_a_delete_of_an_atom_with_a_constant(lab):
+    _c, state = _state_after(lab, ["(relabel hall)", "(unmark-hall)", "(relabel kitchen)"])
+    assert ("marked", "hall") not in state and ("marked", "kitchen") in state
+
+
 def test_either_types_and_the_type_hierarchy(lab):
     checker = PlanChecker(*lab)
-    assert checker.of_type("room") == ["attic", "cellar", "hall", "kitchen"]
+    assert checker.of_type("room") == ["annex", "attic", "cellar", "hall", "kitchen"]
     assert checker.of_type("tool") == ["probe", "spanner"]
     assert checker.of_type("item") == ["probe", "spanner"] and checker.of_type("gadget") == ["probe"]
-    assert checker.of_type("either:room,gadget") == ["attic", "cellar", "hall", "kitchen", "probe"]
-    assert set(checker.of_type("object")) == {"attic", "cellar", "hall", "kitchen", "probe", "spanner"}
+    assert checker.of_type("either:room,gadget") == ["annex", "attic", "cellar", "hall", "kitchen", "probe"]
+    assert set(checker.of_type("object")) == {"annex", "attic", "cellar", "hall", "kitchen", "probe", "spanner"}
