@@ -20,8 +20,11 @@ DOMAIN = """(define (domain lab)
  (:types room - place tool - item gadget - tool)
  (:constants hall - room spanner - tool)
  (:predicates (at ?p - place) (has ?i - item) (open ?r - room) (lit ?r - room) (linked ?a ?b - room)
-              (safe) (clean ?r - room) (connected ?a ?b - room) (dark ?r - room) (marked ?p - place))
+              (safe) (clean ?r - room) (connected ?a ?b - room) (dark ?r - room) (marked ?p - place)
+              (lonely ?r - room) (unlit-ok ?r - room))
  (:functions (total-cost) - number)
+ (:derived (lonely ?r - room) (not (connected hall ?r)))
+ (:derived (unlit-ok ?r - room) (imply (connected hall ?r) (lit ?r)))
  (:derived (connected ?a ?b - room) (or (linked ?a ?b) (exists (?m - room) (and (linked ?a ?m) (connected ?m ?b)))))
  (:derived (dark ?r - room) (not (lit ?r)))
  (:action go :parameters (?from ?to - room)
@@ -44,6 +47,7 @@ DOMAIN = """(define (domain lab)
   :precondition (and (at ?r) (and (open ?r) (lit hall)))
   :effect (and (not (open ?r)) (forall (?x - room) (when (linked ?x ?r) (not (linked ?x ?r)))) (marked hall)))
  (:action unmark-hall :parameters () :effect (not (marked hall)))
+ (:action stay :parameters (?r - room) :precondition (= hall ?r) :effect (safe))
 )
 """
 PROBLEM = """(define (problem one) (:domain lab)
@@ -82,6 +86,11 @@ CASES = {
     # the failing conjunct inside a nested and is the one named
     "nested and": (["(go hall kitchen)", "(lock kitchen)"],
                    "plan step 2 (lock kitchen): precondition (lit hall) is false"),
+    # forall, not exists: the hall and kitchen are lit, the cellar is not and there is no spanner
+    "forall over some rooms only": (["(light hall)", "(sweep)"], "plan step 2 (sweep): precondition (forall"),
+    # equality with a constant on the left: holds for the hall only
+    "equality with a constant": (["(stay hall)", "(stay kitchen)"],
+                                 "plan step 2 (stay kitchen): precondition (= hall kitchen) is false"),
     "unknown action": (["(fly hall)"], "plan step 1 (fly hall): no action 'fly'"),
     "empty step": (["()"], "plan step 1 (): no action ''"),
     # upper case to the last letter: "(RELABEL ANNEX)" is the annex, not "anne"
@@ -150,6 +159,26 @@ def test_deletes_inside_forall_and_constants_in_effects(lab):
     assert ("open", "kitchen") not in state and ("linked", "hall", "kitchen") not in state
     assert ("linked", "kitchen", "cellar") in state and ("marked", "hall") in state
     assert ("connected", "hall", "cellar") not in state and ("connected", "kitchen", "cellar") in state
+
+
+def test_derived_predicates_over_negation_wait_for_their_stratum(lab):
+    """lonely (a negation of the recursive connected) and unlit-ok (connected in an imply's antecedent)
+    come first in the file: computed before connected's fixpoint they would hold for every room."""
+    checker = PlanChecker(*lab)
+    state = checker.close(checker.init)
+    assert {r for (p, *a) in state if p == "lonely" for r in a} == {"annex", "attic", "hall"}
+    assert {r for (p, *a) in state if p == "unlit-ok" for r in a} == {"annex", "attic", "hall"}
+    assert checker.strata["lonely"] == checker.strata["unlit-ok"] == checker.strata["connected"] + 1
+
+
+def test_derived_predicates_that_are_not_stratified_are_refused(tmp_path):
+    (tmp_path / "d.pddl").write_text("(define (domain loop) (:requirements :derived-predicates)\n"
+                                     " (:predicates (p) (q))\n (:derived (p) (not (q)))\n (:derived (q) (p))\n"
+                                     " (:action a :parameters () :precondition (p) :effect (and)))\n")
+    (tmp_path / "p.pddl").write_text("(define (problem l) (:domain loop) (:init) (:goal (p)))\n")
+    with pytest.raises(PlanningError) as err:
+        PlanChecker(*read_files(str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl")))
+    assert str(err.value) == f"{tmp_path / 'd.pddl'}: the derived predicates are not stratified"
 
 
 def test_a_delete_of_an_atom_with_a_constant(lab):
