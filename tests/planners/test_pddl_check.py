@@ -193,3 +193,13 @@ def test_either_types_and_the_type_hierarchy(lab):
     assert checker.of_type("item") == ["probe", "spanner"] and checker.of_type("gadget") == ["probe"]
     assert checker.of_type("either:room,gadget") == ["annex", "attic", "cellar", "hall", "kitchen", "probe"]
     assert set(checker.of_type("object")) == {"annex", "attic", "cellar", "hall", "kitchen", "probe", "spanner"}
+
+
+def test_an_object_of_an_either_type_is_of_each_of_its_types(tmp_path):
+    (tmp_path / "d.pddl").write_text(DOMAIN)
+    (tmp_path / "p.pddl").write_text(PROBLEM.replace("probe - gadget", "probe - gadget closet - (either room tool)"))
+    checker = PlanChecker(*read_files(str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl")))
+    assert "closet" in checker.of_type("room") and "closet" in checker.of_type("item")
+    assert "closet" not in checker.of_type("gadget") and "closet" in checker.of_type("object")
+    checker.check(["(light hall)", "(take probe hall)", "(take spanner hall)", "(go hall kitchen)",
+                   "(go kitchen cellar)", "(sweep)"])
