@@ -81,18 +81,21 @@ def test_unreachable_target_fails_with_one_short_line_and_details():
 
 @pytest.mark.slow
 def test_failed_ik_reason_counts_causes_and_keeps_details():
-    # reachable in principle, but too small a budget to converge: the reason is one bounded line
-    # that names the deepest colliding pairs (if any candidate collided), details kept
+    # reachable in principle, but one DLS iteration per seed cannot converge: the IK stops on its seed
+    # count (five seeds; the evaluation budget is far off), and the reason counts the causes in one
+    # bounded line
+    opts = MotionOptions(ik=IKOptions(max_iters=1, restarts=4))
     with MotionSession(table_scene(cube_xy=(0.65, 0.0))) as s:
-        runner = ActionRunner(s, seed=0)
+        runner = ActionRunner(s, opts, seed=0)
         goals, why, _t = runner.ik_goals(s.robot_joints, grasp_target(s, runner), runner.start(),
-                                         budget=300)
-        if not goals:
-            assert len(why) < 600 and "\n" not in why, why
-            assert ("in collision" in why) == ("closest candidate" in why), why
+                                         budget=100_000)
+        assert goals == []
+        assert re.fullmatch(r"no verified IK for link 'ur_arm_ee_link' after 5 seeds \(best error [\d.]+ mm, "
+                            r"[\d.]+ rad; did not converge 5\)", why), why
         details = runner.ik_details
-        assert details["ik"]["seeds"] >= 1 and "rejected" in details["ik"]
-        assert "base_seeds" in details and details["base_seeds"]["seeds"] >= 0
+        assert details["ik"]["seeds"] == 5 and details["ik"]["rejected"] == {"did not converge": 5}
+        assert not details["ik"]["budget_exhausted"]
+        assert details["base_seeds"]["seeds"] >= 1  # the seeds came from the base seeder
         assert len(details["ik"]["contacts"]) <= 5
         assert all(c["depth_m"] <= 0 and c["candidates"] >= 1 for c in details["ik"]["contacts"])
 

@@ -1,5 +1,7 @@
 """validate_plan: the plan check of UP problems, timed, with one-line PlanningErrors."""
 
+import time
+
 import pytest
 from unified_planning.io import PDDLReader
 
@@ -12,7 +14,9 @@ from vkc_up.planners import solve, validate_plan
 def test_valid_plan_returns_the_time_taken():
     pb = build_problem(rearrange(3, seed=0), "vkc")
     res = solve(pb, "fd")
-    assert validate_plan(pb, res.up_plan) > 0
+    start = time.perf_counter()
+    taken = validate_plan(pb, res.up_plan)
+    assert 0 < taken <= time.perf_counter() - start
 
 
 def test_unmet_goal_is_rejected():
@@ -28,3 +32,9 @@ def test_plan_of_another_problem_is_rejected():
     b = build_problem(rearrange(3, seed=1), "conventional")
     with pytest.raises(PlanningError, match=r"step 1 \(move .*\): move is not an action of the problem"):
         validate_plan(a, solve(b, "fd").up_plan)
+
+
+def test_a_validator_that_raises_becomes_one_planning_error_naming_the_problem():
+    a = build_problem(rearrange(2, seed=0), "vkc")
+    with pytest.raises(PlanningError, match="plan validation of problem 'rearrange-m2-s0-vkc' failed: .+"):
+        validate_plan(a, "(pick-vkc ball_1 table_1 vkc)")  # text, not a UP plan
