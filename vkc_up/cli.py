@@ -4,7 +4,9 @@ Each sub-command lives in its own module under :mod:`vkc_up.commands` and expose
 ``register(subparsers)``, which adds its parser and sets ``func`` to a callable taking the parsed
 arguments and returning an exit code. Exit status 0 means done, 1 "not solved / an action failed",
 2 bad input or an output that cannot be written (one line on stderr: errors derived from
-:class:`vkc_up.errors.VkcError` and operating-system errors such as a full disk), 130 interrupted.
+:class:`vkc_up.errors.VkcError` and operating-system errors such as a full disk), 130 interrupted
+(Ctrl-C), 128 + N ended by signal N (SIGTERM, SIGHUP: raised as an interruption, so the same cleanup
+runs: temporary folders removed, child processes ended).
 Nothing else is caught, so genuine bugs still show a traceback.
 """
 
@@ -109,6 +111,9 @@ def _error_line(prog: str, message: str) -> str:
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     prog = "vkc-up"
+    from vkc_up.child_processes import Terminated, raise_on_termination
+
+    raise_on_termination()
     try:
         args = build_parser(argv).parse_args(argv)
         prog = f"vkc-up {args.command}"
@@ -121,6 +126,9 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as err:
         print(_error_line(prog, _os_error_line(err)), file=sys.stderr)
         return 2
+    except Terminated as stop:
+        print(f"{prog}: terminated ({stop})", file=sys.stderr)
+        return 128 + stop.signal_number
     except KeyboardInterrupt:
         print(f"{prog}: interrupted", file=sys.stderr)
         return 130

@@ -19,6 +19,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+from vkc_up import child_processes
 from vkc_up.errors import PlanningError
 
 
@@ -93,15 +94,22 @@ def search_command(alias: str | None, search: str | None, plan_path: str) -> lis
     return [str(search_binary()), *options, "--internal-plan-file", plan_path]
 
 
+#: The search binary's address-space limit, MiB (as the LAPKT worker's): an exploding search ends with
+#: Fast Downward's out-of-memory exit code instead of swapping the machine.
+SEARCH_MEMORY_LIMIT_MB = 4096
+
+
 def run_search(cmd: list[str], sas_text: str, folder: str, timeout_s: float | None) -> tuple[int | None, str, str]:
-    """Run the search binary on a SAS task in its own process group, in ``folder``.
+    """Run the search binary on a SAS task in ``folder``, as a child that ends with this process
+    (:func:`vkc_up.child_processes.spawn`: its own process group, the parent-death signal, a memory limit).
 
     Returns:
         ``(exit code, stdout, stderr)``; the code is None when ``timeout_s`` ran out and the process
-        group was killed. An exception while waiting (``KeyboardInterrupt``) kills the group too.
+        group was killed. An exception while waiting (``KeyboardInterrupt``, SIGTERM) kills the group too.
     """
-    proc = subprocess.Popen(cmd, cwd=folder, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    proc = child_processes.spawn(cmd, memory_limit_mb=SEARCH_MEMORY_LIMIT_MB, cwd=folder,
+                                 stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                 text=True)
     try:
         out, err = proc.communicate(sas_text, timeout=timeout_s)
         return proc.returncode, out, err
@@ -109,7 +117,5 @@ def run_search(cmd: list[str], sas_text: str, folder: str, timeout_s: float | No
         os.killpg(proc.pid, signal.SIGKILL)
         out, err = proc.communicate()
         return None, out, err
-    except BaseException:  # Ctrl-C or a caller's timer: its own session would outlive us otherwise
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait()
-        raise
+    finally:  # Ctrl-C, SIGTERM or a caller's timer: its own group would outlive us otherwise
+        child_processes.end(proc)

@@ -34,6 +34,8 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
+from vkc_up import child_processes
+
 WORKER_SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "lapkt_worker.py")
 
 
@@ -56,7 +58,7 @@ class WorkerOptions:
     Attributes:
         memory_limit_mb: address-space limit of the child (``RLIMIT_AS``), so that an exploding
             breadth-first search ends with an error row instead of swapping the machine; ``0`` means
-            no limit. Default 4096.
+            no limit; a smaller limit of this process (``ulimit -v``) is kept. Default 4096.
         max_requests: the child is restarted after this many solves to bound LAPKT's leaks. Default 500.
         start_timeout_s: how long to wait for a new child to report ready. Default 60.
         huge_pages: let the child's ``malloc`` ask for transparent huge pages (glibc's
@@ -79,6 +81,11 @@ def _signal_name(number: int) -> str:
         return f"signal {number}"
 
 
+#: every worker of this process not yet killed, idle or in use: all are ended at exit (an interrupted
+#: solve never releases its worker, and its temporary folder must go too)
+_STARTED: set[LapktWorker] = set()
+
+
 class LapktWorker:
     """One persistent LAPKT child process and its temporary folder."""
 
@@ -87,14 +94,6 @@ class LapktWorker:
         self.owner_pid = os.getpid()
         self.requests = 0
         self.tmpdir = tempfile.mkdtemp(prefix="vkc_up_lapkt_")
-        limit = self.options.memory_limit_mb
-
-        def _limit_memory() -> None:  # runs in the child before exec
-            if limit > 0:
-                import resource
-
-                resource.setrlimit(resource.RLIMIT_AS, (limit << 20, limit << 20))
-
         env = None
         if self.options.huge_pages:
             env = dict(os.environ)
@@ -103,19 +102,20 @@ class LapktWorker:
                 tunables.append("glibc.malloc.hugetlb=1")
             env["GLIBC_TUNABLES"] = ":".join(tunables)
         try:
-            self.proc = subprocess.Popen(
+            self.proc = child_processes.spawn(
                 [sys.executable, "-u", WORKER_SCRIPT],
+                memory_limit_mb=self.options.memory_limit_mb,
                 env=env,
                 stdin=subprocess.PIPE,
                 stdout=subprocess.PIPE,
                 stderr=subprocess.DEVNULL,
                 close_fds=True,
                 cwd=self.tmpdir,
-                preexec_fn=_limit_memory,
             )
         except OSError:
             shutil.rmtree(self.tmpdir, ignore_errors=True)
             raise
+        _STARTED.add(self)
         self._ready = False  # the child reports ready once lapkt is imported (see ensure_ready)
         #: planner kind -> (atoms, actions) of the first task of that kind this child solved (see fits)
         self.sized: dict[str, tuple[int, int]] = {}
@@ -298,12 +298,8 @@ class LapktWorker:
 
     def kill(self) -> None:
         """Kill the child (if running) and remove its temporary folder."""
-        if self.proc.poll() is None:
-            self.proc.kill()
-        try:
-            self.proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:  # pragma: no cover
-            pass
+        child_processes.end(self.proc)
+        _STARTED.discard(self)
         for stream in (self.proc.stdin, self.proc.stdout):
             try:
                 if stream is not None:
@@ -460,11 +456,14 @@ class WorkerPool:
         worker.close()
 
     def close_all(self) -> None:
+        """Close the idle workers, then kill those still in use (an interrupted solve's)."""
         with self._lock:
             self._check_fork()
             idle, self._idle = self._idle, []
         for worker in idle:
             worker.close()
+        for worker in [w for w in _STARTED if w.owner_pid == os.getpid()]:
+            worker.kill()
 
 
 POOL = WorkerPool()
