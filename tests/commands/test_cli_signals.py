@@ -6,8 +6,10 @@ IW in its worker) busy long enough for the signal to arrive mid-search.
 
 from __future__ import annotations
 
+import json
 import signal
 import time
+from pathlib import Path
 
 import pytest
 from cli_process import kill_all, start, temp_left, wait_for_child, wait_gone
@@ -78,3 +80,63 @@ def test_a_small_address_space_limit_is_kept_not_a_start_up_error(tmp_path):
     assert proc.returncode == 0, err
     assert "solved" in out and "Traceback" not in err
     assert wait_gone(tmpdir) == {} and temp_left(tmpdir) == []
+
+
+def _snapshot(folder):
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
+
+
+def _wait_for(predicate, proc, timeout_s=120.0):
+    end = time.monotonic() + timeout_s
+    while not predicate():
+        assert proc.poll() is None, f"the run ended first: {proc.stderr.read()}"
+        assert time.monotonic() < end, "timed out"
+        time.sleep(0.1)
+
+
+@pytest.mark.slow
+def test_an_interrupted_run_keeps_what_another_run_wrote_into_its_new_folder(tmp_path):
+    """Row 2: run A creates D, run B completes into D, A is interrupted: B's outputs stay whole."""
+    out = tmp_path / "D"
+    a = start(["demo", "--task", "arena", "--out", str(out), "--no-render"], tmp_path / "tmp_a", tmp_path)
+    try:
+        _wait_for(out.is_dir, a)  # A has planned and created D; its motion planning takes a while
+        b = start(["demo", "--task", "drawer", "--out", str(out), "--no-render"], tmp_path / "tmp_b", tmp_path)
+        assert b.wait(timeout=180) == 0, b.stderr.read()
+        kept = _snapshot(out)
+        assert json.loads(kept["summary.json"])["task"] == "drawer"
+        assert a.poll() is None, "run A ended before it could be interrupted"
+        a.send_signal(signal.SIGINT)
+        assert a.wait(timeout=60) == 130
+        assert _snapshot(out) == kept
+        assert temp_left(tmp_path / "tmp_a") == [] and wait_gone(tmp_path / "tmp_a") == {}
+    finally:
+        a.kill()
+        kill_all(tmp_path / "tmp_a")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_a_run_stopped_while_writing_leaves_the_previous_run_whole(tmp_path, sig):
+    """Row 4: a seed-1 run signalled while it renders into a folder holding a finished seed-0 run
+    leaves the seed-0 run as it was: no mix, no half-written animation, no temporary folder."""
+    out = tmp_path / "out"
+    first = start(["demo", "--task", "drawer", "--out", str(out)], tmp_path / "tmp0", tmp_path)
+    assert first.wait(timeout=180) == 0, first.stderr.read()
+    before = _snapshot(out)
+    tmpdir = tmp_path / "tmp1"
+    second = start(["demo", "--task", "drawer", "--seed", "1", "--out", str(out)], tmpdir, tmp_path)
+    try:
+        _wait_for(lambda: any(out.glob(".vkc-run-*/plan.json")), second)  # writing its outputs
+        second.send_signal(sig)
+        second.wait(timeout=60)
+        assert second.returncode in (0, 130 if sig == signal.SIGINT else 128 + sig)
+        after = _snapshot(out)
+        if after != before:  # the signal came during the commit, which finishes first: the new run, whole
+            summary = json.loads(after["summary.json"])
+            assert summary["seed"] == 1 and set(after) == set(before)
+            assert {Path(p).name for p in summary["outputs"].values()} == set(after)
+        assert temp_left(tmpdir) == [] and wait_gone(tmpdir) == {}
+    finally:
+        second.kill()
+        kill_all(tmpdir)

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import shutil
 import sys
 from contextlib import contextmanager
 from pathlib import Path
@@ -51,24 +50,21 @@ def seed_int(text: str) -> int:
 
 
 @contextmanager
-def outputs_removed_on_error(out: str | os.PathLike) -> Iterator[None]:
-    """On any exception, remove what the block added to the folder ``out``: the entries that were not
-    there before, and ``out`` itself if the block created it. Files that existed before are kept, so a
-    failed run into a folder of earlier results leaves those results (a full disk, an interruption or
-    a bad input then never leaves a half set of outputs)."""
+def created_folder_removed_on_error(out: str | os.PathLike) -> Iterator[None]:
+    """On any exception, remove the folder ``out`` if the block created it and it is empty.
+
+    A run's own files live in its staging folder until it completes
+    (:class:`~vkc_up.pipeline.run_folder.RunFolder`), and a failed run removes that itself; so nothing
+    else is removed here: what another run wrote into ``out`` meanwhile (``out`` is then not empty)
+    stays, and files there from before stay."""
     folder = Path(out)
     existed = folder.is_dir()
-    before = set(os.listdir(folder)) if existed else set()
     try:
         yield
     except BaseException:
         if not existed:
-            shutil.rmtree(folder, ignore_errors=True)
-        elif folder.is_dir():
-            for name in set(os.listdir(folder)) - before:
-                path = folder / name
-                if path.is_dir() and not path.is_symlink():
-                    shutil.rmtree(path, ignore_errors=True)
-                else:
-                    path.unlink(missing_ok=True)
+            try:
+                folder.rmdir()
+            except OSError:  # not empty (another run's files), or gone
+                pass
         raise

@@ -25,7 +25,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from vkc_up.commands._common import emit_json, outputs_removed_on_error, positive_float, positive_int, seed_int
+from vkc_up.commands._common import emit_json, created_folder_removed_on_error, positive_float, positive_int, seed_int
 
 #: The one-line help ``vkc-up --help`` lists (read without calling :func:`register`).
 HELP = "run the whole pipeline on a task (default: the arena tool-use task) and render it"
@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
                            timing=TimingStage(method=args.timing),
                            render=RenderStage(enabled=not args.no_render),
                            progress=_progress(total, "exec"), motion_progress=_progress(total, "motion"))
-    with outputs_removed_on_error(out):
+    with created_folder_removed_on_error(out):
         prep = prepare(args.task, opts, out, objects=args.objects, task_seed=args.seed, robot=args.robot)
         total[0] = len(prep.plan.plan)
         print(f"task {prep.task.name}: {total[0]} actions planned by {prep.plan.planner} "

@@ -24,6 +24,7 @@ from vkc_up.pipeline.options import PipelineOptions
 from vkc_up.pipeline.outputs import write_outputs, write_summary
 from vkc_up.pipeline.preparation import Prepared
 from vkc_up.pipeline.records import ActionRecord, TaskRun
+from vkc_up.pipeline.run_folder import staged_run
 
 if TYPE_CHECKING:
     from vkc_up.motion.results import ActionResult, RobotState
@@ -234,13 +235,15 @@ def execute(prep: Prepared) -> TaskRun:
         run.trajectory_duration_s = float(sum(seg.trajectory.duration for seg in run.segments))
         run.times = {"plan": prep.plan_time_s, "motion": t_motion, "timing": t_timing,
                      "replay": executor.replay_time, "render": executor.render_time}
-        if prep.out is not None:
+        if prep.out is None:
+            run.times["total"] = prep.plan_time_s + (time.perf_counter() - t_start)
+            return run
+        with staged_run(prep.out) as folder:  # moved into prep.out only when every file is written
             t_w = time.perf_counter()
-            write_outputs(run, prep, executor.film)
+            write_outputs(run, prep, folder, executor.film)
             run.times["render"] += time.perf_counter() - t_w
-        run.times["total"] = prep.plan_time_s + (time.perf_counter() - t_start)
-        if prep.out is not None:
-            write_summary(run, prep.out)
+            run.times["total"] = prep.plan_time_s + (time.perf_counter() - t_start)
+            write_summary(run, folder)
         return run
     finally:
         planning.close()

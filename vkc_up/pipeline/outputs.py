@@ -1,8 +1,9 @@
 """The files a run writes: ``plan.json``, ``trajectory.json`` / ``.csv``, the animation, ``summary.json``.
 
-Every file is written atomically (a temporary file in the same folder, then a rename), so an
-interrupted run never leaves a half-written file; ``summary.json`` is written last, so its presence
-means the run finished.
+A run writes its files into its staging folder (:class:`~vkc_up.pipeline.run_folder.RunFolder`),
+which moves them into the output folder when the run is complete, ``summary.json`` last; the paths
+recorded in ``run.outputs`` (and so in ``summary.json``) are where the files are once moved. Any file a
+run writes into the staging folder is moved with the others: a new output needs no list updated.
 """
 
 from __future__ import annotations
@@ -23,6 +24,9 @@ if TYPE_CHECKING:
 #: The files of every run with an output folder (the animation is added when rendered).
 OUTPUT_FILES = ("plan.json", "trajectory.json", "trajectory.csv", "summary.json")
 
+if TYPE_CHECKING:
+    from vkc_up.pipeline.run_folder import RunFolder
+
 
 def _write_json(path: Path, obj: Any) -> Path:
     """Write JSON atomically (temporary file in the same folder, then rename)."""
@@ -39,25 +43,28 @@ def _json_default(o):
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
 
-def write_outputs(run: TaskRun, prep: Prepared, film: TaskFilm | None = None) -> None:
-    """plan.json, trajectory.json / .csv (if any segment), the animation (if ``film`` has frames);
-    fills ``run.outputs``. ``summary.json`` is written last, by :func:`write_summary`."""
+def write_outputs(run: TaskRun, prep: Prepared, folder: RunFolder, film: TaskFilm | None = None) -> None:
+    """plan.json, trajectory.json / .csv (if any segment), the animation (if ``film`` has frames) into
+    ``folder``'s staging folder; fills ``run.outputs`` (final paths) and ``run.run_id``.
+    ``summary.json`` is written last, by :func:`write_summary`."""
     from vkc_up.timing import write_trajectory
 
-    out, o = prep.out, prep.options
+    out, o = folder.stage, prep.options
+    run.run_id = folder.run_id
     plan = prep.plan.to_dict() | {"task": prep.task.name, "encoding": o.encoding}
-    run.outputs["plan"] = str(_write_json(out / "plan.json", plan))
+    run.outputs["plan"] = str(folder.final(_write_json(out / "plan.json", plan)))
     if run.segments:
         meta = {"task": prep.task.name, "encoding": o.encoding, "motion": o.motion.backend,
-                "timing": o.timing.method, "seed": o.seed, "success": run.success}
+                "timing": o.timing.method, "seed": o.seed, "success": run.success, "run_id": folder.run_id}
         pj, pc = write_trajectory(out, run.segments, metadata=meta)
-        run.outputs["trajectory_json"], run.outputs["trajectory_csv"] = str(pj), str(pc)
+        run.outputs["trajectory_json"], run.outputs["trajectory_csv"] = str(folder.final(pj)), str(folder.final(pc))
     if film is not None and film.frames:
         path = film.write(out / o.render.animation, fps=o.render.fps)
-        run.outputs["animation"] = str(path)
-    run.outputs["summary"] = str(out / "summary.json")
+        run.outputs["animation"] = str(folder.final(path))
+    run.outputs["summary"] = str(folder.final("summary.json"))
 
 
-def write_summary(run: TaskRun, out: Path) -> Path:
-    """Write ``summary.json`` (:meth:`~vkc_up.pipeline.records.TaskRun.to_dict`) into ``out``."""
-    return _write_json(out / "summary.json", run.to_dict())
+def write_summary(run: TaskRun, folder: RunFolder) -> Path:
+    """Write ``summary.json`` (:meth:`~vkc_up.pipeline.records.TaskRun.to_dict`) into ``folder``'s
+    staging folder; it is moved into place last."""
+    return _write_json(folder.stage / "summary.json", run.to_dict())

@@ -104,6 +104,8 @@ class TaskRun:
         end_state: the execution world's :class:`~vkc_up.motion.results.RobotState` when the run
             ended (robot, held objects, object poses and joint values): what the replayed
             trajectories did to the scene, not what the planner meant them to do.
+        run_id: the id of the run whose outputs were written (:func:`~vkc_up.pipeline.run_folder.new_run_id`;
+            "" without an output folder).
     """
 
     task: str
@@ -117,12 +119,14 @@ class TaskRun:
     trajectory_duration_s: float = 0.0
     segments: list = field(default_factory=list, repr=False)
     end_state: RobotState | None = field(default=None, repr=False)
+    run_id: str = ""
 
     def to_dict(self) -> dict[str, Any]:
         """The content of ``summary.json``."""
         o = self.options
         return {
             "format": "vkc_up.summary/1",
+            "run_id": self.run_id,
             "task": self.task, "encoding": o.encoding,
             "planner": self.plan.planner if self.plan is not None else o.planner,
             "motion": o.motion.backend, "timing": o.timing.method, "seed": o.seed,
