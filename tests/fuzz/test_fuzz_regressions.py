@@ -374,14 +374,14 @@ def test_oversized_pddl_file_is_refused_before_parsing(box):
 
     with open(box.work / "p.pddl", "wb") as fh:
         fh.truncate(MAX_BYTES + 1)
-    _bad(box, ["solve", str(PDDL_DIR / "vkc" / "drawer" / "domain.pddl"), "p.pddl"], needle="MB a PDDL file may have")
+    _bad(box, ["solve", str(PDDL_DIR / "vkc" / "drawer" / "domain.pddl"), "p.pddl"], needle="MB cap on problem files")
 
 
 def test_oversized_task_file_is_refused_before_parsing(box):
     from vkc_up.scene.spec import MAX_TASK_FILE_BYTES
 
     (box.work / "t.yaml").write_text("name: big\n" + "#" * MAX_TASK_FILE_BYTES + "\n")
-    _bad(box, ["plan", "--task", "t.yaml"], needle="task file larger than 4 MB")
+    _bad(box, ["plan", "--task", "t.yaml"], needle="more than the 4 MB cap on task files")
 
 
 def test_chain_map_path_that_is_the_urdf_folder_is_refused_and_leaves_nothing(box):

@@ -106,7 +106,7 @@ def test_python_api_writes_the_same_files(tmp_path):
     [
         (["--object", str(model_path("cabinet"))], "give both an object URDF and its attach link"),
         (["--object", str(model_path("cabinet")), "--attach", "nope"], "attach link 'nope' is not in the tree"),
-        (["--object", "missing.urdf", "--attach", "x"], "missing.urdf: URDF file does not exist"),
+        (["--object", "missing.urdf", "--attach", "x"], "missing.urdf: no such URDF file (it does not exist)"),
         (["--grasp", "0", "0", "0", "0", "0", "0", "1"], "--grasp needs --object"),
         (["--robot-q", "elbow"], "--robot-q expects JOINT=VALUE"),
         (["--robot-q", "elbow=1"], "'elbow' is not a joint of the VKC"),

@@ -190,7 +190,7 @@ def test_twenty_megabyte_file_is_refused(tmp_path, capsys):
     code = main(["solve", str(big), str(tmp_path / "p.pddl")])
     out, err = capsys.readouterr()
     assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
-    assert "d.pddl:1: the domain file is 20." in err and "MB" in err
+    assert "d.pddl: the domain file is 20." in err and "10 MB cap" in err
 
 
 def test_supertypes_used_but_not_declared_and_names_in_any_case(tmp_path):

@@ -23,6 +23,7 @@ from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from vkc_up import input_files
 from vkc_up.errors import KinematicsError
 
 VERSION = 1
@@ -142,7 +143,8 @@ class JointMap:
     def load(cls, path: str | os.PathLike) -> "JointMap":
         """Read a JSON file written by :meth:`save`."""
         try:
-            data = json.loads(Path(path).read_text())
-        except (OSError, json.JSONDecodeError) as err:
+            data = json.loads(input_files.read_text(path, "joint map", input_files.MAX_ROBOT_FILE_BYTES,
+                                                    KinematicsError))
+        except json.JSONDecodeError as err:
             raise KinematicsError(f"{path}: cannot read joint map: {err}") from None
         return cls.from_dict(data)

@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vkc_up import input_files
 from vkc_up.errors import UrdfError
 from vkc_up.kinematics.tree import Joint, KinematicTree
 from vkc_up.kinematics.urdf_source import normalize_xml_declaration, package_candidates
@@ -35,12 +36,7 @@ def _read_source(path_or_string: str | os.PathLike) -> tuple[bytes, str, str | N
         isinstance(path_or_string, str) and not path_or_string.lstrip().startswith("<")
     ):
         path = Path(path_or_string)
-        if not path.is_file():
-            raise UrdfError(f"{path}: URDF file does not exist")
-        try:
-            data = path.read_bytes()
-        except OSError as err:
-            raise UrdfError(f"{path}: cannot read URDF file: {err}") from None
+        data = input_files.read_bytes(path, "URDF", input_files.MAX_URDF_BYTES, UrdfError)
         return data, str(path), str(path.resolve().parent)
     if isinstance(path_or_string, bytes):
         return path_or_string, "<urdf string>", None
@@ -57,6 +53,7 @@ def _resolve_mesh(filename: str, base_dir: str | None, package_dirs: Mapping[str
         pkg, _, rest = name[len("package://") :].partition("/")
         for c in package_candidates(pkg, rest, base_dir, package_dirs):
             if c.is_file():
+                _check_mesh(c, where)
                 return str(c.resolve())
         raise UrdfError(f"{where}: mesh file {filename!r} not found (package {pkg!r} not located)")
     p = Path(name)
@@ -66,7 +63,16 @@ def _resolve_mesh(filename: str, base_dir: str | None, package_dirs: Mapping[str
         p = Path(base_dir) / p
     if not p.is_file():
         raise UrdfError(f"{where}: mesh file {filename!r} does not exist (looked at {p})")
+    _check_mesh(p, where)
     return str(p.resolve())
+
+
+def _check_mesh(path: Path, where: str) -> None:
+    """A mesh PyBullet will read itself: a regular file within the mesh cap (the message names the URDF)."""
+    try:
+        input_files.check_regular_file(path, "mesh", input_files.MAX_MESH_BYTES, UrdfError)
+    except UrdfError as err:
+        raise UrdfError(f"{where}: {err}") from None
 
 
 def _check_link(link, where: str) -> None:

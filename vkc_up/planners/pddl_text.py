@@ -18,11 +18,11 @@ The trees (:class:`SList` of ``str`` and :class:`SList`) are also what the indep
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 
+from vkc_up import input_files
 from vkc_up.errors import PlanningError
 
-MAX_BYTES = 10 * 1024 * 1024
+MAX_BYTES = input_files.MAX_PDDL_BYTES
 #: deepest nesting of parentheses read: the checks, the plan simulator and Fast Downward's translator
 #: walk the forms recursively, and real domains stay within a few tens of levels.
 MAX_DEPTH = 100
@@ -97,22 +97,9 @@ def _where(path: str, line: int) -> str:
 
 
 def read_text(path: str, label: str) -> str:
-    """The text of a PDDL file, refusing missing, oversized and non-UTF-8 files (one-line errors)."""
-    p = Path(path)
-    if not p.is_file():
-        raise PlanningError(f"{path}: no such {label} file")
-    size = p.stat().st_size
-    if size > MAX_BYTES:
-        raise PlanningError(f"{path}:1: the {label} file is {size / 1e6:.1f} MB, more than the "
-                            f"{MAX_BYTES // (1024 * 1024)} MB a PDDL file may have")
-    data = p.read_bytes()
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as err:
-        line = data[:err.start].count(b"\n") + 1
-        col = err.start - (data.rfind(b"\n", 0, err.start) + 1) + 1
-        raise PlanningError(f"{_where(path, line)}: not UTF-8 text (byte 0x{data[err.start]:02x} at "
-                            f"column {col})") from None
+    """The text of a PDDL file, refusing missing, special, oversized and non-UTF-8 files (one-line
+    errors; :mod:`vkc_up.input_files`)."""
+    return input_files.read_text(path, label, MAX_BYTES, PlanningError)
 
 
 def parse_sexpr(text: str, path: str) -> tuple[SList, int]:
@@ -156,7 +143,11 @@ def parse_sexpr(text: str, path: str) -> tuple[SList, int]:
             while j < n and not text[j].isspace() and text[j] not in "();":
                 j += 1
             if not stack:
-                raise PlanningError(f"{_where(path, line)}: {text[i:j]!r} outside the (define ...) form")
+                # the text is not quoted: a file that is not PDDL at all (a path the user should not
+                # have named) gets no line of it echoed
+                col = i - (text.rfind("\n", 0, i) + 1) + 1
+                raise PlanningError(f"{_where(path, line)}: text outside the (define ...) form at column {col}; "
+                                    f"is this a PDDL file?")
             stack[-1].append(text[i:j].lower())
             i = j
     if stack:

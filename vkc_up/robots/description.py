@@ -47,6 +47,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
+from vkc_up import input_files
 from vkc_up.errors import RobotError, brief
 from vkc_up.robots import schema
 from vkc_up.robots.model import RobotDescription
@@ -100,9 +101,16 @@ def load_robot(path_or_name: str | os.PathLike) -> RobotDescription:
     path = robot_file(path_or_name)
     where = Where(str(path))
     try:
-        data = yaml.safe_load(path.read_text())
+        text = input_files.read_text(path, "robot", input_files.MAX_ROBOT_FILE_BYTES, RobotError)
+        data = input_files.load_yaml(text)
     except yaml.YAMLError as err:
-        raise where.error(f"not valid YAML: {' '.join(str(err).split())[:160]}") from None
+        raise where.error(f"not valid YAML: {input_files.yaml_error_text(err)[:160]}") from None
+    # a file that is no robot file at all is described, not quoted (it may be a file not ours to show)
+    if data is not None and not isinstance(data, Mapping):
+        raise where.error(f"not a robot file: the YAML holds a {type(data).__name__}, not a mapping of keys")
+    if isinstance(data, Mapping) and data and not set(map(str, data)) & set(schema.TOP_KEYS):
+        raise where.error(f"not a robot file: none of its {len(data)} key(s) is a robot file's "
+                          f"(urdf, group, ee_link, ...)")
     data = schema.mapping(data, where, schema.TOP_KEYS)
     for key in ("urdf", "group", "ee_link"):
         if key not in data:

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import TYPE_CHECKING
 
+from vkc_up import input_files
 from vkc_up.errors import RobotError
 from vkc_up.robots import schema
 
@@ -85,7 +86,8 @@ def declared_layout(robot: str | os.PathLike) -> dict[str, float]:
     path = robot_file(robot)
     where = schema.Where(str(path))
     try:
-        data = yaml.safe_load(path.read_text())
+        data = input_files.load_yaml(
+            input_files.read_text(path, "robot", input_files.MAX_ROBOT_FILE_BYTES, RobotError))
     except yaml.YAMLError:
         return {}
     if not isinstance(data, dict):

@@ -108,11 +108,18 @@ def tcp_points(robot: RobotDescription, n: int, seed: int = 0) -> np.ndarray:
     return tcp_poses(robot, n, seed)[2][:, :3, 3]
 
 
+#: the most samples :func:`reach_model` takes: the batch forward kinematics holds a 4x4 pose per link
+#: and sample (a 30-link robot: about 0.8 GB at this cap)
+MAX_SAMPLES = 200_000
+
+
 def reach_model(robot: RobotDescription, samples: int = DEFAULT_SAMPLES, band: float = DEFAULT_BAND,
                 seed: int = 0) -> ReachModel:
     """Sample the robot's TCP over its group's joint space (deterministic for a seed)."""
     if samples < 1 or not band > 0:
         raise RobotError(f"reach model needs samples >= 1 and band > 0, got {samples}, {band}")
+    if samples > MAX_SAMPLES:
+        raise RobotError(f"reach model: {samples} samples are more than the cap of {MAX_SAMPLES}")
     P = tcp_points(robot, samples, seed)
     P = P[P[:, 2] >= 0.0]
     if len(P) == 0:

@@ -23,6 +23,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
+from vkc_up import input_files
 from vkc_up.errors import RobotError, brief
 from vkc_up.kinematics.tree import KinematicTree
 
@@ -155,9 +156,7 @@ def _read_bytes(path_or_string: str | os.PathLike) -> tuple[bytes, str]:
     if isinstance(path_or_string, str) and path_or_string.lstrip().startswith("<"):
         return path_or_string.encode(), "<srdf string>"
     path = Path(path_or_string)
-    if not path.is_file():
-        raise RobotError(f"SRDF file {str(path)!r} does not exist")
-    return path.read_bytes(), str(path)
+    return input_files.read_bytes(path, "SRDF", input_files.MAX_SRDF_BYTES, RobotError), str(path)
 
 
 def _group(r: _Reader, el) -> Group:

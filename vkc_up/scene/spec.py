@@ -38,6 +38,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from vkc_up.errors import TaskSpecError, brief
+from vkc_up.input_files import MAX_TASK_BYTES, read_text
 
 KINDS = ("rigid", "tool", "articulated")
 FREE_AXES = ("x", "y", "z", "roll", "pitch", "yaw")
@@ -861,35 +862,16 @@ def _from_dict(data: Any) -> TaskSpec:
 
 # ------------------------------------------------------------------------------------------- YAML I/O
 #: the largest task file :func:`load_task` reads (a real scene is a few kilobytes).
-MAX_TASK_FILE_BYTES = 4 * 1024 * 1024
+MAX_TASK_FILE_BYTES = MAX_TASK_BYTES
 
 
 def _yaml_loader():
-    import yaml
+    from vkc_up.input_files import strict_yaml_loader
 
-    class _TaskLoader(yaml.SafeLoader):
-        """SafeLoader that rejects duplicate keys (PyYAML silently keeps the last one), keys that are
-        not scalars and merge keys, and reads ``1e-3`` as a number (as YAML 1.2 does; YAML 1.1 needs a
-        dot and would read text)."""
+    class _TaskLoader(strict_yaml_loader()):
+        """The input files' strict loader (no duplicate, list or merge keys), reading ``1e-3`` as a
+        number (as YAML 1.2 does; YAML 1.1 needs a dot and would read text)."""
 
-    def construct_mapping(loader, node, deep=False):
-        keys: set[Any] = set()
-        for key_node, _ in node.value:
-            if key_node.tag == "tag:yaml.org,2002:merge":
-                raise yaml.constructor.ConstructorError(
-                    None, None, "merge keys ('<<') are not supported; write the entries out",
-                    key_node.start_mark)
-            if not isinstance(key_node, yaml.ScalarNode):
-                raise yaml.constructor.ConstructorError(
-                    None, None, "a mapping key must be a name, not a list or a mapping", key_node.start_mark)
-            key = loader.construct_object(key_node, deep=deep)
-            if key in keys:
-                raise yaml.constructor.ConstructorError(
-                    None, None, f"duplicate key {brief(key)}", key_node.start_mark)
-            keys.add(key)
-        return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
-
-    _TaskLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, construct_mapping)
     _TaskLoader.add_implicit_resolver("tag:yaml.org,2002:float", _NUMBER_TEXT, list("-+0123456789."))
     return _TaskLoader
 
@@ -916,14 +898,7 @@ def load_task(path: str | Path) -> TaskSpec:
             (the message gives line and column), or the spec is inconsistent (the message names the entry).
     """
     path = Path(path)
-    try:
-        if path.stat().st_size > MAX_TASK_FILE_BYTES:
-            raise TaskSpecError(f"{path}: task file larger than {MAX_TASK_FILE_BYTES // (1024 * 1024)} MB")
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise TaskSpecError(f"{path}: no such task file") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise TaskSpecError(f"{path}: cannot read task file ({brief(str(err), 120)[1:-1]})") from None
+    text = read_text(path, "task", MAX_TASK_FILE_BYTES, TaskSpecError)
     data = _parse_yaml(text, path)
     if data is None:
         raise TaskSpecError(f"{path}: empty task file")

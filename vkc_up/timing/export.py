@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from vkc_up.atomic_io import write_files_atomic
+from vkc_up import input_files
 from vkc_up.errors import TimingError
 from vkc_up.timing.trajectory import Trajectory
 
@@ -193,10 +194,8 @@ def read_trajectory(path: str | os.PathLike) -> tuple[list[LoadedSegment], dict]
     if p.is_dir():
         p = p / "trajectory.json"
     try:
-        doc = json.loads(p.read_text())
-    except FileNotFoundError:
-        raise TimingError(f"{p}: no such trajectory file") from None
-    except (OSError, json.JSONDecodeError) as exc:
+        doc = json.loads(input_files.read_text(p, "trajectory", input_files.MAX_TRAJECTORY_BYTES, TimingError))
+    except json.JSONDecodeError as exc:
         raise TimingError(f"{p}: cannot read trajectory: {exc}") from None
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         tag = doc.get("format") if isinstance(doc, dict) else None
