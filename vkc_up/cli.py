@@ -79,6 +79,39 @@ def _stderr_silenced():
         os.close(saved)
 
 
+@contextmanager
+def _stdout_kept_for_json():
+    """Keep file descriptor 1 for the one JSON document of ``--json``: for the duration, descriptor 1
+    points at stderr (C libraries print there directly: PyBullet's ``b3Warning`` lines), and
+    ``sys.stdout`` writes to the real standard output."""
+    try:
+        writes_fd_1 = sys.stdout.fileno() == 1
+    except (AttributeError, ValueError, OSError):  # io.UnsupportedOperation: a caller captures stdout
+        writes_fd_1 = False
+    if not writes_fd_1:  # C-level prints do not reach this stdout anyway
+        yield
+        return
+    sys.stdout.flush()
+    saved = os.dup(1)
+    real, json_out = sys.stdout, open(saved, "w", encoding="utf-8", closefd=False)
+    os.dup2(2, 1)
+    sys.stdout = json_out
+    try:
+        yield
+    finally:
+        json_out.flush()
+        sys.stdout = real
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def _run(args) -> int:
+    if getattr(args, "json", False):
+        with _stdout_kept_for_json():
+            return int(args.func(args) or 0)
+    return int(args.func(args) or 0)
+
+
 def import_physics_quietly() -> None:
     """Import PyBullet once without its "pybullet build time" banner, which it prints from C on
     stderr and which would otherwise precede a command's one-line error or its progress lines."""
@@ -119,7 +152,7 @@ def main(argv: list[str] | None = None) -> int:
         prog = f"vkc-up {args.command}"
         if getattr(args, "uses_physics", False):
             import_physics_quietly()
-        return int(args.func(args) or 0)
+        return _run(args)
     except VkcError as err:
         print(_error_line(prog, str(err)), file=sys.stderr)
         return 2

@@ -26,6 +26,11 @@ from typing import Iterator
 from vkc_up.errors import VkcError
 
 
+#: the longest budget a deadline takes, s (about 11.6 days): the clocks it arms (the interval timer,
+#: the waits on child processes) overflow on far larger values, so a larger one is refused, not cut
+MAX_BUDGET_S = 1e6
+
+
 class DeadlineExceeded(VkcError):
     """The call's time budget ran out during ``stage``."""
 
@@ -60,6 +65,8 @@ class Deadline:
     def __init__(self, budget_s: float | None, start: float | None = None) -> None:
         if budget_s is not None and not (budget_s > 0 and math.isfinite(budget_s)):
             raise ValueError(f"a deadline needs a finite budget > 0 s, got {budget_s!r}")
+        if budget_s is not None and budget_s > MAX_BUDGET_S:
+            raise ValueError(f"a deadline's budget is at most {MAX_BUDGET_S:g} s, got {budget_s:g}")
         self.budget_s = budget_s
         self.start = time.perf_counter() if start is None else start
         self.at = None if budget_s is None else self.start + budget_s

@@ -38,6 +38,17 @@ def positive_float(text: str) -> float:
     return value
 
 
+def timeout_seconds(text: str) -> float:
+    """argparse type: a time budget, a finite number > 0 of seconds, at most
+    :data:`vkc_up.deadline.MAX_BUDGET_S` (a budget the clocks cannot arm is refused, not cut)."""
+    from vkc_up.deadline import MAX_BUDGET_S
+
+    value = positive_float(text)
+    if value > MAX_BUDGET_S:
+        raise argparse.ArgumentTypeError(f"must be at most {MAX_BUDGET_S:.0f} s, got {text[:40]}")
+    return value
+
+
 def emit_json(obj: Any) -> None:
     """Print one JSON document on stdout."""
     json.dump(obj, sys.stdout, indent=2, sort_keys=False)

@@ -108,6 +108,7 @@ def run(args: argparse.Namespace) -> int:
         joint_type=args.joint_type,
         axis=tuple(args.axis),
         map_path=args.map,
+        force=args.force,
     )
     map_path = str(joint_map_path(args.out, args.map))
     summary = {
@@ -158,5 +159,7 @@ def register(subparsers) -> None:
                    help="axis of a revolute / prismatic attachment, in the attach link frame (default 0 0 1)")
     p.add_argument("--out", required=True, metavar="VKC.urdf", help="VKC URDF to write")
     p.add_argument("--map", metavar="MAP.json", help="joint map to write (default: --out with .json)")
+    p.add_argument("--force", action="store_true",
+                   help="replace an existing --out that is not a chain URDF vkc-up wrote")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
     p.set_defaults(func=run)

@@ -22,7 +22,7 @@ from __future__ import annotations
 import argparse
 from dataclasses import replace
 
-from vkc_up.commands._common import emit_json, positive_float, positive_int, seed_int
+from vkc_up.commands._common import emit_json, positive_int, seed_int, timeout_seconds
 
 #: The one-line help ``vkc-up --help`` lists (read without calling :func:`register`).
 HELP = "plan a task (rearrange, drawer, door, arena or a YAML spec)"
@@ -181,7 +181,7 @@ def register(subparsers) -> None:
                "2 bad input.")
     add_task_arguments(p)
     p.add_argument("--planner", default=DEFAULT_PLANNER, help=f"planner (default {DEFAULT_PLANNER})")
-    p.add_argument("--timeout", type=positive_float, default=None, metavar="SEC",
+    p.add_argument("--timeout", type=timeout_seconds, default=None, metavar="SEC",
                    help="time budget of the whole call in seconds: building, grounding and search (default: none)")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.set_defaults(func=run)

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import argparse
 
-from vkc_up.commands._common import emit_json, positive_float
+from vkc_up.commands._common import emit_json, timeout_seconds
 
 #: The one-line help ``vkc-up --help`` lists (read without calling :func:`register`).
 HELP = "solve PDDL files you bring"
@@ -46,7 +46,7 @@ def register(subparsers) -> None:
     p.add_argument("domain_file", metavar="DOMAIN.pddl")
     p.add_argument("problem_file", metavar="PROBLEM.pddl")
     p.add_argument("--planner", default=DEFAULT_PLANNER, help=f"planner (default {DEFAULT_PLANNER})")
-    p.add_argument("--timeout", type=positive_float, default=None, metavar="SEC",
+    p.add_argument("--timeout", type=timeout_seconds, default=None, metavar="SEC",
                    help="time budget of the whole call in seconds: reading, grounding and search (default: none)")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.set_defaults(func=run)

@@ -30,13 +30,29 @@ def joint_map_path(out: str | os.PathLike, map_path: str | os.PathLike | None = 
     return Path(map_path) if map_path is not None else Path(out).with_suffix(".json")
 
 
-def check_targets(out: str | os.PathLike, map_path: str | os.PathLike | None = None) -> tuple[Path, Path]:
+#: the comment every URDF :func:`write_chain` writes carries: an existing ``out`` without it is a file this
+#: tool did not write, which is not replaced unless asked (``force``)
+CHAIN_MARK = "<!-- a virtual kinematic chain written by vkc_up -->"
+
+
+def _written_by_us(path: Path) -> bool:
+    """Whether the file ``path`` starts (within its first 4 KiB) with :data:`CHAIN_MARK`."""
+    try:
+        with open(path, "rb") as fh:
+            return CHAIN_MARK.encode() in fh.read(4096)
+    except OSError:
+        return False
+
+
+def check_targets(out: str | os.PathLike, map_path: str | os.PathLike | None = None,
+                  force: bool = False) -> tuple[Path, Path]:
     """The URDF and joint-map paths, refused if writing them would destroy something.
 
     Raises:
         KinematicsError: a target is a folder; the map path is the URDF path (``--out v.json`` without
             ``--map``, or ``--map`` equal to ``--out``); the map path names an existing file that is not a
-            joint map.
+            joint map; unless ``force``, the URDF path names an existing file (or a special file) that is
+            not a chain this tool wrote (:data:`CHAIN_MARK`).
     """
     urdf, jmap = Path(out), joint_map_path(out, map_path)
     for label, p in (("URDF", urdf), ("joint map", jmap)):
@@ -48,6 +64,9 @@ def check_targets(out: str | os.PathLike, map_path: str | os.PathLike | None = N
                               + (" (--map)" if map_path is None else ""))
     if a.startswith(b + os.sep) or b.startswith(a + os.sep):
         raise KinematicsError(f"{urdf} and {jmap}: one output would be a folder holding the other")
+    if not force and (urdf.exists() or urdf.is_symlink()) and not (urdf.is_file() and _written_by_us(urdf)):
+        raise KinematicsError(f"{urdf}: exists and is not a chain URDF vkc_up wrote; not replacing it "
+                              f"(--force replaces it)")
     if jmap.exists():
         try:
             JointMap.load(jmap)
@@ -57,7 +76,7 @@ def check_targets(out: str | os.PathLike, map_path: str | os.PathLike | None = N
 
 
 def write_chain(vkc: VirtualKinematicChain, out: str | os.PathLike,
-                map_path: str | os.PathLike | None = None) -> JointMap:
+                map_path: str | os.PathLike | None = None, force: bool = False) -> JointMap:
     """Write the chain's URDF and its joint map, both or neither (each through a unique temporary file
     beside its target).
 
@@ -65,13 +84,14 @@ def write_chain(vkc: VirtualKinematicChain, out: str | os.PathLike,
         KinematicsError: see :func:`check_targets`.
         OSError: a target folder cannot be created or written.
     """
-    urdf, jmap = check_targets(out, map_path)
+    urdf, jmap = check_targets(out, map_path, force)
     jm = vkc.joint_map()
     made = {*_missing_folders(urdf.parent), *_missing_folders(jmap.parent)}
     try:
         urdf.parent.mkdir(parents=True, exist_ok=True)
         jmap.parent.mkdir(parents=True, exist_ok=True)
-        text = to_urdf_string(vkc.tree, mesh_dir=str(urdf.resolve().parent))
+        declaration, _, rest = to_urdf_string(vkc.tree, mesh_dir=str(urdf.resolve().parent)).partition("\n")
+        text = f"{declaration}\n{CHAIN_MARK}\n{rest}"
         with atomic_target(urdf) as tmp_urdf, atomic_target(jmap) as tmp_map:
             Path(tmp_urdf).write_text(text, encoding="utf-8")
             Path(tmp_map).write_text(json.dumps(jm.to_dict(), indent=2) + "\n", encoding="utf-8")
@@ -112,6 +132,7 @@ def export_chain(
     axis: Sequence[float] = (0.0, 0.0, 1.0),
     base: VirtualBaseOptions | None = None,
     map_path: str | os.PathLike | None = None,
+    force: bool = False,
 ) -> tuple[VirtualKinematicChain, JointMap]:
     """Build a VKC from a robot URDF (and optionally one object URDF) and write it.
 
@@ -132,6 +153,7 @@ def export_chain(
         joint_type, axis: the attachment joint (``fixed``, ``revolute``, ``prismatic``).
         base: virtual-base limits.
         map_path: where to write the joint map.
+        force: replace an existing ``out`` that is not a chain URDF this tool wrote.
 
     Returns:
         The chain and its joint map.
@@ -145,7 +167,7 @@ def export_chain(
     """
     if (object is None) != (attach is None):
         raise KinematicsError("give both an object URDF and its attach link, or neither")
-    check_targets(out, map_path)
+    check_targets(out, map_path, force)
     tree = robot if isinstance(robot, KinematicTree) else load_urdf(robot)
     if ee_link is None:
         raise KinematicsError(f"{tree.source}: a URDF does not say which link is the end-effector: give it "
@@ -157,4 +179,4 @@ def export_chain(
         vkc.add_object(name, tree, pose=object_pose, q=object_q, prefix=prefix)
         link = (prefix or "") + attach
         vkc.attach(name, link, grasp=grasp, joint_type=joint_type, axis=axis)
-    return vkc, write_chain(vkc, out, map_path)
+    return vkc, write_chain(vkc, out, map_path, force)
