@@ -206,7 +206,7 @@ def test_revolute_without_limit(tmp_path):
 def test_bad_number(tmp_path):
     text = _urdf("""<link name="a"/><link name="b"/>
       <joint name="j" type="fixed"><parent link="a"/><child link="b"/><origin xyz="0 zero 0"/></joint>""")
-    with pytest.raises(UrdfError, match="bad.urdf: malformed URDF element"):
+    with pytest.raises(UrdfError, match="bad.urdf: <origin xyz=...> of joint .j. must be three finite numbers"):
         load_urdf(_write(tmp_path, text))
 
 

@@ -18,6 +18,7 @@ them back relative to the output file's directory.
 from __future__ import annotations
 
 import copy
+import math
 import os
 from collections.abc import Mapping
 from pathlib import Path
@@ -177,8 +178,61 @@ def _strict_xml(data: bytes, where: str):
     return root
 
 
+#: the most joints a URDF may have: PyBullet reports the state of at most 128 joints of one body
+#: (``getJointState`` fails past them); a tree has one link more than joints
+MAX_JOINTS = 128
+MAX_LINKS = MAX_JOINTS + 1
+
+
+def _check_counts(root, where: str) -> None:
+    """At most :data:`MAX_LINKS` links and :data:`MAX_JOINTS` joints (counted before anything is built)."""
+    for tag, cap in (("link", MAX_LINKS), ("joint", MAX_JOINTS)):
+        n = sum(1 for _ in root.iterchildren(tag))
+        if n > cap:
+            raise UrdfError(f"{where}: {n} <{tag}> elements, more than the cap of {cap}")
+
+
+def _numbers(text: str | None) -> list[float] | None:
+    try:
+        return None if text is None else [float(v) for v in text.split()]
+    except ValueError:
+        return None
+
+
+def _check_numbers(root, where: str) -> None:
+    """Every ``xyz`` / ``rpy`` three finite numbers; joint limits finite, velocity and effort >= 0,
+    lower <= upper (yourdfpy cuts a longer ``xyz`` to three and takes ``inf`` as a limit)."""
+    for el in root.iter("origin", "axis"):
+        for attr in ("xyz", "rpy"):
+            text = el.get(attr)
+            if text is None:
+                continue
+            values = _numbers(text)
+            if values is None or len(values) != 3 or not all(math.isfinite(v) for v in values):
+                owner = next((a for a in el.iterancestors("link", "joint")), None)
+                of = f" of {owner.tag} {owner.get('name')!r}" if owner is not None else ""
+                raise UrdfError(f"{where}: <{el.tag} {attr}=...>{of} must be three finite numbers")
+    for joint in root.iterchildren("joint"):
+        lim = joint.find("limit")
+        if lim is None:
+            continue
+        values = {}
+        for attr in ("lower", "upper", "velocity", "effort"):
+            text = lim.get(attr)
+            v = _numbers(text) if text is not None else [0.0]
+            if v is None or len(v) != 1 or not math.isfinite(v[0]):
+                raise UrdfError(f"{where}: joint {joint.get('name')!r}: <limit {attr}=...> must be one finite number")
+            values[attr] = v[0]
+        if values["velocity"] < 0 or values["effort"] < 0:
+            raise UrdfError(f"{where}: joint {joint.get('name')!r}: <limit> velocity and effort must be >= 0")
+        if "lower" in lim.attrib and "upper" in lim.attrib and values["lower"] > values["upper"]:
+            raise UrdfError(f"{where}: joint {joint.get('name')!r}: <limit> lower is above upper")
+
+
 def _check_elements(root, where: str) -> None:
     """Names, geometry children, joint types, parents and children that yourdfpy would not check."""
+    _check_counts(root, where)
+    _check_numbers(root, where)
     for i, el in enumerate(root.findall("link")):
         if not el.get("name"):
             raise UrdfError(f"{where}: <link> number {i} has no name")

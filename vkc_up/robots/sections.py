@@ -17,7 +17,15 @@ from vkc_up.kinematics import se3
 from vkc_up.kinematics.tree import KinematicTree
 from vkc_up.robots import schema
 from vkc_up.errors import RobotError, VkcError, brief
-from vkc_up.robots.model import BaseSpec, CollisionOverride, RateLimits, RobotDescription, Shape, ToolFrame
+from vkc_up.robots.model import (
+    DEFAULT_LIMITS,
+    BaseSpec,
+    CollisionOverride,
+    RateLimits,
+    RobotDescription,
+    Shape,
+    ToolFrame,
+)
 from vkc_up.robots.schema import Where
 from vkc_up.robots.srdf import Srdf, group_joints, parse_srdf, validate_srdf
 
@@ -178,10 +186,18 @@ def _ee_link(value: Any, tree: KinematicTree, group: tuple[str, ...], where: Whe
     return ee
 
 
+#: the farthest a tool frame may be from its link, m (a hand's tool point is centimetres away; reach and
+#: layout computations scale with it)
+MAX_TCP_OFFSET_M = 10.0
+
+
 def _tool(value: Any, where: Where) -> ToolFrame:
     m = schema.mapping(value, where, schema.TOOL_KEYS)
-    tcp = se3.xyz_rpy_to_matrix(schema.vector(m.get("xyz", (0, 0, 0)), where / "xyz"),
-                                schema.vector(m.get("rpy", (0, 0, 0)), where / "rpy"))
+    xyz = schema.vector(m.get("xyz", (0, 0, 0)), where / "xyz")
+    if float(np.linalg.norm(xyz)) > MAX_TCP_OFFSET_M:
+        raise (where / "xyz").error(f"the tool frame is {float(np.linalg.norm(xyz)):.3g} m from its link, "
+                                    f"more than the cap of {MAX_TCP_OFFSET_M:g} m")
+    tcp = se3.xyz_rpy_to_matrix(xyz, schema.vector(m.get("rpy", (0, 0, 0)), where / "rpy"))
     approach = schema.unit(m.get("approach", (1, 0, 0)), where / "approach")
     closing = schema.unit(m.get("closing", (0, 1, 0)), where / "closing")
     if abs(float(np.dot(approach, closing))) > 1e-6:
@@ -287,6 +303,16 @@ def _limits(value: Any, group: tuple[str, ...], where: Where) -> dict[str, RateL
     return out
 
 
+def _check_velocities(tree: KinematicTree, group: tuple[str, ...], limits, where: Where) -> None:
+    """Every group joint needs a velocity limit > 0 for timing: refused here, not at the first timed path."""
+    for name in group:
+        lim = limits.get(name) or limits.get(DEFAULT_LIMITS)
+        velocity = lim.velocity if lim is not None and lim.velocity is not None else tree.joints[name].velocity
+        if velocity is not None and not velocity > 0:
+            raise where.error(f"joint {name!r} of the group has velocity limit {velocity:g}; it must be > 0 "
+                              f"(the URDF's <limit velocity=...> or the file's limits)")
+
+
 def description(data: Mapping[str, Any], path: Path, where: Where) -> RobotDescription:
     """Build and check a description from a robot file's top-level mapping (keys already known)."""
     base_dir = path.resolve().parent
@@ -302,6 +328,7 @@ def description(data: Mapping[str, Any], path: Path, where: Where) -> RobotDescr
     limits = _limits(data.get("limits"), group, where / "limits")
     disabled = tuple((d.link1, d.link2, d.reason) for d in (srdf.disabled_collisions if srdf is not None else ()))
     name = schema.string(data.get("name", path.stem), where / "name")
+    _check_velocities(tree, group, limits, where)
     return RobotDescription(name=name, source=str(path), urdf=urdf, tree=tree, srdf=srdf, group=group, ee_link=ee,
                             tool=tool, base=base, home=home, held=held, configurations=configs,
                             collision=overrides, limits=limits, disabled_collisions=disabled,
