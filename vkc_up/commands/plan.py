@@ -134,6 +134,13 @@ def solve_pddl_within(text, planner: str, deadline, domain: str, time_build_s: f
     return replace(res, domain=domain, plan=text.names.plan_in_model_names(res.plan), stats=stats)
 
 
+def _read_task(args: argparse.Namespace, deadline):
+    """The task, read within the deadline (a task file's YAML parse and checks build fresh objects
+    only, so a timer may stop them: :meth:`~vkc_up.deadline.Deadline.interrupting`)."""
+    with deadline.interrupting("reading the task"):
+        return task_from_args(args)
+
+
 def _plan_task(args: argparse.Namespace, deadline):
     """``(task, result)``: the task built and solved, through PDDL text unless the planner needs UP."""
     import time
@@ -143,7 +150,7 @@ def _plan_task(args: argparse.Namespace, deadline):
         from vkc_up.domains import build_problem, get_task  # noqa: F401 - get_task: for task_from_args
 
         start = time.perf_counter()
-        task = task_from_args(args)
+        task = _read_task(args, deadline)
         problem = build_problem(task, args.domain)
         return task, solve_within(problem, args.planner, deadline, args.domain, time.perf_counter() - start)
     from vkc_up.domains import get_task  # noqa: F401 - for task_from_args
@@ -151,7 +158,7 @@ def _plan_task(args: argparse.Namespace, deadline):
     from vkc_up.domains.lifted_pddl import write_pddl
 
     start = time.perf_counter()
-    task = task_from_args(args)
+    task = _read_task(args, deadline)
     text = write_pddl(build_model(task, args.domain))
     return task, solve_pddl_within(text, args.planner, deadline, args.domain, time.perf_counter() - start)
 

@@ -698,12 +698,20 @@ class TaskSpec:
             raise TaskSpecError(f"{pre}task: the data is nested too deeply") from None
 
 
+#: the most entries a task's list may have (objects, places, obstacles, names): a scene the motion
+#: layer can hold has tens; the cap bounds the time spent building and checking a task
+MAX_LIST_ENTRIES = 1000
+
+
 def _list(d: Mapping[str, Any], key: str, where: str) -> list[Any]:
     value = d.get(key, [])
     if value is None:
         return []
     if not isinstance(value, list):
         raise _fail(f"{where}.{key}" if where else key, f"expected a list, got {type(value).__name__}")
+    if len(value) > MAX_LIST_ENTRIES:
+        raise _fail(f"{where}.{key}" if where else key,
+                    f"{len(value)} entries, more than the cap of {MAX_LIST_ENTRIES}")
     return value
 
 
