@@ -29,7 +29,8 @@ import subprocess
 import sys
 import threading
 import weakref
-from typing import Any
+from contextlib import contextmanager
+from typing import Any, Iterator
 
 #: ``PR_SET_PDEATHSIG`` of ``<linux/prctl.h>``.
 _PR_SET_PDEATHSIG = 1
@@ -54,13 +55,23 @@ def _raise_terminated(signum: int, _frame) -> None:
     raise Terminated(signum)
 
 
-def raise_on_termination() -> None:
-    """Make SIGTERM and SIGHUP raise :class:`Terminated` in the main thread (the CLI calls this once)."""
+@contextmanager
+def termination_raises() -> Iterator[None]:
+    """Within the block, SIGTERM and SIGHUP raise :class:`Terminated` in the main thread (where they
+    still have their default action); the previous handlers are restored after it (the CLI's
+    ``main`` runs in this, so a caller calling it in-process keeps its own handling afterwards)."""
     if threading.current_thread() is not threading.main_thread():
+        yield
         return
+    previous = {}
     for sig in (signal.SIGTERM, signal.SIGHUP):
         if signal.getsignal(sig) is signal.SIG_DFL:
-            signal.signal(sig, _raise_terminated)
+            previous[sig] = signal.signal(sig, _raise_terminated)
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 def _libc_prctl():

@@ -80,7 +80,7 @@ def _stderr_silenced():
 
 
 @contextmanager
-def _stdout_kept_for_json():
+def stdout_kept_for_json():
     """Keep file descriptor 1 for the one JSON document of ``--json``: for the duration, descriptor 1
     points at stderr (C libraries print there directly: PyBullet's ``b3Warning`` lines), and
     ``sys.stdout`` writes to the real standard output."""
@@ -107,7 +107,7 @@ def _stdout_kept_for_json():
 
 def _run(args) -> int:
     if getattr(args, "json", False):
-        with _stdout_kept_for_json():
+        with stdout_kept_for_json():
             return int(args.func(args) or 0)
     return int(args.func(args) or 0)
 
@@ -144,15 +144,15 @@ def _error_line(prog: str, message: str) -> str:
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     prog = "vkc-up"
-    from vkc_up.child_processes import Terminated, raise_on_termination
+    from vkc_up.child_processes import Terminated, termination_raises
 
-    raise_on_termination()
     try:
         args = build_parser(argv).parse_args(argv)
         prog = f"vkc-up {args.command}"
         if getattr(args, "uses_physics", False):
             import_physics_quietly()
-        return _run(args)
+        with termination_raises():
+            return _run(args)
     except VkcError as err:
         print(_error_line(prog, str(err)), file=sys.stderr)
         return 2
