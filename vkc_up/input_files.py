@@ -66,6 +66,12 @@ def _open(path: Path, what: str, error: type[VkcError]) -> int:
     except FileNotFoundError:
         raise error(f"{path}: no such {what} file (it does not exist)") from None
     except OSError as err:
+        try:  # a socket cannot be opened at all: name the kind of file rather than the errno
+            mode = os.stat(path).st_mode
+        except OSError:
+            mode = stat.S_IFREG
+        if not stat.S_ISREG(mode):
+            raise error(f"{path}: the {what} file is {_kind(mode)}, not a regular file") from None
         raise error(f"{path}: cannot read the {what} file: {err.strerror or type(err).__name__}") from None
 
 

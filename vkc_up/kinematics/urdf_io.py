@@ -62,9 +62,9 @@ def _resolve_mesh(filename: str, base_dir: str | None, package_dirs: Mapping[str
         if base_dir is None:
             raise UrdfError(f"{where}: relative mesh file {filename!r} in a URDF string with no directory")
         p = Path(base_dir) / p
-    if not p.is_file():
+    if not p.is_file() and not os.path.lexists(p):
         raise UrdfError(f"{where}: mesh file {filename!r} does not exist (looked at {p})")
-    _check_mesh(p, where)
+    _check_mesh(p, where)  # there: a regular file within the cap (a FIFO, a device, a folder are named)
     return str(p.resolve())
 
 

@@ -127,4 +127,7 @@ def resolve_urdf_reference(ref: str, base_dir: str | os.PathLike | None) -> tupl
     for c in tried:
         if c.is_file():
             return c.resolve(), tried
+    for c in tried:  # there but not a regular file (a FIFO, a device): the reader names what it is
+        if os.path.lexists(c):
+            return c, tried
     return (tried[0] if tried else Path(ref)), tried

@@ -83,6 +83,8 @@ def robot_file(path_or_name: str | os.PathLike) -> Path:
     p = Path(text).expanduser()
     if p.is_file():
         return p
+    if os.path.lexists(p):  # there, but a FIFO, a device, a folder or a dangling link: say which
+        input_files.check_regular_file(p, "robot", input_files.MAX_ROBOT_FILE_BYTES, RobotError)
     raise RobotError(f"robot {brief(text)} is neither a robot file nor a shipped robot "
                      f"(shipped: {', '.join(shipped_robots())})")
 

@@ -7,6 +7,7 @@ order in which each needs the previous ones (tree, SRDF, group, EE, base, postur
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -52,7 +53,7 @@ def urdf_tree(ref: str, base_dir: Path, where: Where) -> tuple[KinematicTree, Pa
 
             return robot_model(ref[len(BUILTIN_PREFIX):]), None
         path, tried = resolve_urdf_reference(ref, base_dir)
-        if not path.is_file():
+        if not os.path.lexists(path):  # a special file is there: the reader names what it is
             raise _not_found("URDF", ref, tried, where)
         return load_urdf(path), path
     except RobotError:
@@ -79,7 +80,7 @@ def load_srdf(ref: Any, base_dir: Path, tree: KinematicTree, where: Where) -> Sr
     from vkc_up.kinematics.urdf_source import resolve_urdf_reference
 
     path, tried = resolve_urdf_reference(schema.string(ref, where), base_dir)
-    if not path.is_file():
+    if not os.path.lexists(path):  # a special file is there: the reader names what it is
         raise _not_found("SRDF", ref, tried, where)
     srdf = parse_srdf(path)
     validate_srdf(srdf, tree)
