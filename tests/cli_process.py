@@ -33,6 +33,22 @@ def start(args: list[str], tmpdir: Path, cwd: Path, *, memory_limit_bytes: int |
                             stdout=stdout, stderr=subprocess.PIPE, text=True, preexec_fn=limit)
 
 
+def wait_for_handlers(proc: subprocess.Popen, timeout_s: float = 30.0) -> None:
+    """Wait until ``vkc-up`` has installed its SIGTERM handler (``SigCgt`` in ``/proc/PID/status``):
+    before that, Python's start-up is running and the signal has its default action."""
+    bit = 1 << (signal.SIGTERM - 1)
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end and proc.poll() is None:
+        try:
+            with open(f"/proc/{proc.pid}/status") as fh:
+                caught = next(int(ln.split()[1], 16) for ln in fh if ln.startswith("SigCgt:"))
+        except (OSError, StopIteration):
+            return
+        if caught & bit:
+            return
+        time.sleep(0.005)
+
+
 def processes_of(tmpdir: Path) -> dict[int, str]:
     """``{pid: command line}`` of every live process whose environment names ``tmpdir`` as TMPDIR."""
     marker = f"TMPDIR={tmpdir}".encode()

@@ -147,11 +147,11 @@ def main(argv: list[str] | None = None) -> int:
     from vkc_up.child_processes import Terminated, termination_raises
 
     try:
-        args = build_parser(argv).parse_args(argv)
-        prog = f"vkc-up {args.command}"
-        if getattr(args, "uses_physics", False):
-            import_physics_quietly()
         with termination_raises():
+            args = build_parser(argv).parse_args(argv)
+            prog = f"vkc-up {args.command}"
+            if getattr(args, "uses_physics", False):
+                import_physics_quietly()
             return _run(args)
     except VkcError as err:
         print(_error_line(prog, str(err)), file=sys.stderr)

@@ -229,11 +229,12 @@ class SignalCase:
 
 @st.composite
 def signal_case(draw) -> SignalCase:
-    """A run signalled at a random moment: from just after start-up (``vkc-up`` is imported: before it,
-    Python's own start-up handles the signal) to well into the search or the writing."""
+    """A run signalled at a random moment after ``vkc-up`` has installed its handlers (before that,
+    Python's own start-up gives the signal its default action), up to well into the search or the
+    writing of outputs."""
     command = draw(st.sampled_from(sorted(SIGNAL_COMMANDS)))
     sig = draw(st.sampled_from([signal.SIGTERM, signal.SIGINT, signal.SIGHUP]))
-    return SignalCase(command, int(sig), draw(st.floats(0.3, 5.0)))
+    return SignalCase(command, int(sig), draw(st.floats(0.0, 5.0)))
 
 
 def _demo_outputs(folder: Path) -> dict[str, bytes]:
@@ -253,7 +254,7 @@ def _check_one_run(folder: Path, before: dict[str, bytes]) -> None:
 
 def run_signal_case(box: Sandbox, case: SignalCase) -> None:
     """Start the run as a real process, signal it after ``delay_s``, check what it left."""
-    from cli_process import kill_all, processes_of, start, temp_left, wait_gone
+    from cli_process import kill_all, processes_of, start, temp_left, wait_for_handlers, wait_gone
 
     work = box.reset()
     tmpdir = box.root / f"sigtmp-{time.monotonic_ns()}"
@@ -269,6 +270,7 @@ def run_signal_case(box: Sandbox, case: SignalCase) -> None:
         case.argv += ["--seed", "1"]
     proc = start(case.argv, tmpdir, work, stdout=None)
     try:
+        wait_for_handlers(proc)
         time.sleep(case.delay_s)
         if proc.poll() is None:
             proc.send_signal(case.signal_number)
