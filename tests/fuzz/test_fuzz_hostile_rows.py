@@ -214,3 +214,22 @@ def test_robot_check_json_is_one_document(tmp_path):
                            "--out", str(tmp_path)], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     assert json.loads(done.stdout)["robot"] == "husky_ur5e"
+
+
+def test_a_mesh_in_a_folder_whose_name_is_not_utf8_is_one_line(box):
+    folder = os.path.join(os.fsencode(box.work), b"caf\xe9")
+    os.mkdir(folder)
+    text = (URDF_DIR / "drawer.urdf").read_text()
+    start = text.index("<collision>")
+    g0, g1 = text.index("<geometry>", start), text.index("</geometry>", start)
+    with open(os.path.join(folder, b"obj.urdf"), "w") as fh:
+        fh.write(text[:g0] + '<geometry><mesh filename="m.stl"/>' + text[g1:])
+    with open(os.path.join(folder, b"m.stl"), "w") as fh:
+        fh.write("solid t\nendsolid t\n")
+    # a real process: the in-process sandbox's checks take stderr as UTF-8, which this path is not
+    done = subprocess.run([sys.executable, "-m", "vkc_up.cli", "chain", "--robot", "husky_ur5e", "--object",
+                           os.path.join(folder, b"obj.urdf"), "--attach", "drawer_base_link", "--out", "v.urdf"],
+                          cwd=box.work, capture_output=True, timeout=300)
+    err = done.stderr.decode("utf-8", errors="replace")
+    assert done.returncode == 2 and len(err.strip().splitlines()) == 1, err
+    assert "is not UTF-8" in err and not (box.work / "v.urdf").exists()

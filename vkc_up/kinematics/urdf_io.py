@@ -74,6 +74,11 @@ def _check_mesh(path: Path, where: str) -> None:
         input_files.check_regular_file(path, "mesh", input_files.MAX_MESH_BYTES, UrdfError)
     except UrdfError as err:
         raise UrdfError(f"{where}: {err}") from None
+    try:  # a URDF written from this tree (a chain, PyBullet's copy) is UTF-8 XML naming the mesh
+        str(path.resolve()).encode("utf-8")
+    except UnicodeEncodeError:
+        raise UrdfError(f"{where}: the mesh's path {ascii(str(path))} is not UTF-8, so no URDF can name it "
+                        f"(rename the folder)") from None
 
 
 def _check_link(link, where: str) -> None:
