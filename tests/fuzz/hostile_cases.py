@@ -44,12 +44,16 @@ MEMORY_HEADROOM = 256 << 20
 
 @dataclass
 class FileCase:
-    """A special or huge file in one input role."""
+    """A special or huge file in one input role (a special file is reached through ``hops`` symbolic
+    links from a folder ``depth`` levels down, named by an absolute path or not)."""
 
     family: str
     role: str
     kind: str
     size: int = 0
+    hops: int = 0
+    depth: int = 0
+    absolute: bool = False
     argv: list[str] = field(default_factory=list)
     out: str | list[str] | None = None
 
@@ -96,8 +100,19 @@ _KIND_WORDS = {"fifo": "FIFO", "dev_zero": "device", "dev_urandom": "device", "d
                "folder": "folder", "socket": "socket", "dangling": ""}
 
 
-def _make_special(box: Sandbox, kind: str, name: str) -> contextlib.AbstractContextManager:
-    path = box.work / name
+def _make_special(box: Sandbox, case: FileCase, name: str) -> contextlib.AbstractContextManager:
+    """The special file of ``case``, reached from ``name`` through its chain of links."""
+    kind = case.kind
+    folder = box.work.joinpath(*[f"d{i}" for i in range(case.depth)])
+    folder.mkdir(parents=True, exist_ok=True)
+    link = box.work / name
+    path = link if case.hops == 0 and case.depth == 0 else folder / f"real_{name}"
+    for hop in range(case.hops):
+        target = folder / f"hop{hop}_{name}"
+        os.symlink(target if case.absolute else os.path.relpath(target, link.parent), link)
+        link = target
+    if link != path:
+        os.symlink(path if case.absolute else os.path.relpath(path, link.parent), link)
     if kind == "fifo":
         os.mkfifo(path)
     elif kind.startswith("dev_"):
@@ -116,7 +131,8 @@ def _make_special(box: Sandbox, kind: str, name: str) -> contextlib.AbstractCont
 @st.composite
 def special_case(draw) -> FileCase:
     role, kind = draw(st.sampled_from(ROLES)), draw(st.sampled_from(SPECIAL_KINDS))
-    return FileCase("special", role, kind)
+    return FileCase("special", role, kind, hops=draw(st.integers(0, 6)), depth=draw(st.integers(0, 4)),
+                    absolute=draw(st.booleans()))
 
 
 # --------------------------------------------------------------------------------- huge inputs
@@ -187,7 +203,7 @@ def run_file_case(box: Sandbox, case: FileCase):
     argv, out = _argv_for(case.role, name)
     keep = contextlib.nullcontext()
     if case.family == "special":
-        keep = _make_special(box, case.kind, name)
+        keep = _make_special(box, case, name)
     else:
         argv = _make_huge(box, case, name)
     case.argv, case.out = argv, out
