@@ -26,6 +26,9 @@ def start(args: list[str], tmpdir: Path, cwd: Path, *, memory_limit_bytes: int |
     def limit() -> None:
         import resource
 
+        # a command started in the background by a shell inherits SIGINT ignored; a user's terminal
+        # run gets Python's Ctrl-C handling, so the child starts with the default action
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
         if memory_limit_bytes is not None:
             resource.setrlimit(resource.RLIMIT_AS, (memory_limit_bytes, memory_limit_bytes))
 
