@@ -152,7 +152,9 @@ def huge_case(draw) -> FileCase:
         return FileCase("huge", "urdf", kind, draw(st.integers(130, 20_000)))
     if kind == "samples":
         return FileCase("huge", "robot", kind, draw(st.integers(200_001, 10**15)))
-    return FileCase("huge", "task", kind, draw(st.integers(1001, 2500)))
+    from vkc_up.scene.spec import MAX_OBSTACLES
+
+    return FileCase("huge", "task", kind, draw(st.integers(MAX_OBSTACLES + 1, 2 * MAX_OBSTACLES + 500)))
 
 
 def _make_huge(box: Sandbox, case: FileCase, name: str) -> list[str]:

@@ -158,7 +158,7 @@ def test_a_task_with_ten_thousand_obstacles_is_bounded(box):
     d["obstacles"] = [dict(d["obstacles"][0], name=f"ob{i}") for i in range(10_000)]
     o = box.run(["plan", "--task", _task(box, d), "--timeout", "3"])
     check_invariants(o, bad=True, timeout_s=3)
-    assert "time limit" in o.stderr or "more than the cap of 1000" in o.stderr
+    assert "time limit" in o.stderr or "more than the cap of" in o.stderr
 
 
 # --------------------------------------------------------------------- row 11: late validation

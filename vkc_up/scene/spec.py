@@ -49,6 +49,8 @@ RESERVED_NAMES = frozenset({"vkc", "start", "base_start", "object", "either"})
 MAX_OBJECTS = 256
 #: the most places a task may have (the grounded actions grow with objects times places).
 MAX_PLACES = 4 * MAX_OBJECTS
+#: the most obstacles a task may have (each is a body in every motion world and collision check).
+MAX_OBSTACLES = MAX_PLACES
 #: the longest name a spec may give an object, place, state, obstacle or configuration.
 MAX_NAME = 100
 #: text YAML 1.1 leaves a string although it reads as a number (``1e-3``: no dot).
@@ -513,6 +515,9 @@ class TaskSpec:
         if len(self.places) > MAX_PLACES:
             raise TaskSpecError(f"{self._label()}: {len(self.places)} places; at most {MAX_PLACES} are "
                                 f"supported")
+        if len(self.obstacles) > MAX_OBSTACLES:
+            raise TaskSpecError(f"{self._label()}: {len(self.obstacles)} obstacles; at most {MAX_OBSTACLES} "
+                                f"are supported")
         claim = _NameClaims(self._label())
         self._validate_places(claim)
         for i, o in enumerate(self.objects):
@@ -698,9 +703,10 @@ class TaskSpec:
             raise TaskSpecError(f"{pre}task: the data is nested too deeply") from None
 
 
-#: the most entries a task's list may have (objects, places, obstacles, names): a scene the motion
-#: layer can hold has tens; the cap bounds the time spent building and checking a task
-MAX_LIST_ENTRIES = 1000
+#: the most entries any list of a task file may have, checked before its entries are built (the
+#: per-kind caps, :data:`MAX_PLACES` and the like, are checked after): bounds the time spent on a file
+#: listing thousands of entries
+MAX_LIST_ENTRIES = 2 * MAX_PLACES
 
 
 def _list(d: Mapping[str, Any], key: str, where: str) -> list[Any]:
