@@ -50,6 +50,7 @@ def test_a_failed_run_removes_its_staging_folder_and_nothing_else(tmp_path):
 
 def test_staging_folders_are_hidden_and_distinct(tmp_path):
     a, b = RunFolder(tmp_path), RunFolder(tmp_path)
+    a.open(), b.open()
     assert a.stage != b.stage and a.stage.name.startswith(STAGE_PREFIX)
     a.discard()
     b.discard()

@@ -55,7 +55,11 @@ class RunFolder:
         self.out = Path(out)
         self.run_id = new_run_id()
         self.stage = self.out / f"{STAGE_PREFIX}{self.run_id}"
+
+    def open(self) -> Path:
+        """Create the staging folder; returns it."""
         self.stage.mkdir(mode=0o777)
+        return self.stage
 
     def final(self, path: str | os.PathLike) -> Path:
         """Where the staged file ``path`` will be once committed."""
@@ -119,7 +123,8 @@ def _signals_held() -> Iterator[None]:
 def staged_run(out: str | os.PathLike) -> Iterator[RunFolder]:
     """A :class:`RunFolder` for the block: committed when the block ends, discarded if it raises."""
     folder = RunFolder(out)
-    try:
+    try:  # created inside: a signal just after the folder is made still removes it
+        folder.open()
         yield folder
     except BaseException:
         folder.discard()
