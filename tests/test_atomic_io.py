@@ -38,3 +38,15 @@ def test_a_failed_file_of_a_set_moves_none_of_them(tmp_path):
     with pytest.raises(TypeError):
         write_files_atomic(tmp_path, files)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_folder_written_onto_a_dangling_link_names_the_link(tmp_path):
+    """Issue 24 row 12: the error named a temporary folder beside the link's target."""
+    from vkc_up.atomic_io import write_folder_atomic
+
+    link = tmp_path / "out"
+    link.symlink_to(tmp_path / "nowhere" / "x")
+    with pytest.raises(FileNotFoundError) as err:
+        write_folder_atomic(link, {"a.txt": "a"})
+    assert err.value.filename == str(link)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]

@@ -100,6 +100,7 @@ def write_folder_atomic(out_dir: str | os.PathLike, files: Mapping[str, str],
 
     Raises:
         NotADirectoryError: ``out_dir`` exists and is not a folder.
+        FileNotFoundError: ``out_dir`` is a symbolic link to nothing.
         OSError: the folder or a file cannot be written (nothing is left behind).
     """
     import shutil
@@ -109,6 +110,8 @@ def write_folder_atomic(out_dir: str | os.PathLike, files: Mapping[str, str],
         return write_files_atomic(out, files, newline=newline)
     if out.exists():
         raise NotADirectoryError(20, "exists and is not a directory", str(out))
+    if out.is_symlink():  # dangling: the folder would be made where the link points, errors naming temporaries
+        raise FileNotFoundError(2, "a symbolic link to a folder that does not exist", str(out))
     parent = out.resolve().parent
     parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=parent))
