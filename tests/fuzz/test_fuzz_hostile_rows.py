@@ -233,3 +233,11 @@ def test_a_mesh_in_a_folder_whose_name_is_not_utf8_is_one_line(box):
     err = done.stderr.decode("utf-8", errors="replace")
     assert done.returncode == 2 and len(err.strip().splitlines()) == 1, err
     assert "is not UTF-8" in err and not (box.work / "v.urdf").exists()
+
+
+def test_robot_check_prints_no_pybullet_banner(tmp_path):
+    """Row 12: PyBullet's "pybullet build time" banner, printed from C, preceded robot check's output."""
+    done = subprocess.run([sys.executable, "-m", "vkc_up.cli", "robot", "check", "husky_ur5e", "--out", str(tmp_path)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert "build time" not in done.stderr

@@ -141,4 +141,4 @@ def register(subparsers) -> None:
     c.add_argument("--samples", type=positive_int, default=20000, help="reach model samples (default 20000)")
     c.add_argument("--seed", type=int, default=0, help="reach model seed (default 0)")
     c.add_argument("--json", action="store_true", help="print a JSON summary instead of text")
-    c.set_defaults(func=_check)
+    c.set_defaults(func=_check, uses_physics=True)  # renders with PyBullet: its banner silenced
