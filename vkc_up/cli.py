@@ -4,7 +4,9 @@ Each sub-command lives in its own module under :mod:`vkc_up.commands` and expose
 ``register(subparsers)``, which adds its parser and sets ``func`` to a callable taking the parsed
 arguments and returning an exit code. Exit status 0 means done, 1 "not solved / an action failed",
 2 bad input or an output that cannot be written (one line on stderr: errors derived from
-:class:`vkc_up.errors.VkcError` and operating-system errors such as a full disk), 130 interrupted.
+:class:`vkc_up.errors.VkcError` and operating-system errors such as a full disk), 130 interrupted
+(Ctrl-C), 128 + N ended by signal N (SIGTERM, SIGHUP: raised as an interruption, so the same cleanup
+runs: temporary folders removed, child processes ended).
 Nothing else is caught, so genuine bugs still show a traceback.
 """
 
@@ -77,6 +79,39 @@ def _stderr_silenced():
         os.close(saved)
 
 
+@contextmanager
+def stdout_kept_for_json():
+    """Keep file descriptor 1 for the one JSON document of ``--json``: for the duration, descriptor 1
+    points at stderr (C libraries print there directly: PyBullet's ``b3Warning`` lines), and
+    ``sys.stdout`` writes to the real standard output."""
+    try:
+        writes_fd_1 = sys.stdout.fileno() == 1
+    except (AttributeError, ValueError, OSError):  # io.UnsupportedOperation: a caller captures stdout
+        writes_fd_1 = False
+    if not writes_fd_1:  # C-level prints do not reach this stdout anyway
+        yield
+        return
+    sys.stdout.flush()
+    saved = os.dup(1)
+    real, json_out = sys.stdout, open(saved, "w", encoding="utf-8", closefd=False)
+    os.dup2(2, 1)
+    sys.stdout = json_out
+    try:
+        yield
+    finally:
+        json_out.flush()
+        sys.stdout = real
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def _run(args) -> int:
+    if getattr(args, "json", False):
+        with stdout_kept_for_json():
+            return int(args.func(args) or 0)
+    return int(args.func(args) or 0)
+
+
 def import_physics_quietly() -> None:
     """Import PyBullet once without its "pybullet build time" banner, which it prints from C on
     stderr and which would otherwise precede a command's one-line error or its progress lines."""
@@ -109,18 +144,24 @@ def _error_line(prog: str, message: str) -> str:
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     prog = "vkc-up"
+    from vkc_up.child_processes import Terminated, termination_raises
+
     try:
-        args = build_parser(argv).parse_args(argv)
-        prog = f"vkc-up {args.command}"
-        if getattr(args, "uses_physics", False):
-            import_physics_quietly()
-        return int(args.func(args) or 0)
+        with termination_raises():
+            args = build_parser(argv).parse_args(argv)
+            prog = f"vkc-up {args.command}"
+            if getattr(args, "uses_physics", False):
+                import_physics_quietly()
+            return _run(args)
     except VkcError as err:
         print(_error_line(prog, str(err)), file=sys.stderr)
         return 2
     except OSError as err:
         print(_error_line(prog, _os_error_line(err)), file=sys.stderr)
         return 2
+    except Terminated as stop:
+        print(f"{prog}: terminated ({stop})", file=sys.stderr)
+        return 128 + stop.signal_number
     except KeyboardInterrupt:
         print(f"{prog}: interrupted", file=sys.stderr)
         return 130

@@ -302,7 +302,7 @@ def spec_case(draw) -> Case:
     if kind == "none":
         label, expect, mutation = "good", (0,), "none"
         if draw(st.booleans()):  # a fresh generated task: many distinct valid specs to draw from
-            from vkc_up.domains import get_task
+            from vkc_up.scene.generators import get_task
 
             task = get_task("rearrange", objects=draw(st.integers(1, 4)), seed=draw(st.integers(0, 10 ** 4)))
             name, data = task.name, task.to_dict()
@@ -608,7 +608,7 @@ CLI_JUNK = {"--objects": ["0", "-1", "x", "nan", "1.5"], "--seed": ["-5", "x", "
 
 @lru_cache(maxsize=None)
 def _task_spec_text() -> str:
-    from vkc_up.domains import get_task
+    from vkc_up.scene.generators import get_task
 
     return _dump(get_task("rearrange", objects=2, seed=1).to_dict())
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import argparse
 
-from vkc_up.commands._common import emit_json, positive_float, positive_int, seed_int
+from vkc_up.commands._common import emit_json, positive_int, seed_int, timeout_seconds
 
 #: The one-line help ``vkc-up --help`` lists (read without calling :func:`register`).
 HELP = "plan a task (rearrange, drawer, door, arena or a YAML spec)"
@@ -116,6 +116,13 @@ def solve_pddl_within(text, planner: str, deadline, domain: str, time_build_s: f
     return solve_pddl(text, domain, planner, timeout_s, time_build_s)
 
 
+def _read_task(args: argparse.Namespace, deadline):
+    """The task, read within the deadline (a task file's YAML parse and checks build fresh objects
+    only, so a timer may stop them: :meth:`~vkc_up.deadline.Deadline.interrupting`)."""
+    with deadline.interrupting("reading the task"):
+        return task_from_args(args)
+
+
 def _plan_task(args: argparse.Namespace, deadline):
     """``(task, result)``: the task built and solved, through PDDL text unless the planner needs UP."""
     import time
@@ -128,14 +135,14 @@ def _plan_task(args: argparse.Namespace, deadline):
         from vkc_up.scene.generators import get_task
 
         start = time.perf_counter()
-        task = task_from_args(args)
+        task = _read_task(args, deadline)
         problem = build_problem(task, args.domain)
         return task, solve_within(problem, args.planner, deadline, args.domain, time.perf_counter() - start)
     from vkc_up.scene.generators import get_task  # noqa: F401 - for task_from_args
     from vkc_up.tasks import task_pddl
 
     start = time.perf_counter()
-    task = task_from_args(args)
+    task = _read_task(args, deadline)
     text = task_pddl(task, args.domain)
     return task, solve_pddl_within(text, args.planner, deadline, args.domain, time.perf_counter() - start)
 
@@ -165,7 +172,7 @@ def register(subparsers) -> None:
                "2 bad input.")
     add_task_arguments(p)
     p.add_argument("--planner", default=DEFAULT_PLANNER, help=f"planner (default {DEFAULT_PLANNER})")
-    p.add_argument("--timeout", type=positive_float, default=None, metavar="SEC",
+    p.add_argument("--timeout", type=timeout_seconds, default=None, metavar="SEC",
                    help="time budget of the whole call in seconds: building, grounding and search (default: none)")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.set_defaults(func=run)

@@ -207,4 +207,4 @@ def register(subparsers) -> None:
     c.add_argument("--seed", type=int, default=0, help="reach model seed (default 0)")
     c.add_argument("--json", action="store_true", help="print a JSON summary instead of text")
     c.add_argument("--verbose", action="store_true", help="list every disabled collision pair")
-    c.set_defaults(func=_check, uses_physics=True)
+    c.set_defaults(func=_check, uses_physics=True)  # renders with PyBullet: its banner silenced

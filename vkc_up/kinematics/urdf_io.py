@@ -18,12 +18,14 @@ see :mod:`vkc_up.kinematics.tree`) and are written back on export; ``<transmissi
 from __future__ import annotations
 
 import copy
+import math
 import os
 from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
 
+from vkc_up import input_files
 from vkc_up.errors import UrdfError
 from vkc_up.kinematics.tree import Joint, KinematicTree, Mimic
 from vkc_up.kinematics.urdf_source import normalize_xml_declaration, package_candidates
@@ -35,12 +37,7 @@ def _read_source(path_or_string: str | os.PathLike) -> tuple[bytes, str, str | N
         isinstance(path_or_string, str) and not path_or_string.lstrip().startswith("<")
     ):
         path = Path(path_or_string)
-        if not path.is_file():
-            raise UrdfError(f"{path}: URDF file does not exist")
-        try:
-            data = path.read_bytes()
-        except OSError as err:
-            raise UrdfError(f"{path}: cannot read URDF file: {err}") from None
+        data = input_files.read_bytes(path, "URDF", input_files.MAX_URDF_BYTES, UrdfError)
         return data, str(path), str(path.resolve().parent)
     if isinstance(path_or_string, bytes):
         return path_or_string, "<urdf string>", None
@@ -57,6 +54,7 @@ def _resolve_mesh(filename: str, base_dir: str | None, package_dirs: Mapping[str
         pkg, _, rest = name[len("package://") :].partition("/")
         for c in package_candidates(pkg, rest, base_dir, package_dirs):
             if c.is_file():
+                _check_mesh(c, where)
                 return str(c.resolve())
         raise UrdfError(f"{where}: mesh file {filename!r} not found (package {pkg!r} not located)")
     p = Path(name)
@@ -64,9 +62,23 @@ def _resolve_mesh(filename: str, base_dir: str | None, package_dirs: Mapping[str
         if base_dir is None:
             raise UrdfError(f"{where}: relative mesh file {filename!r} in a URDF string with no directory")
         p = Path(base_dir) / p
-    if not p.is_file():
+    if not p.is_file() and not os.path.lexists(p):
         raise UrdfError(f"{where}: mesh file {filename!r} does not exist (looked at {p})")
+    _check_mesh(p, where)  # there: a regular file within the cap (a FIFO, a device, a folder are named)
     return str(p.resolve())
+
+
+def _check_mesh(path: Path, where: str) -> None:
+    """A mesh PyBullet will read itself: a regular file within the mesh cap (the message names the URDF)."""
+    try:
+        input_files.check_regular_file(path, "mesh", input_files.MAX_MESH_BYTES, UrdfError)
+    except UrdfError as err:
+        raise UrdfError(f"{where}: {err}") from None
+    try:  # a URDF written from this tree (a chain, PyBullet's copy) is UTF-8 XML naming the mesh
+        str(path.resolve()).encode("utf-8")
+    except UnicodeEncodeError:
+        raise UrdfError(f"{where}: the mesh's path {ascii(str(path))} is not UTF-8, so no URDF can name it "
+                        f"(rename the folder)") from None
 
 
 def _check_link(link, where: str) -> None:
@@ -186,8 +198,61 @@ def _strict_xml(data: bytes, where: str):
     return root
 
 
+#: the most joints a URDF may have: PyBullet reports the state of at most 128 joints of one body
+#: (``getJointState`` fails past them); a tree has one link more than joints
+MAX_JOINTS = 128
+MAX_LINKS = MAX_JOINTS + 1
+
+
+def _check_counts(root, where: str) -> None:
+    """At most :data:`MAX_LINKS` links and :data:`MAX_JOINTS` joints (counted before anything is built)."""
+    for tag, cap in (("link", MAX_LINKS), ("joint", MAX_JOINTS)):
+        n = sum(1 for _ in root.iterchildren(tag))
+        if n > cap:
+            raise UrdfError(f"{where}: {n} <{tag}> elements, more than the cap of {cap}")
+
+
+def _numbers(text: str | None) -> list[float] | None:
+    try:
+        return None if text is None else [float(v) for v in text.split()]
+    except ValueError:
+        return None
+
+
+def _check_numbers(root, where: str) -> None:
+    """Every ``xyz`` / ``rpy`` three finite numbers; joint limits finite, velocity and effort >= 0,
+    lower <= upper (yourdfpy cuts a longer ``xyz`` to three and takes ``inf`` as a limit)."""
+    for el in root.iter("origin", "axis"):
+        for attr in ("xyz", "rpy"):
+            text = el.get(attr)
+            if text is None:
+                continue
+            values = _numbers(text)
+            if values is None or len(values) != 3 or not all(math.isfinite(v) for v in values):
+                owner = next((a for a in el.iterancestors("link", "joint")), None)
+                of = f" of {owner.tag} {owner.get('name')!r}" if owner is not None else ""
+                raise UrdfError(f"{where}: <{el.tag} {attr}=...>{of} must be three finite numbers")
+    for joint in root.iterchildren("joint"):
+        lim = joint.find("limit")
+        if lim is None:
+            continue
+        values = {}
+        for attr in ("lower", "upper", "velocity", "effort"):
+            text = lim.get(attr)
+            v = _numbers(text) if text is not None else [0.0]
+            if v is None or len(v) != 1 or not math.isfinite(v[0]):
+                raise UrdfError(f"{where}: joint {joint.get('name')!r}: <limit {attr}=...> must be one finite number")
+            values[attr] = v[0]
+        if values["velocity"] < 0 or values["effort"] < 0:
+            raise UrdfError(f"{where}: joint {joint.get('name')!r}: <limit> velocity and effort must be >= 0")
+        if "lower" in lim.attrib and "upper" in lim.attrib and values["lower"] > values["upper"]:
+            raise UrdfError(f"{where}: joint {joint.get('name')!r}: <limit> lower is above upper")
+
+
 def _check_elements(root, where: str) -> None:
     """Names, geometry children, joint types, parents and children that yourdfpy would not check."""
+    _check_counts(root, where)
+    _check_numbers(root, where)
     for i, el in enumerate(root.findall("link")):
         if not el.get("name"):
             raise UrdfError(f"{where}: <link> number {i} has no name")
