@@ -17,7 +17,7 @@ import importlib
 import os
 import pkgutil
 import sys
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 
 from vkc_up.errors import VkcError, brief
 
@@ -99,10 +99,14 @@ def stdout_kept_for_json():
     try:
         yield
     finally:
-        json_out.flush()
-        sys.stdout = real
-        os.dup2(saved, 1)
-        os.close(saved)
+        sys.stdout = real  # first: a failed flush below must not leave sys.stdout on the saved descriptor
+        try:
+            json_out.flush()  # ENOSPC on a full device surfaces here, as main's one-line OSError
+        finally:
+            with suppress(OSError):  # what a failed flush left buffered is dropped, not retried at exit
+                json_out.close()
+            os.dup2(saved, 1)
+            os.close(saved)
 
 
 def _run(args) -> int:
