@@ -105,7 +105,14 @@ def _urdf_variant(box: Sandbox, pattern: str, repl: str, name: str) -> str:
 
 
 def test_infinite_joint_limits_are_refused_at_load(box):
+    # half-bounded: no joint type allows it (a revolute joint on (-inf, inf) is read as continuous)
     urdf = _urdf_variant(box, r'upper="[^"]*"', 'upper="inf"', "inf.urdf")
+    _bad(box, ["chain", "--robot", urdf, "--ee", "ur_arm_ee_link", "--out", "v.urdf"], out=["v.urdf", "v.json"],
+         needle="needs finite limits")
+
+
+def test_infinite_velocity_limit_is_refused_at_load(box):
+    urdf = _urdf_variant(box, r'velocity="[^"]*"', 'velocity="inf"', "vinf.urdf")
     _bad(box, ["chain", "--robot", urdf, "--ee", "ur_arm_ee_link", "--out", "v.urdf"], out=["v.urdf", "v.json"],
          needle="must be one finite number")
 

@@ -220,8 +220,8 @@ def _numbers(text: str | None) -> list[float] | None:
 
 
 def _check_numbers(root, where: str) -> None:
-    """Every ``xyz`` / ``rpy`` three finite numbers; joint limits finite, velocity and effort >= 0,
-    lower <= upper (yourdfpy cuts a longer ``xyz`` to three and takes ``inf`` as a limit)."""
+    """Every ``xyz`` / ``rpy`` three finite numbers; velocity and effort finite and >= 0, position
+    limits numbers (infinite ones are judged by joint type later), lower <= upper (yourdfpy cuts a longer ``xyz`` to three and takes ``inf`` as a limit)."""
     for el in root.iter("origin", "axis"):
         for attr in ("xyz", "rpy"):
             text = el.get(attr)
@@ -240,7 +240,10 @@ def _check_numbers(root, where: str) -> None:
         for attr in ("lower", "upper", "velocity", "effort"):
             text = lim.get(attr)
             v = _numbers(text) if text is not None else [0.0]
-            if v is None or len(v) != 1 or not math.isfinite(v[0]):
+            # an infinite position limit is left to the joint-type rule (_joint_from: a revolute joint
+            # on (-inf, inf) is continuous, other unbounded limits are refused there, naming the type)
+            finite = math.isfinite if attr in ("velocity", "effort") else (lambda x: not math.isnan(x))
+            if v is None or len(v) != 1 or not finite(v[0]):
                 raise UrdfError(f"{where}: joint {joint.get('name')!r}: <limit {attr}=...> must be one finite number")
             values[attr] = v[0]
         if values["velocity"] < 0 or values["effort"] < 0:
