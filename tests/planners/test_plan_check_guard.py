@@ -107,7 +107,7 @@ def test_vkc_up_plan_exits_1_with_status_error_naming_the_step(planner, fd_drops
     assert text_code == 1 and ": error" in out.splitlines()[0] and "plan step 1 (place-vkc" in out
 
 
-UP_STEP_FAILS = r"Preconditions \[.*\] of 1-th action instance place-vkc\(ball_\w+, table_\w+, vkc\)"
+UP_STEP_FAILS = r"step 1 \(place-vkc ball_\w+ table_\w+ vkc\): precondition carry\(ball_\w+, vkc\) does not hold"
 
 
 @pytest.mark.parametrize("planner", ["fd", "bfws", "iws:grounder=fd"])

@@ -37,6 +37,8 @@ def validate_plan(problem, up_plan) -> float:
         return _validate_with_up(problem, up_plan, start)
     except PlanningError as err:
         raise PlanningError(f"the plan for {problem.name!r} is invalid: {err}") from None
+    except Exception as err:  # not a plan of this problem (text, another problem's objects): one error
+        raise PlanningError(f"plan validation of problem {problem.name!r} failed: {err}") from None
     return time.perf_counter() - start
 
 
