@@ -8,6 +8,7 @@ temporary file left).
 from __future__ import annotations
 
 import os
+import signal
 import stat
 import subprocess
 import sys
@@ -175,7 +176,10 @@ def test_ctrl_c_during_start_up_exits_130_with_one_line():
             "cli.build_parser = build\n"
             "sys.exit(cli.main(['plan', '--task', 'drawer']))\n")
     env = dict(os.environ, PYTHONPATH=str(REPO))
-    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300)
+    # a shell starts background jobs with SIGINT ignored, and Python then keeps it ignored; a user's
+    # terminal gives the default disposition, so the child gets it whatever runs the tests
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300,
+                       preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     assert p.returncode == 130, p.stderr
     assert p.stderr.strip() == "vkc-up: interrupted"
 
