@@ -13,8 +13,8 @@ import pytest
 
 from vkc_up.pipeline import run_task
 
-#: summary / plan keys that hold wall or CPU times (or paths), which differ from run to run
-_VOLATILE = ("time", "cpu", "load_after", "lapkt_", "wall", "outputs")
+#: summary / plan keys that hold wall or CPU times (or paths, or the run id), which differ from run to run
+_VOLATILE = ("time", "cpu", "load_after", "lapkt_", "wall", "outputs", "search_s", "run_id")
 
 
 def _stable(doc):

@@ -23,7 +23,7 @@ def _args(tmp_path, **kw):
 
 @pytest.mark.slow
 def test_one_vkc_reach_trial_writes_results(tmp_path):
-    mod, args = _args(tmp_path, methods="vkc-reach", seed=3, budget=60)  # budget to spare
+    mod, args = _args(tmp_path, methods="vkc-reach", seed=3, budget=120_000)  # evaluations to spare
     result = mod.run_from_args(args)
     rows = json.loads((tmp_path / "motion_drawer.json").read_text())["rows"]
     assert len(rows) == 1 and rows[0]["method"] == "vkc-reach" and rows[0]["phase"] == "reach"

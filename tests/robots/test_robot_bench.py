@@ -23,7 +23,7 @@ def test_local_and_dask_give_the_same_rows():
     dask = pytest.importorskip("dask.distributed")
     bench = load_bench("robots.py")
     executors = load_bench("executors.py")
-    grid = (["panda"], ["drawer"], 1, 10.0)
+    grid = (["panda"], ["drawer"], 1, 60_000)
     local = executors.make_executor(bench.run_spec, "local", jobs=1, progress=False)
     rows = bench.run_grid(*grid, local)
     local.close()
