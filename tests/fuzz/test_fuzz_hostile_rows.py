@@ -104,17 +104,21 @@ def _urdf_variant(box: Sandbox, pattern: str, repl: str, name: str) -> str:
     return name
 
 
+def _chain_refuses(box: Sandbox, urdf: str, needle: str) -> None:
+    """``chain`` on the husky URDF variant ``urdf`` exits 2 with ``needle`` and writes nothing."""
+    _bad(box, ["chain", "--robot", urdf, "--ee", "ur_arm_ee_link", "--out", "v.urdf"], out=["v.urdf", "v.json"],
+         needle=needle)
+
+
 def test_infinite_joint_limits_are_refused_at_load(box):
     # half-bounded: no joint type allows it (a revolute joint on (-inf, inf) is read as continuous)
     urdf = _urdf_variant(box, r'upper="[^"]*"', 'upper="inf"', "inf.urdf")
-    _bad(box, ["chain", "--robot", urdf, "--ee", "ur_arm_ee_link", "--out", "v.urdf"], out=["v.urdf", "v.json"],
-         needle="needs finite limits")
+    _chain_refuses(box, urdf, "needs finite limits")
 
 
 def test_infinite_velocity_limit_is_refused_at_load(box):
     urdf = _urdf_variant(box, r'velocity="[^"]*"', 'velocity="inf"', "vinf.urdf")
-    _bad(box, ["chain", "--robot", urdf, "--ee", "ur_arm_ee_link", "--out", "v.urdf"], out=["v.urdf", "v.json"],
-         needle="must be one finite number")
+    _chain_refuses(box, urdf, "must be one finite number")
 
 
 def test_too_many_joints_for_pybullet_are_refused_at_load(box):
@@ -176,14 +180,12 @@ def test_duplicate_keys_in_a_robot_file_are_refused(box):
 
 def test_an_origin_with_six_numbers_is_refused_not_cut(box):
     urdf = _urdf_variant(box, r'<origin xyz="([^"]*)"', r'<origin xyz="\1 1 2 3"', "six.urdf")
-    _bad(box, ["chain", "--robot", urdf, "--ee", "ur_arm_ee_link", "--out", "v.urdf"], out=["v.urdf", "v.json"],
-         needle="must be three finite numbers")
+    _chain_refuses(box, urdf, "must be three finite numbers")
 
 
 def test_a_negative_velocity_limit_is_refused_at_load(box):
     urdf = _urdf_variant(box, r'velocity="[^"]*"', 'velocity="-1"', "vel.urdf")
-    _bad(box, ["chain", "--robot", urdf, "--ee", "ur_arm_ee_link", "--out", "v.urdf"], out=["v.urdf", "v.json"],
-         needle="velocity and effort must be >= 0")
+    _chain_refuses(box, urdf, "velocity and effort must be >= 0")
 
 
 # ---------------------------------------------------------------------------- row 5: chain --out
