@@ -5,7 +5,7 @@ from __future__ import annotations
 import pybullet as pb
 import pytest
 
-from vkc_up.motion import session as session_mod
+from vkc_up.motion import scene_bodies
 from vkc_up.motion.session import MotionSession
 from vkc_up.scene.generators import arena
 
@@ -46,7 +46,7 @@ def test_detach_takes_the_parked_chain_back_as_a_fresh_load_would(monkeypatch):
         reused = _attach_cycle(s)
         assert s.body.uid == start_uid  # the robot alone again: the body of the start, not a new load
         assert len(list(s.workdir.glob("vkc_*.urdf"))) == 3  # robot, + stick, + stick and cube
-    monkeypatch.setattr(session_mod, "PARKED_CHAINS", 0)  # every chain loaded from its file
+    monkeypatch.setattr(scene_bodies, "PARKED_CHAINS", 0)  # every chain loaded from its file
     with MotionSession(task) as s:
         fresh = _attach_cycle(s)
         assert len(list(s.workdir.glob("vkc_*.urdf"))) == 5

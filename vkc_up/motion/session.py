@@ -27,11 +27,11 @@ from vkc_up.errors import KinematicsError, MotionError, UrdfError
 from vkc_up.motion.acm import LinkRef
 from vkc_up.motion.results import RobotState
 from vkc_up.motion.self_collision import disable_robot_pairs
+from vkc_up.motion.acm_derivation import tolerate_joint_sweep
+from vkc_up.motion.scene_bodies import VKC_BODY, SceneBodies, matrix_pose
 from vkc_up.motion.world import Body, World, WorldOptions
 
-VKC_BODY = "vkc"
-#: chain bodies kept parked for reuse (see MotionSession._load_vkc_body)
-PARKED_CHAINS = 4
+__all__ = ["VKC_BODY", "MotionSession"]
 
 
 def _task_robot(task):
@@ -47,13 +47,6 @@ def _task_robot(task):
 
 def _pose_tuple(pose) -> tuple[tuple[float, ...], tuple[float, ...]]:
     return tuple(map(float, pose.xyz)), tuple(map(float, pose.quat))
-
-
-def _matrix_pose(T: np.ndarray) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    from vkc_up.kinematics import se3
-
-    xyz, quat = se3.matrix_to_pose(T)
-    return tuple(map(float, xyz)), tuple(map(float, quat))
 
 
 class MotionSession:
@@ -79,10 +72,6 @@ class MotionSession:
 
         self.task = task
         self._own_dir = False  # the temporary folder is made after the checks, so none can leak it
-        self._gen = 0
-        self._parked: dict[str, Body] = {}  # URDF text -> parked VKC body
-        self._vkc_text = ""
-        self._object_files: dict[str, Path] = {}
         self.robot = _task_robot(task)
         self.ee_link = self.robot.ee_link
         self.arm_joints = list(self.robot.group)
@@ -103,18 +92,19 @@ class MotionSession:
         try:
             self.workdir.mkdir(parents=True, exist_ok=True)
             self.world = World(world_options)
+            self.bodies = SceneBodies(self.world, self.workdir)
             for obj in task.objects:
                 self._register_object(obj)
             for ob in task.obstacles:
                 self._add_obstacle(ob)
             self._load_vkc_body()
             for obj in task.objects:
-                self._load_object_body(obj.name)
+                self.bodies.load_object(self.vkc, obj.name)
             disable_robot_pairs(self.world, VKC_BODY, self.robot)
             self.world.derive_acm(robot=VKC_BODY, rng=rng or np.random.default_rng(0))
             for obj in task.objects:
                 if obj.kind == "articulated" and obj.joint:
-                    self._sweep_tolerances(obj)
+                    tolerate_joint_sweep(self.world, obj.name, obj.joint, skip=(VKC_BODY,))
         except (KinematicsError, UrdfError) as err:
             self.close()
             raise MotionError(f"task {task.name!r}: cannot build the motion scene: {err}") from None
@@ -153,106 +143,12 @@ class MotionSession:
             return
         from vkc_up.kinematics.models import scene_tree
 
-        # a generator or a URDF file (meshes resolved from its folder), static where the spec puts it
-        path = self._write(scene_tree(ob.model, ob.name, ob.params), f"obstacle_{ob.name}")
-        self.world.add_urdf(ob.name, path, position=xyz, orientation=quat, owner=ob.name)
-
-    def _sweep_tolerances(self, obj, steps: int = 60) -> None:
-        """Contacts the object makes with the static scene when it moves *alone* along its joint.
-
-        The task says the object moves along its joint; where its model rubs the surrounding static
-        geometry on the way (a door's hinge edge against the wall it is set in), that is a property
-        of the models, not something the robot can avoid. Such pairs get a tolerance equal to the
-        deepest penetration seen in the sweep (minus ``touch_tolerance``), never more.
-        """
-        import pybullet as pb
-
-        w = self.world
-        body = w.body(obj.name)
-        lo, hi = body.limits[obj.joint]
-        saved = w.get_q(body)
-        others = [b for n, b in w.bodies.items() if n not in (VKC_BODY, obj.name)]
-        worst: dict[tuple[LinkRef, LinkRef], float] = {}
-        moving = {i for i in body.link_refs
-                  if i != -1 and i not in body.rigid_group(-1)}
-        try:
-            for v in np.linspace(lo, hi, steps):
-                w.set_q(body, {obj.joint: float(v)})
-                for ob in others:
-                    for cp in pb.getClosestPoints(body.uid, ob.uid, 0.0, physicsClientId=w.cid):
-                        if cp[3] not in moving or cp[8] >= w.options.margin:
-                            continue
-                        k = (body.link_refs[cp[3]], ob.link_refs[cp[4]])
-                        worst[k] = min(worst.get(k, 0.0), cp[8])
-        finally:
-            w.set_q(body, saved)
-        for (a, b), d in worst.items():
-            w.acm.tolerate(a, b, d - w.options.touch_tolerance)
-
-    def _write(self, tree, stem: str) -> Path:
-        from vkc_up.kinematics.urdf_io import write_urdf
-
-        self._gen += 1
-        path = self.workdir / f"{stem}_{self._gen}.urdf"
-        write_urdf(tree, path)
-        return path
+        self.bodies.add_obstacle(ob.name, scene_tree(ob.model, ob.name, ob.params), xyz, quat)
 
     def _load_vkc_body(self) -> None:
-        """Make the world's VKC body the chain as it is now.
-
-        The body it replaces is parked, keyed by its URDF text; a chain whose text a parked body
-        has (the robot alone after the last detach, the robot with the stick after the cube held
-        through it is put down) takes that body back instead of a file written and loaded again.
-        """
-        from vkc_up.atomic_io import write_text_atomic
-        from vkc_up.kinematics.urdf_io import to_urdf_string
-
-        text = to_urdf_string(self.vkc.tree, mesh_dir=str(self.workdir.resolve()))
-        if VKC_BODY in self.world.bodies:
-            self._park_vkc_body()
-        jm = self.vkc.joint_map()
-        body = self._parked.pop(text, None)
-        if body is not None:
-            self.world.unpark(body, VKC_BODY)
-        else:
-            self._gen += 1
-            path = self.workdir / f"vkc_{self._gen}.urdf"
-            write_text_atomic(path, text)
-            jm.save(path.with_suffix(".json"))
-            owners = {link: LinkRef(e.owner, e.source or link) for link, e in jm.links.items()}
-            body = self.world.add_urdf(VKC_BODY, path, link_owners=owners, self_collision=True)
-            missing = [n for n in jm.joint_names if n not in body.joints]
-            if missing:
-                raise MotionError(f"exported VKC lacks joints {missing} in PyBullet")
-        self.joint_map = jm
-        self._vkc_text = text
-        self.world.set_q(body, self.vkc.q)
-        self.world.rebuild_kinematic_pairs()
-
-    def _park_vkc_body(self) -> None:
-        """Park the current VKC body under its URDF text (the oldest parked one is removed when
-        :data:`PARKED_CHAINS` are kept)."""
-        if self._vkc_text in self._parked:  # pragma: no cover - a chain is never loaded twice
-            self.world.remove(VKC_BODY)
-            return
-        self._parked[self._vkc_text] = self.world.park(VKC_BODY)
-        while len(self._parked) > PARKED_CHAINS:
-            self.world.discard_parked(self._parked.pop(next(iter(self._parked))))
-
-    def _load_object_body(self, name: str) -> None:
-        if name in self.world.bodies:
-            self.world.remove(name)
-        if name in self.vkc.attached:
-            return
-        path = self._object_files.get(name)
-        if path is None:  # an object's model never changes: one file, loaded again after a detach
-            path = self._object_files[name] = self._write(self.vkc.object_tree(name), f"object_{name}")
-        xyz, quat = _matrix_pose(self.vkc.object_pose(name))
-        body = self.world.add_urdf(name, path, position=xyz, orientation=quat, owner=name)
-        q = self.vkc.object_joint_values(name)
-        if q:
-            self.world.set_q(body, q)
-        self.world.add_kinematic_pairs(body)
+        """Make the world's VKC body the chain as it is now (see :class:`SceneBodies`)."""
+        self.bodies.load_chain(self.vkc)
+        self.joint_map = self.bodies.joint_map
 
     # ------------------------------------------------------------------ access
     @property
@@ -335,7 +231,7 @@ class MotionSession:
             jv = self.vkc.object_joint_values(o.name)
             if jv:
                 st.object_joints[o.name] = jv
-            st.object_poses[o.name] = _matrix_pose(self.vkc.object_pose(o.name))
+            st.object_poses[o.name] = matrix_pose(self.vkc.object_pose(o.name))
         return st
 
     def sync_world(self) -> None:
@@ -360,7 +256,7 @@ class MotionSession:
         done = self.vkc.detach(name)
         self._load_vkc_body()
         for n in done:
-            self._load_object_body(n)
+            self.bodies.load_object(self.vkc, n)
         self.world.refresh()
 
     def vkc_value(self, obj: str, joint: str, value: float) -> tuple[str, float]:

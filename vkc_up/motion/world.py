@@ -9,16 +9,17 @@ check at a resolution bounded in the workspace, see :meth:`World.motion_steps`).
 
 No dynamics are simulated: joint values are set with ``resetJointState`` and Bullet's collision
 pipeline (``performCollisionDetection``) is run on demand.
+
+The pieces: :mod:`~vkc_up.motion.body_registry` (the client, its named and parked bodies),
+:mod:`~vkc_up.motion.bodies` (one body's link and joint tables), :mod:`~vkc_up.motion.pair_filters`
+(Bullet's pair filter kept equal to the allowed-collision list), :mod:`~vkc_up.motion.acm_derivation`
+(which pairs may touch).
 """
 
 from __future__ import annotations
 
 import math
-import os
-import sys
-from collections.abc import Iterator
-from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import lru_cache
 from typing import Mapping, Sequence
 
@@ -26,34 +27,14 @@ import numpy as np
 import pybullet as pb
 
 from vkc_up.errors import MotionError
-from vkc_up.kinematics import adjacency
-from vkc_up.kinematics.tree import Mimic
-from vkc_up.motion.acm import AllowedCollisions, LinkRef
+from vkc_up.motion import acm_derivation
+from vkc_up.motion.acm import LinkRef
+from vkc_up.motion.bodies import Body, joint_values, link_frame, reset_joints
+from vkc_up.motion.body_registry import BodyRegistry, c_output_silenced
 from vkc_up.motion.budget import WorkMeter
 
-_FIXED = pb.JOINT_FIXED
-_REVOLUTE = pb.JOINT_REVOLUTE
-_PRISMATIC = pb.JOINT_PRISMATIC
-#: height (m) below which parked bodies wait, far from any scene and camera
-_PARKING_Z = -1000.0
-
-
-@contextmanager
-def c_output_silenced() -> Iterator[None]:
-    """Point file descriptors 1 and 2 at /dev/null (PyBullet prints from C there directly)."""
-    sys.stdout.flush()
-    sys.stderr.flush()
-    saved = os.dup(1), os.dup(2)
-    try:
-        with open(os.devnull, "wb") as null:
-            os.dup2(null.fileno(), 1)
-            os.dup2(null.fileno(), 2)
-        yield
-    finally:
-        os.dup2(saved[0], 1)
-        os.dup2(saved[1], 2)
-        os.close(saved[0])
-        os.close(saved[1])
+__all__ = ["Body", "Contact", "World", "WorldOptions", "c_output_silenced", "dense_path_contacts",
+           "describe_contacts", "interpolate_path"]
 
 
 @dataclass
@@ -109,58 +90,9 @@ def describe_contacts(contacts: Sequence[Contact], limit: int = 3) -> str:
     return "; ".join(map(str, shown)) + (f"; and {more} more" if more > 0 else "")
 
 
-@dataclass
-class Body:
-    """A body loaded into the world, with its link and joint tables (indices stay inside this class).
-
-    Attributes:
-        name: body name in the world.
-        uid: PyBullet body unique id.
-        link_refs: PyBullet link index (-1 = base) -> :class:`LinkRef`.
-        link_index: link name in this body's URDF -> PyBullet index.
-        joints: movable joint name -> PyBullet joint index, in URDF order.
-        joint_type: movable joint name -> ``"revolute"`` or ``"prismatic"``.
-        limits: movable joint name -> (lower, upper).
-        parent: link index -> parent link index (-1 = base; the base has no entry).
-        lever: movable joint name -> bound on the distance from its axis of any point it moves (m);
-            1.0 for prismatic joints (displacement per metre of travel).
-        self_collision: whether links of this body are checked against each other.
-        mimic: mimic joint name -> (PyBullet joint index, :class:`~vkc_up.kinematics.tree.Mimic`);
-            PyBullet loads a mimic joint as an independent one, so :meth:`World.set_q` and
-            :meth:`World.set_q_array` move it with its driver; it is not in ``joints``.
-    """
-
-    name: str
-    uid: int
-    link_refs: dict[int, LinkRef]
-    link_index: dict[str, int]
-    joints: dict[str, int]
-    joint_type: dict[str, str]
-    limits: dict[str, tuple[float, float]]
-    parent: dict[int, int]
-    child_joint_type: dict[int, int] = field(default_factory=dict)
-    lever: dict[str, float] = field(default_factory=dict)
-    self_collision: bool = False
-    dof_order: list[str] = field(default_factory=list)
-    mimic: dict[str, tuple[int, Mimic]] = field(default_factory=dict)
-    _index_cache: dict = field(default_factory=dict, repr=False)
-
-    def followers(self, names: Sequence[str]) -> list[tuple[int, int, Mimic]]:
-        """``(PyBullet index, position in names, mimic)`` of the mimic joints driven by ``names``."""
-        pos = {n: i for i, n in enumerate(names)}
-        return [(idx, pos[m.joint], m) for idx, m in self.mimic.values() if m.joint in pos]
-
-    def rigid_group(self, link: int) -> set[int]:
-        """Links joined to ``link`` by fixed joints only (including ``link``)."""
-        return set(adjacency.rigid_groups(self.tree_joints(), [link])[link])
-
-    def tree_joints(self) -> dict[int, tuple[int, bool]]:
-        """``{child link: (parent link, fixed)}``, the tree as :mod:`vkc_up.kinematics.adjacency` takes it."""
-        return {child: (par, self.child_joint_type[child] == _FIXED) for child, par in self.parent.items()}
-
-
-class World:
-    """A PyBullet DIRECT world with named bodies and derived allowed collisions.
+class World(BodyRegistry):
+    """A PyBullet DIRECT world with named bodies (:class:`~vkc_up.motion.body_registry.BodyRegistry`)
+    and derived allowed collisions: configurations by joint name, collision queries, continuous checks.
 
     Args:
         options: :class:`WorldOptions`; defaults if omitted.
@@ -172,213 +104,12 @@ class World:
             raise MotionError(
                 f"world: margin {self.options.margin} must be below contact_threshold "
                 f"{self.options.contact_threshold}")
-        self.cid = pb.connect(pb.DIRECT)
-        pb.setPhysicsEngineParameter(contactBreakingThreshold=self.options.contact_threshold,
-                                     physicsClientId=self.cid)
-        self.bodies: dict[str, Body] = {}
-        self.acm = AllowedCollisions()
-        self._by_uid: dict[int, Body] = {}
-        self._filtered: set[tuple[int, int, int, int]] = set()
-        self._parked: dict[int, set] = {}  # parked body uid -> its own pair filters (see park)
-        self._parkings = 0
+        super().__init__(self.options.contact_threshold)
         #: evaluations done in this world (the searches' budgets count them, see motion.budget)
         self.meter = WorkMeter()
 
-    # ------------------------------------------------------------------ lifetime
-    def close(self) -> None:
-        """Disconnect the PyBullet client (the world is unusable afterwards)."""
-        if self.cid is not None and pb.isConnected(self.cid):
-            pb.disconnect(self.cid)
-        self.cid = None
-
     def __enter__(self) -> "World":
         return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
-
-    def __del__(self) -> None:  # pragma: no cover - best effort
-        try:
-            self.close()
-        except Exception:
-            pass
-
-    # ------------------------------------------------------------------ bodies
-    def add_urdf(self, name: str, path: str, *, position: Sequence[float] = (0, 0, 0),
-                 orientation: Sequence[float] = (0, 0, 0, 1), fixed: bool = True,
-                 owner: str | None = None, link_owners: Mapping[str, LinkRef] | None = None,
-                 self_collision: bool = False) -> Body:
-        """Load a URDF as body ``name``.
-
-        Args:
-            name: body name (unique in the world).
-            path: URDF file.
-            position: base position in the world (m).
-            orientation: base quaternion (x, y, z, w).
-            fixed: fix the base to the world.
-            owner: owner of every link (default ``name``); ignored for links in ``link_owners``.
-            link_owners: link name in this URDF -> :class:`LinkRef` (for an exported VKC whose links
-                come from the robot and from objects).
-            self_collision: check this body's links against each other.
-
-        Raises:
-            MotionError: name taken, or PyBullet cannot load the file.
-        """
-        if name in self.bodies:
-            raise MotionError(f"world: a body named {name!r} is already loaded")
-        flags = pb.URDF_USE_SELF_COLLISION if self_collision else 0
-        try:  # PyBullet warns from C on stdout / stderr for every frame link without inertia
-            with c_output_silenced():
-                uid = pb.loadURDF(str(path), basePosition=list(position),
-                                  baseOrientation=list(orientation), useFixedBase=fixed, flags=flags,
-                                  physicsClientId=self.cid)
-        except pb.error as err:
-            raise MotionError(f"world: cannot load URDF {path} for body {name!r}: {err}") from None
-        from vkc_up.errors import UrdfError
-        from vkc_up.kinematics.urdf_io import read_mimic
-
-        try:
-            mimic = read_mimic(path)
-        except UrdfError as err:
-            raise MotionError(f"world: {err}") from None
-        return self._index_body(name, uid, owner or name, link_owners or {}, self_collision, mimic=mimic)
-
-    def add_box(self, name: str, half_extents: Sequence[float], position: Sequence[float],
-                orientation: Sequence[float] = (0, 0, 0, 1)) -> Body:
-        """Add a static box obstacle (one link named ``name``, owner ``name``)."""
-        if name in self.bodies:
-            raise MotionError(f"world: a body named {name!r} is already loaded")
-        col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=list(half_extents),
-                                      physicsClientId=self.cid)
-        uid = pb.createMultiBody(0, col, basePosition=list(position),
-                                 baseOrientation=list(orientation), physicsClientId=self.cid)
-        return self._index_body(name, uid, name, {}, False, base_name=name)
-
-    def _index_body(self, name: str, uid: int, owner: str, link_owners: Mapping[str, LinkRef],
-                    self_collision: bool, base_name: str | None = None,
-                    mimic: Mapping[str, Mimic] | None = None) -> Body:
-        c = self.cid
-        base = base_name or pb.getBodyInfo(uid, physicsClientId=c)[0].decode()
-        refs = {-1: link_owners.get(base, LinkRef(owner, base))}
-        link_index = {base: -1}
-        joints: dict[str, int] = {}
-        jtype: dict[str, str] = {}
-        limits: dict[str, tuple[float, float]] = {}
-        parent: dict[int, int] = {}
-        cjt: dict[int, int] = {}
-        followers: dict[str, tuple[int, Mimic]] = {}
-        for j in range(pb.getNumJoints(uid, physicsClientId=c)):
-            info = pb.getJointInfo(uid, j, physicsClientId=c)
-            jname, t, lo, hi = info[1].decode(), info[2], info[8], info[9]
-            lname = info[12].decode()
-            refs[j] = link_owners.get(lname, LinkRef(owner, lname))
-            link_index[lname] = j
-            parent[j] = info[16]
-            cjt[j] = t
-            if jname in (mimic or {}) and t in (_REVOLUTE, _PRISMATIC):
-                followers[jname] = (j, mimic[jname])
-            elif t in (_REVOLUTE, _PRISMATIC):
-                joints[jname] = j
-                jtype[jname] = "revolute" if t == _REVOLUTE else "prismatic"
-                if hi < lo:  # continuous joints come with lower > upper in PyBullet
-                    lo, hi = -math.pi, math.pi
-                limits[jname] = (float(lo), float(hi))
-            elif t != _FIXED:
-                raise MotionError(
-                    f"world: body {name!r} joint {jname!r} has an unsupported type {t} "
-                    "(only fixed, revolute, prismatic)")
-        body = Body(name, uid, refs, link_index, joints, jtype, limits, parent, cjt,
-                    self_collision=self_collision, dof_order=list(joints), mimic=followers)
-        self.bodies[name] = body
-        self._by_uid[uid] = body
-        body.lever = self._levers(body)
-        self._sync_filters()
-        return body
-
-    def remove(self, name: str) -> None:
-        """Remove body ``name`` from the world."""
-        body = self.body(name)
-        pb.removeBody(body.uid, physicsClientId=self.cid)
-        del self.bodies[name]
-        del self._by_uid[body.uid]
-        self._filtered = {f for f in self._filtered if body.uid not in (f[0], f[1])}
-
-    def park(self, name: str) -> Body:
-        """Take body ``name`` out of the scene but keep it loaded, to :meth:`unpark` it later
-        instead of loading its URDF again.
-
-        A parked body is in no query (contacts, distances, :attr:`bodies`, the allowed-collision
-        filters) and waits far below the scene. Only a body whose base frame is the world origin can
-        be parked (an exported VKC, root ``world``): PyBullet keeps a base pose that is reset in
-        single precision, and the origin is the one pose that survives that exactly.
-
-        Raises:
-            MotionError: the body's base is not at the origin.
-        """
-        body = self.body(name)
-        c = self.cid
-        if pb.getBasePositionAndOrientation(body.uid, physicsClientId=c) != ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)):
-            raise MotionError(f"world: body {name!r} is not based at the origin and cannot be parked")
-        # Bullet keeps a parked body's pair filters: those against other bodies are switched back
-        # on now; its own pairs stay filtered and go back on the books at unpark, where
-        # _sync_filters switches on any the allowed-collision list no longer disables
-        own = set()
-        for key in [f for f in self._filtered if body.uid in (f[0], f[1])]:
-            ua, ub, la, lb = key
-            if ua == ub:
-                own.add(key)
-            elif ua in self._by_uid and ub in self._by_uid:
-                pb.setCollisionFilterPair(ua, ub, la, lb, 1, physicsClientId=c)
-            self._filtered.discard(key)
-        del self.bodies[name]
-        del self._by_uid[body.uid]
-        self._parked[body.uid] = own
-        self._parkings += 1  # each at its own place, so that parked bodies never touch
-        pb.resetBasePositionAndOrientation(body.uid, (0.0, 0.0, _PARKING_Z - 10.0 * self._parkings),
-                                           (0.0, 0.0, 0.0, 1.0), physicsClientId=c)
-        return body
-
-    def unpark(self, body: Body, name: str) -> Body:
-        """Put a :meth:`park`-ed body back into the scene as ``name``, at the origin; its joint
-        values are those it was parked with (set them)."""
-        if body.uid not in self._parked:
-            raise MotionError(f"world: body {body.name!r} is not parked")
-        if name in self.bodies:
-            raise MotionError(f"world: a body named {name!r} is already loaded")
-        own = self._parked.pop(body.uid)
-        pb.resetBasePositionAndOrientation(body.uid, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0),
-                                           physicsClientId=self.cid)
-        body.name = name
-        self.bodies[name] = body
-        self._by_uid[body.uid] = body
-        self._filtered |= own
-        self._sync_filters()
-        return body
-
-    def discard_parked(self, body: Body) -> None:
-        """Remove a parked body from PyBullet for good."""
-        if body.uid in self._parked:
-            del self._parked[body.uid]
-            pb.removeBody(body.uid, physicsClientId=self.cid)
-
-    def body(self, name: str) -> Body:
-        """The body called ``name``; MotionError if there is none."""
-        try:
-            return self.bodies[name]
-        except KeyError:
-            raise MotionError(f"world: no body named {name!r} (have {sorted(self.bodies)})") from None
-
-    def find_link(self, ref: LinkRef) -> tuple[Body, int]:
-        """The body and link index holding ``ref`` (wherever it currently lives)."""
-        for body in self.bodies.values():
-            for idx, r in body.link_refs.items():
-                if r == ref:
-                    return body, idx
-        raise MotionError(f"world: no link {ref} in any body")
-
-    def refs_of_owner(self, owner: str) -> list[LinkRef]:
-        """Every link owned by ``owner`` across all bodies."""
-        return [r for b in self.bodies.values() for r in b.link_refs.values() if r.owner == owner]
 
     # ------------------------------------------------------------------ configurations
     def set_q(self, body: str | Body, q: Mapping[str, float]) -> None:
@@ -391,28 +122,13 @@ class World:
         for name in q:
             if name not in b.joints:
                 raise MotionError(f"world: body {b.name!r} has no movable joint {name!r}")
-        if q:
-            names, values = list(q), [float(v) for v in q.values()]
-            idx = [b.joints[n] for n in names]
-            for i, k, m in b.followers(names):
-                idx.append(i)
-                values.append(float(m.value(values[k])))
-            pb.resetJointStatesMultiDof(b.uid, idx, [[v] for v in values], physicsClientId=self.cid)
+        reset_joints(self.cid, b, list(q), [float(v) for v in q.values()])
 
     def set_q_array(self, body: Body, names: Sequence[str], values: Sequence[float]) -> None:
         """Fast path of :meth:`set_q` for planners (names must be valid)."""
-        key = tuple(names)
-        if len(values) != len(key):
-            raise MotionError(f"world: {len(values)} values for {len(key)} joints of {body.name!r}")
-        cached = body._index_cache.get(key)
-        if cached is None:
-            cached = body._index_cache[key] = ([body.joints[n] for n in names], body.followers(key))
-        idx, followers = cached
-        vals = [[float(v)] for v in values]
-        if followers:
-            idx = idx + [i for i, _, _ in followers]
-            vals += [[float(m.value(float(values[k])))] for _, k, m in followers]
-        pb.resetJointStatesMultiDof(body.uid, idx, vals, physicsClientId=self.cid)
+        if len(values) != len(names):
+            raise MotionError(f"world: {len(values)} values for {len(names)} joints of {body.name!r}")
+        reset_joints(self.cid, body, names, values)
 
     def get_q(self, body: str | Body, names: Sequence[str] | None = None) -> dict[str, float]:
         """Joint values by name (all movable joints if ``names`` is None)."""
@@ -421,10 +137,7 @@ class World:
         for n in names:
             if n not in b.joints:
                 raise MotionError(f"world: body {b.name!r} has no movable joint {n!r}")
-        if not names:
-            return {}
-        states = pb.getJointStates(b.uid, [b.joints[n] for n in names], physicsClientId=self.cid)
-        return {n: st[0] for n, st in zip(names, states)}
+        return joint_values(self.cid, b, names)
 
     def save(self) -> dict[str, dict[str, float]]:
         """Joint values of every body (restore them with :meth:`restore`)."""
@@ -442,19 +155,7 @@ class World:
         idx = link if isinstance(link, int) else b.link_index.get(link)
         if idx is None:
             raise MotionError(f"world: body {b.name!r} has no link {link!r}")
-        return self._frame(b.uid, idx)
-
-    def _frame(self, uid: int, idx: int) -> tuple[np.ndarray, np.ndarray]:
-        c = self.cid
-        if idx == -1:
-            pos, orn = pb.getBasePositionAndOrientation(uid, physicsClientId=c)
-            dyn = pb.getDynamicsInfo(uid, -1, physicsClientId=c)
-            ipos, iorn = pb.invertTransform(dyn[3], dyn[4])
-            pos, orn = pb.multiplyTransforms(pos, orn, ipos, iorn)
-        else:
-            st = pb.getLinkState(uid, idx, computeForwardKinematics=True, physicsClientId=c)
-            pos, orn = st[4], st[5]
-        return np.asarray(pos, float), np.asarray(orn, float)
+        return link_frame(self.cid, b.uid, idx)
 
     # ------------------------------------------------------------------ allowed collisions
     def derive_acm(self, robot: str | None = None, rng: np.random.Generator | None = None) -> None:
@@ -466,26 +167,7 @@ class World:
         between links of different bodies that are not the robot: pairs touching now get a
         tolerance (they may stay in contact as deep as now, not deeper).
         """
-        for b in self.bodies.values():
-            self.add_kinematic_pairs(b)
-        if robot is not None:
-            self._always_colliding(self.body(robot), rng or np.random.default_rng(0))
-        others = [b for n, b in self.bodies.items() if n != robot]
-        tol = self.options.touch_tolerance
-        for ba in others:  # links of one object touching each other at the start
-            for cp in pb.getClosestPoints(ba.uid, ba.uid, self.options.contact_threshold,
-                                          physicsClientId=self.cid):
-                ra, rb = ba.link_refs[cp[3]], ba.link_refs[cp[4]]
-                if cp[8] < self.options.margin and not self.acm.is_disabled(ra, rb):
-                    self.acm.tolerate(ra, rb, cp[8] - tol)
-        for i, ba in enumerate(others):
-            for bb in others[i + 1:]:
-                for cp in pb.getClosestPoints(ba.uid, bb.uid, self.options.contact_threshold,
-                                              physicsClientId=self.cid):
-                    ra, rb = ba.link_refs[cp[3]], bb.link_refs[cp[4]]
-                    if cp[8] < self.options.margin:
-                        self.acm.tolerate(ra, rb, cp[8] - tol)
-        self._sync_filters()
+        acm_derivation.derive_acm(self, robot, rng)
 
     def add_kinematic_pairs(self, b: Body) -> None:
         """Disable the pairs of body ``b`` that the kinematics says must touch or never move apart.
@@ -495,72 +177,11 @@ class World:
         * ``adjacent``: across a movable joint, every link of the child's rigid group against every
           link of the parent's rigid group (the joint's housing overlaps its neighbours).
         """
-        for la, lb, reason in adjacency.kinematic_pairs(b.tree_joints(), sorted(b.link_refs)):
-            self.acm.disable(b.link_refs[la], b.link_refs[lb], reason)
-        self._sync_filters()
+        acm_derivation.add_kinematic_pairs(self, b)
 
     def rebuild_kinematic_pairs(self) -> None:
         """Recompute the ``rigid`` and ``adjacent`` pairs of every body (after a chain changed)."""
-        self.acm.remove_reason(adjacency.RIGID)
-        self.acm.remove_reason(adjacency.ADJACENT)
-        for b in self.bodies.values():
-            self.add_kinematic_pairs(b)
-
-    def _always_colliding(self, b: Body, rng: np.random.Generator) -> None:
-        n = self.options.always_collision_samples
-        if n <= 0 or not b.joints:
-            return
-        saved = self.get_q(b)
-        names = list(b.joints)
-        lo = np.array([max(b.limits[k][0], -math.pi) for k in names])
-        hi = np.array([min(b.limits[k][1], math.pi) for k in names])
-        counts: dict[tuple[LinkRef, LinkRef], int] = {}
-        for _ in range(n):
-            self.set_q_array(b, names, rng.uniform(lo, hi))
-            pb.performCollisionDetection(physicsClientId=self.cid)
-            seen = set()
-            for cp in pb.getContactPoints(bodyA=b.uid, bodyB=b.uid, physicsClientId=self.cid):
-                if cp[8] < self.options.margin:
-                    ra, rb = b.link_refs[cp[3]], b.link_refs[cp[4]]
-                    seen.add((ra, rb) if ra <= rb else (rb, ra))
-            for k in seen:
-                counts[k] = counts.get(k, 0) + 1
-        for (ra, rb), cnt in counts.items():
-            if cnt == n:
-                self.acm.disable(ra, rb, "always")
-        self.set_q(b, saved)
-
-    def _sync_filters(self) -> None:
-        """Mirror the disabled pairs into Bullet's pair filter (contacts are also filtered in Python).
-
-        Pairs disabled since the last call are filtered out in Bullet; pairs no longer disabled are
-        switched back on, so Bullet never hides a contact the allowed-collision list does not allow.
-        """
-        c = self.cid
-        where: dict[LinkRef, tuple[int, int]] = {}
-        for b in self.bodies.values():
-            for idx, r in b.link_refs.items():
-                where[r] = (b.uid, idx)
-        wanted: dict[tuple[int, int, int, int], tuple[LinkRef, LinkRef]] = {}
-        for ra, rb in self.acm.disabled:
-            if ra in where and rb in where:
-                ua, la = where[ra]
-                ub, lb = where[rb]
-                wanted[(ua, ub, la, lb)] = (ra, rb)
-        for key in list(self._filtered):
-            if key not in wanted:
-                ua, ub, la, lb = key
-                if ua in self._by_uid and ub in self._by_uid:
-                    pb.setCollisionFilterPair(ua, ub, la, lb, 1, physicsClientId=c)
-                self._filtered.discard(key)
-        for key in wanted:
-            if key not in self._filtered:
-                pb.setCollisionFilterPair(*key, 0, physicsClientId=c)
-                self._filtered.add(key)
-
-    def refresh(self) -> None:
-        """Re-apply the allowed-collision list to Bullet after editing :attr:`acm` directly."""
-        self._sync_filters()
+        acm_derivation.rebuild_kinematic_pairs(self)
 
     # ------------------------------------------------------------------ queries
     def contacts(self, margin: float | None = None, first: bool = False) -> list[Contact]:
@@ -579,7 +200,7 @@ class World:
             pb.performCollisionDetection(physicsClientId=c)
             points = pb.getContactPoints(physicsClientId=c)
         out: list[Contact] = []
-        by_uid = self._by_uid
+        by_uid = self.by_uid
         acm = self.acm
         for cp in points:
             d = cp[8]
@@ -647,54 +268,6 @@ class World:
         return min((p[8] for p in pts), default=max_distance)
 
     # ------------------------------------------------------------------ continuous checks
-    def _levers(self, b: Body) -> dict[str, float]:
-        """Per movable joint: bound on the distance from its axis of any point of the links it moves.
-
-        The bound is config-independent: the sum of link-frame offsets along the tree below the joint
-        (prismatic travel added), plus each link's geometry radius about its frame.
-        """
-        c = self.cid
-        saved = self.get_q(b)
-        self.set_q(b, {n: min(max(0.0, lo), hi) for n, (lo, hi) in b.limits.items()})
-        frames = {i: self._frame(b.uid, i)[0] for i in b.link_refs}
-        radius = {}
-        for i in b.link_refs:
-            lo, hi = pb.getAABB(b.uid, i, physicsClientId=c)
-            lo, hi = np.asarray(lo), np.asarray(hi)
-            if np.all(hi >= lo) and np.all(np.isfinite(lo)):
-                corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                                    for z in (lo[2], hi[2])])
-                radius[i] = float(np.max(np.linalg.norm(corners - frames[i], axis=1)))
-            else:
-                radius[i] = 0.0
-        children: dict[int, list[int]] = {}
-        for ch, par in b.parent.items():
-            children.setdefault(par, []).append(ch)
-        travel = {}
-        for ch in b.parent:
-            t = b.child_joint_type[ch]
-            if t == _PRISMATIC:  # a mimic joint's travel from its own URDF limits
-                lo, hi = pb.getJointInfo(b.uid, ch, physicsClientId=c)[8:10]
-                travel[ch] = max(abs(lo), abs(hi))
-            else:
-                travel[ch] = 0.0
-
-        def reach(i: int) -> float:
-            best = radius[i]
-            for ch in children.get(i, []):
-                off = float(np.linalg.norm(frames[ch] - frames[i])) + travel[ch]
-                best = max(best, off + reach(ch))
-            return best
-
-        def lever(j: int) -> float:
-            return 1.0 if b.child_joint_type[j] == _PRISMATIC else reach(j) + 1e-3
-
-        levers = {n: lever(j) for n, j in b.joints.items()}
-        for j, m in b.mimic.values():  # a driver also moves its followers, scaled
-            levers[m.joint] += abs(m.multiplier) * lever(j)
-        self.set_q(b, saved)
-        return levers
-
     def motion_steps(self, body: Body, names: Sequence[str], qa: np.ndarray, qb: np.ndarray,
                      resolution: float | None = None) -> int:
         """Number of equal sub-steps so that no point moves more than ``resolution`` per step.
@@ -725,6 +298,7 @@ class World:
             if self.in_collision():
                 return False
         return True
+
 
 
 @lru_cache(maxsize=512)

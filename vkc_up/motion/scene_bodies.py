@@ -1,0 +1,142 @@
+"""The world bodies of one VKC scene, made from the chain's kinematic trees.
+
+:class:`SceneBodies` keeps a :class:`~vkc_up.motion.world.World` showing what the
+:class:`~vkc_up.kinematics.vkc.VirtualKinematicChain` holds: one body :data:`VKC_BODY` for the chain
+(robot on its virtual base plus the attached objects), one body per object not attached, and the
+static obstacles. PyBullet loads bodies from URDF files only, so each distinct tree is written once
+and loaded once per world: an object's file is written at its first load and loaded again after a
+detach, a chain body that leaves the scene is parked under its URDF text and taken back when the
+chain returns to that text (the robot alone after a place).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from vkc_up.errors import MotionError
+from vkc_up.kinematics.tree import KinematicTree, Mimic
+from vkc_up.motion.acm import LinkRef
+from vkc_up.motion.world import Body, World
+
+VKC_BODY = "vkc"
+#: chain bodies kept parked for reuse (the robot alone, and the chains a nested pick returns to)
+PARKED_CHAINS = 4
+
+
+def tree_mimic(tree: KinematicTree) -> dict[str, Mimic]:
+    """``{joint: Mimic}`` of the tree's mimic joints, as :func:`~vkc_up.kinematics.urdf_io.read_mimic`
+    reads them back from the tree's URDF (the world is given them instead of reading the file)."""
+    out = {}
+    for n in tree.mimic_joint_names:
+        m = tree.joints[n].mimic
+        out[n] = Mimic(m.joint, float(m.multiplier), float(m.offset))
+    return out
+
+
+def matrix_pose(T: np.ndarray) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """``(xyz, quaternion xyzw)`` of a 4x4 transform, as plain floats."""
+    from vkc_up.kinematics import se3
+
+    xyz, quat = se3.matrix_to_pose(T)
+    return tuple(map(float, xyz)), tuple(map(float, quat))
+
+
+class SceneBodies:
+    """The chain, object and obstacle bodies of ``world``, with their URDF files in ``workdir``.
+
+    Attributes:
+        joint_map: the :class:`~vkc_up.kinematics.joint_map.JointMap` of the chain body now loaded.
+        loads: URDF files PyBullet has loaded into this world (a measure of what re-use saves).
+    """
+
+    def __init__(self, world: World, workdir: Path) -> None:
+        self.world = world
+        self.workdir = workdir
+        self.joint_map = None
+        self.loads = 0
+        self._gen = 0
+        self._parked: dict[str, Body] = {}  # URDF text -> parked chain body
+        self._text = ""
+        self._object_files: dict[str, Path] = {}
+
+    def add_obstacle(self, name: str, tree: KinematicTree, xyz, quat) -> None:
+        """A static obstacle from its model's tree (a generator or a URDF file, meshes resolved from
+        its folder), where the spec puts it."""
+        path = self._write(tree, f"obstacle_{name}")
+        self._load(name, path, tree, position=xyz, orientation=quat, owner=name)
+
+    def load_chain(self, vkc) -> Body:
+        """Make the world's chain body the chain as it is now (a parked body whose URDF text this
+        chain has is taken back instead of a file written and loaded again), at the chain's values.
+
+        Raises:
+            MotionError: PyBullet's body lacks a joint of the chain.
+        """
+        from vkc_up.atomic_io import write_text_atomic
+        from vkc_up.kinematics.urdf_io import to_urdf_string
+
+        tree = vkc.tree
+        text = to_urdf_string(tree, mesh_dir=str(self.workdir.resolve()))
+        if VKC_BODY in self.world.bodies:
+            self._park_chain()
+        jm = vkc.joint_map()
+        body = self._parked.pop(text, None)
+        if body is not None:
+            self.world.unpark(body, VKC_BODY)
+        else:
+            self._gen += 1
+            path = self.workdir / f"vkc_{self._gen}.urdf"
+            write_text_atomic(path, text)
+            jm.save(path.with_suffix(".json"))
+            owners = {link: LinkRef(e.owner, e.source or link) for link, e in jm.links.items()}
+            body = self._load(VKC_BODY, path, tree, link_owners=owners, self_collision=True)
+            missing = [n for n in jm.joint_names if n not in body.joints]
+            if missing:
+                raise MotionError(f"exported VKC lacks joints {missing} in PyBullet")
+        self.joint_map = jm
+        self._text = text
+        self.world.set_q(body, vkc.q)
+        self.world.rebuild_kinematic_pairs()
+        return body
+
+    def load_object(self, vkc, name: str) -> None:
+        """Make object ``name``'s body what the chain holds: none while attached, else at its pose
+        and joint values (its file is written once: an object's model never changes)."""
+        if name in self.world.bodies:
+            self.world.remove(name)
+        if name in vkc.attached:
+            return
+        tree = vkc.object_tree(name)
+        path = self._object_files.get(name)
+        if path is None:
+            path = self._object_files[name] = self._write(tree, f"object_{name}")
+        xyz, quat = matrix_pose(vkc.object_pose(name))
+        body = self._load(name, path, tree, position=xyz, orientation=quat, owner=name)
+        q = vkc.object_joint_values(name)
+        if q:
+            self.world.set_q(body, q)
+        self.world.add_kinematic_pairs(body)
+
+    def _park_chain(self) -> None:
+        """Park the chain body under its URDF text (the oldest parked one is removed when
+        :data:`PARKED_CHAINS` are kept)."""
+        if self._text in self._parked:  # pragma: no cover - a chain is never loaded twice
+            self.world.remove(VKC_BODY)
+            return
+        self._parked[self._text] = self.world.park(VKC_BODY)
+        while len(self._parked) > PARKED_CHAINS:
+            self.world.discard_parked(self._parked.pop(next(iter(self._parked))))
+
+    def _write(self, tree: KinematicTree, stem: str) -> Path:
+        from vkc_up.kinematics.urdf_io import write_urdf
+
+        self._gen += 1
+        path = self.workdir / f"{stem}_{self._gen}.urdf"
+        write_urdf(tree, path)
+        return path
+
+    def _load(self, name: str, path: Path, tree: KinematicTree, **kwargs) -> Body:
+        self.loads += 1
+        return self.world.add_urdf(name, path, mimic=tree_mimic(tree), **kwargs)
