@@ -20,7 +20,7 @@ A seed is kept only if the whole posture is collision-free, so the iterations st
 that can become solutions; and while iterating, :meth:`BaseSeeder.projection` keeps the base out of
 the footprints (the arm's error would otherwise pull it straight into the table).
 
-When nothing can be reached, :meth:`BaseSeeder.closest_free` measures how close to the target a
+When nothing can be reached, :func:`~vkc_up.motion.footprints.closest_free` measures how close to the target a
 collision-free base can stand, for a one-line reason ("no collision-free base pose reaches ...
 within 0.70 m: closest 0.77 m").
 """
@@ -37,15 +37,12 @@ import numpy as np
 
 from vkc_up.errors import RobotError
 from vkc_up.motion.approach_reach import approach_reach
+from vkc_up.motion.footprints import PUSH_EPS, Footprints, closest_free
 
 #: how far (m, m, rad) the iterations may move a seeded base: it already stands where the arm
 #: reaches, clear of the obstacles; a free base would be pulled straight at the target, into the
 #: table the target lies on.
 BASE_SLACK = (0.4, 0.4, 3.2)
-#: height (m) below which a body's bottom makes it a footprint the base cannot stand in.
-FOOTPRINT_HEIGHT = 0.4
-#: how far (m) beyond a footprint's border :meth:`BaseSeeder.push_out` puts the base.
-PUSH_EPS = 1e-3
 #: tries for one seed before the seeder gives up on it (each a footprint test, most a collision test).
 SEED_TRIES = 40
 #: largest tilt (rad) between a reach sample's tool orientation and the target's for the sample to
@@ -139,8 +136,9 @@ class BaseSeeder:
         r_lo, r_hi = base_ring(self.target, reach)
         self.r_lo, self.r_hi = max(0.0, r_lo - slack), r_hi + slack
         self.bounds = dict(bounds or {})
-        self.radius = self._base_radius()
-        self.footprints = self._footprints()
+        #: where the base cannot stand (:class:`~vkc_up.motion.footprints.Footprints`)
+        self.footprints = Footprints(session)
+        self.radius = self.footprints.radius
         self.stats = SeedStats()
         self.slack = dict(zip(session.base_joints, BASE_SLACK))
         self.candidates: list[tuple[float, np.ndarray, np.ndarray]] = []
@@ -179,76 +177,25 @@ class BaseSeeder:
         for i, name in enumerate(self.s.base_joints):
             if name in self.bounds:
                 inside &= (self.bounds[name][0] <= cand[:, i]) & (cand[:, i] <= self.bounds[name][1])
-        free = self.outside_all(cand[:, :2])
+        free = self.footprints.outside_all(cand[:, :2])
         self.stats.rejected["outside the seed box"] += int(np.sum(~inside))
         self.stats.rejected["base in an obstacle's footprint"] += int(np.sum(inside & ~free))
         rows = np.tile(np.arange(len(bases)), n)
         self.candidates = [(abs(float(turns[k])), cand[k], arms[rows[k]]) for k in np.flatnonzero(inside & free)]
 
-    def outside_all(self, xy: np.ndarray) -> np.ndarray:
-        """:meth:`outside_footprints` of many base positions ``xy`` (n, 2) at once."""
-        p = np.column_stack([xy, np.full(len(xy), FOOTPRINT_HEIGHT / 2)])
-        out = np.ones(len(xy), bool)
-        for lo, hi, pos, rot in self.footprints:
-            local = (p - pos) @ rot
-            out &= ~np.all((local[:, :2] >= lo[:2]) & (local[:, :2] <= hi[:2]), axis=1)
-        return out
-
-    def _base_radius(self) -> float:
-        """Half the smaller horizontal extent of the robot's base (the links rigid with its root),
-        measured with the base at yaw 0 (a world AABB of a turned base is larger)."""
-        import pybullet as pb
-
-        w, b = self.s.world, self.s.body
-        root = min(i for i, ref in b.link_refs.items() if ref.owner == "robot")
-        saved = w.get_q(b, self.s.base_joints)
-        try:
-            w.set_q(b, dict.fromkeys(self.s.base_joints, 0.0))
-            boxes = [pb.getAABB(b.uid, i, physicsClientId=w.cid) for i in b.rigid_group(root)]
-        finally:
-            w.set_q(b, saved)
-        lo = np.min([x[0] for x in boxes], axis=0)
-        hi = np.max([x[1] for x in boxes], axis=0)
-        return float(min(hi[0] - lo[0], hi[1] - lo[1]) / 2)
-
-    def _footprints(self) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
-        """Every rigid body that reaches down to the base's height: its box in its own frame,
-        padded by the base radius in x and y, and that frame. Articulated bodies are left to the
-        collision check: the box of an opened cabinet covers the floor in front of it, where the
-        robot must stand to reach inside."""
-        out = []
-        w = self.s.world
-        for name, body in w.bodies.items():
-            if name == self.s.body.name or body.joints:
-                continue
-            if w.aabb(name)[0][2] > FOOTPRINT_HEIGHT:  # above the base (a shelf): the arm's business
-                continue
-            lo, hi, pos, rot = w.local_aabb(name)
-            pad = np.array([self.radius, self.radius, 0.0])
-            out.append((lo - pad, hi + pad, pos, rot))
-        return out
-
     def outside_footprints(self, xy: np.ndarray) -> bool:
-        """The base position ``xy`` (at the base's height) is outside every padded footprint."""
-        p = np.array([xy[0], xy[1], FOOTPRINT_HEIGHT / 2])
-        for lo, hi, pos, rot in self.footprints:
-            local = rot.T @ (p - pos)
-            if np.all(local[:2] >= lo[:2]) and np.all(local[:2] <= hi[:2]):
-                return False
-        return True
+        """The base position ``xy`` is outside every padded footprint (:meth:`Footprints.outside
+        <vkc_up.motion.footprints.Footprints.outside>`)."""
+        return self.footprints.outside(xy)
 
     def push_out(self, xy: np.ndarray) -> np.ndarray:
-        """``xy`` moved to the nearest border of each padded footprint it lies in (unchanged when
-        outside all of them)."""
-        p = np.array([xy[0], xy[1], FOOTPRINT_HEIGHT / 2])
-        for lo, hi, pos, rot in self.footprints:
-            local = rot.T @ (p - pos)
-            if np.all(local[:2] >= lo[:2]) and np.all(local[:2] <= hi[:2]):
-                gaps = np.array([local[0] - lo[0], hi[0] - local[0], local[1] - lo[1], hi[1] - local[1]])
-                k = int(np.argmin(gaps))
-                local[k // 2] = (lo, hi)[k % 2][k // 2] + (-PUSH_EPS if k % 2 == 0 else PUSH_EPS)
-                p = pos + rot @ local
-        return p[:2]
+        """``xy`` out of the footprints (:meth:`~vkc_up.motion.footprints.Footprints.push_out`)."""
+        return self.footprints.push_out(xy)
+
+    def exit_distance(self, phi: float, limit: float) -> float:
+        """Where the ray from the target along ``phi`` leaves the footprints
+        (:meth:`~vkc_up.motion.footprints.Footprints.exit_distance`)."""
+        return self.footprints.exit_distance(self.target, phi, limit)
 
     def projection(self, names: Sequence[str]):
         """The IK projection (:func:`~vkc_up.motion.ik.solve_ik` ``project``) over ``names``: the
@@ -257,7 +204,7 @@ class BaseSeeder:
         ix, iy = (list(names).index(n) for n in self.s.base_joints[:2])
 
         def project(q: np.ndarray) -> np.ndarray:
-            xy = self.push_out(q[[ix, iy]])
+            xy = self.footprints.push_out(q[[ix, iy]])
             if xy[0] == q[ix] and xy[1] == q[iy]:
                 return q
             out = q.copy()
@@ -276,7 +223,7 @@ class BaseSeeder:
         the ring's outer radius, so no draw is wasted inside a table. None when the bearing drawn
         has no room."""
         phi = rng.uniform(-math.pi, math.pi)
-        r_min = max(self.r_lo, self.exit_distance(phi, self.r_hi + PUSH_EPS))
+        r_min = max(self.r_lo, self.footprints.exit_distance(self.target, phi, self.r_hi + PUSH_EPS))
         if r_min > self.r_hi:
             return None
         r = rng.uniform(r_min, self.r_hi)
@@ -369,72 +316,12 @@ class BaseSeeder:
             self.stats.rejected["posture in collision"] += 1
         return None
 
-    def exit_distance(self, phi: float, limit: float) -> float:
-        """How far from the target along the horizontal direction ``phi`` the base first stands
-        outside every padded footprint (``limit`` if not before): the ray leaves each footprint it
-        is in through the nearer side of that box."""
-        u = np.array([math.cos(phi), math.sin(phi), 0.0])
-        origin = np.array([self.target[0], self.target[1], FOOTPRINT_HEIGHT / 2])
-        r = 0.0
-        for _ in range(4 * len(self.footprints) + 1):
-            p = origin + r * u
-            inside = None
-            for lo, hi, pos, rot in self.footprints:
-                local = rot.T @ (p - pos)
-                if np.all(local[:2] >= lo[:2]) and np.all(local[:2] <= hi[:2]):
-                    inside = (lo, hi, local, rot.T @ u)
-                    break
-            if inside is None or r >= limit:
-                return min(r, limit)
-            lo, hi, local, ul = inside
-            r += min((hi[i] - local[i]) / ul[i] if ul[i] > 0 else (lo[i] - local[i]) / ul[i]
-                     for i in range(2) if abs(ul[i]) > 1e-12) + PUSH_EPS
-        return limit
-
-    def closest_free(self, rng: np.random.Generator, directions: int = 72, beyond: float = 1.5,
-                     step: float = 0.1, enough: float | None = None) -> float | None:
-        """The smallest horizontal distance from the target at which a base (current arm, facing
-        the target) is collision-free, up to ``reach + beyond`` (None if none is); with
-        ``enough``, the first such distance found that is not beyond it.
-
-        Along each of ``directions`` evenly spaced bearings (turned by a random phase) the base is
-        put where it leaves the footprints (:meth:`exit_distance`) and moved out by ``step`` while
-        it collides, the last step then halved four times; bearings are visited nearest exit
-        first, so the search stops at the first bearing whose exit lies beyond the best distance
-        found."""
-        cur = self.start
-        limit = self.r_hi + beyond
-        phase = rng.uniform(0.0, 2 * math.pi / directions)
-        phis = phase + np.arange(directions) * (2 * math.pi / directions)
-        exits = sorted((self.exit_distance(float(phi), limit), float(phi)) for phi in phis)
-        best = None
-        for r0, phi in exits:
-            if best is not None and r0 >= best:
-                break
-            u = np.array([math.cos(phi), math.sin(phi)])
-            yaw = math.atan2(-u[1], -u[0])
-
-            def free(r: float) -> bool:
-                xy = self.target[:2] + r * u
-                return self._free({**cur, **dict(zip(self.s.base_joints, (xy[0], xy[1], yaw)))})
-
-            r = r0
-            while r < limit and (best is None or r < best) and not free(r):
-                r += step
-            if r >= limit or (best is not None and r >= best):
-                continue
-            lo = max(r0, r - step)
-            for _ in range(4 if r > r0 else 0):  # the border between the last collision and r
-                mid = (lo + r) / 2
-                lo, r = (lo, mid) if free(mid) else (mid, r)
-            best = r
-            if enough is not None and best <= enough:
-                break
-        return best
-
     def unreachable_reason(self, rng: np.random.Generator) -> str | None:
         """The one-line reason when no collision-free base lies within reach, else None."""
-        closest = self.closest_free(rng, enough=self.r_hi)
+        def free(x: float, y: float, yaw: float) -> bool:  # the start's arm on that base
+            return self._free({**self.start, **dict(zip(self.s.base_joints, (x, y, yaw)))})
+
+        closest = closest_free(self.footprints, self.target, free, rng, self.r_hi + 1.5, enough=self.r_hi)
         self.stats.reach_m, self.stats.closest_m = self.r_hi, closest
         x, y, z = self.target
         where = f"({x:.2f}, {y:.2f}, {z:.2f})"

@@ -18,7 +18,8 @@ import numpy as np
 from vkc_up.errors import MotionError
 from vkc_up.motion.articulated import follow_handle
 from vkc_up.motion.budget import MIN_SEARCH, Start
-from vkc_up.motion.ik import IKTarget, solve_ik
+from vkc_up.motion.ik import IKTarget
+from vkc_up.motion.lookahead_bases import BaseGuidedGrasps
 from vkc_up.motion.registry import parse_action
 from vkc_up.motion.rrt import PathResult
 
@@ -107,10 +108,11 @@ class LookaheadPlanner:
         self.goal = goal
         opt = self.options
         try:
-            b_cur, b_goal = self._spec_base(self.cur), self._spec_base(goal)
+            guided = BaseGuidedGrasps(self)
+            b_cur, b_goal = guided.spec_base(self.cur), guided.spec_base(goal)
             if opt.guide_base and b_cur is not None and b_goal is not None and \
-                    self._free_base(b_cur, self.cur) and self._free_base(b_goal, goal):
-                self.forward_from_bases(b_cur, b_goal)
+                    guided.free_base(b_cur, self.cur) and guided.free_base(b_goal, goal):
+                self.forward_from_bases(b_cur, b_goal, guided)
             if not self.result.goals:
                 self.backward_from_goal()
             if opt.guide_base and not self.result.goals:
@@ -133,95 +135,51 @@ class LookaheadPlanner:
             return None
 
     # ------------------------------------------------------------------ strategies
-    def forward_from_bases(self, b_cur, b_goal) -> None:
-        """Strategy 1: grasps near the pre-sampled base ``b_cur``, guided to ``b_goal``."""
-        partial: list = []
-        first = True
-        while not self.result.goals and self._elapsed() < 0.6 * self.budget:
-            batch = self._near_base(self._target_at(self.cur), b_cur, 0.08,
-                                    self.saved_robot if first else {}, n=6)
-            first = False
-            if not batch:
-                break
-            self._screen(batch, b_goal, partial)
-        self._resume(partial)
-
-    def _screen(self, batch, b_goal, partial: list) -> None:
-        """Follow each grasp of ``batch`` with few recovery tries; keep the first that gets through
-        (and is reachable), collect the others that moved for :meth:`_resume`."""
-        joints = self.session.base_joints
-        for q_closed in batch:
-            if self._elapsed() > 0.6 * self.budget:
-                return
-            self.world.set_q(self.body, self.saved_robot)
-            q_goal = self._near_base(self._target_at(self.goal), b_goal, 0.03, q_closed)
-            if not q_goal or self._limit_blocked(q_closed, q_goal[0]):
-                continue
-            guide = [(self.goal, {n: float(q_goal[0][n]) for n in joints})]
-            res = self._follow(q_closed, self.cur, self.goal, guide, screen=True)
-            if res is None:
-                return
-            if res.success:
-                if self._reachable([q_closed]):
-                    self._keep(q_closed, res.path.copy(), res.joint_names)
-                    return
-                continue
-            if len(res.path) >= 2:
-                partial.append((abs(res.reached - self.cur), q_closed, res, guide))
-
-    def _resume(self, partial: list) -> None:
-        """Resume the three screened grasps that got furthest, with the full recovery tries."""
-        for _prog, q_closed, res, guide in sorted(partial, key=lambda p: -p[0])[:3]:
-            if self.result.goals or self._elapsed() > 0.75 * self.budget:
-                break
-            if not self._reachable([q_closed]):
-                continue
-            end = res.path[-1]
-            q_end = dict(zip(self.session.robot_joints, map(float, end[:-1])))
-            rest = self._follow(q_end, float(end[-1]), self.goal, guide)
-            if rest is not None and rest.success:
-                self._keep(q_closed, np.vstack([res.path, rest.path[1:]]), res.joint_names)
+    def forward_from_bases(self, b_cur, b_goal, guided: BaseGuidedGrasps | None = None) -> None:
+        """Strategy 1: grasps near the pre-sampled base ``b_cur``, guided to ``b_goal``
+        (:class:`~vkc_up.motion.lookahead_bases.BaseGuidedGrasps`)."""
+        (guided or BaseGuidedGrasps(self)).run(b_cur, b_goal)
 
     def backward_from_goal(self) -> None:
         """Strategy 2: grasps at the goal value, followed back to the current value."""
         self.world.set_q(self.body, self.saved_robot)
         for q_open in self._grasps(self.goal, 0.6):
-            res = self._follow(q_open, self.goal, self.cur, ())
+            res = self.follow(q_open, self.goal, self.cur, ())
             if res is None:
                 break
             if res.success:
                 rows = res.path[::-1].copy()
-                self._keep(dict(zip(self.session.robot_joints, rows[0][:-1])), rows,
+                self.keep(dict(zip(self.session.robot_joints, rows[0][:-1])), rows,
                            res.joint_names)
         if self.result.goals:
-            self._reachable(self.result.goals)
+            self.reachable(self.result.goals)
 
     def forward_coarse_guide(self) -> None:
         """Strategy 3: grasps here, followed forward through coarse closed-chain IK solutions."""
         s = self.session
         for q_closed in self._grasps(self.cur, 0.25):
-            if self._elapsed() > self.budget:
+            if self.elapsed() > self.budget:
                 break
             self.world.set_q(self.body, self.saved_robot)
-            pts = self.runner.coarse_guide(q_closed, self.cur, self.goal, self._target_at,
+            pts = self.runner.coarse_guide(q_closed, self.cur, self.goal, self.target_at,
                                            s.robot_joints, budget=int(0.25 * self.budget))
             if pts is None:
                 continue
-            res = self._follow(q_closed, self.cur, self.goal, pts)
-            if res is not None and res.success and self._reachable([q_closed]):
-                self._keep(q_closed, res.path.copy(), res.joint_names)
+            res = self.follow(q_closed, self.cur, self.goal, pts)
+            if res is not None and res.success and self.reachable([q_closed]):
+                self.keep(q_closed, res.path.copy(), res.joint_names)
                 break
 
     # ------------------------------------------------------------------ steps
-    def _elapsed(self) -> int:
+    def elapsed(self) -> int:
         """Evaluations spent since the pick began."""
         return self.t0.spent()
 
-    def _keep(self, q: dict[str, float], rows: np.ndarray, names: Sequence[str]) -> None:
+    def keep(self, q: dict[str, float], rows: np.ndarray, names: Sequence[str]) -> None:
         self.result.goals.append(q)
         self.result.paths.append((rows, list(names)))
 
-    def _target_at(self, v: float) -> IKTarget:
+    def target_at(self, v: float) -> IKTarget:
         """Put the object at value ``v``; the end effector's grasp target there."""
         self.world.set_q(self.ob, {self.obj.joint: v})
         xyz, quat = self.runner.grasp_target(self.obj)
@@ -229,7 +187,7 @@ class LookaheadPlanner:
 
     def _grasps(self, v: float, share: float) -> list[dict[str, float]]:
         """Whole-body grasps with the object at ``v`` (``share`` of the budget)."""
-        tg = self._target_at(v)
+        tg = self.target_at(v)
         n = self.options.lookahead_goals
         out, _why, _t = self.runner.ik_goals(self.session.robot_joints, tg, self.t0,
                                              seed_bounds=self.runner.base_seed_bounds(tg.position),
@@ -237,11 +195,11 @@ class LookaheadPlanner:
                                              n_solutions=n)
         return out[:n]
 
-    def _follow(self, q_from: Mapping[str, float], v_from: float, v_to: float, guide,
+    def follow(self, q_from: Mapping[str, float], v_from: float, v_to: float, guide,
                 screen: bool = False):
         """Closed-chain continuation (object not attached) from ``q_from`` at ``v_from`` to
         ``v_to`` along ``guide``; None when the budget is spent."""
-        left = self.budget - self._elapsed()
+        left = self.budget - self.elapsed()
         if left <= 2 * MIN_SEARCH:
             return None
         s, o = self.session, self.options
@@ -257,7 +215,7 @@ class LookaheadPlanner:
                              s.ee_link, self.obj.grasp.link, self.grasp, rng=self.runner.rng,
                              options=opt)
 
-    def _reachable(self, qs: Sequence[Mapping[str, float]]) -> bool:
+    def reachable(self, qs: Sequence[Mapping[str, float]]) -> bool:
         """The path producer finds a path from the start to one of the grasps ``qs`` within
         ``lookahead_reach`` evaluations. A grasp with the shoulder swung over to its other limit can open a
         door but may have no path from the start at all, and a pick that cannot reach its
@@ -276,47 +234,3 @@ class LookaheadPlanner:
             start = np.array([self.saved_robot[n] for n in s.robot_joints])
             self.result.reach_hint = (start, goals_q, res)
         return res.success
-
-    def _limit_blocked(self, q_from: Mapping[str, float], q_to: Mapping[str, float]) -> bool:
-        """An arm joint ends within 0.2 rad of a limit it was not near at ``q_from``: the posture
-        would have to pass the limit on the way, and the continuation stops there. Such pairs are
-        skipped."""
-        lim = self.body.limits
-        for n in self.session.arm_joints:
-            lo, hi = lim[n]
-            m_to = min(q_to[n] - lo, hi - q_to[n])
-            if m_to < 0.2 and m_to < min(q_from[n] - lo, hi - q_from[n]) - 0.1:
-                return True
-        return False
-
-    def _spec_base(self, v: float):
-        """The task's pre-sampled base pose of the object's state at value ``v`` (None if none)."""
-        for st in self.obj.states:
-            if st.base is not None and abs(st.value - v) < 1e-9:
-                return st.base
-        return None
-
-    def _free_base(self, b, v: float) -> bool:
-        """The robot at base pose ``b`` (arm as now) is collision-free with the object at ``v``."""
-        s, w = self.session, self.world
-        try:
-            w.set_q(self.ob, {self.obj.joint: v})
-            w.set_q(self.body, dict(zip(s.base_joints, (b.x, b.y, b.yaw))))
-            return not w.in_collision()
-        finally:
-            w.set_q(self.body, self.saved_robot)
-
-    def _near_base(self, tg: IKTarget, b, share: float, arm_from, n: int = 1):
-        """Grasps with the base within 0.15 m / 0.2 rad of the spec's base pose ``b``, the first
-        seeded with the arm of ``arm_from`` (the current arm where it has none)."""
-        s = self.session
-        bj = s.base_joints
-        seed = {**arm_from, **dict(zip(bj, (b.x, b.y, b.yaw)))}
-        bounds = {bj[0]: (b.x - 0.15, b.x + 0.15), bj[1]: (b.y - 0.15, b.y + 0.15),
-                  bj[2]: (b.yaw - 0.2, b.yaw + 0.2)}
-        ik_opt = replace(self.options.ik, max_evaluations=int(self.budget * share))
-        r = solve_ik(self.world, self.body, s.robot_joints, tg, rng=self.runner.rng, seed=seed,
-                     seed_bounds=bounds, options=ik_opt, weights={n: 20.0 for n in bj},
-                     accept=lambda q: all(lo - 0.05 <= q[n] <= hi + 0.05
-                                          for n, (lo, hi) in bounds.items()), n_solutions=n)
-        return r.candidates
