@@ -81,12 +81,12 @@ def test_collision_rows_linearise_the_signed_distance(scene):
     m = BulletModel(scene, "robot", NAMES)
     term = CollisionTerm(m, CollisionOptions(active_distance=0.6))
     q = np.array([0.4, 0.1, 0.2, 0.3, 0.5])
-    rows = term._rows_at(q, True)
+    rows = term.state_rows(q, True)
     assert any("block" in lab for _, _, lab in rows)
     rng = np.random.default_rng(1)
     for val, g, lab in rows:
         d = rng.normal(size=5) * 1e-3
-        after = {l: v for v, _, l in term._rows_at(q + d, False)}
+        after = {l: v for v, _, l in term.state_rows(q + d, False)}
         assert after[lab] - val == pytest.approx(g @ d, abs=2e-5)
 
 

@@ -53,6 +53,7 @@ import scipy.sparse as sp
 from vkc_up.errors import MotionError
 from vkc_up.motion.trajopt.bullet_model import BulletModel
 from vkc_up.motion.trajopt.problem import ConstraintTerm, Linearization
+from vkc_up.motion.trajopt.swept import refine_segment
 
 __all__ = ["CollisionOptions", "CollisionTerm", "PairDistance", "PairQuery", "closest_pairs"]
 
@@ -327,11 +328,12 @@ class CollisionTerm(ConstraintTerm):
         self.opts = options or CollisionOptions()
         self.coeff = self.opts.coeff
         self.name = name
-        self.kind = "ineq"
         #: pair -> lowered threshold (pairs already closer than the margin at q_1)
         self.relax: dict[PairKey, float] = {}
         self._query = PairQuery(model, self.opts.margin, held)
         self._cache = None
+        #: per pair, its links' displacement bound per unit joint motion (see :class:`PairQuery`)
+        self.pair_mask = self._query.pair_mask
         self._levers = np.array([model.body.lever[n] for n in model.joint_names])
 
     # -- thresholds ----------------------------------------------------------------------------------
@@ -363,7 +365,7 @@ class CollisionTerm(ConstraintTerm):
         self._cache = None
 
     # -- per state ---------------------------------------------------------------------------------
-    def _pairs_at(self, q: np.ndarray, max_distance: float | None = None,
+    def pairs_at(self, q: np.ndarray, max_distance: float | None = None,
                   keys: Iterable[PairKey] | None = None) -> list[tuple[float, PairDistance]]:
         """(threshold - sd, pair) per close pair at state q (the closest point of each pair)."""
         self.model.set(q)
@@ -371,7 +373,7 @@ class CollisionTerm(ConstraintTerm):
         found = self._query.query(d) if keys is None else self._query.query_pairs(keys, d)
         best: dict[PairKey, tuple[float, PairDistance]] = {}
         for p in found:
-            val = self._threshold(p) - p.distance
+            val = self.threshold_of(p) - p.distance
             old = best.get(p.key)
             if old is None or val > old[0]:
                 best[p.key] = (val, p)
@@ -393,11 +395,11 @@ class CollisionTerm(ConstraintTerm):
             g = g - p.normal @ jac(p.link_b, p.point_b)
         return -g
 
-    def _threshold(self, p: PairDistance) -> float:
+    def threshold_of(self, p: PairDistance) -> float:
         """The distance pair p must keep: its threshold, or the lower one it was relaxed to."""
         return min(p.threshold, self.relax.get(p.key, p.threshold))
 
-    def _resolution(self, thr: float) -> float:
+    def resolution_for(self, thr: float) -> float:
         """Sample spacing (largest displacement between sub-states) for a pair that must keep
         ``thr``: the options' ``swept_resolution``, finer for a threshold lowered below half of it
         (a distance drops by at most half the spacing between samples; at 4 cm, a base held 1 mm
@@ -420,7 +422,7 @@ class CollisionTerm(ConstraintTerm):
         for t in range(T):
             near = max(Dmax[t - 1] if t > 0 else 0.0, Dmax[t] if t < T - 1 else 0.0)
             reach.append(max(o.active_distance, near / 2 + o.margin + 1e-6))
-            step_pairs.append(self._pairs_at(X[t], reach[t]))
+            step_pairs.append(self.pairs_at(X[t], reach[t]))
         rows: dict[tuple[int, PairKey], tuple[float, int, float, PairDistance]] = {}
         states: list[np.ndarray] = [X[t] for t in range(T)]
         floor = o.margin - o.active_distance  # rows below this value are inactive
@@ -442,67 +444,10 @@ class CollisionTerm(ConstraintTerm):
         for t in range(T - 1):
             if Dmax[t] <= o.swept_resolution:
                 continue
-            self._bisect(t, X, W[t], step_pairs, reach, states, put)
+            refine_segment(self, t, X, W[t], step_pairs, reach, states, put)
         out = (rows, states)
         self._cache = (key, out)
         return out
-
-    def _bisect(self, t: int, X: np.ndarray, w: np.ndarray, step_pairs, reach, states: list,
-                put) -> None:
-        """Sub-sample segment t -> t + 1 where a pair may come closer than its threshold
-        (appending the sampled states and ``put``-ting their rows)."""
-        o = self.opts
-        pmask = self._query.pair_mask
-        # clearance (sd - threshold) of each close pair at both ends; a pair not found at an
-        # end is at least that end's query distance away
-        ends: dict[PairKey, list] = {}
-        for side, lst in enumerate((step_pairs[t], step_pairs[t + 1])):
-            for val, p in lst:
-                e = ends.setdefault(p.key, [None, None, p])
-                e[side] = -val
-        # (pair, alpha0, alpha1, clearance0, clearance1, displacement bound, threshold)
-        todo = []
-        for key, (c0, c1, p) in ends.items():
-            thr = self._threshold(p)
-            c0 = c0 if c0 is not None else reach[t] - thr
-            c1 = c1 if c1 is not None else reach[t + 1] - thr
-            todo.append((p, 0.0, 1.0, c0, c1, float(pmask[key] @ w), thr))
-        # adaptive bisection: along the segment a pair's distance changes by at most Dp per
-        # unit of alpha, so on [a0, a1] it stays >= (c0 + c1 - Dp (a1 - a0)) / 2 above its
-        # threshold; an interval is split (sampled at its midpoint) only while that bound is
-        # negative and the interval is longer than the pair's sample spacing
-        budget = o.max_substeps
-        sampled: dict[float, int] = {}
-        while todo and budget > 0:
-            need: dict[float, list] = {}
-            nxt = []
-            for item in todo:
-                p, a0, a1, c0, c1, Dp, thr = item
-                D = Dp * (a1 - a0)
-                if (c0 + c1 - D) / 2 >= 0.0 or D <= self._resolution(thr):
-                    continue
-                need.setdefault(0.5 * (a0 + a1), []).append(item)
-            for a in sorted(need):
-                if a not in sampled:
-                    if budget <= 0:
-                        break
-                    budget -= 1
-                    states.append((1 - a) * X[t] + a * X[t + 1])
-                    sampled[a] = len(states) - 1
-                si = sampled[a]
-                items = need[a]
-                found = {pp.key: (v, pp) for v, pp in
-                         self._pairs_at(states[si], o.active_distance, [it[0].key for it in items])}
-                for p, a0, a1, c0, c1, Dp, thr in items:
-                    hit = found.get(p.key)
-                    if hit is not None:
-                        put(t, hit[0], si, a, hit[1])
-                        cm = -hit[0]
-                    else:
-                        cm = o.active_distance - thr
-                    nxt.append((p, a0, a, c0, cm, Dp, thr))
-                    nxt.append((p, a, a1, cm, c1, Dp, thr))
-            todo = nxt
 
     def linearize(self, X: np.ndarray) -> Linearization:
         T, n = X.shape
@@ -542,12 +487,12 @@ class CollisionTerm(ConstraintTerm):
     # -- single states (IK, diagnosis) -------------------------------------------------------------
     def state_clearance(self, q: np.ndarray) -> float:
         """Smallest ``sd - threshold`` over close pairs at state q (``+inf`` if none is close)."""
-        return -max((v for v, _ in self._pairs_at(np.asarray(q, float))), default=-math.inf)
+        return -max((v for v, _ in self.pairs_at(np.asarray(q, float))), default=-math.inf)
 
     def state_residual(self, q: np.ndarray, extra: float = 0.01) -> tuple[np.ndarray, np.ndarray]:
         """Hinge rows ``max(threshold + extra - sd, 0)`` and their Jacobian at state q (for IK)."""
         q = np.asarray(q, float)
-        pairs = [(v + extra, p) for v, p in self._pairs_at(q) if v + extra > 0]
+        pairs = [(v + extra, p) for v, p in self.pairs_at(q) if v + extra > 0]
         n = len(self.model.joint_names)
         if not pairs:
             return np.zeros(0), np.zeros((0, n))
@@ -555,8 +500,9 @@ class CollisionTerm(ConstraintTerm):
         J = np.array([self._gradient(p, cache) for _, p in pairs])
         return np.array([v for v, _ in pairs]), J
 
-    def _rows_at(self, q: np.ndarray, want_jac: bool):
-        """(value, gradient or None, label) per close pair at state q (for tests and diagnosis)."""
-        pairs = self._pairs_at(np.asarray(q, float))
+    def state_rows(self, q: np.ndarray, want_jac: bool):
+        """(value, gradient or None, label) per close pair at state q (the rows behind
+        :meth:`state_residual`, by pair, for diagnosis)."""
+        pairs = self.pairs_at(np.asarray(q, float))
         cache: dict = {}
         return [(v, self._gradient(p, cache) if want_jac else None, p.label) for v, p in pairs]
