@@ -25,7 +25,8 @@ if TYPE_CHECKING:
 def derive_acm(world: "World", robot: str | None = None, rng: np.random.Generator | None = None) -> None:
     """See :meth:`World.derive_acm <vkc_up.motion.world.World.derive_acm>`."""
     for b in world.bodies.values():
-        add_kinematic_pairs(world, b)
+        _disable_kinematic_pairs(world, b)
+    world.refresh()  # the robot's samples below see Bullet's contacts: those pairs filtered first
     if robot is not None:
         _always_colliding(world, world.body(robot), rng or np.random.default_rng(0))
     others = [b for n, b in world.bodies.items() if n != robot]
@@ -47,17 +48,23 @@ def derive_acm(world: "World", robot: str | None = None, rng: np.random.Generato
 
 def add_kinematic_pairs(world: "World", b: Body) -> None:
     """See :meth:`World.add_kinematic_pairs <vkc_up.motion.world.World.add_kinematic_pairs>`."""
-    for la, lb, reason in adjacency.kinematic_pairs(b.tree_joints(), sorted(b.link_refs)):
-        world.acm.disable(b.link_refs[la], b.link_refs[lb], reason)
+    _disable_kinematic_pairs(world, b)
     world.refresh()
 
 
 def rebuild_kinematic_pairs(world: "World") -> None:
-    """Recompute the ``rigid`` and ``adjacent`` pairs of every body (after a chain changed)."""
+    """Recompute the ``rigid`` and ``adjacent`` pairs of every body (after a chain changed); Bullet's
+    filter is brought up to date once, at the end."""
     world.acm.remove_reason(adjacency.RIGID)
     world.acm.remove_reason(adjacency.ADJACENT)
     for b in world.bodies.values():
-        add_kinematic_pairs(world, b)
+        _disable_kinematic_pairs(world, b)
+    world.refresh()
+
+
+def _disable_kinematic_pairs(world: "World", b: Body) -> None:
+    for la, lb, reason in adjacency.kinematic_pairs(b.tree_joints(), sorted(b.link_refs)):
+        world.acm.disable(b.link_refs[la], b.link_refs[lb], reason)
 
 
 def _always_colliding(world: "World", b: Body, rng: np.random.Generator) -> None:

@@ -3,10 +3,11 @@
 :class:`SceneBodies` keeps a :class:`~vkc_up.motion.world.World` showing what the
 :class:`~vkc_up.kinematics.vkc.VirtualKinematicChain` holds: one body :data:`VKC_BODY` for the chain
 (robot on its virtual base plus the attached objects), one body per object not attached, and the
-static obstacles. PyBullet loads bodies from URDF files only, so each distinct tree is written once
-and loaded once per world: an object's file is written at its first load and loaded again after a
-detach, a chain body that leaves the scene is parked under its URDF text and taken back when the
-chain returns to that text (the robot alone after a place).
+static obstacles. PyBullet loads bodies from URDF files only (the one loader that builds the collision
+shapes the motion layer was tuned on), so each distinct tree is written and loaded once per world: an
+object's file is written at its first load and loaded again after a detach; a chain body that leaves
+the scene is parked under its attachment stack and taken back when the chain returns to that stack
+(the robot alone after a place), so a place writes nothing and loads no chain.
 """
 
 from __future__ import annotations
@@ -57,8 +58,9 @@ class SceneBodies:
         self.joint_map = None
         self.loads = 0
         self._gen = 0
-        self._parked: dict[str, Body] = {}  # URDF text -> parked chain body
-        self._text = ""
+        #: parked chain bodies by their attachment stack's ids (see :meth:`load_chain`)
+        self._parked: dict[tuple[int, ...], tuple[Body, tuple]] = {}
+        self._current: tuple[tuple[int, ...], tuple] = ((), ())
         self._object_files: dict[str, Path] = {}
 
     def add_obstacle(self, name: str, tree: KinematicTree, xyz, quat) -> None:
@@ -68,37 +70,45 @@ class SceneBodies:
         self._load(name, path, tree, position=xyz, orientation=quat, owner=name)
 
     def load_chain(self, vkc) -> Body:
-        """Make the world's chain body the chain as it is now (a parked body whose URDF text this
-        chain has is taken back instead of a file written and loaded again), at the chain's values.
+        """Make the world's chain body the chain as it is now, at the chain's values.
+
+        A chain is the robot plus its stack of attachments, so the stack (the very
+        :class:`~vkc_up.kinematics.vkc.Attachment` objects, each frozen at its pick) identifies the
+        body: a parked body of the same stack (the robot alone after the last place, the robot with
+        the stick after the cube held through it is put down) is taken back; only a stack not seen
+        before is written to a URDF file and loaded.
 
         Raises:
             MotionError: PyBullet's body lacks a joint of the chain.
         """
-        from vkc_up.atomic_io import write_text_atomic
-        from vkc_up.kinematics.urdf_io import to_urdf_string
-
-        tree = vkc.tree
-        text = to_urdf_string(tree, mesh_dir=str(self.workdir.resolve()))
+        stack = tuple(vkc.attachment(n) for n in vkc.attached)
+        key = tuple(map(id, stack))  # the parked entry holds the stack, so no id is reused meanwhile
         if VKC_BODY in self.world.bodies:
             self._park_chain()
         jm = vkc.joint_map()
-        body = self._parked.pop(text, None)
-        if body is not None:
-            self.world.unpark(body, VKC_BODY)
+        parked = self._parked.pop(key, None)
+        if parked is not None:
+            body = self.world.unpark(parked[0], VKC_BODY)
         else:
-            self._gen += 1
-            path = self.workdir / f"vkc_{self._gen}.urdf"
-            write_text_atomic(path, text)
-            jm.save(path.with_suffix(".json"))
-            owners = {link: LinkRef(e.owner, e.source or link) for link, e in jm.links.items()}
-            body = self._load(VKC_BODY, path, tree, link_owners=owners, self_collision=True)
-            missing = [n for n in jm.joint_names if n not in body.joints]
-            if missing:
-                raise MotionError(f"exported VKC lacks joints {missing} in PyBullet")
+            body = self._load_new_chain(vkc, jm)
         self.joint_map = jm
-        self._text = text
+        self._current = (key, stack)
         self.world.set_q(body, vkc.q)
         self.world.rebuild_kinematic_pairs()
+        return body
+
+    def _load_new_chain(self, vkc, jm) -> Body:
+        """Write the chain's URDF (a scratch file PyBullet reads at once) and load it."""
+        from vkc_up.kinematics.urdf_io import to_urdf_string
+
+        self._gen += 1
+        path = self.workdir / f"vkc_{self._gen}.urdf"
+        path.write_text(to_urdf_string(vkc.tree, mesh_dir=str(self.workdir.resolve())))
+        owners = {link: LinkRef(e.owner, e.source or link) for link, e in jm.links.items()}
+        body = self._load(VKC_BODY, path, vkc.tree, link_owners=owners, self_collision=True)
+        missing = [n for n in jm.joint_names if n not in body.joints]
+        if missing:
+            raise MotionError(f"exported VKC lacks joints {missing} in PyBullet")
         return body
 
     def load_object(self, vkc, name: str) -> None:
@@ -120,14 +130,12 @@ class SceneBodies:
         self.world.add_kinematic_pairs(body)
 
     def _park_chain(self) -> None:
-        """Park the chain body under its URDF text (the oldest parked one is removed when
+        """Park the chain body under its attachment stack (the oldest parked one is removed when
         :data:`PARKED_CHAINS` are kept)."""
-        if self._text in self._parked:  # pragma: no cover - a chain is never loaded twice
-            self.world.remove(VKC_BODY)
-            return
-        self._parked[self._text] = self.world.park(VKC_BODY)
+        key, stack = self._current
+        self._parked[key] = (self.world.park(VKC_BODY), stack)
         while len(self._parked) > PARKED_CHAINS:
-            self.world.discard_parked(self._parked.pop(next(iter(self._parked))))
+            self.world.discard_parked(self._parked.pop(next(iter(self._parked)))[0])
 
     def _write(self, tree: KinematicTree, stem: str) -> Path:
         from vkc_up.kinematics.urdf_io import write_urdf

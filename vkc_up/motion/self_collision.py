@@ -18,10 +18,11 @@ from pathlib import Path
 import numpy as np
 
 from vkc_up.motion.acm import LinkRef
+from vkc_up.motion.scene_bodies import VKC_BODY, SceneBodies
 from vkc_up.motion.world import Contact, World, WorldOptions
 
 #: The body name of the robot, as the motion session names its chain.
-ROBOT_BODY = "vkc"
+ROBOT_BODY = VKC_BODY
 
 
 def disable_robot_pairs(world: World, body_name: str, robot) -> None:
@@ -35,14 +36,10 @@ def disable_robot_pairs(world: World, body_name: str, robot) -> None:
 
 
 def _robot_world(robot, workdir: Path, options: WorldOptions, seed: int) -> World:
+    """The session's world of the robot alone: its chain body loaded as the session loads it
+    (:meth:`~vkc_up.motion.scene_bodies.SceneBodies.load_chain`), the same pairs allowed."""
     world = World(options)
-    vkc = robot.vkc()
-    path = workdir / f"{robot.name}_vkc.urdf"
-    jm = vkc.to_urdf(path)
-    owners = {link: LinkRef(e.owner, e.source or link) for link, e in jm.links.items()}
-    body = world.add_urdf(ROBOT_BODY, path, link_owners=owners, self_collision=True)
-    world.set_q(body, vkc.q)
-    world.rebuild_kinematic_pairs()
+    SceneBodies(world, workdir).load_chain(robot.vkc())
     disable_robot_pairs(world, ROBOT_BODY, robot)
     world.derive_acm(robot=ROBOT_BODY, rng=np.random.default_rng(seed))
     return world
