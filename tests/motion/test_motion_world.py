@@ -37,7 +37,8 @@ def test_collision_with_box_and_margin(slider_urdf):
         w.set_q(b, {"slide": 0.485})  # 5 mm gap: free at margin 0, colliding at margin 1 cm
         assert not w.in_collision()
         assert w.in_collision(margin=0.01)
-        d = w.distance(LinkRef("robot", "arm"), LinkRef("wall", "wall"))
+        pair = {LinkRef("robot", "arm"), LinkRef("wall", "wall")}
+        d = min(c.distance for c in w.contacts(margin=0.01) if {c.a, c.b} == pair)
         assert d == pytest.approx(0.005, abs=1e-3)
 
 

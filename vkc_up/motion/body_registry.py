@@ -207,14 +207,6 @@ class BodyRegistry:
         except KeyError:
             raise MotionError(f"world: no body named {name!r} (have {sorted(self.bodies)})") from None
 
-    def find_link(self, ref: LinkRef) -> tuple[Body, int]:
-        """The body and link index holding ``ref`` (wherever it currently lives)."""
-        for body in self.bodies.values():
-            for idx, r in body.link_refs.items():
-                if r == ref:
-                    return body, idx
-        raise MotionError(f"world: no link {ref} in any body")
-
     def refresh(self) -> None:
         """Mirror the allowed-collision list into Bullet's pair filter (after editing :attr:`acm`
         directly, or after bodies came or went)."""

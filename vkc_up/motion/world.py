@@ -3,8 +3,8 @@
 The world holds the bodies of one scene: the current VKC (robot on its virtual base, plus any attached
 object), the objects not attached, and the static obstacles. It answers the questions a motion planner
 asks: is this configuration collision-free (discrete check over every pair that may collide, filtered
-by a *derived* :class:`~vkc_up.motion.acm.AllowedCollisions`), what is the signed distance between two
-links, and is the straight joint-space motion between two configurations collision-free (continuous
+by a *derived* :class:`~vkc_up.motion.acm.AllowedCollisions`), which pairs are closer than a margin
+and how close, and is the straight joint-space motion between two configurations collision-free (continuous
 check at a resolution bounded in the workspace, see :meth:`World.motion_steps`).
 
 No dynamics are simulated: joint values are set with ``resetJointState`` and Bullet's collision
@@ -259,13 +259,6 @@ class World(BodyRegistry):
     def in_collision(self, margin: float | None = None) -> bool:
         """True if any pair that may collide is closer than the margin."""
         return bool(self.contacts(margin, first=True))
-
-    def distance(self, a: LinkRef, b: LinkRef, max_distance: float = 1.0) -> float:
-        """Signed distance between two links (``max_distance`` if they are farther apart)."""
-        ba, la = self.find_link(a)
-        bb, lb = self.find_link(b)
-        pts = pb.getClosestPoints(ba.uid, bb.uid, max_distance, la, lb, physicsClientId=self.cid)
-        return min((p[8] for p in pts), default=max_distance)
 
     # ------------------------------------------------------------------ continuous checks
     def motion_steps(self, body: Body, names: Sequence[str], qa: np.ndarray, qb: np.ndarray,
