@@ -49,14 +49,12 @@ class SceneBodies:
 
     Attributes:
         joint_map: the :class:`~vkc_up.kinematics.joint_map.JointMap` of the chain body now loaded.
-        loads: URDF files PyBullet has loaded into this world (a measure of what re-use saves).
     """
 
     def __init__(self, world: World, workdir: Path) -> None:
         self.world = world
         self.workdir = workdir
         self.joint_map = None
-        self.loads = 0
         self._gen = 0
         #: parked chain bodies by their attachment stack's ids (see :meth:`load_chain`)
         self._parked: dict[tuple[int, ...], tuple[Body, tuple]] = {}
@@ -146,5 +144,4 @@ class SceneBodies:
         return path
 
     def _load(self, name: str, path: Path, tree: KinematicTree, **kwargs) -> Body:
-        self.loads += 1
         return self.world.add_urdf(name, path, mimic=tree_mimic(tree), **kwargs)
