@@ -5,7 +5,9 @@ A :class:`MotionSession` owns
 * a :class:`~vkc_up.kinematics.vkc.VirtualKinematicChain` (robot on its virtual base; every task
   object registered with its pose and joint values) - the source of truth for joint values;
 * a :class:`~vkc_up.motion.world.World` with one body ``"vkc"`` (the chain exported as one URDF:
-  robot plus attached objects), one body per object not attached, and the static obstacles;
+  robot plus attached objects), one body per object not attached, and the static obstacles, kept
+  equal to the chain by :class:`~vkc_up.motion.scene_bodies.SceneBodies` (each distinct chain
+  loaded once per world: a place takes back the parked body of the chain it returns to);
 * the allowed-collision list derived once from the scene at its start state (static touching
   pairs, always-colliding robot pairs) plus the kinematic pairs recomputed whenever the chain
   changes (attach / detach), plus the *grasp* pairs (gripper vs the attach link's rigid group of the
@@ -25,10 +27,10 @@ import numpy as np
 
 from vkc_up.errors import KinematicsError, MotionError, UrdfError
 from vkc_up.motion.acm import LinkRef
-from vkc_up.motion.results import RobotState
-from vkc_up.motion.self_collision import disable_robot_pairs
 from vkc_up.motion.acm_derivation import tolerate_joint_sweep
+from vkc_up.motion.results import RobotState
 from vkc_up.motion.scene_bodies import VKC_BODY, SceneBodies, matrix_pose
+from vkc_up.motion.self_collision import disable_robot_pairs
 from vkc_up.motion.world import Body, World, WorldOptions
 
 __all__ = ["VKC_BODY", "MotionSession"]
