@@ -35,7 +35,7 @@ def test_robot_base_collision_variants():
     (same links, joints and kinematics); an unknown variant is a clear error."""
     import pybullet as p
 
-    from vkc_up.kinematics.models import load_model
+    from vkc_up.kinematics.models import robot_model
     from vkc_up.kinematics.models.husky_ur5e import BOX_FOOTPRINT
 
     cyl, box = husky_ur5e(), husky_ur5e(collision="box")
@@ -60,7 +60,7 @@ def test_robot_base_collision_variants():
     finally:
         p.disconnect(cid)
     with pytest.raises(UrdfError, match="collision"):
-        load_model("husky_ur5e", params={"collision": "sphere"})
+        robot_model("husky_ur5e", params={"collision": "sphere"})
     with pytest.raises(ValueError, match="sphere"):
         husky_ur5e(collision="sphere")
 
@@ -143,14 +143,15 @@ def test_unknown_object_model():
         object_model("cube", colour="red")
 
 
-def test_load_model_by_generator_name_or_path():
-    from vkc_up.kinematics.models import load_model
+def test_scene_tree_by_generator_name_or_path():
+    from vkc_up.kinematics.models import robot_model, scene_tree
 
-    t = load_model("cabinet", name="cabinet0", params={"height": 1.5})
+    t = scene_tree("cabinet", "cabinet0", {"height": 1.5})
     assert "cabinet0_cabinet_door_joint" in t.movable_joint_names
-    assert load_model(str(model_path("drawer"))).movable_joint_names == ["drawer_base_drawer_joint"]
-    assert load_model("husky_ur5e").root == "base_footprint"
+    assert scene_tree(str(model_path("drawer")), "drawer").movable_joint_names == ["drawer_base_drawer_joint"]
+    assert scene_tree(str(model_path("drawer")), "d0").movable_joint_names == ["d0_drawer_base_drawer_joint"]
+    assert robot_model("husky_ur5e").root == "base_footprint"
     with pytest.raises(UrdfError, match="generator parameters"):
-        load_model(str(model_path("drawer")), params={"size": 1})
+        scene_tree(str(model_path("drawer")), "drawer", {"size": 1})
     with pytest.raises(UrdfError, match="does not exist"):
-        load_model("no_such_model.urdf")
+        scene_tree("no_such_model.urdf", "x")

@@ -79,30 +79,6 @@ def object_model(model: str, name: str | None = None, **params) -> ObjectModel:
         raise UrdfError(f"object model {model!r}: {err}") from None
 
 
-def load_model(model: str | os.PathLike, name: str | None = None, params: dict | None = None):
-    """A task spec's ``model`` as a :class:`~vkc_up.kinematics.tree.KinematicTree`.
-
-    Args:
-        model: a generator name (``husky_ur5e`` or a key of :data:`OBJECT_GENERATORS`) or a URDF path.
-        name: the object name given to a generator (default: the generator name).
-        params: generator keyword parameters (sizes, ...); not allowed with a URDF path.
-
-    Raises:
-        UrdfError: unknown generator parameters, or an unreadable / missing URDF.
-    """
-    from vkc_up.errors import UrdfError
-    from vkc_up.kinematics.urdf_io import load_urdf
-
-    key = str(model)
-    if key == "husky_ur5e":
-        return robot_model(key, name, params)
-    if key in OBJECT_GENERATORS:
-        return object_model(key, name, **(params or {})).tree
-    if params:
-        raise UrdfError(f"model {key!r} is a URDF file: generator parameters {sorted(params)} do not apply")
-    return load_urdf(model)
-
-
 def scene_tree(model: str | os.PathLike, name: str, params: Mapping[str, Any] | None = None) -> KinematicTree:
     """The tree of a task spec's object or obstacle ``name`` whose ``model`` is a generator name
     (built with ``params``) or a URDF path (its names prefixed with ``<name>_``, see
@@ -225,7 +201,6 @@ __all__ = [
     "URDF_DIR",
     "default_models",
     "husky_ur5e",
-    "load_model",
     "scene_tree",
     "model_path",
     "robot_model",
