@@ -32,6 +32,7 @@ import numpy as np
 
 from vkc_up.errors import KinematicsError, UrdfError
 from vkc_up.kinematics import se3
+from vkc_up.kinematics.serial import ChainStep, SerialChain
 
 #: Joint types a tree may contain.
 SUPPORTED_JOINT_TYPES = ("fixed", "revolute", "continuous", "prismatic")
@@ -463,6 +464,31 @@ class KinematicTree:
             for i, (j, _, src) in enumerate(frames):
                 J[:, col[src]] += cols[:, i] * (1.0 if j.mimic is None else j.mimic.multiplier)
         return J
+
+    def serial_chain(self, link: str, joint_names: Sequence[str] | None = None,
+                     q: Mapping[str, float] | None = None) -> SerialChain:
+        """The :class:`~vkc_up.kinematics.serial.SerialChain` of ``link`` over ``joint_names`` (its
+        columns, default :attr:`movable_joint_names`): its pose and Jacobian equal :meth:`link_pose`
+        and :meth:`jacobian`; the other movable joints on the path are held at their values in ``q``
+        (missing: 0); the root's pose is the chain's ``base`` argument."""
+        self.require_link(link)
+        names = list(self.movable_joint_names if joint_names is None else joint_names)
+        self._values({n: 0.0 for n in names})
+        q = self._values(q)
+        col = {n: i for i, n in enumerate(names)}
+        steps = []
+        for j in self.path_from_root(link):
+            if not j.movable:
+                steps.append(ChainStep(j.origin))
+                continue
+            kind = "prismatic" if j.type == "prismatic" else "revolute"
+            src = j.name if j.mimic is None else j.mimic.joint
+            m, off = (1.0, 0.0) if j.mimic is None else (j.mimic.multiplier, j.mimic.offset)
+            if src in col:
+                steps.append(ChainStep(j.origin, kind, tuple(j.axis), col[src], m, off))
+            else:
+                steps.append(ChainStep(j.origin, kind, tuple(j.axis), None, 1.0, self._value(j, q)))
+        return SerialChain(steps, len(names))
 
     def __repr__(self) -> str:
         return (

@@ -1,11 +1,13 @@
-"""Verified inverse kinematics: damped least squares on PyBullet's Jacobians, random restarts.
+"""Verified inverse kinematics: damped least squares on the body's kinematic chain, random restarts.
 
 ``pybullet.calculateInverseKinematics`` is approximate and may leave joint limits; this solver iterates
 damped least squares (DLS) on the geometric Jacobian of the target link,
 
     dq = J^T (J J^T + lambda^2 I)^-1 e,   e = [p* - p ; log(R* R^T)],
 
-clamps every iterate to the joint limits, restarts from seeds drawn with ``numpy.random.default_rng``
+evaluated on the link's :class:`~vkc_up.kinematics.serial.SerialChain` built from the frames PyBullet
+loaded the body with (:mod:`vkc_up.motion.body_chain`; PyBullet's joints are set only for the
+verification), clamps every iterate to the joint limits, restarts from seeds drawn with ``numpy.random.default_rng``
 and accepts a solution only if it is *verified*: position error <= ``pos_tol`` (1 mm), orientation
 error <= ``rot_tol`` (0.01 rad), inside the limits and (optionally) collision-free in the world.
 
@@ -27,6 +29,7 @@ import pybullet as pb
 
 from vkc_up.errors import MotionError
 from vkc_up.kinematics.se3 import jacobian_columns, quat_to_matrix, quats_to_matrices, rotation_log
+from vkc_up.motion.body_chain import base_frame, body_chain
 from vkc_up.motion.world import Body, World
 
 #: colliding pairs a failed solve keeps in its details (deepest first); the reason names three.
@@ -423,14 +426,21 @@ class _DLS:
         if target.free_axis is not None:
             axis = np.asarray(target.free_axis, float)
             self.axis = axis / np.linalg.norm(axis)
-        self.jac = Jacobian(world, b, self.link, names)
+        # the iterations evaluate the link on the chain, not in PyBullet: only the final q is set
+        self.chain = body_chain(world, b, self.link, names)
+        self.base = base_frame(world, b)
+        self.position = np.asarray(target.position, float)
+        self.jacobian: np.ndarray | None = None
         self.winv = np.array([1.0 / (weights or {}).get(n, 1.0) for n in names])
         self.lam2 = opt.damping ** 2
 
     def error(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]:
+        """(position error, rotation error, their norms) at ``q``; keeps the Jacobian there."""
         self.world.meter.tick()
-        self.world.set_q_array(self.b, self.names, q)
-        ep, er = pose_error(self.world, self.b, self.link, self.target, self.r_target, self.axis)
+        pose, self.jacobian = self.chain.pose_and_jacobian(q, self.base)
+        r_cur = pose[:3, :3]
+        rt = self.r_target if self.axis is None else nearest_free_rotation(self.r_target, r_cur, self.axis)
+        ep, er = self.position - pose[:3, 3], rotation_log(rt @ r_cur.T)
         return ep, er, float(np.linalg.norm(ep)), float(np.linalg.norm(er))
 
     def solve(self, q: np.ndarray, box=None) -> tuple[np.ndarray, float, float, str]:
@@ -446,7 +456,7 @@ class _DLS:
                 break
             if it == opt.max_iters // 2 and (pe > 0.05 or re > 0.5):
                 break  # stalled far from the target: a new seed is cheaper
-            j = self.jac()
+            j = self.jacobian
             e = np.concatenate([ep, er])
             jw = j * self.winv
             dq = jw.T @ np.linalg.solve(jw @ j.T + self.lam2 * np.eye(6), e)
@@ -457,6 +467,7 @@ class _DLS:
             if self.project is not None:
                 q = np.clip(self.project(q), lo, hi)
         _ep, _er, pe, re = self.error(q)
+        self.world.set_q_array(self.b, self.names, q)
         ok = (converged or (pe <= opt.pos_tol and re <= opt.rot_tol)) and \
             pe <= opt.pos_tol and re <= opt.rot_tol
         return q, pe, re, "" if ok else "did not converge"
