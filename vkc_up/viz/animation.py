@@ -2,7 +2,7 @@
 
 PyBullet's TinyRenderer works in DIRECT mode (no screen, no GPU). Each frame is rendered with
 ``getCameraImage``, a caption (the current action) is drawn in a band along the top with Pillow, and
-the frames are written with imageio. Files are written to a temporary name beside the target and moved
+the frames are written with Pillow (GIF) or imageio (MP4). Files are written to a temporary name beside the target and moved
 into place, so an interrupted render never leaves a half-written animation.
 
 TinyRenderer draws on the CPU, so the cost of an animation grows with its number of frames; callers
@@ -11,6 +11,7 @@ bound that number (the pipeline renders at most a fixed count per action).
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -132,14 +133,35 @@ def _held(frames: Sequence[np.ndarray], frame_ms: float) -> tuple[list[np.ndarra
     return shown, durations
 
 
+#: most frames the GIF's one palette is drawn from (evenly spread over the animation)
+PALETTE_SAMPLES = 12
+
+
+def _write_gif(path: Path, frames: Sequence[np.ndarray], durations_ms: Sequence[float]) -> None:
+    """Frames as a looping GIF with one palette for all of them.
+
+    The palette (255 colours, octree) is drawn from up to :data:`PALETTE_SAMPLES` frames spread over
+    the animation and every frame is mapped onto it without dithering: a rendered scene has few
+    colours, and a median-cut palette per frame (Pillow's default for RGB frames) cost most of the
+    GIF's writing time for no visible difference.
+    """
+    from PIL import Image
+
+    step = max(1, math.ceil(len(frames) / PALETTE_SAMPLES))
+    sample = Image.fromarray(np.concatenate(list(frames[::step]), axis=0))
+    palette = sample.quantize(255, method=Image.Quantize.FASTOCTREE)
+    images = [Image.fromarray(np.asarray(f, np.uint8)).quantize(palette=palette, dither=Image.Dither.NONE)
+              for f in frames]
+    images[0].save(path, format="GIF", save_all=True, append_images=images[1:],
+                   duration=[round(d) for d in durations_ms], loop=0, optimize=False)
+
+
 def write_animation(frames: Sequence[np.ndarray], path: str | os.PathLike, fps: float = 10.0) -> Path:
     """Write frames as a GIF (any imageio) or MP4 (needs imageio-ffmpeg), atomically.
 
     Raises:
         RenderError: no frames, a bad frame rate, an unknown suffix, or the file cannot be written.
     """
-    import imageio.v2 as imageio
-
     path = Path(path)
     if not frames:
         raise RenderError(f"no frames to write to {path}")
@@ -153,8 +175,10 @@ def write_animation(frames: Sequence[np.ndarray], path: str | os.PathLike, fps: 
             if suffix == ".gif":
                 # a run of identical frames (a held picture) is one GIF frame shown that much longer
                 shown, durations = _held(frames, 1000.0 / fps)
-                imageio.mimsave(tmp, shown, format="GIF", duration=durations, loop=0)  # ms
+                _write_gif(tmp, shown, durations)
             else:
+                import imageio.v2 as imageio
+
                 imageio.mimsave(tmp, list(frames), fps=fps)
     except (OSError, ValueError, RuntimeError) as err:
         raise RenderError(f"cannot write animation {path}: {err}") from None
