@@ -14,7 +14,9 @@ back to the world (for the collision check).
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import pybullet as pb
@@ -26,16 +28,55 @@ from vkc_up.motion.world import Body, World
 _KINDS = {pb.JOINT_REVOLUTE: "revolute", pb.JOINT_PRISMATIC: "prismatic", pb.JOINT_FIXED: "fixed"}
 
 
-def _inertial(world: World, body: Body, link: int) -> np.ndarray:
-    """The link's centre-of-mass frame in its URDF frame (4x4)."""
-    dyn = pb.getDynamicsInfo(body.uid, link, physicsClientId=world.cid)
-    return pose_to_matrix(dyn[3], dyn[4])
+@dataclass(frozen=True)
+class _Joint:
+    """One joint of a loaded body, in URDF terms (see the module docstring)."""
+
+    name: str
+    kind: str
+    origin: np.ndarray
+    axis: tuple[float, float, float]
+
+
+class _BodyTable:
+    """The joints of one loaded body and the chains built on them: a body's frames never change
+    once PyBullet has loaded it, and the IK builds a chain for every solve."""
+
+    MAX_CHAINS = 256
+
+    def __init__(self, world: World, body: Body) -> None:
+        c, uid = world.cid, body.uid
+        inertial = {i: pose_to_matrix(*pb.getDynamicsInfo(uid, i, physicsClientId=c)[3:5])
+                    for i in [-1, *body.parent]}
+        self.joints: dict[int, _Joint] = {}
+        for i, parent in body.parent.items():
+            info = pb.getJointInfo(uid, i, physicsClientId=c)
+            child = inertial[i][:3, :3]
+            x, y, z, w = info[15]  # the rotation from the child's centre-of-mass frame to the parent's
+            origin = inertial[parent] @ pose_to_matrix(info[14], (-x, -y, -z, w))
+            origin[:3, :3] = origin[:3, :3] @ child.T
+            axis = tuple((child @ np.asarray(info[13], float)).tolist())
+            self.joints[i] = _Joint(info[1].decode(), _KINDS.get(info[2], "fixed"), origin, axis)
+        self.chains: dict[tuple, SerialChain] = {}
+
+
+#: id(body) -> its table, dropped when the body object is (see _table)
+_TABLES: dict[int, _BodyTable] = {}
+
+
+def _table(world: World, body: Body) -> _BodyTable:
+    table = _TABLES.get(id(body))
+    if table is None:
+        table = _TABLES[id(body)] = _BodyTable(world, body)
+        weakref.finalize(body, _TABLES.pop, id(body), None)
+    return table
 
 
 def body_chain(world: World, body: Body, link: int, names: Sequence[str]) -> SerialChain:
     """The chain of ``body``'s link ``link`` (PyBullet index) over the joints ``names`` (its columns);
     the other joints on the path are held at their current values in the world, mimic joints follow
     their drivers. Its ``base`` is the body's base frame, :meth:`World.link_pose` of link ``-1``."""
+    table = _table(world, body)
     col = {n: i for i, n in enumerate(names)}
     follows = {idx: m for idx, m in body.mimic.values()}
     path = []
@@ -43,27 +84,30 @@ def body_chain(world: World, body: Body, link: int, names: Sequence[str]) -> Ser
     while i != -1:
         path.append(i)
         i = body.parent[i]
+    path.reverse()
+    held = [i for i in path if table.joints[i].kind != "fixed" and table.joints[i].name not in col
+            and not (i in follows and follows[i].joint in col)]
+    values = [s[0] for s in pb.getJointStates(body.uid, held, physicsClientId=world.cid)] if held else []
+    key = (link, tuple(names), tuple(values))
+    chain = table.chains.get(key)
+    if chain is not None:
+        return chain
+    value = dict(zip(held, values))
     steps = []
-    for i in reversed(path):
-        info = pb.getJointInfo(body.uid, i, physicsClientId=world.cid)
-        child = _inertial(world, body, i)[:3, :3]
-        x, y, z, w = info[15]  # the rotation from the child's centre-of-mass frame to the parent's
-        origin = _inertial(world, body, body.parent[i]) @ pose_to_matrix(info[14], (-x, -y, -z, w))
-        origin[:3, :3] = origin[:3, :3] @ child.T
-        kind = _KINDS.get(info[2])
-        if kind is None or kind == "fixed":
-            steps.append(ChainStep(origin))
-            continue
-        name, axis = info[1].decode(), tuple((child @ np.asarray(info[13], float)).tolist())
-        mimic = follows.get(i)
-        if name in col:
-            steps.append(ChainStep(origin, kind, axis, col[name]))
+    for i in path:
+        j, mimic = table.joints[i], follows.get(i)
+        if j.kind == "fixed":
+            steps.append(ChainStep(j.origin))
+        elif j.name in col:
+            steps.append(ChainStep(j.origin, j.kind, j.axis, col[j.name]))
         elif mimic is not None and mimic.joint in col:
-            steps.append(ChainStep(origin, kind, axis, col[mimic.joint], mimic.multiplier, mimic.offset))
+            steps.append(ChainStep(j.origin, j.kind, j.axis, col[mimic.joint], mimic.multiplier, mimic.offset))
         else:
-            value = pb.getJointState(body.uid, i, physicsClientId=world.cid)[0]
-            steps.append(ChainStep(origin, kind, axis, None, 1.0, float(value)))
-    return SerialChain(steps, len(col))
+            steps.append(ChainStep(j.origin, j.kind, j.axis, None, 1.0, float(value[i])))
+    if len(table.chains) >= table.MAX_CHAINS:
+        table.chains.clear()
+    chain = table.chains[key] = SerialChain(steps, len(col))
+    return chain
 
 
 def base_frame(world: World, body: Body) -> np.ndarray:

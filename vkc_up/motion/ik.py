@@ -432,7 +432,7 @@ class _DLS:
         self.position = np.asarray(target.position, float)
         self.jacobian: np.ndarray | None = None
         self.winv = np.array([1.0 / (weights or {}).get(n, 1.0) for n in names])
-        self.lam2 = opt.damping ** 2
+        self.damping = opt.damping ** 2 * np.eye(6)
 
     def error(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]:
         """(position error, rotation error, their norms) at ``q``; keeps the Jacobian there."""
@@ -459,7 +459,7 @@ class _DLS:
             j = self.jacobian
             e = np.concatenate([ep, er])
             jw = j * self.winv
-            dq = jw.T @ np.linalg.solve(jw @ j.T + self.lam2 * np.eye(6), e)
+            dq = jw.T @ np.linalg.solve(jw @ j.T + self.damping, e)
             m = float(np.max(np.abs(dq)))
             if m > opt.max_step:
                 dq *= opt.max_step / m
