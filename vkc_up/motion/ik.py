@@ -441,7 +441,8 @@ class _DLS:
         r_cur = pose[:3, :3]
         rt = self.r_target if self.axis is None else nearest_free_rotation(self.r_target, r_cur, self.axis)
         ep, er = self.position - pose[:3, 3], rotation_log(rt @ r_cur.T)
-        return ep, er, float(np.linalg.norm(ep)), float(np.linalg.norm(er))
+        # sqrt(e . e): np.linalg.norm's own operations without its per-call overhead
+        return ep, er, math.sqrt(ep.dot(ep)), math.sqrt(er.dot(er))
 
     def solve(self, q: np.ndarray, box=None) -> tuple[np.ndarray, float, float, str]:
         """Iterate from ``q`` (within the limits, narrowed by ``box`` = (lo, hi) if given);
@@ -460,12 +461,12 @@ class _DLS:
             e = np.concatenate([ep, er])
             jw = j * self.winv
             dq = jw.T @ np.linalg.solve(jw @ j.T + self.damping, e)
-            m = float(np.max(np.abs(dq)))
+            m = float(np.abs(dq).max())
             if m > opt.max_step:
                 dq *= opt.max_step / m
-            q = np.clip(q + dq, lo, hi)
+            q = np.minimum(np.maximum(q + dq, lo), hi)  # np.clip's result, without its wrapper
             if self.project is not None:
-                q = np.clip(self.project(q), lo, hi)
+                q = np.minimum(np.maximum(self.project(q), lo), hi)
         _ep, _er, pe, re = self.error(q)
         self.world.set_q_array(self.b, self.names, q)
         ok = (converged or (pe <= opt.pos_tol and re <= opt.rot_tol)) and \
