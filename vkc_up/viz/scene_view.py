@@ -204,7 +204,8 @@ class TaskFilm:
         for row in q:
             s.world.set_q_array(s.body, list(traj.joint_names), row)
             self.capture(caption)
-        self.capture(caption, self.hold_frames)
+        # the end is the last frame rendered (path_frames ends on the last sample): held, not re-rendered
+        self.recorder.frames.extend([self.recorder.frames[-1]] * self.hold_frames)
 
     def write(self, path: str | os.PathLike, fps: float = 10.0) -> Path:
         """Write the animation (``.gif`` or ``.mp4``); returns the path."""
