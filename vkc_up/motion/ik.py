@@ -166,10 +166,19 @@ def nearest_free_rotation(r_target: np.ndarray, r_cur: np.ndarray, axis: np.ndar
     Maximises trace(Rot(a, phi) M) with M = R_target R_cur^T:
     phi* = atan2(tr([a]x M), tr(M) - a^T M a).
     """
-    m = r_target @ r_cur.T
-    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    phi = -math.atan2(float(np.trace(k @ m)), float(np.trace(m) - axis @ m @ axis))
-    return axis_rotation(axis, phi) @ r_target
+    # on Python floats: this runs at every IK iteration of a target with a free axis
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = (r_target @ r_cur.T).tolist()
+    a0, a1, a2 = axis.tolist()
+    skew_trace = a0 * (m12 - m21) + a1 * (m20 - m02) + a2 * (m01 - m10)
+    ama = (a0 * (m00 * a0 + m01 * a1 + m02 * a2) + a1 * (m10 * a0 + m11 * a1 + m12 * a2)
+           + a2 * (m20 * a0 + m21 * a1 + m22 * a2))
+    phi = -math.atan2(skew_trace, m00 + m11 + m22 - ama)
+    s, c = math.sin(phi), 1.0 - math.cos(phi)
+    # Rodrigues, I + s K + c K^2 with K^2 = a a^T - I
+    rot = np.array([[1.0 + c * (a0 * a0 - 1.0), c * a0 * a1 - s * a2, c * a0 * a2 + s * a1],
+                    [c * a0 * a1 + s * a2, 1.0 + c * (a1 * a1 - 1.0), c * a1 * a2 - s * a0],
+                    [c * a0 * a2 - s * a1, c * a1 * a2 + s * a0, 1.0 + c * (a2 * a2 - 1.0)]])
+    return rot @ r_target
 
 
 def pose_error(world: World, body: Body, link_idx: int, target: IKTarget,
