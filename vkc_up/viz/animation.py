@@ -109,11 +109,20 @@ class AnimationRecorder:
         self.client_id = client_id
         self.camera = camera or CameraOptions()
         self.frames: list[np.ndarray] = []
+        self._picture: np.ndarray | None = None  # the last frame rendered, without its caption
 
     def capture(self, caption: str = "") -> None:
         """Render the scene as it is now and append the frame with ``caption``."""
-        frame = render_frame(self.client_id, self.camera)
-        self.frames.append(add_caption(frame, caption, self.camera.caption_height))
+        self._picture = render_frame(self.client_id, self.camera)
+        self.frames.append(add_caption(self._picture, caption, self.camera.caption_height))
+
+    def recaption(self, caption: str) -> bool:
+        """Append the last rendered picture again with ``caption`` (for a scene that has not changed
+        since); False, and nothing appended, when nothing has been rendered yet."""
+        if self._picture is None:
+            return False
+        self.frames.append(add_caption(self._picture, caption, self.camera.caption_height))
+        return True
 
     def write(self, path: str | os.PathLike, fps: float = 10.0) -> Path:
         """Write the collected frames to ``path`` (``.gif`` or ``.mp4``); returns the path."""

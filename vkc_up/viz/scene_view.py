@@ -150,6 +150,7 @@ class TaskFilm:
         self.recorder = AnimationRecorder(session.world.cid, cam)
         self._centre = np.asarray(cam.target, float)
         self._target: np.ndarray | None = None
+        self._pictured: np.ndarray | None = None  # the robot's points (_robot_points) at the last render
 
     @property
     def frames(self) -> list[np.ndarray]:
@@ -187,13 +188,15 @@ class TaskFilm:
         if self.follow > 0:
             self._aim()
         self.recorder.capture(caption)
+        self._pictured = self._robot_points()
         for _ in range(n - 1):
             self.recorder.frames.append(self.recorder.frames[-1])
 
     def trajectory(self, traj: Trajectory, caption: str) -> None:
         """Frames along a timed trajectory of the robot body (one per ``frame_dt`` s of its
         duration, at most ``max_frames``), then ``hold_frames`` of its end. Leaves the body at the
-        last sample.
+        last sample. Where it starts as the last frame rendered showed the robot (the previous
+        action's end), that picture is reused under the new caption instead of rendered again.
 
         The frames are spaced evenly along the path (joint-space arc length), not in time: a
         time-optimal trajectory spends much of its time accelerating and braking near its ends,
@@ -201,11 +204,19 @@ class TaskFilm:
         n = int(min(self.max_frames, max(2, math.ceil(traj.duration / self.frame_dt))))
         q = path_frames(np.asarray(traj.q, float), n)
         s = self.session
-        for row in q:
-            s.world.set_q_array(s.body, list(traj.joint_names), row)
+        names = list(traj.joint_names)
+        for k, row in enumerate(q):
+            s.world.set_q_array(s.body, names, row)
+            if k == 0 and self._unmoved() and self.recorder.recaption(caption):
+                continue  # its start is the picture on screen (the previous action's end)
             self.capture(caption)
         # the end is the last frame rendered (path_frames ends on the last sample): held, not re-rendered
         self.recorder.frames.extend([self.recorder.frames[-1]] * self.hold_frames)
+
+    def _unmoved(self) -> bool:
+        """Whether the robot's end effector and base are where they were at the last frame rendered."""
+        return self._pictured is not None and bool(
+            np.allclose(self._robot_points(), self._pictured, rtol=0.0, atol=1e-9))
 
     def write(self, path: str | os.PathLike, fps: float = 10.0) -> Path:
         """Write the animation (``.gif`` or ``.mp4``); returns the path."""
