@@ -46,6 +46,7 @@ class _BodyTable:
 
     def __init__(self, world: World, body: Body) -> None:
         c, uid = world.cid, body.uid
+        self.key = (uid, tuple(body.parent.items()))  # what the table was read from
         inertial = {i: pose_to_matrix(*pb.getDynamicsInfo(uid, i, physicsClientId=c)[3:5])
                     for i in [-1, *body.parent]}
         self.joints: dict[int, _Joint] = {}
@@ -66,9 +67,12 @@ _TABLES: dict[int, _BodyTable] = {}
 
 def _table(world: World, body: Body) -> _BodyTable:
     table = _TABLES.get(id(body))
+    if table is not None and table.key != (body.uid, tuple(body.parent.items())):
+        table = None  # the Body now stands for another PyBullet body: read it again
     if table is None:
+        if id(body) not in _TABLES:
+            weakref.finalize(body, _TABLES.pop, id(body), None)
         table = _TABLES[id(body)] = _BodyTable(world, body)
-        weakref.finalize(body, _TABLES.pop, id(body), None)
     return table
 
 
