@@ -114,6 +114,37 @@ def body_chain(world: World, body: Body, link: int, names: Sequence[str]) -> Ser
     return chain
 
 
+@dataclass(frozen=True)
+class JointTerm:
+    """A joint that moves when a joint vector over ``names`` changes (see :func:`joint_terms`).
+
+    Attributes:
+        index: PyBullet joint index (= its child link's index).
+        column: position in ``names`` of the value that drives it.
+        multiplier: its motion per unit of that value (1 for a named joint, a mimic's multiplier).
+        axis: unit axis in its child link's URDF frame (not PyBullet's centre-of-mass frame).
+        prismatic: a prismatic joint (else revolute).
+    """
+
+    index: int
+    column: int
+    multiplier: float
+    axis: tuple[float, float, float]
+    prismatic: bool
+
+
+def joint_terms(world: World, body: Body, names: Sequence[str]) -> list[JointTerm]:
+    """The joints driven by ``names``: each named joint, then each mimic follower of one. A
+    Jacobian from PyBullet's link frames sums ``multiplier * column`` over them, with the world axis
+    ``R_child @ axis`` (the joint frame is the child link's URDF frame)."""
+    joints = _table(world, body).joints
+    terms = [JointTerm(body.joints[n], c, 1.0, joints[body.joints[n]].axis,
+                       body.joint_type[n] == "prismatic") for c, n in enumerate(names)]
+    terms += [JointTerm(i, c, float(m.multiplier), joints[i].axis, joints[i].kind == "prismatic")
+              for i, c, m in body.followers(names)]
+    return terms
+
+
 def base_frame(world: World, body: Body) -> np.ndarray:
     """World pose (4x4) of the body's base URDF frame."""
     pos, orn = world.link_pose(body, -1)

@@ -29,7 +29,7 @@ import pybullet as pb
 
 from vkc_up.errors import MotionError
 from vkc_up.kinematics.se3 import jacobian_columns, quat_to_matrix, quats_to_matrices, rotation_log
-from vkc_up.motion.body_chain import base_frame, body_chain
+from vkc_up.motion.body_chain import base_frame, body_chain, joint_terms
 from vkc_up.motion.world import Body, World
 
 #: colliding pairs a failed solve keeps in its details (deepest first); the reason names three.
@@ -194,9 +194,12 @@ class Jacobian:
     """Geometric Jacobian of a point on a link over chosen joints, from PyBullet's link frames.
 
     Column j: revolute ``[a_j x (p - o_j); a_j]``, prismatic ``[a_j; 0]`` with the joint axis ``a_j``
-    and origin ``o_j`` in the world (URDF: the joint frame is the child link's frame). Joints that
-    are not ancestors of the link have zero columns. (PyBullet's own ``calculateJacobian`` goes
-    through its inverse-dynamics tree, which rejects inertia tensors that are asymmetric by 1e-15.)
+    and origin ``o_j`` in the world (URDF: the joint frame is the child link's frame), plus each
+    mimic follower's column scaled by its multiplier; the axes in the child's URDF frame come from
+    :func:`~vkc_up.motion.body_chain.joint_terms` (PyBullet reports them in the centre-of-mass
+    frame). Joints that are not ancestors of the link have zero columns. (PyBullet's own
+    ``calculateJacobian`` goes through its inverse-dynamics tree, which rejects inertia tensors that
+    are asymmetric by 1e-15.)
     """
 
     def __init__(self, world: World, body: Body, link_idx: int, names: Sequence[str]) -> None:
@@ -209,24 +212,23 @@ class Jacobian:
             anc.add(i)
             i = body.parent[i]
         self.names = list(names)
-        self.idx = [body.joints[n] for n in names]
-        self.active = [j in anc for j in self.idx]
-        self.axes = [np.asarray(pb.getJointInfo(body.uid, j, physicsClientId=world.cid)[13], float)
-                     for j in self.idx]
-        self.prismatic = [body.joint_type[n] == "prismatic" for n in names]
-        self.frames = sorted(set(self.idx) | {link_idx})
+        terms = [t for t in joint_terms(world, body, self.names) if t.index in anc]
+        self.frames = sorted({t.index for t in terms} | {link_idx})
         row = {f: r for r, f in enumerate(self.frames)}
         self._link_row = row[link_idx]
-        self._cols = [c for c, act in enumerate(self.active) if act]
-        self._col_rows = [row[self.idx[c]] for c in self._cols]
-        self._col_axes = np.array([self.axes[c] for c in self._cols], float).reshape(-1, 3, 1)
-        self._col_prismatic = [self.prismatic[c] for c in self._cols]
+        self._cols = [t.column for t in terms]
+        self._col_rows = [row[t.index] for t in terms]
+        self._col_axes = np.array([t.axis for t in terms], float).reshape(-1, 3, 1)
+        self._col_prismatic = [t.prismatic for t in terms]
+        self._mult = np.array([t.multiplier for t in terms], float)
+        # a follower shares its driver's column: only then are columns summed
+        self._summed = len(set(self._cols)) < len(self._cols)
 
     def __call__(self, point: Sequence[float] | None = None) -> np.ndarray:
         w, b = self.world, self.body
         states = pb.getLinkStates(b.uid, self.frames, computeForwardKinematics=True,
                                   physicsClientId=w.cid)
-        j = np.zeros((6, len(self.idx)))
+        j = np.zeros((6, len(self.names)))
         pos = np.array([st[4] for st in states], float)
         p = pos[self._link_row] if point is None else np.asarray(point, float)
         if self._cols:
@@ -234,7 +236,11 @@ class Jacobian:
             # world axes R_j a_j, all columns in one call (each product as the 3x3 @ 3 it replaces)
             rot = quats_to_matrices([states[r][5] for r in rows])
             axes = np.matmul(rot, self._col_axes)[..., 0]
-            j[:, self._cols] = jacobian_columns(axes, pos[rows], self._col_prismatic, p)
+            cols = jacobian_columns(axes, pos[rows], self._col_prismatic, p)
+            if self._summed:
+                np.add.at(j, (slice(None), self._cols), cols * self._mult)
+            else:
+                j[:, self._cols] = cols
         return j
 
 

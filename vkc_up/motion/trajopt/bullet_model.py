@@ -1,7 +1,7 @@
 """Kinematic model of a VKC body in a :class:`vkc_up.motion.world.World`, for trajopt.
 
-Forward kinematics (``getLinkState``) and geometric world-frame Jacobians (joint axes and origins
-from the same link frames) come from the body the world holds, so the collision geometry, the link frames and the
+Forward kinematics (``getLinkState``) and geometric world-frame Jacobians (joint origins from the
+same link frames, axes as :mod:`vkc_up.motion.body_chain` reads them, mimic followers included) come from the body the world holds, so the collision geometry, the link frames and the
 Jacobians all describe the same model. Joints of the body that are not planned (for the non-VKC
 baseline: the base joints while the arm moves) stay at the values given as ``fixed``.
 """
@@ -16,6 +16,7 @@ import pybullet as pb
 
 from vkc_up.errors import MotionError
 from vkc_up.kinematics.se3 import jacobian_columns, quat_to_matrix, rotate_by_quats
+from vkc_up.motion.body_chain import joint_terms
 
 if TYPE_CHECKING:  # pragma: no cover
     from vkc_up.motion.world import Body, World
@@ -63,10 +64,14 @@ class BulletModel:
         self.lower = np.array([b.limits[n][0] for n in self.joint_names])
         self.upper = np.array([b.limits[n][1] for n in self.joint_names])
         self._q: np.ndarray | None = None
-        self._jidx = [b.joints[n] for n in self.joint_names]
-        self._axes = np.array([pb.getJointInfo(b.uid, j, physicsClientId=world.cid)[13]
-                               for j in self._jidx], float).reshape(-1, 3)
-        self._prismatic = np.array([b.joint_type[n] == "prismatic" for n in self.joint_names], bool)
+        # the planned joints and their mimic followers, axes in the child links' URDF frames
+        terms = joint_terms(world, b, self.joint_names)
+        self._jidx = [t.index for t in terms]
+        self._cols = np.array([t.column for t in terms], int)
+        self._mult = np.array([t.multiplier for t in terms], float)
+        self._axes = np.array([t.axis for t in terms], float).reshape(-1, 3)
+        self._prismatic = np.array([t.prismatic for t in terms], bool)
+        self._summed = len(set(self._cols.tolist())) < len(terms)  # a follower shares its driver's column
         self._anc: dict[int, np.ndarray] = {}
         self._frames = None
         world.set_q(b, others)
@@ -112,8 +117,8 @@ class BulletModel:
         return self.point_jacobian(idx, self.frame(idx)[:3, 3])
 
     def _joint_frames(self) -> tuple[np.ndarray, np.ndarray]:
-        """World origins (n, 3) and world axes (n, 3) of the planned joints (each joint's frame is
-        its child link's URDF frame), cached per state."""
+        """World origins (k, 3) and world axes (k, 3) of the joints the planned ones drive (each
+        joint's frame is its child link's URDF frame), cached per state."""
         if self._frames is None:
             states = pb.getLinkStates(self.uid, self._jidx, computeForwardKinematics=True,
                                       physicsClientId=self.cid)
@@ -123,7 +128,7 @@ class BulletModel:
         return self._frames
 
     def _ancestors(self, idx: int) -> np.ndarray:
-        """Mask of the planned joints that move link ``idx``."""
+        """Mask of the driven joints (see :meth:`_joint_frames`) that move link ``idx``."""
         m = self._anc.get(idx)
         if m is None:
             chain, i = set(), idx
@@ -138,7 +143,8 @@ class BulletModel:
 
         Geometric: column j is ``[a_j × (o - o_j); a_j]`` (revolute) or ``[a_j; 0]`` (prismatic) with
         the joint axis a_j and origin o_j in the world (the URDF joint frame is the child link's
-        frame). PyBullet's ``calculateJacobian`` is not used: it builds an inverse-dynamics tree that
+        frame), plus each mimic follower's column times its multiplier; the axes come from
+        :func:`~vkc_up.motion.body_chain.joint_terms`. PyBullet's ``calculateJacobian`` is not used: it builds an inverse-dynamics tree that
         rejects the exported VKC's inertia tensors when they are asymmetric by 1e-15.
         """
         n = len(self.joint_names)
@@ -150,7 +156,11 @@ class BulletModel:
         origins, axes = self._joint_frames()
         cols = np.flatnonzero(self._ancestors(idx))
         if cols.size:
-            J[:, cols] = jacobian_columns(axes[cols], origins[cols], self._prismatic[cols], o)
+            jc = jacobian_columns(axes[cols], origins[cols], self._prismatic[cols], o)
+            if self._summed:
+                np.add.at(J, (slice(None), self._cols[cols]), jc * self._mult[cols])
+            else:
+                J[:, self._cols[cols]] = jc
         return o, J
 
     def point_jacobian(self, idx: int, point: np.ndarray) -> np.ndarray:
