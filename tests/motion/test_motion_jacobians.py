@@ -7,6 +7,7 @@ joint downstream of the solved joints (PyBullet loads it as an independent joint
 from __future__ import annotations
 
 import numpy as np
+import pybullet as pb
 import pytest
 
 from vkc_up.kinematics import se3
@@ -83,9 +84,12 @@ def _configurations(n=6):
     return np.column_stack([rng.uniform(-2.5, 2.5, n), rng.uniform(0.02, 0.18, n)])
 
 
-def test_the_body_reports_the_quirks_this_file_is_about(arm):
+def test_the_body_has_the_quirks_this_file_is_about(arm):
     world, body = arm
     assert list(body.mimic) == ["wrist"]  # a follower, not a solved joint
+    # PyBullet's axis of "slide" is in the rotated centre-of-mass frame, not the URDF's (0, 1, 0)
+    reported = pb.getJointInfo(body.uid, body.joints["slide"], physicsClientId=world.cid)[13]
+    assert np.abs(np.asarray(reported) - (0.0, 1.0, 0.0)).max() > 0.1
 
 
 def test_ik_jacobian_matches_finite_differences(arm):
