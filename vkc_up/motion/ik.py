@@ -1,11 +1,13 @@
-"""Verified inverse kinematics: damped least squares on PyBullet's Jacobians, random restarts.
+"""Verified inverse kinematics: damped least squares on the body's kinematic chain, random restarts.
 
 ``pybullet.calculateInverseKinematics`` is approximate and may leave joint limits; this solver iterates
 damped least squares (DLS) on the geometric Jacobian of the target link,
 
     dq = J^T (J J^T + lambda^2 I)^-1 e,   e = [p* - p ; log(R* R^T)],
 
-clamps every iterate to the joint limits, restarts from seeds drawn with ``numpy.random.default_rng``
+evaluated on the link's :class:`~vkc_up.kinematics.serial.SerialChain` built from the frames PyBullet
+loaded the body with (:mod:`vkc_up.motion.body_chain`; PyBullet's joints are set only for the
+verification), clamps every iterate to the joint limits, restarts from seeds drawn with ``numpy.random.default_rng``
 and accepts a solution only if it is *verified*: position error <= ``pos_tol`` (1 mm), orientation
 error <= ``rot_tol`` (0.01 rad), inside the limits and (optionally) collision-free in the world.
 
@@ -27,6 +29,7 @@ import pybullet as pb
 
 from vkc_up.errors import MotionError
 from vkc_up.kinematics.se3 import jacobian_columns, quat_to_matrix, quats_to_matrices, rotation_log
+from vkc_up.motion.body_chain import base_frame, body_chain, joint_terms
 from vkc_up.motion.world import Body, World
 
 #: colliding pairs a failed solve keeps in its details (deepest first); the reason names three.
@@ -163,10 +166,19 @@ def nearest_free_rotation(r_target: np.ndarray, r_cur: np.ndarray, axis: np.ndar
     Maximises trace(Rot(a, phi) M) with M = R_target R_cur^T:
     phi* = atan2(tr([a]x M), tr(M) - a^T M a).
     """
-    m = r_target @ r_cur.T
-    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    phi = -math.atan2(float(np.trace(k @ m)), float(np.trace(m) - axis @ m @ axis))
-    return axis_rotation(axis, phi) @ r_target
+    # on Python floats: this runs at every IK iteration of a target with a free axis
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = (r_target @ r_cur.T).tolist()
+    a0, a1, a2 = axis.tolist()
+    skew_trace = a0 * (m12 - m21) + a1 * (m20 - m02) + a2 * (m01 - m10)
+    ama = (a0 * (m00 * a0 + m01 * a1 + m02 * a2) + a1 * (m10 * a0 + m11 * a1 + m12 * a2)
+           + a2 * (m20 * a0 + m21 * a1 + m22 * a2))
+    phi = -math.atan2(skew_trace, m00 + m11 + m22 - ama)
+    s, c = math.sin(phi), 1.0 - math.cos(phi)
+    # Rodrigues, I + s K + c K^2 with K^2 = a a^T - I
+    rot = np.array([[1.0 + c * (a0 * a0 - 1.0), c * a0 * a1 - s * a2, c * a0 * a2 + s * a1],
+                    [c * a0 * a1 + s * a2, 1.0 + c * (a1 * a1 - 1.0), c * a1 * a2 - s * a0],
+                    [c * a0 * a2 - s * a1, c * a1 * a2 + s * a0, 1.0 + c * (a2 * a2 - 1.0)]])
+    return rot @ r_target
 
 
 def pose_error(world: World, body: Body, link_idx: int, target: IKTarget,
@@ -182,9 +194,12 @@ class Jacobian:
     """Geometric Jacobian of a point on a link over chosen joints, from PyBullet's link frames.
 
     Column j: revolute ``[a_j x (p - o_j); a_j]``, prismatic ``[a_j; 0]`` with the joint axis ``a_j``
-    and origin ``o_j`` in the world (URDF: the joint frame is the child link's frame). Joints that
-    are not ancestors of the link have zero columns. (PyBullet's own ``calculateJacobian`` goes
-    through its inverse-dynamics tree, which rejects inertia tensors that are asymmetric by 1e-15.)
+    and origin ``o_j`` in the world (URDF: the joint frame is the child link's frame), plus each
+    mimic follower's column scaled by its multiplier; the axes in the child's URDF frame come from
+    :func:`~vkc_up.motion.body_chain.joint_terms` (PyBullet reports them in the centre-of-mass
+    frame). Joints that are not ancestors of the link have zero columns. (PyBullet's own
+    ``calculateJacobian`` goes through its inverse-dynamics tree, which rejects inertia tensors that
+    are asymmetric by 1e-15.)
     """
 
     def __init__(self, world: World, body: Body, link_idx: int, names: Sequence[str]) -> None:
@@ -197,24 +212,23 @@ class Jacobian:
             anc.add(i)
             i = body.parent[i]
         self.names = list(names)
-        self.idx = [body.joints[n] for n in names]
-        self.active = [j in anc for j in self.idx]
-        self.axes = [np.asarray(pb.getJointInfo(body.uid, j, physicsClientId=world.cid)[13], float)
-                     for j in self.idx]
-        self.prismatic = [body.joint_type[n] == "prismatic" for n in names]
-        self.frames = sorted(set(self.idx) | {link_idx})
+        terms = [t for t in joint_terms(world, body, self.names) if t.index in anc]
+        self.frames = sorted({t.index for t in terms} | {link_idx})
         row = {f: r for r, f in enumerate(self.frames)}
         self._link_row = row[link_idx]
-        self._cols = [c for c, act in enumerate(self.active) if act]
-        self._col_rows = [row[self.idx[c]] for c in self._cols]
-        self._col_axes = np.array([self.axes[c] for c in self._cols], float).reshape(-1, 3, 1)
-        self._col_prismatic = [self.prismatic[c] for c in self._cols]
+        self._cols = [t.column for t in terms]
+        self._col_rows = [row[t.index] for t in terms]
+        self._col_axes = np.array([t.axis for t in terms], float).reshape(-1, 3, 1)
+        self._col_prismatic = [t.prismatic for t in terms]
+        self._mult = np.array([t.multiplier for t in terms], float)
+        # a follower shares its driver's column: only then are columns summed
+        self._summed = len(set(self._cols)) < len(self._cols)
 
     def __call__(self, point: Sequence[float] | None = None) -> np.ndarray:
         w, b = self.world, self.body
         states = pb.getLinkStates(b.uid, self.frames, computeForwardKinematics=True,
                                   physicsClientId=w.cid)
-        j = np.zeros((6, len(self.idx)))
+        j = np.zeros((6, len(self.names)))
         pos = np.array([st[4] for st in states], float)
         p = pos[self._link_row] if point is None else np.asarray(point, float)
         if self._cols:
@@ -222,7 +236,11 @@ class Jacobian:
             # world axes R_j a_j, all columns in one call (each product as the 3x3 @ 3 it replaces)
             rot = quats_to_matrices([states[r][5] for r in rows])
             axes = np.matmul(rot, self._col_axes)[..., 0]
-            j[:, self._cols] = jacobian_columns(axes, pos[rows], self._col_prismatic, p)
+            cols = jacobian_columns(axes, pos[rows], self._col_prismatic, p)
+            if self._summed:
+                np.add.at(j, (slice(None), self._cols), cols * self._mult)
+            else:
+                j[:, self._cols] = cols
         return j
 
 
@@ -423,15 +441,23 @@ class _DLS:
         if target.free_axis is not None:
             axis = np.asarray(target.free_axis, float)
             self.axis = axis / np.linalg.norm(axis)
-        self.jac = Jacobian(world, b, self.link, names)
+        # the iterations evaluate the link on the chain, not in PyBullet: only the final q is set
+        self.chain = body_chain(world, b, self.link, names)
+        self.base = base_frame(world, b)
+        self.position = np.asarray(target.position, float)
+        self.jacobian: np.ndarray | None = None
         self.winv = np.array([1.0 / (weights or {}).get(n, 1.0) for n in names])
-        self.lam2 = opt.damping ** 2
+        self.damping = opt.damping ** 2 * np.eye(6)
 
     def error(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]:
+        """(position error, rotation error, their norms) at ``q``; keeps the Jacobian there."""
         self.world.meter.tick()
-        self.world.set_q_array(self.b, self.names, q)
-        ep, er = pose_error(self.world, self.b, self.link, self.target, self.r_target, self.axis)
-        return ep, er, float(np.linalg.norm(ep)), float(np.linalg.norm(er))
+        pose, self.jacobian = self.chain.pose_and_jacobian(q, self.base)
+        r_cur = pose[:3, :3]
+        rt = self.r_target if self.axis is None else nearest_free_rotation(self.r_target, r_cur, self.axis)
+        ep, er = self.position - pose[:3, 3], rotation_log(rt @ r_cur.T)
+        # sqrt(e . e): np.linalg.norm's own operations without its per-call overhead
+        return ep, er, math.sqrt(ep.dot(ep)), math.sqrt(er.dot(er))
 
     def solve(self, q: np.ndarray, box=None) -> tuple[np.ndarray, float, float, str]:
         """Iterate from ``q`` (within the limits, narrowed by ``box`` = (lo, hi) if given);
@@ -446,17 +472,18 @@ class _DLS:
                 break
             if it == opt.max_iters // 2 and (pe > 0.05 or re > 0.5):
                 break  # stalled far from the target: a new seed is cheaper
-            j = self.jac()
+            j = self.jacobian
             e = np.concatenate([ep, er])
             jw = j * self.winv
-            dq = jw.T @ np.linalg.solve(jw @ j.T + self.lam2 * np.eye(6), e)
-            m = float(np.max(np.abs(dq)))
+            dq = jw.T @ np.linalg.solve(jw @ j.T + self.damping, e)
+            m = float(np.abs(dq).max())
             if m > opt.max_step:
                 dq *= opt.max_step / m
-            q = np.clip(q + dq, lo, hi)
+            q = np.minimum(np.maximum(q + dq, lo), hi)  # np.clip's result, without its wrapper
             if self.project is not None:
-                q = np.clip(self.project(q), lo, hi)
+                q = np.minimum(np.maximum(self.project(q), lo), hi)
         _ep, _er, pe, re = self.error(q)
+        self.world.set_q_array(self.b, self.names, q)
         ok = (converged or (pe <= opt.pos_tol and re <= opt.rot_tol)) and \
             pe <= opt.pos_tol and re <= opt.rot_tol
         return q, pe, re, "" if ok else "did not converge"
