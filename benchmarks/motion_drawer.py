@@ -133,15 +133,15 @@ def _phase(trial, method, phase, res_list, start, budget, cpu_s=None):
 
 def presample(task, plans, seed: int, budget: int) -> tuple[list, float]:
     """The baseline's pre-sampled base poses (offline, as the conventional encoding assumes)."""
-    from vkc_up.motion import baseline
     from vkc_up.motion.actions import ActionRunner, MotionOptions, parse_action
+    from vkc_up.motion.kinds.conventional import presample_bases
     from vkc_up.motion.session import MotionSession
 
     _, args = parse_action(plans["conventional"][0])
     t0 = time.perf_counter()
     with MotionSession(task) as s:
         runner = ActionRunner(s, MotionOptions(strict=False), seed=seed)
-        pre = baseline.presample_bases(runner, args[1], budget=budget)
+        pre = presample_bases(runner, args[1], budget=budget)
     return drivable(task, pre, seed), time.perf_counter() - t0
 
 
@@ -167,11 +167,12 @@ def drivable(task, pre: list, seed: int, cap: int = 12_000) -> list:
         runner = ActionRunner(s, MotionOptions(strict=False), seed=seed)
         base = s.base_joints
         cur = s.vkc.q
-        for q, paths in pre:
-            goal = {n: q[n] for n in base}
-            res = runner.plan_to(base, [goal], runner.start(), runner.base_bounds(cur, [goal]), cap=cap)
+        for plan in pre:
+            goal = {n: plan.grasp[n] for n in base}
+            ctx = runner.context()
+            res = ctx.plan_to(base, [goal], ctx.start(), ctx.base_bounds(cur, [goal]), cap=cap)
             if res.success:
-                keep.append((q, paths))
+                keep.append(plan)
     print(f"presampled {len(pre)} base poses, {len(keep)} drivable from a start in {cap} evaluations",
           file=sys.stderr)
     return keep or pre
@@ -251,29 +252,30 @@ class _Trial:
 
     def conventional(self, plan, presampled: list | None) -> list[dict]:
         """``move`` + the arm's reach to the handle in one reach phase, then the arm-only opening."""
-        from vkc_up.motion import baseline
+        from vkc_up.motion.kinds.open_close import operate_arm, reach_handle
 
         move, operate = plan
         runner = self.runner
         obj = runner.session.object_spec(runner.session.task.objects[0].name)
         if presampled:
-            runner.baseline.presampled = {move.split()[2].rstrip(")"): presampled}
+            runner.handoff.baseline.presampled = {move.split()[2].rstrip(")"): presampled}
 
         def reach() -> list:
             t0 = runner.start()
             parts = [runner.execute(move)]
             if parts[0].success:
                 self.with_budget(max(300, self.reach_budget - t0.spent()))
-                parts.append(baseline.reach_handle(runner, "(reach " + obj.name + ")", obj,
-                                                   runner.start()))
+                ctx = runner.context()
+                parts.append(reach_handle(ctx, "(reach " + obj.name + ")", obj, ctx.start()))
             return parts
 
         parts = self.measure("reach", self.reach_budget, reach)
         if all(p.success for p in parts):
             self.with_budget(self.open_budget)
-            goal = runner.local_state(operate, obj, operate.split()[3]).value
+            ctx = runner.context()
+            goal = ctx.local_state(operate, obj, operate.split()[3]).value
             self.measure("open", self.open_budget, lambda: [
-                baseline.operate_arm(runner, operate, obj, goal, runner.start())])
+                operate_arm(runner.context(), operate, obj, goal, runner.start())])
         else:
             self.rows.append(_not_run(self.trial, self.name, self.start, self.open_budget))
         return self.rows

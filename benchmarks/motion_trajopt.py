@@ -7,7 +7,7 @@ motion back-end on the *same* start:
 * ``rrt``: OMPL RRT-Connect for free motions, closed-chain continuation for the opening
   (:class:`vkc_up.motion.actions.ActionRunner`);
 * ``trajopt``: the trust-region SQP of :mod:`vkc_up.motion.trajopt` for both
-  (:class:`vkc_up.motion.trajopt.backend.TrajOptRunner`).
+  (:class:`vkc_up.motion.trajopt.backend.TrajOptPlanner`).
 
 Methods: ``vkc`` (pick-vkc with the look-ahead grasp + place-vkc on the extended VKC) and ``baseline``
 (base move to a pre-sampled base pose, arm-only reach, arm-only opening with the base fixed).

@@ -1,5 +1,5 @@
 """Tool use in the pipeline: the cube picked *through* the stick, then pushed out from under the
-table with z, roll and pitch held (vkc_up.motion.tool_use), checked on the real arena scene."""
+table with z, roll and pitch held (vkc_up.motion.kinds.push), checked on the real arena scene."""
 
 from __future__ import annotations
 
@@ -10,8 +10,7 @@ import vkc_up
 from vkc_up.motion.actions import ActionRunner, MotionOptions
 from vkc_up.motion.ik import quat_to_matrix
 from vkc_up.motion.session import MotionSession
-from vkc_up.motion import tool_use
-from vkc_up.motion.tool_use import held_through_tool
+from vkc_up.motion.kinds.push import PushedPlaceVkc, held_through_tool
 from vkc_up.pipeline import ActionRecord, PipelineOptions, plan_motions, world_options
 
 pytestmark = pytest.mark.slow  # motion planning on the arena
@@ -67,10 +66,9 @@ def test_push_path_keeps_the_cube_on_the_floor(arena_after_push):
         s2.close()
 
 
-def test_the_push_handler_takes_only_the_place_through_a_tool(arena_after_push):
+def test_the_push_kind_takes_only_the_place_through_a_tool(arena_after_push):
     _, s, _, _ = arena_after_push
     runner = ActionRunner(s, MotionOptions(strict=False), seed=1)
-    resolve = runner.handlers.resolve
     # the stick is no pushed object, and a pick is no place
-    assert resolve("place-vkc", "x", runner, ["stick0", "loc_on_table1", "vkc"], None) is not tool_use.push_place
-    assert resolve("pick-vkc", "x", runner, ["marker0", "loc_on_ground", "vkc"], None) is not tool_use.push_place
+    assert not isinstance(runner.kind_for("(place-vkc stick0 loc_on_table1 vkc)"), PushedPlaceVkc)
+    assert not isinstance(runner.kind_for("(pick-vkc marker0 loc_on_ground vkc)"), PushedPlaceVkc)

@@ -39,7 +39,7 @@ def table_scene(cube_xy=(0.5, 0.0), table=(1.6, 1.0, 0.75)) -> TaskSpec:
 
 
 def grasp_target(s, runner):
-    xyz, quat = runner.grasp_target(s.object_spec("cube"))
+    xyz, quat = runner.context().grasp_target(s.object_spec("cube"))
     return IKTarget(s.vkc.tip_link, xyz, quat)
 
 
@@ -87,12 +87,13 @@ def test_failed_ik_reason_counts_causes_and_keeps_details():
     opts = MotionOptions(ik=IKOptions(max_iters=1, restarts=4))
     with MotionSession(table_scene(cube_xy=(0.65, 0.0))) as s:
         runner = ActionRunner(s, opts, seed=0)
-        goals, why, _t = runner.ik_goals(s.robot_joints, grasp_target(s, runner), runner.start(),
-                                         budget=100_000)
+        ctx = runner.context()
+        ik = ctx.ik_search(s.robot_joints, grasp_target(s, runner), ctx.start(), budget=100_000)
+        goals, why = ik.goals, ik.reason
         assert goals == []
         assert re.fullmatch(r"no verified IK for link 'ur_arm_ee_link' after 5 seeds \(best error [\d.]+ mm, "
                             r"[\d.]+ rad; did not converge 5\)", why), why
-        details = runner.ik_details
+        details = ik.details
         assert details["ik"]["seeds"] == 5 and details["ik"]["rejected"] == {"did not converge": 5}
         assert not details["ik"]["budget_exhausted"]
         assert details["base_seeds"]["seeds"] >= 1  # the seeds came from the base seeder

@@ -1,5 +1,5 @@
-"""Tests of vkc_up.motion.baseline (conventional actions: base and arm planned apart) and of the rigid
-pick/place and goto instantiation on the arena task."""
+"""Tests of the conventional kinds (vkc_up.motion.kinds: move, pick, place, open, close; base and
+arm planned apart) and of the rigid pick/place and goto instantiation on the arena task."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ from vkc_up.motion.budget import MotionBudget
 from vkc_up.scene.generators import arena, door
 from vkc_up.errors import MotionError
 from vkc_up.motion.actions import ActionRunner, MotionOptions
+from vkc_up.motion.kinds.handoff import ArmPlan
 from vkc_up.motion.ik import IKOptions, IKTarget, link_pose_error, solve_ik
 from vkc_up.motion.session import MotionSession
 from vkc_up.motion.world import dense_path_contacts
@@ -36,7 +37,7 @@ def _spec_base_grasp(s, runner, state: str) -> dict[str, float]:
     acm = s.allow_grasp(obj.name)
     try:
         s.world.set_q(s.body, base)
-        xyz, quat = runner.grasp_target(obj)
+        xyz, quat = runner.context().grasp_target(obj)
         r = solve_ik(s.world, s.body, s.arm_joints, IKTarget(s.ee_link, xyz, quat),
                      rng=np.random.default_rng(0), options=IKOptions(restarts=200))
     finally:
@@ -54,7 +55,7 @@ def test_conventional_move_then_open_with_fixed_base():
     with MotionSession(task) as s:
         runner = ActionRunner(s, MotionOptions(budget=MotionBudget(evaluations=360_000)), seed=1)
         q = _spec_base_grasp(s, runner, "closed")
-        runner.baseline.presampled = {"base_door_north_closed": [(q, [])]}
+        runner.handoff.baseline.presampled = {"base_door_north_closed": [ArmPlan(q, ())]}
         move = runner.execute("(move base_start base_door_north_closed)")
         assert move.success and move.kind == "move-base"
         arm_cols = [move.joint_names.index(n) for n in s.arm_joints]

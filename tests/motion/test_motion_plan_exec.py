@@ -1,5 +1,5 @@
 """Tests of the action layer's dispatch (vkc_up.motion.registry) and plan execution
-(vkc_up.motion.plan_exec): handlers by name, tool use from ``execute``, retries and their limits."""
+(vkc_up.motion.plan_exec): kinds by name, tool use from ``execute``, retries and their limits."""
 
 from __future__ import annotations
 
@@ -12,53 +12,69 @@ import vkc_up
 from vkc_up.motion.budget import MotionBudget
 from vkc_up.scene.generators import drawer
 from vkc_up.errors import MotionError
-from vkc_up.motion import tool_use
 from vkc_up.motion.actions import ActionRunner, MotionOptions
 from vkc_up.motion.ik import quat_to_matrix
-from vkc_up.motion.registry import HandlerRegistry
+from vkc_up.motion.kinds.base import Kind
+from vkc_up.motion.kinds.push import PushedPlaceVkc
+from vkc_up.motion.registry import KindRegistry
+from vkc_up.plan_text import ActionCall
+from vkc_up.motion.results import FailureCause
 from vkc_up.motion.rrt import RRTOptions
 from vkc_up.motion.session import MotionSession
 from vkc_up.motion.world import WorldOptions
 from vkc_up.scene.spec import Pose
 
 
+def _kind(action: str, plan=None, *, special=None, replans: bool = False) -> Kind:
+    """A kind of action ``action`` running ``plan(ctx, label, args, next_call)``; ``special``: its
+    condition ``(args) -> bool``."""
+
+    attrs = {"name": action, "arity": 1, "form": f"({action} x)",
+             "replans_when_next_fails": replans,
+             "plan": lambda self, ctx, label, args, nxt: plan(ctx, label, args, nxt)}
+    if special is not None:
+        attrs["applies"] = lambda self, session, call, nxt: special(call.args)
+    return type(f"Kind_{action}", (Kind,), attrs)()
+
+
 def test_unknown_action_names_it_and_the_known_ones():
-    reg = HandlerRegistry()
-    reg.register("wave", lambda runner, label, args, nxt: None)
+    reg = KindRegistry()
+    reg.register(_kind("wave"))
     with pytest.raises(MotionError, match=r"\(fly drawer0\): unknown action 'fly' \(known: wave\)"):
-        reg.resolve("fly", "(fly drawer0)", None, ["drawer0"], None)
+        reg.resolve(None, ActionCall.parse("(fly drawer0)"))
 
 
-def test_the_first_handler_whose_condition_holds_runs():
-    reg = HandlerRegistry()
-    general, special = object(), object()
-    reg.register("place", special, when=lambda runner, args, nxt: args[0] == "cube")
-    reg.register("place", general)
-    assert reg.resolve("place", "(place cube a b)", None, ["cube", "a", "b"], None) is special
-    assert reg.resolve("place", "(place stick a b)", None, ["stick", "a", "b"], None) is general
+def test_a_special_case_runs_before_the_general_kind_whatever_the_order():
+    reg = KindRegistry()
+    general = reg.register(_kind("place"))
+    special = reg.register(_kind("place", special=lambda args: args[0] == "cube"))
+    assert reg.resolve(None, ActionCall.parse("(place cube)")) is special
+    assert reg.resolve(None, ActionCall.parse("(place stick)")) is general
 
 
 def test_execute_dispatches_through_the_runners_registry():
-    """A registry of one's own: execute runs its handler with the options of the call in effect,
+    """A registry of one's own: execute runs its kind with the options of the call in effect,
     records the result, and does not know the default actions."""
     seen = {}
 
-    def hold(runner, label, args, next_action):
-        seen["budget"], seen["next"] = runner.options.budget.evaluations, next_action
-        s = runner.session
+    def hold(ctx, label, args, next_call):
+        seen["budget"], seen["next"] = ctx.options.budget.evaluations, next_call
+        s = ctx.session
         row = np.array([[s.vkc.q[n] for n in s.robot_joints]])
-        return runner.result(label, "hold", s.robot_joints, row, runner.start())
+        return ctx.result(label, "hold", s.robot_joints, row, ctx.start())
 
-    reg = HandlerRegistry()
-    reg.register("hold", hold)
+    reg = KindRegistry()
+    reg.register(_kind("hold", hold))
     with MotionSession(drawer()) as s:
-        runner = ActionRunner(s, MotionOptions(budget=MotionBudget(evaluations=24_000)), handlers=reg)
+        runner = ActionRunner(s, MotionOptions(budget=MotionBudget(evaluations=24_000)), kinds=reg)
         res = runner.execute("(hold vkc)", "(hold vkc)", evaluations=42_000)
         assert res.success and res.kind == "hold" and runner.history == [res]
-        assert seen == {"budget": 42_000, "next": "(hold vkc)"}
+        assert seen == {"budget": 42_000, "next": ActionCall("hold", ("vkc",))}
         assert runner.options.budget.evaluations == 24_000  # the call's budget did not leak
         with pytest.raises(MotionError, match="unknown action 'pick-vkc'"):
             runner.execute("(pick-vkc drawer0 drawer0_closed vkc)")
+        with pytest.raises(MotionError, match=r"\(hold\): expected \(hold x\), got 0 argument"):
+            runner.execute("(hold)")
 
 
 def test_bad_input_is_one_failed_step_and_not_retried():
@@ -70,6 +86,7 @@ def test_bad_input_is_one_failed_step_and_not_retried():
         step = run.steps[0]
         assert step.attempts == 1 and "'drawer0' is not held" in step.reason
         assert not step.result.success and step.result.reason == step.reason
+        assert step.result.cause is FailureCause.BAD_INPUT
 
 
 @pytest.mark.slow
@@ -84,6 +101,7 @@ def test_a_failing_action_gets_every_attempt():
         run = runner.execute_plan(["(pick-vkc drawer0 drawer0_closed vkc)"])
         assert not run.success and run.steps[0].attempts == 3
         assert run.steps[0].reason.startswith("no IK for the grasp of 'drawer0'")
+        assert run.steps[0].result.cause is FailureCause.IK_UNREACHABLE
         assert len(runner.history) == 3 and s.vkc.attached == []
 
 
@@ -98,17 +116,16 @@ def test_execute_plan_pushes_the_cube_through_the_stick():
     opts = MotionOptions(budget=MotionBudget(evaluations=360_000), rrt=RRTOptions(range=1.0, max_checks=200_000))
     with MotionSession(task, world_options=WorldOptions(margin=-1e-6)) as s:
         runner = ActionRunner(s, opts, seed=0)
-        handlers = []
+        kinds = []
 
-        def on_step(step):  # which handler the next place goes to, in the state it runs in
-            _name, args = vkc_up.motion.parse_action(plan[2])
-            handlers.append(runner.handlers.resolve("place-vkc", plan[2], runner, args, None))
+        def on_step(step):  # which kind the next place goes to, in the state it runs in
+            kinds.append(runner.kind_for(plan[2]))
 
         run = runner.execute_plan(plan, on_step=on_step)
         assert run.success, [st.reason for st in run.steps]
         assert [r.kind for r in run] == ["pick", "pick", "place-pushed"]
-        assert handlers[1] is tool_use.push_place  # once the cube hangs from the stick
-        assert handlers[0] is not tool_use.push_place
+        assert isinstance(kinds[1], PushedPlaceVkc)  # once the cube hangs from the stick
+        assert not isinstance(kinds[0], PushedPlaceVkc)
         push = run[2]
         assert push.details["pushed_steps"] > 0 and push.details["push_distance_m"] > 2.0
         assert s.vkc.attached == ["stick0"]
@@ -119,29 +136,30 @@ def test_execute_plan_pushes_the_cube_through_the_stick():
 
 
 def _counting_registry(fail_uses: int, log: list):
-    """``grab`` (a pick that holds nothing: the robot stays put) and ``use``, which fails its first
-    ``fail_uses`` calls; both log (action, phase budget in effect)."""
+    """``grab`` (a pick that holds nothing: the robot stays put; re-planned when the next action
+    fails) and ``use``, which fails its first ``fail_uses`` calls; both log (action, phase budget
+    in effect)."""
 
-    def stay(runner, label, kind):
-        s = runner.session
-        out = runner.result(label, kind, s.robot_joints,
-                            np.array([[s.vkc.q[n] for n in s.robot_joints]]), runner.start())
+    def stay(ctx, label, kind):
+        s = ctx.session
+        out = ctx.result(label, kind, s.robot_joints,
+                         np.array([[s.vkc.q[n] for n in s.robot_joints]]), ctx.start())
         out.state_after = s.state()
         return out
 
-    def grab(runner, label, args, nxt):
-        log.append(("grab", runner.options.budget.evaluations))
-        return stay(runner, label, "pick")
+    def grab(ctx, label, args, nxt):
+        log.append(("grab", ctx.options.budget.evaluations))
+        return stay(ctx, label, "grab")
 
-    def use(runner, label, args, nxt):
-        log.append(("use", runner.options.budget.evaluations))
+    def use(ctx, label, args, nxt):
+        log.append(("use", ctx.options.budget.evaluations))
         if sum(1 for a, _ in log if a == "use") <= fail_uses:
-            return runner.fail(label, "use", "not from this grasp", runner.start())
-        return stay(runner, label, "use")
+            return ctx.fail(label, "use", "not from this grasp", ctx.start())
+        return stay(ctx, label, "use")
 
-    reg = HandlerRegistry()
-    reg.register("grab", grab)
-    reg.register("use", use)
+    reg = KindRegistry()
+    reg.register(_kind("grab", grab, replans=True))
+    reg.register(_kind("use", use))
     return reg
 
 
@@ -150,7 +168,7 @@ def test_retries_grow_the_budget_and_a_failure_after_a_pick_replans_it():
     with MotionSession(drawer()) as s:
         budget = MotionBudget(evaluations=12_000, attempts=2, growth=1.5, backtracks=2)
         runner = ActionRunner(s, MotionOptions(budget=budget, strict=False),
-                              handlers=_counting_registry(2, log))
+                              kinds=_counting_registry(2, log))
         run = runner.execute_plan(["(grab x)", "(use x)"])
         assert run.success
         assert log == [("grab", 12_000), ("use", 12_000), ("use", 18_000),  # two tries, the second larger
@@ -167,7 +185,7 @@ def test_backtracking_stops_after_its_limit():
     with MotionSession(drawer()) as s:
         budget = MotionBudget(evaluations=12_000, attempts=1, backtracks=2)
         runner = ActionRunner(s, MotionOptions(budget=budget, strict=False),
-                              handlers=_counting_registry(99, log))
+                              kinds=_counting_registry(99, log))
         run = runner.execute_plan(["(grab x)", "(use x)"])
         assert not run.success and len(run) == 2
         assert run.steps[1].backtracks == 2 and run.steps[1].attempts == 3

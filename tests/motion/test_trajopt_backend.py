@@ -9,7 +9,7 @@ from vkc_up.errors import MotionError
 from vkc_up.motion.actions import ActionRunner, MotionOptions
 from vkc_up.motion.budget import MotionBudget
 from vkc_up.motion.session import MotionSession
-from vkc_up.motion.trajopt.backend import TrajOptRunner, make_runner
+from vkc_up.motion.trajopt.backend import TrajOptPlanner, make_runner
 from vkc_up.motion.world import dense_path_contacts
 
 
@@ -23,7 +23,7 @@ def drawer_session():
 
 def test_make_runner_picks_the_backend_by_name(drawer_session):
     assert type(make_runner(drawer_session, "rrt")) is ActionRunner
-    assert isinstance(make_runner(drawer_session, "trajopt"), TrajOptRunner)
+    assert isinstance(make_runner(drawer_session, "trajopt").planner, TrajOptPlanner)
     with pytest.raises(MotionError, match="unknown motion back-end 'ompl'"):
         make_runner(drawer_session, "ompl")
 
@@ -32,10 +32,10 @@ def test_make_runner_picks_the_backend_by_name(drawer_session):
 def test_trajopt_pick_reaches_the_handle_collision_free(drawer_session):
     s = drawer_session
     runner = make_runner(s, "trajopt", MotionOptions(strict=False, budget=MotionBudget(evaluations=360_000)), seed=0)
-    xyz, quat = runner.grasp_target(s.object_spec("drawer0"))
+    xyz, quat = runner.context().grasp_target(s.object_spec("drawer0"))
     res = runner.execute("(pick-vkc drawer0 drawer0_closed vkc)")
     assert res.success, res.reason
-    assert res.path.shape[0] == runner.trajopt.n_steps
+    assert res.path.shape[0] == runner.planner.trajopt.n_steps
     assert res.base_cost > 0 and res.arm_cost > 0
     # the chain now holds the drawer; the grasp pose was reached at the last waypoint
     assert s.vkc.attached == ["drawer0"]

@@ -138,9 +138,9 @@ def test_the_runner_seeds_the_base_within_the_task_robots_radius():
     with MotionSession(with_robot(get_task("rearrange", objects=1, seed=0), "panda")) as s:
         runner = ActionRunner(s)
         bx, by, byaw = s.base_joints
-        box = runner.base_seed_bounds((1.0, 2.0, 0.6))
+        box = runner.context().base_seed_bounds((1.0, 2.0, 0.6))
         r = seed_radius(s.robot)
         assert box[bx] == pytest.approx((1.0 - r, 1.0 + r)) and box[by] == pytest.approx((2.0 - r, 2.0 + r))
         assert box[byaw] == pytest.approx((-math.pi, math.pi))
         runner.options = replace(runner.options, base_seed_radius=0.5)  # an explicit radius wins
-        assert runner.base_seed_bounds((1.0, 2.0, 0.6))[bx] == pytest.approx((0.5, 1.5))
+        assert runner.context().base_seed_bounds((1.0, 2.0, 0.6))[bx] == pytest.approx((0.5, 1.5))

@@ -18,6 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from vkc_up.errors import PlanningError
+from vkc_up.plan_text import ActionCall
 from vkc_up.scene.spec import BasePose, JointState, ObjectSpec, Place, RobotConfig, TaskSpec
 
 #: PDDL action name -> encoding-neutral verb.
@@ -25,6 +26,9 @@ VERBS = {
     "pick-vkc": "pick", "place-vkc": "place", "goto-vkc": "goto",
     "pick": "pick", "place": "place", "move": "move", "open": "open", "close": "close",
 }
+#: PDDL action name -> number of arguments (the domains' schemas).
+ARITY = {"pick-vkc": 3, "place-vkc": 3, "goto-vkc": 3, "pick": 3, "place": 3, "move": 2,
+         "open": 4, "close": 4}
 
 
 @dataclass(frozen=True)
@@ -97,13 +101,15 @@ def parse_plan(plan: list[str], task: TaskSpec) -> list[SymbolicAction]:
     out = []
     for i, text in enumerate(plan):
         where = f"plan action {i} {text!r}"
-        parts = text.strip().strip("()").split()
-        if not parts or parts[0] not in VERBS:
+        try:
+            call = ActionCall.parse(text)
+        except ValueError:
+            call = None
+        if call is None or call.name not in VERBS:
             raise PlanningError(f"{where}: unknown action; expected one of {', '.join(VERBS)}")
-        name, args = parts[0], parts[1:]
+        name, args = call.name, list(call.args)
         verb = VERBS[name]
-        arity = {"pick-vkc": 3, "place-vkc": 3, "goto-vkc": 3, "pick": 3, "place": 3, "move": 2,
-                 "open": 4, "close": 4}[name]
+        arity = ARITY[name]
         if len(args) != arity:
             raise PlanningError(f"{where}: {name} takes {arity} arguments, got {len(args)}")
         if verb in ("goto", "move"):

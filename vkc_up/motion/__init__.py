@@ -8,13 +8,14 @@ Modules (PyBullet and OMPL are imported by the modules that need them):
 * :mod:`~vkc_up.motion.rrt` — OMPL RRT-Connect (multi-goal), simplification, interpolation;
 * :mod:`~vkc_up.motion.articulated` — closed-chain continuation along an object joint;
 * :mod:`~vkc_up.motion.session` — the VKC + world of one task spec, attach / detach;
-* :mod:`~vkc_up.motion.actions` — the action runner: IK goals, the path producer, closed-chain
-  motion, results; it dispatches each action through a handler registry
-  (:mod:`~vkc_up.motion.registry`) to :mod:`~vkc_up.motion.vkc_actions` (``goto-vkc``,
-  ``pick-vkc``, ``place-vkc``), :mod:`~vkc_up.motion.baseline` (the conventional actions, non-VKC
-  baseline) and :mod:`~vkc_up.motion.tool_use` (pushes through a held tool);
-  :mod:`~vkc_up.motion.lookahead` chooses a pick's grasp for the motion after it;
-* :mod:`~vkc_up.motion.plan_exec` — a whole plan with retries, joint-goal tolerance, backtracking;
+* :mod:`~vkc_up.motion.actions` — the action runner: it parses each action and runs its kind
+  (:mod:`~vkc_up.motion.registry`) on a fresh context with the path-planner strategy;
+* :mod:`~vkc_up.motion.kinds` — one module per action kind (``goto-vkc``, ``pick-vkc``,
+  ``place-vkc``, the conventional ``move`` / ``pick`` / ``place`` / ``open`` / ``close``, the
+  tool-use push ...) and the steps they share (context, strategies, IK goals, reach, closed
+  chain, hand-offs); :mod:`~vkc_up.motion.lookahead` chooses a pick's grasp for the motion after it;
+* :mod:`~vkc_up.motion.plan_exec` — a whole plan with retries, joint-goal tolerance, backtracking,
+  each as the action's kind allows;
 * :mod:`~vkc_up.motion.options` — :class:`MotionOptions`, :class:`PlanExecutionOptions`;
 * :mod:`~vkc_up.motion.results` — :class:`ActionResult`, costs, scene state.
 

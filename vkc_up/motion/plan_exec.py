@@ -1,29 +1,34 @@
 """Plan execution: every action of a plan in order, with retries, a joint-goal tolerance and
 backtracking (:meth:`~vkc_up.motion.actions.ActionRunner.execute_plan`).
 
-* **Retries.** An action gets up to ``budget.attempts`` tries (the runner's
+Plan execution names no action: it asks each action's kind
+(:class:`~vkc_up.motion.kinds.base.Kind`).
+
+* **Retries.** An action gets the tries its kind allows (:meth:`Kind.attempts
+  <vkc_up.motion.kinds.base.Kind.attempts>`, by default ``budget.attempts`` of the runner's
   :class:`~vkc_up.motion.budget.MotionBudget`); attempt k runs with ``budget.for_attempt(k)``
-  evaluations (a narrow passage may need more samples than the first attempt had). A failed attempt leaves the scene unchanged, the next draws new IK seeds and samples.
-  An action that cannot be posed in this state (bad input, :class:`~vkc_up.errors.MotionError`) is
-  not retried.
-* **Joint-goal tolerance.** An articulated place whose closed-chain motion stopped short of the goal
-  value but within ``joint_goal_tolerance`` of it is planned to the value reached instead and
-  counts as done, with a note saying by how much it fell short.
-* **Backtracking.** When an action fails right after a pick, the pick is rolled back and planned
-  again (new IK goals and samples: the grasp configuration decides whether e.g. a drawer can be
-  pulled out without the base hitting the table behind it), up to ``budget.backtracks`` times.
+  evaluations (a narrow passage may need more samples than the first attempt had). A failed
+  attempt leaves the scene unchanged, the next draws new IK seeds and samples. An action that
+  cannot be posed in this state (bad input, :class:`~vkc_up.errors.MotionError`) is not retried.
+* **Joint-goal tolerance.** When every try failed, the kind says whether the last one settles
+  within ``joint_goal_tolerance`` (:meth:`Kind.settle <vkc_up.motion.kinds.base.Kind.settle>`:
+  an articulated place that stopped short of its goal value is planned to the value reached and
+  counts as done, with a note saying by how much it fell short).
+* **Backtracking.** When an action fails right after one whose kind is re-planned then
+  (:attr:`Kind.replans_when_next_fails <vkc_up.motion.kinds.base.Kind.replans_when_next_fails>`:
+  the picks), that action is rolled back and planned again (new IK goals and samples: the grasp
+  configuration decides whether e.g. a drawer can be pulled out without the base hitting the
+  table behind it), up to ``budget.backtracks`` times.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
-from typing import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterator, Sequence
 
 from vkc_up.errors import MotionError
 from vkc_up.motion.plan_options import PlanExecutionOptions
-from vkc_up.motion.registry import parse_action
-from vkc_up.motion.results import ActionKind, ActionResult
-
+from vkc_up.motion.results import ActionResult, FailureCause
 
 
 @dataclass
@@ -40,6 +45,7 @@ class PlanStep:
         note: what the result does not say (e.g. a place accepted within the joint-goal tolerance).
         time_s: wall time of this action's planning, backtracks included.
         evaluations: the evaluations it spent, backtracks included (the count budgets bound).
+        kind: the :class:`~vkc_up.motion.kinds.base.Kind` that ran it (None if none could).
     """
 
     action: str
@@ -50,6 +56,7 @@ class PlanStep:
     note: str = ""
     time_s: float = 0.0
     evaluations: int = 0
+    kind: Any = None
 
     @property
     def success(self) -> bool:
@@ -116,14 +123,14 @@ class PlanExecutor:
             step = PlanStep(action)
             snap = _snapshot(self.runner.session)
             nxt = plan[k + 1] if k + 1 < len(plan) else None
-            self.attempt(step, budget.attempts, nxt, tol)
+            self.attempt(step, None, nxt, tol)
             while not step.success and k > 0 and step.backtracks < budget.backtracks and \
-                    ActionKind(out.steps[-1].result.kind).is_pick:
+                    out.steps[-1].kind is not None and out.steps[-1].kind.replans_when_next_fails:
                 step.backtracks += 1
-                if not self._replan_pick(out.steps[-1], snaps[-1], action):
+                if not self._replan(out.steps[-1], snaps[-1], action):
                     break
                 snap = _snapshot(self.runner.session)
-                self.attempt(step, budget.attempts, nxt, tol)
+                self.attempt(step, None, nxt, tol)
             step.time_s, step.evaluations = t0.seconds(), t0.spent()
             out.steps.append(step)
             if self.on_step is not None:
@@ -133,36 +140,41 @@ class PlanExecutor:
             snaps.append(snap)
         return out
 
-    def _replan_pick(self, prev: PlanStep, snap, action: str) -> bool:
-        """Roll the pick ``prev`` back and plan it again (one attempt, then all of them); False if
-        it no longer succeeds (the scene is then as before the pick)."""
+    def _replan(self, prev: PlanStep, snap, action: str) -> bool:
+        """Roll ``prev`` (a pick) back and plan it again (one attempt, then all of them); False if
+        it no longer succeeds (the scene is then as before it)."""
         q, acm, held_before = snap
         picked = [o for o in prev.result.state_after.held if o not in held_before]
         self.runner.session.undo_pick(picked[0] if picked else "", q, acm)
         first = prev.result
         self.attempt(prev, 1, action)
         if not prev.success:
-            self.attempt(prev, self.runner.options.budget.attempts, action)
+            self.attempt(prev, None, action)
         if not prev.success:
             prev.result, prev.reason = first, ""  # the plan so far keeps the pick it had
             return False
         return True
 
-    def attempt(self, step: PlanStep, attempts: int, next_action: str | None,
+    def attempt(self, step: PlanStep, attempts: int | None, next_action: str | None,
                 joint_tolerance: float = 0.0) -> None:
-        """Up to ``attempts`` tries of ``step.action``, attempt k with ``budget.for_attempt(k)``
-        evaluations; then, if every try failed, the joint-goal tolerance."""
+        """Up to ``attempts`` tries of ``step.action`` (None: as many as its kind allows), attempt
+        k with ``budget.for_attempt(k)`` evaluations; then, if every try failed, the joint-goal
+        tolerance."""
         runner = self.runner
         budget = runner.options.budget
         res = None
-        for k in range(1, attempts + 1):
+        try:
+            step.kind = runner.kind_for(step.action, next_action)
+        except MotionError as err:  # no kind runs it: not retried
+            _unposed(step, err)
+            return
+        for k in range(1, (step.kind.attempts(budget) if attempts is None else attempts) + 1):
             step.attempts += 1
             try:
                 res = runner.execute(step.action, next_action, evaluations=budget.for_attempt(k),
                                      strict=False)
             except MotionError as err:  # cannot be posed in this state: not retried
-                step.reason = str(err)
-                step.result = ActionResult(step.action, "", False, str(err))
+                _unposed(step, err)
                 return
             step.result = res
             if res.success:
@@ -173,23 +185,21 @@ class PlanExecutor:
             settle_within_tolerance(runner, step, res, joint_tolerance)
 
 
+def _unposed(step: PlanStep, err: MotionError) -> None:
+    step.reason = str(err)
+    step.result = ActionResult(step.action, "", False, str(err), cause=FailureCause.BAD_INPUT)
+
+
 def settle_within_tolerance(runner, step: PlanStep, failed: ActionResult, tol: float) -> None:
-    """Ask the action's handler whether its failed attempt ``failed`` settles within ``tol`` (e.g.
-    an articulated place that stopped just short of its goal value: planned to the value reached);
-    on success ``step`` gets the new result and the handler's note, otherwise it is left as it is."""
-    name, args = parse_action(step.action)
-    label = f"({name} {' '.join(args)})"
+    """Ask the action's kind whether its failed attempt ``failed`` settles within ``tol``
+    (:meth:`~vkc_up.motion.kinds.base.Kind.settle`); on success ``step`` gets the new result and
+    the kind's note, otherwise it is left as it is."""
     try:
-        settle = runner.handlers.settler(name, label, runner, args, None)
+        settled = runner.settle(step.action, failed, tol)
     except MotionError:
         return
-    if settle is None:
-        return
-    with runner.using(replace(runner.options, strict=False)):
-        settled = settle(runner, label, args, failed, tol)
     if settled is None:
         return
-    out, note = settled
-    step.note = f"{note} (reason it stopped: {step.reason})"
+    step.note = f"{settled.note} (reason it stopped: {step.reason})"
     step.reason = ""
-    step.result = out
+    step.result = settled.result

@@ -1,48 +1,52 @@
-"""Action handlers by PDDL action name: how :meth:`~vkc_up.motion.actions.ActionRunner.execute`
-finds the code that turns one plan action into a motion problem.
+"""Action kinds by PDDL action name: how :meth:`~vkc_up.motion.actions.ActionRunner.execute`
+finds the :class:`~vkc_up.motion.kinds.base.Kind` that turns one plan action into motion.
 
-A handler is ``handler(runner, label, args, next_action) -> ActionResult``: ``label`` is the action
-as ``"(name arg1 ...)"`` (for messages and the result), ``args`` its arguments, ``next_action`` the
-plan's following action (or None). A handler may be registered with a condition
-``when(runner, args, next_action) -> bool``: for one action name, the first registered handler whose
-condition holds (or that has none) runs. That is how a special case of an action (the place of an
-object held through a tool, :mod:`vkc_up.motion.tool_use`) takes over from the general handler
-without the general handler knowing of it.
-
-A handler may also say how a failed attempt settles within the plan's joint-goal tolerance
-(``settle(runner, label, args, failed, tol) -> (ActionResult, note) | None``): plan execution asks the
-action's handler, and names no action itself.
+For one name, the kinds that are special cases (they override ``applies``) are tried first, in
+registration order, then the general ones: the first whose condition holds runs. That is how the
+place of an object held through a tool (:mod:`vkc_up.motion.kinds.push`) takes over from the
+general place without the general place knowing of it. :func:`discover` registers every kind of
+the modules of a package (their ``KINDS``), so a new kind is one new module.
 """
 
 from __future__ import annotations
 
-import re
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Callable, Optional
+import importlib
+import pkgutil
+from typing import Protocol
 
 from vkc_up.errors import MotionError
-
-if TYPE_CHECKING:  # pragma: no cover
-    from vkc_up.motion.results import ActionResult
-
-Handler = Callable[..., "ActionResult"]
-Condition = Callable[..., bool]
-#: ``settle(runner, label, args, failed, tol) -> (result, note) | None`` (see the module docstring)
-Settler = Callable[..., "tuple[ActionResult, str] | None"]
-
-_ACTION = re.compile(r"^\s*\(?\s*([A-Za-z][\w\-]*)((?:\s+[^\s()]+)*)\s*\)?\s*$")
+from vkc_up.plan_text import ActionCall
 
 
-def parse_action(action: str) -> tuple[str, list[str]]:
-    """``"(pick-vkc drawer0 drawer0_closed vkc)"`` -> ``("pick-vkc", ["drawer0", ...])``.
+class Kind(Protocol):
+    """What the registry needs of a :class:`~vkc_up.motion.kinds.base.Kind` (the registry sits
+    below the kinds)."""
+
+    name: str
+
+    @classmethod
+    def conditional(cls) -> bool: ...
+
+    def applies(self, session, call: ActionCall, next_call: ActionCall | None) -> bool: ...
+
+
+def parse_call(action: str) -> ActionCall:
+    """The :class:`~vkc_up.plan_text.ActionCall` of an action string.
 
     Raises:
         MotionError: the text is not one PDDL action.
     """
-    m = _ACTION.match(action or "")
-    if not m:
-        raise MotionError(f"cannot read action {action!r} (expected '(name arg1 arg2 ...)')")
-    return m.group(1).lower(), m.group(2).split()
+    try:
+        return ActionCall.parse(action)
+    except ValueError as err:
+        raise MotionError(str(err)) from None
+
+
+def parse_action(action: str) -> tuple[str, list[str]]:
+    """``"(pick-vkc drawer0 drawer0_closed vkc)"`` -> ``("pick-vkc", ["drawer0", ...])``
+    (:func:`parse_call` as a pair)."""
+    call = parse_call(action)
+    return call.name, list(call.args)
 
 
 def check_arity(label: str, args: list[str], n: int, form: str) -> None:
@@ -68,45 +72,47 @@ def task_place(session, label: str, name: str):
         raise MotionError(f"{label}: no place {name!r} in task {session.task.name!r}") from None
 
 
-@dataclass(frozen=True)
-class _Entry:
-    handler: Handler
-    when: Optional[Condition]
-    settle: Optional[Settler] = None
-
-
-class HandlerRegistry:
-    """Action name -> handlers, each with an optional condition (see the module docstring)."""
+class KindRegistry:
+    """Action name -> kinds (see the module docstring)."""
 
     def __init__(self) -> None:
-        self._entries: dict[str, list[_Entry]] = {}
+        self._kinds: dict[str, list[Kind]] = {}
 
-    def register(self, name: str, handler: Handler, *, when: Condition | None = None,
-                 settle: Settler | None = None) -> None:
-        """Add ``handler`` for action ``name`` (lower case), after the ones registered before;
-        ``settle``: how its failed attempt settles within the joint-goal tolerance (None: never)."""
-        self._entries.setdefault(name.lower(), []).append(_Entry(handler, when, settle))
+    def register(self, kind: Kind) -> Kind:
+        """Add ``kind`` for its action name, after the ones of its sort registered before."""
+        if not kind.name:
+            raise MotionError(f"kind {type(kind).__name__} declares no action name")
+        self._kinds.setdefault(kind.name.lower(), []).append(kind)
+        return kind
 
     def names(self) -> list[str]:
-        """The action names that have a handler, in registration order."""
-        return list(self._entries)
+        """The action names that have a kind, in registration order."""
+        return list(self._kinds)
 
-    def resolve(self, name: str, label: str, runner, args: list[str],
-                next_action: str | None) -> Handler:
-        """The handler that runs the action ``name``.
+    def kinds(self, name: str) -> list[Kind]:
+        """The kinds of action ``name`` in the order they are tried."""
+        ks = self._kinds.get(name.lower(), [])
+        return [k for k in ks if k.conditional()] + [k for k in ks if not k.conditional()]
+
+    def resolve(self, session, call: ActionCall, next_call: ActionCall | None = None) -> Kind:
+        """The kind that runs ``call`` in the session's present state.
 
         Raises:
-            MotionError: no handler for ``name`` (the message names the action and the known ones).
+            MotionError: no kind for the name (the message names the action and the known ones).
         """
-        return self._entry(name, label, runner, args, next_action).handler
+        for k in self.kinds(call.name):
+            if k.applies(session, call, next_call):
+                return k
+        raise MotionError(f"{call.label}: unknown action {call.name!r} "
+                          f"(known: {', '.join(self.names())})")
 
-    def settler(self, name: str, label: str, runner, args: list[str],
-                next_action: str | None) -> Settler | None:
-        """How the handler that runs ``name`` settles a failed attempt (None: it does not)."""
-        return self._entry(name, label, runner, args, next_action).settle
 
-    def _entry(self, name: str, label: str, runner, args: list[str], next_action: str | None) -> _Entry:
-        for e in self._entries.get(name, ()):
-            if e.when is None or e.when(runner, args, next_action):
-                return e
-        raise MotionError(f"{label}: unknown action {name!r} (known: {', '.join(self.names())})")
+def discover(registry: KindRegistry, package: str) -> KindRegistry:
+    """Register the kinds (``KINDS``: kind classes) of every module of ``package``, modules in
+    name order."""
+    pkg = importlib.import_module(package)
+    for info in sorted(pkgutil.iter_modules(pkg.__path__), key=lambda m: m.name):
+        mod = importlib.import_module(f"{package}.{info.name}")
+        for cls in getattr(mod, "KINDS", ()):
+            registry.register(cls())
+    return registry

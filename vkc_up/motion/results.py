@@ -84,6 +84,22 @@ class ActionKind(str, Enum):
         return self in (ActionKind.PICK, ActionKind.ARM_PICK)
 
 
+class FailureCause(str, Enum):
+    """Why an action (or one of its stages) failed (a ``str``, so records and JSON hold its value)."""
+
+    BAD_INPUT = "bad-input"  # the action cannot be posed in this state (not retried)
+    IK_UNREACHABLE = "ik-unreachable"  # no verified IK goal for the target
+    START_IN_COLLISION = "start-in-collision"
+    GOAL_IN_COLLISION = "goal-in-collision"
+    PATH_NOT_FOUND = "path-not-found"  # the path planner found no path within its budget
+    CONSTRAINT_VIOLATED = "constraint-violated"  # a closed chain / planar push could not go on
+    BUDGET_EXHAUSTED = "budget-exhausted"  # the action's evaluations were spent first
+    TIMEOUT = "timeout"  # the run's wall-clock cap passed
+
+    def __str__(self) -> str:
+        return self.value
+
+
 @dataclass(frozen=True)
 class ChainHold:
     """The held link of a closed-chain motion: the chain's tip link and the world pose it keeps
@@ -122,6 +138,12 @@ class ActionResult:
         reached: for a closed-chain motion that stopped short, the object-joint value it reached
             (VKC convention; None otherwise).
         goal_index: which of the goals given to the path producer the path ends at.
+        cause: why it failed (:class:`FailureCause`; None on success).
+        evaluations: the evaluations the action spent (the count its budget bounds).
+        chain_at_start: the objects the chain holds at the path's first row, when the action
+            attached them itself before its path begins (a reach that is planned and checked but
+            returned only as the start of the operate phase); None: the chain before the action.
+        note: what the result does not say (for the record), e.g. a phase that is not timed.
         details: timings and counts for the record (IK time, planner time, states checked, ...);
             written to summary.json, never read by another module.
     """
@@ -142,6 +164,10 @@ class ActionResult:
     hold: ChainHold | None = None
     reached: float | None = None
     goal_index: int = 0
+    cause: FailureCause | None = None
+    evaluations: int = 0
+    chain_at_start: tuple[str, ...] | None = None
+    note: str = ""
     details: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self, with_path: bool = False) -> dict[str, Any]:
@@ -152,6 +178,7 @@ class ActionResult:
             "time_s": self.time_s, "n_waypoints": 0 if self.path is None else int(len(self.path)),
             "max_grasp_error": None if self.max_grasp_error is None else list(self.max_grasp_error),
             "reached": self.reached,
+            **({} if self.cause is None else {"cause": self.cause.value}),
             "details": {k: v for k, v in self.details.items() if _jsonable(v)},
         }
         if with_path and self.path is not None:

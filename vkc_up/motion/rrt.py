@@ -22,6 +22,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from vkc_up.errors import MotionError
+from vkc_up.motion.results import FailureCause
 from vkc_up.motion.world import Body, World, interpolate_path
 
 _OMPL = None
@@ -84,6 +85,7 @@ class PathResult:
         plan_time_s: wall time of the search alone.
         states_checked: number of state validity checks.
         goal_index: which of the goals the path ends at.
+        cause: why it failed (:class:`~vkc_up.motion.results.FailureCause`; None on success).
     """
 
     success: bool
@@ -95,6 +97,7 @@ class PathResult:
     states_checked: int = 0
     goal_index: int = 0
     extra: dict = field(default_factory=dict)
+    cause: FailureCause | None = None
 
 
 def _make_validator(ob, world: World, body: Body, names: Sequence[str], si, resolution: float):
@@ -223,6 +226,8 @@ def plan_rrt_connect(world: World, body: Body | str, joint_names: Sequence[str],
     try:
         res.reason, free_goals = _endpoint_problem(world, b, names, qs, qgs)
         if res.reason:
+            res.cause = FailureCause.START_IN_COLLISION if res.reason.startswith("start") else \
+                FailureCause.GOAL_IN_COLLISION
             return res
         lo, hi = _sampling_box(b, names, qs, qgs, bounds)
         lim_lo = np.array([b.limits[n][0] for n in names])
@@ -230,6 +235,7 @@ def plan_rrt_connect(world: World, body: Body | str, joint_names: Sequence[str],
         if np.any(qs < lim_lo - 1e-9) or np.any(qs > lim_hi + 1e-9) or \
                 any(np.any(qg < lim_lo - 1e-9) or np.any(qg > lim_hi + 1e-9) for qg in qgs):
             res.reason = "start/goal outside the joint limits"
+            res.cause = FailureCause.BAD_INPUT
             return res
         for i in free_goals:
             if world.check_motion(b, names, qs, qgs[i]):
@@ -327,5 +333,6 @@ def _search_attempts(world: World, b: Body, names: list[str], lo: np.ndarray, hi
     res.plan_time_s = time.perf_counter() - t0
     res.time_s = res.plan_time_s
     if not res.success:
+        res.cause = FailureCause.PATH_NOT_FOUND
         res.reason = (f"no path within {opt.max_evaluations} evaluations "
                       f"(RRT-Connect: {last_status or 'not run'}, {total_checked} states checked)")

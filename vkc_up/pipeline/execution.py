@@ -150,13 +150,11 @@ class _Executor:
         """Bring the execution chain to the one the path was planned on, and allow the grasps of
         what the action picks (its contacts at the end of the path are the grasp)."""
         s = self.session
-        missing = [n for n in names if n not in s.vkc.joint_names]
-        # an action whose path runs on a chain holding an object the execution world has not
-        # attached yet (the conventional open / close: reach + operate in one result)
-        during = [o.name for o in self.task.objects if o.joint in missing]
-        if during:
-            rec.note = ("the conventional action returns its operate phase only: the reach to the "
-                        "handle before it was planned and checked but is not timed or replayed")
+        # a path planned on a chain the action itself extended before the path begins (a reach
+        # returned only as the start of the operate phase): attach those objects where it starts
+        during = [o for o in res.chain_at_start or () if o not in s.vkc.attached]
+        if res.note:
+            rec.note = res.note
         for name in during:
             s.allow_grasp(name)
             s.set_q({n: v for n, v in zip(names, res.path[0]) if n in s.vkc.joint_names})

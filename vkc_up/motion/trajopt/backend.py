@@ -1,16 +1,16 @@
-"""trajopt as the second motion back-end of the action instantiation (``motion="trajopt"``).
+"""trajopt as the second path-planner strategy of the action kinds (``motion="trajopt"``).
 
-:class:`TrajOptRunner` is an :class:`~vkc_up.motion.actions.ActionRunner` whose two path
-producers are replaced, so every VKC action (``goto-vkc``, ``pick-vkc``, ``place-vkc``) and every
-action of the conventional baseline (``move``, ``pick``, ``place``, ``open``, ``close``) gets the same
-goals, IK, scene updates and :class:`~vkc_up.motion.results.ActionResult` as with RRT-Connect:
+:class:`TrajOptPlanner` provides the two primitives of a strategy
+(:mod:`vkc_up.motion.kinds.strategy`), so every kind (``goto-vkc``, ``pick-vkc``, ``place-vkc``, the
+conventional ``move``, ``pick``, ``place``, ``open``, ``close``, ...) gets the same goals, IK, scene
+updates and :class:`~vkc_up.motion.results.ActionResult` as with RRT-Connect:
 
-* :meth:`TrajOptRunner.plan_to` (free-space motions): for a whole-body motion right after IK goals
+* :meth:`TrajOptPlanner.plan_to` (free-space motions): for a whole-body motion right after IK goals
   were computed for the chain's tip pose over the same joints (reach, place), the optimiser gets that
   **pose** as its goal (Eq. 4; q_T stays free on the goal manifold) and is initialised from each
   verified IK goal in turn; otherwise (``goto-vkc``, the baseline's base move and its arm-only reach,
   whose base pose was chosen for that arm configuration) the goal is the joint configuration itself.
-* :meth:`TrajOptRunner.operate` (articulated place / open / close): the object-joint value is the goal
+* :meth:`TrajOptPlanner.operate` (articulated place / open / close): the object-joint value is the goal
   and the object's base link is held at its pose at every step (Eq. 3); the first attempt starts from
   the pick look-ahead's closed-chain path when there is one (re-verified on the attached chain, as
   for RRT-Connect), else from the motion package's guided closed-chain continuation (a short share
@@ -37,12 +37,13 @@ from vkc_up.errors import MotionError
 from vkc_up.motion.actions import ActionRunner, MotionOptions
 from vkc_up.motion.budget import Start
 from vkc_up.motion.ik import IKTarget
-from vkc_up.motion.results import ActionResult, ChainHold
+from vkc_up.motion.kinds import closed_chain
+from vkc_up.motion.results import ActionResult, ChainHold, FailureCause
 from vkc_up.motion.rrt import PathResult
 from vkc_up.motion.session import MotionSession
 from vkc_up.motion.trajopt.planner import JointGoal, LinkHold, PoseGoal, TrajOptOptions, plan_trajopt
 
-__all__ = ["MOTION_BACKENDS", "TrajOptRunner", "make_runner"]
+__all__ = ["MOTION_BACKENDS", "TrajOptPlanner", "make_runner"]
 
 #: the least an optimisation (about 0.5 s of work) and the continuation that initialises a
 #: closed-chain one (about 0.2 s) are given when little of the action's budget is left.
@@ -69,7 +70,7 @@ def make_runner(session: MotionSession, motion: str = "rrt", options: MotionOpti
     if motion == "rrt":
         return ActionRunner(session, options, seed)
     if motion == "trajopt":
-        return TrajOptRunner(session, options, seed, trajopt=trajopt)
+        return ActionRunner(session, options, seed, planner=TrajOptPlanner(trajopt))
     raise MotionError(f"unknown motion back-end {motion!r} (choose from {', '.join(MOTION_BACKENDS)})")
 
 
@@ -91,60 +92,50 @@ def _free_axes(target: IKTarget) -> tuple[bool, ...] | None:
     return tuple(free)
 
 
-class TrajOptRunner(ActionRunner):
-    """Action instantiation with trajectory optimisation as the motion planner.
+class TrajOptPlanner:
+    """Trajectory optimisation as the path planner of the action kinds.
 
     Args:
-        session: the scene.
-        options: :class:`MotionOptions` (the action's budget bounds each optimisation).
-        seed: seed of the random generator (IK restarts).
-        trajopt: :class:`TrajOptOptions` (defaults: the authors' numbers).
+        trajopt: :class:`TrajOptOptions` (defaults: the authors' numbers); the action's budget
+            bounds each optimisation.
+        init_share: share of the action's budget the closed-chain continuation may use to
+            initialise :meth:`operate`.
+        chain_step: largest object-joint change per trajopt step of a closed-chain motion (m or rad).
     """
 
-    motion = "trajopt"
+    name = "trajopt"
 
-    def __init__(self, session: MotionSession, options: MotionOptions | None = None, seed: int = 0,
-                 trajopt: TrajOptOptions | None = None) -> None:
-        super().__init__(session, options, seed)
+    def __init__(self, trajopt: TrajOptOptions | None = None, init_share: float = 0.3,
+                 chain_step: float = 0.02) -> None:
         self.trajopt = trajopt or TrajOptOptions()
-        #: share of the action's budget the closed-chain continuation may use to initialise ``operate``
-        self.init_share = 0.3
-        #: largest object-joint change per trajopt step of a closed-chain motion (m or rad)
-        self.chain_step = 0.02
-        self._target: tuple[tuple[str, ...], IKTarget] | None = None
+        self.init_share = init_share
+        self.chain_step = chain_step
 
-    def execute(self, action: str, next_action: str | None = None, **kw) -> ActionResult:
-        """As :meth:`ActionRunner.execute`; forgets the pose target of the previous action."""
-        self._target = None
-        return super().execute(action, next_action, **kw)
-
-    def ik_goals(self, joints: Sequence[str], target: IKTarget, t0: Start, **kw):
-        """As :meth:`ActionRunner.ik_goals`; remembers the pose target for :meth:`plan_to`."""
-        self._target = (tuple(joints), target)
-        return super().ik_goals(joints, target, t0, **kw)
-
-    def _options(self, t0: Start, cap: int | None = None) -> TrajOptOptions:
-        left = max(MIN_TRAJOPT, self.left(t0))
+    def _options(self, ctx, t0: Start, cap: int | None = None) -> TrajOptOptions:
+        left = max(MIN_TRAJOPT, ctx.left(t0))
         if cap is not None:
             left = min(left, max(MIN_TRAJOPT, cap))
         own = self.trajopt.max_evaluations
         return replace(self.trajopt, max_evaluations=int(left if own is None else min(own, left)))
 
-    def _chain_options(self, t0: Start, travel: float) -> TrajOptOptions:
+    def _chain_options(self, ctx, t0: Start, travel: float) -> TrajOptOptions:
         """Options for a closed-chain motion over ``travel`` (object joint units): at least
         ``ceil(travel / chain_step)`` steps. Robot joints move linearly between steps while the
         object turns, so the chain opens between steps by roughly the square of the step; the
         authors' T = 30 spreads a 1.5 rad door over 0.05 rad steps and the dense closure check
         finds the chain 2 cm open between them."""
-        o = self._options(t0)
+        o = self._options(ctx, t0)
         return replace(o, n_steps=max(o.n_steps, int(math.ceil(travel / self.chain_step)) + 1))
 
-    def _pose_goal(self, joints: list[str], goals: Sequence[Mapping[str, float]]) -> PoseGoal | None:
-        """The remembered IK target as a pose goal, if it was for these joints and ``goals`` meet it."""
-        if self._target is None or self._target[0] != tuple(joints) or not goals:
+    @staticmethod
+    def _pose_goal(ctx, joints: list[str], goals: Sequence[Mapping[str, float]],
+                   target) -> PoseGoal | None:
+        """The IK ``target`` ``(joints, IKTarget)`` as a pose goal, if it was for these joints and
+        ``goals`` meet it."""
+        if target is None or target[0] != tuple(joints) or not goals:
             return None
-        tg = self._target[1]
-        s = self.session
+        tg = target[1]
+        s = ctx.session
         if tg.link != s.vkc.tip_link or tg.link not in s.body.link_index:
             return None  # a target for another chain (the look-ahead plans on the attached chain)
         free = _free_axes(tg)
@@ -163,11 +154,12 @@ class TrajOptRunner(ActionRunner):
             return None  # the goals were made for another target (e.g. a look-ahead grasp)
         return PoseGoal(tg.link, (tg.position, tg.orientation), free)
 
-    def plan_to(self, joints: Sequence[str], goals: Sequence[Mapping[str, float]], t0: Start,
+    def plan_to(self, ctx, joints: list[str], goals: Sequence[Mapping[str, float]], t0: Start,
                 bounds: Mapping[str, tuple[float, float]] | None = None,
-                cap: int | None = None, **_ignored) -> PathResult:
-        """Optimise a trajectory from the current state to the pose target or to one of ``goals``."""
-        s = self.session
+                cap: int | None = None, *, target=None, hint=None) -> PathResult:
+        """Optimise a trajectory from the current state to the pose ``target`` or to one of
+        ``goals`` (the look-ahead's ``hint`` is RRT-Connect's path: not used here)."""
+        s = ctx.session
         joints = list(joints)
         start = s.world.get_q(s.body, joints)
         q1 = np.array([start[n] for n in joints])
@@ -176,22 +168,24 @@ class TrajOptRunner(ActionRunner):
         # whole-body motions get the pose goal (Eq. 4, q_T free on the goal manifold); base-fixed
         # (arm-only, non-VKC baseline) motions go to the verified IK configuration, as RRT-Connect
         # does: the conventional encoding checked its base pose against that arm configuration
-        pose_goal = self._pose_goal(joints, goals) if base else None
+        pose_goal = self._pose_goal(ctx, joints, goals, target) if base else None
         t_start = Start.now(s.world.meter)
         reason = "no goal"
+        cause = FailureCause.PATH_NOT_FOUND
         try:
             for k, g in enumerate(goals):
                 cap_left = None if cap is None else cap - t_start.spent()
-                opts = self._options(t0, cap_left)
-                if k and (self.left(t0) < 0 or (cap_left is not None and cap_left <= 0)):
-                    reason = (f"budget of {self.options.budget.evaluations} evaluations spent; "
+                opts = self._options(ctx, t0, cap_left)
+                if k and (ctx.left(t0) < 0 or (cap_left is not None and cap_left <= 0)):
+                    reason = (f"budget of {ctx.options.budget.evaluations} evaluations spent; "
                               f"last: {reason}")
+                    cause = FailureCause.BUDGET_EXHAUSTED
                     break
                 qg = np.array([g[n] for n in joints])
                 goal = pose_goal or JointGoal(dict(zip(joints, qg)), tol=1e-3)
                 opts = replace(opts, attempts=1)
                 r = plan_trajopt(s.world, s.body, joints, q1, [goal], base_joints=base or None, fixed=fixed,
-                                 q_goal=qg, options=opts, rng=self.rng)
+                                 q_goal=qg, options=opts, rng=ctx.rng)
                 if r.success and pose_goal is None:
                     # end exactly on the joint goal (the look-ahead's closed-chain path starts
                     # there), if the last segment stays collision-free that way
@@ -208,14 +202,41 @@ class TrajOptRunner(ActionRunner):
                 reason = f"trajopt from IK goal {k}: {r.reason}"
         finally:
             s.sync_world()
-        return PathResult(False, joints, None, reason, t_start.seconds())
+        return PathResult(False, joints, None, reason, t_start.seconds(), cause=cause)
 
-    def operate(self, label: str, kind: str, obj, value: float, t0: Start,
-                joints: Sequence[str], **_ignored) -> ActionResult:
+    def _initial_chain_path(self, ctx, obj, jname: str, goal: float, joints: list[str],
+                            names: list[str], tip: str, tip_pose, t0: Start):
+        """The first attempt's start: the closed-chain plan handed on by the pick (re-verified on
+        the attached chain), else the guided closed-chain continuation on a share of the budget (a
+        partial path still initialises well); ``(rows over names or None, how it was made)``."""
+        from vkc_up.motion.articulated import follow_object_joint
+
+        s = ctx.session
+        guide = closed_chain.plan_guide(ctx, obj, jname, joints)
+        planned = closed_chain.planned_operate(ctx, obj, goal, jname, joints)
+        if planned is not None:  # the look-ahead's verified closed-chain path
+            rows, pnames = planned[0], planned[1]
+            return np.asarray(rows)[:, [pnames.index(n) for n in names]], "lookahead"
+        budget = max(MIN_INIT, int(self.init_share * ctx.left(t0)))
+        c_opt = replace(ctx.options.continuation, guide_path=guide or closed_chain.operate_guide(
+            ctx, jname, goal, joints, int(0.3 * budget)))
+        c_opt = replace(c_opt, max_evaluations=max(MIN_INIT, budget - t0.spent()))
+        try:
+            cont = follow_object_joint(s.world, s.body, list(joints), jname, goal, tip,
+                                       rng=ctx.rng, options=c_opt, tip_pose=tip_pose)
+            if cont.path is not None and len(cont.path) >= 2:
+                order = [cont.joint_names.index(n) for n in names]
+                return np.asarray(cont.path)[:, order], "continuation"
+        except MotionError:
+            pass
+        return None, "continuation"
+
+    def operate(self, ctx, label: str, kind: str, obj, value: float, t0: Start,
+                joints: list[str]) -> ActionResult:
         """Closed-chain trajectory optimisation of the held articulated ``obj`` to joint ``value``."""
         from vkc_up.motion.articulated import closure_errors
 
-        s = self.session
+        s = ctx.session
         jname, goal = s.vkc_value(obj.name, obj.joint, value)
         names = list(joints) + [jname]
         cur = s.world.get_q(s.body)
@@ -224,41 +245,18 @@ class TrajOptRunner(ActionRunner):
         tip = s.vkc.tip_link
         tip_pose = s.world.link_pose(s.body, tip)
         base = [n for n in s.base_joints if n in names]
-        copt = self.options.continuation
+        copt = ctx.options.continuation
         try:
-            # initialise from the motion package's closed-chain continuation (a short budget; a
-            # partial path is still a good start), then optimise the whole trajectory
-            from vkc_up.motion.articulated import follow_object_joint
-
-            X_init = None
-            guide = self.plan_guide(obj, jname, joints)
-            planned = self.planned_operate(obj, goal, jname, joints)
-            init_by = "continuation"
-            if planned is not None:  # the look-ahead's verified closed-chain path
-                rows, pnames = planned[0], planned[1]
-                X_init = np.asarray(rows)[:, [pnames.index(n) for n in names]]
-                init_by = "lookahead"
-            else:
-                budget = max(MIN_INIT, int(self.init_share * self.left(t0)))
-                c_opt = replace(copt, guide_path=guide or self.operate_guide(jname, goal, joints,
-                                                                            int(0.3 * budget)))
-                c_opt = replace(c_opt, max_evaluations=max(MIN_INIT, budget - t0.spent()))
-                try:
-                    cont = follow_object_joint(s.world, s.body, list(joints), jname, goal, tip,
-                                               rng=self.rng, options=c_opt, tip_pose=tip_pose)
-                    if cont.path is not None and len(cont.path) >= 2:
-                        order = [cont.joint_names.index(n) for n in names]
-                        X_init = np.asarray(cont.path)[:, order]
-                except MotionError:
-                    X_init = None
+            X_init, init_by = self._initial_chain_path(ctx, obj, jname, goal, joints, names, tip,
+                                                       tip_pose, t0)
             s.sync_world()
             # a longer start path is thinned to about T of its own waypoints (each on the
             # closed-chain manifold, so the chain holds at every step from the start) by
             # plan_trajopt, keeping each shortcut as feasible as the path's own segments
-            t_opts = self._chain_options(t0, abs(goal - q1[-1]))
+            t_opts = self._chain_options(ctx, t0, abs(goal - q1[-1]))
             r = plan_trajopt(s.world, s.body, names, q1, [JointGoal({jname: goal}, tol=1e-2)],
                              [LinkHold(tip, (tip_pose[0], tip_pose[1]))], base_joints=base or None,
-                             fixed=fixed, options=t_opts, rng=self.rng, X_init=X_init)
+                             fixed=fixed, options=t_opts, rng=ctx.rng, X_init=X_init)
             if r.success:
                 pe, re = closure_errors(s.world, s.body, names, r.path, tip, tip_pose)
                 if pe > copt.grasp_pos_tol or re > copt.grasp_rot_tol:
@@ -268,12 +266,13 @@ class TrajOptRunner(ActionRunner):
         finally:
             s.sync_world()
         if not r.success:
-            out = self.fail(label, kind, f"trajopt: {r.reason}", t0)
+            out = ctx.fail(label, kind, f"trajopt: {r.reason}", t0,
+                           cause=FailureCause.CONSTRAINT_VIOLATED)
             out.reached = float(r.path[-1, -1]) if r.path is not None and len(r.path) else None
             return out
-        out = self.result(label, kind, names, r.path, t0, trajopt_time_s=r.time_s,
-                          trajopt_iterations=r.solver.iterations, trajopt_cost=r.cost,
-                          trajopt_init=init_by)
+        out = ctx.result(label, kind, names, r.path, t0, trajopt_time_s=r.time_s,
+                         trajopt_iterations=r.solver.iterations, trajopt_cost=r.cost,
+                         trajopt_init=init_by)
         out.max_grasp_error = (float(pe), float(re))
         out.hold = ChainHold.at(tip, tip_pose)
         s.set_q(dict(zip(names, r.path[-1])))

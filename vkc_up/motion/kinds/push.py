@@ -1,5 +1,4 @@
-"""Tool use: placing an object held *through a tool* is a planar push, and the conventional ``move``
-before a pick through a held tool drives so that the tool reaches the object.
+"""Tool use: the place of an object held through a tool is a planar push.
 
 When the arena's robot holds the stick and "picks" the cube through it, the cube hangs at the end
 of the chain world -> base -> arm -> gripper -> stick -> cube, but physically the stick only drags
@@ -23,9 +22,9 @@ accepted only if
 The conventional encoding's ``place`` of a pushed object runs the same with the arm alone (the base
 stays where ``move`` left it).
 
-:func:`register` puts both cases in front of the general handlers of ``place-vkc``, ``place`` and
-``move``, each with the condition that recognises it (:func:`is_pushed_place`,
-:func:`is_tool_move`).
+:class:`PushedPlaceVkc` and :class:`PushedPlace` are special cases of ``place-vkc`` and ``place``
+(:meth:`applies <PushedPlaceVkc.applies>`: the object is held through a tool), tried before the
+general kinds, which know nothing of them.
 """
 
 from __future__ import annotations
@@ -37,11 +36,11 @@ from typing import Sequence
 
 import numpy as np
 
-from vkc_up.errors import MotionError
 from vkc_up.motion.budget import MIN_SEARCH
 from vkc_up.motion.ik import IKOptions, IKTarget, quat_to_matrix, solve_ik
-from vkc_up.motion.registry import HandlerRegistry, parse_action, task_place
-from vkc_up.motion.results import ActionResult
+from vkc_up.motion.kinds.base import Kind
+from vkc_up.motion.registry import task_place
+from vkc_up.motion.results import ActionKind, ActionResult, FailureCause
 
 
 @dataclass
@@ -100,12 +99,12 @@ def _quat(r: np.ndarray) -> tuple[float, float, float, float]:
     return tuple(map(float, se3.matrix_to_pose(T)[1]))
 
 
-def push_to_place(runner, label: str, obj, place, joints: Sequence[str], t0, *,
-                  kind: str = "place-pushed", options: PushOptions | None = None) -> ActionResult:
+def push_to_place(ctx, label: str, obj, place, joints: Sequence[str], t0, *,
+                  kind: str = ActionKind.PLACE_PUSHED, options: PushOptions | None = None) -> ActionResult:
     """Push the held ``obj`` (through a tool) along the floor to ``place``; sets the end state.
 
     Args:
-        runner: the :class:`~vkc_up.motion.actions.ActionRunner` (session, rng, budget, results).
+        ctx: the action's :class:`~vkc_up.motion.kinds.context.ActionContext`.
         label: the action string (for messages and the result).
         obj: the object's spec; it must be the chain's tip, held through a tool.
         place: the target :class:`~vkc_up.scene.spec.Place`.
@@ -117,22 +116,24 @@ def push_to_place(runner, label: str, obj, place, joints: Sequence[str], t0, *,
     Returns:
         An :class:`~vkc_up.motion.results.ActionResult` (the object is *not* detached here).
     """
-    push = _PlanarPush(runner, obj, place, joints, t0, options or PushOptions())
+    push = _PlanarPush(ctx, obj, place, joints, t0, options or PushOptions())
     if abs(push.goal[2] - push.p0[2]) > push.opt.height_tol:
-        return runner.fail(label, kind, f"{obj.name!r} is pushed through a tool along the floor at "
+        return ctx.fail(label, kind, f"{obj.name!r} is pushed through a tool along the floor at "
                            f"z = {push.p0[2]:.3f} m; place {place.name!r} is at "
-                           f"z = {push.goal[2]:.3f} m", t0)
+                           f"z = {push.goal[2]:.3f} m", t0, cause=FailureCause.BAD_INPUT)
     reached, why = push.run()
     goal, p0, n = push.goal, push.p0, push.n
     if reached < n:
         at = p0[:2] + reached / n * (goal[:2] - p0[:2])
-        return runner.fail(label, kind, f"cannot push {obj.name!r} beyond ({at[0]:.2f}, {at[1]:.2f}) "
+        cause = FailureCause.BUDGET_EXHAUSTED if push.out_of_budget else \
+            FailureCause.CONSTRAINT_VIOLATED
+        return ctx.fail(label, kind, f"cannot push {obj.name!r} beyond ({at[0]:.2f}, {at[1]:.2f}) "
                            f"toward {place.name!r} ({goal[0]:.2f}, {goal[1]:.2f}) with z, roll and "
-                           f"pitch held: {why}", t0, pushed_steps=reached, steps=n)
+                           f"pitch held: {why}", t0, cause=cause, pushed_steps=reached, steps=n)
     path = np.asarray(push.rows)
-    out = runner.result(label, kind, push.names, path, t0, pushed_steps=n,
+    out = ctx.result(label, kind, push.names, path, t0, pushed_steps=n,
                         push_distance_m=push.dist)
-    runner.session.set_q(dict(zip(push.names, path[-1])))
+    ctx.session.set_q(dict(zip(push.names, path[-1])))
     return out
 
 
@@ -140,13 +141,14 @@ class _PlanarPush:
     """The waypoints of one push (see the module docstring): the straight planar line cut into
     ``n`` steps, each solved by local IK from the previous waypoint and checked."""
 
-    def __init__(self, runner, obj, place, joints: Sequence[str], t0,
+    def __init__(self, ctx, obj, place, joints: Sequence[str], t0,
                  opt: PushOptions) -> None:
-        self.runner, self.opt, self.t0 = runner, opt, t0
-        s = runner.session
+        self.ctx, self.opt, self.t0 = ctx, opt, t0
+        self.out_of_budget = False
+        s = ctx.session
         self.w, self.body = s.world, s.body
         self.tip = s.vkc.tip_link
-        self.budget = runner.options.budget.evaluations
+        self.budget = ctx.options.budget.evaluations
         p0, q0 = self.w.link_pose(self.body, self.tip)
         self.p0 = np.asarray(p0, float)
         self.r0 = quat_to_matrix(q0)
@@ -172,6 +174,7 @@ class _PlanarPush:
             for i in range(1, self.n + 1):
                 if self.t0.spent() > self.budget:
                     why = "evaluation budget exhausted"
+                    self.out_of_budget = True
                     break
                 q, why = self._step(i)
                 if q is None:
@@ -195,7 +198,7 @@ class _PlanarPush:
         bounds = {nm: (v - opt.seed_radius, v + opt.seed_radius) for nm, v in seed.items()}
         ik = IKOptions(restarts=opt.seeds, max_iters=40, check_collision=True,
                        max_evaluations=max(MIN_SEARCH, self.budget - self.t0.spent()))
-        r = solve_ik(self.w, self.body, self.names, target, rng=self.runner.rng, seed=seed,
+        r = solve_ik(self.w, self.body, self.names, target, rng=self.ctx.rng, seed=seed,
                      seed_bounds=bounds, options=ik, weights=self.weights,
                      n_solutions=min(3, opt.seeds + 1))
         if not r.success:
@@ -228,98 +231,42 @@ class _PlanarPush:
         return abs(p[2] - self.p0[2]) <= self.opt.z_tol and tilt <= self.opt.tilt_tol
 
 
-# ---------------------------------------------------------------------------------------- handlers
-def register(registry: HandlerRegistry) -> None:
-    """Put the tool-use handlers in front of the general ``place-vkc``, ``place`` and ``move``."""
-    registry.register("place-vkc", push_place, when=is_pushed_place)
-    registry.register("place", push_place, when=is_pushed_place)
-    registry.register("move", tool_move, when=is_tool_move)
-
-
-def is_pushed_place(runner, args: list[str], next_action: str | None = None) -> bool:
+# ------------------------------------------------------------------------------------------ kinds
+def is_pushed_place(session, args) -> bool:
     """The place's object is held through a tool (``place-vkc o s vkc`` or ``place o s b``)."""
-    s = runner.session
-    return len(args) == 3 and args[0] in s.vkc.attached and \
-        held_through_tool(s, args[0]) is not None
+    return len(args) == 3 and args[0] in session.vkc.attached and \
+        held_through_tool(session, args[0]) is not None
 
 
-def push_place(runner, label: str, args: list[str], next_action: str | None = None) -> ActionResult:
-    """The place of an object held through a tool as a planar push; detaches it on success.
+class PushedPlaceVkc(Kind):
+    """``(place-vkc o s vkc)`` of an object held through a tool: a whole-body planar push."""
 
-    ``place-vkc`` pushes with the whole body, the conventional ``place`` with the arm alone."""
-    t0 = runner.start()
-    s = runner.session
-    obj = s.object_spec(args[0], label)
-    place = task_place(s, label, args[1])
-    whole_body = label.startswith("(place-vkc ")
-    joints = s.robot_joints if whole_body else s.arm_joints
-    kind = "place-pushed" if whole_body else "arm-place-pushed"
-    out = push_to_place(runner, label, obj, place, joints, t0, kind=kind)
-    if out.success:
-        s.detach(obj.name)
-        out.state_after = s.state()
-    return out
+    name, arity, form = "place-vkc", 3, "(place-vkc o s vkc)"
+    whole_body = True
+    result_kind = ActionKind.PLACE_PUSHED
 
+    def applies(self, session, call, next_call) -> bool:
+        return is_pushed_place(session, call.args)
 
-def _tool_pick_object(runner, args: list[str], next_action: str | None):
-    """The object the next action picks through the held tool from the base pose ``args[1]``
-    (None if ``(move b1 b2)`` is not followed by such a pick)."""
-    if not next_action or len(args) != 2:
-        return None
-    try:
-        nname, nargs = parse_action(next_action)
-    except MotionError:
-        return None
-    if nname != "pick" or len(nargs) != 3 or nargs[2] != args[1]:
-        return None
-    s = runner.session
-    held = list(s.vkc.attached)
-    if not held or s.object_spec(held[-1]).kind != "tool":
-        return None
-    try:
-        obj = s.object_spec(nargs[0])
-    except MotionError:
-        return None
-    if obj.name in held or obj.grasp is None or obj.name not in s.world.bodies:
-        return None
-    return obj
+    def plan(self, ctx, label: str, args: list[str], next_call) -> ActionResult:
+        t0 = ctx.start()
+        s = ctx.session
+        obj = s.object_spec(args[0], label)
+        place = task_place(s, label, args[1])
+        joints = s.robot_joints if self.whole_body else s.arm_joints
+        out = push_to_place(ctx, label, obj, place, joints, t0, kind=self.result_kind)
+        if out.success:
+            s.detach(obj.name)
+            out.state_after = s.state()
+        return out
 
 
-def is_tool_move(runner, args: list[str], next_action: str | None = None) -> bool:
-    """``(move b1 b2)`` followed by a pick, from ``b2``, of an object through the held tool."""
-    return _tool_pick_object(runner, args, next_action) is not None
+class PushedPlace(PushedPlaceVkc):
+    """``(place o s b)`` of an object held through a tool: the push with the arm alone."""
+
+    name, form = "place", "(place o s b)"
+    whole_body = False
+    result_kind = ActionKind.ARM_PLACE_PUSHED
 
 
-def tool_move(runner, label: str, args: list[str], next_action: str | None = None) -> ActionResult:
-    """The conventional ``(move b1 b2)`` that brings a held tool to the object the next action
-    picks through it.
-
-    The base pose is sampled with the same whole-body IK as every other base pose, for the *tool's*
-    tip at the object's grasp (the baseline's own sampling targets the place pose for any held
-    object, which for a tool means putting the tool where the object lies); then the base alone
-    drives there with the arm as it is, as every ``move`` does.
-    """
-    t0 = runner.start()
-    s = runner.session
-    obj = _tool_pick_object(runner, args, next_action)
-    tool = s.vkc.attached[-1]
-    acm = s.allow_grasp(obj.name)
-    try:
-        xyz, quat = runner.grasp_target(obj)
-        goals, why, t_ik = runner.ik_goals(s.robot_joints, IKTarget(s.vkc.tip_link, xyz, quat), t0,
-                                           seed_bounds=runner.base_seed_bounds(xyz))
-    finally:
-        s.restore_acm(acm)
-    if not goals:
-        return runner.fail(label, "move-base", f"no base pose lets the held {tool!r} reach "
-                           f"{obj.name!r}: {why}", t0, ik_time_s=t_ik)
-    base = s.base_joints
-    base_goals = [{n: g[n] for n in base} for g in goals]
-    res = runner.plan_to(base, base_goals, t0, runner.base_bounds(s.vkc.q, base_goals))
-    if not res.success:
-        return runner.fail(label, "move-base", res.reason, t0, ik_time_s=t_ik)
-    out = runner.result(label, "move-base", base, res.path, t0, ik_time_s=t_ik, rrt_time_s=res.time_s)
-    s.set_q(dict(zip(base, res.path[-1])))
-    runner.baseline.arm_plan = None  # the baseline's stored arm plan belongs to its own base samples
-    out.state_after = s.state()
-    return out
+KINDS = (PushedPlaceVkc, PushedPlace)

@@ -1,0 +1,35 @@
+"""``(pick o s b)`` (conventional encoding): the arm alone, base where ``move`` left it, reaches
+the grasp of the rigid ``o``; then ``o`` is attached."""
+
+from __future__ import annotations
+
+from vkc_up.errors import MotionError
+from vkc_up.motion.kinds.base import Kind
+from vkc_up.motion.kinds.reach import reach
+from vkc_up.motion.results import ActionKind, ActionResult
+
+
+class Pick(Kind):
+    name, arity, form = "pick", 3, "(pick o s b)"
+    replans_when_next_fails = True
+
+    def plan(self, ctx, label: str, args: list[str], next_call) -> ActionResult:
+        t0 = ctx.start()
+        s = ctx.session
+        obj = s.object_spec(args[0], label)
+        if obj.kind == "articulated":
+            raise MotionError(f"{label}: {obj.name!r} is articulated; the conventional domain "
+                              "opens and closes it")
+        if obj.name in s.vkc.attached:
+            raise MotionError(f"{label}: object {obj.name!r} is already held")
+        acm_saved = s.allow_grasp(obj.name)
+        out = reach(ctx, label, ActionKind.ARM_PICK, obj, t0, s.arm_joints, whole_body=False)
+        if not out.success:
+            s.restore_acm(acm_saved)
+            return out
+        s.attach(obj.name)
+        out.state_after = s.state()
+        return out
+
+
+KINDS = (Pick,)

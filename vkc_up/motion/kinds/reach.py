@@ -1,0 +1,46 @@
+"""The reach every pick composes: IK to an object's grasp pose over some joints, then the
+strategy's path there."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Sequence
+
+from vkc_up.motion.ik import IKTarget
+from vkc_up.motion.kinds.ik_goals import IKGoals
+from vkc_up.motion.results import ActionResult, FailureCause
+
+if TYPE_CHECKING:  # pragma: no cover
+    from vkc_up.motion.budget import Start
+    from vkc_up.motion.kinds.context import ActionContext
+    from vkc_up.motion.kinds.strategy import ReachHint
+
+
+def reach(ctx: ActionContext, label: str, kind: str, obj, t0: Start, joints: Sequence[str], *,
+          whole_body: bool, accept=None, goals=None, cap: int | None = None,
+          strict: bool | None = None, hint: ReachHint | None = None) -> ActionResult:
+    """IK to the grasp pose of ``obj`` over ``joints``, then a path there; sets the end state.
+
+    ``goals`` (verified grasp configurations, e.g. from the look-ahead) replace the IK;
+    ``strict`` overrides the options' strictness; ``hint``: the look-ahead's path for this query.
+    """
+    s = ctx.session
+    xyz, quat = ctx.grasp_target(obj)
+    target = IKTarget(s.vkc.tip_link, xyz, quat)
+    seeds = ctx.base_seed_bounds(xyz) if whole_body else None
+    ik = IKGoals(list(goals)) if goals else \
+        ctx.ik_search(joints, target, t0, seed_bounds=seeds, accept=accept)
+    if not ik.goals:
+        return ctx.fail(label, kind, f"no IK for the grasp of {obj.name!r} at "
+                        f"({xyz[0]:.2f}, {xyz[1]:.2f}, {xyz[2]:.2f}): {ik.reason}", t0,
+                        cause=FailureCause.IK_UNREACHABLE, strict=strict, ik_time_s=ik.time_s,
+                        **ik.details)
+    bounds = ctx.base_bounds(s.vkc.q, ik.goals) if whole_body else None
+    res = ctx.plan_to(joints, ik.goals, t0, bounds, cap=cap, hint=hint)
+    if not res.success:
+        return ctx.path_failure(label, kind, res, t0, strict=strict, ik_time_s=ik.time_s)
+    out = ctx.result(label, kind, joints, res.path, t0, ik_time_s=ik.time_s,
+                     rrt_time_s=res.time_s, ik_goals=len(ik.goals),
+                     states_checked=res.states_checked, **ik.details)
+    out.goal_index = res.goal_index
+    s.set_q(dict(zip(joints, res.path[-1])))
+    return out
