@@ -78,11 +78,6 @@ class ActionKind(str, Enum):
     def __str__(self) -> str:
         return self.value
 
-    @property
-    def is_pick(self) -> bool:
-        """A pick, which plan execution may re-plan when the action after it fails."""
-        return self in (ActionKind.PICK, ActionKind.ARM_PICK)
-
 
 class FailureCause(str, Enum):
     """Why an action (or one of its stages) failed (a ``str``, so records and JSON hold its value)."""
@@ -144,6 +139,10 @@ class ActionResult:
             attached them itself before its path begins (a reach that is planned and checked but
             returned only as the start of the operate phase); None: the chain before the action.
         note: what the result does not say (for the record), e.g. a phase that is not timed.
+        stage: the stage's name, for a result that is one stage of a multi-stage action.
+        stages: a multi-stage action's stage results, in order, each with its own path and the
+            state after it (the chain may change between them: a grasp attaches, a release
+            detaches); the execution times and replays each in turn. Empty for one-stage actions.
         details: timings and counts for the record (IK time, planner time, states checked, ...);
             written to summary.json, never read by another module.
     """
@@ -168,6 +167,8 @@ class ActionResult:
     evaluations: int = 0
     chain_at_start: tuple[str, ...] | None = None
     note: str = ""
+    stage: str = ""
+    stages: tuple["ActionResult", ...] = ()
     details: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self, with_path: bool = False) -> dict[str, Any]:

@@ -111,16 +111,30 @@ class _Executor:
         if self.film is not None:
             self.film.capture(caption, n)
 
-    def run_segment(self, rec: ActionRecord, res: ActionResult, caption: str) -> TimedSegment | None:
-        """Timing, replay and chain mirroring of a successful motion result; returns the segment,
-        or None when the timing failed (``rec`` says why)."""
+    def run_action(self, rec: ActionRecord, res: ActionResult, caption: str) -> list[TimedSegment] | None:
+        """:meth:`run_segment` for each stage of a multi-stage result in turn (the chain may change
+        between them), else for the result; the segments, or None when a timing failed."""
+        segs = []
+        for k, part in enumerate(res.stages or (res,)):
+            seg = self.run_segment(rec, part, f"{caption} ({part.stage})" if part.stage else caption,
+                                   first=k == 0)
+            if seg is None:
+                return None
+            segs.append(seg)
+        return segs
+
+    def run_segment(self, rec: ActionRecord, res: ActionResult, caption: str,
+                    first: bool = True) -> TimedSegment | None:
+        """Timing, replay and chain mirroring of a successful motion result (one stage of the
+        action's when not ``first``: the record sums them up); returns the segment, or None when
+        the timing failed (``rec`` says why)."""
         from vkc_up.timing import TimedSegment
 
         s = self.session
         names = list(res.joint_names)
         held_after = list(res.state_after.held) if res.state_after is not None else list(s.vkc.attached)
         self._attach_for(rec, res, names, held_after)
-        traj = self._time(rec, res, names)
+        traj = self._time(rec, res, names, first)
         if traj is None:
             return None
         seg = TimedSegment(rec.action, traj, attached=tuple(s.vkc.attached))
@@ -142,7 +156,7 @@ class _Executor:
             if name not in s.vkc.attached:
                 s.attach(name)
         if res.state_after is not None:
-            rec.sync_error = state_error(res.state_after, s.state())
+            rec.sync_error = max(rec.sync_error, state_error(res.state_after, s.state()))
         return seg
 
     def _attach_for(self, rec: ActionRecord, res: ActionResult, names: list[str],
@@ -166,7 +180,8 @@ class _Executor:
         for name in picked:
             s.allow_grasp(name)
 
-    def _time(self, rec: ActionRecord, res: ActionResult, names: list[str]) -> Trajectory | None:
+    def _time(self, rec: ActionRecord, res: ActionResult, names: list[str],
+              first: bool = True) -> Trajectory | None:
         """Time-parameterise and verify the path; None (with ``rec`` saying why) if that fails."""
         from vkc_up.timing import PathOptions, VerificationOptions, parameterize
         from vkc_up.timing.parameterize import DEFAULT_RATE_HZ
@@ -186,14 +201,14 @@ class _Executor:
                                 rate_hz=self.opts.timing.rate_hz or DEFAULT_RATE_HZ,
                                 path_options=PathOptions(position_tolerance=tol),
                                 verify_options=vopts, closed_chain=hook)
-            rec.closed_chain_checked = hook is not None
+            rec.closed_chain_checked = rec.closed_chain_checked or hook is not None
         except TimingError as err:
-            rec.timing_time_s = time.perf_counter() - t0
+            rec.timing_time_s += time.perf_counter() - t0
             rec.stage, rec.reason = "timing", str(err)
             return None
-        rec.timing_time_s = time.perf_counter() - t0
-        rec.duration_s = float(traj.duration)
-        rec.verified = bool(getattr(traj.report, "ok", False))
+        rec.timing_time_s += time.perf_counter() - t0
+        rec.duration_s += float(traj.duration)
+        rec.verified = bool(getattr(traj.report, "ok", False)) and (first or rec.verified)
         return traj
 
     def _replay(self, rec: ActionRecord, traj: Trajectory):
@@ -205,9 +220,9 @@ class _Executor:
         rep = replay(self.session.world, "vkc", traj,
                      options=ReplayOptions(max_reported=3, margin=-self.opts.replay.tolerance))
         self.replay_time += time.perf_counter() - t1
-        rec.replay_states = rep.states_checked
-        rec.replay_collisions = rep.colliding_states
-        if not rep.ok:
+        rec.replay_states += rep.states_checked
+        rec.replay_collisions += rep.colliding_states
+        if not rep.ok and not rec.first_collision:
             rec.first_collision = rep.summary()
         return rep
 
@@ -286,10 +301,10 @@ def _replay_actions(run: TaskRun, results: list, executor: _Executor) -> float:
             if rec.status in ("failed", "timeout") and opts.progress is not None:
                 opts.progress(rec)
             break
-        seg = executor.run_segment(rec, results[k], f"{rec.index}/{len(run.actions)} {rec.action}")
+        segs = executor.run_action(rec, results[k], f"{rec.index}/{len(run.actions)} {rec.action}")
         t_timing += rec.timing_time_s
-        if _judge(rec, seg):
-            run.segments.append(seg)
+        if _judge(rec, segs):
+            run.segments.extend(segs)
         if opts.progress is not None:
             opts.progress(rec)
         if not rec.ok and opts.stop_on_failure:
@@ -297,10 +312,10 @@ def _replay_actions(run: TaskRun, results: list, executor: _Executor) -> float:
     return t_timing
 
 
-def _judge(rec: ActionRecord, seg: TimedSegment | None) -> bool:
-    """Set the status of a replayed action; True if its timed segment belongs to the outputs
+def _judge(rec: ActionRecord, segs: list[TimedSegment] | None) -> bool:
+    """Set the status of a replayed action; True if its timed segments belong to the outputs
     (every segment that was timed, also one whose replay failed, so that it can be inspected)."""
-    if seg is None:
+    if segs is None:
         rec.status = "failed"
         return False
     if rec.replay_collisions:

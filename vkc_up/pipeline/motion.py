@@ -29,6 +29,9 @@ def _copy_step(rec: ActionRecord, step) -> None:
         rec.note = step.note
     if not step.success:
         rec.status, rec.stage = "failed", "motion"
+        cause = step.result.cause if step.result is not None else None
+        rec.cause = "" if cause is None else str(cause)
+        rec.failure = step.result.to_dict()["details"] if step.result is not None else None
         return
     res = step.result
     rec.kind = res.kind
@@ -51,6 +54,7 @@ def plan_motions(runner, records: Sequence[ActionRecord], opts: PipelineOptions,
         the first failure (whose record then has status ``failed``).
     """
     from vkc_up.motion.budget import MotionTimeout
+    from vkc_up.motion.results import FailureCause
 
     records = list(records)
     done: list[ActionRecord] = []
@@ -72,6 +76,7 @@ def plan_motions(runner, records: Sequence[ActionRecord], opts: PipelineOptions,
         if len(done) < len(records):
             rec = records[len(done)]
             rec.status, rec.stage, rec.reason = "timeout", "motion", str(err)
+            rec.cause = str(FailureCause.TIMEOUT)
         return [st.result for st in steps if st.success]
     finally:
         meter.cap(None)

@@ -44,6 +44,10 @@ class ActionRecord:
         closed_chain_checked: the timed trajectory was verified to keep the articulated object's
             base at its pose (5 mm / 0.05 rad, :func:`vkc_up.timing.replay.grasp_error_hook`).
         note: what the record does not cover (e.g. a phase of a conventional action not replayed).
+        cause: why its motion failed (a :class:`~vkc_up.motion.results.FailureCause` value, e.g.
+            ``ik-unreachable``; "" otherwise).
+        failure: the failed motion's details beyond its one-line reason (the IK's seeds, why each
+            was rejected, the colliding pairs and their depths, ...); None otherwise.
     """
 
     index: int
@@ -69,6 +73,8 @@ class ActionRecord:
     backtracks: int = 0
     closed_chain_checked: bool = False
     note: str = ""
+    cause: str = ""
+    failure: dict[str, Any] | None = None
 
     @property
     def ok(self) -> bool:

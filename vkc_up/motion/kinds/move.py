@@ -37,7 +37,7 @@ class Move(Kind):
         if not ik.goals:
             return ctx.fail(label, ActionKind.MOVE_BASE, f"no base pose reaches {args[1]!r}: "
                             f"{ik.reason}", t0, cause=FailureCause.IK_UNREACHABLE,
-                            ik_time_s=ik.time_s)
+                            ik_time_s=ik.time_s, **ik.details)
         out = drive_base(ctx, label, ik.goals, t0, ik.time_s)
         if not out.success:
             return out

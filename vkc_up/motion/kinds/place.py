@@ -23,7 +23,7 @@ class Place(Kind):
         if not ik.goals:
             return ctx.fail(label, ActionKind.ARM_PLACE, f"no arm IK to put {obj.name!r} at "
                             f"{args[1]!r} from this base: {ik.reason}", t0,
-                            cause=FailureCause.IK_UNREACHABLE, ik_time_s=ik.time_s)
+                            cause=FailureCause.IK_UNREACHABLE, ik_time_s=ik.time_s, **ik.details)
         res = ctx.plan_to(s.arm_joints, ik.goals, t0)
         if not res.success:
             return ctx.path_failure(label, ActionKind.ARM_PLACE, res, t0, ik_time_s=ik.time_s)

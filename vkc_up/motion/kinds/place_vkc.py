@@ -84,7 +84,7 @@ def place_rigid(ctx, label: str, obj, place_name: str, t0) -> ActionResult:
     if not ik.goals:
         return ctx.fail(label, ActionKind.PLACE_RIGID, f"no IK to put {obj.name!r} at "
                         f"{place_name!r}: {ik.reason}", t0, cause=FailureCause.IK_UNREACHABLE,
-                        ik_time_s=ik.time_s)
+                        ik_time_s=ik.time_s, **ik.details)
     res = ctx.plan_to(joints, ik.goals, t0, ctx.base_bounds(s.vkc.q, ik.goals))
     if not res.success:
         return ctx.path_failure(label, ActionKind.PLACE_RIGID, res, t0, ik_time_s=ik.time_s)

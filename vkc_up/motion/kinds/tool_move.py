@@ -59,7 +59,7 @@ class ToolMove(Kind):
         if not ik.goals:
             return ctx.fail(label, ActionKind.MOVE_BASE, f"no base pose lets the held {tool!r} "
                             f"reach {obj.name!r}: {ik.reason}", t0,
-                            cause=FailureCause.IK_UNREACHABLE, ik_time_s=ik.time_s)
+                            cause=FailureCause.IK_UNREACHABLE, ik_time_s=ik.time_s, **ik.details)
         out = drive_base(ctx, label, ik.goals, t0, ik.time_s)
         if not out.success:
             return out
