@@ -71,7 +71,7 @@ class ContinuationOptions:
             continuation alone leaves the base where it is until the arm is stretched, and a base
             that must cross a doorway while the door swings is then in the wrong place; the
             guide comes from a closed-chain IK solution at the goal value (see
-            :meth:`vkc_up.motion.actions.ActionRunner.operate`). Empty = no guide.
+            :meth:`vkc_up.motion.kinds.strategy.SamplingPlanner.operate`). Empty = no guide.
         guide_path: instead of one end value, reference waypoints ``(object value, {joint:
             value})`` in the order the object joint passes them (e.g. coarse closed-chain IK
             solutions every 0.25 rad); the reference is piecewise linear in the object value

@@ -59,7 +59,7 @@ class MotionOptions:
             (:class:`~vkc_up.motion.articulated.ContinuationOptions` ``guide_path``) with the base
             driven towards closed-chain IK solutions near the task's pre-sampled base poses or
             through coarse closed-chain IK solutions every 0.25
-            (:meth:`~vkc_up.motion.actions.ActionRunner.coarse_guide`). Without a guide the
+            (:func:`~vkc_up.motion.kinds.closed_chain.coarse_guide`). Without a guide the
             least-norm continuation moves the base only once the arm is stretched, which is too
             late to take the base into a doorway.
         strict: raise MotionError on a planning failure instead of returning it.

@@ -13,7 +13,7 @@ from __future__ import annotations
 from vkc_up.errors import MotionError
 from vkc_up.motion.kinds.base import Kind
 from vkc_up.motion.kinds.handoff import ChainPlan
-from vkc_up.motion.kinds.reach import reach
+from vkc_up.motion.kinds.reach import grasped, reach
 from vkc_up.motion.results import ActionKind, ActionResult
 
 #: what the execution world records of the untimed reach phase
@@ -34,12 +34,7 @@ def reach_handle(ctx, label: str, obj, t0) -> ActionResult:
             ctx.handoff.keep_chain_plan(obj.name, ChainPlan(rows, tuple(names)))
     out = reach(ctx, label, ActionKind.ARM_REACH, obj, t0, s.arm_joints, whole_body=False,
                 goals=goals)
-    if not out.success:
-        s.restore_acm(acm_saved)
-        return out
-    s.attach(obj.name)
-    out.state_after = s.state()
-    return out
+    return grasped(ctx, obj, out, acm_saved)
 
 
 def operate_arm(ctx, label: str, obj, value: float, t0) -> ActionResult:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from vkc_up.errors import MotionError
 from vkc_up.motion.kinds.base import Kind
-from vkc_up.motion.kinds.reach import reach
+from vkc_up.motion.kinds.reach import grasped, reach
 from vkc_up.motion.results import ActionKind, ActionResult
 
 
@@ -24,12 +24,7 @@ class Pick(Kind):
             raise MotionError(f"{label}: object {obj.name!r} is already held")
         acm_saved = s.allow_grasp(obj.name)
         out = reach(ctx, label, ActionKind.ARM_PICK, obj, t0, s.arm_joints, whole_body=False)
-        if not out.success:
-            s.restore_acm(acm_saved)
-            return out
-        s.attach(obj.name)
-        out.state_after = s.state()
-        return out
+        return grasped(ctx, obj, out, acm_saved)
 
 
 KINDS = (Pick,)

@@ -14,7 +14,7 @@ from __future__ import annotations
 from vkc_up.errors import MotionError
 from vkc_up.motion.kinds.base import Kind
 from vkc_up.motion.kinds.handoff import ChainPlan
-from vkc_up.motion.kinds.reach import reach
+from vkc_up.motion.kinds.reach import grasped, reach
 from vkc_up.motion.lookahead import LookaheadPlanner
 from vkc_up.motion.results import ActionKind, ActionResult
 
@@ -60,12 +60,7 @@ class PickVkc(Kind):
             raise
         out.details["lookahead_time_s"] = t_la
         out.details["lookahead_used"] = bool(la is not None and la.goals)
-        if not out.success:
-            s.restore_acm(acm_saved)
-            return out
-        s.attach(obj.name)
-        out.state_after = s.state()
-        return out
+        return grasped(ctx, obj, out, acm_saved)
 
     @staticmethod
     def _lookahead_goals(ctx, label: str, obj, t0, la, hint) -> ActionResult | None:

@@ -44,3 +44,15 @@ def reach(ctx: ActionContext, label: str, kind: str, obj, t0: Start, joints: Seq
     out.goal_index = res.goal_index
     s.set_q(dict(zip(joints, res.path[-1])))
     return out
+
+
+def grasped(ctx: ActionContext, obj, out: ActionResult, acm_saved) -> ActionResult:
+    """The end of a pick's reach ``out``: on success ``obj`` is attached and the state recorded; on
+    failure the allowed collisions saved before the grasp was allowed (``acm_saved``) come back."""
+    s = ctx.session
+    if not out.success:
+        s.restore_acm(acm_saved)
+        return out
+    s.attach(obj.name)
+    out.state_after = s.state()
+    return out
