@@ -14,6 +14,7 @@ from vkc_up.motion.budget import MotionBudget
 from vkc_up.scene.generators import door, drawer
 from vkc_up.errors import MotionError
 from vkc_up.motion.actions import ActionRunner, MotionOptions, parse_action
+from vkc_up.motion.results import FailureCause
 from vkc_up.motion.session import MotionSession
 from vkc_up.scene.spec import BasePose, Pose, RobotConfig
 
@@ -94,6 +95,9 @@ def test_unreachable_grasp_5m_above_floor():
         with pytest.raises(MotionError, match=r"\(pick-vkc drawer0 drawer0_closed vkc\): no IK"):
             runner.execute("(pick-vkc drawer0 drawer0_closed vkc)")
         assert _snapshot(s) == before
+        res = runner.execute("(pick-vkc drawer0 drawer0_closed vkc)", strict=False)
+        assert not res.success and res.cause is FailureCause.START_IN_COLLISION
+        assert "start in collision" in res.reason and _snapshot(s) == before
 
 
 def test_goal_in_collision():

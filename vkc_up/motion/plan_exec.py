@@ -165,7 +165,8 @@ class PlanExecutor:
         res = None
         try:
             step.kind = runner.kind_for(step.action, next_action)
-        except MotionError as err:  # no kind runs it: not retried
+        except MotionError as err:  # no kind runs it: one try, not retried
+            step.attempts += 1
             _unposed(step, err)
             return
         for k in range(1, (step.kind.attempts(budget) if attempts is None else attempts) + 1):
