@@ -96,8 +96,8 @@ def test_unreachable_grasp_5m_above_floor():
             runner.execute("(pick-vkc drawer0 drawer0_closed vkc)")
         assert _snapshot(s) == before
         res = runner.execute("(pick-vkc drawer0 drawer0_closed vkc)", strict=False)
-        assert not res.success and res.cause is FailureCause.START_IN_COLLISION
-        assert "start in collision" in res.reason and _snapshot(s) == before
+        assert not res.success and res.cause is FailureCause.IK_UNREACHABLE
+        assert res.reason.startswith("no IK") and _snapshot(s) == before
 
 
 def test_goal_in_collision():
@@ -121,6 +121,9 @@ def test_start_in_collision():
         with pytest.raises(MotionError, match=r"pick-vkc drawer0 .*start in collision"):
             runner.execute("(pick-vkc drawer0 drawer0_closed vkc)")
         assert _snapshot(s) == before
+        res = runner.execute("(pick-vkc drawer0 drawer0_closed vkc)", strict=False)
+        assert not res.success and res.cause is FailureCause.START_IN_COLLISION
+        assert "start in collision" in res.reason and _snapshot(s) == before
 
 
 def test_non_strict_returns_failure_and_parse_errors(drawer_scene):
