@@ -25,6 +25,8 @@ from typing import Sequence
 
 from vkc_up.errors import MotionError
 from vkc_up.motion.budget import MIN_SEARCH
+from vkc_up.motion.grasp_candidates import grasp_candidates, with_grasp
+from vkc_up.motion.grasp_stages import pick_in_stages, release_and_retreat, staged_place
 from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.registry import HandlerRegistry, check_arity, held_object, task_place
 from vkc_up.motion.results import ActionResult
@@ -167,10 +169,14 @@ def sample_base(runner, label: str, symbol: str, t0):
         # an object lying at the place: reach its grasp
         if lying is None:
             raise MotionError(f"{label}: nothing to reach at {state!r}")
-        obj = lying
+        obj = with_grasp(lying, grasp_candidates(s, lying)[0])  # the grasp the pick tries first
         xyz, quat = runner.grasp_target(obj)
-        return runner.ik_goals(s.robot_joints, IKTarget(s.vkc.tip_link, xyz, quat), t0,
-                               seed_bounds=runner.base_seed_bounds(xyz))
+        acm_saved = s.allow_grasp(obj.name)  # the grasp's contacts, as the pick will allow them
+        try:
+            return runner.ik_goals(s.robot_joints, IKTarget(s.vkc.tip_link, xyz, quat), t0,
+                                   seed_bounds=runner.base_seed_bounds(xyz))
+        finally:
+            s.restore_acm(acm_saved)
     st = runner.local_state(label, obj, state)
     # grasp poses of the handle at each named state (object not attached: its own tree's FK)
     tree = s.vkc.object_tree(obj.name)
@@ -236,7 +242,8 @@ def pick(runner, label: str, args: list[str], next_action: str | None = None) ->
     if obj.name in s.vkc.attached:
         raise MotionError(f"{label}: object {obj.name!r} is already held")
     acm_saved = s.allow_grasp(obj.name)
-    out = runner.reach(label, "arm-pick", obj, t0, s.arm_joints, whole_body=False)
+    out = pick_in_stages(runner, label, "arm-pick", obj, t0, s.arm_joints, whole_body=False,
+                      acm_before=acm_saved)  # approach, grasp (grasp_stages)
     if not out.success:
         s.restore_acm(acm_saved)
         return out
@@ -254,18 +261,12 @@ def place(runner, label: str, args: list[str], next_action: str | None = None) -
     place = task_place(s, label, args[1])
     target = IKTarget(s.vkc.tip_link, place.pose.xyz, place.pose.quat,
                       free_axis=(0, 0, 1) if "yaw" in place.free_axes else None)
-    goals, why, t_ik = runner.ik_goals(s.arm_joints, target, t0)
-    if not goals:
-        return runner.fail(label, "arm-place", f"no arm IK to put {obj.name!r} at {args[1]!r} "
-                           f"from this base: {why}", t0, ik_time_s=t_ik)
-    res = runner.plan_to(s.arm_joints, goals, t0)
-    if not res.success:
-        return runner.fail(label, "arm-place", res.reason, t0, ik_time_s=t_ik)
-    out = runner.result(label, "arm-place", s.arm_joints, res.path, t0, ik_time_s=t_ik)
-    s.set_q(dict(zip(s.arm_joints, res.path[-1])))
-    s.detach(obj.name)
-    out.state_after = s.state()
-    return out
+    # lift, lower, release, retreat (grasp_stages)
+    out = staged_place(runner, label, "arm-place", target, t0, s.arm_joints, whole_body=False)
+    if not out.success:
+        out.reason = f"arm place of {obj.name!r} at {args[1]!r} from this base: {out.reason}"
+        return out
+    return release_and_retreat(runner, label, obj.name, out, t0)
 
 
 def reach_handle(runner, label: str, obj, t0) -> ActionResult:

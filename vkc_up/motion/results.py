@@ -124,6 +124,8 @@ class ActionResult:
         goal_index: which of the goals given to the path producer the path ends at.
         details: timings and counts for the record (IK time, planner time, states checked, ...);
             written to summary.json, never read by another module.
+        follow: a motion on the chain after this one's chain change (a place's retreat after the
+            release, :mod:`~vkc_up.motion.grasp_stages`), timed and replayed as its own segment.
     """
 
     action: str
@@ -143,6 +145,7 @@ class ActionResult:
     reached: float | None = None
     goal_index: int = 0
     details: dict[str, Any] = field(default_factory=dict)
+    follow: "ActionResult | None" = None
 
     def to_dict(self, with_path: bool = False) -> dict[str, Any]:
         """JSON-friendly summary (paths only if ``with_path``)."""

@@ -280,8 +280,12 @@ class MotionSession:
                           f"(objects: {', '.join(o.name for o in self.task.objects) or 'none'})")
 
     def robot_groups(self) -> list[LinkRef]:
-        """The gripper: the links rigidly attached to the end-effector link (robot-owned)."""
+        """The links that may touch a grasped object: the hand's contact links (fingers, palm) when
+        the robot file describes a hand, else the links rigidly attached to the end-effector link."""
         b = self.body
+        hand = self.robot.hand
+        if hand is not None:
+            return [b.link_refs[b.link_index[n]] for n in hand.contact_links if n in b.link_index]
         grp = b.rigid_group(b.link_index[self.ee_link])
         return [b.link_refs[i] for i in grp if b.link_refs[i].owner == "robot"]
 

@@ -19,6 +19,7 @@
 from __future__ import annotations
 
 from vkc_up.errors import MotionError
+from vkc_up.motion.grasp_stages import pick_in_stages, release_and_retreat, staged_place
 from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.lookahead import LookaheadPlanner
 from vkc_up.motion.registry import HandlerRegistry, check_arity, held_object, task_place
@@ -90,6 +91,9 @@ def pick(runner, label: str, args: list[str], next_action: str | None = None) ->
                 runner.reach_hint = la.reach_hint
         out = _pick_lookahead_goals(runner, label, obj, t0, la) if la is not None and la.goals \
             else None
+        if out is None and obj.kind != "articulated" and not s.vkc.attached:  # approach, grasp (grasp_stages)
+            out = pick_in_stages(runner, label, "pick", obj, t0, s.robot_joints, whole_body=True,
+                              acm_before=acm_saved)
         if out is None:
             out = runner.reach(label, "pick", obj, t0, s.robot_joints, whole_body=True)
     except BaseException:
@@ -131,6 +135,8 @@ def place(runner, label: str, args: list[str], next_action: str | None = None) -
         out = runner.operate(label, "place-articulated", obj, st.value, t0, s.robot_joints)
     else:
         out = place_rigid(runner, label, obj, args[1], t0)
+        if out.success and out.kind == "place-rigid" and s.vkc.attached == [obj.name]:
+            return release_and_retreat(runner, label, obj.name, out, t0)  # release, retreat
     if out.success:
         s.detach(obj.name)
         out.state_after = s.state()
@@ -148,6 +154,9 @@ def place_rigid(runner, label: str, obj, place_name: str, t0) -> ActionResult:
     target = IKTarget(s.vkc.tip_link, place.pose.xyz, place.pose.quat,
                       free_axis=FREE_AXIS[axes[0]] if axes else None)
     joints = s.robot_joints
+    if s.vkc.attached == [obj.name]:  # held by the hand: lift, lower (grasp_stages)
+        return staged_place(runner, label, "place-rigid", target, t0, joints, whole_body=True,
+                            seed_bounds=runner.base_seed_bounds(place.pose.xyz))
     goals, why, t_ik = runner.ik_goals(joints, target, t0,
                                        seed_bounds=runner.base_seed_bounds(place.pose.xyz))
     if not goals:

@@ -111,6 +111,28 @@ class _Executor:
         if self.film is not None:
             self.film.capture(caption, n)
 
+    def run_segments(self, rec: ActionRecord, res: ActionResult, caption: str) -> list[TimedSegment]:
+        """:meth:`run_segment` of ``res`` and of its ``follow`` (a place's retreat after the
+        release, on the chain without the object), their timing and replay counts summed into
+        ``rec``; after a follow the grasp allowance ends, as in the planning world. Empty when a
+        timing failed (``rec`` says why)."""
+        seg = self.run_segment(rec, res, caption)
+        if seg is None or res.follow is None:
+            return [] if seg is None else [seg]
+        first = (rec.duration_s, rec.timing_time_s, rec.replay_states, rec.replay_collisions,
+                 rec.first_collision, rec.verified, rec.sync_error)
+        seg2 = self.run_segment(rec, res.follow, caption + " (retreat)")
+        rec.duration_s += first[0]
+        rec.timing_time_s += first[1]
+        rec.replay_states += first[2]
+        rec.replay_collisions += first[3]
+        rec.first_collision = first[4] or rec.first_collision
+        rec.verified = first[5] and rec.verified
+        rec.sync_error = max(first[6], rec.sync_error)
+        self.session.world.acm.remove_reason("grasp")
+        self.session.world.refresh()
+        return [seg] if seg2 is None else [seg, seg2]
+
     def run_segment(self, rec: ActionRecord, res: ActionResult, caption: str) -> TimedSegment | None:
         """Timing, replay and chain mirroring of a successful motion result; returns the segment,
         or None when the timing failed (``rec`` says why)."""
@@ -288,10 +310,10 @@ def _replay_actions(run: TaskRun, results: list, executor: _Executor) -> float:
             if rec.status in ("failed", "timeout") and opts.progress is not None:
                 opts.progress(rec)
             break
-        seg = executor.run_segment(rec, results[k], f"{rec.index}/{len(run.actions)} {rec.action}")
+        segs = executor.run_segments(rec, results[k], f"{rec.index}/{len(run.actions)} {rec.action}")
         t_timing += rec.timing_time_s
-        if _judge(rec, seg):
-            run.segments.append(seg)
+        if _judge(rec, segs[-1] if segs and len(segs) == 1 + (results[k].follow is not None) else None):
+            run.segments.extend(segs)
         if opts.progress is not None:
             opts.progress(rec)
         if not rec.ok and opts.stop_on_failure:

@@ -9,7 +9,8 @@
       joints: [finger_joint1]       # instead of end_effector: the gripper joints (then open / closed
                                     # are joint values; default: the joints' upper / lower limits)
       contact: [leftfinger, rightfinger, hand]   # links that may touch a grasped object (default: the
-                                    # end effector group's links, else the links the joints move + ee_link)
+                                    # end effector group's links and the links under them, else the
+                                    # links the joints move + ee_link)
       width: 0.08                   # opening width, m (default: estimated, :func:`opening_width`)
 
 The gripper joints are outside the planning group: they are held (at ``start``, else at ``open``) and
@@ -122,7 +123,10 @@ def read_hand(value: Any, tree: KinematicTree, srdf: Srdf | None, group: tuple[s
             if n not in tree.links:
                 raise (where / "contact").error(f"link {brief(n)} is not a link of the URDF")
     else:
-        named = [*links, *(n for n in moved if n not in links)] if links else [*moved, ee_link]
+        # the group's links carry the fingers below them (TIAGo's Hey5 fingers are links under its
+        # palm that the hand joints do not drive): a link's subtree is part of the hand
+        under = [n for link in links for n in tree.subtree_links(link)]
+        named = list(dict.fromkeys([*links, *under, *moved])) if links else [*moved, ee_link]
         contact = [n for n in named if tree.links[n].collisions] or [ee_link]
     fingers = [n for n in contact if n in moved and tree.links[n].collisions]
     width = (schema.number(m["width"], where / "width", positive=True) if "width" in m

@@ -1,0 +1,112 @@
+"""Grasp candidates: the grasps a pick tries, in order, from the object's geometry and the hand's.
+
+For a cube (model ``cube``) standing on a support, with a hand described by the robot file:
+
+* **top grasps**, the approach straight down, one for each turn of the closing axis about the
+  cube's vertical symmetry axis (four quarter turns), and **side grasps**, the approach along each
+  horizontal face normal with the closing axis horizontal or vertical;
+* each at the cube's centre, raised just enough that the open hand's box (its contact links' box in
+  the tool frame, :func:`~vkc_up.robots.hand_geometry.hand_extent`) stays :data:`CLEARANCE` above
+  the support: a top grasp may rise until the fingertips reach the cube's mid-height (a hand with
+  long fingers grasps with their tips), a side grasp only while the TCP stays on the cube;
+* kept only when the cube fits the hand's opening with :data:`CLEARANCE` / 2 to spare each side.
+
+The task's own grasp comes first (raised the same way when it would put the hand into the
+support), then the top grasps, the turn nearest the task's first, then the side grasps. Objects of
+other models, and robots without a described hand, keep the task's grasp alone. A grasp made
+through a tool (a cube fetched with the stick) is the tool's: it is not a candidate of the hand.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from vkc_up.kinematics import se3
+from vkc_up.robots.hand_geometry import hand_extent
+from vkc_up.scene import Pose
+from vkc_up.scene.spec import Grasp
+
+#: How far (m) the open hand stays above the support, and the spare opening around the object.
+CLEARANCE = 0.01
+#: The most candidates a pick tries (each spends part of the action's budget on IK).
+MAX_CANDIDATES = 4
+
+_AXES = [np.array(v, dtype=float) for v in ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1))]
+
+
+def _frame(a: np.ndarray, c: np.ndarray, origin: np.ndarray) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = a, c, np.cross(a, c), origin
+    return T
+
+
+def _raised(T: np.ndarray, corners: np.ndarray, up: np.ndarray, half: float, forward: float) -> np.ndarray | None:
+    """``T`` (a tool frame in the cube's link) raised so the hand clears the support plane, or None
+    when the raise takes the grasp off the cube."""
+    lowest = float(np.min((corners @ T[:3, :3].T + T[:3, 3]) @ up))
+    shift = max(0.0, CLEARANCE - half - lowest)
+    top = float(T[:3, 0] @ -up) > 0.5
+    if shift > (forward if top else half - CLEARANCE) + 1e-9:
+        return None
+    out = T.copy()
+    out[:3, 3] = T[:3, 3] + up * shift
+    return out
+
+
+def cube_tool_frames(R_world_link: np.ndarray, size: float, extent, width: float,
+                     first: np.ndarray | None = None) -> list[np.ndarray]:
+    """Canonical tool frames (x approach, y closing) in the cube's link for a cube of edge ``size``
+    whose link has the world rotation ``R_world_link``: ``first`` (the task's, raised), then the
+    top grasps (nearest ``first``'s closing first), then the side grasps."""
+    if size > width - CLEARANCE:
+        return []
+    up = np.asarray(R_world_link, dtype=float).T @ np.array([0.0, 0.0, 1.0])
+    lo, hi = np.asarray(extent.lo), np.asarray(extent.hi)
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    half = size / 2.0
+    out: list[np.ndarray] = []
+    if first is not None:
+        T = _raised(first, corners, up, half, extent.forward)
+        if T is not None:
+            out.append(T)
+    tops, sides = [], []
+    for a in _AXES:
+        if a @ up > 0.5:  # from below, through the support
+            continue
+        for c in _AXES:
+            if abs(a @ c) > 0.5:
+                continue
+            T = _raised(_frame(a, c, np.zeros(3)), corners, up, half, extent.forward)
+            if T is not None:
+                (tops if a @ -up > 0.5 else sides).append(T)
+    if first is not None:
+        tops.sort(key=lambda T: -float(T[:3, 1] @ first[:3, 1]))
+    return out + tops + sides
+
+
+def grasp_candidates(session, obj) -> list[Grasp]:
+    """The grasps of ``obj`` a pick tries, in order (see the module docstring); at least the task's."""
+    robot = session.robot
+    if obj.grasp is None or obj.model != "cube" or robot.hand is None or session.vkc.attached:
+        return [obj.grasp] if obj.grasp is not None else []
+    extent = hand_extent(robot)
+    if extent is None:
+        return [obj.grasp]
+    body = session.world.body(obj.name) if obj.name in session.world.bodies else session.body
+    _, quat = session.world.link_pose(body, obj.grasp.link)
+    R = se3.pose_to_matrix((0.0, 0.0, 0.0), quat)[:3, :3]
+    G = se3.pose_to_matrix(obj.grasp.pose.xyz, obj.grasp.pose.quat)
+    frames = cube_tool_frames(R, float(obj.params.get("size", 0.08)), extent, robot.hand.width,
+                              first=robot.tool.tool_pose(G))
+    out = []
+    for T in frames[:MAX_CANDIDATES]:
+        xyz, q = se3.matrix_to_pose(robot.tool.ee_grasp(T))
+        out.append(Grasp(obj.grasp.link, Pose(tuple(map(float, xyz)), tuple(map(float, q)))))
+    return out or [obj.grasp]
+
+
+def with_grasp(obj, grasp: Grasp):
+    """``obj`` with ``grasp`` as its grasp (a candidate tried by a pick)."""
+    return obj if grasp == obj.grasp else replace(obj, grasp=grasp)
