@@ -1,0 +1,68 @@
+"""Grasp candidates (vkc_up.motion.grasp_candidates) and the open hand's extent they are built from."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vkc_up.motion.grasp_candidates import CLEARANCE, cube_tool_frames
+from vkc_up.robots import task_robot
+from vkc_up.robots.hand_geometry import HandExtent, hand_extent
+
+#: A parallel gripper 2 cm past its TCP, 8 cm open, 4 cm thick.
+SHORT = HandExtent((-0.1, -0.05, -0.02), (0.02, 0.05, 0.02))
+#: Fingers 10 cm past the TCP and a palm 20 cm across (TIAGo's Hey5, about).
+LONG = HandExtent((-0.13, -0.05, -0.1), (0.1, 0.01, 0.1))
+
+
+def _lowest(T, extent):
+    lo, hi = np.asarray(extent.lo), np.asarray(extent.hi)
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    return float(np.min((corners @ T[:3, :3].T + T[:3, 3])[:, 2]))
+
+
+def test_a_short_hand_gets_four_top_turns_then_side_grasps_all_clear_of_the_support():
+    frames = cube_tool_frames(np.eye(3), 0.06, SHORT, 0.08)
+    tops = [T for T in frames if T[2, 0] < -0.5]
+    assert len(tops) == 4  # quarter turns about the vertical symmetry axis
+    assert {tuple(np.round(T[:3, 1], 6)) for T in tops} == {(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0)}
+    assert frames[:4] == tops  # top grasps first
+    assert all(abs(T[2, 0]) < 1e-9 for T in frames[4:])  # then the approach is horizontal
+    for T in frames:
+        assert _lowest(T, SHORT) >= -0.03 + CLEARANCE - 1e-9  # the support is at z = -0.03
+
+
+def test_a_long_fingered_hand_grasps_from_above_with_the_tcp_raised():
+    frames = cube_tool_frames(np.eye(3), 0.06, LONG, 0.08)
+    tops = [T for T in frames if T[2, 0] < -0.5]
+    assert len(tops) == 4
+    for T in tops:  # raised until the fingertips stop 1 cm above the table
+        assert T[2, 3] == pytest.approx(0.1 - 0.03 + CLEARANCE)
+    for T in frames:  # from the side only where the 20 cm palm stays above the table
+        assert _lowest(T, LONG) >= -0.03 + CLEARANCE - 1e-9
+    assert len(frames) < len(cube_tool_frames(np.eye(3), 0.06, SHORT, 0.08))
+
+
+def test_a_cube_wider_than_the_opening_has_no_candidate():
+    assert cube_tool_frames(np.eye(3), 0.075, SHORT, 0.08) == []
+
+
+def test_the_tasks_own_grasp_comes_first_and_its_turn_leads_the_top_grasps():
+    first = np.eye(4)
+    first[:3, 0], first[:3, 1], first[:3, 2] = (0, 0, -1), (0, -1, 0), (-1, 0, 0)
+    frames = cube_tool_frames(np.eye(3), 0.06, SHORT, 0.08, first=first)
+    assert np.allclose(frames[0][:3, :3], first[:3, :3])
+    assert np.allclose(frames[1][:3, 1], (0, -1, 0))
+
+
+def test_the_hey5_hand_reaches_far_past_its_tcp_and_the_pandas_does_not():
+    tiago = hand_extent(task_robot("erd_tiago"))
+    panda = hand_extent(task_robot("panda"))
+    assert tiago.forward > 0.08  # the open fingers, 9.5 cm past hand_grasping_frame
+    assert panda.forward < 0.02  # the fingertips at the TCP
+    assert hand_extent(task_robot("husky_ur5e")) is None  # no hand described
+
+
+def test_the_hey5_fingers_are_contact_links():
+    contact = task_robot("erd_tiago").hand.contact_links
+    assert "hand_palm_link" in contact and "hand_index_flex_3_link" in contact
