@@ -11,8 +11,8 @@ For a cube (model ``cube``) standing on a support, with a hand described by the 
   long fingers grasps with their tips), a side grasp only while the TCP stays on the cube;
 * kept only when the cube fits the hand's opening with :data:`CLEARANCE` / 2 to spare each side.
 
-The task's own grasp comes first (raised the same way when it would put the hand into the
-support), then the top grasps, the turn nearest the task's first, then the side grasps. Objects of
+The task's own grasp comes first when it puts the TCP on the cube (raised the same way when it
+would put the hand into the support; a grasp written for a tool's tip does not), then the top grasps, the turn nearest the task's first, then the side grasps. Objects of
 other models, and robots without a described hand, keep the task's grasp alone. A grasp made
 through a tool (a cube fetched with the stick) is the tool's: it is not a candidate of the hand.
 """
@@ -67,7 +67,7 @@ def cube_tool_frames(R_world_link: np.ndarray, size: float, extent, width: float
     corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
     half = size / 2.0
     out: list[np.ndarray] = []
-    if first is not None:
+    if first is not None and np.max(np.abs(first[:3, 3])) <= half + 1e-9:  # a TCP on the cube
         T = _raised(first, corners, up, half, extent.forward)
         if T is not None:
             out.append(T)

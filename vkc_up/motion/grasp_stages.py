@@ -33,6 +33,7 @@ import numpy as np
 
 from vkc_up.kinematics import se3
 from vkc_up.motion.ik import IKTarget
+from vkc_up.motion.world import describe_contacts
 
 #: Largest joint change (rad / m) between two neighbouring straight-line states: more means the IK
 #: jumped to another branch and the "straight line" would not be one.
@@ -160,13 +161,13 @@ def joined(*parts: np.ndarray) -> np.ndarray:
     return np.vstack(out)
 
 
-def _clear(session, q: Mapping[str, float]) -> bool:
-    """True if the configuration ``q`` (some VKC joints) is collision-free under the current rules."""
+def _contacts(session, q: Mapping[str, float]) -> list:
+    """The contacts at the configuration ``q`` (some VKC joints) under the current rules."""
     w, b = session.world, session.body
     saved = w.get_q(b)
     try:
         w.set_q(b, {**saved, **q})
-        return not w.in_collision()
+        return w.contacts()
     finally:
         w.set_q(b, saved)
 
@@ -189,10 +190,15 @@ def staged_pick(runner, label: str, kind: str, obj, t0, joints: Sequence[str], *
     grasp_acm = s.world.acm
     s.restore_acm(acm_before.copy())  # the free motion: the hand must clear the object
     try:
-        pre = [(p, rows) for p, rows in pre if _clear(s, p)]
+        hits = [_contacts(s, p) for p, _ in pre]
+        if pre and not any(not h for h in hits):
+            why = f"the pre-grasp touches: {describe_contacts(hits[0])}"
+        else:
+            why = "no straight line out of the grasp"
+        pre = [pr for pr, h in zip(pre, hits) if not h]
         if not pre:
             return runner.fail(label, kind, f"none of {len(goals)} grasps of {obj.name!r} has a clear "
-                               f"straight approach of {opts.approach:g} m", t0, ik_time_s=t_ik)
+                               f"straight approach of {opts.approach:g} m ({why})", t0, ik_time_s=t_ik)
         goals_pre = [p for p, _ in pre]
         res = runner.plan_to(joints, goals_pre, t0, runner.base_bounds(s.vkc.q, goals_pre) if whole_body else None)
     finally:
