@@ -1,11 +1,12 @@
 """Robots × tasks: the whole pipeline (task plan, motion, timing, verification, replay) with each robot.
 
-For every robot (default ``husky_ur5e``, ``panda``, ``kuka_iiwa``) and task (``drawer``, ``door``, a
-4-object ``rearrange``), ``--starts`` runs from different starts: start ``k`` seeds the motion layer
+For every robot (default: every shipped robot, :data:`ROBOTS`) and task (``drawer``, ``door``, a
+4-object ``rearrange``, the tool-use ``arena``), ``--starts`` runs from different starts: start ``k`` seeds the motion layer
 with ``k``; the rearrangement generator draws its robot start and object assignment from ``k``; the
 drawer and door tasks put the robot at a collision-free start drawn (with ``k``) from the random start
 ranges of the drawer / door experiment (:data:`benchmarks.motion_drawer.START_RANGES`), keeping the
-spec's yaw. A run succeeds when every action is planned, timed, verified and replayed without
+spec's yaw. A task the robot is refused up front for (:func:`vkc_up.pipeline.robot_swap.with_robot`:
+an object wider than its hand opens) is a failed row whose reason says so. A run succeeds when every action is planned, timed, verified and replayed without
 collision. Recorded: success rate, median motion-planning time of the picks and of the places (over
 the actions of successful runs), median base cost (m) and arm cost (rad) of a successful run.
 
@@ -37,8 +38,8 @@ from benchmarks.executors import make_executor  # noqa: E402
 from benchmarks.motion_drawer import START_RANGES, sample_start  # noqa: E402
 from vkc_up.errors import VkcError  # noqa: E402
 
-ROBOTS = ("husky_ur5e", "panda", "kuka_iiwa")
-TASKS = ("drawer", "door", "rearrange")
+ROBOTS = ("husky_ur5e", "panda", "kuka_iiwa", "erd_panda", "erd_tiago", "erd_pr2", "erd_ur5")
+TASKS = ("drawer", "door", "rearrange", "arena")
 REARRANGE_OBJECTS = 4
 
 

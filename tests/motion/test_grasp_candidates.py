@@ -66,3 +66,22 @@ def test_the_hey5_hand_reaches_far_past_its_tcp_and_the_pandas_does_not():
 def test_the_hey5_fingers_are_contact_links():
     contact = task_robot("erd_tiago").hand.contact_links
     assert "hand_palm_link" in contact and "hand_index_flex_3_link" in contact
+
+
+def test_a_task_file_sets_grasp_stage_distances_over_the_defaults():
+    import dataclasses
+
+    from vkc_up.errors import TaskSpecError
+    from vkc_up.motion.grasp_stages import DEFAULT_STAGES, GraspStageOptions, stage_options
+    from vkc_up.scene.generators import rearrange
+    from vkc_up.scene.spec import GRASP_STAGE_KEYS, TaskSpec
+
+    assert set(GRASP_STAGE_KEYS) <= {f.name for f in dataclasses.fields(GraspStageOptions)}
+    d = rearrange(1, seed=2).to_dict()
+    task = TaskSpec.from_dict({**d, "grasp_stages": {"approach": 0.12, "retreat": 0.0}})
+    assert stage_options(task) == dataclasses.replace(DEFAULT_STAGES, approach=0.12, retreat=0.0)
+    assert TaskSpec.from_dict(task.to_dict()).grasp_stages == {"approach": 0.12, "retreat": 0.0}
+    with pytest.raises(TaskSpecError, match=r"grasp_stages.*unknown key\(s\) 'pregrasp'"):
+        TaskSpec.from_dict({**d, "grasp_stages": {"pregrasp": 0.1}})
+    with pytest.raises(TaskSpecError, match=r"grasp_stages\.lift.*0\.\.0\.5 m"):
+        TaskSpec.from_dict({**d, "grasp_stages": {"lift": -0.1}})

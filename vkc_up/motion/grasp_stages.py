@@ -66,10 +66,9 @@ DEFAULT_STAGES = GraspStageOptions()
 
 
 def stage_options(task) -> GraspStageOptions:
-    """The task's grasp-stage distances: ``task.grasp_stages`` (a mapping of field -> value) over
-    the defaults."""
-    given = getattr(task, "grasp_stages", None) or {}
-    return replace(DEFAULT_STAGES, **dict(given))
+    """The task's grasp-stage distances: its ``grasp_stages`` (approach, lift, lower, retreat; the
+    task file's key of that name) over the defaults."""
+    return replace(DEFAULT_STAGES, **dict(task.grasp_stages))
 
 
 def approach_axis(session) -> np.ndarray:
@@ -271,9 +270,9 @@ def release_and_retreat(runner, label: str, name: str, out, t0):
         s.set_q(q_release)
         s.attach(name)
         return runner.fail(label, out.kind, f"{why} of {opts.retreat:g} m from {name!r} after its release", t0)
-    follow = runner.result(label, "retreat", s.arm_joints, rows, t0)
-    follow.state_after = s.state()
-    out.follow = follow
+    if len(rows) > 1:  # a retreat of 0 m (the task's choice) is no motion
+        out.follow = runner.result(label, "retreat", s.arm_joints, rows, t0)
+        out.follow.state_after = s.state()
     return out
 
 

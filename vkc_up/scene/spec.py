@@ -428,6 +428,8 @@ class TaskSpec:
     blocked: tuple[str, ...] = ()
     goal_robot: str | None = None
     description: str = ""
+    #: grasp-stage distances (m) over the defaults of :class:`vkc_up.motion.grasp_stages.GraspStageOptions`
+    grasp_stages: Mapping[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         self.objects = tuple(self.objects)
@@ -681,6 +683,8 @@ class TaskSpec:
         d["goal"] = dict(self.goal)
         if self.goal_robot is not None:
             d["goal_robot"] = self.goal_robot
+        if self.grasp_stages:
+            d["grasp_stages"] = dict(self.grasp_stages)
         return d
 
     @classmethod
@@ -854,7 +858,7 @@ def _obstacle_from(i: int, bv: Any) -> Obstacle:
 def _from_dict(data: Any) -> TaskSpec:
     d = _mapping(data, "task")
     _no_unknown_keys(d, {"name", "description", "robot", "objects", "places", "obstacles", "blocked",
-                         "initial", "goal", "goal_robot"}, "task")
+                         "initial", "goal", "goal_robot", "grasp_stages"}, "task")
     name = d.get("name")
     if name is None or name == "":
         raise _fail("task", "missing 'name'")
@@ -871,7 +875,27 @@ def _from_dict(data: Any) -> TaskSpec:
         initial={_key(k): v for k, v in _mapping(d.get("initial", {}) or {}, "initial").items()},
         goal={_key(k): v for k, v in _mapping(d.get("goal", {}) or {}, "goal").items()},
         goal_robot=_opt_str(d, "goal_robot", "task"),
+        grasp_stages=_grasp_stages(d.get("grasp_stages")),
     )
+
+
+#: The distances a task's ``grasp_stages`` may set (m): pre-grasp approach, lift, pre-place height,
+#: retreat (:mod:`vkc_up.motion.grasp_stages`).
+GRASP_STAGE_KEYS = ("approach", "lift", "lower", "retreat")
+
+
+def _grasp_stages(value: Any) -> dict[str, float]:
+    if value is None:
+        return {}
+    d = _mapping(value, "grasp_stages")
+    _no_unknown_keys(d, set(GRASP_STAGE_KEYS), "grasp_stages")
+    out = {}
+    for k, v in d.items():
+        x = _number(v, f"grasp_stages.{k}")
+        if not 0.0 <= x <= 0.5:
+            raise _fail(f"grasp_stages.{k}", f"expected a distance in 0..0.5 m, got {brief(v)}")
+        out[k] = x
+    return out
 
 
 # ------------------------------------------------------------------------------------------- YAML I/O
