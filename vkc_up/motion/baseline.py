@@ -266,7 +266,7 @@ def place(runner, label: str, args: list[str], next_action: str | None = None) -
     if not out.success:
         out.reason = f"arm place of {obj.name!r} at {args[1]!r} from this base: {out.reason}"
         return out
-    return release_and_retreat(runner, label, obj.name, out, t0)
+    return release_and_retreat(runner, label, obj.name, out, t0, s.arm_joints)
 
 
 def reach_handle(runner, label: str, obj, t0) -> ActionResult:

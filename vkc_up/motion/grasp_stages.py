@@ -8,9 +8,11 @@ a straight *lift* of the held object (world up); a free motion to a *pre-place* 
 detached; a straight *retreat* of the TCP ``retreat`` metres back along the approach axis.
 
 The straight lines are chains of verified IK solutions ``step`` metres apart, each seeded at the
-one before, over the arm joints only (the base stands still while the hand is at the object), and
-every joint-space segment between them is collision-checked; they are built backwards from the
-grasp (and from the place) so the free motion ends exactly where the straight line starts.
+one before, over the action's joints (the whole body in the VKC encoding, the base five times as
+dear as an arm joint; the arm alone in the conventional one), and every joint-space segment between
+them is collision-checked; they are built backwards from the grasp (and from the place) so the free
+motion ends exactly where the straight line starts. A line cut short by the IK or a collision is
+kept when it covers at least :data:`MIN_LINE_FRACTION` of its distance.
 
 Allowed contacts (:meth:`~vkc_up.motion.session.MotionSession.allow_grasp`): only the hand's
 contact links and the object's attach group, and only from the pre-grasp to the release and during
@@ -38,6 +40,8 @@ from vkc_up.motion.world import describe_contacts
 #: Largest joint change (rad / m) between two neighbouring straight-line states: more means the IK
 #: jumped to another branch and the "straight line" would not be one.
 MAX_STEP_JUMP = 0.35
+#: The shortest part of a stage's distance a straight line may cover and still count.
+MIN_LINE_FRACTION = 0.5
 
 
 @dataclass(frozen=True)
@@ -83,8 +87,8 @@ def approach_axis(session) -> np.ndarray:
 def straight_line(runner, joints: Sequence[str], link: str, displacement: Sequence[float],
                   opts: GraspStageOptions) -> np.ndarray | None:
     """Rows over ``joints`` that move ``link`` from where it is now by the world ``displacement``
-    with its orientation kept, collision-checked; None if no such line exists. The world is left
-    at the start configuration."""
+    (or at least :data:`MIN_LINE_FRACTION` of it) with its orientation kept, collision-checked;
+    None if no such line exists. The world is left at the start configuration."""
     s = runner.session
     w, b = s.world, s.body
     joints = list(joints)
@@ -103,19 +107,16 @@ def straight_line(runner, joints: Sequence[str], link: str, displacement: Sequen
             target = IKTarget(link, tuple(np.asarray(pos) + d * (k / n)), tuple(quat))
             q_next = runner.near_ik({**start, **q}, target, budget=opts.ik_budget, spread=0.2,
                                     joints=joints, n_solutions=1)
-            if q_next is None:
-                return None
-            row = np.array([q_next[n_] for n_ in joints])
-            if np.max(np.abs(row - rows[-1])) > MAX_STEP_JUMP:
-                return None
+            row = None if q_next is None else np.array([q_next[n_] for n_ in joints])
             w.set_q(b, start)
-            if not w.check_motion(b, joints, rows[-1], row):
-                return None
+            if row is None or np.max(np.abs(row - rows[-1])) > MAX_STEP_JUMP or \
+                    not w.check_motion(b, joints, rows[-1], row):
+                break
             rows.append(row)
             q = dict(zip(joints, row))
     finally:
         w.set_q(b, start)
-    return np.array(rows)
+    return np.array(rows) if len(rows) - 1 >= MIN_LINE_FRACTION * n else None
 
 
 def backed_out(runner, joints: Sequence[str], goals: Sequence[Mapping[str, float]], link: str,
@@ -184,7 +185,7 @@ def staged_pick(runner, label: str, kind: str, obj, t0, joints: Sequence[str], *
     if not goals:
         return runner.fail(label, kind, f"no IK for the grasp of {obj.name!r} at ({xyz[0]:.2f}, "
                            f"{xyz[1]:.2f}, {xyz[2]:.2f}): {why}", t0, ik_time_s=t_ik, **runner.ik_details)
-    arm = s.arm_joints
+    arm = list(joints)
     pre = backed_out(runner, joints, goals, s.ee_link, lambda: -approach_axis(s) * opts.approach, opts, arm)
     grasp_acm = s.world.acm
     s.restore_acm(acm_before.copy())  # the free motion: the hand must clear the object
@@ -221,7 +222,7 @@ def staged_place(runner, label: str, kind: str, target: IKTarget, t0, joints: Se
     where it was."""
     s = runner.session
     opts = stage_options(s.task)
-    arm, tip, q0 = s.arm_joints, s.vkc.tip_link, s.vkc.q
+    arm, tip, q0 = list(joints), s.vkc.tip_link, s.vkc.q
     up = np.array([0.0, 0.0, 1.0])
     lift = straight_line(runner, arm, tip, up * opts.lift, opts) if opts.lift > 0 else None
     lifted = lift is not None
@@ -248,7 +249,7 @@ def staged_place(runner, label: str, kind: str, target: IKTarget, t0, joints: Se
     return out
 
 
-def release_and_retreat(runner, label: str, name: str, out, t0):
+def release_and_retreat(runner, label: str, name: str, out, t0, joints: Sequence[str]):
     """Detach ``name``, then the straight retreat of the hand (the grasp allowance still in force),
     then the allowance dropped: ``out`` gets the state after the release and the retreat as its
     ``follow``. Returns ``out``, or a failed result with the object attached again and the session
@@ -257,11 +258,12 @@ def release_and_retreat(runner, label: str, name: str, out, t0):
     opts = stage_options(s.task)
     s.detach(name)
     out.state_after = s.state()
-    rows = straight_line(runner, s.arm_joints, s.ee_link, -approach_axis(s) * opts.retreat, opts)
+    joints = list(joints)
+    rows = straight_line(runner, joints, s.ee_link, -approach_axis(s) * opts.retreat, opts)
     q_release = s.vkc.q
     saved = s.world.acm.copy()
     if rows is not None:
-        s.set_q(dict(zip(s.arm_joints, rows[-1])))
+        s.set_q(dict(zip(joints, rows[-1])))
         s.world.acm.remove_reason("grasp")  # the next action checks the hand against the object
         s.world.refresh()
     if rows is None or s.world.in_collision():
@@ -271,7 +273,7 @@ def release_and_retreat(runner, label: str, name: str, out, t0):
         s.attach(name)
         return runner.fail(label, out.kind, f"{why} of {opts.retreat:g} m from {name!r} after its release", t0)
     if len(rows) > 1:  # a retreat of 0 m (the task's choice) is no motion
-        out.follow = runner.result(label, "retreat", s.arm_joints, rows, t0)
+        out.follow = runner.result(label, "retreat", joints, rows, t0)
         out.follow.state_after = s.state()
     return out
 

@@ -136,7 +136,7 @@ def place(runner, label: str, args: list[str], next_action: str | None = None) -
     else:
         out = place_rigid(runner, label, obj, args[1], t0)
         if out.success and out.kind == "place-rigid" and s.vkc.attached == [obj.name]:
-            return release_and_retreat(runner, label, obj.name, out, t0)  # release, retreat
+            return release_and_retreat(runner, label, obj.name, out, t0, s.robot_joints)  # release, retreat
     if out.success:
         s.detach(obj.name)
         out.state_after = s.state()
