@@ -72,7 +72,7 @@ def test_a_task_file_sets_grasp_stage_distances_over_the_defaults():
     import dataclasses
 
     from vkc_up.errors import TaskSpecError
-    from vkc_up.motion.grasp_stages import DEFAULT_STAGES, GraspStageOptions, stage_options
+    from vkc_up.motion.kinds.grasp_stages import DEFAULT_STAGES, GraspStageOptions, stage_options
     from vkc_up.scene.generators import rearrange
     from vkc_up.scene.spec import GRASP_STAGE_KEYS, TaskSpec
 

@@ -428,7 +428,7 @@ class TaskSpec:
     blocked: tuple[str, ...] = ()
     goal_robot: str | None = None
     description: str = ""
-    #: grasp-stage distances (m) over the defaults of :class:`vkc_up.motion.grasp_stages.GraspStageOptions`
+    #: grasp-stage distances (m) over the defaults of :class:`vkc_up.motion.kinds.grasp_stages.GraspStageOptions`
     grasp_stages: Mapping[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -880,7 +880,7 @@ def _from_dict(data: Any) -> TaskSpec:
 
 
 #: The distances a task's ``grasp_stages`` may set (m): pre-grasp approach, lift, pre-place height,
-#: retreat (:mod:`vkc_up.motion.grasp_stages`).
+#: retreat (:mod:`vkc_up.motion.kinds.grasp_stages`).
 GRASP_STAGE_KEYS = ("approach", "lift", "lower", "retreat")
 
 
