@@ -117,7 +117,8 @@ def test_arena_end_to_end():
     # trajectories hold the door joint as the chain runs it (inverted when the chain goes through
     # the door), so the magnitude is compared
     door = "cabinet0_cabinet_door_joint"
-    opened = run.segments[5].trajectory
+    # (a staged pick or place has a segment per stage: the opening's is the last of action 6's)
+    opened = [seg for seg in run.segments if seg.action == run.actions[5].action][-1].trajectory
     assert abs(opened.q[-1, list(opened.joint_names).index(door)]) == pytest.approx(1.5, abs=0.05)
     end = run.end_state
     assert end.held == []
