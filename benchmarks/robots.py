@@ -121,19 +121,23 @@ def markdown(summary: list[dict], command: str) -> str:
 
 def _write(out: Path, rows: list[dict], args, command: str, wall_s: float) -> None:
     summary = summarize(rows)
-    meta = {"command": command, "starts": args.starts, "budget_evaluations": args.budget, "wall_s": wall_s, "runs": len(rows),
+    meta = {"command": command, "starts": args.starts, "first": args.first, "merged": list(args.merge),
+            "budget_evaluations": args.budget, "wall_s": wall_s, "runs": len(rows),
             "machine": f"{platform.machine()}, Python {platform.python_version()}"}
     (out / f"{args.name}.json").write_text(json.dumps({"meta": meta, "summary": summary, "runs": rows}, indent=1))
     (out / f"{args.name}.md").write_text(markdown(summary, command))
 
 
-def run_grid(robots: list[str], tasks: list[str], starts: int, budget: int, executor, log=None) -> list[dict]:
-    """Every robot × task × start through ``executor``, one robot × task batch at a time (``log`` is
-    called with the rows so far after each batch); rows in grid order."""
+def run_grid(robots: list[str], tasks: list[str], starts: int, budget: int, executor, log=None,
+             first: int = 0) -> list[dict]:
+    """Every robot × task × start (``first`` .. ``first + starts - 1``) through ``executor``, one
+    robot × task batch at a time (``log`` is called with the rows so far after each batch); rows in
+    grid order."""
     rows: list[dict] = []
     for robot in robots:
         for task in tasks:
-            batch = executor.map([(task, robot, k, budget) for k in range(starts)], f"{robot} {task}")
+            batch = executor.map([(task, robot, k, budget) for k in range(first, first + starts)],
+                                 f"{robot} {task}")
             for r in batch:
                 print(f"{robot:>10} {task:>9} start {r['start']:>2}: {'ok' if r['success'] else 'FAILED'} "
                       f"{r['wall_s']:5.1f} s {'' if r['success'] else r['reason'][:100]}", file=sys.stderr, flush=True)
@@ -146,6 +150,10 @@ def run_grid(robots: list[str], tasks: list[str], starts: int, budget: int, exec
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--starts", type=int, default=20, help="starts per robot and task (default 20)")
+    p.add_argument("--first", type=int, default=0,
+                   help="the first start's index (default 0): a sweep split over several runs")
+    p.add_argument("--merge", nargs="*", default=[],
+                   help="results JSON files of earlier sweeps whose rows are added to this one's")
     p.add_argument("--robots", default=",".join(ROBOTS), help="comma-separated robot names or files")
     p.add_argument("--tasks", default=",".join(TASKS), help=f"comma-separated, of {', '.join(TASKS)}")
     p.add_argument("--budget", type=int, default=60_000,
@@ -165,8 +173,11 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     try:
-        rows = run_grid(args.robots.split(","), args.tasks.split(","), args.starts, args.budget, executor,
-                        log=lambda rows: _write(out, rows, args, command, time.perf_counter() - t0))
+        earlier = [r for f in args.merge for r in json.loads(Path(f).read_text())["runs"]]
+        rows = earlier + run_grid(args.robots.split(","), args.tasks.split(","), args.starts, args.budget,
+                                  executor, first=args.first,
+                                  log=lambda rows: _write(out, earlier + rows, args, command,
+                                                          time.perf_counter() - t0))
     finally:
         executor.close()
     print(markdown(summarize(rows), command))
