@@ -271,14 +271,14 @@ def pick_in_stages(ctx, label: str, kind: str, obj, t0, joints: Sequence[str], *
     return out
 
 
-def _transfer(ctx, label: str, kind: str, target: IKTarget, t0, joints, whole_body: bool, seed_bounds,
-              chosen: _Chosen) -> ActionResult:
+def _transfer(ctx, label: str, kind: str, what: str, target: IKTarget, t0, joints, whole_body: bool,
+              seed_bounds, chosen: _Chosen) -> ActionResult:
     """The ``transfer`` stage: place IK, a pre-place above each goal, a free motion to one."""
     s = ctx.session
     opts = stage_options(s.task)
     ik = ctx.ik_search(joints, target, t0, seed_bounds=seed_bounds)
     if not ik.goals:
-        return ctx.fail(label, kind, f"no IK for the place: {ik.reason}", t0, cause=FailureCause.IK_UNREACHABLE,
+        return ctx.fail(label, kind, f"no IK to put {what}: {ik.reason}", t0, cause=FailureCause.IK_UNREACHABLE,
                         strict=False, ik_time_s=ik.time_s, **ik.details)
     pre = backed_out(ctx, joints, ik.goals, s.vkc.tip_link, (0.0, 0.0, opts.lower), opts, list(joints))
     if not pre:
@@ -317,8 +317,8 @@ def _retreat(ctx, label: str, kind: str, name: str, joints, t0) -> ActionResult:
     return out
 
 
-def place_in_stages(ctx, label: str, kind: str, obj, target: IKTarget, t0, joints: Sequence[str], *,
-                    whole_body: bool, seed_bounds=None) -> ActionResult:
+def place_in_stages(ctx, label: str, kind: str, obj, place_name: str, target: IKTarget, t0,
+                    joints: Sequence[str], *, whole_body: bool, seed_bounds=None) -> ActionResult:
     """The staged place of ``obj``, held by the hand, at ``target`` (its root's pose): ``lift``,
     ``transfer``, ``lower`` (then released: detached), ``retreat``. On failure the scene is as it was."""
     s = ctx.session
@@ -329,8 +329,9 @@ def place_in_stages(ctx, label: str, kind: str, obj, target: IKTarget, t0, joint
     lift = straight_line(ctx, joints, s.vkc.tip_link, (0.0, 0.0, opts.lift), opts) if opts.lift > 0 else None
     if lift is not None and len(lift) > 1:  # no room above (a shelf): the transfer starts where it stands
         stages.append(Stage("lift", lambda c, _t: _stage(c, label, kind, joints, lift, t0)))
-    stages.append(Stage("transfer", lambda c, _t: _transfer(c, label, kind, target, t0, joints, whole_body,
-                                                            seed_bounds, chosen)))
+    what = f"{obj.name!r} at {place_name!r}"
+    stages.append(Stage("transfer", lambda c, _t: _transfer(c, label, kind, what, target, t0, joints,
+                                                            whole_body, seed_bounds, chosen)))
 
     def lower(c, _t):
         out = _stage(c, label, kind, joints, chosen.rows, t0, lower_waypoints=len(chosen.rows))

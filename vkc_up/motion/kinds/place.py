@@ -21,7 +21,7 @@ class Place(Kind):
         target = IKTarget(s.vkc.tip_link, place.pose.xyz, place.pose.quat,
                           free_axis=(0, 0, 1) if "yaw" in place.free_axes else None)
         # lift, transfer, lower, release, retreat (grasp_stages), the arm alone
-        return place_in_stages(ctx, f"{label}", ActionKind.ARM_PLACE, obj, target, t0, s.arm_joints,
+        return place_in_stages(ctx, label, ActionKind.ARM_PLACE, obj, args[1], target, t0, s.arm_joints,
                                whole_body=False)
 
 

@@ -86,7 +86,7 @@ def place_rigid(ctx, label: str, obj, place_name: str, t0) -> ActionResult:
                       free_axis=FREE_AXIS[axes[0]] if axes else None)
     joints = s.robot_joints
     if s.vkc.attached == [obj.name]:  # held by the hand: lift, transfer, lower, release, retreat
-        return place_in_stages(ctx, label, ActionKind.PLACE_RIGID, obj, target, t0, joints, whole_body=True,
+        return place_in_stages(ctx, label, ActionKind.PLACE_RIGID, obj, place_name, target, t0, joints, whole_body=True,
                                seed_bounds=ctx.base_seed_bounds(place.pose.xyz))
     ik = ctx.ik_search(joints, target, t0, seed_bounds=ctx.base_seed_bounds(place.pose.xyz))
     if not ik.goals:
