@@ -145,6 +145,8 @@ class ActionResult:
             detaches); the execution times and replays each in turn. Empty for one-stage actions.
         details: timings and counts for the record (IK time, planner time, states checked, ...);
             written to summary.json, never read by another module.
+        ends_grasp: the hand's allowed contact with what it released ends with this stage (a
+            place's retreat, :mod:`~vkc_up.motion.grasp_stages`): the execution world drops it too.
     """
 
     action: str
@@ -170,6 +172,7 @@ class ActionResult:
     stage: str = ""
     stages: tuple["ActionResult", ...] = ()
     details: dict[str, Any] = field(default_factory=dict)
+    ends_grasp: bool = False
 
     def to_dict(self, with_path: bool = False) -> dict[str, Any]:
         """JSON-friendly summary (paths only if ``with_path``)."""

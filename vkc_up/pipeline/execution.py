@@ -155,6 +155,9 @@ class _Executor:
         for name in held_after:
             if name not in s.vkc.attached:
                 s.attach(name)
+        if res.ends_grasp:  # a retreat: the hand's contact with what it released is over
+            s.world.acm.remove_reason("grasp")
+            s.world.refresh()
         if res.state_after is not None:
             rec.sync_error = max(rec.sync_error, state_error(res.state_after, s.state()))
         return seg

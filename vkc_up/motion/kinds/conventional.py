@@ -22,6 +22,7 @@ from typing import Sequence
 
 from vkc_up.errors import MotionError
 from vkc_up.motion.budget import MIN_SEARCH
+from vkc_up.motion.grasp_candidates import grasp_candidates, with_grasp
 from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.kinds.handoff import ArmPlan
 from vkc_up.motion.kinds.ik_goals import IKGoals
@@ -137,9 +138,13 @@ def sample_base(ctx, label: str, symbol: str, t0) -> IKGoals:
         # an object lying at the place: reach its grasp
         if lying is None:
             raise MotionError(f"{label}: nothing to reach at {state!r}")
-        xyz, quat = ctx.grasp_target(lying)
-        return ctx.ik_search(s.robot_joints, IKTarget(s.vkc.tip_link, xyz, quat), t0,
-                             seed_bounds=ctx.base_seed_bounds(xyz))
+        xyz, quat = ctx.grasp_target(with_grasp(lying, grasp_candidates(s, lying)[0]))  # the pick's first
+        acm_saved = s.allow_grasp(lying.name)  # the grasp's contacts, as the pick allows them
+        try:
+            return ctx.ik_search(s.robot_joints, IKTarget(s.vkc.tip_link, xyz, quat), t0,
+                                 seed_bounds=ctx.base_seed_bounds(xyz))
+        finally:
+            s.restore_acm(acm_saved)
     st = ctx.local_state(label, obj, state)
     # grasp poses of the handle at each named state (object not attached: its own tree's FK)
     tree = s.vkc.object_tree(obj.name)

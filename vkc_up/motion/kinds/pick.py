@@ -1,11 +1,12 @@
 """``(pick o s b)`` (conventional encoding): the arm alone, base where ``move`` left it, reaches
-the grasp of the rigid ``o``; then ``o`` is attached."""
+the grasp of the rigid ``o`` in stages (a free motion to a pre-grasp, a straight approach); then
+``o`` is attached."""
 
 from __future__ import annotations
 
 from vkc_up.errors import MotionError
 from vkc_up.motion.kinds.base import Kind
-from vkc_up.motion.kinds.reach import grasped, reach
+from vkc_up.motion.kinds.grasp_stages import pick_in_stages
 from vkc_up.motion.results import ActionKind, ActionResult
 
 
@@ -22,9 +23,8 @@ class Pick(Kind):
                               "opens and closes it")
         if obj.name in s.vkc.attached:
             raise MotionError(f"{label}: object {obj.name!r} is already held")
-        acm_saved = s.allow_grasp(obj.name)
-        out = reach(ctx, label, ActionKind.ARM_PICK, obj, t0, s.arm_joints, whole_body=False)
-        return grasped(ctx, obj, out, acm_saved)
+        # pre-grasp, straight approach (grasp_stages), over the grasp candidates
+        return pick_in_stages(ctx, label, ActionKind.ARM_PICK, obj, t0, s.arm_joints, whole_body=False)
 
 
 KINDS = (Pick,)

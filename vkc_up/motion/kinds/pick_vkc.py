@@ -2,6 +2,8 @@
 ``world_T_ee = world_T_attach(o) * attach_T_ee`` (the spec's grasp), by whole-body IK on the VKC
 (base x, y, theta and arm together, seeds drawn around the object) and the strategy's path to
 whichever verified goal it connects first; then ``o`` is attached at the achieved relative pose.
+A rigid object or a tool taken by the hand is picked in stages, over its grasp candidates
+(:func:`~vkc_up.motion.kinds.grasp_stages.pick_in_stages`: pre-grasp, straight approach).
 
 For an articulated object whose next action moves it, the
 :class:`~vkc_up.motion.lookahead.LookaheadPlanner` chooses the grasps (with a share of the budget,
@@ -13,6 +15,7 @@ from __future__ import annotations
 
 from vkc_up.errors import MotionError
 from vkc_up.motion.kinds.base import Kind
+from vkc_up.motion.kinds.grasp_stages import pick_in_stages
 from vkc_up.motion.kinds.handoff import ChainPlan
 from vkc_up.motion.kinds.reach import grasped, reach
 from vkc_up.motion.lookahead import LookaheadPlanner
@@ -40,6 +43,10 @@ class PickVkc(Kind):
         obj = s.object_spec(args[0], label)
         check_pick(label, s, obj)
         ctx.handoff.take_chain_plan(obj.name)
+        if obj.kind != "articulated" and not s.vkc.attached:  # by the hand: pre-grasp, approach
+            out = pick_in_stages(ctx, label, ActionKind.PICK, obj, t0, s.robot_joints, whole_body=True)
+            out.state_after = s.state() if out.success else None
+            return out
         acm_saved = s.allow_grasp(obj.name)
         try:
             la = None

@@ -2,7 +2,9 @@
 
 * A **rigid** object: its root (the chain's tip) must reach the place pose ``s`` (with the free
   axis the place allows, e.g. yaw on a table): whole-body IK on the extended chain, then the
-  strategy's path there.
+  strategy's path there; held by the hand, in stages
+  (:func:`~vkc_up.motion.kinds.grasp_stages.place_in_stages`: lift, transfer, lower, release,
+  retreat).
 * An **articulated** object: the goal is the object joint value of ``s`` (``f_task(q_T) = q_obj``,
   Eq. 4 with k = 1) and the closed chain must stay closed at every waypoint (Eq. 3): the
   strategy's ``operate``. A motion that stopped short of the goal but within the plan's joint-goal
@@ -14,6 +16,7 @@ from __future__ import annotations
 from vkc_up.errors import MotionError
 from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.kinds.base import Kind, Settled
+from vkc_up.motion.kinds.grasp_stages import place_in_stages
 from vkc_up.motion.registry import held_object, task_place
 from vkc_up.motion.results import ActionKind, ActionResult, FailureCause
 
@@ -35,6 +38,8 @@ class PlaceVkc(Kind):
             out = ctx.operate(label, ActionKind.PLACE_ARTICULATED, obj, st.value, t0, s.robot_joints)
         else:
             out = place_rigid(ctx, label, obj, args[1], t0)
+            if out.stages:  # placed in stages: released before its retreat
+                return out
         if out.success:
             s.detach(obj.name)
             out.state_after = s.state()
@@ -80,6 +85,9 @@ def place_rigid(ctx, label: str, obj, place_name: str, t0) -> ActionResult:
     target = IKTarget(s.vkc.tip_link, place.pose.xyz, place.pose.quat,
                       free_axis=FREE_AXIS[axes[0]] if axes else None)
     joints = s.robot_joints
+    if s.vkc.attached == [obj.name]:  # held by the hand: lift, transfer, lower, release, retreat
+        return place_in_stages(ctx, label, ActionKind.PLACE_RIGID, obj, place_name, target, t0, joints, whole_body=True,
+                               seed_bounds=ctx.base_seed_bounds(place.pose.xyz))
     ik = ctx.ik_search(joints, target, t0, seed_bounds=ctx.base_seed_bounds(place.pose.xyz))
     if not ik.goals:
         return ctx.fail(label, ActionKind.PLACE_RIGID, f"no IK to put {obj.name!r} at "
