@@ -45,12 +45,17 @@ MODULES = {
     "validate": ("vkc_up/planners/validate.py",
                  ["tests/planners/test_plan_validation.py", "tests/planners/test_fd_validate.py",
                   "tests/planners/test_plan_check_guard.py", "-k", "validat or up_route"]),
+    "up_check": ("vkc_up/planners/up_check.py",
+                 ["tests/planners/test_up_check.py", "tests/planners/test_plan_validation.py"]),
     "verify": ("vkc_up/timing/verify.py", ["tests/timing/test_timing_verify.py",
                                            "tests/timing/test_timing_verify_edges.py"]),
     "replay": ("vkc_up/timing/replay.py", ["tests/timing/test_timing_replay.py"]),
     "robot_schema": ("vkc_up/robots/schema.py", ["tests/robots/test_robot_schema.py", "tests/robots/test_robot_errors.py"]),
     "model_checks": ("vkc_up/scene/model_checks.py", ["tests/scene/test_scene_urdf_models.py",
                                                       "tests/scene/test_scene_urdf_bad_input.py"]),
+    "urdf_io": ("vkc_up/kinematics/urdf_io.py", ["tests/kinematics/test_kin_tree.py",
+                                                 "tests/kinematics/test_kin_mimic.py"]),
+    "srdf": ("vkc_up/robots/srdf.py", ["tests/robots/test_robot_srdf.py"]),
 }
 #: mutmut's exit codes: tests failed (1, 3: pytest internal error), a type check (37) or a time-out (a
 #: hang the tests' timeout caught: 36, 24, -24, 152, 255) kill a mutant; 33 / 5 is "no test covers it"
