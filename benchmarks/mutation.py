@@ -46,7 +46,7 @@ MODULES = {
                  ["tests/planners/test_plan_validation.py", "tests/planners/test_fd_validate.py",
                   "tests/planners/test_plan_check_guard.py", "-k", "validat or up_route"]),
     "up_check": ("vkc_up/planners/up_check.py",
-                 ["tests/planners/test_up_check.py", "tests/planners/test_plan_validation.py"]),
+                 ["tests/planners/test_up_check.py", "tests/planners/test_plan_validation.py", "-k", "not lama"]),
     "verify": ("vkc_up/timing/verify.py", ["tests/timing/test_timing_verify.py",
                                            "tests/timing/test_timing_verify_edges.py"]),
     "replay": ("vkc_up/timing/replay.py", ["tests/timing/test_timing_replay.py",

@@ -151,3 +151,25 @@ def test_urdf_object_refusals_name_the_entry(tmp_path):
     message = _box(tmp_path, text=broken)
     assert message.startswith(pre + f"{tmp_path / 'box.urdf'}") and "ghost" in message
 
+
+
+def test_an_object_without_a_model_is_skipped_and_later_ones_checked():
+    data = get_task("arena").to_dict()
+    first = data["objects"][0]
+    first.pop("model"), first.pop("params")
+    data["objects"][-1]["params"]["width"] = -1
+    with pytest.raises(TaskSpecError, match=r"^task 'arena': object 'cabinet0': params\.width: .* got -1$"):
+        check_models(TaskSpec.from_dict(data))
+
+
+def test_long_quoted_values_are_cut_at_their_own_caps(tmp_path):
+    side = "s" * 40  # the longest text a parameter takes: the generator's message quotes it whole
+    assert _door(lambda d: d["objects"][0]["params"].update(side=side)) == \
+        f"task 'door': object 'door_north': model 'door': door side must be 'right' or 'left', got '{side}'"
+    pre = "task 'door': obstacle 'crate': model file "
+    for length, cut in ((150, False), (198, False), (199, True)):  # a path is quoted up to 200 characters
+        path = "/nowhere/" + "p" * (length - len("/nowhere/.urdf")) + ".urdf"
+        message = _door(lambda d: d["obstacles"].append(_crate(model=path)))
+        shown = message[len(pre):-len(" does not exist")]
+        assert message.startswith(pre) and (shown == path) != cut and ("..." in shown) == cut
+        assert len(shown) == (198 if cut else length)
