@@ -56,7 +56,7 @@ MODULES = {
                                                       "tests/scene/test_scene_urdf_bad_input.py"]),
     "urdf_io": ("vkc_up/kinematics/urdf_io.py", ["tests/kinematics/test_kin_tree.py",
                                                  "tests/kinematics/test_kin_mimic.py"]),
-    "srdf": ("vkc_up/robots/srdf.py", ["tests/robots/test_robot_srdf.py"]),
+    "srdf": ("vkc_up/robots/srdf.py", ["tests/robots/test_robot_srdf.py", "tests/robots/test_robot_srdf_messages.py"]),
 }
 #: mutmut's exit codes: tests failed (1, 3: pytest internal error), a type check (37) or a time-out (a
 #: hang the tests' timeout caught: 36, 24, -24, 152, 255) kill a mutant; 33 / 5 is "no test covers it"

@@ -361,11 +361,12 @@ def _state_problem(srdf: Srdf, s: GroupState, tree: KinematicTree) -> str | None
 
 def _check_links(srdf: Srdf, tree: KinematicTree) -> None:
     """Collision rules and virtual joints name links of the URDF, used or not (a typo changes them)."""
-    for d in (*srdf.disabled_collisions, *srdf.enabled_collisions):
+    pairs = [(d, "disable_collisions") for d in srdf.disabled_collisions]
+    pairs += [(d, "enable_collisions") for d in srdf.enabled_collisions]
+    for d, tag in pairs:
         for link in (d.link1, d.link2):
             if link not in tree.links:
-                raise RobotError(f"{srdf.where(d.line, 'disable_collisions')}: link {brief(link)} "
-                                 "is not a link of the URDF")
+                raise RobotError(f"{srdf.where(d.line, tag)}: link {brief(link)} is not a link of the URDF")
     for rule in srdf.default_disabled:
         if rule.name not in tree.links:
             raise RobotError(f"{srdf.where(rule.line, 'disable_default_collisions')}: link {brief(rule.name)} "
