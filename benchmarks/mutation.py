@@ -54,7 +54,8 @@ MODULES = {
     "robot_schema": ("vkc_up/robots/schema.py", ["tests/robots/test_robot_schema.py", "tests/robots/test_robot_errors.py"]),
     "model_checks": ("vkc_up/scene/model_checks.py", ["tests/scene/test_scene_model_checks.py",
                                                       "tests/scene/test_scene_urdf_bad_input.py"]),
-    "urdf_io": ("vkc_up/kinematics/urdf_io.py", ["tests/kinematics/test_kin_tree.py",
+    "urdf_io": ("vkc_up/kinematics/urdf_io.py", ["tests/kinematics/test_kin_urdf_checks.py",
+                                                 "tests/kinematics/test_kin_tree.py",
                                                  "tests/kinematics/test_kin_mimic.py"]),
     "srdf": ("vkc_up/robots/srdf.py", ["tests/robots/test_robot_srdf.py", "tests/robots/test_robot_srdf_messages.py"]),
 }

@@ -342,10 +342,24 @@ def _joint_from(j, where: str) -> Joint:
         upper=upper,
         velocity=vel,
         effort=eff,
-        damping=None if j.dynamics is None else j.dynamics.damping,
-        friction=None if j.dynamics is None else j.dynamics.friction,
+        damping=_dynamics(j, "damping", where),
+        friction=_dynamics(j, "friction", where),
         mimic=_mimic_from(j),
     )
+
+
+def _dynamics(j, attr: str, where: str) -> float | None:
+    """``<dynamics damping / friction>`` as a number (yourdfpy keeps the attribute's text), or None."""
+    text = None if j.dynamics is None else getattr(j.dynamics, attr)
+    if text is None:
+        return None
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        value = math.nan
+    if not math.isfinite(value):
+        raise UrdfError(f"{where}: joint {j.name!r}: <dynamics {attr}=...> must be one finite number")
+    return value
 
 
 def _mimic_from(j) -> Mimic | None:
