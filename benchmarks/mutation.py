@@ -13,6 +13,9 @@ Run::
 
     python benchmarks/mutation.py                          # every module below, one after another
     python benchmarks/mutation.py --modules pddl_check,verify --max-children 2
+    python benchmarks/mutation.py --stubs      # each README check stubbed by hand: which tests fail
+
+``--stubs`` writes ``benchmarks/results/mutation_stubs.json``.
 
 Writes ``benchmarks/results/mutation.json`` (``--out``): per module, mutants killed (tests failed, or
 timed out) / survived / covered by no selected test / other (suspicious, segfault), the share killed of
@@ -58,6 +61,27 @@ MODULES = {
                                                  "tests/kinematics/test_kin_tree.py",
                                                  "tests/kinematics/test_kin_mimic.py"]),
     "srdf": ("vkc_up/robots/srdf.py", ["tests/robots/test_robot_srdf.py", "tests/robots/test_robot_srdf_messages.py"]),
+}
+#: the README's checks, each stubbed out by hand: label -> (file, text, replacement, pytest arguments)
+STUBS = {
+    "file-route plan check": ("vkc_up/planners/pddl_files.py", "res.stats.time_validate_s = check(plan)",
+                              "res.stats.time_validate_s = 0.001", ["tests/planners", "tests/commands/test_cmd_plan.py",
+                                                                    "tests/commands/test_cmd_solve.py"]),
+    "LAPKT file-route plan check": ("vkc_up/planners/width_search.py",
+                                    "stats.time_validate_s = self.source.check(plan)",
+                                    "stats.time_validate_s = 0.001", ["tests/planners"]),
+    "UP-route plan check": ("vkc_up/planners/validate.py", "    start = time.perf_counter()\n    try:\n",
+                            "    return 0.001\n    start = time.perf_counter()\n    try:\n", ["tests/planners"]),
+    "UP-route simulator": ("vkc_up/planners/up_check.py", "        state = self.init\n",
+                           "        return\n        state = self.init\n", ["tests/planners"]),
+    "trajectory verification": ("vkc_up/timing/verify.py", "    report.ok = False\n    report.violations.append(msg)",
+                                "    return", ["tests/timing"]),
+    "replay collision check": ("vkc_up/timing/replay.py", "contacts = world.contacts(opts.margin)", "contacts = []",
+                               ["tests/timing"]),
+    "replay collision flag": ("vkc_up/timing/replay.py", "            report.ok = False\n", "", ["tests/timing"]),
+    "bad input exit 2": ("vkc_up/cli.py", "print(_error_line(prog, str(err)), file=sys.stderr)\n        return 2",
+                         "print(_error_line(prog, str(err)), file=sys.stderr)\n        return 1",
+                         ["tests/commands", "tests/scene"]),
 }
 #: mutmut's exit codes: tests failed (1, 3: pytest internal error), a type check (37) or a time-out (a
 #: hang the tests' timeout caught: 36, 24, -24, 152, 255) kill a mutant; 33 / 5 is "no test covers it"
@@ -117,6 +141,29 @@ def run_module(label: str, max_children: int) -> dict:
         shutil.rmtree(work, ignore_errors=True)
 
 
+def run_stub(label: str) -> dict:
+    """Stub one check in a scratch copy and list the fast tests that fail."""
+    path, old, new, tests = STUBS[label]
+    work = _scratch_copy()
+    try:
+        text = (work / path).read_text(encoding="utf-8")
+        if text.count(old) != 1:
+            return {"stub": label, "error": f"{path}: the text to stub occurs {text.count(old)} times"}
+        (work / path).write_text(text.replace(old, new), encoding="utf-8")
+        env = {**os.environ, "PYTHONPATH": str(work)}  # the copy's vkc_up before the installed one
+        where = subprocess.run([sys.executable, "-c", "import vkc_up; print(vkc_up.__file__)"], cwd=work, env=env,
+                               capture_output=True, text=True).stdout.strip()
+        if not where.startswith(str(work)):
+            return {"stub": label, "error": f"the tests would import {where}, not the stubbed copy"}
+        run = subprocess.run(["nice", "-n", "19", sys.executable, "-m", "pytest", "-q", "-rf", "-p", "no:cacheprovider",
+                              "-m", "not slow", *tests], cwd=work, env=env, capture_output=True, text=True)
+        failed = [ln.split()[1] for ln in run.stdout.splitlines() if ln.startswith("FAILED ")]
+        return {"stub": label, "file": path, "tests": tests, "failed": failed,
+                "summary": (run.stdout.strip().splitlines() or [""])[-1]}
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
 def markdown_table(modules: list[dict]) -> str:
     """The benchmarks README's table of one result file's modules."""
     lines = ["| module | mutants | killed | survived | no covering test | other | killed |",
@@ -136,10 +183,14 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--max-children", type=int, default=1, help="mutmut workers (default 1)")
     parser.add_argument("--out", default=str(RESULTS), help=f"result JSON (default {RESULTS.relative_to(ROOT)})")
     parser.add_argument("--table", action="store_true", help="print the table of --out's results and stop")
+    parser.add_argument("--stubs", action="store_true",
+                        help=f"stub each README check instead ({', '.join(STUBS)}); list the tests that fail")
     args = parser.parse_args(argv)
     if args.table:
         print(markdown_table(json.loads(Path(args.out).read_text())["modules"]))
         return {}
+    if args.stubs:
+        return _stubs()
     labels = [m.strip() for m in args.modules.split(",") if m.strip()]
     unknown = [m for m in labels if m not in MODULES]
     if unknown:
@@ -159,6 +210,19 @@ def main(argv: list[str] | None = None) -> dict:
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(json.dumps({"machine": machine, "modules": merged}, indent=2) + "\n")
     return {"modules": rows}
+
+
+def _stubs() -> dict:
+    rows = []
+    for label in STUBS:
+        rows.append(run_stub(label))
+        row = rows[-1]
+        print(f"{label}: {row.get('error') or str(len(row['failed'])) + ' failed (' + row['summary'] + ')'}", flush=True)
+        for test in row.get("failed", []):
+            print(f"    {test}", flush=True)
+    out = RESULTS.with_name("mutation_stubs.json")
+    out.write_text(json.dumps({"load_avg": os.getloadavg(), "stubs": rows}, indent=2) + "\n")
+    return {"stubs": rows}
 
 
 if __name__ == "__main__":
