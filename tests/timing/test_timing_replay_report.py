@@ -68,12 +68,13 @@ def test_states_between_two_samples_are_inserted_at_the_resolution(world):
 
 def test_segment_times_and_indices_follow_the_earlier_segments(world):
     away = _seg([0.0, 1.0], [[0.0, -1.0], [0.0, 0.0]], "(away)")  # moves along x = 0, far from the pillar
-    through = _seg([1.0, 3.0], [[0.0, 0.0], [2.0, 0.0]], "(through)")  # global times, as read from a file
-    rep = replay(world, "robot", [away, through])
-    assert rep.states_checked == 1 + 100 + 1 + 200
-    assert {(c.segment, c.action) for c in rep.collisions} == {(1, "(through)")}
+    wait = _seg([1.0, 1.5], [[0.0, 0.0], [0.0, 0.0]], "(wait)")
+    through = _seg([1.5, 3.5], [[0.0, 0.0], [2.0, 0.0]], "(through)")  # global times, as read from a file
+    rep = replay(world, "robot", [away, wait, through])
+    assert rep.states_checked == 1 + 100 + 1 + 1 + 1 + 200
+    assert {(c.segment, c.action) for c in rep.collisions} == {(2, "(through)")}
     times = _times(rep)
-    assert 1.85 <= times[0] <= 1.86 + 1e-9  # x = t - 1 in the second segment
+    assert 2.35 <= times[0] <= 2.36 + 1e-9  # x = t - 1.5 in the third segment
 
 
 def test_trajectories_in_a_list_are_replayed_one_after_another(world):
@@ -148,6 +149,17 @@ def test_attachments_per_segment(world, tmp_path):
         assert all("parcel" in c.contacts[0] for c in rep.collisions)
     for before, after in zip(parcel_at, world.link_pose("parcel", -1)):  # put back where it was
         np.testing.assert_allclose(after, before, atol=1e-9)
+
+
+def test_every_carried_body_is_put_back(world, tmp_path):
+    first = _with_parcel(world, tmp_path, 0.6)
+    world.add_urdf("crate", str(tmp_path / "parcel.urdf"), position=(0.0, -0.6, 0.5), fixed=False)
+    second = world.link_pose("crate", -1)
+    up = _seg([0.0, 1.0], [[0.0, 0.0], [0.0, 0.3]])
+    replay(world, "robot", up, attachments=[Attachment("parcel", "tool"), Attachment("crate", "tool")])
+    for name, at in (("parcel", first), ("crate", second)):
+        for before, after in zip(at, world.link_pose(name, -1)):
+            np.testing.assert_allclose(after, before, atol=1e-9)
 
 
 def test_an_attachment_keeps_its_offset_from_the_segment_start(world, tmp_path):
