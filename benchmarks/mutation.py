@@ -83,7 +83,8 @@ STUBS = {
     "replay collision flag": ("vkc_up/timing/replay.py", "            report.ok = False\n", "", ["tests/timing"]),
     "bad input exit 2": ("vkc_up/cli.py", "print(_error_line(prog, str(err)), file=sys.stderr)\n        return 2",
                          "print(_error_line(prog, str(err)), file=sys.stderr)\n        return 1",
-                         ["tests/commands", "tests/scene"]),
+                         ["tests/commands/test_cmd_plan.py", "tests/commands/test_cmd_solve.py",
+                          "tests/scene/test_scene_urdf_bad_input.py"]),
 }
 #: mutmut's exit codes: tests failed (1, 3: pytest internal error), a type check (37) or a time-out (a
 #: hang the tests' timeout caught: 36, 24, -24, 152, 255) kill a mutant; 33 / 5 is "no test covers it"
