@@ -13,7 +13,8 @@ from pathlib import Path
 import pytest
 from unified_planning.io import PDDLReader
 from unified_planning.plans import ActionInstance, SequentialPlan
-from unified_planning.shortcuts import BoolType, Fluent, InstantaneousAction, IntType, Object, Problem, UserType
+from unified_planning.shortcuts import (And, BoolType, Fluent, Iff, Implies, InstantaneousAction, IntType, Not, Object,
+                                        Problem, UserType)
 
 from vkc_up.errors import PlanningError
 from vkc_up.planners.up_check import PlanSimulator
@@ -127,3 +128,34 @@ def test_numeric_problems_go_to_ups_validator():
     assert validate_plan(problem, good) >= 0
     with pytest.raises(PlanningError, match=r"^UP's plan validator rejects the plan for 'toggle'"):
         validate_plan(problem, SequentialPlan([]))
+
+
+def test_implication_equivalence_and_nested_conjunctions():
+    problem, a, b, on = _toggle_problem(default=False)
+    thing = problem.user_type("thing")
+    need = InstantaneousAction("need", t=thing)
+    need.add_precondition(Implies(on(a), on(need.parameter("t"))))
+    same = InstantaneousAction("same", t=thing)
+    same.add_precondition(Iff(on(a), on(same.parameter("t"))))
+    reset = InstantaneousAction("reset")  # no parameters
+    reset.add_precondition(And(on(a), And(on(b), Not(on(a)))))
+    problem.add_actions([need, same, reset])
+    sim = PlanSimulator(problem)
+
+    def run(*steps):
+        acts = [ActionInstance(problem.action(n), [o] if o is not None else []) for n, o in steps]
+        sim.check(SequentialPlan(acts))
+
+    run(("need", b), ("same", b))  # on(a) false: the implication holds, both sides are false
+    run(("flip", a), ("need", a), ("same", a))
+    with pytest.raises(PlanningError, match=r"^step 2 \(need b\): precondition \(on\(a\) implies on\(b\)\) does not hold$"):
+        run(("flip", a), ("need", b))
+    with pytest.raises(PlanningError, match=r"^step 2 \(same b\): precondition \(on\(a\) iff on\(b\)\) does not hold$"):
+        run(("flip", a), ("same", b))
+    with pytest.raises(PlanningError, match=r"^step 2 \(reset\): precondition on\(b\) does not hold$"):
+        run(("flip", a), ("reset", None))
+    run(("flip", b), ("need", b))
+    goal, ga, gb, gon = _toggle_problem(default=False)
+    goal.add_goal(And(gon(ga), And(gon(gb), gon(ga))))
+    with pytest.raises(PlanningError, match=r"^after the last step \(1 steps\): goal on\(b\) does not hold$"):
+        PlanSimulator(goal).check(SequentialPlan([ActionInstance(goal.action("flip"), [ga])]))
