@@ -135,6 +135,7 @@ def run_module(label: str, max_children: int) -> dict:
         untested = sorted(n for n, s in status.items() if s == "no test")
         other = sorted(n for n, s in status.items() if s == "other")
         return {"module": label, "file": path, "tests": tests, "mutants": len(status), "killed": killed,
+                "by_function": by_function(status),
                 "survived": len(survived), "no_test": len(untested), "other": len(other),
                 "killed_ratio": round(killed / max(len(status), 1), 3), "seconds": round(seconds, 1),
                 "untested": untested,
@@ -142,6 +143,22 @@ def run_module(label: str, max_children: int) -> dict:
                 "other_mutants": {n: codes[n] for n in other}}
     finally:
         shutil.rmtree(work, ignore_errors=True)
+
+
+def function_of(mutant: str) -> str:
+    """``pkg.mod.x_name__mutmut_3`` -> ``name``; ``pkg.mod.xǁClassǁmethod__mutmut_3`` -> ``Class.method``."""
+    name = mutant.rsplit("__mutmut_", 1)[0].rsplit(".", 1)[-1]
+    return name[2:] if name.startswith("x_") else name.lstrip("xǁ").replace("ǁ", ".")
+
+
+def by_function(status: dict[str, str]) -> dict[str, dict[str, int]]:
+    """Mutants and killed mutants per mutated function (a module's reader and writer apart)."""
+    out: dict[str, dict[str, int]] = {}
+    for name, s in status.items():
+        row = out.setdefault(function_of(name), {"mutants": 0, "killed": 0})
+        row["mutants"] += 1
+        row["killed"] += s == "killed"
+    return dict(sorted(out.items()))
 
 
 def run_stub(label: str) -> dict:
