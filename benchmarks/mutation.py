@@ -148,7 +148,7 @@ def run_module(label: str, max_children: int) -> dict:
 def function_of(mutant: str) -> str:
     """``pkg.mod.x_name__mutmut_3`` -> ``name``; ``pkg.mod.xǁClassǁmethod__mutmut_3`` -> ``Class.method``."""
     name = mutant.rsplit("__mutmut_", 1)[0].rsplit(".", 1)[-1]
-    return name[2:] if name.startswith("x_") else name.lstrip("xǁ").replace("ǁ", ".")
+    return name[2:].replace("ǁ", ".") if name.startswith(("x_", "xǁ")) else name
 
 
 def by_function(status: dict[str, str]) -> dict[str, dict[str, int]]:
