@@ -7,6 +7,8 @@ message starts with ``<urdf string>:``; mesh cases use files in a temporary fold
 from __future__ import annotations
 
 import math
+import os
+import re
 
 import pytest
 
@@ -157,6 +159,11 @@ def test_read_mimic_reads_the_file_and_names_bad_numbers(tmp_path):
     path.write_text(text)
     got = read_mimic(path)
     assert list(got) == ["j"] and (got["j"].joint, got["j"].multiplier, got["j"].offset) == ("j0", 3.0, 0.0)
+    path.write_text(text.replace(' multiplier="3"', ''))
+    assert (read_mimic(path)["j"].multiplier, read_mimic(path)["j"].offset) == (1.0, 0.0)
+    path.write_text("<robot")
+    with pytest.raises(UrdfError, match=rf"^{re.escape(str(path))}: not valid XML: "):
+        read_mimic(path)
     path.write_text(text.replace('multiplier="3"', 'offset="x"'))
     with pytest.raises(UrdfError) as info:
         read_mimic(path)
@@ -209,12 +216,28 @@ def test_mesh_files_resolve_or_are_named(tmp_path):
     gone = tmp_path / "gone.stl"
     assert _refused(_mesh_urdf(str(gone))) == \
         f"<urdf string>: link 'a' visual: mesh file {str(gone)!r} does not exist (looked at {gone})"
-    folder = _refused(_mesh_urdf(str(tmp_path / "meshes")))
-    assert folder.startswith(f"<urdf string>: link 'a' visual: {tmp_path / 'meshes'}")
+    assert _refused(_mesh_urdf(str(tmp_path / "meshes"))) == \
+        f"<urdf string>: link 'a' visual: {tmp_path / 'meshes'}: the mesh file is a folder, not a regular file"
     assert _refused(_mesh_urdf(str(mesh), scale="1 2")) == \
         "<urdf string>: link 'a' visual: mesh scale [1.0, 2.0] is not 1 or 3 numbers"
     assert load_urdf(_mesh_urdf("meshes/m.stl"), check_meshes=False).links["a"].visuals[0].geometry.mesh.filename \
         == "meshes/m.stl"
+
+
+def test_a_mesh_under_a_folder_name_that_is_not_utf8_is_named(tmp_path):
+    folder = os.fsdecode(os.fsencode(tmp_path) + b"/\xff")
+    os.mkdir(folder)
+    with open(os.path.join(folder, "m.stl"), "w") as f:
+        f.write("solid m\nendsolid m\n")
+    urdf = os.path.join(folder, "r.urdf")
+    with open(urdf, "w") as f:
+        f.write(_mesh_urdf("m.stl"))
+    mesh = os.path.join(folder, "m.stl")
+    assert _refused(urdf) == (f"{urdf}: link 'a' visual: the mesh's path {ascii(mesh)} is not UTF-8, so no URDF "
+                              "can name it (rename the folder)")
+    assert _refused(_mesh_urdf("package://kit/m.stl"), package_dirs={"kit": folder}) == (
+        f"<urdf string>: link 'a' visual: the mesh's path {ascii(mesh)} is not UTF-8, so no URDF can name it "
+        "(rename the folder)")
 
 
 def test_external_entities_are_not_expanded(tmp_path):
