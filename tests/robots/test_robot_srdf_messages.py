@@ -141,3 +141,15 @@ def test_usable_states_are_those_of_existing_groups_on_independent_joints(tmp_pa
         "</group_state>" for n, g, j in states)
     _, srdf = _srdf(tmp_path, body)
     assert [s.name for s in usable_states(srdf, tree)] == ["home", "wheel"]
+
+
+def test_a_default_disabled_link_the_urdf_lacks_and_a_nameless_robot(tmp_path, arm_tree):
+    assert _refused(tmp_path, arm_tree, '<disable_default_collisions link="ghost"/>', used=()) == \
+        "F:3: <disable_default_collisions>: link 'ghost' is not a link of the URDF"
+    assert parse_srdf('<robot><group name="g"><joint name="j1"/></group></robot>').name == ""
+
+
+def test_an_unknown_member_warning_lists_the_known_members(tmp_path):
+    path, srdf = _srdf(tmp_path, '<group name="g"><member name="j1"/></group>')
+    assert srdf.warnings == (f"{path}:3: <member>: unknown element inside <group>, skipped "
+                             "(known: joint, link, chain, group)",)
