@@ -14,7 +14,7 @@ import pytest
 from unified_planning.io import PDDLReader
 from unified_planning.plans import ActionInstance, SequentialPlan
 from unified_planning.shortcuts import (And, BoolType, Fluent, Iff, Implies, InstantaneousAction, IntType, Not, Object,
-                                        Problem, UserType)
+                                        Problem, UserType, Variable)
 
 from vkc_up.errors import PlanningError
 from vkc_up.planners.up_check import PlanSimulator
@@ -135,23 +135,34 @@ def test_implication_equivalence_and_nested_conjunctions():
     thing = problem.user_type("thing")
     need = InstantaneousAction("need", t=thing)
     need.add_precondition(Implies(on(a), on(need.parameter("t"))))
-    same = InstantaneousAction("same", t=thing)
-    same.add_precondition(Iff(on(a), on(same.parameter("t"))))
+    same = InstantaneousAction("same", t=thing, u=thing)
+    same.add_precondition(Iff(on(same.parameter("u")), on(same.parameter("t"))))
+    pair = InstantaneousAction("pair", t=thing)
+    pair.add_precondition(And(on(a), And(on(pair.parameter("t")), on(a))))
     reset = InstantaneousAction("reset")  # no parameters
     reset.add_precondition(And(on(a), And(on(b), Not(on(a)))))
-    problem.add_actions([need, same, reset])
+    problem.add_actions([need, same, pair, reset])
     sim = PlanSimulator(problem)
 
     def run(*steps):
         acts = [ActionInstance(problem.action(n), [o] if o is not None else []) for n, o in steps]
         sim.check(SequentialPlan(acts))
 
-    run(("need", b), ("same", b))  # on(a) false: the implication holds, both sides are false
-    run(("flip", a), ("need", a), ("same", a))
+    def same(*first):
+        sim.check(SequentialPlan([ActionInstance(problem.action("flip"), [o]) for o in first]
+                                 + [ActionInstance(same_, [a, b])]))
+
+    same_ = problem.action("same")
+    run(("need", b))  # on(a) false: the implication holds
+    same()  # both sides false
+    same(a, b)
+    run(("flip", a), ("need", a))
+    with pytest.raises(PlanningError, match=r"^step 2 \(same a b\): precondition \(on\(b\) iff on\(a\)\) does not hold$"):
+        same(a)
+    with pytest.raises(PlanningError, match=r"^step 2 \(pair b\): precondition on\(b\) does not hold$"):
+        run(("flip", a), ("pair", b))
     with pytest.raises(PlanningError, match=r"^step 2 \(need b\): precondition \(on\(a\) implies on\(b\)\) does not hold$"):
         run(("flip", a), ("need", b))
-    with pytest.raises(PlanningError, match=r"^step 2 \(same b\): precondition \(on\(a\) iff on\(b\)\) does not hold$"):
-        run(("flip", a), ("same", b))
     with pytest.raises(PlanningError, match=r"^step 2 \(reset\): precondition on\(b\) does not hold$"):
         run(("flip", a), ("reset", None))
     run(("flip", b), ("need", b))
@@ -159,3 +170,33 @@ def test_implication_equivalence_and_nested_conjunctions():
     goal.add_goal(And(gon(ga), And(gon(gb), gon(ga))))
     with pytest.raises(PlanningError, match=r"^after the last step \(1 steps\): goal on\(b\) does not hold$"):
         PlanSimulator(goal).check(SequentialPlan([ActionInstance(goal.action("flip"), [ga])]))
+
+
+def test_conditional_and_forall_effects():
+    problem, a, b, on = _toggle_problem(default=False)
+    thing = problem.user_type("thing")
+    copy = InstantaneousAction("copy", t=thing)  # on(t) becomes true only where on(a) holds
+    copy.add_effect(on(copy.parameter("t")), True, condition=on(a))
+    x = Variable("x", thing)
+    fill = InstantaneousAction("fill")  # every thing that is off is switched on
+    fill.add_effect(on(x), True, condition=Not(on(x)), forall=[x])
+    problem.add_actions([copy, fill])
+    sim = PlanSimulator(problem)
+
+    def run(*steps):
+        sim.check(SequentialPlan([ActionInstance(problem.action(n), [o] if o is not None else []) for n, o in steps]))
+
+    run(("flip", a), ("copy", b), ("off", b))
+    with pytest.raises(PlanningError, match=r"^step 2 \(off b\): precondition on\(b\) does not hold$"):
+        run(("copy", b), ("off", b))
+    run(("flip", a), ("fill", None), ("off", b), ("off", a))  # a already on: its condition fails, b's holds
+
+
+def test_actions_are_matched_by_identity_then_by_body():
+    problem, a, _, _ = _toggle_problem(default=False)
+    twin, ta, _, _ = _toggle_problem(default=False)
+    PlanSimulator(problem).check(SequentialPlan([ActionInstance(twin.action("flip"), [ta])]))  # an equal action
+    thing = problem.user_type("thing")
+    zap = InstantaneousAction("zap", t=thing)
+    with pytest.raises(PlanningError, match=r"^step 1 \(zap a\): zap is not an action of the problem$"):
+        PlanSimulator(problem).check(SequentialPlan([ActionInstance(zap, [a])]))
