@@ -81,6 +81,9 @@ def test_the_template_loads():
      "revolute joint 'j' has limits [-2.0, inf]: a revolute joint needs finite limits (only a revolute joint "
      "may be unbounded both ways: continuous)"),
     (_urdf(jtype="prismatic", limit=""), "prismatic joint 'j' has no <limit>"),
+    (_urdf("<visual><origin xyz=\"0 0 0\"/></visual>"), "link 'a' visual: no <geometry>"),
+    (_urdf("<collision></collision>"), "link 'a' collision: no <geometry>"),
+    (_urdf('<visual><geometry><mesh filename=""/></geometry></visual>'), "link 'a' visual: mesh without a filename"),
     (_urdf(joint='<dynamics damping="x"/>'), "joint 'j': <dynamics damping=...> must be one finite number"),
     (_urdf(joint='<dynamics friction="inf"/>'), "joint 'j': <dynamics friction=...> must be one finite number"),
     (_urdf('<collision><geometry><sphere radius="-1"/></geometry></collision>'),
@@ -117,8 +120,9 @@ def test_limits_as_the_joint_type_reads_them():
     assert (both.type, both.lower, both.upper, both.velocity, both.effort) == ("continuous", None, None, 2.0, 3.0)
     cont = load_urdf(_urdf(jtype="continuous")).joints["j"]
     assert (cont.type, cont.lower, cont.upper, cont.velocity) == ("continuous", None, None, 1.0)
-    bare = load_urdf(_urdf(jtype="prismatic", limit='<limit velocity="1" effort="1"/>')).joints["j"]
-    assert (bare.lower, bare.upper) == (0.0, 0.0)  # URDF's defaults for a missing lower / upper
+    for jtype in ("prismatic", "revolute"):
+        bare = load_urdf(_urdf(jtype=jtype, limit='<limit velocity="1" effort="1"/>')).joints["j"]
+        assert (bare.lower, bare.upper) == (0.0, 0.0)  # URDF's defaults for a missing lower / upper
     no_rates = load_urdf(_urdf(limit='<limit lower="-1" upper="1"/>')).joints["j"]
     assert (no_rates.lower, no_rates.upper) == (-1.0, 1.0)
     equal = load_urdf(_urdf(limit='<limit lower="0.5" upper="0.5" velocity="0" effort="0"/>')).joints["j"]
@@ -252,3 +256,6 @@ def test_a_model_of_finite_numbers_passes_every_check():
                            '</geometry></visual><inertial><mass value="0"/><inertia ixx="1" iyy="1" izz="1" ixy="0" '
                            'ixz="0" iyz="0"/></inertial>'))
     assert math.isclose(tree.links["a"].visuals[0].geometry.cylinder.length, 0.5)
+    flat = load_urdf(_urdf('<collision><geometry><box size="0 1 1"/></geometry></collision>'
+                           '<visual><geometry><sphere radius="0"/></geometry></visual>'))  # zero sizes: allowed
+    assert flat.links["a"].collisions[0].geometry.box.size.tolist() == [0.0, 1.0, 1.0]

@@ -260,6 +260,8 @@ def _check_elements(root, where: str) -> None:
         if not el.get("name"):
             raise UrdfError(f"{where}: <link> number {i} has no name")
         for kind in ("visual", "collision"):
+            if any(v.find("geometry") is None for v in el.findall(kind)):  # yourdfpy fails on it, unnamed
+                raise UrdfError(f"{where}: link {el.get('name')!r} {kind}: no <geometry>")
             for g in el.findall(f"{kind}/geometry"):
                 if len(g) != 1 or g[0].tag not in ("box", "cylinder", "sphere", "mesh"):
                     tags = [c.tag for c in g]
