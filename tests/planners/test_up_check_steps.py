@@ -8,6 +8,7 @@ initial values and the hand-over to UP's validator for numeric problems.
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import pytest
@@ -125,9 +126,19 @@ def test_numeric_problems_go_to_ups_validator():
     problem.action("flip").add_increase_effect(count, 1)
     problem.add_goal(on(a))
     good = SequentialPlan([ActionInstance(problem.action("flip"), [a])])
-    assert validate_plan(problem, good) >= 0
-    with pytest.raises(PlanningError, match=r"^UP's plan validator rejects the plan for 'toggle'"):
+    start = time.perf_counter()
+    seconds = validate_plan(problem, good)
+    assert 0 <= seconds <= time.perf_counter() - start  # the time it took, not a clock reading
+    rejects = "UP's plan validator rejects the plan for 'toggle': "
+    with pytest.raises(PlanningError) as info:
         validate_plan(problem, SequentialPlan([]))
+    assert str(info.value) == rejects + "Goals [on(a)] are not satisfied by the plan."
+    with pytest.raises(PlanningError) as info:
+        validate_plan(problem, SequentialPlan([ActionInstance(problem.action("off"), [a])]))
+    assert str(info.value) == rejects + "Preconditions [on(a)] of 1-th action instance off(a) are not satisfied."
+    with pytest.raises(PlanningError) as info:  # UP's validator itself raises: one error naming the problem
+        validate_plan(problem, "not a plan")
+    assert str(info.value).startswith("plan validation of problem 'toggle' failed: ")
 
 
 def test_implication_equivalence_and_nested_conjunctions():
