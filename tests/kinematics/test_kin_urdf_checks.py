@@ -259,3 +259,18 @@ def test_a_model_of_finite_numbers_passes_every_check():
     flat = load_urdf(_urdf('<collision><geometry><box size="0 1 1"/></geometry></collision>'
                            '<visual><geometry><sphere radius="0"/></geometry></visual>'))  # zero sizes: allowed
     assert flat.links["a"].collisions[0].geometry.box.size.tolist() == [0.0, 1.0, 1.0]
+
+
+def test_names_messages_and_comments_the_reader_keeps(tmp_path):
+    assert load_urdf(_urdf()).name == "r"
+    assert _refused(_urdf("<visual><geometry><sphere/></geometry></visual>")) == \
+        "<urdf string>: malformed URDF element: 'radius'"
+    assert _refused(_urdf(extra='<origin xyz="1"/>')) == "<urdf string>: <origin xyz=...> must be three finite numbers"
+    with pytest.raises(UrdfError, match=r"no such URDF file"):
+        load_urdf(tmp_path / "none.urdf")
+    commented = _urdf('<visual><geometry><!-- a unit box --><box size="1 1 1"/></geometry></visual>')
+    assert load_urdf(commented).links["a"].visuals[0].geometry.box.size.tolist() == [1.0, 1.0, 1.0]
+    # a joint without <limit> does not end the limit checks of the joints after it
+    later = _urdf(jtype="fixed", limit="", extra='<link name="c"/><joint name="k" type="revolute"><parent link="b"/>'
+                  '<child link="c"/><limit lower="2" upper="1" velocity="1" effort="1"/></joint>')
+    assert _refused(later) == "<urdf string>: joint 'k': <limit> lower is above upper"
