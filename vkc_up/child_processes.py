@@ -16,8 +16,9 @@ Every helper process vkc_up starts (the LAPKT worker, Fast Downward's search bin
 - registered, so that :func:`end_all` (run at interpreter exit, and by the CLI after a signal) kills
   every group still running.
 
-The CLI turns SIGTERM and SIGHUP into :class:`Terminated` (a ``KeyboardInterrupt``), so the cleanup a
-Ctrl-C runs (``finally`` blocks, temporary folders, killing the children) runs for them too.
+The CLI turns SIGTERM and SIGHUP into an interruption like a Ctrl-C (:mod:`vkc_up.termination`), so the
+cleanup a Ctrl-C runs (``finally`` blocks, temporary folders, killing the children) runs for them too.
+A child starts with no signal blocked, whatever the thread that started it had blocked meanwhile.
 """
 
 from __future__ import annotations
@@ -29,49 +30,13 @@ import subprocess
 import sys
 import threading
 import weakref
-from contextlib import contextmanager
-from typing import Any, Iterator
+from typing import Any
 
 #: ``PR_SET_PDEATHSIG`` of ``<linux/prctl.h>``.
 _PR_SET_PDEATHSIG = 1
 
 _live: weakref.WeakSet[subprocess.Popen] = weakref.WeakSet()
 _lock = threading.Lock()
-
-
-class Terminated(KeyboardInterrupt):
-    """The process received SIGTERM or SIGHUP (``signal_number``); raised like a Ctrl-C so the same
-    cleanup runs."""
-
-    def __init__(self, signal_number: int) -> None:
-        super().__init__(signal.Signals(signal_number).name)
-        self.signal_number = signal_number
-
-
-def _raise_terminated(signum: int, _frame) -> None:
-    # a second signal during the cleanup ends the process at once (the default action): the children
-    # still end through their parent-death signal
-    signal.signal(signum, signal.SIG_DFL)
-    raise Terminated(signum)
-
-
-@contextmanager
-def termination_raises() -> Iterator[None]:
-    """Within the block, SIGTERM and SIGHUP raise :class:`Terminated` in the main thread (where they
-    still have their default action); the previous handlers are restored after it (the CLI's
-    ``main`` runs in this, so a caller calling it in-process keeps its own handling afterwards)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = {}
-    for sig in (signal.SIGTERM, signal.SIGHUP):
-        if signal.getsignal(sig) is signal.SIG_DFL:
-            previous[sig] = signal.signal(sig, _raise_terminated)
-    try:
-        yield
-    finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
 
 
 def _libc_prctl():
@@ -109,6 +74,9 @@ def _child_setup(parent_pid: int, limit_bytes: int | None):
                 os._exit(1)
         if limit_bytes is not None:
             resource.setrlimit(resource.RLIMIT_AS, (limit_bytes, limit_bytes))
+        # the mask survives exec: a child started within signals_deferred would otherwise keep
+        # SIGINT, SIGTERM and SIGHUP blocked for its whole life
+        signal.pthread_sigmask(signal.SIG_SETMASK, ())
 
     return setup
 

@@ -6,8 +6,11 @@ arguments and returning an exit code. Exit status 0 means done, 1 "not solved / 
 2 bad input or an output that cannot be written (one line on stderr: errors derived from
 :class:`vkc_up.errors.VkcError` and operating-system errors such as a full disk), 130 interrupted
 (Ctrl-C), 128 + N ended by signal N (SIGTERM, SIGHUP: raised as an interruption, so the same cleanup
-runs: temporary folders removed, child processes ended).
+runs: temporary folders removed, child processes ended; see :mod:`vkc_up.termination`).
 Nothing else is caught, so genuine bugs still show a traceback.
+
+:func:`entry` is the program (the ``vkc-up`` script, ``python -m vkc_up.cli``); :func:`main` runs one
+command and can be called in-process.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ import sys
 from contextlib import contextmanager, suppress
 
 from vkc_up.errors import VkcError, brief
+from vkc_up.termination import Terminated, termination_raises
 
 
 class _Parser(argparse.ArgumentParser):
@@ -145,13 +149,17 @@ def _error_line(prog: str, message: str) -> str:
     return f"{prog}: error: {text}"
 
 
-def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else list(argv)
-    prog = "vkc-up"
-    from vkc_up.child_processes import Terminated, termination_raises
+def main(argv: list[str] | None = None, *, at_exit: bool = False) -> int:
+    """Run the command ``argv`` (default ``sys.argv[1:]``); returns the exit status (module docstring).
 
+    ``at_exit``: the process ends when this returns (:func:`entry`): the termination signals are
+    ignored from the end of the command on, so the exit cleanup runs whole (see
+    :func:`vkc_up.termination.termination_raises`).
+    """
+    prog = "vkc-up"
     try:
-        with termination_raises():
+        with termination_raises(at_exit=at_exit):  # first: a signal from here on runs the cleanup
+            argv = sys.argv[1:] if argv is None else list(argv)
             args = build_parser(argv).parse_args(argv)
             prog = f"vkc-up {args.command}"
             if getattr(args, "uses_physics", False):
@@ -171,5 +179,20 @@ def main(argv: list[str] | None = None) -> int:
         return 130
 
 
+def _forget_unhandled_interrupt() -> None:
+    """CPython notes a ``KeyboardInterrupt`` that leaves code run from a string (``exec("...")``, as
+    SciPy's array-API shim runs ``from numpy import *``) as unhandled, even when a caller catches it
+    later, and a ``python -m`` program then ends itself by SIGINT at exit whatever its status; running
+    any string clears that note."""
+    exec("pass")
+
+
+def entry() -> None:
+    """The ``vkc-up`` program: :func:`main` as the whole process; its status is the exit status."""
+    code = main(at_exit=True)
+    _forget_unhandled_interrupt()  # main handled every interruption: 130 is the status, not a SIGINT
+    sys.exit(code)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    entry()

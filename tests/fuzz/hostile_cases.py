@@ -332,7 +332,7 @@ def concurrent_case(draw) -> ConcurrentCase:
 def _committer(out: str, tag: str, names: list[str], runs: int, ready: int) -> None:  # a forked child's life
     code = 1
     try:
-        from vkc_up.child_processes import Terminated, termination_raises
+        from vkc_up.termination import Terminated, termination_raises
         from vkc_up.pipeline.run_folder import SUMMARY, staged_run
 
         try:

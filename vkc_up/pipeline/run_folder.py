@@ -6,8 +6,9 @@ rename). Only a run that completed moves them into place (:meth:`RunFolder.commi
 
 - under an exclusive lock on the output folder (``flock`` on the folder itself: no lock file), so two
   runs into one folder commit one after the other, never interleaved;
-- with the termination signals held back (a SIGINT or SIGTERM arriving during the commit is acted on
-  right after it), so an interruption never stops a commit half-way;
+- with the termination signals deferred (a SIGINT, SIGTERM or SIGHUP arriving during the commit is
+  acted on right after it: :func:`vkc_up.termination.signals_deferred`), so an interruption never
+  stops a commit half-way;
 - the previous run's ``summary.json`` removed first, then its other files that this run does not
   replace (those its summary lists), then this run's files moved in, ``summary.json`` last: a folder
   holds one run's outputs, and a ``summary.json`` (which names the run: task, seed, run id) means
@@ -24,17 +25,17 @@ import json
 import os
 import secrets
 import shutil
-import signal
 import time
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
 
+from vkc_up.termination import signals_deferred
+
 #: the file whose presence means a run completed; written last
 SUMMARY = "summary.json"
 #: the prefix of the staging folders (hidden)
 STAGE_PREFIX = ".vkc-run-"
-_HELD_SIGNALS = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
 
 
 def new_run_id() -> str:
@@ -68,7 +69,7 @@ class RunFolder:
     def commit(self) -> list[Path]:
         """Move the staged files into the output folder (see the module docstring); returns their paths."""
         names = sorted(os.listdir(self.stage))
-        with _signals_held(), _locked(self.out):
+        with signals_deferred(), _locked(self.out):
             for name in _previous_outputs(self.out, keep=set(names)):
                 (self.out / name).unlink(missing_ok=True)
             for name in names:
@@ -108,15 +109,6 @@ def _locked(folder: Path) -> Iterator[None]:
         yield
     finally:
         os.close(fd)  # releases the lock
-
-
-@contextmanager
-def _signals_held() -> Iterator[None]:
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD_SIGNALS)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 @contextmanager

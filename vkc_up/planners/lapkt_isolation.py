@@ -35,6 +35,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from vkc_up import child_processes
+from vkc_up.termination import signals_deferred
 
 WORKER_SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "lapkt_worker.py")
 
@@ -93,7 +94,6 @@ class LapktWorker:
         self.options = options or WorkerOptions()
         self.owner_pid = os.getpid()
         self.requests = 0
-        self.tmpdir = tempfile.mkdtemp(prefix="vkc_up_lapkt_")
         env = None
         if self.options.huge_pages:
             env = dict(os.environ)
@@ -101,21 +101,25 @@ class LapktWorker:
             if not any(t.startswith("glibc.malloc.hugetlb=") for t in tunables):
                 tunables.append("glibc.malloc.hugetlb=1")
             env["GLIBC_TUNABLES"] = ":".join(tunables)
-        try:
-            self.proc = child_processes.spawn(
-                [sys.executable, "-u", WORKER_SCRIPT],
-                memory_limit_mb=self.options.memory_limit_mb,
-                env=env,
-                stdin=subprocess.PIPE,
-                stdout=subprocess.PIPE,
-                stderr=subprocess.DEVNULL,
-                close_fds=True,
-                cwd=self.tmpdir,
-            )
-        except OSError:
-            shutil.rmtree(self.tmpdir, ignore_errors=True)
-            raise
-        _STARTED.add(self)
+        # the folder made, the child started and both recorded for the exit cleanup as one step: a
+        # signal meanwhile is acted on after it, when close_all will find them
+        with signals_deferred():
+            self.tmpdir = tempfile.mkdtemp(prefix="vkc_up_lapkt_")
+            try:
+                self.proc = child_processes.spawn(
+                    [sys.executable, "-u", WORKER_SCRIPT],
+                    memory_limit_mb=self.options.memory_limit_mb,
+                    env=env,
+                    stdin=subprocess.PIPE,
+                    stdout=subprocess.PIPE,
+                    stderr=subprocess.DEVNULL,
+                    close_fds=True,
+                    cwd=self.tmpdir,
+                )
+            except BaseException:
+                shutil.rmtree(self.tmpdir, ignore_errors=True)
+                raise
+            _STARTED.add(self)
         self._ready = False  # the child reports ready once lapkt is imported (see ensure_ready)
         #: planner kind -> (atoms, actions) of the first task of that kind this child solved (see fits)
         self.sized: dict[str, tuple[int, int]] = {}
