@@ -51,6 +51,9 @@ def fuzz_family(family: str, examples: int, max_seconds: float | None, rng_seed:
         nonlocal tried
         if max_seconds is not None and time.perf_counter() - start > max_seconds:
             raise _Stop
+        if tried and tried % 100 == 0:
+            print(f"{family}: {tried} examples, {len(failures)} failures, {time.perf_counter() - start:.0f} s",
+                  file=sys.stderr, flush=True)
         tried += 1
         try:
             run(box, case)
@@ -58,6 +61,10 @@ def fuzz_family(family: str, examples: int, max_seconds: float | None, rng_seed:
             failures.append({"case": repr(case)[:400], "error": str(err)[:1500]})
         except Exception as err:  # the harness itself failed on this input: counted, the run goes on
             failures.append({"case": repr(case)[:400], "error": f"harness: {type(err).__name__}: {str(err)[:1500]}"})
+        else:
+            return
+        # on stderr as found: a long run shows its failures (and stays useful if stopped) before its end
+        print(f"{family} #{tried}: {failures[-1]['error'][:300]!r}", file=sys.stderr, flush=True)
 
     try:
         prop()
