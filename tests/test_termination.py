@@ -36,24 +36,30 @@ def _run(tmp_path, args: list[str]) -> subprocess.CompletedProcess:
     return done
 
 
+#: what a library does with an exception raised within its import: trimesh's optional imports swallow
+#: it (the run went on as if no signal came); numpy's C ``import_array`` (run by ``import pybullet``)
+#: turns it into ``ImportError: numpy._core.multiarray failed to import`` (a traceback)
+LIBRARY_HANDLING = {"swallowed": "pass", "converted": "raise ImportError('numpy._core.multiarray failed to import')"}
+
+
+@pytest.mark.parametrize("handling", sorted(LIBRARY_HANDLING))
 @pytest.mark.parametrize("sig", SIGNALS)
-def test_a_signal_during_a_library_import_that_swallows_it_still_ends_the_run(tmp_path, sig):
-    """trimesh (imported by yourdfpy) wraps optional imports in ``except BaseException``: a signal
-    raised inside one was swallowed, the run went on (or failed later on a half-imported module)."""
-    (tmp_path / "swallowing.py").write_text(textwrap.dedent(f"""
+def test_a_signal_during_a_library_import_ends_the_run_after_it(tmp_path, sig, handling):
+    """A signal arriving while a library imports is acted on when the import is done, not inside it."""
+    (tmp_path / "library.py").write_text(textwrap.dedent(f"""
         try:
             import os, time
             os.kill(os.getpid(), {int(sig)})
             time.sleep(0.2)
-        except BaseException:  # as trimesh's optional imports
-            pass
+        except BaseException:
+            {LIBRARY_HANDLING[handling]}
     """))
     (tmp_path / "run.py").write_text(textwrap.dedent("""
         import sys
         from vkc_up.termination import Terminated, termination_raises
         try:
             with termination_raises():
-                import swallowing
+                import library
                 print("the run went on")
         except Terminated as stop:
             sys.exit(128 + stop.signal_number)
