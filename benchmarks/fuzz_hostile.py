@@ -37,6 +37,11 @@ class _Stop(Exception):
     """Raised inside the property to end a family's run when its time budget is spent."""
 
 
+def _clip(message: str, head: int = 300, tail: int = 1700) -> str:
+    """The start of a failure's message (what broke) and its end (a traceback's exception)."""
+    return message if len(message) <= head + tail else f"{message[:head]} [...] {message[-tail:]}"
+
+
 def fuzz_family(family: str, examples: int, max_seconds: float | None, rng_seed: int, box: Sandbox) -> dict:
     """Run up to ``examples`` examples of one family (or until ``max_seconds``); never stops on a failure."""
     strategy, run = hostile_cases.FAMILIES[family]
@@ -58,13 +63,13 @@ def fuzz_family(family: str, examples: int, max_seconds: float | None, rng_seed:
         try:
             run(box, case)
         except AssertionError as err:
-            failures.append({"case": repr(case)[:400], "error": str(err)[:1500]})
+            failures.append({"case": repr(case)[:400], "error": _clip(str(err))})
         except Exception as err:  # the harness itself failed on this input: counted, the run goes on
-            failures.append({"case": repr(case)[:400], "error": f"harness: {type(err).__name__}: {str(err)[:1500]}"})
+            failures.append({"case": repr(case)[:400], "error": _clip(f"harness: {type(err).__name__}: {err}")})
         else:
             return
         # on stderr as found: a long run shows its failures (and stays useful if stopped) before its end
-        print(f"{family} #{tried}: {failures[-1]['error'][:300]!r}", file=sys.stderr, flush=True)
+        print(f"{family} #{tried}: {failures[-1]['error']!r}", file=sys.stderr, flush=True)
 
     try:
         prop()

@@ -80,15 +80,17 @@ def signals_deferred() -> Iterator[None]:
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+    _state.depth += 1  # before the mask: a signal the handler takes in between is only noted
     mask = signal.pthread_sigmask(signal.SIG_BLOCK, TERMINATION_SIGNALS)
-    _state.depth += 1
     try:
         yield
     finally:
-        _state.depth -= 1
-        signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # one blocked meanwhile is handled here
-        if _state.depth == 0 and _state.pending is not None:
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # one blocked meanwhile reaches the handler here
+        signum = None
+        if _state.depth == 1:  # taken while still deferred: one arriving from here on is acted on at once
             signum, _state.pending = _state.pending, None
+        _state.depth -= 1
+        if signum is not None:
             _act(signum)
 
 
