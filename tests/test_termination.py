@@ -39,13 +39,15 @@ def _run(tmp_path, args: list[str]) -> subprocess.CompletedProcess:
 #: what a library does with an exception raised within its import: trimesh's optional imports swallow
 #: it (the run went on as if no signal came); numpy's C ``import_array`` (run by ``import pybullet``)
 #: turns it into ``ImportError: numpy._core.multiarray failed to import`` (a traceback)
-LIBRARY_HANDLING = {"swallowed": "pass", "converted": "raise ImportError('numpy._core.multiarray failed to import')"}
+LIBRARY_HANDLING = {"swallowed": "pass", "converted": "raise ImportError('numpy._core.multiarray failed to import')",
+                    "propagated": "raise"}
 
 
 @pytest.mark.parametrize("handling", sorted(LIBRARY_HANDLING))
 @pytest.mark.parametrize("sig", SIGNALS)
 def test_a_signal_during_a_library_import_ends_the_run_after_it(tmp_path, sig, handling):
-    """A signal arriving while a library imports is acted on when the import is done, not inside it."""
+    """A signal arriving while a module imports is acted on when the import is done, not inside it (an
+    exception raised in the middle of an import can also break importlib's module locks)."""
     (tmp_path / "library.py").write_text(textwrap.dedent(f"""
         try:
             import os, time
@@ -53,6 +55,7 @@ def test_a_signal_during_a_library_import_ends_the_run_after_it(tmp_path, sig, h
             time.sleep(0.2)
         except BaseException:
             {LIBRARY_HANDLING[handling]}
+        open("imported whole", "w").close()
     """))
     (tmp_path / "run.py").write_text(textwrap.dedent("""
         import sys
@@ -68,6 +71,7 @@ def test_a_signal_during_a_library_import_ends_the_run_after_it(tmp_path, sig, h
     """))
     done = _run(tmp_path, ["run.py"])
     assert (done.returncode, done.stdout) == (_status(sig), "")
+    assert (tmp_path / "imported whole").exists()
 
 
 @pytest.mark.parametrize("sig", SIGNALS)

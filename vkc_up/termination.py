@@ -8,10 +8,13 @@
 - :func:`signals_deferred`: a signal arriving within the block is acted on when the block ends, so a
   step that must not stop half-way (a run's files moved into place, a temporary folder made and
   recorded for removal) finishes first.
-- While the handlers are installed, every import of a library (a module not of vkc_up, not loaded yet)
-  is deferred the same way: libraries wrap optional imports in ``except BaseException`` (trimesh,
-  which yourdfpy imports), which would swallow the interruption (the run goes on as if no signal came)
-  and leave half-imported modules behind, so that a later import fails with a traceback.
+- While the handlers are installed, every import that runs a module's code is deferred the same way:
+  libraries wrap optional imports in ``except BaseException`` (trimesh, which yourdfpy imports) or
+  turn what is raised into an ``ImportError`` (numpy's C import under ``import pybullet``), which
+  would swallow the interruption (the run goes on as if no signal came) or end the run with a
+  traceback; and an exception raised inside importlib's own bookkeeping (its module locks, written in
+  Python) can break the import system. A signal during start-up is so acted on once the modules it
+  was loading are loaded.
 - ``at_exit=True`` (the ``vkc-up`` program, :func:`vkc_up.cli.entry`): when the command is over, the
   three signals are ignored for the rest of the process instead of getting their default actions
   back, so the exit cleanup (``atexit``: ending the children, removing their folders) runs to its
@@ -94,19 +97,19 @@ def signals_deferred() -> Iterator[None]:
             _act(signum)
 
 
-#: vkc_up's own modules: their imports are not deferred (they swallow nothing; deferring them would hold
-#: a signal over every import they make in turn), the libraries they import are
-_OWN_PACKAGE = __name__.partition(".")[0]
+def _loaded(module, fromlist) -> bool:
+    """Whether an import of ``module`` (``None``: not in ``sys.modules``) with ``fromlist`` runs no code
+    of a module: loaded, not still initialising, the names asked for there already."""
+    if module is None or getattr(getattr(module, "__spec__", None), "_initializing", False):
+        return False
+    return all(f in module.__dict__ or f == "*" for f in fromlist or ())
 
 
 def _deferring_import(name, globals=None, locals=None, fromlist=(), level=0):
-    """``__import__``, deferring the termination signals while it runs a library module's code (see the
-    module docstring); an import of what is loaded already, the common case, goes straight through."""
-    if level == 0:
-        module = sys.modules.get(name)
-        loaded = module is not None and all(f in module.__dict__ or f == "*" for f in fromlist or ())
-        if loaded or name.partition(".")[0] == _OWN_PACKAGE:
-            return _real_import(name, globals, locals, fromlist, level)
+    """``__import__``, deferring the termination signals while it runs a module's code (see the module
+    docstring); an import of what is loaded already, the common case, goes straight through."""
+    if level == 0 and _loaded(sys.modules.get(name), fromlist):
+        return _real_import(name, globals, locals, fromlist, level)
     with signals_deferred():
         return _real_import(name, globals, locals, fromlist, level)
 
