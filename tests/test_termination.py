@@ -75,6 +75,34 @@ def test_a_signal_during_a_library_import_ends_the_run_after_it(tmp_path, sig, h
 
 
 @pytest.mark.parametrize("sig", SIGNALS)
+def test_a_signal_inside_a_finaliser_is_not_lost(tmp_path, sig):
+    """An exception raised in a ``__del__`` (or importlib's weak-reference callback of a module lock, as
+    the fuzz run found) is printed as "Exception ignored" and lost: the run went on."""
+    (tmp_path / "run.py").write_text(textwrap.dedent(f"""
+        import os, sys, time
+        from vkc_up.termination import Terminated, termination_raises
+
+        class Finalised:
+            def __del__(self):  # the signal arrives while a finaliser runs
+                os.kill(os.getpid(), {int(sig)})
+                time.sleep(0.1)
+
+        try:
+            with termination_raises():
+                Finalised()
+                time.sleep(2)
+                print("the run went on")
+        except Terminated as stop:
+            sys.exit(128 + stop.signal_number)
+        except KeyboardInterrupt:
+            sys.exit(130)
+    """))
+    done = _run(tmp_path, ["run.py"])
+    assert (done.returncode, done.stdout) == (_status(sig), "")
+    assert "Exception ignored" not in done.stderr
+
+
+@pytest.mark.parametrize("sig", SIGNALS)
 def test_a_signal_during_the_exit_cleanup_lets_it_finish(tmp_path, sig):
     """After the command, the default actions came back: a signal during the exit cleanup killed the
     process (exit -N) before the LAPKT worker's folder was removed."""

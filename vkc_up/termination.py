@@ -15,6 +15,9 @@
   traceback; and an exception raised inside importlib's own bookkeeping (its module locks, written in
   Python) can break the import system. A signal during start-up is so acted on once the modules it
   was loading are loaded.
+- A signal arriving inside a finaliser (``__del__``, a garbage-collector callback) or inside importlib's
+  own code is acted on a millisecond later, when that code is done (an exception raised there would
+  be printed as "Exception ignored" and lost, or break the import system).
 - ``at_exit=True`` (the ``vkc-up`` program, :func:`vkc_up.cli.entry`): when the command is over, the
   three signals are ignored for the rest of the process instead of getting their default actions
   back, so the exit cleanup (``atexit``: ending the children, removing their folders) runs to its
@@ -25,6 +28,7 @@
 from __future__ import annotations
 
 import builtins
+import gc
 import signal
 import sys
 import threading
@@ -67,11 +71,38 @@ def _act(signum: int) -> None:
     raise KeyboardInterrupt if signum == signal.SIGINT else Terminated(signum)
 
 
-def _on_signal(signum: int, _frame) -> None:
+def _unsafe_to_raise(frame) -> bool:
+    """Whether an exception raised at ``frame`` would be lost or break the interpreter's state: inside
+    importlib's own code (its module locks and their weak-reference callbacks: an import by
+    ``importlib.import_module`` is not deferred), a ``__del__`` or a garbage-collector callback (an
+    exception there is printed as "Exception ignored" and lost)."""
+    if frame is not None and frame.f_code.co_filename.startswith("<frozen importlib"):
+        return True
+    callbacks = {getattr(cb, "__code__", None) for cb in gc.callbacks}
+    depth = 0
+    while frame is not None and depth < 50:
+        if frame.f_code.co_name == "__del__" or frame.f_code in callbacks:
+            return True
+        frame, depth = frame.f_back, depth + 1
+    return False
+
+
+def _retry_soon(signum: int) -> None:
+    """Send ``signum`` to the main thread again in 1 ms (the code it arrived in will be done)."""
+    timer = threading.Timer(1e-3, signal.pthread_kill, (threading.main_thread().ident, signum))
+    timer.daemon = True
+    timer.start()
+
+
+def _on_signal(signum: int, frame) -> None:
     if _state.depth:
         if _state.pending is None:
             _state.pending = signum
         return
+    if _unsafe_to_raise(frame):
+        _retry_soon(signum)
+        return
+    _state.pending = None
     _act(signum)
 
 
