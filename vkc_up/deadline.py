@@ -24,6 +24,7 @@ from contextlib import contextmanager
 from typing import Iterator
 
 from vkc_up.errors import VkcError
+from vkc_up.termination import unsafe_to_raise
 
 
 #: the longest budget a deadline takes, s (about 11.6 days): the clocks it arms (the interval timer,
@@ -38,20 +39,6 @@ class DeadlineExceeded(VkcError):
         self.stage = stage
         self.budget_s = budget_s
         super().__init__(f"time limit of {budget_s:.3g} s reached while {stage}")
-
-
-def _in_finaliser(frame) -> bool:
-    """Whether the interrupted code is a ``__del__`` or a garbage-collector callback: an exception
-    raised there is printed as "Exception ignored" and lost, so the timer tries again a moment later."""
-    import gc
-
-    callbacks = {getattr(cb, "__code__", None) for cb in gc.callbacks}
-    depth = 0
-    while frame is not None and depth < 50:
-        if frame.f_code.co_name == "__del__" or frame.f_code in callbacks:
-            return True
-        frame, depth = frame.f_back, depth + 1
-    return False
 
 
 class Deadline:
@@ -102,7 +89,7 @@ class Deadline:
         def _expire(signum, frame):
             if not armed[0]:
                 return
-            if _in_finaliser(frame):  # try again just after it, not a whole tick later
+            if unsafe_to_raise(frame):  # a finaliser: try again just after it, not a whole tick later
                 signal.setitimer(signal.ITIMER_REAL, 1e-3, 0.2)
                 return
             raise DeadlineExceeded(stage, self.budget_s)

@@ -71,7 +71,7 @@ def _act(signum: int) -> None:
     raise KeyboardInterrupt if signum == signal.SIGINT else Terminated(signum)
 
 
-def _unsafe_to_raise(frame) -> bool:
+def unsafe_to_raise(frame) -> bool:
     """Whether an exception raised at ``frame`` would be lost or break the interpreter's state: inside
     importlib's own code (its module locks and their weak-reference callbacks: an import by
     ``importlib.import_module`` is not deferred), a ``__del__`` or a garbage-collector callback (an
@@ -99,7 +99,7 @@ def _on_signal(signum: int, frame) -> None:
         if _state.pending is None:
             _state.pending = signum
         return
-    if _unsafe_to_raise(frame):
+    if unsafe_to_raise(frame):
         _retry_soon(signum)
         return
     _state.pending = None
