@@ -36,6 +36,23 @@ def _run(tmp_path, args: list[str]) -> subprocess.CompletedProcess:
     return done
 
 
+def _run_interrupted(tmp_path, setup: str, block: str) -> subprocess.CompletedProcess:
+    """Run a script doing ``setup`` then ``block`` under :func:`termination_raises`, exiting with the
+    status the CLI's main gives an interruption (130, 128 + N)."""
+    (tmp_path / "run.py").write_text(textwrap.dedent(setup) + textwrap.dedent("""
+        import sys
+        from vkc_up.termination import Terminated, termination_raises
+        try:
+            with termination_raises():
+        """) + textwrap.indent(textwrap.dedent(block), " " * 8) + textwrap.dedent("""
+        except Terminated as stop:
+            sys.exit(128 + stop.signal_number)
+        except KeyboardInterrupt:
+            sys.exit(130)
+        """))
+    return _run(tmp_path, ["run.py"])
+
+
 #: what a library does with an exception raised within its import: trimesh's optional imports swallow
 #: it (the run went on as if no signal came); numpy's C ``import_array`` (run by ``import pybullet``)
 #: turns it into ``ImportError: numpy._core.multiarray failed to import`` (a traceback)
@@ -57,19 +74,10 @@ def test_a_signal_during_a_library_import_ends_the_run_after_it(tmp_path, sig, h
             {LIBRARY_HANDLING[handling]}
         open("imported whole", "w").close()
     """))
-    (tmp_path / "run.py").write_text(textwrap.dedent("""
-        import sys
-        from vkc_up.termination import Terminated, termination_raises
-        try:
-            with termination_raises():
-                import library
-                print("the run went on")
-        except Terminated as stop:
-            sys.exit(128 + stop.signal_number)
-        except KeyboardInterrupt:
-            sys.exit(130)
-    """))
-    done = _run(tmp_path, ["run.py"])
+    done = _run_interrupted(tmp_path, "", """
+        import library
+        print("the run went on")
+    """)
     assert (done.returncode, done.stdout) == (_status(sig), "")
     assert (tmp_path / "imported whole").exists()
 
@@ -78,26 +86,18 @@ def test_a_signal_during_a_library_import_ends_the_run_after_it(tmp_path, sig, h
 def test_a_signal_inside_a_finaliser_is_not_lost(tmp_path, sig):
     """An exception raised in a ``__del__`` (or importlib's weak-reference callback of a module lock, as
     the fuzz run found) is printed as "Exception ignored" and lost: the run went on."""
-    (tmp_path / "run.py").write_text(textwrap.dedent(f"""
-        import os, sys, time
-        from vkc_up.termination import Terminated, termination_raises
+    done = _run_interrupted(tmp_path, f"""
+        import os, time
 
         class Finalised:
             def __del__(self):  # the signal arrives while a finaliser runs
                 os.kill(os.getpid(), {int(sig)})
                 time.sleep(0.1)
-
-        try:
-            with termination_raises():
-                Finalised()
-                time.sleep(2)
-                print("the run went on")
-        except Terminated as stop:
-            sys.exit(128 + stop.signal_number)
-        except KeyboardInterrupt:
-            sys.exit(130)
-    """))
-    done = _run(tmp_path, ["run.py"])
+    """, """
+        Finalised()
+        time.sleep(2)
+        print("the run went on")
+    """)
     assert (done.returncode, done.stdout) == (_status(sig), "")
     assert "Exception ignored" not in done.stderr
 
