@@ -209,9 +209,6 @@ def test_grasp_error_hook_scales_position_and_angle_errors(tmp_path):
         assert str(info.value) == "grasp_error_hook: body 'twin' has no link 'nope'"
 
 
-@pytest.mark.xfail(strict=True, reason="World.contacts at margin 0 reads Bullet's persistent contact manifolds "
-                   "(performCollisionDetection + getContactPoints): a box that slid through the pillar keeps a "
-                   "stale contact point (reported penetration growing 1 cm a step) up to 5 cm past the exit")
 def test_the_last_colliding_state_is_the_last_overlap(world):
     swept = replay(world, "robot", _seg([0.0, 2.0], [[0.0, 0.0], [2.0, 0.0]]))
     assert replay(world, "robot", _seg([0.0, 1.0], [[1.19, 0.0], [1.19, 0.0]])).ok  # 4 cm clear, checked alone

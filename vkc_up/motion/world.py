@@ -200,6 +200,7 @@ class World(BodyRegistry):
             pb.performCollisionDetection(physicsClientId=c)
             points = pb.getContactPoints(physicsClientId=c)
         out: list[Contact] = []
+        measured: dict = {}
         by_uid = self.by_uid
         acm = self.acm
         for cp in points:
@@ -214,10 +215,28 @@ class World(BodyRegistry):
             ra, rb = ba.link_refs[cp[3]], bb.link_refs[cp[4]]
             if acm.is_disabled(ra, rb) or d >= acm.threshold(ra, rb, m):
                 continue
+            if m <= 0:
+                cp = self._measured_again(cp, measured)
+                if cp is None or cp[8] >= acm.threshold(ra, rb, m):
+                    continue
+                d = cp[8]
             out.append(Contact(ra, rb, d, cp[1], cp[3], cp[2], cp[4], cp[5], cp[6], cp[7]))
             if first:
                 return out
         return out
+
+    def _measured_again(self, cp, measured: dict):
+        """The deepest point of ``cp``'s link pair, measured at the current poses, or None if apart.
+
+        Bullet keeps contact manifolds between queries and only refreshes their stored points: a link
+        that moved along the contact normal keeps a stale penetration (centimetres past where the shapes
+        separated, depending on which states were checked before). So every penetrating pair the
+        manifolds name is measured afresh, once per call."""
+        key = (cp[1], cp[3], cp[2], cp[4])
+        if key not in measured:
+            fresh = pb.getClosestPoints(cp[1], cp[2], 0.0, cp[3], cp[4], physicsClientId=self.cid)
+            measured[key] = min(fresh, key=lambda p: p[8]) if fresh else None
+        return measured[key]
 
     def _closest_points(self, m: float) -> list:
         """Closest points closer than ``m`` for every body pair that can move relative to the other.
