@@ -226,24 +226,24 @@ def _free_to_pre_grasp(ctx, label: str, kind: str, obj, t0, joints, whole_body: 
     from vkc_up.motion.grasp_candidates import grasp_candidates, with_grasp
 
     s = ctx.session
-    reasons, ik_time = [], 0.0
+    reasons, ik_time, ik_details = [], 0.0, {}
     for k, g in enumerate(grasp_candidates(s, obj)):
         pre, ik, why = _pre_grasp_of(ctx, label, kind, with_grasp(obj, g), t0, joints, whole_body, acm_before)
-        ik_time += ik.time_s
+        ik_time, ik_details = ik_time + ik.time_s, ik.details  # the last grasp's seeds and IK
         if pre:
             goals = [p for p, _ in pre]
             res = ctx.plan_to(joints, goals, t0, ctx.base_bounds(s.vkc.q, goals) if whole_body else None)
             if res.success:
                 chosen.rows, chosen.grasp = pre[res.goal_index][1], k
                 return _stage(ctx, label, kind, joints, res.path, t0, ik_time_s=ik_time, rrt_time_s=res.time_s,
-                              grasp=k, ik_goals=len(ik.goals), states_checked=res.states_checked)
+                              grasp=k, ik_goals=len(ik.goals), states_checked=res.states_checked, **ik_details)
             why = res.reason
         reasons.append(f"grasp {k + 1}: {why}")
         if ctx.left(t0) <= 0:
             break
     cause = FailureCause.IK_UNREACHABLE if all("no IK" in r for r in reasons) else FailureCause.PATH_NOT_FOUND
     return ctx.fail(label, kind, f"{obj.name!r}: " + "; ".join(r[:240] for r in reasons), t0, cause=cause,
-                    strict=False, ik_time_s=ik_time)
+                    strict=False, ik_time_s=ik_time, **ik_details)
 
 
 def pick_in_stages(ctx, label: str, kind: str, obj, t0, joints: Sequence[str], *, whole_body: bool) -> ActionResult:

@@ -11,6 +11,11 @@ action fails with the stage's cause and a reason that names the stage. When all 
 action's result holds them in ``stages`` (the execution times and replays each with the chain it
 was planned on), its path is their rows in order when they share the joint names (else the last
 stage's), its costs their sums, its ``state_after`` the last stage's.
+
+Either way the action's ``details`` (what summary.json shows) are the stages' details merged in
+order, a later stage's value over an earlier one's (:func:`merged_details`: on failure the
+failing stage's IK and seeding figures, on success the reaching stage's next to the others'),
+with each stage's own summary under ``stages``.
 """
 
 from __future__ import annotations
@@ -66,7 +71,7 @@ def run_stages(ctx: ActionContext, label: str, kind: str, stages: Sequence[Stage
                 _roll_back(s, snap)
             reason = f"{st.name}: {res.reason}"
             return ctx.fail(label, kind, reason, t0, cause=res.cause or FailureCause.PATH_NOT_FOUND,
-                            stages=[r.to_dict() for r in done + [res]])
+                            **merged_details(done + [res]))
         done.append(res)
     return joined(label, kind, done, t0)
 
@@ -91,4 +96,14 @@ def joined(label: str, kind: str, parts: Sequence[ActionResult], t0: Start) -> A
                         max_grasp_error=(max(e[0] for e in errs), max(e[1] for e in errs))
                         if errs else None,
                         evaluations=t0.spent(), stages=tuple(parts),
-                        details={"stages": [p.to_dict() for p in parts]})
+                        details=merged_details(parts))
+
+
+def merged_details(parts: Sequence[ActionResult]) -> dict:
+    """The stages' details merged in order (a later stage's value wins), and ``stages``: each
+    stage's summary."""
+    out: dict = {}
+    for p in parts:
+        out.update(p.details)
+    out["stages"] = [p.to_dict() for p in parts]
+    return out
