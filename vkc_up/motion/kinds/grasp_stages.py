@@ -12,7 +12,13 @@ one before, over the action's joints (the whole body in the VKC encoding, the ba
 dear as an arm joint; the arm alone in the conventional one), and every joint-space segment between
 them is collision-checked; they are built backwards from the grasp (and from the place) so the free
 motion ends exactly where the straight line starts. A line cut short by the IK or a collision is
-kept when it covers at least :data:`MIN_LINE_FRACTION` of its distance.
+kept when it covers at least :data:`MIN_LINE_FRACTION` of its distance. The pick's approach alone
+may be shorter still, down to one step, when no grasp configuration has a longer one that starts
+clear of the object: a top-down grasp near the edge of the arm's reach (a cube just inside a
+table's edge, the base kept off the table) leaves the arm no room to rise the whole distance,
+since the top-down reach shrinks as the hand rises (by about as much), and a shorter approach
+from a clear pre-grasp still keeps the hand off the object in the free motion. A full-length
+approach is taken whenever a grasp configuration has one.
 
 Allowed contacts (:meth:`~vkc_up.motion.session.MotionSession.allow_grasp`): only the hand's
 contact links and the object's attach group, and only from the pre-grasp to the release and during
@@ -89,10 +95,10 @@ def approach_axis(session) -> np.ndarray:
 
 
 def straight_line(ctx, joints: Sequence[str], link: str, displacement: Sequence[float],
-                  opts: GraspStageOptions) -> np.ndarray | None:
+                  opts: GraspStageOptions, min_fraction: float = MIN_LINE_FRACTION) -> np.ndarray | None:
     """Rows over ``joints`` that move ``link`` from where it is now by the world ``displacement``
-    (or at least :data:`MIN_LINE_FRACTION` of it) with its orientation kept, collision-checked;
-    None if no such line exists. The world is left at the start configuration."""
+    (or at least ``min_fraction`` of it) with its orientation kept, collision-checked; None if no
+    such line exists. The world is left at the start configuration."""
     s = ctx.session
     w, b = s.world, s.body
     joints = list(joints)
@@ -120,13 +126,15 @@ def straight_line(ctx, joints: Sequence[str], link: str, displacement: Sequence[
             q = dict(zip(joints, row))
     finally:
         w.set_q(b, start)
-    return np.array(rows) if len(rows) - 1 >= MIN_LINE_FRACTION * n else None
+    return np.array(rows) if len(rows) - 1 >= max(1e-9, min_fraction * n) else None
 
 
 def backed_out(ctx, joints: Sequence[str], goals: Sequence[Mapping[str, float]], link: str,
-               displacement, opts: GraspStageOptions, arm: Sequence[str]):
-    """For each goal the straight line from the displaced pose into it: ``[(pre_goal, rows)]``
-    (``rows`` over ``arm``, ending at the goal), for the goals that have one, in their order."""
+               displacement, opts: GraspStageOptions, arm: Sequence[str],
+               min_fraction: float = MIN_LINE_FRACTION):
+    """For each goal the straight line from the displaced pose (at least ``min_fraction`` of the
+    way) into it: ``[(pre_goal, rows)]`` (``rows`` over ``arm``, ending at the goal), for the goals
+    that have one, in their order."""
     s = ctx.session
     w, b = s.world, s.body
     saved = w.get_q(b)
@@ -135,7 +143,7 @@ def backed_out(ctx, joints: Sequence[str], goals: Sequence[Mapping[str, float]],
         for g in goals:
             w.set_q(b, {**saved, **g})
             d = displacement() if callable(displacement) else displacement
-            rows = straight_line(ctx, arm, link, d, opts)
+            rows = straight_line(ctx, arm, link, d, opts, min_fraction)
             if rows is None:
                 continue
             pre = {**dict(g), **dict(zip(arm, rows[-1]))}
@@ -207,12 +215,14 @@ def _pre_grasp_of(ctx, label: str, kind: str, obj, t0, joints, whole_body: bool,
         if not ik.goals:
             return [], ik, f"no IK for the grasp at ({xyz[0]:.2f}, {xyz[1]:.2f}, {xyz[2]:.2f}): {ik.reason}"
         pre = backed_out(ctx, joints, ik.goals, s.ee_link, lambda: -approach_axis(s) * opts.approach, opts,
-                         list(joints))
+                         list(joints), min_fraction=min(1.0, opts.step / opts.approach) if opts.approach > 0 else 1.0)
     finally:
         s.restore_acm(saved)
     s.restore_acm(acm_before.copy())
     hits = [_contacts(s, p) for p, _ in pre]
     clear = [pr for pr, h in zip(pre, hits) if not h]
+    full = [pr for pr in clear if len(pr[1]) - 1 >= MIN_LINE_FRACTION * np.ceil(opts.approach / opts.step)]
+    clear = full or clear  # a short approach only where no grasp configuration has a long one
     why = "" if clear else (f"no clear straight approach of {opts.approach:g} m to any of {len(ik.goals)} "
                             "grasp configurations (" + (f"the pre-grasp touches: {describe_contacts(hits[0])}"
                                                         if pre else "no straight line out of the grasp") + ")")
@@ -252,12 +262,15 @@ def pick_in_stages(ctx, label: str, kind: str, obj, t0, joints: Sequence[str], *
     On failure the scene and the allowed collisions are as they were."""
     s = ctx.session
     joints = list(joints)
+    opts = stage_options(s.task)
     acm_before = s.world.acm.copy()
     chosen = _Chosen()
 
     def approach(c, _t):
         s.allow_grasp(obj.name)
-        out = _stage(c, label, kind, joints, chosen.rows, t0, approach_waypoints=len(chosen.rows))
+        n = max(1, int(np.ceil(opts.approach / opts.step)))  # straight_line's steps over the whole distance
+        out = _stage(c, label, kind, joints, chosen.rows, t0, approach_waypoints=len(chosen.rows),
+                     approach_m=round(opts.approach * (len(chosen.rows) - 1) / n, 4))
         s.attach(obj.name)
         out.state_after = s.state()
         return out
