@@ -14,7 +14,10 @@ import numpy as np
 import pytest
 
 from vkc_up.cli import main
+from vkc_up.kinematics import se3
 from vkc_up.timing import read_trajectory
+from vkc_up.viz.recording import read_recording
+
 
 def demo(argv, out, capsys) -> dict:
     code = main(["demo", *argv, "--json", "--out", str(out)])
@@ -71,7 +74,9 @@ def test_drawer_through_the_other_encoding_and_planner(tmp_path, capsys, argv, k
 @pytest.mark.slow
 def test_rearrange_with_objects_moves_each_ball_to_its_goal_table(tmp_path, capsys):
     """``--task rearrange --objects 2 --seed 1``: the generated task (README: ``--objects 4``, two
-    here to keep the test short), every ball carried by one pick and one place."""
+    here to keep the test short), every ball carried by one pick and one place, each action's
+    segments (one per grasp stage) together in plan order, and each ball, at the end of the
+    recording, resting on the table its place named."""
     out = tmp_path / "r"
     summary = demo(["--task", "rearrange", "--objects", "2", "--seed", "1", "--no-render"], out, capsys)
     plan = json.loads((out / "plan.json").read_text())
@@ -82,4 +87,15 @@ def test_rearrange_with_objects_moves_each_ball_to_its_goal_table(tmp_path, caps
                                                                          for p in places)
     assert [p.split()[1] for p in picks] == [p.split()[1] for p in places]
     segments, _doc = read_trajectory(out)
-    assert len(segments) == len(steps) and all(np.isfinite(s.q).all() for s in segments)
+    assert [s.index for s in segments] == sorted(s.index for s in segments)
+    runs = [a for k, a in enumerate(s.action for s in segments) if k == 0 or a != segments[k - 1].action]
+    assert runs == steps and all(np.isfinite(s.q).all() for s in segments)
+    rec = read_recording(out / "recording.npz")
+    for place in places:
+        ball, table = place.split()[1:3]
+        on, under = (next(i for i, n in enumerate(rec.nodes) if n.owner == name) for name in (ball, table))
+        p, c = rec.poses[-1, on, :3], rec.poses[-1, under]
+        local = se3.quat_to_matrix(c[3:]).T @ (p - c[:3])
+        half_table, half_ball = np.asarray(rec.nodes[under].size) / 2, rec.nodes[on].size[2] / 2
+        assert np.all(np.abs(local[:2]) <= half_table[:2]), (place, local)
+        assert local[2] == pytest.approx(half_table[2] + half_ball, abs=0.01), (place, local)
