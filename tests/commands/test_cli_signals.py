@@ -86,12 +86,12 @@ def _snapshot(folder):
     return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
 
 
-def _wait_for(predicate, proc, timeout_s=120.0):
+def _wait_for(predicate, proc, timeout_s=120.0, poll_s=0.1):
     end = time.monotonic() + timeout_s
     while not predicate():
         assert proc.poll() is None, f"the run ended first: {proc.stderr.read()}"
         assert time.monotonic() < end, "timed out"
-        time.sleep(0.1)
+        time.sleep(poll_s)
 
 
 @pytest.mark.slow
@@ -127,7 +127,8 @@ def test_a_run_stopped_while_writing_leaves_the_previous_run_whole(tmp_path, sig
     tmpdir = tmp_path / "tmp1"
     second = start(["demo", "--task", "drawer", "--seed", "1", "--out", str(out)], tmpdir, tmp_path)
     try:
-        _wait_for(lambda: any(out.glob(".vkc-run-*/plan.json")), second)  # writing its outputs
+        # writing its outputs: that phase lasts well under a second, so look often
+        _wait_for(lambda: any(out.glob(".vkc-run-*/plan.json")), second, poll_s=0.002)
         second.send_signal(sig)
         second.wait(timeout=60)
         assert second.returncode in (0, 130 if sig == signal.SIGINT else 128 + sig)
