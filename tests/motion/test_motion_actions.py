@@ -92,12 +92,12 @@ def test_unreachable_grasp_5m_above_floor():
     with MotionSession(task) as s:
         before = _snapshot(s)
         runner = ActionRunner(s, MotionOptions(budget=MotionBudget(evaluations=12_000), lookahead=False))
-        with pytest.raises(MotionError, match=r"\(pick-vkc drawer0 drawer0_closed vkc\): no IK"):
+        with pytest.raises(MotionError, match=r"\(pick-vkc drawer0 drawer0_closed vkc\): pre-grasp: 'drawer0': no IK"):
             runner.execute("(pick-vkc drawer0 drawer0_closed vkc)")
         assert _snapshot(s) == before
         res = runner.execute("(pick-vkc drawer0 drawer0_closed vkc)", strict=False)
         assert not res.success and res.cause is FailureCause.IK_UNREACHABLE
-        assert res.reason.startswith("no IK") and _snapshot(s) == before
+        assert res.reason.startswith("pre-grasp: 'drawer0': no IK") and _snapshot(s) == before
 
 
 def test_goal_in_collision():

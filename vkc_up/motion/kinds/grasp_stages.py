@@ -43,6 +43,7 @@ import numpy as np
 from vkc_up.kinematics import se3
 from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.kinds.closed_chain import near_ik
+from vkc_up.motion.kinds.ik_goals import IKGoals
 from vkc_up.motion.kinds.stages import Stage, run_stages
 from vkc_up.motion.results import ActionResult, FailureCause
 from vkc_up.motion.world import describe_contacts
@@ -94,6 +95,12 @@ def approach_axis(session) -> np.ndarray:
     return a / np.linalg.norm(a)
 
 
+def line_steps(dist: float, opts: GraspStageOptions) -> int:
+    """The IK steps of a straight line of ``dist`` m (a distance that is a whole number of steps but
+    for rounding, 0.08 m as the norm of a unit vector times 0.08, has that number)."""
+    return max(1, int(np.ceil(dist / opts.step - 1e-9)))
+
+
 def straight_line(ctx, joints: Sequence[str], link: str, displacement: Sequence[float],
                   opts: GraspStageOptions, min_fraction: float = MIN_LINE_FRACTION) -> np.ndarray | None:
     """Rows over ``joints`` that move ``link`` from where it is now by the world ``displacement``
@@ -110,7 +117,7 @@ def straight_line(ctx, joints: Sequence[str], link: str, displacement: Sequence[
     if dist <= 0.0:
         return np.array(rows)
     pos, quat = w.link_pose(b, link)
-    n = max(1, int(np.ceil(dist / opts.step)))
+    n = line_steps(dist, opts)
     try:
         for k in range(1, n + 1):
             w.set_q(b, start)
@@ -202,16 +209,18 @@ class _Chosen:
     grasp: int = 0
 
 
-def _pre_grasp_of(ctx, label: str, kind: str, obj, t0, joints, whole_body: bool, acm_before):
+def _pre_grasp_of(ctx, label: str, kind: str, obj, t0, joints, whole_body: bool, acm_before, goals=None):
     """For one grasp of ``obj``: ``(pre-grasps [(q, approach rows)], IK goals, reason)``; the grasp
-    allowance in force while the IK and the straight lines are solved, the pre-grasps clear without it."""
+    allowance in force while the IK and the straight lines are solved, the pre-grasps clear without it.
+    ``goals`` (verified grasp configurations, e.g. the look-ahead's) replace the IK."""
     s = ctx.session
     opts = stage_options(s.task)
     xyz, quat = ctx.grasp_target(obj)
     saved = s.allow_grasp(obj.name)
     try:
-        ik = ctx.ik_search(joints, IKTarget(s.vkc.tip_link, xyz, quat), t0,
-                           seed_bounds=ctx.base_seed_bounds(xyz) if whole_body else None)
+        ik = IKGoals(list(goals)) if goals else \
+            ctx.ik_search(joints, IKTarget(s.vkc.tip_link, xyz, quat), t0,
+                          seed_bounds=ctx.base_seed_bounds(xyz) if whole_body else None)
         if not ik.goals:
             return [], ik, f"no IK for the grasp at ({xyz[0]:.2f}, {xyz[1]:.2f}, {xyz[2]:.2f}): {ik.reason}"
         pre = backed_out(ctx, joints, ik.goals, s.ee_link, lambda: -approach_axis(s) * opts.approach, opts,
@@ -221,7 +230,7 @@ def _pre_grasp_of(ctx, label: str, kind: str, obj, t0, joints, whole_body: bool,
     s.restore_acm(acm_before.copy())
     hits = [_contacts(s, p) for p, _ in pre]
     clear = [pr for pr, h in zip(pre, hits) if not h]
-    full = [pr for pr in clear if len(pr[1]) - 1 >= MIN_LINE_FRACTION * np.ceil(opts.approach / opts.step)]
+    full = [pr for pr in clear if len(pr[1]) - 1 >= MIN_LINE_FRACTION * line_steps(opts.approach, opts)]
     clear = full or clear  # a short approach only where no grasp configuration has a long one
     why = "" if clear else (f"no clear straight approach of {opts.approach:g} m to any of {len(ik.goals)} "
                             "grasp configurations (" + (f"the pre-grasp touches: {describe_contacts(hits[0])}"
@@ -230,58 +239,92 @@ def _pre_grasp_of(ctx, label: str, kind: str, obj, t0, joints, whole_body: bool,
 
 
 def _free_to_pre_grasp(ctx, label: str, kind: str, obj, t0, joints, whole_body: bool, acm_before,
-                       chosen: _Chosen) -> ActionResult:
-    """The ``pre-grasp`` stage: over the grasp candidates in order, a free motion (no grasp
-    allowance) to a pre-grasp of the first that has one; the scene unchanged on failure."""
+                       chosen: _Chosen, goals=None) -> ActionResult:
+    """The ``pre-grasp`` stage: over the grasp candidates in order (the task's grasp alone when
+    ``goals``, its configurations, are given), a free motion (no grasp allowance) to a pre-grasp of
+    the first that has one; the scene unchanged on failure."""
     from vkc_up.motion.grasp_candidates import grasp_candidates, with_grasp
 
     s = ctx.session
-    reasons, ik_time, ik_details = [], 0.0, {}
-    for k, g in enumerate(grasp_candidates(s, obj)):
-        pre, ik, why = _pre_grasp_of(ctx, label, kind, with_grasp(obj, g), t0, joints, whole_body, acm_before)
+    reasons, ik_time, ik_details, path_cause = [], 0.0, {}, None
+    grasps = [obj.grasp] if goals else grasp_candidates(s, obj)
+    for k, g in enumerate(grasps):
+        pre, ik, why = _pre_grasp_of(ctx, label, kind, with_grasp(obj, g), t0, joints, whole_body, acm_before,
+                                     goals)
         ik_time, ik_details = ik_time + ik.time_s, ik.details  # the last grasp's seeds and IK
         if pre:
-            goals = [p for p, _ in pre]
-            res = ctx.plan_to(joints, goals, t0, ctx.base_bounds(s.vkc.q, goals) if whole_body else None)
+            pre_goals = [p for p, _ in pre]
+            res = ctx.plan_to(joints, pre_goals, t0, ctx.base_bounds(s.vkc.q, pre_goals) if whole_body else None)
             if res.success:
                 chosen.rows, chosen.grasp = pre[res.goal_index][1], k
                 return _stage(ctx, label, kind, joints, res.path, t0, ik_time_s=ik_time, rrt_time_s=res.time_s,
                               grasp=k, ik_goals=len(ik.goals), states_checked=res.states_checked, **ik_details)
-            why = res.reason
-        reasons.append(f"grasp {k + 1}: {why}")
-        if ctx.left(t0) <= 0:
+            why, path_cause = res.reason, res.cause
+        reasons.append(f"grasp {k + 1}: {why}" if len(grasps) > 1 else why)
+        if ctx.left(t0) <= 0 or path_cause is FailureCause.START_IN_COLLISION:  # no grasp starts elsewhere
             break
-    cause = FailureCause.IK_UNREACHABLE if all("no IK" in r for r in reasons) else FailureCause.PATH_NOT_FOUND
+    cause = FailureCause.IK_UNREACHABLE if all("no IK" in r for r in reasons) else \
+        path_cause or FailureCause.PATH_NOT_FOUND
     return ctx.fail(label, kind, f"{obj.name!r}: " + "; ".join(r[:240] for r in reasons), t0, cause=cause,
                     strict=False, ik_time_s=ik_time, **ik_details)
 
 
-def pick_in_stages(ctx, label: str, kind: str, obj, t0, joints: Sequence[str], *, whole_body: bool) -> ActionResult:
-    """The staged pick of the rigid ``obj`` (or tool) by the hand: ``pre-grasp`` (a free motion, no
-    grasp allowance), ``approach`` (the straight line in, the allowance in force; then attached).
-    On failure the scene and the allowed collisions are as they were."""
+def pick_stages(ctx, label: str, kind: str, obj, t0, joints: Sequence[str], *, whole_body: bool,
+                acm_before, goals=None) -> list[Stage]:
+    """The stages of a pick of ``obj`` (a rigid object, a tool or a handle) by the hand: ``pre-grasp``
+    (a free motion, no grasp allowance), ``approach`` (the straight line in, the allowance in force;
+    then attached). ``goals``: verified grasp configurations to approach (else the IK's, over the
+    grasp candidates)."""
     s = ctx.session
     joints = list(joints)
     opts = stage_options(s.task)
-    acm_before = s.world.acm.copy()
     chosen = _Chosen()
 
     def approach(c, _t):
         s.allow_grasp(obj.name)
-        n = max(1, int(np.ceil(opts.approach / opts.step)))  # straight_line's steps over the whole distance
+        n = line_steps(opts.approach, opts)  # straight_line's steps over the whole distance
         out = _stage(c, label, kind, joints, chosen.rows, t0, approach_waypoints=len(chosen.rows),
                      approach_m=round(opts.approach * (len(chosen.rows) - 1) / n, 4))
         s.attach(obj.name)
         out.state_after = s.state()
         return out
 
-    out = run_stages(ctx, label, kind, [
-        Stage("pre-grasp", lambda c, _t: _free_to_pre_grasp(c, label, kind, obj, t0, joints, whole_body,
-                                                            acm_before, chosen)),
-        Stage("approach", approach)], t0)
+    return [Stage("pre-grasp", lambda c, _t: _free_to_pre_grasp(c, label, kind, obj, t0, joints, whole_body,
+                                                                acm_before, chosen, goals)),
+            Stage("approach", approach)]
+
+
+def pick_in_stages(ctx, label: str, kind: str, obj, t0, joints: Sequence[str], *, whole_body: bool,
+                   goals=None) -> ActionResult:
+    """The staged pick (:func:`pick_stages`) as one result; on failure the scene and the allowed
+    collisions are as they were."""
+    s = ctx.session
+    acm_before = s.world.acm.copy()
+    out = run_stages(ctx, label, kind, pick_stages(ctx, label, kind, obj, t0, joints, whole_body=whole_body,
+                                                   acm_before=acm_before, goals=goals), t0)
     if not out.success:
         s.restore_acm(acm_before)
     return out
+
+
+def operate_stages(ctx, label: str, kind: str, obj, value: float, t0, joints: Sequence[str]) -> list[Stage]:
+    """The stages of a held articulated ``obj``'s motion to its joint ``value`` and the release:
+    ``operate`` (the strategy's closed-chain motion; then the handle is let go: detached) and
+    ``retreat`` (straight back along the approach axis, ending clear with the allowance dropped)."""
+    s = ctx.session
+    joints = list(joints)
+
+    def operate(c, _t):
+        out = c.operate(label, kind, obj, value, t0, joints)
+        if out.success:
+            s.detach(obj.name)  # the fingers open
+            out.state_after = s.state()
+        return out
+
+    stages = [Stage("operate", operate)]
+    if stage_options(s.task).retreat > 0:
+        stages.append(Stage("retreat", lambda c, _t: _retreat(c, label, kind, obj.name, joints, t0)))
+    return stages
 
 
 def _transfer(ctx, label: str, kind: str, what: str, target: IKTarget, t0, joints, whole_body: bool,

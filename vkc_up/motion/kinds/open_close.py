@@ -1,49 +1,34 @@
-"""``(open o s1 s2 b)`` / ``(close o s1 s2 b)`` (conventional encoding): the arm reaches the
-handle from the base ``move`` reached, then moves the object alone (arm-only closed-chain motion,
-base fixed) to the joint value of ``s2``; then the handle is released.
+"""``(open o s1 s2 b)`` / ``(close o s1 s2 b)`` (conventional encoding): the arm, base where
+``move`` left it, grasps the handle in stages (a free motion to a pre-grasp, a straight approach),
+moves the object alone (arm-only closed-chain motion, base fixed) to the joint value of ``s2``,
+lets the handle go and retreats straight back
+(:func:`~vkc_up.motion.kinds.grasp_stages.pick_stages`,
+:func:`~vkc_up.motion.kinds.grasp_stages.operate_stages`), all one action of four stages.
 
 The base sampling of the ``move`` before verified an arm grasp and its arm-only operate path from
-the pose reached (:class:`~vkc_up.motion.kinds.handoff.ArmPlan`): the reach goes to that grasp,
-and the operate starts from that path. The result is the operate phase's path (it runs on the
-chain holding the object, ``chain_at_start``); the reach phase is in ``details["phases"]``.
+the pose reached (:class:`~vkc_up.motion.kinds.handoff.ArmPlan`): the approach goes to that grasp
+(other IK goals of the handle when it has no clear pre-grasp), and the operate starts from that path.
 """
 
 from __future__ import annotations
 
 from vkc_up.errors import MotionError
 from vkc_up.motion.kinds.base import Kind
+from vkc_up.motion.kinds.grasp_stages import operate_stages, pick_stages
 from vkc_up.motion.kinds.handoff import ChainPlan
-from vkc_up.motion.kinds.reach import grasped, reach
+from vkc_up.motion.kinds.stages import run_stages
 from vkc_up.motion.results import ActionKind, ActionResult
 
-#: what the execution world records of the untimed reach phase
-REACH_NOTE = ("the conventional action returns its operate phase only: the reach to the handle "
-              "before it was planned and checked but is not timed or replayed")
 
-
-def reach_handle(ctx, label: str, obj, t0) -> ActionResult:
-    """Arm-only reach of an articulated object's handle from the current base; attaches it."""
+def _staged(ctx, label: str, obj, value: float, t0, goals) -> ActionResult:
     s = ctx.session
-    acm_saved = s.allow_grasp(obj.name)
-    goals = None
-    plan = ctx.handoff.baseline.take_arm_plan()
-    if plan is not None:
-        goals = [{n: plan.grasp[n] for n in s.arm_joints}]
-        if plan.paths:
-            _v, rows, names = plan.paths[0]
-            ctx.handoff.keep_chain_plan(obj.name, ChainPlan(rows, tuple(names)))
-    out = reach(ctx, label, ActionKind.ARM_REACH, obj, t0, s.arm_joints, whole_body=False,
-                goals=goals)
-    return grasped(ctx, obj, out, acm_saved)
-
-
-def operate_arm(ctx, label: str, obj, value: float, t0) -> ActionResult:
-    """Arm-only closed-chain motion (base fixed) to the object joint ``value``; detaches."""
-    s = ctx.session
-    out = ctx.operate(label, ActionKind.ARM_OPERATE, obj, value, t0, s.arm_joints)
-    if out.success:
-        s.detach(obj.name)
-        out.state_after = s.state()
+    acm_before = s.world.acm.copy()
+    stages = pick_stages(ctx, label, ActionKind.ARM_REACH, obj, t0, s.arm_joints, whole_body=False,
+                         acm_before=acm_before, goals=goals)
+    stages += operate_stages(ctx, label, ActionKind.ARM_OPERATE, obj, value, t0, s.arm_joints)
+    out = run_stages(ctx, label, ActionKind.ARM_OPERATE, stages, t0)
+    if not out.success:
+        s.restore_acm(acm_before)
     return out
 
 
@@ -60,29 +45,16 @@ class Open(Kind):
             raise MotionError(f"{label}: the robot already holds {s.vkc.attached[-1]!r}")
         ctx.local_state(label, obj, args[1])
         st2 = ctx.local_state(label, obj, args[2])
-        q_before = s.vkc.q
-        acm_before = s.world.acm.copy()
-        reached = reach_handle(ctx, label, obj, t0)
-        if not reached.success:
-            return reached
-        chain = tuple(s.vkc.attached)
-        t1 = ctx.start()
-        try:
-            op = operate_arm(ctx, label, obj, st2.value, t1)
-        except MotionError:
-            s.undo_pick(obj.name, q_before, acm_before)
-            raise
-        if not op.success:
-            s.undo_pick(obj.name, q_before, acm_before)
-            return op
-        op.details["phases"] = [reached.to_dict(), op.to_dict()]
-        op.time_s = t0.seconds()
-        op.evaluations = t0.spent()
-        op.base_cost += reached.base_cost
-        op.arm_cost += reached.arm_cost
-        op.chain_at_start = chain
-        op.note = REACH_NOTE
-        return op
+        plan = ctx.handoff.baseline.take_arm_plan()
+        if plan is not None:
+            if plan.paths:
+                _v, rows, names = plan.paths[0]
+                ctx.handoff.keep_chain_plan(obj.name, ChainPlan(rows, tuple(names)))
+            out = _staged(ctx, label, obj, st2.value, t0, [{n: plan.grasp[n] for n in s.arm_joints}])
+            if out.success:
+                return out
+            ctx.handoff.take_chain_plan(obj.name)
+        return _staged(ctx, label, obj, st2.value, t0, None)
 
 
 class Close(Open):

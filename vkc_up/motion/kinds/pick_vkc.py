@@ -5,13 +5,17 @@ whichever verified goal it connects first; then ``o`` is attached at the achieve
 A rigid object or a tool taken by the hand is picked in stages, over its grasp candidates
 (:func:`~vkc_up.motion.kinds.grasp_stages.pick_in_stages`: pre-grasp, straight approach).
 
-For an articulated object whose next action moves it, the
-:class:`~vkc_up.motion.lookahead.LookaheadPlanner` chooses the grasps (with a share of the budget,
-never strictly: out of reach, plain IK goals follow), and the closed-chain path of the grasp
-reached is handed on to the place (:class:`~vkc_up.motion.kinds.handoff.ChainPlan`).
+A handle (an articulated object) is picked in the same stages. When the next action moves it, the
+:class:`~vkc_up.motion.lookahead.LookaheadPlanner` chooses the grasp configurations the approach
+ends at (never strictly: when none has a clear pre-grasp, plain IK goals follow), and the
+closed-chain path of the grasp reached is handed on to the place
+(:class:`~vkc_up.motion.kinds.handoff.ChainPlan`). A grasp through a held tool is the tool's
+tip's: a plain reach, no stages.
 """
 
 from __future__ import annotations
+
+import numpy as np
 
 from vkc_up.errors import MotionError
 from vkc_up.motion.kinds.base import Kind
@@ -47,40 +51,53 @@ class PickVkc(Kind):
             out = pick_in_stages(ctx, label, ActionKind.PICK, obj, t0, s.robot_joints, whole_body=True)
             out.state_after = s.state() if out.success else None
             return out
+        if obj.kind != "articulated":  # a grasp through a held tool: the tool's tip, no stages
+            return self._reach(ctx, label, obj, t0)
+        la, t_la = None, 0.0
+        if ctx.options.lookahead and next_call is not None:
+            acm_saved = s.allow_grasp(obj.name)  # the look-ahead's grasps touch the handle
+            try:
+                la = LookaheadPlanner(ctx, obj, t0).plan(next_call.label)
+            finally:
+                s.restore_acm(acm_saved)
+            t_la = t0.seconds()
+        out = None
+        if la is not None and la.goals:  # pre-grasp, approach to one of the look-ahead's grasps
+            out = pick_in_stages(ctx, label, ActionKind.PICK, obj, t0, s.robot_joints, whole_body=True,
+                                 goals=la.goals)
+            if out.success:
+                self._hand_on(ctx, obj, la)
+            else:
+                ctx.handoff.take_chain_plan(obj.name)
+        if out is None or not out.success:  # plain IK goals of the handle's grasp
+            out = pick_in_stages(ctx, label, ActionKind.PICK, obj, t0, s.robot_joints, whole_body=True)
+        out.details["lookahead_time_s"] = t_la
+        out.details["lookahead_used"] = bool(la is not None and la.goals)
+        out.state_after = s.state() if out.success else None
+        return out
+
+    @staticmethod
+    def _reach(ctx, label: str, obj, t0) -> ActionResult:
+        """The reach of a held tool's tip to ``obj``'s grasp, then ``obj`` attached."""
+        s = ctx.session
         acm_saved = s.allow_grasp(obj.name)
         try:
-            la = None
-            t_la = 0.0
-            if ctx.options.lookahead and obj.kind == "articulated" and next_call is not None:
-                la = LookaheadPlanner(ctx, obj, t0).plan(next_call.label)
-                t_la = t0.seconds()
-            hint = la.reach_hint if la is not None else None  # the look-ahead's reachability path
-            out = None
-            if la is not None and la.goals:
-                out = self._lookahead_goals(ctx, label, obj, t0, la, hint)
-                hint = None
-            if out is None:
-                out = reach(ctx, label, ActionKind.PICK, obj, t0, s.robot_joints, whole_body=True,
-                            hint=hint)
+            out = reach(ctx, label, ActionKind.PICK, obj, t0, s.robot_joints, whole_body=True)
         except BaseException:
             s.restore_acm(acm_saved)
             raise
-        out.details["lookahead_time_s"] = t_la
-        out.details["lookahead_used"] = bool(la is not None and la.goals)
         return grasped(ctx, obj, out, acm_saved)
 
     @staticmethod
-    def _lookahead_goals(ctx, label: str, obj, t0, la, hint) -> ActionResult | None:
-        """Reach one of the look-ahead's grasps and hand its closed-chain path on to the place;
-        None if none is reached (the pick then falls back to plain IK goals)."""
-        out = reach(ctx, label, ActionKind.PICK, obj, t0, ctx.session.robot_joints, whole_body=True,
-                    goals=la.goals, cap=int(0.8 * ctx.left(t0)), strict=False, hint=hint)
-        if out.success:
-            rows, names = la.paths[out.goal_index]
+    def _hand_on(ctx, obj, la) -> None:
+        """The closed-chain path of the look-ahead grasp the approach ended at, for the place."""
+        q = ctx.session.vkc.q
+        names = ctx.session.robot_joints
+        off = [max(abs(g[n] - q[n]) for n in names) for g in la.goals]
+        k = int(np.argmin(off))
+        if off[k] < 1e-6:
+            rows, names = la.paths[k]
             ctx.handoff.keep_chain_plan(obj.name, ChainPlan(rows, tuple(names)))
-            return out
-        ctx.handoff.take_chain_plan(obj.name)
-        return None
 
 
 KINDS = (PickVkc,)

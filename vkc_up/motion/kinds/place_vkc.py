@@ -7,7 +7,8 @@
   retreat).
 * An **articulated** object: the goal is the object joint value of ``s`` (``f_task(q_T) = q_obj``,
   Eq. 4 with k = 1) and the closed chain must stay closed at every waypoint (Eq. 3): the
-  strategy's ``operate``. A motion that stopped short of the goal but within the plan's joint-goal
+  strategy's ``operate``, then the release and a straight retreat
+  (:func:`~vkc_up.motion.kinds.grasp_stages.operate_stages`). A motion that stopped short of the goal but within the plan's joint-goal
   tolerance settles (:meth:`PlaceVkc.settle`): it is planned to the value reached.
 """
 
@@ -16,7 +17,8 @@ from __future__ import annotations
 from vkc_up.errors import MotionError
 from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.kinds.base import Kind, Settled
-from vkc_up.motion.kinds.grasp_stages import place_in_stages
+from vkc_up.motion.kinds.grasp_stages import operate_stages, place_in_stages
+from vkc_up.motion.kinds.stages import run_stages
 from vkc_up.motion.registry import held_object, task_place
 from vkc_up.motion.results import ActionKind, ActionResult, FailureCause
 
@@ -33,13 +35,14 @@ class PlaceVkc(Kind):
         if s.vkc.attached[-1] != obj.name:
             raise MotionError(f"{label}: object {obj.name!r} is held under "
                               f"{s.vkc.attached[-1]!r}; place that first")
-        if obj.kind == "articulated":
+        if obj.kind == "articulated":  # operate, release, retreat
             st = ctx.local_state(label, obj, args[1])
-            out = ctx.operate(label, ActionKind.PLACE_ARTICULATED, obj, st.value, t0, s.robot_joints)
-        else:
-            out = place_rigid(ctx, label, obj, args[1], t0)
-            if out.stages:  # placed in stages: released before its retreat
-                return out
+            return run_stages(ctx, label, ActionKind.PLACE_ARTICULATED,
+                              operate_stages(ctx, label, ActionKind.PLACE_ARTICULATED, obj, st.value, t0,
+                                             s.robot_joints), t0)
+        out = place_rigid(ctx, label, obj, args[1], t0)
+        if out.stages:  # placed in stages: released before its retreat
+            return out
         if out.success:
             s.detach(obj.name)
             out.state_after = s.state()
@@ -63,12 +66,12 @@ class PlaceVkc(Kind):
             return None
         e = s.joint_map.joints[jname]
         value = (float(reached) - e.offset) / e.sign  # back to the object's own convention
-        out = ctx.operate(label, ActionKind.PLACE_ARTICULATED, obj, value, ctx.start(),
-                          s.robot_joints)
+        t0 = ctx.start()
+        out = run_stages(ctx, label, ActionKind.PLACE_ARTICULATED,
+                         operate_stages(ctx, label, ActionKind.PLACE_ARTICULATED, obj, value, t0,
+                                        s.robot_joints), t0)
         if not out.success:
             return None
-        s.detach(obj.name)
-        out.state_after = s.state()
         return Settled(out, f"stopped {abs(value - goal):.4f} short of {args[1]} "
                             f"({obj.joint} = {goal:g}); accepted within the joint-goal "
                             f"tolerance {tol:g}")

@@ -70,8 +70,10 @@ def run_stages(ctx: ActionContext, label: str, kind: str, stages: Sequence[Stage
             for snap in snaps[-2::-1]:
                 _roll_back(s, snap)
             reason = f"{st.name}: {res.reason}"
-            return ctx.fail(label, kind, reason, t0, cause=res.cause or FailureCause.PATH_NOT_FOUND,
-                            **merged_details(done + [res]))
+            out = ctx.fail(label, kind, reason, t0, cause=res.cause or FailureCause.PATH_NOT_FOUND,
+                           **merged_details(done + [res]))
+            out.reached = res.reached  # a closed-chain stage that stopped short: where (settling)
+            return out
         done.append(res)
     return joined(label, kind, done, t0)
 
