@@ -13,7 +13,8 @@ For a cube (model ``cube``) standing on a support, with a hand described by the 
 
 The task's own grasp comes first when it puts the TCP on the cube (raised the same way when it
 would put the hand into the support; a grasp written for a tool's tip does not), then the top grasps, the turn nearest the task's first, then the side grasps. Objects of
-other models, and robots without a described hand, keep the task's grasp alone. A grasp made
+other models, robots without a described hand, and a grasp the task pins (``pin: true``) keep the
+task's grasp alone. A grasp made
 through a tool (a cube fetched with the stick) is the tool's: it is not a candidate of the hand.
 """
 
@@ -89,7 +90,7 @@ def cube_tool_frames(R_world_link: np.ndarray, size: float, extent, width: float
 def grasp_candidates(session, obj) -> list[Grasp]:
     """The grasps of ``obj`` a pick tries, in order (see the module docstring); at least the task's."""
     robot = session.robot
-    if obj.grasp is None or obj.model != "cube" or robot.hand is None or session.vkc.attached:
+    if obj.grasp is None or obj.grasp.pin or obj.model != "cube" or robot.hand is None or session.vkc.attached:
         return [obj.grasp] if obj.grasp is not None else []
     extent = hand_extent(robot)
     if extent is None:

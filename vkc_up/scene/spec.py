@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -184,24 +184,30 @@ class BasePose:
 @dataclass(frozen=True)
 class Grasp:
     """How the end effector holds an object: the attach link and the transform from the attach link's
-    frame to the end-effector frame (``^{at}T_{ee}``; its inverse is the VKC's virtual attachment joint)."""
+    frame to the end-effector frame (``^{at}T_{ee}``; its inverse is the VKC's virtual attachment joint).
+    ``pin``: this grasp is the only one a pick tries (no grasp candidates,
+    :mod:`vkc_up.motion.grasp_candidates`)."""
 
     link: str
     pose: Pose = field(default_factory=Pose)
+    pin: bool = False
 
     @classmethod
     def from_value(cls, value: Any, where: str) -> "Grasp":
         d = _mapping(value, where)
-        _no_unknown_keys(d, {"link", "xyz", "quat", "yaw"}, where)
+        _no_unknown_keys(d, {"link", "xyz", "quat", "yaw", "pin"}, where)
         link = d.get("link")
         if not isinstance(link, str) or not link:
             raise _fail(where, f"missing or invalid 'link' {brief(link)}")
-        pose = Pose.from_value({k: v for k, v in d.items() if k != "link"} | {"xyz": d.get("xyz", [0, 0, 0])},
-                               where)
-        return cls(link, pose)
+        pin = d.get("pin", False)
+        if not isinstance(pin, bool):
+            raise _fail(f"{where}.pin", f"expected true or false, got {brief(pin)}")
+        pose = Pose.from_value({k: v for k, v in d.items() if k not in ("link", "pin")}
+                               | {"xyz": d.get("xyz", [0, 0, 0])}, where)
+        return cls(link, pose, pin)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"link": self.link, **self.pose.to_dict()}
+        return {"link": self.link, **self.pose.to_dict(), **({"pin": True} if self.pin else {})}
 
 
 @dataclass(frozen=True)
@@ -308,7 +314,7 @@ class ObjectSpec:
         from vkc_up.kinematics.models.urdf_objects import namespaced
 
         if self.grasp is not None and isinstance(self.grasp.link, str):
-            object.__setattr__(self, "grasp", Grasp(namespaced(self.grasp.link, self.name), self.grasp.pose))
+            object.__setattr__(self, "grasp", replace(self.grasp, link=namespaced(self.grasp.link, self.name)))
         if isinstance(self.joint, str):
             object.__setattr__(self, "joint", namespaced(self.joint, self.name))
 

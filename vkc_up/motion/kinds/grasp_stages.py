@@ -238,6 +238,12 @@ def _pre_grasp_of(ctx, label: str, kind: str, obj, t0, joints, whole_body: bool,
     return clear, ik, why
 
 
+def pinned(grasp) -> str:
+    """A pinned grasp in a few words: its link and offset."""
+    x, y, z = grasp.pose.xyz
+    return f"link {grasp.link!r} at ({x:.3f}, {y:.3f}, {z:.3f})"
+
+
 def _free_to_pre_grasp(ctx, label: str, kind: str, obj, t0, joints, whole_body: bool, acm_before,
                        chosen: _Chosen, goals=None) -> ActionResult:
     """The ``pre-grasp`` stage: over the grasp candidates in order (the task's grasp alone when
@@ -265,7 +271,8 @@ def _free_to_pre_grasp(ctx, label: str, kind: str, obj, t0, joints, whole_body: 
             break
     cause = FailureCause.IK_UNREACHABLE if all("no IK" in r for r in reasons) else \
         path_cause or FailureCause.PATH_NOT_FOUND
-    return ctx.fail(label, kind, f"{obj.name!r}: " + "; ".join(r[:240] for r in reasons), t0, cause=cause,
+    what = f"{obj.name!r}: " if not obj.grasp.pin else f"{obj.name!r}, its pinned grasp ({pinned(obj.grasp)}) only: "
+    return ctx.fail(label, kind, what + "; ".join(r[:240] for r in reasons), t0, cause=cause,
                     strict=False, ik_time_s=ik_time, **ik_details)
 
 
