@@ -68,7 +68,7 @@ def staged():
 def test_the_pick_ends_with_a_straight_approach_along_the_approach_axis(staged):
     s, pick, _, axis = staged
     assert pick.success, pick.reason
-    assert [st.stage for st in pick.stages] == ["pre-grasp", "approach"]
+    assert [st.stage for st in pick.stages] == ["pre-grasp", "approach", "grasp"]  # the panda's fingers close
     assert pick.stages[0].state_after.held == [] and pick.stages[1].state_after.held == ["ball_1"]
     tcp = _link_positions(s, _stage(pick, "approach"), s.ee_link)
     _straight(tcp, axis, DEFAULT_STAGES.approach)
@@ -78,7 +78,7 @@ def test_the_pick_ends_with_a_straight_approach_along_the_approach_axis(staged):
 def test_the_place_lowers_straight_then_retreats_straight_on_its_own_chain(staged):
     s, _, place, _ = staged
     assert place.success, place.reason
-    assert [st.stage for st in place.stages] == ["lift", "transfer", "lower", "retreat"]
+    assert [st.stage for st in place.stages] == ["lift", "transfer", "lower", "release", "retreat"]
     lower, retreat = _stage(place, "lower"), _stage(place, "retreat")
     assert lower.state_after.held == [] and retreat.state_after.held == []
     # the lowering: the hand goes straight down onto the place, the cube in the chain

@@ -90,7 +90,8 @@ def test_the_open_releases_the_handle_and_retreats_straight_to_a_clear_pose(open
 @pytest.mark.parametrize("task,robot,encoding,motion,stages", [
     ("drawer", None, "vkc", "rrt", [2, 2]),
     ("door", None, "vkc", "trajopt", [2, 2]),
-    ("drawer", "panda", "conventional", "rrt", [1, 4]),  # move; pre-grasp, approach, operate, retreat
+    # move; pre-grasp, approach, grasp (the fingers close), operate, release, retreat
+    ("drawer", "panda", "conventional", "rrt", [1, 6]),
 ])
 def test_the_replayed_handle_run_has_its_stages_and_no_contact_outside_the_grasp(task, robot, encoding, motion,
                                                                                  stages):

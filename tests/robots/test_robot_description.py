@@ -33,14 +33,15 @@ def test_shipped_robots_are_listed():
 
 
 @pytest.mark.parametrize("name", SHIPPED)
-def test_each_shipped_robot_loads_with_only_its_group_movable(name):
+def test_each_shipped_robot_loads_with_only_its_group_and_hand_movable(name):
     robot = load_robot(name)
     vkc = robot.vkc()
-    assert vkc.joint_names == [*VIRTUAL_BASE_JOINTS, *robot.group]
+    assert vkc.joint_names == [*VIRTUAL_BASE_JOINTS, *robot.group, *robot.hand_joints]
     assert robot.dof == 3 + len(robot.group) >= 9
     assert set(robot.home) == set(robot.group)
     assert set(robot.held) == set(robot.tree.movable_joint_names) - set(robot.group)
-    assert vkc.q == pytest.approx({**dict.fromkeys(VIRTUAL_BASE_JOINTS, 0.0), **robot.home})
+    fingers = {n: robot.held[n] for n in robot.hand_joints}  # held open
+    assert vkc.q == pytest.approx({**dict.fromkeys(VIRTUAL_BASE_JOINTS, 0.0), **robot.home, **fingers})
 
 
 def _collision_signature(tree):
@@ -104,16 +105,16 @@ def test_husky_canonical_grasp_is_the_authors_standoff():
     assert np.abs(robot.tool.ee_grasp(np.eye(4)) - se3.translation((-0.2, 0.0, 0.0))).max() < 1e-15
 
 
-def test_held_joints_are_fixed_at_their_start_values():
+def test_held_joints_are_fixed_at_their_start_values_and_the_fingers_move():
     robot = load_robot("panda")
     tree = robot.planning_tree()
-    assert tree.movable_joint_names == list(robot.group)
+    assert tree.movable_joint_names == [*robot.group, "panda_finger_joint1"]
     full = robot.tree.fk({**robot.home, **robot.held})
-    fixed = tree.fk(robot.home)
+    fixed = tree.fk({**robot.home, **robot.held})
     assert max(np.abs(full[k] - fixed[k]).max() for k in full) < 1e-12
-    # finger 2 mimics finger 1: it is held with its driver, not a held joint of its own
+    # finger 2 mimics finger 1: it follows its driver, not a held joint of its own
     assert robot.held == {"panda_finger_joint1": 0.04}
-    assert tree.links["panda_rightfinger"] and tree.joints["panda_finger_joint2"].type == "fixed"
+    assert tree.joints["panda_finger_joint2"].mimic.joint == "panda_finger_joint1"
 
 
 def test_override_shapes_replace_or_add_and_visual_only_when_asked():

@@ -34,7 +34,7 @@ def test_pr2_plans_one_arm_on_its_srdf_virtual_joint_and_holds_the_rest():
     assert robot.base.link == "base_footprint" and [v.type for v in robot.srdf.virtual_joints] == ["planar"]
     assert robot.group == ("r_shoulder_pan_joint", "r_shoulder_lift_joint", "r_upper_arm_roll_joint",
                            "r_elbow_flex_joint", "r_forearm_roll_joint", "r_wrist_flex_joint", "r_wrist_roll_joint")
-    assert robot.planning_tree().movable_joint_names == list(robot.group)
+    assert robot.planning_tree().movable_joint_names == [*robot.group, *robot.hand.joints]  # the rest held
     # the SRDF's "base" group names the planar virtual joint; groups nobody uses are not refused
     assert robot.hand.joints == ("r_gripper_l_finger_joint",) and 0.05 < robot.hand.width < 0.2
 

@@ -37,7 +37,8 @@ OPEN_NAMES = ("open", "opened")
 CLOSED_NAMES = ("close", "closed")
 
 
-def _links_moved_by(tree: KinematicTree, joints: tuple[str, ...]) -> list[str]:
+def links_moved_by(tree: KinematicTree, joints: tuple[str, ...]) -> list[str]:
+    """The links the ``joints`` move (with their mimic followers): the fingers of gripper joints."""
     out: list[str] = []
     for name in (*joints, *tree.mimic_joint_names):
         j = tree.joints[name]
@@ -116,7 +117,7 @@ def read_hand(value: Any, tree: KinematicTree, srdf: Srdf | None, group: tuple[s
     lower = {j: tree.joints[j].lower if tree.joints[j].lower is not None else 0.0 for j in joints}
     opened = _state(m.get("open"), OPEN_NAMES, states, joints, upper, where / "open")
     closed = _state(m.get("closed"), CLOSED_NAMES, states, joints, lower, where / "closed")
-    moved = _links_moved_by(tree, joints)
+    moved = links_moved_by(tree, joints)
     if "contact" in m:
         contact = list(schema.names(m["contact"], where / "contact"))
         for n in contact:

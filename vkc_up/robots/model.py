@@ -116,7 +116,8 @@ class RobotDescription:
         tool: the tool frame.
         base: the virtual planar base.
         home: the home posture (every group joint).
-        held: the values of the movable joints outside the group (fixed in :meth:`planning_tree`).
+        held: the values of the movable joints outside the group (fixed in :meth:`planning_tree`,
+            but for the hand's joints, which close and open during a grasp: their start values).
         configurations: named group configurations (``goto-vkc`` targets), SRDF states included.
         collision: collision overrides by link.
         limits: rate limits by joint (``default`` for every group joint without its own).
@@ -152,12 +153,13 @@ class RobotDescription:
         return 3 + len(self.group)
 
     def planning_tree(self) -> KinematicTree:
-        """The tree with every movable joint outside the group fixed at its held value (a mimic joint
+        """The tree with every movable joint outside the group and the hand fixed at its held value (a mimic joint
         of a held driver at the value the driver gives it; mimic joints of group joints stay and
         follow them), and the rate limits' velocities written into the group joints."""
         tree = self.tree.copy()
-        held = {**self.held, **{n: v for n, v in tree.mimic_values(self.held).items()
-                                if tree.joints[n].mimic.joint in self.held}}
+        fixed = {n: v for n, v in self.held.items() if n not in self.hand_joints}  # the fingers move
+        held = {**fixed, **{n: v for n, v in tree.mimic_values(fixed).items()
+                            if tree.joints[n].mimic.joint in fixed}}
         for name, value in held.items():  # mimic joints of a held driver are held with it
             j = tree.joints[name]
             j.origin = j.origin @ j.motion(value)
@@ -178,8 +180,14 @@ class RobotDescription:
         """A :class:`~vkc_up.kinematics.vkc.VirtualKinematicChain` of the robot at ``home`` (updated by ``q``)."""
         from vkc_up.kinematics.vkc import VirtualKinematicChain
 
+        fingers = {n: self.held[n] for n in self.hand_joints}
         return VirtualKinematicChain(self.planning_tree(), ee_link=self.ee_link, base=self.base_options(),
-                                     base_pose=base_pose, robot_q={**self.home, **dict(q or {})})
+                                     base_pose=base_pose, robot_q={**fingers, **self.home, **dict(q or {})})
+
+    @property
+    def hand_joints(self) -> tuple[str, ...]:
+        """The gripper joints (movable in the chain, outside the group; none without a hand)."""
+        return self.hand.joints if self.hand is not None else ()
 
     def rate_limits(self, joint: str) -> RateLimits:
         """The rate limits of a group joint: its own entry, else ``default``, else empty."""

@@ -43,6 +43,7 @@ import numpy as np
 from vkc_up.kinematics import se3
 from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.kinds.closed_chain import near_ik
+from vkc_up.motion.kinds.fingers import closing_values, finger_joints, finger_rows
 from vkc_up.motion.kinds.ik_goals import IKGoals
 from vkc_up.motion.kinds.stages import Stage, run_stages
 from vkc_up.motion.results import ActionResult, FailureCause
@@ -203,10 +204,12 @@ def _stage(ctx, label: str, kind: str, joints: Sequence[str], rows: np.ndarray, 
 @dataclass
 class _Chosen:
     """What a free-motion stage hands to the straight stage after it: the straight rows (over the
-    action's joints) from where the free motion ended, and the grasp candidate taken."""
+    action's joints) from where the free motion ended, the grasp candidate taken, and the gripper
+    joint values at which the fingers reach the object (found at the end of the approach)."""
 
     rows: np.ndarray | None = None
     grasp: int = 0
+    closing: Mapping[str, float] | None = None
 
 
 def _pre_grasp_of(ctx, label: str, kind: str, obj, t0, joints, whole_body: bool, acm_before, goals=None):
@@ -292,13 +295,33 @@ def pick_stages(ctx, label: str, kind: str, obj, t0, joints: Sequence[str], *, w
         n = line_steps(opts.approach, opts)  # straight_line's steps over the whole distance
         out = _stage(c, label, kind, joints, chosen.rows, t0, approach_waypoints=len(chosen.rows),
                      approach_m=round(opts.approach * (len(chosen.rows) - 1) / n, 4))
+        if finger_joints(s):  # where the fingers reach the object, found before it joins the chain
+            chosen.closing = closing_values(s)
         s.attach(obj.name)
         out.state_after = s.state()
         return out
 
-    return [Stage("pre-grasp", lambda c, _t: _free_to_pre_grasp(c, label, kind, obj, t0, joints, whole_body,
-                                                                acm_before, chosen, goals)),
-            Stage("approach", approach)]
+    stages = [Stage("pre-grasp", lambda c, _t: _free_to_pre_grasp(c, label, kind, obj, t0, joints, whole_body,
+                                                                  acm_before, chosen, goals)),
+              Stage("approach", approach)]
+    if finger_joints(s):
+        stages.append(Stage("grasp", lambda c, _t: _fingers_to(c, label, kind, chosen.closing, t0)))
+    return stages
+
+
+def _fingers_to(ctx, label: str, kind: str, goal, t0) -> ActionResult:
+    """A finger stage: the gripper joints straight (in joint space) to ``goal``."""
+    s = ctx.session
+    return _stage(ctx, label, kind, finger_joints(s), finger_rows(s, goal), t0,
+                  fingers={n: round(float(v), 5) for n, v in goal.items()})
+
+
+def _release(label: str, kind: str, t0) -> list[Stage]:
+    """The ``release`` stage (the fingers open to the hand's open values), if the hand has fingers."""
+    def release(c, _t):
+        return _fingers_to(c, label, kind, {n: c.session.robot.hand.open[n] for n in finger_joints(c.session)}, t0)
+
+    return [Stage("release", release)]
 
 
 def pick_in_stages(ctx, label: str, kind: str, obj, t0, joints: Sequence[str], *, whole_body: bool,
@@ -329,6 +352,8 @@ def operate_stages(ctx, label: str, kind: str, obj, value: float, t0, joints: Se
         return out
 
     stages = [Stage("operate", operate)]
+    if finger_joints(s):
+        stages += _release(label, kind, t0)
     if stage_options(s.task).retreat > 0:
         stages.append(Stage("retreat", lambda c, _t: _retreat(c, label, kind, obj.name, joints, t0)))
     return stages
@@ -403,6 +428,8 @@ def place_in_stages(ctx, label: str, kind: str, obj, place_name: str, target: IK
         return out
 
     stages.append(Stage("lower", lower))
+    if finger_joints(s):
+        stages += _release(label, kind, t0)
     if opts.retreat > 0:
         stages.append(Stage("retreat", lambda c, _t: _retreat(c, label, kind, obj.name, joints, t0)))
     return run_stages(ctx, label, kind, stages, t0)
