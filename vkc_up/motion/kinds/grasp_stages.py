@@ -54,6 +54,9 @@ from vkc_up.motion.world import describe_contacts
 MAX_STEP_JUMP = 0.35
 #: The shortest part of a stage's distance a straight line may cover and still count.
 MIN_LINE_FRACTION = 0.5
+#: How far (m) a pre-grasp keeps the hand from the object: the timed free motion into it deviates
+#: from the planned path by a few mm, which must not take a finger into the object.
+PRE_GRASP_CLEARANCE = 0.01
 
 
 @dataclass(frozen=True)
@@ -181,13 +184,18 @@ def joined(*parts: np.ndarray) -> np.ndarray:
     return np.vstack(out)
 
 
-def _contacts(session, q: Mapping[str, float]) -> list:
-    """The contacts at the configuration ``q`` (some VKC joints) under the current rules."""
+def _contacts(session, q: Mapping[str, float], near: str | None = None) -> list:
+    """The contacts at the configuration ``q`` (some VKC joints) under the current rules, and those
+    closer than :data:`PRE_GRASP_CLEARANCE` to the object ``near``."""
     w, b = session.world, session.body
     saved = w.get_q(b)
     try:
         w.set_q(b, {**saved, **q})
-        return w.contacts()
+        out = w.contacts()
+        if near is not None and not out:
+            out = [c for c in w.contacts(margin=PRE_GRASP_CLEARANCE)
+                   if {c.a.owner, c.b.owner} == {near, "robot"}]
+        return out
     finally:
         w.set_q(b, saved)
 
@@ -210,10 +218,11 @@ class _Chosen:
     rows: np.ndarray | None = None
     grasp: int = 0
     closing: Mapping[str, float] | None = None
+    approach: float = 0.0
 
 
 def _pre_grasp_of(ctx, label: str, kind: str, obj, t0, joints, whole_body: bool, acm_before, goals=None):
-    """For one grasp of ``obj``: ``(pre-grasps [(q, approach rows)], IK goals, reason)``; the grasp
+    """For one grasp of ``obj``: ``(pre-grasps [(q, approach rows)], IK goals, reason, distance)``; the grasp
     allowance in force while the IK and the straight lines are solved, the pre-grasps clear without it.
     ``goals`` (verified grasp configurations, e.g. the look-ahead's) replace the IK."""
     s = ctx.session
@@ -225,20 +234,37 @@ def _pre_grasp_of(ctx, label: str, kind: str, obj, t0, joints, whole_body: bool,
             ctx.ik_search(joints, IKTarget(s.vkc.tip_link, xyz, quat), t0,
                           seed_bounds=ctx.base_seed_bounds(xyz) if whole_body else None)
         if not ik.goals:
-            return [], ik, f"no IK for the grasp at ({xyz[0]:.2f}, {xyz[1]:.2f}, {xyz[2]:.2f}): {ik.reason}"
-        pre = backed_out(ctx, joints, ik.goals, s.ee_link, lambda: -approach_axis(s) * opts.approach, opts,
-                         list(joints), min_fraction=min(1.0, opts.step / opts.approach) if opts.approach > 0 else 1.0)
+            return [], ik, f"no IK for the grasp at ({xyz[0]:.2f}, {xyz[1]:.2f}, {xyz[2]:.2f}): {ik.reason}", 0.0
+        tries = []
+        for dist in approach_distances(s, opts):
+            pre = backed_out(ctx, joints, ik.goals, s.ee_link, lambda d=dist: -approach_axis(s) * d, opts,
+                             list(joints), min_fraction=min(1.0, opts.step / dist) if dist > 0 else 1.0)
+            s.restore_acm(acm_before.copy())
+            hits = [_contacts(s, p, near=obj.name) for p, _ in pre]
+            s.allow_grasp(obj.name)
+            clear = [pr for pr, h in zip(pre, hits) if not h]
+            full = [pr for pr in clear if len(pr[1]) - 1 >= MIN_LINE_FRACTION * line_steps(dist, opts)]
+            tries.append((full or clear, dist, pre, hits))  # a short approach only where no long one is clear
+            if full or clear:
+                break
     finally:
         s.restore_acm(saved)
     s.restore_acm(acm_before.copy())
-    hits = [_contacts(s, p) for p, _ in pre]
-    clear = [pr for pr, h in zip(pre, hits) if not h]
-    full = [pr for pr in clear if len(pr[1]) - 1 >= MIN_LINE_FRACTION * line_steps(opts.approach, opts)]
-    clear = full or clear  # a short approach only where no grasp configuration has a long one
-    why = "" if clear else (f"no clear straight approach of {opts.approach:g} m to any of {len(ik.goals)} "
+    clear, dist, pre, hits = tries[-1]
+    why = "" if clear else (f"no clear straight approach of {dist:g} m to any of {len(ik.goals)} "
                             "grasp configurations (" + (f"the pre-grasp touches: {describe_contacts(hits[0])}"
                                                         if pre else "no straight line out of the grasp") + ")")
-    return clear, ik, why
+    return clear, ik, why, dist
+
+
+def approach_distances(session, opts: GraspStageOptions) -> list[float]:
+    """The pre-grasp distances a pick tries in turn: the task's, then, for a hand whose open fingers
+    reach past the TCP (TIAGo's Hey5: 9.5 cm), that much further back, so they clear a handle."""
+    from vkc_up.robots.hand_geometry import hand_extent
+
+    extent = hand_extent(session.robot) if session.robot.hand is not None else None
+    further = extent.forward if extent is not None and opts.approach > 0 else 0.0
+    return [opts.approach] + ([round(opts.approach + further, 4)] if further > opts.step else [])
 
 
 def pinned(grasp) -> str:
@@ -258,14 +284,14 @@ def _free_to_pre_grasp(ctx, label: str, kind: str, obj, t0, joints, whole_body: 
     reasons, ik_time, ik_details, path_cause = [], 0.0, {}, None
     grasps = [obj.grasp] if goals else grasp_candidates(s, obj)
     for k, g in enumerate(grasps):
-        pre, ik, why = _pre_grasp_of(ctx, label, kind, with_grasp(obj, g), t0, joints, whole_body, acm_before,
-                                     goals)
+        pre, ik, why, dist = _pre_grasp_of(ctx, label, kind, with_grasp(obj, g), t0, joints, whole_body,
+                                           acm_before, goals)
         ik_time, ik_details = ik_time + ik.time_s, ik.details  # the last grasp's seeds and IK
         if pre:
             pre_goals = [p for p, _ in pre]
             res = ctx.plan_to(joints, pre_goals, t0, ctx.base_bounds(s.vkc.q, pre_goals) if whole_body else None)
             if res.success:
-                chosen.rows, chosen.grasp = pre[res.goal_index][1], k
+                chosen.rows, chosen.grasp, chosen.approach = pre[res.goal_index][1], k, dist
                 return _stage(ctx, label, kind, joints, res.path, t0, ik_time_s=ik_time, rrt_time_s=res.time_s,
                               grasp=k, ik_goals=len(ik.goals), states_checked=res.states_checked, **ik_details)
             why, path_cause = res.reason, res.cause
@@ -292,9 +318,9 @@ def pick_stages(ctx, label: str, kind: str, obj, t0, joints: Sequence[str], *, w
 
     def approach(c, _t):
         s.allow_grasp(obj.name)
-        n = line_steps(opts.approach, opts)  # straight_line's steps over the whole distance
+        n = line_steps(chosen.approach, opts)  # straight_line's steps over the whole distance
         out = _stage(c, label, kind, joints, chosen.rows, t0, approach_waypoints=len(chosen.rows),
-                     approach_m=round(opts.approach * (len(chosen.rows) - 1) / n, 4))
+                     approach_m=round(chosen.approach * (len(chosen.rows) - 1) / n, 4))
         if finger_joints(s):  # where the fingers reach the object, found before it joins the chain
             chosen.closing = closing_values(s)
         s.attach(obj.name)
