@@ -184,6 +184,14 @@ def joined(*parts: np.ndarray) -> np.ndarray:
     return np.vstack(out)
 
 
+def _no_grasp(acm):
+    """A copy of the allowed collisions ``acm`` without any grasp allowance: the hand must clear the
+    object on the way to the pre-grasp even when an undone earlier pick of it left its allowance."""
+    out = acm.copy()
+    out.remove_reason("grasp")
+    return out
+
+
 def _contacts(session, q: Mapping[str, float], near: str | None = None) -> list:
     """The contacts at the configuration ``q`` (some VKC joints) under the current rules, and those
     closer than :data:`PRE_GRASP_CLEARANCE` to the object ``near``."""
@@ -239,7 +247,7 @@ def _pre_grasp_of(ctx, label: str, kind: str, obj, t0, joints, whole_body: bool,
         for dist in approach_distances(s, opts):
             pre = backed_out(ctx, joints, ik.goals, s.ee_link, lambda d=dist: -approach_axis(s) * d, opts,
                              list(joints), min_fraction=min(1.0, opts.step / dist) if dist > 0 else 1.0)
-            s.restore_acm(acm_before.copy())
+            s.restore_acm(_no_grasp(acm_before))
             hits = [_contacts(s, p, near=obj.name) for p, _ in pre]
             s.allow_grasp(obj.name)
             clear = [pr for pr, h in zip(pre, hits) if not h]
@@ -249,7 +257,7 @@ def _pre_grasp_of(ctx, label: str, kind: str, obj, t0, joints, whole_body: bool,
                 break
     finally:
         s.restore_acm(saved)
-    s.restore_acm(acm_before.copy())
+    s.restore_acm(_no_grasp(acm_before))
     clear, dist, pre, hits = tries[-1]
     why = "" if clear else (f"no clear straight approach of {dist:g} m to any of {len(ik.goals)} "
                             "grasp configurations (" + (f"the pre-grasp touches: {describe_contacts(hits[0])}"
@@ -257,14 +265,16 @@ def _pre_grasp_of(ctx, label: str, kind: str, obj, t0, joints, whole_body: bool,
     return clear, ik, why, dist
 
 
-def approach_distances(session, opts: GraspStageOptions) -> list[float]:
-    """The pre-grasp distances a pick tries in turn: the task's, then, for a hand whose open fingers
-    reach past the TCP (TIAGo's Hey5: 9.5 cm), that much further back, so they clear a handle."""
+def approach_distances(session, opts: GraspStageOptions, dist: float | None = None) -> list[float]:
+    """The pre-grasp (or retreat) distances a stage tries in turn: the task's (``dist``, default its
+    approach), then, for a hand whose open fingers reach past the TCP (TIAGo's Hey5: 9.5 cm), that
+    much further back, so they clear a handle."""
     from vkc_up.robots.hand_geometry import hand_extent
 
+    dist = opts.approach if dist is None else dist
     extent = hand_extent(session.robot) if session.robot.hand is not None else None
-    further = extent.forward if extent is not None and opts.approach > 0 else 0.0
-    return [opts.approach] + ([round(opts.approach + further, 4)] if further > opts.step else [])
+    further = extent.forward if extent is not None and dist > 0 else 0.0
+    return [dist] + ([round(dist + further, 4)] if further > opts.step else [])
 
 
 def pinned(grasp) -> str:
@@ -408,27 +418,40 @@ def _transfer(ctx, label: str, kind: str, what: str, target: IKTarget, t0, joint
 
 def _retreat(ctx, label: str, kind: str, name: str, joints, t0) -> ActionResult:
     """The ``retreat`` stage after the release of ``name``: the straight line back along the
-    approach axis with the grasp allowance, then the allowance dropped; the end must be clear."""
+    approach axis with the grasp allowance, then the allowance dropped; the end must be clear (long
+    fingers retreat further, :func:`approach_distances`)."""
     s = ctx.session
     opts = stage_options(s.task)
-    rows = straight_line(ctx, joints, s.ee_link, -approach_axis(s) * opts.retreat, opts)
-    if rows is None:
-        return ctx.fail(label, kind, f"no straight retreat of {opts.retreat:g} m from {name!r}", t0,
-                        strict=False)
+    why = ""
+    for dist in approach_distances(s, opts, opts.retreat):
+        rows = straight_line(ctx, joints, s.ee_link, -approach_axis(s) * dist, opts)
+        if rows is None:
+            why = why or f"no straight retreat of {dist:g} m from {name!r}"
+            continue
+        hits = _clear_after(s, dict(zip(joints, rows[-1])))
+        if not hits:
+            out = _stage(ctx, label, kind, joints, rows, t0)
+            s.world.acm.remove_reason("grasp")  # the next action checks the hand against the object
+            s.world.refresh()
+            out.ends_grasp = True
+            return out
+        why = f"the retreat from {name!r} ends in contact: {describe_contacts(hits)}"
+    return ctx.fail(label, kind, why, t0, strict=False,
+                    cause=FailureCause.GOAL_IN_COLLISION if "contact" in why else FailureCause.PATH_NOT_FOUND)
+
+
+def _clear_after(s, q) -> list:
+    """The contacts at ``q`` with the grasp allowance dropped (the next action checks the hand
+    against the object); the scene is left as it was."""
     saved, q0 = s.world.acm.copy(), s.vkc.q
-    s.set_q(dict(zip(joints, rows[-1])))
-    s.world.acm.remove_reason("grasp")  # the next action checks the hand against the object
+    s.set_q(q)
+    s.world.acm.remove_reason("grasp")
     s.world.refresh()
-    hits = s.world.contacts()
-    if hits:
+    try:
+        return s.world.contacts()
+    finally:
         s.restore_acm(saved)
         s.set_q(q0)
-        return ctx.fail(label, kind, f"the retreat from {name!r} ends in contact: {describe_contacts(hits)}", t0,
-                        cause=FailureCause.GOAL_IN_COLLISION, strict=False)
-    s.set_q(q0)
-    out = _stage(ctx, label, kind, joints, rows, t0)
-    out.ends_grasp = True
-    return out
 
 
 def place_in_stages(ctx, label: str, kind: str, obj, place_name: str, target: IKTarget, t0,
