@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from stage_paths import assert_straight, link_positions
 
 from vkc_up.motion.actions import ActionRunner
 from vkc_up.motion.kinds.grasp_stages import DEFAULT_STAGES, approach_axis
@@ -25,27 +26,6 @@ ROBOT = "panda"
 def _task():
     task = with_robot(rearrange(1, seed=2, robot=ROBOT), ROBOT)  # the cube moves: table_1 -> table_2
     return task, task.initial["ball_1"], next(p.name for p in task.places if p.name != task.initial["ball_1"])
-
-
-def _link_positions(s, result, link):
-    """World positions of ``link`` along a result's path (on the session's chain as it is now)."""
-    saved = s.vkc.q
-    out = []
-    for row in result.path:
-        s.set_q({n: v for n, v in zip(result.joint_names, row) if n in s.vkc.joint_names})
-        out.append(np.asarray(s.world.link_pose(s.body, link)[0]))
-    s.set_q(saved)
-    return np.array(out)
-
-
-def _straight(points, direction, length):
-    """The points run along ``direction`` for ``length`` (1 mm off the line at most)."""
-    d = points[-1] - points[0]
-    assert np.linalg.norm(d) == pytest.approx(length, abs=2e-3)
-    assert float(d @ direction) / np.linalg.norm(d) > 0.999
-    rel = points - points[0]
-    off = rel - np.outer(rel @ direction, direction)
-    assert np.max(np.linalg.norm(off, axis=1)) < 1e-3
 
 
 def _stage(result, name):
@@ -70,8 +50,8 @@ def test_the_pick_ends_with_a_straight_approach_along_the_approach_axis(staged):
     assert pick.success, pick.reason
     assert [st.stage for st in pick.stages] == ["pre-grasp", "approach", "grasp"]  # the panda's fingers close
     assert pick.stages[0].state_after.held == [] and pick.stages[1].state_after.held == ["ball_1"]
-    tcp = _link_positions(s, _stage(pick, "approach"), s.ee_link)
-    _straight(tcp, axis, DEFAULT_STAGES.approach)
+    tcp = link_positions(s, _stage(pick, "approach"), s.ee_link)
+    assert_straight(tcp, axis, DEFAULT_STAGES.approach)
 
 
 @pytest.mark.slow
@@ -82,7 +62,7 @@ def test_the_place_lowers_straight_then_retreats_straight_on_its_own_chain(stage
     lower, retreat = _stage(place, "lower"), _stage(place, "retreat")
     assert lower.state_after.held == [] and retreat.state_after.held == []
     # the lowering: the hand goes straight down onto the place, the cube in the chain
-    _straight(_link_positions(s, lower, s.ee_link), np.array([0.0, 0.0, -1.0]), DEFAULT_STAGES.lower)
+    assert_straight(link_positions(s, lower, s.ee_link), np.array([0.0, 0.0, -1.0]), DEFAULT_STAGES.lower)
     # the retreat runs on the chain without the cube: the cube stays where it was released
     assert np.allclose(lower.state_after.object_poses["ball_1"][0], retreat.state_after.object_poses["ball_1"][0],
                        atol=1e-9)
@@ -91,7 +71,7 @@ def test_the_place_lowers_straight_then_retreats_straight_on_its_own_chain(stage
     s.set_q(dict(zip(retreat.joint_names, retreat.path[0])))
     back = -approach_axis(s)
     s.set_q(q)
-    _straight(_link_positions(s, retreat, s.ee_link), back, DEFAULT_STAGES.retreat)
+    assert_straight(link_positions(s, retreat, s.ee_link), back, DEFAULT_STAGES.retreat)
 
 
 @pytest.mark.slow

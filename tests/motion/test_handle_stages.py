@@ -8,8 +8,8 @@ handle's allowance with the hand on it, and the conventional open is one reach +
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
+from stage_paths import assert_straight, link_positions
 
 from vkc_up.motion.actions import ActionRunner
 from vkc_up.motion.kinds.grasp_stages import DEFAULT_STAGES, approach_axis
@@ -18,26 +18,6 @@ from vkc_up.scene.generators import drawer
 
 PICK = "(pick-vkc drawer0 drawer0_closed vkc)"
 PLACE = "(place-vkc drawer0 drawer0_opened vkc)"
-
-
-def _ee_positions(s, result):
-    """World positions of the end-effector link along a robot-joints-only result's path."""
-    saved = s.vkc.q
-    out = []
-    for row in result.path:
-        s.set_q({n: v for n, v in zip(result.joint_names, row) if n in s.robot_joints})
-        out.append(np.asarray(s.world.link_pose(s.body, s.ee_link)[0]))
-    s.set_q(saved)
-    return np.array(out)
-
-
-def _straight(points, direction, length):
-    d = points[-1] - points[0]
-    assert np.linalg.norm(d) == pytest.approx(length, abs=2e-3)
-    assert float(d @ direction) / np.linalg.norm(d) > 0.999
-    rel = points - points[0]
-    off = rel - np.outer(rel @ direction, direction)
-    assert np.max(np.linalg.norm(off, axis=1)) < 1e-3
 
 
 @pytest.fixture(scope="module")
@@ -63,7 +43,7 @@ def test_the_handle_pick_approaches_straight_along_the_grasp_axis(opened):
     # measured on a scene where nothing is attached (the session's chain now holds the drawer)
     free = MotionSession(drawer())
     try:
-        _straight(_ee_positions(free, pick.stages[1]), axis, DEFAULT_STAGES.approach)
+        assert_straight(link_positions(free, pick.stages[1], free.ee_link, free.robot_joints), axis, DEFAULT_STAGES.approach)
     finally:
         free.close()
     # the allowance while the hand holds the handle: hand contact links against the handle's group
@@ -81,7 +61,7 @@ def test_the_open_releases_the_handle_and_retreats_straight_to_a_clear_pose(open
     s.set_q(dict(zip(retreat.joint_names, retreat.path[0])))
     back = -approach_axis(s)
     s.set_q(q)
-    _straight(_ee_positions(s, retreat), back, DEFAULT_STAGES.retreat)
+    assert_straight(link_positions(s, retreat, s.ee_link, s.robot_joints), back, DEFAULT_STAGES.retreat)
     assert [k for k, why in s.world.acm.disabled.items() if why == "grasp"] == []
     assert s.world.contacts() == []
 

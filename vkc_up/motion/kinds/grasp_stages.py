@@ -54,9 +54,10 @@ from vkc_up.motion.world import describe_contacts
 MAX_STEP_JUMP = 0.35
 #: The shortest part of a stage's distance a straight line may cover and still count.
 MIN_LINE_FRACTION = 0.5
-#: How far (m) a pre-grasp keeps the hand from the object: the timed free motion into it deviates
-#: from the planned path by a few mm, which must not take a finger into the object.
-PRE_GRASP_CLEARANCE = 0.01
+#: How far (m) a pre-grasp keeps the hand from the object: more than the replay's 1 mm tolerance,
+#: so the timed free motion into it, a fraction of a mm off the planned path, stays out; less than
+#: the 9 mm the Husky's fingers pass the arena's 0.2 m cube with.
+PRE_GRASP_CLEARANCE = 0.002
 
 
 @dataclass(frozen=True)
