@@ -36,8 +36,10 @@ def test_the_default_robot_is_husky_ur5e_s_description_and_equals_its_urdf(robot
 def test_a_robot_file_gives_its_ee_link_base_height_and_group(tmp_path, capsys):
     assert main(["chain", "--robot", "panda", "--out", str(tmp_path / "p.urdf"), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
-    assert summary["ee_link"] == "panda_hand" and summary["dof"] == 10  # fingers held: 3 + 7 arm joints
+    # 3 + 7 arm joints + the finger joint, which closes and opens in the chain (finger 2 mimics it)
+    assert summary["ee_link"] == "panda_hand" and summary["dof"] == 11
     tree = load_urdf(tmp_path / "p.urdf")
+    assert "panda_finger_joint1" in tree.movable_joint_names
     assert tree.link_pose("panda_link0")[2, 3] == pytest.approx(0.45)  # the file's base height
     assert main(["chain", "--robot", "panda", "--ee", "panda_link7", "--out", str(tmp_path / "q.urdf"),
                  "--json"]) == 0
