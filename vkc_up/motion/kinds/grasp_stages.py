@@ -346,10 +346,14 @@ def pick_stages(ctx, label: str, kind: str, obj, t0, joints: Sequence[str], *, w
     return stages
 
 
-def _fingers_to(ctx, label: str, kind: str, goal, t0) -> ActionResult:
-    """A finger stage: the gripper joints straight (in joint space) to ``goal``."""
+def _fingers_to(ctx, label: str, kind: str, goal, t0) -> ActionResult | None:
+    """A finger stage: the gripper joints straight (in joint space) to ``goal``; None (nothing to
+    do) when they are there already (a finger that touches the object from the start stays)."""
     s = ctx.session
-    return _stage(ctx, label, kind, finger_joints(s), finger_rows(s, goal), t0,
+    rows = finger_rows(s, goal)
+    if np.max(np.abs(rows[-1] - rows[0])) < 1e-6:
+        return None
+    return _stage(ctx, label, kind, finger_joints(s), rows, t0,
                   fingers={n: round(float(v), 5) for n, v in goal.items()})
 
 

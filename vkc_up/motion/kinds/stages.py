@@ -2,7 +2,7 @@
 release, retreat), each on the scene the previous one left, as one result.
 
 A :class:`Stage` plans one stage from the present state on the action's context and budget (the
-``t0`` the kind started): on success it sets the end state itself (a grasp attaches, a release
+``t0`` the kind started), or returns None when it has nothing to do (it is left out): on success it sets the end state itself (a grasp attaches, a release
 detaches) and gives its result a ``state_after``; on failure it leaves the scene as it found it.
 :func:`run_stages` runs them in order. When one fails, the stages before it are rolled back in
 reverse (objects a stage attached are detached, objects it released are attached again where they
@@ -35,10 +35,10 @@ if TYPE_CHECKING:  # pragma: no cover
 @dataclass(frozen=True)
 class Stage:
     """One stage: its name (``approach``, ``grasp``, ``lift`` ...) and ``plan(ctx, t0) ->
-    ActionResult`` (see the module docstring)."""
+    ActionResult | None`` (see the module docstring)."""
 
     name: str
-    plan: Callable[["ActionContext", "Start"], ActionResult]
+    plan: Callable[["ActionContext", "Start"], ActionResult | None]
 
 
 def _snapshot(session):
@@ -65,6 +65,9 @@ def run_stages(ctx: ActionContext, label: str, kind: str, stages: Sequence[Stage
     for st in stages:
         snaps.append(_snapshot(s))
         res = st.plan(ctx, t0)
+        if res is None:  # nothing to do (fingers already where they should be)
+            snaps.pop()
+            continue
         res.stage = st.name
         if not res.success:
             for snap in snaps[-2::-1]:
