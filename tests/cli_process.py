@@ -26,9 +26,11 @@ def start(args: list[str], tmpdir: Path, cwd: Path, *, memory_limit_bytes: int |
     def limit() -> None:
         import resource
 
-        # a command started in the background by a shell inherits SIGINT ignored; a user's terminal
-        # run gets Python's Ctrl-C handling, so the child starts with the default action
+        # a command started in the background by a shell inherits SIGINT ignored, and one under
+        # `nohup` SIGHUP ignored (which vkc-up then keeps ignoring, as nohup asks); these tests send
+        # both, as a terminal would, so the child starts with their default actions
         signal.signal(signal.SIGINT, signal.SIG_DFL)
+        signal.signal(signal.SIGHUP, signal.SIG_DFL)
         if memory_limit_bytes is not None:
             resource.setrlimit(resource.RLIMIT_AS, (memory_limit_bytes, memory_limit_bytes))
 
