@@ -114,10 +114,11 @@ def _phase(trial, method, phase, res_list, start, budget, cpu_s=None):
     reasons = "; ".join(r.reason for r in res_list if r.reason)
     det = {}
     for r in res_list:
-        for k in ("ik_time_s", "rrt_time_s", "continuation_time_s", "planned_by", "lookahead_time_s",
-                  "lookahead_used"):
-            if k in r.details:
-                val = r.details[k]
+        facts = {"ik_time_s": r.times.ik_s, "rrt_time_s": r.times.path_s,
+                 "continuation_time_s": r.times.continuation_s, "planned_by": r.search.planned_by,
+                 "lookahead_time_s": r.times.lookahead_s, "lookahead_used": r.search.lookahead_used}
+        for k, val in facts.items():
+            if val is not None:
                 det[k] = det.get(k, 0.0) + val if isinstance(val, float) else val
     return {
         "trial": trial, "method": method, "phase": phase, "success": ok,

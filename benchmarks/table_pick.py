@@ -140,9 +140,14 @@ def trial(seed: int, pybullet_tables: bool, robot: str = "husky_ur5e") -> dict:
         s.close()
     return {"seed": seed, "edge_distance_m": round(d, 3), "start": [round(v, 3) for v in base],
             "success": bool(res.success), "out_of_reach": OUT_OF_REACH in res.reason, "pick_s": wall,
-            "ik_s": float(res.details.get("ik_time_s", float("nan"))),
-            "rrt_s": float(res.details.get("rrt_time_s", float("nan"))),
+            "ik_s": _seconds(res.times.ik_s),
+            "rrt_s": _seconds(res.times.path_s),
             "reason": res.reason[:300]}
+
+
+def _seconds(value: float | None) -> float:
+    """A search's wall time, NaN when it did not run."""
+    return float("nan") if value is None else float(value)
 
 
 def _stats(values: list[float]) -> dict:

@@ -76,7 +76,7 @@ def test_unreachable_target_fails_with_one_short_line_and_details():
         assert "\n" not in res.reason and len(res.reason) < 250, res.reason
         assert "no collision-free base pose reaches" in res.reason and "closest" in res.reason
         assert res.time_s < 10.0 * 1.5
-        assert "ik_time_s" in res.details
+        assert res.times.ik_s is not None
 
 
 @pytest.mark.slow
@@ -93,12 +93,11 @@ def test_failed_ik_reason_counts_causes_and_keeps_details():
         assert goals == []
         assert re.fullmatch(r"no verified IK for link 'ur_arm_ee_link' after 5 seeds \(best error [\d.]+ mm, "
                             r"[\d.]+ rad; did not converge 5\)", why), why
-        details = ik.details
-        assert details["ik"]["seeds"] == 5 and details["ik"]["rejected"] == {"did not converge": 5}
-        assert not details["ik"]["budget_exhausted"]
-        assert details["base_seeds"]["seeds"] >= 1  # the seeds came from the base seeder
-        assert len(details["ik"]["contacts"]) <= 5
-        assert all(c["depth_m"] <= 0 and c["candidates"] >= 1 for c in details["ik"]["contacts"])
+        assert ik.ik.seeds == 5 and ik.ik.rejected == {"did not converge": 5}
+        assert not ik.ik.budget_exhausted
+        assert ik.seeding.seeds >= 1  # the seeds came from the base seeder
+        assert len(ik.ik.contacts) <= 5
+        assert all(c.depth_m <= 0 and c.candidates >= 1 for c in ik.ik.contacts)
 
 
 @pytest.mark.slow
@@ -106,7 +105,7 @@ def test_pick_without_base_poses_succeeds():
     with MotionSession(table_scene(cube_xy=(0.65, 0.0))) as s:
         res = ActionRunner(s, seed=0).execute("(pick-vkc cube top vkc)", evaluations=360_000, strict=False)
         assert res.success, res.reason
-        assert res.details["base_seeds"]["seeds"] >= 1
+        assert res.seeding.seeds >= 1
 
 
 def box_tables_scene() -> TaskSpec:
@@ -161,9 +160,9 @@ def test_target_beyond_the_top_down_reach_fails_before_any_ik_with_one_line():
                       res.reason)
         assert m, res.reason
         assert float(m.group(2)) > float(m.group(1))
-        assert "ik" not in res.details  # no IK seed was tried
-        seeds = res.details["base_seeds"]
-        assert seeds["closest_free_m"] > seeds["reach_m"] and seeds["seeds"] == 0
+        assert res.ik is None  # no IK seed was tried
+        seeds = res.seeding
+        assert seeds.closest_free_m > seeds.reach_m and seeds.seeds == 0
 
 
 def test_push_out_and_exit_distance_follow_the_padded_footprint():

@@ -127,7 +127,7 @@ def test_execute_plan_pushes_the_cube_through_the_stick():
         assert isinstance(kinds[1], PushedPlaceVkc)  # once the cube hangs from the stick
         assert not isinstance(kinds[0], PushedPlaceVkc)
         push = run[2]
-        assert push.details["pushed_steps"] > 0 and push.details["push_distance_m"] > 2.0
+        assert push.push.pushed_steps > 0 and push.push.distance_m > 2.0
         assert s.vkc.attached == ["stick0"]
         (x, y, z), quat = s.state().object_poses["marker0"]
         goal = task.place("loc_on_ground").pose.xyz

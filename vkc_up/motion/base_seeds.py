@@ -38,6 +38,7 @@ import numpy as np
 from vkc_up.errors import RobotError
 from vkc_up.motion.approach_reach import approach_reach
 from vkc_up.motion.footprints import PUSH_EPS, Footprints, closest_free
+from vkc_up.motion.results import SeedReport
 
 #: how far (m, m, rad) the iterations may move a seeded base: it already stands where the arm
 #: reaches, clear of the obstacles; a free base would be pulled straight at the target, into the
@@ -92,12 +93,9 @@ class SeedStats:
     reach_m: float | None = None
     closest_m: float | None = None
 
-    def as_dict(self) -> dict:
-        out = {"seeds": self.seeds, "rejected": dict(self.rejected)}
-        if self.reach_m is not None:
-            out.update(reach_m=round(self.reach_m, 4),
-                       closest_free_m=None if self.closest_m is None else round(self.closest_m, 4))
-        return out
+    def report(self) -> SeedReport:
+        """What the seeder did so far, for the record."""
+        return SeedReport(self.seeds, dict(self.rejected), self.reach_m, self.closest_m)
 
 
 class BaseSeeder:

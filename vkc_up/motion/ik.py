@@ -30,9 +30,10 @@ import pybullet as pb
 from vkc_up.errors import MotionError
 from vkc_up.kinematics.se3 import jacobian_columns, quat_to_matrix, quats_to_matrices, rotation_log
 from vkc_up.motion.body_chain import base_frame, body_chain, joint_terms
+from vkc_up.motion.results import Contact, IKReport
 from vkc_up.motion.world import Body, World
 
-#: colliding pairs a failed solve keeps in its details (deepest first); the reason names three.
+#: colliding pairs a failed solve keeps in its report (deepest first); the reason names three.
 MAX_CONTACTS_KEPT = 5
 REASON_PAIRS = 3
 #: ``seed_sampler(rng, box_seed) -> seed or None`` (see :func:`solve_ik`).
@@ -100,8 +101,8 @@ class IKResult:
         time_s: wall time.
         candidates: every verified solution found.
         collisions: the :class:`CollisionTally` of the converged candidates rejected in collision.
-        details: ``rejected`` (seeds per cause) and ``contacts`` (the deepest colliding pairs seen,
-            with their counts), for the record.
+        report: the :class:`~vkc_up.motion.results.IKReport` for the record (seeds, seeds rejected
+            per cause, the deepest colliding pairs seen with their counts).
     """
 
     success: bool
@@ -113,7 +114,7 @@ class IKResult:
     time_s: float = 0.0
     candidates: list[dict[str, float]] = field(default_factory=list)
     collisions: "CollisionTally" = field(default_factory=lambda: CollisionTally())
-    details: dict = field(default_factory=dict)
+    report: IKReport | None = None
 
 
 @dataclass
@@ -335,10 +336,9 @@ def solve_ik(world: World, body: Body | str, joint_names: Sequence[str], target:
                 break
     finally:
         world.set_q(b, saved)
-    result.details = {"seeds": result.attempts, "rejected": dict(reasons),
-                      "contacts": [{"pair": key, "candidates": n, "depth_m": d}
-                                   for key, n, d in tally.worst(MAX_CONTACTS_KEPT)],
-                      "budget_exhausted": stopped}
+    result.report = IKReport(result.attempts, dict(reasons),
+                             tuple(Contact(key, n, d) for key, n, d in tally.worst(MAX_CONTACTS_KEPT)),
+                             stopped)
     if not result.success:
         result.pos_error, result.rot_error = best
         result.reason = _failure_reason(target, result.attempts, best, reasons, stopped, tally)

@@ -7,9 +7,9 @@ length of the arm joints, ``sum_t sum_j |dq_j,t|``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
 from enum import Enum
-from typing import Any, Mapping, Sequence
+from typing import Any, Mapping, Sequence, TypeVar
 
 import numpy as np
 
@@ -108,6 +108,123 @@ class ChainHold:
         return cls(tip_link, (tuple(map(float, pose[0])), tuple(map(float, pose[1]))))
 
 
+def _key(name: str, default=None):
+    """A record field written to the JSON record under ``name`` (omitted while it is None)."""
+    return field(default=default, metadata={"key": name})
+
+
+def _record(facts) -> dict[str, Any]:
+    """The fields of a record dataclass set (not None), under their JSON keys."""
+    return {f.metadata["key"]: getattr(facts, f.name) for f in fields(facts)
+            if getattr(facts, f.name) is not None}
+
+
+F = TypeVar("F")
+
+
+def _over(earlier: F, later: F) -> F:
+    """``earlier`` with every field ``later`` sets (not None) taken from ``later``."""
+    return replace(earlier, **{f.name: getattr(later, f.name) for f in fields(later)
+                               if getattr(later, f.name) is not None})
+
+
+@dataclass(frozen=True)
+class ActionTimes:
+    """Wall times of an action's searches, s (None: that search did not run)."""
+
+    ik_s: float | None = _key("ik_time_s")  # the verified IK goals (seeding included)
+    path_s: float | None = _key("rrt_time_s")  # the strategy's path to the goals (RRT-Connect or trajopt)
+    continuation_s: float | None = _key("continuation_time_s")  # the closed-chain continuation
+    lookahead_s: float | None = _key("lookahead_time_s")  # the pick's look-ahead
+    trajopt_s: float | None = _key("trajopt_time_s")  # a closed-chain trajectory optimisation
+
+
+@dataclass(frozen=True)
+class SearchFacts:
+    """What an action's searches found or used (None: not recorded for this action)."""
+
+    grasp: int | None = _key("grasp")  # the grasp candidate taken (0-based)
+    ik_goals: int | None = _key("ik_goals")  # verified IK goals the path could go to
+    states_checked: int | None = _key("states_checked")  # the path planner's collision checks
+    ik_calls: int | None = _key("ik_calls")  # the continuation's closed-chain IK solves
+    planned_by: str | None = _key("planned_by")  # ``lookahead``: the pick's closed-chain plan was used
+    lookahead_used: bool | None = _key("lookahead_used")  # the pick reached a look-ahead grasp
+
+
+@dataclass(frozen=True)
+class StraightLines:
+    """The straight Cartesian lines of a staged pick / place (None: no such line)."""
+
+    approach_waypoints: int | None = _key("approach_waypoints")
+    approach_m: float | None = _key("approach_m")  # the approach's length actually travelled
+    lower_waypoints: int | None = _key("lower_waypoints")
+
+
+@dataclass(frozen=True)
+class TrajOptFacts:
+    """A closed-chain trajectory optimisation (None fields: not an optimised motion)."""
+
+    iterations: int | None = _key("trajopt_iterations")
+    cost: float | None = _key("trajopt_cost")
+    init: str | None = _key("trajopt_init")  # what initialised it: ``lookahead`` or ``continuation``
+
+
+@dataclass(frozen=True)
+class PushFacts:
+    """A planar push through a held tool (None fields: not a push)."""
+
+    pushed_steps: int | None = _key("pushed_steps")  # steps pushed (all of them on success)
+    steps: int | None = _key("steps")  # steps planned (on failure)
+    distance_m: float | None = _key("push_distance_m")
+
+
+@dataclass(frozen=True)
+class Contact:
+    """A colliding pair the IK met: its candidates in collision and its deepest signed distance."""
+
+    pair: str
+    candidates: int
+    depth_m: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"pair": self.pair, "candidates": self.candidates, "depth_m": self.depth_m}
+
+
+@dataclass(frozen=True)
+class IKReport:
+    """What one IK solve did: seeds tried, rejected seeds per cause, the deepest colliding pairs,
+    whether it stopped on its evaluation budget."""
+
+    seeds: int
+    rejected: Mapping[str, int]
+    contacts: tuple[Contact, ...] = ()
+    budget_exhausted: bool = False
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"seeds": self.seeds, "rejected": dict(self.rejected),
+                "contacts": [c.to_dict() for c in self.contacts],
+                "budget_exhausted": self.budget_exhausted}
+
+
+@dataclass(frozen=True)
+class SeedReport:
+    """What the base seeder did (:class:`~vkc_up.motion.base_seeds.SeedStats` when the search
+    ended): seeds handed out, candidates rejected by reason, and once the reach was checked the
+    reach with the target's approach and the closest collision-free base distance (m)."""
+
+    seeds: int
+    rejected: Mapping[str, int]
+    reach_m: float | None = None
+    closest_free_m: float | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"seeds": self.seeds, "rejected": dict(self.rejected)}
+        if self.reach_m is not None:
+            out.update(reach_m=round(self.reach_m, 4),
+                       closest_free_m=None if self.closest_free_m is None else round(self.closest_free_m, 4))
+        return out
+
+
 @dataclass
 class ActionResult:
     """The outcome of one action of a plan.
@@ -143,8 +260,16 @@ class ActionResult:
         stages: a multi-stage action's stage results, in order, each with its own path and the
             state after it (the chain may change between them: a grasp attaches, a release
             detaches); the execution times and replays each in turn. Empty for one-stage actions.
-        details: timings and counts for the record (IK time, planner time, states checked, ...);
-            written to summary.json, never read by another module.
+        tried: a failed multi-stage action's stage results, the failing one last (for the record).
+        phases: the parts of an action that is one path but two motions (a conventional open's
+            reach and operate), each as it was when planned (for the record).
+        times: the searches' wall times (:class:`ActionTimes`).
+        search: what the searches found (:class:`SearchFacts`).
+        lines: a staged pick's or place's straight lines (:class:`StraightLines`).
+        trajopt: a closed-chain trajectory optimisation's figures (:class:`TrajOptFacts`).
+        push: a planar push's figures (:class:`PushFacts`).
+        ik: the last IK solve's report (:class:`IKReport`; None if no IK ran).
+        seeding: the base seeder's report (:class:`SeedReport`; None if it did not seed).
         ends_grasp: the hand's allowed contact with what it released ends with this stage (a
             place's retreat, :mod:`~vkc_up.motion.grasp_stages`): the execution world drops it too.
     """
@@ -171,8 +296,32 @@ class ActionResult:
     note: str = ""
     stage: str = ""
     stages: tuple["ActionResult", ...] = ()
-    details: dict[str, Any] = field(default_factory=dict)
     ends_grasp: bool = False
+    tried: tuple["ActionResult", ...] = ()
+    phases: tuple["ActionResult", ...] = ()
+    times: ActionTimes = ActionTimes()
+    search: SearchFacts = SearchFacts()
+    lines: StraightLines = StraightLines()
+    trajopt: TrajOptFacts = TrajOptFacts()
+    push: PushFacts = PushFacts()
+    ik: IKReport | None = None
+    seeding: SeedReport | None = None
+
+    def record(self) -> dict[str, Any]:
+        """Timings and counts for the record (summary.json's ``failure``, a stage's ``details``),
+        under the keys summary.json has always used: ``ik_time_s``, ``rrt_time_s``, ...,
+        ``ik``, ``base_seeds``, ``stages``, ``phases``."""
+        out = {**_record(self.times), **_record(self.search), **_record(self.lines),
+               **_record(self.trajopt), **_record(self.push)}
+        if self.ik is not None:
+            out["ik"] = self.ik.to_dict()
+        if self.seeding is not None:
+            out["base_seeds"] = self.seeding.to_dict()
+        if self.stages or self.tried:
+            out["stages"] = [p.to_dict() for p in self.stages or self.tried]
+        if self.phases:
+            out["phases"] = [p.to_dict() for p in self.phases]
+        return out
 
     def to_dict(self, with_path: bool = False) -> dict[str, Any]:
         """JSON-friendly summary (paths only if ``with_path``)."""
@@ -183,7 +332,7 @@ class ActionResult:
             "max_grasp_error": None if self.max_grasp_error is None else list(self.max_grasp_error),
             "reached": self.reached,
             **({} if self.cause is None else {"cause": self.cause.value}),
-            "details": {k: v for k, v in self.details.items() if _jsonable(v)},
+            "details": self.record(),
         }
         if with_path and self.path is not None:
             d["joint_names"] = list(self.joint_names)
@@ -193,8 +342,19 @@ class ActionResult:
         return d
 
 
-def _jsonable(v: Any) -> bool:
-    return isinstance(v, (int, float, str, bool, type(None), list, tuple, dict))
+def merged_facts(parts: Sequence[ActionResult]) -> dict[str, Any]:
+    """The record fields of the stage results ``parts`` merged in order, a later stage's value over
+    an earlier one's (field by field for times and counts): keyword arguments of an
+    :class:`ActionResult` over all of them."""
+    out: dict[str, Any] = {}
+    for name in ("times", "search", "lines", "trajopt", "push"):
+        merged = getattr(parts[0], name)
+        for p in parts[1:]:
+            merged = _over(merged, getattr(p, name))
+        out[name] = merged
+    for name in ("ik", "seeding"):
+        out[name] = next((getattr(p, name) for p in reversed(parts) if getattr(p, name) is not None), None)
+    return out
 
 
 def split_path(path: np.ndarray, joint_names: Sequence[str], robot_names: Mapping[str, str],

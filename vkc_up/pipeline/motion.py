@@ -31,7 +31,7 @@ def _copy_step(rec: ActionRecord, step) -> None:
         rec.status, rec.stage = "failed", "motion"
         cause = step.result.cause if step.result is not None else None
         rec.cause = "" if cause is None else str(cause)
-        rec.failure = step.result.to_dict()["details"] if step.result is not None else None
+        rec.failure = step.result.record() if step.result is not None else None
         return
     res = step.result
     rec.kind = res.kind

@@ -72,22 +72,24 @@ class ActionContext:
 
     def fail(self, label: str, kind: str, reason: str, t0: Start, *,
              cause: FailureCause = FailureCause.PATH_NOT_FOUND, strict: bool | None = None,
-             **details) -> ActionResult:
-        """A failed result, or MotionError in strict mode (``strict`` overrides the options')."""
+             **facts) -> ActionResult:
+        """A failed result, or MotionError in strict mode (``strict`` overrides the options');
+        ``facts``: further :class:`ActionResult` fields for the record (``times``, ``ik`` ...)."""
         if self.options.strict if strict is None else strict:
             raise MotionError(f"{label}: {reason}")
         return ActionResult(label, kind, False, reason, time_s=t0.seconds(), cause=cause,
-                            evaluations=t0.spent(), details=details)
+                            evaluations=t0.spent(), **facts)
 
     def path_failure(self, label: str, kind: str, res: PathResult, t0: Start, *,
-                     strict: bool | None = None, **details) -> ActionResult:
+                     strict: bool | None = None, **facts) -> ActionResult:
         """The failed result of a path the strategy did not find (its cause, its reason)."""
         return self.fail(label, kind, res.reason, t0, cause=res.cause or FailureCause.PATH_NOT_FOUND,
-                         strict=strict, **details)
+                         strict=strict, **facts)
 
     def result(self, label: str, kind: str, names: Sequence[str], path: np.ndarray, t0: Start,
-               **details) -> ActionResult:
-        """A successful result for a path over ``names`` (the other VKC joints at their values)."""
+               **facts) -> ActionResult:
+        """A successful result for a path over ``names`` (the other VKC joints at their values);
+        ``facts``: further :class:`ActionResult` fields for the record (``times``, ``search`` ...)."""
         s = self.session
         full_names = s.vkc.joint_names
         cur = s.vkc.q
@@ -105,7 +107,7 @@ class ActionContext:
         arm = np.column_stack([rp[n] for n in s.arm_joints])
         return ActionResult(label, kind, True, "", list(full_names), full, rp, op,
                             base_cost=base_cost(xy), arm_cost=arm_cost(arm),
-                            time_s=t0.seconds(), evaluations=t0.spent(), details=details)
+                            time_s=t0.seconds(), evaluations=t0.spent(), **facts)
 
     # ------------------------------------------------------------------ targets
     def local_state(self, label: str, obj, symbol: str):

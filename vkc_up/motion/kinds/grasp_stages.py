@@ -44,7 +44,8 @@ from vkc_up.kinematics import se3
 from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.kinds.closed_chain import near_ik
 from vkc_up.motion.kinds.stages import Stage, run_stages
-from vkc_up.motion.results import ActionResult, FailureCause
+from vkc_up.motion.kinds.ik_goals import IKGoals
+from vkc_up.motion.results import ActionResult, ActionTimes, FailureCause, SearchFacts, StraightLines
 from vkc_up.motion.world import describe_contacts
 
 #: Largest joint change (rad / m) between two neighbouring straight-line states: more means the IK
@@ -184,10 +185,10 @@ def _contacts(session, q: Mapping[str, float]) -> list:
         w.set_q(b, saved)
 
 
-def _stage(ctx, label: str, kind: str, joints: Sequence[str], rows: np.ndarray, t0, **details) -> ActionResult:
+def _stage(ctx, label: str, kind: str, joints: Sequence[str], rows: np.ndarray, t0, **facts) -> ActionResult:
     """A stage's result over ``rows`` (over ``joints``); the session is left at its last row."""
     s = ctx.session
-    out = ctx.result(label, kind, joints, rows, t0, **details)
+    out = ctx.result(label, kind, joints, rows, t0, **facts)
     s.set_q(dict(zip(joints, rows[-1])))
     out.state_after = s.state()
     return out
@@ -236,24 +237,26 @@ def _free_to_pre_grasp(ctx, label: str, kind: str, obj, t0, joints, whole_body: 
     from vkc_up.motion.grasp_candidates import grasp_candidates, with_grasp
 
     s = ctx.session
-    reasons, ik_time, ik_details = [], 0.0, {}
+    reasons, ik_time, last = [], 0.0, IKGoals([])
     for k, g in enumerate(grasp_candidates(s, obj)):
         pre, ik, why = _pre_grasp_of(ctx, label, kind, with_grasp(obj, g), t0, joints, whole_body, acm_before)
-        ik_time, ik_details = ik_time + ik.time_s, ik.details  # the last grasp's seeds and IK
+        ik_time, last = ik_time + ik.time_s, ik  # the last grasp's seeds and IK
         if pre:
             goals = [p for p, _ in pre]
             res = ctx.plan_to(joints, goals, t0, ctx.base_bounds(s.vkc.q, goals) if whole_body else None)
             if res.success:
                 chosen.rows, chosen.grasp = pre[res.goal_index][1], k
-                return _stage(ctx, label, kind, joints, res.path, t0, ik_time_s=ik_time, rrt_time_s=res.time_s,
-                              grasp=k, ik_goals=len(ik.goals), states_checked=res.states_checked, **ik_details)
+                return _stage(ctx, label, kind, joints, res.path, t0,
+                              times=ActionTimes(ik_s=ik_time, path_s=res.time_s),
+                              search=SearchFacts(grasp=k, ik_goals=len(ik.goals), states_checked=res.states_checked),
+                              ik=ik.ik, seeding=ik.seeding)
             why = res.reason
         reasons.append(f"grasp {k + 1}: {why}")
         if ctx.left(t0) <= 0:
             break
     cause = FailureCause.IK_UNREACHABLE if all("no IK" in r for r in reasons) else FailureCause.PATH_NOT_FOUND
     return ctx.fail(label, kind, f"{obj.name!r}: " + "; ".join(r[:240] for r in reasons), t0, cause=cause,
-                    strict=False, ik_time_s=ik_time, **ik_details)
+                    strict=False, times=ActionTimes(ik_s=ik_time), ik=last.ik, seeding=last.seeding)
 
 
 def pick_in_stages(ctx, label: str, kind: str, obj, t0, joints: Sequence[str], *, whole_body: bool) -> ActionResult:
@@ -269,8 +272,9 @@ def pick_in_stages(ctx, label: str, kind: str, obj, t0, joints: Sequence[str], *
     def approach(c, _t):
         s.allow_grasp(obj.name)
         n = max(1, int(np.ceil(opts.approach / opts.step)))  # straight_line's steps over the whole distance
-        out = _stage(c, label, kind, joints, chosen.rows, t0, approach_waypoints=len(chosen.rows),
-                     approach_m=round(opts.approach * (len(chosen.rows) - 1) / n, 4))
+        out = _stage(c, label, kind, joints, chosen.rows, t0,
+                     lines=StraightLines(approach_waypoints=len(chosen.rows),
+                                         approach_m=round(opts.approach * (len(chosen.rows) - 1) / n, 4)))
         s.attach(obj.name)
         out.state_after = s.state()
         return out
@@ -292,17 +296,17 @@ def _transfer(ctx, label: str, kind: str, what: str, target: IKTarget, t0, joint
     ik = ctx.ik_search(joints, target, t0, seed_bounds=seed_bounds)
     if not ik.goals:
         return ctx.fail(label, kind, f"no IK to put {what}: {ik.reason}", t0, cause=FailureCause.IK_UNREACHABLE,
-                        strict=False, ik_time_s=ik.time_s, **ik.details)
+                        strict=False, times=ActionTimes(ik_s=ik.time_s), ik=ik.ik, seeding=ik.seeding)
     pre = backed_out(ctx, joints, ik.goals, s.vkc.tip_link, (0.0, 0.0, opts.lower), opts, list(joints))
     if not pre:
         return ctx.fail(label, kind, f"no straight lowering of {opts.lower:g} m into any of {len(ik.goals)} "
-                        "place goals", t0, strict=False, ik_time_s=ik.time_s)
+                        "place goals", t0, strict=False, times=ActionTimes(ik_s=ik.time_s))
     goals = [p for p, _ in pre]
     res = ctx.plan_to(joints, goals, t0, ctx.base_bounds(s.vkc.q, goals) if whole_body else None)
     if not res.success:
-        return ctx.path_failure(label, kind, res, t0, strict=False, ik_time_s=ik.time_s)
+        return ctx.path_failure(label, kind, res, t0, strict=False, times=ActionTimes(ik_s=ik.time_s))
     chosen.rows = pre[res.goal_index][1]
-    return _stage(ctx, label, kind, joints, res.path, t0, ik_time_s=ik.time_s, rrt_time_s=res.time_s)
+    return _stage(ctx, label, kind, joints, res.path, t0, times=ActionTimes(ik_s=ik.time_s, path_s=res.time_s))
 
 
 def _retreat(ctx, label: str, kind: str, name: str, joints, t0) -> ActionResult:
@@ -347,7 +351,7 @@ def place_in_stages(ctx, label: str, kind: str, obj, place_name: str, target: IK
                                                             whole_body, seed_bounds, chosen)))
 
     def lower(c, _t):
-        out = _stage(c, label, kind, joints, chosen.rows, t0, lower_waypoints=len(chosen.rows))
+        out = _stage(c, label, kind, joints, chosen.rows, t0, lines=StraightLines(lower_waypoints=len(chosen.rows)))
         s.detach(obj.name)  # the fingers open
         out.state_after = s.state()
         return out

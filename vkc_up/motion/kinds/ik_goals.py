@@ -12,14 +12,15 @@ well-posed goals takes the seeder's reach-sample postures only (:meth:`BaseSeede
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Any, Mapping, Sequence
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Mapping, Sequence
 
 import numpy as np
 
 from vkc_up.motion.base_seeds import gives_base_poses, make_seeder
 from vkc_up.motion.budget import MIN_SEARCH, Start
 from vkc_up.motion.ik import IKTarget, Jacobian, solve_ik
+from vkc_up.motion.results import IKReport, SeedReport
 
 if TYPE_CHECKING:  # pragma: no cover
     from vkc_up.motion.kinds.context import ActionContext
@@ -34,13 +35,15 @@ class IKGoals:
         reason: why there are none, in one line ("" when there are some): the IK's own reason,
             which names the colliding pairs and how close it got.
         time_s: wall time of the search.
-        details: the seeds tried and why they were rejected (for summary.json).
+        ik: the IK's :class:`~vkc_up.motion.results.IKReport` (None if no seed was tried).
+        seeding: the base seeder's :class:`~vkc_up.motion.results.SeedReport` (None without one).
     """
 
     goals: list[dict[str, float]]
     reason: str = ""
     time_s: float = 0.0
-    details: dict[str, Any] = field(default_factory=dict)
+    ik: IKReport | None = None
+    seeding: SeedReport | None = None
 
     def __bool__(self) -> bool:
         return bool(self.goals)
@@ -76,8 +79,8 @@ def search_goals(ctx: ActionContext, joints: Sequence[str], target: IKTarget, t0
         t_seed = time.perf_counter()
         seeder, why = make_seeder(s, joints, target, ctx.rng, seed_bounds)
         if why:
-            details = {"base_seeds": seeder.stats.as_dict()} if seeder is not None else {}
-            return IKGoals([], why, time.perf_counter() - t_seed, details)
+            return IKGoals([], why, time.perf_counter() - t_seed,
+                           seeding=seeder.stats.report() if seeder is not None else None)
 
     def good_quality(q) -> bool:
         m, w = candidate_quality(ctx, q, target.link)
@@ -104,9 +107,9 @@ def search_goals(ctx: ActionContext, joints: Sequence[str], target: IKTarget, t0
             seeder.restart()
         r = solve(max(MIN_SEARCH, total - t_start.spent()), accept)
     r.time_s = t_start.seconds()
-    details = {"ik": r.details, **({"base_seeds": seeder.stats.as_dict()} if seeder else {})}
+    seeding = seeder.stats.report() if seeder else None
     if not r.success:
-        return IKGoals([], r.reason, r.time_s, details)
+        return IKGoals([], r.reason, r.time_s, r.report, seeding)
     flags = [good_quality(q) for q in r.candidates]
     good = [q for q, f in zip(r.candidates, flags) if f]
     rest = [q for q, f in zip(r.candidates, flags) if not f]
@@ -114,7 +117,7 @@ def search_goals(ctx: ActionContext, joints: Sequence[str], target: IKTarget, t0
     def l1(q):
         return sum(abs(q[j] - cur[j]) for j in joints)
 
-    return IKGoals(sorted(good, key=l1) + sorted(rest, key=l1), "", r.time_s, details)
+    return IKGoals(sorted(good, key=l1) + sorted(rest, key=l1), "", r.time_s, r.report, seeding)
 
 
 def _free_base_seed(ctx: ActionContext, q: Mapping[str, float]) -> bool:

@@ -7,7 +7,7 @@ from __future__ import annotations
 from vkc_up.errors import MotionError
 from vkc_up.motion.kinds.base import Kind
 from vkc_up.motion.kinds.conventional import base_key, sample_base
-from vkc_up.motion.results import ActionKind, ActionResult, FailureCause
+from vkc_up.motion.results import ActionKind, ActionResult, ActionTimes, FailureCause
 
 
 def drive_base(ctx, label: str, goals, t0, t_ik: float) -> ActionResult:
@@ -18,9 +18,9 @@ def drive_base(ctx, label: str, goals, t0, t_ik: float) -> ActionResult:
     base_goals = [{n: g[n] for n in base} for g in goals]
     res = ctx.plan_to(base, base_goals, t0, ctx.base_bounds(s.vkc.q, base_goals))
     if not res.success:
-        return ctx.path_failure(label, ActionKind.MOVE_BASE, res, t0, ik_time_s=t_ik)
-    out = ctx.result(label, ActionKind.MOVE_BASE, base, res.path, t0, ik_time_s=t_ik,
-                     rrt_time_s=res.time_s)
+        return ctx.path_failure(label, ActionKind.MOVE_BASE, res, t0, times=ActionTimes(ik_s=t_ik))
+    out = ctx.result(label, ActionKind.MOVE_BASE, base, res.path, t0,
+                     times=ActionTimes(ik_s=t_ik, path_s=res.time_s))
     s.set_q(dict(zip(base, res.path[-1])))
     return out
 
@@ -37,7 +37,7 @@ class Move(Kind):
         if not ik.goals:
             return ctx.fail(label, ActionKind.MOVE_BASE, f"no base pose reaches {args[1]!r}: "
                             f"{ik.reason}", t0, cause=FailureCause.IK_UNREACHABLE,
-                            ik_time_s=ik.time_s, **ik.details)
+                            times=ActionTimes(ik_s=ik.time_s), ik=ik.ik, seeding=ik.seeding)
         out = drive_base(ctx, label, ik.goals, t0, ik.time_s)
         if not out.success:
             return out

@@ -5,10 +5,12 @@ base fixed) to the joint value of ``s2``; then the handle is released.
 The base sampling of the ``move`` before verified an arm grasp and its arm-only operate path from
 the pose reached (:class:`~vkc_up.motion.kinds.handoff.ArmPlan`): the reach goes to that grasp,
 and the operate starts from that path. The result is the operate phase's path (it runs on the
-chain holding the object, ``chain_at_start``); the reach phase is in ``details["phases"]``.
+chain holding the object, ``chain_at_start``); the reach phase is in ``phases``.
 """
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 from vkc_up.errors import MotionError
 from vkc_up.motion.kinds.base import Kind
@@ -75,7 +77,7 @@ class Open(Kind):
         if not op.success:
             s.undo_pick(obj.name, q_before, acm_before)
             return op
-        op.details["phases"] = [reached.to_dict(), op.to_dict()]
+        op.phases = (reached, replace(op))  # the operate phase as planned, before the sums below
         op.time_s = t0.seconds()
         op.evaluations = t0.spent()
         op.base_cost += reached.base_cost

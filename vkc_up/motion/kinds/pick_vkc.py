@@ -13,6 +13,8 @@ reached is handed on to the place (:class:`~vkc_up.motion.kinds.handoff.ChainPla
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from vkc_up.errors import MotionError
 from vkc_up.motion.kinds.base import Kind
 from vkc_up.motion.kinds.grasp_stages import pick_in_stages
@@ -65,8 +67,8 @@ class PickVkc(Kind):
         except BaseException:
             s.restore_acm(acm_saved)
             raise
-        out.details["lookahead_time_s"] = t_la
-        out.details["lookahead_used"] = bool(la is not None and la.goals)
+        out.times = replace(out.times, lookahead_s=t_la)
+        out.search = replace(out.search, lookahead_used=bool(la is not None and la.goals))
         return grasped(ctx, obj, out, acm_saved)
 
     @staticmethod

@@ -18,7 +18,7 @@ from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.kinds.base import Kind, Settled
 from vkc_up.motion.kinds.grasp_stages import place_in_stages
 from vkc_up.motion.registry import held_object, task_place
-from vkc_up.motion.results import ActionKind, ActionResult, FailureCause
+from vkc_up.motion.results import ActionKind, ActionResult, ActionTimes, FailureCause
 
 FREE_AXIS = {"yaw": (0.0, 0.0, 1.0), "roll": (1.0, 0.0, 0.0), "pitch": (0.0, 1.0, 0.0)}
 
@@ -92,12 +92,12 @@ def place_rigid(ctx, label: str, obj, place_name: str, t0) -> ActionResult:
     if not ik.goals:
         return ctx.fail(label, ActionKind.PLACE_RIGID, f"no IK to put {obj.name!r} at "
                         f"{place_name!r}: {ik.reason}", t0, cause=FailureCause.IK_UNREACHABLE,
-                        ik_time_s=ik.time_s, **ik.details)
+                        times=ActionTimes(ik_s=ik.time_s), ik=ik.ik, seeding=ik.seeding)
     res = ctx.plan_to(joints, ik.goals, t0, ctx.base_bounds(s.vkc.q, ik.goals))
     if not res.success:
-        return ctx.path_failure(label, ActionKind.PLACE_RIGID, res, t0, ik_time_s=ik.time_s)
-    out = ctx.result(label, ActionKind.PLACE_RIGID, joints, res.path, t0, ik_time_s=ik.time_s,
-                     rrt_time_s=res.time_s)
+        return ctx.path_failure(label, ActionKind.PLACE_RIGID, res, t0, times=ActionTimes(ik_s=ik.time_s))
+    out = ctx.result(label, ActionKind.PLACE_RIGID, joints, res.path, t0,
+                     times=ActionTimes(ik_s=ik.time_s, path_s=res.time_s))
     s.set_q(dict(zip(joints, res.path[-1])))
     return out
 

@@ -40,7 +40,7 @@ from vkc_up.motion.budget import MIN_SEARCH
 from vkc_up.motion.ik import IKOptions, IKTarget, quat_to_matrix, solve_ik
 from vkc_up.motion.kinds.base import Kind
 from vkc_up.motion.registry import task_place
-from vkc_up.motion.results import ActionKind, ActionResult, FailureCause
+from vkc_up.motion.results import ActionKind, ActionResult, FailureCause, PushFacts
 
 
 @dataclass
@@ -129,10 +129,10 @@ def push_to_place(ctx, label: str, obj, place, joints: Sequence[str], t0, *,
             FailureCause.CONSTRAINT_VIOLATED
         return ctx.fail(label, kind, f"cannot push {obj.name!r} beyond ({at[0]:.2f}, {at[1]:.2f}) "
                            f"toward {place.name!r} ({goal[0]:.2f}, {goal[1]:.2f}) with z, roll and "
-                           f"pitch held: {why}", t0, cause=cause, pushed_steps=reached, steps=n)
+                           f"pitch held: {why}", t0, cause=cause, push=PushFacts(pushed_steps=reached, steps=n))
     path = np.asarray(push.rows)
-    out = ctx.result(label, kind, push.names, path, t0, pushed_steps=n,
-                        push_distance_m=push.dist)
+    out = ctx.result(label, kind, push.names, path, t0,
+                     push=PushFacts(pushed_steps=n, distance_m=push.dist))
     ctx.session.set_q(dict(zip(push.names, path[-1])))
     return out
 

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Sequence
 
 from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.kinds.ik_goals import IKGoals
-from vkc_up.motion.results import ActionResult, FailureCause
+from vkc_up.motion.results import ActionResult, ActionTimes, FailureCause, SearchFacts
 
 if TYPE_CHECKING:  # pragma: no cover
     from vkc_up.motion.budget import Start
@@ -32,15 +32,16 @@ def reach(ctx: ActionContext, label: str, kind: str, obj, t0: Start, joints: Seq
     if not ik.goals:
         return ctx.fail(label, kind, f"no IK for the grasp of {obj.name!r} at "
                         f"({xyz[0]:.2f}, {xyz[1]:.2f}, {xyz[2]:.2f}): {ik.reason}", t0,
-                        cause=FailureCause.IK_UNREACHABLE, strict=strict, ik_time_s=ik.time_s,
-                        **ik.details)
+                        cause=FailureCause.IK_UNREACHABLE, strict=strict,
+                        times=ActionTimes(ik_s=ik.time_s), ik=ik.ik, seeding=ik.seeding)
     bounds = ctx.base_bounds(s.vkc.q, ik.goals) if whole_body else None
     res = ctx.plan_to(joints, ik.goals, t0, bounds, cap=cap, hint=hint)
     if not res.success:
-        return ctx.path_failure(label, kind, res, t0, strict=strict, ik_time_s=ik.time_s)
-    out = ctx.result(label, kind, joints, res.path, t0, ik_time_s=ik.time_s,
-                     rrt_time_s=res.time_s, ik_goals=len(ik.goals),
-                     states_checked=res.states_checked, **ik.details)
+        return ctx.path_failure(label, kind, res, t0, strict=strict, times=ActionTimes(ik_s=ik.time_s))
+    out = ctx.result(label, kind, joints, res.path, t0,
+                     times=ActionTimes(ik_s=ik.time_s, path_s=res.time_s),
+                     search=SearchFacts(ik_goals=len(ik.goals), states_checked=res.states_checked),
+                     ik=ik.ik, seeding=ik.seeding)
     out.goal_index = res.goal_index
     s.set_q(dict(zip(joints, res.path[-1])))
     return out

@@ -12,10 +12,11 @@ action's result holds them in ``stages`` (the execution times and replays each w
 was planned on), its path is their rows in order when they share the joint names (else the last
 stage's), its costs their sums, its ``state_after`` the last stage's.
 
-Either way the action's ``details`` (what summary.json shows) are the stages' details merged in
-order, a later stage's value over an earlier one's (:func:`merged_details`: on failure the
-failing stage's IK and seeding figures, on success the reaching stage's next to the others'),
-with each stage's own summary under ``stages``.
+Either way the action's record fields (times, counts, IK and seeding reports: what summary.json
+shows) are the stages' merged in order, a later stage's value over an earlier one's
+(:func:`~vkc_up.motion.results.merged_facts`: on failure the failing stage's IK and seeding
+figures, on success the reaching stage's next to the others'); a failed action keeps the stages
+it tried in ``tried``.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from typing import TYPE_CHECKING, Callable, Sequence
 
 import numpy as np
 
-from vkc_up.motion.results import ActionResult, FailureCause
+from vkc_up.motion.results import ActionResult, FailureCause, merged_facts
 
 if TYPE_CHECKING:  # pragma: no cover
     from vkc_up.motion.budget import Start
@@ -71,7 +72,7 @@ def run_stages(ctx: ActionContext, label: str, kind: str, stages: Sequence[Stage
                 _roll_back(s, snap)
             reason = f"{st.name}: {res.reason}"
             return ctx.fail(label, kind, reason, t0, cause=res.cause or FailureCause.PATH_NOT_FOUND,
-                            **merged_details(done + [res]))
+                            tried=tuple(done + [res]), **merged_facts(done + [res]))
         done.append(res)
     return joined(label, kind, done, t0)
 
@@ -96,14 +97,5 @@ def joined(label: str, kind: str, parts: Sequence[ActionResult], t0: Start) -> A
                         max_grasp_error=(max(e[0] for e in errs), max(e[1] for e in errs))
                         if errs else None,
                         evaluations=t0.spent(), stages=tuple(parts),
-                        details=merged_details(parts))
+                        **merged_facts(parts))
 
-
-def merged_details(parts: Sequence[ActionResult]) -> dict:
-    """The stages' details merged in order (a later stage's value wins), and ``stages``: each
-    stage's summary."""
-    out: dict = {}
-    for p in parts:
-        out.update(p.details)
-    out["stages"] = [p.to_dict() for p in parts]
-    return out

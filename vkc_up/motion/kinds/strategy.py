@@ -23,7 +23,7 @@ import numpy as np
 from vkc_up.motion.articulated import follow_object_joint
 from vkc_up.motion.budget import MIN_SEARCH, Start
 from vkc_up.motion.kinds import closed_chain
-from vkc_up.motion.results import ActionResult, ChainHold, FailureCause
+from vkc_up.motion.results import ActionResult, ActionTimes, ChainHold, FailureCause, SearchFacts
 from vkc_up.motion.rrt import PathResult
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -88,7 +88,7 @@ class SamplingPlanner:
         planned = closed_chain.planned_operate(ctx, obj, goal, jname, joints)
         if planned is not None:
             rows, names, err, tip, tip_pose = planned
-            out = ctx.result(label, kind, names, rows, t0, planned_by="lookahead")
+            out = ctx.result(label, kind, names, rows, t0, search=SearchFacts(planned_by="lookahead"))
             out.max_grasp_error = err
             out.hold = ChainHold.at(tip, tip_pose)
             s.set_q(dict(zip(names, rows[-1])))
@@ -104,11 +104,12 @@ class SamplingPlanner:
                                   options=opt, tip_pose=tip_pose)
         if not res.success:
             out = ctx.fail(label, kind, res.reason, t0, cause=FailureCause.CONSTRAINT_VIOLATED,
-                           continuation_time_s=res.time_s)
+                           times=ActionTimes(continuation_s=res.time_s))
             out.reached = float(res.reached)
             return out
         out = ctx.result(label, kind, res.joint_names, res.path, t0,
-                         continuation_time_s=res.time_s, ik_calls=res.ik_calls)
+                         times=ActionTimes(continuation_s=res.time_s),
+                         search=SearchFacts(ik_calls=res.ik_calls))
         out.max_grasp_error = res.max_grasp_error
         out.hold = ChainHold.at(tip, tip_pose)
         s.set_q(dict(zip(res.joint_names, res.path[-1])))

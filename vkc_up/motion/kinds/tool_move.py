@@ -13,7 +13,7 @@ from vkc_up.errors import MotionError
 from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.kinds.base import Kind
 from vkc_up.motion.kinds.move import drive_base
-from vkc_up.motion.results import ActionKind, ActionResult, FailureCause
+from vkc_up.motion.results import ActionKind, ActionResult, ActionTimes, FailureCause
 
 
 def tool_pick_object(session, args, next_call):
@@ -59,7 +59,7 @@ class ToolMove(Kind):
         if not ik.goals:
             return ctx.fail(label, ActionKind.MOVE_BASE, f"no base pose lets the held {tool!r} "
                             f"reach {obj.name!r}: {ik.reason}", t0,
-                            cause=FailureCause.IK_UNREACHABLE, ik_time_s=ik.time_s, **ik.details)
+                            cause=FailureCause.IK_UNREACHABLE, times=ActionTimes(ik_s=ik.time_s), ik=ik.ik, seeding=ik.seeding)
         out = drive_base(ctx, label, ik.goals, t0, ik.time_s)
         if not out.success:
             return out

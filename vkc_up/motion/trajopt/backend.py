@@ -38,7 +38,7 @@ from vkc_up.motion.actions import ActionRunner, MotionOptions
 from vkc_up.motion.budget import Start
 from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.kinds import closed_chain
-from vkc_up.motion.results import ActionResult, ChainHold, FailureCause
+from vkc_up.motion.results import ActionResult, ActionTimes, ChainHold, FailureCause, TrajOptFacts
 from vkc_up.motion.rrt import PathResult
 from vkc_up.motion.session import MotionSession
 from vkc_up.motion.trajopt.planner import JointGoal, LinkHold, PoseGoal, TrajOptOptions, plan_trajopt
@@ -270,9 +270,8 @@ class TrajOptPlanner:
                            cause=FailureCause.CONSTRAINT_VIOLATED)
             out.reached = float(r.path[-1, -1]) if r.path is not None and len(r.path) else None
             return out
-        out = ctx.result(label, kind, names, r.path, t0, trajopt_time_s=r.time_s,
-                         trajopt_iterations=r.solver.iterations, trajopt_cost=r.cost,
-                         trajopt_init=init_by)
+        out = ctx.result(label, kind, names, r.path, t0, times=ActionTimes(trajopt_s=r.time_s),
+                         trajopt=TrajOptFacts(r.solver.iterations, r.cost, init_by))
         out.max_grasp_error = (float(pe), float(re))
         out.hold = ChainHold.at(tip, tip_pose)
         s.set_q(dict(zip(names, r.path[-1])))
