@@ -25,7 +25,7 @@ from vkc_up.motion.budget import MIN_SEARCH, Start
 from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.kinds import closed_chain
 from vkc_up.motion.kinds.handoff import Handoff
-from vkc_up.motion.kinds.ik_goals import IKGoals, search_goals
+from vkc_up.motion.kinds.ik_goals import IKGoals, IKQuery, search_goals
 from vkc_up.motion.options import MotionOptions
 from vkc_up.motion.results import ActionResult, FailureCause, arm_cost, base_cost, split_path
 from vkc_up.motion.rrt import PathResult, plan_rrt_connect
@@ -45,11 +45,6 @@ class ActionContext:
         rng: the runner's random generator (one stream over the whole run: the seed decides it).
         planner: the path-planner strategy (:class:`~vkc_up.motion.kinds.strategy.PathPlanner`).
         handoff: what earlier actions handed on (:class:`~vkc_up.motion.kinds.handoff.Handoff`).
-
-    Attributes:
-        ik_target: ``(joints, target)`` of this attempt's latest :meth:`ik_search`: the pose its
-            goals were solved for, which an optimising strategy keeps as its goal (Eq. 4) when the
-            path it plans goes to those goals.
     """
 
     def __init__(self, session: MotionSession, options: MotionOptions, rng: np.random.Generator,
@@ -59,7 +54,6 @@ class ActionContext:
         self.rng = rng
         self.planner = planner
         self.handoff = handoff
-        self.ik_target: tuple[tuple[str, ...], IKTarget] | None = None
 
     # ------------------------------------------------------------------ budget and results
     def start(self) -> Start:
@@ -158,8 +152,9 @@ class ActionContext:
     # ------------------------------------------------------------------ IK
     def ik_search(self, joints: Sequence[str], target: IKTarget, t0: Start, **kw) -> IKGoals:
         """Verified IK goals for ``target`` over ``joints``
-        (:func:`~vkc_up.motion.kinds.ik_goals.search_goals`; keyword arguments as there)."""
-        self.ik_target = (tuple(joints), target)
+        (:func:`~vkc_up.motion.kinds.ik_goals.search_goals`; keyword arguments as there); their
+        :attr:`~vkc_up.motion.kinds.ik_goals.IKGoals.query` is what :meth:`plan_to` takes as
+        ``target``."""
         return search_goals(self, joints, target, t0, **kw)
 
     def ik_goals(self, joints: Sequence[str], target: IKTarget, t0: Start,
@@ -188,11 +183,11 @@ class ActionContext:
 
     def plan_to(self, joints: Sequence[str], goals: Sequence[Mapping[str, float]], t0: Start,
                 bounds: Mapping[str, tuple[float, float]] | None = None, cap: int | None = None, *,
-                hint: ReachHint | None = None) -> PathResult:
-        """The strategy's path from the current values to one of ``goals`` (``hint``: a path the
-        look-ahead planned for this very query already)."""
-        return self.planner.plan_to(self, list(joints), goals, t0, bounds, cap,
-                                    target=self.ik_target, hint=hint)
+                target: IKQuery | None = None, hint: ReachHint | None = None) -> PathResult:
+        """The strategy's path from the current values to one of ``goals`` (``target``: the IK
+        search that found them, :attr:`IKGoals.query`, when they are its goals; ``hint``: a path
+        the look-ahead planned for this very query already)."""
+        return self.planner.plan_to(self, list(joints), goals, t0, bounds, cap, target=target, hint=hint)
 
     def operate(self, label: str, kind: str, obj, value: float, t0: Start,
                 joints: Sequence[str]) -> ActionResult:

@@ -243,7 +243,8 @@ def _free_to_pre_grasp(ctx, label: str, kind: str, obj, t0, joints, whole_body: 
         ik_time, last = ik_time + ik.time_s, ik  # the last grasp's seeds and IK
         if pre:
             goals = [p for p, _ in pre]
-            res = ctx.plan_to(joints, goals, t0, ctx.base_bounds(s.vkc.q, goals) if whole_body else None)
+            res = ctx.plan_to(joints, goals, t0, ctx.base_bounds(s.vkc.q, goals) if whole_body else None,
+                              target=ik.query)
             if res.success:
                 chosen.rows, chosen.grasp = pre[res.goal_index][1], k
                 return _stage(ctx, label, kind, joints, res.path, t0,
@@ -302,7 +303,8 @@ def _transfer(ctx, label: str, kind: str, what: str, target: IKTarget, t0, joint
         return ctx.fail(label, kind, f"no straight lowering of {opts.lower:g} m into any of {len(ik.goals)} "
                         "place goals", t0, strict=False, times=ActionTimes(ik_s=ik.time_s))
     goals = [p for p, _ in pre]
-    res = ctx.plan_to(joints, goals, t0, ctx.base_bounds(s.vkc.q, goals) if whole_body else None)
+    res = ctx.plan_to(joints, goals, t0, ctx.base_bounds(s.vkc.q, goals) if whole_body else None,
+                      target=ik.query)
     if not res.success:
         return ctx.path_failure(label, kind, res, t0, strict=False, times=ActionTimes(ik_s=ik.time_s))
     chosen.rows = pre[res.goal_index][1]

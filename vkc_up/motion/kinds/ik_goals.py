@@ -26,6 +26,15 @@ if TYPE_CHECKING:  # pragma: no cover
     from vkc_up.motion.kinds.context import ActionContext
 
 
+@dataclass(frozen=True)
+class IKQuery:
+    """What an IK search solved for: the pose ``target`` over ``joints``. A path planned to the
+    search's goals may keep that pose as its goal instead (an optimising strategy: Eq. 4)."""
+
+    joints: tuple[str, ...]
+    target: IKTarget
+
+
 @dataclass
 class IKGoals:
     """The goals one IK search found for a target.
@@ -37,6 +46,7 @@ class IKGoals:
         time_s: wall time of the search.
         ik: the IK's :class:`~vkc_up.motion.results.IKReport` (None if no seed was tried).
         seeding: the base seeder's :class:`~vkc_up.motion.results.SeedReport` (None without one).
+        query: the :class:`IKQuery` the goals were solved for (None: goals given, not searched).
     """
 
     goals: list[dict[str, float]]
@@ -44,6 +54,7 @@ class IKGoals:
     time_s: float = 0.0
     ik: IKReport | None = None
     seeding: SeedReport | None = None
+    query: IKQuery | None = None
 
     def __bool__(self) -> bool:
         return bool(self.goals)
@@ -65,6 +76,7 @@ def search_goals(ctx: ActionContext, joints: Sequence[str], target: IKTarget, t0
         n_solutions: goals to collect (default ``options.ik_solutions``).
     """
     opt = ctx.options
+    query = IKQuery(tuple(joints), target)
     n = opt.ik_solutions if n_solutions is None else n_solutions
     total = max(MIN_SEARCH, int(min(opt.budget.evaluations * opt.ik_share if budget is None else budget,
                                     0.6 * ctx.left(t0))))
@@ -80,7 +92,7 @@ def search_goals(ctx: ActionContext, joints: Sequence[str], target: IKTarget, t0
         seeder, why = make_seeder(s, joints, target, ctx.rng, seed_bounds)
         if why:
             return IKGoals([], why, time.perf_counter() - t_seed,
-                           seeding=seeder.stats.report() if seeder is not None else None)
+                           seeding=seeder.stats.report() if seeder is not None else None, query=query)
 
     def good_quality(q) -> bool:
         m, w = candidate_quality(ctx, q, target.link)
@@ -109,7 +121,7 @@ def search_goals(ctx: ActionContext, joints: Sequence[str], target: IKTarget, t0
     r.time_s = t_start.seconds()
     seeding = seeder.stats.report() if seeder else None
     if not r.success:
-        return IKGoals([], r.reason, r.time_s, r.report, seeding)
+        return IKGoals([], r.reason, r.time_s, r.report, seeding, query)
     flags = [good_quality(q) for q in r.candidates]
     good = [q for q, f in zip(r.candidates, flags) if f]
     rest = [q for q, f in zip(r.candidates, flags) if not f]
@@ -117,7 +129,7 @@ def search_goals(ctx: ActionContext, joints: Sequence[str], target: IKTarget, t0
     def l1(q):
         return sum(abs(q[j] - cur[j]) for j in joints)
 
-    return IKGoals(sorted(good, key=l1) + sorted(rest, key=l1), "", r.time_s, r.report, seeding)
+    return IKGoals(sorted(good, key=l1) + sorted(rest, key=l1), "", r.time_s, r.report, seeding, query)
 
 
 def _free_base_seed(ctx: ActionContext, q: Mapping[str, float]) -> bool:

@@ -93,7 +93,7 @@ def place_rigid(ctx, label: str, obj, place_name: str, t0) -> ActionResult:
         return ctx.fail(label, ActionKind.PLACE_RIGID, f"no IK to put {obj.name!r} at "
                         f"{place_name!r}: {ik.reason}", t0, cause=FailureCause.IK_UNREACHABLE,
                         times=ActionTimes(ik_s=ik.time_s), ik=ik.ik, seeding=ik.seeding)
-    res = ctx.plan_to(joints, ik.goals, t0, ctx.base_bounds(s.vkc.q, ik.goals))
+    res = ctx.plan_to(joints, ik.goals, t0, ctx.base_bounds(s.vkc.q, ik.goals), target=ik.query)
     if not res.success:
         return ctx.path_failure(label, ActionKind.PLACE_RIGID, res, t0, times=ActionTimes(ik_s=ik.time_s))
     out = ctx.result(label, ActionKind.PLACE_RIGID, joints, res.path, t0,

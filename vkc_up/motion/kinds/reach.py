@@ -20,7 +20,8 @@ def reach(ctx: ActionContext, label: str, kind: str, obj, t0: Start, joints: Seq
           strict: bool | None = None, hint: ReachHint | None = None) -> ActionResult:
     """IK to the grasp pose of ``obj`` over ``joints``, then a path there; sets the end state.
 
-    ``goals`` (verified grasp configurations, e.g. from the look-ahead) replace the IK;
+    ``goals`` (verified grasp configurations, e.g. from the look-ahead) replace the IK, and the
+    path goes to one of them exactly (the look-ahead's closed-chain path starts there);
     ``strict`` overrides the options' strictness; ``hint``: the look-ahead's path for this query.
     """
     s = ctx.session
@@ -35,7 +36,7 @@ def reach(ctx: ActionContext, label: str, kind: str, obj, t0: Start, joints: Seq
                         cause=FailureCause.IK_UNREACHABLE, strict=strict,
                         times=ActionTimes(ik_s=ik.time_s), ik=ik.ik, seeding=ik.seeding)
     bounds = ctx.base_bounds(s.vkc.q, ik.goals) if whole_body else None
-    res = ctx.plan_to(joints, ik.goals, t0, bounds, cap=cap, hint=hint)
+    res = ctx.plan_to(joints, ik.goals, t0, bounds, cap=cap, target=ik.query, hint=hint)
     if not res.success:
         return ctx.path_failure(label, kind, res, t0, strict=strict, times=ActionTimes(ik_s=ik.time_s))
     out = ctx.result(label, kind, joints, res.path, t0,

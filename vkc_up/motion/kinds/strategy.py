@@ -3,8 +3,8 @@
 A strategy provides two primitives on an :class:`~vkc_up.motion.kinds.context.ActionContext`:
 
 * ``plan_to(ctx, joints, goals, t0, bounds, cap, *, target, hint) -> PathResult``: a path from the
-  current values of ``joints`` to any of the joint ``goals`` (``target``: the pose those goals were
-  solved for, if any; ``hint``: the look-ahead's reachability path for this very query);
+  current values of ``joints`` to any of the joint ``goals`` (``target``: the
+  :class:`~vkc_up.motion.kinds.ik_goals.IKQuery` those goals were solved for, if any; ``hint``: the look-ahead's reachability path for this very query);
 * ``operate(ctx, label, kind, obj, value, t0, joints) -> ActionResult``: the closed-chain motion of
   the held articulated ``obj`` to its joint ``value``, the end state set on success.
 
@@ -27,8 +27,8 @@ from vkc_up.motion.results import ActionResult, ActionTimes, ChainHold, FailureC
 from vkc_up.motion.rrt import PathResult
 
 if TYPE_CHECKING:  # pragma: no cover
-    from vkc_up.motion.ik import IKTarget
     from vkc_up.motion.kinds.context import ActionContext
+    from vkc_up.motion.kinds.ik_goals import IKQuery
 
 #: the look-ahead's reachability check ``(start row, goals, PathResult)``
 ReachHint = Tuple[np.ndarray, list, PathResult]
@@ -41,7 +41,7 @@ class PathPlanner(Protocol):
 
     def plan_to(self, ctx: ActionContext, joints: list[str], goals: Sequence[Mapping[str, float]],
                 t0: Start, bounds: Mapping[str, tuple[float, float]] | None = None,
-                cap: int | None = None, *, target: tuple[tuple[str, ...], IKTarget] | None = None,
+                cap: int | None = None, *, target: IKQuery | None = None,
                 hint: ReachHint | None = None) -> PathResult: ...
 
     def operate(self, ctx: ActionContext, label: str, kind: str, obj, value: float, t0: Start,

@@ -130,11 +130,11 @@ class TrajOptPlanner:
     @staticmethod
     def _pose_goal(ctx, joints: list[str], goals: Sequence[Mapping[str, float]],
                    target) -> PoseGoal | None:
-        """The IK ``target`` ``(joints, IKTarget)`` as a pose goal, if it was for these joints and
-        ``goals`` meet it."""
-        if target is None or target[0] != tuple(joints) or not goals:
+        """The IK search ``target`` (:class:`~vkc_up.motion.kinds.ik_goals.IKQuery`) as a pose
+        goal, if it was for these joints and ``goals`` meet it."""
+        if target is None or target.joints != tuple(joints) or not goals:
             return None
-        tg = target[1]
+        tg = target.target
         s = ctx.session
         if tg.link != s.vkc.tip_link or tg.link not in s.body.link_index:
             return None  # a target for another chain (the look-ahead plans on the attached chain)
