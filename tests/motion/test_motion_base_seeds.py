@@ -194,7 +194,7 @@ def test_top_down_reach_bounds_what_the_arm_solves():
         target = grasp_target(s, runner)
         seeder = BaseSeeder(s, s.robot_joints, target)
         reach = seeder.r_hi
-        model, _samples, tcp = robot_reach(s.task.robot.model)
+        model, _samples, tcp = robot_reach(s.robot)
         assert reach < base_ring(seeder.target, model)[1] - 0.1
         rot = se3.quat_to_matrix(target.orientation)
 
@@ -209,3 +209,29 @@ def test_top_down_reach_bounds_what_the_arm_solves():
 
         assert solves(reach - 0.1)
         assert not solves(reach + 0.05)
+
+
+
+@pytest.mark.slow
+def test_seeder_reach_follows_the_robot_file_the_task_names(tmp_path):
+    # a user's robot file (a copy of the shipped panda), then the same file with its TCP 0.2 m
+    # further out: the seeder's reach is the reach of the description the session plans with,
+    # computed again for the edited file, not cached under the file's name
+    import yaml
+
+    from vkc_up.robots.description import robot_file
+
+    data = yaml.safe_load(robot_file("panda").read_text())
+    path = tmp_path / "my_panda.yaml"
+    task = table_scene(cube_xy=(0.65, 0.0)).to_dict()
+    task["robot"]["model"] = str(path)
+    reaches = []
+    for tcp_z in (0.1, 0.3):
+        data["tool"]["xyz"] = [0.0, 0.0, tcp_z]
+        path.write_text(yaml.safe_dump(data))
+        with MotionSession(TaskSpec.from_dict(task)) as s:
+            seeder = BaseSeeder(s, s.robot_joints, grasp_target(s, ActionRunner(s)))
+            reaches.append((seeder.reach.max_reach, seeder.r_hi))
+    (short_max, short_ring), (long_max, long_ring) = reaches
+    assert long_max > short_max + 0.15  # the TCP swings 0.2 m further round the shoulder
+    assert long_ring != pytest.approx(short_ring, abs=0.01)

@@ -31,7 +31,7 @@ import math
 from collections import Counter
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Mapping, Sequence
+from typing import TYPE_CHECKING, Mapping, Sequence
 
 import numpy as np
 
@@ -39,6 +39,9 @@ from vkc_up.errors import RobotError
 from vkc_up.motion.approach_reach import approach_reach
 from vkc_up.motion.footprints import PUSH_EPS, Footprints, closest_free
 from vkc_up.motion.results import SeedReport
+
+if TYPE_CHECKING:  # pragma: no cover
+    from vkc_up.robots.model import RobotDescription
 
 #: how far (m, m, rad) the iterations may move a seeded base: it already stands where the arm
 #: reaches, clear of the obstacles; a free base would be pulled straight at the target, into the
@@ -72,13 +75,13 @@ EXACT_MARGIN = 0.01
 
 
 @lru_cache(maxsize=8)
-def robot_reach(model: str):
-    """``(ReachModel, ReachSamples, end-effector -> TCP pose)`` of a shipped robot or robot file,
-    computed once per process."""
-    from vkc_up.robots.description import load_robot
+def robot_reach(robot: RobotDescription):
+    """``(ReachModel, ReachSamples, end-effector -> TCP pose)`` of the robot description a session
+    plans with, computed once per description (descriptions are immutable and hashed by identity:
+    a changed robot file, or a variant made with :func:`dataclasses.replace`, is another one, with
+    its own TCP offset, joint limits and base height)."""
     from vkc_up.robots.reach import reach_model, reach_samples
 
-    robot = load_robot(model)
     return reach_model(robot), reach_samples(robot), np.array(robot.tool.tcp, float)
 
 
@@ -124,7 +127,9 @@ class BaseSeeder:
         # seeds): the candidates are ordered by their distance from it, the closest free base is
         # measured with it
         self.start = session.world.get_q(session.body, self.joints)
-        reach, samples, tcp = robot_reach(session.task.robot.model)
+        reach, samples, tcp = robot_reach(session.robot)
+        #: the robot's reach model (:class:`~vkc_up.robots.reach.ReachModel`)
+        self.reach = reach
         pos = np.asarray(target.position, float)
         rot = quat_to_matrix(target.orientation)
         if target.link == session.ee_link:
