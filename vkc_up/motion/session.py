@@ -61,6 +61,8 @@ class MotionSession:
         arm: override of the start arm joint values (default: the spec's, else the robot's home).
         workdir: folder for the exported URDFs (default: a temporary folder removed by :meth:`close`).
         rng: generator for the derivation of always-colliding pairs.
+        robot: the task's :class:`~vkc_up.robots.RobotDescription`, when the caller resolved it
+            already (default: resolved from ``task.robot``).
 
     Raises:
         MotionError: an object model or obstacle cannot be built or loaded.
@@ -69,12 +71,12 @@ class MotionSession:
     def __init__(self, task, *, world_options: WorldOptions | None = None,
                  base: tuple[float, float, float] | None = None,
                  arm: Mapping[str, float] | None = None, workdir: str | Path | None = None,
-                 rng: np.random.Generator | None = None) -> None:
+                 rng: np.random.Generator | None = None, robot=None) -> None:
         from vkc_up.kinematics.vkc import VIRTUAL_BASE_JOINTS
 
         self.task = task
         self._own_dir = False  # the temporary folder is made after the checks, so none can leak it
-        self.robot = _task_robot(task)
+        self.robot = robot if robot is not None else _task_robot(task)
         self.ee_link = self.robot.ee_link
         self.arm_joints = list(self.robot.group)
         self.base_joints = list(VIRTUAL_BASE_JOINTS)

@@ -81,12 +81,12 @@ class _Executor:
     """Mirrors the planned actions in the execution world: timing, replay, frames, the recording
     (with an output folder), chain changes."""
 
-    def __init__(self, task: TaskSpec, opts: PipelineOptions, record: bool = False) -> None:
+    def __init__(self, task: TaskSpec, opts: PipelineOptions, record: bool = False, robot=None) -> None:
         from vkc_up.motion.session import MotionSession
 
         self.task = task
         self.opts = opts
-        self.session = MotionSession(task, world_options=world_options(opts, execution=True))
+        self.session = MotionSession(task, world_options=world_options(opts, execution=True), robot=robot)
         self.replay_time = 0.0
         self.render_time = 0.0
         self.film = None
@@ -259,11 +259,11 @@ def execute(prep: Prepared) -> TaskRun:
     run = TaskRun(prep.task.name, opts, prep.plan)
     run.actions = [ActionRecord(i + 1, a) for i, a in enumerate(prep.plan.plan)]
     planning = prep.session if prep.session is not None else \
-        MotionSession(prep.task, world_options=world_options(opts))
+        MotionSession(prep.task, world_options=world_options(opts), robot=prep.robot)
     prep.session = None  # closed below, a Prepared runs once
     executor = None
     try:
-        executor = _Executor(prep.task, opts, record=prep.out is not None)
+        executor = _Executor(prep.task, opts, record=prep.out is not None, robot=planning.robot)
         runner = make_action_runner(planning, opts)
         results = plan_motions(runner, run.actions, opts, opts.motion_progress)
         t_motion = sum(r.motion_time_s for r in run.actions)

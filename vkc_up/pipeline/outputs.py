@@ -59,7 +59,8 @@ def write_outputs(run: TaskRun, prep: Prepared, folder: RunFolder, film: TaskFil
     if run.segments:
         meta = {"task": prep.task.name, "encoding": o.encoding, "motion": o.motion.backend,
                 "timing": o.timing.method, "seed": o.seed, "success": run.success, "run_id": folder.run_id}
-        pj, pc = write_trajectory(out, _with_mimic_joints(run.segments, prep), metadata=meta)
+        pj, pc = write_trajectory(out, _with_mimic_joints(run.segments, prep.robot or _task_robot(prep)),
+                                  metadata=meta)
         run.outputs["trajectory_json"], run.outputs["trajectory_csv"] = str(folder.final(pj)), str(folder.final(pc))
     if film is not None and film.frames:
         path = film.write(out / o.render.animation, fps=o.render.fps)
@@ -71,14 +72,20 @@ def write_outputs(run: TaskRun, prep: Prepared, folder: RunFolder, film: TaskFil
     run.outputs["summary"] = str(folder.final("summary.json"))
 
 
-def _with_mimic_joints(segments, prep: Prepared):
-    """The segments with the robot's mimic joints as columns beside their drivers."""
+def _task_robot(prep: Prepared):
+    """The task's robot, for a :class:`Prepared` made without one."""
+    from vkc_up.robots import task_robot
+
+    return task_robot(prep.task.robot.model, prep.task.robot.params)
+
+
+def _with_mimic_joints(segments, robot):
+    """The segments with the mimic joints of ``robot`` (the run's
+    :class:`~vkc_up.robots.RobotDescription`) as columns beside their drivers."""
     from dataclasses import replace
 
-    from vkc_up.robots import task_robot
     from vkc_up.timing.export import with_followers
 
-    robot = task_robot(prep.task.robot.model, prep.task.robot.params)
     tree = robot.planning_tree()
     followers = {n: (m.joint, m.multiplier, m.offset) for n in tree.mimic_joint_names
                  for m in (tree.joints[n].mimic,)}

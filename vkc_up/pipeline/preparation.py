@@ -23,6 +23,7 @@ from vkc_up.pipeline.options import PipelineOptions
 if TYPE_CHECKING:
     from vkc_up.motion.session import MotionSession
     from vkc_up.planners.result import PlanResult
+    from vkc_up.robots import RobotDescription
     from vkc_up.scene import TaskSpec
 
 
@@ -33,25 +34,29 @@ def resolve_task(task, objects: int | None = None, seed: int = 0, robot: str | o
     Raises:
         TaskSpecError: unknown name, bad file, or a model file that does not exist.
     """
+    return _resolved(task, objects, seed, robot)[0]
+
+
+def _resolved(task, objects: int | None, seed: int, robot: str | os.PathLike | None):
+    """:func:`resolve_task` and the task's robot description it checked."""
     from vkc_up.scene.generators import get_task
     from vkc_up.scene import TaskSpec
 
     spec = task if isinstance(task, TaskSpec) else get_task(task, objects=objects, seed=seed,
                                                             robot=None if robot is None else str(robot))
-    check_models(spec)
-    return spec
+    return spec, check_models(spec)
 
 
-def check_models(task) -> None:
+def check_models(task) -> RobotDescription:
     """The task against its models: files exist and load, generator parameters are valid, grasp links
-    and joints exist (:func:`vkc_up.scene.model_checks.check_models`).
+    and joints exist (:func:`vkc_up.scene.model_checks.check_models`); returns the task's robot.
 
     Raises:
         TaskSpecError: naming the object / obstacle and what is wrong.
     """
     from vkc_up.scene.model_checks import check_models as check_against_models
 
-    check_against_models(task)
+    return check_against_models(task)
 
 
 def check_output_dir(out: str | os.PathLike, create: bool = False) -> Path:
@@ -86,7 +91,9 @@ class Prepared:
     """A task checked and planned, ready for :func:`~vkc_up.pipeline.execute` (see :func:`prepare`).
 
     ``session`` is the planning world built by the check that every model loads; ``execute`` takes
-    it over (and closes it), so a :class:`Prepared` runs once.
+    it over (and closes it), so a :class:`Prepared` runs once. ``robot`` is the task's robot
+    description, resolved once by the checks: the run's worlds and outputs all take this one
+    (None: each resolves the task's own).
     """
 
     task: TaskSpec
@@ -95,6 +102,7 @@ class Prepared:
     out: Path | None
     plan_time_s: float
     session: MotionSession | None = None
+    robot: RobotDescription | None = None
 
 
 def prepare(task, options: PipelineOptions | None = None, out: str | os.PathLike | None = None, *,
@@ -113,11 +121,13 @@ def prepare(task, options: PipelineOptions | None = None, out: str | os.PathLike
 
     opts = options or PipelineOptions()
     opts.check()
-    spec = resolve_task(task, objects=objects, seed=task_seed, robot=robot)
+    spec, description = _resolved(task, objects, task_seed, robot)
     if robot is not None:
         from vkc_up.pipeline.robot_swap import with_robot
 
-        spec = with_robot(spec, robot)
+        swapped = with_robot(spec, robot)
+        if swapped is not spec:  # another robot: the planning world resolves it
+            spec, description = swapped, None
     out_dir = check_output_dir(out) if out is not None else None  # checked, created after planning
     t0 = time.perf_counter()
     planner = opts.planner or DEFAULT_PLANNER
@@ -132,7 +142,7 @@ def prepare(task, options: PipelineOptions | None = None, out: str | os.PathLike
     from vkc_up.motion.session import MotionSession
 
     try:  # every model loads (a malformed URDF is found here, not after minutes of planning)
-        session = MotionSession(spec, world_options=world_options(opts))
+        session = MotionSession(spec, world_options=world_options(opts), robot=description)
     except (VkcError, OSError) as err:
         raise MotionError(f"task {spec.name!r}: the scene cannot be built: {err}") from None
     if out_dir is not None:
@@ -141,5 +151,5 @@ def prepare(task, options: PipelineOptions | None = None, out: str | os.PathLike
         except VkcError:
             session.close()
             raise
-    return Prepared(spec, opts, res, out_dir, plan_time, session)
+    return Prepared(spec, opts, res, out_dir, plan_time, session, session.robot)
 

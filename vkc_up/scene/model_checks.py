@@ -83,8 +83,9 @@ def _model_tree(label: str, what: str, name: str, model: str, params: Mapping[st
         raise TaskSpecError(f"{where}: {err}") from None
 
 
-def check_models(task) -> None:
-    """Check ``task`` against its models (see the module docstring).
+def check_models(task):
+    """Check ``task`` against its models (see the module docstring); returns the task's robot
+    (:class:`~vkc_up.robots.RobotDescription`), resolved here once for the run.
 
     Raises:
         TaskSpecError: naming the object, obstacle or robot and what is wrong.
@@ -93,7 +94,7 @@ def check_models(task) -> None:
 
     label = f"task {brief(task.name)}"
     try:
-        task_robot(task.robot.model, task.robot.params)
+        robot = task_robot(task.robot.model, task.robot.params)
     except RobotError as err:
         raise TaskSpecError(f"{label}: robot: {err}") from None
     for o in task.objects:
@@ -112,3 +113,4 @@ def check_models(task) -> None:
     for b in task.obstacles:
         if b.model is not None:
             _model_tree(label, "obstacle", b.name, b.model, b.params)
+    return robot
