@@ -3,8 +3,8 @@
 A strategy provides two primitives on an :class:`~vkc_up.motion.kinds.context.ActionContext`:
 
 * ``plan_to(ctx, joints, goals, t0, bounds, cap, *, target, hint) -> PathResult``: a path from the
-  current values of ``joints`` to any of the joint ``goals`` (``target``: the pose those goals were
-  solved for, if any; ``hint``: the look-ahead's reachability path for this very query);
+  current values of ``joints`` to any of the joint ``goals`` (``target``: the
+  :class:`~vkc_up.motion.kinds.ik_goals.IKQuery` those goals were solved for, if any; ``hint``: the look-ahead's reachability path for this very query);
 * ``operate(ctx, label, kind, obj, value, t0, joints) -> ActionResult``: the closed-chain motion of
   the held articulated ``obj`` to its joint ``value``, the end state set on success.
 
@@ -23,12 +23,12 @@ import numpy as np
 from vkc_up.motion.articulated import follow_object_joint
 from vkc_up.motion.budget import MIN_SEARCH, Start
 from vkc_up.motion.kinds import closed_chain
-from vkc_up.motion.results import ActionResult, ChainHold, FailureCause
+from vkc_up.motion.results import ActionResult, ActionTimes, ChainHold, FailureCause, SearchFacts
 from vkc_up.motion.rrt import PathResult
 
 if TYPE_CHECKING:  # pragma: no cover
-    from vkc_up.motion.ik import IKTarget
     from vkc_up.motion.kinds.context import ActionContext
+    from vkc_up.motion.kinds.ik_goals import IKQuery
 
 #: the look-ahead's reachability check ``(start row, goals, PathResult)``
 ReachHint = Tuple[np.ndarray, list, PathResult]
@@ -41,7 +41,7 @@ class PathPlanner(Protocol):
 
     def plan_to(self, ctx: ActionContext, joints: list[str], goals: Sequence[Mapping[str, float]],
                 t0: Start, bounds: Mapping[str, tuple[float, float]] | None = None,
-                cap: int | None = None, *, target: tuple[tuple[str, ...], IKTarget] | None = None,
+                cap: int | None = None, *, target: IKQuery | None = None,
                 hint: ReachHint | None = None) -> PathResult: ...
 
     def operate(self, ctx: ActionContext, label: str, kind: str, obj, value: float, t0: Start,
@@ -88,7 +88,7 @@ class SamplingPlanner:
         planned = closed_chain.planned_operate(ctx, obj, goal, jname, joints)
         if planned is not None:
             rows, names, err, tip, tip_pose = planned
-            out = ctx.result(label, kind, names, rows, t0, planned_by="lookahead")
+            out = ctx.result(label, kind, names, rows, t0, search=SearchFacts(planned_by="lookahead"))
             out.max_grasp_error = err
             out.hold = ChainHold.at(tip, tip_pose)
             s.set_q(dict(zip(names, rows[-1])))
@@ -104,11 +104,12 @@ class SamplingPlanner:
                                   options=opt, tip_pose=tip_pose)
         if not res.success:
             out = ctx.fail(label, kind, res.reason, t0, cause=FailureCause.CONSTRAINT_VIOLATED,
-                           continuation_time_s=res.time_s)
+                           times=ActionTimes(continuation_s=res.time_s))
             out.reached = float(res.reached)
             return out
         out = ctx.result(label, kind, res.joint_names, res.path, t0,
-                         continuation_time_s=res.time_s, ik_calls=res.ik_calls)
+                         times=ActionTimes(continuation_s=res.time_s),
+                         search=SearchFacts(ik_calls=res.ik_calls))
         out.max_grasp_error = res.max_grasp_error
         out.hold = ChainHold.at(tip, tip_pose)
         s.set_q(dict(zip(res.joint_names, res.path[-1])))
