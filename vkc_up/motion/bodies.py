@@ -45,6 +45,9 @@ class Body:
         mimic: mimic joint name -> (PyBullet joint index, :class:`~vkc_up.kinematics.tree.Mimic`);
             PyBullet loads a mimic joint as an independent one, so :meth:`World.set_q` and
             :meth:`World.set_q_array` move it with its driver; it is not in ``joints``.
+        joint_names: PyBullet joint index -> joint name (every joint, fixed and mimic ones too).
+        ranges: PyBullet joint index -> (lower, upper) as the model gives them (lower > upper for a
+            continuous or fixed joint), mimic joints included.
     """
 
     name: str
@@ -60,6 +63,8 @@ class Body:
     self_collision: bool = False
     dof_order: list[str] = field(default_factory=list)
     mimic: dict[str, tuple[int, Mimic]] = field(default_factory=dict)
+    joint_names: dict[int, str] = field(default_factory=dict)
+    ranges: dict[int, tuple[float, float]] = field(default_factory=dict)
     _index_cache: dict = field(default_factory=dict, repr=False)
 
     def followers(self, names: Sequence[str]) -> list[tuple[int, int, Mimic]]:
@@ -85,10 +90,26 @@ class Body:
         return {child: (par, self.child_joint_type[child] == FIXED) for child, par in self.parent.items()}
 
 
+#: one PyBullet joint as :func:`index_body` reads it: (joint name, PyBullet type, lower, upper,
+#: child link name, parent link index)
+JointRow = tuple[str, int, float, float, str, int]
+
+
+def loaded_rows(cid: int, uid: int) -> list[JointRow]:
+    """The :data:`JointRow` of every joint of loaded body ``uid``, from ``getJointInfo`` (a body
+    loaded from URDF carries its names and limits)."""
+    rows = []
+    for j in range(pb.getNumJoints(uid, physicsClientId=cid)):
+        info = pb.getJointInfo(uid, j, physicsClientId=cid)
+        rows.append((info[1].decode(), info[2], info[8], info[9], info[12].decode(), info[16]))
+    return rows
+
+
 def index_body(cid: int, name: str, uid: int, owner: str, link_owners: Mapping[str, LinkRef],
                self_collision: bool, base_name: str | None = None,
-               mimic: Mapping[str, Mimic] | None = None) -> Body:
-    """The :class:`Body` tables of loaded body ``uid`` (levers not yet computed).
+               mimic: Mapping[str, Mimic] | None = None, rows: Sequence[JointRow] | None = None) -> Body:
+    """The :class:`Body` tables of loaded body ``uid`` (levers not yet computed), from ``rows``
+    (default: :func:`loaded_rows`; a body made in memory has PyBullet's placeholder names).
 
     Raises:
         MotionError: a joint type other than fixed, revolute or prismatic.
@@ -102,14 +123,15 @@ def index_body(cid: int, name: str, uid: int, owner: str, link_owners: Mapping[s
     parent: dict[int, int] = {}
     cjt: dict[int, int] = {}
     followers: dict[str, tuple[int, Mimic]] = {}
-    for j in range(pb.getNumJoints(uid, physicsClientId=cid)):
-        info = pb.getJointInfo(uid, j, physicsClientId=cid)
-        jname, t, lo, hi = info[1].decode(), info[2], info[8], info[9]
-        lname = info[12].decode()
+    names: dict[int, str] = {}
+    ranges: dict[int, tuple[float, float]] = {}
+    for j, (jname, t, lo, hi, lname, par) in enumerate(loaded_rows(cid, uid) if rows is None else rows):
         refs[j] = link_owners.get(lname, LinkRef(owner, lname))
         link_index[lname] = j
-        parent[j] = info[16]
+        parent[j] = par
         cjt[j] = t
+        names[j] = jname
+        ranges[j] = (float(lo), float(hi))
         if jname in (mimic or {}) and t in (REVOLUTE, PRISMATIC):
             followers[jname] = (j, mimic[jname])
         elif t in (REVOLUTE, PRISMATIC):
@@ -123,7 +145,8 @@ def index_body(cid: int, name: str, uid: int, owner: str, link_owners: Mapping[s
                 f"world: body {name!r} joint {jname!r} has an unsupported type {t} "
                 "(only fixed, revolute, prismatic)")
     return Body(name, uid, refs, link_index, joints, jtype, limits, parent, cjt,
-                self_collision=self_collision, dof_order=list(joints), mimic=followers)
+                self_collision=self_collision, dof_order=list(joints), mimic=followers,
+                joint_names=names, ranges=ranges)
 
 
 def reset_joints(cid: int, body: Body, names: Sequence[str], values: Sequence[float]) -> None:
@@ -177,7 +200,7 @@ def joint_levers(cid: int, b: Body) -> dict[str, float]:
     travel = {}
     for ch in b.parent:
         if b.child_joint_type[ch] == PRISMATIC:  # a mimic joint's travel from its own URDF limits
-            lo, hi = pb.getJointInfo(b.uid, ch, physicsClientId=cid)[8:10]
+            lo, hi = b.ranges[ch]
             travel[ch] = max(abs(lo), abs(hi))
         else:
             travel[ch] = 0.0

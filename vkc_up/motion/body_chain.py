@@ -57,7 +57,7 @@ class _BodyTable:
             origin = inertial[parent] @ pose_to_matrix(info[14], (-x, -y, -z, w))
             origin[:3, :3] = origin[:3, :3] @ child.T
             axis = tuple((child @ np.asarray(info[13], float)).tolist())
-            self.joints[i] = _Joint(info[1].decode(), _KINDS.get(info[2], "fixed"), origin, axis)
+            self.joints[i] = _Joint(body.joint_names[i], _KINDS.get(info[2], "fixed"), origin, axis)
         self.chains: dict[tuple, SerialChain] = {}
 
 

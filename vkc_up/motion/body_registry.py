@@ -16,10 +16,11 @@ from typing import Mapping, Sequence
 import pybullet as pb
 
 from vkc_up.errors import MotionError
-from vkc_up.kinematics.tree import Mimic
+from vkc_up.kinematics.tree import KinematicTree, Mimic
 from vkc_up.motion.acm import AllowedCollisions, LinkRef
 from vkc_up.motion.bodies import Body, index_body, joint_levers
 from vkc_up.motion.pair_filters import FilterKey, PairFilters
+from vkc_up.motion.tree_body import TreeShapes, create_tree_body, tree_rows
 
 #: height (m) below which parked bodies wait, far from any scene and camera
 _PARKING_Z = -1000.0
@@ -65,6 +66,7 @@ class BodyRegistry:
         self.filters = PairFilters(self.cid)
         self._parked: dict[int, set[FilterKey]] = {}  # parked body uid -> its own pair filters
         self._parkings = 0
+        self.shapes = TreeShapes(self.cid)
 
     # ------------------------------------------------------------------ lifetime
     def close(self) -> None:
@@ -127,6 +129,28 @@ class BodyRegistry:
                 raise MotionError(f"world: {err}") from None
         return self._register(index_body(self.cid, name, uid, owner or name, link_owners or {},
                                          self_collision, mimic=mimic))
+
+    def add_tree(self, name: str, tree: KinematicTree, *, position: Sequence[float] = (0, 0, 0),
+                 orientation: Sequence[float] = (0, 0, 0, 1), owner: str | None = None,
+                 link_owners: Mapping[str, LinkRef] | None = None, self_collision: bool = False,
+                 mimic: Mapping[str, Mimic] | None = None) -> Body:
+        """Make body ``name`` from a kinematic tree in memory: the body :meth:`add_urdf` loads from
+        the tree's exported URDF, fixed base (see :mod:`~vkc_up.motion.tree_body`, and its
+        ``unsupported`` for the trees it cannot make). Arguments as for :meth:`add_urdf`, ``mimic``
+        the tree's mimic joints.
+
+        Raises:
+            MotionError: name taken, or PyBullet refuses the body.
+        """
+        self._free_name(name)
+        try:
+            uid = create_tree_body(self.cid, tree, self.shapes, position=position, orientation=orientation,
+                                   self_collision=self_collision)
+        except pb.error as err:
+            raise MotionError(f"world: cannot make body {name!r} of model {tree.name!r}: {err}") from None
+        return self._register(index_body(self.cid, name, uid, owner or name, link_owners or {},
+                                         self_collision, base_name=tree.root, mimic=mimic or {},
+                                         rows=tree_rows(tree)))
 
     def add_box(self, name: str, half_extents: Sequence[float], position: Sequence[float],
                 orientation: Sequence[float] = (0, 0, 0, 1)) -> Body:

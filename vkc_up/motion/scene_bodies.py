@@ -3,11 +3,12 @@
 :class:`SceneBodies` keeps a :class:`~vkc_up.motion.world.World` showing what the
 :class:`~vkc_up.kinematics.vkc.VirtualKinematicChain` holds: one body :data:`VKC_BODY` for the chain
 (robot on its virtual base plus the attached objects), one body per object not attached, and the
-static obstacles. PyBullet loads bodies from URDF files only (the one loader that builds the collision
-shapes the motion layer was tuned on), so each distinct tree is written and loaded once per world: an
-object's file is written at its first load and loaded again after a detach; a chain body that leaves
-the scene is parked under its attachment stack and taken back when the chain returns to that stack
-(the robot alone after a place), so a place writes nothing and loads no chain.
+static obstacles. A body is made in memory from its tree (:mod:`~vkc_up.motion.tree_body`) when
+that gives the very body ``loadURDF`` makes of the tree's URDF (the collision shapes the motion layer
+was tuned on); any other tree is written to a URDF file and loaded: an object's or obstacle's file
+once per world (an object is loaded again after a detach), a chain's as a scratch file at its
+first load. A chain body that leaves the scene is parked under its attachment stack and taken back
+when the chain returns to that stack (the robot alone after a place), so a place makes no chain.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import numpy as np
 from vkc_up.errors import MotionError
 from vkc_up.kinematics.tree import KinematicTree, Mimic
 from vkc_up.motion.acm import LinkRef
+from vkc_up.motion.tree_body import unsupported
 from vkc_up.motion.world import Body, World
 
 VKC_BODY = "vkc"
@@ -59,13 +61,13 @@ class SceneBodies:
         #: parked chain bodies by their attachment stack's ids (see :meth:`load_chain`)
         self._parked: dict[tuple[int, ...], tuple[Body, tuple]] = {}
         self._current: tuple[tuple[int, ...], tuple] = ((), ())
-        self._object_files: dict[str, Path] = {}
+        #: the URDF files of the objects and obstacles not made in memory, by file stem
+        self._files: dict[str, Path] = {}
 
     def add_obstacle(self, name: str, tree: KinematicTree, xyz, quat) -> None:
         """A static obstacle from its model's tree (a generator or a URDF file, meshes resolved from
         its folder), where the spec puts it."""
-        path = self._write(tree, f"obstacle_{name}")
-        self._load(name, path, tree, position=xyz, orientation=quat, owner=name)
+        self._load(name, tree, f"obstacle_{name}", position=xyz, orientation=quat, owner=name)
 
     def load_chain(self, vkc) -> Body:
         """Make the world's chain body the chain as it is now, at the chain's values.
@@ -74,7 +76,7 @@ class SceneBodies:
         :class:`~vkc_up.kinematics.vkc.Attachment` objects, each frozen at its pick) identifies the
         body: a parked body of the same stack (the robot alone after the last place, the robot with
         the stick after the cube held through it is put down) is taken back; only a stack not seen
-        before is written to a URDF file and loaded.
+        before makes a new body (see :meth:`_load`).
 
         Raises:
             MotionError: PyBullet's body lacks a joint of the chain.
@@ -96,14 +98,9 @@ class SceneBodies:
         return body
 
     def _load_new_chain(self, vkc, jm) -> Body:
-        """Write the chain's URDF (a scratch file PyBullet reads at once) and load it."""
-        from vkc_up.kinematics.urdf_io import to_urdf_string
-
-        self._gen += 1
-        path = self.workdir / f"vkc_{self._gen}.urdf"
-        path.write_text(to_urdf_string(vkc.tree, mesh_dir=str(self.workdir.resolve())))
+        """Make the chain's body (see :meth:`_load`; its URDF is a scratch file PyBullet reads at once)."""
         owners = {link: LinkRef(e.owner, e.source or link) for link, e in jm.links.items()}
-        body = self._load(VKC_BODY, path, vkc.tree, link_owners=owners, self_collision=True)
+        body = self._load(VKC_BODY, vkc.tree, None, link_owners=owners, self_collision=True)
         missing = [n for n in jm.joint_names if n not in body.joints]
         if missing:
             raise MotionError(f"exported VKC lacks joints {missing} in PyBullet")
@@ -111,17 +108,14 @@ class SceneBodies:
 
     def load_object(self, vkc, name: str) -> None:
         """Make object ``name``'s body what the chain holds: none while attached, else at its pose
-        and joint values (its file is written once: an object's model never changes)."""
+        and joint values (an object's model never changes: see :meth:`_load`)."""
         if name in self.world.bodies:
             self.world.remove(name)
         if name in vkc.attached:
             return
         tree = vkc.object_tree(name)
-        path = self._object_files.get(name)
-        if path is None:
-            path = self._object_files[name] = self._write(tree, f"object_{name}")
         xyz, quat = matrix_pose(vkc.object_pose(name))
-        body = self._load(name, path, tree, position=xyz, orientation=quat, owner=name)
+        body = self._load(name, tree, f"object_{name}", position=xyz, orientation=quat, owner=name)
         q = vkc.object_joint_values(name)
         if q:
             self.world.set_q(body, q)
@@ -135,13 +129,22 @@ class SceneBodies:
         while len(self._parked) > PARKED_CHAINS:
             self.world.discard_parked(self._parked.pop(next(iter(self._parked)))[0])
 
-    def _write(self, tree: KinematicTree, stem: str) -> Path:
-        from vkc_up.kinematics.urdf_io import write_urdf
+    def _load(self, name: str, tree: KinematicTree, stem: str | None, **kwargs) -> Body:
+        """Body ``name`` of ``tree``: made in memory when :func:`~vkc_up.motion.tree_body.unsupported`
+        finds nothing against it, else loaded from its URDF, the file ``stem`` written once per world
+        (``stem`` None: a chain's scratch file, written at each load)."""
+        if unsupported(tree) is None:
+            return self.world.add_tree(name, tree, mimic=tree_mimic(tree), **kwargs)
+        path = self._files.get(stem)
+        if path is None:
+            self._gen += 1
+            if stem is None:
+                from vkc_up.kinematics.urdf_io import to_urdf_string
 
-        self._gen += 1
-        path = self.workdir / f"{stem}_{self._gen}.urdf"
-        write_urdf(tree, path)
-        return path
+                path = self.workdir / f"vkc_{self._gen}.urdf"
+                path.write_text(to_urdf_string(tree, mesh_dir=str(self.workdir.resolve())))
+            else:
+                from vkc_up.kinematics.urdf_io import write_urdf
 
-    def _load(self, name: str, path: Path, tree: KinematicTree, **kwargs) -> Body:
+                path = self._files[stem] = write_urdf(tree, self.workdir / f"{stem}_{self._gen}.urdf")
         return self.world.add_urdf(name, path, mimic=tree_mimic(tree), **kwargs)
