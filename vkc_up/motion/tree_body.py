@@ -30,8 +30,8 @@ so that the caller loads such a tree from its URDF:
   ``createCollisionShape`` adds to the link's compound, and builds an STL's hull from its points in
   another order (the same geometry, its bounding box a rounding step apart).
 
-Every shipped robot's chain has frame links without collision, so chains are loaded from URDF; the
-cube and the tables are made in memory. Shapes are cached per client (:class:`TreeShapes`).
+Every chain has frame links without collision (the virtual base's), so chains are loaded from URDF;
+the cube and the tables are made in memory. Shapes are cached per client (:class:`TreeShapes`).
 
 PyBullet names a ``createMultiBody`` body's links and joints ``link<i>`` / ``joint<i>`` and gives it
 no joint limits: :func:`tree_rows` gives the tables :func:`~vkc_up.motion.bodies.index_body` reads
