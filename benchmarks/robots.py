@@ -5,12 +5,16 @@ For every robot (default: every shipped robot, :data:`ROBOTS`) and task (``drawe
 with ``k``; the rearrangement generator draws its robot start and object assignment from ``k``; the
 drawer and door tasks put the robot at a collision-free start drawn (with ``k``) from the random start
 ranges of the drawer / door experiment (:data:`benchmarks.motion_drawer.START_RANGES`), keeping the
-spec's yaw. A task the robot is refused up front for (:func:`vkc_up.pipeline.robot_swap.with_robot`:
-an object wider than its hand opens) is a failed row whose reason says so. A run succeeds when every action is planned, timed, verified and replayed without
+spec's yaw. A task the robot is refused up front for (the arena's layout for the robot,
+:func:`vkc_up.robots.layout.arena_layout`, or :func:`vkc_up.pipeline.robot_swap.with_robot`: an object
+wider than its hand opens) is a failed row marked ``refused`` whose reason says so; its table cell
+reads "refused". A run succeeds when every action is planned, timed, verified and replayed without
 collision. Recorded: success rate, median motion-planning time of the picks and of the places (over
 the actions of successful runs), median base cost (m) and arm cost (rad) of a successful run.
 
-Run: ``python benchmarks/robots.py --starts 20`` → ``benchmarks/results/robots.{json,md}``.
+Run: ``python benchmarks/robots.py --starts 20`` → ``benchmarks/results/robots.{json,md}``;
+``--motion trajopt`` plans with trajectory optimisation instead of RRT-Connect, ``--robots`` and
+``--tasks`` select (comma-separated).
 ``--jobs N`` runs N at a time on this machine, ``--executor dask --scheduler ADDRESS`` on a Dask
 cluster: the executors of the planner sweep (``benchmarks/executors.py``). A run's outcome and costs
 depend on its robot, task and start only (searches are bounded by counts), so the rows are the same
@@ -59,18 +63,24 @@ def start_task(task_name: str, robot: str, k: int):
     return replace(task, robot=replace(task.robot, base=BasePose(x, y, yaw)))
 
 
-def run_spec(spec: tuple[str, str, int, int]) -> dict:
-    """:func:`one_run` of a ``(task, robot, start, budget)`` spec (what the executors map)."""
+def run_spec(spec: tuple) -> dict:
+    """:func:`one_run` of a ``(task, robot, start, budget[, motion])`` spec (what the executors map)."""
     return one_run(*spec)
 
 
-def one_run(task_name: str, robot: str, k: int, budget: int) -> dict:
+def one_run(task_name: str, robot: str, k: int, budget: int, motion: str = "rrt") -> dict:
     """One pipeline run; a row with its outcome, per-action times and costs."""
     from vkc_up.pipeline import run_task
 
     t0 = time.perf_counter()
     try:
-        run = run_task(start_task(task_name, robot, k), seed=k, render=False, evaluations=budget)
+        task = start_task(task_name, robot, k)
+    except VkcError as err:  # the task does not fit the robot: refused before any motion
+        return {"robot": robot, "task": task_name, "start": k, "success": False, "refused": True,
+                "reason": str(err), "wall_s": time.perf_counter() - t0, "picks_s": [], "places_s": [],
+                "base": 0.0, "arm": 0.0}
+    try:
+        run = run_task(task, seed=k, render=False, evaluations=budget, motion=motion)
     except VkcError as err:
         return {"robot": robot, "task": task_name, "start": k, "success": False, "reason": str(err),
                 "wall_s": time.perf_counter() - t0, "picks_s": [], "places_s": [], "base": 0.0, "arm": 0.0}
@@ -97,6 +107,7 @@ def summarize(rows: list[dict]) -> list[dict]:
                 continue
             good = [r for r in mine if r["success"]]
             out.append({"robot": robot, "task": task, "starts": len(mine), "successes": len(good),
+                        "refused": all(r.get("refused", False) for r in mine),
                         "pick_s": _median(t for r in good for t in r["picks_s"]),
                         "place_s": _median(t for r in good for t in r["places_s"]),
                         "base_m": _median(r["base"] for r in good), "arm_rad": _median(r["arm"] for r in good),
@@ -114,7 +125,8 @@ def markdown(summary: list[dict], command: str) -> str:
              "|---|---|---|---|---|---|---|"]
     for s in summary:
         task = f"rearrange, {REARRANGE_OBJECTS} objects" if s["task"] == "rearrange" else s["task"]
-        lines.append(f"| {s['robot']} | {task} | {s['successes']}/{s['starts']} | {_cell(s['pick_s'], '.2f')} | "
+        rate = "refused" if s.get("refused") else f"{s['successes']}/{s['starts']}"
+        lines.append(f"| {s['robot']} | {task} | {rate} | {_cell(s['pick_s'], '.2f')} | "
                      f"{_cell(s['place_s'], '.2f')} | {_cell(s['base_m'], '.2f')} | {_cell(s['arm_rad'], '.2f')} |")
     return "\n".join(lines) + f"\n\nRegenerate: `{command}`\n"
 
@@ -122,21 +134,21 @@ def markdown(summary: list[dict], command: str) -> str:
 def _write(out: Path, rows: list[dict], args, command: str, wall_s: float) -> None:
     summary = summarize(rows)
     meta = {"command": command, "starts": args.starts, "first": args.first, "merged": list(args.merge),
-            "budget_evaluations": args.budget, "wall_s": wall_s, "runs": len(rows),
+            "budget_evaluations": args.budget, "motion": args.motion, "wall_s": wall_s, "runs": len(rows),
             "machine": f"{platform.machine()}, Python {platform.python_version()}"}
     (out / f"{args.name}.json").write_text(json.dumps({"meta": meta, "summary": summary, "runs": rows}, indent=1))
     (out / f"{args.name}.md").write_text(markdown(summary, command))
 
 
 def run_grid(robots: list[str], tasks: list[str], starts: int, budget: int, executor, log=None,
-             first: int = 0) -> list[dict]:
+             first: int = 0, motion: str = "rrt") -> list[dict]:
     """Every robot × task × start (``first`` .. ``first + starts - 1``) through ``executor``, one
     robot × task batch at a time (``log`` is called with the rows so far after each batch); rows in
     grid order."""
     rows: list[dict] = []
     for robot in robots:
         for task in tasks:
-            batch = executor.map([(task, robot, k, budget) for k in range(first, first + starts)],
+            batch = executor.map([(task, robot, k, budget, motion) for k in range(first, first + starts)],
                                  f"{robot} {task}")
             for r in batch:
                 print(f"{robot:>10} {task:>9} start {r['start']:>2}: {'ok' if r['success'] else 'FAILED'} "
@@ -158,6 +170,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--tasks", default=",".join(TASKS), help=f"comma-separated, of {', '.join(TASKS)}")
     p.add_argument("--budget", type=int, default=60_000,
                    help="motion budget per attempt of an action, in evaluations (default 60000, as the demo)")
+    p.add_argument("--motion", choices=("rrt", "trajopt"), default="rrt",
+                   help="motion back-end: rrt (RRT-Connect, default) or trajopt (trajectory optimisation)")
     p.add_argument("--executor", choices=("local", "dask"), default="local")
     p.add_argument("--scheduler", default=None, help="Dask scheduler address (with --executor dask)")
     p.add_argument("--jobs", type=int, default=1, help="local processes (default 1)")
@@ -175,7 +189,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         earlier = [r for f in args.merge for r in json.loads(Path(f).read_text())["runs"]]
         rows = earlier + run_grid(args.robots.split(","), args.tasks.split(","), args.starts, args.budget,
-                                  executor, first=args.first,
+                                  executor, first=args.first, motion=args.motion,
                                   log=lambda rows: _write(out, earlier + rows, args, command,
                                                           time.perf_counter() - t0))
     finally:

@@ -23,6 +23,8 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from vkc_up import input_files
 from vkc_up.errors import RobotError
 from vkc_up.robots import schema
@@ -138,3 +140,122 @@ def _reachable_table(robot: "RobotDescription", table_height: float, grasp_heigh
         raise RobotError(f"{robot.name}: its TCP reaches heights {lo:.2f}..{hi:.2f} m, no table top "
                          f"{grasp_height:.2f} m below one of them")
     return round(reach.z0 + (below[-1] + 0.5) * reach.band - grasp_height, 3)
+
+
+#: The arena as the authors laid it out for the Husky: a 0.2 m cube 1.3 m under the 0.8 m table, a
+#: 0.5 m stick 0.1 m thick grasped along its length from its far end, 5 cm over the cube when it
+#: fetches it (:func:`vkc_up.scene.generators.arena`).
+AUTHORS_CUBE = 0.2
+AUTHORS_STICK = (0.5, 0.1)
+#: The largest cube the arena takes: it must pass between the cabinet's shelves (0.43 m apart).
+MAX_ARENA_CUBE = 0.4
+#: Gap (m) between the cube's top and the stick held over it, and spare opening each side of what
+#: a hand holds.
+TOOL_GAP = 0.05
+HAND_SPARE = 0.01
+#: Distance (m) of the hand's TCP from the stick's far end, and of the cube's centre inside the front
+#: edge of the table it lies under: the stick's length less that, less room for the hand in front of
+#: the edge, so only the stick goes under the table.
+STICK_GRIP = 0.1
+HAND_ROOM = 0.15
+#: Height (m) a derived layout asks the hand to reach above the lowest sampled top-down TCP.
+REACH_MARGIN = 0.05
+#: How far (m) from its base axis a floor grasp must be: beyond the shipped bases (0.25-0.33 m half-wide).
+FLOOR_DISTANCE = 0.3
+#: Tilt (rad) of the approach from straight down that still counts as a top-down grasp.
+TOP_TILT = 0.15
+
+
+@dataclass(frozen=True)
+class ArenaLayout:
+    """The arena's sizes for one robot (:func:`arena_layout`); the defaults are the authors'.
+
+    Attributes:
+        cube_size: edge of the cube ``marker0`` (m).
+        stick_length, stick_thickness: the stick's box (m).
+        top_grasps: False: the authors' grasps (the stick along its length, the cube's centre);
+            True: both from above, the stick's TCP ``stick_tcp`` m over its centre line
+            :data:`STICK_GRIP` from its far end, the cube's ``cube_tcp`` m over its centre.
+        stick_tcp, cube_tcp: heights (m) of the TCP above the stick's / cube's centre.
+        under: the cube's centre inside the front edge of the table it lies under (m).
+    """
+
+    cube_size: float = AUTHORS_CUBE
+    stick_length: float = AUTHORS_STICK[0]
+    stick_thickness: float = AUTHORS_STICK[1]
+    top_grasps: bool = False
+    stick_tcp: float = 0.0
+    cube_tcp: float = 0.0
+    under: float = 1.3
+
+    @property
+    def stick_over_cube(self) -> float:
+        """Height (m) of the stick's centre line over the cube's centre when it fetches it."""
+        return self.cube_size / 2.0 + TOOL_GAP + self.stick_thickness / 2.0
+
+
+def _up5(x: float) -> float:
+    return math.ceil(round(x / 0.05, 6)) * 0.05
+
+
+@lru_cache(maxsize=16)
+def lowest_top_grasp(robot: "RobotDescription", distance: float = FLOOR_DISTANCE) -> float:
+    """The lowest TCP height (m) of the robot's sampled configurations (:func:`reach_samples`) whose
+    approach points down (within :data:`TOP_TILT`) at ``distance`` or more from the base axis; inf
+    if none does."""
+    from vkc_up.robots.reach import reach_samples
+
+    s = reach_samples(robot)
+    down = s.tcp[:, 2, 0] <= -math.cos(TOP_TILT)
+    far = np.hypot(s.tcp[:, 0, 3], s.tcp[:, 1, 3]) >= distance
+    z = s.tcp[down & far & (s.tcp[:, 2, 3] >= 0.0), 2, 3]
+    return float(z.min()) if len(z) else math.inf
+
+
+def arena_layout(robot: "RobotDescription") -> ArenaLayout:
+    """The arena laid out for ``robot``: both grasps from above; the cube as wide as its hand holds
+    with :data:`HAND_SPARE` each side (at most the authors' 0.2 m), the stick as thick; a robot
+    without a described hand (a point TCP) grasps the top faces of the cube and the stick and gets a
+    cube tall enough that both are within its reach (at least the authors' size). The cube lies far enough
+    under the table for the stick alone to reach it.
+
+    Raises:
+        TaskSpecError: the robot's hand cannot reach down to the cube once it lies on the floor or
+            to the stick held over it, or a robot without a hand needs a cube taller than the
+            cabinet takes (:data:`MAX_ARENA_CUBE`); the message says which and by how much.
+    """
+    from vkc_up.errors import TaskSpecError
+
+    label = f"task 'arena' with robot {robot.name!r}"
+    lowest = lowest_top_grasp(robot)
+    need = lowest + REACH_MARGIN
+    length = AUTHORS_STICK[0]
+    under = length - STICK_GRIP - HAND_ROOM
+    if robot.hand is None:
+        t = AUTHORS_STICK[1]  # a point TCP on the top faces: the stick's at s/2 + gap + t
+        size = max(AUTHORS_CUBE, _up5(need), _up5(2.0 * (need - TOOL_GAP - t)))
+        if size > MAX_ARENA_CUBE + 1e-9:
+            raise TaskSpecError(f"{label}: its TCP reaches no lower than {lowest:.2f} m pointing down, so "
+                                f"the cube would have to be {size:.2f} m, more than the {MAX_ARENA_CUBE:.2f} m "
+                                f"the cabinet takes")
+        return ArenaLayout(size, length, t, True, t / 2.0, size / 2.0, under)
+    from vkc_up.robots.hand_geometry import hand_extent
+
+    ext = hand_extent(robot)
+    forward = 0.0 if ext is None else max(0.0, ext.forward)
+    fit = math.floor(round((robot.hand.width - 2.0 * HAND_SPARE) / 0.005, 6)) * 0.005
+    size = t = min(AUTHORS_CUBE, fit)
+    if size <= 0.0:
+        raise TaskSpecError(f"{label}: its hand opens {robot.hand.width:.3f} m, too little for a cube or stick")
+    # fingertips 1 cm above the table under the stick, at most at its centre line
+    stick_tcp = min(forward, max(0.0, forward - t / 2.0 + HAND_SPARE))
+    layout = ArenaLayout(size, length, t, True, stick_tcp, 0.0, under)
+    highest = {"the cube on the floor": size / 2.0 + forward,
+               "the stick over the cube": layout.stick_over_cube + stick_tcp}
+    for what, z in highest.items():
+        if z + 1e-9 < need:
+            raise TaskSpecError(
+                f"{label}: its hand reaches no lower than {lowest:.2f} m pointing down, but grasping "
+                f"{what} (a {size:.2f} m cube, as wide as its {robot.hand.width:.3f} m hand holds) takes "
+                f"the TCP down to {z:.2f} m")
+    return layout

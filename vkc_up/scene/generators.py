@@ -229,20 +229,33 @@ def door() -> TaskSpec:
     )
 
 
-def arena(seed: int | None = None) -> TaskSpec:
+def arena(seed: int | None = None, robot: str | None = None, layout=None) -> TaskSpec:
     """Experiment 3: the tool-use task of the authors' ``arena_env``.
 
-    ``marker0`` (a 0.2 m cube) lies under ``table0`` at ``loc_under_table0`` (the authors call this
-    place ``loc_under_table1``), reachable only through the stick; ``stick0`` (a 0.5 m tool) lies on
+    ``marker0`` (a cube) lies under ``table0`` at ``loc_under_table0`` (the authors call this
+    place ``loc_under_table1``), reachable only through the stick; ``stick0`` (a tool) lies on
     ``table1`` at ``loc_on_table1`` (the authors' ``loc_on_table0``); ``cabinet0`` (revolute door joint
     ``cabinet0_cabinet_door_joint``, closed 0, opened -1.5 rad) contains ``loc_cabinet_room`` (its front faces +y at y = -1.9; the door
     hinge is at x = 0.8, so the handle is near (-0.7, -1.9) closed and (0.7, -0.4) opened). The goal:
     the cube inside the closed cabinet and the stick back on its table. The authors' plan is ten
     pick/place actions.
 
+    For the Husky (``robot`` None or :data:`DEFAULT_ROBOT`) the sizes and grasps are the authors'
+    (a 0.2 m cube 1.3 m under the table, a 0.5 x 0.1 m stick held along its length); for another
+    robot they come from :func:`vkc_up.robots.layout.arena_layout` (the cube and stick as wide as its
+    hand holds, both grasped from above, the cube just under the table's edge), or the task is
+    refused there with the reason. The spec still names the default robot, whose tool frame the
+    grasps are written in (:func:`vkc_up.pipeline.robot_swap.with_robot` carries them over).
+
     Args:
         seed: ``None`` starts the robot at the origin (as the authors' node does); an integer draws a
             start pose from ``default_rng(seed)`` in the open area x in [-1.5, 1.5], y in [-0.5, 1.5].
+        robot: the robot (shipped name or robot file) the arena is laid out for.
+        layout: an :class:`~vkc_up.robots.layout.ArenaLayout` to use instead of ``robot``'s.
+
+    Raises:
+        TaskSpecError: a bad seed, or ``robot`` cannot do the task (the reason).
+        RobotError: ``robot`` is not a valid robot.
     """
     if seed is None:
         start = BasePose(0.0, 0.0, 0.0)
@@ -250,12 +263,13 @@ def arena(seed: int | None = None) -> TaskSpec:
         rng = np.random.default_rng(_check_seed(seed, "arena"))
         start = BasePose(float(rng.uniform(-1.5, 1.5)), float(rng.uniform(-0.5, 1.5)),
                          float(rng.uniform(-math.pi, math.pi)))
-    marker = ObjectSpec("marker0", "rigid", model="cube", params={"size": 0.2},
-                        grasp=Grasp("marker0_cube_link",
-                                    Pose((0.0, 0.0, 0.2), _wxyz(0.7071, 0.0, 0.7071, 0.0))))
-    stick = ObjectSpec("stick0", "tool", model="stick", params={"length": 0.5},
-                       grasp=Grasp("stick0_stick_link",
-                                   Pose((0.0, -0.6, 0.0), _wxyz(0.6533, -0.2706, -0.2706, 0.6533))))
+    described = _arena_robot(robot)
+    if layout is None:
+        from vkc_up.robots.layout import ArenaLayout, arena_layout
+
+        layout = ArenaLayout() if described is None else arena_layout(described)
+    marker, stick, under, on_table1 = _arena_tools(layout, described)
+    s = layout.cube_size
     cabinet = ObjectSpec(
         "cabinet0", "articulated", model="cabinet", params={"height": 1.9, "width": 0.8, "depth": 1.6},
         grasp=Grasp("cabinet0_handle_link", Pose((-0.2, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))),
@@ -264,22 +278,21 @@ def arena(seed: int | None = None) -> TaskSpec:
                 JointState("opened", -1.5, opens=True, base=BasePose(-0.1, -0.5, 0.0))),
         contains=("loc_cabinet_room",))
     places = (
-        Place("loc_under_table0", _pose(-1.0, 4.0, 0.1, 1.57), free_axes=("yaw",), tool_only=True,
-              on_floor=True, accepts=("marker0",), base=BasePose(-1.0, 2.1, math.pi / 2), support=None),
-        Place("loc_on_ground", Pose((-1.0, 1.5, 0.1), _wxyz(0.0, 0.0, 0.0, 1.0)), free_axes=("yaw",),
+        under,
+        Place("loc_on_ground", Pose((-1.0, 1.5, s / 2.0), _wxyz(0.0, 0.0, 0.0, 1.0)), free_axes=("yaw",),
               on_floor=True, accepts=("marker0",), base=BasePose(-1.0, 0.7, math.pi / 2)),
         # The authors put the cube at y = -2.0, but their marker had no collision geometry: with a real 0.2 m cube that puts its face on the closed door's plane (y = -1.9)
-        # and the door cannot close. 5 cm further in leaves the door room to shut.
-        Place("loc_cabinet_room", Pose((0.0, -2.05, 1.1), _wxyz(0.5, -0.5, 0.5, 0.5)),
+        # and the door cannot close. 5 cm further in leaves the door room to shut; the cube stands
+        # 1 cm over the second shelf (its top at 0.99 m).
+        Place("loc_cabinet_room", Pose((0.0, -1.95 - s / 2.0, 1.0 + s / 2.0), _wxyz(0.5, -0.5, 0.5, 0.5)),
               accepts=("marker0",), base=BasePose(0.0, -1.1, -math.pi / 2), support="cabinet0"),
-        Place("loc_on_table1", Pose((2.5, 1.0, 0.8), _wxyz(0.7071, 0.0, 0.0, -0.7071)),
-              accepts=("stick0",), base=BasePose(1.0, 1.0, 0.0), support="table1"),
+        on_table1,
     )
     obstacles = (
         Obstacle("table0", _pose(-0.5, 3.5, 0.0), model="table",
                  params={"height": 0.8, "width": 3.0, "depth": 1.6}),
         Obstacle("table1", _pose(2.5, 1.0, 0.0), model="table",
-                 params={"height": 0.72, "width": 1.0, "depth": 2.0}),
+                 params={"height": STICK_TABLE, "width": 1.0, "depth": 2.0}),
     )
     return TaskSpec(
         name="arena" if seed is None else f"arena_s{seed}",
@@ -291,6 +304,92 @@ def arena(seed: int | None = None) -> TaskSpec:
         initial={"marker0": "loc_under_table0", "stick0": "loc_on_table1", "cabinet0": "closed"},
         goal={"marker0": "loc_cabinet_room", "stick0": "loc_on_table1", "cabinet0": "closed"},
     )
+
+
+#: The top of the table the stick lies on (m); the front edge of ``table0``, the cube's table (y, m).
+STICK_TABLE = 0.72
+TABLE0_EDGE = 2.7
+#: Where the stick lies on ``table1``: its base link (the stick's near end; it extends towards -x).
+STICK_XY = (2.5, 1.0)
+
+
+def _arena_robot(robot: str | None):
+    """The robot an arena is laid out for (None: the authors' layout, for the default robot)."""
+    if robot is None or robot == DEFAULT_ROBOT:
+        return None
+    from vkc_up.robots.description import task_robot
+
+    return task_robot(str(robot))
+
+
+def _top_frame(x: float, y: float, z: float) -> np.ndarray:
+    """A canonical tool frame (x approach, y closing) at (x, y, z): approach straight down the
+    link's -z, closing along its x."""
+    return np.array([[0.0, 1.0, 0.0, x], [0.0, 0.0, -1.0, y], [-1.0, 0.0, 0.0, z], [0.0, 0.0, 0.0, 1.0]])
+
+
+def _as_pose(T: np.ndarray) -> Pose:
+    from vkc_up.kinematics import se3
+
+    xyz, quat = se3.matrix_to_pose(T)
+    return Pose(tuple(map(float, xyz)), tuple(map(float, quat)))
+
+
+def _arena_tools(layout, robot) -> tuple[ObjectSpec, ObjectSpec, Place, Place]:
+    """The cube, the stick, the cube's place under ``table0`` and the stick's on ``table1``.
+
+    The cube's one grasp is both the stick's pose over it (when the stick fetches it) and, for a robot
+    without a hand (whose pick of the cube takes the task's grasp as it is), the end effector's. So
+    for such a robot the stick is held with the end effector's own axes, its length along the axis
+    neither approach nor closing, and lies on ``table1`` as it will lie over the cube; a robot with a
+    hand grasps the cube by its grasp candidates, and the stick lies flat throughout. Hand grasps are
+    written for the default robot's tool frame (:func:`~vkc_up.pipeline.robot_swap.with_robot`
+    carries them to the robot's)."""
+    s, L, t = layout.cube_size, layout.stick_length, layout.stick_thickness
+    cube_y = TABLE0_EDGE + layout.under
+    if not layout.top_grasps:  # the authors'
+        cube_grasp = Pose((0.0, 0.0, 0.2), _wxyz(0.7071, 0.0, 0.7071, 0.0))
+        stick_grasp = Pose((0.0, -0.6, 0.0), _wxyz(0.6533, -0.2706, -0.2706, 0.6533))
+        on_table, base_y = Pose((*STICK_XY, 0.8), _wxyz(0.7071, 0.0, 0.0, -0.7071)), 2.1
+        params = {"length": L}
+    else:
+        from vkc_up.kinematics import se3
+        from vkc_up.robots.description import task_robot
+
+        default = task_robot(DEFAULT_ROBOT).tool
+        grip = -(L - 0.1)
+        if robot.hand is not None:
+            R_stick = np.eye(3)  # over the cube as on its table: flat
+            cube_T_stick = se3.pose_to_matrix((0.0, 0.0, layout.stick_over_cube), (0.0, 0.0, 0.0, 1.0))
+            stick_grasp = _as_pose(default.ee_grasp(_top_frame(0.0, grip, layout.stick_tcp)))
+        else:
+            tool = robot.tool
+            reach = float(np.linalg.norm(tool.tcp[:3, 3]))
+            tcp_z = max(s / 2.0, layout.stick_over_cube - reach)
+            cube_T_stick = tool.ee_grasp(_top_frame(0.0, 0.0, tcp_z))  # the robot's own end effector
+            R_stick = cube_T_stick[:3, :3]
+            # the end effector on the stick's centre line with the stick's axes, grip from the far end
+            up = -(tool.tcp[:3, :3] @ np.asarray(tool.approach, float))
+            stick_T_ee = np.eye(4)
+            stick_T_ee[:3, 3] = np.array([0.0, grip, 0.0]) + up * layout.stick_tcp - tool.tcp[:3, 3]
+            stick_grasp = _as_pose(default.ee_grasp(tool.tool_pose(stick_T_ee)))
+        cube_grasp = _as_pose(cube_T_stick)
+        v = R_stick @ np.array([0.0, 1.0, 0.0])
+        R_place = se3.planar(0.0, 0.0, -math.atan2(v[1], v[0]))[:3, :3] @ R_stick
+        z0 = STICK_TABLE + t / 2.0 - float(R_place[2, 2]) * t / 2.0
+        T_place = np.eye(4)
+        T_place[:3, :3], T_place[:3, 3] = R_place, (*STICK_XY, z0)
+        on_table = _as_pose(T_place)
+        base_y = cube_y + grip - 0.5
+        params = {"length": L, "thickness": t}
+    marker = ObjectSpec("marker0", "rigid", model="cube", params={"size": s},
+                        grasp=Grasp("marker0_cube_link", cube_grasp))
+    stick = ObjectSpec("stick0", "tool", model="stick", params=params,
+                       grasp=Grasp("stick0_stick_link", stick_grasp))
+    under = Place("loc_under_table0", _pose(-1.0, cube_y, s / 2.0, 1.57), free_axes=("yaw",), tool_only=True,
+                  on_floor=True, accepts=("marker0",), base=BasePose(-1.0, base_y, math.pi / 2), support=None)
+    table = Place("loc_on_table1", on_table, accepts=("stick0",), base=BasePose(1.0, 1.0, 0.0), support="table1")
+    return marker, stick, under, table
 
 
 def get_task(name: str | Path, objects: int | None = None, seed: int = 0, robot: str | None = None) -> TaskSpec:
@@ -319,5 +418,7 @@ def get_task(name: str | Path, objects: int | None = None, seed: int = 0, robot:
     if text in ("drawer", "door", "arena"):
         if objects is not None:
             raise TaskSpecError(f"task {text} has a fixed set of objects; --objects applies to rearrange")
-        return {"drawer": drawer, "door": door, "arena": arena}[text]()
+        if text == "arena":
+            return arena(robot=robot)
+        return {"drawer": drawer, "door": door}[text]()
     raise TaskSpecError(f"unknown task {text!r}; expected one of {', '.join(TASKS)} or a .yaml file")

@@ -230,18 +230,19 @@ def door(name: str = "door", width: float = 1.3, side: str = "right", wall_lengt
     )
 
 
-def stick(name: str = "stick", length: float = 0.5) -> ObjectModel:
-    """A stick (BaseStick; the arena uses L = 0.5): box 0.1 x L x 0.1 along -y of ``<n>_stick_link``.
+def stick(name: str = "stick", length: float = 0.5, thickness: float = 0.1) -> ObjectModel:
+    """A stick (BaseStick; the arena uses L = 0.5, t = 0.1): box t x L x t along -y of ``<n>_stick_link``.
 
-    ``<n>_base_link`` (root) -> fixed (0, 0, 0.05) -> ``<n>_stick_link`` carrying the box centred at
+    ``<n>_base_link`` (root) -> fixed (0, 0, t/2) -> ``<n>_stick_link`` carrying the box centred at
     (0, -L/2, 0). Grasp near the far end: (0, -L-0.1, 0), q_wxyz (0.6533, -0.2706, -0.2706, 0.6533).
+    A thinner stick fits a narrower hand (:func:`vkc_up.robots.layout.arena_layout`).
     """
-    L = float(length)
+    L, t = float(length), float(thickness)
     base = LinkBuilder(f"{name}_base_link")
     s = LinkBuilder(f"{name}_stick_link", _TOP)
-    s.box((0.1, L, 0.1), (0.0, -L / 2, 0.0))
-    s.mass(0.5, (0.0, -L / 2, 0.0), box_inertia(0.5, (0.1, L, 0.1)))
-    joints = [fixed(f"{name}_stick_joint", f"{name}_base_link", f"{name}_stick_link", (0.0, 0.0, 0.05))]
+    s.box((t, L, t), (0.0, -L / 2, 0.0))
+    s.mass(0.5, (0.0, -L / 2, 0.0), box_inertia(0.5, (t, L, t)))
+    joints = [fixed(f"{name}_stick_joint", f"{name}_base_link", f"{name}_stick_link", (0.0, 0.0, t / 2))]
     return ObjectModel(
         name=name, kind="tool", tree=_tree(name, [base, s], joints, "stick"),
         attach_link=f"{name}_stick_link", grasp_xyz=(0.0, -L - 0.1, 0.0),

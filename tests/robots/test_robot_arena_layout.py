@@ -1,0 +1,109 @@
+"""The arena lays itself out from the task's robot (``vkc_up.robots.layout.arena_layout``,
+``vkc_up.scene.generators.arena``), or is refused with the reason."""
+
+import math
+
+import numpy as np
+import pytest
+
+from vkc_up.errors import TaskSpecError
+from vkc_up.kinematics import se3
+from vkc_up.pipeline.robot_swap import with_robot
+from vkc_up.robots import task_robot
+from vkc_up.robots.layout import (HAND_SPARE, REACH_MARGIN, TOOL_GAP, ArenaLayout, arena_layout,
+                                  lowest_top_grasp)
+from vkc_up.scene.generators import TABLE0_EDGE, arena, get_task
+
+
+def _objects(task):
+    return {o.name: o for o in task.objects}
+
+
+def _place(task, name):
+    return next(p for p in task.places if p.name == name)
+
+
+def _tcp_in_world(task, robot, obj, place, link_z=0.0):
+    """The TCP of ``robot`` holding ``obj`` (its task grasp) with ``obj`` at ``place``'s pose (its
+    grasp link ``link_z`` above its root)."""
+    g = obj.grasp.pose
+    world_T_link = se3.pose_to_matrix(place.pose.xyz, place.pose.quat) @ se3.translation((0, 0, link_z))
+    return world_T_link @ se3.pose_to_matrix(g.xyz, g.quat) @ robot.tool.tcp
+
+
+def test_the_husky_keeps_the_authors_arena():
+    assert get_task("arena", robot="husky_ur5e") == arena() == get_task("arena")
+    assert _objects(arena())["marker0"].params == {"size": 0.2}
+
+
+def test_a_hand_gets_a_cube_and_stick_it_holds_with_room_to_spare():
+    robot = task_robot("erd_tiago")
+    layout = arena_layout(robot)
+    assert layout.cube_size == layout.stick_thickness
+    assert 0.04 <= layout.cube_size <= robot.hand.width - 2 * HAND_SPARE + 1e-9
+    task = with_robot(get_task("arena", robot="erd_tiago"), "erd_tiago")  # not refused: it fits
+    objs = _objects(task)
+    assert objs["marker0"].params["size"] == layout.cube_size
+    assert objs["stick0"].params == {"length": 0.5, "thickness": layout.stick_thickness}
+    # the stick's grasp on its table is from above, closing across the stick
+    T = _tcp_in_world(task, robot, objs["stick0"], _place(task, "loc_on_table1"), layout.stick_thickness / 2)
+    approach = T[:3, :3] @ np.asarray(robot.tool.approach)
+    assert approach[2] < -0.99
+    # the open hand's fingertips stay above the table the stick lies on
+    from vkc_up.robots.hand_geometry import hand_extent
+
+    assert T[2, 3] - hand_extent(robot).forward >= 0.72
+
+
+def test_a_robot_without_a_hand_gets_a_cube_whose_top_it_reaches():
+    robot = task_robot("kuka_iiwa")
+    layout = arena_layout(robot)
+    lowest = lowest_top_grasp(robot)
+    assert layout.cube_size >= 0.2 and layout.cube_size >= lowest + REACH_MARGIN - 1e-9
+    task = with_robot(get_task("arena", robot="kuka_iiwa"), "kuka_iiwa")
+    objs = _objects(task)
+    ground = _place(task, "loc_on_ground")
+    T = _tcp_in_world(task, robot, objs["marker0"], ground)
+    # the point TCP on the cube's top face, from above
+    assert T[2, 3] == pytest.approx(ground.pose.xyz[2] + layout.cube_size / 2, abs=0.01)
+    assert (T[:3, :3] @ np.asarray(robot.tool.approach))[2] < -0.99
+    # the same grasp puts the stick over the cube, its bottom at least TOOL_GAP above the cube's top
+    stick_z = ground.pose.xyz[2] + objs["marker0"].grasp.pose.xyz[2]
+    assert stick_z - layout.stick_thickness / 2 >= ground.pose.xyz[2] + layout.cube_size / 2 + TOOL_GAP - 1e-9
+    assert stick_z + layout.stick_thickness / 2 < 0.76  # under the table top
+
+
+def test_only_the_stick_goes_under_the_table():
+    for name in ("kuka_iiwa", "erd_tiago"):
+        layout = arena_layout(task_robot(name))
+        task = get_task("arena", robot=name)
+        under = _place(task, "loc_under_table0")
+        assert under.pose.xyz[1] - layout.cube_size / 2 > TABLE0_EDGE  # the cube is under the table
+        # the stick's grasp, 0.1 m from its far end, is in front of the edge when its tip is over the cube
+        assert under.pose.xyz[1] - (layout.stick_length - 0.1) < TABLE0_EDGE - 0.1
+
+
+@pytest.mark.parametrize("name", ["panda", "erd_panda"])
+def test_a_hand_that_cannot_reach_the_floor_is_refused_with_the_reason(name):
+    with pytest.raises(TaskSpecError, match=rf"task 'arena' with robot '{name}': its hand reaches no lower than "
+                                            r"0\.\d\d m pointing down, but grasping the cube on the floor"):
+        get_task("arena", robot=name)
+
+
+def test_a_robot_needing_a_cube_taller_than_the_cabinet_takes_is_refused(monkeypatch):
+    import vkc_up.robots.layout as layout
+
+    monkeypatch.setattr(layout, "lowest_top_grasp", lambda robot: 0.6)
+    with pytest.raises(TaskSpecError, match=r"its TCP reaches no lower than 0\.60 m pointing down, so the "
+                                            r"cube would have to be 1\.00 m, more than the 0\.40 m"):
+        layout.arena_layout(task_robot("kuka_iiwa"))
+
+
+def test_the_layout_follows_the_hand_opening(monkeypatch):
+    from dataclasses import replace
+
+    robot = task_robot("erd_tiago")
+    wide = replace(robot, hand=replace(robot.hand, width=0.15))
+    assert arena_layout(wide).cube_size == pytest.approx(0.13)
+    assert ArenaLayout().cube_size == 0.2 and not ArenaLayout().top_grasps
+    assert math.isinf(lowest_top_grasp(robot, distance=5.0))
