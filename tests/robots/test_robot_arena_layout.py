@@ -80,7 +80,18 @@ def test_only_the_stick_goes_under_the_table():
         under = _place(task, "loc_under_table0")
         assert under.pose.xyz[1] - layout.cube_size / 2 > TABLE0_EDGE  # the cube is under the table
         # the stick's grasp, 0.1 m from its far end, is in front of the edge when its tip is over the cube
-        assert under.pose.xyz[1] - (layout.stick_length - 0.1) < TABLE0_EDGE - 0.1
+        robot = task_robot(name)
+        swapped = with_robot(task, name)
+        stick_T_tcp = se3.pose_to_matrix(*_pose_of(_objects(swapped)["stick0"].grasp)) @ robot.tool.tcp
+        world_T_stick = (se3.pose_to_matrix(under.pose.xyz, under.pose.quat)
+                         @ se3.pose_to_matrix(*_pose_of(_objects(task)["marker0"].grasp)))
+        tcp = (world_T_stick @ stick_T_tcp)[:3, 3]
+        assert tcp[1] < TABLE0_EDGE - 0.1 and abs(tcp[0] - under.pose.xyz[0]) < 1e-6
+        assert tcp[2] > 0.1  # above the floor, below the table: the hand holds it from above
+
+
+def _pose_of(grasp):
+    return grasp.pose.xyz, grasp.pose.quat
 
 
 @pytest.mark.parametrize("name", ["panda", "erd_panda"])
@@ -107,3 +118,18 @@ def test_the_layout_follows_the_hand_opening(monkeypatch):
     assert arena_layout(wide).cube_size == pytest.approx(0.13)
     assert ArenaLayout().cube_size == 0.2 and not ArenaLayout().top_grasps
     assert math.isinf(lowest_top_grasp(robot, distance=5.0))
+
+
+@pytest.mark.slow  # a child process loading the robot and its reach samples
+def test_the_demo_refuses_a_hand_robots_arena_before_any_motion_with_one_line(tmp_path):
+    import subprocess
+    import sys
+
+    out = tmp_path / "out"
+    proc = subprocess.run([sys.executable, "-m", "vkc_up.cli", "demo", "--task", "arena", "--robot", "panda",
+                           "--no-render", "--out", str(out)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 2, proc.stderr
+    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "task 'arena' with robot 'panda': its hand reaches no lower than" in lines[0]
+    assert "planning motions" not in proc.stdout + proc.stderr
+    assert not out.exists()

@@ -349,6 +349,7 @@ def _arena_tools(layout, robot) -> tuple[ObjectSpec, ObjectSpec, Place, Place]:
     cube_y = TABLE0_EDGE + layout.under
     if not layout.top_grasps:  # the authors'
         cube_grasp = Pose((0.0, 0.0, 0.2), _wxyz(0.7071, 0.0, 0.7071, 0.0))
+        cube_yaw = 1.57
         stick_grasp = Pose((0.0, -0.6, 0.0), _wxyz(0.6533, -0.2706, -0.2706, 0.6533))
         on_table, base_y = Pose((*STICK_XY, 0.8), _wxyz(0.7071, 0.0, 0.0, -0.7071)), 2.1
         params = {"length": L}
@@ -374,7 +375,9 @@ def _arena_tools(layout, robot) -> tuple[ObjectSpec, ObjectSpec, Place, Place]:
             stick_T_ee[:3, 3] = np.array([0.0, grip, 0.0]) + up * layout.stick_tcp - tool.tcp[:3, 3]
             stick_grasp = _as_pose(default.ee_grasp(tool.tool_pose(stick_T_ee)))
         cube_grasp = _as_pose(cube_T_stick)
-        v = R_stick @ np.array([0.0, 1.0, 0.0])
+        v = R_stick @ np.array([0.0, 1.0, 0.0])  # the stick's axis in the cube's frame (and in table1's)
+        # the cube turned so the stick over it points out from under the table (-y), to the hand
+        cube_yaw = -math.pi / 2 - math.atan2(-v[1], -v[0])
         R_place = se3.planar(0.0, 0.0, -math.atan2(v[1], v[0]))[:3, :3] @ R_stick
         z0 = STICK_TABLE + t / 2.0 - float(R_place[2, 2]) * t / 2.0
         T_place = np.eye(4)
@@ -386,7 +389,7 @@ def _arena_tools(layout, robot) -> tuple[ObjectSpec, ObjectSpec, Place, Place]:
                         grasp=Grasp("marker0_cube_link", cube_grasp))
     stick = ObjectSpec("stick0", "tool", model="stick", params=params,
                        grasp=Grasp("stick0_stick_link", stick_grasp))
-    under = Place("loc_under_table0", _pose(-1.0, cube_y, s / 2.0, 1.57), free_axes=("yaw",), tool_only=True,
+    under = Place("loc_under_table0", _pose(-1.0, cube_y, s / 2.0, cube_yaw), free_axes=("yaw",), tool_only=True,
                   on_floor=True, accepts=("marker0",), base=BasePose(-1.0, base_y, math.pi / 2), support=None)
     table = Place("loc_on_table1", on_table, accepts=("stick0",), base=BasePose(1.0, 1.0, 0.0), support="table1")
     return marker, stick, under, table
