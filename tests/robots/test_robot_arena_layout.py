@@ -94,11 +94,23 @@ def _pose_of(grasp):
     return grasp.pose.xyz, grasp.pose.quat
 
 
-@pytest.mark.parametrize("name", ["panda", "erd_panda"])
-def test_a_hand_that_cannot_reach_the_floor_is_refused_with_the_reason(name):
-    with pytest.raises(TaskSpecError, match=rf"task 'arena' with robot '{name}': its hand reaches no lower than "
-                                            r"0\.\d\d m pointing down, but grasping the cube on the floor"):
-        get_task("arena", robot=name)
+def _narrow_hand(tmp_path, width):
+    """The shipped panda's file with its hand said to open ``width`` m."""
+    from vkc_up.robots.description import robot_file
+
+    text = robot_file("panda").read_text().replace("hand: {joints: [panda_finger_joint1]}",
+                                                  f"hand: {{joints: [panda_finger_joint1], width: {width}}}")
+    path = tmp_path / "narrow_panda.yaml"
+    path.write_text(text.replace("name: panda", "name: narrow_panda"))
+    return path
+
+
+def test_a_hand_too_narrow_for_the_smallest_cube_is_refused_with_the_reason(tmp_path):
+    path = _narrow_hand(tmp_path, 0.04)
+    with pytest.raises(TaskSpecError, match=r"task 'arena' with robot 'narrow_panda': its hand opens 0\.040 m, so "
+                                            r"the cube and the stick it holds with 1 cm spare each side would be "
+                                            r"0\.020 m, less than the 0\.03 m the arena takes"):
+        get_task("arena", robot=str(path))
 
 
 def test_a_robot_needing_a_cube_taller_than_the_cabinet_takes_is_refused(monkeypatch):
@@ -120,16 +132,28 @@ def test_the_layout_follows_the_hand_opening(monkeypatch):
     assert math.isinf(lowest_top_grasp(robot, distance=5.0))
 
 
-@pytest.mark.slow  # a child process loading the robot and its reach samples
-def test_the_demo_refuses_a_hand_robots_arena_before_any_motion_with_one_line(tmp_path):
+@pytest.mark.slow  # a child process loading the robot
+def test_the_demo_refuses_an_arena_too_small_for_the_hand_before_any_motion_with_one_line(tmp_path):
     import subprocess
     import sys
 
     out = tmp_path / "out"
-    proc = subprocess.run([sys.executable, "-m", "vkc_up.cli", "demo", "--task", "arena", "--robot", "panda",
-                           "--no-render", "--out", str(out)], capture_output=True, text=True, timeout=300)
+    proc = subprocess.run([sys.executable, "-m", "vkc_up.cli", "demo", "--task", "arena", "--robot",
+                           str(_narrow_hand(tmp_path, 0.04)), "--no-render", "--out", str(out)],
+                          capture_output=True, text=True, timeout=300)
     assert proc.returncode == 2, proc.stderr
-    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1 and "task 'arena' with robot 'panda': its hand reaches no lower than" in lines[0]
+    lines = [ln for ln in proc.stderr.splitlines() if ln.strip() and not ln.startswith("pybullet build")]
+    assert len(lines) == 1 and "task 'arena' with robot 'narrow_panda': its hand opens 0.040 m" in lines[0]
     assert "planning motions" not in proc.stdout + proc.stderr
     assert not out.exists()
+
+
+@pytest.mark.slow  # the whole arena, ten actions
+def test_the_pandas_arena_runs_with_a_cube_and_stick_its_hand_holds():
+    import vkc_up
+
+    assert _objects(get_task("arena", robot="panda"))["marker0"].params == {"size": 0.06}
+    run = vkc_up.run_task("arena", robot="panda", seed=0, render=False)
+    assert run.success, run.reason
+    assert len(run.actions) == 10
+    assert all(a.verified and a.replay_collisions == 0 for a in run.actions)

@@ -158,7 +158,9 @@ HAND_SPARE = 0.01
 #: the edge, so only the stick goes under the table.
 STICK_GRIP = 0.1
 HAND_ROOM = 0.15
-#: Height (m) a derived layout asks the hand to reach above the lowest sampled top-down TCP.
+#: The smallest cube (and stick thickness) the arena takes (m).
+MIN_ARENA_CUBE = 0.03
+#: Height (m) a robot without a hand is asked to reach above its lowest sampled top-down TCP.
 REACH_MARGIN = 0.05
 #: How far (m) from its base axis a floor grasp must be: beyond the shipped bases (0.25-0.33 m half-wide).
 FLOOR_DISTANCE = 0.3
@@ -219,19 +221,23 @@ def arena_layout(robot: "RobotDescription") -> ArenaLayout:
     cube tall enough that both are within its reach (at least the authors' size). The cube lies far enough
     under the table for the stick alone to reach it.
 
+    The sampled reach bounds only the cube of a robot without a hand: a hand's reach is not judged
+    from it, because the samples under-estimate how low an arm gets (the Panda on its 0.45 m
+    pedestal samples no top-down TCP below 0.26 m, yet picks the 6 cm cube off the floor).
+
     Raises:
-        TaskSpecError: the robot's hand cannot reach down to the cube once it lies on the floor or
-            to the stick held over it, or a robot without a hand needs a cube taller than the
-            cabinet takes (:data:`MAX_ARENA_CUBE`); the message says which and by how much.
+        TaskSpecError: the hand opens too little for a :data:`MIN_ARENA_CUBE` cube, or a robot
+            without a hand needs a cube taller than the cabinet takes (:data:`MAX_ARENA_CUBE`);
+            the message says which and by how much.
     """
     from vkc_up.errors import TaskSpecError
 
     label = f"task 'arena' with robot {robot.name!r}"
-    lowest = lowest_top_grasp(robot)
-    need = lowest + REACH_MARGIN
     length = AUTHORS_STICK[0]
     under = length - STICK_GRIP - HAND_ROOM
     if robot.hand is None:
+        lowest = lowest_top_grasp(robot)
+        need = lowest + REACH_MARGIN
         t = AUTHORS_STICK[1]  # a point TCP on the top faces: the stick's at s/2 + gap + t
         size = max(AUTHORS_CUBE, _up5(need), _up5(2.0 * (need - TOOL_GAP - t)))
         if size > MAX_ARENA_CUBE + 1e-9:
@@ -245,17 +251,10 @@ def arena_layout(robot: "RobotDescription") -> ArenaLayout:
     forward = 0.0 if ext is None else max(0.0, ext.forward)
     fit = math.floor(round((robot.hand.width - 2.0 * HAND_SPARE) / 0.005, 6)) * 0.005
     size = t = min(AUTHORS_CUBE, fit)
-    if size <= 0.0:
-        raise TaskSpecError(f"{label}: its hand opens {robot.hand.width:.3f} m, too little for a cube or stick")
+    if size < MIN_ARENA_CUBE - 1e-9:
+        raise TaskSpecError(f"{label}: its hand opens {robot.hand.width:.3f} m, so the cube and the stick it "
+                            f"holds with {HAND_SPARE * 100:.0f} cm spare each side would be {max(size, 0.0):.3f} m, "
+                            f"less than the {MIN_ARENA_CUBE:.2f} m the arena takes")
     # fingertips 1 cm above the table under the stick, at most at its centre line
     stick_tcp = min(forward, max(0.0, forward - t / 2.0 + HAND_SPARE))
-    layout = ArenaLayout(size, length, t, True, stick_tcp, 0.0, under)
-    highest = {"the cube on the floor": size / 2.0 + forward,
-               "the stick over the cube": layout.stick_over_cube + stick_tcp}
-    for what, z in highest.items():
-        if z + 1e-9 < need:
-            raise TaskSpecError(
-                f"{label}: its hand reaches no lower than {lowest:.2f} m pointing down, but grasping "
-                f"{what} (a {size:.2f} m cube, as wide as its {robot.hand.width:.3f} m hand holds) takes "
-                f"the TCP down to {z:.2f} m")
-    return layout
+    return ArenaLayout(size, length, t, True, stick_tcp, 0.0, under)
