@@ -13,6 +13,9 @@ Panda on its pedestal from less. A robot file may state them (``layout: {table_h
   :data:`STANDOFF_FRACTION` of the largest horizontal reach at the grasp height. The reach model
   ignores orientation, and a top-down grasp at full stretch is rare, so the base stands well inside
   the reach; the fraction also leaves room for the base's footprint in front of a small table.
+
+The arena's cube, stick and grasps (:func:`arena_layout`) follow the robot's hand opening, and for a
+robot without a hand its sampled top-down reach (:func:`lowest_top_grasp`).
 """
 
 from __future__ import annotations

@@ -8,8 +8,9 @@
   cube out, put the stick down, open the cabinet, put the cube inside, close the cabinet (the authors'
   ten-action ``place_ball_to_cabinet`` story; geometry of their ``arena_env``).
 
-They build scenes, and ``rearrange`` lays its tables out from the robot's reach
-(:mod:`vkc_up.robots.layout`), so they live on the scene side: the encodings (:mod:`vkc_up.domains`)
+They build scenes, and ``rearrange`` lays its tables out from the robot's reach, ``arena`` its cube,
+stick and grasps from the robot's hand and reach (:mod:`vkc_up.robots.layout`), so they live on the
+scene side: the encodings (:mod:`vkc_up.domains`)
 take the spec they return and know nothing of robots or geometry.
 
 Geometry (poses, grasps, joint values, obstacles) comes from the authors' benchmark scenes, with their (w, x, y, z) quaternions converted to our (x, y, z, w) and their
@@ -365,8 +366,8 @@ def _arena_tools(layout, robot) -> tuple[ObjectSpec, ObjectSpec, Place, Place]:
             stick_grasp = _as_pose(default.ee_grasp(_top_frame(0.0, grip, layout.stick_tcp)))
         else:
             tool = robot.tool
-            reach = float(np.linalg.norm(tool.tcp[:3, 3]))
-            tcp_z = max(s / 2.0, layout.stick_over_cube - reach)
+            tcp_length = float(np.linalg.norm(tool.tcp[:3, 3]))
+            tcp_z = max(s / 2.0, layout.stick_over_cube - tcp_length)
             cube_T_stick = tool.ee_grasp(_top_frame(0.0, 0.0, tcp_z))  # the robot's own end effector
             R_stick = cube_T_stick[:3, :3]
             # the end effector on the stick's centre line with the stick's axes, grip from the far end
@@ -403,13 +404,14 @@ def get_task(name: str | Path, objects: int | None = None, seed: int = 0, robot:
         objects: number of objects (``rearrange`` only; default 8).
         seed: random seed (``rearrange``; ``arena`` uses it for the robot start when given explicitly
             through :func:`arena`).
-        robot: the robot a generated task is laid out for (``rearrange``'s tables and base poses; the
-            other scenes are the authors' and keep their Husky base poses, which the motion side
-            re-samples); ignored for YAML files, which give their own.
+        robot: the robot a generated task is laid out for (``rearrange``'s tables and base poses,
+            the ``arena``'s cube, stick and grasps; the drawer and door scenes are the authors' and
+            keep their Husky base poses, which the motion side re-samples); ignored for YAML files,
+            which give their own.
 
     Raises:
         TaskSpecError: unknown task name, an object count given to a task that takes none, a bad count,
-            or a bad YAML file.
+            a bad YAML file, or an arena that does not fit ``robot`` (the reason).
     """
     text = str(name)
     if text.endswith((".yaml", ".yml")) or isinstance(name, Path):
