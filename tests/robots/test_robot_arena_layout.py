@@ -11,7 +11,7 @@ from vkc_up.kinematics import se3
 from vkc_up.pipeline.robot_swap import with_robot
 from vkc_up.robots import task_robot
 from vkc_up.robots.layout import (HAND_SPARE, REACH_MARGIN, TOOL_GAP, ArenaLayout, arena_layout,
-                                  lowest_top_grasp)
+                                  lowest_hand_tcp, lowest_top_grasp)
 from vkc_up.scene.generators import TABLE0_EDGE, arena, get_task
 
 
@@ -111,6 +111,16 @@ def test_a_hand_too_narrow_for_the_smallest_cube_is_refused_with_the_reason(tmp_
                                             r"the cube and the stick it holds with 1 cm spare each side would be "
                                             r"0\.020 m, less than the 0\.03 m the arena takes"):
         get_task("arena", robot=str(path))
+
+
+def test_a_hand_that_does_not_reach_the_floor_cube_is_refused_with_the_heights():
+    # erd_panda's published joint limits (elbow and shoulder short of the pybullet_data panda's):
+    # tried, its run fails at the pick off the floor, with no IK for the pre-grasp
+    with pytest.raises(TaskSpecError, match=r"task 'arena' with robot 'erd_panda': the cube on the floor is out "
+                                            r"of its reach: pointing straight down at 0\.33 m or more from its base "
+                                            r"axis its TCP gets no lower than 0\.03\d m .* needs it at 0\.030 m"):
+        get_task("arena", robot="erd_panda")
+    assert lowest_hand_tcp(task_robot("panda"), 0.33) < 0.03  # the panda's looser limits reach it
 
 
 def test_a_robot_needing_a_cube_taller_than_the_cabinet_takes_is_refused(monkeypatch):

@@ -167,8 +167,10 @@ MIN_ARENA_CUBE = 0.03
 REACH_MARGIN = 0.05
 #: How far (m) from its base axis a floor grasp must be: beyond the shipped bases (0.25-0.33 m half-wide).
 FLOOR_DISTANCE = 0.3
-#: Tilt (rad) of the approach from straight down that still counts as a top-down grasp.
+#: Tilt (rad) of the approach from straight down that still counts as a top-down grasp (sampled
+#: reach), and that a floor grasp's refined reach allows (:func:`lowest_hand_tcp`).
 TOP_TILT = 0.15
+STRAIGHT_DOWN = 0.02
 
 
 @dataclass(frozen=True)
@@ -224,12 +226,16 @@ def arena_layout(robot: "RobotDescription") -> ArenaLayout:
     cube tall enough that both are within its reach (at least the authors' size). The cube lies far enough
     under the table for the stick alone to reach it.
 
-    The sampled reach bounds only the cube of a robot without a hand: a hand's reach is not judged
-    from it, because the samples under-estimate how low an arm gets (the Panda on its 0.45 m
-    pedestal samples no top-down TCP below 0.26 m, yet picks the 6 cm cube off the floor).
+    Two bounds of the reach: the sampled one (:func:`lowest_top_grasp`), conservative, sizes the cube
+    of a robot without a hand, so its arm works inside its range; random samples rarely reach the
+    workspace's edge (the Panda on its 0.45 m pedestal samples no top-down TCP below 0.26 m, yet picks
+    the 6 cm cube off the floor), so a hand is refused only on the refined one
+    (:func:`lowest_hand_tcp`, a local search to the edge): when even that cannot bring the TCP
+    down to a top grasp of the cube on the floor.
 
     Raises:
-        TaskSpecError: the hand opens too little for a :data:`MIN_ARENA_CUBE` cube, or a robot
+        TaskSpecError: the hand opens too little for a :data:`MIN_ARENA_CUBE` cube or does not
+            reach down to the cube on the floor, or a robot
             without a hand needs a cube taller than the cabinet takes (:data:`MAX_ARENA_CUBE`);
             the message says which and by how much.
     """
@@ -258,6 +264,30 @@ def arena_layout(robot: "RobotDescription") -> ArenaLayout:
         raise TaskSpecError(f"{label}: its hand opens {robot.hand.width:.3f} m, so the cube and the stick it "
                             f"holds with {HAND_SPARE * 100:.0f} cm spare each side would be {max(size, 0.0):.3f} m, "
                             f"less than the {MIN_ARENA_CUBE:.2f} m the arena takes")
-    # fingertips 1 cm above the table under the stick, at most at its centre line
-    stick_tcp = min(forward, max(0.0, forward - t / 2.0 + HAND_SPARE))
+    stick_tcp = _raise(forward, t / 2.0)
+    lowest = lowest_hand_tcp(robot, FLOOR_DISTANCE + size / 2.0)
+    highest = size / 2.0 + _raise(forward, size / 2.0)
+    if lowest > highest + 1e-9:
+        raise TaskSpecError(
+            f"{label}: the cube on the floor is out of its reach: pointing straight down at "
+            f"{FLOOR_DISTANCE + size / 2.0:.2f} m or more from its base axis its TCP gets no lower than "
+            f"{lowest:.3f} m (within its joint limits), and a top grasp of the {size:.2f} m cube (as wide as "
+            f"its {robot.hand.width:.3f} m hand holds) needs it at {highest:.3f} m or lower")
     return ArenaLayout(size, length, t, True, stick_tcp, 0.0, under)
+
+
+def _raise(forward: float, half: float) -> float:
+    """How far above the centre line of what it holds from above (``half`` its height) a hand whose
+    fingers reach ``forward`` past the TCP grasps it: just enough for the open fingertips to clear
+    the support by :data:`HAND_SPARE`, at most until they reach the centre (the grasp candidates'
+    rule, :mod:`vkc_up.motion.grasp_candidates`)."""
+    return min(forward, max(0.0, forward - half + HAND_SPARE))
+
+
+@lru_cache(maxsize=16)
+def lowest_hand_tcp(robot: "RobotDescription", distance: float) -> float:
+    """The lowest TCP height (m) :func:`~vkc_up.robots.reach.lowest_top_tcp` finds for ``robot``
+    pointing straight down (within :data:`STRAIGHT_DOWN`) ``distance`` or more from its base axis."""
+    from vkc_up.robots.reach import lowest_top_tcp
+
+    return lowest_top_tcp(robot, distance, STRAIGHT_DOWN)

@@ -13,6 +13,7 @@ side treats it as a lower bound and adds the base's footprint.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -206,3 +207,51 @@ def reach_samples(robot: RobotDescription, samples: int = DEFAULT_POSE_SAMPLES, 
         raise RobotError(f"reach samples need samples >= 1, got {samples}")
     names, q, tcp = tcp_poses(robot, samples, seed)
     return ReachSamples(robot.name, names, q, tcp)
+
+
+#: Searches of :func:`lowest_top_tcp`: random starts, candidates kept, rounds of local perturbation.
+LOW_SEARCH = (20000, 64, 60)
+
+
+def lowest_top_tcp(robot: RobotDescription, distance: float, tilt: float, seed: int = 0) -> float:
+    """The lowest TCP height (m) found with the approach pointing down (within ``tilt`` rad) and the
+    TCP at least ``distance`` from the base axis, over the group's joint limits (collisions not
+    checked, the base at the origin); inf if none is found.
+
+    Random configurations rarely land on the edge of the workspace, where a floor grasp lies, so the
+    best of them are refined by a seeded local search (:data:`LOW_SEARCH`: each round perturbs every
+    kept configuration eight times with a shrinking step and keeps the best); a configuration's score
+    is its TCP height plus a steep penalty for the distance and tilt it lacks.
+    """
+    vkc = robot.vkc()
+    limits = vkc.limits()
+    names = vkc.joint_names
+    cols = [k for k, name in enumerate(names) if name in robot.group]
+    lo = np.array([-np.pi if limits[names[k]][0] is None else limits[names[k]][0] for k in cols])
+    hi = np.array([np.pi if limits[names[k]][1] is None else limits[names[k]][1] for k in cols])
+    approach = robot.tool.tcp[:3, :3] @ np.asarray(robot.tool.approach, float)  # in the EE frame
+    rng = np.random.default_rng(seed)
+
+    def score(group_q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        Q = np.zeros((len(group_q), len(names)))
+        Q[:, cols] = group_q
+        ee = vkc.fk_batch(Q)[robot.ee_link]
+        tcp = ee @ robot.tool.tcp
+        down = np.arccos(np.clip(-(ee[:, :3, :3] @ approach)[:, 2], -1.0, 1.0))
+        lack = (np.maximum(0.0, distance - np.hypot(tcp[:, 0, 3], tcp[:, 1, 3]))
+                + np.maximum(0.0, down - tilt) + np.maximum(0.0, -tcp[:, 2, 3]))
+        return tcp[:, 2, 3] + 10.0 * lack, lack
+
+    starts, keep, rounds = LOW_SEARCH
+    q = rng.uniform(lo, hi, (starts, len(cols)))
+    s, lack = score(q)
+    step = 0.3
+    for _ in range(rounds + 1):
+        best = np.argsort(s)[:keep]
+        q, s, lack = q[best], s[best], lack[best]
+        trial = np.clip(np.repeat(q, 8, axis=0) + rng.normal(0.0, step, (len(q) * 8, len(cols))), lo, hi)
+        ts, tl = score(trial)
+        q, s, lack = np.vstack([q, trial]), np.concatenate([s, ts]), np.concatenate([lack, tl])
+        step *= 0.93
+    feasible = s[lack <= 1e-9]
+    return float(feasible.min()) if len(feasible) else math.inf
