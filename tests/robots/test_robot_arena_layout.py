@@ -116,8 +116,8 @@ def test_a_hand_too_narrow_for_the_smallest_cube_is_refused_with_the_reason(tmp_
 def test_a_hand_that_does_not_reach_the_floor_cube_is_refused_with_the_heights():
     # erd_panda's published joint limits (elbow and shoulder short of the pybullet_data panda's):
     # tried, its run fails at the pick off the floor, with no IK for the pre-grasp
-    with pytest.raises(TaskSpecError, match=r"task 'arena' with robot 'erd_panda': the cube on the floor is out "
-                                            r"of its reach: pointing straight down at 0\.33 m or more from its base "
+    with pytest.raises(TaskSpecError, match=r"task 'arena' with robot 'erd_panda': a top grasp of the cube on the floor "
+                                            r"is out of its reach: pointing straight down at 0\.33 m or more from its base "
                                             r"axis its TCP gets no lower than 0\.03\d m .* needs it at 0\.030 m"):
         get_task("arena", robot="erd_panda")
     assert lowest_hand_tcp(task_robot("panda"), 0.33) < 0.03  # the panda's looser limits reach it

@@ -231,7 +231,8 @@ def arena_layout(robot: "RobotDescription") -> ArenaLayout:
     workspace's edge (the Panda on its 0.45 m pedestal samples no top-down TCP below 0.26 m, yet picks
     the 6 cm cube off the floor), so a hand is refused only on the refined one
     (:func:`lowest_hand_tcp`, a local search to the edge): when even that cannot bring the TCP
-    down to a top grasp of the cube on the floor.
+    down to a top grasp of the cube on the floor (a pick tries the cube's top grasps first, and its
+    four candidates are all top grasps, :mod:`vkc_up.motion.grasp_candidates`).
 
     Raises:
         TaskSpecError: the hand opens too little for a :data:`MIN_ARENA_CUBE` cube or does not
@@ -269,7 +270,7 @@ def arena_layout(robot: "RobotDescription") -> ArenaLayout:
     highest = size / 2.0 + _raise(forward, size / 2.0)
     if lowest > highest + 1e-9:
         raise TaskSpecError(
-            f"{label}: the cube on the floor is out of its reach: pointing straight down at "
+            f"{label}: a top grasp of the cube on the floor is out of its reach: pointing straight down at "
             f"{FLOOR_DISTANCE + size / 2.0:.2f} m or more from its base axis its TCP gets no lower than "
             f"{lowest:.3f} m (within its joint limits), and a top grasp of the {size:.2f} m cube (as wide as "
             f"its {robot.hand.width:.3f} m hand holds) needs it at {highest:.3f} m or lower")
