@@ -357,9 +357,10 @@ def _arena_tools(layout, robot) -> tuple[ObjectSpec, ObjectSpec, Place, Place]:
     else:
         from vkc_up.kinematics import se3
         from vkc_up.robots.description import task_robot
+        from vkc_up.robots.layout import STICK_GRIP
 
         default = task_robot(DEFAULT_ROBOT).tool
-        grip = -(L - 0.1)
+        grip = -(L - STICK_GRIP)  # the TCP's place along the stick (its axis is the link's -y)
         if robot.hand is not None:
             R_stick = np.eye(3)  # over the cube as on its table: flat
             cube_T_stick = se3.pose_to_matrix((0.0, 0.0, layout.stick_over_cube), (0.0, 0.0, 0.0, 1.0))
@@ -384,7 +385,7 @@ def _arena_tools(layout, robot) -> tuple[ObjectSpec, ObjectSpec, Place, Place]:
         T_place = np.eye(4)
         T_place[:3, :3], T_place[:3, 3] = R_place, (*STICK_XY, z0)
         on_table = _as_pose(T_place)
-        base_y = cube_y + grip - 0.5
+        base_y = cube_y + grip - 0.5  # the conventional pre-sampled base, 0.5 m behind the grip
         params = {"length": L, "thickness": t}
     marker = ObjectSpec("marker0", "rigid", model="cube", params={"size": s},
                         grasp=Grasp("marker0_cube_link", cube_grasp))
