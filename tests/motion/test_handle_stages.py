@@ -39,7 +39,7 @@ def test_the_handle_pick_approaches_straight_along_the_grasp_axis(opened):
     assert pick.success, pick.reason
     assert [st.stage for st in pick.stages] == ["pre-grasp", "approach"]
     assert pick.stages[0].state_after.held == [] and pick.stages[1].state_after.held == ["drawer0"]
-    assert pick.details["approach_m"] == pytest.approx(DEFAULT_STAGES.approach)
+    assert pick.lines.approach_m == pytest.approx(DEFAULT_STAGES.approach)
     # measured on a scene where nothing is attached (the session's chain now holds the drawer)
     free = MotionSession(drawer())
     try:

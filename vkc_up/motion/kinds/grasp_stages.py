@@ -46,7 +46,7 @@ from vkc_up.motion.kinds.closed_chain import near_ik
 from vkc_up.motion.kinds.fingers import closing_values, finger_joints, finger_rows
 from vkc_up.motion.kinds.ik_goals import IKGoals
 from vkc_up.motion.kinds.stages import Stage, run_stages
-from vkc_up.motion.results import ActionResult, FailureCause
+from vkc_up.motion.results import ActionResult, ActionTimes, FailureCause, SearchFacts, StraightLines
 from vkc_up.motion.world import describe_contacts
 
 #: Largest joint change (rad / m) between two neighbouring straight-line states: more means the IK
@@ -209,10 +209,10 @@ def _contacts(session, q: Mapping[str, float], near: str | None = None) -> list:
         w.set_q(b, saved)
 
 
-def _stage(ctx, label: str, kind: str, joints: Sequence[str], rows: np.ndarray, t0, **details) -> ActionResult:
+def _stage(ctx, label: str, kind: str, joints: Sequence[str], rows: np.ndarray, t0, **facts) -> ActionResult:
     """A stage's result over ``rows`` (over ``joints``); the session is left at its last row."""
     s = ctx.session
-    out = ctx.result(label, kind, joints, rows, t0, **details)
+    out = ctx.result(label, kind, joints, rows, t0, **facts)
     s.set_q(dict(zip(joints, rows[-1])))
     out.state_after = s.state()
     return out
@@ -292,19 +292,22 @@ def _free_to_pre_grasp(ctx, label: str, kind: str, obj, t0, joints, whole_body: 
     from vkc_up.motion.grasp_candidates import grasp_candidates, with_grasp
 
     s = ctx.session
-    reasons, ik_time, ik_details, path_cause = [], 0.0, {}, None
+    reasons, ik_time, last, path_cause = [], 0.0, IKGoals([]), None
     grasps = [obj.grasp] if goals else grasp_candidates(s, obj)
     for k, g in enumerate(grasps):
         pre, ik, why, dist = _pre_grasp_of(ctx, label, kind, with_grasp(obj, g), t0, joints, whole_body,
                                            acm_before, goals)
-        ik_time, ik_details = ik_time + ik.time_s, ik.details  # the last grasp's seeds and IK
+        ik_time, last = ik_time + ik.time_s, ik  # the last grasp's seeds and IK
         if pre:
             pre_goals = [p for p, _ in pre]
-            res = ctx.plan_to(joints, pre_goals, t0, ctx.base_bounds(s.vkc.q, pre_goals) if whole_body else None)
+            res = ctx.plan_to(joints, pre_goals, t0, ctx.base_bounds(s.vkc.q, pre_goals) if whole_body else None,
+                              target=ik.query)
             if res.success:
                 chosen.rows, chosen.grasp, chosen.approach = pre[res.goal_index][1], k, dist
-                return _stage(ctx, label, kind, joints, res.path, t0, ik_time_s=ik_time, rrt_time_s=res.time_s,
-                              grasp=k, ik_goals=len(ik.goals), states_checked=res.states_checked, **ik_details)
+                return _stage(ctx, label, kind, joints, res.path, t0,
+                              times=ActionTimes(ik_s=ik_time, path_s=res.time_s),
+                              search=SearchFacts(grasp=k, ik_goals=len(ik.goals), states_checked=res.states_checked),
+                              ik=ik.ik, seeding=ik.seeding)
             why, path_cause = res.reason, res.cause
         reasons.append(f"grasp {k + 1}: {why}" if len(grasps) > 1 else why)
         if ctx.left(t0) <= 0 or path_cause is FailureCause.START_IN_COLLISION:  # no grasp starts elsewhere
@@ -313,7 +316,7 @@ def _free_to_pre_grasp(ctx, label: str, kind: str, obj, t0, joints, whole_body: 
         path_cause or FailureCause.PATH_NOT_FOUND
     what = f"{obj.name!r}: " if not obj.grasp.pin else f"{obj.name!r}, its pinned grasp ({pinned(obj.grasp)}) only: "
     return ctx.fail(label, kind, what + "; ".join(r[:240] for r in reasons), t0, cause=cause,
-                    strict=False, ik_time_s=ik_time, **ik_details)
+                    strict=False, times=ActionTimes(ik_s=ik_time), ik=last.ik, seeding=last.seeding)
 
 
 def pick_stages(ctx, label: str, kind: str, obj, t0, joints: Sequence[str], *, whole_body: bool,
@@ -330,8 +333,9 @@ def pick_stages(ctx, label: str, kind: str, obj, t0, joints: Sequence[str], *, w
     def approach(c, _t):
         s.allow_grasp(obj.name)
         n = line_steps(chosen.approach, opts)  # straight_line's steps over the whole distance
-        out = _stage(c, label, kind, joints, chosen.rows, t0, approach_waypoints=len(chosen.rows),
-                     approach_m=round(chosen.approach * (len(chosen.rows) - 1) / n, 4))
+        out = _stage(c, label, kind, joints, chosen.rows, t0,
+                     lines=StraightLines(approach_waypoints=len(chosen.rows),
+                                         approach_m=round(chosen.approach * (len(chosen.rows) - 1) / n, 4)))
         if finger_joints(s):  # where the fingers reach the object, found before it joins the chain
             chosen.closing = closing_values(s)
         s.attach(obj.name)
@@ -353,8 +357,7 @@ def _fingers_to(ctx, label: str, kind: str, goal, t0) -> ActionResult | None:
     rows = finger_rows(s, goal)
     if np.max(np.abs(rows[-1] - rows[0])) < 1e-6:
         return None
-    return _stage(ctx, label, kind, finger_joints(s), rows, t0,
-                  fingers={n: round(float(v), 5) for n, v in goal.items()})
+    return _stage(ctx, label, kind, finger_joints(s), rows, t0)
 
 
 def _release(label: str, kind: str, t0) -> list[Stage]:
@@ -408,17 +411,18 @@ def _transfer(ctx, label: str, kind: str, what: str, target: IKTarget, t0, joint
     ik = ctx.ik_search(joints, target, t0, seed_bounds=seed_bounds)
     if not ik.goals:
         return ctx.fail(label, kind, f"no IK to put {what}: {ik.reason}", t0, cause=FailureCause.IK_UNREACHABLE,
-                        strict=False, ik_time_s=ik.time_s, **ik.details)
+                        strict=False, times=ActionTimes(ik_s=ik.time_s), ik=ik.ik, seeding=ik.seeding)
     pre = backed_out(ctx, joints, ik.goals, s.vkc.tip_link, (0.0, 0.0, opts.lower), opts, list(joints))
     if not pre:
         return ctx.fail(label, kind, f"no straight lowering of {opts.lower:g} m into any of {len(ik.goals)} "
-                        "place goals", t0, strict=False, ik_time_s=ik.time_s)
+                        "place goals", t0, strict=False, times=ActionTimes(ik_s=ik.time_s))
     goals = [p for p, _ in pre]
-    res = ctx.plan_to(joints, goals, t0, ctx.base_bounds(s.vkc.q, goals) if whole_body else None)
+    res = ctx.plan_to(joints, goals, t0, ctx.base_bounds(s.vkc.q, goals) if whole_body else None,
+                      target=ik.query)
     if not res.success:
-        return ctx.path_failure(label, kind, res, t0, strict=False, ik_time_s=ik.time_s)
+        return ctx.path_failure(label, kind, res, t0, strict=False, times=ActionTimes(ik_s=ik.time_s))
     chosen.rows = pre[res.goal_index][1]
-    return _stage(ctx, label, kind, joints, res.path, t0, ik_time_s=ik.time_s, rrt_time_s=res.time_s)
+    return _stage(ctx, label, kind, joints, res.path, t0, times=ActionTimes(ik_s=ik.time_s, path_s=res.time_s))
 
 
 def _retreat(ctx, label: str, kind: str, name: str, joints, t0) -> ActionResult:
@@ -476,7 +480,7 @@ def place_in_stages(ctx, label: str, kind: str, obj, place_name: str, target: IK
                                                             whole_body, seed_bounds, chosen)))
 
     def lower(c, _t):
-        out = _stage(c, label, kind, joints, chosen.rows, t0, lower_waypoints=len(chosen.rows))
+        out = _stage(c, label, kind, joints, chosen.rows, t0, lines=StraightLines(lower_waypoints=len(chosen.rows)))
         s.detach(obj.name)  # the fingers open
         out.state_after = s.state()
         return out

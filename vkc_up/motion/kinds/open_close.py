@@ -12,6 +12,7 @@ the pose reached (:class:`~vkc_up.motion.kinds.handoff.ArmPlan`): the approach g
 
 from __future__ import annotations
 
+
 from vkc_up.errors import MotionError
 from vkc_up.motion.kinds.base import Kind
 from vkc_up.motion.kinds.grasp_stages import operate_stages, pick_stages

@@ -15,6 +15,8 @@ tip's: a plain reach, no stages.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from vkc_up.errors import MotionError
@@ -71,8 +73,8 @@ class PickVkc(Kind):
                 ctx.handoff.take_chain_plan(obj.name)
         if out is None or not out.success:  # plain IK goals of the handle's grasp
             out = pick_in_stages(ctx, label, ActionKind.PICK, obj, t0, s.robot_joints, whole_body=True)
-        out.details["lookahead_time_s"] = t_la
-        out.details["lookahead_used"] = bool(la is not None and la.goals)
+        out.times = replace(out.times, lookahead_s=t_la)
+        out.search = replace(out.search, lookahead_used=bool(la is not None and la.goals))
         out.state_after = s.state() if out.success else None
         return out
 
