@@ -3,9 +3,11 @@
 stages of a pick and a place (:mod:`~vkc_up.motion.kinds.grasp_stages`).
 
 Closing is not a blind move to the closed values: each gripper joint moves from where it is towards
-its closed value, the others held, until a link it moves (a finger) touches anything deeper than
-:data:`CONTACT_TOL`, with the grasp allowance lifted (the object counts as an obstacle), and stops at
-the last value that does not: a scan of :data:`SCAN` steps finds the first touching value, then
+its closed value, the others held, until a link it moves (a finger) touches anything, with the grasp
+allowance lifted (the object counts as an obstacle), and stops at the last value that does not (at
+most the bisection's last step, well under :data:`CONTACT_TOL`, short of the surface: a held tool
+that the fingers pressed into would collide with them once the allowance moves to what the tool
+picks, the arena's cube): a scan of :data:`SCAN` steps finds the first touching value, then
 :data:`BISECT` halvings of the step before it the contact value (a joint that meets nothing closes
 fully). When the joints' stopping values together touch (two fingers meeting each other), all of
 them back off together by the same halvings. Every check is a counted collision query, so the seed
@@ -23,7 +25,7 @@ import numpy as np
 
 from vkc_up.robots.hand import links_moved_by
 
-#: The deepest (m) a finger may go into what it closes on.
+#: How far (m) short of the surface a closed finger may stop (the bisection ends far closer).
 CONTACT_TOL = 1e-3
 #: Coarse steps from open to closed, then halvings of the step that first touches.
 SCAN, BISECT = 10, 10
@@ -39,7 +41,7 @@ def finger_joints(session) -> list[str]:
 def _touching(session, q: Mapping[str, float], fingers) -> bool:
     w, b = session.world, session.body
     w.set_q(b, dict(q))
-    return any(c.a in fingers or c.b in fingers for c in w.contacts(margin=-CONTACT_TOL))
+    return any(c.a in fingers or c.b in fingers for c in w.contacts(margin=0.0))
 
 
 def _fingers(session, joints) -> set:
