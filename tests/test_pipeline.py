@@ -8,6 +8,7 @@ budgets leave room for a loaded one, so the outcome does not depend on the machi
 
 from __future__ import annotations
 
+import itertools
 import json
 
 import numpy as np
@@ -39,8 +40,9 @@ def test_drawer_end_to_end(drawer_run):
         assert a.verified and a.duration_s > 0 and a.replay_states > 0 and a.replay_collisions == 0
         assert a.sync_error < 1e-3 and a.n_waypoints >= 2
     assert [a.closed_chain_checked for a in run.actions] == [False, True]  # the drawer stays put
-    # the drawer ends opened in the execution world: its joint trajectory reaches the goal (0.6 m)
-    seg = run.segments[-1]
+    # the drawer ends opened in the execution world: its joint trajectory reaches the goal (0.6 m);
+    # a staged place ends with the release and retreat, on chains without the drawer
+    seg = [g for g in run.segments if "drawer0_base_drawer_joint" in g.trajectory.joint_names][-1]
     col = list(seg.trajectory.joint_names).index("drawer0_base_drawer_joint")
     assert abs(abs(seg.trajectory.q[-1, col]) - 0.6) < 0.05
     assert abs(run.trajectory_duration_s - sum(a.duration_s for a in run.actions)) < 1e-9
@@ -62,8 +64,9 @@ def test_drawer_outputs(drawer_run):
     assert plan["status"] == "solved" and plan["plan"] == [a.action for a in run.actions]
     segs, doc = read_trajectory(out / "trajectory.json")
     assert doc["metadata"]["task"] == "drawer"
-    assert [s.action for s in segs] == plan["plan"]
-    assert segs[1].attached == ("drawer0",)
+    # one segment per stage, in the plan's order; the opening stage holds the drawer
+    assert [action for action, _ in itertools.groupby(s.action for s in segs)] == plan["plan"]
+    assert [s for s in segs if s.action == plan["plan"][1]][0].attached == ("drawer0",)
     import imageio.v2 as imageio
 
     frames = imageio.mimread(out / "demo.gif")
@@ -80,7 +83,8 @@ def test_drawer_recording(drawer_run):
     run, out = drawer_run
     rec = read_recording(out / "recording.npz")
     assert rec.success and [(a.action, a.status) for a in rec.actions] == [(a.action, "ok") for a in run.actions]
-    assert rec.duration == pytest.approx(run.trajectory_duration_s, abs=(len(run.actions) + 1) / 20.0)
+    # each segment (a stage of an action) is recorded on the 20 Hz grid: up to a sample per segment
+    assert rec.duration == pytest.approx(run.trajectory_duration_s, abs=(len(run.segments) + 1) / 20.0)
     robot, drawer = rec.owner_mask("robot"), rec.owner_mask("drawer0")
 
     def moved(mask, index):
@@ -117,8 +121,10 @@ def test_arena_end_to_end():
     # trajectories hold the door joint as the chain runs it (inverted when the chain goes through
     # the door), so the magnitude is compared
     door = "cabinet0_cabinet_door_joint"
-    # (a staged pick or place has a segment per stage: the opening's is the last of action 6's)
-    opened = [seg for seg in run.segments if seg.action == run.actions[5].action][-1].trajectory
+    # (a staged pick or place has a segment per stage: the opening's is the last of action 6's that
+    # holds the door, before the release and retreat)
+    opened = [seg for seg in run.segments if seg.action == run.actions[5].action
+              and door in seg.trajectory.joint_names][-1].trajectory
     assert abs(opened.q[-1, list(opened.joint_names).index(door)]) == pytest.approx(1.5, abs=0.05)
     end = run.end_state
     assert end.held == []

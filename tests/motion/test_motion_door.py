@@ -16,6 +16,7 @@ from vkc_up.scene.generators import door
 from vkc_up.motion.actions import MotionOptions
 from vkc_up.motion.session import MotionSession
 from vkc_up.motion.trajopt.backend import make_runner
+from test_motion_actions import closed_chain_stage, recheck_after_release
 
 START = (2.28, 0.29, 0.0)
 PLAN = ["(pick-vkc door_north door_north_closed vkc)", "(place-vkc door_north door_north_opened vkc)"]
@@ -31,12 +32,18 @@ def test_door_opens_to_1_5_rad(motion, recheck_opening):
         pick, place = runner.execute_plan(PLAN)
         assert pick.success and place.success, (pick.reason, place.reason)
         assert s.state().object_joints["door_north"]["door_north_door_joint"] == pytest.approx(1.5, abs=1e-2)
-        assert place.object_path["door_north/door_north_door_joint"][-1] == pytest.approx(1.5, abs=1e-2)
-        # the base went through the doorway (x = 5) along it
-        bx, by = place.robot_path["base_x"], place.robot_path["base_y"]
+        assert s.state().held == []
+        # the place is staged: the closed-chain operate (the one stage whose chain holds the door's
+        # joint) opens the door, then the hand lets go and retreats
+        operate = closed_chain_stage(place, task.objects[0])
+        assert operate.stage == "operate"
+        assert operate.object_path["door_north/door_north_door_joint"][-1] == pytest.approx(1.5, abs=1e-2)
+        # the base went through the doorway (x = 5) along it while the hand held the handle
+        bx, by = operate.robot_path["base_x"], operate.robot_path["base_y"]
         assert bx[0] < 4.6 and bx[-1] > 5.0
         assert np.all((by > 0.2) & (by < 0.9))
-    recheck_opening(task, pick, place, base=START)
+    recheck_opening(task, pick, operate, base=START)
+    recheck_after_release(task, pick, place, base=START)
 
 
 def test_cylinder_base_cannot_stand_in_the_doorway_where_the_box_can():

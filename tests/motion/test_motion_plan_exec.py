@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import dataclasses
+import re
 
 import numpy as np
 import pytest
@@ -100,8 +101,12 @@ def test_a_failing_action_gets_every_attempt():
         runner = ActionRunner(s, MotionOptions(budget=budget, lookahead=False))
         run = runner.execute_plan(["(pick-vkc drawer0 drawer0_closed vkc)"])
         assert not run.success and run.steps[0].attempts == 3
-        assert run.steps[0].reason.startswith("no IK for the grasp of 'drawer0'")
+        # the pick is staged: its first stage, the free motion to a pre-grasp, finds no IK for the
+        # grasp 5 m up (the reason names the stage, then the object and the grasp position)
+        reason = run.steps[0].reason
+        assert re.match(r"pre-grasp: 'drawer0': no IK for the grasp at \([-\d.]+, [-\d.]+, 5\.\d+\)", reason), reason
         assert run.steps[0].result.cause is FailureCause.IK_UNREACHABLE
+        assert [st.stage for st in run.steps[0].result.tried] == ["pre-grasp"]
         assert len(runner.history) == 3 and s.vkc.attached == []
 
 

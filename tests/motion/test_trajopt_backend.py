@@ -35,7 +35,16 @@ def test_trajopt_pick_reaches_the_handle_collision_free(drawer_session):
     xyz, quat = runner.context().grasp_target(s.object_spec("drawer0"))
     res = runner.execute("(pick-vkc drawer0 drawer0_closed vkc)")
     assert res.success, res.reason
-    assert res.path.shape[0] == runner.planner.trajopt.n_steps
+    # a staged pick: trajopt's free motion to the pre-grasp (T = n_steps rows), then the straight
+    # approach into the grasp; the action's path is the two joined at the pre-grasp
+    assert [st.stage for st in res.stages] == ["pre-grasp", "approach"]
+    pre, approach = res.stages
+    assert pre.path.shape[0] == runner.planner.trajopt.n_steps
+    assert pre.joint_names == approach.joint_names == res.joint_names
+    assert approach.path.shape[0] >= 2 and approach.lines.approach_waypoints == approach.path.shape[0]
+    assert np.allclose(pre.path[-1], approach.path[0])
+    assert res.path.shape[0] == pre.path.shape[0] + approach.path.shape[0] - 1
+    assert np.array_equal(res.path, np.vstack([pre.path, approach.path[1:]]))
     assert res.base_cost > 0 and res.arm_cost > 0
     # the chain now holds the drawer; the grasp pose was reached at the last waypoint
     assert s.vkc.attached == ["drawer0"]

@@ -108,7 +108,7 @@ def test_exported_vkc_matches_pybullet_on_the_source_urdf(name, tmp_path, bullet
         q = dict(zip(vkc.joint_names, row))
         for n, v in q.items():
             p.resetJointState(exported, ex_joint[n], v, physicsClientId=cid)
-            if n in robot.group:
+            if n in src_joint:  # the arm group and the hand's joints; not the virtual base
                 p.resetJointState(source, src_joint[n], v, physicsClientId=cid)
         for n, v in robot.tree.mimic_values({**robot.held, **q}).items():  # PyBullet does not follow them
             p.resetJointState(source, src_joint[n], v, physicsClientId=cid)

@@ -9,7 +9,9 @@ base: {link: panda_link0, z: 0.45}
 home: {panda_joint1: 0.0, panda_joint2: -0.785, panda_joint3: 0.0, panda_joint4: -2.356,
        panda_joint5: 0.0, panda_joint6: 1.571, panda_joint7: 0.785}
 start: {panda_finger_joint1: 0.04, panda_finger_joint2: 0.04}
-hand: {joints: [panda_finger_joint1]}   # finger 2 mimics it; open 0.04 m, closed 0: 0.08 m wide
+# finger 2 mimics finger 1; open 0.04 m: 0.08 m wide. PyBullet's finger meshes overlap 2.2 mm at 0, so
+# closed is where they just meet (MoveIt's panda SRDF disables that pair instead, reason Default).
+hand: {joints: [panda_finger_joint1], closed: {panda_finger_joint1: 0.0012}}
 configurations:
   stow: {panda_joint1: 0.0, panda_joint2: -1.2, panda_joint3: 0.0, panda_joint4: -2.8,
          panda_joint5: 0.0, panda_joint6: 1.6, panda_joint7: 0.785}
