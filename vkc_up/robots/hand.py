@@ -13,8 +13,10 @@
                                     # links the joints move + ee_link)
       width: 0.08                   # opening width, m (default: estimated, :func:`opening_width`)
 
-The gripper joints are outside the planning group: they are held (at ``start``, else at ``open``) and
-``robot check`` checks the hand open and closed for self-collision. Mimic joints of the gripper (a
+The gripper joints are outside the planning group but are joints of the VKC: they start at ``start``
+(else at ``open``), a grasp stage closes them onto the object and a release opens them
+(:mod:`vkc_up.motion.kinds.fingers`), and ``robot check`` checks the hand open and closed for
+self-collision. Mimic joints of the gripper (a
 second finger) follow their driver and are not listed.
 """
 
