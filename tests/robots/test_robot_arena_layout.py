@@ -98,10 +98,12 @@ def _narrow_hand(tmp_path, width):
     """The shipped panda's file with its hand said to open ``width`` m."""
     from vkc_up.robots.description import robot_file
 
-    text = robot_file("panda").read_text().replace("hand: {joints: [panda_finger_joint1]}",
-                                                  f"hand: {{joints: [panda_finger_joint1], width: {width}}}")
+    import yaml
+
+    data = yaml.safe_load(robot_file("panda").read_text())
+    data["hand"]["width"], data["name"] = width, "narrow_panda"
     path = tmp_path / "narrow_panda.yaml"
-    path.write_text(text.replace("name: panda", "name: narrow_panda"))
+    path.write_text(yaml.safe_dump(data))
     return path
 
 
