@@ -117,6 +117,25 @@ def test_held_joints_are_fixed_at_their_start_values_and_the_fingers_move():
     assert tree.joints["panda_finger_joint2"].mimic.joint == "panda_finger_joint1"
 
 
+def test_planning_tree_is_built_once_and_chains_work_on_copies():
+    import dataclasses
+
+    robot = load_robot("panda")
+    tree = robot.planning_tree()
+    assert robot.planning_tree() is tree
+    before = {n: (j.type, j.origin.copy(), j.velocity) for n, j in tree.joints.items()}
+    vkc = robot.vkc(base_pose=(1.0, 2.0, 0.5))
+    assert vkc.robot is not tree
+    vkc.robot.joints["panda_joint1"].velocity = 0.0  # the chain's copy, not the shared tree
+    assert {n: (j.type, j.velocity) for n, j in tree.joints.items()} == {n: (t, v) for n, (t, _, v) in before.items()}
+    assert all(np.array_equal(tree.joints[n].origin, o) for n, (_, o, _) in before.items())
+    # a variant builds its own: without a hand the finger is held, fixed in the variant only
+    narrow = dataclasses.replace(robot, hand=None, held={"panda_finger_joint1": 0.01})
+    assert narrow.planning_tree() is not tree
+    assert narrow.planning_tree().joints["panda_finger_joint1"].type == "fixed"
+    assert tree.joints["panda_finger_joint1"].type == "prismatic"
+
+
 def test_override_shapes_replace_or_add_and_visual_only_when_asked():
     panda = load_robot("panda")
     source = load_urdf(panda.urdf)

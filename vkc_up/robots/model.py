@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -103,7 +104,8 @@ class RobotDescription:
     """One robot as data, checked against its URDF (and SRDF).
 
     Frozen like every options object: derive a variant with :func:`dataclasses.replace`; the tree and
-    the mappings are shared, never mutated (:meth:`planning_tree` works on a copy).
+    the mappings are shared, never mutated (:meth:`planning_tree` builds its tree from a copy, once per
+    description, and shares that too: a variant made by ``replace`` builds its own).
 
     Attributes:
         name: robot name.
@@ -155,7 +157,15 @@ class RobotDescription:
     def planning_tree(self) -> KinematicTree:
         """The tree with every movable joint outside the group and the hand fixed at its held value (a mimic joint
         of a held driver at the value the driver gives it; mimic joints of group joints stay and
-        follow them), and the rate limits' velocities written into the group joints."""
+        follow them), and the rate limits' velocities written into the group joints.
+
+        Built once per description and shared by every caller: read it, never change it (a
+        :class:`~vkc_up.kinematics.vkc.VirtualKinematicChain` built on it works on its own copy)."""
+        return self._planning_tree
+
+    @cached_property
+    def _planning_tree(self) -> KinematicTree:
+        # cached_property writes the instance's __dict__ directly, which a frozen dataclass allows
         tree = self.tree.copy()
         fixed = {n: v for n, v in self.held.items() if n not in self.hand_joints}  # the fingers move
         held = {**fixed, **{n: v for n, v in tree.mimic_values(fixed).items()
