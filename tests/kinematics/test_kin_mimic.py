@@ -5,29 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from kin_cases import GRIPPER
 
 from vkc_up.errors import KinematicsError, UrdfError
 from vkc_up.kinematics import load_urdf, to_urdf_string
 from vkc_up.kinematics.urdf_io import read_mimic
 
-GRIPPER = """<?xml version="1.0"?>
-<robot name="g">
-  <link name="base"/>
-  <link name="palm"><collision><geometry><box size="0.1 0.1 0.05"/></geometry></collision></link>
-  <link name="left"><collision><geometry><box size="0.01 0.02 0.05"/></geometry></collision></link>
-  <link name="right"><collision><geometry><box size="0.01 0.02 0.05"/></geometry></collision></link>
-  <link name="tip"/>
-  <joint name="wrist" type="revolute"><parent link="base"/><child link="palm"/><axis xyz="0 0 1"/>
-    <limit lower="-3" upper="3" velocity="1" effort="1"/></joint>
-  <joint name="left_joint" type="prismatic"><parent link="palm"/><child link="left"/><origin xyz="0 0.02 0.05"/>
-    <axis xyz="0 1 0"/><limit lower="0" upper="0.04" velocity="0.1" effort="1"/></joint>
-  <joint name="right_joint" type="prismatic"><parent link="palm"/><child link="right"/><origin xyz="0 -0.02 0.05"/>
-    <axis xyz="0 1 0"/><limit lower="0" upper="0.04" velocity="0.1" effort="1"/>
-    <mimic joint="left_joint" multiplier="-1" offset="0.001"/></joint>
-  <joint name="tip_joint" type="revolute"><parent link="left"/><child link="tip"/><origin xyz="0.1 0 0"/>
-    <axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/><mimic joint="wrist" multiplier="2"/></joint>
-</robot>
-"""
 
 
 @pytest.fixture

@@ -6,13 +6,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from kin_cases import BUILDERS, GRIPPER, random_q
 
 from vkc_up.errors import KinematicsError
 from vkc_up.kinematics import load_urdf, se3
 from vkc_up.kinematics.serial import ChainStep, SerialChain
-
-from test_kin_mimic import GRIPPER
-from test_kin_vkc import BUILDERS, _random_Q
 
 
 @pytest.mark.parametrize("case", list(BUILDERS))
@@ -23,7 +21,7 @@ def test_chain_equals_tree_fk_and_jacobian_on_the_vkc(case):
     base = se3.pose_to_matrix([0.4, -1.2, 0.3], [0.0, 0.0, np.sin(0.4), np.cos(0.4)])
     for link in (tree.leaf_links[-1], v.ee_link):
         chain = tree.serial_chain(link, names)
-        for row in _random_Q(v, rng, 50, base_range=5.0):
+        for row in random_q(v, rng, 50, base_range=5.0):
             q = dict(zip(names, row))
             pose, jac = chain.pose_and_jacobian(row, base)
             assert np.abs(pose - tree.link_pose(link, q, base)).max() < 1e-12
@@ -39,7 +37,7 @@ def test_chain_agrees_with_yourdfpy(tmp_path):
     u = yourdfpy.URDF.load(str(tmp_path / "vkc.urdf"), build_scene_graph=True, load_meshes=False)
     link = v.tree.leaf_links[-1]
     chain = v.tree.serial_chain(link, v.joint_names)
-    for row in _random_Q(v, np.random.default_rng(6), 20, base_range=5.0):
+    for row in random_q(v, np.random.default_rng(6), 20, base_range=5.0):
         u.update_cfg(dict(zip(v.joint_names, row)))
         assert np.abs(chain.pose(row) - u.get_transform(link, "world")).max() < 1e-9
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from kin_cases import BUILDERS, cabinet_vkc, random_q, stick_cube_vkc, yaw_pose
 
 from vkc_up.errors import KinematicsError
 from vkc_up.kinematics import (
@@ -15,54 +16,11 @@ from vkc_up.kinematics import (
     load_urdf,
     se3,
 )
-from vkc_up.kinematics.models import cabinet, cube, drawer, husky_ur5e, stick
+from vkc_up.kinematics.models import cabinet, cube, husky_ur5e, stick
 from vkc_up.kinematics.models.husky_ur5e import ARM_JOINTS, EE_LINK, HOME
 
 N_NUMPY = 1000
 N_PYBULLET = 1000
-
-
-def _yaw(x, y, z, yaw):
-    return se3.pose_to_matrix([x, y, z], [0.0, 0.0, np.sin(yaw / 2), np.cos(yaw / 2)])
-
-
-def _cabinet_vkc():
-    m = cabinet()
-    v = VirtualKinematicChain(husky_ur5e(), ee_link=EE_LINK, robot_q=HOME, base_pose=(0.3, 0.2, 0.1))
-    v.add_object("cabinet", m.tree, pose=_yaw(1.5, 0.3, 0.0, np.pi), q={m.joint: -0.4})
-    v.attach("cabinet", m.attach_link, grasp=(m.grasp_xyz, m.grasp_quat))
-    return v, {"cabinet": m}
-
-
-def _drawer_vkc():
-    m = drawer()
-    v = VirtualKinematicChain(husky_ur5e(), ee_link=EE_LINK, robot_q=HOME)
-    v.add_object("drawer", m.tree, pose=_yaw(1.2, -0.2, 0.9, np.pi), q={m.joint: 0.2})
-    v.attach("drawer", m.attach_link)
-    return v, {"drawer": m}
-
-
-def _stick_cube_vkc(cube_joint="fixed"):
-    s, c = stick(), cube()
-    v = VirtualKinematicChain(husky_ur5e(), ee_link=EE_LINK, robot_q=HOME)
-    v.add_object("stick", s.tree, pose=_yaw(0.8, 0.5, 0.8, -1.57))
-    v.add_object("cube", c.tree, pose=_yaw(1.0, 1.2, 0.04, 0.3))
-    v.attach("stick", s.attach_link, grasp=(s.grasp_xyz, s.grasp_quat))
-    v.attach("cube", c.attach_link, joint_type=cube_joint)
-    return v, {"stick": s, "cube": c}
-
-
-BUILDERS = {"cabinet": _cabinet_vkc, "drawer": _drawer_vkc, "stick+cube": _stick_cube_vkc}
-
-
-def _random_Q(v, rng, n, base_range=None):
-    cols = []
-    for name in v.joint_names:
-        lo, hi, _ = v.limits()[name]
-        if base_range is not None and name in VIRTUAL_BASE_JOINTS[:2]:
-            lo, hi = -base_range, base_range
-        cols.append(rng.uniform(lo, hi, n))
-    return np.stack(cols, axis=1)
 
 
 def _planar_batch(Q):
@@ -102,7 +60,7 @@ def _composition(v, Q):
 def test_fk_equivalence_numpy(case):
     v, _ = BUILDERS[case]()
     rng = np.random.default_rng(10)
-    Q = _random_Q(v, rng, N_NUMPY)
+    Q = random_q(v, rng, N_NUMPY)
     P = v.fk_batch(Q)
     C = _composition(v, Q)
     links = [n for n in C]
@@ -113,26 +71,26 @@ def test_fk_equivalence_numpy(case):
 
 
 def test_joint_names_and_order():
-    v, models = _cabinet_vkc()
+    v, models = cabinet_vkc()
     assert v.joint_names == [*VIRTUAL_BASE_JOINTS, *ARM_JOINTS, "cabinet_cabinet_door_joint"]
     assert v.tip_link == "cabinet_base_link"
-    v2, _ = _stick_cube_vkc()
+    v2, _ = stick_cube_vkc()
     assert v2.joint_names == [*VIRTUAL_BASE_JOINTS, *ARM_JOINTS]
     assert v2.tip_link == "cube_base_link"
-    v3, _ = _stick_cube_vkc(cube_joint="revolute")
+    v3, _ = stick_cube_vkc(cube_joint="revolute")
     assert v3.joint_names == [*VIRTUAL_BASE_JOINTS, *ARM_JOINTS, "cube_attach_joint"]
     assert v3.joint_map().joints["cube_attach_joint"].owner == "attachment:cube"
 
 
 def test_revolute_attachment_fk_equivalence():
-    v, _ = _stick_cube_vkc(cube_joint="revolute")
-    Q = _random_Q(v, np.random.default_rng(11), 300)
+    v, _ = stick_cube_vkc(cube_joint="revolute")
+    Q = random_q(v, np.random.default_rng(11), 300)
     P, C = v.fk_batch(Q), _composition(v, Q)
     assert max(np.abs(P[k] - C[k]).max() for k in C) < 1e-9
 
 
 def test_grasp_snaps_ee_to_the_grasp_transform():
-    v, models = _cabinet_vkc()
+    v, models = cabinet_vkc()
     m = models["cabinet"]
     P = v.fk()
     # attach link -> EE equals the grasp: the TCP sits on the handle
@@ -146,7 +104,7 @@ def test_jacobian_matches_finite_differences(case):
     v, _ = BUILDERS[case]()
     rng = np.random.default_rng(12)
     h = 1e-6
-    for row in _random_Q(v, rng, 10):
+    for row in random_q(v, rng, 10):
         q = dict(zip(v.joint_names, row))
         for link in (v.tip_link, EE_LINK):
             J = v.jacobian(link, q)
@@ -189,7 +147,7 @@ def test_exported_urdf_matches_in_pybullet(case, tmp_path, bullet):
     assert sorted(movable) == sorted(v.joint_names)
     assert p.getBodyInfo(body, physicsClientId=cid)[0].decode() == "world"
     rng = np.random.default_rng(13)
-    Q = _random_Q(v, rng, N_PYBULLET, base_range=3.0)
+    Q = random_q(v, rng, N_PYBULLET, base_range=3.0)
     P = v.fk_batch(Q)
     err = 0.0
     cols = [index[name] for name in v.joint_names]
@@ -217,12 +175,12 @@ def test_exported_urdf_loads_in_yourdfpy_and_our_loader(case, tmp_path):
     assert sorted(u.actuated_joint_names) == sorted(v.joint_names)
     assert len(u.actuated_joint_names) == 6 + 3 + sum(len(v.object_tree(o).movable_joint_names) for o in v.attached)
     back = load_urdf(tmp_path / "vkc.urdf")
-    q = dict(zip(v.joint_names, _random_Q(v, np.random.default_rng(14), 1)[0]))
+    q = dict(zip(v.joint_names, random_q(v, np.random.default_rng(14), 1)[0]))
     a, b = v.fk(q), back.fk(q)
     assert max(np.abs(a[k] - b[k]).max() for k in a) < 1e-9
     # yourdfpy's own forward kinematics on the exported file agrees with ours
     g = yourdfpy.URDF.load(str(tmp_path / "vkc.urdf"), build_scene_graph=True, load_meshes=False)
-    for row in _random_Q(v, np.random.default_rng(15), 10):
+    for row in random_q(v, np.random.default_rng(15), 10):
         q = dict(zip(v.joint_names, row))
         g.update_cfg([q[n] for n in g.actuated_joint_names])
         P = v.fk(q)
@@ -241,7 +199,7 @@ def _max_diff(a, b):
 def test_attach_then_detach_leaves_object_in_place():
     m = cabinet()
     v = VirtualKinematicChain(husky_ur5e(), ee_link=EE_LINK, robot_q=HOME, base_pose=(0.5, -0.2, 0.3))
-    v.add_object("cabinet", m.tree, pose=_yaw(1.5, 0.3, 0.0, np.pi), q={m.joint: -0.7})
+    v.add_object("cabinet", m.tree, pose=yaw_pose(1.5, 0.3, 0.0, np.pi), q={m.joint: -0.7})
     before = v.object_link_poses("cabinet")
     v.attach("cabinet", m.attach_link)  # achieved pose: nothing moves
     assert _max_diff(before, v.object_link_poses("cabinet")) < 1e-12
@@ -253,7 +211,7 @@ def test_attach_then_detach_leaves_object_in_place():
 
 
 def test_detach_after_motion_puts_articulated_object_under_the_world_at_its_current_pose():
-    v, models = _cabinet_vkc()
+    v, models = cabinet_vkc()
     q = v.q
     q["virtual_base_x"] += 0.2
     q["cabinet_cabinet_door_joint"] = 1.1  # VKC convention: the door at -1.1
@@ -272,8 +230,8 @@ def test_detach_after_motion_puts_articulated_object_under_the_world_at_its_curr
 def test_nested_attach_detach_round_trip():
     s, c = stick(), cube()
     v = VirtualKinematicChain(husky_ur5e(), ee_link=EE_LINK, robot_q=HOME)
-    v.add_object("stick", s.tree, pose=_yaw(0.8, 0.5, 0.8, -1.57))
-    v.add_object("cube", c.tree, pose=_yaw(1.0, 1.2, 0.04, 0.3))
+    v.add_object("stick", s.tree, pose=yaw_pose(0.8, 0.5, 0.8, -1.57))
+    v.add_object("cube", c.tree, pose=yaw_pose(1.0, 1.2, 0.04, 0.3))
     stick0, cube0 = v.object_link_poses("stick"), v.object_link_poses("cube")
     v.attach("stick", s.attach_link)
     att = v.attach("cube", c.attach_link)
@@ -304,8 +262,8 @@ def test_nested_attach_detach_round_trip():
 
 
 def test_names_are_stable_across_rebuilds(tmp_path):
-    v1, _ = _cabinet_vkc()
-    v2, _ = _cabinet_vkc()
+    v1, _ = cabinet_vkc()
+    v2, _ = cabinet_vkc()
     v1.detach("cabinet")
     v1.attach("cabinet", "cabinet_handle_link")
     assert v1.joint_names == v2.joint_names
@@ -314,7 +272,7 @@ def test_names_are_stable_across_rebuilds(tmp_path):
 
 
 def test_joint_map_conversions():
-    v, _ = _cabinet_vkc()
+    v, _ = cabinet_vkc()
     jm = v.joint_map()
     e = jm.joints["cabinet_cabinet_door_joint"]
     assert (e.owner, e.source, e.sign, e.lower, e.upper) == ("cabinet", "cabinet_cabinet_door_joint", -1, 0.0, np.pi / 2)
@@ -338,7 +296,7 @@ def test_attach_link_not_in_object_tree():
 
 
 def test_attaching_an_attached_object():
-    v, _ = _cabinet_vkc()
+    v, _ = cabinet_vkc()
     with pytest.raises(KinematicsError, match="object 'cabinet' is already attached"):
         v.attach("cabinet", "cabinet_handle_link")
     assert v.attached == ["cabinet"]
@@ -386,7 +344,7 @@ def test_panda_on_the_virtual_base(tmp_path, bullet):
     p, cid = bullet
     panda = load_urdf(pybullet_data.getDataPath() + "/franka_panda/panda.urdf")
     v = VirtualKinematicChain(panda, ee_link="panda_hand")
-    v.add_object("cube", cube().tree, pose=_yaw(0.5, 0.0, 0.04, 0.0))
+    v.add_object("cube", cube().tree, pose=yaw_pose(0.5, 0.0, 0.04, 0.0))
     v.attach("cube", "cube_cube_link")
     v.to_urdf(tmp_path / "panda_vkc.urdf")
     body = p.loadURDF(str(tmp_path / "panda_vkc.urdf"), useFixedBase=True, physicsClientId=cid)
@@ -401,10 +359,10 @@ def test_panda_on_the_virtual_base(tmp_path, bullet):
 def test_geometry_world_poses_unchanged_in_the_vkc():
     """Nothing moves: every visual, collision and inertial element of the object sits at the same world
     pose in the VKC as in the object standing in the world, for random joint values."""
-    v, models = _cabinet_vkc()
+    v, models = cabinet_vkc()
     tree = v.object_tree("cabinet")
     rng = np.random.default_rng(20)
-    for row in _random_Q(v, rng, 50):
+    for row in random_q(v, rng, 50):
         q = dict(zip(v.joint_names, row))
         P = v.fk(q)
         q_obj = {"cabinet_cabinet_door_joint": -q["cabinet_cabinet_door_joint"]}
@@ -420,7 +378,7 @@ def test_geometry_world_poses_unchanged_in_the_vkc():
 
 
 def test_copy_is_independent():
-    v, _ = _cabinet_vkc()
+    v, _ = cabinet_vkc()
     w = v.copy()
     w.detach("cabinet")
     assert v.attached == ["cabinet"] and w.attached == []

@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 
 import pytest
+from stage_paths import closed_chain_stage, recheck_after_release
 
 from vkc_up.motion.budget import MotionBudget
 from vkc_up.scene.generators import door, drawer
@@ -64,43 +65,6 @@ def test_reach_and_open_is_dense_collision_free_with_closed_chain(gen, recheck_o
         assert place.max_grasp_error == operate.max_grasp_error
     recheck_opening(task, pick, operate)
     recheck_after_release(task, pick, place)
-
-
-def closed_chain_stage(place, obj):
-    """The one stage of a staged articulated place whose chain holds ``obj``'s joint."""
-    key = f"{obj.name}/{obj.joint}"
-    held = [st for st in place.stages if key in st.object_path]
-    assert len(held) == 1, [(st.stage, list(st.object_path)) for st in place.stages]
-    return held[0]
-
-
-def recheck_after_release(task, pick, place, base=None):
-    """Replay the stages after the operate (release, retreat) in a freshly built scene, the object
-    let go where the operate left it: each starts where the one before ended and is collision-free
-    at 1 cm / 0.01 rad steps with the grasp allowance, and the last ends clear without it."""
-    import numpy as np
-
-    from vkc_up.motion.world import dense_path_contacts
-
-    obj = task.objects[0]
-    operate = closed_chain_stage(place, obj)
-    after = list(place.stages[place.stages.index(operate) + 1:])
-    assert after and after[-1].stage == "retreat" and after[-1].ends_grasp
-    with MotionSession(task, **({} if base is None else {"base": base})) as s:
-        s.allow_grasp(obj.name)
-        s.set_q(dict(zip(pick.joint_names, pick.path[-1])))
-        s.attach(obj.name)
-        s.set_q(dict(zip(operate.joint_names, operate.path[-1])))
-        s.detach(obj.name)
-        for st in after:
-            assert np.allclose(st.path[0], [s.vkc.q[n] for n in st.joint_names], atol=1e-6), st.stage
-            assert dense_path_contacts(s.world, s.body, st.joint_names, st.path) == [], st.stage
-            s.set_q(dict(zip(st.joint_names, st.path[-1])))
-        assert s.state().object_joints[obj.name][obj.joint] == pytest.approx(
-            operate.object_path[f"{obj.name}/{obj.joint}"][-1], abs=1e-6)
-        s.world.acm.remove_reason("grasp")
-        s.world.refresh()
-        assert s.world.contacts() == []
 
 
 @pytest.fixture

@@ -10,13 +10,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from stage_paths import closed_chain_stage, recheck_after_release
 
 from vkc_up.motion.budget import MotionBudget
 from vkc_up.scene.generators import door
 from vkc_up.motion.actions import MotionOptions
 from vkc_up.motion.session import MotionSession
 from vkc_up.motion.trajopt.backend import make_runner
-from test_motion_actions import closed_chain_stage, recheck_after_release
 
 START = (2.28, 0.29, 0.0)
 PLAN = ["(pick-vkc door_north door_north_closed vkc)", "(place-vkc door_north door_north_opened vkc)"]

@@ -11,8 +11,8 @@ import math
 import re
 
 import pytest
+from box_drawer_task import DRAWER, drawer_box
 
-from test_scene_urdf_models import DRAWER, drawer_box
 from vkc_up.errors import TaskSpecError
 from vkc_up.scene import TaskSpec
 from vkc_up.scene.generators import get_task

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import pytest
 import yaml
+from box_drawer_task import DRAWER, drawer_box
 
-from test_scene_urdf_models import DRAWER, drawer_box
 from vkc_up.cli import main
 
 LOOP = """<?xml version="1.0"?>

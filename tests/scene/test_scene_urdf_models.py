@@ -13,12 +13,12 @@ from pathlib import Path
 
 import pybullet_data
 import pytest
+from box_drawer_task import drawer_box
 
 from vkc_up.scene import TaskSpec, load_task
 from vkc_up.scene.model_checks import check_models
 
 DATA = Path(pybullet_data.getDataPath())
-DRAWER = Path(__file__).parent / "data" / "box_drawer.urdf"
 TOP = {"xyz": [0.0, 0.0, 0.2], "quat": [0.0, math.sqrt(0.5), 0.0, math.sqrt(0.5)]}
 
 
@@ -35,20 +35,6 @@ def cube_on_table(**robot) -> dict:
                        "pose": {"xyz": [0.0, 0.0, 0.0]}}],
         "initial": {"cube": "on_table"},
         "goal": {"cube": "spot"},
-    }
-
-
-def drawer_box() -> dict:
-    return {
-        "name": "box_drawer",
-        "robot": {"base": [1.6, 0.0, 3.1]},
-        "objects": [{"name": "box", "kind": "articulated", "model": str(DRAWER), "joint": "slide",
-                     "pose": {"xyz": [0.0, 0.0, 0.3]},
-                     "grasp": {"link": "handle", "xyz": [0.2, 0.0, 0.0], "quat": [0.0, 0.0, 1.0, 0.0]},
-                     "states": [{"name": "closed", "value": 0.0}, {"name": "opened", "value": 0.3}]}],
-        "places": [],
-        "initial": {"box": "closed"},
-        "goal": {"box": "opened"},
     }
 
 

@@ -1,32 +1,12 @@
 import numpy as np
 import pytest
+from replay_models import LIM, NAMES, PARCEL, TWIN, URDF
 
 from vkc_up.errors import TimingError
 from vkc_up.timing import JointLimits, TimedSegment, parameterize, read_trajectory, write_trajectory
 from vkc_up.timing.replay import Attachment, ReplayOptions, replay
 
 pytest.importorskip("pybullet")
-
-URDF = """<?xml version="1.0"?>
-<robot name="planar">
-  <link name="root"/>
-  <link name="x_link"/>
-  <link name="tool">
-    <collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision>
-  </link>
-  <joint name="jx" type="prismatic">
-    <parent link="root"/><child link="x_link"/><axis xyz="1 0 0"/>
-    <limit lower="-5" upper="5" velocity="1" effort="1"/>
-  </joint>
-  <joint name="jy" type="prismatic">
-    <parent link="x_link"/><child link="tool"/><axis xyz="0 1 0"/>
-    <limit lower="-5" upper="5" velocity="1" effort="1"/>
-  </joint>
-</robot>
-"""
-
-NAMES = ["jx", "jy"]
-LIM = {n: JointLimits(n, -5, 5, 1.0, 2.0, 20.0) for n in NAMES}
 
 
 @pytest.fixture
@@ -54,16 +34,6 @@ def test_straight_through_an_obstacle_collides_around_it_does_not(world):
     fine = replay(world, "robot", around, options=ReplayOptions(resolution=0.002))
     assert fine.ok and fine.states_checked > 3 * len(around.t)
     assert world.get_q("robot") == {"jx": 0.0, "jy": 0.0}  # state restored
-
-
-PARCEL = """<?xml version="1.0"?>
-<robot name="parcel">
-  <link name="box">
-    <inertial><mass value="0.5"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
-    <collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision>
-  </link>
-</robot>
-"""
 
 
 def test_attached_body_is_carried_and_checked(world, tmp_path):
@@ -99,23 +69,6 @@ def test_bad_replay_input_raises_and_restores_the_world(world):
         replay(world, "robot", traj, attachments=[Attachment("ghost", "tool")])
     # the failed attachment came after the body was set to the trajectory's start
     assert world.get_q("robot") == {"jx": 0.0, "jy": 0.0}
-
-
-TWIN = """<?xml version="1.0"?>
-<robot name="twin">
-  <link name="root"/>
-  <link name="mid"/>
-  <link name="tip"><collision><geometry><box size="0.05 0.05 0.05"/></geometry></collision></link>
-  <joint name="a" type="prismatic">
-    <parent link="root"/><child link="mid"/><axis xyz="1 0 0"/>
-    <limit lower="-2" upper="2" velocity="1" effort="1"/>
-  </joint>
-  <joint name="b" type="prismatic">
-    <parent link="mid"/><child link="tip"/><axis xyz="1 0 0"/>
-    <limit lower="-2" upper="2" velocity="1" effort="1"/>
-  </joint>
-</robot>
-"""
 
 
 def test_grasp_error_hook_checks_the_closed_chain(tmp_path):

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from replay_models import LIM, NAMES, PARCEL, TWIN, URDF
 
-from test_timing_replay import LIM, NAMES, PARCEL, TWIN, URDF
 from vkc_up.errors import TimingError
 from vkc_up.timing import parameterize
 from vkc_up.timing.export import LoadedSegment
