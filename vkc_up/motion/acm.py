@@ -20,7 +20,7 @@ Rules (see :class:`AllowedCollisions`):
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Iterable, NamedTuple
+from typing import NamedTuple
 
 
 class LinkRef(NamedTuple):
@@ -79,11 +79,6 @@ class AllowedCollisions:
         """Signed distance below which the pair counts as colliding (``margin`` or its tolerance)."""
         tol = self.tolerance.get(_key(a, b))
         return margin if tol is None else min(margin, tol)
-
-    def pairs_with(self, refs: Iterable[LinkRef]) -> list[tuple[LinkRef, LinkRef]]:
-        """Disabled pairs that involve any of ``refs`` (for inspection and tests)."""
-        s = set(refs)
-        return [k for k in self.disabled if k[0] in s or k[1] in s]
 
     def copy(self) -> "AllowedCollisions":
         """An independent copy."""

@@ -49,12 +49,6 @@ def parse_action(action: str) -> tuple[str, list[str]]:
     return call.name, list(call.args)
 
 
-def check_arity(label: str, args: list[str], n: int, form: str) -> None:
-    """Raise MotionError naming the action unless it has ``n`` arguments (``form`` shows them)."""
-    if len(args) != n:
-        raise MotionError(f"{label}: expected {form}, got {len(args)} argument(s)")
-
-
 def held_object(session, label: str, name: str):
     """The spec of ``name``, which the chain must hold; MotionError naming the action otherwise."""
     obj = session.object_spec(name, label)

@@ -165,16 +165,6 @@ def backed_out(ctx, joints: Sequence[str], goals: Sequence[Mapping[str, float]],
     return out
 
 
-def full_rows(session, names: Sequence[str], rows: np.ndarray) -> np.ndarray:
-    """``rows`` over ``names`` as rows over every VKC joint (the others at their current values)."""
-    q = session.vkc.q
-    full_names = session.vkc.joint_names
-    out = np.empty((len(rows), len(full_names)))
-    for i, n in enumerate(full_names):
-        out[:, i] = rows[:, list(names).index(n)] if n in names else q[n]
-    return out
-
-
 def joined(*parts: np.ndarray) -> np.ndarray:
     """Paths one after the other, each part's first row dropped where it repeats the last one."""
     out = [parts[0]]

@@ -285,18 +285,6 @@ class TrajOptProblem:
     def n_joints(self) -> int:
         return len(self.joint_names)
 
-    @property
-    def n_vars(self) -> int:
-        return self.n_steps * self.n_joints
-
-    def joint_index(self, name: str) -> int:
-        """Column of joint ``name``; MotionError if it is not planned."""
-        try:
-            return self.joint_names.index(name)
-        except ValueError:
-            raise MotionError(f"trajopt problem: joint {name!r} is not among the planned joints "
-                              f"{list(self.joint_names)}") from None
-
     # -- objective (Eq. 2) ------------------------------------------------------------------------
     def cost_matrix(self) -> sp.csc_matrix:
         """Q with cost(x) = xᵀ Q x, Q = D1ᵀ (I⊗W_vel) D1 + D2ᵀ (I⊗W_acc) D2 (symmetric PSD)."""
