@@ -9,9 +9,18 @@ from unified_planning.io import PDDLReader
 
 from vkc_up.domains import build_problem
 from vkc_up.scene.generators import arena, rearrange
-from vkc_up.domains.pddl_export import export_pddl
+from vkc_up.domains.pddl_export import DOMAIN_FILE, PROBLEM_FILE, pddl_texts
 from vkc_up.planners.fast_downward import driver_command
 from vkc_up.planners.validate import validate_plan
+
+def export_pddl(problem, folder):
+    """UP's ``PDDLWriter`` texts of ``problem`` as ``domain.pddl`` and ``problem.pddl`` in ``folder``."""
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = folder / DOMAIN_FILE, folder / PROBLEM_FILE
+    for path, text in zip(paths, pddl_texts(problem)):
+        path.write_text(text)
+    return paths
+
 
 CASES = [(rearrange(6, seed=2), "vkc"), (rearrange(4, seed=1), "conventional"), (arena(), "vkc"),
          (arena(), "conventional")]

@@ -10,7 +10,7 @@ out from the robot's reach, are :mod:`vkc_up.scene.generators`).
   (:func:`build_conventional_problem`);
 - :mod:`vkc_up.domains.actions`: :func:`parse_plan` resolves plan strings against the task spec (object,
   place or joint state, base pose, the tool an object is held through) for the motion side;
-- :mod:`vkc_up.domains.pddl_export` (atomic PDDL export), :mod:`vkc_up.domains.export_samples`
+- :mod:`vkc_up.domains.pddl_export` (PDDL file names, UP's PDDL text of a problem), :mod:`vkc_up.domains.export_samples`
   (regenerates ``pddl/``), :mod:`vkc_up.domains.features` (which UP features each part uses),
   :mod:`vkc_up.domains.summary` (:func:`describe_problem`: actions and predicates, paper Table I).
 """
