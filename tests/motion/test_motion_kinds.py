@@ -10,11 +10,11 @@ import textwrap
 import pytest
 
 import vkc_up.motion.kinds as kinds_pkg
-from vkc_up.domains.actions import ARITY
+from vkc_up.domains import ENCODINGS, build_model
 from vkc_up.motion.kinds import default_kinds
 from vkc_up.motion.session import MotionSession
 from vkc_up.planners.result import PlanResult
-from vkc_up.scene.generators import door
+from vkc_up.scene.generators import arena, door
 from vkc_up.scene.spec import BasePose, RobotConfig
 
 #: the whole new kind: a module of its own (``KINDS`` lists it), nothing else edited
@@ -60,8 +60,16 @@ NEW_KIND = textwrap.dedent('''
 
 
 def test_every_domain_action_has_a_kind_of_its_arity():
+    """Read off the schemas both encodings write (the arena with a named configuration uses every
+    feature: tools, an articulated container, ``goto-vkc``), so a schema without a kind fails here."""
+    task = arena()
+    task = dataclasses.replace(task, robot=dataclasses.replace(
+        task.robot, configs={"mid": RobotConfig(BasePose(0.5, 0.5, 0.0), {})}))
+    schemas = {(a.name, len(a.parameters)) for enc in ENCODINGS for a in build_model(task, enc).actions}
+    assert {n for n, _ in schemas} == {"pick-vkc", "place-vkc", "goto-vkc", "move", "pick", "place",
+                                       "open", "close"}
     reg = default_kinds()
-    for name, arity in ARITY.items():
+    for name, arity in schemas:
         ks = reg.kinds(name)
         assert ks, name
         assert all(k.arity == arity for k in ks), name

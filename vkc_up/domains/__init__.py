@@ -8,8 +8,6 @@ out from the robot's reach, are :mod:`vkc_up.scene.generators`).
   (in :mod:`vkc_up.domains.build`, through :func:`vkc_up.domains.lifted_up.to_up`);
 - :mod:`vkc_up.domains.vkc` (:func:`build_vkc_problem`), :mod:`vkc_up.domains.conventional`
   (:func:`build_conventional_problem`);
-- :mod:`vkc_up.domains.actions`: :func:`parse_plan` resolves plan strings against the task spec (object,
-  place or joint state, base pose, the tool an object is held through) for the motion side;
 - :mod:`vkc_up.domains.pddl_export` (PDDL file names, UP's PDDL text of a problem), :mod:`vkc_up.domains.export_samples`
   (regenerates ``pddl/``), :mod:`vkc_up.domains.features` (which UP features each part uses),
   :mod:`vkc_up.domains.summary` (:func:`describe_problem`: actions and predicates, paper Table I).
@@ -27,8 +25,6 @@ ENCODINGS = ("vkc", "conventional")
 _LAZY = {
     "build_model": "vkc_up.domains.encodings",
     "build_problem": "vkc_up.domains.build",
-    "SymbolicAction": "vkc_up.domains.actions",
-    "parse_plan": "vkc_up.domains.actions",
     "build_conventional_problem": "vkc_up.domains.conventional",
     "DomainSummary": "vkc_up.domains.summary",
     "describe_problem": "vkc_up.domains.summary",
@@ -41,13 +37,11 @@ _LAZY = {
 __all__ = [
     "DomainSummary",
     "ENCODINGS",
-    "SymbolicAction",
     "build_conventional_problem",
     "build_model",
     "build_problem",
     "build_vkc_problem",
     "describe_problem",
-    "parse_plan",
 ]
 
 __getattr__, __dir__ = lazy_attributes(__name__, _LAZY, __all__)
