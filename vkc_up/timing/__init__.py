@@ -5,7 +5,7 @@ Public API::
     from vkc_up.timing import build_limits, parameterize, verify, write_trajectory, TimedSegment
     limits = build_limits(chain.joint_names, urdf_joints, base_joints=chain.joint_names[:3],
                           defaults=LimitDefaults(acceleration=2.0, jerk=20.0))
-    traj = parameterize(path, chain.joint_names, limits, method="toppra", rate_hz=100.0)
+    traj = parameterize(path, chain.joint_names, limits, method="toppra")  # 50 Hz (DEFAULT_RATE_HZ)
     traj.report.ok   # True: every returned trajectory has passed verify()
     segments = time_actions(action_results, limits, method="ruckig")  # a whole executed plan
     write_trajectory(out_dir, [TimedSegment("(pick-vkc ball_3 table_5 vkc)", traj, attached=())])
