@@ -13,12 +13,12 @@ import pytest
 from vkc_up.kinematics import se3
 from vkc_up.motion.actions import ActionRunner
 from vkc_up.motion.budget import MotionBudget
-from vkc_up.motion.base_seeds import BaseSeeder, make_seeder, robot_reach
+from vkc_up.motion.base_seeds import BaseSeeder, make_seeder
 from vkc_up.motion.ik import IKOptions, IKTarget, solve_ik
 from vkc_up.motion.options import MotionOptions
 from vkc_up.motion.rrt import RRTOptions
 from vkc_up.motion.session import MotionSession
-from vkc_up.robots.reach import base_ring
+from vkc_up.robots.reach import base_ring, robot_reach
 from vkc_up.scene import TaskSpec
 
 TOP = [0.0, math.sqrt(0.5), 0.0, math.sqrt(0.5)]
@@ -194,7 +194,7 @@ def test_top_down_reach_bounds_what_the_arm_solves():
         target = grasp_target(s, runner)
         seeder = BaseSeeder(s, s.robot_joints, target)
         reach = seeder.r_hi
-        model, _samples, tcp = robot_reach(s.robot)
+        model, tcp = robot_reach(s.robot).model, np.array(s.robot.tool.tcp, float)
         assert reach < base_ring(seeder.target, model)[1] - 0.1
         rot = se3.quat_to_matrix(target.orientation)
 

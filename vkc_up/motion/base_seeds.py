@@ -3,7 +3,7 @@
 Uniform seeds in a box around the target put most bases inside the table the target lies on, or
 too far for the arm, and each such seed costs a full damped-least-squares run before its collision
 shows. :class:`BaseSeeder` seeds instead from the robot's reach, computed once per robot and cached
-(:mod:`vkc_up.robots.reach`):
+(:func:`vkc_up.robots.reach.robot_reach`):
 
 * the *reach samples* whose tool orientation matches the target's up to a turn about the vertical
   give whole postures - base and arm - that put the tool (almost) on the target; those with the
@@ -30,8 +30,7 @@ from __future__ import annotations
 import math
 from collections import Counter
 from dataclasses import dataclass, field
-from functools import lru_cache
-from typing import TYPE_CHECKING, Mapping, Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -39,9 +38,6 @@ from vkc_up.errors import RobotError
 from vkc_up.motion.approach_reach import approach_reach
 from vkc_up.motion.footprints import PUSH_EPS, Footprints, closest_free
 from vkc_up.motion.results import SeedReport
-
-if TYPE_CHECKING:  # pragma: no cover
-    from vkc_up.robots.model import RobotDescription
 
 #: how far (m, m, rad) the iterations may move a seeded base: it already stands where the arm
 #: reaches, clear of the obstacles; a free base would be pulled straight at the target, into the
@@ -72,17 +68,6 @@ REACH_MARGIN = 0.03
 #: added to the reach found by continuation (:mod:`vkc_up.motion.approach_reach`): its last
 #: bisection step and the solver's tolerance.
 EXACT_MARGIN = 0.01
-
-
-@lru_cache(maxsize=8)
-def robot_reach(robot: RobotDescription):
-    """``(ReachModel, ReachSamples, end-effector -> TCP pose)`` of the robot description a session
-    plans with, computed once per description (descriptions are immutable and hashed by identity:
-    a changed robot file, or a variant made with :func:`dataclasses.replace`, is another one, with
-    its own TCP offset, joint limits and base height)."""
-    from vkc_up.robots.reach import reach_model, reach_samples
-
-    return reach_model(robot), reach_samples(robot), np.array(robot.tool.tcp, float)
 
 
 @dataclass
@@ -119,7 +104,7 @@ class BaseSeeder:
     def __init__(self, session, joints: Sequence[str], target,
                  bounds: Mapping[str, tuple[float, float]] | None = None) -> None:
         from vkc_up.kinematics.se3 import quat_to_matrix
-        from vkc_up.robots.reach import base_ring
+        from vkc_up.robots.reach import base_ring, robot_reach
 
         self.s = session
         self.joints = list(joints)
@@ -127,7 +112,8 @@ class BaseSeeder:
         # seeds): the candidates are ordered by their distance from it, the closest free base is
         # measured with it
         self.start = session.world.get_q(session.body, self.joints)
-        reach, samples, tcp = robot_reach(session.robot)
+        known = robot_reach(session.robot)
+        reach, samples, tcp = known.model, known.samples, np.array(session.robot.tool.tcp, float)
         #: the robot's reach model (:class:`~vkc_up.robots.reach.ReachModel`)
         self.reach = reach
         pos = np.asarray(target.position, float)

@@ -34,7 +34,6 @@ from vkc_up.robots import schema
 
 if TYPE_CHECKING:
     from vkc_up.robots.model import RobotDescription
-    from vkc_up.robots.reach import ReachModel
 
 #: Part of the largest horizontal reach at the grasp height at which a derived standoff stands.
 STANDOFF_FRACTION = 0.7
@@ -51,8 +50,10 @@ def seed_radius(robot: "RobotDescription") -> float:
     given = robot.layout.get("seed_radius")
     if given is not None:
         return float(given)
+    from vkc_up.robots.reach import robot_reach
+
     tcp = robot.tool.tcp[:3, 3]
-    return float(_reach(robot).max_reach + math.hypot(*tcp))
+    return float(robot_reach(robot).model.max_reach + math.hypot(*tcp))
 
 
 @dataclass(frozen=True)
@@ -66,14 +67,6 @@ class TableLayout:
 
     table_height: float
     standoff: float
-
-
-@lru_cache(maxsize=16)
-def _reach(robot: "RobotDescription") -> "ReachModel":
-    """The robot's reach model (descriptions are immutable and hashed by identity)."""
-    from vkc_up.robots.reach import reach_model
-
-    return reach_model(robot)
 
 
 def declared_layout(robot: str | os.PathLike) -> dict[str, float]:
@@ -125,15 +118,17 @@ def table_layout(robot: "RobotDescription | str | os.PathLike", table_height: fl
         height = _reachable_table(robot, table_height, grasp_height)
     standoff = given.get("standoff")
     if standoff is None:
-        from vkc_up.robots.reach import base_ring
+        from vkc_up.robots.reach import base_ring, robot_reach
 
-        _r_min, r_max = base_ring((0.0, 0.0, height + grasp_height), _reach(robot))
+        _r_min, r_max = base_ring((0.0, 0.0, height + grasp_height), robot_reach(robot).model)
         standoff = STANDOFF_FRACTION * r_max
     return TableLayout(float(height), float(standoff))
 
 
 def _reachable_table(robot: "RobotDescription", table_height: float, grasp_height: float) -> float:
-    reach = _reach(robot)
+    from vkc_up.robots.reach import robot_reach
+
+    reach = robot_reach(robot).model
     if reach.band_of(table_height + grasp_height) is not None:
         return table_height
     filled = [i for i, c in enumerate(reach.counts) if c and reach.z0 + i * reach.band >= grasp_height]
@@ -210,9 +205,9 @@ def lowest_top_grasp(robot: "RobotDescription", distance: float = FLOOR_DISTANCE
     """The lowest TCP height (m) of the robot's sampled configurations (:func:`reach_samples`) whose
     approach points down (within :data:`TOP_TILT`) at ``distance`` or more from the base axis; inf
     if none does."""
-    from vkc_up.robots.reach import reach_samples
+    from vkc_up.robots.reach import robot_reach
 
-    s = reach_samples(robot)
+    s = robot_reach(robot).samples
     down = s.tcp[:, 2, 0] <= -math.cos(TOP_TILT)
     far = np.hypot(s.tcp[:, 0, 3], s.tcp[:, 1, 3]) >= distance
     z = s.tcp[down & far & (s.tcp[:, 2, 3] >= 0.0), 2, 3]

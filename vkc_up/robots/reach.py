@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -207,6 +208,34 @@ def reach_samples(robot: RobotDescription, samples: int = DEFAULT_POSE_SAMPLES, 
         raise RobotError(f"reach samples need samples >= 1, got {samples}")
     names, q, tcp = tcp_poses(robot, samples, seed)
     return ReachSamples(robot.name, names, q, tcp)
+
+
+class RobotReach:
+    """The reach of one robot description: its :class:`ReachModel` and :class:`ReachSamples` (default
+    sizes and seed), each computed on first use and kept. Get it through :func:`robot_reach`, the
+    one cache the task layouts and the motion layer's base seeds share."""
+
+    def __init__(self, robot: RobotDescription) -> None:
+        self.robot = robot
+
+    @cached_property
+    def model(self) -> ReachModel:
+        """:func:`reach_model` of the robot."""
+        return reach_model(self.robot)
+
+    @cached_property
+    def samples(self) -> ReachSamples:
+        """:func:`reach_samples` of the robot."""
+        return reach_samples(self.robot)
+
+
+@lru_cache(maxsize=16)
+def robot_reach(robot: RobotDescription) -> RobotReach:
+    """The :class:`RobotReach` of ``robot``, computed once per description (descriptions are
+    immutable and hashed by identity: a changed robot file, or a variant made with
+    :func:`dataclasses.replace`, is another one, with its own TCP offset, joint limits and base
+    height)."""
+    return RobotReach(robot)
 
 
 #: Searches of :func:`lowest_top_tcp`: random starts, candidates kept, rounds of local perturbation.
