@@ -83,9 +83,16 @@ def _srdf_hand(name: str, srdf: Srdf | None, tree: KinematicTree, where: Where):
 
 
 def opening_width(tree: KinematicTree, tool: ToolFrame, ee_link: str, q: Mapping[str, float],
-                  links: list[str]) -> float:
-    """The spread of the ``links``' frame origins along the closing axis at ``q`` (the open hand), m:
-    two parallel fingers whose frames sit on their pads give the opening between them."""
+                  contact: list[str], links: list[str]) -> float:
+    """The opening (m) of the hand at ``q`` (open): the free width between the ``contact`` links'
+    collision geometry either side of the TCP (:func:`~vkc_up.robots.hand_geometry.finger_gap`);
+    when one side has none there, the spread of the finger ``links``' frame origins along the
+    closing axis (two parallel fingers whose frames sit on their pads)."""
+    from vkc_up.robots.hand_geometry import finger_gap
+
+    gap = finger_gap(tree, tool, ee_link, q, contact)
+    if gap is not None:
+        return gap
     poses = tree.fk(q)
     tcp = poses[ee_link] @ tool.tcp
     axis = tcp[:3, :3] @ np.asarray(tool.closing, dtype=float)
@@ -133,5 +140,5 @@ def read_hand(value: Any, tree: KinematicTree, srdf: Srdf | None, group: tuple[s
         contact = [n for n in named if tree.links[n].collisions] or [ee_link]
     fingers = [n for n in contact if n in moved and tree.links[n].collisions]
     width = (schema.number(m["width"], where / "width", positive=True) if "width" in m
-             else opening_width(tree, tool, ee_link, opened, fingers))
+             else opening_width(tree, tool, ee_link, opened, contact, fingers))
     return Hand(tuple(joints), opened, closed, tuple(contact), width)

@@ -6,16 +6,27 @@ side grasp whose hand is thicker than the cube is tall puts the palm into it. :f
 gives the box around the hand's contact links (palm and fingers, held open) in the canonical tool
 frame (x approach, y closing, z their cross product, origin at the TCP), from the URDF's collision
 geometry: boxes, cylinders and spheres exactly (their bounding boxes), meshes by their vertices.
+
+:func:`finger_gap` measures the hand's opening from the same geometry: the free width along the
+closing axis between the contact links on either side of the TCP, within :data:`PAD_SLAB` of it along
+the approach (where the pads close on what the hand holds). The frames of the finger links need not
+sit on their pads: the PR2's fingertip frames are at the tips' joints, 8.3 cm apart at the open hand,
+while its pads are 5.2 cm apart, so a 6 cm cube would be in its fingers before they closed.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 
 from vkc_up.kinematics import se3
+
+#: Half-width (m) along the approach, about the TCP, of the slab in which :func:`finger_gap` measures
+#: the opening between the pads.
+PAD_SLAB = 0.01
 
 
 @dataclass(frozen=True)
@@ -42,11 +53,68 @@ class HandExtent:
 
 
 @lru_cache(maxsize=64)
-def _mesh_vertices(filename: str) -> np.ndarray:
-    import trimesh  # a dependency of yourdfpy, loaded only for hands with mesh geometry
+def _mesh(filename: str):
+    import trimesh  # a dependency of yourdfpy, loaded only to measure a hand
 
-    mesh = trimesh.load(filename, force="mesh")
-    return np.asarray(mesh.vertices, dtype=float)
+    return trimesh.load(filename, force="mesh")
+
+
+def _mesh_vertices(filename: str) -> np.ndarray:
+    return np.asarray(_mesh(filename).vertices, dtype=float)
+
+
+def _geometry_mesh(geom):
+    """One collision geometry as a triangle mesh in its own frame (None without geometry)."""
+    import trimesh
+
+    if geom.box is not None:
+        return trimesh.creation.box(extents=np.asarray(geom.box.size, dtype=float))
+    if geom.cylinder is not None:
+        return trimesh.creation.cylinder(radius=geom.cylinder.radius, height=geom.cylinder.length)
+    if geom.sphere is not None:
+        return trimesh.creation.icosphere(subdivisions=2, radius=geom.sphere.radius)
+    if geom.mesh is not None:
+        m = _mesh(str(geom.mesh.filename)).copy()
+        m.apply_scale(np.asarray(geom.mesh.scale if geom.mesh.scale is not None else (1.0, 1.0, 1.0), dtype=float))
+        return m
+    return None
+
+
+def _in_slab(mesh, half: float) -> np.ndarray:
+    """The vertices of ``mesh`` (in the tool frame) clipped to ``|x| <= half`` (none if it misses)."""
+    for origin, normal in (((half, 0.0, 0.0), (-1.0, 0.0, 0.0)), ((-half, 0.0, 0.0), (1.0, 0.0, 0.0))):
+        if mesh is None or len(mesh.vertices) == 0:
+            return np.zeros((0, 3))
+        mesh = mesh.slice_plane(origin, normal)
+    return np.zeros((0, 3)) if mesh is None else np.asarray(mesh.vertices, dtype=float)
+
+
+def finger_gap(tree, tool, ee_link: str, q, links) -> float | None:
+    """The opening (m, to the millimetre) of the hand at ``q``: along the closing axis, the free
+    width between the collision geometry of the ``links`` on its positive side and on its negative
+    side (a piece's side is where the mean of its clipped vertices lies), within :data:`PAD_SLAB`
+    of the TCP along the approach; None when one side has no geometry there. To the millimetre:
+    meshes put a flat pad's vertices tenths of a millimetre off its plane (pybullet_data's Panda
+    fingers are 79.7 mm apart, the published 80 mm)."""
+    poses = tree.fk(dict(q))
+    tool_T_world = se3.inverse(poses[ee_link] @ tool.tcp @ se3.inverse(tool.canonical_to_tcp()))
+    inner_pos, inner_neg = math.inf, -math.inf
+    for name in links:
+        for c in tree.links[name].collisions:
+            mesh = _geometry_mesh(c.geometry)
+            if mesh is None:
+                continue
+            mesh.apply_transform(tool_T_world @ poses[name] @ (np.eye(4) if c.origin is None else c.origin))
+            y = _in_slab(mesh, PAD_SLAB)[:, 1]
+            if not len(y):
+                continue
+            if y.mean() > 0.0:
+                inner_pos = min(inner_pos, float(y.min()))
+            else:
+                inner_neg = max(inner_neg, float(y.max()))
+    if not (math.isfinite(inner_pos) and math.isfinite(inner_neg)):
+        return None
+    return round(max(0.0, inner_pos - inner_neg), 3)
 
 
 def _geometry_points(geom) -> np.ndarray:

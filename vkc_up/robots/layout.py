@@ -254,8 +254,7 @@ def arena_layout(robot: "RobotDescription") -> ArenaLayout:
 
     ext = hand_extent(robot)
     forward = 0.0 if ext is None else max(0.0, ext.forward)
-    fit = math.floor(round((robot.hand.width - 2.0 * HAND_SPARE) / 0.005, 6)) * 0.005
-    size = t = min(AUTHORS_CUBE, fit)
+    size = t = min(AUTHORS_CUBE, hand_fit(robot))
     if size < MIN_ARENA_CUBE - 1e-9:
         raise TaskSpecError(f"{label}: its hand opens {robot.hand.width:.3f} m, so the cube and the stick it "
                             f"holds with {HAND_SPARE * 100:.0f} cm spare each side would be {max(size, 0.0):.3f} m, "
@@ -270,6 +269,12 @@ def arena_layout(robot: "RobotDescription") -> ArenaLayout:
             f"{lowest:.3f} m (within its joint limits), and a top grasp of the {size:.2f} m cube (as wide as "
             f"its {robot.hand.width:.3f} m hand holds) needs it at {highest:.3f} m or lower")
     return ArenaLayout(size, length, t, True, stick_tcp, 0.0, under)
+
+
+def hand_fit(robot: "RobotDescription") -> float:
+    """The largest cube edge (m, in 5 mm steps) ``robot``'s hand holds with :data:`HAND_SPARE` each
+    side of it (its opening less twice that; may be zero or less for a narrow hand)."""
+    return math.floor(round((robot.hand.width - 2.0 * HAND_SPARE) / 0.005, 6)) * 0.005
 
 
 def _raise(forward: float, half: float) -> float:

@@ -85,7 +85,7 @@ def rearrange(m: int, seed: int = 0, robot: str | None = None) -> TaskSpec:
 
     Tables ``table_1 .. table_{m+1}`` stand on a ring of radius ``R = max(2, 1.6 (m+1) / 2 pi)`` m
     (about 1.6 m apart; 0.5 m square, for the Husky 0.55 m high); objects ``ball_1 .. ball_m`` are
-    6 cm cubes on the table tops (free yaw). Each table has one pre-sampled robot base pose in front
+    6 cm cubes (smaller for a hand that opens less, :func:`_rearrange_cube`) on the table tops (free yaw). Each table has one pre-sampled robot base pose in front
     of it (conventional encoding), for the Husky 0.8 m from its centre. Table height and standoff
     follow ``robot`` (:data:`DEFAULT_ROBOT` if None; the spec still names the default robot, which
     :func:`vkc_up.pipeline.robot_swap.with_robot` replaces). Randomness, all from ``numpy.random.default_rng(seed)`` in this order: the
@@ -107,7 +107,8 @@ def rearrange(m: int, seed: int = 0, robot: str | None = None) -> TaskSpec:
                             f"got {brief(m)}")
     m = int(m)
     rng = np.random.default_rng(_check_seed(seed, "rearrange"))
-    layout = _table_layout(robot)
+    size = _rearrange_cube(robot)
+    layout = _table_layout(robot, size)
     height, standoff = layout.table_height, layout.standoff
     n = m + 1
     radius = max(2.0, 1.6 * n / (2.0 * math.pi))
@@ -119,7 +120,7 @@ def rearrange(m: int, seed: int = 0, robot: str | None = None) -> TaskSpec:
         obstacles.append(Obstacle(name, _pose(cx, cy, height / 2.0, theta),
                                   box=(TABLE_SIZE, TABLE_SIZE, height)))
         bx, by = (radius - standoff) * math.cos(theta), (radius - standoff) * math.sin(theta)
-        places.append(Place(name, _pose(cx, cy, height + CUBE_SIZE / 2.0, theta), free_axes=("yaw",),
+        places.append(Place(name, _pose(cx, cy, height + size / 2.0, theta), free_axes=("yaw",),
                             base=BasePose(bx, by, theta), support=name))
     initial_tables = rng.permutation(n)[:m]
     goal_tables = rng.permutation(n)[:m]
@@ -127,7 +128,7 @@ def rearrange(m: int, seed: int = 0, robot: str | None = None) -> TaskSpec:
     phi = rng.uniform(-math.pi, math.pi)
     yaw = rng.uniform(-math.pi, math.pi)
     objects = tuple(
-        ObjectSpec(f"ball_{k + 1}", "rigid", model="cube", params={"size": CUBE_SIZE},
+        ObjectSpec(f"ball_{k + 1}", "rigid", model="cube", params={"size": size},
                    grasp=Grasp(f"ball_{k + 1}_cube_link", TOP_GRASP))
         for k in range(m))
     return TaskSpec(
@@ -142,11 +143,32 @@ def rearrange(m: int, seed: int = 0, robot: str | None = None) -> TaskSpec:
     )
 
 
-def _table_layout(robot: str | None):
+def _table_layout(robot: str | None, size: float):
     """The rearrangement tables' layout for ``robot``: the grasp point is the cube's centre."""
     from vkc_up.robots.layout import table_layout
 
-    return table_layout(robot or DEFAULT_ROBOT, TABLE_HEIGHT, CUBE_SIZE / 2.0)
+    return table_layout(robot or DEFAULT_ROBOT, TABLE_HEIGHT, size / 2.0)
+
+
+def _rearrange_cube(robot: str | None) -> float:
+    """The rearrangement cubes' edge for ``robot``: :data:`CUBE_SIZE`, or for a robot whose hand
+    opens less, the largest cube it holds with 1 cm spare each side (the arena's rule,
+    :func:`vkc_up.robots.layout.hand_fit`: the PR2's fingers, open 5.2 cm, hold a 3 cm cube).
+
+    Raises:
+        TaskSpecError: the hand holds no cube of :data:`~vkc_up.robots.layout.MIN_ARENA_CUBE`.
+    """
+    described = _layout_robot(robot)
+    if described is None or described.hand is None:
+        return CUBE_SIZE
+    from vkc_up.robots.layout import MIN_ARENA_CUBE, hand_fit
+
+    fit = hand_fit(described)
+    if fit < MIN_ARENA_CUBE - 1e-9:
+        raise TaskSpecError(f"task 'rearrange' with robot {described.name!r}: its hand opens "
+                            f"{described.hand.width:.3f} m, too little for a {MIN_ARENA_CUBE:.2f} m cube "
+                            f"with 1 cm spare each side")
+    return min(CUBE_SIZE, fit)
 
 
 def drawer() -> TaskSpec:
@@ -264,7 +286,7 @@ def arena(seed: int | None = None, robot: str | None = None, layout=None) -> Tas
         rng = np.random.default_rng(_check_seed(seed, "arena"))
         start = BasePose(float(rng.uniform(-1.5, 1.5)), float(rng.uniform(-0.5, 1.5)),
                          float(rng.uniform(-math.pi, math.pi)))
-    described = _arena_robot(robot)
+    described = _layout_robot(robot)
     if layout is None:
         from vkc_up.robots.layout import ArenaLayout, arena_layout
 
@@ -314,8 +336,8 @@ TABLE0_EDGE = 2.7
 STICK_XY = (2.5, 1.0)
 
 
-def _arena_robot(robot: str | None):
-    """The robot an arena is laid out for (None: the authors' layout, for the default robot)."""
+def _layout_robot(robot: str | None):
+    """The robot a generated task is laid out for (None: the default robot, the authors' layouts)."""
     if robot is None or robot == DEFAULT_ROBOT:
         return None
     from vkc_up.robots.description import task_robot
