@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from robot_texts import needs_erd
 
 from vkc_up.errors import TaskSpecError
 from vkc_up.kinematics import se3
@@ -123,6 +124,17 @@ def test_a_hand_that_does_not_reach_the_floor_cube_is_refused_with_the_heights()
                                             r"axis its TCP gets no lower than 0\.03\d m .* needs it at 0\.030 m"):
         get_task("arena", robot="erd_panda")
     assert lowest_hand_tcp(task_robot("panda"), 0.33) < 0.03  # the panda's looser limits reach it
+
+
+@needs_erd
+def test_the_pr2_is_refused_for_the_floor_grasp_its_run_fails_at_first():
+    # its pads 5.2 cm apart hold a 3 cm cube and stick; tried with the check bypassed, the run gets
+    # through the pick through the stick and the cabinet's opening and fails at the pick off the
+    # floor (no IK for any of the cube's four top grasps' pre-grasps)
+    with pytest.raises(TaskSpecError, match=r"task 'arena' with robot 'erd_pr2': a top grasp of the cube on the floor "
+                                            r"is out of its reach: .* no lower than 0\.04\d m .* the 0\.03 m cube \(as "
+                                            r"wide as its 0\.052 m hand holds\) needs it at 0\.024 m"):
+        get_task("arena", robot="erd_pr2")
 
 
 def test_a_robot_needing_a_cube_taller_than_the_cabinet_takes_is_refused(monkeypatch):

@@ -144,3 +144,33 @@ def test_the_runner_seeds_the_base_within_the_task_robots_radius():
         assert box[byaw] == pytest.approx((-math.pi, math.pi))
         runner.options = replace(runner.options, base_seed_radius=0.5)  # an explicit radius wins
         assert runner.context().base_seed_bounds((1.0, 2.0, 0.6))[bx] == pytest.approx((0.5, 1.5))
+
+
+def _cube_sizes(task) -> set:
+    return {o.params["size"] for o in task.objects}
+
+
+def _panda_opening(tmp_path, width: float, name: str):
+    """The shipped panda's file with its hand said to open ``width`` m."""
+    import yaml
+
+    from vkc_up.robots.description import robot_file
+
+    data = yaml.safe_load(robot_file("panda").read_text())
+    data["hand"]["width"], data["name"] = width, name
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return str(path)
+
+
+def test_the_rearrangement_cubes_fit_the_hand(tmp_path):
+    from vkc_up.errors import TaskSpecError
+
+    assert _cube_sizes(get_task("rearrange", objects=2, robot="panda")) == {CUBE_SIZE}  # 8 cm: 6 cm cubes
+    assert _cube_sizes(get_task("rearrange", objects=2, robot="kuka_iiwa")) == {CUBE_SIZE}  # no hand
+    task = get_task("rearrange", objects=2, robot=_panda_opening(tmp_path, 0.052, "pads_panda"))  # the PR2's
+    assert [round(s, 6) for s in _cube_sizes(task)] == [0.03]  # 1 cm spare each side
+    assert all(p.pose.xyz[2] == pytest.approx(TABLE_HEIGHT + 0.015) for p in task.places)
+    with pytest.raises(TaskSpecError, match=r"task 'rearrange' with robot 'tiny_panda': its hand opens 0\.040 m, "
+                                            r"too little for a 0\.03 m cube with 1 cm spare each side"):
+        get_task("rearrange", objects=2, robot=_panda_opening(tmp_path, 0.04, "tiny_panda"))
