@@ -38,12 +38,12 @@ def _finger_path(run, joint: str) -> np.ndarray:
 
 @needs_erd
 @pytest.mark.slow
-@pytest.mark.parametrize("task, objects", [("rearrange", 1), ("drawer", None)])
+@pytest.mark.parametrize("task, objects", [("rearrange", 2), ("drawer", None)])  # 2: one cube moves
 def test_the_pr2_fingers_close_on_the_cube_and_the_handle(task, objects):
     from vkc_up.pipeline import run_task
 
     run = run_task(task, objects=objects, robot="erd_pr2", seed=0, out=None, render=False)
-    assert run.success, run.reason
+    assert run.success and run.segments, run.reason
     robot = load_robot("erd_pr2")
     (joint,) = robot.hand.joints
     q = _finger_path(run, joint)
