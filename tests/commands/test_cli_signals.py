@@ -141,3 +141,33 @@ def test_a_run_stopped_while_writing_leaves_the_previous_run_whole(tmp_path, sig
     finally:
         second.kill()
         kill_all(tmpdir)
+
+
+DEMO_ARGS = ["demo", "--task", "drawer"]
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, pytest.param(signal.SIGINT, marks=pytest.mark.slow)])
+def test_signal_ends_the_demo_and_its_execution_process(tmp_path, sig):
+    """The demo's execution world runs in a child process: a signal mid-run ends both, leaves no
+    output folder and no temporary folder."""
+    out = tmp_path / "out"
+    code, err, left, temp = _interrupt(tmp_path, [*DEMO_ARGS, "--out", str(out)], "execution_child", sig)
+    assert code == (130 if sig == signal.SIGINT else 128 + sig)
+    assert "Traceback" not in err
+    assert left == {}, "orphaned processes"
+    assert temp == [], "temporary folders left"
+    assert not out.exists()
+
+
+@pytest.mark.slow
+def test_the_execution_process_dies_when_the_demo_is_killed_outright(tmp_path):
+    tmpdir = tmp_path / "tmp"
+    proc = start([*DEMO_ARGS, "--out", str(tmp_path / "out")], tmpdir, tmp_path)
+    try:
+        wait_for_child(proc, tmpdir, "execution_child")
+        time.sleep(1.0)
+        proc.kill()
+        proc.wait(timeout=10)
+        assert wait_gone(tmpdir, timeout_s=1.0) == {}
+    finally:
+        kill_all(tmpdir)

@@ -63,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
                            motion=MotionStage(backend=args.motion, budget=MotionBudget(
                                evaluations=args.budget, time_limit_s=args.time_limit)),
                            timing=TimingStage(method=args.timing),
-                           render=RenderStage(enabled=not args.no_render),
+                           render=RenderStage(enabled=not args.no_render), execution_process=True,
                            progress=_progress(total, "exec"), motion_progress=_progress(total, "motion"))
     with created_folder_removed_on_error(out):
         prep = prepare(args.task, opts, out, objects=args.objects, task_seed=args.seed, robot=args.robot)

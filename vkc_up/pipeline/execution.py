@@ -14,7 +14,7 @@ reason, the run stops there (``stop_on_failure``) and the outputs describe what 
 from __future__ import annotations
 
 import time
-from typing import TYPE_CHECKING, Sequence
+from typing import TYPE_CHECKING, Callable, Iterable, Sequence
 
 import numpy as np
 
@@ -31,6 +31,7 @@ if TYPE_CHECKING:
     from vkc_up.motion.session import MotionSession
     from vkc_up.scene import TaskSpec
     from vkc_up.timing import TimedSegment, Trajectory
+    from vkc_up.viz.recording import Recording
 
 #: Largest disagreement (rad / m) between the planning and the execution world that counts as in sync.
 SYNC_TOLERANCE = 1e-3
@@ -49,17 +50,29 @@ def state_error(a: RobotState, b: RobotState) -> float:
     return float(err)
 
 
+def session_state(session: MotionSession) -> tuple[dict[str, float], list[str], dict[str, np.ndarray]]:
+    """What :func:`sync_error` compares of a session: its robot joints, what it holds, where each
+    object of its task is (positions); plain data, so it can be sent to another process."""
+    q = session.vkc.q
+    return ({n: q[n] for n in session.robot_joints}, list(session.vkc.attached),
+            {o.name: session.vkc.object_pose(o.name)[:3, 3] for o in session.task.objects})
+
+
+def state_gap(a: tuple, b: tuple) -> float:
+    """Largest disagreement between two :func:`session_state`: robot joints and object positions;
+    infinite if they hold different objects."""
+    (qa, held_a, pos_a), (qb, held_b, pos_b) = a, b
+    err = max(abs(qa[n] - qb[n]) for n in qa)
+    if held_a != held_b:
+        return float("inf")
+    for name, pa in pos_a.items():
+        err = max(err, float(np.max(np.abs(pa - pos_b[name]))))
+    return float(err)
+
+
 def sync_error(a: MotionSession, b: MotionSession) -> float:
     """Largest disagreement between two sessions: robot joints and object positions."""
-    qa, qb = a.vkc.q, b.vkc.q
-    err = max(abs(qa[n] - qb[n]) for n in a.robot_joints)
-    if list(a.vkc.attached) != list(b.vkc.attached):
-        return float("inf")
-    for o in a.task.objects:
-        pa = a.vkc.object_pose(o.name)[:3, 3]
-        pb_ = b.vkc.object_pose(o.name)[:3, 3]
-        err = max(err, float(np.max(np.abs(pa - pb_))))
-    return float(err)
+    return state_gap(session_state(a), session_state(b))
 
 
 def _limits(session: MotionSession, names: Sequence[str], opts: PipelineOptions):
@@ -250,7 +263,10 @@ def execute(prep: Prepared) -> TaskRun:
 
     Motion is planned for the whole plan first (:func:`~vkc_up.pipeline.motion.plan_motions`, which
     may re-plan a pick when the action after it fails), then every planned path is timed, replayed
-    and rendered in the execution world, in order.
+    and rendered in the execution world, in order. With ``options.execution_process`` the execution
+    world lives in a child process (:mod:`vkc_up.pipeline.execution_child`) that times, replays and
+    renders each action as soon as its motion is final, beside the motion planning of the next ones;
+    the outputs are the same.
     """
     from vkc_up.motion.session import MotionSession
 
@@ -263,48 +279,85 @@ def execute(prep: Prepared) -> TaskRun:
     prep.session = None  # closed below, a Prepared runs once
     executor = None
     try:
-        executor = _Executor(prep.task, opts, record=prep.out is not None, robot=planning.robot)
+        record = prep.out is not None
+        if opts.execution_process:
+            from vkc_up.pipeline.execution_child import ExecutionChild
+
+            executor = ExecutionChild(prep.task, opts, record, planning.robot, len(run.actions))
+        else:
+            executor = _Executor(prep.task, opts, record=record, robot=planning.robot)
         runner = make_action_runner(planning, opts)
-        results = plan_motions(runner, run.actions, opts, opts.motion_progress)
+        on_final = executor.send if opts.execution_process else None
+        results = plan_motions(runner, run.actions, opts, opts.motion_progress, on_final=on_final)
         t_motion = sum(r.motion_time_s for r in run.actions)
         # the planning session is at the end state now; the executor replays from the start
-        t_timing = _replay_actions(run, results, executor)
-        _check_end_state(run, results, planning, executor.session)
-        run.end_state = executor.session.state()
-        _conclude(run, executor)
-        run.trajectory_duration_s = float(sum(seg.trajectory.duration for seg in run.segments))
-        run.times = {"plan": prep.plan_time_s, "motion": t_motion, "timing": t_timing,
-                     "replay": executor.replay_time, "render": executor.render_time}
-        if prep.out is None:
-            run.times["total"] = prep.plan_time_s + (time.perf_counter() - t_start)
-            return run
-        recording = executor.recording(run)
-        run.times["record"] = executor.record_time
-        with staged_run(prep.out) as folder:  # moved into prep.out only when every file is written
-            t_w = time.perf_counter()
-            write_outputs(run, prep, folder, executor.film, recording)  # adds the recording's write to "record"
-            run.times["render"] += time.perf_counter() - t_w - (run.times["record"] - executor.record_time)
-            run.times["total"] = prep.plan_time_s + (time.perf_counter() - t_start)
-            write_summary(run, folder)
-        return run
+        if opts.execution_process:
+            times, film, recording = executor.finish(run, results, session_state(planning))
+        else:
+            steps = zip(run.actions, [*results, None])
+            end = (len(results), session_state(planning))
+            times, recording = replay_run(run, steps, lambda: end, executor)
+            film = executor.film
+        return _finish(prep, run, t_start, t_motion, times, film, recording)
     finally:
         planning.close()
         if executor is not None:
             executor.close()
 
 
-def _replay_actions(run: TaskRun, results: list, executor: _Executor) -> float:
+def _finish(prep: Prepared, run: TaskRun, t_start: float, t_motion: float, times: dict[str, float],
+            film, recording) -> TaskRun:
+    """The run's times, and its outputs written when it has an output folder."""
+    run.times = {"plan": prep.plan_time_s, "motion": t_motion} | \
+        {k: times[k] for k in ("timing", "replay", "render")}
+    if prep.out is None:
+        run.times["total"] = prep.plan_time_s + (time.perf_counter() - t_start)
+        return run
+    run.times["record"] = times["record"]
+    with staged_run(prep.out) as folder:  # moved into prep.out only when every file is written
+        t_w = time.perf_counter()
+        write_outputs(run, prep, folder, film, recording)  # adds the recording's write to "record"
+        run.times["render"] += time.perf_counter() - t_w - (run.times["record"] - times["record"])
+        run.times["total"] = prep.plan_time_s + (time.perf_counter() - t_start)
+        write_summary(run, folder)
+    return run
+
+
+def replay_run(run: TaskRun, steps: Iterable[tuple[ActionRecord, ActionResult | None]],
+               planning_end: Callable[[], tuple[int, tuple]],
+               executor: _Executor) -> tuple[dict[str, float], Recording | None]:
+    """Everything the execution world does with a run's planned motions: :func:`_replay_actions`
+    over ``steps``, the end-state check against the planning world (``planning_end()``: how many
+    actions had their motion planned, and the planning world's :func:`session_state` at its end),
+    the outcome, the closing frames and the recording. Returns the stages' wall times (``timing``,
+    ``replay``, ``render``, ``record``) and the recording (None when not recording)."""
+    t_timing = _replay_actions(run, steps, executor)
+    n_results, planning_state = planning_end()
+    _check_end_state(run, n_results, planning_state, executor.session)
+    run.end_state = executor.session.state()
+    _conclude(run, executor)
+    run.trajectory_duration_s = float(sum(seg.trajectory.duration for seg in run.segments))
+    times = {"timing": t_timing, "replay": executor.replay_time, "render": executor.render_time}
+    recording = executor.recording(run)
+    times["record"] = executor.record_time
+    return times, recording
+
+
+def _replay_actions(run: TaskRun, steps: Iterable[tuple[ActionRecord, ActionResult | None]],
+                    executor: _Executor) -> float:
     """Time, replay and film every action whose motion was planned, in order, judging each; stops
-    after the first failure when ``stop_on_failure``. Returns the total timing wall time, s."""
+    after the first failure when ``stop_on_failure``. ``steps`` pairs each record with its motion
+    result, the action whose motion failed (if any) last with None. Returns the total timing wall
+    time, s."""
     opts = run.options
     t_timing = 0.0
     executor.capture(f"{run.task}: start", opts.render.hold_frames)
-    for k, rec in enumerate(run.actions):
-        if k >= len(results):  # the action whose motion failed (or none: all ran)
+    for rec, res in steps:
+        if res is None:  # the action whose motion failed
             if rec.status in ("failed", "timeout") and opts.progress is not None:
                 opts.progress(rec)
             break
-        segs = executor.run_action(rec, results[k], f"{rec.index}/{len(run.actions)} {rec.action}")
+        segs = executor.run_action(rec, res, f"{rec.index}/{len(run.actions)} {rec.action}")
         t_timing += rec.timing_time_s
         if _judge(rec, segs):
             run.segments.extend(segs)
@@ -332,7 +385,7 @@ def _judge(rec: ActionRecord, segs: list[TimedSegment] | None) -> bool:
     return True
 
 
-def _check_end_state(run: TaskRun, results: list, planning: MotionSession,
+def _check_end_state(run: TaskRun, n_results: int, planning_state: tuple,
                      execution: MotionSession) -> None:
     """Mark what was planned but not run as skipped; when every action ran, the two worlds must
     end in the same state (the last action fails in the replay stage otherwise)."""
@@ -340,8 +393,8 @@ def _check_end_state(run: TaskRun, results: list, planning: MotionSession,
         if rec.status == "planned":
             rec.status = "skipped"
     done = [r for r in run.actions if r.ok]
-    if len(done) == len(results) and len(results) == len(run.actions):
-        err = sync_error(planning, execution)
+    if len(done) == n_results and n_results == len(run.actions):
+        err = state_gap(planning_state, session_state(execution))
         if err > SYNC_TOLERANCE:
             last = run.actions[-1]
             last.status, last.stage = "failed", "replay"

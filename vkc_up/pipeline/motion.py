@@ -7,6 +7,7 @@ previous one ended.
 
 from __future__ import annotations
 
+import copy
 from typing import Callable, Sequence
 
 from vkc_up.pipeline.options import PipelineOptions
@@ -43,11 +44,16 @@ def _copy_step(rec: ActionRecord, step) -> None:
 
 
 def plan_motions(runner, records: Sequence[ActionRecord], opts: PipelineOptions,
-                 progress: Callable[[ActionRecord], None] | None = None) -> list:
+                 progress: Callable[[ActionRecord], None] | None = None,
+                 on_final: Callable[[ActionRecord, object], None] | None = None) -> list:
     """Motion for every action in order on the runner's session: the motion layer's plan
     execution (:meth:`~vkc_up.motion.actions.ActionRunner.execute_plan`: retries with a growing
     budget, the joint-goal tolerance, backtracking to the pick before a failing action), its steps
     copied into ``records``.
+
+    ``on_final`` is called with each successful action's record and result as soon as they are
+    final: when the motion of the action after it has been planned (only that one may re-plan it,
+    a backtrack), the last one's at the end.
 
     Returns:
         The successful :class:`~vkc_up.motion.results.ActionResult` of each action, in order, up to
@@ -61,6 +67,10 @@ def plan_motions(runner, records: Sequence[ActionRecord], opts: PipelineOptions,
     steps: list = []
 
     def on_step(step) -> None:
+        if steps and steps[-1].success and on_final is not None:  # no later step re-plans it
+            final = copy.copy(done[-1])  # the record as the final copy below will make it
+            _copy_step(final, steps[-1])
+            on_final(final, steps[-1].result)
         rec = records[len(done)]
         done.append(rec)
         steps.append(step)
@@ -83,6 +93,8 @@ def plan_motions(runner, records: Sequence[ActionRecord], opts: PipelineOptions,
     for rec, step in zip(records, run.steps):  # a backtrack re-plans the pick before a failure
         if step.success:
             _copy_step(rec, step)
+    if run.steps and run.steps[-1].success and on_final is not None:
+        on_final(records[len(run.steps) - 1], run.steps[-1].result)
     return [st.result for st in run.steps if st.success]
 
 

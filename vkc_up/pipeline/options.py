@@ -273,6 +273,9 @@ class PipelineOptions:
         render: the animation (:class:`RenderStage`).
         record: the recording ``vkc-up view`` plays (:class:`RecordStage`).
         stop_on_failure: stop at the first action whose timing or replay fails.
+        execution_process: time, replay and render in a child process, each action as soon as its
+            motion is final, beside the motion planning of the next ones (the same outputs, sooner on
+            two cores; :mod:`~vkc_up.pipeline.execution_child`). ``vkc-up demo`` sets it.
         progress: called with each finished :class:`~vkc_up.pipeline.records.ActionRecord` (the
             CLI prints a line).
         motion_progress: called with each record when its motion is planned (before timing).
@@ -288,6 +291,7 @@ class PipelineOptions:
     render: RenderStage = field(default_factory=RenderStage)
     record: RecordStage = field(default_factory=RecordStage)
     stop_on_failure: bool = True
+    execution_process: bool = False
     progress: Callable[[ActionRecord], None] | None = None
     motion_progress: Callable[[ActionRecord], None] | None = None
 
