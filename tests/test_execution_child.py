@@ -27,13 +27,25 @@ def test_the_child_process_gives_the_same_outputs(tmp_path):
 
 
 @pytest.mark.slow
-def test_the_child_starts_again_when_what_it_was_sent_is_not_final(tmp_path, monkeypatch):
-    """Records sent during the motion planning that differ from the run's final ones (as after a
-    timeout in a backtrack) are replaced: the child runs the actions again from the first."""
-    send = ExecutionChild.send
+@pytest.mark.parametrize("stale_offers", [1, 99])
+def test_the_child_starts_again_when_what_it_was_sent_changed(tmp_path, monkeypatch, stale_offers):
+    """Records offered during the motion planning that differ from the run's later ones (as after a
+    backtrack, or a timeout in one) are replaced: the child runs the actions again from the first,
+    at the next offer (1: the drawer's second action's) or at the end (99: every offer stale)."""
+    offer, finish = ExecutionChild.offer, ExecutionChild.finish
+    calls = []
 
-    def stale(self, rec, result):
-        send(self, dataclasses.replace(rec, attempts=rec.attempts + 7), result)
+    def stale(self, actions):
+        calls.append(len(actions))
+        if len(calls) <= stale_offers and not getattr(self, "finishing", False):
+            actions = [(dataclasses.replace(rec, attempts=rec.attempts + 7), res) for rec, res in actions]
+        offer(self, actions)
 
-    monkeypatch.setattr(ExecutionChild, "send", stale)
+    def finishing(self, *args):
+        self.finishing = True
+        return finish(self, *args)
+
+    monkeypatch.setattr(ExecutionChild, "offer", stale)
+    monkeypatch.setattr(ExecutionChild, "finish", finishing)
     assert _outputs(tmp_path / "child", execution_process=True) == _outputs(tmp_path / "here")
+    assert calls == [1, 2, 2]

@@ -265,7 +265,7 @@ def execute(prep: Prepared) -> TaskRun:
     may re-plan a pick when the action after it fails), then every planned path is timed, replayed
     and rendered in the execution world, in order. With ``options.execution_process`` the execution
     world lives in a child process (:mod:`vkc_up.pipeline.execution_child`) that times, replays and
-    renders each action as soon as its motion is final, beside the motion planning of the next ones;
+    renders each action as soon as its motion is planned, beside the motion planning of the next ones;
     the outputs are the same.
     """
     from vkc_up.motion.session import MotionSession
@@ -287,8 +287,8 @@ def execute(prep: Prepared) -> TaskRun:
         else:
             executor = _Executor(prep.task, opts, record=record, robot=planning.robot)
         runner = make_action_runner(planning, opts)
-        on_final = executor.send if opts.execution_process else None
-        results = plan_motions(runner, run.actions, opts, opts.motion_progress, on_final=on_final)
+        on_planned = executor.offer if opts.execution_process else None
+        results = plan_motions(runner, run.actions, opts, opts.motion_progress, on_planned=on_planned)
         t_motion = sum(r.motion_time_s for r in run.actions)
         # the planning session is at the end state now; the executor replays from the start
         if opts.execution_process:

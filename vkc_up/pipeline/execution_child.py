@@ -5,12 +5,14 @@ read only the planned motions, and the motion planning of one action does not wa
 cores they can run at the same time. :class:`ExecutionChild` starts this module as a child process
 (:func:`~vkc_up.child_processes.spawn`: it ends with its parent on every exit path, and a Ctrl-C
 reaches the parent alone, which then ends it) and sends it each action's record and motion result as
-soon as they are final (:func:`~vkc_up.pipeline.motion.plan_motions`' ``on_final``); the child runs
-the same execution code on them as the parent would, in the same order, so the outputs are the same
-bytes. When the motion planning is over the parent checks that what it sent is what the run ended
-with (a timeout in the middle of a backtrack may have changed it) and, if not, has the child start
-again from the plan's first action. The child writes no file: the parent writes the outputs from what
-it sends back (records, timed segments, frames, recording).
+soon as they are planned (:func:`~vkc_up.pipeline.motion.plan_motions`' ``on_planned``); the child
+runs the same execution code on them as the parent would, in the same order, so the outputs are the
+same bytes. When an action sent is no longer what the run has (the next action's backtrack re-planned
+it, a timeout ended the run in the middle of one), the child starts again from the plan's first
+action. The child writes no file: the parent writes the outputs from what
+it sends back (records, timed segments, frames, recording). The run's timed segments then come
+without their continuous evaluators (``Trajectory.evaluate`` is None): the samples are all the
+outputs need.
 
 Messages are pickles, each preceded by its length (4 bytes, big-endian), on the child's standard
 input and output; the child's own output and error streams go to ``/dev/null`` (PyBullet prints on
@@ -98,23 +100,26 @@ class ExecutionChild:
         code = self.proc.poll()
         return ExecutionProcessError(f"the execution process ended unexpectedly (exit status {code})")
 
-    def send(self, rec: ActionRecord, result) -> None:
-        """One action whose motion is final: timed, replayed and filmed in the child from now on."""
-        self.sent.append((result, dataclasses.asdict(rec)))
-        self._send(("action", rec, result))
-
-    def finish(self, run: TaskRun, results: list, planning_state: tuple):
-        """The rest of the actions, then the child's results put into ``run`` (records, segments,
-        end state, outcome; the progress callback called as the child's run called it). Returns
-        (stage times, frames or None, recording or None), as the in-process execution does."""
-        same = len(self.sent) <= len(results) and all(
-            results[k] is res and dataclasses.asdict(run.actions[k]) == fields
+    def offer(self, actions: list[tuple[ActionRecord, Any]]) -> None:
+        """The (record, motion result) of every action planned so far: those not sent yet are sent
+        (timed, replayed and filmed in the child from now on); when one sent before is no longer
+        what the run has (a backtrack re-planned it), the child starts again from the first."""
+        same = len(self.sent) <= len(actions) and all(
+            actions[k][1] is res and dataclasses.asdict(actions[k][0]) == fields
             for k, (res, fields) in enumerate(self.sent))
-        start = len(self.sent) if same else 0
         if not same:
             self._send(("reset",))
-        for k in range(start, len(results)):
-            self._send(("action", run.actions[k], results[k]))
+            self.sent = []
+        for rec, result in actions[len(self.sent):]:
+            self.sent.append((result, dataclasses.asdict(rec)))
+            self._send(("action", rec, result))
+
+    def finish(self, run: TaskRun, results: list, planning_state: tuple):
+        """The run's final actions offered (:meth:`offer`), then the child's results put into
+        ``run`` (records, segments, end state, outcome; the progress callback called as the child's
+        run called it). Returns (stage times, frames or None, recording or None), as the in-process
+        execution does."""
+        self.offer(list(zip(run.actions, results)))
         self._send(("finish", run.actions, len(results), planning_state))
         reply = _read(self.proc.stdout)
         if reply is None:
@@ -185,10 +190,18 @@ def _run(inbox: queue.Queue, task, opts, record: bool, robot, n_actions: int) ->
         frames = executor.film.frames if executor.film is not None else None
     finally:
         executor.close()
-    return {"actions": run.actions, "segments": run.segments, "end_state": run.end_state,
+    return {"actions": run.actions, "segments": _without_evaluators(run.segments), "end_state": run.end_state,
             "success": run.success, "status": run.status, "reason": run.reason,
             "trajectory_duration_s": run.trajectory_duration_s, "times": times,
             "frames": frames, "recording": recording, "progress": reported}
+
+
+def _without_evaluators(segments: list) -> list:
+    """The segments with their trajectories' continuous evaluators left out: the parent writes the
+    sampled trajectories only, and unpickling an evaluator (TOPPRA's spline) would import TOPPRA
+    there, a good part of a second on the critical path at the end of a run."""
+    return [dataclasses.replace(seg, trajectory=dataclasses.replace(seg.trajectory, evaluate=None))
+            for seg in segments]
 
 
 def _serve(inbox: queue.Queue) -> dict:

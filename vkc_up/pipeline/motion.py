@@ -43,17 +43,24 @@ def _copy_step(rec: ActionRecord, step) -> None:
     rec.status = "planned"
 
 
+def _copied(rec: ActionRecord, step) -> ActionRecord:
+    """A copy of ``rec`` as the final copy of its (successful) step makes it."""
+    out = copy.copy(rec)
+    _copy_step(out, step)
+    return out
+
+
 def plan_motions(runner, records: Sequence[ActionRecord], opts: PipelineOptions,
                  progress: Callable[[ActionRecord], None] | None = None,
-                 on_final: Callable[[ActionRecord, object], None] | None = None) -> list:
+                 on_planned: Callable[[list[tuple[ActionRecord, object]]], None] | None = None) -> list:
     """Motion for every action in order on the runner's session: the motion layer's plan
     execution (:meth:`~vkc_up.motion.actions.ActionRunner.execute_plan`: retries with a growing
     budget, the joint-goal tolerance, backtracking to the pick before a failing action), its steps
     copied into ``records``.
 
-    ``on_final`` is called with each successful action's record and result as soon as they are
-    final: when the motion of the action after it has been planned (only that one may re-plan it,
-    a backtrack), the last one's at the end.
+    ``on_planned`` is called after each action's motion planning with the (record, result) of every
+    action planned so far with success, the records copies as the final ones will read unless a
+    later backtrack re-plans the action (only the next action's may).
 
     Returns:
         The successful :class:`~vkc_up.motion.results.ActionResult` of each action, in order, up to
@@ -67,16 +74,14 @@ def plan_motions(runner, records: Sequence[ActionRecord], opts: PipelineOptions,
     steps: list = []
 
     def on_step(step) -> None:
-        if steps and steps[-1].success and on_final is not None:  # no later step re-plans it
-            final = copy.copy(done[-1])  # the record as the final copy below will make it
-            _copy_step(final, steps[-1])
-            on_final(final, steps[-1].result)
         rec = records[len(done)]
         done.append(rec)
         steps.append(step)
         _copy_step(rec, step)
         if progress is not None:
             progress(rec)
+        if on_planned is not None:
+            on_planned([(_copied(r, st), st.result) for r, st in zip(done, steps) if st.success])
 
     meter = runner.session.world.meter
     meter.cap(opts.motion.budget.time_limit_s)  # the outer cap only: it ends the run, never steers it
@@ -93,8 +98,6 @@ def plan_motions(runner, records: Sequence[ActionRecord], opts: PipelineOptions,
     for rec, step in zip(records, run.steps):  # a backtrack re-plans the pick before a failure
         if step.success:
             _copy_step(rec, step)
-    if run.steps and run.steps[-1].success and on_final is not None:
-        on_final(records[len(run.steps) - 1], run.steps[-1].result)
     return [st.result for st in run.steps if st.success]
 
 
@@ -109,7 +112,7 @@ def _motion_options(opts: PipelineOptions):
 
 def make_action_runner(session, opts: PipelineOptions, motion_options=None):
     """The motion layer's action runner for ``opts.motion.backend`` (``rrt`` or ``trajopt``)."""
-    from vkc_up.motion.trajopt.backend import make_runner
+    from vkc_up.motion.backends import make_runner
 
     mo = motion_options if motion_options is not None else _motion_options(opts)
     return make_runner(session, opts.motion.backend, mo, seed=opts.seed)

@@ -76,7 +76,7 @@ class MotionStage:
     def check(self) -> None:
         """Raise a :class:`~vkc_up.errors.VkcError` naming the first bad field."""
         from vkc_up.motion.options import MotionOptions
-        from vkc_up.motion.trajopt.backend import MOTION_BACKENDS
+        from vkc_up.motion.backends import MOTION_BACKENDS
 
         if self.backend not in MOTION_BACKENDS:
             raise MotionError(f"unknown motion planner {self.backend!r}; expected one of "
@@ -274,8 +274,9 @@ class PipelineOptions:
         record: the recording ``vkc-up view`` plays (:class:`RecordStage`).
         stop_on_failure: stop at the first action whose timing or replay fails.
         execution_process: time, replay and render in a child process, each action as soon as its
-            motion is final, beside the motion planning of the next ones (the same outputs, sooner on
-            two cores; :mod:`~vkc_up.pipeline.execution_child`). ``vkc-up demo`` sets it.
+            motion is planned, beside the motion planning of the next ones (the same outputs, sooner on
+            two cores; :mod:`~vkc_up.pipeline.execution_child`; the run's timed segments then have no
+            continuous evaluator). ``vkc-up demo`` sets it.
         progress: called with each finished :class:`~vkc_up.pipeline.records.ActionRecord` (the
             CLI prints a line).
         motion_progress: called with each record when its motion is planned (before timing).

@@ -22,7 +22,7 @@ updates and :class:`~vkc_up.motion.results.ActionResult` as with RRT-Connect:
 
 Every path returned has passed :func:`~vkc_up.motion.trajopt.planner.verify_trajectory`, including
 the world's dense collision re-check; otherwise the action fails with the optimiser's reason.
-Use :func:`make_runner` to pick a back-end by name.
+Use :func:`~vkc_up.motion.backends.make_runner` to pick a back-end by name.
 """
 
 from __future__ import annotations
@@ -34,13 +34,12 @@ from dataclasses import replace
 import numpy as np
 
 from vkc_up.errors import MotionError
-from vkc_up.motion.actions import ActionRunner, MotionOptions
+from vkc_up.motion.backends import MOTION_BACKENDS, make_runner  # noqa: F401 - re-exported
 from vkc_up.motion.budget import Start
 from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.kinds import closed_chain
 from vkc_up.motion.results import ActionResult, ActionTimes, ChainHold, FailureCause, TrajOptFacts
 from vkc_up.motion.rrt import PathResult
-from vkc_up.motion.session import MotionSession
 from vkc_up.motion.trajopt.planner import JointGoal, LinkHold, PoseGoal, TrajOptOptions, plan_trajopt
 
 __all__ = ["MOTION_BACKENDS", "TrajOptPlanner", "make_runner"]
@@ -49,29 +48,6 @@ __all__ = ["MOTION_BACKENDS", "TrajOptPlanner", "make_runner"]
 #: closed-chain one (about 0.2 s) are given when little of the action's budget is left.
 MIN_TRAJOPT = 3_000
 MIN_INIT = 1_200
-#: Names accepted by :func:`make_runner` (``--motion`` in a CLI).
-MOTION_BACKENDS = ("rrt", "trajopt")
-
-
-def make_runner(session: MotionSession, motion: str = "rrt", options: MotionOptions | None = None,
-                seed: int = 0, trajopt: TrajOptOptions | None = None) -> ActionRunner:
-    """An action runner with the named motion back-end.
-
-    Args:
-        session: the scene.
-        motion: ``"rrt"`` (OMPL RRT-Connect + closed-chain continuation) or ``"trajopt"``.
-        options: :class:`MotionOptions` (budget, IK, strictness) shared by both back-ends.
-        seed: seed of the runner's ``numpy.random.default_rng``.
-        trajopt: :class:`TrajOptOptions` for ``motion="trajopt"``.
-
-    Raises:
-        MotionError: unknown back-end name.
-    """
-    if motion == "rrt":
-        return ActionRunner(session, options, seed)
-    if motion == "trajopt":
-        return ActionRunner(session, options, seed, planner=TrajOptPlanner(trajopt))
-    raise MotionError(f"unknown motion back-end {motion!r} (choose from {', '.join(MOTION_BACKENDS)})")
 
 
 def _free_axes(target: IKTarget) -> tuple[bool, ...] | None:
