@@ -7,6 +7,7 @@ IW in its worker) busy long enough for the signal to arrive mid-search.
 from __future__ import annotations
 
 import json
+import os
 import signal
 import time
 from pathlib import Path
@@ -170,4 +171,22 @@ def test_the_execution_process_dies_when_the_demo_is_killed_outright(tmp_path):
         proc.wait(timeout=10)
         assert wait_gone(tmpdir, timeout_s=1.0) == {}
     finally:
+        kill_all(tmpdir)
+
+
+@pytest.mark.slow
+def test_a_killed_execution_process_ends_the_demo_with_one_line(tmp_path):
+    tmpdir, out = tmp_path / "tmp", tmp_path / "out"
+    proc = start([*DEMO_ARGS, "--out", str(out)], tmpdir, tmp_path)
+    try:
+        child = wait_for_child(proc, tmpdir, "execution_child")
+        time.sleep(1.0)
+        os.kill(child, signal.SIGKILL)
+        _, err = proc.communicate(timeout=120)
+        assert proc.returncode == 2
+        assert err.strip().splitlines()[-1].endswith("the execution process ended unexpectedly (killed by SIGKILL)")
+        assert "Traceback" not in err
+        assert not out.exists() and wait_gone(tmpdir) == {} and temp_left(tmpdir) == []
+    finally:
+        proc.kill()
         kill_all(tmpdir)

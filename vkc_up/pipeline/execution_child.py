@@ -26,6 +26,7 @@ import dataclasses
 import os
 import pickle
 import queue
+import signal
 import struct
 import subprocess
 import sys
@@ -97,8 +98,17 @@ class ExecutionChild:
             raise self._ended() from None
 
     def _ended(self) -> ExecutionProcessError:
-        code = self.proc.poll()
-        return ExecutionProcessError(f"the execution process ended unexpectedly (exit status {code})")
+        try:
+            code = self.proc.wait(timeout=1.0)  # its pipe closed: it is ending, if not gone
+        except subprocess.TimeoutExpired:
+            code = None
+        how = f"exit status {code}"
+        if code is not None and code < 0:
+            try:
+                how = f"killed by {signal.Signals(-code).name}"
+            except ValueError:
+                how = f"killed by signal {-code}"
+        return ExecutionProcessError(f"the execution process ended unexpectedly ({how})")
 
     def offer(self, actions: list[tuple[ActionRecord, Any]]) -> None:
         """The (record, motion result) of every action planned so far: those not sent yet are sent
