@@ -21,15 +21,18 @@ them), and an exception in the child is sent back and raised in the parent.
 
 from __future__ import annotations
 
+import atexit
 import copy
 import dataclasses
 import os
 import pickle
 import queue
+import shutil
 import signal
 import struct
 import subprocess
 import sys
+import tempfile
 import threading
 import traceback
 from typing import TYPE_CHECKING, Any, BinaryIO
@@ -83,10 +86,14 @@ class ExecutionChild:
     """
 
     def __init__(self, task, opts, record: bool, robot, n_actions: int) -> None:
-        with signals_deferred():  # started and registered for the exit cleanup as one step
-            self.proc = child_processes.spawn([sys.executable, "-m", "vkc_up.pipeline.execution_child"],
-                                              stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                              stderr=subprocess.DEVNULL, close_fds=True)
+        # the child's temporary files go into a folder of the parent's, which the parent removes
+        # however the child ended (SIGKILL runs no cleanup in it)
+        with signals_deferred():  # the folder made, the child started, both recorded as one step
+            self.tmpdir = tempfile.mkdtemp(prefix="vkc_up_execution_")
+            _STARTED.add(self)
+            self.proc = child_processes.spawn(
+                [sys.executable, "-m", "vkc_up.pipeline.execution_child", self.tmpdir],
+                stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, close_fds=True)
         self.sent: list[tuple[Any, dict]] = []  # (result, the record's fields) of every action sent
         opts = dataclasses.replace(opts, progress=None, motion_progress=None)  # callbacks stay here
         self._send(("init", task, opts, record, robot, n_actions))
@@ -146,7 +153,21 @@ class ExecutionChild:
         return times, None if frames is None else FilmedFrames(frames), recording
 
     def close(self) -> None:
-        child_processes.end(self.proc)
+        """End the child (if still running) and remove its temporary folder."""
+        if getattr(self, "proc", None) is not None:
+            child_processes.end(self.proc)
+        shutil.rmtree(self.tmpdir, ignore_errors=True)
+        _STARTED.discard(self)
+
+
+#: every child started and not yet closed: closed at exit (a run interrupted before it could close it)
+_STARTED: set[ExecutionChild] = set()
+
+
+@atexit.register
+def _close_all() -> None:
+    for child in list(_STARTED):
+        child.close()
 
 
 class _Reset(Exception):
@@ -234,6 +255,7 @@ def _reader(stream: BinaryIO, inbox: queue.Queue) -> None:
 
 
 def main() -> None:
+    tempfile.tempdir = sys.argv[1]  # the parent's folder for this process (see ExecutionChild)
     out = os.fdopen(os.dup(1), "wb")
     quiet = os.open(os.devnull, os.O_WRONLY)
     os.dup2(quiet, 1)  # PyBullet and the libraries print here: not into the messages
