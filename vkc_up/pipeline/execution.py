@@ -90,7 +90,7 @@ def _limits(session: MotionSession, names: Sequence[str], opts: PipelineOptions)
                         defaults=LimitDefaults(acceleration=opts.timing.acceleration, jerk=opts.timing.jerk))
 
 
-class _Executor:
+class Executor:
     """Mirrors the planned actions in the execution world: timing, replay, frames, the recording
     (with an output folder), chain changes."""
 
@@ -285,7 +285,7 @@ def execute(prep: Prepared) -> TaskRun:
 
             executor = ExecutionChild(prep.task, opts, record, planning.robot, len(run.actions))
         else:
-            executor = _Executor(prep.task, opts, record=record, robot=planning.robot)
+            executor = Executor(prep.task, opts, record=record, robot=planning.robot)
         runner = make_action_runner(planning, opts)
         on_planned = executor.offer if opts.execution_process else None
         results = plan_motions(runner, run.actions, opts, opts.motion_progress, on_planned=on_planned)
@@ -325,7 +325,7 @@ def _finish(prep: Prepared, run: TaskRun, t_start: float, t_motion: float, times
 
 def replay_run(run: TaskRun, steps: Iterable[tuple[ActionRecord, ActionResult | None]],
                planning_end: Callable[[], tuple[int, tuple]],
-               executor: _Executor) -> tuple[dict[str, float], Recording | None]:
+               executor: Executor) -> tuple[dict[str, float], Recording | None]:
     """Everything the execution world does with a run's planned motions: :func:`_replay_actions`
     over ``steps``, the end-state check against the planning world (``planning_end()``: how many
     actions had their motion planned, and the planning world's :func:`session_state` at its end),
@@ -344,7 +344,7 @@ def replay_run(run: TaskRun, steps: Iterable[tuple[ActionRecord, ActionResult | 
 
 
 def _replay_actions(run: TaskRun, steps: Iterable[tuple[ActionRecord, ActionResult | None]],
-                    executor: _Executor) -> float:
+                    executor: Executor) -> float:
     """Time, replay and film every action whose motion was planned, in order, judging each; stops
     after the first failure when ``stop_on_failure``. ``steps`` pairs each record with its motion
     result, the action whose motion failed (if any) last with None. Returns the total timing wall
@@ -401,7 +401,7 @@ def _check_end_state(run: TaskRun, n_results: int, planning_state: tuple,
             last.reason = f"the execution world ends {err:.4f} away from the planned end state"
 
 
-def _conclude(run: TaskRun, executor: _Executor) -> None:
+def _conclude(run: TaskRun, executor: Executor) -> None:
     """``run.success`` and ``run.reason`` from the records, and the closing frames of the film."""
     failed = [r for r in run.actions if r.status in ("failed", "timeout")]
     run.success = not failed and all(r.ok for r in run.actions)

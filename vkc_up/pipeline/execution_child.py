@@ -185,7 +185,7 @@ def _next(inbox: queue.Queue) -> tuple:
 
 def _run(inbox: queue.Queue, task, opts, record: bool, robot, n_actions: int) -> dict:
     """One execution of the actions the parent sends; the results it sends back."""
-    from vkc_up.pipeline.execution import _Executor, replay_run
+    from vkc_up.pipeline.execution import Executor, replay_run
     from vkc_up.pipeline.records import ActionRecord, TaskRun
 
     reported: list = []
@@ -215,7 +215,7 @@ def _run(inbox: queue.Queue, task, opts, record: bool, robot, n_actions: int) ->
             pass
         return end[0]
 
-    executor = _Executor(task, opts, record=record, robot=robot)
+    executor = Executor(task, opts, record=record, robot=robot)
     try:
         times, recording = replay_run(run, stream, planning_end, executor)
         frames = executor.film.frames if executor.film is not None else None
