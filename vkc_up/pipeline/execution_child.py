@@ -88,6 +88,7 @@ class ExecutionChild:
     def __init__(self, task, opts, record: bool, robot, n_actions: int) -> None:
         # the child's temporary files go into a folder of the parent's, which the parent removes
         # however the child ended (SIGKILL runs no cleanup in it)
+        self.owner_pid = os.getpid()  # a forked copy of this process never ends it
         with signals_deferred():  # the folder made, the child started, both recorded as one step
             self.tmpdir = tempfile.mkdtemp(prefix="vkc_up_execution_")
             _STARTED.add(self)
@@ -101,7 +102,7 @@ class ExecutionChild:
     def _send(self, msg: tuple) -> None:
         try:
             _write(self.proc.stdin, msg)
-        except (BrokenPipeError, OSError):
+        except OSError:  # a broken pipe: the child is gone
             raise self._ended() from None
 
     def _ended(self) -> ExecutionProcessError:
@@ -167,7 +168,8 @@ _STARTED: set[ExecutionChild] = set()
 @atexit.register
 def _close_all() -> None:
     for child in list(_STARTED):
-        child.close()
+        if child.owner_pid == os.getpid():
+            child.close()
 
 
 class _Reset(Exception):
