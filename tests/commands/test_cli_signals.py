@@ -7,6 +7,7 @@ IW in its worker) busy long enough for the signal to arrive mid-search.
 from __future__ import annotations
 
 import json
+import os
 import signal
 import time
 from pathlib import Path
@@ -140,4 +141,52 @@ def test_a_run_stopped_while_writing_leaves_the_previous_run_whole(tmp_path, sig
         assert temp_left(tmpdir) == [] and wait_gone(tmpdir) == {}
     finally:
         second.kill()
+        kill_all(tmpdir)
+
+
+DEMO_ARGS = ["demo", "--task", "drawer"]
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, pytest.param(signal.SIGINT, marks=pytest.mark.slow)])
+def test_signal_ends_the_demo_and_its_execution_process(tmp_path, sig):
+    """The demo's execution world runs in a child process: a signal mid-run ends both, leaves no
+    output folder and no temporary folder."""
+    out = tmp_path / "out"
+    code, err, left, temp = _interrupt(tmp_path, [*DEMO_ARGS, "--out", str(out)], "execution_child", sig)
+    assert code == (130 if sig == signal.SIGINT else 128 + sig)
+    assert "Traceback" not in err
+    assert left == {}, "orphaned processes"
+    assert temp == [], "temporary folders left"
+    assert not out.exists()
+
+
+@pytest.mark.slow
+def test_the_execution_process_dies_when_the_demo_is_killed_outright(tmp_path):
+    tmpdir = tmp_path / "tmp"
+    proc = start([*DEMO_ARGS, "--out", str(tmp_path / "out")], tmpdir, tmp_path)
+    try:
+        wait_for_child(proc, tmpdir, "execution_child")
+        time.sleep(1.0)
+        proc.kill()
+        proc.wait(timeout=10)
+        assert wait_gone(tmpdir, timeout_s=1.0) == {}
+    finally:
+        kill_all(tmpdir)
+
+
+@pytest.mark.slow
+def test_a_killed_execution_process_ends_the_demo_with_one_line(tmp_path):
+    tmpdir, out = tmp_path / "tmp", tmp_path / "out"
+    proc = start([*DEMO_ARGS, "--out", str(out)], tmpdir, tmp_path)
+    try:
+        child = wait_for_child(proc, tmpdir, "execution_child")
+        time.sleep(1.0)
+        os.kill(child, signal.SIGKILL)
+        _, err = proc.communicate(timeout=120)
+        assert proc.returncode == 2
+        assert err.strip().splitlines()[-1].endswith("the execution process ended unexpectedly (killed by SIGKILL)")
+        assert "Traceback" not in err
+        assert not out.exists() and wait_gone(tmpdir) == {} and temp_left(tmpdir) == []
+    finally:
+        proc.kill()
         kill_all(tmpdir)

@@ -7,6 +7,7 @@ previous one ended.
 
 from __future__ import annotations
 
+import copy
 from typing import Callable, Sequence
 
 from vkc_up.pipeline.options import PipelineOptions
@@ -42,12 +43,24 @@ def _copy_step(rec: ActionRecord, step) -> None:
     rec.status = "planned"
 
 
+def _copied(rec: ActionRecord, step) -> ActionRecord:
+    """A copy of ``rec`` as the final copy of its (successful) step makes it."""
+    out = copy.copy(rec)
+    _copy_step(out, step)
+    return out
+
+
 def plan_motions(runner, records: Sequence[ActionRecord], opts: PipelineOptions,
-                 progress: Callable[[ActionRecord], None] | None = None) -> list:
+                 progress: Callable[[ActionRecord], None] | None = None,
+                 on_planned: Callable[[list[tuple[ActionRecord, object]]], None] | None = None) -> list:
     """Motion for every action in order on the runner's session: the motion layer's plan
     execution (:meth:`~vkc_up.motion.actions.ActionRunner.execute_plan`: retries with a growing
     budget, the joint-goal tolerance, backtracking to the pick before a failing action), its steps
     copied into ``records``.
+
+    ``on_planned`` is called after each action's motion planning with the (record, result) of every
+    action planned so far with success, the records copies as the final ones will read unless a
+    later backtrack re-plans the action (only the next action's may).
 
     Returns:
         The successful :class:`~vkc_up.motion.results.ActionResult` of each action, in order, up to
@@ -67,6 +80,8 @@ def plan_motions(runner, records: Sequence[ActionRecord], opts: PipelineOptions,
         _copy_step(rec, step)
         if progress is not None:
             progress(rec)
+        if on_planned is not None:
+            on_planned([(_copied(r, st), st.result) for r, st in zip(done, steps) if st.success])
 
     meter = runner.session.world.meter
     meter.cap(opts.motion.budget.time_limit_s)  # the outer cap only: it ends the run, never steers it
@@ -97,7 +112,7 @@ def _motion_options(opts: PipelineOptions):
 
 def make_action_runner(session, opts: PipelineOptions, motion_options=None):
     """The motion layer's action runner for ``opts.motion.backend`` (``rrt`` or ``trajopt``)."""
-    from vkc_up.motion.trajopt.backend import make_runner
+    from vkc_up.motion.backends import make_runner
 
     mo = motion_options if motion_options is not None else _motion_options(opts)
     return make_runner(session, opts.motion.backend, mo, seed=opts.seed)

@@ -76,7 +76,7 @@ class MotionStage:
     def check(self) -> None:
         """Raise a :class:`~vkc_up.errors.VkcError` naming the first bad field."""
         from vkc_up.motion.options import MotionOptions
-        from vkc_up.motion.trajopt.backend import MOTION_BACKENDS
+        from vkc_up.motion.backends import MOTION_BACKENDS
 
         if self.backend not in MOTION_BACKENDS:
             raise MotionError(f"unknown motion planner {self.backend!r}; expected one of "
@@ -273,6 +273,10 @@ class PipelineOptions:
         render: the animation (:class:`RenderStage`).
         record: the recording ``vkc-up view`` plays (:class:`RecordStage`).
         stop_on_failure: stop at the first action whose timing or replay fails.
+        execution_process: time, replay and render in a child process, each action as soon as its
+            motion is planned, beside the motion planning of the next ones (the same outputs, sooner on
+            two cores; :mod:`~vkc_up.pipeline.execution_child`; the run's timed segments then have no
+            continuous evaluator). ``vkc-up demo`` sets it.
         progress: called with each finished :class:`~vkc_up.pipeline.records.ActionRecord` (the
             CLI prints a line).
         motion_progress: called with each record when its motion is planned (before timing).
@@ -288,6 +292,7 @@ class PipelineOptions:
     render: RenderStage = field(default_factory=RenderStage)
     record: RecordStage = field(default_factory=RecordStage)
     stop_on_failure: bool = True
+    execution_process: bool = False
     progress: Callable[[ActionRecord], None] | None = None
     motion_progress: Callable[[ActionRecord], None] | None = None
 
