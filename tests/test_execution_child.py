@@ -11,7 +11,7 @@ import pytest
 from vkc_up.pipeline import run_task
 from vkc_up.pipeline.execution_child import ExecutionChild
 
-from test_pipeline_determinism import _stable
+from stable_outputs import stable as _stable
 
 
 def _outputs(out, **options):

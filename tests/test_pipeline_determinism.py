@@ -11,20 +11,9 @@ from contextlib import contextmanager
 
 import pytest
 
+from stable_outputs import stable as _stable
+
 from vkc_up.pipeline import run_task
-
-#: summary / plan keys that hold wall or CPU times (or paths, or the run id), which differ from run to run
-_VOLATILE = ("time", "cpu", "load_after", "lapkt_", "wall", "outputs", "search_s", "run_id")
-
-
-def _stable(doc):
-    """``doc`` without its time fields (``trajectory_duration_s`` is planned motion, not a time)."""
-    if isinstance(doc, dict):
-        return {k: _stable(v) for k, v in doc.items()
-                if k == "trajectory_duration_s" or not any(t in k for t in _VOLATILE)}
-    if isinstance(doc, list):
-        return [_stable(x) for x in doc]
-    return doc
 
 
 @contextmanager
