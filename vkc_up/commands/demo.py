@@ -77,9 +77,11 @@ def run(args: argparse.Namespace) -> int:
         t = run_.times
         state = "succeeded" if run_.success else f"FAILED: {run_.reason}"
         print(f"task {run_.task}: {sum(a.ok for a in run_.actions)}/{len(run_.actions)} actions, {state}")
-        print(f"time {t.get('total', 0):.1f} s (plan {t.get('plan', 0):.1f}, motion {t.get('motion', 0):.1f}, "
-              f"timing {t.get('timing', 0):.1f}, replay {t.get('replay', 0):.1f}, render {t.get('render', 0):.1f}, "
-              f"record {t.get('record', 0):.1f}); "
+        # timing, replay and render run in the execution child beside the motion planning, so their
+        # times overlap the motion's and do not add up to the total
+        print(f"time {t.get('total', 0):.1f} s (plan {t.get('plan', 0):.1f}, motion {t.get('motion', 0):.1f}; "
+              f"beside the motion: timing {t.get('timing', 0):.1f}, replay {t.get('replay', 0):.1f}, "
+              f"render {t.get('render', 0):.1f}; record {t.get('record', 0):.1f}); "
               f"{run_.trajectory_duration_s:.1f} s of timed motion")
         print(f"outputs in {prep.out}: " + ", ".join(Path(p).name for p in run_.outputs.values()))
     return 0 if run_.success else 1
