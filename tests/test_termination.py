@@ -165,3 +165,31 @@ def test_a_signal_while_the_lapkt_worker_starts_leaves_no_folder(tmp_path):
     done = _run(tmp_path, ["run.py"])
     assert (done.returncode, done.stdout) == (143, "")
     assert done.temp_left == []
+
+
+@pytest.mark.parametrize("sig", SIGNALS)
+def test_a_signal_while_a_motion_session_closes_still_removes_its_folder(tmp_path, sig):
+    """A short run can end just as a signal comes: one arriving while the session's PyBullet world
+    closes is acted on after its temporary folder is removed, not in between (found by CI: the demo's
+    ``vkc_motion_`` folder left behind)."""
+    done = _run_interrupted(tmp_path, f"""
+        import os
+        from vkc_up.motion.session import MotionSession
+        from vkc_up.motion.world import World
+        from vkc_up.scene.generators import drawer
+
+        real_close = World.close
+
+        def close_signalled(self):  # once: the world closes again at exit, outside the handlers
+            World.close = real_close
+            os.kill(os.getpid(), {int(sig)})
+            real_close(self)
+
+        World.close = close_signalled
+        """, """
+        session = MotionSession(drawer())
+        session.close()
+        print("the run went on")
+        """)
+    assert (done.returncode, done.stdout) == (_status(sig), "")
+    assert done.temp_left == []

@@ -32,6 +32,7 @@ from vkc_up.motion.results import RobotState
 from vkc_up.motion.scene_bodies import VKC_BODY, SceneBodies, matrix_pose
 from vkc_up.motion.self_collision import disable_robot_pairs
 from vkc_up.motion.world import Body, World, WorldOptions
+from vkc_up.termination import signals_deferred
 
 __all__ = ["VKC_BODY", "MotionSession"]
 
@@ -91,9 +92,11 @@ class MotionSession:
         except KinematicsError as err:
             raise MotionError(f"task {task.name!r}: robot: {err}") from None
         self._own_dir = workdir is None
-        self.workdir = Path(tempfile.mkdtemp(prefix="vkc_motion_")) if workdir is None else Path(workdir)
         self.grasp_group: dict[str, list[LinkRef]] = {}
         try:
+            # made and recorded as one step, inside the try: a signal in between would leave the folder
+            with signals_deferred():
+                self.workdir = Path(tempfile.mkdtemp(prefix="vkc_motion_")) if workdir is None else Path(workdir)
             self.workdir.mkdir(parents=True, exist_ok=True)
             self.world = World(world_options)
             self.bodies = SceneBodies(self.world, self.workdir)
@@ -273,12 +276,16 @@ class MotionSession:
 
     def close(self) -> None:
         """Release the PyBullet client and the temporary files."""
-        try:
-            self.world.close()
-        except Exception:
-            pass
-        if self._own_dir:
-            shutil.rmtree(self.workdir, ignore_errors=True)
+        # a signal arriving while a run closes its session (a short demo ends just as it comes) is
+        # acted on after the folder is gone, not in the middle, which would leave the folder behind
+        with signals_deferred():
+            try:
+                self.world.close()
+            except Exception:
+                pass
+            workdir = getattr(self, "workdir", None)
+            if self._own_dir and workdir is not None:
+                shutil.rmtree(workdir, ignore_errors=True)
 
     def __enter__(self) -> "MotionSession":
         return self
