@@ -152,7 +152,7 @@ def _table_layout(robot: str | None, size: float):
 
 def _rearrange_cube(robot: str | None) -> float:
     """The rearrangement cubes' edge for ``robot``: :data:`CUBE_SIZE`, or for a robot whose hand
-    opens less, the largest cube it holds with 1 cm spare each side (the arena's rule,
+    opens less, the largest cube it holds with :data:`~vkc_up.robots.layout.HAND_SPARE` each side (the arena's rule,
     :func:`vkc_up.robots.layout.hand_fit`: the PR2's fingers, open 5.2 cm, hold a 3 cm cube).
 
     Raises:
@@ -161,13 +161,13 @@ def _rearrange_cube(robot: str | None) -> float:
     described = _layout_robot(robot)
     if described is None or described.hand is None:
         return CUBE_SIZE
-    from vkc_up.robots.layout import MIN_ARENA_CUBE, hand_fit
+    from vkc_up.robots.layout import HAND_SPARE, MIN_ARENA_CUBE, hand_fit
 
     fit = hand_fit(described)
     if fit < MIN_ARENA_CUBE - 1e-9:
         raise TaskSpecError(f"task 'rearrange' with robot {described.name!r}: its hand opens "
                             f"{described.hand.width:.3f} m, too little for a {MIN_ARENA_CUBE:.2f} m cube "
-                            f"with 1 cm spare each side")
+                            f"with {HAND_SPARE * 100:.0f} cm spare each side")
     return min(CUBE_SIZE, fit)
 
 
