@@ -89,3 +89,21 @@ def test_joint_limits_enforced(kuka_world):
         assert pe <= 1e-3 and re <= 0.01
     finally:
         b.limits.update(tight)
+
+
+def test_the_failure_names_the_closest_candidates_contact():
+    """Every candidate may share one shallow contact (a held tool in open fingers) behind deeper,
+    varying ones: the reason names the closest candidate's own deepest pair, the one contact that
+    stood between the solve and a solution."""
+    from vkc_up.motion.acm import LinkRef
+    from vkc_up.motion.ik import CollisionTally
+    from vkc_up.motion.world import Contact
+
+    finger, stick = LinkRef("robot", "finger"), LinkRef("stick0", "stick")
+    torso, table = LinkRef("robot", "torso"), LinkRef("table0", "top")
+    tally = CollisionTally()
+    tally.add([Contact(torso, table, -0.2), Contact(finger, stick, -0.025)])
+    tally.add([Contact(finger, stick, -0.024)])
+    tally.add([Contact(torso, table, -0.1), Contact(finger, stick, -0.025)])
+    assert tally.closest == pytest.approx(-0.024) and tally.closest_pair == "robot:finger <-> stick0:stick"
+    assert tally.summary().endswith("closest candidate -24.0 mm, robot:finger <-> stick0:stick")

@@ -1,7 +1,7 @@
 """TIAGo's Hey5 hand (``erd_tiago``) grasps the cubes and the drawer and door handles through
 ``vkc-up demo``: every action succeeds, every segment verifies, and the replay meets no contact but
 the hand's with what it holds, from the approach to the end of the retreat (the replay counts any
-other). Its open fingers reach 9.5 cm past the TCP, so a handle's pre-grasp backs off that much
+other). Its fingers curl with its three motors (the robot file couples their segments). Its open fingers reach 9.5 cm past the TCP, so a handle's pre-grasp backs off that much
 further (:func:`~vkc_up.motion.kinds.grasp_stages.approach_distances`); without it the fingers touch
 the handle before the approach, and without the stages the run is not staged at all.
 """
@@ -27,4 +27,47 @@ def test_the_hey5_hand_grasps_with_contact_only_while_it_holds(task, tmp_path, c
     assert summary["success"] is True and summary["n_succeeded"] == len(summary["actions"])
     assert all(a["replay_collisions"] == 0 and a["verified"] for a in summary["actions"])
     plan = json.loads((out / "trajectory.json").read_text())
-    assert any(n.startswith("hand_") for n in plan["joint_names"])  # the Hey5's joints are columns
+    names = plan["joint_names"]
+    assert any(n.startswith("hand_") for n in names)  # the Hey5's joints are columns
+    # the fingers curl with the motors (the robot file's mimic couplings)
+    closed = []  # (motor, one of its segments) wherever a finger has closed
+    for seg in plan["segments"]:
+        for motor, segment in (("hand_thumb_joint", "hand_thumb_flex_1_joint"),
+                               ("hand_index_joint", "hand_index_flex_1_joint"),
+                               ("hand_mrl_joint", "hand_ring_flex_2_joint")):
+            i, j = seg["joint_names"].index(motor), seg["joint_names"].index(segment)
+            closed += [(row[i], row[j]) for row in seg["q"] if row[i] > 0.05]
+    assert all(b == pytest.approx(0.3 * a) for a, b in closed)
+    # on the drawer the fingertips, 9.5 cm past the TCP, rest on the drawer's front at the grasp
+    assert closed or task[1] == "drawer"
+
+
+@needs_erd
+def test_the_arena_stick_held_from_above_clears_the_open_hand():
+    """The Hey5's open fingers lie on the palm's plane: with the TCP on that plane a held 6 cm stick
+    was 2.6 cm into them, and once the grasp allowance moved on to the cube the stick fetches, every
+    IK candidate of that pick collided. Its TCP is in front of the palm, so the stick's box, where
+    the arena's top grasp holds it, is clear of every contact link's box."""
+    import numpy as np
+
+    from vkc_up.kinematics import se3
+    from vkc_up.robots import load_robot
+    from vkc_up.robots.hand_geometry import geometry_points
+    from vkc_up.robots.layout import arena_layout
+
+    robot = load_robot("erd_tiago")
+    layout = arena_layout(robot)
+    half = layout.stick_thickness / 2.0
+    # the stick's centre line lies stick_tcp along the approach (x) past the TCP, across the hand (z)
+    lo, hi = np.array([layout.stick_tcp - half, -half, -1.0]), np.array([layout.stick_tcp + half, half, 1.0])
+    poses = robot.tree.fk({**robot.home, **robot.held, **robot.hand.open})
+    tool = robot.tool
+    tool_T_world = se3.inverse(poses[robot.ee_link] @ tool.tcp @ se3.inverse(tool.canonical_to_tcp()))
+    for name in robot.hand.contact_links:
+        for c in robot.tree.links[name].collisions:
+            pts = geometry_points(c.geometry)
+            if not len(pts):
+                continue
+            T = tool_T_world @ poses[name] @ (np.eye(4) if c.origin is None else c.origin)
+            p = pts @ T[:3, :3].T + T[:3, 3]
+            assert np.any(p.max(axis=0) < lo) or np.any(p.min(axis=0) > hi), name

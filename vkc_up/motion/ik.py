@@ -125,10 +125,14 @@ class CollisionTally:
         pairs: ``"a <-> b"`` -> (candidates it collided in, its deepest signed distance, m).
         closest: the shallowest deepest-penetration of any rejected candidate (m, <= 0): how close
             the solve came to a collision-free solution (``-inf`` when none collided).
+        closest_pair: that candidate's deepest pair: the one contact left between the solve and a
+            solution (a held tool in the fingers shows here, in every candidate, shallower than
+            the deepest pairs of the others).
     """
 
     pairs: dict[str, tuple[int, float]] = field(default_factory=dict)
     closest: float = -math.inf
+    closest_pair: str = ""
 
     def add(self, contacts) -> None:
         """Count the contacts of one rejected candidate."""
@@ -138,7 +142,9 @@ class CollisionTally:
             key = f"{c.a} <-> {c.b}"
             n, d = self.pairs.get(key, (0, 0.0))
             self.pairs[key] = (n + 1, min(d, c.distance))
-        self.closest = max(self.closest, min(c.distance for c in contacts))
+        deepest = min(contacts, key=lambda c: c.distance)
+        if deepest.distance > self.closest:
+            self.closest, self.closest_pair = deepest.distance, f"{deepest.a} <-> {deepest.b}"
 
     def worst(self, k: int) -> list[tuple[str, int, float]]:
         """The ``k`` deepest pairs: (pair, candidates, depth m)."""
@@ -152,7 +158,7 @@ class CollisionTally:
         pairs = ", ".join(f"{key} {d * 1000:.1f} mm x{n}" for key, n, d in self.worst(k))
         more = len(self.pairs) - min(k, len(self.pairs))
         return (f"deepest: {pairs}" + (f" and {more} more pairs" if more > 0 else "")
-                + f"; closest candidate {self.closest * 1000:.1f} mm")
+                + f"; closest candidate {self.closest * 1000:.1f} mm, {self.closest_pair}")
 
 
 def axis_rotation(a: np.ndarray, phi: float) -> np.ndarray:

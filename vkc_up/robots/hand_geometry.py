@@ -117,7 +117,7 @@ def finger_gap(tree, tool, ee_link: str, q, links) -> float | None:
     return round(max(0.0, inner_pos - inner_neg), 3)
 
 
-def _geometry_points(geom) -> np.ndarray:
+def geometry_points(geom) -> np.ndarray:
     """Points whose hull bounds one collision geometry, in its own frame."""
     if geom.box is not None:
         h = np.asarray(geom.box.size, dtype=float) / 2.0
@@ -147,7 +147,7 @@ def hand_extent(robot) -> HandExtent | None:
     pts = []
     for name in hand.contact_links:
         for c in tree.links[name].collisions:
-            local = _geometry_points(c.geometry)
+            local = geometry_points(c.geometry)
             if not len(local):
                 continue
             T = tool_T_world @ poses[name] @ (np.eye(4) if c.origin is None else c.origin)

@@ -14,9 +14,11 @@ from vkc_up.errors import RobotError, brief
 
 #: Top-level keys of a robot file.
 TOP_KEYS = ("name", "urdf", "srdf", "group", "ee_link", "tool", "base", "home", "start",
-            "configurations", "collision", "limits", "layout", "hand")
+            "configurations", "collision", "limits", "layout", "hand", "mimic")
 HAND_KEYS = ("end_effector", "joints", "open", "closed", "contact", "width")
 TOOL_KEYS = ("xyz", "rpy", "approach", "closing")
+#: ``mimic`` entry keys: the URDF ``<mimic>`` element's attributes.
+MIMIC_KEYS = ("joint", "multiplier", "offset")
 BASE_KEYS = ("link", "z", "replaces")
 SHAPE_KEYS = ("box", "cylinder", "sphere", "xyz", "rpy", "visual")
 LIMIT_KEYS = ("velocity", "acceleration", "jerk")

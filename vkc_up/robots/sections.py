@@ -173,6 +173,40 @@ def _collision_overrides(value: Any, tree: KinematicTree, where: Where) -> dict[
     return out
 
 
+def _apply_mimic(value: Any, tree: KinematicTree, where: Where) -> KinematicTree:
+    """The tree with the file's ``mimic`` couplings: ``{joint: {joint: driver, multiplier, offset}}``,
+    the URDF's ``<mimic>`` for a joint the URDF leaves independent (example-robot-data's TIAGo has
+    the Hey5's finger segments as free joints, where the hand's three motors drive them)."""
+    from vkc_up.kinematics.tree import Mimic
+
+    couplings = {}
+    for name, spec in schema.mapping(value, where).items():
+        w = where / name
+        m = schema.mapping(spec, w, schema.MIMIC_KEYS)
+        if "joint" not in m:
+            raise w.error("needs 'joint': the joint it follows")
+        driver = schema.string(m["joint"], w / "joint")
+        for n, role in ((name, "coupled joint"), (driver, "driver")):
+            j = tree.joints.get(n)
+            if j is None or not j.movable:
+                raise w.error(f"the {role} {brief(n)} is not a movable joint of the URDF")
+            if j.mimic is not None:
+                raise w.error(f"the {role} {brief(n)} already mimics {brief(j.mimic.joint)} in the URDF")
+        if driver == name or driver in schema.mapping(value, where):
+            raise w.error(f"the driver {brief(driver)} must be an independent joint, not itself coupled")
+        couplings[name] = Mimic(driver, schema.number(m.get("multiplier", 1.0), w / "multiplier"),
+                                schema.number(m.get("offset", 0.0), w / "offset"))
+    if not couplings:
+        return tree
+    tree = tree.copy()
+    for name, mimic in couplings.items():
+        tree.joints[name].mimic = mimic
+    # rebuilt, so the tree's lists of independent and mimic joints follow the couplings
+    out = KinematicTree(tree.links.values(), tree.joints.values(), name=tree.name, source=tree.source)
+    out.frame_links, out.materials = tree.frame_links, tree.materials
+    return out
+
+
 def _override_material():
     import yourdfpy
 
@@ -390,6 +424,7 @@ def description(data: Mapping[str, Any], path: Path, where: Where) -> RobotDescr
     tree, urdf = urdf_tree(schema.string(data["urdf"], where / "urdf"), base_dir, where / "urdf")
     overrides = _collision_overrides(data.get("collision"), tree, where / "collision")
     tree = _apply_collision(tree, overrides)
+    tree = _apply_mimic(data.get("mimic"), tree, where / "mimic")
     srdf = load_srdf(data["srdf"], base_dir, where / "srdf") if data.get("srdf") is not None else None
     warnings = check_srdf(srdf, tree, data)
     group = resolve_group(data["group"], srdf, tree, where / "group")
