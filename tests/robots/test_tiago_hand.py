@@ -71,3 +71,16 @@ def test_the_arena_stick_held_from_above_clears_the_open_hand():
             T = tool_T_world @ poses[name] @ (np.eye(4) if c.origin is None else c.origin)
             p = pts @ T[:3, :3].T + T[:3, 3]
             assert np.any(p.max(axis=0) < lo) or np.any(p.min(axis=0) > hi), name
+
+
+@needs_erd
+@pytest.mark.slow
+def test_the_hey5_hand_does_the_arena(tmp_path):
+    """The whole tool-use task: the stick held clear of the fingers fetches the cube, and the cube
+    picked from above off the floor goes into the cabinet turned so the palm is on top of it (the
+    task's own orientation puts the palm under it, in the shelf: :mod:`vkc_up.motion.place_turns`)."""
+    out = tmp_path / "out"
+    assert main(["demo", "--task", "arena", "--robot", "erd_tiago", "--out", str(out), "--no-render"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["success"] is True and summary["n_succeeded"] == 10
+    assert all(a["replay_collisions"] == 0 and a["verified"] for a in summary["actions"])

@@ -20,6 +20,8 @@ A robot file (YAML) names::
     collision:                                    # a list replaces the link's collision shapes,
       panda_link0: {add: [{box: [0.6, 0.5, 0.45], xyz: [0, 0, -0.225], visual: true}]}   # add: adds
     limits: {default: {acceleration: 2.0, jerk: 20.0}, panda_joint1: {velocity: 2.0}}   # file wins over URDF
+    mimic: {finger2_joint: {joint: finger_joint, multiplier: -1}}   # the URDF's <mimic>, for joints the
+                                                  # URDF leaves free (a hand's coupled segments)
     layout: {table_height: 0.55, standoff: 0.65}  # optional: generated tables, base standoff and
                                                   # IK base seed radius (seed_radius; default: from
                                                   # the reach model, robots.layout)

@@ -46,6 +46,7 @@ from vkc_up.motion.kinds.closed_chain import near_ik
 from vkc_up.motion.kinds.fingers import closing_values, finger_joints, finger_rows
 from vkc_up.motion.kinds.ik_goals import IKGoals
 from vkc_up.motion.kinds.stages import Stage, run_stages
+from vkc_up.motion.place_turns import place_targets
 from vkc_up.motion.results import ActionResult, ActionTimes, FailureCause, SearchFacts, StraightLines
 from vkc_up.motion.world import describe_contacts
 
@@ -393,26 +394,39 @@ def operate_stages(ctx, label: str, kind: str, obj, value: float, t0, joints: Se
     return stages
 
 
-def _transfer(ctx, label: str, kind: str, what: str, target: IKTarget, t0, joints, whole_body: bool,
+def _transfer(ctx, label: str, kind: str, what: str, targets: Sequence[IKTarget], t0, joints, whole_body: bool,
               seed_bounds, chosen: _Chosen) -> ActionResult:
-    """The ``transfer`` stage: place IK, a pre-place above each goal, a free motion to one."""
+    """The ``transfer`` stage: place IK, a pre-place above each goal, a free motion to one; the
+    place orientations ``targets`` tried in turn until one has goals with a lowering
+    (:func:`~vkc_up.motion.place_turns.place_targets`). A failure gives the first one's reason."""
     s = ctx.session
     opts = stage_options(s.task)
-    ik = ctx.ik_search(joints, target, t0, seed_bounds=seed_bounds)
-    if not ik.goals:
-        return ctx.fail(label, kind, f"no IK to put {what}: {ik.reason}", t0, cause=FailureCause.IK_UNREACHABLE,
-                        strict=False, times=ActionTimes(ik_s=ik.time_s), ik=ik.ik, seeding=ik.seeding)
-    pre = backed_out(ctx, joints, ik.goals, s.vkc.tip_link, (0.0, 0.0, opts.lower), opts, list(joints))
-    if not pre:
+    first = None
+    ik_s = 0.0
+    for target in targets:
+        ik = ctx.ik_search(joints, target, t0, seed_bounds=seed_bounds)
+        ik_s += ik.time_s
+        pre = backed_out(ctx, joints, ik.goals, s.vkc.tip_link, (0.0, 0.0, opts.lower), opts, list(joints)) \
+            if ik.goals else []
+        if pre:
+            break
+        first = first or (ik, pre)
+    else:
+        ik, _ = first
+        turns = f" (nor {len(targets) - 1} symmetric turn(s) of it)" if len(targets) > 1 else ""
+        if not ik.goals:
+            return ctx.fail(label, kind, f"no IK to put {what}{turns}: {ik.reason}", t0,
+                            cause=FailureCause.IK_UNREACHABLE, strict=False, times=ActionTimes(ik_s=ik_s),
+                            ik=ik.ik, seeding=ik.seeding)
         return ctx.fail(label, kind, f"no straight lowering of {opts.lower:g} m into any of {len(ik.goals)} "
-                        "place goals", t0, strict=False, times=ActionTimes(ik_s=ik.time_s))
+                        f"place goals{turns}", t0, strict=False, times=ActionTimes(ik_s=ik_s))
     goals = [p for p, _ in pre]
     res = ctx.plan_to(joints, goals, t0, ctx.base_bounds(s.vkc.q, goals) if whole_body else None,
                       target=ik.query)
     if not res.success:
-        return ctx.path_failure(label, kind, res, t0, strict=False, times=ActionTimes(ik_s=ik.time_s))
+        return ctx.path_failure(label, kind, res, t0, strict=False, times=ActionTimes(ik_s=ik_s))
     chosen.rows = pre[res.goal_index][1]
-    return _stage(ctx, label, kind, joints, res.path, t0, times=ActionTimes(ik_s=ik.time_s, path_s=res.time_s))
+    return _stage(ctx, label, kind, joints, res.path, t0, times=ActionTimes(ik_s=ik_s, path_s=res.time_s))
 
 
 def _retreat(ctx, label: str, kind: str, name: str, joints, t0) -> ActionResult:
@@ -466,7 +480,8 @@ def place_in_stages(ctx, label: str, kind: str, obj, place_name: str, target: IK
     if lift is not None and len(lift) > 1:  # no room above (a shelf): the transfer starts where it stands
         stages.append(Stage("lift", lambda c, _t: _stage(c, label, kind, joints, lift, t0)))
     what = f"{obj.name!r} at {place_name!r}"
-    stages.append(Stage("transfer", lambda c, _t: _transfer(c, label, kind, what, target, t0, joints,
+    targets = place_targets(s, obj, target)
+    stages.append(Stage("transfer", lambda c, _t: _transfer(c, label, kind, what, targets, t0, joints,
                                                             whole_body, seed_bounds, chosen)))
 
     def lower(c, _t):
