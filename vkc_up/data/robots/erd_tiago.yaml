@@ -21,8 +21,9 @@ collision:   # PAL's hand_safety_box (a box around the whole hand for their plan
 limits: {default: {acceleration: 2.0, jerk: 20.0}}
 # The Hey5's fingers curl as its three motors turn (PAL's hand couples each finger's segments to its
 # motor; example-robot-data's URDF leaves them free): every segment 0.3 of the motor's angle, so the
-# SRDF's close state (1.5 rad) curls each 0.45 rad, the most at which the curled fingers meet neither
-# each other nor the palm (robot check), and closing stops where they touch what the hand holds.
+# SRDF's close state curls each finger segment 0.45 rad (the thumb's 0.3), the most at which the
+# curled fingers meet neither each other nor the palm (robot check); closing stops where they touch
+# what the hand holds.
 mimic:
   hand_thumb_virtual_1_joint: {joint: hand_thumb_joint, multiplier: 0.3}
   hand_thumb_flex_1_joint: {joint: hand_thumb_joint, multiplier: 0.3}
