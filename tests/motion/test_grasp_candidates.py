@@ -16,9 +16,7 @@ LONG = HandExtent((-0.13, -0.05, -0.1), (0.1, 0.01, 0.1))
 
 
 def _lowest(T, extent):
-    lo, hi = np.asarray(extent.lo), np.asarray(extent.hi)
-    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-    return float(np.min((corners @ T[:3, :3].T + T[:3, 3])[:, 2]))
+    return float(np.min((extent.corners @ T[:3, :3].T + T[:3, 3])[:, 2]))
 
 
 def test_a_short_hand_gets_four_top_turns_then_side_grasps_all_clear_of_the_support():

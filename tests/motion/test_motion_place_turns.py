@@ -30,8 +30,7 @@ def test_a_hand_under_the_cube_is_turned_to_hold_it_from_above():
     tool_in_obj[:3, 3] = (0.0, 0.075, 0.0)
     face = 1.0
     hand = place @ tool_in_obj
-    corners = np.array([[x, y, z, 1.0] for x in (HAND.lo[0], HAND.hi[0]) for y in (HAND.lo[1], HAND.hi[1])
-                        for z in (HAND.lo[2], HAND.hi[2])])
+    corners = np.column_stack([HAND.corners, np.ones(8)])
     assert (corners @ hand.T)[:, 2].min() < face  # as the task puts it: the palm in the shelf
     turned = turned_places(place, tool_in_obj, HAND, face)
     assert 0 < len(turned) <= MAX_TURNS - 1

@@ -1,8 +1,8 @@
 """TIAGo's Hey5 hand (``erd_tiago``) grasps the cubes and the drawer and door handles through
 ``vkc-up demo``: every action succeeds, every segment verifies, and the replay meets no contact but
 the hand's with what it holds, from the approach to the end of the retreat (the replay counts any
-other). Its fingers curl with its three motors (the robot file couples their segments). Its open fingers reach 9.5 cm past the TCP, so a handle's pre-grasp backs off that much
-further (:func:`~vkc_up.motion.kinds.grasp_stages.approach_distances`); without it the fingers touch
+other). Its fingers curl with its three motors (the robot file couples their segments). Its open
+fingers reach 9.5 cm past the TCP, so a handle's pre-grasp backs off that much further (:func:`~vkc_up.motion.kinds.grasp_stages.approach_distances`); without it the fingers touch
 the handle before the approach, and without the stages the run is not staged at all.
 """
 
@@ -61,8 +61,7 @@ def test_the_arena_stick_held_from_above_clears_the_open_hand():
     # the stick's centre line lies stick_tcp along the approach (x) past the TCP, across the hand (z)
     lo, hi = np.array([layout.stick_tcp - half, -half, -1.0]), np.array([layout.stick_tcp + half, half, 1.0])
     poses = robot.tree.fk({**robot.home, **robot.held, **robot.hand.open})
-    tool = robot.tool
-    tool_T_world = se3.inverse(poses[robot.ee_link] @ tool.tcp @ se3.inverse(tool.canonical_to_tcp()))
+    tool_T_world = se3.inverse(robot.tool.tool_pose(poses[robot.ee_link]))
     for name in robot.hand.contact_links:
         for c in robot.tree.links[name].collisions:
             pts = geometry_points(c.geometry)

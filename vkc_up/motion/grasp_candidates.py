@@ -64,8 +64,7 @@ def cube_tool_frames(R_world_link: np.ndarray, size: float, extent, width: float
     if size > width - CLEARANCE:
         return []
     up = np.asarray(R_world_link, dtype=float).T @ np.array([0.0, 0.0, 1.0])
-    lo, hi = np.asarray(extent.lo), np.asarray(extent.hi)
-    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    corners = extent.corners
     half = size / 2.0
     out: list[np.ndarray] = []
     if first is not None and np.max(np.abs(first[:3, 3])) <= half + 1e-9:  # a TCP on the cube

@@ -47,6 +47,12 @@ class HandExtent:
         return float(self.hi[0])
 
     @property
+    def corners(self) -> np.ndarray:
+        """The box's 8 corners (8 x 3), in the canonical tool frame."""
+        (x0, y0, z0), (x1, y1, z1) = self.lo, self.hi
+        return np.array([[x, y, z] for x in (x0, x1) for y in (y0, y1) for z in (z0, z1)], dtype=float)
+
+    @property
     def half_thickness(self) -> float:
         """Half the extent across both the approach and the closing axis (the palm's thickness)."""
         return float(max(-self.lo[2], self.hi[2]))
@@ -97,7 +103,7 @@ def finger_gap(tree, tool, ee_link: str, q, links) -> float | None:
     meshes put a flat pad's vertices tenths of a millimetre off its plane (pybullet_data's Panda
     fingers are 79.7 mm apart, the published 80 mm)."""
     poses = tree.fk(dict(q))
-    tool_T_world = se3.inverse(poses[ee_link] @ tool.tcp @ se3.inverse(tool.canonical_to_tcp()))
+    tool_T_world = se3.inverse(tool.tool_pose(poses[ee_link]))
     inner_pos, inner_neg = math.inf, -math.inf
     for name in links:
         for c in tree.links[name].collisions:
@@ -142,7 +148,7 @@ def hand_extent(robot) -> HandExtent | None:
     tree = robot.tree
     poses = tree.fk({**robot.home, **robot.held, **hand.open})
     tool = robot.tool
-    world_T_tool = poses[robot.ee_link] @ tool.tcp @ se3.inverse(tool.canonical_to_tcp())
+    world_T_tool = tool.tool_pose(poses[robot.ee_link])
     tool_T_world = se3.inverse(world_T_tool)
     pts = []
     for name in hand.contact_links:

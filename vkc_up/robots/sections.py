@@ -179,8 +179,9 @@ def _apply_mimic(value: Any, tree: KinematicTree, where: Where) -> KinematicTree
     the Hey5's finger segments as free joints, where the hand's three motors drive them)."""
     from vkc_up.kinematics.tree import Mimic
 
+    entries = schema.mapping(value, where)
     couplings = {}
-    for name, spec in schema.mapping(value, where).items():
+    for name, spec in entries.items():
         w = where / name
         m = schema.mapping(spec, w, schema.MIMIC_KEYS)
         if "joint" not in m:
@@ -192,7 +193,7 @@ def _apply_mimic(value: Any, tree: KinematicTree, where: Where) -> KinematicTree
                 raise w.error(f"the {role} {brief(n)} is not a movable joint of the URDF")
             if j.mimic is not None:
                 raise w.error(f"the {role} {brief(n)} already mimics {brief(j.mimic.joint)} in the URDF")
-        if driver == name or driver in schema.mapping(value, where):
+        if driver == name or driver in entries:
             raise w.error(f"the driver {brief(driver)} must be an independent joint, not itself coupled")
         couplings[name] = Mimic(driver, schema.number(m.get("multiplier", 1.0), w / "multiplier"),
                                 schema.number(m.get("offset", 0.0), w / "offset"))

@@ -46,7 +46,7 @@ from vkc_up.motion.kinds.closed_chain import near_ik
 from vkc_up.motion.kinds.fingers import closing_values, finger_joints, finger_rows
 from vkc_up.motion.kinds.ik_goals import IKGoals
 from vkc_up.motion.kinds.stages import Stage, run_stages
-from vkc_up.motion.place_turns import place_targets
+from vkc_up.motion.place_turns import turned_targets
 from vkc_up.motion.results import ActionResult, ActionTimes, FailureCause, SearchFacts, StraightLines
 from vkc_up.motion.world import describe_contacts
 
@@ -394,26 +394,33 @@ def operate_stages(ctx, label: str, kind: str, obj, value: float, t0, joints: Se
     return stages
 
 
-def _transfer(ctx, label: str, kind: str, what: str, targets: Sequence[IKTarget], t0, joints, whole_body: bool,
+def _transfer(ctx, label: str, kind: str, obj, what: str, target: IKTarget, t0, joints, whole_body: bool,
               seed_bounds, chosen: _Chosen) -> ActionResult:
-    """The ``transfer`` stage: place IK, a pre-place above each goal, a free motion to one; the
-    place orientations ``targets`` tried in turn until one has goals with a lowering
-    (:func:`~vkc_up.motion.place_turns.place_targets`). A failure gives the first one's reason."""
+    """The ``transfer`` stage: place IK, a pre-place above each goal, a free motion to one; when the
+    task's ``target`` has no goal with a lowering, the held cube's symmetric turns of it in turn
+    (:func:`~vkc_up.motion.place_turns.turned_targets`, measured only then). A failure gives the
+    task target's reason."""
     s = ctx.session
     opts = stage_options(s.task)
+
+    def targets():
+        yield target
+        yield from turned_targets(s, obj, target)
+
     first = None
-    ik_s = 0.0
-    for target in targets:
-        ik = ctx.ik_search(joints, target, t0, seed_bounds=seed_bounds)
+    ik_s, tried = 0.0, 0
+    for candidate in targets():
+        tried += 1
+        ik = ctx.ik_search(joints, candidate, t0, seed_bounds=seed_bounds)
         ik_s += ik.time_s
         pre = backed_out(ctx, joints, ik.goals, s.vkc.tip_link, (0.0, 0.0, opts.lower), opts, list(joints)) \
             if ik.goals else []
         if pre:
             break
-        first = first or (ik, pre)
+        first = first or ik
     else:
-        ik, _ = first
-        turns = f" (nor {len(targets) - 1} symmetric turn(s) of it)" if len(targets) > 1 else ""
+        ik = first
+        turns = f" (nor {tried - 1} symmetric turn(s) of it)" if tried > 1 else ""
         if not ik.goals:
             return ctx.fail(label, kind, f"no IK to put {what}{turns}: {ik.reason}", t0,
                             cause=FailureCause.IK_UNREACHABLE, strict=False, times=ActionTimes(ik_s=ik_s),
@@ -480,8 +487,7 @@ def place_in_stages(ctx, label: str, kind: str, obj, place_name: str, target: IK
     if lift is not None and len(lift) > 1:  # no room above (a shelf): the transfer starts where it stands
         stages.append(Stage("lift", lambda c, _t: _stage(c, label, kind, joints, lift, t0)))
     what = f"{obj.name!r} at {place_name!r}"
-    targets = place_targets(s, obj, target)
-    stages.append(Stage("transfer", lambda c, _t: _transfer(c, label, kind, what, targets, t0, joints,
+    stages.append(Stage("transfer", lambda c, _t: _transfer(c, label, kind, obj, what, target, t0, joints,
                                                             whole_body, seed_bounds, chosen)))
 
     def lower(c, _t):
