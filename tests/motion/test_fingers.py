@@ -65,7 +65,7 @@ def test_the_fingers_close_until_they_reach_the_cube_not_to_the_closed_value(gra
     s, pick, _, closed_at, (at, deeper) = grasped
     assert pick.success, pick.reason
     hand = s.robot.hand
-    assert [st.stage for st in pick.stages] == ["pre-grasp", "approach", "grasp"]
+    assert [st.stage for st in pick.stages] == ["pre-grasp", "approach", "grasp", "lift"]
     grasp = pick.stages[2]
     col = grasp.joint_names.index(FINGER)
     assert grasp.path[0, col] == pytest.approx(hand.open[FINGER])
@@ -76,13 +76,13 @@ def test_the_fingers_close_until_they_reach_the_cube_not_to_the_closed_value(gra
 
 @pytest.mark.slow
 def test_the_cube_is_carried_with_the_fingers_closed_and_released_open(grasped):
-    s, _, place, closed_at, _ = grasped
+    s, pick, place, closed_at, _ = grasped
     assert place.success, place.reason
     names = [st.stage for st in place.stages]
-    assert names == ["lift", "transfer", "lower", "release", "retreat"]
-    for st in place.stages[:3]:  # the transport: fingers where they closed
+    assert names == ["transfer", "lower", "release", "retreat"]
+    for st in [pick.stages[-1], *place.stages[:2]]:  # the transport: lift, transfer, lower, fingers closed
         assert np.allclose(st.path[:, st.joint_names.index(FINGER)], closed_at)
-    release, retreat = place.stages[3], place.stages[4]
+    release, retreat = place.stages[2], place.stages[3]
     assert release.path[-1, release.joint_names.index(FINGER)] == pytest.approx(s.robot.hand.open[FINGER])
     assert np.allclose(retreat.path[:, retreat.joint_names.index(FINGER)], s.robot.hand.open[FINGER])
     assert s.world.contacts() == []

@@ -1,8 +1,9 @@
-"""The grasp stages (vkc_up.motion.kinds.grasp_stages): pre-grasp, approach; lift, transfer, lower,
-release, retreat.
+"""The grasp stages (vkc_up.motion.kinds.grasp_stages): pre-grasp, approach, grasp, lift; transfer,
+lower, release, retreat.
 
 On a one-cube rearrangement with the shipped ``panda``: the pick's approach stage is a straight line
-along the hand's approach axis, the place's lowering a straight line down, and the retreat after the
+along the hand's approach axis, its lift a straight line up with the cube held (so the place starts
+with the cube off the table and needs no lift of its own), the place's lowering a straight line down, and the retreat after the
 release a stage of its own, on the chain without the cube, that takes the hand straight back; after it
 the grasp allowance is gone and the scene is collision-free, so the next action starts clear of the cube
 just released. Without the stages none of this holds (one stage, no retreat, the allowance kept).
@@ -15,6 +16,7 @@ import pytest
 from stage_paths import assert_straight, link_positions
 
 from vkc_up.motion.actions import ActionRunner
+from vkc_up.motion.kinds.fingers import finger_joints
 from vkc_up.motion.kinds.grasp_stages import DEFAULT_STAGES, approach_axis
 from vkc_up.motion.session import MotionSession
 from vkc_up.pipeline.robot_swap import with_robot
@@ -48,17 +50,29 @@ def staged():
 def test_the_pick_ends_with_a_straight_approach_along_the_approach_axis(staged):
     s, pick, _, axis = staged
     assert pick.success, pick.reason
-    assert [st.stage for st in pick.stages] == ["pre-grasp", "approach", "grasp"]  # the panda's fingers close
+    assert [st.stage for st in pick.stages] == ["pre-grasp", "approach", "grasp", "lift"]  # the panda's fingers close
     assert pick.stages[0].state_after.held == [] and pick.stages[1].state_after.held == ["ball_1"]
     tcp = link_positions(s, _stage(pick, "approach"), s.ee_link)
     assert_straight(tcp, axis, DEFAULT_STAGES.approach)
 
 
 @pytest.mark.slow
+def test_the_pick_ends_lifting_the_cube_straight_up(staged):
+    s, pick, _, _ = staged
+    assert pick.success, pick.reason
+    lift = _stage(pick, "lift")
+    assert lift.state_after.held == ["ball_1"] and pick.stages[-1] is lift
+    # the hand, its orientation kept, goes straight up with the cube
+    assert_straight(link_positions(s, lift, s.ee_link), np.array([0.0, 0.0, 1.0]), DEFAULT_STAGES.lift)
+    assert lift.state_after.object_poses["ball_1"][0][2] == pytest.approx(
+        _stage(pick, "grasp").state_after.object_poses["ball_1"][0][2] + DEFAULT_STAGES.lift, abs=2e-3)
+
+
+@pytest.mark.slow
 def test_the_place_lowers_straight_then_retreats_straight_on_its_own_chain(staged):
     s, _, place, _ = staged
     assert place.success, place.reason
-    assert [st.stage for st in place.stages] == ["lift", "transfer", "lower", "release", "retreat"]
+    assert [st.stage for st in place.stages] == ["transfer", "lower", "release", "retreat"]  # lifted at its pick
     lower, retreat = _stage(place, "lower"), _stage(place, "retreat")
     assert lower.state_after.held == [] and retreat.state_after.held == []
     # the lowering: the hand goes straight down onto the place, the cube in the chain
@@ -92,5 +106,21 @@ def test_the_replayed_run_has_its_stages_as_segments_and_no_contact(encoding, mo
     assert run.success, run.reason
     assert all(a.replay_collisions == 0 and a.verified for a in run.actions)
     assert any(a.action.startswith("(place") for a in run.actions)
-    # a segment per stage: pick 2 (pre-grasp, approach), place 4 (lift, transfer, lower, retreat)
+    # a segment per stage: pick 3 (pre-grasp, approach, lift), place 3 (transfer, lower, retreat)
     assert len(run.segments) > len(run.actions) + 3
+
+
+@pytest.mark.slow
+def test_a_held_cube_set_down_again_is_lifted_before_its_place():
+    task, a, b = _task()
+    with MotionSession(task) as s:
+        runner = ActionRunner(s, seed=0)
+        pick = runner.execute(f"(pick-vkc ball_1 {a} vkc)")
+        assert pick.success, pick.reason
+        approach = _stage(pick, "approach")  # back where the cube rests on the table, still held
+        s.set_q({n: v for n, v in zip(approach.joint_names, approach.path[-1]) if n not in finger_joints(s)})
+        place = runner.execute(f"(place-vkc ball_1 {b} vkc)")
+        assert place.success, place.reason
+        assert [st.stage for st in place.stages] == ["lift", "transfer", "lower", "release", "retreat"]
+        assert_straight(link_positions(s, place.stages[0], s.ee_link), np.array([0.0, 0.0, 1.0]),
+                        DEFAULT_STAGES.lift)

@@ -2,10 +2,12 @@
 
 A **pick** of a rigid object or tool is: a free motion to a *pre-grasp* configuration, the TCP
 ``approach`` metres back from the grasp along the hand's approach axis; a straight-line approach
-to the grasp; the fingers close and the object is attached (the chain is rebuilt). A **place** is:
-a straight *lift* of the held object (world up); a free motion to a *pre-place* configuration
-``lower`` metres above the place; a straight-line lowering; the fingers open and the object is
-detached; a straight *retreat* of the TCP ``retreat`` metres back along the approach axis.
+to the grasp; the fingers close and the object is attached (the chain is rebuilt); a straight
+*lift* of the held object (world up), so the action after the pick, a tool's use or a base's
+move, starts with it off its support. A **place** is: a free motion to a *pre-place*
+configuration ``lower`` metres above the place (after a lift when the held object rests on
+something again, as a tool may after its use); a straight-line lowering; the fingers open and the
+object is detached; a straight *retreat* of the TCP ``retreat`` metres back along the approach axis.
 
 The straight lines are chains of verified IK solutions ``step`` metres apart, each seeded at the
 one before, over the action's joints (the whole body in the VKC encoding, the base five times as
@@ -24,8 +26,8 @@ Allowed contacts (:meth:`~vkc_up.motion.session.MotionSession.allow_grasp`): onl
 contact links and the object's attach group, and only from the pre-grasp to the release and during
 the retreat; the free motion to the pre-grasp is planned with no allowance (the hand must clear the
 object), and after the retreat the allowance is dropped, so the next action starts with the hand
-checked against the object it just released. Each is a stage of :func:`~vkc_up.motion.kinds.stages.run_stages` (``pre-grasp``, ``approach``;
-``lift``, ``transfer``, ``lower``, ``retreat``): the execution world times and replays each on the
+checked against the object it just released. Each is a stage of :func:`~vkc_up.motion.kinds.stages.run_stages` (``pre-grasp``, ``approach``,
+``grasp``, ``lift``; ``transfer``, ``lower``, ``release``, ``retreat``): the execution world times and replays each on the
 chain it was planned on, allowing the grasp only in the stages whose chain holds the object or that
 end with it held, and dropping the allowance after the ``retreat`` (``ends_grasp``).
 
@@ -59,6 +61,8 @@ MIN_LINE_FRACTION = 0.5
 #: so the timed free motion into it, a fraction of a mm off the planned path, stays out; less than
 #: the 9 mm the Husky's fingers pass the arena's 0.2 m cube with.
 PRE_GRASP_CLEARANCE = 0.002
+#: How near (m) a held object must be to the scene for its place to lift it first.
+RESTING_GAP = 0.005
 
 
 @dataclass(frozen=True)
@@ -67,7 +71,7 @@ class GraspStageOptions:
 
     Attributes:
         approach: pre-grasp distance back along the approach axis.
-        lift: straight lift of the held object before the free motion of a place.
+        lift: straight lift of the held object at the end of a pick (and before a place that finds it resting).
         lower: pre-place height above the place.
         retreat: straight retreat along the approach axis after the release.
         step: spacing of the straight lines' IK states.
@@ -338,7 +342,18 @@ def pick_stages(ctx, label: str, kind: str, obj, t0, joints: Sequence[str], *, w
               Stage("approach", approach)]
     if finger_joints(s):
         stages.append(Stage("grasp", lambda c, _t: _fingers_to(c, label, kind, chosen.closing, t0)))
+    if obj.kind != "articulated" and opts.lift > 0:  # a handle stays where its joint holds it
+        stages.append(Stage("lift", lambda c, _t: _lift(c, label, kind, joints, t0)))
     return stages
+
+
+def _lift(ctx, label: str, kind: str, joints: Sequence[str], t0) -> ActionResult | None:
+    """The ``lift`` stage: the held object (the chain's tip) straight up by the task's lift, so the
+    next action starts with it off what it rested on (a tool used next sweeps no table); None (no
+    lift) where there is no room above it, a shelf."""
+    s = ctx.session
+    rows = straight_line(ctx, joints, s.vkc.tip_link, (0.0, 0.0, stage_options(s.task).lift), stage_options(s.task))
+    return None if rows is None or len(rows) < 2 else _stage(ctx, label, kind, list(joints), rows, t0)
 
 
 def _fingers_to(ctx, label: str, kind: str, goal, t0) -> ActionResult | None:
@@ -460,6 +475,13 @@ def _retreat(ctx, label: str, kind: str, name: str, joints, t0) -> ActionResult:
                     cause=FailureCause.GOAL_IN_COLLISION if "contact" in why else FailureCause.PATH_NOT_FOUND)
 
 
+def _resting(session, name: str) -> bool:
+    """Whether the held object ``name`` is within :data:`RESTING_GAP` of the scene (not the robot):
+    set down on something since its pick lifted it, by a tool's push or pull."""
+    return any({c.a.owner, c.b.owner} & {name} and "robot" not in {c.a.owner, c.b.owner}
+               for c in session.world.contacts(margin=RESTING_GAP))
+
+
 def _clear_after(s, q) -> list:
     """The contacts at ``q`` with the grasp allowance dropped (the next action checks the hand
     against the object); the scene is left as it was."""
@@ -483,9 +505,8 @@ def place_in_stages(ctx, label: str, kind: str, obj, place_name: str, target: IK
     joints = list(joints)
     chosen = _Chosen()
     stages = []
-    lift = straight_line(ctx, joints, s.vkc.tip_link, (0.0, 0.0, opts.lift), opts) if opts.lift > 0 else None
-    if lift is not None and len(lift) > 1:  # no room above (a shelf): the transfer starts where it stands
-        stages.append(Stage("lift", lambda c, _t: _stage(c, label, kind, joints, lift, t0)))
+    if opts.lift > 0 and _resting(s, obj.name):  # lifted at its pick unless set down since (by a tool)
+        stages.append(Stage("lift", lambda c, _t: _lift(c, label, kind, joints, t0)))
     what = f"{obj.name!r} at {place_name!r}"
     stages.append(Stage("transfer", lambda c, _t: _transfer(c, label, kind, obj, what, target, t0, joints,
                                                             whole_body, seed_bounds, chosen)))
