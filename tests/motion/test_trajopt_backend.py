@@ -75,3 +75,26 @@ def _recheck_clear_of_table0(res):
             pts = pb.getClosestPoints(s2.body.uid, table.uid, 1.0, physicsClientId=s2.world.cid)
             clearance.append(min((p[8] for p in pts), default=1.0))
         assert min(clearance) > 0.0, min(clearance)
+
+
+@pytest.mark.slow
+def test_trajopt_optimises_from_rrt_connects_path_as_its_last_resort(drawer_session):
+    from vkc_up.motion.ik import IKTarget
+
+    s = drawer_session
+    runner = make_runner(s, "trajopt", MotionOptions(strict=False), seed=0)
+    ctx = runner.context()
+    t0 = ctx.start()
+    xyz, quat = ctx.grasp_target(s.object_spec("drawer0"))
+    joints = list(s.robot_joints)
+    s.allow_grasp("drawer0")  # the goals hold the handle
+    ik = ctx.ik_search(joints, IKTarget(s.vkc.tip_link, xyz, quat), t0, seed_bounds=ctx.base_seed_bounds(xyz))
+    assert ik.goals, ik.reason
+    q0 = [s.vkc.q[n] for n in joints]
+    res = runner.planner.plan_from_sampled_path(ctx, joints, ik.goals, t0)
+    assert res.success, res.reason
+    assert res.extra["trajopt_init"] == "rrt-connect" and res.extra["trajopt_iterations"] > 0
+    assert np.allclose(res.path[0], q0)
+    goal = ik.goals[res.goal_index]
+    assert np.allclose(res.path[-1], [goal[n] for n in joints], atol=1e-3)
+    assert dense_path_contacts(s.world, s.body, joints, res.path) == []

@@ -68,6 +68,23 @@ def _free_axes(target: IKTarget) -> tuple[bool, ...] | None:
     return tuple(free)
 
 
+def _snap(s, joints, r, qg) -> None:
+    """End the plan ``r`` exactly on the joint goal ``qg`` (the look-ahead's closed-chain path
+    starts there), if the last segment stays collision-free that way."""
+    snapped = np.array(r.path, float)
+    snapped[-1] = qg
+    if s.world.check_motion(s.body, joints, snapped[-2], snapped[-1]):
+        r.path = snapped
+    s.sync_world()
+
+
+def _found(joints, r, t_start: Start, k: int) -> PathResult:
+    """A successful :func:`plan_trajopt` result ``r`` (initialised from goal ``k``) as a path."""
+    return PathResult(True, joints, r.path, "", t_start.seconds(), r.time_s,
+                      extra={"trajopt_iterations": r.solver.iterations, "trajopt_qp_solves": r.solver.qp_solves,
+                             "trajopt_cost": r.cost}, goal_index=k)
+
+
 class TrajOptPlanner:
     """Trajectory optimisation as the path planner of the action kinds.
 
@@ -163,22 +180,58 @@ class TrajOptPlanner:
                 r = plan_trajopt(s.world, s.body, joints, q1, [goal], base_joints=base or None, fixed=fixed,
                                  q_goal=qg, options=opts, rng=ctx.rng)
                 if r.success and pose_goal is None:
-                    # end exactly on the joint goal (the look-ahead's closed-chain path starts
-                    # there), if the last segment stays collision-free that way
-                    snapped = np.array(r.path, float)
-                    snapped[-1] = qg
-                    if s.world.check_motion(s.body, joints, snapped[-2], snapped[-1]):
-                        r.path = snapped
-                    s.sync_world()
+                    _snap(s, joints, r, qg)
                 if r.success:
-                    return PathResult(True, joints, r.path, "", t_start.seconds(),
-                                      r.time_s, extra={"trajopt_iterations": r.solver.iterations,
-                                                       "trajopt_qp_solves": r.solver.qp_solves,
-                                                       "trajopt_cost": r.cost}, goal_index=k)
+                    return _found(joints, r, t_start, k)
                 reason = f"trajopt from IK goal {k}: {r.reason}"
+            if cause is not FailureCause.BUDGET_EXHAUSTED and goals:
+                cap_left = None if cap is None else cap - t_start.spent()
+                found = self.plan_from_sampled_path(ctx, joints, goals, t0, bounds, cap_left, pose_goal=pose_goal)
+                if found.success:
+                    return replace(found, time_s=t_start.seconds())
+                reason = f"{reason}; {found.reason}" if found.reason else reason
         finally:
             s.sync_world()
         return PathResult(False, joints, None, reason, t_start.seconds(), cause=cause)
+
+    def plan_from_sampled_path(self, ctx, joints: list[str], goals: Sequence[Mapping[str, float]], t0: Start,
+                               bounds: Mapping[str, tuple[float, float]] | None = None, cap: int | None = None,
+                               *, pose_goal: PoseGoal | None = None) -> PathResult:
+        """The last resort of :meth:`plan_to` when no straight initialisation converged (an arm
+        swung through an open cabinet door on the way to its handle): RRT-Connect's path to
+        ``goals``, optimised from there (to ``pose_goal`` if given, else to the goal it reached), as
+        a sampling planner's output is post-processed by an optimiser (MoveIt's OMPL-then-CHOMP
+        pipeline). The result's ``extra["trajopt_init"]`` is ``"rrt-connect"``; a failure with an
+        empty reason had no budget left to try."""
+        s = ctx.session
+        joints = list(joints)
+        t_start = Start.now(s.world.meter)
+        if ctx.left(t0) <= MIN_TRAJOPT or (cap is not None and cap <= MIN_TRAJOPT):
+            return PathResult(False, joints, None, "", 0.0, cause=FailureCause.BUDGET_EXHAUSTED)
+        start = s.world.get_q(s.body, joints)
+        q1 = np.array([start[n] for n in joints])
+        base = [n for n in s.base_joints if n in joints]
+        fixed = {n: v for n, v in s.world.get_q(s.body).items() if n not in joints}
+        seeded = ctx.rrt_connect(joints, goals, t0, bounds, None if cap is None else cap // 2)
+        s.sync_world()
+        if not seeded.success:
+            return PathResult(False, joints, None, f"RRT-Connect to seed trajopt: {seeded.reason}",
+                              t_start.seconds(), cause=seeded.cause)
+        k = seeded.goal_index
+        qg = np.array([goals[k][n] for n in joints])
+        goal = pose_goal or JointGoal(dict(zip(joints, qg)), tol=1e-3)
+        opts = replace(self._options(ctx, t0, None if cap is None else cap - t_start.spent()), attempts=1)
+        r = plan_trajopt(s.world, s.body, joints, q1, [goal], base_joints=base or None, fixed=fixed,
+                         q_goal=qg, options=opts, rng=ctx.rng, X_init=np.asarray(seeded.path, float))
+        s.sync_world()
+        if r.success and pose_goal is None:
+            _snap(s, joints, r, qg)
+        if not r.success:
+            return PathResult(False, joints, None, f"trajopt from RRT-Connect's path: {r.reason}",
+                              t_start.seconds(), cause=FailureCause.PATH_NOT_FOUND)
+        out = _found(joints, r, t_start, k)
+        out.extra["trajopt_init"] = "rrt-connect"
+        return out
 
     def _initial_chain_path(self, ctx, obj, jname: str, goal: float, joints: list[str],
                             names: list[str], tip: str, tip_pose, t0: Start):
