@@ -211,3 +211,22 @@ def test_a_seeded_plan_with_budget_to_spare_is_reproducible():
             assert run.success, [st.reason for st in run.steps]
             paths.append([r.path for r in run])
     assert all(np.array_equal(a, b) for a, b in zip(*paths))
+
+
+@pytest.mark.slow
+def test_a_re_planned_pick_finds_the_object_where_it_was_not_where_the_lift_left_it(task_files):
+    from vkc_up.scene.spec import TaskSpec
+
+    task = TaskSpec.from_dict(task_files.unreachable_place())  # the place fails, the pick is re-planned
+    with MotionSession(task) as s:
+        start = s.vkc.object_pose("ball_1")[:3, 3].copy()
+        runner = ActionRunner(s, MotionOptions(budget=MotionBudget(evaluations=10_000, attempts=1, backtracks=2),
+                                               strict=False))
+        run = runner.execute_plan(["(pick-vkc ball_1 table_1 vkc)", "(place-vkc ball_1 table_2 vkc)"])
+        assert not run.success and run.steps[1].backtracks == 2
+        picks = [r for r in runner.history if r.action.startswith("(pick") and r.success]
+        assert len(picks) == 3  # the first and two re-planned
+        for pick in picks:  # each grasps the ball on the table and ends lifting it
+            grasped = next(st for st in pick.stages if st.stage == "approach").state_after
+            assert np.allclose(grasped.object_poses["ball_1"][0], start, atol=1e-6)
+            assert pick.stages[-1].stage == "lift"

@@ -93,7 +93,11 @@ class PlanExecution:
 
 
 def _snapshot(session):
-    return dict(session.vkc.q), session.world.acm.copy(), list(session.vkc.attached)
+    """The scene before a step: configuration, allowed collisions, what is held, and where each
+    object not held is (a pick rolled back puts it there again)."""
+    held = list(session.vkc.attached)
+    poses = {o: session.vkc.object_pose(o) for o in session.vkc.objects if o not in held}
+    return dict(session.vkc.q), session.world.acm.copy(), held, poses
 
 
 class PlanExecutor:
@@ -143,9 +147,10 @@ class PlanExecutor:
     def _replan(self, prev: PlanStep, snap, action: str) -> bool:
         """Roll ``prev`` (a pick) back and plan it again (one attempt, then all of them); False if
         it no longer succeeds (the scene is then as before it)."""
-        q, acm, held_before = snap
+        q, acm, held_before, poses = snap
         picked = [o for o in prev.result.state_after.held if o not in held_before]
-        self.runner.session.undo_pick(picked[0] if picked else "", q, acm)
+        name = picked[0] if picked else ""
+        self.runner.session.undo_pick(name, q, acm, poses.get(name))
         first = prev.result
         self.attempt(prev, 1, action)
         if not prev.success:

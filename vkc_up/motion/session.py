@@ -225,11 +225,16 @@ class MotionSession:
         self.world.acm = saved
         self.world.refresh()
 
-    def undo_pick(self, name: str, q_before, acm_before) -> None:
-        """Roll a pick of ``name`` back: detach it if attached, restore the configuration (joints
-        still in the chain) and the allowed collisions saved before the pick."""
+    def undo_pick(self, name: str, q_before, acm_before, pose_before=None) -> None:
+        """Roll a pick of ``name`` back: detach it if attached, put it back at ``pose_before`` (its
+        root's pose before the pick, a 4x4 matrix: a pick ends lifting it), restore the
+        configuration (joints still in the chain) and the allowed collisions saved before the pick."""
         if name in self.vkc.attached:
             self.detach(name)
+        if pose_before is not None and name in self.vkc.objects:
+            self.vkc.set_object_state(name, pose=pose_before)
+            self.bodies.load_object(self.vkc, name)
+            self.world.refresh()
         self.set_q({n: v for n, v in q_before.items() if n in self.vkc.joint_names})
         self.restore_acm(acm_before)
 
