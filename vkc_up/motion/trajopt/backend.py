@@ -10,6 +10,8 @@ updates and :class:`~vkc_up.motion.results.ActionResult` as with RRT-Connect:
   **pose** as its goal (Eq. 4; q_T stays free on the goal manifold) and is initialised from each
   verified IK goal in turn; otherwise (``goto-vkc``, the baseline's base move and its arm-only reach,
   whose base pose was chosen for that arm configuration) the goal is the joint configuration itself.
+  When no goal's straight initial path converges, the optimiser starts once more from RRT-Connect's
+  path to the goals (:meth:`TrajOptPlanner.plan_from_sampled_path`).
 * :meth:`TrajOptPlanner.operate` (articulated place / open / close): the object-joint value is the goal
   and the object's base link is held at its pose at every step (Eq. 3); the first attempt starts from
   the pick look-ahead's closed-chain path when there is one (re-verified on the attached chain, as
