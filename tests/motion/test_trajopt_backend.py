@@ -98,3 +98,33 @@ def test_trajopt_optimises_from_rrt_connects_path_as_its_last_resort(drawer_sess
     goal = ik.goals[res.goal_index]
     assert np.allclose(res.path[-1], [goal[n] for n in joints], atol=1e-3)
     assert dense_path_contacts(s.world, s.body, joints, res.path) == []
+
+
+@pytest.mark.slow
+def test_trajopts_opening_is_initialised_on_its_share_of_the_budget_left(drawer_session, monkeypatch):
+    # an opening reached late in its action (half the budget spent before it) still gets its
+    # continuation share of what is left: the share is of the budget left, the guide's own
+    # evaluations only taken from it, not the action's whole spending a second time
+    import vkc_up.motion.articulated as articulated
+
+    s = drawer_session
+    runner = make_runner(s, "trajopt", MotionOptions(strict=False, lookahead=False), seed=0)
+    assert runner.execute("(pick-vkc drawer0 drawer0_closed vkc)").success
+    seen, left = [], []
+    real_follow, real_operate = articulated.follow_object_joint, TrajOptPlanner.operate
+
+    def follow(*args, **kw):
+        seen.append(kw["options"].max_evaluations)
+        return real_follow(*args, **kw)
+
+    def operate_late(self, ctx, label, kind, obj, value, t0, joints):
+        s.world.meter.tick(ctx.options.budget.evaluations // 2)
+        left.append(ctx.left(t0))
+        return real_operate(self, ctx, label, kind, obj, value, t0, joints)
+
+    monkeypatch.setattr(articulated, "follow_object_joint", follow)
+    monkeypatch.setattr(TrajOptPlanner, "operate", operate_late)
+    runner.execute("(place-vkc drawer0 drawer0_opened vkc)")
+    assert seen and left, "the opening was not initialised by the continuation"
+    share = runner.planner.init_share * left[0]
+    assert 0.6 * share < seen[0] <= share

@@ -249,9 +249,10 @@ class TrajOptPlanner:
             rows, pnames = planned[0], planned[1]
             return np.asarray(rows)[:, [pnames.index(n) for n in names]], "lookahead"
         budget = max(MIN_INIT, int(self.init_share * ctx.left(t0)))
+        t_init = Start.now(s.world.meter)
         c_opt = replace(ctx.options.continuation, guide_path=guide or closed_chain.operate_guide(
             ctx, jname, goal, joints, int(0.3 * budget)))
-        c_opt = replace(c_opt, max_evaluations=max(MIN_INIT, budget - t0.spent()))
+        c_opt = replace(c_opt, max_evaluations=max(MIN_INIT, budget - t_init.spent()))
         try:
             cont = follow_object_joint(s.world, s.body, list(joints), jname, goal, tip,
                                        rng=ctx.rng, options=c_opt, tip_pose=tip_pose)
