@@ -23,12 +23,12 @@ IW_ARGS = ["plan", "--task", "rearrange", "--objects", "60", "--planner", "iws",
 SETTLE_S = 2.5
 
 
-def _interrupt(tmp_path, args, child, sig):
+def _interrupt(tmp_path, args, child, sig, settle_s=SETTLE_S):
     tmpdir = tmp_path / "tmp"
     proc = start(args, tmpdir, tmp_path)
     try:
         wait_for_child(proc, tmpdir, child)
-        time.sleep(SETTLE_S)
+        time.sleep(settle_s)
         assert proc.poll() is None, "the run ended before the signal"
         proc.send_signal(sig)
         _, err = proc.communicate(timeout=30)
@@ -144,7 +144,11 @@ def test_a_run_stopped_while_writing_leaves_the_previous_run_whole(tmp_path, sig
         kill_all(tmpdir)
 
 
-DEMO_ARGS = ["demo", "--task", "drawer"]
+#: the arena (ten actions, the animation rendered) outlasts the settling time on a fast machine,
+#: where the drawer's demo can end within it
+DEMO_ARGS = ["demo", "--task", "arena"]
+#: the execution child starts with the motion planning, which the signal should interrupt
+DEMO_SETTLE_S = 1.0
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, pytest.param(signal.SIGINT, marks=pytest.mark.slow)])
@@ -152,7 +156,8 @@ def test_signal_ends_the_demo_and_its_execution_process(tmp_path, sig):
     """The demo's execution world runs in a child process: a signal mid-run ends both, leaves no
     output folder and no temporary folder."""
     out = tmp_path / "out"
-    code, err, left, temp = _interrupt(tmp_path, [*DEMO_ARGS, "--out", str(out)], "execution_child", sig)
+    code, err, left, temp = _interrupt(tmp_path, [*DEMO_ARGS, "--out", str(out)], "execution_child", sig,
+                                       settle_s=DEMO_SETTLE_S)
     assert code == (130 if sig == signal.SIGINT else 128 + sig)
     assert "Traceback" not in err
     assert left == {}, "orphaned processes"
@@ -166,7 +171,7 @@ def test_the_execution_process_dies_when_the_demo_is_killed_outright(tmp_path):
     proc = start([*DEMO_ARGS, "--out", str(tmp_path / "out")], tmpdir, tmp_path)
     try:
         wait_for_child(proc, tmpdir, "execution_child")
-        time.sleep(1.0)
+        time.sleep(DEMO_SETTLE_S)
         proc.kill()
         proc.wait(timeout=10)
         assert wait_gone(tmpdir, timeout_s=1.0) == {}
