@@ -416,9 +416,17 @@ def test_streamed_and_one_shot_hand_over_give_the_same_search(encoding):
     assert streamed.stats.nodes_generated == one_shot.stats.nodes_generated
 
 
-def test_a_time_limit_during_grounding_or_stage_0_is_a_timeout_row():
-    res = solve(build_problem(rearrange(128, seed=0), "vkc"), "bfws", timeout_s=0.3)
+@pytest.fixture(scope="module")
+def rearrange_256():
+    return build_problem(rearrange(256, seed=0), "vkc")
+
+
+@pytest.mark.parametrize("limit_s", [0.3, 1.0])
+def test_a_time_limit_during_grounding_or_stage_0_is_a_timeout_row(rearrange_256, limit_s):
+    # 256 objects: grounding and stage 0 take seconds, so the limit falls in one of them (0.3 s in
+    # grounding, 1 s in stage 0 on a fast machine); the row's times cover the whole limit either way
+    res = solve(rearrange_256, "bfws", timeout_s=limit_s)
     assert res.status == "timeout" and res.plan == []
     s = res.stats
     assert s.time_total_s == pytest.approx(s.time_build_s + s.time_ground_s + s.time_search_s)
-    assert s.time_ground_s + s.time_search_s >= 0.3 * 0.99
+    assert s.time_ground_s + s.time_search_s >= limit_s * 0.99

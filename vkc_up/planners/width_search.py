@@ -379,6 +379,9 @@ class _Run:
 
     def finish(self, status: str, message: str = "", plan=None, up_plan=None) -> PlanResult:
         stats = self.stats
+        if status == "timeout":  # the limit covers the whole call: what followed grounding is the search's
+            own_ground = stats.time_ground_s - (self.source.time_ground_s if self.source else 0.0)
+            stats.time_search_s = max(stats.time_search_s, time.perf_counter() - self.t0 - own_ground)
         stats.time_total_s = stats.time_build_s + stats.time_ground_s + stats.time_search_s
         if "cpu_ground_search_s" not in stats.extra:
             stats.extra["cpu_ground_search_s"] = time.process_time() - self.c0 + self.worker_cpu
@@ -427,10 +430,13 @@ class _Run:
         if steps is not None:
             return self.finish_plan(lifted, ground_task, steps, "")
         if self.local_first:
+            t_hand = time.perf_counter()
             try:
                 self.hand_over(ground_task, strips)
             except DeadlineExceeded as err:
                 return self.finish("timeout", str(err))
+            finally:  # the hand-over follows stage 0 and counts into the search, as stage 0 does
+                stats.time_search_s += time.perf_counter() - t_hand
         reply = self.search(strips)
         if isinstance(reply, PlanResult):
             return reply
