@@ -46,6 +46,10 @@ def test_trajopt_pick_reaches_the_handle_collision_free(drawer_session):
     assert res.path.shape[0] == pre.path.shape[0] + approach.path.shape[0] - 1
     assert np.array_equal(res.path, np.vstack([pre.path, approach.path[1:]]))
     assert res.base_cost > 0 and res.arm_cost > 0
+    # the record says the free motion was optimised, and from what
+    assert pre.trajopt.iterations > 0 and pre.trajopt.init in ("ik-goal", "rrt-connect")
+    assert pre.to_dict()["details"]["trajopt_init"] == pre.trajopt.init
+    assert approach.trajopt.init is None  # a straight Cartesian line, not optimised
     # the chain now holds the drawer; the grasp pose was reached at the last waypoint
     assert s.vkc.attached == ["drawer0"]
     from vkc_up.motion.actions import rotation_angle

@@ -166,7 +166,15 @@ class TrajOptFacts:
 
     iterations: int | None = _key("trajopt_iterations")
     cost: float | None = _key("trajopt_cost")
-    init: str | None = _key("trajopt_init")  # what initialised it: ``lookahead`` or ``continuation``
+    # what initialised it: ``ik-goal`` (a straight path to a verified IK goal), ``rrt-connect``
+    # (RRT-Connect's path, a free motion's last resort), ``lookahead`` or ``continuation`` (a
+    # closed-chain motion's)
+    init: str | None = _key("trajopt_init")
+
+    @classmethod
+    def of(cls, extra: Mapping[str, Any]) -> "TrajOptFacts":
+        """The figures an optimised path carries in its ``extra`` (none for a sampled path)."""
+        return cls(extra.get("trajopt_iterations"), extra.get("trajopt_cost"), extra.get("trajopt_init"))
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Sequence
 
 from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.kinds.ik_goals import IKGoals
-from vkc_up.motion.results import ActionResult, ActionTimes, FailureCause, SearchFacts
+from vkc_up.motion.results import ActionResult, ActionTimes, FailureCause, SearchFacts, TrajOptFacts
 
 if TYPE_CHECKING:  # pragma: no cover
     from vkc_up.motion.budget import Start
@@ -42,6 +42,7 @@ def reach(ctx: ActionContext, label: str, kind: str, obj, t0: Start, joints: Seq
     out = ctx.result(label, kind, joints, res.path, t0,
                      times=ActionTimes(ik_s=ik.time_s, path_s=res.time_s),
                      search=SearchFacts(ik_goals=len(ik.goals), states_checked=res.states_checked),
+                     trajopt=TrajOptFacts.of(res.extra),
                      ik=ik.ik, seeding=ik.seeding)
     out.goal_index = res.goal_index
     s.set_q(dict(zip(joints, res.path[-1])))

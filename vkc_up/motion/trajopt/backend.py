@@ -84,7 +84,7 @@ def _found(joints, r, t_start: Start, k: int) -> PathResult:
     """A successful :func:`plan_trajopt` result ``r`` (initialised from goal ``k``) as a path."""
     return PathResult(True, joints, r.path, "", t_start.seconds(), r.time_s,
                       extra={"trajopt_iterations": r.solver.iterations, "trajopt_qp_solves": r.solver.qp_solves,
-                             "trajopt_cost": r.cost}, goal_index=k)
+                             "trajopt_cost": r.cost, "trajopt_init": "ik-goal"}, goal_index=k)
 
 
 class TrajOptPlanner:
