@@ -430,3 +430,11 @@ def test_a_time_limit_during_grounding_or_stage_0_is_a_timeout_row(rearrange_256
     s = res.stats
     assert s.time_total_s == pytest.approx(s.time_build_s + s.time_ground_s + s.time_search_s)
     assert s.time_ground_s + s.time_search_s >= limit_s * 0.99
+
+
+def test_a_time_limit_stops_the_grounding_itself(rearrange_256):
+    # stage 0 first, the stream only compiles: it checks the limit between chunks, so grounding stops
+    # part-way (no action count recorded) instead of running to its end before the limit is looked at
+    res = solve(rearrange_256, "bfws", timeout_s=0.05)
+    assert res.status == "timeout" and "while grounding" in res.message
+    assert "ground_actions" not in res.stats.extra

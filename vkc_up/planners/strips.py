@@ -246,10 +246,14 @@ class StripsStream:
         emit: called with each message (None: compile only).
         chunk_size: actions per ``actions`` message. Default 64: small, because the last chunk is
             the worker's loading still left when grounding ends.
+        check: called every ``chunk_size`` actions when compiling only (a deadline's check, which
+            ``emit`` makes itself otherwise); it may raise to stop the grounding.
     """
 
-    def __init__(self, emit: Callable[[dict], None] | None = None, chunk_size: int = 64) -> None:
+    def __init__(self, emit: Callable[[dict], None] | None = None, chunk_size: int = 64,
+                 check: Callable[[], None] | None = None) -> None:
         self.emit = emit
+        self.check = check
         self.chunk_size = chunk_size
         self.started = False
         self.atoms: list[str] = []
@@ -326,6 +330,8 @@ class StripsStream:
         self._raw.append((pre, add, delete))
         self.origin.append(origin)
         if self.emit is None:  # compiling only: no wire form to build
+            if self.check is not None and len(self._raw) % self.chunk_size == 0:
+                self.check()
             return
         flat = self._flat
         flat.append(len(pre))

@@ -460,7 +460,9 @@ class _Run:
         opts, stats = self.opts, self.stats
         # with stage 0 first, the task goes to LAPKT only if that stage fails (see hand_over); the
         # stream then only compiles while grounding
-        sink = StripsStream(None if self.local_first else self.push) if opts.stream else None
+        # deadline: a compile-only stream checks between chunks, as push does for a streamed one
+        grounding = (lambda: self.deadline.check("grounding")) if self.timeout is not None else None
+        sink = StripsStream(None if self.local_first else self.push, check=grounding) if opts.stream else None
         gc_was_enabled = gc.isenabled()
         gc.disable()  # grounding allocates ~10^5 small tuples and no cycles: the collector only costs
         try:
