@@ -359,6 +359,7 @@ class _Run:
         self.worker_cpu = 0.0
         self.c0 = time.process_time()  # CPU seconds of this process and of the LAPKT worker
         self.t0 = time.perf_counter()
+        self.t_grounded: float | None = None  # when this process's grounding ended
         self.worker_options = worker_options(opts)
         self.handover = StreamedTask(_stages(opts))
         self.kinds = [stage["kind"] for stage in _stages(opts)]
@@ -379,9 +380,9 @@ class _Run:
 
     def finish(self, status: str, message: str = "", plan=None, up_plan=None) -> PlanResult:
         stats = self.stats
-        if status == "timeout":  # the limit covers the whole call: what followed grounding is the search's
-            own_ground = stats.time_ground_s - (self.source.time_ground_s if self.source else 0.0)
-            stats.time_search_s = max(stats.time_search_s, time.perf_counter() - self.t0 - own_ground)
+        if status == "timeout" and self.t_grounded is not None:
+            # the limit covers the whole call: what followed grounding is the search's
+            stats.time_search_s = max(stats.time_search_s, time.perf_counter() - self.t_grounded)
         stats.time_total_s = stats.time_build_s + stats.time_ground_s + stats.time_search_s
         if "cpu_ground_search_s" not in stats.extra:
             stats.extra["cpu_ground_search_s"] = time.process_time() - self.c0 + self.worker_cpu
@@ -434,9 +435,8 @@ class _Run:
             try:
                 self.hand_over(ground_task, strips)
             except DeadlineExceeded as err:
-                return self.finish("timeout", str(err))
-            finally:  # the hand-over follows stage 0 and counts into the search, as stage 0 does
-                stats.time_search_s += time.perf_counter() - t_hand
+                return self.finish("timeout", str(err))  # which counts all that followed grounding
+            stats.time_search_s += time.perf_counter() - t_hand  # it follows stage 0, as its search does
         reply = self.search(strips)
         if isinstance(reply, PlanResult):
             return reply
@@ -480,7 +480,8 @@ class _Run:
         finally:
             if gc_was_enabled:
                 gc.enable()
-        stats.time_ground_s = time.perf_counter() - self.t0 + (self.source.time_ground_s if self.source else 0.0)
+        self.t_grounded = time.perf_counter()
+        stats.time_ground_s = self.t_grounded - self.t0 + (self.source.time_ground_s if self.source else 0.0)
         stats.extra["cpu_ground_s"] = time.process_time() - self.c0  # this process only
         stats.extra.update({"ground_actions": len(ground_task.actions), "strips_actions": len(strips.actions),
                             "atoms": len(strips.atoms), "streamed": streamed,

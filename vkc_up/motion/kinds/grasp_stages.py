@@ -353,7 +353,8 @@ def _lift(ctx, label: str, kind: str, joints: Sequence[str], t0) -> ActionResult
     next action starts with it off what it rested on (a tool used next sweeps no table); None (no
     lift) where there is no room above it, a shelf."""
     s = ctx.session
-    rows = straight_line(ctx, joints, s.vkc.tip_link, (0.0, 0.0, stage_options(s.task).lift), stage_options(s.task))
+    opts = stage_options(s.task)
+    rows = straight_line(ctx, joints, s.vkc.tip_link, (0.0, 0.0, opts.lift), opts)
     return None if rows is None or len(rows) < 2 else _stage(ctx, label, kind, list(joints), rows, t0)
 
 

@@ -70,6 +70,15 @@ def _free_axes(target: IKTarget) -> tuple[bool, ...] | None:
     return tuple(free)
 
 
+def _start_of(s, joints: list[str]):
+    """An optimisation's start over ``joints``: their values now, which of them are the base's,
+    and the other joints' values (held fixed)."""
+    start = s.world.get_q(s.body, joints)
+    base = [n for n in s.base_joints if n in joints]
+    fixed = {n: v for n, v in s.world.get_q(s.body).items() if n not in joints}
+    return np.array([start[n] for n in joints]), base, fixed
+
+
 def _snap(s, joints, r, qg) -> None:
     """End the plan ``r`` exactly on the joint goal ``qg`` (the look-ahead's closed-chain path
     starts there), if the last segment stays collision-free that way."""
@@ -156,10 +165,7 @@ class TrajOptPlanner:
         ``goals`` (the look-ahead's ``hint`` is RRT-Connect's path: not used here)."""
         s = ctx.session
         joints = list(joints)
-        start = s.world.get_q(s.body, joints)
-        q1 = np.array([start[n] for n in joints])
-        base = [n for n in s.base_joints if n in joints]
-        fixed = {n: v for n, v in s.world.get_q(s.body).items() if n not in joints}
+        q1, base, fixed = _start_of(s, joints)
         # whole-body motions get the pose goal (Eq. 4, q_T free on the goal manifold); base-fixed
         # (arm-only, non-VKC baseline) motions go to the verified IK configuration, as RRT-Connect
         # does: the conventional encoding checked its base pose against that arm configuration
@@ -210,10 +216,7 @@ class TrajOptPlanner:
         t_start = Start.now(s.world.meter)
         if ctx.left(t0) <= MIN_TRAJOPT or (cap is not None and cap <= MIN_TRAJOPT):
             return PathResult(False, joints, None, "", 0.0, cause=FailureCause.BUDGET_EXHAUSTED)
-        start = s.world.get_q(s.body, joints)
-        q1 = np.array([start[n] for n in joints])
-        base = [n for n in s.base_joints if n in joints]
-        fixed = {n: v for n, v in s.world.get_q(s.body).items() if n not in joints}
+        q1, base, fixed = _start_of(s, joints)
         seeded = ctx.rrt_connect(joints, goals, t0, bounds, None if cap is None else cap // 2)
         s.sync_world()
         if not seeded.success:
