@@ -16,6 +16,16 @@ would put the hand into the support; a grasp written for a tool's tip does not),
 other models, robots without a described hand, and a grasp the task pins (``pin: true``) keep the
 task's grasp alone. A grasp made
 through a tool (a cube fetched with the stick) is the tool's: it is not a candidate of the hand.
+
+A **handle** (an articulated object's grasp, written as parallel grippers take a bar: the approach
+into what the bar is mounted on, the closing axis across the bar) is held the way the hand holds a
+bar. A hand that :func:`wraps` (its open fingers reach past the TCP further than half its opening:
+TIAGo's Hey5, 9.5 cm, 8 cm open) takes the task's grasp turned a quarter about the bar, a *hook*
+(:func:`hook_frame`): the fingers along the mount, the palm on the bar's outer side, the closing axis
+into the mount, so the fingers curl round the bar where the task's grasp would stub them on the drawer
+front 7 cm behind it. The session holds its task with these grasps (:func:`handle_grasps`), so the
+look-ahead, the base sampling, the stages and the closed chain all take the same one. Pinch grippers
+(the Panda's, the PR2's: pads within 1.5 cm of the TCP) keep the task's grasp.
 """
 
 from __future__ import annotations
@@ -105,6 +115,43 @@ def grasp_candidates(session, obj) -> list[Grasp]:
         xyz, q = se3.matrix_to_pose(robot.tool.ee_grasp(T))
         out.append(Grasp(obj.grasp.link, Pose(tuple(map(float, xyz)), tuple(map(float, q)))))
     return out or [obj.grasp]
+
+
+def wraps(extent, width: float) -> bool:
+    """Whether a hand with the open extent ``extent`` and opening ``width`` holds a bar by wrapping its
+    fingers round it rather than pinching it between pads at the TCP."""
+    return extent.forward > width / 2.0
+
+
+def hook_frame(T: np.ndarray, up: np.ndarray) -> np.ndarray:
+    """A handle's tool frame ``T`` (in its link) turned a quarter about the bar (``T``'s z, the cross
+    of approach and closing), the TCP kept on the bar: the approach along ``T``'s closing axis, in
+    the sense nearer ``up`` (world up in the link: the wrist below a handle, as one reaches a handle
+    at waist height; a vertical bar keeps the task's sense), the closing axis ``T``'s approach."""
+    a0, c0 = T[:3, 0], T[:3, 1]
+    a = c0 if float(c0 @ up) >= -1e-6 else -c0
+    return _frame(a, a0, T[:3, 3])
+
+
+def handle_grasps(session) -> list:
+    """The session task's objects with each handle's grasp as the session's hand holds it (the module
+    docstring): hooked for a hand that wraps, else as written; pinned grasps as written."""
+    robot = session.robot
+    extent = hand_extent(robot) if robot.hand is not None else None
+    if extent is None or not wraps(extent, robot.hand.width):
+        return list(session.task.objects)
+    out = []
+    for obj in session.task.objects:
+        if obj.kind != "articulated" or obj.grasp is None or obj.grasp.pin:
+            out.append(obj)
+            continue
+        body = session.world.body(obj.name) if obj.name in session.world.bodies else session.body
+        _, quat = session.world.link_pose(body, obj.grasp.link)
+        up = se3.pose_to_matrix((0.0, 0.0, 0.0), quat)[:3, :3].T @ np.array([0.0, 0.0, 1.0])
+        T = robot.tool.tool_pose(se3.pose_to_matrix(obj.grasp.pose.xyz, obj.grasp.pose.quat))
+        xyz, q = se3.matrix_to_pose(robot.tool.ee_grasp(hook_frame(T, up)))
+        out.append(replace(obj, grasp=Grasp(obj.grasp.link, Pose(tuple(map(float, xyz)), tuple(map(float, q))))))
+    return out
 
 
 def with_grasp(obj, grasp: Grasp):

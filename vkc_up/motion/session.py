@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import shutil
 import tempfile
+from dataclasses import replace
 from pathlib import Path
 from typing import Mapping
 
@@ -28,6 +29,7 @@ import numpy as np
 from vkc_up.errors import KinematicsError, MotionError, UrdfError
 from vkc_up.motion.acm import LinkRef
 from vkc_up.motion.acm_derivation import tolerate_joint_sweep
+from vkc_up.motion.grasp_candidates import handle_grasps
 from vkc_up.motion.results import RobotState
 from vkc_up.motion.scene_bodies import VKC_BODY, SceneBodies, matrix_pose
 from vkc_up.motion.self_collision import disable_robot_pairs
@@ -107,6 +109,9 @@ class MotionSession:
             self._load_vkc_body()
             for obj in task.objects:
                 self.bodies.load_object(self.vkc, obj.name)
+            # handles held as this robot's hand holds a bar (a hook for a hand that wraps); every
+            # planner of the session reads the grasp from here
+            self.task = replace(task, objects=tuple(handle_grasps(self)))
             disable_robot_pairs(self.world, VKC_BODY, self.robot)
             self.world.derive_acm(robot=VKC_BODY, rng=rng or np.random.default_rng(0))
             for obj in task.objects:
