@@ -83,3 +83,32 @@ def test_a_task_file_sets_grasp_stage_distances_over_the_defaults():
         TaskSpec.from_dict({**d, "grasp_stages": {"pregrasp": 0.1}})
     with pytest.raises(TaskSpecError, match=r"grasp_stages\.lift.*0\.\.0\.5 m"):
         TaskSpec.from_dict({**d, "grasp_stages": {"lift": -0.1}})
+
+
+@pytest.mark.parametrize("robot,hooked", [("erd_tiago", True), ("panda", False)])
+def test_a_hand_that_wraps_holds_the_drawer_handle_in_a_hook(robot, hooked):
+    """The session's drawer grasp for the Hey5 (fingers 9.5 cm past the TCP, 8 cm open) is the
+    written one turned a quarter about the bar: the approach up (the wrist below the handle), the
+    closing axis into the drawer front, where the written grasp approached, the TCP on the bar still;
+    the Panda's pads pinch the bar as written."""
+    from vkc_up.kinematics import se3
+    from vkc_up.motion.grasp_candidates import wraps
+    from vkc_up.motion.session import MotionSession
+    from vkc_up.pipeline.robot_swap import with_robot
+    from vkc_up.scene.generators import get_task
+
+    task = with_robot(get_task("drawer", robot=robot), robot)
+    written = next(o for o in task.objects if o.name == "drawer0").grasp
+    with MotionSession(task) as s:
+        held = s.object_spec("drawer0").grasp
+        assert wraps(hand_extent(s.robot), s.robot.hand.width) is hooked
+        link = se3.pose_to_matrix(*s.world.link_pose(s.world.body("drawer0"), written.link))
+        before, after = (link @ s.robot.tool.tool_pose(se3.pose_to_matrix(g.pose.xyz, g.pose.quat))
+                         for g in (written, held))
+    assert np.allclose(after[:3, 3], before[:3, 3], atol=1e-9)  # the TCP on the bar either way
+    if hooked:
+        assert after[2, 0] == pytest.approx(1.0)  # approaching from below
+        assert np.allclose(after[:3, 1], before[:3, 0], atol=1e-9)  # closing where the written grasp approached
+        assert abs(float(after[:3, 2] @ before[:3, 2])) == pytest.approx(1.0)  # turned about the bar
+    else:
+        assert held == written

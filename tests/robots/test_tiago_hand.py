@@ -38,8 +38,44 @@ def test_the_hey5_hand_grasps_with_contact_only_while_it_holds(task, tmp_path, c
             i, j = seg["joint_names"].index(motor), seg["joint_names"].index(segment)
             closed += [(row[i], row[j]) for row in seg["q"] if row[i] > 0.05]
     assert all(b == pytest.approx(0.3 * a) for a, b in closed)
-    # on the drawer the fingertips, 9.5 cm past the TCP, rest on the drawer's front at the grasp
-    assert closed or task[1] == "drawer"
+    assert closed
+
+
+def _hold(out):
+    """The joint values (name -> value) at the end of the first pick's finger closing (its segment
+    that moves the hand's motors)."""
+    plan = json.loads((out / "trajectory.json").read_text())
+    for seg in (seg for seg in plan["segments"] if seg["action"] == plan["segments"][0]["action"]):
+        i = seg["joint_names"].index("hand_index_joint")
+        if seg["q"][-1][i] - seg["q"][0][i] > 0.05:
+            return dict(zip(seg["joint_names"], seg["q"][-1]))
+    raise AssertionError("no finger closed in the pick")
+
+
+@needs_erd
+@pytest.mark.parametrize("task,handle", [("drawer", "drawer0_handle_link"), ("door", "door_north_handle_link")])
+def test_the_hey5_curls_its_fingers_round_the_handles_bar(task, handle, tmp_path):
+    """The Hey5 takes a handle in a hook (:func:`~vkc_up.motion.grasp_candidates.hook_frame`): at the
+    end of the grasp its index and middle-ring-little fingers have curled part way (stopped short of
+    the closed state) and lie on the handle's bar, within the closing's tolerance of it. With the
+    drawer's written grasp, which parallel grippers take, the fingertips rest on the drawer front and
+    no finger closes at all (the door's lever, 10 cm off its pane, leaves the fingers room either way)."""
+    from vkc_up.motion.kinds.fingers import CONTACT_TOL
+    from vkc_up.motion.session import MotionSession
+    from vkc_up.pipeline.robot_swap import with_robot
+    from vkc_up.scene.generators import get_task
+
+    out = tmp_path / "out"
+    assert main(["demo", "--task", task, "--robot", "erd_tiago", "--out", str(out), "--no-render"]) == 0
+    q = _hold(out)
+    closed = {"hand_index_joint": 1.5, "hand_mrl_joint": 1.5}  # the SRDF's close state
+    for motor, value in closed.items():
+        assert 0.3 < q[motor] < value - 0.1, motor  # curled, and stopped by what it holds
+    with MotionSession(with_robot(get_task(task, robot="erd_tiago"), "erd_tiago")) as s:
+        s.set_q({n: v for n, v in q.items() if n in s.vkc.joint_names})
+        near = {(c.a.link if c.a.owner == "robot" else c.b.link) for c in s.world.contacts(margin=2 * CONTACT_TOL)
+                if {c.a.link, c.b.link} & {handle}}
+    assert any(n.startswith("hand_index") for n in near) and any(n.startswith(("hand_middle", "hand_ring", "hand_little")) for n in near), near
 
 
 @needs_erd
