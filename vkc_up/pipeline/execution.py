@@ -75,6 +75,14 @@ def sync_error(a: MotionSession, b: MotionSession) -> float:
     return state_gap(session_state(a), session_state(b))
 
 
+#: Spline tolerances (joint-space distance from the collision-checked polyline; the timing's own is a
+#: quarter of the verification's 0.02) a segment is timed with again, in turn, when the replay of its
+#: trajectory meets a contact: a path planned along an obstacle at zero margin (the PR2's upper arm
+#: along the wall as it opens the door) is then a millimetre in it wherever the spline strays to
+#: that side. A clear replay keeps the first timing, so only such segments change.
+RETIME_SPLINE_TOLERANCES = (1e-3, 2e-4)
+
+
 def _limits(session: MotionSession, names: Sequence[str], opts: PipelineOptions):
     from vkc_up.timing import LimitDefaults, build_limits
 
@@ -150,8 +158,19 @@ class Executor:
         traj = self._time(rec, res, names, first)
         if traj is None:
             return None
+        rep = self._replay(traj) if self.opts.replay.enabled else None
+        for tol in RETIME_SPLINE_TOLERANCES:
+            if rep is None or rep.ok:
+                break
+            closer = self._time(rec, res, names, first, spline_tolerance=tol)
+            if closer is None:  # kept as timed before: its replay's contacts stand
+                break
+            traj, rep = closer, self._replay(closer)
+            rec.retimed += 1
+        rec.duration_s += float(traj.duration)
+        if rep is not None:
+            self._count(rec, rep)
         seg = TimedSegment(rec.action, traj, attached=tuple(s.vkc.attached))
-        rep = self._replay(rec, traj) if self.opts.replay.enabled else None
         t2 = time.perf_counter()
         if self.film is not None:
             self.film.trajectory(traj, caption)
@@ -196,9 +215,11 @@ class Executor:
         for name in picked:
             s.allow_grasp(name)
 
-    def _time(self, rec: ActionRecord, res: ActionResult, names: list[str],
-              first: bool = True) -> Trajectory | None:
-        """Time-parameterise and verify the path; None (with ``rec`` saying why) if that fails."""
+    def _time(self, rec: ActionRecord, res: ActionResult, names: list[str], first: bool = True,
+              spline_tolerance: float | None = None) -> Trajectory | None:
+        """Time-parameterise and verify the path (its spline within ``spline_tolerance`` of the
+        polyline, None: the timing's default); None if that fails: a first timing (no tolerance
+        given) has ``rec`` say why, a closer one leaves the record as it was."""
         from vkc_up.timing import PathOptions, VerificationOptions, parameterize
         from vkc_up.timing.parameterize import DEFAULT_RATE_HZ
         from vkc_up.timing.replay import grasp_error_hook
@@ -215,20 +236,20 @@ class Executor:
                 vopts = VerificationOptions(position_tol=tol, closed_chain_tolerance=1.0)
             traj = parameterize(res.path, names, limits, method=self.opts.timing.method,
                                 rate_hz=self.opts.timing.rate_hz or DEFAULT_RATE_HZ,
-                                path_options=PathOptions(position_tolerance=tol),
+                                path_options=PathOptions(position_tolerance=tol, spline_tolerance=spline_tolerance),
                                 verify_options=vopts, closed_chain=hook)
             rec.closed_chain_checked = rec.closed_chain_checked or hook is not None
         except TimingError as err:
             rec.timing_time_s += time.perf_counter() - t0
-            rec.stage, rec.reason = "timing", str(err)
+            if spline_tolerance is None:
+                rec.stage, rec.reason = "timing", str(err)
             return None
         rec.timing_time_s += time.perf_counter() - t0
-        rec.duration_s += float(traj.duration)
         rec.verified = bool(getattr(traj.report, "ok", False)) and (first or rec.verified)
         return traj
 
-    def _replay(self, rec: ActionRecord, traj: Trajectory):
-        """Replay the timed trajectory with a collision report into ``rec``; returns the
+    def _replay(self, traj: Trajectory):
+        """Replay the timed trajectory with a collision report: the
         :class:`~vkc_up.timing.replay.ReplayReport`."""
         from vkc_up.timing.replay import ReplayOptions, replay
 
@@ -236,11 +257,15 @@ class Executor:
         rep = replay(self.session.world, "vkc", traj,
                      options=ReplayOptions(max_reported=3, margin=-self.opts.replay.tolerance))
         self.replay_time += time.perf_counter() - t1
+        return rep
+
+    @staticmethod
+    def _count(rec: ActionRecord, rep) -> None:
+        """The replay of a segment's kept trajectory into ``rec``."""
         rec.replay_states += rep.states_checked
         rec.replay_collisions += rep.colliding_states
         if not rep.ok and not rec.first_collision:
             rec.first_collision = rep.summary()
-        return rep
 
     def recording(self, run: TaskRun):
         """The run's :class:`~vkc_up.viz.recording.Recording` with its actions' outcomes (None when

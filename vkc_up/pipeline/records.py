@@ -35,7 +35,9 @@ class ActionRecord:
         timing_time_s: wall time of the time parameterisation, s.
         verified: the timed trajectory passed :func:`vkc_up.timing.verify`.
         replay_states: states checked in the replay.
-        replay_collisions: colliding states met in the replay.
+        replay_collisions: colliding states met in the replay (of each segment's trajectory kept).
+        retimed: segments timed again, their spline closer to the checked path, because the replay
+            of their first timing met a contact (:data:`~vkc_up.pipeline.execution.RETIME_SPLINE_TOLERANCES`).
         first_collision: the first colliding state ("" if none).
         sync_error: largest disagreement between planning and execution worlds after the action
             (robot joints, rad/m, and object positions, m).
@@ -67,6 +69,7 @@ class ActionRecord:
     verified: bool = False
     replay_states: int = 0
     replay_collisions: int = 0
+    retimed: int = 0
     first_collision: str = ""
     sync_error: float = 0.0
     max_grasp_error: list[float] | None = None
