@@ -23,6 +23,9 @@ from vkc_up.motion.lookahead_bases import BaseGuidedGrasps
 from vkc_up.motion.registry import parse_action
 from vkc_up.motion.rrt import PathResult
 
+#: Most batches of grasps the coarse-guide strategy draws (:meth:`LookaheadPlanner.forward_coarse_guide`).
+COARSE_BATCHES = 4
+
 #: A path producer: ``(joints, goals, t0, bounds, cap) -> PathResult`` (``cap``: evaluations).
 PathProducer = Callable[..., PathResult]
 
@@ -155,20 +158,28 @@ class LookaheadPlanner:
             self.reachable(self.result.goals)
 
     def forward_coarse_guide(self) -> None:
-        """Strategy 3: grasps here, followed forward through coarse closed-chain IK solutions."""
+        """Strategy 3: grasps here, followed forward through coarse closed-chain IK solutions, in
+        batches of ``lookahead_goals`` drawn until one gets through, the budget is spent or
+        :data:`COARSE_BATCHES` batches are tried: a batch whose coarse guides all stop at a layer
+        without a solution costs a few thousand evaluations of the tens of thousands the look-ahead
+        may spend (the PR2 opening the door from behind its wall: one grasp in three batches)."""
         s = self.session
-        for q_closed in self._grasps(self.cur, 0.25):
-            if self.elapsed() > self.budget:
-                break
-            self.world.set_q(self.body, self.saved_robot)
-            pts = self.runner.coarse_guide(q_closed, self.cur, self.goal, self.target_at,
-                                           s.robot_joints, budget=int(0.25 * self.budget))
-            if pts is None:
-                continue
-            res = self.follow(q_closed, self.cur, self.goal, pts)
-            if res is not None and res.success and self.reachable([q_closed]):
-                self.keep(q_closed, res.path.copy(), res.joint_names)
-                break
+        for _ in range(COARSE_BATCHES):
+            grasps = self._grasps(self.cur, 0.25) if self.elapsed() <= self.budget else []
+            if not grasps:
+                return
+            for q_closed in grasps:
+                if self.elapsed() > self.budget:
+                    return
+                self.world.set_q(self.body, self.saved_robot)
+                pts = self.runner.coarse_guide(q_closed, self.cur, self.goal, self.target_at,
+                                               s.robot_joints, budget=int(0.25 * self.budget))
+                if pts is None:
+                    continue
+                res = self.follow(q_closed, self.cur, self.goal, pts)
+                if res is not None and res.success and self.reachable([q_closed]):
+                    self.keep(q_closed, res.path.copy(), res.joint_names)
+                    return
 
     # ------------------------------------------------------------------ steps
     def elapsed(self) -> int:
