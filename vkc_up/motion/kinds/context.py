@@ -27,7 +27,7 @@ from vkc_up.motion.kinds import closed_chain
 from vkc_up.motion.kinds.handoff import Handoff
 from vkc_up.motion.kinds.ik_goals import IKGoals, IKQuery, search_goals
 from vkc_up.motion.options import MotionOptions
-from vkc_up.motion.results import ActionResult, FailureCause, arm_cost, base_cost, split_path
+from vkc_up.motion.results import ActionResult, ActionTimes, FailureCause, TrajOptFacts, arm_cost, base_cost, split_path
 from vkc_up.motion.rrt import PathResult, plan_rrt_connect
 from vkc_up.robots.layout import seed_radius
 
@@ -102,6 +102,12 @@ class ActionContext:
         return ActionResult(label, kind, True, "", list(full_names), full, rp, op,
                             base_cost=base_cost(xy), arm_cost=arm_cost(arm),
                             time_s=t0.seconds(), evaluations=t0.spent(), **facts)
+
+    @staticmethod
+    def path_facts(res, ik_s: float = 0.0) -> dict:
+        """The record fields a planned path gives its result (``ctx.result(..., **facts)``): the
+        IK's time (``ik_s``) and the path's, and how trajopt made it (nothing for a sampled path)."""
+        return {"times": ActionTimes(ik_s=ik_s, path_s=res.time_s), "trajopt": TrajOptFacts.of(res.extra)}
 
     # ------------------------------------------------------------------ targets
     def local_state(self, label: str, obj, symbol: str):

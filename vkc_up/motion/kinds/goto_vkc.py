@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from vkc_up.errors import MotionError
 from vkc_up.motion.kinds.base import Kind
-from vkc_up.motion.results import ActionKind, ActionResult, ActionTimes, TrajOptFacts
+from vkc_up.motion.results import ActionKind, ActionResult
 
 
 class GotoVkc(Kind):
@@ -27,8 +27,7 @@ class GotoVkc(Kind):
         res = ctx.plan_to(joints, [goal], t0, ctx.base_bounds(s.vkc.q, [goal]))
         if not res.success:
             return ctx.path_failure(label, ActionKind.GOTO, res, t0)
-        out = ctx.result(label, ActionKind.GOTO, joints, res.path, t0, times=ActionTimes(path_s=res.time_s),
-                         trajopt=TrajOptFacts.of(res.extra))
+        out = ctx.result(label, ActionKind.GOTO, joints, res.path, t0, **ctx.path_facts(res))
         s.set_q(dict(zip(joints, res.path[-1])))
         out.state_after = s.state()
         return out

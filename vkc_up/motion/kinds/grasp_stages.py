@@ -49,7 +49,7 @@ from vkc_up.motion.kinds.fingers import closing_values, finger_joints, finger_ro
 from vkc_up.motion.kinds.ik_goals import IKGoals
 from vkc_up.motion.kinds.stages import Stage, run_stages
 from vkc_up.motion.place_turns import turned_targets
-from vkc_up.motion.results import ActionResult, ActionTimes, FailureCause, SearchFacts, StraightLines, TrajOptFacts
+from vkc_up.motion.results import ActionResult, ActionTimes, FailureCause, SearchFacts, StraightLines
 from vkc_up.motion.world import describe_contacts
 
 #: Largest joint change (rad / m) between two neighbouring straight-line states: more means the IK
@@ -299,10 +299,8 @@ def _free_to_pre_grasp(ctx, label: str, kind: str, obj, t0, joints, whole_body: 
                               target=ik.query)
             if res.success:
                 chosen.rows, chosen.grasp, chosen.approach = pre[res.goal_index][1], k, dist
-                return _stage(ctx, label, kind, joints, res.path, t0,
-                              times=ActionTimes(ik_s=ik_time, path_s=res.time_s),
+                return _stage(ctx, label, kind, joints, res.path, t0, **ctx.path_facts(res, ik_s=ik_time),
                               search=SearchFacts(grasp=k, ik_goals=len(ik.goals), states_checked=res.states_checked),
-                              trajopt=TrajOptFacts.of(res.extra),
                               ik=ik.ik, seeding=ik.seeding)
             why, path_cause = res.reason, res.cause
         reasons.append(f"grasp {k + 1}: {why}" if len(grasps) > 1 else why)
@@ -450,8 +448,7 @@ def _transfer(ctx, label: str, kind: str, obj, what: str, target: IKTarget, t0, 
     if not res.success:
         return ctx.path_failure(label, kind, res, t0, strict=False, times=ActionTimes(ik_s=ik_s))
     chosen.rows = pre[res.goal_index][1]
-    return _stage(ctx, label, kind, joints, res.path, t0, times=ActionTimes(ik_s=ik_s, path_s=res.time_s),
-                  trajopt=TrajOptFacts.of(res.extra))
+    return _stage(ctx, label, kind, joints, res.path, t0, **ctx.path_facts(res, ik_s=ik_s))
 
 
 def _retreat(ctx, label: str, kind: str, name: str, joints, t0) -> ActionResult:

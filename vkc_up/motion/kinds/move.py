@@ -7,7 +7,7 @@ from __future__ import annotations
 from vkc_up.errors import MotionError
 from vkc_up.motion.kinds.base import Kind
 from vkc_up.motion.kinds.conventional import base_key, sample_base
-from vkc_up.motion.results import ActionKind, ActionResult, ActionTimes, FailureCause, TrajOptFacts
+from vkc_up.motion.results import ActionKind, ActionResult, ActionTimes, FailureCause
 
 
 def drive_base(ctx, label: str, goals, t0, t_ik: float) -> ActionResult:
@@ -20,7 +20,7 @@ def drive_base(ctx, label: str, goals, t0, t_ik: float) -> ActionResult:
     if not res.success:
         return ctx.path_failure(label, ActionKind.MOVE_BASE, res, t0, times=ActionTimes(ik_s=t_ik))
     out = ctx.result(label, ActionKind.MOVE_BASE, base, res.path, t0,
-                     times=ActionTimes(ik_s=t_ik, path_s=res.time_s), trajopt=TrajOptFacts.of(res.extra))
+                     **ctx.path_facts(res, ik_s=t_ik))
     s.set_q(dict(zip(base, res.path[-1])))
     return out
 

@@ -20,7 +20,7 @@ from vkc_up.motion.kinds.base import Kind, Settled
 from vkc_up.motion.kinds.grasp_stages import operate_stages, place_in_stages
 from vkc_up.motion.kinds.stages import run_stages
 from vkc_up.motion.registry import held_object, task_place
-from vkc_up.motion.results import ActionKind, ActionResult, ActionTimes, FailureCause, TrajOptFacts
+from vkc_up.motion.results import ActionKind, ActionResult, ActionTimes, FailureCause
 
 FREE_AXIS = {"yaw": (0.0, 0.0, 1.0), "roll": (1.0, 0.0, 0.0), "pitch": (0.0, 1.0, 0.0)}
 
@@ -100,7 +100,7 @@ def place_rigid(ctx, label: str, obj, place_name: str, t0) -> ActionResult:
     if not res.success:
         return ctx.path_failure(label, ActionKind.PLACE_RIGID, res, t0, times=ActionTimes(ik_s=ik.time_s))
     out = ctx.result(label, ActionKind.PLACE_RIGID, joints, res.path, t0,
-                     times=ActionTimes(ik_s=ik.time_s, path_s=res.time_s), trajopt=TrajOptFacts.of(res.extra))
+                     **ctx.path_facts(res, ik_s=ik.time_s))
     s.set_q(dict(zip(joints, res.path[-1])))
     return out
 

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Sequence
 
 from vkc_up.motion.ik import IKTarget
 from vkc_up.motion.kinds.ik_goals import IKGoals
-from vkc_up.motion.results import ActionResult, ActionTimes, FailureCause, SearchFacts, TrajOptFacts
+from vkc_up.motion.results import ActionResult, ActionTimes, FailureCause, SearchFacts
 
 if TYPE_CHECKING:  # pragma: no cover
     from vkc_up.motion.budget import Start
@@ -40,9 +40,8 @@ def reach(ctx: ActionContext, label: str, kind: str, obj, t0: Start, joints: Seq
     if not res.success:
         return ctx.path_failure(label, kind, res, t0, strict=strict, times=ActionTimes(ik_s=ik.time_s))
     out = ctx.result(label, kind, joints, res.path, t0,
-                     times=ActionTimes(ik_s=ik.time_s, path_s=res.time_s),
                      search=SearchFacts(ik_goals=len(ik.goals), states_checked=res.states_checked),
-                     trajopt=TrajOptFacts.of(res.extra),
+                     **ctx.path_facts(res, ik_s=ik.time_s),
                      ik=ik.ik, seeding=ik.seeding)
     out.goal_index = res.goal_index
     s.set_q(dict(zip(joints, res.path[-1])))
