@@ -17,6 +17,14 @@ import time
 from pathlib import Path
 
 
+def default_signal_actions() -> None:
+    """In a child about to start (``preexec_fn``): SIGINT and SIGHUP to their default actions. A command
+    started in the background by a shell inherits SIGINT ignored, and one under `nohup` SIGHUP ignored
+    (which vkc-up then keeps ignoring, as nohup asks); these tests send both, as a terminal would."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGHUP, signal.SIG_DFL)
+
+
 def start(args: list[str], tmpdir: Path, cwd: Path, *, memory_limit_bytes: int | None = None,
           stdout=subprocess.PIPE) -> subprocess.Popen:
     """Start ``vkc-up ARGS`` with ``TMPDIR=tmpdir`` in ``cwd`` (optionally under ``ulimit -v``)."""
@@ -26,11 +34,7 @@ def start(args: list[str], tmpdir: Path, cwd: Path, *, memory_limit_bytes: int |
     def limit() -> None:
         import resource
 
-        # a command started in the background by a shell inherits SIGINT ignored, and one under
-        # `nohup` SIGHUP ignored (which vkc-up then keeps ignoring, as nohup asks); these tests send
-        # both, as a terminal would, so the child starts with their default actions
-        signal.signal(signal.SIGINT, signal.SIG_DFL)
-        signal.signal(signal.SIGHUP, signal.SIG_DFL)
+        default_signal_actions()
         if memory_limit_bytes is not None:
             resource.setrlimit(resource.RLIMIT_AS, (memory_limit_bytes, memory_limit_bytes))
 

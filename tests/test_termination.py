@@ -14,7 +14,7 @@ import sys
 import textwrap
 
 import pytest
-from cli_process import processes_of
+from cli_process import default_signal_actions, processes_of
 
 SIGNALS = [signal.SIGINT, signal.SIGTERM, signal.SIGHUP]
 
@@ -24,13 +24,13 @@ def _status(sig: int) -> int:
 
 
 def _run(tmp_path, args: list[str]) -> subprocess.CompletedProcess:
-    """``python ARGS`` in ``tmp_path`` with a private TMPDIR and SIGINT's default action (a background
-    job of a shell would inherit it ignored)."""
+    """``python ARGS`` in ``tmp_path`` with a private TMPDIR and SIGINT's and SIGHUP's default actions
+    (a background job of a shell would inherit SIGINT ignored, one under ``nohup`` SIGHUP)."""
     tmpdir = tmp_path / "tmp"
     tmpdir.mkdir()
     env = dict(os.environ, TMPDIR=str(tmpdir))
     done = subprocess.run([sys.executable, *args], cwd=tmp_path, env=env, capture_output=True, text=True,
-                          timeout=120, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+                          timeout=120, preexec_fn=default_signal_actions)
     assert processes_of(tmpdir) == {}, "processes of the run left"
     done.temp_left = sorted(p.name for p in tmpdir.iterdir())  # type: ignore[attr-defined]
     return done
