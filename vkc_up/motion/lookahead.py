@@ -161,8 +161,8 @@ class LookaheadPlanner:
         """Strategy 3: grasps here, followed forward through coarse closed-chain IK solutions, in
         batches of ``lookahead_goals`` drawn until one gets through, the budget is spent or
         :data:`COARSE_BATCHES` batches are tried: a batch whose coarse guides all stop at a layer
-        without a solution costs a few thousand evaluations of the tens of thousands the look-ahead
-        may spend (the PR2 opening the door from behind its wall: one grasp in three batches)."""
+        without a solution costs little of what the look-ahead may spend, and a pick the look-ahead
+        gives no grasp falls back to plain IK goals, from which the opening often fails."""
         s = self.session
         for _ in range(COARSE_BATCHES):
             grasps = self._grasps(self.cur, 0.25) if self.elapsed() <= self.budget else []
