@@ -57,6 +57,7 @@ def test_serves_until_ctrl_c(tmp_path):
     import threading
     import urllib.request
 
+    from cli_process import default_signal_actions
     from tests.viz.conftest import drive
     from vkc_up.scene.generators import drawer
     from vkc_up.motion.session import MotionSession
@@ -68,8 +69,10 @@ def test_serves_until_ctrl_c(tmp_path):
         rec = RunRecorder(s, limits)
         rec.trajectory(traj, 1, "(drive)")
         rec.finish([(1, "(drive)", "ok", "")], True, "").write(tmp_path / "recording.npz")
+    # SIGINT's default action, as a terminal gives it (a run of the tests in the background has it ignored)
     proc = subprocess.Popen([sys.executable, "-m", "vkc_up.cli", "view", str(tmp_path), "--port", "0"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=default_signal_actions)
     watchdog = threading.Timer(90.0, proc.kill)  # a hung start fails the test, never hangs it
     watchdog.start()
     try:

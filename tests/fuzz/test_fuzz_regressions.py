@@ -8,7 +8,6 @@ temporary file left).
 from __future__ import annotations
 
 import os
-import signal
 import stat
 import subprocess
 import sys
@@ -17,6 +16,7 @@ import tempfile
 import pytest
 import yaml
 
+from cli_process import default_signal_actions
 from fuzzlib import PDDL_DIR, REPO, URDF_DIR, Sandbox, check_invariants
 from vkc_up.scene.generators import arena, drawer
 
@@ -176,10 +176,9 @@ def test_ctrl_c_during_start_up_exits_130_with_one_line():
             "cli.build_parser = build\n"
             "sys.exit(cli.main(['plan', '--task', 'drawer']))\n")
     env = dict(os.environ, PYTHONPATH=str(REPO))
-    # a shell starts background jobs with SIGINT ignored, and Python then keeps it ignored; a user's
-    # terminal gives the default disposition, so the child gets it whatever runs the tests
+    # a user's terminal gives SIGINT its default action, whatever runs the tests (cli_process)
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300,
-                       preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+                       preexec_fn=default_signal_actions)
     assert p.returncode == 130, p.stderr
     assert p.stderr.strip() == "vkc-up: interrupted"
 
