@@ -104,17 +104,27 @@ def grasp_candidates(session, obj) -> list[Grasp]:
     extent = hand_extent(robot)
     if extent is None:
         return [obj.grasp]
+    frames = cube_tool_frames(_link_rotation(session, obj), float(obj.params.get("size", 0.08)), extent,
+                              robot.hand.width, first=_tool_frame(robot, obj.grasp))
+    return [_grasp_at(robot, obj.grasp.link, T) for T in frames[:MAX_CANDIDATES]] or [obj.grasp]
+
+
+def _link_rotation(session, obj) -> np.ndarray:
+    """The world rotation (3 x 3) of ``obj``'s attach link now."""
     body = session.world.body(obj.name) if obj.name in session.world.bodies else session.body
     _, quat = session.world.link_pose(body, obj.grasp.link)
-    R = se3.pose_to_matrix((0.0, 0.0, 0.0), quat)[:3, :3]
-    G = se3.pose_to_matrix(obj.grasp.pose.xyz, obj.grasp.pose.quat)
-    frames = cube_tool_frames(R, float(obj.params.get("size", 0.08)), extent, robot.hand.width,
-                              first=robot.tool.tool_pose(G))
-    out = []
-    for T in frames[:MAX_CANDIDATES]:
-        xyz, q = se3.matrix_to_pose(robot.tool.ee_grasp(T))
-        out.append(Grasp(obj.grasp.link, Pose(tuple(map(float, xyz)), tuple(map(float, q)))))
-    return out or [obj.grasp]
+    return se3.pose_to_matrix((0.0, 0.0, 0.0), quat)[:3, :3]
+
+
+def _tool_frame(robot, grasp: Grasp) -> np.ndarray:
+    """The canonical tool frame (x approach, y closing) in the attach link of ``grasp``."""
+    return robot.tool.tool_pose(se3.pose_to_matrix(grasp.pose.xyz, grasp.pose.quat))
+
+
+def _grasp_at(robot, link: str, T: np.ndarray) -> Grasp:
+    """The grasp of ``link`` that puts ``robot``'s tool frame at ``T`` (in the link)."""
+    xyz, q = se3.matrix_to_pose(robot.tool.ee_grasp(T))
+    return Grasp(link, Pose(tuple(map(float, xyz)), tuple(map(float, q))))
 
 
 def wraps(extent, width: float) -> bool:
@@ -145,12 +155,8 @@ def handle_grasps(session) -> list:
         if obj.kind != "articulated" or obj.grasp is None or obj.grasp.pin:
             out.append(obj)
             continue
-        body = session.world.body(obj.name) if obj.name in session.world.bodies else session.body
-        _, quat = session.world.link_pose(body, obj.grasp.link)
-        up = se3.pose_to_matrix((0.0, 0.0, 0.0), quat)[:3, :3].T @ np.array([0.0, 0.0, 1.0])
-        T = robot.tool.tool_pose(se3.pose_to_matrix(obj.grasp.pose.xyz, obj.grasp.pose.quat))
-        xyz, q = se3.matrix_to_pose(robot.tool.ee_grasp(hook_frame(T, up)))
-        out.append(replace(obj, grasp=Grasp(obj.grasp.link, Pose(tuple(map(float, xyz)), tuple(map(float, q))))))
+        up = _link_rotation(session, obj).T @ np.array([0.0, 0.0, 1.0])
+        out.append(replace(obj, grasp=_grasp_at(robot, obj.grasp.link, hook_frame(_tool_frame(robot, obj.grasp), up))))
     return out
 
 
